@@ -1,0 +1,50 @@
+use crate::{print_warnings, Failure};
+use penumbra::format::test_scene::{self, ParseOptions};
+use std::path::Path;
+
+/// `penumbra info SCENE`: counts, bounds and settings.
+pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
+    let loaded = test_scene::load(path, ParseOptions { strict })?;
+    print_warnings(&loaded.warnings);
+    let s = &loaded.scene;
+    let c = s.counts();
+    let b = s.bounds();
+    let st = &s.settings;
+    println!("scene       {}", path.display());
+    println!("image       {} x {}", st.width, st.height);
+    println!("output      {}", st.output);
+    println!("integrator  {}", st.integrator.name());
+    println!("maxdepth    {}", st.max_depth);
+    println!("spp         {}", st.spp);
+    println!(
+        "primitives  {} ({} triangles, {} with vertex normals; {} spheres; {} ellipsoids)",
+        s.primitive_count(),
+        c.triangles,
+        c.smooth_triangles,
+        c.spheres,
+        c.ellipsoids
+    );
+    let mut kinds: Vec<(&str, usize)> = Vec::new();
+    for l in &s.lights {
+        match kinds.iter_mut().find(|(k, _)| *k == l.kind_name()) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((l.kind_name(), 1)),
+        }
+    }
+    let kinds: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    println!("lights      {} ({})", s.lights.len(), kinds.join(", "));
+    println!("materials   {}", s.materials.len());
+    if b.is_empty() {
+        println!("bounds      (empty)");
+    } else {
+        println!(
+            "bounds      [{:.4}, {:.4}, {:.4}] - [{:.4}, {:.4}, {:.4}]",
+            b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+        );
+    }
+    println!("bvh nodes   {}", s.bvh_node_count());
+    if !loaded.warnings.is_empty() {
+        println!("warnings    {}", loaded.warnings.len());
+    }
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! `penumbra`: render `.test` scenes from the command line.
+
+mod info;
+mod render_cmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit codes, documented in the README.
+pub mod exit {
+    /// The scene or its arguments are bad (parse error, missing file, unsupported feature).
+    pub const BAD_INPUT: u8 = 1;
+    /// The command line itself is malformed (clap's own code).
+    pub const USAGE: u8 = 2;
+    /// Rendering or writing the output failed.
+    pub const RENDER_FAILED: u8 = 3;
+}
+
+#[derive(Parser)]
+#[command(
+    name = "penumbra",
+    version,
+    about = "A ray tracer for the CSE167/CSE168 .test scene format"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to an image.
+    Render(render_cmd::RenderArgs),
+    /// Print what a scene holds: primitives, lights, bounds, settings.
+    Info {
+        /// The scene file.
+        scene: PathBuf,
+        /// Treat unknown commands as errors.
+        #[arg(long)]
+        strict: bool,
+    },
+}
+
+/// A failure with the exit code it maps to.
+pub struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl Failure {
+    /// A bad-input failure.
+    pub fn input(e: impl std::fmt::Display) -> Self {
+        Failure {
+            code: exit::BAD_INPUT,
+            message: e.to_string(),
+        }
+    }
+
+    /// A render or output failure.
+    pub fn render(e: impl std::fmt::Display) -> Self {
+        Failure {
+            code: exit::RENDER_FAILED,
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Maps library errors to exit codes: what the user gave is bad, or the work failed.
+impl From<penumbra::Error> for Failure {
+    fn from(e: penumbra::Error) -> Self {
+        match e {
+            penumbra::Error::Io { .. } | penumbra::Error::Image { .. } => Failure::render(e),
+            _ => Failure::input(e),
+        }
+    }
+}
+
+/// Prints warnings, at most a screenful, then a count of the rest.
+pub fn print_warnings(warnings: &[penumbra::format::Warning]) {
+    const SHOWN: usize = 20;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("{w}");
+    }
+    if warnings.len() > SHOWN {
+        eprintln!("... and {} more warnings", warnings.len() - SHOWN);
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { exit::USAGE } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::Render(args) => render_cmd::run(args),
+        Command::Info { scene, strict } => info::run(&scene, strict),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("penumbra: error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}

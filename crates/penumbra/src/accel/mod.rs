@@ -1,0 +1,5 @@
+//! Acceleration structures over a scene's primitives.
+
+pub mod bvh;
+
+pub use bvh::Bvh;

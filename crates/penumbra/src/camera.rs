@@ -1,0 +1,158 @@
+//! Cameras: how a point on the image plane becomes a primary ray.
+
+use crate::math::{Ray, Vec3};
+
+/// The course's pinhole camera, as in `gluLookAt` plus a vertical field of view.
+///
+/// Raster coordinates run from (0, 0) at the top-left corner of the image to (width, height);
+/// pixel (i, j) (row i, column j) has its centre at (j + 0.5, i + 0.5).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PinholeCamera {
+    eye: Vec3,
+    u: Vec3,
+    v: Vec3,
+    w: Vec3,
+    tan_half_fovx: f32,
+    tan_half_fovy: f32,
+    width: f32,
+    height: f32,
+}
+
+/// Why camera parameters were refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraError {
+    /// Look-from and look-at are the same point.
+    NoViewDirection,
+    /// The up vector is zero or parallel to the view direction.
+    UpParallelToView,
+    /// The field of view is not strictly between 0 and 180 degrees.
+    BadFov,
+    /// A zero image dimension.
+    EmptyImage,
+}
+
+impl std::fmt::Display for CameraError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CameraError::NoViewDirection => "look-from and look-at are the same point",
+            CameraError::UpParallelToView => "up vector is zero or parallel to the view direction",
+            CameraError::BadFov => "fovy must be between 0 and 180 degrees (exclusive)",
+            CameraError::EmptyImage => "image width and height must be positive",
+        })
+    }
+}
+
+impl PinholeCamera {
+    /// Builds the camera frame: w = normalize(from - at), u = normalize(up x w), v = w x u.
+    pub fn look_at(
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        fovy_degrees: f32,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, CameraError> {
+        if width == 0 || height == 0 {
+            return Err(CameraError::EmptyImage);
+        }
+        if !(fovy_degrees > 0.0 && fovy_degrees < 180.0) {
+            return Err(CameraError::BadFov);
+        }
+        let a = from - at;
+        if !(a.length_squared() > 0.0) {
+            return Err(CameraError::NoViewDirection);
+        }
+        let w = a.normalize();
+        let ux = up.cross(w);
+        if !(ux.length_squared() > 1e-12 * up.length_squared()) {
+            return Err(CameraError::UpParallelToView);
+        }
+        let u = ux.normalize();
+        let v = w.cross(u);
+        let tan_half_fovy = (fovy_degrees.to_radians() * 0.5).tan();
+        let (wf, hf) = (width as f32, height as f32);
+        Ok(PinholeCamera {
+            eye: from,
+            u,
+            v,
+            w,
+            tan_half_fovx: tan_half_fovy * wf / hf,
+            tan_half_fovy,
+            width: wf,
+            height: hf,
+        })
+    }
+
+    /// The ray through raster position (x, y), with a unit direction.
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32) -> Ray {
+        let alpha = self.tan_half_fovx * (x - self.width * 0.5) / (self.width * 0.5);
+        let beta = self.tan_half_fovy * (self.height * 0.5 - y) / (self.height * 0.5);
+        Ray::new(
+            self.eye,
+            (self.u * alpha + self.v * beta - self.w).normalize(),
+        )
+    }
+
+    /// The eye point.
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam() -> PinholeCamera {
+        PinholeCamera::look_at(
+            Vec3::new(0.0, 0.0, 5.0),
+            Vec3::ZERO,
+            Vec3::Y,
+            90.0,
+            200,
+            100,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn centre_ray_looks_at_target() {
+        let r = cam().ray(100.0, 50.0);
+        assert!((r.dir - -Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn corners_follow_fov_and_aspect() {
+        // fovy 90: top edge at 45 degrees up; fovx from the 2:1 aspect: tan = 2.
+        let top = cam().ray(100.0, 0.0).dir;
+        assert!((top.y / -top.z - 1.0).abs() < 1e-6);
+        let right = cam().ray(200.0, 50.0).dir;
+        assert!((right.x / -right.z - 2.0).abs() < 1e-5);
+        // Image y runs down, world up is +y.
+        assert!(cam().ray(100.0, 99.0).dir.y < 0.0);
+    }
+
+    #[test]
+    fn up_need_not_be_perpendicular() {
+        let c =
+            PinholeCamera::look_at(Vec3::new(0.0, -4.0, 4.0), Vec3::ZERO, Vec3::Y, 45.0, 10, 10)
+                .unwrap();
+        let r = c.ray(5.0, 5.0);
+        assert!((r.dir - Vec3::new(0.0, 4.0, -4.0).normalize()).length() < 1e-6);
+    }
+
+    #[test]
+    fn degenerate_cameras_are_refused() {
+        let e = |f, a, u, fov| PinholeCamera::look_at(f, a, u, fov, 10, 10).unwrap_err();
+        assert_eq!(
+            e(Vec3::ONE, Vec3::ONE, Vec3::Y, 45.0),
+            CameraError::NoViewDirection
+        );
+        assert_eq!(
+            e(Vec3::Y, Vec3::ZERO, Vec3::Y, 45.0),
+            CameraError::UpParallelToView
+        );
+        assert_eq!(e(Vec3::Z, Vec3::ZERO, Vec3::Y, 180.0), CameraError::BadFov);
+    }
+}

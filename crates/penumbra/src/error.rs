@@ -1,0 +1,54 @@
+//! The library's error type: every message names the file (and line, where there is one) and
+//! says what was expected.
+
+use crate::scene::BuildError;
+
+/// Anything that can go wrong between a scene file and an image.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A scene file command could not be read.
+    #[error("{file}:{line}: {command}: {message}")]
+    Parse {
+        /// File name as given.
+        file: String,
+        /// 1-based line number.
+        line: usize,
+        /// The command word of that line.
+        command: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+    /// The scene was read but cannot be built (no camera, ...).
+    #[error("{file}: {source}")]
+    Build {
+        /// File name as given.
+        file: String,
+        /// The reason.
+        source: BuildError,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path involved.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Encoding an image failed.
+    #[error("{path}: cannot encode image: {message}")]
+    Image {
+        /// The output path.
+        path: String,
+        /// The encoder's message.
+        message: String,
+    },
+    /// The scene asks for something this build does not do yet.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The render was cancelled by the caller.
+    #[error("render cancelled")]
+    Cancelled,
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

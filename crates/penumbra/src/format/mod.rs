@@ -1,0 +1,20 @@
+//! Scene and mesh file parsers. Each turns a file into [`crate::scene::SceneBuilder`] calls.
+
+pub mod test_scene;
+
+/// A non-fatal problem found while reading a file (unknown command, skipped geometry).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Warning {
+    /// File name as given.
+    pub file: String,
+    /// 1-based line number.
+    pub line: usize,
+    /// What happened.
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}: warning: {}", self.file, self.line, self.message)
+    }
+}

@@ -1,0 +1,149 @@
+//! Lines and typed arguments of the `.test` format, with errors that name file and line.
+
+use crate::error::Error;
+use glam::DVec3;
+
+/// One command line split into tokens.
+pub(super) struct Line<'a> {
+    pub file: &'a str,
+    pub number: usize,
+    pub command: &'a str,
+    pub args: Vec<&'a str>,
+}
+
+/// Splits text into command lines: whitespace-separated tokens; blank lines and lines whose
+/// first token starts with `#` are skipped, and a token starting with `#` ends the line.
+pub(super) fn lines<'a>(file: &'a str, text: &'a str) -> impl Iterator<Item = Line<'a>> + 'a {
+    text.lines().enumerate().filter_map(move |(i, raw)| {
+        let mut tokens = raw.split_whitespace().take_while(|t| !t.starts_with('#'));
+        let command = tokens.next()?;
+        Some(Line {
+            file,
+            number: i + 1,
+            command,
+            args: tokens.collect(),
+        })
+    })
+}
+
+impl Line<'_> {
+    /// An error about this line.
+    pub fn error(&self, message: impl Into<String>) -> Error {
+        Error::Parse {
+            file: self.file.to_string(),
+            line: self.number,
+            command: self.command.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// Checks the argument count; `usage` names the arguments, e.g. "x y z r".
+    pub fn expect_args(&self, usage: &str) -> Result<(), Error> {
+        let want = usage.split_whitespace().count();
+        if self.args.len() == want {
+            Ok(())
+        } else {
+            let usage = if usage.is_empty() {
+                "no arguments".to_string()
+            } else {
+                usage.into()
+            };
+            Err(self.error(format!(
+                "expected {want} argument{} ({usage}), got {}",
+                if want == 1 { "" } else { "s" },
+                self.args.len()
+            )))
+        }
+    }
+
+    /// Argument `i` as a finite number.
+    pub fn number(&self, i: usize) -> Result<f64, Error> {
+        let tok = self.args[i];
+        match tok.parse::<f64>() {
+            Ok(x) if x.is_finite() && x.abs() < f32::MAX as f64 => Ok(x),
+            Ok(_) => Err(self.error(format!(
+                "argument {} `{tok}` is not a finite number in f32 range",
+                i + 1
+            ))),
+            Err(_) => Err(self.error(format!("argument {} `{tok}` is not a number", i + 1))),
+        }
+    }
+
+    /// Argument `i` as f32.
+    pub fn f32(&self, i: usize) -> Result<f32, Error> {
+        self.number(i).map(|x| x as f32)
+    }
+
+    /// Arguments `i..i+3` as a vector.
+    pub fn dvec3(&self, i: usize) -> Result<DVec3, Error> {
+        Ok(DVec3::new(
+            self.number(i)?,
+            self.number(i + 1)?,
+            self.number(i + 2)?,
+        ))
+    }
+
+    /// Arguments `i..i+3` as an f32 vector.
+    pub fn vec3(&self, i: usize) -> Result<glam::Vec3, Error> {
+        self.dvec3(i).map(|v| v.as_vec3())
+    }
+
+    /// Arguments `i..i+3` as a non-negative colour.
+    pub fn color(&self, i: usize) -> Result<glam::Vec3, Error> {
+        let c = self.vec3(i)?;
+        if c.min_element() < 0.0 {
+            return Err(self.error("colour components must not be negative"));
+        }
+        Ok(c)
+    }
+
+    /// Argument `i` as an integer (no fraction, no exponent).
+    pub fn integer(&self, i: usize) -> Result<i64, Error> {
+        let tok = self.args[i];
+        tok.parse::<i64>()
+            .map_err(|_| self.error(format!("argument {} `{tok}` is not an integer", i + 1)))
+    }
+
+    /// Argument `i` as an integer of at least `min`.
+    pub fn integer_at_least(&self, i: usize, min: i64) -> Result<i64, Error> {
+        let v = self.integer(i)?;
+        if v < min {
+            return Err(self.error(format!(
+                "argument {} must be at least {min}, got {v}",
+                i + 1
+            )));
+        }
+        Ok(v)
+    }
+
+    /// Argument `i` as one of `choices`, returning its position.
+    pub fn keyword(&self, i: usize, choices: &[&str]) -> Result<usize, Error> {
+        let tok = self.args[i];
+        choices.iter().position(|c| *c == tok).ok_or_else(|| {
+            self.error(format!(
+                "argument {} `{tok}` must be one of {}",
+                i + 1,
+                choices.join(", ")
+            ))
+        })
+    }
+}
+
+/// Decodes file bytes as UTF-8 (a leading byte-order mark is dropped), or names the line of
+/// the first invalid byte.
+pub(super) fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, Error> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        Error::Parse {
+            file: file.to_string(),
+            line,
+            command: "(file)".to_string(),
+            message: "the file is not valid UTF-8 text".to_string(),
+        }
+    })
+}

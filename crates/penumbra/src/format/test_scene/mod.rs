@@ -1,0 +1,456 @@
+//! The `.test` scene format of the CSE167/CSE168 courses (see `docs/scene-format.md`).
+//!
+//! Commands are applied in order to a parser state (material, transform stack, vertex lists,
+//! attenuation) and turned into [`SceneBuilder`] calls: objects capture the state in force
+//! when they are declared.
+
+mod lexer;
+
+use super::Warning;
+use crate::error::{Error, Result};
+use crate::light::Light;
+use crate::material::{BrdfKind, Material};
+use crate::math::elementary;
+use crate::math::{Transform, Vec3};
+use crate::scene::{ImportanceSampling, IntegratorKind, NextEventEstimation, Scene, SceneBuilder};
+use glam::{DMat4, DVec3};
+use lexer::Line;
+use std::path::Path;
+
+/// How strictly to read a file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParseOptions {
+    /// Unknown commands are errors instead of warnings.
+    pub strict: bool,
+}
+
+/// A parsed file: the builder, ready to build, and what was noticed on the way.
+#[derive(Debug)]
+pub struct Parsed {
+    /// Scene contents.
+    pub builder: SceneBuilder,
+    /// Non-fatal problems, in file order.
+    pub warnings: Vec<Warning>,
+}
+
+/// A built scene and the warnings of its file.
+#[derive(Debug)]
+pub struct LoadedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// Non-fatal problems, in file order.
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads, parses and builds a scene file.
+pub fn load(path: &Path, options: ParseOptions) -> Result<LoadedScene> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let text = lexer::decode(&name, &bytes)?;
+    let parsed = parse(&name, text, options)?;
+    let scene = parsed
+        .builder
+        .build()
+        .map_err(|source| Error::Build { file: name, source })?;
+    Ok(LoadedScene {
+        scene,
+        warnings: parsed.warnings,
+    })
+}
+
+/// Parses and builds scene text; `file` names it in messages.
+pub fn load_str(file: &str, text: &str, options: ParseOptions) -> Result<LoadedScene> {
+    let parsed = parse(file, text, options)?;
+    let scene = parsed.builder.build().map_err(|source| Error::Build {
+        file: file.into(),
+        source,
+    })?;
+    Ok(LoadedScene {
+        scene,
+        warnings: parsed.warnings,
+    })
+}
+
+/// Parses scene text into a builder; `file` names it in messages.
+pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
+    let mut p = ParserState::new(file);
+    for line in lexer::lines(file, text) {
+        p.command(&line, options)?;
+    }
+    Ok(Parsed {
+        builder: p.builder,
+        warnings: p.warnings,
+    })
+}
+
+struct ParserState {
+    file: String,
+    builder: SceneBuilder,
+    warnings: Vec<Warning>,
+    stack: Vec<DMat4>,
+    vertices: Vec<DVec3>,
+    normal_vertices: Vec<(DVec3, DVec3)>,
+    material: Material,
+    /// Index of `material` in the builder, registered on first use after a change.
+    material_id: Option<u32>,
+    attenuation: Vec3,
+}
+
+impl ParserState {
+    fn new(file: &str) -> Self {
+        ParserState {
+            file: file.to_string(),
+            builder: SceneBuilder::new(),
+            warnings: Vec::new(),
+            stack: vec![DMat4::IDENTITY],
+            vertices: Vec::new(),
+            normal_vertices: Vec::new(),
+            material: Material::default(),
+            material_id: None,
+            attenuation: Vec3::new(1.0, 0.0, 0.0),
+        }
+    }
+
+    fn warn(&mut self, line: &Line, message: String) {
+        self.warnings.push(Warning {
+            file: self.file.clone(),
+            line: line.number,
+            message,
+        });
+    }
+
+    fn top(&self) -> DMat4 {
+        *self
+            .stack
+            .last()
+            .expect("the stack always holds the base entry")
+    }
+
+    /// Right-multiplies the top of the stack, as OpenGL does.
+    fn apply(&mut self, m: DMat4) {
+        let top = self
+            .stack
+            .last_mut()
+            .expect("the stack always holds the base entry");
+        *top *= m;
+    }
+
+    fn current_transform(&self, line: &Line) -> Result<Transform> {
+        Transform::from_matrix(self.top())
+            .ok_or_else(|| line.error("the current transform is singular (a zero scale?)"))
+    }
+
+    fn material_id(&mut self) -> u32 {
+        *self
+            .material_id
+            .get_or_insert_with(|| self.builder.material(self.material))
+    }
+
+    fn set_material(&mut self, f: impl FnOnce(&mut Material)) {
+        f(&mut self.material);
+        self.material_id = None;
+    }
+
+    fn vertex(&self, line: &Line, i: usize, list_len: usize, list: &str) -> Result<usize> {
+        let idx = line.integer(i)?;
+        if idx < 0 || idx as usize >= list_len {
+            return Err(line.error(format!(
+                "{list} index {idx} out of range ({list_len} {list}s declared so far)"
+            )));
+        }
+        Ok(idx as usize)
+    }
+
+    fn command(&mut self, line: &Line, options: ParseOptions) -> Result<()> {
+        let l = line;
+        match l.command {
+            "size" => {
+                l.expect_args("width height")?;
+                let w = l.integer_at_least(0, 1)?;
+                let h = l.integer_at_least(1, 1)?;
+                if w > u32::MAX as i64 || h > u32::MAX as i64 {
+                    return Err(l.error("image dimensions must fit in 32 bits"));
+                }
+                self.builder.size(w as u32, h as u32);
+            }
+            "maxdepth" => {
+                l.expect_args("depth")?;
+                let d = l.integer_at_least(0, -1)?;
+                self.builder.settings.max_depth = d.min(i32::MAX as i64) as i32;
+            }
+            "output" => {
+                l.expect_args("filename")?;
+                self.builder.settings.output = l.args[0].to_string();
+            }
+            "camera" => {
+                l.expect_args("fromx fromy fromz atx aty atz upx upy upz fovy")?;
+                let (from, at, up) = (l.vec3(0)?, l.vec3(3)?, l.vec3(6)?);
+                self.builder.camera(from, at, up, l.f32(9)?);
+            }
+            "sphere" => {
+                l.expect_args("x y z radius")?;
+                let center = l.vec3(0)?;
+                let radius = l.f32(3)?;
+                if radius <= 0.0 {
+                    return Err(l.error(format!("radius must be positive, got {radius}")));
+                }
+                let t = self.current_transform(l)?;
+                let m = self.material_id();
+                self.builder
+                    .sphere(center, radius, &t, m)
+                    .map_err(|e| l.error(e.to_string()))?;
+            }
+            "maxverts" | "maxvertnorms" => {
+                // Capacity hints only: nothing is allocated from them.
+                l.expect_args("count")?;
+                l.integer_at_least(0, 0)?;
+            }
+            "vertex" => {
+                l.expect_args("x y z")?;
+                self.vertices.push(l.dvec3(0)?);
+            }
+            "vertexnormal" => {
+                l.expect_args("x y z nx ny nz")?;
+                self.normal_vertices.push((l.dvec3(0)?, l.dvec3(3)?));
+            }
+            "tri" => {
+                l.expect_args("i j k")?;
+                let n = self.vertices.len();
+                let idx = [
+                    self.vertex(l, 0, n, "vertex")?,
+                    self.vertex(l, 1, n, "vertex")?,
+                    self.vertex(l, 2, n, "vertex")?,
+                ];
+                let m = self.top();
+                self.current_transform(l)?;
+                let p = idx.map(|i| m.transform_point3(self.vertices[i]).as_vec3());
+                self.add_triangle(l, p, None)?;
+            }
+            "trinormal" => {
+                l.expect_args("i j k")?;
+                let n = self.normal_vertices.len();
+                let idx = [
+                    self.vertex(l, 0, n, "vertexnormal")?,
+                    self.vertex(l, 1, n, "vertexnormal")?,
+                    self.vertex(l, 2, n, "vertexnormal")?,
+                ];
+                let m = self.top();
+                let t = self.current_transform(l)?;
+                let p = idx.map(|i| m.transform_point3(self.normal_vertices[i].0).as_vec3());
+                let normals = idx.map(|i| {
+                    let n = t.normal(self.normal_vertices[i].1.as_vec3());
+                    n.try_normalize().unwrap_or(Vec3::ZERO)
+                });
+                if normals.iter().any(|n| *n == Vec3::ZERO) {
+                    return Err(l.error("vertex normals must not be zero"));
+                }
+                self.add_triangle(l, p, Some(normals))?;
+            }
+            "translate" => {
+                l.expect_args("x y z")?;
+                let v = l.dvec3(0)?;
+                self.apply(elementary::translate(v.x, v.y, v.z));
+            }
+            "rotate" => {
+                l.expect_args("axisx axisy axisz degrees")?;
+                let r = elementary::rotate(l.dvec3(0)?, l.number(3)?)
+                    .ok_or_else(|| l.error("rotation axis must not be zero"))?;
+                self.apply(r);
+            }
+            "scale" => {
+                l.expect_args("x y z")?;
+                let v = l.dvec3(0)?;
+                if v.x == 0.0 || v.y == 0.0 || v.z == 0.0 {
+                    return Err(l.error(
+                        "scale factors must be non-zero (the transform would be singular)",
+                    ));
+                }
+                self.apply(elementary::scale(v.x, v.y, v.z));
+            }
+            "pushTransform" => {
+                l.expect_args("")?;
+                self.stack.push(self.top());
+            }
+            "popTransform" => {
+                l.expect_args("")?;
+                if self.stack.len() == 1 {
+                    return Err(
+                        l.error("transform stack is empty (more popTransform than pushTransform)")
+                    );
+                }
+                self.stack.pop();
+            }
+            "directional" => {
+                l.expect_args("x y z r g b")?;
+                let direction = l
+                    .vec3(0)?
+                    .try_normalize()
+                    .ok_or_else(|| l.error("light direction must not be zero"))?;
+                let color = l.color(3)?;
+                self.add_light(l, Light::Directional { direction, color })?;
+            }
+            "point" => {
+                l.expect_args("x y z r g b")?;
+                let light = Light::Point {
+                    position: l.vec3(0)?,
+                    color: l.color(3)?,
+                    attenuation: self.attenuation,
+                };
+                self.add_light(l, light)?;
+            }
+            "attenuation" => {
+                l.expect_args("constant linear quadratic")?;
+                let a = l.vec3(0)?;
+                if a.min_element() < 0.0 || a.max_element() <= 0.0 {
+                    return Err(l.error("coefficients must be non-negative and not all zero"));
+                }
+                self.attenuation = a;
+            }
+            "ambient" => {
+                l.expect_args("r g b")?;
+                let c = l.color(0)?;
+                self.set_material(|m| m.ambient = c);
+            }
+            "diffuse" => {
+                l.expect_args("r g b")?;
+                let c = l.color(0)?;
+                self.set_material(|m| m.diffuse = c);
+            }
+            "specular" => {
+                l.expect_args("r g b")?;
+                let c = l.color(0)?;
+                self.set_material(|m| m.specular = c);
+            }
+            "emission" => {
+                l.expect_args("r g b")?;
+                let c = l.color(0)?;
+                self.set_material(|m| m.emission = c);
+            }
+            "shininess" => {
+                l.expect_args("s")?;
+                let s = l.f32(0)?;
+                if s < 0.0 {
+                    return Err(l.error(format!("shininess must not be negative, got {s}")));
+                }
+                self.set_material(|m| m.shininess = s);
+            }
+            "brdf" => {
+                l.expect_args("phong|ggx")?;
+                let b = [BrdfKind::Phong, BrdfKind::Ggx][l.keyword(0, &["phong", "ggx"])?];
+                self.set_material(|m| m.brdf = b);
+            }
+            "roughness" => {
+                l.expect_args("alpha")?;
+                let a = l.f32(0)?;
+                if a < 0.0 {
+                    return Err(l.error(format!("roughness must not be negative, got {a}")));
+                }
+                self.set_material(|m| m.roughness = a);
+            }
+            "integrator" => {
+                l.expect_args("name")?;
+                let kinds = [
+                    IntegratorKind::Raytracer,
+                    IntegratorKind::AnalyticDirect,
+                    IntegratorKind::Direct,
+                    IntegratorKind::PathTracer,
+                ];
+                let names = kinds.map(IntegratorKind::name);
+                self.builder.settings.integrator = kinds[l.keyword(0, &names)?];
+            }
+            "quadLight" => {
+                l.expect_args("ax ay az abx aby abz acx acy acz r g b")?;
+                let light = Light::Quad {
+                    corner: l.vec3(0)?,
+                    edge_ab: l.vec3(3)?,
+                    edge_ac: l.vec3(6)?,
+                    radiance: l.color(9)?,
+                };
+                if let Light::Quad {
+                    edge_ab, edge_ac, ..
+                } = light
+                {
+                    if edge_ab.cross(edge_ac).length_squared() == 0.0 {
+                        return Err(l.error("the light's edges are parallel or zero (no area)"));
+                    }
+                }
+                self.add_light(l, light)?;
+            }
+            "lightsamples" => {
+                l.expect_args("n")?;
+                self.builder.settings.light_samples =
+                    l.integer_at_least(0, 1)?.min(u32::MAX as i64) as u32;
+            }
+            "lightstratify" => {
+                l.expect_args("on|off")?;
+                self.builder.settings.light_stratify = l.keyword(0, &["off", "on"])? == 1;
+            }
+            "spp" => {
+                l.expect_args("n")?;
+                self.builder.settings.spp = l.integer_at_least(0, 1)?.min(u32::MAX as i64) as u32;
+            }
+            "nexteventestimation" => {
+                l.expect_args("off|on|mis")?;
+                let modes = [
+                    NextEventEstimation::Off,
+                    NextEventEstimation::On,
+                    NextEventEstimation::Mis,
+                ];
+                self.builder.settings.nee = modes[l.keyword(0, &["off", "on", "mis"])?];
+            }
+            "russianroulette" => {
+                l.expect_args("on|off")?;
+                self.builder.settings.russian_roulette = l.keyword(0, &["off", "on"])? == 1;
+            }
+            "importancesampling" => {
+                l.expect_args("hemisphere|cosine|brdf")?;
+                let modes = [
+                    ImportanceSampling::Hemisphere,
+                    ImportanceSampling::Cosine,
+                    ImportanceSampling::Brdf,
+                ];
+                self.builder.settings.importance_sampling =
+                    modes[l.keyword(0, &["hemisphere", "cosine", "brdf"])?];
+            }
+            "gamma" => {
+                l.expect_args("g")?;
+                let g = l.f32(0)?;
+                if g <= 0.0 {
+                    return Err(l.error(format!("gamma must be positive, got {g}")));
+                }
+                self.builder.settings.gamma = g;
+            }
+            other => {
+                if options.strict {
+                    return Err(l.error("unknown command (strict mode)"));
+                }
+                self.warn(l, format!("unknown command `{other}` ignored"));
+            }
+        }
+        Ok(())
+    }
+
+    fn add_triangle(&mut self, l: &Line, p: [Vec3; 3], normals: Option<[Vec3; 3]>) -> Result<()> {
+        let m = self.material_id();
+        let kept = self
+            .builder
+            .triangle(p, normals, m)
+            .map_err(|e| l.error(e.to_string()))?;
+        if !kept {
+            self.warn(l, "degenerate triangle (zero area) skipped".to_string());
+        }
+        Ok(())
+    }
+
+    fn add_light(&mut self, l: &Line, light: Light) -> Result<()> {
+        self.builder
+            .light(light)
+            .map_err(|e| l.error(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests;

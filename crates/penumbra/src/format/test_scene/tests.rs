@@ -1,0 +1,259 @@
+use super::*;
+
+fn parse_ok(text: &str) -> Parsed {
+    parse("t.test", text, ParseOptions::default()).unwrap()
+}
+
+fn err(text: &str) -> String {
+    match parse("t.test", text, ParseOptions::default()) {
+        Ok(_) => panic!("expected an error for {text:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const HEADER: &str = "size 10 10\ncamera 0 0 5 0 0 0 0 1 0 45\n";
+
+#[test]
+fn lexer_handles_tabs_trailing_space_comments_and_crlf() {
+    let p = parse_ok("# comment\n\n  size\t640 480  \r\n   # indented comment\ncamera 0 0 5 0 0 0 0 1 0 45 # trailing\n");
+    assert!(p.warnings.is_empty());
+    let s = p.builder.build().unwrap();
+    assert_eq!((s.settings.width, s.settings.height), (640, 480));
+}
+
+#[test]
+fn every_course_command_is_accepted() {
+    let text = format!(
+        "{HEADER}maxdepth 3\noutput out.png\nmaxverts 3\nmaxvertnorms 3\nvertex 0 0 0\nvertex 1 0 0\n\
+         vertex 0 1 0\nvertexnormal 0 0 0 0 0 1\nvertexnormal 1 0 0 0 0 1\nvertexnormal 0 1 0 0 0 1\n\
+         ambient .1 .2 .3\ndiffuse 1 0 0\nspecular 0 1 0\nshininess 20\nemission 0 0 1\n\
+         attenuation 1 0.5 0.25\npoint 1 2 3 1 1 1\ndirectional 0 0 1 .5 .5 .5\n\
+         pushTransform\ntranslate 1 0 0\nrotate 0 0 1 90\nscale 2 2 2\ntri 0 1 2\ntrinormal 0 1 2\n\
+         sphere 0 0 0 1\npopTransform\n\
+         integrator raytracer\nquadLight 0 1 0 1 0 0 0 0 1 1 1 1\nlightsamples 4\nlightstratify on\n\
+         spp 2\nnexteventestimation mis\nrussianroulette on\nimportancesampling brdf\nbrdf ggx\n\
+         roughness 0.3\ngamma 2.2\n"
+    );
+    let p = parse_ok(&text);
+    assert!(p.warnings.is_empty(), "{:?}", p.warnings);
+    let s = p.builder.build().unwrap();
+    assert_eq!(s.settings.max_depth, 3);
+    assert_eq!(s.settings.output, "out.png");
+    assert_eq!(s.settings.spp, 2);
+    assert_eq!(s.settings.light_samples, 4);
+    assert!(s.settings.light_stratify && s.settings.russian_roulette);
+    assert_eq!(s.settings.nee, NextEventEstimation::Mis);
+    assert_eq!(s.settings.importance_sampling, ImportanceSampling::Brdf);
+    assert_eq!(s.settings.gamma, 2.2);
+    let c = s.counts();
+    assert_eq!(
+        (c.triangles, c.smooth_triangles, c.spheres, c.ellipsoids),
+        (2, 1, 1, 0)
+    );
+    assert_eq!(s.lights.len(), 3);
+    match s.lights[0] {
+        Light::Point { attenuation, .. } => assert_eq!(attenuation, Vec3::new(1.0, 0.5, 0.25)),
+        _ => panic!("first light is the point light"),
+    }
+    // The triangle was transformed: T * R * S applied to (1,0,0) -> S: (2,0,0), R: (0,2,0),
+    // T: (1,2,0).
+    assert!((s.triangles[0].p[1] - Vec3::new(1.0, 2.0, 0.0)).length() < 1e-5);
+    // The sphere: centre (1,0,0) and radius 2 under a similarity.
+    assert!((s.spheres[0].center - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);
+    assert!((s.spheres[0].radius - 2.0).abs() < 1e-6);
+    let m = &s.materials[s.prim_material[0] as usize];
+    assert_eq!(m.ambient, Vec3::new(0.1, 0.2, 0.3));
+    assert_eq!(m.shininess, 20.0);
+    let last = &s.materials[*s.prim_material.last().unwrap() as usize];
+    assert_eq!(
+        last.brdf,
+        crate::material::BrdfKind::Phong,
+        "brdf came after the objects"
+    );
+}
+
+#[test]
+fn material_is_captured_at_declaration() {
+    let p = parse_ok(&format!(
+        "{HEADER}diffuse 1 0 0\nsphere 0 0 0 1\ndiffuse 0 1 0\nsphere 3 0 0 1\nsphere 6 0 0 1\n"
+    ));
+    let s = p.builder.build().unwrap();
+    let d: Vec<Vec3> = s
+        .prim_material
+        .iter()
+        .map(|&m| s.materials[m as usize].diffuse)
+        .collect();
+    assert_eq!(d, [Vec3::X, Vec3::Y, Vec3::Y]);
+    assert_eq!(s.materials.len(), 2, "unchanged state shares one material");
+    assert_eq!(s.materials[0].ambient, Vec3::splat(0.2), "default ambient");
+}
+
+#[test]
+fn push_pop_restores_and_nonuniform_scale_makes_ellipsoids() {
+    let p = parse_ok(&format!(
+        "{HEADER}pushTransform\nscale 1 2 1\nsphere 0 0 0 1\npopTransform\nsphere 0 0 0 1\n"
+    ));
+    let s = p.builder.build().unwrap();
+    assert_eq!((s.counts().ellipsoids, s.counts().spheres), (1, 1));
+    assert_eq!(s.spheres[0].radius, 1.0);
+}
+
+#[test]
+fn attenuation_applies_to_later_point_lights_only() {
+    let s = parse_ok(&format!(
+        "{HEADER}point 0 0 0 1 1 1\nattenuation 0 0 1\npoint 0 0 0 1 1 1\n"
+    ))
+    .builder
+    .build()
+    .unwrap();
+    let att: Vec<Vec3> = s
+        .lights
+        .iter()
+        .map(|l| match l {
+            Light::Point { attenuation, .. } => *attenuation,
+            _ => unreachable!(),
+        })
+        .collect();
+    assert_eq!(att, [Vec3::X, Vec3::Z]);
+}
+
+#[test]
+fn vertices_are_reused_under_several_transforms() {
+    let s = parse_ok(&format!(
+        "{HEADER}vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\ntri 0 1 2\ntranslate 0 0 -1\ntri 0 1 2\n"
+    ))
+    .builder
+    .build()
+    .unwrap();
+    assert_eq!(s.triangles[1].p[0], Vec3::new(0.0, 0.0, -1.0));
+    assert_eq!(s.triangles[0].p[0], Vec3::ZERO);
+}
+
+#[test]
+fn trinormal_normals_use_inverse_transpose() {
+    let s = parse_ok(&format!(
+        "{HEADER}vertexnormal 0 0 0 1 1 0\nvertexnormal 0 0 1 1 1 0\nvertexnormal 1 -1 0 1 1 0\n\
+         scale 1 0.5 1\ntrinormal 0 1 2\n"
+    ))
+    .builder
+    .build()
+    .unwrap();
+    let n = s.vertex_normals[0][0];
+    assert!(
+        (n - Vec3::new(1.0, 2.0, 0.0).normalize()).length() < 1e-6,
+        "{n}"
+    );
+}
+
+#[test]
+fn unknown_commands_warn_with_line_or_fail_in_strict_mode() {
+    let text = format!("{HEADER}frobnicate 1 2\n");
+    let p = parse_ok(&text);
+    assert_eq!(p.warnings.len(), 1);
+    assert_eq!(p.warnings[0].line, 3);
+    assert!(p.warnings[0].to_string().starts_with("t.test:3: warning:"));
+    let e = parse("t.test", &text, ParseOptions { strict: true })
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("t.test:3: frobnicate:"), "{e}");
+}
+
+#[test]
+fn error_cases_name_file_line_command_and_expectation() {
+    let cases: &[(&str, &str)] = &[
+        ("size 640\n", "t.test:1: size: expected 2 arguments (width height), got 1"),
+        ("size 640 abc\n", "t.test:1: size: argument 2 `abc` is not an integer"),
+        ("shininess abc\n", "t.test:1: shininess: argument 1 `abc` is not a number"),
+        ("size 0 10\n", "t.test:1: size: argument 1 must be at least 1, got 0"),
+        ("size 10.5 10\n", "t.test:1: size: argument 1 `10.5` is not an integer"),
+        ("\nsphere 0 0 0\n", "t.test:2: sphere: expected 4 arguments (x y z radius), got 3"),
+        ("sphere 0 0 0 -1\n", "t.test:1: sphere: radius must be positive, got -1"),
+        ("sphere 0 0 nan 1\n", "t.test:1: sphere: argument 3 `nan` is not a finite number"),
+        ("sphere 0 0 inf 1\n", "t.test:1: sphere: argument 3 `inf` is not a finite number"),
+        ("sphere 0 0 1e39 1\n", "t.test:1: sphere: argument 3 `1e39` is not a finite number"),
+        ("vertex 0 0 0\ntri 0 0 1\n", "t.test:2: tri: vertex index 1 out of range (1 vertexs declared so far)"),
+        ("vertex 0 0 0\ntri 0 0 -1\n", "t.test:2: tri: vertex index -1 out of range"),
+        ("trinormal 0 0 0\n", "t.test:1: trinormal: vertexnormal index 0 out of range"),
+        ("popTransform\n", "t.test:1: popTransform: transform stack is empty"),
+        ("pushTransform\npopTransform\npopTransform\n", "t.test:3: popTransform: transform stack is empty"),
+        ("pushTransform 1\n", "t.test:1: pushTransform: expected 0 arguments (no arguments), got 1"),
+        ("scale 1 0 1\n", "t.test:1: scale: scale factors must be non-zero"),
+        ("rotate 0 0 0 45\n", "t.test:1: rotate: rotation axis must not be zero"),
+        ("directional 0 0 0 1 1 1\n", "t.test:1: directional: light direction must not be zero"),
+        ("point 0 0 0 -1 1 1\n", "t.test:1: point: colour components must not be negative"),
+        ("attenuation 0 0 0\n", "t.test:1: attenuation: coefficients must be non-negative and not all zero"),
+        ("maxdepth -2\n", "t.test:1: maxdepth: argument 1 must be at least -1, got -2"),
+        ("integrator magic\n", "t.test:1: integrator: argument 1 `magic` must be one of raytracer, analyticdirect, direct, pathtracer"),
+        ("lightstratify maybe\n", "t.test:1: lightstratify: argument 1 `maybe` must be one of off, on"),
+        ("shininess -1\n", "t.test:1: shininess: shininess must not be negative, got -1"),
+        ("gamma 0\n", "t.test:1: gamma: gamma must be positive, got 0"),
+        ("output\n", "t.test:1: output: expected 1 argument (filename), got 0"),
+        ("quadLight 0 0 0 1 0 0 2 0 0 1 1 1\n", "t.test:1: quadLight: the light's edges are parallel"),
+        ("vertexnormal 0 0 0 0 0 0\nvertexnormal 1 0 0 0 0 1\nvertexnormal 0 1 0 0 0 1\ntrinormal 0 1 2\n", "t.test:4: trinormal: vertex normals must not be zero"),
+    ];
+    for (text, want) in cases {
+        let got = err(text);
+        assert!(
+            got.starts_with(want),
+            "for {text:?}\n got: {got}\nwant: {want}"
+        );
+    }
+}
+
+#[test]
+fn degenerate_triangles_are_skipped_with_a_warning() {
+    let p = parse_ok(&format!(
+        "{HEADER}vertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\ntri 0 1 2\n"
+    ));
+    assert_eq!(p.warnings.len(), 1);
+    assert_eq!(p.warnings[0].line, 6);
+    assert_eq!(p.builder.degenerate_triangles(), 1);
+}
+
+#[test]
+fn missing_camera_or_size_is_a_build_error() {
+    let e = load_str("t.test", "size 10 10\n", ParseOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "t.test: the scene has no camera (add a `camera` command)"
+    );
+    let e = load_str(
+        "t.test",
+        "camera 0 0 5 0 0 0 0 1 0 45\n",
+        ParseOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("no image size"));
+    let e = load_str(
+        "t.test",
+        "size 1 1\ncamera 0 0 0 0 0 0 0 1 0 45\n",
+        ParseOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e
+        .to_string()
+        .contains("look-from and look-at are the same point"));
+}
+
+#[test]
+fn invalid_utf8_names_its_line_and_bom_is_accepted() {
+    let e = lexer::decode("t.test", b"size 1 1\n\xff\n")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "t.test:2: (file): the file is not valid UTF-8 text");
+    assert_eq!(
+        lexer::decode("t.test", b"\xEF\xBB\xBFsize 1 1").unwrap(),
+        "size 1 1"
+    );
+}
+
+#[test]
+fn signed_and_dotted_numbers_parse() {
+    let s = parse_ok(&format!(
+        "{HEADER}vertex +1 -.5 .25\nvertex 1. 0 0\nvertex 0 1e0 0\ntri 0 1 2\n"
+    ))
+    .builder
+    .build()
+    .unwrap();
+    assert_eq!(s.triangles[0].p[0], Vec3::new(1.0, -0.5, 0.25));
+}

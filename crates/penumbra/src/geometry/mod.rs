@@ -1,0 +1,35 @@
+//! Geometric primitives and their ray intersection routines.
+//!
+//! Intersection is split in two steps, as in Embree: a routine returns only the parameter `t`
+//! (and barycentrics for triangles); the surface point and normals are computed once, for the
+//! nearest hit, by [`crate::scene::Scene::surface`].
+
+mod sphere;
+mod triangle;
+
+pub use sphere::{Ellipsoid, Sphere};
+pub use triangle::{Triangle, TriangleRay};
+
+/// A primitive's position in the scene: which array and which element.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PrimRef {
+    /// Index into the scene's triangles.
+    Triangle(u32),
+    /// Index into the scene's spheres.
+    Sphere(u32),
+    /// Index into the scene's ellipsoids.
+    Ellipsoid(u32),
+}
+
+/// The nearest hit found along a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Ray parameter of the hit.
+    pub t: f32,
+    /// Index of the primitive in the scene's primitive list.
+    pub prim: u32,
+    /// Barycentric coordinate of vertex 1 (triangles; 0 otherwise).
+    pub u: f32,
+    /// Barycentric coordinate of vertex 2 (triangles; 0 otherwise).
+    pub v: f32,
+}

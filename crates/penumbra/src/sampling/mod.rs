@@ -1,0 +1,5 @@
+//! Random numbers and sample warping.
+
+mod pcg;
+
+pub use pcg::Pcg32;

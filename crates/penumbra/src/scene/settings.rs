@@ -1,0 +1,100 @@
+//! Render settings carried by a scene file (`size`, `maxdepth`, `spp`, `integrator`, ...).
+
+/// The light transport algorithm (`integrator` command).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum IntegratorKind {
+    /// Whitted-style recursive ray tracing with the course's lighting model.
+    #[default]
+    Raytracer,
+    /// Closed-form irradiance from polygonal lights (Arvo).
+    AnalyticDirect,
+    /// Monte Carlo direct lighting from area lights.
+    Direct,
+    /// Monte Carlo path tracing.
+    PathTracer,
+}
+
+impl IntegratorKind {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Raytracer => "raytracer",
+            IntegratorKind::AnalyticDirect => "analyticdirect",
+            IntegratorKind::Direct => "direct",
+            IntegratorKind::PathTracer => "pathtracer",
+        }
+    }
+}
+
+/// Next event estimation mode of the path tracer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NextEventEstimation {
+    /// Lights are found only by hitting them.
+    #[default]
+    Off,
+    /// Lights are sampled explicitly at every vertex.
+    On,
+    /// Light and BRDF samples combined by multiple importance sampling.
+    Mis,
+}
+
+/// Direction sampling of the path tracer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ImportanceSampling {
+    /// Uniform over the hemisphere.
+    #[default]
+    Hemisphere,
+    /// Cosine-weighted.
+    Cosine,
+    /// Proportional to the BRDF.
+    Brdf,
+}
+
+/// Everything a scene file says about how to render it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Maximum recursion depth; -1 means unlimited (bounded by Russian roulette or a weight
+    /// cut-off).
+    pub max_depth: i32,
+    /// Output file name from the `output` command.
+    pub output: String,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Light transport algorithm.
+    pub integrator: IntegratorKind,
+    /// Samples per area light for `direct`.
+    pub light_samples: u32,
+    /// Stratify light samples on a grid.
+    pub light_stratify: bool,
+    /// Path tracer next event estimation.
+    pub nee: NextEventEstimation,
+    /// Path tracer Russian roulette.
+    pub russian_roulette: bool,
+    /// Path tracer direction sampling.
+    pub importance_sampling: ImportanceSampling,
+    /// Output encoding exponent: stored value = c^(1/gamma).
+    pub gamma: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            width: 0,
+            height: 0,
+            max_depth: 5,
+            output: "raytrace.png".to_string(),
+            spp: 1,
+            integrator: IntegratorKind::Raytracer,
+            light_samples: 1,
+            light_stratify: false,
+            nee: NextEventEstimation::Off,
+            russian_roulette: false,
+            importance_sampling: ImportanceSampling::Hemisphere,
+            gamma: 1.0,
+        }
+    }
+}
