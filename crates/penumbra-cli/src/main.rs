@@ -70,7 +70,7 @@ impl Failure {
 impl From<penumbra::Error> for Failure {
     fn from(e: penumbra::Error) -> Self {
         match e {
-            penumbra::Error::Io { .. } | penumbra::Error::Image { .. } => Failure::render(e),
+            penumbra::Error::Write { .. } | penumbra::Error::Image { .. } => Failure::render(e),
             _ => Failure::input(e),
         }
     }

@@ -26,9 +26,17 @@ pub enum Error {
         /// The reason.
         source: BuildError,
     },
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
-    Io {
+    /// An input file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The path involved.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// An output file could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Write {
         /// The path involved.
         path: String,
         /// The OS error.

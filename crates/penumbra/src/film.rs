@@ -63,7 +63,7 @@ pub struct OutputFile {
 impl OutputFile {
     /// Reserves `target` (an existing file there stays untouched until the rename).
     pub fn create(target: &Path) -> Result<OutputFile> {
-        let name = target.file_name().ok_or_else(|| Error::Io {
+        let name = target.file_name().ok_or_else(|| Error::Write {
             path: target.display().to_string(),
             source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
         })?;
@@ -71,7 +71,7 @@ impl OutputFile {
         temp_name.push(name);
         temp_name.push(format!(".{}.tmp", std::process::id()));
         let temp = target.with_file_name(temp_name);
-        let file = File::create(&temp).map_err(|source| Error::Io {
+        let file = File::create(&temp).map_err(|source| Error::Write {
             path: target.display().to_string(),
             source,
         })?;
@@ -90,7 +90,7 @@ impl OutputFile {
     /// Writes `image` as 8-bit PNG and moves it into place.
     pub fn write_png(mut self, image: &Image, gamma: f32) -> Result<()> {
         let path = self.target.display().to_string();
-        let io_err = |source| Error::Io {
+        let io_err = |source| Error::Write {
             path: path.clone(),
             source,
         };

@@ -4,6 +4,8 @@
 //! OpenGL-style lighting model, shadows, mirror reflection), its `.test` scene format, and a
 //! BVH. See `docs/ARCHITECTURE.md` for the shape of the code.
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how we reject NaN along with the out-of-range values: keep it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
 pub mod camera;

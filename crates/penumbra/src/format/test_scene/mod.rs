@@ -45,7 +45,7 @@ pub struct LoadedScene {
 /// Reads, parses and builds a scene file.
 pub fn load(path: &Path, options: ParseOptions) -> Result<LoadedScene> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: name.clone(),
         source,
     })?;
@@ -244,7 +244,7 @@ impl ParserState {
                     let n = t.normal(self.normal_vertices[i].1.as_vec3());
                     n.try_normalize().unwrap_or(Vec3::ZERO)
                 });
-                if normals.iter().any(|n| *n == Vec3::ZERO) {
+                if normals.contains(&Vec3::ZERO) {
                     return Err(l.error("vertex normals must not be zero"));
                 }
                 self.add_triangle(l, p, Some(normals))?;
