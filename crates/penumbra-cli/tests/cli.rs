@@ -54,12 +54,33 @@ fn render_writes_the_output_name_and_reports_speed() {
     let scene = d.file("s.test", GOOD);
     let o = run(bin().arg("render").arg(&scene), &d.0);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(d.0.join("named.png").is_file(), "the scene's output name is used");
+    assert!(
+        d.0.join("named.png").is_file(),
+        "the scene's output name is used"
+    );
     let err = stderr(&o);
-    assert!(err.contains("Mrays/s") && err.contains("rendered 32x24"), "{err}");
-    assert_eq!(d.entries(), ["named.png", "s.test"], "no temporary files left");
+    assert!(
+        err.contains("Mrays/s") && err.contains("rendered 32x24"),
+        "{err}"
+    );
+    assert_eq!(
+        d.entries(),
+        ["named.png", "s.test"],
+        "no temporary files left"
+    );
     // -o overrides, and --threads 1 gives the same bytes.
-    let o = run(bin().args(["render", "s.test", "-o", "other.png", "--threads", "1", "-q"]), &d.0);
+    let o = run(
+        bin().args([
+            "render",
+            "s.test",
+            "-o",
+            "other.png",
+            "--threads",
+            "1",
+            "-q",
+        ]),
+        &d.0,
+    );
     assert!(o.status.success());
     assert!(o.stderr.is_empty(), "-q prints nothing");
     let a = std::fs::read(d.0.join("named.png")).unwrap();
@@ -75,7 +96,10 @@ fn parse_errors_exit_1_with_one_line_and_write_nothing() {
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("bad.test:7: tri: vertex index 0 out of range"), "{err}");
+    assert!(
+        err.contains("bad.test:7: tri: vertex index 0 out of range"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"));
     assert_eq!(d.entries(), ["bad.test"], "no output file on error");
 }
@@ -98,10 +122,19 @@ fn missing_scene_and_bad_arguments_are_reported() {
 fn unwritable_output_fails_before_rendering() {
     let d = TempDir::new("unwritable");
     let scene = d.file("s.test", GOOD);
-    let o = run(bin().arg("render").arg(&scene).args(["-o", "/nonexistent-dir/out.png"]), &d.0);
+    let o = run(
+        bin()
+            .arg("render")
+            .arg(&scene)
+            .args(["-o", "/nonexistent-dir/out.png"]),
+        &d.0,
+    );
     assert_eq!(o.status.code(), Some(3));
     let err = stderr(&o);
-    assert!(err.contains("/nonexistent-dir/out.png") && !err.contains("rendered"), "{err}");
+    assert!(
+        err.contains("/nonexistent-dir/out.png") && !err.contains("rendered"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -131,7 +164,13 @@ fn info_lists_counts_bounds_and_settings() {
     let o = run(bin().arg("info").arg(&scene), &d.0);
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
-    for want in ["image       32 x 24", "output      named.png", "1 spheres", "lights      1 (1 point)", "bounds      [-1.0000, -1.0000, -1.0000] - [1.0000, 1.0000, 1.0000]"] {
+    for want in [
+        "image       32 x 24",
+        "output      named.png",
+        "1 spheres",
+        "lights      1 (1 point)",
+        "bounds      [-1.0000, -1.0000, -1.0000] - [1.0000, 1.0000, 1.0000]",
+    ] {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
     assert!(d.entries() == ["s.test"], "info writes nothing");

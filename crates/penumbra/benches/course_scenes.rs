@@ -8,7 +8,9 @@ use penumbra::{render, RenderOptions};
 use std::path::PathBuf;
 
 fn course(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes/course/hw1").join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/scenes/course/hw1")
+        .join(name);
     if p.is_file() {
         Some(p)
     } else {

@@ -6,11 +6,15 @@ use penumbra::format::test_scene::{load_str, ParseOptions};
 use penumbra::{render, Image, RenderOptions, Scene};
 
 fn scene(text: &str) -> Scene {
-    load_str("test.test", text, ParseOptions { strict: true }).unwrap().scene
+    load_str("test.test", text, ParseOptions { strict: true })
+        .unwrap()
+        .scene
 }
 
 fn image(s: &Scene) -> Image {
-    render(s, &RenderOptions::default(), &|_, _| {}, None).unwrap().0
+    render(s, &RenderOptions::default(), &|_, _| {}, None)
+        .unwrap()
+        .0
 }
 
 /// Camera basis and pixel-centre ray as the format defines them, in f64.
@@ -32,7 +36,16 @@ impl RefCamera {
         let v = w.cross(u);
         let ty = (fovy.to_radians() / 2.0).tan();
         let (wf, hf) = (width as f64, height as f64);
-        RefCamera { eye, u, v, w, tx: ty * wf / hf, ty, width: wf, height: hf }
+        RefCamera {
+            eye,
+            u,
+            v,
+            w,
+            tx: ty * wf / hf,
+            ty,
+            width: wf,
+            height: hf,
+        }
     }
 
     fn dir(&self, col: u32, row: u32) -> DVec3 {
@@ -65,7 +78,14 @@ fn plane_scene(z: f64, light: DVec3, atten: [f64; 3], extra: &str) -> String {
 fn check_diffuse_plane(z: f64, light: DVec3, atten: [f64; 3], tol: f64) {
     let s = scene(&plane_scene(z, light, atten, ""));
     let img = image(&s);
-    let cam = RefCamera::new(DVec3::new(0.2, 0.1, z + 5.0), DVec3::new(0.0, 0.0, z), DVec3::Y, 60.0, 64, 48);
+    let cam = RefCamera::new(
+        DVec3::new(0.2, 0.1, z + 5.0),
+        DVec3::new(0.0, 0.0, z),
+        DVec3::Y,
+        60.0,
+        64,
+        48,
+    );
     let (d_mat, l_col) = (DVec3::new(0.8, 0.6, 0.4), DVec3::new(1.0, 0.9, 0.8));
     let mut worst = 0.0f64;
     for row in 0..48 {
@@ -78,12 +98,18 @@ fn check_diffuse_plane(z: f64, light: DVec3, atten: [f64; 3], tol: f64) {
             let cos = (to.z / d).max(0.0);
             let want = d_mat * l_col * cos / (atten[0] + atten[1] * d + atten[2] * d * d);
             let got = img.get(col, row).as_dvec3();
-            assert!(got.min_element() > 0.0, "black (acne) pixel at ({col},{row}), plane z={z}");
+            assert!(
+                got.min_element() > 0.0,
+                "black (acne) pixel at ({col},{row}), plane z={z}"
+            );
             let err = ((got - want).abs() / want.max(DVec3::splat(1e-3))).max_element();
             worst = worst.max(err);
         }
     }
-    assert!(worst < tol, "plane z={z}: worst relative error {worst} (tolerance {tol})");
+    assert!(
+        worst < tol,
+        "plane z={z}: worst relative error {worst} (tolerance {tol})"
+    );
 }
 
 #[test]
@@ -100,7 +126,12 @@ fn lit_plane_far_from_origin_has_no_acne() {
     // against the light's height of 0.5 above the plane.
     for z in [-1000.0f64, 1000.0, 20000.0] {
         let position_error = 4.0 * z.abs() * f32::EPSILON as f64 / 0.5;
-        check_diffuse_plane(z, DVec3::new(30.0, 0.0, z + 0.5), [1.0, 0.0, 0.0], 2e-4 + position_error);
+        check_diffuse_plane(
+            z,
+            DVec3::new(30.0, 0.0, z + 0.5),
+            [1.0, 0.0, 0.0],
+            2e-4 + position_error,
+        );
     }
 }
 
@@ -108,7 +139,11 @@ fn lit_plane_far_from_origin_has_no_acne() {
 fn lit_spheres_have_no_acne_where_facing_the_light() {
     // A sphere lit by a directional light from the camera side: every pixel on it has
     // N.L > 0 and must be lit (no self-shadowing speckles); ellipsoids too.
-    for transform in ["", "scale 1 0.5 2\n", "translate 300 -200 100\nrotate 1 1 0 30\nscale 3 1 1\n"] {
+    for transform in [
+        "",
+        "scale 1 0.5 2\n",
+        "translate 300 -200 100\nrotate 1 1 0 30\nscale 3 1 1\n",
+    ] {
         let text = format!(
             "size 80 80\ncamera 0 0 10 0 0 0 0 1 0 40\ndirectional 0 0 1 1 1 1\n\
              ambient 0 0 0\ndiffuse 1 1 1\npushTransform\n{transform}popTransform\n\
@@ -116,7 +151,10 @@ fn lit_spheres_have_no_acne_where_facing_the_light() {
         );
         // Re-aim the camera at the object's centre when it is moved.
         let text = if transform.starts_with("translate") {
-            text.replace("camera 0 0 10 0 0 0 0 1 0 40", "camera 300 -200 130 300 -200 100 0 1 0 20")
+            text.replace(
+                "camera 0 0 10 0 0 0 0 1 0 40",
+                "camera 300 -200 130 300 -200 100 0 1 0 20",
+            )
         } else {
             text
         };
@@ -129,7 +167,10 @@ fn lit_spheres_have_no_acne_where_facing_the_light() {
                 if let Some(hit) = s.intersect(&ray) {
                     let si = s.surface(&ray, &hit);
                     if si.ns.z > 0.05 {
-                        assert!(img.get(col, row).x > 0.0, "acne at ({col},{row}) [{transform}]");
+                        assert!(
+                            img.get(col, row).x > 0.0,
+                            "acne at ({col},{row}) [{transform}]"
+                        );
                         lit += 1;
                     }
                 }
@@ -155,9 +196,19 @@ fn sphere_silhouette_covers_the_predicted_pixel_count() {
     // Pixel-centre sampling of a disc: the count differs from the area by at most the pixels
     // the boundary crosses (about its perimeter), much less on average.
     let tolerance = 2.0 * std::f64::consts::PI * radius_px * 0.1;
-    assert!((covered - area).abs() < tolerance, "covered {covered}, predicted {area:.1}");
+    assert!(
+        (covered - area).abs() < tolerance,
+        "covered {covered}, predicted {area:.1}"
+    );
     // And exactly: the pixels whose centre ray lies inside the cone.
-    let cam = RefCamera::new(DVec3::new(0.0, 0.0, dist), DVec3::ZERO, DVec3::Y, fovy, n, n);
+    let cam = RefCamera::new(
+        DVec3::new(0.0, 0.0, dist),
+        DVec3::ZERO,
+        DVec3::Y,
+        fovy,
+        n,
+        n,
+    );
     let mut exact = 0;
     for row in 0..n {
         for col in 0..n {
@@ -173,7 +224,12 @@ fn sphere_silhouette_covers_the_predicted_pixel_count() {
 fn shadow_blocks_point_light_and_only_ambient_remains() {
     let text = format!(
         "{}ambient 0.1 0.1 0.1\ndiffuse 0 0 0\nsphere 0 0 1 0.5\n",
-        plane_scene(0.0, DVec3::new(0.0, 0.0, 3.0), [1.0, 0.0, 0.0], "ambient 0.05 0.05 0.05\n")
+        plane_scene(
+            0.0,
+            DVec3::new(0.0, 0.0, 3.0),
+            [1.0, 0.0, 0.0],
+            "ambient 0.05 0.05 0.05\n"
+        )
     )
     .replace("camera 0.2 0.1 5", "camera 0.2 0.1 5");
     let s = scene(&text);
@@ -184,13 +240,20 @@ fn shadow_blocks_point_light_and_only_ambient_remains() {
     for row in 0..48 {
         for col in 0..64 {
             let ray = s.camera.ray(col as f32 + 0.5, row as f32 + 0.5);
-            let Some(hit) = s.intersect(&ray) else { continue };
+            let Some(hit) = s.intersect(&ray) else {
+                continue;
+            };
             let si = s.surface(&ray, &hit);
             let on_plane = si.p.z.abs() < 1e-3;
             // Under the sphere's shadow cone from the light at (0,0,3): radius at z=0 is
             // 0.5 * 3 / sqrt(2^2 - 0.25) ~ 0.756.
             if on_plane && si.p.truncate().length() < 0.7 {
-                assert!((img.get(col, row) - glam::Vec3::splat(0.05)).abs().max_element() < 1e-6);
+                assert!(
+                    (img.get(col, row) - glam::Vec3::splat(0.05))
+                        .abs()
+                        .max_element()
+                        < 1e-6
+                );
                 checked += 1;
             }
             if on_plane && si.p.truncate().length() > 0.85 {
@@ -222,7 +285,11 @@ fn mirror_reflection_is_weighted_by_specular_and_limited_by_maxdepth() {
                   tri 0 1 2\ntri 0 2 3\ntranslate 0 0 2\ntri 0 2 1\ntri 0 3 2\n";
     let img = image(&scene(&format!("maxdepth 3\n{facing}")));
     let want = 0.25 * (1.0 + 0.5 + 0.25 + 0.125);
-    assert!((img.pixels[5].x - want).abs() < 1e-6, "{} vs {want}", img.pixels[5].x);
+    assert!(
+        (img.pixels[5].x - want).abs() < 1e-6,
+        "{} vs {want}",
+        img.pixels[5].x
+    );
 }
 
 #[test]

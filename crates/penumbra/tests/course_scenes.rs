@@ -21,7 +21,10 @@ fn course_dir() -> Option<PathBuf> {
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!("skipped: course scenes not found at {} (the shared/ folder is absent)", dir.display());
+        eprintln!(
+            "skipped: course scenes not found at {} (the shared/ folder is absent)",
+            dir.display()
+        );
         None
     }
 }
@@ -73,13 +76,18 @@ fn hw1_scenes_render_and_match_references() {
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         let loaded = load(&path, ParseOptions { strict: true })
             .unwrap_or_else(|e| panic!("{name} must parse in strict mode: {e}"));
-        let (img, stats) = render(&loaded.scene, &RenderOptions::default(), &|_, _| {}, None).unwrap();
+        let (img, stats) =
+            render(&loaded.scene, &RenderOptions::default(), &|_, _| {}, None).unwrap();
         assert!(stats.rays >= (img.width * img.height) as u64);
         let means = block_means(&img, loaded.scene.settings.gamma);
         let _ = writeln!(
             written,
             "{name} {}",
-            means.iter().map(|m| format!("{m:.4}")).collect::<Vec<_>>().join(" ")
+            means
+                .iter()
+                .map(|m| format!("{m:.4}"))
+                .collect::<Vec<_>>()
+                .join(" ")
         );
         if bless {
             continue;
@@ -88,7 +96,11 @@ fn hw1_scenes_render_and_match_references() {
             .lines()
             .find(|l| l.split_whitespace().next() == Some(name.as_str()))
             .unwrap_or_else(|| panic!("no reference for {name}: run with PENUMBRA_BLESS=1"));
-        let want: Vec<f32> = line.split_whitespace().skip(1).map(|t| t.parse().unwrap()).collect();
+        let want: Vec<f32> = line
+            .split_whitespace()
+            .skip(1)
+            .map(|t| t.parse().unwrap())
+            .collect();
         assert_eq!(want.len(), means.len());
         for (i, (g, w)) in means.iter().zip(&want).enumerate() {
             let (block, channel) = (i / 3, i % 3);
@@ -109,13 +121,22 @@ fn hw1_scenes_render_and_match_references() {
 fn image_is_identical_for_any_thread_count_and_tile_size() {
     let Some(dir) = course_dir() else { return };
     for name in ["scene5.test", "scene6.test"] {
-        let scene = load(&dir.join(name), ParseOptions::default()).unwrap().scene;
+        let scene = load(&dir.join(name), ParseOptions::default())
+            .unwrap()
+            .scene;
         let run = |threads, tile_size| {
-            let opts = RenderOptions { threads: Some(threads), tile_size, ..Default::default() };
+            let opts = RenderOptions {
+                threads: Some(threads),
+                tile_size,
+                ..Default::default()
+            };
             render(&scene, &opts, &|_, _| {}, None).unwrap().0
         };
         let reference = run(1, 16);
         assert!(run(2, 16) == reference, "{name}: 2 threads differ from 1");
-        assert!(run(2, 7) == reference, "{name}: tile size changes the image");
+        assert!(
+            run(2, 7) == reference,
+            "{name}: tile size changes the image"
+        );
     }
 }

@@ -55,10 +55,7 @@ impl Bvh {
             })
             .collect();
         let mut indices: Vec<u32> = (0..bounds.len() as u32)
-            .filter(|&i| {
-                let b = &bounds[i as usize];
-                !b.is_empty() && b.min.is_finite() && b.max.is_finite()
-            })
+            .filter(|&i| super::valid_bounds(&bounds[i as usize]))
             .collect();
         let mut nodes = Vec::with_capacity(2 * indices.len().max(1));
         if indices.is_empty() {

@@ -1,5 +1,21 @@
-//! Acceleration structures over a scene's primitives.
+//! Acceleration structures over a set of primitives known only by their bounds.
+//!
+//! Every structure has the same shape: `build(&[Aabb])`, then `closest(ray, test)` and
+//! `any(ray, test)`, where `test(prim, t_max)` intersects one primitive. The closure keeps
+//! the structures independent of what they index (triangles, spheres, instances) while the
+//! per-primitive test still inlines into the traversal.
 
+pub mod brute;
 pub mod bvh;
 
+pub use brute::BruteForce;
 pub use bvh::Bvh;
+
+use crate::math::Aabb;
+
+/// Bounds that a structure can hold: non-empty and finite. Others are left out (nothing can
+/// hit them).
+#[inline]
+pub fn valid_bounds(b: &Aabb) -> bool {
+    !b.is_empty() && b.min.is_finite() && b.max.is_finite()
+}
