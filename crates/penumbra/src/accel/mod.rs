@@ -7,6 +7,9 @@
 
 pub mod brute;
 pub mod bvh;
+pub mod grid;
+pub mod kdtree;
+pub mod octree;
 
 pub use brute::BruteForce;
 pub use bvh::Bvh;

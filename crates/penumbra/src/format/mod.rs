@@ -1,5 +1,8 @@
 //! Scene and mesh file parsers. Each turns a file into [`crate::scene::SceneBuilder`] calls.
 
+pub mod mesh;
+pub mod obj;
+pub mod ply;
 pub mod test_scene;
 
 /// A non-fatal problem found while reading a file (unknown command, skipped geometry).
