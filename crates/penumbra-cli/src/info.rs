@@ -17,13 +17,10 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
     println!("maxdepth    {}", st.max_depth);
     println!("spp         {}", st.spp);
     println!(
-        "primitives  {} ({} triangles, {} with vertex normals; {} spheres; {} ellipsoids)",
-        s.primitive_count(),
-        c.triangles,
-        c.smooth_triangles,
-        c.spheres,
-        c.ellipsoids
+        "primitives  {} triangles stored ({} drawn, {} with vertex normals), {} spheres, {} ellipsoids",
+        c.triangles, c.instanced_triangles, c.smooth_triangles, c.spheres, c.ellipsoids
     );
+    println!("objects     {} ({} mesh instances, {} meshes)", s.objects.len(), c.instances, s.meshes.len());
     let mut kinds: Vec<(&str, usize)> = Vec::new();
     for l in &s.lights {
         match kinds.iter_mut().find(|(k, _)| *k == l.kind_name()) {
@@ -42,7 +39,7 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
             b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
         );
     }
-    println!("bvh nodes   {}", s.bvh_node_count());
+    println!("accel       {} (top level {} bytes)", st.accel.name(), s.accel_bytes());
     if !loaded.warnings.is_empty() {
         println!("warnings    {}", loaded.warnings.len());
     }

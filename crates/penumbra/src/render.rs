@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::film::Image;
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, TraceContext};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
 use crate::scene::Scene;
@@ -138,13 +138,13 @@ pub fn render_tile(
     seed: u64,
 ) -> (Vec<Vec3>, u64) {
     let w = scene.settings.width as u64;
-    let mut rays = 0u64;
+    let mut ctx = TraceContext::new(scene);
     let mut pixels = Vec::with_capacity(((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize);
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
             let value = if spp == 1 {
                 let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5);
-                integrator.radiance(scene, &ray, &mut rays)
+                integrator.radiance(scene, &ray, &mut ctx)
             } else {
                 let mut rng = Pcg32::new(seed, y as u64 * w + x as u64);
                 let mut sum = Vec3::ZERO;
@@ -152,14 +152,14 @@ pub fn render_tile(
                     let ray = scene
                         .camera
                         .ray(x as f32 + rng.next_f32(), y as f32 + rng.next_f32());
-                    sum += integrator.radiance(scene, &ray, &mut rays);
+                    sum += integrator.radiance(scene, &ray, &mut ctx);
                 }
                 sum / spp as f32
             };
             pixels.push(value);
         }
     }
-    (pixels, rays)
+    (pixels, ctx.rays)
 }
 
 #[cfg(test)]

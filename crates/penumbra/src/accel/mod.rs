@@ -7,12 +7,21 @@
 
 pub mod brute;
 pub mod bvh;
+#[cfg(test)]
+mod conformance;
 pub mod grid;
 pub mod kdtree;
+mod kind;
 pub mod octree;
+pub mod wide;
 
 pub use brute::BruteForce;
 pub use bvh::Bvh;
+pub use grid::UniformGrid;
+pub use kdtree::KdTree;
+pub use kind::{AccelKind, Accelerator};
+pub use octree::Octree;
+pub use wide::WideBvh;
 
 use crate::math::Aabb;
 

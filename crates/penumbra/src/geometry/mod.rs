@@ -4,11 +4,18 @@
 //! (and barycentrics for triangles); the surface point and normals are computed once, for the
 //! nearest hit, by [`crate::scene::Scene::surface`].
 
+mod mesh;
+mod mesh_accel;
+pub mod procedural;
 mod sphere;
 mod triangle;
+mod triangle4;
 
+pub use mesh::{MeshBvh, TriangleMesh};
+pub use mesh_accel::MeshAccel;
 pub use sphere::{Ellipsoid, Sphere};
 pub use triangle::{Triangle, TriangleRay};
+pub use triangle4::Triangle4;
 
 /// A primitive's position in the scene: which array and which element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

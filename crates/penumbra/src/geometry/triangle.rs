@@ -15,13 +15,13 @@ const _: () = assert!(std::mem::size_of::<Triangle>() == 36);
 /// ray never slips through the shared edge of two triangles.
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRay {
-    origin: Vec3,
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    pub(crate) origin: Vec3,
+    pub(crate) kx: usize,
+    pub(crate) ky: usize,
+    pub(crate) kz: usize,
+    pub(crate) sx: f32,
+    pub(crate) sy: f32,
+    pub(crate) sz: f32,
 }
 
 impl TriangleRay {
@@ -102,14 +102,12 @@ impl Triangle {
         let az = pre.sz * a[kz];
         let bz = pre.sz * b[kz];
         let cz = pre.sz * c[kz];
-        let t_scaled = u * az + v * bz + w * cz;
-        let inv_det = 1.0 / det;
-        let t = t_scaled * inv_det;
+        let t = (u * az + v * bz + w * cz) / det;
         if !(t > t_min && t < t_max) {
             return None;
         }
         // u weighs p0, v weighs p1, w weighs p2.
-        Some((t, v * inv_det, w * inv_det))
+        Some((t, v / det, w / det))
     }
 }
 

@@ -21,6 +21,7 @@ impl Integrator {
         match scene.settings.integrator {
             IntegratorKind::Raytracer => Ok(Integrator::Whitted(WhittedIntegrator::new(
                 scene.settings.max_depth,
+                scene.settings.min_weight,
             ))),
             other => Err(Error::Unsupported(format!(
                 "integrator `{}` is not implemented yet (only `raytracer` is)",
@@ -29,11 +30,52 @@ impl Integrator {
         }
     }
 
-    /// Radiance arriving along `ray`; `rays` counts every ray traced.
+    /// Radiance arriving along `ray`.
     #[inline]
-    pub fn radiance(&self, scene: &Scene, ray: &Ray, rays: &mut u64) -> Vec3 {
+    pub fn radiance(&self, scene: &Scene, ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
         match self {
-            Integrator::Whitted(w) => w.radiance(scene, ray, rays),
+            Integrator::Whitted(w) => w.radiance(scene, ray, ctx),
         }
+    }
+}
+
+/// Per-thread state of tracing: ray counts and the shadow cache.
+#[derive(Clone, Debug)]
+pub struct TraceContext {
+    /// Rays traced so far.
+    pub rays: u64,
+    /// Per light: the (object, primitive) that last blocked a shadow ray toward it, tested
+    /// first next time (neighbouring shadow rays are usually blocked by the same thing).
+    shadow_cache: Vec<Option<(u32, u32)>>,
+    use_cache: bool,
+}
+
+impl TraceContext {
+    /// A context for `scene` (with its shadow cache on or off as the settings say).
+    pub fn new(scene: &Scene) -> Self {
+        TraceContext {
+            rays: 0,
+            shadow_cache: vec![None; scene.lights.len()],
+            use_cache: scene.settings.shadow_cache,
+        }
+    }
+
+    /// Whether the shadow ray toward light `light` is blocked, using and updating the cache.
+    #[inline]
+    pub fn shadowed(&mut self, scene: &Scene, ray: &Ray, light: usize) -> bool {
+        self.rays += 1;
+        if !self.use_cache {
+            return scene.occluded(ray);
+        }
+        if let Some((object, prim)) = self.shadow_cache[light] {
+            if scene.prim_occludes(ray, object, prim) {
+                return true;
+            }
+        }
+        let found = scene.occluder(ray);
+        if found.is_some() {
+            self.shadow_cache[light] = found;
+        }
+        found.is_some()
     }
 }

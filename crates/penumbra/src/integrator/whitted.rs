@@ -1,3 +1,4 @@
+use super::TraceContext;
 use crate::light::Light;
 use crate::math::{offset_ray_origin, Ray, Vec3};
 use crate::scene::Scene;
@@ -12,6 +13,8 @@ use crate::scene::Scene;
 pub struct WhittedIntegrator {
     /// Mirror bounces after the primary hit.
     max_bounces: u32,
+    /// Adaptive depth control: paths whose weight falls below this stop.
+    min_weight: f32,
 }
 
 /// `maxdepth -1` means unlimited; a path whose weight is not yet zero after this many mirror
@@ -19,24 +22,21 @@ pub struct WhittedIntegrator {
 const UNLIMITED_BOUNCES: u32 = 1024;
 
 impl WhittedIntegrator {
-    /// `max_depth` as in the scene file: mirror bounces, -1 for unlimited.
-    pub fn new(max_depth: i32) -> Self {
-        let max_bounces = if max_depth < 0 {
-            UNLIMITED_BOUNCES
-        } else {
-            max_depth as u32
-        };
-        WhittedIntegrator { max_bounces }
+    /// `max_depth` as in the scene file (mirror bounces, -1 for unlimited) and the adaptive
+    /// depth threshold (0: off).
+    pub fn new(max_depth: i32, min_weight: f32) -> Self {
+        let max_bounces = if max_depth < 0 { UNLIMITED_BOUNCES } else { max_depth as u32 };
+        WhittedIntegrator { max_bounces, min_weight }
     }
 
-    /// Radiance along `ray`; `rays` counts primary, shadow and reflection rays.
-    pub fn radiance(&self, scene: &Scene, ray: &Ray, rays: &mut u64) -> Vec3 {
+    /// Radiance along `ray`; `ctx` counts primary, shadow and reflection rays.
+    pub fn radiance(&self, scene: &Scene, ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
         let mut total = Vec3::ZERO;
         let mut weight = Vec3::ONE;
         let mut ray = *ray;
         let mut depth = 0;
         loop {
-            *rays += 1;
+            ctx.rays += 1;
             let Some(hit) = scene.intersect(&ray) else {
                 break;
             };
@@ -50,7 +50,7 @@ impl WhittedIntegrator {
                 (si.ng, si.ns)
             };
             let mut local = m.ambient + m.emission;
-            for light in &scene.lights {
+            for (index, light) in scene.lights.iter().enumerate() {
                 let (l, color, shadow) = match *light {
                     Light::Point {
                         position,
@@ -73,8 +73,7 @@ impl WhittedIntegrator {
                     // Area lights belong to the Monte Carlo integrators.
                     Light::Quad { .. } => continue,
                 };
-                *rays += 1;
-                if scene.occluded(&shadow) {
+                if ctx.shadowed(scene, &shadow, index) {
                     continue;
                 }
                 let h = (l + wo).normalize_or_zero();
@@ -84,7 +83,7 @@ impl WhittedIntegrator {
             }
             total += weight * local;
             weight *= m.specular;
-            if depth >= self.max_bounces || weight == Vec3::ZERO {
+            if depth >= self.max_bounces || weight.max_element() <= self.min_weight {
                 break;
             }
             depth += 1;

@@ -1,10 +1,12 @@
+use super::object::{Object, Shape, SharedMesh};
 use super::{RenderSettings, Scene};
-use crate::accel::Bvh;
+use crate::accel::Accelerator;
 use crate::camera::{CameraError, PinholeCamera};
-use crate::geometry::{Ellipsoid, PrimRef, Sphere, Triangle};
+use crate::geometry::{Ellipsoid, Sphere, Triangle, TriangleMesh};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Aabb, Transform, Vec3};
+use rayon::prelude::*;
 
 /// Why a scene could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -27,6 +29,9 @@ pub enum BuildError {
     /// A light with negative colour or radiance.
     #[error("light colour must not be negative")]
     NegativeLight,
+    /// A mesh index that does not exist.
+    #[error("mesh {0} does not exist")]
+    NoSuchMesh(u32),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -46,20 +51,16 @@ pub struct SceneBuilder {
     camera: Option<CameraSpec>,
     lights: Vec<Light>,
     materials: Vec<Material>,
-    prims: Vec<PrimRef>,
-    prim_material: Vec<u32>,
-    triangles: Vec<Triangle>,
-    triangle_normals: Vec<u32>,
-    vertex_normals: Vec<[Vec3; 3]>,
-    spheres: Vec<Sphere>,
-    ellipsoids: Vec<Ellipsoid>,
+    /// World-space triangles declared one by one (the course's `tri`), gathered in one mesh.
+    loose: TriangleMesh,
+    loose_material: Vec<u32>,
+    meshes: Vec<(TriangleMesh, Vec<u32>, String)>,
+    objects: Vec<Object>,
     degenerate: usize,
 }
 
 fn finite(v: Vec3, what: &'static str) -> Result<(), BuildError> {
-    v.is_finite()
-        .then_some(())
-        .ok_or(BuildError::NotFinite(what))
+    v.is_finite().then_some(()).ok_or(BuildError::NotFinite(what))
 }
 
 impl SceneBuilder {
@@ -77,12 +78,7 @@ impl SceneBuilder {
 
     /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known).
     pub fn camera(&mut self, from: Vec3, at: Vec3, up: Vec3, fovy_degrees: f32) {
-        self.camera = Some(CameraSpec {
-            from,
-            at,
-            up,
-            fovy: fovy_degrees,
-        });
+        self.camera = Some(CameraSpec { from, at, up, fovy: fovy_degrees });
     }
 
     /// Registers a material and returns its index; consecutive objects with the same material
@@ -107,24 +103,11 @@ impl SceneBuilder {
             return Err(BuildError::BadRadius(radius));
         }
         // Similarity transforms keep it a sphere: cheaper and more precise to intersect.
-        let prim = match to_world.uniform_scale() {
-            Some(s) => {
-                let world = Sphere {
-                    center: to_world.point(center),
-                    radius: radius * s,
-                };
-                self.spheres.push(world);
-                PrimRef::Sphere(self.spheres.len() as u32 - 1)
-            }
-            None => {
-                self.ellipsoids.push(Ellipsoid {
-                    sphere: Sphere { center, radius },
-                    to_world: *to_world,
-                });
-                PrimRef::Ellipsoid(self.ellipsoids.len() as u32 - 1)
-            }
+        let shape = match to_world.uniform_scale() {
+            Some(s) => Shape::Sphere(Sphere { center: to_world.point(center), radius: radius * s }),
+            None => Shape::Ellipsoid(Ellipsoid { sphere: Sphere { center, radius }, to_world: *to_world }),
         };
-        self.push_prim(prim, material);
+        self.objects.push(Object { shape, material });
         Ok(())
     }
 
@@ -139,45 +122,59 @@ impl SceneBuilder {
         for v in p {
             finite(v, "vertex")?;
         }
-        let tri = Triangle { p };
-        if tri.is_degenerate() {
+        if (Triangle { p }).is_degenerate() {
             self.degenerate += 1;
             return Ok(false);
         }
-        let normal_index = match normals {
+        let m = &mut self.loose;
+        let base = m.positions.len() as u32;
+        m.positions.extend_from_slice(&p);
+        m.indices.push([base, base + 1, base + 2]);
+        match normals {
             Some(n) => {
                 for v in n {
                     finite(v, "vertex normal")?;
                 }
-                self.vertex_normals.push(n);
-                self.vertex_normals.len() as u32 - 1
+                // Earlier flat triangles get the flat marker once the first normals appear.
+                m.normal_indices.resize(m.indices.len() - 1, [u32::MAX; 3]);
+                let nb = m.normals.len() as u32;
+                m.normals.extend_from_slice(&n);
+                m.normal_indices.push([nb, nb + 1, nb + 2]);
             }
-            None => u32::MAX,
-        };
-        self.triangles.push(tri);
-        self.triangle_normals.push(normal_index);
-        self.push_prim(PrimRef::Triangle(self.triangles.len() as u32 - 1), material);
+            None if !m.normal_indices.is_empty() => m.normal_indices.push([u32::MAX; 3]),
+            None => {}
+        }
+        self.loose_material.push(material);
         Ok(true)
+    }
+
+    /// Adds a shared mesh (to be placed by [`SceneBuilder::instance`]). `triangle_material`
+    /// is empty or holds a material index (or `u32::MAX` for the instance's) per triangle.
+    pub fn mesh(&mut self, mesh: TriangleMesh, triangle_material: Vec<u32>, name: &str) -> u32 {
+        self.meshes.push((mesh, triangle_material, name.to_string()));
+        self.meshes.len() as u32 - 1
+    }
+
+    /// Places mesh `mesh` under `to_world` with `material` for triangles without their own.
+    pub fn instance(&mut self, mesh: u32, to_world: &Transform, material: u32) -> Result<(), BuildError> {
+        if mesh as usize >= self.meshes.len() {
+            return Err(BuildError::NoSuchMesh(mesh));
+        }
+        let to_world = (*to_world != Transform::IDENTITY).then_some(*to_world);
+        // The loose-triangle mesh takes index 0 at build time.
+        self.objects.push(Object { shape: Shape::Mesh { mesh: mesh + 1, to_world }, material });
+        Ok(())
     }
 
     /// Adds a light.
     pub fn light(&mut self, light: Light) -> Result<(), BuildError> {
         let (color, geometry) = match light {
-            Light::Point {
-                position,
-                color,
-                attenuation,
-            } => {
+            Light::Point { position, color, attenuation } => {
                 finite(attenuation, "attenuation")?;
                 (color, position)
             }
             Light::Directional { direction, color } => (color, direction),
-            Light::Quad {
-                corner,
-                edge_ab,
-                edge_ac,
-                radiance,
-            } => {
+            Light::Quad { corner, edge_ab, edge_ac, radiance } => {
                 finite(edge_ab, "light edge")?;
                 finite(edge_ac, "light edge")?;
                 (radiance, corner)
@@ -197,12 +194,8 @@ impl SceneBuilder {
         self.degenerate
     }
 
-    fn push_prim(&mut self, prim: PrimRef, material: u32) {
-        self.prims.push(prim);
-        self.prim_material.push(material);
-    }
-
-    /// Validates the camera and builds the acceleration structure.
+    /// Validates the camera and builds the acceleration structures (mesh structures lazily
+    /// unless `settings.lazy_build` is off).
     pub fn build(mut self) -> Result<Scene, BuildError> {
         if !self.size_set {
             return Err(BuildError::NoSize);
@@ -220,29 +213,33 @@ impl SceneBuilder {
         if self.materials.is_empty() {
             self.materials.push(Material::default());
         }
-        let bounds: Vec<Aabb> = self
-            .prims
-            .iter()
-            .map(|p| match *p {
-                PrimRef::Triangle(i) => self.triangles[i as usize].bounds(),
-                PrimRef::Sphere(i) => self.spheres[i as usize].bounds(),
-                PrimRef::Ellipsoid(i) => self.ellipsoids[i as usize].bounds(),
-            })
-            .collect();
-        let bvh = Bvh::build(&bounds);
+        let kind = self.settings.accel;
+        let mut meshes = vec![SharedMesh::new(
+            std::mem::take(&mut self.loose),
+            std::mem::take(&mut self.loose_material),
+            "scene triangles".to_string(),
+            kind,
+        )];
+        meshes.extend(self.meshes.into_iter().map(|(m, tm, name)| SharedMesh::new(m, tm, name, kind)));
+        let mut objects = self.objects;
+        if !meshes[0].mesh.is_empty() {
+            objects.push(Object { shape: Shape::Mesh { mesh: 0, to_world: None }, material: 0 });
+        }
+        if !self.settings.lazy_build {
+            meshes.par_iter().for_each(|m| {
+                m.accel();
+            });
+        }
+        let bounds: Vec<Aabb> = objects.iter().map(|o| o.bounds(&meshes)).collect();
+        let top = Accelerator::build(kind, &bounds);
         Ok(Scene {
             camera,
             settings: self.settings,
             lights: self.lights,
             materials: self.materials,
-            prims: self.prims,
-            prim_material: self.prim_material,
-            triangles: self.triangles,
-            triangle_normals: self.triangle_normals,
-            vertex_normals: self.vertex_normals,
-            spheres: self.spheres,
-            ellipsoids: self.ellipsoids,
-            bvh,
+            meshes,
+            objects,
+            top,
         })
     }
 }

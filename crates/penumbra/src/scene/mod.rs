@@ -1,17 +1,36 @@
 //! The built, immutable scene and the builder that is the only way to make one.
+//!
+//! Two levels: the scene's objects (spheres, ellipsoids, mesh instances) under one top-level
+//! structure, and each shared mesh under its own, built on first use.
 
 mod builder;
+mod object;
 mod settings;
 
 pub use builder::{BuildError, SceneBuilder};
+pub use object::{Object, Shape, SharedMesh};
 pub use settings::{ImportanceSampling, IntegratorKind, NextEventEstimation, RenderSettings};
 
-use crate::accel::Bvh;
+use crate::accel::Accelerator;
 use crate::camera::PinholeCamera;
-use crate::geometry::{Ellipsoid, Hit, PrimRef, Sphere, Triangle, TriangleRay};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Aabb, Ray, Vec3};
+
+/// The nearest hit in a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneHit {
+    /// Ray parameter.
+    pub t: f32,
+    /// Index into the scene's objects.
+    pub object: u32,
+    /// Primitive within the object (triangle of a mesh; 0 for analytic shapes).
+    pub prim: u32,
+    /// Barycentric coordinate of the second vertex (triangles).
+    pub u: f32,
+    /// Barycentric coordinate of the third vertex (triangles).
+    pub v: f32,
+}
 
 /// What shading needs to know about the nearest hit.
 #[derive(Clone, Copy, Debug)]
@@ -26,7 +45,7 @@ pub struct SurfaceInteraction {
     pub material: u32,
 }
 
-/// A scene ready to render: geometry with its acceleration structure, lights, camera and
+/// A scene ready to render: geometry with its acceleration structures, lights, camera and
 /// settings. Immutable and `Sync`, shared by all render threads.
 #[derive(Debug)]
 pub struct Scene {
@@ -36,140 +55,137 @@ pub struct Scene {
     pub settings: RenderSettings,
     /// Lights in world space.
     pub lights: Vec<Light>,
-    /// Materials, indexed by primitive.
+    /// Materials referenced by objects and triangles.
     pub materials: Vec<Material>,
-    pub(crate) prims: Vec<PrimRef>,
-    pub(crate) prim_material: Vec<u32>,
-    pub(crate) triangles: Vec<Triangle>,
-    /// Per triangle: index into `vertex_normals`, or `u32::MAX` for a flat triangle.
-    pub(crate) triangle_normals: Vec<u32>,
-    pub(crate) vertex_normals: Vec<[Vec3; 3]>,
-    pub(crate) spheres: Vec<Sphere>,
-    pub(crate) ellipsoids: Vec<Ellipsoid>,
-    pub(crate) bvh: Bvh,
+    /// Meshes shared by instances.
+    pub meshes: Vec<SharedMesh>,
+    /// Top-level items.
+    pub objects: Vec<Object>,
+    top: Accelerator,
 }
 
 /// Primitive counts for reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct PrimitiveCounts {
-    /// Triangles (after skipping degenerate ones).
+    /// Triangles stored (each shared mesh once).
     pub triangles: usize,
-    /// Triangles with interpolated vertex normals.
+    /// Triangles drawn (counting every instance).
+    pub instanced_triangles: usize,
+    /// Triangles with interpolated vertex normals (stored).
     pub smooth_triangles: usize,
     /// Spheres under similarity transforms.
     pub spheres: usize,
     /// Spheres under general affine transforms.
     pub ellipsoids: usize,
+    /// Mesh instances.
+    pub instances: usize,
 }
 
 impl Scene {
     /// Nearest hit along `ray` within its range.
     #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let tri_ray = TriangleRay::new(ray);
-        self.bvh
-            .closest(ray, |p, t_max| self.intersect_prim(p, ray, &tri_ray, t_max))
-            .map(|(prim, t, (u, v))| Hit { t, prim, u, v })
+    pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
+        self.top
+            .closest(ray, |o, t_max| self.objects[o as usize].intersect(&self.meshes, ray, t_max).map(|h| (h.t, h)))
+            .map(|(object, t, h)| SceneHit { t, object, prim: h.prim, u: h.u, v: h.v })
     }
 
     /// True when anything blocks `ray` within its range (any-hit: stops at the first).
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        let tri_ray = TriangleRay::new(ray);
-        self.bvh.any(ray, |p, t_max| {
-            self.intersect_prim(p, ray, &tri_ray, t_max).is_some()
-        })
+        self.occluder(ray).is_some()
     }
 
+    /// Some (object, primitive) blocking `ray` within its range.
     #[inline]
-    fn intersect_prim(
-        &self,
-        prim: u32,
-        ray: &Ray,
-        tri_ray: &TriangleRay,
-        t_max: f32,
-    ) -> Option<(f32, (f32, f32))> {
-        match self.prims[prim as usize] {
-            PrimRef::Triangle(i) => self.triangles[i as usize]
-                .intersect(tri_ray, ray.t_min, t_max)
-                .map(|(t, u, v)| (t, (u, v))),
-            PrimRef::Sphere(i) => self.spheres[i as usize]
-                .intersect(&Ray { t_max, ..*ray })
-                .map(|t| (t, (0.0, 0.0))),
-            PrimRef::Ellipsoid(i) => self.ellipsoids[i as usize]
-                .intersect(&Ray { t_max, ..*ray })
-                .map(|t| (t, (0.0, 0.0))),
-        }
+    pub fn occluder(&self, ray: &Ray) -> Option<(u32, u32)> {
+        let mut found = None;
+        self.top.any(ray, |o, t_max| {
+            let r = Ray { t_max, ..*ray };
+            match self.objects[o as usize].occluder(&self.meshes, &r) {
+                Some(p) => {
+                    found = Some((o, p));
+                    true
+                }
+                None => false,
+            }
+        });
+        found
+    }
+
+    /// True when primitive `prim` of `object` blocks `ray`: a shadow cache's quick test.
+    #[inline]
+    pub fn prim_occludes(&self, ray: &Ray, object: u32, prim: u32) -> bool {
+        self.objects[object as usize].prim_occludes(&self.meshes, ray, prim)
     }
 
     /// Surface point, normals and material of a hit returned by [`Scene::intersect`].
-    pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
-        let material = self.prim_material[hit.prim as usize];
-        let (p, ng, ns) = match self.prims[hit.prim as usize] {
-            PrimRef::Triangle(i) => {
-                let tri = &self.triangles[i as usize];
+    pub fn surface(&self, ray: &Ray, hit: &SceneHit) -> SurfaceInteraction {
+        let obj = &self.objects[hit.object as usize];
+        match &obj.shape {
+            Shape::Sphere(s) => {
+                let (p, n) = s.surface(ray, hit.t);
+                SurfaceInteraction { p, ng: n, ns: n, material: obj.material }
+            }
+            Shape::Ellipsoid(e) => {
+                let (p, n) = e.surface(ray, hit.t);
+                SurfaceInteraction { p, ng: n, ns: n, material: obj.material }
+            }
+            Shape::Mesh { mesh, to_world } => {
+                let m = &self.meshes[*mesh as usize];
+                let tri = m.mesh.triangle(hit.prim);
                 let w0 = 1.0 - hit.u - hit.v;
                 let p = tri.p[0] * w0 + tri.p[1] * hit.u + tri.p[2] * hit.v;
-                let ng = tri.normal().normalize();
-                let ns = match self.triangle_normals[i as usize] {
-                    u32::MAX => ng,
-                    k => {
-                        let n = &self.vertex_normals[k as usize];
-                        let s = n[0] * w0 + n[1] * hit.u + n[2] * hit.v;
-                        // Interpolated normals can cancel out; fall back to the face.
-                        let s = s.try_normalize().unwrap_or(ng);
-                        if s.dot(ng) < 0.0 {
-                            -s
-                        } else {
-                            s
-                        }
-                    }
+                let ng = tri.normal();
+                let ns = m.mesh.shading_normal(hit.prim, hit.u, hit.v);
+                let (p, ng, ns) = match to_world {
+                    None => (p, ng, ns),
+                    Some(t) => (t.point(p), t.normal(ng), ns.map(|n| t.normal(n))),
                 };
-                (p, ng, ns)
+                let ng = ng.normalize();
+                let ns = match ns.and_then(|n| n.try_normalize()) {
+                    // Keep the shading normal on the geometric side.
+                    Some(n) if n.dot(ng) < 0.0 => -n,
+                    Some(n) => n,
+                    None => ng,
+                };
+                let material = match m.triangle_material.get(hit.prim as usize) {
+                    Some(&k) if k != u32::MAX => k,
+                    _ => obj.material,
+                };
+                SurfaceInteraction { p, ng, ns, material }
             }
-            PrimRef::Sphere(i) => {
-                let (p, n) = self.spheres[i as usize].surface(ray, hit.t);
-                (p, n, n)
-            }
-            PrimRef::Ellipsoid(i) => {
-                let (p, n) = self.ellipsoids[i as usize].surface(ray, hit.t);
-                (p, n, n)
-            }
-        };
-        SurfaceInteraction {
-            p,
-            ng,
-            ns,
-            material,
         }
     }
 
     /// Bounds of all geometry.
     pub fn bounds(&self) -> Aabb {
-        self.bvh.bounds()
+        self.top.bounds()
     }
 
     /// How many primitives of each kind the scene holds.
     pub fn counts(&self) -> PrimitiveCounts {
-        PrimitiveCounts {
-            triangles: self.triangles.len(),
-            smooth_triangles: self
-                .triangle_normals
-                .iter()
-                .filter(|&&k| k != u32::MAX)
-                .count(),
-            spheres: self.spheres.len(),
-            ellipsoids: self.ellipsoids.len(),
+        let mut c = PrimitiveCounts::default();
+        for m in &self.meshes {
+            c.triangles += m.mesh.len();
+            c.smooth_triangles += m.mesh.normal_indices.iter().filter(|n| n[0] != u32::MAX).count();
         }
+        for o in &self.objects {
+            match o.shape {
+                Shape::Sphere(_) => c.spheres += 1,
+                Shape::Ellipsoid(_) => c.ellipsoids += 1,
+                Shape::Mesh { mesh, to_world } => {
+                    c.instanced_triangles += self.meshes[mesh as usize].mesh.len();
+                    c.instances += to_world.is_some() as usize;
+                }
+            }
+        }
+        c
     }
 
-    /// Total number of primitives.
-    pub fn primitive_count(&self) -> usize {
-        self.prims.len()
-    }
-
-    /// Number of BVH nodes (for reports).
-    pub fn bvh_node_count(&self) -> usize {
-        self.bvh.nodes.len()
+    /// Heap bytes of the acceleration structures built so far.
+    pub fn accel_bytes(&self) -> usize {
+        self.top.memory_bytes()
+            + self.meshes.iter().filter(|m| m.is_built()).map(|m| m.accel().memory_bytes()).sum::<usize>()
     }
 }

@@ -78,6 +78,15 @@ pub struct RenderSettings {
     pub importance_sampling: ImportanceSampling,
     /// Output encoding exponent: stored value = c^(1/gamma).
     pub gamma: f32,
+    /// Acceleration structure for the scene and its meshes (`accel`).
+    pub accel: crate::accel::AccelKind,
+    /// Build mesh structures on first use instead of before rendering (`lazybuild`).
+    pub lazy_build: bool,
+    /// Test each light's last occluder first (`shadowcache`).
+    pub shadow_cache: bool,
+    /// Adaptive depth control: stop recursion when a ray's weight falls below this
+    /// (`adaptivedepth`); 0 disables it.
+    pub min_weight: f32,
 }
 
 impl Default for RenderSettings {
@@ -95,6 +104,10 @@ impl Default for RenderSettings {
             russian_roulette: false,
             importance_sampling: ImportanceSampling::Hemisphere,
             gamma: 1.0,
+            accel: crate::accel::AccelKind::Bvh,
+            lazy_build: true,
+            shadow_cache: true,
+            min_weight: 0.0,
         }
     }
 }

@@ -5,6 +5,7 @@
 //! when they are declared.
 
 mod lexer;
+mod meshes;
 
 use super::Warning;
 use crate::error::{Error, Result};
@@ -88,6 +89,10 @@ pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
 
 struct ParserState {
     file: String,
+    /// Directory that relative mesh paths are resolved against.
+    dir: std::path::PathBuf,
+    /// Meshes loaded so far, by path: a file placed many times is read and stored once.
+    mesh_cache: std::collections::HashMap<std::path::PathBuf, u32>,
     builder: SceneBuilder,
     warnings: Vec<Warning>,
     stack: Vec<DMat4>,
@@ -103,6 +108,8 @@ impl ParserState {
     fn new(file: &str) -> Self {
         ParserState {
             file: file.to_string(),
+            dir: Path::new(file).parent().map(Path::to_path_buf).unwrap_or_default(),
+            mesh_cache: Default::default(),
             builder: SceneBuilder::new(),
             warnings: Vec::new(),
             stack: vec![DMat4::IDENTITY],
@@ -422,6 +429,31 @@ impl ParserState {
                     return Err(l.error(format!("gamma must be positive, got {g}")));
                 }
                 self.builder.settings.gamma = g;
+            }
+            "accel" => {
+                l.expect_args("bvh|kdtree|grid|octree|none")?;
+                let names = crate::accel::AccelKind::ALL.map(crate::accel::AccelKind::name);
+                self.builder.settings.accel = crate::accel::AccelKind::ALL[l.keyword(0, &names)?];
+            }
+            "lazybuild" => {
+                l.expect_args("on|off")?;
+                self.builder.settings.lazy_build = l.keyword(0, &["off", "on"])? == 1;
+            }
+            "shadowcache" => {
+                l.expect_args("on|off")?;
+                self.builder.settings.shadow_cache = l.keyword(0, &["off", "on"])? == 1;
+            }
+            "adaptivedepth" => {
+                l.expect_args("min_weight")?;
+                let w = l.f32(0)?;
+                if !(0.0..1.0).contains(&w) {
+                    return Err(l.error(format!("min_weight must be in [0, 1), got {w}")));
+                }
+                self.builder.settings.min_weight = w;
+            }
+            "mesh" => {
+                l.expect_args("filename")?;
+                self.mesh_command(l)?;
             }
             other => {
                 if options.strict {

@@ -1,4 +1,26 @@
 use super::*;
+use crate::geometry::{Sphere, Triangle};
+use crate::scene::Shape;
+
+fn tris(s: &Scene) -> Vec<Triangle> {
+    let m = &s.meshes[0].mesh;
+    (0..m.len() as u32).map(|i| m.triangle(i)).collect()
+}
+
+fn spheres(s: &Scene) -> Vec<Sphere> {
+    s.objects
+        .iter()
+        .filter_map(|o| match o.shape {
+            Shape::Sphere(sp) => Some(sp),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Materials of the analytic objects, in declaration order.
+fn object_materials(s: &Scene) -> Vec<u32> {
+    s.objects.iter().filter(|o| !matches!(o.shape, Shape::Mesh { .. })).map(|o| o.material).collect()
+}
 
 fn parse_ok(text: &str) -> Parsed {
     parse("t.test", text, ParseOptions::default()).unwrap()
@@ -57,14 +79,14 @@ fn every_course_command_is_accepted() {
     }
     // The triangle was transformed: T * R * S applied to (1,0,0) -> S: (2,0,0), R: (0,2,0),
     // T: (1,2,0).
-    assert!((s.triangles[0].p[1] - Vec3::new(1.0, 2.0, 0.0)).length() < 1e-5);
+    assert!((tris(&s)[0].p[1] - Vec3::new(1.0, 2.0, 0.0)).length() < 1e-5);
     // The sphere: centre (1,0,0) and radius 2 under a similarity.
-    assert!((s.spheres[0].center - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);
-    assert!((s.spheres[0].radius - 2.0).abs() < 1e-6);
-    let m = &s.materials[s.prim_material[0] as usize];
+    assert!((spheres(&s)[0].center - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);
+    assert!((spheres(&s)[0].radius - 2.0).abs() < 1e-6);
+    let m = &s.materials[s.meshes[0].triangle_material[0] as usize];
     assert_eq!(m.ambient, Vec3::new(0.1, 0.2, 0.3));
     assert_eq!(m.shininess, 20.0);
-    let last = &s.materials[*s.prim_material.last().unwrap() as usize];
+    let last = &s.materials[*object_materials(&s).last().unwrap() as usize];
     assert_eq!(
         last.brdf,
         crate::material::BrdfKind::Phong,
@@ -78,11 +100,7 @@ fn material_is_captured_at_declaration() {
         "{HEADER}diffuse 1 0 0\nsphere 0 0 0 1\ndiffuse 0 1 0\nsphere 3 0 0 1\nsphere 6 0 0 1\n"
     ));
     let s = p.builder.build().unwrap();
-    let d: Vec<Vec3> = s
-        .prim_material
-        .iter()
-        .map(|&m| s.materials[m as usize].diffuse)
-        .collect();
+    let d: Vec<Vec3> = object_materials(&s).iter().map(|&m| s.materials[m as usize].diffuse).collect();
     assert_eq!(d, [Vec3::X, Vec3::Y, Vec3::Y]);
     assert_eq!(s.materials.len(), 2, "unchanged state shares one material");
     assert_eq!(s.materials[0].ambient, Vec3::splat(0.2), "default ambient");
@@ -95,7 +113,7 @@ fn push_pop_restores_and_nonuniform_scale_makes_ellipsoids() {
     ));
     let s = p.builder.build().unwrap();
     assert_eq!((s.counts().ellipsoids, s.counts().spheres), (1, 1));
-    assert_eq!(s.spheres[0].radius, 1.0);
+    assert_eq!(spheres(&s)[0].radius, 1.0);
 }
 
 #[test]
@@ -125,8 +143,8 @@ fn vertices_are_reused_under_several_transforms() {
     .builder
     .build()
     .unwrap();
-    assert_eq!(s.triangles[1].p[0], Vec3::new(0.0, 0.0, -1.0));
-    assert_eq!(s.triangles[0].p[0], Vec3::ZERO);
+    assert_eq!(tris(&s)[1].p[0], Vec3::new(0.0, 0.0, -1.0));
+    assert_eq!(tris(&s)[0].p[0], Vec3::ZERO);
 }
 
 #[test]
@@ -138,7 +156,7 @@ fn trinormal_normals_use_inverse_transpose() {
     .builder
     .build()
     .unwrap();
-    let n = s.vertex_normals[0][0];
+    let n = s.meshes[0].mesh.normals[0];
     assert!(
         (n - Vec3::new(1.0, 2.0, 0.0).normalize()).length() < 1e-6,
         "{n}"
@@ -255,5 +273,5 @@ fn signed_and_dotted_numbers_parse() {
     .builder
     .build()
     .unwrap();
-    assert_eq!(s.triangles[0].p[0], Vec3::new(1.0, -0.5, 0.25));
+    assert_eq!(tris(&s)[0].p[0], Vec3::new(1.0, -0.5, 0.25));
 }

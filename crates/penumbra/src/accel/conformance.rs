@@ -1,0 +1,502 @@
+//! Test harness shared by the kd-tree, grid and octree tests: builds each structure and
+//! [`BruteForce`] over the same triangles and checks that every query agrees.
+//!
+//! Agreement is exact: the same nearest t to the bit, the same primitive or, on an exact tie
+//! in t, one whose own t is that t, and the same `any` answer. Scenes are seeded
+//! ([`Pcg32`]), so a failure names a reproducible ray.
+
+use super::BruteForce;
+use crate::geometry::{Triangle, TriangleRay};
+use crate::math::{Aabb, Ray, Vec3};
+use crate::sampling::Pcg32;
+
+/// The interface every structure shares, so that one harness checks them all.
+pub(crate) trait Accel {
+    fn build(bounds: &[Aabb]) -> Self;
+    fn bounds(&self) -> Aabb;
+    fn closest<H: Copy>(
+        &self,
+        ray: &Ray,
+        test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+    ) -> Option<(u32, f32, H)>;
+    fn any(&self, ray: &Ray, test: impl FnMut(u32, f32) -> bool) -> bool;
+    fn memory_bytes(&self) -> usize;
+}
+
+macro_rules! impl_accel {
+    ($($t:ty),*) => {$(
+        impl Accel for $t {
+            fn build(bounds: &[Aabb]) -> Self {
+                <$t>::build(bounds)
+            }
+            fn bounds(&self) -> Aabb {
+                <$t>::bounds(self)
+            }
+            fn closest<H: Copy>(
+                &self,
+                ray: &Ray,
+                test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+            ) -> Option<(u32, f32, H)> {
+                <$t>::closest(self, ray, test)
+            }
+            fn any(&self, ray: &Ray, test: impl FnMut(u32, f32) -> bool) -> bool {
+                <$t>::any(self, ray, test)
+            }
+            fn memory_bytes(&self) -> usize {
+                <$t>::memory_bytes(self)
+            }
+        }
+    )*};
+}
+
+impl_accel!(
+    super::kdtree::KdTree,
+    super::grid::UniformGrid,
+    super::octree::Octree
+);
+
+fn rand3(rng: &mut Pcg32) -> Vec3 {
+    Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32())
+}
+
+fn bounds_of(tris: &[Triangle]) -> Vec<Aabb> {
+    tris.iter().map(Triangle::bounds).collect()
+}
+
+/// Bounds of a whole scene, thickened so that flat scenes still give a region for origins.
+fn scene_box(tris: &[Triangle]) -> Aabb {
+    let b = tris.iter().fold(Aabb::EMPTY, |a, t| a.union(&t.bounds()));
+    let pad = Vec3::splat(0.05 * b.diagonal().max_element());
+    Aabb::from_points(b.min - pad, b.max + pad)
+}
+
+/// `n` triangles with vertices within `size` of centres uniform in `[0, extent]^3`.
+pub(crate) fn soup(rng: &mut Pcg32, n: usize, size: f32, extent: f32) -> Vec<Triangle> {
+    (0..n)
+        .map(|_| {
+            let c = rand3(rng) * extent;
+            Triangle {
+                p: [0; 3].map(|_| c + (rand3(rng) * 2.0 - 1.0) * size),
+            }
+        })
+        .collect()
+}
+
+/// A closed mesh: an octahedron with each face cut into `n * n` triangles, pushed onto the
+/// unit sphere and displaced radially by a product of sines. Vertices are computed from their
+/// integer lattice position, so neighbouring faces share them exactly.
+pub(crate) fn bumpy_sphere(n: u32) -> Vec<Triangle> {
+    let vertex = |p: Vec3| {
+        let s = p.normalize();
+        s * (1.0 + 0.15 * (5.0 * s.x).sin() * (4.0 * s.y).sin() * (3.0 * s.z + 1.0).sin())
+    };
+    let mut tris = Vec::new();
+    for sx in [-1.0f32, 1.0] {
+        for sy in [-1.0f32, 1.0] {
+            for sz in [-1.0f32, 1.0] {
+                // Lattice point (i, j) of the face with corners sx X, sy Y, sz Z.
+                let at = |i: u32, j: u32| {
+                    let k = n - i - j;
+                    vertex(Vec3::new(sx * i as f32, sy * j as f32, sz * k as f32))
+                };
+                for i in 0..n {
+                    for j in 0..n - i {
+                        tris.push(Triangle {
+                            p: [at(i, j), at(i + 1, j), at(i, j + 1)],
+                        });
+                        if i + j + 1 < n {
+                            tris.push(Triangle {
+                                p: [at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)],
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    tris
+}
+
+/// Degenerate layouts, each with its name: everything in one plane; coincident copies; one
+/// huge triangle through many small ones; axis-aligned squares on the planes where grid cells
+/// and octree children meet; and long slivers.
+/// Each comes with the region that rays start from.
+pub(crate) fn degenerate_scenes(rng: &mut Pcg32) -> Vec<(&'static str, Vec<Triangle>, Aabb)> {
+    let flat = |t: Vec<Triangle>, z: f32| -> Vec<Triangle> {
+        t.into_iter()
+            .map(|t| Triangle {
+                p: t.p.map(|p| Vec3::new(p.x, p.y, z)),
+            })
+            .collect()
+    };
+    let one_plane = flat(soup(rng, 600, 0.15, 1.0), 0.375);
+    let base = Triangle {
+        p: [
+            Vec3::ZERO,
+            Vec3::new(1.0, 0.2, 0.3),
+            Vec3::new(0.1, 1.0, 0.6),
+        ],
+    };
+    let mut coincident = vec![base; 300];
+    coincident.extend(soup(rng, 40, 0.3, 1.0));
+    coincident.extend(vec![
+        Triangle {
+            p: [
+                Vec3::new(0.5, 0.0, 0.0),
+                Vec3::new(0.5, 1.0, 0.0),
+                Vec3::new(0.5, 0.0, 1.0)
+            ],
+        };
+        100
+    ]);
+    let mut huge = soup(rng, 800, 0.05, 1.0);
+    huge.insert(
+        400,
+        Triangle {
+            p: [
+                Vec3::new(-1e3, -1e3, 0.5),
+                Vec3::new(1e3, -1e3, 0.52),
+                Vec3::new(0.0, 1e3, 0.48),
+            ],
+        },
+    );
+    let mut squares = Vec::new();
+    for k in 0..=4 {
+        let z = k as f32 / 4.0;
+        for i in 0..8 {
+            for j in 0..8 {
+                let (x, y) = (i as f32 / 8.0, j as f32 / 8.0);
+                let q = [(0.0, 0.0), (0.125, 0.0), (0.125, 0.125), (0.0, 0.125)]
+                    .map(|(dx, dy)| Vec3::new(x + dx, y + dy, z));
+                squares.push(Triangle {
+                    p: [q[0], q[1], q[2]],
+                });
+                squares.push(Triangle {
+                    p: [q[0], q[2], q[3]],
+                });
+            }
+        }
+    }
+    let slivers = (0..300)
+        .map(|_| {
+            let a = rand3(rng);
+            let d = (rand3(rng) - 0.5) * 2.0;
+            Triangle {
+                p: [a, a + d, a + d * 0.5 + (rand3(rng) - 0.5) * 1e-3],
+            }
+        })
+        .collect();
+    let unit = Aabb::from_points(Vec3::splat(-0.5), Vec3::splat(1.5));
+    vec![
+        ("one plane", one_plane, unit),
+        ("coincident", coincident, unit),
+        ("huge over small", huge, unit),
+        ("grid-aligned squares", squares, unit),
+        ("slivers", slivers, unit),
+    ]
+}
+
+/// Rays for `tris`: aimed at random points on random triangles from inside and around the
+/// scene, random directions from inside, axis-parallel rays, directions with one or two zero
+/// components, and all of these with some finite `t_max`, some short of the target. Origins
+/// lie in `region` scaled about its centre by 0.9 or 2.
+pub(crate) fn rays(rng: &mut Pcg32, tris: &[Triangle], region: Aabb, count: usize) -> Vec<Ray> {
+    let c = region.center();
+    let half = region.diagonal() * 0.5;
+    let point_in = |rng: &mut Pcg32, scale: f32| c + (rand3(rng) * 2.0 - 1.0) * half * scale;
+    let on_triangle = |rng: &mut Pcg32| {
+        let t = tris[(rng.next_u32() as usize) % tris.len()];
+        let (mut u, mut v) = (rng.next_f32(), rng.next_f32());
+        if u + v > 1.0 {
+            (u, v) = (1.0 - u, 1.0 - v);
+        }
+        t.p[0] + (t.p[1] - t.p[0]) * u + (t.p[2] - t.p[0]) * v
+    };
+    (0..count)
+        .map(|i| {
+            let kind = i % 8;
+            let o = point_in(rng, if kind < 3 { 2.0 } else { 0.9 });
+            let target = on_triangle(rng);
+            let mut dir = match kind {
+                0..=3 => target - o,
+                4 => rand3(rng) * 2.0 - 1.0,
+                5 => [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z]
+                    [(rng.next_u32() % 6) as usize],
+                _ => {
+                    // Zero one or two components of the aimed direction.
+                    let mut d = target - o;
+                    let a = (rng.next_u32() % 3) as usize;
+                    d[a] = 0.0;
+                    if kind == 7 {
+                        d[(a + 1) % 3] = 0.0;
+                    }
+                    d
+                }
+            };
+            if dir == Vec3::ZERO {
+                dir = Vec3::Z;
+            }
+            // Unnormalised directions: the structures must not assume unit length.
+            dir *= 0.5 + 2.0 * rng.next_f32();
+            let mut ray = Ray::new(o, dir);
+            if rng.next_u32() % 4 == 0 {
+                // Around the aimed distance: often just short of the target, often beyond.
+                let t_aim = (target - o).length() / dir.length();
+                ray.t_max = t_aim * (0.3 + 1.4 * rng.next_f32());
+            }
+            ray
+        })
+        .collect()
+}
+
+/// What a run of [`check`] saw, to make sure the rays were meaningful.
+#[derive(Debug, Default)]
+pub(crate) struct Seen {
+    pub rays: usize,
+    pub hits: usize,
+}
+
+/// Builds `A` and brute force over `tris` and asserts they agree on every ray.
+pub(crate) fn check<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) -> Seen {
+    let bounds = bounds_of(tris);
+    let brute = BruteForce::build(&bounds);
+    let acc = A::build(&bounds);
+    assert_eq!(acc.bounds(), brute.bounds(), "{name}: bounds");
+    let mut seen = Seen::default();
+    for (i, ray) in rays.iter().enumerate() {
+        let pre = TriangleRay::new(ray);
+        let isect = |p: u32, t_max: f32| {
+            tris[p as usize]
+                .intersect(&pre, ray.t_min, t_max)
+                .map(|(t, u, v)| (t, (u, v)))
+        };
+        let want = brute.closest(ray, isect);
+        let got = acc.closest(ray, isect);
+        match (want, got) {
+            (None, None) => {}
+            (Some((wp, wt, _)), Some((gp, gt, _))) => {
+                assert!(
+                    gt == wt,
+                    "{name}: ray {i} {ray:?}: t {gt} (prim {gp}), want {wt} (prim {wp})"
+                );
+                if gp != wp {
+                    let own = isect(gp, ray.t_max).map(|h| h.0);
+                    assert_eq!(
+                        own,
+                        Some(wt),
+                        "{name}: ray {i}: tie prim {gp} has another t"
+                    );
+                }
+                seen.hits += 1;
+            }
+            _ => panic!("{name}: ray {i} {ray:?}: got {got:?}, want {want:?}"),
+        }
+        let want_any = brute.any(ray, |p, t_max| isect(p, t_max).is_some());
+        let got_any = acc.any(ray, |p, t_max| isect(p, t_max).is_some());
+        assert_eq!(got_any, want_any, "{name}: ray {i} {ray:?}: any");
+        seen.rays += 1;
+    }
+    seen
+}
+
+/// Random soups: sparse, dense, and large triangles far from the origin, with few misses.
+pub(crate) fn random_soups<A: Accel>() {
+    let mut rng = Pcg32::new(11, 1);
+    for (n, size, extent, offset) in [
+        (1usize, 0.3f32, 1.0f32, 0.0f32),
+        (7, 0.3, 1.0, 0.0),
+        (300, 0.05, 1.0, 0.0),
+        (1500, 0.1, 2.0, -1.0),
+        (800, 0.5, 1.0, 0.0),
+        (600, 0.01, 1.0, 1e4),
+    ] {
+        let mut tris = soup(&mut rng, n, size, extent);
+        for t in &mut tris {
+            t.p = t.p.map(|p| p + offset);
+        }
+        let rays = rays(&mut rng, &tris, scene_box(&tris), 1200);
+        let seen = check::<A>(&format!("soup {n}"), &tris, &rays);
+        assert!(
+            seen.hits * 4 > seen.rays,
+            "soup {n}: only {} hits",
+            seen.hits
+        );
+    }
+}
+
+/// The closed mesh: every ray from inside must hit, and agree.
+pub(crate) fn closed_mesh<A: Accel>() {
+    let mut rng = Pcg32::new(5, 2);
+    let tris = bumpy_sphere(14);
+    let mut rays = rays(&mut rng, &tris, scene_box(&tris), 1500);
+    // From well inside, in every direction: a closed mesh is always hit.
+    rays.extend((0..300).map(|_| Ray::new((rand3(&mut rng) - 0.5) * 0.6, rand3(&mut rng) - 0.5)));
+    let seen = check::<A>("sphere", &tris, &rays);
+    assert!(seen.hits >= 300 && seen.hits * 2 > seen.rays, "{seen:?}");
+}
+
+/// Degenerate layouts (see [`degenerate_scenes`]).
+pub(crate) fn degenerate_layouts<A: Accel>() {
+    let mut rng = Pcg32::new(17, 3);
+    for (name, tris, region) in degenerate_scenes(&mut rng) {
+        let rays = rays(&mut rng, &tris, region, 1000);
+        let seen = check::<A>(name, &tris, &rays);
+        assert!(seen.hits * 5 > seen.rays, "{name}: {seen:?}");
+    }
+}
+
+/// Empty input, invalid bounds, a single primitive, a zero direction, huge coordinates.
+pub(crate) fn edge_cases<A: Accel>() {
+    let ray = Ray::new(Vec3::new(0.2, 0.2, -1.0), Vec3::Z);
+    let empty = A::build(&[]);
+    assert!(empty.bounds().is_empty());
+    assert!(empty.closest(&ray, |_, _| Some((1.0, ()))).is_none());
+    assert!(!empty.any(&ray, |_, _| true));
+
+    // Only primitive 3 has valid bounds: nothing else may be tested.
+    let nan = Aabb {
+        min: Vec3::splat(f32::NAN),
+        max: Vec3::ONE,
+    };
+    let inf = Aabb::from_points(Vec3::ZERO, Vec3::splat(f32::INFINITY));
+    let one = Aabb::from_points(Vec3::ZERO, Vec3::ONE);
+    let acc = A::build(&[Aabb::EMPTY, nan, inf, one]);
+    assert_eq!(acc.bounds(), one);
+    let hit = acc.closest(&ray, |p, t_max| {
+        assert_eq!(p, 3);
+        (1.0 < t_max).then_some((1.0, 'x'))
+    });
+    assert_eq!(hit, Some((3, 1.0, 'x')));
+    assert!(acc.any(&ray, |p, _| p == 3));
+    assert!(!acc.any(&Ray::segment(ray.origin, ray.dir, 0.5), |_, _| false));
+
+    let mut rng = Pcg32::new(23, 4);
+    let tris = soup(&mut rng, 50, 0.2, 1.0);
+    let mut odd = vec![
+        Ray::new(Vec3::splat(0.5), Vec3::ZERO),
+        Ray::new(Vec3::splat(0.5), Vec3::new(0.0, 0.0, -0.0)),
+        Ray::new(Vec3::splat(0.5), Vec3::new(1e-30, 0.0, 1e-38)),
+        Ray::new(Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.0, 1e-39)),
+        Ray::segment(Vec3::splat(0.5), Vec3::ONE, 0.0),
+        Ray::new(Vec3::splat(1e30), -Vec3::ONE),
+    ];
+    odd.extend((0..50).map(|_| Ray::new(rand3(&mut rng) * 1e3, rand3(&mut rng) - 0.5)));
+    check::<A>("edge rays", &tris, &odd);
+
+    // Huge coordinates: must not panic (the triangle test itself overflows here).
+    for s in [1e18f32, 1e30, 3e38] {
+        let big: Vec<Triangle> = soup(&mut rng, 40, 0.4, 1.0)
+            .into_iter()
+            .map(|t| Triangle {
+                p: t.p.map(|p| (p - 0.5) * s),
+            })
+            .collect();
+        let bounds = bounds_of(&big);
+        let acc = A::build(&bounds);
+        for _ in 0..40 {
+            let ray = Ray::new((rand3(&mut rng) - 0.5) * s, rand3(&mut rng) - 0.5);
+            let pre = TriangleRay::new(&ray);
+            let isect = |p: u32, t_max: f32| {
+                big[p as usize]
+                    .intersect(&pre, ray.t_min, t_max)
+                    .map(|h| (h.0, ()))
+            };
+            acc.closest(&ray, isect);
+            acc.any(&ray, |p, t| isect(p, t).is_some());
+        }
+    }
+    // Large but sane coordinates agree exactly.
+    let far: Vec<Triangle> = soup(&mut rng, 200, 0.02, 1.0)
+        .into_iter()
+        .map(|t| Triangle {
+            p: t.p.map(|p| p * 1e6 - 3e6),
+        })
+        .collect();
+    let rays = rays(&mut rng, &far, scene_box(&far), 300);
+    check::<A>("far and large", &far, &rays);
+}
+
+/// With fewer primitives than mailbox slots no primitive may be tested twice in one query.
+pub(crate) fn no_repeated_tests<A: Accel>() {
+    let mut rng = Pcg32::new(29, 5);
+    // Large triangles, so each spans many cells.
+    let tris = soup(&mut rng, 60, 0.6, 1.0);
+    let acc = A::build(&bounds_of(&tris));
+    for ray in rays(&mut rng, &tris, scene_box(&tris), 500) {
+        let pre = TriangleRay::new(&ray);
+        let mut count = [0u8; 64];
+        acc.closest(&ray, |p, t_max| {
+            count[p as usize] += 1;
+            tris[p as usize]
+                .intersect(&pre, ray.t_min, t_max)
+                .map(|h| (h.0, ()))
+        });
+        assert!(
+            count.iter().all(|&c| c <= 1),
+            "closest repeated a test: {ray:?}"
+        );
+        let mut count = [0u8; 64];
+        acc.any(&ray, |p, _| {
+            count[p as usize] += 1;
+            false
+        });
+        assert!(
+            count.iter().all(|&c| c <= 1),
+            "any repeated a test: {ray:?}"
+        );
+    }
+}
+
+/// Pathological inputs must build quickly into bounded memory: `max_bytes_per_prim` bounds
+/// `memory_bytes / N`. Returns the bytes used by each input, for reporting.
+pub(crate) fn pathological_inputs<A: Accel>(max_bytes_per_prim: usize) -> Vec<usize> {
+    let mut rng = Pcg32::new(31, 6);
+    let unit = Aabb::from_points(Vec3::ZERO, Vec3::ONE);
+    let mut inputs: Vec<Vec<Aabb>> = vec![vec![unit; 4000]];
+    // Huge overlapping boxes over many small ones: splitting copies every huge box.
+    let mut mixed: Vec<Aabb> = (0..2000)
+        .map(|_| {
+            let e = rand3(&mut rng) * 100.0 + 50.0;
+            Aabb::from_points(-e, e)
+        })
+        .collect();
+    mixed.extend((0..2000).map(|_| {
+        let c = rand3(&mut rng) * 10.0;
+        Aabb::from_points(c, c + 0.01)
+    }));
+    inputs.push(mixed);
+    // Zero-thickness boxes: points, segments, and a plane of coincident ones.
+    inputs.push(
+        (0..3000)
+            .map(|i| {
+                let p = Vec3::new((i % 7) as f32, 0.0, 0.0);
+                Aabb::from_points(p, p + Vec3::new(0.0, (i % 3) as f32, 0.0))
+            })
+            .collect(),
+    );
+    let mut used = Vec::new();
+    for bounds in inputs {
+        let acc = A::build(&bounds);
+        let bytes = acc.memory_bytes();
+        assert!(
+            bytes <= max_bytes_per_prim * bounds.len(),
+            "{bytes} bytes for {} primitives",
+            bounds.len()
+        );
+        // Still answers: a ray through everything visits every primitive.
+        let ray = Ray::new(Vec3::new(-500.0, 0.3, 0.3), Vec3::X);
+        let mut hit = vec![false; bounds.len()];
+        acc.any(&ray, |p, _| {
+            hit[p as usize] = true;
+            false
+        });
+        let want =
+            (0..bounds.len()).filter(|&i| bounds[i].intersect(&ray, Vec3::X.recip()).is_some());
+        assert!(
+            want.into_iter().all(|i| hit[i]),
+            "a primitive on the ray was not tested"
+        );
+        used.push(bytes);
+    }
+    used
+}

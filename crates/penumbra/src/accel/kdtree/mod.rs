@@ -1,0 +1,220 @@
+//! A kd-tree (axis-aligned BSP) built with the surface area heuristic.
+//!
+//! Build (Wald & Havran, "On building fast kd-trees for ray tracing, and on doing that in
+//! O(N log N)", 2006): candidate planes at the edges of each primitive's bounds clipped to the
+//! node, found by sorting events per axis and node (O(N log^2 N)); SAH cost with a bonus for
+//! cutting off empty space; planar primitives on the cheaper side; a primitive goes to every
+//! child its clipped bounds overlap. A depth limit of 8 + 1.3 log2 N and a reference budget
+//! (split proportionally between children) bound memory and time on any input.
+//! Traversal (Havran 2000; pbrt 4.5): front to back with a stack of (node, t_near, t_far) and
+//! a per-query mailbox; ranges are padded by [`query::slack`] so that rounding cannot lose a
+//! hit, and the search ends only once the best hit lies before the next node's range.
+
+mod build;
+pub(crate) mod query;
+
+use crate::math::{Aabb, Ray};
+use query::{padded_range, slack, Mailbox};
+
+/// Hard depth limit, whatever N: it sizes the traversal stack.
+const MAX_DEPTH: usize = 48;
+
+/// One node, 8 bytes (pbrt's layout). The low two bits of `bits` are the split axis, or 3 for
+/// a leaf; the other 30 hold the index of the child above the plane (the one below is the next
+/// node) or the leaf's primitive count. `word` holds the split position's bits or the leaf's
+/// first slot in [`KdTree`]'s primitive list.
+#[derive(Clone, Copy, Debug)]
+struct KdNode {
+    word: u32,
+    bits: u32,
+}
+
+const LEAF: u32 = 3;
+
+impl KdNode {
+    fn leaf(first: u32, count: u32) -> Self {
+        KdNode {
+            word: first,
+            bits: (count << 2) | LEAF,
+        }
+    }
+
+    fn interior(axis: usize, split: f32, above: u32) -> Self {
+        KdNode {
+            word: split.to_bits(),
+            bits: (above << 2) | axis as u32,
+        }
+    }
+
+    #[inline]
+    fn is_leaf(self) -> bool {
+        self.bits & 3 == LEAF
+    }
+
+    /// Split axis of an interior node.
+    #[inline]
+    fn axis(self) -> usize {
+        (self.bits & 3) as usize
+    }
+
+    /// Above-child index of an interior node, primitive count of a leaf.
+    #[inline]
+    fn high(self) -> u32 {
+        self.bits >> 2
+    }
+}
+
+/// An SAH kd-tree over primitives known by their bounds.
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    nodes: Vec<KdNode>,
+    prims: Vec<u32>,
+    bounds: Aabb,
+}
+
+impl Default for KdTree {
+    fn default() -> Self {
+        KdTree::build(&[])
+    }
+}
+
+impl KdTree {
+    /// Builds over the primitives with valid bounds ([`super::valid_bounds`]); others are
+    /// left out (they cannot be hit).
+    pub fn build(bounds: &[Aabb]) -> Self {
+        let (nodes, prims, all) = build::build(bounds);
+        KdTree {
+            nodes,
+            prims,
+            bounds: all,
+        }
+    }
+
+    /// Bounds of all primitives.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Nearest hit: `test(prim, t_max)` returns a hit parameter (below `t_max`) and payload.
+    /// Returns the nearest primitive, its t and its payload.
+    #[inline]
+    pub fn closest<H: Copy>(
+        &self,
+        ray: &Ray,
+        mut test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+    ) -> Option<(u32, f32, H)> {
+        let mut best = None;
+        let mut t_max = ray.t_max;
+        self.walk(ray, &mut t_max, |prim, t_max| {
+            if let Some((t, h)) = test(prim, *t_max) {
+                if t < *t_max {
+                    *t_max = t;
+                    best = Some((prim, t, h));
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// True when `test(prim, ray.t_max)` reports a hit for any primitive; stops at the first.
+    #[inline]
+    pub fn any(&self, ray: &Ray, mut test: impl FnMut(u32, f32) -> bool) -> bool {
+        let mut t_max = ray.t_max;
+        self.walk(ray, &mut t_max, |prim, t_max| test(prim, *t_max))
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<KdNode>() + self.prims.capacity() * 4
+    }
+
+    /// Front-to-back traversal shared by both queries. `leaf_prim(prim, limit)` tests one
+    /// primitive and returns true to stop; `limit` is the far end of the search, which the
+    /// closure shrinks as it finds hits.
+    #[inline]
+    fn walk(
+        &self,
+        ray: &Ray,
+        limit: &mut f32,
+        mut leaf_prim: impl FnMut(u32, &mut f32) -> bool,
+    ) -> bool {
+        if self.prims.is_empty() {
+            return false;
+        }
+        let inv = ray.dir.recip();
+        let pad = slack(ray, &self.bounds);
+        let Some((mut tn, mut tf)) =
+            padded_range(self.bounds.min, self.bounds.max, ray, inv, pad, *limit)
+        else {
+            return false;
+        };
+        let mut mailbox = Mailbox::new();
+        // Each pending entry is the far child of an interior ancestor: at most MAX_DEPTH.
+        let mut stack = [(0u32, 0.0f32, 0.0f32); MAX_DEPTH];
+        let mut sp = 0;
+        let mut node = 0u32;
+        loop {
+            // Entries are padded below by `pad`, so anything they hold hits at or after `tn`.
+            if !(tn > *limit) {
+                let n = self.nodes[node as usize];
+                if n.is_leaf() {
+                    let first = n.word as usize;
+                    for &p in &self.prims[first..first + n.high() as usize] {
+                        if !mailbox.seen(p) && leaf_prim(p, limit) {
+                            return true;
+                        }
+                    }
+                } else {
+                    let axis = n.axis();
+                    let split = f32::from_bits(n.word);
+                    let (below, above) = (node + 1, n.high());
+                    let d = ray.dir[axis];
+                    if d != 0.0 && inv[axis].is_finite() {
+                        // Below `ts` the line is on the side it comes from.
+                        let ts = (split - ray.origin[axis]) * inv[axis];
+                        let (first, second) = if d > 0.0 {
+                            (below, above)
+                        } else {
+                            (above, below)
+                        };
+                        let visit_first = !(ts + pad < tn);
+                        let visit_second = !(ts - pad > tf);
+                        if visit_first && visit_second {
+                            stack[sp] = (second, tn.max(ts - pad), tf);
+                            sp += 1;
+                            node = first;
+                            tf = tf.min(ts + pad);
+                        } else if visit_first {
+                            node = first;
+                        } else {
+                            node = second;
+                            tn = tn.max(ts - pad);
+                        }
+                        continue;
+                    }
+                    // Parallel to the plane: the side(s) holding the origin.
+                    let o = ray.origin[axis];
+                    match (o <= split, o >= split) {
+                        (true, true) => {
+                            stack[sp] = (above, tn, tf);
+                            sp += 1;
+                            node = below;
+                        }
+                        (true, false) => node = below,
+                        _ => node = above,
+                    }
+                    continue;
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            (node, tn, tf) = stack[sp];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

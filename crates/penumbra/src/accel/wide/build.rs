@@ -1,0 +1,402 @@
+//! Parallel binned-SAH builder of a binary BVH (Wald 2007), the first stage of the wide BVH.
+//!
+//! Primitive references (box + id, 32 bytes) are partitioned in place. Each subtree owns a
+//! disjoint slice of the reference array and of a node array preallocated at `2n - 1` slots,
+//! so the two halves of every split are built in parallel with `rayon::join` and no locking;
+//! the binary tree is temporary (it is collapsed into the wide one), so unused slots are fine.
+
+use crate::math::{Aabb, Vec3};
+
+/// A primitive reference: its bounds and id.
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub struct PrimRef {
+    /// Lower corner.
+    pub min: Vec3,
+    /// Primitive id.
+    pub id: u32,
+    /// Upper corner.
+    pub max: Vec3,
+    pad: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<PrimRef>() == 32);
+
+impl PrimRef {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        Aabb {
+            min: self.min,
+            max: self.max,
+        }
+    }
+    #[inline]
+    fn centroid(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+}
+
+/// A node of the temporary binary tree.
+#[derive(Clone, Copy, Debug)]
+pub enum BinaryNode {
+    /// A slot no node uses.
+    Unused,
+    /// Children at these slots.
+    Inner {
+        /// Bounds of everything below.
+        bounds: Aabb,
+        /// Left child slot.
+        left: u32,
+        /// Right child slot.
+        right: u32,
+    },
+    /// References `first..first + count` of [`BinaryBvh::refs`].
+    Leaf {
+        /// Bounds of the primitives.
+        bounds: Aabb,
+        /// First reference.
+        first: u32,
+        /// Reference count.
+        count: u32,
+    },
+}
+
+impl BinaryNode {
+    /// The node's bounds (empty for unused slots).
+    pub fn bounds(&self) -> Aabb {
+        match self {
+            BinaryNode::Unused => Aabb::EMPTY,
+            BinaryNode::Inner { bounds, .. } | BinaryNode::Leaf { bounds, .. } => *bounds,
+        }
+    }
+}
+
+/// How to weigh the SAH and where to stop.
+#[derive(Clone, Copy, Debug)]
+pub struct BuildConfig {
+    /// Largest leaf.
+    pub max_leaf: usize,
+    /// Primitives are tested in blocks of this many (4 for SIMD triangle packets), so a leaf
+    /// of n costs ceil(n / block).
+    pub block: usize,
+    /// Cost of a node visit relative to a block test.
+    pub traversal_cost: f32,
+}
+
+/// The binary tree: root at slot 0, and the references in leaf order.
+#[derive(Debug)]
+pub struct BinaryBvh {
+    /// Node slots (some unused).
+    pub nodes: Vec<BinaryNode>,
+    /// References, ordered so that each leaf's are contiguous.
+    pub refs: Vec<PrimRef>,
+}
+
+const BINS: usize = 32;
+/// Below this depth splits are SAH-driven; beyond it they are median splits, so depth stays
+/// bounded (by SAH_DEPTH + 32) whatever the input.
+pub const SAH_DEPTH: usize = 48;
+/// Subtrees smaller than this are built on the current thread.
+const PARALLEL_MIN: usize = 4096;
+
+impl BinaryBvh {
+    /// Builds over `bounds`; invalid bounds (empty, non-finite) are left out.
+    pub fn build(bounds: &[Aabb], config: BuildConfig) -> BinaryBvh {
+        let mut refs: Vec<PrimRef> = bounds
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| super::super::valid_bounds(b))
+            .map(|(i, b)| PrimRef {
+                min: b.min,
+                id: i as u32,
+                max: b.max,
+                pad: 0,
+            })
+            .collect();
+        let n = refs.len();
+        if n == 0 {
+            return BinaryBvh {
+                nodes: Vec::new(),
+                refs,
+            };
+        }
+        let mut nodes = vec![BinaryNode::Unused; 2 * n - 1];
+        let (b, c) = bounds_of(&refs);
+        build_rec(&mut refs, 0, &mut nodes, 0, b, c, 0, &config);
+        BinaryBvh { nodes, refs }
+    }
+}
+
+fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    let (mut b, mut c) = (Aabb::EMPTY, Aabb::EMPTY);
+    for r in refs {
+        b = b.union(&r.bounds());
+        c = c.grow(r.centroid());
+    }
+    (b, c)
+}
+
+#[inline]
+fn blocks(n: usize, block: usize) -> f32 {
+    n.div_ceil(block) as f32
+}
+
+/// Builds the subtree over `refs` (which start at `ref_offset` in the whole array) into
+/// `nodes[0]` (slot `slot` overall), using `nodes[1..2n-1]` for descendants.
+#[allow(clippy::too_many_arguments)]
+fn build_rec(
+    refs: &mut [PrimRef],
+    ref_offset: usize,
+    nodes: &mut [BinaryNode],
+    slot: usize,
+    bounds: Aabb,
+    centroids: Aabb,
+    depth: usize,
+    config: &BuildConfig,
+) {
+    let n = refs.len();
+    let leaf = BinaryNode::Leaf {
+        bounds,
+        first: ref_offset as u32,
+        count: n as u32,
+    };
+    if n == 1 {
+        nodes[0] = leaf;
+        return;
+    }
+    let split = choose_split(refs, bounds, centroids, depth, config);
+    let mid = match split {
+        Split::Leaf => {
+            nodes[0] = leaf;
+            return;
+        }
+        Split::At(mid) => mid,
+    };
+    let (left_refs, right_refs) = refs.split_at_mut(mid);
+    let (lb, lc) = bounds_of(left_refs);
+    let (rb, rc) = bounds_of(right_refs);
+    let (this, rest) = nodes.split_at_mut(1);
+    let (left_nodes, right_nodes) = rest.split_at_mut(2 * mid - 1);
+    let (left_slot, right_slot) = (slot + 1, slot + 2 * mid);
+    this[0] = BinaryNode::Inner {
+        bounds,
+        left: left_slot as u32,
+        right: right_slot as u32,
+    };
+    let roff = ref_offset + mid;
+    let d = depth + 1;
+    if n >= PARALLEL_MIN {
+        rayon::join(
+            || {
+                build_rec(
+                    left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
+                )
+            },
+            || build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config),
+        );
+    } else {
+        build_rec(
+            left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
+        );
+        build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config);
+    }
+}
+
+enum Split {
+    Leaf,
+    At(usize),
+}
+
+fn choose_split(
+    refs: &mut [PrimRef],
+    bounds: Aabb,
+    centroids: Aabb,
+    depth: usize,
+    config: &BuildConfig,
+) -> Split {
+    let n = refs.len();
+    let extent = centroids.diagonal();
+    if depth >= SAH_DEPTH || !(extent.max_element() > 0.0) {
+        if n <= config.max_leaf {
+            return Split::Leaf;
+        }
+        // Coincident centroids or too deep: halve by position along the widest axis.
+        return Split::At(median_split(refs, centroids.largest_axis()));
+    }
+    // Bin centroids on all three axes in one pass (Wald 2007; Embree does the same).
+    let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), Vec3::splat(BINS as f32) / extent, Vec3::ZERO);
+    let cmin = centroids.min;
+    let bin_of = |r: &PrimRef, axis: usize| -> usize {
+        (((r.centroid()[axis] - cmin[axis]) * scale[axis]) as usize).min(BINS - 1)
+    };
+    let mut bin_box = [[Aabb::EMPTY; BINS]; 3];
+    let mut bin_count = [[0u32; BINS]; 3];
+    for r in refs.iter() {
+        let rb = r.bounds();
+        for axis in 0..3 {
+            let b = bin_of(r, axis);
+            bin_box[axis][b] = bin_box[axis][b].union(&rb);
+            bin_count[axis][b] += 1;
+        }
+    }
+    let mut best = (f32::INFINITY, 0usize, usize::MAX);
+    for axis in 0..3 {
+        if !(extent[axis] > 0.0) {
+            continue;
+        }
+        let (boxes, counts) = (&bin_box[axis], &bin_count[axis]);
+        let mut right_cost = [0.0f32; BINS];
+        let (mut acc, mut cnt) = (Aabb::EMPTY, 0usize);
+        for b in (1..BINS).rev() {
+            acc = acc.union(&boxes[b]);
+            cnt += counts[b] as usize;
+            right_cost[b] = acc.area() * blocks(cnt, config.block);
+        }
+        let (mut acc, mut cnt) = (Aabb::EMPTY, 0usize);
+        for b in 0..BINS - 1 {
+            acc = acc.union(&boxes[b]);
+            cnt += counts[b] as usize;
+            if cnt == 0 || cnt == n {
+                continue;
+            }
+            let cost = acc.area() * blocks(cnt, config.block) + right_cost[b + 1];
+            if cost < best.0 {
+                best = (cost, axis, b);
+            }
+        }
+    }
+    let area = bounds.area().max(f32::MIN_POSITIVE);
+    let split_cost = config.traversal_cost + best.0 / area;
+    let leaf_cost = blocks(n, config.block);
+    if n <= config.max_leaf && (best.2 == usize::MAX || leaf_cost <= split_cost) {
+        return Split::Leaf;
+    }
+    if best.2 == usize::MAX {
+        // All centroids in one bin despite a positive extent (f32 rounding): median split.
+        return Split::At(median_split(refs, centroids.largest_axis()));
+    }
+    let (axis, split_bin) = (best.1, best.2);
+    Split::At(partition(refs, |r| bin_of(r, axis) <= split_bin))
+}
+
+/// Halves `refs` by centroid position along `axis`; returns the split position.
+fn median_split(refs: &mut [PrimRef], axis: usize) -> usize {
+    let mid = refs.len() / 2;
+    refs.select_nth_unstable_by(mid, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
+    mid
+}
+
+/// In-place partition (Hoare style, unstable); returns the count satisfying `pred`.
+fn partition(refs: &mut [PrimRef], pred: impl Fn(&PrimRef) -> bool) -> usize {
+    let (mut i, mut j) = (0usize, refs.len());
+    loop {
+        while i < j && pred(&refs[i]) {
+            i += 1;
+        }
+        while i < j && !pred(&refs[j - 1]) {
+            j -= 1;
+        }
+        if i >= j {
+            return i;
+        }
+        refs.swap(i, j - 1);
+        i += 1;
+        j -= 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+
+    fn config() -> BuildConfig {
+        BuildConfig {
+            max_leaf: 8,
+            block: 4,
+            traversal_cost: 1.0,
+        }
+    }
+
+    fn check(bvh: &BinaryBvh, slot: usize, seen: &mut [u32], depth: usize, max_depth: &mut usize) {
+        *max_depth = (*max_depth).max(depth);
+        match bvh.nodes[slot] {
+            BinaryNode::Unused => panic!("reached an unused slot"),
+            BinaryNode::Leaf {
+                bounds,
+                first,
+                count,
+            } => {
+                assert!(count as usize <= 8 || depth >= SAH_DEPTH);
+                for r in &bvh.refs[first as usize..(first + count) as usize] {
+                    assert_eq!(bounds.union(&r.bounds()), bounds);
+                    seen[r.id as usize] += 1;
+                }
+            }
+            BinaryNode::Inner {
+                bounds,
+                left,
+                right,
+            } => {
+                for c in [left, right] {
+                    let cb = bvh.nodes[c as usize].bounds();
+                    assert_eq!(bounds.union(&cb), bounds, "child inside parent");
+                    check(bvh, c as usize, seen, depth + 1, max_depth);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_primitive_once_boxes_nest_and_depth_is_bounded() {
+        let mut rng = Pcg32::new(11, 0);
+        for n in [1usize, 2, 5, 100, 20_000] {
+            let boxes: Vec<Aabb> = (0..n)
+                .map(|_| {
+                    let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 100.0;
+                    Aabb::from_points(c, c + Vec3::splat(rng.next_f32()))
+                })
+                .collect();
+            let bvh = BinaryBvh::build(&boxes, config());
+            let mut seen = vec![0; n];
+            let mut depth = 0;
+            check(&bvh, 0, &mut seen, 0, &mut depth);
+            assert!(seen.iter().all(|&c| c == 1));
+            assert!(depth < SAH_DEPTH + 33);
+        }
+    }
+
+    #[test]
+    fn pathological_inputs_stay_bounded() {
+        // Exponentially spaced boxes push SAH toward a list; identical boxes have no extent.
+        let boxes: Vec<Aabb> = (0..2000)
+            .map(|i| {
+                let x = 1.01f32.powi(i);
+                Aabb::from_points(Vec3::splat(x), Vec3::splat(x * 1.001))
+            })
+            .chain((0..500).map(|_| Aabb::from_points(Vec3::ZERO, Vec3::ONE)))
+            .collect();
+        let bvh = BinaryBvh::build(&boxes, config());
+        let mut seen = vec![0; boxes.len()];
+        let mut depth = 0;
+        check(&bvh, 0, &mut seen, 0, &mut depth);
+        assert!(seen.iter().all(|&c| c == 1));
+        assert!(depth < SAH_DEPTH + 33, "depth {depth}");
+    }
+
+    #[test]
+    fn invalid_bounds_are_dropped() {
+        let boxes = [
+            Aabb::EMPTY,
+            Aabb::from_points(Vec3::ZERO, Vec3::ONE),
+            Aabb {
+                min: Vec3::ZERO,
+                max: Vec3::splat(f32::NAN),
+            },
+        ];
+        let bvh = BinaryBvh::build(&boxes, config());
+        assert_eq!(bvh.refs.len(), 1);
+        assert_eq!(bvh.refs[0].id, 1);
+        assert!(BinaryBvh::build(&[], config()).nodes.is_empty());
+    }
+}

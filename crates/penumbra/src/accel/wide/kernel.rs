@@ -1,0 +1,197 @@
+//! The slab test of one 8-wide node, in three versions: AVX2 (one 8-lane pass, selected at run
+//! time), SSE2 (two 4-lane passes; the x86-64 baseline, always present) and portable scalar
+//! code for other architectures. All compute `(plane - origin) * inv_dir` per slab, so they
+//! agree bit for bit.
+
+use super::node::{WideNode, WIDTH};
+use crate::math::Ray;
+
+/// Per-ray constants of the slab test.
+#[derive(Clone, Copy, Debug)]
+pub struct BoxRay {
+    origin: [f32; 3],
+    inv_dir: [f32; 3],
+    /// Per axis: 1 when the direction is negative (the near plane is the upper one).
+    neg: [usize; 3],
+    t_min: f32,
+}
+
+/// Far distances are scaled up by this so rounding never makes a ray miss a box it grazes
+/// (3 ulps, after Ize 2013, "Robust BVH ray traversal").
+const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
+
+impl BoxRay {
+    /// Precomputes for `ray`. Zero direction components become tiny ones of the same sign, so
+    /// no 0 * inf NaN can occur in the slab test.
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.dir.to_array();
+        let safe = |x: f32| if x.abs() < 1e-20 { 1e-20f32.copysign(x) } else { x };
+        BoxRay {
+            origin: ray.origin.to_array(),
+            inv_dir: [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])],
+            neg: [(d[0] < 0.0) as usize, (d[1] < 0.0) as usize, (d[2] < 0.0) as usize],
+            t_min: ray.t_min,
+        }
+    }
+
+    /// Near and far plane arrays of `axis` for this ray's direction.
+    #[inline(always)]
+    fn planes<'a>(&self, n: &'a WideNode, axis: usize) -> (&'a [f32; WIDTH], &'a [f32; WIDTH]) {
+        if self.neg[axis] == 1 {
+            (&n.hi[axis], &n.lo[axis])
+        } else {
+            (&n.lo[axis], &n.hi[axis])
+        }
+    }
+}
+
+/// A node slab test: the mask of children the ray enters before `t_max`, and entry distances.
+pub trait NodeKernel {
+    /// Tests all eight children.
+    ///
+    /// # Safety
+    /// The CPU must support the kernel's instruction set (see [`super::avx2_enabled`]).
+    unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]);
+}
+
+/// Scalar code; LLVM may vectorise it. The baseline off x86-64, and the reference in tests.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+pub struct Portable;
+
+impl NodeKernel for Portable {
+    #[inline(always)]
+    unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
+        let (nx, fx) = r.planes(n, 0);
+        let (ny, fy) = r.planes(n, 1);
+        let (nz, fz) = r.planes(n, 2);
+        let [ox, oy, oz] = r.origin;
+        let [ix, iy, iz] = r.inv_dir;
+        let max = |a: f32, b: f32| if a > b { a } else { b };
+        let min = |a: f32, b: f32| if a < b { a } else { b };
+        let mut t_near = [0.0f32; WIDTH];
+        let mut mask = 0u32;
+        for i in 0..WIDTH {
+            let tn = max(max((nx[i] - ox) * ix, (ny[i] - oy) * iy), max((nz[i] - oz) * iz, r.t_min));
+            let tf = min(min((fx[i] - ox) * ix, (fy[i] - oy) * iy), min((fz[i] - oz) * iz, t_max));
+            t_near[i] = tn;
+            mask |= ((tn <= tf * ROBUST_FAR) as u32) << i;
+        }
+        (mask, t_near)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use x86::{Avx2, Sse};
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::*;
+    use std::arch::x86_64::*;
+
+    /// Two 4-lane passes with SSE2 (every x86-64 CPU).
+    pub struct Sse;
+
+    impl NodeKernel for Sse {
+        #[inline(always)]
+        unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
+            let (nx, fx) = r.planes(n, 0);
+            let (ny, fy) = r.planes(n, 1);
+            let (nz, fz) = r.planes(n, 2);
+            let o = [_mm_set1_ps(r.origin[0]), _mm_set1_ps(r.origin[1]), _mm_set1_ps(r.origin[2])];
+            let inv = [_mm_set1_ps(r.inv_dir[0]), _mm_set1_ps(r.inv_dir[1]), _mm_set1_ps(r.inv_dir[2])];
+            let (tmin, tmax, robust) = (_mm_set1_ps(r.t_min), _mm_set1_ps(t_max), _mm_set1_ps(ROBUST_FAR));
+            let mut t_near = [0.0f32; WIDTH];
+            let mut mask = 0u32;
+            for h in 0..2 {
+                let slab = |p: &[f32; WIDTH], a: usize| {
+                    _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(p.as_ptr().add(4 * h)), o[a]), inv[a])
+                };
+                let tn = _mm_max_ps(_mm_max_ps(slab(nx, 0), slab(ny, 1)), _mm_max_ps(slab(nz, 2), tmin));
+                let tf = _mm_min_ps(_mm_min_ps(slab(fx, 0), slab(fy, 1)), _mm_min_ps(slab(fz, 2), tmax));
+                let hit = _mm_cmple_ps(tn, _mm_mul_ps(tf, robust));
+                _mm_storeu_ps(t_near.as_mut_ptr().add(4 * h), tn);
+                mask |= (_mm_movemask_ps(hit) as u32) << (4 * h);
+            }
+            (mask, t_near)
+        }
+    }
+
+    /// One 8-lane pass with AVX2.
+    pub struct Avx2;
+
+    impl NodeKernel for Avx2 {
+        #[inline(always)]
+        unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
+            avx2_intersect(n, r, t_max)
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn avx2_intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
+        let (nx, fx) = r.planes(n, 0);
+        let (ny, fy) = r.planes(n, 1);
+        let (nz, fz) = r.planes(n, 2);
+        let o = [_mm256_set1_ps(r.origin[0]), _mm256_set1_ps(r.origin[1]), _mm256_set1_ps(r.origin[2])];
+        let inv = [_mm256_set1_ps(r.inv_dir[0]), _mm256_set1_ps(r.inv_dir[1]), _mm256_set1_ps(r.inv_dir[2])];
+        // Planes are 32-byte aligned: WideNode is align(32) and each plane array is 32 bytes.
+        let slab = |p: &[f32; WIDTH], a: usize| _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(p.as_ptr()), o[a]), inv[a]);
+        let tn = _mm256_max_ps(_mm256_max_ps(slab(nx, 0), slab(ny, 1)), _mm256_max_ps(slab(nz, 2), _mm256_set1_ps(r.t_min)));
+        let tf = _mm256_min_ps(_mm256_min_ps(slab(fx, 0), slab(fy, 1)), _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)));
+        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST_FAR)));
+        let mut t_near = [0.0f32; WIDTH];
+        _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
+        (_mm256_movemask_ps(hit) as u32, t_near)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Aabb, Vec3};
+    use crate::sampling::Pcg32;
+
+    #[test]
+    fn all_kernels_agree_bit_for_bit() {
+        let mut rng = Pcg32::new(8, 8);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 4.0 - 2.0;
+        for k in 0..5000 {
+            let mut node = WideNode::EMPTY;
+            for i in 0..(k % 8 + 1) {
+                let (a, b) = (v(), v());
+                node.set(i, &Aabb::from_points(a, b), super::super::node::ChildWord::inner(i as u32));
+            }
+            let mut d = v();
+            if k % 3 == 0 {
+                d.z = 0.0;
+            }
+            let ray = Ray { t_max: if k % 2 == 0 { 1.5 } else { f32::INFINITY }, ..Ray::new(v() * 2.0, d) };
+            let r = BoxRay::new(&ray);
+            // SAFETY: the portable kernel needs nothing; SSE2 is baseline on x86-64; AVX2 is
+            // checked before use.
+            let want = unsafe { Portable::intersect(&node, &r, ray.t_max) };
+            // Children beyond the filled ones are empty and never hit.
+            assert_eq!(want.0 >> (k % 8 + 1), 0);
+            #[cfg(target_arch = "x86_64")]
+            {
+                let sse = unsafe { Sse::intersect(&node, &r, ray.t_max) };
+                assert_eq!(sse.0, want.0);
+                for i in 0..WIDTH {
+                    if want.0 >> i & 1 == 1 {
+                        assert_eq!(sse.1[i].to_bits(), want.1[i].to_bits());
+                    }
+                }
+                if std::is_x86_feature_detected!("avx2") {
+                    let avx = unsafe { Avx2::intersect(&node, &r, ray.t_max) };
+                    assert_eq!(avx.0, want.0);
+                    for i in 0..WIDTH {
+                        if want.0 >> i & 1 == 1 {
+                            assert_eq!(avx.1[i].to_bits(), want.1[i].to_bits());
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

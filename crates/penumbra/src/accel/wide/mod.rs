@@ -1,0 +1,247 @@
+//! The wide BVH: binned-SAH binary build (parallel), collapsed to 8-wide nodes traversed with
+//! vectorised box tests.
+//!
+//! Leaves are ranges of an item array that the owner defines: triangle packets for meshes
+//! ([`crate::geometry::MeshBvh`]), primitive ids for the generic form used over scene objects
+//! ([`WideBvh::closest`], with the same interface as the other accelerators).
+
+pub mod build;
+mod collapse;
+pub mod node;
+mod kernel;
+mod traverse;
+
+use crate::math::{Aabb, Ray};
+pub use build::{BinaryBvh, BuildConfig, PrimRef};
+pub use node::{ChildWord, WideNode};
+use std::sync::OnceLock;
+
+/// Whether the AVX2 kernels run: detected once; `PENUMBRA_SIMD=baseline` turns them off.
+#[inline]
+pub fn avx2_enabled() -> bool {
+    static ENABLED: OnceLock<bool> = OnceLock::new();
+    *ENABLED.get_or_init(|| {
+        let forced_off = std::env::var("PENUMBRA_SIMD").is_ok_and(|v| v == "baseline");
+        #[cfg(target_arch = "x86_64")]
+        let has = std::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        has && !forced_off
+    })
+}
+
+/// The kernel level in use, for reports.
+pub fn simd_level() -> &'static str {
+    if avx2_enabled() {
+        "avx2"
+    } else {
+        "baseline"
+    }
+}
+
+/// The kernel used where AVX2 is absent: SSE2 on x86-64, scalar elsewhere.
+#[cfg(target_arch = "x86_64")]
+type Baseline = kernel::Sse;
+#[cfg(not(target_arch = "x86_64"))]
+type Baseline = kernel::Portable;
+
+/// An 8-wide BVH over items that the owner stores.
+#[derive(Clone, Debug, Default)]
+pub struct WideBvh {
+    /// Nodes in depth-first order.
+    pub nodes: Vec<WideNode>,
+    root: Option<ChildWord>,
+    bounds: Aabb,
+    /// For the generic form: primitive ids in leaf order.
+    items: Vec<u32>,
+}
+
+/// Leaf settings of the generic form: single primitives tested one by one.
+const GENERIC: BuildConfig = BuildConfig {
+    max_leaf: 4,
+    block: 1,
+    traversal_cost: 0.5,
+};
+
+impl WideBvh {
+    /// Builds the tree; `emit_leaf(refs)` appends a leaf's primitives to the owner's item
+    /// array and returns (first item, item count <= 16).
+    pub fn build_with(
+        bounds: &[Aabb],
+        config: BuildConfig,
+        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
+    ) -> WideBvh {
+        let bin = BinaryBvh::build(bounds, config);
+        let total = bin.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
+        let (nodes, root) = collapse::collapse(&bin, emit_leaf);
+        WideBvh {
+            nodes,
+            root: (root != ChildWord::EMPTY).then_some(root),
+            bounds: total,
+            items: Vec::new(),
+        }
+    }
+
+    /// The generic form over primitives with these bounds (see [`WideBvh::closest`]).
+    pub fn build(bounds: &[Aabb]) -> WideBvh {
+        let mut items = Vec::with_capacity(bounds.len());
+        let mut bvh = WideBvh::build_with(bounds, GENERIC, &mut |refs| {
+            let first = items.len() as u32;
+            items.extend(refs.iter().map(|r| r.id));
+            (first, refs.len() as u32)
+        });
+        bvh.items = items;
+        bvh
+    }
+
+    /// Bounds of everything in the tree.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Heap bytes held by nodes and the generic item array.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<WideNode>() + self.items.capacity() * 4
+    }
+
+    /// Nearest-first traversal over leaves: `leaf(first, count, t_max)` tests items
+    /// `first..first + count` and lowers `t_max` on a hit.
+    #[inline]
+    pub fn closest_leaves(&self, ray: &Ray, leaf: &mut impl FnMut(u32, u32, &mut f32)) {
+        let Some(root) = self.root else { return };
+        #[cfg(target_arch = "x86_64")]
+        if avx2_enabled() {
+            // SAFETY: the CPU supports AVX2 (checked at run time just above).
+            return unsafe { closest_avx2(&self.nodes, root, ray, leaf) };
+        }
+        // SAFETY: the baseline kernel needs only what every CPU of the target has.
+        unsafe { traverse::closest_impl::<Baseline>(&self.nodes, root, ray, leaf) }
+    }
+
+    /// Any-hit traversal over leaves: stops when `leaf(first, count, t_max)` returns true.
+    #[inline]
+    pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl FnMut(u32, u32, f32) -> bool) -> bool {
+        let Some(root) = self.root else { return false };
+        #[cfg(target_arch = "x86_64")]
+        if avx2_enabled() {
+            // SAFETY: the CPU supports AVX2 (checked at run time just above).
+            return unsafe { any_avx2(&self.nodes, root, ray, leaf) };
+        }
+        // SAFETY: the baseline kernel needs only what every CPU of the target has.
+        unsafe { traverse::any_impl::<Baseline>(&self.nodes, root, ray, leaf) }
+    }
+
+    /// Generic form: nearest hit, where `test(prim, t_max)` intersects one primitive.
+    #[inline]
+    pub fn closest<H: Copy>(
+        &self,
+        ray: &Ray,
+        mut test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+    ) -> Option<(u32, f32, H)> {
+        let mut best = None;
+        self.closest_leaves(ray, &mut |first, count, t_max| {
+            for &p in &self.items[first as usize..(first + count) as usize] {
+                if let Some((t, h)) = test(p, *t_max) {
+                    if t < *t_max {
+                        *t_max = t;
+                        best = Some((p, t, h));
+                    }
+                }
+            }
+        });
+        best
+    }
+
+    /// Generic form: true when `test(prim, t_max)` reports any hit.
+    #[inline]
+    pub fn any(&self, ray: &Ray, mut test: impl FnMut(u32, f32) -> bool) -> bool {
+        self.any_leaves(ray, &mut |first, count, t_max| {
+            self.items[first as usize..(first + count) as usize]
+                .iter()
+                .any(|&p| test(p, t_max))
+        })
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn closest_avx2(
+    nodes: &[WideNode],
+    root: ChildWord,
+    ray: &Ray,
+    leaf: &mut impl FnMut(u32, u32, &mut f32),
+) {
+    traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn any_avx2(
+    nodes: &[WideNode],
+    root: ChildWord,
+    ray: &Ray,
+    leaf: &mut impl FnMut(u32, u32, f32) -> bool,
+) -> bool {
+    traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::BruteForce;
+    use crate::math::Vec3;
+    use crate::sampling::Pcg32;
+
+    #[test]
+    fn generic_form_matches_brute_force_on_boxes() {
+        let mut rng = Pcg32::new(5, 9);
+        for n in [1usize, 3, 9, 70, 3000] {
+            let boxes: Vec<Aabb> = (0..n)
+                .map(|_| {
+                    let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0;
+                    let e = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 0.4;
+                    Aabb::from_points(c - e, c + e)
+                })
+                .collect();
+            let wide = WideBvh::build(&boxes);
+            let brute = BruteForce::build(&boxes);
+            for k in 0..3000 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 12.0 - 1.0;
+                let mut d = Vec3::new(
+                    rng.next_f32() - 0.5,
+                    rng.next_f32() - 0.5,
+                    rng.next_f32() - 0.5,
+                );
+                if k % 7 == 0 {
+                    d.y = 0.0; // axis-parallel rays
+                }
+                let ray = Ray {
+                    t_max: if k % 5 == 0 { 3.0 } else { f32::INFINITY },
+                    ..Ray::new(o, d)
+                };
+                let inv = d.recip();
+                let test = |p: u32, tmax: f32| {
+                    boxes[p as usize]
+                        .intersect(&Ray { t_max: tmax, ..ray }, inv)
+                        .map(|(t0, _)| (t0, ()))
+                };
+                let got = wide.closest(&ray, test).map(|h| h.1);
+                let want = brute.closest(&ray, test).map(|h| h.1);
+                assert_eq!(got, want, "n={n} ray {k}");
+                assert_eq!(
+                    wide.any(&ray, |p, tm| test(p, tm).is_some()),
+                    want.is_some()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn empty_tree_finds_nothing() {
+        let w = WideBvh::build(&[]);
+        assert!(w
+            .closest(&Ray::new(Vec3::ZERO, Vec3::X), |_, _| Some((1.0, ())))
+            .is_none());
+        assert!(!w.any(&Ray::new(Vec3::ZERO, Vec3::X), |_, _| true));
+    }
+}

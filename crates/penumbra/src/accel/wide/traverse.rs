@@ -1,0 +1,204 @@
+//! Traversal of the wide BVH: eight slab tests at once, children visited nearest first
+//! (closest hit) or in any order (any hit).
+//!
+//! Generic over the node kernel ([`super::kernel`]): the caller instantiates it inside a
+//! function compiled for that kernel's instruction set.
+
+use super::kernel::{BoxRay, NodeKernel};
+use super::node::{ChildWord, WideNode, WIDTH};
+use crate::math::Ray;
+
+/// Stack depth: at most 7 entries per level and the binary tree is at most
+/// `SAH_DEPTH + 32` deep, so this never overflows.
+const STACK: usize = (super::build::SAH_DEPTH + 33) * (WIDTH - 1);
+
+#[derive(Clone, Copy)]
+struct Entry {
+    word: u32,
+    dist: f32,
+}
+
+/// A fixed-capacity stack that is not zeroed on creation: clearing kilobytes per ray would
+/// cost more than a typical traversal. Only slots below `len` are ever read.
+struct Stack<T: Copy> {
+    slots: [std::mem::MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new() -> Self {
+        // SAFETY: an array of `MaybeUninit` needs no initialisation (the pattern documented
+        // for `MaybeUninit` arrays); an array-repeat expression would be zeroed by memset.
+        let slots = unsafe {
+            std::mem::MaybeUninit::<[std::mem::MaybeUninit<T>; STACK]>::uninit().assume_init()
+        };
+        Stack { slots, len: 0 }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        self.slots[self.len].write(v);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every slot below the old `len` was written by `push` or `set`.
+        Some(unsafe { self.slots[self.len].assume_init() })
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> T {
+        assert!(i < self.len);
+        // SAFETY: slots below `len` are initialised.
+        unsafe { self.slots[i].assume_init() }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, v: T) {
+        assert!(i < self.len);
+        self.slots[i].write(v);
+    }
+}
+
+/// Starts loading an inner child's node: with several children to visit, the memory
+/// latency of the later ones overlaps the work on the first.
+#[inline(always)]
+fn prefetch(nodes: &[WideNode], word: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if !ChildWord(word).is_leaf() {
+        if let Some(n) = nodes.get(word as usize) {
+            let p = n as *const WideNode as *const i8;
+            // SAFETY: prefetching has no architectural effect; the address is of a live node.
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                _mm_prefetch::<_MM_HINT_T0>(p);
+                _mm_prefetch::<_MM_HINT_T0>(p.add(64));
+                _mm_prefetch::<_MM_HINT_T0>(p.add(128));
+                _mm_prefetch::<_MM_HINT_T0>(p.add(192));
+            }
+        }
+    }
+}
+
+/// Nearest-first traversal. `leaf(first, count, t_max)` tests a leaf's items and lowers
+/// `t_max` to any hit it finds; nodes entered beyond the current `t_max` are skipped.
+///
+/// # Safety
+/// The CPU must support `K`'s instruction set.
+#[inline(always)]
+pub unsafe fn closest_impl<K: NodeKernel>(
+    nodes: &[WideNode],
+    root: ChildWord,
+    ray: &Ray,
+    leaf: &mut impl FnMut(u32, u32, &mut f32),
+) {
+    if root == ChildWord::EMPTY {
+        return;
+    }
+    let r = BoxRay::new(ray);
+    let mut t_max = ray.t_max;
+    let mut stack: Stack<Entry> = Stack::new();
+    let mut word = root;
+    loop {
+        if word.is_leaf() {
+            let (first, count) = word.leaf_range();
+            leaf(first, count, &mut t_max);
+        } else {
+            let node = &nodes[word.index()];
+            let (mut mask, dist) = K::intersect(node, &r, t_max);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    word = ChildWord(node.child[first]);
+                    continue;
+                }
+                // Push every hit child, keeping the pushed run sorted by decreasing distance
+                // (insertion sort: at most eight), so the nearest ends on top.
+                let base = stack.len;
+                prefetch(nodes, node.child[first]);
+                stack.push(Entry {
+                    word: node.child[first],
+                    dist: dist[first],
+                });
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let e = Entry {
+                        word: node.child[i],
+                        dist: dist[i],
+                    };
+                    prefetch(nodes, e.word);
+                    stack.push(e);
+                    let mut j = stack.len - 1;
+                    while j > base && stack.get(j - 1).dist < e.dist {
+                        stack.set(j, stack.get(j - 1));
+                        j -= 1;
+                    }
+                    stack.set(j, e);
+                }
+                word = ChildWord(stack.pop().expect("just pushed").word);
+                continue;
+            }
+        }
+        // Pop the nearest pending node that can still hold a closer hit.
+        loop {
+            let Some(e) = stack.pop() else { return };
+            if e.dist <= t_max {
+                word = ChildWord(e.word);
+                break;
+            }
+        }
+    }
+}
+
+/// Any-hit traversal: no ordering, stops as soon as `leaf(first, count, t_max)` says so.
+///
+/// # Safety
+/// The CPU must support `K`'s instruction set.
+#[inline(always)]
+pub unsafe fn any_impl<K: NodeKernel>(
+    nodes: &[WideNode],
+    root: ChildWord,
+    ray: &Ray,
+    leaf: &mut impl FnMut(u32, u32, f32) -> bool,
+) -> bool {
+    if root == ChildWord::EMPTY {
+        return false;
+    }
+    let r = BoxRay::new(ray);
+    let t_max = ray.t_max;
+    let mut stack: Stack<u32> = Stack::new();
+    let mut word = root;
+    loop {
+        if word.is_leaf() {
+            let (first, count) = word.leaf_range();
+            if leaf(first, count, t_max) {
+                return true;
+            }
+        } else {
+            let node = &nodes[word.index()];
+            let (mut mask, _) = K::intersect(node, &r, t_max);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack.push(node.child[i]);
+                }
+                word = ChildWord(node.child[first]);
+                continue;
+            }
+        }
+        let Some(w) = stack.pop() else { return false };
+        word = ChildWord(w);
+    }
+}
+

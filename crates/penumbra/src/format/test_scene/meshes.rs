@@ -1,0 +1,70 @@
+//! The `mesh FILE` extension: an OBJ or PLY file placed under the current transform and
+//! material. Each file is read once per scene however often it is placed (instancing).
+
+use super::lexer::Line;
+use super::ParserState;
+use crate::error::{Error, Result};
+use crate::format::{mesh, Warning};
+use crate::geometry::TriangleMesh;
+use crate::material::Material;
+
+impl ParserState {
+    pub(super) fn mesh_command(&mut self, l: &Line) -> Result<()> {
+        let path = self.dir.join(l.args[0]);
+        let to_world = self.current_transform(l)?;
+        let material = self.material_id();
+        let id = match self.mesh_cache.get(&path) {
+            Some(&id) => id,
+            None => {
+                let id = self.load_mesh(l, &path)?;
+                self.mesh_cache.insert(path, id);
+                id
+            }
+        };
+        self.builder.instance(id, &to_world, material).map_err(|e| l.error(e.to_string()))
+    }
+
+    fn load_mesh(&mut self, l: &Line, path: &std::path::Path) -> Result<u32> {
+        let data = mesh::load(path).map_err(|e| match e {
+            // A missing or unreadable file is reported at the scene line that names it.
+            Error::Read { source, .. } => l.error(format!("cannot read mesh {}: {source}", path.display())),
+            other => other,
+        })?;
+        self.warnings.extend(data.warnings.iter().cloned());
+        // MTL materials override the current material's diffuse, specular, shininess and
+        // emission; the rest (ambient, brdf, roughness) comes from the state at first use.
+        let base = self.material;
+        let mtl: Vec<u32> = data
+            .materials
+            .iter()
+            .map(|m| {
+                let mut mat = Material { ..base };
+                mat.diffuse = m.diffuse.unwrap_or(mat.diffuse);
+                mat.specular = m.specular.unwrap_or(mat.specular);
+                mat.shininess = m.shininess.unwrap_or(mat.shininess);
+                mat.emission = m.emission.unwrap_or(mat.emission);
+                self.builder.material(mat)
+            })
+            .collect();
+        // Material registration above may have changed the builder's last entry.
+        self.material_id = None;
+        let triangle_material: Vec<u32> =
+            data.triangle_material.iter().map(|&k| mtl.get(k as usize).copied().unwrap_or(u32::MAX)).collect();
+        let degenerate = (0..data.triangles.len())
+            .filter(|&i| crate::geometry::Triangle { p: data.triangle(i) }.is_degenerate())
+            .count();
+        if degenerate > 0 {
+            self.warnings.push(Warning {
+                file: self.file.clone(),
+                line: l.number,
+                message: format!("{}: {degenerate} degenerate triangles (zero area) never hit", path.display()),
+            });
+        }
+        let name = path.display().to_string();
+        let mut tm = TriangleMesh::new(data.positions, data.triangles)
+            .ok_or_else(|| l.error(format!("{name}: vertex index out of range")))?;
+        tm.normals = data.normals;
+        tm.normal_indices = data.triangle_normals;
+        Ok(self.builder.mesh(tm, triangle_material, &name))
+    }
+}

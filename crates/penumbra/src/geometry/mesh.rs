@@ -1,0 +1,231 @@
+//! Triangle meshes and their wide BVH with four-triangle leaf packets.
+
+use super::triangle4::{Triangle4, LANES};
+use super::{Hit, Triangle, TriangleRay};
+use crate::accel::wide::{BuildConfig, WideBvh};
+use crate::math::{Aabb, Ray, Vec3};
+
+/// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals.
+#[derive(Clone, Debug, Default)]
+pub struct TriangleMesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Vertex indices per triangle (all in range: checked by [`TriangleMesh::new`]).
+    pub indices: Vec<[u32; 3]>,
+    /// Normals referenced by `normal_indices`.
+    pub normals: Vec<Vec3>,
+    /// Empty, or per triangle the normal index of each corner (`[u32::MAX; 3]` for a flat
+    /// triangle in a mesh where others have normals).
+    pub normal_indices: Vec<[u32; 3]>,
+}
+
+impl TriangleMesh {
+    /// A mesh without normals; `None` when an index is out of range.
+    pub fn new(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Option<Self> {
+        let n = positions.len() as u64;
+        indices
+            .iter()
+            .all(|t| t.iter().all(|&i| (i as u64) < n))
+            .then_some(TriangleMesh {
+                positions,
+                indices,
+                normals: Vec::new(),
+                normal_indices: Vec::new(),
+            })
+    }
+
+    /// Triangle `i` in the mesh's space.
+    #[inline]
+    pub fn triangle(&self, i: u32) -> Triangle {
+        let [a, b, c] = self.indices[i as usize];
+        Triangle {
+            p: [
+                self.positions[a as usize],
+                self.positions[b as usize],
+                self.positions[c as usize],
+            ],
+        }
+    }
+
+    /// Number of triangles.
+    pub fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// True without triangles.
+    pub fn is_empty(&self) -> bool {
+        self.indices.is_empty()
+    }
+
+    /// Bounds of the referenced vertices.
+    pub fn bounds(&self) -> Aabb {
+        (0..self.len() as u32).fold(Aabb::EMPTY, |b, i| b.union(&self.triangle(i).bounds()))
+    }
+
+    /// Interpolated shading normal at barycentrics (u, v), if the mesh has normals.
+    pub fn shading_normal(&self, prim: u32, u: f32, v: f32) -> Option<Vec3> {
+        let [a, b, c] = *self.normal_indices.get(prim as usize)?;
+        if a == u32::MAX {
+            return None;
+        }
+        let n = &self.normals;
+        (n[a as usize] * (1.0 - u - v) + n[b as usize] * u + n[c as usize] * v).try_normalize()
+    }
+}
+
+/// Leaf settings: up to 8 triangles (two packets); SAH costs leaves by packets.
+const MESH_BUILD: BuildConfig = BuildConfig {
+    max_leaf: 8,
+    block: LANES,
+    traversal_cost: 1.0,
+};
+
+/// A mesh's acceleration structure: the wide BVH and its leaf packets, which hold copies of
+/// the vertices so that traversal touches no index or vertex array.
+#[derive(Clone, Debug, Default)]
+pub struct MeshBvh {
+    bvh: WideBvh,
+    packets: Vec<Triangle4>,
+}
+
+impl MeshBvh {
+    /// Builds over all triangles (degenerate ones included: they never report a hit).
+    pub fn build(mesh: &TriangleMesh) -> MeshBvh {
+        let bounds: Vec<Aabb> = (0..mesh.len() as u32)
+            .map(|i| mesh.triangle(i).bounds())
+            .collect();
+        let mut packets = Vec::with_capacity(mesh.len() / 3 + 1);
+        let bvh = WideBvh::build_with(&bounds, MESH_BUILD, &mut |refs| {
+            let first = packets.len() as u32;
+            for chunk in refs.chunks(LANES) {
+                let tris: Vec<([Vec3; 3], u32)> = chunk
+                    .iter()
+                    .map(|r| (mesh.triangle(r.id).p, r.id))
+                    .collect();
+                packets.push(Triangle4::pack(&tris));
+            }
+            (first, packets.len() as u32 - first)
+        });
+        MeshBvh { bvh, packets }
+    }
+
+    /// Bounds of the mesh.
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    /// Heap bytes of nodes and packets.
+    pub fn memory_bytes(&self) -> usize {
+        self.bvh.memory_bytes() + self.packets.capacity() * std::mem::size_of::<Triangle4>()
+    }
+
+    /// Nearest hit: `prim` is the triangle's index in the mesh.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        let pre = TriangleRay::new(ray);
+        let mut best: Option<Hit> = None;
+        self.bvh.closest_leaves(ray, &mut |first, count, t_max| {
+            for p in &self.packets[first as usize..(first + count) as usize] {
+                if let Some((lane, t, u, v)) = p.intersect(&pre, ray.t_min, *t_max) {
+                    *t_max = t;
+                    best = Some(Hit {
+                        t,
+                        prim: p.id[lane],
+                        u,
+                        v,
+                    });
+                }
+            }
+        });
+        best
+    }
+
+    /// True when anything blocks the ray within its range.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluder(ray).is_some()
+    }
+
+    /// Some triangle that blocks the ray within its range (the first found, not the nearest).
+    #[inline]
+    pub fn occluder(&self, ray: &Ray) -> Option<u32> {
+        let pre = TriangleRay::new(ray);
+        let mut found = None;
+        self.bvh.any_leaves(ray, &mut |first, count, t_max| {
+            for p in &self.packets[first as usize..(first + count) as usize] {
+                if let Some((lane, ..)) = p.intersect(&pre, ray.t_min, t_max) {
+                    found = Some(p.id[lane]);
+                    return true;
+                }
+            }
+            false
+        });
+        found
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+
+    fn soup(n: usize, rng: &mut Pcg32) -> TriangleMesh {
+        let mut positions = Vec::new();
+        let mut indices = Vec::new();
+        for i in 0..n as u32 {
+            let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 10.0;
+            for _ in 0..3 {
+                positions.push(c + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5);
+            }
+            indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        TriangleMesh::new(positions, indices).unwrap()
+    }
+
+    #[test]
+    fn matches_brute_force_exactly() {
+        let mut rng = Pcg32::new(2, 3);
+        for n in [1usize, 4, 5, 33, 5000] {
+            let mesh = soup(n, &mut rng);
+            let bvh = MeshBvh::build(&mesh);
+            for k in 0..2000 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 12.0 - 1.0;
+                let mut d = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5;
+                if k % 9 == 0 {
+                    d.x = 0.0;
+                }
+                let ray = Ray {
+                    t_max: if k % 4 == 0 { 2.0 } else { f32::INFINITY },
+                    ..Ray::new(o, d)
+                };
+                let pre = TriangleRay::new(&ray);
+                let mut want: Option<(f32, u32)> = None;
+                for i in 0..n as u32 {
+                    if let Some((t, _, _)) = mesh.triangle(i).intersect(&pre, ray.t_min, ray.t_max)
+                    {
+                        if want.is_none_or(|w| t < w.0) {
+                            want = Some((t, i));
+                        }
+                    }
+                }
+                let got = bvh.intersect(&ray);
+                assert_eq!(got.map(|h| h.t), want.map(|w| w.0), "n={n} ray {k}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    let tie = mesh
+                        .triangle(g.prim)
+                        .intersect(&pre, ray.t_min, ray.t_max)
+                        .map(|h| h.0);
+                    assert!(g.prim == w.1 || tie == Some(w.0));
+                }
+                assert_eq!(bvh.occluded(&ray), want.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn empty_mesh_and_out_of_range_indices() {
+        let bvh = MeshBvh::build(&TriangleMesh::default());
+        assert!(bvh.intersect(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
+        assert!(TriangleMesh::new(vec![Vec3::ZERO], vec![[0, 0, 1]]).is_none());
+    }
+}

@@ -1,0 +1,260 @@
+//! Four triangles in structure-of-arrays form, intersected at once with the watertight test
+//! of Woop, Benthin and Wald (the same arithmetic as [`super::Triangle::intersect`], lane by
+//! lane, so both agree bit for bit).
+
+use super::TriangleRay;
+use crate::math::Vec3;
+
+/// Lanes per packet.
+pub const LANES: usize = 4;
+
+/// A packet: `v[vertex][axis][lane]` and the triangle id of each lane (`u32::MAX` for padding
+/// lanes, whose vertices are NaN so that they never hit).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct Triangle4 {
+    /// Vertex coordinates.
+    pub v: [[[f32; LANES]; 3]; 3],
+    /// Triangle ids.
+    pub id: [u32; LANES],
+}
+
+const _: () = assert!(std::mem::size_of::<Triangle4>() == 160);
+
+impl Triangle4 {
+    /// Packs up to four triangles (vertices and ids).
+    pub fn pack(tris: &[([Vec3; 3], u32)]) -> Triangle4 {
+        debug_assert!(tris.len() <= LANES);
+        let mut p = Triangle4 {
+            v: [[[f32::NAN; LANES]; 3]; 3],
+            id: [u32::MAX; LANES],
+        };
+        for (lane, (verts, id)) in tris.iter().enumerate() {
+            for (k, vert) in verts.iter().enumerate() {
+                for a in 0..3 {
+                    p.v[k][a][lane] = vert[a];
+                }
+            }
+            p.id[lane] = *id;
+        }
+        p
+    }
+
+    /// Nearest hit among the four in `(t_min, t_max)`: (lane, t, u, v) with barycentrics of
+    /// vertices 1 and 2. SSE2 on x86-64 (every such CPU has it), scalar elsewhere.
+    #[inline(always)]
+    pub fn intersect(&self, r: &TriangleRay, t_min: f32, t_max: f32) -> Option<(usize, f32, f32, f32)> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: SSE2 is part of the x86-64 baseline.
+            unsafe { sse::intersect(self, r, t_min, t_max) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.intersect_portable(r, t_min, t_max)
+    }
+
+    /// The scalar version of [`Triangle4::intersect`], lane by lane.
+    #[inline(always)]
+    pub fn intersect_portable(
+        &self,
+        r: &TriangleRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<(usize, f32, f32, f32)> {
+        let (kx, ky, kz) = (r.kx, r.ky, r.kz);
+        let o = r.origin.to_array();
+        let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
+        let (ax, ay, az) = shear(&self.v[0], (kx, ky, kz), (ox, oy, oz), r);
+        let (bx, by, bz) = shear(&self.v[1], (kx, ky, kz), (ox, oy, oz), r);
+        let (cx, cy, cz) = shear(&self.v[2], (kx, ky, kz), (ox, oy, oz), r);
+        let mut u = [0.0f32; LANES];
+        let mut v = [0.0f32; LANES];
+        let mut w = [0.0f32; LANES];
+        let mut on_edge = false;
+        for l in 0..LANES {
+            u[l] = cx[l] * by[l] - cy[l] * bx[l];
+            v[l] = ax[l] * cy[l] - ay[l] * cx[l];
+            w[l] = bx[l] * ay[l] - by[l] * ax[l];
+            on_edge |= u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0;
+        }
+        if on_edge {
+            // Rare: redo the edge functions in f64 so their signs are exact.
+            for l in 0..LANES {
+                if u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0 {
+                    u[l] = cross_f64(cx[l], by[l], cy[l], bx[l]);
+                    v[l] = cross_f64(ax[l], cy[l], ay[l], cx[l]);
+                    w[l] = cross_f64(bx[l], ay[l], by[l], ax[l]);
+                }
+            }
+        }
+        let mut best: Option<(usize, f32, f32, f32)> = None;
+        let mut t_best = t_max;
+        for l in 0..LANES {
+            let inside = (u[l] >= 0.0 && v[l] >= 0.0 && w[l] >= 0.0)
+                || (u[l] <= 0.0 && v[l] <= 0.0 && w[l] <= 0.0);
+            let det = u[l] + v[l] + w[l];
+            let t = (u[l] * az[l] + v[l] * bz[l] + w[l] * cz[l]) / det;
+            if inside && det != 0.0 && t > t_min && t < t_best {
+                t_best = t;
+                best = Some((l, t, v[l] / det, w[l] / det));
+            }
+        }
+        best
+    }
+
+    /// True when any of the four is hit in `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn occludes(&self, r: &TriangleRay, t_min: f32, t_max: f32) -> bool {
+        self.intersect(r, t_min, t_max).is_some()
+    }
+}
+
+/// a b - c d in f64, rounded once.
+#[cold]
+fn cross_f64(a: f32, b: f32, c: f32, d: f32) -> f32 {
+    (a as f64 * b as f64 - c as f64 * d as f64) as f32
+}
+
+/// Vertex `k` of all lanes translated to the ray origin and sheared so the ray runs along +z.
+#[inline(always)]
+fn shear(
+    p: &[[f32; LANES]; 3],
+    (kx, ky, kz): (usize, usize, usize),
+    (ox, oy, oz): (f32, f32, f32),
+    r: &TriangleRay,
+) -> ([f32; LANES], [f32; LANES], [f32; LANES]) {
+    let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
+    let mut x = [0.0f32; LANES];
+    let mut y = [0.0f32; LANES];
+    let mut z = [0.0f32; LANES];
+    for l in 0..LANES {
+        let az = pz[l] - oz;
+        x[l] = (px[l] - ox) - r.sx * az;
+        y[l] = (py[l] - oy) - r.sy * az;
+        z[l] = r.sz * az;
+    }
+    (x, y, z)
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse {
+    use super::{cross_f64, Triangle4, TriangleRay, LANES};
+    use std::arch::x86_64::*;
+
+    /// The watertight test on four lanes with SSE2; the same operations in the same order as
+    /// the scalar version, so results are identical.
+    #[inline(always)]
+    pub unsafe fn intersect(p: &Triangle4, r: &TriangleRay, t_min: f32, t_max: f32) -> Option<(usize, f32, f32, f32)> {
+        let (kx, ky, kz) = (r.kx, r.ky, r.kz);
+        let o = r.origin.to_array();
+        let (ox, oy, oz) = (_mm_set1_ps(o[kx]), _mm_set1_ps(o[ky]), _mm_set1_ps(o[kz]));
+        let (sx, sy, sz) = (_mm_set1_ps(r.sx), _mm_set1_ps(r.sy), _mm_set1_ps(r.sz));
+        // Packets are 16-byte aligned and every lane array is 16 bytes.
+        let load = |k: usize, a: usize| _mm_load_ps(p.v[k][a].as_ptr());
+        let shear = |k: usize| {
+            let az = _mm_sub_ps(load(k, kz), oz);
+            let x = _mm_sub_ps(_mm_sub_ps(load(k, kx), ox), _mm_mul_ps(sx, az));
+            let y = _mm_sub_ps(_mm_sub_ps(load(k, ky), oy), _mm_mul_ps(sy, az));
+            (x, y, _mm_mul_ps(sz, az))
+        };
+        let (ax, ay, az) = shear(0);
+        let (bx, by, bz) = shear(1);
+        let (cx, cy, cz) = shear(2);
+        let mut u = _mm_sub_ps(_mm_mul_ps(cx, by), _mm_mul_ps(cy, bx));
+        let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
+        let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
+        let zero = _mm_setzero_ps();
+        let on_edge = _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)), _mm_cmpeq_ps(w, zero));
+        if _mm_movemask_ps(on_edge) != 0 {
+            // Rare: redo the edge functions of those lanes in f64 so their signs are exact.
+            let arr = |x: __m128| {
+                let mut a = [0.0f32; LANES];
+                _mm_storeu_ps(a.as_mut_ptr(), x);
+                a
+            };
+            let (mut ua, mut va, mut wa) = (arr(u), arr(v), arr(w));
+            let (axa, aya, bxa, bya, cxa, cya) = (arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy));
+            for l in 0..LANES {
+                if ua[l] == 0.0 || va[l] == 0.0 || wa[l] == 0.0 {
+                    ua[l] = cross_f64(cxa[l], bya[l], cya[l], bxa[l]);
+                    va[l] = cross_f64(axa[l], cya[l], aya[l], cxa[l]);
+                    wa[l] = cross_f64(bxa[l], aya[l], bya[l], axa[l]);
+                }
+            }
+            u = _mm_loadu_ps(ua.as_ptr());
+            v = _mm_loadu_ps(va.as_ptr());
+            w = _mm_loadu_ps(wa.as_ptr());
+        }
+        let nonneg = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero)), _mm_cmpge_ps(w, zero));
+        let nonpos = _mm_and_ps(_mm_and_ps(_mm_cmple_ps(u, zero), _mm_cmple_ps(v, zero)), _mm_cmple_ps(w, zero));
+        let det = _mm_add_ps(_mm_add_ps(u, v), w);
+        let t_scaled = _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+        let t = _mm_div_ps(t_scaled, det);
+        let valid = _mm_and_ps(
+            _mm_and_ps(_mm_or_ps(nonneg, nonpos), _mm_cmpneq_ps(det, zero)),
+            _mm_and_ps(_mm_cmpgt_ps(t, _mm_set1_ps(t_min)), _mm_cmplt_ps(t, _mm_set1_ps(t_max))),
+        );
+        let mut mask = _mm_movemask_ps(valid) as u32;
+        if mask == 0 {
+            return None;
+        }
+        let mut ts = [0.0f32; LANES];
+        _mm_storeu_ps(ts.as_mut_ptr(), t);
+        // Nearest valid lane; ties go to the lowest lane, as in the scalar loop.
+        let mut lane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        while mask != 0 {
+            let l = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if ts[l] < ts[lane] {
+                lane = l;
+            }
+        }
+        let mut va = [0.0f32; LANES];
+        let mut wa = [0.0f32; LANES];
+        let mut da = [0.0f32; LANES];
+        _mm_storeu_ps(va.as_mut_ptr(), v);
+        _mm_storeu_ps(wa.as_mut_ptr(), w);
+        _mm_storeu_ps(da.as_mut_ptr(), det);
+        Some((lane, ts[lane], va[lane] / da[lane], wa[lane] / da[lane]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Triangle;
+    use crate::math::Ray;
+    use crate::sampling::Pcg32;
+
+    #[test]
+    fn packet_agrees_with_the_scalar_test_bit_for_bit() {
+        let mut rng = Pcg32::new(1, 1);
+        let mut p3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+        for _ in 0..2000 {
+            let tris: Vec<([Vec3; 3], u32)> = (0..3).map(|i| ([p3(), p3(), p3()], i)).collect();
+            let packet = Triangle4::pack(&tris);
+            let ray = Ray::new(p3() * 3.0, p3());
+            let pre = TriangleRay::new(&ray);
+            let mut want: Option<(usize, f32, f32, f32)> = None;
+            for (l, (v, _)) in tris.iter().enumerate() {
+                if let Some((t, u, vv)) = (Triangle { p: *v }).intersect(&pre, 0.0, f32::INFINITY) {
+                    if want.is_none_or(|w| t < w.1) {
+                        want = Some((l, t, u, vv));
+                    }
+                }
+            }
+            assert_eq!(packet.intersect(&pre, 0.0, f32::INFINITY), want);
+            assert_eq!(packet.intersect_portable(&pre, 0.0, f32::INFINITY), want);
+        }
+    }
+
+    #[test]
+    fn padding_lanes_never_hit() {
+        let packet = Triangle4::pack(&[]);
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        assert!(packet
+            .intersect(&TriangleRay::new(&ray), 0.0, f32::INFINITY)
+            .is_none());
+    }
+}
