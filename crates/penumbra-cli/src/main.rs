@@ -1,7 +1,9 @@
 //! `penumbra`: render `.test` scenes from the command line.
 
+mod bench;
 mod info;
 mod render_cmd;
+mod trace;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -32,6 +34,10 @@ struct Cli {
 enum Command {
     /// Render a scene to an image.
     Render(render_cmd::RenderArgs),
+    /// Intersect rays from a file with a mesh, writing hit records.
+    Trace(trace::TraceArgs),
+    /// Measure build time, memory and ray throughput of the accelerators.
+    Bench(bench::BenchArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
         /// The scene file.
@@ -98,6 +104,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(args),
         Command::Info { scene, strict } => info::run(&scene, strict),
+        Command::Trace(args) => trace::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -88,19 +88,18 @@ impl OutputFile {
     }
 
     /// Writes `image` as 8-bit PNG and moves it into place.
-    pub fn write_png(mut self, image: &Image, gamma: f32) -> Result<()> {
-        let path = self.target.display().to_string();
-        let io_err = |source| Error::Write {
-            path: path.clone(),
-            source,
-        };
-        let file = self
-            .file
-            .take()
-            .expect("an unwritten output holds its file");
-        let mut w = BufWriter::new(file);
+    pub fn write_png(self, image: &Image, gamma: f32) -> Result<()> {
         let png = self.encode(image, gamma)?;
-        w.write_all(&png).map_err(io_err)?;
+        self.write_bytes(&png)
+    }
+
+    /// Writes `bytes`, flushes them to disk and moves the file into place.
+    pub fn write_bytes(mut self, bytes: &[u8]) -> Result<()> {
+        let path = self.target.display().to_string();
+        let io_err = |source| Error::Write { path: path.clone(), source };
+        let file = self.file.take().expect("an unwritten output holds its file");
+        let mut w = BufWriter::new(file);
+        w.write_all(bytes).map_err(io_err)?;
         let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
         file.sync_all().map_err(io_err)?;
         drop(file);

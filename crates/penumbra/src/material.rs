@@ -31,6 +31,19 @@ pub struct Material {
     pub roughness: f32,
 }
 
+impl Material {
+    /// The bit pattern of every field: equal keys mean identical materials (for sharing).
+    pub fn key(&self) -> Vec<u32> {
+        let v = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        let mut k = Vec::with_capacity(15);
+        for c in [self.ambient, self.diffuse, self.specular, self.emission] {
+            k.extend(v(c));
+        }
+        k.extend([self.shininess.to_bits(), self.roughness.to_bits(), self.brdf as u32]);
+        k
+    }
+}
+
 impl Default for Material {
     /// The format's defaults: ambient 0.2, everything else 0, shininess 1.
     fn default() -> Self {

@@ -133,11 +133,11 @@ fn subdivide(
     let mut axes = [0usize; 3];
     let mut mid = [0.0f32; 3];
     let mut k = 0;
-    for a in 0..3 {
+    for (a, &e) in ext.iter().enumerate() {
         // Halving each term first cannot overflow; a cell too small to hold a float strictly
         // inside is not cut along that axis.
         let c = cell.min[a] * 0.5 + cell.max[a] * 0.5;
-        if ext[a] > 0.0 && ext[a] >= 0.5 * longest && cell.min[a] < c && c < cell.max[a] {
+        if e > 0.0 && e >= 0.5 * longest && cell.min[a] < c && c < cell.max[a] {
             axes[k] = a;
             mid[k] = c;
             k += 1;
@@ -395,7 +395,7 @@ mod tests {
         let mut seen = vec![0; bounds.len()];
         let depth = check(&t, 0, 0, &mut seen);
         assert!(seen.iter().all(|&s| s >= 1));
-        assert!(depth >= 3 && depth <= MAX_DEPTH, "{depth}");
+        assert!((3..=MAX_DEPTH).contains(&depth), "{depth}");
         // Leaves hold few primitives unless a split would not pay.
         let leaves: Vec<u32> = t
             .nodes

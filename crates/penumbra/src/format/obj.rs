@@ -25,10 +25,18 @@ use std::path::Path;
 /// Reads an OBJ file and the MTL libraries it names.
 pub fn load(path: &Path) -> Result<MeshData> {
     let bytes = read_file(path)?;
-    // Lossy: stray Latin-1 bytes in comments or names must not make a mesh unreadable, and
-    // valid UTF-8 (the usual case) is borrowed, not copied.
-    let text = String::from_utf8_lossy(&bytes);
+    let text = decode(&bytes);
     parse(&path.display().to_string(), &text, path.parent())
+}
+
+/// The text of a file: stray Latin-1 bytes in comments or names must not make a mesh
+/// unreadable, so invalid UTF-8 is replaced; valid UTF-8 (the usual case) is borrowed.
+fn decode(bytes: &[u8]) -> std::borrow::Cow<'_, str> {
+    // `from_utf8` first: it validates faster than the lossy decoder.
+    match std::str::from_utf8(bytes) {
+        Ok(text) => text.into(),
+        Err(_) => String::from_utf8_lossy(bytes),
+    }
 }
 
 /// Parses OBJ text; `file` names it in messages. `mtl_dir` is where `mtllib` paths are looked
@@ -150,6 +158,38 @@ fn collect<'t, const N: usize>(
     n
 }
 
+/// `a/b` into `a` and `Some(b)`; without a slash, `(a, None)`.
+#[inline]
+fn split_slash(s: &str) -> (&str, Option<&str>) {
+    match s.bytes().position(|b| b == b'/') {
+        Some(i) => (&s[..i], Some(&s[i + 1..])),
+        None => (s, None),
+    }
+}
+
+/// A decimal integer; faster than `str::parse` for the short indices of face corners.
+#[inline]
+fn parse_int(s: &str) -> Option<i64> {
+    let (neg, digits) = match s.as_bytes() {
+        [b'-', d @ ..] => (true, d),
+        [b'+', d @ ..] => (false, d),
+        d => (false, d),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        // Empty, or long enough to overflow: let the library decide.
+        return s.parse().ok();
+    }
+    let mut v = 0i64;
+    for &d in digits {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = v * 10 + d as i64;
+    }
+    Some(if neg { -v } else { v })
+}
+
 /// One statement's location, for messages.
 struct Statement<'a> {
     file: &'a str,
@@ -222,7 +262,7 @@ impl Statement<'_> {
     /// `what` is the element's name, singular and plural.
     fn index(&self, tok: &str, corner: &str, what: [&str; 2], count: usize) -> Result<u32> {
         let [what, plural] = what;
-        let Ok(i) = tok.parse::<i64>() else {
+        let Some(i) = parse_int(tok) else {
             return Err(self.error(format!(
                 "{what} index `{tok}` in corner `{corner}` is not an integer"
             )));
@@ -340,11 +380,11 @@ impl Parser<'_> {
         self.corners.clear();
         let (np, nn) = (self.mesh.positions.len(), self.mesh.normals.len());
         for corner in tokens {
-            let mut parts = corner.split('/');
-            let v = parts.next().unwrap_or("");
-            let vt = parts.next().unwrap_or("");
-            let vn = parts.next().unwrap_or("");
-            if parts.next().is_some() {
+            // By hand: `split('/')` was a fifth of the load time of large files.
+            let (v, rest) = split_slash(corner);
+            let (vt, vn) = split_slash(rest.unwrap_or(""));
+            let vn = vn.unwrap_or("");
+            if vn.contains('/') {
                 return Err(st.error(format!(
                     "corner `{corner}` has more than 3 parts (expected v, v/vt, v//vn or v/vt/vn)"
                 )));
@@ -399,7 +439,8 @@ impl Parser<'_> {
             }
         }
         if let Some(id) = self.current_material {
-            m.triangle_material.extend(std::iter::repeat_n(id, tris));
+            m.triangle_material
+                .resize(m.triangle_material.len() + tris, id);
         }
         Ok(())
     }
@@ -442,7 +483,7 @@ impl Parser<'_> {
             let bytes = std::fs::read(&path)
                 .map_err(|e| format!("cannot read material library {}: {e}", path.display()))?;
             let mut warnings = Vec::new();
-            let text = String::from_utf8_lossy(&bytes);
+            let text = decode(&bytes);
             let m = parse_mtl(&path.display().to_string(), &text, &mut warnings);
             // The geometry is still good: report a broken library and go on.
             m.map(|m| (m, warnings))
@@ -559,7 +600,7 @@ mod tests {
     #[test]
     fn syntax_comments_crlf_tabs_continuation() {
         let text =
-            "# header\r\n\r\nv\t0 0 0 # trailing comment\r\nv 1 \\\r\n 0 \\\n0\r\n  v 0 1 0\r\n\
+            "# header\r\n\r\nv\t0 0 0 # trailing comment\r\nv 1 \\\r\n 0 \\\n0\r\n  v 0 1 0 0.5 0.5 0.5\r\n\
                     o thing\ng a b\ns 1\ns off\nf 1 2 3 #c\r\n#f 1 2 3\nf 1 2 \\\n3";
         let m = obj(text);
         assert_eq!(m.positions[1], Vec3::X);

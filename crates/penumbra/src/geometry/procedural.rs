@@ -68,6 +68,40 @@ pub fn grid_for_triangles(triangles: u64) -> u32 {
     ((triangles as f64 / 12.0).sqrt().ceil() as u32).max(1)
 }
 
+/// Coherent rays: a `width x height` pinhole camera (fovy 45 degrees) on the +z side of
+/// `bounds`, looking at its centre from 2.5 times its largest half-extent.
+pub fn primary_rays(bounds: &crate::math::Aabb, width: u32, height: u32) -> Vec<crate::math::Ray> {
+    let c = bounds.center();
+    let h = (bounds.diagonal() * 0.5).max_element().max(1e-6);
+    let eye = c + Vec3::new(0.0, 0.0, 2.5 * h);
+    let t = (22.5f32).to_radians().tan();
+    let aspect = width as f32 / height as f32;
+    let mut rays = Vec::with_capacity(width as usize * height as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let a = t * aspect * ((x as f32 + 0.5) / width as f32 * 2.0 - 1.0);
+            let b = t * (1.0 - (y as f32 + 0.5) / height as f32 * 2.0);
+            rays.push(crate::math::Ray::new(eye, Vec3::new(a, b, -1.0).normalize()));
+        }
+    }
+    rays
+}
+
+/// Incoherent rays: origins uniform in `bounds`, directions uniform on the sphere.
+pub fn incoherent_rays(bounds: &crate::math::Aabb, n: usize, seed: u64) -> Vec<crate::math::Ray> {
+    let mut rng = Pcg32::new(seed, 0x1c0);
+    (0..n)
+        .map(|_| {
+            let u = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+            let o = bounds.min + bounds.diagonal() * u;
+            let z = 1.0 - 2.0 * rng.next_f32();
+            let phi = std::f32::consts::TAU * rng.next_f32();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            crate::math::Ray::new(o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

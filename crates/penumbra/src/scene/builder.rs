@@ -51,6 +51,7 @@ pub struct SceneBuilder {
     camera: Option<CameraSpec>,
     lights: Vec<Light>,
     materials: Vec<Material>,
+    material_index: std::collections::HashMap<Vec<u32>, u32>,
     /// World-space triangles declared one by one (the course's `tri`), gathered in one mesh.
     loose: TriangleMesh,
     loose_material: Vec<u32>,
@@ -81,13 +82,16 @@ impl SceneBuilder {
         self.camera = Some(CameraSpec { from, at, up, fovy: fovy_degrees });
     }
 
-    /// Registers a material and returns its index; consecutive objects with the same material
-    /// share one entry.
+    /// Registers a material and returns its index; equal materials share one entry.
     pub fn material(&mut self, m: Material) -> u32 {
-        if self.materials.last() != Some(&m) {
-            self.materials.push(m);
+        let key = m.key();
+        if let Some(&i) = self.material_index.get(&key) {
+            return i;
         }
-        self.materials.len() as u32 - 1
+        self.materials.push(m);
+        let i = self.materials.len() as u32 - 1;
+        self.material_index.insert(key, i);
+        i
     }
 
     /// Adds a sphere (object-space centre and radius) under `to_world`.

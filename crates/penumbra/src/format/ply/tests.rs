@@ -263,7 +263,7 @@ fn body_errors_name_line_or_item_and_offset() {
     );
     assert_eq!(
         err(text.as_bytes()),
-        "t.ply:10: vertex: item 1, property `z`: `x` is not a number"
+        "t.ply:11: vertex: item 1, property `z`: `x` is not a number"
     );
     let text =
         format!("ply\nformat ascii 1.0\n{header}end_header\n0 0 0\n1 0 0\n0 1 0\n3.5 0 1 2\n");

@@ -1,0 +1,107 @@
+//! `penumbra trace`: batch ray queries against a mesh file, for pipelines and benchmarks.
+
+use crate::Failure;
+use clap::Args;
+use penumbra::accel::AccelKind;
+use penumbra::film::OutputFile;
+use penumbra::format::mesh;
+use penumbra::geometry::{MeshAccel, TriangleMesh};
+use penumbra::query::{self, HitRecord};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `penumbra trace`.
+#[derive(Args)]
+pub struct TraceArgs {
+    /// The mesh (.obj or .ply); triangles are numbered in file order, polygons fan-triangulated.
+    mesh: PathBuf,
+    /// Rays: little-endian f32 records of 8 values (origin xyz, direction xyz, tmin, tmax).
+    #[arg(long)]
+    rays: PathBuf,
+    /// Output: one 16-byte record per ray (t f32, +inf on a miss; primitive i32, -1 on a
+    /// miss; barycentrics u, v f32), or with --any-hit one byte per ray (1 occluded, 0 not).
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Acceleration structure: bvh, kdtree, grid, octree, none.
+    #[arg(long, default_value = "bvh")]
+    accel: String,
+    /// Answer occlusion only.
+    #[arg(long)]
+    any_hit: bool,
+    /// Print one JSON object with counts and timings on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Loads a mesh file into a [`TriangleMesh`].
+pub fn load_mesh(path: &std::path::Path) -> Result<TriangleMesh, Failure> {
+    let data = mesh::load(path)?;
+    crate::print_warnings(&data.warnings);
+    TriangleMesh::new(data.positions, data.triangles)
+        .ok_or_else(|| Failure::input(format!("{}: vertex index out of range", path.display())))
+}
+
+/// Parses an `--accel` value.
+pub fn parse_accel(s: &str) -> Result<AccelKind, Failure> {
+    AccelKind::parse(s)
+        .ok_or_else(|| Failure::input(format!("unknown accelerator `{s}` (use bvh, kdtree, grid, octree or none)")))
+}
+
+/// A rayon pool of `threads` (all cores when `None`).
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
+    if threads == Some(0) {
+        return Err(Failure::input("--threads must be at least 1"));
+    }
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        b = b.num_threads(n);
+    }
+    b.build().map_err(Failure::render)
+}
+
+/// Runs `penumbra trace`.
+pub fn run(args: TraceArgs) -> Result<(), Failure> {
+    let kind = parse_accel(&args.accel)?;
+    let pool = pool(args.threads)?;
+    let output = OutputFile::create(&args.out)?;
+    let name = args.rays.display().to_string();
+    let bytes = std::fs::read(&args.rays).map_err(|e| Failure::input(format!("{name}: cannot read: {e}")))?;
+    let rays = query::decode_rays(&name, &bytes)?;
+    drop(bytes);
+    let mesh = load_mesh(&args.mesh)?;
+    let t0 = Instant::now();
+    let accel = pool.install(|| MeshAccel::build(&mesh, kind));
+    let build_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (encoded, hits) = if args.any_hit {
+        let mut occ = vec![false; rays.len()];
+        pool.install(|| query::occluded_all(&mesh, &accel, &rays, &mut occ));
+        let n = occ.iter().filter(|&&o| o).count();
+        (occ.into_iter().map(u8::from).collect::<Vec<u8>>(), n)
+    } else {
+        let mut out = vec![HitRecord::MISS; rays.len()];
+        pool.install(|| query::intersect_all(&mesh, &accel, &rays, &mut out));
+        let n = out.iter().filter(|h| h.prim >= 0).count();
+        (query::encode_hits(&out), n)
+    };
+    let trace_s = t1.elapsed().as_secs_f64();
+    output.write_bytes(&encoded)?;
+    if args.json {
+        println!(
+            "{{\"rays\": {}, \"triangles\": {}, \"hits\": {hits}, \"build_s\": {build_s:.6}, \"trace_s\": {trace_s:.6}, \
+             \"mrays_per_s\": {:.4}, \"accel\": \"{}\", \"threads\": {}, \"any_hit\": {}, \"simd\": \"{}\", \"accel_bytes\": {}}}",
+            rays.len(),
+            mesh.len(),
+            rays.len() as f64 / trace_s.max(1e-12) * 1e-6,
+            kind.name(),
+            pool.current_num_threads(),
+            args.any_hit,
+            penumbra::accel::wide::simd_level(),
+            accel.memory_bytes()
+        );
+    }
+    Ok(())
+}
