@@ -196,7 +196,7 @@ pub(crate) fn degenerate_scenes(rng: &mut Pcg32) -> Vec<(&'static str, Vec<Trian
     ]
 }
 
-/// Rays for `tris`: aimed at random points on random triangles from inside and around the
+/// Rays for `tris`: aimed at random points, vertices and edges of random triangles from inside and around the
 /// scene, random directions from inside, axis-parallel rays, directions with one or two zero
 /// components, and all of these with some finite `t_max`, some short of the target. Origins
 /// lie in `region` scaled about its centre by 0.9 or 2.
@@ -206,6 +206,13 @@ pub(crate) fn rays(rng: &mut Pcg32, tris: &[Triangle], region: Aabb, count: usiz
     let point_in = |rng: &mut Pcg32, scale: f32| c + (rand3(rng) * 2.0 - 1.0) * half * scale;
     let on_triangle = |rng: &mut Pcg32| {
         let t = tris[(rng.next_u32() as usize) % tris.len()];
+        // A vertex or an edge's midpoint now and then: where neighbours meet, and where
+        // grid-aligned layouts put cell boundaries and splitting planes.
+        match rng.next_u32() % 8 {
+            0 => return t.p[(rng.next_u32() % 3) as usize],
+            1 => return (t.p[0] + t.p[1]) * 0.5,
+            _ => {}
+        }
         let (mut u, mut v) = (rng.next_f32(), rng.next_f32());
         if u + v > 1.0 {
             (u, v) = (1.0 - u, 1.0 - v);
@@ -301,7 +308,11 @@ pub(crate) fn check<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) -> Se
 
 /// Random soups: sparse, dense, and large triangles far from the origin, with few misses.
 pub(crate) fn random_soups<A: Accel>() {
-    let mut rng = Pcg32::new(11, 1);
+    soups_from::<A>(11);
+}
+
+fn soups_from<A: Accel>(seed: u64) {
+    let mut rng = Pcg32::new(seed, 1);
     for (n, size, extent, offset) in [
         (1usize, 0.3f32, 1.0f32, 0.0f32),
         (7, 0.3, 1.0, 0.0),
@@ -326,7 +337,11 @@ pub(crate) fn random_soups<A: Accel>() {
 
 /// The closed mesh: every ray from inside must hit, and agree.
 pub(crate) fn closed_mesh<A: Accel>() {
-    let mut rng = Pcg32::new(5, 2);
+    mesh_from::<A>(5);
+}
+
+fn mesh_from<A: Accel>(seed: u64) {
+    let mut rng = Pcg32::new(seed, 2);
     let tris = bumpy_sphere(14);
     let mut rays = rays(&mut rng, &tris, scene_box(&tris), 1500);
     // From well inside, in every direction: a closed mesh is always hit.
@@ -337,11 +352,25 @@ pub(crate) fn closed_mesh<A: Accel>() {
 
 /// Degenerate layouts (see [`degenerate_scenes`]).
 pub(crate) fn degenerate_layouts<A: Accel>() {
-    let mut rng = Pcg32::new(17, 3);
+    degenerate_from::<A>(17);
+}
+
+fn degenerate_from<A: Accel>(seed: u64) {
+    let mut rng = Pcg32::new(seed, 3);
     for (name, tris, region) in degenerate_scenes(&mut rng) {
         let rays = rays(&mut rng, &tris, region, 1000);
         let seen = check::<A>(name, &tris, &rays);
         assert!(seen.hits * 5 > seen.rays, "{name}: {seen:?}");
+    }
+}
+
+/// The three scene families over `seeds` more seeds: too slow for every run, for after
+/// changes to a traversal (`cargo test --lib accel:: -- --ignored`).
+pub(crate) fn stress<A: Accel>(seeds: u64) {
+    for seed in 1000..1000 + seeds {
+        soups_from::<A>(seed);
+        mesh_from::<A>(seed);
+        degenerate_from::<A>(seed);
     }
 }
 

@@ -390,6 +390,12 @@ mod tests {
     }
 
     #[test]
+    #[ignore = "slow: many more seeds"]
+    fn stress_matches_brute_force() {
+        conformance::stress::<UniformGrid>(40);
+    }
+
+    #[test]
     fn pathological_inputs_stay_bounded() {
         conformance::pathological_inputs::<UniformGrid>(4 * (REF_BUDGET as usize + 2) + 8);
     }

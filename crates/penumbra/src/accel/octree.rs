@@ -354,6 +354,12 @@ mod tests {
     }
 
     #[test]
+    #[ignore = "slow: many more seeds"]
+    fn stress_matches_brute_force() {
+        conformance::stress::<Octree>(40);
+    }
+
+    #[test]
     fn pathological_inputs_stay_bounded() {
         conformance::pathological_inputs::<Octree>(4 * REF_BUDGET + 64);
     }

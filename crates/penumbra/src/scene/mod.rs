@@ -174,9 +174,10 @@ impl Scene {
             match o.shape {
                 Shape::Sphere(_) => c.spheres += 1,
                 Shape::Ellipsoid(_) => c.ellipsoids += 1,
-                Shape::Mesh { mesh, to_world } => {
+                Shape::Mesh { mesh, .. } => {
                     c.instanced_triangles += self.meshes[mesh as usize].mesh.len();
-                    c.instances += to_world.is_some() as usize;
+                    // Mesh 0 holds the loose triangles, placed once; the others are instances.
+                    c.instances += (mesh != 0) as usize;
                 }
             }
         }

@@ -28,6 +28,12 @@ fn never_tests_a_primitive_twice() {
 }
 
 #[test]
+#[ignore = "slow: many more seeds"]
+fn stress_matches_brute_force() {
+    conformance::stress::<KdTree>(40);
+}
+
+#[test]
 fn pathological_inputs_stay_bounded() {
     conformance::pathological_inputs::<KdTree>(256);
 }
