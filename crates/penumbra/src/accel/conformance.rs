@@ -24,7 +24,7 @@ pub(crate) trait Accel {
 }
 
 macro_rules! impl_accel {
-    ($($t:ty),*) => {$(
+    ($($t:ty: $mem:expr),*) => {$(
         impl Accel for $t {
             fn build(bounds: &[Aabb]) -> Self {
                 <$t>::build(bounds)
@@ -43,16 +43,19 @@ macro_rules! impl_accel {
                 <$t>::any(self, ray, test)
             }
             fn memory_bytes(&self) -> usize {
-                <$t>::memory_bytes(self)
+                let bytes: fn(&$t) -> usize = $mem;
+                bytes(self)
             }
         }
     )*};
 }
 
 impl_accel!(
-    super::kdtree::KdTree,
-    super::grid::UniformGrid,
-    super::octree::Octree
+    BruteForce: BruteForce::memory_bytes,
+    super::kdtree::KdTree: super::kdtree::KdTree::memory_bytes,
+    super::grid::UniformGrid: super::grid::UniformGrid::memory_bytes,
+    super::octree::Octree: super::octree::Octree::memory_bytes,
+    super::Bvh: |b| b.nodes.capacity() * 32 + b.prim_indices.capacity() * 4
 );
 
 fn rand3(rng: &mut Pcg32) -> Vec3 {
@@ -528,4 +531,64 @@ pub(crate) fn pathological_inputs<A: Accel>(max_bytes_per_prim: usize) -> Vec<us
         used.push(bytes);
     }
     used
+}
+
+/// Build time, memory and single-thread closest-hit rate of each structure on 100k random
+/// triangles and a 100k-triangle closed mesh, against [`super::Bvh`] and brute force. A
+/// measurement, not a test: `cargo test --release -p penumbra --lib measure -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore = "measurement; run in release"]
+fn measure() {
+    use std::time::Instant;
+    fn time<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) {
+        let bounds = bounds_of(tris);
+        let start = Instant::now();
+        let acc = A::build(&bounds);
+        let build = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let mut hits = 0usize;
+        for ray in rays {
+            let pre = TriangleRay::new(ray);
+            let hit = acc.closest(ray, |p, t_max| {
+                tris[p as usize]
+                    .intersect(&pre, ray.t_min, t_max)
+                    .map(|h| (h.0, ()))
+            });
+            hits += hit.is_some() as usize;
+        }
+        let rate = rays.len() as f64 / start.elapsed().as_secs_f64();
+        println!(
+            "{name:>8}: build {build:7.3} s  {:7.2} MiB  {:9.0} rays/s  ({hits} hits)",
+            acc.memory_bytes() as f64 / (1 << 20) as f64,
+            rate
+        );
+    }
+    let mut rng = Pcg32::new(1, 1);
+    let soup = soup(&mut rng, 100_000, 0.01, 1.0);
+    let sphere = bumpy_sphere(112);
+    for (name, tris) in [("soup", soup), ("sphere", sphere)] {
+        let region = scene_box(&tris);
+        // Camera-like rays from outside towards random points of the scene, and rays from
+        // inside in random directions.
+        let rays: Vec<Ray> = (0..100_000)
+            .map(|i| {
+                let c = region.center();
+                let h = region.diagonal() * 0.5;
+                let target = c + (rand3(&mut rng) * 2.0 - 1.0) * h;
+                let o = if i % 2 == 0 {
+                    c + Vec3::new(0.3, 0.5, 3.0) * h.max_element() + (rand3(&mut rng) - 0.5) * 0.2
+                } else {
+                    c + (rand3(&mut rng) - 0.5) * h
+                };
+                Ray::new(o, target - o)
+            })
+            .collect();
+        println!("{name}: {} triangles, {} rays", tris.len(), rays.len());
+        time::<BruteForce>("brute", &tris, &rays[..200]);
+        time::<super::Bvh>("bvh", &tris, &rays);
+        time::<super::kdtree::KdTree>("kdtree", &tris, &rays);
+        time::<super::grid::UniformGrid>("grid", &tris, &rays);
+        time::<super::octree::Octree>("octree", &tris, &rays);
+    }
 }

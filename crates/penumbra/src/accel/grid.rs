@@ -10,7 +10,7 @@
 //! ("A fast voxel traversal algorithm for ray tracing", 1987) from the ray's entry point, with
 //! a per-query mailbox; cell boundaries are recomputed from the origin at each step (no drift),
 //! and the search stops only when the best hit lies before the next cell (padded by
-//! [`super::kdtree::query::slack`]).
+//! `kdtree::query::slack`).
 
 use super::kdtree::query::{slab, slack, Mailbox};
 use crate::math::{Aabb, Ray, Vec3};

@@ -1,24 +1,24 @@
 //! An adaptive octree.
 //!
-//! A node holding more than [`LEAF_MAX`] primitives is cut at its centre into up to eight
+//! A node holding more than `LEAF_MAX` (8) primitives is cut at its centre into up to eight
 //! children (Glassner, "Space subdivision for fast ray tracing", 1984); a primitive is
 //! referenced from every child its bounds (clipped to the node) overlap. Axes less than half
 //! the node's longest extent are not cut, so flat and elongated scenes get quadtree or binary
 //! cuts instead of zero-thickness children that would duplicate every primitive. A split is
 //! kept only when its surface-area cost beats a leaf's, and a reference budget shared out in
-//! proportion to the children's counts bounds memory; depth is at most [`MAX_DEPTH`]. Each
+//! proportion to the children's counts bounds memory; depth is at most `MAX_DEPTH` (12). Each
 //! node stores the bounds of what it holds (clipped to its cell), which culls more than the
 //! cell would. Nodes live in one array, siblings adjacent. Traversal is front to back: the
 //! children the ray enters are pushed on an explicit stack in order of entry t, and a node is
-//! skipped once its entry lies past the best hit (padded by [`super::kdtree::query::slack`]).
+//! skipped once its entry lies past the best hit (padded by `kdtree::query::slack`).
 
 use super::kdtree::query::{padded_range, slack, Mailbox};
 use crate::math::{Aabb, Ray, Vec3};
 
 /// Nodes with at most this many primitives are leaves.
-pub const LEAF_MAX: usize = 8;
+const LEAF_MAX: usize = 8;
 /// Maximum depth of a leaf (the root is at depth 0).
-pub const MAX_DEPTH: usize = 12;
+const MAX_DEPTH: usize = 12;
 /// Cost of visiting a node relative to one primitive test, for the split decision.
 const TRAVERSAL_COST: f64 = 1.0;
 /// References per primitive the whole tree may hold.

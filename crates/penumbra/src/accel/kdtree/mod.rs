@@ -7,7 +7,7 @@
 //! child its clipped bounds overlap. A depth limit of 8 + 1.3 log2 N and a reference budget
 //! (split proportionally between children) bound memory and time on any input.
 //! Traversal (Havran 2000; pbrt 4.5): front to back with a stack of (node, t_near, t_far) and
-//! a per-query mailbox; ranges are padded by [`query::slack`] so that rounding cannot lose a
+//! a per-query mailbox; ranges are padded by `query::slack` so that rounding cannot lose a
 //! hit, and the search ends only once the best hit lies before the next node's range.
 
 mod build;

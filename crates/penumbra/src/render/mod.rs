@@ -1,0 +1,173 @@
+//! Rendering: the image is rendered in passes of [`PASS_SAMPLES`] samples per pixel; each
+//! pass is cut into tiles rendered in parallel by rayon and added to the [`Accumulator`] in
+//! tile order. Every sample depends only on the scene, its pixel and index, and the seed, so
+//! the image is the same bit for bit for any thread count, tile size or split of the passes.
+
+mod accum;
+mod tile;
+
+pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
+pub use tile::render_tile;
+
+use crate::error::{Error, Result};
+use crate::film::Image;
+use crate::integrator::Integrator;
+use crate::scene::Scene;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// How to render (as opposed to what: that is in the scene).
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    /// Worker threads; `None` uses all cores.
+    pub threads: Option<usize>,
+    /// Tile edge in pixels.
+    pub tile_size: u32,
+    /// Samples per pixel; `None` takes the scene's `spp`.
+    pub spp: Option<u32>,
+    /// Seed of the sample pattern.
+    pub seed: u64,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions { threads: None, tile_size: 16, spp: None, seed: 0 }
+    }
+}
+
+impl RenderOptions {
+    /// Samples per pixel for `scene`.
+    pub fn spp(&self, scene: &Scene) -> u32 {
+        self.spp.unwrap_or(scene.settings.spp).max(1)
+    }
+}
+
+/// What a render did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    /// Rays traced (camera, shadow and secondary).
+    pub rays: u64,
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Wall-clock seconds spent rendering (not loading).
+    pub seconds: f64,
+}
+
+/// A rectangle of pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    /// Left column.
+    pub x0: u32,
+    /// Top row.
+    pub y0: u32,
+    /// One past the right column.
+    pub x1: u32,
+    /// One past the bottom row.
+    pub y1: u32,
+}
+
+/// The tiles covering a `width x height` image in row-major order.
+pub fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
+    let size = size.max(1);
+    let mut out = Vec::new();
+    for y0 in (0..height).step_by(size as usize) {
+        for x0 in (0..width).step_by(size as usize) {
+            out.push(Tile { x0, y0, x1: (x0 + size).min(width), y1: (y0 + size).min(height) });
+        }
+    }
+    out
+}
+
+/// Renders one pass (`samples`, a range from [`passes`]) of every tile in parallel and adds
+/// it to `acc` in tile order. `progress` is called after each tile.
+pub fn render_pass(
+    scene: &Scene,
+    integrator: &Integrator,
+    acc: &mut Accumulator,
+    samples: std::ops::Range<u32>,
+    options: &RenderOptions,
+    progress: &(dyn Fn() + Sync),
+    cancel: Option<&AtomicBool>,
+) -> Result<u64> {
+    let spp = options.spp(scene);
+    let tiles = tiles(scene.settings.width, scene.settings.height, options.tile_size);
+    let results: Vec<TileSums> = tiles
+        .par_iter()
+        .map(|t| {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return Err(Error::Cancelled);
+            }
+            let r = render_tile(scene, integrator, *t, samples.clone(), spp, options.seed);
+            progress();
+            Ok(r)
+        })
+        .collect::<Result<_>>()?;
+    let mut rays = 0;
+    for r in &results {
+        acc.add(r);
+        rays += r.rays;
+    }
+    acc.samples += samples.len() as u32;
+    Ok(rays)
+}
+
+/// Runs `f` on a pool of `threads` threads (the global pool when `None`).
+pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    match threads {
+        Some(n) => Ok(rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(|e| Error::Unsupported(format!("cannot start {n} threads: {e}")))?
+            .install(f)),
+        None => Ok(f()),
+    }
+}
+
+/// Renders `scene` completely. `progress(done, total)` counts tiles over all passes; setting
+/// `cancel` stops the render at the next tile with [`Error::Cancelled`].
+pub fn render(
+    scene: &Scene,
+    options: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: Option<&AtomicBool>,
+) -> Result<(Image, RenderStats)> {
+    let integrator = Integrator::for_scene(scene)?;
+    let (w, h) = (scene.settings.width, scene.settings.height);
+    let spp = options.spp(scene);
+    let all = passes(spp);
+    let total = all.len() * tiles(w, h, options.tile_size).len();
+    let done = AtomicUsize::new(0);
+    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+    let start = Instant::now();
+    let mut acc = Accumulator::new(w, h);
+    let mut stats = RenderStats::default();
+    with_threads(options.threads, || -> Result<()> {
+        for p in all {
+            stats.rays += render_pass(scene, &integrator, &mut acc, p, options, &tick, cancel)?;
+        }
+        Ok(())
+    })??;
+    stats.samples = w as u64 * h as u64 * spp as u64;
+    stats.seconds = start.elapsed().as_secs_f64();
+    Ok((acc.image(), stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiles_cover_the_image_exactly_once() {
+        let (w, h) = (37, 20);
+        let mut count = vec![0; (w * h) as usize];
+        for t in tiles(w, h, 16) {
+            for y in t.y0..t.y1 {
+                for x in t.x0..t.x1 {
+                    count[(y * w + x) as usize] += 1;
+                }
+            }
+        }
+        assert!(count.iter().all(|&c| c == 1));
+    }
+}

@@ -1,0 +1,58 @@
+//! Where in its pixel a camera sample goes: a pure function of (pixel, sample index, spp,
+//! seed), so any split of the work gives the same image.
+
+use super::Pcg32;
+use crate::math::Vec2;
+
+/// Mixes the inputs into a generator seed (SplitMix64 finaliser).
+#[inline]
+pub fn hash(a: u64, b: u64) -> u64 {
+    let mut z = a ^ b.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of sample `sample` of pixel `pixel`.
+#[inline]
+pub fn sample_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
+    Pcg32::new(hash(seed, pixel), sample as u64)
+}
+
+/// Offset in [0, 1)^2 within the pixel: the centre for a single sample, otherwise stratified
+/// jitter (Cook 1984) on the largest square grid of strata that `spp` fills, and uniform
+/// jitter for the samples left over.
+#[inline]
+pub fn pixel_sample(pixel: u64, sample: u32, spp: u32, seed: u64) -> Vec2 {
+    if spp <= 1 {
+        return Vec2::splat(0.5);
+    }
+    let mut rng = sample_rng(pixel, sample, seed);
+    let (jx, jy) = (rng.next_f32(), rng.next_f32());
+    let side = (spp as f64).sqrt() as u32;
+    if sample < side * side {
+        let (sx, sy) = (sample % side, sample / side);
+        Vec2::new((sx as f32 + jx) / side as f32, (sy as f32 + jy) / side as f32)
+    } else {
+        Vec2::new(jx, jy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_sample_is_the_centre_and_strata_are_filled_once() {
+        assert_eq!(pixel_sample(3, 0, 1, 9), Vec2::splat(0.5));
+        let mut hits = [0u32; 16];
+        for s in 0..16 {
+            let p = pixel_sample(7, s, 16, 1);
+            assert!(p.x >= 0.0 && p.x < 1.0 && p.y >= 0.0 && p.y < 1.0);
+            hits[(p.y * 4.0) as usize * 4 + (p.x * 4.0) as usize] += 1;
+        }
+        assert!(hits.iter().all(|&h| h == 1));
+        assert_eq!(pixel_sample(7, 5, 16, 1), pixel_sample(7, 5, 16, 1), "pure function");
+        assert_ne!(pixel_sample(7, 5, 16, 1), pixel_sample(7, 5, 16, 2), "seed matters");
+    }
+}
