@@ -7,6 +7,13 @@ use std::io::Write;
 use std::time::Instant;
 
 fn main() {
+    if let Ok(path) = std::env::var("PRESPLIT") {
+        let d = penumbra::format::mesh::load(std::path::Path::new(&path)).unwrap();
+        let m = penumbra::geometry::TriangleMesh::new(d.positions, d.triangles).unwrap();
+        let refs = penumbra::accel::wide::presplit(m.len() as u32, |i| m.triangle(i).p);
+        println!("{} tris -> {} refs", m.len(), refs.len());
+        return;
+    }
     let n: u32 = std::env::args()
         .nth(1)
         .map(|s| s.parse().unwrap())
@@ -15,6 +22,10 @@ fn main() {
     let t0 = Instant::now();
     let bvh = MeshBvh::build(&mesh);
     let build = t0.elapsed().as_secs_f64();
+    if std::env::var("BUILD_ONLY").is_ok() {
+        println!("build {:.3}s", build);
+        return;
+    }
     println!(
         "{} tris, build {:.3}s, {:.1} B/tri",
         mesh.len(),

@@ -541,28 +541,30 @@ pub(crate) fn pathological_inputs<A: Accel>(max_bytes_per_prim: usize) -> Vec<us
 #[ignore = "measurement; run in release"]
 fn measure() {
     use std::time::Instant;
-    fn time<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) {
-        let bounds = bounds_of(tris);
+    /// Builds `A`, prints build time and memory, and returns a pass over `rays` (hit count).
+    fn prepare<'a, A: Accel + 'a>(
+        name: &str,
+        tris: &'a [Triangle],
+        rays: &'a [Ray],
+    ) -> Box<dyn Fn() -> usize + 'a> {
         let start = Instant::now();
-        let acc = A::build(&bounds);
+        let acc = A::build(&bounds_of(tris));
         let build = start.elapsed().as_secs_f64();
-        let start = Instant::now();
-        let mut hits = 0usize;
-        for ray in rays {
-            let pre = TriangleRay::new(ray);
-            let hit = acc.closest(ray, |p, t_max| {
-                tris[p as usize]
-                    .intersect(&pre, ray.t_min, t_max)
-                    .map(|h| (h.0, ()))
-            });
-            hits += hit.is_some() as usize;
-        }
-        let rate = rays.len() as f64 / start.elapsed().as_secs_f64();
-        println!(
-            "{name:>8}: build {build:7.3} s  {:7.2} MiB  {:9.0} rays/s  ({hits} hits)",
-            acc.memory_bytes() as f64 / (1 << 20) as f64,
-            rate
-        );
+        let mib = acc.memory_bytes() as f64 / (1 << 20) as f64;
+        println!("{name:>8}: build {build:7.3} s  {mib:7.2} MiB");
+        Box::new(move || {
+            rays.iter()
+                .filter(|ray| {
+                    let pre = TriangleRay::new(ray);
+                    acc.closest(ray, |p, t_max| {
+                        tris[p as usize]
+                            .intersect(&pre, ray.t_min, t_max)
+                            .map(|h| (h.0, ()))
+                    })
+                    .is_some()
+                })
+                .count()
+        })
     }
     let mut rng = Pcg32::new(1, 1);
     let soup = soup(&mut rng, 100_000, 0.01, 1.0);
@@ -585,10 +587,46 @@ fn measure() {
             })
             .collect();
         println!("{name}: {} triangles, {} rays", tris.len(), rays.len());
-        time::<BruteForce>("brute", &tris, &rays[..200]);
-        time::<super::Bvh>("bvh", &tris, &rays);
-        time::<super::kdtree::KdTree>("kdtree", &tris, &rays);
-        time::<super::grid::UniformGrid>("grid", &tris, &rays);
-        time::<super::octree::Octree>("octree", &tris, &rays);
+        let passes = [
+            (
+                "brute",
+                prepare::<BruteForce>("brute", &tris, &rays[..200]),
+                200,
+            ),
+            (
+                "bvh",
+                prepare::<super::Bvh>("bvh", &tris, &rays),
+                rays.len(),
+            ),
+            (
+                "kdtree",
+                prepare::<super::kdtree::KdTree>("kdtree", &tris, &rays),
+                rays.len(),
+            ),
+            (
+                "grid",
+                prepare::<super::grid::UniformGrid>("grid", &tris, &rays),
+                rays.len(),
+            ),
+            (
+                "octree",
+                prepare::<super::octree::Octree>("octree", &tris, &rays),
+                rays.len(),
+            ),
+        ];
+        // Interleaved, best of five: the machine is shared, and load drifts.
+        let mut best = [f64::INFINITY; 5];
+        let mut hits = [0; 5];
+        for _ in 0..5 {
+            for (i, (_, pass, _)) in passes.iter().enumerate() {
+                let start = Instant::now();
+                hits[i] = pass();
+                best[i] = best[i].min(start.elapsed().as_secs_f64());
+            }
+        }
+        for (i, (name, _, n)) in passes.iter().enumerate() {
+            let rate = *n as f64 / best[i];
+            println!("{name:>8}: {rate:9.0} rays/s  ({} hits of {n})", hits[i]);
+        }
     }
 }

@@ -10,6 +10,9 @@ pub enum AccelKind {
     /// 8-wide BVH (the fast default).
     #[default]
     Bvh,
+    /// 8-wide BVH over pre-split triangles: slower to build, faster to trace on meshes with
+    /// long or diagonal triangles. Same as `Bvh` for analytic shapes.
+    BvhHigh,
     /// SAH kd-tree with mailboxing.
     KdTree,
     /// Uniform grid, 3D-DDA, mailboxing.
@@ -22,13 +25,20 @@ pub enum AccelKind {
 
 impl AccelKind {
     /// All kinds, in report order.
-    pub const ALL: [AccelKind; 5] =
-        [AccelKind::Bvh, AccelKind::KdTree, AccelKind::Grid, AccelKind::Octree, AccelKind::BruteForce];
+    pub const ALL: [AccelKind; 6] = [
+        AccelKind::Bvh,
+        AccelKind::BvhHigh,
+        AccelKind::KdTree,
+        AccelKind::Grid,
+        AccelKind::Octree,
+        AccelKind::BruteForce,
+    ];
 
     /// The name used on the command line and in scene files.
     pub fn name(self) -> &'static str {
         match self {
             AccelKind::Bvh => "bvh",
+            AccelKind::BvhHigh => "bvh-hq",
             AccelKind::KdTree => "kdtree",
             AccelKind::Grid => "grid",
             AccelKind::Octree => "octree",
@@ -64,7 +74,7 @@ impl Accelerator {
     /// Builds a structure of `kind`.
     pub fn build(kind: AccelKind, bounds: &[Aabb]) -> Accelerator {
         match kind {
-            AccelKind::Bvh => Accelerator::Bvh(WideBvh::build(bounds)),
+            AccelKind::Bvh | AccelKind::BvhHigh => Accelerator::Bvh(WideBvh::build(bounds)),
             AccelKind::KdTree => Accelerator::KdTree(KdTree::build(bounds)),
             AccelKind::Grid => Accelerator::Grid(UniformGrid::build(bounds)),
             AccelKind::Octree => Accelerator::Octree(Octree::build(bounds)),

@@ -91,21 +91,37 @@ pub struct MeshBvh {
 impl MeshBvh {
     /// Builds over all triangles (degenerate ones included: they never report a hit).
     pub fn build(mesh: &TriangleMesh) -> MeshBvh {
-        let bounds: Vec<Aabb> = (0..mesh.len() as u32)
-            .map(|i| mesh.triangle(i).bounds())
-            .collect();
+        let bounds: Vec<Aabb> = (0..mesh.len() as u32).map(|i| mesh.triangle(i).bounds()).collect();
+        Self::pack(mesh, |mut emit| WideBvh::build_with(&bounds, MESH_BUILD, &mut emit))
+    }
+
+    /// Builds over pre-split triangle references ([`crate::accel::wide::presplit`]).
+    pub fn build_high_quality(mesh: &TriangleMesh) -> MeshBvh {
+        let refs = crate::accel::wide::presplit(mesh.len() as u32, |i| mesh.triangle(i).p);
+        Self::pack(mesh, |mut emit| WideBvh::build_with_refs(refs, MESH_BUILD, &mut emit))
+    }
+
+    /// Runs a build whose leaves are packed into triangle packets (each triangle once per leaf).
+    fn pack(
+        mesh: &TriangleMesh,
+        build: impl FnOnce(&mut dyn FnMut(&[crate::accel::wide::PrimRef]) -> (u32, u32)) -> WideBvh,
+    ) -> MeshBvh {
         let mut packets = Vec::with_capacity(mesh.len() / 3 + 1);
-        let bvh = WideBvh::build_with(&bounds, MESH_BUILD, &mut |refs| {
+        let mut ids = Vec::new();
+        let bvh = build(&mut |refs| {
+            ids.clear();
+            ids.extend(refs.iter().map(|r| r.id()));
+            // Split triangles may land in one leaf more than once.
+            ids.sort_unstable();
+            ids.dedup();
             let first = packets.len() as u32;
-            for chunk in refs.chunks(LANES) {
-                let tris: Vec<([Vec3; 3], u32)> = chunk
-                    .iter()
-                    .map(|r| (mesh.triangle(r.id).p, r.id))
-                    .collect();
+            for chunk in ids.chunks(LANES) {
+                let tris: Vec<([Vec3; 3], u32)> = chunk.iter().map(|&id| (mesh.triangle(id).p, id)).collect();
                 packets.push(Triangle4::pack(&tris));
             }
             (first, packets.len() as u32 - first)
         });
+        packets.shrink_to_fit();
         MeshBvh { bvh, packets }
     }
 

@@ -19,6 +19,7 @@ impl MeshAccel {
     pub fn build(mesh: &TriangleMesh, kind: AccelKind) -> MeshAccel {
         match kind {
             AccelKind::Bvh => MeshAccel::Bvh(MeshBvh::build(mesh)),
+            AccelKind::BvhHigh => MeshAccel::Bvh(MeshBvh::build_high_quality(mesh)),
             other => {
                 let bounds: Vec<Aabb> = (0..mesh.len() as u32).map(|i| mesh.triangle(i).bounds()).collect();
                 MeshAccel::Generic(Accelerator::build(other, &bounds))

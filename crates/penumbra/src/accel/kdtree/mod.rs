@@ -51,7 +51,7 @@ impl KdNode {
         self.bits & 3 == LEAF
     }
 
-    /// Split axis of an interior node.
+    /// Split axis of an interior node (3 for a leaf).
     #[inline]
     fn axis(self) -> usize {
         (self.bits & 3) as usize
@@ -150,6 +150,14 @@ impl KdTree {
             return false;
         };
         let mut mailbox = Mailbox::new();
+        // Per-axis ray constants in 4-wide arrays, indexed by the node's 2-bit axis without a
+        // bounds check. A ray parallel to an axis (or so nearly that 1/d overflows) never
+        // crosses its planes.
+        let o = ray.origin.extend(0.0).to_array();
+        let d = ray.dir.extend(0.0).to_array();
+        let inv4 = inv.extend(0.0).to_array();
+        let crosses = [0, 1, 2, 3].map(|a| d[a] != 0.0 && inv4[a].is_finite());
+        let positive = d.map(|x| x > 0.0);
         // Each pending entry is the far child of an interior ancestor: at most MAX_DEPTH.
         let mut stack = [(0u32, 0.0f32, 0.0f32); MAX_DEPTH];
         let mut sp = 0;
@@ -169,11 +177,10 @@ impl KdTree {
                     let axis = n.axis();
                     let split = f32::from_bits(n.word);
                     let (below, above) = (node + 1, n.high());
-                    let d = ray.dir[axis];
-                    if d != 0.0 && inv[axis].is_finite() {
+                    if crosses[axis] {
                         // Below `ts` the line is on the side it comes from.
-                        let ts = (split - ray.origin[axis]) * inv[axis];
-                        let (first, second) = if d > 0.0 {
+                        let ts = (split - o[axis]) * inv4[axis];
+                        let (first, second) = if positive[axis] {
                             (below, above)
                         } else {
                             (above, below)
@@ -194,8 +201,7 @@ impl KdTree {
                         continue;
                     }
                     // Parallel to the plane: the side(s) holding the origin.
-                    let o = ray.origin[axis];
-                    match (o <= split, o >= split) {
+                    match (o[axis] <= split, o[axis] >= split) {
                         (true, true) => {
                             stack[sp] = (above, tn, tf);
                             sp += 1;

@@ -6,33 +6,71 @@
 //! the binary tree is temporary (it is collapsed into the wide one), so unused slots are fine.
 
 use crate::math::{Aabb, Vec3};
+use glam::Vec4;
+use rayon::prelude::*;
 
-/// A primitive reference: its bounds and id.
+/// A primitive reference: its bounds as two SIMD vectors, the id in the lower corner's fourth
+/// lane (as raw bits), 32 bytes.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
 pub struct PrimRef {
-    /// Lower corner.
-    pub min: Vec3,
-    /// Primitive id.
-    pub id: u32,
-    /// Upper corner.
-    pub max: Vec3,
-    pad: u32,
+    min: Vec4,
+    max: Vec4,
 }
 
 const _: () = assert!(std::mem::size_of::<PrimRef>() == 32);
 
 impl PrimRef {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        Aabb {
-            min: self.min,
-            max: self.max,
-        }
+    /// A reference to primitive `id` with bounds `b`.
+    pub fn new(b: &Aabb, id: u32) -> Self {
+        PrimRef { min: b.min.extend(f32::from_bits(id)), max: b.max.extend(0.0) }
     }
+
+    /// The primitive id.
+    #[inline]
+    pub fn id(&self) -> u32 {
+        self.min.w.to_bits()
+    }
+
+    /// The reference's bounds.
+    pub fn aabb(&self) -> Aabb {
+        Aabb { min: self.min.truncate(), max: self.max.truncate() }
+    }
+
     #[inline]
     fn centroid(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
+        ((self.min + self.max) * 0.5).truncate()
+    }
+}
+
+/// A box in SIMD form for binning (the fourth lane is ignored).
+#[derive(Clone, Copy, Debug)]
+struct Box4 {
+    min: Vec4,
+    max: Vec4,
+}
+
+impl Box4 {
+    const EMPTY: Box4 = Box4 { min: Vec4::INFINITY, max: Vec4::NEG_INFINITY };
+
+    #[inline(always)]
+    fn union(&self, o: &Box4) -> Box4 {
+        Box4 { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    #[inline(always)]
+    fn grow(&self, p: Vec4) -> Box4 {
+        Box4 { min: self.min.min(p), max: self.max.max(p) }
+    }
+
+    #[inline(always)]
+    fn aabb(&self) -> Aabb {
+        Aabb { min: self.min.truncate(), max: self.max.truncate() }
+    }
+
+    #[inline(always)]
+    fn area(&self) -> f32 {
+        self.aabb().area()
     }
 }
 
@@ -98,27 +136,27 @@ const BINS: usize = 32;
 pub const SAH_DEPTH: usize = 48;
 /// Subtrees smaller than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
+/// Nodes at least this large are binned in parallel chunks.
+const PARALLEL_BINNING_MIN: usize = 32 * 1024;
 
 impl BinaryBvh {
     /// Builds over `bounds`; invalid bounds (empty, non-finite) are left out.
     pub fn build(bounds: &[Aabb], config: BuildConfig) -> BinaryBvh {
-        let mut refs: Vec<PrimRef> = bounds
-            .iter()
+        let refs: Vec<PrimRef> = bounds
+            .par_iter()
             .enumerate()
             .filter(|(_, b)| super::super::valid_bounds(b))
-            .map(|(i, b)| PrimRef {
-                min: b.min,
-                id: i as u32,
-                max: b.max,
-                pad: 0,
-            })
+            .map(|(i, b)| PrimRef::new(b, i as u32))
             .collect();
+        Self::build_refs(refs, config)
+    }
+
+    /// Builds over references (valid bounds only; several may share an id, as split
+    /// triangles do).
+    pub fn build_refs(mut refs: Vec<PrimRef>, config: BuildConfig) -> BinaryBvh {
         let n = refs.len();
         if n == 0 {
-            return BinaryBvh {
-                nodes: Vec::new(),
-                refs,
-            };
+            return BinaryBvh { nodes: Vec::new(), refs };
         }
         let mut nodes = vec![BinaryNode::Unused; 2 * n - 1];
         let (b, c) = bounds_of(&refs);
@@ -127,13 +165,14 @@ impl BinaryBvh {
     }
 }
 
+/// Bounds and centroid bounds of `refs`.
 fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
-    let (mut b, mut c) = (Aabb::EMPTY, Aabb::EMPTY);
+    let (mut b, mut c) = (Box4::EMPTY, Box4::EMPTY);
     for r in refs {
-        b = b.union(&r.bounds());
-        c = c.grow(r.centroid());
+        b = b.union(&Box4 { min: r.min, max: r.max });
+        c = c.grow((r.min + r.max) * 0.5);
     }
-    (b, c)
+    (b.aabb(), c.aabb())
 }
 
 #[inline]
@@ -155,56 +194,92 @@ fn build_rec(
     config: &BuildConfig,
 ) {
     let n = refs.len();
-    let leaf = BinaryNode::Leaf {
-        bounds,
-        first: ref_offset as u32,
-        count: n as u32,
-    };
+    let leaf = BinaryNode::Leaf { bounds, first: ref_offset as u32, count: n as u32 };
     if n == 1 {
         nodes[0] = leaf;
         return;
     }
-    let split = choose_split(refs, bounds, centroids, depth, config);
-    let mid = match split {
-        Split::Leaf => {
-            nodes[0] = leaf;
-            return;
-        }
-        Split::At(mid) => mid,
+    let Some(Split { mid, left: (lb, lc), right: (rb, rc) }) = choose_split(refs, bounds, centroids, depth, config)
+    else {
+        nodes[0] = leaf;
+        return;
     };
     let (left_refs, right_refs) = refs.split_at_mut(mid);
-    let (lb, lc) = bounds_of(left_refs);
-    let (rb, rc) = bounds_of(right_refs);
     let (this, rest) = nodes.split_at_mut(1);
     let (left_nodes, right_nodes) = rest.split_at_mut(2 * mid - 1);
     let (left_slot, right_slot) = (slot + 1, slot + 2 * mid);
-    this[0] = BinaryNode::Inner {
-        bounds,
-        left: left_slot as u32,
-        right: right_slot as u32,
-    };
+    this[0] = BinaryNode::Inner { bounds, left: left_slot as u32, right: right_slot as u32 };
     let roff = ref_offset + mid;
     let d = depth + 1;
     if n >= PARALLEL_MIN {
         rayon::join(
-            || {
-                build_rec(
-                    left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
-                )
-            },
+            || build_rec(left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config),
             || build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config),
         );
     } else {
-        build_rec(
-            left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
-        );
+        build_rec(left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config);
         build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config);
     }
 }
 
-enum Split {
-    Leaf,
-    At(usize),
+/// A chosen split: position in the (partitioned) references, and the bounds and centroid
+/// bounds of each side.
+struct Split {
+    mid: usize,
+    left: (Aabb, Aabb),
+    right: (Aabb, Aabb),
+}
+
+/// Per-axis bins: primitive bounds, centroid bounds and counts.
+#[derive(Clone)]
+struct Bins<const B: usize> {
+    boxes: [[Box4; B]; 3],
+    centroids: [[Box4; B]; 3],
+    counts: [[u32; B]; 3],
+}
+
+impl<const B: usize> Bins<B> {
+    fn new() -> Self {
+        Bins { boxes: [[Box4::EMPTY; B]; 3], centroids: [[Box4::EMPTY; B]; 3], counts: [[0; B]; 3] }
+    }
+
+    /// Bins `refs` on all three axes at once (Wald 2007; Embree does the same).
+    fn fill(&mut self, refs: &[PrimRef], cmin: Vec4, scale: Vec4) {
+        for r in refs {
+            let c = (r.min + r.max) * 0.5;
+            let f = ((c - cmin) * scale).min(Vec4::splat(B as f32 - 1.0)).max(Vec4::ZERO);
+            let rb = Box4 { min: r.min, max: r.max };
+            // SAFETY: `f` is clamped to [0, B - 1] and not NaN (finite centroids and scale).
+            let idx = unsafe { [f.x.to_int_unchecked::<usize>(), f.y.to_int_unchecked(), f.z.to_int_unchecked()] };
+            for (axis, &b) in idx.iter().enumerate() {
+                self.boxes[axis][b] = self.boxes[axis][b].union(&rb);
+                self.centroids[axis][b] = self.centroids[axis][b].grow(c);
+                self.counts[axis][b] += 1;
+            }
+        }
+    }
+
+    fn merge(mut self, o: &Bins<B>) -> Bins<B> {
+        for a in 0..3 {
+            for b in 0..B {
+                self.boxes[a][b] = self.boxes[a][b].union(&o.boxes[a][b]);
+                self.centroids[a][b] = self.centroids[a][b].union(&o.centroids[a][b]);
+                self.counts[a][b] += o.counts[a][b];
+            }
+        }
+        self
+    }
+
+    /// Bounds and centroid bounds of bins `range` on `axis`.
+    fn side(&self, axis: usize, range: std::ops::Range<usize>) -> (Aabb, Aabb) {
+        let mut b = Box4::EMPTY;
+        let mut c = Box4::EMPTY;
+        for i in range {
+            b = b.union(&self.boxes[axis][i]);
+            c = c.union(&self.centroids[axis][i]);
+        }
+        (b.aabb(), c.aabb())
+    }
 }
 
 fn choose_split(
@@ -213,47 +288,60 @@ fn choose_split(
     centroids: Aabb,
     depth: usize,
     config: &BuildConfig,
-) -> Split {
+) -> Option<Split> {
+    // Fewer bins for small nodes: clearing 32 bins per node would cost more than binning.
+    if refs.len() < 256 {
+        binned_split::<8>(refs, bounds, centroids, depth, config)
+    } else {
+        binned_split::<BINS>(refs, bounds, centroids, depth, config)
+    }
+}
+
+fn binned_split<const B: usize>(
+    refs: &mut [PrimRef],
+    bounds: Aabb,
+    centroids: Aabb,
+    depth: usize,
+    config: &BuildConfig,
+) -> Option<Split> {
     let n = refs.len();
     let extent = centroids.diagonal();
     if depth >= SAH_DEPTH || !(extent.max_element() > 0.0) {
         if n <= config.max_leaf {
-            return Split::Leaf;
+            return None;
         }
         // Coincident centroids or too deep: halve by position along the widest axis.
-        return Split::At(median_split(refs, centroids.largest_axis()));
+        return Some(median_split(refs, centroids.largest_axis()));
     }
-    // Bin centroids on all three axes in one pass (Wald 2007; Embree does the same).
-    let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), Vec3::splat(BINS as f32) / extent, Vec3::ZERO);
-    let cmin = centroids.min;
-    let bin_of = |r: &PrimRef, axis: usize| -> usize {
-        (((r.centroid()[axis] - cmin[axis]) * scale[axis]) as usize).min(BINS - 1)
+    let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), Vec3::splat(B as f32) / extent, Vec3::ZERO);
+    let (cmin, scale4) = (centroids.min.extend(0.0), scale.extend(0.0));
+    let bins = if n >= PARALLEL_BINNING_MIN {
+        refs.par_chunks(8192)
+            .fold(Bins::<B>::new, |mut b, chunk| {
+                b.fill(chunk, cmin, scale4);
+                b
+            })
+            .reduce(Bins::<B>::new, |a, b| a.merge(&b))
+    } else {
+        let mut b = Bins::<B>::new();
+        b.fill(refs, cmin, scale4);
+        b
     };
-    let mut bin_box = [[Aabb::EMPTY; BINS]; 3];
-    let mut bin_count = [[0u32; BINS]; 3];
-    for r in refs.iter() {
-        let rb = r.bounds();
-        for axis in 0..3 {
-            let b = bin_of(r, axis);
-            bin_box[axis][b] = bin_box[axis][b].union(&rb);
-            bin_count[axis][b] += 1;
-        }
-    }
     let mut best = (f32::INFINITY, 0usize, usize::MAX);
     for axis in 0..3 {
         if !(extent[axis] > 0.0) {
             continue;
         }
-        let (boxes, counts) = (&bin_box[axis], &bin_count[axis]);
-        let mut right_cost = [0.0f32; BINS];
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0usize);
-        for b in (1..BINS).rev() {
+        let (boxes, counts) = (&bins.boxes[axis], &bins.counts[axis]);
+        let mut right_cost = [0.0f32; B];
+        let (mut acc, mut cnt) = (Box4::EMPTY, 0usize);
+        for b in (1..B).rev() {
             acc = acc.union(&boxes[b]);
             cnt += counts[b] as usize;
             right_cost[b] = acc.area() * blocks(cnt, config.block);
         }
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0usize);
-        for b in 0..BINS - 1 {
+        let (mut acc, mut cnt) = (Box4::EMPTY, 0usize);
+        for b in 0..B - 1 {
             acc = acc.union(&boxes[b]);
             cnt += counts[b] as usize;
             if cnt == 0 || cnt == n {
@@ -269,21 +357,30 @@ fn choose_split(
     let split_cost = config.traversal_cost + best.0 / area;
     let leaf_cost = blocks(n, config.block);
     if n <= config.max_leaf && (best.2 == usize::MAX || leaf_cost <= split_cost) {
-        return Split::Leaf;
+        return None;
     }
     if best.2 == usize::MAX {
         // All centroids in one bin despite a positive extent (f32 rounding): median split.
-        return Split::At(median_split(refs, centroids.largest_axis()));
+        return Some(median_split(refs, centroids.largest_axis()));
     }
     let (axis, split_bin) = (best.1, best.2);
-    Split::At(partition(refs, |r| bin_of(r, axis) <= split_bin))
+    let (lo, s) = (cmin[axis], scale[axis]);
+    // The same arithmetic as in `fill`, so every reference goes to the side its bin is on.
+    let goes_left = |r: &PrimRef| {
+        let c = (r.min + r.max) * 0.5;
+        (((c[axis] - lo) * s).min(B as f32 - 1.0).max(0.0) as usize) <= split_bin
+    };
+    let mid = partition(refs, goes_left);
+    debug_assert_eq!(mid, bins.counts[axis][..=split_bin].iter().map(|&c| c as usize).sum::<usize>());
+    Some(Split { mid, left: bins.side(axis, 0..split_bin + 1), right: bins.side(axis, split_bin + 1..B) })
 }
 
-/// Halves `refs` by centroid position along `axis`; returns the split position.
-fn median_split(refs: &mut [PrimRef], axis: usize) -> usize {
+/// Halves `refs` by centroid position along `axis`.
+fn median_split(refs: &mut [PrimRef], axis: usize) -> Split {
     let mid = refs.len() / 2;
     refs.select_nth_unstable_by(mid, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
-    mid
+    let (l, r) = refs.split_at(mid);
+    Split { mid, left: bounds_of(l), right: bounds_of(r) }
 }
 
 /// In-place partition (Hoare style, unstable); returns the count satisfying `pred`.
@@ -329,8 +426,8 @@ mod tests {
             } => {
                 assert!(count as usize <= 8 || depth >= SAH_DEPTH);
                 for r in &bvh.refs[first as usize..(first + count) as usize] {
-                    assert_eq!(bounds.union(&r.bounds()), bounds);
-                    seen[r.id as usize] += 1;
+                    assert_eq!(bounds.union(&r.aabb()), bounds);
+                    seen[r.id() as usize] += 1;
                 }
             }
             BinaryNode::Inner {
@@ -396,7 +493,7 @@ mod tests {
         ];
         let bvh = BinaryBvh::build(&boxes, config());
         assert_eq!(bvh.refs.len(), 1);
-        assert_eq!(bvh.refs[0].id, 1);
+        assert_eq!(bvh.refs[0].id(), 1);
         assert!(BinaryBvh::build(&[], config()).nodes.is_empty());
     }
 }

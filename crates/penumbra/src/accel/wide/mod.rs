@@ -8,12 +8,14 @@
 pub mod build;
 mod collapse;
 pub mod node;
+pub mod presplit;
 mod kernel;
 mod traverse;
 
 use crate::math::{Aabb, Ray};
 pub use build::{BinaryBvh, BuildConfig, PrimRef};
 pub use node::{ChildWord, WideNode};
+pub use presplit::presplit;
 use std::sync::OnceLock;
 
 /// Whether the AVX2 kernels run: detected once; `PENUMBRA_SIMD=baseline` turns them off.
@@ -71,9 +73,22 @@ impl WideBvh {
         config: BuildConfig,
         emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
     ) -> WideBvh {
-        let bin = BinaryBvh::build(bounds, config);
+        Self::from_binary(BinaryBvh::build(bounds, config), emit_leaf)
+    }
+
+    /// As [`WideBvh::build_with`], over prepared references (e.g. from [`presplit`]).
+    pub fn build_with_refs(
+        refs: Vec<PrimRef>,
+        config: BuildConfig,
+        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
+    ) -> WideBvh {
+        Self::from_binary(BinaryBvh::build_refs(refs, config), emit_leaf)
+    }
+
+    fn from_binary(bin: BinaryBvh, emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32)) -> WideBvh {
         let total = bin.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
-        let (nodes, root) = collapse::collapse(&bin, emit_leaf);
+        let (mut nodes, root) = collapse::collapse(&bin, emit_leaf);
+        nodes.shrink_to_fit();
         WideBvh {
             nodes,
             root: (root != ChildWord::EMPTY).then_some(root),
@@ -87,9 +102,10 @@ impl WideBvh {
         let mut items = Vec::with_capacity(bounds.len());
         let mut bvh = WideBvh::build_with(bounds, GENERIC, &mut |refs| {
             let first = items.len() as u32;
-            items.extend(refs.iter().map(|r| r.id));
+            items.extend(refs.iter().map(|r| r.id()));
             (first, refs.len() as u32)
         });
+        items.shrink_to_fit();
         bvh.items = items;
         bvh
     }

@@ -45,21 +45,23 @@ pub struct LoadedScene {
 
 /// Reads, parses and builds a scene file.
 pub fn load(path: &Path, options: ParseOptions) -> Result<LoadedScene> {
+    load_with(path, options, |_| {})
+}
+
+/// Reads and parses a scene file, lets `adjust` override its settings (command-line flags),
+/// then builds it.
+pub fn load_with(
+    path: &Path,
+    options: ParseOptions,
+    adjust: impl FnOnce(&mut crate::scene::RenderSettings),
+) -> Result<LoadedScene> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: name.clone(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(|source| Error::Read { path: name.clone(), source })?;
     let text = lexer::decode(&name, &bytes)?;
-    let parsed = parse(&name, text, options)?;
-    let scene = parsed
-        .builder
-        .build()
-        .map_err(|source| Error::Build { file: name, source })?;
-    Ok(LoadedScene {
-        scene,
-        warnings: parsed.warnings,
-    })
+    let mut parsed = parse(&name, text, options)?;
+    adjust(&mut parsed.builder.settings);
+    let scene = parsed.builder.build().map_err(|source| Error::Build { file: name, source })?;
+    Ok(LoadedScene { scene, warnings: parsed.warnings })
 }
 
 /// Parses and builds scene text; `file` names it in messages.
@@ -75,12 +77,32 @@ pub fn load_str(file: &str, text: &str, options: ParseOptions) -> Result<LoadedS
     })
 }
 
-/// Parses scene text into a builder; `file` names it in messages.
+/// Decodes file contents (UTF-8; a leading byte-order mark is dropped) and parses them into
+/// a builder; `file` names it in messages and is where relative `mesh` paths start from.
+pub fn parse_bytes(file: &str, bytes: &[u8], options: ParseOptions) -> Result<Parsed> {
+    let text = lexer::decode(file, bytes)?;
+    parse(file, text, options)
+}
+
+/// Deepest `pushTransform` nesting accepted. Each level holds a matrix, so a runaway file (a
+/// million pushes) fails at once with a message instead of taking memory without bound.
+pub const MAX_TRANSFORM_DEPTH: usize = 10_000;
+
+/// Largest `maxdepth` kept: larger values are cut to it with a warning (the integrators cut
+/// `maxdepth -1`, unlimited, at the same depth), so two facing mirrors cannot stall a render.
+pub const MAX_DEPTH: i32 = 1024;
+
+/// Parses scene text into a builder; `file` names it in messages. A leading byte-order mark
+/// is skipped; lines may end in `\n`, `\r\n` or a lone `\r`.
 pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut p = ParserState::new(file);
+    let mut last = 1;
     for line in lexer::lines(file, text) {
+        last = line.number;
         p.command(&line, options)?;
     }
+    p.finish(last);
     Ok(Parsed {
         builder: p.builder,
         warnings: p.warnings,
@@ -102,6 +124,8 @@ struct ParserState {
     /// Index of `material` in the builder, registered on first use after a change.
     material_id: Option<u32>,
     attenuation: Vec3,
+    /// Warnings not kept (past [`super::MAX_WARNINGS`]).
+    suppressed: usize,
 }
 
 impl ParserState {
@@ -118,15 +142,50 @@ impl ParserState {
             material: Material::default(),
             material_id: None,
             attenuation: Vec3::new(1.0, 0.0, 0.0),
+            suppressed: 0,
         }
     }
 
     fn warn(&mut self, line: &Line, message: String) {
+        if self.warnings.len() >= super::MAX_WARNINGS {
+            self.suppressed += 1;
+            return;
+        }
         self.warnings.push(Warning {
             file: self.file.clone(),
             line: line.number,
             message,
         });
+    }
+
+    /// End-of-file warnings: warnings not listed, the count of skipped degenerate triangles,
+    /// and a scene without geometry. `last` is the last line's number.
+    fn finish(&mut self, last: usize) {
+        let mut note = |message: String| {
+            self.warnings.push(Warning {
+                file: self.file.clone(),
+                line: last,
+                message,
+            })
+        };
+        if self.suppressed > 0 {
+            note(format!(
+                "{} more warnings not listed (only the first {} are kept)",
+                self.suppressed,
+                super::MAX_WARNINGS
+            ));
+        }
+        let degenerate = self.builder.degenerate_triangles();
+        if degenerate > 1 {
+            note(format!("{degenerate} degenerate triangles (zero area) skipped in all"));
+        }
+        if self.builder.is_empty() {
+            note(
+                "the scene has no geometry (no sphere, tri, trinormal or mesh with triangles): \
+                 the image will show only the background"
+                    .to_string(),
+            );
+        }
     }
 
     fn top(&self) -> DMat4 {
@@ -146,8 +205,22 @@ impl ParserState {
     }
 
     fn current_transform(&self, line: &Line) -> Result<Transform> {
-        Transform::from_matrix(self.top())
-            .ok_or_else(|| line.error("the current transform is singular (a zero scale?)"))
+        let m = self.top();
+        if !m.is_finite() {
+            return Err(line.error(
+                "the current transform is not finite (its scales or translations overflowed)",
+            ));
+        }
+        let t = Transform::from_matrix(m)
+            .ok_or_else(|| line.error("the current transform is singular (a zero scale?)"))?;
+        // Kept in f32 for rendering: a product of large scales can overflow there.
+        if !(t.matrix().is_finite() && t.inverse().matrix().is_finite()) {
+            return Err(line.error(
+                "the current transform is out of single-precision range (scales or \
+                 translations too large or too small)",
+            ));
+        }
+        Ok(t)
     }
 
     fn material_id(&mut self) -> u32 {
@@ -186,7 +259,10 @@ impl ParserState {
             "maxdepth" => {
                 l.expect_args("depth")?;
                 let d = l.integer_at_least(0, -1)?;
-                self.builder.settings.max_depth = d.min(i32::MAX as i64) as i32;
+                if d > MAX_DEPTH as i64 {
+                    self.warn(l, format!("maxdepth {d} is more than {MAX_DEPTH}; using {MAX_DEPTH}"));
+                }
+                self.builder.settings.max_depth = d.min(MAX_DEPTH as i64) as i32;
             }
             "output" => {
                 l.expect_args("filename")?;
@@ -279,6 +355,11 @@ impl ParserState {
             }
             "pushTransform" => {
                 l.expect_args("")?;
+                if self.stack.len() > MAX_TRANSFORM_DEPTH {
+                    return Err(l.error(format!(
+                        "more than {MAX_TRANSFORM_DEPTH} nested pushTransform (popTransform missing?)"
+                    )));
+                }
                 self.stack.push(self.top());
             }
             "popTransform" => {
