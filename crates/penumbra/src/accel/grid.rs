@@ -1,10 +1,10 @@
 //! A uniform grid traversed by 3D-DDA.
 //!
 //! Resolution after Cleary & Wyvill ("Analysis of an algorithm for fast ray tracing using
-//! uniform space subdivision", 1988) as in pbrt v1: cubic cells, about λ N^(1/3) along each
-//! axis of a cubic scene (λ = 3, so about λ^3 N cells); axes thinner than a cell get one cell,
-//! and the count is then set over the remaining axes, so flat and thin scenes get square or
-//! linear grids rather than a handful of cells. The cell count is capped and the resolution
+//! uniform space subdivision", 1988) and pbrt v1: cubic cells, λ N^(1/3) along each axis of a
+//! cubic scene (λ = 3). Where pbrt fixes the count along the longest axis, the cell size here
+//! gives λ^k N cells over the k axes at least a cell thick, so flat and thin scenes get square
+//! or linear grids rather than a handful of cells. The cell count is capped and the resolution
 //! lowered until the references fit a budget, so memory stays linear in N whatever the input.
 //! Storage is CSR: per-cell offsets into one flat primitive list. Traversal: Amanatides & Woo
 //! ("A fast voxel traversal algorithm for ray tracing", 1987) from the ray's entry point, with
@@ -274,12 +274,6 @@ impl UniformGrid {
         (self.offsets.capacity() + self.prims.capacity()) * 4
     }
 
-    /// Parametric distance at which the ray reaches the `k`-th cell boundary along `a`.
-    #[inline]
-    fn boundary_t(&self, a: usize, k: i32, ray: &Ray, inv: Vec3) -> f32 {
-        (self.bounds.min[a] + k as f32 * self.cell[a] - ray.origin[a]) * inv[a]
-    }
-
     /// 3D-DDA through the cells, shared by both queries. `leaf_prim(prim, limit)` tests one
     /// primitive and returns true to stop; `limit` is the far end of the search, which the
     /// closure shrinks as it finds hits.
@@ -310,28 +304,32 @@ impl UniformGrid {
             }
             return false;
         }
+        // Per-axis constants as arrays: indexing a Vec3 by a runtime axis is a match.
+        let (o, inv) = (ray.origin.to_array(), inv.to_array());
+        let (lo, w) = (self.bounds.min.to_array(), self.cell.to_array());
+        let res = self.res.map(|r| r as i32);
+        let stride = [1, res[0] as isize, res[0] as isize * res[1] as isize];
+        // Recomputed from the origin at every step, so no error accumulates.
+        let boundary = |a: usize, k: i32| (lo[a] + k as f32 * w[a] - o[a]) * inv[a];
         // Start in the cell holding the entry point (clamped: it may round just outside).
-        let entry = ray.at(t_start);
+        let entry = ray.at(t_start).to_array();
+        let inv_cell = self.inv_cell.to_array();
         let mut cell = [0i32; 3];
         let mut step = [0i32; 3];
         let mut next = [f32::INFINITY; 3];
         for a in 0..3 {
-            let n = self.res[a] as i32;
             // `as` saturates (and maps NaN to 0), so any entry point gives a valid cell.
-            let c = (((entry[a] - self.bounds.min[a]) * self.inv_cell[a]).floor() as i32)
-                .clamp(0, n - 1);
-            cell[a] = c;
-            if n > 1 && ray.dir[a] != 0.0 && inv[a].is_finite() {
-                let up = ray.dir[a] > 0.0;
-                step[a] = if up { 1 } else { -1 };
-                next[a] = self.boundary_t(a, c + up as i32, ray, inv);
+            cell[a] = (((entry[a] - lo[a]) * inv_cell[a]).floor() as i32).clamp(0, res[a] - 1);
+            let d = ray.dir[a];
+            if res[a] > 1 && d != 0.0 && inv[a].is_finite() {
+                step[a] = if d > 0.0 { 1 } else { -1 };
+                next[a] = boundary(a, cell[a] + (d > 0.0) as i32);
             }
         }
-        let (nx, ny) = (self.res[0] as usize, self.res[1] as usize);
+        let mut idx = (0..3).map(|a| cell[a] as isize * stride[a]).sum::<isize>();
         loop {
-            let idx = cell[0] as usize + nx * (cell[1] as usize + ny * cell[2] as usize);
-            let (s, e) = (self.offsets[idx] as usize, self.offsets[idx + 1] as usize);
-            for &p in &self.prims[s..e] {
+            let (s, e) = (self.offsets[idx as usize], self.offsets[idx as usize + 1]);
+            for &p in &self.prims[s as usize..e as usize] {
                 if !mailbox.seen(p) && leaf_prim(p, limit) {
                     return true;
                 }
@@ -351,10 +349,11 @@ impl UniformGrid {
                 return false;
             }
             cell[a] += step[a];
-            if cell[a] < 0 || cell[a] >= self.res[a] as i32 {
+            if cell[a] < 0 || cell[a] >= res[a] {
                 return false;
             }
-            next[a] = self.boundary_t(a, cell[a] + (step[a] > 0) as i32, ray, inv);
+            idx += step[a] as isize * stride[a];
+            next[a] = boundary(a, cell[a] + (step[a] > 0) as i32);
         }
     }
 }

@@ -15,7 +15,7 @@ pub fn displaced_sphere(n: u32, seed: u64) -> TriangleMesh {
         .map(|k| {
             let d = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
             let freq = 2.0 + 10.0 * rng.next_f32();
-            let phase = 6.283_185 * rng.next_f32();
+            let phase = std::f32::consts::TAU * rng.next_f32();
             let amp = 0.06 / (1.0 + k as f32);
             (d.normalize_or(Vec3::X), freq, phase, amp)
         })

@@ -1,10 +1,17 @@
 //! Light transport algorithms: from a camera ray to the radiance it carries.
 
+mod analytic;
+mod direct;
+mod lighting;
+mod path;
 mod whitted;
 
+pub use analytic::AnalyticDirectIntegrator;
+pub use direct::DirectIntegrator;
+pub use path::PathIntegrator;
 pub use whitted::WhittedIntegrator;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::math::{Ray, Vec3};
 use crate::scene::{IntegratorKind, Scene};
 
@@ -13,20 +20,31 @@ use crate::scene::{IntegratorKind, Scene};
 pub enum Integrator {
     /// Whitted-style recursive ray tracing (`integrator raytracer`).
     Whitted(WhittedIntegrator),
+    /// Closed-form diffuse direct lighting (`integrator analyticdirect`).
+    AnalyticDirect(AnalyticDirectIntegrator),
+    /// Monte Carlo direct lighting (`integrator direct`).
+    Direct(DirectIntegrator),
+    /// Path tracing (`integrator pathtracer`).
+    Path(PathIntegrator),
 }
 
 impl Integrator {
-    /// The integrator the scene's settings ask for, or an error naming what is not built yet.
+    /// The integrator the scene's settings ask for.
     pub fn for_scene(scene: &Scene) -> Result<Integrator> {
         match scene.settings.integrator {
             IntegratorKind::Raytracer => Ok(Integrator::Whitted(WhittedIntegrator::new(
                 scene.settings.max_depth,
                 scene.settings.min_weight,
             ))),
-            other => Err(Error::Unsupported(format!(
-                "integrator `{}` is not implemented yet (only `raytracer` is)",
-                other.name()
+            IntegratorKind::AnalyticDirect => Ok(Integrator::AnalyticDirect(AnalyticDirectIntegrator)),
+            IntegratorKind::Direct => Ok(Integrator::Direct(DirectIntegrator::new(
+                scene.settings.light_samples,
+                scene.settings.light_stratify,
             ))),
+            IntegratorKind::PathTracer => {
+                let s = &scene.settings;
+                Ok(Integrator::Path(PathIntegrator::new(s.max_depth, s.nee, s.russian_roulette, s.importance_sampling)))
+            }
         }
     }
 
@@ -35,6 +53,9 @@ impl Integrator {
     pub fn radiance(&self, scene: &Scene, ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
         match self {
             Integrator::Whitted(w) => w.radiance(scene, ray, ctx),
+            Integrator::AnalyticDirect(a) => a.radiance(scene, ray, &mut ctx.rays),
+            Integrator::Direct(d) => d.radiance(scene, ray, ctx),
+            Integrator::Path(p) => p.radiance(scene, ray, ctx),
         }
     }
 }
@@ -44,6 +65,8 @@ impl Integrator {
 pub struct TraceContext {
     /// Rays traced so far.
     pub rays: u64,
+    /// Random numbers of the current sample (set per sample by the renderer).
+    pub rng: crate::sampling::Pcg32,
     /// Per light: the (object, primitive) that last blocked a shadow ray toward it, tested
     /// first next time (neighbouring shadow rays are usually blocked by the same thing).
     shadow_cache: Vec<Option<(u32, u32)>>,
@@ -55,6 +78,7 @@ impl TraceContext {
     pub fn new(scene: &Scene) -> Self {
         TraceContext {
             rays: 0,
+            rng: crate::sampling::Pcg32::new(0, 0),
             shadow_cache: vec![None; scene.lights.len()],
             use_cache: scene.settings.shadow_cache,
         }

@@ -41,7 +41,7 @@ impl WhittedIntegrator {
                 break;
             };
             let si = scene.surface(&ray, &hit);
-            let m = &scene.materials[si.material as usize];
+            let m = scene.material(&si);
             let wo = -ray.dir.normalize();
             // Face the viewer: the course shades both sides of triangles alike.
             let (ng, n) = if si.ng.dot(wo) < 0.0 {

@@ -4,7 +4,7 @@
 use super::accum::TileSums;
 use super::Tile;
 use crate::integrator::{Integrator, TraceContext};
-use crate::sampling::pixel_sample;
+use crate::sampling::{integrator_rng, pixel_sample};
 use crate::scene::Scene;
 use std::ops::Range;
 
@@ -30,6 +30,7 @@ pub fn render_tile(
             let mut sum = [0.0f64; 3];
             for s in samples.clone() {
                 let offset = pixel_sample(pixel, s, spp, seed);
+                ctx.rng = integrator_rng(pixel, s, seed);
                 let ray = scene.camera.ray(x as f32 + offset.x, y as f32 + offset.y);
                 let l = integrator.radiance(scene, &ray, &mut ctx);
                 sum[0] += l.x as f64;

@@ -2,6 +2,7 @@
 
 mod pcg;
 mod pixel;
+pub mod warp;
 
 pub use pcg::Pcg32;
-pub use pixel::{hash, pixel_sample, sample_rng};
+pub use pixel::{hash, integrator_rng, pixel_sample, sample_rng};

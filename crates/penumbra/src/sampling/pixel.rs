@@ -19,6 +19,13 @@ pub fn sample_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
     Pcg32::new(hash(seed, pixel), sample as u64)
 }
 
+/// The generator an integrator draws from for sample `sample` of pixel `pixel` (a stream
+/// separate from the pixel jitter's).
+#[inline]
+pub fn integrator_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
+    Pcg32::new(hash(hash(seed, pixel), 0x1A7E_6A70), sample as u64)
+}
+
 /// Offset in [0, 1)^2 within the pixel: the centre for a single sample, otherwise stratified
 /// jitter (Cook 1984) on the largest square grid of strata that `spp` fills, and uniform
 /// jitter for the samples left over.

@@ -4,6 +4,7 @@
 //! structure, and each shared mesh under its own, built on first use.
 
 mod builder;
+mod emitters;
 mod object;
 mod settings;
 
@@ -13,7 +14,7 @@ pub use settings::{ImportanceSampling, IntegratorKind, NextEventEstimation, Rend
 
 use crate::accel::Accelerator;
 use crate::camera::PinholeCamera;
-use crate::light::Light;
+use crate::light::{Emitter, Light};
 use crate::material::Material;
 use crate::math::{Aabb, Ray, Vec3};
 
@@ -43,6 +44,8 @@ pub struct SurfaceInteraction {
     pub ns: Vec3,
     /// Index into [`Scene::materials`].
     pub material: u32,
+    /// The emitter this surface belongs to, if it is one (quad lights, emissive triangles).
+    pub emitter: Option<u32>,
 }
 
 /// A scene ready to render: geometry with its acceleration structures, lights, camera and
@@ -61,6 +64,10 @@ pub struct Scene {
     pub meshes: Vec<SharedMesh>,
     /// Top-level items.
     pub objects: Vec<Object>,
+    /// Area emitters (quad lights and emissive triangles) for the Monte Carlo integrators.
+    pub emitters: Vec<Emitter>,
+    /// (object, triangle) of each emissive triangle -> its index in `emitters`.
+    pub emitter_of: std::collections::HashMap<(u32, u32), u32>,
     top: Accelerator,
 }
 
@@ -86,7 +93,7 @@ impl Scene {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
         self.top
-            .closest(ray, |o, t_max| self.objects[o as usize].intersect(&self.meshes, ray, t_max).map(|h| (h.t, h)))
+            .closest(ray, |o, t_max| self.objects[o as usize].intersect(&self.meshes, &self.emitters, ray, t_max).map(|h| (h.t, h)))
             .map(|(object, t, h)| SceneHit { t, object, prim: h.prim, u: h.u, v: h.v })
     }
 
@@ -102,7 +109,7 @@ impl Scene {
         let mut found = None;
         self.top.any(ray, |o, t_max| {
             let r = Ray { t_max, ..*ray };
-            match self.objects[o as usize].occluder(&self.meshes, &r) {
+            match self.objects[o as usize].occluder(&self.meshes, &self.emitters, &r) {
                 Some(p) => {
                     found = Some((o, p));
                     true
@@ -116,7 +123,7 @@ impl Scene {
     /// True when primitive `prim` of `object` blocks `ray`: a shadow cache's quick test.
     #[inline]
     pub fn prim_occludes(&self, ray: &Ray, object: u32, prim: u32) -> bool {
-        self.objects[object as usize].prim_occludes(&self.meshes, ray, prim)
+        self.objects[object as usize].prim_occludes(&self.meshes, &self.emitters, ray, prim)
     }
 
     /// Surface point, normals and material of a hit returned by [`Scene::intersect`].
@@ -125,11 +132,17 @@ impl Scene {
         match &obj.shape {
             Shape::Sphere(s) => {
                 let (p, n) = s.surface(ray, hit.t);
-                SurfaceInteraction { p, ng: n, ns: n, material: obj.material }
+                SurfaceInteraction { p, ng: n, ns: n, material: obj.material, emitter: None }
             }
             Shape::Ellipsoid(e) => {
                 let (p, n) = e.surface(ray, hit.t);
-                SurfaceInteraction { p, ng: n, ns: n, material: obj.material }
+                SurfaceInteraction { p, ng: n, ns: n, material: obj.material, emitter: None }
+            }
+            Shape::Emitter(i) => {
+                let n = self.emitters[*i as usize].normal;
+                // A light is black apart from its emission: the default material reflects
+                // nothing but its ambient term, so lights use an all-zero one.
+                SurfaceInteraction { p: ray.at(hit.t), ng: n, ns: n, material: u32::MAX, emitter: Some(*i) }
             }
             Shape::Mesh { mesh, to_world } => {
                 let m = &self.meshes[*mesh as usize];
@@ -153,9 +166,17 @@ impl Scene {
                     Some(&k) if k != u32::MAX => k,
                     _ => obj.material,
                 };
-                SurfaceInteraction { p, ng, ns, material }
+                let emitter = self.emitter_of.get(&(hit.object, hit.prim)).copied();
+                SurfaceInteraction { p, ng, ns, material, emitter }
             }
         }
+    }
+
+    /// The material of a surface (all zero for quad lights).
+    #[inline]
+    pub fn material(&self, si: &SurfaceInteraction) -> &Material {
+        const BLACK: Material = Material::BLACK;
+        self.materials.get(si.material as usize).unwrap_or(&BLACK)
     }
 
     /// Bounds of all geometry.
@@ -172,6 +193,7 @@ impl Scene {
         }
         for o in &self.objects {
             match o.shape {
+                Shape::Emitter(_) => {}
                 Shape::Sphere(_) => c.spheres += 1,
                 Shape::Ellipsoid(_) => c.ellipsoids += 1,
                 Shape::Mesh { mesh, .. } => {

@@ -4,6 +4,7 @@
 
 use crate::accel::AccelKind;
 use crate::geometry::{Ellipsoid, Hit, MeshAccel, Sphere, TriangleMesh};
+use crate::light::Emitter;
 use crate::math::{Aabb, Ray, Transform};
 use std::sync::OnceLock;
 
@@ -53,6 +54,8 @@ pub enum Shape {
     Sphere(Sphere),
     /// A sphere under an affine transform.
     Ellipsoid(Ellipsoid),
+    /// A parallelogram light, `emitters[index]` of the scene (visible to camera rays).
+    Emitter(u32),
     /// Instance of `meshes[mesh]`; `to_world` is `None` for meshes already in world space.
     Mesh {
         /// Index into the scene's meshes.
@@ -80,8 +83,12 @@ pub fn to_object_space(ray: &Ray, to_world: &Transform, t_max: f32) -> Ray {
 
 impl Object {
     /// World-space bounds.
-    pub fn bounds(&self, meshes: &[SharedMesh]) -> Aabb {
+    pub fn bounds(&self, meshes: &[SharedMesh], emitters: &[Emitter]) -> Aabb {
         match &self.shape {
+            Shape::Emitter(i) => {
+                let (v, n) = emitters[*i as usize].vertices();
+                v[..n].iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
+            }
             Shape::Sphere(s) => s.bounds(),
             Shape::Ellipsoid(e) => e.bounds(),
             Shape::Mesh { mesh, to_world } => {
@@ -96,9 +103,10 @@ impl Object {
 
     /// Nearest hit within `t_max`: (t, hit with the primitive index within the object).
     #[inline]
-    pub fn intersect(&self, meshes: &[SharedMesh], ray: &Ray, t_max: f32) -> Option<Hit> {
+    pub fn intersect(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray, t_max: f32) -> Option<Hit> {
         let r = Ray { t_max, ..*ray };
         match &self.shape {
+            Shape::Emitter(i) => emitters[*i as usize].intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
             Shape::Sphere(s) => s.intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
             Shape::Ellipsoid(e) => e.intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
             Shape::Mesh { mesh, to_world } => {
@@ -113,8 +121,9 @@ impl Object {
 
     /// Some primitive of the object that blocks the ray before `ray.t_max`.
     #[inline]
-    pub fn occluder(&self, meshes: &[SharedMesh], ray: &Ray) -> Option<u32> {
+    pub fn occluder(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray) -> Option<u32> {
         match &self.shape {
+            Shape::Emitter(i) => emitters[*i as usize].intersect(ray).map(|_| 0),
             Shape::Sphere(s) => s.intersect(ray).map(|_| 0),
             Shape::Ellipsoid(e) => e.intersect(ray).map(|_| 0),
             Shape::Mesh { mesh, to_world } => {
@@ -129,7 +138,7 @@ impl Object {
 
     /// True when primitive `prim` of the object blocks the ray: the shadow cache's quick test.
     #[inline]
-    pub fn prim_occludes(&self, meshes: &[SharedMesh], ray: &Ray, prim: u32) -> bool {
+    pub fn prim_occludes(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray, prim: u32) -> bool {
         match &self.shape {
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[*mesh as usize];
@@ -140,7 +149,7 @@ impl Object {
                 let pre = crate::geometry::TriangleRay::new(&local);
                 m.mesh.triangle(prim).intersect(&pre, local.t_min, local.t_max).is_some()
             }
-            _ => self.occluder(meshes, ray).is_some(),
+            _ => self.occluder(meshes, emitters, ray).is_some(),
         }
     }
 }

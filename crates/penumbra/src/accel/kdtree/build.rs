@@ -4,11 +4,12 @@
 use super::{KdNode, MAX_DEPTH};
 use crate::math::Aabb;
 
-/// Cost of one traversal step relative to one primitive test (Wald & Havran use 15 : 20).
+/// Cost of one traversal step relative to one primitive test. Wald & Havran use 15 : 20;
+/// equal costs measured best here (shallower trees: steps are not that cheap).
 const K_T: f64 = 1.0;
-const K_I: f64 = 1.5;
+const K_I: f64 = 1.0;
 /// Cost factor of a split that leaves one side empty (cutting off empty space pays).
-const EMPTY_BONUS: f64 = 0.8;
+const EMPTY_BONUS: f64 = 0.9;
 /// References per primitive the whole tree may hold. Each split divides its node's budget
 /// between the children in proportion to their counts, so no input (say many huge boxes over
 /// small ones, which SAH would otherwise copy into every leaf) exceeds it.

@@ -99,8 +99,8 @@ fn tree_is_well_formed_and_depth_bounded() {
 
 #[test]
 fn cuts_off_empty_space_around_a_lone_cluster() {
-    // A cluster in one corner of a big box: the root's first splits are empty-space cuts.
-    let mut boxes = vec![Aabb::from_points(Vec3::splat(99.0), Vec3::splat(100.0))];
+    // Clusters in two corners of a big box: the splits between them are empty-space cuts.
+    let mut boxes = vec![Aabb::from_points(Vec3::splat(99.0), Vec3::splat(100.0)); 20];
     boxes.extend((0..200).map(|i| {
         let p = Vec3::splat(i as f32 * 0.004);
         Aabb::from_points(p, p + 0.01)

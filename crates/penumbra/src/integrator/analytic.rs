@@ -1,0 +1,32 @@
+use super::lighting::{emitted, ShadingPoint};
+use crate::light::polygon_irradiance;
+use crate::math::{Ray, Vec3};
+use crate::scene::Scene;
+use std::f32::consts::FRAC_1_PI;
+
+/// `integrator analyticdirect`: diffuse direct lighting from polygonal lights in closed form
+/// (Arvo 1995), without visibility, as the course defines it: `L = kd/pi * sum_l E_l L_l`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AnalyticDirectIntegrator;
+
+impl AnalyticDirectIntegrator {
+    /// Radiance along `ray`.
+    pub fn radiance(&self, scene: &Scene, ray: &Ray, rays: &mut u64) -> Vec3 {
+        *rays += 1;
+        let Some(hit) = scene.intersect(ray) else { return Vec3::ZERO };
+        let si = scene.surface(ray, &hit);
+        let le = emitted(scene, &si, ray);
+        let m = scene.material(&si);
+        let sp = ShadingPoint::new(&si, ray);
+        let mut l = le;
+        for e in &scene.emitters {
+            let (v, k) = e.vertices();
+            // One-sided lights illuminate only what lies in front of them.
+            if (sp.p - v[0]).dot(e.normal) <= 0.0 {
+                continue;
+            }
+            l += m.diffuse * FRAC_1_PI * e.radiance * polygon_irradiance(&v[..k], sp.p, sp.n);
+        }
+        l
+    }
+}

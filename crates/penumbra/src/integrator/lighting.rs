@@ -1,0 +1,108 @@
+//! Shared pieces of the Monte Carlo integrators: shading frames, emitter sampling with
+//! visibility, and the power heuristic.
+
+use super::TraceContext;
+use crate::light::Emitter;
+use crate::material::Material;
+use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
+use crate::scene::{Scene, SurfaceInteraction};
+
+/// A hit prepared for shading: normals turned toward the viewer, the unit direction to it.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadingPoint {
+    /// Hit point.
+    pub p: Vec3,
+    /// Geometric normal on the viewer's side.
+    pub ng: Vec3,
+    /// Shading normal on the viewer's side.
+    pub n: Vec3,
+    /// Unit direction toward the viewer.
+    pub wo: Vec3,
+}
+
+impl ShadingPoint {
+    /// Orients `si` toward the origin of `ray` (surfaces are shaded on both sides).
+    #[inline]
+    pub fn new(si: &SurfaceInteraction, ray: &Ray) -> Self {
+        let wo = -ray.dir.normalize();
+        let (ng, n) = if si.ng.dot(wo) < 0.0 { (-si.ng, -si.ns) } else { (si.ng, si.ns) };
+        ShadingPoint { p: si.p, ng, n, wo }
+    }
+
+    /// A ray leaving the surface toward `dir`.
+    #[inline]
+    pub fn spawn(&self, dir: Vec3) -> Ray {
+        Ray::new(offset_ray_origin(self.p, self.ng, dir), dir)
+    }
+}
+
+/// Radiance an emitter sends back along `ray` at a hit on it.
+#[inline]
+pub fn emitted(scene: &Scene, si: &SurfaceInteraction, ray: &Ray) -> Vec3 {
+    match si.emitter {
+        Some(e) => scene.emitters[e as usize].radiance_toward(-ray.dir),
+        None => Vec3::ZERO,
+    }
+}
+
+/// A light sample: direction, distance, radiance arriving, and the solid-angle density.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    /// Unit direction to the light point.
+    pub wi: Vec3,
+    /// Radiance arriving from it (zero if it faces away).
+    pub radiance: Vec3,
+    /// Density of the sample per unit solid angle.
+    pub pdf: f32,
+}
+
+/// Samples a point on `e` uniformly by area, seen from `sp`, with its shadow ray tested.
+/// Returns `None` when the point faces away or is blocked.
+#[inline]
+pub fn sample_emitter(scene: &Scene, ctx: &mut TraceContext, sp: &ShadingPoint, e: &Emitter, u: Vec2) -> Option<LightSample> {
+    let q = e.sample(u);
+    let to = q - sp.p;
+    let d2 = to.length_squared();
+    if d2 <= 0.0 {
+        return None;
+    }
+    let d = d2.sqrt();
+    let wi = to / d;
+    let cos_l = -wi.dot(e.normal);
+    if cos_l <= 0.0 || wi.dot(sp.ng) <= 0.0 {
+        return None;
+    }
+    let origin = offset_ray_origin(sp.p, sp.ng, wi);
+    // Stop short of the light's own surface.
+    let shadow = Ray::segment(origin, q - origin, 1.0 - 1e-4);
+    ctx.rays += 1;
+    if scene.occluded(&shadow) {
+        return None;
+    }
+    Some(LightSample { wi, radiance: e.radiance, pdf: d2 / (cos_l * e.area) })
+}
+
+/// Density per solid angle of sampling `e` by area toward direction `wi` from `p`, for a ray
+/// that hit it at distance `t` (units of the unit direction).
+#[inline]
+pub fn emitter_pdf(e: &Emitter, wi: Vec3, t: f32) -> f32 {
+    let cos_l = (-wi.dot(e.normal)).max(1e-8);
+    t * t / (cos_l * e.area)
+}
+
+/// The power heuristic (beta = 2) weight of a sample from the strategy of density `a`.
+#[inline]
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 == 0.0 {
+        0.0
+    } else {
+        a2 / (a2 + b2)
+    }
+}
+
+/// The material's reflected radiance from one light sample.
+#[inline]
+pub fn shade(m: &Material, sp: &ShadingPoint, s: &LightSample) -> Vec3 {
+    m.eval(sp.n, sp.wo, s.wi) * s.radiance * sp.n.dot(s.wi).max(0.0) / s.pdf
+}

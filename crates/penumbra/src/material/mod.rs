@@ -1,0 +1,73 @@
+//! Surface materials: the course's per-object material state, and its reflectance models.
+
+mod brdf;
+
+use crate::math::Vec3;
+
+/// Which reflectance model the CSE168 integrators use for a material (`brdf` command).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BrdfKind {
+    /// Modified Phong: kd/pi + ks (s+2)/(2 pi) (r.wi)^s.
+    #[default]
+    Phong,
+    /// Microfacet GGX with Smith shadowing and Schlick Fresnel.
+    Ggx,
+}
+
+/// The material state that each object captures when declared.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Ambient term A, added as is (the course keeps it per object).
+    pub ambient: Vec3,
+    /// Diffuse reflectance D.
+    pub diffuse: Vec3,
+    /// Specular reflectance S; also the mirror weight of the `raytracer` integrator.
+    pub specular: Vec3,
+    /// Phong exponent s.
+    pub shininess: f32,
+    /// Emitted radiance E_m.
+    pub emission: Vec3,
+    /// Reflectance model for the CSE168 integrators.
+    pub brdf: BrdfKind,
+    /// GGX roughness alpha.
+    pub roughness: f32,
+}
+
+impl Material {
+    /// Reflects and emits nothing (quad lights' surfaces).
+    pub const BLACK: Material = Material {
+        ambient: Vec3::ZERO,
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        shininess: 1.0,
+        emission: Vec3::ZERO,
+        brdf: BrdfKind::Phong,
+        roughness: 1.0,
+    };
+
+    /// The bit pattern of every field: equal keys mean identical materials (for sharing).
+    pub fn key(&self) -> Vec<u32> {
+        let v = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        let mut k = Vec::with_capacity(15);
+        for c in [self.ambient, self.diffuse, self.specular, self.emission] {
+            k.extend(v(c));
+        }
+        k.extend([self.shininess.to_bits(), self.roughness.to_bits(), self.brdf as u32]);
+        k
+    }
+}
+
+impl Default for Material {
+    /// The format's defaults: ambient 0.2, everything else 0, shininess 1.
+    fn default() -> Self {
+        Material {
+            ambient: Vec3::splat(0.2),
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            shininess: 1.0,
+            emission: Vec3::ZERO,
+            brdf: BrdfKind::Phong,
+            roughness: 1.0,
+        }
+    }
+}
