@@ -140,3 +140,26 @@ fn image_is_identical_for_any_thread_count_and_tile_size() {
         );
     }
 }
+
+#[test]
+fn every_cse168_scene_parses_strictly_and_renders() {
+    let Some(hw1) = course_dir() else { return };
+    let root = hw1.parent().unwrap().to_path_buf();
+    for hw in ["hw2", "hw3", "hw4"] {
+        for path in scenes(&root.join(hw)) {
+            let name = format!("{hw}/{}", path.file_name().unwrap().to_string_lossy());
+            let loaded = load(&path, ParseOptions { strict: true })
+                .unwrap_or_else(|e| panic!("{name} must parse in strict mode: {e}"));
+            assert!(loaded.warnings.is_empty(), "{name}: {:?}", loaded.warnings);
+            let scene = loaded.scene;
+            assert!(!scene.emitters.is_empty(), "{name} has area lights");
+            // One sample per pixel keeps the suite quick; the images are checked for being
+            // lit (finite, non-negative, not all black), not for convergence.
+            let opts = RenderOptions { spp: Some(1), ..Default::default() };
+            let (img, _) = render(&scene, &opts, &|_, _| {}, None).unwrap();
+            assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{name}");
+            let lit = img.pixels.iter().filter(|p| p.max_element() > 0.01).count();
+            assert!(lit * 100 > img.pixels.len(), "{name}: only {lit} lit pixels");
+        }
+    }
+}
