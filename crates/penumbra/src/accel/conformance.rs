@@ -55,7 +55,7 @@ impl_accel!(
     super::kdtree::KdTree: super::kdtree::KdTree::memory_bytes,
     super::grid::UniformGrid: super::grid::UniformGrid::memory_bytes,
     super::octree::Octree: super::octree::Octree::memory_bytes,
-    super::Bvh: |b| b.nodes.capacity() * 32 + b.prim_indices.capacity() * 4
+    super::WideBvh: super::WideBvh::memory_bytes
 );
 
 fn rand3(rng: &mut Pcg32) -> Vec3 {
@@ -534,7 +534,7 @@ pub(crate) fn pathological_inputs<A: Accel>(max_bytes_per_prim: usize) -> Vec<us
 }
 
 /// Build time, memory and single-thread closest-hit rate of each structure on 100k random
-/// triangles and a 100k-triangle closed mesh, against [`super::Bvh`] and brute force. A
+/// triangles and a 100k-triangle closed mesh, against [`super::WideBvh`] and brute force. A
 /// measurement, not a test: `cargo test --release -p penumbra --lib measure -- --ignored
 /// --nocapture`.
 #[test]
@@ -595,7 +595,7 @@ fn measure() {
             ),
             (
                 "bvh",
-                prepare::<super::Bvh>("bvh", &tris, &rays),
+                prepare::<super::WideBvh>("bvh", &tris, &rays),
                 rays.len(),
             ),
             (

@@ -6,7 +6,6 @@
 //! per-primitive test still inlines into the traversal.
 
 pub mod brute;
-pub mod bvh;
 #[cfg(test)]
 mod conformance;
 pub mod grid;
@@ -16,7 +15,6 @@ pub mod octree;
 pub mod wide;
 
 pub use brute::BruteForce;
-pub use bvh::Bvh;
 pub use grid::UniformGrid;
 pub use kdtree::KdTree;
 pub use kind::{AccelKind, Accelerator};

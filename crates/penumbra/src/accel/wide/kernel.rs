@@ -18,7 +18,7 @@ pub struct BoxRay {
 
 /// Far distances are scaled up by this so rounding never makes a ray miss a box it grazes
 /// (3 ulps, after Ize 2013, "Robust BVH ray traversal").
-const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
+pub(super) const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
 
 impl BoxRay {
     /// Precomputes for `ray`. Zero direction components become tiny ones of the same sign, so
@@ -30,7 +30,8 @@ impl BoxRay {
         BoxRay {
             origin: ray.origin.to_array(),
             inv_dir: [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])],
-            neg: [(d[0] < 0.0) as usize, (d[1] < 0.0) as usize, (d[2] < 0.0) as usize],
+            // The sign bit, as `copysign` above uses it: -0.0 must count as negative.
+            neg: [d[0].is_sign_negative() as usize, d[1].is_sign_negative() as usize, d[2].is_sign_negative() as usize],
             t_min: ray.t_min,
         }
     }

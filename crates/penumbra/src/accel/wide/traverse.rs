@@ -4,7 +4,7 @@
 //! Generic over the node kernel ([`super::kernel`]): the caller instantiates it inside a
 //! function compiled for that kernel's instruction set.
 
-use super::kernel::{BoxRay, NodeKernel};
+use super::kernel::{BoxRay, NodeKernel, ROBUST_FAR};
 use super::node::{ChildWord, WideNode, WIDTH};
 use crate::math::Ray;
 
@@ -150,7 +150,9 @@ pub unsafe fn closest_impl<K: NodeKernel>(
         // Pop the nearest pending node that can still hold a closer hit.
         loop {
             let Some(e) = stack.pop() else { return };
-            if e.dist <= t_max {
+            // With the same rounding allowance as the slab test: a box entered at the current
+            // best distance may still hold a hit a few ulps nearer.
+            if e.dist <= t_max * ROBUST_FAR {
                 word = ChildWord(e.word);
                 break;
             }
