@@ -11,8 +11,10 @@ use crate::math::Ray;
 pub struct BoxRay {
     origin: [f32; 3],
     inv_dir: [f32; 3],
-    /// Per axis: 1 when the direction is negative (the near plane is the upper one).
-    neg: [usize; 3],
+    /// Per axis: the index in [`WideNode::planes`] of the near and far planes (the upper
+    /// plane is near when the direction is negative), so no kernel branches on the sign.
+    near: [usize; 3],
+    far: [usize; 3],
     t_min: f32,
 }
 
@@ -31,7 +33,8 @@ impl BoxRay {
             origin: ray.origin.to_array(),
             inv_dir: [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])],
             // The sign bit, as `copysign` above uses it: -0.0 must count as negative.
-            neg: [d[0].is_sign_negative() as usize, d[1].is_sign_negative() as usize, d[2].is_sign_negative() as usize],
+            near: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_negative() as usize),
+            far: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_positive() as usize),
             t_min: ray.t_min,
         }
     }
@@ -39,11 +42,8 @@ impl BoxRay {
     /// Near and far plane arrays of `axis` for this ray's direction.
     #[inline(always)]
     fn planes<'a>(&self, n: &'a WideNode, axis: usize) -> (&'a [f32; WIDTH], &'a [f32; WIDTH]) {
-        if self.neg[axis] == 1 {
-            (&n.hi[axis], &n.lo[axis])
-        } else {
-            (&n.lo[axis], &n.hi[axis])
-        }
+        let p = n.planes();
+        (&p[self.near[axis]], &p[self.far[axis]])
     }
 }
 
@@ -128,8 +128,10 @@ mod x86 {
         }
     }
 
-    #[target_feature(enable = "avx2")]
-    #[inline]
+    /// Inlined into the AVX2-compiled traversal (`closest_avx2`, `any_avx2`), the only
+    /// callers: a separate `#[target_feature]` function would not be inlined, and a call per
+    /// node costs more than the test.
+    #[inline(always)]
     unsafe fn avx2_intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
         let (nx, fx) = r.planes(n, 0);
         let (ny, fy) = r.planes(n, 1);

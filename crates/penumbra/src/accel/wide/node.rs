@@ -19,6 +19,8 @@ pub struct WideNode {
 }
 
 const _: () = assert!(std::mem::size_of::<WideNode>() == 224);
+// `planes` relies on `hi` following `lo` directly.
+const _: () = assert!(std::mem::offset_of!(WideNode, hi) == 96 && std::mem::offset_of!(WideNode, lo) == 0);
 
 impl WideNode {
     /// A node with every slot empty.
@@ -35,6 +37,14 @@ impl WideNode {
             self.hi[a][i] = b.max[a];
         }
         self.child[i] = word.0;
+    }
+
+    /// The six plane arrays: lower x, y, z, then upper x, y, z.
+    #[inline(always)]
+    pub fn planes(&self) -> &[[f32; WIDTH]; 6] {
+        // SAFETY: `lo` and `hi` are adjacent `[[f32; WIDTH]; 3]` fields of a `repr(C)` struct
+        // (offsets checked at compile time above), so together they are one `[[f32; WIDTH]; 6]`.
+        unsafe { &*(self as *const WideNode as *const [[f32; WIDTH]; 6]) }
     }
 
     /// Bounds of slot `i`.
