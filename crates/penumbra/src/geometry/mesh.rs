@@ -2,7 +2,7 @@
 
 use super::triangle4::{Triangle4, LANES};
 use super::{Hit, Triangle, TriangleRay};
-use crate::accel::wide::{BuildConfig, WideBvh};
+use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
 use crate::math::{Aabb, Ray, Vec3};
 
 /// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals.
@@ -138,22 +138,9 @@ impl MeshBvh {
     /// Nearest hit: `prim` is the triangle's index in the mesh.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let pre = TriangleRay::new(ray);
-        let mut best: Option<Hit> = None;
-        self.bvh.closest_leaves(ray, &mut |first, count, t_max| {
-            for p in &self.packets[first as usize..(first + count) as usize] {
-                if let Some((lane, t, u, v)) = p.intersect(&pre, ray.t_min, *t_max) {
-                    *t_max = t;
-                    best = Some(Hit {
-                        t,
-                        prim: p.id[lane],
-                        u,
-                        v,
-                    });
-                }
-            }
-        });
-        best
+        let mut leaf = PacketLeaf { packets: &self.packets, pre: TriangleRay::new(ray), t_min: ray.t_min, best: None };
+        self.bvh.closest_leaves(ray, &mut leaf);
+        leaf.best
     }
 
     /// True when anything blocks the ray within its range.
@@ -165,18 +152,43 @@ impl MeshBvh {
     /// Some triangle that blocks the ray within its range (the first found, not the nearest).
     #[inline]
     pub fn occluder(&self, ray: &Ray) -> Option<u32> {
-        let pre = TriangleRay::new(ray);
-        let mut found = None;
-        self.bvh.any_leaves(ray, &mut |first, count, t_max| {
-            for p in &self.packets[first as usize..(first + count) as usize] {
-                if let Some((lane, ..)) = p.intersect(&pre, ray.t_min, t_max) {
-                    found = Some(p.id[lane]);
-                    return true;
-                }
+        let mut leaf = PacketLeaf { packets: &self.packets, pre: TriangleRay::new(ray), t_min: ray.t_min, best: None };
+        self.bvh.any_leaves(ray, &mut leaf);
+        leaf.best.map(|h| h.prim)
+    }
+}
+
+/// The leaf tests of [`MeshBvh`]: a type rather than a closure so that its `visit` is forced
+/// inline into the traversal (a closure's inlining is left to LLVM's budget).
+struct PacketLeaf<'a> {
+    packets: &'a [Triangle4],
+    pre: TriangleRay,
+    t_min: f32,
+    best: Option<Hit>,
+}
+
+impl ClosestLeaf for PacketLeaf<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) {
+        for p in &self.packets[first as usize..(first + count) as usize] {
+            if let Some((lane, t, u, v)) = p.intersect(&self.pre, self.t_min, *t_max) {
+                *t_max = t;
+                self.best = Some(Hit { t, prim: p.id[lane], u, v });
             }
-            false
-        });
-        found
+        }
+    }
+}
+
+impl AnyLeaf for PacketLeaf<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: f32) -> bool {
+        for p in &self.packets[first as usize..(first + count) as usize] {
+            if let Some((lane, t, u, v)) = p.intersect(&self.pre, self.t_min, t_max) {
+                self.best = Some(Hit { t, prim: p.id[lane], u, v });
+                return true;
+            }
+        }
+        false
     }
 }
 

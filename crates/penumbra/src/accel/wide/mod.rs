@@ -12,6 +12,8 @@ pub mod presplit;
 mod kernel;
 mod traverse;
 
+pub use traverse::{AnyLeaf, ClosestLeaf};
+
 use crate::math::{Aabb, Ray};
 pub use build::{BinaryBvh, BuildConfig, PrimRef};
 pub use node::{ChildWord, WideNode};
@@ -123,7 +125,7 @@ impl WideBvh {
     /// Nearest-first traversal over leaves: `leaf(first, count, t_max)` tests items
     /// `first..first + count` and lowers `t_max` on a hit.
     #[inline]
-    pub fn closest_leaves(&self, ray: &Ray, leaf: &mut impl FnMut(u32, u32, &mut f32)) {
+    pub fn closest_leaves(&self, ray: &Ray, leaf: &mut impl ClosestLeaf) {
         let Some(root) = self.root else { return };
         #[cfg(target_arch = "x86_64")]
         if avx2_enabled() {
@@ -136,7 +138,7 @@ impl WideBvh {
 
     /// Any-hit traversal over leaves: stops when `leaf(first, count, t_max)` returns true.
     #[inline]
-    pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl FnMut(u32, u32, f32) -> bool) -> bool {
+    pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl AnyLeaf) -> bool {
         let Some(root) = self.root else { return false };
         #[cfg(target_arch = "x86_64")]
         if avx2_enabled() {
@@ -155,7 +157,7 @@ impl WideBvh {
         mut test: impl FnMut(u32, f32) -> Option<(f32, H)>,
     ) -> Option<(u32, f32, H)> {
         let mut best = None;
-        self.closest_leaves(ray, &mut |first, count, t_max| {
+        self.closest_leaves(ray, &mut |first: u32, count: u32, t_max: &mut f32| {
             for &p in &self.items[first as usize..(first + count) as usize] {
                 if let Some((t, h)) = test(p, *t_max) {
                     if t < *t_max {
@@ -171,7 +173,7 @@ impl WideBvh {
     /// Generic form: true when `test(prim, t_max)` reports any hit.
     #[inline]
     pub fn any(&self, ray: &Ray, mut test: impl FnMut(u32, f32) -> bool) -> bool {
-        self.any_leaves(ray, &mut |first, count, t_max| {
+        self.any_leaves(ray, &mut |first: u32, count: u32, t_max: f32| {
             self.items[first as usize..(first + count) as usize]
                 .iter()
                 .any(|&p| test(p, t_max))
@@ -185,7 +187,7 @@ unsafe fn closest_avx2(
     nodes: &[WideNode],
     root: ChildWord,
     ray: &Ray,
-    leaf: &mut impl FnMut(u32, u32, &mut f32),
+    leaf: &mut impl ClosestLeaf,
 ) {
     traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf)
 }
@@ -196,7 +198,7 @@ unsafe fn any_avx2(
     nodes: &[WideNode],
     root: ChildWord,
     ray: &Ray,
-    leaf: &mut impl FnMut(u32, u32, f32) -> bool,
+    leaf: &mut impl AnyLeaf,
 ) -> bool {
     traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf)
 }

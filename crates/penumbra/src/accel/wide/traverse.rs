@@ -8,6 +8,34 @@ use super::kernel::{BoxRay, NodeKernel, ROBUST_FAR};
 use super::node::{ChildWord, WideNode, WIDTH};
 use crate::math::Ray;
 
+/// What the closest-hit traversal does at a leaf: test items `first..first + count` and lower
+/// `t_max` to any hit. Closures implement it; the triangle-packet leaf implements it as a type
+/// whose `visit` is forced inline, which a closure cannot be.
+pub trait ClosestLeaf {
+    /// Tests a leaf.
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32);
+}
+
+impl<F: FnMut(u32, u32, &mut f32)> ClosestLeaf for F {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: &mut f32) {
+        self(first, count, t_max)
+    }
+}
+
+/// What the any-hit traversal does at a leaf: true to stop (something blocks the ray).
+pub trait AnyLeaf {
+    /// Tests a leaf.
+    fn visit(&mut self, first: u32, count: u32, t_max: f32) -> bool;
+}
+
+impl<F: FnMut(u32, u32, f32) -> bool> AnyLeaf for F {
+    #[inline(always)]
+    fn visit(&mut self, first: u32, count: u32, t_max: f32) -> bool {
+        self(first, count, t_max)
+    }
+}
+
 /// Stack depth: at most 7 entries per level and the binary tree is at most
 /// `SAH_DEPTH + 32` deep, so this never overflows.
 const STACK: usize = (super::build::SAH_DEPTH + 33) * (WIDTH - 1);
@@ -96,7 +124,7 @@ pub unsafe fn closest_impl<K: NodeKernel>(
     nodes: &[WideNode],
     root: ChildWord,
     ray: &Ray,
-    leaf: &mut impl FnMut(u32, u32, &mut f32),
+    leaf: &mut impl ClosestLeaf,
 ) {
     if root == ChildWord::EMPTY {
         return;
@@ -108,7 +136,7 @@ pub unsafe fn closest_impl<K: NodeKernel>(
     loop {
         if word.is_leaf() {
             let (first, count) = word.leaf_range();
-            leaf(first, count, &mut t_max);
+            leaf.visit(first, count, &mut t_max);
         } else {
             let node = &nodes[word.index()];
             let (mut mask, dist) = K::intersect(node, &r, t_max);
@@ -169,7 +197,7 @@ pub unsafe fn any_impl<K: NodeKernel>(
     nodes: &[WideNode],
     root: ChildWord,
     ray: &Ray,
-    leaf: &mut impl FnMut(u32, u32, f32) -> bool,
+    leaf: &mut impl AnyLeaf,
 ) -> bool {
     if root == ChildWord::EMPTY {
         return false;
@@ -181,7 +209,7 @@ pub unsafe fn any_impl<K: NodeKernel>(
     loop {
         if word.is_leaf() {
             let (first, count) = word.leaf_range();
-            if leaf(first, count, t_max) {
+            if leaf.visit(first, count, t_max) {
                 return true;
             }
         } else {
