@@ -122,7 +122,7 @@ fn instanced_mesh_matches_the_same_triangles_declared_in_world_space() {
 
 #[test]
 fn a_mesh_placed_many_times_is_stored_once_and_built_lazily() {
-    let mut text = HEADER.to_string();
+    let mut text = format!("{HEADER}lazybuild on\n");
     for i in 0..50 {
         text += &format!("pushTransform\ntranslate {} 0 0\nmesh ../../scenes/meshes/car.obj\npopTransform\n", i * 5);
     }
@@ -135,7 +135,7 @@ fn a_mesh_placed_many_times_is_stored_once_and_built_lazily() {
     let img = image(&s);
     assert!(s.meshes[1].is_built(), "the visible mesh was built on first use");
     assert!(!s.meshes[2].is_built(), "the hidden mesh never was");
-    let eager = scene(&format!("lazybuild off\n{text}"));
+    let eager = scene(&text.replace("lazybuild on", "lazybuild off"));
     assert!(eager.meshes[1..].iter().all(|m| m.is_built()));
     assert!(image(&eager) == img, "lazy and eager builds render the same image");
 }

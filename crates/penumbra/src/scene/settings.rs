@@ -105,7 +105,7 @@ impl Default for RenderSettings {
             importance_sampling: ImportanceSampling::Hemisphere,
             gamma: 1.0,
             accel: crate::accel::AccelKind::Bvh,
-            lazy_build: true,
+            lazy_build: false,
             shadow_cache: true,
             min_weight: 0.0,
         }
