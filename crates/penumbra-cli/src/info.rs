@@ -12,6 +12,12 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
     let st = &s.settings;
     println!("scene       {}", path.display());
     println!("image       {} x {}", st.width, st.height);
+    let bytes = crate::limits::image_bytes(st.width, st.height, false);
+    println!(
+        "memory      about {} of image buffers to render ({} bytes per pixel)",
+        crate::limits::human(bytes),
+        crate::limits::RENDER_BYTES_PER_PIXEL
+    );
     println!("output      {}", st.output);
     println!("integrator  {}", st.integrator.name());
     println!("maxdepth    {}", st.max_depth);

@@ -4,6 +4,11 @@ pub mod mesh;
 pub mod obj;
 pub mod ply;
 pub mod test_scene;
+mod text;
+
+/// Warnings a reader keeps per file; past this many it counts the rest and says so in one
+/// last warning, so a file of a million bad lines cannot fill memory with messages.
+pub const MAX_WARNINGS: usize = 1000;
 
 /// A non-fatal problem found while reading a file (unknown command, skipped geometry).
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -16,6 +16,7 @@
 //! the file text, so there is no heap allocation per line.
 
 use super::mesh::{parse_error, read_file, MeshData, MeshMaterial, NO_NORMAL};
+use super::text::shown;
 use super::Warning;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -48,13 +49,35 @@ pub fn parse(file: &str, text: &str, mtl_dir: Option<&Path>) -> Result<MeshData>
         ..Default::default()
     };
     statements(text, |line, stmt| p.statement(line, stmt))?;
+    // Binary data read as OBJ has an "unknown keyword" on every line and no vertex at all.
+    if p.mesh.positions.is_empty() && p.first_unknown.is_some() {
+        let (line, kw) = p.first_unknown.take().unwrap_or_default();
+        return Err(parse_error(
+            file,
+            line,
+            "(file)",
+            format!(
+                "not an OBJ file: no vertex (`v`) statement, and unknown keywords such as `{kw}`"
+            ),
+        ));
+    }
     Ok(p.finish())
 }
 
 /// Parses MTL text; `file` names it in messages and warnings.
 pub fn parse_mtl(file: &str, text: &str, warnings: &mut Vec<Warning>) -> Result<Vec<MeshMaterial>> {
     let mut materials: Vec<MeshMaterial> = Vec::new();
+    let (mut kept, mut suppressed, mut last) = (0, 0, 1);
+    let mut warn = |w: Warning| {
+        if kept < super::MAX_WARNINGS {
+            kept += 1;
+            warnings.push(w);
+        } else {
+            suppressed += 1;
+        }
+    };
     statements(text, |line, stmt| {
+        last = line;
         let mut tokens = tokens(stmt);
         let Some(kw) = tokens.next() else {
             return Ok(());
@@ -71,18 +94,23 @@ pub fn parse_mtl(file: &str, text: &str, warnings: &mut Vec<Warning>) -> Result<
             return Ok(());
         }
         let Some(m) = materials.last_mut() else {
-            warnings.push(st.warning(format!("`{kw}` before any `newmtl` ignored")));
+            warn(st.warning(format!("`{kw}` before any `newmtl` ignored")));
             return Ok(());
         };
         let mut args = [""; 3];
         let n = collect(tokens, &mut args);
         if kw == "Ns" {
             st.expect_count(n, 1, 1, "exponent")?;
-            m.shininess = Some(st.number(args[0], 0)?);
+            let s = st.number(args[0], 0)?;
+            if s < 0.0 {
+                warn(st.warning(format!("negative exponent `Ns {s}` ignored")));
+            } else {
+                m.shininess = Some(s);
+            }
             return Ok(());
         }
         if matches!(args[0], "spectral" | "xyz") {
-            warnings.push(st.warning(format!("`{kw} {}` colours not supported; ignored", args[0])));
+            warn(st.warning(format!("`{kw} {}` colours not supported; ignored", args[0])));
             return Ok(());
         }
         if n != 1 {
@@ -94,6 +122,10 @@ pub fn parse_mtl(file: &str, text: &str, warnings: &mut Vec<Warning>) -> Result<
         } else {
             Vec3::new(r, st.number(args[1], 1)?, st.number(args[2], 2)?)
         };
+        if c.min_element() < 0.0 {
+            warn(st.warning(format!("`{kw}` with a negative component ignored")));
+            return Ok(());
+        }
         let slot = match kw {
             "Kd" => &mut m.diffuse,
             "Ks" => &mut m.specular,
@@ -102,14 +134,22 @@ pub fn parse_mtl(file: &str, text: &str, warnings: &mut Vec<Warning>) -> Result<
         *slot = Some(c);
         Ok(())
     })?;
+    if suppressed > 0 {
+        warnings.push(Warning {
+            file: file.to_string(),
+            line: last,
+            message: format!("{suppressed} more warnings not listed"),
+        });
+    }
     Ok(materials)
 }
 
-/// Calls `f(line, statement)` for each logical line: physical lines joined where one ends in
-/// `\`, without line terminators; `line` is the 1-based number of the first physical line.
+/// Calls `f(line, statement)` for each logical line: physical lines (ended by `\n`, `\r\n` or a
+/// lone `\r`) joined where one ends in `\`, without line terminators; `line` is the 1-based
+/// number of the first physical line. A leading byte-order mark is skipped.
 fn statements(text: &str, mut f: impl FnMut(usize, &str) -> Result<()>) -> Result<()> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l));
+    let mut lines = super::text::lines(text);
     let mut joined = String::new();
     let mut number = 0;
     while let Some(line) = lines.next() {
@@ -199,7 +239,7 @@ struct Statement<'a> {
 
 impl Statement<'_> {
     fn error(&self, message: String) -> Error {
-        parse_error(self.file, self.line, self.kw, message)
+        parse_error(self.file, self.line, &shown(self.kw), message)
     }
 
     fn warning(&self, message: String) -> Warning {
@@ -229,10 +269,15 @@ impl Statement<'_> {
         match tok.parse::<f32>() {
             Ok(x) if x.is_finite() => Ok(x),
             Ok(_) => Err(self.error(format!(
-                "argument {} `{tok}` is not a finite number in f32 range",
-                i + 1
+                "argument {} `{}` is not a finite number in f32 range",
+                i + 1,
+                shown(tok)
             ))),
-            Err(_) => Err(self.error(format!("argument {} `{tok}` is not a number", i + 1))),
+            Err(_) => Err(self.error(format!(
+                "argument {} `{}` is not a number",
+                i + 1,
+                shown(tok)
+            ))),
         }
     }
 
@@ -262,17 +307,21 @@ impl Statement<'_> {
     /// `what` is the element's name, singular and plural.
     fn index(&self, tok: &str, corner: &str, what: [&str; 2], count: usize) -> Result<u32> {
         let [what, plural] = what;
+        // Tokens are shown short and escaped, worked out only for a message (the hot path).
         let Some(i) = parse_int(tok) else {
+            let (tok, corner) = (shown(tok), shown(corner));
             return Err(self.error(format!(
                 "{what} index `{tok}` in corner `{corner}` is not an integer"
             )));
         };
         let resolved = if i > 0 { i - 1 } else { count as i64 + i };
         if i == 0 {
+            let corner = shown(corner);
             Err(self.error(format!(
                 "{what} index 0 in corner `{corner}`: indices start at 1 (or count back from -1)"
             )))
         } else if resolved < 0 || resolved >= count as i64 {
+            let corner = shown(corner);
             Err(self.error(format!(
                 "{what} index {i} in corner `{corner}` is out of range: {count} {plural} declared so far"
             )))
@@ -303,9 +352,21 @@ struct Parser<'a> {
     faces_without_normals: usize,
     /// Line of the first face without normals (0: none yet).
     first_plain_face: usize,
-    /// Keywords already warned about.
-    warned: Vec<String>,
+    /// Keywords already warned about (at most [`MAX_UNKNOWN_KEYWORDS`]).
+    warned: std::collections::HashSet<String>,
+    /// Unknown keywords past that many, not reported one by one.
+    unlisted_keywords: usize,
+    /// The line of the last statement.
+    last_line: usize,
+    /// `mtllib` names already read.
+    mtl_seen: std::collections::HashSet<String>,
+    /// The first unknown keyword (other than `l` and `p`) and its line.
+    first_unknown: Option<(usize, String)>,
 }
+
+/// Distinct unknown keywords reported by name; the rest are counted in one warning (a
+/// binary file read as OBJ has a new "keyword" on almost every line).
+const MAX_UNKNOWN_KEYWORDS: usize = 100;
 
 impl Parser<'_> {
     fn statement(&mut self, line: usize, stmt: &str) -> Result<()> {
@@ -318,6 +379,7 @@ impl Parser<'_> {
             line,
             kw,
         };
+        self.last_line = line;
         match kw {
             "v" => {
                 let mut a = [""; 3];
@@ -362,14 +424,18 @@ impl Parser<'_> {
             }
             "o" | "g" | "s" => {}
             _ => {
-                if !self.warned.iter().any(|w| w == kw) {
+                if self.first_unknown.is_none() && !matches!(kw, "l" | "p") {
+                    self.first_unknown = Some((line, shown(kw).into_owned()));
+                }
+                if self.warned.len() >= MAX_UNKNOWN_KEYWORDS {
+                    self.unlisted_keywords += !self.warned.contains(kw) as usize;
+                } else if self.warned.insert(kw.to_string()) {
                     let message = match kw {
                         "l" => "`l` (polyline) statements ignored: not surfaces".to_string(),
                         "p" => "`p` (point) statements ignored: not surfaces".to_string(),
-                        _ => format!("unknown keyword `{kw}` ignored (reported once)"),
+                        _ => format!("unknown keyword `{}` ignored (reported once)", shown(kw)),
                     };
                     self.mesh.warnings.push(st.warning(message));
-                    self.warned.push(kw.to_string());
                 }
             }
         }
@@ -386,7 +452,8 @@ impl Parser<'_> {
             let vn = vn.unwrap_or("");
             if vn.contains('/') {
                 return Err(st.error(format!(
-                    "corner `{corner}` has more than 3 parts (expected v, v/vt, v//vn or v/vt/vn)"
+                    "corner `{}` has more than 3 parts (expected v, v/vt, v//vn or v/vt/vn)",
+                    shown(corner)
                 )));
             }
             let v = st.index(v, corner, ["vertex", "vertices"], np)?;
@@ -476,8 +543,12 @@ impl Parser<'_> {
         self.current_material = Some(id);
     }
 
-    /// Reads one MTL library and merges its materials by name.
+    /// Reads one MTL library and merges its materials by name (once per name: a file naming
+    /// one library a million times must not read it a million times).
     fn read_mtl(&mut self, st: &Statement, name: &str) {
+        if !self.mtl_seen.insert(name.to_string()) {
+            return;
+        }
         let read = |dir: &Path| {
             let path = dir.join(name);
             let bytes = std::fs::read(&path)
@@ -518,6 +589,16 @@ impl Parser<'_> {
     }
 
     fn finish(mut self) -> MeshData {
+        if self.unlisted_keywords > 0 {
+            self.mesh.warnings.push(Warning {
+                file: self.file.to_string(),
+                line: self.last_line,
+                message: format!(
+                    "{} more lines with unknown keywords ignored (is this an OBJ file?)",
+                    self.unlisted_keywords
+                ),
+            });
+        }
         if self.faces_without_normals > 0 {
             let msg = format!(
                 "{} of {} triangles have no vertex normals while others do",

@@ -56,12 +56,25 @@ pub struct SceneBuilder {
     loose: TriangleMesh,
     loose_material: Vec<u32>,
     meshes: Vec<(TriangleMesh, Vec<u32>, String)>,
+    /// Bounds of each of `meshes`, for checking instances.
+    mesh_bounds: Vec<Aabb>,
     objects: Vec<Object>,
     degenerate: usize,
 }
 
 fn finite(v: Vec3, what: &'static str) -> Result<(), BuildError> {
     v.is_finite().then_some(()).ok_or(BuildError::NotFinite(what))
+}
+
+/// A transform whose f32 matrices (forward and inverse) are finite.
+fn finite_transform(t: &Transform, what: &'static str) -> Result<(), BuildError> {
+    let ok = t.matrix().is_finite() && t.inverse().matrix().is_finite();
+    ok.then_some(()).ok_or(BuildError::NotFinite(what))
+}
+
+/// A non-empty box with finite corners.
+fn valid_bounds(b: &Aabb) -> bool {
+    !b.is_empty() && b.min.is_finite() && b.max.is_finite()
 }
 
 impl SceneBuilder {
@@ -106,12 +119,24 @@ impl SceneBuilder {
         if !(radius > 0.0 && radius.is_finite()) {
             return Err(BuildError::BadRadius(radius));
         }
+        finite_transform(to_world, "sphere transform")?;
         // Similarity transforms keep it a sphere: cheaper and more precise to intersect.
         let shape = match to_world.uniform_scale() {
-            Some(s) => Shape::Sphere(Sphere { center: to_world.point(center), radius: radius * s }),
+            Some(s) => {
+                let (center, radius) = (to_world.point(center), radius * s);
+                finite(center, "sphere centre in world space")?;
+                if !(radius > 0.0 && radius.is_finite()) {
+                    return Err(BuildError::BadRadius(radius));
+                }
+                Shape::Sphere(Sphere { center, radius })
+            }
             None => Shape::Ellipsoid(Ellipsoid { sphere: Sphere { center, radius }, to_world: *to_world }),
         };
-        self.objects.push(Object { shape, material });
+        let object = Object { shape, material };
+        if !valid_bounds(&object.bounds(&[], &[])) {
+            return Err(BuildError::NotFinite("sphere extent in world space"));
+        }
+        self.objects.push(object);
         Ok(())
     }
 
@@ -155,6 +180,7 @@ impl SceneBuilder {
     /// Adds a shared mesh (to be placed by [`SceneBuilder::instance`]). `triangle_material`
     /// is empty or holds a material index (or `u32::MAX` for the instance's) per triangle.
     pub fn mesh(&mut self, mesh: TriangleMesh, triangle_material: Vec<u32>, name: &str) -> u32 {
+        self.mesh_bounds.push(mesh.bounds());
         self.meshes.push((mesh, triangle_material, name.to_string()));
         self.meshes.len() as u32 - 1
     }
@@ -163,6 +189,11 @@ impl SceneBuilder {
     pub fn instance(&mut self, mesh: u32, to_world: &Transform, material: u32) -> Result<(), BuildError> {
         if mesh as usize >= self.meshes.len() {
             return Err(BuildError::NoSuchMesh(mesh));
+        }
+        finite_transform(to_world, "instance transform")?;
+        let b = self.mesh_bounds[mesh as usize];
+        if !b.is_empty() && !valid_bounds(&super::object::transform_bounds(&b, to_world)) {
+            return Err(BuildError::NotFinite("mesh extent in world space"));
         }
         let to_world = (*to_world != Transform::IDENTITY).then_some(*to_world);
         // The loose-triangle mesh takes index 0 at build time.
@@ -193,6 +224,17 @@ impl SceneBuilder {
         Ok(())
     }
 
+    /// True when nothing can be hit: no sphere, no (non-degenerate) triangle, no instance of a
+    /// mesh with triangles, no quad light (those are visible geometry too).
+    pub fn is_empty(&self) -> bool {
+        self.loose.is_empty()
+            && !self.lights.iter().any(|l| matches!(l, Light::Quad { .. }))
+            && self.objects.iter().all(|o| match o.shape {
+                Shape::Mesh { mesh, .. } => self.meshes[mesh as usize - 1].0.is_empty(),
+                _ => false,
+            })
+    }
+
     /// Number of degenerate triangles skipped so far.
     pub fn degenerate_triangles(&self) -> usize {
         self.degenerate
@@ -205,6 +247,11 @@ impl SceneBuilder {
             return Err(BuildError::NoSize);
         }
         let spec = self.camera.ok_or(BuildError::NoCamera)?;
+        finite(spec.from, "camera position")?;
+        finite(spec.at, "camera target")?;
+        finite(spec.up, "camera up vector")?;
+        // Finite points can still be too far apart for f32.
+        finite(spec.from - spec.at, "camera view direction")?;
         let camera = PinholeCamera::look_at(
             spec.from,
             spec.at,
@@ -234,7 +281,8 @@ impl SceneBuilder {
                 m.accel();
             });
         }
-        let bounds: Vec<Aabb> = objects.iter().map(|o| o.bounds(&meshes)).collect();
+        let (emitters, emitter_of) = super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
+        let bounds: Vec<Aabb> = objects.iter().map(|o| o.bounds(&meshes, &emitters)).collect();
         let top = Accelerator::build(kind, &bounds);
         Ok(Scene {
             camera,
@@ -243,6 +291,8 @@ impl SceneBuilder {
             materials: self.materials,
             meshes,
             objects,
+            emitters,
+            emitter_of,
             top,
         })
     }

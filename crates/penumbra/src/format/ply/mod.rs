@@ -15,6 +15,7 @@
 mod body;
 
 use super::mesh::{parse_error, read_file, MeshData};
+use super::text::shown;
 use super::Warning;
 use crate::error::Result;
 use std::path::Path;
@@ -137,14 +138,27 @@ impl Header {
     fn parse(file: &str, bytes: &[u8]) -> Result<Header> {
         let mut encoding = None;
         let mut elements: Vec<Element> = Vec::new();
+        // Property names of the last element: a set, as a header may declare very many.
+        let mut names = std::collections::HashSet::new();
+        // A byte-order mark is skipped (binary offsets in messages still count it).
+        let bom = if bytes.starts_with(b"\xEF\xBB\xBF") {
+            3
+        } else {
+            0
+        };
         let magic = [&b"ply\n"[..], b"ply\r\n"]
             .into_iter()
-            .find(|m| bytes.starts_with(m));
+            .find(|m| bytes[bom..].starts_with(m));
         let Some(magic) = magic else {
-            let msg = "not a PLY file: the first line must be `ply`".to_string();
-            return Err(parse_error(file, 1, "(file)", msg));
+            let msg = if bytes[bom..].starts_with(b"ply\r") {
+                "header lines end in a lone carriage return (old Mac line endings): PLY header \
+                 lines must end in `\\n` or `\\r\\n`"
+            } else {
+                "not a PLY file: the first line must be `ply`"
+            };
+            return Err(parse_error(file, 1, "(file)", msg.to_string()));
         };
-        let mut offset = magic.len();
+        let mut offset = bom + magic.len();
         let mut line = 1;
         loop {
             line += 1;
@@ -162,7 +176,7 @@ impl Header {
             };
             let mut tokens = text.split_ascii_whitespace();
             let kw = tokens.next().unwrap_or("");
-            let err = |msg: String| parse_error(file, line, kw, msg);
+            let err = |msg: String| parse_error(file, line, &shown(kw), msg);
             let mut args = [""; 5];
             let mut n = 0;
             for t in tokens {
@@ -182,8 +196,9 @@ impl Header {
             let scalar = |name: &str| {
                 Scalar::from_name(name).ok_or_else(|| {
                     err(format!(
-                        "unknown type `{name}` (expected char, uchar, short, ushort, int, uint, \
-                         float, double or int8 ... float64)"
+                        "unknown type `{}` (expected char, uchar, short, ushort, int, uint, \
+                         float, double or int8 ... float64)",
+                        shown(name)
                     ))
                 })
             };
@@ -200,8 +215,9 @@ impl Header {
                         "binary_big_endian" => Encoding::BigEndian,
                         e => {
                             return Err(err(format!(
-                                "unknown encoding `{e}` (expected ascii, binary_little_endian \
-                                 or binary_big_endian)"
+                                "unknown encoding `{}` (expected ascii, binary_little_endian \
+                                 or binary_big_endian)",
+                                shown(e)
                             )))
                         }
                     });
@@ -209,8 +225,12 @@ impl Header {
                 "element" => {
                     expect("name count")?;
                     let count = args[1].parse::<u64>().map_err(|_| {
-                        err(format!("count `{}` is not a non-negative integer", args[1]))
+                        err(format!(
+                            "count `{}` is not a non-negative integer",
+                            shown(args[1])
+                        ))
                     })?;
+                    names.clear();
                     elements.push(Element {
                         name: args[0].to_string(),
                         count,
@@ -236,7 +256,7 @@ impl Header {
                         expect("type name")?;
                         (scalar(args[0])?, None, args[1])
                     };
-                    if el.properties.iter().any(|p| p.name == name) {
+                    if !names.insert(name.to_string()) {
                         return Err(err(format!(
                             "property `{name}` declared twice in `{}`",
                             el.name
@@ -263,8 +283,9 @@ impl Header {
                 }
                 _ => {
                     return Err(err(format!(
-                        "unknown header keyword `{kw}` (expected format, comment, obj_info, \
-                         element, property or end_header)"
+                        "unknown header keyword `{}` (expected format, comment, obj_info, \
+                         element, property or end_header)",
+                        shown(kw)
                     )))
                 }
             }

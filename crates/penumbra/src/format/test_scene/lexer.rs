@@ -1,6 +1,7 @@
 //! Lines and typed arguments of the `.test` format, with errors that name file and line.
 
 use crate::error::Error;
+use crate::format::text::shown;
 use glam::DVec3;
 
 /// One command line split into tokens.
@@ -11,19 +12,22 @@ pub(super) struct Line<'a> {
     pub args: Vec<&'a str>,
 }
 
-/// Splits text into command lines: whitespace-separated tokens; blank lines and lines whose
-/// first token starts with `#` are skipped, and a token starting with `#` ends the line.
+/// Splits text into command lines (ended by `\n`, `\r\n` or a lone `\r`): whitespace-separated
+/// tokens; blank lines and lines whose first token starts with `#` are skipped, and a token
+/// starting with `#` ends the line.
 pub(super) fn lines<'a>(file: &'a str, text: &'a str) -> impl Iterator<Item = Line<'a>> + 'a {
-    text.lines().enumerate().filter_map(move |(i, raw)| {
-        let mut tokens = raw.split_whitespace().take_while(|t| !t.starts_with('#'));
-        let command = tokens.next()?;
-        Some(Line {
-            file,
-            number: i + 1,
-            command,
-            args: tokens.collect(),
+    crate::format::text::lines(text)
+        .enumerate()
+        .filter_map(move |(i, raw)| {
+            let mut tokens = raw.split_whitespace().take_while(|t| !t.starts_with('#'));
+            let command = tokens.next()?;
+            Some(Line {
+                file,
+                number: i + 1,
+                command,
+                args: tokens.collect(),
+            })
         })
-    })
 }
 
 impl Line<'_> {
@@ -32,7 +36,7 @@ impl Line<'_> {
         Error::Parse {
             file: self.file.to_string(),
             line: self.number,
-            command: self.command.to_string(),
+            command: shown(self.command).into_owned(),
             message: message.into(),
         }
     }
@@ -58,14 +62,15 @@ impl Line<'_> {
 
     /// Argument `i` as a finite number.
     pub fn number(&self, i: usize) -> Result<f64, Error> {
-        let tok = self.args[i];
-        match tok.parse::<f64>() {
+        let tok = || shown(self.args[i]);
+        match self.args[i].parse::<f64>() {
             Ok(x) if x.is_finite() && x.abs() < f32::MAX as f64 => Ok(x),
             Ok(_) => Err(self.error(format!(
-                "argument {} `{tok}` is not a finite number in f32 range",
-                i + 1
+                "argument {} `{}` is not a finite number in f32 range",
+                i + 1,
+                tok()
             ))),
-            Err(_) => Err(self.error(format!("argument {} `{tok}` is not a number", i + 1))),
+            Err(_) => Err(self.error(format!("argument {} `{}` is not a number", i + 1, tok()))),
         }
     }
 
@@ -99,9 +104,16 @@ impl Line<'_> {
 
     /// Argument `i` as an integer (no fraction, no exponent).
     pub fn integer(&self, i: usize) -> Result<i64, Error> {
-        let tok = self.args[i];
-        tok.parse::<i64>()
-            .map_err(|_| self.error(format!("argument {} `{tok}` is not an integer", i + 1)))
+        let tok = || shown(self.args[i]);
+        self.args[i].parse::<i64>().map_err(|e| match e.kind() {
+            std::num::IntErrorKind::PosOverflow | std::num::IntErrorKind::NegOverflow => self
+                .error(format!(
+                    "argument {} `{}` is out of the 64-bit integer range",
+                    i + 1,
+                    tok()
+                )),
+            _ => self.error(format!("argument {} `{}` is not an integer", i + 1, tok())),
+        })
     }
 
     /// Argument `i` as an integer of at least `min`.
@@ -121,29 +133,29 @@ impl Line<'_> {
         let tok = self.args[i];
         choices.iter().position(|c| *c == tok).ok_or_else(|| {
             self.error(format!(
-                "argument {} `{tok}` must be one of {}",
+                "argument {} `{}` must be one of {}",
                 i + 1,
+                shown(tok),
                 choices.join(", ")
             ))
         })
     }
 }
 
-/// Decodes file bytes as UTF-8 (a leading byte-order mark is dropped), or names the line of
-/// the first invalid byte.
+/// Decodes file bytes as UTF-8 (a leading byte-order mark is dropped), or names the line and
+/// column of the first invalid byte.
 pub(super) fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, Error> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
+        let (line, column) = crate::format::text::position(bytes, e.valid_up_to());
         Error::Parse {
             file: file.to_string(),
             line,
             command: "(file)".to_string(),
-            message: "the file is not valid UTF-8 text".to_string(),
+            message: format!(
+                "byte 0x{:02x} at column {column} is not valid UTF-8 (scene files are UTF-8 text)",
+                bytes[e.valid_up_to()]
+            ),
         }
     })
 }

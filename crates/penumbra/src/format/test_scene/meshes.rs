@@ -28,6 +28,8 @@ impl ParserState {
         let data = mesh::load(path).map_err(|e| match e {
             // A missing or unreadable file is reported at the scene line that names it.
             Error::Read { source, .. } => l.error(format!("cannot read mesh {}: {source}", path.display())),
+            // An unknown extension: also reported at the scene line.
+            Error::Unsupported(message) => l.error(message),
             other => other,
         })?;
         self.warnings.extend(data.warnings.iter().cloned());

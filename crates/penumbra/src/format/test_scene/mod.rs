@@ -92,6 +92,10 @@ pub const MAX_TRANSFORM_DEPTH: usize = 10_000;
 /// `maxdepth -1`, unlimited, at the same depth), so two facing mirrors cannot stall a render.
 pub const MAX_DEPTH: i32 = 1024;
 
+/// Largest `lightsamples` kept (shadow rays per light per shading point); larger values are
+/// cut to it with a warning, as a few billion per hit would stall the first pixel.
+pub const MAX_LIGHT_SAMPLES: u32 = 65_536;
+
 /// Parses scene text into a builder; `file` names it in messages. A leading byte-order mark
 /// is skipped; lines may end in `\n`, `\r\n` or a lone `\r`.
 pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
@@ -181,8 +185,8 @@ impl ParserState {
         }
         if self.builder.is_empty() {
             note(
-                "the scene has no geometry (no sphere, tri, trinormal or mesh with triangles): \
-                 the image will show only the background"
+                "the scene has no geometry (no sphere, tri, trinormal, quadLight or mesh with \
+                 triangles): the image will show only the background"
                     .to_string(),
             );
         }
@@ -469,8 +473,14 @@ impl ParserState {
             }
             "lightsamples" => {
                 l.expect_args("n")?;
-                self.builder.settings.light_samples =
-                    l.integer_at_least(0, 1)?.min(u32::MAX as i64) as u32;
+                let n = l.integer_at_least(0, 1)?;
+                if n > MAX_LIGHT_SAMPLES as i64 {
+                    self.warn(
+                        l,
+                        format!("lightsamples {n} is more than {MAX_LIGHT_SAMPLES}; using {MAX_LIGHT_SAMPLES}"),
+                    );
+                }
+                self.builder.settings.light_samples = n.min(MAX_LIGHT_SAMPLES as i64) as u32;
             }
             "lightstratify" => {
                 l.expect_args("on|off")?;
@@ -540,7 +550,7 @@ impl ParserState {
                 if options.strict {
                     return Err(l.error("unknown command (strict mode)"));
                 }
-                self.warn(l, format!("unknown command `{other}` ignored"));
+                self.warn(l, format!("unknown command `{}` ignored", super::text::shown(other)));
             }
         }
         Ok(())

@@ -37,7 +37,7 @@ const HEADER: &str = "size 10 10\ncamera 0 0 5 0 0 0 0 1 0 45\n";
 
 #[test]
 fn lexer_handles_tabs_trailing_space_comments_and_crlf() {
-    let p = parse_ok("# comment\n\n  size\t640 480  \r\n   # indented comment\ncamera 0 0 5 0 0 0 0 1 0 45 # trailing\n");
+    let p = parse_ok("# comment\n\n  size\t640 480  \r\n   # indented comment\ncamera 0 0 5 0 0 0 0 1 0 45 # trailing\n\rsphere 0 0 0 1\r");
     assert!(p.warnings.is_empty());
     let s = p.builder.build().unwrap();
     assert_eq!((s.settings.width, s.settings.height), (640, 480));
@@ -165,7 +165,7 @@ fn trinormal_normals_use_inverse_transpose() {
 
 #[test]
 fn unknown_commands_warn_with_line_or_fail_in_strict_mode() {
-    let text = format!("{HEADER}frobnicate 1 2\n");
+    let text = format!("{HEADER}frobnicate 1 2\nsphere 0 0 0 1\n");
     let p = parse_ok(&text);
     assert_eq!(p.warnings.len(), 1);
     assert_eq!(p.warnings[0].line, 3);
@@ -223,8 +223,15 @@ fn degenerate_triangles_are_skipped_with_a_warning() {
     let p = parse_ok(&format!(
         "{HEADER}vertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\ntri 0 1 2\n"
     ));
-    assert_eq!(p.warnings.len(), 1);
-    assert_eq!(p.warnings[0].line, 6);
+    let w: Vec<String> = p.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(
+        w,
+        [
+            "t.test:6: warning: degenerate triangle (zero area) skipped",
+            "t.test:6: warning: the scene has no geometry (no sphere, tri, trinormal, quadLight or mesh \
+             with triangles): the image will show only the background"
+        ]
+    );
     assert_eq!(p.builder.degenerate_triangles(), 1);
 }
 
@@ -258,7 +265,10 @@ fn invalid_utf8_names_its_line_and_bom_is_accepted() {
     let e = lexer::decode("t.test", b"size 1 1\n\xff\n")
         .unwrap_err()
         .to_string();
-    assert_eq!(e, "t.test:2: (file): the file is not valid UTF-8 text");
+    assert_eq!(
+        e,
+        "t.test:2: (file): byte 0xff at column 1 is not valid UTF-8 (scene files are UTF-8 text)"
+    );
     assert_eq!(
         lexer::decode("t.test", b"\xEF\xBB\xBFsize 1 1").unwrap(),
         "size 1 1"
