@@ -4,7 +4,9 @@ use crate::trace::{load_mesh, parse_accel, pool};
 use crate::Failure;
 use clap::Args;
 use penumbra::accel::AccelKind;
-use penumbra::geometry::procedural::{displaced_sphere, grid_for_triangles, incoherent_rays, primary_rays};
+use penumbra::geometry::procedural::{
+    displaced_sphere, grid_for_triangles, incoherent_rays, primary_rays,
+};
 use penumbra::geometry::{MeshAccel, TriangleMesh};
 use penumbra::math::Ray;
 use penumbra::query::{self, HitRecord};
@@ -43,7 +45,13 @@ struct Row {
     runs: Vec<(String, usize, usize, f64)>,
 }
 
-fn measure(pool: &rayon::ThreadPool, mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], any: bool) -> f64 {
+fn measure(
+    pool: &rayon::ThreadPool,
+    mesh: &TriangleMesh,
+    accel: &MeshAccel,
+    rays: &[Ray],
+    any: bool,
+) -> f64 {
     let t = Instant::now();
     if any {
         let mut out = vec![false; rays.len()];
@@ -60,7 +68,10 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     let kinds: Vec<AccelKind> = if args.accel == "all" {
         AccelKind::ALL.to_vec()
     } else {
-        args.accel.split(',').map(parse_accel).collect::<Result<_, _>>()?
+        args.accel
+            .split(',')
+            .map(parse_accel)
+            .collect::<Result<_, _>>()?
     };
     let (mesh, name) = match &args.mesh {
         Some(p) => (load_mesh(p)?, p.display().to_string()),
@@ -80,18 +91,32 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         let t = Instant::now();
         let accel = all.install(|| MeshAccel::build(&mesh, kind));
         let build_s = t.elapsed().as_secs_f64();
-        let limit = if kind == AccelKind::BruteForce { (args.rays / 100).max(1) } else { args.rays };
+        let limit = if kind == AccelKind::BruteForce {
+            (args.rays / 100).max(1)
+        } else {
+            args.rays
+        };
         let mut runs = Vec::new();
         for (set, rays) in [("primary", &primary), ("incoherent", &incoherent)] {
             let rays = &rays[..limit.min(rays.len())];
             for (q, any) in [("closest", false), ("any", true)] {
                 for p in [&single, &all] {
                     let mrays = measure(p, &mesh, &accel, rays, any);
-                    runs.push((format!("{q} {set}"), rays.len(), p.current_num_threads(), mrays));
+                    runs.push((
+                        format!("{q} {set}"),
+                        rays.len(),
+                        p.current_num_threads(),
+                        mrays,
+                    ));
                 }
             }
         }
-        rows.push(Row { accel: kind, build_s, bytes_per_tri: accel.memory_bytes() as f64 / mesh.len().max(1) as f64, runs });
+        rows.push(Row {
+            accel: kind,
+            build_s,
+            bytes_per_tri: accel.memory_bytes() as f64 / mesh.len().max(1) as f64,
+            runs,
+        });
     }
     if args.json {
         let (name, mesh) = (&name, &mesh);
@@ -115,8 +140,22 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         println!("[{}]", items.join(",\n "));
         return Ok(());
     }
-    println!("{name}: {} triangles; kernels: {}; Mrays/s (1 thread / {} threads)", mesh.len(), penumbra::accel::wide::simd_level(), all.current_num_threads());
-    println!("{:<8} {:>9} {:>8}  {:>17} {:>17} {:>17} {:>17}", "accel", "build s", "B/tri", "closest primary", "any primary", "closest incoh.", "any incoh.");
+    println!(
+        "{name}: {} triangles; kernels: {}; Mrays/s (1 thread / {} threads)",
+        mesh.len(),
+        penumbra::accel::wide::simd_level(),
+        all.current_num_threads()
+    );
+    println!(
+        "{:<8} {:>9} {:>8}  {:>17} {:>17} {:>17} {:>17}",
+        "accel",
+        "build s",
+        "B/tri",
+        "closest primary",
+        "any primary",
+        "closest incoh.",
+        "any incoh."
+    );
     for r in &rows {
         let cell = |i: usize| format!("{:.2} / {:.2}", r.runs[2 * i].3, r.runs[2 * i + 1].3);
         println!(
@@ -128,7 +167,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             cell(1),
             cell(2),
             cell(3),
-            if r.accel == AccelKind::BruteForce { format!("  ({} rays)", r.runs[0].1) } else { String::new() }
+            if r.accel == AccelKind::BruteForce {
+                format!("  ({} rays)", r.runs[0].1)
+            } else {
+                String::new()
+            }
         );
     }
     Ok(())

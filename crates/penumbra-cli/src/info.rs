@@ -26,7 +26,12 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
         "primitives  {} triangles stored ({} drawn, {} with vertex normals), {} spheres, {} ellipsoids",
         c.triangles, c.instanced_triangles, c.smooth_triangles, c.spheres, c.ellipsoids
     );
-    println!("objects     {} ({} mesh instances, {} meshes)", s.objects.len(), c.instances, s.meshes.len());
+    println!(
+        "objects     {} ({} mesh instances, {} meshes)",
+        s.objects.len(),
+        c.instances,
+        s.meshes.len()
+    );
     let mut kinds: Vec<(&str, usize)> = Vec::new();
     for l in &s.lights {
         match kinds.iter_mut().find(|(k, _)| *k == l.kind_name()) {
@@ -45,7 +50,11 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
             b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
         );
     }
-    println!("accel       {} (top level {} bytes)", st.accel.name(), s.accel_bytes());
+    println!(
+        "accel       {} (top level {} bytes)",
+        st.accel.name(),
+        s.accel_bytes()
+    );
     if !loaded.warnings.is_empty() {
         println!("warnings    {}", loaded.warnings.len());
     }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod info;
+mod limits;
 mod render_cmd;
 mod trace;
 
@@ -17,6 +18,8 @@ pub mod exit {
     pub const USAGE: u8 = 2;
     /// Rendering or writing the output failed.
     pub const RENDER_FAILED: u8 = 3;
+    /// Interrupted by SIGINT (Ctrl-C), after saving a checkpoint and the image so far.
+    pub const INTERRUPTED: u8 = 130;
 }
 
 #[derive(Parser)]
@@ -60,6 +63,14 @@ impl Failure {
         Failure {
             code: exit::BAD_INPUT,
             message: e.to_string(),
+        }
+    }
+
+    /// A render stopped by SIGINT.
+    pub fn interrupted(message: impl std::fmt::Display) -> Self {
+        Failure {
+            code: exit::INTERRUPTED,
+            message: message.to_string(),
         }
     }
 

@@ -3,9 +3,12 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::film::OutputFile;
 use penumbra::format::test_scene::{self, ParseOptions};
-use penumbra::RenderOptions;
+use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
+use penumbra::{Image, RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// Arguments of `penumbra render`.
 #[derive(Args)]
@@ -30,6 +33,41 @@ pub struct RenderArgs {
     /// No progress bar or closing line.
     #[arg(short, long)]
     quiet: bool,
+    /// Acceleration structure (overrides the scene's `accel`): bvh, kdtree, grid, octree, none.
+    #[arg(long)]
+    accel: Option<String>,
+    /// Shadow cache (test each light's last occluder first): on or off.
+    #[arg(long, value_parser = ["on", "off"])]
+    shadow_cache: Option<String>,
+    /// Adaptive depth control: stop mirror recursion below this ray weight (0: off).
+    #[arg(long)]
+    adaptive_depth: Option<f32>,
+    /// Build mesh structures on first use (on) or all before rendering (off).
+    #[arg(long, value_parser = ["on", "off"])]
+    lazy_build: Option<String>,
+    /// Save the render's progress to this file (atomically), between passes, every
+    /// --checkpoint-every seconds; removed once the image is written.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints (0: after every pass).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 60.0,
+        requires = "checkpoint"
+    )]
+    checkpoint_every: f64,
+    /// Continue the render saved in this checkpoint (same scene, size, spp and seed).
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
+    /// Render passes until S seconds have passed (at least one pass), then write the image.
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Memory the image buffers may take (bytes, or with a K, M, G or T suffix; `none`: no
+    /// limit). Larger images are refused before rendering.
+    #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
+          value_parser = crate::limits::parse_size)]
+    max_memory: u64,
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -39,10 +77,35 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// `penumbra render`: load, check the output path, render, write atomically.
 pub fn run(args: RenderArgs) -> Result<(), Failure> {
     let load_start = Instant::now();
-    let loaded = test_scene::load(
+    let accel = args
+        .accel
+        .as_deref()
+        .map(crate::trace::parse_accel)
+        .transpose()?;
+    if args
+        .adaptive_depth
+        .is_some_and(|w| !(0.0..1.0).contains(&w))
+    {
+        return Err(Failure::input("--adaptive-depth must be in [0, 1)"));
+    }
+    let loaded = test_scene::load_with(
         &args.scene,
         ParseOptions {
             strict: args.strict,
+        },
+        |s| {
+            if let Some(k) = accel {
+                s.accel = k;
+            }
+            if let Some(v) = &args.shadow_cache {
+                s.shadow_cache = v == "on";
+            }
+            if let Some(w) = args.adaptive_depth {
+                s.min_weight = w;
+            }
+            if let Some(v) = &args.lazy_build {
+                s.lazy_build = v == "on";
+            }
         },
     )?;
     print_warnings(&loaded.warnings);
@@ -75,6 +138,16 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     if args.threads == Some(0) {
         return Err(Failure::input("--threads must be at least 1"));
     }
+    // Refuse an image whose buffers cannot fit before allocating them.
+    let checkpointing = args.checkpoint.is_some() || args.resume.is_some();
+    let st = &scene.settings;
+    crate::limits::check_image(st.width, st.height, checkpointing, args.max_memory)?;
+    if out_path.is_dir() {
+        let dir = out_path.display();
+        return Err(Failure::input(format!(
+            "{dir}: is a directory (give an image file name)"
+        )));
+    }
     // Reserve the output now: an unwritable path fails before the render, not after it.
     let output = OutputFile::create(&out_path)?;
 
@@ -100,9 +173,46 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let (image, stats) = penumbra::render(&scene, &options, &progress, None)?;
+    let (image, stats, stop) = render_progressive(&scene, &options, &args, &out_path, &progress)?;
     bar.finish_and_clear();
     output.write_png(&image, scene.settings.gamma)?;
+    let spp = options.spp(&scene);
+    let done =
+        (stats.samples / (scene.settings.width as u64 * scene.settings.height as u64)) as u32;
+    if let Some(path) = stop
+        .checkpoint
+        .as_ref()
+        .filter(|_| stop.how == Stop::Complete)
+    {
+        // The render is complete: its checkpoint has served.
+        let _ = std::fs::remove_file(path);
+    }
+    match stop.how {
+        Stop::Complete => {}
+        Stop::TimeLimit if !args.quiet => {
+            let saved = stop
+                .checkpoint
+                .as_ref()
+                .map(|c| format!("; checkpoint in {}", c.display()));
+            eprintln!(
+                "time limit reached after {done} of {spp} spp{}",
+                saved.unwrap_or_default()
+            );
+        }
+        Stop::TimeLimit => {}
+        Stop::Cancelled => {
+            let c = stop
+                .checkpoint
+                .as_ref()
+                .expect("an interrupted render saves a checkpoint");
+            return Err(Failure::interrupted(format!(
+                "interrupted after {done} of {spp} spp: image so far in {}, checkpoint in {} (continue with --resume {})",
+                out_path.display(),
+                c.display(),
+                c.display()
+            )));
+        }
+    }
     if !args.quiet {
         let st = &scene.settings;
         eprintln!(
@@ -113,9 +223,92 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             load_seconds,
             stats.rays as f64 * 1e-6,
             stats.rays as f64 * 1e-6 / stats.seconds.max(1e-9),
-            options.spp.unwrap_or(st.spp),
+            done,
             out_path.display()
         );
     }
     Ok(())
+}
+
+/// How a render ended and where its checkpoint is, if it left one.
+struct Ended {
+    how: Stop,
+    checkpoint: Option<PathBuf>,
+}
+
+/// Renders pass by pass with the checkpoint, resume, time-limit and interrupt flags: SIGINT
+/// (Ctrl-C) stops at the next tile, keeping the passes done; a second one exits at once.
+fn render_progressive(
+    scene: &Scene,
+    options: &RenderOptions,
+    args: &RenderArgs,
+    out_path: &Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Image, RenderStats, Ended), Failure> {
+    if !(args.checkpoint_every >= 0.0 && args.checkpoint_every.is_finite()) {
+        return Err(Failure::input(
+            "--checkpoint-every must be a number of seconds, at least 0",
+        ));
+    }
+    if args
+        .time_limit
+        .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
+    {
+        return Err(Failure::input(
+            "--time-limit must be a number of seconds, at least 0",
+        ));
+    }
+    for c in [&args.checkpoint, &args.resume].into_iter().flatten() {
+        if same_file(c, &args.scene) || same_file(c, out_path) || c == out_path {
+            return Err(Failure::input(format!(
+                "{}: the checkpoint must not be the scene or the output image",
+                c.display()
+            )));
+        }
+    }
+    if let Some(c) = &args.checkpoint {
+        // An unwritable checkpoint path fails now, not after the first interval of work.
+        drop(OutputFile::create(c)?);
+    }
+    let mut render = match &args.resume {
+        Some(path) => {
+            let c = Checkpoint::read(path)?;
+            Progressive::resume(scene, options, c, &path.display().to_string())?
+        }
+        None => Progressive::new(scene, options)?,
+    };
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    // Only one handler per process; a second render in the same process keeps the first.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(crate::exit::INTERRUPTED as i32);
+        }
+        eprintln!("\npenumbra: interrupted: saving a checkpoint and the image so far (Ctrl-C again to quit now)");
+    });
+    let limits = ProgressiveOptions {
+        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        checkpoint: args.checkpoint.clone(),
+        checkpoint_every: Duration::from_secs_f64(args.checkpoint_every),
+    };
+    let how = render.run(&limits, progress, Some(&interrupted))?;
+    // Where an unfinished render saves itself: --checkpoint, else the file it resumed from,
+    // else beside the image (SIGINT only; a time-limited render without --checkpoint just ends).
+    let fallback = args.resume.clone().or_else(|| {
+        let mut name = out_path.as_os_str().to_owned();
+        name.push(".ckpt");
+        Some(PathBuf::from(name))
+    });
+    let checkpoint = match how {
+        Stop::Complete => args.checkpoint.clone(),
+        Stop::TimeLimit => args.checkpoint.clone(),
+        Stop::Cancelled => args.checkpoint.clone().or(fallback),
+    };
+    if how != Stop::Complete {
+        if let Some(path) = &checkpoint {
+            render.checkpoint().write(path)?;
+        }
+    }
+    let stats = render.stats();
+    Ok((render.image(), stats, Ended { how, checkpoint }))
 }

@@ -42,10 +42,18 @@ pub fn load_mesh(path: &std::path::Path) -> Result<TriangleMesh, Failure> {
     crate::print_warnings(&data.warnings);
     // Kept, so triangle numbers stay those of the file, but they can never be hit.
     let degenerate = (0..data.triangle_count())
-        .filter(|&i| penumbra::geometry::Triangle { p: data.triangle(i) }.is_degenerate())
+        .filter(|&i| {
+            penumbra::geometry::Triangle {
+                p: data.triangle(i),
+            }
+            .is_degenerate()
+        })
         .count();
     if degenerate > 0 {
-        eprintln!("{}: warning: {degenerate} degenerate triangles (zero area) never hit", path.display());
+        eprintln!(
+            "{}: warning: {degenerate} degenerate triangles (zero area) never hit",
+            path.display()
+        );
     }
     TriangleMesh::new(data.positions, data.triangles)
         .ok_or_else(|| Failure::input(format!("{}: vertex index out of range", path.display())))
@@ -53,8 +61,11 @@ pub fn load_mesh(path: &std::path::Path) -> Result<TriangleMesh, Failure> {
 
 /// Parses an `--accel` value.
 pub fn parse_accel(s: &str) -> Result<AccelKind, Failure> {
-    AccelKind::parse(s)
-        .ok_or_else(|| Failure::input(format!("unknown accelerator `{s}` (use bvh, kdtree, grid, octree or none)")))
+    AccelKind::parse(s).ok_or_else(|| {
+        Failure::input(format!(
+            "unknown accelerator `{s}` (use bvh, kdtree, grid, octree or none)"
+        ))
+    })
 }
 
 /// A rayon pool of `threads` (all cores when `None`).
@@ -75,7 +86,8 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let pool = pool(args.threads)?;
     // The output replaces its target when written: never let it be one of the inputs.
     for (input, what) in [(&args.mesh, "mesh"), (&args.rays, "rays file")] {
-        let same = matches!((input.canonicalize(), args.out.canonicalize()), (Ok(a), Ok(b)) if a == b);
+        let same =
+            matches!((input.canonicalize(), args.out.canonicalize()), (Ok(a), Ok(b)) if a == b);
         if same || *input == args.out {
             return Err(Failure::input(format!(
                 "{}: refusing to write the hits over the input {what}",
@@ -84,11 +96,15 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
         }
     }
     if args.out.is_dir() {
-        return Err(Failure::input(format!("{}: is a directory (give a file name for --out)", args.out.display())));
+        return Err(Failure::input(format!(
+            "{}: is a directory (give a file name for --out)",
+            args.out.display()
+        )));
     }
     let output = OutputFile::create(&args.out)?;
     let name = args.rays.display().to_string();
-    let bytes = std::fs::read(&args.rays).map_err(|e| Failure::input(format!("{name}: cannot read: {e}")))?;
+    let bytes = std::fs::read(&args.rays)
+        .map_err(|e| Failure::input(format!("{name}: cannot read: {e}")))?;
     let rays = query::decode_rays(&name, &bytes)?;
     drop(bytes);
     let mesh = load_mesh(&args.mesh)?;

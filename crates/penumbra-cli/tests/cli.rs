@@ -177,14 +177,19 @@ fn info_lists_counts_bounds_and_settings() {
 }
 
 fn ray_bytes(rays: &[[f32; 8]]) -> Vec<u8> {
-    rays.iter().flat_map(|r| r.iter().flat_map(|v| v.to_le_bytes())).collect()
+    rays.iter()
+        .flat_map(|r| r.iter().flat_map(|v| v.to_le_bytes()))
+        .collect()
 }
 
 #[test]
 fn trace_writes_hit_records_and_json() {
     let d = TempDir::new("trace");
     // Two triangles (a quad fan) at z = 0 in file order 0, 1.
-    d.file("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+    d.file(
+        "quad.obj",
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    );
     let rays = [
         [0.75, 0.25, 2.0, 0.0, 0.0, -1.0, 0.0, f32::INFINITY], // triangle 0 at t = 2
         [0.25, 0.75, 1.0, 0.0, 0.0, -0.5, 0.0, f32::INFINITY], // triangle 1 at t = 2 (dir not unit)
@@ -194,12 +199,30 @@ fn trace_writes_hit_records_and_json() {
     std::fs::write(d.0.join("rays.bin"), ray_bytes(&rays)).unwrap();
     for accel in ["bvh", "kdtree", "grid", "octree", "none"] {
         let o = run(
-            bin().args(["trace", "quad.obj", "--rays", "rays.bin", "--out", "hits.bin", "--json", "--threads", "1", "--accel", accel]),
+            bin().args([
+                "trace",
+                "quad.obj",
+                "--rays",
+                "rays.bin",
+                "--out",
+                "hits.bin",
+                "--json",
+                "--threads",
+                "1",
+                "--accel",
+                accel,
+            ]),
             &d.0,
         );
         assert!(o.status.success(), "{}", stderr(&o));
         let json = String::from_utf8_lossy(&o.stdout);
-        for key in ["\"rays\": 4", "\"triangles\": 2", "\"build_s\"", "\"trace_s\"", "\"hits\": 2"] {
+        for key in [
+            "\"rays\": 4",
+            "\"triangles\": 2",
+            "\"build_s\"",
+            "\"trace_s\"",
+            "\"hits\": 2",
+        ] {
             assert!(json.contains(key), "{accel}: {key} missing in {json}");
         }
         let h = std::fs::read(d.0.join("hits.bin")).unwrap();
@@ -213,12 +236,26 @@ fn trace_writes_hit_records_and_json() {
         assert_eq!((f(32), p(36)), (f32::INFINITY, -1));
         assert_eq!((f(48), p(52)), (f32::INFINITY, -1));
     }
-    let o = run(bin().args(["trace", "quad.obj", "--rays", "rays.bin", "--out", "occ.bin", "--any-hit"]), &d.0);
+    let o = run(
+        bin().args([
+            "trace",
+            "quad.obj",
+            "--rays",
+            "rays.bin",
+            "--out",
+            "occ.bin",
+            "--any-hit",
+        ]),
+        &d.0,
+    );
     assert!(o.status.success());
     assert_eq!(std::fs::read(d.0.join("occ.bin")).unwrap(), [1, 1, 0, 0]);
     // A ray file that is not whole records is refused.
     std::fs::write(d.0.join("bad.bin"), [0u8; 31]).unwrap();
-    let o = run(bin().args(["trace", "quad.obj", "--rays", "bad.bin", "--out", "x.bin"]), &d.0);
+    let o = run(
+        bin().args(["trace", "quad.obj", "--rays", "bad.bin", "--out", "x.bin"]),
+        &d.0,
+    );
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("not a whole number of 32-byte ray records"));
 }
@@ -226,13 +263,44 @@ fn trace_writes_hit_records_and_json() {
 #[test]
 fn bench_prints_a_table_and_json() {
     let d = TempDir::new("bench");
-    let o = run(bin().args(["bench", "--triangles", "2000", "--rays", "400", "--accel", "bvh,grid"]), &d.0);
+    let o = run(
+        bin().args([
+            "bench",
+            "--triangles",
+            "2000",
+            "--rays",
+            "400",
+            "--accel",
+            "bvh,grid",
+        ]),
+        &d.0,
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.contains("bvh") && out.contains("grid") && out.contains("closest primary"), "{out}");
-    let o = run(bin().args(["bench", "--triangles", "2000", "--rays", "400", "--accel", "octree", "--json"]), &d.0);
+    assert!(
+        out.contains("bvh") && out.contains("grid") && out.contains("closest primary"),
+        "{out}"
+    );
+    let o = run(
+        bin().args([
+            "bench",
+            "--triangles",
+            "2000",
+            "--rays",
+            "400",
+            "--accel",
+            "octree",
+            "--json",
+        ]),
+        &d.0,
+    );
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.starts_with('[') && out.contains("\"mrays_per_s\"") && out.contains("\"bytes_per_triangle\""), "{out}");
+    assert!(
+        out.starts_with('[')
+            && out.contains("\"mrays_per_s\"")
+            && out.contains("\"bytes_per_triangle\""),
+        "{out}"
+    );
 }
 
 #[test]
@@ -242,6 +310,9 @@ fn missing_mesh_file_is_reported_at_its_scene_line() {
     let o = run(bin().arg("render").arg(&scene).args(["-o", "x.png"]), &d.0);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
-    assert!(err.contains("s.test:7: mesh: cannot read mesh") && err.contains("nowhere.obj"), "{err}");
+    assert!(
+        err.contains("s.test:7: mesh: cannot read mesh") && err.contains("nowhere.obj"),
+        "{err}"
+    );
     assert!(!d.0.join("x.png").exists());
 }

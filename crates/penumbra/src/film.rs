@@ -96,8 +96,14 @@ impl OutputFile {
     /// Writes `bytes`, flushes them to disk and moves the file into place.
     pub fn write_bytes(mut self, bytes: &[u8]) -> Result<()> {
         let path = self.target.display().to_string();
-        let io_err = |source| Error::Write { path: path.clone(), source };
-        let file = self.file.take().expect("an unwritten output holds its file");
+        let io_err = |source| Error::Write {
+            path: path.clone(),
+            source,
+        };
+        let file = self
+            .file
+            .take()
+            .expect("an unwritten output holds its file");
         let mut w = BufWriter::new(file);
         w.write_all(bytes).map_err(io_err)?;
         let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;

@@ -29,10 +29,20 @@ pub struct HitRecord {
 
 impl HitRecord {
     /// The record of a miss.
-    pub const MISS: HitRecord = HitRecord { t: f32::INFINITY, prim: -1, u: 0.0, v: 0.0 };
+    pub const MISS: HitRecord = HitRecord {
+        t: f32::INFINITY,
+        prim: -1,
+        u: 0.0,
+        v: 0.0,
+    };
 
     fn from_hit(h: Option<Hit>) -> Self {
-        h.map_or(Self::MISS, |h| HitRecord { t: h.t, prim: h.prim as i32, u: h.u, v: h.v })
+        h.map_or(Self::MISS, |h| HitRecord {
+            t: h.t,
+            prim: h.prim as i32,
+            u: h.u,
+            v: h.v,
+        })
     }
 }
 
@@ -44,7 +54,9 @@ pub fn decode_rays(name: &str, bytes: &[u8]) -> Result<Vec<Ray>> {
             bytes.len()
         )));
     }
-    let f = |c: &[u8], i: usize| f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]]);
+    let f = |c: &[u8], i: usize| {
+        f32::from_le_bytes([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]])
+    };
     bytes
         .chunks_exact(RAY_BYTES)
         .enumerate()
@@ -55,8 +67,13 @@ pub fn decode_rays(name: &str, bytes: &[u8]) -> Result<Vec<Ray>> {
                 t_min: f(c, 6),
                 t_max: f(c, 7),
             };
-            if !(ray.origin.is_finite() && ray.dir.is_finite()) || ray.t_min.is_nan() || ray.t_max.is_nan() {
-                return Err(Error::Unsupported(format!("{name}: ray {k} has a NaN or infinite component")));
+            if !(ray.origin.is_finite() && ray.dir.is_finite())
+                || ray.t_min.is_nan()
+                || ray.t_max.is_nan()
+            {
+                return Err(Error::Unsupported(format!(
+                    "{name}: ray {k} has a NaN or infinite component"
+                )));
             }
             Ok(ray)
         })
@@ -80,20 +97,24 @@ const CHUNK: usize = 4096;
 
 /// Nearest hits of `rays`, in parallel on the current rayon pool.
 pub fn intersect_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: &mut [HitRecord]) {
-    out.par_chunks_mut(CHUNK).zip(rays.par_chunks(CHUNK)).for_each(|(o, r)| {
-        for (o, r) in o.iter_mut().zip(r) {
-            *o = HitRecord::from_hit(accel.intersect(mesh, r));
-        }
-    });
+    out.par_chunks_mut(CHUNK)
+        .zip(rays.par_chunks(CHUNK))
+        .for_each(|(o, r)| {
+            for (o, r) in o.iter_mut().zip(r) {
+                *o = HitRecord::from_hit(accel.intersect(mesh, r));
+            }
+        });
 }
 
 /// Occlusion of `rays`, in parallel on the current rayon pool.
 pub fn occluded_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: &mut [bool]) {
-    out.par_chunks_mut(CHUNK).zip(rays.par_chunks(CHUNK)).for_each(|(o, r)| {
-        for (o, r) in o.iter_mut().zip(r) {
-            *o = accel.occluded(mesh, r);
-        }
-    });
+    out.par_chunks_mut(CHUNK)
+        .zip(rays.par_chunks(CHUNK))
+        .for_each(|(o, r)| {
+            for (o, r) in o.iter_mut().zip(r) {
+                *o = accel.occluded(mesh, r);
+            }
+        });
 }
 
 #[cfg(test)]
@@ -112,7 +133,10 @@ mod tests {
         assert!(decode_rays("r", &bytes[..31]).is_err());
         let mut nan = bytes.clone();
         nan[0..4].copy_from_slice(&f32::NAN.to_le_bytes());
-        assert!(decode_rays("r", &nan).unwrap_err().to_string().contains("ray 0"));
+        assert!(decode_rays("r", &nan)
+            .unwrap_err()
+            .to_string()
+            .contains("ray 0"));
         let enc = encode_hits(&[HitRecord::MISS]);
         assert_eq!(enc.len(), 16);
         assert_eq!(i32::from_le_bytes(enc[4..8].try_into().unwrap()), -1);

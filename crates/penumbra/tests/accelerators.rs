@@ -10,7 +10,9 @@ use penumbra::{render, Image, RenderOptions, Scene};
 use std::path::PathBuf;
 
 fn model(rel: &str) -> Option<TriangleMesh> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/models").join(rel);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/models")
+        .join(rel);
     if !p.is_file() {
         eprintln!("skipped: {} not found", p.display());
         return None;
@@ -24,7 +26,10 @@ fn brute(mesh: &TriangleMesh, ray: &Ray) -> Option<(f32, u32)> {
     let pre = TriangleRay::new(ray);
     let mut best: Option<(f32, u32)> = None;
     for i in 0..mesh.len() as u32 {
-        if let Some((t, _, _)) = mesh.triangle(i).intersect(&pre, ray.t_min, best.map_or(ray.t_max, |b| b.0)) {
+        if let Some((t, _, _)) =
+            mesh.triangle(i)
+                .intersect(&pre, ray.t_min, best.map_or(ray.t_max, |b| b.0))
+        {
             best = Some((t, i));
         }
     }
@@ -37,14 +42,28 @@ fn check_all_kinds(name: &str, mesh: &TriangleMesh, rays: &[Ray]) {
         let accel = MeshAccel::build(mesh, kind);
         for (k, (ray, w)) in rays.iter().zip(&want).enumerate() {
             let got = accel.intersect(mesh, ray);
-            assert_eq!(got.map(|h| h.t), w.map(|w| w.0), "{name} {kind:?} ray {k}: t");
+            assert_eq!(
+                got.map(|h| h.t),
+                w.map(|w| w.0),
+                "{name} {kind:?} ray {k}: t"
+            );
             if let (Some(g), Some(w)) = (got, w) {
                 // Equal t and either the same triangle or an exact tie on another one.
                 let pre = TriangleRay::new(ray);
-                let own = mesh.triangle(g.prim).intersect(&pre, ray.t_min, ray.t_max).map(|h| h.0);
-                assert!(g.prim == w.1 || own == Some(w.0), "{name} {kind:?} ray {k}: prim");
+                let own = mesh
+                    .triangle(g.prim)
+                    .intersect(&pre, ray.t_min, ray.t_max)
+                    .map(|h| h.0);
+                assert!(
+                    g.prim == w.1 || own == Some(w.0),
+                    "{name} {kind:?} ray {k}: prim"
+                );
             }
-            assert_eq!(accel.occluded(mesh, ray), w.is_some(), "{name} {kind:?} ray {k}: any-hit");
+            assert_eq!(
+                accel.occluded(mesh, ray),
+                w.is_some(),
+                "{name} {kind:?} ray {k}: any-hit"
+            );
         }
     }
 }
@@ -69,21 +88,34 @@ fn all_accelerators_match_brute_force_on_a_procedural_mesh() {
 
 #[test]
 fn all_accelerators_match_brute_force_on_real_meshes() {
-    for rel in ["bunny/bunny.obj", "teapot/teapot.obj", "cornell-box/CornellBox-Original.obj"] {
+    for rel in [
+        "bunny/bunny.obj",
+        "teapot/teapot.obj",
+        "cornell-box/CornellBox-Original.obj",
+    ] {
         let Some(mesh) = model(rel) else { continue };
         check_all_kinds(rel, &mesh, &ray_set(&mesh, 300));
     }
 }
 
 fn scene(text: &str) -> Scene {
-    load_str(&format!("{}/x.test", env!("CARGO_MANIFEST_DIR")), text, ParseOptions { strict: true }).unwrap().scene
+    load_str(
+        &format!("{}/x.test", env!("CARGO_MANIFEST_DIR")),
+        text,
+        ParseOptions { strict: true },
+    )
+    .unwrap()
+    .scene
 }
 
 fn image(s: &Scene) -> Image {
-    render(s, &RenderOptions::default(), &|_, _| {}, None).unwrap().0
+    render(s, &RenderOptions::default(), &|_, _| {}, None)
+        .unwrap()
+        .0
 }
 
-const HEADER: &str = "size 48 36\ncamera 0 -6 4 0 0 0 0 0 1 45\npoint 2 -3 5 1 1 1\ndirectional 0 -1 1 .3 .3 .3\n\
+const HEADER: &str =
+    "size 48 36\ncamera 0 -6 4 0 0 0 0 0 1 45\npoint 2 -3 5 1 1 1\ndirectional 0 -1 1 .3 .3 .3\n\
                       ambient .05 .05 .05\ndiffuse .6 .5 .4\nspecular .3 .3 .3\nshininess 20\n";
 
 #[test]
@@ -92,7 +124,10 @@ fn every_accelerator_renders_the_same_course_like_scene() {
                 scale .25 .25 1\nsphere 0 0 1 1\ntranslate 1.5 0 0.5\nscale 1 .5 .5\nsphere 0 0 0 1\n";
     let reference = image(&scene(&format!("{HEADER}accel none\n{body}")));
     for kind in ["bvh", "kdtree", "grid", "octree"] {
-        assert!(image(&scene(&format!("{HEADER}accel {kind}\n{body}"))) == reference, "accel {kind}");
+        assert!(
+            image(&scene(&format!("{HEADER}accel {kind}\n{body}"))) == reference,
+            "accel {kind}"
+        );
     }
 }
 
@@ -111,33 +146,59 @@ fn instanced_mesh_matches_the_same_triangles_declared_in_world_space() {
         tris += &format!("tri {} {} {}\n", t[0], t[1], t[2]);
     }
     let place = "translate 0.3 0 0\nrotate 0 0 1 30\nscale 0.8 0.8 0.8\n";
-    let inst = image(&scene(&format!("{HEADER}{place}mesh ../../scenes/meshes/car.obj\n")));
+    let inst = image(&scene(&format!(
+        "{HEADER}{place}mesh ../../scenes/meshes/car.obj\n"
+    )));
     let flat = image(&scene(&format!("{HEADER}{verts}{place}{tris}")));
-    let differ = inst.pixels.iter().zip(&flat.pixels).filter(|(a, b)| (**a - **b).abs().max_element() > 1e-3).count();
+    let differ = inst
+        .pixels
+        .iter()
+        .zip(&flat.pixels)
+        .filter(|(a, b)| (**a - **b).abs().max_element() > 1e-3)
+        .count();
     // Object-space and world-space intersection round differently: allow a few silhouette
     // pixels, not a different picture.
     assert!(differ <= 3, "{differ} pixels differ");
-    assert!(inst.pixels.iter().filter(|p| p.max_element() > 0.1).count() > 100, "the car is in view");
+    assert!(
+        inst.pixels.iter().filter(|p| p.max_element() > 0.1).count() > 100,
+        "the car is in view"
+    );
 }
 
 #[test]
 fn a_mesh_placed_many_times_is_stored_once_and_built_lazily() {
     let mut text = format!("{HEADER}lazybuild on\n");
     for i in 0..50 {
-        text += &format!("pushTransform\ntranslate {} 0 0\nmesh ../../scenes/meshes/car.obj\npopTransform\n", i * 5);
+        text += &format!(
+            "pushTransform\ntranslate {} 0 0\nmesh ../../scenes/meshes/car.obj\npopTransform\n",
+            i * 5
+        );
     }
     // A mesh far behind the camera: no ray reaches it, so its structure is never built.
     text += "pushTransform\ntranslate 0 -100 0\nmesh ../../scenes/meshes/../meshes/car.obj\npopTransform\n";
     let s = scene(&text);
-    assert_eq!(s.meshes.len(), 3, "loose triangles + the car once + the second path");
+    assert_eq!(
+        s.meshes.len(),
+        3,
+        "loose triangles + the car once + the second path"
+    );
     assert_eq!(s.counts().instances, 51);
-    assert!(s.meshes.iter().all(|m| !m.is_built()), "nothing built before rendering");
+    assert!(
+        s.meshes.iter().all(|m| !m.is_built()),
+        "nothing built before rendering"
+    );
     let img = image(&s);
-    assert!(s.meshes[1].is_built(), "the visible mesh was built on first use");
+    assert!(
+        s.meshes[1].is_built(),
+        "the visible mesh was built on first use"
+    );
     assert!(!s.meshes[2].is_built(), "the hidden mesh never was");
     let eager = scene(&text.replace("lazybuild on", "lazybuild off"));
     assert!(eager.meshes[1..].iter().all(|m| m.is_built()));
-    assert!(image(&eager) == img, "lazy and eager builds render the same image");
+    assert!(
+        image(&eager) == img,
+        "lazy and eager builds render the same image"
+    );
 }
 
 #[test]
@@ -153,5 +214,9 @@ fn shadow_cache_and_adaptive_depth_switches() {
                   specular 0.5 0.5 0.5\nvertex -50 -50 0\nvertex 50 -50 0\nvertex 50 50 0\nvertex -50 50 0\n\
                   tri 0 1 2\ntri 0 2 3\ntranslate 0 0 2\ntri 0 2 1\ntri 0 3 2\nmaxdepth 10\n";
     let cut = image(&scene(&format!("adaptivedepth 0.3\n{facing}")));
-    assert!((cut.pixels[5].x - 0.25 * 1.5).abs() < 1e-6, "{}", cut.pixels[5].x);
+    assert!(
+        (cut.pixels[5].x - 0.25 * 1.5).abs() < 1e-6,
+        "{}",
+        cut.pixels[5].x
+    );
 }

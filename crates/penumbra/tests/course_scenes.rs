@@ -155,11 +155,22 @@ fn every_cse168_scene_parses_strictly_and_renders() {
             assert!(!scene.emitters.is_empty(), "{name} has area lights");
             // One sample per pixel keeps the suite quick; the images are checked for being
             // lit (finite, non-negative, not all black), not for convergence.
-            let opts = RenderOptions { spp: Some(1), ..Default::default() };
+            let opts = RenderOptions {
+                spp: Some(1),
+                ..Default::default()
+            };
             let (img, _) = render(&scene, &opts, &|_, _| {}, None).unwrap();
-            assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{name}");
+            assert!(
+                img.pixels
+                    .iter()
+                    .all(|p| p.is_finite() && p.min_element() >= 0.0),
+                "{name}"
+            );
             let lit = img.pixels.iter().filter(|p| p.max_element() > 0.01).count();
-            assert!(lit * 100 > img.pixels.len(), "{name}: only {lit} lit pixels");
+            assert!(
+                lit * 100 > img.pixels.len(),
+                "{name}: only {lit} lit pixels"
+            );
         }
     }
 }

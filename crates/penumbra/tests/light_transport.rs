@@ -6,8 +6,12 @@ use penumbra::format::test_scene::{load_str, ParseOptions};
 use penumbra::{render, Image, RenderOptions};
 
 fn render_text(text: &str) -> Image {
-    let scene = load_str("lt.test", text, ParseOptions { strict: true }).unwrap().scene;
-    render(&scene, &RenderOptions::default(), &|_, _| {}, None).unwrap().0
+    let scene = load_str("lt.test", text, ParseOptions { strict: true })
+        .unwrap()
+        .scene;
+    render(&scene, &RenderOptions::default(), &|_, _| {}, None)
+        .unwrap()
+        .0
 }
 
 /// A closed box of inward-facing emissive triangles (radiance 1, reflecting nothing) around
@@ -19,13 +23,32 @@ fn furnace(settings: &str, material: &str) -> String {
     );
     // Cube [-5, 5]^3, faces wound so their front (counter-clockwise) side faces inward.
     let c = [
-        [-5.0, -5.0, -5.0], [5.0, -5.0, -5.0], [5.0, 5.0, -5.0], [-5.0, 5.0, -5.0],
-        [-5.0, -5.0, 5.0], [5.0, -5.0, 5.0], [5.0, 5.0, 5.0], [-5.0, 5.0, 5.0],
+        [-5.0, -5.0, -5.0],
+        [5.0, -5.0, -5.0],
+        [5.0, 5.0, -5.0],
+        [-5.0, 5.0, -5.0],
+        [-5.0, -5.0, 5.0],
+        [5.0, -5.0, 5.0],
+        [5.0, 5.0, 5.0],
+        [-5.0, 5.0, 5.0],
     ];
     for v in c {
         s += &format!("vertex {} {} {}\n", v[0], v[1], v[2]);
     }
-    for [a, b, cc] in [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6], [0, 4, 5], [0, 5, 1], [3, 2, 6], [3, 6, 7], [1, 5, 6], [1, 6, 2], [0, 3, 7], [0, 7, 4]] {
+    for [a, b, cc] in [
+        [0, 1, 2],
+        [0, 2, 3],
+        [4, 6, 5],
+        [4, 7, 6],
+        [0, 4, 5],
+        [0, 5, 1],
+        [3, 2, 6],
+        [3, 6, 7],
+        [1, 5, 6],
+        [1, 6, 2],
+        [0, 3, 7],
+        [0, 7, 4],
+    ] {
         s += &format!("tri {a} {b} {cc}\n");
     }
     s += &format!("emission 0 0 0\n{material}\nsphere 0 0 0 0.8\n");
@@ -56,14 +79,20 @@ fn white_diffuse_sphere_in_a_uniform_emitter_returns_its_radiance() {
     ] {
         let (mean, se) = centre_stats(&render_text(&furnace(settings, "diffuse 1 1 1")));
         // L = integral of (1/pi) * 1 * cos = 1, within five standard errors (plus f32 slack).
-        assert!((mean - 1.0).abs() < 5.0 * se + 1e-3, "{settings}: {mean} +- {se}");
+        assert!(
+            (mean - 1.0).abs() < 5.0 * se + 1e-3,
+            "{settings}: {mean} +- {se}"
+        );
     }
 }
 
 #[test]
 fn ggx_sphere_in_a_uniform_emitter_returns_at_most_its_radiance() {
     let settings = "spp 32\nnexteventestimation mis\nimportancesampling brdf\nmaxdepth 4";
-    let (mean, se) = centre_stats(&render_text(&furnace(settings, "brdf ggx\nspecular 1 1 1\nroughness 1")));
+    let (mean, se) = centre_stats(&render_text(&furnace(
+        settings,
+        "brdf ggx\nspecular 1 1 1\nroughness 1",
+    )));
     // Single-scattering GGX loses energy (about 0.3 reflected at normal incidence for
     // roughness 1), and may never reflect more than it receives.
     assert!(mean < 1.0 + 5.0 * se && mean > 0.2, "{mean} +- {se}");
@@ -76,7 +105,9 @@ const PLANE: &str = "size 32 24\ncamera 0.0001 0 -4  0 0 0  0 1 0  45\nvertex -1
 #[test]
 fn direct_with_many_samples_matches_analytic_direct_per_pixel() {
     let analytic = render_text(&format!("{PLANE}integrator analyticdirect\n"));
-    let direct = render_text(&format!("{PLANE}integrator direct\nlightsamples 1024\nlightstratify on\n"));
+    let direct = render_text(&format!(
+        "{PLANE}integrator direct\nlightsamples 1024\nlightstratify on\n"
+    ));
     let peak = analytic.pixels.iter().map(|p| p.z).fold(0.0f32, f32::max);
     let mut checked = 0;
     for (a, d) in analytic.pixels.iter().zip(&direct.pixels) {
@@ -84,7 +115,12 @@ fn direct_with_many_samples_matches_analytic_direct_per_pixel() {
         if a.z > 0.02 * peak {
             for c in 0..3 {
                 if a[c] > 0.02 * peak {
-                    assert!((d[c] - a[c]).abs() <= 0.01 * a[c] + 1e-4, "direct {} vs analytic {}", d[c], a[c]);
+                    assert!(
+                        (d[c] - a[c]).abs() <= 0.01 * a[c] + 1e-4,
+                        "direct {} vs analytic {}",
+                        d[c],
+                        a[c]
+                    );
                 }
             }
             checked += 1;
@@ -103,7 +139,11 @@ fn nee_off_on_and_mis_converge_to_the_same_image() {
                      diffuse 0.7 0.1 0.1\ntri 0 4 7\ntri 0 7 3\ndiffuse 0.1 0.7 0.1\ntri 1 2 6\ntri 1 6 5\n\
                      diffuse 0.5 0.5 0.5\nsphere 0.3 0.4 0.2 0.4\n\
                      quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 20 20 20\n";
-    let run = |nee: &str, spp: u32| render_text(&format!("{box_scene}nexteventestimation {nee}\nspp {spp}\n"));
+    let run = |nee: &str, spp: u32| {
+        render_text(&format!(
+            "{box_scene}nexteventestimation {nee}\nspp {spp}\n"
+        ))
+    };
     let on = run("on", 512);
     let mis = run("mis", 512);
     let off = run("off", 2048);
@@ -131,6 +171,14 @@ fn nee_off_on_and_mis_converge_to_the_same_image() {
     };
     // Mean relative differences of a few percent are what these sample counts leave; a
     // double-counted or missing light path shifts whole blocks by far more.
-    assert!(rel(&b_mis, &b_on) < 0.03, "mis vs on: {}", rel(&b_mis, &b_on));
-    assert!(rel(&b_off, &b_on) < 0.05, "off vs on: {}", rel(&b_off, &b_on));
+    assert!(
+        rel(&b_mis, &b_on) < 0.03,
+        "mis vs on: {}",
+        rel(&b_mis, &b_on)
+    );
+    assert!(
+        rel(&b_off, &b_on) < 0.05,
+        "off vs on: {}",
+        rel(&b_off, &b_on)
+    );
 }

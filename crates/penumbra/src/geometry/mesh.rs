@@ -91,14 +91,20 @@ pub struct MeshBvh {
 impl MeshBvh {
     /// Builds over all triangles (degenerate ones included: they never report a hit).
     pub fn build(mesh: &TriangleMesh) -> MeshBvh {
-        let bounds: Vec<Aabb> = (0..mesh.len() as u32).map(|i| mesh.triangle(i).bounds()).collect();
-        Self::pack(mesh, |mut emit| WideBvh::build_with(&bounds, MESH_BUILD, &mut emit))
+        let bounds: Vec<Aabb> = (0..mesh.len() as u32)
+            .map(|i| mesh.triangle(i).bounds())
+            .collect();
+        Self::pack(mesh, |mut emit| {
+            WideBvh::build_with(&bounds, MESH_BUILD, &mut emit)
+        })
     }
 
     /// Builds over pre-split triangle references ([`crate::accel::wide::presplit`]).
     pub fn build_high_quality(mesh: &TriangleMesh) -> MeshBvh {
         let refs = crate::accel::wide::presplit(mesh.len() as u32, |i| mesh.triangle(i).p);
-        Self::pack(mesh, |mut emit| WideBvh::build_with_refs(refs, MESH_BUILD, &mut emit))
+        Self::pack(mesh, |mut emit| {
+            WideBvh::build_with_refs(refs, MESH_BUILD, &mut emit)
+        })
     }
 
     /// Runs a build whose leaves are packed into triangle packets (each triangle once per leaf).
@@ -116,7 +122,8 @@ impl MeshBvh {
             ids.dedup();
             let first = packets.len() as u32;
             for chunk in ids.chunks(LANES) {
-                let tris: Vec<([Vec3; 3], u32)> = chunk.iter().map(|&id| (mesh.triangle(id).p, id)).collect();
+                let tris: Vec<([Vec3; 3], u32)> =
+                    chunk.iter().map(|&id| (mesh.triangle(id).p, id)).collect();
                 packets.push(Triangle4::pack(&tris));
             }
             (first, packets.len() as u32 - first)
@@ -138,7 +145,12 @@ impl MeshBvh {
     /// Nearest hit: `prim` is the triangle's index in the mesh.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let mut leaf = PacketLeaf { packets: &self.packets, pre: TriangleRay::new(ray), t_min: ray.t_min, best: None };
+        let mut leaf = PacketLeaf {
+            packets: &self.packets,
+            pre: TriangleRay::new(ray),
+            t_min: ray.t_min,
+            best: None,
+        };
         self.bvh.closest_leaves(ray, &mut leaf);
         leaf.best
     }
@@ -152,7 +164,12 @@ impl MeshBvh {
     /// Some triangle that blocks the ray within its range (the first found, not the nearest).
     #[inline]
     pub fn occluder(&self, ray: &Ray) -> Option<u32> {
-        let mut leaf = PacketLeaf { packets: &self.packets, pre: TriangleRay::new(ray), t_min: ray.t_min, best: None };
+        let mut leaf = PacketLeaf {
+            packets: &self.packets,
+            pre: TriangleRay::new(ray),
+            t_min: ray.t_min,
+            best: None,
+        };
         self.bvh.any_leaves(ray, &mut leaf);
         leaf.best.map(|h| h.prim)
     }
@@ -173,7 +190,12 @@ impl ClosestLeaf for PacketLeaf<'_> {
         for p in &self.packets[first as usize..(first + count) as usize] {
             if let Some((lane, t, u, v)) = p.intersect(&self.pre, self.t_min, *t_max) {
                 *t_max = t;
-                self.best = Some(Hit { t, prim: p.id[lane], u, v });
+                self.best = Some(Hit {
+                    t,
+                    prim: p.id[lane],
+                    u,
+                    v,
+                });
             }
         }
     }
@@ -184,7 +206,12 @@ impl AnyLeaf for PacketLeaf<'_> {
     fn visit(&mut self, first: u32, count: u32, t_max: f32) -> bool {
         for p in &self.packets[first as usize..(first + count) as usize] {
             if let Some((lane, t, u, v)) = p.intersect(&self.pre, self.t_min, t_max) {
-                self.best = Some(Hit { t, prim: p.id[lane], u, v });
+                self.best = Some(Hit {
+                    t,
+                    prim: p.id[lane],
+                    u,
+                    v,
+                });
                 return true;
             }
         }

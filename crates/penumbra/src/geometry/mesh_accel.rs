@@ -21,7 +21,9 @@ impl MeshAccel {
             AccelKind::Bvh => MeshAccel::Bvh(MeshBvh::build(mesh)),
             AccelKind::BvhHigh => MeshAccel::Bvh(MeshBvh::build_high_quality(mesh)),
             other => {
-                let bounds: Vec<Aabb> = (0..mesh.len() as u32).map(|i| mesh.triangle(i).bounds()).collect();
+                let bounds: Vec<Aabb> = (0..mesh.len() as u32)
+                    .map(|i| mesh.triangle(i).bounds())
+                    .collect();
                 MeshAccel::Generic(Accelerator::build(other, &bounds))
             }
         }
@@ -43,7 +45,9 @@ impl MeshAccel {
             MeshAccel::Generic(a) => {
                 let pre = TriangleRay::new(ray);
                 a.closest(ray, |p, t_max| {
-                    mesh.triangle(p).intersect(&pre, ray.t_min, t_max).map(|(t, u, v)| (t, (u, v)))
+                    mesh.triangle(p)
+                        .intersect(&pre, ray.t_min, t_max)
+                        .map(|(t, u, v)| (t, (u, v)))
                 })
                 .map(|(prim, t, (u, v))| Hit { t, prim, u, v })
             }

@@ -81,7 +81,10 @@ pub fn primary_rays(bounds: &crate::math::Aabb, width: u32, height: u32) -> Vec<
         for x in 0..width {
             let a = t * aspect * ((x as f32 + 0.5) / width as f32 * 2.0 - 1.0);
             let b = t * (1.0 - (y as f32 + 0.5) / height as f32 * 2.0);
-            rays.push(crate::math::Ray::new(eye, Vec3::new(a, b, -1.0).normalize()));
+            rays.push(crate::math::Ray::new(
+                eye,
+                Vec3::new(a, b, -1.0).normalize(),
+            ));
         }
     }
     rays

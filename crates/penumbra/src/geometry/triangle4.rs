@@ -43,7 +43,12 @@ impl Triangle4 {
     /// Nearest hit among the four in `(t_min, t_max)`: (lane, t, u, v) with barycentrics of
     /// vertices 1 and 2. SSE2 on x86-64 (every such CPU has it), scalar elsewhere.
     #[inline(always)]
-    pub fn intersect(&self, r: &TriangleRay, t_min: f32, t_max: f32) -> Option<(usize, f32, f32, f32)> {
+    pub fn intersect(
+        &self,
+        r: &TriangleRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<(usize, f32, f32, f32)> {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: SSE2 is part of the x86-64 baseline.
@@ -144,7 +149,12 @@ mod sse {
     /// The watertight test on four lanes with SSE2; the same operations in the same order as
     /// the scalar version, so results are identical.
     #[inline(always)]
-    pub unsafe fn intersect(p: &Triangle4, r: &TriangleRay, t_min: f32, t_max: f32) -> Option<(usize, f32, f32, f32)> {
+    pub unsafe fn intersect(
+        p: &Triangle4,
+        r: &TriangleRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<(usize, f32, f32, f32)> {
         let (kx, ky, kz) = (r.kx, r.ky, r.kz);
         let o = r.origin.to_array();
         let (ox, oy, oz) = (_mm_set1_ps(o[kx]), _mm_set1_ps(o[ky]), _mm_set1_ps(o[kz]));
@@ -164,7 +174,10 @@ mod sse {
         let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
         let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
         let zero = _mm_setzero_ps();
-        let on_edge = _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)), _mm_cmpeq_ps(w, zero));
+        let on_edge = _mm_or_ps(
+            _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
+            _mm_cmpeq_ps(w, zero),
+        );
         if _mm_movemask_ps(on_edge) != 0 {
             // Rare: redo the edge functions of those lanes in f64 so their signs are exact.
             let arr = |x: __m128| {
@@ -173,7 +186,8 @@ mod sse {
                 a
             };
             let (mut ua, mut va, mut wa) = (arr(u), arr(v), arr(w));
-            let (axa, aya, bxa, bya, cxa, cya) = (arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy));
+            let (axa, aya, bxa, bya, cxa, cya) =
+                (arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy));
             for l in 0..LANES {
                 if ua[l] == 0.0 || va[l] == 0.0 || wa[l] == 0.0 {
                     ua[l] = cross_f64(cxa[l], bya[l], cya[l], bxa[l]);
@@ -185,14 +199,26 @@ mod sse {
             v = _mm_loadu_ps(va.as_ptr());
             w = _mm_loadu_ps(wa.as_ptr());
         }
-        let nonneg = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero)), _mm_cmpge_ps(w, zero));
-        let nonpos = _mm_and_ps(_mm_and_ps(_mm_cmple_ps(u, zero), _mm_cmple_ps(v, zero)), _mm_cmple_ps(w, zero));
+        let nonneg = _mm_and_ps(
+            _mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero)),
+            _mm_cmpge_ps(w, zero),
+        );
+        let nonpos = _mm_and_ps(
+            _mm_and_ps(_mm_cmple_ps(u, zero), _mm_cmple_ps(v, zero)),
+            _mm_cmple_ps(w, zero),
+        );
         let det = _mm_add_ps(_mm_add_ps(u, v), w);
-        let t_scaled = _mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(w, cz));
+        let t_scaled = _mm_add_ps(
+            _mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)),
+            _mm_mul_ps(w, cz),
+        );
         let t = _mm_div_ps(t_scaled, det);
         let valid = _mm_and_ps(
             _mm_and_ps(_mm_or_ps(nonneg, nonpos), _mm_cmpneq_ps(det, zero)),
-            _mm_and_ps(_mm_cmpgt_ps(t, _mm_set1_ps(t_min)), _mm_cmplt_ps(t, _mm_set1_ps(t_max))),
+            _mm_and_ps(
+                _mm_cmpgt_ps(t, _mm_set1_ps(t_min)),
+                _mm_cmplt_ps(t, _mm_set1_ps(t_max)),
+            ),
         );
         let mut mask = _mm_movemask_ps(valid) as u32;
         if mask == 0 {

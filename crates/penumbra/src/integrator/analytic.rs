@@ -13,7 +13,9 @@ impl AnalyticDirectIntegrator {
     /// Radiance along `ray`.
     pub fn radiance(&self, scene: &Scene, ray: &Ray, rays: &mut u64) -> Vec3 {
         *rays += 1;
-        let Some(hit) = scene.intersect(ray) else { return Vec3::ZERO };
+        let Some(hit) = scene.intersect(ray) else {
+            return Vec3::ZERO;
+        };
         let si = scene.surface(ray, &hit);
         let le = emitted(scene, &si, ray);
         let m = scene.material(&si);

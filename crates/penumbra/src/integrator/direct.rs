@@ -15,13 +15,18 @@ pub struct DirectIntegrator {
 impl DirectIntegrator {
     /// With `samples` per light, stratified or not.
     pub fn new(samples: u32, stratify: bool) -> Self {
-        DirectIntegrator { samples: samples.max(1), stratify }
+        DirectIntegrator {
+            samples: samples.max(1),
+            stratify,
+        }
     }
 
     /// Radiance along `ray`.
     pub fn radiance(&self, scene: &Scene, ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
         ctx.rays += 1;
-        let Some(hit) = scene.intersect(ray) else { return Vec3::ZERO };
+        let Some(hit) = scene.intersect(ray) else {
+            return Vec3::ZERO;
+        };
         let si = scene.surface(ray, &hit);
         let mut l = emitted(scene, &si, ray);
         if si.emitter.is_some() {
@@ -36,7 +41,10 @@ impl DirectIntegrator {
             for k in 0..self.samples {
                 let (jx, jy) = (ctx.rng.next_f32(), ctx.rng.next_f32());
                 let u = if grid {
-                    Vec2::new(((k % side) as f32 + jx) / side as f32, ((k / side) as f32 + jy) / side as f32)
+                    Vec2::new(
+                        ((k % side) as f32 + jx) / side as f32,
+                        ((k / side) as f32 + jy) / side as f32,
+                    )
                 } else {
                     Vec2::new(jx, jy)
                 };

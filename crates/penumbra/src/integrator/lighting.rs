@@ -25,7 +25,11 @@ impl ShadingPoint {
     #[inline]
     pub fn new(si: &SurfaceInteraction, ray: &Ray) -> Self {
         let wo = -ray.dir.normalize();
-        let (ng, n) = if si.ng.dot(wo) < 0.0 { (-si.ng, -si.ns) } else { (si.ng, si.ns) };
+        let (ng, n) = if si.ng.dot(wo) < 0.0 {
+            (-si.ng, -si.ns)
+        } else {
+            (si.ng, si.ns)
+        };
         ShadingPoint { p: si.p, ng, n, wo }
     }
 
@@ -59,7 +63,13 @@ pub struct LightSample {
 /// Samples a point on `e` uniformly by area, seen from `sp`, with its shadow ray tested.
 /// Returns `None` when the point faces away or is blocked.
 #[inline]
-pub fn sample_emitter(scene: &Scene, ctx: &mut TraceContext, sp: &ShadingPoint, e: &Emitter, u: Vec2) -> Option<LightSample> {
+pub fn sample_emitter(
+    scene: &Scene,
+    ctx: &mut TraceContext,
+    sp: &ShadingPoint,
+    e: &Emitter,
+    u: Vec2,
+) -> Option<LightSample> {
     let q = e.sample(u);
     let to = q - sp.p;
     let d2 = to.length_squared();
@@ -79,7 +89,11 @@ pub fn sample_emitter(scene: &Scene, ctx: &mut TraceContext, sp: &ShadingPoint, 
     if scene.occluded(&shadow) {
         return None;
     }
-    Some(LightSample { wi, radiance: e.radiance, pdf: d2 / (cos_l * e.area) })
+    Some(LightSample {
+        wi,
+        radiance: e.radiance,
+        pdf: d2 / (cos_l * e.area),
+    })
 }
 
 /// Density per solid angle of sampling `e` by area toward direction `wi` from `p`, for a ray

@@ -36,14 +36,21 @@ impl Integrator {
                 scene.settings.max_depth,
                 scene.settings.min_weight,
             ))),
-            IntegratorKind::AnalyticDirect => Ok(Integrator::AnalyticDirect(AnalyticDirectIntegrator)),
+            IntegratorKind::AnalyticDirect => {
+                Ok(Integrator::AnalyticDirect(AnalyticDirectIntegrator))
+            }
             IntegratorKind::Direct => Ok(Integrator::Direct(DirectIntegrator::new(
                 scene.settings.light_samples,
                 scene.settings.light_stratify,
             ))),
             IntegratorKind::PathTracer => {
                 let s = &scene.settings;
-                Ok(Integrator::Path(PathIntegrator::new(s.max_depth, s.nee, s.russian_roulette, s.importance_sampling)))
+                Ok(Integrator::Path(PathIntegrator::new(
+                    s.max_depth,
+                    s.nee,
+                    s.russian_roulette,
+                    s.importance_sampling,
+                )))
             }
         }
     }

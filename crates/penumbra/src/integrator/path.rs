@@ -1,7 +1,9 @@
 use super::lighting::{emitter_pdf, power_heuristic, sample_emitter, shade, ShadingPoint};
 use super::TraceContext;
 use crate::math::{Ray, Vec2, Vec3};
-use crate::sampling::warp::{cosine_hemisphere, to_world, uniform_hemisphere, UNIFORM_HEMISPHERE_PDF};
+use crate::sampling::warp::{
+    cosine_hemisphere, to_world, uniform_hemisphere, UNIFORM_HEMISPHERE_PDF,
+};
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene};
 use std::f32::consts::FRAC_1_PI;
 
@@ -24,9 +26,23 @@ const UNLIMITED: u32 = 1024;
 
 impl PathIntegrator {
     /// From the scene's settings.
-    pub fn new(max_depth: i32, nee: NextEventEstimation, russian_roulette: bool, sampling: ImportanceSampling) -> Self {
-        let max_bounces = if max_depth < 0 { UNLIMITED } else { max_depth as u32 };
-        PathIntegrator { max_bounces, nee, russian_roulette, sampling }
+    pub fn new(
+        max_depth: i32,
+        nee: NextEventEstimation,
+        russian_roulette: bool,
+        sampling: ImportanceSampling,
+    ) -> Self {
+        let max_bounces = if max_depth < 0 {
+            UNLIMITED
+        } else {
+            max_depth as u32
+        };
+        PathIntegrator {
+            max_bounces,
+            nee,
+            russian_roulette,
+            sampling,
+        }
     }
 
     /// Density of this integrator's direction sampling.
@@ -55,7 +71,9 @@ impl PathIntegrator {
         let mut vertex = 1u32;
         loop {
             ctx.rays += 1;
-            let Some(hit) = scene.intersect(&ray) else { break };
+            let Some(hit) = scene.intersect(&ray) else {
+                break;
+            };
             let si = scene.surface(&ray, &hit);
             if let Some(ei) = si.emitter {
                 let e = &scene.emitters[ei as usize];
@@ -93,7 +111,11 @@ impl PathIntegrator {
                     }
                 }
             }
-            let spawn_limit = if self.nee == NextEventEstimation::On { self.max_bounces.saturating_sub(1) } else { self.max_bounces };
+            let spawn_limit = if self.nee == NextEventEstimation::On {
+                self.max_bounces.saturating_sub(1)
+            } else {
+                self.max_bounces
+            };
             if vertex > spawn_limit {
                 break;
             }

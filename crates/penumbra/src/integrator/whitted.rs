@@ -25,8 +25,15 @@ impl WhittedIntegrator {
     /// `max_depth` as in the scene file (mirror bounces, -1 for unlimited) and the adaptive
     /// depth threshold (0: off).
     pub fn new(max_depth: i32, min_weight: f32) -> Self {
-        let max_bounces = if max_depth < 0 { UNLIMITED_BOUNCES } else { max_depth as u32 };
-        WhittedIntegrator { max_bounces, min_weight }
+        let max_bounces = if max_depth < 0 {
+            UNLIMITED_BOUNCES
+        } else {
+            max_depth as u32
+        };
+        WhittedIntegrator {
+            max_bounces,
+            min_weight,
+        }
     }
 
     /// Radiance along `ray`; `ctx` counts primary, shadow and reflection rays.

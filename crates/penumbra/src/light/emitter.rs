@@ -50,7 +50,12 @@ impl Emitter {
     /// An emissive triangle: emits on its counter-clockwise (front) side.
     pub fn triangle(p: [Vec3; 3], radiance: Vec3) -> Self {
         let n = (p[1] - p[0]).cross(p[2] - p[0]);
-        Emitter { shape: EmitterShape::Triangle { p }, normal: n.normalize(), area: 0.5 * n.length(), radiance }
+        Emitter {
+            shape: EmitterShape::Triangle { p },
+            normal: n.normalize(),
+            area: 0.5 * n.length(),
+            radiance,
+        }
     }
 
     /// A point uniformly distributed over the emitter, from `u` in [0, 1)^2.
@@ -79,7 +84,9 @@ impl Emitter {
     /// The polygon's vertices in order (for Arvo's formula).
     pub fn vertices(&self) -> ([Vec3; 4], usize) {
         match self.shape {
-            EmitterShape::Parallelogram { corner, ab, ac } => ([corner, corner + ab, corner + ab + ac, corner + ac], 4),
+            EmitterShape::Parallelogram { corner, ab, ac } => {
+                ([corner, corner + ab, corner + ab + ac, corner + ac], 4)
+            }
             EmitterShape::Triangle { p } => ([p[0], p[1], p[2], p[2]], 3),
         }
     }
@@ -87,7 +94,9 @@ impl Emitter {
     /// Ray parameter of a hit with the parallelogram (either side), for camera visibility.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<f32> {
-        let EmitterShape::Parallelogram { corner, ab, ac } = self.shape else { return None };
+        let EmitterShape::Parallelogram { corner, ab, ac } = self.shape else {
+            return None;
+        };
         let n = ab.cross(ac);
         let denom = n.dot(ray.dir);
         if denom == 0.0 {
@@ -133,7 +142,12 @@ mod tests {
         // A unit-radiance square [-a, a]^2 at height h above p, facing down: E = 4 * the
         // corner-patch formula; for a -> infinity it tends to pi.
         let (a, h) = (1.0f32, 1.0f32);
-        let e = Emitter::parallelogram(Vec3::new(-a, -a, h), Vec3::new(2.0 * a, 0.0, 0.0), Vec3::new(0.0, 2.0 * a, 0.0), Vec3::ONE);
+        let e = Emitter::parallelogram(
+            Vec3::new(-a, -a, h),
+            Vec3::new(2.0 * a, 0.0, 0.0),
+            Vec3::new(0.0, 2.0 * a, 0.0),
+            Vec3::ONE,
+        );
         let (v, k) = e.vertices();
         let got = polygon_irradiance(&v[..k], Vec3::ZERO, Vec3::Z);
         // A rectangle x by y with a corner straight above p at height h has the form factor
@@ -145,15 +159,27 @@ mod tests {
         };
         let want = 4.0 * std::f32::consts::PI * f(a, a) / (2.0 * std::f32::consts::PI);
         assert!((got - want).abs() < 1e-4, "{got} vs {want}");
-        let big = Emitter::parallelogram(Vec3::new(-1e3, -1e3, 1.0), Vec3::new(2e3, 0.0, 0.0), Vec3::new(0.0, 2e3, 0.0), Vec3::ONE);
+        let big = Emitter::parallelogram(
+            Vec3::new(-1e3, -1e3, 1.0),
+            Vec3::new(2e3, 0.0, 0.0),
+            Vec3::new(0.0, 2e3, 0.0),
+            Vec3::ONE,
+        );
         let (v, k) = big.vertices();
-        assert!((polygon_irradiance(&v[..k], Vec3::ZERO, Vec3::Z) - std::f32::consts::PI).abs() < 2e-2);
+        assert!(
+            (polygon_irradiance(&v[..k], Vec3::ZERO, Vec3::Z) - std::f32::consts::PI).abs() < 2e-2
+        );
     }
 
     #[test]
     fn quad_light_emits_toward_ac_cross_ab_and_samples_inside() {
         // The course's ceiling light: ab along +z, ac along +x, so ac x ab = -y (down).
-        let e = Emitter::parallelogram(Vec3::new(-0.25, 1.999, -0.25), Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.5, 0.0, 0.0), Vec3::ONE);
+        let e = Emitter::parallelogram(
+            Vec3::new(-0.25, 1.999, -0.25),
+            Vec3::new(0.0, 0.0, 0.5),
+            Vec3::new(0.5, 0.0, 0.0),
+            Vec3::ONE,
+        );
         assert!((e.normal - -Vec3::Y).length() < 1e-6);
         assert!((e.area - 0.25).abs() < 1e-6);
         let p = e.sample(Vec2::new(0.5, 0.5));

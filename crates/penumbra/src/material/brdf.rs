@@ -68,7 +68,8 @@ impl Material {
                 let a = self.roughness.max(1e-4);
                 let d = ggx_d(n.dot(h), a);
                 let g = g1(n, wi, a) * g1(n, wo, a);
-                let f = self.specular + (Vec3::ONE - self.specular) * (1.0 - wi.dot(h)).max(0.0).powi(5);
+                let f = self.specular
+                    + (Vec3::ONE - self.specular) * (1.0 - wi.dot(h)).max(0.0).powi(5);
                 diffuse + f * (g * d / (4.0 * cos_i * cos_o))
             }
         }
@@ -123,12 +124,34 @@ mod tests {
     use crate::sampling::Pcg32;
 
     fn materials() -> Vec<Material> {
-        let base = Material { ambient: Vec3::ZERO, ..Material::default() };
+        let base = Material {
+            ambient: Vec3::ZERO,
+            ..Material::default()
+        };
         vec![
-            Material { diffuse: Vec3::splat(0.5), ..base },
-            Material { diffuse: Vec3::splat(0.3), specular: Vec3::splat(0.4), shininess: 20.0, ..base },
-            Material { diffuse: Vec3::splat(0.2), specular: Vec3::splat(0.5), brdf: BrdfKind::Ggx, roughness: 0.3, ..base },
-            Material { specular: Vec3::splat(0.9), brdf: BrdfKind::Ggx, roughness: 1.0, ..base },
+            Material {
+                diffuse: Vec3::splat(0.5),
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.3),
+                specular: Vec3::splat(0.4),
+                shininess: 20.0,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.2),
+                specular: Vec3::splat(0.5),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.3,
+                ..base
+            },
+            Material {
+                specular: Vec3::splat(0.9),
+                brdf: BrdfKind::Ggx,
+                roughness: 1.0,
+                ..base
+            },
         ]
     }
 
@@ -146,18 +169,33 @@ mod tests {
                 let w = uniform_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32()));
                 pdf_int += (m.pdf(n, wo, w) / UNIFORM_HEMISPHERE_PDF) as f64;
                 uni += (m.eval(n, wo, w).x * w.z / UNIFORM_HEMISPHERE_PDF) as f64;
-                let s = m.sample(n, wo, rng.next_f32(), Vec2::new(rng.next_f32(), rng.next_f32()));
+                let s = m.sample(
+                    n,
+                    wo,
+                    rng.next_f32(),
+                    Vec2::new(rng.next_f32(), rng.next_f32()),
+                );
                 let p = m.pdf(n, wo, s);
                 if p > 0.0 {
                     imp += (m.eval(n, wo, s).x * s.z.max(0.0) / p) as f64;
                 }
             }
-            let (pdf_int, uni, imp) = (pdf_int / count as f64, uni / count as f64, imp / count as f64);
+            let (pdf_int, uni, imp) = (
+                pdf_int / count as f64,
+                uni / count as f64,
+                imp / count as f64,
+            );
             // Lobes sampled around the mirror or a microfacet normal lose the part that falls
             // below the horizon (those samples carry zero), so the hemisphere integral is at
             // most one.
-            assert!(pdf_int < 1.02 && pdf_int > 0.4, "material {k}: pdf integrates to {pdf_int}");
-            assert!((uni - imp).abs() < 0.03 * uni.max(0.05), "material {k}: {uni} vs {imp}");
+            assert!(
+                pdf_int < 1.02 && pdf_int > 0.4,
+                "material {k}: pdf integrates to {pdf_int}"
+            );
+            assert!(
+                (uni - imp).abs() < 0.03 * uni.max(0.05),
+                "material {k}: {uni} vs {imp}"
+            );
         }
     }
 
@@ -169,8 +207,18 @@ mod tests {
         let n = Vec3::Z;
         let wo = Vec3::new(0.0, 0.2, 1.0).normalize();
         let mut rng = Pcg32::new(5, 6);
-        let white = Material { diffuse: Vec3::ONE, ambient: Vec3::ZERO, ..Material::default() };
-        let ggx = Material { specular: Vec3::ONE, ambient: Vec3::ZERO, brdf: BrdfKind::Ggx, roughness: 1.0, ..Material::default() };
+        let white = Material {
+            diffuse: Vec3::ONE,
+            ambient: Vec3::ZERO,
+            ..Material::default()
+        };
+        let ggx = Material {
+            specular: Vec3::ONE,
+            ambient: Vec3::ZERO,
+            brdf: BrdfKind::Ggx,
+            roughness: 1.0,
+            ..Material::default()
+        };
         let closed = (1.0 - 2f64.ln()) / wo.z as f64 * g1(n, wo, 1.0) as f64;
         for (m, lo, hi) in [(white, 0.98, 1.02), (ggx, closed - 0.01, closed + 0.01)] {
             let count = 300_000;

@@ -52,7 +52,11 @@ impl Material {
         for c in [self.ambient, self.diffuse, self.specular, self.emission] {
             k.extend(v(c));
         }
-        k.extend([self.shininess.to_bits(), self.roughness.to_bits(), self.brdf as u32]);
+        k.extend([
+            self.shininess.to_bits(),
+            self.roughness.to_bits(),
+            self.brdf as u32,
+        ]);
         k
     }
 }

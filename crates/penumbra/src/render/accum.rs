@@ -12,7 +12,9 @@ pub const PASS_SAMPLES: u32 = 16;
 
 /// The canonical passes of a render of `spp` samples per pixel.
 pub fn passes(spp: u32) -> Vec<Range<u32>> {
-    (0..spp.div_ceil(PASS_SAMPLES)).map(|p| p * PASS_SAMPLES..((p + 1) * PASS_SAMPLES).min(spp)).collect()
+    (0..spp.div_ceil(PASS_SAMPLES))
+        .map(|p| p * PASS_SAMPLES..((p + 1) * PASS_SAMPLES).min(spp))
+        .collect()
 }
 
 /// Sums of one tile for one pass, row-major within the tile.
@@ -42,7 +44,12 @@ pub struct Accumulator {
 impl Accumulator {
     /// An empty buffer.
     pub fn new(width: u32, height: u32) -> Self {
-        Accumulator { width, height, sums: vec![[0.0; 3]; width as usize * height as usize], samples: 0 }
+        Accumulator {
+            width,
+            height,
+            sums: vec![[0.0; 3]; width as usize * height as usize],
+            samples: 0,
+        }
     }
 
     /// Adds one tile's sums of the current pass.
@@ -64,7 +71,11 @@ impl Accumulator {
         Image {
             width: self.width,
             height: self.height,
-            pixels: self.sums.iter().map(|s| Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32)).collect(),
+            pixels: self
+                .sums
+                .iter()
+                .map(|s| Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32))
+                .collect(),
         }
     }
 }

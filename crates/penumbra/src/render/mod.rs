@@ -4,9 +4,13 @@
 //! the image is the same bit for bit for any thread count, tile size or split of the passes.
 
 mod accum;
+pub mod checkpoint;
+pub mod progressive;
 mod tile;
 
 pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
+pub use checkpoint::{scene_hash, Checkpoint, RenderId};
+pub use progressive::{Progressive, ProgressiveOptions, Stop};
 pub use tile::render_tile;
 
 use crate::error::{Error, Result};
@@ -32,7 +36,12 @@ pub struct RenderOptions {
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { threads: None, tile_size: 16, spp: None, seed: 0 }
+        RenderOptions {
+            threads: None,
+            tile_size: 16,
+            spp: None,
+            seed: 0,
+        }
     }
 }
 
@@ -73,7 +82,12 @@ pub fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
     let mut out = Vec::new();
     for y0 in (0..height).step_by(size as usize) {
         for x0 in (0..width).step_by(size as usize) {
-            out.push(Tile { x0, y0, x1: (x0 + size).min(width), y1: (y0 + size).min(height) });
+            out.push(Tile {
+                x0,
+                y0,
+                x1: (x0 + size).min(width),
+                y1: (y0 + size).min(height),
+            });
         }
     }
     out
@@ -91,7 +105,11 @@ pub fn render_pass(
     cancel: Option<&AtomicBool>,
 ) -> Result<u64> {
     let spp = options.spp(scene);
-    let tiles = tiles(scene.settings.width, scene.settings.height, options.tile_size);
+    let tiles = tiles(
+        scene.settings.width,
+        scene.settings.height,
+        options.tile_size,
+    );
     let results: Vec<TileSums> = tiles
         .par_iter()
         .map(|t| {

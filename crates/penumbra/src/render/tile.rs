@@ -40,5 +40,9 @@ pub fn render_tile(
             sums.push(sum);
         }
     }
-    TileSums { tile, sums, rays: ctx.rays }
+    TileSums {
+        tile,
+        sums,
+        rays: ctx.rays,
+    }
 }

@@ -39,7 +39,10 @@ pub fn pixel_sample(pixel: u64, sample: u32, spp: u32, seed: u64) -> Vec2 {
     let side = (spp as f64).sqrt() as u32;
     if sample < side * side {
         let (sx, sy) = (sample % side, sample / side);
-        Vec2::new((sx as f32 + jx) / side as f32, (sy as f32 + jy) / side as f32)
+        Vec2::new(
+            (sx as f32 + jx) / side as f32,
+            (sy as f32 + jy) / side as f32,
+        )
     } else {
         Vec2::new(jx, jy)
     }
@@ -59,7 +62,15 @@ mod tests {
             hits[(p.y * 4.0) as usize * 4 + (p.x * 4.0) as usize] += 1;
         }
         assert!(hits.iter().all(|&h| h == 1));
-        assert_eq!(pixel_sample(7, 5, 16, 1), pixel_sample(7, 5, 16, 1), "pure function");
-        assert_ne!(pixel_sample(7, 5, 16, 1), pixel_sample(7, 5, 16, 2), "seed matters");
+        assert_eq!(
+            pixel_sample(7, 5, 16, 1),
+            pixel_sample(7, 5, 16, 1),
+            "pure function"
+        );
+        assert_ne!(
+            pixel_sample(7, 5, 16, 1),
+            pixel_sample(7, 5, 16, 2),
+            "seed matters"
+        );
     }
 }

@@ -63,7 +63,9 @@ pub struct SceneBuilder {
 }
 
 fn finite(v: Vec3, what: &'static str) -> Result<(), BuildError> {
-    v.is_finite().then_some(()).ok_or(BuildError::NotFinite(what))
+    v.is_finite()
+        .then_some(())
+        .ok_or(BuildError::NotFinite(what))
 }
 
 /// A transform whose f32 matrices (forward and inverse) are finite.
@@ -92,7 +94,12 @@ impl SceneBuilder {
 
     /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known).
     pub fn camera(&mut self, from: Vec3, at: Vec3, up: Vec3, fovy_degrees: f32) {
-        self.camera = Some(CameraSpec { from, at, up, fovy: fovy_degrees });
+        self.camera = Some(CameraSpec {
+            from,
+            at,
+            up,
+            fovy: fovy_degrees,
+        });
     }
 
     /// Registers a material and returns its index; equal materials share one entry.
@@ -130,7 +137,10 @@ impl SceneBuilder {
                 }
                 Shape::Sphere(Sphere { center, radius })
             }
-            None => Shape::Ellipsoid(Ellipsoid { sphere: Sphere { center, radius }, to_world: *to_world }),
+            None => Shape::Ellipsoid(Ellipsoid {
+                sphere: Sphere { center, radius },
+                to_world: *to_world,
+            }),
         };
         let object = Object { shape, material };
         if !valid_bounds(&object.bounds(&[], &[])) {
@@ -181,12 +191,18 @@ impl SceneBuilder {
     /// is empty or holds a material index (or `u32::MAX` for the instance's) per triangle.
     pub fn mesh(&mut self, mesh: TriangleMesh, triangle_material: Vec<u32>, name: &str) -> u32 {
         self.mesh_bounds.push(mesh.bounds());
-        self.meshes.push((mesh, triangle_material, name.to_string()));
+        self.meshes
+            .push((mesh, triangle_material, name.to_string()));
         self.meshes.len() as u32 - 1
     }
 
     /// Places mesh `mesh` under `to_world` with `material` for triangles without their own.
-    pub fn instance(&mut self, mesh: u32, to_world: &Transform, material: u32) -> Result<(), BuildError> {
+    pub fn instance(
+        &mut self,
+        mesh: u32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
         if mesh as usize >= self.meshes.len() {
             return Err(BuildError::NoSuchMesh(mesh));
         }
@@ -197,19 +213,34 @@ impl SceneBuilder {
         }
         let to_world = (*to_world != Transform::IDENTITY).then_some(*to_world);
         // The loose-triangle mesh takes index 0 at build time.
-        self.objects.push(Object { shape: Shape::Mesh { mesh: mesh + 1, to_world }, material });
+        self.objects.push(Object {
+            shape: Shape::Mesh {
+                mesh: mesh + 1,
+                to_world,
+            },
+            material,
+        });
         Ok(())
     }
 
     /// Adds a light.
     pub fn light(&mut self, light: Light) -> Result<(), BuildError> {
         let (color, geometry) = match light {
-            Light::Point { position, color, attenuation } => {
+            Light::Point {
+                position,
+                color,
+                attenuation,
+            } => {
                 finite(attenuation, "attenuation")?;
                 (color, position)
             }
             Light::Directional { direction, color } => (color, direction),
-            Light::Quad { corner, edge_ab, edge_ac, radiance } => {
+            Light::Quad {
+                corner,
+                edge_ab,
+                edge_ac,
+                radiance,
+            } => {
                 finite(edge_ab, "light edge")?;
                 finite(edge_ac, "light edge")?;
                 (radiance, corner)
@@ -271,18 +302,32 @@ impl SceneBuilder {
             "scene triangles".to_string(),
             kind,
         )];
-        meshes.extend(self.meshes.into_iter().map(|(m, tm, name)| SharedMesh::new(m, tm, name, kind)));
+        meshes.extend(
+            self.meshes
+                .into_iter()
+                .map(|(m, tm, name)| SharedMesh::new(m, tm, name, kind)),
+        );
         let mut objects = self.objects;
         if !meshes[0].mesh.is_empty() {
-            objects.push(Object { shape: Shape::Mesh { mesh: 0, to_world: None }, material: 0 });
+            objects.push(Object {
+                shape: Shape::Mesh {
+                    mesh: 0,
+                    to_world: None,
+                },
+                material: 0,
+            });
         }
         if !self.settings.lazy_build {
             meshes.par_iter().for_each(|m| {
                 m.accel();
             });
         }
-        let (emitters, emitter_of) = super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
-        let bounds: Vec<Aabb> = objects.iter().map(|o| o.bounds(&meshes, &emitters)).collect();
+        let (emitters, emitter_of) =
+            super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
+        let bounds: Vec<Aabb> = objects
+            .iter()
+            .map(|o| o.bounds(&meshes, &emitters))
+            .collect();
         let top = Accelerator::build(kind, &bounds);
         Ok(Scene {
             camera,

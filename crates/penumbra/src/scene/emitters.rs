@@ -16,7 +16,9 @@ pub(super) fn collect(
     let mut emitters = Vec::new();
     let mut emitter_of = HashMap::new();
     for (o, obj) in objects.iter().enumerate() {
-        let Shape::Mesh { mesh, to_world } = obj.shape else { continue };
+        let Shape::Mesh { mesh, to_world } = obj.shape else {
+            continue;
+        };
         let m = &meshes[mesh as usize];
         for t in 0..m.mesh.len() as u32 {
             let mat = match m.triangle_material.get(t as usize) {
@@ -39,8 +41,17 @@ pub(super) fn collect(
         }
     }
     for light in lights {
-        if let Light::Quad { corner, edge_ab, edge_ac, radiance } = *light {
-            objects.push(Object { shape: Shape::Emitter(emitters.len() as u32), material: 0 });
+        if let Light::Quad {
+            corner,
+            edge_ab,
+            edge_ac,
+            radiance,
+        } = *light
+        {
+            objects.push(Object {
+                shape: Shape::Emitter(emitters.len() as u32),
+                material: 0,
+            });
             emitters.push(Emitter::parallelogram(corner, edge_ab, edge_ac, radiance));
         }
     }

@@ -93,8 +93,18 @@ impl Scene {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
         self.top
-            .closest(ray, |o, t_max| self.objects[o as usize].intersect(&self.meshes, &self.emitters, ray, t_max).map(|h| (h.t, h)))
-            .map(|(object, t, h)| SceneHit { t, object, prim: h.prim, u: h.u, v: h.v })
+            .closest(ray, |o, t_max| {
+                self.objects[o as usize]
+                    .intersect(&self.meshes, &self.emitters, ray, t_max)
+                    .map(|h| (h.t, h))
+            })
+            .map(|(object, t, h)| SceneHit {
+                t,
+                object,
+                prim: h.prim,
+                u: h.u,
+                v: h.v,
+            })
     }
 
     /// True when anything blocks `ray` within its range (any-hit: stops at the first).
@@ -132,17 +142,35 @@ impl Scene {
         match &obj.shape {
             Shape::Sphere(s) => {
                 let (p, n) = s.surface(ray, hit.t);
-                SurfaceInteraction { p, ng: n, ns: n, material: obj.material, emitter: None }
+                SurfaceInteraction {
+                    p,
+                    ng: n,
+                    ns: n,
+                    material: obj.material,
+                    emitter: None,
+                }
             }
             Shape::Ellipsoid(e) => {
                 let (p, n) = e.surface(ray, hit.t);
-                SurfaceInteraction { p, ng: n, ns: n, material: obj.material, emitter: None }
+                SurfaceInteraction {
+                    p,
+                    ng: n,
+                    ns: n,
+                    material: obj.material,
+                    emitter: None,
+                }
             }
             Shape::Emitter(i) => {
                 let n = self.emitters[*i as usize].normal;
                 // A light is black apart from its emission: the default material reflects
                 // nothing but its ambient term, so lights use an all-zero one.
-                SurfaceInteraction { p: ray.at(hit.t), ng: n, ns: n, material: u32::MAX, emitter: Some(*i) }
+                SurfaceInteraction {
+                    p: ray.at(hit.t),
+                    ng: n,
+                    ns: n,
+                    material: u32::MAX,
+                    emitter: Some(*i),
+                }
             }
             Shape::Mesh { mesh, to_world } => {
                 let m = &self.meshes[*mesh as usize];
@@ -167,7 +195,13 @@ impl Scene {
                     _ => obj.material,
                 };
                 let emitter = self.emitter_of.get(&(hit.object, hit.prim)).copied();
-                SurfaceInteraction { p, ng, ns, material, emitter }
+                SurfaceInteraction {
+                    p,
+                    ng,
+                    ns,
+                    material,
+                    emitter,
+                }
             }
         }
     }
@@ -189,7 +223,12 @@ impl Scene {
         let mut c = PrimitiveCounts::default();
         for m in &self.meshes {
             c.triangles += m.mesh.len();
-            c.smooth_triangles += m.mesh.normal_indices.iter().filter(|n| n[0] != u32::MAX).count();
+            c.smooth_triangles += m
+                .mesh
+                .normal_indices
+                .iter()
+                .filter(|n| n[0] != u32::MAX)
+                .count();
         }
         for o in &self.objects {
             match o.shape {
@@ -209,6 +248,11 @@ impl Scene {
     /// Heap bytes of the acceleration structures built so far.
     pub fn accel_bytes(&self) -> usize {
         self.top.memory_bytes()
-            + self.meshes.iter().filter(|m| m.is_built()).map(|m| m.accel().memory_bytes()).sum::<usize>()
+            + self
+                .meshes
+                .iter()
+                .filter(|m| m.is_built())
+                .map(|m| m.accel().memory_bytes())
+                .sum::<usize>()
     }
 }

@@ -25,15 +25,28 @@ pub struct SharedMesh {
 
 impl SharedMesh {
     /// Wraps a mesh; its structure (of `kind`) is built on first use.
-    pub fn new(mesh: TriangleMesh, triangle_material: Vec<u32>, name: String, kind: AccelKind) -> Self {
+    pub fn new(
+        mesh: TriangleMesh,
+        triangle_material: Vec<u32>,
+        name: String,
+        kind: AccelKind,
+    ) -> Self {
         let bounds = mesh.bounds();
-        SharedMesh { mesh, triangle_material, name, kind, accel: OnceLock::new(), bounds }
+        SharedMesh {
+            mesh,
+            triangle_material,
+            name,
+            kind,
+            accel: OnceLock::new(),
+            bounds,
+        }
     }
 
     /// The acceleration structure, building it if this is the first use.
     #[inline]
     pub fn accel(&self) -> &MeshAccel {
-        self.accel.get_or_init(|| MeshAccel::build(&self.mesh, self.kind))
+        self.accel
+            .get_or_init(|| MeshAccel::build(&self.mesh, self.kind))
     }
 
     /// True once the structure exists.
@@ -78,7 +91,12 @@ pub struct Object {
 /// renormalised.
 #[inline]
 pub fn to_object_space(ray: &Ray, to_world: &Transform, t_max: f32) -> Ray {
-    Ray { origin: to_world.inv_point(ray.origin), dir: to_world.inv_vector(ray.dir), t_min: ray.t_min, t_max }
+    Ray {
+        origin: to_world.inv_point(ray.origin),
+        dir: to_world.inv_vector(ray.dir),
+        t_min: ray.t_min,
+        t_max,
+    }
 }
 
 impl Object {
@@ -103,17 +121,40 @@ impl Object {
 
     /// Nearest hit within `t_max`: (t, hit with the primitive index within the object).
     #[inline]
-    pub fn intersect(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray, t_max: f32) -> Option<Hit> {
+    pub fn intersect(
+        &self,
+        meshes: &[SharedMesh],
+        emitters: &[Emitter],
+        ray: &Ray,
+        t_max: f32,
+    ) -> Option<Hit> {
         let r = Ray { t_max, ..*ray };
         match &self.shape {
-            Shape::Emitter(i) => emitters[*i as usize].intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
-            Shape::Sphere(s) => s.intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
-            Shape::Ellipsoid(e) => e.intersect(&r).map(|t| Hit { t, prim: 0, u: 0.0, v: 0.0 }),
+            Shape::Emitter(i) => emitters[*i as usize].intersect(&r).map(|t| Hit {
+                t,
+                prim: 0,
+                u: 0.0,
+                v: 0.0,
+            }),
+            Shape::Sphere(s) => s.intersect(&r).map(|t| Hit {
+                t,
+                prim: 0,
+                u: 0.0,
+                v: 0.0,
+            }),
+            Shape::Ellipsoid(e) => e.intersect(&r).map(|t| Hit {
+                t,
+                prim: 0,
+                u: 0.0,
+                v: 0.0,
+            }),
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[*mesh as usize];
                 match to_world {
                     None => m.accel().intersect(&m.mesh, &r),
-                    Some(t) => m.accel().intersect(&m.mesh, &to_object_space(ray, t, t_max)),
+                    Some(t) => m
+                        .accel()
+                        .intersect(&m.mesh, &to_object_space(ray, t, t_max)),
                 }
             }
         }
@@ -130,7 +171,9 @@ impl Object {
                 let m = &meshes[*mesh as usize];
                 match to_world {
                     None => m.accel().occluder(&m.mesh, ray),
-                    Some(t) => m.accel().occluder(&m.mesh, &to_object_space(ray, t, ray.t_max)),
+                    Some(t) => m
+                        .accel()
+                        .occluder(&m.mesh, &to_object_space(ray, t, ray.t_max)),
                 }
             }
         }
@@ -138,7 +181,13 @@ impl Object {
 
     /// True when primitive `prim` of the object blocks the ray: the shadow cache's quick test.
     #[inline]
-    pub fn prim_occludes(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray, prim: u32) -> bool {
+    pub fn prim_occludes(
+        &self,
+        meshes: &[SharedMesh],
+        emitters: &[Emitter],
+        ray: &Ray,
+        prim: u32,
+    ) -> bool {
         match &self.shape {
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[*mesh as usize];
@@ -147,7 +196,10 @@ impl Object {
                     Some(t) => to_object_space(ray, t, ray.t_max),
                 };
                 let pre = crate::geometry::TriangleRay::new(&local);
-                m.mesh.triangle(prim).intersect(&pre, local.t_min, local.t_max).is_some()
+                m.mesh
+                    .triangle(prim)
+                    .intersect(&pre, local.t_min, local.t_max)
+                    .is_some()
             }
             _ => self.occluder(meshes, emitters, ray).is_some(),
         }

@@ -23,7 +23,10 @@ const _: () = assert!(std::mem::size_of::<PrimRef>() == 32);
 impl PrimRef {
     /// A reference to primitive `id` with bounds `b`.
     pub fn new(b: &Aabb, id: u32) -> Self {
-        PrimRef { min: b.min.extend(f32::from_bits(id)), max: b.max.extend(0.0) }
+        PrimRef {
+            min: b.min.extend(f32::from_bits(id)),
+            max: b.max.extend(0.0),
+        }
     }
 
     /// The primitive id.
@@ -34,7 +37,10 @@ impl PrimRef {
 
     /// The reference's bounds.
     pub fn aabb(&self) -> Aabb {
-        Aabb { min: self.min.truncate(), max: self.max.truncate() }
+        Aabb {
+            min: self.min.truncate(),
+            max: self.max.truncate(),
+        }
     }
 
     #[inline]
@@ -51,21 +57,33 @@ struct Box4 {
 }
 
 impl Box4 {
-    const EMPTY: Box4 = Box4 { min: Vec4::INFINITY, max: Vec4::NEG_INFINITY };
+    const EMPTY: Box4 = Box4 {
+        min: Vec4::INFINITY,
+        max: Vec4::NEG_INFINITY,
+    };
 
     #[inline(always)]
     fn union(&self, o: &Box4) -> Box4 {
-        Box4 { min: self.min.min(o.min), max: self.max.max(o.max) }
+        Box4 {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
     }
 
     #[inline(always)]
     fn grow(&self, p: Vec4) -> Box4 {
-        Box4 { min: self.min.min(p), max: self.max.max(p) }
+        Box4 {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
 
     #[inline(always)]
     fn aabb(&self) -> Aabb {
-        Aabb { min: self.min.truncate(), max: self.max.truncate() }
+        Aabb {
+            min: self.min.truncate(),
+            max: self.max.truncate(),
+        }
     }
 
     #[inline(always)]
@@ -156,7 +174,10 @@ impl BinaryBvh {
     pub fn build_refs(mut refs: Vec<PrimRef>, config: BuildConfig) -> BinaryBvh {
         let n = refs.len();
         if n == 0 {
-            return BinaryBvh { nodes: Vec::new(), refs };
+            return BinaryBvh {
+                nodes: Vec::new(),
+                refs,
+            };
         }
         let mut nodes = vec![BinaryNode::Unused; 2 * n - 1];
         let (b, c) = bounds_of(&refs);
@@ -169,7 +190,10 @@ impl BinaryBvh {
 fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
     let (mut b, mut c) = (Box4::EMPTY, Box4::EMPTY);
     for r in refs {
-        b = b.union(&Box4 { min: r.min, max: r.max });
+        b = b.union(&Box4 {
+            min: r.min,
+            max: r.max,
+        });
         c = c.grow((r.min + r.max) * 0.5);
     }
     (b.aabb(), c.aabb())
@@ -194,12 +218,20 @@ fn build_rec(
     config: &BuildConfig,
 ) {
     let n = refs.len();
-    let leaf = BinaryNode::Leaf { bounds, first: ref_offset as u32, count: n as u32 };
+    let leaf = BinaryNode::Leaf {
+        bounds,
+        first: ref_offset as u32,
+        count: n as u32,
+    };
     if n == 1 {
         nodes[0] = leaf;
         return;
     }
-    let Some(Split { mid, left: (lb, lc), right: (rb, rc) }) = choose_split(refs, bounds, centroids, depth, config)
+    let Some(Split {
+        mid,
+        left: (lb, lc),
+        right: (rb, rc),
+    }) = choose_split(refs, bounds, centroids, depth, config)
     else {
         nodes[0] = leaf;
         return;
@@ -208,16 +240,26 @@ fn build_rec(
     let (this, rest) = nodes.split_at_mut(1);
     let (left_nodes, right_nodes) = rest.split_at_mut(2 * mid - 1);
     let (left_slot, right_slot) = (slot + 1, slot + 2 * mid);
-    this[0] = BinaryNode::Inner { bounds, left: left_slot as u32, right: right_slot as u32 };
+    this[0] = BinaryNode::Inner {
+        bounds,
+        left: left_slot as u32,
+        right: right_slot as u32,
+    };
     let roff = ref_offset + mid;
     let d = depth + 1;
     if n >= PARALLEL_MIN {
         rayon::join(
-            || build_rec(left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config),
+            || {
+                build_rec(
+                    left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
+                )
+            },
             || build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config),
         );
     } else {
-        build_rec(left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config);
+        build_rec(
+            left_refs, ref_offset, left_nodes, left_slot, lb, lc, d, config,
+        );
         build_rec(right_refs, roff, right_nodes, right_slot, rb, rc, d, config);
     }
 }
@@ -240,17 +282,32 @@ struct Bins<const B: usize> {
 
 impl<const B: usize> Bins<B> {
     fn new() -> Self {
-        Bins { boxes: [[Box4::EMPTY; B]; 3], centroids: [[Box4::EMPTY; B]; 3], counts: [[0; B]; 3] }
+        Bins {
+            boxes: [[Box4::EMPTY; B]; 3],
+            centroids: [[Box4::EMPTY; B]; 3],
+            counts: [[0; B]; 3],
+        }
     }
 
     /// Bins `refs` on all three axes at once (Wald 2007; Embree does the same).
     fn fill(&mut self, refs: &[PrimRef], cmin: Vec4, scale: Vec4) {
         for r in refs {
             let c = (r.min + r.max) * 0.5;
-            let f = ((c - cmin) * scale).min(Vec4::splat(B as f32 - 1.0)).max(Vec4::ZERO);
-            let rb = Box4 { min: r.min, max: r.max };
+            let f = ((c - cmin) * scale)
+                .min(Vec4::splat(B as f32 - 1.0))
+                .max(Vec4::ZERO);
+            let rb = Box4 {
+                min: r.min,
+                max: r.max,
+            };
             // SAFETY: `f` is clamped to [0, B - 1] and not NaN (finite centroids and scale).
-            let idx = unsafe { [f.x.to_int_unchecked::<usize>(), f.y.to_int_unchecked(), f.z.to_int_unchecked()] };
+            let idx = unsafe {
+                [
+                    f.x.to_int_unchecked::<usize>(),
+                    f.y.to_int_unchecked(),
+                    f.z.to_int_unchecked(),
+                ]
+            };
             for (axis, &b) in idx.iter().enumerate() {
                 self.boxes[axis][b] = self.boxes[axis][b].union(&rb);
                 self.centroids[axis][b] = self.centroids[axis][b].grow(c);
@@ -313,7 +370,11 @@ fn binned_split<const B: usize>(
         // Coincident centroids or too deep: halve by position along the widest axis.
         return Some(median_split(refs, centroids.largest_axis()));
     }
-    let scale = Vec3::select(extent.cmpgt(Vec3::ZERO), Vec3::splat(B as f32) / extent, Vec3::ZERO);
+    let scale = Vec3::select(
+        extent.cmpgt(Vec3::ZERO),
+        Vec3::splat(B as f32) / extent,
+        Vec3::ZERO,
+    );
     let (cmin, scale4) = (centroids.min.extend(0.0), scale.extend(0.0));
     let bins = if n >= PARALLEL_BINNING_MIN {
         refs.par_chunks(8192)
@@ -371,16 +432,32 @@ fn binned_split<const B: usize>(
         (((c[axis] - lo) * s).min(B as f32 - 1.0).max(0.0) as usize) <= split_bin
     };
     let mid = partition(refs, goes_left);
-    debug_assert_eq!(mid, bins.counts[axis][..=split_bin].iter().map(|&c| c as usize).sum::<usize>());
-    Some(Split { mid, left: bins.side(axis, 0..split_bin + 1), right: bins.side(axis, split_bin + 1..B) })
+    debug_assert_eq!(
+        mid,
+        bins.counts[axis][..=split_bin]
+            .iter()
+            .map(|&c| c as usize)
+            .sum::<usize>()
+    );
+    Some(Split {
+        mid,
+        left: bins.side(axis, 0..split_bin + 1),
+        right: bins.side(axis, split_bin + 1..B),
+    })
 }
 
 /// Halves `refs` by centroid position along `axis`.
 fn median_split(refs: &mut [PrimRef], axis: usize) -> Split {
     let mid = refs.len() / 2;
-    refs.select_nth_unstable_by(mid, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
+    refs.select_nth_unstable_by(mid, |a, b| {
+        a.centroid()[axis].total_cmp(&b.centroid()[axis])
+    });
     let (l, r) = refs.split_at(mid);
-    Split { mid, left: bounds_of(l), right: bounds_of(r) }
+    Split {
+        mid,
+        left: bounds_of(l),
+        right: bounds_of(r),
+    }
 }
 
 /// In-place partition (Hoare style, unstable); returns the count satisfying `pred`.

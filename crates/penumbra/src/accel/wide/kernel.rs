@@ -28,7 +28,13 @@ impl BoxRay {
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir.to_array();
-        let safe = |x: f32| if x.abs() < 1e-20 { 1e-20f32.copysign(x) } else { x };
+        let safe = |x: f32| {
+            if x.abs() < 1e-20 {
+                1e-20f32.copysign(x)
+            } else {
+                x
+            }
+        };
         BoxRay {
             origin: ray.origin.to_array(),
             inv_dir: [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])],
@@ -73,8 +79,14 @@ impl NodeKernel for Portable {
         let mut t_near = [0.0f32; WIDTH];
         let mut mask = 0u32;
         for i in 0..WIDTH {
-            let tn = max(max((nx[i] - ox) * ix, (ny[i] - oy) * iy), max((nz[i] - oz) * iz, r.t_min));
-            let tf = min(min((fx[i] - ox) * ix, (fy[i] - oy) * iy), min((fz[i] - oz) * iz, t_max));
+            let tn = max(
+                max((nx[i] - ox) * ix, (ny[i] - oy) * iy),
+                max((nz[i] - oz) * iz, r.t_min),
+            );
+            let tf = min(
+                min((fx[i] - ox) * ix, (fy[i] - oy) * iy),
+                min((fz[i] - oz) * iz, t_max),
+            );
             t_near[i] = tn;
             mask |= ((tn <= tf * ROBUST_FAR) as u32) << i;
         }
@@ -99,17 +111,38 @@ mod x86 {
             let (nx, fx) = r.planes(n, 0);
             let (ny, fy) = r.planes(n, 1);
             let (nz, fz) = r.planes(n, 2);
-            let o = [_mm_set1_ps(r.origin[0]), _mm_set1_ps(r.origin[1]), _mm_set1_ps(r.origin[2])];
-            let inv = [_mm_set1_ps(r.inv_dir[0]), _mm_set1_ps(r.inv_dir[1]), _mm_set1_ps(r.inv_dir[2])];
-            let (tmin, tmax, robust) = (_mm_set1_ps(r.t_min), _mm_set1_ps(t_max), _mm_set1_ps(ROBUST_FAR));
+            let o = [
+                _mm_set1_ps(r.origin[0]),
+                _mm_set1_ps(r.origin[1]),
+                _mm_set1_ps(r.origin[2]),
+            ];
+            let inv = [
+                _mm_set1_ps(r.inv_dir[0]),
+                _mm_set1_ps(r.inv_dir[1]),
+                _mm_set1_ps(r.inv_dir[2]),
+            ];
+            let (tmin, tmax, robust) = (
+                _mm_set1_ps(r.t_min),
+                _mm_set1_ps(t_max),
+                _mm_set1_ps(ROBUST_FAR),
+            );
             let mut t_near = [0.0f32; WIDTH];
             let mut mask = 0u32;
             for h in 0..2 {
                 let slab = |p: &[f32; WIDTH], a: usize| {
-                    _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(p.as_ptr().add(4 * h)), o[a]), inv[a])
+                    _mm_mul_ps(
+                        _mm_sub_ps(_mm_loadu_ps(p.as_ptr().add(4 * h)), o[a]),
+                        inv[a],
+                    )
                 };
-                let tn = _mm_max_ps(_mm_max_ps(slab(nx, 0), slab(ny, 1)), _mm_max_ps(slab(nz, 2), tmin));
-                let tf = _mm_min_ps(_mm_min_ps(slab(fx, 0), slab(fy, 1)), _mm_min_ps(slab(fz, 2), tmax));
+                let tn = _mm_max_ps(
+                    _mm_max_ps(slab(nx, 0), slab(ny, 1)),
+                    _mm_max_ps(slab(nz, 2), tmin),
+                );
+                let tf = _mm_min_ps(
+                    _mm_min_ps(slab(fx, 0), slab(fy, 1)),
+                    _mm_min_ps(slab(fz, 2), tmax),
+                );
                 let hit = _mm_cmple_ps(tn, _mm_mul_ps(tf, robust));
                 _mm_storeu_ps(t_near.as_mut_ptr().add(4 * h), tn);
                 mask |= (_mm_movemask_ps(hit) as u32) << (4 * h);
@@ -136,12 +169,28 @@ mod x86 {
         let (nx, fx) = r.planes(n, 0);
         let (ny, fy) = r.planes(n, 1);
         let (nz, fz) = r.planes(n, 2);
-        let o = [_mm256_set1_ps(r.origin[0]), _mm256_set1_ps(r.origin[1]), _mm256_set1_ps(r.origin[2])];
-        let inv = [_mm256_set1_ps(r.inv_dir[0]), _mm256_set1_ps(r.inv_dir[1]), _mm256_set1_ps(r.inv_dir[2])];
+        let o = [
+            _mm256_set1_ps(r.origin[0]),
+            _mm256_set1_ps(r.origin[1]),
+            _mm256_set1_ps(r.origin[2]),
+        ];
+        let inv = [
+            _mm256_set1_ps(r.inv_dir[0]),
+            _mm256_set1_ps(r.inv_dir[1]),
+            _mm256_set1_ps(r.inv_dir[2]),
+        ];
         // Planes are 32-byte aligned: WideNode is align(32) and each plane array is 32 bytes.
-        let slab = |p: &[f32; WIDTH], a: usize| _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(p.as_ptr()), o[a]), inv[a]);
-        let tn = _mm256_max_ps(_mm256_max_ps(slab(nx, 0), slab(ny, 1)), _mm256_max_ps(slab(nz, 2), _mm256_set1_ps(r.t_min)));
-        let tf = _mm256_min_ps(_mm256_min_ps(slab(fx, 0), slab(fy, 1)), _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)));
+        let slab = |p: &[f32; WIDTH], a: usize| {
+            _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(p.as_ptr()), o[a]), inv[a])
+        };
+        let tn = _mm256_max_ps(
+            _mm256_max_ps(slab(nx, 0), slab(ny, 1)),
+            _mm256_max_ps(slab(nz, 2), _mm256_set1_ps(r.t_min)),
+        );
+        let tf = _mm256_min_ps(
+            _mm256_min_ps(slab(fx, 0), slab(fy, 1)),
+            _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)),
+        );
         let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST_FAR)));
         let mut t_near = [0.0f32; WIDTH];
         _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
@@ -163,13 +212,20 @@ mod tests {
             let mut node = WideNode::EMPTY;
             for i in 0..(k % 8 + 1) {
                 let (a, b) = (v(), v());
-                node.set(i, &Aabb::from_points(a, b), super::super::node::ChildWord::inner(i as u32));
+                node.set(
+                    i,
+                    &Aabb::from_points(a, b),
+                    super::super::node::ChildWord::inner(i as u32),
+                );
             }
             let mut d = v();
             if k % 3 == 0 {
                 d.z = 0.0;
             }
-            let ray = Ray { t_max: if k % 2 == 0 { 1.5 } else { f32::INFINITY }, ..Ray::new(v() * 2.0, d) };
+            let ray = Ray {
+                t_max: if k % 2 == 0 { 1.5 } else { f32::INFINITY },
+                ..Ray::new(v() * 2.0, d)
+            };
             let r = BoxRay::new(&ray);
             // SAFETY: the portable kernel needs nothing; SSE2 is baseline on x86-64; AVX2 is
             // checked before use.

@@ -7,9 +7,9 @@
 
 pub mod build;
 mod collapse;
+mod kernel;
 pub mod node;
 pub mod presplit;
-mod kernel;
 mod traverse;
 
 pub use traverse::{AnyLeaf, ClosestLeaf};
@@ -87,7 +87,10 @@ impl WideBvh {
         Self::from_binary(BinaryBvh::build_refs(refs, config), emit_leaf)
     }
 
-    fn from_binary(bin: BinaryBvh, emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32)) -> WideBvh {
+    fn from_binary(
+        bin: BinaryBvh,
+        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
+    ) -> WideBvh {
         let total = bin.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
         let (mut nodes, root) = collapse::collapse(&bin, emit_leaf);
         nodes.shrink_to_fit();

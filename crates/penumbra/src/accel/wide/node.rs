@@ -20,7 +20,8 @@ pub struct WideNode {
 
 const _: () = assert!(std::mem::size_of::<WideNode>() == 224);
 // `planes` relies on `hi` following `lo` directly.
-const _: () = assert!(std::mem::offset_of!(WideNode, hi) == 96 && std::mem::offset_of!(WideNode, lo) == 0);
+const _: () =
+    assert!(std::mem::offset_of!(WideNode, hi) == 96 && std::mem::offset_of!(WideNode, lo) == 0);
 
 impl WideNode {
     /// A node with every slot empty.

@@ -20,18 +20,31 @@ const MAX_GROWTH: f32 = 1.5;
 /// boxes. Degenerate and non-finite triangles keep one (unsplit) reference.
 pub fn presplit(n: u32, tri: impl Fn(u32) -> [Vec3; 3] + Sync) -> Vec<PrimRef> {
     let boxes: Vec<Aabb> = (0..n).into_par_iter().map(|i| bounds(&tri(i))).collect();
-    let valid: Vec<&Aabb> = boxes.iter().filter(|b| super::super::valid_bounds(b)).collect();
+    let valid: Vec<&Aabb> = boxes
+        .iter()
+        .filter(|b| super::super::valid_bounds(b))
+        .collect();
     let mean = valid.iter().map(|b| b.area() as f64).sum::<f64>() / valid.len().max(1) as f64;
     let threshold = (mean as f32 * AREA_FACTOR).max(f32::MIN_POSITIVE);
     let budget = ((n as f32 * (MAX_GROWTH - 1.0)) as usize).max(1);
     // Spend the budget on the worst boxes first.
-    let mut order: Vec<u32> =
-        (0..n).filter(|&i| super::super::valid_bounds(&boxes[i as usize]) && boxes[i as usize].area() > threshold).collect();
-    order.sort_unstable_by(|&a, &b| boxes[b as usize].area().total_cmp(&boxes[a as usize].area()));
+    let mut order: Vec<u32> = (0..n)
+        .filter(|&i| {
+            super::super::valid_bounds(&boxes[i as usize]) && boxes[i as usize].area() > threshold
+        })
+        .collect();
+    order.sort_unstable_by(|&a, &b| {
+        boxes[b as usize]
+            .area()
+            .total_cmp(&boxes[a as usize].area())
+    });
     let mut split = vec![false; n as usize];
     let mut extra = 0usize;
     for &i in &order {
-        let pieces = (boxes[i as usize].area() / threshold).log2().ceil().clamp(1.0, MAX_DEPTH as f32) as u32;
+        let pieces = (boxes[i as usize].area() / threshold)
+            .log2()
+            .ceil()
+            .clamp(1.0, MAX_DEPTH as f32) as u32;
         let cost = (1usize << pieces) - 1;
         if extra + cost > budget {
             break;
@@ -46,7 +59,10 @@ pub fn presplit(n: u32, tri: impl Fn(u32) -> [Vec3; 3] + Sync) -> Vec<PrimRef> {
             continue;
         }
         if split[i as usize] {
-            let pieces = (b.area() / threshold).log2().ceil().clamp(1.0, MAX_DEPTH as f32) as u32;
+            let pieces = (b.area() / threshold)
+                .log2()
+                .ceil()
+                .clamp(1.0, MAX_DEPTH as f32) as u32;
             split_rec(&tri(i), b, pieces, i, &mut refs);
         } else {
             refs.push(PrimRef::new(&b, i));
@@ -84,7 +100,13 @@ fn clip_bounds(t: &[Vec3; 3], cell: &Aabb) -> Aabb {
     let mut poly: Vec<Vec3> = t.to_vec();
     for axis in 0..3 {
         for (plane, keep_below) in [(cell.min[axis], false), (cell.max[axis], true)] {
-            let inside = |p: &Vec3| if keep_below { p[axis] <= plane } else { p[axis] >= plane };
+            let inside = |p: &Vec3| {
+                if keep_below {
+                    p[axis] <= plane
+                } else {
+                    p[axis] >= plane
+                }
+            };
             let mut next = Vec::with_capacity(poly.len() + 1);
             for k in 0..poly.len() {
                 let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
@@ -125,8 +147,15 @@ mod tests {
         assert_eq!(pieces.len(), 8, "split into 2^MAX_DEPTH references");
         assert_eq!(refs.len(), 1007);
         let whole = bounds(&sliver).area();
-        let parts: f32 = refs.iter().filter(|r| r.id() == 999).map(|r| r.aabb().area()).sum();
-        assert!(parts < whole * 0.5, "the pieces' boxes are far smaller: {parts} vs {whole}");
+        let parts: f32 = refs
+            .iter()
+            .filter(|r| r.id() == 999)
+            .map(|r| r.aabb().area())
+            .sum();
+        assert!(
+            parts < whole * 0.5,
+            "the pieces' boxes are far smaller: {parts} vs {whole}"
+        );
         // Every piece box lies inside the triangle's box.
         for r in pieces {
             let b = r.aabb();
@@ -136,7 +165,11 @@ mod tests {
 
     #[test]
     fn clipping_matches_the_triangle_inside_the_cell() {
-        let t = [Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 0.0)];
+        let t = [
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
         let cell = Aabb::from_points(Vec3::new(1.0, -1.0, -1.0), Vec3::new(3.0, 3.0, 1.0));
         let b = clip_bounds(&t, &cell);
         assert!((b.min - Vec3::new(1.0, 0.0, 0.0)).length() < 1e-6);

@@ -231,4 +231,3 @@ pub unsafe fn any_impl<K: NodeKernel>(
         word = ChildWord(w);
     }
 }
-

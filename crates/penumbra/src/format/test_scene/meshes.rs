@@ -21,13 +21,17 @@ impl ParserState {
                 id
             }
         };
-        self.builder.instance(id, &to_world, material).map_err(|e| l.error(e.to_string()))
+        self.builder
+            .instance(id, &to_world, material)
+            .map_err(|e| l.error(e.to_string()))
     }
 
     fn load_mesh(&mut self, l: &Line, path: &std::path::Path) -> Result<u32> {
         let data = mesh::load(path).map_err(|e| match e {
             // A missing or unreadable file is reported at the scene line that names it.
-            Error::Read { source, .. } => l.error(format!("cannot read mesh {}: {source}", path.display())),
+            Error::Read { source, .. } => {
+                l.error(format!("cannot read mesh {}: {source}", path.display()))
+            }
             // An unknown extension: also reported at the scene line.
             Error::Unsupported(message) => l.error(message),
             other => other,
@@ -50,16 +54,27 @@ impl ParserState {
             .collect();
         // Material registration above may have changed the builder's last entry.
         self.material_id = None;
-        let triangle_material: Vec<u32> =
-            data.triangle_material.iter().map(|&k| mtl.get(k as usize).copied().unwrap_or(u32::MAX)).collect();
+        let triangle_material: Vec<u32> = data
+            .triangle_material
+            .iter()
+            .map(|&k| mtl.get(k as usize).copied().unwrap_or(u32::MAX))
+            .collect();
         let degenerate = (0..data.triangles.len())
-            .filter(|&i| crate::geometry::Triangle { p: data.triangle(i) }.is_degenerate())
+            .filter(|&i| {
+                crate::geometry::Triangle {
+                    p: data.triangle(i),
+                }
+                .is_degenerate()
+            })
             .count();
         if degenerate > 0 {
             self.warnings.push(Warning {
                 file: self.file.clone(),
                 line: l.number,
-                message: format!("{}: {degenerate} degenerate triangles (zero area) never hit", path.display()),
+                message: format!(
+                    "{}: {degenerate} degenerate triangles (zero area) never hit",
+                    path.display()
+                ),
             });
         }
         let name = path.display().to_string();

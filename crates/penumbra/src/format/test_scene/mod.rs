@@ -56,12 +56,21 @@ pub fn load_with(
     adjust: impl FnOnce(&mut crate::scene::RenderSettings),
 ) -> Result<LoadedScene> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Read { path: name.clone(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: name.clone(),
+        source,
+    })?;
     let text = lexer::decode(&name, &bytes)?;
     let mut parsed = parse(&name, text, options)?;
     adjust(&mut parsed.builder.settings);
-    let scene = parsed.builder.build().map_err(|source| Error::Build { file: name, source })?;
-    Ok(LoadedScene { scene, warnings: parsed.warnings })
+    let scene = parsed
+        .builder
+        .build()
+        .map_err(|source| Error::Build { file: name, source })?;
+    Ok(LoadedScene {
+        scene,
+        warnings: parsed.warnings,
+    })
 }
 
 /// Parses and builds scene text; `file` names it in messages.
@@ -136,7 +145,10 @@ impl ParserState {
     fn new(file: &str) -> Self {
         ParserState {
             file: file.to_string(),
-            dir: Path::new(file).parent().map(Path::to_path_buf).unwrap_or_default(),
+            dir: Path::new(file)
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default(),
             mesh_cache: Default::default(),
             builder: SceneBuilder::new(),
             warnings: Vec::new(),
@@ -181,7 +193,9 @@ impl ParserState {
         }
         let degenerate = self.builder.degenerate_triangles();
         if degenerate > 1 {
-            note(format!("{degenerate} degenerate triangles (zero area) skipped in all"));
+            note(format!(
+                "{degenerate} degenerate triangles (zero area) skipped in all"
+            ));
         }
         if self.builder.is_empty() {
             note(
@@ -264,7 +278,10 @@ impl ParserState {
                 l.expect_args("depth")?;
                 let d = l.integer_at_least(0, -1)?;
                 if d > MAX_DEPTH as i64 {
-                    self.warn(l, format!("maxdepth {d} is more than {MAX_DEPTH}; using {MAX_DEPTH}"));
+                    self.warn(
+                        l,
+                        format!("maxdepth {d} is more than {MAX_DEPTH}; using {MAX_DEPTH}"),
+                    );
                 }
                 self.builder.settings.max_depth = d.min(MAX_DEPTH as i64) as i32;
             }
@@ -550,7 +567,10 @@ impl ParserState {
                 if options.strict {
                     return Err(l.error("unknown command (strict mode)"));
                 }
-                self.warn(l, format!("unknown command `{}` ignored", super::text::shown(other)));
+                self.warn(
+                    l,
+                    format!("unknown command `{}` ignored", super::text::shown(other)),
+                );
             }
         }
         Ok(())

@@ -19,7 +19,11 @@ fn spheres(s: &Scene) -> Vec<Sphere> {
 
 /// Materials of the analytic objects, in declaration order.
 fn object_materials(s: &Scene) -> Vec<u32> {
-    s.objects.iter().filter(|o| !matches!(o.shape, Shape::Mesh { .. })).map(|o| o.material).collect()
+    s.objects
+        .iter()
+        .filter(|o| !matches!(o.shape, Shape::Mesh { .. }))
+        .map(|o| o.material)
+        .collect()
 }
 
 fn parse_ok(text: &str) -> Parsed {
@@ -100,7 +104,10 @@ fn material_is_captured_at_declaration() {
         "{HEADER}diffuse 1 0 0\nsphere 0 0 0 1\ndiffuse 0 1 0\nsphere 3 0 0 1\nsphere 6 0 0 1\n"
     ));
     let s = p.builder.build().unwrap();
-    let d: Vec<Vec3> = object_materials(&s).iter().map(|&m| s.materials[m as usize].diffuse).collect();
+    let d: Vec<Vec3> = object_materials(&s)
+        .iter()
+        .map(|&m| s.materials[m as usize].diffuse)
+        .collect();
     assert_eq!(d, [Vec3::X, Vec3::Y, Vec3::Y]);
     assert_eq!(s.materials.len(), 2, "unchanged state shares one material");
     assert_eq!(s.materials[0].ambient, Vec3::splat(0.2), "default ambient");

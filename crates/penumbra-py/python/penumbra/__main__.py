@@ -1,0 +1,128 @@
+"""``python -m penumbra render SCENE [-o OUT] [--scheduler tcp://HOST:8786] ...``
+
+Renders a ``.test`` scene locally, or on a Dask cluster when ``--scheduler`` is given (same
+image, bit for bit). Writes PNG (8-bit, the scene's gamma) or, for a ``.exr`` name, float EXR.
+Exit codes as the ``penumbra`` CLI: 0 success, 1 bad input, 2 bad command line, 3 rendering or
+writing failed, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import warnings
+
+BAD_INPUT, USAGE, RENDER_FAILED, INTERRUPTED = 1, 2, 3, 130
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m penumbra", description="penumbra: render .test scenes, locally or on Dask")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("render", help="render a scene to an image")
+    r.add_argument("scene", help="the scene file (.test)")
+    r.add_argument("-o", "--output", help="output image (.png or .exr); default: the scene's output name")
+    r.add_argument("--scheduler", help="Dask scheduler address (tcp://HOST:8786); without it, render locally")
+    r.add_argument("--spp", type=int, help="samples per pixel, overriding the scene's")
+    r.add_argument("--seed", type=int, default=0, help="seed of the sample pattern (default 0)")
+    r.add_argument("--tile", type=int, default=64, help="tile edge in pixels of distributed tasks (default 64)")
+    r.add_argument("--passes", type=int, default=4, help="canonical passes (16 samples) per distributed task (default 4)")
+    r.add_argument("--threads", type=int, help="threads (locally) or threads per task (distributed)")
+    r.add_argument("--strict", action="store_true", help="treat unknown scene commands as errors")
+    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or closing line")
+    return p
+
+
+def _render(args: argparse.Namespace) -> int:
+    import penumbra
+
+    if args.spp is not None and args.spp < 1:
+        print("penumbra: error: --spp must be at least 1", file=sys.stderr)
+        return BAD_INPUT
+    if args.threads is not None and args.threads < 1:
+        print("penumbra: error: --threads must be at least 1", file=sys.stderr)
+        return BAD_INPUT
+    t0 = time.monotonic()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", penumbra.SceneWarning)
+            scene = penumbra.load(args.scene, strict=args.strict)
+        for w in caught:
+            print(w.message, file=sys.stderr)
+    except (OSError, ValueError) as e:
+        print(f"penumbra: error: {e}", file=sys.stderr)
+        return BAD_INPUT
+    out = args.output or scene.output
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in (".png", ".exr"):
+        print(f"penumbra: error: {out}: unsupported output format (use a .png or .exr file name)", file=sys.stderr)
+        return BAD_INPUT
+    if os.path.exists(out) and os.path.samefile(out, args.scene):
+        print(f"penumbra: error: {out}: refusing to write the image over the input scene", file=sys.stderr)
+        return BAD_INPUT
+    load_s = time.monotonic() - t0
+    spp = args.spp or scene.spp
+    t1 = time.monotonic()
+    stats: dict = {}
+    try:
+        if args.scheduler:
+            from dask.distributed import Client
+
+            import penumbra.distributed as pd
+
+            with Client(args.scheduler, timeout="30s") as client:
+                image = pd.render(
+                    scene,
+                    client,
+                    spp=spp,
+                    seed=args.seed,
+                    tile=args.tile,
+                    passes=args.passes,
+                    progress=not args.quiet,
+                    threads=args.threads,
+                    stats=stats,
+                )
+            where = f"on {args.scheduler}, {stats['tasks']} tasks"
+        else:
+            image = penumbra.render(scene, spp=spp, seed=args.seed, threads=args.threads, progress=not args.quiet)
+            where = "locally"
+    except KeyboardInterrupt:
+        print("penumbra: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    except (OSError, TimeoutError) as e:
+        print(f"penumbra: error: {e}", file=sys.stderr)
+        return RENDER_FAILED
+    except ValueError as e:
+        print(f"penumbra: error: {e}", file=sys.stderr)
+        return BAD_INPUT
+    seconds = time.monotonic() - t1
+    try:
+        if ext == ".exr":
+            penumbra.save_exr(image, out)
+        else:
+            penumbra.save_png(image, out, gamma=scene.gamma)
+    except OSError as e:
+        print(f"penumbra: error: {e}", file=sys.stderr)
+        return RENDER_FAILED
+    if not args.quiet:
+        rays = f", {stats['rays'] * 1e-6:.2f} M rays" if "rays" in stats else ""
+        print(
+            f"rendered {scene.width}x{scene.height} {where} in {seconds:.3f} s (load {load_s:.3f} s){rays}, {spp} spp -> {out}",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as e:
+        return USAGE if e.code not in (0, None) else 0
+    if args.command == "render":
+        return _render(args)
+    return USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

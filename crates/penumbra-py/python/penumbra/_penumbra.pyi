@@ -1,0 +1,130 @@
+"""Type hints of the extension module `penumbra._penumbra` (see `penumbra` for the documented API)."""
+
+from os import PathLike
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+PASS_SAMPLES: int
+
+class SceneError(ValueError):
+    """A scene file or builder call that cannot be read or built."""
+
+class NativeScene:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def spp(self) -> int: ...
+    @property
+    def gamma(self) -> float: ...
+    @property
+    def output(self) -> str: ...
+    @property
+    def scene_hash(self) -> str: ...
+    def info(self) -> dict[str, Any]: ...
+
+class NativeBuilder:
+    def __init__(self) -> None: ...
+    def size(self, width: int, height: int) -> None: ...
+    def camera(self, eye: Sequence[float], at: Sequence[float], up: Sequence[float], fovy: float) -> None: ...
+    def material(
+        self,
+        ambient: Sequence[float],
+        diffuse: Sequence[float],
+        specular: Sequence[float],
+        shininess: float,
+        emission: Sequence[float],
+        brdf: str,
+        roughness: float,
+    ) -> int: ...
+    def sphere(self, center: Sequence[float], radius: float, material: int, transform: Optional[npt.ArrayLike] = None) -> None: ...
+    def add_mesh(self, vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: Optional[npt.ArrayLike] = None, name: str = "mesh") -> int: ...
+    def instance(self, mesh: int, material: int, transform: Optional[npt.ArrayLike] = None) -> None: ...
+    def point_light(self, position: Sequence[float], color: Sequence[float], attenuation: Sequence[float]) -> None: ...
+    def directional_light(self, direction: Sequence[float], color: Sequence[float]) -> None: ...
+    def quad_light(self, corner: Sequence[float], edge_ab: Sequence[float], edge_ac: Sequence[float], radiance: Sequence[float]) -> None: ...
+    def setting(self, name: str, value: Any) -> None: ...
+    def build(self) -> NativeScene: ...
+
+def load_file(path: Union[str, PathLike[str]], strict: bool = False) -> tuple[NativeScene, str, list[str]]: ...
+def load_text(name: str, text: str, strict: bool = False) -> tuple[NativeScene, list[str]]: ...
+def render(
+    scene: NativeScene, spp: Optional[int] = None, seed: int = 0, threads: Optional[int] = None, progress: bool = True
+) -> npt.NDArray[np.float32]: ...
+def passes(spp: int) -> list[tuple[int, int]]: ...
+def render_tile_sums(
+    scene: NativeScene,
+    x0: int,
+    y0: int,
+    x1: int,
+    y1: int,
+    sample_start: int,
+    sample_end: int,
+    spp: int,
+    seed: int = 0,
+    threads: Optional[int] = None,
+) -> tuple[npt.NDArray[np.float64], int]: ...
+def save_png(image: npt.ArrayLike, path: Union[str, PathLike[str]], gamma: float = 1.0) -> None: ...
+
+class Accumulator:
+    """Per-pixel float64 sums of whole passes, added as the local renderer adds them."""
+
+    def __init__(self, width: int, height: int) -> None: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    samples: int
+    def add(self, x0: int, y0: int, sums: npt.NDArray[np.float64]) -> None:
+        """Adds one pass's sums of a tile, float64 (rows, columns, 3), top-left at (x0, y0)."""
+    def image(self) -> npt.NDArray[np.float32]:
+        """The mean so far: float32 (height, width, 3)."""
+    def sums(self) -> npt.NDArray[np.float64]: ...
+
+class Hits:
+    """Nearest hits of N rays."""
+
+    t: npt.NDArray[np.float32]
+    """(N,) distance in units of the direction; inf on a miss."""
+    prim: npt.NDArray[np.int32]
+    """(N,) triangle index; -1 on a miss."""
+    uv: npt.NDArray[np.float32]
+    """(N, 2) barycentrics of the second and third vertex."""
+    normal: npt.NDArray[np.float32]
+    """(N, 3) unit geometric normal (v1 - v0) x (v2 - v0); zero on a miss."""
+    def __len__(self) -> int: ...
+
+class TriangleMesh:
+    """A triangle mesh with its BVH, for batch ray queries."""
+
+    def __init__(self, vertices: npt.ArrayLike, faces: npt.ArrayLike) -> None:
+        """vertices: float32/float64 (V, 3); faces: integer (F, 3)."""
+    @property
+    def vertex_count(self) -> int: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def faces(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def bounds(self) -> tuple[list[float], list[float]]: ...
+    def __len__(self) -> int: ...
+    def intersect(
+        self,
+        origins: npt.ArrayLike,
+        directions: npt.ArrayLike,
+        tmin: Union[float, npt.ArrayLike, None] = 0.0,
+        tmax: Union[float, npt.ArrayLike, None] = None,
+    ) -> Hits:
+        """Nearest hits of N rays (origins, directions (N, 3)); tmin defaults to 0, tmax to inf."""
+    def occluded(
+        self,
+        origins: npt.ArrayLike,
+        directions: npt.ArrayLike,
+        tmin: Union[float, npt.ArrayLike, None] = 0.0,
+        tmax: Union[float, npt.ArrayLike, None] = None,
+    ) -> npt.NDArray[np.bool_]:
+        """Whether anything blocks each ray within (tmin, tmax): bool (N,)."""

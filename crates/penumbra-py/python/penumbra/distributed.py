@@ -1,0 +1,230 @@
+"""Rendering on a Dask cluster (``dask.distributed``), bit-identical to :func:`penumbra.render`.
+
+The image is split into tiles, and the samples into chunks of whole canonical passes
+(:func:`penumbra.passes`); each (tile, chunk) is a Dask task that returns the per-pass sums of
+its pixels. The client adds them with :class:`penumbra.Accumulator`, per pixel in pass order,
+exactly as the local renderer does, so the image is the same bit for bit. A worker process
+builds each scene once and keeps it, keyed by the scene's content hash.
+
+If a worker dies, Dask reruns its tasks elsewhere (and recomputes results it held that the
+client had not fetched yet); the image still completes, identical.
+
+Example::
+
+    from dask.distributed import Client
+    import penumbra, penumbra.distributed
+
+    client = Client("tcp://scheduler-host:8786")
+    scene = penumbra.load("scene.test")
+    image = penumbra.distributed.render(scene, client, spp=256)
+
+Workers need ``penumbra`` installed, and the mesh files a scene names at the same absolute
+paths (a shared file system): the scene text travels with the tasks, the meshes do not.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from collections import OrderedDict
+from typing import Any, Callable, NamedTuple, Optional, Union
+
+import numpy as np
+
+from . import Accumulator, Scene, _from_recipe, _penumbra
+from . import passes as canonical_passes
+
+__all__ = ["Task", "plan", "render", "worker_stats", "ProgressBar"]
+
+# Per worker process: scenes by content hash (a few, least recently used evicted).
+_CACHE: "OrderedDict[str, Scene]" = OrderedDict()
+_CACHE_SIZE = 4
+_LOCK = threading.Lock()
+_STATS = {"builds": 0, "tasks": 0}
+
+
+def _scene_recipe(recipe: tuple) -> tuple:
+    """The task that holds a scene's recipe in the cluster (recomputed if its worker dies)."""
+    return recipe
+
+
+def _worker_scene(key: str, recipe: tuple) -> Scene:
+    """The scene for ``key`` in this process, built from ``recipe`` on first use."""
+    with _LOCK:
+        scene = _CACHE.get(key)
+        if scene is not None:
+            _CACHE.move_to_end(key)
+            return scene
+        # Built under the lock: concurrent tasks of one worker wait for one build.
+        scene = _from_recipe(recipe)
+        _STATS["builds"] += 1
+        _CACHE[key] = scene
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+        return scene
+
+
+def _render_task(
+    key: str, recipe: tuple, x0: int, y0: int, x1: int, y1: int, s0: int, s1: int, spp: int, seed: int, threads: Optional[int]
+) -> tuple:
+    scene = _worker_scene(key, recipe)
+    sums, rays = _penumbra.render_tile_sums(scene._native, x0, y0, x1, y1, s0, s1, spp, seed, threads)
+    with _LOCK:
+        _STATS["tasks"] += 1
+    return sums, rays
+
+
+def worker_stats() -> dict:
+    """This process's scene builds, tasks run and cached scene hashes (run it on the workers
+    with ``client.run(penumbra.distributed.worker_stats)``)."""
+    with _LOCK:
+        return {"builds": _STATS["builds"], "tasks": _STATS["tasks"], "cached": list(_CACHE)}
+
+
+class Task(NamedTuple):
+    """One unit of work: a tile and a run of whole canonical passes."""
+
+    tile: int
+    x0: int
+    y0: int
+    x1: int
+    y1: int
+    first_pass: int
+    sample_start: int
+    sample_end: int
+
+
+def plan(width: int, height: int, spp: int, tile: int = 64, passes: int = 4) -> list[Task]:
+    """The tasks of a render: tiles of ``tile`` pixels in row-major order, each cut into runs
+    of ``passes`` canonical passes."""
+    if tile < 1 or passes < 1:
+        raise ValueError("tile and passes must be at least 1")
+    ps = canonical_passes(spp)
+    out = []
+    k = 0
+    for y0 in range(0, height, tile):
+        for x0 in range(0, width, tile):
+            x1, y1 = min(x0 + tile, width), min(y0 + tile, height)
+            for p in range(0, len(ps), passes):
+                q = min(p + passes, len(ps)) - 1
+                out.append(Task(k, x0, y0, x1, y1, p, ps[p][0], ps[q][1]))
+            k += 1
+    return out
+
+
+class ProgressBar:
+    """A one-line progress bar with ETA on a stream (drawn only when it is a terminal, unless
+    ``force``)."""
+
+    def __init__(self, total: int, stream: Any = None, force: bool = False, label: str = "tasks"):
+        self.total = total
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = force or (hasattr(self.stream, "isatty") and self.stream.isatty())
+        self.label = label
+        self.start = time.monotonic()
+        self.last = 0.0
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if done < total and now - self.last < 0.1:
+            return
+        self.last = now
+        frac = done / total if total else 1.0
+        elapsed = now - self.start
+        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+        width = 30
+        fill = int(round(frac * width))
+        self.stream.write(
+            f"\r[{'#' * fill}{'.' * (width - fill)}] {100 * frac:5.1f}% {done}/{total} {self.label}"
+            f"  {elapsed:6.1f} s  ETA {eta:6.1f} s"
+        )
+        if done >= total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def render(
+    scene: Scene,
+    client: Any,
+    spp: Optional[int] = None,
+    seed: int = 0,
+    tile: int = 64,
+    passes: int = 4,
+    progress: Union[bool, Callable[[int, int], None]] = False,
+    threads: Optional[int] = None,
+    stats: Optional[dict] = None,
+) -> np.ndarray:
+    """Renders ``scene`` on the Dask cluster of ``client``: float32 (height, width, 3), equal
+    bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``.
+
+    ``tile`` is the tile edge in pixels; ``passes`` the canonical passes (of
+    :data:`penumbra.PASS_SAMPLES` samples) per task. ``progress`` is true for a progress bar on
+    stderr, or a callable ``progress(done, total)`` counting tasks. ``threads`` limits each
+    task's threads (default: all cores of the worker's machine, or ``RAYON_NUM_THREADS``).
+    ``stats``, if given, receives ``tasks``, ``rays`` and ``seconds``.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"expected a penumbra.Scene, got {type(scene).__name__}")
+    spp = scene.spp if spp is None else int(spp)
+    if spp < 1:
+        raise ValueError("spp must be at least 1")
+    seed = int(seed)
+    ps = canonical_passes(spp)
+    tasks = plan(scene.width, scene.height, spp, int(tile), int(passes))
+    key = scene.content_hash
+    start = time.monotonic()
+    bar: Optional[Callable[[int, int], None]]
+    if callable(progress):
+        bar = progress
+    elif progress:
+        bar = ProgressBar(len(tasks))
+    else:
+        bar = None
+
+    from distributed import as_completed
+
+    recipe = client.submit(_scene_recipe, scene._recipe, key=f"penumbra-scene-{key}", pure=False)
+    futures = {}
+    for t in tasks:
+        name = f"penumbra-tile-{key[:16]}-{spp}-{seed}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
+        f = client.submit(
+            _render_task, key, recipe, t.x0, t.y0, t.x1, t.y1, t.sample_start, t.sample_end, spp, seed, threads, key=name, pure=False
+        )
+        futures[f.key] = (f, t)
+
+    acc = Accumulator(scene.width, scene.height)
+    # Per tile: the next pass to add, and chunks that arrived ahead of it.
+    next_pass: dict[int, int] = {}
+    pending: dict[int, dict[int, np.ndarray]] = {}
+    rays = 0
+    done = 0
+    try:
+        for fut, (sums, r) in as_completed([f for f, _ in futures.values()], with_results=True):
+            _, t = futures.pop(fut.key)
+            fut.release()
+            rays += int(r)
+            pending.setdefault(t.tile, {})[t.first_pass] = sums
+            n = next_pass.get(t.tile, 0)
+            ready = pending[t.tile]
+            while n in ready:
+                chunk = ready.pop(n)
+                for k in range(chunk.shape[0]):
+                    acc.add(t.x0, t.y0, chunk[k])
+                n += chunk.shape[0]
+            next_pass[t.tile] = n
+            done += 1
+            if bar is not None:
+                bar(done, len(tasks))
+    finally:
+        if futures:
+            client.cancel([f for f, _ in futures.values()])
+        recipe.release()
+    if any(pending.values()) or any(n != len(ps) for n in next_pass.values()):
+        raise RuntimeError("internal error: some passes of some tiles were not added")
+    acc.samples = spp
+    if stats is not None:
+        stats.update(tasks=len(tasks), rays=rays, seconds=time.monotonic() - start)
+    return acc.image()

@@ -1,0 +1,489 @@
+//! Scenes: loading `.test` text, and the builder (a thin layer over `SceneBuilder`).
+
+use crate::arrays::{float_array, index_triples};
+use crate::{to_py, SceneError};
+use glam::DMat4;
+use penumbra::accel::AccelKind;
+use penumbra::format::test_scene::{self, ParseOptions};
+use penumbra::geometry::TriangleMesh;
+use penumbra::light::Light;
+use penumbra::material::{BrdfKind, Material};
+use penumbra::math::{Transform, Vec3};
+use penumbra::scene::{
+    ImportanceSampling, IntegratorKind, NextEventEstimation, Scene, SceneBuilder,
+};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A built, immutable scene (wrapped by `penumbra.Scene`).
+#[pyclass(frozen, module = "penumbra._penumbra")]
+pub struct NativeScene {
+    pub scene: Arc<Scene>,
+}
+
+#[pymethods]
+impl NativeScene {
+    /// Image width.
+    #[getter]
+    fn width(&self) -> u32 {
+        self.scene.settings.width
+    }
+
+    /// Image height.
+    #[getter]
+    fn height(&self) -> u32 {
+        self.scene.settings.height
+    }
+
+    /// Samples per pixel the scene asks for.
+    #[getter]
+    fn spp(&self) -> u32 {
+        self.scene.settings.spp
+    }
+
+    /// Output encoding exponent of the scene (`gamma`).
+    #[getter]
+    fn gamma(&self) -> f32 {
+        self.scene.settings.gamma
+    }
+
+    /// The scene's `output` file name.
+    #[getter]
+    fn output(&self) -> String {
+        self.scene.settings.output.clone()
+    }
+
+    /// Hash of the built scene (what a checkpoint checks), as 16 hex digits.
+    #[getter]
+    fn scene_hash(&self) -> String {
+        format!("{:016x}", penumbra::render::scene_hash(&self.scene))
+    }
+
+    /// Settings, counts and bounds as a dict.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.scene;
+        let st = &s.settings;
+        let d = PyDict::new(py);
+        d.set_item("width", st.width)?;
+        d.set_item("height", st.height)?;
+        d.set_item("spp", st.spp)?;
+        d.set_item("max_depth", st.max_depth)?;
+        d.set_item("integrator", st.integrator.name())?;
+        d.set_item("gamma", st.gamma)?;
+        d.set_item("output", &st.output)?;
+        d.set_item("accel", st.accel.name())?;
+        let c = s.counts();
+        d.set_item("triangles", c.triangles)?;
+        d.set_item("instanced_triangles", c.instanced_triangles)?;
+        d.set_item("spheres", c.spheres)?;
+        d.set_item("ellipsoids", c.ellipsoids)?;
+        d.set_item("instances", c.instances)?;
+        d.set_item("lights", s.lights.len())?;
+        d.set_item("materials", s.materials.len())?;
+        let b = s.bounds();
+        d.set_item("bounds", (b.min.to_array(), b.max.to_array()))?;
+        Ok(d)
+    }
+}
+
+fn native(scene: Scene) -> NativeScene {
+    NativeScene {
+        scene: Arc::new(scene),
+    }
+}
+
+/// Reads and builds a `.test` file; also returns its text (for pickling and hashing) and the
+/// warnings as strings. Mesh files are resolved relative to the file.
+#[pyfunction]
+#[pyo3(signature = (path, strict=false))]
+fn load_file(
+    py: Python<'_>,
+    path: PathBuf,
+    strict: bool,
+) -> PyResult<(NativeScene, String, Vec<String>)> {
+    let options = ParseOptions { strict };
+    let name = path.display().to_string();
+    let bytes = std::fs::read(&path).map_err(|source| {
+        to_py(penumbra::Error::Read {
+            path: name.clone(),
+            source,
+        })
+    })?;
+    let text = match std::str::from_utf8(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes)) {
+        Ok(t) => t.to_string(),
+        // The library's loader names the line of the first bad byte.
+        Err(_) => {
+            return Err(test_scene::load(&path, options)
+                .map(|_| ())
+                .map_err(to_py)
+                .unwrap_err())
+        }
+    };
+    let loaded = py
+        .detach(|| test_scene::load_str(&name, &text, options))
+        .map_err(to_py)?;
+    let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    Ok((native(loaded.scene), text, warnings))
+}
+
+/// Builds `.test` scene text; `name` labels messages and is the path that relative mesh files
+/// are resolved against.
+#[pyfunction]
+#[pyo3(signature = (name, text, strict=false))]
+fn load_text(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    strict: bool,
+) -> PyResult<(NativeScene, Vec<String>)> {
+    let loaded = py
+        .detach(|| test_scene::load_str(name, text, ParseOptions { strict }))
+        .map_err(to_py)?;
+    let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
+    Ok((native(loaded.scene), warnings))
+}
+
+fn vec3(name: &str, v: [f64; 3]) -> PyResult<Vec3> {
+    let r = Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+    if r.is_finite() {
+        Ok(r)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{name} must be finite, got {v:?}"
+        )))
+    }
+}
+
+/// A 4x4 matrix (row-major, acting on column vectors) as a transform.
+fn transform(py: Python<'_>, m: Option<&Bound<'_, PyAny>>) -> PyResult<Transform> {
+    let Some(m) = m else {
+        return Ok(Transform::IDENTITY);
+    };
+    let a = float_array(py, "transform", m)?;
+    if a.shape() != [4, 4] {
+        return Err(PyValueError::new_err(format!(
+            "transform must be a 4x4 matrix, got shape {}",
+            crate::arrays::shape_str(a.shape())
+        )));
+    }
+    let mut cols = [[0.0f64; 4]; 4];
+    match &a {
+        crate::arrays::FloatArray::F32(x) => {
+            let v = x.as_array();
+            for (j, col) in cols.iter_mut().enumerate() {
+                for (i, c) in col.iter_mut().enumerate() {
+                    *c = v[[i, j]] as f64;
+                }
+            }
+        }
+        crate::arrays::FloatArray::F64(x) => {
+            let v = x.as_array();
+            for (j, col) in cols.iter_mut().enumerate() {
+                for (i, c) in col.iter_mut().enumerate() {
+                    *c = v[[i, j]];
+                }
+            }
+        }
+    }
+    let m = DMat4::from_cols_array_2d(&cols);
+    if m.row(3) != glam::DVec4::new(0.0, 0.0, 0.0, 1.0) {
+        return Err(PyValueError::new_err(
+            "transform must be affine (last row 0 0 0 1)",
+        ));
+    }
+    Transform::from_matrix(m)
+        .ok_or_else(|| PyValueError::new_err("transform is singular or not finite"))
+}
+
+fn build_err(e: penumbra::scene::BuildError) -> PyErr {
+    SceneError::new_err(e.to_string())
+}
+
+/// The native builder behind `penumbra.SceneBuilder`, which records its calls (so that a
+/// built scene can be pickled and rebuilt on a Dask worker) and replays them here.
+#[pyclass(module = "penumbra._penumbra")]
+pub struct NativeBuilder {
+    b: Option<SceneBuilder>,
+}
+
+impl NativeBuilder {
+    fn b(&mut self) -> PyResult<&mut SceneBuilder> {
+        self.b
+            .as_mut()
+            .ok_or_else(|| PyRuntimeError::new_err("this builder has already built its scene"))
+    }
+}
+
+fn keyword<T: Copy>(what: &str, s: &str, table: &[(&str, T)]) -> PyResult<T> {
+    table
+        .iter()
+        .find(|(n, _)| *n == s)
+        .map(|(_, v)| *v)
+        .ok_or_else(|| {
+            let names: Vec<&str> = table.iter().map(|(n, _)| *n).collect();
+            PyValueError::new_err(format!(
+                "{what} must be one of {}, got {s:?}",
+                names.join(", ")
+            ))
+        })
+}
+
+#[pymethods]
+impl NativeBuilder {
+    #[new]
+    fn new() -> Self {
+        NativeBuilder {
+            b: Some(SceneBuilder::new()),
+        }
+    }
+
+    fn size(&mut self, width: u32, height: u32) -> PyResult<()> {
+        if width == 0 || height == 0 {
+            return Err(PyValueError::new_err("width and height must be positive"));
+        }
+        self.b()?.size(width, height);
+        Ok(())
+    }
+
+    fn camera(&mut self, eye: [f64; 3], at: [f64; 3], up: [f64; 3], fovy: f64) -> PyResult<()> {
+        let (e, a, u) = (vec3("eye", eye)?, vec3("at", at)?, vec3("up", up)?);
+        self.b()?.camera(e, a, u, fovy as f32);
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn material(
+        &mut self,
+        ambient: [f64; 3],
+        diffuse: [f64; 3],
+        specular: [f64; 3],
+        shininess: f64,
+        emission: [f64; 3],
+        brdf: &str,
+        roughness: f64,
+    ) -> PyResult<u32> {
+        let m = Material {
+            ambient: vec3("ambient", ambient)?,
+            diffuse: vec3("diffuse", diffuse)?,
+            specular: vec3("specular", specular)?,
+            shininess: shininess as f32,
+            emission: vec3("emission", emission)?,
+            brdf: keyword(
+                "brdf",
+                brdf,
+                &[("phong", BrdfKind::Phong), ("ggx", BrdfKind::Ggx)],
+            )?,
+            roughness: roughness as f32,
+        };
+        if !(m.shininess.is_finite() && m.roughness.is_finite()) {
+            return Err(PyValueError::new_err(
+                "shininess and roughness must be finite",
+            ));
+        }
+        Ok(self.b()?.material(m))
+    }
+
+    #[pyo3(signature = (center, radius, material, transform=None))]
+    fn sphere(
+        &mut self,
+        py: Python<'_>,
+        center: [f64; 3],
+        radius: f64,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let c = vec3("center", center)?;
+        self.b()?
+            .sphere(c, radius as f32, &t, material)
+            .map_err(build_err)
+    }
+
+    #[pyo3(signature = (vertices, faces, normals=None, name="mesh"))]
+    fn add_mesh(
+        &mut self,
+        py: Python<'_>,
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<u32> {
+        let v = float_array(py, "vertices", vertices)?;
+        let vv = v.rows3("vertices")?;
+        let nv = v.shape()[0];
+        let positions: Vec<Vec3> = (0..nv).map(|i| vv.vec3(i)).collect();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "vertices[{i}] is not finite"
+            )));
+        }
+        let indices = index_triples(py, "faces", faces, nv)?;
+        let mut mesh = TriangleMesh::new(positions, indices).expect("indices checked");
+        if let Some(n) = normals {
+            let a = float_array(py, "normals", n)?;
+            let nv2 = a.rows3("normals")?;
+            if a.shape()[0] != nv {
+                return Err(PyValueError::new_err(format!(
+                    "normals must have one row per vertex ({nv}), got {}",
+                    a.shape()[0]
+                )));
+            }
+            mesh.normals = (0..nv).map(|i| nv2.vec3(i)).collect();
+            if let Some(i) = mesh.normals.iter().position(|p| !p.is_finite()) {
+                return Err(PyValueError::new_err(format!("normals[{i}] is not finite")));
+            }
+            mesh.normal_indices = mesh.indices.clone();
+        }
+        Ok(self.b()?.mesh(mesh, Vec::new(), name))
+    }
+
+    #[pyo3(signature = (mesh, material, transform=None))]
+    fn instance(
+        &mut self,
+        py: Python<'_>,
+        mesh: u32,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        self.b()?.instance(mesh, &t, material).map_err(build_err)
+    }
+
+    fn point_light(
+        &mut self,
+        position: [f64; 3],
+        color: [f64; 3],
+        attenuation: [f64; 3],
+    ) -> PyResult<()> {
+        let a = vec3("attenuation", attenuation)?;
+        if a.min_element() < 0.0 || a.max_element() <= 0.0 {
+            return Err(PyValueError::new_err(
+                "attenuation must be non-negative and not all zero",
+            ));
+        }
+        let light = Light::Point {
+            position: vec3("position", position)?,
+            color: vec3("color", color)?,
+            attenuation: a,
+        };
+        self.b()?.light(light).map_err(build_err)
+    }
+
+    fn directional_light(&mut self, direction: [f64; 3], color: [f64; 3]) -> PyResult<()> {
+        let direction = vec3("direction", direction)?
+            .try_normalize()
+            .ok_or_else(|| PyValueError::new_err("direction must not be zero"))?;
+        let light = Light::Directional {
+            direction,
+            color: vec3("color", color)?,
+        };
+        self.b()?.light(light).map_err(build_err)
+    }
+
+    fn quad_light(
+        &mut self,
+        corner: [f64; 3],
+        edge_ab: [f64; 3],
+        edge_ac: [f64; 3],
+        radiance: [f64; 3],
+    ) -> PyResult<()> {
+        let light = Light::Quad {
+            corner: vec3("corner", corner)?,
+            edge_ab: vec3("edge_ab", edge_ab)?,
+            edge_ac: vec3("edge_ac", edge_ac)?,
+            radiance: vec3("radiance", radiance)?,
+        };
+        self.b()?.light(light).map_err(build_err)
+    }
+
+    /// Sets one setting by name (the Python layer checks names and types).
+    fn setting(&mut self, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let s = &mut self.b()?.settings;
+        match name {
+            "spp" => {
+                let v: u32 = value.extract()?;
+                if v == 0 {
+                    return Err(PyValueError::new_err("spp must be at least 1"));
+                }
+                s.spp = v;
+            }
+            "max_depth" => s.max_depth = value.extract::<i32>()?.max(-1),
+            "output" => s.output = value.extract()?,
+            "gamma" => {
+                let g: f32 = value.extract()?;
+                if !(g > 0.0 && g.is_finite()) {
+                    return Err(PyValueError::new_err("gamma must be a positive number"));
+                }
+                s.gamma = g;
+            }
+            "integrator" => {
+                let kinds = [
+                    IntegratorKind::Raytracer,
+                    IntegratorKind::AnalyticDirect,
+                    IntegratorKind::Direct,
+                    IntegratorKind::PathTracer,
+                ];
+                let table: Vec<(&str, IntegratorKind)> =
+                    kinds.iter().map(|k| (k.name(), *k)).collect();
+                s.integrator = keyword("integrator", &value.extract::<String>()?, &table)?;
+            }
+            "light_samples" => s.light_samples = value.extract::<u32>()?.max(1),
+            "light_stratify" => s.light_stratify = value.extract()?,
+            "nee" => {
+                let table = [
+                    ("off", NextEventEstimation::Off),
+                    ("on", NextEventEstimation::On),
+                    ("mis", NextEventEstimation::Mis),
+                ];
+                s.nee = keyword("nee", &value.extract::<String>()?, &table)?;
+            }
+            "russian_roulette" => s.russian_roulette = value.extract()?,
+            "importance_sampling" => {
+                let table = [
+                    ("hemisphere", ImportanceSampling::Hemisphere),
+                    ("cosine", ImportanceSampling::Cosine),
+                    ("brdf", ImportanceSampling::Brdf),
+                ];
+                s.importance_sampling =
+                    keyword("importance_sampling", &value.extract::<String>()?, &table)?;
+            }
+            "accel" => {
+                let v: String = value.extract()?;
+                s.accel = AccelKind::parse(&v)
+                    .ok_or_else(|| PyValueError::new_err(format!("unknown accel {v:?}")))?;
+            }
+            "lazy_build" => s.lazy_build = value.extract()?,
+            "shadow_cache" => s.shadow_cache = value.extract()?,
+            "adaptive_depth" => {
+                let w: f32 = value.extract()?;
+                if !(0.0..1.0).contains(&w) {
+                    return Err(PyValueError::new_err("adaptive_depth must be in [0, 1)"));
+                }
+                s.min_weight = w;
+            }
+            other => return Err(PyValueError::new_err(format!("unknown setting {other:?}"))),
+        }
+        Ok(())
+    }
+
+    /// Builds the scene (once; the builder is spent afterwards).
+    fn build(&mut self, py: Python<'_>) -> PyResult<NativeScene> {
+        let b = self
+            .b
+            .take()
+            .ok_or_else(|| PyRuntimeError::new_err("this builder has already built its scene"))?;
+        let scene = py.detach(|| b.build()).map_err(build_err)?;
+        Ok(native(scene))
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeScene>()?;
+    m.add_class::<NativeBuilder>()?;
+    m.add_function(wrap_pyfunction!(load_file, m)?)?;
+    m.add_function(wrap_pyfunction!(load_text, m)?)?;
+    Ok(())
+}

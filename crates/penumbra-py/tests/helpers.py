@@ -1,0 +1,46 @@
+"""Shared helpers of the tests: generated scenes, the repository's paths, the CLI binary."""
+
+from __future__ import annotations
+
+import os
+import random
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[3]
+SHARED = ROOT.parent / "shared"
+
+
+def spheres_text(width: int = 48, height: int = 32, spp: int = 32, count: int = 12, seed: int = 1) -> str:
+    """A scene of `count` random coloured, partly mirrored spheres with a point and a
+    directional light: cheap to parse, as slow to render as its size and spp make it."""
+    rng = random.Random(seed)
+    lines = [
+        f"size {width} {height}",
+        f"spp {spp}",
+        "camera 0 0 8 0 0 0 0 1 0 45",
+        "point 3 3 6 1 1 1",
+        "directional 0 1 1 0.3 0.3 0.3",
+        "maxdepth 4",
+        "specular 0.4 0.4 0.4",
+        "shininess 30",
+    ]
+    for _ in range(count):
+        lines.append(f"diffuse {rng.random():.3f} {rng.random():.3f} {rng.random():.3f}")
+        lines.append(
+            f"sphere {rng.uniform(-3, 3):.3f} {rng.uniform(-2, 2):.3f} {rng.uniform(-3, 0):.3f} {rng.uniform(0.2, 0.8):.3f}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def cli_binary() -> Path | None:
+    """The `penumbra` binary built by cargo, if any (PENUMBRA_BIN overrides)."""
+    env = os.environ.get("PENUMBRA_BIN")
+    if env:
+        return Path(env)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    for profile in ("debug", "release"):
+        p = target / profile / "penumbra"
+        if p.is_file():
+            return p
+    return None
+

@@ -1,0 +1,392 @@
+//! Checkpoints: the accumulator of a render in progress (per-pixel f64 sums and the number of
+//! samples taken), saved atomically so that a render killed at any moment resumes from its
+//! last checkpoint and ends with the same image bit for bit as one never interrupted.
+//!
+//! A file is a header naming the render it belongs to (scene hash, image size, samples per
+//! pixel, seed), the sums in row-major order, and a checksum of everything before it. All
+//! numbers are little-endian:
+//!
+//! ```text
+//! magic "PNBRCKPT" | version u32 | width u32 | height u32 | spp u32 | seed u64
+//! | scene hash u64 | samples done u32 | sums: width * height * 3 f64 | FNV-1a 64 of the above
+//! ```
+
+use super::accum::{passes, Accumulator};
+use crate::error::{Error, Result};
+use crate::film::OutputFile;
+use crate::scene::Scene;
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"PNBRCKPT";
+const VERSION: u32 = 1;
+/// Bytes before the sums.
+const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4;
+
+/// What identifies a render: a checkpoint resumes only the render it was written by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderId {
+    /// Hash of the built scene ([`scene_hash`]).
+    pub scene_hash: u64,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel of the whole render.
+    pub spp: u32,
+    /// Seed of the sample pattern.
+    pub seed: u64,
+}
+
+impl RenderId {
+    /// The identity of rendering `scene` with `spp` samples per pixel and `seed`.
+    pub fn new(scene: &Scene, spp: u32, seed: u64) -> Self {
+        RenderId {
+            scene_hash: scene_hash(scene),
+            width: scene.settings.width,
+            height: scene.settings.height,
+            spp,
+            seed,
+        }
+    }
+}
+
+/// A saved accumulator and the render it belongs to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checkpoint {
+    /// The render.
+    pub id: RenderId,
+    /// Sums and samples so far (whole canonical passes).
+    pub acc: Accumulator,
+}
+
+/// FNV-1a, 64 bits: small, stable across versions and platforms.
+#[derive(Clone, Copy, Debug)]
+pub struct Fnv64(u64);
+
+impl Default for Fnv64 {
+    fn default() -> Self {
+        Fnv64(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv64 {
+    /// Adds bytes.
+    pub fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 ^= x as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// The hash so far.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl std::fmt::Write for Fnv64 {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        self.bytes(s.as_bytes());
+        Ok(())
+    }
+}
+
+/// A hash of everything in a built scene that can change its image: settings (less the output
+/// name and when mesh structures are built), camera, lights, materials, objects and the exact
+/// bits of every mesh.
+pub fn scene_hash(scene: &Scene) -> u64 {
+    use std::fmt::Write;
+    let mut h = Fnv64::default();
+    let mut settings = scene.settings.clone();
+    settings.output = String::new();
+    settings.lazy_build = true;
+    // Formatting into the hasher cannot fail.
+    let _ = write!(
+        h,
+        "{settings:?}|{:?}|{:?}|{:?}|",
+        scene.camera, scene.lights, scene.materials
+    );
+    for o in &scene.objects {
+        let _ = write!(h, "{o:?};");
+    }
+    for m in &scene.meshes {
+        let mesh = &m.mesh;
+        h.bytes(&(mesh.positions.len() as u64).to_le_bytes());
+        for p in &mesh.positions {
+            for c in p.to_array() {
+                h.bytes(&c.to_bits().to_le_bytes());
+            }
+        }
+        h.bytes(&(mesh.indices.len() as u64).to_le_bytes());
+        for t in mesh.indices.iter().chain(&mesh.normal_indices) {
+            for i in t {
+                h.bytes(&i.to_le_bytes());
+            }
+        }
+        h.bytes(&(mesh.normals.len() as u64).to_le_bytes());
+        for n in &mesh.normals {
+            for c in n.to_array() {
+                h.bytes(&c.to_bits().to_le_bytes());
+            }
+        }
+        h.bytes(&(m.triangle_material.len() as u64).to_le_bytes());
+        for i in &m.triangle_material {
+            h.bytes(&i.to_le_bytes());
+        }
+    }
+    h.finish()
+}
+
+fn invalid(path: &str, message: impl Into<String>) -> Error {
+    Error::Read {
+        path: path.to_string(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, message.into()),
+    }
+}
+
+impl Checkpoint {
+    /// The file's bytes.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(HEADER_BYTES + self.acc.sums.len() * 24 + 8);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&self.id.width.to_le_bytes());
+        out.extend_from_slice(&self.id.height.to_le_bytes());
+        out.extend_from_slice(&self.id.spp.to_le_bytes());
+        out.extend_from_slice(&self.id.seed.to_le_bytes());
+        out.extend_from_slice(&self.id.scene_hash.to_le_bytes());
+        out.extend_from_slice(&self.acc.samples.to_le_bytes());
+        for s in &self.acc.sums {
+            for c in s {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        let mut h = Fnv64::default();
+        h.bytes(&out);
+        out.extend_from_slice(&h.finish().to_le_bytes());
+        out
+    }
+
+    /// Reads a checkpoint from its bytes; `path` names it in errors (truncated, corrupted,
+    /// not a checkpoint, another version).
+    pub fn from_bytes(path: &str, bytes: &[u8]) -> Result<Checkpoint> {
+        if bytes.len() < HEADER_BYTES + 8 || &bytes[..8] != MAGIC {
+            return Err(invalid(path, "not a penumbra checkpoint"));
+        }
+        let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().expect("4 bytes"));
+        let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().expect("8 bytes"));
+        let version = u32_at(8);
+        if version != VERSION {
+            return Err(invalid(
+                path,
+                format!("checkpoint format version {version}, this penumbra reads {VERSION}"),
+            ));
+        }
+        let (width, height, spp, seed, scene_hash, samples) = (
+            u32_at(12),
+            u32_at(16),
+            u32_at(20),
+            u64_at(24),
+            u64_at(32),
+            u32_at(40),
+        );
+        let pixels = width as usize * height as usize;
+        let want = (pixels as u128) * 24 + HEADER_BYTES as u128 + 8;
+        if bytes.len() as u128 != want {
+            return Err(invalid(
+                path,
+                format!(
+                    "truncated or damaged checkpoint: {} bytes, a {width}x{height} one has {want}",
+                    bytes.len()
+                ),
+            ));
+        }
+        let body = &bytes[..bytes.len() - 8];
+        let mut h = Fnv64::default();
+        h.bytes(body);
+        if h.finish() != u64_at(body.len()) {
+            return Err(invalid(path, "damaged checkpoint (checksum mismatch)"));
+        }
+        let on_boundary = samples == 0 || passes(spp).iter().any(|p| p.end == samples);
+        if !on_boundary {
+            return Err(invalid(path, format!("damaged checkpoint: {samples} samples is not a whole number of passes of {spp}")));
+        }
+        let sums = body[HEADER_BYTES..]
+            .chunks_exact(24)
+            .map(|c| {
+                let f =
+                    |i: usize| f64::from_le_bytes(c[8 * i..8 * i + 8].try_into().expect("8 bytes"));
+                [f(0), f(1), f(2)]
+            })
+            .collect();
+        Ok(Checkpoint {
+            id: RenderId {
+                scene_hash,
+                width,
+                height,
+                spp,
+                seed,
+            },
+            acc: Accumulator {
+                width,
+                height,
+                sums,
+                samples,
+            },
+        })
+    }
+
+    /// Writes the checkpoint atomically (temporary file, flush to disk, rename): a crash at
+    /// any moment leaves the previous checkpoint or this one, never a mix.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        OutputFile::create(path)?.write_bytes(&self.to_bytes())
+    }
+
+    /// Reads a checkpoint file.
+    pub fn read(path: &Path) -> Result<Checkpoint> {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| Error::Read {
+            path: name.clone(),
+            source,
+        })?;
+        Checkpoint::from_bytes(&name, &bytes)
+    }
+
+    /// Refuses a checkpoint of another render, saying what differs.
+    pub fn check(&self, path: &str, want: &RenderId) -> Result<()> {
+        let got = &self.id;
+        let mut diffs = Vec::new();
+        if (got.width, got.height) != (want.width, want.height) {
+            diffs.push(format!(
+                "image size {}x{} (this render: {}x{})",
+                got.width, got.height, want.width, want.height
+            ));
+        }
+        if got.spp != want.spp {
+            diffs.push(format!("spp {} (this render: {})", got.spp, want.spp));
+        }
+        if got.seed != want.seed {
+            diffs.push(format!("seed {} (this render: {})", got.seed, want.seed));
+        }
+        if got.scene_hash != want.scene_hash {
+            diffs.push(format!(
+                "scene hash {:016x} (this scene: {:016x}; the scene or its settings changed)",
+                got.scene_hash, want.scene_hash
+            ));
+        }
+        if diffs.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Unsupported(format!(
+                "{path}: cannot resume: the checkpoint belongs to another render: {}",
+                diffs.join(", ")
+            )))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Checkpoint {
+        let mut acc = Accumulator::new(3, 2);
+        for (i, s) in acc.sums.iter_mut().enumerate() {
+            *s = [i as f64 * 0.1, -0.0, f64::MAX / (i + 1) as f64];
+        }
+        acc.samples = 16;
+        Checkpoint {
+            id: RenderId {
+                scene_hash: 0xfeed,
+                width: 3,
+                height: 2,
+                spp: 40,
+                seed: 7,
+            },
+            acc,
+        }
+    }
+
+    #[test]
+    fn round_trips_bit_for_bit() {
+        let c = sample();
+        let back = Checkpoint::from_bytes("c", &c.to_bytes()).unwrap();
+        assert_eq!(back.id, c.id);
+        assert_eq!(back.acc.samples, 16);
+        let bits = |a: &Accumulator| {
+            a.sums
+                .iter()
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&back.acc), bits(&c.acc));
+    }
+
+    #[test]
+    fn damage_is_detected() {
+        let bytes = sample().to_bytes();
+        let msg = |b: &[u8]| Checkpoint::from_bytes("c.ckpt", b).unwrap_err().to_string();
+        assert!(
+            msg(&bytes[..bytes.len() - 1]).contains("truncated"),
+            "{}",
+            msg(&bytes[..bytes.len() - 1])
+        );
+        let mut flipped = bytes.clone();
+        flipped[HEADER_BYTES + 3] ^= 1;
+        assert!(msg(&flipped).contains("checksum"));
+        assert!(msg(b"PNG....").contains("not a penumbra checkpoint"));
+        let mut version = bytes.clone();
+        version[8] = 9;
+        assert!(msg(&version).contains("version 9"));
+    }
+
+    #[test]
+    fn another_render_is_refused_with_the_reason() {
+        let c = sample();
+        assert!(c.check("c", &c.id).is_ok());
+        let other = RenderId {
+            spp: 64,
+            seed: 8,
+            ..c.id
+        };
+        let e = c.check("c.ckpt", &other).unwrap_err().to_string();
+        assert!(
+            e.contains("c.ckpt") && e.contains("spp 40 (this render: 64)") && e.contains("seed 7"),
+            "{e}"
+        );
+        let e = c
+            .check(
+                "c",
+                &RenderId {
+                    scene_hash: 1,
+                    ..c.id
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("scene hash"), "{e}");
+    }
+
+    #[test]
+    fn scene_hash_sees_geometry_and_settings_but_not_the_output_name() {
+        use crate::format::test_scene::{load_str, ParseOptions};
+        let base = "size 8 6\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 1 1 3 1 1 1\n";
+        let h = |extra: &str| {
+            scene_hash(
+                &load_str("s", &format!("{base}{extra}"), ParseOptions::default())
+                    .unwrap()
+                    .scene,
+            )
+        };
+        let a = h("sphere 0 0 0 1\n");
+        assert_eq!(a, h("sphere 0 0 0 1\n"));
+        assert_eq!(a, h("output other.png\nsphere 0 0 0 1\n"));
+        assert_ne!(a, h("sphere 0 0 0 1.0001\n"));
+        assert_ne!(a, h("maxdepth 2\nsphere 0 0 0 1\n"));
+        assert_ne!(
+            h("vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\ntri 0 1 2\n"),
+            h("vertex 0 0 0\nvertex 1 0 0\nvertex 0 1.5 0\ntri 0 1 2\n")
+        );
+    }
+}

@@ -1,0 +1,319 @@
+//! Progressive rendering: canonical passes one after another, with periodic checkpoints, a
+//! time limit and cancellation between tiles. A pass is added to the accumulator only once
+//! all its tiles are done, so stopping at any moment leaves whole passes, and resuming from a
+//! checkpoint continues the same sums in the same order as [`super::render`].
+
+use super::checkpoint::{Checkpoint, RenderId};
+use super::{passes, render_pass, tiles, with_threads, Accumulator, RenderOptions, RenderStats};
+use crate::error::{Error, Result};
+use crate::film::Image;
+use crate::integrator::Integrator;
+use crate::scene::Scene;
+use std::ops::Range;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// When a progressive render stops early and where it saves itself.
+#[derive(Clone, Debug, Default)]
+pub struct ProgressiveOptions {
+    /// Stop once this much time has passed (after at least one pass), abandoning the pass in
+    /// flight: the accumulator keeps the passes completed before.
+    pub time_limit: Option<Duration>,
+    /// Write a checkpoint here between passes, every `checkpoint_every`.
+    pub checkpoint: Option<PathBuf>,
+    /// Minimum time between two checkpoints (zero: after every pass).
+    pub checkpoint_every: Duration,
+}
+
+/// Why [`Progressive::run`] returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// Every pass is done.
+    Complete,
+    /// The time limit ran out.
+    TimeLimit,
+    /// The cancel flag was set.
+    Cancelled,
+}
+
+/// A render that advances pass by pass and can be saved and resumed.
+#[derive(Debug)]
+pub struct Progressive<'s> {
+    scene: &'s Scene,
+    integrator: Integrator,
+    options: RenderOptions,
+    id: RenderId,
+    acc: Accumulator,
+    stats: RenderStats,
+    checkpoints: u32,
+}
+
+impl<'s> Progressive<'s> {
+    /// A render of `scene` that has not started.
+    pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
+        let spp = options.spp(scene);
+        Ok(Progressive {
+            scene,
+            integrator: Integrator::for_scene(scene)?,
+            options: options.clone(),
+            id: RenderId::new(scene, spp, options.seed),
+            acc: Accumulator::new(scene.settings.width, scene.settings.height),
+            stats: RenderStats::default(),
+            checkpoints: 0,
+        })
+    }
+
+    /// Continues from `checkpoint` (read from `path`), refusing one written by another render
+    /// (another scene, size, spp or seed).
+    pub fn resume(
+        scene: &'s Scene,
+        options: &RenderOptions,
+        checkpoint: Checkpoint,
+        path: &str,
+    ) -> Result<Self> {
+        let mut p = Progressive::new(scene, options)?;
+        checkpoint.check(path, &p.id)?;
+        p.acc = checkpoint.acc;
+        Ok(p)
+    }
+
+    /// The render's identity (as written in its checkpoints).
+    pub fn id(&self) -> &RenderId {
+        &self.id
+    }
+
+    /// Samples per pixel done so far.
+    pub fn samples_done(&self) -> u32 {
+        self.acc.samples
+    }
+
+    /// Samples per pixel of the whole render.
+    pub fn spp(&self) -> u32 {
+        self.id.spp
+    }
+
+    /// True when every pass is done.
+    pub fn is_complete(&self) -> bool {
+        self.acc.samples >= self.id.spp
+    }
+
+    /// The canonical passes still to do.
+    pub fn remaining_passes(&self) -> Vec<Range<u32>> {
+        passes(self.id.spp)
+            .into_iter()
+            .filter(|p| p.start >= self.acc.samples)
+            .collect()
+    }
+
+    /// The accumulator.
+    pub fn accumulator(&self) -> &Accumulator {
+        &self.acc
+    }
+
+    /// The mean of the samples so far (black before the first pass).
+    pub fn image(&self) -> Image {
+        self.acc.image()
+    }
+
+    /// What this session rendered (not counting work before a resume).
+    pub fn stats(&self) -> RenderStats {
+        self.stats
+    }
+
+    /// Checkpoints written by [`Progressive::run`] so far.
+    pub fn checkpoints_written(&self) -> u32 {
+        self.checkpoints
+    }
+
+    /// The current state as a checkpoint.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            id: self.id,
+            acc: self.acc.clone(),
+        }
+    }
+
+    /// Renders passes until done, the time limit, or `cancel`. `progress(done, total)` counts
+    /// tiles of the passes that remained when it was called. Checkpoints are written between
+    /// passes as `limits` says; the caller saves the final state if it wants one.
+    pub fn run(
+        &mut self,
+        limits: &ProgressiveOptions,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Stop> {
+        let start = Instant::now();
+        let deadline = limits.time_limit.map(|d| start + d);
+        let remaining = self.remaining_passes();
+        let (w, h) = (self.scene.settings.width, self.scene.settings.height);
+        let total = remaining.len() * tiles(w, h, self.options.tile_size).len();
+        let done = AtomicUsize::new(0);
+        let user_cancel = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let threads = self.options.threads;
+        let result = with_threads(threads, || -> Result<Stop> {
+            let mut last_checkpoint = Instant::now();
+            for pass in remaining {
+                if user_cancel() {
+                    return Ok(Stop::Cancelled);
+                }
+                // At least one pass is always rendered, so a time limit yields an image.
+                let may_stop = self.acc.samples > 0;
+                if may_stop && deadline.is_some_and(|d| Instant::now() >= d) {
+                    return Ok(Stop::TimeLimit);
+                }
+                let stop = AtomicBool::new(false);
+                let tick = || {
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                    if user_cancel() || (may_stop && deadline.is_some_and(|d| Instant::now() >= d))
+                    {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                };
+                // Tiles check `stop` before they start; with a cancel flag, one set before the
+                // first tile finishes must also count.
+                if user_cancel() {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                match render_pass(
+                    self.scene,
+                    &self.integrator,
+                    &mut self.acc,
+                    pass,
+                    &self.options,
+                    &tick,
+                    Some(&stop),
+                ) {
+                    Ok(rays) => self.stats.rays += rays,
+                    Err(Error::Cancelled) if user_cancel() => return Ok(Stop::Cancelled),
+                    Err(Error::Cancelled) => return Ok(Stop::TimeLimit),
+                    Err(e) => return Err(e),
+                }
+                if let Some(path) = &limits.checkpoint {
+                    if last_checkpoint.elapsed() >= limits.checkpoint_every && !self.is_complete() {
+                        self.checkpoint().write(path)?;
+                        self.checkpoints += 1;
+                        last_checkpoint = Instant::now();
+                    }
+                }
+            }
+            Ok(Stop::Complete)
+        })?;
+        self.stats.seconds += start.elapsed().as_secs_f64();
+        self.stats.samples = w as u64 * h as u64 * self.acc.samples as u64;
+        result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::test_scene::{load_str, ParseOptions};
+
+    fn scene(spp: u32) -> Scene {
+        let text = format!(
+            "size 24 16\nspp {spp}\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 1 1 3 1 1 1\ndiffuse 1 0 0\n\
+             specular 0.3 0.3 0.3\nsphere 0 0 0 1\nsphere 1.2 0.5 -1 0.6\n"
+        );
+        load_str("s", &text, ParseOptions::default()).unwrap().scene
+    }
+
+    fn bits(img: &Image) -> Vec<u32> {
+        img.pixels
+            .iter()
+            .flat_map(|p| p.to_array())
+            .map(f32::to_bits)
+            .collect()
+    }
+
+    #[test]
+    fn stopped_and_resumed_equals_uninterrupted() {
+        let s = scene(40);
+        let opts = RenderOptions {
+            tile_size: 8,
+            ..Default::default()
+        };
+        let (want, _) = super::super::render(&s, &opts, &|_, _| {}, None).unwrap();
+        // Cancel after the first pass's first tile: the pass in flight is dropped.
+        let cancel = AtomicBool::new(false);
+        let mut p = Progressive::new(&s, &opts).unwrap();
+        let calls = AtomicUsize::new(0);
+        let tick = |_, _| {
+            if calls.fetch_add(1, Ordering::Relaxed) == 8 {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        };
+        let stop = p
+            .run(&ProgressiveOptions::default(), &tick, Some(&cancel))
+            .unwrap();
+        assert_eq!(stop, Stop::Cancelled);
+        assert!(
+            p.samples_done() < 40 && p.samples_done() % 16 == 0,
+            "{}",
+            p.samples_done()
+        );
+        // Through the bytes of a checkpoint, with another tile size and thread count.
+        let c = Checkpoint::from_bytes("c", &p.checkpoint().to_bytes()).unwrap();
+        let opts2 = RenderOptions {
+            tile_size: 5,
+            threads: Some(1),
+            ..opts.clone()
+        };
+        let mut r = Progressive::resume(&s, &opts2, c, "c").unwrap();
+        assert_eq!(
+            r.run(&ProgressiveOptions::default(), &|_, _| {}, None)
+                .unwrap(),
+            Stop::Complete
+        );
+        assert_eq!(bits(&r.image()), bits(&want));
+    }
+
+    #[test]
+    fn resume_refuses_another_render() {
+        let s = scene(32);
+        let opts = RenderOptions::default();
+        let c = Progressive::new(&s, &opts).unwrap().checkpoint();
+        let other = RenderOptions {
+            seed: 3,
+            ..Default::default()
+        };
+        let e = Progressive::resume(&s, &other, c.clone(), "x.ckpt")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("seed 0 (this render: 3)"), "{e}");
+        let e = Progressive::resume(&scene(48), &opts, c, "x.ckpt")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("spp 32 (this render: 48)"), "{e}");
+    }
+
+    #[test]
+    fn time_limit_keeps_whole_passes_and_checkpoints_are_written() {
+        let s = scene(160);
+        let dir = std::env::temp_dir().join(format!("penumbra-progressive-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c.ckpt");
+        let mut p = Progressive::new(&s, &RenderOptions::default()).unwrap();
+        let limits = ProgressiveOptions {
+            time_limit: Some(Duration::ZERO),
+            checkpoint: Some(path.clone()),
+            checkpoint_every: Duration::ZERO,
+        };
+        assert_eq!(p.run(&limits, &|_, _| {}, None).unwrap(), Stop::TimeLimit);
+        assert_eq!(p.samples_done(), 16, "one pass, then the limit");
+        assert_eq!(p.checkpoints_written(), 1);
+        let c = Checkpoint::read(&path).unwrap();
+        assert_eq!(c, p.checkpoint());
+        let limits = ProgressiveOptions {
+            time_limit: None,
+            ..limits
+        };
+        assert_eq!(p.run(&limits, &|_, _| {}, None).unwrap(), Stop::Complete);
+        assert_eq!(
+            p.checkpoints_written(),
+            1 + 8,
+            "after every pass but the last"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
