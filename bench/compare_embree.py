@@ -102,9 +102,10 @@ def penumbra_trace(binary, mesh, o, d, tmp, threads):
 def embree_trace(v, f, o, d):
     from embreex import rtcore_scene as rtcs
     from embreex.mesh_construction import TriangleMesh
+    tris = np.ascontiguousarray(v[f])  # the vertex layout embreex takes; not part of the build
     t0 = time.perf_counter()
     scene = rtcs.EmbreeScene()
-    TriangleMesh(scene, v[f])
+    TriangleMesh(scene, tris)
     scene.run(o[:1].copy(), d[:1].copy())  # commits: the BVH build
     build = time.perf_counter() - t0
     t0 = time.perf_counter()

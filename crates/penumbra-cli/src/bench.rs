@@ -157,7 +157,15 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         "any incoh."
     );
     for r in &rows {
-        let cell = |i: usize| format!("{:.2} / {:.2}", r.runs[2 * i].3, r.runs[2 * i + 1].3);
+        // Three significant digits, so brute force's small rates still show.
+        let num = |x: f64| {
+            if x >= 0.1 {
+                format!("{x:.2}")
+            } else {
+                format!("{x:.2e}")
+            }
+        };
+        let cell = |i: usize| format!("{} / {}", num(r.runs[2 * i].3), num(r.runs[2 * i + 1].3));
         println!(
             "{:<8} {:>9.3} {:>8.1}  {:>17} {:>17} {:>17} {:>17}{}",
             r.accel.name(),

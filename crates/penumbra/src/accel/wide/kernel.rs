@@ -55,11 +55,20 @@ impl BoxRay {
 
 /// A node slab test: the mask of children the ray enters before `t_max`, and entry distances.
 pub trait NodeKernel {
+    /// The per-ray constants in the kernel's own form (broadcast once per ray, not per node).
+    type Prepared;
+
+    /// Prepares a ray.
+    ///
+    /// # Safety
+    /// The CPU must support the kernel's instruction set (see [`super::avx2_enabled`]).
+    unsafe fn prepare(r: &BoxRay) -> Self::Prepared;
+
     /// Tests all eight children.
     ///
     /// # Safety
     /// The CPU must support the kernel's instruction set (see [`super::avx2_enabled`]).
-    unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]);
+    unsafe fn intersect(n: &WideNode, r: &Self::Prepared, t_max: f32) -> (u32, [f32; WIDTH]);
 }
 
 /// Scalar code; LLVM may vectorise it. The baseline off x86-64, and the reference in tests.
@@ -67,6 +76,13 @@ pub trait NodeKernel {
 pub struct Portable;
 
 impl NodeKernel for Portable {
+    type Prepared = BoxRay;
+
+    #[inline(always)]
+    unsafe fn prepare(r: &BoxRay) -> BoxRay {
+        *r
+    }
+
     #[inline(always)]
     unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
         let (nx, fx) = r.planes(n, 0);
@@ -106,6 +122,13 @@ mod x86 {
     pub struct Sse;
 
     impl NodeKernel for Sse {
+        type Prepared = BoxRay;
+
+        #[inline(always)]
+        unsafe fn prepare(r: &BoxRay) -> BoxRay {
+            *r
+        }
+
         #[inline(always)]
         unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
             let (nx, fx) = r.planes(n, 0);
@@ -154,47 +177,64 @@ mod x86 {
     /// One 8-lane pass with AVX2.
     pub struct Avx2;
 
-    impl NodeKernel for Avx2 {
-        #[inline(always)]
-        unsafe fn intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
-            avx2_intersect(n, r, t_max)
-        }
+    /// The AVX2 kernel's ray: origin, inverse direction and t_min broadcast to 8 lanes.
+    #[derive(Clone, Copy)]
+    pub struct Avx2Ray {
+        ray: BoxRay,
+        o: [__m256; 3],
+        inv: [__m256; 3],
+        t_min: __m256,
     }
 
-    /// Inlined into the AVX2-compiled traversal (`closest_avx2`, `any_avx2`), the only
-    /// callers: a separate `#[target_feature]` function would not be inlined, and a call per
-    /// node costs more than the test.
-    #[inline(always)]
-    unsafe fn avx2_intersect(n: &WideNode, r: &BoxRay, t_max: f32) -> (u32, [f32; WIDTH]) {
-        let (nx, fx) = r.planes(n, 0);
-        let (ny, fy) = r.planes(n, 1);
-        let (nz, fz) = r.planes(n, 2);
-        let o = [
-            _mm256_set1_ps(r.origin[0]),
-            _mm256_set1_ps(r.origin[1]),
-            _mm256_set1_ps(r.origin[2]),
-        ];
-        let inv = [
-            _mm256_set1_ps(r.inv_dir[0]),
-            _mm256_set1_ps(r.inv_dir[1]),
-            _mm256_set1_ps(r.inv_dir[2]),
-        ];
-        // Planes are 32-byte aligned: WideNode is align(32) and each plane array is 32 bytes.
-        let slab = |p: &[f32; WIDTH], a: usize| {
-            _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(p.as_ptr()), o[a]), inv[a])
-        };
-        let tn = _mm256_max_ps(
-            _mm256_max_ps(slab(nx, 0), slab(ny, 1)),
-            _mm256_max_ps(slab(nz, 2), _mm256_set1_ps(r.t_min)),
-        );
-        let tf = _mm256_min_ps(
-            _mm256_min_ps(slab(fx, 0), slab(fy, 1)),
-            _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)),
-        );
-        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST_FAR)));
-        let mut t_near = [0.0f32; WIDTH];
-        _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
-        (_mm256_movemask_ps(hit) as u32, t_near)
+    impl NodeKernel for Avx2 {
+        type Prepared = Avx2Ray;
+
+        #[inline(always)]
+        unsafe fn prepare(r: &BoxRay) -> Avx2Ray {
+            Avx2Ray {
+                ray: *r,
+                o: [
+                    _mm256_set1_ps(r.origin[0]),
+                    _mm256_set1_ps(r.origin[1]),
+                    _mm256_set1_ps(r.origin[2]),
+                ],
+                inv: [
+                    _mm256_set1_ps(r.inv_dir[0]),
+                    _mm256_set1_ps(r.inv_dir[1]),
+                    _mm256_set1_ps(r.inv_dir[2]),
+                ],
+                t_min: _mm256_set1_ps(r.t_min),
+            }
+        }
+
+        /// Inlined into the AVX2-compiled traversal (`closest_avx2`, `any_avx2`), the only
+        /// callers: a separate `#[target_feature]` function would not be inlined, and a call
+        /// per node costs more than the test.
+        #[inline(always)]
+        unsafe fn intersect(n: &WideNode, p: &Avx2Ray, t_max: f32) -> (u32, [f32; WIDTH]) {
+            let r = &p.ray;
+            let (nx, fx) = r.planes(n, 0);
+            let (ny, fy) = r.planes(n, 1);
+            let (nz, fz) = r.planes(n, 2);
+            let (o, inv) = (&p.o, &p.inv);
+            // Planes are 32-byte aligned: WideNode is align(32) and each plane array is 32 bytes.
+            let slab = |pl: &[f32; WIDTH], a: usize| {
+                _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(pl.as_ptr()), o[a]), inv[a])
+            };
+            let tn = _mm256_max_ps(
+                _mm256_max_ps(slab(nx, 0), slab(ny, 1)),
+                _mm256_max_ps(slab(nz, 2), p.t_min),
+            );
+            let tf = _mm256_min_ps(
+                _mm256_min_ps(slab(fx, 0), slab(fy, 1)),
+                _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)),
+            );
+            let hit =
+                _mm256_cmp_ps::<_CMP_LE_OQ>(tn, _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST_FAR)));
+            let mut t_near = [0.0f32; WIDTH];
+            _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
+            (_mm256_movemask_ps(hit) as u32, t_near)
+        }
     }
 }
 
@@ -229,12 +269,12 @@ mod tests {
             let r = BoxRay::new(&ray);
             // SAFETY: the portable kernel needs nothing; SSE2 is baseline on x86-64; AVX2 is
             // checked before use.
-            let want = unsafe { Portable::intersect(&node, &r, ray.t_max) };
+            let want = unsafe { Portable::intersect(&node, &Portable::prepare(&r), ray.t_max) };
             // Children beyond the filled ones are empty and never hit.
             assert_eq!(want.0 >> (k % 8 + 1), 0);
             #[cfg(target_arch = "x86_64")]
             {
-                let sse = unsafe { Sse::intersect(&node, &r, ray.t_max) };
+                let sse = unsafe { Sse::intersect(&node, &Sse::prepare(&r), ray.t_max) };
                 assert_eq!(sse.0, want.0);
                 for i in 0..WIDTH {
                     if want.0 >> i & 1 == 1 {
@@ -242,7 +282,7 @@ mod tests {
                     }
                 }
                 if std::is_x86_feature_detected!("avx2") {
-                    let avx = unsafe { Avx2::intersect(&node, &r, ray.t_max) };
+                    let avx = unsafe { Avx2::intersect(&node, &Avx2::prepare(&r), ray.t_max) };
                     assert_eq!(avx.0, want.0);
                     for i in 0..WIDTH {
                         if want.0 >> i & 1 == 1 {

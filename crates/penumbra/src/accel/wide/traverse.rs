@@ -129,7 +129,7 @@ pub unsafe fn closest_impl<K: NodeKernel>(
     if root == ChildWord::EMPTY {
         return;
     }
-    let r = BoxRay::new(ray);
+    let r = K::prepare(&BoxRay::new(ray));
     let mut t_max = ray.t_max;
     let mut stack: Stack<Entry> = Stack::new();
     let mut word = root;
@@ -202,7 +202,7 @@ pub unsafe fn any_impl<K: NodeKernel>(
     if root == ChildWord::EMPTY {
         return false;
     }
-    let r = BoxRay::new(ray);
+    let r = K::prepare(&BoxRay::new(ray));
     let t_max = ray.t_max;
     let mut stack: Stack<u32> = Stack::new();
     let mut word = root;
