@@ -31,28 +31,31 @@ impl BruteForce {
     pub fn closest<H: Copy>(
         &self,
         ray: &Ray,
-        mut test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+        test: impl FnMut(u32, f32) -> Option<(f32, H)>,
     ) -> Option<(u32, f32, H)> {
-        let mut best = None;
-        let mut t_max = ray.t_max;
-        for &p in &self.prims {
-            if let Some((t, h)) = test(p, t_max) {
-                if t < t_max {
-                    t_max = t;
-                    best = Some((p, t, h));
-                }
-            }
-        }
-        best
+        super::closest_by(self, ray, test)
     }
 
     /// True when `test` reports a hit for any primitive.
-    pub fn any(&self, ray: &Ray, mut test: impl FnMut(u32, f32) -> bool) -> bool {
-        self.prims.iter().any(|&p| test(p, ray.t_max))
+    pub fn any(&self, ray: &Ray, test: impl FnMut(u32, f32) -> bool) -> bool {
+        super::any_by(self, ray, test)
     }
 
     /// Heap bytes held.
     pub fn memory_bytes(&self) -> usize {
         self.prims.capacity() * 4
+    }
+}
+
+impl super::LeafWalk for BruteForce {
+    /// Every primitive, in index order.
+    #[inline(always)]
+    fn walk_leaves(
+        &self,
+        _ray: &Ray,
+        limit: &mut f32,
+        mut leaf_prim: impl FnMut(u32, &mut f32) -> bool,
+    ) -> bool {
+        self.prims.iter().any(|&p| leaf_prim(p, limit))
     }
 }

@@ -229,27 +229,15 @@ impl Octree {
     pub fn closest<H: Copy>(
         &self,
         ray: &Ray,
-        mut test: impl FnMut(u32, f32) -> Option<(f32, H)>,
+        test: impl FnMut(u32, f32) -> Option<(f32, H)>,
     ) -> Option<(u32, f32, H)> {
-        let mut best = None;
-        let mut t_max = ray.t_max;
-        self.walk(ray, &mut t_max, |prim, t_max| {
-            if let Some((t, h)) = test(prim, *t_max) {
-                if t < *t_max {
-                    *t_max = t;
-                    best = Some((prim, t, h));
-                }
-            }
-            false
-        });
-        best
+        super::closest_by(self, ray, test)
     }
 
     /// True when `test(prim, ray.t_max)` reports a hit for any primitive; stops at the first.
     #[inline]
-    pub fn any(&self, ray: &Ray, mut test: impl FnMut(u32, f32) -> bool) -> bool {
-        let mut t_max = ray.t_max;
-        self.walk(ray, &mut t_max, |prim, t_max| test(prim, *t_max))
+    pub fn any(&self, ray: &Ray, test: impl FnMut(u32, f32) -> bool) -> bool {
+        super::any_by(self, ray, test)
     }
 
     /// Heap bytes held.
@@ -320,6 +308,18 @@ impl Octree {
             }
         }
         false
+    }
+}
+
+impl super::LeafWalk for Octree {
+    #[inline(always)]
+    fn walk_leaves(
+        &self,
+        ray: &Ray,
+        limit: &mut f32,
+        leaf_prim: impl FnMut(u32, &mut f32) -> bool,
+    ) -> bool {
+        self.walk(ray, limit, leaf_prim)
     }
 }
 
