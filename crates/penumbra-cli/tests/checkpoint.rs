@@ -6,29 +6,8 @@ use std::process::{Child, Command, Output, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_penumbra"))
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("penumbra-ckpt-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::{bin, TempDir};
 
 /// A scene slow enough to interrupt (64 passes of about 20 ms each in the test profile) that
 /// still renders in a second or two.
@@ -67,7 +46,7 @@ fn stderr(o: &Output) -> String {
 fn reference() -> &'static [u8] {
     static PNG: OnceLock<Vec<u8>> = OnceLock::new();
     PNG.get_or_init(|| {
-        let d = TempDir::new("reference");
+        let d = TempDir::new("ckpt-reference");
         let scene = slow_scene(&d);
         let out = d.path("full.png");
         let o = bin()
@@ -139,7 +118,7 @@ fn resume(scene: &Path, out: &Path, ckpt: &Path) -> Output {
 #[test]
 fn killed_with_sigkill_and_resumed_gives_the_same_png() {
     let want = reference();
-    let d = TempDir::new("sigkill");
+    let d = TempDir::new("ckpt-sigkill");
     let scene = slow_scene(&d);
     let (out, ckpt) = (d.path("out.png"), d.path("c.ckpt"));
     let mut child = start_with_checkpoints(&scene, &out, &ckpt);
@@ -169,7 +148,7 @@ fn killed_with_sigkill_and_resumed_gives_the_same_png() {
 #[test]
 fn sigint_saves_a_checkpoint_and_the_image_then_exits_130() {
     let want = reference();
-    let d = TempDir::new("sigint");
+    let d = TempDir::new("ckpt-sigint");
     let scene = slow_scene(&d);
     let (out, ckpt) = (d.path("out.png"), d.path("c.ckpt"));
     let mut child = start_with_checkpoints(&scene, &out, &ckpt);
@@ -205,7 +184,7 @@ fn sigint_saves_a_checkpoint_and_the_image_then_exits_130() {
 
 #[test]
 fn a_checkpoint_of_another_render_is_refused() {
-    let d = TempDir::new("mismatch");
+    let d = TempDir::new("ckpt-mismatch");
     let scene = d.path("s.test");
     let text =
         "size 16 12\nspp 48\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 1 1 3 1 1 1\nsphere 0 0 0 1\n";
@@ -265,7 +244,7 @@ fn a_checkpoint_of_another_render_is_refused() {
 
 #[test]
 fn time_limit_writes_what_it_has() {
-    let d = TempDir::new("timelimit");
+    let d = TempDir::new("ckpt-timelimit");
     let scene = slow_scene(&d);
     let out = d.path("t.png");
     let start = Instant::now();
@@ -294,7 +273,7 @@ fn time_limit_writes_what_it_has() {
 
 #[test]
 fn an_unwritable_checkpoint_fails_before_rendering() {
-    let d = TempDir::new("unwritable");
+    let d = TempDir::new("ckpt-unwritable");
     let scene = slow_scene(&d);
     let start = Instant::now();
     let o = bin()

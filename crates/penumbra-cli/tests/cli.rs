@@ -1,41 +1,10 @@
 //! The `penumbra` binary end to end: exit codes, messages, and what lands on disk.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_penumbra"))
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("penumbra-cli-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn file(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }
-    fn entries(&self) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::{bin, TempDir};
 
 const GOOD: &str = "size 32 24\ncamera 0 0 4 0 0 0 0 1 0 45\noutput named.png\npoint 1 1 3 1 1 1\n\
                     diffuse 1 0 0\nsphere 0 0 0 1\n";
@@ -50,7 +19,7 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn render_writes_the_output_name_and_reports_speed() {
-    let d = TempDir::new("ok");
+    let d = TempDir::new("cli-ok");
     let scene = d.file("s.test", GOOD);
     let o = run(bin().arg("render").arg(&scene), &d.0);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -90,8 +59,8 @@ fn render_writes_the_output_name_and_reports_speed() {
 
 #[test]
 fn parse_errors_exit_1_with_one_line_and_write_nothing() {
-    let d = TempDir::new("bad");
-    let scene = d.file("bad.test", &format!("{GOOD}tri 0 1 2\n"));
+    let d = TempDir::new("cli-bad");
+    let scene = d.file("bad.test", format!("{GOOD}tri 0 1 2\n"));
     let o = run(bin().arg("render").arg(&scene).args(["-o", "x.png"]), &d.0);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
@@ -106,7 +75,7 @@ fn parse_errors_exit_1_with_one_line_and_write_nothing() {
 
 #[test]
 fn missing_scene_and_bad_arguments_are_reported() {
-    let d = TempDir::new("missing");
+    let d = TempDir::new("cli-missing");
     let o = run(bin().args(["render", "nope.test"]), &d.0);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("nope.test"), "{}", stderr(&o));
@@ -120,7 +89,7 @@ fn missing_scene_and_bad_arguments_are_reported() {
 
 #[test]
 fn unwritable_output_fails_before_rendering() {
-    let d = TempDir::new("unwritable");
+    let d = TempDir::new("cli-unwritable");
     let scene = d.file("s.test", GOOD);
     let o = run(
         bin()
@@ -139,7 +108,7 @@ fn unwritable_output_fails_before_rendering() {
 
 #[test]
 fn never_writes_over_the_input_scene() {
-    let d = TempDir::new("overwrite");
+    let d = TempDir::new("cli-overwrite");
     let scene = d.file("s.png", GOOD);
     let o = run(bin().arg("render").arg(&scene).arg("-o").arg(&scene), &d.0);
     assert_eq!(o.status.code(), Some(1));
@@ -148,8 +117,8 @@ fn never_writes_over_the_input_scene() {
 
 #[test]
 fn unknown_commands_warn_and_strict_refuses() {
-    let d = TempDir::new("strict");
-    let scene = d.file("s.test", &format!("{GOOD}frobnicate 1\n"));
+    let d = TempDir::new("cli-strict");
+    let scene = d.file("s.test", format!("{GOOD}frobnicate 1\n"));
     let o = run(bin().arg("render").arg(&scene).arg("-q"), &d.0);
     assert!(o.status.success());
     assert!(stderr(&o).contains("s.test:7: warning: unknown command `frobnicate` ignored"));
@@ -159,7 +128,7 @@ fn unknown_commands_warn_and_strict_refuses() {
 
 #[test]
 fn info_lists_counts_bounds_and_settings() {
-    let d = TempDir::new("info");
+    let d = TempDir::new("cli-info");
     let scene = d.file("s.test", GOOD);
     let o = run(bin().arg("info").arg(&scene), &d.0);
     assert!(o.status.success());
@@ -184,7 +153,7 @@ fn ray_bytes(rays: &[[f32; 8]]) -> Vec<u8> {
 
 #[test]
 fn trace_writes_hit_records_and_json() {
-    let d = TempDir::new("trace");
+    let d = TempDir::new("cli-trace");
     // Two triangles (a quad fan) at z = 0 in file order 0, 1.
     d.file(
         "quad.obj",
@@ -262,7 +231,7 @@ fn trace_writes_hit_records_and_json() {
 
 #[test]
 fn bench_prints_a_table_and_json() {
-    let d = TempDir::new("bench");
+    let d = TempDir::new("cli-bench");
     let o = run(
         bin().args([
             "bench",
@@ -305,8 +274,8 @@ fn bench_prints_a_table_and_json() {
 
 #[test]
 fn missing_mesh_file_is_reported_at_its_scene_line() {
-    let d = TempDir::new("meshmissing");
-    let scene = d.file("s.test", &format!("{GOOD}mesh nowhere.obj\n"));
+    let d = TempDir::new("cli-meshmissing");
+    let scene = d.file("s.test", format!("{GOOD}mesh nowhere.obj\n"));
     let o = run(bin().arg("render").arg(&scene).args(["-o", "x.png"]), &d.0);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);

@@ -2,43 +2,12 @@
 //! 3 render or output failure), messages, nothing written on failure, no panic text, and
 //! limits checked before any work. See `docs/robustness.md`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_penumbra"))
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("penumbra-hostile-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-    fn file(&self, name: &str, bytes: impl AsRef<[u8]>) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, bytes).unwrap();
-        p
-    }
-    fn entries(&self) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::{bin, TempDir};
 
 const GOOD: &str = "size 32 24\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 1 1 3 1 1 1\n\
                     diffuse 1 0 0\nsphere 0 0 0 1\n";
@@ -62,7 +31,7 @@ fn run(dir: &Path, args: &[&str], code: i32) -> (String, Duration) {
 
 #[test]
 fn huge_images_are_refused_before_allocating() {
-    let d = TempDir::new("huge");
+    let d = TempDir::new("hostile-huge");
     d.file(
         "huge.test",
         GOOD.replace("size 32 24", "size 100000 100000"),
@@ -128,7 +97,7 @@ fn huge_images_are_refused_before_allocating() {
 
 #[test]
 fn outputs_fail_fast_and_never_replace_inputs() {
-    let d = TempDir::new("outputs");
+    let d = TempDir::new("hostile-outputs");
     // A render that would take minutes: the bad output is reported at once.
     d.file(
         "slow.test",
@@ -225,7 +194,7 @@ fn outputs_fail_fast_and_never_replace_inputs() {
 
 #[test]
 fn missing_meshes_fail_before_rendering() {
-    let d = TempDir::new("mesh");
+    let d = TempDir::new("hostile-mesh");
     d.file(
         "s.test",
         format!("{GOOD}spp 100000\nmesh gone/missing.obj\n"),
@@ -239,7 +208,7 @@ fn missing_meshes_fail_before_rendering() {
 
 #[test]
 fn hostile_scene_files_exit_with_clear_messages() {
-    let d = TempDir::new("scenes");
+    let d = TempDir::new("hostile-scenes");
     // Truncated mid-command.
     d.file("cut.test", &GOOD[..GOOD.len() - 4]);
     let (err, _) = run(&d.0, &["render", "cut.test", "-o", "o.png"], 1);
