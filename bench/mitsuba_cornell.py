@@ -163,8 +163,13 @@ def fmt(*xs):
 
 
 def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.png",
-            light="triangles"):
+            light="triangles", rr_depth=None):
     """The `.test` text of a Mitsuba scene dict (Mitsuba's max_depth convention).
+
+    Russian roulette starts where Mitsuba's does: its `rr_depth` (default 5) is the depth
+    from which a path may end, depth k being reached at the k-th hit, which is penumbra's
+    `rrdepth k` (the bounce leaving the k-th hit is the first that roulette may end).
+    `rr_depth=1` gives the course's rule (roulette from the first bounce).
 
     `light="quad"` writes rectangle emitters as `quadLight` instead (black, not reflecting:
     not Mitsuba's light; kept to measure the difference)."""
@@ -182,6 +187,7 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
         "nexteventestimation mis",
         "importancesampling brdf",
         "russianroulette on",
+        f"rrdepth {rr_depth or integ.get('rr_depth', 5)}",
         f"maxdepth {depth}",
         f"spp {spp}",
         "gamma 1",
@@ -554,10 +560,9 @@ def speed(args):
             res[f"mitsuba_{variant}"] = f"unavailable: {e}"
     mi = mitsuba_module("scalar_rgb")
     scenes = {"penumbra": convert(mi, mi.cornell_box(), depth, spp),
-              # The light as one black quadLight: one shadow ray per vertex instead of one per
-              # emissive triangle; not Mitsuba's image (the light does not reflect).
-              "penumbra_quadlight_variant": convert(mi, mi.cornell_box(), depth, spp,
-                                                    light="quad")}
+              # The course's roulette (from the first bounce): shorter paths, more noise.
+              "penumbra_rr_from_first_bounce": convert(mi, mi.cornell_box(), depth, spp,
+                                                       rr_depth=1)}
     closing = {}
     for name, text in scenes.items():
         path = os.path.join(args.out, f"{name}_depth{depth}.test")
@@ -590,11 +595,12 @@ def speed(args):
     if ref is not None:
         for name, img in images.items():
             res[name]["rmse_vs_reference"] = rmse_pair(img, ref)
-        try:
-            img, _ = penumbra_render(args, scenes["penumbra"], spp, seed=0)
-            res["penumbra"]["rmse_vs_reference"] = rmse_pair(img, ref)
-        except ImportError:
-            res["penumbra"]["rmse_vs_reference"] = "penumbra Python package not installed"
+        for name, text in scenes.items():
+            try:
+                img, _ = penumbra_render(args, text, spp, seed=0)
+                res[name]["rmse_vs_reference"] = rmse_pair(img, ref)
+            except ImportError:
+                res[name]["rmse_vs_reference"] = "penumbra Python package not installed"
     res["load_after"] = os.getloadavg()
     print(json.dumps(res, indent=1))
 

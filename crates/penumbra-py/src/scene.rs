@@ -450,6 +450,13 @@ impl NativeBuilder {
                 s.nee = keyword("nee", &value.extract::<String>()?, &table)?;
             }
             "russian_roulette" => s.russian_roulette = value.extract()?,
+            "rr_depth" => {
+                let n: u32 = value.extract()?;
+                if n == 0 {
+                    return Err(PyValueError::new_err("rr_depth must be at least 1"));
+                }
+                s.rr_depth = n;
+            }
             "importance_sampling" => {
                 let table = [
                     ("hemisphere", ImportanceSampling::Hemisphere),

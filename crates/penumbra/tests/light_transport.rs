@@ -83,23 +83,24 @@ fn direct_with_many_samples_matches_analytic_direct_per_pixel() {
     assert!(checked > 200, "{checked} pixels compared");
 }
 
+/// A box with three lights of unequal power (two quads, a sphere): next event estimation
+/// picks one per vertex in proportion to its power, and MIS weighs by that choice too.
+const BOX_SCENE: &str = "size 16 16\ncamera 0 1 3.5 0 1 0 0 1 0 45\nintegrator pathtracer\n\
+                         importancesampling cosine\nambient 0 0 0\n\
+                         vertex -1 0 -1\nvertex 1 0 -1\nvertex 1 0 1\nvertex -1 0 1\n\
+                         vertex -1 2 -1\nvertex 1 2 -1\nvertex 1 2 1\nvertex -1 2 1\n\
+                         diffuse 0.7 0.7 0.7\ntri 0 3 2\ntri 0 2 1\ntri 4 5 6\ntri 4 6 7\ntri 0 1 5\ntri 0 5 4\n\
+                         diffuse 0.7 0.1 0.1\ntri 0 4 7\ntri 0 7 3\ndiffuse 0.1 0.7 0.1\ntri 1 2 6\ntri 1 6 5\n\
+                         diffuse 0.5 0.5 0.5\nsphere 0.3 0.4 0.2 0.4\n\
+                         quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 20 20 20\n\
+                         quadLight 0.5 1.99 0.5 0 0 0.2 0.2 0 0 5 10 20\n\
+                         emission 6 4 2\nsphere -0.6 1.5 -0.5 0.12\nemission 0 0 0\n";
+
 #[test]
 fn nee_off_on_and_mis_converge_to_the_same_image() {
-    // Three lights of unequal power (two quads, a sphere): next event estimation picks one
-    // per vertex in proportion to its power, and MIS weighs by that choice too.
-    let box_scene = "size 16 16\ncamera 0 1 3.5 0 1 0 0 1 0 45\nintegrator pathtracer\nmaxdepth 3\n\
-                     importancesampling cosine\nambient 0 0 0\n\
-                     vertex -1 0 -1\nvertex 1 0 -1\nvertex 1 0 1\nvertex -1 0 1\n\
-                     vertex -1 2 -1\nvertex 1 2 -1\nvertex 1 2 1\nvertex -1 2 1\n\
-                     diffuse 0.7 0.7 0.7\ntri 0 3 2\ntri 0 2 1\ntri 4 5 6\ntri 4 6 7\ntri 0 1 5\ntri 0 5 4\n\
-                     diffuse 0.7 0.1 0.1\ntri 0 4 7\ntri 0 7 3\ndiffuse 0.1 0.7 0.1\ntri 1 2 6\ntri 1 6 5\n\
-                     diffuse 0.5 0.5 0.5\nsphere 0.3 0.4 0.2 0.4\n\
-                     quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 20 20 20\n\
-                     quadLight 0.5 1.99 0.5 0 0 0.2 0.2 0 0 5 10 20\n\
-                     emission 6 4 2\nsphere -0.6 1.5 -0.5 0.12\nemission 0 0 0\n";
     let run = |nee: &str, spp: u32| {
         render_text(&format!(
-            "{box_scene}nexteventestimation {nee}\nspp {spp}\n"
+            "{BOX_SCENE}maxdepth 3\nnexteventestimation {nee}\nspp {spp}\n"
         ))
     };
     let on = run("on", 512);
@@ -118,4 +119,24 @@ fn nee_off_on_and_mis_converge_to_the_same_image() {
         "off vs on: {}",
         rel(&b_off, &b_on)
     );
+}
+
+#[test]
+fn russian_roulette_from_any_bounce_keeps_the_image() {
+    let run = |roulette: &str| {
+        render_text(&format!(
+            "{BOX_SCENE}maxdepth 6\nnexteventestimation mis\nspp 512\n{roulette}"
+        ))
+    };
+    let off = run("russianroulette off\n");
+    let from_1 = run("russianroulette on\n");
+    let from_3 = run("russianroulette on\nrrdepth 3\n");
+    // `rrdepth` takes effect (roulette draws move, so the noise differs) ...
+    assert!(from_1.pixels != from_3.pixels);
+    // ... and roulette is unbiased wherever it starts.
+    let b_off = block_means(&off);
+    for (name, img) in [("from 1", &from_1), ("from 3", &from_3)] {
+        let d = rel(&block_means(img), &b_off);
+        assert!(d < 0.03, "roulette {name} vs off: {d}");
+    }
 }

@@ -226,6 +226,7 @@ _SETTINGS = {
     "light_stratify": bool,
     "nee": str,
     "russian_roulette": bool,
+    "rr_depth": int,
     "importance_sampling": str,
     "accel": str,
     "lazy_build": bool,
@@ -359,7 +360,7 @@ class SceneBuilder:
     def settings(self, **kwargs: Any) -> "SceneBuilder":
         """Render settings by keyword: ``spp``, ``max_depth``, ``output``, ``gamma``,
         ``integrator``, ``light_samples``, ``light_stratify``, ``nee``, ``russian_roulette``,
-        ``importance_sampling``, ``accel``, ``lazy_build``, ``shadow_cache``,
+        ``rr_depth`` (the first bounce Russian roulette may end, >= 1), ``importance_sampling``, ``accel``, ``lazy_build``, ``shadow_cache``,
         ``adaptive_depth``, ``sampler`` (``"stratified"`` or ``"sobol"``), ``filter`` (``"box"``,
         ``"tent"``, ``"gaussian"``, ``"mitchell"``), ``filter_radius`` (pixels, after
         ``filter``), ``lens`` (``(aperture_radius, focus_distance)``), ``shutter``

@@ -48,7 +48,7 @@ impl Integrator {
                 Ok(Integrator::Path(PathIntegrator::new(
                     s.max_depth,
                     s.nee,
-                    s.russian_roulette,
+                    s.russian_roulette.then_some(s.rr_depth),
                     s.importance_sampling,
                 )))
             }

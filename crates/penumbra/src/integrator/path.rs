@@ -28,7 +28,8 @@ use std::f32::consts::FRAC_1_PI;
 pub struct PathIntegrator {
     max_bounces: u32,
     nee: NextEventEstimation,
-    russian_roulette: bool,
+    /// With Russian roulette: the first bounce it may end.
+    roulette_from: Option<u32>,
     sampling: ImportanceSampling,
 }
 
@@ -39,7 +40,7 @@ impl PathIntegrator {
     pub fn new(
         max_depth: i32,
         nee: NextEventEstimation,
-        russian_roulette: bool,
+        roulette_from: Option<u32>,
         sampling: ImportanceSampling,
     ) -> Self {
         let max_bounces = if max_depth < 0 {
@@ -50,7 +51,7 @@ impl PathIntegrator {
         PathIntegrator {
             max_bounces,
             nee,
-            russian_roulette,
+            roulette_from,
             sampling,
         }
     }
@@ -146,7 +147,7 @@ impl PathIntegrator {
             if vertex > spawn_limit {
                 break;
             }
-            if self.russian_roulette && !self.survives_roulette(ctx, &mut beta, eta_scale) {
+            if !self.survives_roulette(ctx, vertex, &mut beta, eta_scale) {
                 break;
             }
             let u = ctx.sampler.next_2d();
@@ -172,10 +173,20 @@ impl PathIntegrator {
         l
     }
 
-    /// Russian roulette: continues with p = min(max(beta eta_scale), 1) and divides `beta`
-    /// by p; false when the path ends.
+    /// Russian roulette on the bounce that leaves the `vertex`-th hit (bounce `vertex`), if
+    /// roulette is on from that bounce: continues with p = min(max(beta eta_scale), 1) and
+    /// divides `beta` by p; false when the path ends.
     #[inline]
-    fn survives_roulette(&self, ctx: &mut TraceContext, beta: &mut Vec3, eta_scale: f32) -> bool {
+    fn survives_roulette(
+        &self,
+        ctx: &mut TraceContext,
+        vertex: u32,
+        beta: &mut Vec3,
+        eta_scale: f32,
+    ) -> bool {
+        if !self.roulette_from.is_some_and(|from| vertex >= from) {
+            return true;
+        }
         let p = (*beta * eta_scale).max_element().min(1.0);
         if !(ctx.sampler.next_f32() < p) {
             return false;
@@ -220,7 +231,7 @@ impl PathIntegrator {
         if vertex > spawn_limit {
             return None;
         }
-        if self.russian_roulette && !self.survives_roulette(ctx, beta, *eta_scale) {
+        if !self.survives_roulette(ctx, vertex, beta, *eta_scale) {
             return None;
         }
         let u = ctx.sampler.next_2d();

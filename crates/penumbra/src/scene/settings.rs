@@ -74,6 +74,9 @@ pub struct RenderSettings {
     pub nee: NextEventEstimation,
     /// Path tracer Russian roulette.
     pub russian_roulette: bool,
+    /// The first bounce that Russian roulette may end (`rrdepth`): 1, the course's rule,
+    /// plays it from the first bounce on; Mitsuba's `rr_depth` 5 is 5.
+    pub rr_depth: u32,
     /// Path tracer direction sampling.
     pub importance_sampling: ImportanceSampling,
     /// Output encoding exponent: stored value = c^(1/gamma).
@@ -111,6 +114,7 @@ impl Default for RenderSettings {
             light_stratify: false,
             nee: NextEventEstimation::Off,
             russian_roulette: false,
+            rr_depth: 1,
             importance_sampling: ImportanceSampling::Hemisphere,
             gamma: 1.0,
             accel: crate::accel::AccelKind::Bvh,

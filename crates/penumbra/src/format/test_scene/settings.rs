@@ -54,6 +54,11 @@ impl ParserState {
                 l.expect_args("on|off")?;
                 self.builder.settings.russian_roulette = l.keyword(0, &["off", "on"])? == 1;
             }
+            "rrdepth" => {
+                l.expect_args("n")?;
+                self.builder.settings.rr_depth =
+                    l.integer_at_least(0, 1)?.min(u32::MAX as i64) as u32;
+            }
             "importancesampling" => {
                 l.expect_args("hemisphere|cosine|brdf")?;
                 let modes = [
@@ -96,5 +101,28 @@ impl ParserState {
             _ => return Ok(false),
         }
         Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tests::assert_errors_name_their_lines;
+    use super::super::{parse, ParseOptions};
+
+    #[test]
+    fn rrdepth_sets_the_first_roulette_bounce() {
+        let parsed = parse(
+            "e.test",
+            "size 4 4\nrussianroulette on\nrrdepth 5\n",
+            ParseOptions { strict: true },
+        )
+        .unwrap();
+        let s = &parsed.builder.settings;
+        assert_eq!((s.russian_roulette, s.rr_depth), (true, 5));
+        assert_errors_name_their_lines(&[
+            ("size 4 4\nrrdepth 0\n", 2, "at least 1"),
+            ("size 4 4\n\nrrdepth\n", 3, "expected 1 argument"),
+            ("size 4 4\nrrdepth two\n", 2, ""),
+        ]);
     }
 }
