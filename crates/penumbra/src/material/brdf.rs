@@ -34,7 +34,17 @@ fn g1(n: Vec3, v: Vec3, alpha: f32) -> f32 {
     2.0 / (1.0 + (1.0 + alpha * alpha * tan2).sqrt())
 }
 
+/// GGX alphas are kept in this range: below it the lobe is a numerical spike, above it
+/// alpha squared overflows (D would be inf / inf). Nothing visible changes at either end.
+pub(crate) const GGX_ALPHA_RANGE: (f32, f32) = (1e-4, 1e4);
+
 impl Material {
+    /// The GGX alpha: `roughness` within [`GGX_ALPHA_RANGE`].
+    #[inline]
+    pub(crate) fn ggx_alpha(&self) -> f32 {
+        self.roughness.clamp(GGX_ALPHA_RANGE.0, GGX_ALPHA_RANGE.1)
+    }
+
     /// Probability of sampling the specular lobe.
     #[inline]
     pub fn specular_probability(&self) -> f32 {
@@ -69,7 +79,7 @@ impl Material {
             }
             BrdfKind::Ggx => {
                 let h = (wi + wo).normalize();
-                let a = self.roughness.max(1e-4);
+                let a = self.ggx_alpha();
                 let d = ggx_d(n.dot(h), a);
                 let g = g1(n, wi, a) * g1(n, wo, a);
                 let f = self.specular
@@ -88,7 +98,7 @@ impl Material {
         match self.brdf {
             BrdfKind::Phong => to_world(reflect(wo, n), phong_lobe(v, self.shininess)),
             BrdfKind::Ggx => {
-                let h = to_world(n, ggx_normal(v, self.roughness.max(1e-4)));
+                let h = to_world(n, ggx_normal(v, self.ggx_alpha()));
                 reflect(wo, h)
             }
         }
@@ -116,7 +126,7 @@ impl Material {
                 if hw <= 0.0 {
                     0.0
                 } else {
-                    ggx_d(n.dot(h), self.roughness.max(1e-4)) * n.dot(h) / (4.0 * hw)
+                    ggx_d(n.dot(h), self.ggx_alpha()) * n.dot(h) / (4.0 * hw)
                 }
             }
         };
@@ -236,6 +246,36 @@ mod tests {
             }
             let albedo = sum / count as f64;
             assert!(albedo > lo && albedo < hi, "{albedo}");
+        }
+    }
+
+    #[test]
+    fn extreme_roughness_gives_finite_values() {
+        let n = Vec3::Z;
+        let mut rng = Pcg32::new(9, 9);
+        for roughness in [0.0, 1e-30, 1e-4, 0.5, 50.0, 1e10, 1e20, f32::MAX] {
+            let m = Material {
+                specular: Vec3::splat(0.8),
+                diffuse: Vec3::splat(0.1),
+                brdf: BrdfKind::Ggx,
+                roughness,
+                ..Material::default()
+            };
+            for _ in 0..2000 {
+                let wo = uniform_hemisphere(Vec2::new(rng.next_f32(), rng.next_f32()));
+                let wi = m.sample(
+                    n,
+                    wo,
+                    rng.next_f32(),
+                    Vec2::new(rng.next_f32(), rng.next_f32()),
+                );
+                assert!(wi.is_finite(), "roughness {roughness}: sampled {wi}");
+                let (f, p) = (m.eval(n, wo, wi), m.pdf(n, wo, wi));
+                assert!(
+                    f.is_finite() && p.is_finite(),
+                    "roughness {roughness}: f {f} pdf {p}"
+                );
+            }
         }
     }
 }

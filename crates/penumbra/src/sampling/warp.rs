@@ -84,7 +84,10 @@ pub fn ggx_d(cos: f32, alpha: f32) -> f32 {
         return 0.0;
     }
     let a2 = alpha * alpha;
-    let d = cos * cos * (a2 - 1.0) + 1.0;
+    // cos^2 (a2 - 1) + 1 written as sin^2 + cos^2 a2: for tiny alpha, a2 - 1 rounds to -1
+    // and the usual form gives 0 (an infinite D) at cos = 1.
+    let c2 = cos * cos;
+    let d = (1.0 - c2).max(0.0) + c2 * a2;
     a2 / (PI * d * d)
 }
 

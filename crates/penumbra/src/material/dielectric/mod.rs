@@ -209,7 +209,7 @@ impl Material {
     pub fn dielectric_alpha(&self) -> Option<f32> {
         match self.brdf {
             BrdfKind::Ggx if self.roughness >= SMOOTH_ALPHA && self.ior != 1.0 => {
-                Some(self.roughness)
+                Some(self.ggx_alpha())
             }
             _ => None,
         }

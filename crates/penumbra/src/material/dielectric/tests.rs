@@ -288,3 +288,28 @@ fn visible_normals_follow_their_density() {
         }
     }
 }
+
+#[test]
+fn extreme_roughness_gives_finite_values() {
+    let n = Vec3::Z;
+    let mut rng = Pcg32::new(3, 1);
+    for roughness in [1e-3, 50.0, 1e10, 1e20, f32::MAX] {
+        let m = glass(1.5, Some(roughness));
+        for _ in 0..2000 {
+            let wo = uniform_sphere(Vec2::new(rng.next_f32(), rng.next_f32()));
+            let wi = uniform_sphere(Vec2::new(rng.next_f32(), rng.next_f32()));
+            let (f, p) = (m.dielectric_eval(n, wo, wi), m.dielectric_pdf(n, wo, wi));
+            assert!(
+                f.is_finite() && p.is_finite(),
+                "roughness {roughness}: f {f} pdf {p}"
+            );
+            let u = Vec2::new(rng.next_f32(), rng.next_f32());
+            if let Some(s) = m.dielectric_sample(n, wo, rng.next_f32(), u) {
+                assert!(
+                    s.wi.is_finite() && s.weight.is_finite() && s.pdf.is_finite(),
+                    "roughness {roughness}: {s:?}"
+                );
+            }
+        }
+    }
+}
