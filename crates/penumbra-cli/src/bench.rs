@@ -35,6 +35,11 @@ pub struct BenchArgs {
     /// Print one JSON array on stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// Memory the mesh, structures and rays may take (as for `render`); larger runs are
+    /// refused before any work.
+    #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
+          value_parser = crate::limits::parse_size)]
+    max_memory: u64,
 }
 
 struct Row {
@@ -73,6 +78,10 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
             .map(parse_accel)
             .collect::<Result<_, _>>()?
     };
+    // A mesh file is as large as it is; the procedural mesh and the rays are what the flags
+    // ask for, and are checked before anything is made.
+    let asked_triangles = if args.mesh.is_some() { 0 } else { args.triangles };
+    crate::limits::check_bench(asked_triangles, args.rays as u64, args.max_memory)?;
     let (mesh, name) = match &args.mesh {
         Some(p) => (load_mesh(p)?, p.display().to_string()),
         None => (

@@ -73,28 +73,60 @@ pub fn human(bytes: u64) -> String {
     }
 }
 
-/// Refuses an image whose buffers would take more than `max` bytes, naming the size and the
-/// flag that allows more.
-pub fn check_image(width: u32, height: u32, checkpointing: bool, max: u64) -> Result<(), Failure> {
-    let need = image_bytes(width, height, checkpointing);
+/// Refuses work that needs more than `max` bytes: "{what} needs about N{why}, more than the M
+/// allowed: pass --max-memory ...{smaller}".
+fn check_bytes(need: u64, max: u64, what: &str, why: &str, smaller: &str) -> Result<(), Failure> {
     if need <= max {
         return Ok(());
     }
     // Round the suggestion up to a whole GiB.
     let suggest = need.div_ceil(1 << 30);
     Err(Failure::input(format!(
-        "a {width}x{height} image needs about {} for its render buffers ({} bytes per pixel), \
-         more than the {} allowed: pass --max-memory {suggest}G to allow it (if the machine \
-         has that much memory), or render a smaller size",
+        "{what} needs about {}{why}, more than the {} allowed: pass --max-memory {suggest}G to \
+         allow it (if the machine has that much memory), or {smaller}",
         human(need),
-        RENDER_BYTES_PER_PIXEL
-            + if checkpointing {
-                CHECKPOINT_BYTES_PER_PIXEL
-            } else {
-                0
-            },
         human(max)
     )))
+}
+
+/// Refuses an image whose buffers would take more than `max` bytes, naming the size and the
+/// flag that allows more.
+pub fn check_image(width: u32, height: u32, checkpointing: bool, max: u64) -> Result<(), Failure> {
+    let per_pixel = RENDER_BYTES_PER_PIXEL
+        + if checkpointing {
+            CHECKPOINT_BYTES_PER_PIXEL
+        } else {
+            0
+        };
+    check_bytes(
+        image_bytes(width, height, checkpointing),
+        max,
+        &format!("a {width}x{height} image"),
+        &format!(" for its render buffers ({per_pixel} bytes per pixel)"),
+        "render a smaller size",
+    )
+}
+
+/// Bytes per triangle `penumbra bench` may hold at its peak: the mesh (positions and
+/// indices, about 24) and the largest structure built over it (the kd-tree's references and
+/// nodes, up to about 200), rounded up.
+pub const BENCH_BYTES_PER_TRIANGLE: u64 = 256;
+/// Bytes per ray of `penumbra bench`: the primary and the incoherent set (36 each) and one
+/// result array (16), rounded up.
+pub const BENCH_BYTES_PER_RAY: u64 = 96;
+
+/// Refuses a `penumbra bench` whose procedural mesh and rays would take more than `max`.
+pub fn check_bench(triangles: u64, rays: u64, max: u64) -> Result<(), Failure> {
+    let need = triangles
+        .saturating_mul(BENCH_BYTES_PER_TRIANGLE)
+        .saturating_add(rays.saturating_mul(BENCH_BYTES_PER_RAY));
+    check_bytes(
+        need,
+        max,
+        &format!("a benchmark of {triangles} triangles and {rays} rays"),
+        "",
+        "ask for fewer --triangles or --rays",
+    )
 }
 
 #[cfg(test)]
@@ -130,5 +162,11 @@ mod tests {
         );
         assert!(e.message.contains("--max-memory 448G"), "{}", e.message);
         assert_eq!(human(1536), "1.5 KiB");
+        let max = parse_size(DEFAULT_MAX_MEMORY).unwrap();
+        assert!(check_bench(1_000_000, 1_000_000, max).is_ok());
+        let e = check_bench(u64::MAX, 1, max).unwrap_err();
+        assert_eq!(e.code, crate::exit::BAD_INPUT);
+        assert!(e.message.contains("fewer --triangles"), "{}", e.message);
+        assert!(check_bench(1000, 1 << 40, max).is_err());
     }
 }

@@ -96,6 +96,20 @@ fn huge_images_are_refused_before_allocating() {
 }
 
 #[test]
+fn huge_benchmarks_are_refused_before_any_work() {
+    let d = TempDir::new("hostile-bench");
+    for args in [
+        ["bench", "--triangles", "100000000000"],
+        ["bench", "--rays", "99999999999999"],
+    ] {
+        let (err, took) = run(&d.0, &args, 1);
+        assert!(err.contains("more than the 4.0 GiB allowed"), "{err}");
+        assert!(err.contains("fewer --triangles or --rays"), "{err}");
+        assert!(took < Duration::from_secs(20), "{took:?}");
+    }
+}
+
+#[test]
 fn outputs_fail_fast_and_never_replace_inputs() {
     let d = TempDir::new("hostile-outputs");
     // A render that would take minutes: the bad output is reported at once.
