@@ -368,7 +368,8 @@ impl SceneBuilder {
             std::mem::take(&mut self.loose_material),
             "scene triangles".to_string(),
             kind,
-        )];
+        )
+        .of_scene_triangles()];
         meshes.extend(
             self.meshes
                 .into_iter()
@@ -394,12 +395,10 @@ impl SceneBuilder {
                 material: 0,
                 motion,
             });
-            meshes.push(SharedMesh::new(
-                mesh,
-                materials,
-                "moving triangles".into(),
-                kind,
-            ));
+            meshes.push(
+                SharedMesh::new(mesh, materials, "moving triangles".into(), kind)
+                    .of_scene_triangles(),
+            );
         }
         let motions = self
             .motions

@@ -318,8 +318,8 @@ impl Scene {
                 Shape::Ellipsoid(_) => c.ellipsoids += 1,
                 Shape::Mesh { mesh, .. } => {
                     c.instanced_triangles += self.meshes[mesh as usize].mesh.len();
-                    // Mesh 0 holds the loose triangles, placed once; the others are instances.
-                    c.instances += (mesh != 0) as usize;
+                    // The scene file's own triangles are placed once; the others are instances.
+                    c.instances += !self.meshes[mesh as usize].scene_triangles as usize;
                 }
             }
         }

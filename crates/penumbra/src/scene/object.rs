@@ -18,12 +18,21 @@ pub struct SharedMesh {
     pub triangle_material: Vec<u32>,
     /// Name for reports (file name, or "scene triangles").
     pub name: String,
+    /// The scene file's own triangles (`tri` lines, placed once in world space), not a mesh
+    /// that `mesh` lines instance.
+    pub scene_triangles: bool,
     kind: AccelKind,
     accel: OnceLock<MeshAccel>,
     bounds: Aabb,
 }
 
 impl SharedMesh {
+    /// Marks the mesh as the scene file's own triangles (see [`SharedMesh::scene_triangles`]).
+    pub fn of_scene_triangles(mut self) -> Self {
+        self.scene_triangles = true;
+        self
+    }
+
     /// Wraps a mesh; its structure (of `kind`) is built on first use.
     pub fn new(
         mesh: TriangleMesh,
@@ -36,6 +45,7 @@ impl SharedMesh {
             mesh,
             triangle_material,
             name,
+            scene_triangles: false,
             kind,
             accel: OnceLock::new(),
             bounds,

@@ -138,6 +138,21 @@ mod tests {
     }
 
     #[test]
+    fn moving_triangles_are_not_counted_as_instances() {
+        let text = format!(
+            "{HEAD}shutter 0 1\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\ntri 0 1 2\n\
+             pushTransform\nmotionTranslate 1 0 0\ntri 0 1 2\npopTransform\n"
+        );
+        let scene = parse("e.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .builder
+            .build()
+            .unwrap();
+        let c = scene.counts();
+        assert_eq!((c.triangles, c.instances), (2, 0));
+    }
+
+    #[test]
     fn motion_applies_until_the_enclosing_pop() {
         let text = format!(
             "{HEAD}shutter 0 1\npushTransform\nmotionTranslate 1 0 0\nsphere 0 0 0 1\n\
