@@ -80,7 +80,11 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     };
     // A mesh file is as large as it is; the procedural mesh and the rays are what the flags
     // ask for, and are checked before anything is made.
-    let asked_triangles = if args.mesh.is_some() { 0 } else { args.triangles };
+    let asked_triangles = if args.mesh.is_some() {
+        0
+    } else {
+        args.triangles
+    };
     crate::limits::check_bench(asked_triangles, args.rays as u64, args.max_memory)?;
     let (mesh, name) = match &args.mesh {
         Some(p) => (load_mesh(p)?, p.display().to_string()),

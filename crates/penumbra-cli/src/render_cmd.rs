@@ -175,8 +175,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     // The image so far, complete or not (a time limit or an interrupt), in the chosen format.
     output.write_image(&image, format, scene.settings.gamma)?;
     let spp = options.spp(&scene);
-    let done =
-        (stats.samples / (scene.settings.width as u64 * scene.settings.height as u64)) as u32;
+    let done = stop.spp_done;
     if let Some(path) = stop
         .checkpoint
         .as_ref()
@@ -222,7 +221,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             load_seconds,
             stats.rays as f64 * 1e-6,
             per_second(stats.rays),
-            per_second(stop.session_samples),
+            per_second(stats.samples),
             done,
             out_path.display()
         );
@@ -230,12 +229,12 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// How a render ended, where its checkpoint is, if it left one, and the camera samples this
-/// run took (not counting those of a checkpoint it resumed: its rate is over this run's time).
+/// How a render ended, where its checkpoint is, if it left one, and the samples per pixel
+/// done (with those of a checkpoint it resumed).
 struct Ended {
     how: Stop,
     checkpoint: Option<PathBuf>,
-    session_samples: u64,
+    spp_done: u32,
 }
 
 /// Renders pass by pass with the checkpoint, resume, time-limit and interrupt flags: SIGINT
@@ -293,10 +292,7 @@ fn render_progressive(
         checkpoint: args.checkpoint.clone(),
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_every),
     };
-    let resumed_spp = render.samples_done();
     let how = render.run(&limits, progress, Some(&interrupted))?;
-    let pixels = scene.settings.width as u64 * scene.settings.height as u64;
-    let session_samples = pixels * (render.samples_done() - resumed_spp) as u64;
     // Where an unfinished render saves itself: --checkpoint, else the file it resumed from,
     // else beside the image (SIGINT only; a time-limited render without --checkpoint just ends).
     let fallback = args.resume.clone().or_else(|| {
@@ -321,7 +317,7 @@ fn render_progressive(
         Ended {
             how,
             checkpoint,
-            session_samples,
+            spp_done: render.samples_done(),
         },
     ))
 }

@@ -144,6 +144,7 @@ impl<'s> Progressive<'s> {
         cancel: Option<&AtomicBool>,
     ) -> Result<Stop> {
         let start = Instant::now();
+        let samples_before = self.acc.samples;
         let deadline = limits.time_limit.map(|d| start + d);
         let remaining = self.remaining_passes();
         let (w, h) = (self.scene.settings.width, self.scene.settings.height);
@@ -200,7 +201,8 @@ impl<'s> Progressive<'s> {
             Ok(Stop::Complete)
         })?;
         self.stats.seconds += start.elapsed().as_secs_f64();
-        self.stats.samples = w as u64 * h as u64 * self.acc.samples as u64;
+        // This session's samples only, like its rays and seconds.
+        self.stats.samples += w as u64 * h as u64 * (self.acc.samples - samples_before) as u64;
         result
     }
 }
@@ -259,6 +261,7 @@ mod tests {
             threads: Some(1),
             ..opts.clone()
         };
+        let resumed_spp = p.samples_done();
         let mut r = Progressive::resume(&s, &opts2, c, "c").unwrap();
         assert_eq!(
             r.run(&ProgressiveOptions::default(), &|_, _| {}, None)
@@ -266,6 +269,10 @@ mod tests {
             Stop::Complete
         );
         assert_eq!(bits(&r.image()), bits(&want));
+        // The resumed session's statistics count its own samples only.
+        let pixels = (s.settings.width * s.settings.height) as u64;
+        assert_eq!(r.stats().samples, pixels * (40 - resumed_spp) as u64);
+        assert_eq!(p.stats().samples, pixels * resumed_spp as u64);
     }
 
     #[test]
