@@ -10,6 +10,11 @@ thread), checks that the hits agree and prints the throughput ratios.
     python3 -m venv .venv-bench && .venv-bench/bin/pip install -r bench/requirements.txt
     cargo build --release
     .venv-bench/bin/python bench/compare_embree.py [--sizes 100000,1000000] [--rays 1000000]
+
+`--scene FILE.test` takes the triangles of a scene file instead (world-space `vertex`/`tri`
+lines, as `bench/mitsuba_cornell.py --convert-only` writes for Mitsuba's Cornell box), with the
+same two ray sets over its bounds. `--repeat N` runs each measurement N times, alternating the
+two tracers, and reports the best and median rates (this VM's timings vary by 10-20 %).
 """
 import argparse
 import json
@@ -87,6 +92,25 @@ def incoherent_rays(lo, hi, n, seed=1):
     return o.astype(np.float32), d.astype(np.float32)
 
 
+def scene_triangles(path):
+    """Vertices and faces of a `.test` file's `vertex`/`tri` lines (no transforms)."""
+    v, f = [], []
+    for n, line in enumerate(open(path), 1):
+        w = line.split()
+        if not w or w[0].startswith("#"):
+            continue
+        if w[0] == "vertex":
+            v.append([float(x) for x in w[1:4]])
+        elif w[0] == "tri":
+            f.append([int(x) for x in w[1:4]])
+        elif w[0] in ("pushTransform", "translate", "rotate", "scale", "trinormal", "sphere",
+                      "vertexnormal", "mesh", "maxverts", "maxvertnorms"):
+            raise SystemExit(f"{path}:{n}: {w[0]} is not supported here (world-space tri only)")
+    if not f:
+        raise SystemExit(f"{path}: no triangles")
+    return np.array(v, np.float32), np.array(f, np.int32)
+
+
 def penumbra_trace(binary, mesh, o, d, tmp, threads):
     rays = np.zeros((len(o), 8), dtype="<f4")
     rays[:, :3], rays[:, 3:6], rays[:, 7] = o, d, np.inf
@@ -121,24 +145,38 @@ def main():
     ap.add_argument("--sizes", default="100000,1000000")
     ap.add_argument("--rays", type=int, default=1_000_000)
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "penumbra"))
+    ap.add_argument("--scene", help="a .test file's world-space triangles instead of the meshes")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per measurement (best, median)")
     args = ap.parse_args()
     side = int(round(np.sqrt(args.rays)))
     rows = []
+    if args.scene:
+        meshes = [lambda: scene_triangles(args.scene)]
+    else:
+        meshes = [lambda size=int(s): displaced_sphere(int(np.ceil(np.sqrt(size / 12))))
+                  for s in args.sizes.split(",")]
     with tempfile.TemporaryDirectory() as tmp:
-        for size in [int(s) for s in args.sizes.split(",")]:
-            n = int(np.ceil(np.sqrt(size / 12)))
-            v, f = displaced_sphere(n)
+        for make in meshes:
+            v, f = make()
             mesh = os.path.join(tmp, "mesh.ply")
             write_ply(mesh, v, f)
             lo, hi = v.min(0), v.max(0)
             for name, (o, d) in [("primary", primary_rays(lo, hi, side)),
                                  ("incoherent", incoherent_rays(lo, hi, side * side))]:
                 o, d = np.ascontiguousarray(o), np.ascontiguousarray(d)
-                info, hits = penumbra_trace(args.binary, mesh, o, d, tmp, 1)
+                p_rates, e_rates = [], []
+                for _ in range(args.repeat):
+                    info, hits = penumbra_trace(args.binary, mesh, o, d, tmp, 1)
+                    e_build, e_trace, e_prim, e_t = embree_trace(v, f, o, d)
+                    p_rates.append(len(o) / info["trace_s"] * 1e-6)
+                    e_rates.append(len(o) / e_trace * 1e-6)
                 build_info, _ = penumbra_trace(args.binary, mesh, o[:1], d[:1], tmp, os.cpu_count())
-                e_build, e_trace, e_prim, e_t = embree_trace(v, f, o, d)
-                p_rate = len(o) / info["trace_s"] * 1e-6
-                e_rate = len(o) / e_trace * 1e-6
+                p_rate, e_rate = max(p_rates), max(e_rates)
+                if args.repeat > 1:
+                    print(f"{len(f):>8} tris {name:<10} median penumbra {np.median(p_rates):6.2f} "
+                          f"embree {np.median(e_rates):6.2f} Mrays/s, ratio of medians "
+                          f"{np.median(p_rates) / np.median(e_rates):5.2f}; best of {args.repeat}:",
+                          flush=True)
                 same_prim = np.mean(hits["prim"] == e_prim)
                 both = (hits["prim"] >= 0) & (e_prim >= 0)
                 rel = np.abs(hits["t"][both] - e_t[both]) / np.maximum(np.abs(e_t[both]), 1e-30)

@@ -304,3 +304,49 @@ def test_distributed_effect_settings_match_the_scene_format():
         penumbra.SceneBuilder().settings(lens=(0.1, -1.0))
     with pytest.raises(ValueError, match="shutter"):
         penumbra.SceneBuilder().settings(shutter=(1.0, 0.0))
+
+
+def test_roulette_depth_matches_the_scene_format():
+    # `rr_depth` is the `rrdepth` command: the same image from the builder and the text.
+    text = textwrap.dedent(
+        """
+        size 24 16
+        camera 0 1 4 0 0.5 0 0 1 0 45
+        integrator pathtracer
+        nexteventestimation mis
+        russianroulette on
+        rrdepth 3
+        maxdepth 6
+        spp 4
+        quadLight -0.5 2 -0.5 0 0 1 1 0 0 5 5 5
+        ambient 0 0 0
+        diffuse 0.7 0.7 0.7
+        sphere 0 0.5 0 0.5
+        vertex -3 0 -3
+        vertex -3 0 3
+        vertex 3 0 3
+        vertex 3 0 -3
+        tri 0 1 2
+        tri 0 2 3
+        """
+    )
+    want = penumbra.render(penumbra.loads(text), progress=False)
+    assert want.mean() > 0.05  # lit: paths bounce between the floor and the sphere
+
+    def built(rr_depth):
+        b = penumbra.SceneBuilder()
+        b.size(24, 16)
+        b.settings(integrator="pathtracer", nee="mis", russian_roulette=True, rr_depth=rr_depth)
+        b.settings(max_depth=6, spp=4)
+        b.camera(eye=(0, 1, 4), at=(0, 0.5, 0), up=(0, 1, 0), fovy=45)
+        b.quad_light((-0.5, 2, -0.5), (0, 0, 1), (1, 0, 0), (5, 5, 5))
+        m = b.material(ambient=0.0, diffuse=(0.7, 0.7, 0.7))
+        b.sphere((0, 0.5, 0), 0.5, material=m)
+        floor = np.array([[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]], dtype=np.float32)
+        b.mesh(floor, np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32), material=m)
+        return b.build()
+
+    assert bits(penumbra.render(built(3), progress=False)) == bits(want)
+    assert bits(penumbra.render(built(1), progress=False)) != bits(want)
+    with pytest.raises(ValueError, match="rr_depth must be at least 1"):
+        penumbra.SceneBuilder().settings(rr_depth=0)
