@@ -11,6 +11,10 @@ thread), checks that the hits agree and prints the throughput ratios.
     cargo build --release
     .venv-bench/bin/python bench/compare_embree.py [--sizes 100000,1000000] [--rays 1000000]
 
+Hits agree when the primitive is the same, or another one at the same t (a tie: coplanar
+faces, as the Cornell box's cubes standing on its floor, or a shared edge), and t agrees
+within 1e-4 relative (1e-6 of the scene's size for hits next to the origin).
+
 `--scene FILE.test` takes the triangles of a scene file instead (world-space `vertex`/`tri`
 lines, as `bench/mitsuba_cornell.py --convert-only` writes for Mitsuba's Cornell box), with the
 same two ray sets over its bounds. `--repeat N` runs each measurement N times, alternating the
@@ -177,14 +181,25 @@ def main():
                           f"embree {np.median(e_rates):6.2f} Mrays/s, ratio of medians "
                           f"{np.median(p_rates) / np.median(e_rates):5.2f}; best of {args.repeat}:",
                           flush=True)
-                same_prim = np.mean(hits["prim"] == e_prim)
+                same = hits["prim"] == e_prim
                 both = (hits["prim"] >= 0) & (e_prim >= 0)
-                rel = np.abs(hits["t"][both] - e_t[both]) / np.maximum(np.abs(e_t[both]), 1e-30)
-                t_ok = np.mean(rel <= 1e-4) if both.any() else 1.0
-                rows.append((len(f), name, p_rate, e_rate, build_info["build_s"], e_build, same_prim, t_ok))
+                # t agrees within 1e-4 relative, or within 1e-6 of the scene's size for hits
+                # next to the origin (there both tests' rounding of the vertices, about an ulp
+                # of the coordinates, is more than 1e-4 of t).
+                dt = np.abs(hits["t"] - e_t)
+                close = (dt <= 1e-4 * np.abs(e_t)) | (dt <= 1e-6 * float((hi - lo).max()))
+                t_ok = np.mean(close[both]) if both.any() else 1.0
+                # A different triangle at the same t is a tie (coplanar faces, a shared edge):
+                # either answer is right.
+                ties = np.mean(~same & both & close)
+                same_prim = np.mean(same)
+                rows.append((len(f), name, p_rate, e_rate, build_info["build_s"], e_build,
+                             same_prim + ties, t_ok))
+                tie_note = f" (+{100 * ties:.4f}% ties)" if ties > 0 else ""
                 print(f"{len(f):>8} tris {name:<10} penumbra {p_rate:6.2f} Mrays/s  embree {e_rate:6.2f} Mrays/s  "
                       f"ratio {p_rate / e_rate:5.2f}  | build penumbra {build_info['build_s']:.3f} s  "
-                      f"embree {e_build:.3f} s  | same prim {100 * same_prim:.4f}%  t within 1e-4 {100 * t_ok:.4f}%",
+                      f"embree {e_build:.3f} s  | same prim {100 * same_prim:.4f}%{tie_note}  "
+                      f"t within 1e-4 {100 * t_ok:.4f}%",
                       flush=True)
     ok = all(r[6] >= 0.9999 and r[7] >= 0.9999 for r in rows)
     print("hits agree" if ok else "HITS DISAGREE")
