@@ -80,17 +80,21 @@ impl<T: Copy> Stack<T> {
         Some(unsafe { self.slots[self.len].assume_init() })
     }
 
+    /// Slot `i`, which must be below `len` (checked in debug builds: the only caller, the
+    /// insertion sort of a pushed run, keeps its indices below `len` by construction).
     #[inline(always)]
     fn get(&self, i: usize) -> T {
-        assert!(i < self.len);
-        // SAFETY: slots below `len` are initialised.
-        unsafe { self.slots[i].assume_init() }
+        debug_assert!(i < self.len);
+        // SAFETY: `i < len <= STACK` (see above), and slots below `len` are initialised.
+        unsafe { self.slots.get_unchecked(i).assume_init() }
     }
 
+    /// Overwrites slot `i`, which must be below `len` (as for [`Stack::get`]).
     #[inline(always)]
     fn set(&mut self, i: usize, v: T) {
-        assert!(i < self.len);
-        self.slots[i].write(v);
+        debug_assert!(i < self.len);
+        // SAFETY: `i < len <= STACK`.
+        unsafe { self.slots.get_unchecked_mut(i).write(v) };
     }
 }
 
@@ -147,6 +151,25 @@ pub unsafe fn closest_impl<K: NodeKernel>(
                     word = ChildWord(node.child[first]);
                     continue;
                 }
+                let second = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    // Two (the most common case after one): visit the nearer, push the other.
+                    // On a tie the second goes first, as the sort below would order them.
+                    let (near, far) = if dist[first] < dist[second] {
+                        (first, second)
+                    } else {
+                        (second, first)
+                    };
+                    prefetch(nodes, node.child[far]);
+                    stack.push(Entry {
+                        word: node.child[far],
+                        dist: dist[far],
+                    });
+                    word = ChildWord(node.child[near]);
+                    continue;
+                }
+                mask |= 1 << second;
                 // Push every hit child, keeping the pushed run sorted by decreasing distance
                 // (insertion sort: at most eight), so the nearest ends on top.
                 let base = stack.len;
