@@ -1,5 +1,6 @@
 use crate::{print_warnings, Failure};
 use penumbra::format::test_scene::{self, ParseOptions};
+use penumbra::scene::IntegratorKind;
 use std::path::Path;
 
 /// `penumbra info SCENE`: counts, bounds and settings.
@@ -20,12 +21,33 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
     );
     println!("output      {}", st.output);
     println!("integrator  {}", st.integrator.name());
+    match st.integrator {
+        IntegratorKind::PathTracer => {
+            let roulette = if st.russian_roulette {
+                format!("on from bounce {}", st.rr_depth)
+            } else {
+                "off".to_string()
+            };
+            println!(
+                "pathtracer  nexteventestimation {}, importancesampling {}, russianroulette {roulette}",
+                st.nee.name(),
+                st.importance_sampling.name()
+            );
+        }
+        IntegratorKind::Direct => println!(
+            "direct      lightsamples {}, lightstratify {}",
+            st.light_samples,
+            if st.light_stratify { "on" } else { "off" }
+        ),
+        IntegratorKind::Raytracer | IntegratorKind::AnalyticDirect => {}
+    }
     println!("maxdepth    {}", st.max_depth);
     println!("spp         {}", st.spp);
     println!(
-        "sampling    {} sampler, {:?} filter",
+        "sampling    {} sampler, {} filter of radius {}",
         st.sampler.name(),
-        st.filter
+        st.filter.name(),
+        st.filter.radius()
     );
     if let Some(lens) = st.lens {
         println!(

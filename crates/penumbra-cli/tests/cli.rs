@@ -270,6 +270,22 @@ fn info_lists_counts_bounds_and_settings() {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
     assert!(d.entries() == ["s.test"], "info writes nothing");
+    // The integrator's own settings, with the names of the scene commands.
+    let traced = d.file(
+        "p.test",
+        format!(
+            "{GOOD}integrator pathtracer\nnexteventestimation mis\nimportancesampling cosine\n\
+             russianroulette on\nrrdepth 4\nfilter gaussian\n"
+        ),
+    );
+    let o = run(bin().arg("info").arg(&traced), &d.0);
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "pathtracer  nexteventestimation mis, importancesampling cosine, russianroulette on from bounce 4",
+        "sampling    stratified sampler, gaussian filter of radius 1.5",
+    ] {
+        assert!(out.contains(want), "missing {want:?} in\n{out}");
+    }
 }
 
 fn ray_bytes(rays: &[[f32; 8]]) -> Vec<u8> {

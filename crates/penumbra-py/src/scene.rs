@@ -429,24 +429,13 @@ impl NativeBuilder {
                 s.gamma = g;
             }
             "integrator" => {
-                let kinds = [
-                    IntegratorKind::Raytracer,
-                    IntegratorKind::AnalyticDirect,
-                    IntegratorKind::Direct,
-                    IntegratorKind::PathTracer,
-                ];
-                let table: Vec<(&str, IntegratorKind)> =
-                    kinds.iter().map(|k| (k.name(), *k)).collect();
+                let table = IntegratorKind::ALL.map(|k| (k.name(), k));
                 s.integrator = keyword("integrator", &value.extract::<String>()?, &table)?;
             }
             "light_samples" => s.light_samples = value.extract::<u32>()?.max(1),
             "light_stratify" => s.light_stratify = value.extract()?,
             "nee" => {
-                let table = [
-                    ("off", NextEventEstimation::Off),
-                    ("on", NextEventEstimation::On),
-                    ("mis", NextEventEstimation::Mis),
-                ];
+                let table = NextEventEstimation::ALL.map(|k| (k.name(), k));
                 s.nee = keyword("nee", &value.extract::<String>()?, &table)?;
             }
             "russian_roulette" => s.russian_roulette = value.extract()?,
@@ -458,11 +447,7 @@ impl NativeBuilder {
                 s.rr_depth = n;
             }
             "importance_sampling" => {
-                let table = [
-                    ("hemisphere", ImportanceSampling::Hemisphere),
-                    ("cosine", ImportanceSampling::Cosine),
-                    ("brdf", ImportanceSampling::Brdf),
-                ];
+                let table = ImportanceSampling::ALL.map(|k| (k.name(), k));
                 s.importance_sampling =
                     keyword("importance_sampling", &value.extract::<String>()?, &table)?;
             }

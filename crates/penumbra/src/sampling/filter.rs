@@ -65,6 +65,16 @@ impl PixelFilter {
         }
     }
 
+    /// The name used in scene files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PixelFilter::Box { .. } => Self::NAMES[0],
+            PixelFilter::Tent { .. } => Self::NAMES[1],
+            PixelFilter::Gaussian { .. } => Self::NAMES[2],
+            PixelFilter::Mitchell { .. } => Self::NAMES[3],
+        }
+    }
+
     /// The same filter with another radius.
     pub fn with_radius(self, r: f32) -> PixelFilter {
         match self {

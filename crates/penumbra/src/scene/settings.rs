@@ -15,6 +15,14 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
+    /// Every kind, in the order of the format's list.
+    pub const ALL: [IntegratorKind; 4] = [
+        IntegratorKind::Raytracer,
+        IntegratorKind::AnalyticDirect,
+        IntegratorKind::Direct,
+        IntegratorKind::PathTracer,
+    ];
+
     /// The name used in scene files.
     pub fn name(self) -> &'static str {
         match self {
@@ -38,6 +46,24 @@ pub enum NextEventEstimation {
     Mis,
 }
 
+impl NextEventEstimation {
+    /// Every mode, in the order of the format's list.
+    pub const ALL: [NextEventEstimation; 3] = [
+        NextEventEstimation::Off,
+        NextEventEstimation::On,
+        NextEventEstimation::Mis,
+    ];
+
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            NextEventEstimation::Off => "off",
+            NextEventEstimation::On => "on",
+            NextEventEstimation::Mis => "mis",
+        }
+    }
+}
+
 /// Direction sampling of the path tracer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ImportanceSampling {
@@ -48,6 +74,24 @@ pub enum ImportanceSampling {
     Cosine,
     /// Proportional to the BRDF.
     Brdf,
+}
+
+impl ImportanceSampling {
+    /// Every mode, in the order of the format's list.
+    pub const ALL: [ImportanceSampling; 3] = [
+        ImportanceSampling::Hemisphere,
+        ImportanceSampling::Cosine,
+        ImportanceSampling::Brdf,
+    ];
+
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ImportanceSampling::Hemisphere => "hemisphere",
+            ImportanceSampling::Cosine => "cosine",
+            ImportanceSampling::Brdf => "brdf",
+        }
+    }
 }
 
 /// Everything a scene file says about how to render it.

@@ -13,14 +13,8 @@ impl ParserState {
         match l.command {
             "integrator" => {
                 l.expect_args("name")?;
-                let kinds = [
-                    IntegratorKind::Raytracer,
-                    IntegratorKind::AnalyticDirect,
-                    IntegratorKind::Direct,
-                    IntegratorKind::PathTracer,
-                ];
-                let names = kinds.map(IntegratorKind::name);
-                self.builder.settings.integrator = kinds[l.keyword(0, &names)?];
+                let names = IntegratorKind::ALL.map(IntegratorKind::name);
+                self.builder.settings.integrator = IntegratorKind::ALL[l.keyword(0, &names)?];
             }
             "lightsamples" => {
                 l.expect_args("n")?;
@@ -43,12 +37,8 @@ impl ParserState {
             }
             "nexteventestimation" => {
                 l.expect_args("off|on|mis")?;
-                let modes = [
-                    NextEventEstimation::Off,
-                    NextEventEstimation::On,
-                    NextEventEstimation::Mis,
-                ];
-                self.builder.settings.nee = modes[l.keyword(0, &["off", "on", "mis"])?];
+                let names = NextEventEstimation::ALL.map(NextEventEstimation::name);
+                self.builder.settings.nee = NextEventEstimation::ALL[l.keyword(0, &names)?];
             }
             "russianroulette" => {
                 l.expect_args("on|off")?;
@@ -61,13 +51,9 @@ impl ParserState {
             }
             "importancesampling" => {
                 l.expect_args("hemisphere|cosine|brdf")?;
-                let modes = [
-                    ImportanceSampling::Hemisphere,
-                    ImportanceSampling::Cosine,
-                    ImportanceSampling::Brdf,
-                ];
+                let names = ImportanceSampling::ALL.map(ImportanceSampling::name);
                 self.builder.settings.importance_sampling =
-                    modes[l.keyword(0, &["hemisphere", "cosine", "brdf"])?];
+                    ImportanceSampling::ALL[l.keyword(0, &names)?];
             }
             "gamma" => {
                 l.expect_args("g")?;
