@@ -13,6 +13,7 @@ pub mod error;
 pub mod film;
 pub mod format;
 pub mod geometry;
+mod huge_pages;
 pub mod integrator;
 pub mod light;
 pub mod material;

@@ -129,6 +129,7 @@ impl MeshBvh {
             (first, packets.len() as u32 - first)
         });
         packets.shrink_to_fit();
+        let packets = crate::huge_pages::advise_huge_pages(packets);
         MeshBvh { bvh, packets }
     }
 

@@ -95,7 +95,7 @@ impl WideBvh {
         let (mut nodes, root) = collapse::collapse(&bin, emit_leaf);
         nodes.shrink_to_fit();
         WideBvh {
-            nodes,
+            nodes: crate::huge_pages::advise_huge_pages(nodes),
             root: (root != ChildWord::EMPTY).then_some(root),
             bounds: total,
             items: Vec::new(),
