@@ -244,16 +244,21 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
 # ---------------------------------------------------------------- rendering
 
 
-def mitsuba_render(variant, spp, max_depth, seed, rfilter=None, warmup=False, threads=None,
-                   runs=1):
-    """(image float64 (h, w, 3), render seconds) for Mitsuba's Cornell box; with `runs` > 1
-    the render is repeated (same seed) and the fastest time kept."""
+def mitsuba_cornell(variant, max_depth, rfilter, threads):
+    """(the mitsuba module, its loaded Cornell box) with this depth and pixel filter."""
     mi = mitsuba_module(variant, threads)
     d = mi.cornell_box()
     d["integrator"]["max_depth"] = max_depth
     if rfilter:
         d["sensor"]["film"]["rfilter"] = {"type": rfilter}
-    scene = mi.load_dict(d)
+    return mi, mi.load_dict(d)
+
+
+def mitsuba_render(variant, spp, max_depth, seed, rfilter=None, warmup=False, threads=None,
+                   runs=1):
+    """(image float64 (h, w, 3), render seconds) for Mitsuba's Cornell box; with `runs` > 1
+    the render is repeated (same seed) and the fastest time kept."""
+    mi, scene = mitsuba_cornell(variant, max_depth, rfilter, threads)
     # The llvm variants trace all samples of a call as one wavefront: bound its size.
     chunk = spp if variant.startswith("scalar") else min(spp, LLVM_CHUNK_SPP)
     counts = [chunk] * (spp // chunk) + ([spp % chunk] if spp % chunk else [])
@@ -511,12 +516,7 @@ def depth_check(args):
 def mitsuba_timer(variant, spp, max_depth, rfilter, threads):
     """A function that renders the loaded scene once and returns (image, seconds); the scene
     load and (llvm) the JIT compile of a warm-up render are done here, untimed."""
-    mi = mitsuba_module(variant, threads)
-    d = mi.cornell_box()
-    d["integrator"]["max_depth"] = max_depth
-    if rfilter:
-        d["sensor"]["film"]["rfilter"] = {"type": rfilter}
-    scene = mi.load_dict(d)
+    mi, scene = mitsuba_cornell(variant, max_depth, rfilter, threads)
     np.array(mi.render(scene, spp=spp, seed=100000))
 
     def run():

@@ -169,6 +169,18 @@ impl ParserState {
         }
     }
 
+    /// `n` lowered to `max`, with a warning at `line` when it was above.
+    fn capped(&mut self, line: &Line, n: i64, max: i64) -> i64 {
+        if n > max {
+            let command = line.command;
+            self.warn(
+                line,
+                format!("{command} {n} is more than {max}; using {max}"),
+            );
+        }
+        n.min(max)
+    }
+
     fn warn(&mut self, line: &Line, message: String) {
         if self.warnings.len() >= super::MAX_WARNINGS {
             self.suppressed += 1;
@@ -309,13 +321,7 @@ impl ParserState {
             "maxdepth" => {
                 l.expect_args("depth")?;
                 let d = l.integer_at_least(0, -1)?;
-                if d > MAX_DEPTH as i64 {
-                    self.warn(
-                        l,
-                        format!("maxdepth {d} is more than {MAX_DEPTH}; using {MAX_DEPTH}"),
-                    );
-                }
-                self.builder.settings.max_depth = d.min(MAX_DEPTH as i64) as i32;
+                self.builder.settings.max_depth = self.capped(l, d, MAX_DEPTH as i64) as i32;
             }
             "output" => {
                 l.expect_args("filename")?;

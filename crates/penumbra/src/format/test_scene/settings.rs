@@ -19,13 +19,8 @@ impl ParserState {
             "lightsamples" => {
                 l.expect_args("n")?;
                 let n = l.integer_at_least(0, 1)?;
-                if n > MAX_LIGHT_SAMPLES as i64 {
-                    self.warn(
-                        l,
-                        format!("lightsamples {n} is more than {MAX_LIGHT_SAMPLES}; using {MAX_LIGHT_SAMPLES}"),
-                    );
-                }
-                self.builder.settings.light_samples = n.min(MAX_LIGHT_SAMPLES as i64) as u32;
+                self.builder.settings.light_samples =
+                    self.capped(l, n, MAX_LIGHT_SAMPLES as i64) as u32;
             }
             "lightstratify" => {
                 l.expect_args("on|off")?;
