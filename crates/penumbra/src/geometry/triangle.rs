@@ -16,6 +16,9 @@ const _: () = assert!(std::mem::size_of::<Triangle>() == 36);
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRay {
     pub(crate) origin: Vec3,
+    /// The origin's coordinates in shear order (kx, ky, kz): packet tests broadcast these
+    /// once instead of indexing the origin per packet.
+    pub(crate) origin_k: [f32; 3],
     pub(crate) kx: usize,
     pub(crate) ky: usize,
     pub(crate) kz: usize,
@@ -28,16 +31,31 @@ impl TriangleRay {
     /// Precomputes the shear for `ray`.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.dir;
-        let kz = d.abs().max_position();
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
+        let d = ray.dir.to_array();
+        let o = ray.origin.to_array();
+        let [ax, ay, az] = d.map(f32::abs);
+        // The dominant axis, ties to the lower index; written out with plain arrays because
+        // this runs once per ray and glam's indexed access branches per component.
+        let kz = if ay > ax {
+            if az > ay {
+                2
+            } else {
+                1
+            }
+        } else if az > ax {
+            2
+        } else {
+            0
+        };
+        const NEXT: [usize; 3] = [1, 2, 0];
+        let (mut kx, mut ky) = (NEXT[kz], NEXT[NEXT[kz]]);
         // Keep the winding: swap when the dominant component is negative.
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
         TriangleRay {
             origin: ray.origin,
+            origin_k: [o[kx], o[ky], o[kz]],
             kx,
             ky,
             kz,

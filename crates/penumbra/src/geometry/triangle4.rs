@@ -67,8 +67,7 @@ impl Triangle4 {
         t_max: f32,
     ) -> Option<(usize, f32, f32, f32)> {
         let (kx, ky, kz) = (r.kx, r.ky, r.kz);
-        let o = r.origin.to_array();
-        let (ox, oy, oz) = (o[kx], o[ky], o[kz]);
+        let [ox, oy, oz] = r.origin_k;
         let (ax, ay, az) = shear(&self.v[0], (kx, ky, kz), (ox, oy, oz), r);
         let (bx, by, bz) = shear(&self.v[1], (kx, ky, kz), (ox, oy, oz), r);
         let (cx, cy, cz) = shear(&self.v[2], (kx, ky, kz), (ox, oy, oz), r);
@@ -156,8 +155,7 @@ mod sse {
         t_max: f32,
     ) -> Option<(usize, f32, f32, f32)> {
         let (kx, ky, kz) = (r.kx, r.ky, r.kz);
-        let o = r.origin.to_array();
-        let (ox, oy, oz) = (_mm_set1_ps(o[kx]), _mm_set1_ps(o[ky]), _mm_set1_ps(o[kz]));
+        let [ox, oy, oz] = r.origin_k.map(|x| _mm_set1_ps(x));
         let (sx, sy, sz) = (_mm_set1_ps(r.sx), _mm_set1_ps(r.sy), _mm_set1_ps(r.sz));
         // Packets are 16-byte aligned and every lane array is 16 bytes.
         let load = |k: usize, a: usize| _mm_load_ps(p.v[k][a].as_ptr());
@@ -174,11 +172,25 @@ mod sse {
         let mut v = _mm_sub_ps(_mm_mul_ps(ax, cy), _mm_mul_ps(ay, cx));
         let mut w = _mm_sub_ps(_mm_mul_ps(bx, ay), _mm_mul_ps(by, ax));
         let zero = _mm_setzero_ps();
+        // Same signs in all three edge functions, with a zero counting as either sign: a
+        // superset of the lanes the exact test accepts, since the f64 redo below only replaces
+        // zeros. Most packets a ray reaches miss in every lane and stop here, before the
+        // zero check and the division. (NaN lanes may pass; their t is NaN and fails below.)
+        let same_sign = |u: __m128, v: __m128, w: __m128| {
+            _mm_or_ps(
+                _mm_cmpge_ps(_mm_min_ps(_mm_min_ps(u, v), w), zero),
+                _mm_cmple_ps(_mm_max_ps(_mm_max_ps(u, v), w), zero),
+            )
+        };
+        let mut inside = same_sign(u, v, w);
+        if _mm_movemask_ps(inside) == 0 {
+            return None;
+        }
         let on_edge = _mm_or_ps(
             _mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)),
             _mm_cmpeq_ps(w, zero),
         );
-        if _mm_movemask_ps(on_edge) != 0 {
+        if _mm_movemask_ps(_mm_and_ps(inside, on_edge)) != 0 {
             // Rare: redo the edge functions of those lanes in f64 so their signs are exact.
             let arr = |x: __m128| {
                 let mut a = [0.0f32; LANES];
@@ -198,21 +210,11 @@ mod sse {
             u = _mm_loadu_ps(ua.as_ptr());
             v = _mm_loadu_ps(va.as_ptr());
             w = _mm_loadu_ps(wa.as_ptr());
+            inside = same_sign(u, v, w);
         }
-        let nonneg = _mm_and_ps(
-            _mm_and_ps(_mm_cmpge_ps(u, zero), _mm_cmpge_ps(v, zero)),
-            _mm_cmpge_ps(w, zero),
-        );
-        let nonpos = _mm_and_ps(
-            _mm_and_ps(_mm_cmple_ps(u, zero), _mm_cmple_ps(v, zero)),
-            _mm_cmple_ps(w, zero),
-        );
+        // det = 0 only when u = v = w = 0 (they share a sign), and then t is NaN and fails
+        // the range test below, as the scalar version's `det != 0` would reject it.
         let det = _mm_add_ps(_mm_add_ps(u, v), w);
-        let inside = _mm_and_ps(_mm_or_ps(nonneg, nonpos), _mm_cmpneq_ps(det, zero));
-        // Most packets a ray reaches miss in every lane: stop before the division.
-        if _mm_movemask_ps(inside) == 0 {
-            return None;
-        }
         let t_scaled = _mm_add_ps(
             _mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)),
             _mm_mul_ps(w, cz),
@@ -277,6 +279,93 @@ mod tests {
             }
             assert_eq!(packet.intersect(&pre, 0.0, f32::INFINITY), want);
             assert_eq!(packet.intersect_portable(&pre, 0.0, f32::INFINITY), want);
+        }
+    }
+
+    #[test]
+    fn packet_agrees_on_shared_edges_and_vertices() {
+        // A 4x4 grid of unit squares, two triangles each, with rays through vertices, edge
+        // midpoints and cell centres: the edge functions there are exactly zero, which the
+        // SSE kernel resolves after its early exit, so both paths must still agree bit for bit
+        // and no ray may slip through the grid.
+        let mut tris = Vec::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                let (x, y) = (i as f32, j as f32);
+                let p = |dx: f32, dy: f32| Vec3::new(x + dx, y + dy, 0.0);
+                tris.push([p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0)]);
+                tris.push([p(0.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]);
+            }
+        }
+        let tagged: Vec<([Vec3; 3], u32)> = tris
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (*t, i as u32))
+            .collect();
+        let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+        for dir in [
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.25, 0.125, -1.0),
+            Vec3::new(-0.5, 0.0, -1.0),
+        ] {
+            for a in 1..16 {
+                for b in 1..16 {
+                    let target = Vec3::new(a as f32 * 0.25, b as f32 * 0.25, 0.0);
+                    let ray = Ray::new(target - dir * 2.0, dir);
+                    let pre = TriangleRay::new(&ray);
+                    let mut want: Option<(u32, f32, f32, f32)> = None;
+                    for (i, v) in tris.iter().enumerate() {
+                        let hit = (Triangle { p: *v }).intersect(&pre, 0.0, f32::INFINITY);
+                        if let Some((t, u, vv)) = hit {
+                            if want.is_none_or(|w| t < w.1) {
+                                want = Some((i as u32, t, u, vv));
+                            }
+                        }
+                    }
+                    let mut got: Option<(u32, f32, f32, f32)> = None;
+                    for p in &packets {
+                        let t_max = got.map_or(f32::INFINITY, |g| g.1);
+                        if let Some((lane, t, u, v)) = p.intersect(&pre, 0.0, t_max) {
+                            assert_eq!(
+                                Some((lane, t, u, v)),
+                                p.intersect_portable(&pre, 0.0, t_max)
+                            );
+                            got = Some((p.id[lane], t, u, v));
+                        }
+                    }
+                    assert!(want.is_some(), "ray to {target} slipped through the grid");
+                    assert_eq!(got, want, "ray to {target} along {dir}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn packet_redoes_edge_functions_that_round_to_zero() {
+        // The edge B-C passes 1e-14 beside the ray, on the far side of A: in f32 its edge
+        // function rounds to exactly 0 (which alone would count as inside), in f64 it is
+        // negative. Only the neighbour across B-C is hit, by both the scalar test and the
+        // packet (whose redo runs after its early exit).
+        let e = f32::EPSILON; // 2^-23
+        let b = Vec3::new(-(1.0 + e), -1.0, 0.0);
+        let c = Vec3::new(1.0 + 2.0 * e, 1.0 + e, 0.0);
+        let near = [Vec3::new(-1.0, 1.0, 0.0), b, c];
+        let across = [Vec3::new(1.0, -1.0, 0.0), c, b];
+        // Along -z the test's sheared (x, y) are the world (y, x): these are the values above.
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0));
+        let pre = TriangleRay::new(&ray);
+        let scalar = |p: [Vec3; 3]| (Triangle { p }).intersect(&pre, 0.0, f32::INFINITY);
+        assert!(scalar(near).is_none());
+        assert!(scalar(across).is_some());
+        for tris in [
+            vec![(near, 0)],
+            vec![(near, 0), (across, 1)],
+            vec![(across, 1), (near, 0)],
+        ] {
+            let packet = Triangle4::pack(&tris);
+            let got = packet.intersect(&pre, 0.0, f32::INFINITY);
+            assert_eq!(got, packet.intersect_portable(&pre, 0.0, f32::INFINITY));
+            assert_eq!(got.map(|g| packet.id[g.0]), (tris.len() == 2).then_some(1));
         }
     }
 

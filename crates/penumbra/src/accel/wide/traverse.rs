@@ -46,21 +46,29 @@ struct Entry {
     dist: f32,
 }
 
-/// A fixed-capacity stack that is not zeroed on creation: clearing kilobytes per ray would
-/// cost more than a typical traversal. Only slots below `len` are ever read.
-struct Stack<T: Copy> {
-    slots: [std::mem::MaybeUninit<T>; STACK],
+/// Stack memory: not zeroed on creation, since clearing kilobytes per ray would cost more
+/// than a typical traversal. Only slots below the stack's `len` are ever read.
+type Slots<T> = [std::mem::MaybeUninit<T>; STACK];
+
+/// Uninitialised slots for a [`Stack`].
+#[inline(always)]
+fn slots<T>() -> Slots<T> {
+    // SAFETY: an array of `MaybeUninit` needs no initialisation (the pattern documented for
+    // `MaybeUninit` arrays); an array-repeat expression would be zeroed by memset.
+    unsafe { std::mem::MaybeUninit::<Slots<T>>::uninit().assume_init() }
+}
+
+/// A fixed-capacity stack over borrowed [`Slots`]. The slots live in their own local so that
+/// `len` is not part of a dynamically indexed array's memory: LLVM then keeps it in a
+/// register instead of storing and reloading it at every push and pop.
+struct Stack<'a, T: Copy> {
+    slots: &'a mut Slots<T>,
     len: usize,
 }
 
-impl<T: Copy> Stack<T> {
+impl<'a, T: Copy> Stack<'a, T> {
     #[inline(always)]
-    fn new() -> Self {
-        // SAFETY: an array of `MaybeUninit` needs no initialisation (the pattern documented
-        // for `MaybeUninit` arrays); an array-repeat expression would be zeroed by memset.
-        let slots = unsafe {
-            std::mem::MaybeUninit::<[std::mem::MaybeUninit<T>; STACK]>::uninit().assume_init()
-        };
+    fn new(slots: &'a mut Slots<T>) -> Self {
         Stack { slots, len: 0 }
     }
 
@@ -135,7 +143,8 @@ pub unsafe fn closest_impl<K: NodeKernel>(
     }
     let r = K::prepare(&BoxRay::new(ray));
     let mut t_max = ray.t_max;
-    let mut stack: Stack<Entry> = Stack::new();
+    let mut slots = slots();
+    let mut stack: Stack<Entry> = Stack::new(&mut slots);
     let mut word = root;
     loop {
         if word.is_leaf() {
@@ -227,7 +236,8 @@ pub unsafe fn any_impl<K: NodeKernel>(
     }
     let r = K::prepare(&BoxRay::new(ray));
     let t_max = ray.t_max;
-    let mut stack: Stack<u32> = Stack::new();
+    let mut slots = slots();
+    let mut stack: Stack<u32> = Stack::new(&mut slots);
     let mut word = root;
     loop {
         if word.is_leaf() {
