@@ -93,6 +93,21 @@ impl RaySource<'_> {
     }
 }
 
+/// The rays of work chunk `c` (`len` rays from `c * CHUNK`) that can be traced, and each
+/// one's position in the chunk: a batch for the accelerator's batch queries, which interleave
+/// incoherent rays.
+fn chunk_rays(src: &RaySource<'_>, c: usize, len: usize) -> (Vec<Ray>, Vec<usize>) {
+    let mut rays = Vec::with_capacity(len);
+    let mut index = Vec::with_capacity(len);
+    for k in 0..len {
+        if let Some(r) = src.ray(c * CHUNK + k) {
+            rays.push(r);
+            index.push(k);
+        }
+    }
+    (rays, index)
+}
+
 impl TriangleMesh {
     /// Reads the four ray arguments, checks them and runs `f` on the rays with the GIL released.
     fn with_rays<T: Send>(
@@ -239,18 +254,17 @@ impl TriangleMesh {
                     .zip(normal.par_chunks_mut(3 * CHUNK))
                     .enumerate()
                     .for_each(|(c, (((t, prim), uv), normal))| {
-                        for k in 0..t.len() {
-                            let i = c * CHUNK + k;
-                            let Some(ray) = src.ray(i) else { continue };
-                            if let Some(h) = self.accel.intersect(&self.mesh, &ray) {
-                                t[k] = h.t;
-                                prim[k] = h.prim as i32;
-                                uv[2 * k] = h.u;
-                                uv[2 * k + 1] = h.v;
-                                let ng = self.mesh.triangle(h.prim).normal().normalize_or_zero();
-                                normal[3 * k..3 * k + 3].copy_from_slice(&ng.to_array());
-                            }
-                        }
+                        let (rays, index) = chunk_rays(&src, c, t.len());
+                        self.accel.intersect_batch(&self.mesh, &rays, &mut |j, h| {
+                            let Some(h) = h else { return };
+                            let k = index[j];
+                            t[k] = h.t;
+                            prim[k] = h.prim as i32;
+                            uv[2 * k] = h.u;
+                            uv[2 * k + 1] = h.v;
+                            let ng = self.mesh.triangle(h.prim).normal().normalize_or_zero();
+                            normal[3 * k..3 * k + 3].copy_from_slice(&ng.to_array());
+                        });
                     });
                 (t, prim, uv, normal)
             })?;
@@ -286,11 +300,9 @@ impl TriangleMesh {
         let out = self.with_rays(py, origins, directions, tmin, tmax, |src, n| {
             let mut out = vec![false; n];
             out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
-                for (k, o) in o.iter_mut().enumerate() {
-                    if let Some(ray) = src.ray(c * CHUNK + k) {
-                        *o = self.accel.occluded(&self.mesh, &ray);
-                    }
-                }
+                let (rays, index) = chunk_rays(&src, c, o.len());
+                self.accel
+                    .occluded_batch(&self.mesh, &rays, &mut |j, b| o[index[j]] = b);
             });
             out
         })?;

@@ -101,9 +101,7 @@ pub fn intersect_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: 
     out.par_chunks_mut(CHUNK)
         .zip(rays.par_chunks(CHUNK))
         .for_each(|(o, r)| {
-            for (o, r) in o.iter_mut().zip(r) {
-                *o = HitRecord::from_hit(accel.intersect(mesh, r));
-            }
+            accel.intersect_batch(mesh, r, &mut |i, h| o[i] = HitRecord::from_hit(h));
         });
 }
 
@@ -112,9 +110,7 @@ pub fn occluded_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: &
     out.par_chunks_mut(CHUNK)
         .zip(rays.par_chunks(CHUNK))
         .for_each(|(o, r)| {
-            for (o, r) in o.iter_mut().zip(r) {
-                *o = accel.occluded(mesh, r);
-            }
+            accel.occluded_batch(mesh, r, &mut |i, b| o[i] = b);
         });
 }
 

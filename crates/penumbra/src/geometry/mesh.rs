@@ -2,7 +2,7 @@
 
 use super::triangle4::{Triangle4, LANES};
 use super::{Hit, Triangle, TriangleRay};
-use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
+use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh, IN_FLIGHT};
 use crate::math::{Aabb, Ray, Vec3};
 
 /// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals.
@@ -74,6 +74,13 @@ impl TriangleMesh {
 }
 
 /// Leaf settings: up to 8 triangles (two packets); SAH costs leaves by packets.
+/// Trees smaller than this stay in a core's caches (two 2 MiB L2s' worth), so interleaving
+/// rays gains nothing there.
+const INTERLEAVE_MIN_BYTES: usize = 4 << 20;
+
+/// Neighbouring rays within 2 degrees of each other count as coherent.
+const COHERENT_COS: f32 = 0.999_39;
+
 const MESH_BUILD: BuildConfig = BuildConfig {
     max_leaf: 8,
     block: LANES,
@@ -143,17 +150,100 @@ impl MeshBvh {
         self.bvh.memory_bytes() + self.packets.capacity() * std::mem::size_of::<Triangle4>()
     }
 
-    /// Nearest hit: `prim` is the triangle's index in the mesh.
-    #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let mut leaf = PacketLeaf {
+    /// The leaf state of a query of `ray`.
+    #[inline(always)]
+    fn packet_leaf(&self, ray: &Ray) -> PacketLeaf<'_> {
+        PacketLeaf {
             packets: &self.packets,
             pre: TriangleRay::new(ray),
             t_min: ray.t_min,
             best: None,
-        };
+        }
+    }
+
+    /// Nearest hit: `prim` is the triangle's index in the mesh.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        let mut leaf = self.packet_leaf(ray);
         self.bvh.closest_leaves(ray, &mut leaf);
         leaf.best
+    }
+
+    /// Nearest hits of many rays, `out(i, hit)` called once per ray in no particular order;
+    /// each hit is exactly that of [`MeshBvh::intersect`]. Incoherent rays through a tree
+    /// larger than the caches are interleaved to hide memory latency (see
+    /// [`MeshBvh::interleaves`]); other batches are traced one ray after another.
+    #[inline]
+    pub fn intersect_batch(&self, rays: &[Ray], out: &mut impl FnMut(usize, Option<Hit>)) {
+        self.intersect_rays(rays, self.interleaves(rays), out);
+    }
+
+    /// [`MeshBvh::intersect_batch`] always interleaving, whatever the rays and tree size.
+    pub fn intersect_interleaved(&self, rays: &[Ray], out: &mut impl FnMut(usize, Option<Hit>)) {
+        self.intersect_rays(rays, true, out);
+    }
+
+    #[inline]
+    fn intersect_rays(
+        &self,
+        rays: &[Ray],
+        interleave: bool,
+        out: &mut impl FnMut(usize, Option<Hit>),
+    ) {
+        self.bvh.closest_leaves_batch(
+            rays,
+            interleave,
+            &mut |i| self.packet_leaf(&rays[i]),
+            &mut |i, leaf: &PacketLeaf| out(i, leaf.best),
+            &|leaf: &PacketLeaf, first, count| leaf.prefetch(first, count),
+        );
+    }
+
+    /// Occlusion of many rays, `out(i, blocked)` once per ray in no particular order; the
+    /// same answers as [`MeshBvh::occluded`], interleaved where [`MeshBvh::interleaves`] says.
+    #[inline]
+    pub fn occluded_batch(&self, rays: &[Ray], out: &mut impl FnMut(usize, bool)) {
+        self.occluded_rays(rays, self.interleaves(rays), out);
+    }
+
+    /// [`MeshBvh::occluded_batch`] always interleaving.
+    pub fn occluded_interleaved(&self, rays: &[Ray], out: &mut impl FnMut(usize, bool)) {
+        self.occluded_rays(rays, true, out);
+    }
+
+    #[inline]
+    fn occluded_rays(&self, rays: &[Ray], interleave: bool, out: &mut impl FnMut(usize, bool)) {
+        self.bvh.any_leaves_batch(
+            rays,
+            interleave,
+            &mut |i| self.packet_leaf(&rays[i]),
+            &mut |i, blocked, _: &PacketLeaf| out(i, blocked),
+            &|leaf: &PacketLeaf, first, count| leaf.prefetch(first, count),
+        );
+    }
+
+    /// Whether [`MeshBvh::intersect_batch`] interleaves `rays`. Interleaving pays where
+    /// traversal waits on memory: a tree larger than a core's caches, and rays that do not
+    /// share a path through it. Coherent rays (neighbours in the batch nearly parallel and
+    /// close together, as a camera's are) find their nodes in cache already, and for them the
+    /// bookkeeping of switching rays costs more than it hides (measured in
+    /// docs/benchmarks.md: 10k triangles, incoherent: -5 %; 1M, primary: -26 %; 1M,
+    /// incoherent: +64 %).
+    pub fn interleaves(&self, rays: &[Ray]) -> bool {
+        if self.memory_bytes() < INTERLEAVE_MIN_BYTES || rays.len() < 2 * IN_FLIGHT {
+            return false;
+        }
+        let near = self.bounds().diagonal().length() * 0.01;
+        let pairs = (rays.len() - 1).min(64);
+        let step = (rays.len() - 1) / pairs;
+        let coherent = (0..pairs)
+            .filter(|k| {
+                let (a, b) = (&rays[k * step], &rays[k * step + 1]);
+                let cos = a.dir.dot(b.dir) / (a.dir.length() * b.dir.length());
+                cos >= COHERENT_COS && a.origin.distance(b.origin) <= near
+            })
+            .count();
+        2 * coherent <= pairs
     }
 
     /// True when anything blocks the ray within its range.
@@ -165,12 +255,7 @@ impl MeshBvh {
     /// Some triangle that blocks the ray within its range (the first found, not the nearest).
     #[inline]
     pub fn occluder(&self, ray: &Ray) -> Option<u32> {
-        let mut leaf = PacketLeaf {
-            packets: &self.packets,
-            pre: TriangleRay::new(ray),
-            t_min: ray.t_min,
-            best: None,
-        };
+        let mut leaf = self.packet_leaf(ray);
         self.bvh.any_leaves(ray, &mut leaf);
         leaf.best.map(|h| h.prim)
     }
@@ -183,6 +268,30 @@ struct PacketLeaf<'a> {
     pre: TriangleRay,
     t_min: f32,
     best: Option<Hit>,
+}
+
+impl PacketLeaf<'_> {
+    /// Starts loading the packets `first..first + count` (a hint; no effect off x86-64).
+    #[inline(always)]
+    fn prefetch(&self, first: u32, count: u32) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(ps) = self.packets.get(first as usize..(first + count) as usize) {
+            for p in ps {
+                let a = p as *const Triangle4 as *const i8;
+                // SAFETY: prefetching has no architectural effect; the address is of a live
+                // packet (160 bytes: lines at 0, 64 and 128 cover it when 16-byte aligned).
+                unsafe {
+                    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                    _mm_prefetch::<_MM_HINT_T0>(a);
+                    _mm_prefetch::<_MM_HINT_T0>(a.add(64));
+                    _mm_prefetch::<_MM_HINT_T0>(a.add(128));
+                    _mm_prefetch::<_MM_HINT_T0>(a.add(159));
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (first, count);
+    }
 }
 
 impl ClosestLeaf for PacketLeaf<'_> {
@@ -274,6 +383,95 @@ mod tests {
                     assert!(g.prim == w.1 || tie == Some(w.0));
                 }
                 assert_eq!(bvh.occluded(&ray), want.is_some());
+            }
+        }
+    }
+
+    /// Random rays over `mesh`'s region, some limited in range, some starting late.
+    fn random_rays(rng: &mut Pcg32, n: usize) -> Vec<Ray> {
+        (0..n)
+            .map(|k| {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 12.0 - 1.0;
+                let d = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5;
+                Ray {
+                    t_min: if k % 5 == 0 { 0.5 } else { 0.0 },
+                    t_max: if k % 4 == 0 { 2.0 } else { f32::INFINITY },
+                    ..Ray::new(o, d)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn interleaved_batches_give_each_ray_its_own_hit() {
+        let mut rng = Pcg32::new(4, 7);
+        for n in [0usize, 1, 33, 5000] {
+            let mesh = soup(n, &mut rng);
+            let bvh = MeshBvh::build(&mesh);
+            // Batch sizes around the number of rays in flight, where lanes start and retire.
+            for count in [
+                0,
+                1,
+                IN_FLIGHT - 1,
+                IN_FLIGHT,
+                IN_FLIGHT + 1,
+                3 * IN_FLIGHT + 5,
+                2000,
+            ] {
+                let rays = random_rays(&mut rng, count);
+                let mut got = vec![None; count];
+                let mut seen = vec![0u32; count];
+                bvh.intersect_interleaved(&rays, &mut |i, h| {
+                    got[i] = h;
+                    seen[i] += 1;
+                });
+                assert!(seen.iter().all(|&c| c == 1), "every ray answered once");
+                for (k, r) in rays.iter().enumerate() {
+                    // Bit for bit: the same walk, only interleaved.
+                    assert_eq!(got[k], bvh.intersect(r), "n={n} count={count} ray {k}");
+                }
+                let mut blocked = vec![None; count];
+                bvh.occluded_interleaved(&rays, &mut |i, b| {
+                    assert!(blocked[i].replace(b).is_none(), "ray {i} answered twice");
+                });
+                for (k, r) in rays.iter().enumerate() {
+                    assert_eq!(
+                        blocked[k],
+                        Some(bvh.occluded(r)),
+                        "n={n} count={count} ray {k}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn batches_interleave_only_incoherent_rays_through_large_trees() {
+        let mut rng = Pcg32::new(6, 1);
+        let small = MeshBvh::build(&soup(1000, &mut rng));
+        let large = MeshBvh::build(&soup(120_000, &mut rng));
+        assert!(large.memory_bytes() >= INTERLEAVE_MIN_BYTES);
+        let incoherent = random_rays(&mut rng, 4096);
+        // A camera's rays: one origin, neighbours a fraction of a degree apart.
+        let camera: Vec<Ray> = (0..4096)
+            .map(|k| {
+                let (x, y) = ((k % 64) as f32 / 64.0, (k / 64) as f32 / 64.0);
+                Ray::new(Vec3::new(5.0, 5.0, -20.0), Vec3::new(x - 0.5, y - 0.5, 1.0))
+            })
+            .collect();
+        assert!(large.interleaves(&incoherent));
+        assert!(!large.interleaves(&camera));
+        assert!(!small.interleaves(&incoherent));
+        assert!(!large.interleaves(&incoherent[..IN_FLIGHT]));
+        // Whatever the choice, the batch answers as ray-by-ray queries do.
+        for rays in [&incoherent, &camera] {
+            let mut got = vec![None; rays.len()];
+            large.intersect_batch(rays, &mut |i, h| got[i] = h);
+            let mut blocked = vec![false; rays.len()];
+            large.occluded_batch(rays, &mut |i, b| blocked[i] = b);
+            for (k, r) in rays.iter().enumerate() {
+                assert_eq!(got[k], large.intersect(r));
+                assert_eq!(blocked[k], large.occluded(r));
             }
         }
     }

@@ -54,6 +54,43 @@ impl MeshAccel {
         }
     }
 
+    /// Nearest hits of many rays, `out(i, hit)` once per ray in no particular order; the same
+    /// hits as [`MeshAccel::intersect`] ray by ray (the BVH interleaves them to hide memory
+    /// latency).
+    pub fn intersect_batch(
+        &self,
+        mesh: &TriangleMesh,
+        rays: &[Ray],
+        out: &mut impl FnMut(usize, Option<Hit>),
+    ) {
+        match self {
+            MeshAccel::Bvh(b) => b.intersect_batch(rays, out),
+            MeshAccel::Generic(_) => {
+                for (i, r) in rays.iter().enumerate() {
+                    out(i, self.intersect(mesh, r));
+                }
+            }
+        }
+    }
+
+    /// Occlusion of many rays, `out(i, blocked)` once per ray in no particular order; the
+    /// same answers as [`MeshAccel::occluded`] ray by ray.
+    pub fn occluded_batch(
+        &self,
+        mesh: &TriangleMesh,
+        rays: &[Ray],
+        out: &mut impl FnMut(usize, bool),
+    ) {
+        match self {
+            MeshAccel::Bvh(b) => b.occluded_batch(rays, out),
+            MeshAccel::Generic(_) => {
+                for (i, r) in rays.iter().enumerate() {
+                    out(i, self.occluded(mesh, r));
+                }
+            }
+        }
+    }
+
     /// True when anything blocks the ray within its range.
     #[inline]
     pub fn occluded(&self, mesh: &TriangleMesh, ray: &Ray) -> bool {

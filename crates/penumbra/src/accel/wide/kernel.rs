@@ -49,7 +49,12 @@ impl BoxRay {
     #[inline(always)]
     fn planes<'a>(&self, n: &'a WideNode, axis: usize) -> (&'a [f32; WIDTH], &'a [f32; WIDTH]) {
         let p = n.planes();
-        (&p[self.near[axis]], &p[self.far[axis]])
+        let (near, far) = (self.near[axis], self.far[axis]);
+        debug_assert!(near < p.len() && far < p.len());
+        // SAFETY: `new` sets every index to `axis + 3 * bit` (at most 5, and `planes` has six
+        // arrays), and nothing else writes them. Unchecked because a batch of interleaved
+        // rays reloads them at every node, where six bounds checks cost more than the loads.
+        unsafe { (p.get_unchecked(near), p.get_unchecked(far)) }
     }
 }
 

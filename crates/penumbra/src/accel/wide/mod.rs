@@ -5,6 +5,7 @@
 //! ([`crate::geometry::MeshBvh`]), primitive ids for the generic form used over scene objects
 //! ([`WideBvh::closest`], with the same interface as the other accelerators).
 
+mod batch;
 pub mod build;
 mod collapse;
 mod kernel;
@@ -12,6 +13,7 @@ pub mod node;
 pub mod presplit;
 mod traverse;
 
+pub use batch::IN_FLIGHT;
 pub use traverse::{AnyLeaf, ClosestLeaf};
 
 use crate::math::{Aabb, Ray};
@@ -139,6 +141,49 @@ impl WideBvh {
         unsafe { traverse::closest_impl::<Baseline>(&self.nodes, root, ray, leaf) }
     }
 
+    /// [`WideBvh::closest_leaves`] for many rays at once, with `interleave` interleaved to
+    /// hide memory latency (each ray's result is the same as alone): `start(i)` makes ray `i`'s leaf state,
+    /// `finish(i, leaf)` receives it when the ray is done, `prefetch_leaf(leaf, first, count)`
+    /// starts loading a leaf's items.
+    #[inline]
+    pub fn closest_leaves_batch<L: ClosestLeaf>(
+        &self,
+        rays: &[Ray],
+        interleave: bool,
+        start: &mut impl FnMut(usize) -> L,
+        finish: &mut impl FnMut(usize, &L),
+        prefetch_leaf: &impl Fn(&L, u32, u32),
+    ) {
+        let root = self.root.unwrap_or(ChildWord::EMPTY);
+        #[cfg(target_arch = "x86_64")]
+        if avx2_enabled() {
+            // SAFETY: the CPU supports AVX2 (checked at run time just above).
+            return unsafe {
+                closest_batch_avx2(
+                    &self.nodes,
+                    root,
+                    rays,
+                    interleave,
+                    start,
+                    finish,
+                    prefetch_leaf,
+                )
+            };
+        }
+        // SAFETY: the baseline kernel needs only what every CPU of the target has.
+        unsafe {
+            batch::closest_batch_impl::<Baseline, L>(
+                &self.nodes,
+                root,
+                rays,
+                interleave,
+                start,
+                finish,
+                prefetch_leaf,
+            )
+        }
+    }
+
     /// Any-hit traversal over leaves: stops when `leaf(first, count, t_max)` returns true.
     #[inline]
     pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl AnyLeaf) -> bool {
@@ -150,6 +195,47 @@ impl WideBvh {
         }
         // SAFETY: the baseline kernel needs only what every CPU of the target has.
         unsafe { traverse::any_impl::<Baseline>(&self.nodes, root, ray, leaf) }
+    }
+
+    /// [`WideBvh::any_leaves`] for many rays at once, interleaved or not as in
+    /// [`WideBvh::closest_leaves_batch`]: `finish(i, blocked, leaf)` receives ray `i`'s answer.
+    #[inline]
+    pub fn any_leaves_batch<L: AnyLeaf>(
+        &self,
+        rays: &[Ray],
+        interleave: bool,
+        start: &mut impl FnMut(usize) -> L,
+        finish: &mut impl FnMut(usize, bool, &L),
+        prefetch_leaf: &impl Fn(&L, u32, u32),
+    ) {
+        let root = self.root.unwrap_or(ChildWord::EMPTY);
+        #[cfg(target_arch = "x86_64")]
+        if avx2_enabled() {
+            // SAFETY: the CPU supports AVX2 (checked at run time just above).
+            return unsafe {
+                any_batch_avx2(
+                    &self.nodes,
+                    root,
+                    rays,
+                    interleave,
+                    start,
+                    finish,
+                    prefetch_leaf,
+                )
+            };
+        }
+        // SAFETY: the baseline kernel needs only what every CPU of the target has.
+        unsafe {
+            batch::any_batch_impl::<Baseline, L>(
+                &self.nodes,
+                root,
+                rays,
+                interleave,
+                start,
+                finish,
+                prefetch_leaf,
+            )
+        }
     }
 
     /// Generic form: nearest hit, where `test(prim, t_max)` intersects one primitive.
@@ -197,6 +283,28 @@ unsafe fn closest_avx2(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
+unsafe fn closest_batch_avx2<L: ClosestLeaf>(
+    nodes: &[WideNode],
+    root: ChildWord,
+    rays: &[Ray],
+    interleave: bool,
+    start: &mut impl FnMut(usize) -> L,
+    finish: &mut impl FnMut(usize, &L),
+    prefetch_leaf: &impl Fn(&L, u32, u32),
+) {
+    batch::closest_batch_impl::<kernel::Avx2, L>(
+        nodes,
+        root,
+        rays,
+        interleave,
+        start,
+        finish,
+        prefetch_leaf,
+    )
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
 unsafe fn any_avx2(
     nodes: &[WideNode],
     root: ChildWord,
@@ -204,6 +312,28 @@ unsafe fn any_avx2(
     leaf: &mut impl AnyLeaf,
 ) -> bool {
     traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn any_batch_avx2<L: AnyLeaf>(
+    nodes: &[WideNode],
+    root: ChildWord,
+    rays: &[Ray],
+    interleave: bool,
+    start: &mut impl FnMut(usize) -> L,
+    finish: &mut impl FnMut(usize, bool, &L),
+    prefetch_leaf: &impl Fn(&L, u32, u32),
+) {
+    batch::any_batch_impl::<kernel::Avx2, L>(
+        nodes,
+        root,
+        rays,
+        interleave,
+        start,
+        finish,
+        prefetch_leaf,
+    )
 }
 
 #[cfg(test)]

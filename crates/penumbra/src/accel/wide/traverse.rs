@@ -1,7 +1,8 @@
 //! Traversal of the wide BVH: eight slab tests at once, children visited nearest first
 //! (closest hit) or in any order (any hit).
 //!
-//! Generic over the node kernel ([`super::kernel`]): the caller instantiates it inside a
+//! Each walk advances one node or leaf per step, so that [`super::batch`] can interleave
+//! several. Generic over the node kernel ([`super::kernel`]): the caller instantiates it inside a
 //! function compiled for that kernel's instruction set.
 
 use super::kernel::{BoxRay, NodeKernel, ROBUST_FAR};
@@ -41,18 +42,18 @@ impl<F: FnMut(u32, u32, f32) -> bool> AnyLeaf for F {
 const STACK: usize = (super::build::SAH_DEPTH + 33) * (WIDTH - 1);
 
 #[derive(Clone, Copy)]
-struct Entry {
+pub(super) struct Entry {
     word: u32,
     dist: f32,
 }
 
 /// Stack memory: not zeroed on creation, since clearing kilobytes per ray would cost more
 /// than a typical traversal. Only slots below the stack's `len` are ever read.
-type Slots<T> = [std::mem::MaybeUninit<T>; STACK];
+pub(super) type Slots<T> = [std::mem::MaybeUninit<T>; STACK];
 
 /// Uninitialised slots for a [`Stack`].
 #[inline(always)]
-fn slots<T>() -> Slots<T> {
+pub(super) fn slots<T>() -> Slots<T> {
     // SAFETY: an array of `MaybeUninit` needs no initialisation (the pattern documented for
     // `MaybeUninit` arrays); an array-repeat expression would be zeroed by memset.
     unsafe { std::mem::MaybeUninit::<Slots<T>>::uninit().assume_init() }
@@ -109,7 +110,7 @@ impl<'a, T: Copy> Stack<'a, T> {
 /// Starts loading an inner child's node: with several children to visit, the memory
 /// latency of the later ones overlaps the work on the first.
 #[inline(always)]
-fn prefetch(nodes: &[WideNode], word: u32) {
+pub(super) fn prefetch(nodes: &[WideNode], word: u32) {
     #[cfg(target_arch = "x86_64")]
     if !ChildWord(word).is_leaf() {
         if let Some(n) = nodes.get(word as usize) {
@@ -126,39 +127,65 @@ fn prefetch(nodes: &[WideNode], word: u32) {
     }
 }
 
-/// Nearest-first traversal. `leaf(first, count, t_max)` tests a leaf's items and lowers
-/// `t_max` to any hit it finds; nodes entered beyond the current `t_max` are skipped.
-///
-/// # Safety
-/// The CPU must support `K`'s instruction set.
-#[inline(always)]
-pub unsafe fn closest_impl<K: NodeKernel>(
-    nodes: &[WideNode],
-    root: ChildWord,
-    ray: &Ray,
-    leaf: &mut impl ClosestLeaf,
-) {
-    if root == ChildWord::EMPTY {
-        return;
+/// One ray's nearest-first traversal, advanced one node or leaf at a time by
+/// [`ClosestWalk::step`]: the single-ray loop steps it to the end, the batch interleaves
+/// several (see [`closest_batch_impl`]).
+pub(super) struct ClosestWalk<'a, K: NodeKernel> {
+    r: K::Prepared,
+    t_max: f32,
+    /// The node or leaf to process next.
+    pub(super) word: ChildWord,
+    stack: Stack<'a, Entry>,
+}
+
+impl<'a, K: NodeKernel> ClosestWalk<'a, K> {
+    /// A walk of `ray` from `root` (not empty).
+    ///
+    /// # Safety
+    /// The CPU must support `K`'s instruction set.
+    #[inline(always)]
+    pub(super) unsafe fn new(root: ChildWord, ray: &Ray, slots: &'a mut Slots<Entry>) -> Self {
+        ClosestWalk {
+            r: K::prepare(&BoxRay::new(ray)),
+            t_max: ray.t_max,
+            word: root,
+            stack: Stack::new(slots),
+        }
     }
-    let r = K::prepare(&BoxRay::new(ray));
-    let mut t_max = ray.t_max;
-    let mut slots = slots();
-    let mut stack: Stack<Entry> = Stack::new(&mut slots);
-    let mut word = root;
-    loop {
-        if word.is_leaf() {
-            let (first, count) = word.leaf_range();
-            leaf.visit(first, count, &mut t_max);
+
+    /// Starts over with another ray, keeping the stack memory.
+    ///
+    /// # Safety
+    /// As for [`ClosestWalk::new`].
+    #[inline(always)]
+    pub(super) unsafe fn restart(&mut self, root: ChildWord, ray: &Ray) {
+        self.r = K::prepare(&BoxRay::new(ray));
+        self.t_max = ray.t_max;
+        self.word = root;
+        self.stack.len = 0;
+    }
+
+    /// Processes the current node or leaf and picks the next; false when the walk is over.
+    /// `leaf(first, count, t_max)` tests a leaf's items and lowers `t_max` to any hit it
+    /// finds; nodes entered beyond the current `t_max` are skipped.
+    ///
+    /// # Safety
+    /// The CPU must support `K`'s instruction set.
+    #[inline(always)]
+    pub(super) unsafe fn step(&mut self, nodes: &[WideNode], leaf: &mut impl ClosestLeaf) -> bool {
+        let stack = &mut self.stack;
+        if self.word.is_leaf() {
+            let (first, count) = self.word.leaf_range();
+            leaf.visit(first, count, &mut self.t_max);
         } else {
-            let node = &nodes[word.index()];
-            let (mut mask, dist) = K::intersect(node, &r, t_max);
+            let node = &nodes[self.word.index()];
+            let (mut mask, dist) = K::intersect(node, &self.r, self.t_max);
             if mask != 0 {
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if mask == 0 {
-                    word = ChildWord(node.child[first]);
-                    continue;
+                    self.word = ChildWord(node.child[first]);
+                    return true;
                 }
                 let second = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -175,8 +202,8 @@ pub unsafe fn closest_impl<K: NodeKernel>(
                         word: node.child[far],
                         dist: dist[far],
                     });
-                    word = ChildWord(node.child[near]);
-                    continue;
+                    self.word = ChildWord(node.child[near]);
+                    return true;
                 }
                 mask |= 1 << second;
                 // Push every hit child, keeping the pushed run sorted by decreasing distance
@@ -203,19 +230,128 @@ pub unsafe fn closest_impl<K: NodeKernel>(
                     }
                     stack.set(j, e);
                 }
-                word = ChildWord(stack.pop().expect("just pushed").word);
-                continue;
+                self.word = ChildWord(stack.pop().expect("just pushed").word);
+                return true;
             }
         }
         // Pop the nearest pending node that can still hold a closer hit.
         loop {
-            let Some(e) = stack.pop() else { return };
+            let Some(e) = stack.pop() else { return false };
             // With the same rounding allowance as the slab test: a box entered at the current
             // best distance may still hold a hit a few ulps nearer.
-            if e.dist <= t_max * ROBUST_FAR {
-                word = ChildWord(e.word);
-                break;
+            if e.dist <= self.t_max * ROBUST_FAR {
+                self.word = ChildWord(e.word);
+                return true;
             }
+        }
+    }
+}
+
+/// Nearest-first traversal. `leaf(first, count, t_max)` tests a leaf's items and lowers
+/// `t_max` to any hit it finds; nodes entered beyond the current `t_max` are skipped.
+///
+/// # Safety
+/// The CPU must support `K`'s instruction set.
+#[inline(always)]
+pub unsafe fn closest_impl<K: NodeKernel>(
+    nodes: &[WideNode],
+    root: ChildWord,
+    ray: &Ray,
+    leaf: &mut impl ClosestLeaf,
+) {
+    if root == ChildWord::EMPTY {
+        return;
+    }
+    let mut slots = slots();
+    let mut walk = ClosestWalk::<K>::new(root, ray, &mut slots);
+    while walk.step(nodes, leaf) {}
+}
+
+/// One ray's any-hit traversal (no ordering), advanced one node or leaf at a time by
+/// [`AnyWalk::step`], as [`ClosestWalk`] is for the nearest hit.
+pub(super) struct AnyWalk<'a, K: NodeKernel> {
+    r: K::Prepared,
+    t_max: f32,
+    pub(super) word: ChildWord,
+    stack: Stack<'a, u32>,
+    /// Set when a step found something blocking the ray.
+    pub(super) blocked: bool,
+}
+
+/// What one step of an [`AnyWalk`] found.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum AnyStep {
+    /// More to visit: the walk's `word` is next.
+    Going,
+    /// Something blocks the ray.
+    Blocked,
+    /// Nothing does.
+    Clear,
+}
+
+impl<'a, K: NodeKernel> AnyWalk<'a, K> {
+    /// A walk of `ray` from `root` (not empty).
+    ///
+    /// # Safety
+    /// The CPU must support `K`'s instruction set.
+    #[inline(always)]
+    pub(super) unsafe fn new(root: ChildWord, ray: &Ray, slots: &'a mut Slots<u32>) -> Self {
+        AnyWalk {
+            r: K::prepare(&BoxRay::new(ray)),
+            t_max: ray.t_max,
+            word: root,
+            stack: Stack::new(slots),
+            blocked: false,
+        }
+    }
+
+    /// Starts over with another ray, keeping the stack memory.
+    ///
+    /// # Safety
+    /// As for [`AnyWalk::new`].
+    #[inline(always)]
+    pub(super) unsafe fn restart(&mut self, root: ChildWord, ray: &Ray) {
+        self.r = K::prepare(&BoxRay::new(ray));
+        self.t_max = ray.t_max;
+        self.word = root;
+        self.stack.len = 0;
+        self.blocked = false;
+    }
+
+    /// Processes the current node or leaf; `leaf(first, count, t_max)` is true when
+    /// something in the leaf blocks the ray.
+    ///
+    /// # Safety
+    /// The CPU must support `K`'s instruction set.
+    #[inline(always)]
+    pub(super) unsafe fn step(&mut self, nodes: &[WideNode], leaf: &mut impl AnyLeaf) -> AnyStep {
+        if self.word.is_leaf() {
+            let (first, count) = self.word.leaf_range();
+            if leaf.visit(first, count, self.t_max) {
+                self.blocked = true;
+                return AnyStep::Blocked;
+            }
+        } else {
+            let node = &nodes[self.word.index()];
+            let (mut mask, _) = K::intersect(node, &self.r, self.t_max);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                while mask != 0 {
+                    let i = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    self.stack.push(node.child[i]);
+                }
+                self.word = ChildWord(node.child[first]);
+                return AnyStep::Going;
+            }
+        }
+        match self.stack.pop() {
+            Some(w) => {
+                self.word = ChildWord(w);
+                AnyStep::Going
+            }
+            None => AnyStep::Clear,
         }
     }
 }
@@ -234,33 +370,13 @@ pub unsafe fn any_impl<K: NodeKernel>(
     if root == ChildWord::EMPTY {
         return false;
     }
-    let r = K::prepare(&BoxRay::new(ray));
-    let t_max = ray.t_max;
     let mut slots = slots();
-    let mut stack: Stack<u32> = Stack::new(&mut slots);
-    let mut word = root;
+    let mut walk = AnyWalk::<K>::new(root, ray, &mut slots);
     loop {
-        if word.is_leaf() {
-            let (first, count) = word.leaf_range();
-            if leaf.visit(first, count, t_max) {
-                return true;
-            }
-        } else {
-            let node = &nodes[word.index()];
-            let (mut mask, _) = K::intersect(node, &r, t_max);
-            if mask != 0 {
-                let first = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                while mask != 0 {
-                    let i = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    stack.push(node.child[i]);
-                }
-                word = ChildWord(node.child[first]);
-                continue;
-            }
+        match walk.step(nodes, leaf) {
+            AnyStep::Going => {}
+            AnyStep::Blocked => return true,
+            AnyStep::Clear => return false,
         }
-        let Some(w) = stack.pop() else { return false };
-        word = ChildWord(w);
     }
 }
