@@ -254,7 +254,7 @@ impl TriangleMesh {
                     .zip(normal.par_chunks_mut(3 * CHUNK))
                     .enumerate()
                     .for_each(|(c, (((t, prim), uv), normal))| {
-                        let (rays, index) = chunk_rays(&src, c, t.len());
+                        let (rays, index) = chunk_rays(src, c, t.len());
                         self.accel.intersect_batch(&self.mesh, &rays, &mut |j, h| {
                             let Some(h) = h else { return };
                             let k = index[j];
@@ -300,7 +300,7 @@ impl TriangleMesh {
         let out = self.with_rays(py, origins, directions, tmin, tmax, |src, n| {
             let mut out = vec![false; n];
             out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
-                let (rays, index) = chunk_rays(&src, c, o.len());
+                let (rays, index) = chunk_rays(src, c, o.len());
                 self.accel
                     .occluded_batch(&self.mesh, &rays, &mut |j, b| o[index[j]] = b);
             });
