@@ -97,6 +97,22 @@ def test_occluded_is_a_hit_within_range(scene):
     assert (far.t[hits.prim >= 0] > hits.t[hits.prim >= 0]).all()
 
 
+def test_zero_directions_miss_without_shifting_the_others(scene):
+    v, f, o, d = scene
+    mesh = penumbra.TriangleMesh(v, f)
+    ref = mesh.intersect(o, d)
+    d0 = d.copy()
+    zero = [0, 5, 4095 % len(d), len(d) - 1]
+    d0[zero] = 0.0
+    h = mesh.intersect(o, d0)
+    keep = np.ones(len(d), bool)
+    keep[zero] = False
+    assert (h.prim[keep] == ref.prim[keep]).all() and (h.t[keep] == ref.t[keep]).all()
+    assert (h.prim[zero] == -1).all() and np.isinf(h.t[zero]).all()
+    occ = mesh.occluded(o, d0)
+    assert (occ[keep] == (ref.prim[keep] >= 0)).all() and not occ[zero].any()
+
+
 def test_dtypes_and_layouts_give_the_same_answers(scene):
     v, f, o, d = scene
     ref = penumbra.TriangleMesh(v.astype(np.float32), f).intersect(o.astype(np.float32), d.astype(np.float32))
