@@ -1,7 +1,7 @@
 //! The slab test of one 8-wide node, in three versions: AVX2 (one 8-lane pass, selected at run
 //! time), SSE2 (two 4-lane passes; the x86-64 baseline, always present) and portable scalar
-//! code for other architectures. All compute `(plane - origin) * inv_dir` per slab, so they
-//! agree bit for bit.
+//! code for other architectures. All compute `(plane - origin) * inv_dir` per near slab and
+//! `(plane - origin) * inv_dir_far` per far slab, so they agree bit for bit.
 
 use super::node::{WideNode, WIDTH};
 use crate::math::Ray;
@@ -11,6 +11,10 @@ use crate::math::Ray;
 pub struct BoxRay {
     origin: [f32; 3],
     inv_dir: [f32; 3],
+    /// `inv_dir` scaled by [`ROBUST_FAR`] for the far slabs: the robust far distance in one
+    /// multiplication (Ize 2013) instead of a second one after the minimum, which would lie on
+    /// the test's critical path.
+    inv_dir_far: [f32; 3],
     /// Per axis: the index in [`WideNode::planes`] of the near and far planes (the upper
     /// plane is near when the direction is negative), so no kernel branches on the sign.
     near: [usize; 3],
@@ -35,9 +39,11 @@ impl BoxRay {
                 x
             }
         };
+        let inv_dir = [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])];
         BoxRay {
             origin: ray.origin.to_array(),
-            inv_dir: [1.0 / safe(d[0]), 1.0 / safe(d[1]), 1.0 / safe(d[2])],
+            inv_dir,
+            inv_dir_far: inv_dir.map(|i| i * ROBUST_FAR),
             // The sign bit, as `copysign` above uses it: -0.0 must count as negative.
             near: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_negative() as usize),
             far: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_positive() as usize),
@@ -95,6 +101,8 @@ impl NodeKernel for Portable {
         let (nz, fz) = r.planes(n, 2);
         let [ox, oy, oz] = r.origin;
         let [ix, iy, iz] = r.inv_dir;
+        let [jx, jy, jz] = r.inv_dir_far;
+        let t_far = t_max * ROBUST_FAR;
         let max = |a: f32, b: f32| if a > b { a } else { b };
         let min = |a: f32, b: f32| if a < b { a } else { b };
         let mut t_near = [0.0f32; WIDTH];
@@ -105,11 +113,11 @@ impl NodeKernel for Portable {
                 max((nz[i] - oz) * iz, r.t_min),
             );
             let tf = min(
-                min((fx[i] - ox) * ix, (fy[i] - oy) * iy),
-                min((fz[i] - oz) * iz, t_max),
+                min((fx[i] - ox) * jx, (fy[i] - oy) * jy),
+                min((fz[i] - oz) * jz, t_far),
             );
             t_near[i] = tn;
-            mask |= ((tn <= tf * ROBUST_FAR) as u32) << i;
+            mask |= ((tn <= tf) as u32) << i;
         }
         (mask, t_near)
     }
@@ -144,34 +152,27 @@ mod x86 {
                 _mm_set1_ps(r.origin[1]),
                 _mm_set1_ps(r.origin[2]),
             ];
-            let inv = [
-                _mm_set1_ps(r.inv_dir[0]),
-                _mm_set1_ps(r.inv_dir[1]),
-                _mm_set1_ps(r.inv_dir[2]),
-            ];
-            let (tmin, tmax, robust) = (
-                _mm_set1_ps(r.t_min),
-                _mm_set1_ps(t_max),
-                _mm_set1_ps(ROBUST_FAR),
-            );
+            let inv = r.inv_dir.map(|i| _mm_set1_ps(i));
+            let inv_far = r.inv_dir_far.map(|i| _mm_set1_ps(i));
+            let (tmin, t_far) = (_mm_set1_ps(r.t_min), _mm_set1_ps(t_max * ROBUST_FAR));
             let mut t_near = [0.0f32; WIDTH];
             let mut mask = 0u32;
             for h in 0..2 {
-                let slab = |p: &[f32; WIDTH], a: usize| {
+                let slab = |p: &[f32; WIDTH], a: usize, inv: &[__m128; 3]| {
                     _mm_mul_ps(
                         _mm_sub_ps(_mm_loadu_ps(p.as_ptr().add(4 * h)), o[a]),
                         inv[a],
                     )
                 };
                 let tn = _mm_max_ps(
-                    _mm_max_ps(slab(nx, 0), slab(ny, 1)),
-                    _mm_max_ps(slab(nz, 2), tmin),
+                    _mm_max_ps(slab(nx, 0, &inv), slab(ny, 1, &inv)),
+                    _mm_max_ps(slab(nz, 2, &inv), tmin),
                 );
                 let tf = _mm_min_ps(
-                    _mm_min_ps(slab(fx, 0), slab(fy, 1)),
-                    _mm_min_ps(slab(fz, 2), tmax),
+                    _mm_min_ps(slab(fx, 0, &inv_far), slab(fy, 1, &inv_far)),
+                    _mm_min_ps(slab(fz, 2, &inv_far), t_far),
                 );
-                let hit = _mm_cmple_ps(tn, _mm_mul_ps(tf, robust));
+                let hit = _mm_cmple_ps(tn, tf);
                 _mm_storeu_ps(t_near.as_mut_ptr().add(4 * h), tn);
                 mask |= (_mm_movemask_ps(hit) as u32) << (4 * h);
             }
@@ -182,12 +183,13 @@ mod x86 {
     /// One 8-lane pass with AVX2.
     pub struct Avx2;
 
-    /// The AVX2 kernel's ray: origin, inverse direction and t_min broadcast to 8 lanes.
+    /// The AVX2 kernel's ray: origin, inverse directions and t_min broadcast to 8 lanes.
     #[derive(Clone, Copy)]
     pub struct Avx2Ray {
         ray: BoxRay,
         o: [__m256; 3],
         inv: [__m256; 3],
+        inv_far: [__m256; 3],
         t_min: __m256,
     }
 
@@ -203,11 +205,8 @@ mod x86 {
                     _mm256_set1_ps(r.origin[1]),
                     _mm256_set1_ps(r.origin[2]),
                 ],
-                inv: [
-                    _mm256_set1_ps(r.inv_dir[0]),
-                    _mm256_set1_ps(r.inv_dir[1]),
-                    _mm256_set1_ps(r.inv_dir[2]),
-                ],
+                inv: r.inv_dir.map(|i| _mm256_set1_ps(i)),
+                inv_far: r.inv_dir_far.map(|i| _mm256_set1_ps(i)),
                 t_min: _mm256_set1_ps(r.t_min),
             }
         }
@@ -221,21 +220,20 @@ mod x86 {
             let (nx, fx) = r.planes(n, 0);
             let (ny, fy) = r.planes(n, 1);
             let (nz, fz) = r.planes(n, 2);
-            let (o, inv) = (&p.o, &p.inv);
+            let o = &p.o;
             // Planes are 32-byte aligned: WideNode is align(32) and each plane array is 32 bytes.
-            let slab = |pl: &[f32; WIDTH], a: usize| {
+            let slab = |pl: &[f32; WIDTH], a: usize, inv: &[__m256; 3]| {
                 _mm256_mul_ps(_mm256_sub_ps(_mm256_load_ps(pl.as_ptr()), o[a]), inv[a])
             };
             let tn = _mm256_max_ps(
-                _mm256_max_ps(slab(nx, 0), slab(ny, 1)),
-                _mm256_max_ps(slab(nz, 2), p.t_min),
+                _mm256_max_ps(slab(nx, 0, &p.inv), slab(ny, 1, &p.inv)),
+                _mm256_max_ps(slab(nz, 2, &p.inv), p.t_min),
             );
             let tf = _mm256_min_ps(
-                _mm256_min_ps(slab(fx, 0), slab(fy, 1)),
-                _mm256_min_ps(slab(fz, 2), _mm256_set1_ps(t_max)),
+                _mm256_min_ps(slab(fx, 0, &p.inv_far), slab(fy, 1, &p.inv_far)),
+                _mm256_min_ps(slab(fz, 2, &p.inv_far), _mm256_set1_ps(t_max * ROBUST_FAR)),
             );
-            let hit =
-                _mm256_cmp_ps::<_CMP_LE_OQ>(tn, _mm256_mul_ps(tf, _mm256_set1_ps(ROBUST_FAR)));
+            let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf);
             let mut t_near = [0.0f32; WIDTH];
             _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
             (_mm256_movemask_ps(hit) as u32, t_near)
