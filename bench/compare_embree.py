@@ -19,6 +19,9 @@ within 1e-4 relative (1e-6 of the scene's size for hits next to the origin).
 lines, as `bench/mitsuba_cornell.py --convert-only` writes for Mitsuba's Cornell box), with the
 same two ray sets over its bounds. `--repeat N` runs each measurement N times, alternating the
 two tracers, and reports the best and median rates (this VM's timings vary by 10-20 %).
+`--traversal` chooses how penumbra walks the batch: `auto` (its default: incoherent rays
+through a tree larger than the caches are interleaved to hide memory latency), `single` (one
+ray after another, like-for-like with rtcIntersect1) or `interleaved`.
 """
 import argparse
 import json
@@ -115,13 +118,14 @@ def scene_triangles(path):
     return np.array(v, np.float32), np.array(f, np.int32)
 
 
-def penumbra_trace(binary, mesh, o, d, tmp, threads):
+def penumbra_trace(binary, mesh, o, d, tmp, threads, traversal="auto"):
     rays = np.zeros((len(o), 8), dtype="<f4")
     rays[:, :3], rays[:, 3:6], rays[:, 7] = o, d, np.inf
     rpath, hpath = os.path.join(tmp, "rays.bin"), os.path.join(tmp, "hits.bin")
     rays.tofile(rpath)
     out = subprocess.run([binary, "trace", mesh, "--rays", rpath, "--out", hpath, "--json",
-                          "--threads", str(threads)], check=True, capture_output=True, text=True)
+                          "--threads", str(threads), "--traversal", traversal],
+                         check=True, capture_output=True, text=True)
     info = json.loads(out.stdout)
     hits = np.fromfile(hpath, dtype=[("t", "<f4"), ("prim", "<i4"), ("u", "<f4"), ("v", "<f4")])
     return info, hits
@@ -151,6 +155,9 @@ def main():
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "penumbra"))
     ap.add_argument("--scene", help="a .test file's world-space triangles instead of the meshes")
     ap.add_argument("--repeat", type=int, default=1, help="runs per measurement (best, median)")
+    ap.add_argument("--traversal", default="auto", choices=["auto", "single", "interleaved"],
+                    help="penumbra's batch traversal (single: one ray after another, as "
+                         "rtcIntersect1 runs)")
     args = ap.parse_args()
     side = int(round(np.sqrt(args.rays)))
     rows = []
@@ -170,7 +177,7 @@ def main():
                 o, d = np.ascontiguousarray(o), np.ascontiguousarray(d)
                 p_rates, e_rates = [], []
                 for _ in range(args.repeat):
-                    info, hits = penumbra_trace(args.binary, mesh, o, d, tmp, 1)
+                    info, hits = penumbra_trace(args.binary, mesh, o, d, tmp, 1, args.traversal)
                     e_build, e_trace, e_prim, e_t = embree_trace(v, f, o, d)
                     p_rates.append(len(o) / info["trace_s"] * 1e-6)
                     e_rates.append(len(o) / e_trace * 1e-6)

@@ -7,7 +7,7 @@ use penumbra::accel::AccelKind;
 use penumbra::geometry::procedural::{
     displaced_sphere, grid_for_triangles, incoherent_rays, primary_rays,
 };
-use penumbra::geometry::{MeshAccel, TriangleMesh};
+use penumbra::geometry::{BatchTraversal, MeshAccel, TriangleMesh};
 use penumbra::math::Ray;
 use penumbra::query::{self, HitRecord};
 use std::path::PathBuf;
@@ -60,10 +60,10 @@ fn measure(
     let t = Instant::now();
     if any {
         let mut out = vec![false; rays.len()];
-        pool.install(|| query::occluded_all(mesh, accel, rays, &mut out));
+        pool.install(|| query::occluded_all(mesh, accel, rays, BatchTraversal::Auto, &mut out));
     } else {
         let mut out = vec![HitRecord::MISS; rays.len()];
-        pool.install(|| query::intersect_all(mesh, accel, rays, &mut out));
+        pool.install(|| query::intersect_all(mesh, accel, rays, BatchTraversal::Auto, &mut out));
     }
     rays.len() as f64 / t.elapsed().as_secs_f64().max(1e-12) * 1e-6
 }

@@ -5,7 +5,7 @@ use clap::Args;
 use penumbra::accel::AccelKind;
 use penumbra::film::OutputFile;
 use penumbra::format::mesh;
-use penumbra::geometry::{MeshAccel, TriangleMesh};
+use penumbra::geometry::{BatchTraversal, MeshAccel, TriangleMesh};
 use penumbra::query::{self, HitRecord};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -31,6 +31,11 @@ pub struct TraceArgs {
     /// Answer occlusion only.
     #[arg(long)]
     any_hit: bool,
+    /// How the BVH walks the batch: auto (interleaved for incoherent rays through a tree
+    /// larger than the caches), single (one ray after another) or interleaved. The same hits
+    /// whichever is chosen.
+    #[arg(long, default_value = "auto")]
+    traversal: String,
     /// Print one JSON object with counts and timings on stdout.
     #[arg(long)]
     json: bool,
@@ -83,6 +88,12 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
 /// Runs `penumbra trace`.
 pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let kind = parse_accel(&args.accel)?;
+    let traversal = BatchTraversal::parse(&args.traversal).ok_or_else(|| {
+        Failure::input(format!(
+            "unknown traversal `{}` (use auto, single or interleaved)",
+            args.traversal
+        ))
+    })?;
     let pool = pool(args.threads)?;
     // The output replaces its target when written: never let it be one of the inputs.
     for (input, what) in [(&args.mesh, "mesh"), (&args.rays, "rays file")] {
@@ -114,12 +125,12 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let t1 = Instant::now();
     let (encoded, hits) = if args.any_hit {
         let mut occ = vec![false; rays.len()];
-        pool.install(|| query::occluded_all(&mesh, &accel, &rays, &mut occ));
+        pool.install(|| query::occluded_all(&mesh, &accel, &rays, traversal, &mut occ));
         let n = occ.iter().filter(|&&o| o).count();
         (occ.into_iter().map(u8::from).collect::<Vec<u8>>(), n)
     } else {
         let mut out = vec![HitRecord::MISS; rays.len()];
-        pool.install(|| query::intersect_all(&mesh, &accel, &rays, &mut out));
+        pool.install(|| query::intersect_all(&mesh, &accel, &rays, traversal, &mut out));
         let n = out.iter().filter(|h| h.prim >= 0).count();
         (query::encode_hits(&out), n)
     };
@@ -128,7 +139,7 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     if args.json {
         println!(
             "{{\"rays\": {}, \"triangles\": {}, \"hits\": {hits}, \"build_s\": {build_s:.6}, \"trace_s\": {trace_s:.6}, \
-             \"mrays_per_s\": {:.4}, \"accel\": \"{}\", \"threads\": {}, \"any_hit\": {}, \"simd\": \"{}\", \"accel_bytes\": {}}}",
+             \"mrays_per_s\": {:.4}, \"accel\": \"{}\", \"threads\": {}, \"any_hit\": {}, \"simd\": \"{}\", \"accel_bytes\": {}, \"traversal\": \"{}\"}}",
             rays.len(),
             mesh.len(),
             rays.len() as f64 / trace_s.max(1e-12) * 1e-6,
@@ -136,7 +147,8 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
             pool.current_num_threads(),
             args.any_hit,
             penumbra::accel::wide::simd_level(),
-            accel.memory_bytes()
+            accel.memory_bytes(),
+            traversal.name()
         );
     }
     Ok(())

@@ -362,6 +362,39 @@ fn trace_writes_hit_records_and_json() {
     );
     assert!(o.status.success());
     assert_eq!(std::fs::read(d.0.join("occ.bin")).unwrap(), [1, 1, 0, 0]);
+    // Every batch traversal gives the same bytes, for both queries.
+    for any in [false, true] {
+        let mut outputs = Vec::new();
+        for traversal in ["auto", "single", "interleaved"] {
+            let mut c = bin();
+            c.args(["trace", "quad.obj", "--rays", "rays.bin", "--out", "t.bin"])
+                .args(["--traversal", traversal, "--json"]);
+            if any {
+                c.arg("--any-hit");
+            }
+            let o = run(&mut c, &d.0);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let json = String::from_utf8_lossy(&o.stdout);
+            assert!(
+                json.contains(&format!("\"traversal\": \"{traversal}\"")),
+                "{json}"
+            );
+            outputs.push(std::fs::read(d.0.join("t.bin")).unwrap());
+        }
+        assert!(outputs.windows(2).all(|w| w[0] == w[1]));
+    }
+    let o = run(
+        bin()
+            .args(["trace", "quad.obj", "--rays", "rays.bin", "--out", "t.bin"])
+            .args(["--traversal", "sideways"]),
+        &d.0,
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("unknown traversal `sideways`"),
+        "{}",
+        stderr(&o)
+    );
     // A ray file that is not whole records is refused.
     std::fs::write(d.0.join("bad.bin"), [0u8; 31]).unwrap();
     let o = run(

@@ -5,7 +5,7 @@ use crate::arrays::{float_array, index_triples, PerRay, PerRayView, View2};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use penumbra::accel::AccelKind;
-use penumbra::geometry::{MeshAccel, TriangleMesh as Mesh};
+use penumbra::geometry::{BatchTraversal, MeshAccel, TriangleMesh as Mesh};
 use penumbra::math::{Ray, Vec3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -255,16 +255,21 @@ impl TriangleMesh {
                     .enumerate()
                     .for_each(|(c, (((t, prim), uv), normal))| {
                         let (rays, index) = chunk_rays(src, c, t.len());
-                        self.accel.intersect_batch(&self.mesh, &rays, &mut |j, h| {
-                            let Some(h) = h else { return };
-                            let k = index[j];
-                            t[k] = h.t;
-                            prim[k] = h.prim as i32;
-                            uv[2 * k] = h.u;
-                            uv[2 * k + 1] = h.v;
-                            let ng = self.mesh.triangle(h.prim).normal().normalize_or_zero();
-                            normal[3 * k..3 * k + 3].copy_from_slice(&ng.to_array());
-                        });
+                        self.accel.intersect_batch(
+                            &self.mesh,
+                            &rays,
+                            BatchTraversal::Auto,
+                            &mut |j, h| {
+                                let Some(h) = h else { return };
+                                let k = index[j];
+                                t[k] = h.t;
+                                prim[k] = h.prim as i32;
+                                uv[2 * k] = h.u;
+                                uv[2 * k + 1] = h.v;
+                                let ng = self.mesh.triangle(h.prim).normal().normalize_or_zero();
+                                normal[3 * k..3 * k + 3].copy_from_slice(&ng.to_array());
+                            },
+                        );
                     });
                 (t, prim, uv, normal)
             })?;
@@ -302,7 +307,9 @@ impl TriangleMesh {
             out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
                 let (rays, index) = chunk_rays(src, c, o.len());
                 self.accel
-                    .occluded_batch(&self.mesh, &rays, &mut |j, b| o[index[j]] = b);
+                    .occluded_batch(&self.mesh, &rays, BatchTraversal::Auto, &mut |j, b| {
+                        o[index[j]] = b
+                    });
             });
             out
         })?;

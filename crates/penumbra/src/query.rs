@@ -5,7 +5,7 @@
 //! 16 bytes: t (f32, +inf on a miss), primitive index (i32, -1 on a miss), barycentrics u, v.
 
 use crate::error::{Error, Result};
-use crate::geometry::{Hit, MeshAccel, TriangleMesh};
+use crate::geometry::{BatchTraversal, Hit, MeshAccel, TriangleMesh};
 use crate::math::{Ray, Vec3};
 use rayon::prelude::*;
 
@@ -96,21 +96,34 @@ pub fn encode_hits(hits: &[HitRecord]) -> Vec<u8> {
 /// Rays per parallel work item: large enough to amortise scheduling, small enough to balance.
 const CHUNK: usize = 4096;
 
-/// Nearest hits of `rays`, in parallel on the current rayon pool.
-pub fn intersect_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: &mut [HitRecord]) {
+/// Nearest hits of `rays`, in parallel on the current rayon pool, each chunk walked as `mode`
+/// says.
+pub fn intersect_all(
+    mesh: &TriangleMesh,
+    accel: &MeshAccel,
+    rays: &[Ray],
+    mode: BatchTraversal,
+    out: &mut [HitRecord],
+) {
     out.par_chunks_mut(CHUNK)
         .zip(rays.par_chunks(CHUNK))
         .for_each(|(o, r)| {
-            accel.intersect_batch(mesh, r, &mut |i, h| o[i] = HitRecord::from_hit(h));
+            accel.intersect_batch(mesh, r, mode, &mut |i, h| o[i] = HitRecord::from_hit(h));
         });
 }
 
-/// Occlusion of `rays`, in parallel on the current rayon pool.
-pub fn occluded_all(mesh: &TriangleMesh, accel: &MeshAccel, rays: &[Ray], out: &mut [bool]) {
+/// Occlusion of `rays`, in parallel on the current rayon pool, each chunk walked as `mode` says.
+pub fn occluded_all(
+    mesh: &TriangleMesh,
+    accel: &MeshAccel,
+    rays: &[Ray],
+    mode: BatchTraversal,
+    out: &mut [bool],
+) {
     out.par_chunks_mut(CHUNK)
         .zip(rays.par_chunks(CHUNK))
         .for_each(|(o, r)| {
-            accel.occluded_batch(mesh, r, &mut |i, b| o[i] = b);
+            accel.occluded_batch(mesh, r, mode, &mut |i, b| o[i] = b);
         });
 }
 

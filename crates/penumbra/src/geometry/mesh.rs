@@ -74,6 +74,42 @@ impl TriangleMesh {
 }
 
 /// Leaf settings: up to 8 triangles (two packets); SAH costs leaves by packets.
+/// How a batch query walks its rays through a mesh's BVH (`penumbra trace --traversal`). The
+/// answers are the same whichever is chosen; only the speed differs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BatchTraversal {
+    /// Interleaved where [`MeshBvh::interleaves`] expects it to pay, else one by one.
+    #[default]
+    Auto,
+    /// One ray after another (what a renderer's single-ray query does).
+    Single,
+    /// Always interleaved.
+    Interleaved,
+}
+
+impl BatchTraversal {
+    /// All modes.
+    pub const ALL: [BatchTraversal; 3] = [
+        BatchTraversal::Auto,
+        BatchTraversal::Single,
+        BatchTraversal::Interleaved,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            BatchTraversal::Auto => "auto",
+            BatchTraversal::Single => "single",
+            BatchTraversal::Interleaved => "interleaved",
+        }
+    }
+
+    /// Parses a name.
+    pub fn parse(s: &str) -> Option<BatchTraversal> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
 /// Trees smaller than this stay in a core's caches (two 2 MiB L2s' worth), so interleaving
 /// rays gains nothing there.
 const INTERLEAVE_MIN_BYTES: usize = 4 << 20;
@@ -170,17 +206,15 @@ impl MeshBvh {
     }
 
     /// Nearest hits of many rays, `out(i, hit)` called once per ray in no particular order;
-    /// each hit is exactly that of [`MeshBvh::intersect`]. Incoherent rays through a tree
-    /// larger than the caches are interleaved to hide memory latency (see
-    /// [`MeshBvh::interleaves`]); other batches are traced one ray after another.
-    #[inline]
-    pub fn intersect_batch(&self, rays: &[Ray], out: &mut impl FnMut(usize, Option<Hit>)) {
-        self.intersect_rays(rays, self.interleaves(rays), out);
-    }
-
-    /// [`MeshBvh::intersect_batch`] always interleaving, whatever the rays and tree size.
-    pub fn intersect_interleaved(&self, rays: &[Ray], out: &mut impl FnMut(usize, Option<Hit>)) {
-        self.intersect_rays(rays, true, out);
+    /// each hit is exactly that of [`MeshBvh::intersect`]. Interleaving (see
+    /// [`MeshBvh::interleaves`]) hides memory latency for incoherent rays through a large tree.
+    pub fn intersect_batch(
+        &self,
+        rays: &[Ray],
+        mode: BatchTraversal,
+        out: &mut impl FnMut(usize, Option<Hit>),
+    ) {
+        self.intersect_rays(rays, self.interleave(rays, mode), out);
     }
 
     #[inline]
@@ -200,15 +234,23 @@ impl MeshBvh {
     }
 
     /// Occlusion of many rays, `out(i, blocked)` once per ray in no particular order; the
-    /// same answers as [`MeshBvh::occluded`], interleaved where [`MeshBvh::interleaves`] says.
-    #[inline]
-    pub fn occluded_batch(&self, rays: &[Ray], out: &mut impl FnMut(usize, bool)) {
-        self.occluded_rays(rays, self.interleaves(rays), out);
+    /// same answers as [`MeshBvh::occluded`], interleaved as for [`MeshBvh::intersect_batch`].
+    pub fn occluded_batch(
+        &self,
+        rays: &[Ray],
+        mode: BatchTraversal,
+        out: &mut impl FnMut(usize, bool),
+    ) {
+        self.occluded_rays(rays, self.interleave(rays, mode), out);
     }
 
-    /// [`MeshBvh::occluded_batch`] always interleaving.
-    pub fn occluded_interleaved(&self, rays: &[Ray], out: &mut impl FnMut(usize, bool)) {
-        self.occluded_rays(rays, true, out);
+    /// Whether a batch of `rays` in `mode` is interleaved.
+    fn interleave(&self, rays: &[Ray], mode: BatchTraversal) -> bool {
+        match mode {
+            BatchTraversal::Auto => self.interleaves(rays),
+            BatchTraversal::Single => false,
+            BatchTraversal::Interleaved => true,
+        }
     }
 
     #[inline]
@@ -222,7 +264,7 @@ impl MeshBvh {
         );
     }
 
-    /// Whether [`MeshBvh::intersect_batch`] interleaves `rays`. Interleaving pays where
+    /// Whether [`MeshBvh::intersect_batch`] interleaves `rays` in [`BatchTraversal::Auto`]. Interleaving pays where
     /// traversal waits on memory: a tree larger than a core's caches, and rays that do not
     /// share a path through it. Coherent rays (neighbours in the batch nearly parallel and
     /// close together, as a camera's are) find their nodes in cache already, and for them the
@@ -421,7 +463,7 @@ mod tests {
                 let rays = random_rays(&mut rng, count);
                 let mut got = vec![None; count];
                 let mut seen = vec![0u32; count];
-                bvh.intersect_interleaved(&rays, &mut |i, h| {
+                bvh.intersect_batch(&rays, BatchTraversal::Interleaved, &mut |i, h| {
                     got[i] = h;
                     seen[i] += 1;
                 });
@@ -431,7 +473,7 @@ mod tests {
                     assert_eq!(got[k], bvh.intersect(r), "n={n} count={count} ray {k}");
                 }
                 let mut blocked = vec![None; count];
-                bvh.occluded_interleaved(&rays, &mut |i, b| {
+                bvh.occluded_batch(&rays, BatchTraversal::Interleaved, &mut |i, b| {
                     assert!(blocked[i].replace(b).is_none(), "ray {i} answered twice");
                 });
                 for (k, r) in rays.iter().enumerate() {
@@ -466,9 +508,9 @@ mod tests {
         // Whatever the choice, the batch answers as ray-by-ray queries do.
         for rays in [&incoherent, &camera] {
             let mut got = vec![None; rays.len()];
-            large.intersect_batch(rays, &mut |i, h| got[i] = h);
+            large.intersect_batch(rays, BatchTraversal::Auto, &mut |i, h| got[i] = h);
             let mut blocked = vec![false; rays.len()];
-            large.occluded_batch(rays, &mut |i, b| blocked[i] = b);
+            large.occluded_batch(rays, BatchTraversal::Auto, &mut |i, b| blocked[i] = b);
             for (k, r) in rays.iter().enumerate() {
                 assert_eq!(got[k], large.intersect(r));
                 assert_eq!(blocked[k], large.occluded(r));

@@ -1,7 +1,7 @@
 //! A mesh's acceleration structure of any kind: the wide BVH with triangle packets, or one of
 //! the generic structures over triangle bounds with the scalar watertight test.
 
-use super::{Hit, MeshBvh, TriangleMesh, TriangleRay};
+use super::{BatchTraversal, Hit, MeshBvh, TriangleMesh, TriangleRay};
 use crate::accel::{AccelKind, Accelerator};
 use crate::math::{Aabb, Ray};
 
@@ -61,10 +61,11 @@ impl MeshAccel {
         &self,
         mesh: &TriangleMesh,
         rays: &[Ray],
+        mode: BatchTraversal,
         out: &mut impl FnMut(usize, Option<Hit>),
     ) {
         match self {
-            MeshAccel::Bvh(b) => b.intersect_batch(rays, out),
+            MeshAccel::Bvh(b) => b.intersect_batch(rays, mode, out),
             MeshAccel::Generic(_) => {
                 for (i, r) in rays.iter().enumerate() {
                     out(i, self.intersect(mesh, r));
@@ -79,10 +80,11 @@ impl MeshAccel {
         &self,
         mesh: &TriangleMesh,
         rays: &[Ray],
+        mode: BatchTraversal,
         out: &mut impl FnMut(usize, bool),
     ) {
         match self {
-            MeshAccel::Bvh(b) => b.occluded_batch(rays, out),
+            MeshAccel::Bvh(b) => b.occluded_batch(rays, mode, out),
             MeshAccel::Generic(_) => {
                 for (i, r) in rays.iter().enumerate() {
                     out(i, self.occluded(mesh, r));

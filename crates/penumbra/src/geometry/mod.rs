@@ -11,7 +11,7 @@ mod sphere;
 mod triangle;
 mod triangle4;
 
-pub use mesh::{MeshBvh, TriangleMesh};
+pub use mesh::{BatchTraversal, MeshBvh, TriangleMesh};
 pub use mesh_accel::MeshAccel;
 pub use sphere::{Ellipsoid, Sphere};
 pub use triangle::{Triangle, TriangleRay};
