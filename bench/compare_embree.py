@@ -19,9 +19,10 @@ within 1e-4 relative (1e-6 of the scene's size for hits next to the origin).
 lines, as `bench/mitsuba_cornell.py --convert-only` writes for Mitsuba's Cornell box), with the
 same two ray sets over its bounds. `--repeat N` runs each measurement N times, alternating the
 two tracers, and reports the best and median rates (this VM's timings vary by 10-20 %).
-`--traversal` chooses how penumbra walks the batch: `auto` (its default: incoherent rays
-through a tree larger than the caches are interleaved to hide memory latency), `single` (one
-ray after another, like-for-like with rtcIntersect1) or `interleaved`.
+`--traversal` chooses how penumbra walks the batch: `auto` (its default: coherent rays in
+packets of eight, incoherent rays through a tree larger than the caches interleaved to hide
+memory latency), `single` (one ray after another, like-for-like with rtcIntersect1),
+`interleaved` or `packets`.
 """
 import argparse
 import json
@@ -155,7 +156,8 @@ def main():
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "penumbra"))
     ap.add_argument("--scene", help="a .test file's world-space triangles instead of the meshes")
     ap.add_argument("--repeat", type=int, default=1, help="runs per measurement (best, median)")
-    ap.add_argument("--traversal", default="auto", choices=["auto", "single", "interleaved"],
+    ap.add_argument("--traversal", default="auto",
+                    choices=["auto", "single", "interleaved", "packets"],
                     help="penumbra's batch traversal (single: one ray after another, as "
                          "rtcIntersect1 runs)")
     args = ap.parse_args()

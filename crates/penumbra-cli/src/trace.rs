@@ -31,9 +31,10 @@ pub struct TraceArgs {
     /// Answer occlusion only.
     #[arg(long)]
     any_hit: bool,
-    /// How the BVH walks the batch: auto (interleaved for incoherent rays through a tree
-    /// larger than the caches), single (one ray after another) or interleaved. The same hits
-    /// whichever is chosen.
+    /// How the BVH walks the batch: auto (coherent rays in packets of eight, incoherent ones
+    /// interleaved where the tree is larger than the caches), single (one ray after another),
+    /// interleaved or packets. The same hits whichever is chosen (up to ties: another
+    /// triangle at exactly the same t).
     #[arg(long, default_value = "auto")]
     traversal: String,
     /// Print one JSON object with counts and timings on stdout.
@@ -90,7 +91,7 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let kind = parse_accel(&args.accel)?;
     let traversal = BatchTraversal::parse(&args.traversal).ok_or_else(|| {
         Failure::input(format!(
-            "unknown traversal `{}` (use auto, single or interleaved)",
+            "unknown traversal `{}` (use auto, single, interleaved or packets)",
             args.traversal
         ))
     })?;

@@ -365,7 +365,7 @@ fn trace_writes_hit_records_and_json() {
     // Every batch traversal gives the same bytes, for both queries.
     for any in [false, true] {
         let mut outputs = Vec::new();
-        for traversal in ["auto", "single", "interleaved"] {
+        for traversal in ["auto", "single", "interleaved", "packets"] {
             let mut c = bin();
             c.args(["trace", "quad.obj", "--rays", "rays.bin", "--out", "t.bin"])
                 .args(["--traversal", traversal, "--json"]);

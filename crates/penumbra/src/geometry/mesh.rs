@@ -78,21 +78,27 @@ impl TriangleMesh {
 /// answers are the same whichever is chosen; only the speed differs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BatchTraversal {
-    /// Interleaved where [`MeshBvh::interleaves`] expects it to pay, else one by one.
+    /// Coherent rays in packets, incoherent ones interleaved where the tree is larger than
+    /// the caches, one by one otherwise (see [`MeshBvh::coherent`]).
     #[default]
     Auto,
     /// One ray after another (what a renderer's single-ray query does).
     Single,
     /// Always interleaved.
     Interleaved,
+    /// Closest hits in coherent packets of up to eight rays where their directions allow
+    /// (same signs and dominant axis; AVX2), the rest one by one. Any-hit queries go one by
+    /// one.
+    Packets,
 }
 
 impl BatchTraversal {
     /// All modes.
-    pub const ALL: [BatchTraversal; 3] = [
+    pub const ALL: [BatchTraversal; 4] = [
         BatchTraversal::Auto,
         BatchTraversal::Single,
         BatchTraversal::Interleaved,
+        BatchTraversal::Packets,
     ];
 
     /// The name on the command line.
@@ -101,6 +107,7 @@ impl BatchTraversal {
             BatchTraversal::Auto => "auto",
             BatchTraversal::Single => "single",
             BatchTraversal::Interleaved => "interleaved",
+            BatchTraversal::Packets => "packets",
         }
     }
 
@@ -214,7 +221,42 @@ impl MeshBvh {
         mode: BatchTraversal,
         out: &mut impl FnMut(usize, Option<Hit>),
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::accel::wide::avx2_enabled()
+            && (mode == BatchTraversal::Packets
+                || (mode == BatchTraversal::Auto && self.coherent(rays)))
+        {
+            return self.intersect_packets(rays, out);
+        }
         self.intersect_rays(rays, self.interleave(rays, mode), out);
+    }
+
+    /// Closest hits in packets: runs of up to eight consecutive rays with the same direction
+    /// signs and dominant axis go together, shorter runs (under four) one by one.
+    #[cfg(target_arch = "x86_64")]
+    fn intersect_packets(&self, rays: &[Ray], out: &mut impl FnMut(usize, Option<Hit>)) {
+        use crate::accel::wide::packet::PACKET;
+        let key = |r: &Ray| {
+            let d = r.dir.to_array();
+            let signs = d.map(|x| x.is_sign_negative() as usize);
+            signs[0] | signs[1] << 1 | signs[2] << 2 | super::triangle::dominant_axis(d) << 3
+        };
+        let mut i = 0;
+        while i < rays.len() {
+            let k = key(&rays[i]);
+            let mut end = i + 1;
+            while end < rays.len() && end - i < PACKET && key(&rays[end]) == k {
+                end += 1;
+            }
+            let run = &rays[i..end];
+            // SAFETY: AVX2 is present (checked by the caller).
+            if run.len() < PACKET / 2 || !unsafe { self.trace_packet(run, i, out) } {
+                for (j, r) in run.iter().enumerate() {
+                    out(i + j, self.intersect(r));
+                }
+            }
+            i = end;
+        }
     }
 
     #[inline]
@@ -244,11 +286,51 @@ impl MeshBvh {
         self.occluded_rays(rays, self.interleave(rays, mode), out);
     }
 
+    /// Traces `run` (rays `first..` of the batch) as one packet; false, tracing nothing, when
+    /// the rays cannot share one.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn trace_packet(
+        &self,
+        run: &[Ray],
+        first: usize,
+        out: &mut impl FnMut(usize, Option<Hit>),
+    ) -> bool {
+        use crate::accel::wide::packet::{closest_packet, BoxPacket, PACKET};
+        use crate::geometry::ray_packet::TrianglePacket;
+        let (Some(bp), Some(tp)) = (BoxPacket::new(run), TrianglePacket::new(run)) else {
+            return false;
+        };
+        let mut t_max = [0.0f32; PACKET];
+        for (t, r) in t_max.iter_mut().zip(run) {
+            *t = r.t_max;
+        }
+        let mut leaf = RayPacketLeaf {
+            packets: &self.packets,
+            tp,
+            best: [None; PACKET],
+        };
+        closest_packet(
+            &self.bvh.nodes,
+            self.bvh.root_word(),
+            &bp,
+            &mut t_max,
+            &mut leaf,
+        );
+        for (j, h) in leaf.best[..run.len()].iter().enumerate() {
+            out(first + j, *h);
+        }
+        true
+    }
+
     /// Whether a batch of `rays` in `mode` is interleaved.
     fn interleave(&self, rays: &[Ray], mode: BatchTraversal) -> bool {
         match mode {
             BatchTraversal::Auto => self.interleaves(rays),
-            BatchTraversal::Single => false,
+            BatchTraversal::Single | BatchTraversal::Packets => false,
             BatchTraversal::Interleaved => true,
         }
     }
@@ -272,7 +354,15 @@ impl MeshBvh {
     /// docs/benchmarks.md: 10k triangles, incoherent: -5 %; 1M, primary: -26 %; 1M,
     /// incoherent: +64 %).
     pub fn interleaves(&self, rays: &[Ray]) -> bool {
-        if self.memory_bytes() < INTERLEAVE_MIN_BYTES || rays.len() < 2 * IN_FLIGHT {
+        self.memory_bytes() >= INTERLEAVE_MIN_BYTES
+            && rays.len() >= 2 * IN_FLIGHT
+            && !self.coherent(rays)
+    }
+
+    /// Whether most neighbours in `rays` are nearly parallel (within 2 degrees) and close
+    /// together (1 % of the mesh's size), as a camera's rays are: a sample of 64 pairs decides.
+    pub fn coherent(&self, rays: &[Ray]) -> bool {
+        if rays.len() < 2 {
             return false;
         }
         let near = self.bounds().diagonal().length() * 0.01;
@@ -285,7 +375,7 @@ impl MeshBvh {
                 cos >= COHERENT_COS && a.origin.distance(b.origin) <= near
             })
             .count();
-        2 * coherent <= pairs
+        2 * coherent > pairs
     }
 
     /// True when anything blocks the ray within its range.
@@ -310,6 +400,43 @@ struct PacketLeaf<'a> {
     pre: TriangleRay,
     t_min: f32,
     best: Option<Hit>,
+}
+
+/// The leaf test of packet traversal: each triangle of a leaf against the packet's rays.
+#[cfg(target_arch = "x86_64")]
+struct RayPacketLeaf<'a> {
+    packets: &'a [Triangle4],
+    tp: crate::geometry::ray_packet::TrianglePacket,
+    best: [Option<Hit>; crate::accel::wide::packet::PACKET],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl crate::accel::wide::packet::PacketLeaf for RayPacketLeaf<'_> {
+    #[inline(always)]
+    unsafe fn visit(&mut self, first: u32, count: u32, active: u32, t_max: &mut [f32; 8]) {
+        use std::arch::x86_64::_mm256_loadu_ps;
+        for p in &self.packets[first as usize..(first + count) as usize] {
+            // In lane order with a strict `<`, as the single-ray test breaks ties.
+            for lane in 0..LANES {
+                if p.id[lane] == u32::MAX {
+                    break; // padding lanes come last
+                }
+                let (mask, t, u, v) = self.tp.intersect(p, lane, _mm256_loadu_ps(t_max.as_ptr()));
+                let mut m = mask & active;
+                while m != 0 {
+                    let r = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    t_max[r] = t[r];
+                    self.best[r] = Some(Hit {
+                        t: t[r],
+                        prim: p.id[lane],
+                        u: u[r],
+                        v: v[r],
+                    });
+                }
+            }
+        }
+    }
 }
 
 impl PacketLeaf<'_> {
@@ -482,6 +609,44 @@ mod tests {
                         Some(bvh.occluded(r)),
                         "n={n} count={count} ray {k}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn packets_find_each_rays_nearest_hit() {
+        let mut rng = Pcg32::new(9, 2);
+        for n in [0usize, 1, 33, 5000] {
+            let mesh = soup(n, &mut rng);
+            let bvh = MeshBvh::build(&mesh);
+            // Camera-like bundles (packets form) and random rays (most fall back), with
+            // limited ranges and late starts in both.
+            let mut rays = random_rays(&mut rng, 600);
+            for k in 0..1200 {
+                let (x, y) = ((k % 40) as f32 / 40.0, (k / 40) as f32 / 30.0);
+                let mut r = Ray::new(Vec3::new(5.0, 5.0, -8.0), Vec3::new(x - 0.5, y - 0.5, 1.0));
+                if k % 7 == 0 {
+                    r.t_max = 9.0;
+                }
+                if k % 11 == 0 {
+                    r.t_min = 8.5;
+                }
+                rays.push(r);
+            }
+            let mut got = vec![None; rays.len()];
+            bvh.intersect_batch(&rays, BatchTraversal::Packets, &mut |i, h| got[i] = h);
+            for (k, r) in rays.iter().enumerate() {
+                let want = bvh.intersect(r);
+                if got[k] != want {
+                    // Only a tie may differ: another triangle at exactly the same t.
+                    let (g, w) = (got[k].expect("a hit"), want.expect("a hit"));
+                    assert_eq!(g.t, w.t, "n={n} ray {k}");
+                    let pre = TriangleRay::new(r);
+                    let t = mesh
+                        .triangle(g.prim)
+                        .intersect(&pre, r.t_min, f32::INFINITY);
+                    assert_eq!(t.map(|h| h.0), Some(w.t), "n={n} ray {k}");
                 }
             }
         }

@@ -7,6 +7,8 @@
 mod mesh;
 mod mesh_accel;
 pub mod procedural;
+#[cfg(target_arch = "x86_64")]
+mod ray_packet;
 mod sphere;
 mod triangle;
 mod triangle4;

@@ -27,26 +27,32 @@ pub struct TriangleRay {
     pub(crate) sz: f32,
 }
 
+/// The axis of the largest |d| component, ties to the lower index: the shear axis of the
+/// watertight test. Written out with plain arrays because it runs once per ray and glam's
+/// indexed access branches per component.
+#[inline(always)]
+pub fn dominant_axis(d: [f32; 3]) -> usize {
+    let [ax, ay, az] = d.map(f32::abs);
+    if ay > ax {
+        if az > ay {
+            2
+        } else {
+            1
+        }
+    } else if az > ax {
+        2
+    } else {
+        0
+    }
+}
+
 impl TriangleRay {
     /// Precomputes the shear for `ray`.
     #[inline]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir.to_array();
         let o = ray.origin.to_array();
-        let [ax, ay, az] = d.map(f32::abs);
-        // The dominant axis, ties to the lower index; written out with plain arrays because
-        // this runs once per ray and glam's indexed access branches per component.
-        let kz = if ay > ax {
-            if az > ay {
-                2
-            } else {
-                1
-            }
-        } else if az > ax {
-            2
-        } else {
-            0
-        };
+        let kz = dominant_axis(d);
         const NEXT: [usize; 3] = [1, 2, 0];
         let (mut kx, mut ky) = (NEXT[kz], NEXT[NEXT[kz]]);
         // Keep the winding: swap when the dominant component is negative.

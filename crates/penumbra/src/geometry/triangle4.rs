@@ -115,7 +115,7 @@ impl Triangle4 {
 
 /// a b - c d in f64, rounded once.
 #[cold]
-fn cross_f64(a: f32, b: f32, c: f32, d: f32) -> f32 {
+pub(super) fn cross_f64(a: f32, b: f32, c: f32, d: f32) -> f32 {
     (a as f64 * b as f64 - c as f64 * d as f64) as f32
 }
 

@@ -51,6 +51,26 @@ impl BoxRay {
         }
     }
 
+    /// Per axis, the index in [`WideNode::planes`] of the near plane (far: `3 - near` within
+    /// each axis's pair), which every ray with the same direction signs shares.
+    #[inline(always)]
+    pub(super) fn near(&self) -> [usize; 3] {
+        self.near
+    }
+
+    /// Per axis, the index of the far plane.
+    #[inline(always)]
+    pub(super) fn far(&self) -> [usize; 3] {
+        self.far
+    }
+
+    /// Origin, inverse direction, far-slab inverse direction and t_min, as the kernels use
+    /// them (for packets of rays, which lay several rays' values side by side).
+    #[inline(always)]
+    pub(super) fn values(&self) -> ([f32; 3], [f32; 3], [f32; 3], f32) {
+        (self.origin, self.inv_dir, self.inv_dir_far, self.t_min)
+    }
+
     /// Near and far plane arrays of `axis` for this ray's direction.
     #[inline(always)]
     fn planes<'a>(&self, n: &'a WideNode, axis: usize) -> (&'a [f32; WIDTH], &'a [f32; WIDTH]) {

@@ -10,6 +10,8 @@ pub mod build;
 mod collapse;
 mod kernel;
 pub mod node;
+#[cfg(target_arch = "x86_64")]
+pub mod packet;
 pub mod presplit;
 mod traverse;
 
@@ -115,6 +117,11 @@ impl WideBvh {
         items.shrink_to_fit();
         bvh.items = items;
         bvh
+    }
+
+    /// The root's child word ([`ChildWord::EMPTY`] for an empty tree).
+    pub fn root_word(&self) -> ChildWord {
+        self.root.unwrap_or(ChildWord::EMPTY)
     }
 
     /// Bounds of everything in the tree.

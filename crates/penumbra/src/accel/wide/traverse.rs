@@ -62,25 +62,25 @@ pub(super) fn slots<T>() -> Slots<T> {
 /// A fixed-capacity stack over borrowed [`Slots`]. The slots live in their own local so that
 /// `len` is not part of a dynamically indexed array's memory: LLVM then keeps it in a
 /// register instead of storing and reloading it at every push and pop.
-struct Stack<'a, T: Copy> {
+pub(super) struct Stack<'a, T: Copy> {
     slots: &'a mut Slots<T>,
     len: usize,
 }
 
 impl<'a, T: Copy> Stack<'a, T> {
     #[inline(always)]
-    fn new(slots: &'a mut Slots<T>) -> Self {
+    pub(super) fn new(slots: &'a mut Slots<T>) -> Self {
         Stack { slots, len: 0 }
     }
 
     #[inline(always)]
-    fn push(&mut self, v: T) {
+    pub(super) fn push(&mut self, v: T) {
         self.slots[self.len].write(v);
         self.len += 1;
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<T> {
+    pub(super) fn pop(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
