@@ -13,7 +13,7 @@ use crate::math::Ray;
 
 /// Rays traversed at once by [`closest_batch_impl`]: enough that a node requested for one
 /// has arrived by the time its turn comes again, few enough that their stacks stay in cache.
-pub const IN_FLIGHT: usize = 8;
+pub const IN_FLIGHT: usize = 16;
 
 /// Nearest-first traversal of many rays. With `interleave`, each ray takes one step (a node
 /// or a leaf) in turn and prefetches what its next step reads, so the memory latency of one
