@@ -68,7 +68,11 @@ impl BoxPacket {
             }
             t_min[r] = bt;
         }
-        let v = |x: &[f32; PACKET]| _mm256_loadu_ps(x.as_ptr());
+        // Not a closure: one would be compiled apart from the AVX2 caller.
+        #[inline(always)]
+        unsafe fn v(x: &[f32; PACKET]) -> __m256 {
+            _mm256_loadu_ps(x.as_ptr())
+        }
         Some(BoxPacket {
             o: [v(&o[0]), v(&o[1]), v(&o[2])],
             inv: [v(&inv[0]), v(&inv[1]), v(&inv[2])],
