@@ -111,19 +111,14 @@ impl TrianglePacket {
             _mm256_cmp_ps::<_CMP_EQ_OQ>(w, zero),
         );
         if _mm256_movemask_ps(_mm256_and_ps(inside, on_edge)) != 0 {
-            let (mut ua, mut va, mut wa) = (arr(u), arr(v), arr(w));
-            let (axa, aya, bxa, bya, cxa, cya) =
-                (arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy));
-            for l in 0..RAYS {
-                if ua[l] == 0.0 || va[l] == 0.0 || wa[l] == 0.0 {
-                    ua[l] = super::triangle4::cross_f64(cxa[l], bya[l], cya[l], bxa[l]);
-                    va[l] = super::triangle4::cross_f64(axa[l], cya[l], aya[l], cxa[l]);
-                    wa[l] = super::triangle4::cross_f64(bxa[l], aya[l], bya[l], axa[l]);
-                }
-            }
-            u = _mm256_loadu_ps(ua.as_ptr());
-            v = _mm256_loadu_ps(va.as_ptr());
-            w = _mm256_loadu_ps(wa.as_ptr());
+            let mut uvw = [arr(u), arr(v), arr(w)];
+            super::triangle4::redo_zero_edges(
+                &mut uvw,
+                [arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy)],
+            );
+            u = load(&uvw[0]);
+            v = load(&uvw[1]);
+            w = load(&uvw[2]);
             inside = same_sign(u, v, w);
         }
         let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
@@ -175,4 +170,79 @@ unsafe fn arr(x: __m256) -> [f32; RAYS] {
 #[inline(always)]
 pub(crate) unsafe fn load(x: &[f32; RAYS]) -> __m256 {
     _mm256_loadu_ps(x.as_ptr())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Triangle;
+    use crate::math::Vec3;
+    use crate::sampling::Pcg32;
+
+    /// Each ray of `rays` against each triangle of `tris`, packet against scalar test.
+    fn check(tris: &[[Vec3; 3]], rays: &[Ray]) {
+        let tagged: Vec<([Vec3; 3], u32)> = tris.iter().map(|t| (*t, 0)).collect();
+        for chunk in rays.chunks(RAYS) {
+            // SAFETY: checked just below; the test is skipped without AVX2.
+            let Some(tp) = (unsafe { TrianglePacket::new(chunk) }) else {
+                continue;
+            };
+            for quad in tagged.chunks(LANES) {
+                let packet = Triangle4::pack(quad);
+                for (lane, (verts, _)) in quad.iter().enumerate() {
+                    let t_max = unsafe { load(&[f32::INFINITY; RAYS]) };
+                    let (mask, t, u, v) = unsafe { tp.intersect(&packet, lane, t_max) };
+                    for (r, ray) in chunk.iter().enumerate() {
+                        let want = (Triangle { p: *verts }).intersect(
+                            &TriangleRay::new(ray),
+                            ray.t_min,
+                            f32::INFINITY,
+                        );
+                        let got = (mask >> r & 1 == 1).then(|| (t[r], u[r], v[r]));
+                        assert_eq!(got, want, "ray {r} lane {lane}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_lane_is_the_single_ray_test_bit_for_bit() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: no AVX2 on this CPU");
+            return;
+        }
+        let mut rng = Pcg32::new(3, 5);
+        let mut p3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+        // Random triangles; bundles of rays from one origin (the same shear axes).
+        let tris: Vec<[Vec3; 3]> = (0..64).map(|_| [p3(), p3(), p3()]).collect();
+        let mut rays = Vec::new();
+        for _ in 0..200 {
+            let (o, d) = (p3() * 3.0, p3());
+            for k in 0..RAYS {
+                rays.push(Ray::new(o, d + Vec3::splat(k as f32 * 1e-3)));
+            }
+        }
+        check(&tris, &rays);
+        // Edge functions that round to zero (see Triangle4's test of the same case): only the
+        // exact f64 redo tells which of the two triangles the rays along -z hit.
+        let e = f32::EPSILON;
+        let (b, c) = (
+            Vec3::new(-(1.0 + e), -1.0, 0.0),
+            Vec3::new(1.0 + 2.0 * e, 1.0 + e, 0.0),
+        );
+        let pair = [
+            [Vec3::new(-1.0, 1.0, 0.0), b, c],
+            [Vec3::new(1.0, -1.0, 0.0), c, b],
+        ];
+        let down: Vec<Ray> = (0..RAYS)
+            .map(|k| {
+                Ray::new(
+                    Vec3::new(0.0, 0.0, 1.0 + k as f32),
+                    Vec3::new(0.0, 0.0, -1.0),
+                )
+            })
+            .collect();
+        check(&pair, &down);
+    }
 }

@@ -82,14 +82,9 @@ impl Triangle4 {
             on_edge |= u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0;
         }
         if on_edge {
-            // Rare: redo the edge functions in f64 so their signs are exact.
-            for l in 0..LANES {
-                if u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0 {
-                    u[l] = cross_f64(cx[l], by[l], cy[l], bx[l]);
-                    v[l] = cross_f64(ax[l], cy[l], ay[l], cx[l]);
-                    w[l] = cross_f64(bx[l], ay[l], by[l], ax[l]);
-                }
-            }
+            let mut uvw = [u, v, w];
+            redo_zero_edges(&mut uvw, [ax, ay, bx, by, cx, cy]);
+            [u, v, w] = uvw;
         }
         let mut best: Option<(usize, f32, f32, f32)> = None;
         let mut t_best = t_max;
@@ -114,9 +109,27 @@ impl Triangle4 {
 }
 
 /// a b - c d in f64, rounded once.
-#[cold]
-pub(super) fn cross_f64(a: f32, b: f32, c: f32, d: f32) -> f32 {
+fn cross_f64(a: f32, b: f32, c: f32, d: f32) -> f32 {
     (a as f64 * b as f64 - c as f64 * d as f64) as f32
+}
+
+/// Redoes in f64 the edge functions `[u, v, w]` of every lane where one of them is exactly
+/// zero in f32, from the sheared vertices `[ax, ay, bx, by, cx, cy]`, so that their signs are
+/// exact. Rare (a ray through an edge or a vertex, or products that cancel); shared by every
+/// version of the test, whatever its lanes hold.
+#[cold]
+pub(super) fn redo_zero_edges<const N: usize>(
+    uvw: &mut [[f32; N]; 3],
+    [ax, ay, bx, by, cx, cy]: [[f32; N]; 6],
+) {
+    let [u, v, w] = uvw;
+    for l in 0..N {
+        if u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0 {
+            u[l] = cross_f64(cx[l], by[l], cy[l], bx[l]);
+            v[l] = cross_f64(ax[l], cy[l], ay[l], cx[l]);
+            w[l] = cross_f64(bx[l], ay[l], by[l], ax[l]);
+        }
+    }
 }
 
 /// Vertex `k` of all lanes translated to the ray origin and sheared so the ray runs along +z.
@@ -142,7 +155,7 @@ fn shear(
 
 #[cfg(target_arch = "x86_64")]
 mod sse {
-    use super::{cross_f64, Triangle4, TriangleRay, LANES};
+    use super::{redo_zero_edges, Triangle4, TriangleRay, LANES};
     use std::arch::x86_64::*;
 
     /// The watertight test on four lanes with SSE2; the same operations in the same order as
@@ -197,19 +210,11 @@ mod sse {
                 _mm_storeu_ps(a.as_mut_ptr(), x);
                 a
             };
-            let (mut ua, mut va, mut wa) = (arr(u), arr(v), arr(w));
-            let (axa, aya, bxa, bya, cxa, cya) =
-                (arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy));
-            for l in 0..LANES {
-                if ua[l] == 0.0 || va[l] == 0.0 || wa[l] == 0.0 {
-                    ua[l] = cross_f64(cxa[l], bya[l], cya[l], bxa[l]);
-                    va[l] = cross_f64(axa[l], cya[l], aya[l], cxa[l]);
-                    wa[l] = cross_f64(bxa[l], aya[l], bya[l], axa[l]);
-                }
-            }
-            u = _mm_loadu_ps(ua.as_ptr());
-            v = _mm_loadu_ps(va.as_ptr());
-            w = _mm_loadu_ps(wa.as_ptr());
+            let mut uvw = [arr(u), arr(v), arr(w)];
+            redo_zero_edges(&mut uvw, [ax, ay, bx, by, cx, cy].map(arr));
+            u = _mm_loadu_ps(uvw[0].as_ptr());
+            v = _mm_loadu_ps(uvw[1].as_ptr());
+            w = _mm_loadu_ps(uvw[2].as_ptr());
             inside = same_sign(u, v, w);
         }
         // det = 0 only when u = v = w = 0 (they share a sign), and then t is NaN and fails
