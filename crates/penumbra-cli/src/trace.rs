@@ -33,8 +33,8 @@ pub struct TraceArgs {
     any_hit: bool,
     /// How the BVH walks the batch: auto (coherent rays in packets of eight, incoherent ones
     /// interleaved where the tree is larger than the caches), single (one ray after another),
-    /// interleaved or packets. The same hits whichever is chosen (up to ties: another
-    /// triangle at exactly the same t).
+    /// interleaved or packets. The same hits whichever is chosen (packets: up to near ties,
+    /// another triangle within a few ulps of the same t).
     #[arg(long, default_value = "auto")]
     traversal: String,
     /// Print one JSON object with counts and timings on stdout.

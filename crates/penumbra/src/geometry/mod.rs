@@ -6,6 +6,7 @@
 
 mod mesh;
 mod mesh_accel;
+mod mesh_batch;
 pub mod procedural;
 #[cfg(target_arch = "x86_64")]
 mod ray_packet;
@@ -13,8 +14,9 @@ mod sphere;
 mod triangle;
 mod triangle4;
 
-pub use mesh::{BatchTraversal, MeshBvh, TriangleMesh};
+pub use mesh::{MeshBvh, TriangleMesh};
 pub use mesh_accel::MeshAccel;
+pub use mesh_batch::BatchTraversal;
 pub use sphere::{Ellipsoid, Sphere};
 pub use triangle::{Triangle, TriangleRay};
 pub use triangle4::Triangle4;

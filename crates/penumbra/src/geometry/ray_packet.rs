@@ -8,8 +8,8 @@ use super::TriangleRay;
 use crate::math::Ray;
 use std::arch::x86_64::*;
 
-/// Rays per packet (AVX2 lanes).
-pub const RAYS: usize = 8;
+/// Rays per packet (AVX2 lanes), as the packet traversal has them.
+pub const RAYS: usize = crate::accel::wide::packet::PACKET;
 
 /// The triangle-test constants of up to eight rays that share their shear axes.
 pub struct TrianglePacket {
@@ -79,7 +79,7 @@ impl TrianglePacket {
     /// and the barycentrics of vertices 1 and 2.
     ///
     /// # Safety
-    /// The CPU must support AVX2.
+    /// The CPU must support AVX2, and `lane < LANES`.
     #[inline(always)]
     pub unsafe fn intersect(
         &self,

@@ -37,7 +37,7 @@ pub unsafe fn closest_batch_impl<K: NodeKernel, L: ClosestLeaf>(
 ) {
     if root == ChildWord::EMPTY || !interleave {
         // One ray after another, in this one function: the per-call set-up of the kernel
-        // (saved registers, broadcast constants) is paid once per batch, not per ray.
+        // (saved registers, constants in registers) is paid once per batch, not per ray.
         for (i, ray) in rays.iter().enumerate() {
             let mut leaf = start(i);
             closest_impl::<K>(nodes, root, ray, &mut leaf);
@@ -59,7 +59,7 @@ pub unsafe fn closest_batch_impl<K: NodeKernel, L: ClosestLeaf>(
 }
 
 /// The rays of a batch, stepped in turn: what [`closest_batch_impl`] and [`any_batch_impl`]
-/// share. `step(walk, leaf)` advances one ray and returns `Some(done)` when it is over.
+/// share. `step(walk, leaf)` advances one ray and returns false when it is over.
 struct Lanes<W, L> {
     lanes: Vec<(W, L, usize)>,
     next: usize,

@@ -51,8 +51,8 @@ impl BoxRay {
         }
     }
 
-    /// Per axis, the index in [`WideNode::planes`] of the near plane (far: `3 - near` within
-    /// each axis's pair), which every ray with the same direction signs shares.
+    /// Per axis, the index in [`WideNode::planes`] of the near plane (the far one is 3 away),
+    /// which every ray with the same direction signs shares.
     #[inline(always)]
     pub(super) fn near(&self) -> [usize; 3] {
         self.near

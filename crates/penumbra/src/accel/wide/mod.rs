@@ -11,7 +11,7 @@ mod collapse;
 mod kernel;
 pub mod node;
 #[cfg(target_arch = "x86_64")]
-pub mod packet;
+pub(crate) mod packet;
 pub mod presplit;
 mod traverse;
 
@@ -161,7 +161,7 @@ impl WideBvh {
         finish: &mut impl FnMut(usize, &L),
         prefetch_leaf: &impl Fn(&L, u32, u32),
     ) {
-        let root = self.root.unwrap_or(ChildWord::EMPTY);
+        let root = self.root_word();
         #[cfg(target_arch = "x86_64")]
         if avx2_enabled() {
             // SAFETY: the CPU supports AVX2 (checked at run time just above).
@@ -215,7 +215,7 @@ impl WideBvh {
         finish: &mut impl FnMut(usize, bool, &L),
         prefetch_leaf: &impl Fn(&L, u32, u32),
     ) {
-        let root = self.root.unwrap_or(ChildWord::EMPTY);
+        let root = self.root_word();
         #[cfg(target_arch = "x86_64")]
         if avx2_enabled() {
             // SAFETY: the CPU supports AVX2 (checked at run time just above).

@@ -5,9 +5,11 @@
 //! that enters it. For camera rays, which mostly take the same path, this shares the
 //! traversal's bookkeeping and branches among eight rays.
 //!
-//! The rays' answers are those of single-ray traversal, except which of two triangles at
-//! exactly the same distance (a tie, on a shared edge) is reported: the leaves are visited in
-//! the packet's order, not each ray's.
+//! The rays' answers are those of single-ray traversal, except where two triangles lie within
+//! a few ulps of each other along a ray (a shared edge, touching surfaces): the leaves are
+//! visited in the packet's order, not each ray's, and the culling of a leaf against the best
+//! distance so far allows for the box test's rounding, not the triangle test's, so either
+//! triangle may be reported.
 
 use super::kernel::{BoxRay, ROBUST_FAR};
 use super::node::{ChildWord, WideNode, WIDTH};
@@ -37,7 +39,7 @@ pub struct BoxPacket {
     near: [usize; 3],
     far: [usize; 3],
     /// Lanes holding a ray.
-    pub valid: u32,
+    valid: u32,
 }
 
 impl BoxPacket {
@@ -87,9 +89,15 @@ impl BoxPacket {
     /// The rays in `active` that enter child `c` of `n` before their `t_max` (already scaled
     /// by [`ROBUST_FAR`]), and their entry distances: lane for lane the single-ray kernel's
     /// arithmetic.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2, and `c < WIDTH`.
     #[inline(always)]
     unsafe fn child(&self, n: &WideNode, c: usize, t_far: __m256, active: u32) -> (u32, __m256) {
-        // Written out (no closure): a closure would be compiled apart from this AVX2 code.
+        debug_assert!(c < WIDTH);
+        // Intrinsics written out (no closure around them): a closure would be compiled apart
+        // from this AVX2 code. SAFETY of the unchecked reads: plane indices come from
+        // `BoxRay` (below 6, as `planes` has), and `c < WIDTH` is the caller's promise.
         let p = n.planes();
         let at = |plane: usize| *p.get_unchecked(plane).get_unchecked(c);
         let (o, i, j) = (&self.o, &self.inv, &self.inv_far);
@@ -149,11 +157,13 @@ pub unsafe fn closest_packet(
     let mut stack: Stack<PacketEntry> = Stack::new(&mut slots);
     let (mut word, mut active) = (root, p.valid);
     let robust = _mm256_set1_ps(ROBUST_FAR);
+    // The rays' `t_max` scaled by the rounding allowance; changes only at leaves.
+    let mut t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
     loop {
-        let t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
         if word.is_leaf() {
             let (first, count) = word.leaf_range();
             leaf.visit(first, count, active, t_max);
+            t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
         } else {
             let node = &nodes[word.index()];
             // The children some ray enters, nearest first after the sort below.
@@ -197,7 +207,6 @@ pub unsafe fn closest_packet(
         // The nearest pending subtree that some of its rays can still improve on.
         loop {
             let Some(e) = stack.pop() else { return };
-            let t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
             let live =
                 _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_set1_ps(e.dist), t_far))
                     as u32;
