@@ -101,25 +101,35 @@ impl Scene {
     /// Nearest hit along `ray` within its range.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
-        self.top
-            .closest(ray, |o, t_max| {
-                let obj = &self.objects[o as usize];
-                let hit = match self.displacement(obj, ray) {
-                    None => obj.intersect(&self.meshes, &self.emitters, ray, t_max),
-                    Some(d) => {
-                        let local = to_object_space(ray, &d, t_max);
-                        obj.intersect(&self.meshes, &self.emitters, &local, t_max)
-                    }
-                };
-                hit.map(|h| (h.t, h))
-            })
-            .map(|(object, t, h)| SceneHit {
-                t,
-                object,
-                prim: h.prim,
-                u: h.u,
-                v: h.v,
-            })
+        let found = if self.objects.len() == 1 {
+            // One object (a single mesh, say): its own structure answers, no top level.
+            self.object_hit(0, ray, ray.t_max)
+                .filter(|h| h.t < ray.t_max)
+                .map(|h| (0, h.t, h))
+        } else {
+            self.top
+                .closest(ray, |o, t_max| self.object_hit(o, ray, t_max).map(|h| (h.t, h)))
+        };
+        found.map(|(object, t, h)| SceneHit {
+            t,
+            object,
+            prim: h.prim,
+            u: h.u,
+            v: h.v,
+        })
+    }
+
+    /// Nearest hit on object `o` before `t_max`, `ray` in world space.
+    #[inline(always)]
+    fn object_hit(&self, o: u32, ray: &Ray, t_max: f32) -> Option<crate::geometry::Hit> {
+        let obj = &self.objects[o as usize];
+        match self.displacement(obj, ray) {
+            None => obj.intersect(&self.meshes, &self.emitters, ray, t_max),
+            Some(d) => {
+                let local = to_object_space(ray, &d, t_max);
+                obj.intersect(&self.meshes, &self.emitters, &local, t_max)
+            }
+        }
     }
 
     /// True when anything blocks `ray` within its range (any-hit: stops at the first).
@@ -131,22 +141,29 @@ impl Scene {
     /// Some (object, primitive) blocking `ray` within its range.
     #[inline]
     pub fn occluder(&self, ray: &Ray) -> Option<(u32, u32)> {
+        if self.objects.len() == 1 {
+            return self.object_occluder(0, ray, ray.t_max).map(|p| (0, p));
+        }
         let mut found = None;
-        self.top.any(ray, |o, t_max| {
-            let obj = &self.objects[o as usize];
-            let r = match self.displacement(obj, ray) {
-                None => Ray { t_max, ..*ray },
-                Some(d) => to_object_space(ray, &d, t_max),
-            };
-            match obj.occluder(&self.meshes, &self.emitters, &r) {
-                Some(p) => {
-                    found = Some((o, p));
-                    true
-                }
-                None => false,
+        self.top.any(ray, |o, t_max| match self.object_occluder(o, ray, t_max) {
+            Some(p) => {
+                found = Some((o, p));
+                true
             }
+            None => false,
         });
         found
+    }
+
+    /// Some primitive of object `o` blocking `ray` before `t_max`, `ray` in world space.
+    #[inline(always)]
+    fn object_occluder(&self, o: u32, ray: &Ray, t_max: f32) -> Option<u32> {
+        let obj = &self.objects[o as usize];
+        let r = match self.displacement(obj, ray) {
+            None => Ray { t_max, ..*ray },
+            Some(d) => to_object_space(ray, &d, t_max),
+        };
+        obj.occluder(&self.meshes, &self.emitters, &r)
     }
 
     /// True when primitive `prim` of `object` blocks `ray`: a shadow cache's quick test.

@@ -145,7 +145,7 @@ impl Object {
     }
 
     /// Nearest hit within `t_max`: (t, hit with the primitive index within the object).
-    #[inline]
+    #[inline(always)]
     pub fn intersect(
         &self,
         meshes: &[SharedMesh],
@@ -186,7 +186,7 @@ impl Object {
     }
 
     /// Some primitive of the object that blocks the ray before `ray.t_max`.
-    #[inline]
+    #[inline(always)]
     pub fn occluder(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray) -> Option<u32> {
         match &self.shape {
             Shape::Emitter(i) => emitters[*i as usize].intersect(ray).map(|_| 0),
