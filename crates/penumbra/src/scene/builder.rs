@@ -326,6 +326,18 @@ impl SceneBuilder {
             })
     }
 
+    /// Number of emissive spheres under non-uniform scales (lights that `analyticdirect`,
+    /// having no closed form for them, leaves out).
+    pub fn emissive_ellipsoids(&self) -> usize {
+        self.objects
+            .iter()
+            .filter(|o| {
+                matches!(o.shape, Shape::Ellipsoid(_))
+                    && self.materials[o.material as usize].emission.max_element() > 0.0
+            })
+            .count()
+    }
+
     /// Number of degenerate triangles skipped so far.
     pub fn degenerate_triangles(&self) -> usize {
         self.degenerate

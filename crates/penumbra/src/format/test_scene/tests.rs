@@ -124,6 +124,24 @@ fn push_pop_restores_and_nonuniform_scale_makes_ellipsoids() {
 }
 
 #[test]
+fn analyticdirect_warns_of_ellipsoid_lights_it_cannot_integrate() {
+    let scene = |integrator: &str, scale: &str| {
+        format!(
+            "{HEADER}integrator {integrator}\nemission 1 1 1\nscale {scale}\nsphere 0 0 0 1\n"
+        )
+    };
+    let warned = |text: &str| {
+        parse_ok(text)
+            .warnings
+            .iter()
+            .any(|w| w.message.contains("no closed form"))
+    };
+    assert!(warned(&scene("analyticdirect", "1 2 1")));
+    assert!(!warned(&scene("analyticdirect", "2 2 2")), "a sphere light");
+    assert!(!warned(&scene("pathtracer", "1 2 1")));
+}
+
+#[test]
 fn attenuation_applies_to_later_point_lights_only() {
     let s = parse_ok(&format!(
         "{HEADER}point 0 0 0 1 1 1\nattenuation 0 0 1\npoint 0 0 0 1 1 1\n"
