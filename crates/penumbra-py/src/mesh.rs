@@ -108,6 +108,17 @@ fn chunk_rays(src: &RaySource<'_>, c: usize, len: usize) -> (Vec<Ray>, Vec<usize
     (rays, index)
 }
 
+/// The batch traversal named `name` (the `traversal` keyword of the queries).
+fn traversal_of(name: &str) -> PyResult<BatchTraversal> {
+    BatchTraversal::parse(name).ok_or_else(|| {
+        let names: Vec<&str> = BatchTraversal::ALL.iter().map(|t| t.name()).collect();
+        PyValueError::new_err(format!(
+            "unknown traversal {name:?} (use {})",
+            names.join(", ")
+        ))
+    })
+}
+
 impl TriangleMesh {
     /// Reads the four ray arguments, checks them and runs `f` on the rays with the GIL released.
     fn with_rays<T: Send>(
@@ -230,7 +241,13 @@ impl TriangleMesh {
     /// place, any strides), tmin (default 0) and tmax (default inf; None also means inf)
     /// numbers or (N,) arrays; hits have t in (tmin, tmax) in units of the direction.
     /// Returns `Hits`. Multi-threaded, with the GIL released.
-    #[pyo3(signature = (origins, directions, tmin=None, tmax=None), text_signature = "(self, origins, directions, tmin=0.0, tmax=None)")]
+    ///
+    /// `traversal` picks how the rays walk the BVH: "auto" (coherent rays in packets of
+    /// eight, incoherent ones interleaved through large trees), "single", "interleaved" or
+    /// "packets". The hits are the same whichever is chosen, except that packets may report
+    /// the other triangle of a near tie (two within a few ulps of the same t).
+    #[pyo3(signature = (origins, directions, tmin=None, tmax=None, *, traversal="auto"), text_signature = "(self, origins, directions, tmin=0.0, tmax=None, *, traversal='auto')")]
+    #[allow(clippy::too_many_arguments)]
     fn intersect(
         &self,
         py: Python<'_>,
@@ -238,7 +255,9 @@ impl TriangleMesh {
         directions: &Bound<'_, PyAny>,
         tmin: Option<&Bound<'_, PyAny>>,
         tmax: Option<&Bound<'_, PyAny>>,
+        traversal: &str,
     ) -> PyResult<Hits> {
+        let traversal = traversal_of(traversal)?;
         let zero = 0.0f64.into_pyobject(py)?.into_any();
         let inf = f64::INFINITY.into_pyobject(py)?.into_any();
         let (tmin, tmax) = (tmin.unwrap_or(&zero), tmax.unwrap_or(&inf));
@@ -258,7 +277,7 @@ impl TriangleMesh {
                         self.accel.intersect_batch(
                             &self.mesh,
                             &rays,
-                            BatchTraversal::Auto,
+                            traversal,
                             &mut |j, h| {
                                 let Some(h) = h else { return };
                                 let k = index[j];
@@ -289,8 +308,9 @@ impl TriangleMesh {
     }
 
     /// Whether anything blocks each ray within (tmin, tmax): a bool array (N,). Arguments as
-    /// for `intersect`; faster, since any hit ends a ray's search.
-    #[pyo3(signature = (origins, directions, tmin=None, tmax=None), text_signature = "(self, origins, directions, tmin=0.0, tmax=None)")]
+    /// for `intersect` (`traversal` too); faster, since any hit ends a ray's search.
+    #[pyo3(signature = (origins, directions, tmin=None, tmax=None, *, traversal="auto"), text_signature = "(self, origins, directions, tmin=0.0, tmax=None, *, traversal='auto')")]
+    #[allow(clippy::too_many_arguments)]
     fn occluded<'py>(
         &self,
         py: Python<'py>,
@@ -298,7 +318,9 @@ impl TriangleMesh {
         directions: &Bound<'py, PyAny>,
         tmin: Option<&Bound<'py, PyAny>>,
         tmax: Option<&Bound<'py, PyAny>>,
+        traversal: &str,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let traversal = traversal_of(traversal)?;
         let zero = 0.0f64.into_pyobject(py)?.into_any();
         let inf = f64::INFINITY.into_pyobject(py)?.into_any();
         let (tmin, tmax) = (tmin.unwrap_or(&zero), tmax.unwrap_or(&inf));
@@ -307,7 +329,7 @@ impl TriangleMesh {
             out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
                 let (rays, index) = chunk_rays(src, c, o.len());
                 self.accel
-                    .occluded_batch(&self.mesh, &rays, BatchTraversal::Auto, &mut |j, b| {
+                    .occluded_batch(&self.mesh, &rays, traversal, &mut |j, b| {
                         o[index[j]] = b
                     });
             });

@@ -113,6 +113,33 @@ def test_zero_directions_miss_without_shifting_the_others(scene):
     assert (occ[keep] == (ref.prim[keep] >= 0)).all() and not occ[zero].any()
 
 
+def test_every_traversal_gives_the_same_answers(scene):
+    v, f, o, d = scene
+    mesh = penumbra.TriangleMesh(v, f)
+    # Camera-like rays too (one origin, a grid of nearby directions), which go in packets.
+    ys, xs = np.mgrid[0:64, 0:64]
+    cam_d = np.stack([(xs - 32) / 64.0, (ys - 32) / 64.0, np.ones_like(xs, float)], -1).reshape(-1, 3)
+    cam_o = np.tile([5.0, 5.0, -8.0], (len(cam_d), 1))
+    for origins, directions in [(o, d), (cam_o, cam_d)]:
+        ref = mesh.intersect(origins, directions, traversal="single")
+        ref_occ = mesh.occluded(origins, directions, traversal="single")
+        assert (ref.prim >= 0).sum() > 100
+        for mode in ["auto", "interleaved", "packets"]:
+            h = mesh.intersect(origins, directions, traversal=mode)
+            assert ((h.prim >= 0) == (ref.prim >= 0)).all(), mode
+            if mode == "interleaved":
+                assert (h.t == ref.t).all() and (h.prim == ref.prim).all()
+            else:
+                # Packets may name the other triangle of a near tie (within a few ulps in t).
+                np.testing.assert_allclose(h.t, ref.t, rtol=1e-5)
+                assert (h.prim == ref.prim).mean() > 0.999, mode
+            assert (mesh.occluded(origins, directions, traversal=mode) == ref_occ).all(), mode
+    with pytest.raises(ValueError, match='unknown traversal "sideways"'):
+        mesh.intersect(o, d, traversal="sideways")
+    with pytest.raises(ValueError, match="use auto, single, interleaved, packets"):
+        mesh.occluded(o, d, traversal="")
+
+
 def test_dtypes_and_layouts_give_the_same_answers(scene):
     v, f, o, d = scene
     ref = penumbra.TriangleMesh(v.astype(np.float32), f).intersect(o.astype(np.float32), d.astype(np.float32))

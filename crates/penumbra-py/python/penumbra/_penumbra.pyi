@@ -1,7 +1,7 @@
 """Type hints of the extension module `penumbra._penumbra` (see `penumbra` for the documented API)."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Literal, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -121,13 +121,19 @@ class TriangleMesh:
         directions: npt.ArrayLike,
         tmin: Union[float, npt.ArrayLike, None] = 0.0,
         tmax: Union[float, npt.ArrayLike, None] = None,
+        *,
+        traversal: Literal["auto", "single", "interleaved", "packets"] = "auto",
     ) -> Hits:
-        """Nearest hits of N rays (origins, directions (N, 3)); tmin defaults to 0, tmax to inf."""
+        """Nearest hits of N rays (origins, directions (N, 3)); tmin defaults to 0, tmax to inf.
+
+        traversal: how rays walk the BVH (the same hits, up to near ties in packets)."""
     def occluded(
         self,
         origins: npt.ArrayLike,
         directions: npt.ArrayLike,
         tmin: Union[float, npt.ArrayLike, None] = 0.0,
         tmax: Union[float, npt.ArrayLike, None] = None,
+        *,
+        traversal: Literal["auto", "single", "interleaved", "packets"] = "auto",
     ) -> npt.NDArray[np.bool_]:
         """Whether anything blocks each ray within (tmin, tmax): bool (N,)."""
