@@ -274,11 +274,8 @@ impl TriangleMesh {
                     .enumerate()
                     .for_each(|(c, (((t, prim), uv), normal))| {
                         let (rays, index) = chunk_rays(src, c, t.len());
-                        self.accel.intersect_batch(
-                            &self.mesh,
-                            &rays,
-                            traversal,
-                            &mut |j, h| {
+                        self.accel
+                            .intersect_batch(&self.mesh, &rays, traversal, &mut |j, h| {
                                 let Some(h) = h else { return };
                                 let k = index[j];
                                 t[k] = h.t;
@@ -287,8 +284,7 @@ impl TriangleMesh {
                                 uv[2 * k + 1] = h.v;
                                 let ng = self.mesh.triangle(h.prim).normal().normalize_or_zero();
                                 normal[3 * k..3 * k + 3].copy_from_slice(&ng.to_array());
-                            },
-                        );
+                            });
                     });
                 (t, prim, uv, normal)
             })?;
@@ -329,9 +325,7 @@ impl TriangleMesh {
             out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
                 let (rays, index) = chunk_rays(src, c, o.len());
                 self.accel
-                    .occluded_batch(&self.mesh, &rays, traversal, &mut |j, b| {
-                        o[index[j]] = b
-                    });
+                    .occluded_batch(&self.mesh, &rays, traversal, &mut |j, b| o[index[j]] = b);
             });
             out
         })?;

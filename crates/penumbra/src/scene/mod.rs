@@ -107,8 +107,9 @@ impl Scene {
                 .filter(|h| h.t < ray.t_max)
                 .map(|h| (0, h.t, h))
         } else {
-            self.top
-                .closest(ray, |o, t_max| self.object_hit(o, ray, t_max).map(|h| (h.t, h)))
+            self.top.closest(ray, |o, t_max| {
+                self.object_hit(o, ray, t_max).map(|h| (h.t, h))
+            })
         };
         found.map(|(object, t, h)| SceneHit {
             t,
@@ -145,13 +146,14 @@ impl Scene {
             return self.object_occluder(0, ray, ray.t_max).map(|p| (0, p));
         }
         let mut found = None;
-        self.top.any(ray, |o, t_max| match self.object_occluder(o, ray, t_max) {
-            Some(p) => {
-                found = Some((o, p));
-                true
-            }
-            None => false,
-        });
+        self.top
+            .any(ray, |o, t_max| match self.object_occluder(o, ray, t_max) {
+                Some(p) => {
+                    found = Some((o, p));
+                    true
+                }
+                None => false,
+            });
         found
     }
 

@@ -126,9 +126,7 @@ fn push_pop_restores_and_nonuniform_scale_makes_ellipsoids() {
 #[test]
 fn analyticdirect_warns_of_ellipsoid_lights_it_cannot_integrate() {
     let scene = |integrator: &str, scale: &str| {
-        format!(
-            "{HEADER}integrator {integrator}\nemission 1 1 1\nscale {scale}\nsphere 0 0 0 1\n"
-        )
+        format!("{HEADER}integrator {integrator}\nemission 1 1 1\nscale {scale}\nsphere 0 0 0 1\n")
     };
     let warned = |text: &str| {
         parse_ok(text)
