@@ -1,7 +1,7 @@
 //! The random numbers of one camera sample: a pure function of (pixel, sample index, seed),
 //! drawn dimension by dimension by the camera and the integrators.
 
-use super::sobol::{sobol_1d, sobol_2d};
+use super::sobol::SobolIndex;
 use super::{hash, integrator_rng, pixel_sample, Pcg32};
 use crate::math::Vec2;
 
@@ -36,6 +36,8 @@ pub struct Sampler {
     rng: Pcg32,
     pixel: u64,
     index: u32,
+    /// `index` prepared for Sobol points.
+    sobol: SobolIndex,
     seed: u64,
     /// Hash of (seed, pixel): each Sobol dimension's seed is derived from it.
     pixel_seed: u64,
@@ -58,6 +60,7 @@ impl Sampler {
             rng: integrator_rng(pixel, index, seed),
             pixel,
             index,
+            sobol: SobolIndex::new(index),
             seed,
             pixel_seed: hash(seed, pixel),
             dim: 0,
@@ -92,7 +95,7 @@ impl Sampler {
             SamplerKind::Stratified => self.rng.next_f32(),
             SamplerKind::Sobol => {
                 let s = self.dimension_seed();
-                sobol_1d(self.index, s)
+                self.sobol.point_1d(s)
             }
         }
     }
@@ -104,7 +107,7 @@ impl Sampler {
             SamplerKind::Stratified => Vec2::new(self.rng.next_f32(), self.rng.next_f32()),
             SamplerKind::Sobol => {
                 let s = self.dimension_seed();
-                let [x, y] = sobol_2d(self.index, s);
+                let [x, y] = self.sobol.point_2d(s);
                 Vec2::new(x, y)
             }
         }

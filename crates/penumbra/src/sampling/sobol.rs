@@ -6,7 +6,7 @@
 //! scramble, which decorrelates the pairs while keeping each pair's stratification.
 
 /// Sobol dimension 0 (van der Corput): the bits of `index` reversed.
-#[inline]
+#[cfg(test)]
 fn sobol_dim0(index: u32) -> u32 {
     index.reverse_bits()
 }
@@ -27,6 +27,7 @@ const fn sobol_dim1_bits(mut index: u32) -> u32 {
 
 /// `sobol_dim1_bits` of each byte value at each byte position: the generator is linear over
 /// GF(2), so the result for an index is the XOR of its bytes' entries.
+#[cfg(test)]
 const DIM1_BYTES: [[u32; 256]; 4] = {
     let mut t = [[0u32; 256]; 4];
     let mut k = 0;
@@ -42,7 +43,7 @@ const DIM1_BYTES: [[u32; 256]; 4] = {
 };
 
 /// Sobol dimension 1, by table.
-#[inline]
+#[cfg(test)]
 fn sobol_dim1(index: u32) -> u32 {
     let b = index.to_le_bytes();
     DIM1_BYTES[0][b[0] as usize]
@@ -63,7 +64,7 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
 }
 
 /// Nested uniform (Owen) scramble of a 32-bit fixed-point fraction.
-#[inline]
+#[cfg(test)]
 fn owen_scramble(x: u32, seed: u32) -> u32 {
     laine_karras(x.reverse_bits(), seed).reverse_bits()
 }
@@ -81,9 +82,82 @@ fn seeds(seed: u64) -> (u32, u32, u32) {
     (seed as u32, (seed >> 32) as u32, (third >> 32) as u32)
 }
 
-/// Point `index` of the scrambled, shuffled 2D sequence selected by `seed`.
+/// `sobol_dim1` seen through bit reversal on both sides, `rev(dim1(rev(a)))`, per byte of
+/// `a`: still linear over GF(2), so one table lookup per byte.
+const DIM1_REVERSED_BYTES: [[u32; 256]; 4] = {
+    let mut t = [[0u32; 256]; 4];
+    let mut k = 0;
+    while k < 4 {
+        let mut b = 0;
+        while b < 256 {
+            t[k][b] = sobol_dim1_bits(((b as u32) << (8 * k)).reverse_bits()).reverse_bits();
+            b += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
 #[inline]
-pub fn sobol_2d(index: u32, seed: u64) -> [f32; 2] {
+fn sobol_dim1_reversed(a: u32) -> u32 {
+    let b = a.to_le_bytes();
+    DIM1_REVERSED_BYTES[0][b[0] as usize]
+        ^ DIM1_REVERSED_BYTES[1][b[1] as usize]
+        ^ DIM1_REVERSED_BYTES[2][b[2] as usize]
+        ^ DIM1_REVERSED_BYTES[3][b[3] as usize]
+}
+
+/// A sample index prepared for drawing many dimensions: its bits reversed once.
+///
+/// Bit reversal has no instruction on baseline x86-64 (about 16 instructions each), and the
+/// plain composition of shuffle, Sobol dimension and scramble reverses five times per point.
+/// Here the point is computed in reversed form: three reversals for a 2D point, two for 1D,
+/// bit for bit the same numbers as [`sobol_2d`] and [`sobol_1d`] (tested).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SobolIndex {
+    reversed: u32,
+}
+
+impl SobolIndex {
+    /// The prepared form of `index`.
+    #[inline]
+    pub fn new(index: u32) -> Self {
+        SobolIndex {
+            reversed: index.reverse_bits(),
+        }
+    }
+
+    /// The shuffled index `i = owen_scramble(index, shuffle)`, reversed: `rev(i)`.
+    #[inline]
+    fn shuffled_reversed(self, shuffle: u32) -> u32 {
+        laine_karras(self.reversed, shuffle)
+    }
+
+    /// [`sobol_2d`] of this index.
+    #[inline]
+    pub fn point_2d(self, seed: u64) -> [f32; 2] {
+        let (shuffle, sx, sy) = seeds(seed);
+        let a = self.shuffled_reversed(shuffle);
+        // x = owen(dim0(i)) = rev(LK(rev(rev(i)))) = rev(LK(i)), i = rev(a).
+        let x = laine_karras(a.reverse_bits(), sx).reverse_bits();
+        // y = owen(dim1(i)) = rev(LK(rev(dim1(rev(a))))).
+        let y = laine_karras(sobol_dim1_reversed(a), sy).reverse_bits();
+        [to_unit(x), to_unit(y)]
+    }
+
+    /// [`sobol_1d`] of this index.
+    #[inline]
+    pub fn point_1d(self, seed: u64) -> f32 {
+        let (shuffle, sx, _) = seeds(seed);
+        let a = self.shuffled_reversed(shuffle);
+        to_unit(laine_karras(a.reverse_bits(), sx).reverse_bits())
+    }
+}
+
+/// Point `index` of the scrambled, shuffled 2D sequence selected by `seed`: the definition,
+/// composed step by step ([`SobolIndex::point_2d`] computes the same faster).
+#[cfg(test)]
+fn sobol_2d(index: u32, seed: u64) -> [f32; 2] {
     let (shuffle, sx, sy) = seeds(seed);
     let i = owen_scramble(index, shuffle);
     [
@@ -92,9 +166,9 @@ pub fn sobol_2d(index: u32, seed: u64) -> [f32; 2] {
     ]
 }
 
-/// Point `index` of the scrambled, shuffled 1D sequence selected by `seed`.
-#[inline]
-pub fn sobol_1d(index: u32, seed: u64) -> f32 {
+/// Point `index` of the scrambled, shuffled 1D sequence selected by `seed` (the definition).
+#[cfg(test)]
+fn sobol_1d(index: u32, seed: u64) -> f32 {
     let (shuffle, sx, _) = seeds(seed);
     to_unit(owen_scramble(sobol_dim0(owen_scramble(index, shuffle)), sx))
 }
@@ -122,6 +196,8 @@ mod tests {
         for _ in 0..10_000 {
             let i = rng.next_u32();
             assert_eq!(sobol_dim1(i), sobol_dim1_bits(i));
+            let r = sobol_dim1_bits(i.reverse_bits()).reverse_bits();
+            assert_eq!(sobol_dim1_reversed(i), r);
         }
     }
 
@@ -158,5 +234,21 @@ mod tests {
         let a: Vec<[f32; 2]> = (0..16).map(|i| sobol_2d(i, s1)).collect();
         let b: Vec<[f32; 2]> = (0..16).map(|i| sobol_2d(i, s2)).collect();
         assert_ne!(a, b);
+    }
+
+    #[test]
+    fn the_prepared_index_gives_the_definition_bit_for_bit() {
+        let mut rng = crate::sampling::Pcg32::new(3, 4);
+        for k in 0..20_000u32 {
+            // Small indices (the ones used) and arbitrary ones.
+            let index = if k < 10_000 { k } else { rng.next_u32() };
+            let seed = crate::sampling::hash(rng.next_u32() as u64, k as u64);
+            let p = SobolIndex::new(index);
+            assert_eq!(
+                p.point_2d(seed).map(f32::to_bits),
+                sobol_2d(index, seed).map(f32::to_bits)
+            );
+            assert_eq!(p.point_1d(seed).to_bits(), sobol_1d(index, seed).to_bits());
+        }
     }
 }
