@@ -163,13 +163,14 @@ def fmt(*xs):
 
 
 def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.png",
-            light="triangles", rr_depth=None):
+            light="triangles", rr_depth=None, sampler=None):
     """The `.test` text of a Mitsuba scene dict (Mitsuba's max_depth convention).
 
     Russian roulette starts where Mitsuba's does: its `rr_depth` (default 5) is the depth
     from which a path may end, depth k being reached at the k-th hit, which is penumbra's
     `rrdepth k` (the bounce leaving the k-th hit is the first that roulette may end).
-    `rr_depth=1` gives the course's rule (roulette from the first bounce).
+    `rr_depth=1` gives the course's rule (roulette from the first bounce). `sampler` (None:
+    penumbra's default, stratified) writes a `sampler` command.
 
     `light="quad"` writes rectangle emitters as `quadLight` instead (black, not reflecting:
     not Mitsuba's light; kept to measure the difference)."""
@@ -192,6 +193,7 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
         f"spp {spp}",
         "gamma 1",
         "filter box",
+    ] + ([f"sampler {sampler}"] if sampler else []) + [
         f"output {output}",
         "ambient 0 0 0",
         "specular 0 0 0",
@@ -244,13 +246,17 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
 # ---------------------------------------------------------------- rendering
 
 
-def mitsuba_cornell(variant, max_depth, rfilter, threads):
-    """(the mitsuba module, its loaded Cornell box) with this depth and pixel filter."""
+def mitsuba_cornell(variant, max_depth, rfilter, threads, sampler=None):
+    """(the mitsuba module, its loaded Cornell box) with this depth, pixel filter and (None:
+    the scene's `independent`) sampler."""
     mi = mitsuba_module(variant, threads)
     d = mi.cornell_box()
     d["integrator"]["max_depth"] = max_depth
     if rfilter:
         d["sensor"]["film"]["rfilter"] = {"type": rfilter}
+    if sampler:
+        d["sensor"]["sampler"] = {"type": sampler,
+                                  "sample_count": d["sensor"]["sampler"]["sample_count"]}
     return mi, mi.load_dict(d)
 
 
@@ -513,10 +519,10 @@ def depth_check(args):
     print(json.dumps(res, indent=1))
 
 
-def mitsuba_timer(variant, spp, max_depth, rfilter, threads):
+def mitsuba_timer(variant, spp, max_depth, rfilter, threads, sampler=None):
     """A function that renders the loaded scene once and returns (image, seconds); the scene
     load and (llvm) the JIT compile of a warm-up render are done here, untimed."""
-    mi, scene = mitsuba_cornell(variant, max_depth, rfilter, threads)
+    mi, scene = mitsuba_cornell(variant, max_depth, rfilter, threads, sampler)
     np.array(mi.render(scene, spp=spp, seed=100000))
 
     def run():
@@ -558,11 +564,20 @@ def speed(args):
                                                          args.threads)
         except Exception as e:  # llvm_ad_rgb without libLLVM
             res[f"mitsuba_{variant}"] = f"unavailable: {e}"
+            continue
+        # Each renderer's low-discrepancy sampler too: "no more error at equal samples"
+        # depends on the sampler, so both sides get their best (Mitsuba's `ldsampler`).
+        for sampler in filter(None, args.mitsuba_samplers.split(",")):
+            timers[f"mitsuba_{variant}_{sampler}"] = mitsuba_timer(
+                variant, spp, depth, args.mitsuba_filter, args.threads, sampler)
     mi = mitsuba_module("scalar_rgb")
     scenes = {"penumbra": convert(mi, mi.cornell_box(), depth, spp),
               # The course's roulette (from the first bounce): shorter paths, more noise.
               "penumbra_rr_from_first_bounce": convert(mi, mi.cornell_box(), depth, spp,
-                                                       rr_depth=1)}
+                                                       rr_depth=1),
+              "penumbra_sobol": convert(mi, mi.cornell_box(), depth, spp, sampler="sobol"),
+              "penumbra_sobol_rr_from_first_bounce": convert(
+                  mi, mi.cornell_box(), depth, spp, rr_depth=1, sampler="sobol")}
     closing = {}
     for name, text in scenes.items():
         path = os.path.join(args.out, f"{name}_depth{depth}.test")
@@ -625,6 +640,9 @@ def main():
     ap.add_argument("--speed-spp", type=int, default=64)
     ap.add_argument("--speed-depth", type=int, default=8, help="Mitsuba max_depth for --speed")
     ap.add_argument("--speed-variants", default="scalar_rgb,llvm_ad_rgb")
+    ap.add_argument("--mitsuba-samplers", default="ldsampler",
+                    help="--speed: Mitsuba samplers timed besides the scene's independent one, "
+                         "per variant (comma-separated; empty: none)")
     ap.add_argument("--reference-spp", type=int, default=1024,
                     help="spp of the converged Mitsuba reference for RMSE (0: none)")
     ap.add_argument("--reference-npy", metavar="FILE",

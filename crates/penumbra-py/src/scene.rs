@@ -508,6 +508,16 @@ impl NativeBuilder {
         Ok(())
     }
 
+    /// Warnings about the scene as a whole that its settings make true
+    /// (`SceneBuilder::advisories`: an integrator that leaves some lights out, say).
+    fn advisories(&self) -> PyResult<Vec<String>> {
+        let b = self
+            .b
+            .as_ref()
+            .ok_or_else(|| PyRuntimeError::new_err("this builder has already built its scene"))?;
+        Ok(b.advisories())
+    }
+
     /// Builds the scene (once; the builder is spent afterwards).
     fn build(&mut self, py: Python<'_>) -> PyResult<NativeScene> {
         let b = self

@@ -10,6 +10,7 @@ import sys
 import textwrap
 import threading
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -350,3 +351,23 @@ def test_roulette_depth_matches_the_scene_format():
     assert bits(penumbra.render(built(1), progress=False)) != bits(want)
     with pytest.raises(ValueError, match="rr_depth must be at least 1"):
         penumbra.SceneBuilder().settings(rr_depth=0)
+
+
+def test_builder_warns_of_lights_its_integrator_leaves_out():
+    # analyticdirect has no closed form for an emissive ellipsoid (the .test parser warns at
+    # the end of the file; the builder warns when it builds), and none for a round sphere.
+    def built(integrator, scale):
+        b = penumbra.SceneBuilder()
+        b.size(8, 8)
+        b.camera(eye=(0, 0, 4), at=(0, 0, 0), up=(0, 1, 0), fovy=45)
+        lamp = b.material(diffuse=0.0, emission=2.0)
+        b.sphere((0, 0, 0), 1.0, material=lamp, transform=np.diag([scale, 1.0, 1.0, 1.0]))
+        b.settings(integrator=integrator)
+        return b
+
+    with pytest.warns(penumbra.SceneWarning, match="analyticdirect.*non-uniform"):
+        built("analyticdirect", 2.0).build()
+    for integrator, scale in (("analyticdirect", 1.0), ("pathtracer", 2.0)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", penumbra.SceneWarning)
+            built(integrator, scale).build()

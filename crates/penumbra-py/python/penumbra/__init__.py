@@ -375,9 +375,14 @@ class SceneBuilder:
         return self
 
     def build(self) -> Scene:
-        """Builds the scene (acceleration structures included). The builder is spent."""
+        """Builds the scene (acceleration structures included). The builder is spent.
+
+        Warns (:class:`SceneWarning`) where the settings leave part of the content out, as
+        :func:`load` does: ``analyticdirect`` with emissive spheres under a non-uniform
+        scale, which it cannot integrate."""
         if self._built:
             raise RuntimeError("this builder has already built its scene")
+        _warn(self._native.advisories())
         native = self._native.build()
         self._built = True
         return Scene(native, ("builder", tuple(self._ops)))

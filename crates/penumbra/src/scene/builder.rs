@@ -338,6 +338,22 @@ impl SceneBuilder {
             .count()
     }
 
+    /// Warnings about the scene as a whole that its settings make true (the content is
+    /// valid, but part of it will not render as a user would expect). Every front end reports
+    /// them: the `.test` parser at the end of the file, the Python builder when it builds.
+    pub fn advisories(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let ellipsoids = self.emissive_ellipsoids();
+        if ellipsoids > 0 && self.settings.integrator == super::IntegratorKind::AnalyticDirect {
+            out.push(format!(
+                "analyticdirect has no closed form for emissive spheres under a non-uniform \
+                 scale ({ellipsoids} in this scene): they light nothing; direct or pathtracer \
+                 render them"
+            ));
+        }
+        out
+    }
+
     /// Number of degenerate triangles skipped so far.
     pub fn degenerate_triangles(&self) -> usize {
         self.degenerate

@@ -16,7 +16,7 @@ use crate::light::Light;
 use crate::material::{BrdfKind, Material};
 use crate::math::elementary;
 use crate::math::{Transform, Vec3};
-use crate::scene::{IntegratorKind, Scene, SceneBuilder};
+use crate::scene::{Scene, SceneBuilder};
 use glam::{DMat4, DVec3};
 use lexer::Line;
 use std::path::Path;
@@ -216,13 +216,8 @@ impl ParserState {
                 "{degenerate} degenerate triangles (zero area) skipped in all"
             ));
         }
-        let ellipsoids = self.builder.emissive_ellipsoids();
-        if ellipsoids > 0 && self.builder.settings.integrator == IntegratorKind::AnalyticDirect {
-            note(format!(
-                "analyticdirect has no closed form for emissive spheres under a non-uniform \
-                 scale ({ellipsoids} in this scene): they light nothing; direct or pathtracer \
-                 render them"
-            ));
+        for advisory in self.builder.advisories() {
+            note(advisory);
         }
         if self.builder.is_empty() {
             note(
