@@ -25,31 +25,43 @@ const fn sobol_dim1_bits(mut index: u32) -> u32 {
     result
 }
 
-/// `sobol_dim1_bits` of each byte value at each byte position: the generator is linear over
-/// GF(2), so the result for an index is the XOR of its bytes' entries.
-#[cfg(test)]
-const DIM1_BYTES: [[u32; 256]; 4] = {
+/// `sobol_dim1_bits` of each byte value at each byte position (with `reversed`, seen through
+/// bit reversal on both sides: `rev(dim1(rev(x)))`). Both maps are linear over GF(2), so the
+/// result for any input is the XOR of its bytes' entries ([`by_bytes`]).
+const fn dim1_table(reversed: bool) -> [[u32; 256]; 4] {
     let mut t = [[0u32; 256]; 4];
     let mut k = 0;
     while k < 4 {
         let mut b = 0;
         while b < 256 {
-            t[k][b] = sobol_dim1_bits((b as u32) << (8 * k));
+            let x = (b as u32) << (8 * k);
+            t[k][b] = if reversed {
+                sobol_dim1_bits(x.reverse_bits()).reverse_bits()
+            } else {
+                sobol_dim1_bits(x)
+            };
             b += 1;
         }
         k += 1;
     }
     t
-};
+}
+
+/// A GF(2)-linear map of `x`, by its per-byte table.
+#[inline]
+fn by_bytes(table: &[[u32; 256]; 4], x: u32) -> u32 {
+    let b = x.to_le_bytes();
+    table[0][b[0] as usize]
+        ^ table[1][b[1] as usize]
+        ^ table[2][b[2] as usize]
+        ^ table[3][b[3] as usize]
+}
 
 /// Sobol dimension 1, by table.
 #[cfg(test)]
 fn sobol_dim1(index: u32) -> u32 {
-    let b = index.to_le_bytes();
-    DIM1_BYTES[0][b[0] as usize]
-        ^ DIM1_BYTES[1][b[1] as usize]
-        ^ DIM1_BYTES[2][b[2] as usize]
-        ^ DIM1_BYTES[3][b[3] as usize]
+    static DIM1_BYTES: [[u32; 256]; 4] = dim1_table(false);
+    by_bytes(&DIM1_BYTES, index)
 }
 
 /// Laine and Karras' hash that acts as a base-2 Owen scramble on the reversed bits.
@@ -82,29 +94,11 @@ fn seeds(seed: u64) -> (u32, u32, u32) {
     (seed as u32, (seed >> 32) as u32, (third >> 32) as u32)
 }
 
-/// `sobol_dim1` seen through bit reversal on both sides, `rev(dim1(rev(a)))`, per byte of
-/// `a`: still linear over GF(2), so one table lookup per byte.
-const DIM1_REVERSED_BYTES: [[u32; 256]; 4] = {
-    let mut t = [[0u32; 256]; 4];
-    let mut k = 0;
-    while k < 4 {
-        let mut b = 0;
-        while b < 256 {
-            t[k][b] = sobol_dim1_bits(((b as u32) << (8 * k)).reverse_bits()).reverse_bits();
-            b += 1;
-        }
-        k += 1;
-    }
-    t
-};
-
+/// `sobol_dim1` seen through bit reversal on both sides, `rev(dim1(rev(a)))`.
 #[inline]
 fn sobol_dim1_reversed(a: u32) -> u32 {
-    let b = a.to_le_bytes();
-    DIM1_REVERSED_BYTES[0][b[0] as usize]
-        ^ DIM1_REVERSED_BYTES[1][b[1] as usize]
-        ^ DIM1_REVERSED_BYTES[2][b[2] as usize]
-        ^ DIM1_REVERSED_BYTES[3][b[3] as usize]
+    static DIM1_REVERSED_BYTES: [[u32; 256]; 4] = dim1_table(true);
+    by_bytes(&DIM1_REVERSED_BYTES, a)
 }
 
 /// A sample index prepared for drawing many dimensions: its bits reversed once.
