@@ -3,6 +3,7 @@
 //! Every lane does the same operations in the same order on the same values as the
 //! single-ray test, so each ray's t, u and v are bit for bit those it would get alone.
 
+use super::triangle::Axis;
 use super::triangle4::{Triangle4, LANES};
 use super::TriangleRay;
 use crate::math::Ray;
@@ -13,9 +14,9 @@ pub const RAYS: usize = crate::accel::wide::packet::PACKET;
 
 /// The triangle-test constants of up to eight rays that share their shear axes.
 pub struct TrianglePacket {
-    kx: usize,
-    ky: usize,
-    kz: usize,
+    kx: Axis,
+    ky: Axis,
+    kz: Axis,
     /// Origins in shear order, sheared direction terms, t_min: lane per ray.
     o: [__m256; 3],
     s: [__m256; 3],
@@ -63,11 +64,11 @@ impl TrianglePacket {
     /// along +z.
     #[inline(always)]
     unsafe fn shear(&self, p: &Triangle4, k: usize, lane: usize) -> (__m256, __m256, __m256) {
-        // Indices below 3 (axes, vertices) and 4 (lanes) by construction.
+        // Indices below 3 (vertices) and 4 (lanes) by construction; axes are `Axis`.
         let vert = p.v.get_unchecked(k);
-        let px = _mm256_set1_ps(*vert.get_unchecked(self.kx).get_unchecked(lane));
-        let py = _mm256_set1_ps(*vert.get_unchecked(self.ky).get_unchecked(lane));
-        let pz = _mm256_set1_ps(*vert.get_unchecked(self.kz).get_unchecked(lane));
+        let px = _mm256_set1_ps(*vert[self.kx.index()].get_unchecked(lane));
+        let py = _mm256_set1_ps(*vert[self.ky.index()].get_unchecked(lane));
+        let pz = _mm256_set1_ps(*vert[self.kz.index()].get_unchecked(lane));
         let az = _mm256_sub_ps(pz, self.o[2]);
         let x = _mm256_sub_ps(_mm256_sub_ps(px, self.o[0]), _mm256_mul_ps(self.s[0], az));
         let y = _mm256_sub_ps(_mm256_sub_ps(py, self.o[1]), _mm256_mul_ps(self.s[1], az));

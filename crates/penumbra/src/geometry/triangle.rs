@@ -19,12 +19,41 @@ pub struct TriangleRay {
     /// The origin's coordinates in shear order (kx, ky, kz): packet tests broadcast these
     /// once instead of indexing the origin per packet.
     pub(crate) origin_k: [f32; 3],
-    pub(crate) kx: usize,
-    pub(crate) ky: usize,
-    pub(crate) kz: usize,
+    pub(crate) kx: Axis,
+    pub(crate) ky: Axis,
+    pub(crate) kz: Axis,
     pub(crate) sx: f32,
     pub(crate) sy: f32,
     pub(crate) sz: f32,
+}
+
+/// A coordinate axis. Its index is below 3 by construction, and the compiler knows an enum's
+/// range, so indexing an array of three by it needs no bounds check (the shear axes are used
+/// to index vertex coordinates in every triangle test).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    /// Its index, 0 to 2.
+    #[inline(always)]
+    pub(crate) fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The following axis, cyclically (x, y, z, x).
+    #[inline(always)]
+    fn next(self) -> Axis {
+        match self {
+            Axis::X => Axis::Y,
+            Axis::Y => Axis::Z,
+            Axis::Z => Axis::X,
+        }
+    }
 }
 
 /// The axis of the largest |d| component, ties to the lower index: the shear axis of the
@@ -32,17 +61,22 @@ pub struct TriangleRay {
 /// indexed access branches per component.
 #[inline(always)]
 pub fn dominant_axis(d: [f32; 3]) -> usize {
+    dominant(d).index()
+}
+
+#[inline(always)]
+fn dominant(d: [f32; 3]) -> Axis {
     let [ax, ay, az] = d.map(f32::abs);
     if ay > ax {
         if az > ay {
-            2
+            Axis::Z
         } else {
-            1
+            Axis::Y
         }
     } else if az > ax {
-        2
+        Axis::Z
     } else {
-        0
+        Axis::X
     }
 }
 
@@ -52,22 +86,22 @@ impl TriangleRay {
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir.to_array();
         let o = ray.origin.to_array();
-        let kz = dominant_axis(d);
-        const NEXT: [usize; 3] = [1, 2, 0];
-        let (mut kx, mut ky) = (NEXT[kz], NEXT[NEXT[kz]]);
+        let kz = dominant(d);
+        let (mut kx, mut ky) = (kz.next(), kz.next().next());
         // Keep the winding: swap when the dominant component is negative.
-        if d[kz] < 0.0 {
+        if d[kz.index()] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
+        let (x, y, z) = (kx.index(), ky.index(), kz.index());
         TriangleRay {
             origin: ray.origin,
-            origin_k: [o[kx], o[ky], o[kz]],
+            origin_k: [o[x], o[y], o[z]],
             kx,
             ky,
             kz,
-            sx: d[kx] / d[kz],
-            sy: d[ky] / d[kz],
-            sz: 1.0 / d[kz],
+            sx: d[x] / d[z],
+            sy: d[y] / d[z],
+            sz: 1.0 / d[z],
         }
     }
 }
@@ -97,7 +131,7 @@ impl Triangle {
         let a = self.p[0] - pre.origin;
         let b = self.p[1] - pre.origin;
         let c = self.p[2] - pre.origin;
-        let (kx, ky, kz) = (pre.kx, pre.ky, pre.kz);
+        let (kx, ky, kz) = (pre.kx.index(), pre.ky.index(), pre.kz.index());
         let ax = a[kx] - pre.sx * a[kz];
         let ay = a[ky] - pre.sy * a[kz];
         let bx = b[kx] - pre.sx * b[kz];

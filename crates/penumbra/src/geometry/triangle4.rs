@@ -2,6 +2,7 @@
 //! of Woop, Benthin and Wald (the same arithmetic as [`super::Triangle::intersect`], lane by
 //! lane, so both agree bit for bit).
 
+use super::triangle::Axis;
 use super::TriangleRay;
 use crate::math::Vec3;
 
@@ -136,11 +137,11 @@ pub(super) fn redo_zero_edges<const N: usize>(
 #[inline(always)]
 fn shear(
     p: &[[f32; LANES]; 3],
-    (kx, ky, kz): (usize, usize, usize),
+    (kx, ky, kz): (Axis, Axis, Axis),
     (ox, oy, oz): (f32, f32, f32),
     r: &TriangleRay,
 ) -> ([f32; LANES], [f32; LANES], [f32; LANES]) {
-    let (px, py, pz) = (&p[kx], &p[ky], &p[kz]);
+    let (px, py, pz) = (&p[kx.index()], &p[ky.index()], &p[kz.index()]);
     let mut x = [0.0f32; LANES];
     let mut y = [0.0f32; LANES];
     let mut z = [0.0f32; LANES];
@@ -155,7 +156,7 @@ fn shear(
 
 #[cfg(target_arch = "x86_64")]
 mod sse {
-    use super::{redo_zero_edges, Triangle4, TriangleRay, LANES};
+    use super::{redo_zero_edges, Axis, Triangle4, TriangleRay, LANES};
     use std::arch::x86_64::*;
 
     /// The watertight test on four lanes with SSE2; the same operations in the same order as
@@ -171,7 +172,7 @@ mod sse {
         let [ox, oy, oz] = r.origin_k.map(|x| _mm_set1_ps(x));
         let (sx, sy, sz) = (_mm_set1_ps(r.sx), _mm_set1_ps(r.sy), _mm_set1_ps(r.sz));
         // Packets are 16-byte aligned and every lane array is 16 bytes.
-        let load = |k: usize, a: usize| _mm_load_ps(p.v[k][a].as_ptr());
+        let load = |k: usize, a: Axis| _mm_load_ps(p.v[k][a.index()].as_ptr());
         let shear = |k: usize| {
             let az = _mm_sub_ps(load(k, kz), oz);
             let x = _mm_sub_ps(_mm_sub_ps(load(k, kx), ox), _mm_mul_ps(sx, az));
