@@ -16,7 +16,9 @@ the perspective sensor as a `camera`, and the path integrator's settings. Then:
   (CLI, `--threads`) at 256x256, 64 spp, Mitsuba max_depth 8 (penumbra maxdepth 7), in
   Msamples/s = 256*256*64 / render seconds (Mitsuba timed on a second run, after the JIT
   compile of a warm-up run; penumbra's load time reported apart), and the RMSE of each
-  64-spp image against a converged Mitsuba render of the same depth.
+  64-spp image against a converged Mitsuba render of the same depth. Each renderer runs with
+  the scene's sampler and with its low-discrepancy one (Mitsuba `ldsampler`, penumbra
+  `sampler sobol`), since the error at equal samples depends on it.
 
 Depth: Mitsuba's `max_depth` D counts path vertices after the camera, so D = 1 renders only
 emitters seen directly, D = 2 direct illumination, and a path with D - 1 reflections is the
