@@ -129,7 +129,7 @@ fn killed_with_sigkill_and_resumed_gives_the_same_png() {
     assert!(!out.exists(), "no image from a killed render");
     let done = checkpoint_samples(&ckpt);
     assert!(
-        done > 0 && done < SPP && done % 16 == 0,
+        done > 0 && done < SPP && done.is_multiple_of(16),
         "killed mid-render after whole passes: {done}"
     );
 

@@ -48,7 +48,7 @@ impl HitRecord {
 
 /// Decodes ray records; `name` labels errors.
 pub fn decode_rays(name: &str, bytes: &[u8]) -> Result<Vec<Ray>> {
-    if bytes.len() % RAY_BYTES != 0 {
+    if !bytes.len().is_multiple_of(RAY_BYTES) {
         return Err(Error::Unsupported(format!(
             "{name}: {} bytes is not a whole number of {RAY_BYTES}-byte ray records",
             bytes.len()

@@ -1,9 +1,11 @@
 //! Batch queries of a [`MeshBvh`]: many rays at once, walked as suits them (see
-//! [`BatchTraversal`]). Coherent rays go in packets of eight (AVX2), incoherent rays through a
-//! tree larger than the caches are interleaved to hide memory latency, the rest one by one.
-//! Every ray gets the answer it would get alone: interleaving bit for bit; packets visit the
-//! leaves in the packet's order, not the ray's, so where two triangles lie within a few ulps
-//! of each other along a ray (a shared edge, touching surfaces) either may be reported.
+//! [`BatchTraversal`]). A mesh of at most 48 triangles is tested whole against packets of
+//! sixteen rays (AVX-512, rays grouped by shear axes, [`super::ray_packet16`]); in larger
+//! meshes coherent rays go in packets of eight (AVX2), incoherent rays through a tree larger
+//! than the caches are interleaved to hide memory latency, the rest one by one. Every ray gets
+//! the answer it would get alone: interleaving bit for bit; packets visit the triangles in
+//! the packet's order, not the ray's, so where two triangles lie within a few ulps of each
+//! other along a ray (a shared edge, touching surfaces) either may be reported.
 
 use super::mesh::{MeshBvh, MeshLeaf};
 use super::Hit;
@@ -12,6 +14,7 @@ use crate::math::Ray;
 #[cfg(target_arch = "x86_64")]
 use {
     super::ray_packet::{load, TrianglePacket},
+    super::ray_packet16::{shear_class, RayPacket16, RAYS16},
     super::triangle4::{Triangle4, LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
@@ -21,8 +24,9 @@ use {
 /// documentation); only the speed differs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BatchTraversal {
-    /// Coherent rays in packets, incoherent ones interleaved where the tree is larger than
-    /// the caches, one by one otherwise (see [`MeshBvh::coherent`]).
+    /// Small meshes whole against packets of sixteen rays (AVX-512); else coherent rays in
+    /// packets, incoherent ones interleaved where the tree is larger than the caches, one by
+    /// one otherwise (see [`MeshBvh::coherent`]).
     #[default]
     Auto,
     /// One ray after another (what a renderer's single-ray query does).
@@ -30,7 +34,7 @@ pub enum BatchTraversal {
     /// Always interleaved.
     Interleaved,
     /// Packets of up to eight consecutive rays where their directions allow (same signs
-    /// and dominant axis; AVX2), the rest one by one.
+    /// and dominant axis; AVX2), the rest one by one; small meshes as in `Auto`.
     Packets,
 }
 
@@ -66,10 +70,18 @@ const INTERLEAVE_MIN_BYTES: usize = 4 << 20;
 /// Neighbouring rays within 2 degrees of each other count as coherent.
 const COHERENT_COS: f32 = 0.999_39;
 
+/// Meshes of at most this many four-triangle packets (48 triangles) are tested whole against
+/// packets of sixteen rays where AVX-512 is present, without their tree: a packet of
+/// incoherent rays would visit nearly every leaf of so small a tree anyway (measured in
+/// docs/benchmarks.md).
+const BRUTE_FORCE_MAX_PACKETS: usize = 12;
+
 /// How one batch is walked, decided once from its [`BatchTraversal`] and its rays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Walk {
     Packets,
+    /// Packets of sixteen rays grouped by shear axes, each against every triangle.
+    BruteForce,
     Interleaved,
     Single,
 }
@@ -84,6 +96,19 @@ impl MeshBvh {
         out: &mut impl FnMut(usize, Option<Hit>),
     ) {
         let walk = self.walk(rays, mode);
+        #[cfg(target_arch = "x86_64")]
+        if walk == Walk::BruteForce {
+            return shear_class_packets(rays, |idx| {
+                // SAFETY: `walk` chooses this only where AVX-512F is present.
+                let done = unsafe { self.trace_brute_force(rays, idx, false) };
+                for (j, &i) in idx.iter().enumerate() {
+                    out(
+                        i,
+                        done.map_or_else(|| self.intersect(&rays[i]), |best| best[j]),
+                    );
+                }
+            });
+        }
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Packets {
             return packet_runs(rays, |first, run| {
@@ -126,6 +151,19 @@ impl MeshBvh {
     ) {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
+        if walk == Walk::BruteForce {
+            return shear_class_packets(rays, |idx| {
+                // SAFETY: `walk` chooses this only where AVX-512F is present.
+                let done = unsafe { self.trace_brute_force(rays, idx, true) };
+                for (j, &i) in idx.iter().enumerate() {
+                    out(
+                        i,
+                        done.map_or_else(|| self.occluded(&rays[i]), |b| b[j].is_some()),
+                    );
+                }
+            });
+        }
+        #[cfg(target_arch = "x86_64")]
         if walk == Walk::Packets {
             return packet_runs(rays, |first, run| {
                 // SAFETY: `walk` chooses packets only where AVX2 is present.
@@ -148,9 +186,13 @@ impl MeshBvh {
         let packets = crate::accel::wide::avx2_enabled();
         #[cfg(not(target_arch = "x86_64"))]
         let packets = false;
+        let brute_force = crate::accel::wide::avx512_enabled()
+            && self.packets.len() <= BRUTE_FORCE_MAX_PACKETS
+            && rays.len() >= RAYS16_MIN;
         match mode {
             BatchTraversal::Single => Walk::Single,
             BatchTraversal::Interleaved => Walk::Interleaved,
+            BatchTraversal::Packets | BatchTraversal::Auto if brute_force => Walk::BruteForce,
             BatchTraversal::Packets if packets => Walk::Packets,
             BatchTraversal::Packets => Walk::Single,
             BatchTraversal::Auto => {
@@ -201,6 +243,26 @@ impl MeshBvh {
             &mut leaf,
         );
         Some(leaf.best)
+    }
+
+    /// Tests the rays `rays[i]` of `idx` (which share their shear axes) as one packet against
+    /// every triangle: each ray's nearest hit, or with `any` some hit; `None`, tracing
+    /// nothing, for groups too small to pay (those go one by one).
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn trace_brute_force(
+        &self,
+        rays: &[Ray],
+        idx: &[usize],
+        any: bool,
+    ) -> Option<[Option<Hit>; RAYS16]> {
+        if idx.len() < RAYS16 / 4 {
+            return None;
+        }
+        let p = RayPacket16::gather(rays, idx)?;
+        Some(p.nearest_in(&self.packets, any))
     }
 
     #[inline]
@@ -266,6 +328,38 @@ fn packet_runs(rays: &[Ray], mut run: impl FnMut(usize, &[Ray])) {
     }
 }
 
+/// Batches shorter than this go the other ways (their packets would be mostly empty).
+#[cfg(target_arch = "x86_64")]
+const RAYS16_MIN: usize = RAYS16;
+#[cfg(not(target_arch = "x86_64"))]
+const RAYS16_MIN: usize = usize::MAX;
+
+/// Calls `run(indices)` for groups of up to sixteen rays that share their shear axes (what
+/// [`RayPacket16`] needs), whatever their order in `rays`: a counting sort of the ray
+/// indices into the six classes of [`shear_class`], then runs of each class.
+#[cfg(target_arch = "x86_64")]
+fn shear_class_packets(rays: &[Ray], mut run: impl FnMut(&[usize])) {
+    let mut start = [0usize; 7];
+    for r in rays {
+        start[shear_class(r) as usize + 1] += 1;
+    }
+    for c in 0..6 {
+        start[c + 1] += start[c];
+    }
+    let mut order = vec![0usize; rays.len()];
+    let mut next = start;
+    for (i, r) in rays.iter().enumerate() {
+        let c = shear_class(r) as usize;
+        order[next[c]] = i;
+        next[c] += 1;
+    }
+    for c in 0..6 {
+        for idx in order[start[c]..start[c + 1]].chunks(RAYS16) {
+            run(idx);
+        }
+    }
+}
+
 /// The leaf test of packet traversal: each triangle of a leaf against the packet's rays.
 #[cfg(target_arch = "x86_64")]
 struct MeshPacketLeaf<'a> {
@@ -309,7 +403,7 @@ impl PacketLeaf for MeshPacketLeaf<'_> {
 mod tests {
     use super::super::mesh::tests::soup;
     use super::*;
-    use crate::geometry::TriangleRay;
+    use crate::geometry::{TriangleMesh, TriangleRay};
     use crate::math::Vec3;
     use crate::sampling::Pcg32;
 
@@ -400,21 +494,67 @@ mod tests {
             }
             let mut got = vec![None; rays.len()];
             bvh.intersect_batch(&rays, BatchTraversal::Packets, &mut |i, h| got[i] = h);
-            for (k, r) in rays.iter().enumerate() {
-                let want = bvh.intersect(r);
-                if got[k] != want {
-                    // Only a tie may differ: another triangle at the same t (in this soup exactly
-                    // the same; in general within a few ulps).
-                    let (g, w) = (got[k].expect("a hit"), want.expect("a hit"));
-                    assert_eq!(g.t, w.t, "n={n} ray {k}");
-                    let pre = TriangleRay::new(r);
-                    let t = mesh
-                        .triangle(g.prim)
-                        .intersect(&pre, r.t_min, f32::INFINITY);
-                    assert_eq!(t.map(|h| h.0), Some(w.t), "n={n} ray {k}");
-                }
+            assert_single_ray_answers(&mesh, &bvh, &rays, &got, n);
+        }
+    }
+
+    /// Each of `got` is the single-ray query's hit, or a tie: another triangle at exactly the
+    /// same t (in these soups exactly the same; in general within a few ulps).
+    fn assert_single_ray_answers(
+        mesh: &TriangleMesh,
+        bvh: &MeshBvh,
+        rays: &[Ray],
+        got: &[Option<Hit>],
+        n: usize,
+    ) {
+        for (k, r) in rays.iter().enumerate() {
+            let want = bvh.intersect(r);
+            if got[k] != want {
+                let (g, w) = (got[k].expect("a hit"), want.expect("a hit"));
+                assert_eq!(g.t, w.t, "n={n} ray {k}");
+                let pre = TriangleRay::new(r);
+                let t = mesh
+                    .triangle(g.prim)
+                    .intersect(&pre, r.t_min, f32::INFINITY);
+                assert_eq!(t.map(|h| h.0), Some(w.t), "n={n} ray {k}");
             }
         }
+    }
+
+    #[test]
+    fn small_meshes_are_tested_whole_with_single_ray_answers() {
+        let mut rng = Pcg32::new(5, 8);
+        for n in [0usize, 1, 7, 33, 48] {
+            let mesh = soup(n, &mut rng);
+            let bvh = MeshBvh::build(&mesh);
+            // Random rays (all six shear classes, mixed in the batch), limited ranges and late
+            // starts, and a batch size that leaves partial packets.
+            let rays = random_rays(&mut rng, 3001);
+            if crate::accel::wide::avx512_enabled() {
+                assert_eq!(bvh.walk(&rays, BatchTraversal::Auto), Walk::BruteForce);
+            } else {
+                eprintln!("no AVX-512 here: the batch goes another way (checked all the same)");
+            }
+            let mut got = vec![None; rays.len()];
+            let mut seen = vec![0u32; rays.len()];
+            bvh.intersect_batch(&rays, BatchTraversal::Auto, &mut |i, h| {
+                got[i] = h;
+                seen[i] += 1;
+            });
+            assert!(seen.iter().all(|&c| c == 1), "every ray answered once");
+            assert_single_ray_answers(&mesh, &bvh, &rays, &got, n);
+            let mut blocked = vec![None; rays.len()];
+            bvh.occluded_batch(&rays, BatchTraversal::Auto, &mut |i, b| {
+                assert!(blocked[i].replace(b).is_none(), "ray {i} answered twice");
+            });
+            for (k, r) in rays.iter().enumerate() {
+                assert_eq!(blocked[k], Some(bvh.occluded(r)), "n={n} ray {k}");
+            }
+        }
+        // Larger meshes keep their tree.
+        let big = MeshBvh::build(&soup(4 * BRUTE_FORCE_MAX_PACKETS + 1, &mut rng));
+        let rays = random_rays(&mut rng, 64);
+        assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::BruteForce);
     }
 
     #[test]

@@ -10,6 +10,8 @@ mod mesh_batch;
 pub mod procedural;
 #[cfg(target_arch = "x86_64")]
 mod ray_packet;
+#[cfg(target_arch = "x86_64")]
+mod ray_packet16;
 mod sphere;
 mod triangle;
 mod triangle4;

@@ -227,23 +227,8 @@ mod tests {
         check(&tris, &rays);
         // Edge functions that round to zero (see Triangle4's test of the same case): only the
         // exact f64 redo tells which of the two triangles the rays along -z hit.
-        let e = f32::EPSILON;
-        let (b, c) = (
-            Vec3::new(-(1.0 + e), -1.0, 0.0),
-            Vec3::new(1.0 + 2.0 * e, 1.0 + e, 0.0),
-        );
-        let pair = [
-            [Vec3::new(-1.0, 1.0, 0.0), b, c],
-            [Vec3::new(1.0, -1.0, 0.0), c, b],
-        ];
-        let down: Vec<Ray> = (0..RAYS)
-            .map(|k| {
-                Ray::new(
-                    Vec3::new(0.0, 0.0, 1.0 + k as f32),
-                    Vec3::new(0.0, 0.0, -1.0),
-                )
-            })
-            .collect();
+        let pair = super::super::triangle4::zero_edge_pair();
+        let down = super::super::triangle4::zero_edge_rays(RAYS);
         check(&pair, &down);
     }
 }

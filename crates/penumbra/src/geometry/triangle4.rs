@@ -154,6 +154,35 @@ fn shear(
     (x, y, z)
 }
 
+/// Test case of edge functions that round to zero: two triangles (`near`, `across`) sharing
+/// the edge B-C, which passes 1e-14 beside the rays of [`zero_edge_rays`], on the far side of
+/// A. In f32 its edge function rounds to exactly 0 (which alone would count as inside); in
+/// f64 it is negative, so only `across` is hit.
+#[cfg(test)]
+pub(crate) fn zero_edge_pair() -> [[Vec3; 3]; 2] {
+    let e = f32::EPSILON; // 2^-23
+    let b = Vec3::new(-(1.0 + e), -1.0, 0.0);
+    let c = Vec3::new(1.0 + 2.0 * e, 1.0 + e, 0.0);
+    [
+        [Vec3::new(-1.0, 1.0, 0.0), b, c],
+        [Vec3::new(1.0, -1.0, 0.0), c, b],
+    ]
+}
+
+/// `n` rays along -z down the z axis (the test's sheared (x, y) are then the world (y, x)),
+/// for [`zero_edge_pair`].
+#[cfg(test)]
+pub(crate) fn zero_edge_rays(n: usize) -> Vec<crate::math::Ray> {
+    (0..n)
+        .map(|k| {
+            crate::math::Ray::new(
+                Vec3::new(0.0, 0.0, 1.0 + k as f32),
+                Vec3::new(0.0, 0.0, -1.0),
+            )
+        })
+        .collect()
+}
+
 #[cfg(target_arch = "x86_64")]
 mod sse {
     use super::{redo_zero_edges, Axis, Triangle4, TriangleRay, LANES};
@@ -352,13 +381,8 @@ mod tests {
         // function rounds to exactly 0 (which alone would count as inside), in f64 it is
         // negative. Only the neighbour across B-C is hit, by both the scalar test and the
         // packet (whose redo runs after its early exit).
-        let e = f32::EPSILON; // 2^-23
-        let b = Vec3::new(-(1.0 + e), -1.0, 0.0);
-        let c = Vec3::new(1.0 + 2.0 * e, 1.0 + e, 0.0);
-        let near = [Vec3::new(-1.0, 1.0, 0.0), b, c];
-        let across = [Vec3::new(1.0, -1.0, 0.0), c, b];
-        // Along -z the test's sheared (x, y) are the world (y, x): these are the values above.
-        let ray = Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0));
+        let [near, across] = zero_edge_pair();
+        let ray = zero_edge_rays(1)[0];
         let pre = TriangleRay::new(&ray);
         let scalar = |p: [Vec3; 3]| (Triangle { p }).intersect(&pre, 0.0, f32::INFINITY);
         assert!(scalar(near).is_none());

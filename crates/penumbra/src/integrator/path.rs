@@ -184,7 +184,7 @@ impl PathIntegrator {
         beta: &mut Vec3,
         eta_scale: f32,
     ) -> bool {
-        if !self.roulette_from.is_some_and(|from| vertex >= from) {
+        if self.roulette_from.is_none_or(|from| vertex < from) {
             return true;
         }
         let p = (*beta * eta_scale).max_element().min(1.0);

@@ -250,7 +250,7 @@ mod tests {
             .unwrap();
         assert_eq!(stop, Stop::Cancelled);
         assert!(
-            p.samples_done() < 40 && p.samples_done() % 16 == 0,
+            p.samples_done() < 40 && p.samples_done().is_multiple_of(16),
             "{}",
             p.samples_done()
         );

@@ -196,7 +196,7 @@ pub(crate) fn rays(rng: &mut Pcg32, tris: &[Triangle], region: Aabb, count: usiz
             // Unnormalised directions: the structures must not assume unit length.
             dir *= 0.5 + 2.0 * rng.next_f32();
             let mut ray = Ray::new(o, dir);
-            if rng.next_u32() % 4 == 0 {
+            if rng.next_u32().is_multiple_of(4) {
                 // Around the aimed distance: often just short of the target, often beyond.
                 let t_aim = (target - o).length() / dir.length();
                 ray.t_max = t_aim * (0.3 + 1.4 * rng.next_f32());

@@ -38,7 +38,23 @@ pub fn avx2_enabled() -> bool {
     })
 }
 
-/// The kernel level in use, for reports.
+/// Whether the AVX-512 kernels run (the 16-ray packets of small meshes' batch queries):
+/// detected once, and only with the AVX2 ones; `PENUMBRA_SIMD=avx2` (or `baseline`) turns
+/// them off.
+#[inline]
+pub fn avx512_enabled() -> bool {
+    static ENABLED: OnceLock<bool> = OnceLock::new();
+    *ENABLED.get_or_init(|| {
+        let forced_off = std::env::var("PENUMBRA_SIMD").is_ok_and(|v| v == "avx2");
+        #[cfg(target_arch = "x86_64")]
+        let has = std::is_x86_feature_detected!("avx512f");
+        #[cfg(not(target_arch = "x86_64"))]
+        let has = false;
+        has && avx2_enabled() && !forced_off
+    })
+}
+
+/// The node kernel's level in use, for reports.
 pub fn simd_level() -> &'static str {
     if avx2_enabled() {
         "avx2"
