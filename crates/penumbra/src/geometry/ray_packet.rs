@@ -112,14 +112,7 @@ impl TrianglePacket {
             _mm256_cmp_ps::<_CMP_EQ_OQ>(w, zero),
         );
         if _mm256_movemask_ps(_mm256_and_ps(inside, on_edge)) != 0 {
-            let mut uvw = [arr(u), arr(v), arr(w)];
-            super::triangle4::redo_zero_edges(
-                &mut uvw,
-                [arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy)],
-            );
-            u = load(&uvw[0]);
-            v = load(&uvw[1]);
-            w = load(&uvw[2]);
+            [u, v, w] = super::triangle4::redo_zero_edge_lanes([u, v, w], [ax, ay, bx, by, cx, cy]);
             inside = same_sign(u, v, w);
         }
         let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
@@ -157,14 +150,6 @@ unsafe fn same_sign(u: __m256, v: __m256, w: __m256) -> __m256 {
         _mm256_cmp_ps::<_CMP_GE_OQ>(_mm256_min_ps(_mm256_min_ps(u, v), w), zero),
         _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_max_ps(_mm256_max_ps(u, v), w), zero),
     )
-}
-
-/// The lanes of `x`.
-#[inline(always)]
-unsafe fn arr(x: __m256) -> [f32; RAYS] {
-    let mut a = [0.0f32; RAYS];
-    _mm256_storeu_ps(a.as_mut_ptr(), x);
-    a
 }
 
 /// Eight lanes from an array.

@@ -11,7 +11,7 @@
 //! at a time (docs/benchmarks.md).
 
 use super::triangle::Axis;
-use super::triangle4::{redo_zero_edges, Triangle4, LANES};
+use super::triangle4::{redo_zero_edge_lanes, Triangle4, LANES};
 use super::{Hit, TriangleRay};
 use crate::math::Ray;
 use std::arch::x86_64::*;
@@ -130,14 +130,7 @@ impl RayPacket16 {
                 // Rare (a ray through an edge or vertex in f32): the exact redo of the
                 // single-ray test.
                 if inside & on_edge & self.active != 0 {
-                    let mut uvw = [arr(u), arr(v), arr(w)];
-                    redo_zero_edges(
-                        &mut uvw,
-                        [arr(ax), arr(ay), arr(bx), arr(by), arr(cx), arr(cy)],
-                    );
-                    u = load(&uvw[0]);
-                    v = load(&uvw[1]);
-                    w = load(&uvw[2]);
+                    [u, v, w] = redo_zero_edge_lanes([u, v, w], [ax, ay, bx, by, cx, cy]);
                     inside = same_sign(u, v, w);
                 }
                 let det = _mm512_add_ps(_mm512_add_ps(u, v), w);

@@ -154,6 +154,85 @@ fn shear(
     (x, y, z)
 }
 
+/// A SIMD register of `N` f32 lanes, moved to and from an array: what the rare exact redo of
+/// zero edge functions needs from each version of the test.
+#[cfg(target_arch = "x86_64")]
+pub(super) trait LaneArray<const N: usize>: Copy {
+    /// The lanes as an array.
+    ///
+    /// # Safety
+    /// The CPU must support the register's instruction set.
+    unsafe fn to_array(self) -> [f32; N];
+    /// A register of the array's lanes.
+    ///
+    /// # Safety
+    /// As for [`LaneArray::to_array`].
+    unsafe fn from_array(a: &[f32; N]) -> Self;
+}
+
+#[cfg(target_arch = "x86_64")]
+macro_rules! lane_array {
+    ($reg:ty, $n:literal, $store:ident, $load:ident) => {
+        impl LaneArray<$n> for $reg {
+            #[inline(always)]
+            unsafe fn to_array(self) -> [f32; $n] {
+                let mut a = [0.0f32; $n];
+                std::arch::x86_64::$store(a.as_mut_ptr(), self);
+                a
+            }
+            #[inline(always)]
+            unsafe fn from_array(a: &[f32; $n]) -> Self {
+                std::arch::x86_64::$load(a.as_ptr())
+            }
+        }
+    };
+}
+#[cfg(target_arch = "x86_64")]
+lane_array!(std::arch::x86_64::__m128, 4, _mm_storeu_ps, _mm_loadu_ps);
+#[cfg(target_arch = "x86_64")]
+lane_array!(
+    std::arch::x86_64::__m256,
+    8,
+    _mm256_storeu_ps,
+    _mm256_loadu_ps
+);
+#[cfg(target_arch = "x86_64")]
+lane_array!(
+    std::arch::x86_64::__m512,
+    16,
+    _mm512_storeu_ps,
+    _mm512_loadu_ps
+);
+
+/// [`redo_zero_edges`] on registers: the edge functions `[u, v, w]`, exact in every lane where
+/// one was zero, from the sheared vertices `[ax, ay, bx, by, cx, cy]`.
+///
+/// # Safety
+/// The CPU must support the registers' instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(never)]
+#[cold]
+pub(super) unsafe fn redo_zero_edge_lanes<L: LaneArray<N>, const N: usize>(
+    [u, v, w]: [L; 3],
+    [ax, ay, bx, by, cx, cy]: [L; 6],
+) -> [L; 3] {
+    let mut uvw = [u.to_array(), v.to_array(), w.to_array()];
+    let sheared = [
+        ax.to_array(),
+        ay.to_array(),
+        bx.to_array(),
+        by.to_array(),
+        cx.to_array(),
+        cy.to_array(),
+    ];
+    redo_zero_edges(&mut uvw, sheared);
+    [
+        L::from_array(&uvw[0]),
+        L::from_array(&uvw[1]),
+        L::from_array(&uvw[2]),
+    ]
+}
+
 /// Test case of edge functions that round to zero: two triangles (`near`, `across`) sharing
 /// the edge B-C, which passes 1e-14 beside the rays of [`zero_edge_rays`], on the far side of
 /// A. In f32 its edge function rounds to exactly 0 (which alone would count as inside); in
@@ -185,7 +264,7 @@ pub(crate) fn zero_edge_rays(n: usize) -> Vec<crate::math::Ray> {
 
 #[cfg(target_arch = "x86_64")]
 mod sse {
-    use super::{redo_zero_edges, Axis, Triangle4, TriangleRay, LANES};
+    use super::{redo_zero_edge_lanes, Axis, Triangle4, TriangleRay, LANES};
     use std::arch::x86_64::*;
 
     /// The watertight test on four lanes with SSE2; the same operations in the same order as
@@ -235,16 +314,7 @@ mod sse {
         );
         if _mm_movemask_ps(_mm_and_ps(inside, on_edge)) != 0 {
             // Rare: redo the edge functions of those lanes in f64 so their signs are exact.
-            let arr = |x: __m128| {
-                let mut a = [0.0f32; LANES];
-                _mm_storeu_ps(a.as_mut_ptr(), x);
-                a
-            };
-            let mut uvw = [arr(u), arr(v), arr(w)];
-            redo_zero_edges(&mut uvw, [ax, ay, bx, by, cx, cy].map(arr));
-            u = _mm_loadu_ps(uvw[0].as_ptr());
-            v = _mm_loadu_ps(uvw[1].as_ptr());
-            w = _mm_loadu_ps(uvw[2].as_ptr());
+            [u, v, w] = redo_zero_edge_lanes([u, v, w], [ax, ay, bx, by, cx, cy]);
             inside = same_sign(u, v, w);
         }
         // det = 0 only when u = v = w = 0 (they share a sign), and then t is NaN and fails
