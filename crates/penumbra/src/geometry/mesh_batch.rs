@@ -179,8 +179,10 @@ impl MeshBvh {
         self.occluded_rays(rays, walk == Walk::Interleaved, out);
     }
 
-    /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one);
-    /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
+    /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
+    /// small meshes go whole against 16-ray packets in `Packets` and `Auto` where AVX-512 is
+    /// present and the batch fills a packet; `Auto` interleaves where
+    /// [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
         let packets = crate::accel::wide::avx2_enabled();
