@@ -24,34 +24,49 @@ pub use node::{ChildWord, WideNode};
 pub use presplit::presplit;
 use std::sync::OnceLock;
 
-/// Whether the AVX2 kernels run: detected once; `PENUMBRA_SIMD=baseline` turns them off.
-#[inline]
-pub fn avx2_enabled() -> bool {
-    static ENABLED: OnceLock<bool> = OnceLock::new();
-    *ENABLED.get_or_init(|| {
-        let forced_off = std::env::var("PENUMBRA_SIMD").is_ok_and(|v| v == "baseline");
+/// Instruction sets the kernels may use, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum SimdLevel {
+    Baseline,
+    Avx2,
+    Avx512,
+}
+
+/// The highest level this CPU has, detected once, capped by `PENUMBRA_SIMD` (`baseline` or
+/// `avx2`, for tests and comparisons).
+fn simd_cap() -> SimdLevel {
+    static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
+    *LEVEL.get_or_init(|| {
         #[cfg(target_arch = "x86_64")]
-        let has = std::is_x86_feature_detected!("avx2");
+        let detected = if !std::is_x86_feature_detected!("avx2") {
+            SimdLevel::Baseline
+        } else if std::is_x86_feature_detected!("avx512f") {
+            SimdLevel::Avx512
+        } else {
+            SimdLevel::Avx2
+        };
         #[cfg(not(target_arch = "x86_64"))]
-        let has = false;
-        has && !forced_off
+        let detected = SimdLevel::Baseline;
+        let cap = match std::env::var("PENUMBRA_SIMD").as_deref() {
+            Ok("baseline") => SimdLevel::Baseline,
+            Ok("avx2") => SimdLevel::Avx2,
+            _ => SimdLevel::Avx512,
+        };
+        detected.min(cap)
     })
 }
 
-/// Whether the AVX-512 kernels run (the 16-ray packets of small meshes' batch queries):
-/// detected once, and only with the AVX2 ones; `PENUMBRA_SIMD=avx2` (or `baseline`) turns
-/// them off.
+/// Whether the AVX2 kernels run (`PENUMBRA_SIMD=baseline` turns them off).
+#[inline]
+pub fn avx2_enabled() -> bool {
+    simd_cap() >= SimdLevel::Avx2
+}
+
+/// Whether the AVX-512 kernels run (the 16-ray packets of small meshes' batch queries); only
+/// with the AVX2 ones, and `PENUMBRA_SIMD=avx2` turns them off.
 #[inline]
 pub fn avx512_enabled() -> bool {
-    static ENABLED: OnceLock<bool> = OnceLock::new();
-    *ENABLED.get_or_init(|| {
-        let forced_off = std::env::var("PENUMBRA_SIMD").is_ok_and(|v| v == "avx2");
-        #[cfg(target_arch = "x86_64")]
-        let has = std::is_x86_feature_detected!("avx512f");
-        #[cfg(not(target_arch = "x86_64"))]
-        let has = false;
-        has && avx2_enabled() && !forced_off
-    })
+    simd_cap() >= SimdLevel::Avx512
 }
 
 /// The node kernel's level in use, for reports.
