@@ -36,15 +36,20 @@ pub enum BatchTraversal {
     /// Packets of up to eight consecutive rays where their directions allow (same signs
     /// and dominant axis; AVX2), the rest one by one; small meshes as in `Auto`.
     Packets,
+    /// `Auto` without packets of eight: every answer is bit for bit the single-ray one (of
+    /// triangles hit at exactly the same t, either may be reported). The path tracer's
+    /// batches, whose images equal those of tracing one ray at a time.
+    Exact,
 }
 
 impl BatchTraversal {
     /// All modes.
-    pub const ALL: [BatchTraversal; 4] = [
+    pub const ALL: [BatchTraversal; 5] = [
         BatchTraversal::Auto,
         BatchTraversal::Single,
         BatchTraversal::Interleaved,
         BatchTraversal::Packets,
+        BatchTraversal::Exact,
     ];
 
     /// The name on the command line.
@@ -54,6 +59,7 @@ impl BatchTraversal {
             BatchTraversal::Single => "single",
             BatchTraversal::Interleaved => "interleaved",
             BatchTraversal::Packets => "packets",
+            BatchTraversal::Exact => "exact",
         }
     }
 
@@ -180,8 +186,8 @@ impl MeshBvh {
     }
 
     /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
-    /// small meshes go whole against 16-ray packets in `Packets` and `Auto` where AVX-512 is
-    /// present and the batch fills a packet; `Auto` interleaves where
+    /// small meshes go whole against 16-ray packets in `Packets`, `Auto` and `Exact` where
+    /// AVX-512 is present and the batch fills a packet; `Auto` and `Exact` interleave where
     /// [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
@@ -194,12 +200,16 @@ impl MeshBvh {
         match mode {
             BatchTraversal::Single => Walk::Single,
             BatchTraversal::Interleaved => Walk::Interleaved,
-            BatchTraversal::Packets | BatchTraversal::Auto if brute_force => Walk::BruteForce,
+            BatchTraversal::Packets | BatchTraversal::Auto | BatchTraversal::Exact
+                if brute_force =>
+            {
+                Walk::BruteForce
+            }
             BatchTraversal::Packets if packets => Walk::Packets,
             BatchTraversal::Packets => Walk::Single,
-            BatchTraversal::Auto => {
+            BatchTraversal::Auto | BatchTraversal::Exact => {
                 let coherent = self.coherent(rays);
-                if coherent && packets {
+                if coherent && packets && mode == BatchTraversal::Auto {
                     Walk::Packets
                 } else if !coherent
                     && self.memory_bytes() >= INTERLEAVE_MIN_BYTES

@@ -5,6 +5,7 @@ use super::TraceContext;
 use crate::light::Emitter;
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
+use crate::sampling::Sampler;
 use crate::scene::{Scene, SurfaceInteraction};
 
 /// A hit prepared for shading: normals turned toward the viewer, the unit direction to it.
@@ -97,6 +98,21 @@ pub fn sample_emitter_sided(
     u: Vec2,
     both_sides: bool,
 ) -> Option<LightSample> {
+    let (s, shadow) = light_candidate(sp, e, u, both_sides)?;
+    ctx.rays += 1;
+    (!scene.occluded(&shadow)).then_some(s)
+}
+
+/// A point on `e` sampled as seen from `sp` (see [`Emitter::sample_from`]) and the shadow ray
+/// that decides whether it is seen, not yet traced (the path tracer traces shadow rays in
+/// batches). `None` when the point faces away (behind the surface unless `both_sides`).
+#[inline]
+pub fn light_candidate(
+    sp: &ShadingPoint,
+    e: &Emitter,
+    u: Vec2,
+    both_sides: bool,
+) -> Option<(LightSample, Ray)> {
     let s = e.sample_from(sp.p, u);
     let q = s.point;
     let to = q - sp.p;
@@ -111,32 +127,30 @@ pub fn sample_emitter_sided(
     let origin = offset_ray_origin(sp.p, sp.ng, wi);
     // Stop short of the light's own surface.
     let shadow = Ray::segment(origin, q - origin, 1.0 - 1e-4).at_time(sp.time);
-    ctx.rays += 1;
-    if scene.occluded(&shadow) {
-        return None;
-    }
-    Some(LightSample {
+    let sample = LightSample {
         wi,
         radiance: e.radiance,
         pdf: s.pdf,
-    })
+    };
+    Some((sample, shadow))
 }
 
-/// One emitter chosen in proportion to its power ([`Scene::pick_emitter`]), sampled as
-/// [`sample_emitter_sided`] does; the density includes the probability of the choice. One
-/// shadow ray per vertex however many lights there are (the path tracer's light sampling).
+/// One emitter chosen in proportion to its power ([`Scene::pick_emitter`]) and sampled as
+/// [`light_candidate`] does, its shadow ray untested; the density includes the probability
+/// of the choice. One shadow ray per vertex however many lights there are (the path
+/// tracer's light sampling).
 #[inline]
-pub fn sample_one_emitter(
+pub fn one_emitter_candidate(
     scene: &Scene,
-    ctx: &mut TraceContext,
+    sampler: &mut Sampler,
     sp: &ShadingPoint,
     both_sides: bool,
-) -> Option<LightSample> {
-    let (i, p) = scene.pick_emitter(ctx.sampler.next_f32())?;
-    let u = ctx.sampler.next_2d();
-    let mut s = sample_emitter_sided(scene, ctx, sp, &scene.emitters[i], u, both_sides)?;
+) -> Option<(LightSample, Ray)> {
+    let (i, p) = scene.pick_emitter(sampler.next_f32())?;
+    let u = sampler.next_2d();
+    let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
     s.pdf *= p;
-    Some(s)
+    Some((s, shadow))
 }
 
 /// The power heuristic (beta = 2) weight of a sample from the strategy of density `a`.

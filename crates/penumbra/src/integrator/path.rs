@@ -1,12 +1,13 @@
-use super::lighting::{power_heuristic, sample_one_emitter, shade, ShadingPoint};
+use super::lighting::{one_emitter_candidate, power_heuristic, shade, ShadingPoint};
 use super::TraceContext;
 use crate::material::Material;
 use crate::math::{Ray, Vec3};
 use crate::sampling::warp::{
     cosine_hemisphere, to_world, uniform_hemisphere, UNIFORM_HEMISPHERE_PDF,
 };
-use crate::scene::SurfaceInteraction;
+use crate::sampling::Sampler;
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene};
+use crate::scene::{SceneHit, SurfaceInteraction};
 use std::f32::consts::FRAC_1_PI;
 
 /// `integrator pathtracer`: Monte Carlo path tracing with the course's options.
@@ -72,105 +73,170 @@ impl PathIntegrator {
         }
     }
 
-    /// Radiance along `ray`.
+    /// Radiance along `camera_ray`, the path traced one ray at a time.
     pub fn radiance(&self, scene: &Scene, camera_ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
-        let mut l = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
-        let mut ray = *camera_ray;
-        // Density of the direction that produced `ray` (for MIS at an emitter it hits).
-        let mut prev_pdf = 0.0f32;
-        // The ray left a delta lobe (smooth dielectric): no light sampling could find it.
-        let mut prev_delta = false;
-        // Product of eta'^2 over refractions: `beta * eta_scale` is free of radiance scaling.
-        let mut eta_scale = 1.0f32;
-        let mut vertex = 1u32;
+        let mut path = PathState::new(*camera_ray);
         loop {
             ctx.rays += 1;
-            let Some(hit) = scene.intersect(&ray) else {
-                break;
-            };
-            let si = scene.surface(&ray, &hit);
-            if let Some(ei) = si.emitter {
-                let e = &scene.emitters[ei as usize];
-                let le = e.radiance_toward(si.ng, -ray.dir);
-                let weight = if vertex == 1 || prev_delta {
-                    1.0
-                } else {
-                    match self.nee {
-                        NextEventEstimation::Off => 1.0,
-                        NextEventEstimation::On => 0.0,
-                        NextEventEstimation::Mis => power_heuristic(
-                            prev_pdf,
-                            e.pdf_from(ray.origin, si.p, si.ng)
-                                * scene.emitter_probability(ei as usize),
-                        ),
-                    }
-                };
-                l += beta * le * weight;
-            }
-            let m = *scene.material(&si);
-            if m.is_dielectric() {
-                let next = self.dielectric_vertex(
-                    scene,
-                    ctx,
-                    (&m, &si, &ray, vertex),
-                    (&mut beta, &mut eta_scale, &mut l),
-                );
-                let Some((next, pdf, delta)) = next else {
-                    break;
-                };
-                ray = next;
-                prev_pdf = pdf;
-                prev_delta = delta;
-                vertex += 1;
-                continue;
-            }
-            if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
-                break;
-            }
-            let sp = ShadingPoint::new(&si, &ray);
-            if vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
-                if let Some(s) = sample_one_emitter(scene, ctx, &sp, false) {
-                    let w = if self.nee == NextEventEstimation::Mis {
-                        power_heuristic(s.pdf, self.direction_pdf(&m, &sp, s.wi))
-                    } else {
-                        1.0
-                    };
-                    l += beta * shade(&m, &sp, &s) * w;
+            let hit = scene.intersect(&path.ray);
+            let step = self.vertex(scene, &mut path, hit.as_ref(), &mut ctx.sampler);
+            if let Some(light) = step.light {
+                ctx.rays += 1;
+                if !scene.occluded(&light.shadow) {
+                    path.l += light.radiance;
                 }
             }
-            let spawn_limit = if self.nee == NextEventEstimation::On {
-                self.max_bounces.saturating_sub(1)
-            } else {
-                self.max_bounces
-            };
-            if vertex > spawn_limit {
-                break;
+            if !step.continues {
+                return path.l;
             }
-            if !self.survives_roulette(ctx, vertex, &mut beta, eta_scale) {
-                break;
-            }
-            let u = ctx.sampler.next_2d();
-            let wi = match self.sampling {
-                ImportanceSampling::Hemisphere => to_world(sp.n, uniform_hemisphere(u)),
-                ImportanceSampling::Cosine => to_world(sp.n, cosine_hemisphere(u)),
-                ImportanceSampling::Brdf => m.sample(sp.n, sp.wo, ctx.sampler.next_f32(), u),
-            };
-            let pdf = self.direction_pdf(&m, &sp, wi);
-            let cos = sp.n.dot(wi);
-            if !(pdf > 0.0) || cos <= 0.0 || wi.dot(sp.ng) <= 0.0 {
-                break;
-            }
-            beta *= m.eval(sp.n, sp.wo, wi) * (cos / pdf);
-            if beta == Vec3::ZERO || !beta.is_finite() {
-                break;
-            }
-            prev_pdf = pdf;
-            prev_delta = false;
-            ray = sp.spawn(wi);
-            vertex += 1;
         }
-        l
+    }
+
+    /// The radiance of many paths at once (a wavefront): each bounce traces the rays of all
+    /// paths still going as one batch, then their shadow rays as another
+    /// ([`Scene::intersect_batch`], [`Scene::occluded_batch`]), so the queries can share
+    /// work. Path `i` draws from `samplers[i]` and ends with its radiance in `paths[i].l`,
+    /// bit for bit what [`PathIntegrator::radiance`] returns for it: every vertex does the
+    /// same arithmetic in the same order, only the order of paths changes. Rays traced are
+    /// added to `rays`.
+    pub fn radiance_batch(
+        &self,
+        scene: &Scene,
+        paths: &mut [PathState],
+        samplers: &mut [Sampler],
+        rays: &mut u64,
+    ) {
+        debug_assert_eq!(paths.len(), samplers.len());
+        let mut active: Vec<usize> = (0..paths.len()).collect();
+        let mut next = Vec::with_capacity(paths.len());
+        let mut queries = Vec::with_capacity(paths.len());
+        let mut hits = Vec::with_capacity(paths.len());
+        let mut lights: Vec<(usize, Vec3)> = Vec::with_capacity(paths.len());
+        let mut shadows = Vec::with_capacity(paths.len());
+        let mut blocked = Vec::with_capacity(paths.len());
+        while !active.is_empty() {
+            queries.clear();
+            queries.extend(active.iter().map(|&i| paths[i].ray));
+            hits.resize(queries.len(), None);
+            scene.intersect_batch(&queries, &mut hits);
+            next.clear();
+            lights.clear();
+            shadows.clear();
+            for (&i, hit) in active.iter().zip(&hits) {
+                let step = self.vertex(scene, &mut paths[i], hit.as_ref(), &mut samplers[i]);
+                if let Some(light) = step.light {
+                    lights.push((i, light.radiance));
+                    shadows.push(light.shadow);
+                }
+                if step.continues {
+                    next.push(i);
+                }
+            }
+            blocked.resize(shadows.len(), false);
+            scene.occluded_batch(&shadows, &mut blocked);
+            for (&(i, radiance), &b) in lights.iter().zip(&blocked) {
+                if !b {
+                    paths[i].l += radiance;
+                }
+            }
+            *rays += (queries.len() + shadows.len()) as u64;
+            std::mem::swap(&mut active, &mut next);
+        }
+    }
+
+    /// One vertex of `path`: `hit` is what its ray found. Adds the emission seen there,
+    /// draws the light sample of next event estimation (returned with its shadow ray, for the
+    /// caller to trace) and the next direction, and says whether the path goes on.
+    fn vertex(
+        &self,
+        scene: &Scene,
+        path: &mut PathState,
+        hit: Option<&SceneHit>,
+        sampler: &mut Sampler,
+    ) -> VertexStep {
+        let Some(hit) = hit else {
+            return VertexStep::END;
+        };
+        let ray = path.ray;
+        let si = scene.surface(&ray, hit);
+        if let Some(ei) = si.emitter {
+            let e = &scene.emitters[ei as usize];
+            let le = e.radiance_toward(si.ng, -ray.dir);
+            let weight = if path.vertex == 1 || path.prev_delta {
+                1.0
+            } else {
+                match self.nee {
+                    NextEventEstimation::Off => 1.0,
+                    NextEventEstimation::On => 0.0,
+                    NextEventEstimation::Mis => power_heuristic(
+                        path.prev_pdf,
+                        e.pdf_from(ray.origin, si.p, si.ng)
+                            * scene.emitter_probability(ei as usize),
+                    ),
+                }
+            };
+            path.l += path.beta * le * weight;
+        }
+        let m = *scene.material(&si);
+        if m.is_dielectric() {
+            return self.dielectric_vertex(scene, sampler, (&m, &si), path);
+        }
+        if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
+            return VertexStep::END;
+        }
+        let sp = ShadingPoint::new(&si, &ray);
+        let mut light = None;
+        if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
+            if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, false) {
+                let w = if self.nee == NextEventEstimation::Mis {
+                    power_heuristic(s.pdf, self.direction_pdf(&m, &sp, s.wi))
+                } else {
+                    1.0
+                };
+                light = Some(PendingLight {
+                    shadow,
+                    radiance: path.beta * shade(&m, &sp, &s) * w,
+                });
+            }
+        }
+        let end = VertexStep {
+            light,
+            continues: false,
+        };
+        let spawn_limit = if self.nee == NextEventEstimation::On {
+            self.max_bounces.saturating_sub(1)
+        } else {
+            self.max_bounces
+        };
+        if path.vertex > spawn_limit {
+            return end;
+        }
+        if !self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale) {
+            return end;
+        }
+        let u = sampler.next_2d();
+        let wi = match self.sampling {
+            ImportanceSampling::Hemisphere => to_world(sp.n, uniform_hemisphere(u)),
+            ImportanceSampling::Cosine => to_world(sp.n, cosine_hemisphere(u)),
+            ImportanceSampling::Brdf => m.sample(sp.n, sp.wo, sampler.next_f32(), u),
+        };
+        let pdf = self.direction_pdf(&m, &sp, wi);
+        let cos = sp.n.dot(wi);
+        if !(pdf > 0.0) || cos <= 0.0 || wi.dot(sp.ng) <= 0.0 {
+            return end;
+        }
+        path.beta *= m.eval(sp.n, sp.wo, wi) * (cos / pdf);
+        if path.beta == Vec3::ZERO || !path.beta.is_finite() {
+            return end;
+        }
+        path.prev_pdf = pdf;
+        path.prev_delta = false;
+        path.ray = sp.spawn(wi);
+        path.vertex += 1;
+        VertexStep {
+            light,
+            continues: true,
+        }
     }
 
     /// Russian roulette on the bounce that leaves the `vertex`-th hit (bounce `vertex`), if
@@ -179,7 +245,7 @@ impl PathIntegrator {
     #[inline]
     fn survives_roulette(
         &self,
-        ctx: &mut TraceContext,
+        sampler: &mut Sampler,
         vertex: u32,
         beta: &mut Vec3,
         eta_scale: f32,
@@ -188,7 +254,7 @@ impl PathIntegrator {
             return true;
         }
         let p = (*beta * eta_scale).max_element().min(1.0);
-        if !(ctx.sampler.next_f32() < p) {
+        if !(sampler.next_f32() < p) {
             return false;
         }
         *beta /= p;
@@ -196,23 +262,24 @@ impl PathIntegrator {
     }
 
     /// A vertex on a dielectric: next event estimation (rough ones only, toward lights on
-    /// both sides), then the scattered ray, with its density and whether it left a delta lobe;
-    /// `None` when the path ends here.
+    /// both sides), then the scattered ray, with its density and whether it left a delta
+    /// lobe.
     fn dielectric_vertex(
         &self,
         scene: &Scene,
-        ctx: &mut TraceContext,
-        (m, si, ray, vertex): (&Material, &SurfaceInteraction, &Ray, u32),
-        (beta, eta_scale, l): (&mut Vec3, &mut f32, &mut Vec3),
-    ) -> Option<(Ray, f32, bool)> {
-        let sp = ShadingPoint::new(si, ray);
+        sampler: &mut Sampler,
+        (m, si): (&Material, &SurfaceInteraction),
+        path: &mut PathState,
+    ) -> VertexStep {
+        let sp = ShadingPoint::new(si, &path.ray);
         // The outward shading normal: the dielectric's inside is behind it.
         let n = if sp.front { sp.n } else { -sp.n };
         let delta = m.is_delta_dielectric();
-        if !delta && vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
+        let mut light = None;
+        if !delta && path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
             // Shading and geometric normals must agree on the side (no leaks).
-            if let Some(s) = sample_one_emitter(scene, ctx, &sp, true)
-                .filter(|s| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
+            if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, true)
+                .filter(|(s, _)| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
             {
                 let w = if self.nee == NextEventEstimation::Mis {
                     power_heuristic(s.pdf, m.dielectric_pdf(n, sp.wo, s.wi))
@@ -220,31 +287,103 @@ impl PathIntegrator {
                     1.0
                 };
                 let f = m.dielectric_eval(n, sp.wo, s.wi);
-                *l += *beta * f * s.radiance * (n.dot(s.wi).abs() / s.pdf * w);
+                light = Some(PendingLight {
+                    shadow,
+                    radiance: path.beta * f * s.radiance * (n.dot(s.wi).abs() / s.pdf * w),
+                });
             }
         }
+        let end = VertexStep {
+            light,
+            continues: false,
+        };
         let spawn_limit = if self.nee == NextEventEstimation::On && !delta {
             self.max_bounces.saturating_sub(1)
         } else {
             self.max_bounces
         };
-        if vertex > spawn_limit {
-            return None;
+        if path.vertex > spawn_limit {
+            return end;
         }
-        if !self.survives_roulette(ctx, vertex, beta, *eta_scale) {
-            return None;
+        if !self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale) {
+            return end;
         }
-        let u = ctx.sampler.next_2d();
-        let s = m.dielectric_sample(n, sp.wo, ctx.sampler.next_f32(), u)?;
+        let u = sampler.next_2d();
+        let Some(s) = m.dielectric_sample(n, sp.wo, sampler.next_f32(), u) else {
+            return end;
+        };
         // Reflections stay on the viewer's side of the geometry, refractions cross it.
         if (s.wi.dot(sp.ng) > 0.0) == s.transmitted || !(s.pdf > 0.0) {
-            return None;
+            return end;
         }
-        *beta *= s.weight;
-        *eta_scale *= s.eta * s.eta;
-        if *beta == Vec3::ZERO || !beta.is_finite() {
-            return None;
+        path.beta *= s.weight;
+        path.eta_scale *= s.eta * s.eta;
+        if path.beta == Vec3::ZERO || !path.beta.is_finite() {
+            return end;
         }
-        Some((sp.spawn(s.wi), s.pdf, s.delta))
+        path.prev_pdf = s.pdf;
+        path.prev_delta = s.delta;
+        path.ray = sp.spawn(s.wi);
+        path.vertex += 1;
+        VertexStep {
+            light,
+            continues: true,
+        }
     }
+}
+
+/// A path between two vertices: what [`PathIntegrator`] carries from one hit to the next.
+#[derive(Clone, Copy, Debug)]
+pub struct PathState {
+    /// Radiance gathered so far.
+    pub l: Vec3,
+    /// Throughput: the product of BSDF weights along the path.
+    beta: Vec3,
+    /// The ray to trace next.
+    ray: Ray,
+    /// Density of the direction that produced `ray` (for MIS at an emitter it hits).
+    prev_pdf: f32,
+    /// The ray left a delta lobe (smooth dielectric): no light sampling could find it.
+    prev_delta: bool,
+    /// Product of eta'^2 over refractions: `beta * eta_scale` is free of radiance scaling.
+    eta_scale: f32,
+    /// Index of the vertex that `ray` will find (1 for the camera ray's).
+    vertex: u32,
+}
+
+impl PathState {
+    /// A path starting with `camera_ray`.
+    pub fn new(camera_ray: Ray) -> Self {
+        PathState {
+            l: Vec3::ZERO,
+            beta: Vec3::ONE,
+            ray: camera_ray,
+            prev_pdf: 0.0,
+            prev_delta: false,
+            eta_scale: 1.0,
+            vertex: 1,
+        }
+    }
+}
+
+/// Light found by next event estimation: `radiance` counts if `shadow` is unblocked.
+#[derive(Clone, Copy)]
+struct PendingLight {
+    shadow: Ray,
+    radiance: Vec3,
+}
+
+/// What a vertex leaves to do: a shadow ray to trace, and whether the path goes on.
+#[derive(Clone, Copy)]
+struct VertexStep {
+    light: Option<PendingLight>,
+    continues: bool,
+}
+
+impl VertexStep {
+    /// The path ends with nothing left to trace.
+    const END: VertexStep = VertexStep {
+        light: None,
+        continues: false,
+    };
 }

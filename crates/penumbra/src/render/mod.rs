@@ -76,6 +76,13 @@ pub struct Tile {
     pub y1: u32,
 }
 
+impl Tile {
+    /// Pixels in the tile.
+    pub fn pixels(&self) -> usize {
+        (self.x1 - self.x0) as usize * (self.y1 - self.y0) as usize
+    }
+}
+
 /// The tiles covering a `width x height` image in row-major order.
 pub fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
     let size = size.max(1);

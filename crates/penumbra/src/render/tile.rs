@@ -3,8 +3,8 @@
 
 use super::accum::TileSums;
 use super::Tile;
-use crate::integrator::{Integrator, TraceContext};
-use crate::math::{Ray, Vec2};
+use crate::integrator::{Integrator, PathIntegrator, PathState, TraceContext};
+use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
 use crate::scene::Scene;
 use std::ops::Range;
@@ -22,29 +22,117 @@ pub fn render_tile(
     spp: u32,
     seed: u64,
 ) -> TileSums {
-    let w = scene.settings.width as u64;
     let mut ctx = TraceContext::new(scene);
-    let mut sums = Vec::with_capacity(((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize);
-    for y in tile.y0..tile.y1 {
-        for x in tile.x0..tile.x1 {
-            let pixel = y as u64 * w + x as u64;
-            let mut sum = [0.0f64; 3];
-            for s in samples.clone() {
-                ctx.sampler = Sampler::new(scene.settings.sampler, pixel, s, seed);
-                let (ray, weight) = camera_ray(scene, &mut ctx.sampler, x, y, spp);
-                let l = integrator.radiance(scene, &ray, &mut ctx) * weight;
-                sum[0] += l.x as f64;
-                sum[1] += l.y as f64;
-                sum[2] += l.z as f64;
-            }
-            sums.push(sum);
+    let sums = match integrator {
+        Integrator::Path(p) => path_wavefronts(scene, p, tile, samples, spp, seed, &mut ctx),
+        _ => {
+            let mut sums = vec![[0.0f64; 3]; tile.pixels()];
+            for_each_sample(
+                scene,
+                tile,
+                samples,
+                spp,
+                seed,
+                |pixel, sampler, ray, weight| {
+                    ctx.sampler = sampler;
+                    let l = integrator.radiance(scene, &ray, &mut ctx) * weight;
+                    add(&mut sums[pixel], l);
+                },
+            );
+            sums
         }
-    }
+    };
     TileSums {
         tile,
         sums,
         rays: ctx.rays,
     }
+}
+
+/// Paths traced together by the path tracer (a wavefront): enough that batches of rays
+/// fill packets after most paths have ended, few enough that their state stays in cache.
+const WAVEFRONT: usize = 1024;
+
+/// The path tracer's pixel sums of `tile`: paths started in pixel and sample order, traced
+/// [`WAVEFRONT`] at a time, their radiance added in the order they were started (so the
+/// sums are exactly those of tracing one path after another).
+fn path_wavefronts(
+    scene: &Scene,
+    integrator: &PathIntegrator,
+    tile: Tile,
+    samples: Range<u32>,
+    spp: u32,
+    seed: u64,
+    ctx: &mut TraceContext,
+) -> Vec<[f64; 3]> {
+    let mut sums = vec![[0.0f64; 3]; tile.pixels()];
+    let mut paths = Vec::with_capacity(WAVEFRONT);
+    let mut samplers = Vec::with_capacity(WAVEFRONT);
+    // Per path: its filter weight and the index of its pixel's sum.
+    let mut owners: Vec<(f32, usize)> = Vec::with_capacity(WAVEFRONT);
+    let mut flush = |paths: &mut Vec<PathState>,
+                     samplers: &mut Vec<Sampler>,
+                     owners: &mut Vec<(f32, usize)>,
+                     sums: &mut Vec<[f64; 3]>| {
+        integrator.radiance_batch(scene, paths, samplers, &mut ctx.rays);
+        for (path, &(weight, pixel)) in paths.iter().zip(owners.iter()) {
+            add(&mut sums[pixel], path.l * weight);
+        }
+        paths.clear();
+        samplers.clear();
+        owners.clear();
+    };
+    for_each_sample(
+        scene,
+        tile,
+        samples,
+        spp,
+        seed,
+        |pixel, sampler, ray, weight| {
+            paths.push(PathState::new(ray));
+            samplers.push(sampler);
+            owners.push((weight, pixel));
+            if paths.len() == WAVEFRONT {
+                flush(&mut paths, &mut samplers, &mut owners, &mut sums);
+            }
+        },
+    );
+    flush(&mut paths, &mut samplers, &mut owners, &mut sums);
+    sums
+}
+
+/// Calls `f(pixel, sampler, camera ray, filter weight)` for samples `samples` of every pixel
+/// of `tile`, in sample order within a pixel and pixels in row order (`pixel` counts them).
+#[inline]
+fn for_each_sample(
+    scene: &Scene,
+    tile: Tile,
+    samples: Range<u32>,
+    spp: u32,
+    seed: u64,
+    mut f: impl FnMut(usize, Sampler, Ray, f32),
+) {
+    let w = scene.settings.width as u64;
+    let mut in_tile = 0;
+    for y in tile.y0..tile.y1 {
+        for x in tile.x0..tile.x1 {
+            let pixel = y as u64 * w + x as u64;
+            for s in samples.clone() {
+                let mut sampler = Sampler::new(scene.settings.sampler, pixel, s, seed);
+                let (ray, weight) = camera_ray(scene, &mut sampler, x, y, spp);
+                f(in_tile, sampler, ray, weight);
+            }
+            in_tile += 1;
+        }
+    }
+}
+
+/// Adds a sample's radiance to a pixel's sum.
+#[inline]
+fn add(sum: &mut [f64; 3], l: Vec3) {
+    sum[0] += l.x as f64;
+    sum[1] += l.y as f64;
+    sum[2] += l.z as f64;
 }
 
 /// The camera ray of the sample that `sampler` was started for, in pixel (x, y), and its
@@ -74,4 +162,201 @@ pub fn camera_ray(scene: &Scene, sampler: &mut Sampler, x: u32, y: u32, spp: u32
         .ray(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y, lens)
         .at_time(time);
     (ray, weight)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::test_scene::{load_str, ParseOptions};
+
+    /// A closed room of triangles (one mesh, one object: its batches go to the mesh's batch
+    /// walk) lit by emissive ceiling triangles, with diffuse, Phong, GGX, smooth and rough
+    /// dielectric surfaces, and `extra` lines before the geometry.
+    fn room(extra: &str, floor_cells: u32) -> String {
+        let mut s = format!(
+            "size 12 10\ncamera 0 0 2.5 0 0 0 0 1 0 50\nintegrator pathtracer\n{extra}\n\
+             ambient 0 0 0\nspecular 0 0 0\n"
+        );
+        let mut v = 0;
+        let mut quad = |s: &mut String, c: [[f32; 3]; 4]| {
+            for p in c {
+                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+            }
+            s.push_str(&format!(
+                "tri {} {} {}\ntri {} {} {}\n",
+                v,
+                v + 1,
+                v + 2,
+                v,
+                v + 2,
+                v + 3
+            ));
+            v += 4;
+        };
+        s.push_str("diffuse 0 0 0\nemission 6 5 4\n");
+        quad(
+            &mut s,
+            [
+                [-0.3, 0.99, -0.3],
+                [0.3, 0.99, -0.3],
+                [0.3, 0.99, 0.3],
+                [-0.3, 0.99, 0.3],
+            ],
+        );
+        s.push_str("emission 0 0 0\ndiffuse 0.7 0.6 0.5\n");
+        quad(
+            &mut s,
+            [[-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.], [1., 1., -1.]],
+        );
+        quad(
+            &mut s,
+            [
+                [-1., -1., -1.],
+                [1., -1., -1.],
+                [1., 1., -1.],
+                [-1., 1., -1.],
+            ],
+        );
+        s.push_str("diffuse 0.6 0.1 0.1\n");
+        quad(
+            &mut s,
+            [
+                [-1., -1., 1.],
+                [-1., -1., -1.],
+                [-1., 1., -1.],
+                [-1., 1., 1.],
+            ],
+        );
+        s.push_str("diffuse 0.2 0.3 0.4\nspecular 0.5 0.5 0.5\nshininess 30\n");
+        quad(
+            &mut s,
+            [[1., -1., -1.], [1., -1., 1.], [1., 1., 1.], [1., 1., -1.]],
+        );
+        s.push_str("brdf ggx\nroughness 0.3\ndiffuse 0.3 0.3 0.3\n");
+        quad(
+            &mut s,
+            [
+                [-0.6, -0.6, -0.5],
+                [0.0, -0.6, -0.5],
+                [0.0, 0.0, -0.6],
+                [-0.6, 0.0, -0.6],
+            ],
+        );
+        s.push_str("diffuse 0 0 0\nspecular 0 0 0\ntransmission 0.9 0.9 0.9\nior 1.5\n");
+        quad(
+            &mut s,
+            [
+                [0.1, -0.5, 0.2],
+                [0.6, -0.5, 0.2],
+                [0.6, 0.0, 0.1],
+                [0.1, 0.0, 0.1],
+            ],
+        );
+        s.push_str("brdf phong\n");
+        quad(
+            &mut s,
+            [
+                [-0.5, -0.5, 0.3],
+                [-0.1, -0.5, 0.3],
+                [-0.1, -0.1, 0.4],
+                [-0.5, -0.1, 0.4],
+            ],
+        );
+        s.push_str("transmission 0 0 0\ndiffuse 0.5 0.5 0.5\n");
+        let n = floor_cells.max(1);
+        for i in 0..n {
+            for j in 0..n {
+                let (x0, z0) = (
+                    -1.0 + 2.0 * i as f32 / n as f32,
+                    -1.0 + 2.0 * j as f32 / n as f32,
+                );
+                let (x1, z1) = (x0 + 2.0 / n as f32, z0 + 2.0 / n as f32);
+                quad(
+                    &mut s,
+                    [[x0, -1., z1], [x1, -1., z1], [x1, -1., z0], [x0, -1., z0]],
+                );
+            }
+        }
+        s
+    }
+
+    /// The tile's sums traced one path at a time with [`Integrator::radiance`].
+    fn one_path_at_a_time(
+        scene: &Scene,
+        integrator: &Integrator,
+        spp: u32,
+    ) -> (Vec<[f64; 3]>, u64) {
+        let tile = Tile {
+            x0: 0,
+            y0: 0,
+            x1: scene.settings.width,
+            y1: scene.settings.height,
+        };
+        let mut ctx = TraceContext::new(scene);
+        let mut sums = vec![[0.0f64; 3]; tile.pixels()];
+        for_each_sample(
+            scene,
+            tile,
+            0..spp,
+            spp,
+            7,
+            |pixel, sampler, ray, weight| {
+                ctx.sampler = sampler;
+                add(
+                    &mut sums[pixel],
+                    integrator.radiance(scene, &ray, &mut ctx) * weight,
+                );
+            },
+        );
+        (sums, ctx.rays)
+    }
+
+    fn assert_wavefront_matches(text: &str) {
+        let scene = load_str("room.test", text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        let integrator = Integrator::for_scene(&scene).unwrap();
+        assert!(matches!(integrator, Integrator::Path(_)));
+        let spp = 24;
+        let tile = Tile {
+            x0: 0,
+            y0: 0,
+            x1: scene.settings.width,
+            y1: scene.settings.height,
+        };
+        let got = render_tile(&scene, &integrator, tile, 0..spp, spp, 7);
+        let (want, rays) = one_path_at_a_time(&scene, &integrator, spp);
+        assert!(want.iter().any(|s| s[0] > 0.0), "the scene is lit");
+        assert_eq!(got.sums, want, "{text}");
+        assert_eq!(got.rays, rays);
+    }
+
+    #[test]
+    fn path_wavefronts_equal_one_path_at_a_time_bit_for_bit() {
+        // 38 triangles (small-mesh packets where AVX-512 is present), then 128 + 38 (the tree).
+        for cells in [1, 8] {
+            for extra in [
+                "nexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1",
+                "nexteventestimation on\nimportancesampling cosine\nmaxdepth 4",
+                "nexteventestimation off\nimportancesampling hemisphere\nmaxdepth 3",
+                "nexteventestimation mis\nimportancesampling brdf\nsampler sobol\nmaxdepth 6",
+            ] {
+                assert_wavefront_matches(&room(extra, cells));
+            }
+        }
+    }
+
+    #[test]
+    fn path_wavefronts_of_scenes_of_many_objects_equal_one_path_at_a_time() {
+        // Spheres, a quad light and a mesh: the scene answers batches ray by ray.
+        let mut text = room(
+            "nexteventestimation mis\nimportancesampling brdf\nmaxdepth 5",
+            1,
+        );
+        text.push_str(
+            "quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\n\
+             transmission 0.9 0.9 0.9\nior 1.4\nbrdf ggx\nroughness 0.2\nsphere 0.3 -0.6 0 0.3\n",
+        );
+        assert_wavefront_matches(&text);
+    }
 }

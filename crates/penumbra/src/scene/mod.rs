@@ -3,6 +3,7 @@
 //! Two levels: the scene's objects (spheres, ellipsoids, mesh instances) under one top-level
 //! structure, and each shared mesh under its own, built on first use.
 
+mod batch;
 mod builder;
 mod emitters;
 mod object;
