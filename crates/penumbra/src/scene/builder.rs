@@ -471,6 +471,7 @@ impl SceneBuilder {
             kind
         };
         let top = Accelerator::build(top_kind, &bounds);
+        let batch_object = super::batch::batch_object(&objects, &meshes);
         Ok(Scene {
             camera,
             filter,
@@ -481,6 +482,7 @@ impl SceneBuilder {
             objects,
             emitters,
             object_emitters,
+            batch_object,
             emitter_cdf,
             motions,
             top,

@@ -35,6 +35,20 @@ pub struct SceneHit {
     pub v: f32,
 }
 
+impl SceneHit {
+    /// The hit `h` on object `object`.
+    #[inline]
+    fn on(object: u32, h: crate::geometry::Hit) -> Self {
+        SceneHit {
+            t: h.t,
+            object,
+            prim: h.prim,
+            u: h.u,
+            v: h.v,
+        }
+    }
+}
+
 /// What shading needs to know about the nearest hit.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfaceInteraction {
@@ -71,6 +85,9 @@ pub struct Scene {
     /// Area emitters (quad lights, emissive triangles and spheres) for the Monte Carlo
     /// integrators.
     pub emitters: Vec<Emitter>,
+    /// The static world-space mesh with the most triangles, whose share of a batch query is
+    /// walked as a batch ([`Scene::intersect_batch`]).
+    batch_object: Option<u32>,
     /// Per object, the index in `emitters` of each primitive (`u32::MAX`: not an emitter);
     /// empty for objects without emissive primitives.
     object_emitters: Vec<Vec<u32>>,
@@ -102,23 +119,27 @@ impl Scene {
     /// Nearest hit along `ray` within its range.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
-        let found = if self.objects.len() == 1 {
+        if self.objects.len() == 1 {
             // One object (a single mesh, say): its own structure answers, no top level.
-            self.object_hit(0, ray, ray.t_max)
+            return self
+                .object_hit(0, ray, ray.t_max)
                 .filter(|h| h.t < ray.t_max)
-                .map(|h| (0, h.t, h))
-        } else {
-            self.top.closest(ray, |o, t_max| {
+                .map(|h| SceneHit::on(0, h));
+        }
+        self.intersect_skipping(ray, None)
+    }
+
+    /// Nearest hit along `ray` through the top level, on any object but `skip`.
+    #[inline]
+    fn intersect_skipping(&self, ray: &Ray, skip: Option<u32>) -> Option<SceneHit> {
+        self.top
+            .closest(ray, |o, t_max| {
+                if Some(o) == skip {
+                    return None;
+                }
                 self.object_hit(o, ray, t_max).map(|h| (h.t, h))
             })
-        };
-        found.map(|(object, t, h)| SceneHit {
-            t,
-            object,
-            prim: h.prim,
-            u: h.u,
-            v: h.v,
-        })
+            .map(|(object, _, h)| SceneHit::on(object, h))
     }
 
     /// Nearest hit on object `o` before `t_max`, `ray` in world space.
@@ -146,15 +167,26 @@ impl Scene {
         if self.objects.len() == 1 {
             return self.object_occluder(0, ray, ray.t_max).map(|p| (0, p));
         }
+        self.occluder_skipping(ray, None)
+    }
+
+    /// Some (object, primitive) other than of object `skip` blocking `ray`, through the top
+    /// level.
+    #[inline]
+    fn occluder_skipping(&self, ray: &Ray, skip: Option<u32>) -> Option<(u32, u32)> {
         let mut found = None;
-        self.top
-            .any(ray, |o, t_max| match self.object_occluder(o, ray, t_max) {
+        self.top.any(ray, |o, t_max| {
+            if Some(o) == skip {
+                return false;
+            }
+            match self.object_occluder(o, ray, t_max) {
                 Some(p) => {
                     found = Some((o, p));
                     true
                 }
                 None => false,
-            });
+            }
+        });
         found
     }
 
