@@ -33,8 +33,9 @@ pub struct TraceArgs {
     any_hit: bool,
     /// How the BVH walks the batch: auto (coherent rays in packets of eight, incoherent ones
     /// interleaved where the tree is larger than the caches), single (one ray after another),
-    /// interleaved or packets. The same hits whichever is chosen (packets: up to near ties,
-    /// another triangle within a few ulps of the same t).
+    /// interleaved, packets, or exact (the path tracer's: small meshes in 16-ray packets, the
+    /// rest one by one). The same hits whichever is chosen (packets: up to near ties, another
+    /// triangle within a few ulps of the same t).
     #[arg(long, default_value = "auto")]
     traversal: String,
     /// Print one JSON object with counts and timings on stdout.
@@ -91,7 +92,7 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let kind = parse_accel(&args.accel)?;
     let traversal = BatchTraversal::parse(&args.traversal).ok_or_else(|| {
         Failure::input(format!(
-            "unknown traversal `{}` (use auto, single, interleaved or packets)",
+            "unknown traversal `{}` (use auto, single, interleaved, packets or exact)",
             args.traversal
         ))
     })?;

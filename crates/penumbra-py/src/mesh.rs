@@ -243,9 +243,10 @@ impl TriangleMesh {
     /// Returns `Hits`. Multi-threaded, with the GIL released.
     ///
     /// `traversal` picks how the rays walk the BVH: "auto" (coherent rays in packets of
-    /// eight, incoherent ones interleaved through large trees), "single", "interleaved" or
-    /// "packets". The hits are the same whichever is chosen, except that packets may report
-    /// the other triangle of a near tie (two within a few ulps of the same t).
+    /// eight, incoherent ones interleaved through large trees), "single", "interleaved",
+    /// "packets" or "exact" (small meshes in 16-ray packets, the rest one by one: what the
+    /// path tracer uses). The hits are the same whichever is chosen, except that packets may
+    /// report the other triangle of a near tie (two within a few ulps of the same t).
     #[pyo3(signature = (origins, directions, tmin=None, tmax=None, *, traversal="auto"), text_signature = "(self, origins, directions, tmin=0.0, tmax=None, *, traversal='auto')")]
     #[allow(clippy::too_many_arguments)]
     fn intersect(

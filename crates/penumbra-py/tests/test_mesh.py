@@ -124,10 +124,10 @@ def test_every_traversal_gives_the_same_answers(scene):
         ref = mesh.intersect(origins, directions, traversal="single")
         ref_occ = mesh.occluded(origins, directions, traversal="single")
         assert (ref.prim >= 0).sum() > 100
-        for mode in ["auto", "interleaved", "packets"]:
+        for mode in ["auto", "interleaved", "packets", "exact"]:
             h = mesh.intersect(origins, directions, traversal=mode)
             assert ((h.prim >= 0) == (ref.prim >= 0)).all(), mode
-            if mode == "interleaved":
+            if mode in ("interleaved", "exact"):
                 assert (h.t == ref.t).all() and (h.prim == ref.prim).all()
             else:
                 # Packets may name the other triangle of a near tie (within a few ulps in t).

@@ -123,7 +123,7 @@ class TriangleMesh:
         tmin: Union[float, npt.ArrayLike, None] = 0.0,
         tmax: Union[float, npt.ArrayLike, None] = None,
         *,
-        traversal: Literal["auto", "single", "interleaved", "packets"] = "auto",
+        traversal: Literal["auto", "single", "interleaved", "packets", "exact"] = "auto",
     ) -> Hits:
         """Nearest hits of N rays (origins, directions (N, 3)); tmin defaults to 0, tmax to inf.
 
@@ -135,6 +135,6 @@ class TriangleMesh:
         tmin: Union[float, npt.ArrayLike, None] = 0.0,
         tmax: Union[float, npt.ArrayLike, None] = None,
         *,
-        traversal: Literal["auto", "single", "interleaved", "packets"] = "auto",
+        traversal: Literal["auto", "single", "interleaved", "packets", "exact"] = "auto",
     ) -> npt.NDArray[np.bool_]:
         """Whether anything blocks each ray within (tmin, tmax): bool (N,)."""

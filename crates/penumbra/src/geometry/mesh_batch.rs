@@ -36,9 +36,11 @@ pub enum BatchTraversal {
     /// Packets of up to eight consecutive rays where their directions allow (same signs
     /// and dominant axis; AVX2), the rest one by one; small meshes as in `Auto`.
     Packets,
-    /// `Auto` without packets of eight: every answer is bit for bit the single-ray one (of
-    /// triangles hit at exactly the same t, either may be reported). The path tracer's
-    /// batches, whose images equal those of tracing one ray at a time.
+    /// Small meshes as in `Auto` (every answer bit for bit the single-ray one; of triangles
+    /// hit at exactly the same t, either may be reported), the rest one by one: the path
+    /// tracer's batches, whose images equal those of tracing one ray at a time. Neither
+    /// packets of eight (whose near ties may differ) nor interleaving, which loses on the
+    /// wavefront's rays, neighbours in the image (docs/benchmarks.md, "wavefronts").
     Exact,
 }
 
@@ -187,7 +189,7 @@ impl MeshBvh {
 
     /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
     /// small meshes go whole against 16-ray packets in `Packets`, `Auto` and `Exact` where
-    /// AVX-512 is present and the batch fills a packet; `Auto` and `Exact` interleave where
+    /// AVX-512 is present and the batch fills a packet; `Auto` interleaves where
     /// [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
@@ -207,9 +209,10 @@ impl MeshBvh {
             }
             BatchTraversal::Packets if packets => Walk::Packets,
             BatchTraversal::Packets => Walk::Single,
-            BatchTraversal::Auto | BatchTraversal::Exact => {
+            BatchTraversal::Exact => Walk::Single,
+            BatchTraversal::Auto => {
                 let coherent = self.coherent(rays);
-                if coherent && packets && mode == BatchTraversal::Auto {
+                if coherent && packets {
                     Walk::Packets
                 } else if !coherent
                     && self.memory_bytes() >= INTERLEAVE_MIN_BYTES
