@@ -354,19 +354,19 @@ const RAYS16_MIN: usize = usize::MAX;
 /// indices into the six classes of [`shear_class`], then runs of each class.
 #[cfg(target_arch = "x86_64")]
 fn shear_class_packets(rays: &[Ray], mut run: impl FnMut(&[usize])) {
+    let classes: Vec<u8> = rays.iter().map(shear_class).collect();
     let mut start = [0usize; 7];
-    for r in rays {
-        start[shear_class(r) as usize + 1] += 1;
+    for &c in &classes {
+        start[c as usize + 1] += 1;
     }
     for c in 0..6 {
         start[c + 1] += start[c];
     }
     let mut order = vec![0usize; rays.len()];
     let mut next = start;
-    for (i, r) in rays.iter().enumerate() {
-        let c = shear_class(r) as usize;
-        order[next[c]] = i;
-        next[c] += 1;
+    for (i, &c) in classes.iter().enumerate() {
+        order[next[c as usize]] = i;
+        next[c as usize] += 1;
     }
     for c in 0..6 {
         for idx in order[start[c]..start[c + 1]].chunks(RAYS16) {
