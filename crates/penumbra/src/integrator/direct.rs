@@ -1,4 +1,4 @@
-use super::lighting::{emitted, sample_emitter, sample_emitter_sided, shade, ShadingPoint};
+use super::lighting::{emitted, light_candidate, shade, ShadingPoint};
 use super::TraceContext;
 use crate::math::{Ray, Vec2, Vec3};
 use crate::scene::Scene;
@@ -15,6 +15,9 @@ pub struct DirectIntegrator {
     samples: u32,
     stratify: bool,
 }
+
+/// Shadow rays of one light traced as one batch (a 5 x 5 grid of samples fits).
+const SHADOW_BATCH: usize = 32;
 
 impl DirectIntegrator {
     /// With `samples` per light, stratified or not.
@@ -79,33 +82,54 @@ impl DirectIntegrator {
         }
         let sp = ShadingPoint::new(si, ray);
         let dielectric = m.is_dielectric();
-        let n = if sp.front { sp.n } else { -sp.n };
+        let n_out = if sp.front { sp.n } else { -sp.n };
         let side = (self.samples as f64).sqrt() as u32;
         let grid = self.stratify && side * side == self.samples;
+        // Each light's samples are drawn, then their shadow rays traced as batches of
+        // SHADOW_BATCH (all from this point), then the unblocked ones summed in order.
+        let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); SHADOW_BATCH];
+        let mut values = [Vec3::ZERO; SHADOW_BATCH];
+        let mut blocked = [false; SHADOW_BATCH];
         for e in &scene.emitters {
             let mut sum = Vec3::ZERO;
-            for k in 0..self.samples {
-                let j = ctx.sampler.next_2d();
-                let u = if grid {
-                    Vec2::new(
-                        ((k % side) as f32 + j.x) / side as f32,
-                        ((k / side) as f32 + j.y) / side as f32,
-                    )
-                } else {
-                    j
-                };
-                if dielectric {
-                    let Some(s) = sample_emitter_sided(scene, ctx, &sp, e, u, true) else {
+            let mut k = 0;
+            while k < self.samples {
+                let end = self.samples.min(k + SHADOW_BATCH as u32);
+                let mut n = 0;
+                for k in k..end {
+                    let j = ctx.sampler.next_2d();
+                    let u = if grid {
+                        Vec2::new(
+                            ((k % side) as f32 + j.x) / side as f32,
+                            ((k / side) as f32 + j.y) / side as f32,
+                        )
+                    } else {
+                        j
+                    };
+                    let Some((s, shadow)) = light_candidate(&sp, e, u, dielectric) else {
                         continue;
                     };
-                    if (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0) {
-                        sum += m.dielectric_eval(n, sp.wo, s.wi)
+                    values[n] = if !dielectric {
+                        shade(m, &sp, &s)
+                    } else if (n_out.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0) {
+                        m.dielectric_eval(n_out, sp.wo, s.wi)
                             * s.radiance
-                            * (n.dot(s.wi).abs() / s.pdf);
-                    }
-                } else if let Some(s) = sample_emitter(scene, ctx, &sp, e, u) {
-                    sum += shade(m, &sp, &s);
+                            * (n_out.dot(s.wi).abs() / s.pdf)
+                    } else {
+                        // Shading and geometric normals disagree on the side: no light.
+                        continue;
+                    };
+                    shadows[n] = shadow;
+                    n += 1;
                 }
+                ctx.rays += n as u64;
+                scene.occluded_batch(&shadows[..n], &mut blocked[..n]);
+                for (v, &b) in values[..n].iter().zip(&blocked[..n]) {
+                    if !b {
+                        sum += *v;
+                    }
+                }
+                k = end;
             }
             l += beta * (sum / self.samples as f32);
         }

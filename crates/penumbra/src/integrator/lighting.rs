@@ -1,7 +1,6 @@
-//! Shared pieces of the Monte Carlo integrators: shading frames, emitter sampling with
-//! visibility, and the power heuristic.
+//! Shared pieces of the Monte Carlo integrators: shading frames, emitter sampling (the
+//! shadow rays left to the caller, which traces them in batches), and the power heuristic.
 
-use super::TraceContext;
 use crate::light::Emitter;
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
@@ -72,35 +71,6 @@ pub struct LightSample {
     pub radiance: Vec3,
     /// Density of the sample per unit solid angle.
     pub pdf: f32,
-}
-
-/// Samples a point on `e` as seen from `sp` (see [`Emitter::sample_from`]), with its shadow
-/// ray tested. Returns `None` when the point faces away or is blocked.
-#[inline]
-pub fn sample_emitter(
-    scene: &Scene,
-    ctx: &mut TraceContext,
-    sp: &ShadingPoint,
-    e: &Emitter,
-    u: Vec2,
-) -> Option<LightSample> {
-    sample_emitter_sided(scene, ctx, sp, e, u, false)
-}
-
-/// [`sample_emitter`], also toward lights behind the surface when `both_sides` (surfaces
-/// that transmit light: rough dielectrics).
-#[inline]
-pub fn sample_emitter_sided(
-    scene: &Scene,
-    ctx: &mut TraceContext,
-    sp: &ShadingPoint,
-    e: &Emitter,
-    u: Vec2,
-    both_sides: bool,
-) -> Option<LightSample> {
-    let (s, shadow) = light_candidate(sp, e, u, both_sides)?;
-    ctx.rays += 1;
-    (!scene.occluded(&shadow)).then_some(s)
 }
 
 /// A point on `e` sampled as seen from `sp` (see [`Emitter::sample_from`]) and the shadow ray

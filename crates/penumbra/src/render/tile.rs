@@ -168,117 +168,7 @@ pub fn camera_ray(scene: &Scene, sampler: &mut Sampler, x: u32, y: u32, spp: u32
 mod tests {
     use super::*;
     use crate::format::test_scene::{load_str, ParseOptions};
-
-    /// A closed room of triangles (one mesh, one object: its batches go to the mesh's batch
-    /// walk) lit by emissive ceiling triangles, with diffuse, Phong, GGX, smooth and rough
-    /// dielectric surfaces, and `extra` lines before the geometry.
-    fn room(extra: &str, floor_cells: u32) -> String {
-        let mut s = format!(
-            "size 12 10\ncamera 0 0 2.5 0 0 0 0 1 0 50\nintegrator pathtracer\n{extra}\n\
-             ambient 0 0 0\nspecular 0 0 0\n"
-        );
-        let mut v = 0;
-        let mut quad = |s: &mut String, c: [[f32; 3]; 4]| {
-            for p in c {
-                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
-            }
-            s.push_str(&format!(
-                "tri {} {} {}\ntri {} {} {}\n",
-                v,
-                v + 1,
-                v + 2,
-                v,
-                v + 2,
-                v + 3
-            ));
-            v += 4;
-        };
-        s.push_str("diffuse 0 0 0\nemission 6 5 4\n");
-        quad(
-            &mut s,
-            [
-                [-0.3, 0.99, -0.3],
-                [0.3, 0.99, -0.3],
-                [0.3, 0.99, 0.3],
-                [-0.3, 0.99, 0.3],
-            ],
-        );
-        s.push_str("emission 0 0 0\ndiffuse 0.7 0.6 0.5\n");
-        quad(
-            &mut s,
-            [[-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.], [1., 1., -1.]],
-        );
-        quad(
-            &mut s,
-            [
-                [-1., -1., -1.],
-                [1., -1., -1.],
-                [1., 1., -1.],
-                [-1., 1., -1.],
-            ],
-        );
-        s.push_str("diffuse 0.6 0.1 0.1\n");
-        quad(
-            &mut s,
-            [
-                [-1., -1., 1.],
-                [-1., -1., -1.],
-                [-1., 1., -1.],
-                [-1., 1., 1.],
-            ],
-        );
-        s.push_str("diffuse 0.2 0.3 0.4\nspecular 0.5 0.5 0.5\nshininess 30\n");
-        quad(
-            &mut s,
-            [[1., -1., -1.], [1., -1., 1.], [1., 1., 1.], [1., 1., -1.]],
-        );
-        s.push_str("brdf ggx\nroughness 0.3\ndiffuse 0.3 0.3 0.3\n");
-        quad(
-            &mut s,
-            [
-                [-0.6, -0.6, -0.5],
-                [0.0, -0.6, -0.5],
-                [0.0, 0.0, -0.6],
-                [-0.6, 0.0, -0.6],
-            ],
-        );
-        s.push_str("diffuse 0 0 0\nspecular 0 0 0\ntransmission 0.9 0.9 0.9\nior 1.5\n");
-        quad(
-            &mut s,
-            [
-                [0.1, -0.5, 0.2],
-                [0.6, -0.5, 0.2],
-                [0.6, 0.0, 0.1],
-                [0.1, 0.0, 0.1],
-            ],
-        );
-        s.push_str("brdf phong\n");
-        quad(
-            &mut s,
-            [
-                [-0.5, -0.5, 0.3],
-                [-0.1, -0.5, 0.3],
-                [-0.1, -0.1, 0.4],
-                [-0.5, -0.1, 0.4],
-            ],
-        );
-        s.push_str("transmission 0 0 0\ndiffuse 0.5 0.5 0.5\n");
-        let n = floor_cells.max(1);
-        for i in 0..n {
-            for j in 0..n {
-                let (x0, z0) = (
-                    -1.0 + 2.0 * i as f32 / n as f32,
-                    -1.0 + 2.0 * j as f32 / n as f32,
-                );
-                let (x1, z1) = (x0 + 2.0 / n as f32, z0 + 2.0 / n as f32);
-                quad(
-                    &mut s,
-                    [[x0, -1., z1], [x1, -1., z1], [x1, -1., z0], [x0, -1., z0]],
-                );
-            }
-        }
-        s
-    }
+    use crate::scene::test_scenes::room;
 
     /// The tile's sums traced one path at a time with [`Integrator::radiance`].
     fn one_path_at_a_time(
@@ -333,7 +223,7 @@ mod tests {
 
     #[test]
     fn path_wavefronts_equal_one_path_at_a_time_bit_for_bit() {
-        // 38 triangles (small-mesh packets where AVX-512 is present), then 128 + 38 (the tree).
+        // 18 triangles (small-mesh packets where AVX-512 is present), then 144 (the tree).
         for cells in [1, 8] {
             for extra in [
                 "nexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1",
@@ -341,16 +231,16 @@ mod tests {
                 "nexteventestimation off\nimportancesampling hemisphere\nmaxdepth 3",
                 "nexteventestimation mis\nimportancesampling brdf\nsampler sobol\nmaxdepth 6",
             ] {
-                assert_wavefront_matches(&room(extra, cells));
+                assert_wavefront_matches(&room(&format!("integrator pathtracer\n{extra}"), cells));
             }
         }
     }
 
     #[test]
     fn path_wavefronts_of_scenes_of_many_objects_equal_one_path_at_a_time() {
-        // Spheres, a quad light and a mesh: the scene answers batches ray by ray.
+        // A mesh, a quad light and a sphere: the mesh takes the batch, the others follow.
         let mut text = room(
-            "nexteventestimation mis\nimportancesampling brdf\nmaxdepth 5",
+            "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\nmaxdepth 5",
             1,
         );
         text.push_str(

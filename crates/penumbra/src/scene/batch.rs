@@ -71,6 +71,11 @@ impl Scene {
     }
 }
 
+/// Smaller meshes (a floor of two triangles) are not worth a batch walk of their own: the
+/// rays would go through the top level anyway for the other objects (measured on the
+/// course's `hw2/sphere.test`, 2 triangles and four other objects: 25 % slower batched).
+const BATCH_MIN_TRIANGLES: usize = 16;
+
 /// Of `objects`, the static mesh in world space with the most triangles: its rays need no
 /// change of frame, so a batch of them can be handed to its structure as they are.
 pub(super) fn batch_object(objects: &[Object], meshes: &[SharedMesh]) -> Option<u32> {
@@ -88,5 +93,109 @@ pub(super) fn batch_object(objects: &[Object], meshes: &[SharedMesh]) -> Option<
             _ => None,
         })
         .max()
+        .filter(|&(triangles, _)| triangles >= BATCH_MIN_TRIANGLES)
         .map(|(_, o)| o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::test_scene::{load_str, ParseOptions};
+    use crate::math::Vec3;
+    use crate::sampling::Pcg32;
+    use crate::scene::test_scenes::room;
+
+    /// Rays from inside the room in every direction, some of them short (shadow-ray-like).
+    fn rays(n: usize) -> Vec<Ray> {
+        let mut rng = Pcg32::new(5, 9);
+        let mut f = || rng.next_f32() * 2.0 - 1.0;
+        (0..n)
+            .map(|k| {
+                let o = Vec3::new(f(), f(), f()) * 0.9;
+                let d = Vec3::new(f(), f(), f());
+                let r = Ray::new(o, d);
+                if k % 3 == 0 {
+                    Ray { t_max: 0.7, ..r }
+                } else {
+                    r
+                }
+            })
+            .collect()
+    }
+
+    /// Batch answers against the single-ray ones: the same t, and the same object and
+    /// primitive unless that primitive is hit at the same t too (a tie).
+    fn assert_batches_match(text: &str, batched: bool) {
+        let scene = load_str("b.test", text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        assert_eq!(scene.batch_object.is_some(), batched);
+        for n in [1, 15, 16, 17, 100, 1000] {
+            let rays = rays(n);
+            let mut hits = vec![None; n];
+            let mut blocked = vec![false; n];
+            scene.intersect_batch(&rays, &mut hits);
+            scene.occluded_batch(&rays, &mut blocked);
+            let mut hit_count = 0;
+            for ((ray, got), b) in rays.iter().zip(&hits).zip(&blocked) {
+                let want = scene.intersect(ray);
+                assert_eq!(got.map(|h| h.t), want.map(|h| h.t), "{ray:?}");
+                if let (Some(g), Some(w)) = (got, want) {
+                    hit_count += 1;
+                    let tie = scene.prim_occludes(
+                        &Ray {
+                            t_max: w.t * 1.000_001,
+                            ..*ray
+                        },
+                        g.object,
+                        g.prim,
+                    );
+                    assert!((g.object, g.prim) == (w.object, w.prim) || tie);
+                }
+                assert_eq!(*b, scene.occluded(ray), "{ray:?}");
+            }
+            assert!(
+                n < 100 || hit_count * 3 >= n,
+                "a third of the rays hit something"
+            );
+        }
+    }
+
+    /// The repository's car (232 triangles) placed inside the room, as an instance.
+    fn car_instance() -> String {
+        let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/meshes/car.obj");
+        format!("pushTransform\ntranslate 0 -0.7 0\nscale 0.3 0.3 0.3\nmesh {obj}\npopTransform\n")
+    }
+
+    #[test]
+    fn batches_of_one_mesh_match_single_rays() {
+        // 18 triangles (whole against 16-ray packets with AVX-512), then 144 (the tree).
+        assert_batches_match(&room("", 1), true);
+        assert_batches_match(&room("", 8), true);
+    }
+
+    #[test]
+    fn batches_of_a_mesh_among_other_objects_match_single_rays() {
+        let mut text = room("", 1);
+        text.push_str(
+            "quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\nsphere 0.3 -0.6 0 0.3\n\
+             sphere -0.3 0.2 0.1 0.2\n",
+        );
+        text.push_str(&car_instance());
+        assert_batches_match(&text, true);
+    }
+
+    #[test]
+    fn scenes_without_a_large_world_space_mesh_answer_ray_by_ray() {
+        // A mesh instance (its rays change frame) and a sphere; a floor of two triangles.
+        let cars = format!(
+            "size 8 8\ncamera 0 0 2.5 0 0 0 0 1 0 50\n{}sphere 0.5 0.5 0 0.3\nsphere 0 0 0 5\n",
+            car_instance()
+        );
+        assert_batches_match(&cars, false);
+        let floor = "size 8 8\ncamera 0 0 2.5 0 0 0 0 1 0 50\nvertex -1 -1 -1\nvertex 1 -1 -1\n\
+                     vertex 1 -1 1\nvertex -1 -1 1\ntri 0 1 2\ntri 0 2 3\n\
+                     sphere 0 0 0 0.8\nsphere 0 0 0 5\n";
+        assert_batches_match(floor, false);
+    }
 }

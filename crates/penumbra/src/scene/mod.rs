@@ -8,6 +8,8 @@ mod builder;
 mod emitters;
 mod object;
 mod settings;
+#[cfg(test)]
+pub(crate) mod test_scenes;
 
 pub use builder::{BuildError, SceneBuilder};
 use object::to_object_space;
