@@ -48,6 +48,10 @@ impl Material {
     /// Probability of sampling the specular lobe.
     #[inline]
     pub fn specular_probability(&self) -> f32 {
+        if self.specular == Vec3::ZERO && self.brdf == BrdfKind::Phong {
+            // Most surfaces (the value below is 0 too, without its division).
+            return 0.0;
+        }
         let (d, s) = (mean(self.diffuse), mean(self.specular));
         if d + s <= 0.0 {
             return 0.0;
