@@ -203,15 +203,7 @@ impl PathIntegrator {
             light,
             continues: false,
         };
-        let spawn_limit = if self.nee == NextEventEstimation::On {
-            self.max_bounces.saturating_sub(1)
-        } else {
-            self.max_bounces
-        };
-        if path.vertex > spawn_limit {
-            return end;
-        }
-        if !self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale) {
+        if !self.goes_on(sampler, path, false) {
             return end;
         }
         let u = sampler.next_2d();
@@ -237,6 +229,19 @@ impl PathIntegrator {
             light,
             continues: true,
         }
+    }
+
+    /// Whether `path` spawns a ray at its vertex (`delta`: a smooth dielectric's): within the
+    /// depth limit, and surviving roulette (which may scale its throughput).
+    #[inline]
+    fn goes_on(&self, sampler: &mut Sampler, path: &mut PathState, delta: bool) -> bool {
+        let spawn_limit = if self.nee == NextEventEstimation::On && !delta {
+            self.max_bounces.saturating_sub(1)
+        } else {
+            self.max_bounces
+        };
+        path.vertex <= spawn_limit
+            && self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale)
     }
 
     /// Russian roulette on the bounce that leaves the `vertex`-th hit (bounce `vertex`), if
@@ -297,15 +302,7 @@ impl PathIntegrator {
             light,
             continues: false,
         };
-        let spawn_limit = if self.nee == NextEventEstimation::On && !delta {
-            self.max_bounces.saturating_sub(1)
-        } else {
-            self.max_bounces
-        };
-        if path.vertex > spawn_limit {
-            return end;
-        }
-        if !self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale) {
+        if !self.goes_on(sampler, path, delta) {
             return end;
         }
         let u = sampler.next_2d();
