@@ -71,10 +71,11 @@ impl Scene {
     }
 }
 
-/// Smaller meshes (a floor of two triangles) are not worth a batch walk of their own: the
-/// rays would go through the top level anyway for the other objects (measured on the
-/// course's `hw2/sphere.test`, 2 triangles and four other objects: 25 % slower batched).
-const BATCH_MIN_TRIANGLES: usize = 16;
+/// Smaller meshes (a floor of two triangles) are tested with the other objects through the
+/// top level: a batch walk of their own saves nothing measurable (course `hw2` scenes, within
+/// noise), while from 4 triangles up it pays (`hw4/mis`, 12 triangles among five other
+/// objects, path traced: +20 %).
+const BATCH_MIN_TRIANGLES: usize = 4;
 
 /// Of `objects`, the static mesh in world space with the most triangles: its rays need no
 /// change of frame, so a batch of them can be handed to its structure as they are.
