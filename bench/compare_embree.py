@@ -157,7 +157,7 @@ def main():
     ap.add_argument("--scene", help="a .test file's world-space triangles instead of the meshes")
     ap.add_argument("--repeat", type=int, default=1, help="runs per measurement (best, median)")
     ap.add_argument("--traversal", default="auto",
-                    choices=["auto", "single", "interleaved", "packets"],
+                    choices=["auto", "single", "interleaved", "packets", "exact"],
                     help="penumbra's batch traversal (single: one ray after another, as "
                          "rtcIntersect1 runs)")
     args = ap.parse_args()

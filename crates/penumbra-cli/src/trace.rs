@@ -38,7 +38,8 @@ pub struct TraceArgs {
     /// triangle within a few ulps of the same t).
     #[arg(long, default_value = "auto")]
     traversal: String,
-    /// Print one JSON object with counts and timings on stdout.
+    /// Print one JSON object with counts and timings on stdout (`trace_s`: the queries;
+    /// `encode_s`: making the output's bytes; Mrays/s from `trace_s`).
     #[arg(long)]
     json: bool,
 }
@@ -124,23 +125,30 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     let accel = pool.install(|| MeshAccel::build(&mesh, kind));
     let build_s = t0.elapsed().as_secs_f64();
+    // `trace_s` times the queries alone; making the output file's bytes is `encode_s`.
     let t1 = Instant::now();
-    let (encoded, hits) = if args.any_hit {
+    let (encoded, hits, trace_s) = if args.any_hit {
         let mut occ = vec![false; rays.len()];
         pool.install(|| query::occluded_all(&mesh, &accel, &rays, traversal, &mut occ));
+        let trace_s = t1.elapsed().as_secs_f64();
         let n = occ.iter().filter(|&&o| o).count();
-        (occ.into_iter().map(u8::from).collect::<Vec<u8>>(), n)
+        (
+            occ.into_iter().map(u8::from).collect::<Vec<u8>>(),
+            n,
+            trace_s,
+        )
     } else {
         let mut out = vec![HitRecord::MISS; rays.len()];
         pool.install(|| query::intersect_all(&mesh, &accel, &rays, traversal, &mut out));
+        let trace_s = t1.elapsed().as_secs_f64();
         let n = out.iter().filter(|h| h.prim >= 0).count();
-        (query::encode_hits(&out), n)
+        (query::encode_hits(&out), n, trace_s)
     };
-    let trace_s = t1.elapsed().as_secs_f64();
+    let encode_s = t1.elapsed().as_secs_f64() - trace_s;
     output.write_bytes(&encoded)?;
     if args.json {
         println!(
-            "{{\"rays\": {}, \"triangles\": {}, \"hits\": {hits}, \"build_s\": {build_s:.6}, \"trace_s\": {trace_s:.6}, \
+            "{{\"rays\": {}, \"triangles\": {}, \"hits\": {hits}, \"build_s\": {build_s:.6}, \"trace_s\": {trace_s:.6}, \"encode_s\": {encode_s:.6}, \
              \"mrays_per_s\": {:.4}, \"accel\": \"{}\", \"threads\": {}, \"any_hit\": {}, \"simd\": \"{}\", \"accel_bytes\": {}, \"traversal\": \"{}\"}}",
             rays.len(),
             mesh.len(),

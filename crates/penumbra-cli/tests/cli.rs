@@ -333,6 +333,7 @@ fn trace_writes_hit_records_and_json() {
             "\"triangles\": 2",
             "\"build_s\"",
             "\"trace_s\"",
+            "\"encode_s\"",
             "\"hits\": 2",
         ] {
             assert!(json.contains(key), "{accel}: {key} missing in {json}");
