@@ -49,8 +49,9 @@ pub fn render_tile(
     }
 }
 
-/// Paths traced together by the path tracer (a wavefront): enough that batches of rays
-/// fill packets after most paths have ended, few enough that their state stays in cache.
+/// Paths traced together by the path tracer (a wavefront): enough to fill 16-ray packets
+/// after most paths have ended, few enough that their state stays in cache (256 and 4096
+/// measured the same on the Mitsuba box).
 const WAVEFRONT: usize = 1024;
 
 /// The path tracer's pixel sums of `tile`: paths started in pixel and sample order, traced
@@ -66,22 +67,7 @@ fn path_wavefronts(
     ctx: &mut TraceContext,
 ) -> Vec<[f64; 3]> {
     let mut sums = vec![[0.0f64; 3]; tile.pixels()];
-    let mut paths = Vec::with_capacity(WAVEFRONT);
-    let mut samplers = Vec::with_capacity(WAVEFRONT);
-    // Per path: its filter weight and the index of its pixel's sum.
-    let mut owners: Vec<(f32, usize)> = Vec::with_capacity(WAVEFRONT);
-    let mut flush = |paths: &mut Vec<PathState>,
-                     samplers: &mut Vec<Sampler>,
-                     owners: &mut Vec<(f32, usize)>,
-                     sums: &mut Vec<[f64; 3]>| {
-        integrator.radiance_batch(scene, paths, samplers, &mut ctx.rays);
-        for (path, &(weight, pixel)) in paths.iter().zip(owners.iter()) {
-            add(&mut sums[pixel], path.l * weight);
-        }
-        paths.clear();
-        samplers.clear();
-        owners.clear();
-    };
+    let mut wave = Wavefront::default();
     for_each_sample(
         scene,
         tile,
@@ -89,16 +75,45 @@ fn path_wavefronts(
         spp,
         seed,
         |pixel, sampler, ray, weight| {
-            paths.push(PathState::new(ray));
-            samplers.push(sampler);
-            owners.push((weight, pixel));
-            if paths.len() == WAVEFRONT {
-                flush(&mut paths, &mut samplers, &mut owners, &mut sums);
+            wave.paths.push(PathState::new(ray));
+            wave.samplers.push(sampler);
+            wave.owners.push((weight, pixel));
+            if wave.paths.len() == WAVEFRONT {
+                wave.trace(scene, integrator, ctx, &mut sums);
             }
         },
     );
-    flush(&mut paths, &mut samplers, &mut owners, &mut sums);
+    wave.trace(scene, integrator, ctx, &mut sums);
     sums
+}
+
+/// The paths of one wavefront, side by side.
+#[derive(Default)]
+struct Wavefront {
+    paths: Vec<PathState>,
+    samplers: Vec<Sampler>,
+    /// Per path: its filter weight and the index of its pixel's sum.
+    owners: Vec<(f32, usize)>,
+}
+
+impl Wavefront {
+    /// Traces the paths to their ends, adds each one's weighted radiance to its pixel's sum
+    /// in the order they were started, and empties the wavefront.
+    fn trace(
+        &mut self,
+        scene: &Scene,
+        integrator: &PathIntegrator,
+        ctx: &mut TraceContext,
+        sums: &mut [[f64; 3]],
+    ) {
+        integrator.radiance_batch(scene, &mut self.paths, &mut self.samplers, &mut ctx.rays);
+        for (path, &(weight, pixel)) in self.paths.iter().zip(&self.owners) {
+            add(&mut sums[pixel], path.l * weight);
+        }
+        self.paths.clear();
+        self.samplers.clear();
+        self.owners.clear();
+    }
 }
 
 /// Calls `f(pixel, sampler, camera ray, filter weight)` for samples `samples` of every pixel
