@@ -74,7 +74,7 @@ pub struct LightSample {
 }
 
 /// A point on `e` sampled as seen from `sp` (see [`Emitter::sample_from`]) and the shadow ray
-/// that decides whether it is seen, not yet traced (the path tracer traces shadow rays in
+/// that decides whether it is seen, not yet traced (the callers trace shadow rays in
 /// batches). `None` when the point faces away (behind the surface unless `both_sides`).
 #[inline]
 pub fn light_candidate(

@@ -87,8 +87,8 @@ pub struct Scene {
     /// Area emitters (quad lights, emissive triangles and spheres) for the Monte Carlo
     /// integrators.
     pub emitters: Vec<Emitter>,
-    /// The static world-space mesh with the most triangles, whose share of a batch query is
-    /// walked as a batch ([`Scene::intersect_batch`]).
+    /// The static world-space mesh with the most triangles (4 or more), whose share of a
+    /// batch query is walked as a batch ([`Scene::intersect_batch`]).
     batch_object: Option<u32>,
     /// Per object, the index in `emitters` of each primitive (`u32::MAX`: not an emitter);
     /// empty for objects without emissive primitives.
