@@ -218,17 +218,7 @@ impl PathIntegrator {
             return end;
         }
         path.beta *= m.eval(sp.n, sp.wo, wi) * (cos / pdf);
-        if path.beta == Vec3::ZERO || !path.beta.is_finite() {
-            return end;
-        }
-        path.prev_pdf = pdf;
-        path.prev_delta = false;
-        path.ray = sp.spawn(wi);
-        path.vertex += 1;
-        VertexStep {
-            light,
-            continues: true,
-        }
+        path.advance(sp.spawn(wi), pdf, false, light)
     }
 
     /// Whether `path` spawns a ray at its vertex (`delta`: a smooth dielectric's): within the
@@ -315,17 +305,7 @@ impl PathIntegrator {
         }
         path.beta *= s.weight;
         path.eta_scale *= s.eta * s.eta;
-        if path.beta == Vec3::ZERO || !path.beta.is_finite() {
-            return end;
-        }
-        path.prev_pdf = s.pdf;
-        path.prev_delta = s.delta;
-        path.ray = sp.spawn(s.wi);
-        path.vertex += 1;
-        VertexStep {
-            light,
-            continues: true,
-        }
+        path.advance(sp.spawn(s.wi), s.pdf, s.delta, light)
     }
 }
 
@@ -349,6 +329,33 @@ pub struct PathState {
 }
 
 impl PathState {
+    /// The step of a vertex that scattered into `ray` (direction density `pdf`, from a delta
+    /// lobe or not) after its throughput was updated: the path goes on unless that
+    /// throughput is zero or not finite.
+    #[inline]
+    fn advance(
+        &mut self,
+        ray: Ray,
+        pdf: f32,
+        delta: bool,
+        light: Option<PendingLight>,
+    ) -> VertexStep {
+        if self.beta == Vec3::ZERO || !self.beta.is_finite() {
+            return VertexStep {
+                light,
+                continues: false,
+            };
+        }
+        self.prev_pdf = pdf;
+        self.prev_delta = delta;
+        self.ray = ray;
+        self.vertex += 1;
+        VertexStep {
+            light,
+            continues: true,
+        }
+    }
+
     /// A path starting with `camera_ray`.
     pub fn new(camera_ray: Ray) -> Self {
         PathState {
