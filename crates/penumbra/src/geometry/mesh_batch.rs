@@ -106,16 +106,13 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::BruteForce {
-            return shear_class_packets(rays, |idx| {
-                // SAFETY: `walk` chooses this only where AVX-512F is present.
-                let done = unsafe { self.trace_brute_force(rays, idx, false) };
-                for (j, &i) in idx.iter().enumerate() {
-                    out(
-                        i,
-                        done.map_or_else(|| self.intersect(&rays[i]), |best| best[j]),
-                    );
-                }
-            });
+            // SAFETY: `walk` chooses this only where AVX-512F is present.
+            return unsafe {
+                self.trace_brute_force(rays, false, &mut |i, hit| match hit {
+                    Some(h) => out(i, h),
+                    None => out(i, self.intersect(&rays[i])),
+                })
+            };
         }
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Packets {
@@ -160,16 +157,13 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::BruteForce {
-            return shear_class_packets(rays, |idx| {
-                // SAFETY: `walk` chooses this only where AVX-512F is present.
-                let done = unsafe { self.trace_brute_force(rays, idx, true) };
-                for (j, &i) in idx.iter().enumerate() {
-                    out(
-                        i,
-                        done.map_or_else(|| self.occluded(&rays[i]), |b| b[j].is_some()),
-                    );
-                }
-            });
+            // SAFETY: `walk` chooses this only where AVX-512F is present.
+            return unsafe {
+                self.trace_brute_force(rays, true, &mut |i, hit| match hit {
+                    Some(h) => out(i, h.is_some()),
+                    None => out(i, self.occluded(&rays[i])),
+                })
+            };
         }
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Packets {
@@ -260,24 +254,37 @@ impl MeshBvh {
         Some(leaf.best)
     }
 
-    /// Tests the rays `rays[i]` of `idx` (which share their shear axes) as one packet against
-    /// every triangle: each ray's nearest hit, or with `any` some hit; `None`, tracing
-    /// nothing, for groups too small to pay (those go one by one).
+    /// Tests `rays` in packets of up to sixteen that share their shear axes against every
+    /// triangle: `out(i, Some(hit))` with each ray's nearest hit (or with `any` some hit),
+    /// `out(i, None)` for rays left to the caller (groups too small to pay, or a packet's
+    /// rays whose shear axes differ after all). One function for the grouping, packing,
+    /// test and answers, so that packets and answers stay in registers and on the stack
+    /// rather than being copied between calls.
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
     #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
     unsafe fn trace_brute_force(
         &self,
         rays: &[Ray],
-        idx: &[usize],
         any: bool,
-    ) -> Option<[Option<Hit>; RAYS16]> {
-        if idx.len() < RAYS16 / 4 {
-            return None;
-        }
-        let p = RayPacket16::gather(rays, idx)?;
-        Some(p.nearest_in(&self.packets, any))
+        out: &mut impl FnMut(usize, Option<Option<Hit>>),
+    ) {
+        shear_class_packets(rays, |idx| {
+            let packet = (idx.len() >= RAYS16 / 4)
+                .then(|| RayPacket16::gather(rays, idx))
+                .flatten();
+            match packet {
+                Some(p) => {
+                    let best = p.nearest_in(&self.packets, any);
+                    for (j, &i) in idx.iter().enumerate() {
+                        out(i, Some(best[j]));
+                    }
+                }
+                None => idx.iter().for_each(|&i| out(i, None)),
+            }
+        });
     }
 
     #[inline]
@@ -353,6 +360,7 @@ const RAYS16_MIN: usize = usize::MAX;
 /// [`RayPacket16`] needs), whatever their order in `rays`: a counting sort of the ray
 /// indices into the six classes of [`shear_class`], then runs of each class.
 #[cfg(target_arch = "x86_64")]
+#[inline(always)]
 fn shear_class_packets(rays: &[Ray], mut run: impl FnMut(&[usize])) {
     let classes: Vec<u8> = rays.iter().map(shear_class).collect();
     let mut start = [0usize; 7];

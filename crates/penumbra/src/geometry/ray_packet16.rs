@@ -39,6 +39,7 @@ impl RayPacket16 {
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
+    #[inline]
     #[target_feature(enable = "avx512f")]
     pub unsafe fn gather(rays: &[Ray], idx: &[usize]) -> Option<RayPacket16> {
         debug_assert!((1..=RAYS16).contains(&idx.len()));
@@ -104,6 +105,7 @@ impl RayPacket16 {
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
+    #[inline]
     #[target_feature(enable = "avx512f")]
     pub unsafe fn nearest_in(&self, packets: &[Triangle4], any: bool) -> [Option<Hit>; RAYS16] {
         let zero = _mm512_setzero_ps();

@@ -90,7 +90,7 @@ pub fn light_candidate(
     if !(s.pdf > 0.0) || d2 <= 0.0 {
         return None;
     }
-    let wi = to / d2.sqrt();
+    let wi = to * (1.0 / d2.sqrt());
     if wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0) {
         return None;
     }
@@ -137,5 +137,5 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
 /// The material's reflected radiance from one light sample.
 #[inline]
 pub fn shade(m: &Material, sp: &ShadingPoint, s: &LightSample) -> Vec3 {
-    m.eval(sp.n, sp.wo, s.wi) * s.radiance * sp.n.dot(s.wi).max(0.0) / s.pdf
+    m.eval(sp.n, sp.wo, s.wi) * s.radiance * (sp.n.dot(s.wi).max(0.0) / s.pdf)
 }

@@ -252,7 +252,7 @@ impl PathIntegrator {
         if !(sampler.next_f32() < p) {
             return false;
         }
-        *beta /= p;
+        *beta *= 1.0 / p;
         true
     }
 

@@ -4,7 +4,7 @@
 
 use crate::geometry::{Ellipsoid, Sphere};
 use crate::math::{orthonormal_basis, Ray, Vec2, Vec3};
-use crate::sampling::warp::uniform_cone;
+use crate::sampling::warp::{circle, uniform_cone};
 use std::f32::consts::{PI, TAU};
 
 /// The shape of an emitter.
@@ -104,24 +104,25 @@ impl Emitter {
             for j in 0..n {
                 let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
                 let (_, normal) = em.sample_area(u);
-                inverse_density += 1.0 / em.area_density(normal) as f64;
+                inverse_density += em.inverse_area_density(normal) as f64;
             }
         }
         em.area = (inverse_density / (n * n) as f64) as f32;
         em
     }
 
-    /// Density per unit area of [`Emitter::sample_area`] at a point with normal `n`.
+    /// Inverse of the density per unit area of [`Emitter::sample_area`] at a point with
+    /// normal `n` (the area, for all but ellipsoids).
     #[inline]
-    fn area_density(&self, n: Vec3) -> f32 {
+    fn inverse_area_density(&self, n: Vec3) -> f32 {
         match self.shape {
             EmitterShape::Ellipsoid(e) => {
                 // dA_world = |det M| |M^-T n_o| dA_object, and |M^-T n_o| = 1 / |M^T n|.
                 let m = crate::math::Mat3::from_mat4(e.to_world.matrix());
                 let r = e.sphere.radius;
-                (m.transpose() * n).length() / (4.0 * PI * r * r * m.determinant().abs())
+                4.0 * PI * r * r * m.determinant().abs() / (m.transpose() * n).length()
             }
-            _ => 1.0 / self.area,
+            _ => self.area,
         }
     }
 
@@ -156,11 +157,12 @@ impl Emitter {
     /// Density per solid angle at `p` of choosing, by area, the point `q` with normal `n`.
     #[inline]
     fn area_pdf(&self, p: Vec3, q: Vec3, n: Vec3) -> f32 {
+        // d^2 / (cos A) with cos = -to.n / d: one division.
         let to = q - p;
         let d2 = to.length_squared();
-        let cos = -to.dot(n) / d2.sqrt();
-        if cos > 0.0 && d2 > 0.0 {
-            d2 * self.area_density(n) / cos
+        let dot = -to.dot(n);
+        if dot > 0.0 && d2 > 0.0 {
+            d2 * d2.sqrt() / (dot * self.inverse_area_density(n))
         } else {
             0.0
         }
@@ -199,11 +201,10 @@ impl Emitter {
                 let cos_alpha =
                     sin2_t / sin_max + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
                 let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
-                let phi = TAU * u.y;
+                let phi = circle(u.y);
                 let wc = (s.center - p).normalize();
                 let (t, b) = orthonormal_basis(wc);
-                let n =
-                    -(t * (sin_alpha * phi.cos()) + b * (sin_alpha * phi.sin()) + wc * cos_alpha);
+                let n = -(t * (sin_alpha * phi.x) + b * (sin_alpha * phi.y) + wc * cos_alpha);
                 return EmitterPoint {
                     point: s.center + n * s.radius,
                     normal: n,
@@ -283,8 +284,8 @@ impl Emitter {
 fn uniform_sphere(u: Vec2) -> Vec3 {
     let z = 1.0 - 2.0 * u.x;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let c = circle(u.y);
+    Vec3::new(r * c.x, r * c.y, z)
 }
 
 /// Irradiance at `p` with normal `n` from a polygon of constant unit radiance (Arvo 1995):

@@ -64,7 +64,9 @@ impl Material {
     }
 
     /// The BRDF for unit `n`, `wo` (toward the viewer) and `wi` (toward the light), both on
-    /// the side of `n`; zero below the surface.
+    /// the side of `n`; zero below the surface. Inlined for the common diffuse-only case,
+    /// the specular lobes out of line.
+    #[inline]
     pub fn eval(&self, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
         let (cos_i, cos_o) = (n.dot(wi), n.dot(wo));
         if cos_i <= 0.0 || cos_o <= 0.0 {
@@ -75,11 +77,16 @@ impl Material {
             // Most surfaces: no lobe to evaluate (and no powf).
             return diffuse;
         }
+        diffuse + self.eval_specular(n, wo, wi, cos_i, cos_o)
+    }
+
+    /// The specular lobe of [`Material::eval`].
+    fn eval_specular(&self, n: Vec3, wo: Vec3, wi: Vec3, cos_i: f32, cos_o: f32) -> Vec3 {
         match self.brdf {
             BrdfKind::Phong => {
                 let rw = reflect(wo, n).dot(wi).max(0.0);
                 let s = self.shininess;
-                diffuse + self.specular * ((s + 2.0) / (2.0 * PI) * rw.powf(s))
+                self.specular * ((s + 2.0) / (2.0 * PI) * rw.powf(s))
             }
             BrdfKind::Ggx => {
                 let h = (wi + wo).normalize();
@@ -88,17 +95,23 @@ impl Material {
                 let g = g1(n, wi, a) * g1(n, wo, a);
                 let f = self.specular
                     + (Vec3::ONE - self.specular) * (1.0 - wi.dot(h)).max(0.0).powi(5);
-                diffuse + f * (g * d / (4.0 * cos_i * cos_o))
+                f * (g * d / (4.0 * cos_i * cos_o))
             }
         }
     }
 
     /// Samples `wi` from the mixture; `u` picks the lobe, `v` the direction.
+    #[inline]
     pub fn sample(&self, n: Vec3, wo: Vec3, u: f32, v: Vec2) -> Vec3 {
         let t = self.specular_probability();
         if u >= t {
             return to_world(n, cosine_hemisphere(v));
         }
+        self.sample_specular(n, wo, v)
+    }
+
+    /// A direction from the specular lobe of [`Material::sample`].
+    fn sample_specular(&self, n: Vec3, wo: Vec3, v: Vec2) -> Vec3 {
         match self.brdf {
             BrdfKind::Phong => to_world(reflect(wo, n), phong_lobe(v, self.shininess)),
             BrdfKind::Ggx => {
@@ -109,6 +122,7 @@ impl Material {
     }
 
     /// Density of [`Material::sample`] (solid angle).
+    #[inline]
     pub fn pdf(&self, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
         let cos_i = n.dot(wi);
         if cos_i <= 0.0 {
@@ -119,7 +133,12 @@ impl Material {
         if t == 0.0 {
             return diffuse;
         }
-        let specular = match self.brdf {
+        (1.0 - t) * diffuse + t * self.pdf_specular(n, wo, wi)
+    }
+
+    /// Density of the specular lobe of [`Material::sample`].
+    fn pdf_specular(&self, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+        match self.brdf {
             BrdfKind::Phong => {
                 let s = self.shininess;
                 (s + 1.0) / (2.0 * PI) * reflect(wo, n).dot(wi).max(0.0).powf(s)
@@ -133,8 +152,7 @@ impl Material {
                     ggx_d(n.dot(h), self.ggx_alpha()) * n.dot(h) / (4.0 * hw)
                 }
             }
-        };
-        (1.0 - t) * diffuse + t * specular
+        }
     }
 }
 

@@ -1,7 +1,7 @@
 //! Warps from the unit square to directions, with their densities (pbrt-v4, ch. A.5).
 
 use crate::math::{orthonormal_basis, Vec2, Vec3};
-use std::f32::consts::{FRAC_1_PI, PI, TAU};
+use std::f32::consts::{FRAC_1_PI, PI};
 
 /// `local` (z up) expressed in the frame around unit `n`.
 #[inline]
@@ -10,13 +10,50 @@ pub fn to_world(n: Vec3, local: Vec3) -> Vec3 {
     t * local.x + b * local.y + n * local.z
 }
 
+/// `(cos 2 pi u, sin 2 pi u)`: the point a fraction `u` of a turn round the unit circle
+/// (every warp's azimuth). Own polynomials rather than the platform's `sin`/`cos` (not
+/// correctly rounded, so free to differ between libms and their CPU variants: glibc picks
+/// its `sincosf` by CPU features), so that images are the same bit for bit everywhere; and
+/// cheaper: `u` (from -1/8 to a few turns) is reduced to the nearest quarter turn
+/// (exactly) plus an angle within 45 degrees, where Taylor series to degree 9 and 10 are
+/// within 2e-9 (the result, rounded in f32, within 2e-7; tested).
+#[inline]
+pub fn circle(u: f32) -> Vec2 {
+    let x = 4.0 * u;
+    // The nearest quarter (a conversion: `round` is a libm call on baseline x86-64).
+    let q = (x + 0.5) as i32;
+    // Exact: |x - q| <= 1/2 and q is within a factor 2 of x (or 0).
+    let f = x - q as f32;
+    let f2 = f * f;
+    // sin(f pi/2) and cos(f pi/2), coefficients (pi/2)^k / k! with their signs.
+    let s = f
+        * (1.570_796_4
+            + f2 * (-0.645_964_1
+                + f2 * (0.079_692_63 + f2 * (-0.004_681_754 + f2 * 1.604_411_8e-4))));
+    let c = 1.0
+        + f2 * (-1.233_700_6
+            + f2 * (0.253_669_5
+                + f2 * (-0.020_863_48 + f2 * (9.192_602_7e-4 + f2 * -2.520_204_2e-5))));
+    // Rotate by q quarter turns: (c, s), (-s, c), (-c, -s), (s, -c) for q mod 4 = 0..3,
+    // chosen with bit operations, as a branch on a random quadrant is mispredicted.
+    let q = q as u32;
+    let swap = 0u32.wrapping_sub(q & 1);
+    let (c, s) = (c.to_bits(), s.to_bits());
+    let x = (c & !swap) | (s & swap);
+    let y = (s & !swap) | (c & swap);
+    Vec2::new(
+        f32::from_bits(x ^ ((q.wrapping_add(1) & 2) << 30)),
+        f32::from_bits(y ^ ((q & 2) << 30)),
+    )
+}
+
 /// Uniform on the hemisphere around +z; density 1 / (2 pi).
 #[inline]
 pub fn uniform_hemisphere(u: Vec2) -> Vec3 {
     let z = u.x;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let c = circle(u.y);
+    Vec3::new(r * c.x, r * c.y, z)
 }
 
 /// Uniform on the unit disk, by Shirley and Chiu's concentric map (strata stay compact).
@@ -26,15 +63,13 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     if o == Vec2::ZERO {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
+    // The angle, in turns: pi/4 (y/x) or pi/2 - pi/4 (x/y).
+    let (r, turns) = if o.x.abs() > o.y.abs() {
+        (o.x, 0.125 * (o.y / o.x))
     } else {
-        (
-            o.y,
-            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y),
-        )
+        (o.y, 0.25 - 0.125 * (o.x / o.y))
     };
-    Vec2::new(r * theta.cos(), r * theta.sin())
+    circle(turns) * r
 }
 
 /// Uniform over the cone of directions around +z with cos(half-angle) `cos_max`; density
@@ -43,8 +78,8 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
 pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     let z = 1.0 - u.x * (1.0 - cos_max);
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let c = circle(u.y);
+    Vec3::new(r * c.x, r * c.y, z)
 }
 
 /// Density of [`uniform_hemisphere`].
@@ -54,8 +89,8 @@ pub const UNIFORM_HEMISPHERE_PDF: f32 = 0.5 * FRAC_1_PI;
 #[inline]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
     let r = u.x.sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u.x).max(0.0).sqrt())
+    let c = circle(u.y);
+    Vec3::new(r * c.x, r * c.y, (1.0 - u.x).max(0.0).sqrt())
 }
 
 /// Around +z with density (s + 1) / (2 pi) cos^s (the Phong lobe).
@@ -63,8 +98,8 @@ pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
 pub fn phong_lobe(u: Vec2, s: f32) -> Vec3 {
     let z = u.x.powf(1.0 / (s + 1.0));
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    let c = circle(u.y);
+    Vec3::new(r * c.x, r * c.y, z)
 }
 
 /// A GGX microfacet normal around +z with density D(h) cos(theta_h) (Walter et al. 2007).
@@ -73,8 +108,8 @@ pub fn ggx_normal(u: Vec2, alpha: f32) -> Vec3 {
     let tan2 = alpha * alpha * u.x / (1.0 - u.x).max(1e-12);
     let cos = 1.0 / (1.0 + tan2).sqrt();
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
-    let phi = TAU * u.y;
-    Vec3::new(sin * phi.cos(), sin * phi.sin(), cos)
+    let c = circle(u.y);
+    Vec3::new(sin * c.x, sin * c.y, cos)
 }
 
 /// The GGX normal distribution D(h) for cos(theta_h) = `cos`.
@@ -116,6 +151,20 @@ mod tests {
         assert!((cos_mean / n as f64 - 2.0 / 3.0).abs() < 3e-3);
         assert!((one_uniform / n as f64 - PI as f64).abs() < 2e-2);
         assert!((lobe_mean / n as f64 - 11.0 / 12.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn circle_matches_sin_and_cos() {
+        for i in -12_500..=100_000 {
+            let u = i as f32 / 100_000.0;
+            let c = circle(u);
+            let a = std::f64::consts::TAU * u as f64;
+            assert!((c.x as f64 - a.cos()).abs() < 2e-7, "cos at {u}: {}", c.x);
+            assert!((c.y as f64 - a.sin()).abs() < 2e-7, "sin at {u}: {}", c.y);
+        }
+        assert_eq!(circle(0.0), Vec2::new(1.0, 0.0));
+        assert_eq!(circle(0.25), Vec2::new(0.0, 1.0));
+        assert_eq!(circle(0.5), Vec2::new(-1.0, 0.0));
     }
 
     #[test]

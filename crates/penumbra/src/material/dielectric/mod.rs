@@ -18,8 +18,7 @@
 
 use super::{BrdfKind, Material};
 use crate::math::{orthonormal_basis, Vec2, Vec3};
-use crate::sampling::warp::ggx_d;
-use std::f32::consts::TAU;
+use crate::sampling::warp::{circle, ggx_d};
 
 /// Below this roughness a GGX dielectric is treated as smooth (pbrt-v4's threshold: the
 /// distribution is too peaked for f32 evaluation).
@@ -130,8 +129,8 @@ fn sample_visible_normal(w: Vec3, alpha: f32, u: Vec2) -> Vec3 {
     };
     let t2 = wh.cross(t1);
     let r = u.x.sqrt();
-    let phi = TAU * u.y;
-    let (px, mut py) = (r * phi.cos(), r * phi.sin());
+    let c = circle(u.y);
+    let (px, mut py) = (r * c.x, r * c.y);
     let h = (1.0 - px * px).max(0.0).sqrt();
     let s = (1.0 + wh.z) / 2.0;
     py = (1.0 - s) * h + s * py;

@@ -1,7 +1,7 @@
 //! Tests of the dielectric model against closed forms and its own densities.
 use super::*;
 use crate::sampling::Pcg32;
-use std::f32::consts::PI;
+use std::f32::consts::{PI, TAU};
 
 fn glass(ior: f32, roughness: Option<f32>) -> Material {
     Material {
