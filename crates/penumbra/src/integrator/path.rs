@@ -57,8 +57,9 @@ impl PathIntegrator {
         }
     }
 
-    /// Density of this integrator's direction sampling.
-    #[inline]
+    /// Density of this integrator's direction sampling. Always inlined: called out of line,
+    /// its vectors went through memory and their loads stalled on store forwarding (perf).
+    #[inline(always)]
     fn direction_pdf(&self, m: &crate::material::Material, sp: &ShadingPoint, wi: Vec3) -> f32 {
         match self.sampling {
             ImportanceSampling::Hemisphere => {
