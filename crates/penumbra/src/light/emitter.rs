@@ -128,7 +128,9 @@ impl Emitter {
 
     /// A point uniformly distributed over the emitter (planar ones, spheres) or over the
     /// object-space sphere (ellipsoids), from `u` in [0, 1)^2, with the normal there.
-    #[inline]
+    /// Planar emitters inline, curved ones out of line: called out of line, the planar
+    /// answer went through memory and its loads stalled on store forwarding (perf).
+    #[inline(always)]
     fn sample_area(&self, u: Vec2) -> (Vec3, Vec3) {
         match self.shape {
             EmitterShape::Parallelogram { corner, ab, ac } => {
@@ -142,6 +144,14 @@ impl Emitter {
                     self.normal,
                 )
             }
+            _ => self.sample_curved_area(u),
+        }
+    }
+
+    /// [`Emitter::sample_area`] for spheres and ellipsoids.
+    #[inline(never)]
+    fn sample_curved_area(&self, u: Vec2) -> (Vec3, Vec3) {
+        match self.shape {
             EmitterShape::Sphere(s) => {
                 let n = uniform_sphere(u);
                 (s.center + n * s.radius, n)
@@ -150,6 +160,9 @@ impl Emitter {
                 let n = uniform_sphere(u);
                 let q = e.to_world.point(e.sphere.center + n * e.sphere.radius);
                 (q, e.to_world.normal(n).normalize())
+            }
+            EmitterShape::Parallelogram { .. } | EmitterShape::Triangle { .. } => {
+                unreachable!("planar emitters are sampled inline")
             }
         }
     }

@@ -224,25 +224,39 @@ impl Scene {
     }
 
     /// Surface point, normals and material of a hit returned by [`Scene::intersect`].
+    /// Inlined for static objects: out of line, the answer went through memory and its
+    /// loads stalled on store forwarding (perf).
+    #[inline]
     pub fn surface(&self, ray: &Ray, hit: &SceneHit) -> SurfaceInteraction {
         let obj = &self.objects[hit.object as usize];
         match self.displacement(obj, ray) {
             None => self.surface_as_built(obj, ray, hit),
-            Some(d) => {
-                let local = to_object_space(ray, &d, ray.t_max);
-                let si = self.surface_as_built(obj, &local, hit);
-                let ng = d.normal(si.ng).normalize();
-                SurfaceInteraction {
-                    p: d.point(si.p),
-                    ng,
-                    ns: d.normal(si.ns).try_normalize().unwrap_or(ng),
-                    ..si
-                }
-            }
+            Some(d) => self.surface_displaced(obj, ray, hit, &d),
+        }
+    }
+
+    /// [`Scene::surface`] of a moving object, displaced by `d` at the ray's time.
+    #[inline(never)]
+    fn surface_displaced(
+        &self,
+        obj: &Object,
+        ray: &Ray,
+        hit: &SceneHit,
+        d: &crate::math::Transform,
+    ) -> SurfaceInteraction {
+        let local = to_object_space(ray, d, ray.t_max);
+        let si = self.surface_as_built(obj, &local, hit);
+        let ng = d.normal(si.ng).normalize();
+        SurfaceInteraction {
+            p: d.point(si.p),
+            ng,
+            ns: d.normal(si.ns).try_normalize().unwrap_or(ng),
+            ..si
         }
     }
 
     /// [`Scene::surface`] for the object where it was built, `ray` in that frame.
+    #[inline(always)]
     fn surface_as_built(&self, obj: &Object, ray: &Ray, hit: &SceneHit) -> SurfaceInteraction {
         match &obj.shape {
             Shape::Sphere(s) => {
