@@ -178,9 +178,9 @@ impl PathIntegrator {
             };
             path.l += path.beta * le * weight;
         }
-        let m = *scene.material(&si);
+        let m = scene.material(&si);
         if m.is_dielectric() {
-            return self.dielectric_vertex(scene, sampler, (&m, &si), path);
+            return self.dielectric_vertex(scene, sampler, (m, &si), path);
         }
         if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
             return VertexStep::END;
@@ -190,13 +190,13 @@ impl PathIntegrator {
         if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
             if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, false) {
                 let w = if self.nee == NextEventEstimation::Mis {
-                    power_heuristic(s.pdf, self.direction_pdf(&m, &sp, s.wi))
+                    power_heuristic(s.pdf, self.direction_pdf(m, &sp, s.wi))
                 } else {
                     1.0
                 };
                 light = Some(PendingLight {
                     shadow,
-                    radiance: path.beta * shade(&m, &sp, &s) * w,
+                    radiance: path.beta * shade(m, &sp, &s) * w,
                 });
             }
         }
@@ -213,7 +213,7 @@ impl PathIntegrator {
             ImportanceSampling::Cosine => to_world(sp.n, cosine_hemisphere(u)),
             ImportanceSampling::Brdf => m.sample(sp.n, sp.wo, sampler.next_f32(), u),
         };
-        let pdf = self.direction_pdf(&m, &sp, wi);
+        let pdf = self.direction_pdf(m, &sp, wi);
         let cos = sp.n.dot(wi);
         if !(pdf > 0.0) || cos <= 0.0 || wi.dot(sp.ng) <= 0.0 {
             return end;
