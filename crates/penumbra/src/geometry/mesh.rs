@@ -99,7 +99,7 @@ impl MeshBvh {
         })
     }
 
-    /// Builds over pre-split triangle references ([`crate::accel::wide::presplit`]).
+    /// Builds over pre-split triangle references ([`crate::accel::wide::presplit()`]).
     pub fn build_high_quality(mesh: &TriangleMesh) -> MeshBvh {
         let refs = crate::accel::wide::presplit(mesh.len() as u32, |i| mesh.triangle(i).p);
         Self::pack(mesh, |mut emit| {

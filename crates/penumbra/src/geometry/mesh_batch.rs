@@ -7,6 +7,7 @@
 //! the packet's order, not the ray's, so where two triangles lie within a few ulps of each
 //! other along a ray (a shared edge, touching surfaces) either may be reported.
 
+use super::batch_traversal::BatchTraversal;
 use super::mesh::{MeshBvh, MeshLeaf};
 use super::Hit;
 use crate::accel::wide::IN_FLIGHT;
@@ -18,58 +19,6 @@ use {
     super::triangle4::{Triangle4, LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
-
-/// How a batch query walks its rays through a mesh's BVH (`penumbra trace --traversal`). The
-/// answers are the same whichever is chosen (up to near ties in packets, see the module
-/// documentation); only the speed differs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum BatchTraversal {
-    /// Small meshes whole against packets of sixteen rays (AVX-512); else coherent rays in
-    /// packets, incoherent ones interleaved where the tree is larger than the caches, one by
-    /// one otherwise (see [`MeshBvh::coherent`]).
-    #[default]
-    Auto,
-    /// One ray after another (what a renderer's single-ray query does).
-    Single,
-    /// Always interleaved.
-    Interleaved,
-    /// Packets of up to eight consecutive rays where their directions allow (same signs
-    /// and dominant axis; AVX2), the rest one by one; small meshes as in `Auto`.
-    Packets,
-    /// Small meshes as in `Auto` (every answer bit for bit the single-ray one; of triangles
-    /// hit at exactly the same t, either may be reported), the rest one by one: the path
-    /// tracer's batches, whose images equal those of tracing one ray at a time. Neither
-    /// packets of eight (whose near ties may differ) nor interleaving, which loses on the
-    /// wavefront's rays, neighbours in the image (docs/benchmarks.md, "wavefronts").
-    Exact,
-}
-
-impl BatchTraversal {
-    /// All modes.
-    pub const ALL: [BatchTraversal; 5] = [
-        BatchTraversal::Auto,
-        BatchTraversal::Single,
-        BatchTraversal::Interleaved,
-        BatchTraversal::Packets,
-        BatchTraversal::Exact,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            BatchTraversal::Auto => "auto",
-            BatchTraversal::Single => "single",
-            BatchTraversal::Interleaved => "interleaved",
-            BatchTraversal::Packets => "packets",
-            BatchTraversal::Exact => "exact",
-        }
-    }
-
-    /// Parses a name.
-    pub fn parse(s: &str) -> Option<BatchTraversal> {
-        Self::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
 
 /// Trees smaller than this stay in a core's caches (two 2 MiB L2s' worth), so interleaving
 /// rays gains nothing there.

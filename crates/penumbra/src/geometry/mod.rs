@@ -4,6 +4,7 @@
 //! (and barycentrics for triangles); the surface point and normals are computed once, for the
 //! nearest hit, by [`crate::scene::Scene::surface`].
 
+mod batch_traversal;
 mod mesh;
 mod mesh_accel;
 mod mesh_batch;
@@ -16,9 +17,9 @@ mod sphere;
 mod triangle;
 mod triangle4;
 
+pub use batch_traversal::BatchTraversal;
 pub use mesh::{MeshBvh, TriangleMesh};
 pub use mesh_accel::MeshAccel;
-pub use mesh_batch::BatchTraversal;
 pub use sphere::{Ellipsoid, Sphere};
 pub use triangle::{Triangle, TriangleRay};
 pub use triangle4::Triangle4;

@@ -13,7 +13,7 @@ use std::ops::Range;
 ///
 /// A sample depends only on (scene, pixel, sample index, spp, seed): with one sample per pixel
 /// it goes through the pixel centre, as the course grader expects; otherwise the sampler
-/// places it and the pixel filter spreads it (see [`camera_ray`]).
+/// places it and the pixel filter spreads it (see `camera_ray`).
 pub fn render_tile(
     scene: &Scene,
     integrator: &Integrator,

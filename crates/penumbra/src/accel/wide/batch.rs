@@ -11,7 +11,7 @@ use super::traverse::{
 };
 use crate::math::Ray;
 
-/// Rays traversed at once by [`closest_batch_impl`]: enough that a node requested for one
+/// Rays traversed at once by `closest_batch_impl`: enough that a node requested for one
 /// has arrived by the time its turn comes again, few enough that their stacks stay in cache.
 pub const IN_FLIGHT: usize = 16;
 

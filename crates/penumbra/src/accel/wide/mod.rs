@@ -113,7 +113,7 @@ impl WideBvh {
         Self::from_binary(BinaryBvh::build(bounds, config), emit_leaf)
     }
 
-    /// As [`WideBvh::build_with`], over prepared references (e.g. from [`presplit`]).
+    /// As [`WideBvh::build_with`], over prepared references (e.g. from [`presplit()`]).
     pub fn build_with_refs(
         refs: Vec<PrimRef>,
         config: BuildConfig,
