@@ -1,3 +1,5 @@
+mod lanes;
+
 use super::lighting::{one_emitter_candidate, power_heuristic, shade, ShadingPoint};
 use super::TraceContext;
 use crate::material::Material;
@@ -115,6 +117,7 @@ impl PathIntegrator {
         let mut lights: Vec<(usize, Vec3)> = Vec::with_capacity(paths.len());
         let mut shadows = Vec::with_capacity(paths.len());
         let mut blocked = Vec::with_capacity(paths.len());
+        let mut group = lanes::LaneGroup::default();
         while !active.is_empty() {
             queries.clear();
             queries.extend(active.iter().map(|&i| paths[i].ray));
@@ -123,8 +126,7 @@ impl PathIntegrator {
             next.clear();
             lights.clear();
             shadows.clear();
-            for (&i, hit) in active.iter().zip(&hits) {
-                let step = self.vertex(scene, &mut paths[i], hit.as_ref(), &mut samplers[i]);
+            let mut done = |i: usize, step: VertexStep| {
                 if let Some(light) = step.light {
                     lights.push((i, light.radiance));
                     shadows.push(light.shadow);
@@ -132,7 +134,18 @@ impl PathIntegrator {
                 if step.continues {
                     next.push(i);
                 }
+            };
+            for (&i, hit) in active.iter().zip(&hits) {
+                let (path, sampler) = (&mut paths[i], &mut samplers[i]);
+                if self.queue_lane(scene, &mut group, i, hit.as_ref(), (path, sampler)) {
+                    if group.is_full() {
+                        self.run_lanes(&mut group, paths, &mut done);
+                    }
+                    continue;
+                }
+                done(i, self.vertex(scene, path, hit.as_ref(), sampler));
             }
+            self.run_lanes(&mut group, paths, &mut done);
             blocked.resize(shadows.len(), false);
             scene.occluded_batch(&shadows, &mut blocked);
             for (&(i, radiance), &b) in lights.iter().zip(&blocked) {
@@ -226,13 +239,19 @@ impl PathIntegrator {
     /// depth limit, and surviving roulette (which may scale its throughput).
     #[inline]
     fn goes_on(&self, sampler: &mut Sampler, path: &mut PathState, delta: bool) -> bool {
-        let spawn_limit = if self.nee == NextEventEstimation::On && !delta {
+        path.vertex <= self.spawn_limit(delta)
+            && self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale)
+    }
+
+    /// The last vertex that may spawn a ray (`delta`: from a smooth dielectric): under NEE
+    /// on, light found by the ray leaving vertex k counts k + 1 > N except at delta vertices.
+    #[inline]
+    fn spawn_limit(&self, delta: bool) -> u32 {
+        if self.nee == NextEventEstimation::On && !delta {
             self.max_bounces.saturating_sub(1)
         } else {
             self.max_bounces
-        };
-        path.vertex <= spawn_limit
-            && self.survives_roulette(sampler, path.vertex, &mut path.beta, path.eta_scale)
+        }
     }
 
     /// Russian roulette on the bounce that leaves the `vertex`-th hit (bounce `vertex`), if

@@ -2,6 +2,7 @@
 //! [`Transform`].
 
 mod aabb;
+pub mod lanes;
 mod motion;
 mod ray;
 mod transform;
@@ -12,6 +13,9 @@ pub use motion::Motion;
 pub use ray::Ray;
 pub use transform::{elementary, Transform};
 
+/// [`surface_offset`] relative to the magnitude of the point.
+pub const SURFACE_OFFSET: f32 = 1.0e-4;
+
 /// Offset distance for secondary rays leaving a surface at `p`, along its geometric normal.
 ///
 /// Scaled by the magnitude of the point because f32 intersection error grows with it: a fixed
@@ -20,8 +24,7 @@ pub use transform::{elementary, Transform};
 /// points onto the surface), and far below any feature size of a sensible scene.
 #[inline]
 pub fn surface_offset(p: Vec3) -> f32 {
-    const RELATIVE: f32 = 1.0e-4;
-    RELATIVE * p.abs().max_element().max(1.0)
+    SURFACE_OFFSET * p.abs().max_element().max(1.0)
 }
 
 /// Moves `p` off the surface with geometric normal `ng` toward the side `dir` points to.

@@ -252,6 +252,28 @@ mod tests {
     }
 
     #[test]
+    fn path_wavefronts_with_sphere_lights_and_vertex_normals_equal_one_path_at_a_time() {
+        // Light sampling may pick the sphere (the lanes hand such vertices back to the scalar
+        // vertex), and triangles with vertex normals take the scalar vertex.
+        for sampler in ["stratified", "sobol"] {
+            let mut text = room(
+                &format!(
+                    "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+                     russianroulette on\nmaxdepth 6\nsampler {sampler}"
+                ),
+                2,
+            );
+            text.push_str(
+                "diffuse 0 0 0\nemission 3 3 3\nsphere 0.5 0.5 0 0.15\nemission 0 0 0\n\
+                 diffuse 0.5 0.5 0.5\nvertexnormal -0.9 -0.9 0.8 0 1 0.3\n\
+                 vertexnormal 0.9 -0.9 0.8 0.3 1 0\nvertexnormal 0 -0.2 0.8 0 1 -0.3\n\
+                 trinormal 0 1 2\n",
+            );
+            assert_wavefront_matches(&text);
+        }
+    }
+
+    #[test]
     fn path_wavefronts_of_scenes_of_many_objects_equal_one_path_at_a_time() {
         // A mesh, a quad light and a sphere: the mesh takes the batch, the others follow.
         let mut text = room(

@@ -9,7 +9,19 @@
 
 use super::{Object, Scene, SceneHit, Shape, SharedMesh};
 use crate::geometry::BatchTraversal;
-use crate::math::Ray;
+use crate::math::{Ray, Vec3};
+
+/// A hit on a flat triangle (one without vertex normals) of the batch mesh: what the path
+/// tracer's vertex of sixteen paths at once gathers for each (`integrator/path/lanes.rs`).
+#[derive(Clone, Copy, Debug)]
+pub struct FlatTriangle {
+    /// The triangle's vertices (world space).
+    pub p: [Vec3; 3],
+    /// Index into [`Scene::materials`] (may be out of range: black, as [`Scene::material`]).
+    pub material: u32,
+    /// The emitter the triangle is, if it is one.
+    pub emitter: Option<u32>,
+}
 
 impl Scene {
     /// The nearest hit of each of `rays` into `hits` (of the same length).
@@ -60,6 +72,27 @@ impl Scene {
                 *b = *b || self.occluder_skipping(ray, Some(o)).is_some();
             }
         }
+    }
+
+    /// The triangle that `hit` found, if it is a flat triangle of the batch mesh; its
+    /// surface is then what [`Scene::surface`] computes from these vertices (the shading
+    /// normal is the geometric one).
+    #[inline]
+    pub fn flat_batch_triangle(&self, hit: &SceneHit) -> Option<FlatTriangle> {
+        let o = self.batch_object.filter(|&o| o == hit.object)?;
+        let m = self.batch_mesh(o);
+        if m.mesh
+            .normal_indices
+            .get(hit.prim as usize)
+            .is_some_and(|n| n[0] != u32::MAX)
+        {
+            return None;
+        }
+        Some(FlatTriangle {
+            p: m.mesh.triangle(hit.prim).p,
+            material: m.material_of(hit.prim, self.objects[o as usize].material),
+            emitter: self.emitter_at(o, hit.prim),
+        })
     }
 
     /// The mesh of the batch object `o`.

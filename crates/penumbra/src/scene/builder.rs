@@ -3,7 +3,7 @@ use super::{RenderSettings, Scene};
 use crate::accel::Accelerator;
 use crate::camera::{Camera, CameraError, PinholeCamera, ThinLensCamera};
 use crate::geometry::{Ellipsoid, Sphere, Triangle, TriangleMesh};
-use crate::light::Light;
+use crate::light::{EmitterShape, Light};
 use crate::material::Material;
 use crate::math::{Aabb, Motion, Transform, Vec3};
 use glam::DMat4;
@@ -446,6 +446,12 @@ impl SceneBuilder {
         let (emitters, object_emitters) =
             super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
         let emitter_cdf = super::emitters::power_cdf(&emitters);
+        let emitters_planar = emitters.iter().all(|e| {
+            matches!(
+                e.shape,
+                EmitterShape::Parallelogram { .. } | EmitterShape::Triangle { .. }
+            )
+        });
         // Lights are sampled where they are built; one that moved would be lit wrongly.
         if objects
             .iter()
@@ -484,6 +490,7 @@ impl SceneBuilder {
             object_emitters,
             batch_object,
             emitter_cdf,
+            emitters_planar,
             motions,
             top,
         })

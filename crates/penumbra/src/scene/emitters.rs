@@ -29,11 +29,7 @@ pub(super) fn collect(
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[mesh as usize];
                 for t in 0..m.mesh.len() as u32 {
-                    let mat = match m.triangle_material.get(t as usize) {
-                        Some(&k) if k != u32::MAX => k,
-                        _ => obj.material,
-                    };
-                    let e = emission(mat);
+                    let e = emission(m.material_of(t, obj.material));
                     if e.max_element() <= 0.0 {
                         continue;
                     }

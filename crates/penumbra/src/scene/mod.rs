@@ -11,6 +11,7 @@ mod settings;
 #[cfg(test)]
 pub(crate) mod test_scenes;
 
+pub use batch::FlatTriangle;
 pub use builder::{BuildError, SceneBuilder};
 use object::to_object_space;
 pub use object::{Object, Shape, SharedMesh};
@@ -95,6 +96,8 @@ pub struct Scene {
     object_emitters: Vec<Vec<u32>>,
     /// Cumulative power of `emitters`, for choosing one in proportion to its power.
     emitter_cdf: Vec<f32>,
+    /// No emitter is a sphere or an ellipsoid.
+    emitters_planar: bool,
     /// How moving objects move (indexed by [`Object::motion`]).
     pub motions: Vec<crate::math::Motion>,
     top: Accelerator,
@@ -309,17 +312,12 @@ impl Scene {
                     Some(n) => n,
                     None => ng,
                 };
-                let material = match m.triangle_material.get(hit.prim as usize) {
-                    Some(&k) if k != u32::MAX => k,
-                    _ => obj.material,
-                };
-                let emitter = self.emitter_at(hit.object, hit.prim);
                 SurfaceInteraction {
                     p,
                     ng,
                     ns,
-                    material,
-                    emitter,
+                    material: m.material_of(hit.prim, obj.material),
+                    emitter: self.emitter_at(hit.object, hit.prim),
                 }
             }
         }
@@ -337,6 +335,12 @@ impl Scene {
             .partition_point(|&c| c <= u)
             .min(self.emitters.len() - 1);
         Some((i, self.emitter_probability(i)))
+    }
+
+    /// Whether every emitter is planar (a parallelogram or a triangle).
+    #[inline]
+    pub fn emitters_planar(&self) -> bool {
+        self.emitters_planar
     }
 
     /// Probability that [`Scene::pick_emitter`] chooses emitter `i`.
@@ -358,8 +362,14 @@ impl Scene {
     /// The material of a surface (all zero for quad lights).
     #[inline]
     pub fn material(&self, si: &SurfaceInteraction) -> &Material {
+        self.material_at(si.material)
+    }
+
+    /// Material `i` of [`Scene::materials`]; all zero when out of range (quad lights).
+    #[inline]
+    pub fn material_at(&self, i: u32) -> &Material {
         const BLACK: Material = Material::BLACK;
-        self.materials.get(si.material as usize).unwrap_or(&BLACK)
+        self.materials.get(i as usize).unwrap_or(&BLACK)
     }
 
     /// Bounds of all geometry.

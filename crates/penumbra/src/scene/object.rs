@@ -59,6 +59,16 @@ impl SharedMesh {
             .get_or_init(|| MeshAccel::build(&self.mesh, self.kind))
     }
 
+    /// The material of triangle `prim`: its own, or `instance` (the instance's) if it has
+    /// none.
+    #[inline]
+    pub fn material_of(&self, prim: u32, instance: u32) -> u32 {
+        match self.triangle_material.get(prim as usize) {
+            Some(&k) if k != u32::MAX => k,
+            _ => instance,
+        }
+    }
+
     /// True once the structure exists.
     pub fn is_built(&self) -> bool {
         self.accel.get().is_some()
