@@ -1,5 +1,6 @@
 //! Triangle meshes and their wide BVH with four-triangle leaf packets.
 
+use super::small_mesh::SmallMesh;
 use super::triangle4::{Triangle4, LANES};
 use super::{Hit, Triangle, TriangleRay};
 use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
@@ -86,6 +87,9 @@ const MESH_BUILD: BuildConfig = BuildConfig {
 pub struct MeshBvh {
     pub(super) bvh: WideBvh,
     pub(super) packets: Vec<Triangle4>,
+    /// For meshes of a few dozen triangles: the same triangles over shared vertices, for
+    /// batches tested whole against packets of sixteen rays.
+    pub(super) small: Option<SmallMesh>,
 }
 
 impl MeshBvh {
@@ -130,7 +134,12 @@ impl MeshBvh {
         });
         packets.shrink_to_fit();
         let packets = crate::huge_pages::advise_huge_pages(packets);
-        MeshBvh { bvh, packets }
+        let small = SmallMesh::new(&packets);
+        MeshBvh {
+            bvh,
+            packets,
+            small,
+        }
     }
 
     /// Bounds of the mesh.
@@ -140,7 +149,9 @@ impl MeshBvh {
 
     /// Heap bytes of nodes and packets.
     pub fn memory_bytes(&self) -> usize {
-        self.bvh.memory_bytes() + self.packets.capacity() * std::mem::size_of::<Triangle4>()
+        self.bvh.memory_bytes()
+            + self.packets.capacity() * std::mem::size_of::<Triangle4>()
+            + self.small.as_ref().map_or(0, SmallMesh::memory_bytes)
     }
 
     /// The leaf state of a query of `ray`.

@@ -27,12 +27,6 @@ const INTERLEAVE_MIN_BYTES: usize = 4 << 20;
 /// Neighbouring rays within 2 degrees of each other count as coherent.
 const COHERENT_COS: f32 = 0.999_39;
 
-/// Meshes of at most this many four-triangle packets (48 triangles) are tested whole against
-/// packets of sixteen rays where AVX-512 is present, without their tree: a packet of
-/// incoherent rays would visit nearly every leaf of so small a tree anyway (measured in
-/// docs/benchmarks.md).
-const BRUTE_FORCE_MAX_PACKETS: usize = 12;
-
 /// How one batch is walked, decided once from its [`BatchTraversal`] and its rays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Walk {
@@ -140,7 +134,7 @@ impl MeshBvh {
         #[cfg(not(target_arch = "x86_64"))]
         let packets = false;
         let brute_force = crate::accel::wide::avx512_enabled()
-            && self.packets.len() <= BRUTE_FORCE_MAX_PACKETS
+            && self.small.is_some()
             && rays.len() >= RAYS16_MIN;
         match mode {
             BatchTraversal::Single => Walk::Single,
@@ -226,7 +220,11 @@ impl MeshBvh {
                 .flatten();
             match packet {
                 Some(p) => {
-                    let best = p.nearest_in(&self.packets, any);
+                    // `walk` chooses brute force only for small meshes.
+                    let Some(mesh) = &self.small else {
+                        return idx.iter().for_each(|&i| out(i, None));
+                    };
+                    let best = p.nearest_in(mesh, any);
                     for (j, &i) in idx.iter().enumerate() {
                         out(i, Some(best[j]));
                     }
@@ -374,6 +372,7 @@ impl PacketLeaf for MeshPacketLeaf<'_> {
 #[cfg(test)]
 mod tests {
     use super::super::mesh::tests::soup;
+    use super::super::small_mesh::SMALL_MESH_MAX_PACKETS;
     use super::*;
     use crate::geometry::{TriangleMesh, TriangleRay};
     use crate::math::Vec3;
@@ -524,7 +523,7 @@ mod tests {
             }
         }
         // Larger meshes keep their tree.
-        let big = MeshBvh::build(&soup(4 * BRUTE_FORCE_MAX_PACKETS + 1, &mut rng));
+        let big = MeshBvh::build(&soup(4 * SMALL_MESH_MAX_PACKETS + 1, &mut rng));
         let rays = random_rays(&mut rng, 64);
         assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::BruteForce);
     }

@@ -13,6 +13,7 @@ pub mod procedural;
 mod ray_packet;
 #[cfg(target_arch = "x86_64")]
 mod ray_packet16;
+mod small_mesh;
 mod sphere;
 mod triangle;
 mod triangle4;

@@ -10,11 +10,13 @@
 //! tree's node tests and lane bookkeeping trace such a mesh several times faster than one ray
 //! at a time (docs/benchmarks.md).
 
+use super::small_mesh::{SmallMesh, SMALL_MESH_MAX_VERTICES};
 use super::triangle::Axis;
-use super::triangle4::{redo_zero_edge_lanes, Triangle4, LANES};
+use super::triangle4::redo_zero_edge_lanes;
 use super::{Hit, TriangleRay};
 use crate::math::Ray;
 use std::arch::x86_64::*;
+use std::mem::MaybeUninit;
 
 /// Rays per packet (AVX-512 lanes).
 pub const RAYS16: usize = 16;
@@ -85,75 +87,70 @@ impl RayPacket16 {
         })
     }
 
-    /// Vertex `k` of triangle `lane` of `p` relative to each ray's origin, sheared so the ray
-    /// runs along +z.
+    /// Vertex `j` of `mesh` relative to each ray's origin, sheared so the ray runs along +z.
     #[inline(always)]
-    unsafe fn shear(&self, p: &Triangle4, k: usize, lane: usize) -> (__m512, __m512, __m512) {
-        // Indices below 3 (vertices) and 4 (lanes) by construction; axes are `Axis`.
-        let vert = p.v.get_unchecked(k);
-        let px = _mm512_set1_ps(*vert[self.kx.index()].get_unchecked(lane));
-        let py = _mm512_set1_ps(*vert[self.ky.index()].get_unchecked(lane));
-        let pz = _mm512_set1_ps(*vert[self.kz.index()].get_unchecked(lane));
+    unsafe fn shear(&self, mesh: &SmallMesh, j: usize) -> [__m512; 3] {
+        // `j` is below the vertex count, and axes are `Axis` (below 3).
+        let at = |axis: Axis| _mm512_set1_ps(*mesh.v.get_unchecked(axis.index()).get_unchecked(j));
+        let (px, py, pz) = (at(self.kx), at(self.ky), at(self.kz));
         let az = _mm512_sub_ps(pz, self.o[2]);
         let x = _mm512_sub_ps(_mm512_sub_ps(px, self.o[0]), _mm512_mul_ps(self.s[0], az));
         let y = _mm512_sub_ps(_mm512_sub_ps(py, self.o[1]), _mm512_mul_ps(self.s[1], az));
-        (x, y, _mm512_mul_ps(self.s[2], az))
+        [x, y, _mm512_mul_ps(self.s[2], az)]
     }
 
-    /// Each ray's nearest hit among all triangles of `packets` in its `(t_min, t_max)`, or
-    /// with `any` some hit (the search ends once every ray has one).
+    /// Each ray's nearest hit among all triangles of `mesh` in its `(t_min, t_max)`, or
+    /// with `any` some hit (the search ends once every ray has one). Each distinct vertex is
+    /// sheared once, then each triangle tested from its sheared vertices.
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn nearest_in(&self, packets: &[Triangle4], any: bool) -> [Option<Hit>; RAYS16] {
+    pub unsafe fn nearest_in(&self, mesh: &SmallMesh, any: bool) -> [Option<Hit>; RAYS16] {
+        let mut sheared = [MaybeUninit::<[__m512; 3]>::uninit(); SMALL_MESH_MAX_VERTICES];
+        let n = mesh.vertex_count().min(SMALL_MESH_MAX_VERTICES);
+        for (j, slot) in sheared[..n].iter_mut().enumerate() {
+            slot.write(self.shear(mesh, j));
+        }
+        // Indices below `n` by construction of `SmallMesh`; those slots were written above.
+        let vertex = |i: u8| sheared.get_unchecked(i as usize).assume_init_ref();
         let zero = _mm512_setzero_ps();
         let mut best_t = self.t_max;
         let (mut best_v, mut best_w, mut best_det) = (zero, zero, _mm512_set1_ps(1.0));
         let mut best_id = _mm512_set1_epi32(-1);
         let mut found: u16 = 0;
-        'packets: for p in packets {
-            for lane in 0..LANES {
-                let id = *p.id.get_unchecked(lane);
-                if id == u32::MAX {
-                    break; // padding lanes come last
-                }
-                let (ax, ay, az) = self.shear(p, 0, lane);
-                let (bx, by, bz) = self.shear(p, 1, lane);
-                let (cx, cy, cz) = self.shear(p, 2, lane);
-                let mut u = _mm512_sub_ps(_mm512_mul_ps(cx, by), _mm512_mul_ps(cy, bx));
-                let mut v = _mm512_sub_ps(_mm512_mul_ps(ax, cy), _mm512_mul_ps(ay, cx));
-                let mut w = _mm512_sub_ps(_mm512_mul_ps(bx, ay), _mm512_mul_ps(by, ax));
-                let mut inside = same_sign(u, v, w);
-                let on_edge = _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(u, zero)
-                    | _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(v, zero)
-                    | _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(w, zero);
-                // Rare (a ray through an edge or vertex in f32): the exact redo of the
-                // single-ray test.
-                if inside & on_edge & self.active != 0 {
-                    [u, v, w] = redo_zero_edge_lanes([u, v, w], [ax, ay, bx, by, cx, cy]);
-                    inside = same_sign(u, v, w);
-                }
-                let det = _mm512_add_ps(_mm512_add_ps(u, v), w);
-                let t_scaled = _mm512_add_ps(
-                    _mm512_add_ps(_mm512_mul_ps(u, az), _mm512_mul_ps(v, bz)),
-                    _mm512_mul_ps(w, cz),
-                );
-                let t = _mm512_div_ps(t_scaled, det);
-                // Strictly nearer than the best so far: the first of equal hits stays.
-                let hit =
-                    _mm512_mask_cmp_ps_mask::<_CMP_GT_OQ>(inside & self.active, t, self.t_min);
-                let hit = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(hit, t, best_t);
-                best_t = _mm512_mask_mov_ps(best_t, hit, t);
-                best_v = _mm512_mask_mov_ps(best_v, hit, v);
-                best_w = _mm512_mask_mov_ps(best_w, hit, w);
-                best_det = _mm512_mask_mov_ps(best_det, hit, det);
-                best_id = _mm512_mask_mov_epi32(best_id, hit, _mm512_set1_epi32(id as i32));
-                found |= hit;
+        for &(corners, id) in &mesh.tris {
+            let [ax, ay, az] = *vertex(corners[0]);
+            let [bx, by, bz] = *vertex(corners[1]);
+            let [cx, cy, cz] = *vertex(corners[2]);
+            let mut u = _mm512_sub_ps(_mm512_mul_ps(cx, by), _mm512_mul_ps(cy, bx));
+            let mut v = _mm512_sub_ps(_mm512_mul_ps(ax, cy), _mm512_mul_ps(ay, cx));
+            let mut w = _mm512_sub_ps(_mm512_mul_ps(bx, ay), _mm512_mul_ps(by, ax));
+            let (mut inside, on_edge) = edge_signs(u, v, w);
+            // Rare (a ray through an edge or vertex in f32): the exact redo of the
+            // single-ray test.
+            if on_edge & self.active != 0 {
+                [u, v, w] = redo_zero_edge_lanes([u, v, w], [ax, ay, bx, by, cx, cy]);
+                inside = edge_signs(u, v, w).0;
             }
+            let det = _mm512_add_ps(_mm512_add_ps(u, v), w);
+            let t_scaled = _mm512_add_ps(
+                _mm512_add_ps(_mm512_mul_ps(u, az), _mm512_mul_ps(v, bz)),
+                _mm512_mul_ps(w, cz),
+            );
+            let t = _mm512_div_ps(t_scaled, det);
+            // Strictly nearer than the best so far: the first of equal hits stays.
+            let hit = _mm512_mask_cmp_ps_mask::<_CMP_GT_OQ>(inside & self.active, t, self.t_min);
+            let hit = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(hit, t, best_t);
+            best_t = _mm512_mask_mov_ps(best_t, hit, t);
+            best_v = _mm512_mask_mov_ps(best_v, hit, v);
+            best_w = _mm512_mask_mov_ps(best_w, hit, w);
+            best_det = _mm512_mask_mov_ps(best_det, hit, det);
+            best_id = _mm512_mask_mov_epi32(best_id, hit, _mm512_set1_epi32(id as i32));
+            found |= hit;
             if any && found == self.active {
-                break 'packets;
+                break;
             }
         }
         // The barycentrics of vertices 1 and 2, divided out once: the same quotients as the
@@ -187,12 +184,19 @@ pub fn shear_class(ray: &Ray) -> u8 {
     (2 * k + (d[k] < 0.0) as usize) as u8
 }
 
-/// Lanes where u, v and w share a sign, a zero counting as either.
+/// Lanes where u, v and w share a sign, a zero counting as either, and of those the lanes
+/// where one of them is zero (on an edge or vertex, in f32): then the smallest (all >= 0) or
+/// the largest (all <= 0) is that zero.
 #[inline(always)]
-unsafe fn same_sign(u: __m512, v: __m512, w: __m512) -> u16 {
+unsafe fn edge_signs(u: __m512, v: __m512, w: __m512) -> (u16, u16) {
     let zero = _mm512_setzero_ps();
-    _mm512_cmp_ps_mask::<_CMP_GE_OQ>(_mm512_min_ps(_mm512_min_ps(u, v), w), zero)
-        | _mm512_cmp_ps_mask::<_CMP_LE_OQ>(_mm512_max_ps(_mm512_max_ps(u, v), w), zero)
+    let min = _mm512_min_ps(_mm512_min_ps(u, v), w);
+    let max = _mm512_max_ps(_mm512_max_ps(u, v), w);
+    let above = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(min, zero);
+    let below = _mm512_cmp_ps_mask::<_CMP_LE_OQ>(max, zero);
+    let on_edge = _mm512_mask_cmp_ps_mask::<_CMP_EQ_OQ>(above, min, zero)
+        | _mm512_mask_cmp_ps_mask::<_CMP_EQ_OQ>(below, max, zero);
+    (above | below, on_edge)
 }
 
 /// The lanes of `x`.
@@ -212,6 +216,7 @@ unsafe fn load(x: &[f32; RAYS16]) -> __m512 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::triangle4::{Triangle4, LANES};
     use crate::geometry::Triangle;
     use crate::math::Vec3;
     use crate::sampling::Pcg32;
@@ -221,13 +226,14 @@ mod tests {
     fn check(tris: &[[Vec3; 3]], rays: &[Ray], any: bool) {
         let tagged: Vec<([Vec3; 3], u32)> = tris.iter().zip(0..).map(|(t, i)| (*t, i)).collect();
         let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+        let mesh = SmallMesh::new(&packets).unwrap();
         for chunk in rays.chunks(RAYS16) {
             // SAFETY: the tests below are skipped without AVX-512F.
             let idx: Vec<usize> = (0..chunk.len()).collect();
             let Some(p) = (unsafe { RayPacket16::gather(chunk, &idx) }) else {
                 continue;
             };
-            let got = unsafe { p.nearest_in(&packets, any) };
+            let got = unsafe { p.nearest_in(&mesh, any) };
             for (r, ray) in chunk.iter().enumerate() {
                 let tr = TriangleRay::new(ray);
                 let mut want: Option<Hit> = None;
@@ -284,6 +290,46 @@ mod tests {
         check(&tris, &rays, true);
         // Partial packets.
         check(&tris, &rays[..5], false);
+    }
+
+    #[test]
+    fn triangles_sharing_vertices_get_the_single_ray_answers() {
+        if !avx512() {
+            return;
+        }
+        // A closed cube (twelve triangles over eight corners) seen from inside, some rays
+        // aimed exactly at its corners and edges, where triangles meet.
+        let c = |i: u32| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32);
+        let faces = [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ];
+        let tris: Vec<[Vec3; 3]> = faces
+            .iter()
+            .flat_map(|f| [[c(f[0]), c(f[1]), c(f[2])], [c(f[0]), c(f[2]), c(f[3])]])
+            .collect();
+        let mut rng = Pcg32::new(3, 5);
+        let mut rays = Vec::new();
+        for k in 0..400 {
+            let o = Vec3::splat(0.5)
+                + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 0.2;
+            let target = if k % 2 == 0 {
+                c(k % 8)
+            } else {
+                (c(k % 8) + c((k + 1) % 8)) * 0.5
+            };
+            rays.push(Ray::new(o, target - o));
+        }
+        // One shear class per packet.
+        rays.sort_by_key(shear_class);
+        let mesh = SmallMesh::new(&[Triangle4::pack(&[])]).unwrap();
+        assert_eq!(mesh.vertex_count(), 0);
+        check(&tris, &rays, false);
+        check(&tris, &rays, true);
     }
 
     #[test]
