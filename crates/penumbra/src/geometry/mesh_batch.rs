@@ -215,9 +215,8 @@ impl MeshBvh {
         out: &mut impl FnMut(usize, Option<Option<Hit>>),
     ) {
         shear_class_packets(rays, |idx| {
-            let packet = (idx.len() >= RAYS16 / 4)
-                .then(|| RayPacket16::gather(rays, idx))
-                .flatten();
+            // The indices of a run share their class.
+            let packet = (idx.len() >= RAYS16 / 4).then(|| RayPacket16::gather_class(rays, idx));
             match packet {
                 Some(p) => {
                     // `walk` chooses brute force only for small meshes.
@@ -304,27 +303,22 @@ const RAYS16_MIN: usize = RAYS16;
 const RAYS16_MIN: usize = usize::MAX;
 
 /// Calls `run(indices)` for groups of up to sixteen rays that share their shear axes (what
-/// [`RayPacket16`] needs), whatever their order in `rays`: a counting sort of the ray
-/// indices into the six classes of [`shear_class`], then runs of each class.
+/// [`RayPacket16`] needs), whatever their order in `rays`: the ray indices of each of the six
+/// classes of [`shear_class`] in turn, then runs of them. One branch-free pass per class (a
+/// counting sort's increments of one counter after another stall on store forwarding).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn shear_class_packets(rays: &[Ray], mut run: impl FnMut(&[usize])) {
     let classes: Vec<u8> = rays.iter().map(shear_class).collect();
-    let mut start = [0usize; 7];
-    for &c in &classes {
-        start[c as usize + 1] += 1;
-    }
+    // One slot to spare: each pass writes every index and keeps those of its class.
+    let mut order = vec![0usize; rays.len() + 1];
     for c in 0..6 {
-        start[c + 1] += start[c];
-    }
-    let mut order = vec![0usize; rays.len()];
-    let mut next = start;
-    for (i, &c) in classes.iter().enumerate() {
-        order[next[c as usize]] = i;
-        next[c as usize] += 1;
-    }
-    for c in 0..6 {
-        for idx in order[start[c]..start[c + 1]].chunks(RAYS16) {
+        let mut n = 0;
+        for (i, &k) in classes.iter().enumerate() {
+            order[n] = i;
+            n += (k == c) as usize;
+        }
+        for idx in order[..n].chunks(RAYS16) {
             run(idx);
         }
     }

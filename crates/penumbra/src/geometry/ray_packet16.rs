@@ -36,6 +36,7 @@ pub struct RayPacket16 {
 }
 
 impl RayPacket16 {
+    #[cfg(test)]
     /// The packet of `rays[i]` for each `i` of `idx` (1 to 16 of them), or `None` when their
     /// shear axes differ.
     ///
@@ -46,6 +47,21 @@ impl RayPacket16 {
     pub unsafe fn gather(rays: &[Ray], idx: &[usize]) -> Option<RayPacket16> {
         debug_assert!((1..=RAYS16).contains(&idx.len()));
         let class = shear_class(&rays[idx[0]]);
+        if idx.iter().any(|&i| shear_class(&rays[i]) != class) {
+            return None;
+        }
+        Some(Self::gather_class(rays, idx))
+    }
+
+    /// [`RayPacket16::gather`] of rays known to share their shear axes (the class of
+    /// [`shear_class`]), unchecked.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn gather_class(rays: &[Ray], idx: &[usize]) -> RayPacket16 {
+        debug_assert!((1..=RAYS16).contains(&idx.len()));
         let first = TriangleRay::new(&rays[idx[0]]);
         let (kx, ky, kz) = (first.kx, first.ky, first.kz);
         let (x, y, z) = (kx.index(), ky.index(), kz.index());
@@ -55,9 +71,7 @@ impl RayPacket16 {
         let mut range = [[0.0f32; RAYS16]; 2];
         for (l, &i) in idx.iter().enumerate() {
             let ray = &rays[i];
-            if shear_class(ray) != class {
-                return None;
-            }
+            debug_assert_eq!(shear_class(ray), shear_class(&rays[idx[0]]));
             let (org, dir) = (ray.origin.to_array(), ray.dir.to_array());
             o[0][l] = org[x];
             o[1][l] = org[y];
@@ -71,7 +85,7 @@ impl RayPacket16 {
         // The single-ray constants, d[kx] / d[kz], d[ky] / d[kz] and 1 / d[kz], sixteen at a
         // time: IEEE division rounds the same in every lane as in scalar code.
         let dz = load(&d[2]);
-        Some(RayPacket16 {
+        RayPacket16 {
             kx,
             ky,
             kz,
@@ -84,7 +98,7 @@ impl RayPacket16 {
             t_min: load(&range[0]),
             t_max: load(&range[1]),
             active: ((1u32 << idx.len()) - 1) as u16,
-        })
+        }
     }
 
     /// Vertex `j` of `mesh` relative to each ray's origin, sheared so the ray runs along +z.
