@@ -64,8 +64,9 @@ struct LaneInputs {
     full_weight: Mask,
     eta_scale: F32s,
     /// Next event estimation draws the point `a w0 + b w1 + c w2` of a planar emitter (see
-    /// [`planar_corners`]).
+    /// [`planar_corners`]), the one that `u_pick` chooses.
     nee: Mask,
+    u_pick: F32s,
     light_triangle: Mask,
     light_a: Vec3s,
     light_b: Vec3s,
@@ -111,6 +112,42 @@ fn planar_corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
         EmitterShape::Parallelogram { corner, ab, ac } => Some(([corner, ab, ac], false)),
         EmitterShape::Triangle { p } => Some((p, true)),
         EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) => None,
+    }
+}
+
+/// Whether the emitter that `u` picks is planar.
+#[inline]
+fn picks_planar(scene: &Scene, u: f32) -> bool {
+    scene
+        .pick_emitter(u)
+        .is_some_and(|(i, _)| planar_corners(&scene.emitters[i]).is_some())
+}
+
+/// The emitters that the first `len` lanes' `u_pick` choose, for those that sample one: their
+/// corners, normal, area, radiance and the probability of the choice. One pass over all
+/// lanes after their draws: each choice waits on its draw and on the emitter's data, and
+/// sixteen of them side by side overlap.
+fn pick_lights(scene: &Scene, x: &mut LaneInputs, len: usize) {
+    for k in 0..len {
+        if !x.nee.0[k] {
+            continue;
+        }
+        let Some((i, choice)) = scene.pick_emitter(x.u_pick.0[k]) else {
+            continue;
+        };
+        let e = &scene.emitters[i];
+        // Planar: checked when the lane was drawn (or all emitters are).
+        let Some((corners, triangle)) = planar_corners(e) else {
+            continue;
+        };
+        x.light_triangle.0[k] = triangle;
+        x.light_a.set(k, corners[0]);
+        x.light_b.set(k, corners[1]);
+        x.light_c.set(k, corners[2]);
+        x.light_normal.set(k, e.normal);
+        x.light_area.0[k] = e.area;
+        x.light_radiance.set(k, e.radiance);
+        x.light_choice.0[k] = choice;
     }
 }
 
@@ -186,25 +223,21 @@ impl PathIntegrator {
         s: &mut Sampler,
     ) -> bool {
         x.nee.0[k] = false;
-        if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
-            if let Some((ei, choice)) = scene.pick_emitter(s.next_f32()) {
-                let e = &scene.emitters[ei];
-                let Some((corners, triangle)) = planar_corners(e) else {
-                    return false;
-                };
-                x.nee.0[k] = true;
-                x.light_triangle.0[k] = triangle;
-                x.light_a.set(k, corners[0]);
-                x.light_b.set(k, corners[1]);
-                x.light_c.set(k, corners[2]);
-                x.light_normal.set(k, e.normal);
-                x.light_area.0[k] = e.area;
-                x.light_radiance.set(k, e.radiance);
-                x.light_choice.0[k] = choice;
-                let u = s.next_2d();
-                x.u_light[0].0[k] = u.x;
-                x.u_light[1].0[k] = u.y;
+        if path.vertex <= self.max_bounces
+            && self.nee != NextEventEstimation::Off
+            && !scene.emitters.is_empty()
+        {
+            let u = s.next_f32();
+            // The choice itself is made for all lanes at once (`pick_lights`); here only
+            // where it could be a sphere, which the lanes leave to the scalar vertex.
+            if !scene.emitters_planar() && !picks_planar(scene, u) {
+                return false;
             }
+            x.nee.0[k] = true;
+            x.u_pick.0[k] = u;
+            let u = s.next_2d();
+            x.u_light[0].0[k] = u.x;
+            x.u_light[1].0[k] = u.y;
         }
         x.spawn.0[k] = path.vertex <= self.spawn_limit(false);
         x.roulette.0[k] = false;
@@ -228,6 +261,7 @@ impl PathIntegrator {
     /// [`VertexStep`] goes to `done` with its index, as the scalar vertex's would.
     pub(super) fn run_lanes(
         &self,
+        scene: &Scene,
         group: &mut LaneGroup,
         paths: &mut [PathState],
         done: &mut impl FnMut(usize, VertexStep),
@@ -235,6 +269,7 @@ impl PathIntegrator {
         if group.len == 0 {
             return;
         }
+        pick_lights(scene, &mut group.inputs, group.len);
         self.lane_vertex_dispatch(&group.inputs, &mut group.outputs);
         let out = &*group.outputs;
         for (k, &i) in group.paths[..group.len].iter().enumerate() {
