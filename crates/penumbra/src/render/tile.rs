@@ -274,6 +274,22 @@ mod tests {
     }
 
     #[test]
+    fn path_wavefronts_with_motion_blur_equal_one_path_at_a_time() {
+        // Rays carry their times through the lanes: a sphere moving in front of the room
+        // shadows it differently at each time.
+        let mut text = room(
+            "integrator pathtracer\nnexteventestimation mis\nimportancesampling cosine\n\
+             maxdepth 4\nshutter 0 1",
+            1,
+        );
+        text.push_str(
+            "diffuse 0.5 0.5 0.5\npushTransform\nmotionTranslate 0.6 0 0\n\
+             sphere -0.3 0.3 0 0.25\npopTransform\n",
+        );
+        assert_wavefront_matches(&text);
+    }
+
+    #[test]
     fn path_wavefronts_of_scenes_of_many_objects_equal_one_path_at_a_time() {
         // A mesh, a quad light and a sphere: the mesh takes the batch, the others follow.
         let mut text = room(
