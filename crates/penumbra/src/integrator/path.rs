@@ -139,13 +139,13 @@ impl PathIntegrator {
                 let (path, sampler) = (&mut paths[i], &mut samplers[i]);
                 if self.queue_lane(scene, &mut group, i, hit.as_ref(), (path, sampler)) {
                     if group.is_full() {
-                        self.run_lanes(scene, &mut group, paths, &mut done);
+                        self.run_lanes(scene, &mut group, (paths, samplers), &mut done);
                     }
                     continue;
                 }
                 done(i, self.vertex(scene, path, hit.as_ref(), sampler));
             }
-            self.run_lanes(scene, &mut group, paths, &mut done);
+            self.run_lanes(scene, &mut group, (paths, samplers), &mut done);
             blocked.resize(shadows.len(), false);
             scene.occluded_batch(&shadows, &mut blocked);
             for (&(i, radiance), &b) in lights.iter().zip(&blocked) {

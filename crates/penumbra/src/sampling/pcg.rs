@@ -8,6 +8,12 @@ pub struct Pcg32 {
 
 const MULT: u64 = 6364136223846793005;
 
+/// 32 random bits as a uniform number in [0, 1) (the top 24: never rounds up to 1).
+#[inline(always)]
+pub(super) fn to_unit(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
 impl Pcg32 {
     /// A generator on stream `stream` (any value) started from `seed`.
     pub fn new(seed: u64, stream: u64) -> Self {
@@ -24,17 +30,38 @@ impl Pcg32 {
     /// Next 32 uniformly distributed bits.
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
-        let old = self.state;
-        self.state = old.wrapping_mul(MULT).wrapping_add(self.inc);
-        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
-        let rot = (old >> 59) as u32;
-        xorshifted.rotate_right(rot)
+        let (state, bits) = Self::step(self.state, self.inc);
+        self.state = state;
+        bits
+    }
+
+    /// One step of the generator on (`state`, `inc`): the next state and the output.
+    #[inline(always)]
+    pub(super) fn step(state: u64, inc: u64) -> (u64, u32) {
+        let xorshifted = (((state >> 18) ^ state) >> 27) as u32;
+        let rot = (state >> 59) as u32;
+        (
+            state.wrapping_mul(MULT).wrapping_add(inc),
+            xorshifted.rotate_right(rot),
+        )
+    }
+
+    /// The generator's state and increment.
+    #[inline(always)]
+    pub(super) fn parts(&self) -> (u64, u64) {
+        (self.state, self.inc)
+    }
+
+    /// Sets the state (after steps taken with [`Pcg32::step`]).
+    #[inline(always)]
+    pub(super) fn set_state(&mut self, state: u64) {
+        self.state = state;
     }
 
     /// Uniform in [0, 1), with 24 random bits so the result never rounds up to 1.
     #[inline]
     pub fn next_f32(&mut self) -> f32 {
-        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+        to_unit(self.next_u32())
     }
 }
 

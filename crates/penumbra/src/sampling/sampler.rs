@@ -1,6 +1,10 @@
 //! The random numbers of one camera sample: a pure function of (pixel, sample index, seed),
 //! drawn dimension by dimension by the camera and the integrators.
 
+mod lanes;
+
+pub use lanes::SamplerLanes;
+
 use super::sobol::SobolIndex;
 use super::{hash, integrator_rng, pixel_sample, Pcg32};
 use crate::math::Vec2;

@@ -17,7 +17,7 @@ use crate::light::{Emitter, EmitterShape};
 use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
 use crate::math::{Ray, Vec3};
 use crate::sampling::warp::{circle, UNIFORM_HEMISPHERE_PDF};
-use crate::sampling::Sampler;
+use crate::sampling::{Sampler, SamplerLanes};
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
 use std::f32::consts::FRAC_1_PI;
 
@@ -30,6 +30,7 @@ pub(super) struct LaneGroup {
     len: usize,
     inputs: Box<LaneInputs>,
     outputs: Box<LaneOutputs>,
+    samplers: Box<SamplerLanes>,
 }
 
 impl LaneGroup {
@@ -115,6 +116,50 @@ fn planar_corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
     }
 }
 
+/// Draws lane `k`'s numbers from `s` in the scalar vertex's order (its flags set by
+/// `lane_flags`), with the emitter that light sampling picks; false when that emitter is
+/// not planar.
+fn draw_lane(
+    scene: &Scene,
+    x: &mut LaneInputs,
+    k: usize,
+    sampling: ImportanceSampling,
+    s: &mut Sampler,
+) -> bool {
+    if x.nee.0[k] {
+        let u = s.next_f32();
+        if !picks_planar(scene, u) {
+            return false;
+        }
+        x.u_pick.0[k] = u;
+        let u = s.next_2d();
+        x.u_light[0].0[k] = u.x;
+        x.u_light[1].0[k] = u.y;
+    }
+    if x.spawn.0[k] {
+        if x.roulette.0[k] {
+            x.u_roulette.0[k] = s.next_f32();
+        }
+        let u = s.next_2d();
+        x.u_direction[0].0[k] = u.x;
+        x.u_direction[1].0[k] = u.y;
+        if sampling == ImportanceSampling::Brdf {
+            s.next_f32();
+        }
+    }
+    true
+}
+
+/// Whether the lanes run with AVX-512 (F, BW, DQ, VL; `PENUMBRA_SIMD` can turn it off).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn lanes_avx512() -> bool {
+    crate::accel::wide::avx512_enabled()
+        && std::is_x86_feature_detected!("avx512bw")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512vl")
+}
+
 /// Whether the emitter that `u` picks is planar.
 #[inline]
 fn picks_planar(scene: &Scene, u: f32) -> bool {
@@ -176,12 +221,13 @@ impl PathIntegrator {
         }
         let k = group.len;
         let x = &mut *group.inputs;
-        if scene.emitters_planar() {
-            self.draw_lane(scene, x, k, state, sampler);
-        } else {
-            // Drawn from a copy, kept only if no sphere is picked.
+        self.lane_flags(scene, x, k, state);
+        // With only planar emitters the numbers are drawn for all lanes at once when they
+        // run (`draw_lanes`); else here, where a sphere may be picked: from a copy, kept
+        // only if none is.
+        if !scene.emitters_planar() {
             let mut copy = sampler.clone();
-            if !self.draw_lane(scene, x, k, state, &mut copy) {
+            if !draw_lane(scene, x, k, self.sampling, &mut copy) {
                 return false;
             }
             *sampler = copy;
@@ -211,50 +257,43 @@ impl PathIntegrator {
         true
     }
 
-    /// Draws the vertex's numbers from `s` into lane `k` in the scalar vertex's order, with
-    /// the emitter that light sampling picks; false when that emitter is not planar.
+    /// Which of its numbers lane `k`'s vertex draws: the light sample's, roulette's and the
+    /// next direction's, as the scalar vertex decides.
     #[inline]
-    fn draw_lane(
-        &self,
-        scene: &Scene,
-        x: &mut LaneInputs,
-        k: usize,
-        path: &PathState,
-        s: &mut Sampler,
-    ) -> bool {
-        x.nee.0[k] = false;
-        if path.vertex <= self.max_bounces
+    fn lane_flags(&self, scene: &Scene, x: &mut LaneInputs, k: usize, path: &PathState) {
+        x.nee.0[k] = path.vertex <= self.max_bounces
             && self.nee != NextEventEstimation::Off
-            && !scene.emitters.is_empty()
-        {
-            let u = s.next_f32();
-            // The choice itself is made for all lanes at once (`pick_lights`); here only
-            // where it could be a sphere, which the lanes leave to the scalar vertex.
-            if !scene.emitters_planar() && !picks_planar(scene, u) {
-                return false;
-            }
-            x.nee.0[k] = true;
-            x.u_pick.0[k] = u;
-            let u = s.next_2d();
-            x.u_light[0].0[k] = u.x;
-            x.u_light[1].0[k] = u.y;
-        }
+            && !scene.emitters.is_empty();
         x.spawn.0[k] = path.vertex <= self.spawn_limit(false);
-        x.roulette.0[k] = false;
-        if x.spawn.0[k] {
-            if self.roulette_from.is_some_and(|from| path.vertex >= from) {
-                x.roulette.0[k] = true;
-                x.u_roulette.0[k] = s.next_f32();
-            }
-            let u = s.next_2d();
-            x.u_direction[0].0[k] = u.x;
-            x.u_direction[1].0[k] = u.y;
-            if self.sampling == ImportanceSampling::Brdf {
-                // The lobe choice of `Material::sample`: always the diffuse lobe here.
-                s.next_f32();
-            }
+        x.roulette.0[k] =
+            x.spawn.0[k] && self.roulette_from.is_some_and(|from| path.vertex >= from);
+    }
+
+    /// Draws the numbers of the group's lanes from their samplers, all lanes at once in
+    /// the scalar vertex's order: light choice and point, roulette, direction (and the BRDF
+    /// sampling's lobe choice).
+    #[inline(always)]
+    fn draw_lanes_in(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+        let len = group.len;
+        let s = &mut *group.samplers;
+        for (k, &i) in group.paths[..len].iter().enumerate() {
+            s.load(k, &samplers[i]);
         }
-        true
+        let live = Mask::from_fn(|k| k < len);
+        let x = &mut *group.inputs;
+        let nee = x.nee & live;
+        x.u_pick = s.next_f32(nee);
+        x.u_light = s.next_2d(nee);
+        let spawn = x.spawn & live;
+        x.u_roulette = s.next_f32(spawn & x.roulette);
+        x.u_direction = s.next_2d(spawn);
+        if self.sampling == ImportanceSampling::Brdf {
+            // The lobe choice of `Material::sample`: always the diffuse lobe here.
+            s.next_f32(spawn);
+        }
+        for (k, &i) in group.paths[..len].iter().enumerate() {
+            s.store(k, &mut samplers[i]);
+        }
     }
 
     /// Runs the vertices of the group's paths and empties the group: each path's
@@ -263,11 +302,14 @@ impl PathIntegrator {
         &self,
         scene: &Scene,
         group: &mut LaneGroup,
-        paths: &mut [PathState],
+        (paths, samplers): (&mut [PathState], &mut [Sampler]),
         done: &mut impl FnMut(usize, VertexStep),
     ) {
         if group.len == 0 {
             return;
+        }
+        if scene.emitters_planar() {
+            self.draw_lanes(group, samplers);
         }
         pick_lights(scene, &mut group.inputs, group.len);
         self.lane_vertex_dispatch(&group.inputs, &mut group.outputs);
@@ -298,16 +340,47 @@ impl PathIntegrator {
         group.len = 0;
     }
 
+    /// [`PathIntegrator::draw_lanes_in`] compiled for the widest instruction set present.
+    fn draw_lanes(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if lanes_avx512() {
+                // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
+                return unsafe { self.draw_lanes_avx512(group, samplers) };
+            }
+            if crate::accel::wide::avx2_enabled() {
+                // SAFETY: the CPU has AVX2 (checked at run time).
+                return unsafe { self.draw_lanes_avx2(group, samplers) };
+            }
+        }
+        self.draw_lanes_in(group, samplers);
+    }
+
+    /// # Safety
+    /// The CPU must support AVX-512F, BW, DQ and VL.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+    unsafe fn draw_lanes_avx512(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+        self.draw_lanes_in(group, samplers);
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn draw_lanes_avx2(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+        self.draw_lanes_in(group, samplers);
+    }
+
     /// [`PathIntegrator::lane_vertex`] compiled for the widest instruction set present.
     fn lane_vertex_dispatch(&self, x: &LaneInputs, out: &mut LaneOutputs) {
         #[cfg(target_arch = "x86_64")]
         {
-            use crate::accel::wide::{avx2_enabled, avx512_enabled};
-            if avx512_enabled() {
-                // SAFETY: the CPU has AVX-512F (checked at run time).
+            if lanes_avx512() {
+                // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
                 return unsafe { self.lane_vertex_avx512(x, out) };
             }
-            if avx2_enabled() {
+            if crate::accel::wide::avx2_enabled() {
                 // SAFETY: the CPU has AVX2 (checked at run time).
                 return unsafe { self.lane_vertex_avx2(x, out) };
             }
@@ -316,9 +389,9 @@ impl PathIntegrator {
     }
 
     /// # Safety
-    /// The CPU must support AVX-512F.
+    /// The CPU must support AVX-512F, BW, DQ and VL.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
+    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
     unsafe fn lane_vertex_avx512(&self, x: &LaneInputs, out: &mut LaneOutputs) {
         *out = self.lane_vertex(x);
     }
@@ -622,7 +695,7 @@ mod tests {
                             assert_same(&baseline, &out);
                             checked += 1;
                         }
-                        if std::is_x86_feature_detected!("avx512f") {
+                        if lanes_avx512() {
                             // SAFETY: checked just above.
                             unsafe { integrator.lane_vertex_avx512(&x, &mut out) };
                             assert_same(&baseline, &out);

@@ -1,0 +1,137 @@
+//! The sample streams of sixteen paths side by side, for the path tracer's lanes: each draw
+//! takes the next number of every lane whose mask is set, bit for bit what [`Sampler`]'s
+//! `next_f32` and `next_2d` give, as loops over the lanes that compile to vector code where
+//! the caller is compiled for AVX-512 (64-bit multiplies, rotates, gathers).
+
+use super::{Sampler, SamplerKind};
+use crate::math::lanes::{F32s, Mask, LANES};
+use crate::sampling::pcg::{to_unit, Pcg32};
+use crate::sampling::pixel::hash;
+use crate::sampling::sobol::SobolIndex;
+
+/// Sixteen samplers' positions in their streams.
+#[derive(Clone, Debug)]
+pub struct SamplerLanes {
+    kind: SamplerKind,
+    state: [u64; LANES],
+    inc: [u64; LANES],
+    sobol: [SobolIndex; LANES],
+    pixel_seed: [u64; LANES],
+    dim: [u64; LANES],
+}
+
+impl Default for SamplerLanes {
+    fn default() -> Self {
+        SamplerLanes {
+            kind: SamplerKind::Stratified,
+            state: [0; LANES],
+            inc: [0; LANES],
+            sobol: [SobolIndex::new(0); LANES],
+            pixel_seed: [0; LANES],
+            dim: [0; LANES],
+        }
+    }
+}
+
+impl SamplerLanes {
+    /// Lane `k` takes up `s`'s stream where it stands (all lanes must be of one kind).
+    #[inline(always)]
+    pub fn load(&mut self, k: usize, s: &Sampler) {
+        self.kind = s.kind;
+        (self.state[k], self.inc[k]) = s.rng.parts();
+        self.sobol[k] = s.sobol;
+        self.pixel_seed[k] = s.pixel_seed;
+        self.dim[k] = s.dim;
+    }
+
+    /// Hands lane `k`'s position back to `s`, the sampler it was loaded from.
+    #[inline(always)]
+    pub fn store(&self, k: usize, s: &mut Sampler) {
+        s.rng.set_state(self.state[k]);
+        s.dim = self.dim[k];
+    }
+
+    /// The next number in [0, 1) of each lane in `draw` (the others: unspecified, their
+    /// streams unmoved).
+    #[inline(always)]
+    pub fn next_f32(&mut self, draw: Mask) -> F32s {
+        let mut out = F32s::splat(0.0);
+        match self.kind {
+            SamplerKind::Stratified => {
+                for k in 0..LANES {
+                    let (state, bits) = Pcg32::step(self.state[k], self.inc[k]);
+                    self.state[k] = if draw.0[k] { state } else { self.state[k] };
+                    out.0[k] = to_unit(bits);
+                }
+            }
+            SamplerKind::Sobol => {
+                for k in 0..LANES {
+                    out.0[k] = self.sobol[k].point_1d(hash(self.pixel_seed[k], self.dim[k]));
+                    self.dim[k] += draw.0[k] as u64;
+                }
+            }
+        }
+        out
+    }
+
+    /// The next point in [0, 1)^2 of each lane in `draw`, as [`Sampler::next_2d`].
+    #[inline(always)]
+    pub fn next_2d(&mut self, draw: Mask) -> [F32s; 2] {
+        let mut out = [F32s::splat(0.0); 2];
+        match self.kind {
+            SamplerKind::Stratified => {
+                for k in 0..LANES {
+                    let (first, x) = Pcg32::step(self.state[k], self.inc[k]);
+                    let (second, y) = Pcg32::step(first, self.inc[k]);
+                    self.state[k] = if draw.0[k] { second } else { self.state[k] };
+                    out[0].0[k] = to_unit(x);
+                    out[1].0[k] = to_unit(y);
+                }
+            }
+            SamplerKind::Sobol => {
+                for k in 0..LANES {
+                    let [x, y] = self.sobol[k].point_2d(hash(self.pixel_seed[k], self.dim[k]));
+                    out[0].0[k] = x;
+                    out[1].0[k] = y;
+                    self.dim[k] += draw.0[k] as u64;
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_draw_what_each_sampler_draws_and_only_where_asked() {
+        for kind in SamplerKind::ALL {
+            let mut samplers: Vec<Sampler> = (0..LANES as u64)
+                .map(|p| Sampler::new(kind, p * 7 + 1, p as u32 % 3, 11))
+                .collect();
+            let mut alone = samplers.clone();
+            let mut lanes = SamplerLanes::default();
+            for (k, s) in samplers.iter().enumerate() {
+                lanes.load(k, s);
+            }
+            for round in 0..5 {
+                let draw = Mask::from_fn(|k| (k + round) % 3 != 0);
+                let u = lanes.next_f32(draw);
+                let [x, y] = lanes.next_2d(draw);
+                for (k, s) in alone.iter_mut().enumerate() {
+                    if draw.0[k] {
+                        assert_eq!(u.0[k].to_bits(), s.next_f32().to_bits());
+                        let p = s.next_2d();
+                        assert_eq!([x.0[k], y.0[k]], [p.x, p.y]);
+                    }
+                }
+            }
+            for (k, s) in samplers.iter_mut().enumerate() {
+                lanes.store(k, s);
+                assert_eq!(s.next_f32(), alone[k].next_f32(), "{kind:?} lane {k}");
+            }
+        }
+    }
+}
