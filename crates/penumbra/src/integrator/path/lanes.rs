@@ -117,40 +117,6 @@ fn planar_corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
     }
 }
 
-/// Draws lane `k`'s numbers from `s` in the scalar vertex's order (its flags set by
-/// `lane_flags`), with the emitter that light sampling picks; false when that emitter is
-/// not planar.
-fn draw_lane(
-    scene: &Scene,
-    x: &mut LaneInputs,
-    k: usize,
-    sampling: ImportanceSampling,
-    s: &mut Sampler,
-) -> bool {
-    if x.nee.0[k] {
-        let u = s.next_f32();
-        if !picks_planar(scene, u) {
-            return false;
-        }
-        x.u_pick.0[k] = u;
-        let u = s.next_2d();
-        x.u_light[0].0[k] = u.x;
-        x.u_light[1].0[k] = u.y;
-    }
-    if x.spawn.0[k] {
-        if x.roulette.0[k] {
-            x.u_roulette.0[k] = s.next_f32();
-        }
-        let u = s.next_2d();
-        x.u_direction[0].0[k] = u.x;
-        x.u_direction[1].0[k] = u.y;
-        if sampling == ImportanceSampling::Brdf {
-            s.next_f32();
-        }
-    }
-    true
-}
-
 /// Whether the lanes run with AVX-512 (F, BW, DQ, VL; `PENUMBRA_SIMD` can turn it off).
 #[cfg(target_arch = "x86_64")]
 #[inline]
@@ -198,9 +164,8 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs, len: usize) {
 }
 
 impl PathIntegrator {
-    /// Queues the vertex of path `path` for the lanes if its hit is of their case, drawing
-    /// its sampler's numbers; returns false (touching nothing) if the scalar vertex must
-    /// take it.
+    /// Queues the vertex of path `path` for the lanes if its hit is of their case; returns
+    /// false (touching nothing but the lane's scratch) if the scalar vertex must take it.
     #[inline]
     pub(super) fn queue_lane(
         &self,
@@ -217,21 +182,21 @@ impl PathIntegrator {
             return false;
         };
         let m = scene.material_at(t.material);
+        // (GGX samples its lobe a quarter of the time even without a specular colour.)
         if m.is_dielectric() || m.specular != Vec3::ZERO || m.specular_probability() != 0.0 {
             return false;
         }
         let k = group.len;
         let x = &mut *group.inputs;
         self.lane_flags(scene, x, k, state);
-        // With only planar emitters the numbers are drawn for all lanes at once when they
-        // run (`draw_lanes`); else here, where a sphere may be picked: from a copy, kept
-        // only if none is.
-        if !scene.emitters_planar() {
-            let mut copy = sampler.clone();
-            if !draw_lane(scene, x, k, self.sampling, &mut copy) {
-                return false;
-            }
-            *sampler = copy;
+        // The numbers are drawn when the lanes run (`draw_lanes`). Where light sampling may
+        // pick a sphere, which the lanes leave to the scalar vertex, the choice's number is
+        // looked at here already, on a copy of the sampler.
+        if !scene.emitters_planar()
+            && x.nee.0[k]
+            && !picks_planar(scene, sampler.clone().next_f32())
+        {
+            return false;
         }
         x.origin.set(k, state.ray.origin);
         x.dir.set(k, state.ray.dir);
@@ -309,9 +274,7 @@ impl PathIntegrator {
         if group.len == 0 {
             return;
         }
-        if scene.emitters_planar() {
-            self.draw_lanes(group, samplers);
-        }
+        self.draw_lanes(group, samplers);
         pick_lights(scene, &mut group.inputs, group.len);
         self.lane_vertex_dispatch(&group.inputs, &mut group.outputs);
         let out = &*group.outputs;
