@@ -15,7 +15,7 @@ use crate::math::Ray;
 #[cfg(target_arch = "x86_64")]
 use {
     super::ray_packet::{load, TrianglePacket},
-    super::ray_packet16::{shear_class, RayPacket16, RAYS16},
+    super::ray_stream16::{RayStreams, RAYS16},
     super::triangle4::{Triangle4, LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
@@ -197,12 +197,9 @@ impl MeshBvh {
         Some(leaf.best)
     }
 
-    /// Tests `rays` in packets of up to sixteen that share their shear axes against every
-    /// triangle: `out(i, Some(hit))` with each ray's nearest hit (or with `any` some hit),
-    /// `out(i, None)` for rays left to the caller (groups too small to pay, or a packet's
-    /// rays whose shear axes differ after all). One function for the grouping, packing,
-    /// test and answers, so that packets and answers stay in registers and on the stack
-    /// rather than being copied between calls.
+    /// Streams `rays` through the small mesh ([`RayStreams`]): `out(i, Some(hit))` with each
+    /// ray's nearest hit (or with `any` some hit), `out(i, None)` for rays left to the caller
+    /// (shear classes too small to pay).
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
@@ -214,23 +211,15 @@ impl MeshBvh {
         any: bool,
         out: &mut impl FnMut(usize, Option<Option<Hit>>),
     ) {
-        shear_class_packets(rays, |idx| {
-            // The indices of a run share their class.
-            let packet = (idx.len() >= RAYS16 / 4).then(|| RayPacket16::gather_class(rays, idx));
-            match packet {
-                Some(p) => {
-                    // `walk` chooses brute force only for small meshes.
-                    let Some(mesh) = &self.small else {
-                        return idx.iter().for_each(|&i| out(i, None));
-                    };
-                    let best = p.nearest_in(mesh, any);
-                    for (j, &i) in idx.iter().enumerate() {
-                        out(i, Some(best[j]));
-                    }
-                }
-                None => idx.iter().for_each(|&i| out(i, None)),
-            }
-        });
+        // `walk` chooses brute force only for small meshes.
+        let Some(mesh) = &self.small else {
+            return (0..rays.len()).for_each(|i| out(i, None));
+        };
+        thread_local! {
+            static STREAMS: std::cell::RefCell<RayStreams> =
+                std::cell::RefCell::new(RayStreams::new());
+        }
+        STREAMS.with_borrow_mut(|streams| streams.trace(rays, mesh, any, out));
     }
 
     #[inline]
@@ -301,28 +290,6 @@ fn packet_runs(rays: &[Ray], mut run: impl FnMut(usize, &[Ray])) {
 const RAYS16_MIN: usize = RAYS16;
 #[cfg(not(target_arch = "x86_64"))]
 const RAYS16_MIN: usize = usize::MAX;
-
-/// Calls `run(indices)` for groups of up to sixteen rays that share their shear axes (what
-/// [`RayPacket16`] needs), whatever their order in `rays`: the ray indices of each of the six
-/// classes of [`shear_class`] in turn, then runs of them. One branch-free pass per class (a
-/// counting sort's increments of one counter after another stall on store forwarding).
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn shear_class_packets(rays: &[Ray], mut run: impl FnMut(&[usize])) {
-    let classes: Vec<u8> = rays.iter().map(shear_class).collect();
-    // One slot to spare: each pass writes every index and keeps those of its class.
-    let mut order = vec![0usize; rays.len() + 1];
-    for c in 0..6 {
-        let mut n = 0;
-        for (i, &k) in classes.iter().enumerate() {
-            order[n] = i;
-            n += (k == c) as usize;
-        }
-        for idx in order[..n].chunks(RAYS16) {
-            run(idx);
-        }
-    }
-}
 
 /// The leaf test of packet traversal: each triangle of a leaf against the packet's rays.
 #[cfg(target_arch = "x86_64")]

@@ -24,7 +24,7 @@ pub struct BoxRay {
 
 /// Far distances are scaled up by this so rounding never makes a ray miss a box it grazes
 /// (3 ulps, after Ize 2013, "Robust BVH ray traversal").
-pub(super) const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
+pub(crate) const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
 
 impl BoxRay {
     /// Precomputes for `ray`. Zero direction components become tiny ones of the same sign, so
