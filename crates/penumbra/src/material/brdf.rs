@@ -45,6 +45,14 @@ impl Material {
         self.roughness.clamp(GGX_ALPHA_RANGE.0, GGX_ALPHA_RANGE.1)
     }
 
+    /// Whether the material scatters by its Lambertian lobe alone: not a dielectric, no
+    /// specular colour, and never sampling a specular lobe (GGX samples its lobe a quarter
+    /// of the time even without a specular colour).
+    #[inline]
+    pub fn is_lambertian(&self) -> bool {
+        !self.is_dielectric() && self.specular == Vec3::ZERO && self.specular_probability() == 0.0
+    }
+
     /// Probability of sampling the specular lobe.
     #[inline]
     pub fn specular_probability(&self) -> f32 {

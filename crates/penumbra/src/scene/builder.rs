@@ -478,6 +478,7 @@ impl SceneBuilder {
         };
         let top = Accelerator::build(top_kind, &bounds);
         let batch_object = super::batch::batch_object(&objects, &meshes);
+        let lambertian = self.materials.iter().map(Material::is_lambertian).collect();
         Ok(Scene {
             camera,
             filter,
@@ -491,6 +492,7 @@ impl SceneBuilder {
             batch_object,
             emitter_cdf,
             emitters_planar,
+            lambertian,
             motions,
             top,
         })

@@ -98,6 +98,9 @@ pub struct Scene {
     emitter_cdf: Vec<f32>,
     /// No emitter is a sphere or an ellipsoid.
     emitters_planar: bool,
+    /// Per material, [`Material::is_lambertian`] (one load where the path tracer's lanes
+    /// ask it per hit, instead of the material's fields').
+    lambertian: Vec<bool>,
     /// How moving objects move (indexed by [`Object::motion`]).
     pub motions: Vec<crate::math::Motion>,
     top: Accelerator,
@@ -341,6 +344,15 @@ impl Scene {
     #[inline]
     pub fn emitters_planar(&self) -> bool {
         self.emitters_planar
+    }
+
+    /// [`Material::is_lambertian`] of [`Scene::material_at`]`(i)`.
+    #[inline]
+    pub fn is_lambertian(&self, i: u32) -> bool {
+        match self.lambertian.get(i as usize) {
+            Some(&l) => l,
+            None => Material::BLACK.is_lambertian(),
+        }
     }
 
     /// Probability that [`Scene::pick_emitter`] chooses emitter `i`.

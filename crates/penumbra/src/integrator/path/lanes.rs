@@ -181,9 +181,7 @@ impl PathIntegrator {
         let Some(t) = scene.flat_batch_triangle(hit) else {
             return false;
         };
-        let m = scene.material_at(t.material);
-        // (GGX samples its lobe a quarter of the time even without a specular colour.)
-        if m.is_dielectric() || m.specular != Vec3::ZERO || m.specular_probability() != 0.0 {
+        if !scene.is_lambertian(t.material) {
             return false;
         }
         let k = group.len;
@@ -205,7 +203,7 @@ impl PathIntegrator {
         x.p0.set(k, t.p[0]);
         x.p1.set(k, t.p[1]);
         x.p2.set(k, t.p[2]);
-        x.diffuse.set(k, m.diffuse);
+        x.diffuse.set(k, scene.material_at(t.material).diffuse);
         x.beta.set(k, state.beta);
         x.l.set(k, state.l);
         x.prev_pdf.0[k] = state.prev_pdf;
