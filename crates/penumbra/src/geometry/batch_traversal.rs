@@ -8,7 +8,8 @@
 /// Only the speed differs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BatchTraversal {
-    /// Small meshes whole against packets of sixteen rays (AVX-512); else coherent rays in
+    /// Small meshes streamed through their groups of triangles in packets of sixteen rays
+    /// (AVX-512, `ray_stream16`); else coherent rays in
     /// packets, incoherent ones interleaved where the tree is larger than the caches, one by
     /// one otherwise (see [`super::MeshBvh::coherent`]).
     #[default]

@@ -87,8 +87,8 @@ const MESH_BUILD: BuildConfig = BuildConfig {
 pub struct MeshBvh {
     pub(super) bvh: WideBvh,
     pub(super) packets: Vec<Triangle4>,
-    /// For meshes of a few dozen triangles: the same triangles over shared vertices, for
-    /// batches tested whole against packets of sixteen rays.
+    /// For meshes of a few dozen triangles: the same triangles in groups with boxes, for
+    /// batches streamed through them in packets of sixteen rays.
     pub(super) small: Option<SmallMesh>,
 }
 

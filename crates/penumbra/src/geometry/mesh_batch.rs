@@ -1,6 +1,7 @@
 //! Batch queries of a [`MeshBvh`]: many rays at once, walked as suits them (see
-//! [`BatchTraversal`]). A mesh of at most 48 triangles is tested whole against packets of
-//! sixteen rays (AVX-512, rays grouped by shear axes, [`super::ray_packet16`]); in larger
+//! [`BatchTraversal`]). A mesh of at most 48 triangles is streamed through its groups of
+//! triangles in packets of sixteen rays (AVX-512, rays sorted by shear axes,
+//! [`super::ray_stream16`]); in larger
 //! meshes coherent rays go in packets of eight (AVX2), incoherent rays through a tree larger
 //! than the caches are interleaved to hide memory latency, the rest one by one. Every ray gets
 //! the answer it would get alone: interleaving bit for bit; packets visit the triangles in
@@ -31,7 +32,7 @@ const COHERENT_COS: f32 = 0.999_39;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Walk {
     Packets,
-    /// Packets of sixteen rays grouped by shear axes, each against every triangle.
+    /// Rays sorted by shear axes and streamed through the groups of a small mesh.
     BruteForce,
     Interleaved,
     Single,
@@ -125,16 +126,17 @@ impl MeshBvh {
     }
 
     /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
-    /// small meshes go whole against 16-ray packets in `Packets`, `Auto` and `Exact` where
-    /// AVX-512 is present and the batch fills a packet; `Auto` interleaves where
-    /// [`MeshBvh::interleaves`] says, for the reasons given there.
+    /// small meshes of more than one group are streamed in `Packets`, `Auto` and `Exact`
+    /// where AVX-512 is present and the batch fills a packet (a mesh of one group, a floor
+    /// of four triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
+    /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
         let packets = crate::accel::wide::avx2_enabled();
         #[cfg(not(target_arch = "x86_64"))]
         let packets = false;
         let brute_force = crate::accel::wide::avx512_enabled()
-            && self.small.is_some()
+            && self.small.as_ref().is_some_and(|m| m.groups.len() > 1)
             && rays.len() >= RAYS16_MIN;
         match mode {
             BatchTraversal::Single => Walk::Single,
@@ -463,7 +465,9 @@ mod tests {
             // starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
             if crate::accel::wide::avx512_enabled() {
-                assert_eq!(bvh.walk(&rays, BatchTraversal::Auto), Walk::BruteForce);
+                // A mesh of one group (up to four triangles) goes one ray at a time.
+                let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::BruteForce;
+                assert_eq!(streamed, n > 4, "n={n}");
             } else {
                 eprintln!("no AVX-512 here: the batch goes another way (checked all the same)");
             }

@@ -50,8 +50,8 @@ pub fn render_tile(
 }
 
 /// Paths traced together by the path tracer (a wavefront): enough to fill 16-ray packets
-/// after most paths have ended, few enough that their state stays in cache (256 and 4096
-/// measured the same on the Mitsuba box).
+/// after most paths have ended, few enough that their state stays in cache (with the
+/// streamed small-mesh tests, 512 measured 4 % slower on the Mitsuba box and 4096 11 %).
 const WAVEFRONT: usize = 1024;
 
 /// The path tracer's pixel sums of `tile`: paths started in pixel and sample order, traced

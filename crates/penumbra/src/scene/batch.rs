@@ -203,7 +203,7 @@ mod tests {
 
     #[test]
     fn batches_of_one_mesh_match_single_rays() {
-        // 18 triangles (whole against 16-ray packets with AVX-512), then 144 (the tree).
+        // 18 triangles (streamed in 16-ray packets with AVX-512), then 144 (the tree).
         assert_batches_match(&room("", 1), true);
         assert_batches_match(&room("", 8), true);
     }

@@ -63,7 +63,7 @@ pub fn avx2_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx2
 }
 
-/// Whether the AVX-512 kernels run (the 16-ray packets of small meshes' batch queries); only
+/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries); only
 /// with the AVX2 ones, and `PENUMBRA_SIMD=avx2` turns them off.
 #[inline]
 pub fn avx512_enabled() -> bool {
