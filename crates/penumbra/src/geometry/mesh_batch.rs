@@ -54,7 +54,7 @@ impl MeshBvh {
             return unsafe {
                 self.trace_brute_force(rays, false, &mut |i, hit| match hit {
                     Some(h) => out(i, h),
-                    None => out(i, self.intersect(&rays[i])),
+                    None => out(i, self.intersect_left_over(&rays[i])),
                 })
             };
         }
@@ -72,6 +72,21 @@ impl MeshBvh {
             });
         }
         self.intersect_rays(rays, walk == Walk::Interleaved, out);
+    }
+
+    /// [`MeshBvh::intersect`] for a ray a stream left over, out of line: the few such
+    /// rays would otherwise make the answer callback too large to inline per ray.
+    #[cold]
+    #[inline(never)]
+    fn intersect_left_over(&self, ray: &Ray) -> Option<Hit> {
+        self.intersect(ray)
+    }
+
+    /// [`MeshBvh::occluded`] for a ray a stream left over, out of line.
+    #[cold]
+    #[inline(never)]
+    fn occluded_left_over(&self, ray: &Ray) -> bool {
+        self.occluded(ray)
     }
 
     #[inline]
@@ -105,7 +120,7 @@ impl MeshBvh {
             return unsafe {
                 self.trace_brute_force(rays, true, &mut |i, hit| match hit {
                     Some(h) => out(i, h.is_some()),
-                    None => out(i, self.occluded(&rays[i])),
+                    None => out(i, self.occluded_left_over(&rays[i])),
                 })
             };
         }
