@@ -110,9 +110,9 @@ impl RayStreams {
         }
     }
 
-    /// Traces `rays` against every triangle of `mesh`: `out(i, Some(hit))` with each ray's
-    /// nearest hit in its `(t_min, t_max)` (or with `any` some hit), `out(i, None)` for the
-    /// rays left to the caller (those of shear classes too small to pay).
+    /// Traces `rays` against every triangle of `mesh`: `out(i, hit)` with each ray's nearest
+    /// hit in its `(t_min, t_max)` (or with `any` some hit), except for the rays left to the
+    /// caller (those of shear classes too small to pay), whose indices go to `left`.
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
@@ -122,7 +122,8 @@ impl RayStreams {
         rays: &[Ray],
         mesh: &SmallMesh,
         any: bool,
-        out: &mut impl FnMut(usize, Option<Option<Hit>>),
+        out: &mut impl FnMut(usize, Option<Hit>),
+        left: &mut Vec<usize>,
     ) {
         for (b, block) in rays.chunks(BLOCK).enumerate() {
             self.sort(block);
@@ -131,13 +132,13 @@ impl RayStreams {
                 let list = &self.lists[c][..count];
                 let first = b * BLOCK;
                 if list.len() < MIN_STREAM {
-                    list.iter().for_each(|&i| out(first + i as usize, None));
+                    left.extend(list.iter().map(|&i| first + i as usize));
                     continue;
                 }
                 self.stream.fill(block, list);
                 self.stream.trace(mesh, any);
                 for (j, &i) in list.iter().enumerate() {
-                    out(first + i as usize, Some(self.stream.hit(j)));
+                    out(first + i as usize, self.stream.hit(j));
                 }
             }
         }

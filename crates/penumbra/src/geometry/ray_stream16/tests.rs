@@ -14,10 +14,19 @@ fn check(tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
     let order: Vec<u32> = mesh.tris.iter().map(|&(_, id)| id).collect();
     let mut got = vec![None; rays.len()];
     // SAFETY: the tests below are skipped without AVX-512F.
-    unsafe { RayStreams::new().trace(rays, &mesh, any, &mut |i, h| got[i] = Some(h)) };
+    // Per ray: answered (outer), streamed rather than left over (middle), its hit.
+    let mut left_over = Vec::new();
+    let mut answer = |i: usize, h| assert!(got[i].replace(Some(h)).is_none(), "ray {i} twice");
+    unsafe { RayStreams::new().trace(rays, &mesh, any, &mut answer, &mut left_over) };
+    for &i in &left_over {
+        assert!(
+            got[i].replace(None).is_none(),
+            "ray {i} answered and left over"
+        );
+    }
     let mut left = 0;
     for (r, ray) in rays.iter().enumerate() {
-        let got = got[r].expect("every ray answered");
+        let got = got[r].expect("every ray answered or left over");
         let Some(got) = got else {
             left += 1;
             continue;
@@ -123,12 +132,9 @@ fn triangles_sharing_vertices_get_the_single_ray_answers() {
     // No triangles: no hits.
     let mesh = SmallMesh::new(&[Triangle4::pack(&[])]).unwrap();
     assert_eq!(mesh.vertex_count(), 0);
-    let mut hits = 0;
-    unsafe {
-        RayStreams::new().trace(&rays, &mesh, false, &mut |_, h| {
-            hits += h.flatten().is_some() as usize
-        })
-    };
+    let (mut hits, mut left) = (0, Vec::new());
+    let mut count = |_, h: Option<Hit>| hits += h.is_some() as usize;
+    unsafe { RayStreams::new().trace(&rays, &mesh, false, &mut count, &mut left) };
     assert_eq!(hits, 0);
 }
 
@@ -206,18 +212,16 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
     let packets = [Triangle4::pack(&[(tris[0], 0)])];
     let mesh = SmallMesh::new(&packets).unwrap();
     let mut answers = vec![0; rays.len()];
-    let mut hits = 0;
-    let mut left = 0;
-    unsafe {
-        RayStreams::new().trace(&rays, &mesh, false, &mut |i, h| {
-            answers[i] += 1;
-            match h {
-                None => left += 1,
-                Some(h) => hits += h.is_some() as usize,
-            }
-        })
+    let (mut hits, mut left) = (0, Vec::new());
+    let mut count = |i: usize, h: Option<Hit>| {
+        answers[i] += 1;
+        hits += h.is_some() as usize;
     };
+    unsafe { RayStreams::new().trace(&rays, &mesh, false, &mut count, &mut left) };
+    for &i in &left {
+        answers[i] += 1;
+    }
     assert!(answers.iter().all(|&a| a == 1));
-    assert_eq!((hits, left), (100, 4));
+    assert_eq!((hits, left.len()), (100, 4));
     assert_eq!(check(&tris, &rays, false), 4);
 }
