@@ -45,8 +45,9 @@ fn shear_class(ray: &Ray) -> u8 {
     (2 * k + (d[k] < 0.0) as usize) as u8
 }
 
-/// Per-thread scratch for streaming batches of rays: the rays' classes, the indices of each
-/// class, and the stream of one class. Its arrays grow to the largest batch and are reused.
+/// Per-thread scratch for streaming batches of rays: the ray indices of each shear class
+/// (each list's count in its last slot) and the stream of one class. Its arrays grow to the
+/// largest batch and are reused.
 pub struct RayStreams {
     lists: [Vec<i32>; 6],
     stream: RayStream16,
