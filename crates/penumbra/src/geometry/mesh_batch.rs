@@ -33,7 +33,7 @@ const COHERENT_COS: f32 = 0.999_39;
 enum Walk {
     Packets,
     /// Rays sorted by shear axes and streamed through the groups of a small mesh.
-    BruteForce,
+    Streams,
     Interleaved,
     Single,
 }
@@ -49,9 +49,9 @@ impl MeshBvh {
     ) {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
-        if walk == Walk::BruteForce {
+        if walk == Walk::Streams {
             // SAFETY: `walk` chooses this only where AVX-512F is present.
-            let left = unsafe { self.trace_brute_force(rays, false, &mut |i, h| out(i, h)) };
+            let left = unsafe { self.trace_streams(rays, false, &mut |i, h| out(i, h)) };
             for i in left {
                 out(i, self.intersect(&rays[i]));
             }
@@ -99,10 +99,9 @@ impl MeshBvh {
     ) {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
-        if walk == Walk::BruteForce {
+        if walk == Walk::Streams {
             // SAFETY: `walk` chooses this only where AVX-512F is present.
-            let left =
-                unsafe { self.trace_brute_force(rays, true, &mut |i, h| out(i, h.is_some())) };
+            let left = unsafe { self.trace_streams(rays, true, &mut |i, h| out(i, h.is_some())) };
             for i in left {
                 out(i, self.occluded(&rays[i]));
             }
@@ -134,16 +133,14 @@ impl MeshBvh {
         let packets = crate::accel::wide::avx2_enabled();
         #[cfg(not(target_arch = "x86_64"))]
         let packets = false;
-        let brute_force = crate::accel::wide::avx512_enabled()
+        let streams = crate::accel::wide::avx512_enabled()
             && self.small.as_ref().is_some_and(|m| m.groups.len() > 1)
             && rays.len() >= RAYS16_MIN;
         match mode {
             BatchTraversal::Single => Walk::Single,
             BatchTraversal::Interleaved => Walk::Interleaved,
-            BatchTraversal::Packets | BatchTraversal::Auto | BatchTraversal::Exact
-                if brute_force =>
-            {
-                Walk::BruteForce
+            BatchTraversal::Packets | BatchTraversal::Auto | BatchTraversal::Exact if streams => {
+                Walk::Streams
             }
             BatchTraversal::Packets if packets => Walk::Packets,
             BatchTraversal::Packets => Walk::Single,
@@ -207,14 +204,14 @@ impl MeshBvh {
     /// The CPU must support AVX-512F.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    unsafe fn trace_brute_force(
+    unsafe fn trace_streams(
         &self,
         rays: &[Ray],
         any: bool,
         out: &mut impl FnMut(usize, Option<Hit>),
     ) -> Vec<usize> {
         let mut left = Vec::new();
-        // `walk` chooses brute force only for small meshes.
+        // `walk` chooses streams only for small meshes.
         let Some(mesh) = &self.small else {
             return (0..rays.len()).collect();
         };
@@ -468,7 +465,7 @@ mod tests {
             let rays = random_rays(&mut rng, 3001);
             if crate::accel::wide::avx512_enabled() {
                 // A mesh of one group (up to four triangles) goes one ray at a time.
-                let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::BruteForce;
+                let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::Streams;
                 assert_eq!(streamed, n > 4, "n={n}");
             } else {
                 eprintln!("no AVX-512 here: the batch goes another way (checked all the same)");
@@ -492,7 +489,7 @@ mod tests {
         // Larger meshes keep their tree.
         let big = MeshBvh::build(&soup(4 * SMALL_MESH_MAX_PACKETS + 1, &mut rng));
         let rays = random_rays(&mut rng, 64);
-        assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::BruteForce);
+        assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::Streams);
     }
 
     #[test]
