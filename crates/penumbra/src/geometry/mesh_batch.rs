@@ -50,7 +50,7 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Streams {
-            // SAFETY: `walk` chooses this only where AVX-512F is present.
+            // SAFETY: `walk` chooses this only where AVX-512F and POPCNT are present.
             let left = unsafe { self.trace_streams(rays, false, &mut |i, h| out(i, h)) };
             for i in left {
                 out(i, self.intersect(&rays[i]));
@@ -100,7 +100,7 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Streams {
-            // SAFETY: `walk` chooses this only where AVX-512F is present.
+            // SAFETY: `walk` chooses this only where AVX-512F and POPCNT are present.
             let left = unsafe { self.trace_streams(rays, true, &mut |i, h| out(i, h.is_some())) };
             for i in left {
                 out(i, self.occluded(&rays[i]));
@@ -201,7 +201,7 @@ impl MeshBvh {
     /// enough to inline per ray (+7 % on the Mitsuba box).
     ///
     /// # Safety
-    /// The CPU must support AVX-512F.
+    /// The CPU must support AVX-512F and POPCNT (as `walk` checks).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     unsafe fn trace_streams(

@@ -41,7 +41,10 @@ fn simd_cap() -> SimdLevel {
         #[cfg(target_arch = "x86_64")]
         let detected = if !std::is_x86_feature_detected!("avx2") {
             SimdLevel::Baseline
-        } else if std::is_x86_feature_detected!("avx512f") {
+        } else if std::is_x86_feature_detected!("avx512f")
+            // The streams count lanes with it (every AVX-512 CPU has it).
+            && std::is_x86_feature_detected!("popcnt")
+        {
             SimdLevel::Avx512
         } else {
             SimdLevel::Avx2
@@ -63,8 +66,8 @@ pub fn avx2_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx2
 }
 
-/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries); only
-/// with the AVX2 ones, and `PENUMBRA_SIMD=avx2` turns them off.
+/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries; AVX-512F
+/// and POPCNT); only with the AVX2 ones, and `PENUMBRA_SIMD=avx2` turns them off.
 #[inline]
 pub fn avx512_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx512

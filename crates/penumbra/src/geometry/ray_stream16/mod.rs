@@ -116,7 +116,7 @@ impl RayStreams {
     /// caller (those of shear classes too small to pay), whose indices go to `left`.
     ///
     /// # Safety
-    /// The CPU must support AVX-512F.
+    /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
     #[target_feature(enable = "avx512f,popcnt")]
     pub unsafe fn trace(
         &mut self,

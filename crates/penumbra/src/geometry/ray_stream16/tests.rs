@@ -52,9 +52,9 @@ fn check(tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
 }
 
 fn avx512() -> bool {
-    let has = std::is_x86_feature_detected!("avx512f");
+    let has = std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("popcnt");
     if !has {
-        eprintln!("skipped: no AVX-512F on this CPU");
+        eprintln!("skipped: no AVX-512F and POPCNT on this CPU");
     }
     has
 }
