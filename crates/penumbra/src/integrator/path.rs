@@ -1,4 +1,7 @@
+mod bounce;
 mod lanes;
+
+use bounce::Bounce;
 
 use super::lighting::{one_emitter_candidate, power_heuristic, shade, ShadingPoint};
 use super::TraceContext;
@@ -111,50 +114,39 @@ impl PathIntegrator {
     ) {
         debug_assert_eq!(paths.len(), samplers.len());
         let mut active: Vec<usize> = (0..paths.len()).collect();
-        let mut next = Vec::with_capacity(paths.len());
         let mut queries = Vec::with_capacity(paths.len());
         let mut hits = Vec::with_capacity(paths.len());
-        let mut lights: Vec<(usize, Vec3)> = Vec::with_capacity(paths.len());
-        let mut shadows = Vec::with_capacity(paths.len());
         let mut blocked = Vec::with_capacity(paths.len());
+        let mut bounce = Bounce::default();
         let mut group = lanes::LaneGroup::default();
         while !active.is_empty() {
             queries.clear();
             queries.extend(active.iter().map(|&i| paths[i].ray));
             hits.resize(queries.len(), None);
             scene.intersect_batch(&queries, &mut hits);
-            next.clear();
-            lights.clear();
-            shadows.clear();
-            let mut done = |i: usize, step: VertexStep| {
-                if let Some(light) = step.light {
-                    lights.push((i, light.radiance));
-                    shadows.push(light.shadow);
-                }
-                if step.continues {
-                    next.push(i);
-                }
-            };
+            bounce.start(active.len());
             for (&i, hit) in active.iter().zip(&hits) {
                 let (path, sampler) = (&mut paths[i], &mut samplers[i]);
                 if self.queue_lane(scene, &mut group, i, hit.as_ref(), (path, sampler)) {
                     if group.is_full() {
-                        self.run_lanes(scene, &mut group, (paths, samplers), &mut done);
+                        self.run_lanes(scene, &mut group, (paths, samplers), &mut bounce);
                     }
                     continue;
                 }
-                done(i, self.vertex(scene, path, hit.as_ref(), sampler));
+                bounce.push(i, self.vertex(scene, path, hit.as_ref(), sampler));
             }
-            self.run_lanes(scene, &mut group, (paths, samplers), &mut done);
+            self.run_lanes(scene, &mut group, (paths, samplers), &mut bounce);
+            let shadows = bounce.shadows();
             blocked.resize(shadows.len(), false);
-            scene.occluded_batch(&shadows, &mut blocked);
-            for (&(i, radiance), &b) in lights.iter().zip(&blocked) {
-                if !b {
-                    paths[i].l += radiance;
-                }
+            scene.occluded_batch(shadows, &mut blocked);
+            for ((i, radiance), &b) in bounce.lights().zip(&blocked) {
+                // A select, not a jump: whether a shadow ray is blocked is unpredictable.
+                let l = paths[i].l;
+                paths[i].l = if b { l } else { l + radiance };
             }
             *rays += (queries.len() + shadows.len()) as u64;
-            std::mem::swap(&mut active, &mut next);
+            active.clear();
+            active.extend_from_slice(bounce.next());
         }
     }
 

@@ -1,6 +1,7 @@
 //! Light sources, in world space.
 
 mod emitter;
+pub mod planar;
 
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
 

@@ -3,6 +3,7 @@ use super::{RenderSettings, Scene};
 use crate::accel::Accelerator;
 use crate::camera::{Camera, CameraError, PinholeCamera, ThinLensCamera};
 use crate::geometry::{Ellipsoid, Sphere, Triangle, TriangleMesh};
+use crate::light::planar::PlanarEmitters;
 use crate::light::{EmitterShape, Light};
 use crate::material::Material;
 use crate::math::{Aabb, Motion, Transform, Vec3};
@@ -479,6 +480,9 @@ impl SceneBuilder {
         let top = Accelerator::build(top_kind, &bounds);
         let batch_object = super::batch::batch_object(&objects, &meshes);
         let lambertian = self.materials.iter().map(Material::is_lambertian).collect();
+        let planar_emitters = PlanarEmitters::new(&emitters, &emitter_cdf, |i| {
+            super::emitters::choice_probability(&emitter_cdf, i)
+        });
         Ok(Scene {
             camera,
             filter,
@@ -492,6 +496,7 @@ impl SceneBuilder {
             batch_object,
             emitter_cdf,
             emitters_planar,
+            planar_emitters,
             lambertian,
             motions,
             top,

@@ -96,6 +96,13 @@ pub(super) fn power_cdf(emitters: &[Emitter]) -> Vec<f32> {
     cdf
 }
 
+/// Probability that emitter `i` is chosen by the cumulative distribution `cdf`.
+#[inline]
+pub(super) fn choice_probability(cdf: &[f32], i: usize) -> f32 {
+    let lo = if i == 0 { 0.0 } else { cdf[i - 1] };
+    cdf[i] - lo
+}
+
 #[cfg(test)]
 mod tests {
     use crate::format::test_scene::{load_str, ParseOptions};

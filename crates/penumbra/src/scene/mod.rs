@@ -98,6 +98,8 @@ pub struct Scene {
     emitter_cdf: Vec<f32>,
     /// No emitter is a sphere or an ellipsoid.
     emitters_planar: bool,
+    /// The emitters' sampling data for the path tracer's lanes.
+    planar_emitters: crate::light::planar::PlanarEmitters,
     /// Per material, [`Material::is_lambertian`] (one load where the path tracer's lanes
     /// ask it per hit, instead of the material's fields').
     lambertian: Vec<bool>,
@@ -346,6 +348,13 @@ impl Scene {
         self.emitters_planar
     }
 
+    /// The emitters' sampling data, one array per quantity, for code that samples many
+    /// at once.
+    #[inline]
+    pub fn planar_emitters(&self) -> &crate::light::planar::PlanarEmitters {
+        &self.planar_emitters
+    }
+
     /// [`Material::is_lambertian`] of [`Scene::material_at`]`(i)`.
     #[inline]
     pub fn is_lambertian(&self, i: u32) -> bool {
@@ -358,8 +367,7 @@ impl Scene {
     /// Probability that [`Scene::pick_emitter`] chooses emitter `i`.
     #[inline]
     pub fn emitter_probability(&self, i: usize) -> f32 {
-        let lo = if i == 0 { 0.0 } else { self.emitter_cdf[i - 1] };
-        self.emitter_cdf[i] - lo
+        emitters::choice_probability(&self.emitter_cdf, i)
     }
 
     /// The emitter that primitive `prim` of `object` is, if it is one.

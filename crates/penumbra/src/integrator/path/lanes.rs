@@ -15,10 +15,10 @@
 
 mod vertex;
 
-use super::{PathIntegrator, PathState, PendingLight, VertexStep};
-use crate::light::{Emitter, EmitterShape};
+use super::{Bounce, PathIntegrator, PathState};
+use crate::light::planar::{gather, gather3};
 use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
-use crate::math::{Ray, Vec3};
+use crate::math::Ray;
 use crate::sampling::{Sampler, SamplerLanes};
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
 
@@ -104,19 +104,6 @@ struct LaneOutputs {
     pdf: F32s,
 }
 
-/// The corners and kind of a planar emitter, as the lanes sample it: the point for `u` is
-/// `a w0 + b w1 + c w2`, with weights `(1, u.x, u.y)` for a parallelogram (corner and two
-/// edges: [`Emitter::sample_area`]'s `corner + ab u.x + ac u.y`, since `corner * 1` is
-/// `corner`) and the square-root parametrisation's for a triangle. `None` for spheres.
-#[inline]
-fn planar_corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
-    match e.shape {
-        EmitterShape::Parallelogram { corner, ab, ac } => Some(([corner, ab, ac], false)),
-        EmitterShape::Triangle { p } => Some((p, true)),
-        EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) => None,
-    }
-}
-
 /// Whether the lanes run with AVX-512 (F, BW, DQ, VL; `PENUMBRA_SIMD` can turn it off).
 #[cfg(target_arch = "x86_64")]
 #[inline]
@@ -132,35 +119,28 @@ fn lanes_avx512() -> bool {
 fn picks_planar(scene: &Scene, u: f32) -> bool {
     scene
         .pick_emitter(u)
-        .is_some_and(|(i, _)| planar_corners(&scene.emitters[i]).is_some())
+        .is_some_and(|(i, _)| scene.planar_emitters().planar[i])
 }
 
-/// The emitters that the first `len` lanes' `u_pick` choose, for those that sample one: their
-/// corners, normal, area, radiance and the probability of the choice. One pass over all
-/// lanes after their draws: each choice waits on its draw and on the emitter's data, and
-/// sixteen of them side by side overlap.
-fn pick_lights(scene: &Scene, x: &mut LaneInputs, len: usize) {
-    for k in 0..len {
-        if !x.nee.0[k] {
-            continue;
-        }
-        let Some((i, choice)) = scene.pick_emitter(x.u_pick.0[k]) else {
-            continue;
-        };
-        let e = &scene.emitters[i];
-        // Planar: checked when the lane was drawn (or all emitters are).
-        let Some((corners, triangle)) = planar_corners(e) else {
-            continue;
-        };
-        x.light_triangle.0[k] = triangle;
-        x.light_a.set(k, corners[0]);
-        x.light_b.set(k, corners[1]);
-        x.light_c.set(k, corners[2]);
-        x.light_normal.set(k, e.normal);
-        x.light_area.0[k] = e.area;
-        x.light_radiance.set(k, e.radiance);
-        x.light_choice.0[k] = choice;
+/// The emitters that the lanes' `u_pick` choose: their corners, normal, area, radiance and
+/// the probability of the choice, gathered for all lanes at once (lanes that sample none, or
+/// are not filled, gather some emitter's, never read). Lanes that sample one chose a planar
+/// emitter (checked when they were queued, or all emitters are).
+#[inline(always)]
+fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
+    let table = scene.planar_emitters();
+    if table.is_empty() {
+        return;
     }
+    let index = table.pick(x.u_pick);
+    x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
+    x.light_a = gather3(&table.a, &index);
+    x.light_b = gather3(&table.b, &index);
+    x.light_c = gather3(&table.c, &index);
+    x.light_normal = gather3(&table.normal, &index);
+    x.light_area = gather(&table.area, &index);
+    x.light_radiance = gather3(&table.radiance, &index);
+    x.light_choice = gather(&table.choice, &index);
 }
 
 impl PathIntegrator {
@@ -235,9 +215,9 @@ impl PathIntegrator {
 
     /// Draws the numbers of the group's lanes from their samplers, all lanes at once in
     /// the scalar vertex's order: light choice and point, roulette, direction (and the BRDF
-    /// sampling's lobe choice).
+    /// sampling's lobe choice); then gathers the chosen lights ([`pick_lights`]).
     #[inline(always)]
-    fn draw_lanes_in(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+    fn draw_lanes_in(&self, group: &mut LaneGroup, samplers: &mut [Sampler], scene: &Scene) {
         let len = group.len;
         let s = &mut *group.samplers;
         for (k, &i) in group.paths[..len].iter().enumerate() {
@@ -258,79 +238,90 @@ impl PathIntegrator {
         for (k, &i) in group.paths[..len].iter().enumerate() {
             s.store(k, &mut samplers[i]);
         }
+        pick_lights(scene, x);
     }
 
-    /// Runs the vertices of the group's paths and empties the group: each path's
-    /// [`VertexStep`] goes to `done` with its index, as the scalar vertex's would.
+    /// Runs the vertices of the group's paths and empties the group: each path's state is
+    /// updated and its step appended to `bounce`, as the scalar vertex's would be. The
+    /// answers are written without branches (see [`Bounce`]): the state of a path that
+    /// ends is written too, as nothing reads it but its radiance.
     pub(super) fn run_lanes(
         &self,
         scene: &Scene,
         group: &mut LaneGroup,
         (paths, samplers): (&mut [PathState], &mut [Sampler]),
-        done: &mut impl FnMut(usize, VertexStep),
+        bounce: &mut Bounce,
     ) {
         if group.len == 0 {
             return;
         }
-        self.draw_lanes(group, samplers);
-        pick_lights(scene, &mut group.inputs, group.len);
+        self.draw_lanes(group, samplers, scene);
         self.lane_vertex_dispatch(&group.inputs, &mut group.outputs);
         let out = &*group.outputs;
         for (k, &i) in group.paths[..group.len].iter().enumerate() {
             let path = &mut paths[i];
             let time = path.ray.time;
             path.l = out.l.lane(k);
-            let light = out.light.0[k].then(|| PendingLight {
-                shadow: Ray::segment(
-                    out.shadow_origin.lane(k),
-                    out.shadow_dir.lane(k),
-                    1.0 - 1e-4,
-                )
-                .at_time(time),
-                radiance: out.light_radiance.lane(k),
-            });
-            let continues = out.continues.0[k];
-            if continues {
-                path.beta = out.beta.lane(k);
-                path.prev_pdf = out.pdf.0[k];
-                path.prev_delta = false;
-                path.ray = Ray::new(out.origin.lane(k), out.dir.lane(k)).at_time(time);
-                path.vertex += 1;
-            }
-            done(i, VertexStep { light, continues });
+            let shadow = Ray::segment(
+                out.shadow_origin.lane(k),
+                out.shadow_dir.lane(k),
+                1.0 - 1e-4,
+            );
+            bounce.push_light(
+                i,
+                out.light.0[k],
+                shadow.at_time(time),
+                out.light_radiance.lane(k),
+            );
+            path.beta = out.beta.lane(k);
+            path.prev_pdf = out.pdf.0[k];
+            path.prev_delta = false;
+            path.ray = Ray::new(out.origin.lane(k), out.dir.lane(k)).at_time(time);
+            path.vertex += 1;
+            bounce.push_path(i, out.continues.0[k]);
         }
         group.len = 0;
     }
 
     /// [`PathIntegrator::draw_lanes_in`] compiled for the widest instruction set present.
-    fn draw_lanes(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
+    fn draw_lanes(&self, group: &mut LaneGroup, samplers: &mut [Sampler], scene: &Scene) {
         #[cfg(target_arch = "x86_64")]
         {
             if lanes_avx512() {
                 // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
-                return unsafe { self.draw_lanes_avx512(group, samplers) };
+                return unsafe { self.draw_lanes_avx512(group, samplers, scene) };
             }
             if crate::accel::wide::avx2_enabled() {
                 // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.draw_lanes_avx2(group, samplers) };
+                return unsafe { self.draw_lanes_avx2(group, samplers, scene) };
             }
         }
-        self.draw_lanes_in(group, samplers);
+        self.draw_lanes_in(group, samplers, scene);
     }
 
     /// # Safety
     /// The CPU must support AVX-512F, BW, DQ and VL.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
-    unsafe fn draw_lanes_avx512(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
-        self.draw_lanes_in(group, samplers);
+    unsafe fn draw_lanes_avx512(
+        &self,
+        group: &mut LaneGroup,
+        samplers: &mut [Sampler],
+        scene: &Scene,
+    ) {
+        self.draw_lanes_in(group, samplers, scene);
     }
 
     /// # Safety
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn draw_lanes_avx2(&self, group: &mut LaneGroup, samplers: &mut [Sampler]) {
-        self.draw_lanes_in(group, samplers);
+    unsafe fn draw_lanes_avx2(
+        &self,
+        group: &mut LaneGroup,
+        samplers: &mut [Sampler],
+        scene: &Scene,
+    ) {
+        self.draw_lanes_in(group, samplers, scene);
     }
 }

@@ -1,0 +1,140 @@
+//! The emitters as the path tracer's lanes sample them (`integrator/path/lanes.rs`): per
+//! emitter its corners, normal, area, radiance and the probability of choosing it, one array
+//! per quantity, so that sixteen lanes gather their chosen emitters' data at once instead of
+//! each following its emitter's record and matching on its shape.
+
+use super::{Emitter, EmitterShape};
+use crate::math::lanes::{F32s, Vec3s, LANES};
+use crate::math::Vec3;
+
+/// Up to this many emitters, a choice is counted in the lanes (see
+/// [`PlanarEmitters::pick`]); beyond, each lane searches the distribution.
+const COUNTED: usize = 16;
+
+/// The planar emitters' sampling data, structure of arrays indexed like
+/// [`crate::scene::Scene::emitters`]; spheres' entries are zero, and [`PlanarEmitters::planar`]
+/// says which entries hold one.
+#[derive(Clone, Debug, Default)]
+pub struct PlanarEmitters {
+    /// The point for `u` is `a w0 + b w1 + c w2` (see [`corners`]), per axis.
+    pub a: [Vec<f32>; 3],
+    /// Second corner (or edge) per axis.
+    pub b: [Vec<f32>; 3],
+    /// Third corner (or edge) per axis.
+    pub c: [Vec<f32>; 3],
+    /// The emitting side's unit normal per axis.
+    pub normal: [Vec<f32>; 3],
+    /// Area.
+    pub area: Vec<f32>,
+    /// Emitted radiance per channel.
+    pub radiance: [Vec<f32>; 3],
+    /// Probability of being chosen ([`crate::scene::Scene::emitter_probability`]).
+    pub choice: Vec<f32>,
+    /// A triangle (square-root weights) rather than a parallelogram.
+    pub triangle: Vec<bool>,
+    /// Planar at all (false for spheres and ellipsoids).
+    pub planar: Vec<bool>,
+    /// The cumulative distribution of the choice ([`crate::scene::Scene::pick_emitter`]'s).
+    cdf: Vec<f32>,
+}
+
+/// The corners and kind of a planar emitter, as the lanes sample it: the point for `u` is
+/// `a w0 + b w1 + c w2`, with weights `(1, u.x, u.y)` for a parallelogram (corner and two
+/// edges: [`Emitter::sample_area`]'s `corner + ab u.x + ac u.y`, since `corner * 1` is
+/// `corner`) and the square-root parametrisation's for a triangle. `None` for spheres.
+#[inline]
+pub fn corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
+    match e.shape {
+        EmitterShape::Parallelogram { corner, ab, ac } => Some(([corner, ab, ac], false)),
+        EmitterShape::Triangle { p } => Some((p, true)),
+        EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) => None,
+    }
+}
+
+impl PlanarEmitters {
+    /// The table of `emitters`, chosen by `cdf` (cumulative, ending at 1) with probabilities
+    /// `choice`.
+    pub fn new(emitters: &[Emitter], cdf: &[f32], choice: impl Fn(usize) -> f32) -> Self {
+        let mut t = PlanarEmitters {
+            cdf: cdf.to_vec(),
+            ..Default::default()
+        };
+        let push = |a: &mut [Vec<f32>; 3], v: Vec3| {
+            for (k, x) in v.to_array().into_iter().enumerate() {
+                a[k].push(x);
+            }
+        };
+        for (i, e) in emitters.iter().enumerate() {
+            let (p, triangle) = corners(e).unwrap_or(([Vec3::ZERO; 3], false));
+            push(&mut t.a, p[0]);
+            push(&mut t.b, p[1]);
+            push(&mut t.c, p[2]);
+            push(&mut t.normal, e.normal);
+            push(&mut t.radiance, e.radiance);
+            t.area.push(e.area);
+            t.choice.push(choice(i));
+            t.triangle.push(triangle);
+            t.planar.push(corners(e).is_some());
+        }
+        t
+    }
+
+    /// Number of emitters.
+    pub fn len(&self) -> usize {
+        self.area.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.area.is_empty()
+    }
+
+    /// The emitter that each lane's `u` chooses, [`crate::scene::Scene::pick_emitter`]'s
+    /// index for it (the number of cumulative values at or below `u`, at most the last).
+    /// There must be an emitter.
+    #[inline(always)]
+    pub fn pick(&self, u: F32s) -> [u32; LANES] {
+        let last = self.len() - 1;
+        let mut index = [0u32; LANES];
+        if self.len() <= COUNTED {
+            // The distribution is non-decreasing, so the values at or below `u` are the
+            // leading ones: counting them is the binary search's answer, without its jumps.
+            let mut count = F32s::splat(0.0);
+            for &c in &self.cdf {
+                count = count
+                    + u.ge(F32s::splat(c))
+                        .select(F32s::splat(1.0), F32s::splat(0.0));
+            }
+            for (i, n) in index.iter_mut().zip(count.0) {
+                *i = (n as usize).min(last) as u32;
+            }
+        } else {
+            for (i, u) in index.iter_mut().zip(u.0) {
+                *i = self.cdf.partition_point(|&c| c <= u).min(last) as u32;
+            }
+        }
+        index
+    }
+}
+
+/// `values[index[k]]` in lane `k`; every index must be below `values.len()`.
+#[inline(always)]
+pub fn gather(values: &[f32], index: &[u32; LANES]) -> F32s {
+    assert!(index.iter().all(|&i| (i as usize) < values.len()));
+    let mut out = F32s::splat(0.0);
+    for (o, &i) in out.0.iter_mut().zip(index) {
+        // SAFETY: every index was checked just above.
+        *o = unsafe { *values.get_unchecked(i as usize) };
+    }
+    out
+}
+
+/// [`gather`] of each axis.
+#[inline(always)]
+pub fn gather3(values: &[Vec<f32>; 3], index: &[u32; LANES]) -> Vec3s {
+    Vec3s {
+        x: gather(&values[0], index),
+        y: gather(&values[1], index),
+        z: gather(&values[2], index),
+    }
+}
