@@ -138,3 +138,58 @@ pub fn gather3(values: &[Vec<f32>; 3], index: &[u32; LANES]) -> Vec3s {
         z: gather(&values[2], index),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::test_scene::{load_str, ParseOptions};
+
+    /// A scene of `n` quad lights of different powers and an emissive sphere.
+    fn scene(n: usize) -> crate::scene::Scene {
+        let mut text = String::from("size 4 4\ncamera 0 0 5 0 0 0 0 1 0 45\n");
+        for i in 0..n {
+            let r = 0.5 + (i * 7 % 5) as f32;
+            text += &format!("quadLight {i} 0 0 0 0 1 1 0 0 {r} {r} {r}\n");
+        }
+        text += "emission 2 2 2\nsphere 5 0 0 0.25\n";
+        load_str("p.test", &text, ParseOptions::default())
+            .unwrap()
+            .scene
+    }
+
+    #[test]
+    fn lanes_choose_the_emitter_that_the_scene_chooses() {
+        for n in [0, 1, 3, 15, 40] {
+            let scene = scene(n);
+            let table = scene.planar_emitters();
+            assert_eq!(table.len(), n + 1);
+            // Numbers across [0, 1), and each cumulative value itself and its neighbours.
+            let mut us: Vec<f32> = (0..997).map(|k| k as f32 / 997.0).collect();
+            for &c in &table.cdf {
+                us.extend([c, c.next_down(), c.next_up()].map(|u| u.min(1.0f32.next_down())));
+            }
+            for chunk in us.chunks(LANES) {
+                let u = F32s::from_fn(|k| chunk.get(k).copied().unwrap_or(0.0));
+                let picked = table.pick(u);
+                for (k, &u) in chunk.iter().enumerate() {
+                    let (i, p) = scene.pick_emitter(u).unwrap();
+                    assert_eq!(picked[k] as usize, i, "{n} emitters, u {u}");
+                    assert_eq!(table.choice[i].to_bits(), p.to_bits());
+                    let e = &scene.emitters[i];
+                    assert_eq!(table.planar[i], corners(e).is_some());
+                    assert_eq!(table.area[i], e.area);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gathers_read_each_lanes_entry() {
+        let values: Vec<f32> = (0..40).map(|i| i as f32 * 1.5).collect();
+        let index: [u32; LANES] = std::array::from_fn(|k| (k * 7 % 40) as u32);
+        let g = gather(&values, &index);
+        for k in 0..LANES {
+            assert_eq!(g.0[k], values[index[k] as usize]);
+        }
+    }
+}
