@@ -220,9 +220,7 @@ impl PathIntegrator {
     fn draw_lanes_in(&self, group: &mut LaneGroup, samplers: &mut [Sampler], scene: &Scene) {
         let len = group.len;
         let s = &mut *group.samplers;
-        for (k, &i) in group.paths[..len].iter().enumerate() {
-            s.load(k, &samplers[i]);
-        }
+        s.load(samplers, &group.paths[..len]);
         let live = Mask::from_fn(|k| k < len);
         let x = &mut *group.inputs;
         let nee = x.nee & live;
@@ -235,9 +233,7 @@ impl PathIntegrator {
             // The lobe choice of `Material::sample`: always the diffuse lobe here.
             s.next_f32(spawn);
         }
-        for (k, &i) in group.paths[..len].iter().enumerate() {
-            s.store(k, &mut samplers[i]);
-        }
+        s.store(samplers, &group.paths[..len]);
         pick_lights(scene, x);
     }
 

@@ -34,21 +34,41 @@ impl Default for SamplerLanes {
 }
 
 impl SamplerLanes {
-    /// Lane `k` takes up `s`'s stream where it stands (all lanes must be of one kind).
+    /// Lane `k` takes up `samplers[paths[k]]`'s stream where it stands, for each lane `k` of
+    /// `paths` (all samplers must be of one kind); only what their kind draws from.
     #[inline(always)]
-    pub fn load(&mut self, k: usize, s: &Sampler) {
-        self.kind = s.kind;
-        (self.state[k], self.inc[k]) = s.rng.parts();
-        self.sobol[k] = s.sobol;
-        self.pixel_seed[k] = s.pixel_seed;
-        self.dim[k] = s.dim;
+    pub fn load(&mut self, samplers: &[Sampler], paths: &[usize]) {
+        let Some(&first) = paths.first() else {
+            return;
+        };
+        self.kind = samplers[first].kind;
+        match self.kind {
+            SamplerKind::Stratified => {
+                for (k, &i) in paths.iter().enumerate() {
+                    (self.state[k], self.inc[k]) = samplers[i].rng.parts();
+                }
+            }
+            SamplerKind::Sobol => {
+                for (k, &i) in paths.iter().enumerate() {
+                    let s = &samplers[i];
+                    self.sobol[k] = s.sobol;
+                    self.pixel_seed[k] = s.pixel_seed;
+                    self.dim[k] = s.dim;
+                }
+            }
+        }
     }
 
-    /// Hands lane `k`'s position back to `s`, the sampler it was loaded from.
+    /// Hands each lane's position back to the sampler it was loaded from
+    /// ([`SamplerLanes::load`] with the same `paths`).
     #[inline(always)]
-    pub fn store(&self, k: usize, s: &mut Sampler) {
-        s.rng.set_state(self.state[k]);
-        s.dim = self.dim[k];
+    pub fn store(&self, samplers: &mut [Sampler], paths: &[usize]) {
+        for (k, &i) in paths.iter().enumerate() {
+            match self.kind {
+                SamplerKind::Stratified => samplers[i].rng.set_state(self.state[k]),
+                SamplerKind::Sobol => samplers[i].dim = self.dim[k],
+            }
+        }
     }
 
     /// The next number in [0, 1) of each lane in `draw` (the others: unspecified, their
@@ -113,9 +133,8 @@ mod tests {
                 .collect();
             let mut alone = samplers.clone();
             let mut lanes = SamplerLanes::default();
-            for (k, s) in samplers.iter().enumerate() {
-                lanes.load(k, s);
-            }
+            let paths: Vec<usize> = (0..LANES).collect();
+            lanes.load(&samplers, &paths);
             for round in 0..5 {
                 let draw = Mask::from_fn(|k| (k + round) % 3 != 0);
                 let u = lanes.next_f32(draw);
@@ -128,8 +147,8 @@ mod tests {
                     }
                 }
             }
+            lanes.store(&mut samplers, &paths);
             for (k, s) in samplers.iter_mut().enumerate() {
-                lanes.store(k, s);
                 assert_eq!(s.next_f32(), alone[k].next_f32(), "{kind:?} lane {k}");
             }
         }
