@@ -8,7 +8,7 @@ mod whitted;
 
 pub use analytic::AnalyticDirectIntegrator;
 pub use direct::DirectIntegrator;
-pub use path::{PathIntegrator, PathState};
+pub use path::{BatchScratch, PathIntegrator, PathState};
 pub use whitted::WhittedIntegrator;
 
 use crate::error::Result;

@@ -104,42 +104,48 @@ impl PathIntegrator {
     /// work. Path `i` draws from `samplers[i]` and ends with its radiance in `paths[i].l`,
     /// bit for bit what [`PathIntegrator::radiance`] returns for it: every vertex does the
     /// same arithmetic in the same order, only the order of paths changes. Rays traced are
-    /// added to `rays`.
+    /// added to `rays`. `scratch` holds the buffers between calls (allocated once, not per
+    /// wavefront: fresh pages cost 5 % of the time of camera rays alone).
     pub fn radiance_batch(
         &self,
         scene: &Scene,
         paths: &mut [PathState],
         samplers: &mut [Sampler],
         rays: &mut u64,
+        scratch: &mut BatchScratch,
     ) {
         debug_assert_eq!(paths.len(), samplers.len());
-        let mut active: Vec<usize> = (0..paths.len()).collect();
-        let mut queries = Vec::with_capacity(paths.len());
-        let mut hits = Vec::with_capacity(paths.len());
-        let mut blocked = Vec::with_capacity(paths.len());
-        let mut bounce = Bounce::default();
-        let mut group = lanes::LaneGroup::default();
+        let BatchScratch {
+            active,
+            queries,
+            hits,
+            blocked,
+            bounce,
+            group,
+        } = scratch;
+        active.clear();
+        active.extend(0..paths.len());
         while !active.is_empty() {
             queries.clear();
             queries.extend(active.iter().map(|&i| paths[i].ray));
             hits.resize(queries.len(), None);
-            scene.intersect_batch(&queries, &mut hits);
+            scene.intersect_batch(queries, hits);
             bounce.start(active.len());
-            for (&i, hit) in active.iter().zip(&hits) {
+            for (&i, hit) in active.iter().zip(hits.iter()) {
                 let (path, sampler) = (&mut paths[i], &mut samplers[i]);
-                if self.queue_lane(scene, &mut group, i, hit.as_ref(), (path, sampler)) {
+                if self.queue_lane(scene, group, i, hit.as_ref(), (path, sampler)) {
                     if group.is_full() {
-                        self.run_lanes(scene, &mut group, (paths, samplers), &mut bounce);
+                        self.run_lanes(scene, group, (paths, samplers), bounce);
                     }
                     continue;
                 }
                 bounce.push(i, self.vertex(scene, path, hit.as_ref(), sampler));
             }
-            self.run_lanes(scene, &mut group, (paths, samplers), &mut bounce);
+            self.run_lanes(scene, group, (paths, samplers), bounce);
             let shadows = bounce.shadows();
             blocked.resize(shadows.len(), false);
-            scene.occluded_batch(shadows, &mut blocked);
-            for ((i, radiance), &b) in bounce.lights().zip(&blocked) {
+            scene.occluded_batch(shadows, blocked);
+            for ((i, radiance), &b) in bounce.lights().zip(blocked.iter()) {
                 // A select, not a jump: whether a shadow ray is blocked is unpredictable.
                 let l = paths[i].l;
                 paths[i].l = if b { l } else { l + radiance };
@@ -319,6 +325,20 @@ impl PathIntegrator {
         path.eta_scale *= s.eta * s.eta;
         path.advance(sp.spawn(s.wi), s.pdf, s.delta, light)
     }
+}
+
+/// The buffers of [`PathIntegrator::radiance_batch`], kept from one wavefront to the next.
+#[derive(Default)]
+pub struct BatchScratch {
+    /// The paths still going.
+    active: Vec<usize>,
+    /// Their rays, and what the rays hit.
+    queries: Vec<Ray>,
+    hits: Vec<Option<SceneHit>>,
+    /// Whether each shadow ray is blocked.
+    blocked: Vec<bool>,
+    bounce: Bounce,
+    group: lanes::LaneGroup,
 }
 
 /// A path between two vertices: what [`PathIntegrator`] carries from one hit to the next.

@@ -3,7 +3,7 @@
 
 use super::accum::TileSums;
 use super::Tile;
-use crate::integrator::{Integrator, PathIntegrator, PathState, TraceContext};
+use crate::integrator::{BatchScratch, Integrator, PathIntegrator, PathState, TraceContext};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
 use crate::scene::Scene;
@@ -67,7 +67,33 @@ fn path_wavefronts(
     ctx: &mut TraceContext,
 ) -> Vec<[f64; 3]> {
     let mut sums = vec![[0.0f64; 3]; tile.pixels()];
-    let mut wave = Wavefront::default();
+    // One wavefront's buffers per thread, reused by every tile it renders: allocated anew,
+    // their fresh pages cost 5 % of the time of camera rays alone.
+    thread_local! {
+        static WAVE: std::cell::RefCell<Wavefront> = std::cell::RefCell::default();
+    }
+    WAVE.with_borrow_mut(|wave| {
+        wave.clear();
+        path_wavefront_samples(
+            scene, integrator, tile, samples, spp, seed, ctx, wave, &mut sums,
+        );
+    });
+    sums
+}
+
+/// [`path_wavefronts`] with the wavefront `wave` (empty) and the sums `sums`.
+#[allow(clippy::too_many_arguments)]
+fn path_wavefront_samples(
+    scene: &Scene,
+    integrator: &PathIntegrator,
+    tile: Tile,
+    samples: Range<u32>,
+    spp: u32,
+    seed: u64,
+    ctx: &mut TraceContext,
+    wave: &mut Wavefront,
+    sums: &mut [[f64; 3]],
+) {
     for_each_sample(
         scene,
         tile,
@@ -79,12 +105,11 @@ fn path_wavefronts(
             wave.samplers.push(sampler);
             wave.owners.push((weight, pixel));
             if wave.paths.len() == WAVEFRONT {
-                wave.trace(scene, integrator, ctx, &mut sums);
+                wave.trace(scene, integrator, ctx, sums);
             }
         },
     );
-    wave.trace(scene, integrator, ctx, &mut sums);
-    sums
+    wave.trace(scene, integrator, ctx, sums);
 }
 
 /// The paths of one wavefront, side by side.
@@ -94,6 +119,7 @@ struct Wavefront {
     samplers: Vec<Sampler>,
     /// Per path: its filter weight and the index of its pixel's sum.
     owners: Vec<(f32, usize)>,
+    scratch: BatchScratch,
 }
 
 impl Wavefront {
@@ -106,10 +132,21 @@ impl Wavefront {
         ctx: &mut TraceContext,
         sums: &mut [[f64; 3]],
     ) {
-        integrator.radiance_batch(scene, &mut self.paths, &mut self.samplers, &mut ctx.rays);
+        integrator.radiance_batch(
+            scene,
+            &mut self.paths,
+            &mut self.samplers,
+            &mut ctx.rays,
+            &mut self.scratch,
+        );
         for (path, &(weight, pixel)) in self.paths.iter().zip(&self.owners) {
             add(&mut sums[pixel], path.l * weight);
         }
+        self.clear();
+    }
+
+    /// Empties the wavefront (its buffers kept).
+    fn clear(&mut self) {
         self.paths.clear();
         self.samplers.clear();
         self.owners.clear();
