@@ -197,6 +197,9 @@ impl FilterSampler {
         (Vec2::new(x, y), wx * wy)
     }
 
+    /// One axis of [`FilterSampler::sample`]: inline for the box and the tent (one per
+    /// camera sample, in the tile loop), the tabulated filters out of line.
+    #[inline]
     fn sample_1d(&self, u: f32) -> (f32, f32) {
         match self.filter {
             PixelFilter::Box { radius } => ((2.0 * u - 1.0) * radius, 1.0),
@@ -208,22 +211,26 @@ impl FilterSampler {
                 };
                 (x * radius, 1.0)
             }
-            _ => {
-                let r = self.filter.radius();
-                let bin = self.cdf.partition_point(|&c| c <= u).min(BINS - 1);
-                let lo = if bin == 0 { 0.0 } else { self.cdf[bin - 1] };
-                let mass = self.cdf[bin] - lo;
-                let within = if mass > 0.0 { (u - lo) / mass } else { 0.5 };
-                let width = 2.0 * r / BINS as f32;
-                let x = -r + (bin as f32 + within.clamp(0.0, 1.0)) * width;
-                // Density of x: the bin's share of |f|, spread evenly over the bin.
-                let pdf = mass / width;
-                if pdf <= 0.0 {
-                    return (x, 0.0);
-                }
-                (x, self.filter.eval_1d(x) / (pdf * self.integral))
-            }
+            _ => self.sample_tabulated(u),
         }
+    }
+
+    /// [`FilterSampler::sample_1d`] of a tabulated filter (Gaussian, Mitchell).
+    #[inline(never)]
+    fn sample_tabulated(&self, u: f32) -> (f32, f32) {
+        let r = self.filter.radius();
+        let bin = self.cdf.partition_point(|&c| c <= u).min(BINS - 1);
+        let lo = if bin == 0 { 0.0 } else { self.cdf[bin - 1] };
+        let mass = self.cdf[bin] - lo;
+        let within = if mass > 0.0 { (u - lo) / mass } else { 0.5 };
+        let width = 2.0 * r / BINS as f32;
+        let x = -r + (bin as f32 + within.clamp(0.0, 1.0)) * width;
+        // Density of x: the bin's share of |f|, spread evenly over the bin.
+        let pdf = mass / width;
+        if pdf <= 0.0 {
+            return (x, 0.0);
+        }
+        (x, self.filter.eval_1d(x) / (pdf * self.integral))
     }
 }
 
