@@ -9,5 +9,5 @@ pub mod warp;
 
 pub use filter::{FilterSampler, PixelFilter};
 pub use pcg::Pcg32;
-pub use pixel::{hash, integrator_rng, pixel_sample, sample_rng};
+pub use pixel::{hash, integrator_rng, pixel_sample, pixel_sample_seeded, sample_rng};
 pub use sampler::{Sampler, SamplerKind, SamplerLanes};

@@ -31,10 +31,17 @@ pub fn integrator_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
 /// jitter for the samples left over.
 #[inline]
 pub fn pixel_sample(pixel: u64, sample: u32, spp: u32, seed: u64) -> Vec2 {
+    pixel_sample_seeded(hash(seed, pixel), sample, spp)
+}
+
+/// [`pixel_sample`] given `pixel_seed`, the hash `hash(seed, pixel)` (which a sampler keeps
+/// rather than hashing again for each sample).
+#[inline]
+pub fn pixel_sample_seeded(pixel_seed: u64, sample: u32, spp: u32) -> Vec2 {
     if spp <= 1 {
         return Vec2::splat(0.5);
     }
-    let mut rng = sample_rng(pixel, sample, seed);
+    let mut rng = Pcg32::new(pixel_seed, sample as u64);
     let (jx, jy) = (rng.next_f32(), rng.next_f32());
     let side = (spp as f64).sqrt() as u32;
     if sample < side * side {

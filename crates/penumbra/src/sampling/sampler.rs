@@ -6,7 +6,7 @@ mod lanes;
 pub use lanes::SamplerLanes;
 
 use super::sobol::SobolIndex;
-use super::{hash, integrator_rng, pixel_sample, Pcg32};
+use super::{hash, integrator_rng, pixel_sample_seeded, Pcg32};
 use crate::math::Vec2;
 
 /// The sample pattern (`sampler` command).
@@ -38,12 +38,11 @@ impl SamplerKind {
 pub struct Sampler {
     kind: SamplerKind,
     rng: Pcg32,
-    pixel: u64,
     index: u32,
     /// `index` prepared for Sobol points.
     sobol: SobolIndex,
-    seed: u64,
-    /// Hash of (seed, pixel): each Sobol dimension's seed is derived from it.
+    /// Hash of (seed, pixel): the pixel jitter's generator and each Sobol dimension's seed
+    /// derive from it.
     pixel_seed: u64,
     /// Next Sobol dimension (pair or single).
     dim: u64,
@@ -62,10 +61,8 @@ impl Sampler {
         Sampler {
             kind,
             rng: integrator_rng(pixel, index, seed),
-            pixel,
             index,
             sobol: SobolIndex::new(index),
-            seed,
             pixel_seed: hash(seed, pixel),
             dim: 0,
         }
@@ -76,7 +73,7 @@ impl Sampler {
     #[inline]
     pub fn pixel(&mut self, spp: u32) -> Vec2 {
         match self.kind {
-            SamplerKind::Stratified => pixel_sample(self.pixel, self.index, spp, self.seed),
+            SamplerKind::Stratified => pixel_sample_seeded(self.pixel_seed, self.index, spp),
             SamplerKind::Sobol if spp <= 1 => {
                 self.dim += 1;
                 Vec2::splat(0.5)
