@@ -3,7 +3,8 @@
 //! world space (a room, a Cornell box, a scanned model) takes the batch through the mesh's
 //! batch walk ([`crate::geometry::MeshAccel::intersect_batch`], in its exact mode); any other
 //! objects (lights, spheres, instances, moving things) are then tested ray by ray through the
-//! top level, up to the mesh's hit. Each ray gets the t that [`Scene::intersect`] gives it
+//! top level, up to the mesh's hit, or sixteen rays at a time where they are a few static
+//! spheres and quad lights (`batch_lanes.rs`). Each ray gets the t that [`Scene::intersect`] gives it
 //! alone, and the same answer from [`Scene::occluded`] (where two objects are hit at exactly
 //! the same t, either may be reported).
 
@@ -40,6 +41,9 @@ impl Scene {
                     .filter(|h| h.t < rays[i].t_max)
                     .map(|h| SceneHit::on(o, h));
             });
+        if let Some(others) = &self.batch_others {
+            return others.nearest(rays, hits);
+        }
         if self.objects.len() > 1 {
             for (hit, ray) in hits.iter_mut().zip(rays) {
                 let before = Ray {
@@ -67,6 +71,9 @@ impl Scene {
             .occluded_batch(&m.mesh, rays, BatchTraversal::Exact, &mut |i, b| {
                 blocked[i] = b
             });
+        if let Some(others) = &self.batch_others {
+            return others.blocking(rays, blocked);
+        }
         if self.objects.len() > 1 {
             for (b, ray) in blocked.iter_mut().zip(rays) {
                 *b = *b || self.occluder_skipping(ray, Some(o)).is_some();
@@ -166,33 +173,40 @@ mod tests {
         assert_eq!(scene.batch_object.is_some(), batched);
         for n in [1, 15, 16, 17, 100, 1000] {
             let rays = rays(n);
-            let mut hits = vec![None; n];
-            let mut blocked = vec![false; n];
-            scene.intersect_batch(&rays, &mut hits);
-            scene.occluded_batch(&rays, &mut blocked);
-            let mut hit_count = 0;
-            for ((ray, got), b) in rays.iter().zip(&hits).zip(&blocked) {
-                let want = scene.intersect(ray);
-                assert_eq!(got.map(|h| h.t), want.map(|h| h.t), "{ray:?}");
-                if let (Some(g), Some(w)) = (got, want) {
-                    hit_count += 1;
-                    let tie = scene.prim_occludes(
-                        &Ray {
-                            t_max: w.t * 1.000_001,
-                            ..*ray
-                        },
-                        g.object,
-                        g.prim,
-                    );
-                    assert!((g.object, g.prim) == (w.object, w.prim) || tie);
-                }
-                assert_eq!(*b, scene.occluded(ray), "{ray:?}");
-            }
+            let hit_count = assert_answers_match(&scene, &rays);
             assert!(
                 n < 100 || hit_count * 3 >= n,
                 "a third of the rays hit something"
             );
         }
+    }
+
+    /// [`assert_batches_match`] for `rays` in `scene`; returns how many rays hit something.
+    fn assert_answers_match(scene: &Scene, rays: &[Ray]) -> usize {
+        let n = rays.len();
+        let mut hits = vec![None; n];
+        let mut blocked = vec![false; n];
+        scene.intersect_batch(rays, &mut hits);
+        scene.occluded_batch(rays, &mut blocked);
+        let mut hit_count = 0;
+        for ((ray, got), b) in rays.iter().zip(&hits).zip(&blocked) {
+            let want = scene.intersect(ray);
+            assert_eq!(got.map(|h| h.t), want.map(|h| h.t), "{ray:?}");
+            if let (Some(g), Some(w)) = (got, want) {
+                hit_count += 1;
+                let tie = scene.prim_occludes(
+                    &Ray {
+                        t_max: w.t * 1.000_001,
+                        ..*ray
+                    },
+                    g.object,
+                    g.prim,
+                );
+                assert!((g.object, g.prim) == (w.object, w.prim) || tie);
+            }
+            assert_eq!(*b, scene.occluded(ray), "{ray:?}");
+        }
+        hit_count
     }
 
     /// The repository's car (232 triangles) placed inside the room, as an instance.
@@ -217,6 +231,58 @@ mod tests {
         );
         text.push_str(&car_instance());
         assert_batches_match(&text, true);
+    }
+
+    #[test]
+    fn batches_among_spheres_and_quad_lights_match_single_rays() {
+        // The other objects go through the lanes (`batch_lanes.rs`): quad lights facing
+        // several ways, spheres (one placed by a similarity transform).
+        let mut text = room("", 1);
+        text.push_str(
+            "quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\n\
+             quadLight 0.5 -0.2 0.3 0 0.3 0 0 0 0.3 1 1 1\n\
+             sphere 0.3 -0.6 0 0.3\nsphere -0.3 0.2 0.1 0.2\n\
+             pushTransform\ntranslate 0.1 0.1 -0.4\nrotate 0 1 0 30\nscale 0.5 0.5 0.5\n\
+             sphere 0 0 0 0.3\npopTransform\n",
+        );
+        assert_batches_match(&text, true);
+        // Rays parallel to a light's plane, along its edges, tangent to a sphere and from
+        // its centre, in a scene of three objects, whose top level tests each (a tree over
+        // more can pass over a ray grazing a box face; see `batch_lanes.rs`).
+        let mut text = room("", 1);
+        text.push_str("quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\nsphere 0.3 -0.6 0 0.3\n");
+        let scene = load_str("b.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        assert!(
+            scene.batch_others.is_some(),
+            "the lanes take the other objects"
+        );
+        let mut rays = Vec::new();
+        for o in [
+            Vec3::new(0.0, 0.9, 0.0),
+            Vec3::new(-0.2, 0.9, -0.2),
+            Vec3::new(0.2, 0.9, 0.2),
+            Vec3::new(0.2, 0.0, 0.2),
+            Vec3::new(-0.2, 0.0, 0.0),
+            Vec3::new(0.3, -0.6, 0.0),
+            Vec3::new(0.3, -0.3, 0.0),
+            Vec3::new(0.0, 0.0, 0.0),
+        ] {
+            for d in [
+                Vec3::X,
+                Vec3::Y,
+                Vec3::Z,
+                -Vec3::X,
+                -Vec3::Y,
+                -Vec3::Z,
+                Vec3::ONE,
+            ] {
+                rays.push(Ray::new(o, d));
+                rays.push(Ray::segment(o, d, 0.25));
+            }
+        }
+        assert!(assert_answers_match(&scene, &rays) > rays.len() / 2);
     }
 
     #[test]

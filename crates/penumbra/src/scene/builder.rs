@@ -479,6 +479,9 @@ impl SceneBuilder {
         };
         let top = Accelerator::build(top_kind, &bounds);
         let batch_object = super::batch::batch_object(&objects, &meshes);
+        let batch_others = batch_object
+            .filter(|_| objects.len() > 1)
+            .and_then(|o| super::batch_lanes::LaneObjects::new(&objects, &emitters, o));
         let lambertian = self.materials.iter().map(Material::is_lambertian).collect();
         let planar_emitters = PlanarEmitters::new(&emitters, &emitter_cdf, |i| {
             super::emitters::choice_probability(&emitter_cdf, i)
@@ -494,6 +497,7 @@ impl SceneBuilder {
             emitters,
             object_emitters,
             batch_object,
+            batch_others,
             emitter_cdf,
             emitters_planar,
             planar_emitters,

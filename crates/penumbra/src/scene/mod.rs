@@ -4,6 +4,7 @@
 //! structure, and each shared mesh under its own, built on first use.
 
 mod batch;
+mod batch_lanes;
 mod builder;
 mod emitters;
 mod object;
@@ -91,6 +92,9 @@ pub struct Scene {
     /// The static world-space mesh with the most triangles (4 or more), whose share of a
     /// batch query is walked as a batch ([`Scene::intersect_batch`]).
     batch_object: Option<u32>,
+    /// With a batch object, the other objects where the lanes can test them (a few static
+    /// spheres and quad lights).
+    batch_others: Option<batch_lanes::LaneObjects>,
     /// Per object, the index in `emitters` of each primitive (`u32::MAX`: not an emitter);
     /// empty for objects without emissive primitives.
     object_emitters: Vec<Vec<u32>>,
