@@ -105,7 +105,7 @@ impl PathIntegrator {
     /// bit for bit what [`PathIntegrator::radiance`] returns for it: every vertex does the
     /// same arithmetic in the same order, only the order of paths changes. Rays traced are
     /// added to `rays`. `scratch` holds the buffers between calls (allocated once, not per
-    /// wavefront: fresh pages cost 5 % of the time of camera rays alone).
+    /// wavefront: their fresh pages cost a tenth of the Mitsuba box's time).
     pub fn radiance_batch(
         &self,
         scene: &Scene,

@@ -67,8 +67,8 @@ fn path_wavefronts(
     ctx: &mut TraceContext,
 ) -> Vec<[f64; 3]> {
     let mut sums = vec![[0.0f64; 3]; tile.pixels()];
-    // One wavefront's buffers per thread, reused by every tile it renders: allocated anew,
-    // their fresh pages cost 5 % of the time of camera rays alone.
+    // One wavefront and its buffers per thread, reused by every tile it renders: allocated
+    // per wavefront, their fresh pages (page faults) cost a tenth of the Mitsuba box's time.
     thread_local! {
         static WAVE: std::cell::RefCell<Wavefront> = std::cell::RefCell::default();
     }
@@ -81,7 +81,8 @@ fn path_wavefronts(
     sums
 }
 
-/// [`path_wavefronts`] with the wavefront `wave` (empty) and the sums `sums`.
+/// [`path_wavefronts`] with the wavefront `wave` (empty) and the sums `sums`. Its own
+/// function: written inside the borrow's closure, the tile loop measured 1.7 % slower.
 #[allow(clippy::too_many_arguments)]
 fn path_wavefront_samples(
     scene: &Scene,
