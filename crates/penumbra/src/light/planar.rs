@@ -4,7 +4,7 @@
 //! each following its emitter's record and matching on its shape.
 
 use super::{Emitter, EmitterShape};
-use crate::math::lanes::{F32s, Vec3s, LANES};
+use crate::math::lanes::{F32s, LANES};
 use crate::math::Vec3;
 
 /// Up to this many emitters, a choice is counted in the lanes (see
@@ -117,28 +117,6 @@ impl PlanarEmitters {
     }
 }
 
-/// `values[index[k]]` in lane `k`; every index must be below `values.len()`.
-#[inline(always)]
-pub fn gather(values: &[f32], index: &[u32; LANES]) -> F32s {
-    assert!(index.iter().all(|&i| (i as usize) < values.len()));
-    let mut out = F32s::splat(0.0);
-    for (o, &i) in out.0.iter_mut().zip(index) {
-        // SAFETY: every index was checked just above.
-        *o = unsafe { *values.get_unchecked(i as usize) };
-    }
-    out
-}
-
-/// [`gather`] of each axis.
-#[inline(always)]
-pub fn gather3(values: &[Vec<f32>; 3], index: &[u32; LANES]) -> Vec3s {
-    Vec3s {
-        x: gather(&values[0], index),
-        y: gather(&values[1], index),
-        z: gather(&values[2], index),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,16 +158,6 @@ mod tests {
                     assert_eq!(table.area[i], e.area);
                 }
             }
-        }
-    }
-
-    #[test]
-    fn gathers_read_each_lanes_entry() {
-        let values: Vec<f32> = (0..40).map(|i| i as f32 * 1.5).collect();
-        let index: [u32; LANES] = std::array::from_fn(|k| (k * 7 % 40) as u32);
-        let g = gather(&values, &index);
-        for k in 0..LANES {
-            assert_eq!(g.0[k], values[index[k] as usize]);
         }
     }
 }

@@ -58,6 +58,19 @@ impl F32s {
         F32s(lanes(f))
     }
 
+    /// Lane `k` is `values[index[k]]`; every index must be below `values.len()` (checked
+    /// once for all lanes, so that the loads can be one gather).
+    #[inline(always)]
+    pub fn gather(values: &[f32], index: &[u32; LANES]) -> Self {
+        assert!(index.iter().all(|&i| (i as usize) < values.len()));
+        let mut out = F32s::splat(0.0);
+        for (o, &i) in out.0.iter_mut().zip(index) {
+            // SAFETY: every index was checked just above.
+            *o = unsafe { *values.get_unchecked(i as usize) };
+        }
+        out
+    }
+
     /// `f` of each lane.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f32) -> f32) -> Self {
@@ -280,6 +293,16 @@ impl Vec3s {
         v
     }
 
+    /// [`F32s::gather`] of each axis's values.
+    #[inline(always)]
+    pub fn gather(values: &[Vec<f32>; 3], index: &[u32; LANES]) -> Self {
+        Vec3s {
+            x: F32s::gather(&values[0], index),
+            y: F32s::gather(&values[1], index),
+            z: F32s::gather(&values[2], index),
+        }
+    }
+
     /// Sets lane `i` to `v`.
     #[inline(always)]
     pub fn set(&mut self, i: usize, v: Vec3) {
@@ -350,6 +373,23 @@ impl Vec3s {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gathers_read_each_lanes_entry() {
+        let values: Vec<f32> = (0..40).map(|i| i as f32 * 1.5).collect();
+        let index: [u32; LANES] = std::array::from_fn(|k| (k * 7 % 40) as u32);
+        let g = F32s::gather(&values, &index);
+        let axes = [
+            values.clone(),
+            values.iter().map(|v| -v).collect(),
+            values.clone(),
+        ];
+        let g3 = Vec3s::gather(&axes, &index);
+        for k in 0..LANES {
+            assert_eq!(g.0[k], values[index[k] as usize]);
+            assert_eq!(g3.y.0[k], -values[index[k] as usize]);
+        }
+    }
 
     fn vectors() -> Vec3s {
         Vec3s::from_fn(|i| {

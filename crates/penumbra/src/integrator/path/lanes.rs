@@ -16,7 +16,6 @@
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
-use crate::light::planar::{gather, gather3};
 use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
 use crate::math::Ray;
 use crate::sampling::{Sampler, SamplerLanes};
@@ -134,13 +133,13 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
     }
     let index = table.pick(x.u_pick);
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
-    x.light_a = gather3(&table.a, &index);
-    x.light_b = gather3(&table.b, &index);
-    x.light_c = gather3(&table.c, &index);
-    x.light_normal = gather3(&table.normal, &index);
-    x.light_area = gather(&table.area, &index);
-    x.light_radiance = gather3(&table.radiance, &index);
-    x.light_choice = gather(&table.choice, &index);
+    x.light_a = Vec3s::gather(&table.a, &index);
+    x.light_b = Vec3s::gather(&table.b, &index);
+    x.light_c = Vec3s::gather(&table.c, &index);
+    x.light_normal = Vec3s::gather(&table.normal, &index);
+    x.light_area = F32s::gather(&table.area, &index);
+    x.light_radiance = Vec3s::gather(&table.radiance, &index);
+    x.light_choice = F32s::gather(&table.choice, &index);
 }
 
 impl PathIntegrator {
