@@ -9,7 +9,7 @@
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BatchTraversal {
     /// Small meshes streamed through their groups of triangles in packets of sixteen rays
-    /// (AVX-512, `ray_stream16`); else coherent rays in
+    /// (AVX-512) or eight (AVX2; `ray_stream`); else coherent rays in
     /// packets, incoherent ones interleaved where the tree is larger than the caches, one by
     /// one otherwise (see [`super::MeshBvh::coherent`]).
     #[default]

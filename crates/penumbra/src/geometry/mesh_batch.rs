@@ -1,9 +1,9 @@
 //! Batch queries of a [`MeshBvh`]: many rays at once, walked as suits them (see
 //! [`BatchTraversal`]). A mesh of at most 48 triangles is streamed through its groups of
-//! triangles in packets of sixteen rays (AVX-512, rays sorted by shear axes,
-//! [`super::ray_stream16`]); in larger
-//! meshes coherent rays go in packets of eight (AVX2), incoherent rays through a tree larger
-//! than the caches are interleaved to hide memory latency, the rest one by one. Every ray gets
+//! triangles in packets of sixteen rays with AVX-512, eight with AVX2 (rays sorted by shear
+//! axes, [`super::ray_stream`]); in larger meshes coherent rays go in packets of eight
+//! (AVX2), incoherent rays through a tree larger than the caches are interleaved to hide
+//! memory latency, the rest one by one. Every ray gets
 //! the answer it would get alone: interleaving bit for bit; packets visit the triangles in
 //! the packet's order, not the ray's, so where two triangles lie within a few ulps of each
 //! other along a ray (a shared edge, touching surfaces) either may be reported.
@@ -16,7 +16,7 @@ use crate::math::Ray;
 #[cfg(target_arch = "x86_64")]
 use {
     super::ray_packet::{load, TrianglePacket},
-    super::ray_stream16::{RayStreams, RAYS16},
+    super::ray_stream::RayStreams,
     super::triangle4::{Triangle4, LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
@@ -50,8 +50,7 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Streams {
-            // SAFETY: `walk` chooses this only where AVX-512F and POPCNT are present.
-            let left = unsafe { self.trace_streams(rays, false, &mut |i, h| out(i, h)) };
+            let left = self.trace_streams(rays, false, &mut |i, h| out(i, h));
             for i in left {
                 out(i, self.intersect(&rays[i]));
             }
@@ -100,8 +99,7 @@ impl MeshBvh {
         let walk = self.walk(rays, mode);
         #[cfg(target_arch = "x86_64")]
         if walk == Walk::Streams {
-            // SAFETY: `walk` chooses this only where AVX-512F and POPCNT are present.
-            let left = unsafe { self.trace_streams(rays, true, &mut |i, h| out(i, h.is_some())) };
+            let left = self.trace_streams(rays, true, &mut |i, h| out(i, h.is_some()));
             for i in left {
                 out(i, self.occluded(&rays[i]));
             }
@@ -125,17 +123,17 @@ impl MeshBvh {
 
     /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
     /// small meshes of more than one group are streamed in `Packets`, `Auto` and `Exact`
-    /// where AVX-512 is present and the batch fills a packet (a mesh of one group, a floor
-    /// of four triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
+    /// where AVX2 is present and the batch fills a packet (a mesh of one group, a floor of
+    /// four triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
     /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
         let packets = crate::accel::wide::avx2_enabled();
         #[cfg(not(target_arch = "x86_64"))]
         let packets = false;
-        let streams = crate::accel::wide::avx512_enabled()
+        let streams = packets
             && self.small.as_ref().is_some_and(|m| m.groups.len() > 1)
-            && rays.len() >= RAYS16_MIN;
+            && rays.len() >= stream_packet();
         match mode {
             BatchTraversal::Single => Walk::Single,
             BatchTraversal::Interleaved => Walk::Interleaved,
@@ -200,11 +198,9 @@ impl MeshBvh {
     /// classes too small to pay), traced apart so that the answer callback stays small
     /// enough to inline per ray (+7 % on the Mitsuba box).
     ///
-    /// # Safety
-    /// The CPU must support AVX-512F and POPCNT (as `walk` checks).
+    /// AVX2 at least must be present (as `walk` checks).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn trace_streams(
+    fn trace_streams(
         &self,
         rays: &[Ray],
         any: bool,
@@ -219,7 +215,16 @@ impl MeshBvh {
             static STREAMS: std::cell::RefCell<RayStreams> =
                 std::cell::RefCell::new(RayStreams::new());
         }
-        STREAMS.with_borrow_mut(|streams| streams.trace(rays, mesh, any, out, &mut left));
+        STREAMS.with_borrow_mut(|streams| {
+            if crate::accel::wide::avx512_enabled() {
+                // SAFETY: the CPU has AVX-512F and POPCNT (checked at run time).
+                unsafe { streams.trace_avx512(rays, mesh, any, out, &mut left) }
+            } else {
+                assert!(crate::accel::wide::avx2_enabled(), "streams need AVX2");
+                // SAFETY: the CPU has AVX2 (checked at run time).
+                unsafe { streams.trace_avx2(rays, mesh, any, out, &mut left) }
+            }
+        });
         left
     }
 
@@ -286,11 +291,15 @@ fn packet_runs(rays: &[Ray], mut run: impl FnMut(usize, &[Ray])) {
     }
 }
 
-/// Batches shorter than this go the other ways (their packets would be mostly empty).
-#[cfg(target_arch = "x86_64")]
-const RAYS16_MIN: usize = RAYS16;
-#[cfg(not(target_arch = "x86_64"))]
-const RAYS16_MIN: usize = usize::MAX;
+/// The rays of one stream packet (sixteen with AVX-512, eight with AVX2): shorter batches go
+/// the other ways (their packets would be mostly empty).
+fn stream_packet() -> usize {
+    if crate::accel::wide::avx512_enabled() {
+        16
+    } else {
+        8
+    }
+}
 
 /// The leaf test of packet traversal: each triangle of a leaf against the packet's rays.
 #[cfg(target_arch = "x86_64")]
@@ -463,12 +472,12 @@ mod tests {
             // Random rays (all six shear classes, mixed in the batch), limited ranges and late
             // starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
-            if crate::accel::wide::avx512_enabled() {
+            if crate::accel::wide::avx2_enabled() {
                 // A mesh of one group (up to four triangles) goes one ray at a time.
                 let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::Streams;
                 assert_eq!(streamed, n > 4, "n={n}");
             } else {
-                eprintln!("no AVX-512 here: the batch goes another way (checked all the same)");
+                eprintln!("no AVX2 here: the batch goes another way (checked all the same)");
             }
             let mut got = vec![None; rays.len()];
             let mut seen = vec![0u32; rays.len()];

@@ -12,7 +12,7 @@ pub mod procedural;
 #[cfg(target_arch = "x86_64")]
 mod ray_packet;
 #[cfg(target_arch = "x86_64")]
-mod ray_stream16;
+mod ray_stream;
 mod small_mesh;
 mod sphere;
 mod triangle;

@@ -1,5 +1,5 @@
 //! A mesh small enough to be tested whole against streams of rays
-//! ([`super::ray_stream16`]): its triangles in a few groups of up to four, chosen by the
+//! ([`super::ray_stream`]): its triangles in a few groups of up to four, chosen by the
 //! surface area heuristic, each with its box, its distinct vertices (each transformed into
 //! a packet's ray space once for all the group's triangles around it) and its triangles as
 //! indices into them.

@@ -66,8 +66,9 @@ pub fn avx2_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx2
 }
 
-/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries; AVX-512F
-/// and POPCNT); only with the AVX2 ones, and `PENUMBRA_SIMD=avx2` turns them off.
+/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries and
+/// the path tracer's lanes; AVX-512F and POPCNT); only with the AVX2 ones, and
+/// `PENUMBRA_SIMD=avx2` turns them off.
 #[inline]
 pub fn avx512_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx512

@@ -3,21 +3,74 @@ use crate::geometry::triangle4::{Triangle4, LANES};
 use crate::geometry::Triangle;
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
+use std::arch::x86_64::*;
 
 /// The streams' answers against the single-ray test over the same triangles in the mesh's
 /// order: the first nearest hit, bit for bit, for every ray of a class large enough to
 /// stream (the others are left to the caller, and counted).
 fn check(tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
+    let mut left = None;
+    for isa in isas() {
+        let l = check_at(isa, tris, rays, any);
+        assert!(left.is_none_or(|k| k == l), "{isa:?} leaves other rays");
+        left = Some(l);
+    }
+    left.unwrap_or(0)
+}
+
+/// The instruction sets of the streams.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Isa {
+    Avx512,
+    Avx2,
+}
+
+/// Those this CPU has (each test covers each; skipped with a message where absent).
+fn isas() -> Vec<Isa> {
+    let mut isas = Vec::new();
+    if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("popcnt") {
+        isas.push(Isa::Avx512);
+    } else {
+        eprintln!("skipped at AVX-512: no AVX-512F and POPCNT on this CPU");
+    }
+    if std::is_x86_feature_detected!("avx2") {
+        isas.push(Isa::Avx2);
+    } else {
+        eprintln!("skipped at AVX2: no AVX2 on this CPU");
+    }
+    isas
+}
+
+/// [`RayStreams`] at `isa`'s width.
+fn trace(
+    isa: Isa,
+    rays: &[Ray],
+    mesh: &SmallMesh,
+    any: bool,
+    out: &mut impl FnMut(usize, Option<Hit>),
+    left: &mut Vec<usize>,
+) {
+    let mut streams = RayStreams::new();
+    // SAFETY: `isas` lists only what the CPU has.
+    unsafe {
+        match isa {
+            Isa::Avx512 => streams.trace_avx512(rays, mesh, any, out, left),
+            Isa::Avx2 => streams.trace_avx2(rays, mesh, any, out, left),
+        }
+    }
+}
+
+/// [`check`] at one width; the number of rays left to the caller.
+fn check_at(isa: Isa, tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
     let tagged: Vec<([Vec3; 3], u32)> = tris.iter().zip(0..).map(|(t, i)| (*t, i)).collect();
     let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
     let mesh = SmallMesh::new(&packets).unwrap();
     let order: Vec<u32> = mesh.tris.iter().map(|&(_, id)| id).collect();
     let mut got = vec![None; rays.len()];
-    // SAFETY: the tests below are skipped without AVX-512F.
     // Per ray: answered (outer), streamed rather than left over (middle), its hit.
     let mut left_over = Vec::new();
     let mut answer = |i: usize, h| assert!(got[i].replace(Some(h)).is_none(), "ray {i} twice");
-    unsafe { RayStreams::new().trace(rays, &mesh, any, &mut answer, &mut left_over) };
+    trace(isa, rays, &mesh, any, &mut answer, &mut left_over);
     for &i in &left_over {
         assert!(
             got[i].replace(None).is_none(),
@@ -43,27 +96,16 @@ fn check(tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
             }
         }
         if any {
-            assert_eq!(got.is_some(), want.is_some(), "ray {r}");
+            assert_eq!(got.is_some(), want.is_some(), "{isa:?} ray {r}");
         } else {
-            assert_eq!(got, want, "ray {r}");
+            assert_eq!(got, want, "{isa:?} ray {r}");
         }
     }
     left
 }
 
-fn avx512() -> bool {
-    let has = std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("popcnt");
-    if !has {
-        eprintln!("skipped: no AVX-512F and POPCNT on this CPU");
-    }
-    has
-}
-
 #[test]
 fn each_lane_is_the_single_ray_test_bit_for_bit() {
-    if !avx512() {
-        return;
-    }
     let mut rng = Pcg32::new(7, 11);
     let mut p3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
     let tris: Vec<[Vec3; 3]> = (0..38).map(|_| [p3(), p3(), p3()]).collect();
@@ -72,7 +114,7 @@ fn each_lane_is_the_single_ray_test_bit_for_bit() {
     let mut rays = Vec::new();
     for b in 0..300 {
         let (o, d) = (p3() * 3.0, p3());
-        for k in 0..RAYS16 {
+        for k in 0..16 {
             let mut r = Ray::new(o, d + Vec3::splat(k as f32 * 1e-3));
             if b % 3 == 1 {
                 r.t_max = 2.0;
@@ -90,16 +132,18 @@ fn each_lane_is_the_single_ray_test_bit_for_bit() {
     }
     assert_eq!(check(&tris, &rays, false), 0);
     assert_eq!(check(&tris, &rays, true), 0);
-    // Partial packets, and a class too small to stream (one bundle is one class).
-    assert_eq!(check(&tris, &rays[..5], false), 0);
-    assert_eq!(check(&tris, &rays[..3], false), 3);
+    // Partial packets, and a class too small to stream (one bundle is one class): under a
+    // quarter of a packet, 4 of 16 or 2 of 8 rays.
+    for isa in isas() {
+        let (streamed, left) = if isa == Isa::Avx512 { (4, 3) } else { (2, 1) };
+        assert_eq!(check_at(isa, &tris, &rays[..streamed], false), 0);
+        assert_eq!(check_at(isa, &tris, &rays[..5], false), 0);
+        assert_eq!(check_at(isa, &tris, &rays[..left], false), left);
+    }
 }
 
 #[test]
 fn triangles_sharing_vertices_get_the_single_ray_answers() {
-    if !avx512() {
-        return;
-    }
     // A closed cube (twelve triangles over eight corners) seen from inside, some rays
     // aimed exactly at its corners and edges, where triangles meet.
     let c = |i: u32| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32);
@@ -132,29 +176,25 @@ fn triangles_sharing_vertices_get_the_single_ray_answers() {
     // No triangles: no hits.
     let mesh = SmallMesh::new(&[Triangle4::pack(&[])]).unwrap();
     assert_eq!(mesh.vertex_count(), 0);
-    let (mut hits, mut left) = (0, Vec::new());
-    let mut count = |_, h: Option<Hit>| hits += h.is_some() as usize;
-    unsafe { RayStreams::new().trace(&rays, &mesh, false, &mut count, &mut left) };
-    assert_eq!(hits, 0);
+    for isa in isas() {
+        let (mut hits, mut left) = (0, Vec::new());
+        let mut count = |_, h: Option<Hit>| hits += h.is_some() as usize;
+        trace(isa, &rays, &mesh, false, &mut count, &mut left);
+        assert_eq!(hits, 0);
+    }
 }
 
 #[test]
 fn zero_edges_are_redone_exactly() {
-    if !avx512() {
-        return;
-    }
     // Edge functions that round to zero: only the exact f64 redo tells which of the two
     // triangles the rays along -z hit.
     let pair = super::super::triangle4::zero_edge_pair();
-    let down = super::super::triangle4::zero_edge_rays(RAYS16);
+    let down = super::super::triangle4::zero_edge_rays(16);
     assert_eq!(check(&pair, &down, false), 0);
 }
 
 #[test]
-fn sixteen_classes_at_once_are_the_scalar_classes() {
-    if !avx512() {
-        return;
-    }
+fn classes_of_a_register_at_once_are_the_scalar_classes() {
     let mut rng = Pcg32::new(9, 1);
     let mut dirs: Vec<Vec3> = (0..4000)
         .map(|_| Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0)
@@ -174,31 +214,58 @@ fn sixteen_classes_at_once_are_the_scalar_classes() {
         ]);
         dirs.extend([Vec3::new(a, b, b), Vec3::new(a, a, b), Vec3::new(a, a, a)]);
     }
-    for chunk in dirs.chunks(RAYS16) {
-        let lane = |f: fn(&Vec3) -> f32| {
-            let mut a = [0.0f32; RAYS16];
-            for (x, d) in a.iter_mut().zip(chunk) {
-                *x = f(d);
+    for isa in isas() {
+        for chunk in dirs.chunks(16) {
+            let mut d = [[0.0f32; 16]; 3];
+            for (k, v) in chunk.iter().enumerate() {
+                (d[0][k], d[1][k], d[2][k]) = (v.x, v.y, v.z);
             }
-            unsafe { _mm512_loadu_ps(a.as_ptr()) }
-        };
-        let mut got = [0i32; RAYS16];
-        unsafe {
-            let c = classes16(lane(|d| d.x), lane(|d| d.y), lane(|d| d.z));
-            _mm512_storeu_si512(got.as_mut_ptr() as *mut _, c);
+            let mut got = [0i32; 16];
+            // SAFETY: `isas` lists only what the CPU has.
+            unsafe {
+                match isa {
+                    Isa::Avx512 => classes_avx512(&d, &mut got),
+                    Isa::Avx2 => classes_avx2(&d, &mut got),
+                }
+            }
+            for (d, &g) in chunk.iter().zip(&got) {
+                assert_eq!(
+                    g,
+                    shear_class(&Ray::new(Vec3::ZERO, *d)) as i32,
+                    "{isa:?} {d}"
+                );
+            }
         }
-        for (d, &g) in chunk.iter().zip(&got) {
-            assert_eq!(g, shear_class(&Ray::new(Vec3::ZERO, *d)) as i32, "{d}");
-        }
+    }
+}
+
+/// [`classes`] of sixteen directions (by component) at AVX-512's width.
+#[target_feature(enable = "avx512f")]
+unsafe fn classes_avx512(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
+    let c = classes::<Avx512>(
+        _mm512_loadu_ps(d[0].as_ptr()),
+        _mm512_loadu_ps(d[1].as_ptr()),
+        _mm512_loadu_ps(d[2].as_ptr()),
+    );
+    _mm512_storeu_si512(out.as_mut_ptr() as *mut _, c);
+}
+
+/// [`classes`] of sixteen directions at AVX2's width, eight at a time.
+#[target_feature(enable = "avx2")]
+unsafe fn classes_avx2(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
+    for half in [0, 8] {
+        let c = classes::<Avx2>(
+            _mm256_loadu_ps(d[0].as_ptr().add(half)),
+            _mm256_loadu_ps(d[1].as_ptr().add(half)),
+            _mm256_loadu_ps(d[2].as_ptr().add(half)),
+        );
+        _mm256_storeu_si256(out.as_mut_ptr().add(half) as *mut _, c);
     }
 }
 
 #[test]
 fn batches_of_mixed_classes_answer_each_ray_once() {
-    if !avx512() {
-        return;
-    }
-    // Four classes with many rays and two with two: those two are left to the caller.
+    // Four classes with many rays and two with one: those two are left to the caller.
     let tris = [[
         Vec3::new(-5.0, -5.0, 3.0),
         Vec3::new(5.0, -5.0, 3.0),
@@ -208,20 +275,22 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
     let mut rays: Vec<Ray> = (0..400)
         .map(|k| Ray::new(Vec3::ZERO, dirs[k % 4]))
         .collect();
-    rays.extend([Vec3::Y, -Vec3::Y, Vec3::Y, -Vec3::Y].map(|d| Ray::new(Vec3::ZERO, d)));
+    rays.extend([Vec3::Y, -Vec3::Y].map(|d| Ray::new(Vec3::ZERO, d)));
     let packets = [Triangle4::pack(&[(tris[0], 0)])];
     let mesh = SmallMesh::new(&packets).unwrap();
-    let mut answers = vec![0; rays.len()];
-    let (mut hits, mut left) = (0, Vec::new());
-    let mut count = |i: usize, h: Option<Hit>| {
-        answers[i] += 1;
-        hits += h.is_some() as usize;
-    };
-    unsafe { RayStreams::new().trace(&rays, &mesh, false, &mut count, &mut left) };
-    for &i in &left {
-        answers[i] += 1;
+    for isa in isas() {
+        let mut answers = vec![0; rays.len()];
+        let (mut hits, mut left) = (0, Vec::new());
+        let mut count = |i: usize, h: Option<Hit>| {
+            answers[i] += 1;
+            hits += h.is_some() as usize;
+        };
+        trace(isa, &rays, &mesh, false, &mut count, &mut left);
+        for &i in &left {
+            answers[i] += 1;
+        }
+        assert!(answers.iter().all(|&a| a == 1));
+        assert_eq!((hits, left.len()), (100, 2));
     }
-    assert!(answers.iter().all(|&a| a == 1));
-    assert_eq!((hits, left.len()), (100, 4));
-    assert_eq!(check(&tris, &rays, false), 4);
+    assert_eq!(check(&tris, &rays, false), 2);
 }

@@ -1,0 +1,590 @@
+//! A batch of rays streamed through a small mesh, a packet of rays to a SIMD register
+//! (sixteen with AVX-512, eight with AVX2; [`isa`]): the watertight test of
+//! [`super::Triangle4`] (and of [`super::ray_packet`]), one ray per lane. Every lane does the
+//! same operations in the same order on the same values as the single-ray test, so each
+//! ray's t, u and v are bit for bit those it would get alone, at either width; of several
+//! triangles at exactly the same t, the first in the mesh's order is kept.
+//!
+//! The rays are sorted by shear class (the rays of a packet must share their shear axes),
+//! and each class is streamed through the mesh's groups of triangles ([`SmallMesh`]): for
+//! each group in turn, every ray of the stream is slab-tested against the group's box (a
+//! register of rays at a time, against its best hit so far), the rays that enter it are
+//! compacted into packets, and only those packets test the group's triangles. Rays inside a
+//! room cross one or two of its walls and miss most of its furniture, and a shadow ray
+//! reaches none of the walls, so a ray tests a few of a mesh's triangles rather than all of
+//! them, while each packet still fills its lanes (a packet of incoherent rays tested in place
+//! would enter nearly every box).
+
+mod isa;
+
+use isa::StreamIsa;
+use isa::{Avx2, Avx512};
+
+use super::small_mesh::{MeshGroup, SmallMesh, GROUP_MAX};
+use super::triangle::Axis;
+use super::{Hit, TriangleRay};
+use crate::accel::wide::ROBUST_FAR;
+use crate::math::Ray;
+use std::mem::{offset_of, size_of, MaybeUninit};
+
+/// The stream's arrays are padded to a multiple of this (the widest register's lanes).
+const PAD: usize = 16;
+
+/// Classes with fewer rays than a quarter of a packet are left to the caller (their
+/// packets would be nearly empty).
+const MIN_STREAM_QUARTERS: usize = 4;
+
+/// Rays sorted at a time: bounds the scratch arrays and keeps byte offsets in an `i32`.
+const BLOCK: usize = 4096;
+
+/// Most vertices in one group of a [`SmallMesh`].
+const MAX_GROUP_VERTICES: usize = 3 * GROUP_MAX;
+
+/// The shear axes of `ray`'s watertight test as one of six classes (dominant axis and the
+/// sign of that component): rays of a class share a packet. [`classes`] computes it for a
+/// register of rays at once; this is the reference it is tested against.
+#[cfg(test)]
+fn shear_class(ray: &Ray) -> u8 {
+    let d = ray.dir.to_array();
+    let k = super::triangle::dominant_axis(d);
+    (2 * k + (d[k] < 0.0) as usize) as u8
+}
+
+/// Per-thread scratch for streaming batches of rays: the ray indices of each shear class
+/// (each list's count in its last slot) and the stream of one class. Its arrays grow to the
+/// largest batch and are reused.
+pub struct RayStreams {
+    lists: [Vec<i32>; 6],
+    stream: RayStream,
+}
+
+/// The rays of one shear class and their best hits so far, structure of arrays, each array
+/// padded to a multiple of [`PAD`].
+struct RayStream {
+    kx: Axis,
+    ky: Axis,
+    kz: Axis,
+    len: usize,
+    /// Origins in shear order.
+    o: [Vec<f32>; 3],
+    /// The single-ray test's constants: d[kx] / d[kz], d[ky] / d[kz] and 1 / d[kz].
+    s: [Vec<f32>; 3],
+    /// Inverse direction components along kx and ky for the slab tests, zeros made tiny
+    /// as the tree's are (`BoxRay`); along kz it is `s[2]`.
+    inv_xy: [Vec<f32>; 2],
+    t_min: Vec<f32>,
+    /// The best hit so far: t (the ray's `t_max` until it has one), the unscaled
+    /// barycentrics of vertices 1 and 2 (divided by `det` at the end), their scale and
+    /// the triangle id (-1 for none).
+    t: Vec<f32>,
+    v: Vec<f32>,
+    w: Vec<f32>,
+    det: Vec<f32>,
+    id: Vec<i32>,
+    /// The stream indices of the rays entering a group.
+    entering: Vec<i32>,
+}
+
+/// A register of rays of a stream: a packet.
+struct RayPacket<I: StreamIsa> {
+    o: [I::F; 3],
+    s: [I::F; 3],
+    t_min: I::F,
+}
+
+/// The best hits of a packet's lanes.
+struct Best<I: StreamIsa> {
+    t: I::F,
+    v: I::F,
+    w: I::F,
+    det: I::F,
+    id: I::I,
+}
+
+impl Default for RayStreams {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl RayStreams {
+    /// Empty scratch.
+    pub fn new() -> RayStreams {
+        RayStreams {
+            lists: Default::default(),
+            stream: RayStream::new(),
+        }
+    }
+
+    /// Traces `rays` against every triangle of `mesh`: `out(i, hit)` with each ray's nearest
+    /// hit in its `(t_min, t_max)` (or with `any` some hit), except for the rays left to the
+    /// caller (those of shear classes too small to pay), whose indices go to `left`. Sixteen
+    /// rays to a packet.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
+    #[target_feature(enable = "avx512f,popcnt")]
+    pub unsafe fn trace_avx512(
+        &mut self,
+        rays: &[Ray],
+        mesh: &SmallMesh,
+        any: bool,
+        out: &mut impl FnMut(usize, Option<Hit>),
+        left: &mut Vec<usize>,
+    ) {
+        self.trace::<Avx512>(rays, mesh, any, out, left)
+    }
+
+    /// [`RayStreams::trace_avx512`] with eight rays to a packet.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 ([`crate::accel::wide::avx2_enabled`]).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn trace_avx2(
+        &mut self,
+        rays: &[Ray],
+        mesh: &SmallMesh,
+        any: bool,
+        out: &mut impl FnMut(usize, Option<Hit>),
+        left: &mut Vec<usize>,
+    ) {
+        self.trace::<Avx2>(rays, mesh, any, out, left)
+    }
+
+    /// The streams at `I`'s width.
+    #[inline(always)]
+    unsafe fn trace<I: StreamIsa>(
+        &mut self,
+        rays: &[Ray],
+        mesh: &SmallMesh,
+        any: bool,
+        out: &mut impl FnMut(usize, Option<Hit>),
+        left: &mut Vec<usize>,
+    ) {
+        for (b, block) in rays.chunks(BLOCK).enumerate() {
+            self.sort::<I>(block);
+            for c in 0..6 {
+                let count = self.counts(c);
+                let list = &self.lists[c][..count];
+                let first = b * BLOCK;
+                if list.len() * MIN_STREAM_QUARTERS < I::LANES {
+                    left.extend(list.iter().map(|&i| first + i as usize));
+                    continue;
+                }
+                self.stream.fill::<I>(block, list);
+                self.stream.trace::<I>(mesh, any);
+                for (j, &i) in list.iter().enumerate() {
+                    out(first + i as usize, self.stream.hit(j));
+                }
+            }
+        }
+    }
+
+    /// The number of rays of class `c` after [`RayStreams::sort`] (kept in the list's
+    /// spare last slot).
+    fn counts(&self, c: usize) -> usize {
+        let list = &self.lists[c];
+        list[list.len() - 1] as usize
+    }
+
+    /// Sorts `block`'s ray indices into the six class lists, in order: the classes of a
+    /// register of rays at once from their gathered directions, then each class's indices
+    /// compacted.
+    #[inline(always)]
+    unsafe fn sort<I: StreamIsa>(&mut self, block: &[Ray]) {
+        let n = block.len();
+        let padded = n.div_ceil(PAD) * PAD;
+        // A slot per ray, a register to spare for whole-register stores, and the count.
+        for list in &mut self.lists {
+            if list.len() < padded + PAD + 1 {
+                list.resize(padded + PAD + 1, 0);
+            }
+        }
+        let mut counts = [0usize; 6];
+        let mut at = I::iota();
+        let base = block.as_ptr() as *const u8;
+        let stride = I::splat_i(size_of::<Ray>() as i32);
+        for c in (0..n).step_by(I::LANES) {
+            let lanes = I::first(n - c);
+            let offsets = I::mul_i(at, stride);
+            let dir = |axis: usize| {
+                gather_field::<I>(base, offsets, lanes, offset_of!(Ray, dir) + 4 * axis)
+            };
+            let class = classes::<I>(dir(0), dir(1), dir(2));
+            for (k, list) in self.lists.iter_mut().enumerate() {
+                let of_k = I::and(lanes, I::eq_i(class, I::splat_i(k as i32)));
+                I::compress_store_i(list.as_mut_ptr().add(counts[k]), of_k, at);
+                counts[k] += I::bits(of_k).count_ones() as usize;
+            }
+            at = I::add_i(at, I::splat_i(I::LANES as i32));
+        }
+        for (list, count) in self.lists.iter_mut().zip(counts) {
+            let last = list.len() - 1;
+            list[last] = count as i32;
+        }
+    }
+}
+
+impl RayStream {
+    /// An empty stream, whose arrays [`RayStream::fill`] grows and then reuses.
+    fn new() -> RayStream {
+        RayStream {
+            kx: Axis::X,
+            ky: Axis::Y,
+            kz: Axis::Z,
+            len: 0,
+            o: Default::default(),
+            s: Default::default(),
+            inv_xy: Default::default(),
+            t_min: Vec::new(),
+            t: Vec::new(),
+            v: Vec::new(),
+            w: Vec::new(),
+            det: Vec::new(),
+            id: Vec::new(),
+            entering: Vec::new(),
+        }
+    }
+
+    /// Makes this the stream of `rays[i]` for each `i` of `list` (at least one), rays that
+    /// share their shear class.
+    #[inline(always)]
+    unsafe fn fill<I: StreamIsa>(&mut self, rays: &[Ray], list: &[i32]) {
+        let len = list.len();
+        let padded = len.div_ceil(PAD) * PAD;
+        let first = TriangleRay::new(&rays[list[0] as usize]);
+        (self.kx, self.ky, self.kz, self.len) = (first.kx, first.ky, first.kz, len);
+        let axes = [first.kx.index(), first.ky.index(), first.kz.index()];
+        // The arrays only grow; every lane of `0..padded` read later is written here, or
+        // (the best hit's) scattered before it is read.
+        let grow = |a: &mut Vec<f32>| {
+            if a.len() < padded {
+                a.resize(padded, 0.0);
+            }
+        };
+        self.o
+            .iter_mut()
+            .chain(&mut self.s)
+            .chain(&mut self.inv_xy)
+            .for_each(grow);
+        for a in [
+            &mut self.t_min,
+            &mut self.t,
+            &mut self.v,
+            &mut self.w,
+            &mut self.det,
+        ] {
+            grow(a);
+        }
+        self.id.clear();
+        self.id.resize(padded, -1);
+        if self.entering.len() < padded + PAD {
+            self.entering.resize(padded + PAD, 0);
+        }
+        let base = rays.as_ptr() as *const u8;
+        let one = I::splat(1.0);
+        let stride = I::splat_i(size_of::<Ray>() as i32);
+        for c in (0..padded).step_by(I::LANES) {
+            let lanes = I::first(len.saturating_sub(c));
+            let idx = I::load_i_masked(lanes, list.as_ptr().add(c));
+            let offsets = I::mul_i(idx, stride);
+            let field = |at: usize| gather_field::<I>(base, offsets, lanes, at);
+            // Padding lanes: a ray along the shear axis from the origin with an empty range.
+            let o = axes.map(|a| field(offset_of!(Ray, origin) + 4 * a));
+            let d = axes.map(|a| field(offset_of!(Ray, dir) + 4 * a));
+            let dz = I::select(lanes, d[2], one);
+            let t_max = I::select(
+                lanes,
+                field(offset_of!(Ray, t_max)),
+                I::splat(f32::NEG_INFINITY),
+            );
+            for (k, ok) in o.into_iter().enumerate() {
+                store::<I>(&mut self.o[k], c, ok);
+            }
+            // IEEE division rounds the same in every lane as in scalar code.
+            store::<I>(&mut self.s[0], c, I::div(d[0], dz));
+            store::<I>(&mut self.s[1], c, I::div(d[1], dz));
+            store::<I>(&mut self.s[2], c, I::div(one, dz));
+            store::<I>(&mut self.inv_xy[0], c, I::div(one, safe::<I>(d[0])));
+            store::<I>(&mut self.inv_xy[1], c, I::div(one, safe::<I>(d[1])));
+            store::<I>(&mut self.t_min, c, field(offset_of!(Ray, t_min)));
+            store::<I>(&mut self.t, c, t_max);
+        }
+    }
+
+    /// Finds each ray's nearest hit among all triangles of `mesh` in its `(t_min, t_max)`,
+    /// or with `any` some hit (a ray with one tests no further group), group by group;
+    /// then divides out the barycentrics.
+    #[inline(always)]
+    unsafe fn trace<I: StreamIsa>(&mut self, mesh: &SmallMesh, any: bool) {
+        for g in &mesh.groups {
+            let entering = self.entering_rays::<I>(g, any);
+            for p in (0..entering).step_by(I::LANES) {
+                let lanes = I::first(entering - p);
+                let idx = I::load_i_masked(lanes, self.entering.as_ptr().add(p));
+                self.test_group::<I>(mesh, g, idx, lanes, any);
+            }
+        }
+        // The barycentrics of vertices 1 and 2, divided out once: the same quotients as the
+        // single-ray test's (lanes without a hit divide stale values, never read).
+        for c in (0..self.len).step_by(I::LANES) {
+            let det = load::<I>(&self.det, c);
+            let (v, w) = (load::<I>(&self.v, c), load::<I>(&self.w, c));
+            store::<I>(&mut self.v, c, I::div(v, det));
+            store::<I>(&mut self.w, c, I::div(w, det));
+        }
+    }
+
+    /// Compacts the stream indices of the rays that enter `g`'s box before their best hit
+    /// (with `any`, of those without a hit) into `entering`; returns their number.
+    #[inline(always)]
+    unsafe fn entering_rays<I: StreamIsa>(&mut self, g: &MeshGroup, any: bool) -> usize {
+        // Locals, so that the stores below cannot be taken to change them.
+        let (o, inv) = (&self.o, [&self.inv_xy[0], &self.inv_xy[1], &self.s[2]]);
+        let (t_min, t, id) = (&self.t_min, &self.t, &self.id);
+        let out = self.entering.as_mut_ptr();
+        let mut entering = 0;
+        let mut at = I::iota();
+        for c in (0..self.len).step_by(I::LANES) {
+            let mut limit = load::<I>(t, c);
+            if any {
+                let none = I::eq_i(I::load_i(id.as_ptr().add(c)), I::splat_i(-1));
+                limit = I::select(none, limit, I::splat(f32::NEG_INFINITY));
+            }
+            let o = [0, 1, 2].map(|k| load::<I>(&o[k], c));
+            let inv = [0, 1, 2].map(|k| load::<I>(inv[k], c));
+            // Padding lanes have an empty range and enter nothing.
+            let lanes = self.enters::<I>(g, o, inv, load::<I>(t_min, c), limit);
+            // `entering` has a slot for every ray and a register to spare, and each ray
+            // enters at most once per group.
+            I::compress_store_i(out.add(entering), lanes, at);
+            entering += I::bits(lanes).count_ones() as usize;
+            at = I::add_i(at, I::splat_i(I::LANES as i32));
+        }
+        entering
+    }
+
+    /// The lanes whose rays enter `g`'s box within `(t_min, limit)`: the slab test of the
+    /// tree's nodes (`BoxRay`), far distances scaled by the same rounding allowance, so
+    /// that no hit the triangle test would report is passed over.
+    #[inline(always)]
+    unsafe fn enters<I: StreamIsa>(
+        &self,
+        g: &MeshGroup,
+        o: [I::F; 3],
+        inv: [I::F; 3],
+        t_min: I::F,
+        limit: I::F,
+    ) -> I::M {
+        let axes = [self.kx.index(), self.ky.index(), self.kz.index()];
+        let robust = I::splat(ROBUST_FAR);
+        let (mut near, mut far) = (t_min, limit);
+        for k in 0..3 {
+            let a = axes[k];
+            let lo = I::mul(I::sub(I::splat(g.lo[a]), o[k]), inv[k]);
+            let hi = I::mul(I::sub(I::splat(g.hi[a]), o[k]), inv[k]);
+            near = I::max(near, I::min(lo, hi));
+            far = I::min(far, I::mul(I::max(lo, hi), robust));
+        }
+        I::le(near, far)
+    }
+
+    /// Tests the rays at stream indices `idx` (its `lanes`) against `g`'s triangles: their
+    /// packet and best distances gathered, the group tested, and the lanes' new best hits
+    /// scattered back.
+    #[inline(always)]
+    unsafe fn test_group<I: StreamIsa>(
+        &mut self,
+        mesh: &SmallMesh,
+        g: &MeshGroup,
+        idx: I::I,
+        lanes: I::M,
+        any: bool,
+    ) {
+        let gather = |a: &[f32]| I::gather(lanes, idx, a.as_ptr());
+        let packet = RayPacket::<I> {
+            o: [gather(&self.o[0]), gather(&self.o[1]), gather(&self.o[2])],
+            s: [gather(&self.s[0]), gather(&self.s[1]), gather(&self.s[2])],
+            t_min: gather(&self.t_min),
+        };
+        // The rest of a best hit is needed only from lanes that find a nearer one.
+        let zero = I::splat(0.0);
+        let mut best = Best::<I> {
+            t: gather(&self.t),
+            v: zero,
+            w: zero,
+            det: zero,
+            id: I::splat_i(0),
+        };
+        let hit = packet.test_group(mesh, g, [self.kx, self.ky, self.kz], lanes, any, &mut best);
+        let scatter = |a: &mut [f32], x: I::F| I::scatter(hit, idx, a.as_mut_ptr(), x);
+        scatter(&mut self.t, best.t);
+        scatter(&mut self.v, best.v);
+        scatter(&mut self.w, best.w);
+        scatter(&mut self.det, best.det);
+        I::scatter_i(hit, idx, self.id.as_mut_ptr(), best.id);
+    }
+
+    /// Ray `j`'s hit after [`RayStream::trace`].
+    #[inline(always)]
+    fn hit(&self, j: usize) -> Option<Hit> {
+        (self.id[j] != -1).then(|| Hit {
+            t: self.t[j],
+            prim: self.id[j] as u32,
+            u: self.v[j],
+            v: self.w[j],
+        })
+    }
+}
+
+impl<I: StreamIsa> RayPacket<I> {
+    /// Vertex `j` of `mesh` relative to each ray's origin, sheared so the ray runs along +z.
+    #[inline(always)]
+    unsafe fn shear(&self, mesh: &SmallMesh, [kx, ky, kz]: [Axis; 3], j: usize) -> [I::F; 3] {
+        // `j` is below the vertex count, and axes are `Axis` (below 3).
+        let at = |axis: Axis| I::splat(*mesh.v.get_unchecked(axis.index()).get_unchecked(j));
+        let (px, py, pz) = (at(kx), at(ky), at(kz));
+        let az = I::sub(pz, self.o[2]);
+        let x = I::sub(I::sub(px, self.o[0]), I::mul(self.s[0], az));
+        let y = I::sub(I::sub(py, self.o[1]), I::mul(self.s[1], az));
+        [x, y, I::mul(self.s[2], az)]
+    }
+
+    /// Tests the `lanes` against `g`'s triangles in order, lowering `best` to nearer hits
+    /// (with `any`, ending once every lane has one); returns the lanes it changed.
+    #[inline(always)]
+    unsafe fn test_group(
+        &self,
+        mesh: &SmallMesh,
+        g: &MeshGroup,
+        axes: [Axis; 3],
+        lanes: I::M,
+        any: bool,
+        best: &mut Best<I>,
+    ) -> I::M {
+        let mut sheared = [MaybeUninit::<[I::F; 3]>::uninit(); MAX_GROUP_VERTICES];
+        let first = g.first_vertex as usize;
+        // A group has at most `MAX_GROUP_VERTICES` vertices, within the mesh's (both checked
+        // by `SmallMesh`); its triangles index only those, whose slots are written here.
+        for (k, slot) in sheared
+            .iter_mut()
+            .enumerate()
+            .take(g.end_vertex as usize - first)
+        {
+            slot.write(self.shear(mesh, axes, first + k));
+        }
+        let vertex = |i: u8| sheared.get_unchecked(i as usize - first).assume_init_ref();
+        let mut found = I::first(0);
+        let all = I::bits(lanes);
+        let tris = mesh
+            .tris
+            .get_unchecked(g.first_tri as usize..g.end_tri as usize);
+        for &(corners, id) in tris {
+            let [ax, ay, az] = *vertex(corners[0]);
+            let [bx, by, bz] = *vertex(corners[1]);
+            let [cx, cy, cz] = *vertex(corners[2]);
+            let mut u = I::sub(I::mul(cx, by), I::mul(cy, bx));
+            let mut v = I::sub(I::mul(ax, cy), I::mul(ay, cx));
+            let mut w = I::sub(I::mul(bx, ay), I::mul(by, ax));
+            let (mut inside, on_edge) = edge_signs::<I>(u, v, w);
+            // Rare (a ray through an edge or vertex in f32): the exact redo of the
+            // single-ray test.
+            if I::bits(I::and(on_edge, lanes)) != 0 {
+                [u, v, w] = I::redo_zero_edges([u, v, w], [ax, ay, bx, by, cx, cy]);
+                inside = edge_signs::<I>(u, v, w).0;
+            }
+            let det = I::add(I::add(u, v), w);
+            let t_scaled = I::add(I::add(I::mul(u, az), I::mul(v, bz)), I::mul(w, cz));
+            let t = I::div(t_scaled, det);
+            // Strictly nearer than the best so far: the first of equal hits stays.
+            let hit = I::and(I::and(inside, lanes), I::gt(t, self.t_min));
+            let hit = I::and(hit, I::lt(t, best.t));
+            best.t = I::select(hit, t, best.t);
+            best.v = I::select(hit, v, best.v);
+            best.w = I::select(hit, w, best.w);
+            best.det = I::select(hit, det, best.det);
+            best.id = I::select_i(hit, I::splat_i(id as i32), best.id);
+            found = I::or(found, hit);
+            if any && I::bits(found) == all {
+                break;
+            }
+        }
+        found
+    }
+}
+
+/// The [`shear_class`] of a register of directions, given by component: the same
+/// comparisons as `dominant_axis`, lane by lane.
+#[inline(always)]
+unsafe fn classes<I: StreamIsa>(dx: I::F, dy: I::F, dz: I::F) -> I::I {
+    let (ax, ay, az) = (I::abs(dx), I::abs(dy), I::abs(dz));
+    // `dominant_axis`: y if |y| > |x|, then z if |z| beats the larger of those two.
+    let y_over_x = I::gt(ay, ax);
+    let larger = I::select(y_over_x, ay, ax);
+    let z_over = I::gt(az, larger);
+    let k = I::select_i(
+        z_over,
+        I::splat_i(2),
+        I::select_i(y_over_x, I::splat_i(1), I::splat_i(0)),
+    );
+    let dk = I::select(z_over, dz, I::select(y_over_x, dy, dx));
+    let negative = I::lt(dk, I::splat(0.0));
+    I::add_i(
+        I::add_i(k, k),
+        I::select_i(negative, I::splat_i(1), I::splat_i(0)),
+    )
+}
+
+/// The f32 field at byte offset `field` of the rays at byte `offsets` from `base`, in
+/// `lanes` (zero elsewhere).
+#[inline(always)]
+unsafe fn gather_field<I: StreamIsa>(
+    base: *const u8,
+    offsets: I::I,
+    lanes: I::M,
+    field: usize,
+) -> I::F {
+    I::gather_bytes(lanes, I::add_i(offsets, I::splat_i(field as i32)), base)
+}
+
+/// Direction components below 1e-20 in size made 1e-20 with their sign, as `BoxRay::new`
+/// does: no 0 * inf NaN in the slab test.
+#[inline(always)]
+unsafe fn safe<I: StreamIsa>(d: I::F) -> I::F {
+    let tiny = I::lt(I::abs(d), I::splat(1e-20));
+    I::select(tiny, I::with_sign_of(I::splat(1e-20), d), d)
+}
+
+/// Lanes where u, v and w share a sign, a zero counting as either, and of those the lanes
+/// where one of them is zero (on an edge or vertex, in f32): then the smallest (all >= 0) or
+/// the largest (all <= 0) is that zero.
+#[inline(always)]
+unsafe fn edge_signs<I: StreamIsa>(u: I::F, v: I::F, w: I::F) -> (I::M, I::M) {
+    let zero = I::splat(0.0);
+    let min = I::min(I::min(u, v), w);
+    let max = I::max(I::max(u, v), w);
+    let above = I::ge(min, zero);
+    let below = I::le(max, zero);
+    let on_edge = I::or(
+        I::and(above, I::eq(min, zero)),
+        I::and(below, I::eq(max, zero)),
+    );
+    (I::or(above, below), on_edge)
+}
+
+/// A register of lanes of `x` from index `at`.
+#[inline(always)]
+unsafe fn load<I: StreamIsa>(x: &[f32], at: usize) -> I::F {
+    debug_assert!(at + I::LANES <= x.len());
+    I::load(x.as_ptr().add(at))
+}
+
+/// Stores a register of lanes into `x` from index `at`.
+#[inline(always)]
+unsafe fn store<I: StreamIsa>(x: &mut [f32], at: usize, v: I::F) {
+    debug_assert!(at + I::LANES <= x.len());
+    I::store(x.as_mut_ptr().add(at), v)
+}
+
+#[cfg(test)]
+mod tests;
