@@ -7,7 +7,7 @@
 
 pub mod brute;
 #[cfg(test)]
-mod conformance;
+pub(crate) mod conformance;
 pub mod grid;
 pub mod kdtree;
 mod kind;

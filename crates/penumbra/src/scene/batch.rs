@@ -247,10 +247,13 @@ mod tests {
         );
         assert_batches_match(&text, true);
         // Rays parallel to a light's plane, along its edges, tangent to a sphere and from
-        // its centre, in a scene of three objects, whose top level tests each (a tree over
-        // more can pass over a ray grazing a box face; see `batch_lanes.rs`).
+        // its centre, in a scene of five objects (a tree at the top level, whose boxes such
+        // rays graze).
         let mut text = room("", 1);
-        text.push_str("quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\nsphere 0.3 -0.6 0 0.3\n");
+        text.push_str(
+            "quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\nsphere 0.3 -0.6 0 0.3\n\
+             sphere -0.5 -0.5 -0.5 0.1\nsphere 0.5 0.5 -0.6 0.1\n",
+        );
         let scene = load_str("b.test", &text, ParseOptions { strict: true })
             .unwrap()
             .scene;

@@ -5,10 +5,7 @@
 //! are tested here over [`LANES`] rays at a time instead ([`crate::math::lanes`]), each lane
 //! doing the scalar test's IEEE operations in the same order ([`Sphere::intersect`],
 //! [`Emitter::intersect`]): the same t for every ray, and the same object except where two are
-//! hit at exactly the same t (as through the top level, either may be reported). One more
-//! exception: with more than three objects the top level is a tree, whose box test can pass
-//! over a ray that only grazes an object along a face of its box (a component of the
-//! direction zero, the origin on the face: 0 times infinity); the lanes test every object.
+//! hit at exactly the same t (as through the top level, either may be reported).
 
 use super::{Object, SceneHit, Shape};
 use crate::geometry::Sphere;

@@ -239,6 +239,8 @@ pub(crate) fn edge_cases<A: Accel>() {
             acc.any(&ray, |p, t| isect(p, t).is_some());
         }
     }
+    grazing_rays::<A>();
+
     // Large but sane coordinates agree exactly.
     let far: Vec<Triangle> = soup(&mut rng, 200, 0.02, 1.0)
         .into_iter()
@@ -248,6 +250,16 @@ pub(crate) fn edge_cases<A: Accel>() {
         .collect();
     let rays = rays(&mut rng, &far, scene_box(&far), 300);
     check::<A>("far and large", &far, &rays);
+}
+
+/// Rays that lie in the faces of boxes ([`face_plane_rays`] through a lattice of cubes), which
+/// meet other cubes on their edges and faces.
+fn grazing_rays<A: Accel>() {
+    let seen = check::<A>("grazing rays", &cube_lattice(27), &face_plane_rays());
+    assert!(
+        seen.hits * 3 > seen.rays,
+        "a third of the grazing rays hit: {seen:?}"
+    );
 }
 
 /// With fewer primitives than mailbox slots no primitive may be tested twice in one query.

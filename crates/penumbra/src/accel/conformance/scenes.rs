@@ -205,3 +205,57 @@ pub(crate) fn rays(rng: &mut Pcg32, tris: &[Triangle], region: Aabb, count: usiz
         })
         .collect()
 }
+
+/// `n` (at most 27) axis-aligned cubes of side 0.5 at the points of a 3x3x3 lattice of
+/// spacing 1 from the origin, twelve triangles each.
+pub(crate) fn cube_lattice(n: usize) -> Vec<Triangle> {
+    let corner = |c: Vec3, k: u32| {
+        c + Vec3::new((k & 1) as f32, (k >> 1 & 1) as f32, (k >> 2 & 1) as f32) * 0.5
+    };
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
+    let mut tris = Vec::new();
+    for i in 0..n.min(27) {
+        let c = Vec3::new((i % 3) as f32, (i / 3 % 3) as f32, (i / 9) as f32);
+        for f in faces {
+            let [a, b, c2, d] = f.map(|k| corner(c, k));
+            tris.push(Triangle { p: [a, b, c2] });
+            tris.push(Triangle { p: [a, c2, d] });
+        }
+    }
+    tris
+}
+
+/// Rays from points on the face planes of [`cube_lattice`]'s cubes (and their boxes), along
+/// the axes and along diagonals within those planes: each has a zero direction component
+/// with its origin on a face plane (0 times infinity in a slab test).
+pub(crate) fn face_plane_rays() -> Vec<Ray> {
+    let steps = [-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+    let dirs = [
+        Vec3::X,
+        -Vec3::X,
+        Vec3::Y,
+        -Vec3::Y,
+        Vec3::Z,
+        -Vec3::Z,
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, -1.0, 1.0),
+        Vec3::new(-1.0, 0.0, -1.0),
+    ];
+    let mut rays = Vec::new();
+    for (k, &x) in steps.iter().enumerate() {
+        for (m, &y) in steps.iter().enumerate() {
+            let z = steps[(k * 5 + m * 3) % steps.len()];
+            for d in dirs {
+                rays.push(Ray::new(Vec3::new(x, y, z), d));
+            }
+        }
+    }
+    rays
+}

@@ -2,6 +2,14 @@
 //! time), SSE2 (two 4-lane passes; the x86-64 baseline, always present) and portable scalar
 //! code for other architectures. All compute `(plane - origin) * inv_dir` per near slab and
 //! `(plane - origin) * inv_dir_far` per far slab, so they agree bit for bit.
+//!
+//! A ray parallel to a slab (a zero direction component) is inside it everywhere or nowhere.
+//! On the near side a tiny stand-in for the zero gives that: a huge distance of the right
+//! sign, or zero for an origin on the plane, which no ray's `t_min` is below. On the far side
+//! zero would be wrong for an origin on the far plane (a ray in a box's face would miss it),
+//! so the far side takes the inverse of such a component (below 1e-20 in size) as an
+//! infinity of its sign: a far distance of plus or minus infinity, and for an origin on the
+//! plane 0 times infinity, NaN, which the test counts as entering (`!(near > far)`).
 
 use super::node::{WideNode, WIDTH};
 use crate::math::Ray;
@@ -13,7 +21,7 @@ pub struct BoxRay {
     inv_dir: [f32; 3],
     /// `inv_dir` scaled by [`ROBUST_FAR`] for the far slabs: the robust far distance in one
     /// multiplication (Ize 2013) instead of a second one after the minimum, which would lie on
-    /// the test's critical path.
+    /// the test's critical path. Zero components give infinities ([`far_inverse`]).
     inv_dir_far: [f32; 3],
     /// Per axis: the index in [`WideNode::planes`] of the near and far planes (the upper
     /// plane is near when the direction is negative), so no kernel branches on the sign.
@@ -22,13 +30,27 @@ pub struct BoxRay {
     t_min: f32,
 }
 
+/// The far slabs' inverse direction component for the component `d` whose near-slab inverse
+/// (tiny stand-in for zero) is `inv`: `inv` scaled by [`ROBUST_FAR`], or where the stand-in
+/// was used, infinity with the sign of `d` (see the module): no division, which would cost
+/// more per ray than the rest of the set-up.
+#[inline(always)]
+fn far_inverse(d: f32, inv: f32) -> f32 {
+    if d.abs() < 1e-20 {
+        f32::INFINITY.copysign(d)
+    } else {
+        inv * ROBUST_FAR
+    }
+}
+
 /// Far distances are scaled up by this so rounding never makes a ray miss a box it grazes
 /// (3 ulps, after Ize 2013, "Robust BVH ray traversal").
 pub(crate) const ROBUST_FAR: f32 = 1.0 + 3.0 * f32::EPSILON;
 
 impl BoxRay {
-    /// Precomputes for `ray`. Zero direction components become tiny ones of the same sign, so
-    /// no 0 * inf NaN can occur in the slab test.
+    /// Precomputes for `ray`. For the near slabs, zero direction components become tiny ones
+    /// of the same sign, so no 0 * inf NaN can occur there; the far slabs keep them (see the
+    /// module).
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir.to_array();
@@ -43,7 +65,7 @@ impl BoxRay {
         BoxRay {
             origin: ray.origin.to_array(),
             inv_dir,
-            inv_dir_far: inv_dir.map(|i| i * ROBUST_FAR),
+            inv_dir_far: [0, 1, 2].map(|a| far_inverse(d[a], inv_dir[a])),
             // The sign bit, as `copysign` above uses it: -0.0 must count as negative.
             near: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_negative() as usize),
             far: [0, 1, 2].map(|a| a + 3 * d[a].is_sign_positive() as usize),
@@ -137,7 +159,8 @@ impl NodeKernel for Portable {
                 min((fz[i] - oz) * jz, t_far),
             );
             t_near[i] = tn;
-            mask |= ((tn <= tf) as u32) << i;
+            // Not `tn <= tf`: a NaN far distance (see the module) enters.
+            mask |= (!(tn > tf) as u32) << i;
         }
         (mask, t_near)
     }
@@ -192,7 +215,7 @@ mod x86 {
                     _mm_min_ps(slab(fx, 0, &inv_far), slab(fy, 1, &inv_far)),
                     _mm_min_ps(slab(fz, 2, &inv_far), t_far),
                 );
-                let hit = _mm_cmple_ps(tn, tf);
+                let hit = _mm_cmpngt_ps(tn, tf);
                 _mm_storeu_ps(t_near.as_mut_ptr().add(4 * h), tn);
                 mask |= (_mm_movemask_ps(hit) as u32) << (4 * h);
             }
@@ -253,7 +276,7 @@ mod x86 {
                 _mm256_min_ps(slab(fx, 0, &p.inv_far), slab(fy, 1, &p.inv_far)),
                 _mm256_min_ps(slab(fz, 2, &p.inv_far), _mm256_set1_ps(t_max * ROBUST_FAR)),
             );
-            let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf);
+            let hit = _mm256_cmp_ps::<_CMP_NGT_UQ>(tn, tf);
             let mut t_near = [0.0f32; WIDTH];
             _mm256_storeu_ps(t_near.as_mut_ptr(), tn);
             (_mm256_movemask_ps(hit) as u32, t_near)
@@ -267,27 +290,57 @@ mod tests {
     use crate::math::{Aabb, Vec3};
     use crate::sampling::Pcg32;
 
+    /// The exact slab test, a ray parallel to a slab inside it where its origin is (on a
+    /// face included) and nowhere else.
+    fn enters(b: &Aabb, ray: &Ray) -> bool {
+        let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+        let (lo, hi) = (b.min.to_array(), b.max.to_array());
+        let (mut near, mut far) = (ray.t_min, ray.t_max);
+        for a in 0..3 {
+            if d[a] == 0.0 {
+                if o[a] < lo[a] || o[a] > hi[a] {
+                    return false;
+                }
+                continue;
+            }
+            let (t0, t1) = ((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]);
+            near = near.max(t0.min(t1));
+            far = far.min(t0.max(t1));
+        }
+        near <= far
+    }
+
     #[test]
     fn all_kernels_agree_bit_for_bit() {
         let mut rng = Pcg32::new(8, 8);
         let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 4.0 - 2.0;
         for k in 0..5000 {
             let mut node = WideNode::EMPTY;
-            for i in 0..(k % 8 + 1) {
-                let (a, b) = (v(), v());
-                node.set(
-                    i,
-                    &Aabb::from_points(a, b),
-                    super::super::node::ChildWord::inner(i as u32),
-                );
+            let boxes: Vec<Aabb> = (0..(k % 8 + 1))
+                .map(|_| Aabb::from_points(v(), v()))
+                .collect();
+            for (i, b) in boxes.iter().enumerate() {
+                node.set(i, b, super::super::node::ChildWord::inner(i as u32));
             }
             let mut d = v();
+            let mut o = v() * 2.0;
             if k % 3 == 0 {
                 d.z = 0.0;
+                // Every other such ray lies in the plane of a face of the first child's box
+                // and enters the box through that face's edge.
+                if k % 2 == 0 {
+                    let b = boxes[0];
+                    o.z = if k % 4 == 0 { b.max.z } else { b.min.z };
+                    (o.x, d.x) = (b.min.x - 0.5, d.x.abs() + 0.1);
+                    (o.y, d.y) = ((b.min.y + b.max.y) * 0.5, 0.0);
+                }
+            }
+            if k % 7 == 0 {
+                d.z = -0.0;
             }
             let ray = Ray {
                 t_max: if k % 2 == 0 { 1.5 } else { f32::INFINITY },
-                ..Ray::new(v() * 2.0, d)
+                ..Ray::new(o, d)
             };
             let r = BoxRay::new(&ray);
             // SAFETY: the portable kernel needs nothing; SSE2 is baseline on x86-64; AVX2 is
@@ -295,6 +348,13 @@ mod tests {
             let want = unsafe { Portable::intersect(&node, &Portable::prepare(&r), ray.t_max) };
             // Children beyond the filled ones are empty and never hit.
             assert_eq!(want.0 >> (k % 8 + 1), 0);
+            // Every child the exact slab test enters is entered (the kernels may enter a
+            // few more: their far distances have a rounding allowance).
+            for (i, b) in boxes.iter().enumerate() {
+                if enters(b, &ray) {
+                    assert_eq!(want.0 >> i & 1, 1, "child {i} of {b:?}, {ray:?}");
+                }
+            }
             #[cfg(target_arch = "x86_64")]
             {
                 let sse = unsafe { Sse::intersect(&node, &Sse::prepare(&r), ray.t_max) };

@@ -109,7 +109,8 @@ impl BoxPacket {
         let fz = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(at(self.far[2])), o[2]), j[2]);
         let tn = _mm256_max_ps(_mm256_max_ps(nx, ny), _mm256_max_ps(nz, self.t_min));
         let tf = _mm256_min_ps(_mm256_min_ps(fx, fy), _mm256_min_ps(fz, t_far));
-        let hit = _mm256_cmp_ps::<_CMP_LE_OQ>(tn, tf);
+        // A NaN far distance enters, as in the single-ray kernels.
+        let hit = _mm256_cmp_ps::<_CMP_NGT_UQ>(tn, tf);
         (_mm256_movemask_ps(hit) as u32 & active, tn)
     }
 }

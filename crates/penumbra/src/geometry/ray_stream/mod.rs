@@ -37,6 +37,16 @@ const MIN_STREAM_QUARTERS: usize = 4;
 /// Rays sorted at a time: bounds the scratch arrays and keeps byte offsets in an `i32`.
 const BLOCK: usize = 4096;
 
+/// The lists of [`RayStreams`]: six shear classes, then the rays with a direction component
+/// below 1e-20 in size, which are left to the caller. The slab tests here take such a
+/// component as a tiny one (as the tree's near sides do), so a ray lying in the plane of a
+/// group box's far face would pass it by. The tree's far sides take such a component's
+/// inverse as an infinity (`accel/wide/kernel.rs`); doing that here (planes chosen per lane by
+/// the direction's sign) cost every ray (0.85x on the Mitsuba box), for rays that a path
+/// tracer all but never makes.
+const LISTS: usize = 7;
+const GRAZING: usize = 6;
+
 /// Most vertices in one group of a [`SmallMesh`].
 const MAX_GROUP_VERTICES: usize = 3 * GROUP_MAX;
 
@@ -54,7 +64,7 @@ fn shear_class(ray: &Ray) -> u8 {
 /// (each list's count in its last slot) and the stream of one class. Its arrays grow to the
 /// largest batch and are reused.
 pub struct RayStreams {
-    lists: [Vec<i32>; 6],
+    lists: [Vec<i32>; LISTS],
     stream: RayStream,
 }
 
@@ -163,11 +173,11 @@ impl RayStreams {
     ) {
         for (b, block) in rays.chunks(BLOCK).enumerate() {
             self.sort::<I>(block);
-            for c in 0..6 {
+            for c in 0..LISTS {
                 let count = self.counts(c);
                 let list = &self.lists[c][..count];
                 let first = b * BLOCK;
-                if list.len() * MIN_STREAM_QUARTERS < I::LANES {
+                if c == GRAZING || list.len() * MIN_STREAM_QUARTERS < I::LANES {
                     left.extend(list.iter().map(|&i| first + i as usize));
                     continue;
                 }
@@ -187,9 +197,9 @@ impl RayStreams {
         list[list.len() - 1] as usize
     }
 
-    /// Sorts `block`'s ray indices into the six class lists, in order: the classes of a
-    /// register of rays at once from their gathered directions, then each class's indices
-    /// compacted.
+    /// Sorts `block`'s ray indices into the class lists (see [`LISTS`]), in order: the
+    /// classes of a register of rays at once from their gathered directions, then each
+    /// class's indices compacted.
     #[inline(always)]
     unsafe fn sort<I: StreamIsa>(&mut self, block: &[Ray]) {
         let n = block.len();
@@ -200,7 +210,7 @@ impl RayStreams {
                 list.resize(padded + PAD + 1, 0);
             }
         }
-        let mut counts = [0usize; 6];
+        let mut counts = [0usize; LISTS];
         let mut at = I::iota();
         let base = block.as_ptr() as *const u8;
         let stride = I::splat_i(size_of::<Ray>() as i32);
@@ -210,7 +220,14 @@ impl RayStreams {
             let dir = |axis: usize| {
                 gather_field::<I>(base, offsets, lanes, offset_of!(Ray, dir) + 4 * axis)
             };
-            let class = classes::<I>(dir(0), dir(1), dir(2));
+            let d = [dir(0), dir(1), dir(2)];
+            let tiny = |x: I::F| I::lt(I::abs(x), I::splat(1e-20));
+            let grazing = I::or(I::or(tiny(d[0]), tiny(d[1])), tiny(d[2]));
+            let class = I::select_i(
+                grazing,
+                I::splat_i(GRAZING as i32),
+                classes::<I>(d[0], d[1], d[2]),
+            );
             for (k, list) in self.lists.iter_mut().enumerate() {
                 let of_k = I::and(lanes, I::eq_i(class, I::splat_i(k as i32)));
                 I::compress_store_i(list.as_mut_ptr().add(counts[k]), of_k, at);

@@ -125,13 +125,20 @@ fn each_lane_is_the_single_ray_test_bit_for_bit() {
             rays.push(r);
         }
     }
-    // Axis-aligned rays (zero direction components) among them.
+    // Nearly axis-aligned rays (direction components at the smallest size streamed) among
+    // them, and axis-aligned ones (zero components), which are left to the caller.
+    for k in 0..64 {
+        let axis = [Vec3::X, Vec3::Y, Vec3::Z][k % 3] * if k % 2 == 0 { 1.0 } else { -1.0 };
+        rays.push(Ray::new(p3() * 0.5, axis + Vec3::splat(1e-20)));
+    }
+    assert_eq!(check(&tris, &rays, false), 0);
+    assert_eq!(check(&tris, &rays, true), 0);
     for k in 0..64 {
         let axis = [Vec3::X, Vec3::Y, Vec3::Z][k % 3] * if k % 2 == 0 { 1.0 } else { -1.0 };
         rays.push(Ray::new(p3() * 0.5, axis));
     }
-    assert_eq!(check(&tris, &rays, false), 0);
-    assert_eq!(check(&tris, &rays, true), 0);
+    assert_eq!(check(&tris, &rays, false), 64);
+    assert_eq!(check(&tris, &rays, true), 64);
     // Partial packets, and a class too small to stream (one bundle is one class): under a
     // quarter of a packet, 4 of 16 or 2 of 8 rays.
     for isa in isas() {
@@ -189,8 +196,17 @@ fn zero_edges_are_redone_exactly() {
     // Edge functions that round to zero: only the exact f64 redo tells which of the two
     // triangles the rays along -z hit.
     let pair = super::super::triangle4::zero_edge_pair();
-    let down = super::super::triangle4::zero_edge_rays(16);
+    // Along -z but for components of 1e-20 (zero ones would be left to the caller), too
+    // small to change the sheared vertices.
+    let down: Vec<Ray> = super::super::triangle4::zero_edge_rays(16)
+        .into_iter()
+        .map(|r| Ray::new(r.origin, r.dir + Vec3::new(1e-20, 1e-20, 0.0)))
+        .collect();
+    // In both orders: of two triangles hit at the same t the first is kept, so one order
+    // alone could hide a missing redo.
+    assert_eq!(check(&pair[..1], &down, false), 0);
     assert_eq!(check(&pair, &down, false), 0);
+    assert_eq!(check(&[pair[1], pair[0]], &down, false), 0);
 }
 
 #[test]
@@ -271,11 +287,12 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
         Vec3::new(5.0, -5.0, 3.0),
         Vec3::new(0.0, 5.0, 3.0),
     ]];
-    let dirs = [Vec3::Z, -Vec3::Z, Vec3::X, -Vec3::X];
+    let off = Vec3::splat(0.01);
+    let dirs = [Vec3::Z + off, off - Vec3::Z, Vec3::X + off, off - Vec3::X];
     let mut rays: Vec<Ray> = (0..400)
         .map(|k| Ray::new(Vec3::ZERO, dirs[k % 4]))
         .collect();
-    rays.extend([Vec3::Y, -Vec3::Y].map(|d| Ray::new(Vec3::ZERO, d)));
+    rays.extend([Vec3::Y + off, off - Vec3::Y].map(|d| Ray::new(Vec3::ZERO, d)));
     let packets = [Triangle4::pack(&[(tris[0], 0)])];
     let mesh = SmallMesh::new(&packets).unwrap();
     for isa in isas() {
@@ -293,4 +310,16 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
         assert_eq!((hits, left.len()), (100, 2));
     }
     assert_eq!(check(&tris, &rays, false), 2);
+}
+
+#[test]
+fn rays_in_the_planes_of_faces_get_the_single_ray_answers() {
+    // Three cubes (36 triangles, in several groups) and rays lying in the planes of their
+    // faces, which the groups' boxes share: a slab test that took 0 for 0 times infinity
+    // would let such a ray pass by the face it runs along.
+    use crate::accel::conformance::{cube_lattice, face_plane_rays};
+    let tris: Vec<[Vec3; 3]> = cube_lattice(3).iter().map(|t| t.p).collect();
+    let rays = face_plane_rays();
+    check(&tris, &rays, false);
+    check(&tris, &rays, true);
 }
