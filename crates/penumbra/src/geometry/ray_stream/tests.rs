@@ -151,26 +151,18 @@ fn each_lane_is_the_single_ray_test_bit_for_bit() {
 
 #[test]
 fn triangles_sharing_vertices_get_the_single_ray_answers() {
-    // A closed cube (twelve triangles over eight corners) seen from inside, some rays
-    // aimed exactly at its corners and edges, where triangles meet.
-    let c = |i: u32| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32);
-    let faces = [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ];
-    let tris: Vec<[Vec3; 3]> = faces
+    // A closed cube (twelve triangles over eight corners, side 0.5) seen from inside, some
+    // rays aimed exactly at its corners and edges, where triangles meet.
+    let c = |i: u32| Vec3::new((i & 1) as f32, (i >> 1 & 1) as f32, (i >> 2 & 1) as f32) * 0.5;
+    let tris: Vec<[Vec3; 3]> = crate::accel::conformance::cube_lattice(1)
         .iter()
-        .flat_map(|f| [[c(f[0]), c(f[1]), c(f[2])], [c(f[0]), c(f[2]), c(f[3])]])
+        .map(|t| t.p)
         .collect();
     let mut rng = Pcg32::new(3, 5);
     let mut rays = Vec::new();
     for k in 0..400 {
-        let o = Vec3::splat(0.5)
-            + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 0.2;
+        let o = Vec3::splat(0.25)
+            + (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 0.1;
         let target = if k % 2 == 0 {
             c(k % 8)
         } else {
