@@ -195,7 +195,8 @@ impl MeshBvh {
 
     /// Streams `rays` through the small mesh ([`RayStreams`]): `out(i, hit)` with each ray's
     /// nearest hit (or with `any` some hit); returns the rays left to the caller (shear
-    /// classes too small to pay), traced apart so that the answer callback stays small
+    /// classes too small to pay, rays with a zero direction component), traced apart
+    /// through the tree so that the answer callback stays small
     /// enough to inline per ray (+7 % on the Mitsuba box).
     ///
     /// AVX2 at least must be present (as `walk` checks).

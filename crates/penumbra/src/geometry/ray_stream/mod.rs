@@ -17,8 +17,7 @@
 
 mod isa;
 
-use isa::StreamIsa;
-use isa::{Avx2, Avx512};
+use isa::{Avx2, Avx512, StreamIsa};
 
 use super::small_mesh::{MeshGroup, SmallMesh, GROUP_MAX};
 use super::triangle::Axis;
@@ -45,6 +44,7 @@ const BLOCK: usize = 4096;
 /// the direction's sign) cost every ray (0.85x on the Mitsuba box), for rays that a path
 /// tracer all but never makes.
 const LISTS: usize = 7;
+/// The list of rays with a zero (or below 1e-20) direction component.
 const GRAZING: usize = 6;
 
 /// Most vertices in one group of a [`SmallMesh`].
@@ -128,8 +128,8 @@ impl RayStreams {
 
     /// Traces `rays` against every triangle of `mesh`: `out(i, hit)` with each ray's nearest
     /// hit in its `(t_min, t_max)` (or with `any` some hit), except for the rays left to the
-    /// caller (those of shear classes too small to pay), whose indices go to `left`. Sixteen
-    /// rays to a packet.
+    /// caller (those of shear classes too small to pay, and those with a zero direction
+    /// component: see [`LISTS`]), whose indices go to `left`. Sixteen rays to a packet.
     ///
     /// # Safety
     /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
