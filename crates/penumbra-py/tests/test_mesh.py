@@ -201,3 +201,37 @@ def test_mesh_reports_itself():
     assert m.bounds == ([0, 0, 0], [1, 2, 0])
     assert m.faces.tolist() == [[0, 1, 2]] and m.vertices.dtype == np.float32
     assert "1 triangles" in repr(m)
+
+
+def cube_lattice() -> tuple[np.ndarray, np.ndarray]:
+    """27 axis-aligned cubes of side 0.5 at the points of a 3x3x3 lattice of spacing 1."""
+    corners = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], float) * 0.5
+    quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+    tris = np.array([[q[0], q[1], q[2]] for q in quads] + [[q[0], q[2], q[3]] for q in quads])
+    cells = np.stack(np.meshgrid(*[np.arange(3.0)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    v = (cells[:, None, :] + corners[None]).reshape(-1, 3)
+    f = (np.arange(len(cells))[:, None, None] * 8 + tris[None]).reshape(-1, 3)
+    return v, f
+
+
+def test_rays_in_the_planes_of_faces_hit_what_they_touch():
+    # Axis-aligned rays and diagonals within the cubes' face planes (a zero direction
+    # component, the origin on a box face): they meet other cubes on edges and faces, which
+    # a slab test taking 0 for 0 times infinity would pass by.
+    v, f = cube_lattice()
+    steps = np.array([-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
+    dirs = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1],
+                     [1, 1, 0], [0, -1, 1], [-1, 0, -1]], float)
+    o = np.array([[x, y, steps[(i * 5 + j * 3) % 9]] for i, x in enumerate(steps)
+                  for j, y in enumerate(steps) for _ in dirs])
+    d = np.tile(dirs, (81, 1))
+    with np.errstate(invalid="ignore"):  # rays parallel to a triangle: NaN barycentrics
+        want_t, want_i, _ = brute_force(v, f, o, d)
+    assert (want_i >= 0).sum() > len(o) / 3
+    mesh = penumbra.TriangleMesh(v, f)
+    for mode in ["auto", "single", "interleaved", "packets", "exact"]:
+        h = mesh.intersect(o, d, traversal=mode)
+        assert ((h.prim >= 0) == (want_i >= 0)).all(), mode
+        hit = want_i >= 0
+        np.testing.assert_allclose(h.t[hit], want_t[hit], rtol=1e-6, err_msg=mode)
+        assert (mesh.occluded(o, d, traversal=mode) == hit).all(), mode
