@@ -59,6 +59,7 @@ impl Axis {
 /// The axis of the largest |d| component, ties to the lower index: the shear axis of the
 /// watertight test. Written out with plain arrays because it runs once per ray and glam's
 /// indexed access branches per component.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub fn dominant_axis(d: [f32; 3]) -> usize {
     dominant(d).index()

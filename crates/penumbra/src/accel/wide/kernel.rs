@@ -75,12 +75,14 @@ impl BoxRay {
 
     /// Per axis, the index in [`WideNode::planes`] of the near plane (the far one is 3 away),
     /// which every ray with the same direction signs shares.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub(super) fn near(&self) -> [usize; 3] {
         self.near
     }
 
     /// Per axis, the index of the far plane.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub(super) fn far(&self) -> [usize; 3] {
         self.far
@@ -88,6 +90,7 @@ impl BoxRay {
 
     /// Origin, inverse direction, far-slab inverse direction and t_min, as the kernels use
     /// them (for packets of rays, which lay several rays' values side by side).
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub(super) fn values(&self) -> ([f32; 3], [f32; 3], [f32; 3], f32) {
         (self.origin, self.inv_dir, self.inv_dir_far, self.t_min)

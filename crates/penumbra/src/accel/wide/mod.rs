@@ -16,6 +16,7 @@ pub mod presplit;
 mod traverse;
 
 pub use batch::IN_FLIGHT;
+#[cfg(target_arch = "x86_64")]
 pub(crate) use kernel::ROBUST_FAR;
 pub use traverse::{AnyLeaf, ClosestLeaf};
 

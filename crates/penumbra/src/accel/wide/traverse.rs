@@ -110,6 +110,7 @@ impl<'a, T: Copy> Stack<'a, T> {
 /// Starts loading an inner child's node: with several children to visit, the memory
 /// latency of the later ones overlaps the work on the first.
 #[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
 pub(super) fn prefetch(nodes: &[WideNode], word: u32) {
     #[cfg(target_arch = "x86_64")]
     if !ChildWord(word).is_leaf() {

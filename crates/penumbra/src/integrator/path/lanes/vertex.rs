@@ -278,6 +278,7 @@ mod tests {
     }
 
     /// The lanes of `a` and `b` hold the same values, bit for bit (any NaN equal to any).
+    #[cfg(target_arch = "x86_64")]
     fn assert_same(a: &LaneOutputs, b: &LaneOutputs) {
         let same = |x: f32, y: f32| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
         let f = |name, x: &F32s, y: &F32s| {
@@ -309,6 +310,7 @@ mod tests {
 
     #[test]
     fn the_lane_vertex_is_the_same_on_every_instruction_set() {
+        #[cfg_attr(not(target_arch = "x86_64"), allow(unused_mut))]
         let mut checked = 0;
         for nee in [
             NextEventEstimation::Off,
