@@ -221,8 +221,7 @@ impl RayStreams {
                 gather_field::<I>(base, offsets, lanes, offset_of!(Ray, dir) + 4 * axis)
             };
             let d = [dir(0), dir(1), dir(2)];
-            let tiny = |x: I::F| I::lt(I::abs(x), I::splat(1e-20));
-            let grazing = I::or(I::or(tiny(d[0]), tiny(d[1])), tiny(d[2]));
+            let grazing = I::or(I::or(tiny::<I>(d[0]), tiny::<I>(d[1])), tiny::<I>(d[2]));
             let class = I::select_i(
                 grazing,
                 I::splat_i(GRAZING as i32),
@@ -568,8 +567,17 @@ unsafe fn gather_field<I: StreamIsa>(
 /// does: no 0 * inf NaN in the slab test.
 #[inline(always)]
 unsafe fn safe<I: StreamIsa>(d: I::F) -> I::F {
-    let tiny = I::lt(I::abs(d), I::splat(1e-20));
-    I::select(tiny, I::with_sign_of(I::splat(1e-20), d), d)
+    I::select(tiny::<I>(d), I::with_sign_of(I::splat(TINY), d), d)
+}
+
+/// Below this in size a direction component counts as zero in the slab tests (`BoxRay`'s
+/// threshold).
+const TINY: f32 = 1e-20;
+
+/// The lanes of `d` below [`TINY`] in size.
+#[inline(always)]
+unsafe fn tiny<I: StreamIsa>(d: I::F) -> I::M {
+    I::lt(I::abs(d), I::splat(TINY))
 }
 
 /// Lanes where u, v and w share a sign, a zero counting as either, and of those the lanes
