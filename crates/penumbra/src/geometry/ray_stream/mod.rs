@@ -127,7 +127,8 @@ impl RayStreams {
     }
 
     /// Traces `rays` against every triangle of `mesh`: `out(i, hit)` with each ray's nearest
-    /// hit in its `(t_min, t_max)` (or with `any` some hit), except for the rays left to the
+    /// hit in its `(t_min, t_max)` (or with `any` some hit, of which only the primitive is
+    /// answered: its distance is the ray's `t_max`, its barycentrics zero), except for the rays left to the
     /// caller (those of shear classes too small to pay, and those with a zero direction
     /// component: see [`LISTS`]), whose indices go to `left`. Sixteen rays to a packet.
     ///
@@ -184,7 +185,7 @@ impl RayStreams {
                 self.stream.fill::<I>(block, list);
                 self.stream.trace::<I>(mesh, any);
                 for (j, &i) in list.iter().enumerate() {
-                    out(first + i as usize, self.stream.hit(j));
+                    out(first + i as usize, self.stream.hit(j, any));
                 }
             }
         }
@@ -341,6 +342,9 @@ impl RayStream {
                 self.test_group::<I>(mesh, g, idx, lanes, any);
             }
         }
+        if any {
+            return;
+        }
         // The barycentrics of vertices 1 and 2, divided out once: the same quotients as the
         // single-ray test's (lanes without a hit divide stale values, never read).
         for c in (0..self.len).step_by(I::LANES) {
@@ -433,22 +437,27 @@ impl RayStream {
             id: I::splat_i(0),
         };
         let hit = packet.test_group(mesh, g, [self.kx, self.ky, self.kz], lanes, any, &mut best);
-        let scatter = |a: &mut [f32], x: I::F| I::scatter(hit, idx, a.as_mut_ptr(), x);
-        scatter(&mut self.t, best.t);
-        scatter(&mut self.v, best.v);
-        scatter(&mut self.w, best.w);
-        scatter(&mut self.det, best.det);
         I::scatter_i(hit, idx, self.id.as_mut_ptr(), best.id);
+        // A shadow ray that has a hit tests no further group: its distance and barycentrics
+        // are never read (scatters cost Zen 4 about twenty cycles each).
+        if !any {
+            let scatter = |a: &mut [f32], x: I::F| I::scatter(hit, idx, a.as_mut_ptr(), x);
+            scatter(&mut self.t, best.t);
+            scatter(&mut self.v, best.v);
+            scatter(&mut self.w, best.w);
+            scatter(&mut self.det, best.det);
+        }
     }
 
-    /// Ray `j`'s hit after [`RayStream::trace`].
+    /// Ray `j`'s hit after [`RayStream::trace`]; with `any`, only its primitive (the
+    /// distance is the ray's `t_max`, the barycentrics zero).
     #[inline(always)]
-    fn hit(&self, j: usize) -> Option<Hit> {
+    fn hit(&self, j: usize, any: bool) -> Option<Hit> {
         (self.id[j] != -1).then(|| Hit {
             t: self.t[j],
             prim: self.id[j] as u32,
-            u: self.v[j],
-            v: self.w[j],
+            u: if any { 0.0 } else { self.v[j] },
+            v: if any { 0.0 } else { self.w[j] },
         })
     }
 }
