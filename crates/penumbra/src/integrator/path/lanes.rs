@@ -16,6 +16,7 @@
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
+use crate::light::planar::PlanarEmitters;
 use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
 use crate::math::Ray;
 use crate::sampling::{Sampler, SamplerLanes};
@@ -133,13 +134,49 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
     }
     let index = table.pick(x.u_pick);
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
-    x.light_a = Vec3s::gather(&table.a, &index);
-    x.light_b = Vec3s::gather(&table.b, &index);
-    x.light_c = Vec3s::gather(&table.c, &index);
-    x.light_normal = Vec3s::gather(&table.normal, &index);
-    x.light_area = F32s::gather(&table.area, &index);
-    x.light_radiance = Vec3s::gather(&table.radiance, &index);
-    x.light_choice = F32s::gather(&table.choice, &index);
+    #[cfg(target_arch = "x86_64")]
+    if table.len() <= LANES && lanes_avx512() {
+        // SAFETY: the CPU has AVX-512F (checked at run time), and every index is below the
+        // table's length (`pick`), which is at most sixteen.
+        let at = unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
+        return read_lights(x, table, |values| unsafe { permuted(values, at) });
+    }
+    read_lights(x, table, |values| F32s::gather(values, &index));
+}
+
+/// The chosen lights' data into `x`, each array of `table` read by `read`.
+#[inline(always)]
+fn read_lights(x: &mut LaneInputs, table: &PlanarEmitters, read: impl Fn(&[f32]) -> F32s) {
+    let read3 = |v: &[Vec<f32>; 3]| Vec3s {
+        x: read(&v[0]),
+        y: read(&v[1]),
+        z: read(&v[2]),
+    };
+    x.light_a = read3(&table.a);
+    x.light_b = read3(&table.b);
+    x.light_c = read3(&table.c);
+    x.light_normal = read3(&table.normal);
+    x.light_area = read(&table.area);
+    x.light_radiance = read3(&table.radiance);
+    x.light_choice = read(&table.choice);
+}
+
+/// Lane `k` is `values[at[k]]` for a table of at most sixteen values: one permute of the
+/// table in a register, where a gather of sixteen lanes is two of eight (LLVM widens the
+/// indices to 64 bits) at about ten cycles each on Zen 4.
+///
+/// # Safety
+/// The CPU must support AVX-512F; `values` has at most sixteen entries, and every index
+/// is below its length.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn permuted(values: &[f32], at: std::arch::x86_64::__m512i) -> F32s {
+    use std::arch::x86_64::*;
+    debug_assert!(values.len() <= LANES);
+    let present = ((1u32 << values.len()) - 1) as u16;
+    let table = _mm512_maskz_loadu_ps(present, values.as_ptr());
+    std::mem::transmute::<__m512, F32s>(_mm512_permutexvar_ps(at, table))
 }
 
 impl PathIntegrator {
@@ -318,5 +355,27 @@ impl PathIntegrator {
         scene: &Scene,
     ) {
         self.draw_lanes_in(group, samplers, scene);
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permuted_tables_read_what_gathers_read() {
+        if !lanes_avx512() {
+            eprintln!("skipped: no AVX-512 on this CPU");
+            return;
+        }
+        for n in 1..=LANES {
+            let values: Vec<f32> = (0..n).map(|i| i as f32 * 1.25 - 7.0).collect();
+            let index: [u32; LANES] = std::array::from_fn(|k| ((k * 5 + 3) % n) as u32);
+            // SAFETY: AVX-512 checked above; every index is below `n`, at most sixteen.
+            let at =
+                unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
+            let got = unsafe { permuted(&values, at) };
+            assert_eq!(got, F32s::gather(&values, &index), "{n} entries");
+        }
     }
 }
