@@ -18,7 +18,11 @@ pub struct SmallMesh {
     pub(super) v: [Vec<f32>; 3],
     /// Per triangle: its three vertices' indices into `v` and its id.
     pub(super) tris: Vec<([u8; 3], u32)>,
-    /// The groups, covering `v` and `tris` in order.
+    /// The groups, covering `v` and `tris` in order, smallest box (by area) first: the
+    /// streams test them in this order, and in a room the largest are the walls, which a
+    /// ray reaches last; the rays that hit the furniture first then pass the walls' boxes
+    /// by, and shadow rays end sooner (on the Mitsuba box, 6 % fewer rays enter groups for
+    /// nearest hits and 11 % fewer shadow rays).
     pub(super) groups: Vec<MeshGroup>,
 }
 
@@ -71,10 +75,22 @@ impl SmallMesh {
             1.0 / whole.area().max(f32::MIN_POSITIVE),
             &mut groups,
         );
+        // The groups' triangles, then ordered by their boxes' areas (see `groups`).
+        let mut ranges = Vec::new();
         let mut start = 0;
         for len in groups {
-            mesh.push_group(&tris[start..start + len]);
+            ranges.push(start..start + len);
             start += len;
+        }
+        let area = |r: &std::ops::Range<usize>| {
+            tris[r.clone()]
+                .iter()
+                .fold(Aabb::EMPTY, |b, (p, _)| b.grow(p[0]).grow(p[1]).grow(p[2]))
+                .area()
+        };
+        ranges.sort_by(|a, b| area(a).total_cmp(&area(b)));
+        for r in ranges {
+            mesh.push_group(&tris[r]);
         }
         Some(mesh)
     }
@@ -185,6 +201,16 @@ mod tests {
             assert_eq!(idx.map(at), *p);
         }
         let (mut next_vertex, mut next_tri) = (0, 0);
+        let area = |g: &MeshGroup| {
+            Aabb::EMPTY
+                .grow(Vec3::from_array(g.lo))
+                .grow(Vec3::from_array(g.hi))
+                .area()
+        };
+        assert!(
+            m.groups.windows(2).all(|w| area(&w[0]) <= area(&w[1])),
+            "groups smallest first"
+        );
         for g in &m.groups {
             assert_eq!((g.first_vertex, g.first_tri), (next_vertex, next_tri));
             (next_vertex, next_tri) = (g.end_vertex, g.end_tri);
