@@ -21,8 +21,9 @@ pub enum BatchTraversal {
     /// Packets of up to eight consecutive rays where their directions allow (same signs
     /// and dominant axis; AVX2), the rest one by one; small meshes as in `Auto`.
     Packets,
-    /// Small meshes as in `Auto` (every answer bit for bit the single-ray one; of triangles
-    /// hit at exactly the same t, either may be reported), the rest one by one: the path
+    /// Small meshes as in `Auto` (every answer bit for bit the single-ray one, but that a
+    /// zero may have the other sign; of triangles hit at exactly the same t, either may be
+    /// reported), the rest one by one: the path
     /// tracer's batches, whose images equal those of tracing one ray at a time. Neither
     /// packets of eight (whose near ties may differ) nor interleaving, which loses on the
     /// wavefront's rays, neighbours in the image (docs/benchmarks.md, "wavefronts").

@@ -470,8 +470,8 @@ mod tests {
         for n in [0usize, 1, 7, 33, 48] {
             let mesh = soup(n, &mut rng);
             let bvh = MeshBvh::build(&mesh);
-            // Random rays (all six shear classes, mixed in the batch), limited ranges and late
-            // starts, and a batch size that leaves partial packets.
+            // Random rays (every shear class, of both signs, mixed in the batch), limited
+            // ranges and late starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
             if crate::accel::wide::avx2_enabled() {
                 // A mesh of one group (up to four triangles) goes one ray at a time.

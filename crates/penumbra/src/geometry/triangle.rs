@@ -47,7 +47,7 @@ impl Axis {
 
     /// The following axis, cyclically (x, y, z, x).
     #[inline(always)]
-    fn next(self) -> Axis {
+    pub(super) fn next(self) -> Axis {
         match self {
             Axis::X => Axis::Y,
             Axis::Y => Axis::Z,

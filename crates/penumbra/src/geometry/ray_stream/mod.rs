@@ -2,11 +2,18 @@
 //! (sixteen with AVX-512, eight with AVX2; [`isa`]): the watertight test of
 //! [`super::Triangle4`] (and of [`super::ray_packet`]), one ray per lane. Every lane does the
 //! same operations in the same order on the same values as the single-ray test, so each
-//! ray's t, u and v are bit for bit those it would get alone, at either width; of several
-//! triangles at exactly the same t, the first in the mesh's order is kept.
+//! ray's t, u and v are those it would get alone, at either width (bit for bit, but for the
+//! sign of a zero: see below); of several triangles at exactly the same t, the first in the
+//! mesh's order is kept.
 //!
-//! The rays are sorted by shear class (the rays of a packet must share their shear axes),
-//! and each class is streamed through the mesh's groups of triangles ([`SmallMesh`]): for
+//! The rays are sorted by shear class, their direction's dominant axis (the rays of a
+//! packet must share their shear axes). The single-ray test swaps the other two axes where
+//! the dominant component is negative, to keep the winding; a lane here does not, and its
+//! edge functions come out as exactly the negated ones (an IEEE difference is antisymmetric,
+//! its products the same), and so do their sum and the scaled distance, whose quotients (the
+//! distance and the barycentrics) are therefore the same, except that a zero may have the
+//! other sign. Both signs of a dominant axis then share a class, and packets fill twice as
+//! well. Each class is streamed through the mesh's groups of triangles ([`SmallMesh`]): for
 //! each group in turn, every ray of the stream is slab-tested against the group's box (a
 //! register of rays at a time, against its best hit so far), the rays that enter it are
 //! compacted into packets, and only those packets test the group's triangles. Rays inside a
@@ -21,7 +28,7 @@ use isa::{Avx2, Avx512, StreamIsa};
 
 use super::small_mesh::{MeshGroup, SmallMesh, GROUP_MAX};
 use super::triangle::Axis;
-use super::{Hit, TriangleRay};
+use super::Hit;
 use crate::accel::wide::ROBUST_FAR;
 use crate::math::Ray;
 use std::mem::{offset_of, size_of, MaybeUninit};
@@ -36,28 +43,26 @@ const MIN_STREAM_QUARTERS: usize = 4;
 /// Rays sorted at a time: bounds the scratch arrays and keeps byte offsets in an `i32`.
 const BLOCK: usize = 4096;
 
-/// The lists of [`RayStreams`]: six shear classes, then the rays with a direction component
+/// The lists of [`RayStreams`]: three shear classes, then the rays with a direction component
 /// below 1e-20 in size, which are left to the caller. The slab tests here take such a
 /// component as a tiny one (as the tree's near sides do), so a ray lying in the plane of a
 /// group box's far face would pass it by. The tree's far sides take such a component's
 /// inverse as an infinity (`accel/wide/kernel.rs`); doing that here (planes chosen per lane by
 /// the direction's sign) cost every ray (0.85x on the Mitsuba box), for rays that a path
 /// tracer all but never makes.
-const LISTS: usize = 7;
+const LISTS: usize = 4;
 /// The list of rays with a zero (or below 1e-20) direction component.
-const GRAZING: usize = 6;
+const GRAZING: usize = 3;
 
 /// Most vertices in one group of a [`SmallMesh`].
 const MAX_GROUP_VERTICES: usize = 3 * GROUP_MAX;
 
-/// The shear axes of `ray`'s watertight test as one of six classes (dominant axis and the
-/// sign of that component): rays of a class share a packet. [`classes`] computes it for a
-/// register of rays at once; this is the reference it is tested against.
+/// The shear class of `ray`: its direction's dominant axis (see the module's doc); rays of
+/// a class share a packet. [`classes`] computes it for a register of rays at once; this is
+/// the reference it is tested against.
 #[cfg(test)]
 fn shear_class(ray: &Ray) -> u8 {
-    let d = ray.dir.to_array();
-    let k = super::triangle::dominant_axis(d);
-    (2 * k + (d[k] < 0.0) as usize) as u8
+    super::triangle::dominant_axis(ray.dir.to_array()) as u8
 }
 
 /// Per-thread scratch for streaming batches of rays: the ray indices of each shear class
@@ -182,7 +187,8 @@ impl RayStreams {
                     left.extend(list.iter().map(|&i| first + i as usize));
                     continue;
                 }
-                self.stream.fill::<I>(block, list);
+                self.stream
+                    .fill::<I>(block, list, [Axis::X, Axis::Y, Axis::Z][c]);
                 self.stream.trace::<I>(mesh, any);
                 for (j, &i) in list.iter().enumerate() {
                     out(first + i as usize, self.stream.hit(j, any));
@@ -263,15 +269,14 @@ impl RayStream {
         }
     }
 
-    /// Makes this the stream of `rays[i]` for each `i` of `list` (at least one), rays that
-    /// share their shear class.
+    /// Makes this the stream of `rays[i]` for each `i` of `list`, rays whose dominant axis
+    /// is `kz`: sheared along the two axes that follow it, in order, whichever the sign.
     #[inline(always)]
-    unsafe fn fill<I: StreamIsa>(&mut self, rays: &[Ray], list: &[i32]) {
+    unsafe fn fill<I: StreamIsa>(&mut self, rays: &[Ray], list: &[i32], kz: Axis) {
         let len = list.len();
         let padded = len.div_ceil(PAD) * PAD;
-        let first = TriangleRay::new(&rays[list[0] as usize]);
-        (self.kx, self.ky, self.kz, self.len) = (first.kx, first.ky, first.kz, len);
-        let axes = [first.kx.index(), first.ky.index(), first.kz.index()];
+        (self.kx, self.ky, self.kz, self.len) = (kz.next(), kz.next().next(), kz, len);
+        let axes = [self.kx.index(), self.ky.index(), self.kz.index()];
         // The arrays only grow; every lane of `0..padded` read later is written here, or
         // (the best hit's) scattered before it is read.
         let grow = |a: &mut Vec<f32>| {
@@ -547,16 +552,10 @@ unsafe fn classes<I: StreamIsa>(dx: I::F, dy: I::F, dz: I::F) -> I::I {
     let y_over_x = I::gt(ay, ax);
     let larger = I::select(y_over_x, ay, ax);
     let z_over = I::gt(az, larger);
-    let k = I::select_i(
+    I::select_i(
         z_over,
         I::splat_i(2),
         I::select_i(y_over_x, I::splat_i(1), I::splat_i(0)),
-    );
-    let dk = I::select(z_over, dz, I::select(y_over_x, dy, dx));
-    let negative = I::lt(dk, I::splat(0.0));
-    I::add_i(
-        I::add_i(k, k),
-        I::select_i(negative, I::splat_i(1), I::splat_i(0)),
     )
 }
 

@@ -1,6 +1,6 @@
 use super::*;
 use crate::geometry::triangle4::{Triangle4, LANES};
-use crate::geometry::Triangle;
+use crate::geometry::{Triangle, TriangleRay};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
 use std::arch::x86_64::*;
@@ -273,7 +273,8 @@ unsafe fn classes_avx2(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
 
 #[test]
 fn batches_of_mixed_classes_answer_each_ray_once() {
-    // Four classes with many rays and two with one: those two are left to the caller.
+    // Two classes with many rays (each of both signs of its axis) and one with a single
+    // ray: that one is left to the caller.
     let tris = [[
         Vec3::new(-5.0, -5.0, 3.0),
         Vec3::new(5.0, -5.0, 3.0),
@@ -284,7 +285,7 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
     let mut rays: Vec<Ray> = (0..400)
         .map(|k| Ray::new(Vec3::ZERO, dirs[k % 4]))
         .collect();
-    rays.extend([Vec3::Y + off, off - Vec3::Y].map(|d| Ray::new(Vec3::ZERO, d)));
+    rays.push(Ray::new(Vec3::ZERO, off - Vec3::Y));
     let packets = [Triangle4::pack(&[(tris[0], 0)])];
     let mesh = SmallMesh::new(&packets).unwrap();
     for isa in isas() {
@@ -299,9 +300,9 @@ fn batches_of_mixed_classes_answer_each_ray_once() {
             answers[i] += 1;
         }
         assert!(answers.iter().all(|&a| a == 1));
-        assert_eq!((hits, left.len()), (100, 2));
+        assert_eq!((hits, left.len()), (100, 1));
     }
-    assert_eq!(check(&tris, &rays, false), 2);
+    assert_eq!(check(&tris, &rays, false), 1);
 }
 
 #[test]
