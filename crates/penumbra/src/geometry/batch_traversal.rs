@@ -23,10 +23,10 @@ pub enum BatchTraversal {
     Packets,
     /// Small meshes as in `Auto` (every answer bit for bit the single-ray one, but that a
     /// zero may have the other sign; of triangles hit at exactly the same t, either may be
-    /// reported), the rest one by one: the path
-    /// tracer's batches, whose images equal those of tracing one ray at a time. Neither
-    /// packets of eight (whose near ties may differ) nor interleaving, which loses on the
-    /// wavefront's rays, neighbours in the image (docs/benchmarks.md, "wavefronts").
+    /// reported), the rest one by one: the path tracer's batches, whose images equal those
+    /// of tracing one ray at a time. Neither packets of eight (whose near ties may differ)
+    /// nor interleaving, which loses on the wavefront's rays, neighbours in the image
+    /// (docs/benchmarks.md, "wavefronts").
     Exact,
 }
 

@@ -133,9 +133,10 @@ impl RayStreams {
 
     /// Traces `rays` against every triangle of `mesh`: `out(i, hit)` with each ray's nearest
     /// hit in its `(t_min, t_max)` (or with `any` some hit, of which only the primitive is
-    /// answered: its distance is the ray's `t_max`, its barycentrics zero), except for the rays left to the
-    /// caller (those of shear classes too small to pay, and those with a zero direction
-    /// component: see [`LISTS`]), whose indices go to `left`. Sixteen rays to a packet.
+    /// answered: its distance is the ray's `t_max`, its barycentrics zero), except for the
+    /// rays left to the caller (those of shear classes too small to pay, and those with a
+    /// zero direction component: see [`LISTS`]), whose indices go to `left`. Sixteen rays
+    /// to a packet.
     ///
     /// # Safety
     /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
