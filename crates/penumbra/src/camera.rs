@@ -1,5 +1,6 @@
 //! Cameras: how a point on the image plane (and a point on the lens) becomes a primary ray.
 
+use crate::math::lanes::{F32s, Vec3s, LANES};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::warp::concentric_disk;
 
@@ -20,6 +21,25 @@ impl Camera {
         match self {
             Camera::Pinhole(c) => c.ray(x, y),
             Camera::ThinLens(c) => c.ray(x, y, lens),
+        }
+    }
+
+    /// [`Camera::ray`] of sixteen raster positions and lens positions at once, bit for
+    /// bit: origins and directions per lane (the pinhole's in lane arithmetic, the thin
+    /// lens's lane by lane).
+    #[inline(always)]
+    pub fn rays_lanes(&self, x: F32s, y: F32s, lens: [F32s; 2]) -> (Vec3s, Vec3s) {
+        match self {
+            Camera::Pinhole(c) => (Vec3s::splat(c.eye), c.directions(x, y)),
+            Camera::ThinLens(c) => {
+                let (mut origin, mut dir) = (Vec3s::default(), Vec3s::default());
+                for k in 0..LANES {
+                    let r = c.ray(x.0[k], y.0[k], Vec2::new(lens[0].0[k], lens[1].0[k]));
+                    origin.set(k, r.origin);
+                    dir.set(k, r.dir);
+                }
+                (origin, dir)
+            }
         }
     }
 
@@ -166,6 +186,16 @@ impl PinholeCamera {
             self.eye,
             (self.u * alpha + self.v * beta - self.w).normalize(),
         )
+    }
+
+    /// The directions of [`PinholeCamera::ray`] through sixteen raster positions at once,
+    /// the same operations lane by lane.
+    #[inline(always)]
+    fn directions(&self, x: F32s, y: F32s) -> Vec3s {
+        let alpha = self.tan_half_fovx * (x - self.width * 0.5) / (self.width * 0.5);
+        let beta = self.tan_half_fovy * (self.height * 0.5 - y) / (self.height * 0.5);
+        (Vec3s::splat(self.u) * alpha + Vec3s::splat(self.v) * beta - Vec3s::splat(self.w))
+            .normalize()
     }
 
     /// The eye point.

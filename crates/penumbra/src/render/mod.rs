@@ -4,6 +4,7 @@
 //! the image is the same bit for bit for any thread count, tile size or split of the passes.
 
 mod accum;
+mod camera_samples;
 pub mod checkpoint;
 pub mod progressive;
 mod tile;

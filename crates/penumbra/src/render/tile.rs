@@ -2,10 +2,12 @@
 //! distributed tasks.
 
 use super::accum::TileSums;
+use super::camera_samples::CameraSamples;
 use super::Tile;
 use crate::integrator::{BatchScratch, Integrator, PathIntegrator, PathState, TraceContext};
-use crate::math::{Ray, Vec2, Vec3};
-use crate::sampling::Sampler;
+use crate::math::lanes::LANES;
+use crate::math::{Ray, Vec3};
+use crate::sampling::{PixelSeeds, Sampler};
 use crate::scene::Scene;
 use std::ops::Range;
 
@@ -155,7 +157,8 @@ impl Wavefront {
 }
 
 /// Calls `f(pixel, sampler, camera ray, filter weight)` for samples `samples` of every pixel
-/// of `tile`, in sample order within a pixel and pixels in row order (`pixel` counts them).
+/// of `tile`, in sample order within a pixel and pixels in row order (`pixel` counts them);
+/// the camera samples are made sixteen at a time ([`CameraSamples`]).
 #[inline]
 fn for_each_sample(
     scene: &Scene,
@@ -166,14 +169,20 @@ fn for_each_sample(
     mut f: impl FnMut(usize, Sampler, Ray, f32),
 ) {
     let w = scene.settings.width as u64;
+    let mut batch = CameraSamples::default();
     let mut in_tile = 0;
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
-            let pixel = y as u64 * w + x as u64;
-            for s in samples.clone() {
-                let mut sampler = Sampler::new(scene.settings.sampler, pixel, s, seed);
-                let (ray, weight) = camera_ray(scene, &mut sampler, x, y, spp);
-                f(in_tile, sampler, ray, weight);
+            let seeds = PixelSeeds::new(y as u64 * w + x as u64, seed);
+            let mut first = samples.start;
+            while first < samples.end {
+                let n = ((samples.end - first) as usize).min(LANES);
+                batch.make(scene, seeds, (x, y), first, n, spp);
+                for k in 0..n {
+                    let (sampler, ray, weight) = batch.get(k);
+                    f(in_tile, sampler, ray, weight);
+                }
+                first += n as u32;
             }
             in_tile += 1;
         }
@@ -186,35 +195,6 @@ fn add(sum: &mut [f64; 3], l: Vec3) {
     sum[0] += l.x as f64;
     sum[1] += l.y as f64;
     sum[2] += l.z as f64;
-}
-
-/// The camera ray of the sample that `sampler` was started for, in pixel (x, y), and its
-/// filter weight. Dimensions are drawn in a fixed order: pixel position, lens position (thin
-/// lens only), time (open shutter only); the integrator continues the stream.
-#[inline]
-pub fn camera_ray(scene: &Scene, sampler: &mut Sampler, x: u32, y: u32, spp: u32) -> (Ray, f32) {
-    let u = sampler.pixel(spp);
-    let (offset, weight) = if spp <= 1 {
-        (Vec2::ZERO, 1.0)
-    } else {
-        scene.filter.sample(u)
-    };
-    let lens = if scene.camera.has_lens() {
-        sampler.next_2d()
-    } else {
-        Vec2::splat(0.5)
-    };
-    let [open, close] = scene.settings.shutter;
-    let time = if close > open {
-        open + (close - open) * sampler.next_f32()
-    } else {
-        open
-    };
-    let ray = scene
-        .camera
-        .ray(x as f32 + 0.5 + offset.x, y as f32 + 0.5 + offset.y, lens)
-        .at_time(time);
-    (ray, weight)
 }
 
 #[cfg(test)]

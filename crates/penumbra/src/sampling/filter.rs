@@ -4,6 +4,7 @@
 //! negative in Mitchell's lobes). A sample thus belongs to one pixel only: tiles stay
 //! independent and the image does not depend on how the work is split (pbrt-v4 8.8).
 
+use crate::math::lanes::{F32s, LANES};
 use crate::math::Vec2;
 
 /// The filter of the `filter` command; all are separable, `f(x, y) = f(x) f(y)`.
@@ -195,6 +196,33 @@ impl FilterSampler {
         let (x, wx) = self.sample_1d(u.x);
         let (y, wy) = self.sample_1d(u.y);
         (Vec2::new(x, y), wx * wy)
+    }
+
+    /// [`FilterSampler::sample`] of sixteen points at once (`u`: their coordinates), bit
+    /// for bit: the box and the tent in lane arithmetic, the tabulated filters lane by lane.
+    #[inline(always)]
+    pub fn sample_lanes(&self, u: [F32s; 2]) -> ([F32s; 2], F32s) {
+        let one = F32s::splat(1.0);
+        match self.filter {
+            PixelFilter::Box { radius } => (u.map(|u| (2.0 * u - 1.0) * radius), one),
+            PixelFilter::Tent { radius } => {
+                let tent = |u: F32s| {
+                    let below = (2.0 * u).sqrt() - 1.0;
+                    let above = 1.0 - (2.0 - 2.0 * u).sqrt();
+                    u.lt(F32s::splat(0.5)).select(below, above) * radius
+                };
+                (u.map(tent), one)
+            }
+            _ => {
+                let mut offset = [F32s::splat(0.0); 2];
+                let mut weight = F32s::splat(0.0);
+                for k in 0..LANES {
+                    let (o, w) = self.sample(Vec2::new(u[0].0[k], u[1].0[k]));
+                    (offset[0].0[k], offset[1].0[k], weight.0[k]) = (o.x, o.y, w);
+                }
+                (offset, weight)
+            }
+        }
     }
 
     /// One axis of [`FilterSampler::sample`]: inline for the box and the tent (one per

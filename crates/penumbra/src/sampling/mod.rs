@@ -9,5 +9,7 @@ pub mod warp;
 
 pub use filter::{FilterSampler, PixelFilter};
 pub use pcg::Pcg32;
-pub use pixel::{hash, integrator_rng, pixel_sample, pixel_sample_seeded, sample_rng};
-pub use sampler::{Sampler, SamplerKind, SamplerLanes};
+pub use pixel::{
+    hash, integrator_rng, pixel_sample, pixel_sample_seeded, pixel_samples_seeded, sample_rng,
+};
+pub use sampler::{PixelSeeds, Sampler, SamplerKind, SamplerLanes};

@@ -16,6 +16,7 @@ pub(super) fn to_unit(bits: u32) -> f32 {
 
 impl Pcg32 {
     /// A generator on stream `stream` (any value) started from `seed`.
+    #[inline]
     pub fn new(seed: u64, stream: u64) -> Self {
         let mut rng = Pcg32 {
             state: 0,

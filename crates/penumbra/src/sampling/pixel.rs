@@ -2,6 +2,7 @@
 //! seed), so any split of the work gives the same image.
 
 use super::Pcg32;
+use crate::math::lanes::{F32s, Mask, LANES};
 use crate::math::Vec2;
 
 /// Mixes the inputs into a generator seed (SplitMix64 finaliser).
@@ -23,7 +24,13 @@ pub fn sample_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
 /// separate from the pixel jitter's).
 #[inline]
 pub fn integrator_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
-    Pcg32::new(hash(hash(seed, pixel), 0x1A7E_6A70), sample as u64)
+    Pcg32::new(integrator_seed(pixel, seed), sample as u64)
+}
+
+/// The seed of [`integrator_rng`]'s generators of pixel `pixel` (their stream is the sample).
+#[inline]
+pub(super) fn integrator_seed(pixel: u64, seed: u64) -> u64 {
+    hash(hash(seed, pixel), 0x1A7E_6A70)
 }
 
 /// Offset in [0, 1)^2 within the pixel: the centre for a single sample, otherwise stratified
@@ -55,6 +62,38 @@ pub fn pixel_sample_seeded(pixel_seed: u64, sample: u32, spp: u32) -> Vec2 {
     }
 }
 
+/// [`pixel_sample_seeded`] of samples `first`, `first + 1`, ... of one pixel, sixteen
+/// at once (lane `k` is sample `first + k`), bit for bit: the strata are counted on from
+/// `first`'s rather than divided out per lane (integer division has no vector
+/// instruction), the rest is lane arithmetic.
+#[inline(always)]
+pub fn pixel_samples_seeded(pixel_seed: u64, first: u32, spp: u32) -> [F32s; 2] {
+    if spp <= 1 {
+        return [F32s::splat(0.5); 2];
+    }
+    let side = (spp as f64).sqrt() as u32;
+    let (mut column, mut row) = (F32s::splat(0.0), F32s::splat(0.0));
+    let (mut sx, mut sy) = (first % side, first / side);
+    for (x, y) in column.0.iter_mut().zip(&mut row.0) {
+        (*x, *y) = (sx as f32, sy as f32);
+        sx += 1;
+        if sx == side {
+            (sx, sy) = (0, sy + 1);
+        }
+    }
+    let mut jitter = [F32s::splat(0.0); 2];
+    let mut stratified = Mask::splat(false);
+    for k in 0..LANES {
+        let sample = first.wrapping_add(k as u32);
+        let mut rng = Pcg32::new(pixel_seed, sample as u64);
+        jitter[0].0[k] = rng.next_f32();
+        jitter[1].0[k] = rng.next_f32();
+        stratified.0[k] = sample < side * side;
+    }
+    let n = side as f32;
+    [(column, 0), (row, 1)].map(|(s, a)| stratified.select((s + jitter[a]) / n, jitter[a]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,5 +118,19 @@ mod tests {
             pixel_sample(7, 5, 16, 2),
             "seed matters"
         );
+    }
+
+    #[test]
+    fn sixteen_pixel_samples_at_once_are_those_of_one_at_a_time() {
+        for spp in [1, 2, 5, 16, 20, 64, 1000] {
+            for first in [0, 3, 15, 16, 17, 48, 990] {
+                let got = pixel_samples_seeded(0xFEED, first, spp);
+                for k in 0..LANES {
+                    let want = pixel_sample_seeded(0xFEED, first + k as u32, spp);
+                    let lane = Vec2::new(got[0].0[k], got[1].0[k]);
+                    assert_eq!(lane, want, "spp {spp}, sample {}", first + k as u32);
+                }
+            }
+        }
     }
 }

@@ -5,8 +5,9 @@ mod lanes;
 
 pub use lanes::SamplerLanes;
 
+use super::pixel::integrator_seed;
 use super::sobol::SobolIndex;
-use super::{hash, integrator_rng, pixel_sample_seeded, Pcg32};
+use super::{hash, pixel_sample_seeded, Pcg32};
 use crate::math::Vec2;
 
 /// The sample pattern (`sampler` command).
@@ -29,6 +30,26 @@ impl SamplerKind {
         match self {
             SamplerKind::Stratified => "stratified",
             SamplerKind::Sobol => "sobol",
+        }
+    }
+}
+
+/// The hashes of (seed, pixel) that every sampler of a pixel starts from.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelSeeds {
+    /// `hash(seed, pixel)`: the pixel jitter's and the Sobol dimensions' seed.
+    pixel: u64,
+    /// The seed of the integrator's generator ([`super::integrator_rng`]).
+    integrator: u64,
+}
+
+impl PixelSeeds {
+    /// The seeds of pixel `pixel` (row-major index) under `seed`.
+    #[inline]
+    pub fn new(pixel: u64, seed: u64) -> Self {
+        PixelSeeds {
+            pixel: hash(seed, pixel),
+            integrator: integrator_seed(pixel, seed),
         }
     }
 }
@@ -58,12 +79,19 @@ impl Sampler {
     /// The stream of sample `index` of pixel `pixel` (row-major index) under `seed`.
     #[inline]
     pub fn new(kind: SamplerKind, pixel: u64, index: u32, seed: u64) -> Self {
+        Sampler::in_pixel(kind, PixelSeeds::new(pixel, seed), index)
+    }
+
+    /// [`Sampler::new`] of sample `index` of the pixel whose hashes `seeds` holds (hashed
+    /// once per pixel rather than per sample).
+    #[inline]
+    pub fn in_pixel(kind: SamplerKind, seeds: PixelSeeds, index: u32) -> Self {
         Sampler {
             kind,
-            rng: integrator_rng(pixel, index, seed),
+            rng: Pcg32::new(seeds.integrator, index as u64),
             index,
             sobol: SobolIndex::new(index),
-            pixel_seed: hash(seed, pixel),
+            pixel_seed: seeds.pixel,
             dim: 0,
         }
     }

@@ -75,6 +75,17 @@ pub fn avx512_enabled() -> bool {
     simd_cap() >= SimdLevel::Avx512
 }
 
+/// Whether lane code ([`crate::math::lanes`]) runs with AVX-512: [`avx512_enabled`] and
+/// the BW, DQ (64-bit multiplies) and VL subsets.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn lanes_avx512_enabled() -> bool {
+    avx512_enabled()
+        && std::is_x86_feature_detected!("avx512bw")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512vl")
+}
+
 /// The node kernel's level in use, for reports.
 pub fn simd_level() -> &'static str {
     if avx2_enabled() {

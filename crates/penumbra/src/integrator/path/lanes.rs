@@ -108,10 +108,7 @@ struct LaneOutputs {
 #[cfg(target_arch = "x86_64")]
 #[inline]
 fn lanes_avx512() -> bool {
-    crate::accel::wide::avx512_enabled()
-        && std::is_x86_feature_detected!("avx512bw")
-        && std::is_x86_feature_detected!("avx512dq")
-        && std::is_x86_feature_detected!("avx512vl")
+    crate::accel::wide::lanes_avx512_enabled()
 }
 
 /// Whether the emitter that `u` picks is planar.

@@ -3,10 +3,10 @@
 //! `next_f32` and `next_2d` give, as loops over the lanes that compile to vector code where
 //! the caller is compiled for AVX-512 (64-bit multiplies, rotates, gathers).
 
-use super::{Sampler, SamplerKind};
+use super::{PixelSeeds, Sampler, SamplerKind};
 use crate::math::lanes::{F32s, Mask, LANES};
 use crate::sampling::pcg::{to_unit, Pcg32};
-use crate::sampling::pixel::hash;
+use crate::sampling::pixel::{hash, pixel_samples_seeded};
 use crate::sampling::sobol::SobolIndex;
 
 /// Sixteen samplers' positions in their streams.
@@ -68,6 +68,22 @@ impl SamplerLanes {
                 SamplerKind::Stratified => samplers[i].rng.set_state(self.state[k]),
                 SamplerKind::Sobol => samplers[i].dim = self.dim[k],
             }
+        }
+    }
+
+    /// [`Sampler::pixel`] of each lane in `draw`, the lanes loaded from fresh samplers
+    /// of the pixel of `seeds`, lane `k` sample `first + k`.
+    #[inline(always)]
+    pub fn pixel(&mut self, seeds: PixelSeeds, first: u32, spp: u32, draw: Mask) -> [F32s; 2] {
+        match self.kind {
+            SamplerKind::Stratified => pixel_samples_seeded(seeds.pixel, first, spp),
+            SamplerKind::Sobol if spp <= 1 => {
+                for k in 0..LANES {
+                    self.dim[k] += draw.0[k] as u64;
+                }
+                [F32s::splat(0.5); 2]
+            }
+            SamplerKind::Sobol => self.next_2d(draw),
         }
     }
 
