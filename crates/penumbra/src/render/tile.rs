@@ -52,9 +52,11 @@ pub fn render_tile(
 }
 
 /// Paths traced together by the path tracer (a wavefront): enough to fill 16-ray packets
-/// after most paths have ended, few enough that their state stays in cache (with the
-/// streamed small-mesh tests, 512 measured 4 % slower on the Mitsuba box and 4096 11 %).
-const WAVEFRONT: usize = 1024;
+/// after most paths have ended, few enough that their state stays in cache (on the Mitsuba
+/// box, with the streamed small-mesh tests: 2048 measured 1.03x faster than 1024 once camera
+/// samples were made in lanes, by minimum, median and paired; earlier 512 was 4 % and 4096
+/// 11 % slower than 1024; the Stanford dragon's tree did not mind).
+const WAVEFRONT: usize = 2048;
 
 /// The path tracer's pixel sums of `tile`: paths started in pixel and sample order, traced
 /// [`WAVEFRONT`] at a time, their radiance added in the order they were started (so the
