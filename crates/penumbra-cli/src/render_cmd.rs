@@ -3,6 +3,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::film::{ImageFormat, OutputFile};
 use penumbra::format::test_scene::{self, ParseOptions};
+use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
 use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
 use penumbra::{Image, RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
@@ -69,6 +70,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
           value_parser = crate::limits::parse_size)]
     max_memory: u64,
+    /// After the closing line, what the ray streams did (rays, slab tests, group entries,
+    /// packets): counts that do not depend on the machine's load, for comparing changes.
+    #[arg(long)]
+    stats: bool,
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -78,6 +83,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// `penumbra render`: load, check the output path, render, write atomically.
 pub fn run(args: RenderArgs) -> Result<(), Failure> {
     let load_start = Instant::now();
+    reset_stream_counts();
     let accel = args
         .accel
         .as_deref()
@@ -226,7 +232,29 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             out_path.display()
         );
     }
+    if args.stats {
+        print_stream_counts();
+    }
     Ok(())
+}
+
+/// The streams' counts of this process (one render), for nearest hits and shadow rays.
+fn print_stream_counts() {
+    let per_ray = |n: u64, c: &StreamCounts| n as f64 / (c.rays - c.left).max(1) as f64;
+    for (name, c) in ["nearest hits", "shadow rays"].iter().zip(stream_counts()) {
+        eprintln!(
+            "ray streams, {name}: {} rays ({} left to the tree), {} slab tests ({:.2} a ray), \
+             {} group entries ({:.2} a ray), {} packets ({:.2} rays a packet)",
+            c.rays,
+            c.left,
+            c.slab_tests,
+            per_ray(c.slab_tests, &c),
+            c.entries,
+            per_ray(c.entries, &c),
+            c.packets,
+            c.rays_per_packet()
+        );
+    }
 }
 
 /// How a render ended, where its checkpoint is, if it left one, and the samples per pixel

@@ -15,6 +15,7 @@ mod ray_packet;
 mod ray_stream;
 mod small_mesh;
 mod sphere;
+mod stream_counts;
 mod triangle;
 mod triangle4;
 
@@ -22,6 +23,7 @@ pub use batch_traversal::BatchTraversal;
 pub use mesh::{MeshBvh, TriangleMesh};
 pub use mesh_accel::MeshAccel;
 pub use sphere::{Ellipsoid, Sphere};
+pub use stream_counts::{reset_stream_counts, stream_counts, StreamCounts};
 pub use triangle::{Triangle, TriangleRay};
 pub use triangle4::Triangle4;
 

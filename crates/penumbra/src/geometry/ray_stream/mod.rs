@@ -27,6 +27,7 @@ mod isa;
 use isa::{Avx2, Avx512, StreamIsa};
 
 use super::small_mesh::{MeshGroup, SmallMesh, GROUP_MAX};
+use super::stream_counts::{self, StreamCounts};
 use super::triangle::Axis;
 use super::Hit;
 use crate::accel::wide::ROBUST_FAR;
@@ -136,7 +137,7 @@ impl RayStreams {
     /// answered: its distance is the ray's `t_max`, its barycentrics zero), except for the
     /// rays left to the caller (those of shear classes too small to pay, and those with a
     /// zero direction component: see [`LISTS`]), whose indices go to `left`. Sixteen rays
-    /// to a packet.
+    /// to a packet. Returns the work done (also added to [`super::stream_counts`]).
     ///
     /// # Safety
     /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
@@ -148,7 +149,7 @@ impl RayStreams {
         any: bool,
         out: &mut impl FnMut(usize, Option<Hit>),
         left: &mut Vec<usize>,
-    ) {
+    ) -> StreamCounts {
         self.trace::<Avx512>(rays, mesh, any, out, left)
     }
 
@@ -164,7 +165,7 @@ impl RayStreams {
         any: bool,
         out: &mut impl FnMut(usize, Option<Hit>),
         left: &mut Vec<usize>,
-    ) {
+    ) -> StreamCounts {
         self.trace::<Avx2>(rays, mesh, any, out, left)
     }
 
@@ -177,30 +178,37 @@ impl RayStreams {
         any: bool,
         out: &mut impl FnMut(usize, Option<Hit>),
         left: &mut Vec<usize>,
-    ) {
+    ) -> StreamCounts {
+        let mut counts = StreamCounts {
+            rays: rays.len() as u64,
+            ..StreamCounts::default()
+        };
         for (b, block) in rays.chunks(BLOCK).enumerate() {
             self.sort::<I>(block);
             for c in 0..LISTS {
-                let count = self.counts(c);
+                let count = self.class_len(c);
                 let list = &self.lists[c][..count];
                 let first = b * BLOCK;
                 if c == GRAZING || list.len() * MIN_STREAM_QUARTERS < I::LANES {
                     left.extend(list.iter().map(|&i| first + i as usize));
+                    counts.left += list.len() as u64;
                     continue;
                 }
                 self.stream
                     .fill::<I>(block, list, [Axis::X, Axis::Y, Axis::Z][c]);
-                self.stream.trace::<I>(mesh, any);
+                self.stream.trace::<I>(mesh, any, &mut counts);
                 for (j, &i) in list.iter().enumerate() {
                     out(first + i as usize, self.stream.hit(j, any));
                 }
             }
         }
+        stream_counts::add_to_totals(&counts, any);
+        counts
     }
 
     /// The number of rays of class `c` after [`RayStreams::sort`] (kept in the list's
     /// spare last slot).
-    fn counts(&self, c: usize) -> usize {
+    fn class_len(&self, c: usize) -> usize {
         let list = &self.lists[c];
         list[list.len() - 1] as usize
     }
@@ -337,11 +345,14 @@ impl RayStream {
 
     /// Finds each ray's nearest hit among all triangles of `mesh` in its `(t_min, t_max)`,
     /// or with `any` some hit (a ray with one tests no further group), group by group;
-    /// then divides out the barycentrics.
+    /// then divides out the barycentrics. Its work is added to `n`.
     #[inline(always)]
-    unsafe fn trace<I: StreamIsa>(&mut self, mesh: &SmallMesh, any: bool) {
+    unsafe fn trace<I: StreamIsa>(&mut self, mesh: &SmallMesh, any: bool, n: &mut StreamCounts) {
         for g in &mesh.groups {
             let entering = self.entering_rays::<I>(g, any);
+            n.slab_tests += self.len as u64;
+            n.entries += entering as u64;
+            n.packets += entering.div_ceil(I::LANES) as u64;
             for p in (0..entering).step_by(I::LANES) {
                 let lanes = I::first(entering - p);
                 let idx = I::load_i_masked(lanes, self.entering.as_ptr().add(p));

@@ -1,6 +1,6 @@
 use super::*;
 use crate::geometry::triangle4::{Triangle4, LANES};
-use crate::geometry::{Triangle, TriangleRay};
+use crate::geometry::{stream_counts, Triangle, TriangleRay};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
 use std::arch::x86_64::*;
@@ -49,7 +49,7 @@ fn trace(
     any: bool,
     out: &mut impl FnMut(usize, Option<Hit>),
     left: &mut Vec<usize>,
-) {
+) -> StreamCounts {
     let mut streams = RayStreams::new();
     // SAFETY: `isas` lists only what the CPU has.
     unsafe {
@@ -315,4 +315,61 @@ fn rays_in_the_planes_of_faces_get_the_single_ray_answers() {
     let rays = face_plane_rays();
     check(&tris, &rays, false);
     check(&tris, &rays, true);
+}
+
+#[test]
+fn the_streams_count_their_work() {
+    let mut rng = Pcg32::new(5, 2);
+    let mut p3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+    // Triangles around z = -4, rays from near the origin: some toward them, some away
+    // (which enter no group's box), some along an axis (left to the caller).
+    let tris: Vec<[Vec3; 3]> = (0..20)
+        .map(|_| {
+            let c = p3() + Vec3::new(0.0, 0.0, -4.0);
+            [c, c + p3() * 0.3, c + p3() * 0.3]
+        })
+        .collect();
+    let tagged: Vec<([Vec3; 3], u32)> = tris.iter().zip(0..).map(|(t, i)| (*t, i)).collect();
+    let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+    let mesh = SmallMesh::new(&packets).unwrap();
+    let groups = mesh.groups.len() as u64;
+    let toward: Vec<Ray> = (0..200)
+        .map(|_| Ray::new(p3() * 0.1, Vec3::new(0.0, 0.0, -4.0) + p3()))
+        .collect();
+    let away: Vec<Ray> = (0..100)
+        .map(|_| Ray::new(p3() * 0.1, Vec3::new(0.0, 0.0, 4.0) + p3() * 0.5))
+        .collect();
+    let axial: Vec<Ray> = (0..3).map(|_| Ray::new(p3() * 0.1, -Vec3::Z)).collect();
+    for isa in isas() {
+        for any in [false, true] {
+            let rays: Vec<Ray> = [&toward[..], &away, &axial].concat();
+            let (mut hits, mut left) = (0u64, Vec::new());
+            let mut answer = |_: usize, h: Option<Hit>| hits += h.is_some() as u64;
+            let n = trace(isa, &rays, &mesh, any, &mut answer, &mut left);
+            let what = format!("{isa:?}, any {any}: {n:?}");
+            assert_eq!(n.rays, rays.len() as u64, "{what}");
+            assert_eq!(n.left, left.len() as u64, "{what}");
+            assert_eq!(n.left, 3, "{what}");
+            // Every streamed ray is slab-tested against every group's box.
+            assert_eq!(n.slab_tests, (n.rays - n.left) * groups, "{what}");
+            // A hit needs an entry; a packet holds one to sixteen (or eight) rays.
+            assert!(
+                hits > 0 && n.entries >= hits && n.entries <= n.slab_tests,
+                "{what}"
+            );
+            assert!(
+                n.packets * 16 >= n.entries && n.packets <= n.entries,
+                "{what}"
+            );
+            // The rays away from the mesh enter nothing.
+            let n_away = trace(isa, &away, &mesh, any, &mut |_, _| {}, &mut Vec::new());
+            assert_eq!((n_away.entries, n_away.packets), (0, 0), "{what}");
+            assert_eq!(n_away.slab_tests, away.len() as u64 * groups, "{what}");
+            let totals = stream_counts()[any as usize];
+            assert!(
+                totals.rays >= n.rays + n_away.rays,
+                "process-wide counts include these"
+            );
+        }
+    }
 }
