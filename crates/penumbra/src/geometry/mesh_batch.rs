@@ -123,8 +123,8 @@ impl MeshBvh {
 
     /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
     /// small meshes of more than one group are streamed in `Packets`, `Auto` and `Exact`
-    /// where AVX2 is present and the batch fills a packet (a mesh of one group, a floor of
-    /// four triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
+    /// where AVX2 is present and the batch fills a packet (a mesh of one group, such as a
+    /// floor of two triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
     /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
         #[cfg(target_arch = "x86_64")]
@@ -474,7 +474,8 @@ mod tests {
             // ranges and late starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
             if crate::accel::wide::avx2_enabled() {
-                // A mesh of one group (up to four triangles) goes one ray at a time.
+                // A mesh of one group goes one ray at a time (a random soup of more than
+                // four triangles is split and not merged back into one).
                 let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::Streams;
                 assert_eq!(streamed, n > 4, "n={n}");
             } else {
