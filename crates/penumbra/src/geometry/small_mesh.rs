@@ -1,5 +1,5 @@
 //! A mesh small enough to be tested whole against streams of rays
-//! ([`super::ray_stream`]): its triangles in a few groups of up to eight, chosen by the
+//! ([`super::ray_stream`]): its triangles in a few groups of up to twelve, chosen by the
 //! surface area heuristic (split to four or fewer, then merged where that costs less),
 //! each with its box, its distinct vertices (each transformed into
 //! a packet's ray space once for all the group's triangles around it) and its triangles as
@@ -41,7 +41,7 @@ pub(super) struct MeshGroup {
 }
 
 /// Most triangles in a group.
-pub(super) const GROUP_MAX: usize = 8;
+pub(super) const GROUP_MAX: usize = 12;
 
 /// The surface area heuristic splits sets of more triangles than this; groups are then
 /// merged up to [`GROUP_MAX`] where that costs less (see [`merge`]).
@@ -156,8 +156,10 @@ fn group_cost(tris: &[([Vec3; 3], u32)], per_area: f32) -> f32 {
 /// something and the merged group has at most [`GROUP_MAX`] triangles. A single cut of the
 /// top-down split rarely shows what several would gain (the pieces of one box each keep
 /// nearly its whole box), so groups are split small and merged back: on the Mitsuba box
-/// the furniture's pieces merge (14 groups to 10: 29 % fewer slab tests, 7 % fewer
-/// entries), while a room's flat walls, whose merged boxes would hold the room, stay apart.
+/// the furniture's pieces merge (14 groups to 8: 43 % fewer slab tests, 29 % fewer
+/// entries for nearest hits, 48 % for shadow rays), while a room's flat walls, whose merged
+/// boxes would hold the room, stay apart. Up to eight measured 1.05x slower than twelve;
+/// sixteen merged no more.
 fn merge(sets: &mut Vec<Vec<([Vec3; 3], u32)>>, per_area: f32) {
     loop {
         let mut best: Option<(f32, usize, usize)> = None;
@@ -333,7 +335,7 @@ mod tests {
     fn a_rooms_walls_stay_apart_and_a_box_in_it_merges() {
         // A room's five walls (no front) and a small closed box in the room: the walls'
         // flat boxes stay one group each (merged, their box would hold the room), the small
-        // box's pieces merge (each piece's box is nearly the whole small box).
+        // box's pieces merge back into one (each piece's box is nearly the whole small box).
         let mut tris = cube(Vec3::splat(-1.0), Vec3::splat(1.0), 0);
         tris.retain(|(p, _)| !p.iter().all(|v| v.z == 1.0));
         let walls = tris.len();
@@ -348,7 +350,7 @@ mod tests {
         assert_eq!(flat.count(), walls / 2, "one group per wall");
         let inside = |g: &&MeshGroup| (0..3).all(|a| g.lo[a] >= -0.3 && g.hi[a] <= 0.1);
         let small = m.groups.iter().filter(inside).count();
-        assert_eq!(small, 2, "the small box's twelve triangles in two groups");
-        assert_eq!(m.groups.len(), walls / 2 + 2);
+        assert_eq!(small, 1, "the small box's twelve triangles in one group");
+        assert_eq!(m.groups.len(), walls / 2 + 1);
     }
 }
