@@ -306,28 +306,14 @@ mod tests {
         assert!(m.groups.len() >= 48 / GROUP_MAX);
     }
 
-    /// The twelve triangles of the axis-aligned box from `lo` to `hi`, ids from `first`.
+    /// The twelve triangles of the axis-aligned box from `lo` to `hi`, ids from `first`
+    /// (the conformance tests' unit cube, moved and scaled).
     fn cube(lo: Vec3, hi: Vec3, first: u32) -> Vec<([Vec3; 3], u32)> {
-        let corner = |i: usize| {
-            Vec3::new(
-                if i & 1 == 0 { lo.x } else { hi.x },
-                if i & 2 == 0 { lo.y } else { hi.y },
-                if i & 4 == 0 { lo.z } else { hi.z },
-            )
-        };
-        let faces = [
-            [0, 1, 3, 2],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 3, 7, 6],
-            [0, 2, 6, 4],
-            [1, 3, 7, 5],
-        ];
-        faces
+        let place = |v: Vec3| lo + v * 2.0 * (hi - lo);
+        crate::accel::conformance::cube_lattice(1)
             .iter()
-            .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
             .zip(first..)
-            .map(|(t, id)| (t.map(corner), id))
+            .map(|(t, id)| (t.p.map(place), id))
             .collect()
     }
 
