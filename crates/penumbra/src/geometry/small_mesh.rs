@@ -75,11 +75,8 @@ impl SmallMesh {
         let whole = tris
             .iter()
             .fold(Aabb::EMPTY, |b, (p, _)| b.grow(p[0]).grow(p[1]).grow(p[2]));
-        split(
-            &mut tris,
-            1.0 / whole.area().max(f32::MIN_POSITIVE),
-            &mut groups,
-        );
+        let per_area = 1.0 / whole.area().max(f32::MIN_POSITIVE);
+        split(&mut tris, per_area, &mut groups);
         // The groups' triangles, merged, then ordered by their boxes' areas (see `groups`).
         let mut sets = Vec::new();
         let mut start = 0;
@@ -87,7 +84,6 @@ impl SmallMesh {
             sets.push(tris[start..start + len].to_vec());
             start += len;
         }
-        let per_area = 1.0 / whole.area().max(f32::MIN_POSITIVE);
         merge(&mut sets, per_area);
         let area = |t: &[([Vec3; 3], u32)]| bounds(t).area();
         sets.sort_by(|a, b| area(a).total_cmp(&area(b)));

@@ -24,13 +24,14 @@ pub fn sample_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
 /// separate from the pixel jitter's).
 #[inline]
 pub fn integrator_rng(pixel: u64, sample: u32, seed: u64) -> Pcg32 {
-    Pcg32::new(integrator_seed(pixel, seed), sample as u64)
+    Pcg32::new(integrator_seed(hash(seed, pixel)), sample as u64)
 }
 
-/// The seed of [`integrator_rng`]'s generators of pixel `pixel` (their stream is the sample).
+/// The seed of [`integrator_rng`]'s generators of the pixel whose `hash(seed, pixel)` is
+/// `pixel_seed` (their stream is the sample).
 #[inline]
-pub(super) fn integrator_seed(pixel: u64, seed: u64) -> u64 {
-    hash(hash(seed, pixel), 0x1A7E_6A70)
+pub(super) fn integrator_seed(pixel_seed: u64) -> u64 {
+    hash(pixel_seed, 0x1A7E_6A70)
 }
 
 /// Offset in [0, 1)^2 within the pixel: the centre for a single sample, otherwise stratified

@@ -47,9 +47,10 @@ impl PixelSeeds {
     /// The seeds of pixel `pixel` (row-major index) under `seed`.
     #[inline]
     pub fn new(pixel: u64, seed: u64) -> Self {
+        let pixel = hash(seed, pixel);
         PixelSeeds {
-            pixel: hash(seed, pixel),
-            integrator: integrator_seed(pixel, seed),
+            pixel,
+            integrator: integrator_seed(pixel),
         }
     }
 }
