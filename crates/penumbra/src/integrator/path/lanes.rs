@@ -138,6 +138,14 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
         let at = unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
         return read_lights(x, table, |values| unsafe { permuted(values, at) });
     }
+    #[cfg(target_arch = "x86_64")]
+    if table.len() <= LANES / 2 && crate::accel::wide::avx2_enabled() {
+        // SAFETY: the CPU has AVX2 (checked at run time), and every index is below the
+        // table's length (`pick`), which is at most eight.
+        let at =
+            unsafe { std::mem::transmute::<[u32; LANES], [std::arch::x86_64::__m256i; 2]>(index) };
+        return read_lights(x, table, |values| unsafe { permuted_halves(values, at) });
+    }
     read_lights(x, table, |values| F32s::gather(values, &index));
 }
 
@@ -174,6 +182,32 @@ unsafe fn permuted(values: &[f32], at: std::arch::x86_64::__m512i) -> F32s {
     let present = ((1u32 << values.len()) - 1) as u16;
     let table = _mm512_maskz_loadu_ps(present, values.as_ptr());
     std::mem::transmute::<__m512, F32s>(_mm512_permutexvar_ps(at, table))
+}
+
+/// [`permuted`] for AVX2: lane `k` is `values[at[k]]` for a table of at most eight values,
+/// one permute of eight lanes for each half of the lanes (AVX2's gathers are slower still
+/// than AVX-512's, and a gather one lane at a time is sixteen loads and stores).
+///
+/// # Safety
+/// The CPU must support AVX2; `values` has at most eight entries, and every index is below
+/// its length.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn permuted_halves(values: &[f32], at: [std::arch::x86_64::__m256i; 2]) -> F32s {
+    use std::arch::x86_64::*;
+    debug_assert!(values.len() <= LANES / 2);
+    // Entry `i` of the load mask has its sign bit set where `i < values.len()`.
+    let present = _mm256_cmpgt_epi32(
+        _mm256_set1_epi32(values.len() as i32),
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+    );
+    let table = _mm256_maskload_ps(values.as_ptr(), present);
+    let halves = [
+        _mm256_permutevar8x32_ps(table, at[0]),
+        _mm256_permutevar8x32_ps(table, at[1]),
+    ];
+    std::mem::transmute::<[__m256; 2], F32s>(halves)
 }
 
 impl PathIntegrator {
@@ -359,6 +393,12 @@ impl PathIntegrator {
 mod tests {
     use super::*;
 
+    /// A table of `n` values and sixteen indices below `n` that reach every entry.
+    fn table(n: usize) -> (Vec<f32>, [u32; LANES]) {
+        let values = (0..n).map(|i| i as f32 * 1.25 - 7.0).collect();
+        (values, std::array::from_fn(|k| ((k * 5 + 3) % n) as u32))
+    }
+
     #[test]
     fn permuted_tables_read_what_gathers_read() {
         if !lanes_avx512() {
@@ -366,12 +406,28 @@ mod tests {
             return;
         }
         for n in 1..=LANES {
-            let values: Vec<f32> = (0..n).map(|i| i as f32 * 1.25 - 7.0).collect();
-            let index: [u32; LANES] = std::array::from_fn(|k| ((k * 5 + 3) % n) as u32);
+            let (values, index) = table(n);
             // SAFETY: AVX-512 checked above; every index is below `n`, at most sixteen.
             let at =
                 unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
             let got = unsafe { permuted(&values, at) };
+            assert_eq!(got, F32s::gather(&values, &index), "{n} entries");
+        }
+    }
+
+    #[test]
+    fn half_permuted_tables_read_what_gathers_read() {
+        if !crate::accel::wide::avx2_enabled() {
+            eprintln!("skipped: no AVX2 on this CPU");
+            return;
+        }
+        for n in 1..=LANES / 2 {
+            let (values, index) = table(n);
+            // SAFETY: AVX2 checked above; every index is below `n`, at most eight.
+            let at = unsafe {
+                std::mem::transmute::<[u32; LANES], [std::arch::x86_64::__m256i; 2]>(index)
+            };
+            let got = unsafe { permuted_halves(&values, at) };
             assert_eq!(got, F32s::gather(&values, &index), "{n} entries");
         }
     }
