@@ -99,14 +99,15 @@ impl PlanarEmitters {
         if self.len() <= COUNTED {
             // The distribution is non-decreasing, so the values at or below `u` are the
             // leading ones: counting them is the binary search's answer, without its jumps.
-            let mut count = F32s::splat(0.0);
+            // Counted in integer lanes: a float count's conversion back is a scalar one
+            // per lane without AVX-512.
             for &c in &self.cdf {
-                count = count
-                    + u.ge(F32s::splat(c))
-                        .select(F32s::splat(1.0), F32s::splat(0.0));
+                for (n, &u) in index.iter_mut().zip(&u.0) {
+                    *n += (u >= c) as u32;
+                }
             }
-            for (i, n) in index.iter_mut().zip(count.0) {
-                *i = (n as usize).min(last) as u32;
+            for n in &mut index {
+                *n = (*n).min(last as u32);
             }
         } else {
             for (i, u) in index.iter_mut().zip(u.0) {

@@ -263,6 +263,7 @@ impl PathIntegrator {
             x.le_area.0[k] = e.area;
             x.le_choice.0[k] = scene.emitter_probability(ei as usize);
         }
+        group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
         group.len += 1;
         true
@@ -286,8 +287,8 @@ impl PathIntegrator {
     #[inline(always)]
     fn draw_lanes_in(&self, group: &mut LaneGroup, samplers: &mut [Sampler], scene: &Scene) {
         let len = group.len;
+        // The lanes' samplers were loaded when their paths were queued (`queue_lane`).
         let s = &mut *group.samplers;
-        s.load(samplers, &group.paths[..len]);
         let live = Mask::from_fn(|k| k < len);
         let x = &mut *group.inputs;
         let nee = x.nee & live;

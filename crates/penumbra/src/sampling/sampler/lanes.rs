@@ -38,23 +38,24 @@ impl SamplerLanes {
     /// `paths` (all samplers must be of one kind); only what their kind draws from.
     #[inline(always)]
     pub fn load(&mut self, samplers: &[Sampler], paths: &[usize]) {
-        let Some(&first) = paths.first() else {
-            return;
-        };
-        self.kind = samplers[first].kind;
+        for (k, &i) in paths.iter().enumerate() {
+            self.load_lane(k, &samplers[i]);
+        }
+    }
+
+    /// Lane `k` takes up `sampler`'s stream where it stands (the lanes' samplers must be of
+    /// one kind). Loading each lane when its path is queued, well before the lanes draw,
+    /// lets the draws' whole-register reads find the lanes' stores retired: read right after
+    /// sixteen scalar stores, a register load waits for them (no store forwarding).
+    #[inline(always)]
+    pub fn load_lane(&mut self, k: usize, sampler: &Sampler) {
+        self.kind = sampler.kind;
         match self.kind {
-            SamplerKind::Stratified => {
-                for (k, &i) in paths.iter().enumerate() {
-                    (self.state[k], self.inc[k]) = samplers[i].rng.parts();
-                }
-            }
+            SamplerKind::Stratified => (self.state[k], self.inc[k]) = sampler.rng.parts(),
             SamplerKind::Sobol => {
-                for (k, &i) in paths.iter().enumerate() {
-                    let s = &samplers[i];
-                    self.sobol[k] = s.sobol;
-                    self.pixel_seed[k] = s.pixel_seed;
-                    self.dim[k] = s.dim;
-                }
+                self.sobol[k] = sampler.sobol;
+                self.pixel_seed[k] = sampler.pixel_seed;
+                self.dim[k] = sampler.dim;
             }
         }
     }
