@@ -45,9 +45,15 @@ pub(super) trait StreamIsa {
     unsafe fn gather(m: Self::M, idx: Self::I, base: *const f32) -> Self::F;
     /// The f32 at byte offset `offsets` from `base` in the lanes of `m`, zero elsewhere.
     unsafe fn gather_bytes(m: Self::M, offsets: Self::I, base: *const u8) -> Self::F;
-    /// `base[idx] = x` in the lanes of `m` (distinct indices).
-    unsafe fn scatter(m: Self::M, idx: Self::I, base: *mut f32, x: Self::F);
-    unsafe fn scatter_i(m: Self::M, idx: Self::I, base: *mut i32, x: Self::I);
+    /// `base[idx] = x` in the lanes of `m` for each `(base, x)` of `rows` (distinct
+    /// indices): one scatter of several arrays at the same indices.
+    unsafe fn scatter_rows<const N: usize>(
+        m: Self::M,
+        idx: Self::I,
+        rows: [(*mut i32, Self::I); N],
+    );
+    /// The lanes' bits as integers.
+    unsafe fn to_bits(x: Self::F) -> Self::I;
     /// The exact redo of zero edge functions (`triangle4::redo_zero_edge_lanes`).
     unsafe fn redo_zero_edges(uvw: [Self::F; 3], sheared: [Self::F; 6]) -> [Self::F; 3];
 
@@ -162,12 +168,14 @@ impl StreamIsa for Avx512 {
         _mm512_mask_i32gather_ps::<1>(_mm512_setzero_ps(), m, offsets, base as *const _)
     }
     #[inline(always)]
-    unsafe fn scatter(m: u16, idx: __m512i, base: *mut f32, x: __m512) {
-        _mm512_mask_i32scatter_ps::<4>(base as *mut _, m, idx, x)
+    unsafe fn scatter_rows<const N: usize>(m: u16, idx: __m512i, rows: [(*mut i32, __m512i); N]) {
+        for (base, x) in rows {
+            _mm512_mask_i32scatter_epi32::<4>(base as *mut _, m, idx, x)
+        }
     }
     #[inline(always)]
-    unsafe fn scatter_i(m: u16, idx: __m512i, base: *mut i32, x: __m512i) {
-        _mm512_mask_i32scatter_epi32::<4>(base as *mut _, m, idx, x)
+    unsafe fn to_bits(x: __m512) -> __m512i {
+        _mm512_castps_si512(x)
     }
     #[inline(always)]
     unsafe fn redo_zero_edges(uvw: [__m512; 3], sheared: [__m512; 6]) -> [__m512; 3] {
@@ -257,18 +265,25 @@ const fn compact8() -> [[i32; 8]; 256] {
     table
 }
 
-/// `base[idx] = x` in the lanes of `m`, lane by lane (AVX2 has no scattering store), the
-/// values moved as integers so that every bit pattern is kept.
+/// `base[idx] = x` in the lanes of `m` for each `(base, x)` of `rows`, lane by lane (AVX2
+/// has no scattering store): one pass over the lanes for all rows, the values moved as
+/// integers so that every bit pattern is kept.
 #[inline(always)]
-unsafe fn scatter8(m: __m256, idx: __m256i, base: *mut i32, x: __m256i) {
-    let (mut at, mut values) = ([0i32; 8], [0i32; 8]);
+unsafe fn scatter8<const N: usize>(m: __m256, idx: __m256i, rows: [(*mut i32, __m256i); N]) {
+    let mut at = [0i32; 8];
     _mm256_storeu_si256(at.as_mut_ptr() as *mut _, idx);
-    _mm256_storeu_si256(values.as_mut_ptr() as *mut _, x);
+    let mut values = [[0i32; 8]; N];
+    for (v, (_, x)) in values.iter_mut().zip(rows) {
+        _mm256_storeu_si256(v.as_mut_ptr() as *mut _, x);
+    }
     let mut bits = _mm256_movemask_ps(m) as u32;
     while bits != 0 {
         let k = bits.trailing_zeros() as usize;
         bits &= bits - 1;
-        *base.add(at[k] as usize) = values[k];
+        let i = at[k] as usize;
+        for (v, (base, _)) in values.iter().zip(rows) {
+            *base.add(i) = v[k];
+        }
     }
 }
 
@@ -355,12 +370,16 @@ impl StreamIsa for Avx2 {
         _mm256_mask_i32gather_ps::<1>(_mm256_setzero_ps(), base as *const f32, offsets, m)
     }
     #[inline(always)]
-    unsafe fn scatter(m: __m256, idx: __m256i, base: *mut f32, x: __m256) {
-        scatter8(m, idx, base as *mut i32, _mm256_castps_si256(x))
+    unsafe fn scatter_rows<const N: usize>(
+        m: __m256,
+        idx: __m256i,
+        rows: [(*mut i32, __m256i); N],
+    ) {
+        scatter8(m, idx, rows)
     }
     #[inline(always)]
-    unsafe fn scatter_i(m: __m256, idx: __m256i, base: *mut i32, x: __m256i) {
-        scatter8(m, idx, base, x)
+    unsafe fn to_bits(x: __m256) -> __m256i {
+        _mm256_castps_si256(x)
     }
     #[inline(always)]
     unsafe fn redo_zero_edges(uvw: [__m256; 3], sheared: [__m256; 6]) -> [__m256; 3] {

@@ -454,15 +454,18 @@ impl RayStream {
             id: I::splat_i(0),
         };
         let hit = packet.test_group(mesh, g, [self.kx, self.ky, self.kz], lanes, any, &mut best);
-        I::scatter_i(hit, idx, self.id.as_mut_ptr(), best.id);
+        let id = (self.id.as_mut_ptr(), best.id);
         // A shadow ray that has a hit tests no further group: its distance and barycentrics
         // are never read (scatters cost Zen 4 about twenty cycles each).
-        if !any {
-            let scatter = |a: &mut [f32], x: I::F| I::scatter(hit, idx, a.as_mut_ptr(), x);
-            scatter(&mut self.t, best.t);
-            scatter(&mut self.v, best.v);
-            scatter(&mut self.w, best.w);
-            scatter(&mut self.det, best.det);
+        if any {
+            I::scatter_rows(hit, idx, [id]);
+        } else {
+            let row = |a: &mut [f32], x: I::F| (a.as_mut_ptr() as *mut i32, I::to_bits(x));
+            let t = row(&mut self.t, best.t);
+            let v = row(&mut self.v, best.v);
+            let w = row(&mut self.w, best.w);
+            let det = row(&mut self.det, best.det);
+            I::scatter_rows(hit, idx, [id, t, v, w, det]);
         }
     }
 
