@@ -125,21 +125,26 @@ impl PathIntegrator {
         } = scratch;
         active.clear();
         active.extend(0..paths.len());
+        // The rays of the paths still going, in `active`'s order: the paths' own `ray` is
+        // current only for the first bounce and after scalar vertices (the lanes write
+        // their next rays here alone, `Bounce::push_path`).
+        queries.clear();
+        queries.extend(paths.iter().map(|p| p.ray));
         while !active.is_empty() {
-            queries.clear();
-            queries.extend(active.iter().map(|&i| paths[i].ray));
             hits.resize(queries.len(), None);
             scene.intersect_batch(queries, hits);
             bounce.start(active.len());
-            for (&i, hit) in active.iter().zip(hits.iter()) {
+            for ((&i, hit), ray) in active.iter().zip(hits.iter()).zip(queries.iter()) {
                 let (path, sampler) = (&mut paths[i], &mut samplers[i]);
-                if self.queue_lane(scene, group, i, hit.as_ref(), (path, sampler)) {
+                if self.queue_lane(scene, group, (i, ray), hit.as_ref(), (path, sampler)) {
                     if group.is_full() {
                         self.run_lanes(scene, group, (paths, samplers), bounce);
                     }
                     continue;
                 }
-                bounce.push(i, self.vertex(scene, path, hit.as_ref(), sampler));
+                path.ray = *ray;
+                let step = self.vertex(scene, path, hit.as_ref(), sampler);
+                bounce.push(i, step, path.ray);
             }
             self.run_lanes(scene, group, (paths, samplers), bounce);
             let shadows = bounce.shadows();
@@ -153,6 +158,7 @@ impl PathIntegrator {
             *rays += (queries.len() + shadows.len()) as u64;
             active.clear();
             active.extend_from_slice(bounce.next());
+            bounce.take_rays(queries);
         }
     }
 
@@ -348,7 +354,7 @@ pub struct PathState {
     pub l: Vec3,
     /// Throughput: the product of BSDF weights along the path.
     beta: Vec3,
-    /// The ray to trace next.
+    /// The ray to trace next (in a wavefront, the batch keeps it instead: `radiance_batch`).
     ray: Ray,
     /// Density of the direction that produced `ray` (for MIS at an emitter it hits).
     prev_pdf: f32,

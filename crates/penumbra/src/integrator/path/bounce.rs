@@ -1,4 +1,5 @@
-//! What one bounce of the wavefront leaves to do: the paths that go on, and the light
+//! What one bounce of the wavefront leaves to do: the paths that go on with their next rays
+//! (the next bounce's queries, so that no path's ray is gathered again), and the light
 //! samples whose shadow rays are still to be traced. The lanes append their sixteen vertices
 //! without a branch: each lane's entry is written to the next free slot, which only counts as
 //! taken if the lane has one (a path goes on, a light sample was drawn), so that the
@@ -10,8 +11,9 @@ use crate::math::{Ray, Vec3};
 /// The paths that go on and the pending light samples of one bounce (see the module).
 #[derive(Default)]
 pub(super) struct Bounce {
-    /// The paths that go on: `next[..continuing]`.
+    /// The paths that go on, `next[..continuing]`, and their next rays.
     next: Vec<usize>,
+    rays: Vec<Ray>,
     continuing: usize,
     /// Light samples, `lights` of them: the path, the radiance it brings, its shadow ray.
     light_paths: Vec<usize>,
@@ -31,23 +33,30 @@ impl Bounce {
             self.shadows
                 .resize(vertices, Ray::new(Vec3::ZERO, Vec3::ZERO));
         }
+        // `rays` changes places with the caller's queries (`take_rays`), so it is sized on
+        // its own.
+        if self.rays.len() < vertices {
+            self.rays.resize(vertices, Ray::new(Vec3::ZERO, Vec3::ZERO));
+        }
         self.continuing = 0;
         self.lights = 0;
     }
 
-    /// Appends the step of `path`'s vertex.
+    /// Appends the step of `path`'s vertex, which goes on along `ray` if it continues.
     #[inline]
-    pub(super) fn push(&mut self, path: usize, step: VertexStep) {
+    pub(super) fn push(&mut self, path: usize, step: VertexStep, ray: Ray) {
         if let Some(light) = step.light {
             self.push_light(path, true, light.shadow, light.radiance);
         }
-        self.push_path(path, step.continues);
+        self.push_path(path, step.continues, ray);
     }
 
-    /// Appends `path` to the paths that go on if `continues`, without a branch.
+    /// Appends `path` and its next ray `ray` to the paths that go on if `continues`,
+    /// without a branch.
     #[inline(always)]
-    pub(super) fn push_path(&mut self, path: usize, continues: bool) {
+    pub(super) fn push_path(&mut self, path: usize, continues: bool, ray: Ray) {
         self.next[self.continuing] = path;
+        self.rays[self.continuing] = ray;
         self.continuing += continues as usize;
     }
 
@@ -65,6 +74,13 @@ impl Bounce {
     /// The paths that go on.
     pub(super) fn next(&self) -> &[usize] {
         &self.next[..self.continuing]
+    }
+
+    /// Makes `queries` the next rays of the paths that go on, in the order of
+    /// [`Bounce::next`], by exchanging buffers: the old queries' buffer is reused here.
+    pub(super) fn take_rays(&mut self, queries: &mut Vec<Ray>) {
+        std::mem::swap(&mut self.rays, queries);
+        queries.truncate(self.continuing);
     }
 
     /// The shadow rays to trace.

@@ -25,8 +25,9 @@ use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
 /// Up to [`LANES`] paths whose vertices wait for the lanes, their inputs gathered.
 #[derive(Default)]
 pub(super) struct LaneGroup {
-    /// The paths, in lane order.
+    /// The paths, in lane order, and their rays' times.
     paths: [usize; LANES],
+    times: [f32; LANES],
     /// Lanes filled; the others hold what an earlier group left (computed, not read).
     len: usize,
     inputs: Box<LaneInputs>,
@@ -211,14 +212,15 @@ unsafe fn permuted_halves(values: &[f32], at: [std::arch::x86_64::__m256i; 2]) -
 }
 
 impl PathIntegrator {
-    /// Queues the vertex of path `path` for the lanes if its hit is of their case; returns
-    /// false (touching nothing but the lane's scratch) if the scalar vertex must take it.
+    /// Queues the vertex of path `path`, whose ray `ray` found `hit`, for the lanes if the
+    /// hit is of their case; returns false (touching nothing but the lane's scratch) if the
+    /// scalar vertex must take it.
     #[inline]
     pub(super) fn queue_lane(
         &self,
         scene: &Scene,
         group: &mut LaneGroup,
-        path: usize,
+        (path, ray): (usize, &Ray),
         hit: Option<&SceneHit>,
         (state, sampler): (&PathState, &mut Sampler),
     ) -> bool {
@@ -243,8 +245,8 @@ impl PathIntegrator {
         {
             return false;
         }
-        x.origin.set(k, state.ray.origin);
-        x.dir.set(k, state.ray.dir);
+        x.origin.set(k, ray.origin);
+        x.dir.set(k, ray.dir);
         x.u.0[k] = hit.u;
         x.v.0[k] = hit.v;
         x.p0.set(k, t.p[0]);
@@ -265,6 +267,7 @@ impl PathIntegrator {
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
+        group.times[k] = ray.time;
         group.len += 1;
         true
     }
@@ -306,7 +309,8 @@ impl PathIntegrator {
     }
 
     /// Runs the vertices of the group's paths and empties the group: each path's state is
-    /// updated and its step appended to `bounce`, as the scalar vertex's would be. The
+    /// updated and its step appended to `bounce`, as the scalar vertex's would be, but for
+    /// the path's next ray, which goes to `bounce` alone (see `radiance_batch`). The
     /// answers are written without branches (see [`Bounce`]): the state of a path that
     /// ends is written too, as nothing reads it but its radiance.
     pub(super) fn run_lanes(
@@ -324,7 +328,7 @@ impl PathIntegrator {
         let out = &*group.outputs;
         for (k, &i) in group.paths[..group.len].iter().enumerate() {
             let path = &mut paths[i];
-            let time = path.ray.time;
+            let time = group.times[k];
             path.l = out.l.lane(k);
             let shadow = Ray::segment(
                 out.shadow_origin.lane(k),
@@ -340,9 +344,9 @@ impl PathIntegrator {
             path.beta = out.beta.lane(k);
             path.prev_pdf = out.pdf.0[k];
             path.prev_delta = false;
-            path.ray = Ray::new(out.origin.lane(k), out.dir.lane(k)).at_time(time);
             path.vertex += 1;
-            bounce.push_path(i, out.continues.0[k]);
+            let ray = Ray::new(out.origin.lane(k), out.dir.lane(k)).at_time(time);
+            bounce.push_path(i, out.continues.0[k], ray);
         }
         group.len = 0;
     }
