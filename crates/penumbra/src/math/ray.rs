@@ -4,6 +4,7 @@ use glam::Vec3;
 ///
 /// `dir` need not be unit length; intersection routines return `t` in units of `dir`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Ray {
     /// Start point.
     pub origin: Vec3,

@@ -43,8 +43,10 @@ pub(super) trait StreamIsa {
     unsafe fn store(p: *mut f32, x: Self::F);
     /// `base[idx]` in the lanes of `m`, zero elsewhere (other lanes read nothing).
     unsafe fn gather(m: Self::M, idx: Self::I, base: *const f32) -> Self::F;
-    /// The f32 at byte offset `offsets` from `base` in the lanes of `m`, zero elsewhere.
-    unsafe fn gather_bytes(m: Self::M, offsets: Self::I, base: *const u8) -> Self::F;
+    /// Eight f32 records, transposed: lane `k` of row `j` is the `j`-th f32 of the 32 bytes
+    /// at byte offset `offsets[k]` from `base`, in the lanes of `m` (zero elsewhere; the
+    /// other lanes read nothing).
+    unsafe fn load_records(m: Self::M, offsets: Self::I, base: *const u8) -> [Self::F; 8];
     /// `base[idx] = x` in the lanes of `m` for each `(base, x)` of `rows` (distinct
     /// indices): one scatter of several arrays at the same indices.
     unsafe fn scatter_rows<const N: usize>(
@@ -164,8 +166,11 @@ impl StreamIsa for Avx512 {
         _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), m, idx, base as *const _)
     }
     #[inline(always)]
-    unsafe fn gather_bytes(m: u16, offsets: __m512i, base: *const u8) -> __m512 {
-        _mm512_mask_i32gather_ps::<1>(_mm512_setzero_ps(), m, offsets, base as *const _)
+    unsafe fn load_records(m: u16, offsets: __m512i, base: *const u8) -> [__m512; 8] {
+        std::array::from_fn(|j| {
+            let at = _mm512_add_epi32(offsets, _mm512_set1_epi32(4 * j as i32));
+            _mm512_mask_i32gather_ps::<1>(_mm512_setzero_ps(), m, at, base as *const _)
+        })
     }
     #[inline(always)]
     unsafe fn scatter_rows<const N: usize>(m: u16, idx: __m512i, rows: [(*mut i32, __m512i); N]) {
@@ -287,6 +292,41 @@ unsafe fn scatter8<const N: usize>(m: __m256, idx: __m256i, rows: [(*mut i32, __
     }
 }
 
+/// The 8x8 transpose of `r` (row `k` lane `j` to row `j` lane `k`).
+#[inline(always)]
+unsafe fn transpose8(r: [__m256; 8]) -> [__m256; 8] {
+    let t = [
+        _mm256_unpacklo_ps(r[0], r[1]),
+        _mm256_unpackhi_ps(r[0], r[1]),
+        _mm256_unpacklo_ps(r[2], r[3]),
+        _mm256_unpackhi_ps(r[2], r[3]),
+        _mm256_unpacklo_ps(r[4], r[5]),
+        _mm256_unpackhi_ps(r[4], r[5]),
+        _mm256_unpacklo_ps(r[6], r[7]),
+        _mm256_unpackhi_ps(r[6], r[7]),
+    ];
+    let u = [
+        _mm256_shuffle_ps::<0x44>(t[0], t[2]),
+        _mm256_shuffle_ps::<0xEE>(t[0], t[2]),
+        _mm256_shuffle_ps::<0x44>(t[1], t[3]),
+        _mm256_shuffle_ps::<0xEE>(t[1], t[3]),
+        _mm256_shuffle_ps::<0x44>(t[4], t[6]),
+        _mm256_shuffle_ps::<0xEE>(t[4], t[6]),
+        _mm256_shuffle_ps::<0x44>(t[5], t[7]),
+        _mm256_shuffle_ps::<0xEE>(t[5], t[7]),
+    ];
+    [
+        _mm256_permute2f128_ps::<0x20>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x20>(u[1], u[5]),
+        _mm256_permute2f128_ps::<0x20>(u[2], u[6]),
+        _mm256_permute2f128_ps::<0x20>(u[3], u[7]),
+        _mm256_permute2f128_ps::<0x31>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x31>(u[1], u[5]),
+        _mm256_permute2f128_ps::<0x31>(u[2], u[6]),
+        _mm256_permute2f128_ps::<0x31>(u[3], u[7]),
+    ]
+}
+
 impl StreamIsa for Avx2 {
     const LANES: usize = 8;
     type F = __m256;
@@ -366,8 +406,19 @@ impl StreamIsa for Avx2 {
         _mm256_mask_i32gather_ps::<4>(_mm256_setzero_ps(), base, idx, m)
     }
     #[inline(always)]
-    unsafe fn gather_bytes(m: __m256, offsets: __m256i, base: *const u8) -> __m256 {
-        _mm256_mask_i32gather_ps::<1>(_mm256_setzero_ps(), base as *const f32, offsets, m)
+    unsafe fn load_records(m: __m256, offsets: __m256i, base: *const u8) -> [__m256; 8] {
+        // Eight whole-record loads and a transpose: on Zen 3 a gather of eight lanes costs
+        // about as much as the eight loads, and a record needed eight gathers.
+        let offsets = _mm256_and_si256(offsets, _mm256_castps_si256(m));
+        let mut at = [0i32; 8];
+        _mm256_storeu_si256(at.as_mut_ptr() as *mut _, offsets);
+        let bits = _mm256_movemask_ps(m);
+        // Lanes outside `m` read the first record (offset 0): present wherever a lane is.
+        let rows: [__m256; 8] = std::array::from_fn(|k| {
+            let lane = if bits >> k & 1 != 0 { at[k] } else { 0 };
+            _mm256_loadu_ps(base.add(lane as usize) as *const f32)
+        });
+        transpose8(rows).map(|row| _mm256_and_ps(row, m))
     }
     #[inline(always)]
     unsafe fn scatter_rows<const N: usize>(

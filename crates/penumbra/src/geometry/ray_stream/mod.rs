@@ -55,6 +55,20 @@ const LISTS: usize = 4;
 /// The list of rays with a zero (or below 1e-20) direction component.
 const GRAZING: usize = 3;
 
+/// The f32 fields of a [`Ray`] among the first eight, which the streams read as one record
+/// ([`StreamIsa::load_records`]): origin, direction (three each), `t_min`, `t_max`.
+const ORIGIN: usize = 0;
+const DIR: usize = 3;
+const T_MIN: usize = 6;
+const T_MAX: usize = 7;
+const _: () = assert!(
+    offset_of!(Ray, origin) == 4 * ORIGIN
+        && offset_of!(Ray, dir) == 4 * DIR
+        && offset_of!(Ray, t_min) == 4 * T_MIN
+        && offset_of!(Ray, t_max) == 4 * T_MAX
+        && size_of::<Ray>() >= 32
+);
+
 /// Most vertices in one group of a [`SmallMesh`].
 const MAX_GROUP_VERTICES: usize = 3 * GROUP_MAX;
 
@@ -233,10 +247,8 @@ impl RayStreams {
         for c in (0..n).step_by(I::LANES) {
             let lanes = I::first(n - c);
             let offsets = I::mul_i(at, stride);
-            let dir = |axis: usize| {
-                gather_field::<I>(base, offsets, lanes, offset_of!(Ray, dir) + 4 * axis)
-            };
-            let d = [dir(0), dir(1), dir(2)];
+            let r = I::load_records(lanes, offsets, base);
+            let d = [r[DIR], r[DIR + 1], r[DIR + 2]];
             let grazing = I::or(I::or(tiny::<I>(d[0]), tiny::<I>(d[1])), tiny::<I>(d[2]));
             let class = I::select_i(
                 grazing,
@@ -319,16 +331,12 @@ impl RayStream {
             let lanes = I::first(len.saturating_sub(c));
             let idx = I::load_i_masked(lanes, list.as_ptr().add(c));
             let offsets = I::mul_i(idx, stride);
-            let field = |at: usize| gather_field::<I>(base, offsets, lanes, at);
+            let r = I::load_records(lanes, offsets, base);
             // Padding lanes: a ray along the shear axis from the origin with an empty range.
-            let o = axes.map(|a| field(offset_of!(Ray, origin) + 4 * a));
-            let d = axes.map(|a| field(offset_of!(Ray, dir) + 4 * a));
+            let o = axes.map(|a| r[ORIGIN + a]);
+            let d = axes.map(|a| r[DIR + a]);
             let dz = I::select(lanes, d[2], one);
-            let t_max = I::select(
-                lanes,
-                field(offset_of!(Ray, t_max)),
-                I::splat(f32::NEG_INFINITY),
-            );
+            let t_max = I::select(lanes, r[T_MAX], I::splat(f32::NEG_INFINITY));
             for (k, ok) in o.into_iter().enumerate() {
                 store::<I>(&mut self.o[k], c, ok);
             }
@@ -338,7 +346,7 @@ impl RayStream {
             store::<I>(&mut self.s[2], c, I::div(one, dz));
             store::<I>(&mut self.inv_xy[0], c, I::div(one, safe::<I>(d[0])));
             store::<I>(&mut self.inv_xy[1], c, I::div(one, safe::<I>(d[1])));
-            store::<I>(&mut self.t_min, c, field(offset_of!(Ray, t_min)));
+            store::<I>(&mut self.t_min, c, r[T_MIN]);
             store::<I>(&mut self.t, c, t_max);
         }
     }
@@ -572,18 +580,6 @@ unsafe fn classes<I: StreamIsa>(dx: I::F, dy: I::F, dz: I::F) -> I::I {
         I::splat_i(2),
         I::select_i(y_over_x, I::splat_i(1), I::splat_i(0)),
     )
-}
-
-/// The f32 field at byte offset `field` of the rays at byte `offsets` from `base`, in
-/// `lanes` (zero elsewhere).
-#[inline(always)]
-unsafe fn gather_field<I: StreamIsa>(
-    base: *const u8,
-    offsets: I::I,
-    lanes: I::M,
-    field: usize,
-) -> I::F {
-    I::gather_bytes(lanes, I::add_i(offsets, I::splat_i(field as i32)), base)
 }
 
 /// Direction components below 1e-20 in size made 1e-20 with their sign, as `BoxRay::new`
