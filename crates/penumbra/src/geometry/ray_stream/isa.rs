@@ -44,8 +44,8 @@ pub(super) trait StreamIsa {
     /// `base[idx]` in the lanes of `m`, zero elsewhere (other lanes read nothing).
     unsafe fn gather(m: Self::M, idx: Self::I, base: *const f32) -> Self::F;
     /// Eight f32 records, transposed: lane `k` of row `j` is the `j`-th f32 of the 32 bytes
-    /// at byte offset `offsets[k]` from `base`, in the lanes of `m` (zero elsewhere; the
-    /// other lanes read nothing).
+    /// at byte offset `offsets[k]` from `base`, in the lanes of `m` (zero elsewhere, where
+    /// the 32 bytes at `base` itself may be read: they must be readable).
     unsafe fn load_records(m: Self::M, offsets: Self::I, base: *const u8) -> [Self::F; 8];
     /// `base[idx] = x` in the lanes of `m` for each `(base, x)` of `rows` (distinct
     /// indices): one scatter of several arrays at the same indices.
@@ -409,15 +409,12 @@ impl StreamIsa for Avx2 {
     unsafe fn load_records(m: __m256, offsets: __m256i, base: *const u8) -> [__m256; 8] {
         // Eight whole-record loads and a transpose: on Zen 3 a gather of eight lanes costs
         // about as much as the eight loads, and a record needed eight gathers.
+        // Lanes outside `m` read the record at `base` (offset 0).
         let offsets = _mm256_and_si256(offsets, _mm256_castps_si256(m));
         let mut at = [0i32; 8];
         _mm256_storeu_si256(at.as_mut_ptr() as *mut _, offsets);
-        let bits = _mm256_movemask_ps(m);
-        // Lanes outside `m` read the first record (offset 0): present wherever a lane is.
-        let rows: [__m256; 8] = std::array::from_fn(|k| {
-            let lane = if bits >> k & 1 != 0 { at[k] } else { 0 };
-            _mm256_loadu_ps(base.add(lane as usize) as *const f32)
-        });
+        let rows: [__m256; 8] =
+            std::array::from_fn(|k| _mm256_loadu_ps(base.add(at[k] as usize) as *const f32));
         transpose8(rows).map(|row| _mm256_and_ps(row, m))
     }
     #[inline(always)]

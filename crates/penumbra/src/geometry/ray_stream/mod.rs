@@ -247,6 +247,7 @@ impl RayStreams {
         for c in (0..n).step_by(I::LANES) {
             let lanes = I::first(n - c);
             let offsets = I::mul_i(at, stride);
+            // The block's first ray, which lanes outside `lanes` may read, exists (n > 0).
             let r = I::load_records(lanes, offsets, base);
             let d = [r[DIR], r[DIR + 1], r[DIR + 2]];
             let grazing = I::or(I::or(tiny::<I>(d[0]), tiny::<I>(d[1])), tiny::<I>(d[2]));
@@ -331,6 +332,8 @@ impl RayStream {
             let lanes = I::first(len.saturating_sub(c));
             let idx = I::load_i_masked(lanes, list.as_ptr().add(c));
             let offsets = I::mul_i(idx, stride);
+            // `rays` holds the list's rays, so its first, which lanes outside `lanes` may
+            // read, exists.
             let r = I::load_records(lanes, offsets, base);
             // Padding lanes: a ray along the shear axis from the origin with an empty range.
             let o = axes.map(|a| r[ORIGIN + a]);
