@@ -7,6 +7,10 @@ use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
 use crate::scene::{Scene, SurfaceInteraction};
 
+/// The far end of a shadow ray toward a point `q` of a light (its direction the segment to
+/// `q`): short of the light's own surface, which must not count as a blocker.
+pub(crate) const SHADOW_T_MAX: f32 = 1.0 - 1e-4;
+
 /// A hit prepared for shading: normals turned toward the viewer, the unit direction to it.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadingPoint {
@@ -95,8 +99,7 @@ pub fn light_candidate(
         return None;
     }
     let origin = offset_ray_origin(sp.p, sp.ng, wi);
-    // Stop short of the light's own surface.
-    let shadow = Ray::segment(origin, q - origin, 1.0 - 1e-4).at_time(sp.time);
+    let shadow = Ray::segment(origin, q - origin, SHADOW_T_MAX).at_time(sp.time);
     let sample = LightSample {
         wi,
         radiance: e.radiance,

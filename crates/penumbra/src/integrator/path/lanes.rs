@@ -16,6 +16,7 @@
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
+use crate::integrator::lighting::SHADOW_T_MAX;
 use crate::light::planar::PlanarEmitters;
 use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
 use crate::math::Ray;
@@ -333,7 +334,7 @@ impl PathIntegrator {
             let shadow = Ray::segment(
                 out.shadow_origin.lane(k),
                 out.shadow_dir.lane(k),
-                1.0 - 1e-4,
+                SHADOW_T_MAX,
             );
             bounce.push_light(
                 i,
