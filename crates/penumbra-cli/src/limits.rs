@@ -1,30 +1,12 @@
 //! Resource limits checked before work starts (see `docs/robustness.md`).
 
 use crate::Failure;
+use penumbra::render::limits::{self as library, OverLimit};
 
-/// Bytes per pixel the render holds at its peak: the f64 accumulator (24) and one pass of
-/// per-tile sums collected before they are added (24). The final image (12), its 8-bit copy
-/// (3) and the PNG (about 3) come after the pass sums are freed, so they fit in the same peak.
-pub const RENDER_BYTES_PER_PIXEL: u64 = 48;
-/// Extra bytes per pixel while a checkpoint is made or read: a copy of the accumulator and
-/// the file's bytes.
-pub const CHECKPOINT_BYTES_PER_PIXEL: u64 = 48;
-/// The default of `--max-memory`.
+pub use library::{human, image_bytes, RENDER_BYTES_PER_PIXEL};
+
+/// The default of `--max-memory`: the library's default limit, as the flag spells it.
 pub const DEFAULT_MAX_MEMORY: &str = "4G";
-
-/// Estimated peak bytes of a render's image buffers.
-pub fn image_bytes(width: u32, height: u32, checkpointing: bool) -> u64 {
-    let per_pixel = RENDER_BYTES_PER_PIXEL
-        + if checkpointing {
-            CHECKPOINT_BYTES_PER_PIXEL
-        } else {
-            0
-        };
-    // At most (2^32)^2 * 96 < 2^71: saturate rather than wrap.
-    (width as u64)
-        .saturating_mul(height as u64)
-        .saturating_mul(per_pixel)
-}
 
 /// Parses a size: bytes, or a number with a K, M, G or T suffix (powers of 1024; an optional
 /// trailing `B` or `iB`), or `none` for no limit.
@@ -57,54 +39,32 @@ pub fn parse_size(s: &str) -> Result<u64, String> {
     Ok((v * (1u64 << shift) as f64).min(u64::MAX as f64) as u64)
 }
 
-/// A size for messages: `12.3 GiB`.
-pub fn human(bytes: u64) -> String {
-    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut v = bytes as f64;
-    let mut u = 0;
-    while v >= 1024.0 && u + 1 < units.len() {
-        v /= 1024.0;
-        u += 1;
-    }
-    if u == 0 {
-        format!("{bytes} bytes")
-    } else {
-        format!("{v:.1} {}", units[u])
-    }
-}
-
-/// Refuses work that needs more than `max` bytes: "{what} needs about N{why}, more than the M
-/// allowed: pass --max-memory ...{smaller}".
-fn check_bytes(need: u64, max: u64, what: &str, why: &str, smaller: &str) -> Result<(), Failure> {
-    if need <= max {
-        return Ok(());
-    }
-    // Round the suggestion up to a whole GiB.
-    let suggest = need.div_ceil(1 << 30);
-    Err(Failure::input(format!(
-        "{what} needs about {}{why}, more than the {} allowed: pass --max-memory {suggest}G to \
-         allow it (if the machine has that much memory), or {smaller}",
-        human(need),
-        human(max)
-    )))
+/// The refusal of work over `--max-memory`: "{what} needs about N{purpose}, more than the M
+/// allowed: pass --max-memory ... to allow it ..., or {smaller}".
+fn refusal(over: OverLimit, smaller: &str) -> String {
+    format!(
+        "{over}: pass --max-memory {}G to allow it (if the machine has that much memory), or \
+         {smaller}",
+        over.whole_gib()
+    )
 }
 
 /// Refuses an image whose buffers would take more than `max` bytes, naming the size and the
-/// flag that allows more.
-pub fn check_image(width: u32, height: u32, checkpointing: bool, max: u64) -> Result<(), Failure> {
-    let per_pixel = RENDER_BYTES_PER_PIXEL
-        + if checkpointing {
-            CHECKPOINT_BYTES_PER_PIXEL
-        } else {
-            0
-        };
-    check_bytes(
-        image_bytes(width, height, checkpointing),
-        max,
-        &format!("a {width}x{height} image"),
-        &format!(" for its render buffers ({per_pixel} bytes per pixel)"),
-        "render a smaller size",
-    )
+/// flag that allows more. `size_at` is the scene file and the line of its `size` command,
+/// which the message then starts with.
+pub fn check_image(
+    width: u32,
+    height: u32,
+    checkpointing: bool,
+    max: u64,
+    size_at: Option<(&str, usize)>,
+) -> Result<(), Failure> {
+    library::check_image(width, height, checkpointing, max).map_err(|over| {
+        let place = size_at
+            .map(|(file, line)| format!("{file}:{line}: size: "))
+            .unwrap_or_default();
+        Failure::input(format!("{place}{}", refusal(over, "render a smaller size")))
+    })
 }
 
 /// Bytes per triangle `penumbra bench` may hold at its peak: the mesh (positions and
@@ -120,13 +80,9 @@ pub fn check_bench(triangles: u64, rays: u64, max: u64) -> Result<(), Failure> {
     let need = triangles
         .saturating_mul(BENCH_BYTES_PER_TRIANGLE)
         .saturating_add(rays.saturating_mul(BENCH_BYTES_PER_RAY));
-    check_bytes(
-        need,
-        max,
-        &format!("a benchmark of {triangles} triangles and {rays} rays"),
-        "",
-        "ask for fewer --triangles or --rays",
-    )
+    let what = format!("a benchmark of {triangles} triangles and {rays} rays");
+    library::check(need, max, &what, "")
+        .map_err(|over| Failure::input(refusal(over, "ask for fewer --triangles or --rays")))
 }
 
 #[cfg(test)]
@@ -148,21 +104,33 @@ mod tests {
     }
 
     #[test]
-    fn image_estimates_and_refusals() {
-        assert_eq!(image_bytes(640, 480, false), 640 * 480 * 48);
-        assert_eq!(image_bytes(u32::MAX, u32::MAX, true), u64::MAX);
-        assert!(check_image(7680, 4320, false, parse_size(DEFAULT_MAX_MEMORY).unwrap()).is_ok());
-        let e = check_image(100_000, 100_000, false, 4 << 30).unwrap_err();
+    fn the_flag_default_is_the_library_default() {
+        assert_eq!(
+            parse_size(DEFAULT_MAX_MEMORY),
+            Ok(library::DEFAULT_MAX_MEMORY)
+        );
+    }
+
+    #[test]
+    fn image_and_bench_refusals() {
+        let max = parse_size(DEFAULT_MAX_MEMORY).unwrap();
+        assert!(check_image(7680, 4320, false, max, None).is_ok());
+        let e = check_image(100_000, 100_000, false, 4 << 30, None).unwrap_err();
         assert_eq!(e.code, crate::exit::BAD_INPUT);
+        assert_eq!(
+            e.message,
+            "a 100000x100000 image needs about 447.0 GiB for its render buffers (48 bytes per \
+             pixel), more than the 4.0 GiB allowed: pass --max-memory 448G to allow it (if the \
+             machine has that much memory), or render a smaller size"
+        );
+        let e = check_image(100_000, 100_000, true, 4 << 30, Some(("s.test", 3))).unwrap_err();
         assert!(
             e.message
-                .contains("a 100000x100000 image needs about 447.0 GiB"),
+                .starts_with("s.test:3: size: a 100000x100000 image needs about 894.1 GiB"),
             "{}",
             e.message
         );
-        assert!(e.message.contains("--max-memory 448G"), "{}", e.message);
-        assert_eq!(human(1536), "1.5 KiB");
-        let max = parse_size(DEFAULT_MAX_MEMORY).unwrap();
+        assert!(e.message.contains("--max-memory 895G"), "{}", e.message);
         assert!(check_bench(1_000_000, 1_000_000, max).is_ok());
         let e = check_bench(u64::MAX, 1, max).unwrap_err();
         assert_eq!(e.code, crate::exit::BAD_INPUT);

@@ -116,6 +116,8 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         },
     )?;
     print_warnings(&loaded.warnings);
+    let scene_name = args.scene.display().to_string();
+    let size_at = loaded.size_line.map(|line| (scene_name.as_str(), line));
     let scene = loaded.scene;
     let load_seconds = load_start.elapsed().as_secs_f64();
 
@@ -144,7 +146,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     // Refuse an image whose buffers cannot fit before allocating them.
     let checkpointing = args.checkpoint.is_some() || args.resume.is_some();
     let st = &scene.settings;
-    crate::limits::check_image(st.width, st.height, checkpointing, args.max_memory)?;
+    crate::limits::check_image(st.width, st.height, checkpointing, args.max_memory, size_at)?;
     if out_path.is_dir() {
         let dir = out_path.display();
         return Err(Failure::input(format!(
@@ -158,6 +160,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         threads: args.threads,
         spp: args.spp,
         seed: args.seed,
+        max_memory: args.max_memory,
         ..Default::default()
     };
     let bar = if args.quiet {

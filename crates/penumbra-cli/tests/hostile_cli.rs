@@ -38,7 +38,7 @@ fn huge_images_are_refused_before_allocating() {
     );
     let (err, took) = run(&d.0, &["render", "huge.test", "-o", "out.png"], 1);
     assert!(
-        err.contains("a 100000x100000 image needs about 447.0 GiB for its render buffers (48 bytes per pixel), more than the 4.0 GiB allowed: pass --max-memory 448G"),
+        err.contains("huge.test:1: size: a 100000x100000 image needs about 447.0 GiB for its render buffers (48 bytes per pixel), more than the 4.0 GiB allowed: pass --max-memory 448G"),
         "{err}"
     );
     assert!(took < Duration::from_secs(20), "{took:?}");
@@ -76,7 +76,10 @@ fn huge_images_are_refused_before_allocating() {
         &["render", "s.test", "-o", "a.png", "--max-memory", "1K"],
         1,
     );
-    assert!(err.contains("a 32x24 image needs about 36.0 KiB"), "{err}");
+    assert!(
+        err.contains("s.test:1: size: a 32x24 image needs about 36.0 KiB"),
+        "{err}"
+    );
     run(
         &d.0,
         &[
@@ -235,11 +238,34 @@ fn hostile_scene_files_exit_with_clear_messages() {
     d.file("garbage.test", &garbage);
     let (err, _) = run(&d.0, &["render", "garbage.test", "-o", "o.png"], 1);
     assert!(err.contains("garbage.test:"), "{err}");
-    // Non-UTF-8: line and column.
-    d.file("latin1.test", b"size 8 8\n# caf\xe9 au lait\n");
-    let (err, _) = run(&d.0, &["info", "latin1.test"], 1);
+    // Non-UTF-8: read in a comment, named by line and column in a command.
+    let latin1 = [
+        b"# caf\xe9 au lait\n".as_slice(),
+        GOOD.as_bytes(),
+        b"sphere 1 0 0 1 # r\xe9sum\xe9\n",
+    ]
+    .concat();
+    d.file("latin1.test", &latin1);
+    run(
+        &d.0,
+        &["render", "latin1.test", "-o", "latin1.png", "-q"],
+        0,
+    );
+    assert!(d.0.join("latin1.png").is_file());
+    d.file("latin1-cmd.test", b"size 8 8\ncaf\xe9 au lait\n");
+    let (err, _) = run(&d.0, &["info", "latin1-cmd.test"], 1);
     assert!(
-        err.contains("latin1.test:2: (file): byte 0xe9 at column 6 is not valid UTF-8"),
+        err.contains("latin1-cmd.test:2: (file): byte 0xe9 at column 4 is not valid UTF-8"),
+        "{err}"
+    );
+    // A bad camera: its line, not only the file.
+    d.file(
+        "eye.test",
+        GOOD.replace("camera 0 0 4 0 0 0", "camera 0 0 0 0 0 0"),
+    );
+    let (err, _) = run(&d.0, &["render", "eye.test", "-o", "o.png"], 1);
+    assert!(
+        err.contains("eye.test:2: camera: look-from and look-at are the same point"),
         "{err}"
     );
     // Deep nesting: refused at once, in bounded memory.

@@ -46,7 +46,8 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
         }
         E::Read { .. } | E::Write { .. } | E::Image { .. } => PyOSError::new_err(msg),
         E::Parse { .. } | E::Build { .. } => SceneError::new_err(msg),
-        E::Unsupported(_) => PyValueError::new_err(msg),
+        // Too large for the memory limit: bad input, as the command line says.
+        E::Unsupported(_) | E::ImageTooLarge(_) => PyValueError::new_err(msg),
         E::Cancelled => PyKeyboardInterrupt::new_err(msg),
         _ => PyRuntimeError::new_err(msg),
     }
@@ -95,9 +96,29 @@ fn run_interruptible<T: Send>(
     })
 }
 
-/// Renders a native scene; returns float32 (height, width, 3) linear radiance.
+/// The refusal of an image over `max_memory`, named as the scene's `size` command where the
+/// scene came from a file, with how to allow it from Python.
+fn image_too_large(scene: &NativeScene, over: prender::limits::OverLimit) -> PyErr {
+    let place = scene
+        .size_at
+        .as_ref()
+        .map(|(file, line)| format!("{file}:{line}: size: "))
+        .unwrap_or_default();
+    PyValueError::new_err(format!(
+        "{place}{over}: pass max_memory={} << 30 to allow it (if the machine has that much \
+         memory), or render a smaller size",
+        over.whole_gib()
+    ))
+}
+
+/// Renders a native scene; returns float32 (height, width, 3) linear radiance. An image
+/// whose buffers would take more than `max_memory` bytes (`None`: no limit) is refused
+/// before anything is allocated.
 #[pyfunction]
-#[pyo3(signature = (scene, spp=None, seed=0, threads=None, progress=true))]
+#[pyo3(signature = (
+    scene, spp=None, seed=0, threads=None, progress=true,
+    max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY)
+))]
 fn render<'py>(
     py: Python<'py>,
     scene: &NativeScene,
@@ -105,6 +126,7 @@ fn render<'py>(
     seed: u64,
     threads: Option<usize>,
     progress: bool,
+    max_memory: Option<u64>,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     if spp == Some(0) {
         return Err(PyValueError::new_err("spp must be at least 1"));
@@ -116,9 +138,11 @@ fn render<'py>(
         threads,
         spp,
         seed,
+        max_memory: max_memory.unwrap_or(u64::MAX),
         ..Default::default()
     };
-    let scene = scene.scene.clone();
+    let native = scene;
+    let scene = native.scene.clone();
     let cancel = AtomicBool::new(false);
     let bar = if progress {
         indicatif::ProgressBar::with_draw_target(Some(0), indicatif::ProgressDrawTarget::stderr())
@@ -139,7 +163,10 @@ fn render<'py>(
         penumbra::render(&scene, &options, &tick, Some(&cancel))
     });
     bar.finish_and_clear();
-    let (image, _stats) = result?.map_err(to_py)?;
+    let (image, _stats) = result?.map_err(|e| match e {
+        penumbra::Error::ImageTooLarge(over) => image_too_large(native, over),
+        e => to_py(e),
+    })?;
     Ok(image_to_array(py, image))
 }
 
@@ -415,6 +442,7 @@ fn array_to_image(py: Python<'_>, image: &Bound<'_, PyAny>) -> PyResult<Image> {
 fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("PASS_SAMPLES", prender::PASS_SAMPLES)?;
+    m.add("DEFAULT_MAX_MEMORY", prender::limits::DEFAULT_MAX_MEMORY)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(passes, m)?)?;

@@ -24,6 +24,9 @@ use std::sync::Arc;
 #[pyclass(frozen, module = "penumbra._penumbra")]
 pub struct NativeScene {
     pub scene: Arc<Scene>,
+    /// The file and line of the `size` command of a scene read from text, so that a render
+    /// refusing the image can name them as a parse error would.
+    pub size_at: Option<(String, usize)>,
 }
 
 #[pymethods]
@@ -94,6 +97,15 @@ impl NativeScene {
 fn native(scene: Scene) -> NativeScene {
     NativeScene {
         scene: Arc::new(scene),
+        size_at: None,
+    }
+}
+
+/// The native scene of a loaded file or text named `name`.
+fn native_loaded(name: &str, loaded: test_scene::LoadedScene) -> NativeScene {
+    NativeScene {
+        size_at: loaded.size_line.map(|line| (name.to_string(), line)),
+        ..native(loaded.scene)
     }
 }
 
@@ -114,21 +126,16 @@ fn load_file(
             source,
         })
     })?;
-    let text = match std::str::from_utf8(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes)) {
-        Ok(t) => t.to_string(),
-        // The library's loader names the line of the first bad byte.
-        Err(_) => {
-            return Err(test_scene::load(&path, options)
-                .map(|_| ())
-                .map_err(to_py)
-                .unwrap_err())
-        }
-    };
+    // The library's decoding: other bytes in comments become U+FFFD, and one in a command is
+    // an error naming its line and column.
+    let text = test_scene::decode(&name, &bytes)
+        .map_err(to_py)?
+        .into_owned();
     let loaded = py
         .detach(|| test_scene::load_str(&name, &text, options))
         .map_err(to_py)?;
     let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
-    Ok((native(loaded.scene), text, warnings))
+    Ok((native_loaded(&name, loaded), text, warnings))
 }
 
 /// Builds `.test` scene text; `name` labels messages and is the path that relative mesh files
@@ -145,7 +152,7 @@ fn load_text(
         .detach(|| test_scene::load_str(name, text, ParseOptions { strict }))
         .map_err(to_py)?;
     let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
-    Ok((native(loaded.scene), warnings))
+    Ok((native_loaded(name, loaded), warnings))
 }
 
 fn vec3(name: &str, v: [f64; 3]) -> PyResult<Vec3> {

@@ -53,6 +53,9 @@ pub enum Error {
     /// The scene asks for something this build does not do yet.
     #[error("{0}")]
     Unsupported(String),
+    /// The image's render buffers would take more memory than the render options allow.
+    #[error("{0}: render a smaller size")]
+    ImageTooLarge(crate::render::limits::OverLimit),
     /// The render was cancelled by the caller.
     #[error("render cancelled")]
     Cancelled,

@@ -28,6 +28,7 @@ import numpy as np
 
 from . import _penumbra
 from ._penumbra import (
+    DEFAULT_MAX_MEMORY,
     PASS_SAMPLES,
     Accumulator,
     Hits,
@@ -37,6 +38,7 @@ from ._penumbra import (
 )
 
 __all__ = [
+    "DEFAULT_MAX_MEMORY",
     "PASS_SAMPLES",
     "Accumulator",
     "Hits",
@@ -405,15 +407,29 @@ def _native(scene: Any) -> _penumbra.NativeScene:
     raise TypeError(f"expected a penumbra.Scene, got {type(scene).__name__}")
 
 
-def render(scene: Scene, spp: int | None = None, seed: int = 0, threads: int | None = None, progress: bool = True) -> np.ndarray:
+def render(
+    scene: Scene,
+    spp: int | None = None,
+    seed: int = 0,
+    threads: int | None = None,
+    progress: bool = True,
+    max_memory: int | None = DEFAULT_MAX_MEMORY,
+) -> np.ndarray:
     """Renders ``scene``: float32 (height, width, 3) linear radiance.
 
     ``spp`` overrides the scene's samples per pixel; ``seed`` picks the sample pattern;
     ``threads`` defaults to all cores (the image does not depend on it). A progress bar is
     drawn on stderr when it is a terminal and ``progress`` is true. The GIL is released while
     rendering; Ctrl-C stops the render within a tile and raises ``KeyboardInterrupt``.
+
+    An image whose render buffers (48 bytes a pixel) would take more than ``max_memory`` bytes
+    (default :data:`DEFAULT_MAX_MEMORY`, 4 GiB; ``None`` for no limit) raises ``ValueError``
+    before anything is allocated, naming the scene's ``size`` line when it came from a file.
     """
-    return _penumbra.render(_native(scene), spp, int(seed), threads, bool(progress))
+    limit = None if max_memory is None else int(max_memory)
+    if limit is not None and limit < 0:
+        raise ValueError(f"max_memory must be a number of bytes (or None for no limit), got {max_memory!r}")
+    return _penumbra.render(_native(scene), spp, int(seed), threads, bool(progress), limit)
 
 
 def passes(spp: int) -> list[tuple[int, int]]:

@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 PASS_SAMPLES: int
+DEFAULT_MAX_MEMORY: int
 
 class SceneError(ValueError):
     """A scene file or builder call that cannot be read or built."""
@@ -56,7 +57,12 @@ class NativeBuilder:
 def load_file(path: Union[str, PathLike[str]], strict: bool = False) -> tuple[NativeScene, str, list[str]]: ...
 def load_text(name: str, text: str, strict: bool = False) -> tuple[NativeScene, list[str]]: ...
 def render(
-    scene: NativeScene, spp: Optional[int] = None, seed: int = 0, threads: Optional[int] = None, progress: bool = True
+    scene: NativeScene,
+    spp: Optional[int] = None,
+    seed: int = 0,
+    threads: Optional[int] = None,
+    progress: bool = True,
+    max_memory: Optional[int] = ...,
 ) -> npt.NDArray[np.float32]: ...
 def passes(spp: int) -> list[tuple[int, int]]: ...
 def render_tile_sums(

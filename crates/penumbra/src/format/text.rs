@@ -3,32 +3,49 @@
 /// Splits text into lines at `\n`, `\r\n` or a lone `\r` (old Mac files; mixed endings in one
 /// file are fine), without the terminators. A final terminator does not start an empty last
 /// line, as with [`str::lines`].
-pub(crate) fn lines(text: &str) -> Lines<'_> {
-    Lines { rest: Some(text) }
+#[inline]
+pub(crate) fn lines(text: &str) -> impl Iterator<Item = &str> {
+    // Both terminators are ASCII: the ranges stay on character boundaries.
+    line_ranges(text.as_bytes()).map(move |r| &text[r])
 }
 
-/// The iterator of [`lines`].
-pub(crate) struct Lines<'a> {
-    rest: Option<&'a str>,
+/// [`lines`] of bytes that need not be UTF-8: the terminators are ASCII bytes, which are
+/// never part of a multi-byte UTF-8 sequence (nor of Latin-1 text), so the lines are those
+/// of the decoded text.
+pub(crate) fn byte_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line_ranges(bytes).map(move |r| &bytes[r])
 }
 
-impl<'a> Iterator for Lines<'a> {
-    type Item = &'a str;
+fn line_ranges(bytes: &[u8]) -> LineRanges<'_> {
+    LineRanges {
+        bytes,
+        next_start: Some(0),
+    }
+}
+
+/// The byte ranges of the lines of [`lines`] and [`byte_lines`].
+struct LineRanges<'a> {
+    bytes: &'a [u8],
+    /// Where the next line starts; `None` once the last line is given.
+    next_start: Option<usize>,
+}
+
+impl Iterator for LineRanges<'_> {
+    type Item = std::ops::Range<usize>;
 
     #[inline]
-    fn next(&mut self) -> Option<&'a str> {
-        let rest = self.rest?;
-        let bytes = rest.as_bytes();
-        match bytes.iter().position(|&b| b == b'\n' || b == b'\r') {
+    fn next(&mut self) -> Option<Self::Item> {
+        let start = self.next_start?;
+        let rest = &self.bytes[start..];
+        match rest.iter().position(|&b| b == b'\n' || b == b'\r') {
             None => {
-                self.rest = None;
-                (!rest.is_empty()).then_some(rest)
+                self.next_start = None;
+                (!rest.is_empty()).then_some(start..self.bytes.len())
             }
             Some(i) => {
-                let crlf = bytes[i] == b'\r' && bytes.get(i + 1) == Some(&b'\n');
-                // Both terminators are ASCII: the slices stay on character boundaries.
-                self.rest = Some(&rest[i + 1 + crlf as usize..]);
-                Some(&rest[..i])
+                let crlf = rest[i] == b'\r' && rest.get(i + 1) == Some(&b'\n');
+                self.next_start = Some(start + i + 1 + crlf as usize);
+                Some(start..start + i)
             }
         }
     }
@@ -56,24 +73,6 @@ pub(crate) fn shown(token: &str) -> std::borrow::Cow<'_, str> {
     s.into()
 }
 
-/// Where the first invalid byte of `bytes` is, as 1-based (line, column), counting lines as
-/// [`lines`] does and columns in characters; `valid_up_to` is from [`std::str::Utf8Error`].
-pub(crate) fn position(bytes: &[u8], valid_up_to: usize) -> (usize, usize) {
-    let valid = std::str::from_utf8(&bytes[..valid_up_to]).unwrap_or("");
-    let mut line = 1;
-    let mut start = 0;
-    let b = valid.as_bytes();
-    for (i, &c) in b.iter().enumerate() {
-        let lone_cr = c == b'\r' && b.get(i + 1) != Some(&b'\n');
-        if c == b'\n' || lone_cr {
-            line += 1;
-            start = i + 1;
-        }
-    }
-    // A `\r` just before the invalid byte ends a line there too.
-    (line, valid[start..].chars().count() + 1)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,24 +97,15 @@ mod tests {
         assert_eq!(lines("é\ré").collect::<Vec<_>>(), ["é", "é"]);
     }
 
-    fn at(b: &[u8]) -> (usize, usize) {
-        position(b, std::str::from_utf8(b).unwrap_err().valid_up_to())
-    }
-
     #[test]
-    fn positions_of_invalid_bytes() {
-        assert_eq!(at(b"ab\ncd\r\n\xe9t\rx\xff"), (3, 1));
-        assert_eq!(at(b"ab\ncd\r\nxt\rx\xff"), (4, 2));
-        assert_eq!(
-            at("\u{e9}\u{e9}\u{ff}\u{fffd}"
-                .as_bytes()
-                .iter()
-                .copied()
-                .chain([0xff])
-                .collect::<Vec<_>>()
-                .as_slice()),
-            (1, 5)
-        );
-        assert_eq!(at(b"a\r\xff"), (2, 1));
+    fn byte_lines_split_like_text_lines() {
+        let text = "a\nb\r\nc\rd\r\r\ne\n\nf\u{e9}\r";
+        let from_bytes: Vec<&[u8]> = byte_lines(text.as_bytes()).collect();
+        let from_text: Vec<&[u8]> = lines(text).map(str::as_bytes).collect();
+        assert_eq!(from_bytes, from_text);
+        // Latin-1 bytes are not UTF-8 but split the same way.
+        let l: Vec<&[u8]> = byte_lines(b"caf\xe9\r\n\xff\rx").collect();
+        assert_eq!(l, [&b"caf\xe9"[..], b"\xff", b"x"]);
+        assert_eq!(byte_lines(b"").count(), 0);
     }
 }

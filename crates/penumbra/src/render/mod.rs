@@ -6,6 +6,7 @@
 mod accum;
 mod camera_samples;
 pub mod checkpoint;
+pub mod limits;
 pub mod progressive;
 mod tile;
 
@@ -33,6 +34,9 @@ pub struct RenderOptions {
     pub spp: Option<u32>,
     /// Seed of the sample pattern.
     pub seed: u64,
+    /// Bytes the image buffers of [`render`] may take (see [`limits`]); a larger image is
+    /// refused with [`Error::ImageTooLarge`] before anything is allocated.
+    pub max_memory: u64,
 }
 
 impl Default for RenderOptions {
@@ -42,6 +46,7 @@ impl Default for RenderOptions {
             tile_size: 16,
             spp: None,
             seed: 0,
+            max_memory: limits::DEFAULT_MAX_MEMORY,
         }
     }
 }
@@ -151,15 +156,18 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
 }
 
 /// Renders `scene` completely. `progress(done, total)` counts tiles over all passes; setting
-/// `cancel` stops the render at the next tile with [`Error::Cancelled`].
+/// `cancel` stops the render at the next tile with [`Error::Cancelled`]. An image whose
+/// buffers would take more than `options.max_memory` is refused with
+/// [`Error::ImageTooLarge`].
 pub fn render(
     scene: &Scene,
     options: &RenderOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
 ) -> Result<(Image, RenderStats)> {
-    let integrator = Integrator::for_scene(scene)?;
     let (w, h) = (scene.settings.width, scene.settings.height);
+    limits::check_image(w, h, false, options.max_memory).map_err(Error::ImageTooLarge)?;
+    let integrator = Integrator::for_scene(scene)?;
     let spp = options.spp(scene);
     let all = passes(spp);
     let total = all.len() * tiles(w, h, options.tile_size).len();

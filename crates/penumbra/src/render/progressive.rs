@@ -50,15 +50,21 @@ pub struct Progressive<'s> {
 }
 
 impl<'s> Progressive<'s> {
-    /// A render of `scene` that has not started.
+    /// A render of `scene` that has not started. An image whose buffers would take more than
+    /// `options.max_memory` is refused with [`Error::ImageTooLarge`], as by [`super::render`];
+    /// the checkpoints' extra copy is the caller's to count, as only it knows whether it keeps
+    /// them.
     pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
+        let (w, h) = (scene.settings.width, scene.settings.height);
+        super::limits::check_image(w, h, false, options.max_memory)
+            .map_err(Error::ImageTooLarge)?;
         let spp = options.spp(scene);
         Ok(Progressive {
             scene,
             integrator: Integrator::for_scene(scene)?,
             options: options.clone(),
             id: RenderId::new(scene, spp, options.seed),
-            acc: Accumulator::new(scene.settings.width, scene.settings.height),
+            acc: Accumulator::new(w, h),
             stats: RenderStats::default(),
             checkpoints: 0,
         })

@@ -47,6 +47,19 @@ struct CameraSpec {
     fovy: f32,
 }
 
+impl CameraSpec {
+    /// The camera of these parameters for a `width x height` image, or why there is none.
+    fn pinhole(&self, width: u32, height: u32) -> Result<PinholeCamera, BuildError> {
+        finite(self.from, "camera position")?;
+        finite(self.at, "camera target")?;
+        finite(self.up, "camera up vector")?;
+        // Finite points can still be too far apart for f32.
+        finite(self.from - self.at, "camera view direction")?;
+        PinholeCamera::look_at(self.from, self.at, self.up, self.fovy, width, height)
+            .map_err(BuildError::Camera)
+    }
+}
+
 /// Collects geometry, materials, lights, camera and settings, then builds a [`Scene`].
 #[derive(Debug)]
 pub struct SceneBuilder {
@@ -128,7 +141,26 @@ impl SceneBuilder {
         self.size_set = true;
     }
 
-    /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known).
+    /// Checks camera parameters as [`SceneBuilder::build`] will, without an image size: a
+    /// reader can call it at the command that gives them, so that its error names the place.
+    pub fn check_camera(
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        fovy_degrees: f32,
+    ) -> Result<(), BuildError> {
+        let spec = CameraSpec {
+            from,
+            at,
+            up,
+            fovy: fovy_degrees,
+        };
+        // Any non-empty image: the other checks do not depend on its size.
+        spec.pinhole(1, 1).map(|_| ())
+    }
+
+    /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known;
+    /// [`SceneBuilder::check_camera`] checks it earlier).
     pub fn camera(&mut self, from: Vec3, at: Vec3, up: Vec3, fovy_degrees: f32) {
         self.camera = Some(CameraSpec {
             from,
@@ -367,20 +399,7 @@ impl SceneBuilder {
             return Err(BuildError::NoSize);
         }
         let spec = self.camera.ok_or(BuildError::NoCamera)?;
-        finite(spec.from, "camera position")?;
-        finite(spec.at, "camera target")?;
-        finite(spec.up, "camera up vector")?;
-        // Finite points can still be too far apart for f32.
-        finite(spec.from - spec.at, "camera view direction")?;
-        let camera = PinholeCamera::look_at(
-            spec.from,
-            spec.at,
-            spec.up,
-            spec.fovy,
-            self.settings.width,
-            self.settings.height,
-        )
-        .map_err(BuildError::Camera)?;
+        let camera = spec.pinhole(self.settings.width, self.settings.height)?;
         let camera = match self.settings.lens {
             Some(lens) if lens.aperture_radius > 0.0 => {
                 Camera::ThinLens(ThinLensCamera::new(camera, lens))

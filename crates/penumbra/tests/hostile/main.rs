@@ -1,10 +1,12 @@
 //! Hostile inputs, each with its expected outcome: truncated files, binary garbage, huge and
 //! non-finite numbers, deep transform nesting, million-line files, mixed line endings, byte
 //! order marks, non-UTF-8 bytes, out-of-range indices, singular transforms, degenerate
-//! triangles, bad radii and lights, empty scenes. See `docs/robustness.md`.
+//! triangles, bad radii and lights, empty scenes, images over the memory limit. See
+//! `docs/robustness.md`.
 
 #[path = "../common/mod.rs"]
 mod common;
+mod limits;
 mod meshes;
 mod scenes;
 

@@ -47,7 +47,7 @@ fn binary_garbage_is_refused_with_line_and_column() {
         .to_string();
     assert!(e.starts_with("g.test:"), "{e}");
     assert!(
-        e.contains("is not valid UTF-8 (scene files are UTF-8 text)"),
+        e.contains("is not valid UTF-8 (scene files are UTF-8 text; other bytes may appear only in comments)"),
         "{e}"
     );
     assert!(e.contains(" at column "), "{e}");
@@ -116,12 +116,10 @@ fn huge_and_non_finite_numbers_are_named() {
     ] {
         assert_eq!(err(text), want, "{text:?}");
     }
-    let mut p = parse_ok("size 8 6\ncamera 3e38 0 0 -3e38 0 0 0 1 0 45\nsphere 0 0 0 1\n");
-    p.builder.size(8, 6);
-    let e = p.builder.build().unwrap_err();
+    // Finite points whose difference overflows: named at the camera's line.
     assert_eq!(
-        e.to_string(),
-        "camera view direction is not a finite number"
+        err("size 8 6\ncamera 3e38 0 0 -3e38 0 0 0 1 0 45\nsphere 0 0 0 1\n"),
+        "t.test:2: camera: camera view direction is not a finite number"
     );
     // A huge but finite scene renders: the image is finite (black or lit), never NaN.
     let s = build(&format!(
@@ -311,12 +309,22 @@ fn byte_order_marks_are_skipped() {
 
 #[test]
 fn non_utf8_bytes_are_named_or_tolerated() {
-    let e = test_scene::parse_bytes("t.test", b"size 8 6\n# caf\xe9\n", ParseOptions::default())
+    // In a comment (the whole line or its end), other bytes are tolerated; in a command they
+    // are named.
+    let latin1 = [
+        HEADER.as_bytes(),
+        b"# caf\xe9\nsphere 0 0 0 1 # \xe9t\xe9\n",
+    ]
+    .concat();
+    let p = test_scene::parse_bytes("t.test", &latin1, ParseOptions { strict: true }).unwrap();
+    assert_eq!(p.builder.build().unwrap().counts().spheres, 1);
+    let e = test_scene::parse_bytes("t.test", b"size 8 6\ncaf\xe9\n", ParseOptions::default())
         .unwrap_err()
         .to_string();
     assert_eq!(
         e,
-        "t.test:2: (file): byte 0xe9 at column 6 is not valid UTF-8 (scene files are UTF-8 text)"
+        "t.test:2: (file): byte 0xe9 at column 4 is not valid UTF-8 (scene files are UTF-8 \
+         text; other bytes may appear only in comments)"
     );
     let e = test_scene::parse_bytes(
         "t.test",
@@ -484,20 +492,12 @@ fn bad_radii_and_lights_are_refused() {
             "gamma 0\n",
             "t.test:1: gamma: gamma must be positive, got 0",
         ),
-        ("camera 0 0 5 0 0 0 0 1 0 180\nsphere 0 0 0 1\n", ""),
+        (
+            "size 8 6\ncamera 0 0 5 0 0 0 0 1 0 180\nsphere 0 0 0 1\n",
+            "t.test:2: camera: fovy must be between 0 and 180 degrees (exclusive)",
+        ),
     ] {
-        if want.is_empty() {
-            let e = parse_ok(&format!("size 8 6\n{text}"))
-                .builder
-                .build()
-                .unwrap_err();
-            assert_eq!(
-                e.to_string(),
-                "bad camera: fovy must be between 0 and 180 degrees (exclusive)"
-            );
-        } else {
-            assert_eq!(err(text), want, "{text:?}");
-        }
+        assert_eq!(err(text), want, "{text:?}");
     }
     // MTL: a negative colour or exponent is ignored with a warning; the rest of the file counts.
     let mut w = Vec::new();

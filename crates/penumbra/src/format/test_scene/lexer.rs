@@ -1,8 +1,9 @@
 //! Lines and typed arguments of the `.test` format, with errors that name file and line.
 
 use crate::error::Error;
-use crate::format::text::shown;
+use crate::format::text::{byte_lines, shown};
 use glam::DVec3;
+use std::borrow::Cow;
 
 /// One command line split into tokens.
 pub(super) struct Line<'a> {
@@ -142,20 +143,37 @@ impl Line<'_> {
     }
 }
 
-/// Decodes file bytes as UTF-8 (a leading byte-order mark is dropped), or names the line and
-/// column of the first invalid byte.
-pub(super) fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<&'a str, Error> {
+/// Decodes file bytes: commands are UTF-8 text, while a comment may hold any bytes (files
+/// written on other systems carry Latin-1 comments; the course's own parser reads bytes).
+/// Bytes that are not UTF-8 inside a comment become U+FFFD; anywhere else they are an error
+/// naming the line and column of the first one. A leading byte-order mark is dropped, and
+/// valid UTF-8 (the usual case) is borrowed.
+pub fn decode<'a>(file: &str, bytes: &'a [u8]) -> Result<Cow<'a, str>, Error> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    std::str::from_utf8(bytes).map_err(|e| {
-        let (line, column) = crate::format::text::position(bytes, e.valid_up_to());
-        Error::Parse {
-            file: file.to_string(),
-            line,
-            command: "(file)".to_string(),
-            message: format!(
-                "byte 0x{:02x} at column {column} is not valid UTF-8 (scene files are UTF-8 text)",
-                bytes[e.valid_up_to()]
-            ),
+    // One pass over the whole file first: it validates faster than line by line.
+    if let Ok(text) = std::str::from_utf8(bytes) {
+        return Ok(text.into());
+    }
+    for (i, line) in byte_lines(bytes).enumerate() {
+        let Err(e) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let valid = std::str::from_utf8(&line[..e.valid_up_to()]).unwrap_or_default();
+        // Once a token starting with `#` is complete or begun, the rest of the line is comment.
+        if !valid.split_whitespace().any(|t| t.starts_with('#')) {
+            return Err(Error::Parse {
+                file: file.to_string(),
+                line: i + 1,
+                command: "(file)".to_string(),
+                message: format!(
+                    "byte 0x{:02x} at column {} is not valid UTF-8 (scene files are UTF-8 \
+                     text; other bytes may appear only in comments)",
+                    line[e.valid_up_to()],
+                    valid.chars().count() + 1
+                ),
+            });
         }
-    })
+    }
+    // Every invalid byte is in a comment: replacing them changes no command.
+    Ok(String::from_utf8_lossy(bytes))
 }

@@ -16,8 +16,9 @@ use crate::light::Light;
 use crate::material::{BrdfKind, Material};
 use crate::math::elementary;
 use crate::math::{Transform, Vec3};
-use crate::scene::{Scene, SceneBuilder};
+use crate::scene::{BuildError, Scene, SceneBuilder};
 use glam::{DMat4, DVec3};
+pub use lexer::decode;
 use lexer::Line;
 use std::path::Path;
 
@@ -35,6 +36,9 @@ pub struct Parsed {
     pub builder: SceneBuilder,
     /// Non-fatal problems, in file order.
     pub warnings: Vec<Warning>,
+    /// Line of the `size` command that set the image size (the last one), for messages about
+    /// the image that come after the file is read.
+    pub size_line: Option<usize>,
 }
 
 /// A built scene and the warnings of its file.
@@ -44,6 +48,23 @@ pub struct LoadedScene {
     pub scene: Scene,
     /// Non-fatal problems, in file order.
     pub warnings: Vec<Warning>,
+    /// Line of the `size` command that set the image size, as in [`Parsed::size_line`].
+    pub size_line: Option<usize>,
+}
+
+impl Parsed {
+    /// Builds the scene; `file` names it in messages.
+    fn build(self, file: &str) -> Result<LoadedScene> {
+        let scene = self.builder.build().map_err(|source| Error::Build {
+            file: file.into(),
+            source,
+        })?;
+        Ok(LoadedScene {
+            scene,
+            warnings: self.warnings,
+            size_line: self.size_line,
+        })
+    }
 }
 
 /// Reads, parses and builds a scene file.
@@ -63,37 +84,22 @@ pub fn load_with(
         path: name.clone(),
         source,
     })?;
-    let text = lexer::decode(&name, &bytes)?;
-    let mut parsed = parse(&name, text, options)?;
+    let mut parsed = parse_bytes(&name, &bytes, options)?;
     adjust(&mut parsed.builder.settings);
-    let scene = parsed
-        .builder
-        .build()
-        .map_err(|source| Error::Build { file: name, source })?;
-    Ok(LoadedScene {
-        scene,
-        warnings: parsed.warnings,
-    })
+    parsed.build(&name)
 }
 
 /// Parses and builds scene text; `file` names it in messages.
 pub fn load_str(file: &str, text: &str, options: ParseOptions) -> Result<LoadedScene> {
-    let parsed = parse(file, text, options)?;
-    let scene = parsed.builder.build().map_err(|source| Error::Build {
-        file: file.into(),
-        source,
-    })?;
-    Ok(LoadedScene {
-        scene,
-        warnings: parsed.warnings,
-    })
+    parse(file, text, options)?.build(file)
 }
 
-/// Decodes file contents (UTF-8; a leading byte-order mark is dropped) and parses them into
-/// a builder; `file` names it in messages and is where relative `mesh` paths start from.
+/// Decodes file contents (see [`decode`]: UTF-8 commands, any bytes in comments) and parses
+/// them into a builder; `file` names it in messages and is where relative `mesh` paths start
+/// from.
 pub fn parse_bytes(file: &str, bytes: &[u8], options: ParseOptions) -> Result<Parsed> {
-    let text = lexer::decode(file, bytes)?;
-    parse(file, text, options)
+    let text = decode(file, bytes)?;
+    parse(file, &text, options)
 }
 
 /// Deepest `pushTransform` nesting accepted. Each level holds a matrix, so a runaway file (a
@@ -122,6 +128,7 @@ pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
     Ok(Parsed {
         builder: p.builder,
         warnings: p.warnings,
+        size_line: p.size_line,
     })
 }
 
@@ -145,6 +152,8 @@ struct ParserState {
     attenuation: Vec3,
     /// Warnings not kept (past [`super::MAX_WARNINGS`]).
     suppressed: usize,
+    /// Line of the last `size` command.
+    size_line: Option<usize>,
 }
 
 impl ParserState {
@@ -166,6 +175,7 @@ impl ParserState {
             material_id: None,
             attenuation: Vec3::new(1.0, 0.0, 0.0),
             suppressed: 0,
+            size_line: None,
         }
     }
 
@@ -320,6 +330,7 @@ impl ParserState {
                     return Err(l.error("image dimensions must fit in 32 bits"));
                 }
                 self.builder.size(w as u32, h as u32);
+                self.size_line = Some(l.number);
             }
             "maxdepth" => {
                 l.expect_args("depth")?;
@@ -332,8 +343,14 @@ impl ParserState {
             }
             "camera" => {
                 l.expect_args("fromx fromy fromz atx aty atz upx upy upz fovy")?;
-                let (from, at, up) = (l.vec3(0)?, l.vec3(3)?, l.vec3(6)?);
-                self.builder.camera(from, at, up, l.f32(9)?);
+                let (from, at, up, fovy) = (l.vec3(0)?, l.vec3(3)?, l.vec3(6)?, l.f32(9)?);
+                // The builder checks again when it builds (for its other callers); here the
+                // error can still name this line.
+                SceneBuilder::check_camera(from, at, up, fovy).map_err(|e| match e {
+                    BuildError::Camera(reason) => l.error(reason.to_string()),
+                    other => l.error(other.to_string()),
+                })?;
+                self.builder.camera(from, at, up, fovy);
             }
             "sphere" => {
                 l.expect_args("x y z radius")?;

@@ -272,26 +272,133 @@ fn missing_camera_or_size_is_a_build_error() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("no image size"));
-    let e = load_str(
-        "t.test",
-        "size 1 1\ncamera 0 0 0 0 0 0 0 1 0 45\n",
-        ParseOptions::default(),
-    )
-    .unwrap_err();
-    assert!(e
-        .to_string()
-        .contains("look-from and look-at are the same point"));
 }
 
 #[test]
-fn invalid_utf8_names_its_line_and_bom_is_accepted() {
-    let e = lexer::decode("t.test", b"size 1 1\n\xff\n")
-        .unwrap_err()
-        .to_string();
+fn bad_cameras_are_errors_at_their_line() {
+    assert_errors_name_their_lines(&[
+        (
+            "size 1 1\n# eye on target\ncamera 1 2 3 1 2 3 0 1 0 45\n",
+            3,
+            "camera: look-from and look-at are the same point",
+        ),
+        (
+            "camera 0 5 0 0 0 0 0 1 0 45\nsize 1 1\n",
+            1,
+            "camera: up vector is zero or parallel to the view direction",
+        ),
+        (
+            "\n\ncamera 0 0 5 0 0 0 0 0 0 45\n",
+            3,
+            "camera: up vector is zero or parallel",
+        ),
+        (
+            "size 4 4\ncamera 0 0 5 0 0 0 0 1 0 180\n",
+            2,
+            "camera: fovy must be between 0 and 180 degrees (exclusive)",
+        ),
+        ("camera 0 0 5 0 0 0 0 1 0 0\n", 1, "camera: fovy must be"),
+        ("camera 0 0 5 0 0 0 0 1 0 -30\n", 1, "camera: fovy must be"),
+        (
+            "size 1 1\ncamera 3e38 0 0 -3e38 0 0 0 1 0 45\n",
+            2,
+            "camera: camera view direction is not a finite number",
+        ),
+    ]);
+}
+
+#[test]
+fn the_builder_still_refuses_bad_cameras() {
+    // Scenes made without a file (the Python builder) are checked when they are built.
+    let mut b = SceneBuilder::new();
+    b.size(4, 4);
+    b.camera(Vec3::ONE, Vec3::ONE, Vec3::Y, 45.0);
     assert_eq!(
-        e,
-        "t.test:2: (file): byte 0xff at column 1 is not valid UTF-8 (scene files are UTF-8 text)"
+        b.build().unwrap_err(),
+        BuildError::Camera(crate::camera::CameraError::NoViewDirection)
     );
+    let mut b = SceneBuilder::new();
+    b.size(4, 4);
+    b.camera(Vec3::Z, Vec3::ZERO, Vec3::Y, 200.0);
+    assert_eq!(
+        b.build().unwrap_err(),
+        BuildError::Camera(crate::camera::CameraError::BadFov)
+    );
+}
+
+#[test]
+fn the_size_line_is_kept_for_later_messages() {
+    let text = format!("# a scene\n{HEADER}size 20 10\n");
+    assert_eq!(parse_ok(&text).size_line, Some(4), "the last `size` counts");
+    let loaded = load_str("t.test", &text, ParseOptions::default()).unwrap();
+    assert_eq!(loaded.size_line, Some(4));
+    assert_eq!(parse_ok("# nothing\n").size_line, None);
+}
+
+fn decode_err(bytes: &[u8]) -> String {
+    lexer::decode("t.test", bytes).unwrap_err().to_string()
+}
+
+#[test]
+fn invalid_utf8_in_a_command_names_its_line_and_column() {
+    assert_eq!(
+        decode_err(b"size 1 1\nsphere 0 0 \xe9 1\n"),
+        "t.test:2: (file): byte 0xe9 at column 12 is not valid UTF-8 (scene files are UTF-8 \
+         text; other bytes may appear only in comments)"
+    );
+    assert!(decode_err(b"size 1 1\n\xff\n").starts_with("t.test:2: (file): byte 0xff at column 1 "));
+    // Columns count characters; lone `\r` and `\r\n` end lines.
+    assert!(
+        decode_err(&["caf\u{e9}\r\n\rdiffuse \u{e9}\u{e9} ".as_bytes(), b"\xff"].concat())
+            .starts_with("t.test:3: (file): byte 0xff at column 12 ")
+    );
+    // A byte before the comment is still in the command.
+    assert!(decode_err(b"size\xe9 1 1 # caf\xe9\n")
+        .starts_with("t.test:1: (file): byte 0xe9 at column 5 "));
+    // `#` inside a token does not start a comment.
+    assert!(
+        decode_err(b"size 1 1 a#\xe9\n").starts_with("t.test:1: (file): byte 0xe9 at column 12 ")
+    );
+    // A comment on one line does not excuse the next.
+    assert!(decode_err(b"# caf\xe9\nsize \xff 1\n")
+        .starts_with("t.test:2: (file): byte 0xff at column 6 "));
+}
+
+#[test]
+fn latin1_comments_are_accepted() {
+    let header = HEADER.as_bytes();
+    let full_line = [b"# caf\xe9 au lait\n", header, b"\t#\xa9 1999\n"].concat();
+    let trailing = [header, b"sphere 0 0 0 1 # r\xe9sum\xe9\n".as_slice()].concat();
+    let glued = [header, b"sphere 0 0 0 1 #\xe9\n".as_slice()].concat();
+    for bytes in [full_line, trailing, glued] {
+        let text = lexer::decode("t.test", &bytes).unwrap();
+        assert!(text.contains('\u{fffd}'), "{text:?}");
+        let p = parse_bytes("t.test", &bytes, ParseOptions { strict: true }).unwrap();
+        assert!(p.warnings.iter().all(|w| !w.message.contains("unknown")));
+        assert_eq!(
+            (p.builder.settings.width, p.builder.settings.height),
+            (10, 10)
+        );
+    }
+    let trailing = [header, b"sphere 0 0 0 2 # r\xe9sum\xe9\n".as_slice()].concat();
+    let s = parse_bytes("t.test", &trailing, ParseOptions::default())
+        .unwrap()
+        .builder
+        .build()
+        .unwrap();
+    assert_eq!(
+        spheres(&s)[0].radius,
+        2.0,
+        "the command before the comment counts"
+    );
+}
+
+#[test]
+fn utf8_is_borrowed_and_bom_is_accepted() {
+    assert!(matches!(
+        lexer::decode("t.test", b"size 1 1 # caf\xc3\xa9").unwrap(),
+        std::borrow::Cow::Borrowed("size 1 1 # caf\u{e9}")
+    ));
     assert_eq!(
         lexer::decode("t.test", b"\xEF\xBB\xBFsize 1 1").unwrap(),
         "size 1 1"

@@ -1,0 +1,138 @@
+//! The memory a render's image buffers take, estimated and checked before they are allocated,
+//! so that a huge `size` is refused with a message instead of exhausting memory. The library's
+//! [`crate::render()`] checks it against [`super::RenderOptions::max_memory`]; the command
+//! line checks it against `--max-memory` (with the checkpoint's buffers when it keeps one).
+
+/// Bytes per pixel the render holds at its peak: the f64 accumulator (24) and one pass of
+/// per-tile sums collected before they are added (24). The final image (12), its 8-bit copy
+/// (3) and the PNG (about 3) come after the pass sums are freed, so they fit in the same peak.
+pub const RENDER_BYTES_PER_PIXEL: u64 = 48;
+
+/// Extra bytes per pixel while a checkpoint is made or read: a copy of the accumulator and
+/// the file's bytes.
+pub const CHECKPOINT_BYTES_PER_PIXEL: u64 = 48;
+
+/// The default memory limit of a render's image buffers: 4 GiB, about an 8K image
+/// (7680x4320, 1.5 GiB) with room to spare, well short of what a desktop has.
+pub const DEFAULT_MAX_MEMORY: u64 = 4 << 30;
+
+/// Bytes per pixel of a render's buffers, with those of a checkpoint when `checkpointing`.
+pub fn bytes_per_pixel(checkpointing: bool) -> u64 {
+    RENDER_BYTES_PER_PIXEL
+        + if checkpointing {
+            CHECKPOINT_BYTES_PER_PIXEL
+        } else {
+            0
+        }
+}
+
+/// Estimated peak bytes of a render's image buffers.
+pub fn image_bytes(width: u32, height: u32, checkpointing: bool) -> u64 {
+    // At most (2^32)^2 * 96 < 2^71: saturate rather than wrap.
+    (width as u64)
+        .saturating_mul(height as u64)
+        .saturating_mul(bytes_per_pixel(checkpointing))
+}
+
+/// A size for messages: `12.3 GiB`.
+pub fn human(bytes: u64) -> String {
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut v = bytes as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} bytes")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
+
+/// Work refused because it needs more memory than allowed. It reads "{what} needs about
+/// N{purpose}, more than the M allowed"; callers add how to proceed (a flag, a smaller size).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{what} needs about {}{purpose}, more than the {} allowed", human(*.need), human(*.max))]
+pub struct OverLimit {
+    /// What would be made, e.g. `a 640x480 image`.
+    pub what: String,
+    /// What the memory is for, with a leading space (or empty), e.g. ` for its render buffers`.
+    pub purpose: String,
+    /// The bytes it needs.
+    pub need: u64,
+    /// The bytes allowed.
+    pub max: u64,
+}
+
+impl OverLimit {
+    /// The smallest whole number of GiB that allows the work: what to suggest as a limit.
+    pub fn whole_gib(&self) -> u64 {
+        self.need.div_ceil(1 << 30)
+    }
+}
+
+/// Refuses `need` bytes over `max`; `what` and `purpose` are as in [`OverLimit`].
+pub fn check(need: u64, max: u64, what: &str, purpose: &str) -> Result<(), OverLimit> {
+    if need <= max {
+        return Ok(());
+    }
+    Err(OverLimit {
+        what: what.to_string(),
+        purpose: purpose.to_string(),
+        need,
+        max,
+    })
+}
+
+/// Refuses an image whose render buffers (with a checkpoint's, when `checkpointing`) would
+/// take more than `max` bytes.
+pub fn check_image(
+    width: u32,
+    height: u32,
+    checkpointing: bool,
+    max: u64,
+) -> Result<(), OverLimit> {
+    check(
+        image_bytes(width, height, checkpointing),
+        max,
+        &format!("a {width}x{height} image"),
+        &format!(
+            " for its render buffers ({} bytes per pixel)",
+            bytes_per_pixel(checkpointing)
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn image_estimates_and_refusals() {
+        assert_eq!(image_bytes(640, 480, false), 640 * 480 * 48);
+        assert_eq!(image_bytes(640, 480, true), 640 * 480 * 96);
+        assert_eq!(image_bytes(u32::MAX, u32::MAX, true), u64::MAX);
+        assert!(check_image(7680, 4320, false, DEFAULT_MAX_MEMORY).is_ok());
+        let e = check_image(100_000, 100_000, false, DEFAULT_MAX_MEMORY).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a 100000x100000 image needs about 447.0 GiB for its render buffers (48 bytes per \
+             pixel), more than the 4.0 GiB allowed"
+        );
+        assert_eq!(e.whole_gib(), 448);
+        let e = check_image(32, 24, true, 1024).unwrap_err();
+        assert!(e.to_string().contains("(96 bytes per pixel)"), "{e}");
+        // Exactly at the limit is allowed.
+        assert!(check_image(32, 24, false, 32 * 24 * 48).is_ok());
+        assert!(check_image(32, 24, false, 32 * 24 * 48 - 1).is_err());
+    }
+
+    #[test]
+    fn sizes_are_shown_in_binary_units() {
+        assert_eq!(human(1023), "1023 bytes");
+        assert_eq!(human(1536), "1.5 KiB");
+        assert_eq!(human(4 << 30), "4.0 GiB");
+        assert_eq!(human(u64::MAX), "16.0 EiB");
+    }
+}
