@@ -145,7 +145,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
                         r.accel.name(),
                         r.build_s,
                         r.bytes_per_tri,
-                        penumbra::accel::wide::simd_level()
+                        penumbra::simd::level().name()
                     )
                 })
             })
@@ -156,7 +156,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     println!(
         "{name}: {} triangles; kernels: {}; Mrays/s (1 thread / {} threads)",
         mesh.len(),
-        penumbra::accel::wide::simd_level(),
+        penumbra::simd::level().name(),
         all.current_num_threads()
     );
     println!(

@@ -112,6 +112,13 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { exit::USAGE } else { 0 });
         }
     };
+    if let Err(value) = penumbra::simd::requested() {
+        eprintln!(
+            "penumbra: warning: PENUMBRA_SIMD={value:?} names no level (baseline, avx2, avx512): \
+             ignored, running at {}",
+            penumbra::simd::level()
+        );
+    }
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(args),
         Command::Info { scene, strict } => info::run(&scene, strict),

@@ -156,7 +156,7 @@ pub fn run(args: TraceArgs) -> Result<(), Failure> {
             kind.name(),
             pool.current_num_threads(),
             args.any_hit,
-            penumbra::accel::wide::simd_level(),
+            penumbra::simd::level().name(),
             accel.memory_bytes(),
             traversal.name()
         );

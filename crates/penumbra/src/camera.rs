@@ -1,6 +1,6 @@
 //! Cameras: how a point on the image plane (and a point on the lens) becomes a primary ray.
 
-use crate::math::lanes::{F32s, Vec3s, LANES};
+use crate::math::lanes::{F32s, Vec3s, F32S_LANES};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::warp::concentric_disk;
 
@@ -33,7 +33,7 @@ impl Camera {
             Camera::Pinhole(c) => (Vec3s::splat(c.eye), c.directions(x, y)),
             Camera::ThinLens(c) => {
                 let (mut origin, mut dir) = (Vec3s::default(), Vec3s::default());
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let r = c.ray(x.0[k], y.0[k], Vec2::new(lens[0].0[k], lens[1].0[k]));
                     origin.set(k, r.origin);
                     dir.set(k, r.dir);

@@ -22,6 +22,7 @@ pub mod query;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod simd;
 
 pub use error::{Error, Result};
 pub use film::Image;

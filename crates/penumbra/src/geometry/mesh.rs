@@ -1,7 +1,7 @@
 //! Triangle meshes and their wide BVH with four-triangle leaf packets.
 
 use super::small_mesh::SmallMesh;
-use super::triangle4::{Triangle4, LANES};
+use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use super::{Hit, Triangle, TriangleRay};
 use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
 use crate::math::{Aabb, Ray, Vec3};
@@ -77,7 +77,7 @@ impl TriangleMesh {
 /// Leaf settings: up to 8 triangles (two packets); SAH costs leaves by packets.
 const MESH_BUILD: BuildConfig = BuildConfig {
     max_leaf: 8,
-    block: LANES,
+    block: TRIANGLE4_LANES,
     traversal_cost: 1.0,
 };
 
@@ -125,7 +125,7 @@ impl MeshBvh {
             ids.sort_unstable();
             ids.dedup();
             let first = packets.len() as u32;
-            for chunk in ids.chunks(LANES) {
+            for chunk in ids.chunks(TRIANGLE4_LANES) {
                 let tris: Vec<([Vec3; 3], u32)> =
                     chunk.iter().map(|&id| (mesh.triangle(id).p, id)).collect();
                 packets.push(Triangle4::pack(&tris));

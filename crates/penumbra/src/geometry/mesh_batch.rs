@@ -17,7 +17,7 @@ use crate::math::Ray;
 use {
     super::ray_packet::{load, TrianglePacket},
     super::ray_stream::RayStreams,
-    super::triangle4::{Triangle4, LANES},
+    super::triangle4::{Triangle4, TRIANGLE4_LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
 
@@ -127,10 +127,7 @@ impl MeshBvh {
     /// floor of two triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
     /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
-        #[cfg(target_arch = "x86_64")]
-        let packets = crate::accel::wide::avx2_enabled();
-        #[cfg(not(target_arch = "x86_64"))]
-        let packets = false;
+        let packets = cfg!(target_arch = "x86_64") && crate::simd::avx2();
         let streams = packets
             && self.small.as_ref().is_some_and(|m| m.groups.len() > 1)
             && rays.len() >= stream_packet();
@@ -159,38 +156,38 @@ impl MeshBvh {
         }
     }
 
-    /// Traces `run` as one packet: each ray's nearest hit, or with `any` some hit; `None`,
-    /// tracing nothing, for runs too short to pay or whose rays cannot share a packet.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn trace_packet(&self, run: &[Ray], any: bool) -> Option<[Option<Hit>; PACKET]> {
-        if run.len() < PACKET / 2 {
-            return None;
+    crate::simd::avx2_fn! {
+        /// Traces `run` as one packet: each ray's nearest hit, or with `any` some hit; `None`,
+        /// tracing nothing, for runs too short to pay or whose rays cannot share a packet.
+        ///
+        /// # Safety
+        /// The CPU must support AVX2.
+        unsafe fn trace_packet(&self, run: &[Ray], any: bool) -> Option<[Option<Hit>; PACKET]> {
+            if run.len() < PACKET / 2 {
+                return None;
+            }
+            let (Some(bp), Some(tp)) = (BoxPacket::new(run), TrianglePacket::new(run)) else {
+                return None;
+            };
+            let mut t_max = [0.0f32; PACKET];
+            for (t, r) in t_max.iter_mut().zip(run) {
+                *t = r.t_max;
+            }
+            let mut leaf = MeshPacketLeaf {
+                packets: &self.packets,
+                tp,
+                best: [None; PACKET],
+                any,
+            };
+            closest_packet(
+                &self.bvh.nodes,
+                self.bvh.root_word(),
+                &bp,
+                &mut t_max,
+                &mut leaf,
+            );
+            Some(leaf.best)
         }
-        let (Some(bp), Some(tp)) = (BoxPacket::new(run), TrianglePacket::new(run)) else {
-            return None;
-        };
-        let mut t_max = [0.0f32; PACKET];
-        for (t, r) in t_max.iter_mut().zip(run) {
-            *t = r.t_max;
-        }
-        let mut leaf = MeshPacketLeaf {
-            packets: &self.packets,
-            tp,
-            best: [None; PACKET],
-            any,
-        };
-        closest_packet(
-            &self.bvh.nodes,
-            self.bvh.root_word(),
-            &bp,
-            &mut t_max,
-            &mut leaf,
-        );
-        Some(leaf.best)
     }
 
     /// Streams `rays` through the small mesh ([`RayStreams`]): `out(i, hit)` with each ray's
@@ -216,16 +213,7 @@ impl MeshBvh {
             static STREAMS: std::cell::RefCell<RayStreams> =
                 std::cell::RefCell::new(RayStreams::new());
         }
-        STREAMS.with_borrow_mut(|streams| {
-            if crate::accel::wide::avx512_enabled() {
-                // SAFETY: the CPU has AVX-512F and POPCNT (checked at run time).
-                unsafe { streams.trace_avx512(rays, mesh, any, out, &mut left) }
-            } else {
-                assert!(crate::accel::wide::avx2_enabled(), "streams need AVX2");
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                unsafe { streams.trace_avx2(rays, mesh, any, out, &mut left) }
-            }
-        });
+        STREAMS.with_borrow_mut(|streams| streams.trace(rays, mesh, any, out, &mut left));
         left
     }
 
@@ -295,7 +283,7 @@ fn packet_runs(rays: &[Ray], mut run: impl FnMut(usize, &[Ray])) {
 /// The rays of one stream packet (sixteen with AVX-512, eight with AVX2): shorter batches go
 /// the other ways (their packets would be mostly empty).
 fn stream_packet() -> usize {
-    if crate::accel::wide::avx512_enabled() {
+    if crate::simd::avx512() {
         16
     } else {
         8
@@ -319,7 +307,7 @@ impl PacketLeaf for MeshPacketLeaf<'_> {
     unsafe fn visit(&mut self, first: u32, count: u32, active: u32, t_max: &mut [f32; PACKET]) {
         for p in &self.packets[first as usize..(first + count) as usize] {
             // In lane order with a strict `<`, as the single-ray test breaks ties.
-            for lane in 0..LANES {
+            for lane in 0..TRIANGLE4_LANES {
                 if p.id[lane] == u32::MAX {
                     break; // padding lanes come last
                 }
@@ -473,7 +461,7 @@ mod tests {
             // Random rays (every shear class, of both signs, mixed in the batch), limited
             // ranges and late starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
-            if crate::accel::wide::avx2_enabled() {
+            if crate::simd::avx2() {
                 // A mesh of one group goes one ray at a time (a random soup of more than
                 // four triangles is split and not merged back into one).
                 let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::Streams;

@@ -4,7 +4,7 @@
 //! single-ray test, so each ray's t, u and v are bit for bit those it would get alone.
 
 use super::triangle::Axis;
-use super::triangle4::{Triangle4, LANES};
+use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use super::TriangleRay;
 use crate::math::Ray;
 use std::arch::x86_64::*;
@@ -80,7 +80,7 @@ impl TrianglePacket {
     /// and the barycentrics of vertices 1 and 2.
     ///
     /// # Safety
-    /// The CPU must support AVX2, and `lane < LANES`.
+    /// The CPU must support AVX2, and `lane < TRIANGLE4_LANES`.
     #[inline(always)]
     pub unsafe fn intersect(
         &self,
@@ -88,7 +88,7 @@ impl TrianglePacket {
         lane: usize,
         t_max: __m256,
     ) -> (u32, [f32; RAYS], [f32; RAYS], [f32; RAYS]) {
-        debug_assert!(lane < LANES);
+        debug_assert!(lane < TRIANGLE4_LANES);
         // No closures here: they would be compiled apart from this AVX2 code and call each
         // intrinsic as a function; `#[inline(always)]` helpers are inlined into it.
         let (ax, ay, az) = self.shear(p, 0, lane);
@@ -173,7 +173,7 @@ mod tests {
             let Some(tp) = (unsafe { TrianglePacket::new(chunk) }) else {
                 continue;
             };
-            for quad in tagged.chunks(LANES) {
+            for quad in tagged.chunks(TRIANGLE4_LANES) {
                 let packet = Triangle4::pack(quad);
                 for (lane, (verts, _)) in quad.iter().enumerate() {
                     let t_max = unsafe { load(&[f32::INFINITY; RAYS]) };
@@ -194,7 +194,7 @@ mod tests {
 
     #[test]
     fn each_lane_is_the_single_ray_test_bit_for_bit() {
-        if !std::is_x86_feature_detected!("avx2") {
+        if !crate::simd::avx2() {
             eprintln!("skipped: no AVX2 on this CPU");
             return;
         }

@@ -5,7 +5,7 @@
 //! a packet's ray space once for all the group's triangles around it) and its triangles as
 //! indices into them.
 
-use super::triangle4::{Triangle4, LANES};
+use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use crate::math::{Aabb, Vec3};
 
 /// Meshes of at most this many four-triangle packets (48 triangles) are tested whole.
@@ -63,7 +63,7 @@ impl SmallMesh {
         }
         let mut tris: Vec<([Vec3; 3], u32)> = Vec::new();
         for p in packets {
-            for lane in 0..LANES {
+            for lane in 0..TRIANGLE4_LANES {
                 if p.id[lane] != u32::MAX {
                     let corner = |k: usize| Vec3::from_array([0, 1, 2].map(|a| p.v[k][a][lane]));
                     tris.push(([corner(0), corner(1), corner(2)], p.id[lane]));
@@ -215,7 +215,7 @@ fn split(tris: &mut [([Vec3; 3], u32)], per_area: f32, groups: &mut Vec<usize>) 
 }
 
 // Vertex indices are `u8`s: at most three per triangle.
-const _: () = assert!(3 * LANES * SMALL_MESH_MAX_PACKETS <= u8::MAX as usize + 1);
+const _: () = assert!(3 * TRIANGLE4_LANES * SMALL_MESH_MAX_PACKETS <= u8::MAX as usize + 1);
 
 #[cfg(test)]
 mod tests {
@@ -295,7 +295,7 @@ mod tests {
                 ([at + p(), at + p(), at + p()], i)
             })
             .collect();
-        let packets: Vec<Triangle4> = tris.chunks(LANES).map(Triangle4::pack).collect();
+        let packets: Vec<Triangle4> = tris.chunks(TRIANGLE4_LANES).map(Triangle4::pack).collect();
         let m = SmallMesh::new(&packets).unwrap();
         check_groups(&m, &tris);
         assert!(m.groups.iter().all(|g| g.hi[0] - g.lo[0] < 1.0));
@@ -322,7 +322,7 @@ mod tests {
         tris.retain(|(p, _)| !p.iter().all(|v| v.z == 1.0));
         let walls = tris.len();
         tris.extend(cube(Vec3::splat(-0.3), Vec3::splat(0.1), 100));
-        let packets: Vec<Triangle4> = tris.chunks(LANES).map(Triangle4::pack).collect();
+        let packets: Vec<Triangle4> = tris.chunks(TRIANGLE4_LANES).map(Triangle4::pack).collect();
         let m = SmallMesh::new(&packets).unwrap();
         check_groups(&m, &tris);
         let flat = m

@@ -7,7 +7,7 @@ use super::TriangleRay;
 use crate::math::Vec3;
 
 /// Lanes per packet.
-pub const LANES: usize = 4;
+pub const TRIANGLE4_LANES: usize = 4;
 
 /// A packet: `v[vertex][axis][lane]` and the triangle id of each lane (`u32::MAX` for padding
 /// lanes, whose vertices are NaN so that they never hit).
@@ -15,9 +15,9 @@ pub const LANES: usize = 4;
 #[repr(C, align(16))]
 pub struct Triangle4 {
     /// Vertex coordinates.
-    pub v: [[[f32; LANES]; 3]; 3],
+    pub v: [[[f32; TRIANGLE4_LANES]; 3]; 3],
     /// Triangle ids.
-    pub id: [u32; LANES],
+    pub id: [u32; TRIANGLE4_LANES],
 }
 
 const _: () = assert!(std::mem::size_of::<Triangle4>() == 160);
@@ -25,10 +25,10 @@ const _: () = assert!(std::mem::size_of::<Triangle4>() == 160);
 impl Triangle4 {
     /// Packs up to four triangles (vertices and ids).
     pub fn pack(tris: &[([Vec3; 3], u32)]) -> Triangle4 {
-        debug_assert!(tris.len() <= LANES);
+        debug_assert!(tris.len() <= TRIANGLE4_LANES);
         let mut p = Triangle4 {
-            v: [[[f32::NAN; LANES]; 3]; 3],
-            id: [u32::MAX; LANES],
+            v: [[[f32::NAN; TRIANGLE4_LANES]; 3]; 3],
+            id: [u32::MAX; TRIANGLE4_LANES],
         };
         for (lane, (verts, id)) in tris.iter().enumerate() {
             for (k, vert) in verts.iter().enumerate() {
@@ -72,11 +72,11 @@ impl Triangle4 {
         let (ax, ay, az) = shear(&self.v[0], (kx, ky, kz), (ox, oy, oz), r);
         let (bx, by, bz) = shear(&self.v[1], (kx, ky, kz), (ox, oy, oz), r);
         let (cx, cy, cz) = shear(&self.v[2], (kx, ky, kz), (ox, oy, oz), r);
-        let mut u = [0.0f32; LANES];
-        let mut v = [0.0f32; LANES];
-        let mut w = [0.0f32; LANES];
+        let mut u = [0.0f32; TRIANGLE4_LANES];
+        let mut v = [0.0f32; TRIANGLE4_LANES];
+        let mut w = [0.0f32; TRIANGLE4_LANES];
         let mut on_edge = false;
-        for l in 0..LANES {
+        for l in 0..TRIANGLE4_LANES {
             u[l] = cx[l] * by[l] - cy[l] * bx[l];
             v[l] = ax[l] * cy[l] - ay[l] * cx[l];
             w[l] = bx[l] * ay[l] - by[l] * ax[l];
@@ -89,7 +89,7 @@ impl Triangle4 {
         }
         let mut best: Option<(usize, f32, f32, f32)> = None;
         let mut t_best = t_max;
-        for l in 0..LANES {
+        for l in 0..TRIANGLE4_LANES {
             let inside = (u[l] >= 0.0 && v[l] >= 0.0 && w[l] >= 0.0)
                 || (u[l] <= 0.0 && v[l] <= 0.0 && w[l] <= 0.0);
             let det = u[l] + v[l] + w[l];
@@ -136,16 +136,20 @@ pub(super) fn redo_zero_edges<const N: usize>(
 /// Vertex `k` of all lanes translated to the ray origin and sheared so the ray runs along +z.
 #[inline(always)]
 fn shear(
-    p: &[[f32; LANES]; 3],
+    p: &[[f32; TRIANGLE4_LANES]; 3],
     (kx, ky, kz): (Axis, Axis, Axis),
     (ox, oy, oz): (f32, f32, f32),
     r: &TriangleRay,
-) -> ([f32; LANES], [f32; LANES], [f32; LANES]) {
+) -> (
+    [f32; TRIANGLE4_LANES],
+    [f32; TRIANGLE4_LANES],
+    [f32; TRIANGLE4_LANES],
+) {
     let (px, py, pz) = (&p[kx.index()], &p[ky.index()], &p[kz.index()]);
-    let mut x = [0.0f32; LANES];
-    let mut y = [0.0f32; LANES];
-    let mut z = [0.0f32; LANES];
-    for l in 0..LANES {
+    let mut x = [0.0f32; TRIANGLE4_LANES];
+    let mut y = [0.0f32; TRIANGLE4_LANES];
+    let mut z = [0.0f32; TRIANGLE4_LANES];
+    for l in 0..TRIANGLE4_LANES {
         let az = pz[l] - oz;
         x[l] = (px[l] - ox) - r.sx * az;
         y[l] = (py[l] - oy) - r.sy * az;
@@ -264,7 +268,7 @@ pub(crate) fn zero_edge_rays(n: usize) -> Vec<crate::math::Ray> {
 
 #[cfg(target_arch = "x86_64")]
 mod sse {
-    use super::{redo_zero_edge_lanes, Axis, Triangle4, TriangleRay, LANES};
+    use super::{redo_zero_edge_lanes, Axis, Triangle4, TriangleRay, TRIANGLE4_LANES};
     use std::arch::x86_64::*;
 
     /// The watertight test on four lanes with SSE2; the same operations in the same order as
@@ -336,7 +340,7 @@ mod sse {
         if mask == 0 {
             return None;
         }
-        let mut ts = [0.0f32; LANES];
+        let mut ts = [0.0f32; TRIANGLE4_LANES];
         _mm_storeu_ps(ts.as_mut_ptr(), t);
         // Nearest valid lane; ties go to the lowest lane, as in the scalar loop.
         let mut lane = mask.trailing_zeros() as usize;
@@ -348,9 +352,9 @@ mod sse {
                 lane = l;
             }
         }
-        let mut va = [0.0f32; LANES];
-        let mut wa = [0.0f32; LANES];
-        let mut da = [0.0f32; LANES];
+        let mut va = [0.0f32; TRIANGLE4_LANES];
+        let mut wa = [0.0f32; TRIANGLE4_LANES];
+        let mut da = [0.0f32; TRIANGLE4_LANES];
         _mm_storeu_ps(va.as_mut_ptr(), v);
         _mm_storeu_ps(wa.as_mut_ptr(), w);
         _mm_storeu_ps(da.as_mut_ptr(), det);
@@ -407,7 +411,10 @@ mod tests {
             .enumerate()
             .map(|(i, t)| (*t, i as u32))
             .collect();
-        let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+        let packets: Vec<Triangle4> = tagged
+            .chunks(TRIANGLE4_LANES)
+            .map(Triangle4::pack)
+            .collect();
         for dir in [
             Vec3::new(0.0, 0.0, -1.0),
             Vec3::new(0.25, 0.125, -1.0),

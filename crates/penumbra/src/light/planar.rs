@@ -4,7 +4,7 @@
 //! each following its emitter's record and matching on its shape.
 
 use super::{Emitter, EmitterShape};
-use crate::math::lanes::{F32s, LANES};
+use crate::math::lanes::{F32s, F32S_LANES};
 use crate::math::Vec3;
 
 /// Up to this many emitters, a choice is counted in the lanes (see
@@ -93,9 +93,9 @@ impl PlanarEmitters {
     /// index for it (the number of cumulative values at or below `u`, at most the last).
     /// There must be an emitter.
     #[inline(always)]
-    pub fn pick(&self, u: F32s) -> [u32; LANES] {
+    pub fn pick(&self, u: F32s) -> [u32; F32S_LANES] {
         let last = self.len() - 1;
-        let mut index = [0u32; LANES];
+        let mut index = [0u32; F32S_LANES];
         if self.len() <= COUNTED {
             // The distribution is non-decreasing, so the values at or below `u` are the
             // leading ones: counting them is the binary search's answer, without its jumps.
@@ -147,7 +147,7 @@ mod tests {
             for &c in &table.cdf {
                 us.extend([c, c.next_down(), c.next_up()].map(|u| u.min(1.0f32.next_down())));
             }
-            for chunk in us.chunks(LANES) {
+            for chunk in us.chunks(F32S_LANES) {
                 let u = F32s::from_fn(|k| chunk.get(k).copied().unwrap_or(0.0));
                 let picked = table.pick(u);
                 for (k, &u) in chunk.iter().enumerate() {

@@ -11,16 +11,16 @@ use super::Vec3;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// Number of lanes.
-pub const LANES: usize = 16;
+pub const F32S_LANES: usize = 16;
 
 /// Sixteen `f32`s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(64))]
-pub struct F32s(pub [f32; LANES]);
+pub struct F32s(pub [f32; F32S_LANES]);
 
 /// Sixteen booleans: the result of a lane-wise comparison.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Mask(pub [bool; LANES]);
+pub struct Mask(pub [bool; F32S_LANES]);
 
 /// Sixteen 3-vectors, one array per component.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -37,8 +37,8 @@ const _: () = assert!(std::mem::size_of::<F32s>() == 64);
 
 /// `out[i] = f(i)` for each lane.
 #[inline(always)]
-fn lanes<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; LANES] {
-    let mut out = [T::default(); LANES];
+fn lanes<T: Copy + Default>(f: impl Fn(usize) -> T) -> [T; F32S_LANES] {
+    let mut out = [T::default(); F32S_LANES];
     for (i, o) in out.iter_mut().enumerate() {
         *o = f(i);
     }
@@ -49,7 +49,7 @@ impl F32s {
     /// Every lane `x`.
     #[inline(always)]
     pub fn splat(x: f32) -> Self {
-        F32s([x; LANES])
+        F32s([x; F32S_LANES])
     }
 
     /// Lane `i` is `f(i)`.
@@ -61,7 +61,7 @@ impl F32s {
     /// Lane `k` is `values[index[k]]`; every index must be below `values.len()` (checked
     /// once for all lanes, so that the loads can be one gather).
     #[inline(always)]
-    pub fn gather(values: &[f32], index: &[u32; LANES]) -> Self {
+    pub fn gather(values: &[f32], index: &[u32; F32S_LANES]) -> Self {
         assert!(index.iter().all(|&i| (i as usize) < values.len()));
         let mut out = F32s::splat(0.0);
         for (o, &i) in out.0.iter_mut().zip(index) {
@@ -148,7 +148,7 @@ impl Mask {
     /// Every lane `b`.
     #[inline(always)]
     pub fn splat(b: bool) -> Self {
-        Mask([b; LANES])
+        Mask([b; F32S_LANES])
     }
 
     /// Lane `i` is `f(i)`.
@@ -284,7 +284,7 @@ impl Vec3s {
     #[inline(always)]
     pub fn from_fn(f: impl Fn(usize) -> Vec3) -> Self {
         let mut v = Vec3s::splat(Vec3::ZERO);
-        for i in 0..LANES {
+        for i in 0..F32S_LANES {
             let a = f(i);
             v.x.0[i] = a.x;
             v.y.0[i] = a.y;
@@ -295,7 +295,7 @@ impl Vec3s {
 
     /// [`F32s::gather`] of each axis's values.
     #[inline(always)]
-    pub fn gather(values: &[Vec<f32>; 3], index: &[u32; LANES]) -> Self {
+    pub fn gather(values: &[Vec<f32>; 3], index: &[u32; F32S_LANES]) -> Self {
         Vec3s {
             x: F32s::gather(&values[0], index),
             y: F32s::gather(&values[1], index),
@@ -377,7 +377,7 @@ mod tests {
     #[test]
     fn gathers_read_each_lanes_entry() {
         let values: Vec<f32> = (0..40).map(|i| i as f32 * 1.5).collect();
-        let index: [u32; LANES] = std::array::from_fn(|k| (k * 7 % 40) as u32);
+        let index: [u32; F32S_LANES] = std::array::from_fn(|k| (k * 7 % 40) as u32);
         let g = F32s::gather(&values, &index);
         let axes = [
             values.clone(),
@@ -385,7 +385,7 @@ mod tests {
             values.clone(),
         ];
         let g3 = Vec3s::gather(&axes, &index);
-        for k in 0..LANES {
+        for k in 0..F32S_LANES {
             assert_eq!(g.0[k], values[index[k] as usize]);
             assert_eq!(g3.y.0[k], -values[index[k] as usize]);
         }
@@ -404,7 +404,7 @@ mod tests {
             vectors(),
             vectors() * F32s::splat(0.37) + Vec3s::splat(Vec3::X),
         );
-        for i in 0..LANES {
+        for i in 0..F32S_LANES {
             let (va, vb) = (a.lane(i), b.lane(i));
             assert_eq!(a.dot(b).0[i].to_bits(), va.dot(vb).to_bits());
             assert_eq!(a.cross(b).lane(i), va.cross(vb));
@@ -420,7 +420,7 @@ mod tests {
         let low = x.lt(F32s::splat(8.0));
         let even = Mask::from_fn(|i| i % 2 == 0);
         let picked = (low & !even).select(x, F32s::splat(-1.0));
-        for i in 0..LANES {
+        for i in 0..F32S_LANES {
             let want = if i < 8 && i % 2 == 1 { i as f32 } else { -1.0 };
             assert_eq!(picked.0[i], want);
         }

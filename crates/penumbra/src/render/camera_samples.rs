@@ -4,7 +4,7 @@
 //! present: made one at a time, the path tracer's camera rays took a tenth of the Mitsuba
 //! box's time (two hashes, two generators' starts, a square root and two divisions each).
 
-use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
+use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
 use crate::math::Ray;
 use crate::sampling::{PixelSeeds, Sampler, SamplerLanes};
 use crate::scene::Scene;
@@ -13,7 +13,7 @@ use crate::scene::Scene;
 /// for sample `first + k` (see [`CameraSamples::make`]).
 pub(super) struct CameraSamples {
     /// The samplers, past the camera's numbers.
-    samplers: [Sampler; LANES],
+    samplers: [Sampler; F32S_LANES],
     lanes: SamplerLanes,
     origin: Vec3s,
     dir: Vec3s,
@@ -22,10 +22,10 @@ pub(super) struct CameraSamples {
 }
 
 /// The lane indices, for [`SamplerLanes::load`].
-const LANE_INDEX: [usize; LANES] = {
-    let mut index = [0; LANES];
+const LANE_INDEX: [usize; F32S_LANES] = {
+    let mut index = [0; F32S_LANES];
     let mut k = 0;
-    while k < LANES {
+    while k < F32S_LANES {
         index[k] = k;
         k += 1;
     }
@@ -58,51 +58,8 @@ impl CameraSamples {
         n: usize,
         spp: u32,
     ) {
-        debug_assert!(n <= LANES);
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::accel::wide::lanes_avx512_enabled() {
-                // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
-                return unsafe { self.make_avx512(scene, seeds, (x, y), first, n, spp) };
-            }
-            if crate::accel::wide::avx2_enabled() {
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.make_avx2(scene, seeds, (x, y), first, n, spp) };
-            }
-        }
-        self.make_in(scene, seeds, (x, y), first, n, spp);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX-512F, BW, DQ and VL.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
-    unsafe fn make_avx512(
-        &mut self,
-        scene: &Scene,
-        seeds: PixelSeeds,
-        pixel: (u32, u32),
-        first: u32,
-        n: usize,
-        spp: u32,
-    ) {
-        self.make_in(scene, seeds, pixel, first, n, spp);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn make_avx2(
-        &mut self,
-        scene: &Scene,
-        seeds: PixelSeeds,
-        pixel: (u32, u32),
-        first: u32,
-        n: usize,
-        spp: u32,
-    ) {
-        self.make_in(scene, seeds, pixel, first, n, spp);
+        debug_assert!(n <= F32S_LANES);
+        crate::simd::dispatch!(self.make_in(scene, seeds, (x, y), first, n, spp))
     }
 
     /// [`CameraSamples::make`]: `camera_ray`'s steps on every lane, in its order.
@@ -208,7 +165,7 @@ mod tests {
                 let seeds = PixelSeeds::new(pixel, 9);
                 let mut first = 0;
                 while first < spp {
-                    let n = ((spp - first) as usize).min(LANES);
+                    let n = ((spp - first) as usize).min(F32S_LANES);
                     batch.make(&scene, seeds, (x, y), first, n, spp);
                     for k in 0..n {
                         let s = first + k as u32;

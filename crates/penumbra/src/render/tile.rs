@@ -5,7 +5,7 @@ use super::accum::TileSums;
 use super::camera_samples::CameraSamples;
 use super::Tile;
 use crate::integrator::{BatchScratch, Integrator, PathIntegrator, PathState, TraceContext};
-use crate::math::lanes::LANES;
+use crate::math::lanes::F32S_LANES;
 use crate::math::{Ray, Vec3};
 use crate::sampling::{PixelSeeds, Sampler};
 use crate::scene::Scene;
@@ -178,7 +178,7 @@ fn for_each_sample(
             let seeds = PixelSeeds::new(y as u64 * w + x as u64, seed);
             let mut first = samples.start;
             while first < samples.end {
-                let n = ((samples.end - first) as usize).min(LANES);
+                let n = ((samples.end - first) as usize).min(F32S_LANES);
                 batch.make(scene, seeds, (x, y), first, n, spp);
                 for k in 0..n {
                     let (sampler, ray, weight) = batch.get(k);

@@ -4,7 +4,7 @@
 //! negative in Mitchell's lobes). A sample thus belongs to one pixel only: tiles stay
 //! independent and the image does not depend on how the work is split (pbrt-v4 8.8).
 
-use crate::math::lanes::{F32s, LANES};
+use crate::math::lanes::{F32s, F32S_LANES};
 use crate::math::Vec2;
 
 /// The filter of the `filter` command; all are separable, `f(x, y) = f(x) f(y)`.
@@ -216,7 +216,7 @@ impl FilterSampler {
             _ => {
                 let mut offset = [F32s::splat(0.0); 2];
                 let mut weight = F32s::splat(0.0);
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let (o, w) = self.sample(Vec2::new(u[0].0[k], u[1].0[k]));
                     (offset[0].0[k], offset[1].0[k], weight.0[k]) = (o.x, o.y, w);
                 }

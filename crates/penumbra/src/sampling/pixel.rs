@@ -2,7 +2,7 @@
 //! seed), so any split of the work gives the same image.
 
 use super::Pcg32;
-use crate::math::lanes::{F32s, Mask, LANES};
+use crate::math::lanes::{F32s, Mask, F32S_LANES};
 use crate::math::Vec2;
 
 /// Mixes the inputs into a generator seed (SplitMix64 finaliser).
@@ -84,7 +84,7 @@ pub fn pixel_samples_seeded(pixel_seed: u64, first: u32, spp: u32) -> [F32s; 2] 
     }
     let mut jitter = [F32s::splat(0.0); 2];
     let mut stratified = Mask::splat(false);
-    for k in 0..LANES {
+    for k in 0..F32S_LANES {
         let sample = first.wrapping_add(k as u32);
         let mut rng = Pcg32::new(pixel_seed, sample as u64);
         jitter[0].0[k] = rng.next_f32();
@@ -126,7 +126,7 @@ mod tests {
         for spp in [1, 2, 5, 16, 20, 64, 1000] {
             for first in [0, 3, 15, 16, 17, 48, 990] {
                 let got = pixel_samples_seeded(0xFEED, first, spp);
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let want = pixel_sample_seeded(0xFEED, first + k as u32, spp);
                     let lane = Vec2::new(got[0].0[k], got[1].0[k]);
                     assert_eq!(lane, want, "spp {spp}, sample {}", first + k as u32);

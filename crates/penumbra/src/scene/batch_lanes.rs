@@ -2,7 +2,7 @@
 //! course scenes' few other objects (a quad light's parallelogram, a sphere) were tested ray
 //! by ray through the top level, and that took as long as the mesh (`hw3/cornellSimple`:
 //! a third of the render). Where every other object is a static sphere or parallelogram, they
-//! are tested here over [`LANES`] rays at a time instead ([`crate::math::lanes`]), each lane
+//! are tested here over [`F32S_LANES`] rays at a time instead ([`crate::math::lanes`]), each lane
 //! doing the scalar test's IEEE operations in the same order ([`Sphere::intersect`],
 //! [`Emitter::intersect`]): the same t for every ray, and the same object except where two are
 //! hit at exactly the same t (as through the top level, either may be reported).
@@ -10,7 +10,7 @@
 use super::{Object, SceneHit, Shape};
 use crate::geometry::Sphere;
 use crate::light::{Emitter, EmitterShape};
-use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
+use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
 use crate::math::{Ray, Vec3};
 
 /// More other objects than this go through the top level's tree, ray by ray.
@@ -80,79 +80,25 @@ impl LaneObjects {
     /// Lowers each ray's hit in `hits` to the nearest on these objects (`rays[k]` up to its
     /// hit so far, or its `t_max`).
     pub(super) fn nearest(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::accel::wide::avx512_enabled() {
-                // SAFETY: the CPU has AVX-512F (checked at run time).
-                return unsafe { self.nearest_avx512(rays, hits) };
-            }
-            if crate::accel::wide::avx2_enabled() {
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.nearest_avx2(rays, hits) };
-            }
-        }
-        self.nearest_in(rays, hits);
+        crate::simd::dispatch!(self.nearest_in(rays, hits))
     }
 
     /// Sets `blocked` for each ray that one of these objects blocks within its range.
     pub(super) fn blocking(&self, rays: &[Ray], blocked: &mut [bool]) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if crate::accel::wide::avx512_enabled() {
-                // SAFETY: the CPU has AVX-512F (checked at run time).
-                return unsafe { self.blocking_avx512(rays, blocked) };
-            }
-            if crate::accel::wide::avx2_enabled() {
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.blocking_avx2(rays, blocked) };
-            }
-        }
-        self.blocking_in(rays, blocked);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX-512F.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn nearest_avx512(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
-        self.nearest_in(rays, hits);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn nearest_avx2(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
-        self.nearest_in(rays, hits);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX-512F.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn blocking_avx512(&self, rays: &[Ray], blocked: &mut [bool]) {
-        self.blocking_in(rays, blocked);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn blocking_avx2(&self, rays: &[Ray], blocked: &mut [bool]) {
-        self.blocking_in(rays, blocked);
+        crate::simd::dispatch!(self.blocking_in(rays, blocked))
     }
 
     /// [`LaneObjects::nearest`]: the objects in index order, a hit kept where it is nearer
     /// than the best so far (the top level's rule).
     #[inline(always)]
     fn nearest_in(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
-        for (rays, hits) in rays.chunks(LANES).zip(hits.chunks_mut(LANES)) {
+        for (rays, hits) in rays.chunks(F32S_LANES).zip(hits.chunks_mut(F32S_LANES)) {
             let r = RayLanes::new(rays);
             let mut best = F32s::from_fn(|k| match hits.get(k) {
                 Some(Some(h)) => h.t,
                 _ => r.t_max.0[k],
             });
-            let mut winner = [u32::MAX; LANES];
+            let mut winner = [u32::MAX; F32S_LANES];
             for &(o, shape) in &self.objects {
                 let (hit, t) = shape.hit(&r, best);
                 let nearer = hit & t.lt(best);
@@ -178,7 +124,7 @@ impl LaneObjects {
     /// [`LaneObjects::blocking`]: each object against each ray's whole range.
     #[inline(always)]
     fn blocking_in(&self, rays: &[Ray], blocked: &mut [bool]) {
-        for (rays, blocked) in rays.chunks(LANES).zip(blocked.chunks_mut(LANES)) {
+        for (rays, blocked) in rays.chunks(F32S_LANES).zip(blocked.chunks_mut(F32S_LANES)) {
             let r = RayLanes::new(rays);
             let mut any = Mask::splat(false);
             for (_, shape) in &self.objects {
@@ -191,7 +137,7 @@ impl LaneObjects {
     }
 }
 
-/// Up to [`LANES`] rays, one array per quantity; lanes past the rays have an empty range.
+/// Up to [`F32S_LANES`] rays, one array per quantity; lanes past the rays have an empty range.
 struct RayLanes {
     origin: Vec3s,
     dir: Vec3s,

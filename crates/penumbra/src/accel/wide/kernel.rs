@@ -117,13 +117,13 @@ pub trait NodeKernel {
     /// Prepares a ray.
     ///
     /// # Safety
-    /// The CPU must support the kernel's instruction set (see [`super::avx2_enabled`]).
+    /// The CPU must support the kernel's instruction set (see [`crate::simd::level`]).
     unsafe fn prepare(r: &BoxRay) -> Self::Prepared;
 
     /// Tests all eight children.
     ///
     /// # Safety
-    /// The CPU must support the kernel's instruction set (see [`super::avx2_enabled`]).
+    /// The CPU must support the kernel's instruction set (see [`crate::simd::level`]).
     unsafe fn intersect(n: &WideNode, r: &Self::Prepared, t_max: f32) -> (u32, [f32; WIDTH]);
 }
 
@@ -257,7 +257,7 @@ mod x86 {
             }
         }
 
-        /// Inlined into the AVX2-compiled traversal (`closest_avx2`, `any_avx2`), the only
+        /// Inlined into the traversal compiled for AVX2 (`WideBvh`'s dispatch), the only
         /// callers: a separate `#[target_feature]` function would not be inlined, and a call
         /// per node costs more than the test.
         #[inline(always)]
@@ -367,7 +367,7 @@ mod tests {
                         assert_eq!(sse.1[i].to_bits(), want.1[i].to_bits());
                     }
                 }
-                if std::is_x86_feature_detected!("avx2") {
+                if crate::simd::detected() >= crate::simd::Level::Avx2 {
                     let avx = unsafe { Avx2::intersect(&node, &Avx2::prepare(&r), ray.t_max) };
                     assert_eq!(avx.0, want.0);
                     for i in 0..WIDTH {

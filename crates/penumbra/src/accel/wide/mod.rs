@@ -24,76 +24,6 @@ use crate::math::{Aabb, Ray};
 pub use build::{BinaryBvh, BuildConfig, PrimRef};
 pub use node::{ChildWord, WideNode};
 pub use presplit::presplit;
-use std::sync::OnceLock;
-
-/// Instruction sets the kernels may use, in order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum SimdLevel {
-    Baseline,
-    Avx2,
-    Avx512,
-}
-
-/// The highest level this CPU has, detected once, capped by `PENUMBRA_SIMD` (`baseline` or
-/// `avx2`, for tests and comparisons).
-fn simd_cap() -> SimdLevel {
-    static LEVEL: OnceLock<SimdLevel> = OnceLock::new();
-    *LEVEL.get_or_init(|| {
-        #[cfg(target_arch = "x86_64")]
-        let detected = if !std::is_x86_feature_detected!("avx2") {
-            SimdLevel::Baseline
-        } else if std::is_x86_feature_detected!("avx512f")
-            // The streams count lanes with it (every AVX-512 CPU has it).
-            && std::is_x86_feature_detected!("popcnt")
-        {
-            SimdLevel::Avx512
-        } else {
-            SimdLevel::Avx2
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        let detected = SimdLevel::Baseline;
-        let cap = match std::env::var("PENUMBRA_SIMD").as_deref() {
-            Ok("baseline") => SimdLevel::Baseline,
-            Ok("avx2") => SimdLevel::Avx2,
-            _ => SimdLevel::Avx512,
-        };
-        detected.min(cap)
-    })
-}
-
-/// Whether the AVX2 kernels run (`PENUMBRA_SIMD=baseline` turns them off).
-#[inline]
-pub fn avx2_enabled() -> bool {
-    simd_cap() >= SimdLevel::Avx2
-}
-
-/// Whether the AVX-512 kernels run (the 16-ray streams of small meshes' batch queries and
-/// the path tracer's lanes; AVX-512F and POPCNT); only with the AVX2 ones, and
-/// `PENUMBRA_SIMD=avx2` turns them off.
-#[inline]
-pub fn avx512_enabled() -> bool {
-    simd_cap() >= SimdLevel::Avx512
-}
-
-/// Whether lane code ([`crate::math::lanes`]) runs with AVX-512: [`avx512_enabled`] and
-/// the BW, DQ (64-bit multiplies) and VL subsets.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-pub fn lanes_avx512_enabled() -> bool {
-    avx512_enabled()
-        && std::is_x86_feature_detected!("avx512bw")
-        && std::is_x86_feature_detected!("avx512dq")
-        && std::is_x86_feature_detected!("avx512vl")
-}
-
-/// The node kernel's level in use, for reports.
-pub fn simd_level() -> &'static str {
-    if avx2_enabled() {
-        "avx2"
-    } else {
-        "baseline"
-    }
-}
 
 /// The kernel used where AVX2 is absent: SSE2 on x86-64, scalar elsewhere.
 #[cfg(target_arch = "x86_64")]
@@ -187,13 +117,12 @@ impl WideBvh {
     #[inline]
     pub fn closest_leaves(&self, ray: &Ray, leaf: &mut impl ClosestLeaf) {
         let Some(root) = self.root else { return };
-        #[cfg(target_arch = "x86_64")]
-        if avx2_enabled() {
-            // SAFETY: the CPU supports AVX2 (checked at run time just above).
-            return unsafe { closest_avx2(&self.nodes, root, ray, leaf) };
-        }
-        // SAFETY: the baseline kernel needs only what every CPU of the target has.
-        unsafe { traverse::closest_impl::<Baseline>(&self.nodes, root, ray, leaf) }
+        let nodes = &self.nodes;
+        // SAFETY (both arms): each kernel runs at a level that has its instructions.
+        crate::simd::dispatch!(
+            avx2 => unsafe { traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf) },
+            baseline => unsafe { traverse::closest_impl::<Baseline>(nodes, root, ray, leaf) },
+        )
     }
 
     /// [`WideBvh::closest_leaves`] for many rays at once, with `interleave` interleaved to
@@ -209,47 +138,28 @@ impl WideBvh {
         finish: &mut impl FnMut(usize, &L),
         prefetch_leaf: &impl Fn(&L, u32, u32),
     ) {
-        let root = self.root_word();
-        #[cfg(target_arch = "x86_64")]
-        if avx2_enabled() {
-            // SAFETY: the CPU supports AVX2 (checked at run time just above).
-            return unsafe {
-                closest_batch_avx2(
-                    &self.nodes,
-                    root,
-                    rays,
-                    interleave,
-                    start,
-                    finish,
-                    prefetch_leaf,
-                )
-            };
-        }
-        // SAFETY: the baseline kernel needs only what every CPU of the target has.
-        unsafe {
-            batch::closest_batch_impl::<Baseline, L>(
-                &self.nodes,
-                root,
-                rays,
-                interleave,
-                start,
-                finish,
-                prefetch_leaf,
-            )
-        }
+        let (nodes, root) = (&self.nodes, self.root_word());
+        // SAFETY (both arms): each kernel runs at a level that has its instructions.
+        crate::simd::dispatch!(
+            avx2 => unsafe {
+                batch::closest_batch_impl::<kernel::Avx2, L>(nodes, root, rays, interleave, start, finish, prefetch_leaf)
+            },
+            baseline => unsafe {
+                batch::closest_batch_impl::<Baseline, L>(nodes, root, rays, interleave, start, finish, prefetch_leaf)
+            },
+        )
     }
 
     /// Any-hit traversal over leaves: stops when `leaf(first, count, t_max)` returns true.
     #[inline]
     pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl AnyLeaf) -> bool {
         let Some(root) = self.root else { return false };
-        #[cfg(target_arch = "x86_64")]
-        if avx2_enabled() {
-            // SAFETY: the CPU supports AVX2 (checked at run time just above).
-            return unsafe { any_avx2(&self.nodes, root, ray, leaf) };
-        }
-        // SAFETY: the baseline kernel needs only what every CPU of the target has.
-        unsafe { traverse::any_impl::<Baseline>(&self.nodes, root, ray, leaf) }
+        let nodes = &self.nodes;
+        // SAFETY (both arms): each kernel runs at a level that has its instructions.
+        crate::simd::dispatch!(
+            avx2 => unsafe { traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf) },
+            baseline => unsafe { traverse::any_impl::<Baseline>(nodes, root, ray, leaf) },
+        )
     }
 
     /// [`WideBvh::any_leaves`] for many rays at once, interleaved or not as in
@@ -263,34 +173,16 @@ impl WideBvh {
         finish: &mut impl FnMut(usize, bool, &L),
         prefetch_leaf: &impl Fn(&L, u32, u32),
     ) {
-        let root = self.root_word();
-        #[cfg(target_arch = "x86_64")]
-        if avx2_enabled() {
-            // SAFETY: the CPU supports AVX2 (checked at run time just above).
-            return unsafe {
-                any_batch_avx2(
-                    &self.nodes,
-                    root,
-                    rays,
-                    interleave,
-                    start,
-                    finish,
-                    prefetch_leaf,
-                )
-            };
-        }
-        // SAFETY: the baseline kernel needs only what every CPU of the target has.
-        unsafe {
-            batch::any_batch_impl::<Baseline, L>(
-                &self.nodes,
-                root,
-                rays,
-                interleave,
-                start,
-                finish,
-                prefetch_leaf,
-            )
-        }
+        let (nodes, root) = (&self.nodes, self.root_word());
+        // SAFETY (both arms): each kernel runs at a level that has its instructions.
+        crate::simd::dispatch!(
+            avx2 => unsafe {
+                batch::any_batch_impl::<kernel::Avx2, L>(nodes, root, rays, interleave, start, finish, prefetch_leaf)
+            },
+            baseline => unsafe {
+                batch::any_batch_impl::<Baseline, L>(nodes, root, rays, interleave, start, finish, prefetch_leaf)
+            },
+        )
     }
 
     /// Generic form: nearest hit, where `test(prim, t_max)` intersects one primitive.
@@ -323,72 +215,6 @@ impl WideBvh {
                 .any(|&p| test(p, t_max))
         })
     }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn closest_avx2(
-    nodes: &[WideNode],
-    root: ChildWord,
-    ray: &Ray,
-    leaf: &mut impl ClosestLeaf,
-) {
-    traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn closest_batch_avx2<L: ClosestLeaf>(
-    nodes: &[WideNode],
-    root: ChildWord,
-    rays: &[Ray],
-    interleave: bool,
-    start: &mut impl FnMut(usize) -> L,
-    finish: &mut impl FnMut(usize, &L),
-    prefetch_leaf: &impl Fn(&L, u32, u32),
-) {
-    batch::closest_batch_impl::<kernel::Avx2, L>(
-        nodes,
-        root,
-        rays,
-        interleave,
-        start,
-        finish,
-        prefetch_leaf,
-    )
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn any_avx2(
-    nodes: &[WideNode],
-    root: ChildWord,
-    ray: &Ray,
-    leaf: &mut impl AnyLeaf,
-) -> bool {
-    traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn any_batch_avx2<L: AnyLeaf>(
-    nodes: &[WideNode],
-    root: ChildWord,
-    rays: &[Ray],
-    interleave: bool,
-    start: &mut impl FnMut(usize) -> L,
-    finish: &mut impl FnMut(usize, bool, &L),
-    prefetch_leaf: &impl Fn(&L, u32, u32),
-) {
-    batch::any_batch_impl::<kernel::Avx2, L>(
-        nodes,
-        root,
-        rays,
-        interleave,
-        start,
-        finish,
-        prefetch_leaf,
-    )
 }
 
 #[cfg(test)]

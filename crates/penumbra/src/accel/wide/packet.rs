@@ -137,84 +137,85 @@ struct PacketEntry {
     dist: f32,
 }
 
-/// Nearest-first traversal of a packet: every ray of `p` visits the leaves it enters, nearest
-/// child (by the packet's smallest entry distance) first; `t_max[r]` is lowered by the leaf
-/// test and culls the subtrees ray r can no longer improve on.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[target_feature(enable = "avx2")]
-pub unsafe fn closest_packet(
-    nodes: &[WideNode],
-    root: ChildWord,
-    p: &BoxPacket,
-    t_max: &mut [f32; PACKET],
-    leaf: &mut impl PacketLeaf,
-) {
-    if root == ChildWord::EMPTY {
-        return;
-    }
-    let mut slots = slots();
-    let mut stack: Stack<PacketEntry> = Stack::new(&mut slots);
-    let (mut word, mut active) = (root, p.valid);
-    let robust = _mm256_set1_ps(ROBUST_FAR);
-    // The rays' `t_max` scaled by the rounding allowance; changes only at leaves.
-    let mut t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
-    loop {
-        if word.is_leaf() {
-            let (first, count) = word.leaf_range();
-            leaf.visit(first, count, active, t_max);
-            t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
-        } else {
-            let node = &nodes[word.index()];
-            // The children some ray enters, nearest first after the sort below.
-            let mut hit = [PacketEntry {
-                word: 0,
-                active: 0,
-                dist: 0.0,
-            }; WIDTH];
-            let mut n = 0;
-            for c in 0..WIDTH {
-                if node.child[c] == ChildWord::EMPTY.0 {
+crate::simd::avx2_fn! {
+    /// Nearest-first traversal of a packet: every ray of `p` visits the leaves it enters, nearest
+    /// child (by the packet's smallest entry distance) first; `t_max[r]` is lowered by the leaf
+    /// test and culls the subtrees ray r can no longer improve on.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    pub unsafe fn closest_packet(
+        nodes: &[WideNode],
+        root: ChildWord,
+        p: &BoxPacket,
+        t_max: &mut [f32; PACKET],
+        leaf: &mut impl PacketLeaf,
+    ) {
+        if root == ChildWord::EMPTY {
+            return;
+        }
+        let mut slots = slots();
+        let mut stack: Stack<PacketEntry> = Stack::new(&mut slots);
+        let (mut word, mut active) = (root, p.valid);
+        let robust = _mm256_set1_ps(ROBUST_FAR);
+        // The rays' `t_max` scaled by the rounding allowance; changes only at leaves.
+        let mut t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
+        loop {
+            if word.is_leaf() {
+                let (first, count) = word.leaf_range();
+                leaf.visit(first, count, active, t_max);
+                t_far = _mm256_mul_ps(_mm256_loadu_ps(t_max.as_ptr()), robust);
+            } else {
+                let node = &nodes[word.index()];
+                // The children some ray enters, nearest first after the sort below.
+                let mut hit = [PacketEntry {
+                    word: 0,
+                    active: 0,
+                    dist: 0.0,
+                }; WIDTH];
+                let mut n = 0;
+                for c in 0..WIDTH {
+                    if node.child[c] == ChildWord::EMPTY.0 {
+                        continue;
+                    }
+                    let (mask, tn) = p.child(node, c, t_far, active);
+                    if mask != 0 {
+                        let e = PacketEntry {
+                            word: node.child[c],
+                            active: mask,
+                            dist: min_lane(tn, mask),
+                        };
+                        // Insertion by decreasing distance: the nearest ends last.
+                        let mut j = n;
+                        while j > 0 && hit[j - 1].dist < e.dist {
+                            hit[j] = hit[j - 1];
+                            j -= 1;
+                        }
+                        hit[j] = e;
+                        n += 1;
+                    }
+                }
+                if n > 0 {
+                    for e in &hit[..n - 1] {
+                        prefetch(nodes, e.word);
+                        stack.push(*e);
+                    }
+                    word = ChildWord(hit[n - 1].word);
+                    active = hit[n - 1].active;
                     continue;
                 }
-                let (mask, tn) = p.child(node, c, t_far, active);
-                if mask != 0 {
-                    let e = PacketEntry {
-                        word: node.child[c],
-                        active: mask,
-                        dist: min_lane(tn, mask),
-                    };
-                    // Insertion by decreasing distance: the nearest ends last.
-                    let mut j = n;
-                    while j > 0 && hit[j - 1].dist < e.dist {
-                        hit[j] = hit[j - 1];
-                        j -= 1;
-                    }
-                    hit[j] = e;
-                    n += 1;
-                }
             }
-            if n > 0 {
-                for e in &hit[..n - 1] {
-                    prefetch(nodes, e.word);
-                    stack.push(*e);
+            // The nearest pending subtree that some of its rays can still improve on.
+            loop {
+                let Some(e) = stack.pop() else { return };
+                let live =
+                    _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_set1_ps(e.dist), t_far))
+                        as u32;
+                if e.active & live != 0 {
+                    word = ChildWord(e.word);
+                    active = e.active & live;
+                    break;
                 }
-                word = ChildWord(hit[n - 1].word);
-                active = hit[n - 1].active;
-                continue;
-            }
-        }
-        // The nearest pending subtree that some of its rays can still improve on.
-        loop {
-            let Some(e) = stack.pop() else { return };
-            let live =
-                _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_set1_ps(e.dist), t_far))
-                    as u32;
-            if e.active & live != 0 {
-                word = ChildWord(e.word);
-                active = e.active & live;
-                break;
             }
         }
     }

@@ -150,13 +150,10 @@ impl RayStreams {
     /// hit in its `(t_min, t_max)` (or with `any` some hit, of which only the primitive is
     /// answered: its distance is the ray's `t_max`, its barycentrics zero), except for the
     /// rays left to the caller (those of shear classes too small to pay, and those with a
-    /// zero direction component: see [`LISTS`]), whose indices go to `left`. Sixteen rays
-    /// to a packet. Returns the work done (also added to [`super::stream_counts`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX-512F and POPCNT ([`crate::accel::wide::avx512_enabled`]).
-    #[target_feature(enable = "avx512f,popcnt")]
-    pub unsafe fn trace_avx512(
+    /// zero direction component: see [`LISTS`]), whose indices go to `left`: every ray
+    /// below the AVX2 level. Sixteen rays to a packet at the AVX-512 level, eight at AVX2.
+    /// Returns the work done (also added to [`super::stream_counts`]).
+    pub fn trace(
         &mut self,
         rays: &[Ray],
         mesh: &SmallMesh,
@@ -164,28 +161,23 @@ impl RayStreams {
         out: &mut impl FnMut(usize, Option<Hit>),
         left: &mut Vec<usize>,
     ) -> StreamCounts {
-        self.trace::<Avx512>(rays, mesh, any, out, left)
+        // SAFETY (both lane arms): each ISA runs at the level that has its instructions.
+        crate::simd::dispatch!(
+            avx512 => unsafe { self.trace_at::<Avx512>(rays, mesh, any, out, left) },
+            avx2 => unsafe { self.trace_at::<Avx2>(rays, mesh, any, out, left) },
+            baseline => {
+                left.extend(0..rays.len());
+                StreamCounts::default()
+            },
+        )
     }
 
-    /// [`RayStreams::trace_avx512`] with eight rays to a packet.
+    /// [`RayStreams::trace`] at `I`'s width.
     ///
     /// # Safety
-    /// The CPU must support AVX2 ([`crate::accel::wide::avx2_enabled`]).
-    #[target_feature(enable = "avx2")]
-    pub unsafe fn trace_avx2(
-        &mut self,
-        rays: &[Ray],
-        mesh: &SmallMesh,
-        any: bool,
-        out: &mut impl FnMut(usize, Option<Hit>),
-        left: &mut Vec<usize>,
-    ) -> StreamCounts {
-        self.trace::<Avx2>(rays, mesh, any, out, left)
-    }
-
-    /// The streams at `I`'s width.
+    /// The CPU must support `I`'s level (see [`StreamIsa`]).
     #[inline(always)]
-    unsafe fn trace<I: StreamIsa>(
+    unsafe fn trace_at<I: StreamIsa>(
         &mut self,
         rays: &[Ray],
         mesh: &SmallMesh,

@@ -1,5 +1,5 @@
 use super::*;
-use crate::geometry::triangle4::{Triangle4, LANES};
+use crate::geometry::triangle4::{Triangle4, TRIANGLE4_LANES};
 use crate::geometry::{stream_counts, Triangle, TriangleRay};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
@@ -28,12 +28,12 @@ enum Isa {
 /// Those this CPU has (each test covers each; skipped with a message where absent).
 fn isas() -> Vec<Isa> {
     let mut isas = Vec::new();
-    if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("popcnt") {
+    if crate::simd::avx512() {
         isas.push(Isa::Avx512);
     } else {
         eprintln!("skipped at AVX-512: no AVX-512F and POPCNT on this CPU");
     }
-    if std::is_x86_feature_detected!("avx2") {
+    if crate::simd::avx2() {
         isas.push(Isa::Avx2);
     } else {
         eprintln!("skipped at AVX2: no AVX2 on this CPU");
@@ -51,19 +51,25 @@ fn trace(
     left: &mut Vec<usize>,
 ) -> StreamCounts {
     let mut streams = RayStreams::new();
-    // SAFETY: `isas` lists only what the CPU has.
-    unsafe {
-        match isa {
-            Isa::Avx512 => streams.trace_avx512(rays, mesh, any, out, left),
-            Isa::Avx2 => streams.trace_avx2(rays, mesh, any, out, left),
-        }
-    }
+    let mut at = || match isa {
+        // SAFETY (both arms): each ISA runs at the level whose proof runs it.
+        Isa::Avx512 => crate::simd::Avx512::new()
+            .expect("`isas` lists the levels in use")
+            .run(|| unsafe { streams.trace_at::<Avx512>(rays, mesh, any, out, left) }),
+        Isa::Avx2 => crate::simd::Avx2::new()
+            .expect("`isas` lists the levels in use")
+            .run(|| unsafe { streams.trace_at::<Avx2>(rays, mesh, any, out, left) }),
+    };
+    at()
 }
 
 /// [`check`] at one width; the number of rays left to the caller.
 fn check_at(isa: Isa, tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
     let tagged: Vec<([Vec3; 3], u32)> = tris.iter().zip(0..).map(|(t, i)| (*t, i)).collect();
-    let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+    let packets: Vec<Triangle4> = tagged
+        .chunks(TRIANGLE4_LANES)
+        .map(Triangle4::pack)
+        .collect();
     let mesh = SmallMesh::new(&packets).unwrap();
     let order: Vec<u32> = mesh.tris.iter().map(|&(_, id)| id).collect();
     let mut got = vec![None; rays.len()];
@@ -247,27 +253,29 @@ fn classes_of_a_register_at_once_are_the_scalar_classes() {
     }
 }
 
-/// [`classes`] of sixteen directions (by component) at AVX-512's width.
-#[target_feature(enable = "avx512f")]
-unsafe fn classes_avx512(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
-    let c = classes::<Avx512>(
-        _mm512_loadu_ps(d[0].as_ptr()),
-        _mm512_loadu_ps(d[1].as_ptr()),
-        _mm512_loadu_ps(d[2].as_ptr()),
-    );
-    _mm512_storeu_si512(out.as_mut_ptr() as *mut _, c);
+crate::simd::avx512_fn! {
+    /// [`classes`] of sixteen directions (by component) at AVX-512's width.
+    unsafe fn classes_avx512(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
+        let c = classes::<Avx512>(
+            _mm512_loadu_ps(d[0].as_ptr()),
+            _mm512_loadu_ps(d[1].as_ptr()),
+            _mm512_loadu_ps(d[2].as_ptr()),
+        );
+        _mm512_storeu_si512(out.as_mut_ptr() as *mut _, c);
+    }
 }
 
-/// [`classes`] of sixteen directions at AVX2's width, eight at a time.
-#[target_feature(enable = "avx2")]
-unsafe fn classes_avx2(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
-    for half in [0, 8] {
-        let c = classes::<Avx2>(
-            _mm256_loadu_ps(d[0].as_ptr().add(half)),
-            _mm256_loadu_ps(d[1].as_ptr().add(half)),
-            _mm256_loadu_ps(d[2].as_ptr().add(half)),
-        );
-        _mm256_storeu_si256(out.as_mut_ptr().add(half) as *mut _, c);
+crate::simd::avx2_fn! {
+    /// [`classes`] of sixteen directions at AVX2's width, eight at a time.
+    unsafe fn classes_avx2(d: &[[f32; 16]; 3], out: &mut [i32; 16]) {
+        for half in [0, 8] {
+            let c = classes::<Avx2>(
+                _mm256_loadu_ps(d[0].as_ptr().add(half)),
+                _mm256_loadu_ps(d[1].as_ptr().add(half)),
+                _mm256_loadu_ps(d[2].as_ptr().add(half)),
+            );
+            _mm256_storeu_si256(out.as_mut_ptr().add(half) as *mut _, c);
+        }
     }
 }
 
@@ -330,7 +338,10 @@ fn the_streams_count_their_work() {
         })
         .collect();
     let tagged: Vec<([Vec3; 3], u32)> = tris.iter().zip(0..).map(|(t, i)| (*t, i)).collect();
-    let packets: Vec<Triangle4> = tagged.chunks(LANES).map(Triangle4::pack).collect();
+    let packets: Vec<Triangle4> = tagged
+        .chunks(TRIANGLE4_LANES)
+        .map(Triangle4::pack)
+        .collect();
     let mesh = SmallMesh::new(&packets).unwrap();
     let groups = mesh.groups.len() as u64;
     let toward: Vec<Ray> = (0..200)

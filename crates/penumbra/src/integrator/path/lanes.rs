@@ -18,17 +18,17 @@ mod vertex;
 use super::{Bounce, PathIntegrator, PathState};
 use crate::integrator::lighting::SHADOW_T_MAX;
 use crate::light::planar::PlanarEmitters;
-use crate::math::lanes::{F32s, Mask, Vec3s, LANES};
+use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
 use crate::math::Ray;
 use crate::sampling::{Sampler, SamplerLanes};
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
 
-/// Up to [`LANES`] paths whose vertices wait for the lanes, their inputs gathered.
+/// Up to [`F32S_LANES`] paths whose vertices wait for the lanes, their inputs gathered.
 #[derive(Default)]
 pub(super) struct LaneGroup {
     /// The paths, in lane order, and their rays' times.
-    paths: [usize; LANES],
-    times: [f32; LANES],
+    paths: [usize; F32S_LANES],
+    times: [f32; F32S_LANES],
     /// Lanes filled; the others hold what an earlier group left (computed, not read).
     len: usize,
     inputs: Box<LaneInputs>,
@@ -40,7 +40,7 @@ impl LaneGroup {
     /// Whether a group of sixteen is ready.
     #[inline]
     pub(super) fn is_full(&self) -> bool {
-        self.len == LANES
+        self.len == F32S_LANES
     }
 }
 
@@ -106,13 +106,6 @@ struct LaneOutputs {
     pdf: F32s,
 }
 
-/// Whether the lanes run with AVX-512 (F, BW, DQ, VL; `PENUMBRA_SIMD` can turn it off).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-fn lanes_avx512() -> bool {
-    crate::accel::wide::lanes_avx512_enabled()
-}
-
 /// Whether the emitter that `u` picks is planar.
 #[inline]
 fn picks_planar(scene: &Scene, u: f32) -> bool {
@@ -134,18 +127,20 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
     let index = table.pick(x.u_pick);
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
     #[cfg(target_arch = "x86_64")]
-    if table.len() <= LANES && lanes_avx512() {
-        // SAFETY: the CPU has AVX-512F (checked at run time), and every index is below the
+    if table.len() <= F32S_LANES && crate::simd::avx512() {
+        // SAFETY: the CPU has AVX-512F (`crate::simd::avx512`), and every index is below the
         // table's length (`pick`), which is at most sixteen.
-        let at = unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
+        let at =
+            unsafe { std::mem::transmute::<[u32; F32S_LANES], std::arch::x86_64::__m512i>(index) };
         return read_lights(x, table, |values| unsafe { permuted(values, at) });
     }
     #[cfg(target_arch = "x86_64")]
-    if table.len() <= LANES / 2 && crate::accel::wide::avx2_enabled() {
-        // SAFETY: the CPU has AVX2 (checked at run time), and every index is below the
+    if table.len() <= F32S_LANES / 2 && crate::simd::avx2() {
+        // SAFETY: the CPU has AVX2 (`crate::simd::avx512`), and every index is below the
         // table's length (`pick`), which is at most eight.
-        let at =
-            unsafe { std::mem::transmute::<[u32; LANES], [std::arch::x86_64::__m256i; 2]>(index) };
+        let at = unsafe {
+            std::mem::transmute::<[u32; F32S_LANES], [std::arch::x86_64::__m256i; 2]>(index)
+        };
         return read_lights(x, table, |values| unsafe { permuted_halves(values, at) });
     }
     read_lights(x, table, |values| F32s::gather(values, &index));
@@ -168,48 +163,48 @@ fn read_lights(x: &mut LaneInputs, table: &PlanarEmitters, read: impl Fn(&[f32])
     x.light_choice = read(&table.choice);
 }
 
-/// Lane `k` is `values[at[k]]` for a table of at most sixteen values: one permute of the
-/// table in a register, where a gather of sixteen lanes is two of eight (LLVM widens the
-/// indices to 64 bits) at about ten cycles each on Zen 4.
-///
-/// # Safety
-/// The CPU must support AVX-512F; `values` has at most sixteen entries, and every index
-/// is below its length.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-#[inline]
-unsafe fn permuted(values: &[f32], at: std::arch::x86_64::__m512i) -> F32s {
-    use std::arch::x86_64::*;
-    debug_assert!(values.len() <= LANES);
-    let present = ((1u32 << values.len()) - 1) as u16;
-    let table = _mm512_maskz_loadu_ps(present, values.as_ptr());
-    std::mem::transmute::<__m512, F32s>(_mm512_permutexvar_ps(at, table))
+crate::simd::avx512_fn! {
+    /// Lane `k` is `values[at[k]]` for a table of at most sixteen values: one permute of the
+    /// table in a register, where a gather of sixteen lanes is two of eight (LLVM widens the
+    /// indices to 64 bits) at about ten cycles each on Zen 4.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F; `values` has at most sixteen entries, and every index
+    /// is below its length.
+    #[inline]
+    unsafe fn permuted(values: &[f32], at: std::arch::x86_64::__m512i) -> F32s {
+        use std::arch::x86_64::*;
+        debug_assert!(values.len() <= F32S_LANES);
+        let present = ((1u32 << values.len()) - 1) as u16;
+        let table = _mm512_maskz_loadu_ps(present, values.as_ptr());
+        std::mem::transmute::<__m512, F32s>(_mm512_permutexvar_ps(at, table))
+    }
 }
 
-/// [`permuted`] for AVX2: lane `k` is `values[at[k]]` for a table of at most eight values,
-/// one permute of eight lanes for each half of the lanes (AVX2's gathers are slower still
-/// than AVX-512's, and a gather one lane at a time is sixteen loads and stores).
-///
-/// # Safety
-/// The CPU must support AVX2; `values` has at most eight entries, and every index is below
-/// its length.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
-unsafe fn permuted_halves(values: &[f32], at: [std::arch::x86_64::__m256i; 2]) -> F32s {
-    use std::arch::x86_64::*;
-    debug_assert!(values.len() <= LANES / 2);
-    // Entry `i` of the load mask has its sign bit set where `i < values.len()`.
-    let present = _mm256_cmpgt_epi32(
-        _mm256_set1_epi32(values.len() as i32),
-        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
-    );
-    let table = _mm256_maskload_ps(values.as_ptr(), present);
-    let halves = [
-        _mm256_permutevar8x32_ps(table, at[0]),
-        _mm256_permutevar8x32_ps(table, at[1]),
-    ];
-    std::mem::transmute::<[__m256; 2], F32s>(halves)
+crate::simd::avx2_fn! {
+    /// [`permuted`] for AVX2: lane `k` is `values[at[k]]` for a table of at most eight values,
+    /// one permute of eight lanes for each half of the lanes (AVX2's gathers are slower still
+    /// than AVX-512's, and a gather one lane at a time is sixteen loads and stores).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; `values` has at most eight entries, and every index is below
+    /// its length.
+    #[inline]
+    unsafe fn permuted_halves(values: &[f32], at: [std::arch::x86_64::__m256i; 2]) -> F32s {
+        use std::arch::x86_64::*;
+        debug_assert!(values.len() <= F32S_LANES / 2);
+        // Entry `i` of the load mask has its sign bit set where `i < values.len()`.
+        let present = _mm256_cmpgt_epi32(
+            _mm256_set1_epi32(values.len() as i32),
+            _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        );
+        let table = _mm256_maskload_ps(values.as_ptr(), present);
+        let halves = [
+            _mm256_permutevar8x32_ps(table, at[0]),
+            _mm256_permutevar8x32_ps(table, at[1]),
+        ];
+        std::mem::transmute::<[__m256; 2], F32s>(halves)
+    }
 }
 
 impl PathIntegrator {
@@ -354,44 +349,7 @@ impl PathIntegrator {
 
     /// [`PathIntegrator::draw_lanes_in`] compiled for the widest instruction set present.
     fn draw_lanes(&self, group: &mut LaneGroup, samplers: &mut [Sampler], scene: &Scene) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if lanes_avx512() {
-                // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
-                return unsafe { self.draw_lanes_avx512(group, samplers, scene) };
-            }
-            if crate::accel::wide::avx2_enabled() {
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.draw_lanes_avx2(group, samplers, scene) };
-            }
-        }
-        self.draw_lanes_in(group, samplers, scene);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX-512F, BW, DQ and VL.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
-    unsafe fn draw_lanes_avx512(
-        &self,
-        group: &mut LaneGroup,
-        samplers: &mut [Sampler],
-        scene: &Scene,
-    ) {
-        self.draw_lanes_in(group, samplers, scene);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn draw_lanes_avx2(
-        &self,
-        group: &mut LaneGroup,
-        samplers: &mut [Sampler],
-        scene: &Scene,
-    ) {
-        self.draw_lanes_in(group, samplers, scene);
+        crate::simd::dispatch!(self.draw_lanes_in(group, samplers, scene))
     }
 }
 
@@ -400,22 +358,23 @@ mod tests {
     use super::*;
 
     /// A table of `n` values and sixteen indices below `n` that reach every entry.
-    fn table(n: usize) -> (Vec<f32>, [u32; LANES]) {
+    fn table(n: usize) -> (Vec<f32>, [u32; F32S_LANES]) {
         let values = (0..n).map(|i| i as f32 * 1.25 - 7.0).collect();
         (values, std::array::from_fn(|k| ((k * 5 + 3) % n) as u32))
     }
 
     #[test]
     fn permuted_tables_read_what_gathers_read() {
-        if !lanes_avx512() {
+        if !crate::simd::avx512() {
             eprintln!("skipped: no AVX-512 on this CPU");
             return;
         }
-        for n in 1..=LANES {
+        for n in 1..=F32S_LANES {
             let (values, index) = table(n);
             // SAFETY: AVX-512 checked above; every index is below `n`, at most sixteen.
-            let at =
-                unsafe { std::mem::transmute::<[u32; LANES], std::arch::x86_64::__m512i>(index) };
+            let at = unsafe {
+                std::mem::transmute::<[u32; F32S_LANES], std::arch::x86_64::__m512i>(index)
+            };
             let got = unsafe { permuted(&values, at) };
             assert_eq!(got, F32s::gather(&values, &index), "{n} entries");
         }
@@ -423,15 +382,15 @@ mod tests {
 
     #[test]
     fn half_permuted_tables_read_what_gathers_read() {
-        if !crate::accel::wide::avx2_enabled() {
+        if !crate::simd::avx2() {
             eprintln!("skipped: no AVX2 on this CPU");
             return;
         }
-        for n in 1..=LANES / 2 {
+        for n in 1..=F32S_LANES / 2 {
             let (values, index) = table(n);
             // SAFETY: AVX2 checked above; every index is below `n`, at most eight.
             let at = unsafe {
-                std::mem::transmute::<[u32; LANES], [std::arch::x86_64::__m256i; 2]>(index)
+                std::mem::transmute::<[u32; F32S_LANES], [std::arch::x86_64::__m256i; 2]>(index)
             };
             let got = unsafe { permuted_halves(&values, at) };
             assert_eq!(got, F32s::gather(&values, &index), "{n} entries");

@@ -4,7 +4,7 @@
 //! the caller is compiled for AVX-512 (64-bit multiplies, rotates, gathers).
 
 use super::{PixelSeeds, Sampler, SamplerKind};
-use crate::math::lanes::{F32s, Mask, LANES};
+use crate::math::lanes::{F32s, Mask, F32S_LANES};
 use crate::sampling::pcg::{to_unit, Pcg32};
 use crate::sampling::pixel::{hash, pixel_samples_seeded};
 use crate::sampling::sobol::SobolIndex;
@@ -13,22 +13,22 @@ use crate::sampling::sobol::SobolIndex;
 #[derive(Clone, Debug)]
 pub struct SamplerLanes {
     kind: SamplerKind,
-    state: [u64; LANES],
-    inc: [u64; LANES],
-    sobol: [SobolIndex; LANES],
-    pixel_seed: [u64; LANES],
-    dim: [u64; LANES],
+    state: [u64; F32S_LANES],
+    inc: [u64; F32S_LANES],
+    sobol: [SobolIndex; F32S_LANES],
+    pixel_seed: [u64; F32S_LANES],
+    dim: [u64; F32S_LANES],
 }
 
 impl Default for SamplerLanes {
     fn default() -> Self {
         SamplerLanes {
             kind: SamplerKind::Stratified,
-            state: [0; LANES],
-            inc: [0; LANES],
-            sobol: [SobolIndex::new(0); LANES],
-            pixel_seed: [0; LANES],
-            dim: [0; LANES],
+            state: [0; F32S_LANES],
+            inc: [0; F32S_LANES],
+            sobol: [SobolIndex::new(0); F32S_LANES],
+            pixel_seed: [0; F32S_LANES],
+            dim: [0; F32S_LANES],
         }
     }
 }
@@ -79,7 +79,7 @@ impl SamplerLanes {
         match self.kind {
             SamplerKind::Stratified => pixel_samples_seeded(seeds.pixel, first, spp),
             SamplerKind::Sobol if spp <= 1 => {
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     self.dim[k] += draw.0[k] as u64;
                 }
                 [F32s::splat(0.5); 2]
@@ -95,14 +95,14 @@ impl SamplerLanes {
         let mut out = F32s::splat(0.0);
         match self.kind {
             SamplerKind::Stratified => {
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let (state, bits) = Pcg32::step(self.state[k], self.inc[k]);
                     self.state[k] = if draw.0[k] { state } else { self.state[k] };
                     out.0[k] = to_unit(bits);
                 }
             }
             SamplerKind::Sobol => {
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     out.0[k] = self.sobol[k].point_1d(hash(self.pixel_seed[k], self.dim[k]));
                     self.dim[k] += draw.0[k] as u64;
                 }
@@ -117,7 +117,7 @@ impl SamplerLanes {
         let mut out = [F32s::splat(0.0); 2];
         match self.kind {
             SamplerKind::Stratified => {
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let (first, x) = Pcg32::step(self.state[k], self.inc[k]);
                     let (second, y) = Pcg32::step(first, self.inc[k]);
                     self.state[k] = if draw.0[k] { second } else { self.state[k] };
@@ -126,7 +126,7 @@ impl SamplerLanes {
                 }
             }
             SamplerKind::Sobol => {
-                for k in 0..LANES {
+                for k in 0..F32S_LANES {
                     let [x, y] = self.sobol[k].point_2d(hash(self.pixel_seed[k], self.dim[k]));
                     out[0].0[k] = x;
                     out[1].0[k] = y;
@@ -145,12 +145,12 @@ mod tests {
     #[test]
     fn lanes_draw_what_each_sampler_draws_and_only_where_asked() {
         for kind in SamplerKind::ALL {
-            let mut samplers: Vec<Sampler> = (0..LANES as u64)
+            let mut samplers: Vec<Sampler> = (0..F32S_LANES as u64)
                 .map(|p| Sampler::new(kind, p * 7 + 1, p as u32 % 3, 11))
                 .collect();
             let mut alone = samplers.clone();
             let mut lanes = SamplerLanes::default();
-            let paths: Vec<usize> = (0..LANES).collect();
+            let paths: Vec<usize> = (0..F32S_LANES).collect();
             lanes.load(&samplers, &paths);
             for round in 0..5 {
                 let draw = Mask::from_fn(|k| (k + round) % 3 != 0);

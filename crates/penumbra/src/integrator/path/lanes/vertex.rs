@@ -4,7 +4,7 @@
 
 use super::{LaneInputs, LaneOutputs};
 use crate::integrator::path::PathIntegrator;
-use crate::math::lanes::{F32s, Vec3s, LANES};
+use crate::math::lanes::{F32s, Vec3s, F32S_LANES};
 use crate::math::Vec3;
 use crate::sampling::warp::{circle, UNIFORM_HEMISPHERE_PDF};
 use crate::scene::{ImportanceSampling, NextEventEstimation};
@@ -13,34 +13,7 @@ use std::f32::consts::FRAC_1_PI;
 impl PathIntegrator {
     /// [`PathIntegrator::lane_vertex`] compiled for the widest instruction set present.
     pub(super) fn lane_vertex_dispatch(&self, x: &LaneInputs, out: &mut LaneOutputs) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if super::lanes_avx512() {
-                // SAFETY: the CPU has these AVX-512 subsets (checked at run time).
-                return unsafe { self.lane_vertex_avx512(x, out) };
-            }
-            if crate::accel::wide::avx2_enabled() {
-                // SAFETY: the CPU has AVX2 (checked at run time).
-                return unsafe { self.lane_vertex_avx2(x, out) };
-            }
-        }
-        *out = self.lane_vertex(x);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX-512F, BW, DQ and VL.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
-    unsafe fn lane_vertex_avx512(&self, x: &LaneInputs, out: &mut LaneOutputs) {
-        *out = self.lane_vertex(x);
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn lane_vertex_avx2(&self, x: &LaneInputs, out: &mut LaneOutputs) {
-        *out = self.lane_vertex(x);
+        crate::simd::dispatch!(*out = self.lane_vertex(x))
     }
 
     /// The vertex on every lane: [`PathIntegrator::vertex`] for a flat triangle of a
@@ -219,7 +192,7 @@ fn to_world(n: Vec3s, local: Vec3s) -> Vec3s {
 fn circle_lanes(u: F32s) -> (F32s, F32s) {
     let mut c = F32s::splat(0.0);
     let mut s = F32s::splat(0.0);
-    for k in 0..LANES {
+    for k in 0..F32S_LANES {
         let v = circle(u.0[k]);
         c.0[k] = v.x;
         s.0[k] = v.y;
@@ -238,7 +211,7 @@ mod tests {
         let mut rng = Pcg32::new(seed, 3);
         let mut f = move || rng.next_f32();
         let mut x = LaneInputs::default();
-        for k in 0..LANES {
+        for k in 0..F32S_LANES {
             let mut v = |scale: f32| Vec3::new(f() - 0.5, f() - 0.5, f() - 0.5) * scale;
             x.origin.set(k, v(4.0));
             x.dir.set(k, v(2.0));
@@ -282,7 +255,7 @@ mod tests {
     fn assert_same(a: &LaneOutputs, b: &LaneOutputs) {
         let same = |x: f32, y: f32| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
         let f = |name, x: &F32s, y: &F32s| {
-            for k in 0..LANES {
+            for k in 0..F32S_LANES {
                 assert!(
                     same(x.0[k], y.0[k]),
                     "{name}[{k}]: {} vs {}",
@@ -329,17 +302,12 @@ mod tests {
                     assert!(baseline.continues.0.iter().any(|&c| c));
                     #[cfg(target_arch = "x86_64")]
                     {
-                        let mut out = LaneOutputs::default();
-                        if std::is_x86_feature_detected!("avx2") {
-                            // SAFETY: checked just above.
-                            unsafe { integrator.lane_vertex_avx2(&x, &mut out) };
-                            assert_same(&baseline, &out);
+                        if let Some(level) = crate::simd::Avx2::new() {
+                            assert_same(&baseline, &level.run(|| integrator.lane_vertex(&x)));
                             checked += 1;
                         }
-                        if super::super::lanes_avx512() {
-                            // SAFETY: checked just above.
-                            unsafe { integrator.lane_vertex_avx512(&x, &mut out) };
-                            assert_same(&baseline, &out);
+                        if let Some(level) = crate::simd::Avx512::new() {
+                            assert_same(&baseline, &level.run(|| integrator.lane_vertex(&x)));
                             checked += 1;
                         }
                     }
