@@ -1,4 +1,8 @@
-//! `penumbra`: render `.test` scenes from the command line.
+//! `penumbra`: the command line over the library. `render` renders a `.test` scene to PNG or
+//! EXR (with checkpoints, resume and time limits), `info` prints what a scene holds, `trace`
+//! answers a file of rays against a mesh, and `bench` measures the accelerators. Library errors
+//! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
+//! terminal.
 
 mod bench;
 mod info;

@@ -4,7 +4,8 @@
 //! honoured; tiles times sample ranges for distributed rendering, with an accumulator that
 //! adds them in the order of the local renderer), image output, and batch ray queries against
 //! triangle meshes from numpy arrays. The Python layer (`python/penumbra/`) adds the
-//! pickle-able scene wrapper, the builder's record of calls and the Dask driver.
+//! pickle-able scene wrapper, the builder's record of calls, the Dask driver and
+//! `python -m penumbra`.
 
 mod arrays;
 mod mesh;
