@@ -24,6 +24,7 @@ packets of eight, incoherent rays through a tree larger than the caches interlea
 memory latency), `single` (one ray after another, like-for-like with rtcIntersect1),
 `interleaved` or `packets`.
 """
+
 import argparse
 import json
 import os
@@ -45,9 +46,14 @@ def displaced_sphere(n, seed=7):
     freq = rng.uniform(2, 12, 8)
     phase = rng.uniform(0, 2 * np.pi, 8)
     amp = 0.06 / (1.0 + np.arange(8))
-    faces = [((1, 0, 0), (0, 1, 0), (0, 0, 1)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
-             ((0, 1, 0), (0, 0, 1), (1, 0, 0)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
-             ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (0, 1, 0), (1, 0, 0))]
+    faces = [
+        ((1, 0, 0), (0, 1, 0), (0, 0, 1)),
+        ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+        ((0, 1, 0), (0, 0, 1), (1, 0, 0)),
+        ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+        ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+        ((0, 0, -1), (0, 1, 0), (1, 0, 0)),
+    ]
     g = np.linspace(-1, 1, n + 1)
     a, b = np.meshgrid(g, g)
     verts, tris = [], []
@@ -68,9 +74,13 @@ def displaced_sphere(n, seed=7):
 
 def write_ply(path, v, f):
     with open(path, "wb") as out:
-        out.write(("ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float x\n"
-                   "property float y\nproperty float z\nelement face %d\n"
-                   "property list uchar int vertex_indices\nend_header\n" % (len(v), len(f))).encode())
+        out.write(
+            (
+                f"ply\nformat binary_little_endian 1.0\nelement vertex {len(v)}\nproperty float x\n"
+                f"property float y\nproperty float z\nelement face {len(f)}\n"
+                "property list uchar int vertex_indices\nend_header\n"
+            ).encode()
+        )
         out.write(v.astype("<f4").tobytes())
         rec = np.zeros(len(f), dtype=[("n", "u1"), ("i", "<i4", 3)])
         rec["n"] = 3
@@ -111,8 +121,18 @@ def scene_triangles(path):
             v.append([float(x) for x in w[1:4]])
         elif w[0] == "tri":
             f.append([int(x) for x in w[1:4]])
-        elif w[0] in ("pushTransform", "translate", "rotate", "scale", "trinormal", "sphere",
-                      "vertexnormal", "mesh", "maxverts", "maxvertnorms"):
+        elif w[0] in (
+            "pushTransform",
+            "translate",
+            "rotate",
+            "scale",
+            "trinormal",
+            "sphere",
+            "vertexnormal",
+            "mesh",
+            "maxverts",
+            "maxvertnorms",
+        ):
             raise SystemExit(f"{path}:{n}: {w[0]} is not supported here (world-space tri only)")
     if not f:
         raise SystemExit(f"{path}: no triangles")
@@ -124,9 +144,25 @@ def penumbra_trace(binary, mesh, o, d, tmp, threads, traversal="auto"):
     rays[:, :3], rays[:, 3:6], rays[:, 7] = o, d, np.inf
     rpath, hpath = os.path.join(tmp, "rays.bin"), os.path.join(tmp, "hits.bin")
     rays.tofile(rpath)
-    out = subprocess.run([binary, "trace", mesh, "--rays", rpath, "--out", hpath, "--json",
-                          "--threads", str(threads), "--traversal", traversal],
-                         check=True, capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            binary,
+            "trace",
+            mesh,
+            "--rays",
+            rpath,
+            "--out",
+            hpath,
+            "--json",
+            "--threads",
+            str(threads),
+            "--traversal",
+            traversal,
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     info = json.loads(out.stdout)
     hits = np.fromfile(hpath, dtype=[("t", "<f4"), ("prim", "<i4"), ("u", "<f4"), ("v", "<f4")])
     return info, hits
@@ -135,6 +171,7 @@ def penumbra_trace(binary, mesh, o, d, tmp, threads, traversal="auto"):
 def embree_trace(v, f, o, d):
     from embreex import rtcore_scene as rtcs
     from embreex.mesh_construction import TriangleMesh
+
     tris = np.ascontiguousarray(v[f])  # the vertex layout embreex takes; not part of the build
     t0 = time.perf_counter()
     scene = rtcs.EmbreeScene()
@@ -156,26 +193,29 @@ def main():
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "penumbra"))
     ap.add_argument("--scene", help="a .test file's world-space triangles instead of the meshes")
     ap.add_argument("--repeat", type=int, default=1, help="runs per measurement (best, median)")
-    ap.add_argument("--traversal", default="auto",
-                    choices=["auto", "single", "interleaved", "packets", "exact"],
-                    help="penumbra's batch traversal (single: one ray after another, as "
-                         "rtcIntersect1 runs)")
+    ap.add_argument(
+        "--traversal",
+        default="auto",
+        choices=["auto", "single", "interleaved", "packets", "exact"],
+        help="penumbra's batch traversal (single: one ray after another, as rtcIntersect1 runs)",
+    )
     args = ap.parse_args()
     side = int(round(np.sqrt(args.rays)))
     rows = []
     if args.scene:
         meshes = [lambda: scene_triangles(args.scene)]
     else:
-        meshes = [lambda size=int(s): displaced_sphere(int(np.ceil(np.sqrt(size / 12))))
-                  for s in args.sizes.split(",")]
+        meshes = [lambda size=int(s): displaced_sphere(int(np.ceil(np.sqrt(size / 12)))) for s in args.sizes.split(",")]
     with tempfile.TemporaryDirectory() as tmp:
         for make in meshes:
             v, f = make()
             mesh = os.path.join(tmp, "mesh.ply")
             write_ply(mesh, v, f)
             lo, hi = v.min(0), v.max(0)
-            for name, (o, d) in [("primary", primary_rays(lo, hi, side)),
-                                 ("incoherent", incoherent_rays(lo, hi, side * side))]:
+            for name, (o, d) in [
+                ("primary", primary_rays(lo, hi, side)),
+                ("incoherent", incoherent_rays(lo, hi, side * side)),
+            ]:
                 o, d = np.ascontiguousarray(o), np.ascontiguousarray(d)
                 p_rates, e_rates = [], []
                 for _ in range(args.repeat):
@@ -186,10 +226,12 @@ def main():
                 build_info, _ = penumbra_trace(args.binary, mesh, o[:1], d[:1], tmp, os.cpu_count())
                 p_rate, e_rate = max(p_rates), max(e_rates)
                 if args.repeat > 1:
-                    print(f"{len(f):>8} tris {name:<10} median penumbra {np.median(p_rates):6.2f} "
-                          f"embree {np.median(e_rates):6.2f} Mrays/s, ratio of medians "
-                          f"{np.median(p_rates) / np.median(e_rates):5.2f}; best of {args.repeat}:",
-                          flush=True)
+                    print(
+                        f"{len(f):>8} tris {name:<10} median penumbra {np.median(p_rates):6.2f} "
+                        f"embree {np.median(e_rates):6.2f} Mrays/s, ratio of medians "
+                        f"{np.median(p_rates) / np.median(e_rates):5.2f}; best of {args.repeat}:",
+                        flush=True,
+                    )
                 same = hits["prim"] == e_prim
                 both = (hits["prim"] >= 0) & (e_prim >= 0)
                 # t agrees within 1e-4 relative, or within 1e-6 of the scene's size for hits
@@ -202,14 +244,15 @@ def main():
                 # either answer is right.
                 ties = np.mean(~same & both & close)
                 same_prim = np.mean(same)
-                rows.append((len(f), name, p_rate, e_rate, build_info["build_s"], e_build,
-                             same_prim + ties, t_ok))
+                rows.append((len(f), name, p_rate, e_rate, build_info["build_s"], e_build, same_prim + ties, t_ok))
                 tie_note = f" (+{100 * ties:.4f}% ties)" if ties > 0 else ""
-                print(f"{len(f):>8} tris {name:<10} penumbra {p_rate:6.2f} Mrays/s  embree {e_rate:6.2f} Mrays/s  "
-                      f"ratio {p_rate / e_rate:5.2f}  | build penumbra {build_info['build_s']:.3f} s  "
-                      f"embree {e_build:.3f} s  | same prim {100 * same_prim:.4f}%{tie_note}  "
-                      f"t within 1e-4 {100 * t_ok:.4f}%",
-                      flush=True)
+                print(
+                    f"{len(f):>8} tris {name:<10} penumbra {p_rate:6.2f} Mrays/s  embree {e_rate:6.2f} Mrays/s  "
+                    f"ratio {p_rate / e_rate:5.2f}  | build penumbra {build_info['build_s']:.3f} s  "
+                    f"embree {e_build:.3f} s  | same prim {100 * same_prim:.4f}%{tie_note}  "
+                    f"t within 1e-4 {100 * t_ok:.4f}%",
+                    flush=True,
+                )
     ok = all(r[6] >= 0.9999 and r[7] >= 0.9999 for r in rows)
     print("hits agree" if ok else "HITS DISAGREE")
     return 0 if ok else 1

@@ -43,15 +43,18 @@ def timed(f):
 def cluster_render(scene, workers, spp, seed, tile, passes):
     from distributed import Client, LocalCluster
 
-    with LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        worker_dashboard_address=None,
-        env={"RAYON_NUM_THREADS": "1"},
-    ) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            worker_dashboard_address=None,
+            env={"RAYON_NUM_THREADS": "1"},
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         client.wait_for_workers(workers, timeout=120)
         _, cold = timed(lambda: pd.render(scene, client, spp=min(16, spp), seed=seed, tile=tile, passes=passes))
         stats: dict = {}
@@ -73,8 +76,13 @@ def main() -> None:
     scene = penumbra.load(args.scene)
     n_tasks = len(pd.plan(scene.width, scene.height, args.spp, args.tile, args.passes))
     print(f"scene {args.scene}: {scene.width}x{scene.height}, {args.spp} spp, seed {args.seed}")
-    print(f"tasks: tile {args.tile}, {args.passes} passes of {penumbra.PASS_SAMPLES} samples per task -> {n_tasks} tasks")
-    print(f"machine: {os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    print(
+        f"tasks: tile {args.tile}, {args.passes} passes of {penumbra.PASS_SAMPLES} samples per task -> {n_tasks} tasks"
+    )
+    print(
+        f"machine: {os.cpu_count()} cores, {platform.processor() or platform.machine()}, "
+        f"Python {platform.python_version()}"
+    )
 
     local1, t_local1 = timed(lambda: penumbra.render(scene, spp=args.spp, seed=args.seed, threads=1, progress=False))
     print(f"local render, 1 thread:        {t_local1:8.2f} s")

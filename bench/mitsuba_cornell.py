@@ -53,6 +53,7 @@ penumbra's float images come from the CLI's `-o x.exr` where the CLI has it (che
 `render --help`), else from its Python package (`penumbra.render`, float32) installed into
 the venv; timings always come from the CLI's closing line (`--threads 2`).
 """
+
 import argparse
 import json
 import os
@@ -136,8 +137,7 @@ def camera_of(sensor):
     m = matrix_of(sensor["to_world"])
     left, up, fwd, origin = m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3]
     # A proper look_at frame: left = up x forward. A mirrored to_world would flip the image.
-    if np.linalg.norm(np.cross(up, fwd) / np.linalg.norm(np.cross(up, fwd))
-                      - left / np.linalg.norm(left)) > 1e-5:
+    if np.linalg.norm(np.cross(up, fwd) / np.linalg.norm(np.cross(up, fwd)) - left / np.linalg.norm(left)) > 1e-5:
         raise ValueError("sensor to_world is not a look_at frame (mirrored or skewed)")
     film = sensor["film"]
     w, h = int(film["width"]), int(film["height"])
@@ -161,11 +161,20 @@ def camera_of(sensor):
 
 
 def fmt(*xs):
-    return " ".join("%.9g" % float(x) for x in xs)
+    return " ".join(f"{float(x):.9g}" for x in xs)
 
 
-def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.png",
-            light="triangles", rr_depth=None, sampler=None):
+def convert(
+    mi,
+    scene,
+    max_depth,
+    spp,
+    backplate=True,
+    output="penumbra_cornell.png",
+    light="triangles",
+    rr_depth=None,
+    sampler=None,
+):
     """The `.test` text of a Mitsuba scene dict (Mitsuba's max_depth convention).
 
     Russian roulette starts where Mitsuba's does: its `rr_depth` (default 5) is the depth
@@ -182,25 +191,29 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
     if integ["type"] != "path":
         raise ValueError("only the path integrator is converted")
     depth = -1 if max_depth < 0 else max_depth - 1  # Mitsuba path vertices -> penumbra bounces
-    out = [
-        "# Converted by bench/mitsuba_cornell.py from mitsuba.cornell_box() (do not edit).",
-        f"size {w} {h}",
-        f"camera {fmt(*origin)} {fmt(*target)} {fmt(*up)} {fmt(fovy)}",
-        "integrator pathtracer",
-        "nexteventestimation mis",
-        "importancesampling brdf",
-        "russianroulette on",
-        f"rrdepth {rr_depth or integ.get('rr_depth', 5)}",
-        f"maxdepth {depth}",
-        f"spp {spp}",
-        "gamma 1",
-        "filter box",
-    ] + ([f"sampler {sampler}"] if sampler else []) + [
-        f"output {output}",
-        "ambient 0 0 0",
-        "specular 0 0 0",
-        "shininess 1",
-    ]
+    out = (
+        [
+            "# Converted by bench/mitsuba_cornell.py from mitsuba.cornell_box() (do not edit).",
+            f"size {w} {h}",
+            f"camera {fmt(*origin)} {fmt(*target)} {fmt(*up)} {fmt(fovy)}",
+            "integrator pathtracer",
+            "nexteventestimation mis",
+            "importancesampling brdf",
+            "russianroulette on",
+            f"rrdepth {rr_depth or integ.get('rr_depth', 5)}",
+            f"maxdepth {depth}",
+            f"spp {spp}",
+            "gamma 1",
+            "filter box",
+        ]
+        + ([f"sampler {sampler}"] if sampler else [])
+        + [
+            f"output {output}",
+            "ambient 0 0 0",
+            "specular 0 0 0",
+            "shininess 1",
+        ]
+    )
     nv = 0
     for name, shape in scene.items():
         if not isinstance(shape, dict) or shape.get("type") not in ("rectangle", "cube"):
@@ -237,7 +250,7 @@ def convert(mi, scene, max_depth, spp, backplate=True, output="penumbra_cornell.
                 # shades both sides, so an absorbing sheet just behind the light stands in.
                 out.append(f"# {name}: black backing sheet (Mitsuba's light is black behind)")
                 out.append("diffuse 0 0 0")
-                for tri, n in zip(tris, normals):
+                for tri, n in zip(tris, normals, strict=True):
                     for p in tri - 1e-3 * n:
                         out.append(f"vertex {fmt(*p)}")
                     out.append(f"tri {nv} {nv + 1} {nv + 2}")
@@ -257,13 +270,11 @@ def mitsuba_cornell(variant, max_depth, rfilter, threads, sampler=None):
     if rfilter:
         d["sensor"]["film"]["rfilter"] = {"type": rfilter}
     if sampler:
-        d["sensor"]["sampler"] = {"type": sampler,
-                                  "sample_count": d["sensor"]["sampler"]["sample_count"]}
+        d["sensor"]["sampler"] = {"type": sampler, "sample_count": d["sensor"]["sampler"]["sample_count"]}
     return mi, mi.load_dict(d)
 
 
-def mitsuba_render(variant, spp, max_depth, seed, rfilter=None, warmup=False, threads=None,
-                   runs=1):
+def mitsuba_render(variant, spp, max_depth, seed, rfilter=None, warmup=False, threads=None, runs=1):
     """(image float64 (h, w, 3), render seconds) for Mitsuba's Cornell box; with `runs` > 1
     the render is repeated (same seed) and the fastest time kept."""
     mi, scene = mitsuba_cornell(variant, max_depth, rfilter, threads)
@@ -305,11 +316,14 @@ def penumbra_cli_render(text, spp, seed, threads, out_dir):
     exr = os.path.join(out_dir, f"cli_render_seed{seed}.exr")
     with open(path, "w") as f:
         f.write(text)
-    r = subprocess.run([CLI, "render", path, "-o", exr, "--spp", str(spp), "--seed", str(seed),
-                        "--threads", str(threads)], capture_output=True, text=True)
+    r = subprocess.run(
+        [CLI, "render", path, "-o", exr, "--spp", str(spp), "--seed", str(seed), "--threads", str(threads)],
+        capture_output=True,
+        text=True,
+    )
     if r.returncode != 0:
         raise RuntimeError(f"penumbra render failed:\n{r.stderr}")
-    closing = [l for l in r.stderr.replace("\r", "\n").splitlines() if l.strip()][-1]
+    closing = [line for line in r.stderr.replace("\r", "\n").splitlines() if line.strip()][-1]
     img = np.array(mi.Bitmap(exr), dtype=np.float64)[..., :3]
     return img, parse_seconds(closing).get("render", float("nan"))
 
@@ -327,12 +341,15 @@ def penumbra_render(args, text, spp, seed):
 def penumbra_cli_time(test_path, spp, threads, out_png):
     """Runs the CLI; returns its closing line (with its times) and the wall seconds."""
     t0 = time.perf_counter()
-    r = subprocess.run([CLI, "render", test_path, "-o", out_png, "--spp", str(spp),
-                        "--threads", str(threads)], capture_output=True, text=True)
+    r = subprocess.run(
+        [CLI, "render", test_path, "-o", out_png, "--spp", str(spp), "--threads", str(threads)],
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t0
     if r.returncode != 0:
         raise RuntimeError(f"penumbra render failed:\n{r.stderr}")
-    lines = [l for l in (r.stderr + r.stdout).replace("\r", "\n").splitlines() if l.strip()]
+    lines = [line for line in (r.stderr + r.stdout).replace("\r", "\n").splitlines() if line.strip()]
     return lines[-1] if lines else "", wall
 
 
@@ -359,8 +376,7 @@ def compare(p_halves, m_halves):
     keep = bm > TINY
     rel = np.where(keep, np.abs(bp - bm) / np.where(keep, bm, 1), np.nan)
     # Pure noise: half the difference of the halves has the spread of each mean's error.
-    noise = (blocks(p_halves[0]) - blocks(p_halves[1])) / 2 - (
-        blocks(m_halves[0]) - blocks(m_halves[1])) / 2
+    noise = (blocks(p_halves[0]) - blocks(p_halves[1])) / 2 - (blocks(m_halves[0]) - blocks(m_halves[1])) / 2
     rel_noise = np.where(keep, np.abs(noise) / np.where(keep, bm, 1), np.nan)
     signed = np.where(keep, (bp - bm) / np.where(keep, bm, 1), np.nan)
     bright = (bm > 1).any(axis=2)
@@ -374,7 +390,8 @@ def compare(p_halves, m_halves):
     for b in (16, 32):
         cp, cm = blocks(p, b), blocks(m, b)
         cn = (blocks(p_halves[0], b) - blocks(p_halves[1], b)) / 2 - (
-            blocks(m_halves[0], b) - blocks(m_halves[1], b)) / 2
+            blocks(m_halves[0], b) - blocks(m_halves[1], b)
+        ) / 2
         ck = cm > TINY
         coarse[f"{b}x{b}"] = {
             "mean_rel_diff": float(np.mean(np.abs(cp - cm)[ck] / cm[ck])),
@@ -386,10 +403,16 @@ def compare(p_halves, m_halves):
         "mean_rel_diff_all": float(np.nanmean(rel)),
         "noise_floor_mean_rel": [float(x) for x in np.nanmean(rel_noise, axis=(0, 1))],
         "noise_floor_all": float(np.nanmean(rel_noise)),
-        "noise_penumbra_alone": float(np.nanmean(np.where(keep, np.abs(
-            blocks(p_halves[0]) - blocks(p_halves[1])) / 2 / np.where(keep, bm, 1), np.nan))),
-        "noise_mitsuba_alone": float(np.nanmean(np.where(keep, np.abs(
-            blocks(m_halves[0]) - blocks(m_halves[1])) / 2 / np.where(keep, bm, 1), np.nan))),
+        "noise_penumbra_alone": float(
+            np.nanmean(
+                np.where(keep, np.abs(blocks(p_halves[0]) - blocks(p_halves[1])) / 2 / np.where(keep, bm, 1), np.nan)
+            )
+        ),
+        "noise_mitsuba_alone": float(
+            np.nanmean(
+                np.where(keep, np.abs(blocks(m_halves[0]) - blocks(m_halves[1])) / 2 / np.where(keep, bm, 1), np.nan)
+            )
+        ),
         "mean_signed_rel": [float(x) for x in np.nanmean(signed, axis=(0, 1))],
         "p95_rel_diff": float(np.nanpercentile(rel, 95)),
         "image_mean_penumbra": [float(x) for x in p.mean(axis=(0, 1))],
@@ -397,8 +420,7 @@ def compare(p_halves, m_halves):
         "image_mean_ratio": [float(x) for x in p.mean(axis=(0, 1)) / m.mean(axis=(0, 1))],
         # The light (radiance ~18) dominates the image mean: the same ratio over the blocks
         # away from it (blocks with a Mitsuba mean above 1, and their neighbours, left out).
-        "mean_ratio_away_from_light": [
-            float(x) for x in bp[away].sum(axis=0) / bm[away].sum(axis=0)],
+        "mean_ratio_away_from_light": [float(x) for x in bp[away].sum(axis=0) / bm[away].sum(axis=0)],
         "mean_rel_diff_away_from_light": float(np.nanmean(rel[away])),
         "coarser_blocks": coarse,
     }
@@ -407,8 +429,8 @@ def compare(p_halves, m_halves):
 def orientation(img):
     """Red-minus-green of the left and right quarter of the image (red wall on the left > 0)."""
     w = img.shape[1]
-    l, r = img[:, : w // 4], img[:, -w // 4:]
-    return float((l[..., 0] - l[..., 1]).mean()), float((r[..., 0] - r[..., 1]).mean())
+    left, right = img[:, : w // 4], img[:, -w // 4 :]
+    return float((left[..., 0] - left[..., 1]).mean()), float((right[..., 0] - right[..., 1]).mean())
 
 
 def save_exr(img, path):
@@ -455,24 +477,30 @@ def accuracy(args):
     with open(path, "w") as f:
         f.write(text)
     print(f"converted scene: {path}", file=sys.stderr)
-    res = {"max_depth_mitsuba": args.max_depth,
-           "maxdepth_penumbra": -1 if args.max_depth < 0 else args.max_depth - 1,
-           "spp_penumbra": args.spp, "spp_mitsuba": args.mitsuba_spp,
-           "mitsuba_variant": args.variant, "mitsuba_filter": args.mitsuba_filter or "gaussian",
-           "backplate": not args.no_backplate}
+    res = {
+        "max_depth_mitsuba": args.max_depth,
+        "maxdepth_penumbra": -1 if args.max_depth < 0 else args.max_depth - 1,
+        "spp_penumbra": args.spp,
+        "spp_mitsuba": args.mitsuba_spp,
+        "mitsuba_variant": args.variant,
+        "mitsuba_filter": args.mitsuba_filter or "gaussian",
+        "backplate": not args.no_backplate,
+    }
     m_halves, p_halves = [], []
     if args.reuse_mitsuba:
         # The Mitsuba halves of an earlier run of this mode (same settings), from its halves.npz.
         m_halves = list(np.load(args.reuse_mitsuba)["mitsuba"])
         res["mitsuba_reused_from"] = args.reuse_mitsuba
     for k in range(0 if args.reuse_mitsuba else 2):
-        img, t = mitsuba_render(args.variant, args.mitsuba_spp // 2, args.max_depth, seed=k,
-                                rfilter=args.mitsuba_filter, warmup=False)
+        img, t = mitsuba_render(
+            args.variant, args.mitsuba_spp // 2, args.max_depth, seed=k, rfilter=args.mitsuba_filter, warmup=False
+        )
         print(f"mitsuba half {k}: {t:.1f} s", file=sys.stderr)
         m_halves.append(img)
         res[f"mitsuba_half{k}_s"] = t
-    res["penumbra_backend"] = args.penumbra_backend if args.penumbra_backend != "auto" else (
-        "cli" if cli_writes_exr() else "py")
+    res["penumbra_backend"] = (
+        args.penumbra_backend if args.penumbra_backend != "auto" else ("cli" if cli_writes_exr() else "py")
+    )
     for k in range(2):
         img, t = penumbra_render(args, text, args.spp // 2, seed=k)
         print(f"penumbra half {k}: {t:.1f} s", file=sys.stderr)
@@ -480,8 +508,7 @@ def accuracy(args):
         res[f"penumbra_half{k}_s"] = t
     m = (m_halves[0] + m_halves[1]) / 2
     p = (p_halves[0] + p_halves[1]) / 2
-    np.savez_compressed(os.path.join(args.out, "halves.npz"), penumbra=np.stack(p_halves),
-                        mitsuba=np.stack(m_halves))
+    np.savez_compressed(os.path.join(args.out, "halves.npz"), penumbra=np.stack(p_halves), mitsuba=np.stack(m_halves))
     save_exr(m, os.path.join(args.out, "mitsuba.exr"))
     save_exr(p, os.path.join(args.out, "penumbra.exr"))
     res.update(compare(p_halves, m_halves))
@@ -501,16 +528,16 @@ def depth_check(args):
     d = mi.cornell_box()
     res = {}
     for big_d in [int(x) for x in args.depths.split(",")]:
-        m_halves = [mitsuba_render(args.variant, args.mitsuba_spp // 2, big_d, seed=k,
-                                   rfilter="box")[0] for k in range(2)]
+        m_halves = [
+            mitsuba_render(args.variant, args.mitsuba_spp // 2, big_d, seed=k, rfilter="box")[0] for k in range(2)
+        ]
         for pen in (big_d - 2, big_d - 1, big_d):
             if pen < 0:
                 continue
             # convert() takes Mitsuba's convention: pass pen + 1 to get `maxdepth pen`.
             text = convert(mi, d, pen + 1, args.spp)
             assert f"maxdepth {pen}\n" in text
-            p_halves = [penumbra_render(args, text, args.spp // 2, seed=k)[0]
-                        for k in range(2)]
+            p_halves = [penumbra_render(args, text, args.spp // 2, seed=k)[0] for k in range(2)]
             c = compare(p_halves, m_halves)
             res[f"mitsuba max_depth {big_d} vs penumbra maxdepth {pen}"] = {
                 "mean_ratio_away_from_light": c["mean_ratio_away_from_light"],
@@ -539,10 +566,17 @@ def mitsuba_timer(variant, spp, max_depth, rfilter, threads, sampler=None):
 def speed(args):
     os.makedirs(args.out, exist_ok=True)
     spp, depth = args.speed_spp, args.speed_depth
-    res = {"width": 256, "height": 256, "spp": spp, "max_depth_mitsuba": depth,
-           "maxdepth_penumbra": depth - 1, "threads": args.threads,
-           "mitsuba_filter": args.mitsuba_filter or "gaussian", "rounds": args.repeat,
-           "load_before": os.getloadavg()}
+    res = {
+        "width": 256,
+        "height": 256,
+        "spp": spp,
+        "max_depth_mitsuba": depth,
+        "maxdepth_penumbra": depth - 1,
+        "threads": args.threads,
+        "mitsuba_filter": args.mitsuba_filter or "gaussian",
+        "rounds": args.repeat,
+        "load_before": os.getloadavg(),
+    }
     samples = 256 * 256 * spp
     ref = None
     ref_path = args.reference_npy or os.path.join(args.out, f"reference_depth{depth}.npy")
@@ -551,19 +585,24 @@ def speed(args):
         ref = np.load(ref_path)
         res["reference"] = {"file": ref_path}
     elif args.reference_spp:
-        ref, t = mitsuba_render(args.variant, args.reference_spp, depth, seed=99,
-                                rfilter=args.mitsuba_filter, threads=args.threads)
+        ref, t = mitsuba_render(
+            args.variant, args.reference_spp, depth, seed=99, rfilter=args.mitsuba_filter, threads=args.threads
+        )
         np.save(ref_path, ref)
-        res["reference"] = {"variant": args.variant, "spp": args.reference_spp, "seconds": t,
-                            "filter": args.mitsuba_filter or "gaussian", "file": ref_path}
+        res["reference"] = {
+            "variant": args.variant,
+            "spp": args.reference_spp,
+            "seconds": t,
+            "filter": args.mitsuba_filter or "gaussian",
+            "file": ref_path,
+        }
     if args.reference_only:
         print(json.dumps(res, indent=1))
         return
     timers = {}
     for variant in args.speed_variants.split(","):
         try:
-            timers[f"mitsuba_{variant}"] = mitsuba_timer(variant, spp, depth, args.mitsuba_filter,
-                                                         args.threads)
+            timers[f"mitsuba_{variant}"] = mitsuba_timer(variant, spp, depth, args.mitsuba_filter, args.threads)
         except Exception as e:  # llvm_ad_rgb without libLLVM
             res[f"mitsuba_{variant}"] = f"unavailable: {e}"
             continue
@@ -571,15 +610,16 @@ def speed(args):
         # depends on the sampler, so both sides get their best (Mitsuba's `ldsampler`).
         for sampler in filter(None, args.mitsuba_samplers.split(",")):
             timers[f"mitsuba_{variant}_{sampler}"] = mitsuba_timer(
-                variant, spp, depth, args.mitsuba_filter, args.threads, sampler)
+                variant, spp, depth, args.mitsuba_filter, args.threads, sampler
+            )
     mi = mitsuba_module("scalar_rgb")
-    scenes = {"penumbra": convert(mi, mi.cornell_box(), depth, spp),
-              # The course's roulette (from the first bounce): shorter paths, more noise.
-              "penumbra_rr_from_first_bounce": convert(mi, mi.cornell_box(), depth, spp,
-                                                       rr_depth=1),
-              "penumbra_sobol": convert(mi, mi.cornell_box(), depth, spp, sampler="sobol"),
-              "penumbra_sobol_rr_from_first_bounce": convert(
-                  mi, mi.cornell_box(), depth, spp, rr_depth=1, sampler="sobol")}
+    scenes = {
+        "penumbra": convert(mi, mi.cornell_box(), depth, spp),
+        # The course's roulette (from the first bounce): shorter paths, more noise.
+        "penumbra_rr_from_first_bounce": convert(mi, mi.cornell_box(), depth, spp, rr_depth=1),
+        "penumbra_sobol": convert(mi, mi.cornell_box(), depth, spp, sampler="sobol"),
+        "penumbra_sobol_rr_from_first_bounce": convert(mi, mi.cornell_box(), depth, spp, rr_depth=1, sampler="sobol"),
+    }
     closing = {}
     for name, text in scenes.items():
         path = os.path.join(args.out, f"{name}_depth{depth}.test")
@@ -587,8 +627,7 @@ def speed(args):
             f.write(text)
 
         def run(path=path, name=name):
-            line, wall = penumbra_cli_time(path, spp, args.threads,
-                                           os.path.join(args.out, f"{name}.png"))
+            line, wall = penumbra_cli_time(path, spp, args.threads, os.path.join(args.out, f"{name}.png"))
             closing.setdefault(name, []).append(line)
             return None, parse_seconds(line).get("render", wall)
 
@@ -604,8 +643,11 @@ def speed(args):
                 images[name] = img
             print(f"{name}: {t:.3f} s", file=sys.stderr)
     for name, ts in times.items():
-        r = {"render_s": ts, "Msamples_per_s_best": samples / min(ts) / 1e6,
-             "Msamples_per_s_median": samples / float(np.median(ts)) / 1e6}
+        r = {
+            "render_s": ts,
+            "Msamples_per_s_best": samples / min(ts) / 1e6,
+            "Msamples_per_s_median": samples / float(np.median(ts)) / 1e6,
+        }
         if name in closing:
             r["closing_lines"] = closing[name]
         res[name] = r
@@ -625,46 +667,60 @@ def speed(args):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--speed", action="store_true", help="time both at 64 spp, max_depth 8")
-    ap.add_argument("--depth-check", action="store_true",
-                    help="check the depth mapping: Mitsuba max_depth D vs penumbra D-2, D-1, D")
+    ap.add_argument(
+        "--depth-check",
+        action="store_true",
+        help="check the depth mapping: Mitsuba max_depth D vs penumbra D-2, D-1, D",
+    )
     ap.add_argument("--depths", default="2,3,8", help="Mitsuba max_depth values for --depth-check")
     ap.add_argument("--convert-only", metavar="FILE", help="write the converted .test and stop")
     ap.add_argument("--spp", type=int, default=2048, help="penumbra spp (accuracy)")
     ap.add_argument("--mitsuba-spp", type=int, default=2048, help="Mitsuba spp (accuracy)")
-    ap.add_argument("--max-depth", type=int, default=-1,
-                    help="Mitsuba's max_depth for the accuracy run (-1: unbounded)")
+    ap.add_argument(
+        "--max-depth", type=int, default=-1, help="Mitsuba's max_depth for the accuracy run (-1: unbounded)"
+    )
     ap.add_argument("--variant", default="scalar_rgb", help="Mitsuba variant for the images")
-    ap.add_argument("--mitsuba-filter", default=None,
-                    help="override Mitsuba's pixel filter (box); default: the scene's gaussian")
-    ap.add_argument("--no-backplate", action="store_true",
-                    help="leave out the black sheet behind the light")
+    ap.add_argument(
+        "--mitsuba-filter", default=None, help="override Mitsuba's pixel filter (box); default: the scene's gaussian"
+    )
+    ap.add_argument("--no-backplate", action="store_true", help="leave out the black sheet behind the light")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--speed-spp", type=int, default=64)
     ap.add_argument("--speed-depth", type=int, default=8, help="Mitsuba max_depth for --speed")
     ap.add_argument("--speed-variants", default="scalar_rgb,llvm_ad_rgb")
-    ap.add_argument("--mitsuba-samplers", default="ldsampler",
-                    help="--speed: Mitsuba samplers timed besides the scene's independent one, "
-                         "per variant (comma-separated; empty: none)")
-    ap.add_argument("--reference-spp", type=int, default=1024,
-                    help="spp of the converged Mitsuba reference for RMSE (0: none)")
-    ap.add_argument("--reference-npy", metavar="FILE",
-                    help="--speed: load the reference from FILE if it exists, else render it there")
-    ap.add_argument("--reference-only", action="store_true",
-                    help="--speed: only render (and save) the reference")
-    ap.add_argument("--penumbra-backend", choices=("auto", "cli", "py"), default="auto",
-                    help="penumbra's float images: the CLI's .exr output (auto: where the CLI "
-                         "has it) or the Python package")
-    ap.add_argument("--reuse-mitsuba", metavar="NPZ",
-                    help="accuracy: take the Mitsuba halves from an earlier run's halves.npz")
-    ap.add_argument("--repeat", type=int, default=5,
-                    help="--speed: rounds of timed runs, each renderer once a round")
+    ap.add_argument(
+        "--mitsuba-samplers",
+        default="ldsampler",
+        help="--speed: Mitsuba samplers timed besides the scene's independent one, "
+        "per variant (comma-separated; empty: none)",
+    )
+    ap.add_argument(
+        "--reference-spp", type=int, default=1024, help="spp of the converged Mitsuba reference for RMSE (0: none)"
+    )
+    ap.add_argument(
+        "--reference-npy",
+        metavar="FILE",
+        help="--speed: load the reference from FILE if it exists, else render it there",
+    )
+    ap.add_argument("--reference-only", action="store_true", help="--speed: only render (and save) the reference")
+    ap.add_argument(
+        "--penumbra-backend",
+        choices=("auto", "cli", "py"),
+        default="auto",
+        help="penumbra's float images: the CLI's .exr output (auto: where the CLI has it) or the Python package",
+    )
+    ap.add_argument(
+        "--reuse-mitsuba", metavar="NPZ", help="accuracy: take the Mitsuba halves from an earlier run's halves.npz"
+    )
+    ap.add_argument("--repeat", type=int, default=5, help="--speed: rounds of timed runs, each renderer once a round")
     ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "mitsuba_cornell"))
     args = ap.parse_args()
     if args.convert_only:
         depth = 8 if args.speed else args.max_depth
         with open(args.convert_only, "w") as f:
-            f.write(write_scene(args, depth, args.speed_spp if args.speed else args.spp,
-                                backplate=not args.no_backplate))
+            f.write(
+                write_scene(args, depth, args.speed_spp if args.speed else args.spp, backplate=not args.no_backplate)
+            )
         return
     if args.depth_check:
         depth_check(args)

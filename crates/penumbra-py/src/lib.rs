@@ -159,9 +159,10 @@ fn passes(spp: u32) -> PyResult<Vec<(u32, u32)>> {
 /// Per-pass sums of samples [sample_start, sample_end) (of `spp`) of the pixels of the tile
 /// [x0, x1) x [y0, y1): float64 (passes, y1 - y0, x1 - x0, 3), and the rays traced. The range
 /// must consist of whole canonical passes (`passes(spp)`), so that adding the passes in order
-/// reproduces the local render bit for bit.
+/// reproduces the local render bit for bit. All but the scene are keyword-only: eight integers
+/// in a row are too easy to pass in the wrong order.
 #[pyfunction]
-#[pyo3(signature = (scene, x0, y0, x1, y1, sample_start, sample_end, spp, seed=0, threads=None))]
+#[pyo3(signature = (scene, *, x0, y0, x1, y1, sample_start, sample_end, spp, seed=0, threads=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_tile_sums<'py>(
     py: Python<'py>,

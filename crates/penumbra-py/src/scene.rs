@@ -58,12 +58,6 @@ impl NativeScene {
         self.scene.settings.output.clone()
     }
 
-    /// Hash of the built scene (what a checkpoint checks), as 16 hex digits.
-    #[getter]
-    fn scene_hash(&self) -> String {
-        format!("{:016x}", penumbra::render::scene_hash(&self.scene))
-    }
-
     /// Settings, counts and bounds as a dict.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.scene;

@@ -26,9 +26,8 @@ def spheres_text(width: int = 48, height: int = 32, spp: int = 32, count: int = 
     ]
     for _ in range(count):
         lines.append(f"diffuse {rng.random():.3f} {rng.random():.3f} {rng.random():.3f}")
-        lines.append(
-            f"sphere {rng.uniform(-3, 3):.3f} {rng.uniform(-2, 2):.3f} {rng.uniform(-3, 0):.3f} {rng.uniform(0.2, 0.8):.3f}"
-        )
+        x, y, z, radius = rng.uniform(-3, 3), rng.uniform(-2, 2), rng.uniform(-3, 0), rng.uniform(0.2, 0.8)
+        lines.append(f"sphere {x:.3f} {y:.3f} {z:.3f} {radius:.3f}")
     return "\n".join(lines) + "\n"
 
 
@@ -43,4 +42,3 @@ def cli_binary() -> Path | None:
         if p.is_file():
             return p
     return None
-

@@ -129,7 +129,12 @@ def test_command_line_renders_on_the_cluster(client, tmp_path):
     assert r.returncode == 0, r.stderr
     assert f"on {addr}" in r.stderr
     assert "Msamples/s" in r.stderr
-    r = subprocess.run([sys.executable, "-m", "penumbra", "render", str(p), "-o", str(out_local), "-q"], capture_output=True, text=True, env=env)
+    r = subprocess.run(
+        [sys.executable, "-m", "penumbra", "render", str(p), "-o", str(out_local), "-q"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert r.returncode == 0, r.stderr
     assert out_dist.read_bytes() == out_local.read_bytes()
     exe = cli_binary()
@@ -137,7 +142,12 @@ def test_command_line_renders_on_the_cluster(client, tmp_path):
         out_cli = tmp_path / "cli.png"
         subprocess.run([str(exe), "render", str(p), "-o", str(out_cli), "-q"], check=True)
         assert out_cli.read_bytes() == out_local.read_bytes()
-    r = subprocess.run([sys.executable, "-m", "penumbra", "render", str(tmp_path / "missing.test")], capture_output=True, text=True, env=env)
+    r = subprocess.run(
+        [sys.executable, "-m", "penumbra", "render", str(tmp_path / "missing.test")],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert r.returncode == 1 and "missing.test" in r.stderr
     r = subprocess.run([sys.executable, "-m", "penumbra", "render"], capture_output=True, text=True, env=env)
     assert r.returncode == 2

@@ -48,7 +48,10 @@ def processes(tmp_path):
         )
 
     try:
-        start("scheduler", ["scheduler", "--host", "127.0.0.1", "--port", "0", "--scheduler-file", str(sched_file), *common])
+        start(
+            "scheduler",
+            ["scheduler", "--host", "127.0.0.1", "--port", "0", "--scheduler-file", str(sched_file), *common],
+        )
         wait_for(lambda: sched_file.exists() and sched_file.stat().st_size > 0, 60, "the scheduler")
         for name in ("w1", "w2"):
             start(

@@ -60,7 +60,10 @@ def test_intersect_agrees_with_brute_force(scene):
     assert len(hits) == 3000
     assert hits.t.dtype == np.float32 and hits.prim.dtype == np.int32
     assert hits.uv.shape == (3000, 2) and hits.normal.shape == (3000, 3)
-    as32 = lambda a: a.astype(np.float32).astype(np.float64)  # the same inputs, in f64
+
+    def as32(a):
+        return a.astype(np.float32).astype(np.float64)  # the same inputs, in f64
+
     want_t, want_i, want_uv = brute_force(as32(v), f, as32(o), as32(d))
     hit = want_i >= 0
     assert 600 < hit.sum() < 2500, "a mix of hits and misses"
@@ -220,10 +223,12 @@ def test_rays_in_the_planes_of_faces_hit_what_they_touch():
     # a slab test taking 0 for 0 times infinity would pass by.
     v, f = cube_lattice()
     steps = np.array([-0.5, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
-    dirs = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1],
-                     [1, 1, 0], [0, -1, 1], [-1, 0, -1]], float)
-    o = np.array([[x, y, steps[(i * 5 + j * 3) % 9]] for i, x in enumerate(steps)
-                  for j, y in enumerate(steps) for _ in dirs])
+    dirs = np.array(
+        [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1], [1, 1, 0], [0, -1, 1], [-1, 0, -1]], float
+    )
+    o = np.array(
+        [[x, y, steps[(i * 5 + j * 3) % 9]] for i, x in enumerate(steps) for j, y in enumerate(steps) for _ in dirs]
+    )
     d = np.tile(dirs, (81, 1))
     with np.errstate(invalid="ignore"):  # rays parallel to a triangle: NaN barycentrics
         want_t, want_i, _ = brute_force(v, f, o, d)

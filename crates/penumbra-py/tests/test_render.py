@@ -166,8 +166,12 @@ def test_tile_sums_added_in_pass_order_reproduce_the_render():
     for y0 in range(0, 21, 13):
         for x0 in range(0, 37, 23):
             x1, y1 = min(x0 + 23, 37), min(y0 + 13, 21)
-            first, _ = penumbra.render_tile_sums(scene, x0, y0, x1, y1, 0, 16, 40, threads=1)
-            rest, rays = penumbra.render_tile_sums(scene, x0, y0, x1, y1, 16, 40, 40)
+            first, _ = penumbra.render_tile_sums(
+                scene, x0=x0, y0=y0, x1=x1, y1=y1, sample_start=0, sample_end=16, spp=40, threads=1
+            )
+            rest, rays = penumbra.render_tile_sums(
+                scene, x0=x0, y0=y0, x1=x1, y1=y1, sample_start=16, sample_end=40, spp=40
+            )
             assert first.shape == (1, y1 - y0, x1 - x0, 3) and rest.shape == (2, y1 - y0, x1 - x0, 3)
             assert first.dtype == np.float64 and rays > 0
             for chunk in (first, rest):
@@ -176,9 +180,9 @@ def test_tile_sums_added_in_pass_order_reproduce_the_render():
     acc.samples = 40
     assert bits(acc.image()) == bits(want)
     with pytest.raises(ValueError, match="whole canonical passes"):
-        penumbra.render_tile_sums(scene, 0, 0, 4, 4, 0, 20, 40)
+        penumbra.render_tile_sums(scene, x0=0, y0=0, x1=4, y1=4, sample_start=0, sample_end=20, spp=40)
     with pytest.raises(ValueError, match="outside"):
-        penumbra.render_tile_sums(scene, 0, 0, 38, 4, 0, 16, 40)
+        penumbra.render_tile_sums(scene, x0=0, y0=0, x1=38, y1=4, sample_start=0, sample_end=16, spp=40)
     with pytest.raises(ValueError, match="does not fit"):
         acc.add(30, 0, np.zeros((2, 8, 3)))
 

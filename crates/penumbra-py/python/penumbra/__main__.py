@@ -18,7 +18,9 @@ BAD_INPUT, USAGE, RENDER_FAILED, INTERRUPTED = 1, 2, 3, 130
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m penumbra", description="penumbra: render .test scenes, locally or on Dask")
+    p = argparse.ArgumentParser(
+        prog="python -m penumbra", description="penumbra: render .test scenes, locally or on Dask"
+    )
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render a scene to an image")
     r.add_argument("scene", help="the scene file (.test)")
@@ -27,7 +29,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--spp", type=int, help="samples per pixel, overriding the scene's")
     r.add_argument("--seed", type=int, default=0, help="seed of the sample pattern (default 0)")
     r.add_argument("--tile", type=int, default=64, help="tile edge in pixels of distributed tasks (default 64)")
-    r.add_argument("--passes", type=int, default=4, help="canonical passes (16 samples) per distributed task (default 4)")
+    r.add_argument(
+        "--passes", type=int, default=4, help="canonical passes (16 samples) per distributed task (default 4)"
+    )
     r.add_argument("--threads", type=int, help="threads (locally) or threads per task (distributed)")
     r.add_argument("--strict", action="store_true", help="treat unknown scene commands as errors")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or closing line")
@@ -110,7 +114,8 @@ def _render(args: argparse.Namespace) -> int:
         samples = scene.width * scene.height * spp
         rate = f", {samples / seconds * 1e-6:.2f} Msamples/s" if seconds > 0 else ""
         print(
-            f"rendered {scene.width}x{scene.height} {where} in {seconds:.3f} s (load {load_s:.3f} s){rays}{rate}, {spp} spp -> {out}",
+            f"rendered {scene.width}x{scene.height} {where} in {seconds:.3f} s (load {load_s:.3f} s)"
+            f"{rays}{rate}, {spp} spp -> {out}",
             file=sys.stderr,
         )
     return 0

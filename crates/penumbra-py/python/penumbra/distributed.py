@@ -25,61 +25,17 @@ paths (a shared file system): the scene text travels with the tasks, the meshes 
 from __future__ import annotations
 
 import sys
-import threading
 import time
-from collections import OrderedDict
-from typing import Any, Callable, NamedTuple, Optional, Union
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import Accumulator, Scene, _from_recipe, _penumbra
+from . import Accumulator, Scene, _tasks
 from . import passes as canonical_passes
+from ._tasks import worker_stats
 
 __all__ = ["Task", "plan", "render", "worker_stats", "ProgressBar"]
-
-# Per worker process: scenes by content hash (a few, least recently used evicted).
-_CACHE: "OrderedDict[str, Scene]" = OrderedDict()
-_CACHE_SIZE = 4
-_LOCK = threading.Lock()
-_STATS = {"builds": 0, "tasks": 0}
-
-
-def _scene_recipe(recipe: tuple) -> tuple:
-    """The task that holds a scene's recipe in the cluster (recomputed if its worker dies)."""
-    return recipe
-
-
-def _worker_scene(key: str, recipe: tuple) -> Scene:
-    """The scene for ``key`` in this process, built from ``recipe`` on first use."""
-    with _LOCK:
-        scene = _CACHE.get(key)
-        if scene is not None:
-            _CACHE.move_to_end(key)
-            return scene
-        # Built under the lock: concurrent tasks of one worker wait for one build.
-        scene = _from_recipe(recipe)
-        _STATS["builds"] += 1
-        _CACHE[key] = scene
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
-        return scene
-
-
-def _render_task(
-    key: str, recipe: tuple, x0: int, y0: int, x1: int, y1: int, s0: int, s1: int, spp: int, seed: int, threads: Optional[int]
-) -> tuple:
-    scene = _worker_scene(key, recipe)
-    sums, rays = _penumbra.render_tile_sums(scene._native, x0, y0, x1, y1, s0, s1, spp, seed, threads)
-    with _LOCK:
-        _STATS["tasks"] += 1
-    return sums, rays
-
-
-def worker_stats() -> dict:
-    """This process's scene builds, tasks run and cached scene hashes (run it on the workers
-    with ``client.run(penumbra.distributed.worker_stats)``)."""
-    with _LOCK:
-        return {"builds": _STATS["builds"], "tasks": _STATS["tasks"], "cached": list(_CACHE)}
 
 
 class Task(NamedTuple):
@@ -149,13 +105,14 @@ class ProgressBar:
 def render(
     scene: Scene,
     client: Any,
-    spp: Optional[int] = None,
+    *,
+    spp: int | None = None,
     seed: int = 0,
     tile: int = 64,
     passes: int = 4,
-    progress: Union[bool, Callable[[int, int], None]] = False,
-    threads: Optional[int] = None,
-    stats: Optional[dict] = None,
+    progress: bool | Callable[[int, int], None] = False,
+    threads: int | None = None,
+    stats: dict | None = None,
 ) -> np.ndarray:
     """Renders ``scene`` on the Dask cluster of ``client``: float32 (height, width, 3), equal
     bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``.
@@ -176,7 +133,7 @@ def render(
     tasks = plan(scene.width, scene.height, spp, int(tile), int(passes))
     key = scene.content_hash
     start = time.monotonic()
-    bar: Optional[Callable[[int, int], None]]
+    bar: Callable[[int, int], None] | None
     if callable(progress):
         bar = progress
     elif progress:
@@ -186,12 +143,25 @@ def render(
 
     from distributed import as_completed
 
-    recipe = client.submit(_scene_recipe, scene._recipe, key=f"penumbra-scene-{key}", pure=False)
+    recipe = client.submit(_tasks.hold_recipe, _tasks.scene_recipe(scene), key=f"penumbra-scene-{key}", pure=False)
     futures = {}
     for t in tasks:
         name = f"penumbra-tile-{key[:16]}-{spp}-{seed}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
         f = client.submit(
-            _render_task, key, recipe, t.x0, t.y0, t.x1, t.y1, t.sample_start, t.sample_end, spp, seed, threads, key=name, pure=False
+            _tasks.render_tile_task,
+            key,
+            recipe,
+            x0=t.x0,
+            y0=t.y0,
+            x1=t.x1,
+            y1=t.y1,
+            sample_start=t.sample_start,
+            sample_end=t.sample_end,
+            spp=spp,
+            seed=seed,
+            threads=threads,
+            key=name,
+            pure=False,
         )
         futures[f.key] = (f, t)
 

@@ -1,0 +1,61 @@
+"""Rendering a :class:`Scene`: the whole image, or the per-pass sums of a tile that a
+distributed render adds up."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _penumbra
+from ._scene import Scene, native_scene
+
+
+def render(
+    scene: Scene, *, spp: int | None = None, seed: int = 0, threads: int | None = None, progress: bool = True
+) -> np.ndarray:
+    """Renders ``scene``: float32 (height, width, 3) linear radiance.
+
+    ``spp`` overrides the scene's samples per pixel; ``seed`` picks the sample pattern;
+    ``threads`` defaults to all cores (the image does not depend on it). A progress bar is
+    drawn on stderr when it is a terminal and ``progress`` is true. The GIL is released while
+    rendering; Ctrl-C stops the render within a tile and raises ``KeyboardInterrupt``.
+    """
+    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress))
+
+
+def passes(spp: int) -> list[tuple[int, int]]:
+    """The canonical passes (start, end) of a render of ``spp`` samples per pixel."""
+    return _penumbra.passes(int(spp))
+
+
+def render_tile_sums(
+    scene: Scene,
+    *,
+    x0: int,
+    y0: int,
+    x1: int,
+    y1: int,
+    sample_start: int,
+    sample_end: int,
+    spp: int,
+    seed: int = 0,
+    threads: int | None = None,
+) -> tuple[np.ndarray, int]:
+    """Per-pass sums of the samples [sample_start, sample_end) of the tile [x0, x1) x [y0, y1):
+    float64 (passes, y1 - y0, x1 - x0, 3), and the rays traced. The range must be whole
+    canonical passes (:func:`passes`). Add them with :class:`Accumulator` pass by pass, in
+    order, to reproduce :func:`render` bit for bit.
+
+    Everything after the scene is keyword-only: the eight integers are too easy to pass in
+    the wrong order."""
+    return _penumbra.render_tile_sums(
+        native_scene(scene),
+        x0=x0,
+        y0=y0,
+        x1=x1,
+        y1=y1,
+        sample_start=sample_start,
+        sample_end=sample_end,
+        spp=spp,
+        seed=seed,
+        threads=threads,
+    )
