@@ -58,6 +58,7 @@ impl_accel!(
     super::WideBvh: super::WideBvh::memory_bytes
 );
 
+mod mesh_bvh;
 mod scenes;
 pub(crate) use scenes::*;
 
@@ -111,12 +112,16 @@ pub(crate) fn check<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) -> Se
     seen
 }
 
+/// A check of one scene: a structure built over `tris` against brute force on `rays` ([`check`]
+/// for an [`Accel`]; `mesh_bvh.rs` for the production mesh BVH).
+pub(crate) type Check<'a> = &'a mut dyn FnMut(&str, &[Triangle], &[Ray]) -> Seen;
+
 /// Random soups: sparse, dense, and large triangles far from the origin, with few misses.
 pub(crate) fn random_soups<A: Accel>() {
-    soups_from::<A>(11);
+    soups_from(11, &mut check::<A>);
 }
 
-fn soups_from<A: Accel>(seed: u64) {
+fn soups_from(seed: u64, check: Check) {
     let mut rng = Pcg32::new(seed, 1);
     for (n, size, extent, offset) in [
         (1usize, 0.3f32, 1.0f32, 0.0f32),
@@ -131,7 +136,7 @@ fn soups_from<A: Accel>(seed: u64) {
             t.p = t.p.map(|p| p + offset);
         }
         let rays = rays(&mut rng, &tris, scene_box(&tris), 1200);
-        let seen = check::<A>(&format!("soup {n}"), &tris, &rays);
+        let seen = check(&format!("soup {n}"), &tris, &rays);
         assert!(
             seen.hits * 4 > seen.rays,
             "soup {n}: only {} hits",
@@ -142,29 +147,29 @@ fn soups_from<A: Accel>(seed: u64) {
 
 /// The closed mesh: every ray from inside must hit, and agree.
 pub(crate) fn closed_mesh<A: Accel>() {
-    mesh_from::<A>(5);
+    mesh_from(5, &mut check::<A>);
 }
 
-fn mesh_from<A: Accel>(seed: u64) {
+fn mesh_from(seed: u64, check: Check) {
     let mut rng = Pcg32::new(seed, 2);
     let tris = bumpy_sphere(14);
     let mut rays = rays(&mut rng, &tris, scene_box(&tris), 1500);
     // From well inside, in every direction: a closed mesh is always hit.
     rays.extend((0..300).map(|_| Ray::new((rand3(&mut rng) - 0.5) * 0.6, rand3(&mut rng) - 0.5)));
-    let seen = check::<A>("sphere", &tris, &rays);
+    let seen = check("sphere", &tris, &rays);
     assert!(seen.hits >= 300 && seen.hits * 2 > seen.rays, "{seen:?}");
 }
 
 /// Degenerate layouts (see [`degenerate_scenes`]).
 pub(crate) fn degenerate_layouts<A: Accel>() {
-    degenerate_from::<A>(17);
+    degenerate_from(17, &mut check::<A>);
 }
 
-fn degenerate_from<A: Accel>(seed: u64) {
+fn degenerate_from(seed: u64, check: Check) {
     let mut rng = Pcg32::new(seed, 3);
     for (name, tris, region) in degenerate_scenes(&mut rng) {
         let rays = rays(&mut rng, &tris, region, 1000);
-        let seen = check::<A>(name, &tris, &rays);
+        let seen = check(name, &tris, &rays);
         assert!(seen.hits * 5 > seen.rays, "{name}: {seen:?}");
     }
 }
@@ -173,9 +178,9 @@ fn degenerate_from<A: Accel>(seed: u64) {
 /// changes to a traversal (`cargo test --lib accel:: -- --ignored`).
 pub(crate) fn stress<A: Accel>(seeds: u64) {
     for seed in 1000..1000 + seeds {
-        soups_from::<A>(seed);
-        mesh_from::<A>(seed);
-        degenerate_from::<A>(seed);
+        soups_from(seed, &mut check::<A>);
+        mesh_from(seed, &mut check::<A>);
+        degenerate_from(seed, &mut check::<A>);
     }
 }
 
@@ -204,20 +209,10 @@ pub(crate) fn edge_cases<A: Accel>() {
     assert!(acc.any(&ray, |p, _| p == 3));
     assert!(!acc.any(&Ray::segment(ray.origin, ray.dir, 0.5), |_, _| false));
 
-    let mut rng = Pcg32::new(23, 4);
-    let tris = soup(&mut rng, 50, 0.2, 1.0);
-    let mut odd = vec![
-        Ray::new(Vec3::splat(0.5), Vec3::ZERO),
-        Ray::new(Vec3::splat(0.5), Vec3::new(0.0, 0.0, -0.0)),
-        Ray::new(Vec3::splat(0.5), Vec3::new(1e-30, 0.0, 1e-38)),
-        Ray::new(Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.0, 1e-39)),
-        Ray::segment(Vec3::splat(0.5), Vec3::ONE, 0.0),
-        Ray::new(Vec3::splat(1e30), -Vec3::ONE),
-    ];
-    odd.extend((0..50).map(|_| Ray::new(rand3(&mut rng) * 1e3, rand3(&mut rng) - 0.5)));
-    check::<A>("edge rays", &tris, &odd);
+    odd_rays(&mut check::<A>);
 
     // Huge coordinates: must not panic (the triangle test itself overflows here).
+    let mut rng = Pcg32::new(24, 4);
     for s in [1e18f32, 1e30, 3e38] {
         let big: Vec<Triangle> = soup(&mut rng, 40, 0.4, 1.0)
             .into_iter()
@@ -239,9 +234,25 @@ pub(crate) fn edge_cases<A: Accel>() {
             acc.any(&ray, |p, t| isect(p, t).is_some());
         }
     }
-    grazing_rays::<A>();
+    grazing_rays(&mut check::<A>);
+}
 
-    // Large but sane coordinates agree exactly.
+/// Zero, tiny and denormal directions, empty ranges, origins far out; then triangles far from
+/// the origin and large, which must agree exactly.
+pub(crate) fn odd_rays(check: Check) {
+    let mut rng = Pcg32::new(23, 4);
+    let tris = soup(&mut rng, 50, 0.2, 1.0);
+    let mut odd = vec![
+        Ray::new(Vec3::splat(0.5), Vec3::ZERO),
+        Ray::new(Vec3::splat(0.5), Vec3::new(0.0, 0.0, -0.0)),
+        Ray::new(Vec3::splat(0.5), Vec3::new(1e-30, 0.0, 1e-38)),
+        Ray::new(Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.0, 1e-39)),
+        Ray::segment(Vec3::splat(0.5), Vec3::ONE, 0.0),
+        Ray::new(Vec3::splat(1e30), -Vec3::ONE),
+    ];
+    odd.extend((0..50).map(|_| Ray::new(rand3(&mut rng) * 1e3, rand3(&mut rng) - 0.5)));
+    check("edge rays", &tris, &odd);
+
     let far: Vec<Triangle> = soup(&mut rng, 200, 0.02, 1.0)
         .into_iter()
         .map(|t| Triangle {
@@ -249,13 +260,13 @@ pub(crate) fn edge_cases<A: Accel>() {
         })
         .collect();
     let rays = rays(&mut rng, &far, scene_box(&far), 300);
-    check::<A>("far and large", &far, &rays);
+    check("far and large", &far, &rays);
 }
 
 /// Rays that lie in the faces of boxes ([`face_plane_rays`] through a lattice of cubes), which
 /// meet other cubes on their edges and faces.
-fn grazing_rays<A: Accel>() {
-    let seen = check::<A>("grazing rays", &cube_lattice(27), &face_plane_rays());
+pub(crate) fn grazing_rays(check: Check) {
+    let seen = check("grazing rays", &cube_lattice(27), &face_plane_rays());
     assert!(
         seen.hits * 3 > seen.rays,
         "a third of the grazing rays hit: {seen:?}"
