@@ -66,14 +66,25 @@ def main():
     w("diffuse 0 0 0")
     w("emission 0.45 0.6 1.0")
     corners = [(x, y, z) for z in (-r, r) for y in (-r, r) for x in (-r, r)]
-    for f in [(0, 3, 1), (0, 2, 3), (4, 5, 7), (4, 7, 6), (0, 1, 5), (0, 5, 4),
-              (2, 6, 7), (2, 7, 3), (1, 3, 7), (1, 7, 5), (0, 4, 6), (0, 6, 2)]:
+    for f in [
+        (0, 3, 1),
+        (0, 2, 3),
+        (4, 5, 7),
+        (4, 7, 6),
+        (0, 1, 5),
+        (0, 5, 4),
+        (2, 6, 7),
+        (2, 7, 3),
+        (1, 3, 7),
+        (1, 7, 5),
+        (0, 4, 6),
+        (0, 6, 2),
+    ]:
         # Wind each face so that its front (counter-clockwise) side faces the centre.
         a, b, c = (corners[v] for v in f)
         e1 = [b[i] - a[i] for i in range(3)]
         e2 = [c[i] - a[i] for i in range(3)]
-        normal = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                  e1[0] * e2[1] - e1[1] * e2[0]]
+        normal = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]]
         if sum(normal[i] * a[i] for i in range(3)) > 0:
             f = (f[0], f[2], f[1])
         w("tri " + " ".join(str(base + v) for v in f))
