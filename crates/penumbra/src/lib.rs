@@ -45,6 +45,7 @@
 pub mod accel;
 pub mod camera;
 pub mod error;
+pub mod fast_paths;
 pub mod film;
 pub mod format;
 pub mod geometry;

@@ -26,7 +26,7 @@ pub enum BatchTraversal {
     /// reported), the rest one by one: the path tracer's batches, whose images equal those
     /// of tracing one ray at a time. Neither packets of eight (whose near ties may differ)
     /// nor interleaving, which loses on the wavefront's rays, neighbours in the image
-    /// (docs/benchmarks.md, "wavefronts").
+    /// (docs/benchmark-log.md, "wavefronts").
     Exact,
 }
 

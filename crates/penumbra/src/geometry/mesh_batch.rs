@@ -1,5 +1,6 @@
 //! Batch queries of a [`MeshBvh`]: many rays at once, walked as suits them (see
-//! [`BatchTraversal`]). A mesh of at most 48 triangles is streamed through its groups of
+//! [`BatchTraversal`], chosen by [`fast_paths::mesh_walk`]). A small mesh
+//! ([`fast_paths::SMALL_MESH_MAX_TRIANGLES`]) is streamed through its groups of
 //! triangles in packets of sixteen rays with AVX-512, eight with AVX2 (rays sorted by shear
 //! axes, [`super::ray_stream`]); in larger meshes coherent rays go in packets of eight
 //! (AVX2), incoherent rays through a tree larger than the caches are interleaved to hide
@@ -11,7 +12,7 @@
 use super::batch_traversal::BatchTraversal;
 use super::mesh::{MeshBvh, MeshLeaf};
 use super::Hit;
-use crate::accel::wide::IN_FLIGHT;
+use crate::fast_paths::{self, MeshBatch, MeshWalk as Walk};
 use crate::math::Ray;
 #[cfg(target_arch = "x86_64")]
 use {
@@ -20,23 +21,6 @@ use {
     super::triangle4::{Triangle4, TRIANGLE4_LANES},
     crate::accel::wide::packet::{closest_packet, BoxPacket, PacketLeaf, PACKET},
 };
-
-/// Trees smaller than this stay in a core's caches (two 2 MiB L2s' worth), so interleaving
-/// rays gains nothing there.
-const INTERLEAVE_MIN_BYTES: usize = 4 << 20;
-
-/// Neighbouring rays within 2 degrees of each other count as coherent.
-const COHERENT_COS: f32 = 0.999_39;
-
-/// How one batch is walked, decided once from its [`BatchTraversal`] and its rays.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Walk {
-    Packets,
-    /// Rays sorted by shear axes and streamed through the groups of a small mesh.
-    Streams,
-    Interleaved,
-    Single,
-}
 
 impl MeshBvh {
     /// Nearest hits of many rays, `out(i, hit)` called once per ray in no particular order;
@@ -121,39 +105,15 @@ impl MeshBvh {
         self.occluded_rays(rays, walk == Walk::Interleaved, out);
     }
 
-    /// How a batch of `rays` in `mode` is walked. Packets need AVX2 (else one by one), and
-    /// small meshes of more than one group are streamed in `Packets`, `Auto` and `Exact`
-    /// where AVX2 is present and the batch fills a packet (a mesh of one group, such as a
-    /// floor of two triangles, is traced faster one ray at a time: `hw4/ggx` 0.94x streamed);
-    /// `Auto` interleaves where [`MeshBvh::interleaves`] says, for the reasons given there.
+    /// How a batch of `rays` in `mode` is walked ([`fast_paths::mesh_walk`]).
     fn walk(&self, rays: &[Ray], mode: BatchTraversal) -> Walk {
-        let packets = cfg!(target_arch = "x86_64") && crate::simd::avx2();
-        let streams = packets
-            && self.small.as_ref().is_some_and(|m| m.groups.len() > 1)
-            && rays.len() >= stream_packet();
-        match mode {
-            BatchTraversal::Single => Walk::Single,
-            BatchTraversal::Interleaved => Walk::Interleaved,
-            BatchTraversal::Packets | BatchTraversal::Auto | BatchTraversal::Exact if streams => {
-                Walk::Streams
-            }
-            BatchTraversal::Packets if packets => Walk::Packets,
-            BatchTraversal::Packets => Walk::Single,
-            BatchTraversal::Exact => Walk::Single,
-            BatchTraversal::Auto => {
-                let coherent = self.coherent(rays);
-                if coherent && packets {
-                    Walk::Packets
-                } else if !coherent
-                    && self.memory_bytes() >= INTERLEAVE_MIN_BYTES
-                    && rays.len() >= 2 * IN_FLIGHT
-                {
-                    Walk::Interleaved
-                } else {
-                    Walk::Single
-                }
-            }
-        }
+        let batch = MeshBatch {
+            level: crate::simd::level(),
+            stream_groups: self.small.as_ref().map_or(0, |m| m.groups.len()),
+            rays: rays.len(),
+            tree_bytes: self.memory_bytes(),
+        };
+        fast_paths::mesh_walk(mode, batch, || self.coherent(rays))
     }
 
     crate::simd::avx2_fn! {
@@ -163,7 +123,7 @@ impl MeshBvh {
         /// # Safety
         /// The CPU must support AVX2.
         unsafe fn trace_packet(&self, run: &[Ray], any: bool) -> Option<[Option<Hit>; PACKET]> {
-            if run.len() < PACKET / 2 {
+            if run.len() < fast_paths::PACKET_MIN_RUN {
                 return None;
             }
             let (Some(bp), Some(tp)) = (BoxPacket::new(run), TrianglePacket::new(run)) else {
@@ -232,9 +192,8 @@ impl MeshBvh {
     /// traversal waits on memory: a tree larger than a core's caches, and rays that do not
     /// share a path through it. Coherent rays (neighbours in the batch nearly parallel and
     /// close together, as a camera's are) find their nodes in cache already, and for them the
-    /// bookkeeping of switching rays costs more than it hides (measured in
-    /// docs/benchmarks.md: 10k triangles, incoherent: -5 %; 1M, primary: -26 %; 1M,
-    /// incoherent: +64 %).
+    /// bookkeeping of switching rays costs more than it hides (docs/benchmark-log.md has the
+    /// measurements).
     pub fn interleaves(&self, rays: &[Ray]) -> bool {
         self.walk(rays, BatchTraversal::Auto) == Walk::Interleaved
     }
@@ -252,12 +211,15 @@ impl MeshBvh {
             .filter(|k| {
                 let (a, b) = (&rays[k * step], &rays[k * step + 1]);
                 let cos = a.dir.dot(b.dir) / (a.dir.length() * b.dir.length());
-                cos >= COHERENT_COS && a.origin.distance(b.origin) <= near
+                cos >= fast_paths::COHERENT_COS && a.origin.distance(b.origin) <= near
             })
             .count();
         2 * coherent > pairs
     }
 }
+
+#[cfg(target_arch = "x86_64")]
+const _: () = assert!(2 * fast_paths::PACKET_MIN_RUN == PACKET);
 
 /// Calls `run(first, rays)` for each run of up to eight consecutive rays with the same
 /// direction signs and dominant axis: the rays that can share a packet.
@@ -277,16 +239,6 @@ fn packet_runs(rays: &[Ray], mut run: impl FnMut(usize, &[Ray])) {
         }
         run(i, &rays[i..end]);
         i = end;
-    }
-}
-
-/// The rays of one stream packet (sixteen with AVX-512, eight with AVX2): shorter batches go
-/// the other ways (their packets would be mostly empty).
-fn stream_packet() -> usize {
-    if crate::simd::avx512() {
-        16
-    } else {
-        8
     }
 }
 
@@ -332,8 +284,8 @@ impl PacketLeaf for MeshPacketLeaf<'_> {
 #[cfg(test)]
 mod tests {
     use super::super::mesh::tests::soup;
-    use super::super::small_mesh::SMALL_MESH_MAX_PACKETS;
     use super::*;
+    use crate::accel::wide::IN_FLIGHT;
     use crate::geometry::{TriangleMesh, TriangleRay};
     use crate::math::Vec3;
     use crate::sampling::Pcg32;
@@ -455,7 +407,7 @@ mod tests {
     #[test]
     fn small_meshes_are_tested_whole_with_single_ray_answers() {
         let mut rng = Pcg32::new(5, 8);
-        for n in [0usize, 1, 7, 33, 48] {
+        for n in [0usize, 1, 7, 33, fast_paths::SMALL_MESH_MAX_TRIANGLES] {
             let mesh = soup(n, &mut rng);
             let bvh = MeshBvh::build(&mesh);
             // Random rays (every shear class, of both signs, mixed in the batch), limited
@@ -486,7 +438,7 @@ mod tests {
             }
         }
         // Larger meshes keep their tree.
-        let big = MeshBvh::build(&soup(4 * SMALL_MESH_MAX_PACKETS + 1, &mut rng));
+        let big = MeshBvh::build(&soup(fast_paths::SMALL_MESH_MAX_TRIANGLES + 1, &mut rng));
         let rays = random_rays(&mut rng, 64);
         assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::Streams);
     }
@@ -496,7 +448,7 @@ mod tests {
         let mut rng = Pcg32::new(6, 1);
         let small = MeshBvh::build(&soup(1000, &mut rng));
         let large = MeshBvh::build(&soup(120_000, &mut rng));
-        assert!(large.memory_bytes() >= INTERLEAVE_MIN_BYTES);
+        assert!(large.memory_bytes() >= fast_paths::INTERLEAVE_MIN_BYTES);
         let incoherent = random_rays(&mut rng, 4096);
         // A camera's rays: one origin, neighbours a fraction of a degree apart.
         let camera: Vec<Ray> = (0..4096)

@@ -101,12 +101,6 @@ impl Triangle4 {
         }
         best
     }
-
-    /// True when any of the four is hit in `(t_min, t_max)`.
-    #[inline(always)]
-    pub fn occludes(&self, r: &TriangleRay, t_min: f32, t_max: f32) -> bool {
-        self.intersect(r, t_min, t_max).is_some()
-    }
 }
 
 /// a b - c d in f64, rounded once.

@@ -4,12 +4,9 @@
 //! each following its emitter's record and matching on its shape.
 
 use super::{Emitter, EmitterShape};
+use crate::fast_paths::COUNTED_EMITTERS_MAX;
 use crate::math::lanes::{F32s, F32S_LANES};
 use crate::math::Vec3;
-
-/// Up to this many emitters, a choice is counted in the lanes (see
-/// [`PlanarEmitters::pick`]); beyond, each lane searches the distribution.
-const COUNTED: usize = 16;
 
 /// The planar emitters' sampling data, structure of arrays indexed like
 /// [`crate::scene::Scene::emitters`]; spheres' entries are zero, and [`PlanarEmitters::planar`]
@@ -96,7 +93,7 @@ impl PlanarEmitters {
     pub fn pick(&self, u: F32s) -> [u32; F32S_LANES] {
         let last = self.len() - 1;
         let mut index = [0u32; F32S_LANES];
-        if self.len() <= COUNTED {
+        if self.len() <= COUNTED_EMITTERS_MAX {
             // The distribution is non-decreasing, so the values at or below `u` are the
             // leading ones: counting them is the binary search's answer, without its jumps.
             // Counted in integer lanes: a float count's conversion back is a scalar one

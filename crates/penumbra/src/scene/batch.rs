@@ -9,6 +9,7 @@
 //! the same t, either may be reported).
 
 use super::{Object, Scene, SceneHit, Shape, SharedMesh};
+use crate::fast_paths::BATCH_MIN_TRIANGLES;
 use crate::geometry::BatchTraversal;
 use crate::math::{Ray, Vec3};
 
@@ -111,14 +112,9 @@ impl Scene {
     }
 }
 
-/// Smaller meshes (a floor of two triangles) are tested with the other objects through the
-/// top level: a batch walk of their own saves nothing measurable (course `hw2` scenes, within
-/// noise), while from 4 triangles up it pays (`hw4/mis`, 12 triangles among five other
-/// objects, path traced: +20 %).
-const BATCH_MIN_TRIANGLES: usize = 4;
-
 /// Of `objects`, the static mesh in world space with the most triangles: its rays need no
-/// change of frame, so a batch of them can be handed to its structure as they are.
+/// change of frame, so a batch of them can be handed to its structure as they are. Meshes
+/// below [`BATCH_MIN_TRIANGLES`] stay with the other objects.
 pub(super) fn batch_object(objects: &[Object], meshes: &[SharedMesh]) -> Option<u32> {
     (0..objects.len() as u32)
         .filter_map(|o| match objects[o as usize] {
@@ -300,5 +296,43 @@ mod tests {
                      vertex 1 -1 1\nvertex -1 -1 1\ntri 0 1 2\ntri 0 2 3\n\
                      sphere 0 0 0 0.8\nsphere 0 0 0 5\n";
         assert_batches_match(floor, false);
+    }
+
+    /// A scene of `triangles` separate triangles on a line and `spheres` spheres beside them.
+    fn triangles_and_spheres(triangles: usize, spheres: usize) -> Scene {
+        let mut text = String::from("size 8 8\ncamera 0 0 5 0 0 0 0 1 0 50\n");
+        for k in 0..triangles {
+            let x = k as f32 * 0.3 - 1.0;
+            text += &format!(
+                "vertex {x} -1 0\nvertex {} -1 0\nvertex {x} -0.7 0\n",
+                x + 0.2
+            );
+            text += &format!("tri {} {} {}\n", 3 * k, 3 * k + 1, 3 * k + 2);
+        }
+        for k in 0..spheres {
+            text += &format!("sphere {} 0.5 0 0.1\n", k as f32 * 0.25 - 1.0);
+        }
+        load_str("b.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene
+    }
+
+    #[test]
+    fn meshes_take_the_batch_walk_from_the_minimum_size() {
+        let n = BATCH_MIN_TRIANGLES;
+        assert!(triangles_and_spheres(n - 1, 0).batch_object.is_none());
+        assert!(triangles_and_spheres(n, 0).batch_object.is_some());
+    }
+
+    #[test]
+    fn up_to_the_most_lane_objects_go_through_the_lanes() {
+        let n = crate::fast_paths::LANE_OBJECTS_MAX;
+        let at_most = triangles_and_spheres(BATCH_MIN_TRIANGLES, n);
+        assert!(at_most.batch_others.is_some());
+        let more = triangles_and_spheres(BATCH_MIN_TRIANGLES, n + 1);
+        assert!(more.batch_object.is_some() && more.batch_others.is_none());
+        for scene in [at_most, more] {
+            assert_answers_match(&scene, &rays(200));
+        }
     }
 }

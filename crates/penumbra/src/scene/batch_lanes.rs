@@ -8,13 +8,11 @@
 //! hit at exactly the same t (as through the top level, either may be reported).
 
 use super::{Object, SceneHit, Shape};
+use crate::fast_paths::LANE_OBJECTS_MAX;
 use crate::geometry::Sphere;
 use crate::light::{Emitter, EmitterShape};
 use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
 use crate::math::{Ray, Vec3};
-
-/// More other objects than this go through the top level's tree, ray by ray.
-const MOST: usize = 8;
 
 /// An object that the lanes test.
 #[derive(Clone, Copy, Debug)]
@@ -41,7 +39,7 @@ pub(super) struct LaneObjects {
 }
 
 impl LaneObjects {
-    /// The objects of the scene other than `batch`, if there are at most [`MOST`] and each
+    /// The objects of the scene other than `batch`, if there are at most [`LANE_OBJECTS_MAX`] and each
     /// is a static sphere or a parallelogram emitter.
     pub(super) fn new(objects: &[Object], emitters: &[Emitter], batch: u32) -> Option<Self> {
         let mut lane = Vec::new();
@@ -74,7 +72,7 @@ impl LaneObjects {
             };
             lane.push((o as u32, shape));
         }
-        (lane.len() <= MOST).then_some(LaneObjects { objects: lane })
+        (lane.len() <= LANE_OBJECTS_MAX).then_some(LaneObjects { objects: lane })
     }
 
     /// Lowers each ray's hit in `hits` to the nearest on these objects (`rays[k]` up to its

@@ -47,14 +47,6 @@ impl WideNode {
         // (offsets checked at compile time above), so together they are one `[[f32; WIDTH]; 6]`.
         unsafe { &*(self as *const WideNode as *const [[f32; WIDTH]; 6]) }
     }
-
-    /// Bounds of slot `i`.
-    pub fn child_bounds(&self, i: usize) -> Aabb {
-        Aabb {
-            min: glam::Vec3::new(self.lo[0][i], self.lo[1][i], self.lo[2][i]),
-            max: glam::Vec3::new(self.hi[0][i], self.hi[1][i], self.hi[2][i]),
-        }
-    }
 }
 
 /// A child reference packed in 32 bits: an inner node index, or a leaf as (first item, count)

@@ -16,6 +16,7 @@
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
+use crate::fast_paths::{light_read, LightRead};
 use crate::integrator::lighting::SHADOW_T_MAX;
 use crate::light::planar::PlanarEmitters;
 use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
@@ -116,7 +117,7 @@ fn picks_planar(scene: &Scene, u: f32) -> bool {
 
 /// The emitters that the lanes' `u_pick` choose: their corners, normal, area, radiance and
 /// the probability of the choice, gathered for all lanes at once (lanes that sample none, or
-/// are not filled, gather some emitter's, never read). Lanes that sample one chose a planar
+/// are not filled, gather some emitter's, never read), read as [`light_read`] says. Lanes that sample one chose a planar
 /// emitter (checked when they were queued, or all emitters are).
 #[inline(always)]
 fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
@@ -126,24 +127,27 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
     }
     let index = table.pick(x.u_pick);
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
-    #[cfg(target_arch = "x86_64")]
-    if table.len() <= F32S_LANES && crate::simd::avx512() {
-        // SAFETY: the CPU has AVX-512F (`crate::simd::avx512`), and every index is below the
-        // table's length (`pick`), which is at most sixteen.
-        let at =
-            unsafe { std::mem::transmute::<[u32; F32S_LANES], std::arch::x86_64::__m512i>(index) };
-        return read_lights(x, table, |values| unsafe { permuted(values, at) });
+    match light_read(crate::simd::level(), table.len()) {
+        #[cfg(target_arch = "x86_64")]
+        LightRead::Permute => {
+            // SAFETY: `light_read` permutes only at the AVX-512 level, and every index is
+            // below the table's length (`pick`), which is at most sixteen there.
+            let at = unsafe {
+                std::mem::transmute::<[u32; F32S_LANES], std::arch::x86_64::__m512i>(index)
+            };
+            read_lights(x, table, |values| unsafe { permuted(values, at) })
+        }
+        #[cfg(target_arch = "x86_64")]
+        LightRead::PermuteHalves => {
+            // SAFETY: `light_read` permutes halves only at the AVX2 level or above, and every
+            // index is below the table's length (`pick`), which is at most eight there.
+            let at = unsafe {
+                std::mem::transmute::<[u32; F32S_LANES], [std::arch::x86_64::__m256i; 2]>(index)
+            };
+            read_lights(x, table, |values| unsafe { permuted_halves(values, at) })
+        }
+        _ => read_lights(x, table, |values| F32s::gather(values, &index)),
     }
-    #[cfg(target_arch = "x86_64")]
-    if table.len() <= F32S_LANES / 2 && crate::simd::avx2() {
-        // SAFETY: the CPU has AVX2 (`crate::simd::avx512`), and every index is below the
-        // table's length (`pick`), which is at most eight.
-        let at = unsafe {
-            std::mem::transmute::<[u32; F32S_LANES], [std::arch::x86_64::__m256i; 2]>(index)
-        };
-        return read_lights(x, table, |values| unsafe { permuted_halves(values, at) });
-    }
-    read_lights(x, table, |values| F32s::gather(values, &index));
 }
 
 /// The chosen lights' data into `x`, each array of `table` read by `read`.
