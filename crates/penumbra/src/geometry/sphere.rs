@@ -46,7 +46,8 @@ fn nearest_root(roots: (f32, f32), ray: &Ray) -> Option<f32> {
 }
 
 impl Sphere {
-    /// Nearest ray parameter of a hit inside the ray's range.
+    /// Nearest ray parameter of a hit inside the ray's range. Lane twin: `LaneShape::Sphere`
+    /// in `scene/batch_lanes.rs`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<f32> {
         nearest_root(

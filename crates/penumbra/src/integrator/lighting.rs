@@ -127,6 +127,7 @@ pub fn one_emitter_candidate(
 }
 
 /// The power heuristic (beta = 2) weight of a sample from the strategy of density `a`.
+/// Lane twin: `power_heuristic` in `integrator/path/lanes/vertex.rs` (the same operations per lane).
 #[inline]
 pub fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);

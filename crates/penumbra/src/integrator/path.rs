@@ -165,6 +165,10 @@ impl PathIntegrator {
     /// One vertex of `path`: `hit` is what its ray found. Adds the emission seen there,
     /// draws the light sample of next event estimation (returned with its shadow ray, for the
     /// caller to trace) and the next direction, and says whether the path goes on.
+    ///
+    /// Lane twin: `lane_vertex` (`path/lanes/vertex.rs`) does the same steps for sixteen
+    /// paths on flat Lambertian triangles; a change here goes there too, and the
+    /// wavefront-against-one-path tests (`render/tile.rs`) fail until it does.
     fn vertex(
         &self,
         scene: &Scene,

@@ -168,6 +168,7 @@ impl Emitter {
     }
 
     /// Density per solid angle at `p` of choosing, by area, the point `q` with normal `n`.
+    /// Lane twin (planar emitters): `area_pdf` in `integrator/path/lanes/vertex.rs`.
     #[inline]
     fn area_pdf(&self, p: Vec3, q: Vec3, n: Vec3) -> f32 {
         // d^2 / (cos A) with cos = -to.n / d: one division.
@@ -267,6 +268,7 @@ impl Emitter {
     }
 
     /// Ray parameter of a hit with the parallelogram (either side), for camera visibility.
+    /// Lane twin: `LaneShape::Parallelogram` in `scene/batch_lanes.rs`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<f32> {
         let EmitterShape::Parallelogram { corner, ab, ac } = self.shape else {

@@ -47,7 +47,8 @@ impl Material {
 
     /// Whether the material scatters by its Lambertian lobe alone: not a dielectric, no
     /// specular colour, and never sampling a specular lobe (GGX samples its lobe a quarter
-    /// of the time even without a specular colour).
+    /// of the time even without a specular colour). Only these materials reach the path
+    /// tracer's lanes (`integrator/path/lanes.rs`, `queue_lane`); others take the scalar vertex.
     #[inline]
     pub fn is_lambertian(&self) -> bool {
         !self.is_dielectric() && self.specular == Vec3::ZERO && self.specular_probability() == 0.0
@@ -73,7 +74,8 @@ impl Material {
 
     /// The BRDF for unit `n`, `wo` (toward the viewer) and `wi` (toward the light), both on
     /// the side of `n`; zero below the surface. Inlined for the common diffuse-only case,
-    /// the specular lobes out of line.
+    /// the specular lobes out of line. Lane twin of the diffuse-only case: `lambert` in
+    /// `integrator/path/lanes/vertex.rs`.
     #[inline]
     pub fn eval(&self, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
         let (cos_i, cos_o) = (n.dot(wi), n.dot(wo));

@@ -28,6 +28,7 @@ pub fn surface_offset(p: Vec3) -> f32 {
 }
 
 /// Moves `p` off the surface with geometric normal `ng` toward the side `dir` points to.
+/// Lane twin: `offset_ray_origin` in `integrator/path/lanes/vertex.rs`.
 #[inline]
 pub fn offset_ray_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
     let off = ng * surface_offset(p);
@@ -39,6 +40,7 @@ pub fn offset_ray_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
 }
 
 /// Builds an orthonormal basis (t, b) around a unit vector `n` (Duff et al. 2017).
+/// Lane twin: `to_world` in `integrator/path/lanes/vertex.rs`, which inlines it.
 #[inline]
 pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
     let sign = 1.0f32.copysign(n.z);

@@ -3,7 +3,8 @@
 use crate::math::{orthonormal_basis, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
-/// `local` (z up) expressed in the frame around unit `n`.
+/// `local` (z up) expressed in the frame around unit `n`. Lane twin: `to_world` in
+/// `integrator/path/lanes/vertex.rs`.
 #[inline]
 pub fn to_world(n: Vec3, local: Vec3) -> Vec3 {
     let (t, b) = orthonormal_basis(n);
