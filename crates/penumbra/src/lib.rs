@@ -24,8 +24,8 @@
 //!   and ray streams.
 //! - [`accel`]: acceleration structures: the 8-wide BVH, and a kd-tree, a uniform grid, an
 //!   octree and brute force for study.
-//! - `simd`: CPU detection and run-time dispatch of the SIMD levels.
-//! - `fast_paths`: which query takes which traversal path, and its limits.
+//! - [`simd`]: CPU detection, `PENUMBRA_SIMD` and run-time dispatch of the SIMD levels.
+//! - [`fast_paths`]: which query takes which fast path, and the limits that decide it.
 //! - [`query`]: batch ray queries on a mesh, in parallel chunks.
 //! - [`camera`]: pinhole and thin-lens cameras.
 //! - [`material`]: the course's material state, Phong and GGX BRDFs, dielectrics.
