@@ -363,41 +363,10 @@ mod tests {
     use super::super::conformance;
     use super::*;
 
-    #[test]
-    fn matches_brute_force_on_random_soups() {
-        conformance::random_soups::<UniformGrid>();
-    }
-
-    #[test]
-    fn matches_brute_force_on_a_closed_mesh() {
-        conformance::closed_mesh::<UniformGrid>();
-    }
-
-    #[test]
-    fn matches_brute_force_on_degenerate_layouts() {
-        conformance::degenerate_layouts::<UniformGrid>();
-    }
-
-    #[test]
-    fn handles_edge_cases() {
-        conformance::edge_cases::<UniformGrid>();
-    }
-
-    #[test]
-    fn never_tests_a_primitive_twice() {
-        conformance::no_repeated_tests::<UniformGrid>();
-    }
-
-    #[test]
-    #[ignore = "slow: many more seeds"]
-    fn stress_matches_brute_force() {
-        conformance::stress::<UniformGrid>(40);
-    }
-
-    #[test]
-    fn pathological_inputs_stay_bounded() {
-        conformance::pathological_inputs::<UniformGrid>(4 * (REF_BUDGET as usize + 2) + 8);
-    }
+    conformance::suite!(
+        UniformGrid,
+        pathological_bytes = 4 * (REF_BUDGET as usize + 2) + 8
+    );
 
     #[test]
     fn resolution_follows_the_primitive_count_and_shape() {

@@ -328,41 +328,7 @@ mod tests {
     use super::super::conformance;
     use super::*;
 
-    #[test]
-    fn matches_brute_force_on_random_soups() {
-        conformance::random_soups::<Octree>();
-    }
-
-    #[test]
-    fn matches_brute_force_on_a_closed_mesh() {
-        conformance::closed_mesh::<Octree>();
-    }
-
-    #[test]
-    fn matches_brute_force_on_degenerate_layouts() {
-        conformance::degenerate_layouts::<Octree>();
-    }
-
-    #[test]
-    fn handles_edge_cases() {
-        conformance::edge_cases::<Octree>();
-    }
-
-    #[test]
-    fn never_tests_a_primitive_twice() {
-        conformance::no_repeated_tests::<Octree>();
-    }
-
-    #[test]
-    #[ignore = "slow: many more seeds"]
-    fn stress_matches_brute_force() {
-        conformance::stress::<Octree>(40);
-    }
-
-    #[test]
-    fn pathological_inputs_stay_bounded() {
-        conformance::pathological_inputs::<Octree>(4 * REF_BUDGET + 64);
-    }
+    conformance::suite!(Octree, pathological_bytes = 4 * REF_BUDGET + 64);
 
     /// Walks the tree checking its invariants; returns the maximum leaf depth.
     fn check(t: &Octree, node: usize, depth: usize, seen: &mut [u32]) -> usize {

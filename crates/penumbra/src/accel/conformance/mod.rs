@@ -1,5 +1,7 @@
-//! Test harness shared by the kd-tree, grid and octree tests: builds each structure and
-//! [`BruteForce`] over the same triangles and checks that every query agrees.
+//! Test harness shared by every acceleration structure (the wide BVH, kd-tree, grid, octree;
+//! the production mesh BVH in `mesh_bvh.rs`): builds each and [`BruteForce`] over the same
+//! triangles and checks that every query agrees. [`suite`] declares the whole suite's tests
+//! for one structure.
 //!
 //! Agreement is exact: the same nearest t to the bit, the same primitive or, on an exact tie
 //! in t, one whose own t is that t, and the same `any` answer. Scenes are seeded
@@ -9,6 +11,50 @@ use super::BruteForce;
 use crate::geometry::{Triangle, TriangleRay};
 use crate::math::{Aabb, Ray, Vec3};
 use crate::sampling::Pcg32;
+
+/// The whole suite as `#[test]`s for the structure `$t`, whose memory on the pathological
+/// inputs must stay within `$bytes` bytes per primitive; written inside the structure's test
+/// module as `conformance::suite!(Type, pathological_bytes = N);`.
+macro_rules! suite {
+    ($t:ty, pathological_bytes = $bytes:expr) => {
+        #[test]
+        fn matches_brute_force_on_random_soups() {
+            $crate::accel::conformance::random_soups::<$t>();
+        }
+
+        #[test]
+        fn matches_brute_force_on_a_closed_mesh() {
+            $crate::accel::conformance::closed_mesh::<$t>();
+        }
+
+        #[test]
+        fn matches_brute_force_on_degenerate_layouts() {
+            $crate::accel::conformance::degenerate_layouts::<$t>();
+        }
+
+        #[test]
+        fn handles_edge_cases() {
+            $crate::accel::conformance::edge_cases::<$t>();
+        }
+
+        #[test]
+        fn never_tests_a_primitive_twice() {
+            $crate::accel::conformance::no_repeated_tests::<$t>();
+        }
+
+        #[test]
+        #[ignore = "slow: many more seeds"]
+        fn stress_matches_brute_force() {
+            $crate::accel::conformance::stress::<$t>(40);
+        }
+
+        #[test]
+        fn pathological_inputs_stay_bounded() {
+            $crate::accel::conformance::pathological_inputs::<$t>($bytes);
+        }
+    };
+}
+pub(crate) use suite;
 
 /// The interface every structure shares, so that one harness checks them all.
 pub(crate) trait Accel {

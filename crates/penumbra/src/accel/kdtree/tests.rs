@@ -2,41 +2,7 @@ use super::super::conformance;
 use super::*;
 use crate::math::Vec3;
 
-#[test]
-fn matches_brute_force_on_random_soups() {
-    conformance::random_soups::<KdTree>();
-}
-
-#[test]
-fn matches_brute_force_on_a_closed_mesh() {
-    conformance::closed_mesh::<KdTree>();
-}
-
-#[test]
-fn matches_brute_force_on_degenerate_layouts() {
-    conformance::degenerate_layouts::<KdTree>();
-}
-
-#[test]
-fn handles_edge_cases() {
-    conformance::edge_cases::<KdTree>();
-}
-
-#[test]
-fn never_tests_a_primitive_twice() {
-    conformance::no_repeated_tests::<KdTree>();
-}
-
-#[test]
-#[ignore = "slow: many more seeds"]
-fn stress_matches_brute_force() {
-    conformance::stress::<KdTree>(40);
-}
-
-#[test]
-fn pathological_inputs_stay_bounded() {
-    conformance::pathological_inputs::<KdTree>(256);
-}
+conformance::suite!(KdTree, pathological_bytes = 256);
 
 /// Walks the tree checking that children split their parent's cell and that every leaf
 /// reference overlaps the leaf's cell; returns the maximum leaf depth.

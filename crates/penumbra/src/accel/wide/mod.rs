@@ -268,26 +268,7 @@ mod tests {
         }
     }
 
-    // The shared conformance suite of all accelerators (exact agreement with brute force).
-    #[test]
-    fn conformance_random_soups() {
-        crate::accel::conformance::random_soups::<WideBvh>();
-    }
-
-    #[test]
-    fn conformance_closed_mesh() {
-        crate::accel::conformance::closed_mesh::<WideBvh>();
-    }
-
-    #[test]
-    fn conformance_degenerate_layouts() {
-        crate::accel::conformance::degenerate_layouts::<WideBvh>();
-    }
-
-    #[test]
-    fn conformance_edge_cases() {
-        crate::accel::conformance::edge_cases::<WideBvh>();
-    }
+    crate::accel::conformance::suite!(WideBvh, pathological_bytes = 256);
 
     #[test]
     fn empty_tree_finds_nothing() {
