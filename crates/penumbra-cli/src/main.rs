@@ -1,4 +1,8 @@
-//! `penumbra`: render `.test` scenes from the command line.
+//! `penumbra`: the command line over the library. `render` renders a `.test` scene to PNG or
+//! EXR (with checkpoints, resume and time limits), `info` prints what a scene holds, `trace`
+//! answers a file of rays against a mesh, and `bench` measures the accelerators. Library errors
+//! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
+//! terminal.
 
 mod bench;
 mod info;
@@ -112,6 +116,13 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { exit::USAGE } else { 0 });
         }
     };
+    if let Err(value) = penumbra::simd::requested() {
+        eprintln!(
+            "penumbra: warning: PENUMBRA_SIMD={value:?} names no level (baseline, avx2, avx512): \
+             ignored, running at {}",
+            penumbra::simd::level()
+        );
+    }
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(args),
         Command::Info { scene, strict } => info::run(&scene, strict),

@@ -1,7 +1,8 @@
 """Type hints of the extension module `penumbra._penumbra` (see `penumbra` for the documented API)."""
 
+from collections.abc import Sequence
 from os import PathLike
-from typing import Any, Literal, Optional, Sequence, Union
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -24,8 +25,6 @@ class NativeScene:
     def gamma(self) -> float: ...
     @property
     def output(self) -> str: ...
-    @property
-    def scene_hash(self) -> str: ...
     def info(self) -> dict[str, Any]: ...
 
 class NativeBuilder:
@@ -44,29 +43,36 @@ class NativeBuilder:
         ior: float,
         transmission: Sequence[float],
     ) -> int: ...
-    def sphere(self, center: Sequence[float], radius: float, material: int, transform: Optional[npt.ArrayLike] = None) -> None: ...
-    def add_mesh(self, vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: Optional[npt.ArrayLike] = None, name: str = "mesh") -> int: ...
-    def instance(self, mesh: int, material: int, transform: Optional[npt.ArrayLike] = None) -> None: ...
+    def sphere(
+        self, center: Sequence[float], radius: float, material: int, transform: npt.ArrayLike | None = None
+    ) -> None: ...
+    def add_mesh(
+        self, vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: npt.ArrayLike | None = None, name: str = "mesh"
+    ) -> int: ...
+    def instance(self, mesh: int, material: int, transform: npt.ArrayLike | None = None) -> None: ...
     def point_light(self, position: Sequence[float], color: Sequence[float], attenuation: Sequence[float]) -> None: ...
     def directional_light(self, direction: Sequence[float], color: Sequence[float]) -> None: ...
-    def quad_light(self, corner: Sequence[float], edge_ab: Sequence[float], edge_ac: Sequence[float], radiance: Sequence[float]) -> None: ...
+    def quad_light(
+        self, corner: Sequence[float], edge_ab: Sequence[float], edge_ac: Sequence[float], radiance: Sequence[float]
+    ) -> None: ...
     def setting(self, name: str, value: Any) -> None: ...
     def advisories(self) -> list[str]: ...
     def build(self) -> NativeScene: ...
 
-def load_file(path: Union[str, PathLike[str]], strict: bool = False) -> tuple[NativeScene, str, list[str]]: ...
+def load_file(path: str | PathLike[str], strict: bool = False) -> tuple[NativeScene, str, list[str]]: ...
 def load_text(name: str, text: str, strict: bool = False) -> tuple[NativeScene, list[str]]: ...
 def render(
     scene: NativeScene,
-    spp: Optional[int] = None,
+    spp: int | None = None,
     seed: int = 0,
-    threads: Optional[int] = None,
+    threads: int | None = None,
     progress: bool = True,
-    max_memory: Optional[int] = ...,
+    max_memory: int | None = ...,
 ) -> npt.NDArray[np.float32]: ...
 def passes(spp: int) -> list[tuple[int, int]]: ...
 def render_tile_sums(
     scene: NativeScene,
+    *,
     x0: int,
     y0: int,
     x1: int,
@@ -75,10 +81,10 @@ def render_tile_sums(
     sample_end: int,
     spp: int,
     seed: int = 0,
-    threads: Optional[int] = None,
+    threads: int | None = None,
 ) -> tuple[npt.NDArray[np.float64], int]: ...
-def save_png(image: npt.ArrayLike, path: Union[str, PathLike[str]], gamma: float = 1.0) -> None: ...
-def save_exr(image: npt.ArrayLike, path: Union[str, PathLike[str]]) -> None: ...
+def save_png(image: npt.ArrayLike, path: str | PathLike[str], gamma: float = 1.0) -> None: ...
+def save_exr(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
 
 class Accumulator:
     """Per-pixel float64 sums of whole passes, added as the local renderer adds them."""
@@ -126,8 +132,8 @@ class TriangleMesh:
         self,
         origins: npt.ArrayLike,
         directions: npt.ArrayLike,
-        tmin: Union[float, npt.ArrayLike, None] = 0.0,
-        tmax: Union[float, npt.ArrayLike, None] = None,
+        tmin: float | npt.ArrayLike | None = 0.0,
+        tmax: float | npt.ArrayLike | None = None,
         *,
         traversal: Literal["auto", "single", "interleaved", "packets", "exact"] = "auto",
     ) -> Hits:
@@ -138,8 +144,8 @@ class TriangleMesh:
         self,
         origins: npt.ArrayLike,
         directions: npt.ArrayLike,
-        tmin: Union[float, npt.ArrayLike, None] = 0.0,
-        tmax: Union[float, npt.ArrayLike, None] = None,
+        tmin: float | npt.ArrayLike | None = 0.0,
+        tmax: float | npt.ArrayLike | None = None,
         *,
         traversal: Literal["auto", "single", "interleaved", "packets", "exact"] = "auto",
     ) -> npt.NDArray[np.bool_]:

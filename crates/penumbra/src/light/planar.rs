@@ -4,12 +4,9 @@
 //! each following its emitter's record and matching on its shape.
 
 use super::{Emitter, EmitterShape};
-use crate::math::lanes::{F32s, LANES};
+use crate::fast_paths::COUNTED_EMITTERS_MAX;
+use crate::math::lanes::{F32s, F32S_LANES};
 use crate::math::Vec3;
-
-/// Up to this many emitters, a choice is counted in the lanes (see
-/// [`PlanarEmitters::pick`]); beyond, each lane searches the distribution.
-const COUNTED: usize = 16;
 
 /// The planar emitters' sampling data, structure of arrays indexed like
 /// [`crate::scene::Scene::emitters`]; spheres' entries are zero, and [`PlanarEmitters::planar`]
@@ -93,10 +90,10 @@ impl PlanarEmitters {
     /// index for it (the number of cumulative values at or below `u`, at most the last).
     /// There must be an emitter.
     #[inline(always)]
-    pub fn pick(&self, u: F32s) -> [u32; LANES] {
+    pub fn pick(&self, u: F32s) -> [u32; F32S_LANES] {
         let last = self.len() - 1;
-        let mut index = [0u32; LANES];
-        if self.len() <= COUNTED {
+        let mut index = [0u32; F32S_LANES];
+        if self.len() <= COUNTED_EMITTERS_MAX {
             // The distribution is non-decreasing, so the values at or below `u` are the
             // leading ones: counting them is the binary search's answer, without its jumps.
             // Counted in integer lanes: a float count's conversion back is a scalar one
@@ -147,7 +144,7 @@ mod tests {
             for &c in &table.cdf {
                 us.extend([c, c.next_down(), c.next_up()].map(|u| u.min(1.0f32.next_down())));
             }
-            for chunk in us.chunks(LANES) {
+            for chunk in us.chunks(F32S_LANES) {
                 let u = F32s::from_fn(|k| chunk.get(k).copied().unwrap_or(0.0));
                 let picked = table.pick(u);
                 for (k, &u) in chunk.iter().enumerate() {
