@@ -2,10 +2,79 @@
 # Runs every test: the Rust workspace (cargo test), then the Python package built into a local
 # virtual environment (.venv) and its pytest suite, Dask tests included (real local clusters
 # on 127.0.0.1, dashboard off). This is the README's "Run every test" command; CI runs it.
+#
+# A test that cannot run here (no ../shared/ data, no AVX2 or AVX-512 on this CPU, an optional
+# tool or Python package absent) records a line in the skip log (penumbra::test_support for
+# Rust, crates/penumbra-py/tests/conftest.py for pytest); this script prints a summary of the
+# log after each part. With PENUMBRA_REQUIRE_SHARED=1 (CI) missing shared data fails instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+skip_log="$PWD/target/test-skips.log"
+mkdir -p "$(dirname "$skip_log")"
+: >"$skip_log"
+export PENUMBRA_TEST_SKIP_LOG="$skip_log"
+
+# The skips logged from line $2 on, grouped by reason, each test once with its first detail.
+# Worded unlike a test runner's closing line ("N passed"), which CI reads to count tests.
+print_skips() {
+    local title="$1" first_line="$2"
+    tail -n "+$first_line" "$skip_log" | awk -v title="$title" '
+        BEGIN { prefix = "penumbra-test-skip: " }
+        index($0, prefix) == 1 {
+            rest = substr($0, length(prefix) + 1)
+            i = index(rest, ": ")
+            test = substr(rest, 1, i - 1)
+            rest = substr(rest, i + 2)
+            j = index(rest, ": ")
+            reason = j ? substr(rest, 1, j - 1) : rest
+            detail = j ? substr(rest, j + 2) : ""
+            if ((reason, test) in seen) next
+            seen[reason, test]
+            if (!(reason in count)) order[++reasons] = reason
+            count[reason]++
+            listed[reason] = listed[reason] "\n    " test ": " detail
+        }
+        END {
+            if (reasons == 0) { print "== test skips, " title ": none =="; exit }
+            print "== test skips, " title " =="
+            for (r = 1; r <= reasons; r++) {
+                n = count[order[r]]
+                printf "%s, %d test%s:%s\n", order[r], n, n == 1 ? "" : "s", listed[order[r]]
+            }
+        }'
+}
+
+# The SIMD levels that some test logged as missing, and the host's highest level.
+print_untested_simd_levels() {
+    local untested highest flags
+    untested=$(sed -n 's/^penumbra-test-skip: .*: missing SIMD level \([a-z0-9]*\): .*/\1/p' "$skip_log" |
+        sort -u | paste -sd, - | sed 's/,/, /g')
+    highest=unknown
+    if flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null); then
+        flags=" ${flags#*:} "
+        if [[ $flags == *" avx512f "* && $flags == *" avx512bw "* &&
+            $flags == *" avx512dq "* && $flags == *" avx512vl "* ]]; then
+            highest=avx512
+        elif [[ $flags == *" avx2 "* ]]; then
+            highest=avx2
+        else
+            highest=baseline
+        fi
+    fi
+    echo "SIMD levels not tested on this host: ${untested:-none} (its highest level: $highest)"
+}
+
+set +e
 cargo test --workspace
+cargo_rc=$?
+set -e
+print_skips "Rust (cargo test)" 1
+print_untested_simd_levels
+if [ "$cargo_rc" -ne 0 ]; then
+    exit "$cargo_rc"
+fi
+python_skips_from=$(($(wc -l <"$skip_log") + 1))
 
 # The virtual environment: created once, its pinned tools installed (a no-op once satisfied).
 if [ ! -x .venv/bin/python ]; then
@@ -25,6 +94,8 @@ set +e
 python -m pytest -q -p no:cacheprovider
 rc=$?
 set -e
+print_skips "Python (pytest)" "$python_skips_from"
+echo "(every skip of this run, one a line: $skip_log)"
 if [ "$rc" -eq 5 ]; then
     echo "scripts/test.sh: pytest collected no tests" >&2
     exit 1

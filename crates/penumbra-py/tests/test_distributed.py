@@ -113,7 +113,7 @@ def test_plan_covers_every_pass_of_every_tile():
     assert ps[-1] == (64, 72)
 
 
-def test_command_line_renders_on_the_cluster(client, tmp_path):
+def test_command_line_renders_on_the_cluster(client, tmp_path, missing_tool_for_part):
     p = tmp_path / "s.test"
     p.write_text(spheres_text(width=40, height=24, spp=32) + "gamma 2.2\n")
     out_dist, out_local = tmp_path / "dist.png", tmp_path / "local.png"
@@ -133,7 +133,9 @@ def test_command_line_renders_on_the_cluster(client, tmp_path):
     assert r.returncode == 0, r.stderr
     assert out_dist.read_bytes() == out_local.read_bytes()
     exe = cli_binary()
-    if exe is not None:
+    if exe is None:
+        missing_tool_for_part("the penumbra binary is not built (cargo build): its image is not compared")
+    else:
         out_cli = tmp_path / "cli.png"
         subprocess.run([str(exe), "render", str(p), "-o", str(out_cli), "-q"], check=True)
         assert out_cli.read_bytes() == out_local.read_bytes()

@@ -237,10 +237,10 @@ def test_ctrl_c_interrupts_a_render_cleanly(tmp_path):
     assert reaction < 10, f"took {reaction:.1f} s to stop"
 
 
-def test_save_png_matches_the_cli_byte_for_byte(tmp_path):
+def test_save_png_matches_the_cli_byte_for_byte(tmp_path, missing_tool):
     exe = cli_binary()
     if exe is None:
-        pytest.skip("the penumbra binary is not built (cargo build)")
+        missing_tool("the penumbra binary is not built (cargo build)")
     p = tmp_path / "s.test"
     p.write_text(spheres_text(spp=8) + "gamma 2.2\n")
     cli_png = tmp_path / "cli.png"

@@ -4,19 +4,15 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use penumbra::format::test_scene::{load, ParseOptions};
+use penumbra::test_support::shared_path;
 use penumbra::{render, RenderOptions};
 use std::path::PathBuf;
 
 fn course(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/scenes/course/hw1")
-        .join(name);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("skipped {name}: {} not found", p.display());
-        None
-    }
+    shared_path(
+        env!("CARGO_MANIFEST_DIR"),
+        &format!("scenes/course/hw1/{name}"),
+    )
 }
 
 fn bench(c: &mut Criterion) {

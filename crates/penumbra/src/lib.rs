@@ -22,6 +22,8 @@ pub mod query;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+#[doc(hidden)]
+pub mod test_support;
 
 pub use error::{Error, Result};
 pub use film::Image;

@@ -6,17 +6,12 @@ use penumbra::format::test_scene::{load_str, ParseOptions};
 use penumbra::geometry::procedural::{displaced_sphere, incoherent_rays, primary_rays};
 use penumbra::geometry::{MeshAccel, TriangleMesh, TriangleRay};
 use penumbra::math::Ray;
+use penumbra::test_support::shared_path;
 use penumbra::{render, Image, RenderOptions, Scene};
 use std::path::PathBuf;
 
 fn model(rel: &str) -> Option<TriangleMesh> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/models")
-        .join(rel);
-    if !p.is_file() {
-        eprintln!("skipped: {} not found", p.display());
-        return None;
-    }
+    let p = shared_path(env!("CARGO_MANIFEST_DIR"), &format!("models/{rel}"))?;
     let d = penumbra::format::mesh::load(&p).unwrap();
     TriangleMesh::new(d.positions, d.triangles)
 }

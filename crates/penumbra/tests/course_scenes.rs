@@ -4,9 +4,11 @@
 //! thread count or tile size.
 //!
 //! The scenes live in `../shared/scenes/course/hw1` beside the repository; without it the tests
-//! say so and pass vacuously. `PENUMBRA_BLESS=1` rewrites the references.
+//! record a skip (see `penumbra::test_support`) and pass vacuously, or fail where the shared
+//! data is required. `PENUMBRA_BLESS=1` rewrites the references.
 
 use penumbra::format::test_scene::{load, ParseOptions};
+use penumbra::test_support::shared_path;
 use penumbra::{render, Image, RenderOptions};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -17,16 +19,7 @@ const BLOCKS_Y: u32 = 6;
 const TOLERANCE: f32 = 1.0 / 255.0;
 
 fn course_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes/course/hw1");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipped: course scenes not found at {} (the shared/ folder is absent)",
-            dir.display()
-        );
-        None
-    }
+    shared_path(env!("CARGO_MANIFEST_DIR"), "scenes/course/hw1")
 }
 
 fn scenes(dir: &PathBuf) -> Vec<PathBuf> {

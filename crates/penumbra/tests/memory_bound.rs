@@ -13,8 +13,9 @@ use penumbra::accel::AccelKind;
 use penumbra::format::test_scene::{self, ParseOptions};
 use penumbra::geometry::procedural::{displaced_sphere, grid_for_triangles};
 use penumbra::geometry::{MeshAccel, TriangleMesh};
+use penumbra::test_support::shared_path;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Bytes of the mesh BVH (nodes and triangle packets) per triangle.
 const STRUCTURE_BYTES_PER_TRIANGLE: f64 = 64.0;
@@ -62,13 +63,11 @@ fn memory_per_triangle_stays_within_the_documented_bounds() {
         sphere.len()
     );
     assert!(per <= STRUCTURE_BYTES_PER_TRIANGLE, "{per}");
-    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/models");
     for rel in ["bunny/bunny.obj", "armadillo/armadillo.ply"] {
-        let path = models.join(rel);
-        let Ok(m) = penumbra::format::mesh::load(&path) else {
-            println!("skipped: {} not found", path.display());
+        let Some(path) = shared_path(env!("CARGO_MANIFEST_DIR"), &format!("models/{rel}")) else {
             continue;
         };
+        let m = penumbra::format::mesh::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let mesh = TriangleMesh::new(m.positions, m.triangles).unwrap();
         let per = structure_bytes_per_triangle(&mesh);
         println!(

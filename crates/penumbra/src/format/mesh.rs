@@ -161,17 +161,9 @@ pub(super) mod tests {
     use super::*;
     use std::path::PathBuf;
 
-    /// `../shared/models/<rel>` from the repository root, or `None` (with a note) when absent.
+    /// `../shared/models/<rel>` beside the repository, or `None` (a recorded skip) when absent.
     pub fn model(rel: &str) -> Option<PathBuf> {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/models")
-            .join(rel);
-        if path.is_file() {
-            Some(path)
-        } else {
-            println!("skipped: {} not found", path.display());
-            None
-        }
+        crate::test_support::shared_path(env!("CARGO_MANIFEST_DIR"), &format!("models/{rel}"))
     }
 
     /// Loads a real model and checks its counts, indices and bounds.

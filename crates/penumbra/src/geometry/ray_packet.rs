@@ -164,6 +164,7 @@ mod tests {
     use crate::geometry::Triangle;
     use crate::math::Vec3;
     use crate::sampling::Pcg32;
+    use crate::test_support::{skip, SimdLevel};
 
     /// Each ray of `rays` against each triangle of `tris`, packet against scalar test.
     fn check(tris: &[[Vec3; 3]], rays: &[Ray]) {
@@ -195,7 +196,7 @@ mod tests {
     #[test]
     fn each_lane_is_the_single_ray_test_bit_for_bit() {
         if !std::is_x86_feature_detected!("avx2") {
-            eprintln!("skipped: no AVX2 on this CPU");
+            skip(SimdLevel::Avx2, "no AVX2 on this CPU");
             return;
         }
         let mut rng = Pcg32::new(3, 5);

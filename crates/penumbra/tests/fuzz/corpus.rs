@@ -3,8 +3,10 @@
 
 use super::*;
 
-pub(super) fn shared() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared")
+/// `../shared/<rel>` beside the repository, or `None` (a recorded skip) when absent: the seeds
+/// it would give are left out.
+fn shared(rel: &str) -> Option<PathBuf> {
+    penumbra::test_support::shared_path(env!("CARGO_MANIFEST_DIR"), rel)
 }
 
 /// A small piece of a real mesh: `count` triangles from `start` with the vertices, normals and
@@ -381,9 +383,9 @@ pub(super) fn corpus() -> &'static Corpus {
             dir,
         };
         // Course scenes: their first 300 lines (scene7 and the dragons have 150,000).
-        let course = shared().join("scenes/course");
-        let mut paths: Vec<PathBuf> = std::fs::read_dir(&course)
+        let mut paths: Vec<PathBuf> = shared("scenes/course")
             .into_iter()
+            .flat_map(std::fs::read_dir)
             .flatten()
             .flatten()
             .flat_map(|d| std::fs::read_dir(d.path()).into_iter().flatten().flatten())
@@ -394,12 +396,6 @@ pub(super) fn corpus() -> &'static Corpus {
         let repo_scenes = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
         paths.push(repo_scenes.join("classic.test"));
         c.scenes.extend(paths.iter().filter_map(|p| head(p, 300)));
-        if c.scenes.len() == 1 {
-            println!(
-                "note: {} not found: built-in scene seeds only",
-                course.display()
-            );
-        }
         // Mesh slices: real geometry, small enough to fuzz quickly.
         let square = MeshData {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
@@ -409,7 +405,7 @@ pub(super) fn corpus() -> &'static Corpus {
             ..Default::default()
         };
         let mut slices = vec![square];
-        let models = shared().join("models");
+        let model = |rel: &str| shared(&format!("models/{rel}"));
         for (rel, start) in [
             ("bunny/bunny.obj", 30_000),
             ("teapot/teapot.obj", 5_000),
@@ -417,10 +413,9 @@ pub(super) fn corpus() -> &'static Corpus {
             ("cornell-box/CornellBox-Original.obj", 0),
             ("armadillo/armadillo.ply", 200_000),
         ] {
-            let path = models.join(rel);
-            match penumbra::format::mesh::load(&path) {
-                Ok(m) => slices.push(slice(&m, start, 24)),
-                Err(_) => println!("note: {} not readable: skipped", path.display()),
+            if let Some(path) = model(rel) {
+                let m = penumbra::format::mesh::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                slices.push(slice(&m, start, 24));
             }
         }
         for (i, m) in slices.iter().enumerate() {
@@ -439,9 +434,9 @@ pub(super) fn corpus() -> &'static Corpus {
             "conference/conference.mtl",
             "teapot/default.mtl",
         ] {
-            c.mtl.extend(head(&models.join(rel), 60));
+            c.mtl.extend(model(rel).and_then(|p| head(&p, 60)));
         }
-        if let Some(t) = head(&models.join("cornell-box/CornellBox-Original.obj"), 200) {
+        if let Some(t) = model("cornell-box/CornellBox-Original.obj").and_then(|p| head(&p, 200)) {
             c.obj.push(t);
         }
         // The files the scene seeds place with `mesh`.

@@ -3,6 +3,7 @@ use crate::geometry::triangle4::{Triangle4, LANES};
 use crate::geometry::{stream_counts, Triangle, TriangleRay};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
+use crate::test_support::{skip, SimdLevel};
 use std::arch::x86_64::*;
 
 /// The streams' answers against the single-ray test over the same triangles in the mesh's
@@ -31,12 +32,12 @@ fn isas() -> Vec<Isa> {
     if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("popcnt") {
         isas.push(Isa::Avx512);
     } else {
-        eprintln!("skipped at AVX-512: no AVX-512F and POPCNT on this CPU");
+        skip(SimdLevel::Avx512, "no AVX-512F and POPCNT on this CPU");
     }
     if std::is_x86_feature_detected!("avx2") {
         isas.push(Isa::Avx2);
     } else {
-        eprintln!("skipped at AVX2: no AVX2 on this CPU");
+        skip(SimdLevel::Avx2, "no AVX2 on this CPU");
     }
     isas
 }

@@ -398,6 +398,7 @@ impl PathIntegrator {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::test_support::{skip, SimdLevel};
 
     /// A table of `n` values and sixteen indices below `n` that reach every entry.
     fn table(n: usize) -> (Vec<f32>, [u32; LANES]) {
@@ -408,7 +409,7 @@ mod tests {
     #[test]
     fn permuted_tables_read_what_gathers_read() {
         if !lanes_avx512() {
-            eprintln!("skipped: no AVX-512 on this CPU");
+            skip(SimdLevel::Avx512, "no AVX-512 on this CPU");
             return;
         }
         for n in 1..=LANES {
@@ -424,7 +425,7 @@ mod tests {
     #[test]
     fn half_permuted_tables_read_what_gathers_read() {
         if !crate::accel::wide::avx2_enabled() {
-            eprintln!("skipped: no AVX2 on this CPU");
+            skip(SimdLevel::Avx2, "no AVX2 on this CPU");
             return;
         }
         for n in 1..=LANES / 2 {
