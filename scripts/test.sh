@@ -45,7 +45,8 @@ print_skips() {
         }'
 }
 
-# The SIMD levels that some test logged as missing, and the host's highest level.
+# The SIMD levels that some test logged as missing, and the host's highest level by the feature
+# sets of penumbra::simd (/proc/cpuinfo spells LZCNT "abm").
 print_untested_simd_levels() {
     local untested highest flags
     untested=$(sed -n 's/^penumbra-test-skip: .*: missing SIMD level \([a-z0-9]*\): .*/\1/p' "$skip_log" |
@@ -53,16 +54,19 @@ print_untested_simd_levels() {
     highest=unknown
     if flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null); then
         flags=" ${flags#*:} "
-        if [[ $flags == *" avx512f "* && $flags == *" avx512bw "* &&
-            $flags == *" avx512dq "* && $flags == *" avx512vl "* ]]; then
-            highest=avx512
-        elif [[ $flags == *" avx2 "* ]]; then
+        has_all() {
+            local f
+            for f; do [[ $flags == *" $f "* ]] || return 1; done
+        }
+        highest=baseline
+        if has_all avx2 fma bmi1 bmi2 abm; then
             highest=avx2
-        else
-            highest=baseline
+            if has_all avx512f avx512bw avx512dq avx512vl popcnt; then
+                highest=avx512
+            fi
         fi
     fi
-    echo "SIMD levels not tested on this host: ${untested:-none} (its highest level: $highest)"
+    echo "SIMD levels this run could not test: ${untested:-none} (this host's highest level: $highest)"
 }
 
 set +e

@@ -1,8 +1,9 @@
 //! For tests only: how a test that cannot run here says so.
 //!
-//! A test that lacks its data (the `../shared/` folder beside the repository) or its
-//! instruction set returns early. Returning early alone would pass unseen, so it calls
-//! [`skip`] first: one line on stderr in a fixed form, the same line appended to the file that
+//! A test that lacks its data (the `../shared/` folder beside the repository) or its SIMD
+//! level returns early. Returning early alone would pass unseen, so it calls [`skip`] first
+//! (or checks through [`shared_path`] or [`simd_level_runs`], which skip where they fail): one
+//! line on stderr in a fixed form, the same line appended to the file that
 //! `PENUMBRA_TEST_SKIP_LOG` names (`scripts/test.sh` summarises that file), and, for missing
 //! shared data under `PENUMBRA_REQUIRE_SHARED=1` (CI, where the data is always present), a
 //! panic instead of a skip.
@@ -10,6 +11,7 @@
 //! Public so that the integration tests and the other crates' tests can call it; not part of
 //! the library's API.
 
+use crate::simd::Level;
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -21,34 +23,13 @@ pub const REQUIRE_SHARED_ENV: &str = "PENUMBRA_REQUIRE_SHARED";
 /// Starts every skip line, on stderr and in the log.
 pub const LINE_PREFIX: &str = "penumbra-test-skip";
 
-/// An instruction-set level with its own code paths (and tests).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SimdLevel {
-    /// No extension beyond the target's baseline.
-    Baseline,
-    /// AVX2 (with FMA).
-    Avx2,
-    /// AVX-512 (F, BW, DQ, VL where the code needs them).
-    Avx512,
-}
-
-impl fmt::Display for SimdLevel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            SimdLevel::Baseline => "baseline",
-            SimdLevel::Avx2 => "avx2",
-            SimdLevel::Avx512 => "avx512",
-        })
-    }
-}
-
 /// Why a test (or part of one) did not run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SkipReason {
     /// A file or folder under `../shared/` is absent.
     SharedDataMissing,
-    /// This CPU lacks the instruction set of the code under test.
-    SimdLevelMissing(SimdLevel),
+    /// The SIMD level of the code under test does not run here (see [`simd_level_runs`]).
+    SimdLevelMissing(Level),
     /// A program or library outside the repository that the test needs is absent.
     ToolMissing,
 }
@@ -63,8 +44,8 @@ impl fmt::Display for SkipReason {
     }
 }
 
-impl From<SimdLevel> for SkipReason {
-    fn from(level: SimdLevel) -> Self {
+impl From<Level> for SkipReason {
+    fn from(level: Level) -> Self {
         SkipReason::SimdLevelMissing(level)
     }
 }
@@ -103,7 +84,7 @@ pub fn skip_line(test: &str, reason: SkipReason, detail: &str) -> String {
 }
 
 /// Records that the current test skips (all or part of its work) for `reason` (a bare
-/// [`SimdLevel`] stands for [`SkipReason::SimdLevelMissing`]); `detail` says what is missing.
+/// [`Level`] stands for [`SkipReason::SimdLevelMissing`]); `detail` says what is missing.
 /// Panics instead, failing the test, for missing shared data when that is required. The test
 /// then returns (or moves on) by itself.
 pub fn skip(reason: impl Into<SkipReason>, detail: &str) {
@@ -140,6 +121,27 @@ pub fn skip_with(settings: &SkipSettings, test: &str, reason: SkipReason, detail
                 log.display()
             );
         }
+    }
+}
+
+/// Whether code for `level` runs in this process ([`crate::simd::level`] reaches it): where it
+/// does not, a [`skip`] for want of it, saying why (this CPU lacks the level, or
+/// `PENUMBRA_SIMD` caps the run below it), and `false`.
+pub fn simd_level_runs(level: Level) -> bool {
+    let running = crate::simd::level();
+    if running >= level {
+        return true;
+    }
+    skip(level, &simd_detail(level, crate::simd::detected(), running));
+    false
+}
+
+/// Why `level`, above the `running` one, does not run, the CPU's own level being `detected`.
+fn simd_detail(level: Level, detected: Level, running: Level) -> String {
+    if level > detected {
+        format!("this CPU's highest SIMD level is {detected}")
+    } else {
+        format!("PENUMBRA_SIMD caps this run at {running} (this CPU has {detected})")
     }
 }
 
@@ -222,7 +224,7 @@ mod tests {
         assert_eq!(
             skip_line(
                 "t::b",
-                SkipReason::SimdLevelMissing(SimdLevel::Avx512),
+                SkipReason::SimdLevelMissing(Level::Avx512),
                 "no AVX-512\non this CPU"
             ),
             "penumbra-test-skip: t::b: missing SIMD level avx512: no AVX-512 on this CPU"
@@ -238,7 +240,7 @@ mod tests {
         let log = scratch_log("append");
         let settings = logging_to(&log, false);
         skip_with(&settings, "t::a", SkipReason::SharedDataMissing, "a");
-        let avx2 = SkipReason::SimdLevelMissing(SimdLevel::Avx2);
+        let avx2 = SkipReason::SimdLevelMissing(Level::Avx2);
         skip_with(&settings, "t::b", avx2, "b");
         let text = std::fs::read_to_string(&log).unwrap();
         std::fs::remove_file(&log).unwrap();
@@ -271,11 +273,33 @@ mod tests {
         let log = scratch_log("other-reasons");
         let settings = logging_to(&log, true);
         skip_with(&settings, "t::a", SkipReason::ToolMissing, "no git");
-        let baseline = SkipReason::SimdLevelMissing(SimdLevel::Baseline);
+        let baseline = SkipReason::SimdLevelMissing(Level::Baseline);
         skip_with(&settings, "t::b", baseline, "b");
         let lines = std::fs::read_to_string(&log).unwrap().lines().count();
         std::fs::remove_file(&log).unwrap();
         assert_eq!(lines, 2);
+    }
+
+    #[test]
+    fn a_simd_skip_says_whether_the_cpu_or_the_variable_stops_the_level() {
+        assert_eq!(
+            simd_detail(Level::Avx512, Level::Avx2, Level::Baseline),
+            "this CPU's highest SIMD level is avx2"
+        );
+        assert_eq!(
+            simd_detail(Level::Avx2, Level::Avx512, Level::Baseline),
+            "PENUMBRA_SIMD caps this run at baseline (this CPU has avx512)"
+        );
+    }
+
+    #[test]
+    fn the_running_level_and_those_below_it_run() {
+        for level in Level::ALL
+            .into_iter()
+            .filter(|&l| l <= crate::simd::level())
+        {
+            assert!(simd_level_runs(level), "{level}");
+        }
     }
 
     #[test]
