@@ -59,6 +59,8 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod simd;
+#[doc(hidden)]
+pub mod test_support;
 
 pub use error::{Error, Result};
 pub use film::Image;

@@ -164,6 +164,8 @@ mod tests {
     use crate::geometry::Triangle;
     use crate::math::Vec3;
     use crate::sampling::Pcg32;
+    use crate::simd::Level;
+    use crate::test_support::simd_level_runs;
 
     /// Each ray of `rays` against each triangle of `tris`, packet against scalar test.
     fn check(tris: &[[Vec3; 3]], rays: &[Ray]) {
@@ -194,8 +196,7 @@ mod tests {
 
     #[test]
     fn each_lane_is_the_single_ray_test_bit_for_bit() {
-        if !crate::simd::avx2() {
-            eprintln!("skipped: no AVX2 on this CPU");
+        if !simd_level_runs(Level::Avx2) {
             return;
         }
         let mut rng = Pcg32::new(3, 5);

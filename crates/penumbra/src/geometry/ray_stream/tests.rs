@@ -3,6 +3,8 @@ use crate::geometry::triangle4::{Triangle4, TRIANGLE4_LANES};
 use crate::geometry::{stream_counts, Triangle, TriangleRay};
 use crate::math::Vec3;
 use crate::sampling::Pcg32;
+use crate::simd::Level;
+use crate::test_support::simd_level_runs;
 use std::arch::x86_64::*;
 
 /// The streams' answers against the single-ray test over the same triangles in the mesh's
@@ -25,18 +27,14 @@ enum Isa {
     Avx2,
 }
 
-/// Those this CPU has (each test covers each; skipped with a message where absent).
+/// Those that run here (each test covers each; a recorded skip for each that does not).
 fn isas() -> Vec<Isa> {
     let mut isas = Vec::new();
-    if crate::simd::avx512() {
+    if simd_level_runs(Level::Avx512) {
         isas.push(Isa::Avx512);
-    } else {
-        eprintln!("skipped at AVX-512: no AVX-512F and POPCNT on this CPU");
     }
-    if crate::simd::avx2() {
+    if simd_level_runs(Level::Avx2) {
         isas.push(Isa::Avx2);
-    } else {
-        eprintln!("skipped at AVX2: no AVX2 on this CPU");
     }
     isas
 }

@@ -360,6 +360,8 @@ impl PathIntegrator {
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
+    use crate::simd::Level;
+    use crate::test_support::simd_level_runs;
 
     /// A table of `n` values and sixteen indices below `n` that reach every entry.
     fn table(n: usize) -> (Vec<f32>, [u32; F32S_LANES]) {
@@ -369,8 +371,7 @@ mod tests {
 
     #[test]
     fn permuted_tables_read_what_gathers_read() {
-        if !crate::simd::avx512() {
-            eprintln!("skipped: no AVX-512 on this CPU");
+        if !simd_level_runs(Level::Avx512) {
             return;
         }
         for n in 1..=F32S_LANES {
@@ -386,8 +387,7 @@ mod tests {
 
     #[test]
     fn half_permuted_tables_read_what_gathers_read() {
-        if !crate::simd::avx2() {
-            eprintln!("skipped: no AVX2 on this CPU");
+        if !simd_level_runs(Level::Avx2) {
             return;
         }
         for n in 1..=F32S_LANES / 2 {
