@@ -407,19 +407,20 @@ mod tests {
     #[test]
     fn small_meshes_are_tested_whole_with_single_ray_answers() {
         let mut rng = Pcg32::new(5, 8);
+        // Without AVX2 the batch goes another way: the answers are checked all the same, the
+        // choice of streams not (and the skip says so).
+        let avx2 = crate::test_support::simd_level_runs(crate::simd::Level::Avx2);
         for n in [0usize, 1, 7, 33, fast_paths::SMALL_MESH_MAX_TRIANGLES] {
             let mesh = soup(n, &mut rng);
             let bvh = MeshBvh::build(&mesh);
             // Random rays (every shear class, of both signs, mixed in the batch), limited
             // ranges and late starts, and a batch size that leaves partial packets.
             let rays = random_rays(&mut rng, 3001);
-            if crate::simd::avx2() {
+            if avx2 {
                 // A mesh of one group goes one ray at a time (a random soup of more than
                 // four triangles is split and not merged back into one).
                 let streamed = bvh.walk(&rays, BatchTraversal::Auto) == Walk::Streams;
                 assert_eq!(streamed, n > 4, "n={n}");
-            } else {
-                eprintln!("no AVX2 here: the batch goes another way (checked all the same)");
             }
             let mut got = vec![None; rays.len()];
             let mut seen = vec![0u32; rays.len()];

@@ -315,6 +315,8 @@ mod tests {
 
     #[test]
     fn all_kernels_agree_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = crate::test_support::simd_level_runs(crate::simd::Level::Avx2);
         let mut rng = Pcg32::new(8, 8);
         let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 4.0 - 2.0;
         for k in 0..5000 {
@@ -367,7 +369,7 @@ mod tests {
                         assert_eq!(sse.1[i].to_bits(), want.1[i].to_bits());
                     }
                 }
-                if crate::simd::detected() >= crate::simd::Level::Avx2 {
+                if avx2 {
                     let avx = unsafe { Avx2::intersect(&node, &Avx2::prepare(&r), ray.t_max) };
                     assert_eq!(avx.0, want.0);
                     for i in 0..WIDTH {

@@ -283,8 +283,18 @@ mod tests {
 
     #[test]
     fn the_lane_vertex_is_the_same_on_every_instruction_set() {
-        #[cfg_attr(not(target_arch = "x86_64"), allow(unused_mut))]
-        let mut checked = 0;
+        // The levels this host lacks are reported as skips.
+        #[cfg(target_arch = "x86_64")]
+        let (avx2, avx512) = {
+            use crate::simd::{Avx2, Avx512, Level};
+            use crate::test_support::simd_level_runs;
+            (
+                simd_level_runs(Level::Avx2).then(|| Avx2::new()).flatten(),
+                simd_level_runs(Level::Avx512)
+                    .then(|| Avx512::new())
+                    .flatten(),
+            )
+        };
         for nee in [
             NextEventEstimation::Off,
             NextEventEstimation::On,
@@ -302,20 +312,15 @@ mod tests {
                     assert!(baseline.continues.0.iter().any(|&c| c));
                     #[cfg(target_arch = "x86_64")]
                     {
-                        if let Some(level) = crate::simd::Avx2::new() {
+                        if let Some(level) = avx2 {
                             assert_same(&baseline, &level.run(|| integrator.lane_vertex(&x)));
-                            checked += 1;
                         }
-                        if let Some(level) = crate::simd::Avx512::new() {
+                        if let Some(level) = avx512 {
                             assert_same(&baseline, &level.run(|| integrator.lane_vertex(&x)));
-                            checked += 1;
                         }
                     }
                 }
             }
-        }
-        if checked == 0 {
-            eprintln!("no AVX2 or AVX-512 here: only the baseline lanes ran");
         }
     }
 }
