@@ -195,7 +195,24 @@ impl Avx512 {
 /// body runs in a closure marked `#[inline(always)]` passed to [`Avx2::run`] or
 /// [`Avx512::run`], so what it calls must be `#[inline]` or generic to take the level's
 /// instructions; `return` inside a body leaves the closure only.
+///
+/// `dispatch!(call avx2 => f, baseline => g; (args...))` calls `unsafe fn`s directly
+/// instead, `f` declared by [`avx2_fn!`]: no closure, so the arguments travel in registers,
+/// for the walks that run once per ray and are too short to hide a closure's stores and
+/// loads.
 macro_rules! dispatch {
+    (call avx2 => $avx2:path, baseline => $baseline:path; ($($arg:expr),* $(,)?)) => {
+        match $crate::simd::level() {
+            #[cfg(target_arch = "x86_64")]
+            $crate::simd::Level::Avx512 | $crate::simd::Level::Avx2 => {
+                // SAFETY: `level` reports AVX2 or above only where the CPU has AVX2's
+                // features, which `avx2_fn!` gave `$avx2`.
+                unsafe { $avx2($($arg),*) }
+            }
+            // SAFETY: the baseline needs nothing beyond the target's own features.
+            _ => unsafe { $baseline($($arg),*) },
+        }
+    };
     (avx512 => $avx512:expr, avx2 => $avx2:expr, baseline => $baseline:expr $(,)?) => {
         match $crate::simd::level() {
             #[cfg(target_arch = "x86_64")]

@@ -117,11 +117,10 @@ impl WideBvh {
     #[inline]
     pub fn closest_leaves(&self, ray: &Ray, leaf: &mut impl ClosestLeaf) {
         let Some(root) = self.root else { return };
-        let nodes = &self.nodes;
-        // SAFETY (both arms): each kernel runs at a level that has its instructions.
         crate::simd::dispatch!(
-            avx2 => unsafe { traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf) },
-            baseline => unsafe { traverse::closest_impl::<Baseline>(nodes, root, ray, leaf) },
+            call avx2 => closest_avx2,
+            baseline => traverse::closest_impl::<Baseline>;
+            (&self.nodes, root, ray, leaf)
         )
     }
 
@@ -154,11 +153,10 @@ impl WideBvh {
     #[inline]
     pub fn any_leaves(&self, ray: &Ray, leaf: &mut impl AnyLeaf) -> bool {
         let Some(root) = self.root else { return false };
-        let nodes = &self.nodes;
-        // SAFETY (both arms): each kernel runs at a level that has its instructions.
         crate::simd::dispatch!(
-            avx2 => unsafe { traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf) },
-            baseline => unsafe { traverse::any_impl::<Baseline>(nodes, root, ray, leaf) },
+            call avx2 => any_avx2,
+            baseline => traverse::any_impl::<Baseline>;
+            (&self.nodes, root, ray, leaf)
         )
     }
 
@@ -214,6 +212,34 @@ impl WideBvh {
                 .iter()
                 .any(|&p| test(p, t_max))
         })
+    }
+}
+
+crate::simd::avx2_fn! {
+    /// The nearest-first walk with the AVX2 node kernel.
+    ///
+    /// # Safety
+    /// The CPU must support the AVX2 level.
+    unsafe fn closest_avx2(
+        nodes: &[WideNode],
+        root: ChildWord,
+        ray: &Ray,
+        leaf: &mut impl ClosestLeaf,
+    ) {
+        traverse::closest_impl::<kernel::Avx2>(nodes, root, ray, leaf)
+    }
+
+    /// The any-hit walk with the AVX2 node kernel.
+    ///
+    /// # Safety
+    /// The CPU must support the AVX2 level.
+    unsafe fn any_avx2(
+        nodes: &[WideNode],
+        root: ChildWord,
+        ray: &Ray,
+        leaf: &mut impl AnyLeaf,
+    ) -> bool {
+        traverse::any_impl::<kernel::Avx2>(nodes, root, ray, leaf)
     }
 }
 

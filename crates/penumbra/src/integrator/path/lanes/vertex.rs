@@ -289,10 +289,8 @@ mod tests {
             use crate::simd::{Avx2, Avx512, Level};
             use crate::test_support::simd_level_runs;
             (
-                simd_level_runs(Level::Avx2).then(|| Avx2::new()).flatten(),
-                simd_level_runs(Level::Avx512)
-                    .then(|| Avx512::new())
-                    .flatten(),
+                simd_level_runs(Level::Avx2).then(Avx2::new).flatten(),
+                simd_level_runs(Level::Avx512).then(Avx512::new).flatten(),
             )
         };
         for nee in [
