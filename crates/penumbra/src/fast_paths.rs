@@ -20,10 +20,11 @@ pub const BATCH_MIN_TRIANGLES: usize = 4;
 /// level's tree, whose boxes then pay for themselves.
 pub const LANE_OBJECTS_MAX: usize = 8;
 
-/// Meshes of at most this many triangles are streamed whole through their groups of up to
-/// twelve (`geometry/small_mesh.rs`, `geometry/ray_stream/`); beyond, the tree's boxes prune
-/// more than a stream's group boxes do.
-pub const SMALL_MESH_MAX_TRIANGLES: usize = 48;
+/// Meshes of at most this many four-triangle leaf packets (48 triangles where the packets are
+/// full) are streamed whole through their groups of up to twelve triangles
+/// (`geometry/small_mesh.rs`, `geometry/ray_stream/`); beyond, the tree's boxes prune more
+/// than a stream's group boxes do.
+pub const SMALL_MESH_MAX_PACKETS: usize = 12;
 
 /// A small mesh of one group (such as a floor of two triangles) is traced faster one ray at a
 /// time than streamed (`hw4/ggx`: 0.94x streamed), so streams need at least this many groups.
@@ -82,7 +83,7 @@ pub struct MeshBatch {
     /// The SIMD level the fast paths run at ([`crate::simd::level`]).
     pub level: Level,
     /// Groups of the mesh's small-mesh form; zero for a mesh above
-    /// [`SMALL_MESH_MAX_TRIANGLES`].
+    /// [`SMALL_MESH_MAX_PACKETS`].
     pub stream_groups: usize,
     /// Rays in the batch.
     pub rays: usize,

@@ -1,6 +1,6 @@
 //! Batch queries of a [`MeshBvh`]: many rays at once, walked as suits them (see
 //! [`BatchTraversal`], chosen by [`fast_paths::mesh_walk`]). A small mesh
-//! ([`fast_paths::SMALL_MESH_MAX_TRIANGLES`]) is streamed through its groups of
+//! ([`fast_paths::SMALL_MESH_MAX_PACKETS`]) is streamed through its groups of
 //! triangles in packets of sixteen rays with AVX-512, eight with AVX2 (rays sorted by shear
 //! axes, [`super::ray_stream`]); in larger meshes coherent rays go in packets of eight
 //! (AVX2), incoherent rays through a tree larger than the caches are interleaved to hide
@@ -410,7 +410,7 @@ mod tests {
         // Without AVX2 the batch goes another way: the answers are checked all the same, the
         // choice of streams not (and the skip says so).
         let avx2 = crate::test_support::simd_level_runs(crate::simd::Level::Avx2);
-        for n in [0usize, 1, 7, 33, fast_paths::SMALL_MESH_MAX_TRIANGLES] {
+        for n in [0usize, 1, 7, 33, 4 * fast_paths::SMALL_MESH_MAX_PACKETS] {
             let mesh = soup(n, &mut rng);
             let bvh = MeshBvh::build(&mesh);
             // Random rays (every shear class, of both signs, mixed in the batch), limited
@@ -439,7 +439,7 @@ mod tests {
             }
         }
         // Larger meshes keep their tree.
-        let big = MeshBvh::build(&soup(fast_paths::SMALL_MESH_MAX_TRIANGLES + 1, &mut rng));
+        let big = MeshBvh::build(&soup(4 * fast_paths::SMALL_MESH_MAX_PACKETS + 1, &mut rng));
         let rays = random_rays(&mut rng, 64);
         assert_ne!(big.walk(&rays, BatchTraversal::Auto), Walk::Streams);
     }

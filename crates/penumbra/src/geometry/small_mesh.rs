@@ -8,10 +8,7 @@
 use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use crate::math::{Aabb, Vec3};
 
-/// Meshes of at most this many four-triangle packets are tested whole
-/// ([`crate::fast_paths::SMALL_MESH_MAX_TRIANGLES`]).
-pub const SMALL_MESH_MAX_PACKETS: usize =
-    crate::fast_paths::SMALL_MESH_MAX_TRIANGLES.div_ceil(TRIANGLE4_LANES);
+pub use crate::fast_paths::SMALL_MESH_MAX_PACKETS;
 
 /// A small mesh's triangles in groups with their boxes: a ray tests a group's triangles only
 /// where it enters the group's box before its best hit so far.
