@@ -112,6 +112,22 @@ fn image_too_large(scene: &NativeScene, over: prender::limits::OverLimit) -> PyE
     ))
 }
 
+/// Refuses (`ValueError`, as `render` does) a scene whose image buffers would take more than
+/// `max_memory` bytes (`None`: no limit): for renders that Python assembles itself, such as
+/// `penumbra.distributed`'s.
+#[pyfunction]
+#[pyo3(signature = (scene, max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY)))]
+fn check_image_memory(scene: &NativeScene, max_memory: Option<u64>) -> PyResult<()> {
+    let settings = &scene.scene.settings;
+    prender::limits::check_image(
+        settings.width,
+        settings.height,
+        false,
+        max_memory.unwrap_or(u64::MAX),
+    )
+    .map_err(|over| image_too_large(scene, over))
+}
+
 /// Renders a native scene; returns float32 (height, width, 3) linear radiance. An image
 /// whose buffers would take more than `max_memory` bytes (`None`: no limit) is refused
 /// before anything is allocated.
@@ -447,6 +463,7 @@ fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_MAX_MEMORY", prender::limits::DEFAULT_MAX_MEMORY)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(check_image_memory, m)?)?;
     m.add_function(wrap_pyfunction!(passes, m)?)?;
     m.add_function(wrap_pyfunction!(render_tile_sums, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;

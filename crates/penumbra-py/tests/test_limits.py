@@ -55,6 +55,19 @@ def test_a_built_scene_obeys_the_limit_too():
         penumbra.render(b.build(), progress=False)
 
 
+def test_distributed_renders_obey_the_limit_before_sending_work():
+    class NoClient:
+        def __getattr__(self, name):
+            raise AssertionError(f"the client was used ({name}) before the image was refused")
+
+    from penumbra import distributed
+
+    with pytest.raises(ValueError, match=r"^<string>:2: size: a 100000x100000 image"):
+        distributed.render(penumbra.loads(HUGE), NoClient())
+    with pytest.raises(ValueError, match="max_memory must be a number of bytes"):
+        distributed.render(penumbra.loads(HUGE), NoClient(), max_memory=-1)
+
+
 def test_bad_cameras_name_their_line():
     for camera, why in [
         ("camera 1 2 3 1 2 3 0 1 0 45", "look-from and look-at are the same point"),

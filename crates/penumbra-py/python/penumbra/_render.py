@@ -3,6 +3,8 @@ distributed render adds up."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from . import _penumbra
@@ -30,10 +32,16 @@ def render(
     ``ValueError`` before anything is allocated, naming the scene's ``size`` line when it came
     from a file.
     """
+    limit = memory_limit(max_memory)
+    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress), limit)
+
+
+def memory_limit(max_memory: Any) -> int | None:
+    """``max_memory`` as the extension takes it: bytes, or ``None`` for no limit."""
     limit = None if max_memory is None else int(max_memory)
     if limit is not None and limit < 0:
         raise ValueError(f"max_memory must be a number of bytes (or None for no limit), got {max_memory!r}")
-    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress), limit)
+    return limit
 
 
 def passes(spp: int) -> list[tuple[int, int]]:

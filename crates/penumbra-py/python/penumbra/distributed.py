@@ -31,8 +31,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import Accumulator, Scene, _tasks
+from . import Accumulator, Scene, _penumbra, _tasks
 from . import passes as canonical_passes
+from ._render import memory_limit
+from ._scene import native_scene
 from ._tasks import worker_stats
 
 __all__ = ["Task", "plan", "render", "worker_stats", "ProgressBar"]
@@ -113,6 +115,7 @@ def render(
     progress: bool | Callable[[int, int], None] = False,
     threads: int | None = None,
     stats: dict | None = None,
+    max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
 ) -> np.ndarray:
     """Renders ``scene`` on the Dask cluster of ``client``: float32 (height, width, 3), equal
     bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``.
@@ -121,7 +124,9 @@ def render(
     :data:`penumbra.PASS_SAMPLES` samples) per task. ``progress`` is true for a progress bar on
     stderr, or a callable ``progress(done, total)`` counting tasks. ``threads`` limits each
     task's threads (default: all cores of the worker's machine, or ``RAYON_NUM_THREADS``).
-    ``stats``, if given, receives ``tasks``, ``rays`` and ``seconds``.
+    ``stats``, if given, receives ``tasks``, ``rays`` and ``seconds``. An image too large for
+    ``max_memory`` is refused with ``ValueError`` before any task is sent, as by
+    :func:`penumbra.render`.
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"expected a penumbra.Scene, got {type(scene).__name__}")
@@ -129,6 +134,7 @@ def render(
     if spp < 1:
         raise ValueError("spp must be at least 1")
     seed = int(seed)
+    _penumbra.check_image_memory(native_scene(scene), memory_limit(max_memory))
     ps = canonical_passes(spp)
     tasks = plan(scene.width, scene.height, spp, int(tile), int(passes))
     key = scene.content_hash
