@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test: the Rust workspace (cargo test), then the Python package built into a local
+# Runs every test: the Rust workspace (cargo test), the library again at each SIMD level below
+# the host's (PENUMBRA_SIMD), then the Python package built into a local
 # virtual environment (.venv) and its pytest suite, Dask tests included (real local clusters
 # on 127.0.0.1, dashboard off). This is the README's "Run every test" command; CI runs it.
 #
@@ -45,28 +46,34 @@ print_skips() {
         }'
 }
 
-# The SIMD levels that some test logged as missing, and the host's highest level by the feature
-# sets of penumbra::simd (/proc/cpuinfo spells LZCNT "abm").
+# The host's highest SIMD level by the feature sets of penumbra::simd (/proc/cpuinfo spells
+# LZCNT "abm"); "unknown" without /proc/cpuinfo.
+host_simd_level() {
+    local flags
+    if ! flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null); then
+        echo unknown
+        return
+    fi
+    flags=" ${flags#*:} "
+    has_all() {
+        local f
+        for f; do [[ $flags == *" $f "* ]] || return 1; done
+    }
+    if has_all avx2 fma bmi1 bmi2 abm avx512f avx512bw avx512dq avx512vl popcnt; then
+        echo avx512
+    elif has_all avx2 fma bmi1 bmi2 abm; then
+        echo avx2
+    else
+        echo baseline
+    fi
+}
+
+# The SIMD levels that some test logged as missing, and the host's highest level.
 print_untested_simd_levels() {
-    local untested highest flags
+    local untested
     untested=$(sed -n 's/^penumbra-test-skip: .*: missing SIMD level \([a-z0-9]*\): .*/\1/p' "$skip_log" |
         sort -u | paste -sd, - | sed 's/,/, /g')
-    highest=unknown
-    if flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null); then
-        flags=" ${flags#*:} "
-        has_all() {
-            local f
-            for f; do [[ $flags == *" $f "* ]] || return 1; done
-        }
-        highest=baseline
-        if has_all avx2 fma bmi1 bmi2 abm; then
-            highest=avx2
-            if has_all avx512f avx512bw avx512dq avx512vl popcnt; then
-                highest=avx512
-            fi
-        fi
-    fi
-    echo "SIMD levels this run could not test: ${untested:-none} (this host's highest level: $highest)"
+    echo "SIMD levels this run could not test: ${untested:-none} (this host's highest level: $(host_simd_level))"
 }
 
 set +e
@@ -78,6 +85,22 @@ print_untested_simd_levels
 if [ "$cargo_rc" -ne 0 ]; then
     exit "$cargo_rc"
 fi
+
+# The library's tests again with the fast paths capped at each level below the host's, so
+# that the fallbacks (SSE2 node kernels, AVX2 streams on an AVX-512 host, gathers, one ray at
+# a time) are tested too. The skips of these passes, the capped levels on purpose, go to logs
+# of their own.
+case $(host_simd_level) in
+    avx512) capped_levels=(baseline avx2) ;;
+    avx2) capped_levels=(baseline) ;;
+    *) capped_levels=() ;;
+esac
+for level in "${capped_levels[@]}"; do
+    echo "== the library's tests with PENUMBRA_SIMD=$level =="
+    : >"$PWD/target/test-skips-$level.log"
+    PENUMBRA_SIMD=$level PENUMBRA_TEST_SKIP_LOG="$PWD/target/test-skips-$level.log" \
+        cargo test -p penumbra --lib --tests --quiet
+done
 python_skips_from=$(($(wc -l <"$skip_log") + 1))
 
 # The virtual environment: created once, its pinned tools installed (a no-op once satisfied).

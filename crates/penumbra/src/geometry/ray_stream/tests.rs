@@ -110,6 +110,10 @@ fn check_at(isa: Isa, tris: &[[Vec3; 3]], rays: &[Ray], any: bool) -> usize {
 
 #[test]
 fn each_lane_is_the_single_ray_test_bit_for_bit() {
+    // Streams need AVX2 at least; below it there is nothing to check (the skip is logged).
+    if isas().is_empty() {
+        return;
+    }
     let mut rng = Pcg32::new(7, 11);
     let mut p3 = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
     let tris: Vec<[Vec3; 3]> = (0..38).map(|_| [p3(), p3(), p3()]).collect();
@@ -279,6 +283,10 @@ crate::simd::avx2_fn! {
 
 #[test]
 fn batches_of_mixed_classes_answer_each_ray_once() {
+    // Streams need AVX2 at least; below it there is nothing to check (the skip is logged).
+    if isas().is_empty() {
+        return;
+    }
     // Two classes with many rays (each of both signs of its axis) and one with a single
     // ray: that one is left to the caller.
     let tris = [[
