@@ -128,6 +128,17 @@ fn check_image_memory(scene: &NativeScene, max_memory: Option<u64>) -> PyResult<
     .map_err(|over| image_too_large(scene, over))
 }
 
+/// A size as the command lines' `--max-memory` takes it (`512M`, `16G`, bytes): its bytes,
+/// or `None` for `none`; `ValueError` for anything else.
+#[pyfunction]
+fn parse_size(text: &str) -> PyResult<Option<u64>> {
+    match prender::limits::parse_size(text) {
+        Ok(u64::MAX) => Ok(None),
+        Ok(bytes) => Ok(Some(bytes)),
+        Err(e) => Err(PyValueError::new_err(e)),
+    }
+}
+
 /// Renders a native scene; returns float32 (height, width, 3) linear radiance. An image
 /// whose buffers would take more than `max_memory` bytes (`None`: no limit) is refused
 /// before anything is allocated.
@@ -464,6 +475,7 @@ fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(check_image_memory, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_size, m)?)?;
     m.add_function(wrap_pyfunction!(passes, m)?)?;
     m.add_function(wrap_pyfunction!(render_tile_sums, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;

@@ -87,3 +87,19 @@ def test_latin1_comments_are_read_and_commands_are_not(tmp_path):
     p.write_bytes(b"size 8 6\ncaf\xe9 1\n")
     with pytest.raises(penumbra.SceneError, match=r"latin1\.test:2: \(file\): byte 0xe9 at column 4 "):
         penumbra.load(p)
+
+
+def test_the_module_command_line_takes_max_memory(tmp_path, capsys):
+    from penumbra.__main__ import BAD_INPUT, main
+
+    p = tmp_path / "small.test"
+    p.write_text(f"size 8 6\n{CAMERA}point 1 1 3 1 1 1\nsphere 0 0 0 1\n")
+    out = tmp_path / "small.png"
+    assert main(["render", str(p), "-o", str(out), "-q", "--max-memory", "1K"]) == BAD_INPUT
+    assert f"{p}:1: size: a 8x6 image needs about 2.2 KiB" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(["render", str(p), "-o", str(out), "-q", "--max-memory", "4X"]) == BAD_INPUT
+    assert "--max-memory: `4X`: unknown unit" in capsys.readouterr().err
+    assert main(["render", str(p), "-o", str(out), "-q", "--max-memory", "none"]) == 0
+    assert out.exists()
+    assert penumbra._penumbra.parse_size("512M") == 512 << 20

@@ -33,6 +33,12 @@ def _parser() -> argparse.ArgumentParser:
         "--passes", type=int, default=4, help="canonical passes (16 samples) per distributed task (default 4)"
     )
     r.add_argument("--threads", type=int, help="threads (locally) or threads per task (distributed)")
+    r.add_argument(
+        "--max-memory",
+        default="4G",
+        metavar="SIZE",
+        help="most memory the image buffers may take: bytes or K, M, G, T, or none (default 4G)",
+    )
     r.add_argument("--strict", action="store_true", help="treat unknown scene commands as errors")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or closing line")
     return p
@@ -46,6 +52,11 @@ def _render(args: argparse.Namespace) -> int:
         return BAD_INPUT
     if args.threads is not None and args.threads < 1:
         print("penumbra: error: --threads must be at least 1", file=sys.stderr)
+        return BAD_INPUT
+    try:
+        max_memory = penumbra._penumbra.parse_size(args.max_memory)
+    except ValueError as e:
+        print(f"penumbra: error: --max-memory: {e}", file=sys.stderr)
         return BAD_INPUT
     t0 = time.monotonic()
     try:
@@ -86,10 +97,13 @@ def _render(args: argparse.Namespace) -> int:
                     progress=not args.quiet,
                     threads=args.threads,
                     stats=stats,
+                    max_memory=max_memory,
                 )
             where = f"on {args.scheduler}, {stats['tasks']} tasks"
         else:
-            image = penumbra.render(scene, spp=spp, seed=args.seed, threads=args.threads, progress=not args.quiet)
+            image = penumbra.render(
+                scene, spp=spp, seed=args.seed, threads=args.threads, progress=not args.quiet, max_memory=max_memory
+            )
             where = "locally"
     except KeyboardInterrupt:
         print("penumbra: interrupted", file=sys.stderr)
