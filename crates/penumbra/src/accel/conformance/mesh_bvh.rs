@@ -61,11 +61,25 @@ fn agrees(
 /// [`super::check`] for the mesh BVH: single rays and every [`BatchTraversal`] agree with
 /// brute force, exactly but for packets' near ties (see [`BatchTraversal`]).
 fn check_mesh_bvh(name: &str, tris: &[Triangle], rays: &[Ray]) -> Seen {
+    check_built(name, tris, rays, MeshBvh::build)
+}
+
+/// [`check_mesh_bvh`] for the high-quality build (pre-split references, `bvh-hq`).
+fn check_high_quality(name: &str, tris: &[Triangle], rays: &[Ray]) -> Seen {
+    check_built(name, tris, rays, MeshBvh::build_high_quality)
+}
+
+fn check_built(
+    name: &str,
+    tris: &[Triangle],
+    rays: &[Ray],
+    build: fn(&TriangleMesh) -> MeshBvh,
+) -> Seen {
     let positions: Vec<Vec3> = tris.iter().flat_map(|t| t.p).collect();
     let indices: Vec<[u32; 3]> = (0..tris.len() as u32)
         .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
         .collect();
-    let bvh = MeshBvh::build(&TriangleMesh::new(positions, indices).expect("indices in range"));
+    let bvh = build(&TriangleMesh::new(positions, indices).expect("indices in range"));
     let want = brute_answers(tris, rays);
     for (i, (ray, &(nearest, any))) in rays.iter().zip(&want).enumerate() {
         let got = bvh.intersect(ray);
@@ -139,5 +153,47 @@ fn small_meshes_around_the_stream_limit() {
         let rays = super::rays(&mut rng, &tris, super::scene_box(&tris), 600);
         let seen = check_mesh_bvh(&format!("small mesh of {n}"), &tris, &rays);
         assert!(seen.hits * 5 > seen.rays, "small mesh of {n}: {seen:?}");
+    }
+}
+
+/// The pre-split build through the same families: its references carry clipped boxes, which
+/// must still hold every point of their triangle that a ray can hit.
+#[test]
+fn high_quality_build_on_every_family() {
+    super::soups_from(11, &mut check_high_quality);
+    super::mesh_from(5, &mut check_high_quality);
+    super::degenerate_from(17, &mut check_high_quality);
+    super::odd_rays(&mut check_high_quality);
+    super::grazing_rays(&mut check_high_quality);
+}
+
+/// Rays from inside the room at points of its walls: a pre-split wall's pieces are boxes one
+/// ulp thin, clipped with rounding, which must still hold every point a ray hits.
+#[test]
+fn pre_split_walls_keep_their_hits() {
+    let mut rng = crate::sampling::Pcg32::new(43, 9);
+    let tris = super::room(&mut rng);
+    let walls = &tris[tris.len() - super::ROOM_WALLS..];
+    let rays: Vec<Ray> = (0..4000)
+        .map(|i| {
+            let t = walls[i % walls.len()];
+            let (mut u, mut v) = (rng.next_f32(), rng.next_f32());
+            if u + v > 1.0 {
+                (u, v) = (1.0 - u, 1.0 - v);
+            }
+            let target = t.p[0] + (t.p[1] - t.p[0]) * u + (t.p[2] - t.p[0]) * v;
+            let o = (super::rand3(&mut rng) - 0.5) * 1.2;
+            Ray::new(o, target - o)
+        })
+        .collect();
+    for (name, check) in [
+        (
+            "room walls, bvh",
+            check_mesh_bvh as fn(&str, &[Triangle], &[Ray]) -> Seen,
+        ),
+        ("room walls, bvh-hq", check_high_quality),
+    ] {
+        let seen = check(name, &tris, &rays);
+        assert!(seen.hits * 10 > seen.rays * 9, "{name}: {seen:?}");
     }
 }

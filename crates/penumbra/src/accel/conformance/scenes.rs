@@ -138,12 +138,54 @@ pub(crate) fn degenerate_scenes(rng: &mut Pcg32) -> Vec<(&'static str, Vec<Trian
         .collect();
     let unit = Aabb::from_points(Vec3::splat(-0.5), Vec3::splat(1.5));
     vec![
+        ("room around small triangles", room(rng), unit),
         ("one plane", one_plane, unit),
         ("coincident", coincident, unit),
         ("huge over small", huge, unit),
         ("grid-aligned squares", squares, unit),
         ("slivers", slivers, unit),
     ]
+}
+
+/// The twelve wall triangles of [`room`] (the last twelve of its triangles).
+pub(crate) const ROOM_WALLS: usize = 12;
+
+/// A Cornell-like room: six walls of two triangles each, some corners one ulp off the
+/// wall's plane as in converted scenes (Mitsuba's box), around 1500 small triangles.
+/// Pre-split builds cut the walls, whose boxes are far larger than the mean, into pieces one
+/// ulp thin.
+pub(crate) fn room(rng: &mut Pcg32) -> Vec<Triangle> {
+    let mut tris = soup(rng, 1500, 0.02, 1.0);
+    let (lo, hi) = (-1.0f32, 1.0f32);
+    for axis in 0..3 {
+        for side in [lo, hi] {
+            let corner = |a: f32, b: f32, k: f32| {
+                let mut p = Vec3::ZERO;
+                // One ulp toward the inside at every other corner.
+                p[axis] = if k > 0.0 {
+                    side
+                } else {
+                    side - side.signum() * f32::EPSILON * 0.5
+                };
+                p[(axis + 1) % 3] = a;
+                p[(axis + 2) % 3] = b;
+                p
+            };
+            let q = [
+                corner(lo, lo, 1.0),
+                corner(hi, lo, -1.0),
+                corner(hi, hi, 1.0),
+                corner(lo, hi, -1.0),
+            ];
+            tris.push(Triangle {
+                p: [q[0], q[1], q[2]],
+            });
+            tris.push(Triangle {
+                p: [q[0], q[2], q[3]],
+            });
+        }
+    }
+    tris
 }
 
 /// Rays for `tris`: aimed at random points, vertices and edges of random triangles from inside and around the

@@ -89,8 +89,21 @@ fn split_rec(t: &[Vec3; 3], cell: Aabb, depth: u32, id: u32, out: &mut Vec<PrimR
         half.max[axis] = hi;
         let clipped = clip_bounds(t, &half);
         if super::super::valid_bounds(&clipped) {
-            split_rec(t, clipped, depth - 1, id, out);
+            split_rec(t, conservative(clipped, &bounds(t)), depth - 1, id, out);
         }
+    }
+}
+
+/// `clipped` grown by the rounding of the clip points (a few ulps of the triangle's largest
+/// coordinate on each axis: a clip point's error scales with the vertices it comes from) and
+/// kept inside the triangle's exact box `whole`. Without the margin, a
+/// triangle one ulp thin on an axis (a wall whose corners are off its plane by an ulp, as in
+/// converted scenes) can lie partly outside its pieces, and rays through there miss it.
+fn conservative(clipped: Aabb, whole: &Aabb) -> Aabb {
+    let margin = whole.min.abs().max(whole.max.abs()) * (4.0 * f32::EPSILON);
+    Aabb {
+        min: (clipped.min - margin).max(whole.min),
+        max: (clipped.max + margin).min(whole.max),
     }
 }
 
