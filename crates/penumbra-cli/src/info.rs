@@ -71,10 +71,11 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
         c.triangles, c.instanced_triangles, c.smooth_triangles, c.spheres, c.ellipsoids
     );
     println!(
-        "objects     {} ({} mesh instances, {} meshes)",
+        "objects     {} ({} mesh instances, {} meshes; {} meshes placed once merged into world space)",
         s.objects.len(),
         c.instances,
-        s.meshes.len()
+        s.meshes.len(),
+        c.merged
     );
     let mut kinds: Vec<(&str, usize)> = Vec::new();
     for l in &s.lights {

@@ -80,6 +80,7 @@ impl NativeScene {
         d.set_item("spheres", c.spheres)?;
         d.set_item("ellipsoids", c.ellipsoids)?;
         d.set_item("instances", c.instances)?;
+        d.set_item("merged_meshes", c.merged)?;
         d.set_item("lights", s.lights.len())?;
         d.set_item("materials", s.materials.len())?;
         let b = s.bounds();

@@ -92,7 +92,9 @@ def test_builder_methods_follow_one_return_convention():
     assert isinstance(scene, penumbra.Scene)
     info = scene.info()
     assert info["materials"] == 2 and info["spheres"] == 1
-    assert info["instances"] == 3  # the placed mesh, and the two instances
+    # `placed` is placed twice (two instances); `stored`, placed once, is merged into the
+    # world-space triangles when the scene is built.
+    assert info["instances"] == 2 and info["merged_meshes"] == 1
 
 
 @pytest.mark.parametrize("made_by", ["text", "builder"])

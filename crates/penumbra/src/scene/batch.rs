@@ -206,9 +206,20 @@ mod tests {
     }
 
     /// The repository's car (232 triangles) placed inside the room, as an instance.
-    fn car_instance() -> String {
+    /// The car placed once: merged into the world-space triangles when built (`bake.rs`).
+    fn car_placed_once() -> String {
         let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/meshes/car.obj");
         format!("pushTransform\ntranslate 0 -0.7 0\nscale 0.3 0.3 0.3\nmesh {obj}\npopTransform\n")
+    }
+
+    /// The car placed twice: two instances of one stored mesh (their rays change frame).
+    fn car_instances() -> String {
+        let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/meshes/car.obj");
+        format!(
+            "{}pushTransform\ntranslate 0.4 0.3 -0.2\nrotate 0 1 0 30\nscale 0.2 0.2 0.2\n\
+             mesh {obj}\npopTransform\n",
+            car_placed_once()
+        )
     }
 
     #[test]
@@ -225,7 +236,19 @@ mod tests {
             "quadLight -0.2 0.9 -0.2 0 0 0.4 0.4 0 0 3 3 3\nsphere 0.3 -0.6 0 0.3\n\
              sphere -0.3 0.2 0.1 0.2\n",
         );
-        text.push_str(&car_instance());
+        text.push_str(&car_instances());
+        assert_batches_match(&text, true);
+    }
+
+    #[test]
+    fn a_mesh_placed_once_joins_the_batch_mesh() {
+        let mut text = room("", 1);
+        text.push_str(&car_placed_once());
+        let scene = load_str("b.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        let c = scene.counts();
+        assert_eq!((scene.objects.len(), c.instances, c.merged), (1, 0, 1));
         assert_batches_match(&text, true);
     }
 
@@ -289,7 +312,7 @@ mod tests {
         // A mesh instance (its rays change frame) and a sphere; a floor of two triangles.
         let cars = format!(
             "size 8 8\ncamera 0 0 2.5 0 0 0 0 1 0 50\n{}sphere 0.5 0.5 0 0.3\nsphere 0 0 0 5\n",
-            car_instance()
+            car_instances()
         );
         assert_batches_match(&cars, false);
         let floor = "size 8 8\ncamera 0 0 2.5 0 0 0 0 1 0 50\nvertex -1 -1 -1\nvertex 1 -1 -1\n\

@@ -73,7 +73,7 @@ pub struct SceneBuilder {
     /// World-space triangles declared one by one (the course's `tri`), gathered in one mesh.
     loose: TriangleMesh,
     loose_material: Vec<u32>,
-    meshes: Vec<(TriangleMesh, Vec<u32>, String)>,
+    meshes: Vec<super::bake::BuilderMesh>,
     /// Bounds of each of `meshes`, for checking instances.
     mesh_bounds: Vec<Aabb>,
     objects: Vec<Object>,
@@ -411,6 +411,16 @@ impl SceneBuilder {
             self.materials.push(Material::default());
         }
         let kind = self.settings.accel;
+        // A lazy build exists to leave unseen meshes unbuilt: merging would build them all.
+        let merged_placements = match self.settings.lazy_build {
+            true => 0,
+            false => super::bake::merge_single_placements(
+                &mut self.loose,
+                &mut self.loose_material,
+                &mut self.meshes,
+                &mut self.objects,
+            ),
+        };
         let mut meshes = vec![SharedMesh::new(
             std::mem::take(&mut self.loose),
             std::mem::take(&mut self.loose_material),
@@ -523,6 +533,7 @@ impl SceneBuilder {
             lambertian,
             motions,
             top,
+            merged_placements,
         })
     }
 }

@@ -3,6 +3,7 @@
 //! Two levels: the scene's objects (spheres, ellipsoids, mesh instances) under one top-level
 //! structure, and each shared mesh under its own, built on first use.
 
+mod bake;
 mod batch;
 mod batch_lanes;
 mod builder;
@@ -110,6 +111,8 @@ pub struct Scene {
     /// How moving objects move (indexed by [`Object::motion`]).
     pub motions: Vec<crate::math::Motion>,
     top: Accelerator,
+    /// Meshes placed once that were merged into the world-space triangles (`bake.rs`).
+    merged_placements: usize,
 }
 
 /// Primitive counts for reports.
@@ -127,6 +130,9 @@ pub struct PrimitiveCounts {
     pub ellipsoids: usize,
     /// Mesh instances.
     pub instances: usize,
+    /// Meshes placed once, merged into the world-space triangles when the scene was built
+    /// (not counted in `instances`).
+    pub merged: usize,
 }
 
 impl Scene {
@@ -403,7 +409,10 @@ impl Scene {
 
     /// How many primitives of each kind the scene holds.
     pub fn counts(&self) -> PrimitiveCounts {
-        let mut c = PrimitiveCounts::default();
+        let mut c = PrimitiveCounts {
+            merged: self.merged_placements,
+            ..PrimitiveCounts::default()
+        };
         for m in &self.meshes {
             c.triangles += m.mesh.len();
             c.smooth_triangles += m
