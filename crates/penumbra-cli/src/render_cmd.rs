@@ -71,7 +71,8 @@ pub struct RenderArgs {
           value_parser = crate::limits::parse_size)]
     max_memory: u64,
     /// After the closing line, what the ray streams did (rays, slab tests, group entries,
-    /// packets): counts that do not depend on the machine's load, for comparing changes.
+    /// packets: counts that do not depend on the machine's load, for comparing changes) and
+    /// each thread's idle time in the frame's last 5 %.
     #[arg(long)]
     stats: bool,
 }
@@ -237,8 +238,33 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     }
     if args.stats {
         print_stream_counts();
+        print_tail_idle(&stats);
     }
     Ok(())
+}
+
+/// Each worker thread's idle time in the frame's last 5 %: how well the tiles kept every core
+/// busy to the end.
+fn print_tail_idle(stats: &RenderStats) {
+    let window = stats.seconds * penumbra::render::TAIL_FRACTION;
+    let threads: Vec<String> = stats
+        .tail_idle
+        .iter()
+        .enumerate()
+        .map(|(i, idle)| {
+            format!(
+                "{i}: {:.1} ms ({:.0} %)",
+                idle * 1e3,
+                100.0 * idle / window.max(1e-12)
+            )
+        })
+        .collect();
+    eprintln!(
+        "threads idle in the frame's last {:.0} % ({:.1} ms): {}",
+        penumbra::render::TAIL_FRACTION * 100.0,
+        window * 1e3,
+        threads.join(", ")
+    );
 }
 
 /// The streams' counts of this process (one render), for nearest hits and shadow rays.

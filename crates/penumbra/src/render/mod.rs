@@ -1,6 +1,6 @@
 //! Rendering: the image is rendered in passes of [`PASS_SAMPLES`] samples per pixel; each
-//! pass is cut into tiles rendered in parallel by rayon and added to the [`Accumulator`] in
-//! tile order. Every sample depends only on the scene, its pixel and index, and the seed, so
+//! pass is cut into tiles, which every thread takes one after another, pass after pass
+//! (`schedule.rs`), and a pass is added to the [`Accumulator`] once all its tiles are done. Every sample depends only on the scene, its pixel and index, and the seed, so
 //! the image is the same bit for bit for any thread count, tile size or split of the passes.
 
 mod accum;
@@ -8,18 +8,19 @@ mod camera_samples;
 pub mod checkpoint;
 pub mod limits;
 pub mod progressive;
+mod schedule;
 mod tile;
 
 pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
 pub use checkpoint::{scene_hash, Checkpoint, RenderId};
 pub use progressive::{Progressive, ProgressiveOptions, Stop};
+pub use schedule::Timeline;
 pub use tile::render_tile;
 
 use crate::error::{Error, Result};
 use crate::film::Image;
 use crate::integrator::Integrator;
 use crate::scene::Scene;
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -59,7 +60,7 @@ impl RenderOptions {
 }
 
 /// What a render did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderStats {
     /// Rays traced (camera, shadow and secondary).
     pub rays: u64,
@@ -67,7 +68,13 @@ pub struct RenderStats {
     pub samples: u64,
     /// Wall-clock seconds spent rendering (not loading).
     pub seconds: f64,
+    /// Per worker thread, its idle seconds in the last [`TAIL_FRACTION`] of the frame (how
+    /// well the work kept every core busy to the end).
+    pub tail_idle: Vec<f64>,
 }
+
+/// The end of the frame whose idle time [`RenderStats::tail_idle`] reports: its last 5 %.
+pub const TAIL_FRACTION: f64 = 0.05;
 
 /// A rectangle of pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,43 +113,6 @@ pub fn tiles(width: u32, height: u32, size: u32) -> Vec<Tile> {
     out
 }
 
-/// Renders one pass (`samples`, a range from [`passes`]) of every tile in parallel and adds
-/// it to `acc` in tile order. `progress` is called after each tile.
-pub fn render_pass(
-    scene: &Scene,
-    integrator: &Integrator,
-    acc: &mut Accumulator,
-    samples: std::ops::Range<u32>,
-    options: &RenderOptions,
-    progress: &(dyn Fn() + Sync),
-    cancel: Option<&AtomicBool>,
-) -> Result<u64> {
-    let spp = options.spp(scene);
-    let tiles = tiles(
-        scene.settings.width,
-        scene.settings.height,
-        options.tile_size,
-    );
-    let results: Vec<TileSums> = tiles
-        .par_iter()
-        .map(|t| {
-            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                return Err(Error::Cancelled);
-            }
-            let r = render_tile(scene, integrator, *t, samples.clone(), spp, options.seed);
-            progress();
-            Ok(r)
-        })
-        .collect::<Result<_>>()?;
-    let mut rays = 0;
-    for r in &results {
-        acc.add(r);
-        rays += r.rays;
-    }
-    acc.samples += samples.len() as u32;
-    Ok(rays)
-}
-
 /// Runs `f` on a pool of `threads` threads (the global pool when `None`).
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
@@ -175,15 +145,33 @@ pub fn render(
     let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
     let start = Instant::now();
     let mut acc = Accumulator::new(w, h);
-    let mut stats = RenderStats::default();
-    with_threads(options.threads, || -> Result<()> {
-        for p in all {
-            stats.rays += render_pass(scene, &integrator, &mut acc, p, options, &tick, cancel)?;
-        }
-        Ok(())
-    })??;
-    stats.samples = w as u64 * h as u64 * spp as u64;
-    stats.seconds = start.elapsed().as_secs_f64();
+    let mut timeline = Timeline::new();
+    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let next = |_| match cancelled() {
+        true => schedule::Next::Abandon,
+        false => schedule::Next::Continue,
+    };
+    let (added, rays) = with_threads(options.threads, || {
+        schedule::run_passes(
+            scene,
+            &integrator,
+            options,
+            &mut acc,
+            &all,
+            &tick,
+            &next,
+            &mut timeline,
+        )
+    })?;
+    if added < all.len() {
+        return Err(Error::Cancelled);
+    }
+    let stats = RenderStats {
+        rays,
+        samples: w as u64 * h as u64 * spp as u64,
+        seconds: start.elapsed().as_secs_f64(),
+        tail_idle: timeline.tail_idle(TAIL_FRACTION),
+    };
     Ok((acc.image(), stats))
 }
 

@@ -4,7 +4,8 @@
 //! checkpoint continues the same sums in the same order as [`super::render`].
 
 use super::checkpoint::{Checkpoint, RenderId};
-use super::{passes, render_pass, tiles, with_threads, Accumulator, RenderOptions, RenderStats};
+use super::schedule::{run_passes, Next, Timeline};
+use super::{passes, tiles, with_threads, Accumulator, RenderOptions, RenderStats, TAIL_FRACTION};
 use crate::error::{Error, Result};
 use crate::film::Image;
 use crate::integrator::Integrator;
@@ -47,6 +48,8 @@ pub struct Progressive<'s> {
     acc: Accumulator,
     stats: RenderStats,
     checkpoints: u32,
+    /// This session's work, for [`RenderStats::tail_idle`].
+    timeline: Option<Timeline>,
 }
 
 impl<'s> Progressive<'s> {
@@ -67,6 +70,7 @@ impl<'s> Progressive<'s> {
             acc: Accumulator::new(w, h),
             stats: RenderStats::default(),
             checkpoints: 0,
+            timeline: None,
         })
     }
 
@@ -124,7 +128,13 @@ impl<'s> Progressive<'s> {
 
     /// What this session rendered (not counting work before a resume).
     pub fn stats(&self) -> RenderStats {
-        self.stats
+        RenderStats {
+            tail_idle: self
+                .timeline
+                .as_ref()
+                .map_or_else(Vec::new, |t| t.tail_idle(TAIL_FRACTION)),
+            ..self.stats.clone()
+        }
     }
 
     /// Checkpoints written by [`Progressive::run`] so far.
@@ -158,54 +168,67 @@ impl<'s> Progressive<'s> {
         let done = AtomicUsize::new(0);
         let user_cancel = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
         let threads = self.options.threads;
+        let mut timeline = self.timeline.take().unwrap_or_default();
         let result = with_threads(threads, || -> Result<Stop> {
+            let mut remaining = &remaining[..];
             let mut last_checkpoint = Instant::now();
-            for pass in remaining {
-                if user_cancel() {
-                    return Ok(Stop::Cancelled);
-                }
+            while !remaining.is_empty() {
+                let samples_at_start = self.acc.samples;
+                let checkpoint_due = || {
+                    limits.checkpoint.is_some()
+                        && last_checkpoint.elapsed() >= limits.checkpoint_every
+                };
+                let late = || deadline.is_some_and(|d| Instant::now() >= d);
                 // At least one pass is always rendered, so a time limit yields an image.
-                let may_stop = self.acc.samples > 0;
-                if may_stop && deadline.is_some_and(|d| Instant::now() >= d) {
-                    return Ok(Stop::TimeLimit);
-                }
-                let stop = AtomicBool::new(false);
-                let tick = || {
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                    if user_cancel() || (may_stop && deadline.is_some_and(|d| Instant::now() >= d))
-                    {
-                        stop.store(true, Ordering::Relaxed);
+                let out_of_time = |added: usize| (samples_at_start > 0 || added > 0) && late();
+                let next = |added: usize| {
+                    if user_cancel() || out_of_time(added) {
+                        Next::Abandon
+                    } else if late() || (added > 0 && checkpoint_due()) {
+                        // Late before any pass: the passes started (the first at least) finish.
+                        Next::Drain
+                    } else {
+                        Next::Continue
                     }
                 };
-                // Tiles check `stop` before they start; with a cancel flag, one set before the
-                // first tile finishes must also count.
-                if user_cancel() {
-                    stop.store(true, Ordering::Relaxed);
-                }
-                match render_pass(
+                let tick = || {
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                };
+                // A checkpoint after every pass: one pass a run (a barrier at each).
+                let run = match limits.checkpoint.is_some() && limits.checkpoint_every.is_zero() {
+                    true => &remaining[..1],
+                    false => remaining,
+                };
+                let (added, rays) = run_passes(
                     self.scene,
                     &self.integrator,
-                    &mut self.acc,
-                    pass,
                     &self.options,
+                    &mut self.acc,
+                    run,
                     &tick,
-                    Some(&stop),
-                ) {
-                    Ok(rays) => self.stats.rays += rays,
-                    Err(Error::Cancelled) if user_cancel() => return Ok(Stop::Cancelled),
-                    Err(Error::Cancelled) => return Ok(Stop::TimeLimit),
-                    Err(e) => return Err(e),
-                }
+                    &next,
+                    &mut timeline,
+                );
+                self.stats.rays += rays;
+                remaining = &remaining[added..];
                 if let Some(path) = &limits.checkpoint {
-                    if last_checkpoint.elapsed() >= limits.checkpoint_every && !self.is_complete() {
+                    if added > 0 && checkpoint_due() && !self.is_complete() {
                         self.checkpoint().write(path)?;
                         self.checkpoints += 1;
                         last_checkpoint = Instant::now();
                     }
                 }
+                if user_cancel() && !remaining.is_empty() {
+                    return Ok(Stop::Cancelled);
+                }
+                if out_of_time(added) && !remaining.is_empty() {
+                    return Ok(Stop::TimeLimit);
+                }
             }
             Ok(Stop::Complete)
-        })?;
+        });
+        self.timeline = Some(timeline);
+        let result = result?;
         self.stats.seconds += start.elapsed().as_secs_f64();
         // This session's samples only, like its rays and seconds.
         self.stats.samples += w as u64 * h as u64 * (self.acc.samples - samples_before) as u64;
