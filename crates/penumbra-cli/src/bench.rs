@@ -22,7 +22,8 @@ pub struct BenchArgs {
     /// Triangles of the procedural mesh.
     #[arg(long, default_value_t = 100_000)]
     triangles: u64,
-    /// Accelerators: a comma-separated list of bvh, kdtree, grid, octree, none; or `all`.
+    /// Accelerators: a comma-separated list of bvh, bvh-hq, kdtree, bsp, bsp-random, grid,
+    /// octree, none; or `all`.
     #[arg(long, default_value = "all")]
     accel: String,
     /// Rays per measurement (primary rays come from a square camera of about this many
@@ -160,7 +161,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         all.current_num_threads()
     );
     println!(
-        "{:<8} {:>9} {:>8}  {:>17} {:>17} {:>17} {:>17}",
+        "{:<10} {:>9} {:>8}  {:>17} {:>17} {:>17} {:>17}",
         "accel",
         "build s",
         "B/tri",
@@ -180,7 +181,7 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
         };
         let cell = |i: usize| format!("{} / {}", num(r.runs[2 * i].3), num(r.runs[2 * i + 1].3));
         println!(
-            "{:<8} {:>9.3} {:>8.1}  {:>17} {:>17} {:>17} {:>17}{}",
+            "{:<10} {:>9.3} {:>8.1}  {:>17} {:>17} {:>17} {:>17}{}",
             r.accel.name(),
             r.build_s,
             r.bytes_per_tri,

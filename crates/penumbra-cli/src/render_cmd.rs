@@ -35,7 +35,8 @@ pub struct RenderArgs {
     /// No progress bar or closing line.
     #[arg(short, long)]
     quiet: bool,
-    /// Acceleration structure (overrides the scene's `accel`): bvh, kdtree, grid, octree, none.
+    /// Acceleration structure (overrides the scene's `accel`): bvh, bvh-hq, kdtree, bsp,
+    /// bsp-random, grid, octree, none.
     #[arg(long)]
     accel: Option<String>,
     /// Shadow cache (test each light's last occluder first): on or off.

@@ -25,7 +25,7 @@ pub struct TraceArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Acceleration structure: bvh, kdtree, grid, octree, none.
+    /// Acceleration structure: bvh, bvh-hq, kdtree, bsp, bsp-random, grid, octree, none.
     #[arg(long, default_value = "bvh")]
     accel: String,
     /// Answer occlusion only.
@@ -70,9 +70,8 @@ pub fn load_mesh(path: &std::path::Path) -> Result<TriangleMesh, Failure> {
 /// Parses an `--accel` value.
 pub fn parse_accel(s: &str) -> Result<AccelKind, Failure> {
     AccelKind::parse(s).ok_or_else(|| {
-        Failure::input(format!(
-            "unknown accelerator `{s}` (use bvh, kdtree, grid, octree or none)"
-        ))
+        let names = AccelKind::ALL.map(AccelKind::name).join(", ");
+        Failure::input(format!("unknown accelerator `{s}` (use one of {names})"))
     })
 }
 

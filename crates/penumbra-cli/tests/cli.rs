@@ -309,7 +309,15 @@ fn trace_writes_hit_records_and_json() {
         [0.5, 0.4, 1.0, 0.0, 0.0, -1.0, 0.0, 0.5],             // beyond tmax
     ];
     std::fs::write(d.0.join("rays.bin"), ray_bytes(&rays)).unwrap();
-    for accel in ["bvh", "kdtree", "grid", "octree", "none"] {
+    for accel in [
+        "bvh",
+        "kdtree",
+        "bsp",
+        "bsp-random",
+        "grid",
+        "octree",
+        "none",
+    ] {
         let o = run(
             bin().args([
                 "trace",

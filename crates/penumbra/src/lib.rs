@@ -22,8 +22,8 @@
 //! - [`math`]: vectors, rays, boxes, transforms, motion, sixteen-lane arithmetic.
 //! - [`geometry`]: spheres, triangles and meshes, their ray tests, the mesh BVH's batch queries
 //!   and ray streams.
-//! - [`accel`]: acceleration structures: the 8-wide BVH, and a kd-tree, a uniform grid, an
-//!   octree and brute force for study.
+//! - [`accel`]: acceleration structures: the 8-wide BVH, and a kd-tree, a BSP tree with
+//!   arbitrary planes, a uniform grid, an octree and brute force for study.
 //! - [`simd`]: CPU detection, `PENUMBRA_SIMD` and run-time dispatch of the SIMD levels.
 //! - [`fast_paths`]: which query takes which fast path, and the limits that decide it.
 //! - [`query`]: batch ray queries on a mesh, in parallel chunks.

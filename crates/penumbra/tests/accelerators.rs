@@ -118,7 +118,7 @@ fn every_accelerator_renders_the_same_course_like_scene() {
     let body = "vertex -1 -1 0\nvertex 1 -1 0\nvertex 1 1 0\nvertex -1 1 0\nscale 4 4 1\ntri 0 1 2\ntri 0 2 3\n\
                 scale .25 .25 1\nsphere 0 0 1 1\ntranslate 1.5 0 0.5\nscale 1 .5 .5\nsphere 0 0 0 1\n";
     let reference = image(&scene(&format!("{HEADER}accel none\n{body}")));
-    for kind in ["bvh", "kdtree", "grid", "octree"] {
+    for kind in ["bvh", "kdtree", "bsp", "bsp-random", "grid", "octree"] {
         assert!(
             image(&scene(&format!("{HEADER}accel {kind}\n{body}"))) == reference,
             "accel {kind}"

@@ -1,8 +1,8 @@
 //! The closed set of acceleration structures, chosen per scene (`accel` command) or per run
 //! (`--accel`).
 
-use super::{BruteForce, KdTree, Octree, UniformGrid, WideBvh};
-use crate::math::{Aabb, Ray};
+use super::{BruteForce, Bsp, BspSplit, KdTree, Octree, UniformGrid, WideBvh};
+use crate::math::{Aabb, Ray, Vec3};
 
 /// Which structure to build.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -15,6 +15,8 @@ pub enum AccelKind {
     BvhHigh,
     /// SAH kd-tree with mailboxing.
     KdTree,
+    /// BSP tree with arbitrary splitting planes, chosen by the strategy; mailboxing.
+    Bsp(BspSplit),
     /// Uniform grid, 3D-DDA, mailboxing.
     Grid,
     /// Adaptive octree.
@@ -25,10 +27,12 @@ pub enum AccelKind {
 
 impl AccelKind {
     /// All kinds, in report order.
-    pub const ALL: [AccelKind; 6] = [
+    pub const ALL: [AccelKind; 8] = [
         AccelKind::Bvh,
         AccelKind::BvhHigh,
         AccelKind::KdTree,
+        AccelKind::Bsp(BspSplit::Best),
+        AccelKind::Bsp(BspSplit::RandomPolygon),
         AccelKind::Grid,
         AccelKind::Octree,
         AccelKind::BruteForce,
@@ -40,6 +44,8 @@ impl AccelKind {
             AccelKind::Bvh => "bvh",
             AccelKind::BvhHigh => "bvh-hq",
             AccelKind::KdTree => "kdtree",
+            AccelKind::Bsp(BspSplit::Best) => "bsp",
+            AccelKind::Bsp(BspSplit::RandomPolygon) => "bsp-random",
             AccelKind::Grid => "grid",
             AccelKind::Octree => "octree",
             AccelKind::BruteForce => "none",
@@ -62,6 +68,8 @@ pub enum Accelerator {
     Bvh(WideBvh),
     /// See [`KdTree`].
     KdTree(KdTree),
+    /// See [`Bsp`].
+    Bsp(Bsp),
     /// See [`UniformGrid`].
     Grid(UniformGrid),
     /// See [`Octree`].
@@ -71,11 +79,26 @@ pub enum Accelerator {
 }
 
 impl Accelerator {
-    /// Builds a structure of `kind`.
+    /// Builds a structure of `kind` over primitives known only by their bounds.
     pub fn build(kind: AccelKind, bounds: &[Aabb]) -> Accelerator {
+        Accelerator::build_over(kind, bounds, None)
+    }
+
+    /// Builds a structure of `kind` over triangles with the given bounds (`bounds[i]` holds
+    /// `triangles[i]`): the BSP takes its planes from them, the others use the bounds alone.
+    pub fn build_triangles(
+        kind: AccelKind,
+        bounds: &[Aabb],
+        triangles: &[[Vec3; 3]],
+    ) -> Accelerator {
+        Accelerator::build_over(kind, bounds, Some(triangles))
+    }
+
+    fn build_over(kind: AccelKind, bounds: &[Aabb], triangles: Option<&[[Vec3; 3]]>) -> Self {
         match kind {
             AccelKind::Bvh | AccelKind::BvhHigh => Accelerator::Bvh(WideBvh::build(bounds)),
             AccelKind::KdTree => Accelerator::KdTree(KdTree::build(bounds)),
+            AccelKind::Bsp(split) => Accelerator::Bsp(Bsp::build(bounds, triangles, split)),
             AccelKind::Grid => Accelerator::Grid(UniformGrid::build(bounds)),
             AccelKind::Octree => Accelerator::Octree(Octree::build(bounds)),
             AccelKind::BruteForce => Accelerator::BruteForce(BruteForce::build(bounds)),
@@ -87,6 +110,7 @@ impl Accelerator {
         match self {
             Accelerator::Bvh(a) => a.bounds(),
             Accelerator::KdTree(a) => a.bounds(),
+            Accelerator::Bsp(a) => a.bounds(),
             Accelerator::Grid(a) => a.bounds(),
             Accelerator::Octree(a) => a.bounds(),
             Accelerator::BruteForce(a) => a.bounds(),
@@ -98,6 +122,7 @@ impl Accelerator {
         match self {
             Accelerator::Bvh(a) => a.memory_bytes(),
             Accelerator::KdTree(a) => a.memory_bytes(),
+            Accelerator::Bsp(a) => a.memory_bytes(),
             Accelerator::Grid(a) => a.memory_bytes(),
             Accelerator::Octree(a) => a.memory_bytes(),
             Accelerator::BruteForce(a) => a.memory_bytes(),
@@ -114,6 +139,7 @@ impl Accelerator {
         match self {
             Accelerator::Bvh(a) => a.closest(ray, test),
             Accelerator::KdTree(a) => a.closest(ray, test),
+            Accelerator::Bsp(a) => a.closest(ray, test),
             Accelerator::Grid(a) => a.closest(ray, test),
             Accelerator::Octree(a) => a.closest(ray, test),
             Accelerator::BruteForce(a) => a.closest(ray, test),
@@ -126,6 +152,7 @@ impl Accelerator {
         match self {
             Accelerator::Bvh(a) => a.any(ray, test),
             Accelerator::KdTree(a) => a.any(ray, test),
+            Accelerator::Bsp(a) => a.any(ray, test),
             Accelerator::Grid(a) => a.any(ray, test),
             Accelerator::Octree(a) => a.any(ray, test),
             Accelerator::BruteForce(a) => a.any(ray, test),

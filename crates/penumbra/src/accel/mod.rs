@@ -6,6 +6,7 @@
 //! per-primitive test still inlines into the traversal.
 
 pub mod brute;
+pub mod bsp;
 #[cfg(test)]
 pub(crate) mod conformance;
 pub mod grid;
@@ -15,6 +16,7 @@ pub mod octree;
 pub mod wide;
 
 pub use brute::BruteForce;
+pub use bsp::{Bsp, BspSplit};
 pub use grid::UniformGrid;
 pub use kdtree::KdTree;
 pub use kind::{AccelKind, Accelerator};

@@ -3,7 +3,7 @@
 
 use super::{BatchTraversal, Hit, MeshBvh, TriangleMesh, TriangleRay};
 use crate::accel::{AccelKind, Accelerator};
-use crate::math::{Aabb, Ray};
+use crate::math::{Aabb, Ray, Vec3};
 
 /// The structure over one mesh's triangles.
 #[derive(Clone, Debug)]
@@ -24,7 +24,14 @@ impl MeshAccel {
                 let bounds: Vec<Aabb> = (0..mesh.len() as u32)
                     .map(|i| mesh.triangle(i).bounds())
                     .collect();
-                MeshAccel::Generic(Accelerator::build(other, &bounds))
+                // Only the BSP uses the vertices (for its splitting planes).
+                MeshAccel::Generic(if matches!(other, AccelKind::Bsp(_)) {
+                    let triangles: Vec<[Vec3; 3]> =
+                        (0..mesh.len() as u32).map(|i| mesh.triangle(i).p).collect();
+                    Accelerator::build_triangles(other, &bounds, &triangles)
+                } else {
+                    Accelerator::build(other, &bounds)
+                })
             }
         }
     }

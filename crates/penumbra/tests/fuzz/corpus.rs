@@ -279,6 +279,8 @@ pub(super) const SCENE_WORDS: &[&str] = &[
     "raytracer",
     "pathtracer",
     "kdtree",
+    "bsp",
+    "bsp-random",
     "grid",
     "octree",
     "none",

@@ -1,4 +1,4 @@
-//! Test harness shared by every acceleration structure (the wide BVH, kd-tree, grid, octree;
+//! Test harness shared by every acceleration structure (the wide BVH, kd-tree, BSP, grid, octree;
 //! the production mesh BVH in `mesh_bvh.rs`): builds each and [`BruteForce`] over the same
 //! triangles and checks that every query agrees. [`suite`] declares the whole suite's tests
 //! for one structure.
@@ -57,8 +57,13 @@ macro_rules! suite {
 pub(crate) use suite;
 
 /// The interface every structure shares, so that one harness checks them all.
-pub(crate) trait Accel {
+pub(crate) trait Accel: Sized {
     fn build(bounds: &[Aabb]) -> Self;
+    /// Builds over triangles: by default over their bounds alone; a structure that uses the
+    /// vertices (the BSP's planes) overrides it.
+    fn build_triangles(tris: &[Triangle]) -> Self {
+        Self::build(&bounds_of(tris))
+    }
     fn bounds(&self) -> Aabb;
     fn closest<H: Copy>(
         &self,
@@ -119,7 +124,7 @@ pub(crate) struct Seen {
 pub(crate) fn check<A: Accel>(name: &str, tris: &[Triangle], rays: &[Ray]) -> Seen {
     let bounds = bounds_of(tris);
     let brute = BruteForce::build(&bounds);
-    let acc = A::build(&bounds);
+    let acc = A::build_triangles(tris);
     assert_eq!(acc.bounds(), brute.bounds(), "{name}: bounds");
     let mut seen = Seen::default();
     for (i, ray) in rays.iter().enumerate() {
@@ -324,7 +329,7 @@ pub(crate) fn no_repeated_tests<A: Accel>() {
     let mut rng = Pcg32::new(29, 5);
     // Large triangles, so each spans many cells.
     let tris = soup(&mut rng, 60, 0.6, 1.0);
-    let acc = A::build(&bounds_of(&tris));
+    let acc = A::build_triangles(&tris);
     for ray in rays(&mut rng, &tris, scene_box(&tris), 500) {
         let pre = TriangleRay::new(&ray);
         let mut count = [0u8; 64];

@@ -59,7 +59,7 @@ impl ParserState {
                 self.builder.settings.gamma = g;
             }
             "accel" => {
-                l.expect_args("bvh|kdtree|grid|octree|none")?;
+                l.expect_args("bvh|bvh-hq|kdtree|bsp|bsp-random|grid|octree|none")?;
                 let names = crate::accel::AccelKind::ALL.map(crate::accel::AccelKind::name);
                 self.builder.settings.accel = crate::accel::AccelKind::ALL[l.keyword(0, &names)?];
             }
