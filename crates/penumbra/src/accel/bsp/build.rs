@@ -6,7 +6,6 @@ use super::plane::Plane;
 use super::{BspNode, BspSplit, MAX_DEPTH};
 use crate::math::{Aabb, Vec3};
 use crate::sampling::Pcg32;
-use glam::DVec3;
 
 /// Cost of one traversal step relative to one primitive test (as the kd-tree's).
 const K_T: f64 = 1.0;
@@ -62,8 +61,7 @@ struct Builder<'a> {
     nodes: Vec<BspNode>,
     prims: Vec<u32>,
     max_depth: usize,
-    /// Scratch for cap polygons and for centroid coordinates, reused across nodes.
-    cap: Vec<DVec3>,
+    /// Scratch for centroid coordinates, reused across nodes.
     coords: Vec<f32>,
 }
 
@@ -92,7 +90,6 @@ pub(super) fn build(
         nodes: Vec::with_capacity(2 * n),
         prims: Vec::with_capacity(2 * n),
         max_depth: (depth.round() as usize).min(MAX_DEPTH),
-        cap: Vec::new(),
         coords: Vec::new(),
     };
     let budget = n.saturating_mul(REF_BUDGET).min(u32::MAX as usize - 1);
@@ -214,10 +211,12 @@ impl Builder<'_> {
         let mut best_cost = K_I * n as f64;
         for p in candidates.into_iter().flatten() {
             let (nb, nf) = self.counts(refs, &p);
-            if nb + nf > budget {
+            // The parts' areas sum to at least the cell's (the cap counts twice), so the
+            // cost is at least K_T + K_I min(nb, nf): no need to clip for a hopeless plane.
+            if nb + nf > budget || K_T + K_I * nb.min(nf) as f64 >= best_cost {
                 continue;
             }
-            let (ab, af) = cell.split_areas(&p, &mut self.cap);
+            let (ab, af) = cell.split_areas(&p);
             let cost = K_T + K_I * (nb as f64 * ab + nf as f64 * af) / area;
             if cost < best_cost {
                 best_cost = cost;

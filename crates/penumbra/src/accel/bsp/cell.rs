@@ -9,7 +9,8 @@
 use super::plane::Plane;
 use glam::DVec3;
 
-/// A convex polyhedron as its faces, each a convex polygon with vertices in cyclic order.
+/// A convex polyhedron as its faces, each a convex polygon with vertices in counter-clockwise
+/// order seen from outside (so that the faces' vector areas sum to zero).
 #[derive(Clone, Debug, Default)]
 pub(super) struct Cell {
     faces: Vec<Vec<DVec3>>,
@@ -24,6 +25,13 @@ impl Sink for Vec<DVec3> {
     fn push(&mut self, v: DVec3) {
         Vec::push(self, v);
     }
+}
+
+/// A sink that keeps nothing (the cap's points, when only areas are wanted).
+struct Discard;
+
+impl Sink for Discard {
+    fn push(&mut self, _: DVec3) {}
 }
 
 /// Newell's area of a polygon fed vertex by vertex, without storing it.
@@ -46,21 +54,22 @@ impl Sink for AreaSum {
 }
 
 impl AreaSum {
-    fn area(&self) -> f64 {
+    /// The vector area: the normal (by the vertex order) times the area.
+    fn vector(&self) -> DVec3 {
         match self.first {
-            Some(f) => 0.5 * (self.cross + self.prev.cross(f)).length(),
-            None => 0.0,
+            Some(f) => 0.5 * (self.cross + self.prev.cross(f)),
+            None => DVec3::ZERO,
         }
     }
 }
 
-/// Area of a closed polygon.
-fn polygon_area(poly: &[DVec3]) -> f64 {
+/// Vector area of a closed polygon.
+fn polygon_vector(poly: &[DVec3]) -> DVec3 {
     let mut sum = AreaSum::default();
     for &v in poly {
         sum.push(v);
     }
-    sum.area()
+    sum.vector()
 }
 
 /// Signed distance in f64 (rounding here only affects costs).
@@ -75,7 +84,7 @@ fn clip_face(
     p: &Plane,
     back: &mut impl Sink,
     front: &mut impl Sink,
-    cap: &mut Vec<DVec3>,
+    cap: &mut impl Sink,
 ) {
     for (i, &a) in face.iter().enumerate() {
         let b = face[(i + 1) % face.len()];
@@ -99,7 +108,7 @@ fn clip_face(
 }
 
 /// Orders points of a convex polygon lying in the plane with normal `n` by angle around
-/// their centroid, so that they form its boundary.
+/// their centroid, counter-clockwise seen from the tip of `n`.
 fn order_cap(cap: &mut [DVec3], n: DVec3) {
     let c = cap.iter().copied().sum::<DVec3>() / cap.len() as f64;
     let u = n.any_orthonormal_vector();
@@ -126,7 +135,12 @@ impl Cell {
                         bits[v] = bv;
                         corner(bits)
                     });
-                faces.push(face.to_vec());
+                let mut face = face.to_vec();
+                // This order faces +axis (u x v = axis): outward on the max side only.
+                if !side {
+                    face.reverse();
+                }
+                faces.push(face);
             }
         }
         Cell { faces }
@@ -134,26 +148,23 @@ impl Cell {
 
     /// Surface area.
     pub fn area(&self) -> f64 {
-        self.faces.iter().map(|f| polygon_area(f)).sum()
+        self.faces.iter().map(|f| polygon_vector(f).length()).sum()
     }
 
-    /// Surface areas of the parts behind and in front of `p`, without building them;
-    /// `scratch` is reused between calls.
-    pub fn split_areas(&self, p: &Plane, scratch: &mut Vec<DVec3>) -> (f64, f64) {
-        scratch.clear();
+    /// Surface areas of the parts behind and in front of `p`, without building them.
+    pub fn split_areas(&self, p: &Plane) -> (f64, f64) {
         let (mut back, mut front) = (0.0, 0.0);
+        let mut back_vector = DVec3::ZERO;
         for face in &self.faces {
             let (mut b, mut f) = (AreaSum::default(), AreaSum::default());
-            clip_face(face, p, &mut b, &mut f, scratch);
-            back += b.area();
-            front += f.area();
+            clip_face(face, p, &mut b, &mut f, &mut Discard);
+            back += b.vector().length();
+            front += f.vector().length();
+            back_vector += b.vector();
         }
-        let cap = if scratch.len() >= 3 {
-            order_cap(scratch, p.n.as_dvec3());
-            polygon_area(scratch)
-        } else {
-            0.0
-        };
+        // The part behind is closed by the cap, and a closed surface's vector areas sum to
+        // zero: the cap's area is what the other faces leave over, with no need to order it.
+        let cap = back_vector.length();
         (back + cap, front + cap)
     }
 
@@ -171,8 +182,10 @@ impl Cell {
             }
         }
         if cap.len() >= 3 {
+            // Outward is along the normal for the part behind, against it for the other.
             order_cap(&mut cap, p.n.as_dvec3());
             back.faces.push(cap.clone());
+            cap.reverse();
             front.faces.push(cap);
         }
         (back, front)
@@ -190,7 +203,7 @@ mod tests {
         assert!((cube.area() - 6.0).abs() < 1e-12);
         // Axis plane at x = 0.25: faces 1 + 4 * 0.25 + cap 1, and 1 + 4 * 0.75 + 1.
         let p = Plane::axis(0, 0.25).unwrap();
-        let (b, f) = cube.split_areas(&p, &mut Vec::new());
+        let (b, f) = cube.split_areas(&p);
         assert!((b - 3.0).abs() < 1e-9 && (f - 5.0).abs() < 1e-9, "{b} {f}");
         // The diagonal plane x + y + z = 1.5 cuts a regular hexagon of side sqrt(2)/2.
         let diag = Plane {
@@ -198,19 +211,24 @@ mod tests {
             d: (1.5 / 3f64.sqrt()) as f32,
         };
         let hexagon = 1.5 * 3f64.sqrt() * 0.5;
-        let (b, f) = cube.split_areas(&diag, &mut Vec::new());
+        let (b, f) = cube.split_areas(&diag);
         assert!((b - (3.0 + hexagon)).abs() < 1e-6, "{b}");
         assert!((f - (3.0 + hexagon)).abs() < 1e-6, "{f}");
-        // The built halves measure the same as the streamed areas.
+        // The built halves measure the same as the streamed areas, and are closed and
+        // oriented outward: their vector areas sum to zero.
         let (cb, cf) = cube.split(&diag);
         assert!((cb.area() - b).abs() < 1e-9 && (cf.area() - f).abs() < 1e-9);
+        for part in [&cb, &cf, &cb.split(&p).0, &cf.split(&p).1] {
+            let sum: DVec3 = part.faces.iter().map(|f| polygon_vector(f)).sum();
+            assert!(sum.length() < 1e-9, "{sum:?}");
+        }
     }
 
     #[test]
     fn a_plane_missing_the_cell_leaves_one_side_empty() {
         let cube = Cell::from_box(DVec3::ZERO, DVec3::ONE);
         let p = Plane::axis(2, 5.0).unwrap();
-        let (b, f) = cube.split_areas(&p, &mut Vec::new());
+        let (b, f) = cube.split_areas(&p);
         assert!((b - 6.0).abs() < 1e-12 && f == 0.0);
         let (cb, cf) = cube.split(&p);
         assert_eq!((cb.faces.len(), cf.faces.len()), (6, 0));
