@@ -256,3 +256,59 @@ fn box_primitives_fall_back_to_planes_through_their_centres() {
     }
     assert!(interior > 10);
 }
+
+/// Tree shape and primitive tests per ray of both strategies, beside the kd-tree's tests, on
+/// a 100k-triangle closed mesh: machine-independent figures for the benchmark log. A
+/// measurement, not a test: `cargo test --release -p penumbra --lib bsp_shape -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore = "measurement; run in release"]
+fn bsp_shape() {
+    let tris = conformance::bumpy_sphere(112);
+    let (verts, bounds) = scene(&tris);
+    let mut rng = crate::sampling::Pcg32::new(8, 8);
+    let rays = conformance::rays(&mut rng, &tris, conformance::scene_box(&tris), 20_000);
+    let tests_per_ray = |closest: &dyn Fn(&Ray, &mut dyn FnMut(u32, f32) -> Option<f32>)| {
+        let mut count = 0usize;
+        for ray in &rays {
+            let pre = crate::geometry::TriangleRay::new(ray);
+            closest(ray, &mut |p, t_max| {
+                count += 1;
+                tris[p as usize]
+                    .intersect(&pre, ray.t_min, t_max)
+                    .map(|h| h.0)
+            });
+        }
+        count as f64 / rays.len() as f64
+    };
+    let kd = super::super::KdTree::build(&bounds);
+    let kd_tests = tests_per_ray(&|ray, test| {
+        kd.closest(ray, |p, t| test(p, t).map(|t| (t, ())));
+    });
+    println!(
+        "{} triangles, {} rays; kdtree: {kd_tests:.1} tests/ray",
+        tris.len(),
+        rays.len()
+    );
+    for split in BspSplit::ALL {
+        let t = Bsp::build(&bounds, Some(&verts), split);
+        let leaves: Vec<u32> = t
+            .nodes
+            .iter()
+            .filter(|n| n.is_leaf())
+            .map(|n| n.count)
+            .collect();
+        let depth = check(&t, &bounds, Some(&verts), 0, Vec::new(), 0);
+        let tests = tests_per_ray(&|ray, test| {
+            t.closest(ray, |p, tm| test(p, tm).map(|t| (t, ())));
+        });
+        println!(
+            "{split:?}: {} nodes, {} leaves ({} empty), max leaf {}, {:.2} refs/tri, depth {depth}, {tests:.1} tests/ray",
+            t.nodes.len(),
+            leaves.len(),
+            leaves.iter().filter(|&&c| c == 0).count(),
+            leaves.iter().max().unwrap(),
+            t.prims.len() as f64 / tris.len() as f64,
+        );
+    }
+}
