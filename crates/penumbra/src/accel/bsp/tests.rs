@@ -257,6 +257,9 @@ fn box_primitives_fall_back_to_planes_through_their_centres() {
     assert!(interior > 10);
 }
 
+/// A closest-hit query over a primitive test returning t (for [`bsp_shape`]).
+type ClosestBy<'a> = dyn Fn(&Ray, &mut dyn FnMut(u32, f32) -> Option<f32>) + 'a;
+
 /// Tree shape and primitive tests per ray of both strategies, beside the kd-tree's tests, on
 /// a 100k-triangle closed mesh: machine-independent figures for the benchmark log. A
 /// measurement, not a test: `cargo test --release -p penumbra --lib bsp_shape -- --ignored
@@ -268,7 +271,7 @@ fn bsp_shape() {
     let (verts, bounds) = scene(&tris);
     let mut rng = crate::sampling::Pcg32::new(8, 8);
     let rays = conformance::rays(&mut rng, &tris, conformance::scene_box(&tris), 20_000);
-    let tests_per_ray = |closest: &dyn Fn(&Ray, &mut dyn FnMut(u32, f32) -> Option<f32>)| {
+    let tests_per_ray = |closest: &ClosestBy| {
         let mut count = 0usize;
         for ray in &rays {
             let pre = crate::geometry::TriangleRay::new(ray);
