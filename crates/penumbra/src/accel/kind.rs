@@ -94,6 +94,7 @@ impl Accelerator {
         Accelerator::build_over(kind, bounds, Some(triangles))
     }
 
+    /// The one dispatch behind both builders.
     fn build_over(kind: AccelKind, bounds: &[Aabb], triangles: Option<&[[Vec3; 3]]>) -> Self {
         match kind {
             AccelKind::Bvh | AccelKind::BvhHigh => Accelerator::Bvh(WideBvh::build(bounds)),
@@ -157,5 +158,27 @@ impl Accelerator {
             Accelerator::Octree(a) => a.any(ray, test),
             Accelerator::BruteForce(a) => a.any(ray, test),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_parses_back_from_its_unique_name() {
+        for (i, k) in AccelKind::ALL.into_iter().enumerate() {
+            assert_eq!(AccelKind::parse(k.name()), Some(k), "{k:?}");
+            assert!(AccelKind::ALL[..i].iter().all(|o| o.name() != k.name()));
+        }
+        assert_eq!(
+            AccelKind::parse("bsp"),
+            Some(AccelKind::Bsp(BspSplit::Best))
+        );
+        assert_eq!(
+            AccelKind::parse("bsp-random"),
+            Some(AccelKind::Bsp(BspSplit::RandomPolygon))
+        );
+        assert_eq!(AccelKind::parse("bsp-best"), None);
     }
 }
