@@ -454,8 +454,10 @@ impl NativeBuilder {
             }
             "accel" => {
                 let v: String = value.extract()?;
-                s.accel = AccelKind::parse(&v)
-                    .ok_or_else(|| PyValueError::new_err(format!("unknown accel {v:?}")))?;
+                s.accel = AccelKind::parse(&v).ok_or_else(|| {
+                    let names = AccelKind::ALL.map(AccelKind::name).join(", ");
+                    PyValueError::new_err(format!("unknown accel {v:?} (one of {names})"))
+                })?;
             }
             "lazy_build" => s.lazy_build = value.extract()?,
             "shadow_cache" => s.shadow_cache = value.extract()?,
