@@ -7,6 +7,7 @@
 //! [`BatchTraversal`]); the rules only choose the fastest way to get it.
 
 use crate::geometry::BatchTraversal;
+use crate::scene::{LightSelection, NextEventEstimation};
 use crate::simd::Level;
 
 /// A scene's largest static mesh in world space takes the wavefront's batches through its own
@@ -151,9 +152,33 @@ pub fn light_read(level: Level, emitters: usize) -> LightRead {
     }
 }
 
+/// Whether the path tracer's lanes (`integrator/path/lanes.rs`) may take vertices under the
+/// light selection `selection` and next event estimation `nee`. The lanes choose lights from
+/// the power distribution, sixteen at a time from one table; a selection that depends on
+/// the shading point (the light BVH) is left to the scalar vertex whenever a light is chosen
+/// or weighed by its probability, that is with next event estimation on or MIS. Correct
+/// first: a BVH walk per lane would be sixteen gathers per level.
+pub fn lane_vertices(selection: LightSelection, nee: NextEventEstimation) -> bool {
+    match selection {
+        LightSelection::Power => true,
+        LightSelection::Bvh => nee == NextEventEstimation::Off,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lanes_leave_point_dependent_light_choices_to_the_scalar_vertex() {
+        use NextEventEstimation::{Mis, Off, On};
+        for nee in [Off, On, Mis] {
+            assert!(lane_vertices(LightSelection::Power, nee));
+        }
+        assert!(lane_vertices(LightSelection::Bvh, Off));
+        assert!(!lane_vertices(LightSelection::Bvh, On));
+        assert!(!lane_vertices(LightSelection::Bvh, Mis));
+    }
 
     fn batch(level: Level, stream_groups: usize, rays: usize, tree_bytes: usize) -> MeshBatch {
         MeshBatch {

@@ -108,7 +108,8 @@ pub fn light_candidate(
     Some((sample, shadow))
 }
 
-/// One emitter chosen in proportion to its power ([`Scene::pick_emitter`]) and sampled as
+/// One emitter chosen for the point as the scene's light selection says
+/// ([`Scene::pick_emitter`], at `sp.p` with normal `sp.n`) and sampled as
 /// [`light_candidate`] does, its shadow ray untested; the density includes the probability
 /// of the choice. One shadow ray per vertex however many lights there are (the path
 /// tracer's light sampling).
@@ -119,7 +120,7 @@ pub fn one_emitter_candidate(
     sp: &ShadingPoint,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let (i, p) = scene.pick_emitter(sampler.next_f32())?;
+    let (i, p) = scene.pick_emitter(sampler.next_f32(), sp.p, sp.n)?;
     let u = sampler.next_2d();
     let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
     s.pdf *= p;

@@ -193,7 +193,7 @@ impl PathIntegrator {
                     NextEventEstimation::Mis => power_heuristic(
                         path.prev_pdf,
                         e.pdf_from(ray.origin, si.p, si.ng)
-                            * scene.emitter_probability(ei as usize),
+                            * scene.emitter_probability(ei as usize, path.prev_p, path.prev_n),
                     ),
                 }
             };
@@ -240,6 +240,7 @@ impl PathIntegrator {
             return end;
         }
         path.beta *= m.eval(sp.n, sp.wo, wi) * (cos / pdf);
+        (path.prev_p, path.prev_n) = (sp.p, sp.n);
         path.advance(sp.spawn(wi), pdf, false, light)
     }
 
@@ -333,6 +334,7 @@ impl PathIntegrator {
         }
         path.beta *= s.weight;
         path.eta_scale *= s.eta * s.eta;
+        (path.prev_p, path.prev_n) = (sp.p, sp.n);
         path.advance(sp.spawn(s.wi), s.pdf, s.delta, light)
     }
 }
@@ -362,6 +364,12 @@ pub struct PathState {
     ray: Ray,
     /// Density of the direction that produced `ray` (for MIS at an emitter it hits).
     prev_pdf: f32,
+    /// The point and shading normal of the vertex that spawned `ray`, where next event
+    /// estimation chose its light: the probability of that choice of an emitter that `ray`
+    /// hits is asked there (MIS). Set by the scalar vertex only, which takes every vertex
+    /// under a selection that looks at them ([`crate::fast_paths::lane_vertices`]).
+    prev_p: Vec3,
+    prev_n: Vec3,
     /// The ray left a delta lobe (smooth dielectric): no light sampling could find it.
     prev_delta: bool,
     /// Product of eta'^2 over refractions: `beta * eta_scale` is free of radiance scaling.
@@ -405,6 +413,8 @@ impl PathState {
             beta: Vec3::ONE,
             ray: camera_ray,
             prev_pdf: 0.0,
+            prev_p: Vec3::ZERO,
+            prev_n: Vec3::ZERO,
             prev_delta: false,
             eta_scale: 1.0,
             vertex: 1,

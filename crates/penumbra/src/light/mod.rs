@@ -1,8 +1,11 @@
 //! Light sources, in world space.
 
+mod bounds;
+pub mod bvh;
 mod emitter;
 pub mod planar;
 
+pub use bounds::{emitter_power, LightBounds};
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
 
 use crate::math::Vec3;

@@ -25,13 +25,13 @@ pub struct PlanarEmitters {
     pub area: Vec<f32>,
     /// Emitted radiance per channel.
     pub radiance: [Vec<f32>; 3],
-    /// Probability of being chosen ([`crate::scene::Scene::emitter_probability`]).
+    /// Probability of being chosen ([`crate::scene::Scene::emitter_probability_by_power`]).
     pub choice: Vec<f32>,
     /// A triangle (square-root weights) rather than a parallelogram.
     pub triangle: Vec<bool>,
     /// Planar at all (false for spheres and ellipsoids).
     pub planar: Vec<bool>,
-    /// The cumulative distribution of the choice ([`crate::scene::Scene::pick_emitter`]'s).
+    /// The cumulative distribution of the choice ([`crate::scene::Scene::pick_emitter_by_power`]'s).
     cdf: Vec<f32>,
 }
 
@@ -86,7 +86,7 @@ impl PlanarEmitters {
         self.area.is_empty()
     }
 
-    /// The emitter that each lane's `u` chooses, [`crate::scene::Scene::pick_emitter`]'s
+    /// The emitter that each lane's `u` chooses, [`crate::scene::Scene::pick_emitter_by_power`]'s
     /// index for it (the number of cumulative values at or below `u`, at most the last).
     /// There must be an emitter.
     #[inline(always)]
@@ -148,7 +148,7 @@ mod tests {
                 let u = F32s::from_fn(|k| chunk.get(k).copied().unwrap_or(0.0));
                 let picked = table.pick(u);
                 for (k, &u) in chunk.iter().enumerate() {
-                    let (i, p) = scene.pick_emitter(u).unwrap();
+                    let (i, p) = scene.pick_emitter_by_power(u).unwrap();
                     assert_eq!(picked[k] as usize, i, "{n} emitters, u {u}");
                     assert_eq!(table.choice[i].to_bits(), p.to_bits());
                     let e = &scene.emitters[i];

@@ -466,6 +466,8 @@ impl SceneBuilder {
         let (emitters, object_emitters) =
             super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
         let emitter_cdf = super::emitters::power_cdf(&emitters);
+        let light_bvh = (self.settings.light_selection == super::LightSelection::Bvh)
+            .then(|| crate::light::bvh::LightBvh::new(&emitters));
         let emitters_planar = emitters.iter().all(|e| {
             matches!(
                 e.shape,
@@ -518,6 +520,7 @@ impl SceneBuilder {
             batch_object,
             batch_others,
             emitter_cdf,
+            light_bvh,
             emitters_planar,
             planar_emitters,
             lambertian,

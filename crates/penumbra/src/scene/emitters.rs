@@ -70,13 +70,7 @@ pub(super) fn collect(
 /// Cumulative emitted power (luminance x area) over the emitters, normalised to end at 1:
 /// the path tracer picks the light it samples in proportion to its power.
 pub(super) fn power_cdf(emitters: &[Emitter]) -> Vec<f32> {
-    let power: Vec<f64> = emitters
-        .iter()
-        .map(|e| {
-            let r = e.radiance.as_dvec3();
-            (0.2126 * r.x + 0.7152 * r.y + 0.0722 * r.z) * e.area as f64
-        })
-        .collect();
+    let power: Vec<f64> = emitters.iter().map(crate::light::emitter_power).collect();
     let total: f64 = power.iter().sum();
     let mut acc = 0.0;
     let mut cdf: Vec<f32> = power
@@ -128,14 +122,16 @@ mod tests {
         let mut counts = [0usize; 3];
         let n = 100_000;
         for k in 0..n {
-            let (i, p) = scene.pick_emitter((k as f32 + 0.5) / n as f32).unwrap();
+            let (i, p) = scene
+                .pick_emitter_by_power((k as f32 + 0.5) / n as f32)
+                .unwrap();
             assert!((p as f64 - power[i] / total).abs() < 1e-5, "{i}: {p}");
             counts[i] += 1;
         }
         for i in 0..3 {
             let share = counts[i] as f64 / n as f64;
             assert!((share - power[i] / total).abs() < 1e-3, "{i}: {share}");
-            assert!((scene.emitter_probability(i) as f64 - power[i] / total).abs() < 1e-5);
+            assert!((scene.emitter_probability_by_power(i) as f64 - power[i] / total).abs() < 1e-5);
         }
     }
 }

@@ -16,7 +16,9 @@ pub use batch::FlatTriangle;
 pub use builder::{BuildError, SceneBuilder};
 use object::to_object_space;
 pub use object::{Object, Shape, SharedMesh};
-pub use settings::{ImportanceSampling, IntegratorKind, NextEventEstimation, RenderSettings};
+pub use settings::{
+    ImportanceSampling, IntegratorKind, LightSelection, NextEventEstimation, RenderSettings,
+};
 
 use crate::accel::Accelerator;
 use crate::camera::Camera;
@@ -100,6 +102,8 @@ pub struct Scene {
     object_emitters: Vec<Vec<u32>>,
     /// Cumulative power of `emitters`, for choosing one in proportion to its power.
     emitter_cdf: Vec<f32>,
+    /// Under `lightselection bvh`, the tree that chooses lights per shading point.
+    light_bvh: Option<crate::light::bvh::LightBvh>,
     /// No emitter is a sphere or an ellipsoid.
     emitters_planar: bool,
     /// The emitters' sampling data for the path tracer's lanes.
@@ -332,10 +336,39 @@ impl Scene {
         }
     }
 
-    /// An emitter chosen in proportion to its power by `u` in [0, 1), and the probability of
-    /// that choice; `None` without emitters.
+    /// An emitter chosen by `u` in [0, 1) to light the point `p` with shading normal `n`,
+    /// as the scene's `lightselection` says, and the probability of that choice; `None`
+    /// without emitters.
     #[inline]
-    pub fn pick_emitter(&self, u: f32) -> Option<(usize, f32)> {
+    pub fn pick_emitter(&self, u: f32, p: Vec3, n: Vec3) -> Option<(usize, f32)> {
+        match &self.light_bvh {
+            None => self.pick_emitter_by_power(u),
+            Some(bvh) => bvh.pick(u, p, n),
+        }
+    }
+
+    /// Probability that [`Scene::pick_emitter`] chooses emitter `i` for the point `p` with
+    /// shading normal `n`.
+    #[inline]
+    pub fn emitter_probability(&self, i: usize, p: Vec3, n: Vec3) -> f32 {
+        match &self.light_bvh {
+            None => self.emitter_probability_by_power(i),
+            Some(bvh) => bvh.probability(i, p, n),
+        }
+    }
+
+    /// How the scene chooses lights.
+    #[inline]
+    pub fn light_selection(&self) -> LightSelection {
+        self.settings.light_selection
+    }
+
+    /// An emitter chosen in proportion to its power by `u` in [0, 1), and the probability of
+    /// that choice; `None` without emitters. The choice of `lightselection power`, and of
+    /// the path tracer's lanes, which take no vertex under another selection
+    /// ([`crate::fast_paths::lane_vertices`]).
+    #[inline]
+    pub fn pick_emitter_by_power(&self, u: f32) -> Option<(usize, f32)> {
         if self.emitters.is_empty() {
             return None;
         }
@@ -343,7 +376,7 @@ impl Scene {
             .emitter_cdf
             .partition_point(|&c| c <= u)
             .min(self.emitters.len() - 1);
-        Some((i, self.emitter_probability(i)))
+        Some((i, self.emitter_probability_by_power(i)))
     }
 
     /// Whether every emitter is planar (a parallelogram or a triangle).
@@ -368,9 +401,9 @@ impl Scene {
         }
     }
 
-    /// Probability that [`Scene::pick_emitter`] chooses emitter `i`.
+    /// Probability that [`Scene::pick_emitter_by_power`] chooses emitter `i`.
     #[inline]
-    pub fn emitter_probability(&self, i: usize) -> f32 {
+    pub fn emitter_probability_by_power(&self, i: usize) -> f32 {
         emitters::choice_probability(&self.emitter_cdf, i)
     }
 

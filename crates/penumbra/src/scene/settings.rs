@@ -94,6 +94,37 @@ impl ImportanceSampling {
     }
 }
 
+/// How the path tracer chooses the one light it samples at a vertex (`lightselection`).
+/// The default is [`LightSelection::Power`], whatever the number of lights: choosing
+/// otherwise by a count would change a scene's image when a light is added or removed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum LightSelection {
+    /// In proportion to power, the same choice at every point (the course's rule).
+    #[default]
+    Power,
+    /// By a light BVH, in proportion to each light's estimated contribution at the point
+    /// ([`crate::light::bvh::LightBvh`]): for scenes of many lights.
+    Bvh,
+}
+
+impl LightSelection {
+    /// Every mode, in the order of the format's list.
+    pub const ALL: [LightSelection; 2] = [LightSelection::Power, LightSelection::Bvh];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            LightSelection::Power => "power",
+            LightSelection::Bvh => "bvh",
+        }
+    }
+
+    /// The mode called `name`.
+    pub fn parse(name: &str) -> Option<LightSelection> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
 /// Everything a scene file says about how to render it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
@@ -123,6 +154,8 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     /// Path tracer direction sampling.
     pub importance_sampling: ImportanceSampling,
+    /// Path tracer light choice (`lightselection`).
+    pub light_selection: LightSelection,
     /// Output encoding exponent: stored value = c^(1/gamma).
     pub gamma: f32,
     /// Acceleration structure for the scene and its meshes (`accel`).
@@ -160,6 +193,7 @@ impl Default for RenderSettings {
             russian_roulette: false,
             rr_depth: 1,
             importance_sampling: ImportanceSampling::Hemisphere,
+            light_selection: LightSelection::Power,
             gamma: 1.0,
             accel: crate::accel::AccelKind::Bvh,
             lazy_build: false,

@@ -5,7 +5,7 @@
 use super::lexer::Line;
 use super::{ParserState, MAX_LIGHT_SAMPLES};
 use crate::error::Result;
-use crate::scene::{ImportanceSampling, IntegratorKind, NextEventEstimation};
+use crate::scene::{ImportanceSampling, IntegratorKind, LightSelection, NextEventEstimation};
 
 impl ParserState {
     /// Applies `l` if it is a settings command; false if it is not one.
@@ -49,6 +49,12 @@ impl ParserState {
                 let names = ImportanceSampling::ALL.map(ImportanceSampling::name);
                 self.builder.settings.importance_sampling =
                     ImportanceSampling::ALL[l.keyword(0, &names)?];
+            }
+            "lightselection" => {
+                l.expect_args("power|bvh")?;
+                let names = LightSelection::ALL.map(LightSelection::name);
+                self.builder.settings.light_selection =
+                    LightSelection::ALL[l.keyword(0, &names)?];
             }
             "gamma" => {
                 l.expect_args("g")?;
@@ -104,6 +110,32 @@ mod tests {
             ("size 4 4\nrrdepth 0\n", 2, "at least 1"),
             ("size 4 4\n\nrrdepth\n", 3, "expected 1 argument"),
             ("size 4 4\nrrdepth two\n", 2, ""),
+        ]);
+    }
+
+    #[test]
+    fn lightselection_chooses_power_or_bvh() {
+        use crate::scene::LightSelection;
+        let selection = |text: &str| {
+            parse("l.test", text, ParseOptions { strict: true })
+                .unwrap()
+                .builder
+                .settings
+                .light_selection
+        };
+        assert_eq!(selection("size 4 4\n"), LightSelection::Power);
+        assert_eq!(
+            selection("size 4 4\nlightselection bvh\n"),
+            LightSelection::Bvh
+        );
+        assert_eq!(
+            selection("size 4 4\nlightselection bvh\nlightselection power\n"),
+            LightSelection::Power
+        );
+        assert_errors_name_their_lines(&[
+            ("size 4 4\n\nlightselection tree\n", 3, "power"),
+            ("size 4 4\nlightselection\n", 2, "expected 1 argument"),
+            ("size 4 4\nlightselection bvh power\n", 2, ""),
         ]);
     }
 }

@@ -11,12 +11,13 @@
 //! the scalar vertex's IEEE operations in the same order, so the results are bit for bit
 //! those of the scalar vertex (the wavefront-against-one-path tests hold them to it). Paths
 //! outside the case (other objects, vertex normals, glossy or glass materials, a light
-//! sample that picks a sphere) take the scalar vertex.
+//! sample that picks a sphere, a light selection other than by power with next event
+//! estimation) take the scalar vertex.
 
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
-use crate::fast_paths::{light_read, LightRead};
+use crate::fast_paths::{lane_vertices, light_read, LightRead};
 use crate::integrator::lighting::SHADOW_T_MAX;
 use crate::light::planar::PlanarEmitters;
 use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
@@ -111,7 +112,7 @@ struct LaneOutputs {
 #[inline]
 fn picks_planar(scene: &Scene, u: f32) -> bool {
     scene
-        .pick_emitter(u)
+        .pick_emitter_by_power(u)
         .is_some_and(|(i, _)| scene.planar_emitters().planar[i])
 }
 
@@ -227,6 +228,9 @@ impl PathIntegrator {
         let Some(hit) = hit else {
             return false;
         };
+        if !lane_vertices(scene.light_selection(), self.nee) {
+            return false;
+        }
         let Some(t) = scene.flat_batch_triangle(hit) else {
             return false;
         };
@@ -263,7 +267,7 @@ impl PathIntegrator {
             let e = &scene.emitters[ei as usize];
             x.le.set(k, e.radiance);
             x.le_area.0[k] = e.area;
-            x.le_choice.0[k] = scene.emitter_probability(ei as usize);
+            x.le_choice.0[k] = scene.emitter_probability_by_power(ei as usize);
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
