@@ -5,6 +5,7 @@ use penumbra::film::{ImageFormat, OutputFile};
 use penumbra::format::test_scene::{self, ParseOptions};
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
 use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
+use penumbra::scene::LightSelection;
 use penumbra::{Image, RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,6 +48,10 @@ pub struct RenderArgs {
     /// Build mesh structures on first use (on) or all before rendering (off).
     #[arg(long, value_parser = ["on", "off"])]
     lazy_build: Option<String>,
+    /// How the path tracer chooses the light it samples (overrides the scene's
+    /// `lightselection`): power (in proportion to power) or bvh (a light BVH, per point).
+    #[arg(long, value_parser = ["power", "bvh"])]
+    light_selection: Option<String>,
     /// Save the render's progress to this file (atomically), between passes, every
     /// --checkpoint-every seconds; removed once the image is written.
     #[arg(long, value_name = "FILE")]
@@ -112,6 +117,13 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             }
             if let Some(v) = &args.lazy_build {
                 s.lazy_build = v == "on";
+            }
+            if let Some(k) = args
+                .light_selection
+                .as_deref()
+                .and_then(LightSelection::parse)
+            {
+                s.light_selection = k;
             }
         },
     )?;

@@ -12,7 +12,7 @@ use penumbra::material::{BrdfKind, Material};
 use penumbra::math::{Transform, Vec3};
 use penumbra::sampling::{PixelFilter, SamplerKind};
 use penumbra::scene::{
-    ImportanceSampling, IntegratorKind, NextEventEstimation, Scene, SceneBuilder,
+    ImportanceSampling, IntegratorKind, LightSelection, NextEventEstimation, Scene, SceneBuilder,
 };
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -456,6 +456,11 @@ impl NativeBuilder {
                 let v: String = value.extract()?;
                 s.accel = AccelKind::parse(&v)
                     .ok_or_else(|| PyValueError::new_err(format!("unknown accel {v:?}")))?;
+            }
+            "light_selection" => {
+                let table = LightSelection::ALL.map(|k| (k.name(), k));
+                s.light_selection =
+                    keyword("light_selection", &value.extract::<String>()?, &table)?;
             }
             "lazy_build" => s.lazy_build = value.extract()?,
             "shadow_cache" => s.shadow_cache = value.extract()?,

@@ -25,6 +25,7 @@ _SETTINGS = {
     "russian_roulette": bool,
     "rr_depth": int,
     "importance_sampling": str,
+    "light_selection": str,
     "accel": str,
     "lazy_build": bool,
     "shadow_cache": bool,
@@ -189,7 +190,7 @@ class SceneBuilder:
         """Render settings by keyword: ``spp``, ``max_depth``, ``output``, ``gamma``,
         ``integrator``, ``light_samples``, ``light_stratify``, ``nee``, ``russian_roulette``,
         ``rr_depth`` (the first bounce Russian roulette may end, >= 1), ``importance_sampling``,
-        ``accel``, ``lazy_build``, ``shadow_cache``, ``adaptive_depth``, ``sampler``
+        ``light_selection`` (``"power"`` or ``"bvh"``), ``accel``, ``lazy_build``, ``shadow_cache``, ``adaptive_depth``, ``sampler``
         (``"stratified"`` or ``"sobol"``), ``filter`` (``"box"``, ``"tent"``, ``"gaussian"``,
         ``"mitchell"``), ``filter_radius`` (pixels, after ``filter``), ``lens``
         (``(aperture_radius, focus_distance)``), ``shutter`` (``(open, close)``), as the scene

@@ -265,6 +265,9 @@ mod tests {
                 "nexteventestimation on\nimportancesampling cosine\nmaxdepth 4",
                 "nexteventestimation off\nimportancesampling hemisphere\nmaxdepth 3",
                 "nexteventestimation mis\nimportancesampling brdf\nsampler sobol\nmaxdepth 6",
+                // The light BVH: scalar vertices under MIS, the lanes without NEE.
+                "nexteventestimation mis\nimportancesampling brdf\nlightselection bvh\nmaxdepth 4",
+                "nexteventestimation off\nimportancesampling cosine\nlightselection bvh\nmaxdepth 3",
             ] {
                 assert_wavefront_matches(&room(&format!("integrator pathtracer\n{extra}"), cells));
             }
@@ -275,11 +278,15 @@ mod tests {
     fn path_wavefronts_with_sphere_lights_and_vertex_normals_equal_one_path_at_a_time() {
         // Light sampling may pick the sphere (the lanes hand such vertices back to the scalar
         // vertex), and triangles with vertex normals take the scalar vertex.
-        for sampler in ["stratified", "sobol"] {
+        for (sampler, sel) in [
+            ("stratified", "power"),
+            ("sobol", "power"),
+            ("sobol", "bvh"),
+        ] {
             let mut text = room(
                 &format!(
                     "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
-                     russianroulette on\nmaxdepth 6\nsampler {sampler}"
+                     russianroulette on\nmaxdepth 6\nsampler {sampler}\nlightselection {sel}"
                 ),
                 2,
             );
