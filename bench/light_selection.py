@@ -57,12 +57,17 @@ def main():
     ap.add_argument("--spp", type=int, nargs="+", default=[4, 16, 64])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--runs", type=int, default=3, help="timing runs per image (minimum kept)")
+    ap.add_argument("--ref-file", help="the reference EXR: read if it exists, else written")
     args = ap.parse_args()
     scene = os.path.abspath(args.scene)
     with tempfile.TemporaryDirectory() as tmp:
-        ref, ref_s, _ = render(scene, os.path.join(tmp, "ref.exr"), "bvh", args.ref_spp, 1000,
-                               args.threads)
-        print(f"reference: bvh, {args.ref_spp} spp, {ref_s:.1f} s, mean {ref.mean():.4f}")
+        if args.ref_file and os.path.exists(args.ref_file):
+            ref = read_exr(args.ref_file)
+            print(f"reference: {args.ref_file}, mean {ref.mean():.4f}")
+        else:
+            path = os.path.abspath(args.ref_file or os.path.join(tmp, "ref.exr"))
+            ref, ref_s, _ = render(scene, path, "bvh", args.ref_spp, 1000, args.threads)
+            print(f"reference: bvh, {args.ref_spp} spp, {ref_s:.1f} s, mean {ref.mean():.4f}")
         print("| selection | spp | render s (min of runs) | load s | relMSE | relMSE x s |")
         print("|---|---:|---:|---:|---:|---:|")
         for selection in ["power", "bvh"]:

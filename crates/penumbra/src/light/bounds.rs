@@ -89,14 +89,18 @@ impl LightBounds {
     /// power / squared distance to the box's centre, times the cosine of the smallest angle
     /// between an emission direction of the set and the direction to `p`, times that of the
     /// smallest angle between `n` (either side) and a direction to the box. Zero only where
-    /// no emitter of the set can light `p`. The squared distance is kept above the squared
-    /// radius of the box's bounding sphere (pbrt-v4 uses half the diagonal's length, not its
-    /// square), so points near or inside the set do not make it infinite.
+    /// no emitter of the set can light `p`. The squared distance is kept above half the
+    /// diagonal's length, as pbrt-v4 keeps it (not a squared length, so the clamp depends
+    /// on the scene's scale, but it stays below the bounding sphere's squared radius for
+    /// boxes wider than 2 and so still tells near from far inside it; that radius as the
+    /// clamp lost most of the tree's gain on `scenes/many_lights.test`), so points near or
+    /// inside the set do not make it infinite.
     pub fn importance(&self, p: Vec3, n: Vec3) -> f32 {
         let pc = self.bounds.center();
-        let r2 = 0.25 * self.bounds.diagonal().length_squared();
+        let diagonal = self.bounds.diagonal().length();
+        let r2 = 0.25 * diagonal * diagonal;
         let dist2 = (p - pc).length_squared();
-        let d2 = dist2.max(r2).max(f32::MIN_POSITIVE);
+        let d2 = dist2.max(0.5 * diagonal).max(f32::MIN_POSITIVE);
         if dist2 <= r2 {
             // Inside the bounding sphere the box subtends every direction: both cosine
             // bounds are 1.
