@@ -122,3 +122,37 @@ fn bvh_light_selection_converges_to_the_power_selections_radiance() {
         );
     }
 }
+
+#[test]
+fn power_selection_renders_the_image_it_rendered_before_the_tree() {
+    // scenes/many_lights.test under `lightselection power` at 2 spp, seed 0: FNV-1a of its
+    // pixels' f32 bytes (row by row, RGB), as the build before the light BVH (af91173, which
+    // ignores `lightselection`) wrote them to EXR. Images are the same on every host and
+    // SIMD level (bench/same_images.sh checks the course scenes the same way).
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/many_lights.test");
+    let scene = penumbra::format::test_scene::load_with(&path, ParseOptions::default(), |s| {
+        s.light_selection = penumbra::scene::LightSelection::Power;
+    })
+    .unwrap()
+    .scene;
+    let options = penumbra::RenderOptions {
+        spp: Some(2),
+        ..Default::default()
+    };
+    let image = penumbra::render(&scene, &options, &|_, _| {}, None)
+        .unwrap()
+        .0;
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for y in 0..scene.settings.height {
+        for x in 0..scene.settings.width {
+            let c = image.get(x, y);
+            for v in [c.x, c.y, c.z] {
+                for b in v.to_le_bytes() {
+                    hash = (hash ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+                }
+            }
+        }
+    }
+    assert_eq!(hash, 0x0e6b_62c5_5ae3_32a8, "{hash:#x}");
+}
