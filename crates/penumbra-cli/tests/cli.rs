@@ -462,3 +462,48 @@ fn missing_mesh_file_is_reported_at_its_scene_line() {
     );
     assert!(!d.0.join("x.png").exists());
 }
+
+#[test]
+fn light_selection_flag_overrides_the_scene() {
+    // A plane lit by two quad lights, path traced with next event estimation: the light
+    // choice changes the noise, so the bytes tell which selection rendered.
+    let scene = |selection: &str| {
+        format!(
+            "size 8 6\ncamera 0 2 4 0 0 0 0 1 0 45\nintegrator pathtracer\n\
+             nexteventestimation on\nspp 4\n{selection}\ndiffuse 0.5 0.5 0.5\n\
+             vertex -4 0 -4\nvertex 4 0 -4\nvertex 4 0 4\nvertex -4 0 4\ntri 0 2 1\ntri 0 3 2\n\
+             quadLight -2 1 -1 0 0 1 1 0 0 5 5 5\nquadLight 1 0.5 0 0 0 0.5 0.5 0 0 1 4 1\n"
+        )
+    };
+    let d = TempDir::new("cli-light-selection");
+    d.file("default.test", scene(""));
+    d.file("bvh.test", scene("lightselection bvh"));
+    let render = |file: &str, args: &[&str], out: &str| {
+        let o = run(
+            bin().args(["render", file, "-q", "-o", out]).args(args),
+            &d.0,
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(d.0.join(out)).unwrap()
+    };
+    let power = render("default.test", &[], "a.exr");
+    assert_eq!(
+        render("default.test", &["--light-selection", "power"], "b.exr"),
+        power
+    );
+    assert_eq!(
+        render("bvh.test", &["--light-selection", "power"], "c.exr"),
+        power
+    );
+    let bvh = render("bvh.test", &[], "d.exr");
+    assert_ne!(bvh, power, "the tree chooses differently");
+    assert_eq!(
+        render("default.test", &["--light-selection", "bvh"], "e.exr"),
+        bvh
+    );
+    let o = run(
+        bin().args(["render", "default.test", "--light-selection", "tree"]),
+        &d.0,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
