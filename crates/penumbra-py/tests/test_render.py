@@ -140,12 +140,57 @@ def test_builder_checks_its_arguments():
         b.settings(sppp=3)
     with pytest.raises(ValueError, match="integrator must be one of"):
         b.settings(integrator="magic")
+    with pytest.raises(ValueError, match="light_selection must be one of"):
+        b.settings(light_selection="tree")
     with pytest.raises(ValueError, match=r"faces\[1\].*out of range"):
         b.add_mesh(np.zeros((3, 3)), [[0, 1, 2], [0, 1, 3]])
     with pytest.raises(TypeError, match="integer"):
         b.add_mesh(np.zeros((3, 3)), np.array([[0.0, 1.0, 2.0]]))
     with pytest.raises(penumbra.SceneError, match="no image size"):
         penumbra.SceneBuilder().build()
+
+
+def test_light_selection_setting_is_the_scene_command():
+    def text(selection):
+        return textwrap.dedent(
+            f"""\
+            size 8 6
+            camera 0 2 4 0 0 0 0 1 0 45
+            integrator pathtracer
+            nexteventestimation on
+            spp 4
+            lightselection {selection}
+            ambient 0 0 0
+            diffuse 0.5 0.5 0.5
+            vertex -4 0 -4
+            vertex 4 0 -4
+            vertex 4 0 4
+            vertex -4 0 4
+            tri 0 2 1
+            tri 0 3 2
+            quadLight -2 1 -1 0 0 1 1 0 0 5 5 5
+            quadLight 1 0.5 0 0 0 0.5 0.5 0 0 1 4 1
+            """
+        )
+
+    def built(selection):
+        b = penumbra.SceneBuilder()
+        b.size(8, 6)
+        b.camera(eye=(0, 2, 4), at=(0, 0, 0), up=(0, 1, 0), fovy=45)
+        b.settings(integrator="pathtracer", nee="on", spp=4, light_selection=selection)
+        grey = b.material(ambient=0, diffuse=0.5)
+        verts = np.array([[-4, 0, -4], [4, 0, -4], [4, 0, 4], [-4, 0, 4]], dtype=np.float64)
+        b.mesh(verts, np.array([[0, 2, 1], [0, 3, 2]], dtype=np.int32), material=grey)
+        b.quad_light((-2, 1, -1), (0, 0, 1), (1, 0, 0), (5, 5, 5))
+        b.quad_light((1, 0.5, 0), (0, 0, 0.5), (0.5, 0, 0), (1, 4, 1))
+        return b.build()
+
+    images = {}
+    for selection in ["power", "bvh"]:
+        images[selection] = bits(penumbra.render(penumbra.loads(text(selection)), progress=False))
+        got = bits(penumbra.render(built(selection), progress=False))
+        assert got == images[selection], selection
+    assert images["power"] != images["bvh"]
 
 
 def test_scene_pickles_as_text_and_hash_tracks_content():
