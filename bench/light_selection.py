@@ -56,7 +56,7 @@ def main():
     ap.add_argument("--ref-spp", type=int, default=1024)
     ap.add_argument("--spp", type=int, nargs="+", default=[4, 16, 64])
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--runs", type=int, default=3, help="timing runs per image (minimum kept)")
+    ap.add_argument("--runs", type=int, default=5, help="timing runs per image (minimum kept)")
     ap.add_argument("--ref-file", help="the reference EXR: read if it exists, else written")
     args = ap.parse_args()
     scene = os.path.abspath(args.scene)
@@ -70,19 +70,26 @@ def main():
             print(f"reference: bvh, {args.ref_spp} spp, {ref_s:.1f} s, mean {ref.mean():.4f}")
         print("| selection | spp | render s (min of runs) | load s | relMSE | relMSE x s |")
         print("|---|---:|---:|---:|---:|---:|")
-        for selection in ["power", "bvh"]:
-            for spp in args.spp:
-                times, loads = [], []
-                for run in range(args.runs):
+        # The two selections alternate run by run, so that a change in the host's load
+        # falls on both.
+        rows = {}
+        for spp in args.spp:
+            times = {"power": [], "bvh": []}
+            loads = {"power": [], "bvh": []}
+            for run in range(args.runs):
+                for selection in ["power", "bvh"]:
                     img, s, load = render(scene, os.path.join(tmp, f"{selection}{spp}.exr"),
                                           selection, spp, 1, args.threads)
-                    times.append(s)
-                    loads.append(load)
+                    times[selection].append(s)
+                    loads[selection].append(load)
+                    rows[selection, spp] = (img, times[selection], loads[selection])
+        for selection in ["power", "bvh"]:
+            for spp in args.spp:
+                img, times, loads = rows[selection, spp]
                 e = rel_mse(img, ref)
                 t = min(times)
                 print(f"| {selection} | {spp} | {t:.3f} | {min(loads):.3f} | {e:.5f} | {e * t:.5f} |",
                       flush=True)
-
 
 if __name__ == "__main__":
     main()

@@ -247,15 +247,21 @@ fn split(items: &mut [(u32, LightBounds)], depth: u32) -> usize {
                 let b = &mut buckets[bucket(l.centroid(), dim)];
                 *b = Some(b.map_or(*l, |x| x.union(l)));
             }
+            // The bounds of the buckets below each cut and from it on, one sweep each way
+            // (a union merges cones by trigonometry: the build's main cost).
+            let merge = |acc: Option<LightBounds>, b: &Option<LightBounds>| match (acc, b) {
+                (Some(a), Some(b)) => Some(a.union(b)),
+                (a, b) => a.or(*b),
+            };
+            let mut below = [None; BUCKETS + 1];
+            let mut from = [None; BUCKETS + 1];
+            for k in 1..=BUCKETS {
+                below[k] = merge(below[k - 1], &buckets[k - 1]);
+                let j = BUCKETS - k;
+                from[j] = merge(from[j + 1], &buckets[j]);
+            }
             for cut in 1..BUCKETS {
-                let side = |r: &[Option<LightBounds>]| {
-                    r.iter()
-                        .flatten()
-                        .fold(None, |acc: Option<LightBounds>, b| {
-                            Some(acc.map_or(*b, |a| a.union(b)))
-                        })
-                };
-                let (Some(b0), Some(b1)) = (side(&buckets[..cut]), side(&buckets[cut..])) else {
+                let (Some(b0), Some(b1)) = (below[cut], from[cut]) else {
                     continue;
                 };
                 let cost = split_cost(&b0, &bounds, dim) + split_cost(&b1, &bounds, dim);
