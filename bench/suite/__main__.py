@@ -37,6 +37,7 @@ def parse_args(argv=None):
     ap.add_argument("--json", help="write every number here")
     args = ap.parse_args(argv)
     args.threads = [int(x) for x in args.threads.split(",")]
+    args.cache = os.path.abspath(args.cache)  # scene texts name derived files by absolute path
     if args.quick:
         args.width, args.spp, args.ref_spp, args.rounds = 32, 4, 64, 1
     return args
