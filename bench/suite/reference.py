@@ -21,6 +21,7 @@ import warnings
 import numpy as np
 from mitsuba_cornell import compare, save_exr
 
+from .render import bitmap_pool
 from .scenes import ROOT, SHARED
 
 AGREE_RATIO = 1.5
@@ -48,7 +49,8 @@ def cached(cache_dir, name, renderer, key, render_half, refresh=False):
     tmp = path + ".tmp.npz"
     np.savez_compressed(tmp, halves=halves.astype(np.float32))
     os.replace(tmp, path)
-    save_exr(halves.mean(axis=0), path[: -len(".npz")] + ".exr")
+    with bitmap_pool():
+        save_exr(halves.mean(axis=0), path[: -len(".npz")] + ".exr")
     return halves, path, False
 
 

@@ -3,6 +3,7 @@ load seconds from its closing line), Mitsuba 3 in this process (its scene loaded
 timed render after an untimed warm-up render of the same sample count and thread count, so
 that the LLVM variant's JIT compile is not counted)."""
 
+import contextlib
 import os
 import subprocess
 import time
@@ -12,6 +13,22 @@ from mitsuba_cornell import CLI, LLVM_CHUNK_SPP, parse_seconds
 from mitsuba_scene import mitsuba_module
 
 VARIANT = "llvm_ad_rgb"
+
+
+@contextlib.contextmanager
+def bitmap_pool():
+    """Dr.Jit's pool at two threads or more around a `mi.Bitmap` EXR read or write: with
+    `dr.set_thread_count(1)` Mitsuba 3.9.1's EXR reader waits forever (seen here)."""
+    import drjit as dr
+
+    n = dr.thread_count()
+    if n < 2:
+        dr.set_thread_count(2)
+    try:
+        yield
+    finally:
+        if n < 2:
+            dr.set_thread_count(n)
 
 
 def penumbra_version():
@@ -34,7 +51,8 @@ def penumbra_render(test_path, spp, seed, threads):
     times = parse_seconds(lines[-1] if lines else "")
     if not times:
         raise RuntimeError(f"penumbra's closing line has no times: {lines[-1:]!r}")
-    img = np.array(mi.Bitmap(exr), dtype=np.float64)[..., :3]
+    with bitmap_pool():
+        img = np.array(mi.Bitmap(exr), dtype=np.float64)[..., :3]
     os.remove(exr)
     return img, times["render"], times["load"]
 

@@ -29,11 +29,12 @@ def fmt(x, spec=".3g"):
 
 
 def table(rows):
-    """Markdown: one line per scene and thread count."""
+    """Markdown: one line per scene and thread count; times, rates (Msamples/s) and errors are
+    medians over the rounds."""
     head = (
-        "| scene | kind | triangles | threads | spp | penumbra s | Mitsuba s | penumbra relMSE | Mitsuba relMSE "
-        "| efficiency ratio p/M median (best) | reference |\n"
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
+        "| scene | kind | triangles | threads | spp | penumbra s | Mitsuba s | penumbra Ms/s | Mitsuba Ms/s "
+        "| penumbra relMSE | Mitsuba relMSE | efficiency ratio p/M median (best) | reference |\n"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n"
     )
     lines = []
     for r in rows:
@@ -43,6 +44,7 @@ def table(rows):
         lines.append(
             f"| {r['scene']} | {r['kind']} | {r['triangles']} | {r['threads']} | {r['spp']} "
             f"| {fmt(p['render_s_median'])} | {fmt(m and m['render_s_median'])} "
+            f"| {fmt(p['samples_per_s_median'] / 1e6)} | {fmt(m and m['samples_per_s_median'] / 1e6)} "
             f"| {fmt(p['rel_mse_median'])} | {fmt(m and m['rel_mse_median'])} | {ratio} | {r['reference']} |"
         )
     return head + "\n".join(lines) + "\n"

@@ -52,10 +52,8 @@ def bsdf_of(m, where):
             "specular_transmittance": rgb(m.transmission),
         }
     if any(m.specular):
-        raise ConversionError(
-            f"{where}: the course's {m.brdf} BRDF with a specular lobe (kd/pi + ks lobe, Schlick F0 = ks for ggx) "
-            "has no Mitsuba 3 equivalent"
-        )
+        lobe = "Phong lobe ks (s+2)/(2 pi) cos^s" if m.brdf == "phong" else "GGX lobe with Schlick F0 = ks"
+        raise ConversionError(f"{where}: the course's {m.brdf} BRDF (kd/pi + {lobe}) has no Mitsuba 3 equivalent")
     if m.brdf != "phong":
         raise ConversionError(f"{where}: brdf ggx without specular still has its Schlick lobe; not converted")
     return {"type": "twosided", "material": {"type": "diffuse", "reflectance": rgb(m.diffuse)}}
