@@ -9,7 +9,7 @@ would show. Their ratio is about 1 when the renderers agree; a scene whose ratio
 `AGREE_RATIO` is flagged (a finding to report, not something to tune away).
 
 Cache: `<cache>/references/<scene>-<renderer>-<key>.npz` (the halves, float32) with the key a
-hash of the scene text (the repository's and ../shared's paths replaced by placeholders, so a
+hash of the scene text (the cache's, the repository's and ../shared's paths replaced by placeholders, so a
 checkout elsewhere finds the same file), the renderer's version, the reference spp and seeds.
 """
 
@@ -28,8 +28,8 @@ AGREE_RATIO = 1.5
 SEEDS = (1001, 1002)
 
 
-def scene_key(text, version, ref_spp):
-    canonical = text.replace(ROOT, "<repo>").replace(SHARED, "<shared>")
+def scene_key(text, version, ref_spp, cache_dir):
+    canonical = text.replace(cache_dir, "<cache>").replace(ROOT, "<repo>").replace(SHARED, "<shared>")
     h = hashlib.sha256(f"{version}\n{ref_spp}\n{SEEDS}\n{canonical}".encode()).hexdigest()
     return h[:16]
 

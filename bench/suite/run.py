@@ -65,7 +65,7 @@ def prepare(spec: SceneSpec, width, cache):
 def references(spec, text, path, mits, ref_spp, threads, cache, refresh):
     """The reference for error, its name, and the agreement summary (None: penumbra only)."""
     pv = penumbra_version()
-    key = reference.scene_key(text, pv, ref_spp)
+    key = reference.scene_key(text, pv, ref_spp, cache)
     p_halves, p_file, p_hit = reference.cached(
         cache, spec.name, "penumbra", key, lambda s: penumbra_render(path, ref_spp // 2, s, threads)[0], refresh
     )
@@ -76,7 +76,7 @@ def references(spec, text, path, mits, ref_spp, threads, cache, refresh):
     import mitsuba as mi
 
     flat = " flatten_instances" if spec.flatten_instances else ""
-    mkey = reference.scene_key(text, f"mitsuba {mi.__version__} {VARIANT}{flat}", ref_spp)
+    mkey = reference.scene_key(text, f"mitsuba {mi.__version__} {VARIANT}{flat}", ref_spp, cache)
     m_halves, m_file, m_hit = reference.cached(
         cache, spec.name, "mitsuba", mkey, lambda s: mits.render_many(ref_spp // 2, s, threads), refresh
     )
