@@ -77,6 +77,11 @@ def main(argv=None):
         if r["threads"] == args.threads[0] and r["agreement"]
     ]
     md += "\nReference agreement (penumbra vs Mitsuba):\n" + "\n".join(agree) + "\n"
+    first = [r for r in rows if r["threads"] == args.threads[0]]
+    loads = [f"{r['scene']} {min(r['penumbra']['load_s']):.3f}" for r in first]
+    loads_m = [f"{r['scene']} {r['mitsuba']['load_s']:.2f}" for r in first if r["mitsuba"]]
+    md += "\nLoad seconds (not in the render times): penumbra (CLI, parse + BVH, best) " + ", ".join(loads)
+    md += "; Mitsuba (load_dict) " + ", ".join(loads_m) + "\n"
     if notes:
         md += "\nPenumbra-only scenes (error against penumbra's own reference):\n" + "\n".join(notes) + "\n"
     if skipped:
