@@ -52,7 +52,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     h = host()
     log(host_line(h))
-    rows, skipped = [], []
+    rows, skipped, failed = [], [], []
     for spec in SCENES:
         if spec.name not in wanted:
             continue
@@ -62,7 +62,12 @@ def main(argv=None):
             log("*" * len(msg) + "\n" + msg + "\n" + "*" * len(msg))
             skipped.append({"scene": spec.name, "missing": missing})
             continue
-        rows += run_scene(spec, args, args.cache)
+        try:
+            rows += run_scene(spec, args, args.cache)
+        except Exception as e:  # one scene's failure is reported; the others still run
+            msg = f"FAILED {spec.name}: {type(e).__name__}: {e}"
+            log("*" * 72 + "\n" + msg + "\n" + "*" * 72)
+            failed.append({"scene": spec.name, "error": f"{type(e).__name__}: {e}"})
     md = host_line(h) + f"; load average {os.getloadavg()[0]:.2f} at the end\n\n" + table(rows)
     notes = [
         f"- {r['scene']}: Mitsuba not converted: {r['mitsuba_not_converted']}"
@@ -86,6 +91,8 @@ def main(argv=None):
         md += "\nPenumbra-only scenes (error against penumbra's own reference):\n" + "\n".join(notes) + "\n"
     if skipped:
         md += "\nSkipped: " + ", ".join(s["scene"] for s in skipped) + "\n"
+    if failed:
+        md += "\nFAILED: " + "; ".join(f"{f['scene']}: {f['error']}" for f in failed) + "\n"
     md += f"\nSuite time {time.perf_counter() - t0:.0f} s.\n"
     print(md)
     if args.out:
@@ -93,7 +100,9 @@ def main(argv=None):
             f.write(md)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"host": h, "args": vars(args), "rows": rows, "skipped": skipped}, f, indent=1)
+            json.dump({"host": h, "args": vars(args), "rows": rows, "skipped": skipped, "failed": failed}, f, indent=1)
+    if failed:
+        sys.exit(1)
 
 
 if __name__ == "__main__":
