@@ -37,9 +37,26 @@ def render(scene, out, selection, spp, seed, threads):
     """Renders; returns (image, seconds of rendering, seconds of loading) as the CLI reports."""
     t0 = time.perf_counter()
     r = subprocess.run(
-        [CLI, "render", os.path.basename(scene), "-o", out, "--spp", str(spp), "--seed", str(seed),
-         "--threads", str(threads), "--light-selection", selection],
-        cwd=os.path.dirname(scene), capture_output=True, text=True, check=True)
+        [
+            CLI,
+            "render",
+            os.path.basename(scene),
+            "-o",
+            out,
+            "--spp",
+            str(spp),
+            "--seed",
+            str(seed),
+            "--threads",
+            str(threads),
+            "--light-selection",
+            selection,
+        ],
+        cwd=os.path.dirname(scene),
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     wall = time.perf_counter() - t0
     m = re.search(r"in ([0-9.]+) s \(load ([0-9.]+) s\)", r.stdout + r.stderr)
     render_s, load_s = (float(m.group(1)), float(m.group(2))) if m else (wall, 0.0)
@@ -47,7 +64,7 @@ def render(scene, out, selection, spp, seed, threads):
 
 
 def rel_mse(img, ref):
-    return float(np.mean((img - ref) ** 2 / (ref ** 2 + 1e-2)))
+    return float(np.mean((img - ref) ** 2 / (ref**2 + 1e-2)))
 
 
 def main():
@@ -76,10 +93,11 @@ def main():
         for spp in args.spp:
             times = {"power": [], "bvh": []}
             loads = {"power": [], "bvh": []}
-            for run in range(args.runs):
+            for _run in range(args.runs):
                 for selection in ["power", "bvh"]:
-                    img, s, load = render(scene, os.path.join(tmp, f"{selection}{spp}.exr"),
-                                          selection, spp, 1, args.threads)
+                    img, s, load = render(
+                        scene, os.path.join(tmp, f"{selection}{spp}.exr"), selection, spp, 1, args.threads
+                    )
                     times[selection].append(s)
                     loads[selection].append(load)
                     rows[selection, spp] = (img, times[selection], loads[selection])
@@ -88,8 +106,8 @@ def main():
                 img, times, loads = rows[selection, spp]
                 e = rel_mse(img, ref)
                 t = min(times)
-                print(f"| {selection} | {spp} | {t:.3f} | {min(loads):.3f} | {e:.5f} | {e * t:.5f} |",
-                      flush=True)
+                print(f"| {selection} | {spp} | {t:.3f} | {min(loads):.3f} | {e:.5f} | {e * t:.5f} |", flush=True)
+
 
 if __name__ == "__main__":
     main()

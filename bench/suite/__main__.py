@@ -11,7 +11,7 @@ import os
 import sys
 import time
 
-from .report import host, host_line, table
+from .report import host, host_line, scaling, table
 from .run import log, run_scene
 from .scenes import ROOT, SCENES
 
@@ -69,6 +69,8 @@ def main(argv=None):
             log("*" * 72 + "\n" + msg + "\n" + "*" * 72)
             failed.append({"scene": spec.name, "error": f"{type(e).__name__}: {e}"})
     md = host_line(h) + f"; load average {os.getloadavg()[0]:.2f} at the end\n\n" + table(rows)
+    if scaling(rows):
+        md += "\n" + scaling(rows)
     notes = [
         f"- {r['scene']}: Mitsuba not converted: {r['mitsuba_not_converted']}"
         for r in rows

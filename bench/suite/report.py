@@ -55,3 +55,20 @@ def host_line(h):
         f"Host: {h.get('model_name')} (family {h.get('family')}, model {h.get('model')}, "
         f"{h.get('cpus')} CPUs; {' '.join(h.get('simd_flags', [])) or 'no avx2/avx512'})"
     )
+
+
+def scaling(rows):
+    """Markdown: penumbra's render time at one thread over that at each higher thread count,
+    per scene (the issue's thread-scaling figure; medians over the rounds)."""
+    by_scene = {}
+    for r in rows:
+        by_scene.setdefault(r["scene"], {})[r["threads"]] = r["penumbra"]["render_s_median"]
+    lines = []
+    for scene, times in by_scene.items():
+        if 1 not in times:
+            continue
+        for n in sorted(t for t in times if t > 1):
+            lines.append(f"| {scene} | {n} | {times[1] / times[n]:.2f} |")
+    if not lines:
+        return ""
+    return "| scene | threads | penumbra speed-up over 1 thread |\n|---|---:|---:|\n" + "\n".join(lines) + "\n"

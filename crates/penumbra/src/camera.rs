@@ -1,8 +1,8 @@
 //! Cameras: how a point on the image plane (and a point on the lens) becomes a primary ray.
 
-use crate::math::lanes::{F32s, Vec3s, F32S_LANES};
+use crate::math::lanes::{F32s, Vec3s};
 use crate::math::{Ray, Vec2, Vec3};
-use crate::sampling::warp::concentric_disk;
+use crate::sampling::warp::{concentric_disk, concentric_disk_lanes};
 
 /// The camera of a scene: a closed set, matched once per camera ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,21 +25,12 @@ impl Camera {
     }
 
     /// [`Camera::ray`] of sixteen raster positions and lens positions at once, bit for
-    /// bit: origins and directions per lane (the pinhole's in lane arithmetic, the thin
-    /// lens's lane by lane).
+    /// bit: origins and directions per lane, in lane arithmetic.
     #[inline(always)]
     pub fn rays_lanes(&self, x: F32s, y: F32s, lens: [F32s; 2]) -> (Vec3s, Vec3s) {
         match self {
             Camera::Pinhole(c) => (Vec3s::splat(c.eye), c.directions(x, y)),
-            Camera::ThinLens(c) => {
-                let (mut origin, mut dir) = (Vec3s::default(), Vec3s::default());
-                for k in 0..F32S_LANES {
-                    let r = c.ray(x.0[k], y.0[k], Vec2::new(lens[0].0[k], lens[1].0[k]));
-                    origin.set(k, r.origin);
-                    dir.set(k, r.dir);
-                }
-                (origin, dir)
-            }
+            Camera::ThinLens(c) => c.rays_lanes(x, y, lens),
         }
     }
 
@@ -93,6 +84,20 @@ impl ThinLensCamera {
         let d = concentric_disk(lens) * self.lens.aperture_radius;
         let origin = c.eye + c.u * d.x + c.v * d.y;
         Ray::new(origin, (focus - origin).normalize())
+    }
+
+    /// The origins and directions of [`ThinLensCamera::ray`] for sixteen raster and lens
+    /// positions at once, the same operations lane by lane.
+    #[inline(always)]
+    fn rays_lanes(&self, x: F32s, y: F32s, lens: [F32s; 2]) -> (Vec3s, Vec3s) {
+        let c = &self.pinhole;
+        let centre = c.directions(x, y);
+        let eye = Vec3s::splat(c.eye);
+        let focus = eye + centre * (self.lens.focus_distance / -centre.dot(Vec3s::splat(c.w)));
+        let (dx, dy) = concentric_disk_lanes(lens);
+        let r = self.lens.aperture_radius;
+        let origin = eye + Vec3s::splat(c.u) * (dx * r) + Vec3s::splat(c.v) * (dy * r);
+        (origin, (focus - origin).normalize())
     }
 }
 

@@ -190,7 +190,8 @@ class SceneBuilder:
         """Render settings by keyword: ``spp``, ``max_depth``, ``output``, ``gamma``,
         ``integrator``, ``light_samples``, ``light_stratify``, ``nee``, ``russian_roulette``,
         ``rr_depth`` (the first bounce Russian roulette may end, >= 1), ``importance_sampling``,
-        ``light_selection`` (``"power"`` or ``"bvh"``), ``accel``, ``lazy_build``, ``shadow_cache``, ``adaptive_depth``, ``sampler``
+        ``light_selection`` (``"power"`` or ``"bvh"``), ``accel``, ``lazy_build``, ``shadow_cache``,
+        ``adaptive_depth``, ``sampler``
         (``"stratified"`` or ``"sobol"``), ``filter`` (``"box"``, ``"tent"``, ``"gaussian"``,
         ``"mitchell"``), ``filter_radius`` (pixels, after ``filter``), ``lens``
         (``(aperture_radius, focus_distance)``), ``shutter`` (``(open, close)``), as the scene

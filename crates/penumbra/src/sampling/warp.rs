@@ -1,5 +1,6 @@
 //! Warps from the unit square to directions, with their densities (pbrt-v4, ch. A.5).
 
+use crate::math::lanes::{F32s, F32S_LANES};
 use crate::math::{orthonormal_basis, Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -48,6 +49,20 @@ pub fn circle(u: f32) -> Vec2 {
     )
 }
 
+/// [`circle`] of each of sixteen lanes (the scalar function, which is branch-free, on each
+/// lane): (cos, sin).
+#[inline(always)]
+pub(crate) fn circle_lanes(u: F32s) -> (F32s, F32s) {
+    let mut c = F32s::splat(0.0);
+    let mut s = F32s::splat(0.0);
+    for k in 0..F32S_LANES {
+        let v = circle(u.0[k]);
+        c.0[k] = v.x;
+        s.0[k] = v.y;
+    }
+    (c, s)
+}
+
 /// Uniform on the hemisphere around +z; density 1 / (2 pi).
 #[inline]
 pub fn uniform_hemisphere(u: Vec2) -> Vec3 {
@@ -71,6 +86,20 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
         (o.y, 0.25 - 0.125 * (o.x / o.y))
     };
     circle(turns) * r
+}
+
+/// [`concentric_disk`] of sixteen lanes, bit for bit, without its branch (a random
+/// point's octant is mispredicted half the time): both cases are computed and one selected.
+#[inline(always)]
+pub(crate) fn concentric_disk_lanes(u: [F32s; 2]) -> (F32s, F32s) {
+    let (ox, oy) = (u[0] * 2.0 - 1.0, u[1] * 2.0 - 1.0);
+    let x_major = ox.map(f32::abs).gt(oy.map(f32::abs));
+    let r = x_major.select(ox, oy);
+    let turns = x_major.select(0.125 * (oy / ox), 0.25 - 0.125 * (ox / oy));
+    let (c, s) = circle_lanes(turns);
+    let centre = ox.eq(F32s::splat(0.0)) & oy.eq(F32s::splat(0.0));
+    let zero = F32s::splat(0.0);
+    (centre.select(zero, c * r), centre.select(zero, s * r))
 }
 
 /// Uniform over the cone of directions around +z with cos(half-angle) `cos_max`; density
@@ -152,6 +181,31 @@ mod tests {
         assert!((cos_mean / n as f64 - 2.0 / 3.0).abs() < 3e-3);
         assert!((one_uniform / n as f64 - PI as f64).abs() < 2e-2);
         assert!((lobe_mean / n as f64 - 11.0 / 12.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn concentric_disk_lanes_is_the_scalar_warp_bit_for_bit() {
+        // Random points, the centre, both diagonals (|x| = |y|), the axes and the edges.
+        let mut rng = crate::sampling::Pcg32::new(7, 1);
+        let mut points: Vec<Vec2> = (0..4000)
+            .map(|_| Vec2::new(rng.next_f32(), rng.next_f32()))
+            .collect();
+        for a in [0.0, 0.25, 0.5, 0.75, 1.0 - f32::EPSILON / 2.0] {
+            points.extend([Vec2::new(a, a), Vec2::new(a, 1.0 - a), Vec2::new(a, 0.5)]);
+            points.push(Vec2::new(0.5, a));
+        }
+        for chunk in points.chunks(F32S_LANES) {
+            let lane = |f: fn(&Vec2) -> f32| F32s::from_fn(|k| chunk.get(k).map_or(0.5, f));
+            let (x, y) = concentric_disk_lanes([lane(|p| p.x), lane(|p| p.y)]);
+            for (k, p) in chunk.iter().enumerate() {
+                let want = concentric_disk(*p);
+                assert_eq!(
+                    (x.0[k].to_bits(), y.0[k].to_bits()),
+                    (want.x.to_bits(), want.y.to_bits()),
+                    "{p}"
+                );
+            }
+        }
     }
 
     #[test]

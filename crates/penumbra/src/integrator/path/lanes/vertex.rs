@@ -4,9 +4,9 @@
 
 use super::{LaneInputs, LaneOutputs};
 use crate::integrator::path::PathIntegrator;
-use crate::math::lanes::{F32s, Vec3s, F32S_LANES};
+use crate::math::lanes::{F32s, Vec3s};
 use crate::math::Vec3;
-use crate::sampling::warp::{circle, UNIFORM_HEMISPHERE_PDF};
+use crate::sampling::warp::{circle_lanes, UNIFORM_HEMISPHERE_PDF};
 use crate::scene::{ImportanceSampling, NextEventEstimation};
 use std::f32::consts::FRAC_1_PI;
 
@@ -187,22 +187,10 @@ fn to_world(n: Vec3s, local: Vec3s) -> Vec3s {
     t * local.x + bt * local.y + n * local.z
 }
 
-/// `warp::circle` of each lane (the scalar function, which is branch-free, on each lane).
-#[inline(always)]
-fn circle_lanes(u: F32s) -> (F32s, F32s) {
-    let mut c = F32s::splat(0.0);
-    let mut s = F32s::splat(0.0);
-    for k in 0..F32S_LANES {
-        let v = circle(u.0[k]);
-        c.0[k] = v.x;
-        s.0[k] = v.y;
-    }
-    (c, s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::lanes::F32S_LANES;
     use crate::sampling::Pcg32;
 
     /// Lanes of made-up inputs covering every case of the vertex (light or not, roulette or
