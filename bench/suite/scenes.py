@@ -162,6 +162,8 @@ def sponza(width, derived):
 
 def many_lights(width, derived):
     lines = header(width, width, (0, 2.6, 5.5), (0, 0.4, 0), (0, 1, 0), 42)
+    # penumbra's light BVH (its variance only; Mitsuba picks emitters its own way).
+    lines.append("lightselection bvh")
     lines.append("diffuse 0.7 0.7 0.7")
     quad(lines, (-6, 0, 6), (12, 0, 0), (0, 0, -12))
     quad(lines, (-6, 0, -3), (12, 0, 0), (0, 6, 0))

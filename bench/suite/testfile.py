@@ -77,6 +77,7 @@ SETTINGS = {
     "accel": 1,
     "lazybuild": 1,
     "shadowcache": 1,
+    "lightselection": 1,
 }
 # Commands with no effect on the image of a path-traced scene (capacity hints; `ambient` is a
 # term of the `raytracer` integrator only).
