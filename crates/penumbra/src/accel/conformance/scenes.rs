@@ -138,12 +138,18 @@ pub(crate) fn degenerate_scenes(rng: &mut Pcg32) -> Vec<(&'static str, Vec<Trian
         .collect();
     let unit = Aabb::from_points(Vec3::splat(-0.5), Vec3::splat(1.5));
     vec![
-        ("room around small triangles", room(rng), unit),
         ("one plane", one_plane, unit),
         ("coincident", coincident, unit),
         ("huge over small", huge, unit),
         ("grid-aligned squares", squares, unit),
         ("slivers", slivers, unit),
+        // Last and from its own generator, so that the other layouts and their rays keep the
+        // random numbers they had before it.
+        (
+            "room around small triangles",
+            room(&mut Pcg32::new(0x500d, 4)),
+            unit,
+        ),
     ]
 }
 
