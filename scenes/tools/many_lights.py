@@ -60,7 +60,7 @@ def main():
     w("tri 0 3 2")
     nv = 4
     # Blocks: boxes of 12 triangles each.
-    for k in range(10):
+    for _ in range(10):
         cx, cz = r() * 24 - 12, r() * 20 - 12
         sx, sy, sz = 0.4 + r() * 0.8, 0.5 + r() * 2.0, 0.4 + r() * 0.8
         w(f"diffuse {0.3 + 0.5 * r():.3f} {0.3 + 0.5 * r():.3f} {0.3 + 0.5 * r():.3f}")
@@ -74,14 +74,14 @@ def main():
             w(f"tri {nv + a} {nv + b} {nv + c}")
             w(f"tri {nv + a} {nv + c} {nv + d}")
         nv += 8
-    for k in range(8):
+    for _ in range(8):
         w(f"diffuse {0.2 + 0.6 * r():.3f} {0.2 + 0.6 * r():.3f} {0.2 + 0.6 * r():.3f}")
         rad = 0.4 + r() * 0.8
         w(f"sphere {r() * 24 - 12:.4f} {rad:.4f} {r() * 20 - 12:.4f} {rad:.4f}")
     w("diffuse 0 0 0")
     w("")
     w("# The lights: small triangles facing down at random tilts, 0.5 to 3 above the floor.")
-    for k in range(TRIANGLES):
+    for _ in range(TRIANGLES):
         cx, cy, cz = r() * 36 - 18, 0.5 + r() * 2.5, r() * 34 - 20
         size = 0.15 + r() * 0.2
         cr, cg, cb = hsv(r(), 0.4 + 0.6 * r(), 1.0 + 4.0 * r())
@@ -100,7 +100,7 @@ def main():
         nv += 3
     w("")
     w("# Sphere lights.")
-    for k in range(SPHERES):
+    for _ in range(SPHERES):
         cr, cg, cb = hsv(r(), 0.3 + 0.7 * r(), 2.0 + 6.0 * r())
         w(f"emission {cr:.3f} {cg:.3f} {cb:.3f}")
         w(f"sphere {r() * 36 - 18:.4f} {0.4 + r() * 3.0:.4f} {r() * 34 - 20:.4f} {0.05 + r() * 0.1:.4f}")
