@@ -8,7 +8,7 @@
 //! `kdtree::query::slack`, as for the kd-tree. Where the bound cannot be trusted (the ray
 //! nearly parallel to the plane, overflow) both children get the whole interval.
 
-use super::super::kdtree::query::{padded_range, slack, Mailbox};
+use super::super::kdtree::query::{padded_range, slack, Mailbox, PlaneWalk};
 use super::{Bsp, BspNode, MAX_DEPTH};
 use crate::math::{Ray, Vec3};
 
@@ -84,7 +84,7 @@ impl Bsp {
             return false;
         }
         let pad = slack(ray, &self.bounds);
-        let Some((mut tn, mut tf)) = padded_range(
+        let Some((tn, tf)) = padded_range(
             self.bounds.min,
             self.bounds.max,
             ray,
@@ -97,14 +97,11 @@ impl Bsp {
         let mut mailbox = Mailbox::new();
         let (o, d) = (ray.origin, ray.dir);
         let (oa, da) = (o.abs(), d.abs());
-        // Each pending entry is the far child of an interior ancestor: at most MAX_DEPTH.
-        let mut stack = [(0u32, 0.0f32, 0.0f32); MAX_DEPTH];
-        let mut sp = 0;
-        let mut node = 0u32;
+        let mut w = PlaneWalk::<MAX_DEPTH>::new(tn, tf);
         loop {
             // Entries are padded below, so anything they hold hits at or after `tn`.
-            if !(tn > *limit) {
-                let n = self.nodes[node as usize];
+            if !(w.tn > *limit) {
+                let n = self.nodes[w.node as usize];
                 if n.is_leaf() {
                     let first = n.link as usize;
                     for &p in &self.prims[first..first + n.count as usize] {
@@ -113,7 +110,7 @@ impl Bsp {
                         }
                     }
                 } else {
-                    let (back, front) = (node + 1, n.link);
+                    let (back, front) = (w.node + 1, n.link);
                     match crossing(&n, o, d, oa, da) {
                         Crossing::At {
                             t,
@@ -125,37 +122,21 @@ impl Bsp {
                             } else {
                                 (front, back)
                             };
-                            let p = p + pad;
-                            let visit_first = !(t + p < tn);
-                            let visit_second = !(t - p > tf);
-                            if visit_first && visit_second {
-                                stack[sp] = (second, tn.max(t - p), tf);
-                                sp += 1;
-                                node = first;
-                                tf = tf.min(t + p);
-                            } else if visit_first {
-                                node = first;
-                            } else {
-                                node = second;
-                                tn = tn.max(t - p);
-                            }
+                            w.cross(first, second, t, p + pad);
                         }
-                        Crossing::Back => node = back,
-                        Crossing::Front => node = front,
+                        Crossing::Back => w.node = back,
+                        Crossing::Front => w.node = front,
                         Crossing::Both => {
-                            stack[sp] = (front, tn, tf);
-                            sp += 1;
-                            node = back;
+                            w.push(front, w.tn, w.tf);
+                            w.node = back;
                         }
                     }
                     continue;
                 }
             }
-            if sp == 0 {
+            if !w.pop() {
                 return false;
             }
-            sp -= 1;
-            (node, tn, tf) = stack[sp];
         }
     }
 }

@@ -14,7 +14,7 @@ mod build;
 pub(crate) mod query;
 
 use crate::math::{Aabb, Ray};
-use query::{padded_range, slack, Mailbox};
+use query::{padded_range, slack, Mailbox, PlaneWalk};
 
 /// Hard depth limit, whatever N: it sizes the traversal stack.
 const MAX_DEPTH: usize = 48;
@@ -132,8 +132,7 @@ impl KdTree {
         }
         let inv = ray.dir.recip();
         let pad = slack(ray, &self.bounds);
-        let Some((mut tn, mut tf)) =
-            padded_range(self.bounds.min, self.bounds.max, ray, inv, pad, *limit)
+        let Some((tn, tf)) = padded_range(self.bounds.min, self.bounds.max, ray, inv, pad, *limit)
         else {
             return false;
         };
@@ -146,14 +145,11 @@ impl KdTree {
         let inv4 = inv.extend(0.0).to_array();
         let crosses = [0, 1, 2, 3].map(|a| d[a] != 0.0 && inv4[a].is_finite());
         let positive = d.map(|x| x > 0.0);
-        // Each pending entry is the far child of an interior ancestor: at most MAX_DEPTH.
-        let mut stack = [(0u32, 0.0f32, 0.0f32); MAX_DEPTH];
-        let mut sp = 0;
-        let mut node = 0u32;
+        let mut w = PlaneWalk::<MAX_DEPTH>::new(tn, tf);
         loop {
             // Entries are padded below by `pad`, so anything they hold hits at or after `tn`.
-            if !(tn > *limit) {
-                let n = self.nodes[node as usize];
+            if !(w.tn > *limit) {
+                let n = self.nodes[w.node as usize];
                 if n.is_leaf() {
                     let first = n.word as usize;
                     for &p in &self.prims[first..first + n.high() as usize] {
@@ -164,7 +160,7 @@ impl KdTree {
                 } else {
                     let axis = n.axis();
                     let split = f32::from_bits(n.word);
-                    let (below, above) = (node + 1, n.high());
+                    let (below, above) = (w.node + 1, n.high());
                     if crosses[axis] {
                         // Below `ts` the line is on the side it comes from.
                         let ts = (split - o[axis]) * inv4[axis];
@@ -173,39 +169,24 @@ impl KdTree {
                         } else {
                             (above, below)
                         };
-                        let visit_first = !(ts + pad < tn);
-                        let visit_second = !(ts - pad > tf);
-                        if visit_first && visit_second {
-                            stack[sp] = (second, tn.max(ts - pad), tf);
-                            sp += 1;
-                            node = first;
-                            tf = tf.min(ts + pad);
-                        } else if visit_first {
-                            node = first;
-                        } else {
-                            node = second;
-                            tn = tn.max(ts - pad);
-                        }
+                        w.cross(first, second, ts, pad);
                         continue;
                     }
                     // Parallel to the plane: the side(s) holding the origin.
                     match (o[axis] <= split, o[axis] >= split) {
                         (true, true) => {
-                            stack[sp] = (above, tn, tf);
-                            sp += 1;
-                            node = below;
+                            w.push(above, w.tn, w.tf);
+                            w.node = below;
                         }
-                        (true, false) => node = below,
-                        _ => node = above,
+                        (true, false) => w.node = below,
+                        _ => w.node = above,
                     }
                     continue;
                 }
             }
-            if sp == 0 {
+            if !w.pop() {
                 return false;
             }
-            sp -= 1;
-            (node, tn, tf) = stack[sp];
         }
     }
 }

@@ -95,6 +95,72 @@ pub(crate) fn padded_range(
     (!(lo > hi)).then_some((lo, hi))
 }
 
+/// Where a front-to-back walk through splitting planes stands: the node to visit next, the
+/// ray's interval `[tn, tf]` inside it, and the far children left for later. Shared by the
+/// kd-tree (axis planes) and the BSP tree (any plane); `D` bounds the pending entries (each
+/// the far child of an interior ancestor, so the tree's depth).
+pub(crate) struct PlaneWalk<const D: usize> {
+    /// The node to visit.
+    pub node: u32,
+    /// Entry distance into it.
+    pub tn: f32,
+    /// Exit distance from it.
+    pub tf: f32,
+    stack: [(u32, f32, f32); D],
+    len: usize,
+}
+
+impl<const D: usize> PlaneWalk<D> {
+    /// At the root, over `[tn, tf]`.
+    #[inline(always)]
+    pub(crate) fn new(tn: f32, tf: f32) -> Self {
+        PlaneWalk {
+            node: 0,
+            tn,
+            tf,
+            stack: [(0, 0.0, 0.0); D],
+            len: 0,
+        }
+    }
+
+    /// The ray crosses the node's plane at `t`, give or take `pad`, going from child `first`
+    /// into `second`: visit `first` over the part of the interval before the plane and
+    /// `second` over the part after, leaving `second` for later when both are needed.
+    #[inline(always)]
+    pub(crate) fn cross(&mut self, first: u32, second: u32, t: f32, pad: f32) {
+        let visit_first = !(t + pad < self.tn);
+        let visit_second = !(t - pad > self.tf);
+        if visit_first && visit_second {
+            self.push(second, self.tn.max(t - pad), self.tf);
+            self.node = first;
+            self.tf = self.tf.min(t + pad);
+        } else if visit_first {
+            self.node = first;
+        } else {
+            self.node = second;
+            self.tn = self.tn.max(t - pad);
+        }
+    }
+
+    /// Leaves `node` over `[tn, tf]` for later.
+    #[inline(always)]
+    pub(crate) fn push(&mut self, node: u32, tn: f32, tf: f32) {
+        self.stack[self.len] = (node, tn, tf);
+        self.len += 1;
+    }
+
+    /// Takes the latest entry left for later; false when there is none.
+    #[inline(always)]
+    pub(crate) fn pop(&mut self) -> bool {
+        if self.len == 0 {
+            return false;
+        }
+        self.len -= 1;
+        (self.node, self.tn, self.tf) = self.stack[self.len];
+        true
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
