@@ -10,7 +10,7 @@
 
 use super::Warning;
 use crate::error::{Error, Result};
-use crate::math::{Aabb, Vec3};
+use crate::math::{Aabb, Vec2, Vec3};
 use std::path::Path;
 
 /// A material read from a Wavefront MTL file; each value is `None` when the file did not set
@@ -28,6 +28,63 @@ pub struct MeshMaterial {
     pub shininess: Option<f32>,
     /// Emitted radiance `Ke`.
     pub emission: Option<Vec3>,
+    /// Opacity: `d`, or 1 - `Tr`.
+    pub dissolve: Option<f32>,
+    /// Transmission filter `Tf` (the tint of light passing through).
+    pub transmission_filter: Option<Vec3>,
+    /// Index of refraction `Ni`.
+    pub ior: Option<f32>,
+    /// Illumination model `illum` (0-10).
+    pub illum: Option<u32>,
+    /// PBR extension roughness `Pr`.
+    pub roughness: Option<f32>,
+    /// PBR extension metallic `Pm`.
+    pub metallic: Option<f32>,
+    /// Texture maps, by what they drive.
+    pub maps: MeshMaps,
+}
+
+/// The texture maps of a [`MeshMaterial`]; `None` when the file names none (or names a file
+/// that was not found: the reader has warned).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshMaps {
+    /// `map_Kd`: diffuse colour (sRGB).
+    pub diffuse: Option<MapRef>,
+    /// `map_Ks`: specular colour (sRGB).
+    pub specular: Option<MapRef>,
+    /// `map_Ns`: specular exponent (linear, scaled to [0, 1]).
+    pub shininess: Option<MapRef>,
+    /// `map_Ke`: emission (sRGB).
+    pub emission: Option<MapRef>,
+    /// `map_d`: opacity (linear; its first channel, or its alpha where it has one).
+    pub alpha: Option<MapRef>,
+    /// `bump` / `map_Bump`: a height map (linear), `-bm` its multiplier.
+    pub bump: Option<MapRef>,
+    /// `norm`: a tangent-space normal map (linear).
+    pub normal: Option<MapRef>,
+    /// `map_Pr`: roughness (linear).
+    pub roughness: Option<MapRef>,
+    /// `map_Pm`: metallic (linear).
+    pub metallic: Option<MapRef>,
+}
+
+/// A texture file named by a material, with its MTL options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapRef {
+    /// The image file, resolved relative to the MTL file (an existing file).
+    pub path: std::path::PathBuf,
+    /// `-s u v`: texture coordinates are multiplied by this ...
+    pub scale: [f32; 2],
+    /// `-o u v`: ... and then offset by this.
+    pub offset: [f32; 2],
+    /// `-clamp on`: clamp to the edge instead of repeating.
+    pub clamp: bool,
+    /// `-bm m`: the bump multiplier (bump maps only; 1 otherwise).
+    pub bump_multiplier: f32,
+    /// The MTL file that names the map, as given, for messages.
+    pub file: String,
+    /// The 1-based line of that file.
+    pub line: usize,
 }
 
 /// A triangle mesh as read from a file, before it becomes scene geometry.
@@ -46,6 +103,12 @@ pub struct MeshData {
     /// Empty, or one entry per triangle: corner indices into `normals`. A triangle whose face
     /// gave no normals (in a file where other faces did) has `[NO_NORMAL; 3]`.
     pub triangle_normals: Vec<[u32; 3]>,
+    /// Texture coordinates as given by the file (OBJ `vt`, PLY `u v`/`s t`/`texture_u
+    /// texture_v`); (0, 0) is the image's bottom-left corner. May be empty.
+    pub uvs: Vec<Vec2>,
+    /// Empty, or one entry per triangle: corner indices into `uvs` (`[NO_UV; 3]` for a
+    /// triangle without them in a file where others have them).
+    pub triangle_uvs: Vec<[u32; 3]>,
     /// Empty, or one entry per triangle: an index into `materials`.
     pub triangle_material: Vec<u32>,
     /// Materials, in order of first mention (MTL definition or `usemtl`).
@@ -56,6 +119,9 @@ pub struct MeshData {
 
 /// The `triangle_normals` entry of a triangle without shading normals.
 pub const NO_NORMAL: u32 = u32::MAX;
+
+/// The `triangle_uvs` entry of a triangle without texture coordinates.
+pub const NO_UV: u32 = u32::MAX;
 
 impl MeshData {
     /// Number of triangles.
@@ -98,6 +164,7 @@ impl MeshData {
         for (what, len) in [
             ("triangle_normals", self.triangle_normals.len()),
             ("triangle_material", self.triangle_material.len()),
+            ("triangle_uvs", self.triangle_uvs.len()),
         ] {
             if len != 0 && len != nt {
                 return Err(format!("{what} has {len} entries for {nt} triangles"));
@@ -114,6 +181,14 @@ impl MeshData {
         let bad_normal = |t: &[u32; 3]| *t != [NO_NORMAL; 3] && t.iter().any(|&v| v as usize >= nn);
         if let Some(i) = self.triangle_normals.iter().position(bad_normal) {
             return Err(format!("triangle {i} has a normal index of {nn} or more"));
+        }
+        if let Some(i) = self.uvs.iter().position(|t| !t.is_finite()) {
+            return Err(format!("texture coordinate {i} is not finite"));
+        }
+        let nu = self.uvs.len();
+        let bad_uv = |t: &[u32; 3]| *t != [NO_UV; 3] && t.iter().any(|&v| v as usize >= nu);
+        if let Some(i) = self.triangle_uvs.iter().position(bad_uv) {
+            return Err(format!("triangle {i} has a texture coordinate index of {nu} or more"));
         }
         let nm = self.materials.len();
         if let Some(i) = (self.triangle_material.iter()).position(|&m| m as usize >= nm) {
