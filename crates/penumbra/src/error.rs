@@ -50,6 +50,15 @@ pub enum Error {
         /// The encoder's message.
         message: String,
     },
+    /// A texture could not be decoded, or its texels make no texture (corrupt, truncated,
+    /// empty, too large, an unknown format).
+    #[error("{path}: cannot load texture: {message}")]
+    Texture {
+        /// The file (or, for texels from memory, `texels in memory`).
+        path: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
     /// The scene asks for something this build does not do yet.
     #[error("{0}")]
     Unsupported(String),

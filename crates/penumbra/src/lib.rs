@@ -37,6 +37,7 @@
 //! - [`sampling`]: random numbers, stratified and Sobol samplers, pixel filters, warps.
 //! - [`render`]: tiles, passes, the accumulator, checkpoints and time limits.
 //! - [`film`]: images and their PNG and EXR output.
+//! - [`texture`]: image textures with MIP pyramids, a checkerboard, ray-cone footprints.
 //! - [`error`]: the library's error type.
 #![warn(missing_docs)]
 // `!(x > 0.0)` is how we reject NaN along with the out-of-range values: keep it.
@@ -61,6 +62,7 @@ pub mod scene;
 pub mod simd;
 #[doc(hidden)]
 pub mod test_support;
+pub mod texture;
 
 pub use error::{Error, Result};
 pub use film::Image;
