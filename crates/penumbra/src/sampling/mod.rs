@@ -1,5 +1,6 @@
 //! Random numbers, sample patterns, pixel filters and sample warping.
 
+pub mod distribution;
 mod filter;
 mod pcg;
 mod pixel;

@@ -1,0 +1,448 @@
+//! Piecewise-constant distributions on [0, 1) and [0, 1)^2, sampled by inverting their
+//! cumulative distribution (pbrt-v4, sec. A.4.2 and A.5.1): `n` equal segments, each with a
+//! non-negative value, drawn in proportion to it and uniformly within it.
+//!
+//! A function that is zero everywhere (no segment with a positive value) is sampled
+//! uniformly, with density 1, so that a sample and the density of its point always agree;
+//! its [`Distribution1D::integral`] stays 0, so that in two dimensions a zero row has
+//! probability 0 and is never drawn.
+
+use crate::math::Vec2;
+
+/// The largest `f32` below 1: samples stay inside [0, 1).
+pub(crate) const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// A segment value as the distributions use it: NaN, negative and infinite values count as 0,
+/// as they have no meaning as a density.
+#[inline]
+fn sanitised(v: f32) -> f32 {
+    if v.is_finite() && v > 0.0 {
+        v
+    } else {
+        0.0
+    }
+}
+
+/// Fills `cdf` (`func.len() + 1` entries, from exactly 0 to exactly 1) for the segment values
+/// `func` and returns their integral over [0, 1) (the mean value). Summed in f64, so that the
+/// cumulative sums do not drift over many segments; a zero function gets the uniform `cdf`.
+fn fill_cdf(func: &[f32], cdf: &mut [f32]) -> f32 {
+    debug_assert_eq!(cdf.len(), func.len() + 1);
+    let n = func.len();
+    let total: f64 = func.iter().map(|&v| v as f64).sum();
+    cdf[0] = 0.0;
+    let mut running = 0.0f64;
+    for (i, &v) in func.iter().enumerate() {
+        running += if total > 0.0 { v as f64 } else { 1.0 };
+        let denominator = if total > 0.0 { total } else { n as f64 };
+        cdf[i + 1] = (running / denominator) as f32;
+    }
+    cdf[n] = 1.0;
+    (total / n as f64) as f32
+}
+
+/// Draws a point of [0, 1) from the segments `func` with cumulative distribution `cdf` and
+/// integral `integral`: (point, density there, segment).
+#[inline]
+fn sample_segments(func: &[f32], cdf: &[f32], integral: f32, u: f32) -> (f32, f32, usize) {
+    let n = func.len();
+    // NaN goes to 0 too.
+    let u = if u > 0.0 {
+        u.min(ONE_MINUS_EPSILON)
+    } else {
+        0.0
+    };
+    // The last segment whose start is at or below `u`: `cdf[i] <= u < cdf[i + 1]`, so a
+    // segment of zero width (a zero value) is never chosen.
+    let i = (cdf.partition_point(|&c| c <= u) - 1).min(n - 1);
+    let width = cdf[i + 1] - cdf[i];
+    let within = if width > 0.0 {
+        ((u - cdf[i]) / width).min(ONE_MINUS_EPSILON)
+    } else {
+        0.0
+    };
+    let x = ((i as f32 + within) / n as f32).min(ONE_MINUS_EPSILON);
+    (x, segment_pdf(func, integral, i), i)
+}
+
+/// The density of segment `i`: its value over the integral, or 1 for a zero function.
+#[inline]
+fn segment_pdf(func: &[f32], integral: f32, i: usize) -> f32 {
+    if integral > 0.0 {
+        func[i] / integral
+    } else {
+        1.0
+    }
+}
+
+/// The segment of `n` that holds `x` (points outside [0, 1) go to the nearest end).
+#[inline]
+fn segment_of(x: f32, n: usize) -> usize {
+    // `as usize` maps NaN and negative values to 0.
+    ((x * n as f32) as usize).min(n - 1)
+}
+
+/// A piecewise-constant density on [0, 1) of `n` equal segments.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution1D {
+    /// The segment values (sanitised: non-negative and finite).
+    func: Vec<f32>,
+    /// `n + 1` cumulative probabilities, from 0 to 1.
+    cdf: Vec<f32>,
+    /// The mean of `func`: its integral over [0, 1).
+    integral: f32,
+}
+
+impl Distribution1D {
+    /// The distribution proportional to `func` (one value per segment; NaN, negative and
+    /// infinite values count as 0). Panics when `func` is empty: a distribution needs a
+    /// segment.
+    pub fn new(func: &[f32]) -> Self {
+        assert!(
+            !func.is_empty(),
+            "a distribution needs at least one segment"
+        );
+        let func: Vec<f32> = func.iter().map(|&v| sanitised(v)).collect();
+        let mut cdf = vec![0.0; func.len() + 1];
+        let integral = fill_cdf(&func, &mut cdf);
+        Distribution1D {
+            func,
+            cdf,
+            integral,
+        }
+    }
+
+    /// The number of segments.
+    pub fn len(&self) -> usize {
+        self.func.len()
+    }
+
+    /// Always false: a distribution has at least one segment.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The integral of the function over [0, 1) (0 for a zero function).
+    pub fn integral(&self) -> f32 {
+        self.integral
+    }
+
+    /// The segment values, sanitised.
+    pub fn func(&self) -> &[f32] {
+        &self.func
+    }
+
+    /// A point of [0, 1) drawn with `u` in [0, 1): (point, density there, its segment).
+    #[inline]
+    pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
+        sample_segments(&self.func, &self.cdf, self.integral, u)
+    }
+
+    /// A segment drawn with `u` in [0, 1), with its probability.
+    #[inline]
+    pub fn sample_discrete(&self, u: f32) -> (usize, f32) {
+        let (_, _, i) = self.sample_continuous(u);
+        (i, self.discrete_probability(i))
+    }
+
+    /// The probability of drawing segment `i` (0 for an `i` past the end).
+    #[inline]
+    pub fn discrete_probability(&self, i: usize) -> f32 {
+        if i >= self.func.len() {
+            return 0.0;
+        }
+        self.cdf[i + 1] - self.cdf[i]
+    }
+
+    /// The density at `x` (the nearest end's for points outside [0, 1)).
+    #[inline]
+    pub fn pdf(&self, x: f32) -> f32 {
+        segment_pdf(&self.func, self.integral, segment_of(x, self.func.len()))
+    }
+
+    /// Bytes held on the heap.
+    pub fn memory_bytes(&self) -> usize {
+        (self.func.capacity() + self.cdf.capacity()) * std::mem::size_of::<f32>()
+    }
+}
+
+/// A piecewise-constant density on [0, 1)^2 of `nu x nv` equal cells: a row `v` is drawn
+/// from the marginal density of the rows, then a point `u` of it from that row's density.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution2D {
+    /// Cells per row.
+    nu: usize,
+    /// Cell values, row by row (`nv` rows of `nu`), sanitised.
+    func: Vec<f32>,
+    /// Each row's cumulative distribution, `nu + 1` entries a row.
+    row_cdf: Vec<f32>,
+    /// The rows, weighted by their integrals.
+    marginal: Distribution1D,
+}
+
+impl Distribution2D {
+    /// The distribution proportional to `func`, `nv` rows of `nu` values (row `j` covers
+    /// `v` in [j / nv, (j + 1) / nv)); NaN, negative and infinite values count as 0. Panics
+    /// when `nu` or `nv` is 0 or `func` does not hold `nu * nv` values.
+    pub fn new(func: &[f32], nu: usize, nv: usize) -> Self {
+        assert!(nu > 0 && nv > 0, "a distribution needs at least one cell");
+        assert_eq!(func.len(), nu * nv, "{nu} x {nv} cells");
+        let func: Vec<f32> = func.iter().map(|&v| sanitised(v)).collect();
+        let mut row_cdf = vec![0.0; (nu + 1) * nv];
+        let row_integral: Vec<f32> = func
+            .chunks_exact(nu)
+            .zip(row_cdf.chunks_exact_mut(nu + 1))
+            .map(|(row, cdf)| fill_cdf(row, cdf))
+            .collect();
+        Distribution2D {
+            nu,
+            func,
+            row_cdf,
+            marginal: Distribution1D::new(&row_integral),
+        }
+    }
+
+    /// Cells per row.
+    pub fn nu(&self) -> usize {
+        self.nu
+    }
+
+    /// Rows.
+    pub fn nv(&self) -> usize {
+        self.marginal.len()
+    }
+
+    /// The integral of the function over [0, 1)^2 (0 for a zero function).
+    pub fn integral(&self) -> f32 {
+        self.marginal.integral()
+    }
+
+    /// Row `j`'s values and cumulative distribution.
+    #[inline]
+    fn row(&self, j: usize) -> (&[f32], &[f32]) {
+        let nu = self.nu;
+        (
+            &self.func[j * nu..(j + 1) * nu],
+            &self.row_cdf[j * (nu + 1)..(j + 1) * (nu + 1)],
+        )
+    }
+
+    /// A point of [0, 1)^2 drawn with `u` in [0, 1)^2 (`u.y` picks the row, `u.x` the point
+    /// in it): (point, density there).
+    #[inline]
+    pub fn sample_continuous(&self, u: Vec2) -> (Vec2, f32) {
+        let (v, pdf_v, j) = self.marginal.sample_continuous(u.y);
+        let (func, cdf) = self.row(j);
+        let (x, pdf_u, _) = sample_segments(func, cdf, self.marginal.func()[j], u.x);
+        (Vec2::new(x, v), pdf_u * pdf_v)
+    }
+
+    /// The density at `p` (the nearest edge's for points outside [0, 1)^2).
+    #[inline]
+    pub fn pdf(&self, p: Vec2) -> f32 {
+        let j = segment_of(p.y, self.nv());
+        let (func, _) = self.row(j);
+        let row_integral = self.marginal.func()[j];
+        segment_pdf(func, row_integral, segment_of(p.x, self.nu)) * self.marginal.pdf(p.y)
+    }
+
+    /// Bytes held on the heap.
+    pub fn memory_bytes(&self) -> usize {
+        (self.func.capacity() + self.row_cdf.capacity()) * std::mem::size_of::<f32>()
+            + self.marginal.memory_bytes()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+
+    /// A random function of `n` segments, with some exact zeros.
+    fn random_function(n: usize, seed: u64) -> Vec<f32> {
+        let mut rng = Pcg32::new(seed, 7);
+        (0..n)
+            .map(|_| {
+                let x = rng.next_f32();
+                if x < 0.2 {
+                    0.0
+                } else {
+                    x * x * 10.0
+                }
+            })
+            .collect()
+    }
+
+    /// Pearson's statistic of `counts` against the probabilities `p`, with its degrees of
+    /// freedom (cells of probability 0 must be empty, and are left out).
+    fn chi_square(counts: &[u64], p: &[f64]) -> (f64, usize) {
+        let total: u64 = counts.iter().sum();
+        let mut cells = 0;
+        let statistic = counts
+            .iter()
+            .zip(p)
+            .map(|(&c, &p)| {
+                if p == 0.0 {
+                    assert_eq!(c, 0, "a cell of probability 0 was drawn");
+                    0.0
+                } else {
+                    cells += 1;
+                    let e = p * total as f64;
+                    (c as f64 - e).powi(2) / e
+                }
+            })
+            .sum();
+        (statistic, cells - 1)
+    }
+
+    /// The 99.99th percentile of chi-square with `dof` degrees of freedom (Wilson and
+    /// Hilferty's cube-root approximation, within 1% there for 10 or more degrees).
+    fn chi_square_limit(dof: usize) -> f64 {
+        let k = dof as f64;
+        let z = 3.719; // the standard normal's 99.99th percentile
+        k * (1.0 - 2.0 / (9.0 * k) + z * (2.0 / (9.0 * k)).sqrt()).powi(3)
+    }
+
+    #[test]
+    fn segments_are_drawn_in_proportion_to_their_values() {
+        let func = random_function(40, 1);
+        let d = Distribution1D::new(&func);
+        let total: f64 = func.iter().map(|&v| v as f64).sum();
+        let p: Vec<f64> = func.iter().map(|&v| v as f64 / total).collect();
+        let mut counts = vec![0u64; func.len()];
+        let mut within_sum = 0.0f64;
+        let mut rng = Pcg32::new(3, 1);
+        let n = 400_000;
+        for _ in 0..n {
+            let (x, pdf, i) = d.sample_continuous(rng.next_f32());
+            assert!((0.0..1.0).contains(&x));
+            assert_eq!(i, segment_of(x, func.len()));
+            assert_eq!(pdf, d.pdf(x));
+            assert!((pdf as f64 - func[i] as f64 / (total / 40.0)).abs() < 1e-4 * pdf as f64);
+            counts[i] += 1;
+            within_sum += (x * 40.0 - i as f32) as f64;
+        }
+        let (chi2, dof) = chi_square(&counts, &p);
+        assert!(
+            chi2 < chi_square_limit(dof),
+            "chi-square {chi2}, {dof} degrees"
+        );
+        // Uniform within a segment: the offset's mean is 1/2 (standard error 0.29 / sqrt(n)).
+        let mean = within_sum / n as f64;
+        assert!(
+            (mean - 0.5).abs() < 5.0 * 0.29 / (n as f64).sqrt(),
+            "{mean}"
+        );
+    }
+
+    #[test]
+    fn the_density_integrates_to_one_and_matches_the_discrete_probabilities() {
+        let func = random_function(17, 2);
+        let d = Distribution1D::new(&func);
+        let integral: f64 = (0..17).map(|i| d.pdf((i as f32 + 0.5) / 17.0) as f64).sum();
+        assert!((integral / 17.0 - 1.0).abs() < 1e-5, "{integral}");
+        let mean = func.iter().map(|&v| v as f64).sum::<f64>() / 17.0;
+        assert!((d.integral() as f64 - mean).abs() < 1e-6 * mean);
+        for i in 0..17 {
+            let expected = d.pdf((i as f32 + 0.5) / 17.0) / 17.0;
+            assert!((d.discrete_probability(i) - expected).abs() < 1e-6);
+        }
+        assert_eq!(d.discrete_probability(17), 0.0);
+    }
+
+    #[test]
+    fn inversion_maps_the_cdf_steps_to_the_segment_ends() {
+        let d = Distribution1D::new(&[1.0, 3.0, 0.0, 4.0]);
+        // cdf 0, 1/8, 1/2, 1/2, 1.
+        assert_eq!(d.sample_continuous(0.0).0, 0.0);
+        assert_eq!(d.sample_continuous(0.125).0, 0.25);
+        assert_eq!(d.sample_continuous(0.5), (0.75, 4.0 / 2.0, 3));
+        assert_eq!(d.sample_continuous(0.75).0, 0.875);
+        assert!(d.sample_continuous(1.0).0 < 1.0);
+        assert_eq!(d.sample_discrete(0.3), (1, 0.375));
+    }
+
+    #[test]
+    fn zero_segments_are_never_drawn_and_bad_values_count_as_zero() {
+        let d = Distribution1D::new(&[0.0, f32::NAN, 2.0, -1.0, f32::INFINITY, 2.0, 0.0]);
+        assert_eq!(d.func(), &[0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0]);
+        let mut rng = Pcg32::new(5, 5);
+        for _ in 0..10_000 {
+            let (_, pdf, i) = d.sample_continuous(rng.next_f32());
+            assert!(i == 2 || i == 5, "{i}");
+            assert!((pdf - 3.5).abs() < 1e-5, "{pdf}");
+        }
+        // Every boundary value of u too.
+        for u in [0.0, 0.5, ONE_MINUS_EPSILON, 1.0, -1.0, f32::NAN] {
+            let (_, _, i) = d.sample_continuous(u);
+            assert!(i == 2 || i == 5, "{u}: {i}");
+        }
+        assert_eq!(d.pdf(0.1), 0.0);
+    }
+
+    #[test]
+    fn a_zero_function_is_sampled_uniformly_with_a_consistent_density() {
+        let d = Distribution1D::new(&[0.0; 5]);
+        assert_eq!(d.integral(), 0.0);
+        let (x, pdf, i) = d.sample_continuous(0.7);
+        assert!((x - 0.7).abs() < 1e-6);
+        assert_eq!((pdf, i), (1.0, 3));
+        assert_eq!(d.pdf(0.2), 1.0);
+        assert!((d.discrete_probability(2) - 0.2).abs() < 1e-7);
+    }
+
+    #[test]
+    fn the_2d_density_matches_its_samples() {
+        let (nu, nv) = (9, 7);
+        let mut func = random_function(nu * nv, 11);
+        // A zero row and a zero column.
+        func[2 * nu..3 * nu].fill(0.0);
+        for j in 0..nv {
+            func[j * nu + 4] = 0.0;
+        }
+        let d = Distribution2D::new(&func, nu, nv);
+        let total: f64 = func.iter().map(|&v| v as f64).sum();
+        let p: Vec<f64> = func.iter().map(|&v| v as f64 / total).collect();
+        let mut counts = vec![0u64; nu * nv];
+        let mut rng = Pcg32::new(8, 2);
+        for _ in 0..500_000 {
+            let u = Vec2::new(rng.next_f32(), rng.next_f32());
+            let (x, pdf) = d.sample_continuous(u);
+            assert!((0.0..1.0).contains(&x.x) && (0.0..1.0).contains(&x.y));
+            let (i, j) = (segment_of(x.x, nu), segment_of(x.y, nv));
+            assert!(j != 2 && i != 4, "a zero row or column was drawn: {i}, {j}");
+            assert!((pdf - d.pdf(x)).abs() <= 1e-5 * pdf, "{pdf} {}", d.pdf(x));
+            let expected = func[j * nu + i] as f64 * (nu * nv) as f64 / total;
+            assert!((pdf as f64 - expected).abs() < 1e-4 * expected);
+            counts[j * nu + i] += 1;
+        }
+        let (chi2, dof) = chi_square(&counts, &p);
+        assert!(
+            chi2 < chi_square_limit(dof),
+            "chi-square {chi2}, {dof} degrees"
+        );
+        // The density integrates to 1 (midpoints are exact for a piecewise-constant one).
+        let mut integral = 0.0f64;
+        for j in 0..nv {
+            for i in 0..nu {
+                let c = Vec2::new((i as f32 + 0.5) / nu as f32, (j as f32 + 0.5) / nv as f32);
+                integral += d.pdf(c) as f64;
+            }
+        }
+        assert!(
+            (integral / (nu * nv) as f64 - 1.0).abs() < 1e-5,
+            "{integral}"
+        );
+        assert!((d.integral() as f64 - total / (nu * nv) as f64).abs() < 1e-5 * total);
+    }
+
+    #[test]
+    fn a_zero_2d_function_is_uniform() {
+        let d = Distribution2D::new(&[0.0; 6], 3, 2);
+        let (x, pdf) = d.sample_continuous(Vec2::new(0.4, 0.9));
+        assert!((x - Vec2::new(0.4, 0.9)).length() < 1e-6);
+        assert_eq!(pdf, 1.0);
+        assert_eq!(d.pdf(Vec2::new(0.1, 0.1)), 1.0);
+        assert_eq!(d.integral(), 0.0);
+    }
+}
