@@ -3,10 +3,12 @@
 mod bounds;
 pub mod bvh;
 mod emitter;
+mod envmap;
 pub mod planar;
 
 pub use bounds::{emitter_power, LightBounds};
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
+pub use envmap::{EnvSample, EnvironmentLight, MAX_ENVIRONMENT_SIDE, UNIFORM_SPHERE_PDF};
 
 use crate::math::Vec3;
 
