@@ -1,9 +1,12 @@
-//! Surface materials: the course's per-object material state, and its reflectance models.
+//! Surface materials: the course's per-object material state, and its reflectance models;
+//! `pbr.rs` the glTF metallic-roughness BSDF ([`PbrSurface`]).
 
 mod brdf;
 mod dielectric;
+mod pbr;
 
 pub use dielectric::{fresnel_dielectric, refract, BsdfSample};
+pub use pbr::{PbrSample, PbrSurface};
 
 use crate::math::Vec3;
 

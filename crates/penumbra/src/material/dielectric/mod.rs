@@ -22,7 +22,7 @@ use crate::sampling::warp::{circle, ggx_d};
 
 /// Below this roughness a GGX dielectric is treated as smooth (pbrt-v4's threshold: the
 /// distribution is too peaked for f32 evaluation).
-const SMOOTH_ALPHA: f32 = 1e-3;
+pub(crate) const SMOOTH_ALPHA: f32 = 1e-3;
 
 /// Unpolarised Fresnel reflectance of a dielectric interface with relative index `eta`
 /// (inside over outside) for light arriving at cosine `cos_i` to the outward normal
@@ -98,14 +98,15 @@ fn lambda(w: Vec3, alpha: f32) -> f32 {
     ((1.0 + alpha * alpha * tan2).sqrt() - 1.0) / 2.0
 }
 
+/// Smith masking for GGX, `1 / (1 + Lambda(w))`.
 #[inline]
-fn g1(w: Vec3, alpha: f32) -> f32 {
+pub(crate) fn g1(w: Vec3, alpha: f32) -> f32 {
     1.0 / (1.0 + lambda(w, alpha))
 }
 
 /// Height-correlated masking-shadowing.
 #[inline]
-fn g(wo: Vec3, wi: Vec3, alpha: f32) -> f32 {
+pub(crate) fn g(wo: Vec3, wi: Vec3, alpha: f32) -> f32 {
     1.0 / (1.0 + lambda(wo, alpha) + lambda(wi, alpha))
 }
 
@@ -117,7 +118,7 @@ fn d_visible(w: Vec3, m: Vec3, alpha: f32) -> f32 {
 
 /// A GGX normal distributed as [`d_visible`] from `w` (either hemisphere), after pbrt-v4.
 #[inline]
-fn sample_visible_normal(w: Vec3, alpha: f32, u: Vec2) -> Vec3 {
+pub(crate) fn sample_visible_normal(w: Vec3, alpha: f32, u: Vec2) -> Vec3 {
     let mut wh = Vec3::new(alpha * w.x, alpha * w.y, w.z).normalize();
     if wh.z < 0.0 {
         wh = -wh;
@@ -141,7 +142,7 @@ fn sample_visible_normal(w: Vec3, alpha: f32, u: Vec2) -> Vec3 {
 
 /// The frame around `n`: world to local and back.
 #[derive(Clone, Copy)]
-struct Frame {
+pub(crate) struct Frame {
     t: Vec3,
     b: Vec3,
     n: Vec3,
@@ -149,16 +150,16 @@ struct Frame {
 
 impl Frame {
     #[inline]
-    fn new(n: Vec3) -> Self {
+    pub(crate) fn new(n: Vec3) -> Self {
         let (t, b) = orthonormal_basis(n);
         Frame { t, b, n }
     }
     #[inline]
-    fn local(&self, v: Vec3) -> Vec3 {
+    pub(crate) fn local(&self, v: Vec3) -> Vec3 {
         Vec3::new(v.dot(self.t), v.dot(self.b), v.dot(self.n))
     }
     #[inline]
-    fn world(&self, v: Vec3) -> Vec3 {
+    pub(crate) fn world(&self, v: Vec3) -> Vec3 {
         self.t * v.x + self.b * v.y + self.n * v.z
     }
 }
