@@ -90,8 +90,8 @@ pub struct MapRef {
 /// A triangle mesh as read from a file, before it becomes scene geometry.
 ///
 /// Triangles are in file order (see the [module documentation](self)). The per-triangle
-/// vectors `triangle_normals` and `triangle_material` are either empty or exactly as long as
-/// `triangles`.
+/// vectors `triangle_normals`, `triangle_uvs` and `triangle_material` are each either empty or
+/// exactly as long as `triangles`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshData {
     /// Vertex positions.
@@ -157,8 +157,8 @@ impl MeshData {
     }
 
     /// Checks the invariants the readers guarantee (lengths of the per-triangle vectors, every
-    /// index in range, finite positions), for meshes built by hand; the message says what is
-    /// wrong.
+    /// index in range, finite positions and texture coordinates), for meshes built by hand; the
+    /// message says what is wrong.
     pub fn validate(&self) -> std::result::Result<(), String> {
         let nt = self.triangles.len();
         for (what, len) in [
@@ -188,7 +188,9 @@ impl MeshData {
         let nu = self.uvs.len();
         let bad_uv = |t: &[u32; 3]| *t != [NO_UV; 3] && t.iter().any(|&v| v as usize >= nu);
         if let Some(i) = self.triangle_uvs.iter().position(bad_uv) {
-            return Err(format!("triangle {i} has a texture coordinate index of {nu} or more"));
+            return Err(format!(
+                "triangle {i} has a texture coordinate index of {nu} or more"
+            ));
         }
         let nm = self.materials.len();
         if let Some(i) = (self.triangle_material.iter()).position(|&m| m as usize >= nm) {
@@ -328,6 +330,8 @@ pub(super) mod tests {
             w,
             [
                 "t.mtl:1: warning: `Kd` before any `newmtl` ignored",
+                "t.mtl:8: warning: texture `x.png` not looked up (MTL parsed from memory); \
+                 the material's constant colour is used",
                 "t.mtl:10: warning: `Kd spectral` colours not supported; ignored",
             ]
         );
@@ -392,8 +396,8 @@ pub(super) mod tests {
         );
     }
 
-    /// A scratch folder for files that name each other (OBJ and MTL).
-    fn scratch(name: &str) -> PathBuf {
+    /// A scratch folder for files that name each other (OBJ, MTL and textures).
+    pub fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("penumbra-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir
@@ -444,10 +448,24 @@ pub(super) mod tests {
     #[test]
     fn real_models() {
         check_model("bunny/bunny.obj", 35_947, 69_451);
-        check_model("dragon/dragon.obj", 22_998, 47_794);
+        if let Some(m) = check_model("dragon/dragon.obj", 22_998, 47_794) {
+            // Every face is `v//vn`, the first one too.
+            assert_eq!(m.triangle_normals.len(), 47_794);
+            assert!(m.triangle_normals.iter().all(|t| t[0] != NO_NORMAL));
+            assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+            assert!(m.uvs.is_empty() && m.triangle_uvs.is_empty());
+        }
         check_model("armadillo/armadillo.ply", 172_974, 345_944);
         check_model("spot/spot_triangulated.obj", 2_930, 5_856);
-        check_model("teapot/teapot.obj", 7_850, 15_704);
+        if let Some(m) = check_model("teapot/teapot.obj", 7_850, 15_704) {
+            // Every face is `v/vt`; the library names `default.png`, which is there.
+            assert_eq!(m.uvs.len(), 8_334);
+            assert_eq!(m.triangle_uvs.len(), 15_704);
+            assert!(m.triangle_uvs.iter().all(|t| !t.contains(&NO_UV)));
+            let kd = m.materials[0].maps.diffuse.as_ref().expect("map_Kd");
+            assert_eq!(kd.path.file_name().unwrap(), "default.png");
+            assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        }
         if let Some(m) = check_model("cornell-box/CornellBox-Original.obj", 72, 36) {
             assert_eq!(m.triangle_material.len(), 36);
             let light = m

@@ -2,6 +2,7 @@
 //! built-in inputs that exercise every command.
 
 use super::*;
+use penumbra::format::mesh::NO_UV;
 
 /// `../shared/<rel>` beside the repository, or `None` (a recorded skip) when absent: the seeds
 /// it would give are left out.
@@ -9,14 +10,15 @@ fn shared(rel: &str) -> Option<PathBuf> {
     penumbra::test_support::shared_path(env!("CARGO_MANIFEST_DIR"), rel)
 }
 
-/// A small piece of a real mesh: `count` triangles from `start` with the vertices, normals and
-/// materials they use, renumbered.
+/// A small piece of a real mesh: `count` triangles from `start` with the vertices, normals,
+/// texture coordinates and materials they use, renumbered.
 pub(super) fn slice(mesh: &MeshData, start: usize, count: usize) -> MeshData {
     let n = mesh.triangle_count();
     let start = start.min(n.saturating_sub(count));
     let mut out = MeshData::default();
     let mut map = std::collections::HashMap::new();
     let mut nmap = std::collections::HashMap::new();
+    let mut uvmap = std::collections::HashMap::new();
     for i in start..(start + count).min(n) {
         let t = mesh.triangles[i].map(|v| {
             *map.entry(v).or_insert_with(|| {
@@ -37,6 +39,18 @@ pub(super) fn slice(mesh: &MeshData, start: usize, count: usize) -> MeshData {
             });
             out.triangle_normals.push(tn);
         }
+        if let Some(tuv) = mesh.triangle_uvs.get(i) {
+            let tuv = tuv.map(|k| {
+                if k == NO_UV {
+                    return k;
+                }
+                *uvmap.entry(k).or_insert_with(|| {
+                    out.uvs.push(mesh.uvs[k as usize]);
+                    out.uvs.len() as u32 - 1
+                })
+            });
+            out.triangle_uvs.push(tuv);
+        }
         if let Some(&m) = mesh.triangle_material.get(i) {
             out.triangle_material.push(m);
         }
@@ -45,7 +59,9 @@ pub(super) fn slice(mesh: &MeshData, start: usize, count: usize) -> MeshData {
     out
 }
 
-/// OBJ text of a mesh, in one of a few styles (corner forms, negative indices, quads).
+/// OBJ text of a mesh, in one of a few styles: 0 `v` and `v//vn` corners; 1 negative indices
+/// with texture coordinates (`-v/-vt`); 2 `v/vt/vn` and `v/vt`; 3 `v/vt` and `v` faces mixed,
+/// and a quad. Texture coordinates are the mesh's where it has them, made up otherwise.
 pub(super) fn write_obj(m: &MeshData, style: usize) -> Vec<u8> {
     use std::fmt::Write;
     let mut s = String::from("# slice\r\nmtllib slice.mtl\no slice\ng part one\ns 1\n");
@@ -55,11 +71,34 @@ pub(super) fn write_obj(m: &MeshData, style: usize) -> Vec<u8> {
     for n in &m.normals {
         writeln!(s, "vn {} {} {}", n.x, n.y, n.z).unwrap();
     }
-    if style == 2 {
-        for i in 0..m.positions.len() {
-            writeln!(s, "vt {} {}", (i % 7) as f32 / 7.0, 0.5).unwrap();
+    let own_uvs = !m.triangle_uvs.is_empty();
+    if style != 0 {
+        if own_uvs {
+            for t in &m.uvs {
+                writeln!(s, "vt {} {}", t.x, t.y).unwrap();
+            }
+        } else {
+            for i in 0..m.positions.len() {
+                writeln!(s, "vt {} {} 0", (i % 7) as f32 / 7.0, 0.5).unwrap();
+            }
         }
     }
+    let nt = if own_uvs {
+        m.uvs.len()
+    } else {
+        m.positions.len()
+    } as i64;
+    // The texture coordinate index (1-based) of corner `c` of triangle `i`, if it has one.
+    let uv = |i: usize, c: usize| -> Option<i64> {
+        if style == 0 || (style == 3 && i % 2 == 1) {
+            return None;
+        }
+        match m.triangle_uvs.get(i) {
+            Some(t) if t[c] == NO_UV => None,
+            Some(t) => Some(t[c] as i64 + 1),
+            None => Some(m.triangles[i][c] as i64 + 1),
+        }
+    };
     let np = m.positions.len() as i64;
     let mut material = u32::MAX;
     for (i, t) in m.triangles.iter().enumerate() {
@@ -73,11 +112,12 @@ pub(super) fn write_obj(m: &MeshData, style: usize) -> Vec<u8> {
         let tn = m.triangle_normals.get(i).filter(|n| n[0] != u32::MAX);
         let corner = |c: usize| -> String {
             let v = t[c] as i64 + 1;
-            match (style, tn) {
-                (1, _) => format!("{}", v - 1 - np),
-                (2, Some(n)) => format!("{v}/{v}/{}", n[c] + 1),
-                (2, None) => format!("{v}/{v}"),
-                (_, Some(n)) => format!("{v}//{}", n[c] + 1),
+            match (style, uv(i, c), tn) {
+                (1, Some(t), _) => format!("{}/{}", v - 1 - np, t - 1 - nt),
+                (1, None, _) => format!("{}", v - 1 - np),
+                (_, Some(t), Some(n)) if style == 2 => format!("{v}/{t}/{}", n[c] + 1),
+                (_, Some(t), _) => format!("{v}/{t}"),
+                (_, None, Some(n)) => format!("{v}//{}", n[c] + 1),
                 _ => format!("{v}"),
             }
         };
@@ -89,9 +129,13 @@ pub(super) fn write_obj(m: &MeshData, style: usize) -> Vec<u8> {
     s.into_bytes()
 }
 
-/// PLY file of a mesh in `encoding`, with one of a few layouts.
+/// PLY file of a mesh in `encoding`, with one of a few layouts (texture coordinates, made up,
+/// as `u v` floats in layout 0 and `texture_s texture_t` doubles in layout 1).
 pub(super) fn write_ply(m: &MeshData, encoding: &str, layout: usize) -> Vec<u8> {
     let normals = layout == 1 && m.normals.len() == m.positions.len();
+    let uv_names = [["u", "v"], ["texture_s", "texture_t"]]
+        .get(layout)
+        .copied();
     let mut h = format!("ply\nformat {encoding} 1.0\ncomment slice\n");
     if layout == 2 {
         h.push_str("element material 1\nproperty uchar r\nproperty list uchar float w\n");
@@ -103,6 +147,9 @@ pub(super) fn write_ply(m: &MeshData, encoding: &str, layout: usize) -> Vec<u8> 
     }
     if normals {
         h.push_str("property float nx\nproperty float ny\nproperty float nz\n");
+    }
+    for name in uv_names.into_iter().flatten() {
+        h.push_str(&format!("property {coord} {name}\n"));
     }
     h.push_str(&format!("element face {}\n", m.triangles.len()));
     let (count_ty, index_ty) = match layout {
@@ -152,6 +199,15 @@ pub(super) fn write_ply(m: &MeshData, encoding: &str, layout: usize) -> Vec<u8> 
             let n = m.normals[i];
             for c in [n.x, n.y, n.z] {
                 put!(c, f32);
+            }
+        }
+        if uv_names.is_some() {
+            for c in [(i % 7) as f32 / 7.0, 0.5] {
+                if layout == 1 {
+                    put!(c, f64);
+                } else {
+                    put!(c, f32);
+                }
             }
         }
         if ascii {
@@ -209,11 +265,28 @@ pub(super) const BUILTIN_OBJ: &str =
     "# header\r\nmtllib slice.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 1\n\
 v 0.5 0.5 1 0.2 0.3 0.4\nvt 0 0\nvt 1\nvt 1 1 0\nvn 0 0 1\nvn 0 0 -1\nusemtl red\n\
 f 1 2 3\nf 1/1 2/2 3/3 4/1\nusemtl blue\nf 1//1 2//2 3//1\nf 1/1/2 2/2/2 3/3/2 4/3/1 5/1/1\n\
-f -5 -4 -3\nf -1/-1/-1 -2/-2/-2 -3//-1\nv 2 \\\n 0 \\\n0\nf 1 2 \\\n6\nl 1 2\np 1\ncstype bezier\n";
+f -5 -4 -3\nf -1/-1/-1 -2/-2/-2 -3//-1\nv 2 \\\n 0 \\\n0\nf 1 2 \\\n6\nl 1 2\np 1\ncstype bezier\n\
+usemtl textured\nvt 0.25 0.75\nf 1/-1 2/-2 3/-3 4/-4\nf 2/4 3/1 5\n";
 
 pub(super) const BUILTIN_MTL: &str =
     "Kd 1 1 1\nnewmtl red\n  Kd 0.5 0.25 1 # comment\nKs 0.5\nNs 10\n\
 Ke 1 2 3\nillum 2\nmap_Kd x.png\nnewmtl blue\nKd spectral x.spd\nKs xyz 1\nnewmtl b c\nKd 0.1\n";
+
+/// Every statement and texture option of the MTL reader, keywords in several cases; the
+/// textures it names are in the corpus folder ([`TEXTURES`]), some in another case, some
+/// missing.
+pub(super) const BUILTIN_MTL_MAPS: &str = "map_Kd x.png\nd 0.5\nNEWMTL textured\n\
+kd 0.8 0.8 0.8\nd 0.75\nTr 0.25\nD -halo 0.5\nTf 0.9 0.8 0.7\ntf 0.5\nTf spectral t.spd\nNi 1.5\n\
+illum 4\nPr 0.25\nPm 1\nmap_kd -s 2 2 1 -o 0.5 0 0 -clamp on X.PNG\n\
+MAP_KS -blendu off -blendv on -boost 1.5 -mm 0 1 tex\\Sub\\a.png\n\
+map_Ns -t 0.1 0.2 -texres 256 x.png\nmap_Ke -imfchan r -cc off -type sphere with space.png # c\n\
+map_d -clamp off x.png\nbump -bm 0.5 TEX/sub/A.PNG\nmap_Bump -bm 2 missing.png\nnorm ./x.png\n\
+map_Pr -s 3 x.png\nmap_Pm -o 1 /nonexistent/abs.png\nmap_bump -bm 1 -unknown x.png\n\
+newmtl glass\nTr 0 0\nd 1.5\nillum 11\nNi -1\nPr -0.5\nPm -1\nKa 1 1 1\nmap_Ka x.png\n\
+refl -type sphere x.png\nillum 7\nNi 1.33\nTf 1\n";
+
+/// The texture files of the corpus folder, for the maps of [`BUILTIN_MTL_MAPS`].
+pub(super) const TEXTURES: &[&str] = &["x.png", "tex/Sub/A.png", "with space.png"];
 
 pub(super) const SCENE_WORDS: &[&str] = &[
     "size",
@@ -312,7 +385,55 @@ pub(super) const OBJ_WORDS: &[&str] = &[
     "-1",
 ];
 pub(super) const MTL_WORDS: &[&str] = &[
-    "newmtl", "Kd", "Ks", "Ke", "Ns", "illum", "map_Kd", "spectral", "xyz", "\n",
+    "newmtl",
+    "Kd",
+    "Ks",
+    "Ke",
+    "Ns",
+    "illum",
+    "map_Kd",
+    "spectral",
+    "xyz",
+    "\n",
+    "KD",
+    "map_kd",
+    "d",
+    "Tr",
+    "Tf",
+    "Ni",
+    "Pr",
+    "Pm",
+    "map_Ks",
+    "map_Ns",
+    "map_Ke",
+    "map_d",
+    "bump",
+    "map_Bump",
+    "norm",
+    "map_Pr",
+    "map_Pm",
+    "-halo",
+    "-bm",
+    "-s",
+    "-o",
+    "-clamp",
+    "on",
+    "off",
+    "-blendu",
+    "-blendv",
+    "-boost",
+    "-mm",
+    "-t",
+    "-texres",
+    "-imfchan",
+    "-type",
+    "-cc",
+    "x.png",
+    "X.PNG",
+    "tex\\Sub\\a.png",
+    "..",
+    "/",
+    "with space.png",
 ];
 pub(super) const PLY_WORDS: &[&str] = &[
     "ply",
@@ -353,6 +474,14 @@ pub(super) const PLY_WORDS: &[&str] = &[
     "nz",
     "vertex_indices",
     "vertex_index",
+    "u",
+    "v",
+    "s",
+    "t",
+    "texture_u",
+    "texture_v",
+    "texture_s",
+    "texture_t",
     "end_header",
     "\n",
     "\r\n",
@@ -380,7 +509,10 @@ pub(super) fn corpus() -> &'static Corpus {
         let mut c = Corpus {
             scenes: vec![BUILTIN_SCENE.as_bytes().to_vec()],
             obj: vec![BUILTIN_OBJ.as_bytes().to_vec()],
-            mtl: vec![BUILTIN_MTL.as_bytes().to_vec()],
+            mtl: vec![
+                BUILTIN_MTL.as_bytes().to_vec(),
+                BUILTIN_MTL_MAPS.as_bytes().to_vec(),
+            ],
             ply: Vec::new(),
             dir,
         };
@@ -433,6 +565,7 @@ pub(super) fn corpus() -> &'static Corpus {
             "cornell-box/CornellBox-Original.mtl",
             "cornell-box/CornellBox-Sphere.mtl",
             "sponza/sponza.mtl",
+            "sibenik/sibenik.mtl",
             "conference/conference.mtl",
             "teapot/default.mtl",
         ] {
@@ -443,7 +576,12 @@ pub(super) fn corpus() -> &'static Corpus {
         }
         // The files the scene seeds place with `mesh`.
         std::fs::write(c.dir.join("slice.obj"), &c.obj[0]).unwrap();
-        std::fs::write(c.dir.join("slice.mtl"), &c.mtl[0]).unwrap();
+        std::fs::write(c.dir.join("slice.mtl"), [&c.mtl[0][..], &c.mtl[1]].concat()).unwrap();
+        for t in TEXTURES {
+            let path = c.dir.join(t);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, b"").unwrap();
+        }
         std::fs::write(c.dir.join("slice.ply"), &c.ply[1]).unwrap();
         c
     })

@@ -1,6 +1,7 @@
 //! The fuzz targets: each parser with the invariants its successful results must keep.
 
 use super::*;
+use penumbra::format::mesh::{MapRef, MeshMaterial, NO_UV};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Target {
@@ -39,19 +40,23 @@ impl Target {
                 let dir = corpus().dir.clone();
                 let (r, peak) = peak_during(|| obj::parse("f.obj", &text, Some(&dir)));
                 alloc_bound(peak, input.len())?;
-                r.map_or(Ok(false), |m| mesh(&m).map(|()| true))
+                let Ok(m) = r else { return Ok(false) };
+                m.materials.iter().try_for_each(material)?;
+                mesh(&m).map(|()| true)
             }
             Target::Mtl => {
                 let text = String::from_utf8_lossy(input);
                 let mut warnings = Vec::new();
-                let (r, peak) = peak_during(|| obj::parse_mtl("f.mtl", &text, &mut warnings));
+                let dir = &corpus().dir;
+                let (r, peak) =
+                    peak_during(|| obj::parse_mtl_in("f.mtl", &text, dir, &mut warnings));
                 alloc_bound(peak, input.len())?;
                 for m in r.iter().flatten() {
-                    let colours = [m.diffuse, m.specular, m.emission];
-                    if colours.iter().flatten().any(|c| !c.is_finite())
-                        || m.shininess.is_some_and(|s| !s.is_finite())
-                    {
-                        return Err(format!("non-finite material {m:?}"));
+                    material(m)?;
+                    for map in maps(m) {
+                        if map.file != "f.mtl" || map.line == 0 || map.line > input.len() + 1 {
+                            return Err(format!("map placed at {}:{}", map.file, map.line));
+                        }
                     }
                 }
                 Ok(r.is_ok())
@@ -62,6 +67,53 @@ impl Target {
                 r.map_or(Ok(false), |m| mesh(&m).map(|()| true))
             }
         }
+    }
+}
+
+/// The maps a material names.
+fn maps(m: &MeshMaterial) -> impl Iterator<Item = &MapRef> {
+    let t = &m.maps;
+    [
+        &t.diffuse,
+        &t.specular,
+        &t.shininess,
+        &t.emission,
+        &t.alpha,
+        &t.bump,
+        &t.normal,
+        &t.roughness,
+        &t.metallic,
+    ]
+    .into_iter()
+    .flatten()
+}
+
+/// A material read from MTL keeps the reader's ranges: colours finite and non-negative,
+/// opacity in [0, 1], a positive index of refraction, an illumination model up to 10, and
+/// maps of existing files with finite options.
+pub(super) fn material(m: &MeshMaterial) -> Result<(), String> {
+    let colours = [m.diffuse, m.specular, m.emission, m.transmission_filter];
+    let colours_ok = colours
+        .iter()
+        .flatten()
+        .all(|c| c.is_finite() && c.min_element() >= 0.0);
+    let non_negative = [m.shininess, m.roughness, m.metallic];
+    let scalars_ok = non_negative
+        .iter()
+        .flatten()
+        .all(|s| s.is_finite() && *s >= 0.0)
+        && m.dissolve.is_none_or(|d| (0.0..=1.0).contains(&d))
+        && m.ior.is_none_or(|n| n.is_finite() && n > 0.0)
+        && m.illum.is_none_or(|i| i <= 10);
+    let maps_ok = maps(m).all(|t| {
+        t.path.is_file()
+            && t.scale.iter().chain(&t.offset).all(|x| x.is_finite())
+            && t.bump_multiplier.is_finite()
+    });
+    if colours_ok && scalars_ok && maps_ok {
+        Ok(())
+    } else {
+        Err(format!("material out of range: {m:?}"))
     }
 }
 
@@ -125,4 +177,41 @@ pub(super) fn scene(input: &[u8]) -> Result<bool, String> {
         Err(penumbra::Error::Unsupported(_)) => Ok(false),
         Err(e) => Err(format!("render failed: {e}")),
     }
+}
+
+/// The seeds reach what they are there for: the maps of the MTL seed are found in the corpus
+/// folder (in another case and with backslashes too), and OBJ and PLY seeds carry texture
+/// coordinates.
+#[test]
+fn seeds_reach_maps_and_texture_coordinates() {
+    let c = corpus();
+    let mut w = Vec::new();
+    let m = obj::parse_mtl_in("f.mtl", BUILTIN_MTL_MAPS, &c.dir, &mut w).unwrap();
+    let t = &m[0].maps;
+    let found = [
+        &t.diffuse,
+        &t.specular,
+        &t.shininess,
+        &t.emission,
+        &t.alpha,
+        &t.bump,
+        &t.normal,
+        &t.roughness,
+    ];
+    assert!(found.iter().all(|t| t.is_some()), "{t:?}");
+    assert_eq!(t.metallic, None, "an absolute path that is not there");
+    assert_eq!(t.bump.as_ref().unwrap().path, c.dir.join("tex/Sub/A.png"));
+    let missing = w.iter().filter(|w| w.message.contains("not found")).count();
+    assert_eq!(missing, 3, "{w:?}");
+    let uv_faces = |m: &MeshData| m.triangle_uvs.iter().filter(|t| t[0] != NO_UV).count();
+    let obj_seeds = c.obj.iter().filter(|o| {
+        let text = String::from_utf8_lossy(o);
+        obj::parse("f.obj", &text, Some(&c.dir)).is_ok_and(|m| uv_faces(&m) > 0)
+    });
+    assert!(obj_seeds.count() >= 2);
+    let ply_seeds = c
+        .ply
+        .iter()
+        .filter(|p| ply::parse("f.ply", p).is_ok_and(|m| uv_faces(&m) > 0));
+    assert!(ply_seeds.count() >= 2);
 }

@@ -1,16 +1,19 @@
 //! Wavefront OBJ meshes (polygonal subset) and their MTL material libraries.
 //!
 //! Read: `v x y z [w]` (also `v x y z r g b`, colour ignored; `w` is a curve weight and does
-//! not divide), `vn x y z`, `vt u [v [w]]` (counted, so face indices can be checked), `f` with
-//! corners `v`, `v/vt`, `v//vn` or `v/vt/vn`, negative indices counting back from the last
-//! declared element, polygons of any size >= 3 (fan-triangulated, see [`super::mesh`]),
-//! `usemtl`, and `mtllib` (paths relative to the OBJ file; an unreadable library is a warning).
-//! Ignored: `o`, `g`, `s`, `l` and `p` (the last two with one warning each, as their geometry
-//! is dropped), and any other keyword with one warning per keyword. Syntax: `#` comments (a
-//! token starting with `#` ends the line), blank lines, CRLF, tabs, and a trailing `\` that
-//! continues a line. Shading normals are used for a face only when all its corners have one.
+//! not divide), `vn x y z`, `vt u [v [w]]` (`v` 0 where absent, `w` ignored; stored as given,
+//! (0, 0) being the image's bottom-left corner), `f` with corners `v`, `v/vt`, `v//vn` or
+//! `v/vt/vn`, negative indices counting back from the last declared element, polygons of any
+//! size >= 3 (fan-triangulated, see [`super::mesh`]), `usemtl`, and `mtllib` (paths relative to
+//! the OBJ file; an unreadable library is a warning). Ignored: `o`, `g`, `s`, `l` and `p` (the
+//! last two with one warning each, as their geometry is dropped), and any other keyword with
+//! one warning per keyword. Syntax: `#` comments (a token starting with `#` ends the line),
+//! blank lines, CRLF, tabs, and a trailing `\` that continues a line. Shading normals and
+//! texture coordinates are each used for a face only when all its corners have them; the other
+//! faces get `NO_NORMAL` / `NO_UV` where some face has them.
 //!
-//! MTL: `newmtl`, `Kd`, `Ks`, `Ke` (`r g b`, or one value for grey), `Ns`; the rest ignored.
+//! MTL ([`parse_mtl_in`], described in the `mtl` module): colours, scalars and texture maps,
+//! the maps looked up relative to the MTL file.
 //!
 //! Errors name `file:line: keyword:` and say what was expected. Parsing borrows tokens from
 //! the file text, so there is no heap allocation per line.
@@ -20,12 +23,13 @@ mod statement;
 #[cfg(test)]
 mod tests;
 
-pub use mtl::parse_mtl;
+pub use mtl::{parse_mtl, parse_mtl_in};
 
-use super::mesh::{parse_error, read_file, MeshData, MeshMaterial, NO_NORMAL};
+use super::mesh::{parse_error, read_file, MeshData, MeshMaterial, NO_NORMAL, NO_UV};
 use super::text::shown;
 use super::Warning;
 use crate::error::Result;
+use crate::math::Vec2;
 use statement::{collect, split_slash, statements, tokens, Statement};
 use std::collections::HashMap;
 use std::path::Path;
@@ -77,10 +81,9 @@ struct Parser<'a> {
     file: &'a str,
     mtl_dir: Option<&'a Path>,
     mesh: MeshData,
-    /// `vt` lines so far: texture coordinates are not kept, only their indices checked.
-    texcoords: usize,
-    /// Corners of the current face: position and normal index (`NO_NORMAL` when absent).
-    corners: Vec<(u32, u32)>,
+    /// Corners of the current face: position, texture coordinate and normal index (`NO_UV`
+    /// and `NO_NORMAL` where absent).
+    corners: Vec<Corner>,
     material_ids: HashMap<String, u32>,
     material_defined: Vec<bool>,
     /// Line of the first `usemtl` naming each material (0: never used).
@@ -88,6 +91,10 @@ struct Parser<'a> {
     current_material: Option<u32>,
     /// Some `mtllib` could not be read (already warned: undefined materials are expected).
     mtl_failed: bool,
+    /// Some face had normals (texture coordinates): `triangle_normals` (`triangle_uvs`) has
+    /// an entry per triangle from then on.
+    normals_started: bool,
+    uvs_started: bool,
     /// Triangles without normals in a file where other triangles have them.
     faces_without_normals: usize,
     /// Line of the first face without normals (0: none yet).
@@ -103,6 +110,17 @@ struct Parser<'a> {
     /// The first unknown keyword (other than `l` and `p`) and its line.
     first_unknown: Option<(usize, String)>,
 }
+
+/// One corner of a face: indices of its position, texture coordinate and normal.
+#[derive(Clone, Copy, Debug)]
+struct Corner {
+    v: u32,
+    uv: u32,
+    n: u32,
+}
+
+/// How face-corner messages name texture coordinates, singular and plural.
+const UV_NAMES: [&str; 2] = ["texture coordinate", "texture coordinates"];
 
 /// Distinct unknown keywords reported by name; the rest are counted in one warning (a
 /// binary file read as OBJ has a new "keyword" on almost every line).
@@ -142,10 +160,16 @@ impl Parser<'_> {
                 let mut a = [""; 3];
                 let n = collect(tokens, &mut a);
                 st.expect_count(n, 1, 3, "u [v [w]]")?;
-                for (i, t) in a[..n].iter().enumerate() {
-                    st.number(t, i)?;
+                // `v` defaults to 0; `w` (a depth into 3D textures) has no use here.
+                let u = st.number(a[0], 0)?;
+                let v = if n > 1 { st.number(a[1], 1)? } else { 0.0 };
+                if n > 2 {
+                    st.number(a[2], 2)?;
                 }
-                self.texcoords += 1;
+                if self.mesh.uvs.len() >= u32::MAX as usize {
+                    return Err(st.error("too many texture coordinates for 32-bit indices".into()));
+                }
+                self.mesh.uvs.push(Vec2::new(u, v));
             }
             "f" => self.face(&st, tokens)?,
             "usemtl" => {
@@ -184,7 +208,8 @@ impl Parser<'_> {
 
     fn face<'t>(&mut self, st: &Statement, tokens: impl Iterator<Item = &'t str>) -> Result<()> {
         self.corners.clear();
-        let (np, nn) = (self.mesh.positions.len(), self.mesh.normals.len());
+        let m = &self.mesh;
+        let (np, nt, nn) = (m.positions.len(), m.uvs.len(), m.normals.len());
         for corner in tokens {
             // By hand: `split('/')` was a fifth of the load time of large files.
             let (v, rest) = split_slash(corner);
@@ -197,20 +222,16 @@ impl Parser<'_> {
                 )));
             }
             let v = st.index(v, corner, ["vertex", "vertices"], np)?;
-            if !vt.is_empty() {
-                st.index(
-                    vt,
-                    corner,
-                    ["texture coordinate", "texture coordinates"],
-                    self.texcoords,
-                )?;
-            }
+            let uv = match vt {
+                "" => NO_UV,
+                vt => st.index(vt, corner, UV_NAMES, nt)?,
+            };
             let n = if vn.is_empty() {
                 NO_NORMAL
             } else {
                 st.index(vn, corner, ["normal", "normals"], nn)?
             };
-            self.corners.push((v, n));
+            self.corners.push(Corner { v, uv, n });
         }
         if self.corners.len() < 3 {
             return Err(st.error(format!(
@@ -218,25 +239,43 @@ impl Parser<'_> {
                 self.corners.len()
             )));
         }
-        let with_normals = self.corners.iter().all(|c| c.1 != NO_NORMAL);
+        let with_normals = self.corners.iter().all(|c| c.n != NO_NORMAL);
+        let with_uvs = self.corners.iter().all(|c| c.uv != NO_UV);
         if !with_normals && self.first_plain_face == 0 {
             self.first_plain_face = st.line;
         }
         let tris = self.corners.len() - 2;
         let m = &mut self.mesh;
-        if with_normals && m.triangle_normals.is_empty() {
-            // First face with normals: earlier triangles had none.
+        // The first face with normals (texture coordinates) starts the per-triangle vector:
+        // the triangles before it had none. (Emptiness cannot tell, when that face is first.)
+        if with_normals && !self.normals_started {
+            self.normals_started = true;
             self.faces_without_normals = m.triangles.len();
             m.triangle_normals.resize(m.triangles.len(), [NO_NORMAL; 3]);
         }
-        let c = &self.corners;
-        for i in 1..=tris {
-            m.triangles.push([c[0].0, c[i].0, c[i + 1].0]);
+        if with_uvs && !self.uvs_started {
+            self.uvs_started = true;
+            m.triangle_uvs.resize(m.triangles.len(), [NO_UV; 3]);
         }
-        if !m.triangle_normals.is_empty() {
+        let c = &self.corners;
+        // The fan of `super::mesh`; texture coordinates and normals follow the same corners.
+        let fan = |i: usize, of: fn(&Corner) -> u32| [of(&c[0]), of(&c[i]), of(&c[i + 1])];
+        for i in 1..=tris {
+            m.triangles.push(fan(i, |c| c.v));
+        }
+        if self.uvs_started {
+            for i in 1..=tris {
+                m.triangle_uvs.push(if with_uvs {
+                    fan(i, |c| c.uv)
+                } else {
+                    [NO_UV; 3]
+                });
+            }
+        }
+        if self.normals_started {
             for i in 1..=tris {
                 m.triangle_normals.push(if with_normals {
-                    [c[0].1, c[i].1, c[i + 1].1]
+                    fan(i, |c| c.n)
                 } else {
                     [NO_NORMAL; 3]
                 });
@@ -295,7 +334,10 @@ impl Parser<'_> {
                 .map_err(|e| format!("cannot read material library {}: {e}", path.display()))?;
             let mut warnings = Vec::new();
             let text = decode(&bytes);
-            let m = parse_mtl(&path.display().to_string(), &text, &mut warnings);
+            // Texture files are named relative to the library's own folder.
+            let textures = path.parent().unwrap_or(dir);
+            let file = path.display().to_string();
+            let m = parse_mtl_in(&file, &text, textures, &mut warnings);
             // The geometry is still good: report a broken library and go on.
             m.map(|m| (m, warnings))
                 .map_err(|e| format!("material library not used: {e}"))

@@ -6,7 +6,7 @@ use crate::error::Error;
 use crate::error::Result;
 use crate::format::mesh::{parse_error, MeshData};
 use crate::format::Warning;
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 
 /// Reads the body (the bytes after `end_header`) into `mesh`.
 pub(super) fn read(
@@ -86,6 +86,9 @@ fn items<S: Source>(
             if layout.has_normals {
                 mesh.normals.reserve(el.count as usize);
             }
+            if layout.has_uvs {
+                mesh.uvs.reserve(el.count as usize);
+            }
         } else if let Some(p) = uses.iter().position(|&u| u == Use::Indices) {
             // Bytes of the smallest item holding a triangle (ascii: a character and a space
             // per value).
@@ -100,7 +103,7 @@ fn items<S: Source>(
         }
         for index in 0..el.count {
             s.start();
-            let mut c = [0f32; 6];
+            let mut c = [0f32; 8];
             for (p, &u) in el.properties.iter().zip(uses) {
                 let r = property(s, p.ty, p.list_count, u, &mut c, &mut corners, vertices);
                 r.map_err(|msg| s.locate(file, el, index, &p.name, msg))?;
@@ -116,12 +119,19 @@ fn items<S: Source>(
                 if layout.has_normals {
                     mesh.normals.push(Vec3::new(c[3], c[4], c[5]));
                 }
+                if layout.has_uvs {
+                    mesh.uvs.push(Vec2::new(c[6], c[7]));
+                }
             }
         }
     }
     if layout.has_normals {
         // PLY normals are per vertex: a corner's normal index is its position index.
         mesh.triangle_normals = mesh.triangles.clone();
+    }
+    if layout.has_uvs {
+        // So are its texture coordinates.
+        mesh.triangle_uvs = mesh.triangles.clone();
     }
     mesh.warnings.extend(s.trailing(file, header.end_line));
     Ok(())
@@ -134,7 +144,7 @@ fn property<S: Source>(
     ty: Scalar,
     list_count: Option<Scalar>,
     u: Use,
-    c: &mut [f32; 6],
+    c: &mut [f32; 8],
     corners: &mut Vec<u32>,
     vertices: u32,
 ) -> std::result::Result<(), String> {

@@ -3,8 +3,10 @@
 //! Header: `ply`, `format`, `comment`, `obj_info`, `element NAME COUNT`, `property TYPE NAME`,
 //! `property list COUNTTYPE ITEMTYPE NAME`, `end_header`, with the scalar types `char uchar
 //! short ushort int uint float double` and their sized names `int8 ... float64`. From the
-//! `vertex` element: `x y z` (any numeric type) and, where all three are present, `nx ny nz`;
-//! from the `face` element: the list `vertex_indices` (or `vertex_index`), fan-triangulated in
+//! `vertex` element: `x y z` (any numeric type), where all three are present `nx ny nz`, and
+//! texture coordinates from the first complete pair of `u v`, `s t`, `texture_u texture_v` and
+//! `texture_s texture_t` (any numeric type; stored as given, (0, 0) being the image's
+//! bottom-left corner); from the `face` element: the list `vertex_indices` (or `vertex_index`), fan-triangulated in
 //! file order (see [`super::mesh`]). Every other property and element is skipped.
 //!
 //! Errors: header problems and ascii body problems name their line; binary body problems name
@@ -322,7 +324,7 @@ impl Header {
 /// What the reader does with each property of an element.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Use {
-    /// Position (0..3) or normal (3..6) component.
+    /// Position (0..3), normal (3..6) or texture coordinate (6..8) component.
     Coord(usize),
     /// The face's vertex index list.
     Indices,
@@ -337,7 +339,16 @@ struct Layout {
     /// The `vertex` element and its count.
     vertex: Option<(usize, u32)>,
     has_normals: bool,
+    has_uvs: bool,
 }
+
+/// The vertex property pairs read as texture coordinates, the first present pair counting.
+const UV_PAIRS: [[&str; 2]; 4] = [
+    ["u", "v"],
+    ["s", "t"],
+    ["texture_u", "texture_v"],
+    ["texture_s", "texture_t"],
+];
 
 impl Layout {
     fn new(file: &str, header: &Header, warnings: &mut Vec<Warning>) -> Result<Layout> {
@@ -345,6 +356,7 @@ impl Layout {
             uses: Vec::new(),
             vertex: None,
             has_normals: false,
+            has_uvs: false,
         };
         let mut face_seen = false;
         let mut faces = 0;
@@ -373,8 +385,27 @@ impl Layout {
                                 .into(),
                         });
                     }
+                    let pairs = UV_PAIRS.map(|pair| pair.map(find));
+                    let uv = pairs.iter().find(|p| p.iter().all(Option::is_some));
+                    layout.has_uvs = uv.is_some();
+                    let uv = uv.copied().unwrap_or([None; 2]);
+                    let half = pairs
+                        .iter()
+                        .zip(UV_PAIRS)
+                        .find(|(p, _)| p[0].is_some() != p[1].is_some());
+                    if let (false, Some((p, [a, b]))) = (layout.has_uvs, half) {
+                        let (has, lacks) = if p[0].is_some() { (a, b) } else { (b, a) };
+                        warnings.push(Warning {
+                            file: file.to_string(),
+                            line: el.line,
+                            message: format!(
+                                "texture coordinates ignored: `{has}` without `{lacks}`"
+                            ),
+                        });
+                    }
                     let coords = ["x", "y", "z"].map(find);
-                    for (k, c) in coords.into_iter().chain(normal).enumerate() {
+                    let all = coords.into_iter().chain(normal).chain(uv);
+                    for (k, c) in all.enumerate() {
                         match c {
                             Some(p) if el.properties[p].list_count.is_some() => {
                                 let p = &el.properties[p];
@@ -382,7 +413,9 @@ impl Layout {
                                     format!("vertex property `{}` must not be a list", p.name);
                                 return Err(parse_error(file, p.line, "property", msg));
                             }
-                            Some(p) if k < 3 || layout.has_normals => uses[p] = Use::Coord(k),
+                            Some(p) if !(3..6).contains(&k) || layout.has_normals => {
+                                uses[p] = Use::Coord(k)
+                            }
                             Some(_) => {}
                             None if k < 3 => {
                                 let msg = format!(

@@ -1,5 +1,5 @@
 use super::*;
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 
 /// One item as (type, value) pairs; list counts are pairs of their own.
 type Item = Vec<(&'static str, f64)>;
@@ -333,4 +333,98 @@ fn huge_counts_fail_fast() {
         });
         assert!(err(&bytes).contains("unexpected end of file"), "{enc}");
     }
+}
+
+#[test]
+fn texture_coordinates_from_any_named_pair_and_encoding() {
+    let face = "element face 2\nproperty list uchar int vertex_indices\n";
+    for (pair, ty) in [
+        (["u", "v"], "float"),
+        (["s", "t"], "double"),
+        (["texture_u", "texture_v"], "float32"),
+        (["texture_s", "texture_t"], "float64"),
+    ] {
+        // The pair between other properties, in reverse order: found by name.
+        let header = format!(
+            "element vertex 4\nproperty {ty} {}\nproperty float x\nproperty float y\n\
+             property float z\nproperty uchar alpha\nproperty {ty} {}\n{face}",
+            pair[1], pair[0]
+        );
+        let items: Vec<Item> = (0..4)
+            .map(|i| {
+                let i = i as f64;
+                let (u, v) = (0.25 * i, 1.0 - 0.5 * i);
+                vec![
+                    (ty, v),
+                    ("float", i),
+                    ("float", 0.),
+                    ("float", 0.),
+                    ("uchar", 9.),
+                    (ty, u),
+                ]
+            })
+            .chain([
+                vec![("uchar", 3.), ("int", 0.), ("int", 1.), ("int", 2.)],
+                vec![
+                    ("uchar", 4.),
+                    ("int", 3.),
+                    ("int", 2.),
+                    ("int", 1.),
+                    ("int", 0.),
+                ],
+            ])
+            .collect();
+        let want: Vec<Vec2> = (0..4)
+            .map(|i| Vec2::new(0.25 * i as f32, 1.0 - 0.5 * i as f32))
+            .collect();
+        for enc in ENCODINGS {
+            let m = mesh(&file(enc, &header, &items));
+            assert_eq!(m.uvs, want, "{enc} {pair:?}");
+            assert_eq!(m.triangles, [[0, 1, 2], [3, 2, 1], [3, 1, 0]]);
+            assert_eq!(
+                m.triangle_uvs, m.triangles,
+                "a corner's coordinates are its vertex's"
+            );
+            assert!(m.normals.is_empty() && m.triangle_normals.is_empty());
+            assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+        }
+    }
+}
+
+#[test]
+fn texture_coordinate_pairs_must_be_complete() {
+    let tail = "end_header\n0 0 0 1\n1 0 0 1\n0 1 0 1\n";
+    // One of a pair: a warning, and no coordinates.
+    let text = format!("ply\nformat ascii 1.0\n{XYZ}property float u\n{tail}");
+    let m = mesh(text.as_bytes());
+    assert!(m.uvs.is_empty() && m.triangle_uvs.is_empty());
+    assert_eq!(
+        m.warnings[0].to_string(),
+        "t.ply:3: warning: texture coordinates ignored: `u` without `v`"
+    );
+    // A half pair beside a complete one is ignored without a word.
+    let text = format!(
+        "ply\nformat ascii 1.0\n{XYZ}property float t\nproperty float texture_u\n\
+         property float texture_v\nelement face 1\nproperty list uchar int vertex_indices\n\
+         end_header\n0 0 0 9 0.5 1\n1 0 0 9 0.5 1\n0 1 0 9 0.5 1\n3 0 1 2\n"
+    );
+    let m = mesh(text.as_bytes());
+    assert_eq!(m.uvs, [Vec2::new(0.5, 1.0); 3]);
+    assert_eq!(m.triangle_uvs, [[0, 1, 2]]);
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    let text = format!(
+        "ply\nformat ascii 1.0\n{XYZ}property list uchar float u\nproperty float v\nend_header\n"
+    );
+    assert_eq!(
+        err(text.as_bytes()),
+        "t.ply:7: property: vertex property `u` must not be a list"
+    );
+    let text = format!(
+        "ply\nformat ascii 1.0\n{XYZ}property double u\nproperty double v\nend_header\n\
+         0 0 0 0 0\n1 0 0 1e300 0\n0 1 0 0 0\n"
+    );
+    assert_eq!(
+        err(text.as_bytes()),
+        "t.ply:11: vertex: item 1, property `u`: value 1e300 is not a finite number in f32 range"
+    );
 }
