@@ -285,6 +285,7 @@ impl NativeBuilder {
             roughness: roughness as f32,
             ior: ior as f32,
             transmission: vec3("transmission", transmission)?,
+            ..Material::default()
         };
         if !(m.shininess.is_finite() && m.roughness.is_finite()) {
             return Err(PyValueError::new_err(

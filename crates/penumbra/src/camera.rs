@@ -14,6 +14,16 @@ pub enum Camera {
 }
 
 impl Camera {
+    /// The angle between the rays through neighbouring pixel centres at the image centre:
+    /// the spread of a ray cone per pixel (Akenine-Moller et al. 2019).
+    pub fn pixel_spread(&self) -> f32 {
+        let p = match self {
+            Camera::Pinhole(p) => p,
+            Camera::ThinLens(t) => &t.pinhole,
+        };
+        (2.0 * p.tan_half_fovy / p.height).atan()
+    }
+
     /// The ray through raster position (x, y), from lens position `lens` in [0, 1)^2 (used by
     /// the thin lens only).
     #[inline]

@@ -4,9 +4,10 @@ use super::small_mesh::SmallMesh;
 use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use super::{Hit, Triangle, TriangleRay};
 use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
-use crate::math::{Aabb, Ray, Vec3};
+use crate::math::{Aabb, Ray, Vec2, Vec3};
 
-/// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals.
+/// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals and
+/// texture coordinates.
 #[derive(Clone, Debug, Default)]
 pub struct TriangleMesh {
     /// Vertex positions.
@@ -18,6 +19,11 @@ pub struct TriangleMesh {
     /// Empty, or per triangle the normal index of each corner (`[u32::MAX; 3]` for a flat
     /// triangle in a mesh where others have normals).
     pub normal_indices: Vec<[u32; 3]>,
+    /// Texture coordinates referenced by `uv_indices`; (0, 0) is an image's bottom left.
+    pub uvs: Vec<Vec2>,
+    /// Empty, or per triangle the texture-coordinate index of each corner (`[u32::MAX; 3]`
+    /// for a triangle without them in a mesh where others have them).
+    pub uv_indices: Vec<[u32; 3]>,
 }
 
 impl TriangleMesh {
@@ -32,6 +38,8 @@ impl TriangleMesh {
                 indices,
                 normals: Vec::new(),
                 normal_indices: Vec::new(),
+                uvs: Vec::new(),
+                uv_indices: Vec::new(),
             })
     }
 
@@ -71,6 +79,22 @@ impl TriangleMesh {
         }
         let n = &self.normals;
         (n[a as usize] * (1.0 - u - v) + n[b as usize] * u + n[c as usize] * v).try_normalize()
+    }
+
+    /// The texture coordinates of triangle `prim`'s corners, if it has them.
+    #[inline]
+    pub fn uv_corners(&self, prim: u32) -> Option<[Vec2; 3]> {
+        let [a, b, c] = *self.uv_indices.get(prim as usize)?;
+        if a == u32::MAX {
+            return None;
+        }
+        Some([a, b, c].map(|i| self.uvs[i as usize]))
+    }
+
+    /// Whether any triangle has texture coordinates.
+    #[inline]
+    pub fn has_uvs(&self) -> bool {
+        !self.uv_indices.is_empty()
     }
 }
 

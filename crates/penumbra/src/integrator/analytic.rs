@@ -16,9 +16,10 @@ impl AnalyticDirectIntegrator {
         let Some(hit) = scene.intersect(ray) else {
             return Vec3::ZERO;
         };
-        let si = scene.surface(ray, &hit);
+        let mut si = scene.surface(ray, &hit);
         let le = emitted(scene, &si, ray);
-        let m = scene.material(&si);
+        let width = scene.cone_width(hit.t * ray.dir.length());
+        let m = &scene.shade(ray, &hit, &mut si, width);
         let sp = ShadingPoint::new(&si, ray);
         let mut l = le;
         for e in &scene.emitters {

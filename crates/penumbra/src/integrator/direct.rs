@@ -37,13 +37,15 @@ impl DirectIntegrator {
         let mut beta = Vec3::ONE;
         let mut ray = *ray;
         let mut bounces = 0u32;
+        let mut travelled = 0.0;
         loop {
             ctx.rays += 1;
             let Some(hit) = scene.intersect(&ray) else {
                 return Vec3::ZERO;
             };
-            let si = scene.surface(&ray, &hit);
-            let m = *scene.material(&si);
+            let mut si = scene.surface(&ray, &hit);
+            travelled += hit.t * ray.dir.length();
+            let m = scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
             if !m.is_delta_dielectric() || si.emitter.is_some() {
                 return self.lit(scene, ctx, &si, &ray, &m, beta);
             }
@@ -124,9 +126,11 @@ impl DirectIntegrator {
                 }
                 ctx.rays += n as u64;
                 scene.occluded_batch(&shadows[..n], &mut blocked[..n]);
-                for (v, &b) in values[..n].iter().zip(&blocked[..n]) {
+                for ((v, &b), shadow) in values[..n].iter().zip(&blocked[..n]).zip(&shadows) {
                     if !b {
                         sum += *v;
+                    } else if scene.has_tinted_shadows() {
+                        sum += *v * scene.shadow_transmittance(shadow);
                     }
                 }
                 k = end;

@@ -1,5 +1,6 @@
 mod bounce;
 mod lanes;
+mod pbr;
 
 use bounce::Bounce;
 
@@ -90,6 +91,8 @@ impl PathIntegrator {
                 ctx.rays += 1;
                 if !scene.occluded(&light.shadow) {
                     path.l += light.radiance;
+                } else if scene.has_tinted_shadows() {
+                    path.l += light.radiance * scene.shadow_transmittance(&light.shadow);
                 }
             }
             if !step.continues {
@@ -155,6 +158,16 @@ impl PathIntegrator {
                 let l = paths[i].l;
                 paths[i].l = if b { l } else { l + radiance };
             }
+            if scene.has_tinted_shadows() {
+                // Light through thin panes, which the opaque query counts as blocking.
+                for (((i, radiance), &b), shadow) in
+                    bounce.lights().zip(blocked.iter()).zip(shadows)
+                {
+                    if b {
+                        paths[i].l += radiance * scene.shadow_transmittance(shadow);
+                    }
+                }
+            }
             *rays += (queries.len() + shadows.len()) as u64;
             active.clear();
             active.extend_from_slice(bounce.next());
@@ -180,7 +193,11 @@ impl PathIntegrator {
             return VertexStep::END;
         };
         let ray = path.ray;
-        let si = scene.surface(&ray, hit);
+        let mut si = scene.surface(&ray, hit);
+        if scene.has_tinted_shadows() && scene.material(&si).is_thin_pane() {
+            return path.through_pane(scene.material(&si), hit);
+        }
+        path.travelled += hit.t * ray.dir.length();
         if let Some(ei) = si.emitter {
             let e = &scene.emitters[ei as usize];
             let le = e.radiance_toward(si.ng, -ray.dir);
@@ -199,9 +216,12 @@ impl PathIntegrator {
             };
             path.l += path.beta * le * weight;
         }
-        let m = scene.material(&si);
+        let m = &scene.shade(&ray, hit, &mut si, scene.cone_width(path.travelled));
         if m.is_dielectric() {
             return self.dielectric_vertex(scene, sampler, (m, &si), path);
+        }
+        if m.brdf == crate::material::BrdfKind::Pbr {
+            return self.pbr_vertex(scene, sampler, (m, &si), path);
         }
         if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
             return VertexStep::END;
@@ -376,6 +396,9 @@ pub struct PathState {
     eta_scale: f32,
     /// Index of the vertex that `ray` will find (1 for the camera ray's).
     vertex: u32,
+    /// World distance from the camera to the last vertex, along the path (the ray cone's
+    /// length: [`Scene::cone_width`]).
+    travelled: f32,
 }
 
 impl PathState {
@@ -406,6 +429,21 @@ impl PathState {
         }
     }
 
+    /// Passes a thin pane ([`crate::material::Material::is_thin_pane`]) at `hit`: the same
+    /// ray goes on past it, tinted, as if the pane were not a vertex (no bounce counted, the
+    /// light-sampling state of the vertex before kept). So the light that next event
+    /// estimation found through the pane (`Scene::shadow_transmittance`) is not counted again
+    /// where this ray meets the light.
+    #[inline(never)]
+    fn through_pane(&mut self, pane: &Material, hit: &SceneHit) -> VertexStep {
+        self.beta *= pane.transmission;
+        self.ray.t_min = hit.t;
+        VertexStep {
+            light: None,
+            continues: self.beta != Vec3::ZERO,
+        }
+    }
+
     /// A path starting with `camera_ray`.
     pub fn new(camera_ray: Ray) -> Self {
         PathState {
@@ -418,6 +456,7 @@ impl PathState {
             prev_delta: false,
             eta_scale: 1.0,
             vertex: 1,
+            travelled: 0.0,
         }
     }
 }

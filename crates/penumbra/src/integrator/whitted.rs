@@ -46,6 +46,8 @@ struct Branch {
     ray: Ray,
     weight: Vec3,
     depth: u32,
+    /// World distance from the camera to the ray's origin (the ray cone's length).
+    travelled: f32,
 }
 
 impl WhittedIntegrator {
@@ -70,13 +72,19 @@ impl WhittedIntegrator {
             ray: *ray,
             weight: Vec3::ONE,
             depth: 0,
+            travelled: 0.0,
         });
         // Pending lighter siblings, made on the first fork (a mirror chain needs none).
         let mut pending: Option<[Branch; STACK]> = None;
         let mut len = 0;
         let mut spawned = 0u32;
         loop {
-            let Branch { ray, weight, depth } = match current.take() {
+            let Branch {
+                ray,
+                weight,
+                depth,
+                travelled,
+            } = match current.take() {
                 Some(b) => b,
                 None if len > 0 => {
                     len -= 1;
@@ -86,10 +94,13 @@ impl WhittedIntegrator {
             };
             ctx.rays += 1;
             let Some(hit) = scene.intersect(&ray) else {
+                // The environment is background only: it lights nothing.
+                total += weight * scene.environment_seen(&ray, depth == 0);
                 continue;
             };
-            let si = scene.surface(&ray, &hit);
-            let m = scene.material(&si);
+            let mut si = scene.surface(&ray, &hit);
+            let travelled = travelled + hit.t * ray.dir.length();
+            let m = &scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
             let wo = -ray.dir.normalize();
             let (ng, n) = facing(&si, wo);
             total += weight * self.local(scene, ctx, &si, &ray, m, wo, ng, n);
@@ -113,6 +124,7 @@ impl WhittedIntegrator {
                     ray: reflected_ray(&ray, si.p, ng, n),
                     weight: reflect_weight,
                     depth,
+                    travelled,
                 });
             }
             let Some((ray, weight)) = refracted else {
@@ -122,7 +134,12 @@ impl WhittedIntegrator {
                 continue;
             }
             spawned += 1;
-            let mut child = Branch { ray, weight, depth };
+            let mut child = Branch {
+                ray,
+                weight,
+                depth,
+                travelled,
+            };
             // The heavier child is traced next, the other left pending.
             if let Some(c) = current.as_mut() {
                 if c.weight.max_element() < child.weight.max_element() {

@@ -49,9 +49,19 @@ impl Material {
     /// specular colour, and never sampling a specular lobe (GGX samples its lobe a quarter
     /// of the time even without a specular colour). Only these materials reach the path
     /// tracer's lanes (`integrator/path/lanes.rs`, `queue_lane`); others take the scalar vertex.
+    /// A diffuse texture keeps a material Lambertian; maps that give it specular colour or
+    /// bend its shading normal do not.
     #[inline]
     pub fn is_lambertian(&self) -> bool {
-        !self.is_dielectric() && self.specular == Vec3::ZERO && self.specular_probability() == 0.0
+        let maps = &self.maps;
+        self.brdf != BrdfKind::Pbr
+            && !self.is_dielectric()
+            && self.specular == Vec3::ZERO
+            && self.specular_probability() == 0.0
+            && maps.specular.is_none()
+            && maps.normal.is_none()
+            && maps.bump.is_none()
+            && maps.emission.is_none()
     }
 
     /// Probability of sampling the specular lobe.
@@ -69,6 +79,8 @@ impl Material {
         match self.brdf {
             BrdfKind::Phong => t,
             BrdfKind::Ggx => t.max(0.25),
+            // Its own sampling chooses lobes ([`PbrSurface::sample`]).
+            BrdfKind::Pbr => 1.0,
         }
     }
 
@@ -78,6 +90,9 @@ impl Material {
     /// `integrator/path/lanes/vertex.rs`.
     #[inline]
     pub fn eval(&self, n: Vec3, wo: Vec3, wi: Vec3) -> Vec3 {
+        if self.brdf == BrdfKind::Pbr {
+            return self.pbr_surface().eval(n, wo, wi);
+        }
         let (cos_i, cos_o) = (n.dot(wi), n.dot(wo));
         if cos_i <= 0.0 || cos_o <= 0.0 {
             return Vec3::ZERO;
@@ -98,6 +113,7 @@ impl Material {
                 let s = self.shininess;
                 self.specular * ((s + 2.0) / (2.0 * PI) * rw.powf(s))
             }
+            BrdfKind::Pbr => self.pbr_surface().eval(n, wo, wi),
             BrdfKind::Ggx => {
                 let h = (wi + wo).normalize();
                 let a = self.ggx_alpha();
@@ -113,6 +129,10 @@ impl Material {
     /// Samples `wi` from the mixture; `u` picks the lobe, `v` the direction.
     #[inline]
     pub fn sample(&self, n: Vec3, wo: Vec3, u: f32, v: Vec2) -> Vec3 {
+        if self.brdf == BrdfKind::Pbr {
+            // Integrators take its delta lobes from `PbrSurface::sample` itself.
+            return self.pbr_surface().sample(n, wo, u, v).map_or(n, |s| s.wi);
+        }
         let t = self.specular_probability();
         if u >= t {
             return to_world(n, cosine_hemisphere(v));
@@ -124,7 +144,7 @@ impl Material {
     fn sample_specular(&self, n: Vec3, wo: Vec3, v: Vec2) -> Vec3 {
         match self.brdf {
             BrdfKind::Phong => to_world(reflect(wo, n), phong_lobe(v, self.shininess)),
-            BrdfKind::Ggx => {
+            BrdfKind::Ggx | BrdfKind::Pbr => {
                 let h = to_world(n, ggx_normal(v, self.ggx_alpha()));
                 reflect(wo, h)
             }
@@ -134,6 +154,9 @@ impl Material {
     /// Density of [`Material::sample`] (solid angle).
     #[inline]
     pub fn pdf(&self, n: Vec3, wo: Vec3, wi: Vec3) -> f32 {
+        if self.brdf == BrdfKind::Pbr {
+            return self.pbr_surface().pdf(n, wo, wi);
+        }
         let cos_i = n.dot(wi);
         if cos_i <= 0.0 {
             return 0.0;
@@ -153,7 +176,7 @@ impl Material {
                 let s = self.shininess;
                 (s + 1.0) / (2.0 * PI) * reflect(wo, n).dot(wi).max(0.0).powf(s)
             }
-            BrdfKind::Ggx => {
+            BrdfKind::Ggx | BrdfKind::Pbr => {
                 let h = (wi + wo).normalize();
                 let hw = h.dot(wi);
                 if hw <= 0.0 {

@@ -3,9 +3,11 @@
 
 mod brdf;
 mod dielectric;
+mod maps;
 mod pbr;
 
 pub use dielectric::{fresnel_dielectric, refract, BsdfSample};
+pub use maps::{AlphaMode, MaterialMaps, TextureSlot};
 pub use pbr::{PbrSample, PbrSurface};
 
 use crate::math::Vec3;
@@ -18,6 +20,10 @@ pub enum BrdfKind {
     Phong,
     /// Microfacet GGX with Smith shadowing and Schlick Fresnel.
     Ggx,
+    /// glTF 2.0's metallic-roughness model (`brdf pbr`, [`PbrSurface`]): `diffuse` is the
+    /// base colour, `roughness` the perceptual roughness, `metallic` the metalness and the
+    /// largest component of `transmission` the thin-walled transmission.
+    Pbr,
 }
 
 /// The material state that each object captures when declared.
@@ -40,8 +46,17 @@ pub struct Material {
     /// Index of refraction of the object's inside relative to its outside (`ior`, > 0).
     pub ior: f32,
     /// Transmittance T (`transmission`): the refracted ray's weight for `raytracer`, the
-    /// tint of refracted light for the Monte Carlo integrators; nonzero makes a dielectric.
+    /// tint of refracted light for the Monte Carlo integrators; nonzero makes a dielectric
+    /// (under `brdf pbr`, its largest component is the thin-walled transmission factor).
     pub transmission: Vec3,
+    /// Metalness of `brdf pbr` (0 dielectric, 1 metal).
+    pub metallic: f32,
+    /// Opacity (1 opaque); how it cuts the surface is `alpha_mode`.
+    pub opacity: f32,
+    /// How opacity below 1 lets rays through.
+    pub alpha_mode: AlphaMode,
+    /// Textures that replace the constants above where the surface has texture coordinates.
+    pub maps: MaterialMaps,
 }
 
 impl Material {
@@ -56,12 +71,16 @@ impl Material {
         roughness: 1.0,
         ior: DEFAULT_IOR,
         transmission: Vec3::ZERO,
+        metallic: 0.0,
+        opacity: 1.0,
+        alpha_mode: AlphaMode::Blend,
+        maps: MaterialMaps::NONE,
     };
 
     /// The bit pattern of every field: equal keys mean identical materials (for sharing).
     pub fn key(&self) -> Vec<u32> {
         let v = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-        let mut k = Vec::with_capacity(19);
+        let mut k = Vec::with_capacity(40);
         for c in [
             self.ambient,
             self.diffuse,
@@ -76,8 +95,43 @@ impl Material {
             self.roughness.to_bits(),
             self.brdf as u32,
             self.ior.to_bits(),
+            self.metallic.to_bits(),
+            self.opacity.to_bits(),
         ]);
+        k.extend(self.alpha_mode.key());
+        k.extend(self.maps.key());
         k
+    }
+
+    /// The metallic-roughness BSDF of a `brdf pbr` material.
+    #[inline]
+    pub fn pbr_surface(&self) -> PbrSurface {
+        PbrSurface {
+            base_color: self.diffuse,
+            metallic: self.metallic,
+            roughness: self.roughness,
+            transmission: self.transmission.max_element(),
+            ior: self.ior,
+        }
+    }
+
+    /// Whether any texture drives the material.
+    #[inline]
+    pub fn is_textured(&self) -> bool {
+        self.maps != MaterialMaps::NONE
+    }
+
+    /// A dielectric of index 1: it bends nothing, so light passes it straight, tinted by
+    /// `transmission` (a window pane; shadow rays pass it too).
+    #[inline]
+    pub fn is_thin_pane(&self) -> bool {
+        self.is_dielectric() && self.ior == 1.0
+    }
+
+    /// Whether rays may pass through the surface where it is cut out or partly opaque.
+    #[inline]
+    pub fn may_be_transparent(&self) -> bool {
+        self.opacity < 1.0 || self.maps.alpha.is_some()
     }
 }
 

@@ -118,7 +118,10 @@ pub fn scene_hash(scene: &Scene) -> u64 {
             }
         }
         h.bytes(&(mesh.indices.len() as u64).to_le_bytes());
-        for t in mesh.indices.iter().chain(&mesh.normal_indices) {
+        for t in (mesh.indices.iter())
+            .chain(&mesh.normal_indices)
+            .chain(&mesh.uv_indices)
+        {
             for i in t {
                 h.bytes(&i.to_le_bytes());
             }
@@ -126,6 +129,12 @@ pub fn scene_hash(scene: &Scene) -> u64 {
         h.bytes(&(mesh.normals.len() as u64).to_le_bytes());
         for n in &mesh.normals {
             for c in n.to_array() {
+                h.bytes(&c.to_bits().to_le_bytes());
+            }
+        }
+        h.bytes(&(mesh.uvs.len() as u64).to_le_bytes());
+        for uv in &mesh.uvs {
+            for c in uv.to_array() {
                 h.bytes(&c.to_bits().to_le_bytes());
             }
         }

@@ -93,32 +93,50 @@ fn append(
     loose
         .indices
         .extend(mesh.indices.iter().map(|&t| corners(t, base)));
-    if !mesh.normal_indices.is_empty() || !loose.normal_indices.is_empty() {
-        // Triangles before these without normals are flat.
-        loose.normal_indices.resize(first, [u32::MAX; 3]);
-        let nbase = loose.normals.len() as u32;
-        // Normals go by the inverse transpose, unnormalised: interpolation is linear in them,
-        // so the shading normal is the one the instance gave.
-        loose.normals.extend(
-            mesh.normals
-                .iter()
-                .map(|&n| to_world.map_or(n, |t| t.normal(n))),
-        );
-        match mesh.normal_indices.is_empty() {
-            true => loose
-                .normal_indices
-                .resize(loose.indices.len(), [u32::MAX; 3]),
-            false => loose
-                .normal_indices
-                .extend(mesh.normal_indices.iter().map(|&t| corners(t, nbase))),
-        }
-    }
+    // Normals go by the inverse transpose, unnormalised: interpolation is linear in them, so
+    // the shading normal is the one the instance gave.
+    append_attribute(
+        (&mut loose.normals, &mut loose.normal_indices),
+        (&mesh.normals, &mesh.normal_indices),
+        (first, loose.indices.len()),
+        |n| to_world.map_or(n, |t| t.normal(n)),
+        corners,
+    );
+    append_attribute(
+        (&mut loose.uvs, &mut loose.uv_indices),
+        (&mesh.uvs, &mesh.uv_indices),
+        (first, loose.indices.len()),
+        |uv| uv,
+        corners,
+    );
     loose_material.extend(
         (0..mesh.indices.len()).map(|t| match triangle_material.get(t) {
             Some(&m) if m != u32::MAX => m,
             _ => material,
         }),
     );
+}
+
+/// Appends a per-corner attribute (normals, texture coordinates) of triangles numbered from
+/// `first..end` in the loose mesh; triangles of either side without it get the `u32::MAX`
+/// marker.
+fn append_attribute<T: Copy>(
+    (values, indices): (&mut Vec<T>, &mut Vec<[u32; 3]>),
+    (mesh_values, mesh_indices): (&[T], &[[u32; 3]]),
+    (first, end): (usize, usize),
+    map: impl Fn(T) -> T,
+    corners: impl Fn([u32; 3], u32) -> [u32; 3],
+) {
+    if mesh_indices.is_empty() && indices.is_empty() {
+        return;
+    }
+    indices.resize(first, [u32::MAX; 3]);
+    let base = values.len() as u32;
+    values.extend(mesh_values.iter().map(|&v| map(v)));
+    match mesh_indices.is_empty() {
+        true => indices.resize(end, [u32::MAX; 3]),
+        false => indices.extend(mesh_indices.iter().map(|&t| corners(t, base))),
+    }
 }
 
 #[cfg(test)]

@@ -29,6 +29,17 @@ impl Scene {
     /// The nearest hit of each of `rays` into `hits` (of the same length).
     pub fn intersect_batch(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
         assert_eq!(rays.len(), hits.len(), "one hit slot per ray");
+        self.intersect_batch_opaque(rays, hits);
+        if self.see_through_any {
+            // Rays let through go on one at a time (`transparency.rs`).
+            for (hit, ray) in hits.iter_mut().zip(rays) {
+                *hit = self.through_see_through(ray, *hit, |r| self.intersect_opaque(r));
+            }
+        }
+    }
+
+    /// [`Scene::intersect_batch`] with every surface taken as opaque.
+    fn intersect_batch_opaque(&self, rays: &[Ray], hits: &mut [Option<SceneHit>]) {
         let Some(o) = self.batch_object else {
             for (hit, ray) in hits.iter_mut().zip(rays) {
                 *hit = self.intersect(ray);
@@ -61,6 +72,18 @@ impl Scene {
     /// Whether each of `rays` is blocked within its range, into `blocked`.
     pub fn occluded_batch(&self, rays: &[Ray], blocked: &mut [bool]) {
         assert_eq!(rays.len(), blocked.len(), "one answer slot per ray");
+        self.occluded_batch_opaque(rays, blocked);
+        if self.see_through_any {
+            // The batch does not say what blocked a ray: each blocked one is asked again
+            // alone, where a see-through blocker is looked past (`transparency.rs`).
+            for (b, ray) in blocked.iter_mut().zip(rays) {
+                *b = *b && self.occluded(ray);
+            }
+        }
+    }
+
+    /// [`Scene::occluded_batch`] with every surface taken as opaque.
+    fn occluded_batch_opaque(&self, rays: &[Ray], blocked: &mut [bool]) {
         let Some(o) = self.batch_object else {
             for (b, ray) in blocked.iter_mut().zip(rays) {
                 *b = self.occluded(ray);

@@ -6,7 +6,7 @@ use crate::geometry::{Ellipsoid, Sphere, Triangle, TriangleMesh};
 use crate::light::planar::PlanarEmitters;
 use crate::light::{EmitterShape, Light};
 use crate::material::Material;
-use crate::math::{Aabb, Motion, Transform, Vec3};
+use crate::math::{Aabb, Motion, Transform, Vec2, Vec3};
 use glam::DMat4;
 use rayon::prelude::*;
 
@@ -84,6 +84,8 @@ pub struct SceneBuilder {
     current_motion: u32,
     /// Loose triangles added while a motion was set, by motion.
     moving_loose: std::collections::BTreeMap<u32, (TriangleMesh, Vec<u32>)>,
+    /// Textures and the environment light.
+    pub(super) appearance: super::appearance::Appearance,
 }
 
 impl Default for SceneBuilder {
@@ -104,6 +106,7 @@ impl Default for SceneBuilder {
             motions: Vec::new(),
             current_motion: Object::STATIC,
             moving_loose: Default::default(),
+            appearance: Default::default(),
         }
     }
 }
@@ -237,12 +240,14 @@ impl SceneBuilder {
         Ok(())
     }
 
-    /// Adds a world-space triangle, with optional world-space vertex normals. Returns
-    /// `Ok(false)` when the triangle is degenerate (zero area) and was skipped.
+    /// Adds a world-space triangle, with optional world-space vertex normals and texture
+    /// coordinates. Returns `Ok(false)` when the triangle is degenerate (zero area) and was
+    /// skipped.
     pub fn triangle(
         &mut self,
         p: [Vec3; 3],
         normals: Option<[Vec3; 3]>,
+        uvs: Option<[Vec2; 3]>,
         material: u32,
     ) -> Result<bool, BuildError> {
         for v in p {
@@ -273,6 +278,19 @@ impl SceneBuilder {
                 m.normal_indices.push([nb, nb + 1, nb + 2]);
             }
             None if !m.normal_indices.is_empty() => m.normal_indices.push([u32::MAX; 3]),
+            None => {}
+        }
+        match uvs {
+            Some(uv) => {
+                if !uv.iter().all(|t| t.is_finite()) {
+                    return Err(BuildError::NotFinite("texture coordinate"));
+                }
+                m.uv_indices.resize(m.indices.len() - 1, [u32::MAX; 3]);
+                let ub = m.uvs.len() as u32;
+                m.uvs.extend_from_slice(&uv);
+                m.uv_indices.push([ub, ub + 1, ub + 2]);
+            }
+            None if !m.uv_indices.is_empty() => m.uv_indices.push([u32::MAX; 3]),
             None => {}
         }
         materials.push(material);
@@ -514,11 +532,16 @@ impl SceneBuilder {
             .filter(|_| objects.len() > 1)
             .and_then(|o| super::batch_lanes::LaneObjects::new(&objects, &emitters, o));
         let lambertian = self.materials.iter().map(Material::is_lambertian).collect();
+        let flags = super::appearance::MaterialFlags::new(&self.materials);
         let planar_emitters = PlanarEmitters::new(&emitters, &emitter_cdf, |i| {
             super::emitters::choice_probability(&emitter_cdf, i)
         });
+        let panes_any = self.materials.iter().any(Material::is_thin_pane);
+        let pixel_spread = match self.settings.mipmap {
+            true => camera.pixel_spread(),
+            false => 0.0,
+        };
         Ok(Scene {
-            camera,
             filter,
             settings: self.settings,
             lights: self.lights,
@@ -537,6 +560,16 @@ impl SceneBuilder {
             motions,
             top,
             merged_placements,
+            see_through_any: flags.see_through.contains(&true),
+            panes_any,
+            textured: flags.textured,
+            see_through: flags.see_through,
+            texture_bytes: self.appearance.cache.memory_bytes(),
+            textures: self.appearance.textures,
+            environment: self.appearance.environment,
+            environment_visible: !self.appearance.environment_hidden,
+            pixel_spread,
+            camera,
         })
     }
 }

@@ -3,6 +3,7 @@
 //! Two levels: the scene's objects (spheres, ellipsoids, mesh instances) under one top-level
 //! structure, and each shared mesh under its own, built on first use.
 
+mod appearance;
 mod bake;
 mod batch;
 mod batch_lanes;
@@ -12,6 +13,8 @@ mod object;
 mod settings;
 #[cfg(test)]
 pub(crate) mod test_scenes;
+mod texturing;
+mod transparency;
 
 pub use batch::FlatTriangle;
 pub use builder::{BuildError, SceneBuilder};
@@ -20,6 +23,8 @@ pub use object::{Object, Shape, SharedMesh};
 pub use settings::{
     ImportanceSampling, IntegratorKind, LightSelection, NextEventEstimation, RenderSettings,
 };
+pub use texturing::{sphere_uv, TexturePoint};
+pub use transparency::MAX_SEE_THROUGH;
 
 use crate::accel::Accelerator;
 use crate::camera::Camera;
@@ -117,6 +122,24 @@ pub struct Scene {
     top: Accelerator,
     /// Meshes placed once that were merged into the world-space triangles (`bake.rs`).
     merged_placements: usize,
+    /// Textures that materials bind ([`crate::material::TextureSlot::texture`]).
+    pub textures: Vec<crate::texture::Texture>,
+    /// Bytes of decoded texture images (each file once).
+    texture_bytes: usize,
+    /// Per material, [`Material::is_textured`].
+    textured: Vec<bool>,
+    /// Per material, [`Material::may_be_transparent`].
+    see_through: Vec<bool>,
+    /// Some material may let rays through (`transparency.rs`).
+    see_through_any: bool,
+    /// Some material is a thin pane ([`Material::is_thin_pane`]).
+    panes_any: bool,
+    /// Light from infinitely far away in every direction (`envmap`, `envcolor`).
+    pub environment: Option<crate::light::EnvironmentLight>,
+    /// Whether camera rays that miss see the environment.
+    pub environment_visible: bool,
+    /// The camera's ray-cone spread per pixel (0 with `mipmap off`).
+    pixel_spread: f32,
 }
 
 /// Primitive counts for reports.
@@ -140,9 +163,20 @@ pub struct PrimitiveCounts {
 }
 
 impl Scene {
-    /// Nearest hit along `ray` within its range.
+    /// Nearest hit along `ray` within its range (past the surfaces that let it through:
+    /// `transparency.rs`).
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<SceneHit> {
+        let hit = self.intersect_opaque(ray);
+        if !self.see_through_any {
+            return hit;
+        }
+        self.through_see_through(ray, hit, |r| self.intersect_opaque(r))
+    }
+
+    /// Nearest hit along `ray` within its range, every surface taken as opaque.
+    #[inline]
+    fn intersect_opaque(&self, ray: &Ray) -> Option<SceneHit> {
         if self.objects.len() == 1 {
             // One object (a single mesh, say): its own structure answers, no top level.
             return self
@@ -185,13 +219,35 @@ impl Scene {
         self.occluder(ray).is_some()
     }
 
-    /// Some (object, primitive) blocking `ray` within its range.
+    /// Some (object, primitive) blocking `ray` within its range. Where the blocker that the
+    /// any-hit query finds may let rays through, the nearest-hit walk decides instead.
     #[inline]
     pub fn occluder(&self, ray: &Ray) -> Option<(u32, u32)> {
-        if self.objects.len() == 1 {
-            return self.object_occluder(0, ray, ray.t_max).map(|p| (0, p));
+        let found = if self.objects.len() == 1 {
+            self.object_occluder(0, ray, ray.t_max).map(|p| (0, p))
+        } else {
+            self.occluder_skipping(ray, None)
+        };
+        match found {
+            Some((o, p)) if self.see_through_any && self.may_let_through(o, p) => {
+                self.intersect(ray).map(|h| (h.object, h.prim))
+            }
+            found => found,
         }
-        self.occluder_skipping(ray, None)
+    }
+
+    /// Whether primitive `prim` of object `object` has a material that may let rays through.
+    #[inline]
+    fn may_let_through(&self, object: u32, prim: u32) -> bool {
+        let hit = SceneHit {
+            t: 0.0,
+            object,
+            prim,
+            u: 0.0,
+            v: 0.0,
+        };
+        let m = self.hit_material(&hit) as usize;
+        self.see_through.get(m).copied().unwrap_or(false)
     }
 
     /// Some (object, primitive) other than of object `skip` blocking `ray`, through the top
@@ -228,6 +284,10 @@ impl Scene {
     /// True when primitive `prim` of `object` blocks `ray`: a shadow cache's quick test.
     #[inline]
     pub fn prim_occludes(&self, ray: &Ray, object: u32, prim: u32) -> bool {
+        if self.see_through_any && self.may_let_through(object, prim) {
+            // Whether it blocks this ray depends on where the ray meets it: no quick answer.
+            return false;
+        }
         let obj = &self.objects[object as usize];
         match self.displacement(obj, ray) {
             None => obj.prim_occludes(&self.meshes, &self.emitters, ray, prim),
@@ -438,6 +498,19 @@ impl Scene {
     /// Bounds of all geometry.
     pub fn bounds(&self) -> Aabb {
         self.top.bounds()
+    }
+
+    /// The width of a ray cone (world units) after `travelled` world units along a path
+    /// from the camera: cones spread at the camera's pixel angle along the whole path, a
+    /// model of the footprint after bounces (`texture/footprint.rs`).
+    #[inline]
+    pub fn cone_width(&self, travelled: f32) -> f32 {
+        self.pixel_spread * travelled
+    }
+
+    /// Bytes of decoded texture images.
+    pub fn texture_bytes(&self) -> usize {
+        self.texture_bytes
     }
 
     /// How many primitives of each kind the scene holds.

@@ -176,6 +176,9 @@ pub struct RenderSettings {
     /// Shutter open and close times (`shutter`): camera rays are cast at times spread over
     /// `[open, close]`; equal times (the default, 0 0) freeze the scene at that time.
     pub shutter: [f32; 2],
+    /// Trilinear MIP mapping over ray-cone footprints (`mipmap on`, the default); off, every
+    /// lookup is bilinear at full resolution (as Mitsuba's `bitmap`).
+    pub mipmap: bool,
 }
 
 impl Default for RenderSettings {
@@ -203,6 +206,7 @@ impl Default for RenderSettings {
             filter: crate::sampling::PixelFilter::Box { radius: 0.5 },
             lens: None,
             shutter: [0.0, 0.0],
+            mipmap: true,
         }
     }
 }

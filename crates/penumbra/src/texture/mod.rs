@@ -130,6 +130,26 @@ impl Texture {
         }
     }
 
+    /// Whether the texture has an alpha channel of its own (grey + alpha or RGBA images).
+    pub fn has_alpha(&self) -> bool {
+        match self {
+            Texture::Image { image, .. } => matches!(image.channels(), 2 | 4),
+            Texture::Checkerboard(_) => false,
+        }
+    }
+
+    /// The size of one full-resolution texel in the surface's uv units (after the texture's
+    /// uv scale); a procedural texture answers for a 1024-texel square.
+    pub fn texel_size(&self) -> Vec2 {
+        match self {
+            Texture::Image { image, scale, .. } => {
+                let size = Vec2::new(image.width() as f32, image.height() as f32);
+                (size * scale.abs()).recip()
+            }
+            Texture::Checkerboard(_) => Vec2::splat(1.0 / 1024.0),
+        }
+    }
+
     /// The bytes of the texture's data: the image's (in full, though other textures may
     /// share it; [`TextureCache::memory_bytes`] counts each image once), nothing for a
     /// procedural texture.

@@ -6,7 +6,6 @@ use super::ParserState;
 use crate::error::{Error, Result};
 use crate::format::{mesh, Warning};
 use crate::geometry::TriangleMesh;
-use crate::material::Material;
 
 impl ParserState {
     pub(super) fn mesh_command(&mut self, l: &Line) -> Result<()> {
@@ -38,21 +37,14 @@ impl ParserState {
             other => other,
         })?;
         self.warnings.extend(data.warnings.iter().cloned());
-        // MTL materials override the current material's diffuse, specular, shininess and
-        // emission; the rest (ambient, brdf, roughness) comes from the state at first use.
+        // MTL materials override what they set (`mtl_material.rs`); the rest (ambient, brdf,
+        // roughness) comes from the state at first use.
         let base = self.material;
-        let mtl: Vec<u32> = data
-            .materials
-            .iter()
-            .map(|m| {
-                let mut mat = Material { ..base };
-                mat.diffuse = m.diffuse.unwrap_or(mat.diffuse);
-                mat.specular = m.specular.unwrap_or(mat.specular);
-                mat.shininess = m.shininess.unwrap_or(mat.shininess);
-                mat.emission = m.emission.unwrap_or(mat.emission);
-                self.builder.material(mat)
-            })
-            .collect();
+        let mut mtl = Vec::with_capacity(data.materials.len());
+        for m in &data.materials {
+            let mat = self.mtl_material(base, m)?;
+            mtl.push(self.builder.material(mat));
+        }
         // Material registration above may have changed the builder's last entry.
         self.material_id = None;
         let triangle_material: Vec<u32> = data
@@ -83,6 +75,8 @@ impl ParserState {
             .ok_or_else(|| l.error(format!("{name}: vertex index out of range")))?;
         tm.normals = data.normals;
         tm.normal_indices = data.triangle_normals;
+        tm.uvs = data.uvs;
+        tm.uv_indices = data.triangle_uvs;
         Ok(self.builder.mesh(tm, triangle_material, &name))
     }
 }

@@ -4,10 +4,12 @@
 //! attenuation) and turned into [`SceneBuilder`] calls: objects capture the state in force
 //! when they are declared.
 
+mod appearance;
 mod effects;
 mod lexer;
 mod material_ext;
 mod meshes;
+mod mtl_material;
 mod settings;
 
 use super::Warning;
@@ -146,6 +148,11 @@ struct ParserState {
     close_stack: Vec<DMat4>,
     vertices: Vec<DVec3>,
     normal_vertices: Vec<(DVec3, DVec3)>,
+    /// `vertextex` vertices: position and texture coordinates.
+    textured_vertices: Vec<(DVec3, glam::Vec2)>,
+    /// `texture` names: the texture's index, or `None` for a file that was not found (its
+    /// bindings keep the material's constants).
+    texture_names: std::collections::HashMap<String, Option<u32>>,
     material: Material,
     /// Index of `material` in the builder, registered on first use after a change.
     material_id: Option<u32>,
@@ -171,6 +178,8 @@ impl ParserState {
             close_stack: vec![DMat4::IDENTITY],
             vertices: Vec::new(),
             normal_vertices: Vec::new(),
+            textured_vertices: Vec::new(),
+            texture_names: Default::default(),
             material: Material::default(),
             material_id: None,
             attenuation: Vec3::new(1.0, 0.0, 0.0),
@@ -390,7 +399,7 @@ impl ParserState {
                 let m = self.top();
                 self.current_transform(l)?;
                 let p = idx.map(|i| m.transform_point3(self.vertices[i]).as_vec3());
-                self.add_triangle(l, p, None)?;
+                self.add_triangle(l, p, None, None)?;
             }
             "trinormal" => {
                 l.expect_args("i j k")?;
@@ -410,7 +419,7 @@ impl ParserState {
                 if normals.contains(&Vec3::ZERO) {
                     return Err(l.error("vertex normals must not be zero"));
                 }
-                self.add_triangle(l, p, Some(normals))?;
+                self.add_triangle(l, p, Some(normals), None)?;
             }
             "translate" => {
                 l.expect_args("x y z")?;
@@ -509,8 +518,9 @@ impl ParserState {
                 self.set_material(|m| m.shininess = s);
             }
             "brdf" => {
-                l.expect_args("phong|ggx")?;
-                let b = [BrdfKind::Phong, BrdfKind::Ggx][l.keyword(0, &["phong", "ggx"])?];
+                l.expect_args("phong|ggx|pbr")?;
+                let kinds = [BrdfKind::Phong, BrdfKind::Ggx, BrdfKind::Pbr];
+                let b = kinds[l.keyword(0, &["phong", "ggx", "pbr"])?];
                 self.set_material(|m| m.brdf = b);
             }
             "roughness" => {
@@ -545,7 +555,8 @@ impl ParserState {
             }
             _ if self.settings_command(l)?
                 || self.effect_command(l)?
-                || self.material_command(l)? => {}
+                || self.material_command(l)?
+                || self.appearance_command(l, options.strict)? => {}
             other => {
                 if options.strict {
                     return Err(l.error("unknown command (strict mode)"));
@@ -559,12 +570,18 @@ impl ParserState {
         Ok(())
     }
 
-    fn add_triangle(&mut self, l: &Line, p: [Vec3; 3], normals: Option<[Vec3; 3]>) -> Result<()> {
+    fn add_triangle(
+        &mut self,
+        l: &Line,
+        p: [Vec3; 3],
+        normals: Option<[Vec3; 3]>,
+        uvs: Option<[glam::Vec2; 3]>,
+    ) -> Result<()> {
         let m = self.material_id();
         self.sync_motion(l)?;
         let kept = self
             .builder
-            .triangle(p, normals, m)
+            .triangle(p, normals, uvs, m)
             .map_err(|e| l.error(e.to_string()))?;
         if !kept {
             self.warn(l, "degenerate triangle (zero area) skipped".to_string());

@@ -50,6 +50,10 @@ impl ParserState {
                 self.builder.settings.importance_sampling =
                     ImportanceSampling::ALL[l.keyword(0, &names)?];
             }
+            "mipmap" => {
+                l.expect_args("on|off")?;
+                self.builder.settings.mipmap = l.keyword(0, &["on", "off"])? == 0;
+            }
             "lightselection" => {
                 l.expect_args("power|bvh")?;
                 let names = LightSelection::ALL.map(LightSelection::name);

@@ -223,7 +223,7 @@ impl PathIntegrator {
         group: &mut LaneGroup,
         (path, ray): (usize, &Ray),
         hit: Option<&SceneHit>,
-        (state, sampler): (&PathState, &mut Sampler),
+        (state, sampler): (&mut PathState, &mut Sampler),
     ) -> bool {
         let Some(hit) = hit else {
             return false;
@@ -256,7 +256,10 @@ impl PathIntegrator {
         x.p0.set(k, t.p[0]);
         x.p1.set(k, t.p[1]);
         x.p2.set(k, t.p[2]);
-        x.diffuse.set(k, scene.material_at(t.material).diffuse);
+        let travelled = state.travelled + hit.t * ray.dir.length();
+        let width = scene.cone_width(travelled);
+        x.diffuse
+            .set(k, scene.diffuse_at(ray, hit, t.material, width));
         x.beta.set(k, state.beta);
         x.l.set(k, state.l);
         x.prev_pdf.0[k] = state.prev_pdf;
@@ -271,6 +274,7 @@ impl PathIntegrator {
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
+        state.travelled = travelled;
         group.times[k] = ray.time;
         group.len += 1;
         true

@@ -200,7 +200,8 @@ impl Material {
     /// `transmission`).
     #[inline]
     pub fn is_dielectric(&self) -> bool {
-        self.transmission.max_element() > 0.0
+        // `brdf pbr`'s transmission is its own thin-walled lobe.
+        self.transmission.max_element() > 0.0 && self.brdf != super::BrdfKind::Pbr
     }
 
     /// The GGX alpha of a rough dielectric; `None` for a smooth one (`brdf phong`, roughness

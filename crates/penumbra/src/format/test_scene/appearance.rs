@@ -1,0 +1,238 @@
+//! Appearance extension commands *(ext)*: texture coordinates, textures bound to the
+//! current material, the metallic-roughness material and the environment light.
+//!
+//! - `vertextex x y z u v` declares a vertex with texture coordinates (its own list, as
+//!   `vertexnormal` has), `tritex i j k` a triangle of three of them;
+//! - `texture NAME FILE [srgb|linear] [repeat|mirror|clamp]` declares an image texture
+//!   (default srgb, repeat); a file that does not exist is a warning (an error under
+//!   `--strict`) and its bindings keep the material's constants;
+//! - `checkerboard NAME r g b r g b [checks_u checks_v]`: a procedural checkerboard texture
+//!   (default 8 x 8 checks over the unit square);
+//! - `diffusemap`, `specularmap`, `emissionmap NAME` bind a colour texture to the current
+//!   material; `roughnessmap`, `metallicmap NAME [r|g|b|a]` a scalar one (default channel r);
+//!   `alphamap NAME [cutoff|blend]` the opacity (its alpha channel where the image has one,
+//!   else red; a cut-out at 0.5 by default); `normalmap NAME` a tangent-space normal map;
+//!   `bumpmap NAME [scale]` a height map (scale: world units of height at value 1, default
+//!   1). `none` instead of NAME unbinds;
+//! - `metallic m`: the metalness of `brdf pbr`, in [0, 1];
+//! - `envmap FILE [scale] [rotation]`: the environment light from an equirectangular `.hdr`
+//!   or `.exr` image, times `scale` (default 1), turned by `rotation` degrees about +Y;
+//!   `envcolor r g b` a constant one; `envvisible on|off` whether camera rays see it.
+
+use super::lexer::Line;
+use super::ParserState;
+use crate::error::{Error, Result};
+use crate::light::EnvironmentLight;
+use crate::material::{AlphaMode, MaterialMaps, TextureSlot};
+use crate::math::Vec2;
+use crate::texture::{Checkerboard, ColorSpace, Texture, Wrap};
+
+/// The binding commands and the slot each sets.
+const BINDINGS: [(&str, fn(&mut MaterialMaps) -> &mut Option<TextureSlot>); 8] = [
+    ("diffusemap", |m| &mut m.diffuse),
+    ("specularmap", |m| &mut m.specular),
+    ("roughnessmap", |m| &mut m.roughness),
+    ("metallicmap", |m| &mut m.metallic),
+    ("emissionmap", |m| &mut m.emission),
+    ("alphamap", |m| &mut m.alpha),
+    ("normalmap", |m| &mut m.normal),
+    ("bumpmap", |m| &mut m.bump),
+];
+
+impl ParserState {
+    /// Applies `l` if it is an appearance command; false if it is not one.
+    pub(super) fn appearance_command(&mut self, l: &Line, strict: bool) -> Result<bool> {
+        if let Some(&(_, slot)) = BINDINGS.iter().find(|(name, _)| *name == l.command) {
+            self.bind_texture(l, slot)?;
+            return Ok(true);
+        }
+        match l.command {
+            "vertextex" => {
+                l.expect_args("x y z u v")?;
+                let uv = Vec2::new(l.f32(3)?, l.f32(4)?);
+                self.textured_vertices.push((l.dvec3(0)?, uv));
+            }
+            "tritex" => {
+                l.expect_args("i j k")?;
+                let n = self.textured_vertices.len();
+                let idx = [
+                    self.vertex(l, 0, n, "vertextex")?,
+                    self.vertex(l, 1, n, "vertextex")?,
+                    self.vertex(l, 2, n, "vertextex")?,
+                ];
+                let m = self.top();
+                self.current_transform(l)?;
+                let p = idx.map(|i| m.transform_point3(self.textured_vertices[i].0).as_vec3());
+                let uv = idx.map(|i| self.textured_vertices[i].1);
+                self.add_triangle(l, p, None, Some(uv))?;
+            }
+            "texture" => self.texture_command(l, strict)?,
+            "checkerboard" => {
+                if l.args.len() != 7 && l.args.len() != 9 {
+                    l.expect_args("name r g b r g b [checks_u checks_v]")?;
+                }
+                let scale = match l.args.len() {
+                    9 => Vec2::new(l.f32(7)?, l.f32(8)?),
+                    _ => Vec2::splat(8.0),
+                };
+                if !(scale.min_element() > 0.0) {
+                    return Err(l.error("check counts must be positive"));
+                }
+                let checker = Checkerboard {
+                    even: l.color(1)?,
+                    odd: l.color(4)?,
+                    scale,
+                };
+                let id = self.builder.texture(Texture::Checkerboard(checker));
+                self.texture_names.insert(l.args[0].to_string(), Some(id));
+            }
+            "metallic" => {
+                l.expect_args("m")?;
+                let m = l.f32(0)?;
+                if !(0.0..=1.0).contains(&m) {
+                    return Err(l.error(format!("metallic must be in [0, 1], got {m}")));
+                }
+                self.set_material(|mat| mat.metallic = m);
+            }
+            "envmap" => {
+                if l.args.is_empty() || l.args.len() > 3 {
+                    l.expect_args("file [scale] [rotation]")?;
+                }
+                let scale = if l.args.len() > 1 { l.f32(1)? } else { 1.0 };
+                let rotation = if l.args.len() > 2 { l.f32(2)? } else { 0.0 };
+                if !(scale >= 0.0) {
+                    return Err(l.error(format!("scale must not be negative, got {scale}")));
+                }
+                let path = self.dir.join(l.args[0]);
+                let env = EnvironmentLight::load(&path, scale, rotation)
+                    .map_err(|e| l.error(format!("cannot use environment map: {e}")))?;
+                self.builder.environment(Some(env));
+            }
+            "envcolor" => {
+                l.expect_args("r g b")?;
+                let c = l.color(0)?;
+                self.builder
+                    .environment(Some(EnvironmentLight::constant(c)));
+            }
+            "envvisible" => {
+                l.expect_args("on|off")?;
+                let on = l.keyword(0, &["on", "off"])? == 0;
+                self.builder.environment_visible(on);
+            }
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// `texture NAME FILE [srgb|linear] [repeat|mirror|clamp]`.
+    fn texture_command(&mut self, l: &Line, strict: bool) -> Result<()> {
+        if !(2..=4).contains(&l.args.len()) {
+            l.expect_args("name file [srgb|linear] [repeat|mirror|clamp]")?;
+        }
+        let (mut space, mut wrap) = (ColorSpace::Srgb, Wrap::Repeat);
+        for i in 2..l.args.len() {
+            let k = l.keyword(i, &["srgb", "linear", "repeat", "mirror", "clamp"])?;
+            match k {
+                0 => space = ColorSpace::Srgb,
+                1 => space = ColorSpace::Linear,
+                2 => wrap = Wrap::Repeat,
+                3 => wrap = Wrap::Mirror,
+                _ => wrap = Wrap::Clamp,
+            }
+        }
+        let path = self.dir.join(l.args[1]);
+        let name = l.args[0].to_string();
+        if !path.exists() {
+            let message = format!(
+                "texture file {} not found; materials binding `{name}` keep their constant values",
+                path.display()
+            );
+            if strict {
+                return Err(l.error(format!("{message} (strict mode)")));
+            }
+            self.warn(l, message);
+            self.texture_names.insert(name, None);
+            return Ok(());
+        }
+        let id = self
+            .builder
+            .image_texture(&path, space, wrap)
+            .map_err(|e| match e {
+                Error::Parse { .. } => e,
+                other => l.error(format!("cannot use texture: {other}")),
+            })?;
+        self.texture_names.insert(name, Some(id));
+        Ok(())
+    }
+
+    /// `diffusemap NAME`, ...: binds the named texture to the current material's slot.
+    fn bind_texture(
+        &mut self,
+        l: &Line,
+        slot: fn(&mut MaterialMaps) -> &mut Option<TextureSlot>,
+    ) -> Result<()> {
+        let (extra, usage) = match l.command {
+            "roughnessmap" | "metallicmap" => (true, "name [r|g|b|a]"),
+            "alphamap" => (true, "name [cutoff|blend]"),
+            "bumpmap" => (true, "name [scale]"),
+            _ => (false, "name"),
+        };
+        if l.args.is_empty() || l.args.len() > 1 + extra as usize {
+            l.expect_args(usage)?;
+        }
+        if l.args[0] == "none" {
+            self.set_material(|m| *slot(&mut m.maps) = None);
+            return Ok(());
+        }
+        let Some(&found) = self.texture_names.get(l.args[0]) else {
+            return Err(l.error(format!(
+                "no texture named `{}` (declare it with `texture` first)",
+                super::super::text::shown(l.args[0])
+            )));
+        };
+        let Some(texture) = found else {
+            // Its file was missing: warned where it was declared.
+            return Ok(());
+        };
+        let mut bound = TextureSlot::new(texture);
+        let mut alpha_mode = None;
+        let mut bump_scale = None;
+        match l.command {
+            "roughnessmap" | "metallicmap" if l.args.len() == 2 => {
+                bound.channel = l.keyword(1, &["r", "g", "b", "a"])? as u8;
+            }
+            "alphamap" => {
+                if self
+                    .builder
+                    .texture_at(texture)
+                    .is_some_and(Texture::has_alpha)
+                {
+                    bound.channel = 3;
+                }
+                alpha_mode = Some(match l.args.get(1) {
+                    None => AlphaMode::Mask(AlphaMode::DEFAULT_CUTOFF),
+                    Some(&"blend") => AlphaMode::Blend,
+                    Some(_) => {
+                        let c = l.f32(1)?;
+                        if !(0.0..=1.0).contains(&c) {
+                            return Err(l.error(format!("cutoff must be in [0, 1], got {c}")));
+                        }
+                        AlphaMode::Mask(c)
+                    }
+                });
+            }
+            "bumpmap" if l.args.len() == 2 => bump_scale = Some(l.f32(1)?),
+            _ => {}
+        }
+        self.set_material(|m| {
+            *slot(&mut m.maps) = Some(bound);
+            if let Some(a) = alpha_mode {
+                m.alpha_mode = a;
+            }
+            if let Some(s) = bump_scale {
+                m.maps.bump_scale = s;
+            }
+        });
+        Ok(())
+    }
+}

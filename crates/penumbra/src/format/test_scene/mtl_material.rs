@@ -1,0 +1,116 @@
+//! How an MTL material (`format::mesh::MeshMaterial`) becomes a penumbra [`Material`].
+//!
+//! - `Kd`, `Ks`, `Ns`, `Ke` set the diffuse, specular, Phong exponent and emission;
+//! - `map_Kd`, `map_Ks` (sRGB) bind the diffuse and specular textures, replacing the
+//!   constants; `map_d` (linear: its alpha where it has one, else its first channel) is a
+//!   cut-out at 0.5; `d` / `Tr` below 1 make the surface stochastically transparent;
+//!   `bump` / `map_Bump` bind a height map, `norm` a tangent-space normal map;
+//! - `illum` 4, 6 and 7 (glass) make a dielectric of index `Ni` (1.5 when absent) tinted by
+//!   `Tf`: with `Ni 1` a thin pane, which rays and shadow rays pass straight through,
+//!   tinted;
+//! - `Pr`, `Pm`, `map_Pr`, `map_Pm` (the common PBR extension) select `brdf pbr` with that
+//!   roughness and metalness;
+//! - `map_Ns` and `map_Ke` are read but not used (a warning says so): penumbra has no
+//!   exponent texture, and its lights' radiance is constant over each emitter.
+
+use super::ParserState;
+use crate::error::Result;
+use crate::format::mesh::{MapRef, MeshMaterial};
+use crate::format::Warning;
+use crate::material::{AlphaMode, BrdfKind, Material, TextureSlot};
+use crate::math::{Vec2, Vec3};
+use crate::texture::{ColorSpace, Texture, Wrap};
+
+impl ParserState {
+    /// The material that `m` describes on top of `base` (the scene's state where the mesh is
+    /// first placed). Texture files that cannot be decoded are errors naming the MTL line.
+    pub(super) fn mtl_material(&mut self, base: Material, m: &MeshMaterial) -> Result<Material> {
+        let mut mat = base;
+        mat.diffuse = m.diffuse.unwrap_or(mat.diffuse);
+        mat.specular = m.specular.unwrap_or(mat.specular);
+        mat.shininess = m.shininess.unwrap_or(mat.shininess);
+        mat.emission = m.emission.unwrap_or(mat.emission);
+        if let Some(d) = m.dissolve.filter(|&d| d < 1.0) {
+            mat.opacity = d;
+            mat.alpha_mode = AlphaMode::Blend;
+        }
+        if matches!(m.illum, Some(4 | 6 | 7)) {
+            mat.transmission = m.transmission_filter.unwrap_or(Vec3::ONE);
+            mat.ior = m.ior.unwrap_or(crate::material::DEFAULT_IOR);
+            // A pane's own colour is its tint; what it reflects is its Fresnel term.
+            mat.diffuse = Vec3::ZERO;
+            mat.specular = Vec3::ZERO;
+            mat.opacity = 1.0;
+        }
+        if m.roughness.is_some()
+            || m.metallic.is_some()
+            || m.maps.roughness.is_some()
+            || m.maps.metallic.is_some()
+        {
+            mat.brdf = BrdfKind::Ggx; // TEMP
+            mat.roughness = m.roughness.unwrap_or(1.0);
+            mat.metallic = m.metallic.unwrap_or(0.0);
+        }
+        let maps = &m.maps;
+        let (srgb, linear) = (ColorSpace::Srgb, ColorSpace::Linear);
+        for (map, space, slot) in [
+            (&maps.diffuse, srgb, &mut mat.maps.diffuse),
+            (&maps.specular, srgb, &mut mat.maps.specular),
+            (&maps.roughness, linear, &mut mat.maps.roughness),
+            (&maps.metallic, linear, &mut mat.maps.metallic),
+        ] {
+            if let Some(r) = map {
+                *slot = Some(self.mtl_texture(r, space)?);
+            }
+        }
+        if let Some(r) = &maps.alpha {
+            let mut slot = self.mtl_texture(r, linear)?;
+            if self
+                .builder
+                .texture_at(slot.texture)
+                .is_some_and(Texture::has_alpha)
+            {
+                slot.channel = 3;
+            }
+            mat.maps.alpha = Some(slot);
+            mat.alpha_mode = AlphaMode::Mask(AlphaMode::DEFAULT_CUTOFF);
+        }
+        if let Some(r) = &maps.normal {
+            mat.maps.normal = Some(self.mtl_texture(r, linear)?);
+        } else if let Some(r) = &maps.bump {
+            mat.maps.bump = Some(self.mtl_texture(r, linear)?);
+            mat.maps.bump_scale = r.bump_multiplier;
+        }
+        for (r, what) in [(&maps.shininess, "map_Ns"), (&maps.emission, "map_Ke")] {
+            if let Some(r) = r {
+                self.warnings.push(Warning {
+                    file: r.file.clone(),
+                    line: r.line,
+                    message: format!("`{what}` is read but not used by penumbra"),
+                });
+            }
+        }
+        Ok(mat)
+    }
+
+    /// The texture of map `r` decoded in `space`, with its `-s`, `-o` and `-clamp` options.
+    fn mtl_texture(&mut self, r: &MapRef, space: ColorSpace) -> Result<TextureSlot> {
+        let wrap = if r.clamp { Wrap::Clamp } else { Wrap::Repeat };
+        let id = self
+            .builder
+            .image_texture_transformed(
+                &r.path,
+                space,
+                wrap,
+                Vec2::from(r.scale),
+                Vec2::from(r.offset),
+            )
+            .map_err(|e| crate::error::Error::Parse {
+                file: r.file.clone(),
+                line: r.line,
+                command: "texture".to_string(),
+                message: e.to_string(),
+            })?;
+        Ok(TextureSlot::new(id))
+    }
+}

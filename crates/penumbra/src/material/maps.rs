@@ -1,0 +1,115 @@
+//! Which textures drive a material, and how its opacity cuts the surface.
+
+/// One texture binding: an index into the scene's textures and the channel that a scalar
+/// parameter reads (colours read red, green and blue).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TextureSlot {
+    /// Index into [`crate::scene::Scene::textures`].
+    pub texture: u32,
+    /// Channel of a scalar parameter: 0-2 red, green, blue; 3 alpha.
+    pub channel: u8,
+}
+
+impl TextureSlot {
+    /// Texture `texture`, scalar parameters reading its first channel.
+    pub const fn new(texture: u32) -> Self {
+        TextureSlot {
+            texture,
+            channel: 0,
+        }
+    }
+
+    fn key(slot: Option<TextureSlot>) -> [u32; 2] {
+        slot.map_or([u32::MAX; 2], |s| [s.texture, s.channel as u32])
+    }
+}
+
+/// The textures bound to a material (`diffusemap`, ..., MTL `map_Kd`, ...). A bound texture
+/// replaces the material's constant for that parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct MaterialMaps {
+    /// Diffuse reflectance (the base colour under `brdf pbr`).
+    pub diffuse: Option<TextureSlot>,
+    /// Specular reflectance.
+    pub specular: Option<TextureSlot>,
+    /// Roughness (GGX alpha for the course's GGX, perceptual roughness under `brdf pbr`).
+    pub roughness: Option<TextureSlot>,
+    /// Metalness (`brdf pbr`).
+    pub metallic: Option<TextureSlot>,
+    /// Emitted radiance (multiplies nothing: a bound map is the emission).
+    pub emission: Option<TextureSlot>,
+    /// Opacity.
+    pub alpha: Option<TextureSlot>,
+    /// Tangent-space normal map (MikkTSpace convention: red along +u, green along +v).
+    pub normal: Option<TextureSlot>,
+    /// Height map: shading normals from its gradient, scaled by `bump_scale`.
+    pub bump: Option<TextureSlot>,
+    /// Height of a bump map's full-scale value, in the surface's texture-coordinate units.
+    pub bump_scale: f32,
+}
+
+impl MaterialMaps {
+    /// No textures.
+    pub const NONE: MaterialMaps = MaterialMaps {
+        diffuse: None,
+        specular: None,
+        roughness: None,
+        metallic: None,
+        emission: None,
+        alpha: None,
+        normal: None,
+        bump: None,
+        bump_scale: 1.0,
+    };
+
+    pub(super) fn key(&self) -> Vec<u32> {
+        let mut k = Vec::with_capacity(17);
+        for s in [
+            self.diffuse,
+            self.specular,
+            self.roughness,
+            self.metallic,
+            self.emission,
+            self.alpha,
+            self.normal,
+            self.bump,
+        ] {
+            k.extend(TextureSlot::key(s));
+        }
+        k.push(self.bump_scale.to_bits());
+        k
+    }
+}
+
+/// How a surface with opacity below 1 lets rays through.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AlphaMode {
+    /// A cut-out: opacity below the cutoff is a hole, at or above it the surface is opaque
+    /// (glTF `MASK`, MTL `map_d`, `alphamap NAME CUTOFF`).
+    Mask(f32),
+    /// Stochastic transparency: a ray passes with probability 1 - opacity, drawn from a
+    /// hash of the ray and the primitive, so images stay deterministic (glTF `BLEND`, MTL
+    /// `d`).
+    Blend,
+}
+
+impl AlphaMode {
+    /// The cutoff that glTF and the `.test` format assume when none is given.
+    pub const DEFAULT_CUTOFF: f32 = 0.5;
+
+    pub(super) fn key(&self) -> [u32; 2] {
+        match *self {
+            AlphaMode::Mask(c) => [0, c.to_bits()],
+            AlphaMode::Blend => [1, 0],
+        }
+    }
+
+    /// Whether a ray passes through a point of opacity `alpha`, `u` uniform in [0, 1).
+    #[inline]
+    pub fn passes(&self, alpha: f32, u: f32) -> bool {
+        match *self {
+            AlphaMode::Mask(cutoff) => alpha < cutoff,
+            AlphaMode::Blend => u >= alpha,
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! What a scene keeps for its surfaces' appearance beyond the materials: the textures that
+//! materials bind (each image file decoded once) and the environment light.
+
+use super::SceneBuilder;
+use crate::error::Result;
+use crate::light::EnvironmentLight;
+use crate::material::Material;
+use crate::math::Vec2;
+use crate::texture::{ColorSpace, Texture, TextureCache, Wrap};
+use std::path::Path;
+
+/// The textures and environment a [`SceneBuilder`] collects.
+#[derive(Debug, Default)]
+pub(super) struct Appearance {
+    pub(super) textures: Vec<Texture>,
+    pub(super) cache: TextureCache,
+    pub(super) environment: Option<EnvironmentLight>,
+    /// Whether camera rays that miss see the environment (`envvisible`).
+    pub(super) environment_hidden: bool,
+}
+
+/// Per-material flags that the scene asks per hit.
+pub(super) struct MaterialFlags {
+    pub(super) textured: Vec<bool>,
+    pub(super) see_through: Vec<bool>,
+}
+
+impl MaterialFlags {
+    pub(super) fn new(materials: &[Material]) -> Self {
+        MaterialFlags {
+            textured: materials.iter().map(Material::is_textured).collect(),
+            see_through: materials.iter().map(Material::may_be_transparent).collect(),
+        }
+    }
+}
+
+impl SceneBuilder {
+    /// Adds a texture; returns its index for [`crate::material::TextureSlot`]s.
+    pub fn texture(&mut self, texture: Texture) -> u32 {
+        self.appearance.textures.push(texture);
+        self.appearance.textures.len() as u32 - 1
+    }
+
+    /// Adds an image texture read from `path` (decoded once per file and colour space,
+    /// however many textures use it).
+    pub fn image_texture(&mut self, path: &Path, space: ColorSpace, wrap: Wrap) -> Result<u32> {
+        self.image_texture_transformed(path, space, wrap, Vec2::ONE, Vec2::ZERO)
+    }
+
+    /// [`SceneBuilder::image_texture`] looked up at `uv * scale + offset` (MTL `-s`, `-o`).
+    pub fn image_texture_transformed(
+        &mut self,
+        path: &Path,
+        space: ColorSpace,
+        wrap: Wrap,
+        scale: Vec2,
+        offset: Vec2,
+    ) -> Result<u32> {
+        let image = self.appearance.cache.load(path, space)?;
+        Ok(self.texture(Texture::Image {
+            image,
+            wrap,
+            scale,
+            offset,
+        }))
+    }
+
+    /// Texture `i` as added (for binding it again with other options).
+    pub fn texture_at(&self, i: u32) -> Option<&Texture> {
+        self.appearance.textures.get(i as usize)
+    }
+
+    /// Sets the environment light (`None`: black).
+    pub fn environment(&mut self, env: Option<EnvironmentLight>) {
+        self.appearance.environment = env;
+    }
+
+    /// Whether camera rays that miss everything see the environment (default yes).
+    pub fn environment_visible(&mut self, visible: bool) {
+        self.appearance.environment_hidden = !visible;
+    }
+}
+
+impl super::Scene {
+    /// The environment's radiance along `ray`, which hit nothing (`camera_ray`: straight
+    /// from the camera, which sees it only under `envvisible on`).
+    #[inline]
+    pub fn environment_seen(&self, ray: &crate::math::Ray, camera_ray: bool) -> crate::math::Vec3 {
+        match &self.environment {
+            Some(env) if self.environment_visible || !camera_ray => env.radiance(ray.dir),
+            _ => crate::math::Vec3::ZERO,
+        }
+    }
+}

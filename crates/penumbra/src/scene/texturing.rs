@@ -1,0 +1,295 @@
+//! Texture coordinates at hits, and the material that textures give a surface there.
+//!
+//! Untextured materials never come here: [`Scene::shade`] returns them as they are, so the
+//! course scenes pay one flag test per hit.
+
+use super::{Scene, SceneHit, Shape, SurfaceInteraction};
+use crate::material::{Material, TextureSlot};
+use crate::math::{Ray, Vec2, Vec3};
+use crate::texture::Footprint;
+use std::f32::consts::PI;
+
+/// What texturing needs of a surface point besides its uv: the surface's derivatives with
+/// respect to u and v (world space) and the ratio of uv area to world area around it.
+#[derive(Clone, Copy, Debug)]
+pub struct TexturePoint {
+    /// Texture coordinates.
+    pub uv: Vec2,
+    /// dp/du.
+    pub dpdu: Vec3,
+    /// dp/dv.
+    pub dpdv: Vec3,
+    /// uv area per unit of world area.
+    pub uv_per_area: f32,
+}
+
+impl Scene {
+    /// The texture coordinates at `hit`, if its surface has them: interpolated from a
+    /// triangle's corners, or a sphere's natural parameterisation ([`sphere_uv`]).
+    #[inline]
+    pub(crate) fn hit_uv(&self, ray: &Ray, hit: &SceneHit) -> Option<Vec2> {
+        self.texture_point(ray, hit, false).map(|t| t.uv)
+    }
+
+    /// [`TexturePoint`] at `hit` (`derivatives`: also dp/du, dp/dv and the area ratio).
+    fn texture_point(&self, ray: &Ray, hit: &SceneHit, derivatives: bool) -> Option<TexturePoint> {
+        let obj = &self.objects[hit.object as usize];
+        match &obj.shape {
+            Shape::Mesh { mesh, to_world } => {
+                let m = &self.meshes[*mesh as usize].mesh;
+                let uv = m.uv_corners(hit.prim)?;
+                let w0 = 1.0 - hit.u - hit.v;
+                let at = uv[0] * w0 + uv[1] * hit.u + uv[2] * hit.v;
+                if !derivatives {
+                    return Some(TexturePoint {
+                        uv: at,
+                        dpdu: Vec3::ZERO,
+                        dpdv: Vec3::ZERO,
+                        uv_per_area: 0.0,
+                    });
+                }
+                let mut p = m.triangle(hit.prim).p;
+                if let Some(t) = to_world {
+                    p = p.map(|q| t.point(q));
+                }
+                let moving = obj.motion != super::Object::STATIC;
+                if moving {
+                    let d = self.motions[obj.motion as usize].displacement_at(ray.time);
+                    p = p.map(|q| d.point(q));
+                }
+                Some(triangle_derivatives(p, uv, at))
+            }
+            Shape::Sphere(_) | Shape::Ellipsoid(_) => {
+                let si = self.surface(ray, hit);
+                let (centre, radius) = match &obj.shape {
+                    Shape::Sphere(s) => (s.center, s.radius),
+                    Shape::Ellipsoid(e) => (e.to_world.point(e.sphere.center), e.sphere.radius),
+                    _ => unreachable!("matched above"),
+                };
+                let d = (si.p - centre).normalize_or_zero();
+                Some(sphere_point(d, radius))
+            }
+            Shape::Emitter(_) => None,
+        }
+    }
+
+    /// One channel of `slot`'s texture at `uv`, unfiltered beyond the full-resolution level
+    /// (cut-out tests at ray queries, which know no footprint).
+    #[inline]
+    pub(crate) fn texture_channel(&self, slot: TextureSlot, uv: Vec2) -> f32 {
+        let v = self.textures[slot.texture as usize].eval(uv, Footprint::POINT);
+        v[slot.channel as usize]
+    }
+
+    /// The material at a hit, with its textures looked up over the footprint of a ray cone of
+    /// width `cone_width` (world units) at the hit, and `si`'s shading normal bent by its
+    /// normal or bump map. Untextured materials are returned unchanged.
+    #[inline]
+    pub fn shade(
+        &self,
+        ray: &Ray,
+        hit: &SceneHit,
+        si: &mut SurfaceInteraction,
+        cone_width: f32,
+    ) -> Material {
+        let m = *self.material(si);
+        if !self
+            .textured
+            .get(si.material as usize)
+            .copied()
+            .unwrap_or(false)
+        {
+            return m;
+        }
+        self.shade_textured(m, ray, hit, si, cone_width)
+    }
+
+    /// The diffuse reflectance of material `material` at `hit` (its texture looked up as
+    /// [`Scene::shade`] does), for the path tracer's lanes.
+    #[inline]
+    pub fn diffuse_at(&self, ray: &Ray, hit: &SceneHit, material: u32, cone_width: f32) -> Vec3 {
+        let m = self.material_at(material);
+        match m.maps.diffuse {
+            Some(slot)
+                if self
+                    .textured
+                    .get(material as usize)
+                    .copied()
+                    .unwrap_or(false) =>
+            {
+                self.diffuse_texture(m.diffuse, slot, ray, hit, cone_width)
+            }
+            _ => m.diffuse,
+        }
+    }
+
+    #[inline(never)]
+    fn diffuse_texture(
+        &self,
+        constant: Vec3,
+        slot: TextureSlot,
+        ray: &Ray,
+        hit: &SceneHit,
+        cone_width: f32,
+    ) -> Vec3 {
+        let Some(tp) = self.texture_point(ray, hit, true) else {
+            return constant;
+        };
+        let ng = self.surface(ray, hit).ng;
+        let cos = ray.dir.normalize_or_zero().dot(ng).abs();
+        let fp = Footprint::new(cone_width, cos, tp.uv_per_area);
+        self.textures[slot.texture as usize]
+            .eval(tp.uv, fp)
+            .truncate()
+    }
+
+    #[inline(never)]
+    fn shade_textured(
+        &self,
+        mut m: Material,
+        ray: &Ray,
+        hit: &SceneHit,
+        si: &mut SurfaceInteraction,
+        cone_width: f32,
+    ) -> Material {
+        let Some(tp) = self.texture_point(ray, hit, true) else {
+            return m;
+        };
+        let cos = (ray.dir.normalize_or_zero().dot(si.ng)).abs();
+        let fp = Footprint::new(cone_width, cos, tp.uv_per_area);
+        let look = |slot: TextureSlot| self.textures[slot.texture as usize].eval(tp.uv, fp);
+        let maps = m.maps;
+        if let Some(s) = maps.diffuse {
+            m.diffuse = look(s).truncate();
+        }
+        if let Some(s) = maps.specular {
+            m.specular = look(s).truncate();
+        }
+        if let Some(s) = maps.roughness {
+            m.roughness = look(s)[s.channel as usize];
+        }
+        if let Some(s) = maps.metallic {
+            m.metallic = look(s)[s.channel as usize];
+        }
+        if let Some(s) = maps.emission {
+            m.emission = look(s).truncate();
+        }
+        if let Some(s) = maps.normal {
+            let t = look(s).truncate() * 2.0 - Vec3::ONE;
+            bend_normal(si, tangent_frame(si.ns, tp.dpdu, tp.dpdv), t);
+        } else if let Some(s) = maps.bump {
+            let texture = &self.textures[s.texture as usize];
+            let height = |uv: Vec2| texture.eval(uv, fp)[s.channel as usize];
+            let frame = tangent_frame(si.ns, tp.dpdu, tp.dpdv);
+            bump(
+                si,
+                frame,
+                tp.uv,
+                texture.texel_size(),
+                height,
+                maps.bump_scale,
+            );
+        }
+        m
+    }
+}
+
+/// dp/du, dp/dv and the area ratio of a triangle with corners `p` and texture coordinates
+/// `uv`, at `at`.
+fn triangle_derivatives(p: [Vec3; 3], uv: [Vec2; 3], at: Vec2) -> TexturePoint {
+    let (dp1, dp2) = (p[1] - p[0], p[2] - p[0]);
+    let (duv1, duv2) = (uv[1] - uv[0], uv[2] - uv[0]);
+    let det = duv1.x * duv2.y - duv1.y * duv2.x;
+    let world = dp1.cross(dp2).length();
+    let (dpdu, dpdv) = if det.abs() > 1e-20 {
+        let inv = 1.0 / det;
+        (
+            (dp1 * duv2.y - dp2 * duv1.y) * inv,
+            (dp2 * duv1.x - dp1 * duv2.x) * inv,
+        )
+    } else {
+        // Degenerate texture coordinates: any frame in the plane.
+        let n = dp1.cross(dp2).normalize_or_zero();
+        let (t, b) = n.any_orthonormal_pair();
+        (t, b)
+    };
+    TexturePoint {
+        uv: at,
+        dpdu,
+        dpdv,
+        uv_per_area: if world > 0.0 { det.abs() / world } else { 0.0 },
+    }
+}
+
+/// The natural parameterisation of a sphere at unit direction `d` from its centre, oriented
+/// as the environment map is (`light/envmap.rs`): u = atan2(d.x, -d.z) / 2 pi (wrapped to
+/// [0, 1)), v = 1 - theta / pi with theta measured from +Y, so an equirectangular image has
+/// its top row at the north pole.
+pub fn sphere_uv(d: Vec3) -> Vec2 {
+    let u = (d.x.atan2(-d.z) * (0.5 / PI)).rem_euclid(1.0);
+    let v = 1.0 - d.y.clamp(-1.0, 1.0).acos() / PI;
+    Vec2::new(u, v)
+}
+
+/// [`TexturePoint`] of a sphere of `radius` at unit direction `d` from its centre.
+fn sphere_point(d: Vec3, radius: f32) -> TexturePoint {
+    let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt();
+    // p = r (sin t sin(phi), cos t, -sin t cos(phi)) with phi = 2 pi u, t = pi (1 - v).
+    let phi = d.x.atan2(-d.z);
+    let dpdu = Vec3::new(phi.cos(), 0.0, phi.sin()) * (2.0 * PI * radius * sin_theta);
+    let dpdv = Vec3::new(-d.y * phi.sin(), sin_theta, d.y * phi.cos()) * (PI * radius);
+    // dA = r^2 sin(theta) dtheta dphi = 2 pi^2 r^2 sin(theta) du dv.
+    let area = 2.0 * PI * PI * radius * radius * sin_theta;
+    TexturePoint {
+        uv: sphere_uv(d),
+        dpdu,
+        dpdv,
+        uv_per_area: if area > 0.0 { 1.0 / area } else { 0.0 },
+    }
+}
+
+/// Tangent, bitangent and normal for tangent-space normal maps: the tangent along dp/du
+/// made orthogonal to the shading normal, the bitangent `n x t` turned toward dp/dv
+/// (MikkTSpace's per-corner sign, here per triangle).
+fn tangent_frame(n: Vec3, dpdu: Vec3, dpdv: Vec3) -> [Vec3; 3] {
+    let t = (dpdu - n * n.dot(dpdu))
+        .try_normalize()
+        .unwrap_or_else(|| n.any_orthonormal_vector());
+    let b = n.cross(t);
+    let b = if b.dot(dpdv) < 0.0 { -b } else { b };
+    [t, b, n]
+}
+
+/// Sets `si`'s shading normal to the tangent-space normal `t` in `frame`, kept on the
+/// geometric normal's side.
+fn bend_normal(si: &mut SurfaceInteraction, frame: [Vec3; 3], t: Vec3) {
+    let n = frame[0] * t.x + frame[1] * t.y + frame[2] * t.z;
+    if let Some(n) = n.try_normalize() {
+        si.ns = if n.dot(si.ng) < 0.0 {
+            (n - si.ng * (2.0 * n.dot(si.ng))).normalize()
+        } else {
+            n
+        };
+    }
+}
+
+/// Bends `si`'s shading normal by the slope of the height map `height` at `uv`: the height
+/// change over one texel (`texel`: a texel's size in uv) times `scale` is the slope along the
+/// tangent and bitangent of `frame`, so a bump map looks the same at any scene scale (the
+/// MTL `-bm` convention of common viewers, not a displacement in world units).
+fn bump(
+    si: &mut SurfaceInteraction,
+    [t, b, n]: [Vec3; 3],
+    uv: Vec2,
+    texel: Vec2,
+    height: impl Fn(Vec2) -> f32,
+    scale: f32,
+) {
+    let h0 = height(uv);
+    let du = height(uv + Vec2::new(texel.x, 0.0)) - h0;
+    let dv = height(uv + Vec2::new(0.0, texel.y)) - h0;
+    let bent = (n - (t * du + b * dv) * scale).normalize_or_zero();
+    if bent != Vec3::ZERO && bent.dot(si.ng) > 0.0 {
+        si.ns = bent;
+    }
+}
