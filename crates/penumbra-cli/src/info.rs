@@ -91,6 +91,25 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
         s.emitters.len()
     );
     println!("materials   {}", s.materials.len());
+    if !s.textures.is_empty() {
+        println!(
+            "textures    {} ({} of decoded images, MIP levels included; mipmap {})",
+            s.textures.len(),
+            crate::limits::human(s.texture_bytes() as u64),
+            if st.mipmap { "on" } else { "off" }
+        );
+    }
+    if let Some(env) = &s.environment {
+        println!(
+            "environment {} ({}seen by camera rays)",
+            if env.is_constant() {
+                "constant colour"
+            } else {
+                "image"
+            },
+            if s.environment_visible { "" } else { "not " }
+        );
+    }
     if b.is_empty() {
         println!("bounds      (empty)");
     } else {

@@ -160,7 +160,17 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     // Refuse an image whose buffers cannot fit before allocating them.
     let checkpointing = args.checkpoint.is_some() || args.resume.is_some();
     let st = &scene.settings;
-    crate::limits::check_image(st.width, st.height, checkpointing, args.max_memory, size_at)?;
+    // Decoded textures are held for the whole render: they count against the limit too.
+    let textures = scene.texture_bytes() as u64;
+    if textures > args.max_memory {
+        return Err(Failure::input(format!(
+            "the scene's textures take {} decoded (MIP levels included), more than --max-memory {}",
+            crate::limits::human(textures),
+            crate::limits::human(args.max_memory)
+        )));
+    }
+    let max_memory = args.max_memory - textures;
+    crate::limits::check_image(st.width, st.height, checkpointing, max_memory, size_at)?;
     if out_path.is_dir() {
         let dir = out_path.display();
         return Err(Failure::input(format!(
@@ -174,7 +184,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         threads: args.threads,
         spp: args.spp,
         seed: args.seed,
-        max_memory: args.max_memory,
+        max_memory,
         ..Default::default()
     };
     let bar = if args.quiet {

@@ -45,7 +45,7 @@ impl DirectIntegrator {
             };
             let mut si = scene.surface(&ray, &hit);
             travelled += hit.t * ray.dir.length();
-            let m = scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
+            let m = &*scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
             if !m.is_delta_dielectric() || si.emitter.is_some() {
                 return self.lit(scene, ctx, &si, &ray, &m, beta);
             }

@@ -197,7 +197,9 @@ impl PathIntegrator {
         if scene.has_tinted_shadows() && scene.material(&si).is_thin_pane() {
             return path.through_pane(scene.material(&si), hit);
         }
-        path.travelled += hit.t * ray.dir.length();
+        if scene.has_textures() {
+            path.travelled += hit.t * ray.dir.length();
+        }
         if let Some(ei) = si.emitter {
             let e = &scene.emitters[ei as usize];
             let le = e.radiance_toward(si.ng, -ray.dir);
@@ -216,7 +218,7 @@ impl PathIntegrator {
             };
             path.l += path.beta * le * weight;
         }
-        let m = &scene.shade(&ray, hit, &mut si, scene.cone_width(path.travelled));
+        let m = &*scene.shade(&ray, hit, &mut si, scene.cone_width(path.travelled));
         if m.is_dielectric() {
             return self.dielectric_vertex(scene, sampler, (m, &si), path);
         }

@@ -100,7 +100,7 @@ impl WhittedIntegrator {
             };
             let mut si = scene.surface(&ray, &hit);
             let travelled = travelled + hit.t * ray.dir.length();
-            let m = &scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
+            let m = &*scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
             let wo = -ray.dir.normalize();
             let (ng, n) = facing(&si, wo);
             total += weight * self.local(scene, ctx, &si, &ray, m, wo, ng, n);

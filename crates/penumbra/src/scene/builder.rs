@@ -562,6 +562,7 @@ impl SceneBuilder {
             merged_placements,
             see_through_any: flags.see_through.contains(&true),
             panes_any,
+            textured_any: flags.textured.contains(&true),
             textured: flags.textured,
             see_through: flags.see_through,
             texture_bytes: self.appearance.cache.memory_bytes(),

@@ -128,6 +128,8 @@ pub struct Scene {
     texture_bytes: usize,
     /// Per material, [`Material::is_textured`].
     textured: Vec<bool>,
+    /// Some material is textured.
+    textured_any: bool,
     /// Per material, [`Material::may_be_transparent`].
     see_through: Vec<bool>,
     /// Some material may let rays through (`transparency.rs`).

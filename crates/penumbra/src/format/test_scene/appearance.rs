@@ -236,3 +236,110 @@ impl ParserState {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::format::test_scene::tests::assert_errors_name_their_lines;
+    use crate::format::test_scene::{load_str, parse, ParseOptions};
+    use crate::material::{AlphaMode, BrdfKind, TextureSlot};
+    use std::path::PathBuf;
+
+    /// A 2 x 2 RGB PNG in a fresh directory (red, green / blue, white from the top row).
+    fn png(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("penumbra-app-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.png");
+        let c = [[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]];
+        image::RgbImage::from_fn(2, 2, |x, y| image::Rgb(c[(y * 2 + x) as usize]))
+            .save(&path)
+            .unwrap();
+        path
+    }
+
+    const HEAD: &str = "size 4 4\ncamera 0 0 5 0 0 0 0 1 0 45\n";
+
+    #[test]
+    fn bindings_are_captured_per_object() {
+        let p = png("bind");
+        let text = format!(
+            "{HEAD}texture t {} linear clamp\ncheckerboard c 1 1 1 0 0 0 4 2\n\
+             diffusemap t\nroughnessmap t g\nmetallicmap c\nalphamap t blend\nbumpmap c 0.5\n\
+             brdf pbr\nmetallic 0.25\nsphere 0 0 0 1\n\
+             diffusemap none\nroughnessmap none\nmetallicmap none\nalphamap t 0.3\n\
+             bumpmap none\nnormalmap t\nsphere 3 0 0 1\n",
+            p.display()
+        );
+        let scene = load_str("b.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        assert_eq!(scene.textures.len(), 2);
+        let first = scene.material_at(scene.objects[0].material);
+        let second = scene.material_at(scene.objects[1].material);
+        assert_eq!(first.maps.diffuse, Some(TextureSlot::new(0)));
+        assert_eq!(first.maps.roughness.map(|s| s.channel), Some(1));
+        assert_eq!(first.maps.metallic, Some(TextureSlot::new(1)));
+        assert_eq!(first.alpha_mode, AlphaMode::Blend);
+        assert_eq!(
+            (first.maps.bump, first.maps.bump_scale),
+            (Some(TextureSlot::new(1)), 0.5)
+        );
+        assert_eq!((first.brdf, first.metallic), (BrdfKind::Pbr, 0.25));
+        assert_eq!(second.maps.diffuse, None);
+        assert_eq!(
+            second.maps.alpha,
+            Some(TextureSlot::new(0)),
+            "RGB: its red channel"
+        );
+        assert_eq!(second.alpha_mode, AlphaMode::Mask(0.3));
+        assert_eq!(second.maps.normal, Some(TextureSlot::new(0)));
+        assert!(first.is_textured() && second.may_be_transparent());
+    }
+
+    #[test]
+    fn a_missing_texture_file_warns_or_fails_under_strict() {
+        let text = format!("{HEAD}texture t nowhere.png\ndiffusemap t\nsphere 0 0 0 1\n");
+        let parsed = parse("m.test", &text, ParseOptions { strict: false }).unwrap();
+        assert_eq!(parsed.warnings.len(), 1, "{:?}", parsed.warnings);
+        assert_eq!(parsed.warnings[0].line, 3);
+        assert!(parsed.warnings[0].message.contains("nowhere.png"));
+        let scene = parsed.builder.build().unwrap();
+        assert!(
+            !scene.materials.iter().any(|m| m.is_textured()),
+            "constants kept"
+        );
+        let err = parse("m.test", &text, ParseOptions { strict: true }).unwrap_err();
+        assert!(err.to_string().contains("m.test:3"), "{err}");
+    }
+
+    #[test]
+    fn a_corrupt_texture_is_an_error_at_its_line() {
+        let dir = png("corrupt").parent().unwrap().to_path_buf();
+        let bad = dir.join("bad.png");
+        std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+        let text = format!("{HEAD}\ntexture t {}\n", bad.display());
+        let err = parse("c.test", &text, ParseOptions { strict: false }).unwrap_err();
+        assert!(err.to_string().contains("c.test:4"), "{err}");
+        assert!(err.to_string().contains("bad.png"), "{err}");
+    }
+
+    #[test]
+    fn argument_errors_name_the_line() {
+        assert_errors_name_their_lines(&[
+            ("size 4 4\ndiffusemap nothing\n", 2, "no texture named"),
+            ("size 4 4\ntexture\n", 2, "expected 4 arguments"),
+            ("size 4 4\ntexture a b.png sepia\n", 2, "must be one of"),
+            ("size 4 4\ncheckerboard c 1 1 1 0 0 0 0 2\n", 2, "positive"),
+            ("size 4 4\ncheckerboard c 1 1 1 0 0\n", 2, "expected"),
+            ("size 4 4\nmetallic 2\n", 2, "[0, 1]"),
+            ("size 4 4\nvertextex 0 0 0 0\n", 2, "expected 5 arguments"),
+            ("size 4 4\ntritex 0 1 2\n", 2, "out of range"),
+            ("size 4 4\nenvmap\n", 2, "expected"),
+            ("size 4 4\nenvmap sky.hdr -1\n", 2, "negative"),
+            ("size 4 4\nenvmap missing.hdr\n", 2, "missing.hdr"),
+            ("size 4 4\nenvcolor 1 -1 1\n", 2, "negative"),
+            ("size 4 4\nenvvisible maybe\n", 2, "must be one of"),
+            ("size 4 4\nmipmap sometimes\n", 2, "must be one of"),
+            ("size 4 4\nbrdf matte\n", 2, "must be one of"),
+        ]);
+    }
+}

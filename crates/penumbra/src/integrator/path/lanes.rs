@@ -256,10 +256,13 @@ impl PathIntegrator {
         x.p0.set(k, t.p[0]);
         x.p1.set(k, t.p[1]);
         x.p2.set(k, t.p[2]);
-        let travelled = state.travelled + hit.t * ray.dir.length();
-        let width = scene.cone_width(travelled);
-        x.diffuse
-            .set(k, scene.diffuse_at(ray, hit, t.material, width));
+        let diffuse = if scene.has_textures() {
+            state.travelled += hit.t * ray.dir.length();
+            scene.diffuse_at(ray, hit, t.material, scene.cone_width(state.travelled))
+        } else {
+            scene.material_at(t.material).diffuse
+        };
+        x.diffuse.set(k, diffuse);
         x.beta.set(k, state.beta);
         x.l.set(k, state.l);
         x.prev_pdf.0[k] = state.prev_pdf;
@@ -274,7 +277,6 @@ impl PathIntegrator {
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
-        state.travelled = travelled;
         group.times[k] = ray.time;
         group.len += 1;
         true
