@@ -7,9 +7,11 @@
 //! pickle-able scene wrapper, the builder's record of calls, the Dask driver and
 //! `python -m penumbra`.
 
+mod appearance;
 mod arrays;
 mod mesh;
 mod scene;
+mod settings;
 
 use numpy::ndarray::{Array3, Array4};
 use numpy::{IntoPyArray, PyArray3, PyArray4, PyUntypedArrayMethods};
@@ -45,7 +47,10 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
         E::Read { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)
         }
-        E::Read { .. } | E::Write { .. } | E::Image { .. } => PyOSError::new_err(msg),
+        // A texture file that cannot be decoded is a bad file, as Pillow's OSError says.
+        E::Read { .. } | E::Write { .. } | E::Image { .. } | E::Texture { .. } => {
+            PyOSError::new_err(msg)
+        }
         E::Parse { .. } | E::Build { .. } => SceneError::new_err(msg),
         // Too large for the memory limit: bad input, as the command line says.
         E::Unsupported(_) | E::ImageTooLarge(_) => PyValueError::new_err(msg),

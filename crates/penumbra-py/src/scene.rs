@@ -1,19 +1,15 @@
 //! Scenes: loading `.test` text, and the builder (a thin layer over `SceneBuilder`).
 
+use crate::appearance;
 use crate::arrays::{float_array, index_triples};
 use crate::{to_py, SceneError};
 use glam::DMat4;
-use penumbra::accel::AccelKind;
-use penumbra::camera::ThinLens;
 use penumbra::format::test_scene::{self, ParseOptions};
 use penumbra::geometry::TriangleMesh;
 use penumbra::light::Light;
 use penumbra::material::{BrdfKind, Material};
-use penumbra::math::{Transform, Vec3};
-use penumbra::sampling::{PixelFilter, SamplerKind};
-use penumbra::scene::{
-    ImportanceSampling, IntegratorKind, LightSelection, NextEventEstimation, Scene, SceneBuilder,
-};
+use penumbra::math::{Transform, Vec2, Vec3};
+use penumbra::scene::{Scene, SceneBuilder};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -83,6 +79,8 @@ impl NativeScene {
         d.set_item("merged_meshes", c.merged)?;
         d.set_item("lights", s.lights.len())?;
         d.set_item("materials", s.materials.len())?;
+        d.set_item("textures", s.textures.len())?;
+        d.set_item("environment", s.environment.is_some())?;
         let b = s.bounds();
         d.set_item("bounds", (b.min.to_array(), b.max.to_array()))?;
         Ok(d)
@@ -221,7 +219,7 @@ impl NativeBuilder {
     }
 }
 
-fn keyword<T: Copy>(what: &str, s: &str, table: &[(&str, T)]) -> PyResult<T> {
+pub(crate) fn keyword<T: Copy>(what: &str, s: &str, table: &[(&str, T)]) -> PyResult<T> {
     table
         .iter()
         .find(|(n, _)| *n == s)
@@ -270,8 +268,14 @@ impl NativeBuilder {
         roughness: f64,
         ior: f64,
         transmission: [f64; 3],
+        metallic: f64,
+        opacity: f64,
+        maps: Vec<(String, u32, String)>,
+        alpha_mode: &str,
+        alpha_cutoff: f64,
+        bump_scale: f64,
     ) -> PyResult<u32> {
-        let m = Material {
+        let mut m = Material {
             ambient: vec3("ambient", ambient)?,
             diffuse: vec3("diffuse", diffuse)?,
             specular: vec3("specular", specular)?,
@@ -280,13 +284,21 @@ impl NativeBuilder {
             brdf: keyword(
                 "brdf",
                 brdf,
-                &[("phong", BrdfKind::Phong), ("ggx", BrdfKind::Ggx)],
+                &[
+                    ("phong", BrdfKind::Phong),
+                    ("ggx", BrdfKind::Ggx),
+                    ("pbr", BrdfKind::Pbr),
+                ],
             )?,
             roughness: roughness as f32,
             ior: ior as f32,
             transmission: vec3("transmission", transmission)?,
+            metallic: appearance::unit("metallic", metallic)?,
+            opacity: appearance::unit("opacity", opacity)?,
             ..Material::default()
         };
+        let b = self.b()?;
+        appearance::bind_maps(b, &mut m, &maps, alpha_mode, alpha_cutoff, bump_scale)?;
         if !(m.shininess.is_finite() && m.roughness.is_finite()) {
             return Err(PyValueError::new_err(
                 "shininess and roughness must be finite",
@@ -295,7 +307,70 @@ impl NativeBuilder {
         if !(m.ior > 0.0 && m.ior.is_finite()) {
             return Err(PyValueError::new_err("ior must be a positive number"));
         }
-        Ok(self.b()?.material(m))
+        Ok(b.material(m))
+    }
+
+    #[pyo3(signature = (path, color_space, wrap, scale, offset))]
+    fn image_texture(
+        &mut self,
+        path: PathBuf,
+        color_space: &str,
+        wrap: &str,
+        scale: [f64; 2],
+        offset: [f64; 2],
+    ) -> PyResult<u32> {
+        let b = self.b()?;
+        appearance::image_texture(b, &path, color_space, wrap, scale, offset)
+    }
+
+    fn checkerboard(&mut self, even: [f64; 3], odd: [f64; 3], checks: [f64; 2]) -> PyResult<u32> {
+        appearance::checkerboard(self.b()?, even, odd, checks)
+    }
+
+    fn environment_map(&mut self, path: PathBuf, scale: f64, rotation: f64) -> PyResult<()> {
+        appearance::environment_map(self.b()?, &path, scale, rotation)
+    }
+
+    fn environment_color(&mut self, color: [f64; 3]) -> PyResult<()> {
+        appearance::environment_color(self.b()?, color)
+    }
+
+    fn environment_visible(&mut self, visible: bool) -> PyResult<()> {
+        self.b()?.environment_visible(visible);
+        Ok(())
+    }
+
+    /// A world-space triangle; degenerate ones are skipped (as `tri` skips them).
+    #[pyo3(signature = (p, material, normals=None, uvs=None))]
+    fn triangle(
+        &mut self,
+        p: [[f64; 3]; 3],
+        material: u32,
+        normals: Option<[[f64; 3]; 3]>,
+        uvs: Option<[[f64; 2]; 3]>,
+    ) -> PyResult<()> {
+        let corner = |name: &str, v: [[f64; 3]; 3]| -> PyResult<[Vec3; 3]> {
+            Ok([vec3(name, v[0])?, vec3(name, v[1])?, vec3(name, v[2])?])
+        };
+        let p = corner("vertices", p)?;
+        let normals = normals.map(|n| corner("normals", n)).transpose()?;
+        let uvs = match uvs {
+            Some(t) => {
+                let mut c = [Vec2::ZERO; 3];
+                for (c, t) in c.iter_mut().zip(t) {
+                    *c = Vec2::new(
+                        appearance::finite("uvs", t[0])?,
+                        appearance::finite("uvs", t[1])?,
+                    );
+                }
+                Some(c)
+            }
+            None => None,
+        };
+        self.b()?
+            .triangle(p, normals, uvs, material)
+            .map(|_| ())
+            .map_err(build_err)
     }
 
     #[pyo3(signature = (center, radius, material, transform=None))]
@@ -314,7 +389,8 @@ impl NativeBuilder {
             .map_err(build_err)
     }
 
-    #[pyo3(signature = (vertices, faces, normals=None, name="mesh"))]
+    #[pyo3(signature = (vertices, faces, normals=None, name="mesh", uvs=None, uv_indices=None))]
+    #[allow(clippy::too_many_arguments)]
     fn add_mesh(
         &mut self,
         py: Python<'_>,
@@ -322,6 +398,8 @@ impl NativeBuilder {
         faces: &Bound<'_, PyAny>,
         normals: Option<&Bound<'_, PyAny>>,
         name: &str,
+        uvs: Option<&Bound<'_, PyAny>>,
+        uv_indices: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<u32> {
         let v = float_array(py, "vertices", vertices)?;
         let vv = v.rows3("vertices")?;
@@ -348,6 +426,12 @@ impl NativeBuilder {
                 return Err(PyValueError::new_err(format!("normals[{i}] is not finite")));
             }
             mesh.normal_indices = mesh.indices.clone();
+        }
+        if let Some(t) = uvs {
+            (mesh.uvs, mesh.uv_indices) =
+                appearance::mesh_uvs(py, t, uv_indices, &mesh.indices, nv)?;
+        } else if uv_indices.is_some() {
+            return Err(PyValueError::new_err("uv_indices needs uvs"));
         }
         Ok(self.b()?.mesh(mesh, Vec::new(), name))
     }
@@ -413,109 +497,7 @@ impl NativeBuilder {
 
     /// Sets one setting by name (the Python layer checks names and types).
     fn setting(&mut self, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let s = &mut self.b()?.settings;
-        match name {
-            "spp" => {
-                let v: u32 = value.extract()?;
-                if v == 0 {
-                    return Err(PyValueError::new_err("spp must be at least 1"));
-                }
-                s.spp = v;
-            }
-            "max_depth" => s.max_depth = value.extract::<i32>()?.max(-1),
-            "output" => s.output = value.extract()?,
-            "gamma" => {
-                let g: f32 = value.extract()?;
-                if !(g > 0.0 && g.is_finite()) {
-                    return Err(PyValueError::new_err("gamma must be a positive number"));
-                }
-                s.gamma = g;
-            }
-            "integrator" => {
-                let table = IntegratorKind::ALL.map(|k| (k.name(), k));
-                s.integrator = keyword("integrator", &value.extract::<String>()?, &table)?;
-            }
-            "light_samples" => s.light_samples = value.extract::<u32>()?.max(1),
-            "light_stratify" => s.light_stratify = value.extract()?,
-            "nee" => {
-                let table = NextEventEstimation::ALL.map(|k| (k.name(), k));
-                s.nee = keyword("nee", &value.extract::<String>()?, &table)?;
-            }
-            "russian_roulette" => s.russian_roulette = value.extract()?,
-            "rr_depth" => {
-                let n: u32 = value.extract()?;
-                if n == 0 {
-                    return Err(PyValueError::new_err("rr_depth must be at least 1"));
-                }
-                s.rr_depth = n;
-            }
-            "importance_sampling" => {
-                let table = ImportanceSampling::ALL.map(|k| (k.name(), k));
-                s.importance_sampling =
-                    keyword("importance_sampling", &value.extract::<String>()?, &table)?;
-            }
-            "accel" => {
-                let v: String = value.extract()?;
-                s.accel = AccelKind::parse(&v).ok_or_else(|| {
-                    let names = AccelKind::ALL.map(AccelKind::name).join(", ");
-                    PyValueError::new_err(format!("unknown accel {v:?} (one of {names})"))
-                })?;
-            }
-            "light_selection" => {
-                let table = LightSelection::ALL.map(|k| (k.name(), k));
-                s.light_selection =
-                    keyword("light_selection", &value.extract::<String>()?, &table)?;
-            }
-            "lazy_build" => s.lazy_build = value.extract()?,
-            "shadow_cache" => s.shadow_cache = value.extract()?,
-            "adaptive_depth" => {
-                let w: f32 = value.extract()?;
-                if !(0.0..1.0).contains(&w) {
-                    return Err(PyValueError::new_err("adaptive_depth must be in [0, 1)"));
-                }
-                s.min_weight = w;
-            }
-            "sampler" => {
-                let table = SamplerKind::ALL.map(|k| (k.name(), k));
-                s.sampler = keyword("sampler", &value.extract::<String>()?, &table)?;
-            }
-            "filter" => {
-                let v: String = value.extract()?;
-                let i = PixelFilter::NAMES
-                    .iter()
-                    .position(|n| *n == v)
-                    .ok_or_else(|| PyValueError::new_err(format!("unknown filter {v:?}")))?;
-                s.filter = PixelFilter::named(i);
-            }
-            "filter_radius" => {
-                let r: f32 = value.extract()?;
-                if !(r > 0.0 && r <= 16.0) {
-                    return Err(PyValueError::new_err("filter_radius must be in (0, 16]"));
-                }
-                s.filter = s.filter.with_radius(r);
-            }
-            "lens" => {
-                let (aperture_radius, focus_distance): (f32, f32) = value.extract()?;
-                if !(aperture_radius >= 0.0 && focus_distance > 0.0 && focus_distance.is_finite()) {
-                    return Err(PyValueError::new_err(
-                        "lens needs aperture_radius >= 0 and focus_distance > 0",
-                    ));
-                }
-                s.lens = Some(ThinLens {
-                    aperture_radius,
-                    focus_distance,
-                });
-            }
-            "shutter" => {
-                let (open, close): (f32, f32) = value.extract()?;
-                if !(open.is_finite() && close.is_finite() && close >= open) {
-                    return Err(PyValueError::new_err("shutter needs finite open <= close"));
-                }
-                s.shutter = [open, close];
-            }
-            other => return Err(PyValueError::new_err(format!("unknown setting {other:?}"))),
-        }
-        Ok(())
+        crate::settings::apply(&mut self.b()?.settings, name, value)
     }
 
     /// Warnings about the scene as a whole that its settings make true

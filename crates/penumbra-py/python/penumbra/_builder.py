@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -28,6 +29,7 @@ _SETTINGS = {
     "light_selection": str,
     "accel": str,
     "lazy_build": bool,
+    "mipmap": bool,
     "shadow_cache": bool,
     "adaptive_depth": float,
     "sampler": str,
@@ -54,6 +56,37 @@ def _vec(name: str, v: Sequence[float]) -> tuple:
     return t
 
 
+def _pair(name: str, v: float | Sequence[float]) -> tuple:
+    if isinstance(v, (int, float)):
+        return (float(v),) * 2
+    t = tuple(float(x) for x in v)
+    if len(t) != 2:
+        raise ValueError(f"{name} must be a number or 2 numbers, got {len(t)}")
+    return t
+
+
+def _corners(name: str, a: Any, columns: int) -> tuple | None:
+    """Three rows of ``columns`` numbers as a tuple of tuples (``None`` stays ``None``)."""
+    if a is None:
+        return None
+    m = np.asarray(a, dtype=np.float64)
+    if m.shape != (3, columns):
+        raise ValueError(f"{name} must have shape (3, {columns}), got {m.shape}")
+    return tuple(tuple(float(x) for x in row) for row in m)
+
+
+def _texture_index(name: str, t: Any) -> int:
+    if isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, np.integer)):
+        raise TypeError(f"{name} must be a texture index (from texture() or checkerboard()), got {type(t).__name__}")
+    if t < 0:
+        raise ValueError(f"{name} must be a texture index, got {t}")
+    return int(t)
+
+
+def _array(a: Any) -> Any:
+    return None if a is None else np.array(a, copy=True)
+
+
 def _matrix(m: Any) -> Any:
     if m is None:
         return None
@@ -71,16 +104,27 @@ class SceneBuilder:
         red = b.material(diffuse=(1, 0, 0), specular=0.2, shininess=20)
         b.sphere((0, 0, 0), 1.0, material=red)
         b.mesh(vertices, faces, material=red)          # numpy (V, 3) and (F, 3)
+        wood = b.texture("wood.png")                    # sRGB, repeating
+        floor = b.material(diffuse_map=wood, brdf="pbr", roughness=0.6)
+        b.mesh(vertices, faces, material=floor, uvs=uvs)  # uvs (V, 2)
+        b.environment("sky.hdr", scale=1.5)
         b.point_light((2, 2, 4), color=1.0).settings(spp=16, max_depth=5)
         scene = b.build()
 
     What the methods return: a method that creates something later calls refer to returns
-    its index (:meth:`material`; :meth:`add_mesh` and :meth:`mesh`, the stored mesh's), and
+    its index (:meth:`material`, :meth:`texture`, :meth:`checkerboard`; :meth:`add_mesh` and
+    :meth:`mesh`, the stored mesh's), and
     every other method, which sets state or adds an object nothing refers to, returns the
     builder, so that such calls chain. :meth:`build` returns the :class:`Scene`.
 
     Transforms are 4x4 affine matrices (row-major, acting on column vectors). Every call is
     recorded (arrays copied), so the built scene can be pickled and rebuilt on other machines.
+    Texture and environment files are recorded by absolute path, not content: a machine that
+    rebuilds the scene needs them at the same path, and :attr:`Scene.content_hash` does not
+    change when a file does.
+
+    The settings and their meanings are the ``.test`` format's (docs/scene-format.md): each
+    method's docstring names the commands it stands for.
     """
 
     def __init__(self) -> None:
@@ -117,10 +161,63 @@ class SceneBuilder:
         roughness: float = 1.0,
         ior: float = 1.5,
         transmission: Color = 0.0,
+        metallic: float = 0.0,
+        opacity: float = 1.0,
+        *,
+        diffuse_map: int | None = None,
+        specular_map: int | None = None,
+        roughness_map: int | None = None,
+        roughness_channel: str = "r",
+        metallic_map: int | None = None,
+        metallic_channel: str = "r",
+        emission_map: int | None = None,
+        alpha_map: int | None = None,
+        alpha_mode: str | None = None,
+        alpha_cutoff: float = 0.5,
+        normal_map: int | None = None,
+        bump_map: int | None = None,
+        bump_scale: float = 1.0,
     ) -> int:
         """Registers a material (the course's lighting model; colours are a number or RGB) and
         returns its index for the shape calls. A nonzero ``transmission`` makes a dielectric of
-        index of refraction ``ior`` (the ``transmission`` and ``ior`` commands)."""
+        index of refraction ``ior`` (the ``transmission`` and ``ior`` commands).
+
+        ``brdf`` is ``"phong"``, ``"ggx"`` or ``"pbr"`` (glTF's metallic-roughness model:
+        ``diffuse`` is the base colour, ``roughness`` the perceptual roughness, ``metallic``
+        in [0, 1] the metalness; the ``brdf`` and ``metallic`` commands).
+
+        The ``*_map`` arguments bind a texture (an index from :meth:`texture` or
+        :meth:`checkerboard`) that replaces the constant where the surface has texture
+        coordinates, as ``diffusemap``, ``specularmap``, ``roughnessmap``, ``metallicmap``,
+        ``emissionmap``, ``alphamap``, ``normalmap`` and ``bumpmap`` do: ``diffuse_map``
+        (the base colour under ``"pbr"``), ``specular_map`` and ``emission_map`` read colour;
+        ``roughness_map`` and ``metallic_map`` one channel (``"r"``, ``"g"``, ``"b"`` or
+        ``"a"``: ``roughness_channel``, ``metallic_channel``); ``normal_map`` is a
+        tangent-space normal map (OpenGL convention; declare it ``color_space="linear"``);
+        ``bump_map`` a height map tilting the normal by ``bump_scale`` times its change.
+
+        Opacity is ``opacity`` (in [0, 1]) times ``alpha_map`` (its alpha channel where the
+        texture has one, else red). ``alpha_mode="mask"`` makes a cut-out: a hole below
+        ``alpha_cutoff`` (in [0, 1]), opaque at or above it (``alphamap NAME CUTOFF``);
+        ``"blend"`` lets rays pass with probability 1 - opacity (stochastic transparency,
+        ``alphamap NAME blend``, MTL ``d``). The default is ``"mask"`` with an ``alpha_map``
+        (as ``alphamap NAME``) and ``"blend"`` without one (a constant ``opacity``).
+        """
+        if alpha_mode is None:
+            alpha_mode = "mask" if alpha_map is not None else "blend"
+        maps = []
+        for slot, texture, channel in (
+            ("diffuse", diffuse_map, ""),
+            ("specular", specular_map, ""),
+            ("roughness", roughness_map, str(roughness_channel)),
+            ("metallic", metallic_map, str(metallic_channel)),
+            ("emission", emission_map, ""),
+            ("alpha", alpha_map, ""),
+            ("normal", normal_map, ""),
+            ("bump", bump_map, ""),
+        ):
+            if texture is not None:
+                maps.append((slot, _texture_index(f"{slot}_map", texture), channel))
         return self._do(
             "material",
             _color("ambient", ambient),
@@ -132,21 +229,66 @@ class SceneBuilder:
             float(roughness),
             float(ior),
             _color("transmission", transmission),
+            float(metallic),
+            float(opacity),
+            maps,
+            str(alpha_mode),
+            float(alpha_cutoff),
+            float(bump_scale),
         )
+
+    def texture(
+        self,
+        path: str | os.PathLike,
+        color_space: str = "srgb",
+        wrap: str = "repeat",
+        scale: float | Sequence[float] = 1.0,
+        offset: float | Sequence[float] = 0.0,
+    ) -> int:
+        """Declares an image texture (PNG, JPEG or TGA; the ``texture`` command) and returns its
+        index for :meth:`material`'s ``*_map`` arguments.
+
+        ``color_space`` is ``"srgb"`` (colours: the sRGB curve is decoded) or ``"linear"``
+        (data: roughness, metallic, normal, alpha, height); ``wrap`` is ``"repeat"``,
+        ``"mirror"`` or ``"clamp"``. The image is looked up at ``uv * scale + offset`` (MTL's
+        ``-s`` and ``-o``); uv (0, 0) is its bottom-left corner. A file used by several
+        textures is decoded once. A missing file raises ``FileNotFoundError`` and one that
+        cannot be decoded ``OSError`` (where a ``.test`` file only warns of a missing one)."""
+        path = os.path.abspath(os.fspath(path))
+        return self._do(
+            "image_texture", path, str(color_space), str(wrap), _pair("scale", scale), _pair("offset", offset)
+        )
+
+    def checkerboard(self, even: Color, odd: Color, checks: float | Sequence[float] = 8.0) -> int:
+        """Declares a procedural checkerboard texture of ``checks`` (u, v) checks over the unit
+        square, colours ``even`` and ``odd`` (the ``checkerboard`` command); returns its
+        index."""
+        return self._do("checkerboard", _color("even", even), _color("odd", odd), _pair("checks", checks))
 
     def sphere(self, center: Sequence[float], radius: float, material: int = 0, transform: Any = None) -> SceneBuilder:
         """A sphere, optionally under a 4x4 transform (an ellipsoid if it does not scale
-        uniformly)."""
+        uniformly). Its texture coordinates are its natural parameterisation (u around +Y,
+        v = 1 at the north pole), as in the scene format."""
         self._do("sphere", _vec("center", center), float(radius), int(material), _matrix(transform))
         return self
 
-    def add_mesh(self, vertices: Any, faces: Any, normals: Any = None, name: str = "mesh") -> int:
+    def add_mesh(
+        self,
+        vertices: Any,
+        faces: Any,
+        normals: Any = None,
+        name: str = "mesh",
+        uvs: Any = None,
+        uv_indices: Any = None,
+    ) -> int:
         """Stores a triangle mesh (float (V, 3) vertices, integer (F, 3) faces, optional
-        per-vertex normals (V, 3)) to be placed by :meth:`instance`; returns its index."""
+        per-vertex normals (V, 3)) to be placed by :meth:`instance`; returns its index.
+
+        Texture coordinates: ``uvs`` float (T, 2), one per vertex (T = V), or indexed per face
+        corner by integer (F, 3) ``uv_indices`` (as OBJ's ``vt`` are)."""
         v = np.array(vertices, copy=True)
         f = np.array(faces, copy=True)
-        n = None if normals is None else np.array(normals, copy=True)
-        return self._do("add_mesh", v, f, n, str(name))
+        return self._do("add_mesh", v, f, _array(normals), str(name), _array(uvs), _array(uv_indices))
 
     def instance(self, mesh: int, material: int = 0, transform: Any = None) -> SceneBuilder:
         """Places stored mesh ``mesh`` under a 4x4 transform (the mesh is stored once however
@@ -154,12 +296,34 @@ class SceneBuilder:
         self._do("instance", int(mesh), int(material), _matrix(transform))
         return self
 
-    def mesh(self, vertices: Any, faces: Any, material: int = 0, transform: Any = None, normals: Any = None) -> int:
+    def mesh(
+        self,
+        vertices: Any,
+        faces: Any,
+        material: int = 0,
+        transform: Any = None,
+        normals: Any = None,
+        uvs: Any = None,
+        uv_indices: Any = None,
+    ) -> int:
         """A triangle mesh placed once: :meth:`add_mesh` then :meth:`instance`. Returns the
         stored mesh's index (for more instances)."""
-        m = self.add_mesh(vertices, faces, normals)
+        m = self.add_mesh(vertices, faces, normals, uvs=uvs, uv_indices=uv_indices)
         self.instance(m, material, transform)
         return m
+
+    def triangle(self, vertices: Any, material: int = 0, normals: Any = None, uvs: Any = None) -> SceneBuilder:
+        """One world-space triangle: ``vertices`` (3, 3), optional per-corner ``normals``
+        (3, 3) and texture coordinates ``uvs`` (3, 2) (the ``tri``, ``trinormal`` and
+        ``tritex`` commands). A degenerate (zero-area) triangle is skipped, as they are."""
+        self._do(
+            "triangle",
+            _corners("vertices", vertices, 3),
+            int(material),
+            _corners("normals", normals, 3),
+            _corners("uvs", uvs, 2),
+        )
+        return self
 
     def point_light(
         self, position: Sequence[float], color: Color = 1.0, attenuation: Sequence[float] = (1.0, 0.0, 0.0)
@@ -186,11 +350,38 @@ class SceneBuilder:
         )
         return self
 
+    def environment(
+        self,
+        path: str | os.PathLike | None = None,
+        *,
+        color: Color | None = None,
+        scale: float = 1.0,
+        rotation: float = 0.0,
+        visible: bool = True,
+    ) -> SceneBuilder:
+        """The environment light: an equirectangular ``.hdr`` (Radiance RGBE) or ``.exr`` image
+        at ``path`` times ``scale`` (>= 0), turned by ``rotation`` degrees about +Y (the
+        ``envmap`` command), or a constant ``color`` (``envcolor``); give one of them. With
+        ``visible=False`` camera rays that miss see black while it still lights the scene
+        (``envvisible off``). A later call replaces the environment."""
+        if (path is None) == (color is None):
+            raise ValueError("environment needs a path or a color (one of them)")
+        if path is not None:
+            self._do("environment_map", os.path.abspath(os.fspath(path)), float(scale), float(rotation))
+        else:
+            self._do("environment_color", _color("color", color))
+        if not isinstance(visible, (bool, np.bool_)):
+            raise TypeError(f"visible must be a bool, got {type(visible).__name__}")
+        self._do("environment_visible", bool(visible))
+        return self
+
     def settings(self, **kwargs: Any) -> SceneBuilder:
         """Render settings by keyword: ``spp``, ``max_depth``, ``output``, ``gamma``,
         ``integrator``, ``light_samples``, ``light_stratify``, ``nee``, ``russian_roulette``,
         ``rr_depth`` (the first bounce Russian roulette may end, >= 1), ``importance_sampling``,
         ``light_selection`` (``"power"`` or ``"bvh"``), ``accel``, ``lazy_build``, ``shadow_cache``,
+        ``mipmap`` (bool, default on: trilinear MIP mapping at the ray footprint's level; off:
+        bilinear lookups at full resolution),
         ``adaptive_depth``, ``sampler``
         (``"stratified"`` or ``"sobol"``), ``filter`` (``"box"``, ``"tent"``, ``"gaussian"``,
         ``"mitchell"``), ``filter_radius`` (pixels, after ``filter``), ``lens``

@@ -42,12 +42,43 @@ class NativeBuilder:
         roughness: float,
         ior: float,
         transmission: Sequence[float],
+        metallic: float,
+        opacity: float,
+        maps: Sequence[tuple[str, int, str]],
+        alpha_mode: str,
+        alpha_cutoff: float,
+        bump_scale: float,
     ) -> int: ...
+    def image_texture(
+        self,
+        path: str | PathLike[str],
+        color_space: str,
+        wrap: str,
+        scale: Sequence[float],
+        offset: Sequence[float],
+    ) -> int: ...
+    def checkerboard(self, even: Sequence[float], odd: Sequence[float], checks: Sequence[float]) -> int: ...
+    def environment_map(self, path: str | PathLike[str], scale: float, rotation: float) -> None: ...
+    def environment_color(self, color: Sequence[float]) -> None: ...
+    def environment_visible(self, visible: bool) -> None: ...
+    def triangle(
+        self,
+        p: Sequence[Sequence[float]],
+        material: int,
+        normals: Sequence[Sequence[float]] | None = None,
+        uvs: Sequence[Sequence[float]] | None = None,
+    ) -> None: ...
     def sphere(
         self, center: Sequence[float], radius: float, material: int, transform: npt.ArrayLike | None = None
     ) -> None: ...
     def add_mesh(
-        self, vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: npt.ArrayLike | None = None, name: str = "mesh"
+        self,
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        normals: npt.ArrayLike | None = None,
+        name: str = "mesh",
+        uvs: npt.ArrayLike | None = None,
+        uv_indices: npt.ArrayLike | None = None,
     ) -> int: ...
     def instance(self, mesh: int, material: int, transform: npt.ArrayLike | None = None) -> None: ...
     def point_light(self, position: Sequence[float], color: Sequence[float], attenuation: Sequence[float]) -> None: ...
