@@ -13,8 +13,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
 
+/// Where a material keeps one of its texture bindings.
+type SlotOf = fn(&mut MaterialMaps) -> &mut Option<TextureSlot>;
+
 /// The material slots by the names the Python layer passes (`diffuse` for `diffuse_map`...).
-const SLOTS: [(&str, fn(&mut MaterialMaps) -> &mut Option<TextureSlot>); 8] = [
+const SLOTS: [(&str, SlotOf); 8] = [
     ("diffuse", |m| &mut m.diffuse),
     ("specular", |m| &mut m.specular),
     ("roughness", |m| &mut m.roughness),

@@ -16,7 +16,7 @@ from helpers import spheres_text
 from penumbra import _tasks
 
 # The builder methods that create something later calls refer to, and return its index.
-BUILDER_METHODS_RETURNING_AN_INDEX = {"material", "add_mesh", "mesh"}
+BUILDER_METHODS_RETURNING_AN_INDEX = {"material", "add_mesh", "mesh", "texture", "checkerboard"}
 
 
 def bits(a: np.ndarray) -> bytes:
@@ -82,6 +82,9 @@ def test_builder_methods_follow_one_return_convention():
     red, green = b.material(diffuse=(0.8, 0.1, 0.1)), b.material(diffuse=(0.1, 0.8, 0.1))
     assert isinstance(red, int) and isinstance(green, int) and red != green
     assert b.sphere((0, 0, 0), 1.0, material=red) is b
+    check = b.checkerboard(0.2, 0.8)
+    assert isinstance(check, int) and isinstance(b.material(diffuse_map=check), int)
+    assert b.environment(color=0.1).triangle([[0, 0, -1], [1, 0, -1], [0, 1, -1]], material=red) is b
     triangle = (np.array([[-1, -1, 0], [1, -1, 0], [0, 1, 0]], np.float32), np.array([[0, 1, 2]]))
     stored = b.add_mesh(*triangle)
     placed = b.mesh(*triangle, material=green)
@@ -91,7 +94,7 @@ def test_builder_methods_follow_one_return_convention():
     scene = b.build()
     assert isinstance(scene, penumbra.Scene)
     info = scene.info()
-    assert info["materials"] == 2 and info["spheres"] == 1
+    assert info["materials"] == 3 and info["spheres"] == 1 and info["textures"] == 1
     # `placed` is placed twice (two instances); `stored`, placed once, is merged into the
     # world-space triangles when the scene is built.
     assert info["instances"] == 2 and info["merged_meshes"] == 1
