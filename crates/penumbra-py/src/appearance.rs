@@ -14,19 +14,6 @@ use pyo3::prelude::*;
 use std::path::Path;
 
 /// Where a material keeps one of its texture bindings.
-type SlotOf = fn(&mut MaterialMaps) -> &mut Option<TextureSlot>;
-
-/// The material slots by the names the Python layer passes (`diffuse` for `diffuse_map`...).
-const SLOTS: [(&str, SlotOf); 8] = [
-    ("diffuse", |m| &mut m.diffuse),
-    ("specular", |m| &mut m.specular),
-    ("roughness", |m| &mut m.roughness),
-    ("metallic", |m| &mut m.metallic),
-    ("emission", |m| &mut m.emission),
-    ("alpha", |m| &mut m.alpha),
-    ("normal", |m| &mut m.normal),
-    ("bump", |m| &mut m.bump),
-];
 
 /// The channels a scalar map may read, as `roughnessmap NAME [r|g|b|a]` names them.
 const CHANNELS: [&str; 4] = ["r", "g", "b", "a"];
@@ -132,9 +119,9 @@ pub fn bind_maps(
     };
     m.maps.bump_scale = finite("bump_scale", bump_scale)?;
     for (slot_name, texture, channel) in maps {
-        let Some(&(_, slot)) = SLOTS.iter().find(|(n, _)| n == slot_name) else {
+        if !MaterialMaps::SLOT_NAMES.contains(&slot_name.as_ref()) {
             return Err(value_err(format!("unknown texture slot {slot_name:?}")));
-        };
+        }
         let Some(tex) = b.texture_at(*texture) else {
             return Err(value_err(format!(
                 "{slot_name}_map: no texture {texture} (declare it with texture() or \
@@ -152,7 +139,7 @@ pub fn bind_maps(
                 ))
             })? as u8;
         }
-        *slot(&mut m.maps) = Some(bound);
+        *m.maps.slot_mut(slot_name).expect("checked above") = Some(bound);
     }
     Ok(())
 }

@@ -47,7 +47,7 @@ impl DirectIntegrator {
             travelled += hit.t * ray.dir.length();
             let m = &*scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
             if !m.is_delta_dielectric() || si.emitter.is_some() {
-                return self.lit(scene, ctx, &si, &ray, &m, beta);
+                return self.lit(scene, ctx, &si, &ray, m, beta);
             }
             if bounces >= max_delta {
                 return Vec3::ZERO;

@@ -49,6 +49,34 @@ pub struct MaterialMaps {
 }
 
 impl MaterialMaps {
+    /// The parameters a texture may drive, by name (`diffuse` for `diffusemap` and the
+    /// Python `diffuse_map`).
+    pub const SLOT_NAMES: [&'static str; 8] = [
+        "diffuse",
+        "specular",
+        "roughness",
+        "metallic",
+        "emission",
+        "alpha",
+        "normal",
+        "bump",
+    ];
+
+    /// The binding of the parameter named `name` (one of [`MaterialMaps::SLOT_NAMES`]).
+    pub fn slot_mut(&mut self, name: &str) -> Option<&mut Option<TextureSlot>> {
+        Some(match name {
+            "diffuse" => &mut self.diffuse,
+            "specular" => &mut self.specular,
+            "roughness" => &mut self.roughness,
+            "metallic" => &mut self.metallic,
+            "emission" => &mut self.emission,
+            "alpha" => &mut self.alpha,
+            "normal" => &mut self.normal,
+            "bump" => &mut self.bump,
+            _ => return None,
+        })
+    }
+
     /// No textures.
     pub const NONE: MaterialMaps = MaterialMaps {
         diffuse: None,

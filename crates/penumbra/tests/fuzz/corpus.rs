@@ -259,7 +259,11 @@ sampler sobol\nfilter mitchell 1.5\nlens 0.1 4\nshutter 0 1\nior 1.7\ntransmissi
 emission 0 0 0\npushTransform\nmotionTranslate 1 0 0\nmotionRotate 0 1 0 30\nmotionScale 1 2 1\nsphere 0 0 0 1\n\
 popTransform\ntransmission 0 0 0\n\
 pushTransform\nscale 0.5 0.5 0.5\nmesh slice.obj\ntranslate 2 0 0\nmesh slice.ply\n\
-popTransform\nmesh slice.obj\n";
+popTransform\nmesh slice.obj\n\
+texture t x.png srgb clamp\ncheckerboard c 1 1 1 0 0 0 4 4\ndiffusemap t\nroughnessmap c g\n\
+alphamap t 0.5\nbumpmap c 2\nnormalmap t\nbrdf pbr\nmetallic 0.5\nvertextex 0 0 0 0 0\n\
+vertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\ndiffusemap none\nalphamap t blend\n\
+sphere 0 0 2 0.5\nbrdf phong\nmipmap off\nenvcolor 0.1 0.2 0.3\nenvvisible off\n";
 
 pub(super) const BUILTIN_OBJ: &str =
     "# header\r\nmtllib slice.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 1\n\
@@ -357,6 +361,32 @@ pub(super) const SCENE_WORDS: &[&str] = &[
     "grid",
     "octree",
     "none",
+    "texture",
+    "checkerboard",
+    "diffusemap",
+    "specularmap",
+    "roughnessmap",
+    "metallicmap",
+    "emissionmap",
+    "alphamap",
+    "normalmap",
+    "bumpmap",
+    "vertextex",
+    "tritex",
+    "metallic",
+    "mipmap",
+    "envmap",
+    "envcolor",
+    "envvisible",
+    "pbr",
+    "srgb",
+    "linear",
+    "repeat",
+    "mirror",
+    "clamp",
+    "blend",
+    "x.png",
+    "sky.hdr",
     "slice.obj",
     "slice.ply",
     "missing.obj",

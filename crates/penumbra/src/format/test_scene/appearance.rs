@@ -27,24 +27,15 @@ use crate::material::{AlphaMode, MaterialMaps, TextureSlot};
 use crate::math::Vec2;
 use crate::texture::{Checkerboard, ColorSpace, Texture, Wrap};
 
-/// The binding commands and the slot each sets.
-const BINDINGS: [(&str, fn(&mut MaterialMaps) -> &mut Option<TextureSlot>); 8] = [
-    ("diffusemap", |m| &mut m.diffuse),
-    ("specularmap", |m| &mut m.specular),
-    ("roughnessmap", |m| &mut m.roughness),
-    ("metallicmap", |m| &mut m.metallic),
-    ("emissionmap", |m| &mut m.emission),
-    ("alphamap", |m| &mut m.alpha),
-    ("normalmap", |m| &mut m.normal),
-    ("bumpmap", |m| &mut m.bump),
-];
-
 impl ParserState {
     /// Applies `l` if it is an appearance command; false if it is not one.
     pub(super) fn appearance_command(&mut self, l: &Line, strict: bool) -> Result<bool> {
-        if let Some(&(_, slot)) = BINDINGS.iter().find(|(name, _)| *name == l.command) {
-            self.bind_texture(l, slot)?;
-            return Ok(true);
+        // `diffusemap`, ...: the slot's name and `map`.
+        if let Some(slot) = l.command.strip_suffix("map") {
+            if MaterialMaps::SLOT_NAMES.contains(&slot) {
+                self.bind_texture(l, slot)?;
+                return Ok(true);
+            }
         }
         match l.command {
             "vertextex" => {
@@ -166,11 +157,7 @@ impl ParserState {
     }
 
     /// `diffusemap NAME`, ...: binds the named texture to the current material's slot.
-    fn bind_texture(
-        &mut self,
-        l: &Line,
-        slot: fn(&mut MaterialMaps) -> &mut Option<TextureSlot>,
-    ) -> Result<()> {
+    fn bind_texture(&mut self, l: &Line, slot: &str) -> Result<()> {
         let (extra, usage) = match l.command {
             "roughnessmap" | "metallicmap" => (true, "name [r|g|b|a]"),
             "alphamap" => (true, "name [cutoff|blend]"),
@@ -181,7 +168,7 @@ impl ParserState {
             l.expect_args(usage)?;
         }
         if l.args[0] == "none" {
-            self.set_material(|m| *slot(&mut m.maps) = None);
+            self.set_material(|m| *m.maps.slot_mut(slot).expect("a slot name") = None);
             return Ok(());
         }
         let Some(&found) = self.texture_names.get(l.args[0]) else {
@@ -225,7 +212,7 @@ impl ParserState {
             _ => {}
         }
         self.set_material(|m| {
-            *slot(&mut m.maps) = Some(bound);
+            *m.maps.slot_mut(slot).expect("a slot name") = Some(bound);
             if let Some(a) = alpha_mode {
                 m.alpha_mode = a;
             }
