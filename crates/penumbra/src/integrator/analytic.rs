@@ -6,6 +6,10 @@ use std::f32::consts::FRAC_1_PI;
 
 /// `integrator analyticdirect`: diffuse direct lighting from polygonal lights (Arvo 1995) and
 /// sphere lights (Snyder 1996) in closed form, without visibility, as the course defines it: `L = kd/pi * sum_l E_l L_l`.
+///
+/// The environment (`envmap`, `envcolor`) is background only here: a camera ray that misses
+/// sees it (under `envvisible on`), but it lights nothing: the closed forms are those of
+/// polygons and spheres.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AnalyticDirectIntegrator;
 
@@ -14,7 +18,7 @@ impl AnalyticDirectIntegrator {
     pub fn radiance(&self, scene: &Scene, ray: &Ray, rays: &mut u64) -> Vec3 {
         *rays += 1;
         let Some(hit) = scene.intersect(ray) else {
-            return Vec3::ZERO;
+            return scene.environment_seen(ray, true);
         };
         let mut si = scene.surface(ray, &hit);
         let le = emitted(scene, &si, ray);

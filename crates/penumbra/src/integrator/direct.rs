@@ -1,3 +1,5 @@
+mod environment;
+
 use super::lighting::{emitted, light_candidate, shade, ShadingPoint};
 use super::TraceContext;
 use crate::math::{Ray, Vec2, Vec3};
@@ -10,6 +12,10 @@ use crate::scene::Scene;
 /// Smooth dielectrics (delta lobes, which no light sample can find) are looked through: the
 /// ray is reflected or refracted (chosen by Fresnel) up to `maxdepth` times, and what it then
 /// meets is lit (or seen, if an emitter). Rough dielectrics are lit from both sides.
+///
+/// The environment (`envmap`, `envcolor`) lights every point too, by `lightsamples` samples
+/// of it and as many of the surface's scattering, combined by MIS (`direct/environment.rs`);
+/// a ray that escapes sees it (a camera ray only under `envvisible on`).
 #[derive(Clone, Copy, Debug)]
 pub struct DirectIntegrator {
     samples: u32,
@@ -41,7 +47,7 @@ impl DirectIntegrator {
         loop {
             ctx.rays += 1;
             let Some(hit) = scene.intersect(&ray) else {
-                return Vec3::ZERO;
+                return beta * scene.environment_seen(&ray, bounces == 0);
             };
             let mut si = scene.surface(&ray, &hit);
             travelled += hit.t * ray.dir.length();
@@ -85,8 +91,6 @@ impl DirectIntegrator {
         let sp = ShadingPoint::new(si, ray);
         let dielectric = m.is_dielectric();
         let n_out = if sp.front { sp.n } else { -sp.n };
-        let side = (self.samples as f64).sqrt() as u32;
-        let grid = self.stratify && side * side == self.samples;
         // Each light's samples are drawn, then their shadow rays traced as batches of
         // SHADOW_BATCH (all from this point), then the unblocked ones summed in order.
         let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); SHADOW_BATCH];
@@ -99,15 +103,7 @@ impl DirectIntegrator {
                 let end = self.samples.min(k + SHADOW_BATCH as u32);
                 let mut n = 0;
                 for k in k..end {
-                    let j = ctx.sampler.next_2d();
-                    let u = if grid {
-                        Vec2::new(
-                            ((k % side) as f32 + j.x) / side as f32,
-                            ((k / side) as f32 + j.y) / side as f32,
-                        )
-                    } else {
-                        j
-                    };
+                    let u = self.grid_point(k, ctx.sampler.next_2d());
                     let Some((s, shadow)) = light_candidate(&sp, e, u, dielectric) else {
                         continue;
                     };
@@ -137,6 +133,23 @@ impl DirectIntegrator {
             }
             l += beta * (sum / self.samples as f32);
         }
+        if let Some(env) = &scene.environment {
+            l += beta * self.environment_lit(scene, ctx, (&sp, m), env);
+        }
         l
+    }
+
+    /// Sample `k`'s point of the unit square from the uniform numbers `j`: in cell `k` of
+    /// the sqrt(n) x sqrt(n) grid with `lightstratify on` where n is a square, else `j`.
+    #[inline]
+    fn grid_point(&self, k: u32, j: Vec2) -> Vec2 {
+        let side = (self.samples as f64).sqrt() as u32;
+        if !(self.stratify && side * side == self.samples) {
+            return j;
+        }
+        Vec2::new(
+            ((k % side) as f32 + j.x) / side as f32,
+            ((k / side) as f32 + j.y) / side as f32,
+        )
     }
 }

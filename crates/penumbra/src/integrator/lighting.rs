@@ -1,7 +1,8 @@
-//! Shared pieces of the Monte Carlo integrators: shading frames, emitter sampling (the
-//! shadow rays left to the caller, which traces them in batches), and the power heuristic.
+//! Shared pieces of the Monte Carlo integrators: shading frames, light sampling (emitters
+//! and the environment; the shadow rays left to the caller, which traces them in batches),
+//! and the power heuristic.
 
-use crate::light::Emitter;
+use crate::light::{Emitter, EnvironmentLight};
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
@@ -108,23 +109,94 @@ pub fn light_candidate(
     Some((sample, shadow))
 }
 
-/// One emitter chosen for the point as the scene's light selection says
-/// ([`Scene::pick_emitter`], at `sp.p` with normal `sp.n`) and sampled as
-/// [`light_candidate`] does, its shadow ray untested; the density includes the probability
-/// of the choice. One shadow ray per vertex however many lights there are (the path
-/// tracer's light sampling).
+/// The light of next event estimation at `sp`: the environment with probability
+/// [`Scene::environment_probability`], else an emitter chosen as the scene's light selection
+/// says ([`Scene::pick_emitter`], at `sp.p` with normal `sp.n`, from the same number
+/// stretched over the rest), sampled as [`environment_candidate`] or [`light_candidate`]
+/// do, its shadow ray untested; the density includes the probability of the choice. One
+/// shadow ray per vertex however many lights there are (the path tracer's light sampling).
+/// Without an environment the choice probability of the environment is 0 and every number
+/// and product is what emitter sampling alone gives.
 #[inline]
-pub fn one_emitter_candidate(
+pub fn one_light_candidate(
     scene: &Scene,
     sampler: &mut Sampler,
     sp: &ShadingPoint,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let (i, p) = scene.pick_emitter(sampler.next_f32(), sp.p, sp.n)?;
+    let mut u = sampler.next_f32();
+    let p_env = scene.environment_probability();
+    if p_env > 0.0 {
+        if u < p_env {
+            let env = scene.environment.as_ref()?;
+            let (mut s, shadow) = environment_candidate(sp, env, sampler.next_2d(), both_sides)?;
+            s.pdf *= p_env;
+            return Some((s, shadow));
+        }
+        u = ((u - p_env) / (1.0 - p_env)).min(ONE_MINUS_EPSILON);
+    }
+    let (i, p) = scene.pick_emitter(u, sp.p, sp.n)?;
     let u = sampler.next_2d();
     let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
-    s.pdf *= p;
+    s.pdf *= p * (1.0 - p_env);
     Some((s, shadow))
+}
+
+/// The largest f32 below 1: where a number in [0, 1) is stretched, it stays below 1.
+const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// The probability that [`one_light_candidate`] at `p` (shading normal `n`) chooses emitter
+/// `i`: the MIS weight of a path that hits it.
+#[inline]
+pub fn emitter_choice_probability(scene: &Scene, i: usize, p: Vec3, n: Vec3) -> f32 {
+    scene.emitter_probability(i, p, n) * (1.0 - scene.environment_probability())
+}
+
+/// A direction toward the environment drawn with `u` ([`EnvironmentLight::sample`]) as seen
+/// from `sp`, and its shadow ray, which reaches to infinity (anything at all in the way
+/// blocks it). `None` where the draw fell on a pole or the direction lies behind the surface
+/// (unless `both_sides`).
+#[inline]
+pub fn environment_candidate(
+    sp: &ShadingPoint,
+    env: &EnvironmentLight,
+    u: Vec2,
+    both_sides: bool,
+) -> Option<(LightSample, Ray)> {
+    let s = env.sample(u)?;
+    let wi = s.wi;
+    if wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0) {
+        return None;
+    }
+    let shadow = Ray::new(offset_ray_origin(sp.p, sp.ng, wi), wi).at_time(sp.time);
+    let sample = LightSample {
+        wi,
+        radiance: s.radiance,
+        pdf: s.pdf,
+    };
+    Some((sample, shadow))
+}
+
+/// The MIS weight of the environment seen along `dir` by a ray that a surface sampled with
+/// density `bsdf_pdf` (not a delta lobe), under next event estimation `nee`: full without
+/// light sampling, none under NEE on (the light sample counted it), the power heuristic
+/// against the environment's density times its choice probability under MIS.
+#[inline]
+pub fn environment_miss_weight(
+    scene: &Scene,
+    env: &EnvironmentLight,
+    nee: crate::scene::NextEventEstimation,
+    bsdf_pdf: f32,
+    dir: Vec3,
+) -> f32 {
+    use crate::scene::NextEventEstimation;
+    match nee {
+        NextEventEstimation::Off => 1.0,
+        NextEventEstimation::On => 0.0,
+        NextEventEstimation::Mis => {
+            power_heuristic(bsdf_pdf, env.pdf(dir) * scene.environment_probability())
+        }
+    }
 }
 
 /// The power heuristic (beta = 2) weight of a sample from the strategy of density `a`.

@@ -4,7 +4,10 @@ mod pbr;
 
 use bounce::Bounce;
 
-use super::lighting::{one_emitter_candidate, power_heuristic, shade, ShadingPoint};
+use super::lighting::{
+    emitter_choice_probability, environment_miss_weight, one_light_candidate, power_heuristic,
+    shade, ShadingPoint,
+};
 use super::TraceContext;
 use crate::material::Material;
 use crate::math::{Ray, Vec3};
@@ -31,6 +34,10 @@ use std::f32::consts::FRAC_1_PI;
 /// hit) is not lost under NEE on, a delta vertex spawns its ray up to k = N. At rough
 /// dielectrics next event estimation samples lights on both sides. Russian roulette looks
 /// at the throughput with the radiance scaling of refractions (1/eta^2) undone, as pbrt-v4.
+///
+/// The environment (`envmap`, `envcolor`) is a light like the emitters: a ray that escapes
+/// the scene sees it, weighed as a ray that hits an emitter is, and next event estimation
+/// chooses it with its share of the power ([`Scene::environment_probability`]).
 #[derive(Clone, Copy, Debug)]
 pub struct PathIntegrator {
     max_bounces: u32,
@@ -190,6 +197,7 @@ impl PathIntegrator {
         sampler: &mut Sampler,
     ) -> VertexStep {
         let Some(hit) = hit else {
+            path.escape(scene, self.nee);
             return VertexStep::END;
         };
         let ray = path.ray;
@@ -210,7 +218,12 @@ impl PathIntegrator {
                     NextEventEstimation::Mis => power_heuristic(
                         path.prev_pdf,
                         e.pdf_from(ray.origin, si.p, si.ng)
-                            * scene.emitter_probability(ei as usize, path.prev_p, path.prev_n),
+                            * emitter_choice_probability(
+                                scene,
+                                ei as usize,
+                                path.prev_p,
+                                path.prev_n,
+                            ),
                     ),
                 }
             };
@@ -229,7 +242,7 @@ impl PathIntegrator {
         let sp = ShadingPoint::new(&si, &ray);
         let mut light = None;
         if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
-            if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, false) {
+            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, false) {
                 let w = if self.nee == NextEventEstimation::Mis {
                     power_heuristic(s.pdf, self.direction_pdf(m, &sp, s.wi))
                 } else {
@@ -322,7 +335,7 @@ impl PathIntegrator {
         let mut light = None;
         if !delta && path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
             // Shading and geometric normals must agree on the side (no leaks).
-            if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, true)
+            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, true)
                 .filter(|(s, _)| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
             {
                 let w = if self.nee == NextEventEstimation::Mis {
@@ -442,6 +455,24 @@ impl PathState {
             light: None,
             continues: self.beta != Vec3::ZERO,
         }
+    }
+
+    /// Adds the environment seen by the ray that hit nothing, weighed as an emitter hit is:
+    /// in full from the camera (where `envvisible` decides) or after a delta bounce, else as
+    /// [`environment_miss_weight`] says for the density that sampled the ray.
+    #[inline(never)]
+    fn escape(&mut self, scene: &Scene, nee: NextEventEstimation) {
+        let Some(env) = &scene.environment else {
+            return;
+        };
+        let camera_ray = self.vertex == 1;
+        let le = scene.environment_seen(&self.ray, camera_ray);
+        let weight = if camera_ray || self.prev_delta {
+            1.0
+        } else {
+            environment_miss_weight(scene, env, nee, self.prev_pdf, self.ray.dir)
+        };
+        self.l += self.beta * le * weight;
     }
 
     /// A path starting with `camera_ray`.

@@ -81,7 +81,43 @@ impl SceneBuilder {
     }
 }
 
+/// The probability that next event estimation samples the environment rather than an
+/// emitter: its share of the power ([`EnvironmentLight::power`] for the radius of the
+/// sphere around `bounds`, as pbrt-v4) among the emitters' ([`crate::light::emitter_power`]).
+/// 0 without an environment (so a scene without one samples its emitters exactly as
+/// before), 1 with one and no emitters or no emitter power.
+pub(super) fn environment_probability(
+    env: Option<&EnvironmentLight>,
+    emitters: &[crate::light::Emitter],
+    bounds: crate::math::Aabb,
+) -> f32 {
+    let Some(env) = env else {
+        return 0.0;
+    };
+    let radius = if bounds.is_empty() {
+        0.0
+    } else {
+        0.5 * bounds.diagonal().length()
+    };
+    let env_power = env.power(radius) as f64;
+    let emitter_power: f64 = emitters.iter().map(crate::light::emitter_power).sum();
+    if !(emitter_power > 0.0) {
+        return 1.0;
+    }
+    if !env_power.is_finite() {
+        return 1.0;
+    }
+    (env_power / (env_power + emitter_power)) as f32
+}
+
 impl super::Scene {
+    /// The probability that next event estimation samples the environment (the rest goes to
+    /// the emitters, chosen as `lightselection` says); 0 without an environment.
+    #[inline]
+    pub fn environment_probability(&self) -> f32 {
+        self.environment_probability
+    }
+
     /// The environment's radiance along `ray`, which hit nothing (`camera_ray`: straight
     /// from the camera, which sees it only under `envvisible on`).
     #[inline]

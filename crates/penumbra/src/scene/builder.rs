@@ -541,7 +541,13 @@ impl SceneBuilder {
             true => camera.pixel_spread(),
             false => 0.0,
         };
+        let environment_probability = super::appearance::environment_probability(
+            self.appearance.environment.as_ref(),
+            &emitters,
+            top.bounds(),
+        );
         Ok(Scene {
+            environment_probability,
             filter,
             settings: self.settings,
             lights: self.lights,

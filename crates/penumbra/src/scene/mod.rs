@@ -138,6 +138,8 @@ pub struct Scene {
     pub environment: Option<crate::light::EnvironmentLight>,
     /// Whether camera rays that miss see the environment.
     pub environment_visible: bool,
+    /// [`Scene::environment_probability`].
+    environment_probability: f32,
     /// The camera's ray-cone spread per pixel (0 with `mipmap off`).
     pixel_spread: f32,
 }

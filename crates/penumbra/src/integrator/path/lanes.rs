@@ -228,7 +228,11 @@ impl PathIntegrator {
         let Some(hit) = hit else {
             return false;
         };
-        if !lane_vertices(scene.light_selection(), self.nee) {
+        if !lane_vertices(
+            scene.light_selection(),
+            self.nee,
+            scene.environment.is_some(),
+        ) {
             return false;
         }
         let Some(t) = scene.flat_batch_triangle(hit) else {

@@ -1,7 +1,7 @@
 //! The path tracer's vertex on the metallic-roughness material (`brdf pbr`).
 
 use super::{PathIntegrator, PathState, PendingLight, VertexStep};
-use crate::integrator::lighting::{one_emitter_candidate, power_heuristic, ShadingPoint};
+use crate::integrator::lighting::{one_light_candidate, power_heuristic, ShadingPoint};
 use crate::material::Material;
 use crate::sampling::Sampler;
 use crate::scene::{NextEventEstimation, Scene, SurfaceInteraction};
@@ -27,7 +27,7 @@ impl PathIntegrator {
             && self.nee != NextEventEstimation::Off
         {
             // Shading and geometric normals must agree on the side (no leaks).
-            if let Some((s, shadow)) = one_emitter_candidate(scene, sampler, &sp, transmits)
+            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, transmits)
                 .filter(|(s, _)| (sp.n.dot(s.wi) > 0.0) == (sp.ng.dot(s.wi) > 0.0))
             {
                 let w = if self.nee == NextEventEstimation::Mis {
