@@ -110,3 +110,5 @@ impl TraceContext {
         found.is_some()
     }
 }
+#[cfg(test)]
+mod env_tests;
