@@ -13,8 +13,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
 
-/// Where a material keeps one of its texture bindings.
-
 /// The channels a scalar map may read, as `roughnessmap NAME [r|g|b|a]` names them.
 const CHANNELS: [&str; 4] = ["r", "g", "b", "a"];
 

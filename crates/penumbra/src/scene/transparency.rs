@@ -179,7 +179,7 @@ mod tests {
     /// A unit square in the plane z = 0 over [0, 1]^2 with uv = (x, y), cut by `alphamap`
     /// `mode`, behind it an opaque wall at z = -1; one more object (a far sphere) so the
     /// top level is used.
-    fn cut_scene(png: &PathBuf, mode: &str) -> Scene {
+    fn cut_scene(png: &std::path::Path, mode: &str) -> Scene {
         let text = format!(
             "size 8 8\ncamera 0.5 0.5 3 0.5 0.5 0 0 1 0 40\n\
              texture leaf {} linear\ndiffuse 1 1 1\nalphamap leaf {mode}\n\
