@@ -61,6 +61,26 @@ impl Scene {
         Vec3::ZERO
     }
 
+    /// Adds to `sum`, in order, the light `values[i]` that each shadow ray `shadows[i]`
+    /// carries to a point: all of it where `blocked[i]` (the opaque query's answer) is
+    /// false, what thin panes let through where it is true.
+    #[inline]
+    pub fn add_unblocked(
+        &self,
+        sum: &mut Vec3,
+        values: &[Vec3],
+        shadows: &[Ray],
+        blocked: &[bool],
+    ) {
+        for ((v, &b), shadow) in values.iter().zip(blocked).zip(shadows) {
+            if !b {
+                *sum += *v;
+            } else if self.has_tinted_shadows() {
+                *sum += *v * self.shadow_transmittance(shadow);
+            }
+        }
+    }
+
     /// `first`, the nearest opaque-world hit of `ray`, or the nearest hit beyond the
     /// surfaces that let `ray` through, found by `trace` from each.
     #[inline(never)]

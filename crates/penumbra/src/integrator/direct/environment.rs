@@ -155,13 +155,7 @@ impl DirectIntegrator {
             }
             ctx.rays += n as u64;
             scene.occluded_batch(&shadows[..n], &mut blocked[..n]);
-            for ((v, &b), shadow) in values[..n].iter().zip(&blocked[..n]).zip(&shadows) {
-                if !b {
-                    sum += *v;
-                } else if scene.has_tinted_shadows() {
-                    sum += *v * scene.shadow_transmittance(shadow);
-                }
-            }
+            scene.add_unblocked(&mut sum, &values[..n], &shadows[..n], &blocked[..n]);
             k = end;
         }
         sum / self.samples as f32
