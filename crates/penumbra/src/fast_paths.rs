@@ -153,22 +153,14 @@ pub fn light_read(level: Level, emitters: usize) -> LightRead {
 }
 
 /// Whether the path tracer's lanes (`integrator/path/lanes.rs`) may take vertices under the
-/// light selection `selection` and next event estimation `nee`, in a scene with an
-/// environment light or not. The lanes choose lights from the planar emitters' power
-/// distribution, sixteen at a time from one table; a selection that depends on the shading
-/// point (the light BVH), or one that may choose the environment, is left to the scalar
-/// vertex whenever a light is chosen or weighed by its probability, that is with next event
-/// estimation on or MIS. Correct first: a BVH walk per lane would be sixteen gathers per
-/// level, and the environment's sampling a search of its distribution per lane.
-pub fn lane_vertices(
-    selection: LightSelection,
-    nee: NextEventEstimation,
-    environment: bool,
-) -> bool {
-    if nee == NextEventEstimation::Off {
-        return true;
-    }
-    selection == LightSelection::Power && !environment
+/// light selection `selection` and next event estimation `nee`. The lanes choose lights from
+/// the planar emitters' power distribution (or the environment, by its share of the power),
+/// sixteen at a time from one table; a selection that depends on the shading point (the
+/// light BVH) is left to the scalar vertex whenever a light is chosen or weighed by its
+/// probability, that is with next event estimation on or MIS: a BVH walk per lane would be
+/// sixteen gathers per level.
+pub fn lane_vertices(selection: LightSelection, nee: NextEventEstimation) -> bool {
+    nee == NextEventEstimation::Off || selection == LightSelection::Power
 }
 
 #[cfg(test)]
@@ -176,21 +168,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lanes_leave_point_dependent_and_environment_light_choices_to_the_scalar_vertex() {
+    fn lanes_leave_point_dependent_light_choices_to_the_scalar_vertex() {
         use NextEventEstimation::{Mis, Off, On};
         for nee in [Off, On, Mis] {
-            assert!(lane_vertices(LightSelection::Power, nee, false));
+            assert!(lane_vertices(LightSelection::Power, nee));
         }
-        for selection in [LightSelection::Power, LightSelection::Bvh] {
-            // Without light sampling nothing asks which light was chosen.
-            assert!(lane_vertices(selection, Off, true));
-            for nee in [On, Mis] {
-                assert!(!lane_vertices(selection, nee, true));
-            }
-        }
-        assert!(lane_vertices(LightSelection::Bvh, Off, false));
-        assert!(!lane_vertices(LightSelection::Bvh, On, false));
-        assert!(!lane_vertices(LightSelection::Bvh, Mis, false));
+        // Without light sampling nothing asks which light was chosen.
+        assert!(lane_vertices(LightSelection::Bvh, Off));
+        assert!(!lane_vertices(LightSelection::Bvh, On));
+        assert!(!lane_vertices(LightSelection::Bvh, Mis));
     }
 
     fn batch(level: Level, stream_groups: usize, rays: usize, tree_bytes: usize) -> MeshBatch {

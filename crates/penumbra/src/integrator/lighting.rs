@@ -124,22 +124,43 @@ pub fn one_light_candidate(
     sp: &ShadingPoint,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let mut u = sampler.next_f32();
     let p_env = scene.environment_probability();
-    if p_env > 0.0 {
-        if u < p_env {
+    let u = match light_choice(p_env, sampler.next_f32()) {
+        LightChoice::Environment => {
             let env = scene.environment.as_ref()?;
             let (mut s, shadow) = environment_candidate(sp, env, sampler.next_2d(), both_sides)?;
             s.pdf *= p_env;
             return Some((s, shadow));
         }
-        u = ((u - p_env) / (1.0 - p_env)).min(ONE_MINUS_EPSILON);
-    }
+        LightChoice::Emitter(u) => u,
+    };
     let (i, p) = scene.pick_emitter(u, sp.p, sp.n)?;
     let u = sampler.next_2d();
     let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
     s.pdf *= p * (1.0 - p_env);
     Some((s, shadow))
+}
+
+/// What the number `u` of [`one_light_candidate`]'s light choice picks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightChoice {
+    /// The environment.
+    Environment,
+    /// An emitter, chosen by this number (`u` stretched over the emitters' share).
+    Emitter(f32),
+}
+
+/// The light that `u` chooses where the environment is chosen with probability `p_env`
+/// (0 without one: then every `u` goes to the emitters unchanged).
+#[inline]
+pub fn light_choice(p_env: f32, u: f32) -> LightChoice {
+    if !(p_env > 0.0) {
+        LightChoice::Emitter(u)
+    } else if u < p_env {
+        LightChoice::Environment
+    } else {
+        LightChoice::Emitter(((u - p_env) / (1.0 - p_env)).min(ONE_MINUS_EPSILON))
+    }
 }
 
 /// The largest f32 below 1: where a number in [0, 1) is stretched, it stays below 1.

@@ -316,6 +316,36 @@ impl EnvironmentLight {
             Emission::Image(map) => map,
         };
         let (p, pdf_uv) = map.distribution.sample_continuous(u);
+        self.sample_at(map, p, pdf_uv)
+    }
+
+    /// [`EnvironmentLight::sample`] of each of `u` into `out` (as long), bit for bit, the
+    /// distribution's steps taken across all of them at once
+    /// ([`Distribution2D::sample_continuous_each`]).
+    pub fn sample_each(&self, u: &[Vec2], out: &mut [Option<EnvSample>]) {
+        assert_eq!(u.len(), out.len(), "one answer per draw");
+        let map = match &self.emission {
+            Emission::Constant(_) => {
+                for (o, &u) in out.iter_mut().zip(u) {
+                    *o = Some(self.sample_uniform(u));
+                }
+                return;
+            }
+            Emission::Image(map) => map,
+        };
+        let mut points = [(Vec2::ZERO, 0.0); 16];
+        for (u, out) in u.chunks(16).zip(out.chunks_mut(16)) {
+            let points = &mut points[..u.len()];
+            map.distribution.sample_continuous_each(u, points);
+            for (o, &(p, pdf_uv)) in out.iter_mut().zip(points.iter()) {
+                *o = self.sample_at(map, p, pdf_uv);
+            }
+        }
+    }
+
+    /// The sample at the distribution's point `p` of density `pdf_uv`.
+    #[inline]
+    fn sample_at(&self, map: &LatLong, p: Vec2, pdf_uv: f32) -> Option<EnvSample> {
         let x = p.x + map.half_texel();
         let uv = Vec2::new(if x >= 1.0 { x - 1.0 } else { x }, p.y);
         let (d, sin_theta) = uv_to_direction(uv);

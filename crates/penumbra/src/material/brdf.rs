@@ -49,8 +49,8 @@ impl Material {
     /// specular colour, and never sampling a specular lobe (GGX samples its lobe a quarter
     /// of the time even without a specular colour). Only these materials reach the path
     /// tracer's lanes (`integrator/path/lanes.rs`, `queue_lane`); others take the scalar vertex.
-    /// A diffuse texture keeps a material Lambertian; maps that give it specular colour or
-    /// bend its shading normal do not.
+    /// Diffuse textures and maps that bend the shading normal keep a material Lambertian;
+    /// maps that give it specular colour or emission do not.
     #[inline]
     pub fn is_lambertian(&self) -> bool {
         let maps = &self.maps;
@@ -59,8 +59,6 @@ impl Material {
             && self.specular == Vec3::ZERO
             && self.specular_probability() == 0.0
             && maps.specular.is_none()
-            && maps.normal.is_none()
-            && maps.bump.is_none()
             && maps.emission.is_none()
     }
 

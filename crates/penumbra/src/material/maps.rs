@@ -49,6 +49,12 @@ pub struct MaterialMaps {
 }
 
 impl MaterialMaps {
+    /// Whether a normal or bump map bends the shading normal.
+    #[inline]
+    pub fn bends_normal(&self) -> bool {
+        self.normal.is_some() || self.bump.is_some()
+    }
+
     /// The parameters a texture may drive, by name (`diffuse` for `diffusemap` and the
     /// Python `diffuse_map`).
     pub const SLOT_NAMES: [&'static str; 8] = [

@@ -13,6 +13,23 @@ pub use motion::Motion;
 pub use ray::Ray;
 pub use transform::{elementary, Transform};
 
+/// `x.floor()`, bit for bit, without the libm call that baseline x86-64 makes of it (it has
+/// no rounding instruction before SSE4.1): texture lookups take two per bilinear tap pair.
+#[inline]
+pub fn floor(x: f32) -> f32 {
+    // From 2^23 up every float is an integer; NaN and infinities pass too.
+    if !(x.abs() < 8_388_608.0) {
+        return x;
+    }
+    let t = x as i32 as f32;
+    // Truncation rounds negative values up; `copysign` keeps -0.0 and -0.x -> -1 exact.
+    if t > x {
+        t - 1.0
+    } else {
+        t.copysign(x)
+    }
+}
+
 /// [`surface_offset`] relative to the magnitude of the point.
 pub const SURFACE_OFFSET: f32 = 1.0e-4;
 
@@ -55,6 +72,40 @@ pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_standard_floor_bit_for_bit() {
+        let mut x = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            8_388_607.5,
+            -8_388_607.5,
+        ];
+        x.extend([
+            8_388_608.0,
+            -8_388_609.0,
+            1e30,
+            -1e30,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ]);
+        x.extend([
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            0.999_999_94,
+            -0.999_999_94,
+        ]);
+        let mut rng = crate::sampling::Pcg32::new(3, 9);
+        x.extend((0..100_000).map(|_| (rng.next_f32() - 0.5) * 4000.0));
+        for v in x {
+            assert_eq!(floor(v).to_bits(), v.floor().to_bits(), "{v}");
+        }
+        assert!(floor(f32::NAN).is_nan());
+    }
 
     #[test]
     fn basis_is_orthonormal() {

@@ -240,7 +240,11 @@ mod tests {
         let scene = load_str("room.test", text, ParseOptions { strict: true })
             .unwrap()
             .scene;
-        let integrator = Integrator::for_scene(&scene).unwrap();
+        assert_scene_wavefront_matches(&scene, text);
+    }
+
+    fn assert_scene_wavefront_matches(scene: &Scene, text: &str) {
+        let integrator = Integrator::for_scene(scene).unwrap();
         assert!(matches!(integrator, Integrator::Path(_)));
         let spp = 24;
         let tile = Tile {
@@ -249,8 +253,8 @@ mod tests {
             x1: scene.settings.width,
             y1: scene.settings.height,
         };
-        let got = render_tile(&scene, &integrator, tile, 0..spp, spp, 7);
-        let (want, rays) = one_path_at_a_time(&scene, &integrator, spp);
+        let got = render_tile(scene, &integrator, tile, 0..spp, spp, 7);
+        let (want, rays) = one_path_at_a_time(scene, &integrator, spp);
         assert!(want.iter().any(|s| s[0] > 0.0), "the scene is lit");
         assert_eq!(got.sums, want, "{text}");
         assert_eq!(got.rays, rays);
@@ -297,6 +301,61 @@ mod tests {
                  trinormal 0 1 2\n",
             );
             assert_wavefront_matches(&text);
+        }
+    }
+
+    #[test]
+    fn path_wavefronts_under_an_environment_with_textures_and_bumps_equal_one_path_at_a_time() {
+        // The room's open front lets a map with a bright spot in; a textured floor and a
+        // bump-mapped, smooth-shaded panel take the lanes with their shading normals.
+        use crate::light::EnvironmentLight;
+        let (w, h) = (16usize, 9usize);
+        let mut rgb: Vec<f32> = (0..w * h * 3).map(|i| 0.2 + (i % 7) as f32 * 0.1).collect();
+        rgb[(3 * w + 5) * 3..(3 * w + 5) * 3 + 3].fill(40.0);
+        let env = EnvironmentLight::from_texels(w, h, rgb, 1.0, 30.0).unwrap();
+        for (extra, emitters) in [
+            (
+                "nexteventestimation mis\nimportancesampling brdf\nrussianroulette on",
+                true,
+            ),
+            (
+                "nexteventestimation on\nimportancesampling cosine\nmaxdepth 4",
+                true,
+            ),
+            (
+                "nexteventestimation mis\nimportancesampling cosine\nsampler sobol",
+                false,
+            ),
+            (
+                "nexteventestimation off\nimportancesampling brdf\nmaxdepth 3",
+                true,
+            ),
+        ] {
+            let mut text = room(&format!("integrator pathtracer\nmaxdepth 5\n{extra}"), 2);
+            if !emitters {
+                // The environment alone: every light sample goes to it.
+                text = text.replace("emission 6 5 4", "emission 0 0 0");
+            }
+            text.push_str(
+                "checkerboard checks 0.9 0.8 0.7 0.2 0.3 0.4 6 4\n\
+                 diffusemap checks\ndiffuse 1 1 1\n\
+                 vertextex -1 -0.99 1 0 0\nvertextex 1 -0.99 1 1 0\n\
+                 vertextex 1 -0.99 -1 1 1\nvertextex -1 -0.99 -1 0 1\n\
+                 tritex 0 1 2\ntritex 0 2 3\ndiffusemap none\n\
+                 checkerboard heights 1 1 1 0 0 0 3 3\nbumpmap heights 0.05\n\
+                 diffuse 0.6 0.6 0.6\n\
+                 vertextex 0.2 -0.5 -0.9 0 0\nvertextex 0.9 -0.5 -0.9 1 0\n\
+                 vertextex 0.9 0.4 -0.9 1 1\ntritex 4 5 6\nbumpmap none\n\
+                 vertexnormal -0.9 -0.9 0.8 0 1 0.3\nvertexnormal 0.9 -0.9 0.8 0.3 1 0\n\
+                 vertexnormal 0 -0.2 0.8 0 1 -0.3\ntrinormal 0 1 2\n",
+            );
+            let mut parsed =
+                crate::format::test_scene::parse("room.test", &text, ParseOptions { strict: true })
+                    .unwrap();
+            parsed.builder.environment(Some(env.clone()));
+            let scene = parsed.builder.build().unwrap();
+            assert!(scene.has_textures() && scene.environment.is_some());
+            assert_scene_wavefront_matches(&scene, &text);
         }
     }
 

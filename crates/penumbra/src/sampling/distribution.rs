@@ -41,20 +41,64 @@ fn fill_cdf(func: &[f32], cdf: &mut [f32]) -> f32 {
     (total / n as f64) as f32
 }
 
-/// Draws a point of [0, 1) from the segments `func` with cumulative distribution `cdf` and
-/// integral `integral`: (point, density there, segment).
+/// Entries of a cumulative distribution per entry of its index ([`coarse_of`]).
+const COARSE_STRIDE: usize = 32;
+
+/// Every [`COARSE_STRIDE`]-th entry of `cdf`, from the first: an index small enough to stay
+/// in cache, so that a search reads two or three lines of a large `cdf` instead of one per
+/// halving (an environment map's rows are 4 KiB each and drawn at random).
+fn coarse_of(cdf: &[f32]) -> Vec<f32> {
+    cdf.iter().step_by(COARSE_STRIDE).copied().collect()
+}
+
+/// `u` within [0, 1) (NaN to 0), as a draw's number is used.
 #[inline]
-fn sample_segments(func: &[f32], cdf: &[f32], integral: f32, u: f32) -> (f32, f32, usize) {
-    let n = func.len();
-    // NaN goes to 0 too.
-    let u = if u > 0.0 {
+fn unit(u: f32) -> f32 {
+    if u > 0.0 {
         u.min(ONE_MINUS_EPSILON)
     } else {
         0.0
-    };
+    }
+}
+
+/// The first step of finding the entries of a non-decreasing `cdf` at or below `u`: how
+/// many of the index `coarse`'s entries are (at least 1, as `cdf[0]` is 0).
+#[inline]
+fn coarse_entries_at_or_below(coarse: &[f32], u: f32) -> usize {
+    coarse.partition_point(|&c| c <= u).max(1)
+}
+
+/// The second step: the number of leading entries of `cdf` at or below `u` (as
+/// `partition_point` finds it) from `k`, the first step's answer.
+#[inline]
+fn entries_at_or_below_from(cdf: &[f32], k: usize, u: f32) -> usize {
+    // coarse[k - 1] = cdf[(k - 1) B] <= u, and cdf[k B] > u where that entry exists.
+    let lo = (k - 1) * COARSE_STRIDE + 1;
+    let hi = (k * COARSE_STRIDE).min(cdf.len());
+    lo + cdf[lo..hi].partition_point(|&c| c <= u)
+}
+
+/// Both steps: the number of leading entries of `cdf` at or below `u`.
+#[inline]
+fn entries_at_or_below(cdf: &[f32], coarse: &[f32], u: f32) -> usize {
+    entries_at_or_below_from(cdf, coarse_entries_at_or_below(coarse, u), u)
+}
+
+/// The point that `u` (in [0, 1)) draws from the segments `func` with cumulative
+/// distribution `cdf` and integral `integral`, `entries` of `cdf` being at or below `u`:
+/// (point, density there, segment).
+#[inline]
+fn segment_point(
+    func: &[f32],
+    cdf: &[f32],
+    integral: f32,
+    u: f32,
+    entries: usize,
+) -> (f32, f32, usize) {
+    let n = func.len();
     // The last segment whose start is at or below `u`: `cdf[i] <= u < cdf[i + 1]`, so a
     // segment of zero width (a zero value) is never chosen.
-    let i = (cdf.partition_point(|&c| c <= u) - 1).min(n - 1);
+    let i = (entries - 1).min(n - 1);
     let width = cdf[i + 1] - cdf[i];
     let within = if width > 0.0 {
         ((u - cdf[i]) / width).min(ONE_MINUS_EPSILON)
@@ -63,6 +107,19 @@ fn sample_segments(func: &[f32], cdf: &[f32], integral: f32, u: f32) -> (f32, f3
     };
     let x = ((i as f32 + within) / n as f32).min(ONE_MINUS_EPSILON);
     (x, segment_pdf(func, integral, i), i)
+}
+
+/// Draws a point of [0, 1) from the segments `func` with cumulative distribution `cdf`
+/// (indexed by `coarse`) and integral `integral`: (point, density there, segment).
+#[inline]
+fn sample_segments(
+    func: &[f32],
+    (cdf, coarse): (&[f32], &[f32]),
+    integral: f32,
+    u: f32,
+) -> (f32, f32, usize) {
+    let u = unit(u);
+    segment_point(func, cdf, integral, u, entries_at_or_below(cdf, coarse, u))
 }
 
 /// The density of segment `i`: its value over the integral, or 1 for a zero function.
@@ -89,6 +146,8 @@ pub struct Distribution1D {
     func: Vec<f32>,
     /// `n + 1` cumulative probabilities, from 0 to 1.
     cdf: Vec<f32>,
+    /// Its index ([`coarse_of`]).
+    coarse: Vec<f32>,
     /// The mean of `func`: its integral over [0, 1).
     integral: f32,
 }
@@ -107,6 +166,7 @@ impl Distribution1D {
         let integral = fill_cdf(&func, &mut cdf);
         Distribution1D {
             func,
+            coarse: coarse_of(&cdf),
             cdf,
             integral,
         }
@@ -135,7 +195,7 @@ impl Distribution1D {
     /// A point of [0, 1) drawn with `u` in [0, 1): (point, density there, its segment).
     #[inline]
     pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
-        sample_segments(&self.func, &self.cdf, self.integral, u)
+        sample_segments(&self.func, (&self.cdf, &self.coarse), self.integral, u)
     }
 
     /// A segment drawn with `u` in [0, 1), with its probability.
@@ -162,7 +222,8 @@ impl Distribution1D {
 
     /// Bytes held on the heap.
     pub fn memory_bytes(&self) -> usize {
-        (self.func.capacity() + self.cdf.capacity()) * std::mem::size_of::<f32>()
+        (self.func.capacity() + self.cdf.capacity() + self.coarse.capacity())
+            * std::mem::size_of::<f32>()
     }
 }
 
@@ -176,6 +237,8 @@ pub struct Distribution2D {
     func: Vec<f32>,
     /// Each row's cumulative distribution, `nu + 1` entries a row.
     row_cdf: Vec<f32>,
+    /// Their indices ([`coarse_of`]), [`Distribution2D::coarse_len`] entries a row.
+    row_coarse: Vec<f32>,
     /// The rows, weighted by their integrals.
     marginal: Distribution1D,
 }
@@ -194,10 +257,12 @@ impl Distribution2D {
             .zip(row_cdf.chunks_exact_mut(nu + 1))
             .map(|(row, cdf)| fill_cdf(row, cdf))
             .collect();
+        let row_coarse = row_cdf.chunks_exact(nu + 1).flat_map(coarse_of).collect();
         Distribution2D {
             nu,
             func,
             row_cdf,
+            row_coarse,
             marginal: Distribution1D::new(&row_integral),
         }
     }
@@ -217,13 +282,22 @@ impl Distribution2D {
         self.marginal.integral()
     }
 
-    /// Row `j`'s values and cumulative distribution.
+    /// Entries of a row's index: one per [`COARSE_STRIDE`] of its `nu + 1` cdf entries.
     #[inline]
-    fn row(&self, j: usize) -> (&[f32], &[f32]) {
-        let nu = self.nu;
+    fn coarse_len(&self) -> usize {
+        self.nu / COARSE_STRIDE + 1
+    }
+
+    /// Row `j`'s values and cumulative distribution with its index.
+    #[inline]
+    fn row(&self, j: usize) -> (&[f32], (&[f32], &[f32])) {
+        let (nu, c) = (self.nu, self.coarse_len());
         (
             &self.func[j * nu..(j + 1) * nu],
-            &self.row_cdf[j * (nu + 1)..(j + 1) * (nu + 1)],
+            (
+                &self.row_cdf[j * (nu + 1)..(j + 1) * (nu + 1)],
+                &self.row_coarse[j * c..(j + 1) * c],
+            ),
         )
     }
 
@@ -237,6 +311,38 @@ impl Distribution2D {
         (Vec2::new(x, v), pdf_u * pdf_v)
     }
 
+    /// [`Distribution2D::sample_continuous`] of each of `u` into `out` (as long), bit for
+    /// bit, one step at a time across all of them: the draws are independent, so the loads
+    /// of each step from the large row tables overlap instead of waiting one after another.
+    pub fn sample_continuous_each(&self, u: &[Vec2], out: &mut [(Vec2, f32)]) {
+        assert_eq!(u.len(), out.len(), "one answer per draw");
+        const CHUNK: usize = 16;
+        for (u, out) in u.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
+            let mut row = [(0.0f32, 0.0f32, 0usize); CHUNK];
+            let mut ux = [0.0f32; CHUNK];
+            let mut found = [0usize; CHUNK];
+            for k in 0..u.len() {
+                row[k] = self.marginal.sample_continuous(u[k].y);
+                ux[k] = unit(u[k].x);
+            }
+            for k in 0..u.len() {
+                let (_, (_, coarse)) = self.row(row[k].2);
+                found[k] = coarse_entries_at_or_below(coarse, ux[k]);
+            }
+            for k in 0..u.len() {
+                let (_, (cdf, _)) = self.row(row[k].2);
+                found[k] = entries_at_or_below_from(cdf, found[k], ux[k]);
+            }
+            for k in 0..u.len() {
+                let (v, pdf_v, j) = row[k];
+                let (func, (cdf, _)) = self.row(j);
+                let integral = self.marginal.func()[j];
+                let (x, pdf_u, _) = segment_point(func, cdf, integral, ux[k], found[k]);
+                out[k] = (Vec2::new(x, v), pdf_u * pdf_v);
+            }
+        }
+    }
+
     /// The density at `p` (the nearest edge's for points outside [0, 1)^2).
     #[inline]
     pub fn pdf(&self, p: Vec2) -> f32 {
@@ -248,7 +354,8 @@ impl Distribution2D {
 
     /// Bytes held on the heap.
     pub fn memory_bytes(&self) -> usize {
-        (self.func.capacity() + self.row_cdf.capacity()) * std::mem::size_of::<f32>()
+        (self.func.capacity() + self.row_cdf.capacity() + self.row_coarse.capacity())
+            * std::mem::size_of::<f32>()
             + self.marginal.memory_bytes()
     }
 }
@@ -351,6 +458,31 @@ mod tests {
     }
 
     #[test]
+    fn the_indexed_search_finds_what_a_full_search_finds() {
+        // Sizes around the index's stride, zero runs (flat steps) and values at the steps.
+        let mut rng = Pcg32::new(11, 5);
+        for n in [1, 2, 31, 32, 33, 63, 64, 65, 100, 1024] {
+            let mut func = random_function(n, n as u64);
+            for v in func.iter_mut().filter(|_| rng.next_f32() < 0.3) {
+                *v = 0.0;
+            }
+            let mut cdf = vec![0.0; n + 1];
+            fill_cdf(&func, &mut cdf);
+            let coarse = coarse_of(&cdf);
+            let mut us: Vec<f32> = cdf.clone();
+            us.extend((0..200).map(|_| rng.next_f32()));
+            us.extend([0.0, ONE_MINUS_EPSILON]);
+            for u in us.into_iter().filter(|&u| u < 1.0) {
+                assert_eq!(
+                    entries_at_or_below(&cdf, &coarse, u),
+                    cdf.partition_point(|&c| c <= u),
+                    "n = {n}, u = {u}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn inversion_maps_the_cdf_steps_to_the_segment_ends() {
         let d = Distribution1D::new(&[1.0, 3.0, 0.0, 4.0]);
         // cdf 0, 1/8, 1/2, 1/2, 1.
@@ -434,6 +566,30 @@ mod tests {
             "{integral}"
         );
         assert!((d.integral() as f64 - total / (nu * nv) as f64).abs() < 1e-5 * total);
+    }
+
+    #[test]
+    fn draws_taken_together_are_the_draws_taken_one_by_one() {
+        let (nu, nv) = (70, 9);
+        let d = Distribution2D::new(&random_function(nu * nv, 4), nu, nv);
+        let mut rng = Pcg32::new(2, 2);
+        let u: Vec<Vec2> = (0..37)
+            .map(|_| Vec2::new(rng.next_f32(), rng.next_f32()))
+            .chain([
+                Vec2::ZERO,
+                Vec2::splat(ONE_MINUS_EPSILON),
+                Vec2::splat(f32::NAN),
+            ])
+            .collect();
+        let mut out = vec![(Vec2::ZERO, 0.0); u.len()];
+        d.sample_continuous_each(&u, &mut out);
+        for (&u, &(p, pdf)) in u.iter().zip(&out) {
+            let (q, want) = d.sample_continuous(u);
+            assert_eq!(
+                (p.x.to_bits(), p.y.to_bits(), pdf.to_bits()),
+                (q.x.to_bits(), q.y.to_bits(), want.to_bits())
+            );
+        }
     }
 
     #[test]

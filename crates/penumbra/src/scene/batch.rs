@@ -13,16 +13,18 @@ use crate::fast_paths::BATCH_MIN_TRIANGLES;
 use crate::geometry::BatchTraversal;
 use crate::math::{Ray, Vec3};
 
-/// A hit on a flat triangle (one without vertex normals) of the batch mesh: what the path
-/// tracer's vertex of sixteen paths at once gathers for each (`integrator/path/lanes.rs`).
+/// A hit on a triangle of the batch mesh: what the path tracer's vertex of sixteen paths at
+/// once gathers for each (`integrator/path/lanes.rs`).
 #[derive(Clone, Copy, Debug)]
-pub struct FlatTriangle {
+pub struct BatchTriangle {
     /// The triangle's vertices (world space).
     pub p: [Vec3; 3],
     /// Index into [`Scene::materials`] (may be out of range: black, as [`Scene::material`]).
     pub material: u32,
     /// The emitter the triangle is, if it is one.
     pub emitter: Option<u32>,
+    /// The triangle has vertex normals (else its shading normal is the geometric one).
+    pub smooth: bool,
 }
 
 impl Scene {
@@ -105,24 +107,22 @@ impl Scene {
         }
     }
 
-    /// The triangle that `hit` found, if it is a flat triangle of the batch mesh; its
-    /// surface is then what [`Scene::surface`] computes from these vertices (the shading
-    /// normal is the geometric one).
+    /// The triangle that `hit` found, if it is a triangle of the batch mesh; its surface is
+    /// then what [`Scene::surface`] computes from these vertices (and, where `smooth`, its
+    /// vertex normals).
     #[inline]
-    pub fn flat_batch_triangle(&self, hit: &SceneHit) -> Option<FlatTriangle> {
+    pub fn batch_triangle(&self, hit: &SceneHit) -> Option<BatchTriangle> {
         let o = self.batch_object.filter(|&o| o == hit.object)?;
         let m = self.batch_mesh(o);
-        if m.mesh
-            .normal_indices
-            .get(hit.prim as usize)
-            .is_some_and(|n| n[0] != u32::MAX)
-        {
-            return None;
-        }
-        Some(FlatTriangle {
+        Some(BatchTriangle {
             p: m.mesh.triangle(hit.prim).p,
             material: m.material_of(hit.prim, self.objects[o as usize].material),
             emitter: self.emitter_at(o, hit.prim),
+            smooth: m
+                .mesh
+                .normal_indices
+                .get(hit.prim as usize)
+                .is_some_and(|n| n[0] != u32::MAX),
         })
     }
 

@@ -16,7 +16,7 @@ pub(crate) mod test_scenes;
 mod texturing;
 mod transparency;
 
-pub use batch::FlatTriangle;
+pub use batch::BatchTriangle;
 pub use builder::{BuildError, SceneBuilder};
 use object::to_object_space;
 pub use object::{Object, Shape, SharedMesh};

@@ -282,9 +282,9 @@ impl MipImage {
             if lod >= last as f32 {
                 return p.bilinear(last, uv, wrap);
             }
-            let floor = lod.floor();
-            let fraction = lod - floor;
-            let level = floor as usize;
+            let below = crate::math::floor(lod);
+            let fraction = lod - below;
+            let level = below as usize;
             let fine = p.bilinear(level, uv, wrap);
             if fraction == 0.0 {
                 return fine;

@@ -1,6 +1,7 @@
 //! Wrap modes: where a texture coordinate outside [0, 1] reads.
 
 use super::UnknownName;
+use crate::math::floor;
 use std::fmt;
 use std::str::FromStr;
 
@@ -58,9 +59,9 @@ impl Wrap {
     pub(crate) fn linear_taps(self, coord: f32, n: u32, n_f: f32) -> (usize, usize, f32) {
         let last = n as i32 - 1;
         let folded = match self {
-            Wrap::Repeat => coord - coord.floor(),
+            Wrap::Repeat => coord - floor(coord),
             Wrap::Mirror => {
-                let m = coord - 2.0 * (coord * 0.5).floor();
+                let m = coord - 2.0 * floor(coord * 0.5);
                 if m > 1.0 {
                     2.0 - m
                 } else {
@@ -72,9 +73,9 @@ impl Wrap {
             Wrap::Clamp => coord.clamp(-1.0, 2.0),
         };
         let s = folded * n_f - 0.5;
-        let floor = s.floor();
-        let weight = s - floor;
-        let i = floor as i32;
+        let below = floor(s);
+        let weight = s - below;
+        let i = below as i32;
         let (i0, i1) = match self {
             // The folded coordinate is in [0, 1], so i is in [-1, n - 1].
             Wrap::Repeat => (

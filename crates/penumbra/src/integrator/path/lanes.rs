@@ -1,27 +1,30 @@
 //! The path vertex of sixteen paths at once, for the common case of the wavefront: a hit on a
-//! flat triangle of the scene's batch mesh whose material is diffuse only (Lambertian), lit
-//! by planar emitters (quad lights, emissive triangles).
+//! triangle of the scene's batch mesh whose material is diffuse only (Lambertian), lit by
+//! planar emitters (quad lights, emissive triangles) and the environment.
 //!
 //! The scalar vertex ([`PathIntegrator::vertex`]) spends most of its time in arithmetic on
 //! one path; here that arithmetic runs over sixteen lanes ([`crate::math::lanes`], the
 //! `vertex` submodule), in one 16-wide instruction each under AVX-512 (two under AVX2), and
 //! so do the sampler draws ([`SamplerLanes`], in the order the scalar vertex draws). What
 //! cannot be vectorised stays per path: reading its triangle, material, state and chosen
-//! emitter into the lanes, and writing its answers back. Every lane does
+//! emitter into the lanes, the shading normal of a triangle with vertex normals or a normal
+//! or bump map, a direction drawn from the environment's distribution, and writing the
+//! answers back. Every lane does
 //! the scalar vertex's IEEE operations in the same order, so the results are bit for bit
 //! those of the scalar vertex (the wavefront-against-one-path tests hold them to it). Paths
-//! outside the case (other objects, vertex normals, glossy or glass materials, a light
-//! sample that picks a sphere, a light selection other than by power with next event
-//! estimation) take the scalar vertex.
+//! outside the case (other objects, glossy or glass materials, a light sample that picks a
+//! sphere, a light selection other than by power with next event estimation) take the
+//! scalar vertex.
 
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
 use crate::fast_paths::{lane_vertices, light_read, LightRead};
-use crate::integrator::lighting::SHADOW_T_MAX;
+use crate::integrator::lighting::{light_choice, LightChoice, SHADOW_T_MAX};
 use crate::light::planar::PlanarEmitters;
+use crate::light::EnvironmentLight;
 use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
-use crate::math::Ray;
+use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::{Sampler, SamplerLanes};
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
 
@@ -57,6 +60,10 @@ struct LaneInputs {
     p0: Vec3s,
     p1: Vec3s,
     p2: Vec3s,
+    /// Where `smooth`, the shading normal ([`Scene::surface`] and [`Scene::shade`], not yet
+    /// turned toward the viewer); elsewhere the geometric normal is.
+    smooth: Mask,
+    ns: Vec3s,
     diffuse: Vec3s,
     /// The triangle hit is an emitter: its radiance, area and probability of being chosen.
     hit_emitter: Mask,
@@ -81,6 +88,13 @@ struct LaneInputs {
     light_area: F32s,
     light_radiance: Vec3s,
     light_choice: F32s,
+    /// The lanes whose `u_pick` chose the environment: the direction drawn from it, the
+    /// radiance from there and the density (solid angle, times the choice's probability;
+    /// 0 where the draw fell on a pole).
+    light_env: Mask,
+    env_wi: Vec3s,
+    env_radiance: Vec3s,
+    env_pdf: F32s,
     u_light: [F32s; 2],
     /// The vertex may spawn a ray (within the depth limit).
     spawn: Mask,
@@ -100,6 +114,8 @@ struct LaneOutputs {
     light_radiance: Vec3s,
     shadow_origin: Vec3s,
     shadow_dir: Vec3s,
+    /// The shadow ray goes to infinity (toward the environment), not to a point.
+    shadow_far: Mask,
     /// The path goes on with this throughput along this ray, of this density.
     continues: Mask,
     beta: Vec3s,
@@ -108,12 +124,47 @@ struct LaneOutputs {
     pdf: F32s,
 }
 
-/// Whether the emitter that `u` picks is planar.
+/// The lanes of `nee` whose `u_pick` chooses the environment (chosen with probability
+/// `p_env`) draw a direction from it with `u_light` ([`EnvironmentLight::sample_each`]: the
+/// draws walk the distribution's tables together); the others' `u_pick` is stretched over
+/// the emitters' share, as [`light_choice`] does.
+#[inline(always)]
+fn choose_environment(env: &EnvironmentLight, p_env: f32, nee: Mask, x: &mut LaneInputs) {
+    let mut lanes = [0usize; F32S_LANES];
+    let mut u = [Vec2::ZERO; F32S_LANES];
+    let mut n = 0;
+    for k in (0..F32S_LANES).filter(|&k| nee.0[k]) {
+        match light_choice(p_env, x.u_pick.0[k]) {
+            LightChoice::Environment => {
+                x.light_env.0[k] = true;
+                (lanes[n], u[n]) = (k, Vec2::new(x.u_light[0].0[k], x.u_light[1].0[k]));
+                n += 1;
+            }
+            LightChoice::Emitter(u) => x.u_pick.0[k] = u,
+        }
+    }
+    let mut samples = [None; F32S_LANES];
+    env.sample_each(&u[..n], &mut samples[..n]);
+    for (&k, s) in lanes[..n].iter().zip(&samples[..n]) {
+        let (wi, radiance, pdf) = match s {
+            Some(s) => (s.wi, s.radiance, s.pdf * p_env),
+            None => (Vec3::Z, Vec3::ZERO, 0.0),
+        };
+        x.env_wi.set(k, wi);
+        x.env_radiance.set(k, radiance);
+        x.env_pdf.0[k] = pdf;
+    }
+}
+
+/// Whether the light that `u` picks is planar or the environment.
 #[inline]
 fn picks_planar(scene: &Scene, u: f32) -> bool {
-    scene
-        .pick_emitter_by_power(u)
-        .is_some_and(|(i, _)| scene.planar_emitters().planar[i])
+    match light_choice(scene.environment_probability(), u) {
+        LightChoice::Environment => true,
+        LightChoice::Emitter(u) => scene
+            .pick_emitter_by_power(u)
+            .is_some_and(|(i, _)| scene.planar_emitters().planar[i]),
+    }
 }
 
 /// The emitters that the lanes' `u_pick` choose: their corners, normal, area, radiance and
@@ -127,6 +178,7 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
         return;
     }
     let index = table.pick(x.u_pick);
+    let emitter_share = 1.0 - scene.environment_probability();
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
     match light_read(crate::simd::level(), table.len()) {
         #[cfg(target_arch = "x86_64")]
@@ -136,7 +188,9 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
             let at = unsafe {
                 std::mem::transmute::<[u32; F32S_LANES], std::arch::x86_64::__m512i>(index)
             };
-            read_lights(x, table, |values| unsafe { permuted(values, at) })
+            read_lights(x, table, emitter_share, |values| unsafe {
+                permuted(values, at)
+            })
         }
         #[cfg(target_arch = "x86_64")]
         LightRead::PermuteHalves => {
@@ -145,15 +199,25 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
             let at = unsafe {
                 std::mem::transmute::<[u32; F32S_LANES], [std::arch::x86_64::__m256i; 2]>(index)
             };
-            read_lights(x, table, |values| unsafe { permuted_halves(values, at) })
+            read_lights(x, table, emitter_share, |values| unsafe {
+                permuted_halves(values, at)
+            })
         }
-        _ => read_lights(x, table, |values| F32s::gather(values, &index)),
+        _ => read_lights(x, table, emitter_share, |values| {
+            F32s::gather(values, &index)
+        }),
     }
 }
 
-/// The chosen lights' data into `x`, each array of `table` read by `read`.
+/// The chosen lights' data into `x`, each array of `table` read by `read`; the emitters are
+/// chosen with probability `emitter_share` (the rest goes to the environment).
 #[inline(always)]
-fn read_lights(x: &mut LaneInputs, table: &PlanarEmitters, read: impl Fn(&[f32]) -> F32s) {
+fn read_lights(
+    x: &mut LaneInputs,
+    table: &PlanarEmitters,
+    emitter_share: f32,
+    read: impl Fn(&[f32]) -> F32s,
+) {
     let read3 = |v: &[Vec<f32>; 3]| Vec3s {
         x: read(&v[0]),
         y: read(&v[1]),
@@ -165,7 +229,8 @@ fn read_lights(x: &mut LaneInputs, table: &PlanarEmitters, read: impl Fn(&[f32])
     x.light_normal = read3(&table.normal);
     x.light_area = read(&table.area);
     x.light_radiance = read3(&table.radiance);
-    x.light_choice = read(&table.choice);
+    // `one_light_candidate`'s `p * (1 - p_env)`.
+    x.light_choice = read(&table.choice) * F32s::splat(emitter_share);
 }
 
 crate::simd::avx512_fn! {
@@ -228,14 +293,10 @@ impl PathIntegrator {
         let Some(hit) = hit else {
             return false;
         };
-        if !lane_vertices(
-            scene.light_selection(),
-            self.nee,
-            scene.environment.is_some(),
-        ) {
+        if !lane_vertices(scene.light_selection(), self.nee) {
             return false;
         }
-        let Some(t) = scene.flat_batch_triangle(hit) else {
+        let Some(t) = scene.batch_triangle(hit) else {
             return false;
         };
         if !scene.is_lambertian(t.material) {
@@ -260,13 +321,26 @@ impl PathIntegrator {
         x.p0.set(k, t.p[0]);
         x.p1.set(k, t.p[1]);
         x.p2.set(k, t.p[2]);
-        let diffuse = if scene.has_textures() {
+        let cone_width = if scene.has_textures() {
             state.travelled += hit.t * ray.dir.length();
-            scene.diffuse_at(ray, hit, t.material, scene.cone_width(state.travelled))
+            scene.cone_width(state.travelled)
         } else {
-            scene.material_at(t.material).diffuse
+            0.0
         };
-        x.diffuse.set(k, diffuse);
+        let m = scene.material_at(t.material);
+        x.smooth.0[k] = t.smooth || m.maps.bends_normal();
+        if x.smooth.0[k] {
+            // The scalar vertex's surface and material, for the shading normal.
+            let mut si = scene.surface(ray, hit);
+            x.diffuse
+                .set(k, scene.shade(ray, hit, &mut si, cone_width).diffuse);
+            x.ns.set(k, si.ns);
+        } else if scene.has_textures() {
+            x.diffuse
+                .set(k, scene.diffuse_at(ray, hit, t.material, cone_width));
+        } else {
+            x.diffuse.set(k, m.diffuse);
+        }
         x.beta.set(k, state.beta);
         x.l.set(k, state.l);
         x.prev_pdf.0[k] = state.prev_pdf;
@@ -277,7 +351,9 @@ impl PathIntegrator {
             let e = &scene.emitters[ei as usize];
             x.le.set(k, e.radiance);
             x.le_area.0[k] = e.area;
-            x.le_choice.0[k] = scene.emitter_probability_by_power(ei as usize);
+            // `emitter_choice_probability`.
+            x.le_choice.0[k] = scene.emitter_probability_by_power(ei as usize)
+                * (1.0 - scene.environment_probability());
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
@@ -292,7 +368,7 @@ impl PathIntegrator {
     fn lane_flags(&self, scene: &Scene, x: &mut LaneInputs, k: usize, path: &PathState) {
         x.nee.0[k] = path.vertex <= self.max_bounces
             && self.nee != NextEventEstimation::Off
-            && !scene.emitters.is_empty();
+            && (!scene.emitters.is_empty() || scene.environment.is_some());
         x.spawn.0[k] = path.vertex <= self.spawn_limit(false);
         x.roulette.0[k] =
             x.spawn.0[k] && self.roulette_from.is_some_and(|from| path.vertex >= from);
@@ -319,6 +395,10 @@ impl PathIntegrator {
             s.next_f32(spawn);
         }
         s.store(samplers, &group.paths[..len]);
+        x.light_env = Mask::from_fn(|_| false);
+        if let Some(env) = &scene.environment {
+            choose_environment(env, scene.environment_probability(), nee, x);
+        }
         pick_lights(scene, x);
     }
 
@@ -344,11 +424,12 @@ impl PathIntegrator {
             let path = &mut paths[i];
             let time = group.times[k];
             path.l = out.l.lane(k);
-            let shadow = Ray::segment(
-                out.shadow_origin.lane(k),
-                out.shadow_dir.lane(k),
-                SHADOW_T_MAX,
-            );
+            let t_max = if out.shadow_far.0[k] {
+                f32::INFINITY
+            } else {
+                SHADOW_T_MAX
+            };
+            let shadow = Ray::segment(out.shadow_origin.lane(k), out.shadow_dir.lane(k), t_max);
             bounce.push_light(
                 i,
                 out.light.0[k],

@@ -1,6 +1,7 @@
-//! The lane arithmetic of the vertex: [`PathIntegrator::vertex`] for a flat triangle of a
-//! Lambertian material lit by a planar emitter, on sixteen lanes at once, its early returns
-//! turned into masks (the gathering and the answers are in the parent module).
+//! The lane arithmetic of the vertex: [`PathIntegrator::vertex`] for a triangle of a
+//! Lambertian material lit by a planar emitter or the environment, on sixteen lanes at once,
+//! its early returns turned into masks (the gathering and the answers are in the parent
+//! module).
 
 use super::{LaneInputs, LaneOutputs};
 use crate::integrator::path::PathIntegrator;
@@ -16,17 +17,19 @@ impl PathIntegrator {
         crate::simd::dispatch!(*out = self.lane_vertex(x))
     }
 
-    /// The vertex on every lane: [`PathIntegrator::vertex`] for a flat triangle of a
-    /// Lambertian material, step by step (see there), its early returns turned into masks.
+    /// The vertex on every lane: [`PathIntegrator::vertex`] for a triangle of a Lambertian
+    /// material, step by step (see there), its early returns turned into masks.
     #[inline(always)]
     fn lane_vertex(&self, x: &LaneInputs) -> LaneOutputs {
         let zero = F32s::splat(0.0);
         let one = F32s::splat(1.0);
         let vzero = Vec3s::splat(Vec3::ZERO);
-        // The surface (`Scene::surface`): the shading normal is the geometric one.
+        // The surface (`Scene::surface`): the shading normal is the geometric one but where
+        // it was given.
         let w0 = one - x.u - x.v;
         let p = x.p0 * w0 + x.p1 * x.u + x.p2 * x.v;
         let ng = (x.p1 - x.p0).cross(x.p2 - x.p0).normalize();
+        let ns = x.smooth.select3(x.ns, ng);
 
         // Emission seen here, weighted against light sampling (`Emitter::pdf_from`).
         let le = (-x.dir).dot(ng).gt(zero).select3(x.le, vzero);
@@ -42,34 +45,40 @@ impl PathIntegrator {
         let l = x.hit_emitter.select3(x.l + x.beta * le * weight, x.l);
         let reflects = !x.diffuse.is_zero();
 
-        // The shading point, turned toward the viewer.
+        // The shading point, turned toward the viewer (`ShadingPoint::new`): `n` shades,
+        // `ng` decides which side a direction leaves by.
         let wo = -x.dir.normalize();
         let front = !ng.dot(wo).lt(zero);
-        let n = front.select3(ng, -ng);
+        let n = front.select3(ns, -ns);
+        let ng = front.select3(ng, -ng);
         let brdf = x.diffuse * FRAC_1_PI;
         let cos_o = n.dot(wo);
 
-        // Next event estimation: a point on the chosen emitter (`light_candidate`).
+        // Next event estimation: a point on the chosen emitter (`light_candidate`) or a
+        // direction toward the environment (`environment_candidate`).
         let [ux, uy] = x.u_light;
         let s = ux.sqrt();
         let w0 = x.light_triangle.select(one - s, one);
         let w1 = x.light_triangle.select(s * (one - uy), ux);
         let w2 = x.light_triangle.select(s * uy, uy);
         let q = x.light_a * w0 + x.light_b * w1 + x.light_c * w2;
-        let light_pdf = area_pdf(p, q, x.light_normal, x.light_area);
+        let point_pdf = area_pdf(p, q, x.light_normal, x.light_area);
         let to = q - p;
         let d2 = to.dot(to);
-        let wi = to * (one / d2.sqrt());
-        let valid = light_pdf.gt(zero) & !d2.le(zero) & !wi.dot(n).le(zero);
-        let shadow_origin = offset_ray_origin(p, n, wi);
-        let light_pdf = light_pdf * x.light_choice;
+        let env = x.light_env;
+        let wi = env.select3(x.env_wi, to * (one / d2.sqrt()));
+        let found = (env & x.env_pdf.gt(zero)) | (!env & point_pdf.gt(zero) & !d2.le(zero));
+        let valid = found & !wi.dot(ng).le(zero);
+        let shadow_origin = offset_ray_origin(p, ng, wi);
+        let light_pdf = env.select(x.env_pdf, point_pdf * x.light_choice);
         let w = match self.nee {
             NextEventEstimation::Mis => power_heuristic(light_pdf, self.lane_pdf(n, wi)),
             _ => one,
         };
         let cos_i = n.dot(wi);
         let f = lambert(brdf, cos_i, cos_o);
-        let shaded = f * x.light_radiance * (cos_i.max(zero) / light_pdf);
+        let radiance = env.select3(x.env_radiance, x.light_radiance);
+        let shaded = f * radiance * (cos_i.max(zero) / light_pdf);
         let light_radiance = x.beta * shaded * w;
 
         // Roulette, then the next direction.
@@ -100,7 +109,7 @@ impl PathIntegrator {
         let dir = to_world(n, local);
         let pdf = self.lane_pdf(n, dir);
         let cos = n.dot(dir);
-        let scattered = pdf.gt(zero) & !cos.le(zero) & !dir.dot(n).le(zero);
+        let scattered = pdf.gt(zero) & !cos.le(zero) & !dir.dot(ng).le(zero);
         let beta = beta * (lambert(brdf, cos, cos_o) * (cos / pdf));
         let continues = reflects & goes_on & scattered & !beta.is_zero() & beta.is_finite();
         LaneOutputs {
@@ -108,10 +117,11 @@ impl PathIntegrator {
             light: reflects & x.nee & valid,
             light_radiance,
             shadow_origin,
-            shadow_dir: q - shadow_origin,
+            shadow_dir: env.select3(wi, q - shadow_origin),
+            shadow_far: env,
             continues,
             beta,
-            origin: offset_ray_origin(p, n, dir),
+            origin: offset_ray_origin(p, ng, dir),
             dir,
             pdf,
         }
