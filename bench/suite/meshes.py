@@ -34,34 +34,97 @@ PLY_TYPES = {
 class Part:
     """Triangles of one OBJ material (None: no `usemtl`) with or without shading normals."""
 
-    def __init__(self, material, positions, faces, normals=None):
+    def __init__(self, material, positions, faces, normals=None, uvs=None):
         self.material = material  # MTL overrides: {"diffuse": (r, g, b), ...}; {} for none
         self.positions = positions  # (V, 3) float
         self.faces = faces  # (F, 3) int
         self.normals = normals  # (V, 3) or None
+        self.uvs = uvs  # (V, 2) in penumbra's convention (origin bottom-left) or None
+
+
+# MTL statements that penumbra reads but the converter does not express (`mtl_material.rs`).
+MTL_UNCONVERTED = {
+    "map_ks": "map_Ks (specular texture)",
+    "map_d": "map_d (alpha cut-out at 0.5)",
+    "bump": "bump map",
+    "map_bump": "bump map",
+    "norm": "normal map",
+    "map_pr": "map_Pr (brdf pbr)",
+    "map_pm": "map_Pm (brdf pbr)",
+    "pr": "Pr (brdf pbr)",
+    "pm": "Pm (brdf pbr)",
+}
+
+
+def find_texture(mtl_dir, name):
+    """The file an MTL map names, as penumbra's `find_texture` finds it (relative to the MTL's
+    folder, backslashes as separators, each component matched exactly or else ignoring case,
+    the first in name order); None if there is none (penumbra then warns and leaves the map
+    out)."""
+    name = name.replace("\\", "/")
+    exact = os.path.join(mtl_dir, name)
+    if os.path.isfile(exact):
+        return os.path.normpath(exact)
+    cur = "/" if os.path.isabs(name) else mtl_dir
+    for comp in [c for c in name.split("/") if c and c != "."]:
+        if comp == "..":
+            cur = os.path.dirname(cur)
+            continue
+        try:
+            entries = sorted(os.listdir(cur))
+        except OSError:
+            return None
+        hit = comp if comp in entries else next((e for e in entries if e.lower() == comp.lower()), None)
+        if hit is None:
+            return None
+        cur = os.path.join(cur, hit)
+    return os.path.normpath(cur) if os.path.isfile(cur) else None
 
 
 def read_mtl(path):
-    """{material name: overrides} with penumbra's meaning of Kd, Ks, Ns, Ke."""
-    keys = {"Kd": "diffuse", "Ks": "specular", "Ns": "shininess", "Ke": "emission"}
+    """{material name: overrides} with penumbra's meaning of Kd, Ks, Ns, Ke and map_Kd (an sRGB,
+    repeating texture that replaces Kd where faces have uvs); what the converter does not
+    express goes to "unconverted" as (where, what) strings."""
+    from .testfile import Texture
+
+    keys = {"kd": "diffuse", "ks": "specular", "ns": "shininess", "ke": "emission"}
     out, cur = {}, None
     with open(path, encoding="utf-8", errors="replace") as f:
-        for line in f:
+        for number, line in enumerate(f, start=1):
             t = line.split()
             if not t:
                 continue
-            if t[0] == "newmtl":
+            k = t[0].lower()
+            where = f"{os.path.basename(path)}:{number}"
+            if k == "newmtl":
                 cur = out.setdefault(" ".join(t[1:]), {})
-            elif t[0] in keys and cur is not None:
-                v = tuple(float(x) for x in t[1:4]) if t[0] != "Ns" else float(t[1])
-                cur[keys[t[0]]] = v
+            elif cur is None:
+                continue
+            elif k in keys:
+                cur[keys[k]] = tuple(float(x) for x in t[1:4]) if k != "ns" else float(t[1])
+            elif k == "map_kd":
+                if t[1].startswith("-"):
+                    cur.setdefault("unconverted", []).append(f"{where}: map_Kd options {t[1]}")
+                    continue
+                found = find_texture(os.path.dirname(path), " ".join(t[1:]))
+                if found:
+                    cur["diffusemap"] = Texture(found, "srgb", "repeat")
+            elif k in MTL_UNCONVERTED:
+                cur.setdefault("unconverted", []).append(f"{where}: {MTL_UNCONVERTED[k]}")
+            elif (k == "d" and float(t[-1]) < 1) or (k == "tr" and float(t[1]) > 0):
+                cur.setdefault("unconverted", []).append(f"{where}: {t[0]} {t[-1]} (stochastic transparency)")
+            elif k == "illum" and t[1] in ("4", "6", "7"):
+                cur.setdefault("unconverted", []).append(f"{where}: illum {t[1]} (dielectric)")
+    for m in out.values():
+        if "unconverted" in m:
+            m["unconverted"] = tuple(m["unconverted"])
     return out
 
 
 def read_obj(path):
     """The parts of an OBJ file (see `Part`)."""
-    pos, nrm = [], []
-    groups = {}  # (material name, with normals) -> list of (position index, normal index) corners
+    pos, nrm, tex = [], [], []
+    groups = {}  # (material name, with normals, with uvs) -> list of (position, normal, uv index) corners
     mtl, current = {}, None
     base = os.path.dirname(path)
     with open(path, encoding="utf-8", errors="replace") as f:
@@ -73,6 +136,8 @@ def read_obj(path):
                 pos.append([float(x) for x in t[1:4]])
             elif t[0] == "vn":
                 nrm.append([float(x) for x in t[1:4]])
+            elif t[0] == "vt":
+                tex.append([float(x) for x in t[1:3]])
             elif t[0] == "mtllib":
                 mtl.update(read_mtl(os.path.join(base, " ".join(t[1:]))))
             elif t[0] == "usemtl":
@@ -83,29 +148,34 @@ def read_obj(path):
                     s = c.split("/")
                     vi = int(s[0])
                     vi = vi - 1 if vi > 0 else len(pos) + vi
-                    ni = -1
+                    ni = ti = -1
                     if len(s) > 2 and s[2]:
                         ni = int(s[2])
                         ni = ni - 1 if ni > 0 else len(nrm) + ni
-                    corners.append((vi, ni))
-                with_normals = all(n >= 0 for _, n in corners)
-                tris = groups.setdefault((current, with_normals), [])
+                    if len(s) > 1 and s[1]:
+                        ti = int(s[1])
+                        ti = ti - 1 if ti > 0 else len(tex) + ti
+                    corners.append((vi, ni, ti))
+                with_normals = all(c[1] >= 0 for c in corners)
+                with_uvs = all(c[2] >= 0 for c in corners)
+                tris = groups.setdefault((current, with_normals, with_uvs), [])
                 for i in range(1, len(corners) - 1):
                     tris.append((corners[0], corners[i], corners[i + 1]))
     pos = np.array(pos, dtype=np.float64)
     nrm = np.array(nrm, dtype=np.float64).reshape(-1, 3)
+    tex = np.array(tex, dtype=np.float64).reshape(-1, 2)
     parts = []
-    for (name, with_normals), tris in groups.items():
+    for (name, with_normals, with_uvs), tris in groups.items():
         if name is not None and name not in mtl:
             raise ConversionError(f"{path}: usemtl {name!r} names no material of its MTL files")
-        corners = np.array(tris, dtype=np.int64).reshape(-1, 2)
-        if with_normals:
-            # One Mitsuba vertex per distinct (position, normal) pair.
-            keys, inverse = np.unique(corners, axis=0, return_inverse=True)
-            parts.append(Part(mtl.get(name, {}), pos[keys[:, 0]], inverse.reshape(-1, 3), nrm[keys[:, 1]]))
-        else:
-            used, inverse = np.unique(corners[:, 0], return_inverse=True)
-            parts.append(Part(mtl.get(name, {}), pos[used], inverse.reshape(-1, 3)))
+        corners = np.array(tris, dtype=np.int64).reshape(-1, 3)
+        # One Mitsuba vertex per distinct (position, normal, uv) of the corners.
+        cols = [0] + ([1] if with_normals else []) + ([2] if with_uvs else [])
+        keys, inverse = np.unique(corners[:, cols], axis=0, return_inverse=True)
+        keys = keys.reshape(-1, len(cols))
+        normals = nrm[keys[:, 1]] if with_normals else None
+        uvs = tex[keys[:, -1]] if with_uvs else None
+        parts.append(Part(mtl.get(name, {}), pos[keys[:, 0]], inverse.reshape(-1, 3), normals, uvs))
     return parts
 
 
@@ -171,10 +241,14 @@ def ply_part(path, vertex, faces):
         raise ConversionError(f"{path}: PLY without vertex or face element")
     p = np.stack([vertex["x"], vertex["y"], vertex["z"]], axis=1).astype(np.float64)
     names = vertex.dtype.names if hasattr(vertex, "dtype") else tuple(vertex)
-    n = None
+    n = uv = None
     if "nx" in names:
         n = np.stack([vertex["nx"], vertex["ny"], vertex["nz"]], axis=1).astype(np.float64)
-    return [Part({}, p, faces, n)]
+    for a, b in (("u", "v"), ("s", "t"), ("texture_u", "texture_v")):
+        if a in names and b in names:
+            uv = np.stack([vertex[a], vertex[b]], axis=1).astype(np.float64)
+            break
+    return [Part({}, p, faces, n, uv)]
 
 
 def read_mesh(path):
@@ -189,15 +263,21 @@ def read_mesh(path):
     raise ConversionError(f"{path}: mesh format {ext!r} is not read by the suite")
 
 
-def write_ply(path, positions, faces, normals=None):
-    """A little-endian binary PLY of float positions (and normals) and int triangles."""
+def write_ply(path, positions, faces, normals=None, uvs=None):
+    """A little-endian binary PLY of float positions (and normals, and uvs) and int triangles.
+    `uvs` are in penumbra's convention (origin bottom-left) and written as Mitsuba reads them:
+    (u, 1 - v) (see the module's doc and `checks.uv_orientation`)."""
     fields = [("x", "<f4"), ("y", "<f4"), ("z", "<f4")]
     if normals is not None:
         fields += [("nx", "<f4"), ("ny", "<f4"), ("nz", "<f4")]
+    if uvs is not None:
+        fields += [("u", "<f4"), ("v", "<f4")]
     v = np.empty(len(positions), dtype=fields)
     v["x"], v["y"], v["z"] = positions.T
     if normals is not None:
         v["nx"], v["ny"], v["nz"] = normals.T
+    if uvs is not None:
+        v["u"], v["v"] = uvs[:, 0], 1.0 - uvs[:, 1]
     f = np.empty(len(faces), dtype=[("n", "u1"), ("idx", "<i4", (3,))])
     f["n"], f["idx"] = 3, faces
     header = ["ply", "format binary_little_endian 1.0", f"element vertex {len(v)}"]
@@ -213,7 +293,7 @@ def write_ply(path, positions, faces, normals=None):
 
 def diffuse_copy(obj_path, out_dir):
     """A copy of an OBJ whose MTL keeps each material's `Kd` and drops its `Ks`, `Ns` and the
-    texture maps (which penumbra does not read yet): the scene then has only diffuse faces,
+    texture maps: the scene then has only constant diffuse faces,
     which both renderers express alike. Returns the copy's path (written once)."""
     name = os.path.splitext(os.path.basename(obj_path))[0] + "_diffuse"
     out_obj = os.path.join(out_dir, name + ".obj")
@@ -232,6 +312,45 @@ def diffuse_copy(obj_path, out_dir):
                     mt = ml.split()
                     if mt and mt[0] in ("newmtl", "Kd", "Ke"):
                         mtl_lines.append(ml.strip())
+            obj_lines[i] = f"mtllib {name}.mtl"
+    with open(os.path.join(out_dir, name + ".mtl"), "w") as m:
+        m.write("\n".join(mtl_lines) + "\n")
+    with open(out_obj + ".tmp", "w") as o:
+        o.write("\n".join(obj_lines) + "\n")
+    os.replace(out_obj + ".tmp", out_obj)
+    return out_obj
+
+
+def textured_copy(obj_path, out_dir):
+    """A copy of an OBJ whose MTL keeps each material's `Kd`, `Ke` and `map_Kd` (the latter as
+    the absolute path of the file penumbra would find) and drops the rest: `Ks` and `Ns` (a
+    Phong lobe Mitsuba has no equivalent of), bump and normal maps (Mitsuba's `bumpmap` and
+    `normalmap` BSDFs define the perturbation differently), `map_d`, `d`, `Tr` and `illum`.
+    Returns the copy's path (written once)."""
+    name = os.path.splitext(os.path.basename(obj_path))[0] + "_textured"
+    out_obj = os.path.join(out_dir, name + ".obj")
+    if os.path.exists(out_obj):
+        return out_obj
+    os.makedirs(out_dir, exist_ok=True)
+    base = os.path.dirname(obj_path)
+    mtl_lines = []
+    with open(obj_path, encoding="utf-8", errors="replace") as f:
+        obj_lines = f.read().splitlines()
+    for i, line in enumerate(obj_lines):
+        t = line.split()
+        if t and t[0] == "mtllib":
+            mtl = os.path.join(base, " ".join(t[1:]))
+            with open(mtl, encoding="utf-8", errors="replace") as m:
+                for ml in m:
+                    mt = ml.split()
+                    if mt and mt[0].lower() in ("newmtl", "kd", "ke"):
+                        mtl_lines.append(ml.strip())
+                    elif mt and mt[0].lower() == "map_kd":
+                        if mt[1].startswith("-"):
+                            raise ConversionError(f"{mtl}: map_Kd options {mt[1]} not carried by textured_copy")
+                        found = find_texture(os.path.dirname(mtl), " ".join(mt[1:]))
+                        if found:
+                            mtl_lines.append(f"map_Kd {found}")
             obj_lines[i] = f"mtllib {name}.mtl"
     with open(os.path.join(out_dir, name + ".mtl"), "w") as m:
         m.write("\n".join(mtl_lines) + "\n")

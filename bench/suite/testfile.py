@@ -28,6 +28,20 @@ class Material:
     roughness: float = 1.0
     ior: float = 1.5
     transmission: tuple = (0.0, 0.0, 0.0)
+    metallic: float = 0.0
+    diffusemap: "Texture | None" = None  # the bound base-colour texture
+    # Other bound maps or MTL features, as (where, what): the converter refuses them.
+    unconverted: tuple = ()
+
+
+@dataclass(frozen=True)
+class Texture:
+    """An image texture as `texture NAME FILE [srgb|linear] [repeat|mirror|clamp]` declares it
+    (or an MTL `map_Kd`: sRGB, repeat)."""
+
+    path: str
+    space: str = "srgb"
+    wrap: str = "repeat"
 
 
 @dataclass
@@ -41,6 +55,7 @@ class Shape:
     matrix: np.ndarray = field(default_factory=lambda: np.eye(4))
     triangles: np.ndarray | None = None
     normals: np.ndarray | None = None  # (F, 3, 3) shading normals of `trinormal` triangles
+    uvs: np.ndarray | None = None  # (F, 3, 2) texture coordinates of `tritex` triangles
     center: np.ndarray | None = None
     radius: float = 0.0
     path: str = ""
@@ -56,6 +71,10 @@ class Scene:
     lens: tuple = (0.0, 1.0)  # (aperture radius, focus distance)
     settings: dict = field(default_factory=dict)
     shapes: list = field(default_factory=list)
+    # The environment light: ("envmap", path, scale, rotation degrees) or ("envcolor", rgb).
+    environment: tuple | None = None
+    envvisible: bool = True
+    mipmap: bool = True
     # (line, what) for each feature read but not expressible in Mitsuba (the converter raises).
     unsupported: list = field(default_factory=list)
 
@@ -93,6 +112,8 @@ NOT_CONVERTED = {
     "motionScale": "motion blur (Mitsuba 3 has none)",
     "adaptivedepth": "adaptive depth (raytracer only)",
 }
+# Texture bindings other than the base colour's: the converter refuses a material with one.
+OTHER_MAPS = ("specularmap", "roughnessmap", "metallicmap", "emissionmap", "alphamap", "normalmap", "bumpmap")
 
 
 def rotation(axis, degrees):
@@ -132,10 +153,15 @@ def parse(text, path):
     base = os.path.dirname(os.path.abspath(path))
     mat = {}
     stack = [np.eye(4)]
-    vertices, vertex_normals = [], []
+    vertices, vertex_normals, vertex_uvs = [], [], []
+    textures = {}  # name -> Texture, or None for a procedural one
+    bound = {}  # map command -> (line, texture name) of the maps other than the diffuse one
 
     def material():
-        return Material(**mat)
+        other = tuple(f"{base_name}:{line}: {cmd} {name}" for cmd, (line, name) in sorted(bound.items()))
+        return Material(**mat, unconverted=other)
+
+    base_name = os.path.basename(path)
 
     for number, raw in enumerate(text.splitlines(), start=1):
         tokens = raw.split("#", 1)[0].split()
@@ -173,8 +199,66 @@ def parse(text, path):
                 scene.unsupported.append((number, "shutter: motion blur (Mitsuba 3 has none)"))
         elif cmd in ("diffuse", "specular", "emission", "transmission"):
             mat[cmd] = tuple(nums(3))
-        elif cmd in ("shininess", "roughness", "ior"):
+        elif cmd in ("shininess", "roughness", "ior", "metallic"):
             mat[cmd] = nums(1)[0]
+        elif cmd == "texture":
+            if not 2 <= len(args) <= 4:
+                raise ConversionError(f"{where}: expected 2 to 4 arguments")
+            opts = args[2:]
+            space = next((o for o in opts if o in ("srgb", "linear")), "srgb")
+            wrap = next((o for o in opts if o in ("repeat", "mirror", "clamp")), "repeat")
+            if len(opts) != sum(o in ("srgb", "linear", "repeat", "mirror", "clamp") for o in opts):
+                raise ConversionError(f"{where}: unknown texture options {opts}")
+            textures[args[0]] = Texture(os.path.normpath(os.path.join(base, args[1])), space, wrap)
+        elif cmd == "checkerboard":
+            if len(args) not in (7, 9):
+                raise ConversionError(f"{where}: expected 7 or 9 arguments")
+            textures[args[0]] = None  # procedural: refused where a material binds it
+        elif cmd == "diffusemap":
+            if len(args) != 1:
+                raise ConversionError(f"{where}: expected 1 argument")
+            if args[0] == "none":
+                mat.pop("diffusemap", None)
+            elif args[0] not in textures:
+                raise ConversionError(f"{where}: texture {args[0]!r} not declared")
+            elif textures[args[0]] is None:
+                scene.unsupported.append(
+                    (number, f"diffusemap {args[0]}: procedural checkerboard (footprint-filtered)")
+                )
+            else:
+                mat["diffusemap"] = textures[args[0]]
+        elif cmd in OTHER_MAPS:
+            if not args:
+                raise ConversionError(f"{where}: expected a texture name")
+            if args[0] == "none":
+                bound.pop(cmd, None)
+            else:
+                bound[cmd] = (number, args[0])
+        elif cmd == "mipmap":
+            if args not in (["on"], ["off"]):
+                raise ConversionError(f"{where}: expected on or off")
+            scene.mipmap = args[0] == "on"
+        elif cmd == "envmap":
+            if not 1 <= len(args) <= 3:
+                raise ConversionError(f"{where}: expected 1 to 3 arguments")
+            extra = [float(a) for a in args[1:]] + [1.0, 0.0][len(args) - 1 :]
+            scene.environment = ("envmap", os.path.normpath(os.path.join(base, args[0])), extra[0], extra[1])
+        elif cmd == "envcolor":
+            scene.environment = ("envcolor", tuple(nums(3)))
+        elif cmd == "envvisible":
+            if args not in (["on"], ["off"]):
+                raise ConversionError(f"{where}: expected on or off")
+            scene.envvisible = args[0] == "on"
+        elif cmd == "vertextex":
+            vertex_uvs.append(nums(5))
+        elif cmd == "tritex":
+            idx = [int(a) for a in args]
+            if len(idx) != 3 or max(idx) >= len(vertex_uvs) or min(idx) < 0:
+                raise ConversionError(f"{where}: bad vertex indices {args}")
+            corners = np.array([vertex_uvs[i] for i in idx], dtype=np.float64)
+            shape = Shape("triangles", material(), number, triangles=apply(stack[-1], corners[:, :3])[None])
+            shape.uvs = corners[None, :, 3:]
+            scene.shapes.append(shape)
         elif cmd == "brdf":
             mat["brdf"] = args[0]
         elif cmd == "vertex":
