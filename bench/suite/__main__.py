@@ -28,11 +28,15 @@ def parse_args(argv=None):
     ap.add_argument("--width", type=int, default=128, help="image width (heights follow each scene's aspect)")
     ap.add_argument("--spp", type=int, default=0, help="samples per pixel of the timed renders (0: each scene's)")
     ap.add_argument(
-        "--ref-spp", type=int, default=1024, help="reference spp per renderer (doubled for scenes timed above 32 spp)"
+        "--ref-spp",
+        type=int,
+        default=1024,
+        help="reference spp per renderer (doubled for scenes timed above 32 spp, times a scene's ref_scale)",
     )
     ap.add_argument("--cache", default=CACHE, help="references and converted scenes (default bench/.cache)")
     ap.add_argument("--references-only", action="store_true", help="only render (and cache) the references")
     ap.add_argument("--refresh-references", action="store_true", help="render the references again")
+    ap.add_argument("--checks", action="store_true", help="run the uv and envmap orientation checks (suite/checks.py)")
     ap.add_argument("--out", help="also write the markdown table here")
     ap.add_argument("--json", help="write every number here")
     args = ap.parse_args(argv)
@@ -50,6 +54,11 @@ def main(argv=None):
     if unknown:
         sys.exit(f"unknown scene(s): {', '.join(unknown)}")
     t0 = time.perf_counter()
+    if args.checks:
+        from .checks import run_all
+
+        print(json.dumps(run_all(args.cache, force=True), indent=1))
+        return
     h = host()
     log(host_line(h))
     rows, skipped, failed = [], [], []

@@ -30,6 +30,13 @@ def primitives(test_path):
     return int(m.group(2)), int(m.group(3))
 
 
+def uses_appearance(d):
+    """Whether a Mitsuba scene dict has a bitmap texture or an environment map."""
+    if isinstance(d, dict):
+        return d.get("type") in ("bitmap", "envmap") or any(uses_appearance(v) for v in d.values())
+    return False
+
+
 def prepare(spec: SceneSpec, width, cache):
     """(text, .test path, Mitsuba dict or None, the converter's reason when None)."""
     work = os.path.join(cache, "scenes", spec.name)
@@ -50,6 +57,10 @@ def prepare(spec: SceneSpec, width, cache):
         reason = None
     except ConversionError as e:
         scene_dict, reason = None, str(e)
+    if scene_dict is not None and uses_appearance(scene_dict):
+        from .checks import run_all
+
+        run_all(cache)  # AssertionError if uv or envmap conventions differ (cached once passed)
     if scene_dict is not None and primitive_counts(scene_dict) != primitives(path):
         raise RuntimeError(
             f"{spec.name}: Mitsuba's (triangles, spheres) {primitive_counts(scene_dict)} are not penumbra's "
@@ -129,7 +140,7 @@ def run_scene(spec, args, cache):
     threads_list = args.threads
     mits = MitsubaScene(scene_dict, threads_list[0]) if scene_dict is not None else None
     spp = args.spp if args.spp else spec.spp
-    ref_spp = args.ref_spp * (2 if spec.spp > 32 else 1)
+    ref_spp = args.ref_spp * (2 if spec.spp > 32 else 1) * spec.ref_scale
     ref, ref_name, agree, ref_info = references(
         spec, text, path, mits, ref_spp, threads_list[0], cache, args.refresh_references
     )

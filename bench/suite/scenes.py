@@ -26,6 +26,7 @@ def shared_dir():
 
 SHARED = shared_dir()
 MODELS = os.path.join(SHARED, "models")
+ENVMAPS = os.path.join(SHARED, "envmaps")
 COURSE = os.path.join(SHARED, "scenes", "course", "hw4")
 MAXDEPTH = 7
 
@@ -42,6 +43,7 @@ class SceneSpec:
     spp: int = 32
     mitsuba: bool = True
     flatten_instances: bool = False  # Mitsuba side: see to_mitsuba.convert
+    ref_scale: int = 1  # references at this many times --ref-spp (noisy scenes: floor under 0.5 %)
     needs: list = field(default_factory=list)
     note: str = ""
 
@@ -229,6 +231,76 @@ def instances(width, derived):
     return "\n".join(lines) + "\n"
 
 
+# ------------------------------------------------------------------ the appearance model
+
+
+def spot(width, derived):
+    """Spot the cow with its sRGB texture (its OBJ has `vt` but no mtllib: bound with
+    `texture` + `diffusemap`) on a grey floor, under an overcast sky and a square area light."""
+    extra = ["mipmap off", f"envmap {ENVMAPS}/kloppenheim_06_1k.hdr 1 60"]
+    lines = header(width, width * 3 // 4, (0.4, 0.9, 3.6), (0, 0.05, 0), (0, 1, 0), 34, extra)
+    lines.append("diffuse 0.6 0.6 0.6")
+    quad(lines, (-4, -0.737, 4), (8, 0, 0), (0, 0, -8))  # floor, facing +y
+    light(lines, (-1.8, 2.6, 0.4), (0.8, 0, 0), (0, 0, 0.8), (12, 11.4, 10.5))  # facing down
+    lines += [
+        f"texture spot {MODELS}/spot/spot_texture.png srgb repeat",
+        "diffusemap spot",
+        "diffuse 1 1 1",
+        "pushTransform",
+        "rotate 0 1 0 150",
+        f"mesh {MODELS}/spot/spot_triangulated.obj",
+        "popTransform",
+        "diffusemap none",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+# (base colour, roughness) of the metal spheres, left to right: white at four roughnesses,
+# then gold and copper. `metals_analysis.py` names them in this order.
+METALS = (
+    ((0.95, 0.95, 0.95), 0.15),
+    ((0.95, 0.95, 0.95), 0.3),
+    ((0.95, 0.95, 0.95), 0.5),
+    ((0.95, 0.95, 0.95), 0.7),
+    ((1.0, 0.78, 0.34), 0.3),
+    ((0.95, 0.64, 0.54), 0.5),
+)
+METAL_RADIUS = 0.4
+
+
+def metal_centres():
+    return [(-2.25 + 0.9 * k, METAL_RADIUS, 0.0) for k in range(len(METALS))]
+
+
+METALS_CAMERA = ((0, 0.9, 4.2), (0, 0.4, 0), (0, 1, 0), 36)
+
+
+def metals(width, derived):
+    """A row of rough metal spheres (`brdf pbr`, `metallic 1`) on a grey floor under a
+    daylight sky."""
+    eye, at, up, fovy = METALS_CAMERA
+    extra = [f"envmap {ENVMAPS}/royal_esplanade_1k.hdr 1 30"]
+    lines = header(width, width // 2, eye, at, up, fovy, extra)
+    lines.append("diffuse 0.35 0.35 0.35")
+    quad(lines, (-8, 0, 6), (16, 0, 0), (0, 0, -14))  # floor, facing +y
+    lines += ["brdf pbr", "metallic 1"]
+    for (base, rough), (x, y, z) in zip(METALS, metal_centres(), strict=True):
+        lines += ["diffuse " + " ".join(map(str, base)), f"roughness {rough}", f"sphere {x} {y} {z} {METAL_RADIUS}"]
+    return "\n".join(lines) + "\n"
+
+
+def sponza_tex(width, derived):
+    """The Dabrovic Sponza with its map_Kd textures (bump maps and Ks left out on both sides:
+    `meshes.textured_copy`), lit by a daylight sky through the open roof."""
+    from .meshes import textured_copy
+
+    obj = textured_copy(f"{MODELS}/sponza/sponza.obj", derived)
+    extra = ["mipmap off", f"envmap {ENVMAPS}/royal_esplanade_1k.hdr 1.5 0"]
+    lines = header(width, width * 3 // 4, (13.5, 2.2, -1.0), (-6, 5.5, 0.8), (0, 1, 0), 60, extra)
+    lines += ["diffuse 0.7 0.7 0.7", f"mesh {obj}"]
+    return "\n".join(lines) + "\n"
+
+
 SCENES = [
     SceneSpec("cornell", "Mitsuba's Cornell box", cornell),
     SceneSpec("armadillo", "346k-triangle scan in the box", armadillo, needs=[f"{MODELS}/armadillo/armadillo.ply"]),
@@ -265,5 +337,28 @@ SCENES = [
         flatten_instances=True,
         needs=[os.path.join(ROOT, "scenes", "meshes", "car.obj")],
         note="Mitsuba: the same triangles merged per colour (its instances: one traced call body each, per render)",
+    ),
+    SceneSpec(
+        "spot",
+        "Spot, sRGB texture, sky + area light",
+        spot,
+        needs=[f"{MODELS}/spot/spot_triangulated.obj", f"{MODELS}/spot/spot_texture.png"],
+        note="mipmap off (Mitsuba's bitmap: bilinear, no MIP mapping)",
+    ),
+    SceneSpec(
+        "metals",
+        "rough metal spheres (brdf pbr) under a sky",
+        metals,
+        needs=[f"{ENVMAPS}/royal_esplanade_1k.hdr"],
+        ref_scale=8,  # per-sphere means to about 0.1-0.4 % (metals_analysis.py)
+        note="Mitsuba principled metallic 1: separable Smith G1 G1 against glTF's height-correlated G2",
+    ),
+    SceneSpec(
+        "sponza_tex",
+        "textured Sponza (map_Kd) under a sky",
+        sponza_tex,
+        needs=[f"{MODELS}/sponza/sponza.obj", f"{ENVMAPS}/royal_esplanade_1k.hdr"],
+        ref_scale=8,  # floor 1.2 % at 1024 spp
+        note="mipmap off; bump maps and the one Ks left out on both sides",
     ),
 ]
