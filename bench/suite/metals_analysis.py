@@ -75,9 +75,10 @@ def main():
         f"ratio {agree['ratio_to_floor']:.2f}"
     )
     print(
-        "| sphere | base colour | roughness | pixels | penumbra / Mitsuba - 1 (lum.) | 1 sigma | z | Smith prediction |"
+        "| sphere | base colour | roughness | pixels | penumbra / Mitsuba - 1 (lum.) | 1 sigma | z "
+        "| passes (abs z < 2) | Smith prediction |"
     )
-    print("|---:|---|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---|---:|---:|---:|---:|---:|---|---:|")
     lum = np.array([0.2126, 0.7152, 0.0722])
     for k, (mask, (base, rough)) in enumerate(zip(sphere_masks(w, h), METALS, strict=True)):
         n = int(mask.sum())
