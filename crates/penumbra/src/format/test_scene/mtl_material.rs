@@ -47,7 +47,7 @@ impl ParserState {
             || m.maps.roughness.is_some()
             || m.maps.metallic.is_some()
         {
-            mat.brdf = BrdfKind::Ggx; // TEMP
+            mat.brdf = BrdfKind::Pbr;
             mat.roughness = m.roughness.unwrap_or(1.0);
             mat.metallic = m.metallic.unwrap_or(0.0);
         }
@@ -112,5 +112,65 @@ impl ParserState {
                 message: e.to_string(),
             })?;
         Ok(TextureSlot::new(id))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::format::test_scene::{load_str, ParseOptions};
+    use crate::material::{AlphaMode, BrdfKind, Material};
+    use crate::math::Vec3;
+
+    /// The scene's materials from a one-triangle-per-material OBJ whose MTL is `mtl`.
+    fn materials(mtl: &str, names: &[&str]) -> Vec<Material> {
+        let dir = std::env::temp_dir().join(format!("penumbra-mtl-map-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("m.mtl"), mtl).unwrap();
+        let mut obj = String::from("mtllib m.mtl\n");
+        for (k, name) in names.iter().enumerate() {
+            let x = 2.0 * k as f32;
+            obj += &format!("v {x} 0 0\nv {} 0 0\nv {x} 1 0\nusemtl {name}\n", x + 1.0);
+            obj += &format!("f {} {} {}\n", 3 * k + 1, 3 * k + 2, 3 * k + 3);
+        }
+        std::fs::write(dir.join("m.obj"), obj).unwrap();
+        let text = format!(
+            "size 4 4\ncamera 0 0 5 0 0 0 0 1 0 40\nmesh {}\n",
+            dir.join("m.obj").display()
+        );
+        let scene = load_str("m.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        scene.materials.clone()
+    }
+
+    #[test]
+    fn mtl_statements_select_the_materials_they_name() {
+        let m = materials(
+            "newmtl metal\nKd 0.9 0.5 0.2\nPm 1\nPr 0.4\n\
+             newmtl pane\nillum 6\nTf 0.5 0.6 0.7\nNi 1\n\
+             newmtl glass\nillum 7\nTf 1 1 1\nNi 1.45\n\
+             newmtl veil\nKd 0.5 0.5 0.5\nd 0.25\n",
+            &["metal", "pane", "glass", "veil"],
+        );
+        let find = |what: &str, f: &dyn Fn(&Material) -> bool| {
+            *m.iter()
+                .find(|m| f(m))
+                .unwrap_or_else(|| panic!("{what}: {m:?}"))
+        };
+        let metal = find("Pr/Pm select brdf pbr", &|m| m.brdf == BrdfKind::Pbr);
+        assert_eq!((metal.metallic, metal.roughness), (1.0, 0.4));
+        assert_eq!(
+            metal.diffuse,
+            Vec3::new(0.9, 0.5, 0.2),
+            "base colour from Kd"
+        );
+        let pane = find("illum 6 with Ni 1 is a pane", &|m| m.is_thin_pane());
+        assert_eq!(pane.transmission, Vec3::new(0.5, 0.6, 0.7));
+        let glass = find("illum 7 is glass", &|m| {
+            m.is_dielectric() && !m.is_thin_pane()
+        });
+        assert_eq!(glass.ior, 1.45);
+        let veil = find("d below 1 is an opacity", &|m| m.opacity < 1.0);
+        assert_eq!((veil.opacity, veil.alpha_mode), (0.25, AlphaMode::Blend));
     }
 }
