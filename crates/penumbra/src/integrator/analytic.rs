@@ -22,7 +22,7 @@ impl AnalyticDirectIntegrator {
         };
         let mut si = scene.surface(ray, &hit);
         let le = emitted(scene, &si, ray);
-        let width = scene.cone_width(hit.t * ray.dir.length());
+        let width = scene.camera_cone().width_at(hit.t * ray.dir.length());
         let m = &*scene.shade(ray, &hit, &mut si, width);
         let sp = ShadingPoint::new(&si, ray);
         let mut l = le;

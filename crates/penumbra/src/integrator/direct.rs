@@ -43,15 +43,15 @@ impl DirectIntegrator {
         let mut beta = Vec3::ONE;
         let mut ray = *ray;
         let mut bounces = 0u32;
-        let mut travelled = 0.0;
+        let mut cone = scene.camera_cone();
         loop {
             ctx.rays += 1;
             let Some(hit) = scene.intersect(&ray) else {
                 return beta * scene.environment_seen(&ray, bounces == 0);
             };
             let mut si = scene.surface(&ray, &hit);
-            travelled += hit.t * ray.dir.length();
-            let m = &*scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
+            cone = cone.advance(hit.t * ray.dir.length());
+            let m = &*scene.shade(&ray, &hit, &mut si, cone.width);
             if !m.is_delta_dielectric() || si.emitter.is_some() {
                 return self.lit(scene, ctx, &si, &ray, m, beta);
             }
@@ -68,6 +68,13 @@ impl DirectIntegrator {
                 return Vec3::ZERO;
             }
             beta *= s.weight;
+            if scene.has_textures() {
+                cone = if s.transmitted {
+                    scene.cone_after_bounce(cone)
+                } else {
+                    scene.cone_after_mirror(cone, &hit, sp.n.dot(sp.wo))
+                };
+            }
             ray = sp.spawn(s.wi);
             bounces += 1;
         }

@@ -17,6 +17,7 @@ use crate::sampling::warp::{
 use crate::sampling::Sampler;
 use crate::scene::{ImportanceSampling, NextEventEstimation, Scene};
 use crate::scene::{SceneHit, SurfaceInteraction};
+use crate::texture::RayCone;
 use std::f32::consts::FRAC_1_PI;
 
 /// `integrator pathtracer`: Monte Carlo path tracing with the course's options.
@@ -89,7 +90,7 @@ impl PathIntegrator {
 
     /// Radiance along `camera_ray`, the path traced one ray at a time.
     pub fn radiance(&self, scene: &Scene, camera_ray: &Ray, ctx: &mut TraceContext) -> Vec3 {
-        let mut path = PathState::new(*camera_ray);
+        let mut path = PathState::new(*camera_ray, scene.camera_cone());
         loop {
             ctx.rays += 1;
             let hit = scene.intersect(&path.ray);
@@ -206,7 +207,7 @@ impl PathIntegrator {
             return path.through_pane(scene.material(&si), hit);
         }
         if scene.has_textures() {
-            path.travelled += hit.t * ray.dir.length();
+            path.cone = path.cone.advance(hit.t * ray.dir.length());
         }
         if let Some(ei) = si.emitter {
             let e = &scene.emitters[ei as usize];
@@ -231,12 +232,12 @@ impl PathIntegrator {
             };
             path.l += path.beta * le * weight;
         }
-        let m = &*scene.shade(&ray, hit, &mut si, scene.cone_width(path.travelled));
+        let m = &*scene.shade(&ray, hit, &mut si, path.cone.width);
         if m.is_dielectric() {
-            return self.dielectric_vertex(scene, sampler, (m, &si), path);
+            return self.dielectric_vertex(scene, sampler, (m, &si, hit), path);
         }
         if m.brdf == crate::material::BrdfKind::Pbr {
-            return self.pbr_vertex(scene, sampler, (m, &si), path);
+            return self.pbr_vertex(scene, sampler, (m, &si, hit), path);
         }
         if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
             return VertexStep::END;
@@ -276,6 +277,7 @@ impl PathIntegrator {
         }
         path.beta *= m.eval(sp.n, sp.wo, wi) * (cos / pdf);
         (path.prev_p, path.prev_n) = (sp.p, sp.n);
+        path.bounce_cone(scene, hit, None);
         path.advance(sp.spawn(wi), pdf, false, light)
     }
 
@@ -327,7 +329,7 @@ impl PathIntegrator {
         &self,
         scene: &Scene,
         sampler: &mut Sampler,
-        (m, si): (&Material, &SurfaceInteraction),
+        (m, si, hit): (&Material, &SurfaceInteraction, &SceneHit),
         path: &mut PathState,
     ) -> VertexStep {
         let sp = ShadingPoint::new(si, &path.ray);
@@ -370,6 +372,8 @@ impl PathIntegrator {
         path.beta *= s.weight;
         path.eta_scale *= s.eta * s.eta;
         (path.prev_p, path.prev_n) = (sp.p, sp.n);
+        let mirror = (s.delta && !s.transmitted).then(|| sp.n.dot(sp.wo));
+        path.bounce_cone(scene, hit, mirror);
         path.advance(sp.spawn(s.wi), s.pdf, s.delta, light)
     }
 }
@@ -411,9 +415,9 @@ pub struct PathState {
     eta_scale: f32,
     /// Index of the vertex that `ray` will find (1 for the camera ray's).
     vertex: u32,
-    /// World distance from the camera to the last vertex, along the path (the ray cone's
-    /// length: [`Scene::cone_width`]).
-    travelled: f32,
+    /// The ray cone about the path, advanced to the last vertex (kept only in scenes with
+    /// textures, whose lookups it sizes: `texture/footprint.rs`).
+    cone: RayCone,
 }
 
 impl PathState {
@@ -477,8 +481,22 @@ impl PathState {
         self.l += self.beta * le * weight;
     }
 
-    /// A path starting with `camera_ray`.
-    pub fn new(camera_ray: Ray) -> Self {
+    /// The cone leaving this path's vertex at `hit` (in scenes with textures): after a
+    /// mirror reflection (`mirror`: the cosine between the ray and the shading normal) or
+    /// any other bounce, as [`Scene::cone_after_mirror`] and [`Scene::cone_after_bounce`]
+    /// say.
+    #[inline]
+    fn bounce_cone(&mut self, scene: &Scene, hit: &SceneHit, mirror: Option<f32>) {
+        if scene.has_textures() {
+            self.cone = match mirror {
+                Some(cos) => scene.cone_after_mirror(self.cone, hit, cos),
+                None => scene.cone_after_bounce(self.cone),
+            };
+        }
+    }
+
+    /// A path starting with `camera_ray`, whose cone is `cone` ([`Scene::camera_cone`]).
+    pub fn new(camera_ray: Ray, cone: RayCone) -> Self {
         PathState {
             l: Vec3::ZERO,
             beta: Vec3::ONE,
@@ -489,7 +507,7 @@ impl PathState {
             prev_delta: false,
             eta_scale: 1.0,
             vertex: 1,
-            travelled: 0.0,
+            cone,
         }
     }
 }

@@ -3,6 +3,7 @@ use crate::light::Light;
 use crate::material::{refract, Material};
 use crate::math::{offset_ray_origin, Ray, Vec3};
 use crate::scene::{Scene, SurfaceInteraction};
+use crate::texture::RayCone;
 
 /// Recursive ray tracing with the course's lighting model and Whitted's (1980) refraction:
 ///
@@ -46,8 +47,8 @@ struct Branch {
     ray: Ray,
     weight: Vec3,
     depth: u32,
-    /// World distance from the camera to the ray's origin (the ray cone's length).
-    travelled: f32,
+    /// The ray cone about the ray, at its origin (`texture/footprint.rs`).
+    cone: RayCone,
 }
 
 impl WhittedIntegrator {
@@ -72,7 +73,7 @@ impl WhittedIntegrator {
             ray: *ray,
             weight: Vec3::ONE,
             depth: 0,
-            travelled: 0.0,
+            cone: scene.camera_cone(),
         });
         // Pending lighter siblings, made on the first fork (a mirror chain needs none).
         let mut pending: Option<[Branch; STACK]> = None;
@@ -83,7 +84,7 @@ impl WhittedIntegrator {
                 ray,
                 weight,
                 depth,
-                travelled,
+                cone,
             } = match current.take() {
                 Some(b) => b,
                 None if len > 0 => {
@@ -99,8 +100,8 @@ impl WhittedIntegrator {
                 continue;
             };
             let mut si = scene.surface(&ray, &hit);
-            let travelled = travelled + hit.t * ray.dir.length();
-            let m = &*scene.shade(&ray, &hit, &mut si, scene.cone_width(travelled));
+            let cone = cone.advance(hit.t * ray.dir.length());
+            let m = &*scene.shade(&ray, &hit, &mut si, cone.width);
             let wo = -ray.dir.normalize();
             let (ng, n) = facing(&si, wo);
             total += weight * self.local(scene, ctx, &si, &ray, m, wo, ng, n);
@@ -124,7 +125,11 @@ impl WhittedIntegrator {
                     ray: reflected_ray(&ray, si.p, ng, n),
                     weight: reflect_weight,
                     depth,
-                    travelled,
+                    cone: if scene.has_textures() {
+                        scene.cone_after_mirror(cone, &hit, n.dot(wo))
+                    } else {
+                        cone
+                    },
                 });
             }
             let Some((ray, weight)) = refracted else {
@@ -138,7 +143,7 @@ impl WhittedIntegrator {
                 ray,
                 weight,
                 depth,
-                travelled,
+                cone: scene.cone_after_bounce(cone),
             };
             // The heavier child is traced next, the other left pending.
             if let Some(c) = current.as_mut() {

@@ -106,7 +106,7 @@ fn path_wavefront_samples(
         spp,
         seed,
         |pixel, sampler, ray, weight| {
-            wave.paths.push(PathState::new(ray));
+            wave.paths.push(PathState::new(ray, scene.camera_cone()));
             wave.samplers.push(sampler);
             wave.owners.push((weight, pixel));
             if wave.paths.len() == WAVEFRONT {

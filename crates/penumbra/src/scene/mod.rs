@@ -31,6 +31,7 @@ use crate::camera::Camera;
 use crate::light::{Emitter, Light};
 use crate::material::Material;
 use crate::math::{Aabb, Ray, Vec3};
+use crate::texture::RayCone;
 
 /// The nearest hit in a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -504,12 +505,11 @@ impl Scene {
         self.top.bounds()
     }
 
-    /// The width of a ray cone (world units) after `travelled` world units along a path
-    /// from the camera: cones spread at the camera's pixel angle along the whole path, a
-    /// model of the footprint after bounces (`texture/footprint.rs`).
+    /// The ray cone of a camera ray: width 0 at the eye, spreading at the angle of one pixel
+    /// (`texture/footprint.rs`).
     #[inline]
-    pub fn cone_width(&self, travelled: f32) -> f32 {
-        self.pixel_spread * travelled
+    pub fn camera_cone(&self) -> RayCone {
+        RayCone::camera(self.pixel_spread)
     }
 
     /// Bytes of decoded texture images.

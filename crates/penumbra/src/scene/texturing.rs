@@ -6,7 +6,8 @@
 use super::{Scene, SceneHit, Shape, SurfaceInteraction};
 use crate::material::{Material, TextureSlot};
 use crate::math::{Ray, Vec2, Vec3};
-use crate::texture::Footprint;
+use crate::texture::footprint::triangle_curvature;
+use crate::texture::{Footprint, RayCone};
 use std::borrow::Cow;
 use std::f32::consts::PI;
 
@@ -104,6 +105,53 @@ impl Scene {
             return Cow::Borrowed(m);
         }
         Cow::Owned(self.shade_textured(*m, ray, hit, si, cone_width))
+    }
+
+    /// The cone leaving a mirror reflection at `hit`, which `cone` (advanced to it) found
+    /// at cosine `cos` to the normal: widened by the surface's curvature
+    /// ([`RayCone::reflect_curved`]).
+    #[inline]
+    pub fn cone_after_mirror(&self, cone: RayCone, hit: &SceneHit, cos: f32) -> RayCone {
+        cone.reflect_curved(self.curvature(hit), cos)
+    }
+
+    /// The cone leaving any other bounce: spreading at the pixel's angle again
+    /// ([`RayCone::after_non_specular`]). Refractions take this too: the width and the
+    /// pixel's spread kept, a model that ignores a lens's focusing.
+    #[inline]
+    pub fn cone_after_bounce(&self, cone: RayCone) -> RayCone {
+        cone.after_non_specular(self.pixel_spread)
+    }
+
+    /// The surface's curvature at `hit` for ray cones: 1 / radius on spheres (the mean
+    /// scale's radius on ellipsoids), the vertex normals' turn per length on smooth
+    /// triangles ([`triangle_curvature`]), 0 on flat ones.
+    fn curvature(&self, hit: &SceneHit) -> f32 {
+        let obj = &self.objects[hit.object as usize];
+        match &obj.shape {
+            Shape::Sphere(s) => 1.0 / s.radius,
+            Shape::Ellipsoid(e) => {
+                let scale = e.to_world.ball_half_extent();
+                1.0 / (e.sphere.radius * (scale.x * scale.y * scale.z).cbrt())
+            }
+            Shape::Mesh { mesh, to_world } => {
+                let m = &self.meshes[*mesh as usize].mesh;
+                let Some(&[a, b, c]) = m.normal_indices.get(hit.prim as usize) else {
+                    return 0.0;
+                };
+                if a == u32::MAX {
+                    return 0.0;
+                }
+                let mut p = m.triangle(hit.prim).p;
+                let mut n = [a, b, c].map(|i| m.normals[i as usize]);
+                if let Some(t) = to_world {
+                    p = p.map(|q| t.point(q));
+                    n = n.map(|v| t.normal(v));
+                }
+                triangle_curvature(p, n.map(|v| v.normalize_or_zero()))
+            }
+            Shape::Emitter(_) => 0.0,
+        }
     }
 
     /// Whether any material has a texture (else the integrators keep no ray cones).
@@ -393,6 +441,70 @@ mod tests {
                 "({x}, {y}): {:?}",
                 m.diffuse
             );
+        }
+    }
+
+    #[test]
+    fn mirrors_widen_cones_by_their_curvature() {
+        // A sphere of radius 0.5 (scaled by 2: 1), a flat quad, and a smooth triangle whose
+        // vertex normals are a sphere's of radius 4 (centred at the origin).
+        let n = |p: Vec3| p.normalize();
+        let (a, b, c) = (
+            Vec3::new(4.0, 0.0, 0.0),
+            Vec3::new(0.0, 4.0, 0.0),
+            Vec3::new(0.0, 0.0, 4.0),
+        );
+        let text = format!(
+            "size 4 4\ncamera 0 0 9 0 0 0 0 1 0 40\ncheckerboard c 1 1 1 0 0 0\n\
+             diffusemap c\npushTransform\nscale 2 2 2\nsphere 10 0 0 0.5\npopTransform\n\
+             vertex -10 -1 0\nvertex -8 -1 0\nvertex -8 1 0\ntri 0 1 2\n\
+             vertexnormal {} {} {} {} {} {}\nvertexnormal {} {} {} {} {} {}\n\
+             vertexnormal {} {} {} {} {} {}\ntrinormal 0 1 2\n",
+            a.x,
+            a.y,
+            a.z,
+            n(a).x,
+            n(a).y,
+            n(a).z,
+            b.x,
+            b.y,
+            b.z,
+            n(b).x,
+            n(b).y,
+            n(b).z,
+            c.x,
+            c.y,
+            c.z,
+            n(c).x,
+            n(c).y,
+            n(c).z,
+        );
+        let scene = load_str("cones.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene;
+        let cone = RayCone {
+            width: 0.01,
+            spread: 0.002,
+        };
+        let centroid = (a + b + c) / 3.0;
+        for (origin, dir, curvature) in [
+            (Vec3::new(20.0, 0.0, 9.0), Vec3::new(0.0, 0.0, -1.0), 1.0),
+            (Vec3::new(-9.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -1.0), 0.0),
+            (centroid * 3.0, -centroid, 0.25),
+        ] {
+            let ray = Ray::new(origin, dir);
+            let hit = scene.intersect(&ray).expect("the ray finds its object");
+            let widened = scene.cone_after_mirror(cone, &hit, 0.5);
+            let want = cone.spread + 2.0 * curvature * cone.width / 0.5;
+            assert!(
+                (widened.spread - want).abs() < 1e-3 * want,
+                "{dir:?}: {} vs {want}",
+                widened.spread
+            );
+            assert_eq!(widened.width, cone.width);
+            // Any other bounce spreads at the pixel's angle again.
+            let after = scene.cone_after_bounce(widened);
+            assert_eq!(after.spread, scene.camera_cone().spread);
         }
     }
 }

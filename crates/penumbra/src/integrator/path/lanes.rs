@@ -321,12 +321,10 @@ impl PathIntegrator {
         x.p0.set(k, t.p[0]);
         x.p1.set(k, t.p[1]);
         x.p2.set(k, t.p[2]);
-        let cone_width = if scene.has_textures() {
-            state.travelled += hit.t * ray.dir.length();
-            scene.cone_width(state.travelled)
-        } else {
-            0.0
-        };
+        if scene.has_textures() {
+            state.cone = state.cone.advance(hit.t * ray.dir.length());
+        }
+        let cone_width = state.cone.width;
         let m = scene.material_at(t.material);
         x.smooth.0[k] = t.smooth || m.maps.bends_normal();
         if x.smooth.0[k] {
@@ -440,6 +438,9 @@ impl PathIntegrator {
             path.prev_pdf = out.pdf.0[k];
             path.prev_delta = false;
             path.vertex += 1;
+            if scene.has_textures() {
+                path.cone = scene.cone_after_bounce(path.cone);
+            }
             let ray = Ray::new(out.origin.lane(k), out.dir.lane(k)).at_time(time);
             bounce.push_path(i, out.continues.0[k], ray);
         }

@@ -4,7 +4,7 @@ use super::{PathIntegrator, PathState, PendingLight, VertexStep};
 use crate::integrator::lighting::{one_light_candidate, power_heuristic, ShadingPoint};
 use crate::material::Material;
 use crate::sampling::Sampler;
-use crate::scene::{NextEventEstimation, Scene, SurfaceInteraction};
+use crate::scene::{NextEventEstimation, Scene, SceneHit, SurfaceInteraction};
 
 impl PathIntegrator {
     /// A vertex on a `brdf pbr` surface: next event estimation (unless every lobe is a
@@ -15,7 +15,7 @@ impl PathIntegrator {
         &self,
         scene: &Scene,
         sampler: &mut Sampler,
-        (m, si): (&Material, &SurfaceInteraction),
+        (m, si, hit): (&Material, &SurfaceInteraction, &SceneHit),
         path: &mut PathState,
     ) -> VertexStep {
         let sp = ShadingPoint::new(si, &path.ray);
@@ -67,6 +67,8 @@ impl PathIntegrator {
         }
         path.beta *= s.weight;
         (path.prev_p, path.prev_n) = (sp.p, sp.n);
+        let mirror = (s.delta && !transmitted).then(|| sp.n.dot(sp.wo));
+        path.bounce_cone(scene, hit, mirror);
         path.advance(sp.spawn(s.wi), s.pdf, s.delta, light)
     }
 }
