@@ -101,13 +101,14 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
     }
     if let Some(env) = &s.environment {
         println!(
-            "environment {} ({}seen by camera rays)",
+            "environment {} ({}seen by camera rays; chosen for {:.1} % of light samples)",
             if env.is_constant() {
                 "constant colour"
             } else {
                 "image"
             },
-            if s.environment_visible { "" } else { "not " }
+            if s.environment_visible { "" } else { "not " },
+            100.0 * s.environment_probability()
         );
     }
     if b.is_empty() {

@@ -186,7 +186,7 @@ fn light_and_bsdf_sampling_agree_under_a_real_map() {
 }
 
 #[test]
-fn the_environment_is_chosen_by_its_share_of_the_power() {
+fn the_environment_is_chosen_by_its_share_of_the_power_with_a_floor() {
     // A 2 x 1 quad light of radiance 3 (power: luminance x area = 6) and a constant
     // environment of 0.5 around the light's bounds, a sphere of radius sqrt(5)/2: power
     // r^2 x 4 pi x 0.5.
@@ -194,7 +194,9 @@ fn the_environment_is_chosen_by_its_share_of_the_power() {
                 quadLight 0 0 0 2 0 0 0 1 0 3 3 3\nenvcolor 0.5 0.5 0.5\n";
     let s = scene(text, None);
     let env_power = 1.25 * 4.0 * PI * 0.5;
-    let want = env_power / (env_power + 6.0);
+    let share = env_power / (env_power + 6.0);
+    // A quarter kept for each side, the rest by the share.
+    let want = 0.25 + 0.5 * share;
     assert!((s.environment_probability() - want).abs() < 1e-5);
     let no_env = scene(&text.replace("envcolor 0.5 0.5 0.5\n", ""), None);
     assert_eq!(no_env.environment_probability(), 0.0);
