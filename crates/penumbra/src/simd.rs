@@ -110,6 +110,25 @@ pub fn avx512() -> bool {
     level() >= Level::Avx512
 }
 
+/// Asks the cache for the `lines` 64-byte lines from `x` on: a hint with no effect on
+/// results, for loads whose address is known well before they are made (elsewhere a no-op).
+#[inline(always)]
+pub fn prefetch<T>(x: &T, lines: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let p = x as *const T as *const i8;
+        for k in 0..lines {
+            // SAFETY: a prefetch has no architectural effect, whatever the address.
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * k));
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (x, lines);
+}
+
 /// Proof that the CPU supports the AVX2 level: its [`Avx2::run`] compiles code for it.
 #[derive(Clone, Copy, Debug)]
 pub struct Avx2(());

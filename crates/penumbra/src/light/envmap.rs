@@ -141,6 +141,17 @@ impl LatLong {
         top * (1.0 - t) + bottom * t
     }
 
+    /// Asks the cache for the texels that [`LatLong::lookup`] at `uv` reads (`u` may reach
+    /// 1 + half a texel: it wraps).
+    #[inline]
+    fn prefetch(&self, uv: Vec2) {
+        let (w, h) = (self.width, self.height);
+        let i = ((uv.x * w as f32).max(0.0) as usize).min(2 * w - 1) % w;
+        let j = ((uv.y.clamp(0.0, 1.0) * (h - 1) as f32) as usize).min(h - 2);
+        crate::simd::prefetch(&self.texels[j * w + i], 1);
+        crate::simd::prefetch(&self.texels[(j + 1) * w + i], 1);
+    }
+
     /// The sampling distribution of `texels` (`width x height`, padded) and the integral of
     /// their interpolated luminance over the sphere.
     fn distribution(texels: &[Vec3], width: usize, height: usize) -> (Distribution2D, f32) {
@@ -337,6 +348,9 @@ impl EnvironmentLight {
         for (u, out) in u.chunks(16).zip(out.chunks_mut(16)) {
             let points = &mut points[..u.len()];
             map.distribution.sample_continuous_each(u, points);
+            for &(p, _) in points.iter() {
+                map.prefetch(Vec2::new(p.x + map.half_texel(), p.y));
+            }
             for (o, &(p, pdf_uv)) in out.iter_mut().zip(points.iter()) {
                 *o = self.sample_at(map, p, pdf_uv);
             }

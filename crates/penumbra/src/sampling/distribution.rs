@@ -321,13 +321,20 @@ impl Distribution2D {
             let mut row = [(0.0f32, 0.0f32, 0usize); CHUNK];
             let mut ux = [0.0f32; CHUNK];
             let mut found = [0usize; CHUNK];
+            // Each step asks for the lines that the next one reads.
+            let coarse_lines = (self.coarse_len() * 4).div_ceil(64) + 1;
             for k in 0..u.len() {
                 row[k] = self.marginal.sample_continuous(u[k].y);
                 ux[k] = unit(u[k].x);
+                let (_, (_, coarse)) = self.row(row[k].2);
+                crate::simd::prefetch(&coarse[0], coarse_lines);
             }
             for k in 0..u.len() {
-                let (_, (_, coarse)) = self.row(row[k].2);
+                let (func, (cdf, coarse)) = self.row(row[k].2);
                 found[k] = coarse_entries_at_or_below(coarse, ux[k]);
+                let lo = ((found[k] - 1) * COARSE_STRIDE).min(func.len() - 1);
+                crate::simd::prefetch(&cdf[lo], 3);
+                crate::simd::prefetch(&func[lo], 3);
             }
             for k in 0..u.len() {
                 let (_, (cdf, _)) = self.row(row[k].2);
