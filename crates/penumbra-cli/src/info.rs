@@ -1,11 +1,12 @@
 use crate::{print_warnings, Failure};
+use penumbra::format::overrides::Overrides;
 use penumbra::format::test_scene::{self, ParseOptions};
 use penumbra::scene::IntegratorKind;
 use std::path::Path;
 
 /// `penumbra info SCENE`: counts, bounds and settings.
-pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
-    let loaded = test_scene::load(path, ParseOptions { strict })?;
+pub fn run(path: &Path, strict: bool, overrides: &Overrides) -> Result<(), Failure> {
+    let loaded = test_scene::load_overridden(path, ParseOptions { strict }, overrides, |_| {})?;
     print_warnings(&loaded.warnings);
     let s = &loaded.scene;
     let c = s.counts();

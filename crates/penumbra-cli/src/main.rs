@@ -7,6 +7,7 @@
 mod bench;
 mod info;
 mod limits;
+mod overrides;
 mod render_cmd;
 mod trace;
 
@@ -52,6 +53,8 @@ enum Command {
         /// Treat unknown commands as errors.
         #[arg(long)]
         strict: bool,
+        #[command(flatten)]
+        overrides: overrides::OverrideArgs,
     },
 }
 
@@ -125,7 +128,11 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Command::Render(args) => render_cmd::run(args),
-        Command::Info { scene, strict } => info::run(&scene, strict),
+        Command::Info {
+            scene,
+            strict,
+            overrides,
+        } => info::run(&scene, strict, &overrides.overrides()),
         Command::Trace(args) => trace::run(args),
         Command::Bench(args) => bench::run(args),
     };

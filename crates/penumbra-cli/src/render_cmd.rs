@@ -76,6 +76,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
           value_parser = crate::limits::parse_size)]
     max_memory: u64,
+    #[command(flatten)]
+    overrides: crate::overrides::OverrideArgs,
     /// After the closing line, what the ray streams did (rays, slab tests, group entries,
     /// packets: counts that do not depend on the machine's load, for comparing changes) and
     /// each thread's idle time in the frame's last 5 %.
@@ -102,11 +104,13 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     {
         return Err(Failure::input("--adaptive-depth must be in [0, 1)"));
     }
-    let loaded = test_scene::load_with(
+    let overrides = args.overrides.overrides();
+    let loaded = test_scene::load_overridden(
         &args.scene,
         ParseOptions {
             strict: args.strict,
         },
+        &overrides,
         |s| {
             if let Some(k) = accel {
                 s.accel = k;
@@ -131,7 +135,11 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     )?;
     print_warnings(&loaded.warnings);
     let scene_name = args.scene.display().to_string();
-    let size_at = loaded.size_line.map(|line| (scene_name.as_str(), line));
+    // A size from the command line is not the file's line.
+    let size_at = loaded
+        .size_line
+        .filter(|_| overrides.size.is_none())
+        .map(|line| (scene_name.as_str(), line));
     let scene = loaded.scene;
     let load_seconds = load_start.elapsed().as_secs_f64();
 

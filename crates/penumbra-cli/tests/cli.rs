@@ -515,3 +515,50 @@ fn light_selection_flag_overrides_the_scene() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn size_integrator_maxdepth_and_envmap_flags_replace_the_scenes() {
+    let d = TempDir::new("cli-overrides");
+    let scene = d.file("s.test", GOOD);
+    let o = run(
+        bin().args([
+            "render",
+            "s.test",
+            "-o",
+            "small.exr",
+            "--size",
+            "12x6",
+            "--integrator",
+            "pathtracer",
+            "--maxdepth",
+            "-1",
+            "--spp",
+            "2",
+        ]),
+        &d.0,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("rendered 12x6"), "{}", stderr(&o));
+    let exr = read_exr(&std::fs::read(d.0.join("small.exr")).unwrap());
+    assert_eq!((exr.width, exr.height), (12, 6));
+    let o = run(bin().args(["info", "s.test", "--size", "7x5"]), &d.0);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(out.contains("image       7 x 5"), "{out}");
+    // Bad values are refused before anything is read, naming the flag; a missing sky names
+    // its file; nothing is written.
+    for (flag, value, says) in [
+        ("--size", "0x4", "both sides must be at least 1"),
+        ("--integrator", "bdpt", "not one of raytracer"),
+        ("--maxdepth", "-3", "give -1 (unlimited)"),
+        ("--envmap", "missing.hdr", "--envmap missing.hdr"),
+    ] {
+        let o = run(
+            bin().args(["render", "s.test", "-o", "bad.png", flag, value]),
+            &d.0,
+        );
+        assert!(!o.status.success(), "{flag} {value}");
+        assert!(stderr(&o).contains(says), "{flag}: {}", stderr(&o));
+        assert!(!d.0.join("bad.png").exists());
+    }
+    drop(scene);
+}

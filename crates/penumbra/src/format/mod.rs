@@ -2,6 +2,7 @@
 
 pub mod mesh;
 pub mod obj;
+pub mod overrides;
 pub mod ply;
 pub mod test_scene;
 mod text;

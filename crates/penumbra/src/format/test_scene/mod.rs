@@ -12,6 +12,7 @@ mod meshes;
 mod mtl_material;
 mod settings;
 
+use super::overrides::Overrides;
 use super::Warning;
 use crate::error::{Error, Result};
 use crate::light::Light;
@@ -81,12 +82,23 @@ pub fn load_with(
     options: ParseOptions,
     adjust: impl FnOnce(&mut crate::scene::RenderSettings),
 ) -> Result<LoadedScene> {
+    load_overridden(path, options, &Overrides::default(), adjust)
+}
+
+/// [`load_with`] with `overrides` (the flags every format takes) put into the builder first.
+pub fn load_overridden(
+    path: &Path,
+    options: ParseOptions,
+    overrides: &Overrides,
+    adjust: impl FnOnce(&mut crate::scene::RenderSettings),
+) -> Result<LoadedScene> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: name.clone(),
         source,
     })?;
     let mut parsed = parse_bytes(&name, &bytes, options)?;
+    overrides.apply(&mut parsed.builder)?;
     adjust(&mut parsed.builder.settings);
     parsed.build(&name)
 }
