@@ -1,12 +1,13 @@
 use crate::{print_warnings, Failure};
 use penumbra::format::overrides::Overrides;
-use penumbra::format::test_scene::{self, ParseOptions};
+use penumbra::format::scene_file;
+use penumbra::format::test_scene::ParseOptions;
 use penumbra::scene::IntegratorKind;
 use std::path::Path;
 
 /// `penumbra info SCENE`: counts, bounds and settings.
 pub fn run(path: &Path, strict: bool, overrides: &Overrides) -> Result<(), Failure> {
-    let loaded = test_scene::load_overridden(path, ParseOptions { strict }, overrides, |_| {})?;
+    let loaded = scene_file::load(path, ParseOptions { strict }, overrides, |_| {})?;
     print_warnings(&loaded.warnings);
     let s = &loaded.scene;
     let c = s.counts();

@@ -48,7 +48,7 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
-        /// The scene file.
+        /// The scene file (.test, .obj or .ply).
         scene: PathBuf,
         /// Treat unknown commands as errors.
         #[arg(long)]

@@ -2,7 +2,8 @@ use crate::{print_warnings, Failure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::film::{ImageFormat, OutputFile};
-use penumbra::format::test_scene::{self, ParseOptions};
+use penumbra::format::scene_file;
+use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
 use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
 use penumbra::scene::LightSelection;
@@ -15,7 +16,8 @@ use std::time::{Duration, Instant};
 /// Arguments of `penumbra render`.
 #[derive(Args)]
 pub struct RenderArgs {
-    /// The scene file (.test).
+    /// The scene file: a .test scene, or a bare .obj or .ply mesh (framed by a default
+    /// camera, lit by a white sky where it has no emitter).
     scene: PathBuf,
     /// Output image: .png (8-bit, gamma-encoded) or .exr (linear 32-bit float); defaults to the
     /// scene's `output` name, in the current directory.
@@ -105,7 +107,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         return Err(Failure::input("--adaptive-depth must be in [0, 1)"));
     }
     let overrides = args.overrides.overrides();
-    let loaded = test_scene::load_overridden(
+    let loaded = scene_file::load(
         &args.scene,
         ParseOptions {
             strict: args.strict,

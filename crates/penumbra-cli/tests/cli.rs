@@ -562,3 +562,31 @@ fn size_integrator_maxdepth_and_envmap_flags_replace_the_scenes() {
     }
     drop(scene);
 }
+
+#[test]
+fn a_bare_mesh_renders_and_other_formats_are_refused() {
+    let d = TempDir::new("cli-bare");
+    d.file("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let o = run(
+        bin().args(["render", "tri.obj", "--size", "16x12", "--spp", "2", "-q"]),
+        &d.0,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.0.join("tri.png").is_file(), "named after the mesh");
+    let o = run(bin().args(["info", "tri.obj"]), &d.0);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        out.contains("integrator  pathtracer") && out.contains("environment"),
+        "{out}"
+    );
+    d.file("scene.gltf", "{}");
+    for cmd in ["render", "info"] {
+        let o = run(bin().args([cmd, "scene.gltf"]), &d.0);
+        assert_eq!(o.status.code(), Some(1), "{cmd}");
+        assert!(
+            stderr(&o).contains("not a scene format penumbra reads"),
+            "{}",
+            stderr(&o)
+        );
+    }
+}

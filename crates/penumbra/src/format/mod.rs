@@ -1,9 +1,11 @@
 //! Scene and mesh file parsers. Each turns a file into [`crate::scene::SceneBuilder`] calls.
 
+pub mod bare_mesh;
 pub mod mesh;
 pub mod obj;
 pub mod overrides;
 pub mod ply;
+pub mod scene_file;
 pub mod test_scene;
 mod text;
 

@@ -334,6 +334,35 @@ impl SceneBuilder {
         Ok(())
     }
 
+    /// The bounds of the geometry added so far (loose triangles, placed meshes, spheres and
+    /// ellipsoids; lights left out), for framing a camera before the build.
+    pub fn bounds(&self) -> Aabb {
+        let mut b = self.loose.bounds();
+        for o in &self.objects {
+            let part = match &o.shape {
+                Shape::Sphere(s) => s.bounds(),
+                Shape::Ellipsoid(e) => e.bounds(),
+                Shape::Mesh { mesh, to_world } => {
+                    // Mesh `k` is `meshes[k - 1]` here: the loose mesh takes index 0 at build.
+                    let local = self.mesh_bounds[*mesh as usize - 1];
+                    match to_world {
+                        Some(t) if !local.is_empty() => super::object::transform_bounds(&local, t),
+                        _ => local,
+                    }
+                }
+                Shape::Emitter(_) => Aabb::EMPTY,
+            };
+            b = b.union(&part);
+        }
+        b
+    }
+
+    /// Whether anything emits: a light, or a material with an emission (which any placed
+    /// surface may use).
+    pub fn has_light(&self) -> bool {
+        !self.lights.is_empty() || self.materials.iter().any(|m| m.emission != Vec3::ZERO)
+    }
+
     /// Adds a light.
     pub fn light(&mut self, light: Light) -> Result<(), BuildError> {
         let (color, geometry) = match light {

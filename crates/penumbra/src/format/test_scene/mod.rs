@@ -57,7 +57,7 @@ pub struct LoadedScene {
 
 impl Parsed {
     /// Builds the scene; `file` names it in messages.
-    fn build(self, file: &str) -> Result<LoadedScene> {
+    pub fn build(self, file: &str) -> Result<LoadedScene> {
         let scene = self.builder.build().map_err(|source| Error::Build {
             file: file.into(),
             source,

@@ -1,0 +1,87 @@
+//! Any scene file penumbra reads, chosen by its extension: `.test` (the course's format with
+//! its extensions) or a bare `.obj` / `.ply` mesh ([`super::bare_mesh`]). The command line
+//! and the Python package load scenes through here, so every format takes the same
+//! [`Overrides`].
+
+use super::overrides::Overrides;
+use super::test_scene::{self, LoadedScene, ParseOptions};
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// The formats, by extension (case-insensitive).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneFormat {
+    /// `.test`.
+    Test,
+    /// `.obj` or `.ply`: a bare mesh.
+    Mesh,
+}
+
+impl SceneFormat {
+    /// The format of `path`, or an error naming what is read.
+    pub fn of(path: &Path) -> Result<SceneFormat> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("test") => Ok(SceneFormat::Test),
+            Some("obj") | Some("ply") => Ok(SceneFormat::Mesh),
+            other => Err(Error::Unsupported(format!(
+                "{}: {} is not a scene format penumbra reads (give a .test scene, or a bare \
+                 .obj or .ply mesh)",
+                path.display(),
+                match other {
+                    Some(e) => format!(".{e}"),
+                    None => "a file without an extension".to_string(),
+                }
+            ))),
+        }
+    }
+}
+
+/// Reads a scene of any format, puts `overrides` and then `adjust` (the settings a caller
+/// fixes, such as the accelerator) into it, and builds it.
+pub fn load(
+    path: &Path,
+    options: ParseOptions,
+    overrides: &Overrides,
+    adjust: impl FnOnce(&mut crate::scene::RenderSettings),
+) -> Result<LoadedScene> {
+    match SceneFormat::of(path)? {
+        SceneFormat::Test => test_scene::load_overridden(path, options, overrides, adjust),
+        SceneFormat::Mesh => {
+            let mut parsed = super::bare_mesh::parse_file(path, options)?;
+            overrides.apply(&mut parsed.builder)?;
+            adjust(&mut parsed.builder.settings);
+            // The defaults' `size` line is no line of the file.
+            parsed.size_line = None;
+            parsed.build(&path.display().to_string())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_come_from_extensions_and_others_are_refused() {
+        assert_eq!(
+            SceneFormat::of(Path::new("a/b.test")).unwrap(),
+            SceneFormat::Test
+        );
+        assert_eq!(
+            SceneFormat::of(Path::new("B.OBJ")).unwrap(),
+            SceneFormat::Mesh
+        );
+        assert_eq!(
+            SceneFormat::of(Path::new("x.ply")).unwrap(),
+            SceneFormat::Mesh
+        );
+        for bad in ["scene.gltf", "scene.txt", "scene"] {
+            let e = SceneFormat::of(Path::new(bad)).unwrap_err().to_string();
+            assert!(e.contains(bad) && e.contains(".test"), "{e}");
+        }
+    }
+}
