@@ -70,6 +70,12 @@ pub fn run(path: &Path, strict: bool) -> Result<(), Failure> {
         "primitives  {} triangles stored ({} drawn, {} with vertex normals), {} spheres, {} ellipsoids",
         c.triangles, c.instanced_triangles, c.smooth_triangles, c.spheres, c.ellipsoids
     );
+    if c.cylinders + c.cones + c.boxes + c.disks + c.polygons > 0 {
+        println!(
+            "            {} cylinders, {} cones, {} boxes, {} disks, {} polygons",
+            c.cylinders, c.cones, c.boxes, c.disks, c.polygons
+        );
+    }
     println!(
         "objects     {} ({} mesh instances, {} meshes; {} meshes placed once merged into world space)",
         s.objects.len(),

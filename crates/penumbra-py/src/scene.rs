@@ -75,6 +75,11 @@ impl NativeScene {
         d.set_item("instanced_triangles", c.instanced_triangles)?;
         d.set_item("spheres", c.spheres)?;
         d.set_item("ellipsoids", c.ellipsoids)?;
+        d.set_item("cylinders", c.cylinders)?;
+        d.set_item("cones", c.cones)?;
+        d.set_item("boxes", c.boxes)?;
+        d.set_item("disks", c.disks)?;
+        d.set_item("polygons", c.polygons)?;
         d.set_item("instances", c.instances)?;
         d.set_item("merged_meshes", c.merged)?;
         d.set_item("lights", s.lights.len())?;

@@ -5,9 +5,15 @@
 //! nearest hit, by [`crate::scene::Scene::surface`].
 
 mod batch_traversal;
+mod cone;
+mod cuboid;
+mod cylinder;
+mod disk;
 mod mesh;
 mod mesh_accel;
 mod mesh_batch;
+mod polygon;
+mod primitive;
 pub mod procedural;
 #[cfg(target_arch = "x86_64")]
 mod ray_packet;
@@ -20,8 +26,14 @@ mod triangle;
 mod triangle4;
 
 pub use batch_traversal::BatchTraversal;
+pub use cone::Cone;
+pub use cuboid::Cuboid;
+pub use cylinder::Cylinder;
+pub use disk::Disk;
 pub use mesh::{MeshBvh, TriangleMesh};
 pub use mesh_accel::MeshAccel;
+pub use polygon::{Polygon, PolygonError, MAX_POLYGON_VERTICES};
+pub use primitive::{Geom, LocalSurface, Primitive, PrimitiveSurface, MAX_PARTS};
 pub use sphere::{Ellipsoid, Sphere};
 pub use stream_counts::{reset_stream_counts, stream_counts, StreamCounts};
 pub use triangle::{Triangle, TriangleRay};

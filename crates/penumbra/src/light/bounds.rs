@@ -57,6 +57,13 @@ impl LightBounds {
                 cos_o: -1.0,
                 cos_e,
             },
+            EmitterShape::Primitive(p) => LightBounds {
+                bounds: p.bounds(),
+                phi,
+                w: Vec3::Z,
+                cos_o: -1.0,
+                cos_e,
+            },
             EmitterShape::Ellipsoid(el) => LightBounds {
                 bounds: el.bounds(),
                 phi,

@@ -2,7 +2,7 @@
 //! emissive triangles and emissive spheres. Planar ones are sampled uniformly by area, spheres
 //! uniformly over the cone of directions they subtend.
 
-use crate::geometry::{Ellipsoid, Sphere};
+use crate::geometry::{Ellipsoid, Primitive, Sphere};
 use crate::math::{orthonormal_basis, Ray, Vec2, Vec3};
 use crate::sampling::warp::{circle, uniform_cone};
 use std::f32::consts::{PI, TAU};
@@ -28,6 +28,9 @@ pub enum EmitterShape {
     Sphere(Sphere),
     /// An emissive sphere under a non-uniform scale, emitting outward everywhere.
     Ellipsoid(Ellipsoid),
+    /// An emissive cylinder, cone, box or disk under an affine transform, emitting outward
+    /// (a disk toward its normal), sampled uniformly by object-space area.
+    Primitive(Primitive),
 }
 
 /// A point chosen on an emitter as seen from a shading point.
@@ -111,6 +114,17 @@ impl Emitter {
         em
     }
 
+    /// An emissive cylinder, cone, box or disk: its area exact under a similarity, else by
+    /// quadrature ([`Primitive::area`]).
+    pub fn primitive(p: Primitive, radiance: Vec3) -> Self {
+        Emitter {
+            shape: EmitterShape::Primitive(p),
+            normal: Vec3::ZERO,
+            area: p.area(),
+            radiance,
+        }
+    }
+
     /// Inverse of the density per unit area of [`Emitter::sample_area`] at a point with
     /// normal `n` (the area, for all but ellipsoids).
     #[inline]
@@ -122,6 +136,7 @@ impl Emitter {
                 let r = e.sphere.radius;
                 4.0 * PI * r * r * m.determinant().abs() / (m.transpose() * n).length()
             }
+            EmitterShape::Primitive(p) => p.inverse_area_density(n),
             _ => self.area,
         }
     }
@@ -161,6 +176,7 @@ impl Emitter {
                 let q = e.to_world.point(e.sphere.center + n * e.sphere.radius);
                 (q, e.to_world.normal(n).normalize())
             }
+            EmitterShape::Primitive(p) => p.sample_area(u),
             EmitterShape::Parallelogram { .. } | EmitterShape::Triangle { .. } => {
                 unreachable!("planar emitters are sampled inline")
             }
@@ -263,7 +279,9 @@ impl Emitter {
                 ([corner, corner + ab, corner + ab + ac, corner + ac], 4)
             }
             EmitterShape::Triangle { p } => ([p[0], p[1], p[2], p[2]], 3),
-            EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) => ([Vec3::ZERO; 4], 0),
+            EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) | EmitterShape::Primitive(_) => {
+                ([Vec3::ZERO; 4], 0)
+            }
         }
     }
 

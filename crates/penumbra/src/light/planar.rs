@@ -44,7 +44,7 @@ pub fn corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
     match e.shape {
         EmitterShape::Parallelogram { corner, ab, ac } => Some(([corner, ab, ac], false)),
         EmitterShape::Triangle { p } => Some((p, true)),
-        EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) => None,
+        EmitterShape::Sphere(_) | EmitterShape::Ellipsoid(_) | EmitterShape::Primitive(_) => None,
     }
 }
 

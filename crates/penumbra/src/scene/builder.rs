@@ -2,7 +2,9 @@ use super::object::{Object, Shape, SharedMesh};
 use super::{RenderSettings, Scene};
 use crate::accel::Accelerator;
 use crate::camera::{Camera, CameraError, PinholeCamera, ThinLensCamera};
-use crate::geometry::{Ellipsoid, Sphere, Triangle, TriangleMesh};
+use crate::geometry::{
+    Ellipsoid, Geom, Polygon, PolygonError, Primitive, Sphere, Triangle, TriangleMesh,
+};
 use crate::light::planar::PlanarEmitters;
 use crate::light::{EmitterShape, Light};
 use crate::material::Material;
@@ -34,6 +36,18 @@ pub enum BuildError {
     /// A light with negative colour or radiance.
     #[error("light colour must not be negative")]
     NegativeLight,
+    /// A primitive's size that is not a positive finite number.
+    #[error("{0} must be a positive finite number, got {1}")]
+    BadSize(&'static str, f32),
+    /// A box whose corners do not span a volume.
+    #[error("box corners must satisfy min < max on every axis, got min {0} and max {1}")]
+    BadBox(Vec3, Vec3),
+    /// A disk normal that is zero or not finite.
+    #[error("disk normal must be a non-zero finite vector")]
+    BadNormal,
+    /// Polygon vertices that make no polygon.
+    #[error("{0}")]
+    BadPolygon(#[from] PolygonError),
     /// A mesh index that does not exist.
     #[error("mesh {0} does not exist")]
     NoSuchMesh(u32),
@@ -77,6 +91,7 @@ pub struct SceneBuilder {
     /// Bounds of each of `meshes`, for checking instances.
     mesh_bounds: Vec<Aabb>,
     objects: Vec<Object>,
+    polygons: Vec<Polygon>,
     degenerate: usize,
     /// (open, close) transforms of each distinct motion.
     motions: Vec<(DMat4, DMat4)>,
@@ -102,6 +117,7 @@ impl Default for SceneBuilder {
             meshes: Vec::new(),
             mesh_bounds: Vec::new(),
             objects: Vec::new(),
+            polygons: Vec::new(),
             degenerate: 0,
             motions: Vec::new(),
             current_motion: Object::STATIC,
@@ -118,6 +134,13 @@ fn finite(v: Vec3, what: &'static str) -> Result<(), BuildError> {
     v.is_finite()
         .then_some(())
         .ok_or(BuildError::NotFinite(what))
+}
+
+/// A positive finite size.
+fn positive(what: &'static str, x: f32) -> Result<(), BuildError> {
+    (x > 0.0 && x.is_finite())
+        .then_some(())
+        .ok_or(BuildError::BadSize(what, x))
 }
 
 /// A transform whose f32 matrices (forward and inverse) are finite.
@@ -233,10 +256,132 @@ impl SceneBuilder {
             material,
             motion: self.current_motion,
         };
-        if !valid_bounds(&object.bounds(&[], &[])) {
+        if !valid_bounds(&object.bounds(&[], &[], &[])) {
             return Err(BuildError::NotFinite("sphere extent in world space"));
         }
         self.objects.push(object);
+        Ok(())
+    }
+
+    /// Adds a cylinder of `radius` and `height` along +y from the base centre `base`
+    /// (object space) under `to_world`; `open` leaves out its caps.
+    pub fn cylinder(
+        &mut self,
+        base: Vec3,
+        radius: f32,
+        height: f32,
+        open: bool,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(base, "cylinder base")?;
+        positive("cylinder radius", radius)?;
+        positive("cylinder height", height)?;
+        let geom = Geom::Cylinder(crate::geometry::Cylinder {
+            base,
+            radius,
+            height,
+            open,
+        });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds a cone of base `radius` about `base` with its apex `height` above it on +y
+    /// (object space) under `to_world`; `open` leaves out its base disk.
+    pub fn cone(
+        &mut self,
+        base: Vec3,
+        radius: f32,
+        height: f32,
+        open: bool,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(base, "cone base")?;
+        positive("cone radius", radius)?;
+        positive("cone height", height)?;
+        let geom = Geom::Cone(crate::geometry::Cone {
+            base,
+            radius,
+            height,
+            open,
+        });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds the box between corners `min` and `max` (object space) under `to_world`.
+    pub fn cuboid(
+        &mut self,
+        min: Vec3,
+        max: Vec3,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(min, "box corner")?;
+        finite(max, "box corner")?;
+        if !min.cmplt(max).all() || !(max - min).is_finite() {
+            return Err(BuildError::BadBox(min, max));
+        }
+        let geom = Geom::Cuboid(crate::geometry::Cuboid { min, max });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds a disk about `center` facing `normal` (normalised here) of `radius` (object
+    /// space) under `to_world`.
+    pub fn disk(
+        &mut self,
+        center: Vec3,
+        normal: Vec3,
+        radius: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(center, "disk centre")?;
+        let normal = normal
+            .try_normalize()
+            .filter(|n| n.is_finite())
+            .ok_or(BuildError::BadNormal)?;
+        positive("disk radius", radius)?;
+        let geom = Geom::Disk(crate::geometry::Disk::new(center, normal, radius));
+        self.primitive(geom, to_world, material)
+    }
+
+    fn primitive(
+        &mut self,
+        geom: Geom,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite_transform(to_world, "primitive transform")?;
+        let object = Object {
+            shape: Shape::Primitive(Primitive {
+                geom,
+                to_world: *to_world,
+            }),
+            material,
+            motion: self.current_motion,
+        };
+        if !valid_bounds(&object.bounds(&[], &[], &[])) {
+            return Err(BuildError::NotFinite("primitive extent in world space"));
+        }
+        self.objects.push(object);
+        Ok(())
+    }
+
+    /// Adds a planar polygon of world-space `vertices` in order (counter-clockwise is
+    /// front), convex or not; it must be simple (no edges crossing), planar (within 1e-4 of
+    /// its size) and have area.
+    pub fn polygon(&mut self, vertices: &[Vec3], material: u32) -> Result<(), BuildError> {
+        let poly = Polygon::new(vertices)?;
+        if !valid_bounds(&poly.bounds()) {
+            return Err(BuildError::NotFinite("polygon extent"));
+        }
+        self.objects.push(Object {
+            shape: Shape::Polygon(self.polygons.len() as u32),
+            material,
+            motion: self.current_motion,
+        });
+        self.polygons.push(poly);
         Ok(())
     }
 
@@ -377,13 +522,13 @@ impl SceneBuilder {
             })
     }
 
-    /// Number of emissive spheres under non-uniform scales (lights that `analyticdirect`,
-    /// having no closed form for them, leaves out).
+    /// Number of emissive spheres under non-uniform scales, cylinders, cones, boxes and
+    /// disks (lights that `analyticdirect`, having no closed form for them, leaves out).
     pub fn emissive_ellipsoids(&self) -> usize {
         self.objects
             .iter()
             .filter(|o| {
-                matches!(o.shape, Shape::Ellipsoid(_))
+                matches!(o.shape, Shape::Ellipsoid(_) | Shape::Primitive(_))
                     && self.materials[o.material as usize].emission.max_element() > 0.0
             })
             .count()
@@ -398,8 +543,8 @@ impl SceneBuilder {
         if ellipsoids > 0 && self.settings.integrator == super::IntegratorKind::AnalyticDirect {
             out.push(format!(
                 "analyticdirect has no closed form for emissive spheres under a non-uniform \
-                 scale ({ellipsoids} in this scene): they light nothing; direct or pathtracer \
-                 render them"
+                 scale, cylinders, cones, boxes or disks ({ellipsoids} in this scene): they \
+                 light nothing; direct or pathtracer render them"
             ));
         }
         out
@@ -491,8 +636,13 @@ impl SceneBuilder {
                 m.accel();
             });
         }
-        let (emitters, object_emitters) =
-            super::emitters::collect(&self.lights, &self.materials, &meshes, &mut objects);
+        let (emitters, object_emitters) = super::emitters::collect(
+            &self.lights,
+            &self.materials,
+            &meshes,
+            &self.polygons,
+            &mut objects,
+        );
         let emitter_cdf = super::emitters::power_cdf(&emitters);
         let light_bvh = (self.settings.light_selection == super::LightSelection::Bvh)
             .then(|| crate::light::bvh::LightBvh::new(&emitters));
@@ -513,7 +663,7 @@ impl SceneBuilder {
         let bounds: Vec<Aabb> = objects
             .iter()
             .map(|o| {
-                let b = o.bounds(&meshes, &emitters);
+                let b = o.bounds(&meshes, &emitters, &self.polygons);
                 match motions.get(o.motion as usize) {
                     Some(m) => m.swept_bounds(&b),
                     None => b,
@@ -554,6 +704,7 @@ impl SceneBuilder {
             materials: self.materials,
             meshes,
             objects,
+            polygons: self.polygons,
             emitters,
             object_emitters,
             batch_object,

@@ -11,6 +11,7 @@ pub(super) fn collect(
     lights: &[Light],
     materials: &[Material],
     meshes: &[SharedMesh],
+    polygons: &[crate::geometry::Polygon],
     objects: &mut Vec<Object>,
 ) -> (Vec<Emitter>, Vec<Vec<u32>>) {
     let mut emitters = Vec::new();
@@ -25,6 +26,24 @@ pub(super) fn collect(
             Shape::Ellipsoid(e) if emission(obj.material).max_element() > 0.0 => {
                 object_emitters[o] = vec![emitters.len() as u32];
                 emitters.push(Emitter::ellipsoid(e, emission(obj.material)));
+            }
+            Shape::Primitive(p) if emission(obj.material).max_element() > 0.0 => {
+                // Every part (the hit's primitive index) is the one emitter.
+                object_emitters[o] = vec![emitters.len() as u32; crate::geometry::MAX_PARTS];
+                emitters.push(Emitter::primitive(p, emission(obj.material)));
+            }
+            Shape::Polygon(i) if emission(obj.material).max_element() > 0.0 => {
+                // One triangle emitter per triangle of the triangulation, in its order
+                // (`Scene::polygon_surface` finds the one a hit is on).
+                let poly = &polygons[i as usize];
+                let first = emitters.len() as u32;
+                object_emitters[o] = (first..first + poly.triangles.len() as u32).collect();
+                for k in 0..poly.triangles.len() {
+                    emitters.push(Emitter::triangle(
+                        poly.world_triangle(k),
+                        emission(obj.material),
+                    ));
+                }
             }
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[mesh as usize];

@@ -10,6 +10,7 @@ mod batch_lanes;
 mod builder;
 mod emitters;
 mod object;
+mod primitives;
 mod settings;
 #[cfg(test)]
 pub(crate) mod test_scenes;
@@ -95,6 +96,8 @@ pub struct Scene {
     pub meshes: Vec<SharedMesh>,
     /// Top-level items.
     pub objects: Vec<Object>,
+    /// Planar polygons (`polygon`), referenced by [`Shape::Polygon`].
+    pub polygons: Vec<crate::geometry::Polygon>,
     /// Area emitters (quad lights, emissive triangles and spheres) for the Monte Carlo
     /// integrators.
     pub emitters: Vec<Emitter>,
@@ -160,6 +163,16 @@ pub struct PrimitiveCounts {
     pub spheres: usize,
     /// Spheres under general affine transforms.
     pub ellipsoids: usize,
+    /// Cylinders (`cylinder`).
+    pub cylinders: usize,
+    /// Cones (`cone`).
+    pub cones: usize,
+    /// Boxes (`box`).
+    pub boxes: usize,
+    /// Disks (`disk`).
+    pub disks: usize,
+    /// Planar polygons (`polygon`).
+    pub polygons: usize,
     /// Mesh instances.
     pub instances: usize,
     /// Meshes placed once, merged into the world-space triangles when the scene was built
@@ -210,10 +223,10 @@ impl Scene {
     fn object_hit(&self, o: u32, ray: &Ray, t_max: f32) -> Option<crate::geometry::Hit> {
         let obj = &self.objects[o as usize];
         match self.displacement(obj, ray) {
-            None => obj.intersect(&self.meshes, &self.emitters, ray, t_max),
+            None => obj.intersect(&self.meshes, &self.emitters, &self.polygons, ray, t_max),
             Some(d) => {
                 let local = to_object_space(ray, &d, t_max);
-                obj.intersect(&self.meshes, &self.emitters, &local, t_max)
+                obj.intersect(&self.meshes, &self.emitters, &self.polygons, &local, t_max)
             }
         }
     }
@@ -283,7 +296,7 @@ impl Scene {
             None => Ray { t_max, ..*ray },
             Some(d) => to_object_space(ray, &d, t_max),
         };
-        obj.occluder(&self.meshes, &self.emitters, &r)
+        obj.occluder(&self.meshes, &self.emitters, &self.polygons, &r)
     }
 
     /// True when primitive `prim` of `object` blocks `ray`: a shadow cache's quick test.
@@ -295,10 +308,10 @@ impl Scene {
         }
         let obj = &self.objects[object as usize];
         match self.displacement(obj, ray) {
-            None => obj.prim_occludes(&self.meshes, &self.emitters, ray, prim),
+            None => obj.prim_occludes(&self.meshes, &self.emitters, &self.polygons, ray, prim),
             Some(d) => {
                 let local = to_object_space(ray, &d, ray.t_max);
-                obj.prim_occludes(&self.meshes, &self.emitters, &local, prim)
+                obj.prim_occludes(&self.meshes, &self.emitters, &self.polygons, &local, prim)
             }
         }
     }
@@ -366,6 +379,17 @@ impl Scene {
                     emitter: self.emitter_at(hit.object, 0),
                 }
             }
+            Shape::Primitive(pr) => {
+                let s = pr.surface(ray, hit.t, hit.prim);
+                SurfaceInteraction {
+                    p: s.p,
+                    ng: s.n,
+                    ns: s.n,
+                    material: obj.material,
+                    emitter: self.emitter_at(hit.object, hit.prim),
+                }
+            }
+            Shape::Polygon(i) => self.polygon_surface(obj, *i, ray, hit),
             Shape::Emitter(i) => {
                 let n = self.emitters[*i as usize].normal;
                 // A light is black apart from its emission: the default material reflects
@@ -537,6 +561,13 @@ impl Scene {
                 Shape::Emitter(_) => {}
                 Shape::Sphere(_) => c.spheres += 1,
                 Shape::Ellipsoid(_) => c.ellipsoids += 1,
+                Shape::Primitive(p) => match p.geom {
+                    crate::geometry::Geom::Cylinder(_) => c.cylinders += 1,
+                    crate::geometry::Geom::Cone(_) => c.cones += 1,
+                    crate::geometry::Geom::Cuboid(_) => c.boxes += 1,
+                    crate::geometry::Geom::Disk(_) => c.disks += 1,
+                },
+                Shape::Polygon(_) => c.polygons += 1,
                 Shape::Mesh { mesh, .. } => {
                     c.instanced_triangles += self.meshes[mesh as usize].mesh.len();
                     // The scene file's own triangles are placed once; the others are instances.

@@ -3,7 +3,7 @@
 //! drawn many times).
 
 use crate::accel::AccelKind;
-use crate::geometry::{Ellipsoid, Hit, MeshAccel, Sphere, TriangleMesh};
+use crate::geometry::{Ellipsoid, Hit, MeshAccel, Polygon, Primitive, Sphere, TriangleMesh};
 use crate::light::Emitter;
 use crate::math::{Aabb, Ray, Transform};
 use std::sync::OnceLock;
@@ -87,6 +87,11 @@ pub enum Shape {
     Sphere(Sphere),
     /// A sphere under an affine transform.
     Ellipsoid(Ellipsoid),
+    /// A cylinder, cone, box or disk under an affine transform; a hit's primitive index is
+    /// its part (side, cap, face).
+    Primitive(Primitive),
+    /// A planar polygon, `polygons[index]` of the scene (in world space).
+    Polygon(u32),
     /// A parallelogram light, `emitters[index]` of the scene (visible to camera rays).
     Emitter(u32),
     /// Instance of `meshes[mesh]`; `to_world` is `None` for meshes already in world space.
@@ -136,8 +141,15 @@ impl Object {
     }
 
     /// World-space bounds (at shutter open, for moving objects).
-    pub fn bounds(&self, meshes: &[SharedMesh], emitters: &[Emitter]) -> Aabb {
+    pub fn bounds(
+        &self,
+        meshes: &[SharedMesh],
+        emitters: &[Emitter],
+        polygons: &[Polygon],
+    ) -> Aabb {
         match &self.shape {
+            Shape::Primitive(p) => p.bounds(),
+            Shape::Polygon(i) => polygons[*i as usize].bounds(),
             Shape::Emitter(i) => {
                 let (v, n) = emitters[*i as usize].vertices();
                 v[..n].iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
@@ -160,11 +172,24 @@ impl Object {
         &self,
         meshes: &[SharedMesh],
         emitters: &[Emitter],
+        polygons: &[Polygon],
         ray: &Ray,
         t_max: f32,
     ) -> Option<Hit> {
         let r = Ray { t_max, ..*ray };
         match &self.shape {
+            Shape::Primitive(p) => p.intersect(&r).map(|(t, part)| Hit {
+                t,
+                prim: part,
+                u: 0.0,
+                v: 0.0,
+            }),
+            Shape::Polygon(i) => polygons[*i as usize].intersect(&r).map(|t| Hit {
+                t,
+                prim: 0,
+                u: 0.0,
+                v: 0.0,
+            }),
             Shape::Emitter(i) => emitters[*i as usize].intersect(&r).map(|t| Hit {
                 t,
                 prim: 0,
@@ -197,8 +222,16 @@ impl Object {
 
     /// Some primitive of the object that blocks the ray before `ray.t_max`.
     #[inline(always)]
-    pub fn occluder(&self, meshes: &[SharedMesh], emitters: &[Emitter], ray: &Ray) -> Option<u32> {
+    pub fn occluder(
+        &self,
+        meshes: &[SharedMesh],
+        emitters: &[Emitter],
+        polygons: &[Polygon],
+        ray: &Ray,
+    ) -> Option<u32> {
         match &self.shape {
+            Shape::Primitive(p) => p.intersect(ray).map(|h| h.1),
+            Shape::Polygon(i) => polygons[*i as usize].intersect(ray).map(|_| 0),
             Shape::Emitter(i) => emitters[*i as usize].intersect(ray).map(|_| 0),
             Shape::Sphere(s) => s.intersect(ray).map(|_| 0),
             Shape::Ellipsoid(e) => e.intersect(ray).map(|_| 0),
@@ -220,6 +253,7 @@ impl Object {
         &self,
         meshes: &[SharedMesh],
         emitters: &[Emitter],
+        polygons: &[Polygon],
         ray: &Ray,
         prim: u32,
     ) -> bool {
@@ -236,7 +270,7 @@ impl Object {
                     .intersect(&pre, local.t_min, local.t_max)
                     .is_some()
             }
-            _ => self.occluder(meshes, emitters, ray).is_some(),
+            _ => self.occluder(meshes, emitters, polygons, ray).is_some(),
         }
     }
 }

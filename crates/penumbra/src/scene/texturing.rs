@@ -71,6 +71,7 @@ impl Scene {
                 let d = (si.p - centre).normalize_or_zero();
                 Some(sphere_point(d, radius))
             }
+            Shape::Primitive(_) | Shape::Polygon(_) => self.primitive_texture_point(ray, hit),
             Shape::Emitter(_) => None,
         }
     }
@@ -150,7 +151,8 @@ impl Scene {
                 }
                 triangle_curvature(p, n.map(|v| v.normalize_or_zero()))
             }
-            Shape::Emitter(_) => 0.0,
+            Shape::Primitive(p) => p.curvature(hit.prim),
+            Shape::Emitter(_) | Shape::Polygon(_) => 0.0,
         }
     }
 

@@ -10,6 +10,7 @@ mod lexer;
 mod material_ext;
 mod meshes;
 mod mtl_material;
+mod primitives;
 mod settings;
 
 use super::Warning;
@@ -240,8 +241,8 @@ impl ParserState {
         }
         if self.builder.is_empty() {
             note(
-                "the scene has no geometry (no sphere, tri, trinormal, quadLight or mesh with \
-                 triangles): the image will show only the background"
+                "the scene has no geometry (no sphere, tri, trinormal, quadLight, mesh with \
+                 triangles or other primitive): the image will show only the background"
                     .to_string(),
             );
         }
@@ -553,7 +554,8 @@ impl ParserState {
                 l.expect_args("filename")?;
                 self.mesh_command(l)?;
             }
-            _ if self.settings_command(l)?
+            _ if self.primitive_command(l)?
+                || self.settings_command(l)?
                 || self.effect_command(l)?
                 || self.material_command(l)?
                 || self.appearance_command(l, options.strict)? => {}

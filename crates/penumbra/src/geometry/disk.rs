@@ -1,0 +1,135 @@
+//! A disk in object space (`disk`): centre, unit normal and radius.
+
+use super::primitive::LocalSurface;
+use crate::math::{orthonormal_basis, Aabb, Ray, Vec2, Vec3};
+use crate::sampling::warp::circle;
+use std::f32::consts::{PI, TAU};
+
+/// The points of the plane through `center` normal to `normal` within `radius` of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disk {
+    /// Centre.
+    pub center: Vec3,
+    /// Unit normal: the side that is front (and emits).
+    pub normal: Vec3,
+    /// Radius (> 0).
+    pub radius: f32,
+    /// The frame's first axis (azimuth 0), from [`orthonormal_basis`] of the normal.
+    pub tangent: Vec3,
+    /// The frame's second axis (azimuth 1/4).
+    pub bitangent: Vec3,
+}
+
+impl Disk {
+    /// The disk about `center` with unit `normal` and `radius`.
+    pub fn new(center: Vec3, normal: Vec3, radius: f32) -> Disk {
+        let (tangent, bitangent) = orthonormal_basis(normal);
+        Disk {
+            center,
+            normal,
+            radius,
+            tangent,
+            bitangent,
+        }
+    }
+
+    /// Nearest hit inside the ray's range (either side).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<f32> {
+        let denom = self.normal.dot(ray.dir);
+        if denom == 0.0 {
+            return None;
+        }
+        let t = self.normal.dot(self.center - ray.origin) / denom;
+        if !(t > ray.t_min && t < ray.t_max) {
+            return None;
+        }
+        let q = ray.at(t) - self.center;
+        // The component off the plane is rounding: measure within the plane.
+        let (x, y) = (q.dot(self.tangent), q.dot(self.bitangent));
+        (x * x + y * y <= self.radius * self.radius).then_some(t)
+    }
+
+    /// Bounding box: per axis, the centre +- radius * sqrt(1 - n_axis^2).
+    pub fn bounds(&self) -> Aabb {
+        let n = self.normal;
+        let e = (Vec3::ONE - n * n).max(Vec3::ZERO).map(f32::sqrt) * self.radius;
+        Aabb::from_points(self.center - e, self.center + e)
+    }
+
+    /// The surface at `p`: projected onto the plane; polar uv (u the azimuth from the
+    /// tangent toward the bitangent / 2 pi, v the distance from the centre / radius).
+    pub fn surface(&self, p: Vec3) -> LocalSurface {
+        let q = p - self.center;
+        let (x, y) = (q.dot(self.tangent), q.dot(self.bitangent));
+        let rho = (x * x + y * y).sqrt();
+        let (c, s) = if rho > 0.0 {
+            (x / rho, y / rho)
+        } else {
+            (1.0, 0.0)
+        };
+        let phi = s.atan2(c);
+        let u = if phi < 0.0 {
+            phi / TAU + 1.0
+        } else {
+            phi / TAU
+        };
+        let radial = self.tangent * c + self.bitangent * s;
+        let around = self.bitangent * c - self.tangent * s;
+        LocalSurface {
+            p: self.center + self.tangent * x + self.bitangent * y,
+            n: self.normal,
+            uv: Vec2::new(if u >= 1.0 { 0.0 } else { u }, (rho / self.radius).min(1.0)),
+            dpdu: around * (TAU * rho.max(1e-6 * self.radius)),
+            dpdv: radial * self.radius,
+        }
+    }
+
+    /// Area.
+    pub fn area(&self) -> f32 {
+        PI * self.radius * self.radius
+    }
+
+    /// A point uniform by area from `u`, with the normal.
+    pub fn sample(&self, u: Vec2) -> (Vec3, Vec3) {
+        let rho = self.radius * u.x.sqrt();
+        let c = circle(u.y);
+        (
+            self.center + (self.tangent * c.x + self.bitangent * c.y) * rho,
+            self.normal,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hit_inside_the_rim_only_and_polar_uv() {
+        let n = Vec3::new(1.0, 2.0, 2.0) / 3.0;
+        let d = Disk::new(Vec3::new(1.0, 0.0, 0.0), n, 2.0);
+        let r = Ray::new(d.center + n * 5.0, -n);
+        assert!((d.intersect(&r).unwrap() - 5.0).abs() < 1e-5);
+        let rim = d.center + d.tangent * 2.01;
+        assert!(d.intersect(&Ray::new(rim + n, -n)).is_none());
+        for k in 0..40 {
+            let (phi, rho) = (k as f32 * 0.157, 0.05 * k as f32);
+            let p = d.center + (d.tangent * phi.cos() + d.bitangent * phi.sin()) * rho;
+            let s = d.surface(p);
+            assert_eq!(s.n, n);
+            assert!((s.uv.y - rho / 2.0).abs() < 1e-5);
+            if rho > 0.0 {
+                let du = (s.uv.x - (phi / TAU).rem_euclid(1.0)).abs();
+                assert!(du.min(1.0 - du) < 1e-5, "{k}");
+            }
+            let (q, _) = d.sample(Vec2::new(k as f32 / 40.0, 0.3));
+            assert!(((q - d.center).dot(n)).abs() < 1e-5);
+        }
+        let b = d.bounds();
+        for k in 0..100 {
+            let (q, _) = d.sample(Vec2::new(1.0 - 1e-7, k as f32 / 100.0));
+            assert!(q.cmpge(b.min - 1e-5).all() && q.cmple(b.max + 1e-5).all());
+        }
+    }
+}
