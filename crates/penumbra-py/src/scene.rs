@@ -394,6 +394,77 @@ impl NativeBuilder {
             .map_err(build_err)
     }
 
+    #[pyo3(signature = (kind, base, radius, height, open, material, transform=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn round_solid(
+        &mut self,
+        py: Python<'_>,
+        kind: &str,
+        base: [f64; 3],
+        radius: f64,
+        height: f64,
+        open: bool,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let b = vec3("base", base)?;
+        let (r, h) = (radius as f32, height as f32);
+        let builder = self.b()?;
+        match kind {
+            "cylinder" => builder.cylinder(b, r, h, open, &t, material),
+            _ => builder.cone(b, r, h, open, &t, material),
+        }
+        .map_err(build_err)
+    }
+
+    #[pyo3(signature = (min, max, material, transform=None))]
+    fn cuboid(
+        &mut self,
+        py: Python<'_>,
+        min: [f64; 3],
+        max: [f64; 3],
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let (lo, hi) = (vec3("min", min)?, vec3("max", max)?);
+        self.b()?.cuboid(lo, hi, &t, material).map_err(build_err)
+    }
+
+    #[pyo3(signature = (center, normal, radius, material, transform=None))]
+    fn disk(
+        &mut self,
+        py: Python<'_>,
+        center: [f64; 3],
+        normal: [f64; 3],
+        radius: f64,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let (c, n) = (vec3("center", center)?, vec3("normal", normal)?);
+        self.b()?
+            .disk(c, n, radius as f32, &t, material)
+            .map_err(build_err)
+    }
+
+    #[pyo3(signature = (vertices, material, transform=None))]
+    fn polygon(
+        &mut self,
+        py: Python<'_>,
+        vertices: Vec<[f64; 3]>,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let mut p = Vec::with_capacity(vertices.len());
+        for v in vertices {
+            p.push(t.point(vec3("vertices", v)?));
+        }
+        self.b()?.polygon(&p, material).map_err(build_err)
+    }
+
     #[pyo3(signature = (vertices, faces, normals=None, name="mesh", uvs=None, uv_indices=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_mesh(

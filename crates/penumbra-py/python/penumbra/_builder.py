@@ -272,6 +272,87 @@ class SceneBuilder:
         self._do("sphere", _vec("center", center), float(radius), int(material), _matrix(transform))
         return self
 
+    def cylinder(
+        self,
+        base: Sequence[float],
+        radius: float,
+        height: float,
+        material: int = 0,
+        transform: Any = None,
+        open: bool = False,
+    ) -> SceneBuilder:
+        """A cylinder along +y from the centre ``base`` of its base, capped at both ends unless
+        ``open``, optionally under a 4x4 transform (the ``cylinder`` command)."""
+        self._do(
+            "round_solid",
+            "cylinder",
+            _vec("base", base),
+            float(radius),
+            float(height),
+            bool(open),
+            int(material),
+            _matrix(transform),
+        )
+        return self
+
+    def cone(
+        self,
+        base: Sequence[float],
+        radius: float,
+        height: float,
+        material: int = 0,
+        transform: Any = None,
+        open: bool = False,
+    ) -> SceneBuilder:
+        """A cone with its base disk about ``base`` and its apex ``height`` above on +y, the
+        base closed unless ``open``, optionally under a 4x4 transform (the ``cone``
+        command)."""
+        self._do(
+            "round_solid",
+            "cone",
+            _vec("base", base),
+            float(radius),
+            float(height),
+            bool(open),
+            int(material),
+            _matrix(transform),
+        )
+        return self
+
+    def box(self, min: Sequence[float], max: Sequence[float], material: int = 0, transform: Any = None) -> SceneBuilder:
+        """The box between corners ``min`` and ``max``, optionally under a 4x4 transform (the
+        ``box`` command)."""
+        self._do("cuboid", _vec("min", min), _vec("max", max), int(material), _matrix(transform))
+        return self
+
+    def disk(
+        self,
+        center: Sequence[float],
+        normal: Sequence[float],
+        radius: float,
+        material: int = 0,
+        transform: Any = None,
+    ) -> SceneBuilder:
+        """A disk about ``center`` facing ``normal`` (its front, the side it emits to),
+        optionally under a 4x4 transform (the ``disk`` command)."""
+        self._do(
+            "disk",
+            _vec("center", center),
+            _vec("normal", normal),
+            float(radius),
+            int(material),
+            _matrix(transform),
+        )
+        return self
+
+    def polygon(self, vertices: Any, material: int = 0, transform: Any = None) -> SceneBuilder:
+        """A planar polygon over ``vertices`` (V, 3) in order (counter-clockwise is front),
+        convex or not; it must be simple, planar and have area, else ``ValueError`` says why
+        (the ``polygon`` command)."""
+        v = [_vec("vertices", p) for p in np.asarray(vertices, dtype=float).reshape(-1, 3)]
+        self._do("polygon", v, int(material), _matrix(transform))
+        return self
+
     def add_mesh(
         self,
         vertices: Any,

@@ -71,6 +71,30 @@ class NativeBuilder:
     def sphere(
         self, center: Sequence[float], radius: float, material: int, transform: npt.ArrayLike | None = None
     ) -> None: ...
+    def round_solid(
+        self,
+        kind: str,
+        base: Sequence[float],
+        radius: float,
+        height: float,
+        open: bool,
+        material: int,
+        transform: npt.ArrayLike | None = None,
+    ) -> None: ...
+    def cuboid(
+        self, min: Sequence[float], max: Sequence[float], material: int, transform: npt.ArrayLike | None = None
+    ) -> None: ...
+    def disk(
+        self,
+        center: Sequence[float],
+        normal: Sequence[float],
+        radius: float,
+        material: int,
+        transform: npt.ArrayLike | None = None,
+    ) -> None: ...
+    def polygon(
+        self, vertices: Sequence[Sequence[float]], material: int, transform: npt.ArrayLike | None = None
+    ) -> None: ...
     def add_mesh(
         self,
         vertices: npt.ArrayLike,

@@ -263,7 +263,10 @@ popTransform\nmesh slice.obj\n\
 texture t x.png srgb clamp\ncheckerboard c 1 1 1 0 0 0 4 4\ndiffusemap t\nroughnessmap c g\n\
 alphamap t 0.5\nbumpmap c 2\nnormalmap t\nbrdf pbr\nmetallic 0.5\nvertextex 0 0 0 0 0\n\
 vertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\ndiffusemap none\nalphamap t blend\n\
-sphere 0 0 2 0.5\nbrdf phong\nmipmap off\nenvcolor 0.1 0.2 0.3\nenvvisible off\n";
+sphere 0 0 2 0.5\nbrdf phong\nmipmap off\nenvcolor 0.1 0.2 0.3\nenvvisible off\n\
+cylinder 0 0 0 1 2\ncone 1 0 0 0.5 1 open\nbox -1 -1 -1 1 1 1\npushTransform\nscale 2 1 1\n\
+cylinder 0 0 0 1 2 open\ncone 1 0 0 0.5 1\nemission 1 1 1\ndisk 0 2 0 0 -1 0 0.5\npolygon 0 1 2 3\n\
+popTransform\nemission 0 0 0\n";
 
 pub(super) const BUILTIN_OBJ: &str =
     "# header\r\nmtllib slice.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 1\n\
@@ -298,6 +301,12 @@ pub(super) const SCENE_WORDS: &[&str] = &[
     "output",
     "camera",
     "sphere",
+    "cylinder",
+    "cone",
+    "box",
+    "disk",
+    "polygon",
+    "open",
     "maxverts",
     "maxvertnorms",
     "vertex",
