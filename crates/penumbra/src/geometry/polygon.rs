@@ -374,9 +374,9 @@ mod tests {
             v(&[(0., 0., 0.), (1., 0., 0.), (1., 1., 0.3), (0., 1., 0.)]),
             Err(PolygonError::NotPlanar { .. })
         ));
-        // A bow tie.
+        // Edges 1 and 3 cross (a symmetric bow tie would have no area at all).
         assert!(matches!(
-            v(&[(0., 0., 0.), (1., 1., 0.), (1., 0., 0.), (0., 1., 0.)]),
+            v(&[(0., 0., 0.), (2., 0., 0.), (0., 1., 0.), (1., 1., 0.)]),
             Err(PolygonError::SelfIntersecting(..))
         ));
         // Clockwise is fine: the normal flips.

@@ -251,8 +251,8 @@ fn degenerate_triangles_are_skipped_with_a_warning() {
         w,
         [
             "t.test:6: warning: degenerate triangle (zero area) skipped",
-            "t.test:6: warning: the scene has no geometry (no sphere, tri, trinormal, quadLight or mesh \
-             with triangles): the image will show only the background"
+            "t.test:6: warning: the scene has no geometry (no sphere, tri, trinormal, quadLight, mesh \
+             with triangles or other primitive): the image will show only the background"
         ]
     );
     assert_eq!(p.builder.degenerate_triangles(), 1);
