@@ -534,8 +534,8 @@ fn empty_scenes_warn_and_render_the_background() {
         let last = w.last().expect("a warning");
         assert!(
             last.ends_with(
-                "warning: the scene has no geometry (no sphere, tri, trinormal, quadLight or mesh \
-                 with triangles): the image will show only the background"
+                "warning: the scene has no geometry (no sphere, tri, trinormal, quadLight, mesh \
+                 with triangles or other primitive): the image will show only the background"
             ),
             "{last}"
         );
