@@ -479,12 +479,14 @@ impl SceneBuilder {
         Ok(())
     }
 
-    /// The bounds of the geometry added so far (loose triangles, placed meshes, spheres and
-    /// ellipsoids; lights left out), for framing a camera before the build.
+    /// The bounds of the geometry added so far (loose triangles, placed meshes and the
+    /// analytic shapes; lights left out), for framing a camera before the build.
     pub fn bounds(&self) -> Aabb {
         let mut b = self.loose.bounds();
         for o in &self.objects {
             let part = match &o.shape {
+                Shape::Primitive(p) => p.bounds(),
+                Shape::Polygon(i) => self.polygons[*i as usize].bounds(),
                 Shape::Sphere(s) => s.bounds(),
                 Shape::Ellipsoid(e) => e.bounds(),
                 Shape::Mesh { mesh, to_world } => {
