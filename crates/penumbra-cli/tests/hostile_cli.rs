@@ -133,14 +133,20 @@ fn outputs_fail_fast_and_never_replace_inputs() {
     std::fs::create_dir(d.0.join("dir.png")).unwrap();
     let (err, _) = run(&d.0, &["render", "slow.test", "-o", "dir.png"], 1);
     assert!(err.contains("dir.png: is a directory"), "{err}");
-    // A scene named like an image is never overwritten by its own render.
-    let scene = d.file("scene.png", GOOD);
-    let (err, _) = run(&d.0, &["render", "scene.png", "-o", "./scene.png"], 1);
+    // A scene is never overwritten by its own render: not through a link named like an
+    // image, and a scene named like one is refused as no scene format.
+    let scene = d.file("scene.test", GOOD);
+    std::os::unix::fs::symlink(&scene, d.0.join("link.png")).unwrap();
+    let (err, _) = run(&d.0, &["render", "scene.test", "-o", "link.png"], 1);
     assert!(
         err.contains("refusing to write the image over the input scene"),
         "{err}"
     );
     assert_eq!(std::fs::read_to_string(&scene).unwrap(), GOOD);
+    let image_named = d.file("scene.png", GOOD);
+    let (err, _) = run(&d.0, &["render", "scene.png", "-o", "./scene.png"], 1);
+    assert!(err.contains("not a scene format penumbra reads"), "{err}");
+    assert_eq!(std::fs::read_to_string(&image_named).unwrap(), GOOD);
     // trace: --out may be neither the mesh nor the rays.
     let mesh = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     d.file("m.obj", mesh);
