@@ -107,8 +107,9 @@ fn native_loaded(name: &str, loaded: test_scene::LoadedScene) -> NativeScene {
     }
 }
 
-/// Reads and builds a `.test` file; also returns its text (for pickling and hashing) and the
-/// warnings as strings. Mesh files are resolved relative to the file.
+/// Reads and builds a `.test` file, or a bare `.obj` / `.ply` mesh as the CLI frames it; also
+/// returns its `.test` text (for pickling and hashing) and the warnings as strings. Mesh
+/// files are resolved relative to the file.
 #[pyfunction]
 #[pyo3(signature = (path, strict=false))]
 fn load_file(
@@ -118,6 +119,20 @@ fn load_file(
 ) -> PyResult<(NativeScene, String, Vec<String>)> {
     let options = ParseOptions { strict };
     let name = path.display().to_string();
+    let format = penumbra::format::scene_file::SceneFormat::of(&path).map_err(to_py)?;
+    if format == penumbra::format::scene_file::SceneFormat::Mesh {
+        // A bare mesh: its scene as `.test` text too, so that it pickles like any other.
+        let (loaded, text) = py
+            .detach(|| {
+                let (parsed, text) = penumbra::format::bare_mesh::parse_with_text(&path, options)?;
+                let mut loaded = parsed.build(&name)?;
+                loaded.size_line = None;
+                Ok::<_, penumbra::Error>((loaded, text))
+            })
+            .map_err(to_py)?;
+        let warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
+        return Ok((native_loaded(&name, loaded), text, warnings));
+    }
     let bytes = std::fs::read(&path).map_err(|source| {
         to_py(penumbra::Error::Read {
             path: name.clone(),

@@ -21,6 +21,13 @@ pub const FIELD_OF_VIEW: f32 = 40.0;
 
 /// The scene of the mesh file at `path`, not yet built.
 pub fn parse_file(path: &Path, options: ParseOptions) -> Result<Parsed> {
+    parse_with_text(path, options).map(|(parsed, _)| parsed)
+}
+
+/// [`parse_file`], and `.test` text that describes the same scene (in the mesh's directory:
+/// the camera's numbers written to round-trip exactly), for callers that ship scenes as text
+/// (the Python package's pickling).
+pub fn parse_with_text(path: &Path, options: ParseOptions) -> Result<(Parsed, String)> {
     let name = path.display().to_string();
     // The file's own errors name it, not the synthetic scene's lines.
     if let Err(source) = std::fs::metadata(path) {
@@ -41,7 +48,7 @@ pub fn parse_file(path: &Path, options: ParseOptions) -> Result<Parsed> {
              (rename it, or place it with `mesh` in a .test file)"
         )));
     }
-    let text = format!(
+    let mut text = format!(
         "size 640 480\nintegrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
          russianroulette on\nmaxdepth 8\nspp 64\ngamma 2.2\noutput {stem}.png\nambient 0 0 0\n\
          specular 0 0 0\ndiffuse 0.7 0.7 0.7\nmesh {file}\n"
@@ -55,12 +62,18 @@ pub fn parse_file(path: &Path, options: ParseOptions) -> Result<Parsed> {
     }
     let (from, at) = framing(b.center(), 0.5 * b.diagonal().length());
     parsed.builder.camera(from, at, Vec3::Y, FIELD_OF_VIEW);
+    // `{}` writes the shortest decimal that reads back as the same f32.
+    text += &format!(
+        "camera {} {} {} {} {} {} 0 1 0 {}\n",
+        from.x, from.y, from.z, at.x, at.y, at.z, FIELD_OF_VIEW
+    );
     if !parsed.builder.has_light() {
         parsed
             .builder
             .environment(Some(EnvironmentLight::constant(Vec3::ONE)));
+        text += "envcolor 1 1 1\n";
     }
-    Ok(parsed)
+    Ok((parsed, text))
 }
 
 /// Eye and target of the camera framing a sphere of `radius` about `centre` (module docs).
@@ -123,6 +136,22 @@ mod tests {
             .build()
             .unwrap();
         assert!(scene.environment.is_none());
+        // The text describes the same scene: built from it, the camera's rays are the same.
+        let (parsed, text) = parse_with_text(&obj, ParseOptions { strict: true }).unwrap();
+        let direct = parsed.builder.build().unwrap();
+        let from_text = crate::format::test_scene::load_str(
+            &obj.display().to_string(),
+            &text,
+            ParseOptions { strict: true },
+        )
+        .unwrap()
+        .scene;
+        for (x, y) in [(0.5, 0.5), (320.0, 240.0), (639.5, 100.25)] {
+            let a = direct.camera.ray(x, y, crate::math::Vec2::ZERO);
+            let b = from_text.camera.ray(x, y, crate::math::Vec2::ZERO);
+            assert_eq!((a.origin, a.dir), (b.origin, b.dir));
+        }
+        assert!(from_text.environment.is_some());
         let empty = write(&dir, "empty.obj", "# nothing\n");
         let e = parse_file(&empty, ParseOptions { strict: true }).unwrap_err();
         assert!(e.to_string().contains("no triangles"), "{e}");
