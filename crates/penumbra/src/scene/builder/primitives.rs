@@ -1,0 +1,128 @@
+//! The builder's analytic primitives other than spheres: cylinders, cones, boxes, disks
+//! (an object-space shape under its transform) and planar polygons (world space).
+
+use super::*;
+
+impl SceneBuilder {
+    /// Adds a cylinder of `radius` and `height` along +y from the base centre `base`
+    /// (object space) under `to_world`; `open` leaves out its caps.
+    pub fn cylinder(
+        &mut self,
+        base: Vec3,
+        radius: f32,
+        height: f32,
+        open: bool,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(base, "cylinder base")?;
+        positive("cylinder radius", radius)?;
+        positive("cylinder height", height)?;
+        let geom = Geom::Cylinder(crate::geometry::Cylinder {
+            base,
+            radius,
+            height,
+            open,
+        });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds a cone of base `radius` about `base` with its apex `height` above it on +y
+    /// (object space) under `to_world`; `open` leaves out its base disk.
+    pub fn cone(
+        &mut self,
+        base: Vec3,
+        radius: f32,
+        height: f32,
+        open: bool,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(base, "cone base")?;
+        positive("cone radius", radius)?;
+        positive("cone height", height)?;
+        let geom = Geom::Cone(crate::geometry::Cone {
+            base,
+            radius,
+            height,
+            open,
+        });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds the box between corners `min` and `max` (object space) under `to_world`.
+    pub fn cuboid(
+        &mut self,
+        min: Vec3,
+        max: Vec3,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(min, "box corner")?;
+        finite(max, "box corner")?;
+        if !min.cmplt(max).all() || !(max - min).is_finite() {
+            return Err(BuildError::BadBox(min, max));
+        }
+        let geom = Geom::Cuboid(crate::geometry::Cuboid { min, max });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds a disk about `center` facing `normal` (normalised here) of `radius` (object
+    /// space) under `to_world`.
+    pub fn disk(
+        &mut self,
+        center: Vec3,
+        normal: Vec3,
+        radius: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(center, "disk centre")?;
+        let normal = normal
+            .try_normalize()
+            .filter(|n| n.is_finite())
+            .ok_or(BuildError::BadNormal)?;
+        positive("disk radius", radius)?;
+        let geom = Geom::Disk(crate::geometry::Disk::new(center, normal, radius));
+        self.primitive(geom, to_world, material)
+    }
+
+    fn primitive(
+        &mut self,
+        geom: Geom,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite_transform(to_world, "primitive transform")?;
+        let object = Object {
+            shape: Shape::Primitive(Primitive {
+                geom,
+                to_world: *to_world,
+            }),
+            material,
+            motion: self.current_motion,
+        };
+        if !valid_bounds(&object.bounds(&[], &[], &[])) {
+            return Err(BuildError::NotFinite("primitive extent in world space"));
+        }
+        self.objects.push(object);
+        Ok(())
+    }
+
+    /// Adds a planar polygon of world-space `vertices` in order (counter-clockwise is
+    /// front), convex or not; it must be simple (no edges crossing), planar (within 1e-4 of
+    /// its size) and have area.
+    pub fn polygon(&mut self, vertices: &[Vec3], material: u32) -> Result<(), BuildError> {
+        let poly = Polygon::new(vertices)?;
+        if !valid_bounds(&poly.bounds()) {
+            return Err(BuildError::NotFinite("polygon extent"));
+        }
+        self.objects.push(Object {
+            shape: Shape::Polygon(self.polygons.len() as u32),
+            material,
+            motion: self.current_motion,
+        });
+        self.polygons.push(poly);
+        Ok(())
+    }
+}
