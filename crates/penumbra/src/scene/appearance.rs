@@ -6,8 +6,9 @@ use crate::error::Result;
 use crate::light::EnvironmentLight;
 use crate::material::Material;
 use crate::math::Vec2;
-use crate::texture::{ColorSpace, Texture, TextureCache, Wrap};
+use crate::texture::{ColorSpace, MipImage, Texture, TextureCache, UvTransform, Wrap};
 use std::path::Path;
+use std::sync::Arc;
 
 /// The textures and environment a [`SceneBuilder`] collects.
 #[derive(Debug, Default)]
@@ -59,10 +60,29 @@ impl SceneBuilder {
         let image = self.appearance.cache.load(path, space)?;
         Ok(self.texture(Texture::Image {
             image,
-            wrap,
-            scale,
-            offset,
+            wrap: wrap.into(),
+            transform: UvTransform::scale_offset(scale, offset),
+            factor: crate::math::Vec4::ONE,
         }))
+    }
+
+    /// The image of the file at `path` in `space`, decoded once per file and colour space
+    /// however many textures use it (for textures made by the caller: glTF's samplers).
+    pub fn image(&mut self, path: &Path, space: ColorSpace) -> Result<Arc<MipImage>> {
+        self.appearance.cache.load(path, space)
+    }
+
+    /// The image of bytes held in memory (a glTF file's embedded image), named `name` (which
+    /// identifies the bytes: decoded once per name and colour space); see
+    /// [`TextureCache::load_embedded`].
+    pub fn embedded_image<'a>(
+        &mut self,
+        name: &str,
+        bytes: impl FnOnce() -> Result<std::borrow::Cow<'a, [u8]>>,
+        space: ColorSpace,
+        tga: bool,
+    ) -> Result<Arc<MipImage>> {
+        self.appearance.cache.load_embedded(name, bytes, space, tga)
     }
 
     /// Texture `i` as added (for binding it again with other options).

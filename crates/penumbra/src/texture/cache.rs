@@ -14,7 +14,16 @@ use std::sync::Arc;
 /// the decoding.
 #[derive(Debug, Default)]
 pub struct TextureCache {
-    images: HashMap<(PathBuf, ColorSpace), Arc<MipImage>>,
+    images: HashMap<(Source, ColorSpace), Arc<MipImage>>,
+}
+
+/// Where an image's bytes come from.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+enum Source {
+    /// A file, by canonical path.
+    File(PathBuf),
+    /// Bytes inside another file (a glTF buffer or data URI), by the caller's name for them.
+    Embedded(String),
 }
 
 impl TextureCache {
@@ -34,11 +43,37 @@ impl TextureCache {
             path: path.display().to_string(),
             source,
         })?;
-        let key = (canonical, space);
+        self.get_or_insert((Source::File(canonical), space), || {
+            MipImage::open(path, space)
+        })
+    }
+
+    /// The image of the bytes `bytes()` gives (an image file held in memory, such as one
+    /// embedded in a glTF file) decoded in `space`, decoded on the first request for `name`
+    /// (which must identify the bytes: the glTF reader gives the file's canonical path and
+    /// the image's index) and colour space, shared after that. `tga`: the bytes are a TGA
+    /// image (which has no signature). Errors as [`MipImage::decode_bytes`], naming `name`.
+    pub fn load_embedded<'a>(
+        &mut self,
+        name: &str,
+        bytes: impl FnOnce() -> Result<std::borrow::Cow<'a, [u8]>>,
+        space: ColorSpace,
+        tga: bool,
+    ) -> Result<Arc<MipImage>> {
+        self.get_or_insert((Source::Embedded(name.to_string()), space), || {
+            MipImage::decode_bytes(&bytes()?, name, space, tga)
+        })
+    }
+
+    fn get_or_insert(
+        &mut self,
+        key: (Source, ColorSpace),
+        decode: impl FnOnce() -> Result<MipImage>,
+    ) -> Result<Arc<MipImage>> {
         if let Some(image) = self.images.get(&key) {
             return Ok(Arc::clone(image));
         }
-        let image = Arc::new(MipImage::open(path, space)?);
+        let image = Arc::new(decode()?);
         self.images.insert(key, Arc::clone(&image));
         Ok(image)
     }
@@ -106,6 +141,49 @@ mod tests {
             cache.memory_bytes(),
             first.memory_bytes() + linear.memory_bytes()
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn embedded_images_are_decoded_once_per_name_and_colour_space() {
+        let dir = scratch("embedded");
+        let path = dir.join("t.png");
+        write_grey_png(&path, 200);
+        let bytes = std::fs::read(&path).unwrap();
+        let mut cache = TextureCache::new();
+        let load = |cache: &mut TextureCache, name: &str, calls: &mut u32| {
+            cache
+                .load_embedded(
+                    name,
+                    || {
+                        *calls += 1;
+                        Ok(std::borrow::Cow::Borrowed(&bytes[..]))
+                    },
+                    ColorSpace::Linear,
+                    false,
+                )
+                .unwrap()
+        };
+        let mut calls = 0;
+        let a = load(&mut cache, "scene.glb#0", &mut calls);
+        let b = load(&mut cache, "scene.glb#0", &mut calls);
+        assert!(Arc::ptr_eq(&a, &b));
+        assert_eq!(calls, 1, "the bytes are fetched once");
+        let c = load(&mut cache, "scene.glb#1", &mut calls);
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(
+            a.texel(0, 0, 0, crate::texture::Wrap::Clamp).x,
+            200.0 / 255.0
+        );
+        let e = cache
+            .load_embedded(
+                "scene.glb#2",
+                || Ok(std::borrow::Cow::Borrowed(&b"not an image"[..])),
+                ColorSpace::Srgb,
+                false,
+            )
+            .unwrap_err();
+        assert!(e.to_string().contains("scene.glb#2"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

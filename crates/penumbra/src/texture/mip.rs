@@ -7,7 +7,7 @@ mod tests;
 
 use super::footprint::Footprint;
 use super::texel::{Code, Decode};
-use super::{ColorSpace, Wrap};
+use super::{ColorSpace, Wraps};
 use crate::error::{Error, Result};
 use crate::math::{Vec2, Vec4};
 use std::fmt;
@@ -67,17 +67,17 @@ impl<T: Code> Pyramid<T> {
         self.decode.rgba(&level.texels, start, self.channels)
     }
 
-    fn texel(&self, level: usize, x: i64, y: i64, wrap: Wrap) -> Vec4 {
+    fn texel(&self, level: usize, x: i64, y: i64, wrap: Wraps) -> Vec4 {
         let l = self.level(level);
-        self.at(l, wrap.index(x, l.width), wrap.index(y, l.height))
+        self.at(l, wrap.u.index(x, l.width), wrap.v.index(y, l.height))
     }
 
     #[inline]
-    fn bilinear(&self, level: usize, uv: Vec2, wrap: Wrap) -> Vec4 {
+    fn bilinear(&self, level: usize, uv: Vec2, wrap: Wraps) -> Vec4 {
         let l = self.level(level);
-        let (x0, x1, fx) = wrap.linear_taps(uv.x, l.width, l.width_f);
+        let (x0, x1, fx) = wrap.u.linear_taps(uv.x, l.width, l.width_f);
         // Rows count from the top of the image, v from its bottom.
-        let (y0, y1, fy) = wrap.linear_taps(1.0 - uv.y, l.height, l.height_f);
+        let (y0, y1, fy) = wrap.v.linear_taps(1.0 - uv.y, l.height, l.height_f);
         let top = self.at(l, x0, y0).lerp(self.at(l, x1, y0), fx);
         let bottom = self.at(l, x0, y1).lerp(self.at(l, x1, y1), fx);
         top.lerp(bottom, fy)
@@ -258,14 +258,16 @@ impl MipImage {
     /// Texel (`x`, `y`) of `level` (clamped to the last) as linear RGBA, `x` from the left,
     /// `y` from the top row, each wrapped into the level by `wrap`. The exact accessor; the
     /// filtered lookups below are the fast ones.
-    pub fn texel(&self, level: usize, x: i64, y: i64, wrap: Wrap) -> Vec4 {
+    pub fn texel(&self, level: usize, x: i64, y: i64, wrap: impl Into<Wraps>) -> Vec4 {
+        let wrap = wrap.into();
         with_pyramid!(&self.texels, p => p.texel(level, x, y, wrap))
     }
 
     /// Bilinear lookup at `uv` in `level` (clamped to the last), between the centres of the
     /// four nearest texels: texel (i, j)'s centre is at ((i + 0.5) / w, 1 - (j + 0.5) / h).
     #[inline]
-    pub fn bilinear(&self, level: usize, uv: Vec2, wrap: Wrap) -> Vec4 {
+    pub fn bilinear(&self, level: usize, uv: Vec2, wrap: impl Into<Wraps>) -> Vec4 {
+        let wrap = wrap.into();
         with_pyramid!(&self.texels, p => p.bilinear(level, uv, wrap))
     }
 
@@ -273,7 +275,8 @@ impl MipImage {
     /// texels: 0 the full image, 1 the half, and fractions between), blended by its
     /// fraction. `lod` at or below 0 (or NaN) reads level 0, beyond the last level the last.
     #[inline]
-    pub fn trilinear(&self, uv: Vec2, wrap: Wrap, lod: f32) -> Vec4 {
+    pub fn trilinear(&self, uv: Vec2, wrap: impl Into<Wraps>, lod: f32) -> Vec4 {
+        let wrap = wrap.into();
         with_pyramid!(&self.texels, p => {
             let last = p.levels.len() - 1;
             if !(lod > 0.0) {

@@ -40,6 +40,7 @@ mod decode;
 pub mod footprint;
 mod mip;
 mod texel;
+mod uv_transform;
 mod wrap;
 
 pub use cache::TextureCache;
@@ -48,7 +49,8 @@ pub use decode::MAX_DECODE_BYTES;
 pub use footprint::{Footprint, RayCone};
 pub use mip::{MipImage, MAX_SIDE};
 pub use texel::{linear_to_srgb, srgb_to_linear, ColorSpace};
-pub use wrap::Wrap;
+pub use uv_transform::UvTransform;
+pub use wrap::{Wrap, Wraps};
 
 use crate::math::{Vec2, Vec4};
 use std::fmt;
@@ -85,12 +87,12 @@ pub enum Texture {
     Image {
         /// The texels and their pyramid.
         image: Arc<MipImage>,
-        /// Where coordinates outside [0, 1] read.
-        wrap: Wrap,
-        /// uv' = uv scale + offset before the lookup (MTL `-s`).
-        scale: Vec2,
-        /// uv' = uv scale + offset before the lookup (MTL `-o`).
-        offset: Vec2,
+        /// Where coordinates outside [0, 1] read, per axis.
+        wrap: Wraps,
+        /// The map of uv before the lookup (MTL `-s`/`-o`, glTF `KHR_texture_transform`).
+        transform: UvTransform,
+        /// Multiplies the linear texels, channel by channel (glTF's factors; ones elsewhere).
+        factor: Vec4,
     },
     /// A procedural checkerboard.
     Checkerboard(Checkerboard),
@@ -101,9 +103,9 @@ impl Texture {
     pub fn image(image: Arc<MipImage>, wrap: Wrap) -> Texture {
         Texture::Image {
             image,
-            wrap,
-            scale: Vec2::ONE,
-            offset: Vec2::ZERO,
+            wrap: wrap.into(),
+            transform: UvTransform::IDENTITY,
+            factor: Vec4::ONE,
         }
     }
 
@@ -115,16 +117,16 @@ impl Texture {
             Texture::Image {
                 image,
                 wrap,
-                scale,
-                offset,
+                transform,
+                factor,
             } => {
                 let lod = if footprint.is_point() {
                     f32::NEG_INFINITY
                 } else {
                     // The transform scales lengths in uv by the geometric mean of its axes.
-                    image.lod(footprint) + 0.5 * (scale.x * scale.y).abs().log2()
+                    image.lod(footprint) + transform.log2_length_scale()
                 };
-                image.trilinear(uv * *scale + *offset, *wrap, lod)
+                image.trilinear(transform.apply(uv), *wrap, lod) * *factor
             }
             Texture::Checkerboard(board) => board.eval(uv, footprint),
         }
@@ -142,9 +144,11 @@ impl Texture {
     /// uv scale); a procedural texture answers for a 1024-texel square.
     pub fn texel_size(&self) -> Vec2 {
         match self {
-            Texture::Image { image, scale, .. } => {
+            Texture::Image {
+                image, transform, ..
+            } => {
                 let size = Vec2::new(image.width() as f32, image.height() as f32);
-                (size * scale.abs()).recip()
+                (size * transform.axis_scales()).recip()
             }
             Texture::Checkerboard(_) => Vec2::splat(1.0 / 1024.0),
         }
@@ -200,9 +204,9 @@ mod tests {
         let image = alternating();
         let scaled = Texture::Image {
             image: Arc::clone(&image),
-            wrap: Wrap::Repeat,
-            scale: Vec2::splat(2.0),
-            offset: Vec2::new(0.25 / 64.0, 0.0),
+            wrap: Wrap::Repeat.into(),
+            transform: UvTransform::scale_offset(Vec2::splat(2.0), Vec2::new(0.25 / 64.0, 0.0)),
+            factor: Vec4::ONE,
         };
         // uv' = 2 uv + offset lands on texel (1, 0)'s centre, a black one.
         let uv = Vec2::new(0.625 / 64.0, 0.5 - 0.25 / 64.0);

@@ -88,6 +88,22 @@ impl Wrap {
     }
 }
 
+/// The wrap modes of a texture's two axes: along u (across the image) and along v (up it),
+/// glTF's `wrapS` and `wrapT`. One mode converts into both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Wraps {
+    /// Along u.
+    pub u: Wrap,
+    /// Along v.
+    pub v: Wrap,
+}
+
+impl From<Wrap> for Wraps {
+    fn from(w: Wrap) -> Wraps {
+        Wraps { u: w, v: w }
+    }
+}
+
 impl fmt::Display for Wrap {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

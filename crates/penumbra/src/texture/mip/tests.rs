@@ -1,5 +1,6 @@
 use super::*;
 use crate::sampling::Pcg32;
+use crate::texture::Wrap;
 
 const WRAPS: [Wrap; 3] = [Wrap::Repeat, Wrap::Mirror, Wrap::Clamp];
 
