@@ -44,7 +44,9 @@ pub struct MaterialMaps {
     pub normal: Option<TextureSlot>,
     /// Height map: shading normals from its gradient, scaled by `bump_scale`.
     pub bump: Option<TextureSlot>,
-    /// Height of a bump map's full-scale value, in the surface's texture-coordinate units.
+    /// Height of a bump map's full-scale value, in the surface's texture-coordinate units;
+    /// for a normal map, the scale of its tangent-plane components (glTF's `normalTexture`
+    /// `scale`).
     pub bump_scale: f32,
 }
 

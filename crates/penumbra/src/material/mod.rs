@@ -57,6 +57,10 @@ pub struct Material {
     pub alpha_mode: AlphaMode,
     /// Textures that replace the constants above where the surface has texture coordinates.
     pub maps: MaterialMaps,
+    /// Whether rays see both sides. A one-sided surface (glTF `doubleSided: false`) is seen
+    /// only from its front, the side its triangles' corners wind counter-clockwise around
+    /// (a sphere's outside): every ray passes through its back, as a rasteriser culls it.
+    pub double_sided: bool,
 }
 
 impl Material {
@@ -75,6 +79,7 @@ impl Material {
         opacity: 1.0,
         alpha_mode: AlphaMode::Blend,
         maps: MaterialMaps::NONE,
+        double_sided: true,
     };
 
     /// The bit pattern of every field: equal keys mean identical materials (for sharing).
@@ -97,6 +102,7 @@ impl Material {
             self.ior.to_bits(),
             self.metallic.to_bits(),
             self.opacity.to_bits(),
+            self.double_sided as u32,
         ]);
         k.extend(self.alpha_mode.key());
         k.extend(self.maps.key());
@@ -128,10 +134,11 @@ impl Material {
         self.is_dielectric() && self.ior == 1.0
     }
 
-    /// Whether rays may pass through the surface where it is cut out or partly opaque.
+    /// Whether rays may pass through the surface: where it is cut out or partly opaque, or
+    /// everywhere from the back of a one-sided surface.
     #[inline]
     pub fn may_be_transparent(&self) -> bool {
-        self.opacity < 1.0 || self.maps.alpha.is_some()
+        self.opacity < 1.0 || self.maps.alpha.is_some() || !self.double_sided
     }
 }
 

@@ -234,6 +234,7 @@ impl Scene {
         }
         if let Some(s) = maps.normal {
             let t = look(s).truncate() * 2.0 - Vec3::ONE;
+            let t = Vec3::new(t.x * maps.bump_scale, t.y * maps.bump_scale, t.z);
             bend_normal(si, tangent_frame(si.ns, tp.dpdu, tp.dpdv), t);
         } else if let Some(s) = maps.bump {
             let texture = &self.textures[s.texture as usize];

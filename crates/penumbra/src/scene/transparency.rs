@@ -1,4 +1,4 @@
-//! Rays through cut-outs and partly opaque surfaces.
+//! Rays through cut-outs, partly opaque surfaces and the backs of one-sided surfaces.
 //!
 //! Every traversal kind (one ray, batches, streams, packets, the lanes) answers as for an
 //! opaque world; where the scene has materials that may let rays through, the answer is then
@@ -102,8 +102,8 @@ impl Scene {
         Some(hit)
     }
 
-    /// Whether the surface at `hit` lets `ray` pass (a hole of a cut-out, or the chance of a
-    /// partly opaque surface).
+    /// Whether the surface at `hit` lets `ray` pass (a hole of a cut-out, the chance of a
+    /// partly opaque surface, or the back of a one-sided one).
     #[inline]
     pub(crate) fn lets_through(&self, ray: &Ray, hit: &SceneHit) -> bool {
         let material = self.hit_material(hit);
@@ -116,6 +116,9 @@ impl Scene {
             return false;
         }
         let m = &self.materials[material as usize];
+        if !m.double_sided && ray.dir.dot(self.surface(ray, hit).ng) > 0.0 {
+            return true;
+        }
         let mut alpha = m.opacity;
         if let Some(slot) = m.maps.alpha {
             if let Some(uv) = self.hit_uv(ray, hit) {
