@@ -2,6 +2,7 @@
 //! (`penumbra::format::overrides`).
 
 use clap::Args;
+use penumbra::format::gltf::{CameraChoice, GltfOptions};
 use penumbra::format::overrides::Overrides;
 use penumbra::scene::IntegratorKind;
 use std::path::PathBuf;
@@ -24,6 +25,13 @@ pub struct OverrideArgs {
     /// `envmap FILE` means it (scale 1, no rotation).
     #[arg(long, value_name = "FILE")]
     envmap: Option<PathBuf>,
+    /// The camera of a glTF file: its index among those the scene places (from 0) or its
+    /// name (the camera's or its node's); default the first.
+    #[arg(long, value_name = "NAME|INDEX")]
+    camera: Option<String>,
+    /// The scene of a glTF file, by index (default: the file's default scene).
+    #[arg(long, value_name = "N")]
+    gltf_scene: Option<usize>,
 }
 
 impl OverrideArgs {
@@ -34,6 +42,10 @@ impl OverrideArgs {
             integrator: self.integrator,
             max_depth: self.maxdepth,
             envmap: self.envmap.clone(),
+            gltf: GltfOptions {
+                scene: self.gltf_scene,
+                camera: self.camera.as_deref().map(CameraChoice::parse),
+            },
         }
     }
 }

@@ -51,7 +51,7 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
         E::Read { .. } | E::Write { .. } | E::Image { .. } | E::Texture { .. } => {
             PyOSError::new_err(msg)
         }
-        E::Parse { .. } | E::Build { .. } => SceneError::new_err(msg),
+        E::Parse { .. } | E::Document { .. } | E::Build { .. } => SceneError::new_err(msg),
         // Too large for the memory limit: bad input, as the command line says.
         E::Unsupported(_) | E::ImageTooLarge(_) => PyValueError::new_err(msg),
         E::Cancelled => PyKeyboardInterrupt::new_err(msg),

@@ -18,6 +18,17 @@ pub enum Error {
         /// What was wrong and what was expected.
         message: String,
     },
+    /// A scene file without lines (glTF) could not be read; `at` says where in it (a JSON
+    /// path such as `meshes[0].primitives[1]`; empty for the file as a whole).
+    #[error("{file}: {}{message}", if at.is_empty() { String::new() } else { format!("{at}: ") })]
+    Document {
+        /// File name as given.
+        file: String,
+        /// Where in the file.
+        at: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
     /// The scene was read but cannot be built (no camera, ...).
     #[error("{file}: {source}")]
     Build {

@@ -77,13 +77,19 @@ pub fn parse_with_text(path: &Path, options: ParseOptions) -> Result<(Parsed, St
 }
 
 /// Eye and target of the camera framing a sphere of `radius` about `centre` (module docs).
-fn framing(centre: Vec3, radius: f32) -> (Vec3, Vec3) {
+pub(super) fn framing(centre: Vec3, radius: f32) -> (Vec3, Vec3) {
+    let (up, round) = (20f32.to_radians(), 30f32.to_radians());
+    let dir = Vec3::new(up.cos() * round.sin(), up.sin(), up.cos() * round.cos());
+    framing_from(centre, radius, dir)
+}
+
+/// Eye and target of the camera that looks at `centre` from the unit direction `dir`, far
+/// enough that the sphere of `radius` about it fills 90 % of [`FIELD_OF_VIEW`].
+pub(super) fn framing_from(centre: Vec3, radius: f32, dir: Vec3) -> (Vec3, Vec3) {
     let radius = if radius > 0.0 { radius } else { 1.0 };
     let half = (0.5 * FIELD_OF_VIEW).to_radians();
     // The sphere seen under 90 % of the field of view.
     let distance = radius / (0.9 * half).sin();
-    let (up, round) = (20f32.to_radians(), 30f32.to_radians());
-    let dir = Vec3::new(up.cos() * round.sin(), up.sin(), up.cos() * round.cos());
     (centre + dir * distance, centre)
 }
 

@@ -1,6 +1,7 @@
 //! Scene and mesh file parsers. Each turns a file into [`crate::scene::SceneBuilder`] calls.
 
 pub mod bare_mesh;
+pub mod gltf;
 pub mod mesh;
 pub mod obj;
 pub mod overrides;
@@ -18,7 +19,8 @@ pub const MAX_WARNINGS: usize = 1000;
 pub struct Warning {
     /// File name as given.
     pub file: String,
-    /// 1-based line number.
+    /// 1-based line number; 0 for formats without lines (glTF: the message names the JSON
+    /// path).
     pub line: usize,
     /// What happened.
     pub message: String,
@@ -26,6 +28,9 @@ pub struct Warning {
 
 impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}: warning: {}", self.file, self.line, self.message)
+        match self.line {
+            0 => write!(f, "{}: warning: {}", self.file, self.message),
+            line => write!(f, "{}:{}: warning: {}", self.file, line, self.message),
+        }
     }
 }

@@ -1,9 +1,11 @@
 //! Settings given on the command line (or to `penumbra.load`) that replace a scene's own,
-//! whatever its format: `--size WxH`, `--integrator NAME`, `--maxdepth N`, `--envmap FILE`.
+//! whatever its format: `--size WxH`, `--integrator NAME`, `--maxdepth N`, `--envmap FILE`;
+//! and for glTF files, which hold several, `--camera NAME|INDEX` and `--gltf-scene N`.
 //! Applied to the builder between reading the file and building the scene, so that the
 //! camera takes the new image size and the light choice the new environment.
 
 use crate::error::{Error, Result};
+use crate::format::gltf::GltfOptions;
 use crate::format::test_scene::MAX_DEPTH;
 use crate::light::EnvironmentLight;
 use crate::scene::{IntegratorKind, SceneBuilder};
@@ -21,6 +23,9 @@ pub struct Overrides {
     /// An equirectangular `.hdr` or `.exr` environment, as `envmap FILE` (scale 1, no
     /// rotation) means it; it replaces the scene's environment.
     pub envmap: Option<PathBuf>,
+    /// Which glTF scene and camera render (read by the glTF reader; other formats refuse
+    /// them).
+    pub gltf: GltfOptions,
 }
 
 impl Overrides {
@@ -119,7 +124,7 @@ mod tests {
             size: Some((16, 8)),
             integrator: Some(IntegratorKind::PathTracer),
             max_depth: Some(-1),
-            envmap: None,
+            ..Overrides::default()
         };
         o.apply(&mut parsed.builder).unwrap();
         let scene = parsed.builder.build().unwrap();

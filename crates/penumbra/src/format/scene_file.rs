@@ -1,5 +1,6 @@
 //! Any scene file penumbra reads, chosen by its extension: `.test` (the course's format with
-//! its extensions) or a bare `.obj` / `.ply` mesh ([`super::bare_mesh`]). The command line
+//! its extensions), glTF 2.0 (`.gltf`, `.glb`: [`super::gltf`]) or a bare `.obj` / `.ply`
+//! mesh ([`super::bare_mesh`]). The command line
 //! and the Python package load scenes through here, so every format takes the same
 //! [`Overrides`].
 
@@ -13,6 +14,8 @@ use std::path::Path;
 pub enum SceneFormat {
     /// `.test`.
     Test,
+    /// `.gltf` or `.glb`.
+    Gltf,
     /// `.obj` or `.ply`: a bare mesh.
     Mesh,
 }
@@ -26,10 +29,11 @@ impl SceneFormat {
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("test") => Ok(SceneFormat::Test),
+            Some("gltf") | Some("glb") => Ok(SceneFormat::Gltf),
             Some("obj") | Some("ply") => Ok(SceneFormat::Mesh),
             other => Err(Error::Unsupported(format!(
-                "{}: {} is not a scene format penumbra reads (give a .test scene, or a bare \
-                 .obj or .ply mesh)",
+                "{}: {} is not a scene format penumbra reads (give a .test scene, a .gltf or \
+                 .glb file, or a bare .obj or .ply mesh)",
                 path.display(),
                 match other {
                     Some(e) => format!(".{e}"),
@@ -48,17 +52,24 @@ pub fn load(
     overrides: &Overrides,
     adjust: impl FnOnce(&mut crate::scene::RenderSettings),
 ) -> Result<LoadedScene> {
-    match SceneFormat::of(path)? {
-        SceneFormat::Test => test_scene::load_overridden(path, options, overrides, adjust),
-        SceneFormat::Mesh => {
-            let mut parsed = super::bare_mesh::parse_file(path, options)?;
-            overrides.apply(&mut parsed.builder)?;
-            adjust(&mut parsed.builder.settings);
-            // The defaults' `size` line is no line of the file.
-            parsed.size_line = None;
-            parsed.build(&path.display().to_string())
-        }
+    let format = SceneFormat::of(path)?;
+    if format != SceneFormat::Gltf && overrides.gltf != Default::default() {
+        return Err(Error::Unsupported(format!(
+            "{}: --camera and --gltf-scene choose among a glTF file's cameras and scenes; \
+             this file has one of each",
+            path.display()
+        )));
     }
+    let mut parsed = match format {
+        SceneFormat::Test => return test_scene::load_overridden(path, options, overrides, adjust),
+        SceneFormat::Gltf => super::gltf::parse_file(path, &overrides.gltf)?,
+        SceneFormat::Mesh => super::bare_mesh::parse_file(path, options)?,
+    };
+    overrides.apply(&mut parsed.builder)?;
+    adjust(&mut parsed.builder.settings);
+    // The defaults' `size` line is no line of the file.
+    parsed.size_line = None;
+    parsed.build(&path.display().to_string())
 }
 
 #[cfg(test)]
@@ -79,7 +90,10 @@ mod tests {
             SceneFormat::of(Path::new("x.ply")).unwrap(),
             SceneFormat::Mesh
         );
-        for bad in ["scene.gltf", "scene.txt", "scene"] {
+        for gltf in ["a.gltf", "b.GLB"] {
+            assert_eq!(SceneFormat::of(Path::new(gltf)).unwrap(), SceneFormat::Gltf);
+        }
+        for bad in ["scene.usd", "scene.txt", "scene"] {
             let e = SceneFormat::of(Path::new(bad)).unwrap_err().to_string();
             assert!(e.contains(bad) && e.contains(".test"), "{e}");
         }

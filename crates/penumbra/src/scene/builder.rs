@@ -225,6 +225,11 @@ impl SceneBuilder {
         i
     }
 
+    /// Material `i` as registered by [`SceneBuilder::material`].
+    pub fn material_at(&self, i: u32) -> Option<&Material> {
+        self.materials.get(i as usize)
+    }
+
     /// Adds a sphere (object-space centre and radius) under `to_world`.
     pub fn sphere(
         &mut self,

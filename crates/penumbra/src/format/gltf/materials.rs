@@ -1,0 +1,283 @@
+//! glTF materials as penumbra's: `pbrMetallicRoughness` as `brdf pbr`, with its textures,
+//! normal map, emission, alpha mode, `doubleSided` and the `KHR_materials_*` extensions
+//! penumbra reads (module docs of [`super`] give the mapping).
+
+use super::source::{image_bytes, ImageBytes};
+use super::{GltfError, Reading};
+use crate::material::{AlphaMode, BrdfKind, Material, TextureSlot};
+use crate::math::{Vec2, Vec3, Vec4};
+use crate::scene::SceneBuilder;
+use crate::texture::{ColorSpace, Texture, UvTransform, Wrap, Wraps};
+use std::collections::HashMap;
+
+/// A glTF material as the builder holds it, and what its primitives need from it.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct MaterialInfo {
+    /// The builder's material.
+    pub id: u32,
+    /// The texture-coordinate set its textures read (TEXCOORD_n).
+    pub uv_set: u32,
+    /// The emissive texture (its factor included), where one modulates the emission: the
+    /// mesh reader gives each triangle its mean (emitters have one radiance each).
+    pub emission_texture: Option<u32>,
+}
+
+/// The textures made so far, by glTF texture, colour space, transform and factor.
+#[derive(Default)]
+pub(super) struct TextureTable {
+    made: HashMap<(usize, bool, [u32; 9]), u32>,
+}
+
+/// A texture reference: glTF's `textureInfo` (or a normal texture's) with what it reads.
+struct TextureRef<'a> {
+    texture: gltf::Texture<'a>,
+    tex_coord: u32,
+    transform: UvTransform,
+}
+
+impl<'a> TextureRef<'a> {
+    fn of_info(info: &gltf::texture::Info<'a>) -> TextureRef<'a> {
+        let (mut tex_coord, mut transform) = (info.tex_coord(), UvTransform::IDENTITY);
+        if let Some(t) = info.texture_transform() {
+            let (o, s) = (t.offset(), t.scale());
+            transform = UvTransform::gltf(Vec2::from(o), t.rotation(), Vec2::from(s));
+            tex_coord = t.tex_coord().unwrap_or(tex_coord);
+        }
+        TextureRef {
+            texture: info.texture(),
+            tex_coord,
+            transform,
+        }
+    }
+}
+
+fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
+    match mode {
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::Mirror,
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+    }
+}
+
+impl Reading<'_> {
+    /// Every material of the document, in order, then the default material (for primitives
+    /// that name none).
+    pub(super) fn materials(
+        &mut self,
+        builder: &mut SceneBuilder,
+    ) -> Result<Vec<MaterialInfo>, GltfError> {
+        let mut out = Vec::new();
+        for m in self.doc.materials() {
+            out.push(self.material(builder, &m)?);
+        }
+        // The specification's default material: white, metallic 1, roughness 1, one-sided.
+        let default = Material {
+            diffuse: Vec3::ONE,
+            metallic: 1.0,
+            double_sided: false,
+            ..base_material()
+        };
+        out.push(MaterialInfo {
+            id: builder.material(default),
+            uv_set: 0,
+            emission_texture: None,
+        });
+        Ok(out)
+    }
+
+    fn material(
+        &mut self,
+        builder: &mut SceneBuilder,
+        m: &gltf::Material,
+    ) -> Result<MaterialInfo, GltfError> {
+        let at = format!("materials[{}]", m.index().unwrap_or(0));
+        let pbr = m.pbr_metallic_roughness();
+        let base = Vec4::from(pbr.base_color_factor());
+        let emissive = Vec3::from(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0);
+        let mut mat = Material {
+            diffuse: base.truncate(),
+            roughness: pbr.roughness_factor(),
+            metallic: pbr.metallic_factor(),
+            emission: emissive,
+            ior: m.ior().unwrap_or(crate::material::DEFAULT_IOR),
+            transmission: Vec3::splat(m.transmission().map_or(0.0, |t| t.transmission_factor())),
+            double_sided: m.double_sided(),
+            ..base_material()
+        };
+        let mut sets = Vec::new();
+        match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => {}
+            mode => {
+                mat.opacity = base.w;
+                mat.alpha_mode = match mode {
+                    gltf::material::AlphaMode::Mask => {
+                        AlphaMode::Mask(m.alpha_cutoff().unwrap_or(AlphaMode::DEFAULT_CUTOFF))
+                    }
+                    _ => AlphaMode::Blend,
+                };
+            }
+        }
+        if let Some(info) = pbr.base_color_texture() {
+            let r = TextureRef::of_info(&info);
+            sets.push(r.tex_coord);
+            // The alpha factor is the material's opacity, which multiplies the texel's.
+            let factor = base.truncate().extend(1.0);
+            let t = self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?;
+            mat.maps.diffuse = Some(TextureSlot::new(t));
+            if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+                mat.maps.alpha = Some(TextureSlot {
+                    texture: t,
+                    channel: 3,
+                });
+            }
+        }
+        if let Some(info) = pbr.metallic_roughness_texture() {
+            let r = TextureRef::of_info(&info);
+            sets.push(r.tex_coord);
+            // Green is roughness, blue metalness.
+            let factor = Vec4::new(1.0, mat.roughness, mat.metallic, 1.0);
+            let t = self.texture(builder, &r, ColorSpace::Linear, factor, &at)?;
+            mat.maps.roughness = Some(TextureSlot {
+                texture: t,
+                channel: 1,
+            });
+            mat.maps.metallic = Some(TextureSlot {
+                texture: t,
+                channel: 2,
+            });
+        }
+        if let Some(n) = m.normal_texture() {
+            let r = TextureRef {
+                texture: n.texture(),
+                tex_coord: n.tex_coord(),
+                transform: UvTransform::IDENTITY,
+            };
+            sets.push(r.tex_coord);
+            let t = self.texture(builder, &r, ColorSpace::Linear, Vec4::ONE, &at)?;
+            mat.maps.normal = Some(TextureSlot::new(t));
+            mat.maps.bump_scale = n.scale();
+        }
+        let mut emission_texture = None;
+        if let Some(info) = m.emissive_texture() {
+            if emissive != Vec3::ZERO {
+                let r = TextureRef::of_info(&info);
+                sets.push(r.tex_coord);
+                let factor = emissive.extend(1.0);
+                emission_texture =
+                    Some(self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?);
+            }
+        }
+        if m.transmission()
+            .is_some_and(|t| t.transmission_texture().is_some())
+        {
+            self.warn(format!(
+                "{at}: the transmission texture is not read; the transmission factor applies \
+                 everywhere"
+            ));
+        }
+        if m.occlusion_texture().is_some() {
+            self.note_once(
+                "occlusion",
+                "occlusion textures are ignored: a path tracer computes the occlusion they \
+                 approximate"
+                    .to_string(),
+            );
+        }
+        let uv_set = sets.first().copied().unwrap_or(0);
+        if sets.iter().any(|&s| s != uv_set) {
+            self.warn(format!(
+                "{at}: its textures read different texture-coordinate sets; all read \
+                 TEXCOORD_{uv_set}"
+            ));
+        }
+        mat.roughness = mat.roughness.clamp(0.0, 1.0);
+        mat.metallic = mat.metallic.clamp(0.0, 1.0);
+        check_material(&mat).map_err(|e| GltfError::at(&at, e))?;
+        Ok(MaterialInfo {
+            id: builder.material(mat),
+            uv_set,
+            emission_texture,
+        })
+    }
+
+    /// The builder's texture for `r` decoded in `space` with `factor`.
+    fn texture(
+        &mut self,
+        builder: &mut SceneBuilder,
+        r: &TextureRef,
+        space: ColorSpace,
+        factor: Vec4,
+        at: &str,
+    ) -> Result<u32, GltfError> {
+        let t = &r.transform;
+        let mut key = [0u32; 9];
+        for (k, v) in key.iter_mut().zip([
+            t.row_u.x, t.row_u.y, t.row_v.x, t.row_v.y, t.offset.x, t.offset.y, factor.x, factor.y,
+            factor.z,
+        ]) {
+            *k = v.to_bits();
+        }
+        let key = (r.texture.index(), space == ColorSpace::Srgb, key);
+        if let Some(&i) = self.textures.made.get(&key) {
+            return Ok(i);
+        }
+        let source = r.texture.source();
+        let what = format!(
+            "{at}: textures[{}]: images[{}]",
+            r.texture.index(),
+            source.index()
+        );
+        let (bytes, tga) = image_bytes(&source, self.buffers, &self.dir)
+            .map_err(|e| GltfError::at(&what, e.to_string()))?;
+        let image = match bytes {
+            ImageBytes::File(path) => builder.image(&path, space),
+            ImageBytes::Memory(data) => {
+                let name = format!("{}#images[{}]", self.key, source.index());
+                builder.embedded_image(&name, || Ok(data), space, tga)
+            }
+        }
+        .map_err(|e| GltfError::at(&what, e.to_string()))?;
+        let sampler = r.texture.sampler();
+        let texture = Texture::Image {
+            image,
+            wrap: Wraps {
+                u: wrap(sampler.wrap_s()),
+                v: wrap(sampler.wrap_t()),
+            },
+            transform: r.transform,
+            factor,
+        };
+        let i = builder.texture(texture);
+        self.textures.made.insert(key, i);
+        Ok(i)
+    }
+}
+
+/// What every glTF material starts from: `brdf pbr`, nothing ambient or specular.
+fn base_material() -> Material {
+    Material {
+        brdf: BrdfKind::Pbr,
+        ..Material::BLACK
+    }
+}
+
+/// Numbers a material cannot render with.
+fn check_material(m: &Material) -> Result<(), String> {
+    let finite = m.diffuse.is_finite()
+        && m.emission.is_finite()
+        && m.roughness.is_finite()
+        && m.metallic.is_finite()
+        && m.opacity.is_finite()
+        && m.ior.is_finite()
+        && m.transmission.is_finite();
+    if !finite {
+        return Err("a factor is not a finite number".to_string());
+    }
+    if m.diffuse.min_element() < 0.0 || m.emission.min_element() < 0.0 {
+        return Err("colour and emissive factors must not be negative".to_string());
+    }
+    if !(m.ior > 0.0) {
+        return Err(format!("ior {} must be positive", m.ior));
+    }
+    Ok(())
+}

@@ -1,0 +1,262 @@
+//! glTF meshes as the builder's stored meshes: each mesh's triangle primitives (lists, strips
+//! and fans) gathered in one [`TriangleMesh`] with a material per triangle, placed by every
+//! node that names the mesh (the two-level structure's instances).
+
+use super::accessors::{check, Kind};
+use super::materials::MaterialInfo;
+use super::{GltfError, Reading};
+use crate::geometry::TriangleMesh;
+use crate::math::{Vec2, Vec3, Vec4};
+use crate::scene::SceneBuilder;
+use crate::texture::Footprint;
+use gltf::mesh::Mode;
+
+/// Where each triangle's emission mean is taken: a 4 x 4 grid of points inside it.
+const EMISSION_SAMPLES: usize = 4;
+
+impl Reading<'_> {
+    /// Adds glTF mesh `mesh` to the builder; returns its mesh index, or `None` when it has
+    /// no triangles (only points or lines, or nothing).
+    pub(super) fn mesh(
+        &mut self,
+        builder: &mut SceneBuilder,
+        mesh: &gltf::Mesh,
+        materials: &[MaterialInfo],
+    ) -> Result<Option<u32>, GltfError> {
+        let mut out = TriangleMesh::default();
+        let mut triangle_material = Vec::new();
+        for p in mesh.primitives() {
+            let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
+            let material = materials[p.material().index().unwrap_or(materials.len() - 1)];
+            let before = out.indices.len();
+            if !self.primitive(&p, &material, &mut out, &at)? {
+                continue;
+            }
+            match material.emission_texture {
+                None => triangle_material.resize(out.indices.len(), material.id),
+                Some(t) => {
+                    for tri in before..out.indices.len() {
+                        let id = self.emissive_triangle(builder, &out, tri, material.id, t);
+                        triangle_material.push(id);
+                    }
+                }
+            }
+        }
+        if out.indices.is_empty() {
+            return Ok(None);
+        }
+        let name = mesh
+            .name()
+            .map_or_else(|| format!("meshes[{}]", mesh.index()), str::to_string);
+        Ok(Some(builder.mesh(out, triangle_material, &name)))
+    }
+
+    /// Appends primitive `p`'s triangles to `out`; `false` (with a warning) when it has none
+    /// penumbra draws.
+    fn primitive(
+        &mut self,
+        p: &gltf::Primitive,
+        material: &MaterialInfo,
+        out: &mut TriangleMesh,
+        at: &str,
+    ) -> Result<bool, GltfError> {
+        match p.mode() {
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan => {}
+            mode => {
+                self.warn(format!("{at}: {mode:?} are not drawn (triangles only)"));
+                return Ok(false);
+            }
+        }
+        let Some(positions) = p.get(&gltf::Semantic::Positions) else {
+            self.warn(format!("{at}: no POSITION attribute: skipped"));
+            return Ok(false);
+        };
+        let buffers = self.buffers;
+        check(
+            &positions,
+            Kind::Vec3,
+            buffers,
+            &format!("{at}.attributes.POSITION"),
+        )?;
+        let normals = p.get(&gltf::Semantic::Normals);
+        if let Some(a) = &normals {
+            check(a, Kind::Vec3, buffers, &format!("{at}.attributes.NORMAL"))?;
+        }
+        let set = material.uv_set;
+        let uvs = p.get(&gltf::Semantic::TexCoords(set));
+        if let Some(a) = &uvs {
+            check(
+                a,
+                Kind::TexCoord,
+                buffers,
+                &format!("{at}.attributes.TEXCOORD_{set}"),
+            )?;
+        }
+        if let Some(a) = p.get(&gltf::Semantic::Tangents) {
+            check(&a, Kind::Vec4, buffers, &format!("{at}.attributes.TANGENT"))?;
+        }
+        if let Some(a) = p.get(&gltf::Semantic::Colors(0)) {
+            check(
+                &a,
+                Kind::Color,
+                buffers,
+                &format!("{at}.attributes.COLOR_0"),
+            )?;
+            self.note_once(
+                "COLOR_0",
+                "COLOR_0 vertex colours are not used (base colours come from the material)"
+                    .to_string(),
+            );
+        }
+        if let Some(a) = p.indices() {
+            check(&a, Kind::Index, buffers, &format!("{at}.indices"))?;
+        }
+        let reader = p.reader(|b| Some(&buffers[b.index()][..]));
+        let read = || GltfError::at(at, "an accessor could not be read".to_string());
+        let points: Vec<Vec3> = reader
+            .read_positions()
+            .ok_or_else(read)?
+            .map(Vec3::from)
+            .collect();
+        if let Some(i) = points.iter().position(|v| !v.is_finite()) {
+            return Err(GltfError::at(
+                &format!("{at}.attributes.POSITION"),
+                format!("vertex {i} is not a finite point"),
+            ));
+        }
+        let n = points.len();
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..n as u32).collect(),
+        };
+        if let Some(&bad) = indices.iter().find(|&&i| i as usize >= n) {
+            return Err(GltfError::at(
+                &format!("{at}.indices"),
+                format!("index {bad} is out of range for {n} vertices"),
+            ));
+        }
+        let triangles = triangulate(p.mode(), &indices);
+        if triangles.is_empty() {
+            return Ok(false);
+        }
+        let base = out.positions.len() as u32;
+        let first = out.indices.len();
+        out.positions.extend_from_slice(&points);
+        out.indices
+            .extend(triangles.iter().map(|t| t.map(|i| i + base)));
+        let normals: Option<Vec<Vec3>> = match reader.read_normals() {
+            Some(it) => Some(it.map(Vec3::from).collect()),
+            None => None,
+        };
+        if let Some(normals) = normals.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
+            let nb = out.normals.len() as u32;
+            out.normal_indices.resize(first, [u32::MAX; 3]);
+            out.normals.extend_from_slice(&normals);
+            out.normal_indices
+                .extend(triangles.iter().map(|t| t.map(|i| i + nb)));
+        } else if !out.normal_indices.is_empty() {
+            out.normal_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        }
+        let uvs: Option<Vec<Vec2>> = reader
+            .read_tex_coords(set)
+            .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
+        if let Some(uvs) = uvs.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
+            let ub = out.uvs.len() as u32;
+            out.uv_indices.resize(first, [u32::MAX; 3]);
+            out.uvs.extend_from_slice(&uvs);
+            out.uv_indices
+                .extend(triangles.iter().map(|t| t.map(|i| i + ub)));
+        } else if !out.uv_indices.is_empty() {
+            out.uv_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        }
+        // Flat triangles appended after others with normals or uvs get the flat marker.
+        if !out.normal_indices.is_empty() {
+            out.normal_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        }
+        if !out.uv_indices.is_empty() {
+            out.uv_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        }
+        Ok(true)
+    }
+
+    /// The material of triangle `tri` of `mesh`: `material` with its emission the mean of
+    /// the emissive texture `texture` over the triangle (`material` itself where the triangle
+    /// has no texture coordinates).
+    fn emissive_triangle(
+        &mut self,
+        builder: &mut SceneBuilder,
+        mesh: &TriangleMesh,
+        tri: usize,
+        material: u32,
+        texture: u32,
+    ) -> u32 {
+        let Some(uv) = mesh.uv_corners(tri as u32) else {
+            return material;
+        };
+        let Some(t) = builder.texture_at(texture).cloned() else {
+            return material;
+        };
+        // Filtered at the level where a texel spans a quarter of the triangle's width in uv.
+        let area = 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]).abs();
+        let width = (area.sqrt() / EMISSION_SAMPLES as f32).max(f32::MIN_POSITIVE);
+        let footprint = Footprint {
+            log2_uv_width: width.log2(),
+        };
+        let mut sum = Vec4::ZERO;
+        let k = EMISSION_SAMPLES as f32;
+        for i in 0..EMISSION_SAMPLES {
+            for j in 0..EMISSION_SAMPLES {
+                // The square's cell centres folded into the triangle.
+                let (mut a, mut b) = ((i as f32 + 0.5) / k, (j as f32 + 0.5) / k);
+                if a + b > 1.0 {
+                    (a, b) = (1.0 - a, 1.0 - b);
+                }
+                let at = uv[0] * (1.0 - a - b) + uv[1] * a + uv[2] * b;
+                sum += t.eval(at, footprint);
+            }
+        }
+        let mean = sum.truncate() / (k * k);
+        let Some(&m) = builder.material_at(material) else {
+            return material;
+        };
+        let mut m = m;
+        m.emission = mean.max(Vec3::ZERO);
+        builder.material(m)
+    }
+}
+
+/// The triangles of a primitive of `mode` over `indices` (the specification's orders for
+/// strips and fans, which keep every triangle's winding).
+fn triangulate(mode: Mode, indices: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::TriangleStrip => (0..indices.len().saturating_sub(2))
+            .map(|i| {
+                let odd = i % 2;
+                [indices[i], indices[i + 1 + odd], indices[i + 2 - odd]]
+            })
+            .collect(),
+        Mode::TriangleFan => (1..indices.len().saturating_sub(1))
+            .map(|i| [indices[i], indices[i + 1], indices[0]])
+            .collect(),
+        _ => indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_keep_the_winding_of_their_first_triangle() {
+        let strip = triangulate(Mode::TriangleStrip, &[0, 1, 2, 3, 4]);
+        assert_eq!(strip, [[0, 1, 2], [1, 3, 2], [2, 3, 4]]);
+        let fan = triangulate(Mode::TriangleFan, &[0, 1, 2, 3]);
+        assert_eq!(fan, [[1, 2, 0], [2, 3, 0]]);
+        assert_eq!(triangulate(Mode::Triangles, &[0, 1, 2, 3]), [[0, 1, 2]]);
+        assert!(triangulate(Mode::TriangleStrip, &[0, 1]).is_empty());
+        assert!(triangulate(Mode::TriangleFan, &[]).is_empty());
+    }
+}

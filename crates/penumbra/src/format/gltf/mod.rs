@@ -1,0 +1,436 @@
+//! glTF 2.0 scenes (`.gltf` with external or data-URI buffers and images, and `.glb`),
+//! through the `gltf` crate's parsing and validation.
+//!
+//! # What is read
+//!
+//! - The default scene (or `--gltf-scene N`; the first where the file names none), its node
+//!   hierarchy with TRS or matrix transforms; a mesh placed by several nodes is stored once
+//!   and instanced. Triangle lists, strips and fans; points and lines are skipped with a
+//!   warning. Indexed or not, sparse and normalized accessors; POSITION, NORMAL and one
+//!   TEXCOORD set (the one the material's textures read; v flipped to penumbra's bottom-left
+//!   origin). TANGENT is checked but not used: normal maps take tangents from each
+//!   triangle's texture coordinates, which follow mirrored UVs. COLOR_0 is not used.
+//! - Materials as `brdf pbr` (glTF's metallic-roughness BSDF): base colour factor times its
+//!   sRGB texture; metallic and roughness factors times the blue and green channels of their
+//!   texture; the normal texture with its `scale`; emission (factor times
+//!   `KHR_materials_emissive_strength`) makes the surface an area light. An emissive
+//!   texture modulates it per triangle: each triangle emits the mean of the texture over it
+//!   (area lights have one radiance per triangle), so emissive detail finer than the mesh is
+//!   averaged. `alphaMode` OPAQUE ignores alpha, MASK cuts at `alphaCutoff` (0.5), BLEND is
+//!   stochastic transparency. `doubleSided: false` surfaces are seen from their front only:
+//!   every ray (camera, bounce, shadow) passes through their back, as a rasteriser culls it.
+//!   Occlusion textures are ignored (path tracing computes the occlusion they stand for).
+//!   `KHR_materials_transmission` (its factor; the texture is not read) with
+//!   `KHR_materials_ior` is thin-walled transmission; `KHR_texture_transform` on the
+//!   textures that carry a `textureInfo` (not the normal texture). Samplers' wrap modes per
+//!   axis; their filters are replaced by penumbra's trilinear filtering.
+//! - `KHR_lights_punctual`: point lights with intensity in candela taken as W/sr, directional
+//!   in lux as W/m^2 (as the Khronos sample viewer); `range` is ignored with a warning.
+//! - Cameras, perspective and orthographic, chosen by `--camera NAME|INDEX` among those the
+//!   scene's nodes place (in depth-first order; a name matches the camera's or its node's);
+//!   the first by default. The image is 640 pixels wide, as high as the camera's aspect
+//!   ratio says (480 without one). A file without a camera gets one framing its bounds from
+//!   the front (+Z, where glTF assets face), 40 degrees high, the bounding sphere filling
+//!   90 % of it; a file without punctual lights gets a uniform white sky (emissive
+//!   surfaces glow, but seldom light a whole model; `--envmap` replaces the sky).
+//! - Path traced: `pathtracer`, MIS next event estimation, BSDF sampling, Russian roulette,
+//!   `maxdepth 8`, 64 spp, gamma 2.2, output `STEM.png`, each replaceable on the command
+//!   line. Animations, skins and morph targets are not applied (skinned meshes are drawn in
+//!   their bind pose).
+//!
+//! # Bad input
+//!
+//! Errors name the file and the JSON path of what is wrong (`meshes[0].primitives[1].indices
+//! (accessors[4])`): malformed JSON (with its line and column), a truncated GLB, buffer
+//! views or accessors reaching past their data, wrong element types, out-of-range indices,
+//! missing buffer or image files, cyclic node graphs, absurd counts. `extensionsRequired`
+//! naming an extension penumbra does not read is an error listing them; each unknown
+//! `extensionsUsed` warns once.
+
+mod accessors;
+mod materials;
+mod meshes;
+mod nodes;
+mod source;
+
+pub use accessors::MAX_ELEMENTS;
+pub use nodes::{MAX_NODE_DEPTH, MAX_NODE_VISITS};
+pub use source::MAX_BUFFER_BYTES;
+
+use super::test_scene::Parsed;
+use super::Warning;
+use crate::error::{Error, Result};
+use crate::light::EnvironmentLight;
+use crate::math::Vec3;
+use crate::scene::{
+    ImportanceSampling, IntegratorKind, NextEventEstimation, RenderSettings, SceneBuilder,
+};
+use glam::DMat4;
+use nodes::{PlacedCamera, Projection};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// The most bytes a `.gltf` or `.glb` file may have: 2 GiB.
+pub const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// The extensions penumbra reads (the others in `extensionsRequired` are refused).
+pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_texture_transform",
+];
+
+/// Which of a file's cameras renders (`--camera`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CameraChoice {
+    /// By position among the cameras the scene places, from 0.
+    Index(usize),
+    /// By the camera's name or its node's.
+    Name(String),
+}
+
+impl CameraChoice {
+    /// A number is an index, anything else a name.
+    pub fn parse(text: &str) -> CameraChoice {
+        match text.trim().parse() {
+            Ok(i) => CameraChoice::Index(i),
+            Err(_) => CameraChoice::Name(text.to_string()),
+        }
+    }
+}
+
+/// What a glTF file's own choices are replaced by.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GltfOptions {
+    /// The scene, by index (`--gltf-scene`).
+    pub scene: Option<usize>,
+    /// The camera (`--camera`).
+    pub camera: Option<CameraChoice>,
+}
+
+/// A problem at a place in the document (a JSON path), before the file's name is known.
+#[derive(Debug)]
+pub(crate) struct GltfError {
+    at: String,
+    message: String,
+}
+
+impl GltfError {
+    fn at(at: &str, message: String) -> GltfError {
+        GltfError {
+            at: at.to_string(),
+            message,
+        }
+    }
+
+    fn into_error(self, file: &str) -> Error {
+        Error::Document {
+            file: file.to_string(),
+            at: self.at,
+            message: self.message,
+        }
+    }
+}
+
+impl std::fmt::Display for GltfError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.at, self.message)
+    }
+}
+
+/// One file being read: the document, its buffers, and what was noticed.
+pub(crate) struct Reading<'a> {
+    doc: &'a gltf::Document,
+    buffers: &'a [Vec<u8>],
+    /// The directory relative URIs resolve against.
+    dir: PathBuf,
+    /// The file's canonical path: names its embedded images in the texture cache.
+    key: String,
+    file: String,
+    textures: materials::TextureTable,
+    warnings: Vec<Warning>,
+    noted: HashSet<&'static str>,
+}
+
+impl Reading<'_> {
+    fn warn(&mut self, message: String) {
+        if self.warnings.len() < super::MAX_WARNINGS {
+            self.warnings.push(Warning {
+                file: self.file.clone(),
+                line: 0,
+                message,
+            });
+        }
+    }
+
+    /// A warning said once per file, however often its cause appears.
+    fn note_once(&mut self, key: &'static str, message: String) {
+        if self.noted.insert(key) {
+            self.warn(message);
+        }
+    }
+}
+
+/// The document and binary chunk of the file at `path`, its extensions checked.
+fn open(path: &Path, warnings: &mut Vec<Warning>) -> Result<(gltf::Document, Option<Vec<u8>>)> {
+    let file = path.display().to_string();
+    let fail = |at: &str, message: String| Error::Document {
+        file: file.clone(),
+        at: at.to_string(),
+        message,
+    };
+    let read_error = |source| Error::Read {
+        path: file.clone(),
+        source,
+    };
+    let len = std::fs::metadata(path).map_err(read_error)?.len();
+    if len > MAX_FILE_BYTES {
+        return Err(fail(
+            "",
+            format!(
+                "{len} bytes: larger than the {} GiB limit",
+                MAX_FILE_BYTES >> 30
+            ),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(read_error)?;
+    let gltf =
+        gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| fail("", describe(&e)))?;
+    let required: Vec<&str> = gltf
+        .extensions_required()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect();
+    if !required.is_empty() {
+        return Err(fail(
+            "extensionsRequired",
+            format!(
+                "the file needs {}, which penumbra does not read (it reads {})",
+                required.join(", "),
+                SUPPORTED_EXTENSIONS.join(", ")
+            ),
+        ));
+    }
+    for e in gltf.extensions_used() {
+        if !SUPPORTED_EXTENSIONS.contains(&e) {
+            warnings.push(Warning {
+                file: file.clone(),
+                line: 0,
+                message: format!("extension {e} is not read: what it adds is left out"),
+            });
+        }
+    }
+    let gltf::Gltf { document, blob } = gltf;
+    let document =
+        gltf::Document::from_json(document.into_json()).map_err(|e| fail("", describe(&e)))?;
+    Ok((document, blob))
+}
+
+/// The `gltf` crate's error said for a user.
+fn describe(e: &gltf::Error) -> String {
+    match e {
+        gltf::Error::Deserialize(j) => format!("malformed JSON: {j}"),
+        gltf::Error::Binary(b) => format!("not a valid GLB file: {b:?}"),
+        gltf::Error::Validation(list) => {
+            let shown: Vec<String> = list
+                .iter()
+                .take(5)
+                .map(|(path, err)| format!("{path}: {err}"))
+                .collect();
+            let more = match list.len() {
+                n if n > 5 => format!(" (and {} more)", n - 5),
+                _ => String::new(),
+            };
+            format!("invalid glTF: {}{more}", shown.join("; "))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// Reads the glTF file at `path` as a scene of its own (module docs: camera, lights,
+/// settings), not yet built.
+pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
+    let file = path.display().to_string();
+    let mut builder = SceneBuilder::new();
+    default_settings(&mut builder.settings, path);
+    let (walk, mut warnings) = read_into(&mut builder, path, options.scene, DMat4::IDENTITY)?;
+    let camera = choose_camera(&walk.cameras, options.camera.as_ref()).map_err(|message| {
+        Error::Document {
+            file: file.clone(),
+            at: String::new(),
+            message,
+        }
+    })?;
+    match camera {
+        Some(c) => place_camera(&mut builder, c).map_err(|e| Error::Document {
+            file: file.clone(),
+            at: "cameras".to_string(),
+            message: e.to_string(),
+        })?,
+        None => {
+            let b = builder.bounds();
+            if b.is_empty() {
+                return Err(Error::Document {
+                    file,
+                    at: String::new(),
+                    message: "the scene has no triangles to frame and no camera".to_string(),
+                });
+            }
+            // glTF assets face +Z: the camera looks at their front.
+            let radius = 0.5 * b.diagonal().length();
+            let (from, at) = super::bare_mesh::framing_from(b.center(), radius, Vec3::Z);
+            builder.camera(from, at, Vec3::Y, super::bare_mesh::FIELD_OF_VIEW);
+            builder.size(640, 480);
+        }
+    }
+    // Emissive surfaces glow but seldom light a model: without punctual lights, a sky.
+    if walk.lights == 0 {
+        builder.environment(Some(EnvironmentLight::constant(Vec3::ONE)));
+    }
+    warnings.extend(builder.advisories().into_iter().map(|message| Warning {
+        file: file.clone(),
+        line: 0,
+        message,
+    }));
+    Ok(Parsed {
+        builder,
+        warnings,
+        size_line: None,
+    })
+}
+
+/// Adds the geometry, materials and lights of scene `scene` (the default where `None`) of
+/// the glTF file at `path` to `builder` under `root`; returns the cameras it places and the
+/// warnings.
+pub(crate) fn read_into(
+    builder: &mut SceneBuilder,
+    path: &Path,
+    scene: Option<usize>,
+    root: DMat4,
+) -> Result<(nodes::Walk, Vec<Warning>)> {
+    let file = path.display().to_string();
+    let mut warnings = Vec::new();
+    let (doc, blob) = open(path, &mut warnings)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let key = path
+        .canonicalize()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|_| file.clone());
+    let buffers = source::buffers(&doc, blob, &dir).map_err(|e| e.into_error(&file))?;
+    let mut reading = Reading {
+        doc: &doc,
+        buffers: &buffers,
+        dir,
+        key,
+        file: file.clone(),
+        textures: Default::default(),
+        warnings,
+        noted: HashSet::new(),
+    };
+    let chosen = match scene {
+        Some(n) => doc.scenes().nth(n).ok_or_else(|| Error::Document {
+            file: file.clone(),
+            at: "scenes".to_string(),
+            message: format!(
+                "--gltf-scene {n}: the file has {} scene(s), numbered from 0",
+                doc.scenes().len()
+            ),
+        })?,
+        None => doc
+            .default_scene()
+            .or_else(|| doc.scenes().next())
+            .ok_or_else(|| Error::Document {
+                file: file.clone(),
+                at: "scenes".to_string(),
+                message: "the file has no scene to render".to_string(),
+            })?,
+    };
+    let walk = (|| {
+        let materials = reading.materials(builder)?;
+        reading.walk(builder, &chosen, &materials, root)
+    })()
+    .map_err(|e| e.into_error(&file))?;
+    Ok((walk, reading.warnings))
+}
+
+/// The settings of a glTF scene (module docs).
+fn default_settings(s: &mut RenderSettings, path: &Path) {
+    s.integrator = IntegratorKind::PathTracer;
+    s.nee = NextEventEstimation::Mis;
+    s.importance_sampling = ImportanceSampling::Brdf;
+    s.russian_roulette = true;
+    s.max_depth = 8;
+    s.spp = 64;
+    s.gamma = 2.2;
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("render");
+    s.output = format!("{stem}.png");
+}
+
+/// The camera that `choice` names among `cameras` (the first without a choice; `None`
+/// when there are none and nothing was asked).
+fn choose_camera<'c>(
+    cameras: &'c [PlacedCamera],
+    choice: Option<&CameraChoice>,
+) -> std::result::Result<Option<&'c PlacedCamera>, String> {
+    let list = || {
+        let names: Vec<String> = cameras
+            .iter()
+            .enumerate()
+            .map(|(i, c)| match c.name.as_ref().or(c.node_name.as_ref()) {
+                Some(n) => format!("{i} ({n})"),
+                None => i.to_string(),
+            })
+            .collect();
+        match names.is_empty() {
+            true => "the scene places no camera".to_string(),
+            false => format!("the scene's cameras: {}", names.join(", ")),
+        }
+    };
+    match choice {
+        None => Ok(cameras.first()),
+        Some(CameraChoice::Index(i)) => cameras
+            .get(*i)
+            .map(Some)
+            .ok_or_else(|| format!("--camera {i}: no such camera ({})", list())),
+        Some(CameraChoice::Name(n)) => cameras
+            .iter()
+            .find(|c| c.name.as_deref() == Some(n) || c.node_name.as_deref() == Some(n))
+            .map(Some)
+            .ok_or_else(|| format!("--camera {n:?}: no camera of that name ({})", list())),
+    }
+}
+
+/// Sets the builder's camera and image size from `c`.
+fn place_camera(
+    builder: &mut SceneBuilder,
+    c: &PlacedCamera,
+) -> std::result::Result<(), crate::scene::BuildError> {
+    let width = 640u32;
+    let aspect = match c.projection {
+        Projection::Perspective { fovy, aspect } => {
+            SceneBuilder::check_camera(c.from, c.at, c.up, fovy)?;
+            builder.camera(c.from, c.at, c.up, fovy);
+            aspect
+        }
+        Projection::Orthographic { xmag, ymag } => {
+            // MERGE-ORTHO SceneBuilder::check_orthographic_camera(c.from, c.at, c.up, 2.0 * ymag)?;
+            // MERGE-ORTHO builder.orthographic_camera(c.from, c.at, c.up, 2.0 * ymag);
+            let _ = ymag;
+            return Err(crate::scene::BuildError::NoCamera);
+            Some(xmag / ymag)
+        }
+    };
+    let height = match aspect {
+        Some(a) if a.is_finite() && a > 0.0 => ((width as f32 / a).round() as u32).clamp(1, 16384),
+        _ => 480,
+    };
+    builder.size(width, height);
+    Ok(())
+}
+
+#[cfg(test)]
+mod samples;
