@@ -3,6 +3,12 @@
 use crate::math::lanes::{F32s, Vec3s};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::warp::{concentric_disk, concentric_disk_lanes};
+use crate::texture::RayCone;
+use std::ops::{Div, Sub};
+
+mod orthographic;
+
+pub use orthographic::OrthographicCamera;
 
 /// The camera of a scene: a closed set, matched once per camera ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,17 +17,31 @@ pub enum Camera {
     Pinhole(PinholeCamera),
     /// Rays start on a lens disk and meet on the plane of focus (depth of field).
     ThinLens(ThinLensCamera),
+    /// Parallel rays along the view direction: sizes do not change with distance.
+    Orthographic(OrthographicCamera),
 }
 
 impl Camera {
     /// The angle between the rays through neighbouring pixel centres at the image centre:
-    /// the spread of a ray cone per pixel (Akenine-Moller et al. 2019).
+    /// the spread of a ray cone per pixel (Akenine-Moller et al. 2019); 0 for the
+    /// orthographic camera, whose rays are parallel.
     pub fn pixel_spread(&self) -> f32 {
         let p = match self {
             Camera::Pinhole(p) => p,
             Camera::ThinLens(t) => &t.pinhole,
+            Camera::Orthographic(_) => return 0.0,
         };
         (2.0 * p.tan_half_fovy / p.height).atan()
+    }
+
+    /// The ray cone of a camera ray at its origin: width 0 at a pinhole (the thin lens's
+    /// cones are taken as the pinhole's) spreading at [`Camera::pixel_spread`]; an
+    /// orthographic pixel's world size, spreading not at all.
+    pub fn pixel_cone(&self) -> RayCone {
+        match self {
+            Camera::Orthographic(c) => RayCone::parallel(c.pixel_size()),
+            _ => RayCone::camera(self.pixel_spread()),
+        }
     }
 
     /// The ray through raster position (x, y), from lens position `lens` in [0, 1)^2 (used by
@@ -31,6 +51,7 @@ impl Camera {
         match self {
             Camera::Pinhole(c) => c.ray(x, y),
             Camera::ThinLens(c) => c.ray(x, y, lens),
+            Camera::Orthographic(c) => c.ray(x, y),
         }
     }
 
@@ -41,6 +62,7 @@ impl Camera {
         match self {
             Camera::Pinhole(c) => (Vec3s::splat(c.eye), c.directions(x, y)),
             Camera::ThinLens(c) => c.rays_lanes(x, y, lens),
+            Camera::Orthographic(c) => c.rays_lanes(x, y),
         }
     }
 
@@ -50,13 +72,97 @@ impl Camera {
         matches!(self, Camera::ThinLens(_))
     }
 
-    /// The eye point (the lens centre).
+    /// The look-from point: the pinhole, the lens centre, or the centre of the orthographic
+    /// camera's image plane (where its central ray starts; its other rays start elsewhere).
     pub fn eye(&self) -> Vec3 {
         match self {
             Camera::Pinhole(c) => c.eye(),
             Camera::ThinLens(c) => c.pinhole.eye(),
+            Camera::Orthographic(c) => c.eye(),
         }
     }
+
+    /// The kind of camera in words, for reports: `pinhole`, `thin lens` or `orthographic`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Camera::Pinhole(_) => "pinhole",
+            Camera::ThinLens(_) => "thin lens",
+            Camera::Orthographic(_) => "orthographic",
+        }
+    }
+}
+
+impl std::fmt::Display for Camera {
+    /// The kind and its size: the vertical field of view, or the orthographic view's extent.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = self.kind_name();
+        match self {
+            Camera::Pinhole(p) | Camera::ThinLens(ThinLensCamera { pinhole: p, .. }) => {
+                write!(f, "{kind}, fovy {:.2} degrees", p.fovy_degrees())
+            }
+            Camera::Orthographic(c) => {
+                let [w, h] = c.view_size();
+                write!(f, "{kind}, view {w} x {h} (world units)")
+            }
+        }
+    }
+}
+
+/// A raster coordinate: one (`f32`) or sixteen ([`F32s`]), for [`screen`].
+trait RasterCoord: Sub<f32, Output = Self> + Div<f32, Output = Self> + Sized {
+    /// `k * self`, in that order.
+    fn scaled_by(self, k: f32) -> Self;
+    /// `k - self`, in that order.
+    fn subtracted_from(self, k: f32) -> Self;
+}
+
+impl RasterCoord for f32 {
+    #[inline(always)]
+    fn scaled_by(self, k: f32) -> f32 {
+        k * self
+    }
+    #[inline(always)]
+    fn subtracted_from(self, k: f32) -> f32 {
+        k - self
+    }
+}
+
+impl RasterCoord for F32s {
+    #[inline(always)]
+    fn scaled_by(self, k: f32) -> F32s {
+        k * self
+    }
+    #[inline(always)]
+    fn subtracted_from(self, k: f32) -> F32s {
+        k - self
+    }
+}
+
+/// The screen coordinates (alpha, beta) of raster point (x, y) on an image of `size` pixels
+/// whose edges lie at `half` (horizontal, vertical) from its centre: -half to +half, y up.
+/// One expression for a point and for sixteen lanes, so that their bits agree.
+#[inline(always)]
+fn screen<T: RasterCoord>(half: [f32; 2], size: [f32; 2], x: T, y: T) -> (T, T) {
+    let (centre_x, centre_y) = (size[0] * 0.5, size[1] * 0.5);
+    let alpha = (x - centre_x).scaled_by(half[0]) / centre_x;
+    let beta = y.subtracted_from(centre_y).scaled_by(half[1]) / centre_y;
+    (alpha, beta)
+}
+
+/// The look-at frame of every camera: w = normalize(from - at), u = normalize(up x w),
+/// v = w x u (the view looks along -w, with v up and u to the right).
+fn look_at_frame(from: Vec3, at: Vec3, up: Vec3) -> Result<[Vec3; 3], CameraError> {
+    let a = from - at;
+    if !(a.length_squared() > 0.0) {
+        return Err(CameraError::NoViewDirection);
+    }
+    let w = a.normalize();
+    let ux = up.cross(w);
+    if !(ux.length_squared() > 1e-12 * up.length_squared()) {
+        return Err(CameraError::UpParallelToView);
+    }
+    let u = ux.normalize();
+    Ok([u, w.cross(u), w])
 }
 
 /// A thin lens (`lens` command): aperture radius and focus distance in scene units.
@@ -138,6 +244,10 @@ pub enum CameraError {
     BadFov,
     /// A zero image dimension.
     EmptyImage,
+    /// The orthographic view height is not a positive finite number.
+    BadHeight,
+    /// The orthographic view's corners are beyond single precision.
+    ViewTooLarge,
 }
 
 impl std::fmt::Display for CameraError {
@@ -147,6 +257,10 @@ impl std::fmt::Display for CameraError {
             CameraError::UpParallelToView => "up vector is zero or parallel to the view direction",
             CameraError::BadFov => "fovy must be between 0 and 180 degrees (exclusive)",
             CameraError::EmptyImage => "image width and height must be positive",
+            CameraError::BadHeight => "the view height must be a positive finite number",
+            CameraError::ViewTooLarge => {
+                "the view's corners (height x aspect ratio about look-from) are not finite"
+            }
         })
     }
 }
@@ -167,17 +281,7 @@ impl PinholeCamera {
         if !(fovy_degrees > 0.0 && fovy_degrees < 180.0) {
             return Err(CameraError::BadFov);
         }
-        let a = from - at;
-        if !(a.length_squared() > 0.0) {
-            return Err(CameraError::NoViewDirection);
-        }
-        let w = a.normalize();
-        let ux = up.cross(w);
-        if !(ux.length_squared() > 1e-12 * up.length_squared()) {
-            return Err(CameraError::UpParallelToView);
-        }
-        let u = ux.normalize();
-        let v = w.cross(u);
+        let [u, v, w] = look_at_frame(from, at, up)?;
         let tan_half_fovy = (fovy_degrees.to_radians() * 0.5).tan();
         let (wf, hf) = (width as f32, height as f32);
         Ok(PinholeCamera {
@@ -195,8 +299,7 @@ impl PinholeCamera {
     /// The ray through raster position (x, y), with a unit direction.
     #[inline]
     pub fn ray(&self, x: f32, y: f32) -> Ray {
-        let alpha = self.tan_half_fovx * (x - self.width * 0.5) / (self.width * 0.5);
-        let beta = self.tan_half_fovy * (self.height * 0.5 - y) / (self.height * 0.5);
+        let (alpha, beta) = self.screen(x, y);
         Ray::new(
             self.eye,
             (self.u * alpha + self.v * beta - self.w).normalize(),
@@ -207,15 +310,27 @@ impl PinholeCamera {
     /// the same operations lane by lane.
     #[inline(always)]
     fn directions(&self, x: F32s, y: F32s) -> Vec3s {
-        let alpha = self.tan_half_fovx * (x - self.width * 0.5) / (self.width * 0.5);
-        let beta = self.tan_half_fovy * (self.height * 0.5 - y) / (self.height * 0.5);
+        let (alpha, beta) = self.screen(x, y);
         (Vec3s::splat(self.u) * alpha + Vec3s::splat(self.v) * beta - Vec3s::splat(self.w))
             .normalize()
+    }
+
+    /// Raster point (x, y) on the image plane at distance 1: [`screen`] with the field of view.
+    #[inline(always)]
+    fn screen<T: RasterCoord>(&self, x: T, y: T) -> (T, T) {
+        let half = [self.tan_half_fovx, self.tan_half_fovy];
+        screen(half, [self.width, self.height], x, y)
     }
 
     /// The eye point.
     pub fn eye(&self) -> Vec3 {
         self.eye
+    }
+
+    /// The vertical field of view in degrees (from its tangent, so within rounding of what
+    /// was given).
+    pub fn fovy_degrees(&self) -> f64 {
+        2.0 * f64::from(self.tan_half_fovy).atan().to_degrees()
     }
 }
 

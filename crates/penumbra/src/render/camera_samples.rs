@@ -193,6 +193,9 @@ mod tests {
                 "lens 0.2 4\nfilter tent 1",
                 "shutter 0.25 0.75\nfilter box 0.7",
                 "lens 0.1 3\nshutter 0 1",
+                // The last camera command wins: these replace the pinhole.
+                "orthocamera 0 0 4 0 0 0 0 1 0 3\nfilter tent 1.5",
+                "orthocamera 1 2 4 0 0.5 0 0.2 1 0 2.5\nshutter 0 1\nfilter gaussian 1.5",
             ] {
                 assert_lanes_match(&format!("sampler {sampler}\n{extra}"));
             }

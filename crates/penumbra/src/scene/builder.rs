@@ -1,7 +1,7 @@
 use super::object::{Object, Shape, SharedMesh};
 use super::{RenderSettings, Scene};
 use crate::accel::Accelerator;
-use crate::camera::{Camera, CameraError, PinholeCamera, ThinLensCamera};
+use crate::camera::CameraError;
 use crate::geometry::{
     Ellipsoid, Geom, Polygon, PolygonError, Primitive, Sphere, Triangle, TriangleMesh,
 };
@@ -12,6 +12,7 @@ use crate::math::{Aabb, Motion, Transform, Vec2, Vec3};
 use glam::DMat4;
 use rayon::prelude::*;
 
+mod camera;
 mod primitives;
 
 /// Why a scene could not be built.
@@ -26,6 +27,12 @@ pub enum BuildError {
     /// The camera parameters are unusable.
     #[error("bad camera: {0}")]
     Camera(CameraError),
+    /// A thin lens (a radius above 0) was given with an orthographic camera.
+    #[error(
+        "a thin lens cannot be used with an orthographic camera (give the lens radius 0, or \
+         use a perspective camera)"
+    )]
+    LensWithOrthographic,
     /// A sphere radius that is not a positive finite number.
     #[error("sphere radius must be a positive finite number, got {0}")]
     BadRadius(f32),
@@ -55,34 +62,13 @@ pub enum BuildError {
     NoSuchMesh(u32),
 }
 
-#[derive(Clone, Copy, Debug)]
-struct CameraSpec {
-    from: Vec3,
-    at: Vec3,
-    up: Vec3,
-    fovy: f32,
-}
-
-impl CameraSpec {
-    /// The camera of these parameters for a `width x height` image, or why there is none.
-    fn pinhole(&self, width: u32, height: u32) -> Result<PinholeCamera, BuildError> {
-        finite(self.from, "camera position")?;
-        finite(self.at, "camera target")?;
-        finite(self.up, "camera up vector")?;
-        // Finite points can still be too far apart for f32.
-        finite(self.from - self.at, "camera view direction")?;
-        PinholeCamera::look_at(self.from, self.at, self.up, self.fovy, width, height)
-            .map_err(BuildError::Camera)
-    }
-}
-
 /// Collects geometry, materials, lights, camera and settings, then builds a [`Scene`].
 #[derive(Debug)]
 pub struct SceneBuilder {
     /// Settings, filled by the parser or the caller.
     pub settings: RenderSettings,
     size_set: bool,
-    camera: Option<CameraSpec>,
+    camera: Option<camera::CameraSpec>,
     lights: Vec<Light>,
     materials: Vec<Material>,
     material_index: std::collections::HashMap<Vec<u32>, u32>,
@@ -167,35 +153,6 @@ impl SceneBuilder {
         self.settings.width = width;
         self.settings.height = height;
         self.size_set = true;
-    }
-
-    /// Checks camera parameters as [`SceneBuilder::build`] will, without an image size: a
-    /// reader can call it at the command that gives them, so that its error names the place.
-    pub fn check_camera(
-        from: Vec3,
-        at: Vec3,
-        up: Vec3,
-        fovy_degrees: f32,
-    ) -> Result<(), BuildError> {
-        let spec = CameraSpec {
-            from,
-            at,
-            up,
-            fovy: fovy_degrees,
-        };
-        // Any non-empty image: the other checks do not depend on its size.
-        spec.pinhole(1, 1).map(|_| ())
-    }
-
-    /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known;
-    /// [`SceneBuilder::check_camera`] checks it earlier).
-    pub fn camera(&mut self, from: Vec3, at: Vec3, up: Vec3, fovy_degrees: f32) {
-        self.camera = Some(CameraSpec {
-            from,
-            at,
-            up,
-            fovy: fovy_degrees,
-        });
     }
 
     /// Objects added from now on move from transform `open` (at shutter open: where their
@@ -473,13 +430,8 @@ impl SceneBuilder {
             return Err(BuildError::NoSize);
         }
         let spec = self.camera.ok_or(BuildError::NoCamera)?;
-        let camera = spec.pinhole(self.settings.width, self.settings.height)?;
-        let camera = match self.settings.lens {
-            Some(lens) if lens.aperture_radius > 0.0 => {
-                Camera::ThinLens(ThinLensCamera::new(camera, lens))
-            }
-            _ => Camera::Pinhole(camera),
-        };
+        let (width, height) = (self.settings.width, self.settings.height);
+        let camera = spec.camera(width, height, self.settings.lens)?;
         let filter = crate::sampling::FilterSampler::new(self.settings.filter);
         if self.materials.is_empty() {
             self.materials.push(Material::default());
@@ -598,9 +550,9 @@ impl SceneBuilder {
             super::emitters::choice_probability(&emitter_cdf, i)
         });
         let panes_any = self.materials.iter().any(Material::is_thin_pane);
-        let pixel_spread = match self.settings.mipmap {
-            true => camera.pixel_spread(),
-            false => 0.0,
+        let camera_cone = match self.settings.mipmap {
+            true => camera.pixel_cone(),
+            false => crate::texture::RayCone::camera(0.0),
         };
         let environment_probability = super::appearance::environment_probability(
             self.appearance.environment.as_ref(),
@@ -637,7 +589,7 @@ impl SceneBuilder {
             textures: self.appearance.textures,
             environment: self.appearance.environment,
             environment_visible: !self.appearance.environment_hidden,
-            pixel_spread,
+            camera_cone,
             camera,
         })
     }

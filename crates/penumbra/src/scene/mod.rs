@@ -146,8 +146,9 @@ pub struct Scene {
     pub environment_visible: bool,
     /// [`Scene::environment_probability`].
     environment_probability: f32,
-    /// The camera's ray-cone spread per pixel (0 with `mipmap off`).
-    pixel_spread: f32,
+    /// The ray cone of a camera ray at its origin ([`Camera::pixel_cone`]; width and spread 0
+    /// with `mipmap off`).
+    camera_cone: RayCone,
 }
 
 /// Primitive counts for reports.
@@ -529,11 +530,12 @@ impl Scene {
         self.top.bounds()
     }
 
-    /// The ray cone of a camera ray: width 0 at the eye, spreading at the angle of one pixel
-    /// (`texture/footprint.rs`).
+    /// The ray cone of a camera ray at its origin (`texture/footprint.rs`): from a pinhole
+    /// width 0, spreading at the angle of one pixel; from an orthographic camera a pixel's
+    /// world size, not spreading.
     #[inline]
     pub fn camera_cone(&self) -> RayCone {
-        RayCone::camera(self.pixel_spread)
+        self.camera_cone
     }
 
     /// Bytes of decoded texture images.

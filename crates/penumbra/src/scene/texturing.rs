@@ -116,12 +116,13 @@ impl Scene {
         cone.reflect_curved(self.curvature(hit), cos)
     }
 
-    /// The cone leaving any other bounce: spreading at the pixel's angle again
-    /// ([`RayCone::after_non_specular`]). Refractions take this too: the width and the
-    /// pixel's spread kept, a model that ignores a lens's focusing.
+    /// The cone leaving any other bounce: spreading at the camera pixel's angle again
+    /// ([`RayCone::after_non_specular`]; 0 under an orthographic camera). Refractions take
+    /// this too: the width and the pixel's spread kept, a model that ignores a lens's
+    /// focusing.
     #[inline]
     pub fn cone_after_bounce(&self, cone: RayCone) -> RayCone {
-        cone.after_non_specular(self.pixel_spread)
+        cone.after_non_specular(self.camera_cone.spread)
     }
 
     /// The surface's curvature at `hit` for ray cones: 1 / radius on spheres (the mean

@@ -3,8 +3,10 @@
 //! Texture Level of Detail Using Ray Cones", JCGT 10(1), 2021).
 //!
 //! A [`RayCone`] follows each path: its `width` at the current vertex and its `spread`, the
-//! full cone angle. From the camera the cone starts at width 0 with the angle that one pixel
-//! subtends; it widens by `spread * t` along a segment; a curved mirror widens its spread.
+//! full cone angle. From a pinhole camera the cone starts at width 0 with the angle that one
+//! pixel subtends, from an orthographic one at the pixel's world size with no spread
+//! ([`RayCone::parallel`]); it widens by `spread * t` along a segment; a curved mirror widens
+//! its spread.
 //! At a hit the width, the cosine between the ray and the normal, and the surface's uv area
 //! per world area give a [`Footprint`]: the width of the cone's cross-section on the surface
 //! measured in uv units, which each texture turns into a MIP level (see
@@ -15,7 +17,9 @@
 //! [`RayCone::after_non_specular`] keeps the width and spreads again at the camera's pixel
 //! spread angle, as if the bounce were seen by a pixel from where it is. It is a model, not
 //! a derivation: wide enough to stop texture aliasing on secondary hits, narrow enough not to
-//! blur textures seen in glossy reflections beyond what a pixel would.
+//! blur textures seen in glossy reflections beyond what a pixel would. Under an orthographic
+//! camera that spread is 0, so a bounce keeps the width it arrived with (pbrt-v4's
+//! orthographic camera likewise gives every vertex the pixel's world size).
 
 use crate::math::{Vec2, Vec3};
 
@@ -43,6 +47,12 @@ impl RayCone {
     /// [`RayCone::pixel_spread`]).
     pub fn camera(spread: f32) -> RayCone {
         RayCone { width: 0.0, spread }
+    }
+
+    /// The cone of an orthographic camera ray: `width` (a pixel's side in world units) at
+    /// every distance, as the rays of neighbouring pixels are parallel.
+    pub fn parallel(width: f32) -> RayCone {
+        RayCone { width, spread: 0.0 }
     }
 
     /// The cone's width at distance `t` along the ray: width + spread t (the small-angle

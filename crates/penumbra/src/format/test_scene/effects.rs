@@ -52,6 +52,7 @@ impl ParserState {
                     aperture_radius,
                     focus_distance,
                 });
+                self.camera_lines.lens(l.number, aperture_radius);
             }
             "shutter" => {
                 l.expect_args("open close")?;

@@ -5,6 +5,7 @@
 //! when they are declared.
 
 mod appearance;
+mod camera;
 mod effects;
 mod lexer;
 mod material_ext;
@@ -20,7 +21,7 @@ use crate::light::Light;
 use crate::material::{BrdfKind, Material};
 use crate::math::elementary;
 use crate::math::{Transform, Vec3};
-use crate::scene::{BuildError, Scene, SceneBuilder};
+use crate::scene::{Scene, SceneBuilder};
 use glam::{DMat4, DVec3};
 pub use lexer::decode;
 use lexer::Line;
@@ -139,6 +140,7 @@ pub fn parse(file: &str, text: &str, options: ParseOptions) -> Result<Parsed> {
         last = line.number;
         p.command(&line, options)?;
     }
+    p.check_camera_and_lens()?;
     p.finish(last);
     Ok(Parsed {
         builder: p.builder,
@@ -174,6 +176,8 @@ struct ParserState {
     suppressed: usize,
     /// Line of the last `size` command.
     size_line: Option<usize>,
+    /// Lines of the camera and lens in force.
+    camera_lines: camera::CameraLines,
 }
 
 impl ParserState {
@@ -198,6 +202,7 @@ impl ParserState {
             attenuation: Vec3::new(1.0, 0.0, 0.0),
             suppressed: 0,
             size_line: None,
+            camera_lines: Default::default(),
         }
     }
 
@@ -362,17 +367,6 @@ impl ParserState {
             "output" => {
                 l.expect_args("filename")?;
                 self.builder.settings.output = l.args[0].to_string();
-            }
-            "camera" => {
-                l.expect_args("fromx fromy fromz atx aty atz upx upy upz fovy")?;
-                let (from, at, up, fovy) = (l.vec3(0)?, l.vec3(3)?, l.vec3(6)?, l.f32(9)?);
-                // The builder checks again when it builds (for its other callers); here the
-                // error can still name this line.
-                SceneBuilder::check_camera(from, at, up, fovy).map_err(|e| match e {
-                    BuildError::Camera(reason) => l.error(reason.to_string()),
-                    other => l.error(other.to_string()),
-                })?;
-                self.builder.camera(from, at, up, fovy);
             }
             "sphere" => {
                 l.expect_args("x y z radius")?;
@@ -566,7 +560,8 @@ impl ParserState {
                 l.expect_args("filename")?;
                 self.mesh_command(l)?;
             }
-            _ if self.primitive_command(l)?
+            _ if self.camera_command(l)?
+                || self.primitive_command(l)?
                 || self.settings_command(l)?
                 || self.effect_command(l)?
                 || self.material_command(l)?

@@ -1,6 +1,6 @@
 use super::*;
 use crate::geometry::{Sphere, Triangle};
-use crate::scene::{ImportanceSampling, NextEventEstimation, Shape};
+use crate::scene::{BuildError, ImportanceSampling, NextEventEstimation, Shape};
 
 fn tris(s: &Scene) -> Vec<Triangle> {
     let m = &s.meshes[0].mesh;

@@ -91,22 +91,20 @@ fn a_curved_mirror_widens_the_spread_as_exact_reflection_does() {
     }
 }
 
-/// lod of a footprint against log2 of texels per pixel counted by hand: a pinhole camera
-/// looks head-on at a plane `d` away on which a `w` x `h` texture spans `side_u` x `side_v`
-/// world units (uv 0 to 1); the central pixel covers pixel_on_plane(d) / side texels of uv per
-/// axis, times the texture's size; MIP levels are in texels of the geometric mean of the axes.
-#[test]
-fn the_chosen_level_is_log2_of_texels_per_pixel() {
-    let spread = RayCone::pixel_spread(FOV_Y, HEIGHT);
+/// lod of a footprint against log2 of texels per pixel counted by hand: a camera looks
+/// head-on at a plane `d` away on which a `w` x `h` texture spans `side_u` x `side_v` world
+/// units (uv 0 to 1); the central pixel, `pixel(d)` wide on the plane, covers pixel(d) / side
+/// of uv per axis, times the texture's size; MIP levels are in texels of the geometric mean of
+/// the axes. `cone` is the camera's cone at its origin.
+fn assert_levels_are_log2_of_texels_per_pixel(cone: RayCone, pixel: impl Fn(f64) -> f64) {
     for (w, h, side_u, side_v) in [(256u32, 256u32, 2.0f64, 2.0f64), (512, 64, 3.0, 0.5)] {
         let image =
             MipImage::from_u8(w, h, 1, vec![128; (w * h) as usize], ColorSpace::Linear).unwrap();
         let ratio = (1.0 / (side_u * side_v)) as f32;
         for d in [0.05f64, 0.4, 1.0, 3.7, 25.0, 400.0] {
-            let cone = RayCone::camera(spread).advance(d as f32);
-            let lod = image.lod(cone.footprint(1.0, ratio)) as f64;
-            let texels_u = pixel_on_plane(d) / side_u * w as f64;
-            let texels_v = pixel_on_plane(d) / side_v * h as f64;
+            let lod = image.lod(cone.advance(d as f32).footprint(1.0, ratio)) as f64;
+            let texels_u = pixel(d) / side_u * w as f64;
+            let texels_v = pixel(d) / side_v * h as f64;
             let want = 0.5 * (texels_u.log2() + texels_v.log2());
             assert!(
                 (lod - want).abs() < 1e-4,
@@ -114,6 +112,31 @@ fn the_chosen_level_is_log2_of_texels_per_pixel() {
             );
         }
     }
+}
+
+#[test]
+fn the_chosen_level_is_log2_of_texels_per_pixel() {
+    let spread = RayCone::pixel_spread(FOV_Y, HEIGHT);
+    assert_levels_are_log2_of_texels_per_pixel(RayCone::camera(spread), pixel_on_plane);
+}
+
+/// An orthographic pixel is `view / HEIGHT` wide at every distance, and its camera's cone
+/// says so.
+#[test]
+fn under_an_orthographic_camera_the_level_is_that_of_the_pixel_at_every_distance() {
+    let view = 3.0f32;
+    let camera = crate::camera::OrthographicCamera::look_at(
+        Vec3::Z * 5.0,
+        Vec3::ZERO,
+        Vec3::Y,
+        view,
+        640,
+        HEIGHT,
+    )
+    .unwrap();
+    let cone = crate::camera::Camera::Orthographic(camera).pixel_cone();
+    let pixel = view as f64 / HEIGHT as f64;
+    assert_levels_are_log2_of_texels_per_pixel(cone, |_| pixel);
 }
 
 #[test]
