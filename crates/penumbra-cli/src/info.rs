@@ -15,6 +15,7 @@ pub fn run(path: &Path, strict: bool, overrides: &Overrides) -> Result<(), Failu
     let st = &s.settings;
     println!("scene       {}", path.display());
     println!("image       {} x {}", st.width, st.height);
+    println!("camera      {}", s.camera);
     let bytes = crate::limits::image_bytes(st.width, st.height, false);
     println!(
         "memory      about {} of image buffers to render ({} bytes per pixel)",
