@@ -70,6 +70,7 @@ impl NativeScene {
         d.set_item("gamma", st.gamma)?;
         d.set_item("output", &st.output)?;
         d.set_item("accel", st.accel.name())?;
+        d.set_item("camera", s.camera.kind_name())?;
         let c = s.counts();
         d.set_item("triangles", c.triangles)?;
         d.set_item("instanced_triangles", c.instanced_triangles)?;
@@ -273,6 +274,21 @@ impl NativeBuilder {
     fn camera(&mut self, eye: [f64; 3], at: [f64; 3], up: [f64; 3], fovy: f64) -> PyResult<()> {
         let (e, a, u) = (vec3("eye", eye)?, vec3("at", at)?, vec3("up", up)?);
         self.b()?.camera(e, a, u, fovy as f32);
+        Ok(())
+    }
+
+    /// Checked here, as the primitives are, so that the error comes from the call.
+    fn orthographic_camera(
+        &mut self,
+        eye: [f64; 3],
+        at: [f64; 3],
+        up: [f64; 3],
+        height: f64,
+    ) -> PyResult<()> {
+        let (e, a, u) = (vec3("eye", eye)?, vec3("at", at)?, vec3("up", up)?);
+        let height = height as f32;
+        SceneBuilder::check_orthographic_camera(e, a, u, height).map_err(build_err)?;
+        self.b()?.orthographic_camera(e, a, u, height);
         Ok(())
     }
 

@@ -150,6 +150,18 @@ class SceneBuilder:
         self._do("camera", _vec("eye", eye), _vec("at", at), _vec("up", up), float(fovy))
         return self
 
+    def orthographic_camera(
+        self, eye: Sequence[float], at: Sequence[float], up: Sequence[float], height: float
+    ) -> SceneBuilder:
+        """An orthographic camera (the ``orthocamera`` command): parallel rays along
+        ``at - eye`` from the plane through ``eye`` perpendicular to them, over a view
+        ``height`` world units high (its width follows from the image's aspect ratio). It
+        replaces any camera set before; a thin lens (``lens`` of :meth:`settings` with a radius
+        above 0) is refused when the scene is built. Bad parameters raise
+        :class:`SceneError` here."""
+        self._do("orthographic_camera", _vec("eye", eye), _vec("at", at), _vec("up", up), float(height))
+        return self
+
     def material(
         self,
         diffuse: Color = 0.0,

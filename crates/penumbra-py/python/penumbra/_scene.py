@@ -77,7 +77,8 @@ class Scene:
         return self._hash
 
     def info(self) -> dict:
-        """Settings, primitive and light counts, bounds."""
+        """Settings, the camera's kind (``"pinhole"``, ``"thin lens"`` or ``"orthographic"``),
+        primitive and light counts, bounds."""
         return self._native.info()
 
     def __reduce__(self):
