@@ -6,20 +6,23 @@ use crate::math::lanes::{F32s, Vec3s};
 use crate::math::{Ray, Vec3};
 
 /// Parallel rays along the view direction -w of the pinhole's look-at frame, each from its
-/// raster point on the plane through look-from perpendicular to the view. The view is
-/// `height` world units high and `height x width / height (pixels)` wide, centred on
-/// look-from; the raster convention is [`super::PinholeCamera`]'s (pixel (i, j) has its centre
-/// at (j + 0.5, i + 0.5), (0, 0) the top-left corner).
+/// raster point on the plane through look-from perpendicular to the view. For a W x H image
+/// the view is `height` world units high and `height W / H` wide, centred on look-from; the
+/// raster convention is [`super::PinholeCamera`]'s (pixel (i, j) has its centre at
+/// (j + 0.5, i + 0.5), (0, 0) the top-left corner).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrthographicCamera {
     eye: Vec3,
     u: Vec3,
     v: Vec3,
     w: Vec3,
-    /// Half the view's width and height in world units.
+    /// Half the view's width in world units.
     half_width: f32,
+    /// Half the view's height in world units.
     half_height: f32,
+    /// The image's width in pixels.
     width: f32,
+    /// The image's height in pixels.
     height: f32,
 }
 
