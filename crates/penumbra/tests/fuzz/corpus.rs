@@ -240,6 +240,7 @@ pub(super) struct Corpus {
     pub(super) obj: Vec<Vec<u8>>,
     pub(super) mtl: Vec<Vec<u8>>,
     pub(super) ply: Vec<Vec<u8>>,
+    pub(super) gltf: Vec<Vec<u8>>,
     /// Scratch folder with the small meshes the scene seeds name.
     pub(super) dir: PathBuf,
 }
@@ -553,6 +554,7 @@ pub(super) fn corpus() -> &'static Corpus {
                 BUILTIN_MTL_MAPS.as_bytes().to_vec(),
             ],
             ply: Vec::new(),
+            gltf: super::gltf_corpus::seeds(shared),
             dir,
         };
         // Course scenes: their first 300 lines (scene7 and the dragons have 150,000).

@@ -2,7 +2,7 @@
 //! token swaps, line duplication, numbers turned huge, NaN or negative, line endings, BOM,
 //! invalid UTF-8) of real inputs (the course scenes, small slices of the meshes in
 //! `../shared/models`, and built-in seeds that exercise every command), fed to the `.test`,
-//! OBJ, MTL and PLY (ascii and both binary encodings) readers.
+//! OBJ, MTL and PLY (ascii and both binary encodings) and glTF (JSON and GLB) readers.
 //!
 //! Every input must give `Ok` or `Err`, never a panic; a successful result must keep the
 //! readers' invariants (`MeshData::validate`), build, and (for scenes) render a tiny image; no
@@ -22,6 +22,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod corpus;
+mod gltf_corpus;
 mod mutator;
 mod targets;
 
@@ -202,6 +203,11 @@ fn fuzz_ply() {
     fuzz(Target::Ply, 1, 8000);
 }
 
+#[test]
+fn fuzz_gltf() {
+    fuzz(Target::Gltf, 1, 3000);
+}
+
 /// The long run, by hand: `PENUMBRA_FUZZ_ITERS` inputs per format (default 100,000) from
 /// `PENUMBRA_FUZZ_SEED` (default 1).
 #[test]
@@ -210,7 +216,13 @@ fn fuzz_long() {
     let (n, s) = (iterations(100_000), seed());
     println!("fuzz_long: {n} inputs per format, seed {s}");
     std::thread::scope(|scope| {
-        for t in [Target::Scene, Target::Obj, Target::Mtl, Target::Ply] {
+        for t in [
+            Target::Scene,
+            Target::Obj,
+            Target::Mtl,
+            Target::Ply,
+            Target::Gltf,
+        ] {
             scope.spawn(move || fuzz(t, s, n));
         }
     });

@@ -9,6 +9,7 @@ pub(super) enum Target {
     Obj,
     Mtl,
     Ply,
+    Gltf,
 }
 
 impl Target {
@@ -19,6 +20,7 @@ impl Target {
             Target::Obj => &c.obj,
             Target::Mtl => &c.mtl,
             Target::Ply => &c.ply,
+            Target::Gltf => &c.gltf,
         }
     }
 
@@ -28,6 +30,7 @@ impl Target {
             Target::Obj => OBJ_WORDS,
             Target::Mtl => MTL_WORDS,
             Target::Ply => PLY_WORDS,
+            Target::Gltf => super::gltf_corpus::GLTF_WORDS,
         }
     }
 
@@ -65,6 +68,15 @@ impl Target {
                 let (r, peak) = peak_during(|| ply::parse("f.ply", input));
                 alloc_bound(peak, input.len())?;
                 r.map_or(Ok(false), |m| mesh(&m).map(|()| true))
+            }
+            Target::Gltf => {
+                let dir = &corpus().dir;
+                let options = penumbra::format::gltf::GltfOptions::default();
+                let (r, peak) = peak_during(|| {
+                    penumbra::format::gltf::parse_bytes("fuzz.gltf", input, dir, &options)
+                });
+                alloc_bound(peak, input.len())?;
+                r.map_or(Ok(false), render_tiny)
             }
         }
     }
@@ -153,7 +165,11 @@ pub(super) fn scene(input: &[u8]) -> Result<bool, String> {
     let file = c.dir.join("fuzz.test").display().to_string();
     let (r, peak) = peak_during(|| test_scene::parse_bytes(&file, input, ParseOptions::default()));
     alloc_bound(peak, input.len())?;
-    let Ok(mut parsed) = r else { return Ok(false) };
+    r.map_or(Ok(false), render_tiny)
+}
+
+/// Builds a parsed scene and renders it at a tiny size: Ok(false) where the build refuses it.
+pub(super) fn render_tiny(mut parsed: test_scene::Parsed) -> Result<bool, String> {
     let st = &mut parsed.builder.settings;
     let (w, h) = (st.width.clamp(1, 6), st.height.clamp(1, 4));
     // Tiny, shallow and few samples: the cost of a huge `spp` or `lightsamples` is time the

@@ -8,6 +8,11 @@ use gltf::accessor::{DataType, Dimensions};
 /// The most elements one accessor may hold: 2^28 (a quarter of a billion vertices).
 pub const MAX_ELEMENTS: usize = 1 << 28;
 
+/// The most elements of a sparse accessor without a bufferView (zeros but for its sparse
+/// values, which no buffer's size bounds): such accessors hold morph-target deltas, not
+/// whole meshes.
+pub const MAX_SPARSE_ONLY_ELEMENTS: usize = 1 << 16;
+
 /// The element types an attribute allows (the core specification's table).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Kind {
@@ -87,6 +92,15 @@ pub(super) fn check(
             return Err(GltfError::at(
                 &at,
                 "has neither a bufferView nor sparse values: nothing to read".to_string(),
+            ))
+        }
+        None if count > MAX_SPARSE_ONLY_ELEMENTS => {
+            return Err(GltfError::at(
+                &at,
+                format!(
+                    "count {count}: a sparse accessor without a bufferView holds at most \
+                     {MAX_SPARSE_ONLY_ELEMENTS} elements"
+                ),
             ))
         }
         None => {}

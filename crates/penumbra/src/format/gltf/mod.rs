@@ -43,7 +43,8 @@
 //! Errors name the file and the JSON path of what is wrong (`meshes[0].primitives[1].indices
 //! (accessors[4])`): malformed JSON (with its line and column), a truncated GLB, buffer
 //! views or accessors reaching past their data, wrong element types, out-of-range indices,
-//! missing buffer or image files, cyclic node graphs, absurd counts. `extensionsRequired`
+//! missing buffer or image files, node graphs that are not trees (a cycle, two parents),
+//! absurd counts. `extensionsRequired`
 //! naming an extension penumbra does not read is an error listing them; each unknown
 //! `extensionsUsed` warns once.
 
@@ -53,8 +54,8 @@ mod meshes;
 mod nodes;
 mod source;
 
-pub use accessors::MAX_ELEMENTS;
-pub use nodes::{MAX_NODE_DEPTH, MAX_NODE_VISITS};
+pub use accessors::{MAX_ELEMENTS, MAX_SPARSE_ONLY_ELEMENTS};
+pub use nodes::MAX_NODE_DEPTH;
 pub use source::MAX_BUFFER_BYTES;
 
 use super::test_scene::Parsed;
@@ -173,31 +174,41 @@ impl Reading<'_> {
     }
 }
 
-/// The document and binary chunk of the file at `path`, its extensions checked.
-fn open(path: &Path, warnings: &mut Vec<Warning>) -> Result<(gltf::Document, Option<Vec<u8>>)> {
+/// The bytes of the file at `path`, refused past [`MAX_FILE_BYTES`] before they are read.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
     let file = path.display().to_string();
-    let fail = |at: &str, message: String| Error::Document {
-        file: file.clone(),
-        at: at.to_string(),
-        message,
-    };
     let read_error = |source| Error::Read {
         path: file.clone(),
         source,
     };
     let len = std::fs::metadata(path).map_err(read_error)?.len();
     if len > MAX_FILE_BYTES {
-        return Err(fail(
-            "",
-            format!(
+        return Err(Error::Document {
+            file,
+            at: String::new(),
+            message: format!(
                 "{len} bytes: larger than the {} GiB limit",
                 MAX_FILE_BYTES >> 30
             ),
-        ));
+        });
     }
-    let bytes = std::fs::read(path).map_err(read_error)?;
+    std::fs::read(path).map_err(read_error)
+}
+
+/// The document and binary chunk of a glTF file's `bytes`, its extensions checked and then
+/// validated (`file` names it in messages and warnings).
+fn open(
+    file: &str,
+    bytes: &[u8],
+    warnings: &mut Vec<Warning>,
+) -> Result<(gltf::Document, Option<Vec<u8>>)> {
+    let fail = |at: &str, message: String| Error::Document {
+        file: file.to_string(),
+        at: at.to_string(),
+        message,
+    };
     let gltf =
-        gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| fail("", describe(&e)))?;
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail("", describe(&e)))?;
     let required: Vec<&str> = gltf
         .extensions_required()
         .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
@@ -215,15 +226,31 @@ fn open(path: &Path, warnings: &mut Vec<Warning>) -> Result<(gltf::Document, Opt
     for e in gltf.extensions_used() {
         if !SUPPORTED_EXTENSIONS.contains(&e) {
             warnings.push(Warning {
-                file: file.clone(),
+                file: file.to_string(),
                 line: 0,
                 message: format!("extension {e} is not read: what it adds is left out"),
             });
         }
     }
     let gltf::Gltf { document, blob } = gltf;
-    let document =
-        gltf::Document::from_json(document.into_json()).map_err(|e| fail("", describe(&e)))?;
+    let json = document.into_json();
+    // The crate's validation indexes a primitive's POSITION accessor unchecked.
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &primitive.attributes {
+                if index.value() >= json.accessors.len() {
+                    return Err(fail(
+                        &format!("meshes[{m}].primitives[{p}].attributes"),
+                        format!(
+                            "{semantic:?} names accessors[{}], which does not exist",
+                            index.value()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(|e| fail("", describe(&e)))?;
     Ok((document, blob))
 }
 
@@ -251,10 +278,49 @@ fn describe(e: &gltf::Error) -> String {
 /// Reads the glTF file at `path` as a scene of its own (module docs: camera, lights,
 /// settings), not yet built.
 pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
-    let file = path.display().to_string();
+    let bytes = read_file(path)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let key = path
+        .canonicalize()
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|_| path.display().to_string());
+    let source = Source {
+        file: &path.display().to_string(),
+        bytes: &bytes,
+        dir: &dir,
+        key: &key,
+    };
+    parse_source(&source, options, path)
+}
+
+/// [`parse_file`] of a glTF file's `bytes` held in memory: `file` names it, relative URIs
+/// resolve against `dir`.
+pub fn parse_bytes(file: &str, bytes: &[u8], dir: &Path, options: &GltfOptions) -> Result<Parsed> {
+    let source = Source {
+        file,
+        bytes,
+        dir,
+        key: file,
+    };
+    parse_source(&source, options, Path::new(file))
+}
+
+/// A glTF file's bytes and where they came from.
+pub(crate) struct Source<'a> {
+    /// The name in messages.
+    pub(crate) file: &'a str,
+    pub(crate) bytes: &'a [u8],
+    /// The directory relative URIs resolve against.
+    pub(crate) dir: &'a Path,
+    /// Names the file's embedded images in the texture cache (its canonical path).
+    pub(crate) key: &'a str,
+}
+
+fn parse_source(source: &Source, options: &GltfOptions, path: &Path) -> Result<Parsed> {
+    let file = source.file.to_string();
     let mut builder = SceneBuilder::new();
     default_settings(&mut builder.settings, path);
-    let (walk, mut warnings) = read_into(&mut builder, path, options.scene, DMat4::IDENTITY)?;
+    let (walk, mut warnings) = read_into(&mut builder, source, options.scene, DMat4::IDENTITY)?;
     let camera = choose_camera(&walk.cameras, options.camera.as_ref()).map_err(|message| {
         Error::Document {
             file: file.clone(),
@@ -301,28 +367,23 @@ pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
 }
 
 /// Adds the geometry, materials and lights of scene `scene` (the default where `None`) of
-/// the glTF file at `path` to `builder` under `root`; returns the cameras it places and the
+/// the glTF file `src` to `builder` under `root`; returns the cameras it places and the
 /// warnings.
 pub(crate) fn read_into(
     builder: &mut SceneBuilder,
-    path: &Path,
+    src: &Source,
     scene: Option<usize>,
     root: DMat4,
 ) -> Result<(nodes::Walk, Vec<Warning>)> {
-    let file = path.display().to_string();
+    let file = src.file.to_string();
     let mut warnings = Vec::new();
-    let (doc, blob) = open(path, &mut warnings)?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let key = path
-        .canonicalize()
-        .map(|p| p.display().to_string())
-        .unwrap_or_else(|_| file.clone());
-    let buffers = source::buffers(&doc, blob, &dir).map_err(|e| e.into_error(&file))?;
+    let (doc, blob) = open(&file, src.bytes, &mut warnings)?;
+    let buffers = source::buffers(&doc, blob, src.dir).map_err(|e| e.into_error(&file))?;
     let mut reading = Reading {
         doc: &doc,
         buffers: &buffers,
-        dir,
-        key,
+        dir: src.dir.to_path_buf(),
+        key: src.key.to_string(),
         file: file.clone(),
         textures: Default::default(),
         warnings,
@@ -417,10 +478,8 @@ fn place_camera(
             aspect
         }
         Projection::Orthographic { xmag, ymag } => {
-            // MERGE-ORTHO SceneBuilder::check_orthographic_camera(c.from, c.at, c.up, 2.0 * ymag)?;
-            // MERGE-ORTHO builder.orthographic_camera(c.from, c.at, c.up, 2.0 * ymag);
-            let _ = ymag;
-            return Err(crate::scene::BuildError::NoCamera);
+            SceneBuilder::check_orthographic_camera(c.from, c.at, c.up, 2.0 * ymag)?;
+            builder.orthographic_camera(c.from, c.at, c.up, 2.0 * ymag);
             Some(xmag / ymag)
         }
     };
@@ -434,3 +493,6 @@ fn place_camera(
 
 #[cfg(test)]
 mod samples;
+
+#[cfg(test)]
+mod tests;

@@ -13,9 +13,6 @@ use std::collections::HashMap;
 /// The deepest node hierarchy read (a chain of parents and children).
 pub const MAX_NODE_DEPTH: usize = 1024;
 
-/// The most node visits in one scene (a node placed under several parents counts each time).
-pub const MAX_NODE_VISITS: usize = 1 << 22;
-
 /// A camera as a node places it.
 #[derive(Clone, Debug)]
 pub(crate) struct PlacedCamera {
@@ -46,8 +43,7 @@ pub(crate) struct Walk {
     /// The number of punctual lights placed.
     pub(crate) lights: usize,
     meshes: HashMap<usize, Option<u32>>,
-    on_path: Vec<bool>,
-    visits: usize,
+    visited: Vec<bool>,
 }
 
 impl Reading<'_> {
@@ -61,7 +57,7 @@ impl Reading<'_> {
         root: DMat4,
     ) -> Result<Walk, GltfError> {
         let mut walk = Walk {
-            on_path: vec![false; self.doc.nodes().len()],
+            visited: vec![false; self.doc.nodes().len()],
             ..Walk::default()
         };
         for node in scene.nodes() {
@@ -80,23 +76,20 @@ impl Reading<'_> {
         depth: usize,
     ) -> Result<(), GltfError> {
         let at = format!("nodes[{}]", node.index());
-        if walk.on_path[node.index()] {
+        // glTF's hierarchies are disjoint trees: a node reached twice is its own ancestor
+        // (a cycle) or has two parents, and either would multiply the work without bound.
+        if std::mem::replace(&mut walk.visited[node.index()], true) {
             return Err(GltfError::at(
                 &at,
-                "is its own ancestor: the node hierarchy has a cycle".to_string(),
+                "is reached twice: the node hierarchy has a cycle or a node with two parents \
+                 (glTF's are trees)"
+                    .to_string(),
             ));
         }
         if depth >= MAX_NODE_DEPTH {
             return Err(GltfError::at(
                 &at,
                 format!("the node hierarchy is deeper than {MAX_NODE_DEPTH} levels"),
-            ));
-        }
-        walk.visits += 1;
-        if walk.visits > MAX_NODE_VISITS {
-            return Err(GltfError::at(
-                &at,
-                format!("the scene visits more than {MAX_NODE_VISITS} nodes"),
             ));
         }
         let local = node_matrix(node);
@@ -148,11 +141,9 @@ impl Reading<'_> {
             self.light(builder, &light, world, &at)?;
             walk.lights += 1;
         }
-        walk.on_path[node.index()] = true;
         for child in node.children() {
             self.node(builder, &child, world, materials, walk, depth + 1)?;
         }
-        walk.on_path[node.index()] = false;
         Ok(())
     }
 

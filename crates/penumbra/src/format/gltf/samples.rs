@@ -248,7 +248,25 @@ fn cameras_frame_their_views_and_are_chosen_by_index() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("nowhere"), "{e}");
-    let _ = by_index;
+    // Orthographic: xmag = ymag = 1, so a 640 x 640 image 2 units on a side; parallel rays
+    // whose origins at the image's edges lie 1 unit either side of the centre's.
+    let orthographic = scene(&path, &by_index);
+    assert_eq!(
+        (orthographic.settings.width, orthographic.settings.height),
+        (640, 640)
+    );
+    let centre = orthographic
+        .camera
+        .ray(320.0, 320.0, crate::math::Vec2::ZERO);
+    for (x, y) in [(0.0, 320.0), (640.0, 320.0), (320.0, 0.0), (320.0, 640.0)] {
+        let edge = orthographic.camera.ray(x, y, crate::math::Vec2::ZERO);
+        assert!((edge.dir - centre.dir).length() < 1e-6);
+        let d = (edge.origin - centre.origin).length();
+        assert!(
+            (d - 1.0).abs() < 1e-5,
+            "edge ({x}, {y}) at {d} from the centre"
+        );
+    }
 }
 
 #[test]
@@ -362,4 +380,44 @@ fn alpha_modes_cut_blend_or_ignore_the_texture_alpha() {
             );
         }
     }
+}
+
+#[test]
+fn a_test_scene_places_a_gltf_file_under_its_transform() {
+    let Some(path) = model("Box/glTF-Binary/Box.glb") else {
+        return;
+    };
+    let text = format!(
+        "size 20 20\ncamera 10 0 8 10 0 0 0 1 0 45\npushTransform\ntranslate 10 0 0\nscale 2 2 2\n\
+         gltf {}\npopTransform\n",
+        path.display()
+    );
+    let loaded = crate::format::test_scene::load_str(
+        "box.test",
+        &text,
+        crate::format::test_scene::ParseOptions { strict: true },
+    )
+    .unwrap();
+    // Box.glb is the unit cube about the origin (under its own node transform).
+    let b = loaded.scene.bounds();
+    assert!(
+        (b.min - Vec3::new(9.0, -1.0, -1.0)).abs().max_element() < 1e-4,
+        "{b:?}"
+    );
+    assert!(
+        (b.max - Vec3::new(11.0, 1.0, 1.0)).abs().max_element() < 1e-4,
+        "{b:?}"
+    );
+    let (colour, t) = probe(&loaded.scene, Vec3::new(10.0, 0.0, 1.0)).unwrap();
+    assert!(t.abs() < 1e-3, "the front face at z = 1: {t}");
+    // Box's material: base colour (0.8, 0, 0).
+    assert!(close(colour, Vec3::new(0.8, 0.0, 0.0), 1e-6), "{colour}");
+    let e = crate::format::test_scene::load_str(
+        "box.test",
+        "size 2 2\ncamera 0 0 1 0 0 0 0 1 0 45\ngltf /nonexistent/x.glb\n",
+        crate::format::test_scene::ParseOptions { strict: true },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("box.test:3") && e.contains("x.glb"), "{e}");
 }

@@ -1,5 +1,7 @@
 //! The `mesh FILE` extension: an OBJ or PLY file placed under the current transform and
-//! material. Each file is read once per scene however often it is placed (instancing).
+//! material. Each file is read once per scene however often it is placed (instancing). And
+//! `gltf FILE`: a glTF file's default scene (meshes, materials, lights) placed under the
+//! current transform.
 
 use super::lexer::Line;
 use super::ParserState;
@@ -24,6 +26,39 @@ impl ParserState {
         self.builder
             .instance(id, &to_world, material)
             .map_err(|e| l.error(e.to_string()))
+    }
+
+    pub(super) fn gltf_command(&mut self, l: &Line) -> Result<()> {
+        let path = self.dir.join(l.args[0]);
+        self.current_transform(l)?;
+        self.sync_motion(l)?;
+        let bytes = crate::format::gltf::read_file(&path).map_err(|e| match e {
+            Error::Read { source, .. } => l.error(format!(
+                "cannot read glTF file {}: {source}",
+                path.display()
+            )),
+            other => other,
+        })?;
+        let dir = path
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default();
+        let file = path.display().to_string();
+        let key = path
+            .canonicalize()
+            .map_or_else(|_| file.clone(), |p| p.display().to_string());
+        let source = crate::format::gltf::Source {
+            file: &file,
+            bytes: &bytes,
+            dir: &dir,
+            key: &key,
+        };
+        let root = self.top();
+        let (_, warnings) = crate::format::gltf::read_into(&mut self.builder, &source, None, root)?;
+        self.warnings.extend(warnings);
+        // The glTF materials registered above may have changed the builder's last entry.
+        self.material_id = None;
+        Ok(())
     }
 
     fn load_mesh(&mut self, l: &Line, path: &std::path::Path) -> Result<u32> {

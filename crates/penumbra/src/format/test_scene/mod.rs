@@ -560,6 +560,10 @@ impl ParserState {
                 l.expect_args("filename")?;
                 self.mesh_command(l)?;
             }
+            "gltf" => {
+                l.expect_args("filename")?;
+                self.gltf_command(l)?;
+            }
             _ if self.camera_command(l)?
                 || self.primitive_command(l)?
                 || self.settings_command(l)?
