@@ -153,14 +153,18 @@ pub fn light_read(level: Level, emitters: usize) -> LightRead {
 }
 
 /// Whether the path tracer's lanes (`integrator/path/lanes.rs`) may take vertices under the
-/// light selection `selection` and next event estimation `nee`. The lanes choose lights from
-/// the planar emitters' power distribution (or the environment, by its share of the power),
-/// sixteen at a time from one table; a selection that depends on the shading point (the
-/// light BVH) is left to the scalar vertex whenever a light is chosen or weighed by its
-/// probability, that is with next event estimation on or MIS: a BVH walk per lane would be
-/// sixteen gathers per level.
-pub fn lane_vertices(selection: LightSelection, nee: NextEventEstimation) -> bool {
-    nee == NextEventEstimation::Off || selection == LightSelection::Power
+/// light selection `selection` and next event estimation `nee`, in a scene with punctual
+/// lights or not (`punctual`). The lanes choose lights from the planar emitters' power
+/// distribution (or the environment, by its share of the power), sixteen at a time from one
+/// table; a selection that depends on the shading point (the light BVH) is left to the
+/// scalar vertex whenever a light is chosen or weighed by its probability, that is with next
+/// event estimation on or MIS: a BVH walk per lane would be sixteen gathers per level. So
+/// are the vertices of scenes with point, spot or directional lights under next event
+/// estimation, which the lanes do not sample: a delta light's sample is another kind of
+/// light in every lane's choice, for scenes that the glTF and pbrt readers bring, not the
+/// course's (without light sampling nothing asks for them).
+pub fn lane_vertices(selection: LightSelection, nee: NextEventEstimation, punctual: bool) -> bool {
+    nee == NextEventEstimation::Off || (selection == LightSelection::Power && !punctual)
 }
 
 #[cfg(test)]
@@ -171,12 +175,22 @@ mod tests {
     fn lanes_leave_point_dependent_light_choices_to_the_scalar_vertex() {
         use NextEventEstimation::{Mis, Off, On};
         for nee in [Off, On, Mis] {
-            assert!(lane_vertices(LightSelection::Power, nee));
+            assert!(lane_vertices(LightSelection::Power, nee, false));
         }
         // Without light sampling nothing asks which light was chosen.
-        assert!(lane_vertices(LightSelection::Bvh, Off));
-        assert!(!lane_vertices(LightSelection::Bvh, On));
-        assert!(!lane_vertices(LightSelection::Bvh, Mis));
+        assert!(lane_vertices(LightSelection::Bvh, Off, false));
+        assert!(!lane_vertices(LightSelection::Bvh, On, false));
+        assert!(!lane_vertices(LightSelection::Bvh, Mis, false));
+    }
+
+    #[test]
+    fn lanes_leave_scenes_with_punctual_lights_under_light_sampling_to_the_scalar_vertex() {
+        use NextEventEstimation::{Mis, Off, On};
+        for selection in [LightSelection::Power, LightSelection::Bvh] {
+            assert!(lane_vertices(selection, Off, true));
+            assert!(!lane_vertices(selection, On, true));
+            assert!(!lane_vertices(selection, Mis, true));
+        }
     }
 
     fn batch(level: Level, stream_groups: usize, rays: usize, tree_bytes: usize) -> MeshBatch {

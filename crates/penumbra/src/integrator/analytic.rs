@@ -6,6 +6,7 @@ use std::f32::consts::FRAC_1_PI;
 
 /// `integrator analyticdirect`: diffuse direct lighting from polygonal lights (Arvo 1995) and
 /// sphere lights (Snyder 1996) in closed form, without visibility, as the course defines it: `L = kd/pi * sum_l E_l L_l`.
+/// Punctual lights (point, spot, directional) add `kd/pi * E cos`, exact as it stands.
 ///
 /// The environment (`envmap`, `envcolor`) is background only here: a camera ray that misses
 /// sees it (under `envvisible on`), but it lights nothing: the closed forms are those of
@@ -37,6 +38,11 @@ impl AnalyticDirectIntegrator {
                 continue;
             }
             l += m.diffuse * FRAC_1_PI * e.radiance * polygon_irradiance(&v[..k], sp.p, sp.n);
+        }
+        for light in scene.punctual_lights() {
+            if let Some(inc) = light.incident(sp.p) {
+                l += m.diffuse * FRAC_1_PI * inc.light * sp.n.dot(inc.wi).max(0.0);
+            }
         }
         l
     }

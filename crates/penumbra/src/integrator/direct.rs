@@ -1,13 +1,15 @@
 mod environment;
 
-use super::lighting::{emitted, light_candidate, shade, ShadingPoint};
+use super::lighting::ShadingPoint;
+use super::lighting::{emitted, light_candidate, punctual_candidate, shade, LightSample};
 use super::TraceContext;
 use crate::math::{Ray, Vec2, Vec3};
 use crate::scene::Scene;
 
 /// `integrator direct`: Monte Carlo direct lighting from area lights. Each light gets
 /// `lightsamples` points, uniform over its area, on a jittered sqrt(n) x sqrt(n) grid with
-/// `lightstratify on`.
+/// `lightstratify on`. Each punctual light (point, spot, directional) is sampled once per
+/// point, whatever `lightsamples` says: its one direction is exact.
 ///
 /// Smooth dielectrics (delta lobes, which no light sample can find) are looked through: the
 /// ray is reflected or refracted (chosen by Fresnel) up to `maxdepth` times, and what it then
@@ -24,6 +26,53 @@ pub struct DirectIntegrator {
 
 /// Shadow rays of one light traced as one batch (a 5 x 5 grid of samples fits).
 const SHADOW_BATCH: usize = 32;
+
+/// Shadow rays from one point and the light each brings if unblocked, traced together, up
+/// to [`SHADOW_BATCH`] at a time.
+struct ShadowBatch {
+    shadows: [Ray; SHADOW_BATCH],
+    values: [Vec3; SHADOW_BATCH],
+    blocked: [bool; SHADOW_BATCH],
+    len: usize,
+}
+
+impl ShadowBatch {
+    fn new() -> Self {
+        ShadowBatch {
+            shadows: [Ray::new(Vec3::ZERO, Vec3::Z); SHADOW_BATCH],
+            values: [Vec3::ZERO; SHADOW_BATCH],
+            blocked: [false; SHADOW_BATCH],
+            len: 0,
+        }
+    }
+
+    /// Whether no more rays fit.
+    fn is_full(&self) -> bool {
+        self.len == SHADOW_BATCH
+    }
+
+    /// Adds a shadow ray and the light `value` it brings if unblocked.
+    fn push(&mut self, shadow: Ray, value: Vec3) {
+        self.shadows[self.len] = shadow;
+        self.values[self.len] = value;
+        self.len += 1;
+    }
+
+    /// Traces the rays added (counted in `rays`), adds the values of the unblocked ones to
+    /// `sum` in the order they came, and empties the batch.
+    fn trace(&mut self, scene: &Scene, rays: &mut u64, sum: &mut Vec3) {
+        let n = self.len;
+        *rays += n as u64;
+        scene.occluded_batch(&self.shadows[..n], &mut self.blocked[..n]);
+        scene.add_unblocked(
+            sum,
+            &self.values[..n],
+            &self.shadows[..n],
+            &self.blocked[..n],
+        );
+        self.len = 0;
+    }
+}
 
 impl DirectIntegrator {
     /// With `samples` per light, stratified or not.
@@ -98,41 +147,59 @@ impl DirectIntegrator {
         let sp = ShadingPoint::new(si, ray);
         let dielectric = m.is_dielectric();
         let n_out = if sp.front { sp.n } else { -sp.n };
+        // What a light sample brings toward the viewer if unblocked; `None` where shading
+        // and geometric normals disagree on its side (no light).
+        let value = |s: &LightSample| {
+            if !dielectric {
+                Some(shade(m, &sp, s))
+            } else if (n_out.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0) {
+                Some(
+                    m.dielectric_eval(n_out, sp.wo, s.wi)
+                        * s.radiance
+                        * (n_out.dot(s.wi).abs() / s.pdf),
+                )
+            } else {
+                None
+            }
+        };
         // Each light's samples are drawn, then their shadow rays traced as batches of
         // SHADOW_BATCH (all from this point), then the unblocked ones summed in order.
-        let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); SHADOW_BATCH];
-        let mut values = [Vec3::ZERO; SHADOW_BATCH];
-        let mut blocked = [false; SHADOW_BATCH];
+        let mut batch = ShadowBatch::new();
         for e in &scene.emitters {
             let mut sum = Vec3::ZERO;
             let mut k = 0;
             while k < self.samples {
                 let end = self.samples.min(k + SHADOW_BATCH as u32);
-                let mut n = 0;
                 for k in k..end {
                     let u = self.grid_point(k, ctx.sampler.next_2d());
                     let Some((s, shadow)) = light_candidate(&sp, e, u, dielectric) else {
                         continue;
                     };
-                    values[n] = if !dielectric {
-                        shade(m, &sp, &s)
-                    } else if (n_out.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0) {
-                        m.dielectric_eval(n_out, sp.wo, s.wi)
-                            * s.radiance
-                            * (n_out.dot(s.wi).abs() / s.pdf)
-                    } else {
-                        // Shading and geometric normals disagree on the side: no light.
-                        continue;
-                    };
-                    shadows[n] = shadow;
-                    n += 1;
+                    if let Some(v) = value(&s) {
+                        batch.push(shadow, v);
+                    }
                 }
-                ctx.rays += n as u64;
-                scene.occluded_batch(&shadows[..n], &mut blocked[..n]);
-                scene.add_unblocked(&mut sum, &values[..n], &shadows[..n], &blocked[..n]);
+                batch.trace(scene, &mut ctx.rays, &mut sum);
                 k = end;
             }
             l += beta * (sum / self.samples as f32);
+        }
+        if scene.has_punctual_lights() {
+            // One sample of each, which draws no number: a delta light's is exact.
+            let mut sum = Vec3::ZERO;
+            for light in scene.punctual_lights() {
+                let Some((s, shadow)) = punctual_candidate(&sp, light, dielectric) else {
+                    continue;
+                };
+                if let Some(v) = value(&s) {
+                    batch.push(shadow, v);
+                }
+                if batch.is_full() {
+                    batch.trace(scene, &mut ctx.rays, &mut sum);
+                }
+            }
+            batch.trace(scene, &mut ctx.rays, &mut sum);
+            l += beta * sum;
         }
         if let Some(env) = &scene.environment {
             l += beta * self.environment_lit(scene, ctx, (&sp, m), env);

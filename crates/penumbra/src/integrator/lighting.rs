@@ -1,12 +1,12 @@
-//! Shared pieces of the Monte Carlo integrators: shading frames, light sampling (emitters
-//! and the environment; the shadow rays left to the caller, which traces them in batches),
-//! and the power heuristic.
+//! Shared pieces of the Monte Carlo integrators: shading frames, light sampling (emitters,
+//! punctual lights and the environment; the shadow rays left to the caller, which traces
+//! them in batches), and the power heuristic.
 
-use crate::light::{Emitter, EnvironmentLight};
+use crate::light::{Emitter, EnvironmentLight, Light};
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
-use crate::scene::{Scene, SurfaceInteraction};
+use crate::scene::{LightChoice, NextEventEstimation, Scene, SurfaceInteraction};
 
 /// The far end of a shadow ray toward a point `q` of a light (its direction the segment to
 /// `q`): short of the light's own surface, which must not count as a blocker.
@@ -67,15 +67,30 @@ pub fn emitted(scene: &Scene, si: &SurfaceInteraction, ray: &Ray) -> Vec3 {
     }
 }
 
-/// A light sample: direction, distance, radiance arriving, and the solid-angle density.
+/// A light sample: direction, radiance arriving, and the solid-angle density; or, from a
+/// delta light (point, spot, directional), the light it brings and the probability that it
+/// was chosen.
 #[derive(Clone, Copy, Debug)]
 pub struct LightSample {
     /// Unit direction to the light point.
     pub wi: Vec3,
-    /// Radiance arriving from it (zero if it faces away).
+    /// Radiance arriving from it (zero if it faces away); from a delta light, the irradiance
+    /// it brings to a surface facing it.
     pub radiance: Vec3,
-    /// Density of the sample per unit solid angle.
+    /// Density of the sample per unit solid angle (times the probability of choosing its
+    /// light, where a light was chosen); from a delta light, whose direction is certain, the
+    /// probability of the choice alone. Either way `f radiance cos / pdf` estimates the light.
     pub pdf: f32,
+    /// From a delta light: no scattered ray can find it, so its MIS weight is 1
+    /// ([`light_weight`]).
+    pub delta: bool,
+}
+
+/// Whether a light sample toward `wi` lights `sp`: in front of its geometric normal, or
+/// behind it too (not grazing) with `both_sides`.
+#[inline]
+fn on_lit_side(sp: &ShadingPoint, wi: Vec3, both_sides: bool) -> bool {
+    !(wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0))
 }
 
 /// A point on `e` sampled as seen from `sp` (see [`Emitter::sample_from`]) and the shadow ray
@@ -96,7 +111,7 @@ pub fn light_candidate(
         return None;
     }
     let wi = to * (1.0 / d2.sqrt());
-    if wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0) {
+    if !on_lit_side(sp, wi, both_sides) {
         return None;
     }
     let origin = offset_ray_origin(sp.p, sp.ng, wi);
@@ -105,18 +120,43 @@ pub fn light_candidate(
         wi,
         radiance: e.radiance,
         pdf: s.pdf,
+        delta: false,
     };
     Some((sample, shadow))
 }
 
-/// The light of next event estimation at `sp`: the environment with probability
-/// [`Scene::environment_probability`], else an emitter chosen as the scene's light selection
-/// says ([`Scene::pick_emitter`], at `sp.p` with normal `sp.n`, from the same number
-/// stretched over the rest), sampled as [`environment_candidate`] or [`light_candidate`]
-/// do, its shadow ray untested; the density includes the probability of the choice. One
-/// shadow ray per vertex however many lights there are (the path tracer's light sampling).
-/// Without an environment the choice probability of the environment is 0 and every number
-/// and product is what emitter sampling alone gives.
+/// The light that the punctual light `light` sends to `sp` ([`Light::incident`]) as a delta
+/// sample of probability 1, and its shadow ray, not yet traced. `None` where it sends none or
+/// lies behind the surface (unless `both_sides`).
+#[inline]
+pub fn punctual_candidate(
+    sp: &ShadingPoint,
+    light: &Light,
+    both_sides: bool,
+) -> Option<(LightSample, Ray)> {
+    let inc = light.incident(sp.p)?;
+    if !on_lit_side(sp, inc.wi, both_sides) {
+        return None;
+    }
+    let shadow = inc.shadow_ray(sp.p, sp.ng, SHADOW_T_MAX).at_time(sp.time);
+    let sample = LightSample {
+        wi: inc.wi,
+        radiance: inc.light,
+        pdf: 1.0,
+        delta: true,
+    };
+    Some((sample, shadow))
+}
+
+/// The light of next event estimation at `sp`: the environment, a punctual light or an
+/// emitter, as [`Scene::light_split`] chooses by one number; a punctual light in proportion
+/// to its power ([`Scene::pick_punctual`]), an emitter as the scene's light selection says
+/// ([`Scene::pick_emitter`], at `sp.p` with normal `sp.n`), each from the number stretched
+/// over its kind's share; sampled as [`environment_candidate`], [`punctual_candidate`] or
+/// [`light_candidate`] do, its shadow ray untested; the density (or a delta light's
+/// probability) includes the probability of the choice. One shadow ray per vertex however
+/// many lights there are (the path tracer's light sampling). Without an environment and
+/// punctual lights every number and product is what emitter sampling alone gives.
 #[inline]
 pub fn one_light_candidate(
     scene: &Scene,
@@ -124,12 +164,21 @@ pub fn one_light_candidate(
     sp: &ShadingPoint,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let p_env = scene.environment_probability();
-    let u = match light_choice(p_env, sampler.next_f32()) {
+    let split = scene.light_split();
+    let u = match split.choose(sampler.next_f32()) {
         LightChoice::Environment => {
             let env = scene.environment.as_ref()?;
             let (mut s, shadow) = environment_candidate(sp, env, sampler.next_2d(), both_sides)?;
-            s.pdf *= p_env;
+            s.pdf *= split.environment();
+            return Some((s, shadow));
+        }
+        LightChoice::Punctual(u) => {
+            let (light, p) = scene.pick_punctual(u)?;
+            // Drawn and left unused: every light sample takes three numbers, so that the
+            // numbers after it keep their dimensions (Sobol) whichever light was chosen.
+            sampler.next_2d();
+            let (mut s, shadow) = punctual_candidate(sp, light, both_sides)?;
+            s.pdf *= p * split.punctual();
             return Some((s, shadow));
         }
         LightChoice::Emitter(u) => u,
@@ -137,40 +186,32 @@ pub fn one_light_candidate(
     let (i, p) = scene.pick_emitter(u, sp.p, sp.n)?;
     let u = sampler.next_2d();
     let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
-    s.pdf *= p * (1.0 - p_env);
+    s.pdf *= p * split.emitters();
     Some((s, shadow))
 }
 
-/// What the number `u` of [`one_light_candidate`]'s light choice picks.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LightChoice {
-    /// The environment.
-    Environment,
-    /// An emitter, chosen by this number (`u` stretched over the emitters' share).
-    Emitter(f32),
-}
-
-/// The light that `u` chooses where the environment is chosen with probability `p_env`
-/// (0 without one: then every `u` goes to the emitters unchanged).
-#[inline]
-pub fn light_choice(p_env: f32, u: f32) -> LightChoice {
-    if !(p_env > 0.0) {
-        LightChoice::Emitter(u)
-    } else if u < p_env {
-        LightChoice::Environment
+/// The MIS weight of the light sample `s` under next event estimation `nee`, against the
+/// density `bsdf_pdf` with which the surface's own sampling draws its direction (asked only
+/// where it counts): the power heuristic under MIS, 1 under NEE on, and 1 for a delta light,
+/// which no scattered ray can find.
+#[inline(always)]
+pub fn light_weight(
+    s: &LightSample,
+    nee: NextEventEstimation,
+    bsdf_pdf: impl FnOnce() -> f32,
+) -> f32 {
+    if nee == NextEventEstimation::Mis && !s.delta {
+        power_heuristic(s.pdf, bsdf_pdf())
     } else {
-        LightChoice::Emitter(((u - p_env) / (1.0 - p_env)).min(ONE_MINUS_EPSILON))
+        1.0
     }
 }
-
-/// The largest f32 below 1: where a number in [0, 1) is stretched, it stays below 1.
-const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// The probability that [`one_light_candidate`] at `p` (shading normal `n`) chooses emitter
 /// `i`: the MIS weight of a path that hits it.
 #[inline]
 pub fn emitter_choice_probability(scene: &Scene, i: usize, p: Vec3, n: Vec3) -> f32 {
-    scene.emitter_probability(i, p, n) * (1.0 - scene.environment_probability())
+    scene.emitter_probability(i, p, n) * scene.light_split().emitters()
 }
 
 /// A direction toward the environment drawn with `u` ([`EnvironmentLight::sample`]) as seen
@@ -186,7 +227,7 @@ pub fn environment_candidate(
 ) -> Option<(LightSample, Ray)> {
     let s = env.sample(u)?;
     let wi = s.wi;
-    if wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0) {
+    if !on_lit_side(sp, wi, both_sides) {
         return None;
     }
     let shadow = Ray::new(offset_ray_origin(sp.p, sp.ng, wi), wi).at_time(sp.time);
@@ -194,6 +235,7 @@ pub fn environment_candidate(
         wi,
         radiance: s.radiance,
         pdf: s.pdf,
+        delta: false,
     };
     Some((sample, shadow))
 }
@@ -206,11 +248,10 @@ pub fn environment_candidate(
 pub fn environment_miss_weight(
     scene: &Scene,
     env: &EnvironmentLight,
-    nee: crate::scene::NextEventEstimation,
+    nee: NextEventEstimation,
     bsdf_pdf: f32,
     dir: Vec3,
 ) -> f32 {
-    use crate::scene::NextEventEstimation;
     match nee {
         NextEventEstimation::Off => 1.0,
         NextEventEstimation::On => 0.0,

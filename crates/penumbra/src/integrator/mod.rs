@@ -112,3 +112,5 @@ impl TraceContext {
 }
 #[cfg(test)]
 mod env_tests;
+#[cfg(test)]
+mod punctual_tests;

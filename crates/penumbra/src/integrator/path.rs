@@ -5,8 +5,8 @@ mod pbr;
 use bounce::Bounce;
 
 use super::lighting::{
-    emitter_choice_probability, environment_miss_weight, one_light_candidate, power_heuristic,
-    shade, ShadingPoint,
+    emitter_choice_probability, environment_miss_weight, light_weight, one_light_candidate,
+    power_heuristic, shade, ShadingPoint,
 };
 use super::TraceContext;
 use crate::material::Material;
@@ -38,7 +38,12 @@ use std::f32::consts::FRAC_1_PI;
 ///
 /// The environment (`envmap`, `envcolor`) is a light like the emitters: a ray that escapes
 /// the scene sees it, weighed as a ray that hits an emitter is, and next event estimation
-/// chooses it with its share of the power ([`Scene::environment_probability`]).
+/// chooses it with its share of the power ([`Scene::light_split`]).
+///
+/// Point, spot and directional lights are delta lights: next event estimation chooses them
+/// beside the environment and the emitters, and their samples count in full (MIS weight 1);
+/// no scattered ray can hit one, so under `nexteventestimation off` they light nothing, and
+/// light from them through a smooth dielectric (a caustic) is never found.
 #[derive(Clone, Copy, Debug)]
 pub struct PathIntegrator {
     max_bounces: u32,
@@ -246,11 +251,7 @@ impl PathIntegrator {
         let mut light = None;
         if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
             if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, false) {
-                let w = if self.nee == NextEventEstimation::Mis {
-                    power_heuristic(s.pdf, self.direction_pdf(m, &sp, s.wi))
-                } else {
-                    1.0
-                };
+                let w = light_weight(&s, self.nee, || self.direction_pdf(m, &sp, s.wi));
                 light = Some(PendingLight {
                     shadow,
                     radiance: path.beta * shade(m, &sp, &s) * w,
@@ -342,11 +343,7 @@ impl PathIntegrator {
             if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, true)
                 .filter(|(s, _)| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
             {
-                let w = if self.nee == NextEventEstimation::Mis {
-                    power_heuristic(s.pdf, m.dielectric_pdf(n, sp.wo, s.wi))
-                } else {
-                    1.0
-                };
+                let w = light_weight(&s, self.nee, || m.dielectric_pdf(n, sp.wo, s.wi));
                 let f = m.dielectric_eval(n, sp.wo, s.wi);
                 light = Some(PendingLight {
                     shadow,

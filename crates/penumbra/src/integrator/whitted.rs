@@ -1,5 +1,4 @@
 use super::TraceContext;
-use crate::light::Light;
 use crate::material::{refract, Material};
 use crate::math::{offset_ray_origin, Ray, Vec3};
 use crate::scene::{Scene, SurfaceInteraction};
@@ -169,7 +168,9 @@ impl WhittedIntegrator {
         total
     }
 
-    /// The local term: ambient, emission, and each point and directional light, shadowed.
+    /// The local term: ambient, emission, and each punctual light (point, spot, directional),
+    /// shadowed. A point light falls off by the course's attenuation, a spot by the inverse
+    /// square of the distance and its cone ([`crate::light::Light::incident`]).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn local(
@@ -185,36 +186,20 @@ impl WhittedIntegrator {
     ) -> Vec3 {
         let mut local = m.ambient + m.emission;
         for (index, light) in scene.lights.iter().enumerate() {
-            let (l, color, shadow) = match *light {
-                Light::Point {
-                    position,
-                    color,
-                    attenuation,
-                } => {
-                    let to = position - si.p;
-                    let d = to.length();
-                    let l = to / d;
-                    let origin = offset_ray_origin(si.p, ng, l);
-                    // Stop just short of the light: a light on a surface is not blocked.
-                    let shadow =
-                        Ray::segment(origin, position - origin, 1.0 - 1e-5).at_time(ray.time);
-                    (l, color * Light::attenuation_at(attenuation, d), shadow)
-                }
-                Light::Directional { direction, color } => (
-                    direction,
-                    color,
-                    Ray::new(offset_ray_origin(si.p, ng, direction), direction).at_time(ray.time),
-                ),
-                // Area lights belong to the Monte Carlo integrators.
-                Light::Quad { .. } => continue,
+            // Area lights (`None`) belong to the Monte Carlo integrators.
+            let Some(incident) = light.incident(si.p) else {
+                continue;
             };
+            // Stop just short of the light: a light on a surface is not blocked.
+            let shadow = incident.shadow_ray(si.p, ng, 1.0 - 1e-5).at_time(ray.time);
             if ctx.shadowed(scene, &shadow, index) {
                 continue;
             }
+            let l = incident.wi;
             let h = (l + wo).normalize_or_zero();
             let diffuse = m.diffuse * n.dot(l).max(0.0);
             let specular = m.specular * n.dot(h).max(0.0).powf(m.shininess);
-            local += color * (diffuse + specular);
+            local += incident.light * (diffuse + specular);
         }
         local
     }

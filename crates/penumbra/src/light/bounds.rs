@@ -31,8 +31,15 @@ const CONE_MARGIN: f32 = 1e-4;
 /// Power of an emitter: luminance x area, as [`crate::scene::Scene::pick_emitter_by_power`]
 /// weighs it.
 pub fn emitter_power(e: &Emitter) -> f64 {
-    let r = e.radiance.as_dvec3();
-    (0.2126 * r.x + 0.7152 * r.y + 0.0722 * r.z) * e.area as f64
+    luminance(e.radiance) * e.area as f64
+}
+
+/// The luminance of a linear sRGB colour (Rec. 709 weights), in f64: the measure of light
+/// selection's powers.
+#[inline]
+pub(super) fn luminance(c: Vec3) -> f64 {
+    let r = c.as_dvec3();
+    0.2126 * r.x + 0.7152 * r.y + 0.0722 * r.z
 }
 
 impl LightBounds {

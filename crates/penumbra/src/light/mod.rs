@@ -1,21 +1,25 @@
-//! Light sources, in world space.
+//! Light sources, in world space: the course's lights (`Light`, of which point, spot and
+//! directional lights are punctual: `punctual.rs`), area emitters and the environment.
 
 mod bounds;
 pub mod bvh;
 mod emitter;
 mod envmap;
 pub mod planar;
+mod punctual;
 
 pub use bounds::{emitter_power, LightBounds};
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
 pub use envmap::{EnvSample, EnvironmentLight, MAX_ENVIRONMENT_SIDE, UNIFORM_SPHERE_PDF};
+pub use punctual::{spot_falloff, Incident, SpotError};
 
 use crate::math::Vec3;
 
 /// A light, one of a closed set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
-    /// A point light with OpenGL attenuation 1 / (c0 + c1 d + c2 d^2).
+    /// A point light with OpenGL attenuation 1 / (c0 + c1 d + c2 d^2); with (0, 0, 1), a
+    /// physical point light of radiant intensity `color` (W/sr).
     Point {
         /// Position.
         position: Vec3,
@@ -23,6 +27,22 @@ pub enum Light {
         color: Vec3,
         /// (c0, c1, c2).
         attenuation: Vec3,
+    },
+    /// A spot light (KHR_lights_punctual's, pbrt-v4's): radiant intensity `color` inside the
+    /// inner cone, fading as [`spot_falloff`] to nothing at the outer cone, and falling off
+    /// with the inverse square of the distance. Made by [`Light::spot_degrees`] or directly;
+    /// [`Light::checked`] says what a scene accepts.
+    Spot {
+        /// Position.
+        position: Vec3,
+        /// Unit direction the light shines along (the cones' axis).
+        direction: Vec3,
+        /// Radiant intensity on the axis, W/sr.
+        color: Vec3,
+        /// Cosine of the inner cone's half-angle (full intensity within it).
+        cos_inner: f32,
+        /// Cosine of the outer cone's half-angle (no light beyond it); at most `cos_inner`.
+        cos_outer: f32,
     },
     /// A light at infinity; `direction` points toward the light (unit length).
     Directional {
@@ -55,6 +75,7 @@ impl Light {
     pub fn kind_name(&self) -> &'static str {
         match self {
             Light::Point { .. } => "point",
+            Light::Spot { .. } => "spot",
             Light::Directional { .. } => "directional",
             Light::Quad { .. } => "quad",
         }

@@ -360,6 +360,25 @@ mod tests {
     }
 
     #[test]
+    fn path_wavefronts_with_punctual_lights_equal_one_path_at_a_time() {
+        // Point, spot and directional lights beside the ceiling's emitter: under light
+        // sampling every vertex is scalar (`fast_paths::lane_vertices`), without it the
+        // lanes take them and the punctual lights light nothing.
+        for extra in [
+            "nexteventestimation mis\nimportancesampling brdf\nmaxdepth 4",
+            "nexteventestimation on\nimportancesampling cosine\nsampler sobol\nmaxdepth 3",
+            "nexteventestimation off\nimportancesampling cosine\nmaxdepth 3",
+        ] {
+            let mut text = room(&format!("integrator pathtracer\n{extra}"), 8);
+            text.push_str(
+                "attenuation 0 0 1\npoint 0.3 0.5 0.2 0.6 0.5 0.4\n\
+                 spot -0.5 0.8 0 0.3 -1 0 2 2 2 20 40\ndirectional 0 0.2 1 0.3 0.3 0.3\n",
+            );
+            assert_wavefront_matches(&text);
+        }
+    }
+
+    #[test]
     fn path_wavefronts_with_motion_blur_equal_one_path_at_a_time() {
         // Rays carry their times through the lanes: a sphere moving in front of the room
         // shadows it differently at each time.

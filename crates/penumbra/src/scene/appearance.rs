@@ -81,54 +81,12 @@ impl SceneBuilder {
     }
 }
 
-/// The probability that next event estimation samples the environment rather than an
-/// emitter: [`ENVIRONMENT_SHARE_FLOOR`] + (1 - 2 [`ENVIRONMENT_SHARE_FLOOR`]) times its
-/// share of the power ([`EnvironmentLight::power`] for the radius of the sphere around
-/// `bounds`, as pbrt-v4) among the emitters' ([`crate::light::emitter_power`]). 0 without an
-/// environment (so a scene without one samples its emitters exactly as before), 1 with one
-/// and no emitters or no emitter power.
-///
-/// The power share alone measures the environment over the scene's whole cross-section: a
-/// sky beside a small area light over a wide floor took 98 % of the samples, starving the
-/// light (the suite's `spot`: relative MSE 0.0137 against 0.0078 with the floor's mixture,
-/// at equal samples). Keeping a quarter for each side costs at most a third more samples
-/// where one of them is all that matters.
-pub(super) fn environment_probability(
-    env: Option<&EnvironmentLight>,
-    emitters: &[crate::light::Emitter],
-    bounds: crate::math::Aabb,
-) -> f32 {
-    let Some(env) = env else {
-        return 0.0;
-    };
-    let radius = if bounds.is_empty() {
-        0.0
-    } else {
-        0.5 * bounds.diagonal().length()
-    };
-    let env_power = env.power(radius) as f64;
-    let emitter_power: f64 = emitters.iter().map(crate::light::emitter_power).sum();
-    if !(emitter_power > 0.0) {
-        return 1.0;
-    }
-    if !env_power.is_finite() {
-        return 1.0;
-    }
-    let share = env_power / (env_power + emitter_power);
-    let floor = ENVIRONMENT_SHARE_FLOOR as f64;
-    (floor + (1.0 - 2.0 * floor) * share) as f32
-}
-
-/// The least probability with which next event estimation samples either the environment
-/// or the emitters, where both are present ([`environment_probability`]).
-pub const ENVIRONMENT_SHARE_FLOOR: f32 = 0.25;
-
 impl super::Scene {
-    /// The probability that next event estimation samples the environment (the rest goes to
-    /// the emitters, chosen as `lightselection` says); 0 without an environment.
+    /// The probability that next event estimation samples the environment
+    /// ([`Scene::light_split`]); 0 without an environment.
     #[inline]
     pub fn environment_probability(&self) -> f32 {
-        self.environment_probability
+        self.light_split.environment()
     }
 
     /// The environment's radiance along `ray`, which hit nothing (`camera_ray`: straight

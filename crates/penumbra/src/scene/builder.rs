@@ -53,6 +53,9 @@ pub enum BuildError {
     /// A mesh index that does not exist.
     #[error("mesh {0} does not exist")]
     NoSuchMesh(u32),
+    /// A spot light's direction or cone that is unusable.
+    #[error("{0}")]
+    BadSpot(#[from] crate::light::SpotError),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -390,8 +393,9 @@ impl SceneBuilder {
         !self.lights.is_empty() || self.materials.iter().any(|m| m.emission != Vec3::ZERO)
     }
 
-    /// Adds a light.
+    /// Adds a light (a spot's direction made unit: [`Light::checked`]).
     pub fn light(&mut self, light: Light) -> Result<(), BuildError> {
+        let light = light.checked()?;
         let (color, geometry) = match light {
             Light::Point {
                 position,
@@ -402,6 +406,9 @@ impl SceneBuilder {
                 (color, position)
             }
             Light::Directional { direction, color } => (color, direction),
+            Light::Spot {
+                position, color, ..
+            } => (color, position),
             Light::Quad {
                 corner,
                 edge_ab,
@@ -456,6 +463,17 @@ impl SceneBuilder {
                 "analyticdirect has no closed form for emissive spheres under a non-uniform \
                  scale, cylinders, cones, boxes or disks ({ellipsoids} in this scene): they \
                  light nothing; direct or pathtracer render them"
+            ));
+        }
+        let punctual = self.lights.iter().filter(|l| l.is_punctual()).count();
+        if punctual > 0
+            && self.settings.integrator == super::IntegratorKind::PathTracer
+            && self.settings.nee == super::NextEventEstimation::Off
+        {
+            out.push(format!(
+                "pathtracer with nexteventestimation off: the point, spot and directional \
+                 lights ({punctual} in this scene) light nothing, as no scattered ray can hit \
+                 one; nexteventestimation on or mis samples them"
             ));
         }
         out
@@ -602,13 +620,16 @@ impl SceneBuilder {
             true => camera.pixel_spread(),
             false => 0.0,
         };
-        let environment_probability = super::appearance::environment_probability(
+        let punctual = super::punctual::PunctualLights::new(&self.lights, top.bounds());
+        let light_split = super::light_split::LightSplit::of_scene(
             self.appearance.environment.as_ref(),
             &emitters,
+            &punctual,
             top.bounds(),
         );
         Ok(Scene {
-            environment_probability,
+            light_split,
+            punctual,
             filter,
             settings: self.settings,
             lights: self.lights,

@@ -90,6 +90,12 @@ pub(super) fn collect(
 /// the path tracer picks the light it samples in proportion to its power.
 pub(super) fn power_cdf(emitters: &[Emitter]) -> Vec<f32> {
     let power: Vec<f64> = emitters.iter().map(crate::light::emitter_power).collect();
+    cdf_of_powers(&power)
+}
+
+/// The cumulative distribution of choosing item `i` in proportion to `power[i]` (evenly
+/// where no item has power), ending at exactly 1.
+pub(super) fn cdf_of_powers(power: &[f64]) -> Vec<f32> {
     let total: f64 = power.iter().sum();
     let mut acc = 0.0;
     let mut cdf: Vec<f32> = power

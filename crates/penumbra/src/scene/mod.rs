@@ -9,8 +9,10 @@ mod batch;
 mod batch_lanes;
 mod builder;
 mod emitters;
+mod light_split;
 mod object;
 mod primitives;
+mod punctual;
 mod settings;
 #[cfg(test)]
 pub(crate) mod test_scenes;
@@ -19,6 +21,7 @@ mod transparency;
 
 pub use batch::BatchTriangle;
 pub use builder::{BuildError, SceneBuilder};
+pub use light_split::{LightChoice, LightSplit};
 use object::to_object_space;
 pub use object::{Object, Shape, SharedMesh};
 pub use settings::{
@@ -144,8 +147,11 @@ pub struct Scene {
     pub environment: Option<crate::light::EnvironmentLight>,
     /// Whether camera rays that miss see the environment.
     pub environment_visible: bool,
-    /// [`Scene::environment_probability`].
-    environment_probability: f32,
+    /// How next event estimation divides its samples among the kinds of light
+    /// ([`Scene::light_split`]).
+    light_split: LightSplit,
+    /// The punctual lights among `lights`, and how they are chosen.
+    punctual: punctual::PunctualLights,
     /// The camera's ray-cone spread per pixel (0 with `mipmap off`).
     pixel_spread: f32,
 }

@@ -494,6 +494,13 @@ impl ParserState {
                 };
                 self.add_light(l, light)?;
             }
+            "spot" => {
+                l.expect_args("x y z dx dy dz r g b inner_degrees outer_degrees")?;
+                let light =
+                    Light::spot_degrees(l.vec3(0)?, l.vec3(3)?, l.color(6)?, l.f32(9)?, l.f32(10)?)
+                        .map_err(|e| l.error(e.to_string()))?;
+                self.add_light(l, light)?;
+            }
             "attenuation" => {
                 l.expect_args("constant linear quadratic")?;
                 let a = l.vec3(0)?;

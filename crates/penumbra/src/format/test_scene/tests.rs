@@ -159,6 +159,28 @@ fn attenuation_applies_to_later_point_lights_only() {
 }
 
 #[test]
+fn spot_lights_keep_a_unit_direction_and_the_cosines_of_their_cones() {
+    let s = parse_ok(&format!("{HEADER}spot 1 2 3 0 0 -2 4 5 6 30 60\n"))
+        .builder
+        .build()
+        .unwrap();
+    let Light::Spot {
+        position,
+        direction,
+        color,
+        cos_inner,
+        cos_outer,
+    } = s.lights[0]
+    else {
+        panic!("a spot light");
+    };
+    assert_eq!((position, direction), (Vec3::new(1.0, 2.0, 3.0), -Vec3::Z));
+    assert_eq!(color, Vec3::new(4.0, 5.0, 6.0));
+    assert!((cos_inner - 0.75f32.sqrt()).abs() < 1e-6 && (cos_outer - 0.5).abs() < 1e-6);
+    assert!(s.has_punctual_lights());
+}
+
+#[test]
 fn vertices_are_reused_under_several_transforms() {
     let s = parse_ok(&format!(
         "{HEADER}vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\ntri 0 1 2\ntranslate 0 0 -1\ntri 0 1 2\n"
@@ -223,6 +245,12 @@ fn error_cases_name_file_line_command_and_expectation() {
         ("directional 0 0 0 1 1 1\n", "t.test:1: directional: light direction must not be zero"),
         ("point 0 0 0 -1 1 1\n", "t.test:1: point: colour components must not be negative"),
         ("attenuation 0 0 0\n", "t.test:1: attenuation: coefficients must be non-negative and not all zero"),
+        ("spot 0 0 0 0 0 -1 1 1 1 30\n", "t.test:1: spot: expected 11 arguments (x y z dx dy dz r g b inner_degrees outer_degrees), got 10"),
+        ("spot 0 0 0 0 0 0 1 1 1 10 30\n", "t.test:1: spot: spot light direction must be a non-zero finite vector"),
+        ("\nspot 0 0 0 0 0 -1 1 1 1 40 30\n", "t.test:2: spot: spot light cone angles must satisfy 0 <= inner <= outer <= 90 degrees, got inner 40 and outer 30"),
+        ("spot 0 0 0 0 0 -1 1 1 1 0 95\n", "t.test:1: spot: spot light cone angles must satisfy 0 <= inner <= outer <= 90 degrees"),
+        ("spot 0 0 0 0 0 -1 1 1 1 -5 30\n", "t.test:1: spot: spot light cone angles must satisfy"),
+        ("spot 0 0 0 0 0 -1 1 -1 1 0 30\n", "t.test:1: spot: colour components must not be negative"),
         ("maxdepth -2\n", "t.test:1: maxdepth: argument 1 must be at least -1, got -2"),
         ("integrator magic\n", "t.test:1: integrator: argument 1 `magic` must be one of raytracer, analyticdirect, direct, pathtracer"),
         ("lightstratify maybe\n", "t.test:1: lightstratify: argument 1 `maybe` must be one of off, on"),

@@ -2,12 +2,12 @@
 //! of the surface's scattering that escape the scene, combined by the power heuristic
 //! (Veach 1997), as many of each as `lightsamples` says.
 
-use super::{DirectIntegrator, SHADOW_BATCH};
+use super::{DirectIntegrator, ShadowBatch, SHADOW_BATCH};
 use crate::integrator::lighting::{environment_candidate, power_heuristic, ShadingPoint};
 use crate::integrator::TraceContext;
 use crate::light::EnvironmentLight;
 use crate::material::Material;
-use crate::math::{Ray, Vec2, Vec3};
+use crate::math::{Vec2, Vec3};
 use crate::scene::Scene;
 
 /// How a surface scatters light for the environment's estimate: the three families of
@@ -121,23 +121,19 @@ impl DirectIntegrator {
             Scattering::Reflective(m)
         };
         let both_sides = m.is_dielectric();
-        let mut shadows = [Ray::new(Vec3::ZERO, Vec3::Z); SHADOW_BATCH];
-        let mut values = [Vec3::ZERO; SHADOW_BATCH];
-        let mut blocked = [false; SHADOW_BATCH];
+        let mut batch = ShadowBatch::new();
         let mut sum = Vec3::ZERO;
         let mut k = 0;
         while k < self.samples {
             // Two rays per sample: a batch holds half as many samples.
             let end = self.samples.min(k + SHADOW_BATCH as u32 / 2);
-            let mut n = 0;
             for k in k..end {
                 let u = self.grid_point(k, ctx.sampler.next_2d());
                 if let Some((s, shadow)) = environment_candidate(sp, env, u, both_sides) {
                     let (f, bsdf_pdf) = scattering.eval(sp, s.wi);
                     if f != Vec3::ZERO {
-                        values[n] = f * s.radiance * (power_heuristic(s.pdf, bsdf_pdf) / s.pdf);
-                        shadows[n] = shadow;
-                        n += 1;
+                        let w = power_heuristic(s.pdf, bsdf_pdf);
+                        batch.push(shadow, f * s.radiance * (w / s.pdf));
                     }
                 }
                 let uc = ctx.sampler.next_f32();
@@ -148,14 +144,10 @@ impl DirectIntegrator {
                     } else {
                         power_heuristic(d.pdf, env.pdf(d.wi))
                     };
-                    values[n] = d.weight * env.radiance(d.wi) * w;
-                    shadows[n] = sp.spawn(d.wi);
-                    n += 1;
+                    batch.push(sp.spawn(d.wi), d.weight * env.radiance(d.wi) * w);
                 }
             }
-            ctx.rays += n as u64;
-            scene.occluded_batch(&shadows[..n], &mut blocked[..n]);
-            scene.add_unblocked(&mut sum, &values[..n], &shadows[..n], &blocked[..n]);
+            batch.trace(scene, &mut ctx.rays, &mut sum);
             k = end;
         }
         sum / self.samples as f32

@@ -13,20 +13,23 @@
 //! the scalar vertex's IEEE operations in the same order, so the results are bit for bit
 //! those of the scalar vertex (the wavefront-against-one-path tests hold them to it). Paths
 //! outside the case (other objects, glossy or glass materials, a light sample that picks a
-//! sphere, a light selection other than by power with next event estimation) take the
-//! scalar vertex.
+//! sphere, a light selection other than by power, or point, spot and directional lights in
+//! the scene, with next event estimation: `fast_paths::lane_vertices`) take the scalar
+//! vertex.
 
 mod vertex;
 
 use super::{Bounce, PathIntegrator, PathState};
 use crate::fast_paths::{lane_vertices, light_read, LightRead};
-use crate::integrator::lighting::{light_choice, LightChoice, SHADOW_T_MAX};
+use crate::integrator::lighting::SHADOW_T_MAX;
 use crate::light::planar::PlanarEmitters;
 use crate::light::EnvironmentLight;
 use crate::math::lanes::{F32s, Mask, Vec3s, F32S_LANES};
 use crate::math::{Ray, Vec2, Vec3};
 use crate::sampling::{Sampler, SamplerLanes};
-use crate::scene::{ImportanceSampling, NextEventEstimation, Scene, SceneHit};
+use crate::scene::{
+    ImportanceSampling, LightChoice, LightSplit, NextEventEstimation, Scene, SceneHit,
+};
 
 /// Up to [`F32S_LANES`] paths whose vertices wait for the lanes, their inputs gathered.
 #[derive(Default)]
@@ -124,23 +127,27 @@ struct LaneOutputs {
     pdf: F32s,
 }
 
-/// The lanes of `nee` whose `u_pick` chooses the environment (chosen with probability
-/// `p_env`) draw a direction from it with `u_light` ([`EnvironmentLight::sample_each`]: the
-/// draws walk the distribution's tables together); the others' `u_pick` is stretched over
-/// the emitters' share, as [`light_choice`] does.
+/// The lanes of `nee` whose `u_pick` chooses the environment (as `split` says) draw a
+/// direction from it with `u_light` ([`EnvironmentLight::sample_each`]: the draws walk the
+/// distribution's tables together); the others' `u_pick` is stretched over the emitters'
+/// share, as [`LightSplit::choose`] does.
 #[inline(always)]
-fn choose_environment(env: &EnvironmentLight, p_env: f32, nee: Mask, x: &mut LaneInputs) {
+fn choose_environment(env: &EnvironmentLight, split: LightSplit, nee: Mask, x: &mut LaneInputs) {
+    let p_env = split.environment();
     let mut lanes = [0usize; F32S_LANES];
     let mut u = [Vec2::ZERO; F32S_LANES];
     let mut n = 0;
     for k in (0..F32S_LANES).filter(|&k| nee.0[k]) {
-        match light_choice(p_env, x.u_pick.0[k]) {
+        match split.choose(x.u_pick.0[k]) {
             LightChoice::Environment => {
                 x.light_env.0[k] = true;
                 (lanes[n], u[n]) = (k, Vec2::new(x.u_light[0].0[k], x.u_light[1].0[k]));
                 n += 1;
             }
             LightChoice::Emitter(u) => x.u_pick.0[k] = u,
+            LightChoice::Punctual(_) => {
+                unreachable!("no lane samples a scene with punctual lights (lane_vertices)")
+            }
         }
     }
     let mut samples = [None; F32S_LANES];
@@ -159,11 +166,12 @@ fn choose_environment(env: &EnvironmentLight, p_env: f32, nee: Mask, x: &mut Lan
 /// Whether the light that `u` picks is planar or the environment.
 #[inline]
 fn picks_planar(scene: &Scene, u: f32) -> bool {
-    match light_choice(scene.environment_probability(), u) {
+    match scene.light_split().choose(u) {
         LightChoice::Environment => true,
         LightChoice::Emitter(u) => scene
             .pick_emitter_by_power(u)
             .is_some_and(|(i, _)| scene.planar_emitters().planar[i]),
+        LightChoice::Punctual(_) => false,
     }
 }
 
@@ -178,7 +186,7 @@ fn pick_lights(scene: &Scene, x: &mut LaneInputs) {
         return;
     }
     let index = table.pick(x.u_pick);
-    let emitter_share = 1.0 - scene.environment_probability();
+    let emitter_share = scene.light_split().emitters();
     x.light_triangle = Mask::from_fn(|k| table.triangle[index[k] as usize]);
     match light_read(crate::simd::level(), table.len()) {
         #[cfg(target_arch = "x86_64")]
@@ -293,7 +301,11 @@ impl PathIntegrator {
         let Some(hit) = hit else {
             return false;
         };
-        if !lane_vertices(scene.light_selection(), self.nee) {
+        if !lane_vertices(
+            scene.light_selection(),
+            self.nee,
+            scene.has_punctual_lights(),
+        ) {
             return false;
         }
         let Some(t) = scene.batch_triangle(hit) else {
@@ -350,8 +362,8 @@ impl PathIntegrator {
             x.le.set(k, e.radiance);
             x.le_area.0[k] = e.area;
             // `emitter_choice_probability`.
-            x.le_choice.0[k] = scene.emitter_probability_by_power(ei as usize)
-                * (1.0 - scene.environment_probability());
+            x.le_choice.0[k] =
+                scene.emitter_probability_by_power(ei as usize) * scene.light_split().emitters();
         }
         group.samplers.load_lane(k, sampler);
         group.paths[k] = path;
@@ -395,7 +407,7 @@ impl PathIntegrator {
         s.store(samplers, &group.paths[..len]);
         x.light_env = Mask::from_fn(|_| false);
         if let Some(env) = &scene.environment {
-            choose_environment(env, scene.environment_probability(), nee, x);
+            choose_environment(env, scene.light_split(), nee, x);
         }
         pick_lights(scene, x);
     }

@@ -1,7 +1,7 @@
 //! The path tracer's vertex on the metallic-roughness material (`brdf pbr`).
 
 use super::{PathIntegrator, PathState, PendingLight, VertexStep};
-use crate::integrator::lighting::{one_light_candidate, power_heuristic, ShadingPoint};
+use crate::integrator::lighting::{light_weight, one_light_candidate, ShadingPoint};
 use crate::material::Material;
 use crate::sampling::Sampler;
 use crate::scene::{NextEventEstimation, Scene, SceneHit, SurfaceInteraction};
@@ -30,11 +30,7 @@ impl PathIntegrator {
             if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, transmits)
                 .filter(|(s, _)| (sp.n.dot(s.wi) > 0.0) == (sp.ng.dot(s.wi) > 0.0))
             {
-                let w = if self.nee == NextEventEstimation::Mis {
-                    power_heuristic(s.pdf, surface.pdf(sp.n, sp.wo, s.wi))
-                } else {
-                    1.0
-                };
+                let w = light_weight(&s, self.nee, || surface.pdf(sp.n, sp.wo, s.wi));
                 let f = surface.eval(sp.n, sp.wo, s.wi);
                 light = Some(PendingLight {
                     shadow,
