@@ -98,6 +98,17 @@ pub fn run(path: &Path, strict: bool, overrides: &Overrides) -> Result<(), Failu
         "emitters    {} (area lights sampled by the Monte Carlo integrators)",
         s.emitters.len()
     );
+    if s.has_punctual_lights() || !s.emitters.is_empty() || s.environment.is_some() {
+        let split = s.light_split();
+        println!(
+            "light split {:.1} % environment, {:.1} % point, spot and directional lights \
+             ({} of them), {:.1} % emitters (the path tracer's light samples)",
+            100.0 * split.environment(),
+            100.0 * split.punctual(),
+            s.punctual_lights().count(),
+            100.0 * split.emitters()
+        );
+    }
     println!("materials   {}", s.materials.len());
     if !s.textures.is_empty() {
         println!(

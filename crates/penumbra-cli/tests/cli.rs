@@ -265,6 +265,8 @@ fn info_lists_counts_bounds_and_settings() {
         "output      named.png",
         "1 spheres",
         "lights      1 (1 point)",
+        "light split 0.0 % environment, 100.0 % point, spot and directional lights (1 of them), \
+         0.0 % emitters",
         "bounds      [-1.0000, -1.0000, -1.0000] - [1.0000, 1.0000, 1.0000]",
     ] {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
