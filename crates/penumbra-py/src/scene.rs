@@ -559,6 +559,27 @@ impl NativeBuilder {
         self.b()?.light(light).map_err(build_err)
     }
 
+    /// A spot light; the cones' half-angles in degrees (`Light::spot_degrees` checks them,
+    /// the builder the direction).
+    fn spot_light(
+        &mut self,
+        position: [f64; 3],
+        direction: [f64; 3],
+        color: [f64; 3],
+        inner_degrees: f64,
+        outer_degrees: f64,
+    ) -> PyResult<()> {
+        let light = Light::spot_degrees(
+            vec3("position", position)?,
+            vec3("direction", direction)?,
+            vec3("color", color)?,
+            inner_degrees as f32,
+            outer_degrees as f32,
+        )
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        self.b()?.light(light).map_err(build_err)
+    }
+
     fn directional_light(&mut self, direction: [f64; 3], color: [f64; 3]) -> PyResult<()> {
         let direction = vec3("direction", direction)?
             .try_normalize()

@@ -79,6 +79,7 @@ def test_builder_methods_follow_one_return_convention():
     chained = b.size(16, 12).camera(eye=(0, 0, 5), at=(0, 0, 0), up=(0, 1, 0), fovy=45).settings(spp=1)
     assert chained is b
     assert b.point_light((1, 2, 3)).directional_light((0, 1, 1)).quad_light((0, 2, 0), (1, 0, 0), (0, 0, 1)) is b
+    assert b.spot_light((0, 3, 0), (0, -1, 0), inner_degrees=10, outer_degrees=30) is b
     red, green = b.material(diffuse=(0.8, 0.1, 0.1)), b.material(diffuse=(0.1, 0.8, 0.1))
     assert isinstance(red, int) and isinstance(green, int) and red != green
     assert b.sphere((0, 0, 0), 1.0, material=red) is b

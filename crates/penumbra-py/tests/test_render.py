@@ -193,6 +193,52 @@ def test_light_selection_setting_is_the_scene_command():
     assert images["power"] != images["bvh"]
 
 
+@pytest.mark.parametrize("integrator", ["raytracer", "pathtracer", "direct"])
+def test_spot_light_is_the_scene_command(integrator):
+    # A spot and a point light over a floor: the builder's image is the text's, bit for bit,
+    # in the integrators that light with them.
+    text = textwrap.dedent(
+        f"""\
+        size 12 8
+        camera 0 3 4 0 0 0 0 1 0 45
+        integrator {integrator}
+        nexteventestimation mis
+        spp 4
+        attenuation 0 0 1
+        point -1 2 1 2 2 2
+        spot 0.5 2 0 0 -1 0.2 4 3 2 15 35
+        ambient 0 0 0
+        diffuse 0.5 0.5 0.5
+        vertex -4 0 -4
+        vertex 4 0 -4
+        vertex 4 0 4
+        vertex -4 0 4
+        tri 0 2 1
+        tri 0 3 2
+        """
+    )
+    want = penumbra.render(penumbra.loads(text), progress=False)
+    assert want.max() > 0
+    b = penumbra.SceneBuilder().size(12, 8).camera(eye=(0, 3, 4), at=(0, 0, 0), up=(0, 1, 0), fovy=45)
+    b.settings(integrator=integrator, nee="mis", spp=4)
+    b.point_light((-1, 2, 1), color=2.0, attenuation=(0, 0, 1))
+    b.spot_light((0.5, 2, 0), (0, -1, 0.2), color=(4, 3, 2), inner_degrees=15, outer_degrees=35)
+    grey = b.material(ambient=0, diffuse=0.5)
+    verts = np.array([[-4, 0, -4], [4, 0, -4], [4, 0, 4], [-4, 0, 4]], dtype=np.float64)
+    b.mesh(verts, np.array([[0, 2, 1], [0, 3, 2]], dtype=np.int32), material=grey)
+    assert bits(penumbra.render(b.build(), progress=False)) == bits(want)
+
+
+def test_spot_light_checks_its_cone_and_direction():
+    b = penumbra.SceneBuilder()
+    with pytest.raises(ValueError, match="cone angles"):
+        b.spot_light((0, 0, 0), (0, -1, 0), inner_degrees=40, outer_degrees=30)
+    with pytest.raises(ValueError, match="cone angles"):
+        b.spot_light((0, 0, 0), (0, -1, 0), outer_degrees=120)
+    with pytest.raises(penumbra.SceneError, match="direction"):
+        b.spot_light((0, 0, 0), (0, 0, 0))
+
+
 def test_scene_pickles_as_text_and_hash_tracks_content():
     a = penumbra.loads(spheres_text(seed=1))
     b = pickle.loads(pickle.dumps(a))

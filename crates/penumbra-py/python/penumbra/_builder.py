@@ -413,6 +413,29 @@ class SceneBuilder:
         self._do("point_light", _vec("position", position), _color("color", color), _vec("attenuation", attenuation))
         return self
 
+    def spot_light(
+        self,
+        position: Sequence[float],
+        direction: Sequence[float],
+        color: Color = 1.0,
+        inner_degrees: float = 0.0,
+        outer_degrees: float = 45.0,
+    ) -> SceneBuilder:
+        """A spot light at ``position`` shining along ``direction`` (the ``spot`` command):
+        radiant intensity ``color`` inside the inner cone, fading (KHR_lights_punctual's
+        falloff) to nothing at the outer cone, and with the inverse square of the distance.
+        The cones' half-angles are in degrees, ``0 <= inner <= outer <= 90``; the defaults
+        are glTF's."""
+        self._do(
+            "spot_light",
+            _vec("position", position),
+            _vec("direction", direction),
+            _color("color", color),
+            float(inner_degrees),
+            float(outer_degrees),
+        )
+        return self
+
     def directional_light(self, direction: Sequence[float], color: Color = 1.0) -> SceneBuilder:
         """A light at infinity; ``direction`` points toward the light."""
         self._do("directional_light", _vec("direction", direction), _color("color", color))
