@@ -1,7 +1,8 @@
 mod environment;
 
-use super::lighting::ShadingPoint;
-use super::lighting::{emitted, light_candidate, punctual_candidate, shade, LightSample};
+use super::lighting::{
+    emitted, light_candidate, punctual_candidate, shade, LightSample, ShadingPoint,
+};
 use super::TraceContext;
 use crate::math::{Ray, Vec2, Vec3};
 use crate::scene::Scene;

@@ -140,6 +140,25 @@ fn analyticdirect_warns_of_ellipsoid_lights_it_cannot_integrate() {
 }
 
 #[test]
+fn punctual_lights_without_light_sampling_in_the_path_tracer_are_warned_of() {
+    let warned = |nee: &str, light: &str| {
+        parse_ok(&format!(
+            "{HEADER}integrator pathtracer\nnexteventestimation {nee}\n{light}\nsphere 0 0 0 1\n"
+        ))
+        .warnings
+        .iter()
+        .any(|w| {
+            w.message
+                .contains("light nothing, as no scattered ray can hit one")
+        })
+    };
+    assert!(warned("off", "point 0 0 3 1 1 1"));
+    assert!(warned("off", "spot 0 0 3 0 0 -1 1 1 1 10 20"));
+    assert!(!warned("mis", "directional 0 0 1 1 1 1"));
+    assert!(!warned("off", "quadLight 0 2 0 1 0 0 0 0 1 1 1 1"));
+}
+
+#[test]
 fn attenuation_applies_to_later_point_lights_only() {
     let s = parse_ok(&format!(
         "{HEADER}point 0 0 0 1 1 1\nattenuation 0 0 1\npoint 0 0 0 1 1 1\n"
