@@ -108,7 +108,8 @@ fn native_loaded(name: &str, loaded: test_scene::LoadedScene) -> NativeScene {
     }
 }
 
-/// Reads and builds a `.test` file, or a bare `.obj` / `.ply` mesh as the CLI frames it; also
+/// Reads and builds a `.test` file, a glTF file, or a bare `.obj` / `.ply` mesh as the CLI
+/// frames it; also
 /// returns its `.test` text (for pickling and hashing) and the warnings as strings. Mesh
 /// files are resolved relative to the file.
 #[pyfunction]
@@ -120,12 +121,20 @@ fn load_file(
 ) -> PyResult<(NativeScene, String, Vec<String>)> {
     let options = ParseOptions { strict };
     let name = path.display().to_string();
-    let format = penumbra::format::scene_file::SceneFormat::of(&path).map_err(to_py)?;
-    if format == penumbra::format::scene_file::SceneFormat::Mesh {
-        // A bare mesh: its scene as `.test` text too, so that it pickles like any other.
+    use penumbra::format::scene_file::SceneFormat;
+    let format = SceneFormat::of(&path).map_err(to_py)?;
+    if format != SceneFormat::Test {
+        // A bare mesh or a glTF file: its scene as `.test` text too, so that it pickles like
+        // any other.
         let (loaded, text) = py
             .detach(|| {
-                let (parsed, text) = penumbra::format::bare_mesh::parse_with_text(&path, options)?;
+                let (parsed, text) = match format {
+                    SceneFormat::Gltf => penumbra::format::gltf::parse_with_text(
+                        &path,
+                        &penumbra::format::gltf::GltfOptions::default(),
+                    )?,
+                    _ => penumbra::format::bare_mesh::parse_with_text(&path, options)?,
+                };
                 let mut loaded = parsed.build(&name)?;
                 loaded.size_line = None;
                 Ok::<_, penumbra::Error>((loaded, text))

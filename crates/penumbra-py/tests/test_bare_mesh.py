@@ -25,7 +25,7 @@ def test_a_bare_obj_renders_and_pickles_to_the_same_image(tmp_path):
 
 
 def test_other_extensions_are_refused(tmp_path):
-    gltf = tmp_path / "model.gltf"
-    gltf.write_text("{}")
+    usd = tmp_path / "model.usda"
+    usd.write_text("#usda 1.0\n")
     with pytest.raises(ValueError, match="not a scene format penumbra reads"):
-        penumbra.load(gltf)
+        penumbra.load(usd)

@@ -154,9 +154,11 @@ def _recipe_bytes(recipe: tuple) -> bytes:
 
 
 def load(path: str | os.PathLike, *, strict: bool = False) -> Scene:
-    """Reads and builds a ``.test`` scene file, or a bare ``.obj`` / ``.ply`` mesh framed as
-    ``penumbra render`` frames it (a camera from the +Z side, a white sky where nothing
-    emits, path traced at 640x480, 64 spp). Other extensions raise ``ValueError``.
+    """Reads and builds a ``.test`` scene file, a glTF 2.0 file (``.gltf`` or ``.glb``: its
+    default scene and first camera, as ``penumbra render`` reads it), or a bare ``.obj`` /
+    ``.ply`` mesh framed as ``penumbra render`` frames it (a camera from the +Z side, a white
+    sky where nothing emits, path traced at 640x480, 64 spp). Other extensions raise
+    ``ValueError``.
 
     Mesh files it names are resolved relative to the file. Unknown commands are warnings
     (:class:`SceneWarning`), or errors with ``strict=True``. Raises :class:`SceneError` (a

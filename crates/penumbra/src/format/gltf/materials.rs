@@ -190,6 +190,20 @@ impl Reading<'_> {
                  TEXCOORD_{uv_set}"
             ));
         }
+        if let Some(sp) = m.specular() {
+            let off = sp.specular_factor() == 0.0 && sp.specular_texture().is_none();
+            let plain = mat.metallic == 0.0 && mat.maps.metallic.is_none();
+            if off && plain && mat.transmission == Vec3::ZERO {
+                // No specular lobe, metal or transmission: the base colour's diffuse alone.
+                mat.brdf = BrdfKind::Phong;
+                mat.maps.roughness = None;
+            } else {
+                self.warn(format!(
+                    "{at}: KHR_materials_specular is read only where it turns the specular \
+                     lobe off (specularFactor 0 on an opaque non-metal): left out"
+                ));
+            }
+        }
         mat.roughness = mat.roughness.clamp(0.0, 1.0);
         mat.metallic = mat.metallic.clamp(0.0, 1.0);
         check_material(&mat).map_err(|e| GltfError::at(&at, e))?;

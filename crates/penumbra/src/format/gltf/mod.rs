@@ -22,10 +22,15 @@
 //!   Occlusion textures are ignored (path tracing computes the occlusion they stand for).
 //!   `KHR_materials_transmission` (its factor; the texture is not read) with
 //!   `KHR_materials_ior` is thin-walled transmission; `KHR_texture_transform` on the
-//!   textures that carry a `textureInfo` (not the normal texture). Samplers' wrap modes per
+//!   textures that carry a `textureInfo` (not the normal texture). `KHR_materials_specular`
+//!   only where it turns the specular lobe off (`specularFactor` 0, with metalness 0, no
+//!   metallic texture and no transmission): the surface is then exactly Lambertian with the base colour;
+//!   other values warn and are left out. Samplers' wrap modes per
 //!   axis; their filters are replaced by penumbra's trilinear filtering.
-//! - `KHR_lights_punctual`: point lights with intensity in candela taken as W/sr, directional
-//!   in lux as W/m^2 (as the Khronos sample viewer); `range` is ignored with a warning.
+//! - `KHR_lights_punctual`: point and spot lights with intensity in candela taken as W/sr
+//!   (inverse-square falloff; spots with the extension's smooth cone falloff), directional
+//!   lights in lux as W/m^2 (as the Khronos sample viewer); `range` is ignored with a
+//!   warning.
 //! - Cameras, perspective and orthographic, chosen by `--camera NAME|INDEX` among those the
 //!   scene's nodes place (in depth-first order; a name matches the camera's or its node's);
 //!   the first by default. The image is 640 pixels wide, as high as the camera's aspect
@@ -75,10 +80,11 @@ use std::path::{Path, PathBuf};
 pub const MAX_FILE_BYTES: u64 = 1 << 31;
 
 /// The extensions penumbra reads (the others in `extensionsRequired` are refused).
-pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
+pub const SUPPORTED_EXTENSIONS: [&str; 6] = [
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
+    "KHR_materials_specular",
     "KHR_materials_transmission",
     "KHR_texture_transform",
 ];
@@ -250,6 +256,42 @@ fn open(
             }
         }
     }
+    // And the crate's accessors unwrap what the specification requires of images and
+    // cameras without its validation checking it.
+    for (i, image) in json.images.iter().enumerate() {
+        let at = format!("images[{i}]");
+        match (&image.buffer_view, &image.uri) {
+            (Some(_), _) if image.mime_type.is_none() => {
+                return Err(fail(
+                    &at,
+                    "an image in a bufferView needs a mimeType".to_string(),
+                ))
+            }
+            (None, None) => {
+                return Err(fail(&at, "has neither a uri nor a bufferView".to_string()))
+            }
+            _ => {}
+        }
+    }
+    for (i, camera) in json.cameras.iter().enumerate() {
+        use gltf::json::camera::Type;
+        let present = match camera.type_ {
+            gltf::json::validation::Checked::Valid(Type::Perspective) => {
+                camera.perspective.is_some()
+            }
+            gltf::json::validation::Checked::Valid(Type::Orthographic) => {
+                camera.orthographic.is_some()
+            }
+            // An unknown type: the validation below names it.
+            _ => true,
+        };
+        if !present {
+            return Err(fail(
+                &format!("cameras[{i}]"),
+                "lacks the projection object its type names".to_string(),
+            ));
+        }
+    }
     let document = gltf::Document::from_json(json).map_err(|e| fail("", describe(&e)))?;
     Ok((document, blob))
 }
@@ -278,6 +320,25 @@ fn describe(e: &gltf::Error) -> String {
 /// Reads the glTF file at `path` as a scene of its own (module docs: camera, lights,
 /// settings), not yet built.
 pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
+    parse_with_text(path, options).map(|(parsed, _)| parsed)
+}
+
+/// [`parse_file`], and `.test` text that describes the same scene (a `gltf` command placing
+/// the file, in its directory, with the chosen camera's numbers written to round-trip
+/// exactly), for callers that ship scenes as text (the Python package's pickling).
+pub fn parse_with_text(path: &Path, options: &GltfOptions) -> Result<(Parsed, String)> {
+    let name = path.display().to_string();
+    let file = path
+        .file_name()
+        .and_then(|f| f.to_str())
+        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
+        .ok_or_else(|| {
+            Error::Unsupported(format!(
+                "{name}: a glTF file name with spaces or a leading # cannot be read as a scene \
+                 (rename it)"
+            ))
+        })?
+        .to_string();
     let bytes = read_file(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let key = path
@@ -290,7 +351,9 @@ pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
         dir: &dir,
         key: &key,
     };
-    parse_source(&source, options, path)
+    let (parsed, lines) = parse_source(&source, options, path)?;
+    let scene = options.scene.map_or(String::new(), |s| format!(" {s}"));
+    Ok((parsed, format!("{lines}gltf {file}{scene}\n")))
 }
 
 /// [`parse_file`] of a glTF file's `bytes` held in memory: `file` names it, relative URIs
@@ -302,7 +365,7 @@ pub fn parse_bytes(file: &str, bytes: &[u8], dir: &Path, options: &GltfOptions) 
         dir,
         key: file,
     };
-    parse_source(&source, options, Path::new(file))
+    parse_source(&source, options, Path::new(file)).map(|(parsed, _)| parsed)
 }
 
 /// A glTF file's bytes and where they came from.
@@ -316,10 +379,11 @@ pub(crate) struct Source<'a> {
     pub(crate) key: &'a str,
 }
 
-fn parse_source(source: &Source, options: &GltfOptions, path: &Path) -> Result<Parsed> {
+/// The scene of `source` and the `.test` lines of its settings, camera and sky.
+fn parse_source(source: &Source, options: &GltfOptions, path: &Path) -> Result<(Parsed, String)> {
     let file = source.file.to_string();
     let mut builder = SceneBuilder::new();
-    default_settings(&mut builder.settings, path);
+    let mut lines = default_settings(&mut builder.settings, path);
     let (walk, mut warnings) = read_into(&mut builder, source, options.scene, DMat4::IDENTITY)?;
     let camera = choose_camera(&walk.cameras, options.camera.as_ref()).map_err(|message| {
         Error::Document {
@@ -329,11 +393,13 @@ fn parse_source(source: &Source, options: &GltfOptions, path: &Path) -> Result<P
         }
     })?;
     match camera {
-        Some(c) => place_camera(&mut builder, c).map_err(|e| Error::Document {
-            file: file.clone(),
-            at: "cameras".to_string(),
-            message: e.to_string(),
-        })?,
+        Some(c) => {
+            lines += &place_camera(&mut builder, c).map_err(|e| Error::Document {
+                file: file.clone(),
+                at: "cameras".to_string(),
+                message: e.to_string(),
+            })?
+        }
         None => {
             let b = builder.bounds();
             if b.is_empty() {
@@ -346,24 +412,38 @@ fn parse_source(source: &Source, options: &GltfOptions, path: &Path) -> Result<P
             // glTF assets face +Z: the camera looks at their front.
             let radius = 0.5 * b.diagonal().length();
             let (from, at) = super::bare_mesh::framing_from(b.center(), radius, Vec3::Z);
-            builder.camera(from, at, Vec3::Y, super::bare_mesh::FIELD_OF_VIEW);
+            let fov = super::bare_mesh::FIELD_OF_VIEW;
+            builder.camera(from, at, Vec3::Y, fov);
             builder.size(640, 480);
+            lines += &format!(
+                "size 640 480\n{}\n",
+                camera_line("camera", from, at, Vec3::Y, fov)
+            );
         }
     }
     // Emissive surfaces glow but seldom light a model: without punctual lights, a sky.
     if walk.lights == 0 {
         builder.environment(Some(EnvironmentLight::constant(Vec3::ONE)));
+        lines += "envcolor 1 1 1\n";
     }
     warnings.extend(builder.advisories().into_iter().map(|message| Warning {
         file: file.clone(),
         line: 0,
         message,
     }));
-    Ok(Parsed {
+    let parsed = Parsed {
         builder,
         warnings,
         size_line: None,
-    })
+    };
+    Ok((parsed, lines))
+}
+
+/// A `.test` camera command (`camera` or `orthocamera`) whose numbers read back exactly:
+/// `{}` writes the shortest decimal of each f32.
+fn camera_line(command: &str, from: Vec3, at: Vec3, up: Vec3, last: f32) -> String {
+    let v = |v: Vec3| format!("{} {} {}", v.x, v.y, v.z);
+    format!("{command} {} {} {} {last}", v(from), v(at), v(up))
 }
 
 /// Adds the geometry, materials and lights of scene `scene` (the default where `None`) of
@@ -415,8 +495,8 @@ pub(crate) fn read_into(
     Ok((walk, reading.warnings))
 }
 
-/// The settings of a glTF scene (module docs).
-fn default_settings(s: &mut RenderSettings, path: &Path) {
+/// The settings of a glTF scene (module docs), and their `.test` lines.
+fn default_settings(s: &mut RenderSettings, path: &Path) -> String {
     s.integrator = IntegratorKind::PathTracer;
     s.nee = NextEventEstimation::Mis;
     s.importance_sampling = ImportanceSampling::Brdf;
@@ -429,6 +509,11 @@ fn default_settings(s: &mut RenderSettings, path: &Path) {
         .and_then(|s| s.to_str())
         .unwrap_or("render");
     s.output = format!("{stem}.png");
+    format!(
+        "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+         russianroulette on\nmaxdepth 8\nspp 64\ngamma 2.2\noutput {}\n",
+        s.output
+    )
 }
 
 /// The camera that `choice` names among `cameras` (the first without a choice; `None`
@@ -465,22 +550,24 @@ fn choose_camera<'c>(
     }
 }
 
-/// Sets the builder's camera and image size from `c`.
+/// Sets the builder's camera and image size from `c`; returns them as `.test` lines.
 fn place_camera(
     builder: &mut SceneBuilder,
     c: &PlacedCamera,
-) -> std::result::Result<(), crate::scene::BuildError> {
+) -> std::result::Result<String, crate::scene::BuildError> {
     let width = 640u32;
-    let aspect = match c.projection {
+    let (aspect, line) = match c.projection {
         Projection::Perspective { fovy, aspect } => {
             SceneBuilder::check_camera(c.from, c.at, c.up, fovy)?;
             builder.camera(c.from, c.at, c.up, fovy);
-            aspect
+            (aspect, camera_line("camera", c.from, c.at, c.up, fovy))
         }
         Projection::Orthographic { xmag, ymag } => {
-            SceneBuilder::check_orthographic_camera(c.from, c.at, c.up, 2.0 * ymag)?;
-            builder.orthographic_camera(c.from, c.at, c.up, 2.0 * ymag);
-            Some(xmag / ymag)
+            let height = 2.0 * ymag;
+            SceneBuilder::check_orthographic_camera(c.from, c.at, c.up, height)?;
+            builder.orthographic_camera(c.from, c.at, c.up, height);
+            let line = camera_line("orthocamera", c.from, c.at, c.up, height);
+            (Some(xmag / ymag), line)
         }
     };
     let height = match aspect {
@@ -488,7 +575,7 @@ fn place_camera(
         _ => 480,
     };
     builder.size(width, height);
-    Ok(())
+    Ok(format!("size {width} {height}\n{line}\n"))
 }
 
 #[cfg(test)]

@@ -148,7 +148,8 @@ impl Reading<'_> {
     }
 
     /// Adds a `KHR_lights_punctual` light placed by `world` (intensity in candela taken as
-    /// W/sr, in lux as W/m^2, as the Khronos sample viewer does).
+    /// W/sr, in lux as W/m^2, as the Khronos sample viewer does; a spot's falloff is the
+    /// extension's, `Light::Spot`'s).
     fn light(
         &mut self,
         builder: &mut SceneBuilder,
@@ -190,17 +191,13 @@ impl Reading<'_> {
             Kind::Spot {
                 inner_cone_angle,
                 outer_cone_angle,
-            } => {
-                self.warn(format!(
-                    "{at}: spot light (cones {inner_cone_angle}, {outer_cone_angle}) read as a \
-                     point light"
-                ));
-                Light::Point {
-                    position,
-                    color,
-                    attenuation: Vec3::Z,
-                }
-            }
+            } => Light::Spot {
+                position,
+                direction: shine,
+                color,
+                cos_inner: inner_cone_angle.cos(),
+                cos_outer: outer_cone_angle.cos(),
+            },
         };
         builder.light(l).map_err(|e| {
             GltfError::at(

@@ -421,3 +421,48 @@ fn a_test_scene_places_a_gltf_file_under_its_transform() {
     .to_string();
     assert!(e.contains("box.test:3") && e.contains("x.glb"), "{e}");
 }
+
+#[test]
+fn the_text_form_of_a_gltf_scene_renders_the_same_image() {
+    for (rel, camera) in [
+        (
+            "TextureCoordinateTest/glTF/TextureCoordinateTest.gltf",
+            None,
+        ),
+        ("Cameras/glTF/Cameras.gltf", Some(CameraChoice::Index(1))),
+    ] {
+        let Some(path) = model(rel) else {
+            return;
+        };
+        let options = GltfOptions {
+            camera,
+            ..GltfOptions::default()
+        };
+        let (parsed, text) = super::parse_with_text(&path, &options).unwrap();
+        let direct = parsed.builder.build().unwrap();
+        let from_text = crate::format::test_scene::load_str(
+            &path.display().to_string(),
+            &text,
+            crate::format::test_scene::ParseOptions { strict: true },
+        )
+        .unwrap()
+        .scene;
+        assert_eq!(direct.settings, from_text.settings, "{text}");
+        assert_eq!(
+            direct.environment.is_some(),
+            from_text.environment.is_some()
+        );
+        // The same camera rays, finding the same surfaces and colours.
+        let (w, h) = (direct.settings.width as f32, direct.settings.height as f32);
+        for k in 0..64 {
+            let (x, y) = (
+                (k % 8) as f32 / 8.0 * w + 3.5,
+                (k / 8) as f32 / 8.0 * h + 2.25,
+            );
+            let a = direct.camera.ray(x, y, crate::math::Vec2::ZERO);
+            let b = from_text.camera.ray(x, y, crate::math::Vec2::ZERO);
+            assert_eq!((a.origin, a.dir), (b.origin, b.dir), "{rel}\n{text}");
+            assert_eq!(cast(&direct, a), cast(&from_text, b), "{rel} ({x}, {y})");
+        }
+    }
+}

@@ -338,6 +338,19 @@ fn bad_documents_are_refused_naming_the_file_and_the_json_path() {
         ],
     );
     refused(r#"{"asset":{"version":"2.0"}}"#, &["no scene"]);
+    // What the crate's accessors would unwrap (found by the fuzz suite).
+    refused(
+        r#"{"asset":{"version":"2.0"},"images":[{"bufferView":0}]}"#,
+        &["images[0]", "mimeType"],
+    );
+    refused(
+        r#"{"asset":{"version":"2.0"},"images":[{}]}"#,
+        &["images[0]", "neither"],
+    );
+    refused(
+        r#"{"asset":{"version":"2.0"},"cameras":[{"type":"orthographic"}]}"#,
+        &["cameras[0]", "projection"],
+    );
     // A dangling index: the crate's validation names the path.
     refused(
         r#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[3]}]}"#,
@@ -457,4 +470,84 @@ fn glb(json: &str) -> Vec<u8> {
     out.extend_from_slice(b"JSON");
     out.extend_from_slice(&j);
     out
+}
+
+#[test]
+fn punctual_lights_are_placed_by_their_nodes() {
+    let mut doc = Doc::default();
+    let (p, _, i) = quad(&mut doc);
+    let json = doc.json(&format!(
+        r#""extensionsUsed":["KHR_lights_punctual"],
+        "extensions":{{"KHR_lights_punctual":{{"lights":[
+          {{"type":"point","intensity":20,"color":[1,0.5,0.25],"range":10}},
+          {{"type":"spot","intensity":5,"spot":{{"innerConeAngle":0.2,"outerConeAngle":0.6}}}},
+          {{"type":"directional","intensity":3}}]}}}},
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p}}},"indices":{i}}}]}}],
+        "scenes":[{{"nodes":[0,1,2,3]}}],
+        "nodes":[{{"mesh":0}},
+          {{"translation":[1,2,3],"extensions":{{"KHR_lights_punctual":{{"light":0}}}}}},
+          {{"translation":[0,0,4],"rotation":[0.7071068,0,0,0.7071068],"extensions":{{"KHR_lights_punctual":{{"light":1}}}}}},
+          {{"rotation":[-0.7071068,0,0,0.7071068],"extensions":{{"KHR_lights_punctual":{{"light":2}}}}}}]"#
+    ));
+    let parsed = parse(&json).unwrap();
+    assert!(parsed.warnings.iter().any(|w| w.message.contains("range")));
+    let scene = parsed.builder.build().unwrap();
+    assert!(scene.environment.is_none(), "punctual lights: no sky");
+    let near = |a: Vec3, b: Vec3| (a - b).length() < 1e-5;
+    use crate::light::Light;
+    let [Light::Point {
+        position,
+        color,
+        attenuation,
+    }, Light::Spot {
+        position: sp,
+        direction,
+        color: sc,
+        cos_inner,
+        cos_outer,
+    }, Light::Directional {
+        direction: dd,
+        color: dc,
+    }] = scene.lights[..]
+    else {
+        panic!("{:?}", scene.lights);
+    };
+    assert!(near(position, Vec3::new(1.0, 2.0, 3.0)));
+    assert!(near(color, Vec3::new(20.0, 10.0, 5.0)));
+    assert_eq!(attenuation, Vec3::Z, "inverse square");
+    // A quarter turn about +X takes the spot's -Z to +Y.
+    assert!(near(sp, Vec3::new(0.0, 0.0, 4.0)));
+    assert!(near(direction, Vec3::Y), "{direction}");
+    assert!(near(sc, Vec3::splat(5.0)));
+    assert!((cos_inner - 0.2f32.cos()).abs() < 1e-6 && (cos_outer - 0.6f32.cos()).abs() < 1e-6);
+    // A quarter turn about -X takes -Z to -Y: the light shines down, so it lies up.
+    assert!(near(dd, Vec3::Y), "{dd}");
+    assert!(near(dc, Vec3::splat(3.0)));
+}
+
+#[test]
+fn a_specular_factor_of_zero_on_a_non_metal_is_lambertian() {
+    let mut doc = Doc::default();
+    let (p, _, i) = quad(&mut doc);
+    let json = |metallic: f32, specular: f32| {
+        doc.json(&format!(
+            r#""extensionsUsed":["KHR_materials_specular"],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p}}},"indices":{i},"material":0}}]}}],
+            "materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[0.5,0.25,0.125,1],"metallicFactor":{metallic}}},
+              "extensions":{{"KHR_materials_specular":{{"specularFactor":{specular}}}}}}}],{SCENE}"#
+        ))
+    };
+    let parsed = parse(&json(0.0, 0.0)).unwrap();
+    let m = *parsed.builder.material_at(0).unwrap();
+    assert!(m.is_lambertian(), "{m:?}");
+    assert_eq!(m.diffuse, Vec3::new(0.5, 0.25, 0.125));
+    for (metallic, specular) in [(0.5, 0.0), (0.0, 0.5)] {
+        let parsed = parse(&json(metallic, specular)).unwrap();
+        let m = *parsed.builder.material_at(0).unwrap();
+        assert_eq!(m.brdf, crate::material::BrdfKind::Pbr);
+        assert!(parsed
+            .warnings
+            .iter()
+            .any(|w| w.message.contains("KHR_materials_specular")));
+    }
 }

@@ -1,7 +1,7 @@
 //! The `mesh FILE` extension: an OBJ or PLY file placed under the current transform and
 //! material. Each file is read once per scene however often it is placed (instancing). And
-//! `gltf FILE`: a glTF file's default scene (meshes, materials, lights) placed under the
-//! current transform.
+//! `gltf FILE [SCENE]`: a glTF file's default scene (or scene SCENE: meshes, materials,
+//! lights) placed under the current transform.
 
 use super::lexer::Line;
 use super::ParserState;

@@ -568,7 +568,9 @@ impl ParserState {
                 self.mesh_command(l)?;
             }
             "gltf" => {
-                l.expect_args("filename")?;
+                if l.args.len() != 2 {
+                    l.expect_args("filename")?;
+                }
                 self.gltf_command(l)?;
             }
             _ if self.camera_command(l)?
