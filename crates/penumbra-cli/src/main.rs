@@ -41,14 +41,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene to an image.
-    Render(render_cmd::RenderArgs),
+    Render(Box<render_cmd::RenderArgs>),
     /// Intersect rays from a file with a mesh, writing hit records.
     Trace(trace::TraceArgs),
     /// Measure build time, memory and ray throughput of the accelerators.
     Bench(bench::BenchArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
-        /// The scene file (.test, .obj or .ply).
+        /// The scene file (.test, .gltf, .glb, or a bare .obj or .ply).
         scene: PathBuf,
         /// Treat unknown commands as errors.
         #[arg(long)]
@@ -127,7 +127,7 @@ fn main() -> ExitCode {
         );
     }
     let result = match cli.command {
-        Command::Render(args) => render_cmd::run(args),
+        Command::Render(args) => render_cmd::run(*args),
         Command::Info {
             scene,
             strict,

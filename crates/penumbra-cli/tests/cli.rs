@@ -581,9 +581,9 @@ fn a_bare_mesh_renders_and_other_formats_are_refused() {
         out.contains("integrator  pathtracer") && out.contains("environment"),
         "{out}"
     );
-    d.file("scene.gltf", "{}");
+    d.file("scene.usda", "#usda 1.0\n");
     for cmd in ["render", "info"] {
-        let o = run(bin().args([cmd, "scene.gltf"]), &d.0);
+        let o = run(bin().args([cmd, "scene.usda"]), &d.0);
         assert_eq!(o.status.code(), Some(1), "{cmd}");
         assert!(
             stderr(&o).contains("not a scene format penumbra reads"),

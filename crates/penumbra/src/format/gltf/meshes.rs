@@ -144,10 +144,8 @@ impl Reading<'_> {
         out.positions.extend_from_slice(&points);
         out.indices
             .extend(triangles.iter().map(|t| t.map(|i| i + base)));
-        let normals: Option<Vec<Vec3>> = match reader.read_normals() {
-            Some(it) => Some(it.map(Vec3::from).collect()),
-            None => None,
-        };
+        let normals: Option<Vec<Vec3>> =
+            reader.read_normals().map(|it| it.map(Vec3::from).collect());
         if let Some(normals) = normals.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
             let nb = out.normals.len() as u32;
             out.normal_indices.resize(first, [u32::MAX; 3]);

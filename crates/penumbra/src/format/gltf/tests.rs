@@ -18,7 +18,7 @@ struct Doc {
 impl Doc {
     /// A view of `bytes` (4-byte aligned), returning its index.
     fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.buffer.len() % 4 != 0 {
+        while !self.buffer.len().is_multiple_of(4) {
             self.buffer.push(0);
         }
         self.views.push(format!(
@@ -319,7 +319,10 @@ fn a_file_without_camera_or_lights_is_framed_from_the_front_under_a_sky() {
 
 /// The error of `json`, which must name the file and contain each of `needles`.
 fn refused(json: &str, needles: &[&str]) {
-    let e = parse(json).err().expect("refused").to_string();
+    let Err(e) = parse(json) else {
+        panic!("accepted: {json}");
+    };
+    let e = e.to_string();
     assert!(e.starts_with("t.gltf: "), "{e}");
     for n in needles {
         assert!(e.contains(n), "{e:?} lacks {n:?}");
@@ -459,7 +462,7 @@ fn missing_files_and_truncated_binaries_are_refused() {
 /// `json` as a binary glTF (its data URIs left in place).
 fn glb(json: &str) -> Vec<u8> {
     let mut j = json.as_bytes().to_vec();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut out = Vec::new();
