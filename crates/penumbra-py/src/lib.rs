@@ -9,6 +9,7 @@
 
 mod appearance;
 mod arrays;
+mod loading;
 mod mesh;
 mod scene;
 mod settings;

@@ -22,12 +22,14 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod corpus;
+mod words;
 mod gltf_corpus;
 mod mutator;
 mod targets;
 
 use common::peak_during;
 use corpus::*;
+use words::*;
 use mutator::*;
 use penumbra::format::mesh::MeshData;
 use penumbra::format::test_scene::{self, ParseOptions};
