@@ -3,9 +3,8 @@
 
 use crate::appearance;
 use crate::arrays::{float_array, index_triples};
-use crate::{to_py, SceneError};
+use crate::SceneError;
 use glam::DMat4;
-use penumbra::format::test_scene::{self, ParseOptions};
 use penumbra::geometry::TriangleMesh;
 use penumbra::light::Light;
 use penumbra::material::{BrdfKind, Material};

@@ -296,7 +296,6 @@ refl -type sphere x.png\nillum 7\nNi 1.33\nTf 1\n";
 /// The texture files of the corpus folder, for the maps of [`BUILTIN_MTL_MAPS`].
 pub(super) const TEXTURES: &[&str] = &["x.png", "tex/Sub/A.png", "with space.png"];
 
-
 /// The first `lines` lines of a file, or `None` when it is absent.
 pub(super) fn head(path: &Path, lines: usize) -> Option<Vec<u8>> {
     let bytes = std::fs::read(path).ok()?;

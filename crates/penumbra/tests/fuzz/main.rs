@@ -22,14 +22,13 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod corpus;
-mod words;
 mod gltf_corpus;
 mod mutator;
 mod targets;
+mod words;
 
 use common::peak_during;
 use corpus::*;
-use words::*;
 use mutator::*;
 use penumbra::format::mesh::MeshData;
 use penumbra::format::test_scene::{self, ParseOptions};
@@ -42,6 +41,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 use std::time::{Duration, Instant};
 use targets::*;
+use words::*;
 
 /// Bytes a parse may hold per byte of input: the largest growth is a face corner (two bytes,
 /// `1 `) becoming a 12-byte triangle plus normal and material indices, in a vector that may

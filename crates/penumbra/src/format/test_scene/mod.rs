@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::material::{BrdfKind, Material};
 use crate::math::elementary;
-use crate::math::{Transform, Vec3};
+use crate::math::Vec3;
 use crate::scene::{Scene, SceneBuilder};
 use glam::{DMat4, DVec3};
 pub use lexer::decode;

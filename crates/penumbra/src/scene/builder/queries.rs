@@ -67,7 +67,9 @@ impl SceneBuilder {
     pub fn advisories(&self) -> Vec<String> {
         let mut out = Vec::new();
         let ellipsoids = self.emissive_ellipsoids();
-        if ellipsoids > 0 && self.settings.integrator == crate::scene::IntegratorKind::AnalyticDirect {
+        if ellipsoids > 0
+            && self.settings.integrator == crate::scene::IntegratorKind::AnalyticDirect
+        {
             out.push(format!(
                 "analyticdirect has no closed form for emissive spheres under a non-uniform \
                  scale, cylinders, cones, boxes or disks ({ellipsoids} in this scene): they \
@@ -76,8 +78,8 @@ impl SceneBuilder {
         }
         let punctual = self.lights.iter().filter(|l| l.is_punctual()).count();
         if punctual > 0
-            && self.settings.integrator == super::IntegratorKind::PathTracer
-            && self.settings.nee == super::NextEventEstimation::Off
+            && self.settings.integrator == crate::scene::IntegratorKind::PathTracer
+            && self.settings.nee == crate::scene::NextEventEstimation::Off
         {
             out.push(format!(
                 "pathtracer with nexteventestimation off: the point, spot and directional \
