@@ -47,6 +47,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import time
@@ -72,16 +73,16 @@ import drjit as dr
 import mitsuba as mi
 mi.set_variant("scalar_rgb")
 dr.set_thread_count(int(sys.argv[2]))
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 scene = mi.load_dict({"type": "scene", "mesh": {"type": "ply", "filename": sys.argv[1]}})
-t1 = time.perf_counter()
+t1, c1 = time.perf_counter(), time.process_time()
 bbox = scene.bbox()
 c = (bbox.min + bbox.max) * 0.5
 ray = mi.Ray3f(mi.Point3f(c[0], c[1], bbox.max[2] + 1.0), mi.Vector3f(0, 0, -1))
 si = scene.ray_intersect(ray)
 t2 = time.perf_counter()
 faces = sum(s.face_count() for s in scene.shapes())
-print(json.dumps({"load_s": t1 - t0, "first_ray_s": t2 - t1, "import_s": t0 - t_start,
+print(json.dumps({"load_s": t1 - t0, "load_cpu_s": c1 - c0, "first_ray_s": t2 - t1, "import_s": t0 - t_start,
                   "faces": faces, "hit": bool(si.is_valid()), "threads": dr.thread_count()}))
 """
 
@@ -143,14 +144,19 @@ def penumbra_env(threads):
     return dict(os.environ, RAYON_NUM_THREADS=str(threads))
 
 
+def children_cpu():
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+
+
 def penumbra_info(cli, gltf, threads):
-    """(wall seconds, stdout) of `penumbra info`."""
-    t0 = time.perf_counter()
+    """(wall seconds, stdout, CPU seconds: user + system of all its threads) of `penumbra info`."""
+    c0, t0 = children_cpu(), time.perf_counter()
     r = subprocess.run([cli, "info", gltf], capture_output=True, text=True, env=penumbra_env(threads))
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, children_cpu() - c0
     if r.returncode != 0:
         raise RuntimeError(f"penumbra info failed:\n{r.stderr}")
-    return wall, r.stdout
+    return wall, r.stdout, cpu
 
 
 def penumbra_render_load(cli, gltf, threads, out_dir, lazy=None):
@@ -208,7 +214,7 @@ def main(argv=None):
     version = subprocess.run([cli, "--version"], capture_output=True, text=True).stdout.strip()
 
     # The build is in `info`: its structure bytes, and the load without the build.
-    _, info = penumbra_info(cli, gltf, args.threads)
+    _, info, _ = penumbra_info(cli, gltf, args.threads)
     nbytes, drawn = accel_bytes(info)
     if drawn != triangles:
         raise RuntimeError(f"penumbra draws {drawn} triangles, the file has {triangles}")
@@ -225,7 +231,7 @@ def main(argv=None):
         row = {}
         for who in ("penumbra", "mitsuba") if r % 2 == 0 else ("mitsuba", "penumbra"):
             if who == "penumbra":
-                row["penumbra_info_s"] = penumbra_info(cli, gltf, args.threads)[0]
+                row["penumbra_info_s"], _, row["penumbra_info_cpu_s"] = penumbra_info(cli, gltf, args.threads)
                 row["penumbra_render_load_s"] = penumbra_render_load(cli, gltf, args.threads, cache)
             else:
                 m = mitsuba_load(ply, args.threads)
@@ -234,6 +240,7 @@ def main(argv=None):
                 row["mitsuba"] = m
                 row["mitsuba_load_s"] = m["load_s"] + m["first_ray_s"]
         loads.append(os.getloadavg()[0])
+        row["ratio"] = row["penumbra_info_s"] / row["mitsuba_load_s"]
         rounds.append(row)
         log(
             f"round {r}: penumbra info {row['penumbra_info_s']:.3f} s (in-process load "
@@ -248,6 +255,9 @@ def main(argv=None):
         "penumbra_info_s": med("penumbra_info_s"),
         "penumbra_render_load_s": med("penumbra_render_load_s"),
         "penumbra_lazy_load_s": lazy,
+        "penumbra_info_cpu_s": med("penumbra_info_cpu_s"),
+        "mitsuba_load_cpu_s": med("load_cpu_s", "mitsuba"),
+        "median_round_ratio": med("ratio"),
         "mitsuba_load_s": med("mitsuba_load_s"),
         "mitsuba_load_dict_s": med("load_s", "mitsuba"),
         "mitsuba_first_ray_s": med("first_ray_s", "mitsuba"),
@@ -267,9 +277,12 @@ def main(argv=None):
         f"| penumbra load with `--lazy-build on` (no mesh BVH, once) | {lazy:.3f} |\n"
         f"| Mitsuba scalar_rgb `load_dict` (PLY + Embree build) | {summary['mitsuba_load_dict_s']:.3f} |\n"
         f"| Mitsuba first ray after it | {summary['mitsuba_first_ray_s']:.4f} |\n"
-        f"| Mitsuba process (Python, import, load) | {summary['mitsuba_process_s']:.3f} |\n\n"
+        f"| Mitsuba process (Python, import, load) | {summary['mitsuba_process_s']:.3f} |\n"
+        f"| CPU seconds (user + system, all threads): penumbra `info` | {summary['penumbra_info_cpu_s']:.3f} |\n"
+        f"| CPU seconds: Mitsuba `load_dict` | {summary['mitsuba_load_cpu_s']:.3f} |\n\n"
         f"Ratio penumbra / Mitsuba (load_dict + first ray): `info` process {summary['ratio_info_over_mitsuba']:.2f}, "
-        f"in-process load {summary['ratio_inprocess_over_mitsuba']:.2f} (target: at most 1)\n"
+        f"in-process load {summary['ratio_inprocess_over_mitsuba']:.2f}; median of the rounds' `info` ratios "
+        f"{summary['median_round_ratio']:.2f} (target: at most 1)\n"
     )
     print(md)
     if args.json:
