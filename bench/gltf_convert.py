@@ -20,7 +20,7 @@
   decoded by Mitsuba to linear float, times the factor, written as an EXR under `work_dir`,
   read `raw`). uvs: glTF's origin is the image's top left, which is Mitsuba's bitmap convention,
   so the PLY holds glTF's (u, v) unchanged (`suite.meshes.write_ply` takes penumbra's
-  bottom-left uvs and writes (u, 1 - v): it is given (u, 1 - v_gltf)). `check_uv_orientation`
+  bottom-left uvs and writes (u, 1 - v): it is given (u, 1 - v_gltf)). `gltf_mitsuba.check_uv_orientation`
   renders that convention and fails if either renderer shows the texture otherwise.
 * `write_gltf(path, positions, faces, ...)`: a `.gltf` + `.bin` of one mesh, from numpy.
 
