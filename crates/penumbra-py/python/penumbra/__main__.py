@@ -18,9 +18,7 @@ BAD_INPUT, USAGE, RENDER_FAILED, INTERRUPTED = 1, 2, 3, 130
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m penumbra", description="penumbra: render scenes, locally or on Dask"
-    )
+    p = argparse.ArgumentParser(prog="python -m penumbra", description="penumbra: render scenes, locally or on Dask")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render a scene to an image")
     r.add_argument("scene", help="the scene file (.test, .gltf, .glb, or a bare .obj or .ply)")
