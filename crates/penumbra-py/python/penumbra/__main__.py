@@ -1,9 +1,9 @@
 """``python -m penumbra render SCENE [-o OUT] [--scheduler tcp://HOST:8786] ...``
 
 Renders a scene (``.test``, ``.gltf``/``.glb``, or a bare ``.obj``/``.ply``) locally, or on a
-Dask cluster when ``--scheduler`` is given (same image, bit for bit). Writes PNG (8-bit, the scene's gamma) or, for a ``.exr`` name, float EXR.
-Exit codes as the ``penumbra`` CLI: 0 success, 1 bad input, 2 bad command line, 3 rendering or
-writing failed, 130 interrupted.
+Dask cluster when ``--scheduler`` is given (same image, bit for bit). Writes PNG (8-bit, the
+scene's gamma) or, for a ``.exr`` name, float EXR. Exit codes as the ``penumbra`` CLI: 0
+success, 1 bad input, 2 bad command line, 3 rendering or writing failed, 130 interrupted.
 """
 
 from __future__ import annotations
