@@ -152,8 +152,6 @@ impl Reading<'_> {
             out.normals.extend_from_slice(&normals);
             out.normal_indices
                 .extend(triangles.iter().map(|t| t.map(|i| i + nb)));
-        } else if !out.normal_indices.is_empty() {
-            out.normal_indices.resize(out.indices.len(), [u32::MAX; 3]);
         }
         let uvs: Option<Vec<Vec2>> = reader
             .read_tex_coords(set)
@@ -164,8 +162,6 @@ impl Reading<'_> {
             out.uvs.extend_from_slice(&uvs);
             out.uv_indices
                 .extend(triangles.iter().map(|t| t.map(|i| i + ub)));
-        } else if !out.uv_indices.is_empty() {
-            out.uv_indices.resize(out.indices.len(), [u32::MAX; 3]);
         }
         // Flat triangles appended after others with normals or uvs get the flat marker.
         if !out.normal_indices.is_empty() {
