@@ -37,6 +37,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="SIZE",
         help="most memory the image buffers may take: bytes or K, M, G, T, or none (default 4G)",
     )
+    r.add_argument("--size", metavar="WxH", help="image size, replacing the scene's (such as 640x480)")
+    r.add_argument("--integrator", metavar="NAME", help="integrator, replacing the scene's (such as pathtracer)")
+    r.add_argument("--maxdepth", type=int, metavar="N", help="bounces, replacing the scene's (-1: unlimited)")
+    r.add_argument("--envmap", metavar="FILE", help="equirectangular .hdr or .exr replacing the environment")
+    r.add_argument("--camera", metavar="NAME|INDEX", help="a glTF file's camera, by index (from 0) or name")
+    r.add_argument("--gltf-scene", type=int, metavar="N", help="a glTF file's scene, by index (from 0)")
     r.add_argument("--strict", action="store_true", help="treat unknown scene commands as errors")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar or closing line")
     return p
@@ -56,11 +62,30 @@ def _render(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"penumbra: error: --max-memory: {e}", file=sys.stderr)
         return BAD_INPUT
+    size = None
+    if args.size is not None:
+        try:
+            width, height = (int(v) for v in args.size.lower().replace(",", "x").split("x"))
+        except ValueError:
+            print(f"penumbra: error: --size {args.size!r}: give it as WIDTHxHEIGHT, such as 640x480", file=sys.stderr)
+            return BAD_INPUT
+        size = (width, height)
+    # As the penumbra CLI reads --camera: a number is an index, anything else a name.
+    camera = int(args.camera) if args.camera is not None and args.camera.strip().isdigit() else args.camera
     t0 = time.monotonic()
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", penumbra.SceneWarning)
-            scene = penumbra.load(args.scene, strict=args.strict)
+            scene = penumbra.load(
+                args.scene,
+                strict=args.strict,
+                size=size,
+                integrator=args.integrator,
+                maxdepth=args.maxdepth,
+                envmap=args.envmap,
+                camera=camera,
+                gltf_scene=args.gltf_scene,
+            )
         for w in caught:
             print(w.message, file=sys.stderr)
     except (OSError, ValueError) as e:

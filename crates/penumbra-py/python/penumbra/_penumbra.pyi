@@ -125,8 +125,25 @@ class NativeBuilder:
     def advisories(self) -> list[str]: ...
     def build(self) -> NativeScene: ...
 
-def load_file(path: str | PathLike[str], strict: bool = False) -> tuple[NativeScene, str, list[str]]: ...
-def load_text(name: str, text: str, strict: bool = False) -> tuple[NativeScene, list[str]]: ...
+def load_file(
+    path: str | PathLike[str],
+    strict: bool = False,
+    size: tuple[int, int] | None = None,
+    integrator: str | None = None,
+    maxdepth: int | None = None,
+    envmap: str | PathLike[str] | None = None,
+    camera: int | str | None = None,
+    gltf_scene: int | None = None,
+) -> tuple[NativeScene, str, list[str]]: ...
+def load_text(
+    name: str,
+    text: str,
+    strict: bool = False,
+    size: tuple[int, int] | None = None,
+    integrator: str | None = None,
+    maxdepth: int | None = None,
+    envmap: str | PathLike[str] | None = None,
+) -> tuple[NativeScene, list[str]]: ...
 def render(
     scene: NativeScene,
     spp: int | None = None,

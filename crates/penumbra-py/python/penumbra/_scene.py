@@ -104,8 +104,10 @@ def scene_from_recipe(recipe: tuple) -> Scene:
     """Rebuilds a scene from its recipe (what a pickled :class:`Scene` is loaded by)."""
     kind = recipe[0]
     if kind == "text":
-        _, name, text, strict = recipe
-        native, _warnings = _penumbra.load_text(name, text, strict)
+        # A fifth item holds the settings that replaced the file's (see `load`).
+        _, name, text, strict, *rest = recipe
+        overrides = dict(rest[0]) if rest else {}
+        native, _warnings = _penumbra.load_text(name, text, strict, **overrides)
         return Scene(native, recipe)
     if kind == "builder":
         return replay_builder(recipe[1])
@@ -153,12 +155,29 @@ def _recipe_bytes(recipe: tuple) -> bytes:
     return bytes(out)
 
 
-def load(path: str | os.PathLike, *, strict: bool = False) -> Scene:
+def load(
+    path: str | os.PathLike,
+    *,
+    strict: bool = False,
+    size: tuple[int, int] | None = None,
+    integrator: str | None = None,
+    maxdepth: int | None = None,
+    envmap: str | os.PathLike | None = None,
+    camera: int | str | None = None,
+    gltf_scene: int | None = None,
+) -> Scene:
     """Reads and builds a ``.test`` scene file, a glTF 2.0 file (``.gltf`` or ``.glb``: its
     default scene and first camera, as ``penumbra render`` reads it), or a bare ``.obj`` /
     ``.ply`` mesh framed as ``penumbra render`` frames it (a camera from the +Z side, a white
     sky where nothing emits, path traced at 640x480, 64 spp). Other extensions raise
     ``ValueError``.
+
+    The keywords replace the file's own settings, as ``penumbra render``'s flags do:
+    ``size=(width, height)``, ``integrator`` (a scene-file name such as ``"pathtracer"``),
+    ``maxdepth`` (-1 for unlimited), ``envmap`` (an equirectangular ``.hdr`` or ``.exr``
+    replacing the environment, as the ``envmap`` command with scale 1 and no rotation), and
+    for glTF files ``camera`` (an index among the scene's cameras, or a name) and
+    ``gltf_scene`` (an index). Other formats refuse ``camera`` and ``gltf_scene``.
 
     Mesh files it names are resolved relative to the file. Unknown commands are warnings
     (:class:`SceneWarning`), or errors with ``strict=True``. Raises :class:`SceneError` (a
@@ -166,9 +185,23 @@ def load(path: str | os.PathLike, *, strict: bool = False) -> Scene:
     missing file.
     """
     path = os.path.abspath(os.fspath(path))
-    native, text, warns = _penumbra.load_file(path, strict)
+    overrides: dict[str, Any] = {}
+    if size is not None:
+        width, height = size
+        overrides["size"] = (int(width), int(height))
+    if integrator is not None:
+        overrides["integrator"] = str(integrator)
+    if maxdepth is not None:
+        overrides["maxdepth"] = int(maxdepth)
+    if envmap is not None:
+        # Absolute, so that the scene rebuilds the same in a process started elsewhere.
+        overrides["envmap"] = os.path.abspath(os.fspath(envmap))
+    native, text, warns = _penumbra.load_file(path, strict, camera=camera, gltf_scene=gltf_scene, **overrides)
     warn_scene(warns)
-    return Scene(native, ("text", path, text, bool(strict)))
+    recipe: tuple = ("text", path, text, bool(strict))
+    if overrides:
+        recipe += (tuple(sorted(overrides.items())),)
+    return Scene(native, recipe)
 
 
 def loads(

@@ -6,9 +6,10 @@
 
 use crate::error::{Error, Result};
 use crate::format::gltf::GltfOptions;
+use crate::format::test_scene::Parsed;
 use crate::format::test_scene::MAX_DEPTH;
 use crate::light::EnvironmentLight;
-use crate::scene::{IntegratorKind, SceneBuilder};
+use crate::scene::IntegratorKind;
 use std::path::PathBuf;
 
 /// What replaces the scene's settings; `None` keeps the scene's.
@@ -54,11 +55,20 @@ impl Overrides {
 
     /// A bounce count: -1 (unlimited) or 0 to [`MAX_DEPTH`].
     pub fn parse_max_depth(text: &str) -> std::result::Result<i32, String> {
-        match text.trim().parse::<i32>() {
-            Ok(d) if (-1..=MAX_DEPTH).contains(&d) => Ok(d),
-            _ => Err(format!(
-                "maxdepth {text:?}: give -1 (unlimited) or a count from 0 to {MAX_DEPTH}"
-            )),
+        let bad =
+            || format!("maxdepth {text:?}: give -1 (unlimited) or a count from 0 to {MAX_DEPTH}");
+        let d = text.trim().parse::<i64>().map_err(|_| bad())?;
+        Self::check_max_depth(d).map_err(|_| bad())
+    }
+
+    /// `depth` if it is -1 (unlimited) or 0 to [`MAX_DEPTH`].
+    pub fn check_max_depth(depth: i64) -> std::result::Result<i32, String> {
+        if (-1..=i64::from(MAX_DEPTH)).contains(&depth) {
+            Ok(depth as i32)
+        } else {
+            Err(format!(
+                "maxdepth {depth}: give -1 (unlimited) or a count from 0 to {MAX_DEPTH}"
+            ))
         }
     }
 
@@ -67,11 +77,14 @@ impl Overrides {
         *self == Overrides::default()
     }
 
-    /// Puts the overrides into `builder` (loading the environment map: its errors name the
-    /// file).
-    pub fn apply(&self, builder: &mut SceneBuilder) -> Result<()> {
+    /// Puts the overrides into a parsed scene (loading the environment map: its errors name
+    /// the file). The glTF choices are not among them: the glTF reader takes those.
+    pub fn apply(&self, parsed: &mut Parsed) -> Result<()> {
+        let builder = &mut parsed.builder;
         if let Some((w, h)) = self.size {
             builder.size(w, h);
+            // Messages about the image size no longer come from the file's `size` line.
+            parsed.size_line = None;
         }
         if let Some(k) = self.integrator {
             builder.settings.integrator = k;
@@ -126,7 +139,8 @@ mod tests {
             max_depth: Some(-1),
             ..Overrides::default()
         };
-        o.apply(&mut parsed.builder).unwrap();
+        o.apply(&mut parsed).unwrap();
+        assert_eq!(parsed.size_line, None, "the size came from the flag");
         let scene = parsed.builder.build().unwrap();
         let s = &scene.settings;
         assert_eq!((s.width, s.height), (16, 8));
@@ -138,7 +152,7 @@ mod tests {
             ..Overrides::default()
         };
         let mut parsed = parse("o.test", text, ParseOptions { strict: true }).unwrap();
-        let e = missing.apply(&mut parsed.builder).unwrap_err().to_string();
+        let e = missing.apply(&mut parsed).unwrap_err().to_string();
         assert!(e.contains("--envmap /nonexistent/sky.hdr"), "{e}");
     }
 }

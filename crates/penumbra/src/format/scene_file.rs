@@ -5,7 +5,7 @@
 //! [`Overrides`].
 
 use super::overrides::Overrides;
-use super::test_scene::{self, LoadedScene, ParseOptions};
+use super::test_scene::{self, LoadedScene, ParseOptions, Parsed};
 use crate::error::{Error, Result};
 use std::path::Path;
 
@@ -52,6 +52,69 @@ pub fn load(
     overrides: &Overrides,
     adjust: impl FnOnce(&mut crate::scene::RenderSettings),
 ) -> Result<LoadedScene> {
+    let mut parsed = parse(path, options, overrides)?;
+    adjust(&mut parsed.builder.settings);
+    parsed.build(&path.display().to_string())
+}
+
+/// Reads a scene of any format into a builder, with `overrides` put in.
+pub fn parse(path: &Path, options: ParseOptions, overrides: &Overrides) -> Result<Parsed> {
+    let format = format_for(path, overrides)?;
+    let mut parsed = match format {
+        SceneFormat::Test => {
+            let name = path.display().to_string();
+            test_scene::parse_bytes(&name, &test_scene::read(path)?, options)?
+        }
+        SceneFormat::Gltf => super::gltf::parse_file(path, &overrides.gltf)?,
+        SceneFormat::Mesh => super::bare_mesh::parse_file(path, options)?,
+    };
+    finish(format, &mut parsed, overrides)?;
+    Ok(parsed)
+}
+
+/// [`parse`], and `.test` text that reads the same scene: the file's own text for `.test`,
+/// for the other formats text in the file's directory that places it (with the glTF choices
+/// of `overrides` written in). [`parse_text`] of that text with the same `overrides` gives
+/// the same scene, which is how the Python package ships scenes to other processes.
+pub fn parse_with_text(
+    path: &Path,
+    options: ParseOptions,
+    overrides: &Overrides,
+) -> Result<(Parsed, String)> {
+    let format = format_for(path, overrides)?;
+    let (mut parsed, text) = match format {
+        SceneFormat::Test => {
+            let name = path.display().to_string();
+            let bytes = test_scene::read(path)?;
+            // Other bytes in comments become U+FFFD; one in a command is an error naming its
+            // line and column.
+            let text = test_scene::decode(&name, &bytes)?.into_owned();
+            (test_scene::parse(&name, &text, options)?, text)
+        }
+        SceneFormat::Gltf => super::gltf::parse_with_text(path, &overrides.gltf)?,
+        SceneFormat::Mesh => super::bare_mesh::parse_with_text(path, options)?,
+    };
+    finish(format, &mut parsed, overrides)?;
+    Ok((parsed, text))
+}
+
+/// Parses `.test` text that [`parse_with_text`] gave, or any `.test` text, with `overrides`
+/// put in (their glTF choices are in the text already); `file` names it in messages and is
+/// where relative paths start from.
+pub fn parse_text(
+    file: &str,
+    text: &str,
+    options: ParseOptions,
+    overrides: &Overrides,
+) -> Result<Parsed> {
+    let mut parsed = test_scene::parse(file, text, options)?;
+    overrides.apply(&mut parsed)?;
+    Ok(parsed)
+}
+
+/// The format of `path`, refusing glTF choices for the formats that have one scene and
+/// camera.
+fn format_for(path: &Path, overrides: &Overrides) -> Result<SceneFormat> {
     let format = SceneFormat::of(path)?;
     if format != SceneFormat::Gltf && overrides.gltf != Default::default() {
         return Err(Error::Unsupported(format!(
@@ -60,16 +123,16 @@ pub fn load(
             path.display()
         )));
     }
-    let mut parsed = match format {
-        SceneFormat::Test => return test_scene::load_overridden(path, options, overrides, adjust),
-        SceneFormat::Gltf => super::gltf::parse_file(path, &overrides.gltf)?,
-        SceneFormat::Mesh => super::bare_mesh::parse_file(path, options)?,
-    };
-    overrides.apply(&mut parsed.builder)?;
-    adjust(&mut parsed.builder.settings);
-    // The defaults' `size` line is no line of the file.
-    parsed.size_line = None;
-    parsed.build(&path.display().to_string())
+    Ok(format)
+}
+
+/// Puts `overrides` into a file's parsed scene.
+fn finish(format: SceneFormat, parsed: &mut Parsed, overrides: &Overrides) -> Result<()> {
+    if format != SceneFormat::Test {
+        // The defaults' `size` line is no line of the file.
+        parsed.size_line = None;
+    }
+    overrides.apply(parsed)
 }
 
 #[cfg(test)]
@@ -97,5 +160,46 @@ mod tests {
             let e = SceneFormat::of(Path::new(bad)).unwrap_err().to_string();
             assert!(e.contains(bad) && e.contains(".test"), "{e}");
         }
+    }
+
+    #[test]
+    fn text_with_the_same_overrides_rebuilds_the_same_scene() {
+        let dir = std::env::temp_dir().join(format!("penumbra-scene-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let quad = dir.join("quad.obj");
+        std::fs::write(&quad, "v -1 0 0\nv 1 0 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n").unwrap();
+        let overrides = Overrides {
+            size: Some((24, 12)),
+            integrator: Some(crate::scene::IntegratorKind::Direct),
+            max_depth: Some(2),
+            ..Overrides::default()
+        };
+        let options = ParseOptions::default();
+        let (parsed, text) = parse_with_text(&quad, options, &overrides).unwrap();
+        assert_eq!(parsed.size_line, None, "the size is the flag's");
+        let name = quad.display().to_string();
+        let again = parse_text(&name, &text, options, &overrides).unwrap();
+        let (a, b) = (parsed.build(&name).unwrap(), again.build(&name).unwrap());
+        let (sa, sb) = (&a.scene.settings, &b.scene.settings);
+        assert_eq!((sa.width, sa.height, sa.max_depth), (24, 12, 2));
+        assert_eq!(
+            (sa.width, sa.height, sa.max_depth),
+            (sb.width, sb.height, sb.max_depth)
+        );
+        assert_eq!(sa.integrator, sb.integrator);
+        assert_eq!(a.scene.bounds(), b.scene.bounds());
+        // glTF choices are refused for a file with one scene and one camera.
+        let gltf = Overrides {
+            gltf: super::super::gltf::GltfOptions {
+                scene: Some(1),
+                camera: None,
+            },
+            ..Overrides::default()
+        };
+        let e = parse_with_text(&quad, options, &gltf)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--gltf-scene") && e.contains("quad.obj"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

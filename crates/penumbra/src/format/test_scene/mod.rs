@@ -15,7 +15,6 @@ mod primitives;
 mod settings;
 mod transform_stack;
 
-use super::overrides::Overrides;
 use super::Warning;
 use crate::error::{Error, Result};
 use crate::light::Light;
@@ -85,25 +84,18 @@ pub fn load_with(
     options: ParseOptions,
     adjust: impl FnOnce(&mut crate::scene::RenderSettings),
 ) -> Result<LoadedScene> {
-    load_overridden(path, options, &Overrides::default(), adjust)
-}
-
-/// [`load_with`] with `overrides` (the flags every format takes) put into the builder first.
-pub fn load_overridden(
-    path: &Path,
-    options: ParseOptions,
-    overrides: &Overrides,
-    adjust: impl FnOnce(&mut crate::scene::RenderSettings),
-) -> Result<LoadedScene> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: name.clone(),
-        source,
-    })?;
-    let mut parsed = parse_bytes(&name, &bytes, options)?;
-    overrides.apply(&mut parsed.builder)?;
+    let mut parsed = parse_bytes(&name, &read(path)?, options)?;
     adjust(&mut parsed.builder.settings);
     parsed.build(&name)
+}
+
+/// The bytes of a scene file; an error names it.
+pub(crate) fn read(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| Error::Read {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// Parses and builds scene text; `file` names it in messages.
