@@ -4,10 +4,10 @@ use super::small_mesh::SmallMesh;
 use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use super::{Hit, Triangle, TriangleRay};
 use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
-use crate::math::{Aabb, Ray, Vec2, Vec3};
+use crate::math::{Aabb, Ray, Vec2, Vec3, Vec4};
 
 /// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals and
-/// texture coordinates.
+/// texture coordinates, vertex colours and tangents.
 #[derive(Clone, Debug, Default)]
 pub struct TriangleMesh {
     /// Vertex positions.
@@ -24,6 +24,16 @@ pub struct TriangleMesh {
     /// Empty, or per triangle the texture-coordinate index of each corner (`[u32::MAX; 3]`
     /// for a triangle without them in a mesh where others have them).
     pub uv_indices: Vec<[u32; 3]>,
+    /// Linear RGBA vertex colours referenced by `color_indices` (glTF's `COLOR_0`), which
+    /// multiply the base colour of materials that read them ([`crate::material::MaterialMaps::vertex_color`]).
+    pub colors: Vec<Vec4>,
+    /// Empty, or per triangle the colour index of each corner (`[u32::MAX; 3]` for none).
+    pub color_indices: Vec<[u32; 3]>,
+    /// Tangents referenced by `tangent_indices` (glTF's `TANGENT`): xyz along +u, w the sign
+    /// of the bitangent `w * (n x t)`, which points along +v. Normal maps use them where given.
+    pub tangents: Vec<Vec4>,
+    /// Empty, or per triangle the tangent index of each corner (`[u32::MAX; 3]` for none).
+    pub tangent_indices: Vec<[u32; 3]>,
 }
 
 impl TriangleMesh {
@@ -38,8 +48,7 @@ impl TriangleMesh {
                 indices,
                 normals: Vec::new(),
                 normal_indices: Vec::new(),
-                uvs: Vec::new(),
-                uv_indices: Vec::new(),
+                ..TriangleMesh::default()
             })
     }
 
@@ -73,22 +82,26 @@ impl TriangleMesh {
 
     /// Interpolated shading normal at barycentrics (u, v), if the mesh has normals.
     pub fn shading_normal(&self, prim: u32, u: f32, v: f32) -> Option<Vec3> {
-        let [a, b, c] = *self.normal_indices.get(prim as usize)?;
-        if a == u32::MAX {
-            return None;
-        }
-        let n = &self.normals;
-        (n[a as usize] * (1.0 - u - v) + n[b as usize] * u + n[c as usize] * v).try_normalize()
+        let [a, b, c] = corners(&self.normals, &self.normal_indices, prim)?;
+        (a * (1.0 - u - v) + b * u + c * v).try_normalize()
     }
 
     /// The texture coordinates of triangle `prim`'s corners, if it has them.
     #[inline]
     pub fn uv_corners(&self, prim: u32) -> Option<[Vec2; 3]> {
-        let [a, b, c] = *self.uv_indices.get(prim as usize)?;
-        if a == u32::MAX {
-            return None;
-        }
-        Some([a, b, c].map(|i| self.uvs[i as usize]))
+        corners(&self.uvs, &self.uv_indices, prim)
+    }
+
+    /// The vertex colours of triangle `prim`'s corners, if it has them.
+    #[inline]
+    pub fn color_corners(&self, prim: u32) -> Option<[Vec4; 3]> {
+        corners(&self.colors, &self.color_indices, prim)
+    }
+
+    /// The tangents of triangle `prim`'s corners, if it has them.
+    #[inline]
+    pub fn tangent_corners(&self, prim: u32) -> Option<[Vec4; 3]> {
+        corners(&self.tangents, &self.tangent_indices, prim)
     }
 
     /// Whether any triangle has texture coordinates.
@@ -96,6 +109,16 @@ impl TriangleMesh {
     pub fn has_uvs(&self) -> bool {
         !self.uv_indices.is_empty()
     }
+}
+
+/// A per-corner attribute of triangle `prim`: `values` at its `indices`, if it has them.
+#[inline]
+fn corners<T: Copy>(values: &[T], indices: &[[u32; 3]], prim: u32) -> Option<[T; 3]> {
+    let [a, b, c] = *indices.get(prim as usize)?;
+    if a == u32::MAX {
+        return None;
+    }
+    Some([a, b, c].map(|i| values[i as usize]))
 }
 
 /// Leaf settings: up to 8 triangles (two packets); SAH costs leaves by packets.

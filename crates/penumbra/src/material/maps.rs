@@ -48,6 +48,9 @@ pub struct MaterialMaps {
     /// for a normal map, the scale of its tangent-plane components (glTF's `normalTexture`
     /// `scale`).
     pub bump_scale: f32,
+    /// Whether the mesh's vertex colours (glTF `COLOR_0`) multiply the diffuse reflectance
+    /// (the base colour), after its texture.
+    pub vertex_color: bool,
 }
 
 impl MaterialMaps {
@@ -96,6 +99,7 @@ impl MaterialMaps {
         normal: None,
         bump: None,
         bump_scale: 1.0,
+        vertex_color: false,
     };
 
     pub(super) fn key(&self) -> Vec<u32> {
@@ -113,6 +117,7 @@ impl MaterialMaps {
             k.extend(TextureSlot::key(s));
         }
         k.push(self.bump_scale.to_bits());
+        k.push(self.vertex_color as u32);
         k
     }
 }

@@ -121,6 +121,8 @@ pub fn scene_hash(scene: &Scene) -> u64 {
         for t in (mesh.indices.iter())
             .chain(&mesh.normal_indices)
             .chain(&mesh.uv_indices)
+            .chain(&mesh.color_indices)
+            .chain(&mesh.tangent_indices)
         {
             for i in t {
                 h.bytes(&i.to_le_bytes());
@@ -136,6 +138,19 @@ pub fn scene_hash(scene: &Scene) -> u64 {
         for uv in &mesh.uvs {
             for c in uv.to_array() {
                 h.bytes(&c.to_bits().to_le_bytes());
+            }
+        }
+        // Hashed only where present, so that scenes without them keep their hashes.
+        for (tag, values) in [(b'c', &mesh.colors), (b't', &mesh.tangents)] {
+            if values.is_empty() {
+                continue;
+            }
+            h.bytes(&[tag]);
+            h.bytes(&(values.len() as u64).to_le_bytes());
+            for v in values {
+                for c in v.to_array() {
+                    h.bytes(&c.to_bits().to_le_bytes());
+                }
             }
         }
         h.bytes(&(m.triangle_material.len() as u64).to_le_bytes());

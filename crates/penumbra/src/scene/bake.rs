@@ -7,7 +7,7 @@
 
 use super::object::{Object, Shape};
 use crate::geometry::TriangleMesh;
-use crate::math::Transform;
+use crate::math::{Transform, Vec4};
 
 /// The builder's shared meshes: triangles, per-triangle materials (`u32::MAX`: the
 /// instance's), name.
@@ -109,6 +109,20 @@ fn append(
         |uv| uv,
         corners,
     );
+    append_attribute(
+        (&mut loose.colors, &mut loose.color_indices),
+        (&mesh.colors, &mesh.color_indices),
+        (first, loose.indices.len()),
+        |c| c,
+        corners,
+    );
+    append_attribute(
+        (&mut loose.tangents, &mut loose.tangent_indices),
+        (&mesh.tangents, &mesh.tangent_indices),
+        (first, loose.indices.len()),
+        |t| to_world.map_or(t, |m| world_tangent(&m, t)),
+        corners,
+    );
     loose_material.extend(
         (0..mesh.indices.len()).map(|t| match triangle_material.get(t) {
             Some(&m) if m != u32::MAX => m,
@@ -117,7 +131,19 @@ fn append(
     );
 }
 
-/// Appends a per-corner attribute (normals, texture coordinates) of triangles numbered from
+/// A tangent (xyz, bitangent sign w) under `to_world`: the vector transformed, the sign
+/// flipped by a mirroring transform, so that `w * (n x t)` with the transformed normal still
+/// points along +v (exactly under similarity transforms).
+pub(super) fn world_tangent(to_world: &Transform, t: Vec4) -> Vec4 {
+    let sign = if to_world.matrix().determinant() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    to_world.vector(t.truncate()).extend(t.w * sign)
+}
+
+/// Appends a per-corner attribute (normals, texture coordinates, colours, tangents) of triangles numbered from
 /// `first..end` in the loose mesh; triangles of either side without it get the `u32::MAX`
 /// marker.
 fn append_attribute<T: Copy>(

@@ -3,9 +3,10 @@
 //! Untextured materials never come here: [`Scene::shade`] returns them as they are, so the
 //! course scenes pay one flag test per hit.
 
+use super::bake::world_tangent;
 use super::{Scene, SceneHit, Shape, SurfaceInteraction};
 use crate::material::{Material, TextureSlot};
-use crate::math::{Ray, Vec2, Vec3};
+use crate::math::{Ray, Vec2, Vec3, Vec4};
 use crate::texture::footprint::triangle_curvature;
 use crate::texture::{Footprint, RayCone};
 use std::borrow::Cow;
@@ -163,23 +164,57 @@ impl Scene {
         self.textured_any
     }
 
-    /// The diffuse reflectance of material `material` at `hit` (its texture looked up as
-    /// [`Scene::shade`] does), for the path tracer's lanes.
+    /// The diffuse reflectance of material `material` at `hit` (its texture looked up and its
+    /// vertex colours applied as [`Scene::shade`] does), for the path tracer's lanes.
     #[inline]
     pub fn diffuse_at(&self, ray: &Ray, hit: &SceneHit, material: u32, cone_width: f32) -> Vec3 {
         let m = self.material_at(material);
-        match m.maps.diffuse {
-            Some(slot)
-                if self
-                    .textured
-                    .get(material as usize)
-                    .copied()
-                    .unwrap_or(false) =>
-            {
-                self.diffuse_texture(m.diffuse, slot, ray, hit, cone_width)
-            }
-            _ => m.diffuse,
+        if !self
+            .textured
+            .get(material as usize)
+            .copied()
+            .unwrap_or(false)
+        {
+            return m.diffuse;
         }
+        let diffuse = match m.maps.diffuse {
+            Some(slot) => self.diffuse_texture(m.diffuse, slot, ray, hit, cone_width),
+            None => m.diffuse,
+        };
+        match m.maps.vertex_color {
+            true => diffuse * self.vertex_color(hit),
+            false => diffuse,
+        }
+    }
+
+    /// The interpolated vertex colour (RGB) at `hit`; white where its mesh has none.
+    fn vertex_color(&self, hit: &SceneHit) -> Vec3 {
+        let Shape::Mesh { mesh, .. } = &self.objects[hit.object as usize].shape else {
+            return Vec3::ONE;
+        };
+        match self.meshes[*mesh as usize].mesh.color_corners(hit.prim) {
+            Some(c) => interpolate(c, hit).truncate(),
+            None => Vec3::ONE,
+        }
+    }
+
+    /// The mesh's own tangent at `hit` (glTF `TANGENT`), interpolated and in world space,
+    /// where its mesh has them.
+    fn mesh_tangent(&self, ray: &Ray, hit: &SceneHit) -> Option<Vec4> {
+        let obj = &self.objects[hit.object as usize];
+        let Shape::Mesh { mesh, to_world } = &obj.shape else {
+            return None;
+        };
+        let corners = self.meshes[*mesh as usize].mesh.tangent_corners(hit.prim)?;
+        let mut t = interpolate(corners, hit);
+        if let Some(m) = to_world {
+            t = world_tangent(m, t);
+        }
+        if obj.motion != super::Object::STATIC {
+            let d = self.motions[obj.motion as usize].displacement_at(ray.time);
+            t = world_tangent(&d, t);
+        }
+        Some(t)
     }
 
     #[inline(never)]
@@ -211,9 +246,27 @@ impl Scene {
         si: &mut SurfaceInteraction,
         cone_width: f32,
     ) -> Material {
-        let Some(tp) = self.texture_point(ray, hit, true) else {
-            return m;
-        };
+        let maps = m.maps;
+        if let Some(tp) = self.texture_point(ray, hit, true) {
+            self.apply_textures(&mut m, &tp, ray, hit, si, cone_width);
+        }
+        if maps.vertex_color {
+            m.diffuse *= self.vertex_color(hit);
+        }
+        m
+    }
+
+    /// Puts `m`'s textures, looked up at `tp`, into it and bends `si`'s shading normal by
+    /// its normal or bump map.
+    fn apply_textures(
+        &self,
+        m: &mut Material,
+        tp: &TexturePoint,
+        ray: &Ray,
+        hit: &SceneHit,
+        si: &mut SurfaceInteraction,
+        cone_width: f32,
+    ) {
         let cos = (ray.dir.normalize_or_zero().dot(si.ng)).abs();
         let fp = Footprint::new(cone_width, cos, tp.uv_per_area);
         let look = |slot: TextureSlot| self.textures[slot.texture as usize].eval(tp.uv, fp);
@@ -233,14 +286,20 @@ impl Scene {
         if let Some(s) = maps.emission {
             m.emission = look(s).truncate();
         }
+        if !maps.bends_normal() {
+            return;
+        }
+        let frame = self
+            .mesh_tangent(ray, hit)
+            .and_then(|t| mesh_tangent_frame(si.ns, t))
+            .unwrap_or_else(|| tangent_frame(si.ns, tp.dpdu, tp.dpdv));
         if let Some(s) = maps.normal {
             let t = look(s).truncate() * 2.0 - Vec3::ONE;
             let t = Vec3::new(t.x * maps.bump_scale, t.y * maps.bump_scale, t.z);
-            bend_normal(si, tangent_frame(si.ns, tp.dpdu, tp.dpdv), t);
+            bend_normal(si, frame, t);
         } else if let Some(s) = maps.bump {
             let texture = &self.textures[s.texture as usize];
             let height = |uv: Vec2| texture.eval(uv, fp)[s.channel as usize];
-            let frame = tangent_frame(si.ns, tp.dpdu, tp.dpdv);
             bump(
                 si,
                 frame,
@@ -250,8 +309,12 @@ impl Scene {
                 maps.bump_scale,
             );
         }
-        m
     }
+}
+
+/// `corners` interpolated at `hit`'s barycentrics.
+fn interpolate(corners: [Vec4; 3], hit: &SceneHit) -> Vec4 {
+    corners[0] * (1.0 - hit.u - hit.v) + corners[1] * hit.u + corners[2] * hit.v
 }
 
 /// dp/du, dp/dv and the area ratio of a triangle with corners `p` and texture coordinates
@@ -318,6 +381,16 @@ fn tangent_frame(n: Vec3, dpdu: Vec3, dpdv: Vec3) -> [Vec3; 3] {
     let b = n.cross(t);
     let b = if b.dot(dpdv) < 0.0 { -b } else { b };
     [t, b, n]
+}
+
+/// The frame of a mesh's own tangent `t` about the shading normal `n`: the tangent made
+/// orthogonal to `n`, the bitangent `t.w * (n x t)` (glTF's definition); `None` where the
+/// tangent is parallel to `n`.
+fn mesh_tangent_frame(n: Vec3, t: Vec4) -> Option<[Vec3; 3]> {
+    let along = t.truncate();
+    let tangent = (along - n * n.dot(along)).try_normalize()?;
+    let sign = if t.w < 0.0 { -1.0 } else { 1.0 };
+    Some([tangent, n.cross(tangent) * sign, n])
 }
 
 /// Sets `si`'s shading normal to the tangent-space normal `t` in `frame`, kept on the

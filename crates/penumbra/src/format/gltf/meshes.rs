@@ -27,7 +27,10 @@ impl Reading<'_> {
         let mut triangle_material = Vec::new();
         for p in mesh.primitives() {
             let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
-            let material = materials[p.material().index().unwrap_or(materials.len() - 1)];
+            let mut material = materials[p.material().index().unwrap_or(materials.len() - 1)];
+            if p.get(&gltf::Semantic::Colors(0)).is_some() {
+                material.id = vertex_colored(builder, material.id);
+            }
             let before = out.indices.len();
             if !self.primitive(&p, &material, &mut out, &at)? {
                 continue;
@@ -102,11 +105,6 @@ impl Reading<'_> {
                 buffers,
                 &format!("{at}.attributes.COLOR_0"),
             )?;
-            self.note_once(
-                "COLOR_0",
-                "COLOR_0 vertex colours are not used (base colours come from the material)"
-                    .to_string(),
-            );
         }
         if let Some(a) = p.indices() {
             check(&a, Kind::Index, buffers, &format!("{at}.indices"))?;
@@ -144,31 +142,60 @@ impl Reading<'_> {
         out.positions.extend_from_slice(&points);
         out.indices
             .extend(triangles.iter().map(|t| t.map(|i| i + base)));
+        let finite = |v: &Vec<Vec4>| v.len() == n && v.iter().all(|v| v.is_finite());
         let normals: Option<Vec<Vec3>> =
             reader.read_normals().map(|it| it.map(Vec3::from).collect());
         if let Some(normals) = normals.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
-            let nb = out.normals.len() as u32;
-            out.normal_indices.resize(first, [u32::MAX; 3]);
-            out.normals.extend_from_slice(&normals);
-            out.normal_indices
-                .extend(triangles.iter().map(|t| t.map(|i| i + nb)));
+            append_corners(
+                (&mut out.normals, &mut out.normal_indices),
+                &normals,
+                &triangles,
+                first,
+            );
         }
         let uvs: Option<Vec<Vec2>> = reader
             .read_tex_coords(set)
             .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
         if let Some(uvs) = uvs.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
-            let ub = out.uvs.len() as u32;
-            out.uv_indices.resize(first, [u32::MAX; 3]);
-            out.uvs.extend_from_slice(&uvs);
-            out.uv_indices
-                .extend(triangles.iter().map(|t| t.map(|i| i + ub)));
+            append_corners((&mut out.uvs, &mut out.uv_indices), &uvs, &triangles, first);
         }
-        // Flat triangles appended after others with normals or uvs get the flat marker.
-        if !out.normal_indices.is_empty() {
-            out.normal_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        let colors: Option<Vec<Vec4>> = reader
+            .read_colors(0)
+            .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
+        if let Some(colors) = colors.filter(finite) {
+            if colors.iter().any(|c| c.w < 1.0) {
+                self.note_once(
+                    "COLOR_0 alpha",
+                    "COLOR_0's alpha is not used (opacity comes from the material)".to_string(),
+                );
+            }
+            append_corners(
+                (&mut out.colors, &mut out.color_indices),
+                &colors,
+                &triangles,
+                first,
+            );
         }
-        if !out.uv_indices.is_empty() {
-            out.uv_indices.resize(out.indices.len(), [u32::MAX; 3]);
+        let tangents: Option<Vec<Vec4>> =
+            reader.read_tangents().map(|t| t.map(Vec4::from).collect());
+        if let Some(tangents) = tangents.filter(finite) {
+            append_corners(
+                (&mut out.tangents, &mut out.tangent_indices),
+                &tangents,
+                &triangles,
+                first,
+            );
+        }
+        // Triangles appended after others with an attribute get the marker of none.
+        for indices in [
+            &mut out.normal_indices,
+            &mut out.uv_indices,
+            &mut out.color_indices,
+            &mut out.tangent_indices,
+        ] {
+            if !indices.is_empty() {
+                indices.resize(out.indices.len(), [u32::MAX; 3]);
+            }
         }
         Ok(true)
     }
@@ -217,6 +244,32 @@ impl Reading<'_> {
         m.emission = mean.max(Vec3::ZERO);
         builder.material(m)
     }
+}
+
+/// Material `id` with its base colour multiplied by the vertex colours (`COLOR_0`), as
+/// glTF's primitives that have them are drawn.
+fn vertex_colored(builder: &mut SceneBuilder, id: u32) -> u32 {
+    let Some(&m) = builder.material_at(id) else {
+        return id;
+    };
+    let mut m = m;
+    m.maps.vertex_color = true;
+    builder.material(m)
+}
+
+/// Appends a primitive's per-vertex attribute `new` (one value per vertex that its
+/// `triangles` index) to a mesh's `values` and per-corner `indices`; the mesh's triangles
+/// before `first` that had none get the marker of none.
+fn append_corners<T: Copy>(
+    (values, indices): (&mut Vec<T>, &mut Vec<[u32; 3]>),
+    new: &[T],
+    triangles: &[[u32; 3]],
+    first: usize,
+) {
+    let base = values.len() as u32;
+    indices.resize(first, [u32::MAX; 3]);
+    values.extend_from_slice(new);
+    indices.extend(triangles.iter().map(|t| t.map(|i| i + base)));
 }
 
 /// The triangles of a primitive of `mode` over `indices` (the specification's orders for

@@ -6,10 +6,13 @@
 //! - The default scene (or `--gltf-scene N`; the first where the file names none), its node
 //!   hierarchy with TRS or matrix transforms; a mesh placed by several nodes is stored once
 //!   and instanced. Triangle lists, strips and fans; points and lines are skipped with a
-//!   warning. Indexed or not, sparse and normalized accessors; POSITION, NORMAL and one
+//!   warning. Indexed or not, sparse and normalized accessors; POSITION, NORMAL, one
 //!   TEXCOORD set (the one the material's textures read; v flipped to penumbra's bottom-left
-//!   origin). TANGENT is checked but not used: normal maps take tangents from each
-//!   triangle's texture coordinates, which follow mirrored UVs. COLOR_0 is not used.
+//!   origin), TANGENT and COLOR_0. Normal and bump maps use TANGENT where a primitive has it
+//!   (the bitangent `w * (n x t)`, interpolated per vertex, the sign kept through mirroring
+//!   nodes), elsewhere a tangent from each triangle's texture coordinates (which follows
+//!   mirrored UVs, as MikkTSpace's sign does, but is not smoothed across triangles).
+//!   COLOR_0's RGB multiplies the base colour (after its texture); its alpha is not used.
 //! - Materials as `brdf pbr` (glTF's metallic-roughness BSDF): base colour factor times its
 //!   sRGB texture; metallic and roughness factors times the blue and green channels of their
 //!   texture; the normal texture with its `scale`; emission (factor times
@@ -583,3 +586,6 @@ mod samples;
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod vertex_attribute_tests;

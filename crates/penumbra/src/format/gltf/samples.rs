@@ -466,3 +466,62 @@ fn the_text_form_of_a_gltf_scene_renders_the_same_image() {
         }
     }
 }
+
+/// The shading normal, bent by the normal map, where a ray straight down -Z at (x, y) hits.
+fn mapped_normal(scene: &Scene, x: f32, y: f32) -> Vec3 {
+    let ray = Ray::new(Vec3::new(x, y, 5.0), -Vec3::Z);
+    let hit = scene
+        .intersect(&ray)
+        .expect("a test cell is under the probe");
+    let mut si = scene.surface(&ray, &hit);
+    scene.shade(&ray, &hit, &mut si, 0.0);
+    si.ns
+}
+
+/// In each of five rows (y = -0.8 to 0.8), every normal-mapped cell of a group (its centre
+/// x among `mapped`) shows the normals of the real bump in the group's geometry cell
+/// (centre x `geometry`), point for point over the bump (radius 0.1).
+fn normal_maps_match_the_geometry(path: &std::path::Path, groups: &[(f32, &[f32])]) {
+    let scene = scene(path, &GltfOptions::default());
+    let mut worst = 1.0f32;
+    for row in 0..5 {
+        let y = -0.8 + 0.4 * row as f32;
+        for &(geometry, mapped) in groups {
+            for k in 0..49 {
+                let (dx, dy) = (0.02 * (k % 7) as f32 - 0.06, 0.02 * (k / 7) as f32 - 0.06);
+                if dx * dx + dy * dy > 0.07 * 0.07 {
+                    continue;
+                }
+                let want = mapped_normal(&scene, geometry + dx, y + dy);
+                for &x in mapped {
+                    let got = mapped_normal(&scene, x + dx, y + dy);
+                    worst = worst.min(got.dot(want));
+                }
+            }
+        }
+    }
+    // A flipped green channel or a wrong tangent turns the lateral components (up to 0.7
+    // here) around: cosines near 0 or below.
+    assert!(worst > 0.97, "{}: worst cosine {worst}", path.display());
+}
+
+#[test]
+fn normal_tangent_tests_show_the_bumps_geometry_with_derived_and_given_tangents() {
+    // No TANGENT: tangents from the texture coordinates.
+    if let Some(path) = model("NormalTangentTest/glTF-Binary/NormalTangentTest.glb") {
+        normal_maps_match_the_geometry(
+            &path,
+            &[(-0.96, &[-0.64]), (-0.16, &[0.16]), (0.64, &[0.96])],
+        );
+    }
+    // TANGENT given, with cells whose texture is mirrored in v and in u.
+    if let Some(path) = model("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb") {
+        normal_maps_match_the_geometry(
+            &path,
+            &[
+                (-1.2746, &[-0.955, -0.629, -0.291]),
+                (0.2999, &[0.62, 0.941, 1.264]),
+            ],
+        );
+    }
+}

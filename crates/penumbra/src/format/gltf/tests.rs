@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// A glTF document under construction: one buffer (a data URI), its views and accessors.
 #[derive(Default)]
-struct Doc {
+pub(super) struct Doc {
     buffer: Vec<u8>,
     views: Vec<String>,
     accessors: Vec<String>,
@@ -32,7 +32,7 @@ impl Doc {
 
     /// An accessor of `count` `kind` elements of component type `component` in a new view
     /// of `bytes`, with `extra` JSON members.
-    fn accessor(
+    pub(super) fn accessor(
         &mut self,
         bytes: &[u8],
         component: u32,
@@ -47,7 +47,7 @@ impl Doc {
         self.accessors.len() - 1
     }
 
-    fn floats(&mut self, v: &[f32], kind: &str) -> usize {
+    pub(super) fn floats(&mut self, v: &[f32], kind: &str) -> usize {
         let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
         let per = match kind {
             "VEC2" => 2,
@@ -70,13 +70,13 @@ impl Doc {
         self.accessor(&bytes, 5126, v.len() / per, kind, &extra)
     }
 
-    fn indices(&mut self, i: &[u16]) -> usize {
+    pub(super) fn indices(&mut self, i: &[u16]) -> usize {
         let bytes: Vec<u8> = i.iter().flat_map(|x| x.to_le_bytes()).collect();
         self.accessor(&bytes, 5123, i.len(), "SCALAR", "")
     }
 
     /// The whole file: `rest` holds the other top-level members (meshes, nodes, ...).
-    fn json(&self, rest: &str) -> String {
+    pub(super) fn json(&self, rest: &str) -> String {
         let data = base64::engine::general_purpose::STANDARD.encode(&self.buffer);
         format!(
             r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{data}"}}],"bufferViews":[{}],"accessors":[{}],{rest}}}"#,
@@ -101,7 +101,7 @@ fn quadrant_png() -> Vec<u8> {
     out.into_inner()
 }
 
-fn data_uri(mime: &str, bytes: &[u8]) -> String {
+pub(super) fn data_uri(mime: &str, bytes: &[u8]) -> String {
     format!(
         "data:{mime};base64,{}",
         base64::engine::general_purpose::STANDARD.encode(bytes)
@@ -110,7 +110,7 @@ fn data_uri(mime: &str, bytes: &[u8]) -> String {
 
 /// The unit quad [-1, 1]^2 at z = 0 facing +Z, the image upright on it, and its accessors:
 /// (positions, uvs, indices).
-fn quad(doc: &mut Doc) -> (usize, usize, usize) {
+pub(super) fn quad(doc: &mut Doc) -> (usize, usize, usize) {
     let p = doc.floats(
         &[
             -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
@@ -123,7 +123,7 @@ fn quad(doc: &mut Doc) -> (usize, usize, usize) {
 }
 
 /// Members placing mesh 0 at the origin and a camera at z = 3 looking down -Z.
-const SCENE: &str = r#""scene":0,"scenes":[{"nodes":[0,1]}],"nodes":[{"mesh":0},{"camera":0,"translation":[0,0,3]}],"cameras":[{"type":"perspective","perspective":{"yfov":0.9,"znear":0.1}}]"#;
+pub(super) const SCENE: &str = r#""scene":0,"scenes":[{"nodes":[0,1]}],"nodes":[{"mesh":0},{"camera":0,"translation":[0,0,3]}],"cameras":[{"type":"perspective","perspective":{"yfov":0.9,"znear":0.1}}]"#;
 
 fn parse(json: &str) -> crate::error::Result<crate::format::test_scene::Parsed> {
     parse_bytes(
@@ -134,7 +134,7 @@ fn parse(json: &str) -> crate::error::Result<crate::format::test_scene::Parsed> 
     )
 }
 
-fn build(json: &str) -> crate::scene::Scene {
+pub(super) fn build(json: &str) -> crate::scene::Scene {
     parse(json).unwrap().builder.build().unwrap()
 }
 
