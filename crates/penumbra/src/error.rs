@@ -61,6 +61,17 @@ pub enum Error {
         /// The encoder's message.
         message: String,
     },
+    /// An image file (an EXR to denoise) could not be decoded, or lacks what was asked of it.
+    #[error("{path}: cannot read image: {message}")]
+    ImageRead {
+        /// The file.
+        path: String,
+        /// What was wrong and what was expected.
+        message: String,
+    },
+    /// The denoiser could not be loaded, or Open Image Denoise reported an error.
+    #[error("denoiser: {0}")]
+    Denoise(String),
     /// A texture could not be decoded, or its texels make no texture (corrupt, truncated,
     /// empty, too large, an unknown format).
     #[error("{path}: cannot load texture: {message}")]

@@ -1,73 +1,44 @@
-//! Linear OpenEXR output: the image as rendered (scene-referred radiance, no gamma, no
-//! clamping), one part of 32-bit float B, G, R scanlines, uncompressed, written by the `exr`
-//! crate.
-//!
-//! Uncompressed, as the Python package's writer was: the fastest to write, read by every EXR
-//! reader, and of a size fixed by the image: header, an 8-byte offset per scanline, then per
-//! scanline 8 bytes (y, byte count) and `12 * width` bytes of pixels. (ZIP would about halve
-//! it: 0.48 and 0.51 of the size for `scenes/classic.test` at 1 and 48 spp.) Non-finite
-//! values are written as they are.
+//! Linear OpenEXR output of the beauty alone: the image as rendered (scene-referred radiance,
+//! no gamma, no clamping), its `R`, `G`, `B` channels written by the named-channel writer of
+//! [`super::exr_channels`] (one part of 32-bit float B, G, R scanlines, uncompressed; see there
+//! why). Non-finite values are written as they are.
 
+use super::exr_channels::{ChannelImage, RGB};
 use super::{Image, OutputFile};
-use crate::error::{Error, Result};
-use exr::prelude::{Encoding, Layer, LayerAttributes, SpecificChannels, Vec2, WritableImage};
-use std::io::Cursor;
+use crate::error::Result;
 
 impl Image {
-    /// The bytes of a linear OpenEXR file holding the image; an image with no pixels, one too
-    /// large for EXR's 32-bit coordinates, or one whose pixel count does not match its size
-    /// gives an error message.
-    pub fn to_exr(&self) -> std::result::Result<Vec<u8>, String> {
+    /// The image as a [`ChannelImage`] of channels `R`, `G`, `B`; an error message where its
+    /// pixel count does not match its size.
+    pub fn to_channel_image(&self) -> std::result::Result<ChannelImage, String> {
         let (w, h) = (self.width as usize, self.height as usize);
-        if w == 0 || h == 0 {
-            return Err(format!("an image of {w}x{h} pixels has nothing to write"));
-        }
-        // The data window's corners and the chunk count are 32-bit signed.
-        if self.width > i32::MAX as u32 || self.height > i32::MAX as u32 {
-            return Err(format!("{w}x{h} is too large for EXR"));
-        }
         if self.pixels.len() != w * h {
             return Err(format!(
                 "{} pixels for an image of {w}x{h}",
                 self.pixels.len()
             ));
         }
-        let pixels = SpecificChannels::rgb(|p: Vec2<usize>| {
-            let c = self.pixels[p.y() * w + p.x()];
-            (c.x, c.y, c.z)
-        });
-        // The crate sorts the channels (B, G, R) and writes the required header attributes:
-        // channels, compression, dataWindow, displayWindow (the same), lineOrder (increasing
-        // y), pixelAspectRatio 1, screenWindowCenter (0, 0) and screenWindowWidth 1.
-        let layer = Layer::new(
-            (w, h),
-            LayerAttributes::default(),
-            Encoding::UNCOMPRESSED,
-            pixels,
-        );
-        let mut bytes = Cursor::new(Vec::with_capacity(exr_size(w, h)));
-        exr::prelude::Image::from_layer(layer)
-            .write()
-            .non_parallel()
-            .to_buffered(&mut bytes)
-            .map_err(|e| e.to_string())?;
-        Ok(bytes.into_inner())
+        let interleaved: Vec<f32> = self.pixels.iter().flat_map(|p| p.to_array()).collect();
+        let mut channels = ChannelImage::new(self.width, self.height);
+        channels.push_layer("", RGB, &interleaved)?;
+        Ok(channels)
     }
-}
 
-/// The pixel part of an uncompressed EXR file's size, plus room for its header.
-fn exr_size(w: usize, h: usize) -> usize {
-    h.saturating_mul(16 + 12 * w).saturating_add(512)
+    /// The bytes of a linear OpenEXR file holding the image; an image with no pixels, one too
+    /// large for EXR's 32-bit coordinates, or one whose pixel count does not match its size
+    /// gives an error message.
+    pub fn to_exr(&self) -> std::result::Result<Vec<u8>, String> {
+        self.to_channel_image()?.to_exr()
+    }
 }
 
 impl OutputFile {
     /// Writes `image` as linear 32-bit float OpenEXR and moves it into place.
     pub fn write_exr(self, image: &Image) -> Result<()> {
-        let bytes = image.to_exr().map_err(|message| Error::Image {
-            path: self.target.display().to_string(),
-            message,
-        })?;
-        self.write_bytes(&bytes)
+        let channels = image
+            .to_channel_image()
+            .map_err(|message| self.encode_error(message))?;
+        self.write_channel_exr(&channels)
     }
 }
 
@@ -76,6 +47,7 @@ mod tests {
     use super::*;
     use crate::math::Vec3;
     use std::collections::BTreeMap;
+    use std::io::Cursor;
     use std::path::Path;
 
     fn u32_at(b: &[u8], i: usize) -> u32 {
