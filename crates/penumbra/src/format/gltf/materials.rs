@@ -51,6 +51,54 @@ impl<'a> TextureRef<'a> {
     }
 }
 
+impl<'a> TextureRef<'a> {
+    /// A normal texture's reference. The crate types `KHR_texture_transform` on
+    /// `textureInfo` only, so a normal texture's is read from its JSON; a member of the
+    /// wrong type is an error at its path.
+    fn of_normal(
+        n: &gltf::material::NormalTexture<'a>,
+        at: &str,
+    ) -> Result<TextureRef<'a>, GltfError> {
+        let mut r = TextureRef {
+            texture: n.texture(),
+            tex_coord: n.tex_coord(),
+            transform: UvTransform::IDENTITY,
+        };
+        let Some(t) = n.extension_value("KHR_texture_transform") else {
+            return Ok(r);
+        };
+        let at = format!("{at}.normalTexture.extensions.KHR_texture_transform");
+        let bad =
+            |key: &str, what: &str| GltfError::at(&format!("{at}.{key}"), format!("is not {what}"));
+        let number = |v: &gltf::json::Value, key: &str| {
+            v.as_f64()
+                .map(|x| x as f32)
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(key, "a finite number"))
+        };
+        let pair = |key: &str, default: Vec2| match t.get(key) {
+            None => Ok(default),
+            Some(v) => match v.as_array().map(Vec::as_slice) {
+                Some([x, y]) => Ok(Vec2::new(number(x, key)?, number(y, key)?)),
+                _ => Err(bad(key, "an array of two numbers")),
+            },
+        };
+        let offset = pair("offset", Vec2::ZERO)?;
+        let scale = pair("scale", Vec2::ONE)?;
+        let rotation = t
+            .get("rotation")
+            .map_or(Ok(0.0), |v| number(v, "rotation"))?;
+        if let Some(v) = t.get("texCoord") {
+            r.tex_coord = v
+                .as_u64()
+                .and_then(|c| u32::try_from(c).ok())
+                .ok_or_else(|| bad("texCoord", "a set index"))?;
+        }
+        r.transform = UvTransform::gltf(offset, rotation, scale);
+        Ok(r)
+    }
+}
+
 fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
     match mode {
         gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
@@ -147,11 +195,7 @@ impl Reading<'_> {
             });
         }
         if let Some(n) = m.normal_texture() {
-            let r = TextureRef {
-                texture: n.texture(),
-                tex_coord: n.tex_coord(),
-                transform: UvTransform::IDENTITY,
-            };
+            let r = TextureRef::of_normal(&n, &at)?;
             sets.push(r.tex_coord);
             let t = self.texture(builder, &r, ColorSpace::Linear, Vec4::ONE, &at)?;
             mat.maps.normal = Some(TextureSlot::new(t));

@@ -24,8 +24,8 @@
 //!   every ray (camera, bounce, shadow) passes through their back, as a rasteriser culls it.
 //!   Occlusion textures are ignored (path tracing computes the occlusion they stand for).
 //!   `KHR_materials_transmission` (its factor; the texture is not read) with
-//!   `KHR_materials_ior` is thin-walled transmission; `KHR_texture_transform` on the
-//!   textures that carry a `textureInfo` (not the normal texture). `KHR_materials_specular`
+//!   `KHR_materials_ior` is thin-walled transmission; `KHR_texture_transform` on every
+//!   texture read (the normal texture's from its JSON). `KHR_materials_specular`
 //!   only where it turns the specular lobe off (`specularFactor` 0, with metalness 0, no
 //!   metallic texture and no transmission): the surface is then exactly Lambertian with the base colour;
 //!   other values warn and are left out. Samplers' wrap modes per

@@ -125,7 +125,7 @@ pub(super) fn quad(doc: &mut Doc) -> (usize, usize, usize) {
 /// Members placing mesh 0 at the origin and a camera at z = 3 looking down -Z.
 pub(super) const SCENE: &str = r#""scene":0,"scenes":[{"nodes":[0,1]}],"nodes":[{"mesh":0},{"camera":0,"translation":[0,0,3]}],"cameras":[{"type":"perspective","perspective":{"yfov":0.9,"znear":0.1}}]"#;
 
-fn parse(json: &str) -> crate::error::Result<crate::format::test_scene::Parsed> {
+pub(super) fn parse(json: &str) -> crate::error::Result<crate::format::test_scene::Parsed> {
     parse_bytes(
         "t.gltf",
         json.as_bytes(),

@@ -1,14 +1,18 @@
-//! COLOR_0 and TANGENT, on small files written here: vertex colours multiply the base
-//! colour; a normal map's frame follows the file's tangents and their bitangent sign, through
-//! mirroring nodes and instances.
+//! COLOR_0, TANGENT and the normal texture's transform, on small files written here: vertex
+//! colours multiply the base colour; a normal map's frame follows the file's tangents and
+//! their bitangent sign, through mirroring nodes and instances; `KHR_texture_transform` moves
+//! the normal texture's lookup.
 
 use super::tests::{build, data_uri, quad, Doc, SCENE};
 use crate::math::{Ray, Vec3};
 use crate::scene::Scene;
 
-/// A 1 x 1 RGBA PNG of `texel`.
-fn texel_png(texel: [u8; 4]) -> Vec<u8> {
-    let img = image::RgbaImage::from_pixel(1, 1, image::Rgba(texel));
+/// A 1-high RGBA PNG of `texels`, left to right.
+fn texel_png(texels: &[[u8; 3]]) -> Vec<u8> {
+    let img = image::RgbaImage::from_fn(texels.len() as u32, 1, |x, _| {
+        let [r, g, b] = texels[x as usize];
+        image::Rgba([r, g, b, 255])
+    });
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png).unwrap();
     out.into_inner()
@@ -72,18 +76,29 @@ fn vertex_colours_multiply_the_base_colour() {
 /// (none if `None`), placed by `nodes` (the members of the scene's node list and the nodes,
 /// the camera's node included).
 fn normal_mapped(texel: [u8; 3], tangent: Option<[f32; 4]>, nodes: &str) -> Scene {
+    build(&normal_mapped_json(&[texel], tangent, "", nodes))
+}
+
+/// The file of [`normal_mapped`], with several texels and `extra` members of the normal
+/// texture.
+fn normal_mapped_json(
+    texels: &[[u8; 3]],
+    tangent: Option<[f32; 4]>,
+    extra: &str,
+    nodes: &str,
+) -> String {
     let mut doc = Doc::default();
     let (p, uv, i) = quad(&mut doc);
     let tangent = tangent.map_or(String::new(), |t| {
         format!(r#","TANGENT":{}"#, doc.floats(&t.repeat(4), "VEC4"))
     });
-    let png = texel_png([texel[0], texel[1], texel[2], 255]);
-    build(&doc.json(&format!(
+    let png = texel_png(texels);
+    doc.json(&format!(
         r#""meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p},"TEXCOORD_0":{uv}{tangent}}},"indices":{i},"material":0}}]}}],
-        "materials":[{{"normalTexture":{{"index":0}}}}],
+        "materials":[{{"normalTexture":{{"index":0{extra}}}}}],
         "textures":[{{"source":0}}],"images":[{{"uri":"{}"}}],{nodes}"#,
         data_uri("image/png", &png)
-    )))
+    ))
 }
 
 /// Texels whose normal leans (almost wholly) along the tangent and along the bitangent.
@@ -141,4 +156,28 @@ fn tangents_follow_mirroring_nodes_and_instances() {
     let scene = normal_mapped(ALONG_BITANGENT, t, &twice);
     leans(&scene, left, Vec3::Y);
     leans(&scene, right, Vec3::Y);
+}
+
+#[test]
+fn the_normal_textures_transform_moves_its_lookup() {
+    // Left texel leans along +tangent (+x), right texel along -x; x = -0.5 reads the left
+    // texel's centre (u = 0.25), and half a period of offset reads the right one.
+    let texels = [ALONG_TANGENT, [0, 128, 128]];
+    let at = Vec3::new(-0.5, 0.2, 0.0);
+    leans(
+        &build(&normal_mapped_json(&texels, None, "", SCENE)),
+        at,
+        Vec3::X,
+    );
+    let shifted = r#","extensions":{"KHR_texture_transform":{"offset":[0.5,0]}}"#;
+    let scene = build(&normal_mapped_json(&texels, None, shifted, SCENE));
+    leans(&scene, at, -Vec3::X);
+    let bad = r#","extensions":{"KHR_texture_transform":{"offset":"half"}}"#;
+    let e = super::tests::parse(&normal_mapped_json(&texels, None, bad, SCENE))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("materials[0].normalTexture.extensions.KHR_texture_transform.offset"),
+        "{e}"
+    );
 }
