@@ -36,7 +36,8 @@
 //! - [`format`]: the `.test`, OBJ and PLY parsers.
 //! - [`sampling`]: random numbers, stratified and Sobol samplers, pixel filters, warps.
 //! - [`render`]: tiles, passes, the accumulator, checkpoints and time limits.
-//! - [`film`]: images and their PNG and EXR output.
+//! - [`film`]: images and their PNG and EXR output, named-channel EXR files.
+//! - [`denoise`]: Intel Open Image Denoise 2, loaded at run time.
 //! - [`texture`]: image textures with MIP pyramids, a checkerboard, ray-cone footprints.
 //! - [`error`]: the library's error type.
 #![warn(missing_docs)]
@@ -45,6 +46,7 @@
 
 pub mod accel;
 pub mod camera;
+pub mod denoise;
 pub mod error;
 pub mod fast_paths;
 pub mod film;

@@ -169,7 +169,16 @@ impl ChannelImage {
     /// failing that, `layer.X/Y/Z` (bare `R, G, B` for the beauty, `layer` empty). An error,
     /// naming the channels the image has, where neither set is complete or one is UINT.
     pub fn layer_interleaved(&self, layer: &str) -> std::result::Result<Vec<f32>, String> {
-        for suffixes in [RGB, XYZ] {
+        self.layer_interleaved_as(layer, &[RGB, XYZ])
+    }
+
+    /// [`Self::layer_interleaved`] under the first complete set of `letter_sets`.
+    pub fn layer_interleaved_as(
+        &self,
+        layer: &str,
+        letter_sets: &[[&str; 3]],
+    ) -> std::result::Result<Vec<f32>, String> {
+        for &suffixes in letter_sets {
             let names = layer_channel_names(layer, suffixes);
             let found: Vec<&Channel> = names.iter().filter_map(|n| self.channel(n)).collect();
             if found.len() != 3 {
@@ -189,10 +198,13 @@ impl ChannelImage {
             }
             return Ok(out);
         }
-        let [r, g, b] = layer_channel_names(layer, RGB);
-        let [x, y, z] = layer_channel_names(layer, XYZ);
+        let wanted: Vec<String> = letter_sets
+            .iter()
+            .map(|&suffixes| layer_channel_names(layer, suffixes).join(", "))
+            .collect();
         Err(format!(
-            "no layer {layer:?}: wanted channels {r}, {g}, {b} or {x}, {y}, {z}; the image has {}",
+            "no layer {layer:?}: wanted channels {}; the image has {}",
+            wanted.join(" or "),
             self.channel_names()
         ))
     }
