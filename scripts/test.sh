@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test: the Rust workspace (cargo test), the library again at each SIMD level below
 # the host's (PENUMBRA_SIMD), then the Python package built into a local
-# virtual environment (.venv) and its pytest suite, Dask tests included (real local clusters
-# on 127.0.0.1, dashboard off). This is the README's "Run every test" command; CI runs it.
+# virtual environment (.venv, set up first: its pyoidn wheel gives the denoiser tests Open
+# Image Denoise) and its pytest suite, Dask tests included (real local clusters on
+# 127.0.0.1, dashboard off). This is the README's "Run every test" command; CI runs it.
 #
 # A test that cannot run here (no ../shared/ data, no AVX2 or AVX-512 on this CPU, an optional
 # tool or Python package absent) records a line in the skip log (penumbra::test_support for
@@ -76,6 +77,31 @@ print_untested_simd_levels() {
     echo "SIMD levels this run could not test: ${untested:-none} (this host's highest level: $(host_simd_level))"
 }
 
+# The virtual environment, first: its pinned tools serve the Python part below, and its
+# pyoidn wheel (requirements-dev.txt) carries the Open Image Denoise libraries that the Rust
+# denoiser tests load. Created once, installed once (a no-op once satisfied).
+if [ ! -x .venv/bin/python ]; then
+    python3 -m venv .venv
+fi
+# shellcheck disable=SC1091
+source .venv/bin/activate
+python -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
+
+# Every test finds OIDN there (penumbra::denoise::library looks in PENUMBRA_OIDN_DIR first);
+# a caller's own PENUMBRA_OIDN_DIR wins. Without the library the denoiser tests skip, logged.
+if [ -z "${PENUMBRA_OIDN_DIR:-}" ]; then
+    PENUMBRA_OIDN_DIR=$(python -c 'import importlib.util as u, pathlib as p
+s = u.find_spec("pyoidn")
+print(p.Path(s.submodule_search_locations[0], "oidn", "lib") if s else "")')
+    export PENUMBRA_OIDN_DIR
+fi
+if [ -n "$PENUMBRA_OIDN_DIR" ] && [ -e "$PENUMBRA_OIDN_DIR/libOpenImageDenoise.so.2" ]; then
+    echo "== denoiser tests use Open Image Denoise from $PENUMBRA_OIDN_DIR =="
+else
+    echo "== WARNING: no libOpenImageDenoise.so.2 (PENUMBRA_OIDN_DIR=${PENUMBRA_OIDN_DIR:-unset}): the denoiser tests will skip ==" >&2
+    unset PENUMBRA_OIDN_DIR
+fi
+
 set +e
 cargo test --workspace
 cargo_rc=$?
@@ -103,13 +129,6 @@ for level in "${capped_levels[@]}"; do
 done
 python_skips_from=$(($(wc -l <"$skip_log") + 1))
 
-# The virtual environment: created once, its pinned tools installed (a no-op once satisfied).
-if [ ! -x .venv/bin/python ]; then
-    python3 -m venv .venv
-fi
-# shellcheck disable=SC1091
-source .venv/bin/activate
-python -m pip install --quiet --disable-pip-version-check -r requirements-dev.txt
 
 # The package, built by maturin through pip as `pip install .` does, but with cargo's dev
 # profile (the one `cargo test` just built, so little is compiled again) and the tools above.

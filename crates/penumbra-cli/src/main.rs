@@ -1,12 +1,15 @@
 //! `penumbra`: the command line over the library. `render` renders a `.test` scene to PNG or
 //! EXR (with checkpoints, resume and time limits), `info` prints what a scene holds, `trace`
-//! answers a file of rays against a mesh, and `bench` measures the accelerators. Library errors
+//! answers a file of rays against a mesh, `bench` measures the accelerators and `denoise`
+//! denoises an EXR file with Open Image Denoise 2. Library errors
 //! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
 //! terminal.
 
 mod bench;
+mod denoise_cmd;
 mod info;
 mod limits;
+mod output;
 mod overrides;
 mod render_cmd;
 mod trace;
@@ -46,6 +49,8 @@ enum Command {
     Trace(trace::TraceArgs),
     /// Measure build time, memory and ray throughput of the accelerators.
     Bench(bench::BenchArgs),
+    /// Denoise an EXR file's beauty with Open Image Denoise 2 (albedo and normal layers used).
+    Denoise(denoise_cmd::DenoiseArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
         /// The scene file (.test, .gltf, .glb, or a bare .obj or .ply).
@@ -94,7 +99,9 @@ impl Failure {
 impl From<penumbra::Error> for Failure {
     fn from(e: penumbra::Error) -> Self {
         match e {
-            penumbra::Error::Write { .. } | penumbra::Error::Image { .. } => Failure::render(e),
+            penumbra::Error::Write { .. }
+            | penumbra::Error::Image { .. }
+            | penumbra::Error::Denoise(_) => Failure::render(e),
             _ => Failure::input(e),
         }
     }
@@ -135,6 +142,7 @@ fn main() -> ExitCode {
         } => info::run(&scene, strict, &overrides.overrides()),
         Command::Trace(args) => trace::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Denoise(args) => denoise_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

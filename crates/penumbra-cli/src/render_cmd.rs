@@ -1,7 +1,7 @@
 use crate::{print_warnings, Failure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use penumbra::film::{ImageFormat, OutputFile};
+use penumbra::film::OutputFile;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
@@ -87,10 +87,6 @@ pub struct RenderArgs {
     stats: bool,
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
-}
-
 /// `penumbra render`: load, check the output path, render, write atomically.
 pub fn run(args: RenderArgs) -> Result<(), Failure> {
     let load_start = Instant::now();
@@ -149,18 +145,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(&scene.settings.output));
-    let Some(format) = ImageFormat::from_path(&out_path) else {
-        return Err(Failure::input(format!(
-            "{}: unsupported output format (use a .png or .exr file name)",
-            out_path.display()
-        )));
-    };
-    if same_file(&out_path, &args.scene) {
-        return Err(Failure::input(format!(
-            "{}: refusing to write the image over the input scene",
-            out_path.display()
-        )));
-    }
+    let format = crate::output::checked_format(&out_path, &args.scene, "scene")?;
     if args.spp == Some(0) {
         return Err(Failure::input("--spp must be at least 1"));
     }
@@ -181,12 +166,6 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     }
     let max_memory = args.max_memory - textures;
     crate::limits::check_image(st.width, st.height, checkpointing, max_memory, size_at)?;
-    if out_path.is_dir() {
-        let dir = out_path.display();
-        return Err(Failure::input(format!(
-            "{dir}: is a directory (give an image file name)"
-        )));
-    }
     // Reserve the output now: an unwritable path fails before the render, not after it.
     let output = OutputFile::create(&out_path)?;
 
@@ -350,7 +329,10 @@ fn render_progressive(
         ));
     }
     for c in [&args.checkpoint, &args.resume].into_iter().flatten() {
-        if same_file(c, &args.scene) || same_file(c, out_path) || c == out_path {
+        if crate::output::same_file(c, &args.scene)
+            || crate::output::same_file(c, out_path)
+            || c == out_path
+        {
             return Err(Failure::input(format!(
                 "{}: the checkpoint must not be the scene or the output image",
                 c.display()

@@ -2,13 +2,15 @@
 //!
 //! Scenes (loaded or built), rendering (whole images with the GIL released and Ctrl-C
 //! honoured; tiles times sample ranges for distributed rendering, with an accumulator that
-//! adds them in the order of the local renderer), image output, and batch ray queries against
+//! adds them in the order of the local renderer), image output, denoising with Open Image
+//! Denoise 2, and batch ray queries against
 //! triangle meshes from numpy arrays. The Python layer (`python/penumbra/`) adds the
 //! pickle-able scene wrapper, the builder's record of calls, the Dask driver and
 //! `python -m penumbra`.
 
 mod appearance;
 mod arrays;
+mod denoise;
 mod loading;
 mod mesh;
 mod scene;
@@ -60,7 +62,7 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
     }
 }
 
-fn image_to_array<'py>(py: Python<'py>, image: Image) -> Bound<'py, PyArray3<f32>> {
+pub(crate) fn image_to_array<'py>(py: Python<'py>, image: Image) -> Bound<'py, PyArray3<f32>> {
     let (w, h) = (image.width as usize, image.height as usize);
     let flat: Vec<f32> = image.pixels.iter().flat_map(|p| p.to_array()).collect();
     Array3::from_shape_vec((h, w, 3), flat)
@@ -447,30 +449,42 @@ fn save_exr(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf) -> PyResult
 
 /// A float (height, width, 3) array (float32, or float64 rounded to float32) as an image.
 fn array_to_image(py: Python<'_>, image: &Bound<'_, PyAny>) -> PyResult<Image> {
-    let arr = arrays::float_array(py, "image", image)?;
-    let shape = arr.shape().to_vec();
-    if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
-        return Err(PyValueError::new_err(format!(
-            "image must have shape (height, width, 3), got {shape:?}"
-        )));
-    }
-    let (h, w) = (shape[0], shape[1]);
-    let mut pixels = Vec::with_capacity(h * w);
-    let view = arr.view3();
-    for y in 0..h {
-        for x in 0..w {
-            pixels.push(Vec3::new(
-                view.get(y, x, 0),
-                view.get(y, x, 1),
-                view.get(y, x, 2),
-            ));
-        }
-    }
+    let (h, w, rgb) = array_to_rgb(py, "image", image)?;
     Ok(Image {
         width: w as u32,
         height: h as u32,
-        pixels,
+        pixels: rgb
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
     })
+}
+
+/// A float (height, width, 3) array as `(height, width, values)`, three values per pixel,
+/// rows from the top; `name` names it in errors.
+pub(crate) fn array_to_rgb(
+    py: Python<'_>,
+    name: &str,
+    image: &Bound<'_, PyAny>,
+) -> PyResult<(usize, usize, Vec<f32>)> {
+    let arr = arrays::float_array(py, name, image)?;
+    let shape = arr.shape().to_vec();
+    if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape (height, width, 3), got {shape:?}"
+        )));
+    }
+    let (h, w) = (shape[0], shape[1]);
+    let mut values = Vec::with_capacity(h * w * 3);
+    let view = arr.view3();
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                values.push(view.get(y, x, c));
+            }
+        }
+    }
+    Ok((h, w, values))
 }
 
 #[pymodule]
@@ -486,6 +500,7 @@ fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render_tile_sums, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     m.add_function(wrap_pyfunction!(save_exr, m)?)?;
+    m.add_function(wrap_pyfunction!(denoise::denoise, m)?)?;
     m.add_class::<Accumulator>()?;
     scene::register(m)?;
     mesh::register(m)?;

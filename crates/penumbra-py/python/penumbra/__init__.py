@@ -13,6 +13,10 @@ Ray queries against a triangle mesh, in the style of embreex and trimesh::
     hits = mesh.intersect(origins, directions)      # hits.t, hits.prim, hits.uv, hits.normal
     blocked = mesh.occluded(origins, directions)    # bool (N,)
 
+Denoising with Intel Open Image Denoise 2 (``pip install .[denoise]``)::
+
+    clean = penumbra.denoise(image, albedo=albedo, normal=normal)
+
 Rendering on a Dask cluster, bit-identical to the local render: :mod:`penumbra.distributed`.
 """
 
@@ -23,6 +27,7 @@ from typing import Any
 # The API is defined by concern in private modules (scenes and their recipes, the builder,
 # rendering, image files) and the extension; this module only gathers it.
 from ._builder import SceneBuilder
+from ._denoise import denoise
 from ._image import save_exr, save_png
 from ._penumbra import (
     DEFAULT_MAX_MEMORY,
@@ -46,6 +51,7 @@ __all__ = [
     "SceneError",
     "SceneWarning",
     "TriangleMesh",
+    "denoise",
     "load",
     "loads",
     "passes",
@@ -58,7 +64,7 @@ __all__ = [
 
 # The Python-defined API is documented (help, repr, tracebacks) under the name it is used by,
 # `penumbra.X`, not the private module that defines it.
-for _public in (Scene, SceneBuilder, SceneWarning, load, loads, passes, render, render_tile_sums, save_exr, save_png):
+for _public in (Scene, SceneBuilder, SceneWarning, denoise, load, loads, passes, render, render_tile_sums, save_exr, save_png):
     _public.__module__ = __name__
 del _public
 

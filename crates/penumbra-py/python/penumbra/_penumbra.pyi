@@ -153,6 +153,14 @@ def render_tile_sums(
 ) -> tuple[npt.NDArray[np.float64], int]: ...
 def save_png(image: npt.ArrayLike, path: str | PathLike[str], gamma: float = 1.0) -> None: ...
 def save_exr(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
+def denoise(
+    color: npt.ArrayLike,
+    albedo: npt.ArrayLike | None,
+    normal: npt.ArrayLike | None,
+    pyoidn_package: str | None,
+    quality: str,
+    prefilter: bool,
+) -> npt.NDArray[np.float32]: ...
 
 class Accumulator:
     """Per-pixel float64 sums of whole passes, added as the local renderer adds them."""

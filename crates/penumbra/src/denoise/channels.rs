@@ -13,6 +13,27 @@ pub const DEFAULT_NORMAL_LAYER: &str = "normal";
 /// The layer the undenoised beauty is kept in.
 pub const RAW_LAYER: &str = "raw";
 
+/// Where an auxiliary buffer comes from.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum LayerChoice {
+    /// The default layer ([`DEFAULT_ALBEDO_LAYER`], [`DEFAULT_NORMAL_LAYER`]), where present.
+    #[default]
+    Default,
+    /// This layer, which must be present.
+    Named(String),
+    /// None: the beauty is denoised without this buffer.
+    Off,
+}
+
+/// The layers of the albedo and the normal.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct AuxLayers {
+    /// The albedo's layer.
+    pub albedo: LayerChoice,
+    /// The normal's layer.
+    pub normal: LayerChoice,
+}
+
 /// An image checked and split into the denoiser's buffers, before any denoising.
 #[derive(Clone, Debug)]
 pub struct PreparedImage {
@@ -23,26 +44,26 @@ pub struct PreparedImage {
 }
 
 impl PreparedImage {
-    /// Takes the beauty and the auxiliary layers from `image`: `albedo_layer` and
-    /// `normal_layer` where given (then they must be there), else the default layers where
-    /// present. A normal without an albedo is used only where named (and then an error, as
-    /// OIDN takes none); an unnamed default normal without an albedo is left out.
+    /// Takes the beauty and the auxiliary layers `layers` chooses from `image`. A normal
+    /// without an albedo is an error where named (OIDN takes none); a default normal without
+    /// an albedo is left out.
     pub fn new(
         image: ChannelImage,
-        albedo_layer: Option<&str>,
-        normal_layer: Option<&str>,
+        layers: &AuxLayers,
     ) -> std::result::Result<PreparedImage, String> {
         let color = image
             .layer_interleaved_as("", &[RGB])
             .map_err(|e| format!("no beauty to denoise: {e}"))?;
-        let aux = |named: Option<&str>, default: &str| match named {
-            Some(layer) => image.layer_interleaved(layer).map(Some),
-            None if image.has_layer(default) => image.layer_interleaved(default).map(Some),
-            None => Ok(None),
+        let aux = |choice: &LayerChoice, default: &str| match choice {
+            LayerChoice::Named(layer) => image.layer_interleaved(layer).map(Some),
+            LayerChoice::Default if image.has_layer(default) => {
+                image.layer_interleaved(default).map(Some)
+            }
+            LayerChoice::Default | LayerChoice::Off => Ok(None),
         };
-        let albedo = aux(albedo_layer, DEFAULT_ALBEDO_LAYER)?;
-        let mut normal = aux(normal_layer, DEFAULT_NORMAL_LAYER)?;
-        if albedo.is_none() && normal_layer.is_none() {
+        let albedo = aux(&layers.albedo, DEFAULT_ALBEDO_LAYER)?;
+        let mut normal = aux(&layers.normal, DEFAULT_NORMAL_LAYER)?;
+        if albedo.is_none() && layers.normal == LayerChoice::Default {
             normal = None;
         }
         let prepared = PreparedImage {

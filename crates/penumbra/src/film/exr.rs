@@ -6,6 +6,7 @@
 use super::exr_channels::{ChannelImage, RGB};
 use super::{Image, OutputFile};
 use crate::error::Result;
+use crate::math::Vec3;
 
 impl Image {
     /// The image as a [`ChannelImage`] of channels `R`, `G`, `B`; an error message where its
@@ -22,6 +23,20 @@ impl Image {
         let mut channels = ChannelImage::new(self.width, self.height);
         channels.push_layer("", RGB, &interleaved)?;
         Ok(channels)
+    }
+
+    /// The beauty (`R`, `G`, `B`) of a [`ChannelImage`] as an image; an error message where
+    /// it has none.
+    pub fn from_channel_image(channels: &ChannelImage) -> std::result::Result<Image, String> {
+        let rgb = channels.layer_interleaved_as("", &[RGB])?;
+        Ok(Image {
+            width: channels.width,
+            height: channels.height,
+            pixels: rgb
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect(),
+        })
     }
 
     /// The bytes of a linear OpenEXR file holding the image; an image with no pixels, one too
@@ -45,7 +60,6 @@ impl OutputFile {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Vec3;
     use std::collections::BTreeMap;
     use std::io::Cursor;
     use std::path::Path;
