@@ -4,7 +4,8 @@
 use penumbra::denoise::library::Search;
 use penumbra::film::exr_channels::{ChannelImage, ChannelSamples, RGB, XYZ};
 use penumbra::test_support::{skip, SkipReason};
-use std::process::Output;
+use std::path::Path;
+use std::process::{Command, Output};
 
 mod common;
 use common::{bin, TempDir};
@@ -49,6 +50,13 @@ fn noisy_file(d: &TempDir) -> (std::path::PathBuf, Vec<f32>, ChannelImage) {
     (path, truth, img)
 }
 
+/// `penumbra denoise INPUT -o OUT`, to which a test adds flags.
+fn denoise_cmd(input: &Path, out: &Path) -> Command {
+    let mut cmd = bin();
+    cmd.arg("denoise").arg(input).arg("-o").arg(out);
+    cmd
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -70,13 +78,7 @@ fn denoise_writes_the_beauty_raw_and_every_other_channel() {
     let d = TempDir::new("denoise-ok");
     let (input, truth, before) = noisy_file(&d);
     let out = d.path("out.exr");
-    let o = bin()
-        .arg("denoise")
-        .arg(&input)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = denoise_cmd(&input, &out).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("with albedo and normal"),
@@ -103,13 +105,10 @@ fn denoise_writes_the_beauty_raw_and_every_other_channel() {
     assert_eq!(after.channels.len(), before.channels.len() + 3);
 
     let png = d.path("out.png");
-    let mut cmd = bin();
-    cmd.arg("denoise")
-        .arg(&input)
-        .arg("-o")
-        .arg(&png)
-        .args(["--no-aux", "-q"]);
-    let o = cmd.output().unwrap();
+    let o = denoise_cmd(&input, &png)
+        .args(["--no-aux", "-q"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
@@ -127,15 +126,7 @@ fn missing_layers_and_bad_files_fail_before_any_work() {
     let d = TempDir::new("denoise-bad");
     let (input, _, _) = noisy_file(&d);
     let out = d.path("out.exr");
-    let run = |args: &[&str]| {
-        let mut cmd = bin();
-        cmd.arg("denoise")
-            .arg(&input)
-            .arg("-o")
-            .arg(&out)
-            .args(args);
-        cmd.output().unwrap()
-    };
+    let run = |args: &[&str]| denoise_cmd(&input, &out).args(args).output().unwrap();
     let o = run(&["--albedo-layer", "diffuse"]);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
@@ -148,34 +139,16 @@ fn missing_layers_and_bad_files_fail_before_any_work() {
     assert!(!out.exists(), "nothing written");
 
     let not_exr = d.file("bad.exr", "not an exr");
-    let o = bin()
-        .arg("denoise")
-        .arg(&not_exr)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = denoise_cmd(&not_exr, &out).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(
         stderr(&o).contains("bad.exr: cannot read image"),
         "{}",
         stderr(&o)
     );
-    let o = bin()
-        .arg("denoise")
-        .arg(&input)
-        .arg("-o")
-        .arg(&input)
-        .output()
-        .unwrap();
+    let o = denoise_cmd(&input, &input).output().unwrap();
     assert!(stderr(&o).contains("refusing to write the image over the input image"));
-    let o = bin()
-        .arg("denoise")
-        .arg(&input)
-        .arg("-o")
-        .arg(d.path("x.jpg"))
-        .output()
-        .unwrap();
+    let o = denoise_cmd(&input, &d.path("x.jpg")).output().unwrap();
     assert!(stderr(&o).contains("unsupported output format"));
     assert_eq!(d.entries(), ["bad.exr", "in.exr"]);
 }
@@ -187,11 +160,7 @@ fn a_missing_library_is_a_message_naming_where_it_looked() {
     let empty = d.path("no-oidn");
     std::fs::create_dir_all(&empty).unwrap();
     let out = d.path("out.exr");
-    let o = bin()
-        .arg("denoise")
-        .arg(&input)
-        .arg("-o")
-        .arg(&out)
+    let o = denoise_cmd(&input, &out)
         .env("PENUMBRA_OIDN_DIR", &empty)
         .output()
         .unwrap();

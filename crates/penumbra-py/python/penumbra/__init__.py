@@ -64,7 +64,19 @@ __all__ = [
 
 # The Python-defined API is documented (help, repr, tracebacks) under the name it is used by,
 # `penumbra.X`, not the private module that defines it.
-for _public in (Scene, SceneBuilder, SceneWarning, denoise, load, loads, passes, render, render_tile_sums, save_exr, save_png):
+for _public in (
+    Scene,
+    SceneBuilder,
+    SceneWarning,
+    denoise,
+    load,
+    loads,
+    passes,
+    render,
+    render_tile_sums,
+    save_exr,
+    save_png,
+):
     _public.__module__ = __name__
 del _public
 

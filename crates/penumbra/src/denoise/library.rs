@@ -141,8 +141,12 @@ impl Search {
         }
         if self.system {
             // SAFETY: loading OIDN runs its initialisers, which only register its device types.
+            // Found, it stays loaded (see the module's notes): `load` opens the same handle.
             match unsafe { libloading::Library::new(LIBRARY_FILE) } {
-                Ok(_) => return Ok(Location::System),
+                Ok(library) => {
+                    std::mem::forget(library);
+                    return Ok(Location::System);
+                }
                 Err(e) => looked_in.push(format!("the system library path ({e})")),
             }
         }

@@ -265,3 +265,52 @@ fn non_finite_pixels_are_denoised_as_black() {
     assert!(out.iter().all(|v| v.is_finite()));
     assert_eq!(out, run(&zeroed));
 }
+
+/// A 4-spp path-traced image of `scenes/glossy.test` (rough and sharp glossy spheres under
+/// an area light), denoised, is far closer to a 256-spp render of another seed than the raw
+/// 4-spp image is.
+#[test]
+fn a_denoised_low_spp_render_is_far_closer_to_the_reference() {
+    let Some(denoiser) = denoiser_or_skip() else {
+        return;
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/glossy.test");
+    let overrides = crate::format::overrides::Overrides {
+        size: Some((160, 80)),
+        ..Default::default()
+    };
+    let scene = crate::format::scene_file::load(&path, Default::default(), &overrides, |_| {})
+        .unwrap()
+        .scene;
+    let run = |spp, seed| {
+        let options = crate::RenderOptions {
+            spp: Some(spp),
+            seed,
+            ..crate::RenderOptions::default()
+        };
+        let image = crate::render(&scene, &options, &|_, _| {}, None).unwrap().0;
+        image
+            .pixels
+            .iter()
+            .flat_map(|p| p.to_array())
+            .collect::<Vec<f32>>()
+    };
+    let reference = run(256, 1);
+    let raw = run(4, 0);
+    let input = DenoiseInput {
+        width: 160,
+        height: 80,
+        color: &raw,
+        albedo: None,
+        normal: None,
+    };
+    let denoised = denoiser
+        .denoise(&input, &DenoiseOptions::default())
+        .unwrap();
+    let (before, after) = (rel_mse(&raw, &reference), rel_mse(&denoised, &reference));
+    eprintln!("glossy 160x80: relative MSE {before:.5} at 4 spp, {after:.5} denoised");
+    assert!(
+        after * 4.0 < before,
+        "relative MSE {before:.5} raw, {after:.5} denoised"
+    );
+}
