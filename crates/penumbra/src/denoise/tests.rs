@@ -187,7 +187,7 @@ fn a_noisy_smooth_image_comes_back_close_to_its_truth() {
 fn checker(w: usize, h: usize) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let albedo: Vec<f32> = (0..w * h)
         .flat_map(|i| {
-            let on = ((i % w) / 3 + (i / w) / 3) % 2 == 0;
+            let on = ((i % w) / 3 + (i / w) / 3).is_multiple_of(2);
             [if on { 0.9 } else { 0.1 }; 3]
         })
         .collect();
