@@ -79,7 +79,18 @@ pub struct DenoiseInput<'a> {
     pub normal: Option<&'a [f32]>,
 }
 
-impl DenoiseInput<'_> {
+impl<'a> DenoiseInput<'a> {
+    /// The beauty alone, `width x height` pixels of three floats.
+    pub fn beauty(width: usize, height: usize, color: &'a [f32]) -> Self {
+        DenoiseInput {
+            width,
+            height,
+            color,
+            albedo: None,
+            normal: None,
+        }
+    }
+
     /// An error message where the buffers do not fit the size or each other; checked by
     /// [`Denoiser::denoise`], and callable before loading anything.
     pub fn validate(&self) -> std::result::Result<(), String> {

@@ -163,13 +163,7 @@ fn a_noisy_smooth_image_comes_back_close_to_its_truth() {
     let (w, h) = (128, 96);
     let truth = gradient(w, h);
     let noisy = noisy(&truth, 4, 29);
-    let input = DenoiseInput {
-        width: w,
-        height: h,
-        color: &noisy,
-        albedo: None,
-        normal: None,
-    };
+    let input = DenoiseInput::beauty(w, h, &noisy);
     let out = denoiser
         .denoise(&input, &DenoiseOptions::default())
         .unwrap();
@@ -250,13 +244,7 @@ fn non_finite_pixels_are_denoised_as_black() {
         zeroed[i] = 0.0;
     }
     let run = |color: &[f32]| {
-        let input = DenoiseInput {
-            width: w,
-            height: h,
-            color,
-            albedo: None,
-            normal: None,
-        };
+        let input = DenoiseInput::beauty(w, h, color);
         denoiser
             .denoise(&input, &DenoiseOptions::default())
             .unwrap()
@@ -297,13 +285,7 @@ fn a_denoised_low_spp_render_is_far_closer_to_the_reference() {
     };
     let reference = run(256, 1);
     let raw = run(4, 0);
-    let input = DenoiseInput {
-        width: 160,
-        height: 80,
-        color: &raw,
-        albedo: None,
-        normal: None,
-    };
+    let input = DenoiseInput::beauty(160, 80, &raw);
     let denoised = denoiser
         .denoise(&input, &DenoiseOptions::default())
         .unwrap();
