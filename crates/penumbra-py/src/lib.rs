@@ -51,9 +51,11 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
             PyFileNotFoundError::new_err(msg)
         }
         // A texture file that cannot be decoded is a bad file, as Pillow's OSError says.
-        E::Read { .. } | E::Write { .. } | E::Image { .. } | E::Texture { .. } => {
-            PyOSError::new_err(msg)
-        }
+        E::Read { .. }
+        | E::Write { .. }
+        | E::Image { .. }
+        | E::ImageRead { .. }
+        | E::Texture { .. } => PyOSError::new_err(msg),
         E::Parse { .. } | E::Document { .. } | E::Build { .. } => SceneError::new_err(msg),
         // Too large for the memory limit: bad input, as the command line says.
         E::Unsupported(_) | E::ImageTooLarge(_) => PyValueError::new_err(msg),
