@@ -48,7 +48,7 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
-        /// The scene file (.test, .gltf, .glb, or a bare .obj or .ply).
+        /// The scene file (.test, .gltf, .glb, .pbrt, or a bare .obj or .ply).
         scene: PathBuf,
         /// Treat unknown commands as errors.
         #[arg(long)]

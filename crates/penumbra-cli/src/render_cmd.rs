@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 /// Arguments of `penumbra render`.
 #[derive(Args)]
 pub struct RenderArgs {
-    /// The scene file: a .test scene, a glTF 2.0 file (.gltf or .glb), or a bare .obj or
-    /// .ply mesh (framed by a default camera, lit by a white sky where it has no emitter).
+    /// The scene file: a .test scene, a glTF 2.0 file (.gltf or .glb), a pbrt-v4 scene
+    /// (.pbrt), or a bare .obj or .ply mesh (framed by a default camera, lit by a white sky where it has no emitter).
     scene: PathBuf,
     /// Output image: .png (8-bit, gamma-encoded) or .exr (linear 32-bit float); defaults to the
     /// scene's `output` name, in the current directory.

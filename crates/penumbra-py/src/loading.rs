@@ -15,7 +15,8 @@ fn native_loaded(name: &str, loaded: test_scene::LoadedScene) -> NativeScene {
     }
 }
 
-/// Reads and builds a `.test` file, a glTF file, or a bare `.obj` / `.ply` mesh as the CLI
+/// Reads and builds a `.test` file, a glTF file, a pbrt-v4 scene, or a bare `.obj` / `.ply`
+/// mesh as the CLI
 /// frames it; also
 /// returns its `.test` text (for pickling and hashing) and the warnings as strings. Mesh
 /// files are resolved relative to the file.
@@ -31,7 +32,7 @@ pub(crate) fn load_file(
     use penumbra::format::scene_file::SceneFormat;
     let format = SceneFormat::of(&path).map_err(to_py)?;
     if format != SceneFormat::Test {
-        // A bare mesh or a glTF file: its scene as `.test` text too, so that it pickles like
+        // A bare mesh, a glTF or a pbrt file: its scene as `.test` text too, so that it pickles like
         // any other.
         let (loaded, text) = py
             .detach(|| {
@@ -40,6 +41,7 @@ pub(crate) fn load_file(
                         &path,
                         &penumbra::format::gltf::GltfOptions::default(),
                     )?,
+                    SceneFormat::Pbrt => penumbra::format::pbrt::parse_with_text(&path)?,
                     _ => penumbra::format::bare_mesh::parse_with_text(&path, options)?,
                 };
                 let mut loaded = parsed.build(&name)?;

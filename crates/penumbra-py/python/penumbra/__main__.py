@@ -1,7 +1,7 @@
 """``python -m penumbra render SCENE [-o OUT] [--scheduler tcp://HOST:8786] ...``
 
-Renders a scene (``.test``, ``.gltf``/``.glb``, or a bare ``.obj``/``.ply``) locally, or on a
-Dask cluster when ``--scheduler`` is given (same image, bit for bit). Writes PNG (8-bit, the
+Renders a scene (``.test``, ``.gltf``/``.glb``, ``.pbrt``, or a bare ``.obj``/``.ply``) locally, or
+on a Dask cluster when ``--scheduler`` is given (same image, bit for bit). Writes PNG (8-bit, the
 scene's gamma) or, for a ``.exr`` name, float EXR. Exit codes as the ``penumbra`` CLI: 0
 success, 1 bad input, 2 bad command line, 3 rendering or writing failed, 130 interrupted.
 """
@@ -21,7 +21,7 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m penumbra", description="penumbra: render scenes, locally or on Dask")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render a scene to an image")
-    r.add_argument("scene", help="the scene file (.test, .gltf, .glb, or a bare .obj or .ply)")
+    r.add_argument("scene", help="the scene file (.test, .gltf, .glb, .pbrt, or a bare .obj or .ply)")
     r.add_argument("-o", "--output", help="output image (.png or .exr); default: the scene's output name")
     r.add_argument("--scheduler", help="Dask scheduler address (tcp://HOST:8786); without it, render locally")
     r.add_argument("--spp", type=int, help="samples per pixel, overriding the scene's")

@@ -155,7 +155,8 @@ def _recipe_bytes(recipe: tuple) -> bytes:
 
 def load(path: str | os.PathLike, *, strict: bool = False) -> Scene:
     """Reads and builds a ``.test`` scene file, a glTF 2.0 file (``.gltf`` or ``.glb``: its
-    default scene and first camera, as ``penumbra render`` reads it), or a bare ``.obj`` /
+    default scene and first camera, as ``penumbra render`` reads it), a pbrt-v4 scene
+    (``.pbrt``: docs/pbrt.md), or a bare ``.obj`` /
     ``.ply`` mesh framed as ``penumbra render`` frames it (a camera from the +Z side, a white
     sky where nothing emits, path traced at 640x480, 64 spp). Other extensions raise
     ``ValueError``.

@@ -5,6 +5,7 @@ pub mod gltf;
 pub mod mesh;
 pub mod obj;
 pub mod overrides;
+pub mod pbrt;
 pub mod ply;
 pub mod scene_file;
 pub mod test_scene;

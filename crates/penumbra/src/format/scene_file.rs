@@ -1,6 +1,6 @@
 //! Any scene file penumbra reads, chosen by its extension: `.test` (the course's format with
-//! its extensions), glTF 2.0 (`.gltf`, `.glb`: [`super::gltf`]) or a bare `.obj` / `.ply`
-//! mesh ([`super::bare_mesh`]). The command line
+//! its extensions), glTF 2.0 (`.gltf`, `.glb`: [`super::gltf`]), pbrt-v4 (`.pbrt`:
+//! [`super::pbrt`]) or a bare `.obj` / `.ply` mesh ([`super::bare_mesh`]). The command line
 //! and the Python package load scenes through here, so every format takes the same
 //! [`Overrides`].
 
@@ -18,6 +18,8 @@ pub enum SceneFormat {
     Gltf,
     /// `.obj` or `.ply`: a bare mesh.
     Mesh,
+    /// `.pbrt`.
+    Pbrt,
 }
 
 impl SceneFormat {
@@ -31,9 +33,10 @@ impl SceneFormat {
             Some("test") => Ok(SceneFormat::Test),
             Some("gltf") | Some("glb") => Ok(SceneFormat::Gltf),
             Some("obj") | Some("ply") => Ok(SceneFormat::Mesh),
+            Some("pbrt") => Ok(SceneFormat::Pbrt),
             other => Err(Error::Unsupported(format!(
                 "{}: {} is not a scene format penumbra reads (give a .test scene, a .gltf or \
-                 .glb file, or a bare .obj or .ply mesh)",
+                 .glb file, a .pbrt scene, or a bare .obj or .ply mesh)",
                 path.display(),
                 match other {
                     Some(e) => format!(".{e}"),
@@ -64,6 +67,7 @@ pub fn load(
         SceneFormat::Test => return test_scene::load_overridden(path, options, overrides, adjust),
         SceneFormat::Gltf => super::gltf::parse_file(path, &overrides.gltf)?,
         SceneFormat::Mesh => super::bare_mesh::parse_file(path, options)?,
+        SceneFormat::Pbrt => super::pbrt::parse_file(path)?,
     };
     overrides.apply(&mut parsed.builder)?;
     adjust(&mut parsed.builder.settings);
@@ -89,6 +93,10 @@ mod tests {
         assert_eq!(
             SceneFormat::of(Path::new("x.ply")).unwrap(),
             SceneFormat::Mesh
+        );
+        assert_eq!(
+            SceneFormat::of(Path::new("s/kitchen.PBRT")).unwrap(),
+            SceneFormat::Pbrt
         );
         for gltf in ["a.gltf", "b.GLB"] {
             assert_eq!(SceneFormat::of(Path::new(gltf)).unwrap(), SceneFormat::Gltf);

@@ -290,6 +290,20 @@ impl EnvironmentLight {
         })
     }
 
+    /// The unit direction (in the map's frame, before any rotation) that image point `uv`
+    /// of an equirectangular map shows: u across from the left edge, v down from the top
+    /// edge, both in [0, 1]. For readers that resample maps of other projections into one.
+    pub fn map_direction(uv: Vec2) -> Vec3 {
+        uv_to_direction(uv).0
+    }
+
+    /// The linear RGB texels of an `.hdr` or `.exr` file, as [`EnvironmentLight::from_texels`]
+    /// takes them (width, height, three values a texel from the top row); errors name the
+    /// file.
+    pub fn read_texels(path: &std::path::Path) -> Result<(usize, usize, Vec<f32>)> {
+        load::read_image(path)
+    }
+
     /// Whether the light is a constant colour.
     pub fn is_constant(&self) -> bool {
         matches!(self.emission, Emission::Constant(_))

@@ -241,6 +241,7 @@ pub(super) struct Corpus {
     pub(super) mtl: Vec<Vec<u8>>,
     pub(super) ply: Vec<Vec<u8>>,
     pub(super) gltf: Vec<Vec<u8>>,
+    pub(super) pbrt: Vec<Vec<u8>>,
     /// Scratch folder with the small meshes the scene seeds name.
     pub(super) dir: PathBuf,
 }
@@ -324,6 +325,7 @@ pub(super) fn corpus() -> &'static Corpus {
             ],
             ply: Vec::new(),
             gltf: super::gltf_corpus::seeds(shared),
+            pbrt: super::pbrt_corpus::seeds(),
             dir,
         };
         // Course scenes: their first 300 lines (scene7 and the dragons have 150,000).

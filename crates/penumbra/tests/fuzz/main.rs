@@ -2,7 +2,8 @@
 //! token swaps, line duplication, numbers turned huge, NaN or negative, line endings, BOM,
 //! invalid UTF-8) of real inputs (the course scenes, small slices of the meshes in
 //! `../shared/models`, and built-in seeds that exercise every command), fed to the `.test`,
-//! OBJ, MTL and PLY (ascii and both binary encodings) and glTF (JSON and GLB) readers.
+//! OBJ, MTL and PLY (ascii and both binary encodings), glTF (JSON and GLB) and pbrt-v4
+//! readers.
 //!
 //! Every input must give `Ok` or `Err`, never a panic; a successful result must keep the
 //! readers' invariants (`MeshData::validate`), build, and (for scenes) render a tiny image; no
@@ -23,6 +24,7 @@
 mod common;
 mod corpus;
 mod gltf_corpus;
+mod pbrt_corpus;
 mod mutator;
 mod targets;
 mod words;
@@ -210,6 +212,11 @@ fn fuzz_gltf() {
     fuzz(Target::Gltf, 1, 3000);
 }
 
+#[test]
+fn fuzz_pbrt() {
+    fuzz(Target::Pbrt, 1, 3000);
+}
+
 /// The long run, by hand: `PENUMBRA_FUZZ_ITERS` inputs per format (default 100,000) from
 /// `PENUMBRA_FUZZ_SEED` (default 1).
 #[test]
@@ -224,6 +231,7 @@ fn fuzz_long() {
             Target::Mtl,
             Target::Ply,
             Target::Gltf,
+            Target::Pbrt,
         ] {
             scope.spawn(move || fuzz(t, s, n));
         }

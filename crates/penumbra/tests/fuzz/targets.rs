@@ -10,6 +10,7 @@ pub(super) enum Target {
     Mtl,
     Ply,
     Gltf,
+    Pbrt,
 }
 
 impl Target {
@@ -21,6 +22,7 @@ impl Target {
             Target::Mtl => &c.mtl,
             Target::Ply => &c.ply,
             Target::Gltf => &c.gltf,
+            Target::Pbrt => &c.pbrt,
         }
     }
 
@@ -31,6 +33,7 @@ impl Target {
             Target::Mtl => MTL_WORDS,
             Target::Ply => PLY_WORDS,
             Target::Gltf => super::gltf_corpus::GLTF_WORDS,
+            Target::Pbrt => super::pbrt_corpus::PBRT_WORDS,
         }
     }
 
@@ -75,6 +78,14 @@ impl Target {
                 let (r, peak) = peak_during(|| {
                     penumbra::format::gltf::parse_bytes("fuzz.gltf", input, dir, &options)
                 });
+                alloc_bound(peak, input.len())?;
+                r.map_or(Ok(false), render_tiny)
+            }
+            Target::Pbrt => {
+                let text = String::from_utf8_lossy(input);
+                let dir = &corpus().dir;
+                let (r, peak) =
+                    peak_during(|| penumbra::format::pbrt::parse_str("fuzz.pbrt", &text, dir));
                 alloc_bound(peak, input.len())?;
                 r.map_or(Ok(false), render_tiny)
             }

@@ -1,7 +1,9 @@
 //! The `mesh FILE` extension: an OBJ or PLY file placed under the current transform and
 //! material. Each file is read once per scene however often it is placed (instancing). And
 //! `gltf FILE [SCENE]`: a glTF file's default scene (or scene SCENE: meshes, materials,
-//! lights) placed under the current transform.
+//! lights) placed under the current transform. And `pbrt FILE`: a pbrt-v4 scene, which
+//! replaces everything before it (camera, settings and contents; what the Python package
+//! pickles a `.pbrt` file as).
 
 use super::lexer::Line;
 use super::ParserState;
@@ -58,6 +60,22 @@ impl ParserState {
         self.warnings.extend(warnings);
         // The glTF materials registered above may have changed the builder's last entry.
         self.material_id = None;
+        Ok(())
+    }
+
+    pub(super) fn pbrt_command(&mut self, l: &Line) -> Result<()> {
+        let path = self.dir.join(l.args[0]);
+        let parsed = crate::format::pbrt::parse_file(&path).map_err(|e| match e {
+            Error::Read { source, .. } => l.error(format!(
+                "cannot read pbrt scene {}: {source}",
+                path.display()
+            )),
+            other => other,
+        })?;
+        self.builder = parsed.builder;
+        self.warnings.extend(parsed.warnings);
+        self.material_id = None;
+        self.size_line = Some(l.number);
         Ok(())
     }
 

@@ -514,6 +514,10 @@ impl ParserState {
                 }
                 self.gltf_command(l)?;
             }
+            "pbrt" => {
+                l.expect_args("filename")?;
+                self.pbrt_command(l)?;
+            }
             _ if self.camera_command(l)?
                 || self.primitive_command(l)?
                 || self.settings_command(l)?
