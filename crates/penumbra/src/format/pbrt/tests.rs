@@ -322,3 +322,47 @@ fn what_is_not_rendered_warns_once_with_its_line() {
         .iter()
         .any(|w| w.message.contains("media") && w.line == 7));
 }
+
+#[test]
+fn an_octahedral_infinite_light_shows_each_direction_where_pbrt_does() {
+    // An image whose texel at each direction d of pbrt's light space holds max(d, 0): red
+    // toward +x, green +y, blue +z (built through the mapping's forward direction, which
+    // pbrt-v4 evaluates: util/math.cpp, EqualAreaSquareToSphere).
+    let side = 64u32;
+    let mut image = crate::film::Image::new(side, side);
+    for row in 0..side {
+        for col in 0..side {
+            let p = crate::math::Vec2::new(
+                (col as f32 + 0.5) / side as f32,
+                (row as f32 + 0.5) / side as f32,
+            );
+            image.pixels[(row * side + col) as usize] =
+                octahedral::square_to_sphere(p).max(Vec3::ZERO);
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("penumbra-pbrt-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bytes = image.to_exr().unwrap();
+    std::fs::write(dir.join("sky.exr"), bytes).unwrap();
+    let text = "LookAt 0 0 0  0 0 1  0 1 0\nCamera \"perspective\"\nWorldBegin\n\
+                LightSource \"infinite\" \"string filename\" \"sky.exr\" \"float scale\" 2\n";
+    let parsed = parse_str("t.pbrt", text, &dir).unwrap();
+    let scene = parsed.builder.build().unwrap();
+    let env = scene.environment.as_ref().expect("an environment");
+    // pbrt's +x is penumbra's -x (the world is mirrored); y and z stay.
+    for (penumbra_dir, expected) in [
+        (-Vec3::X, Vec3::new(2.0, 0.0, 0.0)),
+        (Vec3::Y, Vec3::new(0.0, 2.0, 0.0)),
+        (Vec3::Z, Vec3::new(0.0, 0.0, 2.0)),
+        (-Vec3::Z, Vec3::ZERO),
+    ] {
+        let got = env.radiance(penumbra_dir);
+        assert!((got - expected).abs().max_element() < 0.1, "{penumbra_dir}: {got}");
+    }
+    // Under a light transform (a quarter turn about z), pbrt's light-space +x lies along +y.
+    let turned = text.replace("LightSource", "Rotate 90 0 0 1\nLightSource");
+    let scene = parse_str("t.pbrt", &turned, &dir).unwrap().builder.build().unwrap();
+    let got = scene.environment.as_ref().unwrap().radiance(Vec3::Y);
+    assert!((got - Vec3::new(2.0, 0.0, 0.0)).abs().max_element() < 0.1, "{got}");
+    std::fs::remove_dir_all(&dir).ok();
+}
