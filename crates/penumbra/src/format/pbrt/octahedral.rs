@@ -9,7 +9,7 @@ use crate::math::{Vec2, Vec3};
 /// The unit direction of point `p` of the unit square (what pbrt-v4 evaluates; here it
 /// checks [`sphere_to_square`]).
 #[cfg(test)]
-fn square_to_sphere(p: Vec2) -> Vec3 {
+pub(super) fn square_to_sphere(p: Vec2) -> Vec3 {
     let (u, v) = (2.0 * p.x - 1.0, 2.0 * p.y - 1.0);
     let (up, vp) = (u.abs(), v.abs());
     let signed_distance = 1.0 - (up + vp);
