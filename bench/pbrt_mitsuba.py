@@ -10,7 +10,8 @@ renderer and their agreement within the noise floor (docs/benchmarks.md's statis
 * penumbra renders the pbrt file itself (`penumbra render glass_floor.pbrt`, `--spp`, `--seed`).
 * Mitsuba (llvm_ad_rgb) renders a scene dict written here by hand from the same numbers, not
   generated from the pbrt file, so that a handedness mistake of the reader cannot be shared:
-  rectangles for the lights (one-sided `area` emitters) and the floor (a `bitmap` of the 7 x 7
+  rectangles for the lights (one-sided `area` emitters, on pbrt's default diffuse 0.5 surface, which
+  reflects as pbrt's light shapes do) and the floor (a `bitmap` of the 7 x 7
   checks pbrt's `checkerboard` defines: check (floor(7u) + floor(7v)) even is `tex1`; an odd
   count, the same under any flip of u or v), `sphere`s, `dielectric` of index 1.5, `path` with
   `max_depth` = pbrt's maxdepth + 1 (Mitsuba counts segments), box filter, fov on the smaller
@@ -75,7 +76,8 @@ PLAIN = ('"texture reflectance" "checks"', '"rgb reflectance" [{} {} {}]'.format
 def scene_dict(mi, plain_floor=False):
     t = mi.ScalarTransform4f
     diffuse = lambda rgb: {"type": "diffuse", "reflectance": {"type": "rgb", "value": list(rgb)}}  # noqa: E731
-    black = {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.0, 0.0, 0.0]}}
+    # The lights' surfaces have pbrt's default material (diffuse 0.5): they reflect too.
+    light_surface = diffuse((0.5, 0.5, 0.5))
     return {
         "type": "scene",
         "integrator": {"type": "path", "max_depth": MAXDEPTH + 1},
@@ -84,14 +86,14 @@ def scene_dict(mi, plain_floor=False):
         "big_light": {
             "type": "rectangle",
             "to_world": t().translate([-1.5, 4.0, 0.0]) @ t().rotate([1, 0, 0], 90),
-            "bsdf": black,
+            "bsdf": light_surface,
             "emitter": {"type": "area", "radiance": {"type": "rgb", "value": [6.0, 6.0, 6.0]}},
         },
         # 0.8 x 0.8 at (3, 1.5, 0) facing -x.
         "warm_light": {
             "type": "rectangle",
             "to_world": t().translate([3.0, 1.5, 0.0]) @ t().rotate([0, 1, 0], -90) @ t().scale(0.4),
-            "bsdf": black,
+            "bsdf": light_surface,
             "emitter": {"type": "area", "radiance": {"type": "rgb", "value": [12.0, 8.0, 4.0]}},
         },
         "floor": {

@@ -53,12 +53,18 @@ fn a_pbrt_scene_renders_with_the_overrides_and_info_describes_it() {
     let exr = read_exr(&std::fs::read(d.0.join("floor.exr")).unwrap());
     assert_eq!((exr.width, exr.height), (24, 16));
     // The lit floor is seen: the bottom rows are not black.
-    let bottom: f32 = exr.pixels[exr.width * 14..].iter().map(|p| p[0] + p[1] + p[2]).sum();
+    let bottom: f32 = exr.pixels[exr.width * 14..]
+        .iter()
+        .map(|p| p[0] + p[1] + p[2])
+        .sum();
     assert!(bottom > 0.1, "{bottom}");
     let o = run(bin().args(["info", "floor.pbrt", "--maxdepth", "3"]), &d.0);
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
-        o.status.success() && out.contains("64 x 48") && out.contains("floor.png") && out.contains("maxdepth    3"),
+        o.status.success()
+            && out.contains("64 x 48")
+            && out.contains("floor.png")
+            && out.contains("maxdepth    3"),
         "{out}{}",
         stderr(&o)
     );
@@ -68,9 +74,15 @@ fn a_pbrt_scene_renders_with_the_overrides_and_info_describes_it() {
 fn bad_pbrt_files_exit_1_naming_the_file_and_line() {
     let d = TempDir::new("cli-pbrt-bad");
     for (text, says) in [
-        ("WorldBegin\n\nShape \"sphere\" \"float radius\" \"one\n", "bad.pbrt:3:"),
+        (
+            "WorldBegin\n\nShape \"sphere\" \"float radius\" \"one\n",
+            "bad.pbrt:3:",
+        ),
         ("WorldBegin\nAttributeEnd\n", "bad.pbrt:2:"),
-        ("WorldBegin\nShape \"sphere\" \"weird radius\" 1\n", "unknown parameter type"),
+        (
+            "WorldBegin\nShape \"sphere\" \"weird radius\" 1\n",
+            "unknown parameter type",
+        ),
         ("Include \"bad.pbrt\"\n", "include loop"),
     ] {
         d.file("bad.pbrt", text);

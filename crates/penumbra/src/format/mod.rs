@@ -15,6 +15,28 @@ mod text;
 /// last warning, so a file of a million bad lines cannot fill memory with messages.
 pub const MAX_WARNINGS: usize = 1000;
 
+/// The bytes of the file at `path`, refused past `max_bytes` before they are read (an error
+/// naming the file and the limit).
+pub(crate) fn read_limited(
+    path: &std::path::Path,
+    max_bytes: u64,
+) -> crate::error::Result<Vec<u8>> {
+    let file = path.display().to_string();
+    let read_error = |source| crate::error::Error::Read {
+        path: file.clone(),
+        source,
+    };
+    let len = std::fs::metadata(path).map_err(read_error)?.len();
+    if len > max_bytes {
+        return Err(crate::error::Error::Document {
+            file,
+            at: String::new(),
+            message: format!("{len} bytes: larger than the {} GiB limit", max_bytes >> 30),
+        });
+    }
+    std::fs::read(path).map_err(read_error)
+}
+
 /// A non-fatal problem found while reading a file (unknown command, skipped geometry).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Warning {

@@ -24,8 +24,8 @@
 mod common;
 mod corpus;
 mod gltf_corpus;
-mod pbrt_corpus;
 mod mutator;
+mod pbrt_corpus;
 mod targets;
 mod words;
 

@@ -182,23 +182,7 @@ impl Reading<'_> {
 
 /// The bytes of the file at `path`, refused past [`MAX_FILE_BYTES`] before they are read.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
-    let file = path.display().to_string();
-    let read_error = |source| Error::Read {
-        path: file.clone(),
-        source,
-    };
-    let len = std::fs::metadata(path).map_err(read_error)?.len();
-    if len > MAX_FILE_BYTES {
-        return Err(Error::Document {
-            file,
-            at: String::new(),
-            message: format!(
-                "{len} bytes: larger than the {} GiB limit",
-                MAX_FILE_BYTES >> 30
-            ),
-        });
-    }
-    std::fs::read(path).map_err(read_error)
+    super::read_limited(path, MAX_FILE_BYTES)
 }
 
 /// The document and binary chunk of a glTF file's `bytes`, its extensions checked and then

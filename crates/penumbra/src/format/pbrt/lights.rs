@@ -175,9 +175,7 @@ impl Reader {
                     line,
                     &format!("LightSource \"{other}\" is not rendered"),
                 );
-                for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                    params.get(&p);
-                }
+                params.skip_all();
                 Ok(())
             }
         }

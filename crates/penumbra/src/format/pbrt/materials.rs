@@ -67,9 +67,7 @@ impl Reader {
                         line,
                         "coatedconductor: approximated as its conductor without the coat",
                     );
-                    for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                        params.get(&p);
-                    }
+                    params.skip_all();
                 }
                 Material {
                     diffuse: f0,
@@ -178,9 +176,7 @@ impl Reader {
                     line,
                     &format!("Material \"{other}\": rendered as diffuse grey 0.5"),
                 );
-                for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                    params.get(&p);
-                }
+                params.skip_all();
                 default_material()
             }
         };

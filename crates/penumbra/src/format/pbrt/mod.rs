@@ -257,7 +257,7 @@ impl Reader {
                 "{name}: includes nest more than {MAX_INCLUDE_DEPTH} deep"
             )));
         }
-        let bytes = read_file(path)?;
+        let bytes = super::read_limited(path, MAX_FILE_BYTES)?;
         let text = String::from_utf8_lossy(&bytes);
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         self.include_stack.push(canonical);
@@ -326,27 +326,6 @@ impl Reader {
             size_line: None,
         })
     }
-}
-
-/// The bytes of the file at `path`, refused past [`MAX_FILE_BYTES`] before they are read.
-fn read_file(path: &Path) -> Result<Vec<u8>> {
-    let file = path.display().to_string();
-    let read_error = |source| Error::Read {
-        path: file.clone(),
-        source,
-    };
-    let len = std::fs::metadata(path).map_err(read_error)?.len();
-    if len > MAX_FILE_BYTES {
-        return Err(Error::Document {
-            file,
-            at: String::new(),
-            message: format!(
-                "{len} bytes: larger than the {} GiB limit",
-                MAX_FILE_BYTES >> 30
-            ),
-        });
-    }
-    std::fs::read(path).map_err(read_error)
 }
 
 #[cfg(test)]

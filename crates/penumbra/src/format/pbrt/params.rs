@@ -140,6 +140,13 @@ impl Params {
         Some(p)
     }
 
+    /// Marks every parameter as read (for what is skipped whole, warned once as a kind).
+    pub(super) fn skip_all(&self) {
+        for p in &self.list {
+            p.used.set(true);
+        }
+    }
+
     /// The parameters no lookup asked for.
     pub(super) fn unread(&self) -> impl Iterator<Item = &Param> {
         self.list.iter().filter(|p| !p.used.get())
@@ -363,7 +370,7 @@ fn typed(ty: ParamType, raw: Vec<Raw>, line: usize, decl: &str) -> Result<Values
                 })
                 .collect::<Result<_, _>>()?;
             let arity = ty.arity();
-            if numbers.is_empty() || numbers.len() % arity != 0 {
+            if numbers.is_empty() || !numbers.len().is_multiple_of(arity) {
                 return Err(bad(&format!(
                     "{} numbers; it takes a multiple of {arity}",
                     numbers.len()

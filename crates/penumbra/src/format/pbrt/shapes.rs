@@ -35,12 +35,16 @@ enum Defined {
     /// A mesh stored in the definition's space, placed by each instance.
     Mesh { mesh: u32, material: u32 },
     /// An analytic shape, added again for each instance.
-    Analytic {
-        shape: Analytic,
-        ctm: DMat4,
-        reverse: bool,
-        material: Material,
-    },
+    Analytic(Box<DefinedAnalytic>),
+}
+
+/// An analytic shape of an object definition with the state it was given in.
+#[derive(Clone, Debug)]
+struct DefinedAnalytic {
+    shape: Analytic,
+    ctm: DMat4,
+    reverse: bool,
+    material: Material,
 }
 
 /// What `ObjectBegin` ... `ObjectEnd` defined.
@@ -58,8 +62,8 @@ impl Reader {
         line: usize,
     ) -> Result<(), Problem> {
         let mut material = self.state.material;
-        match params.get("alpha") {
-            Some(_) => match params.float("alpha", 1.0) {
+        if params.get("alpha").is_some() {
+            match params.float("alpha", 1.0) {
                 Ok(a) if a < 1.0 => {
                     material.opacity = a.max(0.0) as f32;
                     material.alpha_mode = AlphaMode::Blend;
@@ -70,8 +74,7 @@ impl Reader {
                     line,
                     "Shape: alpha textures are not read; the shape is opaque",
                 ),
-            },
-            None => {}
+            }
         }
         if self.defining.is_some() {
             if self.state.area_light.is_some() {
@@ -122,12 +125,12 @@ impl Reader {
                 let (ctm, reverse) = (self.state.ctm, self.state.reverse);
                 match &mut self.defining {
                     Some((_, def)) => {
-                        def.shapes.push(Defined::Analytic {
+                        def.shapes.push(Defined::Analytic(Box::new(DefinedAnalytic {
                             shape,
                             ctm,
                             reverse,
                             material,
-                        });
+                        })));
                         Ok(())
                     }
                     None => self.analytic(shape, self.mirror * ctm, ctm, reverse, material, line),
@@ -139,9 +142,7 @@ impl Reader {
                     line,
                     &format!("Shape \"{other}\" is not rendered"),
                 );
-                for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                    params.get(&p);
-                }
+                params.skip_all();
                 Ok(())
             }
         }
@@ -288,14 +289,9 @@ impl Reader {
                         .instance(mesh, &t, material)
                         .map_err(|e| Fail::at(line, e.to_string()))?;
                 }
-                Defined::Analytic {
-                    shape,
-                    ctm: inner,
-                    reverse,
-                    material,
-                } => {
-                    let ctm = ctm * inner;
-                    self.analytic(shape, self.mirror * ctm, ctm, reverse, material, line)?;
+                Defined::Analytic(a) => {
+                    let ctm = ctm * a.ctm;
+                    self.analytic(a.shape, self.mirror * ctm, ctm, a.reverse, a.material, line)?;
                 }
             }
         }
@@ -397,7 +393,7 @@ fn mesh_params(kind: &str, params: &Params, line: usize) -> Result<MeshData, Fai
             ))
         }
     };
-    if indices.len() % per != 0 {
+    if !indices.len().is_multiple_of(per) {
         return Err(Fail::at(
             line,
             format!(

@@ -185,7 +185,10 @@ mod tests {
         // (1.2049, 0.9484, 0.9087) by IEC 61966-2-1's matrix. A flat reflectance is grey.
         let flat = SpectrumValue::Samples(vec![(300.0, 0.5), (900.0, 0.5)]);
         let w = rgb(&flat, SpectrumUse::Light).unwrap();
-        assert!((w - Vec3::new(1.2049, 0.9484, 0.9087)).abs().max_element() < 0.01, "{w}");
+        assert!(
+            (w - Vec3::new(1.2049, 0.9484, 0.9087)).abs().max_element() < 0.01,
+            "{w}"
+        );
         let r = rgb(&flat, SpectrumUse::Surface).unwrap();
         assert!((r - Vec3::splat(0.5)).abs().max_element() < 1e-5, "{r}");
         assert_eq!(

@@ -357,12 +357,22 @@ fn an_octahedral_infinite_light_shows_each_direction_where_pbrt_does() {
         (-Vec3::Z, Vec3::ZERO),
     ] {
         let got = env.radiance(penumbra_dir);
-        assert!((got - expected).abs().max_element() < 0.1, "{penumbra_dir}: {got}");
+        assert!(
+            (got - expected).abs().max_element() < 0.1,
+            "{penumbra_dir}: {got}"
+        );
     }
     // Under a light transform (a quarter turn about z), pbrt's light-space +x lies along +y.
     let turned = text.replace("LightSource", "Rotate 90 0 0 1\nLightSource");
-    let scene = parse_str("t.pbrt", &turned, &dir).unwrap().builder.build().unwrap();
+    let scene = parse_str("t.pbrt", &turned, &dir)
+        .unwrap()
+        .builder
+        .build()
+        .unwrap();
     let got = scene.environment.as_ref().unwrap().radiance(Vec3::Y);
-    assert!((got - Vec3::new(2.0, 0.0, 0.0)).abs().max_element() < 0.1, "{got}");
+    assert!(
+        (got - Vec3::new(2.0, 0.0, 0.0)).abs().max_element() < 0.1,
+        "{got}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

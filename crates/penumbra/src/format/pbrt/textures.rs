@@ -14,36 +14,26 @@ use std::path::PathBuf;
 #[derive(Clone, Debug, PartialEq)]
 enum Definition {
     Constant(Vec3),
-    Image {
-        path: PathBuf,
-        space: ColorSpace,
-        wrap: Wrap,
-        scale: Vec2,
-        offset: Vec2,
-        factor: Vec3,
-    },
+    /// An image times a colour.
+    Image(ImageMap, Vec3),
     Checker(Checkerboard),
+}
+
+/// An `imagemap` as read: its file and how it is looked up.
+#[derive(Clone, Debug, PartialEq)]
+struct ImageMap {
+    path: PathBuf,
+    space: ColorSpace,
+    wrap: Wrap,
+    scale: Vec2,
+    offset: Vec2,
 }
 
 impl Definition {
     fn scaled(self, k: Vec3) -> Definition {
         match self {
             Definition::Constant(c) => Definition::Constant(c * k),
-            Definition::Image {
-                path,
-                space,
-                wrap,
-                scale,
-                offset,
-                factor,
-            } => Definition::Image {
-                path,
-                space,
-                wrap,
-                scale,
-                offset,
-                factor: factor * k,
-            },
+            Definition::Image(map, factor) => Definition::Image(map, factor * k),
             Definition::Checker(c) => Definition::Checker(Checkerboard {
                 even: c.even * k,
                 odd: c.odd * k,
@@ -56,7 +46,7 @@ impl Definition {
     fn mean(&self) -> Vec3 {
         match self {
             Definition::Constant(c) => *c,
-            Definition::Image { factor, .. } => *factor * 0.5,
+            Definition::Image(_, factor) => *factor * 0.5,
             Definition::Checker(c) => (c.even + c.odd) * 0.5,
         }
     }
@@ -104,9 +94,7 @@ impl Reader {
                                  for 0.5"
                             ),
                         );
-                        for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                            params.get(&p);
-                        }
+                        params.skip_all();
                         0.5
                     }
                 };
@@ -189,14 +177,17 @@ impl Reader {
                 for ignored in ["filter", "maxanisotropy"] {
                     params.get(ignored);
                 }
-                Definition::Image {
-                    path,
-                    space,
-                    wrap,
-                    scale,
-                    offset,
-                    factor: Vec3::splat(params.float("scale", 1.0)? as f32),
-                }
+                let factor = Vec3::splat(params.float("scale", 1.0)? as f32);
+                Definition::Image(
+                    ImageMap {
+                        path,
+                        space,
+                        wrap,
+                        scale,
+                        offset,
+                    },
+                    factor,
+                )
             }
             "checkerboard" => {
                 if params.int("dimension", 2)? != 2 {
@@ -264,9 +255,7 @@ impl Reader {
                     line,
                     &format!("spectrum Texture \"{other}\": not read; it stands for grey 0.5"),
                 );
-                for p in params.unread().map(|p| p.name.clone()).collect::<Vec<_>>() {
-                    params.get(&p);
-                }
+                params.skip_all();
                 Definition::Constant(Vec3::splat(0.5))
             }
         })
@@ -364,22 +353,15 @@ impl Reader {
         let texture = match def {
             Definition::Constant(c) => return Ok((c, None)),
             Definition::Checker(c) => Texture::Checkerboard(c),
-            Definition::Image {
-                path,
-                space,
-                wrap,
-                scale,
-                offset,
-                factor,
-            } => {
+            Definition::Image(map, factor) => {
                 let image = self
                     .builder
-                    .image(&path, space)
+                    .image(&map.path, map.space)
                     .map_err(|e| Fail::at(line, e.to_string()))?;
                 Texture::Image {
                     image,
-                    wrap: wrap.into(),
-                    transform: UvTransform::scale_offset(scale, offset),
+                    wrap: map.wrap.into(),
+                    transform: UvTransform::scale_offset(map.scale, map.offset),
                     factor: Vec4::from((factor, 1.0)),
                 }
             }
