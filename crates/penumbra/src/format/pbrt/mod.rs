@@ -174,6 +174,8 @@ pub(super) struct Reader {
     options: camera::Options,
     /// Whether an infinite light was set.
     builder_has_environment: bool,
+    /// The directory of the scene file: pbrt-v4 resolves every relative path against it.
+    root_dir: Option<PathBuf>,
     /// The canonical paths of the files being read, outermost first.
     include_stack: Vec<PathBuf>,
     place: Place,
@@ -201,6 +203,7 @@ impl Reader {
             mirror: camera::MIRROR,
             options: Default::default(),
             builder_has_environment: false,
+            root_dir: None,
             include_stack: Vec::new(),
             place: Place {
                 file: String::new(),
@@ -268,6 +271,9 @@ impl Reader {
 
     /// Reads the statements of `text` (file `file`, paths resolving against `dir`).
     fn run(&mut self, file: &str, text: &str, dir: &Path) -> Result<()> {
+        if self.root_dir.is_none() {
+            self.root_dir = Some(dir.to_path_buf());
+        }
         let outer = std::mem::replace(
             &mut self.place,
             Place {
@@ -290,9 +296,15 @@ impl Reader {
         }
     }
 
-    /// A path named in the current file, resolved against its directory.
+    /// A path named in the current file: against its directory, or where nothing is there,
+    /// against the scene file's (pbrt-v4's own rule, which scenes that include files from
+    /// subdirectories rely on).
     fn resolve(&self, name: &str) -> PathBuf {
-        self.place.dir.join(name)
+        let here = self.place.dir.join(name);
+        match &self.root_dir {
+            Some(root) if !here.exists() && root.join(name).exists() => root.join(name),
+            _ => here,
+        }
     }
 
     /// Checks that every block is closed, puts the camera and settings into the builder, and

@@ -94,6 +94,21 @@ fn every_statement_is_read() {
         "# included: shapes relative to this file\nShape \"sphere\" \"float radius\" 0.5\n",
     )
     .unwrap();
+    // A PLY quad beside the scene file, named from the included file as pbrt-v4 resolves it
+    // (against the scene file's directory).
+    std::fs::write(
+        dir.join("quad.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+         property float z\nproperty float u\nproperty float v\nelement face 1\n\
+         property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n1 1 0 1 1\n\
+         0 1 0 0 1\n4 0 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sub/ply.pbrt"),
+        "Shape \"plymesh\" \"string filename\" \"quad.ply\"\n",
+    )
+    .unwrap();
     let text = r#"
 # every statement of the format's documentation that penumbra reads
 Scale -1 1 1
@@ -154,6 +169,7 @@ CoordSysTransform "origin"
 Identity
 Include "sub/part.pbrt"
 Import "sub/part.pbrt"
+Include "sub/ply.pbrt"
 Material "coateddiffuse" "rgb reflectance" [0.5 0.1 0.1] "float roughness" 0.1
 Shape "sphere" "float radius" 0.25
 Material "diffusetransmission"
@@ -177,8 +193,8 @@ Shape "sphere" "float radius" 0.1
     let c = scene.counts();
     // The two includes' spheres and three more; the instances' cylinders, added per instance.
     assert_eq!((c.spheres, c.cylinders, c.disks), (5, 2, 1), "{c:?}");
-    // Floor (two), light (two), the instanced triangle stored once.
-    assert_eq!(c.triangles, 5, "{c:?}");
+    // Floor (two), light (two), the PLY quad (two), the instanced triangle stored once.
+    assert_eq!(c.triangles, 7, "{c:?}");
     assert_eq!(scene.emitters.len(), 2);
     assert_eq!(scene.textures.len(), 1);
     // Checks of 0.4 and 0.1: the scale texture folded into the checkerboard.
