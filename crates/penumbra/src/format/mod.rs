@@ -37,6 +37,25 @@ pub(crate) fn read_limited(
     std::fs::read(path).map_err(read_error)
 }
 
+/// The file name of `path` as a `.test` command (`gltf FILE`, `pbrt FILE`) can name it: no
+/// spaces, no leading `#`; `what` names the format in the error.
+pub(crate) fn command_file_name(
+    path: &std::path::Path,
+    what: &str,
+) -> crate::error::Result<String> {
+    path.file_name()
+        .and_then(|f| f.to_str())
+        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
+        .map(str::to_string)
+        .ok_or_else(|| {
+            crate::error::Error::Unsupported(format!(
+                "{}: a {what} file name with spaces or a leading # cannot be read as a scene \
+                 (rename it)",
+                path.display()
+            ))
+        })
+}
+
 /// A non-fatal problem found while reading a file (unknown command, skipped geometry).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Warning {

@@ -311,18 +311,7 @@ pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
 /// the file, in its directory, with the chosen camera's numbers written to round-trip
 /// exactly), for callers that ship scenes as text (the Python package's pickling).
 pub fn parse_with_text(path: &Path, options: &GltfOptions) -> Result<(Parsed, String)> {
-    let name = path.display().to_string();
-    let file = path
-        .file_name()
-        .and_then(|f| f.to_str())
-        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
-        .ok_or_else(|| {
-            Error::Unsupported(format!(
-                "{name}: a glTF file name with spaces or a leading # cannot be read as a scene \
-                 (rename it)"
-            ))
-        })?
-        .to_string();
+    let file = super::command_file_name(path, "glTF")?;
     let bytes = read_file(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let key = path

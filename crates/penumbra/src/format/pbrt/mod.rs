@@ -85,18 +85,7 @@ pub fn parse_file(path: &Path) -> Result<Parsed> {
 /// the file, in its directory), for callers that ship scenes as text (the Python package's
 /// pickling).
 pub fn parse_with_text(path: &Path) -> Result<(Parsed, String)> {
-    let name = path.display().to_string();
-    let file = path
-        .file_name()
-        .and_then(|f| f.to_str())
-        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
-        .ok_or_else(|| {
-            Error::Unsupported(format!(
-                "{name}: a pbrt file name with spaces or a leading # cannot be read as a scene \
-                 (rename it)"
-            ))
-        })?
-        .to_string();
+    let file = super::command_file_name(path, "pbrt")?;
     Ok((parse_file(path)?, format!("pbrt {file}\n")))
 }
 
