@@ -84,8 +84,8 @@ fn native_loaded(name: &str, loaded: test_scene::LoadedScene) -> NativeScene {
     }
 }
 
-/// Reads and builds a `.test` file, a glTF file, or a bare `.obj` / `.ply` mesh as the CLI
-/// frames it, with the overrides put in; also returns `.test` text that [`load_text`] builds
+/// Reads and builds a `.test` file, a glTF file, a pbrt-v4 scene, or a bare `.obj` / `.ply`
+/// mesh as the CLI frames it, with the overrides put in; also returns `.test` text that [`load_text`] builds
 /// the same scene from with the same `size`, `integrator`, `maxdepth` and `envmap` (the glTF
 /// choices are written into it), and the warnings as strings. Mesh files are resolved
 /// relative to the file.

@@ -5,6 +5,7 @@ pub mod gltf;
 pub mod mesh;
 pub mod obj;
 pub mod overrides;
+pub mod pbrt;
 pub mod ply;
 pub mod scene_file;
 pub mod test_scene;
@@ -13,6 +14,47 @@ mod text;
 /// Warnings a reader keeps per file; past this many it counts the rest and says so in one
 /// last warning, so a file of a million bad lines cannot fill memory with messages.
 pub const MAX_WARNINGS: usize = 1000;
+
+/// The bytes of the file at `path`, refused past `max_bytes` before they are read (an error
+/// naming the file and the limit).
+pub(crate) fn read_limited(
+    path: &std::path::Path,
+    max_bytes: u64,
+) -> crate::error::Result<Vec<u8>> {
+    let file = path.display().to_string();
+    let read_error = |source| crate::error::Error::Read {
+        path: file.clone(),
+        source,
+    };
+    let len = std::fs::metadata(path).map_err(read_error)?.len();
+    if len > max_bytes {
+        return Err(crate::error::Error::Document {
+            file,
+            at: String::new(),
+            message: format!("{len} bytes: larger than the {} GiB limit", max_bytes >> 30),
+        });
+    }
+    std::fs::read(path).map_err(read_error)
+}
+
+/// The file name of `path` as a `.test` command (`gltf FILE`, `pbrt FILE`) can name it: no
+/// spaces, no leading `#`; `what` names the format in the error.
+pub(crate) fn command_file_name(
+    path: &std::path::Path,
+    what: &str,
+) -> crate::error::Result<String> {
+    path.file_name()
+        .and_then(|f| f.to_str())
+        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
+        .map(str::to_string)
+        .ok_or_else(|| {
+            crate::error::Error::Unsupported(format!(
+                "{}: a {what} file name with spaces or a leading # cannot be read as a scene \
+                 (rename it)",
+                path.display()
+            ))
+        })
+}
 
 /// A non-fatal problem found while reading a file (unknown command, skipped geometry).
 #[derive(Clone, Debug, PartialEq, Eq)]

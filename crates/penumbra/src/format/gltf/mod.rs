@@ -185,23 +185,7 @@ impl Reading<'_> {
 
 /// The bytes of the file at `path`, refused past [`MAX_FILE_BYTES`] before they are read.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
-    let file = path.display().to_string();
-    let read_error = |source| Error::Read {
-        path: file.clone(),
-        source,
-    };
-    let len = std::fs::metadata(path).map_err(read_error)?.len();
-    if len > MAX_FILE_BYTES {
-        return Err(Error::Document {
-            file,
-            at: String::new(),
-            message: format!(
-                "{len} bytes: larger than the {} GiB limit",
-                MAX_FILE_BYTES >> 30
-            ),
-        });
-    }
-    std::fs::read(path).map_err(read_error)
+    super::read_limited(path, MAX_FILE_BYTES)
 }
 
 /// The document and binary chunk of a glTF file's `bytes`, its extensions checked and then
@@ -330,18 +314,7 @@ pub fn parse_file(path: &Path, options: &GltfOptions) -> Result<Parsed> {
 /// the file, in its directory, with the chosen camera's numbers written to round-trip
 /// exactly), for callers that ship scenes as text (the Python package's pickling).
 pub fn parse_with_text(path: &Path, options: &GltfOptions) -> Result<(Parsed, String)> {
-    let name = path.display().to_string();
-    let file = path
-        .file_name()
-        .and_then(|f| f.to_str())
-        .filter(|f| !f.chars().any(char::is_whitespace) && !f.starts_with('#'))
-        .ok_or_else(|| {
-            Error::Unsupported(format!(
-                "{name}: a glTF file name with spaces or a leading # cannot be read as a scene \
-                 (rename it)"
-            ))
-        })?
-        .to_string();
+    let file = super::command_file_name(path, "glTF")?;
     let bytes = read_file(path)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let key = path
