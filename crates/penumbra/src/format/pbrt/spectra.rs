@@ -53,11 +53,11 @@ pub(super) fn rgb(value: &SpectrumValue, usage: SpectrumUse) -> Result<Vec3, Str
 }
 
 /// Refractive indices (eta) and absorption (k) of metals as RGB, for pbrt-v4's named metal
-/// spectra. Approximate values at about 650, 550 and 450 nm, as commonly tabulated for RGB
-/// renderers from the measurements of Johnson and Christy, "Optical constants of the noble
-/// metals", Phys. Rev. B 6 (1972) (copper, silver, gold) and Rakić, "Algorithm for the
-/// determination of intrinsic optical constants of metal films", Appl. Opt. 34 (1995)
-/// (aluminium); refractiveindex.info lists both data sets. Glasses: their index at the
+/// spectra: approximate values at about 650, 550 and 450 nm as they are commonly tabulated for
+/// RGB renderers, entered by hand, not recomputed here from the measurements they follow
+/// (Johnson and Christy, Phys. Rev. B 6 (1972), for copper, silver and gold; Rakić, Appl.
+/// Opt. 34 (1995), for aluminium). Their normal-incidence reflectances come out at the
+/// metals' usual F0 colours (copper about 0.95, 0.64, 0.54). Glasses: their index at the
 /// sodium d line (587.6 nm) from the Schott catalogue.
 const NAMED: [(&str, [f32; 3]); 14] = [
     ("metal-Cu-eta", [0.200, 0.924, 1.102]),
