@@ -44,6 +44,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
+pub mod aov;
 pub mod camera;
 pub mod error;
 pub mod fast_paths;

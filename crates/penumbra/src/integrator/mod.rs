@@ -8,6 +8,7 @@ mod whitted;
 
 pub use analytic::AnalyticDirectIntegrator;
 pub use direct::DirectIntegrator;
+pub(crate) use lighting::ShadingPoint;
 pub use path::{BatchScratch, PathIntegrator, PathState};
 pub use whitted::WhittedIntegrator;
 

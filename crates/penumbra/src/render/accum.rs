@@ -3,6 +3,7 @@
 //! machines, interruptions).
 
 use super::Tile;
+use crate::aov::{AovImage, AovSet, AovSums};
 use crate::film::Image;
 use crate::math::Vec3;
 use std::ops::Range;
@@ -26,6 +27,8 @@ pub struct TileSums {
     pub sums: Vec<[f64; 3]>,
     /// Rays traced.
     pub rays: u64,
+    /// The AOVs' sums of the same samples, when the render asks for AOVs.
+    pub aov: Option<AovSums>,
 }
 
 /// Per-pixel sums over the passes done so far.
@@ -39,17 +42,31 @@ pub struct Accumulator {
     pub sums: Vec<[f64; 3]>,
     /// Samples per pixel accumulated (the same for every pixel: whole passes only).
     pub samples: u32,
+    /// The AOVs' sums, when the render asks for AOVs (`None`: no buffer at all).
+    pub aov: Option<AovSums>,
 }
 
 impl Accumulator {
     /// An empty buffer.
     pub fn new(width: u32, height: u32) -> Self {
+        Accumulator::with_aovs(width, height, AovSet::NONE)
+    }
+
+    /// An empty buffer with sums for the AOVs `aovs` (none allocated when it is empty).
+    pub fn with_aovs(width: u32, height: u32, aovs: AovSet) -> Self {
+        let pixels = width as usize * height as usize;
         Accumulator {
             width,
             height,
-            sums: vec![[0.0; 3]; width as usize * height as usize],
+            sums: vec![[0.0; 3]; pixels],
             samples: 0,
+            aov: (!aovs.is_empty()).then(|| AovSums::new(aovs, pixels, false)),
         }
+    }
+
+    /// The AOVs summed (empty without).
+    pub fn aovs(&self) -> AovSet {
+        self.aov.as_ref().map_or(AovSet::NONE, AovSums::set)
     }
 
     /// Adds one tile's sums of the current pass.
@@ -62,6 +79,9 @@ impl Accumulator {
                     dst[c] += src[c];
                 }
             }
+        }
+        if let (Some(a), Some(b)) = (&mut self.aov, &t.aov) {
+            a.add_tile(self.width, t.tile, b);
         }
     }
 
@@ -76,6 +96,17 @@ impl Accumulator {
                 .iter()
                 .map(|s| Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32))
                 .collect(),
+        }
+    }
+
+    /// The beauty and the AOVs so far (the AOVs asked for; none without).
+    pub fn aov_image(&self) -> AovImage {
+        match &self.aov {
+            Some(aov) => AovImage::resolve(self.image(), &self.sums, aov, self.samples),
+            None => AovImage {
+                beauty: self.image(),
+                planes: Vec::new(),
+            },
         }
     }
 }

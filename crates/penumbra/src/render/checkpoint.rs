@@ -3,24 +3,30 @@
 //! last checkpoint and ends with the same image bit for bit as one never interrupted.
 //!
 //! A file is a header naming the render it belongs to (scene hash, image size, samples per
-//! pixel, seed), the sums in row-major order, and a checksum of everything before it. All
-//! numbers are little-endian:
+//! pixel, seed, the AOVs it makes), the sums in row-major order, the AOVs' sums, and a
+//! checksum of everything before it. All numbers are little-endian:
 //!
 //! ```text
 //! magic "PNBRCKPT" | version u32 | width u32 | height u32 | spp u32 | seed u64
-//! | scene hash u64 | samples done u32 | sums: width * height * 3 f64 | FNV-1a 64 of the above
+//! | scene hash u64 | samples done u32 | AOV set u32 | sums: width * height * 3 f64
+//! | AOV sums: width * height * k f64 | AOV ids: width * height * 3 u32 (with id AOVs)
+//! | FNV-1a 64 of the above
 //! ```
+//!
+//! `k` is [`AovSums::values_per_pixel`] of the set (0 without AOVs). Version 2 added the AOV
+//! set and sums; version 1 files are refused with that reason.
 
 use super::accum::{passes, Accumulator};
+use crate::aov::{AovSet, AovSums};
 use crate::error::{Error, Result};
 use crate::film::OutputFile;
 use crate::scene::Scene;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"PNBRCKPT";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 /// Bytes before the sums.
-const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4;
+const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4 + 4;
 
 /// What identifies a render: a checkpoint resumes only the render it was written by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,6 +152,11 @@ pub fn scene_hash(scene: &Scene) -> u64 {
     h.finish()
 }
 
+/// The little-endian u32 at byte `o` of `b`.
+fn u32_at_in(b: &[u8], o: usize) -> u32 {
+    u32::from_le_bytes(b[o..o + 4].try_into().expect("4 bytes"))
+}
+
 fn invalid(path: &str, message: impl Into<String>) -> Error {
     Error::Read {
         path: path.to_string(),
@@ -165,9 +176,18 @@ impl Checkpoint {
         out.extend_from_slice(&self.id.seed.to_le_bytes());
         out.extend_from_slice(&self.id.scene_hash.to_le_bytes());
         out.extend_from_slice(&self.acc.samples.to_le_bytes());
+        out.extend_from_slice(&(self.acc.aovs().bits() as u32).to_le_bytes());
         for s in &self.acc.sums {
             for c in s {
                 out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        if let Some(aov) = &self.acc.aov {
+            for v in aov.values() {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+            for id in aov.ids().iter().flatten() {
+                out.extend_from_slice(&id.to_le_bytes());
             }
         }
         let mut h = Fnv64::default();
@@ -186,9 +206,13 @@ impl Checkpoint {
         let u64_at = |o: usize| u64::from_le_bytes(bytes[o..o + 8].try_into().expect("8 bytes"));
         let version = u32_at(8);
         if version != VERSION {
+            let why = match version {
+                1 => " (version 2 added the AOVs' sums; render again from the start)",
+                _ => "",
+            };
             return Err(invalid(
                 path,
-                format!("checkpoint format version {version}, this penumbra reads {VERSION}"),
+                format!("checkpoint format version {version}, this penumbra reads {VERSION}{why}"),
             ));
         }
         let (width, height, spp, seed, scene_hash, samples) = (
@@ -199,8 +223,15 @@ impl Checkpoint {
             u64_at(32),
             u32_at(40),
         );
+        let aovs = u16::try_from(u32_at(44))
+            .ok()
+            .and_then(AovSet::from_bits)
+            .ok_or_else(|| invalid(path, "damaged checkpoint: unknown AOVs"))?;
         let pixels = width as usize * height as usize;
-        let want = (pixels as u128) * 24 + HEADER_BYTES as u128 + 8;
+        let aov_values = AovSums::values_per_pixel(aovs) as u128;
+        let aov_ids = if aovs.has_ids() { 12 } else { 0 };
+        let per_pixel = 24 + 8 * aov_values + aov_ids;
+        let want = (pixels as u128) * per_pixel + HEADER_BYTES as u128 + 8;
         if bytes.len() as u128 != want {
             return Err(invalid(
                 path,
@@ -220,14 +251,24 @@ impl Checkpoint {
         if !on_boundary {
             return Err(invalid(path, format!("damaged checkpoint: {samples} samples is not a whole number of passes of {spp}")));
         }
-        let sums = body[HEADER_BYTES..]
-            .chunks_exact(24)
-            .map(|c| {
-                let f =
-                    |i: usize| f64::from_le_bytes(c[8 * i..8 * i + 8].try_into().expect("8 bytes"));
-                [f(0), f(1), f(2)]
-            })
+        let f64s = |b: &[u8]| -> Vec<f64> {
+            b.chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect()
+        };
+        let (beauty, rest) = body[HEADER_BYTES..].split_at(pixels * 24);
+        let sums = f64s(beauty)
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
             .collect();
+        let aov = (!aovs.is_empty()).then(|| {
+            let (values, ids) = rest.split_at(pixels * 8 * aov_values as usize);
+            let ids = ids
+                .chunks_exact(12)
+                .map(|c| std::array::from_fn(|k| u32_at_in(c, 4 * k)))
+                .collect();
+            AovSums::from_parts(aovs, pixels, f64s(values), ids).expect("sizes checked above")
+        });
         Ok(Checkpoint {
             id: RenderId {
                 scene_hash,
@@ -241,6 +282,7 @@ impl Checkpoint {
                 height,
                 sums,
                 samples,
+                aov,
             },
         })
     }

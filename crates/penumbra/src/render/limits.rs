@@ -2,6 +2,9 @@
 //! so that a huge `size` is refused with a message instead of exhausting memory. The library's
 //! [`crate::render()`] checks it against [`super::RenderOptions::max_memory`]; the command
 //! line checks it against `--max-memory` (with the checkpoint's buffers when it keeps one).
+//! AOVs add their sums ([`aov_bytes_per_pixel`]).
+
+use crate::aov::{AovSet, AovSums};
 
 /// Bytes per pixel the render holds at its peak: the f64 accumulator (24) and one pass of
 /// per-tile sums collected before they are added (24). The final image (12), its 8-bit copy
@@ -26,12 +29,35 @@ pub fn bytes_per_pixel(checkpointing: bool) -> u64 {
         }
 }
 
+/// Bytes per pixel of the sums of the AOVs `aovs`, held twice (the accumulator's and one
+/// pass of tile sums), and twice more while a checkpoint is made or read (its copy and the
+/// file's bytes): f64 values and, with id AOVs, three u32 ids. The finished planes come after
+/// the pass sums are freed.
+pub fn aov_bytes_per_pixel(aovs: AovSet, checkpointing: bool) -> u64 {
+    if aovs.is_empty() {
+        return 0;
+    }
+    let ids = if aovs.has_ids() { 12 } else { 0 };
+    let held = 8 * AovSums::values_per_pixel(aovs) as u64 + ids;
+    held * if checkpointing { 4 } else { 2 }
+}
+
+/// Bytes per pixel of a render's buffers with the AOVs `aovs`.
+pub fn render_bytes_per_pixel(checkpointing: bool, aovs: AovSet) -> u64 {
+    bytes_per_pixel(checkpointing) + aov_bytes_per_pixel(aovs, checkpointing)
+}
+
 /// Estimated peak bytes of a render's image buffers.
 pub fn image_bytes(width: u32, height: u32, checkpointing: bool) -> u64 {
-    // At most (2^32)^2 * 96 < 2^71: saturate rather than wrap.
+    render_bytes(width, height, checkpointing, AovSet::NONE)
+}
+
+/// Estimated peak bytes of a render's image buffers with the AOVs `aovs`.
+pub fn render_bytes(width: u32, height: u32, checkpointing: bool, aovs: AovSet) -> u64 {
+    // At most (2^32)^2 * a few hundred < 2^73: saturate rather than wrap.
     (width as u64)
         .saturating_mul(height as u64)
-        .saturating_mul(bytes_per_pixel(checkpointing))
+        .saturating_mul(render_bytes_per_pixel(checkpointing, aovs))
 }
 
 /// A size for messages: `12.3 GiB`.
@@ -93,13 +119,28 @@ pub fn check_image(
     checkpointing: bool,
     max: u64,
 ) -> Result<(), OverLimit> {
+    check_render(width, height, checkpointing, AovSet::NONE, max)
+}
+
+/// [`check_image`] for a render that makes the AOVs `aovs` too.
+pub fn check_render(
+    width: u32,
+    height: u32,
+    checkpointing: bool,
+    aovs: AovSet,
+    max: u64,
+) -> Result<(), OverLimit> {
+    let with = match aovs.is_empty() {
+        true => String::new(),
+        false => format!(" with the AOVs {}", aovs.names()),
+    };
     check(
-        image_bytes(width, height, checkpointing),
+        render_bytes(width, height, checkpointing, aovs),
         max,
-        &format!("a {width}x{height} image"),
+        &format!("a {width}x{height} image{with}"),
         &format!(
             " for its render buffers ({} bytes per pixel)",
-            bytes_per_pixel(checkpointing)
+            render_bytes_per_pixel(checkpointing, aovs)
         ),
     )
 }
@@ -171,6 +212,16 @@ mod tests {
         // Exactly at the limit is allowed.
         assert!(check_image(32, 24, false, 32 * 24 * 48).is_ok());
         assert!(check_image(32, 24, false, 32 * 24 * 48 - 1).is_err());
+        // AOVs: albedo (3 f64) and object ids (12 bytes), held twice.
+        let aovs = AovSet::parse("albedo,object").unwrap();
+        assert_eq!(aov_bytes_per_pixel(aovs, false), 2 * (24 + 12));
+        assert_eq!(aov_bytes_per_pixel(aovs, true), 4 * (24 + 12));
+        let e = check_render(32, 24, false, aovs, 32 * 24 * 48).unwrap_err();
+        assert!(
+            e.to_string().contains("with the AOVs albedo,object")
+                && e.to_string().contains("(120 bytes per pixel)"),
+            "{e}"
+        );
     }
 
     #[test]

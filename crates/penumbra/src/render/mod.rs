@@ -15,8 +15,9 @@ pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
 pub use checkpoint::{scene_hash, Checkpoint, RenderId};
 pub use progressive::{Progressive, ProgressiveOptions, Stop};
 pub use schedule::Timeline;
-pub use tile::render_tile;
+pub use tile::{render_tile, render_tile_with_aovs};
 
+use crate::aov::{AovImage, AovSet};
 use crate::error::{Error, Result};
 use crate::film::Image;
 use crate::integrator::Integrator;
@@ -38,6 +39,8 @@ pub struct RenderOptions {
     /// Bytes the image buffers of [`render`] may take (see [`limits`]); a larger image is
     /// refused with [`Error::ImageTooLarge`] before anything is allocated.
     pub max_memory: u64,
+    /// The AOVs to make beside the beauty (none by default: then none of their work is done).
+    pub aovs: AovSet,
 }
 
 impl Default for RenderOptions {
@@ -48,6 +51,7 @@ impl Default for RenderOptions {
             spp: None,
             seed: 0,
             max_memory: limits::DEFAULT_MAX_MEMORY,
+            aovs: AovSet::NONE,
         }
     }
 }
@@ -135,8 +139,31 @@ pub fn render(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
 ) -> Result<(Image, RenderStats)> {
+    let (acc, stats) = render_accumulated(scene, options, progress, cancel)?;
+    Ok((acc.image(), stats))
+}
+
+/// [`render`] with the AOVs of `options.aovs` beside the beauty.
+pub fn render_aovs(
+    scene: &Scene,
+    options: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: Option<&AtomicBool>,
+) -> Result<(AovImage, RenderStats)> {
+    let (acc, stats) = render_accumulated(scene, options, progress, cancel)?;
+    Ok((acc.aov_image(), stats))
+}
+
+/// The accumulator of a complete render, as [`render`] describes it.
+fn render_accumulated(
+    scene: &Scene,
+    options: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: Option<&AtomicBool>,
+) -> Result<(Accumulator, RenderStats)> {
     let (w, h) = (scene.settings.width, scene.settings.height);
-    limits::check_image(w, h, false, options.max_memory).map_err(Error::ImageTooLarge)?;
+    limits::check_render(w, h, false, options.aovs, options.max_memory)
+        .map_err(Error::ImageTooLarge)?;
     let integrator = Integrator::for_scene(scene)?;
     let spp = options.spp(scene);
     let all = passes(spp);
@@ -144,7 +171,7 @@ pub fn render(
     let done = AtomicUsize::new(0);
     let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
     let start = Instant::now();
-    let mut acc = Accumulator::new(w, h);
+    let mut acc = Accumulator::with_aovs(w, h, options.aovs);
     let mut timeline = Timeline::new();
     let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let next = |_| match cancelled() {
@@ -172,7 +199,7 @@ pub fn render(
         seconds: start.elapsed().as_secs_f64(),
         tail_idle: timeline.tail_idle(TAIL_FRACTION),
     };
-    Ok((acc.image(), stats))
+    Ok((acc, stats))
 }
 
 #[cfg(test)]

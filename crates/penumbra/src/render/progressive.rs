@@ -59,7 +59,7 @@ impl<'s> Progressive<'s> {
     /// them.
     pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
         let (w, h) = (scene.settings.width, scene.settings.height);
-        super::limits::check_image(w, h, false, options.max_memory)
+        super::limits::check_render(w, h, false, options.aovs, options.max_memory)
             .map_err(Error::ImageTooLarge)?;
         let spp = options.spp(scene);
         Ok(Progressive {
@@ -67,7 +67,7 @@ impl<'s> Progressive<'s> {
             integrator: Integrator::for_scene(scene)?,
             options: options.clone(),
             id: RenderId::new(scene, spp, options.seed),
-            acc: Accumulator::new(w, h),
+            acc: Accumulator::with_aovs(w, h, options.aovs),
             stats: RenderStats::default(),
             checkpoints: 0,
             timeline: None,
@@ -75,7 +75,7 @@ impl<'s> Progressive<'s> {
     }
 
     /// Continues from `checkpoint` (read from `path`), refusing one written by another render
-    /// (another scene, size, spp or seed).
+    /// (another scene, size, spp or seed) or with other AOVs (it has the sums of its own).
     pub fn resume(
         scene: &'s Scene,
         options: &RenderOptions,
@@ -84,6 +84,14 @@ impl<'s> Progressive<'s> {
     ) -> Result<Self> {
         let mut p = Progressive::new(scene, options)?;
         checkpoint.check(path, &p.id)?;
+        let (got, want) = (checkpoint.acc.aovs(), options.aovs);
+        if got != want {
+            return Err(Error::Unsupported(format!(
+                "{path}: cannot resume: the checkpoint has the AOVs {} (this render: {})",
+                got.names(),
+                want.names()
+            )));
+        }
         p.acc = checkpoint.acc;
         Ok(p)
     }
@@ -124,6 +132,11 @@ impl<'s> Progressive<'s> {
     /// The mean of the samples so far (black before the first pass).
     pub fn image(&self) -> Image {
         self.acc.image()
+    }
+
+    /// The beauty and the AOVs of the samples so far.
+    pub fn aov_image(&self) -> crate::aov::AovImage {
+        self.acc.aov_image()
     }
 
     /// What this session rendered (not counting work before a resume).

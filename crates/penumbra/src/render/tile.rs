@@ -4,6 +4,7 @@
 use super::accum::TileSums;
 use super::camera_samples::CameraSamples;
 use super::Tile;
+use crate::aov::{sample_features, AovSet, AovSums};
 use crate::integrator::{BatchScratch, Integrator, PathIntegrator, PathState, TraceContext};
 use crate::math::lanes::F32S_LANES;
 use crate::math::{Ray, Vec3};
@@ -24,31 +25,92 @@ pub fn render_tile(
     spp: u32,
     seed: u64,
 ) -> TileSums {
+    render_tile_with_aovs(scene, integrator, tile, samples, spp, seed, AovSet::NONE)
+}
+
+/// [`render_tile`] with the sums of the AOVs `aovs` too. The beauty is rendered exactly as
+/// without them (and is the same bit for bit); the AOVs' features are then taken from the
+/// same camera samples, made again, by [`sample_features`]. Without AOVs nothing of theirs
+/// is done or allocated.
+pub fn render_tile_with_aovs(
+    scene: &Scene,
+    integrator: &Integrator,
+    tile: Tile,
+    samples: Range<u32>,
+    spp: u32,
+    seed: u64,
+    aovs: AovSet,
+) -> TileSums {
     let mut ctx = TraceContext::new(scene);
+    let mut aov = (!aovs.is_empty()).then(|| AovSums::new(aovs, tile.pixels(), samples.start == 0));
+    let mut squares = aov.as_mut().filter(|a| a.wants_squares());
     let sums = match integrator {
-        Integrator::Path(p) => path_wavefronts(scene, p, tile, samples, spp, seed, &mut ctx),
+        Integrator::Path(p) => path_wavefronts(
+            scene,
+            p,
+            tile,
+            samples.clone(),
+            spp,
+            seed,
+            &mut ctx,
+            squares,
+        ),
         _ => {
             let mut sums = vec![[0.0f64; 3]; tile.pixels()];
             for_each_sample(
                 scene,
                 tile,
-                samples,
+                samples.clone(),
                 spp,
                 seed,
                 |pixel, sampler, ray, weight| {
                     ctx.sampler = sampler;
                     let l = integrator.radiance(scene, &ray, &mut ctx) * weight;
                     add(&mut sums[pixel], l);
+                    if let Some(a) = squares.as_deref_mut() {
+                        a.add_square(pixel, l);
+                    }
                 },
             );
             sums
         }
     };
+    if let Some(a) = aov.as_mut().filter(|a| a.wants_features()) {
+        tile_features(scene, tile, samples, spp, seed, a);
+    }
     TileSums {
         tile,
         sums,
         rays: ctx.rays,
+        aov,
     }
+}
+
+/// Adds the features of samples `samples` of every pixel of `tile` to `aov`, from the same
+/// camera samples as the beauty's (each walk drawing from a copy of its sample's sampler).
+fn tile_features(
+    scene: &Scene,
+    tile: Tile,
+    samples: Range<u32>,
+    spp: u32,
+    seed: u64,
+    aov: &mut AovSums,
+) {
+    let from_first = samples.start == 0;
+    let mut last = usize::MAX;
+    for_each_sample(
+        scene,
+        tile,
+        samples,
+        spp,
+        seed,
+        |pixel, mut sampler, ray, weight| {
+            let first = from_first && pixel != last;
+            last = pixel;
+            let f = sample_features(scene, &ray, &mut sampler);
+            aov.add_sample(pixel, &f, weight, first);
+        },
+    );
 }
 
 /// Paths traced together by the path tracer (a wavefront): enough to fill 16-ray packets
@@ -60,7 +122,9 @@ const WAVEFRONT: usize = 2048;
 
 /// The path tracer's pixel sums of `tile`: paths started in pixel and sample order, traced
 /// [`WAVEFRONT`] at a time, their radiance added in the order they were started (so the
-/// sums are exactly those of tracing one path after another).
+/// sums are exactly those of tracing one path after another); with `squares`, the squares of
+/// the weighted radiances are added there too (the variance AOV).
+#[allow(clippy::too_many_arguments)]
 fn path_wavefronts(
     scene: &Scene,
     integrator: &PathIntegrator,
@@ -69,6 +133,7 @@ fn path_wavefronts(
     spp: u32,
     seed: u64,
     ctx: &mut TraceContext,
+    squares: Option<&mut AovSums>,
 ) -> Vec<[f64; 3]> {
     let mut sums = vec![[0.0f64; 3]; tile.pixels()];
     // One wavefront and its buffers per thread, reused by every tile it renders: allocated
@@ -79,7 +144,7 @@ fn path_wavefronts(
     WAVE.with_borrow_mut(|wave| {
         wave.clear();
         path_wavefront_samples(
-            scene, integrator, tile, samples, spp, seed, ctx, wave, &mut sums,
+            scene, integrator, tile, samples, spp, seed, ctx, wave, &mut sums, squares,
         );
     });
     sums
@@ -98,6 +163,7 @@ fn path_wavefront_samples(
     ctx: &mut TraceContext,
     wave: &mut Wavefront,
     sums: &mut [[f64; 3]],
+    mut squares: Option<&mut AovSums>,
 ) {
     for_each_sample(
         scene,
@@ -110,11 +176,11 @@ fn path_wavefront_samples(
             wave.samplers.push(sampler);
             wave.owners.push((weight, pixel));
             if wave.paths.len() == WAVEFRONT {
-                wave.trace(scene, integrator, ctx, sums);
+                wave.trace(scene, integrator, ctx, sums, squares.as_deref_mut());
             }
         },
     );
-    wave.trace(scene, integrator, ctx, sums);
+    wave.trace(scene, integrator, ctx, sums, squares);
 }
 
 /// The paths of one wavefront, side by side.
@@ -129,13 +195,15 @@ struct Wavefront {
 
 impl Wavefront {
     /// Traces the paths to their ends, adds each one's weighted radiance to its pixel's sum
-    /// in the order they were started, and empties the wavefront.
+    /// (and its square to `squares`, if given) in the order they were started, and empties
+    /// the wavefront.
     fn trace(
         &mut self,
         scene: &Scene,
         integrator: &PathIntegrator,
         ctx: &mut TraceContext,
         sums: &mut [[f64; 3]],
+        squares: Option<&mut AovSums>,
     ) {
         integrator.radiance_batch(
             scene,
@@ -146,6 +214,11 @@ impl Wavefront {
         );
         for (path, &(weight, pixel)) in self.paths.iter().zip(&self.owners) {
             add(&mut sums[pixel], path.l * weight);
+        }
+        if let Some(squares) = squares {
+            for (path, &(weight, pixel)) in self.paths.iter().zip(&self.owners) {
+                squares.add_square(pixel, path.l * weight);
+            }
         }
         self.clear();
     }
