@@ -1,6 +1,7 @@
 //! Resource limits checked before work starts (see `docs/robustness.md`).
 
 use crate::Failure;
+use penumbra::aov::AovSet;
 use penumbra::render::limits::{self as library, OverLimit};
 
 pub use library::{human, image_bytes, parse_size, RENDER_BYTES_PER_PIXEL};
@@ -18,17 +19,18 @@ fn refusal(over: OverLimit, smaller: &str) -> String {
     )
 }
 
-/// Refuses an image whose buffers would take more than `max` bytes, naming the size and the
-/// flag that allows more. `size_at` is the scene file and the line of its `size` command,
-/// which the message then starts with.
+/// Refuses an image whose buffers (with those of the AOVs `aovs`) would take more than `max`
+/// bytes, naming the size and the flag that allows more. `size_at` is the scene file and the
+/// line of its `size` command, which the message then starts with.
 pub fn check_image(
     width: u32,
     height: u32,
     checkpointing: bool,
+    aovs: AovSet,
     max: u64,
     size_at: Option<(&str, usize)>,
 ) -> Result<(), Failure> {
-    library::check_image(width, height, checkpointing, max).map_err(|over| {
+    library::check_render(width, height, checkpointing, aovs, max).map_err(|over| {
         let place = size_at
             .map(|(file, line)| format!("{file}:{line}: size: "))
             .unwrap_or_default();
@@ -69,8 +71,8 @@ mod tests {
     #[test]
     fn image_and_bench_refusals() {
         let max = parse_size(DEFAULT_MAX_MEMORY).unwrap();
-        assert!(check_image(7680, 4320, false, max, None).is_ok());
-        let e = check_image(100_000, 100_000, false, 4 << 30, None).unwrap_err();
+        assert!(check_image(7680, 4320, false, AovSet::NONE, max, None).is_ok());
+        let e = check_image(100_000, 100_000, false, AovSet::NONE, 4 << 30, None).unwrap_err();
         assert_eq!(e.code, crate::exit::BAD_INPUT);
         assert_eq!(
             e.message,
@@ -78,7 +80,15 @@ mod tests {
              pixel), more than the 4.0 GiB allowed: pass --max-memory 448G to allow it (if the \
              machine has that much memory), or render a smaller size"
         );
-        let e = check_image(100_000, 100_000, true, 4 << 30, Some(("s.test", 3))).unwrap_err();
+        let e = check_image(
+            100_000,
+            100_000,
+            true,
+            AovSet::NONE,
+            4 << 30,
+            Some(("s.test", 3)),
+        )
+        .unwrap_err();
         assert!(
             e.message
                 .starts_with("s.test:3: size: a 100000x100000 image needs about 894.1 GiB"),

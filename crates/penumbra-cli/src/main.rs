@@ -4,6 +4,7 @@
 //! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
 //! terminal.
 
+mod aov_output;
 mod bench;
 mod info;
 mod limits;

@@ -1,13 +1,15 @@
+use crate::aov_output::Outputs;
 use crate::{print_warnings, Failure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use penumbra::aov::{AovImage, AovSet};
 use penumbra::film::{ImageFormat, OutputFile};
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
 use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
 use penumbra::scene::LightSelection;
-use penumbra::{Image, RenderOptions, RenderStats, Scene};
+use penumbra::{RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -78,6 +80,13 @@ pub struct RenderArgs {
     #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
           value_parser = crate::limits::parse_size)]
     max_memory: u64,
+    /// Arbitrary output variables to write beside the beauty, separated by commas: albedo,
+    /// normal, depth, position, object, material, primitive, samples, variance. An .exr
+    /// output holds them as layers (albedo.R/G/B, normal.X/Y/Z, depth.Z, position.X/Y/Z,
+    /// object.id, material.id, primitive.id (UINT), samples.N (UINT), variance.R/G/B); a
+    /// .png output gets OUT.NAME.png beside it. See docs/aovs.md.
+    #[arg(long, value_name = "LIST", value_parser = parse_aovs)]
+    aov: Option<AovSet>,
     #[command(flatten)]
     overrides: crate::overrides::OverrideArgs,
     /// After the closing line, what the ray streams did (rays, slab tests, group entries,
@@ -85,6 +94,11 @@ pub struct RenderArgs {
     /// each thread's idle time in the frame's last 5 %.
     #[arg(long)]
     stats: bool,
+}
+
+/// `--aov`'s list, refused with the known names before anything is loaded.
+fn parse_aovs(text: &str) -> Result<AovSet, String> {
+    AovSet::parse(text)
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -180,21 +194,30 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         )));
     }
     let max_memory = args.max_memory - textures;
-    crate::limits::check_image(st.width, st.height, checkpointing, max_memory, size_at)?;
+    let aovs = args.aov.unwrap_or_default();
+    crate::limits::check_image(
+        st.width,
+        st.height,
+        checkpointing,
+        aovs,
+        max_memory,
+        size_at,
+    )?;
     if out_path.is_dir() {
         let dir = out_path.display();
         return Err(Failure::input(format!(
             "{dir}: is a directory (give an image file name)"
         )));
     }
-    // Reserve the output now: an unwritable path fails before the render, not after it.
-    let output = OutputFile::create(&out_path)?;
+    // Reserve the outputs now: an unwritable path fails before the render, not after it.
+    let output = Outputs::reserve(&out_path, format, aovs)?;
 
     let options = RenderOptions {
         threads: args.threads,
         spp: args.spp,
         seed: args.seed,
         max_memory,
+        aovs,
         ..Default::default()
     };
     let bar = if args.quiet {
@@ -216,7 +239,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     let (image, stats, stop) = render_progressive(&scene, &options, &args, &out_path, &progress)?;
     bar.finish_and_clear();
     // The image so far, complete or not (a time limit or an interrupt), in the chosen format.
-    output.write_image(&image, format, scene.settings.gamma)?;
+    output.write(&image, scene.settings.gamma)?;
     let spp = options.spp(&scene);
     let done = stop.spp_done;
     if let Some(path) = stop
@@ -335,7 +358,7 @@ fn render_progressive(
     args: &RenderArgs,
     out_path: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(Image, RenderStats, Ended), Failure> {
+) -> Result<(AovImage, RenderStats, Ended), Failure> {
     if !(args.checkpoint_every >= 0.0 && args.checkpoint_every.is_finite()) {
         return Err(Failure::input(
             "--checkpoint-every must be a number of seconds, at least 0",
@@ -402,7 +425,7 @@ fn render_progressive(
     }
     let stats = render.stats();
     Ok((
-        render.image(),
+        render.aov_image(),
         stats,
         Ended {
             how,

@@ -7,6 +7,7 @@
 //! pickle-able scene wrapper, the builder's record of calls, the Dask driver and
 //! `python -m penumbra`.
 
+mod aovs;
 mod appearance;
 mod arrays;
 mod loading;
@@ -16,6 +17,7 @@ mod settings;
 
 use numpy::ndarray::{Array3, Array4};
 use numpy::{IntoPyArray, PyArray3, PyArray4, PyUntypedArrayMethods};
+use penumbra::aov::AovSet;
 use penumbra::film::{Image, OutputFile};
 use penumbra::integrator::Integrator;
 use penumbra::math::Vec3;
@@ -60,7 +62,7 @@ pub(crate) fn to_py(e: penumbra::Error) -> PyErr {
     }
 }
 
-fn image_to_array<'py>(py: Python<'py>, image: Image) -> Bound<'py, PyArray3<f32>> {
+pub(crate) fn image_to_array<'py>(py: Python<'py>, image: Image) -> Bound<'py, PyArray3<f32>> {
     let (w, h) = (image.width as usize, image.height as usize);
     let flat: Vec<f32> = image.pixels.iter().flat_map(|p| p.to_array()).collect();
     Array3::from_shape_vec((h, w, 3), flat)
@@ -145,14 +147,16 @@ fn parse_size(text: &str) -> PyResult<Option<u64>> {
     }
 }
 
-/// Renders a native scene; returns float32 (height, width, 3) linear radiance. An image
-/// whose buffers would take more than `max_memory` bytes (`None`: no limit) is refused
-/// before anything is allocated.
+/// Renders a native scene; returns float32 (height, width, 3) linear radiance, or with `aovs`
+/// (names) a dict of the beauty and the AOVs (`aovs::to_dict`). An image whose buffers would
+/// take more than `max_memory` bytes (`None`: no limit) is refused before anything is
+/// allocated; unknown AOV names are refused before that.
 #[pyfunction]
 #[pyo3(signature = (
     scene, spp=None, seed=0, threads=None, progress=true,
-    max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY)
+    max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY), aovs=None
 ))]
+#[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
     scene: &NativeScene,
@@ -161,7 +165,13 @@ fn render<'py>(
     threads: Option<usize>,
     progress: bool,
     max_memory: Option<u64>,
-) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    aovs: Option<Vec<String>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let aov_set = aovs
+        .as_ref()
+        .map(|names| AovSet::from_names(names.iter().map(String::as_str)))
+        .transpose()
+        .map_err(PyValueError::new_err)?;
     if spp == Some(0) {
         return Err(PyValueError::new_err("spp must be at least 1"));
     }
@@ -173,6 +183,7 @@ fn render<'py>(
         spp,
         seed,
         max_memory: max_memory.unwrap_or(u64::MAX),
+        aovs: aov_set.unwrap_or_default(),
         ..Default::default()
     };
     let native = scene;
@@ -194,14 +205,17 @@ fn render<'py>(
             bar.set_length(total as u64);
             bar.set_position(done as u64);
         };
-        penumbra::render(&scene, &options, &tick, Some(&cancel))
+        prender::render_aovs(&scene, &options, &tick, Some(&cancel))
     });
     bar.finish_and_clear();
     let (image, _stats) = result?.map_err(|e| match e {
         penumbra::Error::ImageTooLarge(over) => image_too_large(native, over),
         e => to_py(e),
     })?;
-    Ok(image_to_array(py, image))
+    match aov_set {
+        Some(_) => Ok(aovs::to_dict(py, image)?.into_any()),
+        None => Ok(image_to_array(py, image.beauty).into_any()),
+    }
 }
 
 /// The canonical passes of a render of `spp` samples per pixel, as (start, end) pairs: the

@@ -3,6 +3,7 @@ distributed render adds up."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -19,8 +20,16 @@ def render(
     threads: int | None = None,
     progress: bool = True,
     max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
-) -> np.ndarray:
-    """Renders ``scene``: float32 (height, width, 3) linear radiance.
+    aovs: Sequence[str] | None = None,
+) -> Any:
+    """Renders ``scene``: float32 (height, width, 3) linear radiance; with ``aovs``, a dict.
+
+    ``aovs`` names arbitrary output variables to make beside the beauty (``albedo``,
+    ``normal``, ``depth``, ``position``, ``object``, ``material``, ``primitive``, ``samples``,
+    ``variance``; defined in docs/aovs.md); the result is then a dict of numpy arrays keyed
+    by those names and ``beauty``: three-channel AOVs (h, w, 3), the others (h, w); ids and
+    sample counts uint32, the rest float32. An unknown name raises ``ValueError`` before
+    rendering.
 
     ``spp`` overrides the scene's samples per pixel; ``seed`` picks the sample pattern;
     ``threads`` defaults to all cores (the image does not depend on it). A progress bar is
@@ -33,7 +42,16 @@ def render(
     from a file.
     """
     limit = memory_limit(max_memory)
-    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress), limit)
+    names = None if aovs is None else aov_names(aovs)
+    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress), limit, names)
+
+
+def aov_names(aovs: Any) -> list[str]:
+    """``aovs`` as a list of names: a sequence of strings (a lone string is refused, as
+    ``"albedo"`` would otherwise read as six one-letter names)."""
+    if isinstance(aovs, str) or not all(isinstance(a, str) for a in aovs):
+        raise TypeError(f"aovs must be a sequence of names, got {aovs!r}")
+    return list(aovs)
 
 
 def memory_limit(max_memory: Any) -> int | None:

@@ -8,6 +8,7 @@
 //! render that asks for none does none of this work and allocates none of its buffers.
 //! What each one holds is defined on [`Aov`]; `docs/aovs.md` has the table.
 
+// MERGE-PENDING: pub mod channels;
 pub mod features;
 pub mod image;
 pub mod sums;

@@ -113,7 +113,13 @@ impl OutputFile {
 
     /// Writes `image` as 8-bit PNG and moves it into place.
     pub fn write_png(self, image: &Image, gamma: f32) -> Result<()> {
-        let png = self.encode(image, gamma)?;
+        self.write_rgb8(&image.to_rgb8(gamma), image.width, image.height)
+    }
+
+    /// Writes 8-bit RGB pixels `rgb` (`width * height * 3` bytes, rows from the top) as PNG
+    /// and moves the file into place.
+    pub fn write_rgb8(self, rgb: &[u8], width: u32, height: u32) -> Result<()> {
+        let png = self.encode(rgb, width, height)?;
         self.write_bytes(&png)
     }
 
@@ -145,17 +151,11 @@ impl OutputFile {
         Ok(())
     }
 
-    fn encode(&self, image: &Image, gamma: f32) -> Result<Vec<u8>> {
+    fn encode(&self, rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
         let mut bytes = Vec::new();
         let enc = image::codecs::png::PngEncoder::new(&mut bytes);
-        image::ImageEncoder::write_image(
-            enc,
-            &image.to_rgb8(gamma),
-            image.width,
-            image.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| Error::Image {
+        image::ImageEncoder::write_image(enc, rgb, width, height, image::ExtendedColorType::Rgb8)
+            .map_err(|e| Error::Image {
             path: self.target.display().to_string(),
             message: e.to_string(),
         })?;

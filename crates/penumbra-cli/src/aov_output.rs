@@ -1,0 +1,71 @@
+//! Where `render --aov` writes: one EXR with the beauty's `R,G,B` and a layer per AOV, or the
+//! beauty's PNG with one PNG per AOV beside it (`OUT.albedo.png`, ...). Every file is
+//! reserved before rendering (an unwritable path fails first) and written atomically.
+
+use crate::Failure;
+use penumbra::aov::{AovImage, AovPlane, AovSet};
+use penumbra::film::{ImageFormat, OutputFile};
+use std::path::{Path, PathBuf};
+
+/// The files a render writes, reserved.
+pub struct Outputs {
+    beauty: OutputFile,
+    format: ImageFormat,
+    /// PNG only: one file per AOV, in the set's order.
+    planes: Vec<OutputFile>,
+}
+
+/// `OUT.NAME.png` beside the beauty's `OUT.png`.
+pub fn side_path(beauty: &Path, name: &str) -> PathBuf {
+    let stem = beauty.file_stem().unwrap_or_default().to_string_lossy();
+    beauty.with_file_name(format!("{stem}.{name}.png"))
+}
+
+impl Outputs {
+    /// Reserves the beauty's file `path` (in `format`) and, for PNG, one per AOV of `aovs`.
+    pub fn reserve(path: &Path, format: ImageFormat, aovs: AovSet) -> Result<Outputs, Failure> {
+        let beauty = OutputFile::create(path)?;
+        let planes = match format {
+            ImageFormat::Exr => Vec::new(),
+            ImageFormat::Png => aovs
+                .iter()
+                .map(|a| OutputFile::create(&side_path(path, a.name())))
+                .collect::<Result<_, _>>()?,
+        };
+        Ok(Outputs {
+            beauty,
+            format,
+            planes,
+        })
+    }
+
+    /// Writes the beauty and the AOVs of `image` (`gamma` for the PNGs of colours).
+    pub fn write(self, image: &AovImage, gamma: f32) -> Result<(), Failure> {
+        if image.planes.is_empty() {
+            return Ok(self.beauty.write_image(&image.beauty, self.format, gamma)?);
+        }
+        match self.format {
+            // MERGE-PENDING: ImageFormat::Exr => Ok(self.beauty.write_channel_exr(&image.to_channel_image())?),
+            ImageFormat::Exr => Err(Failure::input("EXR AOVs: pending")),
+            ImageFormat::Png => {
+                self.beauty.write_png(&image.beauty, gamma)?;
+                let (w, h) = (image.beauty.width, image.beauty.height);
+                for (file, plane) in self.planes.into_iter().zip(&image.planes) {
+                    write_png_plane(file, plane, w, h, gamma)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// One AOV as an 8-bit PNG, mapped as [`AovPlane::to_rgb8`] states.
+fn write_png_plane(
+    file: OutputFile,
+    plane: &AovPlane,
+    width: u32,
+    height: u32,
+    gamma: f32,
+) -> Result<(), Failure> {
+    Ok(file.write_rgb8(&plane.to_rgb8(width, height, gamma), width, height)?)
+}
