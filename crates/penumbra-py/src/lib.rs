@@ -16,7 +16,7 @@ mod scene;
 mod settings;
 
 use numpy::ndarray::{Array3, Array4};
-use numpy::{IntoPyArray, PyArray3, PyArray4, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray3, PyUntypedArrayMethods};
 use penumbra::aov::AovSet;
 use penumbra::film::{Image, OutputFile};
 use penumbra::integrator::Integrator;
@@ -27,6 +27,7 @@ use pyo3::exceptions::{
     PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError,
 };
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 use scene::NativeScene;
 use std::path::PathBuf;
@@ -167,11 +168,7 @@ fn render<'py>(
     max_memory: Option<u64>,
     aovs: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let aov_set = aovs
-        .as_ref()
-        .map(|names| AovSet::from_names(names.iter().map(String::as_str)))
-        .transpose()
-        .map_err(PyValueError::new_err)?;
+    let aov_set = parse_aovs(aovs.as_deref())?;
     if spp == Some(0) {
         return Err(PyValueError::new_err("spp must be at least 1"));
     }
@@ -237,7 +234,7 @@ fn passes(spp: u32) -> PyResult<Vec<(u32, u32)>> {
 /// reproduces the local render bit for bit. All but the scene are keyword-only: eight integers
 /// in a row are too easy to pass in the wrong order.
 #[pyfunction]
-#[pyo3(signature = (scene, *, x0, y0, x1, y1, sample_start, sample_end, spp, seed=0, threads=None))]
+#[pyo3(signature = (scene, *, x0, y0, x1, y1, sample_start, sample_end, spp, seed=0, threads=None, aovs=None))]
 #[allow(clippy::too_many_arguments)]
 fn render_tile_sums<'py>(
     py: Python<'py>,
@@ -251,7 +248,9 @@ fn render_tile_sums<'py>(
     spp: u32,
     seed: u64,
     threads: Option<usize>,
-) -> PyResult<(Bound<'py, PyArray4<f64>>, u64)> {
+    aovs: Option<Vec<String>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let aov_set = parse_aovs(aovs.as_deref())?;
     let s = scene.scene.clone();
     let (w, h) = (s.settings.width, s.settings.height);
     if !(x0 < x1 && x1 <= w && y0 < y1 && y1 <= h) {
@@ -283,7 +282,7 @@ fn render_tile_sums<'py>(
     let integrator = Integrator::for_scene(&s).map_err(to_py)?;
     let tile = Tile { x0, y0, x1, y1 };
     let (tw, th) = ((x1 - x0) as usize, (y1 - y0) as usize);
-    let (sums, rays) = py
+    let sums = py
         .detach(|| {
             prender::with_threads(threads, || {
                 // Parallel over 16-pixel sub-tiles and passes; a pixel's pass sum does not
@@ -303,32 +302,69 @@ fn render_tile_sums<'py>(
                 let parts: Vec<(usize, TileSums)> = work
                     .par_iter()
                     .map(|&(p, t)| {
-                        (
-                            p,
-                            prender::render_tile(&s, &integrator, t, chosen[p].clone(), spp, seed),
-                        )
+                        let samples = chosen[p].clone();
+                        let sums = prender::render_tile_with_aovs(
+                            &s,
+                            &integrator,
+                            t,
+                            samples,
+                            spp,
+                            seed,
+                            aov_set.unwrap_or_default(),
+                        );
+                        (p, sums)
                     })
                     .collect();
                 let mut out = vec![0.0f64; chosen.len() * th * tw * 3];
+                let mut aov_out = aov_set.map(|set| aovs::TaskSums::new(set, chosen.len(), tw, th));
                 let mut rays = 0;
                 for (p, part) in &parts {
                     rays += part.rays;
                     let ptw = (part.tile.x1 - part.tile.x0) as usize;
+                    let x = (part.tile.x0 - tile.x0) as usize;
                     for (row, chunk) in part.sums.chunks(ptw).enumerate() {
                         let y = (part.tile.y0 - tile.y0) as usize + row;
-                        let x = (part.tile.x0 - tile.x0) as usize;
                         let start = ((p * th + y) * tw + x) * 3;
                         for (k, v) in chunk.iter().enumerate() {
                             out[start + 3 * k..start + 3 * k + 3].copy_from_slice(v);
                         }
                     }
+                    if let (Some(a), Some(sums)) = (&mut aov_out, &part.aov) {
+                        let y = (part.tile.y0 - tile.y0) as usize;
+                        a.place(*p, (x, y), ptw, sums, chosen[*p].start == 0);
+                    }
                 }
-                (out, rays)
+                (out, rays, aov_out)
             })
         })
         .map_err(to_py)?;
+    let (sums, rays, aov_out) = sums;
     let arr = Array4::from_shape_vec((chosen.len(), th, tw, 3), sums).expect("sized above");
-    Ok((arr.into_pyarray(py), rays))
+    match aov_out {
+        None => PyTuple::new(
+            py,
+            [
+                arr.into_pyarray(py).into_any(),
+                rays.into_pyobject(py)?.into_any(),
+            ],
+        ),
+        Some(a) => PyTuple::new(
+            py,
+            [
+                arr.into_pyarray(py).into_any(),
+                rays.into_pyobject(py)?.into_any(),
+                a.into_py(py)?.into_any(),
+            ],
+        ),
+    }
+}
+
+/// AOV names from Python as a set; unknown ones refused with `ValueError`.
+fn parse_aovs(names: Option<&[String]>) -> PyResult<Option<AovSet>> {
+    names
+        .map(|n| AovSet::from_names(n.iter().map(String::as_str)))
+        .transpose()
+        .map_err(PyValueError::new_err)
 }
 
 /// Per-pixel f64 sums of whole passes, added exactly as the local renderer adds them.
@@ -339,14 +375,16 @@ struct Accumulator {
 
 #[pymethods]
 impl Accumulator {
-    /// Accumulator(width, height): an empty buffer.
+    /// Accumulator(width, height, aovs=None): an empty buffer, with sums for the AOVs named.
     #[new]
-    fn new(width: u32, height: u32) -> PyResult<Self> {
+    #[pyo3(signature = (width, height, aovs=None))]
+    fn new(width: u32, height: u32, aovs: Option<Vec<String>>) -> PyResult<Self> {
         if width == 0 || height == 0 {
             return Err(PyValueError::new_err("width and height must be positive"));
         }
+        let set = parse_aovs(aovs.as_deref())?.unwrap_or_default();
         Ok(Accumulator {
-            acc: Acc::new(width, height),
+            acc: Acc::with_aovs(width, height, set),
         })
     }
 
@@ -373,9 +411,21 @@ impl Accumulator {
         self.acc.samples = n;
     }
 
-    /// add(x0, y0, sums): adds one pass's sums of a tile, float64 (rows, columns, 3), whose
-    /// top-left pixel is (x0, y0). Per pixel, passes must be added in canonical order.
-    fn add(&mut self, py: Python<'_>, x0: u32, y0: u32, sums: &Bound<'_, PyAny>) -> PyResult<()> {
+    /// add(x0, y0, sums, aov_values=None, ids=None): adds one pass's sums of a tile, float64
+    /// (rows, columns, 3), whose top-left pixel is (x0, y0), and, in an accumulator with AOVs,
+    /// that pass's AOV sums (float64 (rows, columns, k), from `render_tile_sums(aovs=...)`)
+    /// and, for the pass of sample 0, the ids (uint32 (rows, columns, 3)). Per pixel, passes
+    /// must be added in canonical order.
+    #[pyo3(signature = (x0, y0, sums, aov_values=None, ids=None))]
+    fn add(
+        &mut self,
+        py: Python<'_>,
+        x0: u32,
+        y0: u32,
+        sums: &Bound<'_, PyAny>,
+        aov_values: Option<&Bound<'_, PyAny>>,
+        ids: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let sums = match arrays::float_array(py, "sums", sums)? {
             arrays::FloatArray::F64(a) => a,
             arrays::FloatArray::F32(_) => {
@@ -410,6 +460,7 @@ impl Accumulator {
                 flat.push([px[0], px[1], px[2]]);
             }
         }
+        let aov = aovs::tile_sums(self.acc.aovs(), (tw, th), aov_values, ids)?;
         self.acc.add(&TileSums {
             tile: Tile {
                 x0,
@@ -419,8 +470,14 @@ impl Accumulator {
             },
             sums: flat,
             rays: 0,
+            aov,
         });
         Ok(())
+    }
+
+    /// The beauty and the AOVs so far, as `render(aovs=...)` returns them.
+    fn aovs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        aovs::to_dict(py, self.acc.aov_image())
     }
 
     /// The mean radiance so far: float32 (height, width, 3), as the local render returns it.

@@ -151,21 +151,32 @@ def render_tile_sums(
     spp: int,
     seed: int = 0,
     threads: int | None = None,
-) -> tuple[npt.NDArray[np.float64], int]: ...
+    aovs: list[str] | None = None,
+) -> tuple[Any, ...]: ...
 def save_png(image: npt.ArrayLike, path: str | PathLike[str], gamma: float = 1.0) -> None: ...
 def save_exr(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
 
 class Accumulator:
     """Per-pixel float64 sums of whole passes, added as the local renderer adds them."""
 
-    def __init__(self, width: int, height: int) -> None: ...
+    def __init__(self, width: int, height: int, aovs: list[str] | None = None) -> None: ...
     @property
     def width(self) -> int: ...
     @property
     def height(self) -> int: ...
     samples: int
-    def add(self, x0: int, y0: int, sums: npt.NDArray[np.float64]) -> None:
-        """Adds one pass's sums of a tile, float64 (rows, columns, 3), top-left at (x0, y0)."""
+    def add(
+        self,
+        x0: int,
+        y0: int,
+        sums: npt.NDArray[np.float64],
+        aov_values: npt.NDArray[np.float64] | None = None,
+        ids: npt.NDArray[np.uint32] | None = None,
+    ) -> None:
+        """Adds one pass's sums of a tile, float64 (rows, columns, 3), top-left at (x0, y0),
+        with its AOV sums in an accumulator of AOVs (ids for the pass of sample 0)."""
+    def aovs(self) -> dict[str, Any]:
+        """The beauty and the AOVs so far, as render(aovs=...) returns them."""
     def image(self) -> npt.NDArray[np.float32]:
         """The mean so far: float32 (height, width, 3)."""
     def sums(self) -> npt.NDArray[np.float64]: ...

@@ -79,11 +79,17 @@ def render_tile_sums(
     spp: int,
     seed: int = 0,
     threads: int | None = None,
-) -> tuple[np.ndarray, int]:
+    aovs: Sequence[str] | None = None,
+) -> tuple:
     """Per-pass sums of the samples [sample_start, sample_end) of the tile [x0, x1) x [y0, y1):
     float64 (passes, y1 - y0, x1 - x0, 3), and the rays traced. The range must be whole
     canonical passes (:func:`passes`). Add them with :class:`Accumulator` pass by pass, in
     order, to reproduce :func:`render` bit for bit.
+
+    With ``aovs`` (names, as :func:`render` takes them) a third element holds the AOVs' sums:
+    ``(values, ids)``, float64 (passes, rows, columns, k) and, when the range starts at sample
+    0 and an id is asked for, uint32 (rows, columns, 3) (else ``None``), for
+    ``Accumulator.add(x0, y0, sums[p], aov_values=values[p], ids=ids if p == 0 else None)``.
 
     Everything after the scene is keyword-only: the eight integers are too easy to pass in
     the wrong order."""
@@ -98,4 +104,5 @@ def render_tile_sums(
         spp=spp,
         seed=seed,
         threads=threads,
+        aovs=None if aovs is None else aov_names(aovs),
     )

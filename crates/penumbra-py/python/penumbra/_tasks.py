@@ -60,11 +60,13 @@ def render_tile_task(
     spp: int,
     seed: int,
     threads: int | None,
-) -> tuple[np.ndarray, int]:
+    aovs: list[str] | None = None,
+) -> tuple:
     """One Dask task: :func:`penumbra.render_tile_sums` of the scene with content hash ``key``
-    (built from ``recipe`` if this process does not hold it yet)."""
+    (built from ``recipe`` if this process does not hold it yet): ``(sums, rays)``, or with
+    ``aovs`` ``(sums, rays, (aov_values, ids))``."""
     scene = _worker_scene(key, recipe)
-    sums, rays = render_tile_sums(
+    out = render_tile_sums(
         scene,
         x0=x0,
         y0=y0,
@@ -75,10 +77,11 @@ def render_tile_task(
         spp=spp,
         seed=seed,
         threads=threads,
+        aovs=aovs,
     )
     with _LOCK:
         _STATS["tasks"] += 1
-    return sums, rays
+    return out
 
 
 def worker_stats() -> dict:

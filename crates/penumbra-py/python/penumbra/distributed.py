@@ -33,7 +33,7 @@ import numpy as np
 
 from . import Accumulator, Scene, _penumbra, _tasks
 from . import passes as canonical_passes
-from ._render import memory_limit
+from ._render import aov_names, memory_limit
 from ._scene import native_scene
 from ._tasks import worker_stats
 
@@ -116,9 +116,12 @@ def render(
     threads: int | None = None,
     stats: dict | None = None,
     max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
-) -> np.ndarray:
+    aovs: list[str] | None = None,
+) -> Any:
     """Renders ``scene`` on the Dask cluster of ``client``: float32 (height, width, 3), equal
-    bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``.
+    bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``; with ``aovs``, the dict of
+    the beauty and the AOVs that ``penumbra.render(..., aovs=aovs)`` returns, bit for bit too
+    (each task returns its passes' AOV sums beside the beauty's, added in the same order).
 
     ``tile`` is the tile edge in pixels; ``passes`` the canonical passes (of
     :data:`penumbra.PASS_SAMPLES` samples) per task. ``progress`` is true for a progress bar on
@@ -134,6 +137,7 @@ def render(
     if spp < 1:
         raise ValueError("spp must be at least 1")
     seed = int(seed)
+    names = None if aovs is None else aov_names(aovs)
     _penumbra.check_image_memory(native_scene(scene), memory_limit(max_memory))
     ps = canonical_passes(spp)
     tasks = plan(scene.width, scene.height, spp, int(tile), int(passes))
@@ -152,7 +156,7 @@ def render(
     recipe = client.submit(_tasks.hold_recipe, _tasks.scene_recipe(scene), key=f"penumbra-scene-{key}", pure=False)
     futures = {}
     for t in tasks:
-        name = f"penumbra-tile-{key[:16]}-{spp}-{seed}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
+        name = f"penumbra-tile-{key[:16]}-{spp}-{seed}-{'' if names is None else ','.join(names)}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
         f = client.submit(
             _tasks.render_tile_task,
             key,
@@ -166,29 +170,34 @@ def render(
             spp=spp,
             seed=seed,
             threads=threads,
+            aovs=names,
             key=name,
             pure=False,
         )
         futures[f.key] = (f, t)
 
-    acc = Accumulator(scene.width, scene.height)
-    # Per tile: the next pass to add, and chunks that arrived ahead of it.
+    acc = Accumulator(scene.width, scene.height, aovs=names)
+    # Per tile: the next pass to add, and chunks (a task's result) that arrived ahead of it.
     next_pass: dict[int, int] = {}
-    pending: dict[int, dict[int, np.ndarray]] = {}
+    pending: dict[int, dict[int, tuple]] = {}
     rays = 0
     done = 0
     try:
-        for fut, (sums, r) in as_completed([f for f, _ in futures.values()], with_results=True):
+        for fut, result in as_completed([f for f, _ in futures.values()], with_results=True):
             _, t = futures.pop(fut.key)
             fut.release()
-            rays += int(r)
-            pending.setdefault(t.tile, {})[t.first_pass] = sums
+            rays += int(result[1])
+            pending.setdefault(t.tile, {})[t.first_pass] = result
             n = next_pass.get(t.tile, 0)
             ready = pending[t.tile]
             while n in ready:
-                chunk = ready.pop(n)
+                chunk, _, *aov = ready.pop(n)
                 for k in range(chunk.shape[0]):
-                    acc.add(t.x0, t.y0, chunk[k])
+                    if aov:
+                        values, ids = aov[0]
+                        acc.add(t.x0, t.y0, chunk[k], aov_values=values[k], ids=ids if k == 0 else None)
+                    else:
+                        acc.add(t.x0, t.y0, chunk[k])
                 n += chunk.shape[0]
             next_pass[t.tile] = n
             done += 1
@@ -203,4 +212,4 @@ def render(
     acc.samples = spp
     if stats is not None:
         stats.update(tasks=len(tasks), rays=rays, seconds=time.monotonic() - start)
-    return acc.image()
+    return acc.image() if names is None else acc.aovs()

@@ -169,15 +169,17 @@ impl AovSums {
         &self.ids
     }
 
-    /// Sums of `set` for `pixels` pixels from their stored `values` and `ids` (a checkpoint's),
-    /// `None` when their lengths do not fit the set.
+    /// Sums of `set` for `pixels` pixels from their stored `values` and `ids` (a checkpoint's,
+    /// or a distributed task's; `has_first` as for [`AovSums::new`]), `None` when their
+    /// lengths do not fit the set.
     pub fn from_parts(
         set: AovSet,
         pixels: usize,
         values: Vec<f64>,
         ids: Vec<[u32; 3]>,
+        has_first: bool,
     ) -> Option<AovSums> {
-        let mut s = AovSums::new(set, pixels, true);
+        let mut s = AovSums::new(set, pixels, has_first);
         if values.len() != s.values.len() || ids.len() != s.ids.len() {
             return None;
         }

@@ -267,7 +267,7 @@ impl Checkpoint {
                 .chunks_exact(12)
                 .map(|c| std::array::from_fn(|k| u32_at_in(c, 4 * k)))
                 .collect();
-            AovSums::from_parts(aovs, pixels, f64s(values), ids).expect("sizes checked above")
+            AovSums::from_parts(aovs, pixels, f64s(values), ids, true).expect("sizes checked above")
         });
         Ok(Checkpoint {
             id: RenderId {
