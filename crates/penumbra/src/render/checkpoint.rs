@@ -390,6 +390,40 @@ mod tests {
         let mut version = bytes.clone();
         version[8] = 9;
         assert!(msg(&version).contains("version 9"));
+        version[8] = 1;
+        assert!(
+            msg(&version).contains("version 1, this penumbra reads 2 (version 2 added the AOVs"),
+            "{}",
+            msg(&version)
+        );
+    }
+
+    #[test]
+    fn aov_sums_round_trip_and_their_size_is_checked() {
+        use crate::aov::{features::FirstHit, AovSet, Features};
+        let mut c = sample();
+        let set = AovSet::parse("albedo,depth,object,variance").unwrap();
+        let mut aov = AovSums::new(set, 6, true);
+        let f = Features {
+            albedo: crate::math::Vec3::new(0.1, 0.2, 0.3),
+            normal: crate::math::Vec3::ZERO,
+            first: Some(FirstHit {
+                depth: 2.5,
+                position: crate::math::Vec3::ONE,
+                ids: [4, 5, 6],
+            }),
+        };
+        aov.add_sample(2, &f, 0.75, true);
+        aov.add_square(3, crate::math::Vec3::splat(3.0));
+        c.acc.aov = Some(aov);
+        let bytes = c.to_bytes();
+        let back = Checkpoint::from_bytes("c", &bytes).unwrap();
+        assert_eq!(back.acc.aov, c.acc.aov);
+        assert_eq!(back.acc.aovs(), set);
+        let e = Checkpoint::from_bytes("c", &bytes[..bytes.len() - 8])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("truncated"), "{e}");
     }
 
     #[test]

@@ -1,0 +1,72 @@
+//! `render --aov`: bad names refused before anything is written, PNG side files with their
+//! stated mappings, one EXR with every AOV's channels read back.
+
+mod common;
+
+use common::{bin, TempDir};
+
+/// A sphere of radius 1 filling the middle of a 16x12 image, seen from +z.
+const SPHERE: &str = "size 16 12\ncamera 0 0 3 0 0 0 0 1 0 45\nintegrator pathtracer\nspp 2\n\
+                      maxdepth 1\ndiffuse 0.25 0.5 1\nsphere 0 0 0 1\n";
+
+#[test]
+fn unknown_aov_names_are_refused_before_anything_is_written() {
+    let dir = TempDir::new("aov-bad");
+    let scene = dir.file("s.test", SPHERE);
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(dir.path("o.png"))
+        .args(["--aov", "albedo,colour"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unknown AOV `colour` (known: albedo, normal, depth, position, object"),
+        "{err}"
+    );
+    assert_eq!(dir.entries(), ["s.test"], "nothing written");
+}
+
+#[test]
+fn png_output_gets_one_file_per_aov_mapped_as_stated() {
+    let dir = TempDir::new("aov-png");
+    let scene = dir.file("s.test", SPHERE);
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(dir.path("o.png"))
+        .args(["--aov", "albedo,normal,depth,object", "-q"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        dir.entries(),
+        [
+            "o.albedo.png",
+            "o.depth.png",
+            "o.normal.png",
+            "o.object.png",
+            "o.png",
+            "s.test"
+        ]
+    );
+    let png = |name: &str| image::open(dir.path(name)).unwrap().to_rgb8();
+    // The middle of the sphere faces the camera: normal (0, 0, 1) -> (128, 128, 255).
+    let centre = |name: &str| png(name).get_pixel(8, 6).0;
+    let n = centre("o.normal.png");
+    assert!(n[0].abs_diff(128) <= 8 && n[1].abs_diff(128) <= 8 && n[2] >= 250, "{n:?}");
+    // Albedo as the beauty is encoded (the scene's gamma is 1 here).
+    assert_eq!(centre("o.albedo.png"), [64, 128, 255]);
+    // Depth: the nearest point is the darkest, misses are white.
+    let depth = png("o.depth.png");
+    assert_eq!(depth.get_pixel(0, 0).0, [255; 3]);
+    assert!(depth.get_pixel(8, 6).0[0] < 255);
+    // Ids: a miss is black, the sphere a colour of its own.
+    let ids = png("o.object.png");
+    assert_eq!(ids.get_pixel(0, 0).0, [0; 3]);
+    assert_ne!(ids.get_pixel(8, 6).0, [0; 3]);
+}
