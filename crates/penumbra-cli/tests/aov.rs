@@ -9,18 +9,23 @@ use common::{bin, TempDir};
 const SPHERE: &str = "size 16 12\ncamera 0 0 3 0 0 0 0 1 0 45\nintegrator pathtracer\nspp 2\n\
                       maxdepth 1\ndiffuse 0.25 0.5 1\nsphere 0 0 0 1\n";
 
-#[test]
-fn unknown_aov_names_are_refused_before_anything_is_written() {
-    let dir = TempDir::new("aov-bad");
+/// `penumbra render s.test -o o.png --aov AOVS -q` in `dir` (the scene written there).
+fn render(dir: &TempDir, aovs: &str) -> std::process::Output {
     let scene = dir.file("s.test", SPHERE);
-    let out = bin()
+    bin()
         .arg("render")
         .arg(&scene)
         .arg("-o")
         .arg(dir.path("o.png"))
-        .args(["--aov", "albedo,colour"])
+        .args(["--aov", aovs, "-q"])
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn unknown_aov_names_are_refused_before_anything_is_written() {
+    let dir = TempDir::new("aov-bad");
+    let out = render(&dir, "albedo,colour");
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -33,16 +38,12 @@ fn unknown_aov_names_are_refused_before_anything_is_written() {
 #[test]
 fn png_output_gets_one_file_per_aov_mapped_as_stated() {
     let dir = TempDir::new("aov-png");
-    let scene = dir.file("s.test", SPHERE);
-    let out = bin()
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(dir.path("o.png"))
-        .args(["--aov", "albedo,normal,depth,object", "-q"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = render(&dir, "albedo,normal,depth,object");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(
         dir.entries(),
         [
@@ -58,7 +59,10 @@ fn png_output_gets_one_file_per_aov_mapped_as_stated() {
     // The middle of the sphere faces the camera: normal (0, 0, 1) -> (128, 128, 255).
     let centre = |name: &str| png(name).get_pixel(8, 6).0;
     let n = centre("o.normal.png");
-    assert!(n[0].abs_diff(128) <= 8 && n[1].abs_diff(128) <= 8 && n[2] >= 250, "{n:?}");
+    assert!(
+        n[0].abs_diff(128) <= 8 && n[1].abs_diff(128) <= 8 && n[2] >= 250,
+        "{n:?}"
+    );
     // Albedo as the beauty is encoded (the scene's gamma is 1 here).
     assert_eq!(centre("o.albedo.png"), [64, 128, 255]);
     // Depth: the nearest point is the darkest, misses are white.

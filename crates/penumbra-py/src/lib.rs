@@ -303,7 +303,7 @@ fn render_tile_sums<'py>(
                     .par_iter()
                     .map(|&(p, t)| {
                         let samples = chosen[p].clone();
-                        let sums = prender::render_tile_with_aovs(
+                        let sums = prender::render_tile(
                             &s,
                             &integrator,
                             t,

@@ -1,6 +1,6 @@
 """AOVs from Python: render(aovs=...) returns named arrays (beauty included) whose values
-match closed forms, the same bits as without AOVs for the beauty, and the same bits on a Dask
-cluster; bad names are refused before rendering."""
+match closed forms, the same bits as without AOVs for the beauty and for any thread count; bad
+names are refused before rendering. On Dask: test_distributed.py."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import pytest
 
 import penumbra
 
+# Shared with test_distributed.py.
 ALL = ["albedo", "normal", "depth", "position", "object", "material", "primitive", "samples", "variance"]
 
 SPHERE = """size 24 18
@@ -99,27 +100,3 @@ def test_bad_names_are_refused_before_rendering():
         penumbra.render(scene, aovs=["albedo", "colour"], progress=False)
     with pytest.raises(TypeError, match="sequence of names"):
         penumbra.render(scene, aovs="albedo", progress=False)
-
-
-@pytest.mark.timeout(120)
-def test_dask_gives_the_local_bits():
-    pytest.importorskip("distributed")
-    from distributed import Client, LocalCluster
-
-    import penumbra.distributed as pd
-
-    scene = penumbra.loads(LIT)
-    want = penumbra.render(scene, aovs=ALL, progress=False)
-    with LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        worker_dashboard_address=None,
-        env={"RAYON_NUM_THREADS": "1"},
-    ) as cluster, Client(cluster) as client:
-        got = pd.render(scene, client, aovs=ALL, tile=7, passes=1)
-    assert sorted(got) == sorted(want)
-    for name in want:
-        assert got[name].dtype == want[name].dtype and bits(got[name]) == bits(want[name]), name

@@ -70,6 +70,17 @@ def test_equals_the_local_render_bit_for_bit(client, size, spp, tile, passes):
     assert stats["tasks"] == n and stats["rays"] > 0
 
 
+def test_aovs_equal_the_local_ones_bit_for_bit(client):
+    from test_aovs import ALL, LIT
+
+    scene = penumbra.loads(LIT)
+    want = penumbra.render(scene, aovs=ALL, progress=False)
+    got = pd.render(scene, client, aovs=ALL, tile=7, passes=1)
+    assert sorted(got) == sorted(want)
+    for name in want:
+        assert got[name].dtype == want[name].dtype and bits(got[name]) == bits(want[name]), name
+
+
 def test_seed_and_builder_scenes(client):
     b = penumbra.SceneBuilder()
     b.size(30, 20)

@@ -21,7 +21,7 @@ def render(
     progress: bool = True,
     max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
     aovs: Sequence[str] | None = None,
-) -> Any:
+) -> np.ndarray | dict[str, np.ndarray]:
     """Renders ``scene``: float32 (height, width, 3) linear radiance; with ``aovs``, a dict.
 
     ``aovs`` names arbitrary output variables to make beside the beauty (``albedo``,
@@ -80,7 +80,7 @@ def render_tile_sums(
     seed: int = 0,
     threads: int | None = None,
     aovs: Sequence[str] | None = None,
-) -> tuple:
+) -> tuple[np.ndarray, int] | tuple[np.ndarray, int, tuple[np.ndarray, np.ndarray | None]]:
     """Per-pass sums of the samples [sample_start, sample_end) of the tile [x0, x1) x [y0, y1):
     float64 (passes, y1 - y0, x1 - x0, 3), and the rays traced. The range must be whole
     canonical passes (:func:`passes`). Add them with :class:`Accumulator` pass by pass, in

@@ -61,7 +61,7 @@ def render_tile_task(
     seed: int,
     threads: int | None,
     aovs: list[str] | None = None,
-) -> tuple:
+) -> tuple[np.ndarray, int] | tuple[np.ndarray, int, tuple[np.ndarray, np.ndarray | None]]:
     """One Dask task: :func:`penumbra.render_tile_sums` of the scene with content hash ``key``
     (built from ``recipe`` if this process does not hold it yet): ``(sums, rays)``, or with
     ``aovs`` ``(sums, rays, (aov_values, ids))``."""

@@ -117,7 +117,7 @@ def render(
     stats: dict | None = None,
     max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
     aovs: list[str] | None = None,
-) -> Any:
+) -> np.ndarray | dict[str, np.ndarray]:
     """Renders ``scene`` on the Dask cluster of ``client``: float32 (height, width, 3), equal
     bit for bit to ``penumbra.render(scene, spp=spp, seed=seed)``; with ``aovs``, the dict of
     the beauty and the AOVs that ``penumbra.render(..., aovs=aovs)`` returns, bit for bit too
@@ -155,8 +155,10 @@ def render(
 
     recipe = client.submit(_tasks.hold_recipe, _tasks.scene_recipe(scene), key=f"penumbra-scene-{key}", pure=False)
     futures = {}
+    # The AOVs asked for are part of each task's key: their results differ.
+    render_key = f"{key[:16]}-{spp}-{seed}-{'' if names is None else ','.join(names)}"
     for t in tasks:
-        name = f"penumbra-tile-{key[:16]}-{spp}-{seed}-{'' if names is None else ','.join(names)}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
+        name = f"penumbra-tile-{render_key}-{t.x0}-{t.y0}-{t.x1}-{t.y1}-{t.sample_start}-{t.sample_end}"
         f = client.submit(
             _tasks.render_tile_task,
             key,

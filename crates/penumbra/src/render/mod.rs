@@ -15,7 +15,7 @@ pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
 pub use checkpoint::{scene_hash, Checkpoint, RenderId};
 pub use progressive::{Progressive, ProgressiveOptions, Stop};
 pub use schedule::Timeline;
-pub use tile::{render_tile, render_tile_with_aovs};
+pub use tile::render_tile;
 
 use crate::aov::{AovImage, AovSet};
 use crate::error::{Error, Result};

@@ -9,7 +9,7 @@
 //! waiting to be added to two passes' worth; a thread that would run further waits, and its
 //! wait counts as idle in the [`Timeline`].
 
-use super::{render_tile_with_aovs, tiles, Accumulator, RenderOptions, TileSums};
+use super::{render_tile, tiles, Accumulator, RenderOptions, TileSums};
 use crate::integrator::Integrator;
 use crate::scene::Scene;
 use std::collections::VecDeque;
@@ -162,7 +162,7 @@ pub(crate) fn run_passes(
                 break;
             }
             let t0 = start.elapsed().as_secs_f64();
-            let sums = render_tile_with_aovs(
+            let sums = render_tile(
                 scene,
                 integrator,
                 tiles[tile],

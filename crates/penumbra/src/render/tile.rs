@@ -12,27 +12,16 @@ use crate::sampling::{PixelSeeds, Sampler};
 use crate::scene::Scene;
 use std::ops::Range;
 
-/// Renders samples `samples` (of `spp`) of every pixel of `tile`.
+/// Renders samples `samples` (of `spp`) of every pixel of `tile`, with the sums of the AOVs
+/// `aovs` ([`AovSet::NONE`] for none).
 ///
 /// A sample depends only on (scene, pixel, sample index, spp, seed): with one sample per pixel
 /// it goes through the pixel centre, as the course grader expects; otherwise the sampler
-/// places it and the pixel filter spreads it (see `camera_ray`).
+/// places it and the pixel filter spreads it (see `camera_ray`). The beauty is rendered the
+/// same way with or without AOVs (and is the same bit for bit); the AOVs' features are then
+/// taken from the same camera samples, made again, by [`sample_features`]. Without AOVs
+/// nothing of theirs is done or allocated.
 pub fn render_tile(
-    scene: &Scene,
-    integrator: &Integrator,
-    tile: Tile,
-    samples: Range<u32>,
-    spp: u32,
-    seed: u64,
-) -> TileSums {
-    render_tile_with_aovs(scene, integrator, tile, samples, spp, seed, AovSet::NONE)
-}
-
-/// [`render_tile`] with the sums of the AOVs `aovs` too. The beauty is rendered exactly as
-/// without them (and is the same bit for bit); the AOVs' features are then taken from the
-/// same camera samples, made again, by [`sample_features`]. Without AOVs nothing of theirs
-/// is done or allocated.
-pub fn render_tile_with_aovs(
     scene: &Scene,
     integrator: &Integrator,
     tile: Tile,
@@ -326,7 +315,7 @@ mod tests {
             x1: scene.settings.width,
             y1: scene.settings.height,
         };
-        let got = render_tile(scene, &integrator, tile, 0..spp, spp, 7);
+        let got = render_tile(scene, &integrator, tile, 0..spp, spp, 7, AovSet::NONE);
         let (want, rays) = one_path_at_a_time(scene, &integrator, spp);
         assert!(want.iter().any(|s| s[0] > 0.0), "the scene is lit");
         assert_eq!(got.sums, want, "{text}");
