@@ -45,8 +45,7 @@ impl Outputs {
             return Ok(self.beauty.write_image(&image.beauty, self.format, gamma)?);
         }
         match self.format {
-            // MERGE-PENDING: ImageFormat::Exr => Ok(self.beauty.write_channel_exr(&image.to_channel_image())?),
-            ImageFormat::Exr => Err(Failure::input("EXR AOVs: pending")),
+            ImageFormat::Exr => Ok(self.beauty.write_channel_exr(&image.to_channel_image())?),
             ImageFormat::Png => {
                 self.beauty.write_png(&image.beauty, gamma)?;
                 let (w, h) = (image.beauty.width, image.beauty.height);

@@ -4,19 +4,20 @@
 mod common;
 
 use common::{bin, TempDir};
+use penumbra::film::exr_channels::{ChannelImage, ChannelSamples};
 
 /// A sphere of radius 1 filling the middle of a 16x12 image, seen from +z.
 const SPHERE: &str = "size 16 12\ncamera 0 0 3 0 0 0 0 1 0 45\nintegrator pathtracer\nspp 2\n\
                       maxdepth 1\ndiffuse 0.25 0.5 1\nsphere 0 0 0 1\n";
 
-/// `penumbra render s.test -o o.png --aov AOVS -q` in `dir` (the scene written there).
-fn render(dir: &TempDir, aovs: &str) -> std::process::Output {
+/// `penumbra render s.test -o OUT --aov AOVS -q` in `dir` (the scene written there).
+fn render(dir: &TempDir, out: &str, aovs: &str) -> std::process::Output {
     let scene = dir.file("s.test", SPHERE);
     bin()
         .arg("render")
         .arg(&scene)
         .arg("-o")
-        .arg(dir.path("o.png"))
+        .arg(dir.path(out))
         .args(["--aov", aovs, "-q"])
         .output()
         .unwrap()
@@ -25,7 +26,7 @@ fn render(dir: &TempDir, aovs: &str) -> std::process::Output {
 #[test]
 fn unknown_aov_names_are_refused_before_anything_is_written() {
     let dir = TempDir::new("aov-bad");
-    let out = render(&dir, "albedo,colour");
+    let out = render(&dir, "o.png", "albedo,colour");
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -38,7 +39,7 @@ fn unknown_aov_names_are_refused_before_anything_is_written() {
 #[test]
 fn png_output_gets_one_file_per_aov_mapped_as_stated() {
     let dir = TempDir::new("aov-png");
-    let out = render(&dir, "albedo,normal,depth,object");
+    let out = render(&dir, "o.png", "albedo,normal,depth,object");
     assert!(
         out.status.success(),
         "{}",
@@ -73,4 +74,41 @@ fn png_output_gets_one_file_per_aov_mapped_as_stated() {
     let ids = png("o.object.png");
     assert_eq!(ids.get_pixel(0, 0).0, [0; 3]);
     assert_ne!(ids.get_pixel(8, 6).0, [0; 3]);
+}
+
+#[test]
+fn exr_output_holds_the_beauty_and_every_aov_as_channels() {
+    let dir = TempDir::new("aov-exr");
+    let all = "albedo,normal,depth,position,object,material,primitive,samples,variance";
+    let out = render(&dir, "o.exr", all);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(dir.entries(), ["o.exr", "s.test"], "one file");
+    let img = ChannelImage::read_exr(&dir.path("o.exr")).unwrap();
+    let mut names: Vec<&str> = img.channels.iter().map(|c| c.name.as_str()).collect();
+    names.sort();
+    let mut want = vec![
+        "R", "G", "B", "albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y", "normal.Z",
+        "depth.Z", "position.X", "position.Y", "position.Z", "object.id", "material.id",
+        "primitive.id", "samples.N", "variance.R", "variance.G", "variance.B",
+    ];
+    want.sort();
+    assert_eq!(names, want);
+    let f32s = |name: &str| match &img.channel(name).unwrap().samples {
+        ChannelSamples::F32(v) => v.clone(),
+        ChannelSamples::U32(_) => panic!("{name} is a float channel"),
+    };
+    let u32s = |name: &str| match &img.channel(name).unwrap().samples {
+        ChannelSamples::U32(v) => v.clone(),
+        ChannelSamples::F32(_) => panic!("{name} is a UINT channel"),
+    };
+    let (centre, corner) = (6 * 16 + 8, 0);
+    // The sphere's front is 2 from the camera; its normal there faces the camera.
+    let depth = f32s("depth.Z");
+    assert!((depth[centre] - 2.0).abs() < 0.01, "{}", depth[centre]);
+    assert_eq!(depth[corner], f32::INFINITY);
+    assert!(f32s("normal.Z")[centre] > 0.99);
+    assert_eq!(f32s("albedo.B")[centre], 1.0);
+    assert_eq!(u32s("object.id")[centre], 0);
+    assert_eq!(u32s("object.id")[corner], u32::MAX);
+    assert!(u32s("samples.N").iter().all(|&n| n == 2));
 }
