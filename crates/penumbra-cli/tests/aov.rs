@@ -57,11 +57,12 @@ fn png_output_gets_one_file_per_aov_mapped_as_stated() {
         ]
     );
     let png = |name: &str| image::open(dir.path(name)).unwrap().to_rgb8();
-    // The middle of the sphere faces the camera: normal (0, 0, 1) -> (128, 128, 255).
+    // Pixel (8, 6), half a pixel off the axis, sees the sphere's front, which faces the
+    // camera: a normal near (0, 0, 1), mapped near (128, 128, 255).
     let centre = |name: &str| png(name).get_pixel(8, 6).0;
     let n = centre("o.normal.png");
     assert!(
-        n[0].abs_diff(128) <= 8 && n[1].abs_diff(128) <= 8 && n[2] >= 250,
+        n[0].abs_diff(128) <= 16 && n[1].abs_diff(128) <= 16 && n[2] >= 250,
         "{n:?}"
     );
     // Albedo as the beauty is encoded (the scene's gamma is 1 here).
@@ -81,15 +82,36 @@ fn exr_output_holds_the_beauty_and_every_aov_as_channels() {
     let dir = TempDir::new("aov-exr");
     let all = "albedo,normal,depth,position,object,material,primitive,samples,variance";
     let out = render(&dir, "o.exr", all);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(dir.entries(), ["o.exr", "s.test"], "one file");
     let img = ChannelImage::read_exr(&dir.path("o.exr")).unwrap();
     let mut names: Vec<&str> = img.channels.iter().map(|c| c.name.as_str()).collect();
     names.sort();
     let mut want = vec![
-        "R", "G", "B", "albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y", "normal.Z",
-        "depth.Z", "position.X", "position.Y", "position.Z", "object.id", "material.id",
-        "primitive.id", "samples.N", "variance.R", "variance.G", "variance.B",
+        "R",
+        "G",
+        "B",
+        "albedo.R",
+        "albedo.G",
+        "albedo.B",
+        "normal.X",
+        "normal.Y",
+        "normal.Z",
+        "depth.Z",
+        "position.X",
+        "position.Y",
+        "position.Z",
+        "object.id",
+        "material.id",
+        "primitive.id",
+        "samples.N",
+        "variance.R",
+        "variance.G",
+        "variance.B",
     ];
     want.sort();
     assert_eq!(names, want);
@@ -102,9 +124,10 @@ fn exr_output_holds_the_beauty_and_every_aov_as_channels() {
         ChannelSamples::F32(_) => panic!("{name} is a UINT channel"),
     };
     let (centre, corner) = (6 * 16 + 8, 0);
-    // The sphere's front is 2 from the camera; its normal there faces the camera.
+    // The sphere's front is 2 from the camera (a little more half a pixel off the axis); its
+    // normal there faces the camera.
     let depth = f32s("depth.Z");
-    assert!((depth[centre] - 2.0).abs() < 0.01, "{}", depth[centre]);
+    assert!((depth[centre] - 2.0).abs() < 0.03, "{}", depth[centre]);
     assert_eq!(depth[corner], f32::INFINITY);
     assert!(f32s("normal.Z")[centre] > 0.99);
     assert_eq!(f32s("albedo.B")[centre], 1.0);

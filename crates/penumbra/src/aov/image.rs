@@ -54,8 +54,7 @@ impl AovPlane {
     /// The plane as 8-bit RGB for a PNG. The mappings: albedo encoded as the beauty is
     /// (`c^(1/gamma)`, clamped); normal `n * 0.5 + 0.5`; depth `d / d_max` as grey, `d_max`
     /// the image's largest finite depth, misses white; position per axis `(p - min) / (max -
-    /// min)` over the image; ids a colour hashed from the id (the three low bytes of a 32-bit
-    /// mix), misses black; samples `N / N_max` as grey; variance the standard deviation of
+    /// min)` over the image; ids a colour hashed from the id ([`id_colour`]), misses black; samples `N / N_max` as grey; variance the standard deviation of
     /// the mean over the image's largest, per channel. All but the albedo are linear.
     pub fn to_rgb8(&self, width: u32, height: u32, gamma: f32) -> Vec<u8> {
         let image = |pixels: Vec<crate::math::Vec3>| Image {
@@ -117,13 +116,13 @@ fn finite_max(values: impl Iterator<Item = f32>) -> f32 {
     }
 }
 
-/// The colour of id `id` in a PNG: the low three bytes of a 32-bit mix of it (the finaliser
-/// of MurmurHash3), black for a miss (`u32::MAX`).
+/// The colour of id `id` in a PNG: the low three bytes of a 32-bit mix of `id + 1` (the
+/// finaliser of MurmurHash3, which maps 0 to 0: hence the 1), black for a miss (`u32::MAX`).
 pub fn id_colour(id: u32) -> [u8; 3] {
     if id == u32::MAX {
         return [0; 3];
     }
-    let mut h = id;
+    let mut h = id + 1;
     h ^= h >> 16;
     h = h.wrapping_mul(0x85eb_ca6b);
     h ^= h >> 13;
