@@ -54,8 +54,9 @@ impl AovPlane {
     /// The plane as 8-bit RGB for a PNG. The mappings: albedo encoded as the beauty is
     /// (`c^(1/gamma)`, clamped); normal `n * 0.5 + 0.5`; depth `d / d_max` as grey, `d_max`
     /// the image's largest finite depth, misses white; position per axis `(p - min) / (max -
-    /// min)` over the image; ids a colour hashed from the id ([`id_colour`]), misses black; samples `N / N_max` as grey; variance the standard deviation of
-    /// the mean over the image's largest, per channel. All but the albedo are linear.
+    /// min)` over the image; ids a colour hashed from the id ([`id_colour`]), misses black;
+    /// samples `N / N_max` as grey; variance the standard deviation of the mean over the
+    /// image's largest, per channel. All but the albedo are linear.
     pub fn to_rgb8(&self, width: u32, height: u32, gamma: f32) -> Vec<u8> {
         let image = |pixels: Vec<crate::math::Vec3>| Image {
             width,
