@@ -45,6 +45,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
+pub mod aov;
 pub mod camera;
 pub mod denoise;
 pub mod error;

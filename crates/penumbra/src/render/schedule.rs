@@ -169,6 +169,7 @@ pub(crate) fn run_passes(
                 passes[pass].clone(),
                 spp,
                 options.seed,
+                options.aovs,
             );
             busy.push((t0, start.elapsed().as_secs_f64()));
             progress();
