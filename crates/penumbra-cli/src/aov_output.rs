@@ -1,10 +1,13 @@
 //! Where `render --aov` writes: one EXR with the beauty's `R,G,B` and a layer per AOV, or the
 //! beauty's PNG with one PNG per AOV beside it (`OUT.albedo.png`, ...). Every file is
-//! reserved before rendering (an unwritable path fails first) and written atomically.
+//! reserved before rendering (an unwritable path fails first) and written atomically. After
+//! `--denoise` the beauty is the denoised one; an EXR keeps the noisy one as `raw.R/G/B`.
 
 use crate::Failure;
 use penumbra::aov::{AovImage, AovPlane, AovSet};
-use penumbra::film::{ImageFormat, OutputFile};
+use penumbra::denoise::channels::RAW_LAYER;
+use penumbra::film::exr_channels::RGB;
+use penumbra::film::{Image, ImageFormat, OutputFile};
 use std::path::{Path, PathBuf};
 
 /// The files a render writes, reserved.
@@ -39,13 +42,23 @@ impl Outputs {
         })
     }
 
-    /// Writes the beauty and the AOVs of `image` (`gamma` for the PNGs of colours).
-    pub fn write(self, image: &AovImage, gamma: f32) -> Result<(), Failure> {
+    /// Writes the beauty and the AOVs of `image` (`gamma` for the PNGs of colours), and in
+    /// an EXR the beauty before denoising, `raw`, as `raw.R/G/B`.
+    pub fn write(self, image: &AovImage, raw: Option<&Image>, gamma: f32) -> Result<(), Failure> {
         if image.planes.is_empty() {
             return Ok(self.beauty.write_image(&image.beauty, self.format, gamma)?);
         }
         match self.format {
-            ImageFormat::Exr => Ok(self.beauty.write_channel_exr(&image.to_channel_image())?),
+            ImageFormat::Exr => {
+                let mut channels = image.to_channel_image();
+                if let Some(raw) = raw {
+                    let values: Vec<f32> = raw.pixels.iter().flat_map(|p| p.to_array()).collect();
+                    channels
+                        .push_layer(RAW_LAYER, RGB, &values)
+                        .map_err(Failure::render)?;
+                }
+                Ok(self.beauty.write_channel_exr(&channels)?)
+            }
             ImageFormat::Png => {
                 self.beauty.write_png(&image.beauty, gamma)?;
                 let (w, h) = (image.beauty.width, image.beauty.height);

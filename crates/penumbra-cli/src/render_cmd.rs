@@ -3,6 +3,7 @@ use crate::{print_warnings, Failure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::aov::{AovImage, AovSet};
+use penumbra::denoise::{DenoiseOptions, Denoiser};
 use penumbra::film::OutputFile;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
@@ -87,6 +88,11 @@ pub struct RenderArgs {
     /// .png output gets OUT.NAME.png beside it. See docs/aovs.md.
     #[arg(long, value_name = "LIST", value_parser = parse_aovs)]
     aov: Option<AovSet>,
+    /// Denoise the beauty with Open Image Denoise 2 (albedo and normal AOVs, which this adds
+    /// to --aov, prefiltered for final-frame quality); an EXR keeps the noisy beauty as
+    /// raw.R/G/B. The library is loaded before the render: see `penumbra denoise`.
+    #[arg(long)]
+    denoise: bool,
     #[command(flatten)]
     overrides: crate::overrides::OverrideArgs,
     /// After the closing line, what the ray streams did (rays, slab tests, group entries,
@@ -179,7 +185,15 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         )));
     }
     let max_memory = args.max_memory - textures;
-    let aovs = args.aov.unwrap_or_default();
+    let mut aovs = args.aov.unwrap_or_default();
+    // Loaded before the render, so that a missing library fails first.
+    let denoiser = match args.denoise {
+        true => {
+            aovs = penumbra::denoise::render::with_denoiser_features(aovs);
+            Some(Denoiser::load().map_err(Failure::input)?)
+        }
+        false => None,
+    };
     crate::limits::check_image(
         st.width,
         st.height,
@@ -215,10 +229,18 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let (image, stats, stop) = render_progressive(&scene, &options, &args, &out_path, &progress)?;
+    let (mut image, stats, stop) =
+        render_progressive(&scene, &options, &args, &out_path, &progress)?;
     bar.finish_and_clear();
+    let raw = match &denoiser {
+        Some(d) => {
+            let denoised = d.denoise_render(&image, &DenoiseOptions::default())?;
+            Some(std::mem::replace(&mut image.beauty, denoised))
+        }
+        None => None,
+    };
     // The image so far, complete or not (a time limit or an interrupt), in the chosen format.
-    output.write(&image, scene.settings.gamma)?;
+    output.write(&image, raw.as_ref(), scene.settings.gamma)?;
     let spp = options.spp(&scene);
     let done = stop.spp_done;
     if let Some(path) = stop

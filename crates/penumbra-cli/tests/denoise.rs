@@ -172,3 +172,83 @@ fn a_missing_library_is_a_message_naming_where_it_looked() {
     );
     assert!(!out.exists());
 }
+
+/// A small path-traced scene: a sphere on a floor under a quad light.
+const SCENE: &str = "size 48 32\nintegrator pathtracer\nnexteventestimation on\nmaxdepth 4\n\
+camera 0 0.5 4 0 0 0 0 1 0 45\nquadLight -1 2 -1 0 0 2 2 0 0 6 6 6\n\
+diffuse 0.7 0.6 0.5\nsphere 0 0 0 1\nmaxverts 4\nvertex -5 -1 -5\nvertex 5 -1 -5\n\
+vertex 5 -1 5\nvertex -5 -1 5\ndiffuse 0.5 0.5 0.5\ntri 0 2 1\ntri 0 3 2\n";
+
+fn render(scene: &Path, out: &Path, args: &[&str]) -> Output {
+    bin()
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .args(["-q", "--threads", "2"])
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn render_denoise_keeps_the_raw_beauty_and_lowers_the_error() {
+    if let Err(not_found) = Search::from_env().find() {
+        skip(SkipReason::ToolMissing, &not_found.to_string());
+        return;
+    }
+    let d = TempDir::new("render-denoise");
+    let scene = d.file("s.test", SCENE);
+    let (plain, denoised, reference) = (d.path("p.exr"), d.path("d.exr"), d.path("r.exr"));
+    let o = render(&scene, &plain, &["--spp", "4", "--aov", "albedo,normal"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = render(&scene, &denoised, &["--spp", "4", "--denoise"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = render(&scene, &reference, &["--spp", "1024", "--seed", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let [p, dn, r] = [&plain, &denoised, &reference].map(|f| ChannelImage::read_exr(f).unwrap());
+    // The noisy beauty, the albedo and the normal are those of the same render without
+    // --denoise, bit for bit.
+    assert_eq!(
+        dn.layer_interleaved("raw").unwrap(),
+        p.layer_interleaved("").unwrap()
+    );
+    for layer in ["albedo", "normal"] {
+        assert_eq!(
+            dn.layer_interleaved(layer).unwrap(),
+            p.layer_interleaved(layer).unwrap()
+        );
+    }
+    let truth = r.layer_interleaved("").unwrap();
+    let noisy = mse(&p.layer_interleaved("").unwrap(), &truth);
+    let clean = mse(&dn.layer_interleaved("").unwrap(), &truth);
+    assert!(
+        clean * 3.0 < noisy,
+        "MSE {noisy} at 4 spp, {clean} denoised"
+    );
+}
+
+#[test]
+fn render_denoise_without_the_library_fails_before_rendering() {
+    let d = TempDir::new("render-denoise-nolib");
+    let scene = d.file("s.test", SCENE);
+    let empty = d.path("no-oidn");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = d.path("out.png");
+    let o = bin()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .args(["-q", "--denoise"])
+        .env("PENUMBRA_OIDN_DIR", &empty)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("libOpenImageDenoise.so.2"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists(), "nothing written");
+}

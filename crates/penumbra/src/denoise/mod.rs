@@ -17,6 +17,7 @@ pub mod api;
 pub mod channels;
 pub mod device;
 pub mod library;
+pub mod render;
 
 use crate::error::{Error, Result};
 use device::Device;
