@@ -52,9 +52,8 @@ impl Outputs {
             ImageFormat::Exr => {
                 let mut channels = image.to_channel_image();
                 if let Some(raw) = raw {
-                    let values: Vec<f32> = raw.pixels.iter().flat_map(|p| p.to_array()).collect();
                     channels
-                        .push_layer(RAW_LAYER, RGB, &values)
+                        .push_layer(RAW_LAYER, RGB, &raw.interleaved())
                         .map_err(Failure::render)?;
                 }
                 Ok(self.beauty.write_channel_exr(&channels)?)

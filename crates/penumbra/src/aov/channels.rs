@@ -10,13 +10,7 @@ impl AovImage {
     pub fn to_channel_image(&self) -> ChannelImage {
         let (w, h) = (self.beauty.width, self.beauty.height);
         let mut out = ChannelImage::new(w, h);
-        let beauty: Vec<f32> = self
-            .beauty
-            .pixels
-            .iter()
-            .flat_map(|p| p.to_array())
-            .collect();
-        out.push_layer("", RGB, &beauty)
+        out.push_layer("", RGB, &self.beauty.interleaved())
             .expect("the beauty has the image's size");
         for plane in &self.planes {
             let k = plane.channels();

@@ -5,7 +5,6 @@ use super::{DenoiseInput, DenoiseOptions, Denoiser};
 use crate::aov::{Aov, AovImage, AovSet};
 use crate::error::{Error, Result};
 use crate::film::Image;
-use crate::math::Vec3;
 
 /// The AOVs a render to be denoised needs beside those asked for: albedo and normal.
 pub fn with_denoiser_features(aovs: AovSet) -> AovSet {
@@ -21,7 +20,7 @@ impl Denoiser {
             Error::Denoise("the render has no albedo and normal AOVs to denoise with".into())
         })?;
         let beauty = &image.beauty;
-        let color: Vec<f32> = beauty.pixels.iter().flat_map(|p| p.to_array()).collect();
+        let color = beauty.interleaved();
         let input = DenoiseInput {
             width: beauty.width as usize,
             height: beauty.height as usize,
@@ -30,13 +29,6 @@ impl Denoiser {
             normal: Some(normal),
         };
         let out = self.denoise(&input, options)?;
-        Ok(Image {
-            width: beauty.width,
-            height: beauty.height,
-            pixels: out
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2]))
-                .collect(),
-        })
+        Ok(Image::from_interleaved(beauty.width, beauty.height, &out))
     }
 }

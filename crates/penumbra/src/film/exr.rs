@@ -6,7 +6,6 @@
 use super::exr_channels::{ChannelImage, RGB};
 use super::{Image, OutputFile};
 use crate::error::Result;
-use crate::math::Vec3;
 
 impl Image {
     /// The image as a [`ChannelImage`] of channels `R`, `G`, `B`; an error message where its
@@ -19,9 +18,8 @@ impl Image {
                 self.pixels.len()
             ));
         }
-        let interleaved: Vec<f32> = self.pixels.iter().flat_map(|p| p.to_array()).collect();
         let mut channels = ChannelImage::new(self.width, self.height);
-        channels.push_layer("", RGB, &interleaved)?;
+        channels.push_layer("", RGB, &self.interleaved())?;
         Ok(channels)
     }
 
@@ -29,14 +27,11 @@ impl Image {
     /// it has none.
     pub fn from_channel_image(channels: &ChannelImage) -> std::result::Result<Image, String> {
         let rgb = channels.layer_interleaved_as("", &[RGB])?;
-        Ok(Image {
-            width: channels.width,
-            height: channels.height,
-            pixels: rgb
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2]))
-                .collect(),
-        })
+        Ok(Image::from_interleaved(
+            channels.width,
+            channels.height,
+            &rgb,
+        ))
     }
 
     /// The bytes of a linear OpenEXR file holding the image; an image with no pixels, one too
@@ -60,6 +55,7 @@ impl OutputFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
     use std::collections::BTreeMap;
     use std::io::Cursor;
     use std::path::Path;

@@ -43,6 +43,24 @@ pub struct Image {
 }
 
 impl Image {
+    /// The pixels as interleaved floats, three per pixel (row-major from the top-left), as
+    /// EXR layers and the denoiser take them.
+    pub fn interleaved(&self) -> Vec<f32> {
+        self.pixels.iter().flat_map(|p| p.to_array()).collect()
+    }
+
+    /// A `width x height` image of interleaved floats, three per pixel (extra values ignored).
+    pub fn from_interleaved(width: u32, height: u32, values: &[f32]) -> Image {
+        Image {
+            width,
+            height,
+            pixels: values
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect(),
+        }
+    }
+
     /// A black image.
     pub fn new(width: u32, height: u32) -> Self {
         Image {
