@@ -3,8 +3,9 @@
 use super::small_mesh::SmallMesh;
 use super::triangle4::{Triangle4, TRIANGLE4_LANES};
 use super::{Hit, Triangle, TriangleRay};
-use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, WideBvh};
+use crate::accel::wide::{AnyLeaf, BuildConfig, ClosestLeaf, PrimRef, WideBvh};
 use crate::math::{Aabb, Ray, Vec2, Vec3, Vec4};
+use rayon::prelude::*;
 
 /// An indexed triangle mesh. Triangle `i` is `indices[i]`; optional per-corner normals and
 /// texture coordinates, vertex colours and tangents.
@@ -128,6 +129,21 @@ const MESH_BUILD: BuildConfig = BuildConfig {
     traversal_cost: 1.0,
 };
 
+/// Appends a leaf's triangles to `packets`, four to a packet, each triangle once (split
+/// triangles may land in one leaf more than once).
+fn emit_packets(mesh: &TriangleMesh, refs: &[PrimRef], packets: &mut Vec<Triangle4>) {
+    let mut ids: Vec<u32> = refs.iter().map(|r| r.id()).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    for chunk in ids.chunks(TRIANGLE4_LANES) {
+        let mut tris = [([Vec3::ZERO; 3], 0u32); TRIANGLE4_LANES];
+        for (slot, &id) in tris.iter_mut().zip(chunk) {
+            *slot = (mesh.triangle(id).p, id);
+        }
+        packets.push(Triangle4::pack(&tris[..chunk.len()]));
+    }
+}
+
 /// A mesh's acceleration structure: the wide BVH and its leaf packets, which hold copies of
 /// the vertices so that traversal touches no index or vertex array.
 #[derive(Clone, Debug, Default)]
@@ -143,42 +159,28 @@ impl MeshBvh {
     /// Builds over all triangles (degenerate ones included: they never report a hit).
     pub fn build(mesh: &TriangleMesh) -> MeshBvh {
         let bounds: Vec<Aabb> = (0..mesh.len() as u32)
+            .into_par_iter()
             .map(|i| mesh.triangle(i).bounds())
             .collect();
-        Self::pack(mesh, |mut emit| {
-            WideBvh::build_with(&bounds, MESH_BUILD, &mut emit)
-        })
+        Self::pack(WideBvh::build_with(
+            &bounds,
+            MESH_BUILD,
+            &|refs, packets| emit_packets(mesh, refs, packets),
+        ))
     }
 
     /// Builds over pre-split triangle references ([`crate::accel::wide::presplit()`]).
     pub fn build_high_quality(mesh: &TriangleMesh) -> MeshBvh {
         let refs = crate::accel::wide::presplit(mesh.len() as u32, |i| mesh.triangle(i).p);
-        Self::pack(mesh, |mut emit| {
-            WideBvh::build_with_refs(refs, MESH_BUILD, &mut emit)
-        })
+        Self::pack(WideBvh::build_with_refs(
+            refs,
+            MESH_BUILD,
+            &|refs, packets| emit_packets(mesh, refs, packets),
+        ))
     }
 
-    /// Runs a build whose leaves are packed into triangle packets (each triangle once per leaf).
-    fn pack(
-        mesh: &TriangleMesh,
-        build: impl FnOnce(&mut dyn FnMut(&[crate::accel::wide::PrimRef]) -> (u32, u32)) -> WideBvh,
-    ) -> MeshBvh {
-        let mut packets = Vec::with_capacity(mesh.len() / 3 + 1);
-        let mut ids = Vec::new();
-        let bvh = build(&mut |refs| {
-            ids.clear();
-            ids.extend(refs.iter().map(|r| r.id()));
-            // Split triangles may land in one leaf more than once.
-            ids.sort_unstable();
-            ids.dedup();
-            let first = packets.len() as u32;
-            for chunk in ids.chunks(TRIANGLE4_LANES) {
-                let tris: Vec<([Vec3; 3], u32)> =
-                    chunk.iter().map(|&id| (mesh.triangle(id).p, id)).collect();
-                packets.push(Triangle4::pack(&tris));
-            }
-            (first, packets.len() as u32 - first)
-        });
+    /// The structure from a built tree and its leaves' packets.
+    fn pack((bvh, mut packets): (WideBvh, Vec<Triangle4>)) -> MeshBvh {
         packets.shrink_to_fit();
         let packets = crate::huge_pages::advise_huge_pages(packets);
         let small = SmallMesh::new(&packets);

@@ -92,8 +92,10 @@ impl Box4 {
     }
 }
 
-/// A node of the temporary binary tree.
+/// A node of the temporary binary tree. `repr(C, u32)` with `Unused` first, so that all-zero
+/// bytes are an unused slot (see [`unused_slots`]).
 #[derive(Clone, Copy, Debug)]
+#[repr(C, u32)]
 pub enum BinaryNode {
     /// A slot no node uses.
     Unused,
@@ -105,6 +107,8 @@ pub enum BinaryNode {
         left: u32,
         /// Right child slot.
         right: u32,
+        /// References below.
+        count: u32,
     },
     /// References `first..first + count` of [`BinaryBvh::refs`].
     Leaf {
@@ -124,6 +128,33 @@ impl BinaryNode {
             BinaryNode::Unused => Aabb::EMPTY,
             BinaryNode::Inner { bounds, .. } | BinaryNode::Leaf { bounds, .. } => *bounds,
         }
+    }
+
+    /// References below the node (0 for unused slots).
+    pub fn count(&self) -> u32 {
+        match self {
+            BinaryNode::Unused => 0,
+            BinaryNode::Inner { count, .. } | BinaryNode::Leaf { count, .. } => *count,
+        }
+    }
+}
+
+/// `len` unused slots in zeroed memory: the allocator hands large zeroed blocks over as fresh
+/// pages, so they are faulted in by the threads that build into them rather than written here.
+fn unused_slots(len: usize) -> Vec<BinaryNode> {
+    if len == 0 {
+        return Vec::new();
+    }
+    let layout = std::alloc::Layout::array::<BinaryNode>(len).expect("node array size overflows");
+    // SAFETY: the layout has a non-zero size; `BinaryNode` is `repr(C, u32)` with `Unused` as
+    // tag 0, so zeroed memory holds `len` valid `Unused` values, and the block comes from the
+    // global allocator with the layout of a `Vec<BinaryNode>` of capacity `len`.
+    unsafe {
+        let ptr = std::alloc::alloc_zeroed(layout).cast::<BinaryNode>();
+        if ptr.is_null() {
+            std::alloc::handle_alloc_error(layout);
+        }
+        Vec::from_raw_parts(ptr, len, len)
     }
 }
 
@@ -179,7 +210,7 @@ impl BinaryBvh {
                 refs,
             };
         }
-        let mut nodes = vec![BinaryNode::Unused; 2 * n - 1];
+        let mut nodes = unused_slots(2 * n - 1);
         let (b, c) = bounds_of(&refs);
         build_rec(&mut refs, 0, &mut nodes, 0, b, c, 0, &config);
         BinaryBvh { nodes, refs }
@@ -244,6 +275,7 @@ fn build_rec(
         bounds,
         left: left_slot as u32,
         right: right_slot as u32,
+        count: n as u32,
     };
     let roff = ref_offset + mid;
     let d = depth + 1;
@@ -511,7 +543,10 @@ mod tests {
                 bounds,
                 left,
                 right,
+                count,
             } => {
+                let below = bvh.nodes[left as usize].count() + bvh.nodes[right as usize].count();
+                assert_eq!(count, below, "inner count is its children's");
                 for c in [left, right] {
                     let cb = bvh.nodes[c as usize].bounds();
                     assert_eq!(bounds.union(&cb), bounds, "child inside parent");
@@ -556,6 +591,14 @@ mod tests {
         check(&bvh, 0, &mut seen, 0, &mut depth);
         assert!(seen.iter().all(|&c| c == 1));
         assert!(depth < SAH_DEPTH + 33, "depth {depth}");
+    }
+
+    #[test]
+    fn zeroed_slots_are_unused() {
+        let slots = unused_slots(1000);
+        assert_eq!(slots.len(), 1000);
+        assert!(slots.iter().all(|s| matches!(s, BinaryNode::Unused)));
+        assert!(unused_slots(0).is_empty());
     }
 
     #[test]

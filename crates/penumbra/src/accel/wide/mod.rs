@@ -50,47 +50,50 @@ const GENERIC: BuildConfig = BuildConfig {
 };
 
 impl WideBvh {
-    /// Builds the tree; `emit_leaf(refs)` appends a leaf's primitives to the owner's item
-    /// array and returns (first item, item count <= 16).
-    pub fn build_with(
+    /// Builds the tree and its leaves' items: `emit_leaf(refs, items)` appends a binary
+    /// leaf's primitives (1 to 16 items) to `items`, which the owner keeps beside the tree.
+    /// It runs on several threads, each with its own `items`, joined in leaf order.
+    pub fn build_with<T: Send>(
         bounds: &[Aabb],
         config: BuildConfig,
-        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
-    ) -> WideBvh {
+        emit_leaf: &(impl Fn(&[PrimRef], &mut Vec<T>) + Sync),
+    ) -> (WideBvh, Vec<T>) {
         Self::from_binary(BinaryBvh::build(bounds, config), emit_leaf)
     }
 
     /// As [`WideBvh::build_with`], over prepared references (e.g. from [`presplit()`]).
-    pub fn build_with_refs(
+    pub fn build_with_refs<T: Send>(
         refs: Vec<PrimRef>,
         config: BuildConfig,
-        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
-    ) -> WideBvh {
+        emit_leaf: &(impl Fn(&[PrimRef], &mut Vec<T>) + Sync),
+    ) -> (WideBvh, Vec<T>) {
         Self::from_binary(BinaryBvh::build_refs(refs, config), emit_leaf)
     }
 
-    fn from_binary(
+    fn from_binary<T: Send>(
         bin: BinaryBvh,
-        emit_leaf: &mut impl FnMut(&[PrimRef]) -> (u32, u32),
-    ) -> WideBvh {
+        emit_leaf: &(impl Fn(&[PrimRef], &mut Vec<T>) + Sync),
+    ) -> (WideBvh, Vec<T>) {
         let total = bin.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
-        let (mut nodes, root) = collapse::collapse(&bin, emit_leaf);
+        let collapse::Collapsed {
+            mut nodes,
+            items,
+            root,
+        } = collapse::collapse(&bin, emit_leaf);
         nodes.shrink_to_fit();
-        WideBvh {
+        let bvh = WideBvh {
             nodes: crate::huge_pages::advise_huge_pages(nodes),
             root: (root != ChildWord::EMPTY).then_some(root),
             bounds: total,
             items: Vec::new(),
-        }
+        };
+        (bvh, items)
     }
 
     /// The generic form over primitives with these bounds (see [`WideBvh::closest`]).
     pub fn build(bounds: &[Aabb]) -> WideBvh {
-        let mut items = Vec::with_capacity(bounds.len());
-        let mut bvh = WideBvh::build_with(bounds, GENERIC, &mut |refs| {
-            let first = items.len() as u32;
+        let (mut bvh, mut items) = WideBvh::build_with(bounds, GENERIC, &|refs, items| {
             items.extend(refs.iter().map(|r| r.id()));
-            (first, refs.len() as u32)
         });
         items.shrink_to_fit();
         bvh.items = items;
