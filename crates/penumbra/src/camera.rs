@@ -190,6 +190,11 @@ impl ThinLensCamera {
         ThinLensCamera { pinhole, lens }
     }
 
+    /// The lens (aperture and focus distance).
+    pub fn lens(&self) -> ThinLens {
+        self.lens
+    }
+
     /// The ray through raster position (x, y) and lens position `lens` in [0, 1)^2.
     #[inline]
     pub fn ray(&self, x: f32, y: f32, lens: Vec2) -> Ray {

@@ -20,6 +20,9 @@ use std::path::{Path, PathBuf};
 pub const SKIP_LOG_ENV: &str = "PENUMBRA_TEST_SKIP_LOG";
 /// Set to `1`, a skip for want of shared data fails its test instead.
 pub const REQUIRE_SHARED_ENV: &str = "PENUMBRA_REQUIRE_SHARED";
+/// Set to `1`, a skip for want of a GPU adapter fails its test instead (CI, where lavapipe is
+/// installed: the GPU tests must run there).
+pub const REQUIRE_GPU_ENV: &str = "PENUMBRA_REQUIRE_GPU";
 /// Starts every skip line, on stderr and in the log.
 pub const LINE_PREFIX: &str = "penumbra-test-skip";
 
@@ -32,6 +35,8 @@ pub enum SkipReason {
     SimdLevelMissing(Level),
     /// A program or library outside the repository that the test needs is absent.
     ToolMissing,
+    /// No GPU adapter (not even lavapipe) is found.
+    GpuMissing,
 }
 
 impl fmt::Display for SkipReason {
@@ -40,6 +45,7 @@ impl fmt::Display for SkipReason {
             SkipReason::SharedDataMissing => f.write_str("missing shared data"),
             SkipReason::SimdLevelMissing(level) => write!(f, "missing SIMD level {level}"),
             SkipReason::ToolMissing => f.write_str("missing optional tool"),
+            SkipReason::GpuMissing => f.write_str("missing GPU adapter"),
         }
     }
 }
@@ -58,6 +64,8 @@ pub struct SkipSettings {
     pub log: Option<PathBuf>,
     /// Whether missing shared data fails the test (`PENUMBRA_REQUIRE_SHARED=1`).
     pub require_shared: bool,
+    /// Whether a missing GPU adapter fails the test (`PENUMBRA_REQUIRE_GPU=1`).
+    pub require_gpu: bool,
 }
 
 impl SkipSettings {
@@ -68,6 +76,7 @@ impl SkipSettings {
                 .filter(|v| !v.is_empty())
                 .map(PathBuf::from),
             require_shared: std::env::var(REQUIRE_SHARED_ENV).is_ok_and(|v| v == "1"),
+            require_gpu: std::env::var(REQUIRE_GPU_ENV).is_ok_and(|v| v == "1"),
         }
     }
 }
@@ -105,6 +114,12 @@ pub fn skip_with(settings: &SkipSettings, test: &str, reason: SkipReason, detail
         panic!(
             "{test}: {detail}: the shared data is required here ({REQUIRE_SHARED_ENV}=1); \
              put the shared/ folder beside the repository"
+        );
+    }
+    if reason == SkipReason::GpuMissing && settings.require_gpu {
+        panic!(
+            "{test}: {detail}: a GPU adapter is required here ({REQUIRE_GPU_ENV}=1); \
+             install one (scripts/install-vulkan.sh installs lavapipe)"
         );
     }
     let line = skip_line(test, reason, detail);
@@ -212,6 +227,7 @@ mod tests {
         SkipSettings {
             log: Some(log.to_path_buf()),
             require_shared,
+            require_gpu: false,
         }
     }
 
@@ -265,6 +281,26 @@ mod tests {
         }));
         let message = *failed.unwrap_err().downcast::<String>().unwrap();
         assert!(message.starts_with("t::a: x not found: the shared data is required"));
+        assert!(!log.exists(), "a failure is not recorded as a skip");
+    }
+
+    #[test]
+    fn a_missing_gpu_is_a_skip_or_when_required_a_failure() {
+        let log = scratch_log("gpu");
+        let mut settings = logging_to(&log, true);
+        skip_with(&settings, "t::a", SkipReason::GpuMissing, "no adapter");
+        let lines = std::fs::read_to_string(&log).unwrap();
+        std::fs::remove_file(&log).unwrap();
+        assert_eq!(
+            lines,
+            "penumbra-test-skip: t::a: missing GPU adapter: no adapter\n"
+        );
+        settings.require_gpu = true;
+        let failed = catch_unwind(AssertUnwindSafe(|| {
+            skip_with(&settings, "t::a", SkipReason::GpuMissing, "no adapter")
+        }));
+        let message = *failed.unwrap_err().downcast::<String>().unwrap();
+        assert!(message.contains("PENUMBRA_REQUIRE_GPU=1"), "{message}");
         assert!(!log.exists(), "a failure is not recorded as a skip");
     }
 

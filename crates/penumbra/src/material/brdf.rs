@@ -39,9 +39,9 @@ fn g1(n: Vec3, v: Vec3, alpha: f32) -> f32 {
 pub(crate) const GGX_ALPHA_RANGE: (f32, f32) = (1e-4, 1e4);
 
 impl Material {
-    /// The GGX alpha: `roughness` within [`GGX_ALPHA_RANGE`].
+    /// The GGX alpha: `roughness` clamped to 1e-4..1e4 (`GGX_ALPHA_RANGE`).
     #[inline]
-    pub(crate) fn ggx_alpha(&self) -> f32 {
+    pub fn ggx_alpha(&self) -> f32 {
         self.roughness.clamp(GGX_ALPHA_RANGE.0, GGX_ALPHA_RANGE.1)
     }
 

@@ -503,6 +503,13 @@ impl Scene {
         }
     }
 
+    /// The cumulative distribution by which [`Scene::pick_emitter_by_power`] chooses
+    /// emitters (one entry per emitter, ending at 1), for back ends that sample lights on
+    /// their own (the GPU).
+    pub fn emitter_cdf(&self) -> &[f32] {
+        &self.emitter_cdf
+    }
+
     /// Probability that [`Scene::pick_emitter_by_power`] chooses emitter `i`.
     #[inline]
     pub fn emitter_probability_by_power(&self, i: usize) -> f32 {
