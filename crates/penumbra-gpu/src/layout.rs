@@ -1,0 +1,215 @@
+//! The scene as the kernels read it: plain `#[repr(C)]` records whose sizes and field order
+//! match the WGSL structs in `kernels/common.wgsl` (checked at compile time here, and by the
+//! shader's own validation of the buffer strides at run time).
+
+use bytemuck::{Pod, Zeroable};
+
+/// A node of the flattened binary BVH, in depth-first order: an inner node's left child is
+/// the next node and `index` is its right child; a leaf (`count > 0`) holds primitives
+/// `index..index + count`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuNode {
+    /// Lower corner of the bounds.
+    pub min: [f32; 3],
+    /// Right child (inner node) or first primitive (leaf).
+    pub index: u32,
+    /// Upper corner of the bounds.
+    pub max: [f32; 3],
+    /// Primitive count; 0 for an inner node.
+    pub count: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuNode>() == 32);
+
+/// The kinds of [`GpuPrim`].
+pub mod prim_kind {
+    /// `rows` are the first vertex and the two edges from it.
+    pub const TRIANGLE: u32 = 0;
+    /// `rows` are the three rows of the affine map from world space to the unit sphere at the
+    /// origin (a sphere or an ellipsoid).
+    pub const ELLIPSOID: u32 = 1;
+    /// `rows` are the corner and the two edges of a parallelogram light (hit on both sides).
+    pub const PARALLELOGRAM: u32 = 2;
+}
+
+/// A primitive, in the BVH's leaf order.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuPrim {
+    /// Three rows whose meaning depends on `kind` ([`prim_kind`]); `w` used by ellipsoids
+    /// only (the translation column).
+    pub rows: [[f32; 4]; 3],
+    /// One of [`prim_kind`].
+    pub kind: u32,
+    /// Index into the materials.
+    pub material: u32,
+    /// Index into the emitters, or [`NONE`].
+    pub emitter: u32,
+    /// Padding.
+    pub pad: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuPrim>() == 64);
+
+/// "No index" in every index field.
+pub const NONE: u32 = u32::MAX;
+
+/// The kinds of [`GpuMaterial`].
+pub mod material_kind {
+    /// Modified Phong: diffuse plus a Phong lobe.
+    pub const PHONG: u32 = 0;
+    /// Diffuse plus GGX with Smith shadowing and Schlick Fresnel.
+    pub const GGX: u32 = 1;
+    /// A smooth dielectric (Fresnel-weighted mirror and refraction).
+    pub const SMOOTH_DIELECTRIC: u32 = 2;
+}
+
+/// A material of the path tracer.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Diffuse reflectance.
+    pub diffuse: [f32; 3],
+    /// One of [`material_kind`].
+    pub kind: u32,
+    /// Specular reflectance.
+    pub specular: [f32; 3],
+    /// Phong exponent.
+    pub shininess: f32,
+    /// Transmittance of a dielectric.
+    pub transmission: [f32; 3],
+    /// GGX alpha (clamped as on the CPU).
+    pub alpha: f32,
+    /// Index of refraction (inside over outside).
+    pub ior: f32,
+    /// Probability of sampling the specular lobe (as `Material::specular_probability`).
+    pub specular_probability: f32,
+    /// Padding.
+    pub pad: [u32; 2],
+}
+const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 64);
+
+/// The kinds of [`GpuEmitter`].
+pub mod emitter_kind {
+    /// `p0` the corner, `p1` and `p2` the edges a -> b and a -> c.
+    pub const PARALLELOGRAM: u32 = 0;
+    /// `p0`, `p1`, `p2` the vertices.
+    pub const TRIANGLE: u32 = 1;
+}
+
+/// A planar area emitter for light sampling.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuEmitter {
+    /// First point (corner or vertex).
+    pub p0: [f32; 3],
+    /// One of [`emitter_kind`].
+    pub kind: u32,
+    /// Edge or second vertex.
+    pub p1: [f32; 3],
+    /// Area.
+    pub area: f32,
+    /// Edge or third vertex.
+    pub p2: [f32; 3],
+    /// Padding.
+    pub pad0: u32,
+    /// Unit normal of the emitting side.
+    pub normal: [f32; 3],
+    /// Padding.
+    pub pad1: u32,
+    /// Emitted radiance.
+    pub radiance: [f32; 3],
+    /// Padding.
+    pub pad2: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuEmitter>() == 80);
+
+/// The path tracer's per-dispatch parameters (a uniform buffer).
+///
+/// A pinhole ray through raster point (x, y) has the direction `c0 + x cx + y cy`,
+/// normalised (the camera's affine raster-to-screen map, recovered from the CPU camera).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuParams {
+    /// The pinhole (lens centre).
+    pub eye: [f32; 3],
+    /// Radius of the thin lens (0: pinhole).
+    pub lens_radius: f32,
+    /// Direction at raster (0, 0), scaled so that its component along the view is 1.
+    pub c0: [f32; 3],
+    /// Distance of the plane of focus along the view.
+    pub focus_distance: f32,
+    /// Change of the direction per raster unit in x.
+    pub cx: [f32; 3],
+    /// Half-width of the pixel filter.
+    pub filter_radius: f32,
+    /// Change of the direction per raster unit in y.
+    pub cy: [f32; 3],
+    /// 0 box, 1 tent.
+    pub filter_kind: u32,
+    /// The camera's unit right vector (lens disk axis).
+    pub lens_u: [f32; 3],
+    /// Image width.
+    pub width: u32,
+    /// The camera's unit up vector (lens disk axis).
+    pub lens_v: [f32; 3],
+    /// Image height.
+    pub height: u32,
+    /// The unit view direction (toward the scene).
+    pub view: [f32; 3],
+    /// Low 32 bits of the seed.
+    pub seed_lo: u32,
+    /// First sample index of this dispatch.
+    pub sample_start: u32,
+    /// Samples this dispatch takes per pixel.
+    pub sample_count: u32,
+    /// Samples per pixel of the whole render.
+    pub spp: u32,
+    /// Largest vertex index that may scatter (`maxdepth`; 1024 for unbounded).
+    pub max_bounces: u32,
+    /// Next event estimation: 0 off, 1 on, 2 MIS.
+    pub nee: u32,
+    /// First bounce at which Russian roulette may end a path ([`NONE`]: no roulette).
+    pub roulette_from: u32,
+    /// Direction sampling: 0 hemisphere, 1 cosine, 2 BRDF.
+    pub sampling: u32,
+    /// Number of emitters.
+    pub emitter_count: u32,
+    /// High 32 bits of the seed.
+    pub seed_hi: u32,
+    /// 1 with a thin lens.
+    pub has_lens: u32,
+    /// Padding.
+    pub pad: [u32; 2],
+}
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 160);
+
+/// A ray of a batch query: origin and `t_min`, direction and `t_max`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuRay {
+    /// Origin.
+    pub origin: [f32; 3],
+    /// Start of the ray's range.
+    pub t_min: f32,
+    /// Direction (not necessarily unit).
+    pub dir: [f32; 3],
+    /// End of the ray's range.
+    pub t_max: f32,
+}
+const _: () = assert!(std::mem::size_of::<GpuRay>() == 32);
+
+/// The answer to a [`GpuRay`]: the nearest hit's parameter, primitive (in traversal order;
+/// [`NONE`] for a miss) and barycentrics.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuHit {
+    /// Ray parameter.
+    pub t: f32,
+    /// Primitive index, or [`NONE`].
+    pub prim: u32,
+    /// Barycentric of the second vertex (triangles).
+    pub u: f32,
+    /// Barycentric of the third vertex.
+    pub v: f32,
+}
+const _: () = assert!(std::mem::size_of::<GpuHit>() == 16);

@@ -1,0 +1,21 @@
+//! penumbra's GPU backend (issue 31, step a): the path tracer as WGSL compute kernels of our
+//! own, run through wgpu (Vulkan on Linux and Windows, Metal on macOS, DX12 on Windows).
+//!
+//! The scene is built on the CPU as for the CPU renderer and flattened for the device
+//! ([`scene::SceneData`]: one binary BVH over every primitive in world space, primitives in
+//! traversal order); [`render::render`] runs the path tracer and reads the result back into
+//! the library's [`penumbra::film::Image`]. The images equal the CPU's in expectation, not
+//! bit for bit: the random numbers differ. wgpu loads Vulkan at run time, so building needs
+//! no GPU or driver; without one, [`adapter::Gpu::open`] returns [`GpuError::NoAdapter`].
+
+pub mod adapter;
+pub mod error;
+pub mod layout;
+pub mod render;
+pub mod scene;
+pub mod trace;
+pub mod upload;
+
+pub use adapter::{list_adapters, AdapterPolicy, AdapterSummary, Gpu};
+pub use error::{GpuError, Result};
+pub use render::{check_settings, prepare, render, GpuStats};

@@ -1,0 +1,245 @@
+//! The path tracer on the device: the scene's settings checked and turned into
+//! [`GpuParams`], dispatches of a few samples per pixel each, and the f32 sums read back into
+//! the library's [`Image`], so that PNG/EXR output and gamma are the CPU's.
+
+use crate::adapter::Gpu;
+use crate::error::{GpuError, Result};
+use crate::layout::{GpuParams, NONE};
+use crate::scene::SceneData;
+use crate::trace::entry;
+use crate::upload::{self, DeviceScene};
+use penumbra::camera::Camera;
+use penumbra::film::Image;
+use penumbra::math::Vec2;
+use penumbra::render::RenderOptions;
+use penumbra::sampling::PixelFilter;
+use penumbra::scene::{ImportanceSampling, IntegratorKind, NextEventEstimation, Scene};
+use std::time::Instant;
+
+/// Path samples one dispatch takes at most (pixels x samples): short enough that no
+/// dispatch runs long on a slow adapter (a watchdog, or lavapipe on two cores).
+const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
+
+/// `maxdepth -1`: as the CPU's path tracer, a path is cut after this many bounces.
+const UNLIMITED_BOUNCES: u32 = 1024;
+
+/// What a GPU render did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpuStats {
+    /// Camera samples taken.
+    pub samples: u64,
+    /// Seconds from the first dispatch to the read-back (not loading or uploading).
+    pub seconds: f64,
+    /// The adapter's name.
+    pub adapter: String,
+}
+
+/// What of `scene`'s settings the GPU path tracer lacks, checked before any device work.
+pub fn check_settings(scene: &Scene) -> Result<()> {
+    let unsupported = |what: String| Err(GpuError::Unsupported(what));
+    let s = &scene.settings;
+    if s.integrator != IntegratorKind::PathTracer {
+        return unsupported(format!(
+            "the {} integrator (the GPU has the path tracer only)",
+            s.integrator.name()
+        ));
+    }
+    if matches!(scene.camera, Camera::Orthographic(_)) {
+        return unsupported("the orthographic camera".into());
+    }
+    match scene.filter.filter() {
+        PixelFilter::Box { .. } | PixelFilter::Tent { .. } => {}
+        f => return unsupported(format!("the {} pixel filter", f.name())),
+    }
+    if scene.environment.is_some() {
+        return unsupported("environment light (envmap, envcolor)".into());
+    }
+    if scene.lights.iter().any(|l| l.is_punctual()) {
+        return unsupported("point, spot and directional lights".into());
+    }
+    Ok(())
+}
+
+/// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is
+/// affine in (x, y) once scaled to unit length along the view, so three rays of the CPU
+/// camera give it exactly (up to rounding).
+fn camera_params(scene: &Scene, p: &mut GpuParams) {
+    let (w, h) = (scene.settings.width as f32, scene.settings.height as f32);
+    let centre = Vec2::splat(0.5);
+    let ray = |x: f32, y: f32| scene.camera.ray(x, y, centre);
+    let view = ray(0.5 * w, 0.5 * h).dir.normalize();
+    let along = |x: f32, y: f32| {
+        let d = ray(x, y).dir;
+        d / d.dot(view)
+    };
+    let c0 = along(0.0, 0.0);
+    let cx = (along(w, 0.0) - c0) / w;
+    let cy = (along(0.0, h) - c0) / h;
+    p.eye = ray(0.5 * w, 0.5 * h).origin.to_array();
+    p.c0 = c0.to_array();
+    p.cx = cx.to_array();
+    p.cy = cy.to_array();
+    p.view = view.to_array();
+    p.lens_u = cx.normalize_or_zero().to_array();
+    p.lens_v = (-cy).normalize_or_zero().to_array();
+    if let Camera::ThinLens(t) = &scene.camera {
+        let lens = t.lens();
+        p.has_lens = 1;
+        p.lens_radius = lens.aperture_radius;
+        p.focus_distance = lens.focus_distance;
+    }
+}
+
+/// The parameters of a render of `scene` at `spp` with `seed` (the sample range is set per
+/// dispatch).
+fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
+    let s = &scene.settings;
+    let mut p = GpuParams {
+        width: s.width,
+        height: s.height,
+        spp,
+        seed_lo: seed as u32,
+        seed_hi: (seed >> 32) as u32,
+        max_bounces: if s.max_depth < 0 {
+            UNLIMITED_BOUNCES
+        } else {
+            s.max_depth as u32
+        },
+        nee: match s.nee {
+            NextEventEstimation::Off => 0,
+            NextEventEstimation::On => 1,
+            NextEventEstimation::Mis => 2,
+        },
+        roulette_from: if s.russian_roulette { s.rr_depth } else { NONE },
+        sampling: match s.importance_sampling {
+            ImportanceSampling::Hemisphere => 0,
+            ImportanceSampling::Cosine => 1,
+            ImportanceSampling::Brdf => 2,
+        },
+        emitter_count: data.emitters.len() as u32,
+        ..GpuParams::default()
+    };
+    match scene.filter.filter() {
+        PixelFilter::Tent { radius } => {
+            p.filter_kind = 1;
+            p.filter_radius = radius;
+        }
+        f => p.filter_radius = f.radius(),
+    }
+    camera_params(scene, &mut p);
+    p
+}
+
+/// Checks that the GPU can render `scene` and flattens it ([`SceneData::from_scene`]): the
+/// work before a device is opened, so that an unsupported scene fails first.
+pub fn prepare(scene: &Scene) -> Result<SceneData> {
+    check_settings(scene)?;
+    SceneData::from_scene(scene)
+}
+
+/// Renders `scene`, flattened as `data` ([`prepare`]), with the path tracer on `gpu`: `options.spp` (or the scene's) samples per
+/// pixel, random numbers keyed by (pixel, sample, dimension) and `options.seed`, so that on
+/// one adapter and driver the image depends on those alone. `progress(done, total)` is
+/// called after each dispatch with samples per pixel done.
+pub fn render(
+    gpu: &Gpu,
+    scene: &Scene,
+    data: SceneData,
+    options: &RenderOptions,
+    progress: &dyn Fn(u32, u32),
+) -> Result<(Image, GpuStats)> {
+    let spp = options.spp(scene);
+    let (width, height) = (scene.settings.width, scene.settings.height);
+    let pixels = width as u64 * height as u64;
+    let base = params(scene, &data, spp, options.seed);
+    let limits = gpu.limits();
+    let groups = (width.div_ceil(8), height.div_ceil(8));
+    let max_groups = limits.max_compute_workgroups_per_dimension;
+    if groups.0 > max_groups || groups.1 > max_groups {
+        return Err(GpuError::TooLarge {
+            what: "the image",
+            needed: groups.0.max(groups.1) as u64 * 8,
+            limit_name: "max_compute_workgroups_per_dimension (x 8 pixels)",
+            limit: max_groups as u64 * 8,
+        });
+    }
+    let accum_bytes = pixels * 16;
+    upload::check_size(gpu, "the image's accumulator", accum_bytes)?;
+    let materials = upload::storage(gpu, "materials", bytemuck::cast_slice(&data.materials))?;
+    let emitters = upload::storage(gpu, "emitters", bytemuck::cast_slice(&data.emitters))?;
+    let cdf = upload::storage(
+        gpu,
+        "emitter powers",
+        bytemuck::cast_slice(&data.emitter_cdf),
+    )?;
+    let scene_buffers = DeviceScene::new(gpu, data)?;
+    let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
+    let uniform = gpu.scoped("allocating parameters", || {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("parameters"),
+            size: std::mem::size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    })?;
+    let pipeline = upload::pipeline(gpu, "path", include_str!("kernels/path.wgsl"), "render")?;
+    let bind = gpu.scoped("binding the scene", || {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("path"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                entry(0, &scene_buffers.nodes),
+                entry(1, &scene_buffers.prims),
+                entry(2, &uniform),
+                entry(3, &materials),
+                entry(4, &emitters),
+                entry(5, &cdf),
+                entry(6, &accum),
+            ],
+        })
+    })?;
+    let per_dispatch = (SAMPLES_PER_DISPATCH / pixels.max(1)).clamp(1, spp as u64) as u32;
+    let start = Instant::now();
+    let mut done = 0;
+    while done < spp {
+        let count = per_dispatch.min(spp - done);
+        let p = GpuParams {
+            sample_start: done,
+            sample_count: count,
+            ..base
+        };
+        gpu.scoped("rendering", || {
+            gpu.queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&p));
+            let mut encoder = gpu
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.dispatch_workgroups(groups.0, groups.1, 1);
+            }
+            gpu.queue.submit([encoder.finish()]);
+        })?;
+        gpu.wait("rendering")?;
+        done += count;
+        progress(done, spp);
+    }
+    let bytes = upload::read_back(gpu, &accum, accum_bytes)?;
+    let seconds = start.elapsed().as_secs_f64();
+    let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+    let n = spp as f32;
+    let values: Vec<f32> = sums
+        .iter()
+        .flat_map(|s| [s[0] / n, s[1] / n, s[2] / n])
+        .collect();
+    let image = Image::from_interleaved(width, height, &values);
+    Ok((
+        image,
+        GpuStats {
+            samples: pixels * spp as u64,
+            seconds,
+            adapter: gpu.adapter.name.clone(),
+        },
+    ))
+}

@@ -1,0 +1,348 @@
+//! The scene flattened for the kernels: every object in world space under one binary BVH
+//! (built by the CPU's SAH builder, `penumbra::accel::wide::BinaryBvh`), primitives in the
+//! tree's leaf order, the materials and planar emitters the path tracer needs. What the GPU
+//! backend lacks is refused by name ([`GpuError::Unsupported`]).
+
+use crate::error::{GpuError, Result};
+use crate::layout::{
+    emitter_kind, material_kind, prim_kind, GpuEmitter, GpuMaterial, GpuNode, GpuPrim, NONE,
+};
+use glam::{Mat4, Vec3};
+use penumbra::accel::wide::build::BinaryNode;
+use penumbra::accel::wide::{BinaryBvh, BuildConfig};
+use penumbra::light::EmitterShape;
+use penumbra::material::{BrdfKind, Material};
+use penumbra::math::Aabb;
+use penumbra::scene::{Scene, Shape};
+
+/// The deepest BVH the kernels' traversal stack holds (`STACK_SIZE` in `common.wgsl`).
+pub const MAX_DEPTH: usize = 64;
+
+/// Largest leaf of the GPU tree: small leaves suit threads that test one primitive at a time.
+const MAX_LEAF: usize = 4;
+
+/// The scene as arrays for the GPU.
+#[derive(Debug, Default)]
+pub struct SceneData {
+    /// BVH nodes, depth first (at least one: an empty scene has one empty leaf).
+    pub nodes: Vec<GpuNode>,
+    /// Primitives in leaf order.
+    pub prims: Vec<GpuPrim>,
+    /// Per primitive, the (object, primitive) of the CPU scene it came from.
+    pub origin: Vec<(u32, u32)>,
+    /// Materials (the last one black, for parallelogram lights).
+    pub materials: Vec<GpuMaterial>,
+    /// Emitters, in the CPU scene's order.
+    pub emitters: Vec<GpuEmitter>,
+    /// The emitters' cumulative power distribution (the CPU's own).
+    pub emitter_cdf: Vec<f32>,
+    /// Depth of the tree (the root alone is 1).
+    pub depth: usize,
+}
+
+/// A primitive before the tree orders it.
+struct Pending {
+    prim: GpuPrim,
+    bounds: Aabb,
+    origin: (u32, u32),
+}
+
+/// The GPU form of `m`, or what about it the backend lacks.
+pub fn material(m: &Material) -> Result<GpuMaterial> {
+    let unsupported = |what: &str| Err(GpuError::Unsupported(what.to_string()));
+    if m.is_textured() {
+        return unsupported("textured materials");
+    }
+    if m.may_be_transparent() {
+        return unsupported("cut-outs, opacity below 1 and one-sided surfaces");
+    }
+    if m.brdf == BrdfKind::Pbr {
+        return unsupported("the metallic-roughness material (brdf pbr)");
+    }
+    let kind = if m.is_dielectric() {
+        if m.is_thin_pane() {
+            return unsupported("thin panes (dielectrics of ior 1)");
+        }
+        if !m.is_delta_dielectric() {
+            return unsupported("rough dielectrics (brdf ggx with transmission and roughness)");
+        }
+        material_kind::SMOOTH_DIELECTRIC
+    } else if m.brdf == BrdfKind::Ggx {
+        material_kind::GGX
+    } else {
+        material_kind::PHONG
+    };
+    Ok(GpuMaterial {
+        diffuse: m.diffuse.to_array(),
+        kind,
+        specular: m.specular.to_array(),
+        shininess: m.shininess,
+        transmission: m.transmission.to_array(),
+        alpha: m.ggx_alpha(),
+        ior: m.ior,
+        specular_probability: m.specular_probability(),
+        pad: [0; 2],
+    })
+}
+
+/// The rows of the affine map taking world space to the unit sphere at the origin.
+fn sphere_rows(world_to_unit: Mat4) -> [[f32; 4]; 3] {
+    let r = |i: usize| world_to_unit.row(i).to_array();
+    [r(0), r(1), r(2)]
+}
+
+fn triangle_prim(p: [Vec3; 3], material: u32, emitter: u32) -> GpuPrim {
+    let w = |v: Vec3| [v.x, v.y, v.z, 0.0];
+    GpuPrim {
+        rows: [w(p[0]), w(p[1] - p[0]), w(p[2] - p[0])],
+        kind: prim_kind::TRIANGLE,
+        material,
+        emitter,
+        pad: 0,
+    }
+}
+
+impl SceneData {
+    /// Flattens `scene`: mesh instances are moved into world space (the two-level structure
+    /// is left for a later step), spheres and ellipsoids become maps to the unit sphere.
+    pub fn from_scene(scene: &Scene) -> Result<SceneData> {
+        if !scene.motions.is_empty() {
+            return Err(GpuError::Unsupported("moving objects (motion blur)".into()));
+        }
+        let mut materials = MaterialTable::new(scene);
+        let black = materials.black();
+        let mut pending = Vec::new();
+        for (o, object) in scene.objects.iter().enumerate() {
+            let o32 = o as u32;
+            let emitter = |prim: u32| scene.emitter_at(o32, prim).unwrap_or(NONE);
+            match &object.shape {
+                Shape::Sphere(s) => {
+                    let m = Mat4::from_scale(Vec3::splat(1.0 / s.radius))
+                        * Mat4::from_translation(-s.center);
+                    pending.push(Pending {
+                        prim: GpuPrim {
+                            rows: sphere_rows(m),
+                            kind: prim_kind::ELLIPSOID,
+                            material: materials.index(object.material)?,
+                            emitter: emitter(0),
+                            pad: 0,
+                        },
+                        bounds: s.bounds(),
+                        origin: (o32, 0),
+                    });
+                }
+                Shape::Ellipsoid(e) => {
+                    let m = Mat4::from_scale(Vec3::splat(1.0 / e.sphere.radius))
+                        * Mat4::from_translation(-e.sphere.center)
+                        * e.to_world.inverse().matrix();
+                    pending.push(Pending {
+                        prim: GpuPrim {
+                            rows: sphere_rows(m),
+                            kind: prim_kind::ELLIPSOID,
+                            material: materials.index(object.material)?,
+                            emitter: emitter(0),
+                            pad: 0,
+                        },
+                        bounds: e.bounds(),
+                        origin: (o32, 0),
+                    });
+                }
+                Shape::Emitter(i) => {
+                    let e = &scene.emitters[*i as usize];
+                    let EmitterShape::Parallelogram { corner, ab, ac } = e.shape else {
+                        return Err(GpuError::Unsupported("a non-planar light object".into()));
+                    };
+                    let w = |v: Vec3| [v.x, v.y, v.z, 0.0];
+                    let bounds = [corner, corner + ab, corner + ac, corner + ab + ac]
+                        .iter()
+                        .fold(Aabb::EMPTY, |b, p| b.grow(*p));
+                    pending.push(Pending {
+                        prim: GpuPrim {
+                            rows: [w(corner), w(ab), w(ac)],
+                            kind: prim_kind::PARALLELOGRAM,
+                            material: black,
+                            emitter: *i,
+                            pad: 0,
+                        },
+                        bounds,
+                        origin: (o32, 0),
+                    });
+                }
+                Shape::Mesh { mesh, to_world } => {
+                    let shared = &scene.meshes[*mesh as usize];
+                    let mesh = &shared.mesh;
+                    if mesh.normal_indices.iter().any(|n| n[0] != u32::MAX) {
+                        return Err(GpuError::Unsupported(format!(
+                            "interpolated vertex normals (mesh {})",
+                            shared.name
+                        )));
+                    }
+                    // A mirroring transform turns the winding: swap two corners so that the
+                    // front (counter-clockwise side) stays the one the CPU's normal matrix
+                    // gives.
+                    let mirrored = to_world.is_some_and(|t| t.matrix().determinant() < 0.0);
+                    for t in 0..mesh.len() as u32 {
+                        let mut p = mesh.triangle(t).p;
+                        if let Some(tw) = to_world {
+                            p = p.map(|v| tw.point(v));
+                        }
+                        if mirrored {
+                            p.swap(1, 2);
+                        }
+                        let m = materials.index(shared.material_of(t, object.material))?;
+                        let bounds = p.iter().fold(Aabb::EMPTY, |b, v| b.grow(*v));
+                        pending.push(Pending {
+                            prim: triangle_prim(p, m, emitter(t)),
+                            bounds,
+                            origin: (o32, t),
+                        });
+                    }
+                }
+                Shape::Primitive(_) => {
+                    return Err(GpuError::Unsupported(
+                        "cylinders, cones, boxes and disks".into(),
+                    ))
+                }
+                Shape::Polygon(_) => return Err(GpuError::Unsupported("polygons".into())),
+            }
+        }
+        let emitters = scene
+            .emitters
+            .iter()
+            .map(|e| {
+                let (kind, p) = match e.shape {
+                    EmitterShape::Parallelogram { corner, ab, ac } => {
+                        (emitter_kind::PARALLELOGRAM, [corner, ab, ac])
+                    }
+                    EmitterShape::Triangle { p } => (emitter_kind::TRIANGLE, p),
+                    _ => {
+                        return Err(GpuError::Unsupported(
+                            "curved emitters (emissive spheres, ellipsoids and primitives)".into(),
+                        ))
+                    }
+                };
+                Ok(GpuEmitter {
+                    p0: p[0].to_array(),
+                    kind,
+                    p1: p[1].to_array(),
+                    area: e.area,
+                    p2: p[2].to_array(),
+                    pad0: 0,
+                    normal: e.normal.to_array(),
+                    pad1: 0,
+                    radiance: e.radiance.to_array(),
+                    pad2: 0,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut data = SceneData {
+            materials: materials.finish(),
+            emitters,
+            emitter_cdf: scene.emitter_cdf().to_vec(),
+            ..SceneData::default()
+        };
+        data.build_tree(pending)?;
+        Ok(data)
+    }
+
+    /// Builds the binary tree over `pending` and lays it out depth first.
+    fn build_tree(&mut self, pending: Vec<Pending>) -> Result<()> {
+        let bounds: Vec<Aabb> = pending.iter().map(|p| p.bounds).collect();
+        let config = BuildConfig {
+            max_leaf: MAX_LEAF,
+            block: 1,
+            traversal_cost: 1.0,
+        };
+        let bvh = BinaryBvh::build(&bounds, config);
+        if bvh.nodes.is_empty() {
+            // Nothing to hit: one leaf of no primitives whose empty box no ray enters.
+            self.nodes.push(GpuNode {
+                min: [f32::MAX; 3],
+                index: 0,
+                max: [-f32::MAX; 3],
+                count: 0,
+            });
+            self.depth = 1;
+            return Ok(());
+        }
+        self.flatten(&bvh, &pending, 0, 1);
+        if self.depth > MAX_DEPTH {
+            return Err(GpuError::Unsupported(format!(
+                "a BVH of depth {} (the GPU traversal stack holds {MAX_DEPTH})",
+                self.depth
+            )));
+        }
+        Ok(())
+    }
+
+    /// Appends the subtree at `slot` and returns its index.
+    fn flatten(&mut self, bvh: &BinaryBvh, pending: &[Pending], slot: u32, depth: usize) -> u32 {
+        self.depth = self.depth.max(depth);
+        let at = self.nodes.len() as u32;
+        let node = bvh.nodes[slot as usize];
+        let b = node.bounds();
+        self.nodes.push(GpuNode {
+            min: b.min.to_array(),
+            index: 0,
+            max: b.max.to_array(),
+            count: 0,
+        });
+        match node {
+            BinaryNode::Leaf { first, count, .. } => {
+                let n = &mut self.nodes[at as usize];
+                n.index = self.prims.len() as u32;
+                n.count = count;
+                for r in &bvh.refs[first as usize..(first + count) as usize] {
+                    let p = &pending[r.id() as usize];
+                    self.prims.push(p.prim);
+                    self.origin.push(p.origin);
+                }
+            }
+            BinaryNode::Inner { left, right, .. } => {
+                self.flatten(bvh, pending, left, depth + 1);
+                let r = self.flatten(bvh, pending, right, depth + 1);
+                self.nodes[at as usize].index = r;
+            }
+            BinaryNode::Unused => unreachable!("the tree links used slots only"),
+        }
+        at
+    }
+}
+
+/// The scene's materials as the GPU has them, at the CPU's indices, translated when first
+/// used (a scene may declare materials the GPU lacks without using them); one more, black,
+/// after them for parallelogram lights.
+struct MaterialTable<'a> {
+    scene: &'a Scene,
+    gpu: Vec<GpuMaterial>,
+    done: Vec<bool>,
+}
+
+impl<'a> MaterialTable<'a> {
+    fn new(scene: &'a Scene) -> Self {
+        let n = scene.materials.len();
+        MaterialTable {
+            scene,
+            gpu: vec![GpuMaterial::default(); n + 1],
+            done: vec![false; n],
+        }
+    }
+
+    fn index(&mut self, m: u32) -> Result<u32> {
+        let i = m as usize;
+        if !self.done[i] {
+            self.gpu[i] = material(&self.scene.materials[i])?;
+            self.done[i] = true;
+        }
+        Ok(m)
+    }
+
+    /// The black material (reflecting nothing).
+    fn black(&self) -> u32 {
+        self.done.len() as u32
+    }
+
+    fn finish(self) -> Vec<GpuMaterial> {
+        self.gpu
+    }
+}

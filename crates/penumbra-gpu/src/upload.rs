@@ -1,0 +1,160 @@
+//! Buffers on the device: the scene's arrays checked against the adapter's limits before
+//! anything is allocated, and read-back of results.
+
+use crate::adapter::Gpu;
+use crate::error::{GpuError, Result};
+use crate::scene::SceneData;
+use wgpu::util::DeviceExt;
+
+/// The scene's tree and primitives on the device, with the CPU-side arrays kept for the
+/// path tracer's other buffers and for mapping hits back to the CPU scene.
+pub struct DeviceScene {
+    /// The flattened scene.
+    pub data: SceneData,
+    /// BVH nodes (binding 0 of every kernel).
+    pub nodes: wgpu::Buffer,
+    /// Primitives (binding 1).
+    pub prims: wgpu::Buffer,
+}
+
+impl DeviceScene {
+    /// Uploads `data`.
+    pub fn new(gpu: &Gpu, data: SceneData) -> Result<DeviceScene> {
+        let nodes = storage(gpu, "BVH nodes", bytemuck::cast_slice(&data.nodes))?;
+        let prims = storage(gpu, "primitives", bytemuck::cast_slice(&data.prims))?;
+        Ok(DeviceScene { data, nodes, prims })
+    }
+}
+
+/// Fails with [`GpuError::TooLarge`] where `bytes` exceed a storage binding or a buffer of
+/// the adapter.
+pub fn check_size(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<()> {
+    let limits = gpu.limits();
+    let binding = limits.max_storage_buffer_binding_size;
+    if bytes > binding {
+        return Err(GpuError::TooLarge {
+            what,
+            needed: bytes,
+            limit_name: "max_storage_buffer_binding_size",
+            limit: binding,
+        });
+    }
+    if bytes > limits.max_buffer_size {
+        return Err(GpuError::TooLarge {
+            what,
+            needed: bytes,
+            limit_name: "max_buffer_size",
+            limit: limits.max_buffer_size,
+        });
+    }
+    Ok(())
+}
+
+/// A read-only storage buffer holding `bytes` (at least 16 bytes: bindings may not be empty).
+pub fn storage(gpu: &Gpu, what: &'static str, bytes: &[u8]) -> Result<wgpu::Buffer> {
+    check_size(gpu, what, bytes.len() as u64)?;
+    let padded;
+    let contents = if bytes.len() < 16 {
+        padded = [bytes, &[0u8; 16][bytes.len()..]].concat();
+        &padded[..]
+    } else {
+        bytes
+    };
+    gpu.scoped("uploading the scene", || {
+        gpu.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(what),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+    })
+}
+
+/// A zeroed read-write storage buffer of `bytes` that can be copied out.
+pub fn output(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<wgpu::Buffer> {
+    check_size(gpu, what, bytes)?;
+    gpu.scoped("allocating results", || {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(what),
+            size: bytes.max(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    })
+}
+
+/// The first `bytes` of `buffer`, copied to the host.
+pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>> {
+    let staging = gpu.scoped("reading results back", || {
+        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read-back"),
+            size: bytes.max(16),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes.max(16));
+        gpu.queue.submit([encoder.finish()]);
+        staging
+    })?;
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.wait("reading results back")?;
+    match rx.try_recv() {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => {
+            return Err(GpuError::Device {
+                during: "reading results back",
+                message: e.to_string(),
+            })
+        }
+        Err(_) => {
+            return Err(GpuError::Device {
+                during: "reading results back",
+                message: "the buffer was not mapped".into(),
+            })
+        }
+    }
+    let view = staging
+        .slice(..)
+        .get_mapped_range()
+        .map_err(|e| GpuError::Device {
+            during: "reading results back",
+            message: e.to_string(),
+        })?;
+    let out = view[..bytes as usize].to_vec();
+    drop(view);
+    staging.unmap();
+    Ok(out)
+}
+
+/// A compute pipeline of `entry` in the kernel `source` (common.wgsl prepended).
+pub fn pipeline(
+    gpu: &Gpu,
+    label: &'static str,
+    source: &str,
+    entry: &str,
+) -> Result<wgpu::ComputePipeline> {
+    let source = format!("{}\n{}", include_str!("kernels/common.wgsl"), source);
+    gpu.scoped("compiling the kernels", || {
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        gpu.device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+    })
+}

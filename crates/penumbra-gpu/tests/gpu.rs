@@ -1,0 +1,242 @@
+//! The GPU backend against independent truth on lavapipe (or any adapter): the furnace
+//! test's closed form, the CPU renderer in expectation, and the CPU's `Scene::intersect`
+//! ray by ray. Images are tiny so that the suite stays quick on CPU Vulkan.
+
+mod support;
+
+use penumbra::math::{Ray, Vec3};
+use penumbra::test_support::shared_path;
+use penumbra_gpu::layout::{GpuRay, NONE};
+use penumbra_gpu::trace::Tracer;
+use penumbra_gpu::upload::DeviceScene;
+use penumbra_gpu::GpuError;
+use support::*;
+
+/// The familywise false-alarm rate of each comparison.
+const ALPHA: f64 = 1e-3;
+
+/// A closed cube of black emitters of radiance `le` (two triangles a face, wound so that
+/// they emit inward) around a white diffuse unit sphere, seen from inside.
+fn furnace(settings: &str, le: f32) -> String {
+    let mut s = format!(
+        "size 16 16\nintegrator pathtracer\nmaxdepth 3\ncamera 0 0 3 0 0 0 0 1 0 60\n{settings}\n\
+         ambient 0 0 0\ndiffuse 0 0 0\nemission {le} {le} {le}\nmaxverts 8\n"
+    );
+    for z in [-5, 5] {
+        for y in [-5, 5] {
+            for x in [-5, 5] {
+                s += &format!("vertex {x} {y} {z}\n");
+            }
+        }
+    }
+    // Faces as corner indices (bit 0 x, bit 1 y, bit 2 z) with the inward normal.
+    let faces: [([usize; 4], [f32; 3]); 6] = [
+        ([0, 2, 6, 4], [1.0, 0.0, 0.0]),
+        ([1, 3, 7, 5], [-1.0, 0.0, 0.0]),
+        ([0, 1, 5, 4], [0.0, 1.0, 0.0]),
+        ([2, 3, 7, 6], [0.0, -1.0, 0.0]),
+        ([0, 1, 3, 2], [0.0, 0.0, 1.0]),
+        ([4, 5, 7, 6], [0.0, 0.0, -1.0]),
+    ];
+    let corner = |i: usize| {
+        Vec3::new(
+            if i & 1 == 0 { -5.0 } else { 5.0 },
+            if i & 2 == 0 { -5.0 } else { 5.0 },
+            if i & 4 == 0 { -5.0 } else { 5.0 },
+        )
+    };
+    for (q, n) in faces {
+        for [a, b, c] in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            let normal = (corner(b) - corner(a)).cross(corner(c) - corner(a));
+            let (b, c) = if normal.dot(Vec3::from(n)) > 0.0 {
+                (b, c)
+            } else {
+                (c, b)
+            };
+            s += &format!("tri {a} {b} {c}\n");
+        }
+    }
+    s + "emission 0 0 0\ndiffuse 1 1 1\nsphere 0 0 0 1\n"
+}
+
+#[test]
+fn a_white_sphere_in_a_uniform_emitter_has_the_emitters_radiance() {
+    let Some(gpu) = gpu() else { return };
+    let le = 0.5;
+    for settings in [
+        "nexteventestimation off\nimportancesampling cosine",
+        "nexteventestimation off\nimportancesampling hemisphere",
+        "nexteventestimation on\nimportancesampling cosine",
+        "nexteventestimation mis\nimportancesampling brdf",
+    ] {
+        let scene = load_text("furnace", &furnace(settings, le), 16, 16);
+        let image = render_gpu(&gpu, &scene, 64, 1);
+        let values: Vec<f64> = image.pixels.iter().map(|p| p.x as f64).collect();
+        let (mean, var) = mean_var(&values);
+        let se = (var / values.len() as f64).sqrt();
+        // Every pixel estimates le; the pixels are independent estimates of it.
+        assert!(
+            (mean - le as f64).abs() <= 5.0 * se + 1e-5,
+            "{settings}: mean {mean} (standard error {se}), expected {le}"
+        );
+        if settings.contains("off\nimportancesampling cosine") {
+            // f cos / pdf = 1 exactly: no noise at all.
+            for p in &image.pixels {
+                assert!((p.x - le).abs() < 1e-4, "{settings}: pixel {p}");
+            }
+        }
+    }
+}
+
+/// Renders `scene` `seeds` times on each device at `spp` and compares them by blocks of
+/// `block` pixels; returns the smallest relative bias the comparison detects.
+fn compare(what: &str, scene: &penumbra::Scene, spp: u32, seeds: u64, block: u32) -> Option<f64> {
+    let gpu = gpu()?;
+    let on_gpu: Vec<_> = (0..seeds)
+        .map(|s| render_gpu(&gpu, scene, spp, s))
+        .collect();
+    let on_cpu: Vec<_> = (0..seeds)
+        .map(|s| render_cpu(scene, spp, 1000 + s))
+        .collect();
+    let bias = assert_same_in_expectation(what, &on_gpu, &on_cpu, block, ALPHA, 0.25);
+    eprintln!(
+        "{what}: GPU = CPU in expectation; smallest bias detected {:.1} %",
+        100.0 * bias
+    );
+    Some(bias)
+}
+
+#[test]
+fn course_cornell_boxes_match_the_cpu() {
+    // Without next event estimation the small light is found by chance: more samples.
+    for (scene, spp) in [
+        ("hw3/cornellSimple.test", 32),
+        ("hw3/cornellNEE.test", 8),
+        ("hw4/cornellMIS.test", 8),
+    ] {
+        let Some(path) = shared_path(
+            env!("CARGO_MANIFEST_DIR"),
+            &format!("scenes/course/{scene}"),
+        ) else {
+            return;
+        };
+        let loaded = load(&path, 32, 32);
+        let Some(bias) = compare(scene, &loaded, spp, 12, 16) else {
+            return;
+        };
+        assert!(bias < 0.25, "{scene}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
+fn glass_and_glossy_spheres_match_the_cpu() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
+    // glass.test's rough sphere made smooth: the GPU has smooth dielectrics only.
+    let glass = std::fs::read_to_string(format!("{dir}glass.test")).unwrap();
+    assert!(glass.contains("roughness 0.2"));
+    let glass = glass.replace("roughness 0.2", "roughness 0");
+    let scene = load_text("glass", &glass, 32, 32);
+    let Some(bias) = compare("glass", &scene, 8, 12, 16) else {
+        return;
+    };
+    assert!(bias < 0.25, "glass: the comparison is too weak ({bias})");
+    let glossy = load(std::path::Path::new(&format!("{dir}glossy.test")), 32, 16);
+    compare("glossy", &glossy, 8, 12, 16);
+}
+
+#[test]
+fn what_the_gpu_lacks_is_refused_by_name() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
+    for (file, named) in [
+        ("glass.test", "rough dielectrics"),
+        ("classic.test", "integrator"),
+        ("orthographic.test", "integrator"),
+        ("primitives.test", "polygons"),
+    ] {
+        let scene = load(std::path::Path::new(&format!("{dir}{file}")), 8, 8);
+        match penumbra_gpu::prepare(&scene) {
+            Err(GpuError::Unsupported(what)) => {
+                assert!(
+                    what.contains(named),
+                    "{file}: refused for {what}, not {named}"
+                )
+            }
+            Err(e) => panic!("{file}: {e}"),
+            Ok(_) => panic!("{file}: accepted"),
+        }
+    }
+}
+
+/// Rays from a sphere about `scene`'s bounds toward points inside them.
+fn rays_into(scene: &penumbra::Scene, n: usize) -> Vec<Ray> {
+    let b = scene.bounds();
+    let (centre, radius) = ((b.min + b.max) * 0.5, (b.max - b.min).length());
+    let mut rng = penumbra::sampling::Pcg32::new(7, 11);
+    let mut u = || rng.next_f32();
+    (0..n)
+        .map(|_| {
+            let z = 2.0 * u() - 1.0;
+            let phi = std::f32::consts::TAU * u();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let origin = centre + Vec3::new(r * phi.cos(), r * phi.sin(), z) * radius;
+            let target = b.min + (b.max - b.min) * Vec3::new(u(), u(), u());
+            Ray::new(origin, target - origin)
+        })
+        .collect()
+}
+
+/// The GPU tree's nearest hits against `Scene::intersect`: the same primitive, or where the
+/// primitives differ a tie in t (the two triangle tests round differently at shared edges).
+fn conforms(what: &str, scene: &penumbra::Scene, n: usize) {
+    let Some(gpu) = gpu() else { return };
+    let data = penumbra_gpu::scene::SceneData::from_scene(scene).unwrap();
+    let device = DeviceScene::new(&gpu, data).unwrap();
+    let tracer = Tracer::new(&gpu, &device).unwrap();
+    let rays = rays_into(scene, n);
+    let gpu_rays: Vec<GpuRay> = rays
+        .iter()
+        .map(|r| GpuRay {
+            origin: r.origin.to_array(),
+            t_min: r.t_min,
+            dir: r.dir.to_array(),
+            t_max: r.t_max,
+        })
+        .collect();
+    let hits = tracer.trace(&gpu_rays).unwrap();
+    let (mut hit_count, mut disagree) = (0, 0);
+    for (ray, g) in rays.iter().zip(&hits) {
+        let c = scene.intersect(ray);
+        let same = match (c, g.prim) {
+            (None, NONE) => true,
+            (Some(c), p) if p != NONE => {
+                hit_count += 1;
+                let origin = device.data.origin[p as usize];
+                origin == (c.object, c.prim) || (g.t - c.t).abs() <= 1e-4 * c.t
+            }
+            _ => false,
+        };
+        if !same {
+            disagree += 1;
+        }
+    }
+    // Edge and silhouette rays may round to a hit in one test and a miss in the other.
+    assert!(
+        disagree * 2000 <= n,
+        "{what}: {disagree} of {n} rays disagree ({hit_count} hits)"
+    );
+    assert!(
+        hit_count * 10 > n,
+        "{what}: too few hits ({hit_count}) to test much"
+    );
+}
+
+#[test]
+fn gpu_hits_match_the_cpu_on_the_bunny_and_on_spheres() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
+    let glossy = load(std::path::Path::new(&format!("{dir}glossy.test")), 8, 8);
+    conforms("glossy.test (spheres, quads)", &glossy, 20_000);
+    let Some(bunny) = shared_path(env!("CARGO_MANIFEST_DIR"), "models/bunny/bunny.obj") else {
+        return;
+    };
+    conforms("bunny", &load(&bunny, 8, 8), 20_000);
+}

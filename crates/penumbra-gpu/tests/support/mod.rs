@@ -1,0 +1,207 @@
+//! What the GPU tests share: a device or a logged skip, scenes loaded small, and the
+//! statistics of comparing two renderers by block means.
+
+use penumbra::format::overrides::Overrides;
+use penumbra::format::scene_file;
+use penumbra::format::test_scene::ParseOptions;
+use penumbra::test_support::{skip, SkipReason};
+use penumbra::{Image, RenderOptions, Scene};
+use penumbra_gpu::{AdapterPolicy, Gpu, GpuError};
+use std::path::Path;
+
+/// A device on any adapter (lavapipe here), or `None` after a logged skip (a failure under
+/// `PENUMBRA_REQUIRE_GPU=1`). Any other error than a missing adapter fails the test.
+pub fn gpu() -> Option<Gpu> {
+    match Gpu::open(AdapterPolicy::AnyPreferHardware) {
+        Ok(g) => Some(g),
+        Err(GpuError::NoAdapter(why)) => {
+            skip(SkipReason::GpuMissing, &why);
+            None
+        }
+        Err(e) => panic!("opening a GPU device failed: {e}"),
+    }
+}
+
+/// The scene at `path`, `width` x `height`.
+pub fn load(path: &Path, width: u32, height: u32) -> Scene {
+    let overrides = Overrides {
+        size: Some((width, height)),
+        ..Overrides::default()
+    };
+    scene_file::load(path, ParseOptions::default(), &overrides, |_| {})
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .scene
+}
+
+/// `text` written to a scratch file of this test's own and loaded as [`load`] does.
+pub fn load_text(name: &str, text: &str, width: u32, height: u32) -> Scene {
+    let path = std::env::temp_dir().join(format!(
+        "penumbra-gpu-test-{}-{name}.test",
+        std::process::id()
+    ));
+    std::fs::write(&path, text).unwrap();
+    let scene = load(&path, width, height);
+    let _ = std::fs::remove_file(&path);
+    scene
+}
+
+/// The GPU render of `scene` at `spp` with `seed`.
+pub fn render_gpu(gpu: &Gpu, scene: &Scene, spp: u32, seed: u64) -> Image {
+    let data = penumbra_gpu::prepare(scene).unwrap_or_else(|e| panic!("{e}"));
+    let options = RenderOptions {
+        spp: Some(spp),
+        seed,
+        ..RenderOptions::default()
+    };
+    penumbra_gpu::render(gpu, scene, data, &options, &|_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"))
+        .0
+}
+
+/// The CPU render of `scene` at `spp` with `seed`.
+pub fn render_cpu(scene: &Scene, spp: u32, seed: u64) -> Image {
+    let options = RenderOptions {
+        spp: Some(spp),
+        seed,
+        ..RenderOptions::default()
+    };
+    penumbra::render(scene, &options, &|_, _| {}, None)
+        .unwrap()
+        .0
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos, g = 7, nine terms; about 15 digits).
+fn ln_gamma(x: f64) -> f64 {
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    let x = x - 1.0;
+    let mut a = C[0];
+    let t = x + 7.5;
+    for (i, c) in C.iter().enumerate().skip(1) {
+        a += c / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// P(T > t) for Student's t with `nu` degrees of freedom (Simpson's rule over the tail).
+fn t_tail(t: f64, nu: f64) -> f64 {
+    let c = (ln_gamma((nu + 1.0) / 2.0) - ln_gamma(nu / 2.0)).exp()
+        / (nu * std::f64::consts::PI).sqrt();
+    let pdf = |x: f64| c * (1.0 + x * x / nu).powf(-(nu + 1.0) / 2.0);
+    let (a, b, n) = (t, t + 400.0, 40_000);
+    let h = (b - a) / n as f64;
+    let mut s = pdf(a) + pdf(b);
+    for i in 1..n {
+        s += pdf(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
+/// The t such that P(|T| > t) = `p` (two-sided), by bisection.
+pub fn t_critical(p: f64, nu: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 100.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if 2.0 * t_tail(mid, nu) > p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Mean and variance (unbiased) of `x`.
+pub fn mean_var(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let v = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0);
+    (m, v)
+}
+
+/// The mean of channel `c` over the `block` x `block` pixels at block (bx, by).
+pub fn block_mean(image: &Image, block: u32, bx: u32, by: u32, c: usize) -> f64 {
+    let mut s = 0.0;
+    for y in by * block..(by + 1) * block {
+        for x in bx * block..(bx + 1) * block {
+            s += image.get(x, y)[c] as f64;
+        }
+    }
+    s / (block * block) as f64
+}
+
+/// Compares the renders `a` and `b` (independent renders of one scene by two renderers,
+/// several seeds each) block by block and channel by channel with Welch's t test, at a
+/// familywise false-alarm rate of `alpha` (Bonferroni over blocks and channels). Panics
+/// naming the first block that differs; returns the largest relative bias the test would
+/// detect (its critical difference over the block's mean) among blocks whose mean is at
+/// least `bright` times the brightest block's (dark blocks have large relative noise).
+pub fn assert_same_in_expectation(
+    what: &str,
+    a: &[Image],
+    b: &[Image],
+    block: u32,
+    alpha: f64,
+    bright: f64,
+) -> f64 {
+    let (w, h) = (a[0].width / block, a[0].height / block);
+    let tests = (w * h * 3) as f64;
+    let mut found = Vec::new();
+    for by in 0..h {
+        for bx in 0..w {
+            for c in 0..3 {
+                let ma: Vec<f64> = a.iter().map(|i| block_mean(i, block, bx, by, c)).collect();
+                let mb: Vec<f64> = b.iter().map(|i| block_mean(i, block, bx, by, c)).collect();
+                let (xa, va) = mean_var(&ma);
+                let (xb, vb) = mean_var(&mb);
+                let (sa, sb) = (va / ma.len() as f64, vb / mb.len() as f64);
+                let se = (sa + sb).sqrt();
+                if se == 0.0 {
+                    assert_eq!(
+                        xa, xb,
+                        "{what}: block ({bx}, {by}) channel {c}: noise-free but different"
+                    );
+                    continue;
+                }
+                let nu = (sa + sb).powi(2)
+                    / (sa * sa / (ma.len() - 1) as f64 + sb * sb / (mb.len() - 1) as f64);
+                let critical = t_critical(alpha / tests, nu);
+                let t = (xa - xb) / se;
+                assert!(
+                    t.abs() < critical,
+                    "{what}: block ({bx}, {by}) channel {c}: {xa} against {xb}, t = {t:.2} \
+                     beyond {critical:.2} (familywise alpha {alpha}, {tests} tests)"
+                );
+                found.push((0.5 * (xa + xb), critical * se));
+            }
+        }
+    }
+    let brightest = found.iter().map(|f| f.0).fold(0.0, f64::max);
+    found
+        .iter()
+        .filter(|f| f.0 >= bright * brightest && f.0 > 0.0)
+        .map(|f| f.1 / f.0)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_t_quantile_matches_tables() {
+    // Two-sided 5 % and 1 % points of Student's t (any statistics table).
+    for (p, nu, t) in [
+        (0.05, 10.0, 2.228),
+        (0.01, 5.0, 4.032),
+        (0.05, 1000.0, 1.962),
+    ] {
+        let got = t_critical(p, nu);
+        assert!((got - t).abs() < 2e-3, "t({p}, {nu}) = {got}, tables {t}");
+    }
+}
