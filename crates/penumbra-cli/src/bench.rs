@@ -41,6 +41,10 @@ pub struct BenchArgs {
     #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
           value_parser = crate::limits::parse_size)]
     max_memory: u64,
+    /// `gpu`: the GPU backend's nearest-hit queries (its own binary BVH, docs/gpu.md) on the
+    /// adapter `render --device gpu` takes, instead of the CPU accelerators.
+    #[arg(long, value_enum, default_value_t = crate::device::Device::Cpu)]
+    device: crate::device::Device,
 }
 
 struct Row {
@@ -100,6 +104,13 @@ pub fn run(args: BenchArgs) -> Result<(), Failure> {
     let bounds = mesh.bounds();
     let primary = primary_rays(&bounds, side, side);
     let incoherent = incoherent_rays(&bounds, args.rays, 1);
+    if args.device != crate::device::Device::Cpu {
+        return crate::device::bench(
+            mesh,
+            &name,
+            &[("primary", &primary), ("incoherent", &incoherent)],
+        );
+    }
     let mut rows = Vec::new();
     for kind in kinds {
         let t = Instant::now();

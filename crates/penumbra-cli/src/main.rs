@@ -8,6 +8,7 @@
 mod aov_output;
 mod bench;
 mod denoise_cmd;
+mod device;
 mod info;
 mod limits;
 mod output;
@@ -52,10 +53,15 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Denoise an EXR file's beauty with Open Image Denoise 2 (albedo and normal layers used).
     Denoise(denoise_cmd::DenoiseArgs),
-    /// Print what a scene holds: primitives, lights, bounds, settings.
+    /// Print what a scene holds: primitives, lights, bounds, settings; or the GPU adapters.
     Info {
         /// The scene file (.test, .gltf, .glb, .pbrt, or a bare .obj or .ply).
-        scene: PathBuf,
+        #[arg(required_unless_present = "adapters")]
+        scene: Option<PathBuf>,
+        /// List the GPU adapters (name, backend, driver, limits) and which one `render
+        /// --device gpu` and `--device auto` would take.
+        #[arg(long)]
+        adapters: bool,
         /// Treat unknown commands as errors.
         #[arg(long)]
         strict: bool,
@@ -138,9 +144,18 @@ fn main() -> ExitCode {
         Command::Render(args) => render_cmd::run(*args),
         Command::Info {
             scene,
+            adapters,
             strict,
             overrides,
-        } => info::run(&scene, strict, &overrides.overrides()),
+        } => {
+            if adapters {
+                device::print_adapters();
+            }
+            match scene {
+                Some(scene) => info::run(&scene, strict, &overrides.overrides()),
+                None => Ok(()),
+            }
+        }
         Command::Trace(args) => trace::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Denoise(args) => denoise_cmd::run(args),

@@ -95,6 +95,11 @@ pub struct RenderArgs {
     denoise: bool,
     #[command(flatten)]
     overrides: crate::overrides::OverrideArgs,
+    /// Where to render: cpu, gpu (the GPU path tracer, docs/gpu.md: a hardware adapter, else
+    /// a CPU Vulkan adapter; what it lacks is an error) or auto (a hardware GPU where the
+    /// scene allows it, else the CPU). PENUMBRA_ADAPTER picks an adapter by name.
+    #[arg(long, value_enum, default_value_t = crate::device::Device::Cpu)]
+    device: crate::device::Device,
     /// After the closing line, what the ray streams did (rays, slab tests, group entries,
     /// packets: counts that do not depend on the machine's load, for comparing changes) and
     /// each thread's idle time in the frame's last 5 %.
@@ -213,6 +218,25 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         aovs,
         ..Default::default()
     };
+    if let Some(job) = crate::device::prepare(args.device, &scene, &cpu_only_flags(&args))? {
+        match crate::device::render(job, &scene, &options, args.quiet) {
+            Ok((beauty, line)) => {
+                let image = AovImage {
+                    beauty,
+                    planes: Vec::new(),
+                };
+                output.write(&image, None, scene.settings.gamma)?;
+                if !args.quiet {
+                    eprintln!("{line} -> {}", out_path.display());
+                }
+                return Ok(());
+            }
+            Err(e) if args.device == crate::device::Device::Auto => {
+                eprintln!("penumbra: --device auto: {e}; rendering on the CPU");
+            }
+            Err(e) => return Err(Failure::render(e)),
+        }
+    }
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -298,6 +322,22 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         print_tail_idle(&stats);
     }
     Ok(())
+}
+
+/// The flags given that only the CPU renderer has.
+fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
+    [
+        (args.checkpoint.is_some(), "--checkpoint"),
+        (args.resume.is_some(), "--resume"),
+        (args.time_limit.is_some(), "--time-limit"),
+        (args.aov.is_some(), "--aov"),
+        (args.denoise, "--denoise"),
+        (args.stats, "--stats"),
+        (args.accel.is_some(), "--accel"),
+    ]
+    .into_iter()
+    .filter_map(|(given, flag)| given.then_some(flag))
+    .collect()
 }
 
 /// Each worker thread's idle time in the frame's last 5 %: how well the tiles kept every core

@@ -1,0 +1,94 @@
+//! `render --device` and `info --adapters`: the GPU renders where an adapter is (lavapipe
+//! here), refuses by name what it lacks, and `auto` falls back to the CPU with a message.
+
+mod common;
+
+use common::{bin, TempDir};
+use penumbra::test_support::{skip, SkipReason};
+
+const SCENE: &str = "size 8 8\nintegrator pathtracer\nnexteventestimation mis\nspp 4\n\
+    camera 0 0 3 0 0 0 0 1 0 45\nquadLight -1 2 -1 0 0 2 2 0 0 5 5 5\n\
+    ambient 0 0 0\ndiffuse 0.5 0.5 0.5\nsphere 0 0 0 1\n";
+
+/// Whether any adapter is found (else a logged skip, a failure under PENUMBRA_REQUIRE_GPU=1).
+fn has_adapter() -> bool {
+    if penumbra_gpu::list_adapters().is_empty() {
+        skip(SkipReason::GpuMissing, "wgpu finds no adapter");
+        return false;
+    }
+    true
+}
+
+#[test]
+fn info_lists_the_adapters_and_what_each_device_takes() {
+    let out = bin().args(["info", "--adapters"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("adapter") || text.contains("none"), "{text}");
+    if has_adapter() {
+        assert!(text.contains("--device gpu"), "{text}");
+    }
+}
+
+#[test]
+fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = TempDir::new("device");
+    let scene = dir.file("s.test", SCENE);
+    let png = dir.path("s.png");
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args(["--device", "gpu", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(image::open(&png)
+        .unwrap()
+        .to_rgb8()
+        .pixels()
+        .any(|p| p.0 != [0, 0, 0]));
+
+    let whitted = dir.file("w.test", SCENE.replace("pathtracer", "raytracer"));
+    let out = bin()
+        .arg("render")
+        .arg(&whitted)
+        .args(["--device", "gpu", "-o"])
+        .arg(dir.path("w.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("raytracer integrator"), "{err}");
+
+    // auto: the CPU instead, saying why.
+    let out = bin()
+        .arg("render")
+        .arg(&whitted)
+        .args(["--device", "auto", "-o"])
+        .arg(dir.path("w.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("rendering on the CPU"), "{err}");
+    assert!(dir.path("w.png").exists());
+
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args(["--device", "gpu", "--aov", "albedo", "-o"])
+        .arg(dir.path("a.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("--aov"), "{err}");
+}
