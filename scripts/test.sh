@@ -102,6 +102,11 @@ else
     unset PENUMBRA_OIDN_DIR
 fi
 
+# The GPU backend's tests run on Mesa's lavapipe where there is no GPU: installed here when
+# absent (a no-op when present). With PENUMBRA_REQUIRE_GPU=1 (CI) a GPU test that finds no
+# adapter fails instead of skipping.
+scripts/install-vulkan.sh
+
 set +e
 cargo test --workspace
 cargo_rc=$?
