@@ -235,6 +235,15 @@ fn gpu_hits_match_the_cpu_on_the_bunny_and_on_spheres() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     let glossy = load(std::path::Path::new(&format!("{dir}glossy.test")), 8, 8);
     conforms("glossy.test (spheres, quads)", &glossy, 20_000);
+    let ellipsoids = "size 8 8\ncamera 0 0 6 0 0 0 0 1 0 45\nquadLight -1 2 -1 0 0 2 2 0 0 1 1 1\n\
+        pushTransform\ntranslate 1 0 0\nrotate 0 0 1 30\nscale 2 0.5 1\nsphere 0 0 0 1\npopTransform\n\
+        pushTransform\nscale -1 1 1\nsphere 1 1 0 0.5\npopTransform\n\
+        maxverts 3\nvertex -3 -1 -3\nvertex 3 -1 -3\nvertex 0 -1 3\ntri 0 1 2\n";
+    conforms(
+        "ellipsoids",
+        &load_text("ellipsoids", ellipsoids, 8, 8),
+        20_000,
+    );
     let Some(bunny) = shared_path(env!("CARGO_MANIFEST_DIR"), "models/bunny/bunny.obj") else {
         return;
     };
