@@ -82,6 +82,25 @@ impl Camera {
         }
     }
 
+    /// The look-at frame `[u, v, w]`: right, up and backward (the view is along -w), as
+    /// built from look-from, look-at and the up vector.
+    pub fn frame(&self) -> [Vec3; 3] {
+        match self {
+            Camera::Pinhole(c) | Camera::ThinLens(ThinLensCamera { pinhole: c, .. }) => {
+                [c.u, c.v, c.w]
+            }
+            Camera::Orthographic(c) => c.frame(),
+        }
+    }
+
+    /// The thin lens, for a thin-lens camera.
+    pub fn lens(&self) -> Option<ThinLens> {
+        match self {
+            Camera::ThinLens(c) => Some(c.lens),
+            _ => None,
+        }
+    }
+
     /// The kind of camera in words, for reports: `pinhole`, `thin lens` or `orthographic`.
     pub fn kind_name(&self) -> &'static str {
         match self {

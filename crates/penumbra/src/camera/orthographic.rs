@@ -93,6 +93,11 @@ impl OrthographicCamera {
         self.eye
     }
 
+    /// The look-at frame `[u, v, w]` ([`super::Camera::frame`]).
+    pub(super) fn frame(&self) -> [Vec3; 3] {
+        [self.u, self.v, self.w]
+    }
+
     /// The view's width and height in world units.
     pub fn view_size(&self) -> [f32; 2] {
         [2.0 * self.half_width, 2.0 * self.half_height]

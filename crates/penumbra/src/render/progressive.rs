@@ -172,10 +172,31 @@ impl<'s> Progressive<'s> {
         progress: &(dyn Fn(usize, usize) + Sync),
         cancel: Option<&AtomicBool>,
     ) -> Result<Stop> {
+        self.run_at_most(limits, progress, cancel, usize::MAX)
+    }
+
+    /// Renders the next pass only (nothing when the render is complete); false when `cancel`
+    /// stopped it, which leaves the accumulator as it was. Whoever shows a render as it
+    /// sharpens takes [`Progressive::image`] after each.
+    pub fn run_next_pass(&mut self, cancel: Option<&AtomicBool>) -> Result<bool> {
+        let stop = self.run_at_most(&ProgressiveOptions::default(), &|_, _| {}, cancel, 1)?;
+        Ok(stop == Stop::Complete)
+    }
+
+    /// [`Progressive::run`] over at most `max_passes` of the remaining passes; `Complete`
+    /// when those are done.
+    fn run_at_most(
+        &mut self,
+        limits: &ProgressiveOptions,
+        progress: &(dyn Fn(usize, usize) + Sync),
+        cancel: Option<&AtomicBool>,
+        max_passes: usize,
+    ) -> Result<Stop> {
         let start = Instant::now();
         let samples_before = self.acc.samples;
         let deadline = limits.time_limit.map(|d| start + d);
-        let remaining = self.remaining_passes();
+        let mut remaining = self.remaining_passes();
+        remaining.truncate(max_passes);
         let (w, h) = (self.scene.settings.width, self.scene.settings.height);
         let total = remaining.len() * tiles(w, h, self.options.tile_size).len();
         let done = AtomicUsize::new(0);
@@ -315,6 +336,23 @@ mod tests {
         let pixels = (s.settings.width * s.settings.height) as u64;
         assert_eq!(r.stats().samples, pixels * (40 - resumed_spp) as u64);
         assert_eq!(p.stats().samples, pixels * resumed_spp as u64);
+    }
+
+    #[test]
+    fn pass_by_pass_equals_uninterrupted() {
+        let s = scene(40);
+        let opts = RenderOptions::default();
+        let (want, _) = super::super::render(&s, &opts, &|_, _| {}, None).unwrap();
+        let mut p = Progressive::new(&s, &opts).unwrap();
+        let cancel = AtomicBool::new(true);
+        assert!(!p.run_next_pass(Some(&cancel)).unwrap());
+        assert_eq!(p.samples_done(), 0, "a cancelled pass adds nothing");
+        for want_done in [16, 32, 40] {
+            assert!(p.run_next_pass(None).unwrap());
+            assert_eq!(p.samples_done(), want_done);
+        }
+        assert!(p.is_complete());
+        assert_eq!(bits(&p.image()), bits(&want));
     }
 
     #[test]

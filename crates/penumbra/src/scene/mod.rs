@@ -18,6 +18,7 @@ mod settings;
 pub(crate) mod test_scenes;
 mod texturing;
 mod transparency;
+mod view;
 
 pub use batch::BatchTriangle;
 pub use builder::{BuildError, SceneBuilder};
