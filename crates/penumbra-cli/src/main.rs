@@ -1,7 +1,8 @@
 //! `penumbra`: the command line over the library. `render` renders a `.test` scene to PNG or
 //! EXR (with checkpoints, resume and time limits), `info` prints what a scene holds, `trace`
 //! answers a file of rays against a mesh, `bench` measures the accelerators and `denoise`
-//! denoises an EXR file with Open Image Denoise 2. Library errors
+//! denoises an EXR file with Open Image Denoise 2, `view` serves an interactive render to
+//! the browser. Library errors
 //! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
 //! terminal.
 
@@ -14,6 +15,7 @@ mod output;
 mod overrides;
 mod render_cmd;
 mod trace;
+mod view_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -52,6 +54,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Denoise an EXR file's beauty with Open Image Denoise 2 (albedo and normal layers used).
     Denoise(denoise_cmd::DenoiseArgs),
+    /// Serve an interactive, progressive render of a scene to the browser.
+    View(view_cmd::ViewArgs),
     /// Print what a scene holds: primitives, lights, bounds, settings.
     Info {
         /// The scene file (.test, .gltf, .glb, .pbrt, or a bare .obj or .ply).
@@ -144,6 +148,7 @@ fn main() -> ExitCode {
         Command::Trace(args) => trace::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Denoise(args) => denoise_cmd::run(args),
+        Command::View(args) => view_cmd::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

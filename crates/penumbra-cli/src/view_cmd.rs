@@ -1,0 +1,115 @@
+//! `penumbra view SCENE`: serves the interactive viewer (`penumbra-view`) and prints its URL
+//! until Ctrl-C.
+
+use crate::Failure;
+use clap::Args;
+use penumbra::format::scene_file;
+use penumbra::format::test_scene::ParseOptions;
+use penumbra::render::RenderOptions;
+use penumbra_view::{Viewer, ViewerOptions};
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// `penumbra view`'s arguments.
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// The scene file (.test, .gltf, .glb, .pbrt, or a bare .obj or .ply).
+    scene: PathBuf,
+    /// Port to serve on (0: any free port).
+    #[arg(long, default_value_t = 0)]
+    port: u16,
+    /// Address to bind. Anything but a loopback address lets other machines reach the
+    /// viewer (they still need the token in the URL).
+    #[arg(long, default_value = "127.0.0.1")]
+    host: IpAddr,
+    /// Open the page in the system's browser.
+    #[arg(long)]
+    open: bool,
+    /// Where the save button writes (.png or .exr); default beside the scene,
+    /// NAME-view-<spp>spp.png or .exr.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Samples per pixel, replacing the scene's `spp`.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Seed of the sample pattern.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Render threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Treat unknown commands as errors.
+    #[arg(long)]
+    strict: bool,
+    #[command(flatten)]
+    overrides: crate::overrides::OverrideArgs,
+}
+
+/// Loads the scene, serves it until Ctrl-C, then stops cleanly.
+pub fn run(args: ViewArgs) -> Result<(), Failure> {
+    if args.spp == Some(0) || args.threads == Some(0) {
+        return Err(Failure::input("--spp and --threads must be at least 1"));
+    }
+    if let Some(out) = &args.output {
+        crate::output::checked_format(out, &args.scene, "scene")?;
+    }
+    let loaded = scene_file::load(
+        &args.scene,
+        ParseOptions {
+            strict: args.strict,
+        },
+        &args.overrides.overrides(),
+        |_| {},
+    )?;
+    crate::print_warnings(&loaded.warnings);
+    let options = ViewerOptions {
+        host: args.host,
+        port: args.port,
+        scene_path: Some(args.scene.clone()),
+        output: args.output.clone(),
+        render: RenderOptions {
+            threads: args.threads,
+            spp: args.spp,
+            seed: args.seed,
+            ..Default::default()
+        },
+    };
+    let viewer = Viewer::start(loaded.scene, options)
+        .map_err(|e| Failure::input(format!("cannot serve on {}:{}: {e}", args.host, args.port)))?;
+    let url = viewer.url();
+    println!("penumbra view: {url}");
+    if !args.host.is_loopback() {
+        eprintln!(
+            "penumbra: warning: serving on {} (reachable from other machines with the token)",
+            viewer.addr()
+        );
+    }
+    if args.open {
+        open_browser(&url);
+    }
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .map_err(|e| Failure::render(format!("cannot handle Ctrl-C: {e}")))?;
+    while !interrupted.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    eprintln!("penumbra view: stopping");
+    viewer.stop();
+    Ok(())
+}
+
+/// Starts the system's browser on `url` (a failure is only reported: the URL is printed).
+fn open_browser(url: &str) {
+    let program = match std::env::consts::OS {
+        "macos" => "open",
+        "windows" => "explorer",
+        _ => "xdg-open",
+    };
+    if let Err(e) = std::process::Command::new(program).arg(url).spawn() {
+        eprintln!("penumbra: warning: cannot start a browser ({program}: {e}); open the URL above");
+    }
+}
