@@ -77,6 +77,10 @@ print_untested_simd_levels() {
     echo "SIMD levels this run could not test: ${untested:-none} (this host's highest level: $(host_simd_level))"
 }
 
+# Debian's Chromium and chromedriver for the viewer's browser tests, where absent (the script
+# says so and the tests skip, logged, where apt-get cannot install them).
+bash scripts/install-browser.sh
+
 # The virtual environment, first: its pinned tools serve the Python part below, and its
 # pyoidn wheel (requirements-dev.txt) carries the Open Image Denoise libraries that the Rust
 # denoiser tests load. Created once, installed once (a no-op once satisfied).

@@ -131,13 +131,17 @@ fn serve(mut stream: TcpStream, shared: &Shared) {
          frame-ancestors 'none'\r\n"
     );
     let _ = match request.path.as_str() {
-        "/" => respond(
-            &mut stream,
-            "200 OK",
-            "text/html; charset=utf-8",
-            &csp,
-            PAGE.as_bytes(),
-        ),
+        "/" => {
+            // The script is fetched with the token too (the token is hex: nothing to escape).
+            let page = PAGE.replace("__TOKEN__", shared.guard.token());
+            respond(
+                &mut stream,
+                "200 OK",
+                "text/html; charset=utf-8",
+                &csp,
+                page.as_bytes(),
+            )
+        }
         "/viewer.js" => respond(
             &mut stream,
             "200 OK",

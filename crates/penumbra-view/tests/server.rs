@@ -135,7 +135,7 @@ fn every_http_request_needs_token_host_and_origin() {
         &format!("GET {page} HTTP/1.1\r\nHost: {h}\r\n\r\n"),
     );
     assert!(
-        status.ends_with("200 OK") && body.contains("viewer.js"),
+        status.ends_with("200 OK") && body.contains(&format!("viewer.js?token={t}")),
         "{body}"
     );
     assert_eq!(

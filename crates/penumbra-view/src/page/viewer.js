@@ -11,7 +11,7 @@
   // What the tests and the latency benchmark read.
   const state = {
     connected: false, frames: 0, generation: 0, spp: 0, stage: "", status: null,
-    notices: [], sentAt: 0, latencies: [], frameTimes: [],
+    notices: [], sentAt: 0, latencies: [], frameTimes: [], restarts: [],
   };
   window.penumbraViewer = state;
   let camera = null;      // the camera shown (the server's)
@@ -43,6 +43,8 @@
       return;
     }
     if (msg.type !== "status") return;
+    // The first status of each generation: what a restart began with.
+    if (!state.status || msg.generation !== state.status.generation) state.restarts.push(msg);
     state.status = msg;
     if (!dragging && !pending) camera = msg.camera;
     syncControls(msg);
