@@ -93,6 +93,16 @@ impl Camera {
         }
     }
 
+    /// The vertical field of view in degrees of a perspective camera (pinhole or thin lens).
+    pub fn fovy_degrees(&self) -> Option<f64> {
+        match self {
+            Camera::Pinhole(p) | Camera::ThinLens(ThinLensCamera { pinhole: p, .. }) => {
+                Some(p.fovy_degrees())
+            }
+            Camera::Orthographic(_) => None,
+        }
+    }
+
     /// The thin lens, for a thin-lens camera.
     pub fn lens(&self) -> Option<ThinLens> {
         match self {
