@@ -41,6 +41,10 @@ pub struct ViewArgs {
     /// Render threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Restart every camera change at full size and 16 samples, without the small previews
+    /// (the naive viewer that bench/viewer_latency.py compares with).
+    #[arg(long)]
+    no_preview: bool,
     /// Treat unknown commands as errors.
     #[arg(long)]
     strict: bool,
@@ -76,6 +80,7 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
             seed: args.seed,
             ..Default::default()
         },
+        previews: !args.no_preview,
     };
     let viewer = Viewer::start(loaded.scene, options)
         .map_err(|e| Failure::input(format!("cannot serve on {}:{}: {e}", args.host, args.port)))?;

@@ -38,6 +38,9 @@ pub struct ViewerOptions {
     pub output: Option<PathBuf>,
     /// Threads, seed and samples per pixel of the render.
     pub render: RenderOptions,
+    /// Small one-sample previews after each camera change (off: straight to the full passes,
+    /// the naive restart that benchmarks compare with).
+    pub previews: bool,
 }
 
 impl Default for ViewerOptions {
@@ -48,6 +51,7 @@ impl Default for ViewerOptions {
             scene_path: None,
             output: None,
             render: RenderOptions::default(),
+            previews: true,
         }
     }
 }
@@ -81,9 +85,12 @@ impl Viewer {
         };
         let render_hub = hub.clone();
         let render_options = options.render.clone();
+        let previews = options.previews;
         let render_thread = std::thread::Builder::new()
             .name("penumbra-view-render".into())
-            .spawn(move || renderer::run(scene, render_options, save, &render_hub, control))?;
+            .spawn(move || {
+                renderer::run(scene, render_options, previews, save, &render_hub, control)
+            })?;
         let shared = Arc::new(server::Shared {
             guard,
             hub: hub.clone(),

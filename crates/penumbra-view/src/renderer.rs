@@ -66,10 +66,13 @@ enum Effect {
     Continue,
 }
 
-/// Runs the render loop until `control.stop` is set or the command channel closes.
+/// Runs the render loop until `control.stop` is set or the command channel closes; without
+/// `previews` every restart goes straight to the full passes (the naive viewer, for
+/// comparison).
 pub fn run(
     mut scene: Scene,
     options: RenderOptions,
+    previews: bool,
     save: SaveTarget,
     hub: &Hub,
     control: Control,
@@ -109,7 +112,8 @@ pub fn run(
         state.started = Instant::now();
         state.rays = 0;
         state.saved = None;
-        for (divisor, spp) in PREVIEWS {
+        let stages = if previews { &PREVIEWS[..] } else { &[] };
+        for &(divisor, spp) in stages {
             let (w, h) = ((full.0 / divisor).max(1), (full.1 / divisor).max(1));
             let camera = match state.camera(w, h) {
                 Ok(c) => c,

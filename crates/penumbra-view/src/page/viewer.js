@@ -11,7 +11,7 @@
   // What the tests and the latency benchmark read.
   const state = {
     connected: false, frames: 0, generation: 0, spp: 0, stage: "", status: null,
-    notices: [], sentAt: 0, latencies: [], frameTimes: [], restarts: [],
+    notices: [], inputAt: 0, latencies: [], frameLog: [], restarts: [],
   };
   window.penumbraViewer = state;
   let camera = null;      // the camera shown (the server's)
@@ -73,12 +73,13 @@
     ctx.imageSmoothingEnabled = w !== canvas.width;
     ctx.drawImage(off, 0, 0, canvas.width, canvas.height);
     const now = performance.now();
-    if (generation !== state.generation && state.sentAt > 0) {
-      state.latencies.push(now - state.sentAt);
-      state.sentAt = 0;
+    // From the first input of a change to the first frame of the render it started.
+    if (generation !== state.generation && state.inputAt > 0) {
+      state.latencies.push(now - state.inputAt);
+      state.inputAt = 0;
     }
-    state.frameTimes.push(now);
-    if (state.frameTimes.length > 1000) state.frameTimes.shift();
+    state.frameLog.push([now, generation, w, h, spp]);
+    if (state.frameLog.length > 5000) state.frameLog.shift();
     state.generation = generation; state.spp = spp; state.stage = st ? st.stage : "";
     state.frames += 1;
     canvas.dataset.frames = state.frames;
@@ -114,6 +115,7 @@
 
   function change(f) {
     if (!camera) return;
+    if (!state.inputAt) state.inputAt = performance.now();
     const c = JSON.parse(JSON.stringify(pending || camera));
     f(c);
     pending = c;
@@ -122,7 +124,6 @@
 
   function frameLoop() {
     if (pending) {
-      state.sentAt = performance.now();
       send({ type: "camera", camera: pending });
       pending = null;
     }
@@ -194,8 +195,8 @@
     canvas.style.cursor = "grab";
     if (d && d.moved < 3 && !d.pan && camera && camera.projection.kind === "perspective") {
       const r = canvas.getBoundingClientRect();
+      state.inputAt = performance.now();
       send({ type: "focus", x: (e.clientX - r.left) / r.width, y: (e.clientY - r.top) / r.height });
-      state.sentAt = performance.now();
     }
   });
   canvas.addEventListener("wheel", (e) => {
@@ -217,7 +218,7 @@
     else if (k === "r") reset();
   });
 
-  function reset() { pending = null; state.sentAt = performance.now(); send({ type: "reset" }); }
+  function reset() { pending = null; state.inputAt = performance.now(); send({ type: "reset" }); }
   const slider = (id, f) => $(id).addEventListener("input", () => {
     if (syncing) return;
     const v = parseFloat($(id).value);
