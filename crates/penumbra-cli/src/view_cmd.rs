@@ -6,6 +6,7 @@ use clap::Args;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::render::RenderOptions;
+use penumbra_view::watch::Reload;
 use penumbra_view::{Viewer, ViewerOptions};
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -60,14 +61,9 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
     if let Some(out) = &args.output {
         crate::output::checked_format(out, &args.scene, "scene")?;
     }
-    let loaded = scene_file::load(
-        &args.scene,
-        ParseOptions {
-            strict: args.strict,
-        },
-        &args.overrides.overrides(),
-        |_| {},
-    )?;
+    let (path, strict, overrides) = (args.scene.clone(), args.strict, args.overrides.overrides());
+    let load = move || scene_file::load(&path, ParseOptions { strict }, &overrides, |_| {});
+    let loaded = load()?;
     crate::print_warnings(&loaded.warnings);
     let options = ViewerOptions {
         host: args.host,
@@ -82,7 +78,12 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         },
         previews: !args.no_preview,
     };
-    let viewer = Viewer::start(loaded.scene, options)
+    // The scene file is watched: saving it reloads the scene (the files it reads are not).
+    let reload = Reload {
+        files: vec![args.scene.clone()],
+        load: Box::new(move || load().map(|l| l.scene).map_err(|e| e.to_string())),
+    };
+    let viewer = Viewer::start_watching(loaded.scene, options, Some(reload))
         .map_err(|e| Failure::input(format!("cannot serve on {}:{}: {e}", args.host, args.port)))?;
     let url = viewer.url();
     println!("penumbra view: {url}");

@@ -1,7 +1,8 @@
 """`penumbra view` in a real browser: Debian's headless Chromium (scripts/install-browser.sh)
 driven by Selenium against the real server. The first frame appears, a drag changes the
-picture and restarts the sample count, a second page sees the same render, and the save
-button writes the PNG that `penumbra render` writes for that camera."""
+picture and restarts the sample count, a second page sees the same render, the save button
+writes the PNG that `penumbra render` writes for that camera, and a bad edit of the scene shows
+its error and keeps the picture."""
 
 from __future__ import annotations
 
@@ -158,3 +159,14 @@ def test_viewer_in_chromium(viewer: tuple[str, Path, Path], browser: webdriver.C
         timeout=120,
     )
     assert saved.read_bytes() == want.read_bytes()
+
+    # A bad edit of the scene: its error, with file and line, on the page; the picture stays.
+    picture = canvas_pixels(browser)
+    notices = browser.execute_script("return window.penumbraViewer.notices.length;")
+    scene.write_text(scene.read_text() + "sphere 1 2\n")
+    error = wait_for(
+        browser, f"window.penumbraViewer.notices.length > {notices} && window.penumbraViewer.notices.at(-1)"
+    )
+    assert error["level"] == "error" and re.search(r"spheres\.test:\d+", error["message"]), error
+    assert "spheres.test" in browser.find_element("id", "notices").text
+    assert canvas_pixels(browser) == picture

@@ -14,6 +14,7 @@ pub mod renderer;
 pub mod save;
 mod server;
 pub mod view_camera;
+pub mod watch;
 
 use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
@@ -69,6 +70,15 @@ pub struct Viewer {
 impl Viewer {
     /// Binds, starts the render of `scene` and serves it.
     pub fn start(scene: Scene, options: ViewerOptions) -> std::io::Result<Viewer> {
+        Viewer::start_watching(scene, options, None)
+    }
+
+    /// [`Viewer::start`], reloading the scene when one of `reload`'s files changes.
+    pub fn start_watching(
+        scene: Scene,
+        options: ViewerOptions,
+        reload: Option<watch::Reload>,
+    ) -> std::io::Result<Viewer> {
         let listener = TcpListener::bind((options.host, options.port))?;
         let addr = listener.local_addr()?;
         let guard = guard::Guard::new(addr)?;
@@ -89,7 +99,15 @@ impl Viewer {
         let render_thread = std::thread::Builder::new()
             .name("penumbra-view-render".into())
             .spawn(move || {
-                renderer::run(scene, render_options, previews, save, &render_hub, control)
+                renderer::run(
+                    scene,
+                    render_options,
+                    previews,
+                    save,
+                    &render_hub,
+                    control,
+                    reload,
+                )
             })?;
         let shared = Arc::new(server::Shared {
             guard,

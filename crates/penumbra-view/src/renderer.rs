@@ -8,6 +8,7 @@ use crate::hub::Hub;
 use crate::protocol::{frame_message, Command, Notice, Status};
 use crate::save::SaveTarget;
 use crate::view_camera::{Projection, ViewCamera};
+use crate::watch::{Reload, Watcher};
 use penumbra::camera::Camera;
 use penumbra::error::Error;
 use penumbra::film::{Image, ImageFormat};
@@ -76,7 +77,10 @@ pub fn run(
     save: SaveTarget,
     hub: &Hub,
     control: Control,
+    reload: Option<Reload>,
 ) {
+    let mut watcher = reload.map(Watcher::new);
+    let mut reloaded: Option<Scene> = None;
     let home = ViewCamera::of_scene(&scene);
     let full = (scene.settings.width, scene.settings.height);
     let mut state = ViewState {
@@ -98,6 +102,12 @@ pub fn run(
     let stopped = || control.stop.load(Ordering::Relaxed);
     'generation: while !stopped() {
         control.cancel.store(false, Ordering::SeqCst);
+        if let Some(s) = reloaded.take() {
+            scene = s;
+            state.take_scene(&scene, &options);
+            hub.notify(Notice::json("saved", "scene reloaded"));
+        }
+        let full = state.full;
         // Commands that came while the last render ran: the latest view wins.
         loop {
             match control.commands.try_recv() {
@@ -114,6 +124,10 @@ pub fn run(
         state.saved = None;
         let stages = if previews { &PREVIEWS[..] } else { &[] };
         for &(divisor, spp) in stages {
+            reloaded = reload_if_changed(&mut watcher, hub);
+            if reloaded.is_some() {
+                continue 'generation;
+            }
             let (w, h) = ((full.0 / divisor).max(1), (full.1 / divisor).max(1));
             let camera = match state.camera(w, h) {
                 Ok(c) => c,
@@ -168,6 +182,10 @@ pub fn run(
             if stopped() {
                 return;
             }
+            reloaded = reload_if_changed(&mut watcher, hub);
+            if reloaded.is_some() {
+                continue 'generation;
+            }
             if progressive.is_complete() || state.paused {
                 continue;
             }
@@ -195,6 +213,22 @@ pub fn run(
     }
 }
 
+/// The scene again if one of its files changed and it loads; a load that fails is shown on
+/// the pages, and the render goes on with the scene it has.
+fn reload_if_changed(watcher: &mut Option<Watcher>, hub: &Hub) -> Option<Scene> {
+    let w = watcher.as_mut()?;
+    if !w.changed() {
+        return None;
+    }
+    match w.load() {
+        Ok(s) => Some(s),
+        Err(e) => {
+            hub.notify(Notice::json("error", &e));
+            None
+        }
+    }
+}
+
 /// The next command: none waiting (or, with `wait`, none within it) is `None`; a closed
 /// channel is `Some(None)`.
 fn next_command(commands: &Receiver<Command>, wait: Option<Duration>) -> Option<Option<Command>> {
@@ -213,6 +247,20 @@ fn next_command(commands: &Receiver<Command>, wait: Option<Duration>) -> Option<
 }
 
 impl ViewState {
+    /// Takes a reloaded scene: its camera, size and spp; the view stays where the pages put
+    /// it unless it was the file's camera (then it is the new file's camera).
+    fn take_scene(&mut self, scene: &Scene, options: &RenderOptions) {
+        let was_home = self.view == self.home;
+        self.home_camera = scene.camera;
+        self.home = ViewCamera::of_scene(scene);
+        self.full = (scene.settings.width, scene.settings.height);
+        self.target_spp = options.spp(scene);
+        self.gamma = scene.settings.gamma;
+        if was_home || self.view.camera(self.full.0, self.full.1).is_err() {
+            self.view = self.home;
+        }
+    }
+
     /// The camera for a `w x h` image: the scene's own at full size while the view is home.
     fn camera(&self, w: u32, h: u32) -> Result<Camera, penumbra::camera::CameraError> {
         match self.view == self.home && (w, h) == self.full {

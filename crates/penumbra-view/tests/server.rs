@@ -286,9 +286,16 @@ fn a_camera_change_restarts_small_and_a_second_page_sees_the_same_render() {
     let moved = until(&mut a, |v| {
         is_status(v) && v["generation"].as_u64() > Some(generation)
     });
+    // The count restarted: a one-sample preview (quarter or full size: a page is sent the
+    // latest status, and the quarter-size one may be gone by then), nothing saved yet.
+    let got = (
+        &moved["stage"],
+        moved["spp"].as_u64(),
+        moved["saved_spp"].as_u64(),
+    );
     assert_eq!(
-        (moved["width"].as_u64(), moved["spp"].as_u64()),
-        (Some(12), Some(1)),
+        got,
+        (&serde_json::json!("preview"), Some(1), Some(0)),
         "{moved}"
     );
     assert_eq!(moved["home"], false);
@@ -426,5 +433,56 @@ fn the_file_camera_saves_the_files_own_render() {
         bits(&penumbra::film::Image::from_channel_image(&got).unwrap()),
         bits(&want)
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn saving_the_scene_reloads_it_and_a_bad_edit_keeps_the_last_good_one() {
+    let dir = temp_dir("reload");
+    let file = dir.join("s.test");
+    std::fs::write(&file, SCENE).unwrap();
+    let path = file.clone();
+    let reload = penumbra_view::watch::Reload {
+        files: vec![file.clone()],
+        load: Box::new(move || {
+            let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
+            let name = path.display().to_string();
+            load_str(&name, &text, ParseOptions::default())
+                .map(|l| l.scene)
+                .map_err(|e| e.to_string())
+        }),
+    };
+    let options = ViewerOptions {
+        render: RenderOptions {
+            threads: Some(2),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let viewer = Viewer::start_watching(scene(), options, Some(reload)).unwrap();
+    let mut page = page_ws(&viewer);
+    let before = until(&mut page, |v| {
+        is_status(v) && v["saved_spp"].as_u64() >= Some(16)
+    });
+    // A bad edit: the error names the file and line; the render goes on with the old scene.
+    std::fs::write(&file, format!("{SCENE}sphere 1 2\n")).unwrap();
+    let n = until(&mut page, |v| v["type"] == "notice");
+    assert_eq!(n["level"], "error");
+    let message = n["message"].as_str().unwrap();
+    assert!(message.contains("s.test:9"), "{message}");
+    // The display change re-sends the frame shown: the same render, not restarted.
+    let display = "{\"type\":\"display\",\"exposure\":1,\"gamma\":2.2}";
+    page.send(Message::text(display)).unwrap();
+    let kept = until(&mut page, |v| is_status(v) && v["exposure"] == 1.0);
+    assert_eq!(kept["full_width"], 48);
+    assert_eq!(kept["generation"], before["generation"], "{kept}");
+    // A good edit (another size) is taken.
+    std::fs::write(&file, SCENE.replace("size 48 36", "size 40 20")).unwrap();
+    let n = until(&mut page, |v| v["type"] == "notice");
+    assert_eq!(n["message"], "scene reloaded", "{n}");
+    until(&mut page, |v| {
+        is_status(v) && v["full_width"] == 40 && v["full_height"] == 20
+    });
+    viewer.stop();
     std::fs::remove_dir_all(&dir).unwrap();
 }
