@@ -166,14 +166,14 @@ impl DirectIntegrator {
         // Each light's samples are drawn, then their shadow rays traced as batches of
         // SHADOW_BATCH (all from this point), then the unblocked ones summed in order.
         let mut batch = ShadowBatch::new();
-        for e in &scene.emitters {
+        for i in 0..scene.emitters.len() {
             let mut sum = Vec3::ZERO;
             let mut k = 0;
             while k < self.samples {
                 let end = self.samples.min(k + SHADOW_BATCH as u32);
                 for k in k..end {
                     let u = self.grid_point(k, ctx.sampler.next_2d());
-                    let Some((s, shadow)) = light_candidate(&sp, e, u, dielectric) else {
+                    let Some((s, shadow)) = light_candidate(&sp, scene, i, u, dielectric) else {
                         continue;
                     };
                     if let Some(v) = value(&s) {

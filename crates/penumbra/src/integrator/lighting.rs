@@ -2,7 +2,7 @@
 //! punctual lights and the environment; the shadow rays left to the caller, which traces
 //! them in batches), and the power heuristic.
 
-use crate::light::{Emitter, EnvironmentLight, Light};
+use crate::light::{EnvironmentLight, Light};
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
@@ -62,7 +62,7 @@ impl ShadingPoint {
 #[inline]
 pub fn emitted(scene: &Scene, si: &SurfaceInteraction, ray: &Ray) -> Vec3 {
     match si.emitter {
-        Some(e) => scene.emitters[e as usize].radiance_toward(si.ng, -ray.dir),
+        Some(e) => scene.emitted_toward(e as usize, si.p, si.ng, -ray.dir),
         None => Vec3::ZERO,
     }
 }
@@ -93,17 +93,19 @@ fn on_lit_side(sp: &ShadingPoint, wi: Vec3, both_sides: bool) -> bool {
     !(wi.dot(sp.ng) <= 0.0 && !(both_sides && wi.dot(sp.ng) < 0.0))
 }
 
-/// A point on `e` sampled as seen from `sp` (see [`Emitter::sample_from`]) and the shadow ray
-/// that decides whether it is seen, not yet traced (the callers trace shadow rays in
-/// batches). `None` when the point faces away (behind the surface unless `both_sides`).
+/// A point on the scene's emitter `i` sampled as seen from `sp` (see
+/// [`crate::light::Emitter::sample_from`]), with its radiance there ([`Scene::emitter_radiance`]), and the
+/// shadow ray that decides whether it is seen, not yet traced (the callers trace shadow rays
+/// in batches). `None` when the point faces away (behind the surface unless `both_sides`).
 #[inline]
 pub fn light_candidate(
     sp: &ShadingPoint,
-    e: &Emitter,
+    scene: &Scene,
+    i: usize,
     u: Vec2,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let s = e.sample_from(sp.p, u);
+    let s = scene.emitters[i].sample_from(sp.p, u);
     let q = s.point;
     let to = q - sp.p;
     let d2 = to.length_squared();
@@ -118,7 +120,7 @@ pub fn light_candidate(
     let shadow = Ray::segment(origin, q - origin, SHADOW_T_MAX).at_time(sp.time);
     let sample = LightSample {
         wi,
-        radiance: e.radiance,
+        radiance: scene.emitter_radiance(i, q),
         pdf: s.pdf,
         delta: false,
     };
@@ -185,7 +187,7 @@ pub fn one_light_candidate(
     };
     let (i, p) = scene.pick_emitter(u, sp.p, sp.n)?;
     let u = sampler.next_2d();
-    let (mut s, shadow) = light_candidate(sp, &scene.emitters[i], u, both_sides)?;
+    let (mut s, shadow) = light_candidate(sp, scene, i, u, both_sides)?;
     s.pdf *= p * split.emitters();
     Some((s, shadow))
 }

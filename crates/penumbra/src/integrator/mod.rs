@@ -2,7 +2,7 @@
 
 mod analytic;
 mod direct;
-mod lighting;
+pub(crate) mod lighting;
 mod path;
 mod whitted;
 

@@ -216,7 +216,7 @@ impl PathIntegrator {
         }
         if let Some(ei) = si.emitter {
             let e = &scene.emitters[ei as usize];
-            let le = e.radiance_toward(si.ng, -ray.dir);
+            let le = scene.emitted_toward(ei as usize, si.p, si.ng, -ray.dir);
             let weight = if path.vertex == 1 || path.prev_delta {
                 1.0
             } else {

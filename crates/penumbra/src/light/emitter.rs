@@ -45,8 +45,9 @@ pub struct EmitterPoint {
     pub pdf: f32,
 }
 
-/// An area light with constant radiance: planar ones emit on the side of `normal`, spheres
-/// outward.
+/// An area light: planar ones emit on the side of `normal`, spheres outward. Its radiance
+/// is constant, or where an emission map drives it ([`Emitter::texture`]) the map's value
+/// at each point, `radiance` then being the map's mean over the emitter (its power).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Emitter {
     /// Geometry.
@@ -55,11 +56,29 @@ pub struct Emitter {
     pub normal: Vec3,
     /// Area.
     pub area: f32,
-    /// Emitted radiance.
+    /// Emitted radiance; for a textured emitter its mean, which sets its power.
     pub radiance: Vec3,
+    /// Index of its emission map in [`crate::scene::Scene::emission_maps`], or
+    /// [`Emitter::UNTEXTURED`].
+    pub texture: u32,
 }
 
 impl Emitter {
+    /// [`Emitter::texture`] of an emitter of constant radiance.
+    pub const UNTEXTURED: u32 = u32::MAX;
+
+    /// Whether an emission map gives its radiance point by point.
+    #[inline]
+    pub fn is_textured(&self) -> bool {
+        self.texture != Emitter::UNTEXTURED
+    }
+
+    /// Whether a point with normal `n` emits toward `w` (pointing away).
+    #[inline]
+    pub fn faces(n: Vec3, w: Vec3) -> bool {
+        w.dot(n) > 0.0
+    }
+
     /// The course's quad light: emits toward `ac x ab`.
     pub fn parallelogram(corner: Vec3, ab: Vec3, ac: Vec3, radiance: Vec3) -> Self {
         let n = ac.cross(ab);
@@ -68,6 +87,7 @@ impl Emitter {
             normal: n.normalize(),
             area: n.length(),
             radiance,
+            texture: Emitter::UNTEXTURED,
         }
     }
 
@@ -79,6 +99,7 @@ impl Emitter {
             normal: n.normalize(),
             area: 0.5 * n.length(),
             radiance,
+            texture: Emitter::UNTEXTURED,
         }
     }
 
@@ -89,6 +110,7 @@ impl Emitter {
             normal: Vec3::ZERO,
             area: 4.0 * PI * sphere.radius * sphere.radius,
             radiance,
+            texture: Emitter::UNTEXTURED,
         }
     }
 
@@ -100,6 +122,7 @@ impl Emitter {
             normal: Vec3::ZERO,
             area: 1.0,
             radiance,
+            texture: Emitter::UNTEXTURED,
         };
         let n = 64;
         let mut inverse_density = 0.0f64;
@@ -122,6 +145,7 @@ impl Emitter {
             normal: Vec3::ZERO,
             area: p.area(),
             radiance,
+            texture: Emitter::UNTEXTURED,
         }
     }
 
@@ -265,7 +289,7 @@ impl Emitter {
     /// Radiance leaving a point of the emitter with normal `n` toward `w` (pointing away).
     #[inline]
     pub fn radiance_toward(&self, n: Vec3, w: Vec3) -> Vec3 {
-        if w.dot(n) > 0.0 {
+        if Emitter::faces(n, w) {
             self.radiance
         } else {
             Vec3::ZERO

@@ -36,6 +36,9 @@ pub struct MaterialMaps {
     pub roughness: Option<TextureSlot>,
     /// Metalness (`brdf pbr`).
     pub metallic: Option<TextureSlot>,
+    /// Phong exponent scale: the exponent is the material's `shininess` times the texel
+    /// (MTL `map_Ns`, which multiplies `Ns`).
+    pub shininess: Option<TextureSlot>,
     /// Emitted radiance (multiplies nothing: a bound map is the emission).
     pub emission: Option<TextureSlot>,
     /// Opacity.
@@ -62,11 +65,12 @@ impl MaterialMaps {
 
     /// The parameters a texture may drive, by name (`diffuse` for `diffusemap` and the
     /// Python `diffuse_map`).
-    pub const SLOT_NAMES: [&'static str; 8] = [
+    pub const SLOT_NAMES: [&'static str; 9] = [
         "diffuse",
         "specular",
         "roughness",
         "metallic",
+        "shininess",
         "emission",
         "alpha",
         "normal",
@@ -80,6 +84,7 @@ impl MaterialMaps {
             "specular" => &mut self.specular,
             "roughness" => &mut self.roughness,
             "metallic" => &mut self.metallic,
+            "shininess" => &mut self.shininess,
             "emission" => &mut self.emission,
             "alpha" => &mut self.alpha,
             "normal" => &mut self.normal,
@@ -94,6 +99,7 @@ impl MaterialMaps {
         specular: None,
         roughness: None,
         metallic: None,
+        shininess: None,
         emission: None,
         alpha: None,
         normal: None,
@@ -103,12 +109,13 @@ impl MaterialMaps {
     };
 
     pub(super) fn key(&self) -> Vec<u32> {
-        let mut k = Vec::with_capacity(17);
+        let mut k = Vec::with_capacity(20);
         for s in [
             self.diffuse,
             self.specular,
             self.roughness,
             self.metallic,
+            self.shininess,
             self.emission,
             self.alpha,
             self.normal,

@@ -367,6 +367,31 @@ mod tests {
     }
 
     #[test]
+    fn path_wavefronts_with_a_textured_emitter_equal_one_path_at_a_time() {
+        // Beside the room's constant light, a panel lit by an emission map: light sampling
+        // may pick either (the lanes hand the textured one to the scalar vertex), and its
+        // hits are scalar vertices.
+        for (extra, sel) in [
+            ("nexteventestimation mis\nimportancesampling brdf", "power"),
+            ("nexteventestimation on\nimportancesampling cosine", "power"),
+            ("nexteventestimation off\nimportancesampling brdf", "power"),
+            ("nexteventestimation mis\nimportancesampling brdf", "bvh"),
+        ] {
+            let mut text = room(
+                &format!("integrator pathtracer\nmaxdepth 4\n{extra}\nlightselection {sel}"),
+                2,
+            );
+            text.push_str(
+                "checkerboard glow 5 1 1 1 1 5 3 2\nemissionmap glow\ndiffuse 0 0 0\n\
+                 vertextex -0.9 -0.5 -0.95 0 0\nvertextex 0.9 -0.5 -0.95 1 0\n\
+                 vertextex 0.9 0.5 -0.95 1 1\nvertextex -0.9 0.5 -0.95 0 1\n\
+                 tritex 0 1 2\ntritex 0 2 3\n",
+            );
+            assert_wavefront_matches(&text);
+        }
+    }
+
+    #[test]
     fn path_wavefronts_under_an_environment_with_textures_and_bumps_equal_one_path_at_a_time() {
         // The room's open front lets a map with a bright spot in; a textured floor and a
         // bump-mapped, smooth-shaded panel take the lanes with their shading normals.

@@ -6,7 +6,7 @@ use crate::geometry::{
     Ellipsoid, Geom, Polygon, PolygonError, Primitive, Sphere, Triangle, TriangleMesh,
 };
 use crate::light::planar::PlanarEmitters;
-use crate::light::{EmitterShape, Light};
+use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Aabb, Motion, Transform, Vec2, Vec3};
 use glam::DMat4;
@@ -437,9 +437,14 @@ impl SceneBuilder {
                 m.accel();
             });
         }
-        let (emitters, object_emitters) = super::emitters::collect(
+        let super::emitters::Collected {
+            emitters,
+            object_emitters,
+            maps: emission_maps,
+        } = super::emitters::collect(
             &self.lights,
             &self.materials,
+            &self.appearance.textures,
             &meshes,
             &self.polygons,
             &mut objects,
@@ -447,12 +452,10 @@ impl SceneBuilder {
         let emitter_cdf = super::emitters::power_cdf(&emitters);
         let light_bvh = (self.settings.light_selection == super::LightSelection::Bvh)
             .then(|| crate::light::bvh::LightBvh::new(&emitters));
-        let emitters_planar = emitters.iter().all(|e| {
-            matches!(
-                e.shape,
-                EmitterShape::Parallelogram { .. } | EmitterShape::Triangle { .. }
-            )
-        });
+        // Textured emitters count as curved: the lanes sample constant planar ones only.
+        let emitters_planar = emitters
+            .iter()
+            .all(|e| crate::light::planar::corners(e).is_some());
         // Lights are sampled where they are built; one that moved would be lit wrongly.
         if objects
             .iter()
@@ -511,6 +514,7 @@ impl SceneBuilder {
             polygons: self.polygons,
             emitters,
             object_emitters,
+            emission_maps,
             batch_object,
             batch_others,
             emitter_cdf,

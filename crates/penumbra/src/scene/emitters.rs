@@ -1,63 +1,101 @@
 //! The scene's area emitters: every `quadLight` (also made visible geometry), and every
-//! triangle and sphere whose material emits (emission on a surface makes it a light).
+//! triangle and sphere whose material emits (emission or an emission map on a surface makes
+//! it a light).
 
+use super::emission_maps::{mapped, overall_mean, EmissionMap, EmissionUv};
 use super::object::{Object, Shape, SharedMesh};
 use crate::light::{Emitter, Light};
 use crate::material::Material;
+use crate::texture::Texture;
 
-/// Emitters, and per object the emitter index of each primitive (`u32::MAX`: not one; an
-/// empty list for objects that emit nothing, so most lookups cost one length test).
+/// The scene's emitters, and per object the emitter index of each primitive (`u32::MAX`:
+/// not one; an empty list for objects that emit nothing, so most lookups cost one length
+/// test), and the emission maps of the textured ones.
+pub(super) struct Collected {
+    pub(super) emitters: Vec<Emitter>,
+    pub(super) object_emitters: Vec<Vec<u32>>,
+    pub(super) maps: Vec<EmissionMap>,
+}
+
+/// A material emits where it has an emission or an emission map.
+fn emits(m: &Material) -> bool {
+    m.emission.max_element() > 0.0 || m.maps.emission.is_some()
+}
+
+/// [`Collected`] of the scene's objects and quad lights (these also made visible geometry).
 pub(super) fn collect(
     lights: &[Light],
     materials: &[Material],
+    textures: &[Texture],
     meshes: &[SharedMesh],
     polygons: &[crate::geometry::Polygon],
     objects: &mut Vec<Object>,
-) -> (Vec<Emitter>, Vec<Vec<u32>>) {
+) -> Collected {
     let mut emitters = Vec::new();
+    let mut maps = Vec::new();
     let mut object_emitters = vec![Vec::new(); objects.len()];
     for (o, obj) in objects.iter().enumerate() {
-        let emission = |mat: u32| materials[mat as usize].emission;
+        let mat = &materials[obj.material as usize];
+        // The emitter `e` of a surface of material `m`, its map read through `uv`.
+        let mut with_map =
+            |e: Emitter, m: &Material, uv: Option<EmissionUv>| match (m.maps.emission, uv) {
+                (Some(slot), Some(uv)) => mapped(e, slot, uv, textures, &mut maps),
+                (Some(slot), None) => Emitter {
+                    radiance: overall_mean(&textures[slot.texture as usize]),
+                    ..e
+                },
+                (None, _) => e,
+            };
         match obj.shape {
-            Shape::Sphere(s) if emission(obj.material).max_element() > 0.0 => {
+            Shape::Sphere(s) if emits(mat) => {
                 object_emitters[o] = vec![emitters.len() as u32];
-                emitters.push(Emitter::sphere(s, emission(obj.material)));
+                let uv = EmissionUv::Sphere { centre: s.center };
+                emitters.push(with_map(Emitter::sphere(s, mat.emission), mat, Some(uv)));
             }
-            Shape::Ellipsoid(e) if emission(obj.material).max_element() > 0.0 => {
+            Shape::Ellipsoid(e) if emits(mat) => {
                 object_emitters[o] = vec![emitters.len() as u32];
-                emitters.push(Emitter::ellipsoid(e, emission(obj.material)));
+                let centre = e.to_world.point(e.sphere.center);
+                let uv = EmissionUv::Sphere { centre };
+                emitters.push(with_map(Emitter::ellipsoid(e, mat.emission), mat, Some(uv)));
             }
-            Shape::Primitive(p) if emission(obj.material).max_element() > 0.0 => {
+            Shape::Primitive(p) if emits(mat) => {
                 // Every part (the hit's primitive index) is the one emitter.
                 object_emitters[o] = vec![emitters.len() as u32; crate::geometry::MAX_PARTS];
-                emitters.push(Emitter::primitive(p, emission(obj.material)));
+                emitters.push(with_map(Emitter::primitive(p, mat.emission), mat, None));
             }
-            Shape::Polygon(i) if emission(obj.material).max_element() > 0.0 => {
+            Shape::Polygon(i) if emits(mat) => {
                 // One triangle emitter per triangle of the triangulation, in its order
                 // (`Scene::polygon_surface` finds the one a hit is on).
                 let poly = &polygons[i as usize];
                 let first = emitters.len() as u32;
                 object_emitters[o] = (first..first + poly.triangles.len() as u32).collect();
                 for k in 0..poly.triangles.len() {
-                    emitters.push(Emitter::triangle(
-                        poly.world_triangle(k),
-                        emission(obj.material),
-                    ));
+                    let p = poly.world_triangle(k);
+                    let uv = EmissionUv::Corners(p.map(|q| poly.surface(q).uv));
+                    emitters.push(with_map(Emitter::triangle(p, mat.emission), mat, Some(uv)));
                 }
             }
             Shape::Mesh { mesh, to_world } => {
                 let m = &meshes[mesh as usize];
                 for t in 0..m.mesh.len() as u32 {
-                    let e = emission(m.material_of(t, obj.material));
-                    if e.max_element() <= 0.0 {
+                    let tm = &materials[m.material_of(t, obj.material) as usize];
+                    // A triangle without uvs shows its material's constant (`Scene::shade`).
+                    let uv = m.mesh.uv_corners(t).map(EmissionUv::Corners);
+                    if !(tm.emission.max_element() > 0.0
+                        || uv.is_some() && tm.maps.emission.is_some())
+                    {
                         continue;
                     }
                     let mut p = m.mesh.triangle(t).p;
                     if let Some(tw) = to_world {
                         p = p.map(|v| tw.point(v));
                     }
-                    let em = Emitter::triangle(p, e);
+                    let em = Emitter::triangle(p, tm.emission);
                     if em.area > 0.0 {
+                        let em = match uv {
+                            Some(_) => with_map(em, tm, uv),
+                            None => em,
+                        };
                         let list = &mut object_emitters[o];
                         if list.is_empty() {
                             list.resize(m.mesh.len(), u32::MAX);
@@ -83,7 +121,11 @@ pub(super) fn collect(
             emitters.push(Emitter::parallelogram(corner, edge_ab, edge_ac, radiance));
         }
     }
-    (emitters, object_emitters)
+    Collected {
+        emitters,
+        object_emitters,
+        maps,
+    }
 }
 
 /// Cumulative emitted power (luminance x area) over the emitters, normalised to end at 1:

@@ -8,6 +8,7 @@ mod bake;
 mod batch;
 mod batch_lanes;
 mod builder;
+mod emission_maps;
 mod emitters;
 mod light_split;
 mod object;
@@ -21,6 +22,7 @@ mod transparency;
 
 pub use batch::BatchTriangle;
 pub use builder::{BuildError, SceneBuilder};
+pub use emission_maps::{EmissionMap, EmissionUv};
 pub use light_split::{LightChoice, LightSplit};
 use object::to_object_space;
 pub use object::{Object, Shape, SharedMesh};
@@ -113,11 +115,13 @@ pub struct Scene {
     /// Per object, the index in `emitters` of each primitive (`u32::MAX`: not an emitter);
     /// empty for objects without emissive primitives.
     object_emitters: Vec<Vec<u32>>,
+    /// The emission maps of textured emitters ([`Emitter::texture`]).
+    pub emission_maps: Vec<EmissionMap>,
     /// Cumulative power of `emitters`, for choosing one in proportion to its power.
     emitter_cdf: Vec<f32>,
     /// Under `lightselection bvh`, the tree that chooses lights per shading point.
     light_bvh: Option<crate::light::bvh::LightBvh>,
-    /// No emitter is a sphere or an ellipsoid.
+    /// Every emitter is planar and of constant radiance (what the lanes sample).
     emitters_planar: bool,
     /// The emitters' sampling data for the path tracer's lanes.
     planar_emitters: crate::light::planar::PlanarEmitters,
@@ -481,7 +485,8 @@ impl Scene {
         Some((i, self.emitter_probability_by_power(i)))
     }
 
-    /// Whether every emitter is planar (a parallelogram or a triangle).
+    /// Whether every emitter is planar (a parallelogram or a triangle) and of constant
+    /// radiance, as the path tracer's lanes sample them.
     #[inline]
     pub fn emitters_planar(&self) -> bool {
         self.emitters_planar

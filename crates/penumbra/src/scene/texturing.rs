@@ -283,6 +283,9 @@ impl Scene {
         if let Some(s) = maps.metallic {
             m.metallic = look(s)[s.channel as usize];
         }
+        if let Some(s) = maps.shininess {
+            m.shininess *= look(s)[s.channel as usize];
+        }
         if let Some(s) = maps.emission {
             m.emission = look(s).truncate();
         }

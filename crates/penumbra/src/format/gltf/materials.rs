@@ -17,9 +17,6 @@ pub(super) struct MaterialInfo {
     pub id: u32,
     /// The texture-coordinate set its textures read (TEXCOORD_n).
     pub uv_set: u32,
-    /// The emissive texture (its factor included), where one modulates the emission: the
-    /// mesh reader gives each triangle its mean (emitters have one radiance each).
-    pub emission_texture: Option<u32>,
 }
 
 /// The textures made so far, by glTF texture, colour space, transform and factor.
@@ -128,7 +125,6 @@ impl Reading<'_> {
         out.push(MaterialInfo {
             id: builder.material(default),
             uv_set: 0,
-            emission_texture: None,
         });
         Ok(out)
     }
@@ -201,14 +197,15 @@ impl Reading<'_> {
             mat.maps.normal = Some(TextureSlot::new(t));
             mat.maps.bump_scale = n.scale();
         }
-        let mut emission_texture = None;
         if let Some(info) = m.emissive_texture() {
             if emissive != Vec3::ZERO {
+                // The emission map, its factor included, makes the surface's emitters
+                // textured lights (`scene/emission_maps.rs`).
                 let r = TextureRef::of_info(&info);
                 sets.push(r.tex_coord);
                 let factor = emissive.extend(1.0);
-                emission_texture =
-                    Some(self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?);
+                let t = self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?;
+                mat.maps.emission = Some(TextureSlot::new(t));
             }
         }
         if m.transmission()
@@ -254,7 +251,6 @@ impl Reading<'_> {
         Ok(MaterialInfo {
             id: builder.material(mat),
             uv_set,
-            emission_texture,
         })
     }
 

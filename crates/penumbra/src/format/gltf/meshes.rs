@@ -8,11 +8,7 @@ use super::{GltfError, Reading};
 use crate::geometry::TriangleMesh;
 use crate::math::{Vec2, Vec3, Vec4};
 use crate::scene::SceneBuilder;
-use crate::texture::Footprint;
 use gltf::mesh::Mode;
-
-/// Where each triangle's emission mean is taken: a 4 x 4 grid of points inside it.
-const EMISSION_SAMPLES: usize = 4;
 
 impl Reading<'_> {
     /// Adds glTF mesh `mesh` to the builder; returns its mesh index, or `None` when it has
@@ -31,19 +27,10 @@ impl Reading<'_> {
             if p.get(&gltf::Semantic::Colors(0)).is_some() {
                 material.id = vertex_colored(builder, material.id);
             }
-            let before = out.indices.len();
             if !self.primitive(&p, &material, &mut out, &at)? {
                 continue;
             }
-            match material.emission_texture {
-                None => triangle_material.resize(out.indices.len(), material.id),
-                Some(t) => {
-                    for tri in before..out.indices.len() {
-                        let id = self.emissive_triangle(builder, &out, tri, material.id, t);
-                        triangle_material.push(id);
-                    }
-                }
-            }
+            triangle_material.resize(out.indices.len(), material.id);
         }
         if out.indices.is_empty() {
             return Ok(None);
@@ -198,51 +185,6 @@ impl Reading<'_> {
             }
         }
         Ok(true)
-    }
-
-    /// The material of triangle `tri` of `mesh`: `material` with its emission the mean of
-    /// the emissive texture `texture` over the triangle (`material` itself where the triangle
-    /// has no texture coordinates).
-    fn emissive_triangle(
-        &mut self,
-        builder: &mut SceneBuilder,
-        mesh: &TriangleMesh,
-        tri: usize,
-        material: u32,
-        texture: u32,
-    ) -> u32 {
-        let Some(uv) = mesh.uv_corners(tri as u32) else {
-            return material;
-        };
-        let Some(t) = builder.texture_at(texture).cloned() else {
-            return material;
-        };
-        // Filtered at the level where a texel spans a quarter of the triangle's width in uv.
-        let area = 0.5 * (uv[1] - uv[0]).perp_dot(uv[2] - uv[0]).abs();
-        let width = (area.sqrt() / EMISSION_SAMPLES as f32).max(f32::MIN_POSITIVE);
-        let footprint = Footprint {
-            log2_uv_width: width.log2(),
-        };
-        let mut sum = Vec4::ZERO;
-        let k = EMISSION_SAMPLES as f32;
-        for i in 0..EMISSION_SAMPLES {
-            for j in 0..EMISSION_SAMPLES {
-                // The square's cell centres folded into the triangle.
-                let (mut a, mut b) = ((i as f32 + 0.5) / k, (j as f32 + 0.5) / k);
-                if a + b > 1.0 {
-                    (a, b) = (1.0 - a, 1.0 - b);
-                }
-                let at = uv[0] * (1.0 - a - b) + uv[1] * a + uv[2] * b;
-                sum += t.eval(at, footprint);
-            }
-        }
-        let mean = sum.truncate() / (k * k);
-        let Some(&m) = builder.material_at(material) else {
-            return material;
-        };
-        let mut m = m;
-        m.emission = mean.max(Vec3::ZERO);
-        builder.material(m)
     }
 }
 

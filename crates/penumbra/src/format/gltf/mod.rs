@@ -17,9 +17,9 @@
 //!   sRGB texture; metallic and roughness factors times the blue and green channels of their
 //!   texture; the normal texture with its `scale`; emission (factor times
 //!   `KHR_materials_emissive_strength`) makes the surface an area light. An emissive
-//!   texture modulates it per triangle: each triangle emits the mean of the texture over it
-//!   (area lights have one radiance per triangle), so emissive detail finer than the mesh is
-//!   averaged. `alphaMode` OPAQUE ignores alpha, MASK cuts at `alphaCutoff` (0.5), BLEND is
+//!   texture (times the factor) is its radiance point by point, for rays that see it and
+//!   for light sampling alike; each triangle's power for light choice is the texture's
+//!   mean over it (`scene/emission_maps.rs`). `alphaMode` OPAQUE ignores alpha, MASK cuts at `alphaCutoff` (0.5), BLEND is
 //!   stochastic transparency. `doubleSided: false` surfaces are seen from their front only:
 //!   every ray (camera, bounce, shadow) passes through their back, as a rasteriser culls it.
 //!   Occlusion textures are ignored (path tracing computes the occlusion they stand for).

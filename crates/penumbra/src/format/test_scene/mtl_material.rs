@@ -10,13 +10,15 @@
 //!   tinted;
 //! - `Pr`, `Pm`, `map_Pr`, `map_Pm` (the common PBR extension) select `brdf pbr` with that
 //!   roughness and metalness;
-//! - `map_Ns` and `map_Ke` are read but not used (a warning says so): penumbra has no
-//!   exponent texture, and its lights' radiance is constant over each emitter.
+//! - `map_Ke` (sRGB) binds the emission map, replacing `Ke`: the surface's emitters are
+//!   lit by it point by point (`scene/emission_maps.rs`);
+//! - `map_Ns` (linear, its first channel) multiplies `Ns`, as the MTL specification says:
+//!   the Phong exponent at a point is `Ns` times the texel (so `Ns` is the exponent where
+//!   the map is white).
 
 use super::ParserState;
 use crate::error::Result;
 use crate::format::mesh::{MapRef, MeshMaterial};
-use crate::format::Warning;
 use crate::material::{AlphaMode, BrdfKind, Material, TextureSlot};
 use crate::math::{Vec2, Vec3};
 use crate::texture::{ColorSpace, Texture, Wrap};
@@ -58,6 +60,7 @@ impl ParserState {
             (&maps.specular, srgb, &mut mat.maps.specular),
             (&maps.roughness, linear, &mut mat.maps.roughness),
             (&maps.metallic, linear, &mut mat.maps.metallic),
+            (&maps.emission, srgb, &mut mat.maps.emission),
         ] {
             if let Some(r) = map {
                 *slot = Some(self.mtl_texture(r, space)?);
@@ -81,14 +84,8 @@ impl ParserState {
             mat.maps.bump = Some(self.mtl_texture(r, linear)?);
             mat.maps.bump_scale = r.bump_multiplier;
         }
-        for (r, what) in [(&maps.shininess, "map_Ns"), (&maps.emission, "map_Ke")] {
-            if let Some(r) = r {
-                self.warnings.push(Warning {
-                    file: r.file.clone(),
-                    line: r.line,
-                    message: format!("`{what}` is read but not used by penumbra"),
-                });
-            }
+        if let Some(r) = &maps.shininess {
+            mat.maps.shininess = Some(self.mtl_texture(r, linear)?);
         }
         Ok(mat)
     }

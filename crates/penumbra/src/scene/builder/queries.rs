@@ -32,10 +32,14 @@ impl SceneBuilder {
         b
     }
 
-    /// Whether anything emits: a light, or a material with an emission (which any placed
-    /// surface may use).
+    /// Whether anything emits: a light, or a material with an emission or an emission map
+    /// (which any placed surface may use).
     pub fn has_light(&self) -> bool {
-        !self.lights.is_empty() || self.materials.iter().any(|m| m.emission != Vec3::ZERO)
+        !self.lights.is_empty()
+            || self
+                .materials
+                .iter()
+                .any(|m| m.emission != Vec3::ZERO || m.maps.emission.is_some())
     }
 
     /// True when nothing can be hit: no sphere, no (non-degenerate) triangle, no instance of a
@@ -74,6 +78,16 @@ impl SceneBuilder {
                 "analyticdirect has no closed form for emissive spheres under a non-uniform \
                  scale, cylinders, cones, boxes or disks ({ellipsoids} in this scene): they \
                  light nothing; direct or pathtracer render them"
+            ));
+        }
+        let mapped = self
+            .materials
+            .iter()
+            .filter(|m| m.maps.emission.is_some())
+            .count();
+        if mapped > 0 && self.settings.integrator == crate::scene::IntegratorKind::AnalyticDirect {
+            out.push(format!(
+                "analyticdirect's closed forms need constant lights: emitters with emission                  maps ({mapped} materials in this scene) light by their map's mean over each                  triangle (camera rays still see the map); direct or pathtracer follow it"
             ));
         }
         let punctual = self.lights.iter().filter(|l| l.is_punctual()).count();
