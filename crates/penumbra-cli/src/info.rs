@@ -5,15 +5,29 @@ use penumbra::format::test_scene::ParseOptions;
 use penumbra::scene::IntegratorKind;
 use std::path::Path;
 
-/// `penumbra info SCENE`: counts, bounds and settings.
-pub fn run(path: &Path, strict: bool, overrides: &Overrides) -> Result<(), Failure> {
-    let loaded = scene_file::load(path, ParseOptions { strict }, overrides, |_| {})?;
+/// `penumbra info SCENE`: counts, bounds and settings; the scene loaded and built by
+/// `threads` threads (all cores when `None`).
+pub fn run(
+    path: &Path,
+    strict: bool,
+    threads: Option<usize>,
+    overrides: &Overrides,
+) -> Result<(), Failure> {
+    let pool = crate::trace::pool(threads)?;
+    let start = std::time::Instant::now();
+    let loaded =
+        pool.install(|| scene_file::load(path, ParseOptions { strict }, overrides, |_| {}))?;
+    let load_seconds = start.elapsed().as_secs_f64();
     print_warnings(&loaded.warnings);
     let s = &loaded.scene;
     let c = s.counts();
     let b = s.bounds();
     let st = &s.settings;
     println!("scene       {}", path.display());
+    println!(
+        "load        {load_seconds:.3} s to read and build, threads {}",
+        pool.current_num_threads()
+    );
     println!("image       {} x {}", st.width, st.height);
     println!("camera      {}", s.camera);
     let bytes = crate::limits::image_bytes(st.width, st.height, false);

@@ -59,6 +59,9 @@ enum Command {
         /// Treat unknown commands as errors.
         #[arg(long)]
         strict: bool,
+        /// Threads that load and build the scene (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         #[command(flatten)]
         overrides: overrides::OverrideArgs,
     },
@@ -139,8 +142,9 @@ fn main() -> ExitCode {
         Command::Info {
             scene,
             strict,
+            threads,
             overrides,
-        } => info::run(&scene, strict, &overrides.overrides()),
+        } => info::run(&scene, strict, threads, &overrides.overrides()),
         Command::Trace(args) => trace::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Denoise(args) => denoise_cmd::run(args),

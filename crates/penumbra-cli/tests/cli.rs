@@ -272,6 +272,13 @@ fn info_lists_counts_bounds_and_settings() {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
     assert!(d.entries() == ["s.test"], "info writes nothing");
+    // The load's threads, as `render --threads` takes them.
+    let o = run(bin().args(["info", "s.test", "--threads", "1"]), &d.0);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("to read and build, threads 1"), "{out}");
+    let o = run(bin().args(["info", "s.test", "--threads", "0"]), &d.0);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--threads must be at least 1"));
     // The integrator's own settings, with the names of the scene commands.
     let traced = d.file(
         "p.test",

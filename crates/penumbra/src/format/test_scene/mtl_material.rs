@@ -141,6 +141,53 @@ mod tests {
     }
 
     #[test]
+    fn map_ke_lights_the_faces_and_map_ns_scales_ns() {
+        // A uniform map of each: map_Ns grey 128 (linear: 128/255) times Ns 100; map_Ke red
+        // (sRGB 255: radiance 1), which makes the textured triangle a textured emitter.
+        let dir = std::env::temp_dir().join(format!("penumbra-mtl-ke-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let solid = |name: &str, c: [u8; 3]| {
+            image::RgbImage::from_pixel(2, 2, image::Rgb(c))
+                .save(dir.join(name))
+                .unwrap();
+        };
+        solid("ns.png", [128, 128, 128]);
+        solid("ke.png", [255, 0, 0]);
+        std::fs::write(
+            dir.join("m.mtl"),
+            "newmtl glow\nKd 0.5 0.5 0.5\nKs 0.2 0.2 0.2\nNs 100\nmap_Ns ns.png\nmap_Ke ke.png\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("m.obj"),
+            "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n\
+             usemtl glow\nf 1/1 2/2 3/3\n",
+        )
+        .unwrap();
+        let text = format!(
+            "size 4 4\ncamera 0 0 5 0 0 0 0 1 0 40\nmesh {}\n",
+            dir.join("m.obj").display()
+        );
+        let loaded = load_str("m.test", &text, ParseOptions { strict: true }).unwrap();
+        assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+        let scene = loaded.scene;
+        assert_eq!(scene.emitters.len(), 1);
+        assert!(scene.emitters[0].is_textured());
+        assert_eq!(scene.emitters[0].radiance, Vec3::X, "the map's mean");
+        let ray = crate::math::Ray::new(Vec3::new(0.2, 0.3, 5.0), -Vec3::Z);
+        let hit = scene.intersect(&ray).unwrap();
+        let mut si = scene.surface(&ray, &hit);
+        let m = scene.shade(&ray, &hit, &mut si, 0.0);
+        assert!(
+            (m.shininess - 100.0 * 128.0 / 255.0).abs() < 1e-3,
+            "{}",
+            m.shininess
+        );
+        assert_eq!(m.emission, Vec3::X);
+        assert_eq!(scene.emitter_radiance(0, si.p), Vec3::X);
+    }
+
+    #[test]
     fn mtl_statements_select_the_materials_they_name() {
         let m = materials(
             "newmtl metal\nKd 0.9 0.5 0.2\nPm 1\nPr 0.4\n\
