@@ -41,6 +41,9 @@ pub struct MaterialMaps {
     pub shininess: Option<TextureSlot>,
     /// Emitted radiance (multiplies nothing: a bound map is the emission).
     pub emission: Option<TextureSlot>,
+    /// Transmission of `brdf pbr` (one channel, all colours: glTF's `transmissionTexture`,
+    /// red, times `transmissionFactor`).
+    pub transmission: Option<TextureSlot>,
     /// Opacity.
     pub alpha: Option<TextureSlot>,
     /// Tangent-space normal map (MikkTSpace convention: red along +u, green along +v).
@@ -54,6 +57,9 @@ pub struct MaterialMaps {
     /// Whether the mesh's vertex colours (glTF `COLOR_0`) multiply the diffuse reflectance
     /// (the base colour), after its texture.
     pub vertex_color: bool,
+    /// Whether the vertex colours' alpha multiplies the opacity (glTF `COLOR_0` on a
+    /// material whose alpha mode is not OPAQUE).
+    pub vertex_alpha: bool,
 }
 
 impl MaterialMaps {
@@ -65,13 +71,14 @@ impl MaterialMaps {
 
     /// The parameters a texture may drive, by name (`diffuse` for `diffusemap` and the
     /// Python `diffuse_map`).
-    pub const SLOT_NAMES: [&'static str; 9] = [
+    pub const SLOT_NAMES: [&'static str; 10] = [
         "diffuse",
         "specular",
         "roughness",
         "metallic",
         "shininess",
         "emission",
+        "transmission",
         "alpha",
         "normal",
         "bump",
@@ -86,6 +93,7 @@ impl MaterialMaps {
             "metallic" => &mut self.metallic,
             "shininess" => &mut self.shininess,
             "emission" => &mut self.emission,
+            "transmission" => &mut self.transmission,
             "alpha" => &mut self.alpha,
             "normal" => &mut self.normal,
             "bump" => &mut self.bump,
@@ -101,15 +109,17 @@ impl MaterialMaps {
         metallic: None,
         shininess: None,
         emission: None,
+        transmission: None,
         alpha: None,
         normal: None,
         bump: None,
         bump_scale: 1.0,
         vertex_color: false,
+        vertex_alpha: false,
     };
 
     pub(super) fn key(&self) -> Vec<u32> {
-        let mut k = Vec::with_capacity(20);
+        let mut k = Vec::with_capacity(23);
         for s in [
             self.diffuse,
             self.specular,
@@ -117,6 +127,7 @@ impl MaterialMaps {
             self.metallic,
             self.shininess,
             self.emission,
+            self.transmission,
             self.alpha,
             self.normal,
             self.bump,
@@ -125,6 +136,7 @@ impl MaterialMaps {
         }
         k.push(self.bump_scale.to_bits());
         k.push(self.vertex_color as u32);
+        k.push(self.vertex_alpha as u32);
         k
     }
 }

@@ -138,7 +138,10 @@ impl Material {
     /// everywhere from the back of a one-sided surface.
     #[inline]
     pub fn may_be_transparent(&self) -> bool {
-        self.opacity < 1.0 || self.maps.alpha.is_some() || !self.double_sided
+        self.opacity < 1.0
+            || self.maps.alpha.is_some()
+            || self.maps.vertex_alpha
+            || !self.double_sided
     }
 }
 

@@ -182,19 +182,19 @@ impl Scene {
             None => m.diffuse,
         };
         match m.maps.vertex_color {
-            true => diffuse * self.vertex_color(hit),
+            true => diffuse * self.vertex_color(hit).truncate(),
             false => diffuse,
         }
     }
 
-    /// The interpolated vertex colour (RGB) at `hit`; white where its mesh has none.
-    fn vertex_color(&self, hit: &SceneHit) -> Vec3 {
+    /// The interpolated vertex colour (RGBA) at `hit`; opaque white where its mesh has none.
+    pub(super) fn vertex_color(&self, hit: &SceneHit) -> Vec4 {
         let Shape::Mesh { mesh, .. } = &self.objects[hit.object as usize].shape else {
-            return Vec3::ONE;
+            return Vec4::ONE;
         };
         match self.meshes[*mesh as usize].mesh.color_corners(hit.prim) {
-            Some(c) => interpolate(c, hit).truncate(),
-            None => Vec3::ONE,
+            Some(c) => interpolate(c, hit),
+            None => Vec4::ONE,
         }
     }
 
@@ -251,7 +251,7 @@ impl Scene {
             self.apply_textures(&mut m, &tp, ray, hit, si, cone_width);
         }
         if maps.vertex_color {
-            m.diffuse *= self.vertex_color(hit);
+            m.diffuse *= self.vertex_color(hit).truncate();
         }
         m
     }
@@ -288,6 +288,9 @@ impl Scene {
         }
         if let Some(s) = maps.emission {
             m.emission = look(s).truncate();
+        }
+        if let Some(s) = maps.transmission {
+            m.transmission = Vec3::splat(look(s)[s.channel as usize]);
         }
         if !maps.bends_normal() {
             return;

@@ -125,6 +125,9 @@ impl Scene {
                 alpha *= self.texture_channel(slot, uv);
             }
         }
+        if m.maps.vertex_alpha {
+            alpha *= self.vertex_color(hit).w;
+        }
         if alpha >= 1.0 {
             return false;
         }

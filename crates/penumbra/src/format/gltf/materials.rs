@@ -17,6 +17,8 @@ pub(super) struct MaterialInfo {
     pub id: u32,
     /// The texture-coordinate set its textures read (TEXCOORD_n).
     pub uv_set: u32,
+    /// Its alpha mode is MASK or BLEND: vertex colours' alpha multiplies the opacity.
+    pub uses_alpha: bool,
 }
 
 /// The textures made so far, by glTF texture, colour space, transform and factor.
@@ -125,6 +127,7 @@ impl Reading<'_> {
         out.push(MaterialInfo {
             id: builder.material(default),
             uv_set: 0,
+            uses_alpha: false,
         });
         Ok(out)
     }
@@ -208,13 +211,15 @@ impl Reading<'_> {
                 mat.maps.emission = Some(TextureSlot::new(t));
             }
         }
-        if m.transmission()
-            .is_some_and(|t| t.transmission_texture().is_some())
-        {
-            self.warn(format!(
-                "{at}: the transmission texture is not read; the transmission factor applies \
-                 everywhere"
-            ));
+        if let Some(t) = m.transmission() {
+            if let Some(info) = t.transmission_texture() {
+                // Its red channel times the factor (KHR_materials_transmission).
+                let r = TextureRef::of_info(&info);
+                sets.push(r.tex_coord);
+                let factor = Vec4::splat(t.transmission_factor());
+                let id = self.texture(builder, &r, ColorSpace::Linear, factor, &at)?;
+                mat.maps.transmission = Some(TextureSlot::new(id));
+            }
         }
         if m.occlusion_texture().is_some() {
             self.note_once(
@@ -251,6 +256,7 @@ impl Reading<'_> {
         Ok(MaterialInfo {
             id: builder.material(mat),
             uv_set,
+            uses_alpha: m.alpha_mode() != gltf::material::AlphaMode::Opaque,
         })
     }
 
@@ -335,3 +341,7 @@ fn check_material(m: &Material) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+#[path = "materials_tests.rs"]
+mod tests;

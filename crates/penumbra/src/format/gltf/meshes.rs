@@ -25,7 +25,7 @@ impl Reading<'_> {
             let at = format!("meshes[{}].primitives[{}]", mesh.index(), p.index());
             let mut material = materials[p.material().index().unwrap_or(materials.len() - 1)];
             if p.get(&gltf::Semantic::Colors(0)).is_some() {
-                material.id = vertex_colored(builder, material.id);
+                material.id = vertex_colored(builder, material.id, material.uses_alpha);
             }
             if !self.primitive(&p, &material, &mut out, &at)? {
                 continue;
@@ -150,12 +150,6 @@ impl Reading<'_> {
             .read_colors(0)
             .map(|c| c.into_rgba_f32().map(Vec4::from).collect());
         if let Some(colors) = colors.filter(finite) {
-            if colors.iter().any(|c| c.w < 1.0) {
-                self.note_once(
-                    "COLOR_0 alpha",
-                    "COLOR_0's alpha is not used (opacity comes from the material)".to_string(),
-                );
-            }
             append_corners(
                 (&mut out.colors, &mut out.color_indices),
                 &colors,
@@ -189,13 +183,15 @@ impl Reading<'_> {
 }
 
 /// Material `id` with its base colour multiplied by the vertex colours (`COLOR_0`), as
-/// glTF's primitives that have them are drawn.
-fn vertex_colored(builder: &mut SceneBuilder, id: u32) -> u32 {
+/// glTF's primitives that have them are drawn, and with `alpha` (a MASK or BLEND material)
+/// its opacity by their alpha.
+fn vertex_colored(builder: &mut SceneBuilder, id: u32, alpha: bool) -> u32 {
     let Some(&m) = builder.material_at(id) else {
         return id;
     };
     let mut m = m;
     m.maps.vertex_color = true;
+    m.maps.vertex_alpha = alpha;
     builder.material(m)
 }
 

@@ -12,7 +12,8 @@
 //!   (the bitangent `w * (n x t)`, interpolated per vertex, the sign kept through mirroring
 //!   nodes), elsewhere a tangent from each triangle's texture coordinates (which follows
 //!   mirrored UVs, as MikkTSpace's sign does, but is not smoothed across triangles).
-//!   COLOR_0's RGB multiplies the base colour (after its texture); its alpha is not used.
+//!   COLOR_0's RGB multiplies the base colour (after its texture), its alpha the base
+//!   colour's alpha under MASK and BLEND (OPAQUE ignores alpha, as the specification says).
 //! - Materials as `brdf pbr` (glTF's metallic-roughness BSDF): base colour factor times its
 //!   sRGB texture; metallic and roughness factors times the blue and green channels of their
 //!   texture; the normal texture with its `scale`; emission (factor times
@@ -23,7 +24,7 @@
 //!   stochastic transparency. `doubleSided: false` surfaces are seen from their front only:
 //!   every ray (camera, bounce, shadow) passes through their back, as a rasteriser culls it.
 //!   Occlusion textures are ignored (path tracing computes the occlusion they stand for).
-//!   `KHR_materials_transmission` (its factor; the texture is not read) with
+//!   `KHR_materials_transmission` (its factor times the red channel of its texture) with
 //!   `KHR_materials_ior` is thin-walled transmission; `KHR_texture_transform` on every
 //!   texture read (the normal texture's from its JSON). `KHR_materials_specular`
 //!   only where it turns the specular lobe off (`specularFactor` 0, with metalness 0, no

@@ -147,7 +147,7 @@ fn probe(scene: &crate::scene::Scene, p: Vec3) -> Option<Vec3> {
 }
 
 /// A textured quad: the material's `extra` members and the texture info's.
-fn textured_quad(material_extra: &str, texture_extra: &str) -> String {
+pub(super) fn textured_quad(material_extra: &str, texture_extra: &str) -> String {
     let mut doc = Doc::default();
     let (p, uv, i) = quad(&mut doc);
     doc.json(&format!(

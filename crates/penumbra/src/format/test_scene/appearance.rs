@@ -12,6 +12,7 @@
 //!   material (an emission map makes the surface's emitters textured lights);
 //!   `roughnessmap`, `metallicmap NAME [r|g|b|a]` a scalar one (default channel r);
 //!   `shininessmap NAME [r|g|b|a]` scales the Phong exponent (`shininess` times the texel);
+//!   `transmissionmap NAME [r|g|b|a]` gives `brdf pbr`'s transmission (all colours);
 //!   `alphamap NAME [cutoff|blend]` the opacity (its alpha channel where the image has one,
 //!   else red; a cut-out at 0.5 by default); `normalmap NAME` a tangent-space normal map;
 //!   `bumpmap NAME [scale]` a height map (scale: world units of height at value 1, default
@@ -161,7 +162,9 @@ impl ParserState {
     /// `diffusemap NAME`, ...: binds the named texture to the current material's slot.
     fn bind_texture(&mut self, l: &Line, slot: &str) -> Result<()> {
         let (extra, usage) = match l.command {
-            "roughnessmap" | "metallicmap" | "shininessmap" => (true, "name [r|g|b|a]"),
+            "roughnessmap" | "metallicmap" | "shininessmap" | "transmissionmap" => {
+                (true, "name [r|g|b|a]")
+            }
             "alphamap" => (true, "name [cutoff|blend]"),
             "bumpmap" => (true, "name [scale]"),
             _ => (false, "name"),
@@ -187,7 +190,9 @@ impl ParserState {
         let mut alpha_mode = None;
         let mut bump_scale = None;
         match l.command {
-            "roughnessmap" | "metallicmap" | "shininessmap" if l.args.len() == 2 => {
+            "roughnessmap" | "metallicmap" | "shininessmap" | "transmissionmap"
+                if l.args.len() == 2 =>
+            {
                 bound.channel = l.keyword(1, &["r", "g", "b", "a"])? as u8;
             }
             "alphamap" => {
