@@ -83,6 +83,8 @@ pub(super) const SCENE_WORDS: &[&str] = &[
     "roughnessmap",
     "metallicmap",
     "emissionmap",
+    "shininessmap",
+    "transmissionmap",
     "alphamap",
     "normalmap",
     "bumpmap",
