@@ -69,6 +69,9 @@ enum Command {
         /// Treat unknown commands as errors.
         #[arg(long)]
         strict: bool,
+        /// Threads that load and build the scene (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         #[command(flatten)]
         overrides: overrides::OverrideArgs,
     },
@@ -150,13 +153,14 @@ fn main() -> ExitCode {
             scene,
             adapters,
             strict,
+            threads,
             overrides,
         } => {
             if adapters {
                 device::print_adapters();
             }
             match scene {
-                Some(scene) => info::run(&scene, strict, &overrides.overrides()),
+                Some(scene) => info::run(&scene, strict, threads, &overrides.overrides()),
                 None => Ok(()),
             }
         }

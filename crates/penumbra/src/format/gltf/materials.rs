@@ -17,9 +17,8 @@ pub(super) struct MaterialInfo {
     pub id: u32,
     /// The texture-coordinate set its textures read (TEXCOORD_n).
     pub uv_set: u32,
-    /// The emissive texture (its factor included), where one modulates the emission: the
-    /// mesh reader gives each triangle its mean (emitters have one radiance each).
-    pub emission_texture: Option<u32>,
+    /// Its alpha mode is MASK or BLEND: vertex colours' alpha multiplies the opacity.
+    pub uses_alpha: bool,
 }
 
 /// The textures made so far, by glTF texture, colour space, transform and factor.
@@ -128,7 +127,7 @@ impl Reading<'_> {
         out.push(MaterialInfo {
             id: builder.material(default),
             uv_set: 0,
-            emission_texture: None,
+            uses_alpha: false,
         });
         Ok(out)
     }
@@ -201,23 +200,26 @@ impl Reading<'_> {
             mat.maps.normal = Some(TextureSlot::new(t));
             mat.maps.bump_scale = n.scale();
         }
-        let mut emission_texture = None;
         if let Some(info) = m.emissive_texture() {
             if emissive != Vec3::ZERO {
+                // The emission map, its factor included, makes the surface's emitters
+                // textured lights (`scene/emission_maps.rs`).
                 let r = TextureRef::of_info(&info);
                 sets.push(r.tex_coord);
                 let factor = emissive.extend(1.0);
-                emission_texture =
-                    Some(self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?);
+                let t = self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?;
+                mat.maps.emission = Some(TextureSlot::new(t));
             }
         }
-        if m.transmission()
-            .is_some_and(|t| t.transmission_texture().is_some())
-        {
-            self.warn(format!(
-                "{at}: the transmission texture is not read; the transmission factor applies \
-                 everywhere"
-            ));
+        if let Some(t) = m.transmission() {
+            if let Some(info) = t.transmission_texture() {
+                // Its red channel times the factor (KHR_materials_transmission).
+                let r = TextureRef::of_info(&info);
+                sets.push(r.tex_coord);
+                let factor = Vec4::splat(t.transmission_factor());
+                let id = self.texture(builder, &r, ColorSpace::Linear, factor, &at)?;
+                mat.maps.transmission = Some(TextureSlot::new(id));
+            }
         }
         if m.occlusion_texture().is_some() {
             self.note_once(
@@ -254,7 +256,7 @@ impl Reading<'_> {
         Ok(MaterialInfo {
             id: builder.material(mat),
             uv_set,
-            emission_texture,
+            uses_alpha: m.alpha_mode() != gltf::material::AlphaMode::Opaque,
         })
     }
 
@@ -339,3 +341,7 @@ fn check_material(m: &Material) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+#[path = "materials_tests.rs"]
+mod tests;

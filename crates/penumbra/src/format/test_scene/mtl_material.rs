@@ -10,13 +10,15 @@
 //!   tinted;
 //! - `Pr`, `Pm`, `map_Pr`, `map_Pm` (the common PBR extension) select `brdf pbr` with that
 //!   roughness and metalness;
-//! - `map_Ns` and `map_Ke` are read but not used (a warning says so): penumbra has no
-//!   exponent texture, and its lights' radiance is constant over each emitter.
+//! - `map_Ke` (sRGB) binds the emission map, replacing `Ke`: the surface's emitters are
+//!   lit by it point by point (`scene/emission_maps.rs`);
+//! - `map_Ns` (linear, its first channel) multiplies `Ns`, as the MTL specification says:
+//!   the Phong exponent at a point is `Ns` times the texel (so `Ns` is the exponent where
+//!   the map is white).
 
 use super::ParserState;
 use crate::error::Result;
 use crate::format::mesh::{MapRef, MeshMaterial};
-use crate::format::Warning;
 use crate::material::{AlphaMode, BrdfKind, Material, TextureSlot};
 use crate::math::{Vec2, Vec3};
 use crate::texture::{ColorSpace, Texture, Wrap};
@@ -58,6 +60,7 @@ impl ParserState {
             (&maps.specular, srgb, &mut mat.maps.specular),
             (&maps.roughness, linear, &mut mat.maps.roughness),
             (&maps.metallic, linear, &mut mat.maps.metallic),
+            (&maps.emission, srgb, &mut mat.maps.emission),
         ] {
             if let Some(r) = map {
                 *slot = Some(self.mtl_texture(r, space)?);
@@ -81,14 +84,8 @@ impl ParserState {
             mat.maps.bump = Some(self.mtl_texture(r, linear)?);
             mat.maps.bump_scale = r.bump_multiplier;
         }
-        for (r, what) in [(&maps.shininess, "map_Ns"), (&maps.emission, "map_Ke")] {
-            if let Some(r) = r {
-                self.warnings.push(Warning {
-                    file: r.file.clone(),
-                    line: r.line,
-                    message: format!("`{what}` is read but not used by penumbra"),
-                });
-            }
+        if let Some(r) = &maps.shininess {
+            mat.maps.shininess = Some(self.mtl_texture(r, linear)?);
         }
         Ok(mat)
     }
@@ -141,6 +138,53 @@ mod tests {
             .unwrap()
             .scene;
         scene.materials.clone()
+    }
+
+    #[test]
+    fn map_ke_lights_the_faces_and_map_ns_scales_ns() {
+        // A uniform map of each: map_Ns grey 128 (linear: 128/255) times Ns 100; map_Ke red
+        // (sRGB 255: radiance 1), which makes the textured triangle a textured emitter.
+        let dir = std::env::temp_dir().join(format!("penumbra-mtl-ke-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let solid = |name: &str, c: [u8; 3]| {
+            image::RgbImage::from_pixel(2, 2, image::Rgb(c))
+                .save(dir.join(name))
+                .unwrap();
+        };
+        solid("ns.png", [128, 128, 128]);
+        solid("ke.png", [255, 0, 0]);
+        std::fs::write(
+            dir.join("m.mtl"),
+            "newmtl glow\nKd 0.5 0.5 0.5\nKs 0.2 0.2 0.2\nNs 100\nmap_Ns ns.png\nmap_Ke ke.png\n",
+        )
+        .unwrap();
+        std::fs::write(
+            dir.join("m.obj"),
+            "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n\
+             usemtl glow\nf 1/1 2/2 3/3\n",
+        )
+        .unwrap();
+        let text = format!(
+            "size 4 4\ncamera 0 0 5 0 0 0 0 1 0 40\nmesh {}\n",
+            dir.join("m.obj").display()
+        );
+        let loaded = load_str("m.test", &text, ParseOptions { strict: true }).unwrap();
+        assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+        let scene = loaded.scene;
+        assert_eq!(scene.emitters.len(), 1);
+        assert!(scene.emitters[0].is_textured());
+        assert_eq!(scene.emitters[0].radiance, Vec3::X, "the map's mean");
+        let ray = crate::math::Ray::new(Vec3::new(0.2, 0.3, 5.0), -Vec3::Z);
+        let hit = scene.intersect(&ray).unwrap();
+        let mut si = scene.surface(&ray, &hit);
+        let m = scene.shade(&ray, &hit, &mut si, 0.0);
+        assert!(
+            (m.shininess - 100.0 * 128.0 / 255.0).abs() < 1e-3,
+            "{}",
+            m.shininess
+        );
+        assert_eq!(m.emission, Vec3::X);
+        assert_eq!(scene.emitter_radiance(0, si.p), Vec3::X);
     }
 
     #[test]
