@@ -237,7 +237,7 @@ fn variance_is_that_of_the_samples_one_by_one() {
         y1: H,
     };
     let per_sample: Vec<Vec<[f64; 3]>> = (0..spp)
-        .map(|i| render_tile(&s, &integrator, tile, i..i + 1, spp, 0, AovSet::NONE).sums)
+        .map(|i| render_tile(&s, &integrator, tile, i..i + 1, spp, 0, AovSet::NONE, None).sums)
         .collect();
     let variance = img.floats(Aov::Variance).unwrap();
     let mut nonzero = 0;

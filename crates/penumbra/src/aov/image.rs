@@ -143,13 +143,13 @@ pub struct AovImage {
 }
 
 impl AovImage {
-    /// The AOVs of `sums` after `samples` samples per pixel, the beauty's sums being
-    /// `beauty_sums` and its mean `beauty`.
+    /// The AOVs of `sums` after `samples[p]` samples of each pixel `p`, the beauty's sums
+    /// being `beauty_sums` and its mean `beauty`.
     pub fn resolve(
         beauty: Image,
         beauty_sums: &[[f64; 3]],
         sums: &AovSums,
-        samples: u32,
+        samples: &[u32],
     ) -> AovImage {
         let pixels = beauty_sums.len();
         let planes = sums
@@ -160,12 +160,12 @@ impl AovImage {
                     Aov::Object | Aov::Material | Aov::Primitive => {
                         PlaneData::U32((0..pixels).map(|p| sums.id(aov, p)).collect())
                     }
-                    Aov::Samples => PlaneData::U32(vec![samples; pixels]),
+                    Aov::Samples => PlaneData::U32(samples.to_vec()),
                     _ => {
                         let k = AovPlane::suffixes(aov).len();
                         let mut out = vec![0.0f32; pixels * k];
                         for (p, o) in out.chunks_exact_mut(k).enumerate() {
-                            sums.resolve(aov, p, samples, beauty_sums[p], o);
+                            sums.resolve(aov, p, samples[p], beauty_sums[p], o);
                         }
                         PlaneData::F32(out)
                     }

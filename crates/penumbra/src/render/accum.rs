@@ -2,6 +2,7 @@
 //! order so that the image is the same bit for bit however the work was split (threads, tiles,
 //! machines, interruptions).
 
+use super::adaptive::{Adaptive, AdaptiveState};
 use super::Tile;
 use crate::aov::{AovImage, AovSet, AovSums};
 use crate::film::Image;
@@ -40,10 +41,14 @@ pub struct Accumulator {
     pub height: u32,
     /// Per pixel, row-major.
     pub sums: Vec<[f64; 3]>,
-    /// Samples per pixel accumulated (the same for every pixel: whole passes only).
+    /// Samples per pixel of the passes accumulated (whole passes only): every pixel's count,
+    /// or with adaptive sampling the most any pixel can have taken.
     pub samples: u32,
     /// The AOVs' sums, when the render asks for AOVs (`None`: no buffer at all).
     pub aov: Option<AovSums>,
+    /// Adaptive sampling's half-buffer and per-pixel counts (`None`: every pixel takes every
+    /// pass).
+    pub adaptive: Option<AdaptiveState>,
 }
 
 impl Accumulator {
@@ -54,6 +59,12 @@ impl Accumulator {
 
     /// An empty buffer with sums for the AOVs `aovs` (none allocated when it is empty).
     pub fn with_aovs(width: u32, height: u32, aovs: AovSet) -> Self {
+        Accumulator::with_options(width, height, aovs, None)
+    }
+
+    /// An empty buffer with sums for the AOVs `aovs` and, with `adaptive`, the state of
+    /// adaptive sampling.
+    pub fn with_options(width: u32, height: u32, aovs: AovSet, adaptive: Option<Adaptive>) -> Self {
         let pixels = width as usize * height as usize;
         Accumulator {
             width,
@@ -61,6 +72,57 @@ impl Accumulator {
             sums: vec![[0.0; 3]; pixels],
             samples: 0,
             aov: (!aovs.is_empty()).then(|| AovSums::new(aovs, pixels, false)),
+            adaptive: adaptive.map(|a| AdaptiveState::new(a, pixels)),
+        }
+    }
+
+    /// The adaptive settings (`None` without adaptive sampling).
+    pub fn adaptive_settings(&self) -> Option<Adaptive> {
+        self.adaptive.as_ref().map(|a| a.settings)
+    }
+
+    /// Samples taken by pixel `p` (row-major).
+    pub fn pixel_samples(&self, p: usize) -> u32 {
+        self.adaptive.as_ref().map_or(self.samples, |a| a.counts[p])
+    }
+
+    /// Samples taken by all pixels together.
+    pub fn total_samples(&self) -> u64 {
+        match &self.adaptive {
+            Some(a) => a.counts.iter().map(|&n| n as u64).sum(),
+            None => self.sums.len() as u64 * self.samples as u64,
+        }
+    }
+
+    /// Whether every pixel has stopped (adaptive sampling only; false without).
+    pub fn all_converged(&self) -> bool {
+        self.adaptive
+            .as_ref()
+            .is_some_and(AdaptiveState::all_converged)
+    }
+
+    /// Adds one tile's sums of the canonical pass `pass` (and, with adaptive sampling, to the
+    /// half-buffer when the pass is an even one).
+    pub fn add_in_pass(&mut self, t: &TileSums, pass: &Range<u32>) {
+        self.add(t);
+        if let Some(a) = &mut self.adaptive {
+            if (pass.start / PASS_SAMPLES).is_multiple_of(2) {
+                add_tile_sums(&mut a.half, self.width, t);
+            }
+        }
+    }
+
+    /// Ends the canonical pass `pass`, whose tiles were all added, rendered for the pixels of
+    /// `mask` (all without one).
+    pub fn end_pass(&mut self, pass: &Range<u32>, mask: Option<&[bool]>) {
+        self.samples += pass.len() as u32;
+        if let Some(a) = &mut self.adaptive {
+            let n = pass.len() as u32;
+            for (p, c) in a.counts.iter_mut().enumerate() {
+                if mask.is_none_or(|m| m[p]) {
+                    *c += n;
+                }
+            }
         }
     }
 
@@ -71,15 +133,7 @@ impl Accumulator {
 
     /// Adds one tile's sums of the current pass.
     pub fn add(&mut self, t: &TileSums) {
-        let tw = (t.tile.x1 - t.tile.x0) as usize;
-        for (row, chunk) in t.sums.chunks(tw).enumerate() {
-            let start = (t.tile.y0 as usize + row) * self.width as usize + t.tile.x0 as usize;
-            for (dst, src) in self.sums[start..start + tw].iter_mut().zip(chunk) {
-                for c in 0..3 {
-                    dst[c] += src[c];
-                }
-            }
-        }
+        add_tile_sums(&mut self.sums, self.width, t);
         if let (Some(a), Some(b)) = (&mut self.aov, &t.aov) {
             a.add_tile(self.width, t.tile, b);
         }
@@ -87,26 +141,55 @@ impl Accumulator {
 
     /// The mean radiance per pixel so far (black before any pass).
     pub fn image(&self) -> Image {
-        let n = self.samples.max(1) as f64;
+        let mean = |s: &[f64; 3], n: u32| {
+            let n = n.max(1) as f64;
+            Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32)
+        };
+        let pixels = match &self.adaptive {
+            Some(a) => self
+                .sums
+                .iter()
+                .zip(&a.counts)
+                .map(|(s, &n)| mean(s, n))
+                .collect(),
+            None => self.sums.iter().map(|s| mean(s, self.samples)).collect(),
+        };
         Image {
             width: self.width,
             height: self.height,
-            pixels: self
-                .sums
-                .iter()
-                .map(|s| Vec3::new((s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32))
-                .collect(),
+            pixels,
+        }
+    }
+
+    /// Each pixel's samples, row-major.
+    pub fn sample_counts(&self) -> Vec<u32> {
+        match &self.adaptive {
+            Some(a) => a.counts.clone(),
+            None => vec![self.samples; self.sums.len()],
         }
     }
 
     /// The beauty and the AOVs so far (the AOVs asked for; none without).
     pub fn aov_image(&self) -> AovImage {
         match &self.aov {
-            Some(aov) => AovImage::resolve(self.image(), &self.sums, aov, self.samples),
+            Some(aov) => AovImage::resolve(self.image(), &self.sums, aov, &self.sample_counts()),
             None => AovImage {
                 beauty: self.image(),
                 planes: Vec::new(),
             },
+        }
+    }
+}
+
+/// Adds the tile sums `t` into `dst`, an image's sums `width` wide.
+fn add_tile_sums(dst: &mut [[f64; 3]], width: u32, t: &TileSums) {
+    let tw = (t.tile.x1 - t.tile.x0) as usize;
+    for (row, chunk) in t.sums.chunks(tw).enumerate() {
+        let start = (t.tile.y0 as usize + row) * width as usize + t.tile.x0 as usize;
+        for (d, src) in dst[start..start + tw].iter_mut().zip(chunk) {
+            for c in 0..3 {
+                d[c] += src[c];
+            }
         }
     }
 }

@@ -3,20 +3,27 @@
 //! last checkpoint and ends with the same image bit for bit as one never interrupted.
 //!
 //! A file is a header naming the render it belongs to (scene hash, image size, samples per
-//! pixel, seed, the AOVs it makes), the sums in row-major order, the AOVs' sums, and a
-//! checksum of everything before it. All numbers are little-endian:
+//! pixel, seed, the AOVs it makes, its adaptive settings), the sums in row-major order, the
+//! AOVs' sums, adaptive sampling's per-pixel state, and a checksum of everything before it.
+//! All numbers are little-endian:
 //!
 //! ```text
 //! magic "PNBRCKPT" | version u32 | width u32 | height u32 | spp u32 | seed u64
-//! | scene hash u64 | samples done u32 | AOV set u32 | sums: width * height * 3 f64
+//! | scene hash u64 | samples done u32 | AOV set u32 | noise target f64 | min spp u32
+//! | sums: width * height * 3 f64
 //! | AOV sums: width * height * k f64 | AOV ids: width * height * 3 u32 (with id AOVs)
+//! | half-buffer: width * height * 3 f64 | samples: width * height u32
+//! | active: width * height u8 (these three with adaptive sampling)
 //! | FNV-1a 64 of the above
 //! ```
 //!
-//! `k` is [`AovSums::values_per_pixel`] of the set (0 without AOVs). Version 2 added the AOV
-//! set and sums; version 1 files are refused with that reason.
+//! `k` is [`AovSums::values_per_pixel`] of the set (0 without AOVs); a min spp of 0 means no
+//! adaptive sampling (the noise target is then 0). Version 2 added the AOV set and sums,
+//! version 3 adaptive sampling's settings and state; older files are refused with that
+//! reason.
 
 use super::accum::{passes, Accumulator};
+use super::adaptive::{Adaptive, AdaptiveState};
 use crate::aov::{AovSet, AovSums};
 use crate::error::{Error, Result};
 use crate::film::OutputFile;
@@ -24,9 +31,11 @@ use crate::scene::Scene;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"PNBRCKPT";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
 /// Bytes before the sums.
-const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4 + 4;
+const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4 + 4 + 8 + 4;
+/// Bytes per pixel of adaptive sampling's state: half-buffer, samples, active.
+const ADAPTIVE_BYTES: u128 = 24 + 4 + 1;
 
 /// What identifies a render: a checkpoint resumes only the render it was written by.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,6 +201,10 @@ impl Checkpoint {
         out.extend_from_slice(&self.id.scene_hash.to_le_bytes());
         out.extend_from_slice(&self.acc.samples.to_le_bytes());
         out.extend_from_slice(&(self.acc.aovs().bits() as u32).to_le_bytes());
+        let settings = self.acc.adaptive_settings();
+        let target = settings.map_or(0.0, |a| a.noise_target);
+        out.extend_from_slice(&target.to_le_bytes());
+        out.extend_from_slice(&settings.map_or(0, |a| a.min_spp).to_le_bytes());
         for s in &self.acc.sums {
             for c in s {
                 out.extend_from_slice(&c.to_le_bytes());
@@ -204,6 +217,15 @@ impl Checkpoint {
             for id in aov.ids().iter().flatten() {
                 out.extend_from_slice(&id.to_le_bytes());
             }
+        }
+        if let Some(a) = &self.acc.adaptive {
+            for c in a.half.iter().flatten() {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+            for n in &a.counts {
+                out.extend_from_slice(&n.to_le_bytes());
+            }
+            out.extend(a.active.iter().map(|&b| b as u8));
         }
         let mut h = Fnv64::default();
         h.bytes(&out);
@@ -223,6 +245,10 @@ impl Checkpoint {
         if version != VERSION {
             let why = match version {
                 1 => " (version 2 added the AOVs' sums; render again from the start)",
+                2 => {
+                    " (version 3 added adaptive sampling's half-buffer and per-pixel samples; \
+                     render again from the start)"
+                }
                 _ => "",
             };
             return Err(invalid(
@@ -242,10 +268,24 @@ impl Checkpoint {
             .ok()
             .and_then(AovSet::from_bits)
             .ok_or_else(|| invalid(path, "damaged checkpoint: unknown AOVs"))?;
+        let noise_target = f64::from_bits(u64_at(48));
+        let min_spp = u32_at(56);
+        let settings = match min_spp {
+            0 => None,
+            _ => Some(
+                Adaptive::new(noise_target, Some(min_spp), spp)
+                    .map_err(|e| invalid(path, format!("damaged checkpoint: {e}")))?,
+            ),
+        };
         let pixels = width as usize * height as usize;
         let aov_values = AovSums::values_per_pixel(aovs) as u128;
         let aov_ids = if aovs.has_ids() { 12 } else { 0 };
-        let per_pixel = 24 + 8 * aov_values + aov_ids;
+        let adaptive_bytes = if settings.is_some() {
+            ADAPTIVE_BYTES
+        } else {
+            0
+        };
+        let per_pixel = 24 + 8 * aov_values + aov_ids + adaptive_bytes;
         let want = (pixels as u128) * per_pixel + HEADER_BYTES as u128 + 8;
         if bytes.len() as u128 != want {
             return Err(invalid(
@@ -276,6 +316,8 @@ impl Checkpoint {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect();
+        let aov_bytes = pixels * (8 * aov_values as usize + aov_ids as usize);
+        let (rest, state) = rest.split_at(aov_bytes);
         let aov = (!aovs.is_empty()).then(|| {
             let (values, ids) = rest.split_at(pixels * 8 * aov_values as usize);
             let ids = ids
@@ -283,6 +325,19 @@ impl Checkpoint {
                 .map(|c| std::array::from_fn(|k| u32_at_in(c, 4 * k)))
                 .collect();
             AovSums::from_parts(aovs, pixels, f64s(values), ids, true).expect("sizes checked above")
+        });
+        let adaptive = settings.map(|settings| {
+            let (half, rest) = state.split_at(pixels * 24);
+            let (counts, active) = rest.split_at(pixels * 4);
+            AdaptiveState {
+                settings,
+                half: f64s(half)
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]])
+                    .collect(),
+                counts: counts.chunks_exact(4).map(|c| u32_at_in(c, 0)).collect(),
+                active: active.iter().map(|&b| b != 0).collect(),
+            }
         });
         Ok(Checkpoint {
             id: RenderId {
@@ -298,6 +353,7 @@ impl Checkpoint {
                 sums,
                 samples,
                 aov,
+                adaptive,
             },
         })
     }

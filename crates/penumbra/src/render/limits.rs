@@ -130,18 +130,50 @@ pub fn check_render(
     aovs: AovSet,
     max: u64,
 ) -> Result<(), OverLimit> {
-    let with = match aovs.is_empty() {
+    check_buffers(width, height, checkpointing, aovs, false, max)
+}
+
+/// Bytes per pixel of adaptive sampling: the half-buffer (24), the sample count (4), the
+/// active flag and the copy a run of passes samples by (2), and the two f64 error planes of a
+/// decision (16); while a checkpoint is made or read, the first three again, twice (its copy
+/// and the file's bytes).
+pub fn adaptive_bytes_per_pixel(checkpointing: bool) -> u64 {
+    24 + 4 + 2 + 16 + if checkpointing { 2 * (24 + 4 + 1) } else { 0 }
+}
+
+/// [`check_render`] with adaptive sampling's buffers when `adaptive`.
+pub fn check_buffers(
+    width: u32,
+    height: u32,
+    checkpointing: bool,
+    aovs: AovSet,
+    adaptive: bool,
+    max: u64,
+) -> Result<(), OverLimit> {
+    let mut with = Vec::new();
+    if !aovs.is_empty() {
+        with.push(format!("the AOVs {}", aovs.names()));
+    }
+    if adaptive {
+        with.push("adaptive sampling".to_string());
+    }
+    let with = match with.is_empty() {
         true => String::new(),
-        false => format!(" with the AOVs {}", aovs.names()),
+        false => format!(" with {}", with.join(" and ")),
     };
+    let extra = if adaptive {
+        adaptive_bytes_per_pixel(checkpointing)
+    } else {
+        0
+    };
+    let per_pixel = render_bytes_per_pixel(checkpointing, aovs) + extra;
     check(
-        render_bytes(width, height, checkpointing, aovs),
+        (width as u64)
+            .saturating_mul(height as u64)
+            .saturating_mul(per_pixel),
         max,
         &format!("a {width}x{height} image{with}"),
-        &format!(
-            " for its render buffers ({} bytes per pixel)",
-            render_bytes_per_pixel(checkpointing, aovs)
-        ),
+        &format!(" for its render buffers ({per_pixel} bytes per pixel)"),
     )
 }
 

@@ -4,6 +4,7 @@
 //! the image is the same bit for bit for any thread count, tile size or split of the passes.
 
 mod accum;
+pub mod adaptive;
 mod camera_samples;
 pub mod checkpoint;
 pub mod limits;
@@ -12,6 +13,7 @@ mod schedule;
 mod tile;
 
 pub use accum::{passes, Accumulator, TileSums, PASS_SAMPLES};
+pub use adaptive::Adaptive;
 pub use checkpoint::{scene_hash, Checkpoint, RenderId};
 pub use progressive::{Progressive, ProgressiveOptions, Stop};
 pub use schedule::Timeline;
@@ -41,6 +43,9 @@ pub struct RenderOptions {
     pub max_memory: u64,
     /// The AOVs to make beside the beauty (none by default: then none of their work is done).
     pub aovs: AovSet,
+    /// Adaptive sampling (`None` by default: every pixel takes `spp` samples); its most
+    /// samples per pixel is [`RenderOptions::spp`].
+    pub adaptive: Option<Adaptive>,
 }
 
 impl Default for RenderOptions {
@@ -52,6 +57,7 @@ impl Default for RenderOptions {
             seed: 0,
             max_memory: limits::DEFAULT_MAX_MEMORY,
             aovs: AovSet::NONE,
+            adaptive: None,
         }
     }
 }
@@ -161,6 +167,17 @@ fn render_accumulated(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
 ) -> Result<(Accumulator, RenderStats)> {
+    if options.adaptive.is_some() {
+        // Decisions between passes: the progressive loop, which makes them.
+        let mut p = Progressive::new(scene, options)?;
+        return match p.run(&ProgressiveOptions::default(), progress, cancel)? {
+            Stop::Cancelled => Err(Error::Cancelled),
+            _ => {
+                let stats = p.stats();
+                Ok((p.into_accumulator(), stats))
+            }
+        };
+    }
     let (w, h) = (scene.settings.width, scene.settings.height);
     limits::check_render(w, h, false, options.aovs, options.max_memory)
         .map_err(Error::ImageTooLarge)?;
@@ -185,6 +202,7 @@ fn render_accumulated(
             options,
             &mut acc,
             &all,
+            None,
             &tick,
             &next,
             &mut timeline,

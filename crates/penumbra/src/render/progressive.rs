@@ -3,9 +3,13 @@
 //! all its tiles are done, so stopping at any moment leaves whole passes, and resuming from a
 //! checkpoint continues the same sums in the same order as [`super::render`].
 
+use super::adaptive::DECISION_PASSES;
 use super::checkpoint::{Checkpoint, RenderId};
 use super::schedule::{run_passes, Next, Timeline};
-use super::{passes, tiles, with_threads, Accumulator, RenderOptions, RenderStats, TAIL_FRACTION};
+use super::{
+    passes, tiles, with_threads, Accumulator, RenderOptions, RenderStats, PASS_SAMPLES,
+    TAIL_FRACTION,
+};
 use crate::error::{Error, Result};
 use crate::film::Image;
 use crate::integrator::Integrator;
@@ -13,6 +17,7 @@ use crate::scene::Scene;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// When a progressive render stops early and where it saves itself.
@@ -50,6 +55,8 @@ pub struct Progressive<'s> {
     checkpoints: u32,
     /// This session's work, for [`RenderStats::tail_idle`].
     timeline: Option<Timeline>,
+    /// Pixels that have stopped (adaptive sampling), for progress reports during a run.
+    converged: Arc<AtomicUsize>,
 }
 
 impl<'s> Progressive<'s> {
@@ -59,7 +66,8 @@ impl<'s> Progressive<'s> {
     /// them.
     pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
         let (w, h) = (scene.settings.width, scene.settings.height);
-        super::limits::check_render(w, h, false, options.aovs, options.max_memory)
+        let adaptive = options.adaptive.is_some();
+        super::limits::check_buffers(w, h, false, options.aovs, adaptive, options.max_memory)
             .map_err(Error::ImageTooLarge)?;
         let spp = options.spp(scene);
         Ok(Progressive {
@@ -67,15 +75,17 @@ impl<'s> Progressive<'s> {
             integrator: Integrator::for_scene(scene)?,
             options: options.clone(),
             id: RenderId::new(scene, spp, options.seed),
-            acc: Accumulator::with_aovs(w, h, options.aovs),
+            acc: Accumulator::with_options(w, h, options.aovs, options.adaptive),
             stats: RenderStats::default(),
             checkpoints: 0,
             timeline: None,
+            converged: Arc::default(),
         })
     }
 
     /// Continues from `checkpoint` (read from `path`), refusing one written by another render
-    /// (another scene, size, spp or seed) or with other AOVs (it has the sums of its own).
+    /// (another scene, size, spp or seed), with other AOVs (it has the sums of its own) or
+    /// other adaptive settings (its pixels stopped by its own).
     pub fn resume(
         scene: &'s Scene,
         options: &RenderOptions,
@@ -92,7 +102,23 @@ impl<'s> Progressive<'s> {
                 want.names()
             )));
         }
+        let (got, want) = (checkpoint.acc.adaptive_settings(), options.adaptive);
+        if got != want {
+            let show = |a: Option<super::Adaptive>| match a {
+                Some(a) => format!(
+                    "noise target {} with at least {} spp",
+                    a.noise_target, a.min_spp
+                ),
+                None => "no adaptive sampling".to_string(),
+            };
+            return Err(Error::Unsupported(format!(
+                "{path}: cannot resume: the checkpoint has {} (this render: {})",
+                show(got),
+                show(want)
+            )));
+        }
         p.acc = checkpoint.acc;
+        p.update_converged();
         Ok(p)
     }
 
@@ -111,22 +137,77 @@ impl<'s> Progressive<'s> {
         self.id.spp
     }
 
-    /// True when every pass is done.
+    /// True when every pass is done, or with adaptive sampling every pixel has stopped.
     pub fn is_complete(&self) -> bool {
-        self.acc.samples >= self.id.spp
+        self.acc.samples >= self.id.spp || self.acc.all_converged()
     }
 
     /// The canonical passes still to do.
     pub fn remaining_passes(&self) -> Vec<Range<u32>> {
+        if self.acc.all_converged() {
+            return Vec::new();
+        }
         passes(self.id.spp)
             .into_iter()
             .filter(|p| p.start >= self.acc.samples)
             .collect()
     }
 
+    /// The number of pixels that have stopped (adaptive sampling; 0 without), shared with
+    /// the render so that a progress report can read it while [`Progressive::run`] runs.
+    pub fn converged_pixels(&self) -> Arc<AtomicUsize> {
+        self.converged.clone()
+    }
+
+    fn update_converged(&self) {
+        let n = self
+            .acc
+            .adaptive
+            .as_ref()
+            .map_or(0, |a| a.active.iter().filter(|a| !**a).count());
+        self.converged.store(n, Ordering::Relaxed);
+    }
+
+    /// The pixels the next passes sample (adaptive sampling; `None`: all) and how many passes
+    /// until the next decision. Short of time before `deadline`, the pixels of the largest
+    /// estimated errors that the time left can serve, at the session's rate so far.
+    fn next_chunk(
+        &self,
+        deadline: Option<Instant>,
+        rate: Option<f64>,
+    ) -> (Option<Vec<bool>>, usize) {
+        let Some(a) = &self.acc.adaptive else {
+            return (None, usize::MAX);
+        };
+        let next = self.acc.samples.div_ceil(PASS_SAMPLES) as usize;
+        let chunk = DECISION_PASSES - next % DECISION_PASSES;
+        let (Some(deadline), Some(seconds_per_sample), true) =
+            (deadline, rate, next >= DECISION_PASSES)
+        else {
+            return (Some(a.active.clone()), chunk);
+        };
+        let left = deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
+        let per_pixel = seconds_per_sample * (chunk as u32 * PASS_SAMPLES) as f64;
+        let active = a.active.iter().filter(|a| **a).count();
+        if per_pixel * active as f64 <= left {
+            return (Some(a.active.clone()), chunk);
+        }
+        // Nine tenths of the time left, so that the chunk ends before the limit drops it.
+        let budget = (0.9 * left / per_pixel.max(1e-12)) as usize;
+        let mask = a.largest_errors(&self.acc.sums, self.acc.width, budget);
+        (Some(mask), chunk)
+    }
+
     /// The accumulator.
     pub fn accumulator(&self) -> &Accumulator {
         &self.acc
+    }
+
+    /// The accumulator, taken.
+    pub fn into_accumulator(self) -> Accumulator {
+        self.acc
     }
 
     /// The mean of the samples so far (black before the first pass).
@@ -173,7 +254,7 @@ impl<'s> Progressive<'s> {
         cancel: Option<&AtomicBool>,
     ) -> Result<Stop> {
         let start = Instant::now();
-        let samples_before = self.acc.samples;
+        let samples_before = self.acc.total_samples();
         let deadline = limits.time_limit.map(|d| start + d);
         let remaining = self.remaining_passes();
         let (w, h) = (self.scene.settings.width, self.scene.settings.height);
@@ -212,18 +293,38 @@ impl<'s> Progressive<'s> {
                     true => &remaining[..1],
                     false => remaining,
                 };
+                // Adaptive sampling: runs end at decisions, which change the pixels sampled.
+                let taken = self.acc.total_samples() - samples_before;
+                let rate = (taken > 0).then(|| start.elapsed().as_secs_f64() / taken as f64);
+                let (mask, chunk) = self.next_chunk(deadline, rate);
+                if mask.as_ref().is_some_and(|m| !m.contains(&true)) {
+                    // Not one pixel fits in the time left.
+                    return Ok(Stop::TimeLimit);
+                }
+                let run = &run[..run.len().min(chunk)];
                 let (added, rays) = run_passes(
                     self.scene,
                     &self.integrator,
                     &self.options,
                     &mut self.acc,
                     run,
+                    mask.as_deref(),
                     &tick,
                     &next,
                     &mut timeline,
                 );
                 self.stats.rays += rays;
                 remaining = &remaining[added..];
+                let passes_done = self.acc.samples.div_ceil(PASS_SAMPLES) as usize;
+                if let Some(a) = &mut self.acc.adaptive {
+                    if added > 0 && passes_done.is_multiple_of(DECISION_PASSES) {
+                        a.decide(&self.acc.sums, self.acc.width);
+                        self.update_converged();
+                        if self.acc.all_converged() {
+                            remaining = &[];
+                        }
+                    }
+                }
                 if let Some(path) = &limits.checkpoint {
                     if added > 0 && checkpoint_due() && !self.is_complete() {
                         self.checkpoint().write(path)?;
@@ -244,7 +345,7 @@ impl<'s> Progressive<'s> {
         let result = result?;
         self.stats.seconds += start.elapsed().as_secs_f64();
         // This session's samples only, like its rays and seconds.
-        self.stats.samples += w as u64 * h as u64 * (self.acc.samples - samples_before) as u64;
+        self.stats.samples += self.acc.total_samples() - samples_before;
         result
     }
 }

@@ -95,7 +95,8 @@ pub(crate) enum Next {
 }
 
 /// Renders `passes` (canonical sample ranges, in order) of every tile on all threads of the
-/// current pool, adding each finished pass to `acc`. `progress` is called after each tile of
+/// current pool (of the pixels of `active` only, with a mask), adding each finished pass to
+/// `acc`. `progress` is called after each tile of
 /// a pass; `next(passes_added)` is asked before each piece of work (see [`Next`]). Returns
 /// the number of passes added and the rays traced (for them and for any dropped work).
 #[allow(clippy::too_many_arguments)]
@@ -105,6 +106,7 @@ pub(crate) fn run_passes(
     options: &RenderOptions,
     acc: &mut Accumulator,
     passes: &[Range<u32>],
+    active: Option<&[bool]>,
     progress: &(dyn Fn() + Sync),
     next: &(dyn Fn(usize) -> Next + Sync),
     timeline: &mut Timeline,
@@ -170,6 +172,7 @@ pub(crate) fn run_passes(
                 spp,
                 options.seed,
                 options.aovs,
+                active,
             );
             busy.push((t0, start.elapsed().as_secs_f64()));
             progress();
@@ -185,10 +188,11 @@ pub(crate) fn run_passes(
             while w.passes.front().is_some_and(|p| p.1 == per_pass) {
                 let (done, _) = w.passes.pop_front().expect("checked");
                 let mut a = acc.lock().expect("no panics while held");
+                let pass = &passes[w.first];
                 for t in done.iter().flatten() {
-                    a.add(t);
+                    a.add_in_pass(t, pass);
                 }
-                a.samples += passes[w.first].len() as u32;
+                a.end_pass(pass, active);
                 w.first += 1;
                 finished = true;
             }

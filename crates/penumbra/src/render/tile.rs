@@ -13,7 +13,8 @@ use crate::scene::Scene;
 use std::ops::Range;
 
 /// Renders samples `samples` (of `spp`) of every pixel of `tile`, with the sums of the AOVs
-/// `aovs` ([`AovSet::NONE`] for none).
+/// `aovs` ([`AovSet::NONE`] for none); with `active` (the image's pixels row-major, as
+/// adaptive sampling leaves them), only of the pixels it marks, the others' sums staying 0.
 ///
 /// A sample depends only on (scene, pixel, sample index, spp, seed): with one sample per pixel
 /// it goes through the pixel centre, as the course grader expects; otherwise the sampler
@@ -21,6 +22,7 @@ use std::ops::Range;
 /// same way with or without AOVs (and is the same bit for bit); the AOVs' features are then
 /// taken from the same camera samples, made again, by [`sample_features`]. Without AOVs
 /// nothing of theirs is done or allocated.
+#[allow(clippy::too_many_arguments)]
 pub fn render_tile(
     scene: &Scene,
     integrator: &Integrator,
@@ -29,43 +31,36 @@ pub fn render_tile(
     spp: u32,
     seed: u64,
     aovs: AovSet,
+    active: Option<&[bool]>,
 ) -> TileSums {
+    let pixels = SamplePixels {
+        tile,
+        samples,
+        spp,
+        seed,
+        active,
+    };
     let mut ctx = TraceContext::new(scene);
-    let mut aov = (!aovs.is_empty()).then(|| AovSums::new(aovs, tile.pixels(), samples.start == 0));
+    let mut aov =
+        (!aovs.is_empty()).then(|| AovSums::new(aovs, tile.pixels(), pixels.samples.start == 0));
     let mut squares = aov.as_mut().filter(|a| a.wants_squares());
     let sums = match integrator {
-        Integrator::Path(p) => path_wavefronts(
-            scene,
-            p,
-            tile,
-            samples.clone(),
-            spp,
-            seed,
-            &mut ctx,
-            squares,
-        ),
+        Integrator::Path(p) => path_wavefronts(scene, p, &pixels, &mut ctx, squares),
         _ => {
             let mut sums = vec![[0.0f64; 3]; tile.pixels()];
-            for_each_sample(
-                scene,
-                tile,
-                samples.clone(),
-                spp,
-                seed,
-                |pixel, sampler, ray, weight| {
-                    ctx.sampler = sampler;
-                    let l = integrator.radiance(scene, &ray, &mut ctx) * weight;
-                    add(&mut sums[pixel], l);
-                    if let Some(a) = squares.as_deref_mut() {
-                        a.add_square(pixel, l);
-                    }
-                },
-            );
+            for_each_sample(scene, &pixels, |pixel, sampler, ray, weight| {
+                ctx.sampler = sampler;
+                let l = integrator.radiance(scene, &ray, &mut ctx) * weight;
+                add(&mut sums[pixel], l);
+                if let Some(a) = squares.as_deref_mut() {
+                    a.add_square(pixel, l);
+                }
+            });
             sums
         }
     };
     if let Some(a) = aov.as_mut().filter(|a| a.wants_features()) {
-        tile_features(scene, tile, samples, spp, seed, a);
+        tile_features(scene, &pixels, a);
     }
     TileSums {
         tile,
@@ -75,31 +70,17 @@ pub fn render_tile(
     }
 }
 
-/// Adds the features of samples `samples` of every pixel of `tile` to `aov`, from the same
+/// Adds the features of the samples of `pixels` to `aov`, from the same
 /// camera samples as the beauty's (each walk drawing from a copy of its sample's sampler).
-fn tile_features(
-    scene: &Scene,
-    tile: Tile,
-    samples: Range<u32>,
-    spp: u32,
-    seed: u64,
-    aov: &mut AovSums,
-) {
-    let from_first = samples.start == 0;
+fn tile_features(scene: &Scene, pixels: &SamplePixels, aov: &mut AovSums) {
+    let from_first = pixels.samples.start == 0;
     let mut last = usize::MAX;
-    for_each_sample(
-        scene,
-        tile,
-        samples,
-        spp,
-        seed,
-        |pixel, mut sampler, ray, weight| {
-            let first = from_first && pixel != last;
-            last = pixel;
-            let f = sample_features(scene, &ray, &mut sampler);
-            aov.add_sample(pixel, &f, weight, first);
-        },
-    );
+    for_each_sample(scene, pixels, |pixel, mut sampler, ray, weight| {
+        let first = from_first && pixel != last;
+        last = pixel;
+        let f = sample_features(scene, &ray, &mut sampler);
+        aov.add_sample(pixel, &f, weight, first);
+    });
 }
 
 /// Paths traced together by the path tracer (a wavefront): enough to fill 16-ray packets
@@ -117,14 +98,11 @@ const WAVEFRONT: usize = 2048;
 fn path_wavefronts(
     scene: &Scene,
     integrator: &PathIntegrator,
-    tile: Tile,
-    samples: Range<u32>,
-    spp: u32,
-    seed: u64,
+    pixels: &SamplePixels,
     ctx: &mut TraceContext,
     squares: Option<&mut AovSums>,
 ) -> Vec<[f64; 3]> {
-    let mut sums = vec![[0.0f64; 3]; tile.pixels()];
+    let mut sums = vec![[0.0f64; 3]; pixels.tile.pixels()];
     // One wavefront and its buffers per thread, reused by every tile it renders: allocated
     // per wavefront, their fresh pages (page faults) cost a tenth of the Mitsuba box's time.
     thread_local! {
@@ -132,43 +110,30 @@ fn path_wavefronts(
     }
     WAVE.with_borrow_mut(|wave| {
         wave.clear();
-        path_wavefront_samples(
-            scene, integrator, tile, samples, spp, seed, ctx, wave, &mut sums, squares,
-        );
+        path_wavefront_samples(scene, integrator, pixels, ctx, wave, &mut sums, squares);
     });
     sums
 }
 
 /// [`path_wavefronts`] with the wavefront `wave` (empty) and the sums `sums`. Its own
 /// function: written inside the borrow's closure, the tile loop measured 1.7 % slower.
-#[allow(clippy::too_many_arguments)]
 fn path_wavefront_samples(
     scene: &Scene,
     integrator: &PathIntegrator,
-    tile: Tile,
-    samples: Range<u32>,
-    spp: u32,
-    seed: u64,
+    pixels: &SamplePixels,
     ctx: &mut TraceContext,
     wave: &mut Wavefront,
     sums: &mut [[f64; 3]],
     mut squares: Option<&mut AovSums>,
 ) {
-    for_each_sample(
-        scene,
-        tile,
-        samples,
-        spp,
-        seed,
-        |pixel, sampler, ray, weight| {
-            wave.paths.push(PathState::new(ray, scene.camera_cone()));
-            wave.samplers.push(sampler);
-            wave.owners.push((weight, pixel));
-            if wave.paths.len() == WAVEFRONT {
-                wave.trace(scene, integrator, ctx, sums, squares.as_deref_mut());
-            }
-        },
-    );
+    for_each_sample(scene, pixels, |pixel, sampler, ray, weight| {
+        wave.paths.push(PathState::new(ray, scene.camera_cone()));
+        wave.samplers.push(sampler);
+        wave.owners.push((weight, pixel));
+        if wave.paths.len() == WAVEFRONT {
+            wave.trace(scene, integrator, ctx, sums, squares.as_deref_mut());
+        }
+    });
     wave.trace(scene, integrator, ctx, sums, squares);
 }
 
@@ -220,24 +185,45 @@ impl Wavefront {
     }
 }
 
-/// Calls `f(pixel, sampler, camera ray, filter weight)` for samples `samples` of every pixel
-/// of `tile`, in sample order within a pixel and pixels in row order (`pixel` counts them);
-/// the camera samples are made sixteen at a time ([`CameraSamples`]).
-#[inline]
-fn for_each_sample(
-    scene: &Scene,
+/// The samples a tile renders in one pass: which pixels, which sample indices.
+struct SamplePixels<'a> {
     tile: Tile,
+    /// The sample indices, of `spp`.
     samples: Range<u32>,
     spp: u32,
     seed: u64,
+    /// The image's pixels that take samples (row-major; `None`: all).
+    active: Option<&'a [bool]>,
+}
+
+/// Calls `f(pixel, sampler, camera ray, filter weight)` for the samples of every pixel of
+/// `pixels` (active ones only, with a mask), in sample order within a pixel and pixels in row
+/// order (`pixel` counts the tile's pixels, active or not); the camera samples are made
+/// sixteen at a time ([`CameraSamples`]).
+#[inline]
+fn for_each_sample(
+    scene: &Scene,
+    pixels: &SamplePixels,
     mut f: impl FnMut(usize, Sampler, Ray, f32),
 ) {
+    let SamplePixels {
+        tile,
+        ref samples,
+        spp,
+        seed,
+        active,
+    } = *pixels;
     let w = scene.settings.width as u64;
     let mut batch = CameraSamples::default();
     let mut in_tile = 0;
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
-            let seeds = PixelSeeds::new(y as u64 * w + x as u64, seed);
+            let index = y as u64 * w + x as u64;
+            if active.is_some_and(|a| !a[index as usize]) {
+                in_tile += 1;
+                continue;
+            }
+            let seeds = PixelSeeds::new(index, seed);
             let mut first = samples.start;
             while first < samples.end {
                 let n = ((samples.end - first) as usize).min(F32S_LANES);
@@ -281,20 +267,20 @@ mod tests {
         };
         let mut ctx = TraceContext::new(scene);
         let mut sums = vec![[0.0f64; 3]; tile.pixels()];
-        for_each_sample(
-            scene,
+        let pixels = SamplePixels {
             tile,
-            0..spp,
+            samples: 0..spp,
             spp,
-            7,
-            |pixel, sampler, ray, weight| {
-                ctx.sampler = sampler;
-                add(
-                    &mut sums[pixel],
-                    integrator.radiance(scene, &ray, &mut ctx) * weight,
-                );
-            },
-        );
+            seed: 7,
+            active: None,
+        };
+        for_each_sample(scene, &pixels, |pixel, sampler, ray, weight| {
+            ctx.sampler = sampler;
+            add(
+                &mut sums[pixel],
+                integrator.radiance(scene, &ray, &mut ctx) * weight,
+            );
+        });
         (sums, ctx.rays)
     }
 
@@ -315,7 +301,7 @@ mod tests {
             x1: scene.settings.width,
             y1: scene.settings.height,
         };
-        let got = render_tile(scene, &integrator, tile, 0..spp, spp, 7, AovSet::NONE);
+        let got = render_tile(scene, &integrator, tile, 0..spp, spp, 7, AovSet::NONE, None);
         let (want, rays) = one_path_at_a_time(scene, &integrator, spp);
         assert!(want.iter().any(|s| s[0] > 0.0), "the scene is lit");
         assert_eq!(got.sums, want, "{text}");

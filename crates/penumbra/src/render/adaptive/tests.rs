@@ -1,0 +1,276 @@
+use super::*;
+use crate::aov::{Aov, AovSet, PlaneData};
+use crate::format::test_scene::{load_str, ParseOptions};
+use crate::integrator::Integrator;
+use crate::render::{
+    render, render_aovs, render_tile, Checkpoint, Progressive, ProgressiveOptions, RenderOptions,
+    Stop, Tile,
+};
+use crate::scene::Scene;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+#[test]
+fn pixel_error_is_the_formula_by_hand() {
+    // 32 samples: all of them sum to (8, 1.6, 0), the even pass's 16 to (3, 1, 0).
+    // I = (0.25, 0.05, 0), A = (0.1875, 0.0625, 0);
+    // e^2 = ((0.0625^2 / (0.0625 + 0.01)) + (0.0125^2 / (0.0025 + 0.01)) + 0) / 3.
+    let e = pixel_error([8.0, 1.6, 0.0], [3.0, 1.0, 0.0], 32).unwrap();
+    let r = 0.0625f64.powi(2) / 0.0725;
+    let g = 0.0125f64.powi(2) / 0.0125;
+    let want = ((r + g) / 3.0).sqrt();
+    assert!((e - want).abs() < 1e-15, "{e} against {want}");
+    // Halves of unequal sizes, or no samples, give no estimate; equal halves no error.
+    assert_eq!(pixel_error([1.0; 3], [0.5; 3], 16), None);
+    assert_eq!(pixel_error([0.0; 3], [0.0; 3], 0), None);
+    assert_eq!(pixel_error([6.4; 3], [3.2; 3], 64), Some(0.0));
+    // A black pixel has no error: the floor keeps the denominator away from 0.
+    assert_eq!(pixel_error([0.0; 3], [0.0; 3], 32), Some(0.0));
+}
+
+#[test]
+fn settings_out_of_range_are_refused() {
+    for bad in [0.0, -0.1, 1.0, 2.0, f64::NAN, f64::INFINITY] {
+        let e = Adaptive::new(bad, None, 64).unwrap_err();
+        assert!(e.contains("above 0 and below 1"), "{bad}: {e}");
+    }
+    assert!(Adaptive::new(0.05, Some(0), 64)
+        .unwrap_err()
+        .contains("at least 1"));
+    let e = Adaptive::new(0.05, Some(128), 64).unwrap_err();
+    assert_eq!(
+        e,
+        "the minimum samples per pixel (128) is more than the maximum (64)"
+    );
+    assert_eq!(Adaptive::new(0.05, None, 64).unwrap().min_spp, 32);
+    assert_eq!(Adaptive::new(0.05, None, 20).unwrap().min_spp, 20);
+}
+
+/// A `w x h` state after 32 samples of every pixel, each of mean 1 and no error, but for the
+/// pixel `noisy`, whose halves differ.
+fn state_with_one_noisy_pixel(w: usize, h: usize, noisy: usize) -> (AdaptiveState, Vec<[f64; 3]>) {
+    let a = Adaptive::new(0.05, None, 256).unwrap();
+    let mut s = AdaptiveState::new(a, w * h);
+    let mut sums = vec![[32.0; 3]; w * h];
+    for p in 0..w * h {
+        s.counts[p] = 32;
+        s.half[p] = [16.0; 3];
+    }
+    sums[noisy] = [32.0; 3];
+    s.half[noisy] = [24.0; 3];
+    (s, sums)
+}
+
+#[test]
+fn a_pixel_stops_only_when_its_whole_neighbourhood_has_converged() {
+    let (w, h) = (9, 7);
+    let noisy = 3 * w + 4;
+    let (mut s, sums) = state_with_one_noisy_pixel(w, h, noisy);
+    // The noisy pixel: I = 1, A = 1.5, e = 0.5 / sqrt(1.01); its window's RMS is e / 3.
+    let e = pixel_error(sums[noisy], s.half[noisy], 32).unwrap();
+    assert!((e - 0.5 / 1.01f64.sqrt()).abs() < 1e-12);
+    let windows = s.window_errors(&sums, w as u32);
+    assert!((windows[noisy] - e / 3.0).abs() < 1e-12);
+    assert!((windows[0]).abs() < 1e-12);
+    s.decide(&sums, w as u32);
+    // Windows within one pixel of the noisy one are over the target, so every pixel within
+    // two stays active (a 5 x 5 block): no converged island next to noise.
+    for y in 0..h {
+        for x in 0..w {
+            let near = x.abs_diff(4) <= 2 && y.abs_diff(3) <= 2;
+            assert_eq!(s.active[y * w + x], near, "({x}, {y})");
+        }
+    }
+    assert!((s.converged_fraction() - (63.0 - 25.0) / 63.0).abs() < 1e-12);
+    // Below min_spp nothing stops.
+    let (mut s, sums) = state_with_one_noisy_pixel(w, h, noisy);
+    s.settings.min_spp = 64;
+    s.decide(&sums, w as u32);
+    assert!(!s.all_converged() && s.converged_fraction() == 0.0);
+}
+
+#[test]
+fn short_of_time_the_largest_errors_go_first() {
+    let (w, h) = (9, 7);
+    let (s, sums) = state_with_one_noisy_pixel(w, h, 3 * w + 4);
+    let mask = s.largest_errors(&sums, w as u32, 9);
+    // The nine windows that hold the noisy pixel.
+    let chosen: Vec<usize> = (0..w * h).filter(|&p| mask[p]).collect();
+    let want: Vec<usize> = (2..5)
+        .flat_map(|y| (3..6).map(move |x| y * w + x))
+        .collect();
+    assert_eq!(chosen, want);
+}
+
+/// A scene of uneven noise: a small bright light over a diffuse floor, a glass sphere's
+/// caustic, black sky.
+fn uneven(spp: u32) -> Scene {
+    let text = format!(
+        "size 24 18\nspp {spp}\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 4\n\
+         camera 0 1 4 0 0 0 0 1 0 45\ndiffuse 0.7 0.7 0.7\nvertex -3 -1 -3\nvertex 3 -1 -3\n\
+         vertex 3 -1 3\nvertex -3 -1 3\ntri 0 1 2\ntri 0 2 3\ndiffuse 0 0 0\ntransmission 1 1 1\n\
+         ior 1.5\nsphere 0.6 -0.4 0 0.5\ntransmission 0 0 0\nemission 30 30 30\n\
+         sphere -0.5 1.2 0 0.1\n"
+    );
+    load_str("uneven.test", &text, ParseOptions::default())
+        .unwrap()
+        .scene
+}
+
+fn bits(img: &crate::film::Image) -> Vec<u32> {
+    img.pixels
+        .iter()
+        .flat_map(|p| p.to_array().map(f32::to_bits))
+        .collect()
+}
+
+fn adaptive(target: f64, threads: usize, tile_size: u32) -> RenderOptions {
+    RenderOptions {
+        threads: Some(threads),
+        tile_size,
+        adaptive: Some(Adaptive::new(target, None, 128).unwrap()),
+        aovs: AovSet::parse("samples").unwrap(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn adaptive_renders_are_the_same_for_any_threads_tiles_and_checkpoint_split() {
+    let scene = uneven(128);
+    let (want, stats) = render_aovs(&scene, &adaptive(0.1, 1, 16), &|_, _| {}, None).unwrap();
+    let Some(PlaneData::U32(counts)) = want.plane(Aov::Samples).map(|p| &p.data) else {
+        panic!("a samples plane");
+    };
+    // Some pixels stopped early, others took every sample; the stats count what was taken.
+    assert!(
+        counts.iter().any(|&n| n < 128) && counts.contains(&128),
+        "{counts:?}"
+    );
+    assert_eq!(stats.samples, counts.iter().map(|&n| n as u64).sum::<u64>());
+    for (threads, tile) in [(2, 16), (3, 5), (4, 64)] {
+        let (got, _) =
+            render_aovs(&scene, &adaptive(0.1, threads, tile), &|_, _| {}, None).unwrap();
+        assert!(
+            bits(&got.beauty) == bits(&want.beauty),
+            "{threads} threads, tiles of {tile}"
+        );
+        assert_eq!(got.plane(Aov::Samples), want.plane(Aov::Samples));
+    }
+    // Stopped after each pass in turn, through a checkpoint's bytes, resumed elsewhere.
+    for stop_after in 1..=4 {
+        let options = adaptive(0.1, 2, 8);
+        let mut p = Progressive::new(&scene, &options).unwrap();
+        let cancel = AtomicBool::new(false);
+        let tiles = AtomicUsize::new(0);
+        let per_pass = crate::render::tiles(24, 18, 8).len();
+        let tick = |_, _| {
+            if tiles.fetch_add(1, Ordering::Relaxed) + 1 == stop_after * per_pass {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        };
+        p.run(&ProgressiveOptions::default(), &tick, Some(&cancel))
+            .unwrap();
+        let bytes = p.checkpoint().to_bytes();
+        let c = Checkpoint::from_bytes("c", &bytes).unwrap();
+        assert_eq!(c.acc, *p.accumulator(), "the state survives its bytes");
+        let mut r = Progressive::resume(&scene, &adaptive(0.1, 3, 16), c, "c").unwrap();
+        assert_eq!(
+            r.run(&ProgressiveOptions::default(), &|_, _| {}, None)
+                .unwrap(),
+            Stop::Complete
+        );
+        assert!(
+            bits(&r.image()) == bits(&want.beauty),
+            "stopped after {stop_after} passes"
+        );
+    }
+}
+
+#[test]
+fn an_adaptive_render_that_never_converges_is_the_uniform_render() {
+    let scene = uneven(64);
+    let (uniform, _) = render(&scene, &RenderOptions::default(), &|_, _| {}, None).unwrap();
+    let o = RenderOptions {
+        adaptive: Some(Adaptive::new(1e-9, None, 64).unwrap()),
+        aovs: AovSet::parse("samples").unwrap(),
+        ..Default::default()
+    };
+    let (got, _) = render_aovs(&scene, &o, &|_, _| {}, None).unwrap();
+    assert!(bits(&got.beauty) == bits(&uniform));
+    // Only black pixels among black neighbours (the sky) have no error, and they stop.
+    let Some(PlaneData::U32(counts)) = got.plane(Aov::Samples).map(|p| &p.data) else {
+        panic!("a samples plane");
+    };
+    for (p, &n) in counts.iter().enumerate() {
+        assert!(
+            n == 64 || uniform.pixels[p] == crate::math::Vec3::ZERO,
+            "pixel {p}: {n}"
+        );
+    }
+    assert!(counts.contains(&32) && counts.contains(&64));
+}
+
+#[test]
+fn stopped_pixels_take_no_samples() {
+    let scene = uneven(64);
+    let integrator = Integrator::for_scene(&scene).unwrap();
+    let tile = Tile {
+        x0: 0,
+        y0: 0,
+        x1: 24,
+        y1: 18,
+    };
+    let all = render_tile(&scene, &integrator, tile, 16..32, 64, 0, AovSet::NONE, None);
+    let mask: Vec<bool> = (0..24 * 18).map(|p| p % 3 != 0).collect();
+    let some = render_tile(
+        &scene,
+        &integrator,
+        tile,
+        16..32,
+        64,
+        0,
+        AovSet::NONE,
+        Some(&mask),
+    );
+    for p in 0..24 * 18 {
+        match mask[p] {
+            true => assert_eq!(some.sums[p], all.sums[p], "an active pixel is unchanged"),
+            false => assert_eq!(some.sums[p], [0.0; 3], "a stopped pixel has no samples"),
+        }
+    }
+    assert!(some.rays < all.rays);
+    // And its count does not grow.
+    let mut acc = crate::render::Accumulator::with_options(
+        24,
+        18,
+        AovSet::NONE,
+        Some(Adaptive::new(0.1, None, 64).unwrap()),
+    );
+    acc.add_in_pass(&some, &(0..16));
+    acc.end_pass(&(0..16), Some(&mask));
+    let a = acc.adaptive.as_ref().unwrap();
+    assert!((0..24 * 18).all(|p| a.counts[p] == if mask[p] { 16 } else { 0 }));
+    assert_eq!(a.half, acc.sums, "pass 0 is an even pass");
+}
+
+#[test]
+fn a_checkpoint_of_other_adaptive_settings_is_refused_naming_both() {
+    let scene = uneven(64);
+    let p = Progressive::new(&scene, &adaptive(0.1, 1, 16)).unwrap();
+    let c = p.checkpoint();
+    let e = Progressive::resume(&scene, &adaptive(0.05, 1, 16), c.clone(), "c.ckpt").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "c.ckpt: cannot resume: the checkpoint has noise target 0.1 with at least \
+         32 spp (this render: noise target 0.05 with at least 32 spp)"
+    );
+    let uniform = RenderOptions {
+        aovs: AovSet::parse("samples").unwrap(),
+        ..Default::default()
+    };
+    let e = Progressive::resume(&scene, &uniform, c, "c.ckpt").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("(this render: no adaptive sampling)"),
+        "{e}"
+    );
+}
