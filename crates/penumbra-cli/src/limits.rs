@@ -19,7 +19,8 @@ fn refusal(over: OverLimit, smaller: &str) -> String {
     )
 }
 
-/// Refuses an image whose buffers (with those of the AOVs `aovs`) would take more than `max`
+/// Refuses an image whose buffers (with those of the AOVs `aovs` and, when `adaptive`, of
+/// adaptive sampling) would take more than `max`
 /// bytes, naming the size and the flag that allows more. `size_at` is the scene file and the
 /// line of its `size` command, which the message then starts with.
 pub fn check_image(
@@ -27,10 +28,11 @@ pub fn check_image(
     height: u32,
     checkpointing: bool,
     aovs: AovSet,
+    adaptive: bool,
     max: u64,
     size_at: Option<(&str, usize)>,
 ) -> Result<(), Failure> {
-    library::check_render(width, height, checkpointing, aovs, max).map_err(|over| {
+    library::check_buffers(width, height, checkpointing, aovs, adaptive, max).map_err(|over| {
         let place = size_at
             .map(|(file, line)| format!("{file}:{line}: size: "))
             .unwrap_or_default();
@@ -71,8 +73,9 @@ mod tests {
     #[test]
     fn image_and_bench_refusals() {
         let max = parse_size(DEFAULT_MAX_MEMORY).unwrap();
-        assert!(check_image(7680, 4320, false, AovSet::NONE, max, None).is_ok());
-        let e = check_image(100_000, 100_000, false, AovSet::NONE, 4 << 30, None).unwrap_err();
+        assert!(check_image(7680, 4320, false, AovSet::NONE, false, max, None).is_ok());
+        let e =
+            check_image(100_000, 100_000, false, AovSet::NONE, false, 4 << 30, None).unwrap_err();
         assert_eq!(e.code, crate::exit::BAD_INPUT);
         assert_eq!(
             e.message,
@@ -85,6 +88,7 @@ mod tests {
             100_000,
             true,
             AovSet::NONE,
+            false,
             4 << 30,
             Some(("s.test", 3)),
         )

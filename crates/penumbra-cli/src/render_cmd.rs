@@ -8,7 +8,7 @@ use penumbra::film::OutputFile;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
-use penumbra::render::{Checkpoint, Progressive, ProgressiveOptions, Stop};
+use penumbra::render::{Adaptive, Checkpoint, Progressive, ProgressiveOptions, Stop};
 use penumbra::scene::LightSelection;
 use penumbra::{RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
@@ -74,8 +74,26 @@ pub struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
     /// Render passes until S seconds have passed (at least one pass), then write the image.
+    /// With --noise-target, the last passes sample the pixels of the largest estimated
+    /// errors that the time left can serve.
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
+    /// Adaptive sampling: each pixel stops once the estimated relative error (RMS) of its
+    /// 3x3 neighbourhood is below E, between 0 and 1 (0.05 is 5 %). See docs/adaptive.md.
+    #[arg(long, value_name = "E")]
+    noise_target: Option<f64>,
+    /// With --noise-target: samples every pixel takes before it may stop (default 32, or
+    /// the maximum if fewer).
+    #[arg(long, value_name = "N", requires = "noise_target")]
+    min_spp: Option<u32>,
+    /// With --noise-target: the most samples a pixel takes (default: --spp or the scene's).
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "noise_target",
+        conflicts_with = "spp"
+    )]
+    max_spp: Option<u32>,
     /// Memory the image buffers may take (bytes, or with a K, M, G or T suffix; `none`: no
     /// limit). Larger images are refused before rendering.
     #[arg(long, value_name = "SIZE", default_value = crate::limits::DEFAULT_MAX_MEMORY,
@@ -122,6 +140,15 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     {
         return Err(Failure::input("--adaptive-depth must be in [0, 1)"));
     }
+    // The settings' own ranges, before the scene is loaded (its spp bounds --min-spp later).
+    if let Some(e) = args.noise_target {
+        if args.max_spp == Some(0) {
+            return Err(Failure::input("--max-spp must be at least 1"));
+        }
+        let max = args.max_spp.unwrap_or(u32::MAX);
+        Adaptive::new(e, args.min_spp, max)
+            .map_err(|e| Failure::input(adaptive_message(e, "--max-spp")))?;
+    }
     let overrides = args.overrides.overrides();
     let loaded = scene_file::load(
         &args.scene,
@@ -141,6 +168,10 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             }
             if let Some(v) = &args.lazy_build {
                 s.lazy_build = v == "on";
+            }
+            if args.noise_target.is_some() {
+                // Adaptive sampling needs sample prefixes that cover the pixel (docs/adaptive.md).
+                s.sampler = penumbra::sampling::SamplerKind::Sobol;
             }
             if let Some(k) = args
                 .light_selection
@@ -169,6 +200,21 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     if args.spp == Some(0) {
         return Err(Failure::input("--spp must be at least 1"));
     }
+    let spp = args.max_spp.or(args.spp);
+    let adaptive = match args.noise_target {
+        Some(e) => {
+            let max = spp.unwrap_or(scene.settings.spp).max(1);
+            let max_from = match (args.max_spp, args.spp) {
+                (Some(_), _) => "--max-spp",
+                (None, Some(_)) => "--spp",
+                (None, None) => "the scene's spp",
+            };
+            let a = Adaptive::new(e, args.min_spp, max)
+                .map_err(|e| Failure::input(adaptive_message(e, max_from)))?;
+            Some(a)
+        }
+        None => None,
+    };
     if args.threads == Some(0) {
         return Err(Failure::input("--threads must be at least 1"));
     }
@@ -199,6 +245,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         st.height,
         checkpointing,
         aovs,
+        adaptive.is_some(),
         max_memory,
         size_at,
     )?;
@@ -207,10 +254,11 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
 
     let options = RenderOptions {
         threads: args.threads,
-        spp: args.spp,
+        spp,
         seed: args.seed,
         max_memory,
         aovs,
+        adaptive,
         ..Default::default()
     };
     let bar = if args.quiet {
@@ -221,16 +269,23 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     };
     bar.set_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta}",
+            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta}{msg}",
         )
         .expect("a valid template"),
     );
+    let pixels = st.width as f64 * st.height as f64;
+    // Set by the render once it knows it (adaptive sampling: pixels that have stopped).
+    let converged = std::sync::OnceLock::<Arc<std::sync::atomic::AtomicUsize>>::new();
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
+        if let Some(c) = converged.get().filter(|_| adaptive.is_some()) {
+            let fraction = c.load(Ordering::Relaxed) as f64 / pixels;
+            bar.set_message(format!(", {:.1} % of pixels converged", 100.0 * fraction));
+        }
     };
     let (mut image, stats, stop) =
-        render_progressive(&scene, &options, &args, &out_path, &progress)?;
+        render_progressive(&scene, &options, &args, &out_path, &converged, &progress)?;
     bar.finish_and_clear();
     let raw = match &denoiser {
         Some(d) => {
@@ -243,6 +298,14 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     output.write(&image, raw.as_ref(), scene.settings.gamma)?;
     let spp = options.spp(&scene);
     let done = stop.spp_done;
+    let converged_note = match stop.converged {
+        Some(fraction) => format!(
+            " ({:.1} % of pixels converged, {:.1} spp on average)",
+            100.0 * fraction,
+            stats.samples as f64 / pixels
+        ),
+        None => String::new(),
+    };
     if let Some(path) = stop
         .checkpoint
         .as_ref()
@@ -281,7 +344,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         let st = &scene.settings;
         let per_second = |n: u64| n as f64 * 1e-6 / stats.seconds.max(1e-9);
         eprintln!(
-            "rendered {}x{} in {:.3} s (load {:.3} s): {:.2} M rays, {:.2} Mrays/s, {:.2} Msamples/s, {} spp -> {}",
+            "rendered {}x{} in {:.3} s (load {:.3} s): {:.2} M rays, {:.2} Mrays/s, {:.2} Msamples/s, {} spp{} -> {}",
             st.width,
             st.height,
             stats.seconds,
@@ -290,6 +353,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
             per_second(stats.rays),
             per_second(stats.samples),
             done,
+            converged_note,
             out_path.display()
         );
     }
@@ -349,6 +413,19 @@ struct Ended {
     how: Stop,
     checkpoint: Option<PathBuf>,
     spp_done: u32,
+    /// With adaptive sampling, the fraction of pixels that stopped.
+    converged: Option<f64>,
+}
+
+/// An adaptive setting's refusal in the flags' names, the maximum's named by `max_from`.
+fn adaptive_message(e: String, max_from: &str) -> String {
+    let e = e
+        .replace("the noise target", "--noise-target")
+        .replace("the minimum samples per pixel", "--min-spp");
+    match e.strip_suffix(')') {
+        Some(head) if head.contains("more than the maximum") => format!("{head}, {max_from})"),
+        _ => e,
+    }
 }
 
 /// Renders pass by pass with the checkpoint, resume, time-limit and interrupt flags: SIGINT
@@ -358,6 +435,7 @@ fn render_progressive(
     options: &RenderOptions,
     args: &RenderArgs,
     out_path: &Path,
+    converged: &std::sync::OnceLock<Arc<std::sync::atomic::AtomicUsize>>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(AovImage, RenderStats, Ended), Failure> {
     if !(args.checkpoint_every >= 0.0 && args.checkpoint_every.is_finite()) {
@@ -409,6 +487,7 @@ fn render_progressive(
         checkpoint: args.checkpoint.clone(),
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_every),
     };
+    let _ = converged.set(render.converged_pixels());
     let how = render.run(&limits, progress, Some(&interrupted))?;
     // Where an unfinished render saves itself: --checkpoint, else the file it resumed from,
     // else beside the image (SIGINT only; a time-limited render without --checkpoint just ends).
@@ -435,6 +514,11 @@ fn render_progressive(
             how,
             checkpoint,
             spp_done: render.samples_done(),
+            converged: render
+                .accumulator()
+                .adaptive
+                .as_ref()
+                .map(|a| a.converged_fraction()),
         },
     ))
 }

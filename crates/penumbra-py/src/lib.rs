@@ -159,7 +159,8 @@ fn parse_size(text: &str) -> PyResult<Option<u64>> {
 #[pyfunction]
 #[pyo3(signature = (
     scene, spp=None, seed=0, threads=None, progress=true,
-    max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY), aovs=None
+    max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY), aovs=None,
+    noise_target=None, min_spp=None, max_spp=None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
@@ -171,11 +172,35 @@ fn render<'py>(
     progress: bool,
     max_memory: Option<u64>,
     aovs: Option<Vec<String>>,
+    noise_target: Option<f64>,
+    min_spp: Option<u32>,
+    max_spp: Option<u32>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let aov_set = parse_aovs(aovs.as_deref())?;
-    if spp == Some(0) {
+    if spp == Some(0) || max_spp == Some(0) {
         return Err(PyValueError::new_err("spp must be at least 1"));
     }
+    if spp.is_some() && max_spp.is_some() {
+        return Err(PyValueError::new_err(
+            "spp and max_spp are one setting: pass max_spp alone with noise_target",
+        ));
+    }
+    let spp = max_spp.or(spp);
+    let adaptive = match noise_target {
+        Some(e) => {
+            let max = spp.unwrap_or(scene.scene.settings.spp).max(1);
+            let a = prender::Adaptive::new(e, min_spp, max).map_err(|e| {
+                PyValueError::new_err(e.replace("the noise target", "noise_target"))
+            })?;
+            Some(a)
+        }
+        None if min_spp.is_some() || max_spp.is_some() => {
+            return Err(PyValueError::new_err(
+                "min_spp and max_spp need noise_target (adaptive sampling)",
+            ))
+        }
+        None => None,
+    };
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
@@ -185,6 +210,7 @@ fn render<'py>(
         seed,
         max_memory: max_memory.unwrap_or(u64::MAX),
         aovs: aov_set.unwrap_or_default(),
+        adaptive,
         ..Default::default()
     };
     let native = scene;
@@ -315,6 +341,7 @@ fn render_tile_sums<'py>(
                             spp,
                             seed,
                             aov_set.unwrap_or_default(),
+                            None,
                         );
                         (p, sums)
                     })

@@ -37,6 +37,14 @@ def _parser() -> argparse.ArgumentParser:
         metavar="SIZE",
         help="most memory the image buffers may take: bytes or K, M, G, T, or none (default 4G)",
     )
+    r.add_argument(
+        "--noise-target",
+        type=float,
+        metavar="E",
+        help="adaptive sampling: a pixel stops once its neighbourhood's relative error is below E (0 < E < 1)",
+    )
+    r.add_argument("--min-spp", type=int, metavar="N", help="with --noise-target: samples before a pixel may stop")
+    r.add_argument("--max-spp", type=int, metavar="N", help="with --noise-target: the most samples of a pixel")
     r.add_argument("--size", metavar="WxH", help="image size, replacing the scene's (such as 640x480)")
     r.add_argument("--integrator", metavar="NAME", help="integrator, replacing the scene's (such as pathtracer)")
     r.add_argument("--maxdepth", type=int, metavar="N", help="bounces, replacing the scene's (-1: unlimited)")
@@ -56,6 +64,15 @@ def _render(args: argparse.Namespace) -> int:
         return BAD_INPUT
     if args.threads is not None and args.threads < 1:
         print("penumbra: error: --threads must be at least 1", file=sys.stderr)
+        return BAD_INPUT
+    if args.noise_target is None and (args.min_spp is not None or args.max_spp is not None):
+        print("penumbra: error: --min-spp and --max-spp need --noise-target", file=sys.stderr)
+        return BAD_INPUT
+    if args.noise_target is not None and args.scheduler:
+        print("penumbra: error: --noise-target is not available with --scheduler yet", file=sys.stderr)
+        return BAD_INPUT
+    if args.noise_target is not None and args.spp is not None and args.max_spp is not None:
+        print("penumbra: error: --spp and --max-spp are one setting: give --max-spp alone", file=sys.stderr)
         return BAD_INPUT
     try:
         max_memory = penumbra._penumbra.parse_size(args.max_memory)
@@ -124,8 +141,17 @@ def _render(args: argparse.Namespace) -> int:
                 )
             where = f"on {args.scheduler}, {stats['tasks']} tasks"
         else:
+            adaptive = {}
+            if args.noise_target is not None:
+                adaptive = dict(noise_target=args.noise_target, min_spp=args.min_spp, max_spp=args.max_spp or spp)
             image = penumbra.render(
-                scene, spp=spp, seed=args.seed, threads=args.threads, progress=not args.quiet, max_memory=max_memory
+                scene,
+                spp=None if adaptive else spp,
+                seed=args.seed,
+                threads=args.threads,
+                progress=not args.quiet,
+                max_memory=max_memory,
+                **adaptive,
             )
             where = "locally"
     except KeyboardInterrupt:

@@ -152,6 +152,9 @@ def render(
     progress: bool = True,
     max_memory: int | None = ...,
     aovs: list[str] | None = None,
+    noise_target: float | None = None,
+    min_spp: int | None = None,
+    max_spp: int | None = None,
 ) -> Any: ...
 def check_image_memory(scene: NativeScene, max_memory: int | None = ...) -> None: ...
 def parse_size(text: str) -> int | None: ...

@@ -21,6 +21,9 @@ def render(
     progress: bool = True,
     max_memory: int | None = _penumbra.DEFAULT_MAX_MEMORY,
     aovs: Sequence[str] | None = None,
+    noise_target: float | None = None,
+    min_spp: int | None = None,
+    max_spp: int | None = None,
 ) -> np.ndarray | dict[str, np.ndarray]:
     """Renders ``scene``: float32 (height, width, 3) linear radiance; with ``aovs``, a dict.
 
@@ -36,6 +39,12 @@ def render(
     drawn on stderr when it is a terminal and ``progress`` is true. The GIL is released while
     rendering; Ctrl-C stops the render within a tile and raises ``KeyboardInterrupt``.
 
+    ``noise_target`` turns on adaptive sampling (docs/adaptive.md): each pixel stops once the
+    estimated RMS relative error of its 3x3 neighbourhood is below it (``0 < noise_target <
+    1``), after at least ``min_spp`` samples (default 32) and at most ``max_spp`` (default:
+    ``spp`` or the scene's; not both); the ``samples`` AOV then holds each pixel's count. Out
+    of range settings raise ``ValueError`` before rendering.
+
     An image whose render buffers (48 bytes a pixel) would take more than ``max_memory`` bytes
     (default :data:`penumbra.DEFAULT_MAX_MEMORY`, 4 GiB; ``None`` for no limit) raises
     ``ValueError`` before anything is allocated, naming the scene's ``size`` line when it came
@@ -43,7 +52,18 @@ def render(
     """
     limit = memory_limit(max_memory)
     names = None if aovs is None else aov_names(aovs)
-    return _penumbra.render(native_scene(scene), spp, int(seed), threads, bool(progress), limit, names)
+    return _penumbra.render(
+        native_scene(scene),
+        spp,
+        int(seed),
+        threads,
+        bool(progress),
+        limit,
+        names,
+        None if noise_target is None else float(noise_target),
+        min_spp,
+        max_spp,
+    )
 
 
 def aov_names(aovs: Any) -> list[str]:

@@ -67,6 +67,16 @@ impl<'s> Progressive<'s> {
     pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
         let (w, h) = (scene.settings.width, scene.settings.height);
         let adaptive = options.adaptive.is_some();
+        let stratified = scene.settings.sampler == crate::sampling::SamplerKind::Stratified;
+        if adaptive && stratified && options.spp(scene) > 1 {
+            // Its strata follow rows over the whole spp: the first samples cover the pixel's top.
+            return Err(Error::Unsupported(
+                "adaptive sampling needs the Sobol sampler (`sampler sobol`): the stratified \
+                 sampler lays its strata over all the samples in rows, so a pixel that stopped \
+                 early would have sampled only the top of its area"
+                    .into(),
+            ));
+        }
         super::limits::check_buffers(w, h, false, options.aovs, adaptive, options.max_memory)
             .map_err(Error::ImageTooLarge)?;
         let spp = options.spp(scene);

@@ -105,7 +105,8 @@ fn short_of_time_the_largest_errors_go_first() {
 /// caustic, black sky.
 fn uneven(spp: u32) -> Scene {
     let text = format!(
-        "size 24 18\nspp {spp}\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 4\n\
+        "size 24 18\nspp {spp}\nsampler sobol\nintegrator pathtracer\nnexteventestimation mis\n\
+         maxdepth 4\n\
          camera 0 1 4 0 0 0 0 1 0 45\ndiffuse 0.7 0.7 0.7\nvertex -3 -1 -3\nvertex 3 -1 -3\n\
          vertex 3 -1 3\nvertex -3 -1 3\ntri 0 1 2\ntri 0 2 3\ndiffuse 0 0 0\ntransmission 1 1 1\n\
          ior 1.5\nsphere 0.6 -0.4 0 0.5\ntransmission 0 0 0\nemission 30 30 30\n\
@@ -250,6 +251,20 @@ fn stopped_pixels_take_no_samples() {
     let a = acc.adaptive.as_ref().unwrap();
     assert!((0..24 * 18).all(|p| a.counts[p] == if mask[p] { 16 } else { 0 }));
     assert_eq!(a.half, acc.sums, "pass 0 is an even pass");
+}
+
+#[test]
+fn the_stratified_sampler_is_refused() {
+    let text = "size 8 8\nspp 64\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 1\n";
+    let scene = load_str("s.test", text, ParseOptions::default())
+        .unwrap()
+        .scene;
+    let e = render(&scene, &adaptive(0.1, 1, 16), &|_, _| {}, None).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("adaptive sampling needs the Sobol sampler"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -1,0 +1,157 @@
+#!/usr/bin/env python3
+"""Adaptive sampling against uniform sampling at equal time (issue 29), for docs/benchmarks.md.
+
+    cargo build --release -p penumbra-cli           # or --penumbra PATH / $PENUMBRA_CLI
+    /work/main/bench/.venv/bin/python bench/adaptive.py [--width 128] [--ref-spp 4096]
+        [--target 0.05] [--max-spp 1024] [--json out.json]
+
+Per scene: a converged reference (penumbra, another seed, --ref-spp); the adaptive render
+(`--noise-target`, `--max-spp`), its seconds T_a and mean samples per pixel; a uniform render
+at the same mean samples (rounded to whole passes of 16) and its seconds T_u. Relative MSE
+(bench/suite/metrics.py) against the reference. "Equal time" scales the uniform error by
+T_u / T_a: a uniform render's relative MSE falls as 1 / samples, and its time grows with
+them, so that is the uniform error it would have reached in the adaptive render's time
+(exact up to the 1/N law, which the reference's own noise, below the renders', leaves
+intact). The ratio uniform / adaptive > 1 means adaptive wins. Every render uses 2 threads.
+
+Scenes (uneven noise, but the last): the suite's glass sphere with its caustic; a dark
+corner (a room lit by a small light around a wall, so that one corner sees only
+interreflections); a bright sky (an environment map seen directly over a diffuse ground
+with blocks); Mitsuba's Cornell box (even noise: adaptive must not lose more than 5 %).
+Images are written under /tmp (never committed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+
+from suite import scenes as suite_scenes  # noqa: E402
+from suite.metrics import rel_mse  # noqa: E402
+
+SHARED = os.path.join(os.path.dirname(ROOT), "shared")
+
+
+def dark_corner(width: int) -> str:
+    """A closed room, a small ceiling light on the left behind a partition: the right corner
+    is lit only by light bounced off the walls."""
+    lines = suite_scenes.header(width, width, (0, 1, 3.2), (0, 1, 0), (0, 1, 0), 50)
+    q = suite_scenes.quad
+    lines.append("diffuse 0.75 0.75 0.75")
+    q(lines, (-1.5, 0, 1.5), (3, 0, 0), (0, 0, -3))  # floor
+    q(lines, (-1.5, 2, -1.5), (3, 0, 0), (0, 0, 3))  # ceiling
+    q(lines, (-1.5, 0, -1.5), (3, 0, 0), (0, 2, 0))  # back wall
+    q(lines, (-1.5, 0, 1.5), (0, 0, -3), (0, 2, 0))  # left wall
+    q(lines, (1.5, 0, -1.5), (0, 0, 3), (0, 2, 0))  # right wall
+    q(lines, (0.3, 0, -1.5), (0, 2, 0), (0, 0, 2.2))  # partition, both faces
+    q(lines, (0.3, 0, -1.5), (0, 0, 2.2), (0, 2, 0))
+    suite_scenes.light(lines, (-1.2, 1.99, -1.2), (0.3, 0, 0), (0, 0, 0.3), (40, 38, 34))
+    return "\n".join(lines) + "\n"
+
+
+def bright_sky(width: int) -> str:
+    """Blocks on a ground plane under an environment map, the sky filling the upper half."""
+    env = os.path.join(SHARED, "envmaps", "venice_sunset_1k.hdr")
+    lines = suite_scenes.header(width, width * 3 // 4, (0, 1.2, 4), (0, 0.8, 0), (0, 1, 0), 50)
+    lines.append(f"envmap {env} 1")
+    lines.append("diffuse 0.6 0.6 0.6")
+    suite_scenes.quad(lines, (-20, 0, 20), (40, 0, 0), (0, 0, -40))
+    lines += ["diffuse 0.7 0.3 0.2", "sphere -0.8 0.5 0 0.5", "diffuse 0.2 0.5 0.7", "sphere 0.7 0.35 0.4 0.35"]
+    return "\n".join(lines) + "\n"
+
+
+def scene_texts(width: int) -> dict[str, str]:
+    return {
+        "glass and caustic": suite_scenes.glass(width, None),
+        "dark corner": dark_corner(width),
+        "bright sky": bright_sky(width),
+        "Mitsuba box": suite_scenes.cornell(width, None),
+    }
+
+
+def render(penumbra: str, scene: str, out: str, args: list[str]) -> tuple[float, float | None]:
+    """Renders; returns the seconds and, for an adaptive render, the mean samples per pixel."""
+    cmd = [penumbra, "render", scene, "-o", out, "--threads", "2", *args]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{r.stderr}")
+    seconds = float(re.search(r"in ([0-9.]+) s", r.stderr).group(1))
+    mean = re.search(r"([0-9.]+) spp on average", r.stderr)
+    return seconds, float(mean.group(1)) if mean else None
+
+
+def read_exr(path: str) -> np.ndarray:
+    import mitsuba as mi
+
+    mi.set_variant("scalar_rgb")
+    return np.array(dict(mi.Bitmap(path).split())["<root>"], dtype=np.float32)[..., :3]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--penumbra", default=os.environ.get("PENUMBRA_CLI", os.path.join(ROOT, "target/release/penumbra")))
+    ap.add_argument("--width", type=int, default=128)
+    ap.add_argument("--ref-spp", type=int, default=4096)
+    ap.add_argument("--target", type=float, default=0.05)
+    ap.add_argument("--max-spp", type=int, default=1024)
+    ap.add_argument("--scenes", help="comma-separated subset of the scene names")
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    rows = []
+    work = tempfile.mkdtemp(prefix="penumbra-adaptive-")
+    texts = scene_texts(a.width)
+    chosen = a.scenes.split(",") if a.scenes else list(texts)
+    for name in chosen:
+        path = os.path.join(work, name.replace(" ", "_") + ".test")
+        with open(path, "w") as f:
+            f.write(texts[name])
+        ref_exr, ad_exr, un_exr = (os.path.join(work, f"{name.replace(' ', '_')}.{k}.exr") for k in ("ref", "ad", "un"))
+        render(a.penumbra, path, ref_exr, ["--spp", str(a.ref_spp), "--seed", "1"])
+        ta, mean = render(a.penumbra, path, ad_exr, ["--noise-target", str(a.target), "--max-spp", str(a.max_spp)])
+        spp = max(16, 16 * round(mean / 16))
+        tu, _ = render(a.penumbra, path, un_exr, ["--spp", str(spp)])
+        ref = read_exr(ref_exr)
+        e_ad, e_un = rel_mse(read_exr(ad_exr), ref), rel_mse(read_exr(un_exr), ref)
+        e_un_equal_time = e_un * tu / ta
+        row = dict(
+            scene=name,
+            adaptive_seconds=ta,
+            adaptive_mean_spp=mean,
+            adaptive_rel_mse=e_ad,
+            uniform_spp=spp,
+            uniform_seconds=tu,
+            uniform_rel_mse=e_un,
+            uniform_rel_mse_at_adaptive_time=e_un_equal_time,
+            ratio_equal_time=e_un_equal_time / e_ad,
+            ratio_equal_samples=e_un * spp / mean / e_ad,
+        )
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    print()
+    print("| scene | adaptive: s, mean spp, relMSE | uniform: spp, s, relMSE | uniform relMSE at adaptive's time | ratio (equal time) |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['scene']} | {r['adaptive_seconds']:.2f}, {r['adaptive_mean_spp']:.1f}, {r['adaptive_rel_mse']:.3g} "
+            f"| {r['uniform_spp']}, {r['uniform_seconds']:.2f}, {r['uniform_rel_mse']:.3g} "
+            f"| {r['uniform_rel_mse_at_adaptive_time']:.3g} | {r['ratio_equal_time']:.2f}x |"
+        )
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(rows, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
