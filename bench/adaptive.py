@@ -12,7 +12,10 @@ at the same mean samples (rounded to whole passes of 16) and its seconds T_u. Re
 T_u / T_a: a uniform render's relative MSE falls as 1 / samples, and its time grows with
 them, so that is the uniform error it would have reached in the adaptive render's time
 (exact up to the 1/N law, which the reference's own noise, below the renders', leaves
-intact). The ratio uniform / adaptive > 1 means adaptive wins. Every render uses 2 threads.
+intact). The ratio uniform / adaptive > 1 means adaptive wins. Adaptive sampling renders with
+the Sobol sampler (docs/adaptive.md), so the uniform render is made twice: with the scene's
+stratified sampler, as `render` would, and with `sampler sobol`, which isolates adaptive
+sampling's own gain. Every render uses 2 threads.
 
 Scenes (uneven noise, but the last): the suite's glass sphere with its caustic; a dark
 corner (a room lit by a small light around a wall, so that one corner sees only
@@ -116,14 +119,24 @@ def main() -> int:
         path = os.path.join(work, name.replace(" ", "_") + ".test")
         with open(path, "w") as f:
             f.write(texts[name])
-        ref_exr, ad_exr, un_exr = (os.path.join(work, f"{name.replace(' ', '_')}.{k}.exr") for k in ("ref", "ad", "un"))
+        ref_exr, ad_exr, un_exr, so_exr = (
+            os.path.join(work, f"{name.replace(' ', '_')}.{k}.exr") for k in ("ref", "ad", "un", "sobol")
+        )
+        # Uniform with the Sobol sampler too, which adaptive sampling takes: the gain that is
+        # adaptive sampling's own, apart from the sampler's.
+        sobol_path = path[: -len(".test")] + ".sobol.test"
+        with open(sobol_path, "w") as f:
+            f.write(texts[name] + "sampler sobol\n")
         render(a.penumbra, path, ref_exr, ["--spp", str(a.ref_spp), "--seed", "1"])
         ta, mean = render(a.penumbra, path, ad_exr, ["--noise-target", str(a.target), "--max-spp", str(a.max_spp)])
         spp = max(16, 16 * round(mean / 16))
         tu, _ = render(a.penumbra, path, un_exr, ["--spp", str(spp)])
+        ts, _ = render(a.penumbra, sobol_path, so_exr, ["--spp", str(spp)])
         ref = read_exr(ref_exr)
         e_ad, e_un = rel_mse(read_exr(ad_exr), ref), rel_mse(read_exr(un_exr), ref)
+        e_so = rel_mse(read_exr(so_exr), ref)
         e_un_equal_time = e_un * tu / ta
+        e_so_equal_time = e_so * ts / ta
         row = dict(
             scene=name,
             adaptive_seconds=ta,
@@ -135,17 +148,24 @@ def main() -> int:
             uniform_rel_mse_at_adaptive_time=e_un_equal_time,
             ratio_equal_time=e_un_equal_time / e_ad,
             ratio_equal_samples=e_un * spp / mean / e_ad,
+            sobol_seconds=ts,
+            sobol_rel_mse=e_so,
+            ratio_equal_time_sobol=e_so_equal_time / e_ad,
         )
         rows.append(row)
         print(json.dumps(row), flush=True)
     print()
-    print("| scene | adaptive: s, mean spp, relMSE | uniform: spp, s, relMSE | uniform relMSE at adaptive's time | ratio (equal time) |")
-    print("|---|---|---|---|---|")
+    print(
+        "| scene | adaptive: s, mean spp, relMSE | uniform: spp, s, relMSE | uniform relMSE at adaptive's time"
+        " | ratio (equal time) | uniform Sobol: s, relMSE | ratio to Sobol (equal time) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         print(
             f"| {r['scene']} | {r['adaptive_seconds']:.2f}, {r['adaptive_mean_spp']:.1f}, {r['adaptive_rel_mse']:.3g} "
             f"| {r['uniform_spp']}, {r['uniform_seconds']:.2f}, {r['uniform_rel_mse']:.3g} "
-            f"| {r['uniform_rel_mse_at_adaptive_time']:.3g} | {r['ratio_equal_time']:.2f}x |"
+            f"| {r['uniform_rel_mse_at_adaptive_time']:.3g} | {r['ratio_equal_time']:.2f}x "
+            f"| {r['sobol_seconds']:.2f}, {r['sobol_rel_mse']:.3g} | {r['ratio_equal_time_sobol']:.2f}x |"
         )
     if a.json:
         with open(a.json, "w") as f:

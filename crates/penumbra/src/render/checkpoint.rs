@@ -463,7 +463,13 @@ mod tests {
         assert!(msg(&version).contains("version 9"));
         version[8] = 1;
         assert!(
-            msg(&version).contains("version 1, this penumbra reads 2 (version 2 added the AOVs"),
+            msg(&version).contains("version 1, this penumbra reads 3 (version 2 added the AOVs"),
+            "{}",
+            msg(&version)
+        );
+        version[8] = 2;
+        assert!(
+            msg(&version).contains("version 2, this penumbra reads 3 (version 3 added adaptive"),
             "{}",
             msg(&version)
         );

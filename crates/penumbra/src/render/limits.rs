@@ -254,6 +254,22 @@ mod tests {
                 && e.to_string().contains("(120 bytes per pixel)"),
             "{e}"
         );
+        // Adaptive sampling: half-buffer, counts, flags and error planes (46), its checkpoint
+        // copies (58) when checkpointing.
+        let e = check_buffers(32, 24, false, AovSet::NONE, true, 1024).unwrap_err();
+        assert!(
+            e.to_string().contains("image with adaptive sampling needs")
+                && e.to_string().contains("(94 bytes per pixel)"),
+            "{e}"
+        );
+        let e = check_buffers(32, 24, true, aovs, true, 1024).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("with the AOVs albedo,object and adaptive sampling")
+                && e.to_string()
+                    .contains(&format!("({} bytes per pixel)", 96 + 144 + 104)),
+            "{e}"
+        );
     }
 
     #[test]

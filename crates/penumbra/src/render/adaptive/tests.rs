@@ -232,8 +232,8 @@ fn stopped_pixels_take_no_samples() {
         AovSet::NONE,
         Some(&mask),
     );
-    for p in 0..24 * 18 {
-        match mask[p] {
+    for (p, &active) in mask.iter().enumerate() {
+        match active {
             true => assert_eq!(some.sums[p], all.sums[p], "an active pixel is unchanged"),
             false => assert_eq!(some.sums[p], [0.0; 3], "a stopped pixel has no samples"),
         }
