@@ -10,7 +10,7 @@ use crate::layout::{
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
-use penumbra::light::EmitterShape;
+use penumbra::light::{Emitter, EmitterShape};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
 use penumbra::scene::{Scene, Shape};
@@ -210,6 +210,9 @@ impl SceneData {
             .emitters
             .iter()
             .map(|e| {
+                if e.texture != Emitter::UNTEXTURED {
+                    return Err(GpuError::Unsupported("emission maps".into()));
+                }
                 let (kind, p) = match e.shape {
                     EmitterShape::Parallelogram { corner, ab, ac } => {
                         (emitter_kind::PARALLELOGRAM, [corner, ab, ac])
