@@ -398,6 +398,7 @@ fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
         (args.denoise, "--denoise"),
         (args.stats, "--stats"),
         (args.accel.is_some(), "--accel"),
+        (args.noise_target.is_some(), "--noise-target"),
     ]
     .into_iter()
     .filter_map(|(given, flag)| given.then_some(flag))

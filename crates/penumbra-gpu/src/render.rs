@@ -148,6 +148,9 @@ pub fn render(
     options: &RenderOptions,
     progress: &dyn Fn(u32, u32),
 ) -> Result<(Image, GpuStats)> {
+    if options.adaptive.is_some() {
+        return Err(GpuError::Unsupported("adaptive sampling".into()));
+    }
     let spp = options.spp(scene);
     let (width, height) = (scene.settings.width, scene.settings.height);
     let pixels = width as u64 * height as u64;

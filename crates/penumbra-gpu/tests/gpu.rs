@@ -118,7 +118,7 @@ fn course_cornell_boxes_match_the_cpu() {
             env!("CARGO_MANIFEST_DIR"),
             &format!("scenes/course/{scene}"),
         ) else {
-            return;
+            continue;
         };
         let loaded = load(&path, 32, 32);
         let Some(bias) = compare(scene, &loaded, spp, 12, 16) else {
@@ -141,7 +141,9 @@ fn glass_and_glossy_spheres_match_the_cpu() {
     };
     assert!(bias < 0.25, "glass: the comparison is too weak ({bias})");
     let glossy = load(std::path::Path::new(&format!("{dir}glossy.test")), 32, 16);
-    compare("glossy", &glossy, 8, 12, 16);
+    if let Some(bias) = compare("glossy", &glossy, 8, 12, 16) {
+        assert!(bias < 0.25, "glossy: the comparison is too weak ({bias})");
+    }
 }
 
 #[test]

@@ -4,6 +4,7 @@
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
+use std::time::{Duration, Instant};
 
 /// The most bytes a request head may take.
 pub const MAX_HEAD_BYTES: usize = 8 * 1024;
@@ -52,11 +53,21 @@ pub enum BadRequest {
     Malformed,
 }
 
-/// Reads and parses one request head from `stream` (whose read timeout bounds the time).
-pub fn read_request(stream: &mut TcpStream) -> Result<Request, BadRequest> {
+/// Reads and parses one request head from `stream`, all of it within `timeout`.
+pub fn read_request(stream: &mut TcpStream, timeout: Duration) -> Result<Request, BadRequest> {
+    let deadline = Instant::now() + timeout;
     let mut buf = Vec::with_capacity(1024);
     let mut chunk = [0u8; 1024];
     loop {
+        // The whole head within `timeout`, not each read: a client trickling bytes would
+        // otherwise hold its connection (and a connection slot) for hours.
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(BadRequest::Io(std::io::ErrorKind::TimedOut.into()));
+        }
+        stream
+            .set_read_timeout(Some(left))
+            .map_err(BadRequest::Io)?;
         let n = stream.read(&mut chunk).map_err(BadRequest::Io)?;
         if n == 0 {
             return Err(BadRequest::Io(std::io::ErrorKind::UnexpectedEof.into()));
@@ -127,4 +138,41 @@ pub fn respond_error(stream: &mut TcpStream, status: &str, message: &str) {
         "",
         format!("{message}\n").as_bytes(),
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::net::TcpListener;
+
+    #[test]
+    fn a_trickled_head_times_out_as_a_whole() {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap();
+        let client = std::thread::spawn(move || {
+            let mut s = TcpStream::connect(addr).unwrap();
+            // One byte every 100 ms: each read is quick, the head never completes.
+            for b in b"GET / HTTP/1.1\r\nHost: localhost\r\n"
+                .iter()
+                .cycle()
+                .take(40)
+            {
+                if s.write_all(&[*b]).is_err() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(100));
+            }
+        });
+        let (mut stream, _) = listener.accept().unwrap();
+        // With a limit per read, this would read on until the client stops (4 s) and end
+        // with UnexpectedEof.
+        let result = read_request(&mut stream, Duration::from_millis(500));
+        assert!(
+            matches!(&result, Err(BadRequest::Io(e)) if e.kind() == std::io::ErrorKind::TimedOut
+                || e.kind() == std::io::ErrorKind::WouldBlock),
+            "{result:?}"
+        );
+        drop(stream);
+        client.join().unwrap();
+    }
 }

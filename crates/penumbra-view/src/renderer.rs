@@ -133,6 +133,10 @@ pub fn run(
                 Ok(c) => c,
                 Err(e) => {
                     hub.notify(Notice::json("error", &format!("camera: {e}")));
+                    if state.view == state.home {
+                        // The file's own view fails too: nothing to fall back to.
+                        break 'generation;
+                    }
                     state.view = state.home;
                     continue 'generation;
                 }

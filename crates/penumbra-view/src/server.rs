@@ -58,7 +58,6 @@ pub fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     while !shared.stop.load(Ordering::Relaxed) {
         match listener.accept() {
             Ok((stream, _)) => {
-                let shared = shared.clone();
                 if shared.open.fetch_add(1, Ordering::SeqCst) >= MAX_CONNECTIONS {
                     shared.open.fetch_sub(1, Ordering::SeqCst);
                     let mut stream = stream;
@@ -69,15 +68,17 @@ pub fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
                     );
                     continue;
                 }
+                let conn = shared.clone();
                 let spawned = std::thread::Builder::new()
                     .name("penumbra-view-conn".into())
                     .spawn(move || {
-                        serve(stream, &shared);
-                        shared.open.fetch_sub(1, Ordering::SeqCst);
+                        serve(stream, &conn);
+                        conn.open.fetch_sub(1, Ordering::SeqCst);
                     });
                 if spawned.is_err() {
-                    // The closure (and its count) is dropped with the failed spawn.
-                    continue;
+                    // The closure was dropped unrun (the stream closes with it): give its
+                    // slot back.
+                    shared.open.fetch_sub(1, Ordering::SeqCst);
                 }
             }
             Err(e) if e.kind() == ErrorKind::WouldBlock => {
@@ -90,14 +91,12 @@ pub fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
 
 /// Serves one connection.
 fn serve(mut stream: TcpStream, shared: &Shared) {
-    if stream.set_nonblocking(false).is_err()
-        || stream.set_read_timeout(Some(HEAD_TIMEOUT)).is_err()
-    {
+    if stream.set_nonblocking(false).is_err() {
         return;
     }
     let _ = stream.set_nodelay(true);
     let _ = stream.set_write_timeout(Some(WRITE_TIMEOUT));
-    let request = match read_request(&mut stream) {
+    let request = match read_request(&mut stream, HEAD_TIMEOUT) {
         Ok(r) => r,
         Err(BadRequest::TooLarge) => {
             return respond_error(

@@ -186,6 +186,10 @@ pub fn assert_same_in_expectation(
         }
     }
     let brightest = found.iter().map(|f| f.0).fold(0.0, f64::max);
+    assert!(
+        brightest > 0.0,
+        "{what}: no block had noise to compare: the test would detect nothing"
+    );
     found
         .iter()
         .filter(|f| f.0 >= bright * brightest && f.0 > 0.0)

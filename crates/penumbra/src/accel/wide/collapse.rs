@@ -38,11 +38,7 @@ fn collapse_from<T: Send>(
     emit_leaf: &(impl Fn(&[PrimRef], &mut Vec<T>) + Sync),
     parallel_min: u32,
 ) -> Collapsed<T> {
-    let mut out = Collapsed {
-        nodes: Vec::new(),
-        items: Vec::new(),
-        root: ChildWord::EMPTY,
-    };
+    let mut out = Collapsed::new();
     if !bin.nodes.is_empty() {
         out.root = out.child_word(bin, 0, emit_leaf, parallel_min);
     }
@@ -50,6 +46,15 @@ fn collapse_from<T: Send>(
 }
 
 impl<T: Send> Collapsed<T> {
+    /// An empty tree.
+    fn new() -> Self {
+        Collapsed {
+            nodes: Vec::new(),
+            items: Vec::new(),
+            root: ChildWord::EMPTY,
+        }
+    }
+
     /// Appends the subtree at binary `slot` and returns the word that refers to it.
     fn child_word(
         &mut self,
@@ -80,11 +85,7 @@ impl<T: Send> Collapsed<T> {
                     let parts: Vec<Collapsed<T>> = kids
                         .par_iter()
                         .map(|&k| {
-                            let mut part = Collapsed {
-                                nodes: Vec::new(),
-                                items: Vec::new(),
-                                root: ChildWord::EMPTY,
-                            };
+                            let mut part = Collapsed::new();
                             part.root = part.child_word(bin, k, emit_leaf, parallel_min);
                             part
                         })

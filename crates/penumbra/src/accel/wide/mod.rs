@@ -80,6 +80,13 @@ impl WideBvh {
             items,
             root,
         } = collapse::collapse(&bin, emit_leaf);
+        // Leaf words hold the first item in 27 bits; past that they would alias silently.
+        assert!(
+            items.len() <= node::MAX_ITEMS as usize,
+            "a BVH of {} leaf items exceeds the {} that child words address",
+            items.len(),
+            node::MAX_ITEMS
+        );
         nodes.shrink_to_fit();
         let bvh = WideBvh {
             nodes: crate::huge_pages::advise_huge_pages(nodes),
