@@ -85,6 +85,21 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
     })
 }
 
+/// The record of a sphere or ellipsoid: the map `to_unit` from world space to the unit sphere.
+fn unit_sphere(to_unit: Mat4, material: u32, emitter: u32, bounds: Aabb, object: u32) -> Pending {
+    Pending {
+        prim: GpuPrim {
+            rows: sphere_rows(to_unit),
+            kind: prim_kind::ELLIPSOID,
+            material,
+            emitter,
+            pad: 0,
+        },
+        bounds,
+        origin: (object, 0),
+    }
+}
+
 /// The rows of the affine map taking world space to the unit sphere at the origin.
 fn sphere_rows(world_to_unit: Mat4) -> [[f32; 4]; 3] {
     let r = |i: usize| world_to_unit.row(i).to_array();
@@ -117,35 +132,17 @@ impl SceneData {
             let emitter = |prim: u32| scene.emitter_at(o32, prim).unwrap_or(NONE);
             match &object.shape {
                 Shape::Sphere(s) => {
-                    let m = Mat4::from_scale(Vec3::splat(1.0 / s.radius))
+                    let to_unit = Mat4::from_scale(Vec3::splat(1.0 / s.radius))
                         * Mat4::from_translation(-s.center);
-                    pending.push(Pending {
-                        prim: GpuPrim {
-                            rows: sphere_rows(m),
-                            kind: prim_kind::ELLIPSOID,
-                            material: materials.index(object.material)?,
-                            emitter: emitter(0),
-                            pad: 0,
-                        },
-                        bounds: s.bounds(),
-                        origin: (o32, 0),
-                    });
+                    let material = materials.index(object.material)?;
+                    pending.push(unit_sphere(to_unit, material, emitter(0), s.bounds(), o32));
                 }
                 Shape::Ellipsoid(e) => {
-                    let m = Mat4::from_scale(Vec3::splat(1.0 / e.sphere.radius))
+                    let to_unit = Mat4::from_scale(Vec3::splat(1.0 / e.sphere.radius))
                         * Mat4::from_translation(-e.sphere.center)
                         * e.to_world.inverse().matrix();
-                    pending.push(Pending {
-                        prim: GpuPrim {
-                            rows: sphere_rows(m),
-                            kind: prim_kind::ELLIPSOID,
-                            material: materials.index(object.material)?,
-                            emitter: emitter(0),
-                            pad: 0,
-                        },
-                        bounds: e.bounds(),
-                        origin: (o32, 0),
-                    });
+                    let material = materials.index(object.material)?;
+                    pending.push(unit_sphere(to_unit, material, emitter(0), e.bounds(), o32));
                 }
                 Shape::Emitter(i) => {
                     let e = &scene.emitters[*i as usize];
