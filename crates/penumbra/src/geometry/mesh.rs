@@ -31,7 +31,8 @@ pub struct TriangleMesh {
     /// Empty, or per triangle the colour index of each corner (`[u32::MAX; 3]` for none).
     pub color_indices: Vec<[u32; 3]>,
     /// Tangents referenced by `tangent_indices` (glTF's `TANGENT`): xyz along +u, w the sign
-    /// of the bitangent `w * (n x t)`, which points along +v. Normal maps use them where given.
+    /// of the bitangent `w * (n x t)`, which points along +v. Normal maps use them; a normal-mapped mesh without them gets
+    /// MikkTSpace tangents at build time ([`TriangleMesh::generate_tangents`]).
     pub tangents: Vec<Vec4>,
     /// Empty, or per triangle the tangent index of each corner (`[u32::MAX; 3]` for none).
     pub tangent_indices: Vec<[u32; 3]>,

@@ -12,6 +12,7 @@ mod disk;
 mod mesh;
 mod mesh_accel;
 mod mesh_batch;
+mod mesh_tangents;
 mod polygon;
 mod primitive;
 pub mod procedural;

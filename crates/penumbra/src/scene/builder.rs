@@ -15,6 +15,7 @@ use rayon::prelude::*;
 mod camera;
 mod primitives;
 mod queries;
+mod tangents;
 
 /// Why a scene could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -375,6 +376,7 @@ impl SceneBuilder {
             self.materials.push(Material::default());
         }
         let kind = self.settings.accel;
+        self.generate_normal_map_tangents();
         // A lazy build exists to leave unseen meshes unbuilt: merging would build them all.
         let merged_placements = match self.settings.lazy_build {
             true => 0,
