@@ -2,19 +2,8 @@
 //! EXR (a sphere's image, counted against the closed form), `info`'s camera line, and a thin
 //! lens refused at its line.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 mod common;
-use common::{bin, read_exr, TempDir};
-
-fn run(cmd: &mut Command, cwd: &Path) -> Output {
-    cmd.current_dir(cwd).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bin, read_exr, run, stderr, TempDir};
 
 /// An emissive sphere of radius 1 seen from `distance` on +z by a 64 x 48 orthographic view
 /// 3 units high (16 pixels a unit), one sample at each pixel centre.

@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{bin, TempDir};
+use common::{bin, stderr, TempDir};
 
 /// A scene slow enough to interrupt (64 passes of about 20 ms each in the test profile) that
 /// still renders in a second or two.
@@ -36,10 +36,6 @@ fn slow_scene(dir: &TempDir) -> PathBuf {
     let p = dir.path("slow.test");
     std::fs::write(&p, s).unwrap();
     p
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The PNG of an uninterrupted render, made once for all tests.

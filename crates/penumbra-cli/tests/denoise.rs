@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
-use common::{bin, TempDir};
+use common::{bin, stderr, TempDir};
 
 const W: usize = 64;
 const H: usize = 48;
@@ -55,10 +55,6 @@ fn denoise_cmd(input: &Path, out: &Path) -> Command {
     let mut cmd = bin();
     cmd.arg("denoise").arg(input).arg("-o").arg(out);
     cmd
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn mse(a: &[f32], b: &[f32]) -> f64 {

@@ -1,19 +1,10 @@
 //! glTF files through the binary: `render` and `info` of the Khronos samples, `--camera` and
 //! `--gltf-scene`, and bad files refused with exit code 1, naming the file and the JSON path.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
 mod common;
-use common::{bin, read_exr, TempDir};
-
-fn run(cmd: &mut Command, cwd: &Path) -> Output {
-    cmd.current_dir(cwd).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bin, read_exr, run, stderr, TempDir};
 
 fn model(rel: &str) -> Option<PathBuf> {
     penumbra::test_support::shared_path(env!("CARGO_MANIFEST_DIR"), &format!("models/gltf/{rel}"))

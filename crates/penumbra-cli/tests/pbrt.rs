@@ -1,19 +1,8 @@
 //! pbrt-v4 files through the binary: `render` and `info` with the overrides, and bad files
 //! refused with exit code 1, naming the file and line.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 mod common;
-use common::{bin, read_exr, TempDir};
-
-fn run(cmd: &mut Command, cwd: &Path) -> Output {
-    cmd.current_dir(cwd).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bin, read_exr, run, stderr, TempDir};
 
 /// A floor lit by an area light above it, under a glass sphere, seen from above and in front.
 const SCENE: &str = r#"LookAt 0 3 -6  0 0 0  0 1 0

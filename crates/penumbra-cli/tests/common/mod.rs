@@ -1,12 +1,22 @@
 //! Helpers shared by the CLI's integration tests: the binary and a scratch directory.
 #![allow(dead_code)] // each test file uses a different subset
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 /// The `penumbra` binary under test.
 pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_penumbra"))
+}
+
+/// Runs `cmd` in `cwd` to completion.
+pub fn run(cmd: &mut Command, cwd: &Path) -> Output {
+    cmd.current_dir(cwd).output().unwrap()
+}
+
+/// The command's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A fresh directory under the system temp dir, removed on drop.
