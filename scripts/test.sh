@@ -130,11 +130,29 @@ case $(host_simd_level) in
     avx2) capped_levels=(baseline) ;;
     *) capped_levels=() ;;
 esac
+# The binaries are those the workspace build above made, run as cargo runs them (from the
+# package's folder): `cargo test -p penumbra` would resolve the dependencies' features for that
+# package alone and compile most of them, and the library, again.
+library_tests=()
+if [ "${#capped_levels[@]}" -gt 0 ]; then
+    mapfile -t library_tests < <(cargo test --workspace --no-run --quiet --message-format=json |
+        python3 -c 'import json, os, sys
+lib = os.path.realpath("crates/penumbra") + "/"
+for line in sys.stdin:
+    m = json.loads(line)
+    t = m.get("target", {})
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["profile"]["test"] \
+            and t.get("src_path", "").startswith(lib) and set(t["kind"]) & {"lib", "test"}:
+        print(m["executable"])')
+fi
 for level in "${capped_levels[@]}"; do
-    echo "== the library's tests with PENUMBRA_SIMD=$level =="
+    echo "== the library's tests with PENUMBRA_SIMD=$level (${#library_tests[@]} test binaries) =="
     : >"$PWD/target/test-skips-$level.log"
-    PENUMBRA_SIMD=$level PENUMBRA_TEST_SKIP_LOG="$PWD/target/test-skips-$level.log" \
-        cargo test -p penumbra --lib --tests --quiet
+    for test_binary in "${library_tests[@]}"; do
+        (cd crates/penumbra &&
+            PENUMBRA_SIMD=$level PENUMBRA_TEST_SKIP_LOG="$PWD/../../target/test-skips-$level.log" \
+                "$test_binary" -q)
+    done
 done
 python_skips_from=$(($(wc -l <"$skip_log") + 1))
 
