@@ -61,13 +61,14 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
 }
 
 /// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is
-/// affine in (x, y) once scaled to unit length along the view, so three rays of the CPU
-/// camera give it exactly (up to rounding).
+/// affine in (x, y) once scaled to unit length along the view axis (the image plane's
+/// normal, not the centre pixel's ray, which a shifted screen window moves off the axis),
+/// so three rays of the CPU camera give it exactly (up to rounding).
 fn camera_params(scene: &Scene, p: &mut GpuParams) {
     let (w, h) = (scene.settings.width as f32, scene.settings.height as f32);
     let centre = Vec2::splat(0.5);
     let ray = |x: f32, y: f32| scene.camera.ray(x, y, centre);
-    let view = ray(0.5 * w, 0.5 * h).dir.normalize();
+    let view = -scene.camera.frame()[2];
     let along = |x: f32, y: f32| {
         let d = ray(x, y).dir;
         d / d.dot(view)

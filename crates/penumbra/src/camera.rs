@@ -167,15 +167,71 @@ impl RasterCoord for F32s {
     }
 }
 
-/// The screen coordinates (alpha, beta) of raster point (x, y) on an image of `size` pixels
-/// whose edges lie at `half` (horizontal, vertical) from its centre: -half to +half, y up.
-/// One expression for a point and for sixteen lanes, so that their bits agree.
+/// The screen coordinates (alpha, beta) of raster point (x, y) on an image of `size`
+/// pixels whose screen origin (where the view axis meets the image plane) lies at raster
+/// point `origin`, and whose half width and half height span `half` on the screen: alpha
+/// grows to the right, beta up. One expression for a point and for sixteen lanes, so that
+/// their bits agree.
 #[inline(always)]
-fn screen<T: RasterCoord>(half: [f32; 2], size: [f32; 2], x: T, y: T) -> (T, T) {
+fn screen<T: RasterCoord>(half: [f32; 2], size: [f32; 2], origin: [f32; 2], x: T, y: T) -> (T, T) {
     let (centre_x, centre_y) = (size[0] * 0.5, size[1] * 0.5);
-    let alpha = (x - centre_x).scaled_by(half[0]) / centre_x;
-    let beta = y.subtracted_from(centre_y).scaled_by(half[1]) / centre_y;
+    let alpha = (x - origin[0]).scaled_by(half[0]) / centre_x;
+    let beta = y.subtracted_from(origin[1]).scaled_by(half[1]) / centre_y;
     (alpha, beta)
+}
+
+/// The part of the image plane that the image covers, in units of the tangent of half the
+/// field of view (pbrt's `screenwindow`): the image's left and right edges at `x[0]` and
+/// `x[1]`, its bottom and top at `y[0]` and `y[1]`. Without one the image is centred on the
+/// view axis, the field of view spanning its height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenWindow {
+    /// Left and right edges.
+    pub x: [f32; 2],
+    /// Bottom and top edges.
+    pub y: [f32; 2],
+}
+
+impl ScreenWindow {
+    /// Whether both spans are finite and of positive width.
+    pub fn is_valid(&self) -> bool {
+        let span = |[lo, hi]: [f32; 2]| lo.is_finite() && hi.is_finite() && hi - lo > 0.0;
+        span(self.x) && span(self.y)
+    }
+
+    /// The window on an image of `width x height` pixels, screen units `unit` long: the
+    /// half extents of the image on the screen and the raster point of screen (0, 0), as
+    /// [`screen`] takes them. Screen x runs from `x[0]` at raster 0 to `x[1]` at the width,
+    /// screen y from `y[1]` at raster 0 down to `y[0]` at the height (pbrt-v4's raster
+    /// from screen). Refused where the window is not valid or the result not finite.
+    fn layout(&self, unit: f32, width: f32, height: f32) -> Result<Layout, CameraError> {
+        if !self.is_valid() {
+            return Err(CameraError::BadScreenWindow);
+        }
+        let ([x0, x1], [y0, y1]) = (self.x, self.y);
+        let layout = Layout {
+            half: [0.5 * (x1 - x0) * unit, 0.5 * (y1 - y0) * unit],
+            origin: [-x0 / (x1 - x0) * width, y1 / (y1 - y0) * height],
+        };
+        // A span of positive f32 width can still overflow or vanish once scaled.
+        let finite = [layout.half, layout.origin]
+            .concat()
+            .iter()
+            .all(|v| v.is_finite());
+        if !(finite && layout.half[0] > 0.0 && layout.half[1] > 0.0) {
+            return Err(CameraError::BadScreenWindow);
+        }
+        Ok(layout)
+    }
+}
+
+/// Where an image lies on the screen plane: what [`screen`] takes besides the image size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Layout {
+    /// Half the image's width and height on the screen.
+    half: [f32; 2],
+    /// The raster point of screen (0, 0), where the view axis meets the image plane.
+    origin: [f32; 2],
 }
 
 /// The look-at frame of every camera: w = normalize(from - at), u = normalize(up x w),
@@ -265,6 +321,8 @@ pub struct PinholeCamera {
     tan_half_fovy: f32,
     width: f32,
     height: f32,
+    /// Raster point of the view axis (the image's centre but for a screen window).
+    origin: [f32; 2],
 }
 
 /// Why camera parameters were refused.
@@ -282,6 +340,8 @@ pub enum CameraError {
     BadHeight,
     /// The orthographic view's corners are beyond single precision.
     ViewTooLarge,
+    /// A screen window of no width or height, or not finite.
+    BadScreenWindow,
 }
 
 impl std::fmt::Display for CameraError {
@@ -292,6 +352,9 @@ impl std::fmt::Display for CameraError {
             CameraError::BadFov => "fovy must be between 0 and 180 degrees (exclusive)",
             CameraError::EmptyImage => "image width and height must be positive",
             CameraError::BadHeight => "the view height must be a positive finite number",
+            CameraError::BadScreenWindow => {
+                "the screen window must have a finite positive width and height"
+            }
             CameraError::ViewTooLarge => {
                 "the view's corners (height x aspect ratio about look-from) are not finite"
             }
@@ -327,7 +390,27 @@ impl PinholeCamera {
             tan_half_fovy,
             width: wf,
             height: hf,
+            origin: [wf * 0.5, hf * 0.5],
         })
+    }
+
+    /// [`PinholeCamera::look_at`] whose image covers `window` of the image plane (a lens
+    /// shift where it is off the view axis), the window in units of the tangent of half of
+    /// `fov_degrees`.
+    pub fn look_at_window(
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        fov_degrees: f32,
+        window: ScreenWindow,
+        (width, height): (u32, u32),
+    ) -> Result<Self, CameraError> {
+        let mut c = PinholeCamera::look_at(from, at, up, fov_degrees, width, height)?;
+        let unit = (fov_degrees.to_radians() * 0.5).tan();
+        let Layout { half, origin } = window.layout(unit, c.width, c.height)?;
+        [c.tan_half_fovx, c.tan_half_fovy] = half;
+        c.origin = origin;
+        Ok(c)
     }
 
     /// The ray through raster position (x, y), with a unit direction.
@@ -353,7 +436,7 @@ impl PinholeCamera {
     #[inline(always)]
     fn screen<T: RasterCoord>(&self, x: T, y: T) -> (T, T) {
         let half = [self.tan_half_fovx, self.tan_half_fovy];
-        screen(half, [self.width, self.height], x, y)
+        screen(half, [self.width, self.height], self.origin, x, y)
     }
 
     /// The eye point.
@@ -408,6 +491,79 @@ mod tests {
                 .unwrap();
         let r = c.ray(5.0, 5.0);
         assert!((r.dir - Vec3::new(0.0, 4.0, -4.0).normalize()).length() < 1e-6);
+    }
+
+    /// A camera looking down -z from the origin whose 40 x 20 image covers the screen window
+    /// [0, 2] x [-0.5, 0.5] in units of tan(30 degrees).
+    fn shifted() -> PinholeCamera {
+        let window = ScreenWindow {
+            x: [0.0, 2.0],
+            y: [-0.5, 0.5],
+        };
+        PinholeCamera::look_at_window(Vec3::ZERO, -Vec3::Z, Vec3::Y, 60.0, window, (40, 20))
+            .unwrap()
+    }
+
+    #[test]
+    fn a_screen_window_shifts_the_image_on_the_image_plane() {
+        // Raster (x, y) sees screen (x0 + x / W (x1 - x0), y1 - y / H (y1 - y0)) times the
+        // unit tan(30 degrees), on the plane one unit ahead: here (x / 20, 0.5 - y / 20).
+        let t = 30f32.to_radians().tan();
+        let c = shifted();
+        for (x, y) in [(0.0f32, 0.0f32), (40.0, 20.0), (20.0, 5.0), (3.0, 17.0)] {
+            let d = c.ray(x, y).dir;
+            let want = Vec3::new(x / 20.0 * t, (0.5 - y / 20.0) * t, -1.0).normalize();
+            assert!((d - want).length() < 1e-6, "({x}, {y}): {d} vs {want}");
+        }
+        // The centred window of the image's aspect is the camera without one.
+        let centred = ScreenWindow {
+            x: [-2.0, 2.0],
+            y: [-1.0, 1.0],
+        };
+        let a =
+            PinholeCamera::look_at_window(Vec3::ZERO, -Vec3::Z, Vec3::Y, 60.0, centred, (40, 20))
+                .unwrap();
+        let b = PinholeCamera::look_at(Vec3::ZERO, -Vec3::Z, Vec3::Y, 60.0, 40, 20).unwrap();
+        for (x, y) in [(0.0f32, 0.0f32), (13.0, 7.5), (40.0, 20.0)] {
+            assert!((a.ray(x, y).dir - b.ray(x, y).dir).length() < 1e-6);
+        }
+        for bad in [
+            [1.0, 1.0],
+            [2.0, -1.0],
+            [f32::NAN, 1.0],
+            [0.0, f32::INFINITY],
+        ] {
+            let w = ScreenWindow {
+                x: bad,
+                y: [-1.0, 1.0],
+            };
+            let e = PinholeCamera::look_at_window(Vec3::ZERO, -Vec3::Z, Vec3::Y, 60.0, w, (4, 4));
+            assert_eq!(e.unwrap_err(), CameraError::BadScreenWindow, "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn shifted_rays_in_lanes_are_the_rays_one_at_a_time_bit_for_bit() {
+        let lens = ThinLens {
+            aperture_radius: 0.1,
+            focus_distance: 3.0,
+        };
+        let mut rng = crate::sampling::Pcg32::new(5, 3);
+        for camera in [
+            Camera::Pinhole(shifted()),
+            Camera::ThinLens(ThinLensCamera::new(shifted(), lens)),
+        ] {
+            for _ in 0..10 {
+                let mut draw = |scale: f32| F32s(std::array::from_fn(|_| rng.next_f32() * scale));
+                let (x, y) = (draw(40.0), draw(20.0));
+                let lens = [draw(1.0), draw(1.0)];
+                let (origins, dirs) = camera.rays_lanes(x, y, lens);
+                for k in 0..16 {
+                    let ray = camera.ray(x.0[k], y.0[k], Vec2::new(lens[0].0[k], lens[1].0[k]));
+                    assert_eq!((origins.lane(k), dirs.lane(k)), (ray.origin, ray.dir));
+                }
+            }
+        }
     }
 
     #[test]

@@ -1,14 +1,14 @@
 //! The orthographic camera: parallel rays, so that an object's image has the same size at
 //! any distance (plans, elevations, glTF's `orthographic` cameras).
 
-use super::{look_at_frame, screen, CameraError, RasterCoord};
+use super::{look_at_frame, screen, CameraError, Layout, RasterCoord, ScreenWindow};
 use crate::math::lanes::{F32s, Vec3s};
 use crate::math::{Ray, Vec3};
 
 /// Parallel rays along the view direction -w of the pinhole's look-at frame, each from its
 /// raster point on the plane through look-from perpendicular to the view. For a W x H image
-/// the view is `height` world units high and `height W / H` wide, centred on look-from; the
-/// raster convention is [`super::PinholeCamera`]'s (pixel (i, j) has its centre at
+/// the view is `height` world units high and `height W / H` wide, centred on look-from (or
+/// covers a screen window, [`OrthographicCamera::look_at_window`]); the raster convention is [`super::PinholeCamera`]'s (pixel (i, j) has its centre at
 /// (j + 0.5, i + 0.5), (0, 0) the top-left corner).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrthographicCamera {
@@ -24,6 +24,8 @@ pub struct OrthographicCamera {
     width: f32,
     /// The image's height in pixels.
     height: f32,
+    /// Raster point of look-from (the image's centre but for a screen window).
+    origin: [f32; 2],
 }
 
 impl OrthographicCamera {
@@ -61,7 +63,34 @@ impl OrthographicCamera {
             half_height,
             width: wf,
             height: hf,
+            origin: [wf * 0.5, hf * 0.5],
         })
+    }
+
+    /// The camera of [`OrthographicCamera::look_at`] whose image covers `window` of the
+    /// plane through look-from, in world units about look-from (pbrt-v4's orthographic
+    /// `screenwindow`: x to the right, y up).
+    pub fn look_at_window(
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        window: ScreenWindow,
+        (width, height): (u32, u32),
+    ) -> Result<Self, CameraError> {
+        let view_height = window.y[1] - window.y[0];
+        if !(view_height > 0.0 && view_height.is_finite()) {
+            return Err(CameraError::BadScreenWindow);
+        }
+        let mut c = OrthographicCamera::look_at(from, at, up, view_height, width, height)?;
+        let Layout { half, origin } = window.layout(1.0, c.width, c.height)?;
+        // Every ray origin lies within the window's extent of look-from.
+        let reach = |[lo, hi]: [f32; 2]| lo.abs().max(hi.abs());
+        if !(from.abs().max_element() + reach(window.x) + reach(window.y)).is_finite() {
+            return Err(CameraError::ViewTooLarge);
+        }
+        [c.half_width, c.half_height] = half;
+        c.origin = origin;
+        Ok(c)
     }
 
     /// The ray through raster position (x, y): from that point of the image plane, along
@@ -85,10 +114,10 @@ impl OrthographicCamera {
     #[inline(always)]
     fn screen<T: RasterCoord>(&self, x: T, y: T) -> (T, T) {
         let half = [self.half_width, self.half_height];
-        screen(half, [self.width, self.height], x, y)
+        screen(half, [self.width, self.height], self.origin, x, y)
     }
 
-    /// The centre of the image plane (look-from).
+    /// Look-from: the centre of the image plane (but for an off-centre screen window).
     pub fn eye(&self) -> Vec3 {
         self.eye
     }

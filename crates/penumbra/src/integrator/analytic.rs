@@ -34,7 +34,7 @@ impl AnalyticDirectIntegrator {
             }
             let (v, k) = e.vertices();
             // One-sided lights illuminate only what lies in front of them.
-            if (sp.p - v[0]).dot(e.normal) <= 0.0 {
+            if !e.two_sided && (sp.p - v[0]).dot(e.normal) <= 0.0 {
                 continue;
             }
             l += m.diffuse * FRAC_1_PI * e.radiance * polygon_irradiance(&v[..k], sp.p, sp.n);

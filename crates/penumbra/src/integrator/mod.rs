@@ -115,3 +115,5 @@ impl TraceContext {
 mod env_tests;
 #[cfg(test)]
 mod punctual_tests;
+#[cfg(test)]
+mod two_sided_tests;

@@ -117,6 +117,43 @@ fn a_spot_lights_the_plane_by_its_falloff_inside_between_and_outside_its_cones()
 }
 
 #[test]
+fn a_smoothstep_spot_lights_the_plane_by_pbrt_v4_s_falloff() {
+    // pbrt-v4's spot (`SpotLight::I`): I smoothstep(cos theta) with edges cos 40 and cos 20
+    // degrees, 3 t^2 - 2 t^3 of the band position t; points at 10, 25, 30, 35 and 50 degrees.
+    let (h, i, inner, outer) = (2.0f64, 3.0f64, 20f64, 40f64);
+    let (cos_inner, cos_outer) = (inner.to_radians().cos(), outer.to_radians().cos());
+    let spot = crate::light::Light::spot_degrees(
+        Vec3::new(0.0, 0.0, h as f32),
+        -Vec3::Z,
+        Vec3::splat(i as f32),
+        inner as f32,
+        outer as f32,
+    )
+    .unwrap()
+    .with_spot_falloff(crate::light::SpotFalloff::Smoothstep);
+    for theta in [10f64, 25.0, 30.0, 35.0, 50.0] {
+        let cos = theta.to_radians().cos();
+        let t = ((cos - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
+        let falloff = t * t * (3.0 - 2.0 * t);
+        let e = i * falloff * cos * cos * cos / (h * h);
+        let p = onto((h * theta.to_radians().tan()) as f32, 0.0);
+        for integrator in MONTE_CARLO {
+            let mut b = parse(
+                "punctual.test",
+                &plane(integrator, ""),
+                ParseOptions { strict: true },
+            )
+            .unwrap()
+            .builder;
+            b.light(spot).unwrap();
+            let s = b.build().unwrap();
+            let what = format!("{integrator} at {theta} degrees");
+            assert_close(radiance(&s, &p), ALBEDO.map(|a| a * e / PI), &what);
+        }
+    }
+}
+
+#[test]
 fn a_directional_light_lights_a_plane_by_a_e_cos_over_pi() {
     // From 60 degrees off the normal: cos 1/2.
     let e = [2.0f64, 1.5, 1.0];

@@ -28,10 +28,11 @@ pub struct LightBounds {
 /// set sends nothing toward the point).
 const CONE_MARGIN: f32 = 1e-4;
 
-/// Power of an emitter: luminance x area, as [`crate::scene::Scene::pick_emitter_by_power`]
-/// weighs it.
+/// Power of an emitter: luminance x area (twice that for a two-sided one, which emits over
+/// both hemispheres), as [`crate::scene::Scene::pick_emitter_by_power`] weighs it.
 pub fn emitter_power(e: &Emitter) -> f64 {
-    luminance(e.radiance) * e.area as f64
+    let sides = if e.two_sided { 2.0 } else { 1.0 };
+    sides * luminance(e.radiance) * e.area as f64
 }
 
 /// The luminance of a linear sRGB colour (Rec. 709 weights), in f64: the measure of light
@@ -53,7 +54,9 @@ impl LightBounds {
                     bounds: v[..k].iter().fold(Aabb::EMPTY, |b, p| b.grow(*p)),
                     phi,
                     w: e.normal,
-                    cos_o: 1.0,
+                    // A two-sided emitter's normals are `normal` and its opposite: the cone
+                    // of normals is the whole sphere.
+                    cos_o: if e.two_sided { -1.0 } else { 1.0 },
                     cos_e,
                 }
             }

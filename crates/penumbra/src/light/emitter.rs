@@ -38,16 +38,17 @@ pub enum EmitterShape {
 pub struct EmitterPoint {
     /// The point on the emitter.
     pub point: Vec3,
-    /// The emitter's unit normal there (its emitting side).
+    /// The emitter's unit normal there (its front, the emitting side of a one-sided one).
     pub normal: Vec3,
     /// Density of the direction toward `point`, per unit solid angle at the shading point;
     /// 0 when the point faces away.
     pub pdf: f32,
 }
 
-/// An area light: planar ones emit on the side of `normal`, spheres outward. Its radiance
-/// is constant, or where an emission map drives it ([`Emitter::texture`]) the map's value
-/// at each point, `radiance` then being the map's mean over the emitter (its power).
+/// An area light: planar ones emit on the side of `normal`, spheres outward, and a
+/// two-sided one ([`Emitter::two_sided`]) on both sides alike. Its radiance is constant,
+/// or where an emission map drives it ([`Emitter::texture`]) the map's value at each point,
+/// `radiance` then being the map's mean over the emitter (its power).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Emitter {
     /// Geometry.
@@ -61,6 +62,9 @@ pub struct Emitter {
     /// Index of its emission map in [`crate::scene::Scene::emission_maps`], or
     /// [`Emitter::UNTEXTURED`].
     pub texture: u32,
+    /// Emits the same radiance from its back (a sphere: into its inside) as from its front,
+    /// as pbrt-v4's `twosided` area lights do; its power is then twice a one-sided one's.
+    pub two_sided: bool,
 }
 
 impl Emitter {
@@ -79,6 +83,18 @@ impl Emitter {
         w.dot(n) > 0.0
     }
 
+    /// Whether this emitter's point with normal `n` emits toward `w` (pointing away): on
+    /// its front, or on either side where it is two-sided.
+    #[inline]
+    pub fn emits_toward(&self, n: Vec3, w: Vec3) -> bool {
+        self.two_sided || Emitter::faces(n, w)
+    }
+
+    /// The same emitter, emitting from both sides if `two_sided`.
+    pub fn with_sides(self, two_sided: bool) -> Self {
+        Emitter { two_sided, ..self }
+    }
+
     /// The course's quad light: emits toward `ac x ab`.
     pub fn parallelogram(corner: Vec3, ab: Vec3, ac: Vec3, radiance: Vec3) -> Self {
         let n = ac.cross(ab);
@@ -88,6 +104,7 @@ impl Emitter {
             area: n.length(),
             radiance,
             texture: Emitter::UNTEXTURED,
+            two_sided: false,
         }
     }
 
@@ -100,6 +117,7 @@ impl Emitter {
             area: 0.5 * n.length(),
             radiance,
             texture: Emitter::UNTEXTURED,
+            two_sided: false,
         }
     }
 
@@ -111,6 +129,7 @@ impl Emitter {
             area: 4.0 * PI * sphere.radius * sphere.radius,
             radiance,
             texture: Emitter::UNTEXTURED,
+            two_sided: false,
         }
     }
 
@@ -123,6 +142,7 @@ impl Emitter {
             area: 1.0,
             radiance,
             texture: Emitter::UNTEXTURED,
+            two_sided: false,
         };
         let n = 64;
         let mut inverse_density = 0.0f64;
@@ -146,6 +166,7 @@ impl Emitter {
             area: p.area(),
             radiance,
             texture: Emitter::UNTEXTURED,
+            two_sided: false,
         }
     }
 
@@ -207,14 +228,16 @@ impl Emitter {
         }
     }
 
-    /// Density per solid angle at `p` of choosing, by area, the point `q` with normal `n`.
-    /// Lane twin (planar emitters): `area_pdf` in `integrator/path/lanes/vertex.rs`.
+    /// Density per solid angle at `p` of choosing, by area, the point `q` with normal `n`;
+    /// zero where `q` faces away from `p`, unless the emitter is two-sided.
+    /// Lane twin (one-sided planar emitters): `area_pdf` in `integrator/path/lanes/vertex.rs`.
     #[inline]
     fn area_pdf(&self, p: Vec3, q: Vec3, n: Vec3) -> f32 {
         // d^2 / (cos A) with cos = -to.n / d: one division.
         let to = q - p;
         let d2 = to.length_squared();
-        let dot = -to.dot(n);
+        let facing = -to.dot(n);
+        let dot = if self.two_sided { facing.abs() } else { facing };
         if dot > 0.0 && d2 > 0.0 {
             d2 * d2.sqrt() / (dot * self.inverse_area_density(n))
         } else {
@@ -289,7 +312,7 @@ impl Emitter {
     /// Radiance leaving a point of the emitter with normal `n` toward `w` (pointing away).
     #[inline]
     pub fn radiance_toward(&self, n: Vec3, w: Vec3) -> Vec3 {
-        if Emitter::faces(n, w) {
+        if self.emits_toward(n, w) {
             self.radiance
         } else {
             Vec3::ZERO

@@ -11,7 +11,7 @@ mod punctual;
 pub use bounds::{emitter_power, LightBounds};
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
 pub use envmap::{EnvSample, EnvironmentLight, MAX_ENVIRONMENT_SIDE, UNIFORM_SPHERE_PDF};
-pub use punctual::{spot_falloff, Incident, SpotError};
+pub use punctual::{Incident, SpotError, SpotFalloff};
 
 use crate::math::Vec3;
 
@@ -29,7 +29,7 @@ pub enum Light {
         attenuation: Vec3,
     },
     /// A spot light (KHR_lights_punctual's, pbrt-v4's): radiant intensity `color` inside the
-    /// inner cone, fading as [`spot_falloff`] to nothing at the outer cone, and falling off
+    /// inner cone, fading as `falloff` says to nothing at the outer cone, and falling off
     /// with the inverse square of the distance. Made by [`Light::spot_degrees`] or directly;
     /// [`Light::checked`] says what a scene accepts.
     Spot {
@@ -43,6 +43,8 @@ pub enum Light {
         cos_inner: f32,
         /// Cosine of the outer cone's half-angle (no light beyond it); at most `cos_inner`.
         cos_outer: f32,
+        /// How it fades between the cones.
+        falloff: SpotFalloff,
     },
     /// A light at infinity; `direction` points toward the light (unit length).
     Directional {

@@ -38,11 +38,12 @@ pub struct PlanarEmitters {
 /// The corners and kind of a planar emitter, as the lanes sample it: the point for `u` is
 /// `a w0 + b w1 + c w2`, with weights `(1, u.x, u.y)` for a parallelogram (corner and two
 /// edges: `Emitter::sample_area`'s `corner + ab u.x + ac u.y`, since `corner * 1` is
-/// `corner`) and the square-root parametrisation's for a triangle. `None` for spheres, and
-/// for emitters whose radiance an emission map gives (the scalar vertex samples those).
+/// `corner`) and the square-root parametrisation's for a triangle. `None` for spheres, for
+/// emitters whose radiance an emission map gives and for two-sided ones (the scalar vertex
+/// samples those).
 #[inline]
 pub fn corners(e: &Emitter) -> Option<([Vec3; 3], bool)> {
-    if e.is_textured() {
+    if e.is_textured() || e.two_sided {
         return None;
     }
     match e.shape {

@@ -66,22 +66,38 @@ pub enum SpotError {
 /// the f32 nearest pi/2 is -4.4e-8.
 const COS_SLACK: f32 = 1e-6;
 
-/// A spot's falloff at angle theta from its axis (`cos_theta`), KHR_lights_punctual's: t^2
-/// with t = clamp((cos_theta - cos_outer) / (cos_inner - cos_outer), 0, 1). Where the cones
-/// coincide there is no band to blend over: a hard edge, 1 inside the cone (its edge
-/// included) and 0 outside.
-#[inline]
-pub fn spot_falloff(cos_theta: f32, cos_inner: f32, cos_outer: f32) -> f32 {
-    if !(cos_inner > cos_outer) {
-        return if cos_theta >= cos_outer { 1.0 } else { 0.0 };
+/// How a spot fades between its inner and outer cones, at angle theta from its axis, with
+/// t = clamp((cos theta - cos_outer) / (cos_inner - cos_outer), 0, 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SpotFalloff {
+    /// KHR_lights_punctual's t^2 (glTF, the `.test` format, Python).
+    #[default]
+    Gltf,
+    /// pbrt-v4's smoothstep 3 t^2 - 2 t^3 (its `SpotLight::I`), for pbrt scenes.
+    Smoothstep,
+}
+
+impl SpotFalloff {
+    /// The falloff at `cos_theta` for cones of cosines `cos_inner` and `cos_outer`. Where
+    /// the cones coincide there is no band to blend over: a hard edge, 1 inside the cone
+    /// (its edge included) and 0 outside.
+    #[inline]
+    pub fn at(self, cos_theta: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+        if !(cos_inner > cos_outer) {
+            return if cos_theta >= cos_outer { 1.0 } else { 0.0 };
+        }
+        let t = ((cos_theta - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
+        match self {
+            SpotFalloff::Gltf => t * t,
+            SpotFalloff::Smoothstep => t * t * (3.0 - 2.0 * t),
+        }
     }
-    let t = ((cos_theta - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
-    t * t
 }
 
 impl Light {
     /// A spot light at `position` shining along `direction` (any length but zero), of
-    /// radiant intensity `color` inside the inner cone, fading to nothing at the outer cone;
+    /// radiant intensity `color` inside the inner cone, fading to nothing at the outer cone
+    /// as glTF's spots do ([`SpotFalloff::Gltf`], [`Light::with_spot_falloff`] for others);
     /// the cones' half-angles in degrees, `0 <= inner <= outer <= 90`. The direction is
     /// checked (and made unit) where the light is added ([`Light::checked`]).
     pub fn spot_degrees(
@@ -103,7 +119,30 @@ impl Light {
             color,
             cos_inner: cos(inner),
             cos_outer: cos(outer),
+            falloff: SpotFalloff::Gltf,
         })
+    }
+
+    /// This light with a spot's falloff set to `falloff` (other lights as they are).
+    pub fn with_spot_falloff(self, falloff: SpotFalloff) -> Light {
+        match self {
+            Light::Spot {
+                position,
+                direction,
+                color,
+                cos_inner,
+                cos_outer,
+                ..
+            } => Light::Spot {
+                position,
+                direction,
+                color,
+                cos_inner,
+                cos_outer,
+                falloff,
+            },
+            other => other,
+        }
     }
 
     /// The light as a scene keeps it: a spot's direction made unit and its cosines checked
@@ -116,6 +155,7 @@ impl Light {
             color,
             cos_inner,
             cos_outer,
+            falloff,
         } = self
         else {
             return Ok(self);
@@ -136,6 +176,7 @@ impl Light {
             color,
             cos_inner: cos_inner.max(0.0),
             cos_outer: cos_outer.max(0.0),
+            falloff,
         })
     }
 
@@ -151,7 +192,7 @@ impl Light {
     ///
     /// A point light falls off by its OpenGL attenuation ([`Light::attenuation_at`]), the
     /// course's; a spot by the inverse square of the distance (glTF's and pbrt-v4's) and by
-    /// [`spot_falloff`]; a directional light not at all.
+    /// its [`SpotFalloff`]; a directional light not at all.
     #[inline]
     pub fn incident(&self, p: Vec3) -> Option<Incident> {
         match *self {
@@ -174,6 +215,7 @@ impl Light {
                 color,
                 cos_inner,
                 cos_outer,
+                falloff,
             } => {
                 let to = position - p;
                 let d = to.length();
@@ -181,7 +223,7 @@ impl Light {
                     return None;
                 }
                 let wi = to / d;
-                let falloff = spot_falloff(-wi.dot(direction), cos_inner, cos_outer);
+                let falloff = falloff.at(-wi.dot(direction), cos_inner, cos_outer);
                 (falloff > 0.0).then(|| Incident {
                     wi,
                     light: color * (falloff / (d * d)),
@@ -200,8 +242,9 @@ impl Light {
     /// The power that light selection weighs this punctual light by, for a scene within a
     /// sphere of radius `scene_radius`, in the measure of [`super::emitter_power`] (pbrt-v4's
     /// `Phi` over pi, in luminance): a point light's 4 pi I, a spot's 2 pi I (1 - (cos_inner +
-    /// cos_outer) / 2) and a directional light's E pi r^2 (the flux through a disk of the
-    /// scene's radius), each over pi. A point light's attenuation is left out: the course's
+    /// cos_outer) / 2) (exact for the smoothstep falloff, a fair weight for glTF's) and a
+    /// directional light's E pi r^2 (the flux through a disk of the scene's radius), each
+    /// over pi. A point light's attenuation is left out: the course's
     /// default (none) has no finite power, and the choice needs only a fair weight. 0 for
     /// area lights.
     pub fn punctual_power(&self, scene_radius: f32) -> f64 {
@@ -230,6 +273,7 @@ mod tests {
 
     #[test]
     fn a_spot_falls_off_as_the_square_of_its_band_position() {
+        let spot_falloff = |c, i, o| SpotFalloff::Gltf.at(c, i, o);
         let (inner, outer) = (20f32.to_radians().cos(), 40f32.to_radians().cos());
         // Inside the inner cone, on its edge, in the band, on the outer edge, outside.
         assert_eq!(spot_falloff(1.0, inner, outer), 1.0);
@@ -310,6 +354,7 @@ mod tests {
             color: Vec3::ONE,
             cos_inner,
             cos_outer,
+            falloff: SpotFalloff::Gltf,
         };
         assert!(cosines(1.0, -4.4e-8).checked().is_ok());
         for (ci, co) in [(0.5, 0.6), (1.5, 0.5), (0.5, -0.1), (f32::NAN, 0.5)] {
@@ -325,6 +370,7 @@ mod tests {
                 color: Vec3::ONE,
                 cos_inner: 1.0,
                 cos_outer: 0.5,
+                falloff: SpotFalloff::Smoothstep,
             };
             assert_eq!(l.checked(), Err(SpotError::Direction));
         }
@@ -345,6 +391,7 @@ mod tests {
             color: i,
             cos_inner: 1.0,
             cos_outer: 0.0,
+            falloff: SpotFalloff::Smoothstep,
         };
         // 2 pi I (1 - 1/2) / pi = I.
         assert!((spot.punctual_power(1.0) - 2.0).abs() < 1e-6);

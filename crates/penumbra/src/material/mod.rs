@@ -39,6 +39,9 @@ pub struct Material {
     pub shininess: f32,
     /// Emitted radiance E_m.
     pub emission: Vec3,
+    /// Whether the surfaces emit from their back as from their front (`twosided`; pbrt-v4's
+    /// two-sided area lights). One-sided emitters send nothing from their back.
+    pub two_sided_emission: bool,
     /// Reflectance model for the CSE168 integrators.
     pub brdf: BrdfKind,
     /// GGX roughness alpha.
@@ -71,6 +74,7 @@ impl Material {
         specular: Vec3::ZERO,
         shininess: 1.0,
         emission: Vec3::ZERO,
+        two_sided_emission: false,
         brdf: BrdfKind::Phong,
         roughness: 1.0,
         ior: DEFAULT_IOR,
@@ -103,6 +107,7 @@ impl Material {
             self.metallic.to_bits(),
             self.opacity.to_bits(),
             self.double_sided as u32,
+            self.two_sided_emission as u32,
         ]);
         k.extend(self.alpha_mode.key());
         k.extend(self.maps.key());

@@ -452,7 +452,8 @@ impl SceneBuilder {
         let emitter_cdf = super::emitters::power_cdf(&emitters);
         let light_bvh = (self.settings.light_selection == super::LightSelection::Bvh)
             .then(|| crate::light::bvh::LightBvh::new(&emitters));
-        // Textured emitters count as curved: the lanes sample constant planar ones only.
+        // Textured and two-sided emitters count as curved: the lanes sample constant
+        // one-sided planar ones only.
         let emitters_planar = emitters
             .iter()
             .all(|e| crate::light::planar::corners(e).is_some());

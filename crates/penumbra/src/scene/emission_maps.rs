@@ -59,10 +59,11 @@ impl Scene {
     }
 
     /// Radiance that emitter `i` sends from its point `q` with normal `n` toward `w`
-    /// (pointing away): [`Scene::emitter_radiance`] on its emitting side, zero behind.
+    /// (pointing away): [`Scene::emitter_radiance`] on its emitting side (either side of a
+    /// two-sided one), zero behind.
     #[inline]
     pub fn emitted_toward(&self, i: usize, q: Vec3, n: Vec3, w: Vec3) -> Vec3 {
-        if Emitter::faces(n, w) {
+        if self.emitters[i].emits_toward(n, w) {
             self.emitter_radiance(i, q)
         } else {
             Vec3::ZERO

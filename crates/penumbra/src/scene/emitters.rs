@@ -36,16 +36,19 @@ pub(super) fn collect(
     let mut object_emitters = vec![Vec::new(); objects.len()];
     for (o, obj) in objects.iter().enumerate() {
         let mat = &materials[obj.material as usize];
-        // The emitter `e` of a surface of material `m`, its map read through `uv`.
-        let mut with_map =
-            |e: Emitter, m: &Material, uv: Option<EmissionUv>| match (m.maps.emission, uv) {
+        // The emitter `e` of a surface of material `m`, its map read through `uv`, on the
+        // material's sides.
+        let mut with_map = |e: Emitter, m: &Material, uv: Option<EmissionUv>| {
+            let e = e.with_sides(m.two_sided_emission);
+            match (m.maps.emission, uv) {
                 (Some(slot), Some(uv)) => mapped(e, slot, uv, textures, &mut maps),
                 (Some(slot), None) => Emitter {
                     radiance: overall_mean(&textures[slot.texture as usize]),
                     ..e
                 },
                 (None, _) => e,
-            };
+            }
+        };
         match obj.shape {
             Shape::Sphere(s) if emits(mat) => {
                 object_emitters[o] = vec![emitters.len() as u32];
@@ -94,7 +97,7 @@ pub(super) fn collect(
                     if em.area > 0.0 {
                         let em = match uv {
                             Some(_) => with_map(em, tm, uv),
-                            None => em,
+                            None => em.with_sides(tm.two_sided_emission),
                         };
                         let list = &mut object_emitters[o];
                         if list.is_empty() {

@@ -43,6 +43,15 @@ pub(super) const PBRT_WORDS: &[&str] = &[
     "Texture \"t\" \"spectrum\" \"checkerboard\"",
     "Texture \"t\" \"float\" \"constant\"",
     "Texture \"i\" \"spectrum\" \"imagemap\"",
+    "Texture \"r\" \"float\" \"imagemap\"",
+    "Texture \"r\" \"float\" \"checkerboard\"",
+    "Texture \"r\" \"float\" \"mix\"",
+    "\"texture roughness\" \"r\"",
+    "\"bool invert\" true",
+    "\"float screenwindow\" [",
+    "\"float frameaspectratio\"",
+    "Camera \"orthographic\"",
+    "\"float conedeltaangle\"",
     "\"texture reflectance\" \"t\"",
     "AreaLightSource \"diffuse\"",
     "LightSource \"infinite\"",
@@ -86,6 +95,10 @@ pub(super) fn seeds() -> Vec<Vec<u8>> {
         SCENE,
         "LookAt 0 0 0 0 0 1 0 1 0\nCamera \"orthographic\"\nWorldBegin\n\
          Shape \"sphere\" \"float radius\" 2\n",
+        "LookAt 0 0 -5 0 0 0 0 1 0\nCamera \"orthographic\" \"float screenwindow\" [-2 1 -1 1.5]\n\
+         WorldBegin\nTexture \"r\" \"float\" \"checkerboard\" \"float tex1\" 0.1 \"float tex2\" 0.5\n\
+         Texture \"h\" \"float\" \"mix\" \"texture tex1\" \"r\" \"float tex2\" 0.2\n\
+         Material \"dielectric\" \"texture roughness\" \"h\"\nShape \"sphere\"\n",
         "Scale -1 1 1\nLookAt 3 4 5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" [30]\n\
          Sampler \"stratified\" \"integer xsamples\" 2 \"integer ysamples\" 2\n\
          Integrator \"bdpt\" \"integer maxdepth\" 3\nPixelFilter \"mitchell\"\nWorldBegin\n\

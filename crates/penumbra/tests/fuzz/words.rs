@@ -31,6 +31,7 @@ pub(super) const SCENE_WORDS: &[&str] = &[
     "diffuse",
     "specular",
     "emission",
+    "twosided",
     "shininess",
     "brdf",
     "roughness",

@@ -10,6 +10,12 @@ use glam::DVec3;
 const W: u32 = 40;
 const H: u32 = 30;
 const VIEW: f32 = 3.0;
+/// An off-centre screen window: 4 x 3 world units, look-from a quarter of the way across
+/// and a third of the way up.
+const WINDOW: ScreenWindow = ScreenWindow {
+    x: [-1.0, 3.0],
+    y: [-1.0, 2.0],
+};
 
 /// A camera looking down and sideways, with an up vector not perpendicular to the view.
 fn tilted() -> (Vec3, Vec3, Vec3, OrthographicCamera) {
@@ -85,28 +91,67 @@ fn the_view_edges_lie_half_its_height_and_width_from_its_centre() {
 
 #[test]
 fn sixteen_rays_at_once_are_the_rays_one_at_a_time_bit_for_bit() {
-    let (.., camera) = tilted();
-    let camera = Camera::Orthographic(camera);
+    let (from, at, up, camera) = tilted();
+    let shifted = OrthographicCamera::look_at_window(from, at, up, WINDOW, (W, H)).unwrap();
     let mut rng = Pcg32::new(7, 11);
-    for _ in 0..20 {
-        let x = F32s(std::array::from_fn(|_| {
-            rng.next_f32() * (W as f32 + 2.0) - 1.0
-        }));
-        let y = F32s(std::array::from_fn(|_| {
-            rng.next_f32() * (H as f32 + 2.0) - 1.0
-        }));
-        let lens = [F32s::splat(0.5); 2];
-        let (origins, dirs) = camera.rays_lanes(x, y, lens);
-        for k in 0..16 {
-            let ray = camera.ray(x.0[k], y.0[k], Vec2::splat(0.5));
-            assert_eq!(
-                (origins.lane(k), dirs.lane(k)),
-                (ray.origin, ray.dir),
-                "({}, {})",
-                x.0[k],
-                y.0[k]
-            );
+    for camera in [Camera::Orthographic(camera), Camera::Orthographic(shifted)] {
+        for _ in 0..20 {
+            let x = F32s(std::array::from_fn(|_| {
+                rng.next_f32() * (W as f32 + 2.0) - 1.0
+            }));
+            let y = F32s(std::array::from_fn(|_| {
+                rng.next_f32() * (H as f32 + 2.0) - 1.0
+            }));
+            let lens = [F32s::splat(0.5); 2];
+            let (origins, dirs) = camera.rays_lanes(x, y, lens);
+            for k in 0..16 {
+                let ray = camera.ray(x.0[k], y.0[k], Vec2::splat(0.5));
+                assert_eq!(
+                    (origins.lane(k), dirs.lane(k)),
+                    (ray.origin, ray.dir),
+                    "({}, {})",
+                    x.0[k],
+                    y.0[k]
+                );
+            }
         }
+    }
+}
+
+#[test]
+fn a_screen_window_places_the_image_about_look_from() {
+    // pbrt-v4's orthographic raster from screen: raster x = (sx - x0) / (x1 - x0) W and
+    // raster y = (y1 - sy) / (y1 - y0) H, screen units being world units on the plane
+    // through look-from; so raster (x, y) starts at look-from + sx u + sy v.
+    let (from, at, up, _) = tilted();
+    let camera = OrthographicCamera::look_at_window(from, at, up, WINDOW, (W, H)).unwrap();
+    let [u, v, view] = frame(from, at, up);
+    let ([x0, x1], [y0, y1]) = (WINDOW.x, WINDOW.y);
+    for (x, y) in [(0.0f32, 0.0f32), (40.0, 30.0), (10.0, 10.0), (3.5, 27.0)] {
+        let sx = (x0 + x / W as f32 * (x1 - x0)) as f64;
+        let sy = (y1 - y / H as f32 * (y1 - y0)) as f64;
+        let want = from.as_dvec3() + u * sx + v * sy;
+        let ray = camera.ray(x, y);
+        assert!((ray.origin.as_dvec3() - want).length() < 1e-5, "({x}, {y})");
+        assert!((ray.dir.as_dvec3() - view).length() < 1e-6);
+    }
+    // A window of the image's aspect centred on look-from is the camera without one.
+    let centred = ScreenWindow {
+        x: [-2.0, 2.0],
+        y: [-1.5, 1.5],
+    };
+    let a = OrthographicCamera::look_at_window(from, at, up, centred, (W, H)).unwrap();
+    assert_eq!(
+        a,
+        OrthographicCamera::look_at(from, at, up, VIEW, W, H).unwrap()
+    );
+    for bad in [[1.0, 1.0], [2.0, -1.0], [f32::NAN, 1.0], [-3e38, 3e38]] {
+        let w = ScreenWindow {
+            x: bad,
+            y: [-1.0, 1.0],
+        };
+        let e = OrthographicCamera::look_at_window(from, at, up, w, (W, H)).unwrap_err();
+        assert_eq!(e, CameraError::BadScreenWindow, "{bad:?}");
     }
 }
 

@@ -197,6 +197,7 @@ impl Reading<'_> {
                 color,
                 cos_inner: inner_cone_angle.cos(),
                 cos_outer: outer_cone_angle.cos(),
+                falloff: crate::light::SpotFalloff::Gltf,
             },
         };
         builder.light(l).map_err(|e| {

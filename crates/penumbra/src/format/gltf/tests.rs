@@ -508,6 +508,7 @@ fn punctual_lights_are_placed_by_their_nodes() {
         color: sc,
         cos_inner,
         cos_outer,
+        ..
     }, Light::Directional {
         direction: dd,
         color: dc,

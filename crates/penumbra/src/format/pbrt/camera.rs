@@ -4,7 +4,7 @@
 
 use super::params::{ParamType, Params};
 use super::{Fail, Reader, MAX_RESOLUTION};
-use crate::camera::ThinLens;
+use crate::camera::{ScreenWindow, ThinLens};
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 use crate::sampling::{PixelFilter, SamplerKind};
@@ -26,7 +26,12 @@ pub(super) struct CameraSpec {
     camera_from_world: DMat4,
     /// Perspective field of view on the image's shorter axis, degrees; `None`: orthographic.
     fov: Option<f64>,
-    /// The screen window's half-height for an orthographic camera, at aspect 1.
+    /// The `screenwindow` (x min, x max, y min, y max), if given: in units of tan(fov / 2)
+    /// for a perspective camera, of camera space for an orthographic one.
+    screen_window: Option<[f64; 4]>,
+    /// The `frameaspectratio`, if given.
+    frame_aspect: Option<f64>,
+    /// A perspective camera's thin lens.
     lens: Option<ThinLens>,
     line: usize,
 }
@@ -194,24 +199,47 @@ impl Reader {
                 "lensradius must be at least 0 and focaldistance positive".to_string(),
             ));
         }
-        if let Some(sw) = params.numbers("screenwindow", ParamType::Float)? {
-            self.warn(
-                line,
-                format!("screenwindow {sw:?}: penumbra's camera frames the image symmetrically; ignored"),
-            );
-        }
-        if params.get("frameaspectratio").is_some() {
-            self.warn(
-                line,
-                "frameaspectratio: the image's own aspect is used".to_string(),
-            );
-        }
+        let screen_window = match params.numbers("screenwindow", ParamType::Float)? {
+            Some(sw) => {
+                let window: [f64; 4] = sw.try_into().map_err(|_| {
+                    Fail::at(
+                        line,
+                        format!("screenwindow takes 4 numbers, got {}", sw.len()),
+                    )
+                })?;
+                // Checked in f32, as the camera holds it, so that no window overflows later.
+                let valid = screen_window(Some(window), 1.0).is_valid();
+                if !valid {
+                    return Err(Fail::at(
+                        line,
+                        format!("screenwindow {window:?}: give x min < x max, y min < y max"),
+                    ));
+                }
+                Some(window)
+            }
+            None => None,
+        };
+        let frame_aspect = match params.get("frameaspectratio") {
+            None => None,
+            Some(_) => {
+                let f = params.float("frameaspectratio", 1.0)?;
+                if !(f > 0.0 && f.is_finite()) {
+                    return Err(Fail::at(
+                        line,
+                        format!("frameaspectratio {f}: give a positive number"),
+                    ));
+                }
+                Some(f)
+            }
+        };
         for ignored in ["shutteropen", "shutterclose"] {
             params.float(ignored, 0.0)?;
         }
         self.options.camera = Some(CameraSpec {
             camera_from_world,
             fov,
+            screen_window,
+            frame_aspect,
             lens: (radius > 0.0).then_some(ThinLens {
                 aperture_radius: radius as f32,
                 focus_distance: focus as f32,
@@ -336,6 +364,8 @@ impl Reader {
         let spec = o.camera.clone().unwrap_or(CameraSpec {
             camera_from_world: DMat4::IDENTITY,
             fov: Some(90.0),
+            screen_window: None,
+            frame_aspect: None,
             lens: None,
             line: 0,
         });
@@ -352,8 +382,18 @@ impl Reader {
             command: "Camera".to_string(),
             message: e.to_string(),
         };
-        match spec.fov {
-            Some(fov) => {
+        // pbrt-v4's window, where the file shapes it; otherwise penumbra's own cameras, whose
+        // default window is pbrt's (the shorter side spanning [-1, 1]).
+        let window = (spec.screen_window.is_some() || spec.frame_aspect.is_some())
+            .then(|| screen_window(spec.screen_window, spec.frame_aspect.unwrap_or(aspect)));
+        match (spec.fov, window) {
+            (Some(fov), Some(window)) => {
+                crate::scene::SceneBuilder::check_camera(from, at, up, fov as f32)
+                    .map_err(camera_error)?;
+                self.builder
+                    .camera_with_window(from, at, up, fov as f32, window);
+            }
+            (Some(fov), None) => {
                 // pbrt's fov spans the shorter side of the image.
                 let fovy = if aspect >= 1.0 {
                     fov
@@ -366,7 +406,14 @@ impl Reader {
                     .map_err(camera_error)?;
                 self.builder.camera(from, at, up, fovy as f32);
             }
-            None => {
+            (None, Some(window)) => {
+                let height = window.y[1] - window.y[0];
+                crate::scene::SceneBuilder::check_orthographic_camera(from, at, up, height)
+                    .map_err(camera_error)?;
+                self.builder
+                    .orthographic_camera_with_window(from, at, up, window);
+            }
+            (None, None) => {
                 // The screen window is [-1, 1] on the shorter side.
                 let height = if aspect >= 1.0 { 2.0 } else { 2.0 / aspect } as f32;
                 crate::scene::SceneBuilder::check_orthographic_camera(from, at, up, height)
@@ -389,6 +436,21 @@ impl Reader {
         s.output = output_name(o.output.as_deref(), path);
         let _ = Vec3::ZERO;
         Ok(())
+    }
+}
+
+/// pbrt-v4's screen window (`CameraBase` creation, perspective and orthographic alike):
+/// `given`, else [-frame, frame] x [-1, 1] for a frame wider than high, [-1, 1] x
+/// [-1 / frame, 1 / frame] otherwise (the shorter side spanning [-1, 1]).
+fn screen_window(given: Option<[f64; 4]>, frame: f64) -> ScreenWindow {
+    let [x0, x1, y0, y1] = given.unwrap_or(if frame > 1.0 {
+        [-frame, frame, -1.0, 1.0]
+    } else {
+        [-1.0, 1.0, -1.0 / frame, 1.0 / frame]
+    });
+    ScreenWindow {
+        x: [x0 as f32, x1 as f32],
+        y: [y0 as f32, y1 as f32],
     }
 }
 

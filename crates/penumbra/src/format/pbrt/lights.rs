@@ -5,7 +5,7 @@ use super::octahedral;
 use super::params::{ParamType, Params, Spectral};
 use super::spectra::{self, SpectrumUse};
 use super::{Fail, Reader};
-use crate::light::{EnvironmentLight, Light};
+use crate::light::{EnvironmentLight, Light, SpotFalloff};
 use crate::math::{Vec2, Vec3};
 use glam::{DMat4, DVec3};
 use std::f64::consts::PI;
@@ -123,22 +123,20 @@ impl Reader {
                 let from = point("from", DVec3::ZERO)?;
                 let to = point("to", DVec3::Z)?;
                 let angle = params.float("coneangle", 30.0)?;
-                let delta = params.float("conedelta", 5.0)?;
-                let inner = (angle - delta).max(0.0);
+                let delta = params.float("conedeltaangle", 5.0)?;
+                // pbrt-v4 takes the cosine of `coneangle - conedeltaangle`, so a negative
+                // difference is its magnitude.
+                let inner = (angle - delta).abs().min(angle);
                 let power = params.float("power", -1.0)?;
                 if power > 0.0 {
+                    // pbrt-v4's k_e: the integral of the smoothstep falloff over the sphere.
                     let (cs, ce) = (inner.to_radians().cos(), angle.to_radians().cos());
                     intensity *= (power / (2.0 * PI * ((1.0 - cs) + (cs - ce) / 2.0))) as f32;
                 }
-                self.note_once(
-                    "spot falloff",
-                    line,
-                    "spot lights fade as t^2 between their cones (glTF's), not pbrt's smoothstep"
-                        .to_string(),
-                );
                 let light =
                     Light::spot_degrees(from, to - from, intensity, inner as f32, angle as f32)
-                        .map_err(|e| Fail::at(line, e.to_string()))?;
+                        .map_err(|e| Fail::at(line, e.to_string()))?
+                        .with_spot_falloff(SpotFalloff::Smoothstep);
                 add(self, light)
             }
             "distant" => {

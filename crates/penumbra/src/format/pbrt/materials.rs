@@ -1,6 +1,7 @@
 //! `Material` and `MakeNamedMaterial`: pbrt-v4's materials as penumbra's (Lambertian,
 //! metallic-roughness, smooth and rough dielectrics), approximations said in warnings.
 
+use super::float_textures::RoughnessUse;
 use super::params::{ParamType, Params, Spectral, SpectrumValue};
 use super::spectra::{self, SpectrumUse};
 use super::{Fail, Reader};
@@ -60,7 +61,8 @@ impl Reader {
                         conductor_f0(eta, k)
                     }
                 };
-                let alpha = self.alpha(params, prefix, line)?;
+                let (alpha, roughness_map) =
+                    self.alpha(params, prefix, RoughnessUse::Perceptual, line)?;
                 if kind == "coatedconductor" {
                     self.unsupported(
                         "coatedconductor",
@@ -69,20 +71,22 @@ impl Reader {
                     );
                     params.skip_all();
                 }
-                Material {
+                let mut m = Material {
                     diffuse: f0,
                     brdf: BrdfKind::Pbr,
                     metallic: 1.0,
                     roughness: alpha.sqrt(),
                     ..Material::BLACK
-                }
+                };
+                m.maps.roughness = roughness_map.map(TextureSlot::new);
+                m
             }
             "dielectric" | "thindielectric" => {
                 let eta = self.index(params, line)?;
-                let alpha = if kind == "dielectric" {
-                    self.alpha(params, "", line)?
+                let (alpha, roughness_map) = if kind == "dielectric" {
+                    self.alpha(params, "", RoughnessUse::Alpha, line)?
                 } else {
-                    0.0
+                    (0.0, None)
                 };
                 let (ior, brdf, roughness) = match kind {
                     "thindielectric" => {
@@ -95,21 +99,24 @@ impl Reader {
                         (1.0, BrdfKind::Phong, 1.0)
                     }
                     // penumbra's GGX dielectric is smooth below its own threshold too.
-                    _ if alpha == 0.0 => (eta, BrdfKind::Phong, 1.0),
+                    _ if alpha == 0.0 && roughness_map.is_none() => (eta, BrdfKind::Phong, 1.0),
                     _ => (eta, BrdfKind::Ggx, alpha),
                 };
-                Material {
+                let mut m = Material {
                     transmission: Vec3::ONE,
                     ior,
                     brdf,
                     roughness,
                     ..Material::BLACK
-                }
+                };
+                m.maps.roughness = roughness_map.map(TextureSlot::new);
+                m
             }
             "coateddiffuse" => {
                 let base =
                     self.textured_lambertian(params, "reflectance", Vec3::splat(0.5), line)?;
-                let alpha = self.alpha(params, "", line)?;
+                let (alpha, roughness_map) =
+                    self.alpha(params, "", RoughnessUse::Perceptual, line)?;
                 let ior = self.index(params, line)?;
                 self.unsupported(
                     "coateddiffuse",
@@ -120,13 +127,15 @@ impl Reader {
                 for p in ["thickness", "albedo", "g", "maxdepth", "nsamples"] {
                     params.get(p);
                 }
-                Material {
+                let mut m = Material {
                     brdf: BrdfKind::Pbr,
                     metallic: 0.0,
                     roughness: alpha.sqrt().max(0.0),
                     ior,
                     ..base
-                }
+                };
+                m.maps.roughness = roughness_map.map(TextureSlot::new);
+                m
             }
             "diffusetransmission" => {
                 let m = self.textured_lambertian(params, "reflectance", Vec3::splat(0.25), line)?;
@@ -270,27 +279,5 @@ impl Reader {
             return Err(Fail::at(line, format!("eta {eta} must be positive")));
         }
         Ok(eta)
-    }
-
-    /// The microfacet alpha of `roughness` (or the mean of `uroughness` and `vroughness`),
-    /// through pbrt-v4's `remaproughness` (on by default: alpha = sqrt(roughness)).
-    fn alpha(&mut self, params: &Params, prefix: &str, line: usize) -> Result<f32, Fail> {
-        let name = |n: &str| format!("{prefix}{n}");
-        let r = self.float_or_texture(params, &name("roughness"), 0.0, line)?;
-        let u = self.float_or_texture(params, &name("uroughness"), r, line)?;
-        let v = self.float_or_texture(params, &name("vroughness"), r, line)?;
-        if u != v {
-            self.unsupported(
-                "anisotropy",
-                line,
-                "anisotropic roughness: the mean of u and v is used",
-            );
-        }
-        let r = 0.5 * (u + v);
-        if !(r >= 0.0 && r.is_finite()) {
-            return Err(Fail::at(line, format!("roughness {r} must be at least 0")));
-        }
-        let remap = params.bool("remaproughness", true)?;
-        Ok(if remap { r.sqrt() } else { r } as f32)
     }
 }

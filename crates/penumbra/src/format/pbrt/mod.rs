@@ -23,6 +23,7 @@
 //! rendered warns once per kind, with the file and line of its first use, and is skipped.
 
 mod camera;
+mod float_textures;
 mod lights;
 mod materials;
 mod octahedral;
@@ -330,7 +331,11 @@ impl Reader {
 }
 
 #[cfg(test)]
+mod light_tests;
+#[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod texture_tests;
 
 /// A statement's failure: at a line of the current file, or an error that already names
 /// its place (a mesh file's).

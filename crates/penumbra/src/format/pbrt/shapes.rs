@@ -86,15 +86,7 @@ impl Reader {
             }
         } else if let Some((radiance, two_sided)) = self.state.area_light {
             material.emission = radiance;
-            if two_sided {
-                self.note_once(
-                    "twosided",
-                    line,
-                    "AreaLightSource \"twosided\": penumbra's area lights emit from their \
-                     front only (warned once)"
-                        .to_string(),
-                );
-            }
+            material.two_sided_emission = two_sided;
         }
         match kind {
             "trianglemesh" | "bilinearmesh" => {
@@ -231,7 +223,9 @@ impl Reader {
     }
 
     fn note_inward(&mut self, inward: bool, m: &Material, what: &str, line: usize) {
-        if inward && (m.is_dielectric() || m.emission != Vec3::ZERO) {
+        // A two-sided emitter emits alike on both sides, so only its side is lost.
+        let one_sided_emitter = m.emission != Vec3::ZERO && !m.two_sided_emission;
+        if inward && (m.is_dielectric() || one_sided_emitter) {
             self.note_once(
                 &format!("inward {what}"),
                 line,

@@ -85,6 +85,94 @@ fn the_field_of_view_spans_the_shorter_side() {
     }
 }
 
+/// Whether the camera ray through raster point (x, y) hits anything.
+fn hits_raster(scene: &Scene, x: f32, y: f32) -> bool {
+    let ray = scene.camera.ray(x, y, crate::math::Vec2::splat(0.5));
+    scene.intersect(&ray).is_some()
+}
+
+#[test]
+fn a_screen_window_puts_a_point_where_pbrt_v4_projects_it() {
+    // pbrt-v4's cameras (cameras.h, cameras.cpp): screen = (x / z, y / z) / tan(fov / 2) for
+    // the perspective camera, screen = (x, y) for the orthographic one; raster x =
+    // (sx - xmin) / (xmax - xmin) W and raster y = (ymax - sy) / (ymax - ymin) H. A small
+    // sphere at camera-space (px, py, pz) lies at raster (rx, ry) for each window: the ray
+    // through there hits it, rays two pixels off do not.
+    let t = 30f64.to_radians().tan();
+    let (w, h) = (40.0, 20.0);
+    for (kind, unit) in [
+        ("\"perspective\" \"float fov\" 60", t),
+        ("\"orthographic\"", 0.0),
+    ] {
+        for (window, frame) in [
+            (Some([0.0, 2.0, -0.5, 0.5]), None),
+            (Some([-2.0, 2.0, -1.0, 1.0]), None),
+            (Some([-1.5, 0.5, -0.8, 0.3]), None),
+            (None, Some(1.0)),
+            (None, Some(0.5)),
+        ] {
+            let [x0, x1, y0, y1] = window.unwrap_or_else(|| match frame {
+                Some(f) if f > 1.0 => [-f, f, -1.0, 1.0],
+                Some(f) => [-1.0, 1.0, -1.0 / f, 1.0 / f],
+                None => unreachable!("a window or a frame"),
+            });
+            let (sx, sy) = (x0 + 0.6 * (x1 - x0), y0 + 0.3 * (y1 - y0));
+            let pz = 5.0;
+            let (px, py) = if unit > 0.0 {
+                (sx * unit * pz, sy * unit * pz)
+            } else {
+                (sx, sy)
+            };
+            let (rx, ry) = ((sx - x0) / (x1 - x0) * w, (y1 - sy) / (y1 - y0) * h);
+            let mut camera = format!("Camera {kind}");
+            if let Some([a, b, c, d]) = window {
+                camera += &format!(" \"float screenwindow\" [{a} {b} {c} {d}]");
+            }
+            if let Some(f) = frame {
+                camera += &format!(" \"float frameaspectratio\" {f}");
+            }
+            let text = format!(
+                "LookAt 0 0 0  0 0 1  0 1 0\n{camera}\n\
+                 Film \"rgb\" \"integer xresolution\" {w} \"integer yresolution\" {h}\n\
+                 WorldBegin\nAttributeBegin\nTranslate {px} {py} {pz}\n\
+                 Shape \"sphere\" \"float radius\" 0.03\nAttributeEnd\n"
+            );
+            let (scene, warnings) = build(&text);
+            assert!(warnings.is_empty(), "{warnings:?}");
+            let (rx, ry) = (rx as f32, ry as f32);
+            let what = format!("{kind} {window:?} {frame:?} at ({rx}, {ry})");
+            assert!(hits_raster(&scene, rx, ry), "{what}");
+            for (dx, dy) in [(2.0, 0.0), (-2.0, 0.0), (0.0, 2.0), (0.0, -2.0)] {
+                assert!(
+                    !hits_raster(&scene, rx + dx, ry + dy),
+                    "{what} off by ({dx}, {dy})"
+                );
+            }
+        }
+    }
+    let camera = "Camera \"perspective\" \"float fov\" [ 45 ]";
+    for bad in [
+        "\"float screenwindow\" [1 0 -1 1]",
+        "\"float screenwindow\" [-1 1 -1]",
+        "\"float screenwindow\" [-1 1 1 1]",
+        "\"float screenwindow\" [-1 1e39 -1 1]",
+    ] {
+        let e = error(&scene_text("").replace(camera, &format!("{camera} {bad}")));
+        assert!(
+            e.contains("t.pbrt:2") && e.contains("screenwindow"),
+            "{bad}: {e}"
+        );
+    }
+    let e = error(&scene_text("").replace(
+        camera,
+        "Camera \"orthographic\" \"float frameaspectratio\" 0",
+    ));
+    assert!(
+        e.contains("t.pbrt:2") && e.contains("frameaspectratio"),
+        "{e}"
+    );
+}
+
 #[test]
 fn every_statement_is_read() {
     let dir = std::env::temp_dir().join(format!("penumbra-pbrt-{}", std::process::id()));

@@ -2,6 +2,7 @@
 //! penumbra's textures are (an image or a checkerboard, times a colour) where they can be;
 //! and the binding of a material's colour to a constant or a texture.
 
+use super::float_textures::{derived_image, FloatDef};
 use super::params::{ParamType, Params, Spectral};
 use super::spectra::{self, SpectrumUse};
 use super::{Fail, Reader};
@@ -19,14 +20,18 @@ enum Definition {
     Checker(Checkerboard),
 }
 
-/// An `imagemap` as read: its file and how it is looked up.
+/// An `imagemap` as read: its file, how it is looked up, and pbrt-v4's `invert` of its
+/// `scale`d values (`max(0, 1 - scale v)`, `SpectrumImageTexture::Evaluate` and
+/// `FloatImageTexture::Evaluate`), `None` where it is not inverted (the scale is then a
+/// factor of the texture).
 #[derive(Clone, Debug, PartialEq)]
-struct ImageMap {
-    path: PathBuf,
-    space: ColorSpace,
-    wrap: Wrap,
-    scale: Vec2,
-    offset: Vec2,
+pub(super) struct ImageMap {
+    pub(super) path: PathBuf,
+    pub(super) space: ColorSpace,
+    pub(super) wrap: Wrap,
+    pub(super) scale: Vec2,
+    pub(super) offset: Vec2,
+    pub(super) inverted_scale: Option<f32>,
 }
 
 impl Definition {
@@ -46,19 +51,20 @@ impl Definition {
     fn mean(&self) -> Vec3 {
         match self {
             Definition::Constant(c) => *c,
+            // Half the image's range, not its mean: the file is read where it is drawn.
             Definition::Image(_, factor) => *factor * 0.5,
             Definition::Checker(c) => (c.even + c.odd) * 0.5,
         }
     }
 }
 
-/// The file's named textures: spectrum ones as penumbra textures (made once, on first use)
-/// and float ones as constants.
+/// The file's named textures, spectrum and float, made into penumbra textures once, on
+/// first use (float ones once per use, [`FloatDef`]).
 #[derive(Debug, Default)]
 pub(super) struct Textures {
     spectrum: HashMap<String, Definition>,
-    float: HashMap<String, f64>,
-    made: HashMap<String, u32>,
+    pub(super) float: HashMap<String, FloatDef>,
+    pub(super) made: HashMap<String, u32>,
 }
 
 impl Reader {
@@ -78,27 +84,11 @@ impl Reader {
                 self.textures.spectrum.insert(name.to_string(), def);
             }
             "float" => {
-                let value = match class {
-                    "constant" => params.float("value", 1.0)?,
-                    "scale" => params.float("tex", 1.0)? * params.float("scale", 1.0)?,
-                    "mix" => {
-                        let t = params.float("amount", 0.5)?;
-                        (1.0 - t) * params.float("tex1", 0.0)? + t * params.float("tex2", 1.0)?
-                    }
-                    other => {
-                        self.unsupported(
-                            &format!("float texture {other}"),
-                            line,
-                            &format!(
-                                "float Texture \"{other}\": only constants are read; it stands \
-                                 for 0.5"
-                            ),
-                        );
-                        params.skip_all();
-                        0.5
-                    }
-                };
-                self.textures.float.insert(name.to_string(), value);
+                let def = self.float_texture(class, params, line)?;
+                self.textures
+                    .made
+                    .retain(|k, _| k.split('\0').next() != Some(name));
+                self.textures.float.insert(name.to_string(), def);
             }
             other => {
                 return Err(Fail::at(
@@ -116,78 +106,14 @@ impl Reader {
         params: &Params,
         line: usize,
     ) -> Result<Definition, Fail> {
-        let mapping = params.string("mapping", ParamType::String)?.unwrap_or("uv");
-        if mapping != "uv" {
-            self.unsupported(
-                "texture mapping",
-                line,
-                &format!("texture mapping \"{mapping}\": uv mapping is used"),
-            );
-        }
-        let scale = Vec2::new(
-            params.float("uscale", 1.0)? as f32,
-            params.float("vscale", 1.0)? as f32,
-        );
-        let offset = Vec2::new(
-            params.float("udelta", 0.0)? as f32,
-            params.float("vdelta", 0.0)? as f32,
-        );
+        let (scale, offset) = self.uv_mapping(params, line)?;
         Ok(match class {
             "constant" => {
                 Definition::Constant(self.colour_value(params, "value", Vec3::ONE, line)?)
             }
             "imagemap" => {
-                let file = params
-                    .string("filename", ParamType::String)?
-                    .ok_or_else(|| Fail::at(line, "imagemap needs \"string filename\"".into()))?;
-                let path = self.resolve(file);
-                let space = match params.string("encoding", ParamType::String)? {
-                    None => {
-                        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-                        if ["exr", "hdr", "pfm"]
-                            .iter()
-                            .any(|e| ext.eq_ignore_ascii_case(e))
-                        {
-                            ColorSpace::Linear
-                        } else {
-                            ColorSpace::Srgb
-                        }
-                    }
-                    Some("sRGB") => ColorSpace::Srgb,
-                    Some("linear") => ColorSpace::Linear,
-                    Some(other) => {
-                        self.warn(line, format!("encoding \"{other}\": read as sRGB"));
-                        ColorSpace::Srgb
-                    }
-                };
-                let wrap = match params
-                    .string("wrap", ParamType::String)?
-                    .unwrap_or("repeat")
-                {
-                    "repeat" => Wrap::Repeat,
-                    "clamp" => Wrap::Clamp,
-                    other => {
-                        self.warn(line, format!("wrap \"{other}\": repeated instead"));
-                        Wrap::Repeat
-                    }
-                };
-                if params.bool("invert", false)? {
-                    self.unsupported("invert", line, "imagemap invert: not applied");
-                }
-                for ignored in ["filter", "maxanisotropy"] {
-                    params.get(ignored);
-                }
-                let factor = Vec3::splat(params.float("scale", 1.0)? as f32);
-                Definition::Image(
-                    ImageMap {
-                        path,
-                        space,
-                        wrap,
-                        scale,
-                        offset,
-                    },
-                    factor,
-                )
+                let (map, factor) = self.image_map(params, scale, offset, line)?;
+                Definition::Image(map, Vec3::splat(factor))
             }
             "checkerboard" => {
                 if params.int("dimension", 2)? != 2 {
@@ -261,6 +187,126 @@ impl Reader {
         })
     }
 
+    /// pbrt-v4's `uv` texture mapping: (`uscale`, `vscale`) and (`udelta`, `vdelta`), uv
+    /// mapped to uv scale + delta; other mappings are warned and read as uv.
+    pub(super) fn uv_mapping(
+        &mut self,
+        params: &Params,
+        line: usize,
+    ) -> Result<(Vec2, Vec2), Fail> {
+        let mapping = params.string("mapping", ParamType::String)?.unwrap_or("uv");
+        if mapping != "uv" {
+            self.unsupported(
+                "texture mapping",
+                line,
+                &format!("texture mapping \"{mapping}\": uv mapping is used"),
+            );
+        }
+        let scale = Vec2::new(
+            params.float("uscale", 1.0)? as f32,
+            params.float("vscale", 1.0)? as f32,
+        );
+        let offset = Vec2::new(
+            params.float("udelta", 0.0)? as f32,
+            params.float("vdelta", 0.0)? as f32,
+        );
+        Ok((scale, offset))
+    }
+
+    /// An `imagemap`'s parameters, spectrum and float alike (pbrt-v4's `TexInfo` and
+    /// `scale`, `invert`): the map, and the factor its values are multiplied by (1 where
+    /// it is inverted: the scale is inside the inversion).
+    pub(super) fn image_map(
+        &mut self,
+        params: &Params,
+        scale: Vec2,
+        offset: Vec2,
+        line: usize,
+    ) -> Result<(ImageMap, f32), Fail> {
+        let file = params
+            .string("filename", ParamType::String)?
+            .ok_or_else(|| Fail::at(line, "imagemap needs \"string filename\"".into()))?;
+        let path = self.resolve(file);
+        let space = match params.string("encoding", ParamType::String)? {
+            None => {
+                let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+                if ["exr", "hdr", "pfm"]
+                    .iter()
+                    .any(|e| ext.eq_ignore_ascii_case(e))
+                {
+                    ColorSpace::Linear
+                } else {
+                    ColorSpace::Srgb
+                }
+            }
+            Some("sRGB") => ColorSpace::Srgb,
+            Some("linear") => ColorSpace::Linear,
+            Some(other) => {
+                self.warn(line, format!("encoding \"{other}\": read as sRGB"));
+                ColorSpace::Srgb
+            }
+        };
+        let wrap = match params
+            .string("wrap", ParamType::String)?
+            .unwrap_or("repeat")
+        {
+            "repeat" => Wrap::Repeat,
+            "clamp" => Wrap::Clamp,
+            other => {
+                self.warn(line, format!("wrap \"{other}\": repeated instead"));
+                Wrap::Repeat
+            }
+        };
+        for ignored in ["filter", "maxanisotropy"] {
+            params.get(ignored);
+        }
+        let value_scale = params.float("scale", 1.0)? as f32;
+        if !value_scale.is_finite() {
+            return Err(Fail::at(
+                line,
+                format!("imagemap scale {value_scale}: give a number"),
+            ));
+        }
+        let invert = params.bool("invert", false)?;
+        let map = ImageMap {
+            path,
+            space,
+            wrap,
+            scale,
+            offset,
+            inverted_scale: invert.then_some(value_scale),
+        };
+        Ok((map, if invert { 1.0 } else { value_scale }))
+    }
+
+    /// The penumbra texture of `map`, its values times `factor`: the file's image, or where
+    /// `map` is inverted an image of `max(0, 1 - scale v)` made from it, texel by texel.
+    pub(super) fn image_texture(
+        &mut self,
+        map: &ImageMap,
+        factor: Vec4,
+        line: usize,
+    ) -> Result<Texture, Fail> {
+        let image = self
+            .builder
+            .image(&map.path, map.space)
+            .map_err(|e| Fail::at(line, e.to_string()))?;
+        let image = match map.inverted_scale {
+            None => image,
+            Some(s) => {
+                let invert = |v: f32| (1.0 - s * v).max(0.0);
+                let inverted = derived_image(&image, |t| [invert(t.x), invert(t.y), invert(t.z)]);
+                std::sync::Arc::new(inverted.map_err(|e| Fail::at(line, e.to_string()))?)
+            }
+        };
+        Ok(Texture::Image {
+            image,
+            wrap: map.wrap.into(),
+            transform: UvTransform::scale_offset(map.scale, map.offset),
+            factor,
+        })
+    }
+
     fn note_mix(&mut self, line: usize) {
         self.unsupported(
             "mix of textures",
@@ -303,33 +349,9 @@ impl Reader {
                     self.textures
                         .float
                         .get(&t)
-                        .map(|&v| Definition::Constant(Vec3::splat(v as f32)))
+                        .map(|f| Definition::Constant(Vec3::splat(f.mean() as f32)))
                 })
                 .ok_or_else(|| Fail::at(line, format!("no texture named \"{t}\""))),
-        }
-    }
-
-    /// A float parameter: a number or a named float texture (read as its constant).
-    pub(super) fn float_or_texture(
-        &mut self,
-        params: &Params,
-        name: &str,
-        default: f64,
-        line: usize,
-    ) -> Result<f64, Fail> {
-        match params.get(name).map(|p| p.ty) {
-            Some(ParamType::Texture) => {
-                let t = params
-                    .string(name, ParamType::Texture)?
-                    .unwrap_or_default()
-                    .to_string();
-                self.textures
-                    .float
-                    .get(&t)
-                    .copied()
-                    .ok_or_else(|| Fail::at(line, format!("no float texture named \"{t}\"")))
-            }
-            _ => params.float(name, default),
         }
     }
 
@@ -354,16 +376,7 @@ impl Reader {
             Definition::Constant(c) => return Ok((c, None)),
             Definition::Checker(c) => Texture::Checkerboard(c),
             Definition::Image(map, factor) => {
-                let image = self
-                    .builder
-                    .image(&map.path, map.space)
-                    .map_err(|e| Fail::at(line, e.to_string()))?;
-                Texture::Image {
-                    image,
-                    wrap: map.wrap.into(),
-                    transform: UvTransform::scale_offset(map.scale, map.offset),
-                    factor: Vec4::from((factor, 1.0)),
-                }
+                self.image_texture(&map, Vec4::from((factor, 1.0)), line)?
             }
         };
         let id = self.builder.texture(texture);

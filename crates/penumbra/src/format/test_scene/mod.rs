@@ -456,6 +456,11 @@ impl ParserState {
                 let c = l.color(0)?;
                 self.set_material(|m| m.emission = c);
             }
+            "twosided" => {
+                l.expect_args("on|off")?;
+                let both = l.keyword(0, &["on", "off"])? == 0;
+                self.set_material(|m| m.two_sided_emission = both);
+            }
             "shininess" => {
                 l.expect_args("s")?;
                 let s = l.f32(0)?;

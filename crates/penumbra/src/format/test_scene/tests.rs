@@ -189,6 +189,7 @@ fn spot_lights_keep_a_unit_direction_and_the_cosines_of_their_cones() {
         color,
         cos_inner,
         cos_outer,
+        falloff,
     } = s.lights[0]
     else {
         panic!("a spot light");
@@ -196,6 +197,11 @@ fn spot_lights_keep_a_unit_direction_and_the_cosines_of_their_cones() {
     assert_eq!((position, direction), (Vec3::new(1.0, 2.0, 3.0), -Vec3::Z));
     assert_eq!(color, Vec3::new(4.0, 5.0, 6.0));
     assert!((cos_inner - 0.75f32.sqrt()).abs() < 1e-6 && (cos_outer - 0.5).abs() < 1e-6);
+    assert_eq!(
+        falloff,
+        crate::light::SpotFalloff::Gltf,
+        "the format's spots are glTF's"
+    );
     assert!(s.has_punctual_lights());
 }
 

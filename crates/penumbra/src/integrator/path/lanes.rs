@@ -13,9 +13,9 @@
 //! the scalar vertex's IEEE operations in the same order, so the results are bit for bit
 //! those of the scalar vertex (the wavefront-against-one-path tests hold them to it). Paths
 //! outside the case (other objects, glossy or glass materials, a light sample that picks a
-//! sphere, a light selection other than by power, or point, spot and directional lights in
-//! the scene, with next event estimation: `fast_paths::lane_vertices`) take the scalar
-//! vertex.
+//! sphere or a two-sided emitter, a hit on a two-sided emitter, a light selection other than
+//! by power, or point, spot and directional lights in the scene, with next event
+//! estimation: `fast_paths::lane_vertices`) take the scalar vertex.
 
 mod vertex;
 
@@ -312,6 +312,12 @@ impl PathIntegrator {
             return false;
         };
         if !scene.is_lambertian(t.material) {
+            return false;
+        }
+        // The lanes see emission from a triangle's front only.
+        if t.emitter
+            .is_some_and(|e| scene.emitters[e as usize].two_sided)
+        {
             return false;
         }
         let k = group.len;

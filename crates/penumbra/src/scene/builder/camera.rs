@@ -2,16 +2,26 @@
 //! height), kept until the build knows the image size and the lens.
 
 use super::{finite, BuildError, SceneBuilder};
-use crate::camera::{Camera, OrthographicCamera, PinholeCamera, ThinLens, ThinLensCamera};
+use crate::camera::{
+    Camera, OrthographicCamera, PinholeCamera, ScreenWindow, ThinLens, ThinLensCamera,
+};
 use crate::math::Vec3;
 
 /// How the camera projects, with the size that goes with it.
 #[derive(Clone, Copy, Debug)]
 enum Projection {
-    /// A pinhole (a thin lens with `lens`) of this vertical field of view in degrees.
-    Perspective { fovy_degrees: f32 },
-    /// Parallel rays over a view this many world units high.
-    Orthographic { height: f32 },
+    /// A pinhole (a thin lens with `lens`) of this vertical field of view in degrees; with
+    /// a window, the field of view is its unit instead ([`PinholeCamera::look_at_window`]).
+    Perspective {
+        fovy_degrees: f32,
+        window: Option<ScreenWindow>,
+    },
+    /// Parallel rays over a view this many world units high, or over the window (world
+    /// units about look-from, [`OrthographicCamera::look_at_window`]) where there is one.
+    Orthographic {
+        height: f32,
+        window: Option<ScreenWindow>,
+    },
 }
 
 /// A camera as given: checked once the image size is known.
@@ -49,17 +59,36 @@ impl CameraSpec {
         let (from, at, up) = (self.from, self.at, self.up);
         let lens = lens.filter(|l| l.aperture_radius > 0.0);
         let camera = match self.projection {
-            Projection::Perspective { fovy_degrees } => {
-                let pinhole = PinholeCamera::look_at(from, at, up, fovy_degrees, width, height)
-                    .map_err(BuildError::Camera)?;
+            Projection::Perspective {
+                fovy_degrees,
+                window,
+            } => {
+                let pinhole = match window {
+                    None => PinholeCamera::look_at(from, at, up, fovy_degrees, width, height),
+                    Some(w) => PinholeCamera::look_at_window(
+                        from,
+                        at,
+                        up,
+                        fovy_degrees,
+                        w,
+                        (width, height),
+                    ),
+                }
+                .map_err(BuildError::Camera)?;
                 match lens {
                     Some(lens) => Camera::ThinLens(ThinLensCamera::new(pinhole, lens)),
                     None => Camera::Pinhole(pinhole),
                 }
             }
-            Projection::Orthographic { height: view } => {
-                let c = OrthographicCamera::look_at(from, at, up, view, width, height)
-                    .map_err(BuildError::Camera)?;
+            Projection::Orthographic {
+                height: view,
+                window,
+            } => {
+                let c = match window {
+                    None => OrthographicCamera::look_at(from, at, up, view, width, height),
+                    Some(w) => OrthographicCamera::look_at_window(from, at, up, w, (width, height)),
+                }
+                .map_err(BuildError::Camera)?;
                 // A lens would need a focus model of its own (a telecentric lens): refused
                 // rather than given a meaning no format asks for.
                 if lens.is_some() {
@@ -88,18 +117,54 @@ impl SceneBuilder {
         up: Vec3,
         fovy_degrees: f32,
     ) -> Result<(), BuildError> {
-        CameraSpec::new(from, at, up, Projection::Perspective { fovy_degrees }).check()
+        let window = None;
+        CameraSpec::new(
+            from,
+            at,
+            up,
+            Projection::Perspective {
+                fovy_degrees,
+                window,
+            },
+        )
+        .check()
     }
 
     /// Sets the camera (validated in [`SceneBuilder::build`], once the image size is known;
     /// [`SceneBuilder::check_camera`] checks it earlier). It replaces any camera set before,
     /// of either kind.
     pub fn camera(&mut self, from: Vec3, at: Vec3, up: Vec3, fovy_degrees: f32) {
+        let window = None;
         self.camera = Some(CameraSpec::new(
             from,
             at,
             up,
-            Projection::Perspective { fovy_degrees },
+            Projection::Perspective {
+                fovy_degrees,
+                window,
+            },
+        ));
+    }
+
+    /// [`SceneBuilder::camera`] whose image covers `window` of the image plane, in units of
+    /// the tangent of half of `fov_degrees` (pbrt's `screenwindow`; an off-centre window
+    /// shifts the image, as a shift lens does). Checked in [`SceneBuilder::build`].
+    pub fn camera_with_window(
+        &mut self,
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        fov_degrees: f32,
+        window: ScreenWindow,
+    ) {
+        self.camera = Some(CameraSpec::new(
+            from,
+            at,
+            up,
+            Projection::Perspective {
+                fovy_degrees: fov_degrees,
+                window: Some(window),
+            },
         ));
     }
 
@@ -112,7 +177,8 @@ impl SceneBuilder {
         up: Vec3,
         height: f32,
     ) -> Result<(), BuildError> {
-        CameraSpec::new(from, at, up, Projection::Orthographic { height }).check()
+        let window = None;
+        CameraSpec::new(from, at, up, Projection::Orthographic { height, window }).check()
     }
 
     /// Sets an orthographic camera: parallel rays along `at - from`, from the plane through
@@ -121,12 +187,27 @@ impl SceneBuilder {
     /// [`SceneBuilder::build`] ([`SceneBuilder::check_orthographic_camera`] checks earlier),
     /// which refuses it with a thin lens. It replaces any camera set before, of either kind.
     pub fn orthographic_camera(&mut self, from: Vec3, at: Vec3, up: Vec3, height: f32) {
-        self.camera = Some(CameraSpec::new(
-            from,
-            at,
-            up,
-            Projection::Orthographic { height },
-        ));
+        let window = None;
+        let projection = Projection::Orthographic { height, window };
+        self.camera = Some(CameraSpec::new(from, at, up, projection));
+    }
+
+    /// [`SceneBuilder::orthographic_camera`] whose image covers `window` of the plane
+    /// through `from`, in world units about it (pbrt's orthographic `screenwindow`: x to the
+    /// right, y up). Checked in [`SceneBuilder::build`].
+    pub fn orthographic_camera_with_window(
+        &mut self,
+        from: Vec3,
+        at: Vec3,
+        up: Vec3,
+        window: ScreenWindow,
+    ) {
+        let height = window.y[1] - window.y[0];
+        let projection = Projection::Orthographic {
+            height,
+            window: Some(window),
+        };
+        self.camera = Some(CameraSpec::new(from, at, up, projection));
     }
 }
 
