@@ -7,12 +7,17 @@ renderer and their agreement within the noise floor (docs/benchmarks.md's statis
     cargo build --release -p penumbra-cli            # or --penumbra PATH
     bench/.venv/bin/python bench/pbrt_mitsuba.py [--ref-spp 1024] [--threads 2]
 
-* penumbra renders the pbrt file itself (`penumbra render glass_floor.pbrt`, `--spp`, `--seed`).
+* The floor's texture is the same definition in both: a procedural checkerboard evaluated at
+  each ray's hit point, unfiltered. penumbra renders the pbrt file itself, through a two-line
+  `.test` wrapper (`pbrt glass_floor.pbrt` then `mipmap off`), since by default it box-filters
+  the checks over each ray cone's footprint, which Mitsuba's `checkerboard` does not (the check
+  edges then differed by more than the noise: 1.6x the floor). `--spp`, `--seed`.
 * Mitsuba (llvm_ad_rgb) renders a scene dict written here by hand from the same numbers, not
   generated from the pbrt file, so that a handedness mistake of the reader cannot be shared:
   rectangles for the lights (one-sided `area` emitters, on pbrt's default diffuse 0.5 surface, which
-  reflects as pbrt's light shapes do) and the floor (a `bitmap` of the 7 x 7
-  checks pbrt's `checkerboard` defines: check (floor(7u) + floor(7v)) even is `tex1`; an odd
+  reflects as pbrt's light shapes do) and the floor (Mitsuba's `checkerboard` of uv times 3.5,
+  `color0` where the halves of u and v agree: the 7 x 7 checks pbrt's `checkerboard` of
+  `uscale` = `vscale` = 7 defines, check (floor(7u) + floor(7v)) even being `tex1`; an odd
   count, the same under any flip of u or v), `sphere`s, `dielectric` of index 1.5, `path` with
   `max_depth` = pbrt's maxdepth + 1 (Mitsuba counts segments), box filter, fov on the smaller
   axis. pbrt's camera shows camera +x = up x view on the image's right; Mitsuba's `look_at`
@@ -20,8 +25,7 @@ renderer and their agreement within the noise floor (docs/benchmarks.md's statis
   `look_at @ scale(-1, 1, 1)`. `check_orientation` renders a marker at +x to confirm that
   before anything else, and stops the run if Mitsuba shows it on the wrong side.
 * `--plain-floor`: both floors the checks' mean colour instead, which separates the texture
-  filtering (penumbra box-filters the checkerboard over ray-cone footprints, the bitmap here is
-  read nearest) from the rest.
+  from the rest.
 * References in two seeded halves each (`suite.reference.cached`, under bench/.cache/pbrt) and
   `suite.reference.agreement` (8x8-block mean relative difference over the half-split noise
   floor: about 1 is agreement, above 1.5 flagged).
@@ -61,12 +65,17 @@ def sensor(mi, width, height, spp):
     }
 
 
-def checker_bitmap(mi, texels_per_check=64):
-    n = CHECKS * texels_per_check
-    i = np.arange(n) // texels_per_check
-    even = ((i[:, None] + i[None, :]) % 2) == 0
-    img = np.where(even[..., None], np.array(TEX1), np.array(TEX2)).astype(np.float32)
-    return mi.Bitmap(img)
+def checkerboard(mi):
+    """pbrt's `checkerboard` (`uscale` = `vscale` = CHECKS, `tex1` TEX1, `tex2` TEX2) as
+    Mitsuba's: Mitsuba's is `color0` where frac(u') and frac(v') fall in the same half, so uv'
+    = uv CHECKS / 2 gives CHECKS checks per unit, `color0` in check (0, 0)."""
+    t = mi.ScalarTransform4f
+    return {
+        "type": "checkerboard",
+        "color0": {"type": "rgb", "value": list(TEX1)},
+        "color1": {"type": "rgb", "value": list(TEX2)},
+        "to_uv": t().scale([CHECKS / 2, CHECKS / 2, 1.0]),
+    }
 
 
 MEAN = tuple((a + b) / 2 for a, b in zip(TEX1, TEX2, strict=True))
@@ -99,12 +108,7 @@ def scene_dict(mi, plain_floor=False):
         "floor": {
             "type": "rectangle",
             "to_world": t().rotate([1, 0, 0], -90) @ t().scale(5.0),
-            "bsdf": diffuse(MEAN)
-            if plain_floor
-            else {
-                "type": "diffuse",
-                "reflectance": {"type": "bitmap", "bitmap": checker_bitmap(mi), "filter_type": "nearest", "raw": True},
-            },
+            "bsdf": diffuse(MEAN) if plain_floor else {"type": "diffuse", "reflectance": checkerboard(mi)},
         },
         "glass": {
             "type": "sphere",
@@ -161,14 +165,19 @@ def main():
         text = text.replace(*PLAIN)
     with open(work, "w") as f:
         f.write(text)
+    # Texture filtering off, as Mitsuba's checkerboard reads (module docs).
+    wrapper_text = f"pbrt {name}.pbrt\nmipmap off\n"
+    wrapper = os.path.join(CACHE, name + ".test")
+    with open(wrapper, "w") as f:
+        f.write(wrapper_text)
     half = args.ref_spp // 2
-    key = reference.scene_key(text, render.penumbra_version(), args.ref_spp, CACHE)
+    key = reference.scene_key(text + wrapper_text, render.penumbra_version(), args.ref_spp, CACHE)
     p, _, _ = reference.cached(
         CACHE,
         name,
         "penumbra",
         key,
-        lambda seed: render.penumbra_render(work, half, seed, args.threads)[0],
+        lambda seed: render.penumbra_render(wrapper, half, seed, args.threads)[0],
         args.refresh,
     )
     scene = render.MitsubaScene(scene_dict(mi, args.plain_floor), args.threads)
