@@ -126,6 +126,23 @@ impl Accumulator {
         }
     }
 
+    /// Takes adaptive sampling's decision if one is due: after a positive, even number of
+    /// passes ([`DECISION_PASSES`](super::adaptive::DECISION_PASSES)), the active pixels whose
+    /// window has converged stop. Returns whether it decided (false without adaptive
+    /// sampling). Every render that samples adaptively, local or assembled from distributed
+    /// tasks, decides here, so that the same sums stop the same pixels.
+    pub fn decide_if_due(&mut self) -> bool {
+        let passes_done = self.samples.div_ceil(PASS_SAMPLES) as usize;
+        let due = passes_done > 0 && passes_done.is_multiple_of(super::adaptive::DECISION_PASSES);
+        match &mut self.adaptive {
+            Some(a) if due => {
+                a.decide(&self.sums, self.width);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// The AOVs summed (empty without).
     pub fn aovs(&self) -> AovSet {
         self.aov.as_ref().map_or(AovSet::NONE, AovSums::set)

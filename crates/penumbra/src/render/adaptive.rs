@@ -6,6 +6,9 @@
 //! sums alone: the image is the same bit for bit however the work was split.
 
 use super::accum::PASS_SAMPLES;
+use crate::error::{Error, Result};
+use crate::sampling::SamplerKind;
+use crate::scene::Scene;
 
 /// Passes between two decisions: a decision needs both half-buffers to hold the same number
 /// of samples, which they do after every even number of passes.
@@ -58,6 +61,21 @@ impl Adaptive {
             min_spp,
         })
     }
+}
+
+/// Refuses adaptive sampling of `scene` at `spp` samples per pixel with a sampler whose first
+/// samples do not cover the pixel: the stratified sampler, whose strata follow rows over the
+/// whole spp, so that a pixel stopped early would have sampled only the top of its area.
+pub fn check_sampler(scene: &Scene, spp: u32) -> Result<()> {
+    if scene.settings.sampler == SamplerKind::Stratified && spp > 1 {
+        return Err(Error::Unsupported(
+            "adaptive sampling needs the Sobol sampler (`sampler sobol`): the stratified \
+             sampler lays its strata over all the samples in rows, so a pixel that stopped \
+             early would have sampled only the top of its area"
+                .into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Per-pixel state of an adaptive render: the half-buffer, the samples taken and whether the

@@ -67,15 +67,8 @@ impl<'s> Progressive<'s> {
     pub fn new(scene: &'s Scene, options: &RenderOptions) -> Result<Self> {
         let (w, h) = (scene.settings.width, scene.settings.height);
         let adaptive = options.adaptive.is_some();
-        let stratified = scene.settings.sampler == crate::sampling::SamplerKind::Stratified;
-        if adaptive && stratified && options.spp(scene) > 1 {
-            // Its strata follow rows over the whole spp: the first samples cover the pixel's top.
-            return Err(Error::Unsupported(
-                "adaptive sampling needs the Sobol sampler (`sampler sobol`): the stratified \
-                 sampler lays its strata over all the samples in rows, so a pixel that stopped \
-                 early would have sampled only the top of its area"
-                    .into(),
-            ));
+        if adaptive {
+            super::adaptive::check_sampler(scene, options.spp(scene))?;
         }
         super::limits::check_buffers(w, h, false, options.aovs, adaptive, options.max_memory)
             .map_err(Error::ImageTooLarge)?;
@@ -346,14 +339,10 @@ impl<'s> Progressive<'s> {
                 );
                 self.stats.rays += rays;
                 remaining = &remaining[added..];
-                let passes_done = self.acc.samples.div_ceil(PASS_SAMPLES) as usize;
-                if let Some(a) = &mut self.acc.adaptive {
-                    if added > 0 && passes_done.is_multiple_of(DECISION_PASSES) {
-                        a.decide(&self.acc.sums, self.acc.width);
-                        self.update_converged();
-                        if self.acc.all_converged() {
-                            remaining = &[];
-                        }
+                if added > 0 && self.acc.decide_if_due() {
+                    self.update_converged();
+                    if self.acc.all_converged() {
+                        remaining = &[];
                     }
                 }
                 if let Some(path) = &limits.checkpoint {

@@ -89,6 +89,25 @@ fn a_pixel_stops_only_when_its_whole_neighbourhood_has_converged() {
 }
 
 #[test]
+fn the_accumulator_decides_after_even_numbers_of_passes_only() {
+    use crate::render::Accumulator;
+    let (w, h) = (9, 7);
+    let (state, sums) = state_with_one_noisy_pixel(w, h, 3 * w + 4);
+    let mut acc = Accumulator::with_options(w as u32, h as u32, AovSet::NONE, None);
+    acc.sums = sums.clone();
+    acc.samples = 32;
+    assert!(!acc.decide_if_due(), "no adaptive sampling, no decision");
+    acc.adaptive = Some(state);
+    for (samples, due) in [(0, false), (16, false), (40, false), (32, true)] {
+        acc.samples = samples;
+        assert_eq!(acc.decide_if_due(), due, "{samples} samples");
+    }
+    // The decision is the state's own: the 5 x 5 block around the noisy pixel stays.
+    let a = acc.adaptive.as_ref().unwrap();
+    assert_eq!(a.active.iter().filter(|a| **a).count(), 25);
+}
+
+#[test]
 fn short_of_time_the_largest_errors_go_first() {
     let (w, h) = (9, 7);
     let (s, sums) = state_with_one_noisy_pixel(w, h, 3 * w + 4);
