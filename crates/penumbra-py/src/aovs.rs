@@ -74,7 +74,8 @@ impl TaskSums {
     ) {
         let (tw, th) = self.size;
         let k = self.stride;
-        for (row, chunk) in sums.values().chunks(width * k).enumerate() {
+        // A set of counts alone (`samples`) has no values per pixel: nothing to place.
+        for (row, chunk) in sums.values().chunks(width * k.max(1)).enumerate() {
             let start = ((pass * th + y + row) * tw + x) * k;
             self.values[start..start + chunk.len()].copy_from_slice(chunk);
         }
@@ -166,4 +167,24 @@ pub fn tile_sums(
         }
     };
     Ok(AovSums::from_parts(set, tw * th, values, ids, first))
+}
+
+/// AOV names from Python as a set; unknown ones refused with `ValueError`.
+pub(crate) fn parse_aovs(names: Option<&[String]>) -> PyResult<Option<AovSet>> {
+    names
+        .map(|n| AovSet::from_names(n.iter().map(String::as_str)))
+        .transpose()
+        .map_err(PyValueError::new_err)
+}
+
+/// aov_list(names, denoise): the AOVs named, checked (`ValueError` for unknown or repeated
+/// names) and in their canonical order, with albedo and normal added when `denoise` (the
+/// features `render --denoise` needs, as it adds them).
+#[pyfunction]
+pub(crate) fn aov_list(names: Vec<String>, denoise: bool) -> PyResult<Vec<&'static str>> {
+    let mut set = parse_aovs(Some(&names))?.unwrap_or_default();
+    if denoise {
+        set = penumbra::denoise::render::with_denoiser_features(set);
+    }
+    Ok(set.iter().map(|a| a.name()).collect())
 }

@@ -182,6 +182,73 @@ def test_textured_scene_pickles_and_its_cut_out_cuts(texture_png):
     assert bits(penumbra.render(no_mip, progress=False)) != bits(img)
 
 
+def scalar_maps_text(png: Path) -> str:
+    return textwrap.dedent(
+        f"""\
+        size 24 18
+        spp 4
+        maxdepth 4
+        camera 0.2 0.1 3 0 0 -0.5 0 1 0 45
+        point 1 1 3 2 2 2
+        envcolor 0.2 0.3 0.4
+        texture data {png} linear repeat
+        brdf pbr
+        roughness 0.2
+        ior 1.5
+        transmission 0.5 0.5 0.5
+        transmissionmap data g
+        vertextex -1 -1 0 0 0
+        vertextex 1 -1 0 1 0
+        vertextex 1 1 0 1 1
+        vertextex -1 1 0 0 1
+        tritex 0 1 2
+        tritex 0 2 3
+        transmissionmap none
+        transmission 0 0 0
+        brdf phong
+        roughness 1
+        diffuse 0.3 0.3 0.3
+        specular 0.6 0.6 0.6
+        shininess 40
+        shininessmap data b
+        vertextex -2 -2 -1.5 0 0
+        vertextex 2 -2 -1.5 1 0
+        vertextex 2 2 -1.5 1 1
+        vertextex -2 2 -1.5 0 1
+        tritex 4 5 6
+        tritex 4 6 7
+        """
+    )
+
+
+def test_shininess_and_transmission_maps_match_the_text_bit_for_bit(texture_png):
+    b = penumbra.SceneBuilder()
+    b.size(24, 18).settings(spp=4, max_depth=4)
+    b.camera(eye=(0.2, 0.1, 3), at=(0, 0, -0.5), up=(0, 1, 0), fovy=45)
+    b.point_light((1, 1, 3), color=2.0)
+    b.environment(color=(0.2, 0.3, 0.4))
+    data = b.texture(texture_png, color_space="linear", wrap="repeat")
+    glass = b.material(
+        brdf="pbr", roughness=0.2, ior=1.5, transmission=0.5, transmission_map=data, transmission_channel="g"
+    )
+    for f in QUAD_FACES:
+        b.triangle(QUAD_VERTICES[f], material=glass, uvs=QUAD_UVS[f])
+    shiny = b.material(diffuse=0.3, specular=0.6, shininess=40, shininess_map=data, shininess_channel="b")
+    # A textured quad behind the glass: a map applies only where there are texture coordinates.
+    back = QUAD_VERTICES * (2, 2, 1) + (0, 0, -1.5)
+    for f in QUAD_FACES:
+        b.triangle(back[f], material=shiny, uvs=QUAD_UVS[f])
+    with pytest.raises(ValueError, match="shininess_channel must be one of"):
+        b.material(shininess_map=data, shininess_channel="x")
+    text = scalar_maps_text(texture_png)
+    got = penumbra.render(b.build(), progress=False)
+    assert bits(got) == bits(penumbra.render(penumbra.loads(text), progress=False))
+    # Each map matters: without either one the image differs.
+    for command in ("transmissionmap data g", "shininessmap data b"):
+        plain = penumbra.loads(text.replace(command + "\n", ""))
+        assert bits(got) != bits(penumbra.render(plain, progress=False)), command
+
+
 def test_environment_is_seen_where_the_camera_sees_the_sky(tmp_path):
     sky = np.full((3, 6, 3), 0.5)
     sky[0] = (1.0, 0.75, 0.5)  # a brighter top row

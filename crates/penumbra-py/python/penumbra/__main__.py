@@ -45,6 +45,16 @@ def _parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--min-spp", type=int, metavar="N", help="with --noise-target: samples before a pixel may stop")
     r.add_argument("--max-spp", type=int, metavar="N", help="with --noise-target: the most samples of a pixel")
+    r.add_argument(
+        "--aov",
+        metavar="LIST",
+        help="AOVs beside the beauty (albedo,normal,depth,...): EXR layers, or OUT.NAME.png beside a PNG",
+    )
+    r.add_argument(
+        "--denoise",
+        action="store_true",
+        help="denoise the beauty with Open Image Denoise 2, with albedo and normal (EXR keeps raw.R/G/B)",
+    )
     r.add_argument("--size", metavar="WxH", help="image size, replacing the scene's (such as 640x480)")
     r.add_argument("--integrator", metavar="NAME", help="integrator, replacing the scene's (such as pathtracer)")
     r.add_argument("--maxdepth", type=int, metavar="N", help="bounces, replacing the scene's (-1: unlimited)")
@@ -58,6 +68,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _render(args: argparse.Namespace) -> int:
     import penumbra
+    from penumbra._denoise import check_denoiser, denoise_render
 
     if args.spp is not None and args.spp < 1:
         print("penumbra: error: --spp must be at least 1", file=sys.stderr)
@@ -68,9 +79,6 @@ def _render(args: argparse.Namespace) -> int:
     if args.noise_target is None and (args.min_spp is not None or args.max_spp is not None):
         print("penumbra: error: --min-spp and --max-spp need --noise-target", file=sys.stderr)
         return BAD_INPUT
-    if args.noise_target is not None and args.scheduler:
-        print("penumbra: error: --noise-target is not available with --scheduler yet", file=sys.stderr)
-        return BAD_INPUT
     if args.noise_target is not None and args.spp is not None and args.max_spp is not None:
         print("penumbra: error: --spp and --max-spp are one setting: give --max-spp alone", file=sys.stderr)
         return BAD_INPUT
@@ -79,6 +87,13 @@ def _render(args: argparse.Namespace) -> int:
     except ValueError as e:
         print(f"penumbra: error: --max-memory: {e}", file=sys.stderr)
         return BAD_INPUT
+    aovs = None
+    if args.aov is not None:
+        try:
+            aovs = penumbra._penumbra.aov_list([a.strip() for a in args.aov.split(",")], False)
+        except ValueError as e:
+            print(f"penumbra: error: --aov: {e}", file=sys.stderr)
+            return BAD_INPUT
     size = None
     if args.size is not None:
         try:
@@ -118,6 +133,16 @@ def _render(args: argparse.Namespace) -> int:
         return BAD_INPUT
     load_s = time.monotonic() - t0
     spp = args.spp or scene.spp
+    adaptive = {}
+    if args.noise_target is not None:
+        adaptive = dict(noise_target=args.noise_target, min_spp=args.min_spp, max_spp=args.max_spp or spp)
+    if args.denoise:
+        # Loaded before the render, so that a missing library fails first (bad input, as the CLI).
+        try:
+            check_denoiser()
+        except RuntimeError as e:
+            print(f"penumbra: error: {e}", file=sys.stderr)
+            return BAD_INPUT
     t1 = time.monotonic()
     stats: dict = {}
     try:
@@ -130,7 +155,7 @@ def _render(args: argparse.Namespace) -> int:
                 image = pd.render(
                     scene,
                     client,
-                    spp=spp,
+                    spp=None if adaptive else spp,
                     seed=args.seed,
                     tile=args.tile,
                     passes=args.passes,
@@ -138,12 +163,13 @@ def _render(args: argparse.Namespace) -> int:
                     threads=args.threads,
                     stats=stats,
                     max_memory=max_memory,
+                    aovs=penumbra._penumbra.aov_list(aovs or [], True) if args.denoise else aovs,
+                    **adaptive,
                 )
+            if args.denoise:
+                image = denoise_render(image)
             where = f"on {args.scheduler}, {stats['tasks']} tasks"
         else:
-            adaptive = {}
-            if args.noise_target is not None:
-                adaptive = dict(noise_target=args.noise_target, min_spp=args.min_spp, max_spp=args.max_spp or spp)
             image = penumbra.render(
                 scene,
                 spp=None if adaptive else spp,
@@ -151,13 +177,16 @@ def _render(args: argparse.Namespace) -> int:
                 threads=args.threads,
                 progress=not args.quiet,
                 max_memory=max_memory,
+                # Denoised, a dict even without --aov: the file holds albedo, normal and raw too.
+                aovs=[] if args.denoise and aovs is None else aovs,
+                denoise=args.denoise,
                 **adaptive,
             )
             where = "locally"
     except KeyboardInterrupt:
         print("penumbra: interrupted", file=sys.stderr)
         return INTERRUPTED
-    except (OSError, TimeoutError) as e:
+    except (OSError, TimeoutError, RuntimeError) as e:
         print(f"penumbra: error: {e}", file=sys.stderr)
         return RENDER_FAILED
     except ValueError as e:
@@ -165,6 +194,7 @@ def _render(args: argparse.Namespace) -> int:
         return BAD_INPUT
     seconds = time.monotonic() - t1
     try:
+        # With AOVs (or denoising) a dict: one EXR of layers, or a PNG per AOV beside the beauty's.
         if ext == ".exr":
             penumbra.save_exr(image, out)
         else:

@@ -182,6 +182,10 @@ class SceneBuilder:
         roughness_channel: str = "r",
         metallic_map: int | None = None,
         metallic_channel: str = "r",
+        shininess_map: int | None = None,
+        shininess_channel: str = "r",
+        transmission_map: int | None = None,
+        transmission_channel: str = "r",
         emission_map: int | None = None,
         alpha_map: int | None = None,
         alpha_mode: str | None = None,
@@ -201,10 +205,14 @@ class SceneBuilder:
         The ``*_map`` arguments bind a texture (an index from :meth:`texture` or
         :meth:`checkerboard`) that replaces the constant where the surface has texture
         coordinates, as ``diffusemap``, ``specularmap``, ``roughnessmap``, ``metallicmap``,
-        ``emissionmap``, ``alphamap``, ``normalmap`` and ``bumpmap`` do: ``diffuse_map``
-        (the base colour under ``"pbr"``), ``specular_map`` and ``emission_map`` read colour;
-        ``roughness_map`` and ``metallic_map`` one channel (``"r"``, ``"g"``, ``"b"`` or
-        ``"a"``: ``roughness_channel``, ``metallic_channel``); ``normal_map`` is a
+        ``shininessmap``, ``transmissionmap``, ``emissionmap``, ``alphamap``, ``normalmap``
+        and ``bumpmap`` do: ``diffuse_map`` (the base colour under ``"pbr"``),
+        ``specular_map`` and ``emission_map`` read colour; ``roughness_map``,
+        ``metallic_map``, ``shininess_map`` and ``transmission_map`` one channel (``"r"``,
+        ``"g"``, ``"b"`` or ``"a"``: ``roughness_channel``, ``metallic_channel``,
+        ``shininess_channel``, ``transmission_channel``); ``shininess_map`` scales the Phong
+        exponent (``shininess`` times the texel), ``transmission_map`` is ``"pbr"``'s
+        transmission for all colours, replacing ``transmission``; ``normal_map`` is a
         tangent-space normal map (OpenGL convention; declare it ``color_space="linear"``);
         ``bump_map`` a height map tilting the normal by ``bump_scale`` times its change.
 
@@ -223,6 +231,8 @@ class SceneBuilder:
             ("specular", specular_map, ""),
             ("roughness", roughness_map, str(roughness_channel)),
             ("metallic", metallic_map, str(metallic_channel)),
+            ("shininess", shininess_map, str(shininess_channel)),
+            ("transmission", transmission_map, str(transmission_channel)),
             ("emission", emission_map, ""),
             ("alpha", alpha_map, ""),
             ("normal", normal_map, ""),

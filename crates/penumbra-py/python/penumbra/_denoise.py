@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Mapping
 
 import numpy as np
 import numpy.typing as npt
@@ -40,3 +41,16 @@ def denoise(
     else from ``python3``'s and the system library path; ``RuntimeError`` lists every place
     looked in when it is nowhere. Shapes that do not fit raise ``ValueError``."""
     return _penumbra.denoise(color, albedo, normal, _pyoidn_package(), quality, bool(prefilter))
+
+
+def check_denoiser() -> None:
+    """Loads Open Image Denoise as :func:`denoise` does, raising ``RuntimeError`` (listing every
+    place looked in) where it is nowhere: to refuse a render to be denoised before it starts."""
+    _penumbra.load_denoiser(_pyoidn_package())
+
+
+def denoise_render(images: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A render's dict (``penumbra.render(..., aovs=[...])``, with ``albedo`` and ``normal``)
+    with its beauty denoised as ``penumbra render --denoise`` denoises it (prefiltered
+    albedo and normal, high quality) and the beauty before denoising under ``"raw"``."""
+    return _penumbra.denoise_render(dict(images), _pyoidn_package())

@@ -10,6 +10,7 @@ import numpy.typing as npt
 __version__: str
 PASS_SAMPLES: int
 DEFAULT_MAX_MEMORY: int
+ADAPTIVE_DECISION_PASSES: int
 
 class SceneError(ValueError):
     """A scene file or builder call that cannot be read or built."""
@@ -156,7 +157,13 @@ def render(
     min_spp: int | None = None,
     max_spp: int | None = None,
 ) -> Any: ...
-def check_image_memory(scene: NativeScene, max_memory: int | None = ...) -> None: ...
+def check_image_memory(
+    scene: NativeScene, max_memory: int | None = ..., aovs: list[str] | None = None, adaptive: bool = False
+) -> None: ...
+def adaptive_settings(
+    scene: NativeScene, spp: int | None, noise_target: float | None, min_spp: int | None, max_spp: int | None
+) -> tuple[int, float | None, int | None]: ...
+def aov_list(names: list[str], denoise: bool) -> list[str]: ...
 def parse_size(text: str) -> int | None: ...
 def passes(spp: int) -> list[tuple[int, int]]: ...
 def render_tile_sums(
@@ -172,9 +179,15 @@ def render_tile_sums(
     seed: int = 0,
     threads: int | None = None,
     aovs: list[str] | None = None,
+    active: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[Any, ...]: ...
 def save_png(image: npt.ArrayLike, path: str | PathLike[str], gamma: float = 1.0) -> None: ...
 def save_exr(image: npt.ArrayLike, path: str | PathLike[str]) -> None: ...
+def save_aovs(
+    images: dict[str, Any], path: str | PathLike[str], format: Literal["exr", "png"], gamma: float
+) -> None: ...
+def load_denoiser(pyoidn_package: str | None) -> None: ...
+def denoise_render(images: dict[str, Any], pyoidn_package: str | None) -> dict[str, Any]: ...
 def denoise(
     color: npt.ArrayLike,
     albedo: npt.ArrayLike | None,
@@ -187,12 +200,26 @@ def denoise(
 class Accumulator:
     """Per-pixel float64 sums of whole passes, added as the local renderer adds them."""
 
-    def __init__(self, width: int, height: int, aovs: list[str] | None = None) -> None: ...
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        aovs: list[str] | None = None,
+        noise_target: float | None = None,
+        min_spp: int | None = None,
+    ) -> None: ...
     @property
     def width(self) -> int: ...
     @property
     def height(self) -> int: ...
     samples: int
+    @property
+    def active(self) -> npt.NDArray[np.bool_] | None:
+        """Adaptive sampling: the pixels still taking samples, bool (height, width)."""
+    def end_pass(self, sample_start: int, sample_end: int) -> None:
+        """Ends the canonical pass [sample_start, sample_end), all its tiles added."""
+    def decide(self) -> bool:
+        """Takes adaptive sampling's decision where one is due; whether it did."""
     def add(
         self,
         x0: int,
@@ -200,9 +227,11 @@ class Accumulator:
         sums: npt.NDArray[np.float64],
         aov_values: npt.NDArray[np.float64] | None = None,
         ids: npt.NDArray[np.uint32] | None = None,
+        pass_start: int | None = None,
     ) -> None:
         """Adds one pass's sums of a tile, float64 (rows, columns, 3), top-left at (x0, y0),
-        with its AOV sums in an accumulator of AOVs (ids for the pass of sample 0)."""
+        with its AOV sums in an accumulator of AOVs (ids for the pass of sample 0);
+        ``pass_start`` (the pass's first sample) is needed with adaptive sampling."""
     def aovs(self) -> dict[str, Any]:
         """The beauty and the AOVs so far, as render(aovs=...) returns them."""
     def image(self) -> npt.NDArray[np.float32]:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from . import _penumbra
+from ._denoise import check_denoiser, denoise_render
 from ._scene import Scene, native_scene
 
 
@@ -24,6 +25,7 @@ def render(
     noise_target: float | None = None,
     min_spp: int | None = None,
     max_spp: int | None = None,
+    denoise: bool = False,
 ) -> np.ndarray | dict[str, np.ndarray]:
     """Renders ``scene``: float32 (height, width, 3) linear radiance; with ``aovs``, a dict.
 
@@ -45,6 +47,13 @@ def render(
     ``spp`` or the scene's; not both); the ``samples`` AOV then holds each pixel's count. Out
     of range settings raise ``ValueError`` before rendering.
 
+    ``denoise`` denoises the beauty with Open Image Denoise 2 as ``penumbra render --denoise``
+    does (:func:`penumbra.denoise` with the render's own albedo and normal, prefiltered): the
+    result is the denoised image, or with ``aovs`` the dict with the denoised ``beauty``, the
+    beauty before denoising under ``"raw"``, and ``albedo`` and ``normal`` beside the AOVs
+    asked for. The library is loaded before rendering: where it is missing, ``RuntimeError``
+    (listing where it was looked for) comes first.
+
     An image whose render buffers (48 bytes a pixel) would take more than ``max_memory`` bytes
     (default :data:`penumbra.DEFAULT_MAX_MEMORY`, 4 GiB; ``None`` for no limit) raises
     ``ValueError`` before anything is allocated, naming the scene's ``size`` line when it came
@@ -52,18 +61,24 @@ def render(
     """
     limit = memory_limit(max_memory)
     names = None if aovs is None else aov_names(aovs)
-    return _penumbra.render(
+    if denoise:
+        check_denoiser()
+    out = _penumbra.render(
         native_scene(scene),
         spp,
         int(seed),
         threads,
         bool(progress),
         limit,
-        names,
+        _penumbra.aov_list(names or [], True) if denoise else names,
         None if noise_target is None else float(noise_target),
         min_spp,
         max_spp,
     )
+    if not denoise:
+        return out
+    out = denoise_render(out)
+    return out if names is not None else out["beauty"]
 
 
 def aov_names(aovs: Any) -> list[str]:
@@ -100,6 +115,7 @@ def render_tile_sums(
     seed: int = 0,
     threads: int | None = None,
     aovs: Sequence[str] | None = None,
+    active: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int] | tuple[np.ndarray, int, tuple[np.ndarray, np.ndarray | None]]:
     """Per-pass sums of the samples [sample_start, sample_end) of the tile [x0, x1) x [y0, y1):
     float64 (passes, y1 - y0, x1 - x0, 3), and the rays traced. The range must be whole
@@ -110,6 +126,10 @@ def render_tile_sums(
     ``(values, ids)``, float64 (passes, rows, columns, k) and, when the range starts at sample
     0 and an id is asked for, uint32 (rows, columns, 3) (else ``None``), for
     ``Accumulator.add(x0, y0, sums[p], aov_values=values[p], ids=ids if p == 0 else None)``.
+
+    ``active`` (bool (y1 - y0, x1 - x0); ``None``: all) samples only the pixels it marks, as
+    adaptive sampling does with those that have not stopped: the others' sums stay 0 (and so
+    do their AOV sums).
 
     Everything after the scene is keyword-only: the eight integers are too easy to pass in
     the wrong order."""
@@ -125,4 +145,5 @@ def render_tile_sums(
         seed=seed,
         threads=threads,
         aovs=None if aovs is None else aov_names(aovs),
+        active=active,
     )

@@ -61,10 +61,12 @@ def render_tile_task(
     seed: int,
     threads: int | None,
     aovs: list[str] | None = None,
+    active: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int] | tuple[np.ndarray, int, tuple[np.ndarray, np.ndarray | None]]:
     """One Dask task: :func:`penumbra.render_tile_sums` of the scene with content hash ``key``
-    (built from ``recipe`` if this process does not hold it yet): ``(sums, rays)``, or with
-    ``aovs`` ``(sums, rays, (aov_values, ids))``."""
+    (built from ``recipe`` if this process does not hold it yet), of the tile's pixels marked
+    in ``active`` only (adaptive sampling; ``None``: all): ``(sums, rays)``, or with ``aovs``
+    ``(sums, rays, (aov_values, ids))``."""
     scene = _worker_scene(key, recipe)
     out = render_tile_sums(
         scene,
@@ -78,6 +80,7 @@ def render_tile_task(
         seed=seed,
         threads=threads,
         aovs=aovs,
+        active=active,
     )
     with _LOCK:
         _STATS["tasks"] += 1
