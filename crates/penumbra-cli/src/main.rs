@@ -6,7 +6,6 @@
 //! become the exit codes of [`exit`], documented in the README; progress and warnings go to the
 //! terminal.
 
-mod aov_output;
 mod bench;
 mod denoise_cmd;
 mod device;

@@ -1,7 +1,7 @@
-use crate::aov_output::Outputs;
 use crate::{print_warnings, Failure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use penumbra::aov::files::AovFiles;
 use penumbra::aov::{AovImage, AovSet};
 use penumbra::denoise::{DenoiseOptions, Denoiser};
 use penumbra::film::OutputFile;
@@ -255,7 +255,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         size_at,
     )?;
     // Reserve the outputs now: an unwritable path fails before the render, not after it.
-    let output = Outputs::reserve(&out_path, format, aovs)?;
+    let output = AovFiles::reserve(&out_path, format, aovs)?;
 
     let options = RenderOptions {
         threads: args.threads,

@@ -77,11 +77,17 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
             ..Default::default()
         },
         previews: !args.no_preview,
+        unwatched: None,
+        embeddable: false,
     };
-    // The scene file is watched: saving it reloads the scene (the files it reads are not).
+    // Every file the scene reads is watched: saving one reloads the scene.
     let reload = Reload {
-        files: vec![args.scene.clone()],
-        load: Box::new(move || load().map(|l| l.scene).map_err(|e| e.to_string())),
+        files: loaded.files.clone(),
+        load: Box::new(move || {
+            load()
+                .map(|l| (l.scene, l.files))
+                .map_err(|e| e.to_string())
+        }),
     };
     let viewer = Viewer::start_watching(loaded.scene, options, Some(reload))
         .map_err(|e| Failure::input(format!("cannot serve on {}:{}: {e}", args.host, args.port)))?;

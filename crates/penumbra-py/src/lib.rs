@@ -16,6 +16,7 @@ mod loading;
 mod mesh;
 mod scene;
 mod settings;
+mod view;
 
 use numpy::ndarray::{Array3, Array4};
 use numpy::{IntoPyArray, PyArray3, PyUntypedArrayMethods};
@@ -604,5 +605,6 @@ fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Accumulator>()?;
     scene::register(m)?;
     mesh::register(m)?;
+    view::register(m)?;
     Ok(())
 }

@@ -41,7 +41,7 @@ fn gltf_options(camera: Option<CameraArg>, gltf_scene: Option<i64>) -> PyResult<
 
 /// The overrides of the keyword arguments, checked as the CLI checks its flags (Python ints
 /// are taken as i64 so that any out-of-range value is a `ValueError` saying what to give).
-fn overrides(
+pub(crate) fn overrides(
     size: Option<(i64, i64)>,
     integrator: Option<&str>,
     maxdepth: Option<i64>,

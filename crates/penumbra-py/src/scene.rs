@@ -164,6 +164,15 @@ pub struct NativeBuilder {
 }
 
 impl NativeBuilder {
+    /// Builds the scene, using the builder up (a second build is an error).
+    pub(crate) fn build_scene(&mut self, py: Python<'_>) -> PyResult<Scene> {
+        let b = self
+            .b
+            .take()
+            .ok_or_else(|| PyRuntimeError::new_err("this builder has already built its scene"))?;
+        py.detach(|| b.build()).map_err(build_err)
+    }
+
     fn b(&mut self) -> PyResult<&mut SceneBuilder> {
         self.b
             .as_mut()
@@ -571,12 +580,7 @@ impl NativeBuilder {
 
     /// Builds the scene (once; the builder is spent afterwards).
     fn build(&mut self, py: Python<'_>) -> PyResult<NativeScene> {
-        let b = self
-            .b
-            .take()
-            .ok_or_else(|| PyRuntimeError::new_err("this builder has already built its scene"))?;
-        let scene = py.detach(|| b.build()).map_err(build_err)?;
-        Ok(native(scene))
+        Ok(native(self.build_scene(py)?))
     }
 }
 

@@ -6,6 +6,8 @@
 //! Threads: one accept loop, one per connection, one render thread ([`renderer`]). The
 //! server binds 127.0.0.1 unless told otherwise and checks every request ([`guard`]).
 
+pub mod controls;
+mod frames;
 pub mod guard;
 pub mod http;
 pub mod hub;
@@ -14,8 +16,10 @@ pub mod renderer;
 pub mod save;
 mod server;
 pub mod view_camera;
+mod view_state;
 pub mod watch;
 
+use penumbra::denoise::Denoiser;
 use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, TcpListener};
@@ -42,6 +46,12 @@ pub struct ViewerOptions {
     /// Small one-sample previews after each camera change (off: straight to the full passes,
     /// the naive restart that benchmarks compare with).
     pub previews: bool,
+    /// Why no file is watched, shown on the page, for a viewer started without a
+    /// [`watch::Reload`] (default: the scene was not read from files).
+    pub unwatched: Option<String>,
+    /// Whether pages on loopback addresses may show the viewer in a frame (a notebook's
+    /// inline viewer); otherwise no page may frame it.
+    pub embeddable: bool,
 }
 
 impl Default for ViewerOptions {
@@ -53,6 +63,8 @@ impl Default for ViewerOptions {
             output: None,
             render: RenderOptions::default(),
             previews: true,
+            unwatched: None,
+            embeddable: false,
         }
     }
 }
@@ -87,30 +99,37 @@ impl Viewer {
         let stop = Arc::new(AtomicBool::new(false));
         let cancel = Arc::new(AtomicBool::new(false));
         let hub = Arc::new(hub::Hub::default());
-        let save = save::SaveTarget::new(options.scene_path.as_deref(), options.output.clone());
         let control = renderer::Control {
             commands: rx,
             cancel: cancel.clone(),
             stop: stop.clone(),
         };
+        // Loaded once, before serving, so that every page knows at once whether it can
+        // denoise (and why not).
+        let denoiser = Denoiser::load().map_err(|e| e.to_string());
+        let denoiser_missing = denoiser.as_ref().err().cloned();
+        let unwatched = match reload {
+            Some(_) => None,
+            None => Some(options.unwatched.clone().unwrap_or_else(|| {
+                "no file is watched: the scene was not read from files".to_string()
+            })),
+        };
+        let setup = renderer::Setup {
+            options: options.render.clone(),
+            previews: options.previews,
+            save: save::SaveTarget::new(options.scene_path.as_deref(), options.output.clone()),
+            denoiser,
+            reload,
+            unwatched,
+        };
         let render_hub = hub.clone();
-        let render_options = options.render.clone();
-        let previews = options.previews;
         let render_thread = std::thread::Builder::new()
             .name("penumbra-view-render".into())
-            .spawn(move || {
-                renderer::run(
-                    scene,
-                    render_options,
-                    previews,
-                    save,
-                    &render_hub,
-                    control,
-                    reload,
-                )
-            })?;
+            .spawn(move || renderer::run(scene, setup, &render_hub, control))?;
         let shared = Arc::new(server::Shared {
             guard,
+            denoiser_missing,
+            embeddable: options.embeddable,
             hub: hub.clone(),
             commands: Mutex::new(tx),
             cancel: cancel.clone(),

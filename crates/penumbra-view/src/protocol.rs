@@ -3,6 +3,7 @@
 //! notices as text, and frames as binary messages: a 16-byte little-endian header (width,
 //! height, generation, samples per pixel as u32) and the pixels as RGBA8, rows from the top.
 
+use crate::controls::{Channel, Controls};
 use crate::view_camera::ViewCamera;
 use serde::{Deserialize, Serialize};
 
@@ -42,15 +43,54 @@ pub enum Command {
         /// `png` or `exr`.
         format: String,
     },
+    /// Render with this integrator (restarts the accumulation).
+    Integrator {
+        /// One of the scene format's names (`raytracer`, `pathtracer`, ...).
+        name: String,
+    },
+    /// Render this many samples per pixel (restarts the accumulation).
+    Spp {
+        /// From 1 to [`crate::controls::MAX_SPP`].
+        spp: u64,
+    },
+    /// Show this channel (restarts the accumulation with the AOV it needs).
+    Channel {
+        /// `beauty`, `albedo`, `normal` or `depth`.
+        channel: Channel,
+    },
+    /// Denoise the beauty shown and saved (restarts the accumulation with albedo and
+    /// normal).
+    Denoise {
+        /// True to denoise.
+        on: bool,
+    },
 }
 
 impl Command {
     /// Whether the command changes what is rendered (and so cancels the render in flight).
     pub fn restarts(&self) -> bool {
-        matches!(
+        !matches!(
             self,
-            Command::Camera { .. } | Command::Reset | Command::Focus { .. }
+            Command::Display { .. } | Command::Pause { .. } | Command::Save { .. }
         )
+    }
+
+    /// Refuses values outside their closed sets and ranges before they reach the render
+    /// (`denoiser_missing`: why denoising is unavailable, if it is), in words for the page.
+    /// Cameras are checked by the render, which knows the image size.
+    pub fn check(&self, denoiser_missing: Option<&str>) -> Result<(), String> {
+        match self {
+            Command::Integrator { name } => Controls::integrator_named(name).map(|_| ()),
+            Command::Spp { spp } => Controls::checked_spp(*spp).map(|_| ()),
+            Command::Save { format } if !matches!(format.as_str(), "png" | "exr") => {
+                Err(format!("save format {format:?}: give png or exr"))
+            }
+            Command::Denoise { on: true } => match denoiser_missing {
+                Some(why) => Err(format!("denoising is unavailable: {why}")),
+                None => Ok(()),
+            },
+            _ => Ok(()),
+        }
     }
 }
 
@@ -94,6 +134,20 @@ pub struct Status {
     pub gamma: f32,
     /// Where a save goes.
     pub save_to: String,
+    /// The integrator rendering.
+    pub integrator: &'static str,
+    /// The integrators the page may choose.
+    pub integrators: Vec<&'static str>,
+    /// The channel shown.
+    pub channel: Channel,
+    /// Whether the beauty is denoised.
+    pub denoise: bool,
+    /// Why denoising is unavailable (Open Image Denoise not found), if it is.
+    pub denoise_unavailable: Option<String>,
+    /// The files watched for changes.
+    pub watched: usize,
+    /// Why nothing is watched, where nothing is (a scene built in code).
+    pub unwatched: Option<String>,
 }
 
 /// A notice for every page: a save's result or an error.

@@ -1,19 +1,19 @@
 //! The render thread: it owns the scene and renders, for the camera the pages last sent,
 //! first small previews of one sample per pixel (so that a moved camera shows at once), then
 //! the scene's canonical 16-sample passes at full size, publishing a frame after each. Every
-//! command that changes the view cancels the render in flight (between tiles) and starts
-//! again from the smallest preview.
+//! command that may change the view cancels the render in flight (between tiles); if it
+//! does change it (camera, integrator, spp, channel, denoising), the render starts again
+//! from the smallest preview, otherwise the accumulation goes on from its last whole pass.
 
+use crate::frames::{publish, shown};
 use crate::hub::Hub;
-use crate::protocol::{frame_message, Command, Notice, Status};
+use crate::protocol::{Command, Notice};
 use crate::save::SaveTarget;
-use crate::view_camera::{Projection, ViewCamera};
+use crate::view_state::{Effect, Saved, ViewState};
 use crate::watch::{Reload, Watcher};
-use penumbra::camera::Camera;
+use penumbra::denoise::Denoiser;
 use penumbra::error::Error;
-use penumbra::film::{Image, ImageFormat};
-use penumbra::math::{Ray, Vec2};
-use penumbra::render::{render, Progressive, RenderOptions};
+use penumbra::render::{render_aovs, Progressive, RenderOptions};
 use penumbra::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
@@ -35,70 +35,38 @@ pub struct Control {
     pub stop: Arc<AtomicBool>,
 }
 
-/// The view a render is made of, and the display settings.
-struct ViewState {
-    /// The scene's own camera, exact (what `penumbra render` of the file uses).
-    home_camera: Camera,
-    /// Its parameters.
-    home: ViewCamera,
-    /// The camera the pages chose.
-    view: ViewCamera,
-    exposure: f32,
-    gamma: f32,
-    paused: bool,
-    full: (u32, u32),
-    target_spp: u32,
-    generation: u32,
-    started: Instant,
-    rays: u64,
-    /// The last whole-pass accumulation of this generation and its samples per pixel.
-    saved: Option<(Image, u32)>,
-    /// The last frame shown (its image, samples and stage), re-sent when the display changes.
-    shown: Option<(Image, u32, &'static str)>,
-    /// Where saves go, in words.
-    save_to: String,
-}
-
-/// What a command asks of the render loop.
-enum Effect {
-    /// Start over with the new view.
-    Restart,
-    /// Nothing for the render.
-    Continue,
+/// What the render thread is given besides the scene.
+pub struct Setup {
+    /// Threads, seed and the spp of the command line.
+    pub options: RenderOptions,
+    /// Small previews after each change (off: the naive full-size restart).
+    pub previews: bool,
+    /// Where saves go.
+    pub save: SaveTarget,
+    /// The denoiser, or why there is none.
+    pub denoiser: Result<Denoiser, String>,
+    /// How to reload the scene when its files change (`None`: nothing to watch).
+    pub reload: Option<Reload>,
+    /// Why nothing is watched, shown on the page (a scene built in code).
+    pub unwatched: Option<String>,
 }
 
 /// Runs the render loop until `control.stop` is set or the command channel closes; without
-/// `previews` every restart goes straight to the full passes (the naive viewer, for
+/// `setup.previews` every restart goes straight to the full passes (the naive viewer, for
 /// comparison).
-pub fn run(
-    mut scene: Scene,
-    options: RenderOptions,
-    previews: bool,
-    save: SaveTarget,
-    hub: &Hub,
-    control: Control,
-    reload: Option<Reload>,
-) {
+pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
+    let Setup {
+        options,
+        previews,
+        save,
+        denoiser,
+        reload,
+        unwatched,
+    } = setup;
     let mut watcher = reload.map(Watcher::new);
     let mut reloaded: Option<Scene> = None;
-    let home = ViewCamera::of_scene(&scene);
-    let full = (scene.settings.width, scene.settings.height);
-    let mut state = ViewState {
-        home_camera: scene.camera,
-        home,
-        view: home,
-        exposure: 0.0,
-        gamma: scene.settings.gamma,
-        paused: false,
-        full,
-        target_spp: options.spp(&scene),
-        generation: 0,
-        started: Instant::now(),
-        rays: 0,
-        saved: None,
-        shown: None,
-        save_to: save.describe(),
-    };
+    let mut state = ViewState::new(&scene, &options, &save, denoiser);
+    state.unwatched = unwatched;
     let stopped = || control.stop.load(Ordering::Relaxed);
     'generation: while !stopped() {
         control.cancel.store(false, Ordering::SeqCst);
@@ -107,23 +75,22 @@ pub fn run(
             state.take_scene(&scene, &options);
             hub.notify(Notice::json("saved", "scene reloaded"));
         }
+        state.watched = watcher.as_ref().map_or(0, Watcher::watched);
         let full = state.full;
         // Commands that came while the last render ran: the latest view wins.
-        loop {
-            match control.commands.try_recv() {
-                Ok(c) => {
-                    apply(&mut state, &scene, &save, hub, c);
-                }
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => return,
-            }
+        if take_commands(&control, &mut state, &scene, &save, hub).is_none() {
+            return;
         }
         state.generation += 1;
         state.started = Instant::now();
         state.rays = 0;
         state.saved = None;
+        scene.settings.integrator = state.integrator();
+        let render_options = state.render_options(&options);
+        let controls = state.controls;
         let stages = if previews { &PREVIEWS[..] } else { &[] };
-        for &(divisor, spp) in stages {
+        let mut stage = 0;
+        while let Some(&(divisor, spp)) = stages.get(stage) {
             reloaded = reload_if_changed(&mut watcher, hub);
             if reloaded.is_some() {
                 continue 'generation;
@@ -144,14 +111,29 @@ pub fn run(
             scene.set_view(camera, w, h);
             let preview = RenderOptions {
                 spp: Some(spp),
-                ..options.clone()
+                ..render_options.clone()
             };
-            match render(&scene, &preview, &|_, _| {}, Some(&control.cancel)) {
+            match render_aovs(&scene, &preview, &|_, _| {}, Some(&control.cancel)) {
                 Ok((image, stats)) => {
                     state.rays += stats.rays;
-                    publish(&mut state, hub, image, spp, "preview");
+                    let frame = shown(&state, hub, image, spp, "preview");
+                    publish(&mut state, hub, frame);
+                    stage += 1;
                 }
-                Err(Error::Cancelled) => continue 'generation,
+                // A page sends its command before it cancels, so the commands waiting say
+                // whether to start again; with none that do (the command was taken already,
+                // or changes nothing) this preview is rendered again.
+                Err(Error::Cancelled) => {
+                    control.cancel.store(false, Ordering::SeqCst);
+                    if stopped() {
+                        return;
+                    }
+                    match take_commands(&control, &mut state, &scene, &save, hub) {
+                        None => return,
+                        Some(true) => continue 'generation,
+                        Some(false) => {}
+                    }
+                }
                 Err(e) => {
                     hub.notify(Notice::json("error", &e.to_string()));
                     break 'generation;
@@ -162,7 +144,7 @@ pub fn run(
             .camera(full.0, full.1)
             .expect("checked by the previews");
         scene.set_view(camera, full.0, full.1);
-        let mut progressive = match Progressive::new(&scene, &options) {
+        let mut progressive = match Progressive::new(&scene, &render_options) {
             Ok(p) => p,
             Err(e) => {
                 hub.notify(Notice::json("error", &e.to_string()));
@@ -171,14 +153,15 @@ pub fn run(
         };
         let mut rays_before = 0;
         loop {
-            // Between passes: the commands that do not restart are handled here.
+            // Between passes: every command is taken here; those that change the render
+            // start it again, the others (and those that change nothing) leave it going.
             let wait = match progressive.is_complete() || state.paused {
                 true => Some(Duration::from_millis(100)),
                 false => None,
             };
             if let Some(c) = next_command(&control.commands, wait) {
                 let Some(c) = c else { return };
-                match apply(&mut state, &scene, &save, hub, c) {
+                match state.apply(&scene, &save, hub, c) {
                     Effect::Restart => continue 'generation,
                     Effect::Continue => continue,
                 }
@@ -199,20 +182,46 @@ pub fn run(
                     state.rays += rays - rays_before;
                     rays_before = rays;
                     let spp = progressive.samples_done();
-                    let image = progressive.image();
-                    state.saved = Some((image.clone(), spp));
+                    let image = progressive.aov_image();
+                    state.saved = Some(Saved {
+                        image: image.clone(),
+                        spp,
+                        controls,
+                    });
                     let stage = match progressive.is_complete() {
                         true => "complete",
                         false => "passes",
                     };
-                    publish(&mut state, hub, image, spp, stage);
+                    let frame = shown(&state, hub, image, spp, stage);
+                    publish(&mut state, hub, frame);
                 }
-                Ok(false) => continue 'generation,
+                // Cancelled by a page: the pass in flight is dropped (the accumulation keeps
+                // the passes before it) and the commands decide whether to start again.
+                Ok(false) => control.cancel.store(false, Ordering::SeqCst),
                 Err(e) => {
                     hub.notify(Notice::json("error", &e.to_string()));
                     break 'generation;
                 }
             }
+        }
+    }
+}
+
+/// Applies every command waiting: whether one changes the render (`None`: the channel is
+/// closed).
+fn take_commands(
+    control: &Control,
+    state: &mut ViewState,
+    scene: &Scene,
+    save: &SaveTarget,
+    hub: &Hub,
+) -> Option<bool> {
+    let mut restart = false;
+    loop {
+        match control.commands.try_recv() {
+            Ok(c) => restart |= matches!(state.apply(scene, save, hub, c), Effect::Restart),
+            Err(TryRecvError::Empty) => return Some(restart),
+            Err(TryRecvError::Disconnected) => return None,
         }
     }
 }
@@ -248,160 +257,4 @@ fn next_command(commands: &Receiver<Command>, wait: Option<Duration>) -> Option<
         Err(RecvTimeoutError::Timeout) => None,
         Err(RecvTimeoutError::Disconnected) => Some(None),
     }
-}
-
-impl ViewState {
-    /// Takes a reloaded scene: its camera, size and spp; the view stays where the pages put
-    /// it unless it was the file's camera (then it is the new file's camera).
-    fn take_scene(&mut self, scene: &Scene, options: &RenderOptions) {
-        let was_home = self.view == self.home;
-        self.home_camera = scene.camera;
-        self.home = ViewCamera::of_scene(scene);
-        self.full = (scene.settings.width, scene.settings.height);
-        self.target_spp = options.spp(scene);
-        self.gamma = scene.settings.gamma;
-        if was_home || self.view.camera(self.full.0, self.full.1).is_err() {
-            self.view = self.home;
-        }
-    }
-
-    /// The camera for a `w x h` image: the scene's own at full size while the view is home.
-    fn camera(&self, w: u32, h: u32) -> Result<Camera, penumbra::camera::CameraError> {
-        match self.view == self.home && (w, h) == self.full {
-            true => Ok(self.home_camera),
-            false => self.view.camera(w, h),
-        }
-    }
-
-    fn status(&self, width: u32, height: u32, spp: u32, stage: &'static str, save: &str) -> String {
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let status = Status {
-            kind: "status",
-            generation: self.generation,
-            stage: if self.paused && stage != "complete" {
-                "paused"
-            } else {
-                stage
-            },
-            width,
-            height,
-            full_width: self.full.0,
-            full_height: self.full.1,
-            spp,
-            saved_spp: self.saved.as_ref().map_or(0, |s| s.1),
-            target_spp: self.target_spp,
-            elapsed,
-            mrays: self.rays as f64 / elapsed.max(1e-9) / 1e6,
-            camera: self.view,
-            camera_text: self.view.test_lines(),
-            home: self.view == self.home,
-            exposure: self.exposure,
-            gamma: self.gamma,
-            save_to: save.to_string(),
-        };
-        serde_json::to_string(&status).expect("a status serialises")
-    }
-}
-
-/// Applies a command to the view (the scene is read for focusing only).
-fn apply(state: &mut ViewState, scene: &Scene, save: &SaveTarget, hub: &Hub, c: Command) -> Effect {
-    match c {
-        Command::Camera { camera } => match camera.camera(state.full.0, state.full.1) {
-            Ok(_) => {
-                state.view = camera;
-                Effect::Restart
-            }
-            Err(e) => {
-                hub.notify(Notice::json("error", &format!("camera refused: {e}")));
-                Effect::Continue
-            }
-        },
-        Command::Reset => {
-            state.view = state.home;
-            Effect::Restart
-        }
-        Command::Focus { x, y } => match focus_distance(state, scene, x, y) {
-            Some(d) => {
-                if let Projection::Perspective { focus, .. } = &mut state.view.projection {
-                    *focus = d;
-                }
-                Effect::Restart
-            }
-            None => {
-                hub.notify(Notice::json("error", "nothing there to focus on"));
-                Effect::Continue
-            }
-        },
-        Command::Display { exposure, gamma } => {
-            if exposure.is_finite() && gamma.is_finite() && gamma > 0.0 {
-                state.exposure = exposure.clamp(-20.0, 20.0);
-                state.gamma = gamma.clamp(0.1, 10.0);
-                if let Some((image, spp, stage)) = state.shown.take() {
-                    publish(state, hub, image, spp, stage);
-                }
-            }
-            Effect::Continue
-        }
-        Command::Pause { paused } => {
-            state.paused = paused;
-            if let Some((image, spp, stage)) = state.shown.take() {
-                publish(state, hub, image, spp, stage);
-            }
-            Effect::Continue
-        }
-        Command::Save { format } => {
-            let format = match format.as_str() {
-                "exr" => ImageFormat::Exr,
-                _ => ImageFormat::Png,
-            };
-            let notice = match &state.saved {
-                None => Notice::json("error", "nothing to save yet: the first pass is not done"),
-                Some((image, spp)) => match save.write(image, *spp, format, scene.settings.gamma) {
-                    Ok(path) => {
-                        Notice::json("saved", &format!("saved {spp} spp to {}", path.display()))
-                    }
-                    Err(e) => Notice::json("error", &e.to_string()),
-                },
-            };
-            hub.notify(notice);
-            Effect::Continue
-        }
-    }
-}
-
-/// The distance along the view of the first surface under image point (x, y), for focusing.
-fn focus_distance(state: &ViewState, scene: &Scene, x: f64, y: f64) -> Option<f32> {
-    if !(0.0..=1.0).contains(&x) || !(0.0..=1.0).contains(&y) {
-        return None;
-    }
-    let (w, h) = state.full;
-    let camera = state.view.camera(w, h).ok()?;
-    let centre = Vec2::splat(0.5);
-    let ray: Ray = camera.ray((x * w as f64) as f32, (y * h as f64) as f32, centre);
-    let hit = scene.intersect(&ray)?;
-    let [_, _, back] = camera.frame();
-    let d = hit.t * ray.dir.dot(-back);
-    (d.is_finite() && d > 0.0).then_some(d)
-}
-
-/// Publishes `image` (tone-mapped for display) with its status.
-fn publish(state: &mut ViewState, hub: &Hub, image: Image, spp: u32, stage: &'static str) {
-    let scale = 2f32.powf(state.exposure);
-    let rgb = match scale == 1.0 {
-        true => image.to_rgb8(state.gamma),
-        false => {
-            let mut scaled = image.clone();
-            scaled.pixels.iter_mut().for_each(|p| *p *= scale);
-            scaled.to_rgb8(state.gamma)
-        }
-    };
-    let rgba: Vec<u8> = rgb
-        .chunks_exact(3)
-        .flat_map(|c| [c[0], c[1], c[2], 255])
-        .collect();
-    let (w, h) = (image.width, image.height);
-    let frame = frame_message(w, h, state.generation, spp, &rgba);
-    let status = state.status(w, h, spp, stage, &state.save_to.clone());
-    hub.publish(status, Some(frame));
-    state.shown = Some((image, spp, stage));
 }

@@ -1,10 +1,9 @@
 //! Where the save button writes: the `-o` path when one was given, else beside the scene
 //! file (`NAME-view-Nspp.png` or `.exr`), else (a scene without a file) in the working
 //! directory. The page only picks PNG or EXR; it never names a path. Writes are atomic
-//! ([`OutputFile`]: a temporary file, fsync, rename).
+//! (`penumbra::film::OutputFile`: a temporary file, fsync, rename).
 
-use penumbra::error::Result;
-use penumbra::film::{Image, ImageFormat, OutputFile};
+use penumbra::film::ImageFormat;
 use std::path::{Path, PathBuf};
 
 /// The place saves go.
@@ -61,19 +60,5 @@ impl SaveTarget {
                 (dir.join(format!("{stem}-view-{spp}spp.{ext}")), format)
             }
         }
-    }
-
-    /// Writes `image` (`spp` samples per pixel) atomically; PNG with `gamma`, as `penumbra
-    /// render` writes it. Returns the path written.
-    pub fn write(
-        &self,
-        image: &Image,
-        spp: u32,
-        format: ImageFormat,
-        gamma: f32,
-    ) -> Result<PathBuf> {
-        let (path, format) = self.path(spp, format);
-        OutputFile::create(&path)?.write_image(image, format, gamma)?;
-        Ok(path)
     }
 }

@@ -37,6 +37,10 @@ const SCRIPT: &str = include_str!("page/viewer.js");
 pub struct Shared {
     /// The request checks.
     pub guard: Guard,
+    /// Why denoising is unavailable, if it is (a page asking for it is refused).
+    pub denoiser_missing: Option<String>,
+    /// Whether loopback pages may frame the viewer.
+    pub embeddable: bool,
     /// The board the render publishes on.
     pub hub: Arc<Hub>,
     /// Commands to the render thread.
@@ -124,10 +128,15 @@ fn serve(mut stream: TcpStream, shared: &Shared) {
         return respond_error(&mut stream, "403 Forbidden", refusal.reason());
     }
     let host = request.header("host").unwrap_or_default().to_string();
+    // A notebook (a page of a local Jupyter server) shows the viewer inline in a frame.
+    let ancestors = match shared.embeddable {
+        true => "'self' http://localhost:* http://127.0.0.1:* http://[::1]:*",
+        false => "'none'",
+    };
     let csp = format!(
         "Content-Security-Policy: default-src 'none'; script-src 'self'; style-src 'unsafe-inline'; \
          img-src 'self' blob:; connect-src ws://{host}; base-uri 'none'; form-action 'none'; \
-         frame-ancestors 'none'\r\n"
+         frame-ancestors {ancestors}\r\n"
     );
     let _ = match request.path.as_str() {
         "/" => {
@@ -255,6 +264,11 @@ impl<'a> Session<'a> {
         match message {
             Message::Text(text) => match serde_json::from_str::<Command>(text.as_str()) {
                 Ok(command) => {
+                    if let Err(e) = command.check(self.shared.denoiser_missing.as_deref()) {
+                        // Refused here: the render in flight is not even interrupted.
+                        let notice = crate::protocol::Notice::json("error", &e);
+                        return self.ws.send(Message::text(notice)).is_ok();
+                    }
                     let restarts = command.restarts();
                     let sent = self
                         .shared

@@ -1,8 +1,11 @@
-//! Reloading on save: the files a scene was read from are polled for a new modification time
-//! or size (a few stat calls every [`POLL`], so no watcher thread or platform API is needed),
-//! and a change reloads the scene through the caller's loader. A scene that fails to load
-//! leaves the last good one rendering; the error (with file and line, as the reader gives it)
-//! is shown on the page.
+//! Reloading on save: the files a scene was read from (every one its readers record: the
+//! scene file, meshes, material libraries, textures, environment maps, glTF buffers, pbrt scenes) are
+//! polled for a new modification time or size (a few stat calls every [`POLL`], so no
+//! watcher thread or platform API is needed), and a change reloads the scene through the
+//! caller's loader; the files of the scene loaded are watched from then on. A scene that
+//! fails to load leaves the last good one rendering, and its files watched (a file that
+//! only the failed load named, say a mesh not yet written, is not: saving the scene again
+//! retries); the error (with file and line, as the reader gives it) is shown on the page.
 
 use penumbra::scene::Scene;
 use std::path::PathBuf;
@@ -11,8 +14,8 @@ use std::time::{Duration, Instant, SystemTime};
 /// How often the files are looked at.
 const POLL: Duration = Duration::from_millis(250);
 
-/// Loads the scene again (its error as the reader words it).
-pub type Loader = Box<dyn FnMut() -> Result<Scene, String> + Send>;
+/// Loads the scene again, with the files it read (its error as the reader words it).
+pub type Loader = Box<dyn FnMut() -> Result<(Scene, Vec<PathBuf>), String> + Send>;
 
 /// The files to watch and how to load the scene again.
 pub struct Reload {
@@ -60,8 +63,24 @@ impl Watcher {
         changed
     }
 
-    /// Loads the scene again.
+    /// The number of files watched.
+    pub fn watched(&self) -> usize {
+        self.reload.files.len()
+    }
+
+    /// Loads the scene again, watching its files from now on if it loads.
     pub fn load(&mut self) -> Result<Scene, String> {
-        (self.reload.load)()
+        let (scene, files) = (self.reload.load)()?;
+        // A file watched already keeps the stamp taken before the load, so that an edit
+        // saved while the load ran is seen at the next look; a new one is stamped now.
+        self.stamps = files
+            .iter()
+            .map(|f| match self.reload.files.iter().position(|g| g == f) {
+                Some(i) => self.stamps[i],
+                None => stamp(f),
+            })
+            .collect();
+        self.reload.files = files;
+        Ok(scene)
     }
 }

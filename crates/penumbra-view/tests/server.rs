@@ -2,127 +2,9 @@
 //! Origin), bad input of every kind is refused without stopping the server or the render,
 //! and a save is bit for bit `penumbra render`'s image for the same camera and spp.
 
-use penumbra::film::exr_channels::ChannelImage;
-use penumbra::format::test_scene::{load_str, ParseOptions};
-use penumbra::render::{render, RenderOptions};
-use penumbra_view::{Viewer, ViewerOptions, MAX_MESSAGE_BYTES};
-use serde_json::Value;
-use std::io::{Read, Write};
-use std::net::TcpStream;
-use std::path::PathBuf;
-use std::time::{Duration, Instant};
-use tungstenite::client::IntoClientRequest;
-use tungstenite::{Message, WebSocket};
+mod support;
 
-const SCENE: &str = "size 48 36\nspp 64\ncamera 0 0.2 5 0 0 0 0 1 0 40\n\
-                     point 1 2 3 1 1 1\ndiffuse 0.8 0.3 0.2\nsphere 0 0 0 1\n\
-                     diffuse 0.3 0.8 0.3\nsphere 1.3 0.4 -1 0.6\n";
-
-fn scene() -> penumbra::scene::Scene {
-    load_str("s", SCENE, ParseOptions::default()).unwrap().scene
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("penumbra-view-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn start(output: Option<PathBuf>) -> Viewer {
-    start_spp(output, None)
-}
-
-/// A viewer of [`SCENE`] rendering `spp` samples per pixel (`None`: the scene's 64).
-fn start_spp(output: Option<PathBuf>, spp: Option<u32>) -> Viewer {
-    let options = ViewerOptions {
-        output,
-        render: RenderOptions {
-            threads: Some(2),
-            spp,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    Viewer::start(scene(), options).unwrap()
-}
-
-/// The status line and body of a raw HTTP exchange.
-fn http(viewer: &Viewer, request: &str) -> (String, String) {
-    let mut s = TcpStream::connect(viewer.addr()).unwrap();
-    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
-    s.write_all(request.as_bytes()).unwrap();
-    let mut out = Vec::new();
-    let _ = s.read_to_end(&mut out);
-    let text = String::from_utf8_lossy(&out).into_owned();
-    let status = text.lines().next().unwrap_or_default().to_string();
-    let body = text
-        .split_once("\r\n\r\n")
-        .map_or("", |(_, b)| b)
-        .to_string();
-    (status, body)
-}
-
-fn get(viewer: &Viewer, path: &str, host: &str, extra: &str) -> String {
-    http(
-        viewer,
-        &format!("GET {path} HTTP/1.1\r\nHost: {host}\r\n{extra}\r\n"),
-    )
-    .0
-}
-
-fn host(viewer: &Viewer) -> String {
-    format!("127.0.0.1:{}", viewer.addr().port())
-}
-
-/// A WebSocket to the viewer with this token and Origin (`None`: no header).
-fn ws(
-    viewer: &Viewer,
-    token: &str,
-    origin: Option<&str>,
-) -> tungstenite::Result<WebSocket<TcpStream>> {
-    let url = format!("ws://{}/ws?token={token}", host(viewer));
-    let mut request = url.into_client_request()?;
-    if let Some(o) = origin {
-        request.headers_mut().insert("Origin", o.parse().unwrap());
-    }
-    let stream = TcpStream::connect(viewer.addr()).unwrap();
-    stream
-        .set_read_timeout(Some(Duration::from_secs(20)))
-        .unwrap();
-    match tungstenite::client(request, stream) {
-        Ok((ws, _)) => Ok(ws),
-        Err(tungstenite::HandshakeError::Failure(e)) => Err(e),
-        Err(tungstenite::HandshakeError::Interrupted(_)) => {
-            panic!("blocking handshake interrupted")
-        }
-    }
-}
-
-fn page_ws(viewer: &Viewer) -> WebSocket<TcpStream> {
-    let origin = format!("http://{}", host(viewer));
-    ws(viewer, viewer.token(), Some(&origin)).unwrap()
-}
-
-/// Reads until `want` accepts a text message (statuses and notices), within 30 s.
-fn until(ws: &mut WebSocket<TcpStream>, mut want: impl FnMut(&Value) -> bool) -> Value {
-    let end = Instant::now() + Duration::from_secs(30);
-    while Instant::now() < end {
-        match ws.read().unwrap() {
-            Message::Text(t) => {
-                let v: Value = serde_json::from_str(t.as_str()).unwrap();
-                if want(&v) {
-                    return v;
-                }
-            }
-            _ => continue,
-        }
-    }
-    panic!("no such message within 30 s");
-}
-
-fn is_status(v: &Value) -> bool {
-    v["type"] == "status"
-}
+use support::*;
 
 #[test]
 fn every_http_request_needs_token_host_and_origin() {
@@ -317,22 +199,6 @@ fn a_camera_change_restarts_small_and_a_second_page_sees_the_same_render() {
     viewer.stop();
 }
 
-/// The samples per pixel and path of a save notice.
-fn saved(notice: &Value) -> (u32, PathBuf) {
-    let m = notice["message"].as_str().unwrap();
-    let rest = m.strip_prefix("saved ").unwrap();
-    let (spp, path) = rest.split_once(" spp to ").unwrap();
-    (spp.parse().unwrap(), PathBuf::from(path))
-}
-
-fn bits(i: &penumbra::film::Image) -> Vec<u32> {
-    i.pixels
-        .iter()
-        .flat_map(|p| p.to_array())
-        .map(f32::to_bits)
-        .collect()
-}
-
 #[test]
 fn a_save_is_the_render_of_that_camera_stopped_after_those_passes() {
     let dir = temp_dir("save");
@@ -433,56 +299,5 @@ fn the_file_camera_saves_the_files_own_render() {
         bits(&penumbra::film::Image::from_channel_image(&got).unwrap()),
         bits(&want)
     );
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-#[test]
-fn saving_the_scene_reloads_it_and_a_bad_edit_keeps_the_last_good_one() {
-    let dir = temp_dir("reload");
-    let file = dir.join("s.test");
-    std::fs::write(&file, SCENE).unwrap();
-    let path = file.clone();
-    let reload = penumbra_view::watch::Reload {
-        files: vec![file.clone()],
-        load: Box::new(move || {
-            let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
-            let name = path.display().to_string();
-            load_str(&name, &text, ParseOptions::default())
-                .map(|l| l.scene)
-                .map_err(|e| e.to_string())
-        }),
-    };
-    let options = ViewerOptions {
-        render: RenderOptions {
-            threads: Some(2),
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let viewer = Viewer::start_watching(scene(), options, Some(reload)).unwrap();
-    let mut page = page_ws(&viewer);
-    let before = until(&mut page, |v| {
-        is_status(v) && v["saved_spp"].as_u64() >= Some(16)
-    });
-    // A bad edit: the error names the file and line; the render goes on with the old scene.
-    std::fs::write(&file, format!("{SCENE}sphere 1 2\n")).unwrap();
-    let n = until(&mut page, |v| v["type"] == "notice");
-    assert_eq!(n["level"], "error");
-    let message = n["message"].as_str().unwrap();
-    assert!(message.contains("s.test:9"), "{message}");
-    // The display change re-sends the frame shown: the same render, not restarted.
-    let display = "{\"type\":\"display\",\"exposure\":1,\"gamma\":2.2}";
-    page.send(Message::text(display)).unwrap();
-    let kept = until(&mut page, |v| is_status(v) && v["exposure"] == 1.0);
-    assert_eq!(kept["full_width"], 48);
-    assert_eq!(kept["generation"], before["generation"], "{kept}");
-    // A good edit (another size) is taken.
-    std::fs::write(&file, SCENE.replace("size 48 36", "size 40 20")).unwrap();
-    let n = until(&mut page, |v| v["type"] == "notice");
-    assert_eq!(n["message"], "scene reloaded", "{n}");
-    until(&mut page, |v| {
-        is_status(v) && v["full_width"] == 40 && v["full_height"] == 20
-    });
-    viewer.stop();
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -40,6 +40,7 @@ from ._penumbra import (
 )
 from ._render import passes, render, render_tile_sums
 from ._scene import Scene, SceneWarning, load, loads
+from ._view import Viewer, view
 
 __all__ = [
     "DEFAULT_MAX_MEMORY",
@@ -51,6 +52,7 @@ __all__ = [
     "SceneError",
     "SceneWarning",
     "TriangleMesh",
+    "Viewer",
     "denoise",
     "load",
     "loads",
@@ -59,6 +61,7 @@ __all__ = [
     "render_tile_sums",
     "save_exr",
     "save_png",
+    "view",
     "__version__",
 ]
 
@@ -76,6 +79,8 @@ for _public in (
     render_tile_sums,
     save_exr,
     save_png,
+    Viewer,
+    view,
 ):
     _public.__module__ = __name__
 del _public

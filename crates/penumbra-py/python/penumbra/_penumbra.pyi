@@ -258,3 +258,49 @@ class TriangleMesh:
         traversal: Literal["auto", "single", "interleaved", "packets", "exact"] = "auto",
     ) -> npt.NDArray[np.bool_]:
         """Whether anything blocks each ray within (tmin, tmax): bool (N,)."""
+
+class NativeViewer:
+    @property
+    def url(self) -> str: ...
+    @property
+    def watching(self) -> bool: ...
+    @property
+    def serving(self) -> bool: ...
+    def close(self) -> None: ...
+
+def view_file(
+    path: str | PathLike[str],
+    text: str,
+    strict: bool = False,
+    size: tuple[int, int] | None = None,
+    integrator: str | None = None,
+    maxdepth: int | None = None,
+    envmap: str | PathLike[str] | None = None,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    threads: int | None = None,
+    spp: int | None = None,
+    output: str | PathLike[str] | None = None,
+) -> NativeViewer: ...
+def view_text(
+    name: str,
+    text: str,
+    strict: bool = False,
+    size: tuple[int, int] | None = None,
+    integrator: str | None = None,
+    maxdepth: int | None = None,
+    envmap: str | PathLike[str] | None = None,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    threads: int | None = None,
+    spp: int | None = None,
+    output: str | PathLike[str] | None = None,
+) -> NativeViewer: ...
+def view_builder(
+    builder: NativeBuilder,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    threads: int | None = None,
+    spp: int | None = None,
+    output: str | PathLike[str] | None = None,
+) -> NativeViewer: ...

@@ -96,6 +96,18 @@
     if (persp && document.activeElement !== $("focus")) $("focus").value = p.focus;
     if (document.activeElement !== $("exposure")) $("exposure").value = msg.exposure;
     if (document.activeElement !== $("gamma")) $("gamma").value = msg.gamma;
+    const integrator = $("integrator");
+    if (integrator.options.length !== msg.integrators.length) {
+      integrator.replaceChildren(...msg.integrators.map((name) => new Option(name, name)));
+    }
+    if (document.activeElement !== integrator) integrator.value = msg.integrator;
+    if (document.activeElement !== $("spp")) $("spp").value = msg.target_spp;
+    if (document.activeElement !== $("channel")) $("channel").value = msg.channel;
+    // Without Open Image Denoise the toggle is off and disabled, with the reason beside it.
+    $("denoise").checked = msg.denoise;
+    $("denoise").disabled = msg.denoise_unavailable !== null;
+    $("denoise-note").textContent = msg.denoise_unavailable ? "denoise unavailable: " + msg.denoise_unavailable : "";
+    $("watch-note").textContent = msg.unwatched !== null ? msg.unwatched : `watching ${msg.watched} files`;
     syncing = false;
   }
 
@@ -241,6 +253,14 @@
   $("pause").addEventListener("click", () => {
     send({ type: "pause", paused: !(state.status && state.status.stage === "paused") });
   });
+  // The render's controls: the server checks every value and restarts the accumulation.
+  $("integrator").addEventListener("change", () => send({ type: "integrator", name: $("integrator").value }));
+  $("spp").addEventListener("change", () => {
+    const spp = parseInt($("spp").value, 10);
+    if (Number.isInteger(spp)) send({ type: "spp", spp });
+  });
+  $("channel").addEventListener("change", () => send({ type: "channel", channel: $("channel").value }));
+  $("denoise").addEventListener("change", () => send({ type: "denoise", on: $("denoise").checked }));
   $("save-png").addEventListener("click", () => send({ type: "save", format: "png" }));
   $("save-exr").addEventListener("click", () => send({ type: "save", format: "exr" }));
 

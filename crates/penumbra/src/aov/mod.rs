@@ -10,6 +10,7 @@
 
 pub mod channels;
 pub mod features;
+pub mod files;
 pub mod image;
 pub mod sums;
 

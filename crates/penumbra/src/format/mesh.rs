@@ -115,6 +115,8 @@ pub struct MeshData {
     pub materials: Vec<MeshMaterial>,
     /// Non-fatal problems, in file order.
     pub warnings: Vec<Warning>,
+    /// The other files read for the mesh (an OBJ's material libraries).
+    pub files: Vec<std::path::PathBuf>,
 }
 
 /// The `triangle_normals` entry of a triangle without shading normals.

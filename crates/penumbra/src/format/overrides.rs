@@ -93,6 +93,7 @@ impl Overrides {
             builder.settings.max_depth = d;
         }
         if let Some(path) = &self.envmap {
+            builder.record_file(path);
             let env = EnvironmentLight::load(path, 1.0, 0.0)
                 .map_err(|e| Error::Unsupported(format!("--envmap {}: {e}", path.display())))?;
             builder.environment(Some(env));

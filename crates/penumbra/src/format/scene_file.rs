@@ -72,7 +72,7 @@ pub fn parse(path: &Path, options: ParseOptions, overrides: &Overrides) -> Resul
         SceneFormat::Mesh => super::bare_mesh::parse_file(path, options)?,
         SceneFormat::Pbrt => super::pbrt::parse_file(path)?,
     };
-    finish(format, &mut parsed, overrides)?;
+    finish(format, path, &mut parsed, overrides)?;
     Ok(parsed)
 }
 
@@ -99,7 +99,7 @@ pub fn parse_with_text(
         SceneFormat::Mesh => super::bare_mesh::parse_with_text(path, options)?,
         SceneFormat::Pbrt => super::pbrt::parse_with_text(path)?,
     };
-    finish(format, &mut parsed, overrides)?;
+    finish(format, path, &mut parsed, overrides)?;
     Ok((parsed, text))
 }
 
@@ -131,8 +131,15 @@ fn format_for(path: &Path, overrides: &Overrides) -> Result<SceneFormat> {
     Ok(format)
 }
 
-/// Puts `overrides` into a file's parsed scene.
-fn finish(format: SceneFormat, parsed: &mut Parsed, overrides: &Overrides) -> Result<()> {
+/// Puts `overrides` into the parsed scene of the file at `path` (recorded among the files
+/// it reads).
+fn finish(
+    format: SceneFormat,
+    path: &Path,
+    parsed: &mut Parsed,
+    overrides: &Overrides,
+) -> Result<()> {
+    parsed.builder.record_file(path);
     if format != SceneFormat::Test {
         // The defaults' `size` line is no line of the file.
         parsed.size_line = None;

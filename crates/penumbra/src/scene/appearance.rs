@@ -57,7 +57,7 @@ impl SceneBuilder {
         scale: Vec2,
         offset: Vec2,
     ) -> Result<u32> {
-        let image = self.appearance.cache.load(path, space)?;
+        let image = self.image(path, space)?;
         Ok(self.texture(Texture::Image {
             image,
             wrap: wrap.into(),
@@ -69,6 +69,7 @@ impl SceneBuilder {
     /// The image of the file at `path` in `space`, decoded once per file and colour space
     /// however many textures use it (for textures made by the caller: glTF's samplers).
     pub fn image(&mut self, path: &Path, space: ColorSpace) -> Result<Arc<MipImage>> {
+        self.record_file(path);
         self.appearance.cache.load(path, space)
     }
 

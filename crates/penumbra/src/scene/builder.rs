@@ -13,6 +13,7 @@ use glam::DMat4;
 use rayon::prelude::*;
 
 mod camera;
+mod files_read;
 mod primitives;
 mod queries;
 
@@ -93,6 +94,8 @@ pub struct SceneBuilder {
     moving_loose: std::collections::BTreeMap<u32, (TriangleMesh, Vec<u32>)>,
     /// Textures and the environment light.
     pub(super) appearance: super::appearance::Appearance,
+    /// The files the scene was read from ([`SceneBuilder::record_file`]).
+    files_read: Vec<std::path::PathBuf>,
 }
 
 impl Default for SceneBuilder {
@@ -115,6 +118,7 @@ impl Default for SceneBuilder {
             current_motion: Object::STATIC,
             moving_loose: Default::default(),
             appearance: Default::default(),
+            files_read: Vec::new(),
         }
     }
 }

@@ -435,7 +435,8 @@ pub(crate) fn read_into(
     let file = src.file.to_string();
     let mut warnings = Vec::new();
     let (doc, blob) = open(&file, src.bytes, &mut warnings)?;
-    let buffers = source::buffers(&doc, blob, src.dir).map_err(|e| e.into_error(&file))?;
+    let buffers = source::buffers(&doc, blob, src.dir, &mut |p| builder.record_file(p))
+        .map_err(|e| e.into_error(&file))?;
     let mut reading = Reading {
         doc: &doc,
         buffers: &buffers,

@@ -73,11 +73,13 @@ fn percent_decode(s: &str) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
-/// The data of every buffer of `doc`, in order, each at least its declared `byteLength`.
+/// The data of every buffer of `doc`, in order, each at least its declared `byteLength`;
+/// `record` is told each file read.
 pub(super) fn buffers(
     doc: &gltf::Document,
     blob: Option<Vec<u8>>,
     dir: &Path,
+    record: &mut dyn FnMut(&Path),
 ) -> Result<Vec<Vec<u8>>, GltfError> {
     let mut blob = blob;
     let mut out = Vec::new();
@@ -104,7 +106,10 @@ pub(super) fn buffers(
             })?,
             gltf::buffer::Source::Uri(uri) => match resolve(uri, dir, &what)? {
                 Uri::Data(bytes) => bytes,
-                Uri::File(path) => read_capped(&path, MAX_BUFFER_BYTES, &what)?,
+                Uri::File(path) => {
+                    record(&path);
+                    read_capped(&path, MAX_BUFFER_BYTES, &what)?
+                }
                 Uri::Other(uri) => {
                     return Err(GltfError::at(
                         &what,

@@ -328,6 +328,10 @@ impl Parser<'_> {
         if !self.mtl_seen.insert(name.to_string()) {
             return;
         }
+        if let Some(dir) = self.mtl_dir {
+            // Recorded even when unreadable: creating it is a change a viewer reloads on.
+            self.mesh.files.push(dir.join(name));
+        }
         let read = |dir: &Path| {
             let path = dir.join(name);
             let bytes = std::fs::read(&path)

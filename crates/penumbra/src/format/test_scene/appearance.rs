@@ -98,6 +98,7 @@ impl ParserState {
                     return Err(l.error(format!("scale must not be negative, got {scale}")));
                 }
                 let path = self.dir.join(l.args[0]);
+                self.builder.record_file(&path);
                 let env = EnvironmentLight::load(&path, scale, rotation)
                     .map_err(|e| l.error(format!("cannot use environment map: {e}")))?;
                 self.builder.environment(Some(env));
@@ -136,6 +137,8 @@ impl ParserState {
         }
         let path = self.dir.join(l.args[1]);
         let name = l.args[0].to_string();
+        // Recorded even when missing: creating it is a change a viewer reloads on.
+        self.builder.record_file(&path);
         if !path.exists() {
             let message = format!(
                 "texture file {} not found; materials binding `{name}` keep their constant values",

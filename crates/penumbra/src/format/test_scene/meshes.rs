@@ -56,6 +56,7 @@ impl ParserState {
             key: &key,
         };
         let root = self.top();
+        self.builder.record_file(&path);
         let (_, warnings) = crate::format::gltf::read_into(&mut self.builder, &source, None, root)?;
         self.warnings.extend(warnings);
         // The glTF materials registered above may have changed the builder's last entry.
@@ -72,7 +73,10 @@ impl ParserState {
             )),
             other => other,
         })?;
-        self.builder = parsed.builder;
+        // The pbrt scene replaces the builder: the files read before it are the scene's still.
+        let before = std::mem::replace(&mut self.builder, parsed.builder);
+        self.builder.record_files(before.files_read());
+        self.builder.record_file(&path);
         self.warnings.extend(parsed.warnings);
         self.material_id = None;
         self.size_line = Some(l.number);
@@ -80,6 +84,7 @@ impl ParserState {
     }
 
     fn load_mesh(&mut self, l: &Line, path: &std::path::Path) -> Result<u32> {
+        self.builder.record_file(path);
         let data = mesh::load(path).map_err(|e| match e {
             // A missing or unreadable file is reported at the scene line that names it.
             Error::Read { source, .. } => {
@@ -90,6 +95,7 @@ impl ParserState {
             other => other,
         })?;
         self.warnings.extend(data.warnings.iter().cloned());
+        self.builder.record_files(&data.files);
         // MTL materials override what they set (`mtl_material.rs`); the rest (ambient, brdf,
         // roughness) comes from the state at first use.
         let base = self.material;

@@ -55,11 +55,15 @@ pub struct LoadedScene {
     pub warnings: Vec<Warning>,
     /// Line of the `size` command that set the image size, as in [`Parsed::size_line`].
     pub size_line: Option<usize>,
+    /// Every file the scene was read from ([`SceneBuilder::files_read`]): what a viewer
+    /// watches to reload it.
+    pub files: Vec<std::path::PathBuf>,
 }
 
 impl Parsed {
     /// Builds the scene; `file` names it in messages.
     pub fn build(self, file: &str) -> Result<LoadedScene> {
+        let files = self.builder.files_read().to_vec();
         let scene = self.builder.build().map_err(|source| Error::Build {
             file: file.into(),
             source,
@@ -68,6 +72,7 @@ impl Parsed {
             scene,
             warnings: self.warnings,
             size_line: self.size_line,
+            files,
         })
     }
 }

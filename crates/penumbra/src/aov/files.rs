@@ -1,17 +1,19 @@
-//! Where `render --aov` writes: one EXR with the beauty's `R,G,B` and a layer per AOV, or the
-//! beauty's PNG with one PNG per AOV beside it (`OUT.albedo.png`, ...). Every file is
-//! reserved before rendering (an unwritable path fails first) and written atomically. After
-//! `--denoise` the beauty is the denoised one; an EXR keeps the noisy one as `raw.R/G/B`.
+//! Where a render's beauty and AOVs are written, by `penumbra render --aov` and by the Python
+//! package alike: one EXR with the beauty's `R,G,B` and a layer per AOV (and, after
+//! denoising, the beauty before it as `raw.R/G/B`), or the beauty's PNG with one PNG per AOV
+//! beside it (`OUT.albedo.png`, ...). Every file is reserved before rendering (an unwritable
+//! path fails first) and written atomically.
 
-use crate::Failure;
-use penumbra::aov::{AovImage, AovPlane, AovSet};
-use penumbra::denoise::channels::RAW_LAYER;
-use penumbra::film::exr_channels::RGB;
-use penumbra::film::{Image, ImageFormat, OutputFile};
+use super::image::{AovImage, AovPlane};
+use super::AovSet;
+use crate::denoise::channels::RAW_LAYER;
+use crate::error::{Error, Result};
+use crate::film::exr_channels::RGB;
+use crate::film::{Image, ImageFormat, OutputFile};
 use std::path::{Path, PathBuf};
 
 /// The files a render writes, reserved.
-pub struct Outputs {
+pub struct AovFiles {
     beauty: OutputFile,
     format: ImageFormat,
     /// PNG only: one file per AOV, in the set's order.
@@ -24,39 +26,41 @@ pub fn side_path(beauty: &Path, name: &str) -> PathBuf {
     beauty.with_file_name(format!("{stem}.{name}.png"))
 }
 
-impl Outputs {
+impl AovFiles {
     /// Reserves the beauty's file `path` (in `format`) and, for PNG, one per AOV of `aovs`.
-    pub fn reserve(path: &Path, format: ImageFormat, aovs: AovSet) -> Result<Outputs, Failure> {
+    pub fn reserve(path: &Path, format: ImageFormat, aovs: AovSet) -> Result<AovFiles> {
         let beauty = OutputFile::create(path)?;
         let planes = match format {
             ImageFormat::Exr => Vec::new(),
             ImageFormat::Png => aovs
                 .iter()
                 .map(|a| OutputFile::create(&side_path(path, a.name())))
-                .collect::<Result<_, _>>()?,
+                .collect::<Result<_>>()?,
         };
-        Ok(Outputs {
+        Ok(AovFiles {
             beauty,
             format,
             planes,
         })
     }
 
-    /// Writes the beauty and the AOVs of `image` (`gamma` for the PNGs of colours), and in
-    /// an EXR the beauty before denoising, `raw`, as `raw.R/G/B`.
-    pub fn write(self, image: &AovImage, raw: Option<&Image>, gamma: f32) -> Result<(), Failure> {
+    /// Writes the beauty and the AOVs of `image` (`gamma` for the PNGs of colours; the
+    /// image's AOVs must be those reserved), and in an EXR the beauty before denoising,
+    /// `raw`, as `raw.R/G/B`.
+    pub fn write(self, image: &AovImage, raw: Option<&Image>, gamma: f32) -> Result<()> {
         if image.planes.is_empty() {
-            return Ok(self.beauty.write_image(&image.beauty, self.format, gamma)?);
+            return self.beauty.write_image(&image.beauty, self.format, gamma);
         }
         match self.format {
             ImageFormat::Exr => {
                 let mut channels = image.to_channel_image();
                 if let Some(raw) = raw {
+                    let path = self.beauty.path().display().to_string();
                     channels
                         .push_layer(RAW_LAYER, RGB, &raw.interleaved())
-                        .map_err(Failure::render)?;
+                        .map_err(|message| Error::Image { path, message })?;
                 }
-                Ok(self.beauty.write_channel_exr(&channels)?)
+                self.beauty.write_channel_exr(&channels)
             }
             ImageFormat::Png => {
                 self.beauty.write_png(&image.beauty, gamma)?;
@@ -77,6 +81,6 @@ fn write_png_plane(
     width: u32,
     height: u32,
     gamma: f32,
-) -> Result<(), Failure> {
-    Ok(file.write_rgb8(&plane.to_rgb8(width, height, gamma), width, height)?)
+) -> Result<()> {
+    file.write_rgb8(&plane.to_rgb8(width, height, gamma), width, height)
 }
