@@ -21,6 +21,7 @@ mod render;
 mod scene;
 mod settings;
 mod tile_sums;
+mod view;
 
 pub(crate) use images::{array_to_rgb, image_to_array};
 use penumbra::render as prender;
@@ -86,5 +87,6 @@ fn _penumbra(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<accumulator::Accumulator>()?;
     scene::register(m)?;
     mesh::register(m)?;
+    view::register(m)?;
     Ok(())
 }
