@@ -1,7 +1,8 @@
 //! Every file a scene reads is recorded on the loaded scene (what `penumbra view` watches):
 //! the scene file, meshes and their MTL libraries, textures (those of MTL files too, and a
 //! texture named but missing), environment maps, glTF files with their buffers and images,
-//! and pbrt scenes (the file itself, and the `.test` file placing it with `pbrt`).
+//! and pbrt scenes (the file itself, its includes and PLY meshes, and the `.test` file placing
+//! it with `pbrt`).
 
 use penumbra::film::{Image, ImageFormat, OutputFile};
 use penumbra::format::overrides::Overrides;
@@ -106,24 +107,37 @@ fn a_test_scene_records_its_meshes_libraries_textures_and_environment() {
 }
 
 #[test]
-fn a_pbrt_scene_records_its_file_and_a_test_file_placing_it() {
-    // The files a pbrt scene `Include`s or reads with `plymesh` are not recorded yet (the
-    // pbrt reader is another branch's): only the scene file, and the `.test` file placing it.
+fn a_pbrt_scene_records_its_includes_meshes_and_a_test_file_placing_it() {
     let dir = scratch("pbrt");
     let main = dir.join("main.pbrt");
     std::fs::write(
         &main,
         "LookAt 0 0 -5 0 0 0 0 1 0\nCamera \"perspective\" \"float fov\" 45\n\
          Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\nWorldBegin\n\
-         LightSource \"point\" \"point3 from\" [0 2 -2]\nShape \"sphere\"\n",
+         LightSource \"point\" \"point3 from\" [0 2 -2]\nInclude \"shapes.pbrt\"\n",
     )
     .unwrap();
-    let main_canonical = main.canonicalize().unwrap();
-    assert!(recorded(&main).contains(&main_canonical));
+    std::fs::write(
+        dir.join("shapes.pbrt"),
+        "Shape \"sphere\"\nShape \"plymesh\" \"string filename\" \"tri.ply\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("tri.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+         property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+         0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    )
+    .unwrap();
+    let expected: BTreeSet<PathBuf> = ["main.pbrt", "shapes.pbrt", "tri.ply"]
+        .iter()
+        .map(|f| dir.join(f).canonicalize().unwrap())
+        .collect();
+    assert_eq!(recorded(&main), expected);
     let placing = dir.join("placing.test");
     std::fs::write(&placing, "pbrt main.pbrt\n").unwrap();
     let got = recorded(&placing);
-    assert!(got.contains(&main_canonical), "{got:?}");
+    assert!(got.is_superset(&expected), "{got:?}");
     assert!(got.contains(&placing.canonicalize().unwrap()), "{got:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -196,6 +196,7 @@ impl Reader {
             Some(file) => {
                 let scale = params.float("scale", 1.0)? as f32;
                 let path = self.resolve(file);
+                self.builder.record_file(&path);
                 self.octahedral_environment(&path, scale, line)?
             }
         };

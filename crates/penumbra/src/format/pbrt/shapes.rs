@@ -102,6 +102,7 @@ impl Reader {
                     self.unsupported("displacement", line, "plymesh: displacement is not applied");
                 }
                 let _ = params.float("edgelength", 1.0);
+                self.builder.record_file(&path);
                 let data = crate::format::ply::load(&path).map_err(|e| match e {
                     crate::Error::Read { source, .. } => Problem::At(Fail::at(
                         line,

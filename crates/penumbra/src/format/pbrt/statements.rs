@@ -341,6 +341,7 @@ impl Reader {
             "Include" | "Import" => {
                 let name = tried!(args.string());
                 let path = self.resolve(&name);
+                self.builder.record_file(&path);
                 let depth = self.include_stack.len();
                 self.include(&path, depth).map_err(|e| match e {
                     crate::Error::Read { source, .. } => fail(
