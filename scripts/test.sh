@@ -112,7 +112,7 @@ fi
 scripts/install-vulkan.sh
 
 set +e
-cargo test --workspace
+cargo test --workspace --no-fail-fast
 cargo_rc=$?
 set -e
 print_skips "Rust (cargo test)" 1

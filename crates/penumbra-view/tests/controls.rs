@@ -47,7 +47,8 @@ fn generation(v: &Value) -> u64 {
 
 #[test]
 fn bad_values_are_refused_and_the_render_goes_on() {
-    let viewer = start(None);
+    // Still rendering when the commands arrive: a finished render sends no more statuses.
+    let viewer = start_spp(None, Some(1 << 16));
     let mut page = page_ws(&viewer);
     let first = until(&mut page, |v| {
         is_status(v) && v["saved_spp"].as_u64() >= Some(16)
@@ -103,7 +104,8 @@ fn bad_values_are_refused_and_the_render_goes_on() {
 
 #[test]
 fn focusing_an_orthographic_view_restarts_nothing() {
-    let viewer = start(None);
+    // Still rendering when the commands arrive: a finished render sends no more statuses.
+    let viewer = start_spp(None, Some(1 << 16));
     let mut page = page_ws(&viewer);
     let first = until(&mut page, is_status);
     let mut cam = first["camera"].clone();
