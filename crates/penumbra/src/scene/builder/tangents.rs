@@ -7,10 +7,11 @@ use crate::scene::object::Shape;
 use rayon::prelude::*;
 
 impl SceneBuilder {
-    /// Gives every mesh that lacks tangents and is drawn with a normal-mapped material its
-    /// MikkTSpace tangents ([`TriangleMesh::generate_tangents`]), before meshes are moved
-    /// into world space, which carries the tangents along. Other meshes stay as they are:
-    /// the tangents cost 48 bytes a triangle.
+    /// Gives every mesh (the loose and moving triangles too) that lacks tangents and is drawn
+    /// with a normal-mapped material its MikkTSpace tangents
+    /// ([`TriangleMesh::generate_tangents`]), before meshes are moved into world space, which
+    /// carries the tangents along. Other meshes stay as they are: the tangents cost 48 bytes
+    /// a triangle.
     pub(super) fn generate_normal_map_tangents(&mut self) {
         let normal_mapped = |m: u32| {
             self.materials
@@ -34,6 +35,11 @@ impl SceneBuilder {
                 })
         };
         let loose = wants(&self.loose, &self.loose_material, false);
+        let moving: Vec<bool> = self
+            .moving_loose
+            .values()
+            .map(|(mesh, materials)| wants(mesh, materials, false))
+            .collect();
         let shared: Vec<bool> = self
             .meshes
             .iter()
@@ -48,6 +54,11 @@ impl SceneBuilder {
             .collect();
         if loose {
             self.loose.generate_tangents();
+        }
+        for ((mesh, _), wanted) in self.moving_loose.values_mut().zip(moving) {
+            if wanted {
+                mesh.generate_tangents();
+            }
         }
         self.meshes
             .par_iter_mut()
@@ -96,5 +107,22 @@ mod tests {
         let has = |i: u32| !b.meshes[i as usize].0.tangent_indices.is_empty();
         assert!(has(own) && has(by_instance));
         assert!(!has(neither));
+    }
+
+    #[test]
+    fn loose_and_moving_triangles_get_tangents_where_normal_mapped() {
+        let mut b = SceneBuilder::new();
+        let mut mapped = Material::default();
+        mapped.maps.normal = Some(TextureSlot::new(0));
+        let mapped = b.material(mapped);
+        let still = quad();
+        b.loose = still.clone();
+        b.loose_material = vec![mapped; 2];
+        b.moving_loose.insert(1, (still.clone(), vec![mapped; 2]));
+        b.moving_loose.insert(2, (still, vec![u32::MAX; 2]));
+        b.generate_normal_map_tangents();
+        assert!(!b.loose.tangent_indices.is_empty());
+        assert!(!b.moving_loose[&1].0.tangent_indices.is_empty());
+        assert!(b.moving_loose[&2].0.tangent_indices.is_empty());
     }
 }
