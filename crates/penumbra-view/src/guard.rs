@@ -140,7 +140,9 @@ mod tests {
         );
         assert_eq!(ok(Some(&t), Some("[::1]:8000"), None, false), Ok(()));
         assert_eq!(ok(None, host, None, false), Err(Refusal::Token));
-        let wrong = format!("{}0", &t[..t.len() - 1]);
+        // The last digit changed (a fixed replacement would equal it one time in 16).
+        let last = if t.ends_with('0') { '1' } else { '0' };
+        let wrong = format!("{}{last}", &t[..t.len() - 1]);
         assert_eq!(ok(Some(&wrong), host, None, false), Err(Refusal::Token));
         assert_eq!(ok(Some(&t[1..]), host, None, false), Err(Refusal::Token));
         assert_eq!(ok(Some(&t), None, None, false), Err(Refusal::Host));

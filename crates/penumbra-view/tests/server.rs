@@ -155,7 +155,13 @@ fn bad_messages_and_abrupt_disconnects_stop_nothing() {
 
 #[test]
 fn a_camera_change_restarts_small_and_a_second_page_sees_the_same_render() {
-    let viewer = start(None);
+    // Large enough that the preview is still the latest status when the page reads it: at
+    // 48x36 a fast machine is past its first pass by then.
+    let viewer = start_scene(
+        scene_of(&SCENE.replace("size 48 36", "size 320 240")),
+        None,
+        None,
+    );
     let mut a = page_ws(&viewer);
     let first = until(&mut a, is_status);
     let mut cam = first["camera"].clone();

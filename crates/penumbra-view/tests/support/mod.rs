@@ -19,7 +19,12 @@ pub const SCENE: &str = "size 48 36\nspp 64\ncamera 0 0.2 5 0 0 0 0 1 0 40\n\
                      diffuse 0.3 0.8 0.3\nsphere 1.3 0.4 -1 0.6\n";
 
 pub fn scene() -> penumbra::scene::Scene {
-    load_str("s", SCENE, ParseOptions::default()).unwrap().scene
+    scene_of(SCENE)
+}
+
+/// The scene of `.test` text.
+pub fn scene_of(text: &str) -> penumbra::scene::Scene {
+    load_str("s", text, ParseOptions::default()).unwrap().scene
 }
 
 pub fn temp_dir(name: &str) -> PathBuf {
@@ -34,6 +39,15 @@ pub fn start(output: Option<PathBuf>) -> Viewer {
 
 /// A viewer of [`SCENE`] rendering `spp` samples per pixel (`None`: the scene's 64).
 pub fn start_spp(output: Option<PathBuf>, spp: Option<u32>) -> Viewer {
+    start_scene(scene(), output, spp)
+}
+
+/// A viewer of `scene` rendering `spp` samples per pixel (`None`: the scene's).
+pub fn start_scene(
+    scene: penumbra::scene::Scene,
+    output: Option<PathBuf>,
+    spp: Option<u32>,
+) -> Viewer {
     let options = ViewerOptions {
         output,
         render: RenderOptions {
@@ -43,7 +57,7 @@ pub fn start_spp(output: Option<PathBuf>, spp: Option<u32>) -> Viewer {
         },
         ..Default::default()
     };
-    Viewer::start(scene(), options).unwrap()
+    Viewer::start(scene, options).unwrap()
 }
 
 /// The status line and body of a raw HTTP exchange.
