@@ -124,25 +124,11 @@ impl Light {
     }
 
     /// This light with a spot's falloff set to `falloff` (other lights as they are).
-    pub fn with_spot_falloff(self, falloff: SpotFalloff) -> Light {
-        match self {
-            Light::Spot {
-                position,
-                direction,
-                color,
-                cos_inner,
-                cos_outer,
-                ..
-            } => Light::Spot {
-                position,
-                direction,
-                color,
-                cos_inner,
-                cos_outer,
-                falloff,
-            },
-            other => other,
+    pub fn with_spot_falloff(mut self, falloff: SpotFalloff) -> Light {
+        if let Light::Spot { falloff: f, .. } = &mut self {
+            *f = falloff;
         }
+        self
     }
 
     /// The light as a scene keeps it: a spot's direction made unit and its cosines checked
