@@ -45,8 +45,9 @@ pub struct GpuPrim {
     pub material: u32,
     /// Index into the emitters, or [`NONE`].
     pub emitter: u32,
-    /// Padding.
-    pub pad: u32,
+    /// A triangle with vertex normals: the first of its three corners' world-space normals in
+    /// the scene's normals (unnormalised, as the mesh has them); [`NONE`] otherwise.
+    pub normals: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuPrim>() == 64);
 

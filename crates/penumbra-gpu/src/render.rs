@@ -176,6 +176,7 @@ pub fn render(
         "emitter powers",
         bytemuck::cast_slice(&data.emitter_cdf),
     )?;
+    let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
     let scene_buffers = DeviceScene::new(gpu, data)?;
     let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
     let uniform = gpu.scoped("allocating parameters", || {
@@ -199,6 +200,7 @@ pub fn render(
                 entry(4, &emitters),
                 entry(5, &cdf),
                 entry(6, &accum),
+                entry(7, &normals),
             ],
         })
     })?;

@@ -10,6 +10,7 @@ use crate::layout::{
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
+use penumbra::geometry::TriangleMesh;
 use penumbra::light::{Emitter, EmitterShape};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
@@ -34,6 +35,9 @@ pub struct SceneData {
     pub materials: Vec<GpuMaterial>,
     /// Emitters, in the CPU scene's order.
     pub emitters: Vec<GpuEmitter>,
+    /// World-space corner normals of the triangles that have them, three a triangle
+    /// ([`GpuPrim::normals`]); `w` unused.
+    pub normals: Vec<[f32; 4]>,
     /// The emitters' cumulative power distribution (the CPU's own).
     pub emitter_cdf: Vec<f32>,
     /// Depth of the tree (the root alone is 1).
@@ -93,7 +97,7 @@ fn unit_sphere(to_unit: Mat4, material: u32, emitter: u32, bounds: Aabb, object:
             kind: prim_kind::ELLIPSOID,
             material,
             emitter,
-            pad: 0,
+            normals: NONE,
         },
         bounds,
         origin: (object, 0),
@@ -113,8 +117,18 @@ fn triangle_prim(p: [Vec3; 3], material: u32, emitter: u32) -> GpuPrim {
         kind: prim_kind::TRIANGLE,
         material,
         emitter,
-        pad: 0,
+        normals: NONE,
     }
+}
+
+/// The vertex normals of triangle `t`'s corners, as the mesh stores them; `None` for a flat
+/// triangle.
+fn corner_normals(mesh: &TriangleMesh, t: u32) -> Option<[Vec3; 3]> {
+    let [a, b, c] = *mesh.normal_indices.get(t as usize)?;
+    if a == u32::MAX {
+        return None;
+    }
+    Some([a, b, c].map(|i| mesh.normals[i as usize]))
 }
 
 impl SceneData {
@@ -127,6 +141,7 @@ impl SceneData {
         let mut materials = MaterialTable::new(scene);
         let black = materials.black();
         let mut pending = Vec::new();
+        let mut normals = Vec::new();
         for (o, object) in scene.objects.iter().enumerate() {
             let o32 = o as u32;
             let emitter = |prim: u32| scene.emitter_at(o32, prim).unwrap_or(NONE);
@@ -159,7 +174,7 @@ impl SceneData {
                             kind: prim_kind::PARALLELOGRAM,
                             material: black,
                             emitter: *i,
-                            pad: 0,
+                            normals: NONE,
                         },
                         bounds,
                         origin: (o32, 0),
@@ -168,28 +183,34 @@ impl SceneData {
                 Shape::Mesh { mesh, to_world } => {
                     let shared = &scene.meshes[*mesh as usize];
                     let mesh = &shared.mesh;
-                    if mesh.normal_indices.iter().any(|n| n[0] != u32::MAX) {
-                        return Err(GpuError::Unsupported(format!(
-                            "interpolated vertex normals (mesh {})",
-                            shared.name
-                        )));
-                    }
                     // A mirroring transform turns the winding: swap two corners so that the
                     // front (counter-clockwise side) stays the one the CPU's normal matrix
                     // gives.
                     let mirrored = to_world.is_some_and(|t| t.matrix().determinant() < 0.0);
                     for t in 0..mesh.len() as u32 {
                         let mut p = mesh.triangle(t).p;
+                        let mut n = corner_normals(mesh, t);
                         if let Some(tw) = to_world {
                             p = p.map(|v| tw.point(v));
+                            // The normal matrix is linear, so interpolating the moved normals
+                            // gives the CPU's moved interpolation, up to length.
+                            n = n.map(|n| n.map(|v| tw.normal(v)));
                         }
                         if mirrored {
                             p.swap(1, 2);
+                            if let Some(n) = &mut n {
+                                n.swap(1, 2);
+                            }
                         }
                         let m = materials.index(shared.material_of(t, object.material))?;
                         let bounds = p.iter().fold(Aabb::EMPTY, |b, v| b.grow(*v));
+                        let mut prim = triangle_prim(p, m, emitter(t));
+                        if let Some(n) = n {
+                            prim.normals = normals.len() as u32;
+                            normals.extend(n.map(|v| [v.x, v.y, v.z, 0.0]));
+                        }
                         pending.push(Pending {
-                            prim: triangle_prim(p, m, emitter(t)),
+                            prim,
                             bounds,
                             origin: (o32, t),
                         });
@@ -239,6 +260,7 @@ impl SceneData {
             materials: materials.finish(),
             emitters,
             emitter_cdf: scene.emitter_cdf().to_vec(),
+            normals,
             ..SceneData::default()
         };
         data.build_tree(pending)?;

@@ -146,6 +146,91 @@ fn glass_and_glossy_spheres_match_the_cpu() {
     }
 }
 
+/// A coarse UV sphere of `rings` x `segments` facets with its exact normals at the vertices
+/// (`vertexnormal` + `trinormal`), so that shading and geometric normals differ visibly.
+fn smooth_sphere(rings: u32, segments: u32) -> String {
+    let mut s = format!("maxverts {}\n", (rings + 1) * (segments + 1));
+    for i in 0..=rings {
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
+            s += &format!(
+                "vertexnormal {} {} {} {} {} {}\n",
+                n.x, n.y, n.z, n.x, n.y, n.z
+            );
+        }
+    }
+    let at = |i: u32, j: u32| i * (segments + 1) + j;
+    let position = |k: u32| {
+        let (i, j) = (k / (segments + 1), k % (segments + 1));
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+        Vec3::new(
+            theta.sin() * phi.cos(),
+            theta.cos(),
+            theta.sin() * phi.sin(),
+        )
+    };
+    // Wound counter-clockwise seen from outside, so that glass has its inside inside.
+    let mut tri = |a: u32, b: u32, c: u32| {
+        let (pa, pb, pc) = (position(a), position(b), position(c));
+        let outward = (pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0.0;
+        let (b, c) = if outward { (b, c) } else { (c, b) };
+        s += &format!("trinormal {a} {b} {c}\n");
+    };
+    for i in 0..rings {
+        for j in 0..segments {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            if i > 0 {
+                tri(a, d, c);
+            }
+            if i + 1 < rings {
+                tri(a, c, b);
+            }
+        }
+    }
+    s
+}
+
+#[test]
+fn smooth_meshes_shade_with_their_vertex_normals_as_on_the_cpu() {
+    // Three coarse spheres, diffuse, glossy GGX and glass, one of them mirrored (the
+    // corners' order turns), over a floor under a quad light.
+    let sphere = smooth_sphere(5, 8);
+    let mut text = String::from(
+        "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+         maxdepth 4\ncamera 0 1 6 0 0 0 0 1 0 45\nquadLight -1 3 -1 0 0 2 2 0 0 8 8 8\n\
+         maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+         diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n",
+    );
+    for (at, material) in [
+        ("-1.6 0 0\nscale -1 1 1", "diffuse 0.8 0.3 0.2"),
+        (
+            "0 0 -0.5",
+            "brdf ggx\ndiffuse 0.1 0.1 0.1\nspecular 0.7 0.7 0.7\nroughness 0.3",
+        ),
+        (
+            "1.6 0 0",
+            "brdf phong\ndiffuse 0 0 0\nspecular 0 0 0\ntransmission 1 1 1\nior 1.5",
+        ),
+    ] {
+        text += &format!("pushTransform\ntranslate {at}\n{material}\n{sphere}popTransform\n");
+    }
+    let scene = load_text("smooth", &text, 32, 32);
+    let Some(bias) = compare("smooth spheres", &scene, 8, 12, 16) else {
+        return;
+    };
+    assert!(
+        bias < 0.25,
+        "smooth spheres: the comparison is too weak ({bias})"
+    );
+}
+
 #[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");

@@ -15,7 +15,7 @@ struct Prim {
     kind: u32,
     material: u32,
     emitter: u32,
-    pad: u32,
+    normals: u32,
 }
 
 const NONE: u32 = 0xffffffffu;

@@ -64,6 +64,7 @@ struct Emitter {
 @group(0) @binding(4) var<storage, read> emitters: array<Emitter>;
 @group(0) @binding(5) var<storage, read> emitter_cdf: array<f32>;
 @group(0) @binding(6) var<storage, read_write> accum: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read> vertex_normals: array<vec4<f32>>;
 
 const PI: f32 = 3.14159265358979;
 const INV_PI: f32 = 0.318309886183791;
@@ -345,6 +346,23 @@ fn emitter_point(e: Emitter, u: vec2<f32>) -> vec3<f32> {
     return e.p0 * (1.0 - s) + e.p1 * (s * (1.0 - u.y)) + e.p2 * (s * u.y);
 }
 
+// The shading normal at a hit on the surface's own side of `ng_own` (Scene::surface): a
+// triangle's interpolated vertex normal, turned to the geometric side, else `ng_own`.
+fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
+    let p = prims[hit.prim];
+    if p.kind != PRIM_TRIANGLE || p.normals == NONE {
+        return ng_own;
+    }
+    let n = vertex_normals[p.normals].xyz * (1.0 - hit.u - hit.v)
+        + vertex_normals[p.normals + 1u].xyz * hit.u + vertex_normals[p.normals + 2u].xyz * hit.v;
+    let len = length(n);
+    if !(len > 0.0) || len > 3.4e38 {
+        return ng_own;
+    }
+    let ns = n / len;
+    return select(ns, -ns, dot(ns, ng_own) < 0.0);
+}
+
 struct Path {
     l: vec3<f32>,
     beta: vec3<f32>,
@@ -425,6 +443,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let wo = -normalize(ray_d);
         let front = !(dot(ng_own, wo) < 0.0);
         let ng = select(-ng_own, ng_own, front);
+        let ns_own = shading_normal(hit, ng_own);
         if m.kind == MAT_DIELECTRIC {
             // A smooth dielectric: a delta vertex, no light sampling.
             if !goes_on(&path, r, true) {
@@ -432,7 +451,8 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             }
             let u = next_2d(r);
             let uc = next_f32(r);
-            let n_out = ng_own;
+            // The outward shading normal: the dielectric's inside is behind it.
+            let n_out = ns_own;
             let f = fresnel_dielectric(dot(n_out, wo), m.ior);
             var wi: vec3<f32>;
             var weight: vec3<f32>;
@@ -478,8 +498,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         if all(m.diffuse == vec3<f32>(0.0)) && all(m.specular == vec3<f32>(0.0)) {
             break;
         }
-        // Without vertex normals the shading normal is the geometric one.
-        let n = ng;
+        let n = select(-ns_own, ns_own, front);
         if path.vertex <= params.max_bounces && params.nee != NEE_OFF
             && params.emitter_count > 0u {
             let i = pick_emitter(next_f32(r));
