@@ -124,6 +124,43 @@ pub struct GpuEmitter {
 }
 const _: () = assert!(std::mem::size_of::<GpuEmitter>() == 80);
 
+/// The kinds of [`GpuPunctual`].
+pub mod punctual_kind {
+    /// A point light with OpenGL attenuation.
+    pub const POINT: u32 = 0;
+    /// A spot light fading as KHR_lights_punctual's t^2 between its cones.
+    pub const SPOT_GLTF: u32 = 1;
+    /// A spot light fading as pbrt-v4's smoothstep.
+    pub const SPOT_SMOOTHSTEP: u32 = 2;
+    /// A directional light.
+    pub const DIRECTIONAL: u32 = 3;
+}
+
+/// A point, spot or directional light, with its place in the cumulative distribution by
+/// power that next event estimation chooses from.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuPunctual {
+    /// Position (point and spot lights).
+    pub position: [f32; 3],
+    /// One of [`punctual_kind`].
+    pub kind: u32,
+    /// Radiant intensity (point, spot) or irradiance (directional).
+    pub color: [f32; 3],
+    /// The cumulative probability of choosing this light or one before it.
+    pub cdf: f32,
+    /// A point light's attenuation (c0, c1, c2).
+    pub attenuation: [f32; 3],
+    /// A spot's inner cone cosine.
+    pub cos_inner: f32,
+    /// A spot's axis (the direction it shines along), or the direction toward a directional
+    /// light; unit length.
+    pub direction: [f32; 3],
+    /// A spot's outer cone cosine.
+    pub cos_outer: f32,
+}
+const _: () = assert!(std::mem::size_of::<GpuPunctual>() == 64);
+
 /// The path tracer's per-dispatch parameters (a uniform buffer).
 ///
 /// A pinhole ray through raster point (x, y) has the direction `c0 + x cx + y cy`,
@@ -179,10 +216,18 @@ pub struct GpuParams {
     pub seed_hi: u32,
     /// 1 with a thin lens.
     pub has_lens: u32,
+    /// Next event estimation's first cut point (`LightSplit`): numbers below it choose the
+    /// environment (0 while the GPU has none).
+    pub split_environment: f32,
+    /// The second cut point: numbers below it (and not below the first) choose a punctual
+    /// light, the rest an emitter; 0 without punctual lights.
+    pub split_not_emitters: f32,
+    /// Number of punctual lights.
+    pub punctual_count: u32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 160);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 176);
 
 /// A ray of a batch query: origin and `t_min`, direction and `t_max`.
 #[repr(C)]

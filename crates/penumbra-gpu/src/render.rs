@@ -54,9 +54,6 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
     if scene.environment.is_some() {
         return unsupported("environment light (envmap, envcolor)".into());
     }
-    if scene.lights.iter().any(|l| l.is_punctual()) {
-        return unsupported("point, spot and directional lights".into());
-    }
     Ok(())
 }
 
@@ -118,6 +115,9 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
             ImportanceSampling::Brdf => 2,
         },
         emitter_count: data.emitters.len() as u32,
+        punctual_count: data.punctual.len() as u32,
+        split_environment: scene.light_split().environment(),
+        split_not_emitters: 1.0 - scene.light_split().emitters(),
         ..GpuParams::default()
     };
     match scene.filter.filter() {
@@ -177,6 +177,7 @@ pub fn render(
         bytemuck::cast_slice(&data.emitter_cdf),
     )?;
     let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
+    let punctual = upload::storage(gpu, "punctual lights", bytemuck::cast_slice(&data.punctual))?;
     let scene_buffers = DeviceScene::new(gpu, data)?;
     let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
     let uniform = gpu.scoped("allocating parameters", || {
@@ -201,6 +202,7 @@ pub fn render(
                 entry(5, &cdf),
                 entry(6, &accum),
                 entry(7, &normals),
+                entry(8, &punctual),
             ],
         })
     })?;

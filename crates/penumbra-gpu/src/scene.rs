@@ -5,13 +5,14 @@
 
 use crate::error::{GpuError, Result};
 use crate::layout::{
-    emitter_kind, material_kind, prim_kind, GpuEmitter, GpuMaterial, GpuNode, GpuPrim, NONE,
+    emitter_kind, material_kind, prim_kind, punctual_kind, GpuEmitter, GpuMaterial, GpuNode,
+    GpuPrim, GpuPunctual, NONE,
 };
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
 use penumbra::geometry::TriangleMesh;
-use penumbra::light::{Emitter, EmitterShape};
+use penumbra::light::{Emitter, EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
 use penumbra::scene::{Scene, Shape};
@@ -35,6 +36,8 @@ pub struct SceneData {
     pub materials: Vec<GpuMaterial>,
     /// Emitters, in the CPU scene's order.
     pub emitters: Vec<GpuEmitter>,
+    /// Point, spot and directional lights, in the CPU scene's order, with its distribution.
+    pub punctual: Vec<GpuPunctual>,
     /// World-space corner normals of the triangles that have them, three a triangle
     /// ([`GpuPrim::normals`]); `w` unused.
     pub normals: Vec<[f32; 4]>,
@@ -119,6 +122,53 @@ fn triangle_prim(p: [Vec3; 3], material: u32, emitter: u32) -> GpuPrim {
         emitter,
         normals: NONE,
     }
+}
+
+/// The scene's point, spot and directional lights with the CPU's choice among them.
+fn punctual_lights(scene: &Scene) -> Vec<GpuPunctual> {
+    scene
+        .punctual_lights()
+        .zip(scene.punctual_cdf())
+        .filter_map(|(light, &cdf)| {
+            let mut g = GpuPunctual {
+                cdf,
+                ..GpuPunctual::default()
+            };
+            match *light {
+                Light::Point {
+                    position,
+                    color,
+                    attenuation,
+                } => {
+                    g.kind = punctual_kind::POINT;
+                    (g.position, g.color) = (position.to_array(), color.to_array());
+                    g.attenuation = attenuation.to_array();
+                }
+                Light::Spot {
+                    position,
+                    direction,
+                    color,
+                    cos_inner,
+                    cos_outer,
+                    falloff,
+                } => {
+                    g.kind = match falloff {
+                        SpotFalloff::Gltf => punctual_kind::SPOT_GLTF,
+                        SpotFalloff::Smoothstep => punctual_kind::SPOT_SMOOTHSTEP,
+                    };
+                    (g.position, g.color) = (position.to_array(), color.to_array());
+                    g.direction = direction.to_array();
+                    (g.cos_inner, g.cos_outer) = (cos_inner, cos_outer);
+                }
+                Light::Directional { direction, color } => {
+                    g.kind = punctual_kind::DIRECTIONAL;
+                    (g.direction, g.color) = (direction.to_array(), color.to_array());
+                }
+                Light::Quad { .. } => return None,
+            }
+            Some(g)
+        })
+        .collect()
 }
 
 /// The vertex normals of triangle `t`'s corners, as the mesh stores them; `None` for a flat
@@ -260,6 +310,7 @@ impl SceneData {
             materials: materials.finish(),
             emitters,
             emitter_cdf: scene.emitter_cdf().to_vec(),
+            punctual: punctual_lights(scene),
             normals,
             ..SceneData::default()
         };

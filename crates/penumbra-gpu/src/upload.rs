@@ -50,12 +50,16 @@ pub fn check_size(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<()> {
     Ok(())
 }
 
-/// A read-only storage buffer holding `bytes` (at least 16 bytes: bindings may not be empty).
+/// The smallest storage buffer made: a binding may not be empty, nor smaller than one element
+/// of the array it holds (the largest kernel record is 80 bytes).
+const MIN_STORAGE: usize = 256;
+
+/// A read-only storage buffer holding `bytes` (zero-padded to [`MIN_STORAGE`]).
 pub fn storage(gpu: &Gpu, what: &'static str, bytes: &[u8]) -> Result<wgpu::Buffer> {
     check_size(gpu, what, bytes.len() as u64)?;
     let padded;
-    let contents = if bytes.len() < 16 {
-        padded = [bytes, &[0u8; 16][bytes.len()..]].concat();
+    let contents = if bytes.len() < MIN_STORAGE {
+        padded = [bytes, &[0u8; MIN_STORAGE][bytes.len()..]].concat();
         &padded[..]
     } else {
         bytes
@@ -140,13 +144,20 @@ pub fn pipeline(
     entry: &str,
 ) -> Result<wgpu::ComputePipeline> {
     let source = format!("{}\n{}", include_str!("kernels/common.wgsl"), source);
-    gpu.scoped("compiling the kernels", || {
-        let module = gpu
-            .device
+    let module = gpu.scoped("compiling the kernels", || {
+        gpu.device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
                 source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
+            })
+    });
+    // The validation error alone says only that the source did not parse: the compiler's own
+    // messages, with their lines, say where.
+    if let Err(e) = module {
+        return Err(compile_errors(gpu, label, e));
+    }
+    let module = module?;
+    gpu.scoped("compiling the kernels", || {
         gpu.device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
@@ -157,4 +168,46 @@ pub fn pipeline(
                 cache: None,
             })
     })
+}
+
+/// `error` with the compiler's messages about kernel `label` (compiled again to get them:
+/// a module that failed validation is an invalid handle), each with its line and column.
+fn compile_errors(gpu: &Gpu, label: &str, error: GpuError) -> GpuError {
+    let GpuError::Device { during, message } = error else {
+        return error;
+    };
+    let source = format!(
+        "{}\n{}",
+        include_str!("kernels/common.wgsl"),
+        match label {
+            "path" => include_str!("kernels/path.wgsl"),
+            _ => include_str!("kernels/trace.wgsl"),
+        }
+    );
+    let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = gpu
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+    let _ = pollster::block_on(scope.pop());
+    let info = pollster::block_on(module.get_compilation_info());
+    let details: Vec<String> = info
+        .messages
+        .iter()
+        .map(|m| match m.location {
+            Some(l) => format!(
+                "line {} column {}: {}",
+                l.line_number,
+                l.line_position,
+                m.message.trim()
+            ),
+            None => m.message.trim().to_string(),
+        })
+        .collect();
+    GpuError::Device {
+        during,
+        message: format!("{message}; {label} kernel: {}", details.join("; ")),
+    }
 }

@@ -232,6 +232,59 @@ fn smooth_meshes_shade_with_their_vertex_normals_as_on_the_cpu() {
 }
 
 #[test]
+fn point_spot_and_directional_lights_match_the_cpu() {
+    // Each punctual kind beside a quad light, so that next event estimation splits its
+    // numbers between punctual lights and emitters; then the punctual lights alone. A glossy
+    // sphere and a diffuse floor, the point light attenuated.
+    let lights = "attenuation 1 0.2 0.1\npoint -1.5 2 1 6 5 4\nattenuation 1 0 0\n\
+                  spot 1.5 2.5 0 -0.3 -1 0 8 8 10 20 35\ndirectional 1 2 1 0.3 0.35 0.4\n";
+    let geometry = "maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+                    diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n\
+                    brdf ggx\ndiffuse 0.3 0.1 0.1\nspecular 0.5 0.5 0.5\nroughness 0.25\n\
+                    sphere 0 0 0 1\n";
+    for (what, quad) in [
+        (
+            "punctual and quad lights",
+            "quadLight -3 3 -1 0 0 1 1 0 0 6 6 6\n",
+        ),
+        ("punctual lights alone", ""),
+    ] {
+        let text = format!(
+            "size 32 32\nintegrator pathtracer\nnexteventestimation mis\n\
+             importancesampling brdf\nmaxdepth 3\ncamera 0 1.5 6 0 0 0 0 1 0 45\n\
+             {lights}{quad}{geometry}"
+        );
+        let scene = load_text("punctual", &text, 32, 32);
+        let Some(bias) = compare(what, &scene, 8, 12, 16) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+    // pbrt-v4's spot, which fades by smoothstep rather than glTF's square.
+    let pbrt = "LookAt 0 1.5 6  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 45\n\
+        Film \"rgb\" \"integer xresolution\" 32 \"integer yresolution\" 32\n\
+        Integrator \"path\" \"integer maxdepth\" 3\nPixelFilter \"box\"\nWorldBegin\n\
+        LightSource \"spot\" \"point3 from\" [0 3 0] \"point3 to\" [0.5 -1 0] \n\
+            \"float coneangle\" 40 \"float conedeltaangle\" 25 \"rgb I\" [10 10 10]\n\
+        Material \"diffuse\" \"rgb reflectance\" [0.6 0.6 0.6]\n\
+        Shape \"trianglemesh\" \"integer indices\" [0 2 1 0 3 2]\n\
+            \"point3 P\" [-4 -1 -4 4 -1 -4 4 -1 4 -4 -1 4]\n";
+    let path = std::env::temp_dir().join(format!(
+        "penumbra-gpu-test-{}-spot.pbrt",
+        std::process::id()
+    ));
+    std::fs::write(&path, pbrt).unwrap();
+    let scene = load(&path, 32, 32);
+    let _ = std::fs::remove_file(&path);
+    if let Some(bias) = compare("pbrt spot", &scene, 8, 12, 16) {
+        assert!(
+            bias < 0.25,
+            "pbrt spot: the comparison is too weak ({bias})"
+        );
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     for (file, named) in [

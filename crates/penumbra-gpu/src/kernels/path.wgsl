@@ -29,8 +29,23 @@ struct Params {
     emitter_count: u32,
     seed_hi: u32,
     has_lens: u32,
+    split_environment: f32,
+    split_not_emitters: f32,
+    punctual_count: u32,
     pad0: u32,
     pad1: u32,
+    pad2: u32,
+}
+
+struct Punctual {
+    position: vec3<f32>,
+    kind: u32,
+    color: vec3<f32>,
+    cdf: f32,
+    attenuation: vec3<f32>,
+    cos_inner: f32,
+    direction: vec3<f32>,
+    cos_outer: f32,
 }
 
 struct Material {
@@ -65,6 +80,7 @@ struct Emitter {
 @group(0) @binding(5) var<storage, read> emitter_cdf: array<f32>;
 @group(0) @binding(6) var<storage, read_write> accum: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> vertex_normals: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read> punctual: array<Punctual>;
 
 const PI: f32 = 3.14159265358979;
 const INV_PI: f32 = 0.318309886183791;
@@ -79,6 +95,11 @@ const SAMPLE_COSINE: u32 = 1u;
 const SURFACE_OFFSET: f32 = 1e-4;
 const SHADOW_T_MAX: f32 = 0.9999;
 const EMITTER_PARALLELOGRAM: u32 = 0u;
+const PUNCTUAL_POINT: u32 = 0u;
+const PUNCTUAL_SPOT_GLTF: u32 = 1u;
+const PUNCTUAL_DIRECTIONAL: u32 = 3u;
+// The largest f32 below 1: a number stretched over a kind's share stays below 1.
+const ONE_MINUS_EPSILON: f32 = 0.99999994;
 
 // ---- random numbers keyed by (pixel, sample, dimension) --------------------------------
 
@@ -363,6 +384,114 @@ fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
     return select(ns, -ns, dot(ns, ng_own) < 0.0);
 }
 
+// A light sample of next event estimation: the direction, the radiance arriving (a delta
+// light's irradiance), the density with the choice's probability (a delta light's
+// probability alone; 0: no sample), and where its shadow ray ends.
+struct LightSample {
+    wi: vec3<f32>,
+    radiance: vec3<f32>,
+    pdf: f32,
+    delta: bool,
+    end_point: vec3<f32>,
+    at_infinity: bool,
+}
+
+fn no_light() -> LightSample {
+    return LightSample(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, false, vec3<f32>(0.0), false);
+}
+
+// The probability that next event estimation samples an emitter (LightSplit::emitters).
+fn emitter_share() -> f32 {
+    return 1.0 - params.split_not_emitters;
+}
+
+// The punctual light whose cumulative probability first exceeds u (Scene::pick_punctual).
+fn pick_punctual(u: f32) -> u32 {
+    var lo = 0u;
+    var hi = params.punctual_count;
+    while lo < hi {
+        let mid = (lo + hi) / 2u;
+        if punctual[mid].cdf <= u {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    return min(lo, params.punctual_count - 1u);
+}
+
+// SpotFalloff::at: t^2 (glTF) or smoothstep (pbrt) between the cones; a hard edge where they
+// coincide.
+fn spot_falloff(kind: u32, cos_theta: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+    if !(cos_inner > cos_outer) {
+        return select(0.0, 1.0, cos_theta >= cos_outer);
+    }
+    let t = clamp((cos_theta - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0);
+    if kind == PUNCTUAL_SPOT_GLTF {
+        return t * t;
+    }
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// The light punctual light k sends to x (Light::incident), of probability `p` to be chosen.
+fn punctual_sample(k: u32, x: vec3<f32>, p: f32) -> LightSample {
+    let l = punctual[k];
+    if l.kind == PUNCTUAL_DIRECTIONAL {
+        return LightSample(l.direction, l.color, p, true, vec3<f32>(0.0), true);
+    }
+    let to = l.position - x;
+    let d = length(to);
+    if !(d > 0.0) {
+        return no_light();
+    }
+    let wi = to / d;
+    var light: vec3<f32>;
+    if l.kind == PUNCTUAL_POINT {
+        let a = l.attenuation;
+        light = l.color / (a.x + a.y * d + a.z * d * d);
+    } else {
+        let falloff = spot_falloff(l.kind, -dot(wi, l.direction), l.cos_inner, l.cos_outer);
+        if !(falloff > 0.0) {
+            return no_light();
+        }
+        light = l.color * (falloff / (d * d));
+    }
+    return LightSample(wi, light, p, true, l.position, false);
+}
+
+// One light for next event estimation at x (one_light_candidate): the kind by the scene's
+// split, then a punctual light by power, or an emitter by power and a point on it by area.
+fn sample_light(x: vec3<f32>, r: ptr<function, Rng>) -> LightSample {
+    let u = next_f32(r);
+    let env = params.split_environment;
+    let before = params.split_not_emitters;
+    var v = u;
+    if before > 0.0 {
+        if u < before {
+            // Below `env` lies the environment, which the GPU does not have (refused).
+            let share = before - env;
+            let w = min((u - env) / share, ONE_MINUS_EPSILON);
+            let k = pick_punctual(w);
+            let lo = select(0.0, punctual[k - 1u].cdf, k > 0u);
+            return punctual_sample(k, x, (punctual[k].cdf - lo) * share);
+        }
+        v = min((u - before) / (1.0 - before), ONE_MINUS_EPSILON);
+    }
+    if params.emitter_count == 0u {
+        return no_light();
+    }
+    let i = pick_emitter(v);
+    let e = emitters[i];
+    let q = emitter_point(e, next_2d(r));
+    let pdf = area_pdf(e, x, q, e.normal) * choice_probability(i) * emitter_share();
+    let to = q - x;
+    let d2 = dot(to, to);
+    if !(pdf > 0.0) || !(d2 > 0.0) {
+        return no_light();
+    }
+    return LightSample(to * (1.0 / sqrt(d2)), e.radiance, pdf, false, q, false);
+}
+
 struct Path {
     l: vec3<f32>,
     beta: vec3<f32>,
@@ -432,7 +561,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                         weight = 0.0;
                     } else if params.nee == NEE_MIS {
                         let light_pdf = area_pdf(e, ray_o, x, ng_own)
-                            * choice_probability(prim.emitter);
+                            * choice_probability(prim.emitter) * emitter_share();
                         weight = power_heuristic(path.prev_pdf, light_pdf);
                     }
                 }
@@ -499,27 +628,24 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             break;
         }
         let n = select(-ns_own, ns_own, front);
-        if path.vertex <= params.max_bounces && params.nee != NEE_OFF
-            && params.emitter_count > 0u {
-            let i = pick_emitter(next_f32(r));
-            let e = emitters[i];
-            let q = emitter_point(e, next_2d(r));
-            let pdf = area_pdf(e, x, q, e.normal) * choice_probability(i);
-            let to = q - x;
-            let d2 = dot(to, to);
-            if pdf > 0.0 && d2 > 0.0 {
-                let wi = to * (1.0 / sqrt(d2));
-                if !(dot(wi, ng) <= 0.0) {
-                    var w = 1.0;
-                    if params.nee == NEE_MIS {
-                        w = power_heuristic(pdf, direction_pdf(m, n, wo, wi));
-                    }
-                    let contribution = path.beta * brdf_eval(m, n, wo, wi) * e.radiance
-                        * (max(dot(n, wi), 0.0) / pdf * w);
-                    let so = offset_origin(x, ng, wi);
-                    if !occluded(so, q - so, 0.0, SHADOW_T_MAX) {
-                        path.l += contribution;
-                    }
+        if path.vertex <= params.max_bounces && params.nee != NEE_OFF {
+            let s = sample_light(x, r);
+            if s.pdf > 0.0 && !(dot(s.wi, ng) <= 0.0) {
+                var w = 1.0;
+                if params.nee == NEE_MIS && !s.delta {
+                    w = power_heuristic(s.pdf, direction_pdf(m, n, wo, s.wi));
+                }
+                let contribution = path.beta * brdf_eval(m, n, wo, s.wi) * s.radiance
+                    * (max(dot(n, s.wi), 0.0) / s.pdf * w);
+                let so = offset_origin(x, ng, s.wi);
+                var blocked: bool;
+                if s.at_infinity {
+                    blocked = occluded(so, s.wi, 0.0, 3.4e38);
+                } else {
+                    blocked = occluded(so, s.end_point - so, 0.0, SHADOW_T_MAX);
+                }
+                if !blocked {
+                    path.l += contribution;
                 }
             }
         }

@@ -53,6 +53,12 @@ impl super::Scene {
             .map(|&i| &self.lights[i as usize])
     }
 
+    /// The cumulative distribution by power that [`Self::pick_punctual`] chooses from, in the
+    /// order of [`Self::punctual_lights`] (the GPU backend's copy of the choice).
+    pub fn punctual_cdf(&self) -> &[f32] {
+        &self.punctual.cdf
+    }
+
     /// A punctual light chosen in proportion to its power by `u` in [0, 1), and the
     /// probability of that choice among the punctual lights; `None` without any.
     #[inline]
