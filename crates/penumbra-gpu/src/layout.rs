@@ -182,7 +182,7 @@ pub struct GpuParams {
     pub filter_radius: f32,
     /// Change of the direction per raster unit in y.
     pub cy: [f32; 3],
-    /// 0 box, 1 tent.
+    /// 0 box, 1 tent, 2 Gaussian, 3 Mitchell.
     pub filter_kind: u32,
     /// The camera's unit right vector (lens disk axis).
     pub lens_u: [f32; 3],
@@ -226,8 +226,23 @@ pub struct GpuParams {
     pub punctual_count: u32,
     /// Padding.
     pub pad: [u32; 3],
+    /// The Gaussian filter's standard deviation (pixels).
+    pub filter_sigma: f32,
+    /// Mitchell's B.
+    pub filter_b: f32,
+    /// Mitchell's C.
+    pub filter_c: f32,
+    /// The integral of a tabulated filter (Gaussian, Mitchell) over its support.
+    pub filter_integral: f32,
+    /// A tabulated filter's cumulative distribution of |f| over [`FILTER_BINS`] equal bins,
+    /// four to an element (uniform arrays have a 16-byte stride).
+    pub filter_cdf: [[f32; 4]; FILTER_BINS / 4],
 }
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 176);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 704);
+
+/// The bins of [`GpuParams::filter_cdf`]: the CPU's own table.
+pub const FILTER_BINS: usize = 128;
+const _: () = assert!(FILTER_BINS == penumbra::sampling::FilterSampler::TABLE_BINS);
 
 /// A ray of a batch query: origin and `t_min`, direction and `t_max`.
 #[repr(C)]

@@ -47,10 +47,6 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
     if matches!(scene.camera, Camera::Orthographic(_)) {
         return unsupported("the orthographic camera".into());
     }
-    match scene.filter.filter() {
-        PixelFilter::Box { .. } | PixelFilter::Tent { .. } => {}
-        f => return unsupported(format!("the {} pixel filter", f.name())),
-    }
     if scene.environment.is_some() {
         return unsupported("environment light (envmap, envcolor)".into());
     }
@@ -88,6 +84,31 @@ fn camera_params(scene: &Scene, p: &mut GpuParams) {
     }
 }
 
+/// The pixel filter as [`GpuParams`] has it: its kind and parameters, and for the Gaussian
+/// and Mitchell filters the CPU's own sampling table.
+fn filter_params(scene: &Scene, p: &mut GpuParams) {
+    let f = scene.filter.filter();
+    p.filter_radius = f.radius();
+    p.filter_kind = match f {
+        PixelFilter::Box { .. } => 0,
+        PixelFilter::Tent { .. } => 1,
+        PixelFilter::Gaussian { sigma, .. } => {
+            p.filter_sigma = sigma;
+            2
+        }
+        PixelFilter::Mitchell { b, c, .. } => {
+            (p.filter_b, p.filter_c) = (b, c);
+            3
+        }
+    };
+    if let Some((cdf, integral)) = scene.filter.table() {
+        p.filter_integral = integral;
+        for (i, c) in cdf.iter().enumerate() {
+            p.filter_cdf[i / 4][i % 4] = *c;
+        }
+    }
+}
+
 /// The parameters of a render of `scene` at `spp` with `seed` (the sample range is set per
 /// dispatch).
 fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
@@ -120,13 +141,7 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
         split_not_emitters: 1.0 - scene.light_split().emitters(),
         ..GpuParams::default()
     };
-    match scene.filter.filter() {
-        PixelFilter::Tent { radius } => {
-            p.filter_kind = 1;
-            p.filter_radius = radius;
-        }
-        f => p.filter_radius = f.radius(),
-    }
+    filter_params(scene, &mut p);
     camera_params(scene, &mut p);
     p
 }

@@ -285,6 +285,26 @@ fn point_spot_and_directional_lights_match_the_cpu() {
 }
 
 #[test]
+fn gaussian_and_mitchell_filters_match_the_cpu() {
+    // The edges of a bright light seen directly, over a diffuse floor, compared by 2 x 2
+    // blocks: where the filter spreads a sample, and Mitchell's negative lobes, show there.
+    for filter in ["gaussian", "mitchell", "gaussian 2.5"] {
+        let text = format!(
+            "size 16 16\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 2\n\
+             filter {filter}\ncamera 0 0.5 4 0 0 0 0 1 0 40\n\
+             quadLight -0.7 -0.3 0 1.2 0.3 0 0.2 1.1 0.3 5 4 3\n\
+             maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+             diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n"
+        );
+        let scene = load_text("filter", &text, 16, 16);
+        let Some(bias) = compare(filter, &scene, 128, 12, 2) else {
+            return;
+        };
+        assert!(bias < 0.25, "{filter}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     for (file, named) in [

@@ -35,6 +35,11 @@ struct Params {
     pad0: u32,
     pad1: u32,
     pad2: u32,
+    filter_sigma: f32,
+    filter_b: f32,
+    filter_c: f32,
+    filter_integral: f32,
+    filter_cdf: array<vec4<f32>, 32>,
 }
 
 struct Punctual {
@@ -329,7 +334,7 @@ fn offset_origin(p: vec3<f32>, ng: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
 }
 
 fn choice_probability(i: u32) -> f32 {
-    let lo = select(0.0, emitter_cdf[i - 1u], i > 0u);
+    let lo = select(0.0, emitter_cdf[max(i, 1u) - 1u], i > 0u);
     return emitter_cdf[i] - lo;
 }
 
@@ -472,7 +477,7 @@ fn sample_light(x: vec3<f32>, r: ptr<function, Rng>) -> LightSample {
             let share = before - env;
             let w = min((u - env) / share, ONE_MINUS_EPSILON);
             let k = pick_punctual(w);
-            let lo = select(0.0, punctual[k - 1u].cdf, k > 0u);
+            let lo = select(0.0, punctual[max(k, 1u) - 1u].cdf, k > 0u);
             return punctual_sample(k, x, (punctual[k].cdf - lo) * share);
         }
         v = min((u - before) / (1.0 - before), ONE_MINUS_EPSILON);
@@ -678,15 +683,81 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     return path.l;
 }
 
-// Offset and weight of the pixel filter for u in [0, 1)^2 (sampling/filter.rs, box and tent).
-fn filter_offset(u: vec2<f32>) -> vec2<f32> {
+const FILTER_BOX: u32 = 0u;
+const FILTER_TENT: u32 = 1u;
+const FILTER_GAUSSIAN: u32 = 2u;
+const FILTER_BINS: u32 = 128u;
+
+// PixelFilter::eval_1d of the tabulated filters (Gaussian, Mitchell).
+fn filter_eval(x_in: f32) -> f32 {
+    let x = abs(x_in);
     let r = params.filter_radius;
-    if params.filter_kind == 0u {
-        return (2.0 * u - vec2<f32>(1.0)) * r;
+    if params.filter_kind == FILTER_GAUSSIAN {
+        let s2 = 2.0 * params.filter_sigma * params.filter_sigma;
+        if x > r {
+            return 0.0;
+        }
+        return max(exp(-x * x / s2) - exp(-r * r / s2), 0.0);
     }
-    let lo = sqrt(2.0 * u) - vec2<f32>(1.0);
-    let hi = vec2<f32>(1.0) - sqrt(vec2<f32>(2.0) - 2.0 * u);
-    return select(hi, lo, u < vec2<f32>(0.5)) * r;
+    let b = params.filter_b;
+    let c = params.filter_c;
+    let t = 2.0 * x / r;
+    if t < 1.0 {
+        return ((12.0 - 9.0 * b - 6.0 * c) * t * t * t + (-18.0 + 12.0 * b + 6.0 * c) * t * t
+            + (6.0 - 2.0 * b)) / 6.0;
+    }
+    if t < 2.0 {
+        return ((-b - 6.0 * c) * t * t * t + (6.0 * b + 30.0 * c) * t * t
+            + (-12.0 * b - 48.0 * c) * t + (8.0 * b + 24.0 * c)) / 6.0;
+    }
+    return 0.0;
+}
+
+fn filter_cdf_at(i: u32) -> f32 {
+    return params.filter_cdf[i / 4u][i % 4u];
+}
+
+// One axis of a tabulated filter's sample (FilterSampler::sample_tabulated): the offset and
+// the weight f / (pdf * integral), from the CPU's table.
+fn filter_tabulated(u: f32) -> vec2<f32> {
+    let r = params.filter_radius;
+    var lo_i = 0u;
+    var hi_i = FILTER_BINS;
+    while lo_i < hi_i {
+        let mid = (lo_i + hi_i) / 2u;
+        if filter_cdf_at(mid) <= u {
+            lo_i = mid + 1u;
+        } else {
+            hi_i = mid;
+        }
+    }
+    let bin = min(lo_i, FILTER_BINS - 1u);
+    let lo = select(0.0, filter_cdf_at(max(bin, 1u) - 1u), bin > 0u);
+    let mass = filter_cdf_at(bin) - lo;
+    let within = select(0.5, (u - lo) / mass, mass > 0.0);
+    let width = 2.0 * r / f32(FILTER_BINS);
+    let x = -r + (f32(bin) + clamp(within, 0.0, 1.0)) * width;
+    let pdf = mass / width;
+    if pdf <= 0.0 {
+        return vec2<f32>(x, 0.0);
+    }
+    return vec2<f32>(x, filter_eval(x) / (pdf * params.filter_integral));
+}
+
+// Offset (xy) and weight (z) of the pixel filter for u in [0, 1)^2 (FilterSampler::sample).
+fn filter_sample(u: vec2<f32>) -> vec3<f32> {
+    let r = params.filter_radius;
+    if params.filter_kind == FILTER_BOX {
+        return vec3<f32>((2.0 * u - vec2<f32>(1.0)) * r, 1.0);
+    }
+    if params.filter_kind == FILTER_TENT {
+        let lo = sqrt(2.0 * u) - vec2<f32>(1.0);
+        let hi = vec2<f32>(1.0) - sqrt(vec2<f32>(2.0) - 2.0 * u);
+        return vec3<f32>(select(hi, lo, u < vec2<f32>(0.5)) * r, 1.0);
+    }
+    let x = filter_tabulated(u.x);
+    let y = filter_tabulated(u.y);
+    return vec3<f32>(x.x, y.x, x.y * y.y);
 }
 
 fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
@@ -710,16 +781,16 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < params.sample_count; k += 1u) {
         var r = rng_start(pixel, params.sample_start + k);
         let u = next_2d(&r);
-        var offset = vec2<f32>(0.0);
+        var offset = vec3<f32>(0.0, 0.0, 1.0);
         if params.spp > 1u {
-            offset = filter_offset(u);
+            offset = filter_sample(u);
         }
         var lens = vec2<f32>(0.5);
         if params.has_lens != 0u {
             lens = next_2d(&r);
         }
         let ray = camera_ray(f32(id.x) + 0.5 + offset.x, f32(id.y) + 0.5 + offset.y, lens);
-        sum += radiance(ray[0], ray[1], &r);
+        sum += radiance(ray[0], ray[1], &r) * offset.z;
     }
     accum[pixel] += vec4<f32>(sum, 0.0);
 }

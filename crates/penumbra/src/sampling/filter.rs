@@ -190,6 +190,16 @@ impl FilterSampler {
         self.filter
     }
 
+    /// A tabulated filter's (Gaussian, Mitchell) cumulative distribution of |f| over
+    /// [`Self::TABLE_BINS`] equal bins of [-radius, radius], and the integral of f; `None`
+    /// for the box and the tent. The GPU backend samples from the same table.
+    pub fn table(&self) -> Option<(&[f32], f32)> {
+        (!self.cdf.is_empty()).then_some((&self.cdf[..], self.integral))
+    }
+
+    /// The bins of [`Self::table`].
+    pub const TABLE_BINS: usize = BINS;
+
     /// Offset from the pixel centre (pixels) and weight for a uniform point `u` in [0, 1)^2.
     #[inline]
     pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
