@@ -164,11 +164,14 @@ const _: () = assert!(std::mem::size_of::<GpuPunctual>() == 64);
 /// The path tracer's per-dispatch parameters (a uniform buffer).
 ///
 /// A pinhole ray through raster point (x, y) has the direction `c0 + x cx + y cy`,
-/// normalised (the camera's affine raster-to-screen map, recovered from the CPU camera).
+/// normalised, and the origin `eye + x origin_dx + y origin_dy` (the camera's affine
+/// raster-to-ray maps, recovered from the CPU camera: the origin is constant but for the
+/// orthographic camera, the direction constant for it).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
-    /// The pinhole (lens centre).
+    /// The pinhole (lens centre); for the orthographic camera, the origin of the ray at
+    /// raster (0, 0).
     pub eye: [f32; 3],
     /// Radius of the thin lens (0: pinhole).
     pub lens_radius: f32,
@@ -237,8 +240,17 @@ pub struct GpuParams {
     /// A tabulated filter's cumulative distribution of |f| over [`FILTER_BINS`] equal bins,
     /// four to an element (uniform arrays have a 16-byte stride).
     pub filter_cdf: [[f32; 4]; FILTER_BINS / 4],
+    /// Change of the ray's origin per raster unit in x (the orthographic camera; 0 for the
+    /// others, whose rays start at `eye`, or on the lens about it).
+    pub origin_dx: [f32; 3],
+    /// Padding.
+    pub pad_x: u32,
+    /// Change of the ray's origin per raster unit in y.
+    pub origin_dy: [f32; 3],
+    /// Padding.
+    pub pad_y: u32,
 }
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 704);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 736);
 
 /// The bins of [`GpuParams::filter_cdf`]: the CPU's own table.
 pub const FILTER_BINS: usize = 128;

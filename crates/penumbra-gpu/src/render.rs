@@ -44,9 +44,6 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
             s.integrator.name()
         ));
     }
-    if matches!(scene.camera, Camera::Orthographic(_)) {
-        return unsupported("the orthographic camera".into());
-    }
     if scene.environment.is_some() {
         return unsupported("environment light (envmap, envcolor)".into());
     }
@@ -56,7 +53,8 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
 /// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is
 /// affine in (x, y) once scaled to unit length along the view axis (the image plane's
 /// normal, not the centre pixel's ray, which a shifted screen window moves off the axis),
-/// so three rays of the CPU camera give it exactly (up to rounding).
+/// and so is its origin (constant but for the orthographic camera), so three rays of the CPU
+/// camera give both exactly (up to rounding).
 fn camera_params(scene: &Scene, p: &mut GpuParams) {
     let (w, h) = (scene.settings.width as f32, scene.settings.height as f32);
     let centre = Vec2::splat(0.5);
@@ -69,7 +67,14 @@ fn camera_params(scene: &Scene, p: &mut GpuParams) {
     let c0 = along(0.0, 0.0);
     let cx = (along(w, 0.0) - c0) / w;
     let cy = (along(0.0, h) - c0) / h;
-    p.eye = ray(0.5 * w, 0.5 * h).origin.to_array();
+    let o0 = ray(0.0, 0.0).origin;
+    if let Camera::Orthographic(_) = &scene.camera {
+        p.eye = o0.to_array();
+        p.origin_dx = ((ray(w, 0.0).origin - o0) / w).to_array();
+        p.origin_dy = ((ray(0.0, h).origin - o0) / h).to_array();
+    } else {
+        p.eye = ray(0.5 * w, 0.5 * h).origin.to_array();
+    }
     p.c0 = c0.to_array();
     p.cx = cx.to_array();
     p.cy = cy.to_array();

@@ -305,6 +305,30 @@ fn gaussian_and_mitchell_filters_match_the_cpu() {
 }
 
 #[test]
+fn the_orthographic_camera_matches_the_cpu() {
+    // glossy.test's spheres seen along parallel rays from the side, off the view's centre.
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
+    let glossy = std::fs::read_to_string(format!("{dir}glossy.test")).unwrap();
+    let scene = load_text(
+        "orthographic",
+        &format!("{glossy}\northocamera 1 2 8 0.5 0 0 0 1 0 4\n"),
+        32,
+        16,
+    );
+    assert!(matches!(
+        scene.camera,
+        penumbra::camera::Camera::Orthographic(_)
+    ));
+    let Some(bias) = compare("orthographic", &scene, 8, 12, 16) else {
+        return;
+    };
+    assert!(
+        bias < 0.25,
+        "orthographic: the comparison is too weak ({bias})"
+    );
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     for (file, named) in [

@@ -40,6 +40,10 @@ struct Params {
     filter_c: f32,
     filter_integral: f32,
     filter_cdf: array<vec4<f32>, 32>,
+    origin_dx: vec3<f32>,
+    pad_x: u32,
+    origin_dy: vec3<f32>,
+    pad_y: u32,
 }
 
 struct Punctual {
@@ -763,7 +767,8 @@ fn filter_sample(u: vec2<f32>) -> vec3<f32> {
 fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
     let centre = normalize(params.c0 + params.cx * x + params.cy * y);
     if params.has_lens == 0u {
-        return array<vec3<f32>, 2>(params.eye, centre);
+        let origin = params.eye + params.origin_dx * x + params.origin_dy * y;
+        return array<vec3<f32>, 2>(origin, centre);
     }
     let focus = params.eye + centre * (params.focus_distance / dot(centre, params.view));
     let dl = concentric_disk(lens) * params.lens_radius;
