@@ -111,8 +111,9 @@ pub struct GpuEmitter {
     pub area: f32,
     /// Edge or third vertex.
     pub p2: [f32; 3],
-    /// Padding.
-    pub pad0: u32,
+    /// The cumulative probability of choosing this emitter or one before it (the CPU's
+    /// power distribution, `Scene::emitter_cdf`).
+    pub cdf: f32,
     /// Unit normal of the emitting side.
     pub normal: [f32; 3],
     /// Padding.
@@ -249,8 +250,33 @@ pub struct GpuParams {
     pub origin_dy: [f32; 3],
     /// Padding.
     pub pad_y: u32,
+    /// A constant environment's radiance.
+    pub env_constant: [f32; 3],
+    /// 0 no environment, 1 a constant one, 2 an equirectangular image.
+    pub env_kind: u32,
+    /// (cos a, sin a) of the environment's rotation about +Y, map to world.
+    pub env_rotation: [f32; 2],
+    /// The image's columns (after padding).
+    pub env_width: u32,
+    /// The image's rows (after padding; the distribution has one row fewer).
+    pub env_height: u32,
+    /// Where in the environment buffer the distribution's cell values start (after the
+    /// texels, three values each).
+    pub env_func_at: u32,
+    /// Where its rows' cumulative distributions start (`width + 1` entries a row).
+    pub env_cdf_at: u32,
+    /// Where the marginal distribution's values (the rows' integrals) start.
+    pub env_marginal_func_at: u32,
+    /// Where the marginal cumulative distribution starts.
+    pub env_marginal_cdf_at: u32,
+    /// The distribution's integral (the marginal's).
+    pub env_integral: f32,
+    /// 1 when camera rays see the environment (`envvisible on`).
+    pub env_visible: u32,
+    /// Padding.
+    pub pad_env: [u32; 2],
 }
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 736);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 800);
 
 /// The bins of [`GpuParams::filter_cdf`]: the CPU's own table.
 pub const FILTER_BINS: usize = 128;

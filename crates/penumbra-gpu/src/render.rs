@@ -23,6 +23,20 @@ const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
 /// `maxdepth -1`: as the CPU's path tracer, a path is cut after this many bounces.
 const UNLIMITED_BOUNCES: u32 = 1024;
 
+/// The path kernel's source (after `common.wgsl`): the path tracer, its records and
+/// bindings first, then what it calls, a concern a file.
+const PATH_KERNEL: &str = concat!(
+    include_str!("kernels/path.wgsl"),
+    "\n",
+    include_str!("kernels/sampling.wgsl"),
+    "\n",
+    include_str!("kernels/materials.wgsl"),
+    "\n",
+    include_str!("kernels/lights.wgsl"),
+    "\n",
+    include_str!("kernels/environment.wgsl"),
+);
+
 /// What a GPU render did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpuStats {
@@ -43,9 +57,6 @@ pub fn check_settings(scene: &Scene) -> Result<()> {
             "the {} integrator (the GPU has the path tracer only)",
             s.integrator.name()
         ));
-    }
-    if scene.environment.is_some() {
-        return unsupported("environment light (envmap, envcolor)".into());
     }
     Ok(())
 }
@@ -114,6 +125,30 @@ fn filter_params(scene: &Scene, p: &mut GpuParams) {
     }
 }
 
+/// The environment as [`GpuParams`] has it: its kind, a constant's radiance, an image's
+/// size, rotation and where its tables lie in the environment buffer.
+fn environment_params(scene: &Scene, p: &mut GpuParams) {
+    let Some(env) = &scene.environment else {
+        return;
+    };
+    p.env_visible = scene.environment_visible as u32;
+    p.env_rotation = env.rotation().to_array();
+    if let Some(c) = env.constant_radiance() {
+        p.env_kind = 1;
+        p.env_constant = c.to_array();
+    } else if let Some(image) = env.image() {
+        p.env_kind = 2;
+        (p.env_width, p.env_height) = (image.width as u32, image.height as u32);
+        let [func, cdf, marginal_func, marginal_cdf] =
+            crate::scene::environment_offsets(image.width, image.height).map(|o| o as u32);
+        p.env_func_at = func;
+        p.env_cdf_at = cdf;
+        p.env_marginal_func_at = marginal_func;
+        p.env_marginal_cdf_at = marginal_cdf;
+        p.env_integral = image.distribution.integral();
+    }
+}
+
 /// The parameters of a render of `scene` at `spp` with `seed` (the sample range is set per
 /// dispatch).
 fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
@@ -147,6 +182,7 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
         ..GpuParams::default()
     };
     filter_params(scene, &mut p);
+    environment_params(scene, &mut p);
     camera_params(scene, &mut p);
     p
 }
@@ -191,10 +227,10 @@ pub fn render(
     upload::check_size(gpu, "the image's accumulator", accum_bytes)?;
     let materials = upload::storage(gpu, "materials", bytemuck::cast_slice(&data.materials))?;
     let emitters = upload::storage(gpu, "emitters", bytemuck::cast_slice(&data.emitters))?;
-    let cdf = upload::storage(
+    let environment = upload::storage(
         gpu,
-        "emitter powers",
-        bytemuck::cast_slice(&data.emitter_cdf),
+        "the environment map",
+        bytemuck::cast_slice(&data.environment),
     )?;
     let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
     let punctual = upload::storage(gpu, "punctual lights", bytemuck::cast_slice(&data.punctual))?;
@@ -208,7 +244,7 @@ pub fn render(
             mapped_at_creation: false,
         })
     })?;
-    let pipeline = upload::pipeline(gpu, "path", include_str!("kernels/path.wgsl"), "render")?;
+    let pipeline = upload::pipeline(gpu, "path", PATH_KERNEL, "render")?;
     let bind = gpu.scoped("binding the scene", || {
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("path"),
@@ -219,7 +255,7 @@ pub fn render(
                 entry(2, &uniform),
                 entry(3, &materials),
                 entry(4, &emitters),
-                entry(5, &cdf),
+                entry(5, &environment),
                 entry(6, &accum),
                 entry(7, &normals),
                 entry(8, &punctual),

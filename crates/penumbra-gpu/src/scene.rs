@@ -41,8 +41,9 @@ pub struct SceneData {
     /// World-space corner normals of the triangles that have them, three a triangle
     /// ([`GpuPrim::normals`]); `w` unused.
     pub normals: Vec<[f32; 4]>,
-    /// The emitters' cumulative power distribution (the CPU's own).
-    pub emitter_cdf: Vec<f32>,
+    /// The environment for the kernels: an image's texels (three values each) followed by
+    /// its sampling tables (see `GpuParams`'s `env_*_at`); empty for none or a constant.
+    pub environment: Vec<f32>,
     /// Depth of the tree (the root alone is 1).
     pub depth: usize,
 }
@@ -122,6 +123,35 @@ fn triangle_prim(p: [Vec3; 3], material: u32, emitter: u32) -> GpuPrim {
         emitter,
         normals: NONE,
     }
+}
+
+/// Where the parts of [`SceneData::environment`] start, for an image `width` x `height`
+/// (after padding): the distribution's cell values, its rows' cumulative distributions,
+/// the marginal's values and its cumulative distribution.
+pub fn environment_offsets(width: usize, height: usize) -> [usize; 4] {
+    let rows = height - 1;
+    let func = 3 * width * height;
+    let cdf = func + width * rows;
+    let marginal = cdf + (width + 1) * rows;
+    [func, cdf, marginal, marginal + rows]
+}
+
+/// An image environment's texels and sampling tables, in one array (empty otherwise).
+fn environment_tables(scene: &Scene) -> Vec<f32> {
+    let Some(image) = scene.environment.as_ref().and_then(|e| e.image()) else {
+        return Vec::new();
+    };
+    let d = image.distribution;
+    let mut out: Vec<f32> = image.texels.iter().flat_map(|t| t.to_array()).collect();
+    out.extend_from_slice(d.func());
+    out.extend_from_slice(d.row_cdfs());
+    out.extend_from_slice(d.marginal().func());
+    out.extend_from_slice(d.marginal().cdf());
+    debug_assert_eq!(
+        environment_offsets(image.width, image.height)[3] + d.marginal().cdf().len(),
+        out.len()
+    );
+    out
 }
 
 /// The scene's point, spot and directional lights with the CPU's choice among them.
@@ -277,7 +307,8 @@ impl SceneData {
         let emitters = scene
             .emitters
             .iter()
-            .map(|e| {
+            .zip(scene.emitter_cdf())
+            .map(|(e, &cdf)| {
                 if e.texture != Emitter::UNTEXTURED {
                     return Err(GpuError::Unsupported("emission maps".into()));
                 }
@@ -298,7 +329,7 @@ impl SceneData {
                     p1: p[1].to_array(),
                     area: e.area,
                     p2: p[2].to_array(),
-                    pad0: 0,
+                    cdf,
                     normal: e.normal.to_array(),
                     pad1: 0,
                     radiance: e.radiance.to_array(),
@@ -309,7 +340,7 @@ impl SceneData {
         let mut data = SceneData {
             materials: materials.finish(),
             emitters,
-            emitter_cdf: scene.emitter_cdf().to_vec(),
+            environment: environment_tables(scene),
             punctual: punctual_lights(scene),
             normals,
             ..SceneData::default()

@@ -148,13 +148,13 @@ pub fn pipeline(
         gpu.device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
+                source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
             })
     });
     // The validation error alone says only that the source did not parse: the compiler's own
     // messages, with their lines, say where.
     if let Err(e) = module {
-        return Err(compile_errors(gpu, label, e));
+        return Err(compile_errors(gpu, label, &source, e));
     }
     let module = module?;
     gpu.scoped("compiling the kernels", || {
@@ -170,20 +170,13 @@ pub fn pipeline(
     })
 }
 
-/// `error` with the compiler's messages about kernel `label` (compiled again to get them:
-/// a module that failed validation is an invalid handle), each with its line and column.
-fn compile_errors(gpu: &Gpu, label: &str, error: GpuError) -> GpuError {
+/// `error` with the compiler's messages about kernel `label` of `source` (compiled again to
+/// get them: a module that failed validation is an invalid handle), each with its line (in
+/// `source`, common.wgsl first) and column.
+fn compile_errors(gpu: &Gpu, label: &str, source: &str, error: GpuError) -> GpuError {
     let GpuError::Device { during, message } = error else {
         return error;
     };
-    let source = format!(
-        "{}\n{}",
-        include_str!("kernels/common.wgsl"),
-        match label {
-            "path" => include_str!("kernels/path.wgsl"),
-            _ => include_str!("kernels/trace.wgsl"),
-        }
-    );
     let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = gpu
         .device

@@ -328,6 +328,75 @@ fn the_orthographic_camera_matches_the_cpu() {
     );
 }
 
+/// A small equirectangular map written as EXR: a sky that brightens toward +Y and a sun of
+/// a few texels, so that importance sampling and the orientation both matter.
+fn write_sky(path: &std::path::Path) {
+    let (w, h) = (32u32, 16u32);
+    let mut values = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let sky = 0.2 + 0.6 * (1.0 - y as f32 / h as f32);
+            let sun = if (5..7).contains(&x) && (3..5).contains(&y) {
+                40.0
+            } else {
+                0.0
+            };
+            values.extend([sky * 0.6 + sun, sky * 0.8 + sun * 0.9, sky + sun * 0.7]);
+        }
+    }
+    let image = penumbra::Image::from_interleaved(w, h, &values);
+    penumbra::film::OutputFile::create(path)
+        .unwrap()
+        .write_image(&image, penumbra::film::ImageFormat::Exr, 1.0)
+        .unwrap();
+}
+
+#[test]
+fn environment_light_matches_the_cpu() {
+    let map =
+        std::env::temp_dir().join(format!("penumbra-gpu-test-{}-sky.exr", std::process::id()));
+    write_sky(&map);
+    let geometry = "maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+                    diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n\
+                    brdf ggx\ndiffuse 0.2 0.1 0.1\nspecular 0.6 0.6 0.6\nroughness 0.2\n\
+                    sphere -0.8 0 0 0.9\nbrdf phong\nspecular 0 0 0\ndiffuse 0.7 0.7 0.7\n\
+                    sphere 1.1 -0.2 0.3 0.8\n";
+    for (what, lights, nee) in [
+        // The image, turned, beside a quad light: NEE splits its numbers between them.
+        (
+            "envmap and quad light",
+            format!(
+                "envmap {} 1 30\nquadLight -1 3 -1 0 0 1 1 0 0 4 4 4\n",
+                map.display()
+            ),
+            "mis",
+        ),
+        (
+            "envmap alone, NEE on",
+            format!("envmap {} 0.5 -100\n", map.display()),
+            "on",
+        ),
+        (
+            "envcolor, unseen by the camera",
+            "envcolor 0.5 0.6 0.7\nenvvisible off\n".into(),
+            "mis",
+        ),
+    ] {
+        let text = format!(
+            "size 32 32\nintegrator pathtracer\nnexteventestimation {nee}\n\
+             importancesampling brdf\nmaxdepth 3\ncamera 0 1 6 0 0.2 0 0 1 0 50\n\
+             {lights}{geometry}"
+        );
+        let scene = load_text("environment", &text, 32, 32);
+        assert!(scene.environment.is_some(), "{what}");
+        let Some(bias) = compare(what, &scene, 16, 12, 16) else {
+            break;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+    let _ = std::fs::remove_file(&map);
+}
+
 #[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");

@@ -91,6 +91,20 @@ fn luminance(c: Vec3) -> f32 {
     0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
 }
 
+/// An image light as stored ([`EnvironmentLight::image`]).
+#[derive(Clone, Copy, Debug)]
+pub struct EnvImage<'a> {
+    /// Columns, after padding (at least 2).
+    pub width: usize,
+    /// Rows, after padding (at least 3); the first and last lie on the poles.
+    pub height: usize,
+    /// Radiance, scale applied, row by row from the top (+Y).
+    pub texels: &'a [Vec3],
+    /// Over the `width x (height - 1)` cells between texel centres, `u` shifted by half a
+    /// texel: cell `(i, j)` spans columns `i` and `i + 1` (mod width), rows `j` and `j + 1`.
+    pub distribution: &'a Distribution2D,
+}
+
 /// The emission of an environment light.
 #[derive(Clone)]
 enum Emission {
@@ -307,6 +321,33 @@ impl EnvironmentLight {
     /// Whether the light is a constant colour.
     pub fn is_constant(&self) -> bool {
         matches!(self.emission, Emission::Constant(_))
+    }
+
+    /// The radiance of a constant light; `None` for an image.
+    pub fn constant_radiance(&self) -> Option<Vec3> {
+        match self.emission {
+            Emission::Constant(c) => Some(c),
+            Emission::Image(_) => None,
+        }
+    }
+
+    /// An image light's texels and sampling distribution as stored (the GPU backend copies
+    /// them); `None` for a constant light.
+    pub fn image(&self) -> Option<EnvImage<'_>> {
+        match &self.emission {
+            Emission::Constant(_) => None,
+            Emission::Image(map) => Some(EnvImage {
+                width: map.width,
+                height: map.height,
+                texels: &map.texels,
+                distribution: &map.distribution,
+            }),
+        }
+    }
+
+    /// (cos a, sin a) of the rotation about +Y, map to world (see the module documentation).
+    pub fn rotation(&self) -> Vec2 {
+        self.rotation
     }
 
     /// World direction `d` in the map's frame (the inverse rotation).

@@ -10,7 +10,7 @@ mod punctual;
 
 pub use bounds::{emitter_power, LightBounds};
 pub use emitter::{polygon_irradiance, sphere_irradiance, Emitter, EmitterPoint, EmitterShape};
-pub use envmap::{EnvSample, EnvironmentLight, MAX_ENVIRONMENT_SIDE, UNIFORM_SPHERE_PDF};
+pub use envmap::{EnvImage, EnvSample, EnvironmentLight, MAX_ENVIRONMENT_SIDE, UNIFORM_SPHERE_PDF};
 pub use punctual::{Incident, SpotError, SpotFalloff};
 
 use crate::math::Vec3;

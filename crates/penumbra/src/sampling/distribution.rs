@@ -192,6 +192,11 @@ impl Distribution1D {
         &self.func
     }
 
+    /// The `n + 1` cumulative probabilities, from exactly 0 to exactly 1.
+    pub fn cdf(&self) -> &[f32] {
+        &self.cdf
+    }
+
     /// A point of [0, 1) drawn with `u` in [0, 1): (point, density there, its segment).
     #[inline]
     pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
@@ -280,6 +285,21 @@ impl Distribution2D {
     /// The integral of the function over [0, 1)^2 (0 for a zero function).
     pub fn integral(&self) -> f32 {
         self.marginal.integral()
+    }
+
+    /// The cell values, row by row, sanitised.
+    pub fn func(&self) -> &[f32] {
+        &self.func
+    }
+
+    /// Each row's cumulative distribution, `nu + 1` entries a row.
+    pub fn row_cdfs(&self) -> &[f32] {
+        &self.row_cdf
+    }
+
+    /// The distribution of the rows (its values are the rows' integrals).
+    pub fn marginal(&self) -> &Distribution1D {
+        &self.marginal
     }
 
     /// Entries of a row's index: one per [`COARSE_STRIDE`] of its `nu + 1` cdf entries.
