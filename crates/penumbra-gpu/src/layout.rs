@@ -62,6 +62,8 @@ pub mod material_kind {
     pub const GGX: u32 = 1;
     /// A smooth dielectric (Fresnel-weighted mirror and refraction).
     pub const SMOOTH_DIELECTRIC: u32 = 2;
+    /// A rough dielectric (GGX microfacets, `alpha` its roughness).
+    pub const ROUGH_DIELECTRIC: u32 = 3;
 }
 
 /// A material of the path tracer.

@@ -32,6 +32,8 @@ const PATH_KERNEL: &str = concat!(
     "\n",
     include_str!("kernels/materials.wgsl"),
     "\n",
+    include_str!("kernels/dielectric.wgsl"),
+    "\n",
     include_str!("kernels/lights.wgsl"),
     "\n",
     include_str!("kernels/environment.wgsl"),

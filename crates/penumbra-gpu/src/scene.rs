@@ -71,10 +71,11 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
         if m.is_thin_pane() {
             return unsupported("thin panes (dielectrics of ior 1)");
         }
-        if !m.is_delta_dielectric() {
-            return unsupported("rough dielectrics (brdf ggx with transmission and roughness)");
+        if m.is_delta_dielectric() {
+            material_kind::SMOOTH_DIELECTRIC
+        } else {
+            material_kind::ROUGH_DIELECTRIC
         }
-        material_kind::SMOOTH_DIELECTRIC
     } else if m.brdf == BrdfKind::Ggx {
         material_kind::GGX
     } else {

@@ -131,15 +131,22 @@ fn course_cornell_boxes_match_the_cpu() {
 #[test]
 fn glass_and_glossy_spheres_match_the_cpu() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
-    // glass.test's rough sphere made smooth: the GPU has smooth dielectrics only.
+    // glass.test's rough sphere, and made smooth.
     let glass = std::fs::read_to_string(format!("{dir}glass.test")).unwrap();
     assert!(glass.contains("roughness 0.2"));
-    let glass = glass.replace("roughness 0.2", "roughness 0");
-    let scene = load_text("glass", &glass, 32, 32);
-    let Some(bias) = compare("glass", &scene, 8, 12, 16) else {
-        return;
-    };
-    assert!(bias < 0.25, "glass: the comparison is too weak ({bias})");
+    for (what, text) in [
+        ("rough glass", glass.clone()),
+        (
+            "smooth glass",
+            glass.replace("roughness 0.2", "roughness 0"),
+        ),
+    ] {
+        let scene = load_text("glass", &text, 32, 32);
+        let Some(bias) = compare(what, &scene, 8, 12, 16) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
     let glossy = load(std::path::Path::new(&format!("{dir}glossy.test")), 32, 16);
     if let Some(bias) = compare("glossy", &glossy, 8, 12, 16) {
         assert!(bias < 0.25, "glossy: the comparison is too weak ({bias})");
@@ -398,24 +405,89 @@ fn environment_light_matches_the_cpu() {
 }
 
 #[test]
+fn rough_glass_filling_the_view_matches_the_cpu() {
+    // A rough glass sphere seen close up over a checkered floor under a sky and a quad
+    // light, by 8 x 8 blocks: its reflection and refraction lobes, their weights and NEE
+    // through it.
+    let mut floor = String::from("maxverts 100\n");
+    for k in 0..25 {
+        let (x, z) = ((k % 5) as f32 - 2.5, (k / 5) as f32 - 3.5);
+        floor += &format!(
+            "vertex {x} -1 {z}\nvertex {} -1 {z}\nvertex {} -1 {}\nvertex {x} -1 {}\n",
+            x + 1.0,
+            x + 1.0,
+            z + 1.0,
+            z + 1.0
+        );
+        let grey = if k % 2 == 0 { 0.8 } else { 0.1 };
+        let v = 4 * k;
+        floor += &format!(
+            "diffuse {grey} {grey} {grey}\ntri {v} {} {}\ntri {v} {} {}\n",
+            v + 2,
+            v + 1,
+            v + 3,
+            v + 2
+        );
+    }
+    for roughness in [0.15, 0.5] {
+        let text = format!(
+            "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+             maxdepth 6\ncamera 0 0.6 2.8 0 -0.3 0 0 1 0 45\nenvcolor 0.3 0.35 0.4\n\
+             quadLight -2 2 -1 0 0 1 1 0 0 6 6 6\n{floor}\
+             brdf ggx\nroughness {roughness}\ntransmission 1 1 1\nior 1.5\nsphere 0 0 0 1\n"
+        );
+        let what = format!("rough glass {roughness}");
+        let scene = load_text("rough-glass", &text, 32, 32);
+        let Some(bias) = compare(&what, &scene, 32, 12, 8) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
-    for (file, named) in [
-        ("glass.test", "rough dielectrics"),
-        ("classic.test", "integrator"),
-        ("orthographic.test", "integrator"),
-        ("primitives.test", "polygons"),
+    // Shipped scenes from their own folder (they name files beside them), others as text.
+    let file = |name: &str| load(std::path::Path::new(&format!("{dir}{name}")), 8, 8);
+    let base = "size 8 8\nintegrator pathtracer\ncamera 0 0 4 0 0 0 0 1 0 45\n\
+                quadLight -1 2 -1 0 0 2 2 0 0 1 1 1\n";
+    let text = |name: &str, text: String| load_text(name, &text, 8, 8);
+    for (what, scene, named) in [
+        (
+            "emission_map.test",
+            file("emission_map.test"),
+            "metallic-roughness",
+        ),
+        ("classic.test", file("classic.test"), "integrator"),
+        ("orthographic.test", file("orthographic.test"), "integrator"),
+        ("primitives.test", file("primitives.test"), "polygons"),
+        (
+            "a thin pane",
+            text(
+                "pane",
+                format!("{base}transmission 1 1 1\nior 1\nsphere 0 0 0 1\n"),
+            ),
+            "thin panes",
+        ),
+        (
+            "a moving sphere",
+            text(
+                "moving",
+                format!("{base}shutter 0 1\nmotionTranslate 1 0 0\nsphere 0 0 0 1\n"),
+            ),
+            "moving objects",
+        ),
     ] {
-        let scene = load(std::path::Path::new(&format!("{dir}{file}")), 8, 8);
         match penumbra_gpu::prepare(&scene) {
-            Err(GpuError::Unsupported(what)) => {
+            Err(GpuError::Unsupported(refused)) => {
                 assert!(
-                    what.contains(named),
-                    "{file}: refused for {what}, not {named}"
+                    refused.contains(named),
+                    "{what}: refused for {refused}, not {named}"
                 )
             }
-            Err(e) => panic!("{file}: {e}"),
-            Ok(_) => panic!("{file}: accepted"),
+            Err(e) => panic!("{what}: {e}"),
+            Ok(_) => panic!("{what}: accepted"),
         }
     }
 }

@@ -109,6 +109,7 @@ const INV_PI: f32 = 0.318309886183791;
 const MAT_PHONG: u32 = 0u;
 const MAT_GGX: u32 = 1u;
 const MAT_DIELECTRIC: u32 = 2u;
+const MAT_ROUGH_DIELECTRIC: u32 = 3u;
 const NEE_OFF: u32 = 0u;
 const NEE_ON: u32 = 1u;
 const NEE_MIS: u32 = 2u;
@@ -166,6 +167,16 @@ fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
     }
     let ns = n / len;
     return select(ns, -ns, dot(ns, ng_own) < 0.0);
+}
+
+// Whether nothing blocks light sample s from x (geometric normal ng): the shadow ray runs to
+// the light's point, or to infinity for directional and environment light.
+fn unoccluded(x: vec3<f32>, ng: vec3<f32>, s: LightSample) -> bool {
+    let so = offset_origin(x, ng, s.wi);
+    if s.at_infinity {
+        return !occluded(so, s.wi, 0.0, 3.4e38);
+    }
+    return !occluded(so, s.end_point - so, 0.0, SHADOW_T_MAX);
 }
 
 struct Path {
@@ -250,53 +261,39 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let front = !(dot(ng_own, wo) < 0.0);
         let ng = select(-ng_own, ng_own, front);
         let ns_own = shading_normal(hit, ng_own);
-        if m.kind == MAT_DIELECTRIC {
-            // A smooth dielectric: a delta vertex, no light sampling.
-            if !goes_on(&path, r, true) {
+        if m.kind == MAT_DIELECTRIC || m.kind == MAT_ROUGH_DIELECTRIC {
+            // The outward shading normal: the dielectric's inside is behind it.
+            let n_out = ns_own;
+            let delta = m.kind == MAT_DIELECTRIC;
+            if !delta && path.vertex <= params.max_bounces && params.nee != NEE_OFF {
+                // Toward lights on both sides, where the shading and geometric normals agree
+                // on the side (no leaks).
+                let s = sample_light(x, r);
+                if s.pdf > 0.0 && !(dot(s.wi, ng) == 0.0)
+                    && (dot(n_out, s.wi) > 0.0) == (dot(ng_own, s.wi) > 0.0) {
+                    var w = 1.0;
+                    if params.nee == NEE_MIS && !s.delta {
+                        w = power_heuristic(s.pdf, dielectric_pdf(m, n_out, wo, s.wi));
+                    }
+                    let contribution = path.beta * dielectric_eval(m, n_out, wo, s.wi)
+                        * s.radiance * (abs(dot(n_out, s.wi)) / s.pdf * w);
+                    if unoccluded(x, ng, s) {
+                        path.l += contribution;
+                    }
+                }
+            }
+            if !goes_on(&path, r, delta) {
                 break;
             }
             let u = next_2d(r);
-            let uc = next_f32(r);
-            // The outward shading normal: the dielectric's inside is behind it.
-            let n_out = ns_own;
-            let f = fresnel_dielectric(dot(n_out, wo), m.ior);
-            var wi: vec3<f32>;
-            var weight: vec3<f32>;
-            var pdf: f32;
-            var transmitted: bool;
-            var eta = 1.0;
-            if uc < f {
-                wi = n_out * (2.0 * dot(n_out, wo)) - wo;
-                weight = vec3<f32>(1.0);
-                pdf = f;
-                transmitted = false;
-            } else {
-                // Snell's law (dielectric::refract).
-                var c = dot(n_out, wo);
-                var et = m.ior;
-                var nn = n_out;
-                if c < 0.0 {
-                    et = 1.0 / et;
-                    c = -c;
-                    nn = -nn;
-                }
-                let sin2_t = max(1.0 - c * c, 0.0) / (et * et);
-                if sin2_t >= 1.0 {
-                    break;
-                }
-                let cos_t = sqrt(1.0 - sin2_t);
-                wi = -wo / et + nn * (c / et - cos_t);
-                weight = m.transmission / (et * et);
-                pdf = 1.0 - f;
-                transmitted = true;
-                eta = et;
-            }
-            if (dot(wi, ng) > 0.0) == transmitted || !(pdf > 0.0) {
+            let b = dielectric_sample(m, n_out, wo, next_f32(r), u);
+            // Reflections stay on the viewer's side of the geometry, refractions cross it.
+            if !b.ok || (dot(b.wi, ng) > 0.0) == b.transmitted || !(b.pdf > 0.0) {
                 break;
             }
-            path.beta *= weight;
-            path.eta_scale *= eta * eta;
-            if !advance(&path, x, ng, wi, pdf, true) {
+            path.beta *= b.weight;
+            path.eta_scale *= b.eta * b.eta;
+            if !advance(&path, x, ng, b.wi, b.pdf, b.delta) {
                 break;
             }
             continue;
@@ -314,14 +311,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                 }
                 let contribution = path.beta * brdf_eval(m, n, wo, s.wi) * s.radiance
                     * (max(dot(n, s.wi), 0.0) / s.pdf * w);
-                let so = offset_origin(x, ng, s.wi);
-                var blocked: bool;
-                if s.at_infinity {
-                    blocked = occluded(so, s.wi, 0.0, 3.4e38);
-                } else {
-                    blocked = occluded(so, s.end_point - so, 0.0, SHADOW_T_MAX);
-                }
-                if !blocked {
+                if unoccluded(x, ng, s) {
                     path.l += contribution;
                 }
             }
