@@ -116,10 +116,10 @@ pub struct GpuEmitter {
     /// The cumulative probability of choosing this emitter or one before it (the CPU's
     /// power distribution, `Scene::emitter_cdf`).
     pub cdf: f32,
-    /// Unit normal of the emitting side.
+    /// Unit normal of the emitting side (the front of a two-sided emitter).
     pub normal: [f32; 3],
-    /// Padding.
-    pub pad1: u32,
+    /// 1 when it emits from both sides alike (`twosided`).
+    pub two_sided: u32,
     /// Emitted radiance.
     pub radiance: [f32; 3],
     /// Padding.

@@ -332,7 +332,7 @@ impl SceneData {
                     p2: p[2].to_array(),
                     cdf,
                     normal: e.normal.to_array(),
-                    pad1: 0,
+                    two_sided: e.two_sided as u32,
                     radiance: e.radiance.to_array(),
                     pad2: 0,
                 })

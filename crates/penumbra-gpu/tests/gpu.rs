@@ -446,6 +446,30 @@ fn rough_glass_filling_the_view_matches_the_cpu() {
 }
 
 #[test]
+fn two_sided_emitters_light_both_sides_as_on_the_cpu() {
+    // An emissive square standing across a floor, seen obliquely so that both of its faces
+    // and the floor on both sides show; under NEE on, light from its back reaches the floor
+    // only through light samples.
+    for nee in ["on", "mis"] {
+        let text = format!(
+            "size 32 32\nintegrator pathtracer\nnexteventestimation {nee}\nmaxdepth 2\n\
+             camera 3 2.5 4 0 0 0 0 1 0 50\n\
+             maxverts 8\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+             vertex 0 -0.5 -1\nvertex 0 -0.5 1\nvertex 0 1 1\nvertex 0 1 -1\n\
+             diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n\
+             diffuse 0 0 0\nemission 3 2.5 2\ntwosided on\ntri 4 5 6\ntri 4 6 7\n"
+        );
+        let scene = load_text("two-sided", &text, 32, 32);
+        assert!(scene.emitters.iter().all(|e| e.two_sided));
+        let what = format!("two-sided square, NEE {nee}");
+        let Some(bias) = compare(&what, &scene, 8, 12, 16) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     // Shipped scenes from their own folder (they name files beside them), others as text.

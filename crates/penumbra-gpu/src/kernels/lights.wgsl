@@ -22,11 +22,13 @@ fn pick_emitter(u: f32) -> u32 {
     return min(lo, params.emitter_count - 1u);
 }
 
-// Solid-angle density at p of choosing the point q (normal n) of emitter e by area.
+// Solid-angle density at p of choosing the point q (normal n) of emitter e by area; 0 where
+// it faces away, unless it is two-sided.
 fn area_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
     let to = q - p;
     let d2 = dot(to, to);
-    let c = -dot(to, n);
+    let facing = -dot(to, n);
+    let c = select(facing, abs(facing), e.two_sided != 0u);
     if c > 0.0 && d2 > 0.0 {
         return d2 * sqrt(d2) / (c * e.area);
     }

@@ -91,7 +91,7 @@ struct Emitter {
     p2: vec3<f32>,
     cdf: f32,
     normal: vec3<f32>,
-    pad1: u32,
+    two_sided: u32,
     radiance: vec3<f32>,
     pad2: u32,
 }
@@ -242,7 +242,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let ng_own = geometric_normal(hit.prim, x);
         if prim.emitter != NONE {
             let e = emitters[prim.emitter];
-            if dot(-ray_d, e.normal) > 0.0 {
+            if dot(-ray_d, e.normal) > 0.0 || e.two_sided != 0u {
                 var weight = 1.0;
                 if path.vertex > 1u && !path.prev_delta {
                     if params.nee == NEE_ON {
