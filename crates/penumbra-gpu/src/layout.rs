@@ -97,9 +97,11 @@ pub mod emitter_kind {
     pub const PARALLELOGRAM: u32 = 0;
     /// `p0`, `p1`, `p2` the vertices.
     pub const TRIANGLE: u32 = 1;
+    /// A sphere emitting outward: `p0` the centre, `p1.x` the radius; `area` its area.
+    pub const SPHERE: u32 = 2;
 }
 
-/// A planar area emitter for light sampling.
+/// An area emitter for light sampling (planar, or a sphere).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuEmitter {

@@ -318,9 +318,15 @@ impl SceneData {
                         (emitter_kind::PARALLELOGRAM, [corner, ab, ac])
                     }
                     EmitterShape::Triangle { p } => (emitter_kind::TRIANGLE, p),
+                    EmitterShape::Sphere(s) => (
+                        emitter_kind::SPHERE,
+                        [s.center, Vec3::new(s.radius, 0.0, 0.0), Vec3::ZERO],
+                    ),
                     _ => {
                         return Err(GpuError::Unsupported(
-                            "curved emitters (emissive spheres, ellipsoids and primitives)".into(),
+                            "curved emitters other than spheres (emissive ellipsoids, \
+                             cylinders, cones, boxes and disks)"
+                                .into(),
                         ))
                     }
                 };

@@ -470,6 +470,50 @@ fn two_sided_emitters_light_both_sides_as_on_the_cpu() {
 }
 
 #[test]
+fn emissive_spheres_match_the_closed_form_and_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    // Inside a two-sided emissive sphere of radiance le, a white diffuse sphere (filling the
+    // view) has radiance le everywhere: light samples from inside are drawn by area.
+    let le = 0.5;
+    for nee in ["on", "mis"] {
+        let text = format!(
+            "size 16 16\nintegrator pathtracer\nnexteventestimation {nee}\nmaxdepth 4\n\
+             camera 0 0 1.5 0 0 0 0 1 0 40\ndiffuse 0 0 0\nemission {le} {le} {le}\n\
+             twosided on\nsphere 0 0 0 8\nemission 0 0 0\ntwosided off\ndiffuse 1 1 1\n\
+             sphere 0 0 0 1\n"
+        );
+        let scene = load_text("sphere-furnace", &text, 16, 16);
+        let image = render_gpu(&gpu, &scene, 128, 1);
+        let values: Vec<f64> = image.pixels.iter().map(|p| p.x as f64).collect();
+        let (mean, var) = mean_var(&values);
+        let se = (var / values.len() as f64).sqrt();
+        assert!(
+            (mean - le as f64).abs() <= 5.0 * se + 1e-4,
+            "NEE {nee}: mean {mean} (standard error {se}), expected {le}"
+        );
+    }
+    // Sphere lights near and far, seen directly, over a floor and beside a glossy sphere:
+    // the cone of directions they subtend.
+    for nee in ["on", "mis"] {
+        let text = format!(
+            "size 32 32\nintegrator pathtracer\nnexteventestimation {nee}\nmaxdepth 3\n\
+             camera 0 1.5 6 0 0 0 0 1 0 50\n\
+             maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+             diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\n\
+             brdf ggx\ndiffuse 0.1 0.1 0.1\nspecular 0.6 0.6 0.6\nroughness 0.3\n\
+             sphere 0.8 -0.2 0 0.8\nbrdf phong\nspecular 0 0 0\ndiffuse 0 0 0\n\
+             emission 6 5 4\nsphere -1.2 -0.5 0.5 0.4\nemission 40 40 50\nsphere 1 4 -2 0.15\n"
+        );
+        let scene = load_text("sphere-lights", &text, 32, 32);
+        let what = format!("sphere lights, NEE {nee}");
+        let Some(bias) = compare(&what, &scene, 32, 12, 8) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     // Shipped scenes from their own folder (they name files beside them), others as text.

@@ -1,5 +1,5 @@
 // Next event estimation's light sample (integrator/lighting.rs one_light_candidate): the
-// kind by the scene's LightSplit, then an emitter (a point by area) or a punctual light by
+// kind by the scene's LightSplit, then an emitter (a point on it) or a punctual light by
 // the CPU's power distributions; the environment's draw is in environment.wgsl.
 
 fn choice_probability(i: u32) -> f32 {
@@ -35,12 +35,75 @@ fn area_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
     return 0.0;
 }
 
-fn emitter_point(e: Emitter, u: vec2<f32>) -> vec3<f32> {
-    if e.kind == EMITTER_PARALLELOGRAM {
-        return e.p0 + e.p1 * u.x + e.p2 * u.y;
+// A point chosen on emitter e to light x (Emitter::sample_from): planar emitters by area,
+// spheres by direction within the cone they subtend (by area from inside); xyz the point,
+// w its density per solid angle at x (0 where it faces away), with its normal.
+struct EmitterPoint {
+    point: vec3<f32>,
+    normal: vec3<f32>,
+    pdf: f32,
+}
+
+// For a sphere seen from x outside it: sin^2 and 1 - cos of the cone's half-angle; x 0 inside.
+fn sphere_cone(e: Emitter, x: vec3<f32>) -> vec2<f32> {
+    let to = e.p0 - x;
+    let d2 = dot(to, to);
+    let r2 = e.p1.x * e.p1.x;
+    if d2 <= r2 * 1.0001 {
+        return vec2<f32>(0.0);
     }
-    let s = sqrt(u.x);
-    return e.p0 * (1.0 - s) + e.p1 * (s * (1.0 - u.y)) + e.p2 * (s * u.y);
+    let sin2 = r2 / d2;
+    return vec2<f32>(sin2, sin2 / (1.0 + sqrt(1.0 - sin2)));
+}
+
+fn emitter_sample(e: Emitter, x: vec3<f32>, u: vec2<f32>) -> EmitterPoint {
+    if e.kind == EMITTER_PARALLELOGRAM {
+        let q = e.p0 + e.p1 * u.x + e.p2 * u.y;
+        return EmitterPoint(q, e.normal, area_pdf(e, x, q, e.normal));
+    }
+    if e.kind == EMITTER_TRIANGLE {
+        let s = sqrt(u.x);
+        let q = e.p0 * (1.0 - s) + e.p1 * (s * (1.0 - u.y)) + e.p2 * (s * u.y);
+        return EmitterPoint(q, e.normal, area_pdf(e, x, q, e.normal));
+    }
+    let cone = sphere_cone(e, x);
+    if cone.x == 0.0 {
+        // From inside: a point uniform over the sphere.
+        let z = 1.0 - 2.0 * u.x;
+        let rr = sqrt(max(1.0 - z * z, 0.0));
+        let c = circle(u.y);
+        let n = vec3<f32>(rr * c.x, rr * c.y, z);
+        let q = e.p0 + n * e.p1.x;
+        return EmitterPoint(q, n, area_pdf(e, x, q, n));
+    }
+    // pbrt-v4's sphere sampling: a direction in the cone, then the point it meets, found by
+    // geometry rather than by a ray (no misses at the rim).
+    let sin2_max = cone.x;
+    let one_minus_cos_max = cone.y;
+    var cos_t = 1.0 - u.x * one_minus_cos_max;
+    var sin2_t = 1.0 - cos_t * cos_t;
+    if sin2_max < 0.000685 {
+        sin2_t = sin2_max * u.x;
+        cos_t = sqrt(1.0 - sin2_t);
+    }
+    let sin_max = sqrt(sin2_max);
+    let cos_alpha = sin2_t / sin_max + cos_t * sqrt(max(1.0 - sin2_t / sin2_max, 0.0));
+    let sin_alpha = sqrt(max(1.0 - cos_alpha * cos_alpha, 0.0));
+    let phi = circle(u.y);
+    let f = frame(normalize(e.p0 - x));
+    let n = -(f[0] * (sin_alpha * phi.x) + f[1] * (sin_alpha * phi.y) + f[2] * cos_alpha);
+    return EmitterPoint(e.p0 + n * e.p1.x, n, 1.0 / (TAU * one_minus_cos_max));
+}
+
+// The density of emitter_sample at x choosing the point q (normal n) (Emitter::pdf_from).
+fn emitter_pdf(e: Emitter, x: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
+    if e.kind == EMITTER_SPHERE {
+        let cone = sphere_cone(e, x);
+        if cone.x > 0.0 {
+            return 1.0 / (TAU * cone.y);
+        }
+    }
+    return area_pdf(e, x, q, n);
 }
 
 const PUNCTUAL_POINT: u32 = 0u;
@@ -149,8 +212,9 @@ fn sample_light(x: vec3<f32>, r: ptr<function, Rng>) -> LightSample {
     }
     let i = pick_emitter(v);
     let e = emitters[i];
-    let q = emitter_point(e, next_2d(r));
-    let pdf = area_pdf(e, x, q, e.normal) * choice_probability(i) * emitter_share();
+    let p = emitter_sample(e, x, next_2d(r));
+    let q = p.point;
+    let pdf = p.pdf * choice_probability(i) * emitter_share();
     let to = q - x;
     let d2 = dot(to, to);
     if !(pdf > 0.0) || !(d2 > 0.0) {

@@ -118,6 +118,8 @@ const SAMPLE_COSINE: u32 = 1u;
 const SURFACE_OFFSET: f32 = 1e-4;
 const SHADOW_T_MAX: f32 = 0.9999;
 const EMITTER_PARALLELOGRAM: u32 = 0u;
+const EMITTER_TRIANGLE: u32 = 1u;
+const EMITTER_SPHERE: u32 = 2u;
 // The largest f32 below 1: a number stretched over a kind's share stays below 1.
 const ONE_MINUS_EPSILON: f32 = 0.99999994;
 
@@ -242,13 +244,13 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let ng_own = geometric_normal(hit.prim, x);
         if prim.emitter != NONE {
             let e = emitters[prim.emitter];
-            if dot(-ray_d, e.normal) > 0.0 || e.two_sided != 0u {
+            if dot(-ray_d, ng_own) > 0.0 || e.two_sided != 0u {
                 var weight = 1.0;
                 if path.vertex > 1u && !path.prev_delta {
                     if params.nee == NEE_ON {
                         weight = 0.0;
                     } else if params.nee == NEE_MIS {
-                        let light_pdf = area_pdf(e, ray_o, x, ng_own)
+                        let light_pdf = emitter_pdf(e, ray_o, x, ng_own)
                             * choice_probability(prim.emitter) * emitter_share();
                         weight = power_heuristic(path.prev_pdf, light_pdf);
                     }
