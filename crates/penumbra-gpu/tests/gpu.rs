@@ -488,7 +488,7 @@ fn emissive_spheres_match_the_closed_form_and_the_cpu() {
         let (mean, var) = mean_var(&values);
         let se = (var / values.len() as f64).sqrt();
         assert!(
-            (mean - le as f64).abs() <= 5.0 * se + 1e-4,
+            (mean - le).abs() <= 5.0 * se + 1e-4,
             "NEE {nee}: mean {mean} (standard error {se}), expected {le}"
         );
     }
