@@ -6,7 +6,7 @@ use clap::ValueEnum;
 use penumbra::film::Image;
 use penumbra::{RenderOptions, Scene};
 use penumbra_gpu::scene::SceneData;
-use penumbra_gpu::{AdapterPolicy, Gpu};
+use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement};
 
 /// Where `penumbra render` runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -21,10 +21,14 @@ pub enum Device {
     Auto,
 }
 
-/// A GPU render made ready: the device and the flattened scene.
-pub struct GpuJob {
-    gpu: Gpu,
-    data: SceneData,
+impl From<Device> for penumbra_gpu::Device {
+    fn from(d: Device) -> Self {
+        match d {
+            Device::Cpu => penumbra_gpu::Device::Cpu,
+            Device::Gpu => penumbra_gpu::Device::Gpu,
+            Device::Auto => penumbra_gpu::Device::Auto,
+        }
+    }
 }
 
 /// The GPU job for `device`, or `None` for the CPU: with `gpu`, whatever the GPU cannot do
@@ -35,31 +39,18 @@ pub fn prepare(
     scene: &Scene,
     cpu_only: &[&str],
 ) -> Result<Option<GpuJob>, Failure> {
-    let policy = match device {
-        Device::Cpu => return Ok(None),
-        Device::Gpu => AdapterPolicy::AnyPreferHardware,
-        Device::Auto => AdapterPolicy::HardwareOnly,
-    };
-    let job = || -> Result<GpuJob, Failure> {
-        if let Some(flag) = cpu_only.first() {
-            return Err(Failure::input(format!(
-                "{flag} is not available on the GPU (render with --device cpu)"
-            )));
-        }
-        let data = penumbra_gpu::render::prepare(scene).map_err(Failure::input)?;
-        let gpu = Gpu::open(policy).map_err(Failure::render)?;
-        Ok(GpuJob { gpu, data })
-    };
-    match (job(), device) {
-        (Ok(job), _) => Ok(Some(job)),
-        (Err(f), Device::Auto) => {
-            eprintln!(
-                "penumbra: --device auto: {}; rendering on the CPU",
-                f.message
-            );
+    let placed = penumbra_gpu::place(device.into(), scene, cpu_only).map_err(|e| match e {
+        GpuError::Unsupported(_) => Failure::input(e),
+        e => Failure::render(e),
+    })?;
+    match placed {
+        Placement::Gpu(job) => Ok(Some(job)),
+        Placement::Cpu { fallback } => {
+            if let Some(why) = fallback {
+                eprintln!("penumbra: --device auto: {why}; rendering on the CPU");
+            }
             Ok(None)
         }
-        (Err(f), _) => Err(f),
     }
 }
 
@@ -75,7 +66,7 @@ pub fn render(
             eprint!("\rGPU: {done} of {total} spp");
         }
     };
-    let (image, stats) = penumbra_gpu::render(&job.gpu, scene, job.data, options, &progress)?;
+    let (image, stats) = job.render(scene, options, &progress)?;
     if !quiet {
         eprintln!();
     }

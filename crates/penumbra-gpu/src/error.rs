@@ -17,7 +17,7 @@ pub enum GpuError {
         reason: String,
     },
     /// The scene uses something the GPU backend does not have.
-    #[error("the GPU backend does not support {0} (render it with --device cpu)")]
+    #[error("the GPU backend does not support {0} (render it on the CPU: --device cpu, or device=\"cpu\" in Python)")]
     Unsupported(String),
     /// The scene needs more than the adapter allows.
     #[error("{what} needs {needed} bytes, more than the adapter's limit {limit_name} = {limit}")]

@@ -9,6 +9,7 @@
 //! no GPU or driver; without one, [`adapter::Gpu::open`] returns [`GpuError::NoAdapter`].
 
 pub mod adapter;
+pub mod device;
 pub mod error;
 pub mod layout;
 pub mod render;
@@ -17,5 +18,6 @@ pub mod trace;
 pub mod upload;
 
 pub use adapter::{list_adapters, AdapterPolicy, AdapterSummary, Gpu};
+pub use device::{place, Device, GpuJob, Placement};
 pub use error::{GpuError, Result};
 pub use render::{check_settings, prepare, render, GpuStats};

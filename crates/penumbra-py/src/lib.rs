@@ -14,6 +14,7 @@ mod aovs;
 mod appearance;
 mod arrays;
 mod denoise;
+mod gpu;
 mod images;
 mod loading;
 mod mesh;

@@ -2,6 +2,7 @@
 //! the memory limit's refusals named as the scene's `size` command.
 
 use crate::aovs::{self, parse_aovs};
+use crate::gpu;
 use crate::scene::NativeScene;
 use crate::{image_to_array, to_py};
 use penumbra::render::{self as prender, RenderOptions};
@@ -162,7 +163,7 @@ pub(crate) fn parse_size(text: &str) -> PyResult<Option<u64>> {
 #[pyo3(signature = (
     scene, spp=None, seed=0, threads=None, progress=true,
     max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY), aovs=None,
-    noise_target=None, min_spp=None, max_spp=None
+    noise_target=None, min_spp=None, max_spp=None, device="cpu", cpu_only=Vec::new()
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render<'py>(
@@ -177,11 +178,33 @@ pub(crate) fn render<'py>(
     noise_target: Option<f64>,
     min_spp: Option<u32>,
     max_spp: Option<u32>,
+    device: &str,
+    cpu_only: Vec<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let aov_set = parse_aovs(aovs.as_deref())?;
     let (spp, adaptive) = sampling(scene, spp, noise_target, min_spp, max_spp)?;
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
+    }
+    let device = penumbra_gpu::Device::parse(device).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "device must be one of {}, got {device:?}",
+            penumbra_gpu::Device::NAMES.join(", ")
+        ))
+    })?;
+    if device != penumbra_gpu::Device::Cpu {
+        let mut cpu_only: Vec<&str> = cpu_only.iter().map(String::as_str).collect();
+        // The Python side passes `denoise`; these the extension sees itself.
+        cpu_only.extend(aov_set.is_some().then_some("aovs"));
+        cpu_only.extend(adaptive.is_some().then_some("noise_target"));
+        let options = RenderOptions {
+            spp,
+            seed,
+            ..Default::default()
+        };
+        if let Some(image) = gpu::render(py, scene, device, &cpu_only, &options)? {
+            return Ok(image_to_array(py, image).into_any());
+        }
     }
     let options = RenderOptions {
         threads,

@@ -156,6 +156,8 @@ def render(
     noise_target: float | None = None,
     min_spp: int | None = None,
     max_spp: int | None = None,
+    device: str = "cpu",
+    cpu_only: list[str] = ...,
 ) -> Any: ...
 def check_image_memory(
     scene: NativeScene, max_memory: int | None = ..., aovs: list[str] | None = None, adaptive: bool = False

@@ -26,6 +26,7 @@ def render(
     min_spp: int | None = None,
     max_spp: int | None = None,
     denoise: bool = False,
+    device: str = "cpu",
 ) -> np.ndarray | dict[str, np.ndarray]:
     """Renders ``scene``: float32 (height, width, 3) linear radiance; with ``aovs``, a dict.
 
@@ -58,6 +59,14 @@ def render(
     (default :data:`penumbra.DEFAULT_MAX_MEMORY`, 4 GiB; ``None`` for no limit) raises
     ``ValueError`` before anything is allocated, naming the scene's ``size`` line when it came
     from a file.
+
+    ``device`` is where it renders, as ``penumbra render --device`` (docs/gpu.md): ``"cpu"``;
+    ``"gpu"``, the GPU path tracer (a hardware adapter, else a CPU Vulkan one such as
+    lavapipe), where what the GPU lacks (a feature of the scene, or ``aovs``,
+    ``noise_target`` or ``denoise``) raises ``ValueError`` and a missing adapter or a device
+    failure ``RuntimeError``; ``"auto"``, a hardware GPU where the scene allows it, else the
+    CPU with a ``RuntimeWarning`` saying why. The GPU image equals the CPU's in expectation,
+    not bit for bit; ``threads`` and Ctrl-C apply to the CPU only.
     """
     limit = memory_limit(max_memory)
     names = None if aovs is None else aov_names(aovs)
@@ -74,6 +83,8 @@ def render(
         None if noise_target is None else float(noise_target),
         min_spp,
         max_spp,
+        str(device),
+        ["denoise"] if denoise else [],
     )
     if not denoise:
         return out

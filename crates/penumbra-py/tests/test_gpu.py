@@ -1,0 +1,119 @@
+"""`render(..., device=)`: the GPU path tracer from Python (on Mesa's lavapipe where there is
+no GPU), its refusals, and `auto`'s fallback to the CPU."""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+import penumbra
+from conftest import MISSING_TOOL
+from helpers import ROOT
+
+# The box of the course's path tracer, lit by a quad light, small.
+BOX = """size 24 24
+integrator pathtracer
+nexteventestimation mis
+maxdepth 3
+camera 0 0 4 0 0 0 0 1 0 45
+quadLight -0.5 1.99 -0.5 0 0 1 1 0 0 8 8 8
+maxverts 8
+vertex -2 -2 -2
+vertex 2 -2 -2
+vertex 2 2 -2
+vertex -2 2 -2
+vertex -2 -2 2
+vertex 2 -2 2
+vertex 2 2 2
+vertex -2 2 2
+diffuse 0.7 0.7 0.7
+tri 0 1 2
+tri 0 2 3
+tri 0 4 5
+tri 0 5 1
+tri 3 2 6
+tri 3 6 7
+diffuse 0.7 0.2 0.2
+tri 0 3 7
+tri 0 7 4
+diffuse 0.2 0.7 0.2
+tri 1 5 6
+tri 1 6 2
+brdf ggx
+diffuse 0.1 0.1 0.1
+specular 0.6 0.6 0.6
+roughness 0.3
+sphere 0 -1 0 0.8
+"""
+
+
+@pytest.fixture
+def gpu_scene() -> penumbra.Scene:
+    """The box, once it is known that a GPU adapter (lavapipe included) renders it: without
+    one the test skips, or fails under PENUMBRA_REQUIRE_GPU=1 (CI, which installs lavapipe)."""
+    scene = penumbra.loads(BOX)
+    try:
+        penumbra.render(scene, spp=1, progress=False, device="gpu")
+    except RuntimeError as e:
+        if "no GPU adapter" not in str(e):
+            raise
+        if os.environ.get("PENUMBRA_REQUIRE_GPU") == "1":
+            pytest.fail(f"no GPU adapter, and PENUMBRA_REQUIRE_GPU=1: {e}")
+        pytest.skip(f"{MISSING_TOOL}: {e}")
+    return scene
+
+
+def test_the_gpu_renders_the_cpu_image_in_expectation(gpu_scene):
+    means = {}
+    for device in ("gpu", "cpu"):
+        images = [penumbra.render(gpu_scene, spp=16, seed=s, progress=False, device=device) for s in range(6)]
+        assert all(i.shape == (24, 24, 3) and i.dtype == np.float32 for i in images)
+        assert all(np.isfinite(i).all() for i in images)
+        means[device] = np.array([i.mean(axis=(0, 1)) for i in images])
+    # Welch's t on the image means per channel, each seed an independent estimate.
+    g, c = means["gpu"], means["cpu"]
+    se = np.sqrt(g.var(axis=0, ddof=1) / len(g) + c.var(axis=0, ddof=1) / len(c))
+    t = (g.mean(axis=0) - c.mean(axis=0)) / se
+    assert np.all(np.abs(t) < 6.0), f"GPU {g.mean(axis=0)} against CPU {c.mean(axis=0)}, t = {t}"
+    assert g.mean() > 0.05
+    # Rendered where asked: the GPU's random numbers are its own.
+    same_seed = [penumbra.render(gpu_scene, spp=2, seed=1, progress=False, device=d) for d in ("gpu", "cpu")]
+    assert not np.array_equal(*same_seed)
+
+
+def test_a_gpu_image_depends_on_the_seed_alone(gpu_scene):
+    a = penumbra.render(gpu_scene, spp=4, seed=3, progress=False, device="gpu")
+    b = penumbra.render(gpu_scene, spp=4, seed=3, progress=False, device="gpu")
+    c = penumbra.render(gpu_scene, spp=4, seed=4, progress=False, device="gpu")
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
+    with pytest.raises(ValueError, match="aovs"):
+        penumbra.render(gpu_scene, spp=1, progress=False, device="gpu", aovs=["albedo"])
+    sobol = penumbra.loads(BOX + "sampler sobol\n")
+    with pytest.raises(ValueError, match="noise_target"):
+        penumbra.render(sobol, spp=8, progress=False, device="gpu", noise_target=0.1)
+    classic = penumbra.load(ROOT / "scenes" / "classic.test")
+    with pytest.raises(ValueError, match="integrator"):
+        penumbra.render(classic, spp=1, progress=False, device="gpu")
+
+
+def test_auto_renders_what_the_gpu_lacks_on_the_cpu_with_a_warning():
+    # The Whitted integrator is the CPU's alone, whatever adapters this machine has.
+    scene = penumbra.loads(BOX.replace("integrator pathtracer", "integrator raytracer"))
+    with pytest.warns(RuntimeWarning, match="rendering on the CPU"):
+        auto = penumbra.render(scene, spp=2, progress=False, device="auto")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cpu = penumbra.render(scene, spp=2, progress=False)
+    assert np.ascontiguousarray(auto).tobytes() == np.ascontiguousarray(cpu).tobytes()
+
+
+def test_an_unknown_device_is_refused():
+    with pytest.raises(ValueError, match="device must be one of cpu, gpu, auto"):
+        penumbra.render(penumbra.loads(BOX), spp=1, progress=False, device="tpu")
