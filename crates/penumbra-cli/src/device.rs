@@ -44,7 +44,7 @@ pub fn prepare(
         e => Failure::render(e),
     })?;
     match placed {
-        Placement::Gpu(job) => Ok(Some(job)),
+        Placement::Gpu(job) => Ok(Some(*job)),
         Placement::Cpu { fallback } => {
             if let Some(why) = fallback {
                 eprintln!("penumbra: --device auto: {why}; rendering on the CPU");

@@ -49,8 +49,8 @@ pub enum Placement {
         /// Why `auto` fell back, if it did.
         fallback: Option<String>,
     },
-    /// On the GPU.
-    Gpu(GpuJob),
+    /// On the GPU (boxed: a job holds the whole flattened scene's arrays and the device).
+    Gpu(Box<GpuJob>),
 }
 
 /// Places a render of `scene` on `device`: with `gpu`, whatever the GPU cannot do is an error
@@ -71,7 +71,7 @@ pub fn place(device: Device, scene: &Scene, cpu_only: &[&str]) -> Result<Placeme
         Ok(GpuJob { gpu, data })
     };
     match (job(), device) {
-        (Ok(job), _) => Ok(Placement::Gpu(job)),
+        (Ok(job), _) => Ok(Placement::Gpu(Box::new(job))),
         (Err(e), Device::Auto) => Ok(Placement::Cpu {
             fallback: Some(e.to_string()),
         }),
