@@ -50,6 +50,10 @@ struct Pending {
 /// The GPU form of `m`, or what about it the backend lacks.
 pub fn material(m: &Material) -> Result<GpuMaterial> {
     let unsupported = |what: &str| Err(GpuError::Unsupported(what.to_string()));
+    if m.maps.reads_uv_set1() {
+        // Named before textures in general, so that the refusal says what such a file needs.
+        return unsupported("textures on a second texture-coordinate set (glTF TEXCOORD_1)");
+    }
     if m.is_textured() {
         return unsupported("textured materials");
     }
@@ -344,5 +348,27 @@ impl<'a> MaterialTable<'a> {
 
     fn finish(self) -> Vec<GpuMaterial> {
         self.gpu
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::material;
+    use crate::error::GpuError;
+    use penumbra::material::{Material, TextureSlot};
+
+    #[test]
+    fn textures_on_the_second_set_are_refused_by_name() {
+        let mut m = Material::default();
+        m.maps.diffuse = Some(TextureSlot::new(0).at_uv_set(1));
+        match material(&m) {
+            Err(GpuError::Unsupported(what)) => assert!(what.contains("TEXCOORD_1"), "{what}"),
+            other => panic!("not refused: {other:?}"),
+        }
+        m.maps.diffuse = Some(TextureSlot::new(0));
+        match material(&m) {
+            Err(GpuError::Unsupported(what)) => assert_eq!(what, "textured materials"),
+            other => panic!("not refused: {other:?}"),
+        }
     }
 }

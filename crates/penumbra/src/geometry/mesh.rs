@@ -25,6 +25,12 @@ pub struct TriangleMesh {
     /// Empty, or per triangle the texture-coordinate index of each corner (`[u32::MAX; 3]`
     /// for a triangle without them in a mesh where others have them).
     pub uv_indices: Vec<[u32; 3]>,
+    /// A second set of texture coordinates (glTF's `TEXCOORD_1`), referenced by
+    /// `uv1_indices`, for textures bound at set 1 ([`crate::material::TextureSlot::uv_set`]);
+    /// empty unless a material drawn on the mesh reads it.
+    pub uvs1: Vec<Vec2>,
+    /// Empty, or per triangle the index in `uvs1` of each corner (`[u32::MAX; 3]` for none).
+    pub uv1_indices: Vec<[u32; 3]>,
     /// Linear RGBA vertex colours referenced by `color_indices` (glTF's `COLOR_0`), which
     /// multiply the base colour of materials that read them ([`crate::material::MaterialMaps::vertex_color`]).
     pub colors: Vec<Vec4>,
@@ -92,6 +98,16 @@ impl TriangleMesh {
     #[inline]
     pub fn uv_corners(&self, prim: u32) -> Option<[Vec2; 3]> {
         corners(&self.uvs, &self.uv_indices, prim)
+    }
+
+    /// The texture coordinates of set `set` (0: `uvs`, else `uvs1`) at triangle `prim`'s
+    /// corners, if it has them.
+    #[inline]
+    pub fn uv_set_corners(&self, set: u8, prim: u32) -> Option<[Vec2; 3]> {
+        match set {
+            0 => corners(&self.uvs, &self.uv_indices, prim),
+            _ => corners(&self.uvs1, &self.uv1_indices, prim),
+        }
     }
 
     /// The vertex colours of triangle `prim`'s corners, if it has them.

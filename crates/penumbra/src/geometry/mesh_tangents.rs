@@ -10,23 +10,45 @@ use crate::math::Vec4;
 use bevy_mikktspace::{Geometry, TangentSpace};
 
 impl TriangleMesh {
-    /// Fills `tangents` by MikkTSpace from the texture coordinates as penumbra stores them
-    /// (v up), so each tangent's w gives the bitangent `w * (n x t)` along +v, the
-    /// convention of [`TriangleMesh::tangents`]. Triangles without normals or texture
+    /// Fills `tangents` by MikkTSpace from the first texture-coordinate set as penumbra
+    /// stores it (v up), so each tangent's w gives the bitangent `w * (n x t)` along +v,
+    /// the convention of [`TriangleMesh::tangents`]. Triangles without normals or texture
     /// coordinates, and those MikkTSpace leaves without a frame, keep none (their normal
     /// maps fall back to dp/du). Does nothing where the mesh already has tangents or lacks
     /// normals or texture coordinates.
     pub fn generate_tangents(&mut self) {
-        if !self.tangent_indices.is_empty() || self.normal_indices.is_empty() || !self.has_uvs() {
+        self.generate_tangents_by_set(|_| 0);
+    }
+
+    /// [`TriangleMesh::generate_tangents`] with each triangle's tangents built from the
+    /// texture-coordinate set `set_of(triangle)` (0 `uvs`, 1 `uvs1`): that of the normal map
+    /// drawn on it, since a normal map is baked against its own set's frame. MikkTSpace
+    /// runs once per set used, over that set's triangles, so a single-set mesh gets what
+    /// one run gives.
+    pub fn generate_tangents_by_set(&mut self, set_of: impl Fn(usize) -> u8) {
+        if !self.tangent_indices.is_empty() || self.normal_indices.is_empty() {
             return;
         }
-        let mut corners = CornerTangents {
-            mesh: &*self,
-            out: vec![None; self.len() * 3],
-        };
-        // The crate's error type has no variants: generation cannot fail.
-        let _ = bevy_mikktspace::generate_tangents(&mut corners);
-        let out = corners.out;
+        let sets: Vec<u8> = (0..self.len()).map(|t| u8::from(set_of(t) != 0)).collect();
+        let mut out = vec![None; self.len() * 3];
+        for set in [0u8, 1] {
+            let has = match set {
+                0 => self.has_uvs(),
+                _ => !self.uv1_indices.is_empty(),
+            };
+            if !has || !sets.contains(&set) {
+                continue;
+            }
+            let mut corners = CornerTangents {
+                mesh: &*self,
+                set,
+                sets: &sets,
+                out,
+            };
+            // The crate's error type has no variants: generation cannot fail.
+            let _ = bevy_mikktspace::generate_tangents(&mut corners);
+            out = corners.out;
+        }
         let mut tangents = Vec::with_capacity(out.len());
         let mut indices = Vec::with_capacity(self.len());
         let mut any = false;
@@ -47,16 +69,25 @@ impl TriangleMesh {
         }
     }
 
-    /// Whether triangle `prim` has both normals and texture coordinates at its corners.
-    fn has_normals_and_uvs(&self, prim: usize) -> bool {
+    /// Whether triangle `prim` has both normals and texture coordinates of `set` at its
+    /// corners.
+    fn has_normals_and_uvs(&self, prim: usize, set: u8) -> bool {
         let flagged = |idx: &[[u32; 3]]| idx.get(prim).is_some_and(|c| c[0] != u32::MAX);
-        flagged(&self.normal_indices) && flagged(&self.uv_indices)
+        let uvs = match set {
+            0 => &self.uv_indices,
+            _ => &self.uv1_indices,
+        };
+        flagged(&self.normal_indices) && flagged(uvs)
     }
 }
 
-/// The mesh as MikkTSpace reads it, with a slot per triangle corner for what it writes.
+/// The mesh as MikkTSpace reads it for the triangles whose tangents come from texture
+/// coordinate set `set`, with a slot per triangle corner for what it writes.
 struct CornerTangents<'a> {
     mesh: &'a TriangleMesh,
+    set: u8,
+    /// Per triangle, the set its tangents come from.
+    sets: &'a [u8],
     out: Vec<Option<Vec4>>,
 }
 
@@ -67,7 +98,8 @@ impl Geometry for CornerTangents<'_> {
 
     fn num_vertices_of_face(&self, face: usize) -> usize {
         // A face of another size is skipped by MikkTSpace: triangles lacking an attribute.
-        match self.mesh.has_normals_and_uvs(face) {
+        // So is a triangle of the other set.
+        match self.sets[face] == self.set && self.mesh.has_normals_and_uvs(face, self.set) {
             true => 3,
             false => 0,
         }
@@ -84,8 +116,11 @@ impl Geometry for CornerTangents<'_> {
     }
 
     fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
-        let i = self.mesh.uv_indices[face][vert];
-        self.mesh.uvs[i as usize].to_array()
+        let (uvs, indices) = match self.set {
+            0 => (&self.mesh.uvs, &self.mesh.uv_indices),
+            _ => (&self.mesh.uvs1, &self.mesh.uv1_indices),
+        };
+        uvs[indices[face][vert] as usize].to_array()
     }
 
     fn set_tangent(&mut self, tangent_space: Option<TangentSpace>, face: usize, vert: usize) {
@@ -156,6 +191,36 @@ mod tests {
             assert!((t.truncate() - Vec3::Y).length() < 1e-5, "{t}");
             assert_eq!(t.w, 1.0);
         }
+    }
+
+    #[test]
+    fn each_triangle_takes_its_tangents_from_the_set_it_names() {
+        // Set 0: u along +x. Set 1: u along +y, v along -x (a quarter turn).
+        let mut m = quad([Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y]);
+        m.uvs1 = vec![Vec2::Y, Vec2::ZERO, Vec2::X, Vec2::ONE];
+        m.uv1_indices = vec![[0, 1, 2], [0, 2, 3]];
+        let mut both = m.clone();
+        both.generate_tangents_by_set(|t| t as u8);
+        for t in both.tangent_corners(0).unwrap() {
+            assert!((t.truncate() - Vec3::X).length() < 1e-5, "set 0: {t}");
+            assert_eq!(t.w, 1.0);
+        }
+        // n x t = z x y = -x is +v of set 1: w = 1.
+        for t in both.tangent_corners(1).unwrap() {
+            assert!((t.truncate() - Vec3::Y).length() < 1e-5, "set 1: {t}");
+            assert_eq!(t.w, 1.0);
+        }
+        // All on set 0 is what generate_tangents gives, bit for bit.
+        let mut first = m.clone();
+        first.generate_tangents_by_set(|_| 0);
+        m.generate_tangents();
+        assert_eq!(first.tangents, m.tangents);
+        assert_eq!(first.tangent_indices, m.tangent_indices);
+        // A triangle on a set the mesh lacks gets none.
+        let mut lacking = quad([Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y]);
+        lacking.generate_tangents_by_set(|t| t as u8);
+        assert!(lacking.tangent_corners(0).is_some());
+        assert!(lacking.tangent_corners(1).is_none());
     }
 
     #[test]

@@ -1,26 +1,46 @@
 //! Which textures drive a material, and how its opacity cuts the surface.
 
-/// One texture binding: an index into the scene's textures and the channel that a scalar
-/// parameter reads (colours read red, green and blue).
+/// One texture binding: an index into the scene's textures, the channel that a scalar
+/// parameter reads (colours read red, green and blue) and the mesh's texture-coordinate set
+/// it is looked up at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TextureSlot {
     /// Index into [`crate::scene::Scene::textures`].
     pub texture: u32,
     /// Channel of a scalar parameter: 0-2 red, green, blue; 3 alpha.
     pub channel: u8,
+    /// The texture-coordinate set: 0 a mesh's `uvs`, 1 its `uvs1`
+    /// ([`crate::geometry::TriangleMesh::uv_set_corners`]; glTF's second set). Surfaces
+    /// with a natural parameterisation (spheres, primitives, polygons) have one, which both
+    /// read.
+    pub uv_set: u8,
 }
 
 impl TextureSlot {
-    /// Texture `texture`, scalar parameters reading its first channel.
+    /// Texture `texture`, scalar parameters reading its first channel, at the first set.
     pub const fn new(texture: u32) -> Self {
         TextureSlot {
             texture,
             channel: 0,
+            uv_set: 0,
         }
     }
 
+    /// This binding reading `channel`.
+    pub const fn channel(self, channel: u8) -> Self {
+        TextureSlot { channel, ..self }
+    }
+
+    /// This binding looked up at texture-coordinate set `uv_set` (0 or 1).
+    pub const fn at_uv_set(self, uv_set: u8) -> Self {
+        TextureSlot { uv_set, ..self }
+    }
+
     fn key(slot: Option<TextureSlot>) -> [u32; 2] {
-        slot.map_or([u32::MAX; 2], |s| [s.texture, s.channel as u32])
+        // The set above the channel's bits: bindings of set 0 keep their keys.
+        slot.map_or([u32::MAX; 2], |s| {
+            [s.texture, s.channel as u32 | (s.uv_set as u32) << 8]
+        })
     }
 }
 
@@ -67,6 +87,28 @@ impl MaterialMaps {
     #[inline]
     pub fn bends_normal(&self) -> bool {
         self.normal.is_some() || self.bump.is_some()
+    }
+
+    /// Whether some binding reads texture-coordinate set 1 (`Scene::shade` then interpolates
+    /// both sets).
+    pub fn reads_uv_set1(&self) -> bool {
+        self.slots().iter().flatten().any(|s| s.uv_set != 0)
+    }
+
+    /// Every binding, in [`MaterialMaps::SLOT_NAMES`]' order.
+    fn slots(&self) -> [Option<TextureSlot>; 10] {
+        [
+            self.diffuse,
+            self.specular,
+            self.roughness,
+            self.metallic,
+            self.shininess,
+            self.emission,
+            self.transmission,
+            self.alpha,
+            self.normal,
+            self.bump,
+        ]
     }
 
     /// The parameters a texture may drive, by name (`diffuse` for `diffusemap` and the
@@ -120,18 +162,7 @@ impl MaterialMaps {
 
     pub(super) fn key(&self) -> Vec<u32> {
         let mut k = Vec::with_capacity(23);
-        for s in [
-            self.diffuse,
-            self.specular,
-            self.roughness,
-            self.metallic,
-            self.shininess,
-            self.emission,
-            self.transmission,
-            self.alpha,
-            self.normal,
-            self.bump,
-        ] {
+        for s in self.slots() {
             k.extend(TextureSlot::key(s));
         }
         k.push(self.bump_scale.to_bits());

@@ -138,6 +138,7 @@ pub fn scene_hash(scene: &Scene) -> u64 {
             .chain(&mesh.uv_indices)
             .chain(&mesh.color_indices)
             .chain(&mesh.tangent_indices)
+            .chain(&mesh.uv1_indices)
         {
             for i in t {
                 h.bytes(&i.to_le_bytes());
@@ -164,6 +165,15 @@ pub fn scene_hash(scene: &Scene) -> u64 {
             h.bytes(&(values.len() as u64).to_le_bytes());
             for v in values {
                 for c in v.to_array() {
+                    h.bytes(&c.to_bits().to_le_bytes());
+                }
+            }
+        }
+        if !mesh.uvs1.is_empty() {
+            h.bytes(b"u");
+            h.bytes(&(mesh.uvs1.len() as u64).to_le_bytes());
+            for uv in &mesh.uvs1 {
+                for c in uv.to_array() {
                     h.bytes(&c.to_bits().to_le_bytes());
                 }
             }

@@ -24,6 +24,7 @@ pub(super) struct Appearance {
 pub(super) struct MaterialFlags {
     pub(super) textured: Vec<bool>,
     pub(super) see_through: Vec<bool>,
+    pub(super) uv_set1_any: bool,
 }
 
 impl MaterialFlags {
@@ -31,6 +32,7 @@ impl MaterialFlags {
         MaterialFlags {
             textured: materials.iter().map(Material::is_textured).collect(),
             see_through: materials.iter().map(Material::may_be_transparent).collect(),
+            uv_set1_any: materials.iter().any(|m| m.maps.reads_uv_set1()),
         }
     }
 }

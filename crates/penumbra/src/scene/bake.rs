@@ -110,6 +110,13 @@ fn append(
         corners,
     );
     append_attribute(
+        (&mut loose.uvs1, &mut loose.uv1_indices),
+        (&mesh.uvs1, &mesh.uv1_indices),
+        (first, loose.indices.len()),
+        |uv| uv,
+        corners,
+    );
+    append_attribute(
         (&mut loose.colors, &mut loose.color_indices),
         (&mesh.colors, &mesh.color_indices),
         (first, loose.indices.len()),

@@ -535,6 +535,7 @@ impl SceneBuilder {
             see_through_any: flags.see_through.contains(&true),
             panes_any,
             textured_any: flags.textured.contains(&true),
+            uv_set1_any: flags.uv_set1_any,
             textured: flags.textured,
             see_through: flags.see_through,
             texture_bytes: self.appearance.cache.memory_bytes(),

@@ -83,7 +83,8 @@ pub(super) fn collect(
                 for t in 0..m.mesh.len() as u32 {
                     let tm = &materials[m.material_of(t, obj.material) as usize];
                     // A triangle without uvs shows its material's constant (`Scene::shade`).
-                    let uv = m.mesh.uv_corners(t).map(EmissionUv::Corners);
+                    let set = tm.maps.emission.map_or(0, |s| s.uv_set);
+                    let uv = m.mesh.uv_set_corners(set, t).map(EmissionUv::Corners);
                     if !(tm.emission.max_element() > 0.0
                         || uv.is_some() && tm.maps.emission.is_some())
                     {

@@ -143,6 +143,9 @@ pub struct Scene {
     textured: Vec<bool>,
     /// Some material is textured.
     textured_any: bool,
+    /// Some material binds a texture at the second texture-coordinate set
+    /// ([`crate::material::MaterialMaps::reads_uv_set1`]).
+    uv_set1_any: bool,
     /// Per material, [`Material::may_be_transparent`].
     see_through: Vec<bool>,
     /// Some material may let rays through (`transparency.rs`).

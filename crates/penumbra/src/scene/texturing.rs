@@ -26,21 +26,32 @@ pub struct TexturePoint {
     pub uv_per_area: f32,
 }
 
+/// A hit's texture points at the two texture-coordinate sets, each with its footprint
+/// (`None` where the surface lacks that set); indexed by [`TextureSlot::uv_set`].
+type SetPoints = [Option<(TexturePoint, Footprint)>; 2];
+
 impl Scene {
-    /// The texture coordinates at `hit`, if its surface has them: interpolated from a
-    /// triangle's corners, or a sphere's natural parameterisation ([`sphere_uv`]).
+    /// The texture coordinates of set `set` at `hit`, if its surface has them: interpolated
+    /// from a triangle's corners, or a sphere's natural parameterisation ([`sphere_uv`]).
     #[inline]
-    pub(crate) fn hit_uv(&self, ray: &Ray, hit: &SceneHit) -> Option<Vec2> {
-        self.texture_point(ray, hit, false).map(|t| t.uv)
+    pub(crate) fn hit_uv(&self, ray: &Ray, hit: &SceneHit, set: u8) -> Option<Vec2> {
+        self.texture_point(ray, hit, set, false).map(|t| t.uv)
     }
 
-    /// [`TexturePoint`] at `hit` (`derivatives`: also dp/du, dp/dv and the area ratio).
-    fn texture_point(&self, ray: &Ray, hit: &SceneHit, derivatives: bool) -> Option<TexturePoint> {
+    /// [`TexturePoint`] of set `set` at `hit` (`derivatives`: also dp/du, dp/dv and the
+    /// area ratio, which differ per set). Natural parameterisations serve both sets.
+    fn texture_point(
+        &self,
+        ray: &Ray,
+        hit: &SceneHit,
+        set: u8,
+        derivatives: bool,
+    ) -> Option<TexturePoint> {
         let obj = &self.objects[hit.object as usize];
         match &obj.shape {
             Shape::Mesh { mesh, to_world } => {
                 let m = &self.meshes[*mesh as usize].mesh;
-                let uv = m.uv_corners(hit.prim)?;
+                let uv = m.uv_set_corners(set, hit.prim)?;
                 let w0 = 1.0 - hit.u - hit.v;
                 let at = uv[0] * w0 + uv[1] * hit.u + uv[2] * hit.v;
                 if !derivatives {
@@ -158,6 +169,26 @@ impl Scene {
         }
     }
 
+    /// The texture points of both sets at `hit` for a ray arriving at cosine `cos` to the
+    /// surface with a cone of width `cone_width`; the second set is looked up only where
+    /// `second` (a material that reads it), else it repeats the first.
+    #[inline]
+    fn set_points(
+        &self,
+        ray: &Ray,
+        hit: &SceneHit,
+        cos: f32,
+        cone_width: f32,
+        second: bool,
+    ) -> SetPoints {
+        let at = |set: u8| {
+            self.texture_point(ray, hit, set, true)
+                .map(|tp| (tp, Footprint::new(cone_width, cos, tp.uv_per_area)))
+        };
+        let first = at(0);
+        [first, if second { at(1) } else { first }]
+    }
+
     /// Whether any material has a texture (else the integrators keep no ray cones).
     #[inline]
     pub fn has_textures(&self) -> bool {
@@ -226,7 +257,7 @@ impl Scene {
         hit: &SceneHit,
         cone_width: f32,
     ) -> Vec3 {
-        let Some(tp) = self.texture_point(ray, hit, true) else {
+        let Some(tp) = self.texture_point(ray, hit, slot.uv_set, true) else {
             return constant;
         };
         let ng = self.surface(ray, hit).ng;
@@ -247,8 +278,12 @@ impl Scene {
         cone_width: f32,
     ) -> Material {
         let maps = m.maps;
-        if let Some(tp) = self.texture_point(ray, hit, true) {
-            self.apply_textures(&mut m, &tp, ray, hit, si, cone_width);
+        // Single-set scenes test one flag here and look up the first set alone.
+        let second = self.uv_set1_any && maps.reads_uv_set1();
+        let cos = (ray.dir.normalize_or_zero().dot(si.ng)).abs();
+        let at = self.set_points(ray, hit, cos, cone_width, second);
+        if at[0].is_some() || at[1].is_some() {
+            self.apply_textures(&mut m, &at, ray, hit, si);
         }
         if maps.vertex_color {
             m.diffuse *= self.vertex_color(hit).truncate();
@@ -256,55 +291,64 @@ impl Scene {
         m
     }
 
-    /// Puts `m`'s textures, looked up at `tp`, into it and bends `si`'s shading normal by
-    /// its normal or bump map.
+    /// Puts `m`'s textures, each looked up at its set's point in `at`, into it and bends
+    /// `si`'s shading normal by its normal or bump map. A texture whose set the surface
+    /// lacks leaves its parameter as it was.
     fn apply_textures(
         &self,
         m: &mut Material,
-        tp: &TexturePoint,
+        at: &SetPoints,
         ray: &Ray,
         hit: &SceneHit,
         si: &mut SurfaceInteraction,
-        cone_width: f32,
     ) {
-        let cos = (ray.dir.normalize_or_zero().dot(si.ng)).abs();
-        let fp = Footprint::new(cone_width, cos, tp.uv_per_area);
-        let look = |slot: TextureSlot| self.textures[slot.texture as usize].eval(tp.uv, fp);
+        let point = |slot: TextureSlot| at[usize::from(slot.uv_set != 0)];
+        let look = |slot: TextureSlot| {
+            point(slot).map(|(tp, fp)| self.textures[slot.texture as usize].eval(tp.uv, fp))
+        };
         let maps = m.maps;
-        if let Some(s) = maps.diffuse {
-            m.diffuse = look(s).truncate();
+        let colour = |slot: Option<TextureSlot>| slot.and_then(look).map(Vec4::truncate);
+        let channel =
+            |slot: Option<TextureSlot>| slot.and_then(|s| look(s).map(|v| v[s.channel as usize]));
+        if let Some(v) = colour(maps.diffuse) {
+            m.diffuse = v;
         }
-        if let Some(s) = maps.specular {
-            m.specular = look(s).truncate();
+        if let Some(v) = colour(maps.specular) {
+            m.specular = v;
         }
-        if let Some(s) = maps.roughness {
-            m.roughness = look(s)[s.channel as usize];
+        if let Some(v) = channel(maps.roughness) {
+            m.roughness = v;
         }
-        if let Some(s) = maps.metallic {
-            m.metallic = look(s)[s.channel as usize];
+        if let Some(v) = channel(maps.metallic) {
+            m.metallic = v;
         }
-        if let Some(s) = maps.shininess {
-            m.shininess *= look(s)[s.channel as usize];
+        if let Some(v) = channel(maps.shininess) {
+            m.shininess *= v;
         }
-        if let Some(s) = maps.emission {
-            m.emission = look(s).truncate();
+        if let Some(v) = colour(maps.emission) {
+            m.emission = v;
         }
-        if let Some(s) = maps.transmission {
-            m.transmission = Vec3::splat(look(s)[s.channel as usize]);
+        if let Some(v) = channel(maps.transmission) {
+            m.transmission = Vec3::splat(v);
         }
-        if !maps.bends_normal() {
+        // The normal or bump map's own set gives the frame (and the mesh's tangents were
+        // built from that set).
+        let Some(s) = maps.normal.or(maps.bump) else {
             return;
-        }
+        };
+        let Some((tp, fp)) = point(s) else {
+            return;
+        };
         let frame = self
             .mesh_tangent(ray, hit)
             .and_then(|t| mesh_tangent_frame(si.ns, t))
             .unwrap_or_else(|| tangent_frame(si.ns, tp.dpdu, tp.dpdv));
-        if let Some(s) = maps.normal {
-            let t = look(s).truncate() * 2.0 - Vec3::ONE;
+        let texture = &self.textures[s.texture as usize];
+        if maps.normal.is_some() {
+            let t = texture.eval(tp.uv, fp).truncate() * 2.0 - Vec3::ONE;
             let t = Vec3::new(t.x * maps.bump_scale, t.y * maps.bump_scale, t.z);
             bend_normal(si, frame, t);
-        } else if let Some(s) = maps.bump {
-            let texture = &self.textures[s.texture as usize];
+        } else {
             let height = |uv: Vec2| texture.eval(uv, fp)[s.channel as usize];
             bump(
                 si,
@@ -434,160 +478,5 @@ fn bump(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::format::test_scene::{load_str, ParseOptions};
-
-    #[test]
-    fn sphere_coordinates_follow_the_environment_map() {
-        let near = |a: Vec2, b: Vec2| (a - b).abs().max_element() < 1e-6;
-        assert!(
-            near(sphere_uv(Vec3::Z), Vec2::new(0.5, 0.5)),
-            "centre faces +Z"
-        );
-        assert!(near(sphere_uv(Vec3::X), Vec2::new(0.25, 0.5)), "then +X");
-        assert!(near(sphere_uv(-Vec3::Z), Vec2::new(0.0, 0.5)));
-        assert_eq!(sphere_uv(Vec3::Y).y, 1.0, "north pole at the image's top");
-        assert_eq!(sphere_uv(-Vec3::Y).y, 0.0);
-        // The derivatives and the area ratio against finite differences of the map.
-        let r = 2.0;
-        let at = |u: f32, v: f32| {
-            let (phi, theta) = (2.0 * PI * u, PI * (1.0 - v));
-            Vec3::new(
-                theta.sin() * phi.sin(),
-                theta.cos(),
-                -theta.sin() * phi.cos(),
-            ) * r
-        };
-        for &(u, v) in &[(0.1, 0.3), (0.6, 0.7), (0.9, 0.45)] {
-            let tp = sphere_point((at(u, v) / r).normalize(), r);
-            assert!(near(tp.uv, Vec2::new(u, v)), "{:?}", tp.uv);
-            let h = 1e-3;
-            let dpdu = (at(u + h, v) - at(u - h, v)) / (2.0 * h);
-            let dpdv = (at(u, v + h) - at(u, v - h)) / (2.0 * h);
-            assert!(
-                (tp.dpdu - dpdu).length() < 1e-2 * dpdu.length(),
-                "{:?} {dpdu:?}",
-                tp.dpdu
-            );
-            assert!(
-                (tp.dpdv - dpdv).length() < 1e-2 * dpdv.length(),
-                "{:?} {dpdv:?}",
-                tp.dpdv
-            );
-            let ratio = 1.0 / dpdu.cross(dpdv).length();
-            assert!((tp.uv_per_area - ratio).abs() < 1e-2 * ratio);
-        }
-    }
-
-    #[test]
-    fn obj_texture_coordinates_start_at_the_images_bottom_left() {
-        // A unit quad facing +Z whose corners carry the image's corners; the 2 x 2 image is
-        // red, green (top row) over blue, white: each quarter of the quad shows its texel.
-        let dir = std::env::temp_dir().join(format!("penumbra-vt-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let c = [[255u8, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]];
-        image::RgbImage::from_fn(2, 2, |x, y| image::Rgb(c[(y * 2 + x) as usize]))
-            .save(dir.join("quad.png"))
-            .unwrap();
-        std::fs::write(
-            dir.join("quad.mtl"),
-            "newmtl q\nKd 1 1 1\nmap_Kd quad.png\n",
-        )
-        .unwrap();
-        std::fs::write(
-            dir.join("quad.obj"),
-            "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n\
-             vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl q\nf 1/1 2/2 3/3 4/4\n",
-        )
-        .unwrap();
-        let text = format!(
-            "size 4 4\ncamera 0.5 0.5 3 0.5 0.5 0 0 1 0 40\nmipmap off\nmesh {}\n",
-            dir.join("quad.obj").display()
-        );
-        let scene = load_str("vt.test", &text, ParseOptions { strict: true })
-            .unwrap()
-            .scene;
-        let want = [
-            (0.25, 0.75, Vec3::X),
-            (0.75, 0.75, Vec3::Y),
-            (0.25, 0.25, Vec3::Z),
-            (0.75, 0.25, Vec3::ONE),
-        ];
-        for (x, y, colour) in want {
-            let ray = Ray::new(Vec3::new(x, y, 2.0), -Vec3::Z);
-            let hit = scene.intersect(&ray).unwrap();
-            let mut si = scene.surface(&ray, &hit);
-            let m = scene.shade(&ray, &hit, &mut si, 0.0);
-            assert!(
-                (m.diffuse - colour).abs().max_element() < 1e-6,
-                "({x}, {y}): {:?}",
-                m.diffuse
-            );
-        }
-    }
-
-    #[test]
-    fn mirrors_widen_cones_by_their_curvature() {
-        // A sphere of radius 0.5 (scaled by 2: 1), a flat quad, and a smooth triangle whose
-        // vertex normals are a sphere's of radius 4 (centred at the origin).
-        let n = |p: Vec3| p.normalize();
-        let (a, b, c) = (
-            Vec3::new(4.0, 0.0, 0.0),
-            Vec3::new(0.0, 4.0, 0.0),
-            Vec3::new(0.0, 0.0, 4.0),
-        );
-        let text = format!(
-            "size 4 4\ncamera 0 0 9 0 0 0 0 1 0 40\ncheckerboard c 1 1 1 0 0 0\n\
-             diffusemap c\npushTransform\nscale 2 2 2\nsphere 10 0 0 0.5\npopTransform\n\
-             vertex -10 -1 0\nvertex -8 -1 0\nvertex -8 1 0\ntri 0 1 2\n\
-             vertexnormal {} {} {} {} {} {}\nvertexnormal {} {} {} {} {} {}\n\
-             vertexnormal {} {} {} {} {} {}\ntrinormal 0 1 2\n",
-            a.x,
-            a.y,
-            a.z,
-            n(a).x,
-            n(a).y,
-            n(a).z,
-            b.x,
-            b.y,
-            b.z,
-            n(b).x,
-            n(b).y,
-            n(b).z,
-            c.x,
-            c.y,
-            c.z,
-            n(c).x,
-            n(c).y,
-            n(c).z,
-        );
-        let scene = load_str("cones.test", &text, ParseOptions { strict: true })
-            .unwrap()
-            .scene;
-        let cone = RayCone {
-            width: 0.01,
-            spread: 0.002,
-        };
-        let centroid = (a + b + c) / 3.0;
-        for (origin, dir, curvature) in [
-            (Vec3::new(20.0, 0.0, 9.0), Vec3::new(0.0, 0.0, -1.0), 1.0),
-            (Vec3::new(-9.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -1.0), 0.0),
-            (centroid * 3.0, -centroid, 0.25),
-        ] {
-            let ray = Ray::new(origin, dir);
-            let hit = scene.intersect(&ray).expect("the ray finds its object");
-            let widened = scene.cone_after_mirror(cone, &hit, 0.5);
-            let want = cone.spread + 2.0 * curvature * cone.width / 0.5;
-            assert!(
-                (widened.spread - want).abs() < 1e-3 * want,
-                "{dir:?}: {} vs {want}",
-                widened.spread
-            );
-            assert_eq!(widened.width, cone.width);
-            // Any other bounce spreads at the pixel's angle again.
-            let after = scene.cone_after_bounce(widened);
-            assert_eq!(after.spread, scene.camera_cone().spread);
-        }
-    }
-}
+#[path = "texturing_tests.rs"]
+mod tests;

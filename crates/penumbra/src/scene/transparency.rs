@@ -121,7 +121,7 @@ impl Scene {
         }
         let mut alpha = m.opacity;
         if let Some(slot) = m.maps.alpha {
-            if let Some(uv) = self.hit_uv(ray, hit) {
+            if let Some(uv) = self.hit_uv(ray, hit, slot.uv_set) {
                 alpha *= self.texture_channel(slot, uv);
             }
         }

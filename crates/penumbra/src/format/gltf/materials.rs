@@ -15,10 +15,43 @@ use std::collections::HashMap;
 pub(super) struct MaterialInfo {
     /// The builder's material.
     pub id: u32,
-    /// The texture-coordinate set its textures read (TEXCOORD_n).
-    pub uv_set: u32,
+    /// Its index in the document (`None`: the default material), for messages.
+    pub index: Option<usize>,
+    /// The glTF sets (TEXCOORD_n) that the mesh's two texture-coordinate sets hold for it
+    /// ([`crate::material::TextureSlot::uv_set`] 0 and 1), where its textures read them.
+    pub uv_sets: UvSets,
     /// Its alpha mode is MASK or BLEND: vertex colours' alpha multiplies the opacity.
     pub uses_alpha: bool,
+}
+
+/// Which glTF texture-coordinate sets a material's textures read, as penumbra's two: the
+/// first texture's set is penumbra's set 0 (so that a material on one set, whichever it
+/// is, needs one), the next different one set 1.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct UvSets {
+    /// The glTF set of penumbra's set 0 and of its set 1.
+    pub sets: [Option<u32>; 2],
+}
+
+impl UvSets {
+    /// Penumbra's set for a texture on glTF set `tex_coord`, or `None` when the material
+    /// already reads two others.
+    fn of(&mut self, tex_coord: u32) -> Option<u8> {
+        for (i, s) in self.sets.iter_mut().enumerate() {
+            match *s {
+                None => *s = Some(tex_coord),
+                Some(t) if t != tex_coord => continue,
+                Some(_) => {}
+            }
+            return Some(i as u8);
+        }
+        None
+    }
+
+    /// The glTF set penumbra's set 0 holds (TEXCOORD_0 where no texture says).
+    pub fn first(&self) -> u32 {
+        self.sets[0].unwrap_or(0)
+    }
 }
 
 /// The textures made so far, by glTF texture, colour space, transform and factor.
@@ -126,7 +159,8 @@ impl Reading<'_> {
         };
         out.push(MaterialInfo {
             id: builder.material(default),
-            uv_set: 0,
+            index: None,
+            uv_sets: UvSets::default(),
             uses_alpha: false,
         });
         Ok(out)
@@ -151,7 +185,19 @@ impl Reading<'_> {
             double_sided: m.double_sided(),
             ..base_material()
         };
-        let mut sets = Vec::new();
+        let mut sets = UvSets::default();
+        // Penumbra's set of each texture: a third glTF set reads the first (with a warning).
+        let mut set_of = |r: &TextureRef, reading: &mut Self| {
+            sets.of(r.tex_coord).unwrap_or_else(|| {
+                reading.warn(format!(
+                    "{at}: its textures read more than two texture-coordinate sets; those on \
+                     TEXCOORD_{} read TEXCOORD_{}",
+                    r.tex_coord,
+                    sets.first()
+                ));
+                0
+            })
+        };
         match m.alpha_mode() {
             gltf::material::AlphaMode::Opaque => {}
             mode => {
@@ -166,38 +212,31 @@ impl Reading<'_> {
         }
         if let Some(info) = pbr.base_color_texture() {
             let r = TextureRef::of_info(&info);
-            sets.push(r.tex_coord);
+            let set = set_of(&r, self);
             // The alpha factor is the material's opacity, which multiplies the texel's.
             let factor = base.truncate().extend(1.0);
             let t = self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?;
-            mat.maps.diffuse = Some(TextureSlot::new(t));
+            let slot = TextureSlot::new(t).at_uv_set(set);
+            mat.maps.diffuse = Some(slot);
             if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-                mat.maps.alpha = Some(TextureSlot {
-                    texture: t,
-                    channel: 3,
-                });
+                mat.maps.alpha = Some(slot.channel(3));
             }
         }
         if let Some(info) = pbr.metallic_roughness_texture() {
             let r = TextureRef::of_info(&info);
-            sets.push(r.tex_coord);
+            let set = set_of(&r, self);
             // Green is roughness, blue metalness.
             let factor = Vec4::new(1.0, mat.roughness, mat.metallic, 1.0);
             let t = self.texture(builder, &r, ColorSpace::Linear, factor, &at)?;
-            mat.maps.roughness = Some(TextureSlot {
-                texture: t,
-                channel: 1,
-            });
-            mat.maps.metallic = Some(TextureSlot {
-                texture: t,
-                channel: 2,
-            });
+            let slot = TextureSlot::new(t).at_uv_set(set);
+            mat.maps.roughness = Some(slot.channel(1));
+            mat.maps.metallic = Some(slot.channel(2));
         }
         if let Some(n) = m.normal_texture() {
             let r = TextureRef::of_normal(&n, &at)?;
-            sets.push(r.tex_coord);
+            let set = set_of(&r, self);
             let t = self.texture(builder, &r, ColorSpace::Linear, Vec4::ONE, &at)?;
-            mat.maps.normal = Some(TextureSlot::new(t));
+            mat.maps.normal = Some(TextureSlot::new(t).at_uv_set(set));
             mat.maps.bump_scale = n.scale();
         }
         if let Some(info) = m.emissive_texture() {
@@ -205,20 +244,20 @@ impl Reading<'_> {
                 // The emission map, its factor included, makes the surface's emitters
                 // textured lights (`scene/emission_maps.rs`).
                 let r = TextureRef::of_info(&info);
-                sets.push(r.tex_coord);
+                let set = set_of(&r, self);
                 let factor = emissive.extend(1.0);
                 let t = self.texture(builder, &r, ColorSpace::Srgb, factor, &at)?;
-                mat.maps.emission = Some(TextureSlot::new(t));
+                mat.maps.emission = Some(TextureSlot::new(t).at_uv_set(set));
             }
         }
         if let Some(t) = m.transmission() {
             if let Some(info) = t.transmission_texture() {
                 // Its red channel times the factor (KHR_materials_transmission).
                 let r = TextureRef::of_info(&info);
-                sets.push(r.tex_coord);
+                let set = set_of(&r, self);
                 let factor = Vec4::splat(t.transmission_factor());
                 let id = self.texture(builder, &r, ColorSpace::Linear, factor, &at)?;
-                mat.maps.transmission = Some(TextureSlot::new(id));
+                mat.maps.transmission = Some(TextureSlot::new(id).at_uv_set(set));
             }
         }
         if m.occlusion_texture().is_some() {
@@ -228,13 +267,6 @@ impl Reading<'_> {
                  approximate"
                     .to_string(),
             );
-        }
-        let uv_set = sets.first().copied().unwrap_or(0);
-        if sets.iter().any(|&s| s != uv_set) {
-            self.warn(format!(
-                "{at}: its textures read different texture-coordinate sets; all read \
-                 TEXCOORD_{uv_set}"
-            ));
         }
         if let Some(sp) = m.specular() {
             let off = sp.specular_factor() == 0.0 && sp.specular_texture().is_none();
@@ -255,7 +287,8 @@ impl Reading<'_> {
         check_material(&mat).map_err(|e| GltfError::at(&at, e))?;
         Ok(MaterialInfo {
             id: builder.material(mat),
-            uv_set,
+            index: m.index(),
+            uv_sets: sets,
             uses_alpha: m.alpha_mode() != gltf::material::AlphaMode::Opaque,
         })
     }

@@ -72,15 +72,34 @@ impl Reading<'_> {
         if let Some(a) = &normals {
             check(a, Kind::Vec3, buffers, &format!("{at}.attributes.NORMAL"))?;
         }
-        let set = material.uv_set;
-        let uvs = p.get(&gltf::Semantic::TexCoords(set));
-        if let Some(a) = &uvs {
-            check(
-                a,
-                Kind::TexCoord,
-                buffers,
-                &format!("{at}.attributes.TEXCOORD_{set}"),
-            )?;
+        // The glTF sets the material's textures read, as the mesh's first and second.
+        let mut sets = [None; 2];
+        for (slot, set) in sets.iter_mut().zip(material.uv_sets.sets) {
+            let Some(set) = set else { continue };
+            match p.get(&gltf::Semantic::TexCoords(set)) {
+                Some(a) => {
+                    let at = format!("{at}.attributes.TEXCOORD_{set}");
+                    check(&a, Kind::TexCoord, buffers, &at)?;
+                    *slot = Some(set);
+                }
+                None => self.warn(format!(
+                    "{at}: materials[{}] has textures on TEXCOORD_{set}, which the primitive \
+                     lacks (glTF requires it): they are not drawn on its triangles",
+                    material.index.unwrap_or_default()
+                )),
+            }
+        }
+        // Untextured materials keep TEXCOORD_0 where it is there, as before.
+        let set = sets[0].unwrap_or(material.uv_sets.first());
+        if sets[0].is_none() {
+            if let Some(a) = p.get(&gltf::Semantic::TexCoords(set)) {
+                check(
+                    &a,
+                    Kind::TexCoord,
+                    buffers,
+                    &format!("{at}.attributes.TEXCOORD_{set}"),
+                )?;
+            }
         }
         if let Some(a) = p.get(&gltf::Semantic::Tangents) {
             check(&a, Kind::Vec4, buffers, &format!("{at}.attributes.TANGENT"))?;
@@ -140,11 +159,18 @@ impl Reading<'_> {
                 first,
             );
         }
-        let uvs: Option<Vec<Vec2>> = reader
-            .read_tex_coords(set)
-            .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
-        if let Some(uvs) = uvs.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
-            append_corners((&mut out.uvs, &mut out.uv_indices), &uvs, &triangles, first);
+        let targets = [
+            (Some(set), (&mut out.uvs, &mut out.uv_indices)),
+            (sets[1], (&mut out.uvs1, &mut out.uv1_indices)),
+        ];
+        for (set, target) in targets {
+            let Some(set) = set else { continue };
+            let uvs: Option<Vec<Vec2>> = reader
+                .read_tex_coords(set)
+                .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
+            if let Some(uvs) = uvs.filter(|v| v.len() == n && v.iter().all(|v| v.is_finite())) {
+                append_corners(target, &uvs, &triangles, first);
+            }
         }
         let colors: Option<Vec<Vec4>> = reader
             .read_colors(0)
@@ -171,6 +197,7 @@ impl Reading<'_> {
         for indices in [
             &mut out.normal_indices,
             &mut out.uv_indices,
+            &mut out.uv1_indices,
             &mut out.color_indices,
             &mut out.tangent_indices,
         ] {

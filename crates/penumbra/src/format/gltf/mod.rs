@@ -6,12 +6,18 @@
 //! - The default scene (or `--gltf-scene N`; the first where the file names none), its node
 //!   hierarchy with TRS or matrix transforms; a mesh placed by several nodes is stored once
 //!   and instanced. Triangle lists, strips and fans; points and lines are skipped with a
-//!   warning. Indexed or not, sparse and normalized accessors; POSITION, NORMAL, one
-//!   TEXCOORD set (the one the material's textures read; v flipped to penumbra's bottom-left
-//!   origin), TANGENT and COLOR_0. Normal and bump maps use TANGENT where a primitive has it
-//!   (the bitangent `w * (n x t)`, interpolated per vertex, the sign kept through mirroring
-//!   nodes), elsewhere a tangent from each triangle's texture coordinates (which follows
-//!   mirrored UVs, as MikkTSpace's sign does, but is not smoothed across triangles).
+//!   warning. Indexed or not, sparse and normalized accessors; POSITION, NORMAL, up to two
+//!   TEXCOORD sets per primitive (v flipped to penumbra's bottom-left origin), TANGENT and
+//!   COLOR_0. Each texture reads the set its `texCoord` names (or its
+//!   `KHR_texture_transform`'s `texCoord`): a material's first texture's set becomes the
+//!   mesh's first set, a second set named by its other textures the mesh's second (kept only
+//!   for primitives whose material reads it), so that single-set materials, on whichever
+//!   set, store one. A third set in one material warns and reads the first; a set the
+//!   primitive lacks (invalid glTF) warns, naming the primitive, and that set's textures are
+//!   not drawn on it. Normal maps use TANGENT where a primitive has it (the bitangent
+//!   `w * (n x t)`, interpolated per vertex, the sign kept through mirroring nodes), else
+//!   MikkTSpace tangents built at load from the normal map's own set, else a tangent from
+//!   each triangle's texture coordinates of that set.
 //!   COLOR_0's RGB multiplies the base colour (after its texture), its alpha the base
 //!   colour's alpha under MASK and BLEND (OPAQUE ignores alpha, as the specification says).
 //! - Materials as `brdf pbr` (glTF's metallic-roughness BSDF): base colour factor times its
@@ -564,3 +570,6 @@ mod tests;
 
 #[cfg(test)]
 mod vertex_attribute_tests;
+
+#[cfg(test)]
+mod uv_set_tests;

@@ -88,7 +88,7 @@ impl Doc {
 }
 
 /// A 2 x 2 RGBA PNG: red top-left, green top-right, blue bottom-left, white bottom-right.
-fn quadrant_png() -> Vec<u8> {
+pub(super) fn quadrant_png() -> Vec<u8> {
     let texels = [
         [255, 0, 0, 255],
         [0, 255, 0, 255],

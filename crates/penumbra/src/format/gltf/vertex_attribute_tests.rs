@@ -8,7 +8,7 @@ use crate::math::{Ray, Vec3};
 use crate::scene::Scene;
 
 /// A 1-high RGBA PNG of `texels`, left to right.
-fn texel_png(texels: &[[u8; 3]]) -> Vec<u8> {
+pub(super) fn texel_png(texels: &[[u8; 3]]) -> Vec<u8> {
     let img = image::RgbaImage::from_fn(texels.len() as u32, 1, |x, _| {
         let [r, g, b] = texels[x as usize];
         image::Rgba([r, g, b, 255])

@@ -9,24 +9,38 @@ use rayon::prelude::*;
 impl SceneBuilder {
     /// Gives every mesh (the loose and moving triangles too) that lacks tangents and is drawn
     /// with a normal-mapped material its MikkTSpace tangents
-    /// ([`TriangleMesh::generate_tangents`]), before meshes are moved into world space, which
+    /// ([`TriangleMesh::generate_tangents_by_set`]), each triangle's from the texture
+    /// coordinate set its normal map reads, before meshes are moved into world space, which
     /// carries the tangents along. Other meshes stay as they are: the tangents cost 48 bytes
     /// a triangle.
     pub(super) fn generate_normal_map_tangents(&mut self) {
-        let normal_mapped = |m: u32| {
+        let normal_set = |m: u32| {
             self.materials
                 .get(m as usize)
-                .is_some_and(|m: &Material| m.maps.normal.is_some())
+                .and_then(|m: &Material| m.maps.normal)
+                .map(|s| s.uv_set)
         };
-        // The materials each shared mesh's `u32::MAX` triangles take: its instances'.
+        let normal_mapped = |m: u32| normal_set(m).is_some();
+        // The materials each shared mesh's `u32::MAX` triangles take: its instances' (the
+        // first normal-mapped instance's set where instances differ).
         let mut instance_mapped = vec![false; self.meshes.len()];
+        let mut instance_set = vec![None; self.meshes.len()];
         for o in &self.objects {
             if let Shape::Mesh { mesh, .. } = o.shape {
                 if let Some(flag) = instance_mapped.get_mut(mesh as usize - 1) {
                     *flag |= normal_mapped(o.material);
+                    let set = &mut instance_set[mesh as usize - 1];
+                    *set = set.or(normal_set(o.material));
                 }
             }
         }
+        let set_of = |materials: &[u32], instances: Option<u8>, t: usize| {
+            match materials.get(t).copied().unwrap_or(u32::MAX) {
+                u32::MAX => instances,
+                m => normal_set(m),
+            }
+            .unwrap_or(0)
+        };
         let wants = |mesh: &TriangleMesh, materials: &[u32], instances: bool| {
             mesh.tangent_indices.is_empty()
                 && materials.iter().any(|&m| match m {
@@ -53,18 +67,23 @@ impl SceneBuilder {
             })
             .collect();
         if loose {
-            self.loose.generate_tangents();
+            let materials = &self.loose_material;
+            self.loose
+                .generate_tangents_by_set(|t| set_of(materials, None, t));
         }
-        for ((mesh, _), wanted) in self.moving_loose.values_mut().zip(moving) {
+        for ((mesh, materials), wanted) in self.moving_loose.values_mut().zip(moving) {
             if wanted {
-                mesh.generate_tangents();
+                mesh.generate_tangents_by_set(|t| set_of(materials, None, t));
             }
         }
         self.meshes
             .par_iter_mut()
             .zip(shared)
-            .filter(|(_, wanted)| *wanted)
-            .for_each(|((mesh, _, _), _)| mesh.generate_tangents());
+            .zip(instance_set)
+            .filter(|((_, wanted), _)| *wanted)
+            .for_each(|(((mesh, materials, _), _), instances)| {
+                mesh.generate_tangents_by_set(|t| set_of(materials, instances, t))
+            });
     }
 }
 
@@ -107,6 +126,31 @@ mod tests {
         let has = |i: u32| !b.meshes[i as usize].0.tangent_indices.is_empty();
         assert!(has(own) && has(by_instance));
         assert!(!has(neither));
+    }
+
+    #[test]
+    fn tangents_come_from_the_set_of_the_normal_map() {
+        let mut b = SceneBuilder::new();
+        let mut on_set_1 = Material::default();
+        on_set_1.maps.normal = Some(TextureSlot::new(0).at_uv_set(1));
+        let on_set_1 = b.material(on_set_1);
+        // Set 1 turned a quarter: u along +y.
+        let mut m = quad();
+        m.uvs1 = vec![Vec2::Y, Vec2::ZERO, Vec2::X, Vec2::ONE];
+        m.uv1_indices = m.uv_indices.clone();
+        let own = b.mesh(m.clone(), vec![on_set_1; 2], "own");
+        let by_instance = b.mesh(m, Vec::new(), "by instance");
+        b.instance(by_instance, &Transform::IDENTITY, on_set_1)
+            .unwrap();
+        b.generate_normal_map_tangents();
+        for mesh in [own, by_instance] {
+            let mesh = &b.meshes[mesh as usize].0;
+            for t in 0..2 {
+                for c in mesh.tangent_corners(t).expect("tangents") {
+                    assert!((c.truncate() - Vec3::Y).length() < 1e-5, "{c}");
+                }
+            }
+        }
     }
 
     #[test]
