@@ -56,12 +56,17 @@ fn base_and_emissive(base: &str, emissive: &str) -> String {
 /// What the camera's ray toward `p` finds: the shaded material's base colour and emission,
 /// the lanes' base colour, the emitter's radiance at the hit, and the shading normal.
 fn look(scene: &Scene, p: Vec3) -> (Vec3, Vec3, Vec3, Vec3, Vec3) {
+    look_with_cone(scene, p, 0.0)
+}
+
+/// [`look`] with a ray cone `cone_width` wide at the hit.
+fn look_with_cone(scene: &Scene, p: Vec3, cone_width: f32) -> (Vec3, Vec3, Vec3, Vec3, Vec3) {
     let eye = scene.camera.eye();
     let ray = Ray::new(eye, (p - eye).normalize());
     let hit = scene.intersect(&ray).expect("the probe hits the quad");
     let mut si = scene.surface(&ray, &hit);
-    let m = scene.shade(&ray, &hit, &mut si, 0.0);
-    let lanes = scene.diffuse_at(&ray, &hit, scene.hit_material(&hit), 0.0);
+    let m = scene.shade(&ray, &hit, &mut si, cone_width);
+    let lanes = scene.diffuse_at(&ray, &hit, scene.hit_material(&hit), cone_width);
     let radiance = si
         .emitter
         .map_or(Vec3::ZERO, |e| scene.emitter_radiance(e as usize, si.p));
@@ -157,6 +162,36 @@ fn the_texture_transforms_tex_coord_overrides_the_texture_infos() {
         near(base, RED, 1e-5) && near(emission, RED, 1e-5),
         "{base} {emission}"
     );
+}
+
+#[test]
+fn each_set_takes_the_mip_level_of_its_own_scale() {
+    // Set 1 is set 0 times 5: at the top-left quadrant's centre both read the red texel's
+    // centre, but a texel of set 1 is a fifth as wide on the surface. A cone half a unit
+    // wide covers a quarter of set 0's texel (level 0: red) and 2.5 of set 1's, whose
+    // lookup falls to the 1 x 1 level, the image's mean (a half in every channel, linear).
+    let five = [0.0, 5.0, 5.0, 5.0, 5.0, 0.0, 0.0, 0.0];
+    let json = quad_json(
+        &base_and_emissive(r#"{"index":0,"texCoord":1}"#, r#"{"index":0}"#),
+        Some(five),
+        &quadrant_png(),
+    );
+    let scene = build(&json);
+    let at = Vec3::new(-0.5, 0.5, 0.0);
+    let (base, emission, lanes, ..) = look_with_cone(&scene, at, 0.0);
+    assert!(
+        near(base, RED, 1e-5) && near(lanes, RED, 1e-5),
+        "{base} {lanes}"
+    );
+    assert!(near(emission, RED, 1e-5), "{emission}");
+    let (base, emission, lanes, ..) = look_with_cone(&scene, at, 0.5);
+    assert!(
+        near(emission, RED, 1e-5),
+        "set 0 stays at level 0: {emission}"
+    );
+    let mean = Vec3::splat(0.5);
+    assert!(near(base, mean, 0.02), "set 1 reads the mean: {base}");
+    assert!(near(lanes, mean, 0.02), "the lanes too: {lanes}");
 }
 
 /// TEXCOORD_1 turned a quarter: u along +y, v (penumbra's, up) along -x.
