@@ -1,8 +1,9 @@
 //! Two texture-coordinate sets (TEXCOORD_0 and TEXCOORD_1) on small files written here: each
 //! texture is looked up at the set it names (textureInfo `texCoord`, or
 //! `KHR_texture_transform`'s override), in renders and in the probes of `Scene::shade`, the
-//! lanes' `Scene::diffuse_at` and the emitters' radiance; a normal map on set 1 takes its
-//! frame (MikkTSpace tangents) from set 1; a set the primitive lacks warns.
+//! lanes' `Scene::diffuse_at`, the emitters' radiance and cut-outs, each at the MIP level of
+//! its own set's scale; a normal map on set 1 takes its frame (MikkTSpace tangents) from set
+//! 1; a set the primitive lacks warns.
 
 use super::tests::{build, data_uri, parse, quad, quadrant_png, Doc, SCENE};
 use super::vertex_attribute_tests::texel_png;
@@ -302,4 +303,23 @@ fn a_set_the_primitive_lacks_warns_and_leaves_its_textures_out() {
     };
     let img = crate::render(&scene, &options, &|_, _| {}, None).unwrap().0;
     assert!(img.pixels.iter().all(|p| p.is_finite()));
+}
+
+#[test]
+fn a_cut_out_on_set_1_cuts_where_set_1_says() {
+    // Alpha 0 in the image's left half, 1 in its right; set 1 mirrors it, so under MASK the
+    // quad's right half is the hole. The emissive texture keeps set 0 in use.
+    let img = image::RgbaImage::from_fn(2, 1, |x, _| image::Rgba([255, 255, 255, 255 * x as u8]));
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+    let material = r#"{"pbrMetallicRoughness":{"baseColorTexture":{"index":0,"texCoord":1},"metallicFactor":0},
+        "emissiveTexture":{"index":0},"emissiveFactor":[1,1,1],"alphaMode":"MASK"}"#;
+    let json = quad_json(material, Some(MIRRORED_UV), &png.into_inner());
+    let scene = build(&json);
+    let eye = scene.camera.eye();
+    for (x, seen) in [(-0.6f32, true), (-0.3, true), (0.3, false), (0.6, false)] {
+        let p = Vec3::new(x, 0.2, 0.0);
+        let hit = scene.intersect(&Ray::new(eye, (p - eye).normalize()));
+        assert_eq!(hit.is_some(), seen, "at x {x}");
+    }
 }
