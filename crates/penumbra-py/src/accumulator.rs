@@ -21,7 +21,7 @@ pub(crate) struct Accumulator {
 impl Accumulator {
     /// Accumulator(width, height, aovs=None, noise_target=None, min_spp=None): an empty
     /// buffer, with sums for the AOVs named and, with `noise_target`, adaptive sampling's
-    /// half-buffer, counts and active pixels (`min_spp` as `render` takes it, default 32).
+    /// sums of squared pass sums, counts and active pixels (`min_spp` as `render` takes it, default 32).
     #[new]
     #[pyo3(signature = (width, height, aovs=None, noise_target=None, min_spp=None))]
     fn new(
@@ -118,9 +118,9 @@ impl Accumulator {
     /// (rows, columns, 3), whose top-left pixel is (x0, y0), and, in an accumulator with AOVs,
     /// that pass's AOV sums (float64 (rows, columns, k), from `render_tile_sums(aovs=...)`)
     /// and, for the pass of sample 0, the ids (uint32 (rows, columns, 3)). Per pixel, passes
-    /// must be added in canonical order. `pass_start`, the pass's first sample, places its
-    /// sums in adaptive sampling's half-buffer too where the pass is an even one: an
-    /// accumulator with adaptive sampling needs it.
+    /// must be added in canonical order. `pass_start`, the pass's first sample, says that the
+    /// sums are one canonical pass's, whose squares adaptive sampling sums for its estimate:
+    /// an accumulator with adaptive sampling needs it.
     #[pyo3(signature = (x0, y0, sums, aov_values=None, ids=None, pass_start=None))]
     #[allow(clippy::too_many_arguments)]
     fn add(
@@ -191,10 +191,8 @@ impl Accumulator {
             aov,
         };
         match pass_start {
-            // Only the pass's start matters: it says which half-buffer the pass feeds.
-            Some(start) => self
-                .acc
-                .add_in_pass(&sums, &(start..start.saturating_add(PASS_SAMPLES))),
+            // One canonical pass's sums: adaptive sampling sums their squares too.
+            Some(_) => self.acc.add_in_pass(&sums),
             None => self.acc.add(&sums),
         }
         Ok(())

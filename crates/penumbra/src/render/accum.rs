@@ -46,8 +46,8 @@ pub struct Accumulator {
     pub samples: u32,
     /// The AOVs' sums, when the render asks for AOVs (`None`: no buffer at all).
     pub aov: Option<AovSums>,
-    /// Adaptive sampling's half-buffer and per-pixel counts (`None`: every pixel takes every
-    /// pass).
+    /// Adaptive sampling's sums of squared pass sums and per-pixel counts (`None`: every
+    /// pixel takes every pass).
     pub adaptive: Option<AdaptiveState>,
 }
 
@@ -101,14 +101,12 @@ impl Accumulator {
             .is_some_and(AdaptiveState::all_converged)
     }
 
-    /// Adds one tile's sums of the canonical pass `pass` (and, with adaptive sampling, to the
-    /// half-buffer when the pass is an even one).
-    pub fn add_in_pass(&mut self, t: &TileSums, pass: &Range<u32>) {
+    /// Adds one tile's sums of a canonical pass (and, with adaptive sampling, their squares to
+    /// the sums of squared pass sums; a stopped pixel's sums are 0 and add nothing).
+    pub fn add_in_pass(&mut self, t: &TileSums) {
         self.add(t);
         if let Some(a) = &mut self.adaptive {
-            if (pass.start / PASS_SAMPLES).is_multiple_of(2) {
-                add_tile_sums(&mut a.half, self.width, t);
-            }
+            add_tile_squares(&mut a.squares, self.width, t);
         }
     }
 
@@ -200,12 +198,22 @@ impl Accumulator {
 
 /// Adds the tile sums `t` into `dst`, an image's sums `width` wide.
 fn add_tile_sums(dst: &mut [[f64; 3]], width: u32, t: &TileSums) {
+    add_tile_with(dst, width, t, |v| v);
+}
+
+/// Adds the squares of the tile sums `t` into `dst`, an image's sums `width` wide.
+fn add_tile_squares(dst: &mut [[f64; 3]], width: u32, t: &TileSums) {
+    add_tile_with(dst, width, t, |v| v * v);
+}
+
+/// Adds `f` of each of the tile sums `t` into `dst`, an image's sums `width` wide.
+fn add_tile_with(dst: &mut [[f64; 3]], width: u32, t: &TileSums, f: impl Fn(f64) -> f64) {
     let tw = (t.tile.x1 - t.tile.x0) as usize;
     for (row, chunk) in t.sums.chunks(tw).enumerate() {
         let start = (t.tile.y0 as usize + row) * width as usize + t.tile.x0 as usize;
         for (d, src) in dst[start..start + tw].iter_mut().zip(chunk) {
             for c in 0..3 {
-                d[c] += src[c];
+                d[c] += f(src[c]);
             }
         }
     }

@@ -1,20 +1,21 @@
-//! Adaptive sampling (`docs/adaptive.md`): each pixel stops taking samples once the estimated
-//! relative error of its neighbourhood is below a target. The estimate compares the mean of
-//! all a pixel's samples with the mean of its even passes' samples (two interleaved
-//! half-buffers, as Dammertz et al. 2010 and Cycles do), so it needs nothing but sums. The
-//! decisions are made between passes, every [`DECISION_PASSES`] passes, from the accumulated
-//! sums alone: the image is the same bit for bit however the work was split.
+//! Adaptive sampling (`docs/adaptive.md`): each pixel stops taking samples once its
+//! estimated relative error, and that of every pixel around it, is below a target. The
+//! estimate is the spread of the pixel's pass means (batch means: each canonical pass of 16
+//! samples is one batch), so it needs nothing but per-pixel sums of the passes and of their
+//! squares. The decisions are made between passes, every [`DECISION_PASSES`] passes, from the
+//! accumulated sums alone: the image is the same bit for bit however the work was split.
 
 use super::accum::PASS_SAMPLES;
 use crate::error::{Error, Result};
 use crate::sampling::SamplerKind;
 use crate::scene::Scene;
 
-/// Passes between two decisions: a decision needs both half-buffers to hold the same number
-/// of samples, which they do after every even number of passes.
+/// Passes between two decisions: the first decision needs two passes (the spread of one pass
+/// mean is unknown), and later ones come as often, so that a pixel stops within 32 samples of
+/// converging.
 pub const DECISION_PASSES: usize = 2;
 
-/// The default `min_spp`: the first decision, two passes (the estimate needs both halves).
+/// The default `min_spp`: the first decision, two passes.
 pub const DEFAULT_MIN_SPP: u32 = DECISION_PASSES as u32 * PASS_SAMPLES;
 
 /// The floor `F` of the relative error's denominator `sqrt(I^2 + F^2)`: below about this
@@ -23,8 +24,9 @@ pub const DEFAULT_MIN_SPP: u32 = DECISION_PASSES as u32 * PASS_SAMPLES;
 /// (`bench/suite/metrics.py`), so that the estimate is that metric's per-pixel form.
 pub const DARK_FLOOR: f64 = 0.1;
 
-/// The window's radius: a pixel's error is the RMS over the (2r+1)^2 pixels around it, and
-/// it stops only when every pixel of its own window has such an error below the target.
+/// The window's radius: a pixel stops only when every pixel of the (2r+1)^2 window around it
+/// (clipped at the image's edges) has an estimated error below the target, so that noise is
+/// not left in islands beside a converged border and one lucky estimate stops nothing alone.
 pub const WINDOW_RADIUS: usize = 1;
 
 /// What adaptive sampling aims at: the most samples per pixel is the render's `spp`.
@@ -78,14 +80,15 @@ pub fn check_sampler(scene: &Scene, spp: u32) -> Result<()> {
     Ok(())
 }
 
-/// Per-pixel state of an adaptive render: the half-buffer, the samples taken and whether the
-/// pixel still takes samples.
+/// Per-pixel state of an adaptive render: the sums of squared pass sums, the samples taken and
+/// whether the pixel still takes samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AdaptiveState {
     /// The settings.
     pub settings: Adaptive,
-    /// Per pixel, row-major: the sum of the samples of its even passes (pass index even).
-    pub half: Vec<[f64; 3]>,
+    /// Per pixel, row-major: the sum over the passes of the square of each pass's sum (per
+    /// channel), for the spread of the pass means.
+    pub squares: Vec<[f64; 3]>,
     /// Per pixel: the samples taken.
     pub counts: Vec<u32>,
     /// Per pixel: whether it still takes samples (a pixel that stopped never starts again).
@@ -97,7 +100,7 @@ impl AdaptiveState {
     pub fn new(settings: Adaptive, pixels: usize) -> Self {
         AdaptiveState {
             settings,
-            half: vec![[0.0; 3]; pixels],
+            squares: vec![[0.0; 3]; pixels],
             counts: vec![0; pixels],
             active: vec![true; pixels],
         }
@@ -118,45 +121,33 @@ impl AdaptiveState {
     /// (`width` wide). Called between passes, after an even number of them.
     pub fn decide(&mut self, sums: &[[f64; 3]], width: u32) {
         let windows = self.window_errors(sums, width);
-        let (w, r) = (width as usize, WINDOW_RADIUS);
-        let h = sums.len() / w.max(1);
         let target = self.settings.noise_target;
-        let mut stop = vec![false; self.active.len()];
-        for (p, s) in stop.iter_mut().enumerate() {
-            if !self.active[p] || self.counts[p] < self.settings.min_spp {
-                continue;
+        for (p, a) in self.active.iter_mut().enumerate() {
+            if self.counts[p] >= self.settings.min_spp && windows[p] <= target {
+                *a = false;
             }
-            let (x, y) = (p % w, p / w);
-            *s = (y.saturating_sub(r)..(y + r + 1).min(h)).all(|qy| {
-                (x.saturating_sub(r)..(x + r + 1).min(w)).all(|qx| windows[qy * w + qx] <= target)
-            });
-        }
-        for (a, s) in self.active.iter_mut().zip(stop) {
-            *a &= !s;
         }
     }
 
-    /// Per pixel, the RMS of [`pixel_error`] over its window (clipped at the image's edges):
-    /// infinite where a pixel of the window has no estimate.
+    /// Per pixel, the largest [`pixel_error`] over its window (clipped at the image's edges):
+    /// infinite where a pixel of the window has no estimate. A pixel stops when this is below
+    /// the target.
     pub fn window_errors(&self, sums: &[[f64; 3]], width: u32) -> Vec<f64> {
-        let squares: Vec<f64> = (0..sums.len())
-            .map(|p| {
-                pixel_error(sums[p], self.half[p], self.counts[p]).map_or(f64::INFINITY, |e| e * e)
-            })
+        let errors: Vec<f64> = (0..sums.len())
+            .map(|p| pixel_error(sums[p], self.squares[p], self.counts[p]).unwrap_or(f64::INFINITY))
             .collect();
         let (w, r) = (width as usize, WINDOW_RADIUS);
         let h = sums.len() / w.max(1);
         (0..sums.len())
             .map(|p| {
                 let (x, y) = (p % w, p / w);
-                let (mut sum, mut n) = (0.0, 0);
+                let mut most = 0.0f64;
                 for qy in y.saturating_sub(r)..(y + r + 1).min(h) {
                     for qx in x.saturating_sub(r)..(x + r + 1).min(w) {
-                        sum += squares[qy * w + qx];
-                        n += 1;
+                        most = most.max(errors[qy * w + qx]);
                     }
                 }
-                (sum / n as f64).sqrt()
+                most
             })
             .collect()
     }
@@ -176,24 +167,29 @@ impl AdaptiveState {
 }
 
 /// A pixel's estimated relative error from the sum `sum` of its `n` samples and the sum
-/// `half` of those of its even passes (`n / 2` of them):
+/// `squares` of its passes' sums squared, `k = n / 16` passes of 16 samples each:
 ///
-/// `e = sqrt(1/3 * sum over R, G, B of (I - A)^2 / (I^2 + F^2))`,
+/// `e = sqrt(1/3 * sum over R, G, B of V / (I^2 + F^2))`, `V = (squares - sum^2 / k) /
+/// ((k - 1) k 16^2)`,
 ///
-/// `I = sum / n` (the pixel's mean), `A = half / (n / 2)` (the even half's mean), `F` the
-/// [`DARK_FLOOR`]. As `I - A` is half the difference of two independent means of `n / 2`
-/// samples, its square estimates the variance of `I`. `None` unless both halves hold the same
-/// number of samples (`n` a positive multiple of two passes).
-pub fn pixel_error(sum: [f64; 3], half: [f64; 3], n: u32) -> Option<f64> {
+/// `I = sum / n` (the pixel's mean), `F` the [`DARK_FLOOR`]. `V` is the sample variance of the
+/// `k` pass means over `k`: the variance of `I` estimated from the spread of independent
+/// batches, with `k - 1` degrees of freedom (after two passes it is the two-half-buffer
+/// estimate of Dammertz et al. and Cycles; every pass after adds one). `None` unless `n` is a
+/// positive multiple of two passes (every pass whole, at least two).
+pub fn pixel_error(sum: [f64; 3], squares: [f64; 3], n: u32) -> Option<f64> {
     let period = DECISION_PASSES as u32 * PASS_SAMPLES;
     if n == 0 || !n.is_multiple_of(period) {
         return None;
     }
-    let (n, k) = (n as f64, (n / 2) as f64);
+    let k = (n / PASS_SAMPLES) as f64;
+    let batch = PASS_SAMPLES as f64;
     let mut total = 0.0;
     for c in 0..3 {
-        let (i, a) = (sum[c] / n, half[c] / k);
-        total += (i - a) * (i - a) / (i * i + DARK_FLOOR * DARK_FLOOR);
+        let i = sum[c] / n as f64;
+        let spread = (squares[c] - sum[c] * sum[c] / k).max(0.0) / (k - 1.0);
+        let variance = spread / (k * batch * batch);
+        total += variance / (i * i + DARK_FLOOR * DARK_FLOOR);
     }
     Some((total / 3.0).sqrt())
 }

@@ -12,15 +12,15 @@
 //! | scene hash u64 | samples done u32 | AOV set u32 | noise target f64 | min spp u32
 //! | sums: width * height * 3 f64
 //! | AOV sums: width * height * k f64 | AOV ids: width * height * 3 u32 (with id AOVs)
-//! | half-buffer: width * height * 3 f64 | samples: width * height u32
+//! | squared pass sums: width * height * 3 f64 | samples: width * height u32
 //! | active: width * height u8 (these three with adaptive sampling)
 //! | FNV-1a 64 of the above
 //! ```
 //!
 //! `k` is [`AovSums::values_per_pixel`] of the set (0 without AOVs); a min spp of 0 means no
 //! adaptive sampling (the noise target is then 0). Version 2 added the AOV set and sums,
-//! version 3 adaptive sampling's settings and state; older files are refused with that
-//! reason.
+//! version 3 adaptive sampling's settings and state, version 4 replaced that state's
+//! half-buffer by the sums of squared pass sums; older files are refused with that reason.
 
 use super::accum::{passes, Accumulator};
 use super::adaptive::{Adaptive, AdaptiveState};
@@ -31,10 +31,10 @@ use crate::scene::Scene;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"PNBRCKPT";
-const VERSION: u32 = 3;
+const VERSION: u32 = 4;
 /// Bytes before the sums.
 const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4 + 4 + 8 + 4;
-/// Bytes per pixel of adaptive sampling's state: half-buffer, samples, active.
+/// Bytes per pixel of adaptive sampling's state: squared pass sums, samples, active.
 const ADAPTIVE_BYTES: u128 = 24 + 4 + 1;
 
 /// What identifies a render: a checkpoint resumes only the render it was written by.
@@ -219,7 +219,7 @@ impl Checkpoint {
             }
         }
         if let Some(a) = &self.acc.adaptive {
-            for c in a.half.iter().flatten() {
+            for c in a.squares.iter().flatten() {
                 out.extend_from_slice(&c.to_le_bytes());
             }
             for n in &a.counts {
@@ -248,6 +248,10 @@ impl Checkpoint {
                 2 => {
                     " (version 3 added adaptive sampling's half-buffer and per-pixel samples; \
                      render again from the start)"
+                }
+                3 => {
+                    " (version 4 replaced adaptive sampling's half-buffer by the sums of \
+                     squared pass sums; render again from the start)"
                 }
                 _ => "",
             };
@@ -327,11 +331,11 @@ impl Checkpoint {
             AovSums::from_parts(aovs, pixels, f64s(values), ids, true).expect("sizes checked above")
         });
         let adaptive = settings.map(|settings| {
-            let (half, rest) = state.split_at(pixels * 24);
+            let (squares, rest) = state.split_at(pixels * 24);
             let (counts, active) = rest.split_at(pixels * 4);
             AdaptiveState {
                 settings,
-                half: f64s(half)
+                squares: f64s(squares)
                     .chunks_exact(3)
                     .map(|c| [c[0], c[1], c[2]])
                     .collect(),
@@ -463,13 +467,19 @@ mod tests {
         assert!(msg(&version).contains("version 9"));
         version[8] = 1;
         assert!(
-            msg(&version).contains("version 1, this penumbra reads 3 (version 2 added the AOVs"),
+            msg(&version).contains("version 1, this penumbra reads 4 (version 2 added the AOVs"),
             "{}",
             msg(&version)
         );
         version[8] = 2;
         assert!(
-            msg(&version).contains("version 2, this penumbra reads 3 (version 3 added adaptive"),
+            msg(&version).contains("version 2, this penumbra reads 4 (version 3 added adaptive"),
+            "{}",
+            msg(&version)
+        );
+        version[8] = 3;
+        assert!(
+            msg(&version).contains("version 3, this penumbra reads 4 (version 4 replaced"),
             "{}",
             msg(&version)
         );

@@ -133,7 +133,7 @@ pub fn check_render(
     check_buffers(width, height, checkpointing, aovs, false, max)
 }
 
-/// Bytes per pixel of adaptive sampling: the half-buffer (24), the sample count (4), the
+/// Bytes per pixel of adaptive sampling: the squared pass sums (24), the sample count (4), the
 /// active flag and the copy a run of passes samples by (2), and the two f64 error planes of a
 /// decision (16); while a checkpoint is made or read, the first three again, twice (its copy
 /// and the file's bytes).
@@ -254,7 +254,7 @@ mod tests {
                 && e.to_string().contains("(120 bytes per pixel)"),
             "{e}"
         );
-        // Adaptive sampling: half-buffer, counts, flags and error planes (46), its checkpoint
+        // Adaptive sampling: squared pass sums, counts, flags and error planes (46), its checkpoint
         // copies (58) when checkpointing.
         let e = check_buffers(32, 24, false, AovSet::NONE, true, 1024).unwrap_err();
         assert!(

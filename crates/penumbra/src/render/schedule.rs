@@ -190,7 +190,7 @@ pub(crate) fn run_passes(
                 let mut a = acc.lock().expect("no panics while held");
                 let pass = &passes[w.first];
                 for t in done.iter().flatten() {
-                    a.add_in_pass(t, pass);
+                    a.add_in_pass(t);
                 }
                 a.end_pass(pass, active);
                 w.first += 1;

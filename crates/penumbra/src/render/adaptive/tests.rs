@@ -11,20 +11,51 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 #[test]
 fn pixel_error_is_the_formula_by_hand() {
-    // 32 samples: all of them sum to (8, 1.6, 0), the even pass's 16 to (3, 1, 0).
-    // I = (0.25, 0.05, 0), A = (0.1875, 0.0625, 0);
-    // e^2 = ((0.0625^2 / (0.0625 + 0.01)) + (0.0125^2 / (0.0025 + 0.01)) + 0) / 3.
-    let e = pixel_error([8.0, 1.6, 0.0], [3.0, 1.0, 0.0], 32).unwrap();
+    // Two passes of sums (3, 1, 0) and (5, 0.6, 0): all 32 samples sum to (8, 1.6, 0), the
+    // squares of the pass sums to (34, 1.36, 0). I = (0.25, 0.05, 0); the pass means are
+    // (0.1875, 0.0625, 0) and (0.3125, 0.0375, 0), whose sample variance over 2 is
+    // (0.0625^2, 0.0125^2, 0), the half-buffer estimate's (I - A)^2 with A the first's mean.
+    let e = pixel_error([8.0, 1.6, 0.0], [34.0, 1.36, 0.0], 32).unwrap();
     let r = 0.0625f64.powi(2) / 0.0725;
     let g = 0.0125f64.powi(2) / 0.0125;
     let want = ((r + g) / 3.0).sqrt();
     assert!((e - want).abs() < 1e-15, "{e} against {want}");
-    // Halves of unequal sizes, or no samples, give no estimate; equal halves no error.
-    assert_eq!(pixel_error([1.0; 3], [0.5; 3], 16), None);
+    // Four passes of sums 16, 32, 16, 32 (means 1, 2, 1, 2): I = 1.5, the means' sample
+    // variance 1 / 3, over 4: V = 1 / 12.
+    let e = pixel_error([96.0; 3], [2560.0; 3], 64).unwrap();
+    let want = (1.0f64 / 12.0 / 2.26).sqrt();
+    assert!((e - want).abs() < 1e-15, "{e} against {want}");
+    // An odd number of passes, or no samples, give no estimate; equal passes no error.
+    assert_eq!(pixel_error([1.0; 3], [1.0; 3], 16), None);
     assert_eq!(pixel_error([0.0; 3], [0.0; 3], 0), None);
-    assert_eq!(pixel_error([6.4; 3], [3.2; 3], 64), Some(0.0));
+    assert_eq!(pixel_error([6.4; 3], [10.24; 3], 64), Some(0.0));
     // A black pixel has no error: the floor keeps the denominator away from 0.
     assert_eq!(pixel_error([0.0; 3], [0.0; 3], 32), Some(0.0));
+}
+
+#[test]
+fn the_squared_error_estimates_the_variance_of_the_mean() {
+    // Samples uniform in [0, 1): the mean of n has variance 1 / (12 n). Over many pixels of
+    // eight passes each, e^2 (I^2 + F^2) averages to it (the sample variance of the pass
+    // means is unbiased; I^2 differs from 0.25 by the variance, 0.03 % of it).
+    let n = 8 * PASS_SAMPLES;
+    let trials = 4000;
+    let mut rng = crate::sampling::Pcg32::new(7, 1);
+    let mut total = 0.0;
+    for _ in 0..trials {
+        let (mut sum, mut squares) = (0.0f64, 0.0f64);
+        for _ in 0..n / PASS_SAMPLES {
+            let pass: f64 = (0..PASS_SAMPLES).map(|_| rng.next_f32() as f64).sum();
+            sum += pass;
+            squares += pass * pass;
+        }
+        let i = sum / n as f64;
+        let e = pixel_error([sum; 3], [squares; 3], n).unwrap();
+        total += e * e * (i * i + DARK_FLOOR * DARK_FLOOR);
+    }
+    let (got, want) = (total / trials as f64, 1.0 / (12.0 * n as f64));
+    // Seven degrees of freedom a pixel: the mean over 4000 has a relative spread of 0.8 %.
+    assert!((got / want - 1.0).abs() < 0.04, "{got} against {want}");
 }
 
 #[test]
@@ -45,18 +76,17 @@ fn settings_out_of_range_are_refused() {
     assert_eq!(Adaptive::new(0.05, None, 20).unwrap().min_spp, 20);
 }
 
-/// A `w x h` state after 32 samples of every pixel, each of mean 1 and no error, but for the
-/// pixel `noisy`, whose halves differ.
+/// A `w x h` state after 32 samples of every pixel, each of mean 1 and no error (two passes
+/// of sum 16), but for the pixel `noisy`, whose passes sum to 24 and 8.
 fn state_with_one_noisy_pixel(w: usize, h: usize, noisy: usize) -> (AdaptiveState, Vec<[f64; 3]>) {
     let a = Adaptive::new(0.05, None, 256).unwrap();
     let mut s = AdaptiveState::new(a, w * h);
-    let mut sums = vec![[32.0; 3]; w * h];
+    let sums = vec![[32.0; 3]; w * h];
     for p in 0..w * h {
         s.counts[p] = 32;
-        s.half[p] = [16.0; 3];
+        s.squares[p] = [2.0 * 16.0 * 16.0; 3];
     }
-    sums[noisy] = [32.0; 3];
-    s.half[noisy] = [24.0; 3];
+    s.squares[noisy] = [24.0 * 24.0 + 8.0 * 8.0; 3];
     (s, sums)
 }
 
@@ -65,22 +95,24 @@ fn a_pixel_stops_only_when_its_whole_neighbourhood_has_converged() {
     let (w, h) = (9, 7);
     let noisy = 3 * w + 4;
     let (mut s, sums) = state_with_one_noisy_pixel(w, h, noisy);
-    // The noisy pixel: I = 1, A = 1.5, e = 0.5 / sqrt(1.01); its window's RMS is e / 3.
-    let e = pixel_error(sums[noisy], s.half[noisy], 32).unwrap();
+    // The noisy pixel: I = 1, pass means 1.5 and 0.5, V = 0.25, e = 0.5 / sqrt(1.01); the
+    // window of every pixel within one of it holds that error, the others none.
+    let e = pixel_error(sums[noisy], s.squares[noisy], 32).unwrap();
     assert!((e - 0.5 / 1.01f64.sqrt()).abs() < 1e-12);
     let windows = s.window_errors(&sums, w as u32);
-    assert!((windows[noisy] - e / 3.0).abs() < 1e-12);
-    assert!((windows[0]).abs() < 1e-12);
+    for (p, &got) in windows.iter().enumerate() {
+        let near = (p % w).abs_diff(4) <= 1 && (p / w).abs_diff(3) <= 1;
+        assert_eq!(got, if near { e } else { 0.0 }, "pixel {p}");
+    }
     s.decide(&sums, w as u32);
-    // Windows within one pixel of the noisy one are over the target, so every pixel within
-    // two stays active (a 5 x 5 block): no converged island next to noise.
+    // So the 3 x 3 block around the noisy pixel stays active: no converged pixel beside noise.
     for y in 0..h {
         for x in 0..w {
-            let near = x.abs_diff(4) <= 2 && y.abs_diff(3) <= 2;
+            let near = x.abs_diff(4) <= 1 && y.abs_diff(3) <= 1;
             assert_eq!(s.active[y * w + x], near, "({x}, {y})");
         }
     }
-    assert!((s.converged_fraction() - (63.0 - 25.0) / 63.0).abs() < 1e-12);
+    assert!((s.converged_fraction() - (63.0 - 9.0) / 63.0).abs() < 1e-12);
     // Below min_spp nothing stops.
     let (mut s, sums) = state_with_one_noisy_pixel(w, h, noisy);
     s.settings.min_spp = 64;
@@ -102,9 +134,9 @@ fn the_accumulator_decides_after_even_numbers_of_passes_only() {
         acc.samples = samples;
         assert_eq!(acc.decide_if_due(), due, "{samples} samples");
     }
-    // The decision is the state's own: the 5 x 5 block around the noisy pixel stays.
+    // The decision is the state's own: the 3 x 3 block around the noisy pixel stays.
     let a = acc.adaptive.as_ref().unwrap();
-    assert_eq!(a.active.iter().filter(|a| **a).count(), 25);
+    assert_eq!(a.active.iter().filter(|a| **a).count(), 9);
 }
 
 #[test]
@@ -265,11 +297,12 @@ fn stopped_pixels_take_no_samples() {
         AovSet::NONE,
         Some(Adaptive::new(0.1, None, 64).unwrap()),
     );
-    acc.add_in_pass(&some, &(0..16));
+    acc.add_in_pass(&some);
     acc.end_pass(&(0..16), Some(&mask));
     let a = acc.adaptive.as_ref().unwrap();
     assert!((0..24 * 18).all(|p| a.counts[p] == if mask[p] { 16 } else { 0 }));
-    assert_eq!(a.half, acc.sums, "pass 0 is an even pass");
+    let squared: Vec<[f64; 3]> = acc.sums.iter().map(|s| s.map(|v| v * v)).collect();
+    assert_eq!(a.squares, squared, "one pass: the squares of its sums");
 }
 
 #[test]
