@@ -158,6 +158,48 @@ def test_stopped_pixels_take_no_more_samples(client_of):
     assert bits(got["beauty"]) == bits(want)
 
 
+class Recorder:
+    """A progress callable with a ``converged`` attribute, as ``ProgressBar`` has: records each
+    call with the fraction set when it was made."""
+
+    def __init__(self):
+        self.converged = None
+        self.calls: list[tuple[int, int, float | None]] = []
+
+    def __call__(self, done: int, total: int) -> None:
+        self.calls.append((done, total, self.converged))
+
+
+def test_progress_reports_the_fraction_of_converged_pixels(client_of):
+    import io
+
+    scene = penumbra.loads(UNEVEN)
+    settings = dict(noise_target=0.1, max_spp=96)
+    counts = penumbra.render(scene, aovs=["samples"], progress=False, **settings)["samples"]
+    most = settings["max_spp"]
+    assert counts.min() < most and counts.max() == most, (counts.min(), counts.max())
+    rec, stats = Recorder(), {}
+    pd.render(scene, client_of(2), tile=8, passes=2, progress=rec, stats=stats, **settings)
+    # After the decision at 32 k samples (short of the maximum), the pixels stopped are those
+    # that the local render left with at most 32 k samples: the fractions in the order shown.
+    period = pd.ADAPTIVE_DECISION_PASSES * penumbra.PASS_SAMPLES
+    want = [0.0] + [float(np.mean(counts <= n)) for n in range(period, most, period)]
+    seen = [c for _, _, c in rec.calls]
+    shown = [c for i, c in enumerate(seen) if i == 0 or c != seen[i - 1]]
+    assert shown[: len(want)] == [f for i, f in enumerate(want) if i == 0 or f != want[i - 1]], (shown, want)
+    # The last decision, at the maximum, may stop more; every pixel short of it has stopped.
+    assert stats["converged"] == shown[-1] and np.mean(counts < most) <= shown[-1] <= 1
+    assert rec.calls[-1][:2] == (stats["tasks"], stats["tasks"]) and len(rec.calls) == stats["tasks"]
+    # The bar draws it as `penumbra render` does.
+    out = io.StringIO()
+    pd.render(scene, client_of(1), tile=8, passes=2, progress=pd.ProgressBar(0, stream=out, force=True), **settings)
+    assert out.getvalue().endswith(f", {100 * stats['converged']:.1f} % of pixels converged\n"), out.getvalue()[-120:]
+    # Without adaptive sampling nothing is set.
+    rec = Recorder()
+    pd.render(scene, client_of(1), spp=32, tile=8, progress=rec)
+    assert {c for _, _, c in rec.calls} == {None}
+
+
 def test_tile_sums_of_inactive_pixels_stay_zero():
     scene = penumbra.loads(UNEVEN)
     tile = dict(x0=3, y0=2, x1=15, y1=11, sample_start=32, sample_end=64, spp=128)
@@ -184,7 +226,7 @@ def test_the_adaptive_accumulator_keeps_the_passes_in_order_and_decides():
         acc.end_pass(16, 32)
     acc.add(0, 0, sums, pass_start=0)
     acc.end_pass(0, 16)
-    assert not acc.decide(), "one pass: the half-buffers differ in size, no decision"
+    assert not acc.decide(), "one pass: no spread of pass means yet, no decision"
     acc.add(0, 0, sums, pass_start=16)
     acc.end_pass(16, 32)
     # Black pixels without noise: both halves' means agree, the error is 0 and all stop.

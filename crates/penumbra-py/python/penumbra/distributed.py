@@ -94,7 +94,8 @@ def _round_tasks(
 
 class ProgressBar:
     """A one-line progress bar with ETA on a stream (drawn only when it is a terminal, unless
-    ``force``)."""
+    ``force``). With adaptive sampling :func:`render` also sets :attr:`converged`, and the line
+    shows it as ``penumbra render`` does: the fraction of pixels that have stopped."""
 
     def __init__(self, total: int, stream: Any = None, force: bool = False, label: str = "tasks"):
         self.total = total
@@ -103,6 +104,8 @@ class ProgressBar:
         self.label = label
         self.start = time.monotonic()
         self.last = 0.0
+        #: The fraction of pixels converged (adaptive sampling; ``None``: not shown).
+        self.converged: float | None = None
 
     def __call__(self, done: int, total: int) -> None:
         if not self.enabled:
@@ -116,9 +119,10 @@ class ProgressBar:
         eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
         width = 30
         fill = int(round(frac * width))
+        pixels = "" if self.converged is None else f", {100 * self.converged:.1f} % of pixels converged"
         self.stream.write(
             f"\r[{'#' * fill}{'.' * (width - fill)}] {100 * frac:5.1f}% {done}/{total} {self.label}"
-            f"  {elapsed:6.1f} s  ETA {eta:6.1f} s"
+            f"  {elapsed:6.1f} s  ETA {eta:6.1f} s{pixels}"
         )
         if done >= total:
             self.stream.write("\n")
@@ -158,9 +162,13 @@ def render(
     :data:`penumbra.PASS_SAMPLES` samples) per task (at most a round's with adaptive
     sampling). ``progress`` is true for a progress bar on stderr, or a callable
     ``progress(done, total)`` counting tasks (with adaptive sampling ``total`` is an estimate,
-    revised each round as pixels stop). ``threads`` limits each task's threads (default: all
-    cores of the worker's machine, or ``RAYON_NUM_THREADS``). ``stats``, if given, receives
-    ``tasks``, ``rays``, ``seconds`` and ``rounds``. An image too large for ``max_memory`` (the
+    revised each round as pixels stop). With adaptive sampling the bar also shows the fraction
+    of pixels converged, updated after each round's decision; a callable that has a
+    ``converged`` attribute (a :class:`ProgressBar` of one's own, say) gets it set to that
+    fraction before it is called. ``threads`` limits each task's threads (default: all cores
+    of the worker's machine, or ``RAYON_NUM_THREADS``). ``stats``, if given, receives
+    ``tasks``, ``rays``, ``seconds``, ``rounds`` and, with adaptive sampling, ``converged``
+    (the final fraction). An image too large for ``max_memory`` (the
     client's sums, AOV sums and adaptive buffers), bad adaptive settings or a stratified
     sampler with ``noise_target`` are refused with ``ValueError`` before any task is sent, as
     by :func:`penumbra.render`.
@@ -198,6 +206,10 @@ def render(
         bar = ProgressBar(0)
     else:
         bar = None
+    # Where the fraction of converged pixels goes: a bar (or any callable) with the attribute.
+    shows_converged = adaptive and bar is not None and hasattr(bar, "converged")
+    if shows_converged:
+        bar.converged = 0.0  # type: ignore[union-attr]
     acc = Accumulator(scene.width, scene.height, aovs=names, noise_target=noise_target, min_spp=min_spp)
     # The AOVs and adaptive settings are part of each task's key: their results differ.
     render_key = (
@@ -259,11 +271,25 @@ def render(
                 acc.end_pass(*ps[p])
             acc.decide()
             rounds_run += 1
+            if bar is not None:
+                # The round's last task is reported here, after the decision, so that the
+                # fraction shown is the one the next round starts from (the last: the final).
+                if shows_converged:
+                    bar.converged = _converged(acc)  # type: ignore[union-attr]
+                bar(done, max(total, done))
     finally:
         recipe.release()
     if stats is not None:
         stats.update(tasks=done, rays=rays, seconds=time.monotonic() - start, rounds=rounds_run)
+        if adaptive:
+            stats["converged"] = _converged(acc)
     return acc.image() if names is None else acc.aovs()
+
+
+def _converged(acc: Accumulator) -> float:
+    """The fraction of pixels that have stopped (adaptive sampling)."""
+    active = acc.active
+    return 0.0 if active is None else float(1.0 - active.mean())
 
 
 def _gather(
@@ -278,8 +304,9 @@ def _gather(
     total: int,
 ) -> tuple[int, dict[int, int]]:
     """Adds the results of one round's ``futures`` (key: (future, task)) as they arrive, per
-    tile in pass order from pass ``lo``; returns the rays traced and, per tile, the next pass
-    to add (every tile's should then be the round's end). Cancels what is left on an error."""
+    tile in pass order from pass ``lo``, reporting each but the last to ``bar``; returns the
+    rays traced and, per tile, the next pass to add (every tile's should then be the round's
+    end). Cancels what is left on an error."""
     # Per tile: the next pass to add, and runs (a task's result) that arrived ahead of it.
     next_pass: dict[int, int] = {}
     pending: dict[int, dict[int, tuple]] = {}
@@ -305,7 +332,7 @@ def _gather(
                 n += chunk.shape[0]
             next_pass[t.tile] = n
             done += 1
-            if bar is not None:
+            if bar is not None and futures:
                 bar(done, max(total, done))
     finally:
         if futures:
