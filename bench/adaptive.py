@@ -85,13 +85,17 @@ def bright_sky(width: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def scene_texts(width: int) -> dict[str, str]:
-    return {
-        "glass and caustic": suite_scenes.glass(width, None),
-        "dark corner": dark_corner(width),
-        "bright sky": bright_sky(width),
-        "Mitsuba box": suite_scenes.cornell(width, None),
-    }
+SCENES = {
+    "glass and caustic": lambda width: suite_scenes.glass(width, None),
+    "dark corner": dark_corner,
+    "bright sky": bright_sky,
+    "Mitsuba box": lambda width: suite_scenes.cornell(width, None),  # converted with mitsuba
+}
+
+
+def scene_texts(width: int, names: list[str] | None = None) -> dict[str, str]:
+    """The scenes' texts at `width`, of `names` only (all by default): the box needs mitsuba."""
+    return {name: SCENES[name](width) for name in (names or list(SCENES))}
 
 
 def render(penumbra: str, scene: str, out: str, args: list[str], threads: int) -> dict:
@@ -139,8 +143,8 @@ def main() -> int:
     rows = []
     work = tempfile.mkdtemp(prefix="penumbra-adaptive-")
     os.makedirs(a.cache, exist_ok=True)
-    texts = scene_texts(a.width)
-    chosen = a.scenes.split(",") if a.scenes else list(texts)
+    chosen = a.scenes.split(",") if a.scenes else list(SCENES)
+    texts = scene_texts(a.width, chosen)
     for name in chosen:
         stem = os.path.join(work, name.replace(" ", "_"))
         path, sobol_path = stem + ".test", stem + ".sobol.test"

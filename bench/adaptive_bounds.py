@@ -81,8 +81,8 @@ def main() -> int:
     ap.add_argument("--max-spp", type=int, default=512)
     ap.add_argument("--scenes", help="comma-separated subset of the scene names")
     a = ap.parse_args()
-    texts = scene_texts(a.width)
-    for name in a.scenes.split(",") if a.scenes else list(texts):
+    texts = scene_texts(a.width, a.scenes.split(",") if a.scenes else None)
+    for name in texts:
         row = bounds(texts[name], a.seeds, a.spp, a.target, a.min_spp, a.max_spp)
         print(json.dumps(dict(scene=name, **{k: round(v, 4) for k, v in row.items()})), flush=True)
     return 0
