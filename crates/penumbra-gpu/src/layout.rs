@@ -64,6 +64,9 @@ pub mod material_kind {
     pub const SMOOTH_DIELECTRIC: u32 = 2;
     /// A rough dielectric (GGX microfacets, `alpha` its roughness).
     pub const ROUGH_DIELECTRIC: u32 = 3;
+    /// glTF's metallic-roughness material: `diffuse` the base colour, `shininess` metallic,
+    /// `alpha` the perceptual roughness, `transmission[0]` the transmission factor, `ior`.
+    pub const PBR: u32 = 4;
 }
 
 /// A material of the path tracer.

@@ -34,6 +34,8 @@ const PATH_KERNEL: &str = concat!(
     "\n",
     include_str!("kernels/dielectric.wgsl"),
     "\n",
+    include_str!("kernels/pbr.wgsl"),
+    "\n",
     include_str!("kernels/lights.wgsl"),
     "\n",
     include_str!("kernels/environment.wgsl"),

@@ -69,7 +69,16 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
         return unsupported("cut-outs, opacity below 1 and one-sided surfaces");
     }
     if m.brdf == BrdfKind::Pbr {
-        return unsupported("the metallic-roughness material (brdf pbr)");
+        let p = m.pbr_surface();
+        return Ok(GpuMaterial {
+            diffuse: p.base_color.to_array(),
+            kind: material_kind::PBR,
+            shininess: p.metallic,
+            transmission: [p.transmission, 0.0, 0.0],
+            alpha: p.roughness,
+            ior: p.ior,
+            ..GpuMaterial::default()
+        });
     }
     let kind = if m.is_dielectric() {
         if m.is_thin_pane() {

@@ -514,6 +514,51 @@ fn emissive_spheres_match_the_closed_form_and_the_cpu() {
 }
 
 #[test]
+fn the_metallic_roughness_material_matches_the_cpu() {
+    // brdf pbr spheres from rough dielectric to smooth metal under a sky and a quad light,
+    // and a thin transmitting sheet (smooth and rough) in front of the floor; ior 2.5 (f0
+    // 0.18) so that the dielectric Fresnel terms weigh.
+    let mut text = String::from(
+        "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+         maxdepth 4\ncamera 0 1 6 0 0 0 0 1 0 50\nenvcolor 0.3 0.35 0.4\n\
+         quadLight -1 3 -1 0 0 1 1 0 0 6 6 6\n\
+         maxverts 8\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+         vertex -1.5 -1 1.5\nvertex 1.5 -1 1.5\nvertex 1.5 0.2 1.5\nvertex -1.5 0.2 1.5\n\
+         diffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\nbrdf pbr\nior 2.5\n",
+    );
+    for (i, (metallic, roughness, colour)) in [
+        (0.0, 0.5, "0.8 0.2 0.2"),
+        (1.0, 0.3, "0.9 0.7 0.3"),
+        (1.0, 0.0, "0.9 0.9 0.9"),
+        (0.5, 0.8, "0.3 0.5 0.8"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let x = -2.1 + 1.4 * i as f32;
+        text += &format!(
+            "diffuse {colour}\nmetallic {metallic}\nroughness {roughness}\nsphere {x} -0.4 -0.5 0.6\n"
+        );
+    }
+    for roughness in [0.0, 0.4] {
+        let scene = load_text(
+            "pbr",
+            &format!(
+                "{text}metallic 0\nroughness {roughness}\ndiffuse 0.9 0.9 0.9\n\
+                 transmission 0.8 0.8 0.8\ntri 4 5 6\ntri 4 6 7\n"
+            ),
+            32,
+            32,
+        );
+        let what = format!("brdf pbr, sheet roughness {roughness}");
+        let Some(bias) = compare(&what, &scene, 16, 12, 8) else {
+            return;
+        };
+        assert!(bias < 0.25, "{what}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
 fn what_the_gpu_lacks_is_refused_by_name() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
     // Shipped scenes from their own folder (they name files beside them), others as text.
@@ -525,7 +570,7 @@ fn what_the_gpu_lacks_is_refused_by_name() {
         (
             "emission_map.test",
             file("emission_map.test"),
-            "metallic-roughness",
+            "textured materials",
         ),
         ("classic.test", file("classic.test"), "integrator"),
         ("orthographic.test", file("orthographic.test"), "integrator"),

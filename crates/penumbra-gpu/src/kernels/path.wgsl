@@ -110,6 +110,7 @@ const MAT_PHONG: u32 = 0u;
 const MAT_GGX: u32 = 1u;
 const MAT_DIELECTRIC: u32 = 2u;
 const MAT_ROUGH_DIELECTRIC: u32 = 3u;
+const MAT_PBR: u32 = 4u;
 const NEE_OFF: u32 = 0u;
 const NEE_ON: u32 = 1u;
 const NEE_MIS: u32 = 2u;
@@ -206,12 +207,17 @@ fn survives_roulette(path: ptr<function, Path>, r: ptr<function, Rng>) -> bool {
     return true;
 }
 
-fn goes_on(path: ptr<function, Path>, r: ptr<function, Rng>, delta: bool) -> bool {
-    var limit = params.max_bounces;
+// The last vertex that may spawn a ray (PathIntegrator::spawn_limit; `delta`: along a delta
+// lobe): under NEE on, light found by the ray leaving vertex k counts k + 1.
+fn spawn_limit(delta: bool) -> u32 {
     if params.nee == NEE_ON && !delta {
-        limit = max(limit, 1u) - 1u;
+        return max(params.max_bounces, 1u) - 1u;
     }
-    return (*path).vertex <= limit && survives_roulette(path, r);
+    return params.max_bounces;
+}
+
+fn goes_on(path: ptr<function, Path>, r: ptr<function, Rng>, delta: bool) -> bool {
+    return (*path).vertex <= spawn_limit(delta) && survives_roulette(path, r);
 }
 
 // Takes the ray toward `wi` after the throughput was updated; false when the path ends.
@@ -295,6 +301,45 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             }
             path.beta *= b.weight;
             path.eta_scale *= b.eta * b.eta;
+            if !advance(&path, x, ng, b.wi, b.pdf, b.delta) {
+                break;
+            }
+            continue;
+        }
+        if m.kind == MAT_PBR {
+            // PathIntegrator::pbr_vertex, with the shading normal on the viewer's side.
+            let n = select(-ns_own, ns_own, front);
+            let transmits = m.transmission.x > 0.0;
+            if !pbr_delta_only(m) && path.vertex <= params.max_bounces && params.nee != NEE_OFF {
+                let s = sample_light(x, r);
+                // Lights behind count where the surface transmits; normals agree on the side.
+                let lit = select(!(dot(s.wi, ng) <= 0.0), !(dot(s.wi, ng) == 0.0), transmits);
+                if s.pdf > 0.0 && lit && (dot(n, s.wi) > 0.0) == (dot(ng, s.wi) > 0.0) {
+                    var w = 1.0;
+                    if params.nee == NEE_MIS && !s.delta {
+                        w = power_heuristic(s.pdf, pbr_pdf(m, n, wo, s.wi));
+                    }
+                    let contribution = path.beta * pbr_eval(m, n, wo, s.wi) * s.radiance
+                        * (abs(dot(n, s.wi)) / s.pdf * w);
+                    if unoccluded(x, ng, s) {
+                        path.l += contribution;
+                    }
+                }
+            }
+            // Whether the lobe drawn is a delta decides the depth limit: draw it first.
+            if path.vertex > spawn_limit(true) {
+                break;
+            }
+            let u = next_2d(r);
+            let b = pbr_sample(m, n, wo, next_f32(r), u);
+            if !b.ok || path.vertex > spawn_limit(b.delta) || !survives_roulette(&path, r) {
+                break;
+            }
+            // Reflections stay on the viewer's side of the geometry, transmissions cross it.
+            if (dot(b.wi, ng) > 0.0) == (dot(n, b.wi) < 0.0) {
+                break;
+            }
+            path.beta *= b.weight;
             if !advance(&path, x, ng, b.wi, b.pdf, b.delta) {
                 break;
             }

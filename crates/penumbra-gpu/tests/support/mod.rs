@@ -139,6 +139,9 @@ pub fn block_mean(image: &Image, block: u32, bx: u32, by: u32, c: usize) -> f64 
     s / (block * block) as f64
 }
 
+/// The relative difference allowed between two noise-free blocks (f32 against f64 sums).
+const NOISE_FREE_TOLERANCE: f64 = 1e-5;
+
 /// Compares the renders `a` and `b` (independent renders of one scene by two renderers,
 /// several seeds each) block by block and channel by channel with Welch's t test, at a
 /// familywise false-alarm rate of `alpha` (Bonferroni over blocks and channels). Panics
@@ -166,9 +169,13 @@ pub fn assert_same_in_expectation(
                 let (sa, sb) = (va / ma.len() as f64, vb / mb.len() as f64);
                 let se = (sa + sb).sqrt();
                 if se == 0.0 {
-                    assert_eq!(
-                        xa, xb,
-                        "{what}: block ({bx}, {by}) channel {c}: noise-free but different"
+                    // Equal but for rounding: the GPU sums a pixel's samples in f32, the CPU in
+                    // f64, which for the few thousand samples a test takes differ by far less
+                    // than this (a few ulps a sample).
+                    assert!(
+                        (xa - xb).abs() <= NOISE_FREE_TOLERANCE * xa.abs().max(xb.abs()),
+                        "{what}: block ({bx}, {by}) channel {c}: noise-free but different: \
+                         {xa} against {xb}"
                     );
                     continue;
                 }
