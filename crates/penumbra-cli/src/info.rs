@@ -87,10 +87,10 @@ pub fn run(
         "primitives  {} triangles stored ({} drawn, {} with vertex normals), {} spheres, {} ellipsoids",
         c.triangles, c.instanced_triangles, c.smooth_triangles, c.spheres, c.ellipsoids
     );
-    if c.cylinders + c.cones + c.boxes + c.disks + c.polygons > 0 {
+    if c.cylinders + c.cones + c.boxes + c.disks + c.polygons + c.partial_spheres > 0 {
         println!(
-            "            {} cylinders, {} cones, {} boxes, {} disks, {} polygons",
-            c.cylinders, c.cones, c.boxes, c.disks, c.polygons
+            "            {} cylinders, {} cones, {} boxes, {} disks, {} polygons, {} partial spheres",
+            c.cylinders, c.cones, c.boxes, c.disks, c.polygons, c.partial_spheres
         );
     }
     println!(

@@ -10,6 +10,7 @@ use crate::layout::{
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
+use penumbra::geometry::Geom;
 use penumbra::light::{Emitter, EmitterShape};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
@@ -195,10 +196,13 @@ impl SceneData {
                         });
                     }
                 }
-                Shape::Primitive(_) => {
-                    return Err(GpuError::Unsupported(
-                        "cylinders, cones, boxes and disks".into(),
-                    ))
+                Shape::Primitive(p) => {
+                    return Err(GpuError::Unsupported(match p.geom {
+                        Geom::PartialSphere(_) => {
+                            "partial spheres (pbrt's zmin, zmax, phimax)".into()
+                        }
+                        _ => "cylinders, cones, boxes and disks".into(),
+                    }))
                 }
                 Shape::Polygon(_) => return Err(GpuError::Unsupported("polygons".into())),
             }

@@ -80,6 +80,7 @@ impl NativeScene {
         d.set_item("cones", c.cones)?;
         d.set_item("boxes", c.boxes)?;
         d.set_item("disks", c.disks)?;
+        d.set_item("partial_spheres", c.partial_spheres)?;
         d.set_item("polygons", c.polygons)?;
         d.set_item("instances", c.instances)?;
         d.set_item("merged_meshes", c.merged)?;

@@ -1,11 +1,11 @@
-//! Cylinders, cones, boxes, disks and polygons: every accelerator and query kind against
+//! Cylinders, cones, boxes, disks, partial spheres and polygons: every accelerator and query kind against
 //! brute force, area sampling against uniform sampling of directions, normals and uvs on
 //! transformed shapes, and the parser's errors.
 
 use glam::{DMat4, DVec3};
 use penumbra::accel::AccelKind;
 use penumbra::format::test_scene::{load_str, ParseOptions};
-use penumbra::geometry::{Cone, Cuboid, Cylinder, Disk, Geom, Primitive};
+use penumbra::geometry::{Cone, Cuboid, Cylinder, Disk, Geom, PartialSphere, Primitive};
 use penumbra::light::Emitter;
 use penumbra::math::{Ray, Transform, Vec2, Vec3};
 use penumbra::scene::{SceneBuilder, Shape};
@@ -77,7 +77,14 @@ fn random_geom(rng: &mut Rng, kind: usize) -> Geom {
                 max: a + rng.vec(0.2, 1.0),
             })
         }
-        _ => Geom::Disk(Disk::new(base, rng.dir(), rng.range(0.2, 0.9))),
+        3 => Geom::Disk(Disk::new(base, rng.dir(), rng.range(0.2, 0.9))),
+        _ => {
+            // Cut by height, by azimuth or both: the inside shows through the opening.
+            let r = rng.range(0.3, 0.9);
+            let (a, b) = (rng.range(-1.0, 1.0) * r, rng.range(-1.0, 1.0) * r);
+            let (lo, hi) = (a.min(b) - 0.2 * r, a.max(b) + 0.2 * r);
+            Geom::PartialSphere(PartialSphere::new(base, r, lo, hi, rng.range(40.0, 400.0)))
+        }
     }
 }
 
@@ -104,8 +111,8 @@ fn scene(seed: u64, count: usize, kind: AccelKind) -> Scene {
     let m = b.material(Default::default());
     for k in 0..count {
         let t = random_transform(&mut rng, 4.0);
-        match k % 5 {
-            4 => b.polygon(&random_polygon(&mut rng, &t), m).unwrap(),
+        match k % 6 {
+            5 => b.polygon(&random_polygon(&mut rng, &t), m).unwrap(),
             kind => {
                 let g = random_geom(&mut rng, kind);
                 match g {
@@ -113,6 +120,15 @@ fn scene(seed: u64, count: usize, kind: AccelKind) -> Scene {
                     Geom::Cone(c) => b.cone(c.base, c.radius, c.height, c.open, &t, m),
                     Geom::Cuboid(c) => b.cuboid(c.min, c.max, &t, m),
                     Geom::Disk(d) => b.disk(d.center, d.normal, d.radius, &t, m),
+                    Geom::PartialSphere(s) => b.partial_sphere(
+                        s.center,
+                        s.radius,
+                        s.y_min,
+                        s.y_max,
+                        s.phi_max.to_degrees(),
+                        &t,
+                        m,
+                    ),
                 }
                 .unwrap()
             }
@@ -258,9 +274,9 @@ fn area_sampling_agrees_with_uniform_sampling_of_directions() {
     let mut rng = Rng(2024);
     let g = |w: Vec3| 1.0 + w.x * w.x + 0.5 * w.y;
     let mut unseen = 0;
-    for case in 0..12 {
+    for case in 0..15 {
         let t = random_transform(&mut rng, 0.3);
-        let geom = random_geom(&mut rng, case % 4);
+        let geom = random_geom(&mut rng, case % 5);
         let p = Primitive { geom, to_world: t };
         let e = Emitter::primitive(p, Vec3::ONE);
         let b = p.bounds();
@@ -312,7 +328,7 @@ fn area_sampling_agrees_with_uniform_sampling_of_directions() {
             p.geom
         );
     }
-    assert!(unseen <= 3, "{unseen} of 12 emitters unseen");
+    assert!(unseen <= 3, "{unseen} of 15 emitters unseen");
 }
 
 #[test]

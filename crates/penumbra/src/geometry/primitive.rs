@@ -1,10 +1,10 @@
-//! The analytic primitives besides spheres (cylinders, cones, boxes, disks) as one placed
-//! shape: an object-space primitive and its transform to the world. Rays are taken to object
+//! The analytic primitives besides whole spheres (cylinders, cones, boxes, disks, partial
+//! spheres) as one placed shape: an object-space primitive and its transform to the world. Rays are taken to object
 //! space (the direction not renormalised, so t keeps its meaning), normals come back by the
 //! inverse transpose, and sampling by area in the world follows from uniform sampling in
 //! object space and the transform's area scale at each normal.
 
-use super::{Cone, Cuboid, Cylinder, Disk};
+use super::{Cone, Cuboid, Cylinder, Disk, PartialSphere};
 use crate::math::{Aabb, Mat3, Ray, Transform, Vec2, Vec3};
 use std::f32::consts::TAU;
 
@@ -88,6 +88,8 @@ pub enum Geom {
     Cuboid(Cuboid),
     /// A disk (`disk`).
     Disk(Disk),
+    /// A sphere clipped by height and azimuth (pbrt's `zmin`, `zmax`, `phimax`).
+    PartialSphere(PartialSphere),
 }
 
 /// Most parts a primitive has (a box's six faces): hits name their part as their primitive
@@ -102,6 +104,7 @@ impl Geom {
             Geom::Cone(_) => "cone",
             Geom::Cuboid(_) => "box",
             Geom::Disk(_) => "disk",
+            Geom::PartialSphere(_) => "partial sphere",
         }
     }
 
@@ -112,6 +115,7 @@ impl Geom {
             Geom::Cone(c) => c.intersect(ray),
             Geom::Cuboid(b) => b.intersect(ray),
             Geom::Disk(d) => d.intersect(ray).map(|t| (t, 0)),
+            Geom::PartialSphere(s) => s.intersect(ray).map(|t| (t, 0)),
         }
     }
 
@@ -121,6 +125,7 @@ impl Geom {
             Geom::Cone(c) => c.bounds(),
             Geom::Cuboid(b) => b.bounds(),
             Geom::Disk(d) => d.bounds(),
+            Geom::PartialSphere(s) => s.bounds(),
         }
     }
 
@@ -130,6 +135,7 @@ impl Geom {
             Geom::Cone(c) => c.surface(p, part),
             Geom::Cuboid(b) => b.surface(p, part),
             Geom::Disk(d) => d.surface(p),
+            Geom::PartialSphere(s) => s.surface(p),
         }
     }
 
@@ -141,6 +147,7 @@ impl Geom {
             Geom::Cone(c) => a[..2].copy_from_slice(&c.part_areas()),
             Geom::Cuboid(b) => a = b.part_areas(),
             Geom::Disk(d) => a[0] = d.area(),
+            Geom::PartialSphere(s) => a[0] = s.area(),
         }
         a
     }
@@ -151,6 +158,7 @@ impl Geom {
             Geom::Cone(c) => c.sample_part(part, u),
             Geom::Cuboid(b) => b.sample_part(part, u),
             Geom::Disk(d) => d.sample(u),
+            Geom::PartialSphere(s) => s.sample(u),
         }
     }
 
@@ -280,8 +288,9 @@ impl Primitive {
             if a <= 0.0 {
                 continue;
             }
-            let curved = matches!(self.geom, Geom::Cylinder(_) | Geom::Cone(_))
-                && part == super::cylinder::SIDE as usize;
+            let curved = matches!(self.geom, Geom::PartialSphere(_))
+                || matches!(self.geom, Geom::Cylinder(_) | Geom::Cone(_))
+                    && part == super::cylinder::SIDE as usize;
             if !curved {
                 let (_, n) = self.geom.sample_part(part as u32, Vec2::splat(0.5));
                 total += a as f64 * scale(n);
@@ -300,12 +309,13 @@ impl Primitive {
         total as f32
     }
 
-    /// Curvature for ray cones at a hit on `part`: 1 / radius on curved sides (scaled by the
-    /// transform's mean scale), 0 on flat parts.
+    /// Curvature for ray cones at a hit on `part`: 1 / radius on curved sides and partial
+    /// spheres (scaled by the transform's mean scale), 0 on flat parts.
     pub fn curvature(&self, part: u32) -> f32 {
         let radius = match self.geom {
             Geom::Cylinder(c) if part == super::cylinder::SIDE => c.radius,
             Geom::Cone(c) if part == super::cylinder::SIDE => c.radius,
+            Geom::PartialSphere(s) => s.radius,
             _ => return 0.0,
         };
         let m = Mat3::from_mat4(self.to_world.matrix());

@@ -3,7 +3,8 @@ use super::{RenderSettings, Scene};
 use crate::accel::Accelerator;
 use crate::camera::CameraError;
 use crate::geometry::{
-    Ellipsoid, Geom, Polygon, PolygonError, Primitive, Sphere, Triangle, TriangleMesh,
+    Ellipsoid, Geom, PartialSphere, Polygon, PolygonError, Primitive, Sphere, Triangle,
+    TriangleMesh,
 };
 use crate::light::planar::PlanarEmitters;
 use crate::light::Light;
@@ -54,6 +55,12 @@ pub enum BuildError {
     /// A box whose corners do not span a volume.
     #[error("box corners must satisfy min < max on every axis, got min {0} and max {1}")]
     BadBox(Vec3, Vec3),
+    /// A partial sphere whose clips, clamped as pbrt-v4 clamps them, keep no area.
+    #[error(
+        "the partial sphere keeps nothing: heights {0} to {1} (clamped to the radius), phimax \
+         {2} degrees (clamped to 0..360); it needs ymin < ymax and phimax > 0"
+    )]
+    EmptyPartialSphere(f32, f32, f32),
     /// A disk normal that is zero or not finite.
     #[error("disk normal must be a non-zero finite vector")]
     BadNormal,

@@ -184,6 +184,8 @@ pub struct PrimitiveCounts {
     pub boxes: usize,
     /// Disks (`disk`).
     pub disks: usize,
+    /// Spheres clipped by height or azimuth (pbrt's `zmin`, `zmax`, `phimax`).
+    pub partial_spheres: usize,
     /// Planar polygons (`polygon`).
     pub polygons: usize,
     /// Mesh instances.
@@ -509,6 +511,7 @@ impl Scene {
                     crate::geometry::Geom::Cone(_) => c.cones += 1,
                     crate::geometry::Geom::Cuboid(_) => c.boxes += 1,
                     crate::geometry::Geom::Disk(_) => c.disks += 1,
+                    crate::geometry::Geom::PartialSphere(_) => c.partial_spheres += 1,
                 },
                 Shape::Polygon(_) => c.polygons += 1,
                 Shape::Mesh { mesh, .. } => {

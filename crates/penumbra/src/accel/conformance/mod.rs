@@ -1,6 +1,6 @@
 //! Test harness shared by every acceleration structure (the wide BVH, kd-tree, BSP, grid, octree;
 //! the production mesh BVH in `mesh_bvh.rs`): builds each and [`BruteForce`] over the same
-//! triangles and checks that every query agrees. [`suite`] declares the whole suite's tests
+//! triangles (and, in `quadrics.rs`, partial spheres) and checks that every query agrees. [`suite`] declares the whole suite's tests
 //! for one structure.
 //!
 //! Agreement is exact: the same nearest t to the bit, the same primitive or, on an exact tie
@@ -30,6 +30,11 @@ macro_rules! suite {
         #[test]
         fn matches_brute_force_on_degenerate_layouts() {
             $crate::accel::conformance::degenerate_layouts::<$t>();
+        }
+
+        #[test]
+        fn matches_brute_force_on_partial_spheres() {
+            $crate::accel::conformance::partial_spheres::<$t>();
         }
 
         #[test]
@@ -110,7 +115,9 @@ impl_accel!(
 );
 
 mod mesh_bvh;
+mod quadrics;
 mod scenes;
+pub(crate) use quadrics::partial_spheres;
 pub(crate) use scenes::*;
 
 /// What a run of [`check`] saw, to make sure the rays were meaningful.

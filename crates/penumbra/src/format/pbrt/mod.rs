@@ -333,6 +333,8 @@ impl Reader {
 #[cfg(test)]
 mod light_tests;
 #[cfg(test)]
+mod shape_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod texture_tests;

@@ -5,7 +5,7 @@
 use super::params::{ParamType, Params};
 use super::{Fail, Problem, Reader};
 use crate::format::mesh::{MeshData, NO_NORMAL, NO_UV};
-use crate::geometry::TriangleMesh;
+use crate::geometry::{PartialSphere, TriangleMesh};
 use crate::material::{AlphaMode, Material};
 use crate::math::{Transform, Vec2, Vec3};
 use glam::{DMat3, DMat4, DVec3};
@@ -13,20 +13,18 @@ use glam::{DMat3, DMat4, DVec3};
 /// An analytic shape in pbrt's object space.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Analytic {
+    /// About the origin, clipped to `zmin..zmax` and azimuths `0..phimax` (degrees) as
+    /// pbrt-v4 clips it (the builder clamps as pbrt does).
     Sphere {
-        radius: f32,
-    },
-    /// In the plane z = height, facing +z.
-    Disk {
-        height: f32,
-        radius: f32,
-    },
-    /// Along z from zmin to zmax, without caps.
-    Cylinder {
         radius: f32,
         zmin: f32,
         zmax: f32,
+        phimax: f32,
     },
+    /// In the plane z = height, facing +z.
+    Disk { height: f32, radius: f32 },
+    /// Along z from zmin to zmax, without caps.
+    Cylinder { radius: f32, zmin: f32, zmax: f32 },
 }
 
 /// A shape of an object definition.
@@ -190,11 +188,43 @@ impl Reader {
         };
         let id = self.builder.material(material);
         match shape {
-            Analytic::Sphere { radius } => {
+            Analytic::Sphere {
+                radius,
+                zmin,
+                zmax,
+                phimax,
+            } => {
                 self.note_inward(inward, &material, "spheres", line);
-                self.builder
-                    .sphere(Vec3::ZERO, radius, &transform(to_world)?, id)
-                    .map_err(bad)?;
+                // Clipped or not (a whole one becomes a plain sphere, bit for bit as before),
+                // about penumbra's +y, which the turn makes pbrt's +z: pbrt's azimuth
+                // atan2(y, x) is then the primitives' atan2(-z, x).
+                let m = to_world * DMat4::from_rotation_x(std::f64::consts::FRAC_PI_2);
+                let whole = !(radius > 0.0)
+                    || PartialSphere::new(Vec3::ZERO, radius, zmin, zmax, phimax).is_whole();
+                let done = match whole {
+                    true => self
+                        .builder
+                        .sphere(Vec3::ZERO, radius, &transform(to_world)?, id),
+                    false => self.builder.partial_sphere(
+                        Vec3::ZERO,
+                        radius,
+                        zmin,
+                        zmax,
+                        phimax,
+                        &transform(m)?,
+                        id,
+                    ),
+                };
+                match done {
+                    Err(crate::scene::BuildError::EmptyPartialSphere(..)) => self.note_once(
+                        "empty sphere",
+                        line,
+                        "a sphere whose zmin/zmax/phimax keep no area (phimax <= 0 or zmin = \
+                         zmax after pbrt's clamps) draws nothing, as in pbrt-v4, and is left out"
+                            .to_string(),
+                    ),
+                    other => other.map_err(bad)?,
+                }
             }
             Analytic::Disk { height, radius } => {
                 let n = if inward { -Vec3::Z } else { Vec3::Z };
@@ -303,7 +333,7 @@ fn analytic_params(
 ) -> Result<Analytic, Fail> {
     let radius = params.float("radius", 1.0)? as f32;
     let phimax = params.float("phimax", 360.0)?;
-    if phimax < 360.0 {
+    if phimax < 360.0 && kind != "sphere" {
         reader.unsupported(
             "phimax",
             line,
@@ -311,17 +341,13 @@ fn analytic_params(
         );
     }
     Ok(match kind {
-        "sphere" => {
-            let (zmin, zmax) = (params.float("zmin", -1e30)?, params.float("zmax", 1e30)?);
-            if zmin > -(radius as f64) || zmax < radius as f64 {
-                reader.unsupported(
-                    "zmin",
-                    line,
-                    "sphere zmin/zmax: the whole sphere is rendered",
-                );
-            }
-            Analytic::Sphere { radius }
-        }
+        // pbrt's defaults are -radius and radius; any value beyond them is clamped.
+        "sphere" => Analytic::Sphere {
+            radius,
+            zmin: params.float("zmin", -(radius as f64))? as f32,
+            zmax: params.float("zmax", radius as f64)? as f32,
+            phimax: phimax as f32,
+        },
         "disk" => {
             if params.float("innerradius", 0.0)? > 0.0 {
                 reader.unsupported(

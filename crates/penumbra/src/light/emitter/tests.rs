@@ -189,3 +189,105 @@ fn ellipsoid_light_irradiance_matches_integration_over_its_surface() {
     }
     assert!((mc - quad).abs() < 5e-3 * quad, "{mc} vs {quad}");
 }
+
+/// The irradiance at `(0, h, 0)`, normal -y, from the one-sided zone of heights `y0..r` of a
+/// unit-radiance sphere of radius `r` about the origin, over azimuths `0..phi_max`: by
+/// Archimedes dA = r dphi dy, and with s = r^2 + h^2 - 2 h y the integrand
+/// cos_p cos_s / d^2 = ((h^2 - r^2)^2 - s^2) / (4 h s^2) r, so that
+/// E = phi_max / (8 h^2) [-k^2 / s - s] from s(r) to s(y0), k = h^2 - r^2, where the zone
+/// below the horizon of the sphere seen from the point (y < r^2 / h) faces away.
+fn zone_irradiance(r: f64, h: f64, y0: f64, phi_max: f64) -> f64 {
+    let y0 = y0.max(r * r / h);
+    let k = h * h - r * r;
+    let f = |s: f64| -k * k / s - s;
+    phi_max / (8.0 * h * h) * (f(r * r + h * h - 2.0 * h * y0) - f((h - r) * (h - r)))
+}
+
+#[test]
+fn partial_sphere_light_irradiance_matches_the_closed_form_and_uniform_sampling() {
+    use crate::geometry::{Geom, PartialSphere};
+    use crate::math::Transform;
+    use glam::{DMat4, DVec3};
+    let mut rng = crate::sampling::Pcg32::new(8, 3);
+    // Under a similarity (scale 1.5, moved): the area and the density follow the scale.
+    let (scale, at) = (1.5f64, DVec3::new(0.3, -0.2, 1.0));
+    let to_world = Transform::from_matrix(
+        DMat4::from_translation(at) * DMat4::from_scale(DVec3::splat(scale)),
+    )
+    .unwrap();
+    let r = 1.0f32;
+    // The whole zone in view, one partly below the horizon, and an azimuth cut of each.
+    for (y0, phi_deg) in [
+        (0.5f32, 360.0f32),
+        (-0.5, 360.0),
+        (0.5, 250.0),
+        (-0.8, 100.0),
+    ] {
+        let s = PartialSphere::new(Vec3::ZERO, r, y0, r, phi_deg);
+        let p = Primitive {
+            geom: Geom::PartialSphere(s),
+            to_world,
+        };
+        let e = Emitter::primitive(p, Vec3::ONE);
+        let want_area = (s.phi_max as f64) * (r - y0) as f64 * scale * scale;
+        assert!(
+            (e.area as f64 / want_area - 1.0).abs() < 1e-5,
+            "{} vs {want_area}",
+            e.area
+        );
+        let h = 3.0f64;
+        let x = (at + DVec3::new(0.0, h * scale, 0.0)).as_vec3();
+        let nx = -Vec3::Y;
+        let want = zone_irradiance(
+            r as f64 * scale,
+            h * scale,
+            y0 as f64 * scale,
+            s.phi_max as f64,
+        );
+        let count = 200_000;
+        // The emitter's own sampling by area, its solid-angle density from pdf_from too.
+        let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+        for _ in 0..count {
+            let q = e.sample_from(x, Vec2::new(rng.next_f32(), rng.next_f32()));
+            if q.pdf > 0.0 {
+                assert!((e.pdf_from(x, q.point, q.normal) / q.pdf - 1.0).abs() < 1e-4);
+                let v = (nx.dot((q.point - x).normalize()).max(0.0) / q.pdf) as f64;
+                (sum, sum2) = (sum + v, sum2 + v * v);
+            }
+        }
+        // Uniform sampling of the whole sphere (f64, independent of the emitter), keeping
+        // the points the clips keep.
+        let (mut uni, mut uni2) = (0.0f64, 0.0f64);
+        let big_r = r as f64 * scale;
+        for _ in 0..count {
+            let z = 1.0 - 2.0 * rng.next_f32() as f64;
+            let a = std::f64::consts::TAU * rng.next_f32() as f64;
+            let rho = (1.0 - z * z).max(0.0).sqrt();
+            let n = DVec3::new(rho * a.cos(), z, -rho * a.sin());
+            let phi = (-n.z).atan2(n.x).rem_euclid(std::f64::consts::TAU);
+            if n.y * (r as f64) < y0 as f64 || phi > s.phi_max as f64 {
+                continue;
+            }
+            let q = at + n * big_r;
+            let d = x.as_dvec3() - q;
+            let (cos_s, cos_p) = (n.dot(d) / d.length(), -nx.as_dvec3().dot(d) / d.length());
+            if cos_s > 0.0 && cos_p > 0.0 {
+                let v =
+                    cos_s * cos_p / d.length_squared() * 4.0 * std::f64::consts::PI * big_r * big_r;
+                (uni, uni2) = (uni + v, uni2 + v * v);
+            }
+        }
+        let nf = count as f64;
+        let se = |s: f64, s2: f64| ((s2 / nf - (s / nf).powi(2)) / nf).sqrt();
+        let (got, uniform) = (sum / nf, uni / nf);
+        for (name, v, err) in [
+            ("area", got, se(sum, sum2)),
+            ("uniform", uniform, se(uni, uni2)),
+        ] {
+            assert!(
+                (v - want).abs() < 4.0 * err + 1e-6 * want,
+                "zone {y0}, phimax {phi_deg}: {name} sampling {v} vs closed form {want} (se {err})"
+            );
+        }
+    }
+}

@@ -1,5 +1,6 @@
-//! The builder's analytic primitives other than spheres: cylinders, cones, boxes, disks
-//! (an object-space shape under its transform) and planar polygons (world space).
+//! The builder's analytic primitives other than whole spheres: cylinders, cones, boxes,
+//! disks, partial spheres (an object-space shape under its transform) and planar polygons
+//! (world space).
 
 use super::*;
 
@@ -85,6 +86,48 @@ impl SceneBuilder {
         positive("disk radius", radius)?;
         let geom = Geom::Disk(crate::geometry::Disk::new(center, normal, radius));
         self.primitive(geom, to_world, material)
+    }
+
+    /// Adds the sphere of `radius` about `center` clipped to the heights `y_min..y_max`
+    /// (relative to the centre, along +y) and the azimuths `0..phi_max_degrees` about +y
+    /// (`atan2(-z, x)`, as a cylinder's), object space, under `to_world`: pbrt-v4's `sphere`
+    /// with `zmin`, `zmax`, `phimax`, clamped as pbrt clamps them ([`PartialSphere::new`]).
+    /// Clips that keep the whole sphere add a whole [`SceneBuilder::sphere`], with its fast
+    /// paths; clips that keep no area are an error.
+    #[allow(clippy::too_many_arguments)]
+    pub fn partial_sphere(
+        &mut self,
+        center: Vec3,
+        radius: f32,
+        y_min: f32,
+        y_max: f32,
+        phi_max_degrees: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        finite(center, "sphere centre")?;
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(BuildError::BadRadius(radius));
+        }
+        // Infinite heights are fine (clamped to the radius); NaN is not.
+        if y_min.is_nan() || y_max.is_nan() {
+            return Err(BuildError::NotFinite("partial sphere height"));
+        }
+        if !phi_max_degrees.is_finite() {
+            return Err(BuildError::NotFinite("partial sphere phimax"));
+        }
+        let s = PartialSphere::new(center, radius, y_min, y_max, phi_max_degrees);
+        if s.is_whole() {
+            return self.sphere(center, radius, to_world, material);
+        }
+        if !(s.area() > 0.0) {
+            return Err(BuildError::EmptyPartialSphere(
+                s.y_min,
+                s.y_max,
+                s.phi_max.to_degrees(),
+            ));
+        }
+        self.primitive(Geom::PartialSphere(s), to_world, material)
     }
 
     fn primitive(
