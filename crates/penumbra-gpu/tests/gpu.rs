@@ -169,6 +169,23 @@ fn what_the_gpu_lacks_is_refused_by_name() {
     }
 }
 
+#[test]
+fn a_partial_sphere_is_refused_by_name_and_a_whole_one_is_not() {
+    let text = |clip: &str| {
+        format!(
+            "size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\nintegrator pathtracer\nsphere 0 0 0 1{clip}\n"
+        )
+    };
+    let partial = load_text("partial-sphere", &text(" -1 0.5 270"), 8, 8);
+    match penumbra_gpu::prepare(&partial) {
+        Err(GpuError::Unsupported(what)) => assert!(what.contains("partial spheres"), "{what}"),
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("a partial sphere was accepted"),
+    }
+    let whole = load_text("whole-sphere", &text(" -1 1 360"), 8, 8);
+    assert!(penumbra_gpu::prepare(&whole).is_ok());
+}
+
 /// Rays from a sphere about `scene`'s bounds toward points inside them.
 fn rays_into(scene: &penumbra::Scene, n: usize) -> Vec<Ray> {
     let b = scene.bounds();

@@ -366,6 +366,27 @@ impl NativeBuilder {
             .map_err(build_err)
     }
 
+    #[pyo3(signature = (center, radius, ymin, ymax, phimax, material, transform=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn partial_sphere(
+        &mut self,
+        py: Python<'_>,
+        center: [f64; 3],
+        radius: f64,
+        ymin: f64,
+        ymax: f64,
+        phimax: f64,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let c = vec3("center", center)?;
+        let (lo, hi, phi) = (ymin as f32, ymax as f32, phimax as f32);
+        self.b()?
+            .partial_sphere(c, radius as f32, lo, hi, phi, &t, material)
+            .map_err(build_err)
+    }
+
     #[pyo3(signature = (kind, base, radius, height, open, material, transform=None))]
     #[allow(clippy::too_many_arguments)]
     fn round_solid(

@@ -423,6 +423,27 @@ fn bad_arguments_are_errors_naming_file_and_line() {
             "p.test:6: polygon",
             "coincide",
         ),
+        (
+            "sphere 0 0 0 1 0.5 -0.5",
+            "p.test:3: sphere",
+            "ymin must be less than ymax",
+        ),
+        (
+            "sphere 0 0 0 1 -1 1 0",
+            "p.test:3: sphere",
+            "phimax must be above 0",
+        ),
+        ("sphere 0 0 0 1 -1 1 361", "p.test:3: sphere", "at most 360"),
+        (
+            "sphere 0 0 0 1 0",
+            "p.test:3: sphere",
+            "6 or 7 for a partial",
+        ),
+        (
+            "sphere 0 0 0 1 3 4",
+            "p.test:3: sphere",
+            "the partial sphere keeps nothing",
+        ),
     ];
     for (body, place, what) in cases {
         let e = load_err(body);
@@ -461,5 +482,32 @@ fn commands_place_primitives_under_the_transform_and_emit() {
     assert!(
         img.pixels.iter().any(|p| p.max_element() > 0.5),
         "the disk light is seen"
+    );
+}
+
+#[test]
+fn a_clipped_sphere_line_is_the_builders_partial_sphere() {
+    let scene = |line: &str| {
+        let text = format!(
+            "size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\npushTransform\ntranslate 1 0 0\n{line}\n"
+        );
+        load_str("p.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene
+    };
+    let s = scene("sphere 0 0.5 0 2 -1 1.5 120");
+    let Shape::Primitive(p) = s.objects[0].shape else {
+        panic!("{:?}", s.objects[0].shape)
+    };
+    let want = PartialSphere::new(Vec3::new(0.0, 0.5, 0.0), 2.0, -1.0, 1.5, 120.0);
+    assert_eq!(p.geom, Geom::PartialSphere(want));
+    assert_eq!(p.to_world.point(Vec3::ZERO), Vec3::X);
+    assert_eq!(s.counts().partial_spheres, 1);
+    // Clips wider than the sphere keep all of it: a whole sphere, on its fast path.
+    let whole = scene("sphere 0 0 0 1 -2 2 360");
+    assert!(matches!(whole.objects[0].shape, Shape::Sphere(_)));
+    assert_eq!(
+        (whole.counts().spheres, whole.counts().partial_spheres),
+        (1, 0)
     );
 }

@@ -287,11 +287,32 @@ class SceneBuilder:
         index."""
         return self._do("checkerboard", _color("even", even), _color("odd", odd), _pair("checks", checks))
 
-    def sphere(self, center: Sequence[float], radius: float, material: int = 0, transform: Any = None) -> SceneBuilder:
+    def sphere(
+        self,
+        center: Sequence[float],
+        radius: float,
+        material: int = 0,
+        transform: Any = None,
+        ymin: float | None = None,
+        ymax: float | None = None,
+        phimax: float | None = None,
+    ) -> SceneBuilder:
         """A sphere, optionally under a 4x4 transform (an ellipsoid if it does not scale
         uniformly). Its texture coordinates are its natural parameterisation (u around +Y,
-        v = 1 at the north pole), as in the scene format."""
-        self._do("sphere", _vec("center", center), float(radius), int(material), _matrix(transform))
+        v = 1 at the north pole), as in the scene format.
+
+        ``ymin``, ``ymax`` (heights relative to the centre) and ``phimax`` (degrees about +y)
+        clip it to a partial sphere, pbrt-v4's ``zmin``, ``zmax`` and ``phimax`` about +y (the
+        ``sphere x y z r ymin ymax [phimax]`` command), with pbrt's uv; clips that keep
+        nothing raise ``ValueError``."""
+        if ymin is None and ymax is None and phimax is None:
+            self._do("sphere", _vec("center", center), float(radius), int(material), _matrix(transform))
+            return self
+        r = float(radius)
+        lo = -r if ymin is None else float(ymin)
+        hi = r if ymax is None else float(ymax)
+        phi = 360.0 if phimax is None else float(phimax)
+        self._do("partial_sphere", _vec("center", center), r, lo, hi, phi, int(material), _matrix(transform))
         return self
 
     def cylinder(

@@ -75,6 +75,16 @@ class NativeBuilder:
     def sphere(
         self, center: Sequence[float], radius: float, material: int, transform: npt.ArrayLike | None = None
     ) -> None: ...
+    def partial_sphere(
+        self,
+        center: Sequence[float],
+        radius: float,
+        ymin: float,
+        ymax: float,
+        phimax: float,
+        material: int,
+        transform: npt.ArrayLike | None = None,
+    ) -> None: ...
     def round_solid(
         self,
         kind: str,

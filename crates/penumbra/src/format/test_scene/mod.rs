@@ -306,20 +306,6 @@ impl ParserState {
                 l.expect_args("filename")?;
                 self.builder.settings.output = l.args[0].to_string();
             }
-            "sphere" => {
-                l.expect_args("x y z radius")?;
-                let center = l.vec3(0)?;
-                let radius = l.f32(3)?;
-                if radius <= 0.0 {
-                    return Err(l.error(format!("radius must be positive, got {radius}")));
-                }
-                let t = self.current_transform(l)?;
-                let m = self.material_id();
-                self.sync_motion(l)?;
-                self.builder
-                    .sphere(center, radius, &t, m)
-                    .map_err(|e| l.error(e.to_string()))?;
-            }
             "maxverts" | "maxvertnorms" => {
                 // Capacity hints only: nothing is allocated from them.
                 l.expect_args("count")?;

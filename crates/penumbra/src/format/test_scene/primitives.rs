@@ -1,6 +1,6 @@
-//! The primitives besides spheres and triangles *(ext)*: `cylinder`, `cone`, `box`, `disk`
-//! and `polygon`, each under the current transform and material (see
-//! `docs/scene-format.md`).
+//! The primitives besides triangles: `sphere` (with the partial sphere's clips *(ext)*) and
+//! *(ext)* `cylinder`, `cone`, `box`, `disk` and `polygon`, each under the current transform
+//! and material (see `docs/scene-format.md`).
 
 use super::lexer::Line;
 use super::ParserState;
@@ -11,6 +11,46 @@ impl ParserState {
     /// Applies `l` if it is one of these commands; false if it is not one.
     pub(super) fn primitive_command(&mut self, l: &Line) -> Result<bool> {
         match l.command {
+            "sphere" => {
+                // *(ext)*: `ymin ymax [phimax]` clip it as pbrt's zmin, zmax, phimax.
+                let clip = match l.args.len() {
+                    0..=4 => {
+                        l.expect_args("x y z radius")?;
+                        None
+                    }
+                    6 | 7 => Some((l.f32(4)?, l.f32(5)?)),
+                    n => {
+                        return Err(l.error(format!(
+                            "expected 4 arguments (x y z radius), or 6 or 7 for a partial \
+                             sphere (x y z radius ymin ymax [phimax]), got {n}"
+                        )))
+                    }
+                };
+                let center = l.vec3(0)?;
+                let radius = l.f32(3)?;
+                positive(l, "radius", radius)?;
+                let phi_max = if l.args.len() == 7 { l.f32(6)? } else { 360.0 };
+                if let Some((lo, hi)) = clip {
+                    if !(lo < hi) {
+                        return Err(
+                            l.error(format!("ymin must be less than ymax, got {lo} and {hi}"))
+                        );
+                    }
+                    if !(phi_max > 0.0 && phi_max <= 360.0) {
+                        return Err(l.error(format!(
+                            "phimax must be above 0 and at most 360 degrees, got {phi_max}"
+                        )));
+                    }
+                }
+                let (t, m) = self.placement(l)?;
+                match clip {
+                    None => self.builder.sphere(center, radius, &t, m),
+                    Some((lo, hi)) => self
+                        .builder
+                        .partial_sphere(center, radius, lo, hi, phi_max, &t, m),
+                }
+                .map_err(|e| l.error(e.to_string()))?;
+            }
             "cylinder" | "cone" => {
                 let open = match l.args.len() {
                     5 => false,
