@@ -63,6 +63,11 @@ fn random_geom(rng: &mut Rng, kind: usize) -> Geom {
             radius: rng.range(0.2, 0.8),
             height: rng.range(0.3, 1.5),
             open,
+            // Open ones cut by azimuth half the time (pbrt's phimax).
+            phi_max: match open && rng.next() < 0.5 {
+                true => rng.range(0.5, 6.0),
+                false => 2.0 * PI,
+            },
         }),
         1 => Geom::Cone(Cone {
             base,
@@ -116,6 +121,10 @@ fn scene(seed: u64, count: usize, kind: AccelKind) -> Scene {
             kind => {
                 let g = random_geom(&mut rng, kind);
                 match g {
+                    Geom::Cylinder(c) if c.phi_max < 2.0 * PI => {
+                        let phi = c.phi_max.to_degrees();
+                        b.partial_cylinder(c.base, c.radius, c.height, phi, &t, m)
+                    }
                     Geom::Cylinder(c) => b.cylinder(c.base, c.radius, c.height, c.open, &t, m),
                     Geom::Cone(c) => b.cone(c.base, c.radius, c.height, c.open, &t, m),
                     Geom::Cuboid(c) => b.cuboid(c.min, c.max, &t, m),

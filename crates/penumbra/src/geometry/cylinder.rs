@@ -1,5 +1,7 @@
-//! A cylinder in object space: axis along +y from the centre of its base, capped or open.
+//! A cylinder in object space: axis along +y from the centre of its base, capped or open, and
+//! open ones cut to azimuths `0..phi_max` as pbrt-v4's `phimax` cuts them.
 
+use super::partial_sphere::phi_of;
 use super::primitive::{azimuth, nearest_quadratic_root, LocalSurface};
 use crate::math::{Aabb, Ray, Vec2, Vec3};
 use crate::sampling::warp::circle;
@@ -13,7 +15,7 @@ pub const BASE: u32 = 1;
 pub const TOP: u32 = 2;
 
 /// `x^2 + z^2 = radius^2` for `0 <= y <= height` about `base`, with disks closing both ends
-/// unless `open`.
+/// unless `open`; an open one keeps only the azimuths `atan2(-z, x)` in `0..phi_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cylinder {
     /// Centre of the base.
@@ -24,6 +26,8 @@ pub struct Cylinder {
     pub height: f32,
     /// No caps: a tube.
     pub open: bool,
+    /// Largest azimuth kept, radians in (0, 2 pi]: 2 pi (nothing cut) unless open.
+    pub phi_max: f32,
 }
 
 /// Ray parameter where the ray meets the plane `y = y0` (object space, relative to the
@@ -77,9 +81,11 @@ impl Cylinder {
         let a = dx * dx + dz * dz;
         let b = fx * dx + fz * dz;
         let c = fx * fx + fz * fz - r * r;
+        let cut = self.phi_max < TAU;
         let in_height = |t: f32| {
             let y = f.y + t * d.y;
             (0.0..=self.height).contains(&y)
+                && (!cut || phi_of(f.x + t * d.x, f.z + t * d.z) <= self.phi_max)
         };
         let mut best = nearest_quadratic_root(a, b, c, ray, in_height).map(|t| (t, SIDE));
         if !self.open {
@@ -114,13 +120,18 @@ impl Cylinder {
             TOP => cap_surface(q, self.height, 1.0, self.radius),
             _ => {
                 let (u, c, s) = azimuth(q.x, q.z);
+                // Cut: pbrt's u = phi / phi_max (the whole turn keeps its own u).
+                let u = match self.phi_max < TAU {
+                    true => phi_of(q.x, q.z) / self.phi_max,
+                    false => u,
+                };
                 let y = q.y.clamp(0.0, self.height);
                 let r = self.radius;
                 LocalSurface {
                     p: Vec3::new(r * c, y, -r * s),
                     n: Vec3::new(c, 0.0, -s),
                     uv: Vec2::new(u, y / self.height),
-                    dpdu: Vec3::new(-s, 0.0, -c) * (TAU * r),
+                    dpdu: Vec3::new(-s, 0.0, -c) * (self.phi_max * r),
                     dpdv: Vec3::new(0.0, self.height, 0.0),
                 }
             }
@@ -133,7 +144,7 @@ impl Cylinder {
     pub fn part_areas(&self) -> [f32; 3] {
         let r = self.radius;
         let cap = if self.open { 0.0 } else { PI * r * r };
-        [TAU * r * self.height, cap, cap]
+        [self.phi_max * r * self.height, cap, cap]
     }
 
     /// A point of `part` uniform by area from `u`, with its outward normal.
@@ -142,7 +153,8 @@ impl Cylinder {
             BASE => (cap_sample(u, 0.0, self.radius), -Vec3::Y),
             TOP => (cap_sample(u, self.height, self.radius), Vec3::Y),
             _ => {
-                let c = circle(u.x);
+                // phi_max / TAU is exactly 1 for a whole turn: the same draws as before.
+                let c = circle(u.x * (self.phi_max / TAU));
                 let n = Vec3::new(c.x, 0.0, -c.y);
                 (n * self.radius + Vec3::new(0.0, u.y * self.height, 0.0), n)
             }
@@ -160,6 +172,7 @@ mod tests {
         radius: 0.5,
         height: 2.0,
         open: false,
+        phi_max: TAU,
     };
 
     #[test]
@@ -211,5 +224,52 @@ mod tests {
         let top = C.surface(C.base + Vec3::new(0.25, 2.0, 0.0), TOP);
         assert_eq!(top.n, Vec3::Y);
         assert!((top.uv - Vec2::new(0.0, 0.5)).length() < 1e-6);
+    }
+
+    #[test]
+    fn a_cut_tube_shows_its_inside_with_pbrts_uv() {
+        // Half a turn: phi = atan2(-z, x) in [0, pi] keeps z <= 0.
+        let half = Cylinder {
+            base: Vec3::ZERO,
+            radius: 1.0,
+            height: 2.0,
+            open: true,
+            phi_max: PI,
+        };
+        let w = 0.75f32.sqrt();
+        // From +z the near wall is cut away: the far wall, from inside.
+        let r = Ray::new(Vec3::new(0.5, 1.0, 5.0), -Vec3::Z);
+        let (t, part) = half.intersect(&r).unwrap();
+        assert!((t - (5.0 + w)).abs() < 1e-5 && part == SIDE, "{t}");
+        let s = half.surface(r.at(t), SIDE);
+        assert!(s.n.dot(r.dir) > 0.0);
+        // pbrt's u = phi / phi_max: phi = atan2(w, 0.5) = pi/3, so u = 1/3; v = y / height.
+        assert!(
+            (s.uv - Vec2::new(1.0 / 3.0, 0.5)).length() < 1e-5,
+            "{:?}",
+            s.uv
+        );
+        assert!(
+            (s.dpdu - Vec3::new(-w, 0.0, -0.5) * PI).length() < 1e-5,
+            "{}",
+            s.dpdu
+        );
+        // From -z the outside of the kept wall.
+        let back = Ray::new(Vec3::new(0.5, 1.0, -5.0), Vec3::Z);
+        assert!((half.intersect(&back).unwrap().0 - (5.0 - w)).abs() < 1e-5);
+        // Along x at z = 0.5 both walls are cut: a miss.
+        assert_eq!(
+            half.intersect(&Ray::new(Vec3::new(-5.0, 1.0, 0.5), Vec3::X)),
+            None
+        );
+        // Area and samples: half the tube's, all on the kept half.
+        assert!((half.part_areas()[0] - 2.0 * PI).abs() < 1e-5);
+        for k in 0..100 {
+            let (p, n) = half.sample_part(SIDE, Vec2::new(k as f32 / 100.0, 0.37));
+            assert!(
+                p.z <= 1e-6 && (n - Vec3::new(p.x, 0.0, p.z)).length() < 1e-5,
+                "{p}"
+            );
+        }
     }
 }

@@ -28,7 +28,8 @@ pub struct PartialSphere {
     theta_at_max: f32,
 }
 
-/// The azimuth `atan2(-z, x)` in [0, 2 pi): counter-clockwise seen from +y, from +x.
+/// The azimuth `atan2(-z, x)` in [0, 2 pi): counter-clockwise seen from +y, from +x (pbrt's
+/// `atan2(y, x)` once its +z is turned onto +y), the angle pbrt's `phimax` bounds.
 #[inline]
 pub(super) fn phi_of(x: f32, z: f32) -> f32 {
     let phi = (-z).atan2(x);

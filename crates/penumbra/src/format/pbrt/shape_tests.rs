@@ -1,4 +1,4 @@
-//! pbrt-v4's partial spheres read into penumbra: `zmin`, `zmax` and `phimax` clip where pbrt
+//! pbrt-v4's partial spheres (and cylinders' `phimax`) read into penumbra: `zmin`, `zmax` and `phimax` clip where pbrt
 //! clips (its object z axis, its azimuth from +x toward +y), uv as pbrt's, pbrt's clamps, and
 //! a rendered hemisphere pixel by pixel against its closed-form silhouette.
 
@@ -183,5 +183,35 @@ fn a_rendered_emissive_hemisphere_lights_its_outside_pixels_only() {
     assert!(
         lit > 40 && dark > 40 && inside > 20,
         "{lit} lit, {dark} dark, {inside} inside"
+    );
+}
+
+#[test]
+fn a_cylinder_s_phimax_cuts_where_pbrt_cuts() {
+    // phimax 180 keeps pbrt's y >= 0 of the tube about z.
+    let (s, w) = scene_with(
+        8,
+        "Shape \"cylinder\" \"float radius\" 1 \"float zmin\" -1 \"float zmax\" 1 \"float phimax\" 180\n",
+    );
+    assert!(w.iter().all(|w| w.line != 7), "{w:?}");
+    let h = 0.75f32.sqrt();
+    // From +y: the kept wall's outside. From -y: the near wall is cut, the far one's inside.
+    let (d, uv) = hit(&s, Vec3::new(0.5, 5.0, 0.0), Vec3::new(0.5, 0.0, 0.0)).unwrap();
+    assert!((d - (5.0 - h)).abs() < 1e-4, "{d}");
+    // pbrt's uv: u = phi / phimax = 60 / 180, v = (z - zmin) / (zmax - zmin).
+    assert!((uv - Vec2::new(1.0 / 3.0, 0.5)).length() < 1e-5, "{uv:?}");
+    let (d, _) = hit(&s, Vec3::new(0.5, -5.0, 0.0), Vec3::new(0.5, 0.0, 0.0)).unwrap();
+    assert!((d - (5.0 + h)).abs() < 1e-4, "{d}");
+    assert!(hit(&s, Vec3::new(-5.0, -0.5, 0.0), Vec3::new(0.0, -0.5, 0.0)).is_none());
+    // phimax 0 keeps nothing: left out with a warning.
+    let (s, w) = scene_with(
+        8,
+        "Shape \"cylinder\" \"float phimax\" 0\nShape \"sphere\"\n",
+    );
+    assert_eq!(s.objects.len(), 1);
+    assert!(
+        w.iter()
+            .any(|w| w.line == 7 && w.message.contains("draws nothing")),
+        "{w:?}"
     );
 }

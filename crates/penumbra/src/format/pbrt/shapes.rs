@@ -23,8 +23,13 @@ pub(super) enum Analytic {
     },
     /// In the plane z = height, facing +z.
     Disk { height: f32, radius: f32 },
-    /// Along z from zmin to zmax, without caps.
-    Cylinder { radius: f32, zmin: f32, zmax: f32 },
+    /// Along z from zmin to zmax, without caps, over azimuths `0..phimax` (degrees).
+    Cylinder {
+        radius: f32,
+        zmin: f32,
+        zmax: f32,
+        phimax: f32,
+    },
 }
 
 /// A shape of an object definition.
@@ -239,15 +244,37 @@ impl Reader {
                     )
                     .map_err(bad)?;
             }
-            Analytic::Cylinder { radius, zmin, zmax } => {
+            Analytic::Cylinder {
+                radius,
+                zmin,
+                zmax,
+                phimax,
+            } => {
                 self.note_inward(inward, &material, "cylinders", line);
-                // penumbra's cylinder stands on +y from its base: turned onto +z.
+                // penumbra's cylinder stands on +y from its base: turned onto +z, which makes
+                // its azimuth atan2(-z, x) pbrt's atan2(y, x).
                 let onto_z = DMat4::from_rotation_x(std::f64::consts::FRAC_PI_2);
                 let m =
                     to_world * DMat4::from_translation(DVec3::new(0.0, 0.0, zmin as f64)) * onto_z;
-                self.builder
-                    .cylinder(Vec3::ZERO, radius, zmax - zmin, true, &transform(m)?, id)
-                    .map_err(bad)?;
+                let (h, t) = (zmax - zmin, transform(m)?);
+                let done = match phimax >= 360.0 {
+                    true => self.builder.cylinder(Vec3::ZERO, radius, h, true, &t, id),
+                    false if phimax > 0.0 => {
+                        self.builder
+                            .partial_cylinder(Vec3::ZERO, radius, h, phimax, &t, id)
+                    }
+                    false => {
+                        self.note_once(
+                            "empty cylinder",
+                            line,
+                            "a cylinder with phimax <= 0 draws nothing, as in pbrt-v4, and is \
+                             left out"
+                                .to_string(),
+                        );
+                        Ok(())
+                    }
+                };
+                done.map_err(bad)?;
             }
         }
         Ok(())
@@ -333,7 +360,7 @@ fn analytic_params(
 ) -> Result<Analytic, Fail> {
     let radius = params.float("radius", 1.0)? as f32;
     let phimax = params.float("phimax", 360.0)?;
-    if phimax < 360.0 && kind != "sphere" {
+    if phimax < 360.0 && kind == "disk" {
         reader.unsupported(
             "phimax",
             line,
@@ -362,17 +389,20 @@ fn analytic_params(
             }
         }
         _ => {
-            let (zmin, zmax) = (params.float("zmin", -1.0)?, params.float("zmax", 1.0)?);
+            let (z0, z1) = (params.float("zmin", -1.0)?, params.float("zmax", 1.0)?);
+            // pbrt-v4 orders them; equal ones would make a cylinder of no height.
+            let (zmin, zmax) = (z0.min(z1), z0.max(z1));
             if !(zmax > zmin) {
                 return Err(Fail::at(
                     line,
-                    format!("cylinder zmin {zmin} is not below zmax {zmax}"),
+                    format!("cylinder zmin {z0} and zmax {z1} give it no height"),
                 ));
             }
             Analytic::Cylinder {
                 radius,
                 zmin: zmin as f32,
                 zmax: zmax as f32,
+                phimax: phimax as f32,
             }
         }
     })

@@ -24,6 +24,43 @@ impl SceneBuilder {
             radius,
             height,
             open,
+            phi_max: std::f32::consts::TAU,
+        });
+        self.primitive(geom, to_world, material)
+    }
+
+    /// Adds an open cylinder as [`SceneBuilder::cylinder`] cut to the azimuths
+    /// `0..phi_max_degrees` about +y (`atan2(-z, x)`): pbrt-v4's `cylinder` with `phimax`,
+    /// clamped to [0, 360] as pbrt clamps it. 360 adds the whole tube; nothing kept (0) is an
+    /// error.
+    pub fn partial_cylinder(
+        &mut self,
+        base: Vec3,
+        radius: f32,
+        height: f32,
+        phi_max_degrees: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        if !phi_max_degrees.is_finite() {
+            return Err(BuildError::NotFinite("cylinder phimax"));
+        }
+        let phi_max = phi_max_degrees.clamp(0.0, 360.0).to_radians();
+        if !(phi_max > 0.0) {
+            return Err(BuildError::BadSize("cylinder phimax", phi_max_degrees));
+        }
+        if phi_max >= std::f32::consts::TAU {
+            return self.cylinder(base, radius, height, true, to_world, material);
+        }
+        finite(base, "cylinder base")?;
+        positive("cylinder radius", radius)?;
+        positive("cylinder height", height)?;
+        let geom = Geom::Cylinder(crate::geometry::Cylinder {
+            base,
+            radius,
+            height,
+            open: true,
+            phi_max,
         });
         self.primitive(geom, to_world, material)
     }
