@@ -53,8 +53,9 @@ impl SceneBuilder {
             })
     }
 
-    /// Number of emissive spheres under non-uniform scales, cylinders, cones, boxes and
-    /// disks (lights that `analyticdirect`, having no closed form for them, leaves out).
+    /// Number of emissive spheres under non-uniform scales, cylinders, cones, boxes, disks
+    /// and partial spheres (lights that `analyticdirect`, having no closed form for them,
+    /// leaves out).
     pub fn emissive_ellipsoids(&self) -> usize {
         self.objects
             .iter()
