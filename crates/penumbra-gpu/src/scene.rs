@@ -11,7 +11,7 @@ use crate::layout::{
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
-use penumbra::geometry::TriangleMesh;
+use penumbra::geometry::{Geom, TriangleMesh};
 use penumbra::light::{Emitter, EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
@@ -310,10 +310,13 @@ impl SceneData {
                         });
                     }
                 }
-                Shape::Primitive(_) => {
-                    return Err(GpuError::Unsupported(
-                        "cylinders, cones, boxes and disks".into(),
-                    ))
+                Shape::Primitive(p) => {
+                    return Err(GpuError::Unsupported(match p.geom {
+                        Geom::PartialSphere(_) => {
+                            "partial spheres (pbrt's zmin, zmax, phimax)".into()
+                        }
+                        _ => "cylinders, cones, boxes and disks".into(),
+                    }))
                 }
                 Shape::Polygon(_) => return Err(GpuError::Unsupported("polygons".into())),
             }

@@ -80,6 +80,7 @@ impl NativeScene {
         d.set_item("cones", c.cones)?;
         d.set_item("boxes", c.boxes)?;
         d.set_item("disks", c.disks)?;
+        d.set_item("partial_spheres", c.partial_spheres)?;
         d.set_item("polygons", c.polygons)?;
         d.set_item("instances", c.instances)?;
         d.set_item("merged_meshes", c.merged)?;
@@ -362,6 +363,27 @@ impl NativeBuilder {
         let c = vec3("center", center)?;
         self.b()?
             .sphere(c, radius as f32, &t, material)
+            .map_err(build_err)
+    }
+
+    #[pyo3(signature = (center, radius, ymin, ymax, phimax, material, transform=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn partial_sphere(
+        &mut self,
+        py: Python<'_>,
+        center: [f64; 3],
+        radius: f64,
+        ymin: f64,
+        ymax: f64,
+        phimax: f64,
+        material: u32,
+        transform: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let t = self::transform(py, transform)?;
+        let c = vec3("center", center)?;
+        let (lo, hi, phi) = (ymin as f32, ymax as f32, phimax as f32);
+        self.b()?
+            .partial_sphere(c, radius as f32, lo, hi, phi, &t, material)
             .map_err(build_err)
     }
 

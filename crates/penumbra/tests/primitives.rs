@@ -1,11 +1,11 @@
-//! Cylinders, cones, boxes, disks and polygons: every accelerator and query kind against
+//! Cylinders, cones, boxes, disks, partial spheres and polygons: every accelerator and query kind against
 //! brute force, area sampling against uniform sampling of directions, normals and uvs on
 //! transformed shapes, and the parser's errors.
 
 use glam::{DMat4, DVec3};
 use penumbra::accel::AccelKind;
 use penumbra::format::test_scene::{load_str, ParseOptions};
-use penumbra::geometry::{Cone, Cuboid, Cylinder, Disk, Geom, Primitive};
+use penumbra::geometry::{Cone, Cuboid, Cylinder, Disk, Geom, PartialSphere, Primitive};
 use penumbra::light::Emitter;
 use penumbra::math::{Ray, Transform, Vec2, Vec3};
 use penumbra::scene::{SceneBuilder, Shape};
@@ -63,6 +63,11 @@ fn random_geom(rng: &mut Rng, kind: usize) -> Geom {
             radius: rng.range(0.2, 0.8),
             height: rng.range(0.3, 1.5),
             open,
+            // Open ones cut by azimuth half the time (pbrt's phimax).
+            phi_max: match open && rng.next() < 0.5 {
+                true => rng.range(0.5, 6.0),
+                false => 2.0 * PI,
+            },
         }),
         1 => Geom::Cone(Cone {
             base,
@@ -77,7 +82,14 @@ fn random_geom(rng: &mut Rng, kind: usize) -> Geom {
                 max: a + rng.vec(0.2, 1.0),
             })
         }
-        _ => Geom::Disk(Disk::new(base, rng.dir(), rng.range(0.2, 0.9))),
+        3 => Geom::Disk(Disk::new(base, rng.dir(), rng.range(0.2, 0.9))),
+        _ => {
+            // Cut by height, by azimuth or both: the inside shows through the opening.
+            let r = rng.range(0.3, 0.9);
+            let (a, b) = (rng.range(-1.0, 1.0) * r, rng.range(-1.0, 1.0) * r);
+            let (lo, hi) = (a.min(b) - 0.2 * r, a.max(b) + 0.2 * r);
+            Geom::PartialSphere(PartialSphere::new(base, r, lo, hi, rng.range(40.0, 400.0)))
+        }
     }
 }
 
@@ -104,15 +116,28 @@ fn scene(seed: u64, count: usize, kind: AccelKind) -> Scene {
     let m = b.material(Default::default());
     for k in 0..count {
         let t = random_transform(&mut rng, 4.0);
-        match k % 5 {
-            4 => b.polygon(&random_polygon(&mut rng, &t), m).unwrap(),
+        match k % 6 {
+            5 => b.polygon(&random_polygon(&mut rng, &t), m).unwrap(),
             kind => {
                 let g = random_geom(&mut rng, kind);
                 match g {
+                    Geom::Cylinder(c) if c.phi_max < 2.0 * PI => {
+                        let phi = c.phi_max.to_degrees();
+                        b.partial_cylinder(c.base, c.radius, c.height, phi, &t, m)
+                    }
                     Geom::Cylinder(c) => b.cylinder(c.base, c.radius, c.height, c.open, &t, m),
                     Geom::Cone(c) => b.cone(c.base, c.radius, c.height, c.open, &t, m),
                     Geom::Cuboid(c) => b.cuboid(c.min, c.max, &t, m),
                     Geom::Disk(d) => b.disk(d.center, d.normal, d.radius, &t, m),
+                    Geom::PartialSphere(s) => b.partial_sphere(
+                        s.center,
+                        s.radius,
+                        s.y_min,
+                        s.y_max,
+                        s.phi_max.to_degrees(),
+                        &t,
+                        m,
+                    ),
                 }
                 .unwrap()
             }
@@ -258,9 +283,9 @@ fn area_sampling_agrees_with_uniform_sampling_of_directions() {
     let mut rng = Rng(2024);
     let g = |w: Vec3| 1.0 + w.x * w.x + 0.5 * w.y;
     let mut unseen = 0;
-    for case in 0..12 {
+    for case in 0..15 {
         let t = random_transform(&mut rng, 0.3);
-        let geom = random_geom(&mut rng, case % 4);
+        let geom = random_geom(&mut rng, case % 5);
         let p = Primitive { geom, to_world: t };
         let e = Emitter::primitive(p, Vec3::ONE);
         let b = p.bounds();
@@ -312,7 +337,7 @@ fn area_sampling_agrees_with_uniform_sampling_of_directions() {
             p.geom
         );
     }
-    assert!(unseen <= 3, "{unseen} of 12 emitters unseen");
+    assert!(unseen <= 3, "{unseen} of 15 emitters unseen");
 }
 
 #[test]
@@ -407,6 +432,27 @@ fn bad_arguments_are_errors_naming_file_and_line() {
             "p.test:6: polygon",
             "coincide",
         ),
+        (
+            "sphere 0 0 0 1 0.5 -0.5",
+            "p.test:3: sphere",
+            "ymin must be less than ymax",
+        ),
+        (
+            "sphere 0 0 0 1 -1 1 0",
+            "p.test:3: sphere",
+            "phimax must be above 0",
+        ),
+        ("sphere 0 0 0 1 -1 1 361", "p.test:3: sphere", "at most 360"),
+        (
+            "sphere 0 0 0 1 0",
+            "p.test:3: sphere",
+            "6 or 7 for a partial",
+        ),
+        (
+            "sphere 0 0 0 1 3 4",
+            "p.test:3: sphere",
+            "the partial sphere keeps nothing",
+        ),
     ];
     for (body, place, what) in cases {
         let e = load_err(body);
@@ -445,5 +491,32 @@ fn commands_place_primitives_under_the_transform_and_emit() {
     assert!(
         img.pixels.iter().any(|p| p.max_element() > 0.5),
         "the disk light is seen"
+    );
+}
+
+#[test]
+fn a_clipped_sphere_line_is_the_builders_partial_sphere() {
+    let scene = |line: &str| {
+        let text = format!(
+            "size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\npushTransform\ntranslate 1 0 0\n{line}\n"
+        );
+        load_str("p.test", &text, ParseOptions { strict: true })
+            .unwrap()
+            .scene
+    };
+    let s = scene("sphere 0 0.5 0 2 -1 1.5 120");
+    let Shape::Primitive(p) = s.objects[0].shape else {
+        panic!("{:?}", s.objects[0].shape)
+    };
+    let want = PartialSphere::new(Vec3::new(0.0, 0.5, 0.0), 2.0, -1.0, 1.5, 120.0);
+    assert_eq!(p.geom, Geom::PartialSphere(want));
+    assert_eq!(p.to_world.point(Vec3::ZERO), Vec3::X);
+    assert_eq!(s.counts().partial_spheres, 1);
+    // Clips wider than the sphere keep all of it: a whole sphere, on its fast path.
+    let whole = scene("sphere 0 0 0 1 -2 2 360");
+    assert!(matches!(whole.objects[0].shape, Shape::Sphere(_)));
+    assert_eq!(
+        (whole.counts().spheres, whole.counts().partial_spheres),
+        (1, 0)
     );
 }
