@@ -1,4 +1,5 @@
-//! A disk in object space (`disk`): centre, unit normal and radius.
+//! A disk in object space (`disk`): centre, unit normal and radius, with an optional hole
+//! about the centre (pbrt-v4's `innerradius`: an annulus).
 
 use super::primitive::LocalSurface;
 use crate::math::{orthonormal_basis, Aabb, Ray, Vec2, Vec3};
@@ -14,6 +15,8 @@ pub struct Disk {
     pub normal: Vec3,
     /// Radius (> 0).
     pub radius: f32,
+    /// Radius of the hole about the centre, `0 <= inner_radius < radius` (0: none).
+    pub inner_radius: f32,
     /// The frame's first axis (azimuth 0), from [`orthonormal_basis`] of the normal.
     pub tangent: Vec3,
     /// The frame's second axis (azimuth 1/4).
@@ -28,9 +31,19 @@ impl Disk {
             center,
             normal,
             radius,
+            inner_radius: 0.0,
             tangent,
             bitangent,
         }
+    }
+
+    /// The same disk with a hole of radius `inner` about its centre; `None` unless
+    /// `0 <= inner < radius` (a hole as large as the disk leaves nothing).
+    pub fn with_inner_radius(self, inner: f32) -> Option<Disk> {
+        (inner >= 0.0 && inner < self.radius).then_some(Disk {
+            inner_radius: inner,
+            ..self
+        })
     }
 
     /// Nearest hit inside the ray's range (either side).
@@ -47,7 +60,9 @@ impl Disk {
         let q = ray.at(t) - self.center;
         // The component off the plane is rounding: measure within the plane.
         let (x, y) = (q.dot(self.tangent), q.dot(self.bitangent));
-        (x * x + y * y <= self.radius * self.radius).then_some(t)
+        let r2 = x * x + y * y;
+        (r2 <= self.radius * self.radius && r2 >= self.inner_radius * self.inner_radius)
+            .then_some(t)
     }
 
     /// Bounding box: per axis, the centre +- radius * sqrt(1 - n_axis^2).
@@ -87,12 +102,20 @@ impl Disk {
 
     /// Area.
     pub fn area(&self) -> f32 {
-        PI * self.radius * self.radius
+        PI * (self.radius * self.radius - self.inner_radius * self.inner_radius)
     }
 
     /// A point uniform by area from `u`, with the normal.
     pub fn sample(&self, u: Vec2) -> (Vec3, Vec3) {
-        let rho = self.radius * u.x.sqrt();
+        let rho = if self.inner_radius > 0.0 {
+            let (r2, i2) = (
+                self.radius * self.radius,
+                self.inner_radius * self.inner_radius,
+            );
+            (i2 + u.x * (r2 - i2)).sqrt()
+        } else {
+            self.radius * u.x.sqrt()
+        };
         let c = circle(u.y);
         (
             self.center + (self.tangent * c.x + self.bitangent * c.y) * rho,
@@ -104,6 +127,45 @@ impl Disk {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_annulus_is_hit_and_sampled_between_its_radii_only() {
+        let n = Vec3::new(0.0, 0.6, 0.8);
+        let d = Disk::new(Vec3::new(0.5, 0.0, 0.0), n, 2.0)
+            .with_inner_radius(0.8)
+            .unwrap();
+        assert!(Disk::new(Vec3::ZERO, n, 1.0)
+            .with_inner_radius(1.0)
+            .is_none());
+        assert!(Disk::new(Vec3::ZERO, n, 1.0)
+            .with_inner_radius(-0.1)
+            .is_none());
+        assert!((d.area() - PI * (4.0 - 0.64)).abs() < 1e-5);
+        for (rho, hit) in [
+            (0.0, false),
+            (0.79, false),
+            (0.81, true),
+            (1.99, true),
+            (2.01, false),
+        ] {
+            let p = d.center + d.tangent * (rho * 0.6) + d.bitangent * (rho * 0.8);
+            assert_eq!(
+                d.intersect(&Ray::new(p + n, -n)).is_some(),
+                hit,
+                "rho {rho}"
+            );
+        }
+        // Uniform by area: the fraction of samples within radius rho is (rho^2 - ri^2) / (R^2 - ri^2).
+        let (count, mut within) = (20_000, 0);
+        for k in 0..count {
+            let u = Vec2::new((k as f32 + 0.5) / count as f32, (k * 7 % 13) as f32 / 13.0);
+            let rho = (d.sample(u).0 - d.center).length();
+            assert!((0.8 - 1e-5..=2.0 + 1e-5).contains(&rho), "{rho}");
+            within += (rho < 1.4) as usize;
+        }
+        let want = (1.96 - 0.64) / (4.0 - 0.64);
+        assert!((within as f32 / count as f32 - want).abs() < 1e-3);
+    }
 
     #[test]
     fn hit_inside_the_rim_only_and_polar_uv() {

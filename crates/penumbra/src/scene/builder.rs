@@ -61,6 +61,9 @@ pub enum BuildError {
          {2} degrees (clamped to 0..360); it needs ymin < ymax and phimax > 0"
     )]
     EmptyPartialSphere(f32, f32, f32),
+    /// A disk's hole that is negative or not smaller than the disk.
+    #[error("disk inner radius must be at least 0 and below the radius {1}, got {0}")]
+    BadInnerRadius(f32, f32),
     /// A disk normal that is zero or not finite.
     #[error("disk normal must be a non-zero finite vector")]
     BadNormal,

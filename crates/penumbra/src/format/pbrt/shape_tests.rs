@@ -215,3 +215,45 @@ fn a_cylinder_s_phimax_cuts_where_pbrt_cuts() {
         "{w:?}"
     );
 }
+
+#[test]
+fn a_disk_s_innerradius_makes_a_hole_where_pbrt_makes_it() {
+    // A disk of radius 1 at height 1 (pbrt's z, facing the camera at z = -5 from behind),
+    // with a hole of radius 0.5: rays at radius 0.3 pass through, at 0.7 meet it at z = 1.
+    let (s, warnings) = scene_with(
+        8,
+        "Shape \"disk\" \"float radius\" 1 \"float innerradius\" 0.5 \"float height\" 1\n",
+    );
+    // The disk's own line (7) warns nothing.
+    assert!(warnings.iter().all(|w| w.line != 7), "{warnings:?}");
+    for (r, meets) in [
+        (0.0, false),
+        (0.3, false),
+        (0.7, true),
+        (0.95, true),
+        (1.1, false),
+    ] {
+        let (from, to) = (Vec3::new(r, 0.2, -5.0), Vec3::new(r, 0.2, 0.0));
+        let radius = (r * r + 0.04f32).sqrt();
+        let got = hit(&s, from, to).map(|(d, _)| d);
+        assert_eq!(got.is_some(), meets, "radius {radius}: {got:?}");
+        if let Some(d) = got {
+            assert!((d - 6.0).abs() < 1e-4, "{d}");
+        }
+    }
+    let Shape::Primitive(p) = s.objects[0].shape else {
+        panic!("not a primitive");
+    };
+    let Geom::Disk(d) = p.geom else {
+        panic!("not a disk");
+    };
+    assert_eq!((d.radius, d.inner_radius), (1.0, 0.5));
+    // A hole as large as the disk leaves nothing: an error naming the line.
+    let text = "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\"\nWorldBegin\n\
+                Shape \"disk\" \"float radius\" 1 \"float innerradius\" 1\n";
+    let e = parse_str("t.pbrt", text, Path::new("."))
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(e.contains("t.pbrt:4") && e.contains("inner radius"), "{e}");
+}

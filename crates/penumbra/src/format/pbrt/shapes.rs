@@ -22,7 +22,11 @@ pub(super) enum Analytic {
         phimax: f32,
     },
     /// In the plane z = height, facing +z.
-    Disk { height: f32, radius: f32 },
+    Disk {
+        height: f32,
+        radius: f32,
+        inner_radius: f32,
+    },
     /// Along z from zmin to zmax, without caps, over azimuths `0..phimax` (degrees).
     Cylinder {
         radius: f32,
@@ -231,14 +235,19 @@ impl Reader {
                     other => other.map_err(bad)?,
                 }
             }
-            Analytic::Disk { height, radius } => {
+            Analytic::Disk {
+                height,
+                radius,
+                inner_radius,
+            } => {
                 let n = if inward { -Vec3::Z } else { Vec3::Z };
                 // penumbra carries it by the normal matrix, which keeps pbrt's facing.
                 self.builder
-                    .disk(
+                    .annulus(
                         Vec3::new(0.0, 0.0, height),
                         n,
                         radius,
+                        inner_radius,
                         &transform(to_world)?,
                         id,
                     )
@@ -375,19 +384,13 @@ fn analytic_params(
             zmax: params.float("zmax", radius as f64)? as f32,
             phimax: phimax as f32,
         },
-        "disk" => {
-            if params.float("innerradius", 0.0)? > 0.0 {
-                reader.unsupported(
-                    "innerradius",
-                    line,
-                    "disk innerradius: the whole disk is rendered",
-                );
-            }
-            Analytic::Disk {
-                height: params.float("height", 0.0)? as f32,
-                radius,
-            }
-        }
+        "disk" => Analytic::Disk {
+            height: params.float("height", 0.0)? as f32,
+            radius,
+            // pbrt-v4 keeps it as given; a hole at least as large as the disk is refused
+            // where the disk is added.
+            inner_radius: params.float("innerradius", 0.0)? as f32,
+        },
         _ => {
             let (z0, z1) = (params.float("zmin", -1.0)?, params.float("zmax", 1.0)?);
             // pbrt-v4 orders them; equal ones would make a cylinder of no height.

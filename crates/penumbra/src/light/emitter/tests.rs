@@ -291,3 +291,40 @@ fn partial_sphere_light_irradiance_matches_the_closed_form_and_uniform_sampling(
         }
     }
 }
+
+#[test]
+fn annulus_light_irradiance_on_its_axis_matches_the_closed_form() {
+    use crate::geometry::{Disk, Geom};
+    use crate::math::Transform;
+    // A unit-radiance annulus of radii ri..r seen from its axis at distance h: E = pi (r^2 /
+    // (h^2 + r^2) - ri^2 / (h^2 + ri^2)), by the disk's formula for each radius.
+    let mut rng = crate::sampling::Pcg32::new(5, 9);
+    let (r, ri, h) = (1.2f32, 0.5f32, 1.5f32);
+    let disk = Disk::new(Vec3::ZERO, Vec3::Y, r)
+        .with_inner_radius(ri)
+        .unwrap();
+    let e = Emitter::primitive(
+        Primitive {
+            geom: Geom::Disk(disk),
+            to_world: Transform::IDENTITY,
+        },
+        Vec3::ONE,
+    );
+    let disk_e = |a: f64| std::f64::consts::PI * a * a / (h as f64 * h as f64 + a * a);
+    let want = disk_e(r as f64) - disk_e(ri as f64);
+    let x = Vec3::new(0.0, h, 0.0);
+    let (count, mut sum, mut sum2) = (200_000, 0.0f64, 0.0f64);
+    for _ in 0..count {
+        let q = e.sample_from(x, Vec2::new(rng.next_f32(), rng.next_f32()));
+        if q.pdf > 0.0 {
+            let v = ((-Vec3::Y).dot((q.point - x).normalize()).max(0.0) / q.pdf) as f64;
+            (sum, sum2) = (sum + v, sum2 + v * v);
+        }
+    }
+    let n = count as f64;
+    let (mean, se) = (sum / n, ((sum2 / n - (sum / n).powi(2)) / n).sqrt());
+    assert!(
+        (mean - want).abs() < 4.0 * se + 1e-6,
+        "{mean} vs {want} (se {se})"
+    );
+}

@@ -115,14 +115,30 @@ impl SceneBuilder {
         to_world: &Transform,
         material: u32,
     ) -> Result<(), BuildError> {
+        self.annulus(center, normal, radius, 0.0, to_world, material)
+    }
+
+    /// [`SceneBuilder::disk`] with a hole of `inner_radius` about its centre (pbrt-v4's
+    /// `innerradius`), `0 <= inner_radius < radius`.
+    pub fn annulus(
+        &mut self,
+        center: Vec3,
+        normal: Vec3,
+        radius: f32,
+        inner_radius: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
         finite(center, "disk centre")?;
         let normal = normal
             .try_normalize()
             .filter(|n| n.is_finite())
             .ok_or(BuildError::BadNormal)?;
         positive("disk radius", radius)?;
-        let geom = Geom::Disk(crate::geometry::Disk::new(center, normal, radius));
-        self.primitive(geom, to_world, material)
+        let disk = crate::geometry::Disk::new(center, normal, radius)
+            .with_inner_radius(inner_radius)
+            .ok_or(BuildError::BadInnerRadius(inner_radius, radius))?;
+        self.primitive(Geom::Disk(disk), to_world, material)
     }
 
     /// Adds the sphere of `radius` about `center` clipped to the heights `y_min..y_max`
