@@ -251,9 +251,9 @@ fn a_disk_s_innerradius_makes_a_hole_where_pbrt_makes_it() {
     // A hole as large as the disk leaves nothing: an error naming the line.
     let text = "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\"\nWorldBegin\n\
                 Shape \"disk\" \"float radius\" 1 \"float innerradius\" 1\n";
-    let e = parse_str("t.pbrt", text, Path::new("."))
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(e) = parse_str("t.pbrt", text, Path::new(".")) else {
+        panic!("a hole as large as the disk was accepted");
+    };
+    let e = e.to_string();
     assert!(e.contains("t.pbrt:4") && e.contains("inner radius"), "{e}");
 }
