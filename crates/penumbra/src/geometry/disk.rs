@@ -1,5 +1,6 @@
 //! A disk in object space (`disk`): centre, unit normal and radius, with an optional hole
-//! about the centre (pbrt-v4's `innerradius`: an annulus).
+//! about the centre (pbrt-v4's `innerradius`: an annulus) and an optional cut in azimuth
+//! (pbrt-v4's `phimax`: the sector from the tangent toward the bitangent).
 
 use super::primitive::LocalSurface;
 use crate::math::{orthonormal_basis, Aabb, Ray, Vec2, Vec3};
@@ -17,6 +18,9 @@ pub struct Disk {
     pub radius: f32,
     /// Radius of the hole about the centre, `0 <= inner_radius < radius` (0: none).
     pub inner_radius: f32,
+    /// The sector kept, in radians from the tangent toward the bitangent, `0 < phi_max <= 2
+    /// pi` (2 pi: the whole disk).
+    pub phi_max: f32,
     /// The frame's first axis (azimuth 0), from [`orthonormal_basis`] of the normal.
     pub tangent: Vec3,
     /// The frame's second axis (azimuth 1/4).
@@ -32,8 +36,39 @@ impl Disk {
             normal,
             radius,
             inner_radius: 0.0,
+            phi_max: TAU,
             tangent,
             bitangent,
+        }
+    }
+
+    /// The same disk cut to the sector of azimuths `0..phi_max` (radians) measured from
+    /// `tangent` toward `bitangent` (orthogonal unit vectors in its plane: the frame is the
+    /// caller's, so that a disk facing either way keeps its azimuths); `None` unless `0 <
+    /// phi_max <= 2 pi` and the frame is such.
+    pub fn with_sector(self, tangent: Vec3, bitangent: Vec3, phi_max: f32) -> Option<Disk> {
+        let n = self.normal;
+        let frame = tangent.is_normalized()
+            && bitangent.is_normalized()
+            && tangent.dot(n).abs() < 1e-5
+            && bitangent.dot(n).abs() < 1e-5
+            && tangent.dot(bitangent).abs() < 1e-5;
+        (frame && phi_max > 0.0 && phi_max <= TAU).then_some(Disk {
+            phi_max,
+            tangent,
+            bitangent,
+            ..self
+        })
+    }
+
+    /// The azimuth of in-plane coordinates (x, y) in [0, 2 pi).
+    #[inline]
+    fn azimuth(x: f32, y: f32) -> f32 {
+        let phi = y.atan2(x);
+        if phi < 0.0 {
+            phi + TAU
+        } else {
+            phi
         }
     }
 
@@ -61,8 +96,8 @@ impl Disk {
         // The component off the plane is rounding: measure within the plane.
         let (x, y) = (q.dot(self.tangent), q.dot(self.bitangent));
         let r2 = x * x + y * y;
-        (r2 <= self.radius * self.radius && r2 >= self.inner_radius * self.inner_radius)
-            .then_some(t)
+        let within = r2 <= self.radius * self.radius && r2 >= self.inner_radius * self.inner_radius;
+        (within && (self.phi_max >= TAU || Disk::azimuth(x, y) <= self.phi_max)).then_some(t)
     }
 
     /// Bounding box: per axis, the centre +- radius * sqrt(1 - n_axis^2).
@@ -84,10 +119,11 @@ impl Disk {
             (1.0, 0.0)
         };
         let phi = s.atan2(c);
+        // u = phi / phi_max, as pbrt-v4's; the whole disk's phi_max is 2 pi exactly.
         let u = if phi < 0.0 {
-            phi / TAU + 1.0
+            phi / self.phi_max + TAU / self.phi_max
         } else {
-            phi / TAU
+            phi / self.phi_max
         };
         let radial = self.tangent * c + self.bitangent * s;
         let around = self.bitangent * c - self.tangent * s;
@@ -95,14 +131,19 @@ impl Disk {
             p: self.center + self.tangent * x + self.bitangent * y,
             n: self.normal,
             uv: Vec2::new(if u >= 1.0 { 0.0 } else { u }, (rho / self.radius).min(1.0)),
-            dpdu: around * (TAU * rho.max(1e-6 * self.radius)),
+            dpdu: around * (self.phi_max * rho.max(1e-6 * self.radius)),
             dpdv: radial * self.radius,
         }
     }
 
     /// Area.
     pub fn area(&self) -> f32 {
-        PI * (self.radius * self.radius - self.inner_radius * self.inner_radius)
+        let whole = PI * (self.radius * self.radius - self.inner_radius * self.inner_radius);
+        if self.phi_max < TAU {
+            whole * (self.phi_max / TAU)
+        } else {
+            whole
+        }
     }
 
     /// A point uniform by area from `u`, with the normal.
@@ -116,7 +157,11 @@ impl Disk {
         } else {
             self.radius * u.x.sqrt()
         };
-        let c = circle(u.y);
+        let c = if self.phi_max < TAU {
+            circle(u.y * (self.phi_max / TAU))
+        } else {
+            circle(u.y)
+        };
         (
             self.center + (self.tangent * c.x + self.bitangent * c.y) * rho,
             self.normal,
@@ -127,6 +172,40 @@ impl Disk {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sector_is_hit_and_sampled_within_its_azimuths_only() {
+        let n = -Vec3::Z;
+        let d = Disk::new(Vec3::ZERO, n, 1.0)
+            .with_sector(Vec3::X, Vec3::Y, 0.5 * PI)
+            .unwrap();
+        assert!((d.area() - 0.25 * PI).abs() < 1e-6);
+        for (deg, hit) in [
+            (10.0f32, true),
+            (80.0, true),
+            (100.0, false),
+            (270.0, false),
+        ] {
+            let a = deg.to_radians();
+            let p = Vec3::new(a.cos(), a.sin(), 0.0) * 0.5;
+            assert_eq!(
+                d.intersect(&Ray::new(p + Vec3::Z, -Vec3::Z)).is_some(),
+                hit,
+                "{deg}"
+            );
+            if hit {
+                assert!((d.surface(p).uv.x - deg / 90.0).abs() < 1e-4, "{deg}");
+            }
+        }
+        for k in 0..100 {
+            let (q, _) = d.sample(Vec2::new(0.5, k as f32 / 100.0));
+            assert!(q.x >= -1e-6 && q.y >= -1e-6, "{q}");
+        }
+        let whole = Disk::new(Vec3::ZERO, n, 1.0);
+        assert!(whole.with_sector(Vec3::Z, Vec3::Y, 1.0).is_none());
+        assert!(whole.with_sector(Vec3::X, Vec3::Y, 0.0).is_none());
+        assert!(whole.with_sector(Vec3::X, Vec3::X, 1.0).is_none());
+    }
 
     #[test]
     fn an_annulus_is_hit_and_sampled_between_its_radii_only() {

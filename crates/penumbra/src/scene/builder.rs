@@ -64,6 +64,12 @@ pub enum BuildError {
     /// A disk's hole that is negative or not smaller than the disk.
     #[error("disk inner radius must be at least 0 and below the radius {1}, got {0}")]
     BadInnerRadius(f32, f32),
+    /// A disk sector of no angle, over a full turn, or without a frame in the disk's plane.
+    #[error(
+        "a disk sector needs 0 < phimax <= 360 degrees and a frame in the disk's plane, got \
+         {0} degrees"
+    )]
+    BadSector(f32),
     /// A disk normal that is zero or not finite.
     #[error("disk normal must be a non-zero finite vector")]
     BadNormal,

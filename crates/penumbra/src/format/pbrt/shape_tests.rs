@@ -257,3 +257,40 @@ fn a_disk_s_innerradius_makes_a_hole_where_pbrt_makes_it() {
     let e = e.to_string();
     assert!(e.contains("t.pbrt:4") && e.contains("inner radius"), "{e}");
 }
+
+#[test]
+fn a_disk_s_phimax_keeps_pbrt_s_sector_whichever_way_it_faces() {
+    // phimax 90 keeps pbrt's quadrant x >= 0, y >= 0, facing the camera or (reversed) not.
+    for reverse in ["", "ReverseOrientation\n"] {
+        let (s, warnings) = scene_with(
+            8,
+            &format!("{reverse}Shape \"disk\" \"float radius\" 1 \"float phimax\" 90\n"),
+        );
+        assert!(
+            warnings.iter().all(|w| !w.message.contains("phimax")),
+            "{warnings:?}"
+        );
+        for (x, y, meets) in [
+            (0.5, 0.3, true),
+            (0.2, 0.7, true),
+            (-0.5, 0.3, false),
+            (0.5, -0.3, false),
+        ] {
+            let got = hit(&s, Vec3::new(x, y, -5.0), Vec3::new(x, y, 0.0));
+            assert_eq!(got.is_some(), meets, "{reverse:?} ({x}, {y}): {got:?}");
+            if let Some((d, uv)) = got {
+                assert!((d - 5.0).abs() < 1e-4, "{d}");
+                // pbrt's u = phi / phimax.
+                let want = (y as f32).atan2(x) / std::f32::consts::FRAC_PI_2;
+                assert!((uv.x - want).abs() < 1e-4, "{uv:?} vs {want}");
+            }
+        }
+    }
+    // phimax 0 keeps nothing: left out, with a note.
+    let (s, warnings) = scene_with(8, "Shape \"disk\" \"float radius\" 1 \"float phimax\" 0\n");
+    assert_eq!(s.counts().disks, 0);
+    assert!(
+        warnings.iter().any(|w| w.message.contains("left out")),
+        "{warnings:?}"
+    );
+}

@@ -26,6 +26,8 @@ pub(super) enum Analytic {
         height: f32,
         radius: f32,
         inner_radius: f32,
+        /// Degrees, in 0..=360.
+        phimax: f32,
     },
     /// Along z from zmin to zmax, without caps, over azimuths `0..phimax` (degrees).
     Cylinder {
@@ -239,15 +241,25 @@ impl Reader {
                 height,
                 radius,
                 inner_radius,
+                phimax,
             } => {
                 let n = if inward { -Vec3::Z } else { Vec3::Z };
-                // penumbra carries it by the normal matrix, which keeps pbrt's facing.
+                if !(phimax > 0.0) {
+                    self.note_once(
+                        "empty disk",
+                        line,
+                        "a disk with phimax <= 0 draws nothing, as in pbrt-v4, and is left out"
+                            .to_string(),
+                    );
+                    return Ok(());
+                }
+                // penumbra carries it by the normal matrix, which keeps pbrt's facing; the
+                // azimuth runs from pbrt's +x toward +y whichever way it faces.
                 self.builder
-                    .annulus(
-                        Vec3::new(0.0, 0.0, height),
-                        n,
-                        radius,
-                        inner_radius,
+                    .disk_sector(
+                        (Vec3::new(0.0, 0.0, height), n, radius, inner_radius),
+                        (Vec3::X, Vec3::Y),
+                        phimax,
                         &transform(to_world)?,
                         id,
                     )
@@ -362,20 +374,13 @@ impl Reader {
 
 /// The parameters of a `sphere`, `disk` or `cylinder`.
 fn analytic_params(
-    reader: &mut Reader,
+    _reader: &mut Reader,
     kind: &str,
     params: &Params,
     line: usize,
 ) -> Result<Analytic, Fail> {
     let radius = params.float("radius", 1.0)? as f32;
     let phimax = params.float("phimax", 360.0)?;
-    if phimax < 360.0 && kind == "disk" {
-        reader.unsupported(
-            "phimax",
-            line,
-            "phimax below 360: the whole shape is rendered",
-        );
-    }
     Ok(match kind {
         // pbrt's defaults are -radius and radius; any value beyond them is clamped.
         "sphere" => Analytic::Sphere {
@@ -390,6 +395,8 @@ fn analytic_params(
             // pbrt-v4 keeps it as given; a hole at least as large as the disk is refused
             // where the disk is added.
             inner_radius: params.float("innerradius", 0.0)? as f32,
+            // Clamped as pbrt-v4 clamps it.
+            phimax: phimax.clamp(0.0, 360.0) as f32,
         },
         _ => {
             let (z0, z1) = (params.float("zmin", -1.0)?, params.float("zmax", 1.0)?);

@@ -129,16 +129,46 @@ impl SceneBuilder {
         to_world: &Transform,
         material: u32,
     ) -> Result<(), BuildError> {
+        let disk = self.checked_disk(center, normal, radius, inner_radius)?;
+        self.primitive(Geom::Disk(disk), to_world, material)
+    }
+
+    /// [`SceneBuilder::annulus`] cut to the sector of azimuths `0..phi_max_degrees` from
+    /// `tangent` toward `bitangent` (orthogonal unit vectors in the disk's plane, object
+    /// space): pbrt-v4's `disk` with `phimax`, `0 < phi_max_degrees <= 360`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn disk_sector(
+        &mut self,
+        (center, normal, radius, inner_radius): (Vec3, Vec3, f32, f32),
+        (tangent, bitangent): (Vec3, Vec3),
+        phi_max_degrees: f32,
+        to_world: &Transform,
+        material: u32,
+    ) -> Result<(), BuildError> {
+        let disk = self
+            .checked_disk(center, normal, radius, inner_radius)?
+            .with_sector(tangent, bitangent, phi_max_degrees.to_radians())
+            .ok_or(BuildError::BadSector(phi_max_degrees))?;
+        self.primitive(Geom::Disk(disk), to_world, material)
+    }
+
+    /// The disk of [`SceneBuilder::annulus`], its values checked.
+    fn checked_disk(
+        &self,
+        center: Vec3,
+        normal: Vec3,
+        radius: f32,
+        inner_radius: f32,
+    ) -> Result<crate::geometry::Disk, BuildError> {
         finite(center, "disk centre")?;
         let normal = normal
             .try_normalize()
             .filter(|n| n.is_finite())
             .ok_or(BuildError::BadNormal)?;
         positive("disk radius", radius)?;
-        let disk = crate::geometry::Disk::new(center, normal, radius)
+        crate::geometry::Disk::new(center, normal, radius)
             .with_inner_radius(inner_radius)
-            .ok_or(BuildError::BadInnerRadius(inner_radius, radius))?;
-        self.primitive(Geom::Disk(disk), to_world, material)
+            .ok_or(BuildError::BadInnerRadius(inner_radius, radius))
     }
 
     /// Adds the sphere of `radius` about `center` clipped to the heights `y_min..y_max`
