@@ -281,7 +281,7 @@ fn a_disk_s_phimax_keeps_pbrt_s_sector_whichever_way_it_faces() {
             if let Some((d, uv)) = got {
                 assert!((d - 5.0).abs() < 1e-4, "{d}");
                 // pbrt's u = phi / phimax.
-                let want = (y as f32).atan2(x) / std::f32::consts::FRAC_PI_2;
+                let want = y.atan2(x) / std::f32::consts::FRAC_PI_2;
                 assert!((uv.x - want).abs() < 1e-4, "{uv:?} vs {want}");
             }
         }
