@@ -216,3 +216,30 @@ fn the_t_quantile_matches_tables() {
         assert!((got - t).abs() < 2e-3, "t({p}, {nu}) = {got}, tables {t}");
     }
 }
+
+/// The familywise false-alarm rate of each comparison.
+pub const ALPHA: f64 = 1e-3;
+
+/// Renders `scene` `seeds` times on each device at `spp` and compares them by blocks of
+/// `block` pixels; returns the smallest relative bias the comparison detects.
+pub fn compare(
+    what: &str,
+    scene: &penumbra::Scene,
+    spp: u32,
+    seeds: u64,
+    block: u32,
+) -> Option<f64> {
+    let gpu = gpu()?;
+    let on_gpu: Vec<_> = (0..seeds)
+        .map(|s| render_gpu(&gpu, scene, spp, s))
+        .collect();
+    let on_cpu: Vec<_> = (0..seeds)
+        .map(|s| render_cpu(scene, spp, 1000 + s))
+        .collect();
+    let bias = assert_same_in_expectation(what, &on_gpu, &on_cpu, block, ALPHA, 0.25);
+    eprintln!(
+        "{what}: GPU = CPU in expectation; smallest bias detected {:.1} %",
+        100.0 * bias
+    );
+    Some(bias)
+}
