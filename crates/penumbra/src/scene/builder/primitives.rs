@@ -16,16 +16,7 @@ impl SceneBuilder {
         to_world: &Transform,
         material: u32,
     ) -> Result<(), BuildError> {
-        finite(base, "cylinder base")?;
-        positive("cylinder radius", radius)?;
-        positive("cylinder height", height)?;
-        let geom = Geom::Cylinder(crate::geometry::Cylinder {
-            base,
-            radius,
-            height,
-            open,
-            phi_max: std::f32::consts::TAU,
-        });
+        let geom = cylinder_geom(base, radius, height, open, std::f32::consts::TAU)?;
         self.primitive(geom, to_world, material)
     }
 
@@ -52,16 +43,7 @@ impl SceneBuilder {
         if phi_max >= std::f32::consts::TAU {
             return self.cylinder(base, radius, height, true, to_world, material);
         }
-        finite(base, "cylinder base")?;
-        positive("cylinder radius", radius)?;
-        positive("cylinder height", height)?;
-        let geom = Geom::Cylinder(crate::geometry::Cylinder {
-            base,
-            radius,
-            height,
-            open: true,
-            phi_max,
-        });
+        let geom = cylinder_geom(base, radius, height, true, phi_max)?;
         self.primitive(geom, to_world, material)
     }
 
@@ -251,4 +233,25 @@ impl SceneBuilder {
         self.polygons.push(poly);
         Ok(())
     }
+}
+
+/// A cylinder's shape, its values checked: [`SceneBuilder::cylinder`] and
+/// [`SceneBuilder::partial_cylinder`] (`phi_max` in radians, 2 pi for the whole tube).
+fn cylinder_geom(
+    base: Vec3,
+    radius: f32,
+    height: f32,
+    open: bool,
+    phi_max: f32,
+) -> Result<Geom, BuildError> {
+    finite(base, "cylinder base")?;
+    positive("cylinder radius", radius)?;
+    positive("cylinder height", height)?;
+    Ok(Geom::Cylinder(crate::geometry::Cylinder {
+        base,
+        radius,
+        height,
+        open,
+        phi_max,
+    }))
 }
