@@ -13,6 +13,7 @@ mod aov_files;
 mod aovs;
 mod appearance;
 mod arrays;
+mod builder;
 mod denoise;
 mod gpu;
 mod images;

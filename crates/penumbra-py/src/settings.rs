@@ -1,7 +1,7 @@
 //! The builder's render settings by name: `penumbra.SceneBuilder.settings`, each with the
 //! range and meaning of the scene format's command of that name.
 
-use crate::scene::keyword;
+use crate::builder::keyword;
 use penumbra::accel::AccelKind;
 use penumbra::camera::ThinLens;
 use penumbra::sampling::{PixelFilter, SamplerKind};

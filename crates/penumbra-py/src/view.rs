@@ -7,8 +7,8 @@
 //! reloads the page's scene), `.test` text is parsed again, and a builder's recorded calls
 //! are replayed by the Python layer into a fresh `NativeBuilder` that this takes.
 
+use crate::builder::NativeBuilder;
 use crate::loading::overrides;
-use crate::scene::NativeBuilder;
 use crate::to_py;
 use penumbra::format::gltf::GltfOptions;
 use penumbra::format::scene_file::{self, SceneFormat};
