@@ -150,6 +150,15 @@ fn finite(v: Vec3, what: &'static str) -> Result<(), BuildError> {
 }
 
 /// A positive finite size.
+/// A sphere's centre finite and its radius a positive finite number.
+fn check_sphere(center: Vec3, radius: f32) -> Result<(), BuildError> {
+    finite(center, "sphere centre")?;
+    if !(radius > 0.0 && radius.is_finite()) {
+        return Err(BuildError::BadRadius(radius));
+    }
+    Ok(())
+}
+
 fn positive(what: &'static str, x: f32) -> Result<(), BuildError> {
     (x > 0.0 && x.is_finite())
         .then_some(())
@@ -220,10 +229,7 @@ impl SceneBuilder {
         to_world: &Transform,
         material: u32,
     ) -> Result<(), BuildError> {
-        finite(center, "sphere centre")?;
-        if !(radius > 0.0 && radius.is_finite()) {
-            return Err(BuildError::BadRadius(radius));
-        }
+        check_sphere(center, radius)?;
         finite_transform(to_world, "sphere transform")?;
         // Similarity transforms keep it a sphere: cheaper and more precise to intersect.
         let shape = match to_world.uniform_scale() {

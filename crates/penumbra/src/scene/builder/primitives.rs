@@ -170,10 +170,7 @@ impl SceneBuilder {
         to_world: &Transform,
         material: u32,
     ) -> Result<(), BuildError> {
-        finite(center, "sphere centre")?;
-        if !(radius > 0.0 && radius.is_finite()) {
-            return Err(BuildError::BadRadius(radius));
-        }
+        check_sphere(center, radius)?;
         // Infinite heights are fine (clamped to the radius); NaN is not.
         if y_min.is_nan() || y_max.is_nan() {
             return Err(BuildError::NotFinite("partial sphere height"));
