@@ -2,7 +2,7 @@
 //! punctual lights and the environment; the shadow rays left to the caller, which traces
 //! them in batches), and the power heuristic.
 
-use crate::light::{EnvironmentLight, Light};
+use crate::light::{EnvSample, EnvironmentLight, Light};
 use crate::material::Material;
 use crate::math::{offset_ray_origin, Ray, Vec2, Vec3};
 use crate::sampling::Sampler;
@@ -150,6 +150,17 @@ pub fn punctual_candidate(
     Some((sample, shadow))
 }
 
+/// An environment draw made ahead of the vertex that uses it, with the numbers `u` it was
+/// drawn with: [`EnvironmentLight::sample_each`] across a batch lets the loads of many draws
+/// overlap, where one vertex at a time waits for each of them in turn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvironmentDraw {
+    /// The numbers of the draw.
+    pub u: Vec2,
+    /// `EnvironmentLight::sample(u)`, bit for bit.
+    pub sample: Option<EnvSample>,
+}
+
 /// The light of next event estimation at `sp`: the environment, a punctual light or an
 /// emitter, as [`Scene::light_split`] chooses by one number; a punctual light in proportion
 /// to its power ([`Scene::pick_punctual`]), an emitter as the scene's light selection says
@@ -159,18 +170,27 @@ pub fn punctual_candidate(
 /// probability) includes the probability of the choice. One shadow ray per vertex however
 /// many lights there are (the path tracer's light sampling). Without an environment and
 /// punctual lights every number and product is what emitter sampling alone gives.
+///
+/// The environment's sample comes from `drawn` where that was drawn with the same numbers
+/// (a draw is a function of its numbers alone: the same bits either way).
 #[inline]
 pub fn one_light_candidate(
     scene: &Scene,
     sampler: &mut Sampler,
     sp: &ShadingPoint,
     both_sides: bool,
+    drawn: Option<&EnvironmentDraw>,
 ) -> Option<(LightSample, Ray)> {
     let split = scene.light_split();
     let u = match split.choose(sampler.next_f32()) {
         LightChoice::Environment => {
             let env = scene.environment.as_ref()?;
-            let (mut s, shadow) = environment_candidate(sp, env, sampler.next_2d(), both_sides)?;
+            let u = sampler.next_2d();
+            let s = match drawn {
+                Some(d) if d.u == u => d.sample,
+                _ => env.sample(u),
+            };
+            let (mut s, shadow) = environment_candidate_from(sp, s?, both_sides)?;
             s.pdf *= split.environment();
             return Some((s, shadow));
         }
@@ -190,6 +210,18 @@ pub fn one_light_candidate(
     let (mut s, shadow) = light_candidate(sp, scene, i, u, both_sides)?;
     s.pdf *= p * split.emitters();
     Some((s, shadow))
+}
+
+/// The numbers that [`one_light_candidate`] would give the environment if the next draws of
+/// `sampler` (a copy: it is left as it was) are a light sample's: `None` where they choose
+/// another light.
+#[inline]
+pub fn environment_numbers_ahead(scene: &Scene, sampler: &Sampler) -> Option<Vec2> {
+    let mut s = sampler.clone();
+    match scene.light_split().choose(s.next_f32()) {
+        LightChoice::Environment => Some(s.next_2d()),
+        _ => None,
+    }
 }
 
 /// The MIS weight of the light sample `s` under next event estimation `nee`, against the
@@ -227,7 +259,16 @@ pub fn environment_candidate(
     u: Vec2,
     both_sides: bool,
 ) -> Option<(LightSample, Ray)> {
-    let s = env.sample(u)?;
+    environment_candidate_from(sp, env.sample(u)?, both_sides)
+}
+
+/// [`environment_candidate`] of the environment's sample `s`.
+#[inline]
+fn environment_candidate_from(
+    sp: &ShadingPoint,
+    s: EnvSample,
+    both_sides: bool,
+) -> Option<(LightSample, Ray)> {
     let wi = s.wi;
     if !on_lit_side(sp, wi, both_sides) {
         return None;

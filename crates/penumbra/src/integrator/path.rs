@@ -1,3 +1,4 @@
+mod ahead;
 mod bounce;
 mod lanes;
 mod pbr;
@@ -6,7 +7,7 @@ use bounce::Bounce;
 
 use super::lighting::{
     emitter_choice_probability, environment_miss_weight, light_weight, one_light_candidate,
-    power_heuristic, shade, ShadingPoint,
+    power_heuristic, shade, EnvironmentDraw, ShadingPoint,
 };
 use super::TraceContext;
 use crate::material::Material;
@@ -138,6 +139,8 @@ impl PathIntegrator {
             blocked,
             bounce,
             group,
+            scalar,
+            ahead,
         } = scratch;
         active.clear();
         active.extend(0..paths.len());
@@ -150,7 +153,16 @@ impl PathIntegrator {
             hits.resize(queries.len(), None);
             scene.intersect_batch(queries, hits);
             bounce.start(active.len());
-            for ((&i, hit), ray) in active.iter().zip(hits.iter()).zip(queries.iter()) {
+            // The lanes take what they can; the rest (`scalar`, positions in `active`) go
+            // one by one after the batch's work ahead of them. Paths are independent, so the
+            // order in which their vertices run changes no number.
+            scalar.clear();
+            for (k, ((&i, hit), ray)) in active
+                .iter()
+                .zip(hits.iter())
+                .zip(queries.iter())
+                .enumerate()
+            {
                 let (path, sampler) = (&mut paths[i], &mut samplers[i]);
                 if self.queue_lane(scene, group, (i, ray), hit.as_ref(), (path, sampler)) {
                     if group.is_full() {
@@ -158,8 +170,15 @@ impl PathIntegrator {
                     }
                     continue;
                 }
-                path.ray = *ray;
-                let step = self.vertex(scene, path, hit.as_ref(), sampler);
+                scalar.push(k);
+            }
+            self.work_ahead(scene, (paths, samplers), (active, hits), scalar, ahead);
+            for (n, &k) in scalar.iter().enumerate() {
+                Self::prefetch_escape(scene, (hits, queries), scalar, n);
+                let i = active[k];
+                let path = &mut paths[i];
+                path.ray = queries[k];
+                let step = self.vertex(scene, path, hits[k].as_ref(), &mut samplers[i]);
                 bounce.push(i, step, path.ray);
             }
             self.run_lanes(scene, group, (paths, samplers), bounce);
@@ -250,7 +269,9 @@ impl PathIntegrator {
         let sp = ShadingPoint::new(&si, &ray);
         let mut light = None;
         if path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
-            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, false) {
+            if let Some((s, shadow)) =
+                one_light_candidate(scene, sampler, &sp, false, path.env_ahead.as_ref())
+            {
                 let w = light_weight(&s, self.nee, || self.direction_pdf(m, &sp, s.wi));
                 light = Some(PendingLight {
                     shadow,
@@ -340,8 +361,9 @@ impl PathIntegrator {
         let mut light = None;
         if !delta && path.vertex <= self.max_bounces && self.nee != NextEventEstimation::Off {
             // Shading and geometric normals must agree on the side (no leaks).
-            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, true)
-                .filter(|(s, _)| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
+            if let Some((s, shadow)) =
+                one_light_candidate(scene, sampler, &sp, true, path.env_ahead.as_ref())
+                    .filter(|(s, _)| (n.dot(s.wi) > 0.0) == (si.ng.dot(s.wi) > 0.0))
             {
                 let w = light_weight(&s, self.nee, || m.dielectric_pdf(n, sp.wo, s.wi));
                 let f = m.dielectric_eval(n, sp.wo, s.wi);
@@ -387,6 +409,9 @@ pub struct BatchScratch {
     blocked: Vec<bool>,
     bounce: Bounce,
     group: lanes::LaneGroup,
+    /// The vertices of a bounce that the lanes leave, as positions in `active`.
+    scalar: Vec<usize>,
+    ahead: ahead::Ahead,
 }
 
 /// A path between two vertices: what [`PathIntegrator`] carries from one hit to the next.
@@ -415,6 +440,9 @@ pub struct PathState {
     /// The ray cone about the path, advanced to the last vertex (kept only in scenes with
     /// textures, whose lookups it sizes: `texture/footprint.rs`).
     cone: RayCone,
+    /// The environment's draw for this vertex's light sample, made ahead of it across the
+    /// batch (`ahead.rs`); used only where the vertex draws the same numbers.
+    env_ahead: Option<EnvironmentDraw>,
 }
 
 impl PathState {
@@ -505,6 +533,7 @@ impl PathState {
             eta_scale: 1.0,
             vertex: 1,
             cone,
+            env_ahead: None,
         }
     }
 }

@@ -412,6 +412,20 @@ impl EnvironmentLight {
         }
     }
 
+    /// Asks the caches for what [`EnvironmentLight::radiance`] and [`EnvironmentLight::pdf`]
+    /// read along `dir`, so that a batch of rays leaving the scene waits for its loads
+    /// together rather than one ray after another.
+    #[inline]
+    pub fn prefetch(&self, dir: Vec3) {
+        if let Emission::Image(map) = &self.emission {
+            let (uv, _) = direction_to_uv(self.to_map(dir));
+            map.prefetch(uv);
+            let x = uv.x - map.half_texel();
+            map.distribution
+                .prefetch(Vec2::new(if x < 0.0 { x + 1.0 } else { x }, uv.y));
+        }
+    }
+
     /// The sample at the distribution's point `p` of density `pdf_uv`.
     #[inline]
     fn sample_at(&self, map: &LatLong, p: Vec2, pdf_uv: f32) -> Option<EnvSample> {

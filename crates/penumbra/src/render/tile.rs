@@ -377,15 +377,56 @@ mod tests {
         }
     }
 
+    /// A small map with one bright texel, rotated so that it shines into the room's front.
+    fn bright_spot_environment() -> crate::light::EnvironmentLight {
+        let (w, h) = (16usize, 9usize);
+        let mut rgb: Vec<f32> = (0..w * h * 3).map(|i| 0.2 + (i % 7) as f32 * 0.1).collect();
+        rgb[(3 * w + 5) * 3..(3 * w + 5) * 3 + 3].fill(40.0);
+        crate::light::EnvironmentLight::from_texels(w, h, rgb, 1.0, 30.0).unwrap()
+    }
+
+    #[test]
+    fn path_wavefronts_with_environment_draws_ahead_equal_one_path_at_a_time() {
+        // Metal, glossy and rough glass spheres take the scalar vertex, whose environment
+        // draws the batch makes ahead of them (`path/ahead.rs`); with and without emitters
+        // beside the map, so that some numbers choose another light. A smooth glass sphere's
+        // vertex draws no light sample: the numbers drawn ahead for it are not its own.
+        for extra in [
+            "nexteventestimation mis\nimportancesampling brdf\nrussianroulette on",
+            "nexteventestimation on\nimportancesampling cosine\nsampler sobol\nmaxdepth 4",
+            "nexteventestimation off\nimportancesampling brdf\nmaxdepth 3",
+        ] {
+            for emitters in [true, false] {
+                let mut text = room(&format!("integrator pathtracer\nmaxdepth 5\n{extra}"), 8);
+                if !emitters {
+                    text = text.replace("emission 6 5 4", "emission 0 0 0");
+                }
+                text.push_str(
+                    "brdf pbr\nmetallic 1\nroughness 0.3\ndiffuse 0.9 0.7 0.4\n\
+                     sphere -0.5 -0.6 0 0.3\n\
+                     brdf phong\ndiffuse 0.2 0.3 0.4\nspecular 0.5 0.5 0.5\nshininess 30\n\
+                     sphere 0.1 -0.6 0.2 0.25\n\
+                     brdf ggx\nroughness 0.3\ntransmission 0.9 0.9 0.9\nior 1.5\n\
+                     sphere 0.5 -0.6 -0.1 0.3\nroughness 0\nsphere 0 0.4 -0.3 0.2\n",
+                );
+                let mut parsed = crate::format::test_scene::parse(
+                    "room.test",
+                    &text,
+                    ParseOptions { strict: true },
+                )
+                .unwrap();
+                parsed.builder.environment(Some(bright_spot_environment()));
+                let scene = parsed.builder.build().unwrap();
+                assert_scene_wavefront_matches(&scene, &text);
+            }
+        }
+    }
+
     #[test]
     fn path_wavefronts_under_an_environment_with_textures_and_bumps_equal_one_path_at_a_time() {
         // The room's open front lets a map with a bright spot in; a textured floor and a
         // bump-mapped, smooth-shaded panel take the lanes with their shading normals.
-        use crate::light::EnvironmentLight;
-        let (w, h) = (16usize, 9usize);
-        let mut rgb: Vec<f32> = (0..w * h * 3).map(|i| 0.2 + (i % 7) as f32 * 0.1).collect();
-        rgb[(3 * w + 5) * 3..(3 * w + 5) * 3 + 3].fill(40.0);
-        let env = EnvironmentLight::from_texels(w, h, rgb, 1.0, 30.0).unwrap();
+        let env = bright_spot_environment();
         for (extra, emitters) in [
             (
                 "nexteventestimation mis\nimportancesampling brdf\nrussianroulette on",

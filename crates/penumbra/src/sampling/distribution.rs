@@ -379,6 +379,13 @@ impl Distribution2D {
         segment_pdf(func, row_integral, segment_of(p.x, self.nu)) * self.marginal.pdf(p.y)
     }
 
+    /// Asks the caches for the cell that [`Distribution2D::pdf`] reads at `p`.
+    #[inline]
+    pub fn prefetch(&self, p: Vec2) {
+        let (j, i) = (segment_of(p.y, self.nv()), segment_of(p.x, self.nu));
+        crate::simd::prefetch(&self.func[j * self.nu + i], 1);
+    }
+
     /// Bytes held on the heap.
     pub fn memory_bytes(&self) -> usize {
         (self.func.capacity() + self.row_cdf.capacity() + self.row_coarse.capacity())

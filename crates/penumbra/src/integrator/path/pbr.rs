@@ -27,8 +27,9 @@ impl PathIntegrator {
             && self.nee != NextEventEstimation::Off
         {
             // Shading and geometric normals must agree on the side (no leaks).
-            if let Some((s, shadow)) = one_light_candidate(scene, sampler, &sp, transmits)
-                .filter(|(s, _)| (sp.n.dot(s.wi) > 0.0) == (sp.ng.dot(s.wi) > 0.0))
+            if let Some((s, shadow)) =
+                one_light_candidate(scene, sampler, &sp, transmits, path.env_ahead.as_ref())
+                    .filter(|(s, _)| (sp.n.dot(s.wi) > 0.0) == (sp.ng.dot(s.wi) > 0.0))
             {
                 let w = light_weight(&s, self.nee, || surface.pdf(sp.n, sp.wo, s.wi));
                 let f = surface.eval(sp.n, sp.wo, s.wi);
