@@ -14,7 +14,7 @@ pub enum Device {
     /// The CPU renderer (every feature).
     #[default]
     Cpu,
-    /// The GPU path tracer: a hardware adapter if there is one, else a CPU Vulkan adapter
+    /// The GPU backend: a hardware adapter if there is one, else a CPU Vulkan adapter
     /// (lavapipe); a scene it cannot render is an error.
     Gpu,
     /// A hardware GPU where the scene allows it, else the CPU (with a message saying why).

@@ -56,6 +56,7 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
         .pixels()
         .any(|p| p.0 != [0, 0, 0]));
 
+    // The course's ray tracer renders there too.
     let whitted = dir.file("w.test", SCENE.replace("pathtracer", "raytracer"));
     let out = bin()
         .arg("render")
@@ -64,22 +65,44 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
         .arg(dir.path("w.png"))
         .output()
         .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path("w.png").exists());
+
+    // An environment under the direct integrator is the CPU's alone.
+    let refused = dir.file(
+        "d.test",
+        SCENE.replace("pathtracer", "direct") + "envcolor 0.2 0.2 0.3\n",
+    );
+    let out = bin()
+        .arg("render")
+        .arg(&refused)
+        .args(["--device", "gpu", "-o"])
+        .arg(dir.path("d.png"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("raytracer integrator"), "{err}");
+    assert!(
+        err.contains("environment light under the direct integrator"),
+        "{err}"
+    );
 
     // auto: the CPU instead, saying why.
     let out = bin()
         .arg("render")
-        .arg(&whitted)
+        .arg(&refused)
         .args(["--device", "auto", "-o"])
-        .arg(dir.path("w.png"))
+        .arg(dir.path("d.png"))
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(err.contains("rendering on the CPU"), "{err}");
-    assert!(dir.path("w.png").exists());
+    assert!(dir.path("d.png").exists());
 
     let out = bin()
         .arg("render")

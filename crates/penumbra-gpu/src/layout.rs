@@ -1,5 +1,5 @@
 //! The scene as the kernels read it: plain `#[repr(C)]` records whose sizes and field order
-//! match the WGSL structs in `kernels/common.wgsl` (checked at compile time here, and by the
+//! match the WGSL structs in `kernels/common.wgsl` and `kernels/records.wgsl` (checked at compile time here, and by the
 //! shader's own validation of the buffer strides at run time).
 
 use bytemuck::{Pod, Zeroable};
@@ -94,6 +94,34 @@ pub struct GpuMaterial {
 }
 const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 64);
 
+/// A material as the course's ray tracer (`integrator raytracer`) and `analyticdirect` read
+/// it: the CPU material's own fields, whatever its `brdf`, at the CPU's index.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCourseMaterial {
+    /// Ambient term.
+    pub ambient: [f32; 3],
+    /// Blinn-Phong exponent.
+    pub shininess: f32,
+    /// Emission (the local term's, not an emitter's).
+    pub emission: [f32; 3],
+    /// Index of refraction (inside over outside).
+    pub ior: f32,
+    /// Diffuse reflectance.
+    pub diffuse: [f32; 3],
+    /// Padding.
+    pub pad0: u32,
+    /// Specular (mirror) reflectance.
+    pub specular: [f32; 3],
+    /// Padding.
+    pub pad1: u32,
+    /// Transmittance (Whitted refraction).
+    pub transmission: [f32; 3],
+    /// Padding.
+    pub pad2: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuCourseMaterial>() == 80);
+
 /// The kinds of [`GpuEmitter`].
 pub mod emitter_kind {
     /// `p0` the corner, `p1` and `p2` the edges a -> b and a -> c.
@@ -169,7 +197,7 @@ pub struct GpuPunctual {
 }
 const _: () = assert!(std::mem::size_of::<GpuPunctual>() == 64);
 
-/// The path tracer's per-dispatch parameters (a uniform buffer).
+/// A render's per-dispatch parameters (a uniform buffer), for every integrator's kernel.
 ///
 /// A pinhole ray through raster point (x, y) has the direction `c0 + x cx + y cy`,
 /// normalised, and the origin `eye + x origin_dx + y origin_dy` (the camera's affine
@@ -235,8 +263,13 @@ pub struct GpuParams {
     pub split_not_emitters: f32,
     /// Number of punctual lights.
     pub punctual_count: u32,
-    /// Padding.
-    pub pad: [u32; 3],
+    /// `integrator direct`: samples per area light (`lightsamples`, at least 1).
+    pub light_samples: u32,
+    /// `integrator direct`: 1 to stratify them on a square grid (`lightstratify on`).
+    pub light_stratify: u32,
+    /// `integrator raytracer`: branches of the ray tree whose weight is at most this stop
+    /// (`adaptivedepth`; 0 off).
+    pub min_weight: f32,
     /// The Gaussian filter's standard deviation (pixels).
     pub filter_sigma: f32,
     /// Mitchell's B.

@@ -1,9 +1,10 @@
-//! The path tracer on the device: the scene's settings checked and turned into
-//! [`GpuParams`], dispatches of a few samples per pixel each, and the f32 sums read back into
-//! the library's [`Image`], so that PNG/EXR output and gamma are the CPU's.
+//! A render on the device with the scene's integrator's kernel: the scene's settings checked
+//! and turned into [`GpuParams`], dispatches of a few samples per pixel each, and the f32 sums
+//! read back into the library's [`Image`], so that PNG/EXR output and gamma are the CPU's.
 
 use crate::adapter::Gpu;
 use crate::error::{GpuError, Result};
+use crate::integrators::{course_materials, GpuIntegrator};
 use crate::layout::{GpuParams, NONE};
 use crate::scene::SceneData;
 use crate::trace::entry;
@@ -13,7 +14,7 @@ use penumbra::film::Image;
 use penumbra::math::Vec2;
 use penumbra::render::RenderOptions;
 use penumbra::sampling::PixelFilter;
-use penumbra::scene::{ImportanceSampling, IntegratorKind, NextEventEstimation, Scene};
+use penumbra::scene::{ImportanceSampling, NextEventEstimation, Scene};
 use std::time::Instant;
 
 /// Path samples one dispatch takes at most (pixels x samples): short enough that no
@@ -22,24 +23,6 @@ const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
 
 /// `maxdepth -1`: as the CPU's path tracer, a path is cut after this many bounces.
 const UNLIMITED_BOUNCES: u32 = 1024;
-
-/// The path kernel's source (after `common.wgsl`): the path tracer, its records and
-/// bindings first, then what it calls, a concern a file.
-const PATH_KERNEL: &str = concat!(
-    include_str!("kernels/path.wgsl"),
-    "\n",
-    include_str!("kernels/sampling.wgsl"),
-    "\n",
-    include_str!("kernels/materials.wgsl"),
-    "\n",
-    include_str!("kernels/dielectric.wgsl"),
-    "\n",
-    include_str!("kernels/pbr.wgsl"),
-    "\n",
-    include_str!("kernels/lights.wgsl"),
-    "\n",
-    include_str!("kernels/environment.wgsl"),
-);
 
 /// What a GPU render did.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,17 +35,10 @@ pub struct GpuStats {
     pub adapter: String,
 }
 
-/// What of `scene`'s settings the GPU path tracer lacks, checked before any device work.
+/// What of `scene`'s settings the GPU lacks (its integrator's part of them), checked before
+/// any device work.
 pub fn check_settings(scene: &Scene) -> Result<()> {
-    let unsupported = |what: String| Err(GpuError::Unsupported(what));
-    let s = &scene.settings;
-    if s.integrator != IntegratorKind::PathTracer {
-        return unsupported(format!(
-            "the {} integrator (the GPU has the path tracer only)",
-            s.integrator.name()
-        ));
-    }
-    Ok(())
+    GpuIntegrator::for_scene(scene).map(|_| ())
 }
 
 /// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is
@@ -183,6 +159,9 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
         punctual_count: data.punctual.len() as u32,
         split_environment: scene.light_split().environment(),
         split_not_emitters: 1.0 - scene.light_split().emitters(),
+        light_samples: s.light_samples.max(1),
+        light_stratify: s.light_stratify as u32,
+        min_weight: s.min_weight,
         ..GpuParams::default()
     };
     filter_params(scene, &mut p);
@@ -191,17 +170,21 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
     p
 }
 
-/// Checks that the GPU can render `scene` and flattens it ([`SceneData::from_scene`]): the
-/// work before a device is opened, so that an unsupported scene fails first.
+/// Checks that the GPU can render `scene` and flattens it ([`SceneData::from_scene`], without
+/// the emitters for the ray tracer, which reads none): the work before a device is opened, so
+/// that an unsupported scene fails first.
 pub fn prepare(scene: &Scene) -> Result<SceneData> {
-    check_settings(scene)?;
-    SceneData::from_scene(scene)
+    match GpuIntegrator::for_scene(scene)? {
+        GpuIntegrator::Whitted => SceneData::from_scene_unlit(scene),
+        _ => SceneData::from_scene(scene),
+    }
 }
 
-/// Renders `scene`, flattened as `data` ([`prepare`]), with the path tracer on `gpu`: `options.spp` (or the scene's) samples per
-/// pixel, random numbers keyed by (pixel, sample, dimension) and `options.seed`, so that on
-/// one adapter and driver the image depends on those alone. `progress(done, total)` is
-/// called after each dispatch with samples per pixel done.
+/// Renders `scene`, flattened as `data` ([`prepare`]), with its integrator's kernel on `gpu`:
+/// `options.spp` (or the scene's) samples per pixel, random numbers keyed by (pixel, sample,
+/// dimension) and `options.seed`, so that on one adapter and driver the image depends on
+/// those alone. `progress(done, total)` is called after each dispatch with samples per pixel
+/// done.
 pub fn render(
     gpu: &Gpu,
     scene: &Scene,
@@ -212,6 +195,7 @@ pub fn render(
     if options.adaptive.is_some() {
         return Err(GpuError::Unsupported("adaptive sampling".into()));
     }
+    let integrator = GpuIntegrator::for_scene(scene)?;
     let spp = options.spp(scene);
     let (width, height) = (scene.settings.width, scene.settings.height);
     let pixels = width as u64 * height as u64;
@@ -248,22 +232,36 @@ pub fn render(
             mapped_at_creation: false,
         })
     })?;
-    let pipeline = upload::pipeline(gpu, "path", PATH_KERNEL, "render")?;
+    let course = upload::storage(
+        gpu,
+        "the course's material terms",
+        bytemuck::cast_slice(&course_materials(scene)),
+    )?;
+    // Every kernel's bindings, in binding order: one list for the layout and the group, so
+    // that a kernel may leave some unused (the ray tracer reads no emitters).
+    let bindings = [
+        (&scene_buffers.nodes, Binding::Read),
+        (&scene_buffers.prims, Binding::Read),
+        (&uniform, Binding::Uniform),
+        (&materials, Binding::Read),
+        (&emitters, Binding::Read),
+        (&environment, Binding::Read),
+        (&accum, Binding::ReadWrite),
+        (&normals, Binding::Read),
+        (&punctual, Binding::Read),
+        (&course, Binding::Read),
+    ];
+    let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
+    let (pipeline, layout) = kernel_pipeline(gpu, integrator, &kinds)?;
     let bind = gpu.scoped("binding the scene", || {
+        let entries: Vec<_> = (0u32..)
+            .zip(&bindings)
+            .map(|(i, (buffer, _))| entry(i, buffer))
+            .collect();
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("path"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                entry(0, &scene_buffers.nodes),
-                entry(1, &scene_buffers.prims),
-                entry(2, &uniform),
-                entry(3, &materials),
-                entry(4, &emitters),
-                entry(5, &environment),
-                entry(6, &accum),
-                entry(7, &normals),
-                entry(8, &punctual),
-            ],
+            label: Some(integrator.label()),
+            layout: &layout,
+            entries: &entries,
         })
     })?;
     let per_dispatch = (SAMPLES_PER_DISPATCH / pixels.max(1)).clamp(1, spp as u64) as u32;
@@ -310,4 +308,66 @@ pub fn render(
             adapter: gpu.adapter.name.clone(),
         },
     ))
+}
+
+/// How a kernel reads one of its buffers.
+#[derive(Clone, Copy, Debug)]
+enum Binding {
+    /// A read-only storage buffer.
+    Read,
+    /// The read-write accumulator.
+    ReadWrite,
+    /// The parameters.
+    Uniform,
+}
+
+/// The compute pipeline of `integrator`'s kernel with an explicit layout of `bindings`
+/// (binding i the i-th): wgpu's layout from the shader would hold only what the kernel
+/// reads, and each integrator reads a different part of the scene.
+fn kernel_pipeline(
+    gpu: &Gpu,
+    integrator: GpuIntegrator,
+    bindings: &[Binding],
+) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0u32..)
+        .zip(bindings)
+        .map(|(binding, kind)| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match kind {
+                    Binding::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let (group, layout) = gpu.scoped("compiling the kernels", || {
+        let group = gpu
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(integrator.label()),
+                entries: &entries,
+            });
+        let layout = gpu
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(integrator.label()),
+                bind_group_layouts: &[Some(&group)],
+                immediate_size: 0,
+            });
+        (group, layout)
+    })?;
+    let pipeline = upload::pipeline(
+        gpu,
+        integrator.label(),
+        &integrator.kernel(),
+        "render",
+        Some(&layout),
+    )?;
+    Ok((pipeline, group))
 }

@@ -229,6 +229,18 @@ impl SceneData {
     /// Flattens `scene`: mesh instances are moved into world space (the two-level structure
     /// is left for a later step), spheres and ellipsoids become maps to the unit sphere.
     pub fn from_scene(scene: &Scene) -> Result<SceneData> {
+        SceneData::flatten_scene(scene, true)
+    }
+
+    /// [`SceneData::from_scene`] without the emitters' records, for an integrator that
+    /// neither samples emitters nor sees them as lights (the course's ray tracer, whose
+    /// emissive objects glow by their material's terms): an emitter the GPU cannot sample,
+    /// such as an emissive ellipsoid, is then no reason to refuse the scene.
+    pub fn from_scene_unlit(scene: &Scene) -> Result<SceneData> {
+        SceneData::flatten_scene(scene, false)
+    }
+
+    fn flatten_scene(scene: &Scene, with_emitters: bool) -> Result<SceneData> {
         if !scene.motions.is_empty() {
             return Err(GpuError::Unsupported("moving objects (motion blur)".into()));
         }
@@ -324,6 +336,7 @@ impl SceneData {
         let emitters = scene
             .emitters
             .iter()
+            .filter(|_| with_emitters)
             .zip(scene.emitter_cdf())
             .map(|(e, &cdf)| {
                 if e.texture != Emitter::UNTEXTURED {

@@ -19,7 +19,13 @@ pub struct Tracer<'a> {
 impl<'a> Tracer<'a> {
     /// Compiles the query kernel.
     pub fn new(gpu: &'a Gpu, scene: &'a DeviceScene) -> Result<Self> {
-        let pipeline = upload::pipeline(gpu, "trace", include_str!("kernels/trace.wgsl"), "trace")?;
+        let pipeline = upload::pipeline(
+            gpu,
+            "trace",
+            include_str!("kernels/trace.wgsl"),
+            "trace",
+            None,
+        )?;
         Ok(Tracer {
             gpu,
             scene,

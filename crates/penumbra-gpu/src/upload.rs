@@ -136,12 +136,14 @@ pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>
     Ok(out)
 }
 
-/// A compute pipeline of `entry` in the kernel `source` (common.wgsl prepended).
+/// A compute pipeline of `entry` in the kernel `source` (common.wgsl prepended), with the
+/// pipeline layout `layout` (`None`: the one wgpu derives from the shader).
 pub fn pipeline(
     gpu: &Gpu,
     label: &'static str,
     source: &str,
     entry: &str,
+    layout: Option<&wgpu::PipelineLayout>,
 ) -> Result<wgpu::ComputePipeline> {
     let source = format!("{}\n{}", include_str!("kernels/common.wgsl"), source);
     let module = gpu.scoped("compiling the kernels", || {
@@ -161,7 +163,7 @@ pub fn pipeline(
         gpu.device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
-                layout: None,
+                layout,
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),

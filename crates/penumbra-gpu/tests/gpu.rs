@@ -317,8 +317,11 @@ fn what_the_gpu_lacks_is_refused_by_name() {
             file("emission_map.test"),
             "textured materials",
         ),
-        ("classic.test", file("classic.test"), "integrator"),
-        ("orthographic.test", file("orthographic.test"), "integrator"),
+        (
+            "orthographic.test",
+            file("orthographic.test"),
+            "textured materials",
+        ),
         ("primitives.test", file("primitives.test"), "polygons"),
         (
             "a thin pane",

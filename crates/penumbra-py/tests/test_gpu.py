@@ -1,4 +1,4 @@
-"""`render(..., device=)`: the GPU path tracer from Python (on Mesa's lavapipe where there is
+"""`render(..., device=)`: the GPU backend from Python (on Mesa's lavapipe where there is
 no GPU), its refusals, and `auto`'s fallback to the CPU."""
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ import pytest
 
 import penumbra
 from conftest import MISSING_TOOL
-from helpers import ROOT
 
 # The box of the course's path tracer, lit by a quad light, small.
 BOX = """size 24 24
@@ -48,6 +47,9 @@ specular 0.6 0.6 0.6
 roughness 0.3
 sphere 0 -1 0 0.8
 """
+
+# The box under the direct integrator with an environment light, which the GPU refuses.
+DIRECT_SKY = BOX.replace("integrator pathtracer", "integrator direct") + "envcolor 0.2 0.2 0.3\n"
 
 
 @pytest.fixture
@@ -98,14 +100,14 @@ def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
     sobol = penumbra.loads(BOX + "sampler sobol\n")
     with pytest.raises(ValueError, match="noise_target"):
         penumbra.render(sobol, spp=8, progress=False, device="gpu", noise_target=0.1)
-    classic = penumbra.load(ROOT / "scenes" / "classic.test")
-    with pytest.raises(ValueError, match="integrator"):
-        penumbra.render(classic, spp=1, progress=False, device="gpu")
+    with pytest.raises(ValueError, match="environment light under the direct integrator"):
+        penumbra.render(penumbra.loads(DIRECT_SKY), spp=1, progress=False, device="gpu")
 
 
 def test_auto_renders_what_the_gpu_lacks_on_the_cpu_with_a_warning():
-    # The Whitted integrator is the CPU's alone, whatever adapters this machine has.
-    scene = penumbra.loads(BOX.replace("integrator pathtracer", "integrator raytracer"))
+    # An environment under the direct integrator is the CPU's alone, whatever adapters this
+    # machine has.
+    scene = penumbra.loads(DIRECT_SKY)
     with pytest.warns(RuntimeWarning, match="rendering on the CPU"):
         auto = penumbra.render(scene, spp=2, progress=False, device="auto")
     with warnings.catch_warnings():

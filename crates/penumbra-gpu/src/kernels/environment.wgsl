@@ -150,24 +150,11 @@ fn env_pdf(dir: vec3<f32>) -> f32 {
     return p_u * p_v / (2.0 * PI * PI * m.z);
 }
 
-// The environment seen by a ray that left the scene (PathState::escape): full weight for a
-// camera ray (when visible) and after a delta bounce, else NEE's weight against the
-// environment's own light samples.
-fn env_escape(path: Path, d: vec3<f32>) -> vec3<f32> {
-    if params.env_kind == ENV_NONE {
+// The environment along `d` of a ray that hit nothing (Scene::environment_seen): a camera ray
+// sees it only under `envvisible on`.
+fn env_seen(d: vec3<f32>, camera_ray: bool) -> vec3<f32> {
+    if params.env_kind == ENV_NONE || (camera_ray && params.env_visible == 0u) {
         return vec3<f32>(0.0);
     }
-    let camera_ray = path.vertex == 1u;
-    if camera_ray && params.env_visible == 0u {
-        return vec3<f32>(0.0);
-    }
-    var weight = 1.0;
-    if !camera_ray && !path.prev_delta {
-        if params.nee == NEE_ON {
-            weight = 0.0;
-        } else if params.nee == NEE_MIS {
-            weight = power_heuristic(path.prev_pdf, env_pdf(d) * params.split_environment);
-        }
-    }
-    return path.beta * env_radiance(d) * weight;
+    return env_radiance(d);
 }

@@ -1,130 +1,6 @@
-// The path tracer as one kernel (a megakernel): a thread per pixel takes the dispatch's
-// samples one after another, each path from the camera to its end, and adds their sum to the
-// pixel's f32 accumulator (no atomics: one thread owns a pixel). It follows the CPU's
-// PathIntegrator vertex by vertex (crates/penumbra/src/integrator/path.rs): the same
-// estimators, not the same random numbers.
-
-struct Params {
-    eye: vec3<f32>,
-    lens_radius: f32,
-    c0: vec3<f32>,
-    focus_distance: f32,
-    cx: vec3<f32>,
-    filter_radius: f32,
-    cy: vec3<f32>,
-    filter_kind: u32,
-    lens_u: vec3<f32>,
-    width: u32,
-    lens_v: vec3<f32>,
-    height: u32,
-    view: vec3<f32>,
-    seed_lo: u32,
-    sample_start: u32,
-    sample_count: u32,
-    spp: u32,
-    max_bounces: u32,
-    nee: u32,
-    roulette_from: u32,
-    sampling: u32,
-    emitter_count: u32,
-    seed_hi: u32,
-    has_lens: u32,
-    split_environment: f32,
-    split_not_emitters: f32,
-    punctual_count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    filter_sigma: f32,
-    filter_b: f32,
-    filter_c: f32,
-    filter_integral: f32,
-    filter_cdf: array<vec4<f32>, 32>,
-    origin_dx: vec3<f32>,
-    pad_x: u32,
-    origin_dy: vec3<f32>,
-    pad_y: u32,
-    env_constant: vec3<f32>,
-    env_kind: u32,
-    env_rotation: vec2<f32>,
-    env_width: u32,
-    env_height: u32,
-    env_func_at: u32,
-    env_cdf_at: u32,
-    env_marginal_func_at: u32,
-    env_marginal_cdf_at: u32,
-    env_integral: f32,
-    env_visible: u32,
-    pad_env0: u32,
-    pad_env1: u32,
-}
-
-struct Punctual {
-    position: vec3<f32>,
-    kind: u32,
-    color: vec3<f32>,
-    cdf: f32,
-    attenuation: vec3<f32>,
-    cos_inner: f32,
-    direction: vec3<f32>,
-    cos_outer: f32,
-}
-
-struct Material {
-    diffuse: vec3<f32>,
-    kind: u32,
-    specular: vec3<f32>,
-    shininess: f32,
-    transmission: vec3<f32>,
-    alpha: f32,
-    ior: f32,
-    specular_probability: f32,
-    pad0: u32,
-    pad1: u32,
-}
-
-struct Emitter {
-    p0: vec3<f32>,
-    kind: u32,
-    p1: vec3<f32>,
-    area: f32,
-    p2: vec3<f32>,
-    cdf: f32,
-    normal: vec3<f32>,
-    two_sided: u32,
-    radiance: vec3<f32>,
-    pad2: u32,
-}
-
-@group(0) @binding(2) var<uniform> params: Params;
-@group(0) @binding(3) var<storage, read> materials: array<Material>;
-@group(0) @binding(4) var<storage, read> emitters: array<Emitter>;
-@group(0) @binding(5) var<storage, read> environment: array<f32>;
-@group(0) @binding(6) var<storage, read_write> accum: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read> vertex_normals: array<vec4<f32>>;
-@group(0) @binding(8) var<storage, read> punctual: array<Punctual>;
-
-const PI: f32 = 3.14159265358979;
-const INV_PI: f32 = 0.318309886183791;
-const MAT_PHONG: u32 = 0u;
-const MAT_GGX: u32 = 1u;
-const MAT_DIELECTRIC: u32 = 2u;
-const MAT_ROUGH_DIELECTRIC: u32 = 3u;
-const MAT_PBR: u32 = 4u;
-const NEE_OFF: u32 = 0u;
-const NEE_ON: u32 = 1u;
-const NEE_MIS: u32 = 2u;
-const SAMPLE_HEMISPHERE: u32 = 0u;
-const SAMPLE_COSINE: u32 = 1u;
-const SURFACE_OFFSET: f32 = 1e-4;
-const SHADOW_T_MAX: f32 = 0.9999;
-const EMITTER_PARALLELOGRAM: u32 = 0u;
-const EMITTER_TRIANGLE: u32 = 1u;
-const EMITTER_SPHERE: u32 = 2u;
-// The largest f32 below 1: a number stretched over a kind's share stays below 1.
-const ONE_MINUS_EPSILON: f32 = 0.99999994;
-
-// ---- the path tracer ----------------------------------------------------------------------
+// The path tracer as one kernel (a megakernel): camera.wgsl's entry point takes each path from
+// the camera to its end with `radiance`. It follows the CPU's PathIntegrator vertex by vertex
+// (crates/penumbra/src/integrator/path.rs): the same estimators, not the same random numbers.
 
 fn direction_pdf(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     switch params.sampling {
@@ -140,46 +16,24 @@ fn direction_pdf(m: Material, n: vec3<f32>, wo: vec3<f32>, wi: vec3<f32>) -> f32
     }
 }
 
-fn power_heuristic(a: f32, b: f32) -> f32 {
-    let a2 = a * a;
-    let b2 = b * b;
-    if a2 + b2 == 0.0 {
-        return 0.0;
+// The environment seen by a ray that left the scene (PathState::escape): full weight for a
+// camera ray (when visible) and after a delta bounce, else NEE's weight against the
+// environment's own light samples.
+fn env_escape(path: Path, d: vec3<f32>) -> vec3<f32> {
+    let camera_ray = path.vertex == 1u;
+    let seen = env_seen(d, camera_ray);
+    if all(seen == vec3<f32>(0.0)) {
+        return seen;
     }
-    return a2 / (a2 + b2);
-}
-
-fn offset_origin(p: vec3<f32>, ng: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
-    let a = abs(p);
-    let off = ng * (SURFACE_OFFSET * max(max(max(a.x, a.y), a.z), 1.0));
-    return select(p - off, p + off, dot(ng, dir) >= 0.0);
-}
-
-// The shading normal at a hit on the surface's own side of `ng_own` (Scene::surface): a
-// triangle's interpolated vertex normal, turned to the geometric side, else `ng_own`.
-fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
-    let p = prims[hit.prim];
-    if p.kind != PRIM_TRIANGLE || p.normals == NONE {
-        return ng_own;
+    var weight = 1.0;
+    if !camera_ray && !path.prev_delta {
+        if params.nee == NEE_ON {
+            weight = 0.0;
+        } else if params.nee == NEE_MIS {
+            weight = power_heuristic(path.prev_pdf, env_pdf(d) * params.split_environment);
+        }
     }
-    let n = vertex_normals[p.normals].xyz * (1.0 - hit.u - hit.v)
-        + vertex_normals[p.normals + 1u].xyz * hit.u + vertex_normals[p.normals + 2u].xyz * hit.v;
-    let len = length(n);
-    if !(len > 0.0) || len > 3.4e38 {
-        return ng_own;
-    }
-    let ns = n / len;
-    return select(ns, -ns, dot(ns, ng_own) < 0.0);
-}
-
-// Whether nothing blocks light sample s from x (geometric normal ng): the shadow ray runs to
-// the light's point, or to infinity for directional and environment light.
-fn unoccluded(x: vec3<f32>, ng: vec3<f32>, s: LightSample) -> bool {
-    let so = offset_origin(x, ng, s.wi);
-    if s.at_infinity {
-        return !occluded(so, s.wi, 0.0, 3.4e38);
-    }
-    return !occluded(so, s.end_point - so, 0.0, SHADOW_T_MAX);
+    return path.beta * seen * weight;
 }
 
 struct Path {
@@ -250,7 +104,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let ng_own = geometric_normal(hit.prim, x);
         if prim.emitter != NONE {
             let e = emitters[prim.emitter];
-            if dot(-ray_d, ng_own) > 0.0 || e.two_sided != 0u {
+            if emits_toward(e, ng_own, -ray_d) {
                 var weight = 1.0;
                 if path.vertex > 1u && !path.prev_delta {
                     if params.nee == NEE_ON {
@@ -390,40 +244,4 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         }
     }
     return path.l;
-}
-
-fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
-    let centre = normalize(params.c0 + params.cx * x + params.cy * y);
-    if params.has_lens == 0u {
-        let origin = params.eye + params.origin_dx * x + params.origin_dy * y;
-        return array<vec3<f32>, 2>(origin, centre);
-    }
-    let focus = params.eye + centre * (params.focus_distance / dot(centre, params.view));
-    let dl = concentric_disk(lens) * params.lens_radius;
-    let origin = params.eye + params.lens_u * dl.x + params.lens_v * dl.y;
-    return array<vec3<f32>, 2>(origin, normalize(focus - origin));
-}
-
-@compute @workgroup_size(8, 8)
-fn render(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= params.width || id.y >= params.height {
-        return;
-    }
-    let pixel = id.y * params.width + id.x;
-    var sum = vec3<f32>(0.0);
-    for (var k = 0u; k < params.sample_count; k += 1u) {
-        var r = rng_start(pixel, params.sample_start + k);
-        let u = next_2d(&r);
-        var offset = vec3<f32>(0.0, 0.0, 1.0);
-        if params.spp > 1u {
-            offset = filter_sample(u);
-        }
-        var lens = vec2<f32>(0.5);
-        if params.has_lens != 0u {
-            lens = next_2d(&r);
-        }
-        let ray = camera_ray(f32(id.x) + 0.5 + offset.x, f32(id.y) + 0.5 + offset.y, lens);
-        sum += radiance(ray[0], ray[1], &r) * offset.z;
-    }
-    accum[pixel] += vec4<f32>(sum, 0.0);
 }

@@ -1,0 +1,41 @@
+// The camera and the entry point every integrator's kernel shares: a thread per pixel takes
+// the dispatch's samples one after another, each a camera ray through the pixel filter's
+// offset given to the integrator's `radiance` (the one function each integrator's file
+// defines), and adds their weighted sum to the pixel's f32 accumulator (no atomics: one
+// thread owns a pixel).
+
+fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
+    let centre = normalize(params.c0 + params.cx * x + params.cy * y);
+    if params.has_lens == 0u {
+        let origin = params.eye + params.origin_dx * x + params.origin_dy * y;
+        return array<vec3<f32>, 2>(origin, centre);
+    }
+    let focus = params.eye + centre * (params.focus_distance / dot(centre, params.view));
+    let dl = concentric_disk(lens) * params.lens_radius;
+    let origin = params.eye + params.lens_u * dl.x + params.lens_v * dl.y;
+    return array<vec3<f32>, 2>(origin, normalize(focus - origin));
+}
+
+@compute @workgroup_size(8, 8)
+fn render(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= params.width || id.y >= params.height {
+        return;
+    }
+    let pixel = id.y * params.width + id.x;
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < params.sample_count; k += 1u) {
+        var r = rng_start(pixel, params.sample_start + k);
+        let u = next_2d(&r);
+        var offset = vec3<f32>(0.0, 0.0, 1.0);
+        if params.spp > 1u {
+            offset = filter_sample(u);
+        }
+        var lens = vec2<f32>(0.5);
+        if params.has_lens != 0u {
+            lens = next_2d(&r);
+        }
+        let ray = camera_ray(f32(id.x) + 0.5 + offset.x, f32(id.y) + 0.5 + offset.y, lens);
+        sum += radiance(ray[0], ray[1], &r) * offset.z;
+    }
+    accum[pixel] += vec4<f32>(sum, 0.0);
+}

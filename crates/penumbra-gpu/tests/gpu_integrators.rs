@@ -1,0 +1,238 @@
+//! The GPU's other integrators against the CPU's: the course's ray tracer and
+//! `analyticdirect` pixel by pixel (deterministic per camera ray, and at one sample per pixel
+//! both renderers shoot through the pixel centre), the ray tracer at several samples and
+//! `direct` in expectation by block means. Images are small so that lavapipe takes seconds.
+
+mod support;
+
+use penumbra::test_support::shared_path;
+use penumbra::{Image, Scene};
+use penumbra_gpu::GpuError;
+use support::*;
+
+/// The relative difference (to 1 below 1) that rounding alone may make in a pixel's channel:
+/// the camera's affine ray map, hit points as o + t d rather than the CPU's reprojection, and
+/// WGSL's `pow`, `acos` and `normalize` against Rust's, compounded over a few mirror bounces.
+const ROUNDING: f32 = 1e-4;
+
+/// The share of pixels allowed beyond [`ROUNDING`]: silhouette and shadow-edge pixels, where
+/// a rounding of the ray decides what it hits.
+const EDGE_SHARE: f64 = 0.01;
+
+/// Asserts that `gpu` is `cpu` pixel by pixel to [`ROUNDING`] but for at most [`EDGE_SHARE`]
+/// of the pixels, and that `cpu` is not black (a test of nothing); returns the count of
+/// pixels beyond the tolerance.
+fn assert_per_pixel(what: &str, gpu: &Image, cpu: &Image) -> usize {
+    assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height));
+    let mut differ = 0;
+    let mut worst = (0.0f32, 0usize);
+    for (i, (g, c)) in gpu.pixels.iter().zip(&cpu.pixels).enumerate() {
+        // A NaN or infinity on either side is as far off as can be (max_element skips NaN).
+        let excess = if g.is_finite() && c.is_finite() {
+            (*g - *c).abs().max_element() / c.abs().max_element().max(1.0)
+        } else {
+            f32::INFINITY
+        };
+        if excess > ROUNDING {
+            differ += 1;
+        }
+        if excess > worst.0 {
+            worst = (excess, i);
+        }
+    }
+    let n = cpu.pixels.len();
+    let mean = cpu
+        .pixels
+        .iter()
+        .map(|p| p.element_sum() as f64)
+        .sum::<f64>()
+        / n as f64;
+    assert!(mean > 1e-3, "{what}: the CPU image is black ({mean})");
+    let (w, i) = worst;
+    let at = (i as u32 % cpu.width, i as u32 / cpu.width);
+    eprintln!(
+        "{what}: {differ} of {n} pixels beyond {ROUNDING}; worst {w:.2e} at {at:?} \
+         (GPU {} CPU {})",
+        gpu.pixels[i], cpu.pixels[i]
+    );
+    assert!(
+        differ as f64 <= EDGE_SHARE * n as f64,
+        "{what}: {differ} of {n} pixels differ beyond rounding; worst {w} at {at:?}: GPU {} \
+         against CPU {}",
+        gpu.pixels[i],
+        cpu.pixels[i]
+    );
+    differ
+}
+
+/// The course scene `rel` (under the shared scenes) at `width` x `height`, or `None` after a
+/// logged skip where the shared folder is missing.
+fn course(rel: &str, width: u32, height: u32) -> Option<Scene> {
+    let path = shared_path(env!("CARGO_MANIFEST_DIR"), &format!("scenes/course/{rel}"))?;
+    Some(load(&path, width, height))
+}
+
+/// One-sample renders of `scene` on both devices, compared pixel by pixel.
+fn per_pixel(what: &str, scene: &Scene) -> Option<usize> {
+    let gpu = gpu()?;
+    Some(assert_per_pixel(
+        what,
+        &render_gpu(&gpu, scene, 1, 1),
+        &render_cpu(scene, 1, 1),
+    ))
+}
+
+#[test]
+fn course_ray_tracer_scenes_match_the_cpu_pixel_by_pixel() {
+    // Point and directional lights with shadows, Blinn-Phong of several exponents, ambient
+    // and emission terms, mirror chains to maxdepth 5, a thousand spheres.
+    for rel in [
+        "hw1/scene1.test",
+        "hw1/scene4-emission.test",
+        "hw1/scene4-specular.test",
+        "hw1/scene5.test",
+        "hw1/scene6.test",
+    ] {
+        let Some(scene) = course(rel, 64, 48) else {
+            continue;
+        };
+        if per_pixel(rel, &scene).is_none() {
+            return;
+        }
+    }
+    // The shipped classic: attenuation, an ellipsoid under a rotation, mirror tiles.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/classic.test");
+    let scene = load(std::path::Path::new(path), 64, 36);
+    per_pixel("classic.test", &scene);
+}
+
+/// A glass sphere (refraction with total internal reflection inside it) and a mirror sphere
+/// over a glossy floor, lit by an attenuated point light, a spot and a directional light.
+fn glass_scene(settings: &str) -> String {
+    format!(
+        "size 48 36\ncamera 0 1.2 5 0 0 0 0 1 0 45\n{settings}\n\
+         attenuation 1 0.1 0.05\npoint 2 4 3 1 0.9 0.8\nattenuation 1 0 0\n\
+         spot -3 3 2 0.6 -0.6 -0.3 3 3 4 15 30\ndirectional -1 1 1 0.2 0.2 0.3\n\
+         ambient 0.05 0.05 0.05\nmaxverts 4\nvertex -6 -1 -6\nvertex 6 -1 -6\n\
+         vertex 6 -1 6\nvertex -6 -1 6\ndiffuse 0.5 0.6 0.4\nspecular 0.3 0.3 0.3\n\
+         shininess 30\ntri 0 2 1\ntri 0 3 2\ndiffuse 0.05 0.05 0.05\nspecular 0.1 0.1 0.1\n\
+         transmission 0.85 0.85 0.85\nior 1.5\nshininess 80\nsphere -0.3 0 0 1\n\
+         transmission 0 0 0\ndiffuse 0.2 0.1 0.1\nspecular 0.7 0.7 0.7\n\
+         sphere 1.6 -0.4 -1 0.6\nambient 0.3 0 0.3\nemission 0.2 0.2 0\n\
+         specular 0 0 0\nsphere -1.5 1.5 -3 0.5\n"
+    )
+}
+
+#[test]
+fn refraction_and_adaptive_depth_match_the_cpu_pixel_by_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let mut on_cpu = Vec::new();
+    for settings in ["maxdepth 8", "maxdepth 8\nadaptivedepth 0.1", "maxdepth 1"] {
+        let scene = load_text("glass", &glass_scene(settings), 48, 36);
+        let cpu = render_cpu(&scene, 1, 1);
+        let what = format!("glass, {}", settings.replace('\n', ", "));
+        assert_per_pixel(&what, &render_gpu(&gpu, &scene, 1, 1), &cpu);
+        on_cpu.push(cpu);
+    }
+    // The settings matter: deeper trees and the weight cut-off change many pixels.
+    let changed = |a: &Image, b: &Image| {
+        let n = a.pixels.iter().zip(&b.pixels);
+        n.filter(|(p, q)| (**p - **q).abs().max_element() > 1e-3)
+            .count()
+    };
+    assert!(
+        changed(&on_cpu[0], &on_cpu[2]) > 100,
+        "maxdepth changes nothing"
+    );
+    assert!(
+        changed(&on_cpu[0], &on_cpu[1]) > 20,
+        "adaptivedepth changes nothing"
+    );
+}
+
+#[test]
+fn the_ray_tracer_at_several_samples_matches_the_cpu_in_expectation() {
+    // Jittered positions over the pixel differ between the devices (the CPU stratifies them),
+    // so the images agree in expectation: block means, Bonferroni over blocks.
+    let scene = load_text(
+        "glass-spp",
+        &glass_scene("maxdepth 5\nfilter tent 1"),
+        32,
+        32,
+    );
+    let Some(bias) = compare("glass at 16 spp", &scene, 16, 8, 16) else {
+        return;
+    };
+    assert!(bias < 0.05, "the comparison is too weak ({bias})");
+}
+
+#[test]
+fn analytic_direct_lighting_matches_the_cpu_pixel_by_pixel() {
+    if let Some(scene) = course("hw2/analytic.test", 64, 48) {
+        if per_pixel("hw2/analytic.test", &scene).is_none() {
+            return;
+        }
+    }
+    // A triangle light, a two-sided quad, a sphere light straddling the horizon of the floor
+    // and a point light, on a floor and a sphere (analytic.rs has no shadows).
+    let text = "size 48 36\nintegrator analyticdirect\ncamera 0 2 5 0 0 0 0 1 0 50\n\
+                point 2 3 1 2 2 2\nmaxverts 7\nvertex -5 -1 -5\nvertex 5 -1 -5\n\
+                vertex 5 -1 5\nvertex -5 -1 5\nvertex -2 1 -1\nvertex -1 1.5 -1\n\
+                vertex -1.5 2 -0.5\ndiffuse 0.7 0.6 0.5\ntri 0 2 1\ntri 0 3 2\n\
+                diffuse 0.4 0.5 0.8\nsphere 0.5 0 0 1\ndiffuse 0 0 0\nemission 4 3 2\n\
+                tri 4 5 6\nemission 0 0 0\ntwosided on\nquadLight 1 2 -2 1 0 0 0 0.5 0.5 3 3 5\n\
+                twosided off\nemission 5 5 5\nsphere -2.5 -0.8 1 0.4\n";
+    let scene = load_text("analytic", text, 48, 36);
+    per_pixel("analyticdirect lights", &scene);
+}
+
+#[test]
+fn course_direct_lighting_matches_the_cpu_in_expectation() {
+    // Stratified 3 x 3 and 5 x 5 light samples from one and three quad lights.
+    for (rel, spp) in [("hw2/direct3x3.test", 16), ("hw2/sphere.test", 8)] {
+        let Some(scene) = course(rel, 32, 32) else {
+            continue;
+        };
+        let Some(bias) = compare(rel, &scene, spp, 8, 16) else {
+            return;
+        };
+        assert!(bias < 0.05, "{rel}: the comparison is too weak ({bias})");
+    }
+}
+
+#[test]
+fn direct_lighting_through_glass_and_of_rough_glass_matches_the_cpu() {
+    // Smooth glass is looked through (maxdepth), rough glass lit from both sides, a glossy
+    // and a metallic-roughness sphere lit by an emissive sphere, a quad and a point light.
+    let text = "size 32 32\nintegrator direct\nlightsamples 4\nmaxdepth 4\n\
+                camera 0 1 5 0 0 0 0 1 0 45\npoint -2 3 3 0.4 0.4 0.4\n\
+                quadLight -1 3 -1 2 0 0 0 0 2 4 4 4\nmaxverts 4\nvertex -5 -1 -5\n\
+                vertex 5 -1 -5\nvertex 5 -1 5\nvertex -5 -1 5\ndiffuse 0.6 0.6 0.6\n\
+                tri 0 2 1\ntri 0 3 2\ndiffuse 0 0 0\ntransmission 1 1 1\nior 1.5\n\
+                sphere -1 0 0.5 0.7\nbrdf ggx\nroughness 0.3\nsphere 0.9 0 0.5 0.6\n\
+                transmission 0 0 0\ndiffuse 0.2 0.3 0.5\nspecular 0.5 0.5 0.5\n\
+                sphere 0 -0.4 -1.5 0.6\nbrdf pbr\ndiffuse 0.9 0.6 0.3\nroughness 0.4\n\
+                metallic 1\nsphere 1.8 -0.5 -1 0.5\nbrdf phong\ndiffuse 0 0 0\n\
+                specular 0 0 0\nemission 6 4 2\nsphere -2.2 1.5 -1 0.3\n";
+    let scene = load_text("direct-glass", text, 32, 32);
+    let Some(bias) = compare("direct through glass", &scene, 48, 8, 16) else {
+        return;
+    };
+    assert!(bias < 0.1, "the comparison is too weak ({bias})");
+}
+
+#[test]
+fn direct_lighting_with_an_environment_is_refused_by_name() {
+    let text = "size 8 8\nintegrator direct\ncamera 0 0 4 0 0 0 0 1 0 45\nenvcolor 1 1 1\n\
+                sphere 0 0 0 1\n";
+    match penumbra_gpu::prepare(&load_text("direct-env", text, 8, 8)) {
+        Err(GpuError::Unsupported(what)) => {
+            assert!(
+                what.contains("environment light under the direct"),
+                "{what}"
+            )
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
