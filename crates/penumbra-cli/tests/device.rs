@@ -72,10 +72,10 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
     );
     assert!(dir.path("w.png").exists());
 
-    // An environment under the direct integrator is the CPU's alone.
+    // A thin pane (a dielectric of ior 1) is the CPU's alone.
     let refused = dir.file(
         "d.test",
-        SCENE.replace("pathtracer", "direct") + "envcolor 0.2 0.2 0.3\n",
+        SCENE.to_string() + "transmission 1 1 1\nior 1\nsphere 0 0 1 0.5\n",
     );
     let out = bin()
         .arg("render")
@@ -86,10 +86,7 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("environment light under the direct integrator"),
-        "{err}"
-    );
+    assert!(err.contains("thin panes"), "{err}");
 
     // auto: the CPU instead, saying why.
     let out = bin()

@@ -1,6 +1,6 @@
-//! The integrators the GPU runs, a kernel each: which one a scene asks for, what of it the
-//! GPU lacks (refused by name), its kernel's source, and the course's material terms that the
-//! ray tracer and `analyticdirect` read.
+//! The integrators the GPU runs, a kernel each (every integrator of the CPU): which one a scene
+//! asks for, its kernel's source, and the course's material terms that the ray tracer and
+//! `analyticdirect` read.
 //!
 //! Every kernel is `common.wgsl`, the integrator's own file (its `radiance`) and the shared
 //! files after it (records, the camera and entry point, sampling, materials, lights, the
@@ -8,7 +8,6 @@
 //! compiled with only its own loop's private memory (the ray tracer's branch stack stays out
 //! of the path tracer's registers).
 
-use crate::error::{GpuError, Result};
 use crate::layout::GpuCourseMaterial;
 use penumbra::scene::{IntegratorKind, Scene};
 
@@ -45,23 +44,14 @@ pub enum GpuIntegrator {
 }
 
 impl GpuIntegrator {
-    /// The integrator `scene` asks for, or what of it the GPU lacks.
-    pub fn for_scene(scene: &Scene) -> Result<GpuIntegrator> {
-        Ok(match scene.settings.integrator {
+    /// The integrator `scene` asks for.
+    pub fn of(scene: &Scene) -> GpuIntegrator {
+        match scene.settings.integrator {
             IntegratorKind::PathTracer => GpuIntegrator::Path,
             IntegratorKind::Raytracer => GpuIntegrator::Whitted,
             IntegratorKind::AnalyticDirect => GpuIntegrator::AnalyticDirect,
-            IntegratorKind::Direct => {
-                if scene.environment.is_some() {
-                    return Err(GpuError::Unsupported(
-                        "the environment light under the direct integrator (its light and \
-                         surface samples combined by MIS)"
-                            .into(),
-                    ));
-                }
-                GpuIntegrator::Direct
-            }
-        })
+            IntegratorKind::Direct => GpuIntegrator::Direct,
+        }
     }
 
     /// The kernel's name in messages.

@@ -24,4 +24,4 @@ pub mod upload;
 pub use adapter::{list_adapters, AdapterPolicy, AdapterSummary, Gpu};
 pub use device::{place, Device, GpuJob, Placement};
 pub use error::{GpuError, Result};
-pub use render::{check_settings, prepare, render, GpuStats};
+pub use render::{prepare, render, GpuStats};

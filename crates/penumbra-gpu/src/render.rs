@@ -35,12 +35,6 @@ pub struct GpuStats {
     pub adapter: String,
 }
 
-/// What of `scene`'s settings the GPU lacks (its integrator's part of them), checked before
-/// any device work.
-pub fn check_settings(scene: &Scene) -> Result<()> {
-    GpuIntegrator::for_scene(scene).map(|_| ())
-}
-
 /// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is
 /// affine in (x, y) once scaled to unit length along the view axis (the image plane's
 /// normal, not the centre pixel's ray, which a shifted screen window moves off the axis),
@@ -174,7 +168,7 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
 /// the emitters for the ray tracer, which reads none): the work before a device is opened, so
 /// that an unsupported scene fails first.
 pub fn prepare(scene: &Scene) -> Result<SceneData> {
-    match GpuIntegrator::for_scene(scene)? {
+    match GpuIntegrator::of(scene) {
         GpuIntegrator::Whitted => SceneData::from_scene_unlit(scene),
         _ => SceneData::from_scene(scene),
     }
@@ -195,7 +189,7 @@ pub fn render(
     if options.adaptive.is_some() {
         return Err(GpuError::Unsupported("adaptive sampling".into()));
     }
-    let integrator = GpuIntegrator::for_scene(scene)?;
+    let integrator = GpuIntegrator::of(scene);
     let spp = options.spp(scene);
     let (width, height) = (scene.settings.width, scene.settings.height);
     let pixels = width as u64 * height as u64;

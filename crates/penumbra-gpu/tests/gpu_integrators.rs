@@ -7,7 +7,6 @@ mod support;
 
 use penumbra::test_support::shared_path;
 use penumbra::{Image, Scene};
-use penumbra_gpu::GpuError;
 use support::*;
 
 /// The relative difference (to 1 below 1) that rounding alone may make in a pixel's channel:
@@ -127,14 +126,20 @@ fn glass_scene(settings: &str) -> String {
 fn refraction_and_adaptive_depth_match_the_cpu_pixel_by_pixel() {
     let Some(gpu) = gpu() else { return };
     let mut on_cpu = Vec::new();
-    for settings in ["maxdepth 8", "maxdepth 8\nadaptivedepth 0.1", "maxdepth 1"] {
+    for settings in [
+        "maxdepth 8",
+        "maxdepth 8\nadaptivedepth 0.1",
+        "maxdepth 1",
+        "maxdepth 8\nenvcolor 0.3 0.4 0.5\nenvvisible off",
+    ] {
         let scene = load_text("glass", &glass_scene(settings), 48, 36);
         let cpu = render_cpu(&scene, 1, 1);
         let what = format!("glass, {}", settings.replace('\n', ", "));
         assert_per_pixel(&what, &render_gpu(&gpu, &scene, 1, 1), &cpu);
         on_cpu.push(cpu);
     }
-    // The settings matter: deeper trees and the weight cut-off change many pixels.
+    // The settings matter: deeper trees, the weight cut-off and the environment that mirror and
+    // refracted rays see change many pixels.
     let changed = |a: &Image, b: &Image| {
         let n = a.pixels.iter().zip(&b.pixels);
         n.filter(|(p, q)| (**p - **q).abs().max_element() > 1e-3)
@@ -174,14 +179,15 @@ fn analytic_direct_lighting_matches_the_cpu_pixel_by_pixel() {
         }
     }
     // A triangle light, a two-sided quad, a sphere light straddling the horizon of the floor
-    // and a point light, on a floor and a sphere (analytic.rs has no shadows).
+    // and a point light, on a floor and a sphere (analytic.rs has no shadows), before a
+    // background colour.
     let text = "size 48 36\nintegrator analyticdirect\ncamera 0 2 5 0 0 0 0 1 0 50\n\
                 point 2 3 1 2 2 2\nmaxverts 7\nvertex -5 -1 -5\nvertex 5 -1 -5\n\
                 vertex 5 -1 5\nvertex -5 -1 5\nvertex -2 1 -1\nvertex -1 1.5 -1\n\
                 vertex -1.5 2 -0.5\ndiffuse 0.7 0.6 0.5\ntri 0 2 1\ntri 0 3 2\n\
                 diffuse 0.4 0.5 0.8\nsphere 0.5 0 0 1\ndiffuse 0 0 0\nemission 4 3 2\n\
                 tri 4 5 6\nemission 0 0 0\ntwosided on\nquadLight 1 2 -2 1 0 0 0 0.5 0.5 3 3 5\n\
-                twosided off\nemission 5 5 5\nsphere -2.5 -0.8 1 0.4\n";
+                twosided off\nemission 5 5 5\nsphere -2.5 -0.8 1 0.4\nenvcolor 0.1 0.2 0.3\n";
     let scene = load_text("analytic", text, 48, 36);
     per_pixel("analyticdirect lights", &scene);
 }
@@ -222,17 +228,38 @@ fn direct_lighting_through_glass_and_of_rough_glass_matches_the_cpu() {
 }
 
 #[test]
-fn direct_lighting_with_an_environment_is_refused_by_name() {
-    let text = "size 8 8\nintegrator direct\ncamera 0 0 4 0 0 0 0 1 0 45\nenvcolor 1 1 1\n\
-                sphere 0 0 0 1\n";
-    match penumbra_gpu::prepare(&load_text("direct-env", text, 8, 8)) {
-        Err(GpuError::Unsupported(what)) => {
-            assert!(
-                what.contains("environment light under the direct"),
-                "{what}"
-            )
-        }
-        Err(e) => panic!("{e}"),
-        Ok(_) => panic!("accepted"),
+fn direct_lighting_from_an_environment_matches_the_cpu() {
+    // Light samples of the environment and scattering samples, by MIS, on Phong, GGX, the
+    // metallic-roughness material and rough glass, and through smooth glass.
+    let map = std::env::temp_dir().join(format!(
+        "penumbra-gpu-test-{}-direct-sky.exr",
+        std::process::id()
+    ));
+    write_sky(&map);
+    let geometry = "maxverts 4\nvertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\n\
+                    vertex -4 -1 4\ndiffuse 0.6 0.6 0.6\ntri 0 2 1\ntri 0 3 2\nbrdf ggx\n\
+                    diffuse 0.2 0.1 0.1\nspecular 0.6 0.6 0.6\nroughness 0.2\n\
+                    sphere -1.2 0 0 0.7\ndiffuse 0 0 0\nspecular 0 0 0\n\
+                    transmission 1 1 1\nior 1.5\nroughness 0.3\nsphere 0.3 -0.3 0.8 0.5\n\
+                    brdf phong\nsphere -0.3 0.9 -1 0.4\ntransmission 0 0 0\n\
+                    diffuse 0.7 0.7 0.7\nsphere 1.3 -0.2 -0.3 0.7\nbrdf pbr\n\
+                    diffuse 0.9 0.7 0.4\nmetallic 1\nroughness 0.3\nsphere 0 -0.6 -1.6 0.4\n";
+    for (what, light) in [
+        ("direct, envmap", format!("envmap {} 1 30\n", map.display())),
+        (
+            "direct, envcolor unseen by the camera",
+            "envcolor 0.5 0.6 0.7\nenvvisible off\n".into(),
+        ),
+    ] {
+        let text = format!(
+            "size 32 32\nintegrator direct\nlightsamples 4\nlightstratify on\nmaxdepth 3\n\
+             camera 0 1 6 0 0.2 0 0 1 0 50\n{light}{geometry}"
+        );
+        let scene = load_text("direct-sky", &text, 32, 32);
+        let Some(bias) = compare(what, &scene, 16, 8, 16) else {
+            break;
+        };
+        assert!(bias < 0.1, "{what}: the comparison is too weak ({bias})");
     }
+    let _ = std::fs::remove_file(&map);
 }

@@ -104,29 +104,6 @@ fn the_orthographic_camera_matches_the_cpu() {
     );
 }
 
-/// A small equirectangular map written as EXR: a sky that brightens toward +Y and a sun of
-/// a few texels, so that importance sampling and the orientation both matter.
-fn write_sky(path: &std::path::Path) {
-    let (w, h) = (32u32, 16u32);
-    let mut values = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let sky = 0.2 + 0.6 * (1.0 - y as f32 / h as f32);
-            let sun = if (5..7).contains(&x) && (3..5).contains(&y) {
-                40.0
-            } else {
-                0.0
-            };
-            values.extend([sky * 0.6 + sun, sky * 0.8 + sun * 0.9, sky + sun * 0.7]);
-        }
-    }
-    let image = penumbra::Image::from_interleaved(w, h, &values);
-    penumbra::film::OutputFile::create(path)
-        .unwrap()
-        .write_image(&image, penumbra::film::ImageFormat::Exr, 1.0)
-        .unwrap();
-}
-
 #[test]
 fn environment_light_matches_the_cpu() {
     let map =

@@ -48,8 +48,8 @@ roughness 0.3
 sphere 0 -1 0 0.8
 """
 
-# The box under the direct integrator with an environment light, which the GPU refuses.
-DIRECT_SKY = BOX.replace("integrator pathtracer", "integrator direct") + "envcolor 0.2 0.2 0.3\n"
+# The box with a thin pane (a dielectric of ior 1), which the GPU refuses.
+PANE = BOX + "transmission 1 1 1\nior 1\nsphere 0 1 0 0.5\n"
 
 
 @pytest.fixture
@@ -100,14 +100,13 @@ def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
     sobol = penumbra.loads(BOX + "sampler sobol\n")
     with pytest.raises(ValueError, match="noise_target"):
         penumbra.render(sobol, spp=8, progress=False, device="gpu", noise_target=0.1)
-    with pytest.raises(ValueError, match="environment light under the direct integrator"):
-        penumbra.render(penumbra.loads(DIRECT_SKY), spp=1, progress=False, device="gpu")
+    with pytest.raises(ValueError, match="thin panes"):
+        penumbra.render(penumbra.loads(PANE), spp=1, progress=False, device="gpu")
 
 
 def test_auto_renders_what_the_gpu_lacks_on_the_cpu_with_a_warning():
-    # An environment under the direct integrator is the CPU's alone, whatever adapters this
-    # machine has.
-    scene = penumbra.loads(DIRECT_SKY)
+    # A thin pane is the CPU's alone, whatever adapters this machine has.
+    scene = penumbra.loads(PANE)
     with pytest.warns(RuntimeWarning, match="rendering on the CPU"):
         auto = penumbra.render(scene, spp=2, progress=False, device="auto")
     with warnings.catch_warnings():

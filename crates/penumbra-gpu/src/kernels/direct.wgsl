@@ -2,7 +2,8 @@
 // the same estimator with other random numbers. Every area light gets `lightsamples` points
 // (on a jittered square grid under `lightstratify on`), every punctual light one; smooth
 // dielectrics are looked through (a Fresnel-chosen reflection or refraction, up to
-// `maxdepth` times), rough ones lit from both sides. integrators.rs refuses the environment.
+// `maxdepth` times), rough ones lit from both sides; the environment by light and
+// scattering samples combined by MIS.
 
 // Whether a light toward wi lights the point (geometric normal ng toward the viewer): in front,
 // or behind too (not grazing) with `both_sides` (on_lit_side).
@@ -90,7 +91,89 @@ fn direct_lit(m: Material, x: vec3<f32>, ng: vec3<f32>, ng_own: vec3<f32>, n: ve
             sum += v.xyz;
         }
     }
-    return l + beta * sum;
+    l += beta * sum;
+    if params.env_kind != ENV_NONE {
+        l += beta * direct_environment(m, x, ng, n, n_out, wo, r);
+    }
+    return l;
+}
+
+// `f |cos|` toward wi and the density with which `scatter_sample` draws it (Scattering::eval
+// of direct/environment.rs): reflection by the material's BRDF, the metallic-roughness
+// material's reflection, or a rough dielectric's both sides (zero where its outward shading
+// normal and `ng`, the geometric normal toward the viewer, disagree on wi's side).
+fn scatter_eval(m: Material, n: vec3<f32>, n_out: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>,
+    wi: vec3<f32>) -> vec4<f32> {
+    if m.kind == MAT_ROUGH_DIELECTRIC {
+        if (dot(n_out, wi) > 0.0) != (dot(ng, wi) > 0.0) {
+            return vec4<f32>(0.0);
+        }
+        let f = dielectric_eval(m, n_out, wo, wi) * abs(dot(n_out, wi));
+        return vec4<f32>(f, dielectric_pdf(m, n_out, wo, wi));
+    }
+    let cos = max(dot(n, wi), 0.0);
+    if m.kind == MAT_PBR {
+        return vec4<f32>(pbr_eval(m, n, wo, wi) * cos, pbr_pdf(m, n, wo, wi));
+    }
+    return vec4<f32>(brdf_eval(m, n, wo, wi) * cos, brdf_pdf(m, n, wo, wi));
+}
+
+// A direction drawn from the surface's scattering (Scattering::sample), `ok` false where the
+// draw is lost or leaves on the wrong side of the geometry.
+fn scatter_sample(m: Material, n: vec3<f32>, n_out: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>,
+    uc: f32, u: vec2<f32>) -> BsdfSample {
+    if m.kind == MAT_ROUGH_DIELECTRIC {
+        let d = dielectric_sample(m, n_out, wo, uc, u);
+        if !d.ok || (dot(d.wi, ng) > 0.0) == d.transmitted || !(d.pdf > 0.0) {
+            return lost();
+        }
+        return d;
+    }
+    if m.kind == MAT_PBR {
+        // Transmission is left out, as the light samples leave it out.
+        let d = pbr_sample(m, n, wo, uc, u);
+        if !d.ok || dot(n, d.wi) <= 0.0 || dot(d.wi, ng) <= 0.0 || !(d.pdf > 0.0) {
+            return lost();
+        }
+        return d;
+    }
+    let wi = brdf_sample(m, n, wo, uc, u);
+    let pdf = brdf_pdf(m, n, wo, wi);
+    let cos = dot(n, wi);
+    if !(pdf > 0.0) || cos <= 0.0 || dot(wi, ng) <= 0.0 {
+        return lost();
+    }
+    return BsdfSample(wi, brdf_eval(m, n, wo, wi) * (cos / pdf), pdf, false, false, 1.0, true);
+}
+
+// Light from the environment reflected (or transmitted) at x toward the viewer
+// (DirectIntegrator::environment_lit): the mean of `lightsamples` light samples and as many
+// scattering samples, each weighed by the power heuristic against the other's density.
+fn direct_environment(m: Material, x: vec3<f32>, ng: vec3<f32>, n: vec3<f32>, n_out: vec3<f32>,
+    wo: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
+    let both_sides = m.kind == MAT_ROUGH_DIELECTRIC;
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < params.light_samples; k += 1u) {
+        let s = env_sample(grid_point(k, next_2d(r)));
+        if s.pdf > 0.0 && on_lit_side(ng, s.wi, both_sides) {
+            let f = scatter_eval(m, n, n_out, ng, wo, s.wi);
+            if any(f.xyz != vec3<f32>(0.0)) && unoccluded(x, ng, s) {
+                sum += f.xyz * s.radiance * (power_heuristic(s.pdf, f.w) / s.pdf);
+            }
+        }
+        let uc = next_f32(r);
+        let d = scatter_sample(m, n, n_out, ng, wo, uc, grid_point(k, next_2d(r)));
+        if d.ok {
+            var w = 1.0;
+            if !d.delta {
+                w = power_heuristic(d.pdf, env_pdf(d.wi));
+            }
+            if !occluded(offset_origin(x, ng, d.wi), d.wi, 0.0, 3.4e38) {
+                sum += d.weight * env_radiance(d.wi) * w;
+            }
+        }
+    }
+    return sum / f32(params.light_samples);
 }
 
 fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
