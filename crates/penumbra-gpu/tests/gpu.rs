@@ -132,57 +132,6 @@ fn glass_and_glossy_spheres_match_the_cpu() {
     }
 }
 
-/// A coarse UV sphere of `rings` x `segments` facets with its exact normals at the vertices
-/// (`vertexnormal` + `trinormal`), so that shading and geometric normals differ visibly.
-fn smooth_sphere(rings: u32, segments: u32) -> String {
-    let mut s = format!("maxverts {}\n", (rings + 1) * (segments + 1));
-    for i in 0..=rings {
-        let theta = std::f32::consts::PI * i as f32 / rings as f32;
-        for j in 0..=segments {
-            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
-            let n = Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            );
-            s += &format!(
-                "vertexnormal {} {} {} {} {} {}\n",
-                n.x, n.y, n.z, n.x, n.y, n.z
-            );
-        }
-    }
-    let at = |i: u32, j: u32| i * (segments + 1) + j;
-    let position = |k: u32| {
-        let (i, j) = (k / (segments + 1), k % (segments + 1));
-        let theta = std::f32::consts::PI * i as f32 / rings as f32;
-        let phi = std::f32::consts::TAU * j as f32 / segments as f32;
-        Vec3::new(
-            theta.sin() * phi.cos(),
-            theta.cos(),
-            theta.sin() * phi.sin(),
-        )
-    };
-    // Wound counter-clockwise seen from outside, so that glass has its inside inside.
-    let mut tri = |a: u32, b: u32, c: u32| {
-        let (pa, pb, pc) = (position(a), position(b), position(c));
-        let outward = (pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0.0;
-        let (b, c) = if outward { (b, c) } else { (c, b) };
-        s += &format!("trinormal {a} {b} {c}\n");
-    };
-    for i in 0..rings {
-        for j in 0..segments {
-            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-            if i > 0 {
-                tri(a, d, c);
-            }
-            if i + 1 < rings {
-                tri(a, c, b);
-            }
-        }
-    }
-    s
-}
-
 #[test]
 fn smooth_meshes_shade_with_their_vertex_normals_as_on_the_cpu() {
     // Three coarse spheres, diffuse, glossy GGX and glass, one of them mirrored (the

@@ -156,6 +156,34 @@ fn refraction_and_adaptive_depth_match_the_cpu_pixel_by_pixel() {
 }
 
 #[test]
+fn smooth_meshes_ray_trace_with_their_vertex_normals_as_on_the_cpu() {
+    // Coarse spheres with their exact vertex normals, Blinn-Phong, mirrored (the corners'
+    // order turns) and of glass (interpolated normals facing away at the rim give way to the
+    // geometric ones when refracting), over a mirror floor.
+    let sphere = smooth_sphere(5, 8);
+    let mut text = String::from(
+        "size 48 36\nmaxdepth 5\ncamera 0 1 6 0 0 0 0 1 0 45\npoint 2 4 3 1 1 1\n\
+         directional -1 1 1 0.3 0.3 0.3\nambient 0.05 0.05 0.05\nmaxverts 4\n\
+         vertex -4 -1 -4\nvertex 4 -1 -4\nvertex 4 -1 4\nvertex -4 -1 4\n\
+         diffuse 0.4 0.4 0.4\nspecular 0.3 0.3 0.3\nshininess 20\ntri 0 2 1\ntri 0 3 2\n",
+    );
+    for (at, material) in [
+        (
+            "-1.6 0 0\nscale -1 1 1",
+            "diffuse 0.8 0.3 0.2\nspecular 0.2 0.2 0.2",
+        ),
+        (
+            "1.6 0 0",
+            "diffuse 0 0 0\nspecular 0.1 0.1 0.1\ntransmission 0.9 0.9 0.9\nior 1.5",
+        ),
+    ] {
+        text += &format!("pushTransform\ntranslate {at}\n{material}\n{sphere}popTransform\n");
+    }
+    let scene = load_text("smooth-whitted", &text, 48, 36);
+    per_pixel("smooth spheres, ray traced", &scene);
+}
+
+#[test]
 fn the_ray_tracer_at_several_samples_matches_the_cpu_in_expectation() {
     // Jittered positions over the pixel differ between the devices (the CPU stratifies them),
     // so the images agree in expectation: block means, Bonferroni over blocks.
