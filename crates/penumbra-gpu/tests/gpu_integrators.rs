@@ -290,4 +290,16 @@ fn direct_lighting_from_an_environment_matches_the_cpu() {
         assert!(bias < 0.1, "{what}: the comparison is too weak ({bias})");
     }
     let _ = std::fs::remove_file(&map);
+    // From inside rough glass, where the outward normals and the viewer's differ: light
+    // samples toward the sky count (leaving them out costs 7 % of the light).
+    let text = "size 16 16\nintegrator direct\nlightsamples 4\ncamera 0 0 0 0 0 -1 0 1 0 60\n\
+                envcolor 1 1 1\nbrdf ggx\nroughness 0.8\ntransmission 1 1 1\nior 1.5\n\
+                sphere 0 0 0 1\n";
+    let scene = load_text("direct-inside", text, 16, 16);
+    if let Some(bias) = compare("direct, inside rough glass", &scene, 64, 8, 8) {
+        assert!(
+            bias < 0.05,
+            "inside rough glass: the comparison is too weak ({bias})"
+        );
+    }
 }

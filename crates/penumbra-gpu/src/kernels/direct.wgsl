@@ -101,11 +101,12 @@ fn direct_lit(m: Material, x: vec3<f32>, ng: vec3<f32>, ng_own: vec3<f32>, n: ve
 // `f |cos|` toward wi and the density with which `scatter_sample` draws it (Scattering::eval
 // of direct/environment.rs): reflection by the material's BRDF, the metallic-roughness
 // material's reflection, or a rough dielectric's both sides (zero where its outward shading
-// normal and `ng`, the geometric normal toward the viewer, disagree on wi's side).
+// normal and outward geometric normal disagree on wi's side; `ng` faces the viewer).
 fn scatter_eval(m: Material, n: vec3<f32>, n_out: vec3<f32>, ng: vec3<f32>, wo: vec3<f32>,
     wi: vec3<f32>) -> vec4<f32> {
     if m.kind == MAT_ROUGH_DIELECTRIC {
-        if (dot(n_out, wi) > 0.0) != (dot(ng, wi) > 0.0) {
+        let ng_out = select(-ng, ng, dot(n_out, n) > 0.0);
+        if (dot(n_out, wi) > 0.0) != (dot(ng_out, wi) > 0.0) {
             return vec4<f32>(0.0);
         }
         let f = dielectric_eval(m, n_out, wo, wi) * abs(dot(n_out, wi));

@@ -216,3 +216,34 @@ fn analytic_direct_shows_the_environment_as_background_only() {
     assert_eq!(img.pixels[0], Vec3::splat(0.5));
     assert_eq!(img.pixels[6 * 12 + 6], Vec3::ZERO);
 }
+
+#[test]
+fn direct_light_through_rough_glass_from_inside_matches_the_path_tracer() {
+    // The camera at the centre of a rough glass sphere under a constant sky: the sphere's
+    // inside reflects nothing it can see lit, so the direct integrator's estimate (light
+    // and scattering samples, MIS) is the light transmitted inward, which the path tracer
+    // at depth 1 without light sampling finds by scattering alone.
+    let base = "size 8 8\ncamera 0 0 0 0 0 -1 0 1 0 60\nenvcolor 1 1 1\nbrdf ggx\n\
+                roughness 0.8\ntransmission 1 1 1\nior 1.5\nsphere 0 0 0 1\n";
+    let lum = |m: Vec3| (0.2126 * m.x + 0.7152 * m.y + 0.0722 * m.z) as f64;
+    let estimate = |integrator: &str, spp: u32| {
+        let s = scene(&format!("{base}{integrator}"), None);
+        let runs: Vec<f64> = (0..4)
+            .map(|seed| lum(mean(&image(&s, spp, seed))))
+            .collect();
+        let mu = runs.iter().sum::<f64>() / 4.0;
+        let var = runs.iter().map(|r| (r - mu).powi(2)).sum::<f64>() / 3.0;
+        (mu, (var / 4.0).sqrt())
+    };
+    let (path, path_se) = estimate(
+        "integrator pathtracer\nmaxdepth 1\nnexteventestimation off\n",
+        256,
+    );
+    let (direct, direct_se) = estimate("integrator direct\nlightsamples 4\n", 64);
+    assert!(path > 0.1, "light comes through: {path}");
+    let tol = 5.0 * (path_se * path_se + direct_se * direct_se).sqrt() + 0.005 * path;
+    assert!(
+        (direct - path).abs() < tol,
+        "direct {direct} +- {direct_se} against the path tracer {path} +- {path_se}"
+    );
+}

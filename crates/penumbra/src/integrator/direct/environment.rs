@@ -45,7 +45,9 @@ impl Scattering<'_> {
                 (s.eval(sp.n, sp.wo, wi) * cos, s.pdf(sp.n, sp.wo, wi))
             }
             Scattering::Dielectric(m, n) => {
-                if (n.dot(wi) > 0.0) != (sp.ng.dot(wi) > 0.0) {
+                // Both outward (`sp.ng` faces the viewer, who may be inside).
+                let ng = if sp.front { sp.ng } else { -sp.ng };
+                if (n.dot(wi) > 0.0) != (ng.dot(wi) > 0.0) {
                     return (Vec3::ZERO, 0.0);
                 }
                 let f = m.dielectric_eval(n, sp.wo, wi) * n.dot(wi).abs();
