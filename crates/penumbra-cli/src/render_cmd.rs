@@ -305,7 +305,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         bar.set_position(done as u64);
         if let Some(c) = converged.get().filter(|_| adaptive.is_some()) {
             let fraction = c.load(Ordering::Relaxed) as f64 / pixels;
-            bar.set_message(format!(", {:.1} % of pixels converged", 100.0 * fraction));
+            bar.set_message(penumbra::render::adaptive::progress_note(fraction));
         }
     };
     let (mut image, stats, stop) =

@@ -225,16 +225,23 @@ pub(crate) fn render<'py>(
     };
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta}",
+            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta}{msg}",
         )
         .expect("a valid template"),
     );
+    // Set by the render under adaptive sampling: the pixels that have stopped.
+    let converged = std::sync::OnceLock::<std::sync::Arc<std::sync::atomic::AtomicUsize>>::new();
+    let pixels = scene.settings.width as f64 * scene.settings.height as f64;
     let result = run_interruptible(py, &cancel, || {
         let tick = |done: usize, total: usize| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
+            if let Some(c) = converged.get() {
+                let fraction = c.load(std::sync::atomic::Ordering::Relaxed) as f64 / pixels;
+                bar.set_message(prender::adaptive::progress_note(fraction));
+            }
         };
-        prender::render_aovs(&scene, &options, &tick, Some(&cancel))
+        prender::render_aovs_reporting(&scene, &options, &tick, Some(&cancel), &converged)
     });
     bar.finish_and_clear();
     let (image, _stats) = result?.map_err(|e| match e {

@@ -194,5 +194,11 @@ pub fn pixel_error(sum: [f64; 3], squares: [f64; 3], n: u32) -> Option<f64> {
     Some((total / 3.0).sqrt())
 }
 
+/// What a progress display adds under adaptive sampling: the fraction of the pixels that
+/// have stopped, the same words on the command line and in Python.
+pub fn progress_note(converged_fraction: f64) -> String {
+    format!(", {:.1} % of pixels converged", 100.0 * converged_fraction)
+}
+
 #[cfg(test)]
 mod tests;

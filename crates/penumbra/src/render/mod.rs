@@ -25,6 +25,7 @@ use crate::film::Image;
 use crate::integrator::Integrator;
 use crate::scene::Scene;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 /// How to render (as opposed to what: that is in the scene).
@@ -145,7 +146,7 @@ pub fn render(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
 ) -> Result<(Image, RenderStats)> {
-    let (acc, stats) = render_accumulated(scene, options, progress, cancel)?;
+    let (acc, stats) = render_accumulated(scene, options, progress, cancel, None)?;
     Ok((acc.image(), stats))
 }
 
@@ -156,7 +157,21 @@ pub fn render_aovs(
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
 ) -> Result<(AovImage, RenderStats)> {
-    let (acc, stats) = render_accumulated(scene, options, progress, cancel)?;
+    let (acc, stats) = render_accumulated(scene, options, progress, cancel, None)?;
+    Ok((acc.aov_image(), stats))
+}
+
+/// [`render_aovs`] that, under adaptive sampling, sets `converged` as soon as the render
+/// starts to the count of pixels that have stopped (updated between passes), for a
+/// progress display to read; without adaptive sampling it stays unset.
+pub fn render_aovs_reporting(
+    scene: &Scene,
+    options: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: Option<&AtomicBool>,
+    converged: &OnceLock<Arc<AtomicUsize>>,
+) -> Result<(AovImage, RenderStats)> {
+    let (acc, stats) = render_accumulated(scene, options, progress, cancel, Some(converged))?;
     Ok((acc.aov_image(), stats))
 }
 
@@ -166,10 +181,14 @@ fn render_accumulated(
     options: &RenderOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: Option<&AtomicBool>,
+    converged: Option<&OnceLock<Arc<AtomicUsize>>>,
 ) -> Result<(Accumulator, RenderStats)> {
     if options.adaptive.is_some() {
         // Decisions between passes: the progressive loop, which makes them.
         let mut p = Progressive::new(scene, options)?;
+        if let Some(c) = converged {
+            let _ = c.set(p.converged_pixels());
+        }
         return match p.run(&ProgressiveOptions::default(), progress, cancel)? {
             Stop::Cancelled => Err(Error::Cancelled),
             _ => {

@@ -341,3 +341,39 @@ fn a_checkpoint_of_other_adaptive_settings_is_refused_naming_both() {
         "{e}"
     );
 }
+
+#[test]
+fn a_reporting_render_counts_the_pixels_that_stopped_as_it_goes() {
+    // The count the progress display reads ends at the pixels that took fewer samples than
+    // the most (those stopped by the estimate), and is seen while the render runs.
+    let scene = uneven(128);
+    let converged = std::sync::OnceLock::<std::sync::Arc<AtomicUsize>>::new();
+    let seen = AtomicUsize::new(0);
+    let tick = |_, _| {
+        if let Some(c) = converged.get() {
+            seen.fetch_max(c.load(Ordering::Relaxed), Ordering::Relaxed);
+        }
+    };
+    let options = adaptive(0.1, 2, 8);
+    let (got, _) =
+        crate::render::render_aovs_reporting(&scene, &options, &tick, None, &converged).unwrap();
+    let Some(PlaneData::U32(counts)) = got.plane(Aov::Samples).map(|p| &p.data) else {
+        panic!("a samples plane");
+    };
+    let stopped = counts.iter().filter(|&&n| n < 128).count();
+    assert!(stopped > 0 && stopped < counts.len(), "{stopped}");
+    let count = converged.get().expect("set under adaptive sampling");
+    assert_eq!(count.load(Ordering::Relaxed), stopped);
+    assert!(seen.load(Ordering::Relaxed) > 0, "counted before the end");
+    // Without adaptive sampling nothing is set.
+    let uniform = std::sync::OnceLock::new();
+    crate::render::render_aovs_reporting(
+        &scene,
+        &RenderOptions::default(),
+        &|_, _| {},
+        None,
+        &uniform,
+    )
+    .unwrap();
+    assert!(uniform.get().is_none());
+}
