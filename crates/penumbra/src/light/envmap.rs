@@ -145,7 +145,9 @@ impl LatLong {
         let c = (uv.x * w as f32 + 0.5).max(0.0);
         let i = (c as usize).min(w);
         let s = c - i as f32;
-        let (c0, c1) = ((i + w - 1) % w, i % w);
+        // The columns on either side, wrapped (no division: `i` is at most `w`).
+        let c0 = if i == 0 { w - 1 } else { i - 1 };
+        let c1 = if i == w { 0 } else { i };
         let r = uv.y.clamp(0.0, 1.0) * (h - 1) as f32;
         let j = (r as usize).min(h - 2);
         let t = r - j as f32;
@@ -160,7 +162,8 @@ impl LatLong {
     #[inline]
     fn prefetch(&self, uv: Vec2) {
         let (w, h) = (self.width, self.height);
-        let i = ((uv.x * w as f32).max(0.0) as usize).min(2 * w - 1) % w;
+        let i = ((uv.x * w as f32).max(0.0) as usize).min(2 * w - 1);
+        let i = if i >= w { i - w } else { i };
         let j = ((uv.y.clamp(0.0, 1.0) * (h - 1) as f32) as usize).min(h - 2);
         crate::simd::prefetch(&self.texels[j * w + i], 1);
         crate::simd::prefetch(&self.texels[(j + 1) * w + i], 1);
