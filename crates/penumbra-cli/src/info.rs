@@ -100,6 +100,13 @@ pub fn run(
         s.meshes.len(),
         c.merged
     );
+    if !s.meshes.is_empty() {
+        println!(
+            "mesh data   {} of vertex data and indices (positions, normals, texture \
+             coordinates, colours, tangents)",
+            crate::limits::human(s.mesh_bytes() as u64)
+        );
+    }
     let mut kinds: Vec<(&str, usize)> = Vec::new();
     for l in &s.lights {
         match kinds.iter_mut().find(|(k, _)| *k == l.kind_name()) {

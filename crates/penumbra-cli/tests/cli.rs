@@ -261,6 +261,20 @@ fn info_lists_counts_bounds_and_settings() {
         assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
     assert!(d.entries() == ["s.test"], "info writes nothing");
+    // A mesh's vertex data: the file's two triangles merged into world space, three corners
+    // each (6 x 12 bytes), their indices (2 x 12) and materials (2 x 4).
+    let quad = d.file(
+        "q.test",
+        "size 8 8\ncamera 0 0 4 0 0 0 0 1 0 45\nvertex -1 -1 0\nvertex 1 -1 0\n\
+         vertex 1 1 0\nvertex -1 1 0\ntri 0 1 2\ntri 0 2 3\n",
+    );
+    let o = run(bin().arg("info").arg(&quad), &d.0);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("mesh data   104 bytes of vertex data"),
+        "{out}"
+    );
+    std::fs::remove_file(&quad).unwrap();
     // The load's threads, as `render --threads` takes them.
     let o = run(bin().args(["info", "s.test", "--threads", "1"]), &d.0);
     let out = String::from_utf8_lossy(&o.stdout);

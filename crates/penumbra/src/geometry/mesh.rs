@@ -45,6 +45,51 @@ pub struct TriangleMesh {
 }
 
 impl TriangleMesh {
+    /// Heap bytes of the vertex data and indices: positions, normals, both texture-coordinate
+    /// sets, colours, tangents and every index array.
+    pub fn attribute_bytes(&self) -> usize {
+        fn bytes<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        bytes(&self.positions)
+            + bytes(&self.normals)
+            + bytes(&self.uvs)
+            + bytes(&self.uvs1)
+            + bytes(&self.colors)
+            + bytes(&self.tangents)
+            + [
+                &self.indices,
+                &self.normal_indices,
+                &self.uv_indices,
+                &self.uv1_indices,
+                &self.color_indices,
+                &self.tangent_indices,
+            ]
+            .iter()
+            .map(|v| bytes(v))
+            .sum::<usize>()
+    }
+
+    /// Gives back the capacity of every array beyond its length.
+    pub fn shrink_to_fit(&mut self) {
+        self.positions.shrink_to_fit();
+        self.normals.shrink_to_fit();
+        self.uvs.shrink_to_fit();
+        self.uvs1.shrink_to_fit();
+        self.colors.shrink_to_fit();
+        self.tangents.shrink_to_fit();
+        for v in [
+            &mut self.indices,
+            &mut self.normal_indices,
+            &mut self.uv_indices,
+            &mut self.uv1_indices,
+            &mut self.color_indices,
+            &mut self.tangent_indices,
+        ] {
+            v.shrink_to_fit();
+        }
+    }
+
     /// A mesh without normals; `None` when an index is out of range.
     pub fn new(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Option<Self> {
         let n = positions.len() as u64;
@@ -340,6 +385,25 @@ pub(super) mod tests {
             indices.push([3 * i, 3 * i + 1, 3 * i + 2]);
         }
         TriangleMesh::new(positions, indices).unwrap()
+    }
+
+    #[test]
+    fn attribute_bytes_count_every_array() {
+        let mut mesh = TriangleMesh::new(vec![Vec3::ZERO; 4], vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+        mesh.shrink_to_fit();
+        assert_eq!(mesh.attribute_bytes(), 4 * 12 + 2 * 12);
+        mesh.normals = vec![Vec3::Y; 4];
+        mesh.normal_indices = vec![[0, 1, 2]; 2];
+        mesh.uvs = vec![Vec2::ZERO; 4];
+        mesh.uv_indices = vec![[0, 1, 2]; 2];
+        mesh.uvs1 = vec![Vec2::ZERO; 3];
+        mesh.uv1_indices = vec![[0, 1, 2]; 2];
+        mesh.colors = vec![Vec4::ONE; 2];
+        mesh.color_indices = vec![[0, 1, 0]; 2];
+        mesh.tangents = vec![Vec4::ONE; 1];
+        mesh.tangent_indices = vec![[0, 0, 0]; 2];
+        let vertices = 4 * 12 + 4 * 12 + 4 * 8 + 3 * 8 + 2 * 16 + 16;
+        assert_eq!(mesh.attribute_bytes(), vertices + 6 * (2 * 12));
     }
 
     #[test]

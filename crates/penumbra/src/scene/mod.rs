@@ -527,6 +527,20 @@ impl Scene {
         c
     }
 
+    /// Heap bytes of the meshes' vertex data and indices
+    /// ([`crate::geometry::TriangleMesh::attribute_bytes`])
+    /// with their per-triangle materials: what the scene's triangles hold apart from their
+    /// structures.
+    pub fn mesh_bytes(&self) -> usize {
+        self.meshes
+            .iter()
+            .map(|m| {
+                m.mesh.attribute_bytes()
+                    + m.triangle_material.capacity() * std::mem::size_of::<u32>()
+            })
+            .sum()
+    }
+
     /// Heap bytes of the acceleration structures built so far.
     pub fn accel_bytes(&self) -> usize {
         self.top.memory_bytes()

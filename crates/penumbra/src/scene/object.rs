@@ -33,13 +33,17 @@ impl SharedMesh {
         self
     }
 
-    /// Wraps a mesh; its structure (of `kind`) is built on first use.
+    /// Wraps a mesh; its structure (of `kind`) is built on first use. The arrays give back
+    /// what they grew beyond their length while the mesh was read (up to half of a large
+    /// file's vertex data).
     pub fn new(
-        mesh: TriangleMesh,
-        triangle_material: Vec<u32>,
+        mut mesh: TriangleMesh,
+        mut triangle_material: Vec<u32>,
         name: String,
         kind: AccelKind,
     ) -> Self {
+        mesh.shrink_to_fit();
+        triangle_material.shrink_to_fit();
         let bounds = mesh.bounds();
         SharedMesh {
             mesh,
