@@ -14,6 +14,8 @@ pub mod error;
 pub mod layout;
 pub mod render;
 pub mod scene;
+pub mod texture_probe;
+pub mod textures;
 pub mod trace;
 pub mod upload;
 

@@ -39,6 +39,10 @@ const PATH_KERNEL: &str = concat!(
     include_str!("kernels/lights.wgsl"),
     "\n",
     include_str!("kernels/environment.wgsl"),
+    "\n",
+    include_str!("kernels/textures.wgsl"),
+    "\n",
+    include_str!("kernels/surface_textures.wgsl"),
 );
 
 /// What a GPU render did.
@@ -238,6 +242,9 @@ pub fn render(
     )?;
     let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
     let punctual = upload::storage(gpu, "punctual lights", bytemuck::cast_slice(&data.punctual))?;
+    let t = &data.texturing;
+    let texturing = upload::storage(gpu, "textures", bytemuck::cast_slice(&t.words))?;
+    let texels = upload::storage(gpu, "texture texels", bytemuck::cast_slice(&t.texels))?;
     let scene_buffers = DeviceScene::new(gpu, data)?;
     let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
     let uniform = gpu.scoped("allocating parameters", || {
@@ -263,6 +270,8 @@ pub fn render(
                 entry(6, &accum),
                 entry(7, &normals),
                 entry(8, &punctual),
+                entry(9, &texturing),
+                entry(10, &texels),
             ],
         })
     })?;

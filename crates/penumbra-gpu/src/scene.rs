@@ -8,6 +8,7 @@ use crate::layout::{
     emitter_kind, material_kind, prim_kind, punctual_kind, GpuEmitter, GpuMaterial, GpuNode,
     GpuPrim, GpuPunctual, NONE,
 };
+use crate::textures::Texturing;
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
@@ -46,6 +47,9 @@ pub struct SceneData {
     pub environment: Vec<f32>,
     /// Depth of the tree (the root alone is 1).
     pub depth: usize,
+    /// The textures, the materials' maps and the primitives' texture coordinates (empty in
+    /// a scene without textures).
+    pub texturing: Texturing,
 }
 
 /// A primitive before the tree orders it.
@@ -63,7 +67,7 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
         return unsupported("textures on a second texture-coordinate set (glTF TEXCOORD_1)");
     }
     if m.is_textured() {
-        return unsupported("textured materials");
+        crate::textures::check_maps(m)?;
     }
     if m.may_be_transparent() {
         return unsupported("cut-outs, opacity below 1 and one-sided surfaces");
@@ -360,6 +364,7 @@ impl SceneData {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        let used = materials.used();
         let mut data = SceneData {
             materials: materials.finish(),
             emitters,
@@ -369,6 +374,7 @@ impl SceneData {
             ..SceneData::default()
         };
         data.build_tree(pending)?;
+        data.texturing = Texturing::new(scene, &data.prims, &data.origin, &used)?;
         Ok(data)
     }
 
@@ -464,6 +470,11 @@ impl<'a> MaterialTable<'a> {
         Ok(m)
     }
 
+    /// Which of the scene's materials a primitive uses.
+    fn used(&self) -> Vec<bool> {
+        self.done.clone()
+    }
+
     /// The black material (reflecting nothing).
     fn black(&self) -> u32 {
         self.done.len() as u32
@@ -489,9 +500,35 @@ mod tests {
             other => panic!("not refused: {other:?}"),
         }
         m.maps.diffuse = Some(TextureSlot::new(0));
-        match material(&m) {
-            Err(GpuError::Unsupported(what)) => assert_eq!(what, "textured materials"),
+        assert!(
+            material(&m).is_ok(),
+            "a diffuse map on the first set renders"
+        );
+    }
+
+    #[test]
+    fn maps_the_gpu_lacks_are_refused_by_name() {
+        let refusal = |m: &Material| match material(m) {
+            Err(GpuError::Unsupported(what)) => what,
             other => panic!("not refused: {other:?}"),
-        }
+        };
+        let mut m = Material::default();
+        m.maps.normal = Some(TextureSlot::new(0));
+        assert_eq!(refusal(&m), "normal and bump maps");
+        let mut m = Material::default();
+        m.maps.emission = Some(TextureSlot::new(0));
+        assert_eq!(refusal(&m), "emission maps");
+        let mut m = Material::default();
+        m.maps.alpha = Some(TextureSlot::new(0));
+        assert_eq!(
+            refusal(&m),
+            "cut-outs, opacity below 1 and one-sided surfaces"
+        );
+        let mut m = Material {
+            transmission: penumbra::math::Vec3::ONE,
+            ..Material::default()
+        };
+        m.maps.diffuse = Some(TextureSlot::new(0));
+        assert!(refusal(&m).starts_with("textured dielectrics"));
     }
 }

@@ -315,7 +315,7 @@ fn what_the_gpu_lacks_is_refused_by_name() {
         (
             "emission_map.test",
             file("emission_map.test"),
-            "textured materials",
+            "emission maps",
         ),
         ("classic.test", file("classic.test"), "integrator"),
         ("orthographic.test", file("orthographic.test"), "integrator"),

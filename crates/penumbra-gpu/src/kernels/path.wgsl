@@ -191,6 +191,8 @@ struct Path {
     prev_delta: bool,
     eta_scale: f32,
     vertex: u32,
+    // The ray cone about the path at its last vertex (width, spread; textures.wgsl).
+    cone: vec2<f32>,
 }
 
 // Russian roulette on the bounce leaving the current vertex (PathIntegrator::survives_roulette).
@@ -236,7 +238,7 @@ fn advance(path: ptr<function, Path>, p: vec3<f32>, ng: vec3<f32>, wi: vec3<f32>
 }
 
 fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
-    var path = Path(vec3<f32>(0.0), vec3<f32>(1.0), o, d, 0.0, false, 1.0, 1u);
+    var path = Path(vec3<f32>(0.0), vec3<f32>(1.0), o, d, 0.0, false, 1.0, 1u, camera_cone());
     loop {
         let ray_o = path.o;
         let ray_d = path.d;
@@ -248,6 +250,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         let prim = prims[hit.prim];
         let x = ray_o + hit.t * ray_d;
         let ng_own = geometric_normal(hit.prim, x);
+        path.cone = cone_advance(path.cone, hit.t * length(ray_d));
         if prim.emitter != NONE {
             let e = emitters[prim.emitter];
             if dot(-ray_d, ng_own) > 0.0 || e.two_sided != 0u {
@@ -264,7 +267,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                 path.l += path.beta * e.radiance * weight;
             }
         }
-        let m = materials[prim.material];
+        let m = shade_material(prim.material, hit, x, ray_d, ng_own, path.cone.x);
         let wo = -normalize(ray_d);
         let front = !(dot(ng_own, wo) < 0.0);
         let ng = select(-ng_own, ng_own, front);
@@ -301,6 +304,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             }
             path.beta *= b.weight;
             path.eta_scale *= b.eta * b.eta;
+            path.cone = cone_after(path.cone, hit.prim, b.delta && !b.transmitted, dot(n_out, wo));
             if !advance(&path, x, ng, b.wi, b.pdf, b.delta) {
                 break;
             }
@@ -340,6 +344,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                 break;
             }
             path.beta *= b.weight;
+            path.cone = cone_after(path.cone, hit.prim, b.delta && !(dot(n, b.wi) < 0.0), dot(n, wo));
             if !advance(&path, x, ng, b.wi, b.pdf, b.delta) {
                 break;
             }
@@ -385,6 +390,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             break;
         }
         path.beta *= brdf_eval(m, n, wo, wi) * (c / pdf);
+        path.cone = cone_after(path.cone, hit.prim, false, 0.0);
         if !advance(&path, x, ng, wi, pdf, false) {
             break;
         }

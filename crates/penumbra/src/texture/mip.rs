@@ -89,6 +89,15 @@ impl<T: Code> Pyramid<T> {
     }
 }
 
+/// The stored codes of one level ([`MipImage::level_codes`]), in the file's precision.
+#[derive(Clone, Copy, Debug)]
+pub enum LevelCodes<'a> {
+    /// 8-bit codes.
+    U8(&'a [u8]),
+    /// 16-bit codes.
+    U16(&'a [u16]),
+}
+
 /// The pyramid in its file's precision.
 enum Texels {
     U8(Pyramid<u8>),
@@ -253,6 +262,24 @@ impl MipImage {
     /// How the colour channels are decoded.
     pub fn color_space(&self) -> ColorSpace {
         self.space
+    }
+
+    /// The stored codes of `level` (clamped to the last), row by row from the top, the
+    /// channels of a texel together: what a renderer elsewhere (the GPU backend) uploads to
+    /// decode them as [`MipImage::decode_table`] says, with the same values as these lookups.
+    pub fn level_codes(&self, level: usize) -> LevelCodes<'_> {
+        match &self.texels {
+            Texels::U8(p) => LevelCodes::U8(&p.level(level).texels),
+            Texels::U16(p) => LevelCodes::U16(&p.level(level).texels),
+        }
+    }
+
+    /// The table that turns a stored code into its linear value: index it by the code. The
+    /// alpha channel's (`alpha`) is linear whatever the colour space; the colour channels'
+    /// follows it.
+    pub fn decode_table(&self, alpha: bool) -> &'static [f32] {
+        let decode = with_pyramid!(&self.texels, p => p.decode);
+        decode.table(alpha)
     }
 
     /// Texel (`x`, `y`) of `level` (clamped to the last) as linear RGBA, `x` from the left,

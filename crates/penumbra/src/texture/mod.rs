@@ -47,7 +47,7 @@ pub use cache::TextureCache;
 pub use checker::Checkerboard;
 pub use decode::MAX_DECODE_BYTES;
 pub use footprint::{Footprint, RayCone};
-pub use mip::{MipImage, MAX_SIDE};
+pub use mip::{LevelCodes, MipImage, MAX_SIDE};
 pub use texel::{linear_to_srgb, srgb_to_linear, ColorSpace};
 pub use uv_transform::UvTransform;
 pub use wrap::{Wrap, Wraps};

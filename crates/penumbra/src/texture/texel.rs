@@ -181,6 +181,15 @@ pub(crate) struct Decode {
 }
 
 impl Decode {
+    /// The alpha table (`alpha`) or the colour channels'.
+    pub(crate) fn table(self, alpha: bool) -> &'static [f32] {
+        if alpha {
+            self.alpha
+        } else {
+            self.colour
+        }
+    }
+
     /// Channel `channel` of a texel of `channels`, decoded to linear.
     #[inline]
     pub(crate) fn channel<T: Code>(self, code: T, channels: usize, channel: usize) -> f32 {

@@ -336,3 +336,35 @@ fn memory_counts_every_level() {
     let wide = MipImage::from_u16(64, 32, 4, vec![9; 64 * 32 * 4], ColorSpace::Srgb).unwrap();
     assert!(wide.memory_bytes() >= 2 * texel_bytes);
 }
+
+#[test]
+fn level_codes_decode_through_the_tables_to_the_texels() {
+    // What the GPU backend uploads: every level's codes and the two tables, which must give
+    // `texel` exactly, for both precisions and colour spaces.
+    let rgba: Vec<u8> = (0..5 * 3 * 4).map(|i| (i * 37 % 256) as u8).collect();
+    let grey_alpha: Vec<u16> = (0..6 * 4 * 2).map(|i| (i * 9973 % 65536) as u16).collect();
+    let images = [
+        MipImage::from_u8(5, 3, 4, rgba, ColorSpace::Srgb).unwrap(),
+        MipImage::from_u16(6, 4, 2, grey_alpha, ColorSpace::Linear).unwrap(),
+    ];
+    for image in &images {
+        let channels = image.channels();
+        for level in 0..image.levels() {
+            let (w, h) = image.level_size(level);
+            let code = |k: usize| match image.level_codes(level) {
+                LevelCodes::U8(c) => c[k] as usize,
+                LevelCodes::U16(c) => c[k] as usize,
+            };
+            for y in 0..h as usize {
+                for x in 0..w as usize {
+                    let texel = image.texel(level, x as i64, y as i64, Wrap::Clamp);
+                    let start = (y * w as usize + x) * channels;
+                    let colour = image.decode_table(false)[code(start)];
+                    assert_eq!(colour, texel.x, "level {level} ({x}, {y})");
+                    let alpha = image.decode_table(true)[code(start + channels - 1)];
+                    assert_eq!(alpha, texel.w, "level {level} ({x}, {y}) alpha");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,202 @@
+// Textures on surfaces (scene/texturing.rs): a hit's texture coordinates and footprint, the
+// material its textures give, and the ray cone along the path (texture/footprint.rs), for the
+// path kernel; the lookups are textures.wgsl's.
+
+// A material's maps (MAP_WORDS) and their slots (map_slot).
+const MAP_WORDS: u32 = 8u;
+const MAP_DIFFUSE: u32 = 0u;
+const MAP_SPECULAR: u32 = 1u;
+const MAP_ROUGHNESS: u32 = 2u;
+const MAP_METALLIC: u32 = 3u;
+const MAP_SHININESS: u32 = 4u;
+const MAP_TRANSMISSION: u32 = 5u;
+const MAP_FLAGS: u32 = 6u;
+// The GGX alpha's clamp (material/brdf.rs, GGX_ALPHA_RANGE).
+const GGX_ALPHA_MIN: f32 = 1e-4;
+const GGX_ALPHA_MAX: f32 = 1e4;
+
+// Where primitive `prim`'s surface data start (textures.rs, prim_data), or NONE.
+fn prim_data(prim: u32) -> u32 {
+    if !scene_textured() {
+        return NONE;
+    }
+    return texturing[texturing[TXH_PRIM_DATA] + prim];
+}
+
+struct SurfaceUv {
+    ok: bool,
+    uv: vec2<f32>,
+    // uv area per world area.
+    ratio: f32,
+}
+
+// Scene::texture_point at a hit at x: a triangle's interpolated uv, a sphere's natural
+// parameterisation (sphere_uv, about the centre's direction to x).
+fn surface_uv(hit: Hit, x: vec3<f32>) -> SurfaceUv {
+    let at = prim_data(hit.prim);
+    let p = prims[hit.prim];
+    if at == NONE || p.kind == PRIM_PARALLELOGRAM {
+        return SurfaceUv(false, vec2<f32>(0.0), 0.0);
+    }
+    if p.kind == PRIM_TRIANGLE {
+        let uv0 = tx_vec2(at);
+        let uv1 = tx_vec2(at + 2u);
+        let uv2 = tx_vec2(at + 4u);
+        let uv = uv0 * (1.0 - hit.u - hit.v) + uv1 * hit.u + uv2 * hit.v;
+        let d1 = uv1 - uv0;
+        let d2 = uv2 - uv0;
+        let det = d1.x * d2.y - d1.y * d2.x;
+        let world = length(cross(p.r1.xyz, p.r2.xyz));
+        return SurfaceUv(true, uv, select(0.0, abs(det) / world, world > 0.0));
+    }
+    let radius = tx_f32(at + 3u);
+    var d = x - tx_vec3(at);
+    let len = length(d);
+    d = select(vec3<f32>(0.0), d / len, len > 0.0);
+    var u = atan2(d.x, -d.z) * (0.5 * INV_PI);
+    u = u - floor(u);
+    let v = 1.0 - acos(clamp(d.y, -1.0, 1.0)) * INV_PI;
+    let sin_theta = sqrt(max(1.0 - d.y * d.y, 0.0));
+    let area = 2.0 * PI * PI * radius * radius * sin_theta;
+    return SurfaceUv(true, vec2<f32>(u, v), select(0.0, 1.0 / area, area > 0.0));
+}
+
+// Material::specular_probability of a Phong or GGX material.
+fn specular_probability(m: Material) -> f32 {
+    if all(m.specular == vec3<f32>(0.0)) && m.kind == MAT_PHONG {
+        return 0.0;
+    }
+    let d = (m.diffuse.x + m.diffuse.y + m.diffuse.z) / 3.0;
+    let s = (m.specular.x + m.specular.y + m.specular.z) / 3.0;
+    if d + s <= 0.0 {
+        return 0.0;
+    }
+    let t = s / (d + s);
+    return select(t, max(t, 0.25), m.kind == MAT_GGX);
+}
+
+// Scene::shade: material `mi` at a hit at x on a ray along `ray_d` (geometric normal
+// `ng_own`), its textures looked up over the footprint of a cone `cone_width` wide there.
+// The bound maps are looked up in a loop, one lookup site (see texel_rgba).
+fn shade_material(mi: u32, hit: Hit, x: vec3<f32>, ray_d: vec3<f32>, ng_own: vec3<f32>,
+    cone_width: f32) -> Material {
+    var m = materials[mi];
+    if !scene_textured() {
+        return m;
+    }
+    let maps = texturing[TXH_MAPS] + mi * MAP_WORDS;
+    if texturing[maps + MAP_FLAGS] == 0u {
+        return m;
+    }
+    let s = surface_uv(hit, x);
+    if !s.ok {
+        return m;
+    }
+    let fp = footprint(cone_width, dot(normalize(ray_d), ng_own), s.ratio);
+    // Each map's value: a colour (diffuse, specular) or its binding's channel in x.
+    var v: array<vec4<f32>, 6>;
+    for (var i = 0u; i < 6u; i += 1u) {
+        let w = texturing[maps + i];
+        if w != NONE {
+            let t = texture_eval(w & 0xffffffu, s.uv, fp);
+            v[i] = select(vec4<f32>(t[min(w >> 24u, 3u)]), t, i <= MAP_SPECULAR);
+        }
+    }
+    let bound = maps_bound(maps);
+    if bound[MAP_DIFFUSE] {
+        m.diffuse = v[MAP_DIFFUSE].xyz;
+    }
+    if m.kind == MAT_PBR {
+        // The record's fields: shininess the metalness, alpha the perceptual roughness,
+        // transmission.x the transmission.
+        if bound[MAP_ROUGHNESS] {
+            m.alpha = v[MAP_ROUGHNESS].x;
+        }
+        if bound[MAP_METALLIC] {
+            m.shininess = v[MAP_METALLIC].x;
+        }
+        if bound[MAP_TRANSMISSION] {
+            m.transmission.x = v[MAP_TRANSMISSION].x;
+        }
+        return m;
+    }
+    if bound[MAP_SPECULAR] {
+        m.specular = v[MAP_SPECULAR].xyz;
+    }
+    if bound[MAP_ROUGHNESS] {
+        m.alpha = clamp(v[MAP_ROUGHNESS].x, GGX_ALPHA_MIN, GGX_ALPHA_MAX);
+    }
+    if bound[MAP_SHININESS] {
+        m.shininess *= v[MAP_SHININESS].x;
+    }
+    m.specular_probability = specular_probability(m);
+    return m;
+}
+
+// Which of the maps at `maps` are bound.
+fn maps_bound(maps: u32) -> array<bool, 6> {
+    var b: array<bool, 6>;
+    for (var i = 0u; i < 6u; i += 1u) {
+        b[i] = texturing[maps + i] != NONE;
+    }
+    return b;
+}
+
+// ---- ray cones ----------------------------------------------------------------------------
+
+// The camera ray's cone at the eye: (width, spread).
+fn camera_cone() -> vec2<f32> {
+    if !scene_textured() {
+        return vec2<f32>(0.0);
+    }
+    return vec2<f32>(tx_f32(TXH_CAMERA_WIDTH), tx_f32(TXH_CAMERA_SPREAD));
+}
+
+// RayCone::advance over a ray segment `t` long (world units).
+fn cone_advance(cone: vec2<f32>, t: f32) -> vec2<f32> {
+    return vec2<f32>(cone.x + cone.y * t, cone.y);
+}
+
+// Scene::curvature at primitive `prim`: 1 / radius on spheres (the mean scale's on
+// ellipsoids, precomputed), the vertex normals' turn per length on smooth triangles
+// (triangle_curvature), 0 on flat ones and lights.
+fn prim_curvature(prim: u32) -> f32 {
+    let p = prims[prim];
+    if p.kind == PRIM_ELLIPSOID {
+        let at = prim_data(prim);
+        return select(tx_f32(at + 4u), 0.0, at == NONE);
+    }
+    if p.kind != PRIM_TRIANGLE || p.normals == NONE {
+        return 0.0;
+    }
+    let v = array<vec3<f32>, 3>(p.r0.xyz, p.r0.xyz + p.r1.xyz, p.r0.xyz + p.r2.xyz);
+    var n: array<vec3<f32>, 3>;
+    for (var i = 0u; i < 3u; i += 1u) {
+        let c = vertex_normals[p.normals + i].xyz;
+        let len = length(c);
+        n[i] = select(vec3<f32>(0.0), c / len, len > 0.0);
+    }
+    var sum = 0.0;
+    var edges = 0.0;
+    for (var i = 0u; i < 3u; i += 1u) {
+        let j = (i + 1u) % 3u;
+        let dp = v[j] - v[i];
+        let length2 = dot(dp, dp);
+        if length2 > 0.0 {
+            sum += dot(n[j] - n[i], dp) / length2;
+            edges += 1.0;
+        }
+    }
+    return select(sum / edges, 0.0, edges == 0.0);
+}
+
+// The cone leaving a vertex on `prim` (Scene::cone_after_mirror, cone_after_bounce): after a
+// mirror reflection (`mirror`, at cosine `cos` to the normal) widened by the curvature, after
+// any other bounce spreading at the camera pixel's angle again.
+fn cone_after(cone: vec2<f32>, prim: u32, mirror: bool, cos: f32) -> vec2<f32> {
+    if !mirror {
+        return vec2<f32>(cone.x, camera_cone().y);
+    }
+    let c = max(abs(cos), 1e-4);
+    return vec2<f32>(cone.x, cone.y + 2.0 * abs(prim_curvature(prim)) * abs(cone.x) / c);
+}
