@@ -43,6 +43,8 @@ const PATH_KERNEL: &str = concat!(
     include_str!("kernels/textures.wgsl"),
     "\n",
     include_str!("kernels/surface_textures.wgsl"),
+    "\n",
+    include_str!("kernels/see_through.wgsl"),
 );
 
 /// What a GPU render did.

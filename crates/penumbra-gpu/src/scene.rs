@@ -69,9 +69,6 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
     if m.is_textured() {
         crate::textures::check_maps(m)?;
     }
-    if m.may_be_transparent() {
-        return unsupported("cut-outs, opacity below 1 and one-sided surfaces");
-    }
     if m.brdf == BrdfKind::Pbr {
         let p = m.pbr_surface();
         return Ok(GpuMaterial {
@@ -519,11 +516,8 @@ mod tests {
         m.maps.emission = Some(TextureSlot::new(0));
         assert_eq!(refusal(&m), "emission maps");
         let mut m = Material::default();
-        m.maps.alpha = Some(TextureSlot::new(0));
-        assert_eq!(
-            refusal(&m),
-            "cut-outs, opacity below 1 and one-sided surfaces"
-        );
+        m.maps.vertex_alpha = true;
+        assert_eq!(refusal(&m), "vertex colours (glTF COLOR_0)");
         let mut m = Material {
             transmission: penumbra::math::Vec3::ONE,
             ..Material::default()

@@ -13,7 +13,7 @@
 use crate::error::{GpuError, Result};
 use crate::layout::{prim_kind, GpuPrim, NONE};
 use bytemuck::{Pod, Zeroable};
-use penumbra::material::{BrdfKind, Material, MaterialMaps, TextureSlot};
+use penumbra::material::{AlphaMode, BrdfKind, Material, MaterialMaps, TextureSlot};
 use penumbra::scene::{Scene, Shape};
 use penumbra::texture::{LevelCodes, Texture, Wrap};
 
@@ -35,14 +35,16 @@ pub struct TexturingHeader {
     pub camera_width: f32,
     /// ... and its spread, which every non-specular bounce starts again.
     pub camera_spread: f32,
+    /// 1 when some used material may let rays through (`Material::may_be_transparent`).
+    pub see_through: u32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 const _: () = assert!(std::mem::size_of::<TexturingHeader>() == 32);
 
 /// Words of a material's maps: one texture binding per parameter in the order of
-/// [`map_slot`], then a flag word (1: some map is bound) and padding.
-pub const MAP_WORDS: usize = 8;
+/// [`map_slot`], a flag word ([`map_flag`]), and how the material lets rays through.
+pub const MAP_WORDS: usize = 12;
 
 /// The parameters the GPU textures, in their order in a material's maps.
 pub mod map_slot {
@@ -60,6 +62,24 @@ pub mod map_slot {
     pub const TRANSMISSION: usize = 5;
     /// The flag word.
     pub const FLAGS: usize = 6;
+    /// Opacity (`alphamap`, glTF's base colour alpha): a binding.
+    pub const ALPHA: usize = 7;
+    /// The constant opacity (f32).
+    pub const OPACITY: usize = 8;
+    /// A cut-out's cutoff (f32).
+    pub const CUTOFF: usize = 9;
+    /// 1 for stochastic opacity (`AlphaMode::Blend`), 0 for a cut-out.
+    pub const BLEND: usize = 10;
+    /// 1 when rays see both sides.
+    pub const DOUBLE_SIDED: usize = 11;
+}
+
+/// The bits of a material's flag word.
+pub mod map_flag {
+    /// Some parameter's map is bound.
+    pub const TEXTURED: u32 = 1;
+    /// Rays may pass through the surface (`Material::may_be_transparent`).
+    pub const SEE_THROUGH: u32 = 2;
 }
 
 /// The kinds of [`GpuTexture`].
@@ -139,7 +159,7 @@ pub fn check_maps(m: &Material) -> Result<()> {
     if maps.emission.is_some() {
         return unsupported("emission maps");
     }
-    if maps.vertex_color {
+    if maps.vertex_color || maps.vertex_alpha {
         return unsupported("vertex colours (glTF COLOR_0)");
     }
     if m.brdf != BrdfKind::Pbr
@@ -161,7 +181,6 @@ fn slot_word(slot: Option<TextureSlot>) -> u32 {
 fn map_words(m: &Material) -> [u32; MAP_WORDS] {
     let mut w = [NONE; MAP_WORDS];
     w[map_slot::FLAGS] = 0;
-    w[MAP_WORDS - 1] = 0;
     if check_maps(m).is_err() || m.maps.reads_uv_set1() {
         return w;
     }
@@ -172,7 +191,19 @@ fn map_words(m: &Material) -> [u32; MAP_WORDS] {
     w[map_slot::METALLIC] = slot_word(maps.metallic);
     w[map_slot::SHININESS] = slot_word(maps.shininess);
     w[map_slot::TRANSMISSION] = slot_word(maps.transmission);
-    w[map_slot::FLAGS] = w[..map_slot::FLAGS].iter().any(|&s| s != NONE) as u32;
+    if w[..map_slot::FLAGS].iter().any(|&s| s != NONE) {
+        w[map_slot::FLAGS] |= map_flag::TEXTURED;
+    }
+    if m.may_be_transparent() {
+        w[map_slot::FLAGS] |= map_flag::SEE_THROUGH;
+    }
+    w[map_slot::ALPHA] = slot_word(maps.alpha);
+    w[map_slot::OPACITY] = m.opacity.to_bits();
+    (w[map_slot::CUTOFF], w[map_slot::BLEND]) = match m.alpha_mode {
+        AlphaMode::Mask(cutoff) => (cutoff.to_bits(), 0),
+        AlphaMode::Blend => (0, 1),
+    };
+    w[map_slot::DOUBLE_SIDED] = m.double_sided as u32;
     w
 }
 
@@ -341,6 +372,10 @@ impl Texturing {
             texture_count: scene.textures.len() as u32,
             camera_width: cone.width,
             camera_spread: cone.spread,
+            see_through: maps
+                .iter()
+                .any(|m| m[map_slot::FLAGS] & map_flag::SEE_THROUGH != 0)
+                as u32,
             ..TexturingHeader::default()
         };
         let mut words = vec![0u32; header_words];
@@ -360,7 +395,7 @@ impl Texturing {
         // Only the images a used material reads are uploaded.
         let mut wanted = vec![false; scene.textures.len()];
         for m in &maps {
-            for &s in &m[..map_slot::FLAGS] {
+            for &s in m[..map_slot::FLAGS].iter().chain([&m[map_slot::ALPHA]]) {
                 if s != NONE {
                     wanted[(s & 0xff_ffff) as usize] = true;
                 }

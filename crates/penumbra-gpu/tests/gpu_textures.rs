@@ -10,7 +10,7 @@ use penumbra::texture::Footprint;
 use penumbra::{Image, Scene};
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::texture_probe::{probe, TextureProbe, POINT};
-use penumbra_gpu::textures::{GpuTexture, TexturingHeader};
+use penumbra_gpu::textures::{map_slot, GpuTexture, TexturingHeader, MAP_WORDS};
 use penumbra_gpu::Gpu;
 use std::path::{Path, PathBuf};
 use support::*;
@@ -430,6 +430,94 @@ fn the_textured_example_scene_matches_the_cpu() {
     );
 }
 
+/// A cut-out (alpha 0 or 1 in checks) and a partly opaque quad (alpha rising across it,
+/// stochastic) before a sphere, over a floor their shadows fall on: camera, bounce and shadow
+/// rays pass them.
+fn see_through_scene(dir: &Path) -> Scene {
+    let mut rgba = Vec::new();
+    for y in 0..8u32 {
+        for x in 0..8u32 {
+            let a = if (x / 2 + y / 2) % 2 == 0 { 255 } else { 0 };
+            rgba.extend([220, (x * 30) as u8, 40, a]);
+        }
+    }
+    write_png8(&dir.join("holes.png"), 8, 8, 4, rgba.clone());
+    for (k, texel) in rgba.chunks_mut(4).enumerate() {
+        texel[3] = (k % 8 * 32) as u8;
+    }
+    write_png8(&dir.join("veil.png"), 8, 8, 4, rgba);
+    let quad = |x: f32, first: u32| {
+        format!(
+            "vertextex {x} -1 -0.5 0 0\nvertextex {} -1 0.5 1 0\nvertextex {} 0.6 0.5 1 1\n\
+             vertextex {x} 0.6 -0.5 0 1\ntritex {first} {} {}\ntritex {first} {} {}\n",
+            x + 1.1,
+            x + 1.1,
+            first + 1,
+            first + 2,
+            first + 2,
+            first + 3
+        )
+    };
+    let text = format!(
+        "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 2\n\
+         camera 0 0.8 4 0 -0.2 0 0 1 0 40\ndirectional 0.4 1 0.8 2 2 2\nenvcolor 0.2 0.2 0.25\n\
+         texture holes holes.png\ntexture veil veil.png\ndiffuse 0.8 0.8 0.8\n\
+         vertextex -4 -1 -4 0 0\nvertextex 4 -1 -4 1 0\nvertextex 4 -1 4 1 1\n\
+         vertextex -4 -1 4 0 1\ntritex 0 2 1\ntritex 0 3 2\ndiffuse 0.2 0.3 0.9\n\
+         sphere 0 -0.3 -1.5 0.7\ndiffuse 1 1 1\ndiffusemap holes\nalphamap holes\n{}\
+         diffusemap veil\nalphamap veil blend\n{}",
+        quad(-1.2, 4),
+        quad(0.1, 8)
+    );
+    let path = dir.join("see_through.test");
+    std::fs::write(&path, text).unwrap();
+    load(&path, 32, 32)
+}
+
+#[test]
+fn cut_outs_and_partial_opacity_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let dir = scratch("see-through");
+    let scene = see_through_scene(&dir);
+    let (spp, seeds, block) = (16, 16, 8);
+    let cpu: Vec<Image> = (0..seeds)
+        .map(|s| render_cpu(&scene, spp, 1000 + s))
+        .collect();
+    let on_gpu: Vec<Image> = (0..seeds)
+        .map(|s| render_gpu(&gpu, &scene, spp, s))
+        .collect();
+    let bias = assert_same_in_expectation("see-through", &on_gpu, &cpu, block, ALPHA, 0.25);
+    eprintln!(
+        "see-through: GPU = CPU in expectation; smallest bias detected {:.1} %",
+        100.0 * bias
+    );
+    assert!(
+        bias < 0.15,
+        "see-through: the comparison is too weak ({bias})"
+    );
+    let mutations: [(&str, &Mutate); 2] = [
+        ("every surface opaque", &|d| {
+            let h = TexturingHeader {
+                see_through: 0,
+                ..header(&d.texturing.words)
+            };
+            d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
+        }),
+        ("opacity read from red", &|d| {
+            let h = header(&d.texturing.words);
+            for m in 0..d.materials.len() {
+                let alpha = h.maps_at as usize + m * MAP_WORDS + map_slot::ALPHA;
+                let w = &mut d.texturing.words[alpha];
+                if *w != penumbra_gpu::layout::NONE {
+                    *w &= 0xff_ffff;
+                }
+            }
+        }),
+    ];
+    assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &mutations);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn maps_the_gpu_lacks_are_refused_by_name() {
     let dir = scratch("refused");
@@ -440,10 +528,6 @@ fn maps_the_gpu_lacks_are_refused_by_name() {
     for (binding, what) in [
         ("normalmap t", "normal and bump maps"),
         ("bumpmap t", "normal and bump maps"),
-        (
-            "alphamap t",
-            "cut-outs, opacity below 1 and one-sided surfaces",
-        ),
     ] {
         let text = format!(
             "{base}texture t {} linear\n{binding}\n{triangle}",

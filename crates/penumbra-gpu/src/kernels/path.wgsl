@@ -176,10 +176,14 @@ fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
 // the light's point, or to infinity for directional and environment light.
 fn unoccluded(x: vec3<f32>, ng: vec3<f32>, s: LightSample) -> bool {
     let so = offset_origin(x, ng, s.wi);
+    // One query (a driver may inline each): to the point, or to infinity.
+    var d = s.end_point - so;
+    var t_max = SHADOW_T_MAX;
     if s.at_infinity {
-        return !occluded(so, s.wi, 0.0, 3.4e38);
+        d = s.wi;
+        t_max = 3.4e38;
     }
-    return !occluded(so, s.end_point - so, 0.0, SHADOW_T_MAX);
+    return !blocked(so, d, 0.0, t_max);
 }
 
 struct Path {
@@ -242,7 +246,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     loop {
         let ray_o = path.o;
         let ray_d = path.d;
-        let hit = closest_hit(ray_o, ray_d, 0.0, 3.4e38);
+        let hit = closest_visible(ray_o, ray_d, 0.0, 3.4e38);
         if hit.prim == NONE {
             path.l += env_escape(path, ray_d);
             break;

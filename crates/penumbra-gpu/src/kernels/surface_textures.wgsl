@@ -3,7 +3,7 @@
 // path kernel; the lookups are textures.wgsl's.
 
 // A material's maps (MAP_WORDS) and their slots (map_slot).
-const MAP_WORDS: u32 = 8u;
+const MAP_WORDS: u32 = 12u;
 const MAP_DIFFUSE: u32 = 0u;
 const MAP_SPECULAR: u32 = 1u;
 const MAP_ROUGHNESS: u32 = 2u;
@@ -11,6 +11,7 @@ const MAP_METALLIC: u32 = 3u;
 const MAP_SHININESS: u32 = 4u;
 const MAP_TRANSMISSION: u32 = 5u;
 const MAP_FLAGS: u32 = 6u;
+const MAP_FLAG_TEXTURED: u32 = 1u;
 // The GGX alpha's clamp (material/brdf.rs, GGX_ALPHA_RANGE).
 const GGX_ALPHA_MIN: f32 = 1e-4;
 const GGX_ALPHA_MAX: f32 = 1e4;
@@ -85,7 +86,7 @@ fn shade_material(mi: u32, hit: Hit, x: vec3<f32>, ray_d: vec3<f32>, ng_own: vec
         return m;
     }
     let maps = texturing[TXH_MAPS] + mi * MAP_WORDS;
-    if texturing[maps + MAP_FLAGS] == 0u {
+    if (texturing[maps + MAP_FLAGS] & MAP_FLAG_TEXTURED) == 0u {
         return m;
     }
     let s = surface_uv(hit, x);
