@@ -5,33 +5,17 @@
 //! small PNGs; images are tiny so that the suite stays quick on CPU Vulkan.
 
 mod support;
+#[path = "support/textures.rs"]
+mod texture_support;
 
 use penumbra::texture::Footprint;
 use penumbra::{Image, Scene};
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::texture_probe::{probe, TextureProbe, POINT};
-use penumbra_gpu::textures::{map_slot, GpuTexture, TexturingHeader, MAP_WORDS};
-use penumbra_gpu::Gpu;
-use std::path::{Path, PathBuf};
+use penumbra_gpu::textures::{GpuTexture, TexturingHeader};
+use std::path::Path;
 use support::*;
-
-/// A scratch directory of this test's own.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("penumbra-gpu-tex-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// A PNG of `channels` 8-bit channels a texel.
-fn write_png8(path: &Path, w: u32, h: u32, channels: usize, data: Vec<u8>) {
-    let colour = [
-        image::ExtendedColorType::L8,
-        image::ExtendedColorType::La8,
-        image::ExtendedColorType::Rgb8,
-        image::ExtendedColorType::Rgba8,
-    ][channels - 1];
-    image::save_buffer(path, &data, w, h, colour).unwrap();
-}
+use texture_support::*;
 
 /// A PNG of grey and alpha, 16 bits a channel.
 fn write_png16_grey_alpha(path: &Path, w: u32, h: u32, data: Vec<u16>) {
@@ -221,50 +205,6 @@ fn stripes_scene(dir: &Path, settings: &str) -> Scene {
     load(&path, 32, 32)
 }
 
-/// A change to the uploaded scene that the comparison must catch.
-type Mutate = dyn Fn(&mut SceneData);
-
-/// `seeds` GPU renders of `scene` at `spp`, from its data changed by `mutate`.
-fn gpu_renders(gpu: &Gpu, scene: &Scene, spp: u32, seeds: u64, mutate: &Mutate) -> Vec<Image> {
-    (0..seeds)
-        .map(|s| {
-            let mut data = penumbra_gpu::prepare(scene).unwrap();
-            mutate(&mut data);
-            let options = penumbra::RenderOptions {
-                spp: Some(spp),
-                seed: s,
-                ..penumbra::RenderOptions::default()
-            };
-            penumbra_gpu::render(gpu, scene, data, &options, &|_, _| {})
-                .unwrap()
-                .0
-        })
-        .collect()
-}
-
-/// Asserts that GPU renders of `scene` under each mutation ((spp, seeds, block) as given)
-/// differ from the CPU renders `cpu` by the block comparison.
-fn assert_caught(
-    gpu: &Gpu,
-    scene: &Scene,
-    (spp, seeds, block): (u32, u64, u32),
-    cpu: &[Image],
-    mutations: &[(&str, &Mutate)],
-) {
-    for &(what, mutate) in mutations {
-        let wrong = gpu_renders(gpu, scene, spp, seeds, mutate);
-        let caught = std::panic::catch_unwind(|| {
-            assert_same_in_expectation(what, &wrong, cpu, block, ALPHA, 0.25)
-        })
-        .is_err();
-        assert!(caught, "the comparison missed {what}");
-    }
-}
-
-fn header(words: &[u32]) -> TexturingHeader {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words[..8]))
-}
-
 /// Changes texture 0's record by `f`.
 fn edit_record(data: &mut SceneData, f: impl Fn(&mut GpuTexture)) {
     let words = &mut data.texturing.words;
@@ -428,94 +368,6 @@ fn the_textured_example_scene_matches_the_cpu() {
         bias < 0.2,
         "textures.test: the comparison is too weak ({bias})"
     );
-}
-
-/// A cut-out (alpha 0 or 1 in checks) and a partly opaque quad (alpha rising across it,
-/// stochastic) before a sphere, over a floor their shadows fall on: camera, bounce and shadow
-/// rays pass them.
-fn see_through_scene(dir: &Path) -> Scene {
-    let mut rgba = Vec::new();
-    for y in 0..8u32 {
-        for x in 0..8u32 {
-            let a = if (x / 2 + y / 2) % 2 == 0 { 255 } else { 0 };
-            rgba.extend([220, (x * 30) as u8, 40, a]);
-        }
-    }
-    write_png8(&dir.join("holes.png"), 8, 8, 4, rgba.clone());
-    for (k, texel) in rgba.chunks_mut(4).enumerate() {
-        texel[3] = (k % 8 * 32) as u8;
-    }
-    write_png8(&dir.join("veil.png"), 8, 8, 4, rgba);
-    let quad = |x: f32, first: u32| {
-        format!(
-            "vertextex {x} -1 -0.5 0 0\nvertextex {} -1 0.5 1 0\nvertextex {} 0.6 0.5 1 1\n\
-             vertextex {x} 0.6 -0.5 0 1\ntritex {first} {} {}\ntritex {first} {} {}\n",
-            x + 1.1,
-            x + 1.1,
-            first + 1,
-            first + 2,
-            first + 2,
-            first + 3
-        )
-    };
-    let text = format!(
-        "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 2\n\
-         camera 0 0.8 4 0 -0.2 0 0 1 0 40\ndirectional 0.4 1 0.8 2 2 2\nenvcolor 0.2 0.2 0.25\n\
-         texture holes holes.png\ntexture veil veil.png\ndiffuse 0.8 0.8 0.8\n\
-         vertextex -4 -1 -4 0 0\nvertextex 4 -1 -4 1 0\nvertextex 4 -1 4 1 1\n\
-         vertextex -4 -1 4 0 1\ntritex 0 2 1\ntritex 0 3 2\ndiffuse 0.2 0.3 0.9\n\
-         sphere 0 -0.3 -1.5 0.7\ndiffuse 1 1 1\ndiffusemap holes\nalphamap holes\n{}\
-         diffusemap veil\nalphamap veil blend\n{}",
-        quad(-1.2, 4),
-        quad(0.1, 8)
-    );
-    let path = dir.join("see_through.test");
-    std::fs::write(&path, text).unwrap();
-    load(&path, 32, 32)
-}
-
-#[test]
-fn cut_outs_and_partial_opacity_match_the_cpu() {
-    let Some(gpu) = gpu() else { return };
-    let dir = scratch("see-through");
-    let scene = see_through_scene(&dir);
-    let (spp, seeds, block) = (16, 16, 8);
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
-    let on_gpu: Vec<Image> = (0..seeds)
-        .map(|s| render_gpu(&gpu, &scene, spp, s))
-        .collect();
-    let bias = assert_same_in_expectation("see-through", &on_gpu, &cpu, block, ALPHA, 0.25);
-    eprintln!(
-        "see-through: GPU = CPU in expectation; smallest bias detected {:.1} %",
-        100.0 * bias
-    );
-    assert!(
-        bias < 0.15,
-        "see-through: the comparison is too weak ({bias})"
-    );
-    let mutations: [(&str, &Mutate); 2] = [
-        ("every surface opaque", &|d| {
-            let h = TexturingHeader {
-                see_through: 0,
-                ..header(&d.texturing.words)
-            };
-            d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
-        }),
-        ("opacity read from red", &|d| {
-            let h = header(&d.texturing.words);
-            for m in 0..d.materials.len() {
-                let alpha = h.maps_at as usize + m * MAP_WORDS + map_slot::ALPHA;
-                let w = &mut d.texturing.words[alpha];
-                if *w != penumbra_gpu::layout::NONE {
-                    *w &= 0xff_ffff;
-                }
-            }
-        }),
-    ];
-    assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &mutations);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
