@@ -44,6 +44,8 @@ const PATH_KERNEL: &str = concat!(
     "\n",
     include_str!("kernels/surface_textures.wgsl"),
     "\n",
+    include_str!("kernels/normal_maps.wgsl"),
+    "\n",
     include_str!("kernels/see_through.wgsl"),
 );
 

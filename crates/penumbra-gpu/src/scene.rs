@@ -510,9 +510,6 @@ mod tests {
             other => panic!("not refused: {other:?}"),
         };
         let mut m = Material::default();
-        m.maps.normal = Some(TextureSlot::new(0));
-        assert_eq!(refusal(&m), "normal and bump maps");
-        let mut m = Material::default();
         m.maps.emission = Some(TextureSlot::new(0));
         assert_eq!(refusal(&m), "emission maps");
         let mut m = Material::default();

@@ -44,7 +44,7 @@ const _: () = assert!(std::mem::size_of::<TexturingHeader>() == 32);
 
 /// Words of a material's maps: one texture binding per parameter in the order of
 /// [`map_slot`], a flag word ([`map_flag`]), and how the material lets rays through.
-pub const MAP_WORDS: usize = 12;
+pub const MAP_WORDS: usize = 16;
 
 /// The parameters the GPU textures, in their order in a material's maps.
 pub mod map_slot {
@@ -72,6 +72,12 @@ pub mod map_slot {
     pub const BLEND: usize = 10;
     /// 1 when rays see both sides.
     pub const DOUBLE_SIDED: usize = 11;
+    /// The normal or bump map: a binding ([`super::map_flag`] says which).
+    pub const NORMAL: usize = 12;
+    /// `MaterialMaps::bump_scale` (f32).
+    pub const BUMP_SCALE: usize = 13;
+    /// A bump map's texel size in uv (two f32: `Texture::texel_size`).
+    pub const TEXEL: usize = 14;
 }
 
 /// The bits of a material's flag word.
@@ -80,6 +86,10 @@ pub mod map_flag {
     pub const TEXTURED: u32 = 1;
     /// Rays may pass through the surface (`Material::may_be_transparent`).
     pub const SEE_THROUGH: u32 = 2;
+    /// The normal binding is a tangent-space normal map.
+    pub const NORMAL_MAP: u32 = 4;
+    /// The normal binding is a bump (height) map.
+    pub const BUMP_MAP: u32 = 8;
 }
 
 /// The kinds of [`GpuTexture`].
@@ -153,9 +163,6 @@ pub struct Texturing {
 pub fn check_maps(m: &Material) -> Result<()> {
     let unsupported = |what: &str| Err(GpuError::Unsupported(what.to_string()));
     let maps = &m.maps;
-    if maps.normal.is_some() || maps.bump.is_some() {
-        return unsupported("normal and bump maps");
-    }
     if maps.emission.is_some() {
         return unsupported("emission maps");
     }
@@ -176,9 +183,9 @@ fn slot_word(slot: Option<TextureSlot>) -> u32 {
     slot.map_or(NONE, |s| s.texture | (s.channel as u32) << 24)
 }
 
-/// A material's maps as the kernels read them; all unbound where the GPU cannot texture it
-/// (a material the scene declares but does not use).
-fn map_words(m: &Material) -> [u32; MAP_WORDS] {
+/// A material's maps as the kernels read them (`textures`: the scene's); all unbound where
+/// the GPU cannot texture it (a material the scene declares but does not use).
+fn map_words(m: &Material, textures: &[Texture]) -> [u32; MAP_WORDS] {
     let mut w = [NONE; MAP_WORDS];
     w[map_slot::FLAGS] = 0;
     if check_maps(m).is_err() || m.maps.reads_uv_set1() {
@@ -204,6 +211,18 @@ fn map_words(m: &Material) -> [u32; MAP_WORDS] {
         AlphaMode::Blend => (0, 1),
     };
     w[map_slot::DOUBLE_SIDED] = m.double_sided as u32;
+    // The normal map wins where both are bound, as on the CPU.
+    if let Some(slot) = maps.normal.or(maps.bump) {
+        w[map_slot::NORMAL] = slot_word(Some(slot));
+        w[map_slot::FLAGS] |= match maps.normal {
+            Some(_) => map_flag::NORMAL_MAP,
+            None => map_flag::BUMP_MAP,
+        };
+        let texel = textures[slot.texture as usize].texel_size();
+        w[map_slot::TEXEL] = texel.x.to_bits();
+        w[map_slot::TEXEL + 1] = texel.y.to_bits();
+    }
+    w[map_slot::BUMP_SCALE] = maps.bump_scale.to_bits();
     w
 }
 
@@ -306,17 +325,36 @@ fn texture_record(texture: &Texture, texels: &mut Vec<u32>, tables: &mut Tables)
 
 /// The surface data of primitive `prim` (from (object, primitive) `origin` of the CPU
 /// scene): a textured triangle's corners' uv, in the corner order of the GPU record (a
-/// mirroring instance swaps two), or an ellipsoid's centre, radius and curvature.
+/// mirroring instance swaps two), then 1 and its corners' world-space tangents (xyz, sign)
+/// where its mesh has them, else 0; or an ellipsoid's centre, radius and curvature.
 fn prim_data(scene: &Scene, prim: &GpuPrim, (object, t): (u32, u32)) -> Option<Vec<f32>> {
     let object = &scene.objects[object as usize];
     match &object.shape {
         Shape::Mesh { mesh, to_world } => {
             let mesh = &scene.meshes[*mesh as usize].mesh;
             let mut uv = mesh.uv_set_corners(0, t)?;
+            let mut tangents = mesh.tangent_corners(t);
+            if let (Some(m), Some(c)) = (to_world, &mut tangents) {
+                // penumbra's world_tangent: the vector moved, the sign flipped by a mirror.
+                let sign = if m.matrix().determinant() < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                *c = c.map(|v| m.vector(v.truncate()).extend(v.w * sign));
+            }
             if to_world.is_some_and(|m| m.matrix().determinant() < 0.0) {
                 uv.swap(1, 2);
+                if let Some(c) = &mut tangents {
+                    c.swap(1, 2);
+                }
             }
-            Some(uv.iter().flat_map(|v| v.to_array()).collect())
+            let mut d: Vec<f32> = uv.iter().flat_map(|v| v.to_array()).collect();
+            d.push(f32::from_bits(tangents.is_some() as u32));
+            if let Some(c) = tangents {
+                d.extend(c.iter().flat_map(|v| v.to_array()));
+            }
+            Some(d)
         }
         Shape::Sphere(s) => Some(vec![s.center.x, s.center.y, s.center.z, s.radius, {
             1.0 / s.radius
@@ -355,12 +393,12 @@ impl Texturing {
             .zip(used)
             .map(|(m, &u)| {
                 if u {
-                    map_words(m)
+                    map_words(m, &scene.textures)
                 } else {
-                    map_words(&Material::BLACK)
+                    map_words(&Material::BLACK, &scene.textures)
                 }
             })
-            .chain([map_words(&Material::BLACK)])
+            .chain([map_words(&Material::BLACK, &scene.textures)])
             .collect();
         if maps.iter().all(|m| m[map_slot::FLAGS] == 0) {
             return Ok(Texturing::default());
@@ -395,7 +433,8 @@ impl Texturing {
         // Only the images a used material reads are uploaded.
         let mut wanted = vec![false; scene.textures.len()];
         for m in &maps {
-            for &s in m[..map_slot::FLAGS].iter().chain([&m[map_slot::ALPHA]]) {
+            let others = [m[map_slot::ALPHA], m[map_slot::NORMAL]];
+            for &s in m[..map_slot::FLAGS].iter().chain(&others) {
                 if s != NONE {
                     wanted[(s & 0xff_ffff) as usize] = true;
                 }

@@ -7,7 +7,7 @@ mod support;
 mod texture_support;
 
 use penumbra::{Image, Scene};
-use penumbra_gpu::textures::{map_slot, TexturingHeader, MAP_WORDS};
+use penumbra_gpu::textures::{map_slot, TexturingHeader};
 use std::path::Path;
 use support::*;
 use texture_support::*;
@@ -86,14 +86,11 @@ fn cut_outs_and_partial_opacity_match_the_cpu() {
             d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
         }),
         ("opacity read from red", &|d| {
-            let h = header(&d.texturing.words);
-            for m in 0..d.materials.len() {
-                let alpha = h.maps_at as usize + m * MAP_WORDS + map_slot::ALPHA;
-                let w = &mut d.texturing.words[alpha];
-                if *w != penumbra_gpu::layout::NONE {
-                    *w &= 0xff_ffff;
+            edit_maps(d, |w| {
+                if w[map_slot::ALPHA] != penumbra_gpu::layout::NONE {
+                    w[map_slot::ALPHA] &= 0xff_ffff;
                 }
-            }
+            })
         }),
     ];
     assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &mutations);
@@ -158,10 +155,7 @@ fn one_sided_surfaces_match_the_cpu() {
         .map(|s| render_cpu(&scene, spp, 1000 + s))
         .collect();
     let both_sides: [(&str, &Mutate); 1] = [("both sides seen", &|d| {
-        let h = header(&d.texturing.words);
-        for m in 0..d.materials.len() {
-            d.texturing.words[h.maps_at as usize + m * MAP_WORDS + map_slot::DOUBLE_SIDED] = 1;
-        }
+        edit_maps(d, |w| w[map_slot::DOUBLE_SIDED] = 1)
     })];
     assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &both_sides);
     let _ = std::fs::remove_dir_all(&dir);

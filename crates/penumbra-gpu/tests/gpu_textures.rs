@@ -378,8 +378,11 @@ fn maps_the_gpu_lacks_are_refused_by_name() {
     let base = "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n";
     let triangle = "vertextex 0 0 0 0 0\nvertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\n";
     for (binding, what) in [
-        ("normalmap t", "normal and bump maps"),
-        ("bumpmap t", "normal and bump maps"),
+        ("emissionmap t", "emission maps"),
+        (
+            "diffusemap t\ntransmission 1 1 1",
+            "textured dielectrics (transmission under brdf phong or ggx)",
+        ),
     ] {
         let text = format!(
             "{base}texture t {} linear\n{binding}\n{triangle}",

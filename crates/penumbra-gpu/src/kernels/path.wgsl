@@ -271,11 +271,12 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                 path.l += path.beta * e.radiance * weight;
             }
         }
-        let m = shade_material(prim.material, hit, x, ray_d, ng_own, path.cone.x);
+        let shaded = shade_surface(prim.material, hit, x, ray_d, ng_own, path.cone.x);
+        let m = shaded.m;
         let wo = -normalize(ray_d);
         let front = !(dot(ng_own, wo) < 0.0);
         let ng = select(-ng_own, ng_own, front);
-        let ns_own = shading_normal(hit, ng_own);
+        let ns_own = shaded.ns;
         if m.kind == MAT_DIELECTRIC || m.kind == MAT_ROUGH_DIELECTRIC {
             // The outward shading normal: the dielectric's inside is behind it.
             let n_out = ns_own;

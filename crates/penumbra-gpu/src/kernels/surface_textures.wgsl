@@ -3,7 +3,7 @@
 // path kernel; the lookups are textures.wgsl's.
 
 // A material's maps (MAP_WORDS) and their slots (map_slot).
-const MAP_WORDS: u32 = 12u;
+const MAP_WORDS: u32 = 16u;
 const MAP_DIFFUSE: u32 = 0u;
 const MAP_SPECULAR: u32 = 1u;
 const MAP_ROUGHNESS: u32 = 2u;
@@ -12,6 +12,11 @@ const MAP_SHININESS: u32 = 4u;
 const MAP_TRANSMISSION: u32 = 5u;
 const MAP_FLAGS: u32 = 6u;
 const MAP_FLAG_TEXTURED: u32 = 1u;
+const MAP_FLAG_NORMAL_MAP: u32 = 4u;
+const MAP_FLAG_BUMP_MAP: u32 = 8u;
+const MAP_NORMAL: u32 = 12u;
+const MAP_BUMP_SCALE: u32 = 13u;
+const MAP_TEXEL: u32 = 14u;
 // The GGX alpha's clamp (material/brdf.rs, GGX_ALPHA_RANGE).
 const GGX_ALPHA_MIN: f32 = 1e-4;
 const GGX_ALPHA_MAX: f32 = 1e4;
@@ -76,33 +81,53 @@ fn specular_probability(m: Material) -> f32 {
     return select(t, max(t, 0.25), m.kind == MAT_GGX);
 }
 
+struct Shaded {
+    m: Material,
+    // The shading normal on the surface's own side, bent by a normal or bump map.
+    ns: vec3<f32>,
+}
+
 // Scene::shade: material `mi` at a hit at x on a ray along `ray_d` (geometric normal
-// `ng_own`), its textures looked up over the footprint of a cone `cone_width` wide there.
-// The bound maps are looked up in a loop, one lookup site (see texel_rgba).
-fn shade_material(mi: u32, hit: Hit, x: vec3<f32>, ray_d: vec3<f32>, ng_own: vec3<f32>,
-    cone_width: f32) -> Material {
-    var m = materials[mi];
+// `ng_own`), its textures looked up over the footprint of a cone `cone_width` wide there,
+// and the shading normal (shading_normal's) bent by its normal or bump map. The lookups run
+// in one loop, one lookup site (see texel_rgba): the six parameters' maps, then the normal
+// map, or the bump map at uv and a texel along u and along v.
+fn shade_surface(mi: u32, hit: Hit, x: vec3<f32>, ray_d: vec3<f32>, ng_own: vec3<f32>,
+    cone_width: f32) -> Shaded {
+    var out = Shaded(materials[mi], shading_normal(hit, ng_own));
     if !scene_textured() {
-        return m;
+        return out;
     }
     let maps = texturing[TXH_MAPS] + mi * MAP_WORDS;
-    if (texturing[maps + MAP_FLAGS] & MAP_FLAG_TEXTURED) == 0u {
-        return m;
+    let flags = texturing[maps + MAP_FLAGS];
+    if (flags & (MAP_FLAG_TEXTURED | MAP_FLAG_NORMAL_MAP | MAP_FLAG_BUMP_MAP)) == 0u {
+        return out;
     }
     let s = surface_uv(hit, x);
     if !s.ok {
-        return m;
+        return out;
     }
     let fp = footprint(cone_width, dot(normalize(ray_d), ng_own), s.ratio);
-    // Each map's value: a colour (diffuse, specular) or its binding's channel in x.
-    var v: array<vec4<f32>, 6>;
-    for (var i = 0u; i < 6u; i += 1u) {
-        let w = texturing[maps + i];
+    let bump = (flags & MAP_FLAG_BUMP_MAP) != 0u;
+    let lookups = select(select(6u, 7u, (flags & MAP_FLAG_NORMAL_MAP) != 0u), 9u, bump);
+    let texel = tx_vec2(maps + MAP_TEXEL);
+    // Each lookup's value: a colour (diffuse, specular, normal) or its binding's channel in x.
+    var v: array<vec4<f32>, 9>;
+    for (var i = 0u; i < lookups; i += 1u) {
+        let w = texturing[maps + select(i, MAP_NORMAL, i >= 6u)];
+        var uv = s.uv;
+        if i == 7u {
+            uv.x += texel.x;
+        } else if i == 8u {
+            uv.y += texel.y;
+        }
         if w != NONE {
-            let t = texture_eval(w & 0xffffffu, s.uv, fp);
-            v[i] = select(vec4<f32>(t[min(w >> 24u, 3u)]), t, i <= MAP_SPECULAR);
+            let t = texture_eval(w & 0xffffffu, uv, fp);
+            let colour = i <= MAP_SPECULAR || (i == 6u && !bump);
+            v[i] = select(vec4<f32>(t[min(w >> 24u, 3u)]), t, colour);
         }
     }
+    var m = out.m;
     let bound = maps_bound(maps);
     if bound[MAP_DIFFUSE] {
         m.diffuse = v[MAP_DIFFUSE].xyz;
@@ -119,19 +144,30 @@ fn shade_material(mi: u32, hit: Hit, x: vec3<f32>, ray_d: vec3<f32>, ng_own: vec
         if bound[MAP_TRANSMISSION] {
             m.transmission.x = v[MAP_TRANSMISSION].x;
         }
-        return m;
+    } else {
+        if bound[MAP_SPECULAR] {
+            m.specular = v[MAP_SPECULAR].xyz;
+        }
+        if bound[MAP_ROUGHNESS] {
+            m.alpha = clamp(v[MAP_ROUGHNESS].x, GGX_ALPHA_MIN, GGX_ALPHA_MAX);
+        }
+        if bound[MAP_SHININESS] {
+            m.shininess *= v[MAP_SHININESS].x;
+        }
+        m.specular_probability = specular_probability(m);
     }
-    if bound[MAP_SPECULAR] {
-        m.specular = v[MAP_SPECULAR].xyz;
+    out.m = m;
+    if lookups > 6u {
+        let frame = normal_map_frame(hit, x, out.ns);
+        let scale = tx_f32(maps + MAP_BUMP_SCALE);
+        if bump {
+            out.ns = bump_normal(out.ns, ng_own, frame, v[6].x, v[7].x, v[8].x, scale);
+        } else {
+            let t = v[6].xyz * 2.0 - vec3<f32>(1.0);
+            out.ns = bend_normal(out.ns, ng_own, frame, vec3<f32>(t.xy * scale, t.z));
+        }
     }
-    if bound[MAP_ROUGHNESS] {
-        m.alpha = clamp(v[MAP_ROUGHNESS].x, GGX_ALPHA_MIN, GGX_ALPHA_MAX);
-    }
-    if bound[MAP_SHININESS] {
-        m.shininess *= v[MAP_SHININESS].x;
-    }
-    m.specular_probability = specular_probability(m);
-    return m;
+    return out;
 }
 
 // Which of the maps at `maps` are bound.

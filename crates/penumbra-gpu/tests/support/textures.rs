@@ -1,5 +1,6 @@
 //! What the texture tests share: scratch folders, PNGs written in code, and changes to the
-//! uploaded scene that a comparison must catch.
+//! uploaded scene that a comparison must catch. Each test file uses some of them.
+#![allow(dead_code)]
 
 use penumbra::{Image, Scene};
 use penumbra_gpu::scene::SceneData;
@@ -69,4 +70,13 @@ pub fn assert_caught(
 
 pub fn header(words: &[u32]) -> TexturingHeader {
     bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words[..8]))
+}
+
+/// Changes every material's map words ([`penumbra_gpu::textures::MAP_WORDS`] each) by `f`.
+pub fn edit_maps(data: &mut SceneData, f: impl Fn(&mut [u32])) {
+    let n = penumbra_gpu::textures::MAP_WORDS;
+    let at = header(&data.texturing.words).maps_at as usize;
+    for m in 0..data.materials.len() {
+        f(&mut data.texturing.words[at + m * n..at + (m + 1) * n]);
+    }
 }
