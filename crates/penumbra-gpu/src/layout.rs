@@ -125,10 +125,11 @@ pub struct GpuEmitter {
     pub normal: [f32; 3],
     /// 1 when it emits from both sides alike (`twosided`).
     pub two_sided: u32,
-    /// Emitted radiance.
+    /// Emitted radiance (an emission map's mean over it, where it has one).
     pub radiance: [f32; 3],
-    /// Padding.
-    pub pad2: u32,
+    /// Where its emission map's data start in the textures' words, or [`NONE`]
+    /// (`textures.rs`).
+    pub emission_map: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuEmitter>() == 80);
 

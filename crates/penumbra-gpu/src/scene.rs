@@ -13,7 +13,7 @@ use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
 use penumbra::geometry::{Geom, TriangleMesh};
-use penumbra::light::{Emitter, EmitterShape, Light, SpotFalloff};
+use penumbra::light::{EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
 use penumbra::scene::{Scene, Shape};
@@ -327,9 +327,6 @@ impl SceneData {
             .iter()
             .zip(scene.emitter_cdf())
             .map(|(e, &cdf)| {
-                if e.texture != Emitter::UNTEXTURED {
-                    return Err(GpuError::Unsupported("emission maps".into()));
-                }
                 let (kind, p) = match e.shape {
                     EmitterShape::Parallelogram { corner, ab, ac } => {
                         (emitter_kind::PARALLELOGRAM, [corner, ab, ac])
@@ -357,7 +354,7 @@ impl SceneData {
                     normal: e.normal.to_array(),
                     two_sided: e.two_sided as u32,
                     radiance: e.radiance.to_array(),
-                    pad2: 0,
+                    emission_map: NONE,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -371,7 +368,10 @@ impl SceneData {
             ..SceneData::default()
         };
         data.build_tree(pending)?;
-        data.texturing = Texturing::new(scene, &data.prims, &data.origin, &used)?;
+        data.texturing = Texturing::new(scene, &data, &used)?;
+        for (i, e) in data.emitters.iter_mut().enumerate() {
+            e.emission_map = data.texturing.emission_map_of(i);
+        }
         Ok(data)
     }
 
@@ -509,9 +509,6 @@ mod tests {
             Err(GpuError::Unsupported(what)) => what,
             other => panic!("not refused: {other:?}"),
         };
-        let mut m = Material::default();
-        m.maps.emission = Some(TextureSlot::new(0));
-        assert_eq!(refusal(&m), "emission maps");
         let mut m = Material::default();
         m.maps.vertex_alpha = true;
         assert_eq!(refusal(&m), "vertex colours (glTF COLOR_0)");

@@ -12,9 +12,11 @@
 
 use crate::error::{GpuError, Result};
 use crate::layout::{prim_kind, GpuPrim, NONE};
+use crate::scene::SceneData;
 use bytemuck::{Pod, Zeroable};
+use penumbra::light::Emitter;
 use penumbra::material::{AlphaMode, BrdfKind, Material, MaterialMaps, TextureSlot};
-use penumbra::scene::{Scene, Shape};
+use penumbra::scene::{EmissionMap, EmissionUv, Scene, Shape};
 use penumbra::texture::{LevelCodes, Texture, Wrap};
 
 /// Where the parts of [`Texturing::words`] start (word indices), and the camera's ray cone.
@@ -37,8 +39,9 @@ pub struct TexturingHeader {
     pub camera_spread: f32,
     /// 1 when some used material may let rays through (`Material::may_be_transparent`).
     pub see_through: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Per emitter (the CPU's order), where its emission map's data start, or [`NONE`]:
+    /// the binding, then 0 and a triangle's corners' uv, or 1 and a sphere's centre.
+    pub emission_maps_at: u32,
 }
 const _: () = assert!(std::mem::size_of::<TexturingHeader>() == 32);
 
@@ -163,9 +166,6 @@ pub struct Texturing {
 pub fn check_maps(m: &Material) -> Result<()> {
     let unsupported = |what: &str| Err(GpuError::Unsupported(what.to_string()));
     let maps = &m.maps;
-    if maps.emission.is_some() {
-        return unsupported("emission maps");
-    }
     if maps.vertex_color || maps.vertex_alpha {
         return unsupported("vertex colours (glTF COLOR_0)");
     }
@@ -372,16 +372,42 @@ fn prim_data(scene: &Scene, prim: &GpuPrim, (object, t): (u32, u32)) -> Option<V
     }
 }
 
+/// The words of an emitter's emission map: the binding, then how its points find their uv.
+fn emission_map_words(map: &EmissionMap) -> Vec<u32> {
+    let mut w = vec![slot_word(Some(map.slot))];
+    match map.uv {
+        EmissionUv::Corners(uv) => {
+            w.push(0);
+            w.extend(uv.iter().flat_map(|v| v.to_array()).map(f32::to_bits));
+        }
+        EmissionUv::Sphere { centre } => {
+            w.push(1);
+            w.extend(centre.to_array().map(f32::to_bits));
+        }
+    }
+    w
+}
+
 impl Texturing {
+    /// Where emitter `i`'s emission map's data start ([`GpuEmitter::emission_map`]), or
+    /// [`NONE`].
+    ///
+    /// [`GpuEmitter::emission_map`]: crate::layout::GpuEmitter::emission_map
+    pub fn emission_map_of(&self, i: usize) -> u32 {
+        if self.words.is_empty() {
+            return NONE;
+        }
+        let h: TexturingHeader = bytemuck::pod_read_unaligned(bytemuck::cast_slice(
+            &self.words[..std::mem::size_of::<TexturingHeader>() / 4],
+        ));
+        self.words[h.emission_maps_at as usize + i]
+    }
+
     /// The textures of `scene`, whose primitives were flattened as `prims` (from `origin`;
     /// see `SceneData`), for the materials `used` (others' maps are left unbound). Empty
     /// when no used material has a texture.
-    pub fn new(
-        scene: &Scene,
-        prims: &[GpuPrim],
-        origin: &[(u32, u32)],
-        used: &[bool],
-    ) -> Result<Self> {
+    pub fn new(scene: &Scene, data: &SceneData, used: &[bool]) -> Result<Self> {
+        let (prims, origin) = (&data.prims, &data.origin);
         if scene.textures.len() >= 1 << 24 {
             return Err(GpuError::Unsupported(
                 "more than 16777215 textures (a binding's word holds the index in 24 bits)".into(),
@@ -400,7 +426,11 @@ impl Texturing {
             })
             .chain([map_words(&Material::BLACK, &scene.textures)])
             .collect();
-        if maps.iter().all(|m| m[map_slot::FLAGS] == 0) {
+        let mapped_emitters = scene
+            .emitters
+            .iter()
+            .any(|e| e.texture != Emitter::UNTEXTURED);
+        if maps.iter().all(|m| m[map_slot::FLAGS] == 0) && !mapped_emitters {
             return Ok(Texturing::default());
         }
         let header_words = std::mem::size_of::<TexturingHeader>() / 4;
@@ -430,8 +460,20 @@ impl Texturing {
                 words[header.prim_data_at as usize + i] = at;
             }
         }
-        // Only the images a used material reads are uploaded.
+        header.emission_maps_at = words.len() as u32;
+        words.resize(words.len() + scene.emitters.len(), NONE);
+        for (i, e) in scene.emitters.iter().enumerate() {
+            if e.texture != Emitter::UNTEXTURED {
+                let at = words.len() as u32;
+                words.extend(emission_map_words(&scene.emission_maps[e.texture as usize]));
+                words[header.emission_maps_at as usize + i] = at;
+            }
+        }
+        // Only the images a used material or an emitter reads are uploaded.
         let mut wanted = vec![false; scene.textures.len()];
+        for m in &scene.emission_maps {
+            wanted[m.slot.texture as usize] = true;
+        }
         for m in &maps {
             let others = [m[map_slot::ALPHA], m[map_slot::NORMAL]];
             for &s in m[..map_slot::FLAGS].iter().chain(&others) {

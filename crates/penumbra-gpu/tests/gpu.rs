@@ -312,11 +312,6 @@ fn what_the_gpu_lacks_is_refused_by_name() {
                 quadLight -1 2 -1 0 0 2 2 0 0 1 1 1\n";
     let text = |name: &str, text: String| load_text(name, &text, 8, 8);
     for (what, scene, named) in [
-        (
-            "emission_map.test",
-            file("emission_map.test"),
-            "emission maps",
-        ),
         ("classic.test", file("classic.test"), "integrator"),
         ("orthographic.test", file("orthographic.test"), "integrator"),
         ("primitives.test", file("primitives.test"), "polygons"),

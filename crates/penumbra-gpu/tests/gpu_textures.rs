@@ -371,28 +371,54 @@ fn the_textured_example_scene_matches_the_cpu() {
 }
 
 #[test]
-fn maps_the_gpu_lacks_are_refused_by_name() {
-    let dir = scratch("refused");
-    let png = dir.join("n.png");
-    write_png8(&png, 2, 2, 3, vec![128; 12]);
-    let base = "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n";
-    let triangle = "vertextex 0 0 0 0 0\nvertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\n";
-    for (binding, what) in [
-        ("emissionmap t", "emission maps"),
-        (
-            "diffusemap t\ntransmission 1 1 1",
-            "textured dielectrics (transmission under brdf phong or ggx)",
-        ),
-    ] {
-        let text = format!(
-            "{base}texture t {} linear\n{binding}\n{triangle}",
-            png.display()
-        );
-        let scene = load_text("refused", &text, 8, 8);
-        match penumbra_gpu::prepare(&scene) {
-            Err(penumbra_gpu::GpuError::Unsupported(w)) => assert_eq!(w, what, "{binding}"),
-            other => panic!("{binding}: not refused: {:?}", other.err()),
+fn the_emission_map_example_matches_the_cpu() {
+    // scenes/emission_map.test: a checkerboard emission map on a ceiling light, seen and
+    // sampled by next event estimation with MIS.
+    let Some(gpu) = gpu() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/emission_map.test");
+    let scene = load(&path, 32, 24);
+    let (spp, seeds, block) = (16, 12, 8);
+    let cpu: Vec<Image> = (0..seeds)
+        .map(|s| render_cpu(&scene, spp, 1000 + s))
+        .collect();
+    let on_gpu: Vec<Image> = (0..seeds)
+        .map(|s| render_gpu(&gpu, &scene, spp, s))
+        .collect();
+    let bias = assert_same_in_expectation("emission map", &on_gpu, &cpu, block, ALPHA, 0.25);
+    eprintln!(
+        "emission map: GPU = CPU in expectation; smallest bias detected {:.1} %",
+        100.0 * bias
+    );
+    assert!(
+        bias < 0.15,
+        "emission map: the comparison is too weak ({bias})"
+    );
+    let constant: [(&str, &Mutate); 1] = [("the map's mean for the map", &|d| {
+        for e in &mut d.emitters {
+            e.emission_map = penumbra_gpu::layout::NONE;
         }
+    })];
+    assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &constant);
+}
+
+#[test]
+fn textured_dielectrics_are_refused_by_name() {
+    let dir = scratch("refused");
+    let png = dir.join("t.png");
+    write_png8(&png, 2, 2, 3, vec![128; 12]);
+    let text = format!(
+        "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n\
+         texture t {}\ndiffusemap t\ntransmission 1 1 1\n\
+         vertextex 0 0 0 0 0\nvertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\n",
+        png.display()
+    );
+    let scene = load_text("refused", &text, 8, 8);
+    match penumbra_gpu::prepare(&scene) {
+        Err(penumbra_gpu::GpuError::Unsupported(w)) => assert_eq!(
+            w,
+            "textured dielectrics (transmission under brdf phong or ggx)"
+        ),
+        other => panic!("not refused: {:?}", other.err()),
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -220,5 +220,5 @@ fn sample_light(x: vec3<f32>, r: ptr<function, Rng>) -> LightSample {
     if !(pdf > 0.0) || !(d2 > 0.0) {
         return no_light();
     }
-    return LightSample(to * (1.0 / sqrt(d2)), e.radiance, pdf, false, q, false);
+    return LightSample(to * (1.0 / sqrt(d2)), emitter_radiance(e, q), pdf, false, q, false);
 }

@@ -93,7 +93,7 @@ struct Emitter {
     normal: vec3<f32>,
     two_sided: u32,
     radiance: vec3<f32>,
-    pad2: u32,
+    emission_map: u32,
 }
 
 @group(0) @binding(2) var<uniform> params: Params;
@@ -268,7 +268,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
                         weight = power_heuristic(path.prev_pdf, light_pdf);
                     }
                 }
-                path.l += path.beta * e.radiance * weight;
+                path.l += path.beta * emitter_radiance(e, x) * weight;
             }
         }
         let shaded = shade_surface(prim.material, hit, x, ray_d, ng_own, path.cone.x);

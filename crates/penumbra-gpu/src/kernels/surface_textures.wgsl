@@ -59,12 +59,17 @@ fn surface_uv(hit: Hit, x: vec3<f32>) -> SurfaceUv {
     var d = x - tx_vec3(at);
     let len = length(d);
     d = select(vec3<f32>(0.0), d / len, len > 0.0);
-    var u = atan2(d.x, -d.z) * (0.5 * INV_PI);
-    u = u - floor(u);
-    let v = 1.0 - acos(clamp(d.y, -1.0, 1.0)) * INV_PI;
     let sin_theta = sqrt(max(1.0 - d.y * d.y, 0.0));
     let area = 2.0 * PI * PI * radius * radius * sin_theta;
-    return SurfaceUv(true, vec2<f32>(u, v), select(0.0, 1.0 / area, area > 0.0));
+    return SurfaceUv(true, sphere_uv(d), select(0.0, 1.0 / area, area > 0.0));
+}
+
+// texturing.rs's sphere_uv of the unit direction d from the centre: u = atan2(x, -z) / 2 pi
+// in [0, 1), v = 1 - theta / pi from +Y.
+fn sphere_uv(d: vec3<f32>) -> vec2<f32> {
+    var u = atan2(d.x, -d.z) * (0.5 * INV_PI);
+    u = u - floor(u);
+    return vec2<f32>(u, 1.0 - acos(clamp(d.y, -1.0, 1.0)) * INV_PI);
 }
 
 // Material::specular_probability of a Phong or GGX material.
@@ -236,4 +241,45 @@ fn cone_after(cone: vec2<f32>, prim: u32, mirror: bool, cos: f32) -> vec2<f32> {
     }
     let c = max(abs(cos), 1e-4);
     return vec2<f32>(cone.x, cone.y + 2.0 * abs(prim_curvature(prim)) * abs(cone.x) / c);
+}
+
+// ---- emission maps ------------------------------------------------------------------------
+
+// Scene::emitter_radiance: the radiance emitter e sends from its point q: constant, or its
+// emission map's full-resolution lookup at q's uv (a triangle's corners interpolated at q's
+// barycentrics, a sphere's natural uv about its centre), the same for hits and samples.
+fn emitter_radiance(e: Emitter, q: vec3<f32>) -> vec3<f32> {
+    if e.emission_map == NONE {
+        return e.radiance;
+    }
+    let at = e.emission_map;
+    var uv: vec2<f32>;
+    if texturing[at + 1u] == 0u {
+        if e.kind != EMITTER_TRIANGLE {
+            return e.radiance;
+        }
+        // emission_maps.rs's barycentrics, projected onto the triangle's plane.
+        let e1 = e.p1 - e.p0;
+        let e2 = e.p2 - e.p0;
+        let d = q - e.p0;
+        let a = dot(e1, e1);
+        let b = dot(e1, e2);
+        let c = dot(e2, e2);
+        let d1 = dot(d, e1);
+        let d2 = dot(d, e2);
+        let det = a * c - b * b;
+        var b1 = 0.0;
+        var b2 = 0.0;
+        if det > 0.0 {
+            b1 = (c * d1 - b * d2) / det;
+            b2 = (a * d2 - b * d1) / det;
+        }
+        uv = tx_vec2(at + 2u) * (1.0 - b1 - b2) + tx_vec2(at + 4u) * b1 + tx_vec2(at + 6u) * b2;
+    } else {
+        let d = q - tx_vec3(at + 2u);
+        let len = length(d);
+        uv = sphere_uv(select(vec3<f32>(0.0), d / len, len > 0.0));
+    }
+    let slot = texturing[at];
+    return max(texture_eval(slot & 0xffffffu, uv, FOOTPRINT_POINT).xyz, vec3<f32>(0.0));
 }
