@@ -16,7 +16,7 @@ use penumbra::geometry::{Geom, TriangleMesh};
 use penumbra::light::{EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
-use penumbra::scene::{Scene, Shape};
+use penumbra::scene::{IntegratorKind, Scene, Shape};
 
 /// The deepest BVH the kernels' traversal stack holds (`STACK_SIZE` in `common.wgsl`).
 pub const MAX_DEPTH: usize = 64;
@@ -369,6 +369,15 @@ impl SceneData {
         };
         data.build_tree(pending)?;
         data.texturing = Texturing::new(scene, &data, &used)?;
+        let integrator = scene.settings.integrator;
+        if !data.texturing.words.is_empty() && integrator != IntegratorKind::PathTracer {
+            // Only the path kernel looks textures up and walks through surfaces.
+            return Err(GpuError::Unsupported(format!(
+                "textures, cut-outs and one-sided surfaces under the {} integrator (the GPU \
+                 has them in the path tracer only)",
+                integrator.name()
+            )));
+        }
         for (i, e) in data.emitters.iter_mut().enumerate() {
             e.emission_map = data.texturing.emission_map_of(i);
         }
