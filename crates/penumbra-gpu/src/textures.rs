@@ -28,7 +28,8 @@ pub struct TexturingHeader {
     /// The texture records ([`GpuTexture`]).
     pub textures_at: u32,
     /// Per primitive (traversal order), where its surface data starts, or [`NONE`]: a
-    /// triangle's three corners' uv (six values), an ellipsoid's centre, radius and curvature
+    /// triangle's three corners' uv (six values) and its tangents (a flag, then three corners'
+    /// xyz and sign where its mesh has them), an ellipsoid's centre, radius and curvature
     /// (five values).
     pub prim_data_at: u32,
     /// Number of textures.
