@@ -4,7 +4,7 @@
 //!
 //! Every kernel is `common.wgsl`, the integrator's own file (its `radiance`) and the shared
 //! files after it (records, the camera and entry point, sampling, materials, lights, the
-//! environment): separate kernels rather than one switched by a uniform, so that each is
+//! environment, textures and see-through surfaces): separate kernels rather than one switched by a uniform, so that each is
 //! compiled with only its own loop's private memory (the ray tracer's branch stack stays out
 //! of the path tracer's registers).
 
@@ -28,6 +28,14 @@ const SHARED: &str = concat!(
     include_str!("kernels/lights.wgsl"),
     "\n",
     include_str!("kernels/environment.wgsl"),
+    "\n",
+    include_str!("kernels/textures.wgsl"),
+    "\n",
+    include_str!("kernels/surface_textures.wgsl"),
+    "\n",
+    include_str!("kernels/normal_maps.wgsl"),
+    "\n",
+    include_str!("kernels/see_through.wgsl"),
 );
 
 /// An integrator of the GPU backend.

@@ -18,6 +18,8 @@ pub mod integrators;
 pub mod layout;
 pub mod render;
 pub mod scene;
+pub mod texture_probe;
+pub mod textures;
 pub mod trace;
 pub mod upload;
 

@@ -216,6 +216,9 @@ pub fn render(
     )?;
     let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
     let punctual = upload::storage(gpu, "punctual lights", bytemuck::cast_slice(&data.punctual))?;
+    let t = &data.texturing;
+    let texturing = upload::storage(gpu, "textures", bytemuck::cast_slice(&t.words))?;
+    let texels = upload::storage(gpu, "texture texels", bytemuck::cast_slice(&t.texels))?;
     let scene_buffers = DeviceScene::new(gpu, data)?;
     let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
     let uniform = gpu.scoped("allocating parameters", || {
@@ -244,6 +247,8 @@ pub fn render(
         (&normals, Binding::Read),
         (&punctual, Binding::Read),
         (&course, Binding::Read),
+        (&texturing, Binding::Read),
+        (&texels, Binding::Read),
     ];
     let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
     let (pipeline, layout) = kernel_pipeline(gpu, integrator, &kinds)?;

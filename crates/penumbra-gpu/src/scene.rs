@@ -8,14 +8,15 @@ use crate::layout::{
     emitter_kind, material_kind, prim_kind, punctual_kind, GpuEmitter, GpuMaterial, GpuNode,
     GpuPrim, GpuPunctual, NONE,
 };
+use crate::textures::Texturing;
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
 use penumbra::geometry::{Geom, TriangleMesh};
-use penumbra::light::{Emitter, EmitterShape, Light, SpotFalloff};
+use penumbra::light::{EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material};
 use penumbra::math::Aabb;
-use penumbra::scene::{Scene, Shape};
+use penumbra::scene::{IntegratorKind, Scene, Shape};
 
 /// The deepest BVH the kernels' traversal stack holds (`STACK_SIZE` in `common.wgsl`).
 pub const MAX_DEPTH: usize = 64;
@@ -46,6 +47,9 @@ pub struct SceneData {
     pub environment: Vec<f32>,
     /// Depth of the tree (the root alone is 1).
     pub depth: usize,
+    /// The textures, the materials' maps and the primitives' texture coordinates (empty in
+    /// a scene without textures).
+    pub texturing: Texturing,
 }
 
 /// A primitive before the tree orders it.
@@ -63,10 +67,7 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
         return unsupported("textures on a second texture-coordinate set (glTF TEXCOORD_1)");
     }
     if m.is_textured() {
-        return unsupported("textured materials");
-    }
-    if m.may_be_transparent() {
-        return unsupported("cut-outs, opacity below 1 and one-sided surfaces");
+        crate::textures::check_maps(m)?;
     }
     if m.brdf == BrdfKind::Pbr {
         let p = m.pbr_surface();
@@ -339,9 +340,6 @@ impl SceneData {
             .filter(|_| with_emitters)
             .zip(scene.emitter_cdf())
             .map(|(e, &cdf)| {
-                if e.texture != Emitter::UNTEXTURED {
-                    return Err(GpuError::Unsupported("emission maps".into()));
-                }
                 let (kind, p) = match e.shape {
                     EmitterShape::Parallelogram { corner, ab, ac } => {
                         (emitter_kind::PARALLELOGRAM, [corner, ab, ac])
@@ -369,10 +367,11 @@ impl SceneData {
                     normal: e.normal.to_array(),
                     two_sided: e.two_sided as u32,
                     radiance: e.radiance.to_array(),
-                    pad2: 0,
+                    emission_map: NONE,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        let used = materials.used();
         let mut data = SceneData {
             materials: materials.finish(),
             emitters,
@@ -382,6 +381,19 @@ impl SceneData {
             ..SceneData::default()
         };
         data.build_tree(pending)?;
+        data.texturing = Texturing::new(scene, &data, &used)?;
+        let integrator = scene.settings.integrator;
+        if !data.texturing.words.is_empty() && integrator != IntegratorKind::PathTracer {
+            // Only the path kernel looks textures up and walks through surfaces.
+            return Err(GpuError::Unsupported(format!(
+                "textures, cut-outs and one-sided surfaces under the {} integrator (the GPU \
+                 has them in the path tracer only)",
+                integrator.name()
+            )));
+        }
+        for (i, e) in data.emitters.iter_mut().enumerate() {
+            e.emission_map = data.texturing.emission_map_of(i);
+        }
         Ok(data)
     }
 
@@ -477,6 +489,11 @@ impl<'a> MaterialTable<'a> {
         Ok(m)
     }
 
+    /// Which of the scene's materials a primitive uses.
+    fn used(&self) -> Vec<bool> {
+        self.done.clone()
+    }
+
     /// The black material (reflecting nothing).
     fn black(&self) -> u32 {
         self.done.len() as u32
@@ -502,9 +519,26 @@ mod tests {
             other => panic!("not refused: {other:?}"),
         }
         m.maps.diffuse = Some(TextureSlot::new(0));
-        match material(&m) {
-            Err(GpuError::Unsupported(what)) => assert_eq!(what, "textured materials"),
+        assert!(
+            material(&m).is_ok(),
+            "a diffuse map on the first set renders"
+        );
+    }
+
+    #[test]
+    fn maps_the_gpu_lacks_are_refused_by_name() {
+        let refusal = |m: &Material| match material(m) {
+            Err(GpuError::Unsupported(what)) => what,
             other => panic!("not refused: {other:?}"),
-        }
+        };
+        let mut m = Material::default();
+        m.maps.vertex_alpha = true;
+        assert_eq!(refusal(&m), "vertex colours (glTF COLOR_0)");
+        let mut m = Material {
+            transmission: penumbra::math::Vec3::ONE,
+            ..Material::default()
+        };
+        m.maps.diffuse = Some(TextureSlot::new(0));
+        assert!(refusal(&m).starts_with("textured dielectrics"));
     }
 }

@@ -261,15 +261,11 @@ fn what_the_gpu_lacks_is_refused_by_name() {
                 quadLight -1 2 -1 0 0 2 2 0 0 1 1 1\n";
     let text = |name: &str, text: String| load_text(name, &text, 8, 8);
     for (what, scene, named) in [
-        (
-            "emission_map.test",
-            file("emission_map.test"),
-            "textured materials",
-        ),
+        // Textured, under the ray tracer: only the path kernel looks textures up.
         (
             "orthographic.test",
             file("orthographic.test"),
-            "textured materials",
+            "textures, cut-outs and one-sided surfaces under the raytracer integrator",
         ),
         ("primitives.test", file("primitives.test"), "polygons"),
         (

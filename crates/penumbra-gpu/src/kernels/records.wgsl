@@ -106,7 +106,7 @@ struct Emitter {
     normal: vec3<f32>,
     two_sided: u32,
     radiance: vec3<f32>,
-    pad2: u32,
+    emission_map: u32,
 }
 
 @group(0) @binding(2) var<uniform> params: Params;
@@ -179,10 +179,14 @@ fn unoccluded(x: vec3<f32>, ng: vec3<f32>, s: LightSample) -> bool {
 // `unoccluded`, the segment to a light's point cut at `t_max` of its length.
 fn unoccluded_within(x: vec3<f32>, ng: vec3<f32>, s: LightSample, t_max: f32) -> bool {
     let so = offset_origin(x, ng, s.wi);
+    // One query (a driver may inline each): to the point, or to infinity.
+    var d = s.end_point - so;
+    var t = t_max;
     if s.at_infinity {
-        return !occluded(so, s.wi, 0.0, 3.4e38);
+        d = s.wi;
+        t = 3.4e38;
     }
-    return !occluded(so, s.end_point - so, 0.0, t_max);
+    return !blocked(so, d, 0.0, t);
 }
 
 
