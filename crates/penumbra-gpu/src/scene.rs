@@ -383,11 +383,15 @@ impl SceneData {
         data.build_tree(pending)?;
         data.texturing = Texturing::new(scene, &data, &used)?;
         let integrator = scene.settings.integrator;
-        if !data.texturing.words.is_empty() && integrator != IntegratorKind::PathTracer {
-            // Only the path kernel looks textures up and walks through surfaces.
+        let shades_textures = matches!(
+            integrator,
+            IntegratorKind::PathTracer | IntegratorKind::Direct
+        );
+        if !data.texturing.words.is_empty() && !shades_textures {
+            // Only the path and direct kernels look textures up and walk through surfaces.
             return Err(GpuError::Unsupported(format!(
                 "textures, cut-outs and one-sided surfaces under the {} integrator (the GPU \
-                 has them in the path tracer only)",
+                 has them in the path tracer and `direct` only)",
                 integrator.name()
             )));
         }

@@ -412,19 +412,19 @@ fn textured_dielectrics_are_refused_by_name() {
          vertextex 0 0 0 0 0\nvertextex 1 0 0 1 0\nvertextex 0 1 0 0 1\ntritex 0 1 2\n",
         png.display()
     );
-    // Textures outside the path tracer: the flattening refuses them whatever the
-    // integrator check before it lets through.
-    let direct = load_text(
-        "direct",
+    // Textures under the ray tracer: the flattening refuses them whatever the integrator
+    // check before it lets through.
+    let whitted = load_text(
+        "raytracer",
         &text
             .replace("diffusemap t\ntransmission 1 1 1\n", "diffusemap t\n")
-            .replace("pathtracer", "direct"),
+            .replace("pathtracer", "raytracer"),
         8,
         8,
     );
-    match penumbra_gpu::scene::SceneData::from_scene(&direct) {
+    match penumbra_gpu::scene::SceneData::from_scene(&whitted) {
         Err(penumbra_gpu::GpuError::Unsupported(w)) => {
-            assert!(w.contains("direct integrator"), "{w}")
+            assert!(w.contains("raytracer integrator"), "{w}")
         }
         other => panic!("not refused: {:?}", other.err()),
     }

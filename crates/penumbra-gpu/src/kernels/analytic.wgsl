@@ -53,7 +53,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     let ng_own = geometric_normal(hit.prim, x);
     let ns_own = shading_normal(hit, ng_own);
     let n = select(-ns_own, ns_own, !(dot(ng_own, -normalize(d)) < 0.0));
-    var l = emitted(prim, ng_own, d);
+    var l = emitted(prim, ng_own, x, d);
     let kd = course_materials[prim.material].diffuse * INV_PI;
     for (var i = 0u; i < params.emitter_count; i += 1u) {
         let e = emitters[i];

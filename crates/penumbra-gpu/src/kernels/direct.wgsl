@@ -71,7 +71,7 @@ fn direct_lit(m: Material, x: vec3<f32>, ng: vec3<f32>, ng_own: vec3<f32>, n: ve
             if !on_lit_side(ng, wi, both_sides) {
                 continue;
             }
-            let s = LightSample(wi, e.radiance, p.pdf, false, p.point, false);
+            let s = LightSample(wi, emitter_radiance(e, p.point), p.pdf, false, p.point, false);
             let v = direct_value(m, n, n_out, ng_own, wo, s);
             if v.w == 0.0 && unoccluded(x, ng, s) {
                 sum += v.xyz;
@@ -169,7 +169,7 @@ fn direct_environment(m: Material, x: vec3<f32>, ng: vec3<f32>, n: vec3<f32>, n_
             if !d.delta {
                 w = power_heuristic(d.pdf, env_pdf(d.wi));
             }
-            if !occluded(offset_origin(x, ng, d.wi), d.wi, 0.0, 3.4e38) {
+            if !blocked(offset_origin(x, ng, d.wi), d.wi, 0.0, 3.4e38) {
                 sum += d.weight * env_radiance(d.wi) * w;
             }
         }
@@ -182,22 +182,25 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     var ray_o = o;
     var ray_d = d;
     var bounces = 0u;
+    var cone = camera_cone();
     loop {
-        let hit = closest_hit(ray_o, ray_d, 0.0, 3.4e38);
+        let hit = closest_visible(ray_o, ray_d, 0.0, 3.4e38);
         if hit.prim == NONE {
             return beta * env_seen(ray_d, bounces == 0u);
         }
         let prim = prims[hit.prim];
         let x = ray_o + hit.t * ray_d;
         let ng_own = geometric_normal(hit.prim, x);
-        let ns_own = shading_normal(hit, ng_own);
-        let m = materials[prim.material];
+        cone = cone_advance(cone, hit.t * length(ray_d));
+        let shaded = shade_surface(prim.material, hit, x, ray_d, ng_own, cone.x);
+        let m = shaded.m;
+        let ns_own = shaded.ns;
         let wo = -normalize(ray_d);
         let front = !(dot(ng_own, wo) < 0.0);
         let ng = select(-ng_own, ng_own, front);
         let n = select(-ns_own, ns_own, front);
         if prim.emitter != NONE {
-            return beta * emitted(prim, ng_own, ray_d);
+            return beta * emitted(prim, ng_own, x, ray_d);
         }
         if m.kind != MAT_DIELECTRIC {
             return direct_lit(m, x, ng, ng_own, n, ns_own, wo, beta, r);
@@ -212,6 +215,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             return vec3<f32>(0.0);
         }
         beta *= b.weight;
+        cone = cone_after(cone, hit.prim, !b.transmitted, dot(ns_own, wo));
         ray_o = offset_origin(x, ng, b.wi);
         ray_d = b.wi;
         bounces += 1u;

@@ -202,12 +202,12 @@ fn emits_toward(e: Emitter, ng_own: vec3<f32>, w: vec3<f32>) -> bool {
     return dot(w, ng_own) > 0.0 || e.two_sided != 0u;
 }
 
-// The radiance that the hit on `prim` sends back along the ray of direction `d` (the
-// `emitted` of integrator/lighting.rs): its emitter's, on the emitting side.
-fn emitted(prim: Prim, ng_own: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
-    if prim.emitter == NONE {
+// The radiance that the hit at x on `prim` sends back along the ray of direction `d` (the
+// `emitted` of integrator/lighting.rs): its emitter's (its emission map's there), on the
+// emitting side.
+fn emitted(prim: Prim, ng_own: vec3<f32>, x: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    if prim.emitter == NONE || !emits_toward(emitters[prim.emitter], ng_own, -d) {
         return vec3<f32>(0.0);
     }
-    let e = emitters[prim.emitter];
-    return select(vec3<f32>(0.0), e.radiance, emits_toward(e, ng_own, -d));
+    return emitter_radiance(emitters[prim.emitter], x);
 }
