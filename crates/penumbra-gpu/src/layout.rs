@@ -30,6 +30,21 @@ pub mod prim_kind {
     pub const ELLIPSOID: u32 = 1;
     /// `rows` are the corner and the two edges of a parallelogram light (hit on both sides).
     pub const PARALLELOGRAM: u32 = 2;
+    /// The kinds below: `rows` map the world to the shape's canonical space
+    /// (`kernels/shapes.wgsl`, `shapes.rs`). A capped cylinder.
+    pub const CYLINDER: u32 = 3;
+    /// An open cylinder; `normals` holds the bits of its largest azimuth (pbrt's `phimax`).
+    pub const TUBE: u32 = 4;
+    /// A cone closed by its base.
+    pub const CONE: u32 = 5;
+    /// An open cone.
+    pub const OPEN_CONE: u32 = 6;
+    /// A box.
+    pub const BOX: u32 = 7;
+    /// A disk; `normals` holds the bits of its hole's radius over its radius.
+    pub const DISK: u32 = 8;
+    /// A disk cut in azimuth; `normals` holds the bits of its largest azimuth.
+    pub const DISK_SECTOR: u32 = 9;
 }
 
 /// A primitive, in the BVH's leaf order.
@@ -46,7 +61,8 @@ pub struct GpuPrim {
     /// Index into the emitters, or [`NONE`].
     pub emitter: u32,
     /// A triangle with vertex normals: the first of its three corners' world-space normals in
-    /// the scene's normals (unnormalised, as the mesh has them); [`NONE`] otherwise.
+    /// the scene's normals (unnormalised, as the mesh has them); a shape's parameter (see
+    /// [`prim_kind`]); [`NONE`] otherwise.
     pub normals: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuPrim>() == 64);

@@ -18,6 +18,7 @@ pub mod integrators;
 pub mod layout;
 pub mod render;
 pub mod scene;
+pub mod shapes;
 pub mod texture_probe;
 pub mod textures;
 pub mod trace;

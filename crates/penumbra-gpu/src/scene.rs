@@ -12,9 +12,9 @@ use crate::textures::Texturing;
 use glam::{Mat4, Vec3};
 use penumbra::accel::wide::build::BinaryNode;
 use penumbra::accel::wide::{BinaryBvh, BuildConfig};
-use penumbra::geometry::{Geom, TriangleMesh};
+use penumbra::geometry::TriangleMesh;
 use penumbra::light::{EmitterShape, Light, SpotFalloff};
-use penumbra::material::{BrdfKind, Material};
+use penumbra::material::{BrdfKind, Material, MaterialMaps};
 use penumbra::math::Aabb;
 use penumbra::scene::{IntegratorKind, Scene, Shape};
 
@@ -106,6 +106,18 @@ pub fn material(m: &Material) -> Result<GpuMaterial> {
         specular_probability: m.specular_probability(),
         pad: [0; 2],
     })
+}
+
+/// Refuses `material` on `shapes` (the analytic shapes and polygons, which carry no uv or
+/// tangents on the GPU) where it has maps or may let rays through.
+fn plainly_shaded(scene: &Scene, material: u32, shapes: &str) -> Result<()> {
+    let m = &scene.materials[material as usize];
+    match m.maps != MaterialMaps::NONE || m.may_be_transparent() {
+        true => Err(GpuError::Unsupported(format!(
+            "textures, cut-outs and one-sided surfaces on {shapes}"
+        ))),
+        false => Ok(()),
+    }
 }
 
 /// The record of a sphere or ellipsoid: the map `to_unit` from world space to the unit sphere.
@@ -324,14 +336,29 @@ impl SceneData {
                     }
                 }
                 Shape::Primitive(p) => {
-                    return Err(GpuError::Unsupported(match p.geom {
-                        Geom::PartialSphere(_) => {
-                            "partial spheres (pbrt's zmin, zmax, phimax)".into()
-                        }
-                        _ => "cylinders, cones, boxes and disks".into(),
-                    }))
+                    plainly_shaded(scene, object.material, "cylinders, cones, boxes and disks")?;
+                    let material = materials.index(object.material)?;
+                    pending.push(Pending {
+                        prim: crate::shapes::shape_prim(p, material)?,
+                        bounds: p.bounds(),
+                        origin: (o32, 0),
+                    });
                 }
-                Shape::Polygon(_) => return Err(GpuError::Unsupported("polygons".into())),
+                Shape::Polygon(i) => {
+                    // Its triangulation (the CPU samples its area by it too), each triangle
+                    // counter-clockwise about the polygon's normal and its own emitter.
+                    plainly_shaded(scene, object.material, "polygons")?;
+                    let material = materials.index(object.material)?;
+                    let poly = &scene.polygons[*i as usize];
+                    for k in 0..poly.triangles.len() {
+                        let p = poly.world_triangle(k);
+                        pending.push(Pending {
+                            prim: triangle_prim(p, material, emitter(k as u32)),
+                            bounds: p.iter().fold(Aabb::EMPTY, |b, v| b.grow(*v)),
+                            origin: (o32, 0),
+                        });
+                    }
+                }
             }
         }
         let emitters = scene

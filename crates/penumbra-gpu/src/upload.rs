@@ -136,7 +136,8 @@ pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>
     Ok(out)
 }
 
-/// A compute pipeline of `entry` in the kernel `source` (common.wgsl prepended), with the
+/// A compute pipeline of `entry` in the kernel `source` (common.wgsl and shapes.wgsl
+/// prepended), with the
 /// pipeline layout `layout` (`None`: the one wgpu derives from the shader).
 pub fn pipeline(
     gpu: &Gpu,
@@ -145,7 +146,12 @@ pub fn pipeline(
     entry: &str,
     layout: Option<&wgpu::PipelineLayout>,
 ) -> Result<wgpu::ComputePipeline> {
-    let source = format!("{}\n{}", include_str!("kernels/common.wgsl"), source);
+    let source = format!(
+        "{}\n{}\n{}",
+        include_str!("kernels/common.wgsl"),
+        include_str!("kernels/shapes.wgsl"),
+        source
+    );
     let module = gpu.scoped("compiling the kernels", || {
         gpu.device
             .create_shader_module(wgpu::ShaderModuleDescriptor {

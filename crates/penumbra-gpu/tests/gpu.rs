@@ -267,7 +267,11 @@ fn what_the_gpu_lacks_is_refused_by_name() {
             file("orthographic.test"),
             "textures, cut-outs and one-sided surfaces under the raytracer integrator",
         ),
-        ("primitives.test", file("primitives.test"), "polygons"),
+        (
+            "primitives.test",
+            file("primitives.test"),
+            "curved emitters",
+        ),
         (
             "a thin pane",
             text(

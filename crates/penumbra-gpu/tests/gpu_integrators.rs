@@ -9,61 +9,6 @@ use penumbra::test_support::shared_path;
 use penumbra::{Image, Scene};
 use support::*;
 
-/// The relative difference (to 1 below 1) that rounding alone may make in a pixel's channel:
-/// the camera's affine ray map, hit points as o + t d rather than the CPU's reprojection, and
-/// WGSL's `pow`, `acos` and `normalize` against Rust's, compounded over a few mirror bounces.
-const ROUNDING: f32 = 1e-4;
-
-/// The share of pixels allowed beyond [`ROUNDING`]: silhouette and shadow-edge pixels, where
-/// a rounding of the ray decides what it hits.
-const EDGE_SHARE: f64 = 0.01;
-
-/// Asserts that `gpu` is `cpu` pixel by pixel to [`ROUNDING`] but for at most [`EDGE_SHARE`]
-/// of the pixels, and that `cpu` is not black (a test of nothing); returns the count of
-/// pixels beyond the tolerance.
-fn assert_per_pixel(what: &str, gpu: &Image, cpu: &Image) -> usize {
-    assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height));
-    let mut differ = 0;
-    let mut worst = (0.0f32, 0usize);
-    for (i, (g, c)) in gpu.pixels.iter().zip(&cpu.pixels).enumerate() {
-        // A NaN or infinity on either side is as far off as can be (max_element skips NaN).
-        let excess = if g.is_finite() && c.is_finite() {
-            (*g - *c).abs().max_element() / c.abs().max_element().max(1.0)
-        } else {
-            f32::INFINITY
-        };
-        if excess > ROUNDING {
-            differ += 1;
-        }
-        if excess > worst.0 {
-            worst = (excess, i);
-        }
-    }
-    let n = cpu.pixels.len();
-    let mean = cpu
-        .pixels
-        .iter()
-        .map(|p| p.element_sum() as f64)
-        .sum::<f64>()
-        / n as f64;
-    assert!(mean > 1e-3, "{what}: the CPU image is black ({mean})");
-    let (w, i) = worst;
-    let at = (i as u32 % cpu.width, i as u32 / cpu.width);
-    eprintln!(
-        "{what}: {differ} of {n} pixels beyond {ROUNDING}; worst {w:.2e} at {at:?} \
-         (GPU {} CPU {})",
-        gpu.pixels[i], cpu.pixels[i]
-    );
-    assert!(
-        differ as f64 <= EDGE_SHARE * n as f64,
-        "{what}: {differ} of {n} pixels differ beyond rounding; worst {w} at {at:?}: GPU {} \
-         against CPU {}",
-        gpu.pixels[i],
-        cpu.pixels[i]
-    );
-    differ
-}
-
 /// The course scene `rel` (under the shared scenes) at `width` x `height`, or `None` after a
 /// logged skip where the shared folder is missing.
 fn course(rel: &str, width: u32, height: u32) -> Option<Scene> {

@@ -50,7 +50,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     }
     let prim = prims[hit.prim];
     let x = o + hit.t * d;
-    let ng_own = geometric_normal(hit.prim, x);
+    let ng_own = geometric_normal(hit, x);
     let ns_own = shading_normal(hit, ng_own);
     let n = select(-ns_own, ns_own, !(dot(ng_own, -normalize(d)) < 0.0));
     var l = emitted(prim, ng_own, x, d);

@@ -82,8 +82,9 @@ fn hit_triangle(p: Prim, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> 
     return vec3<f32>(-1.0, 0.0, 0.0);
 }
 
-// The ray in the unit sphere's space of an ellipsoid record (t keeps its meaning).
-fn to_unit_sphere(p: Prim, o: vec3<f32>, d: vec3<f32>) -> array<vec3<f32>, 2> {
+// The ray in the canonical space of a record of rows (an ellipsoid's unit sphere, the shapes
+// of shapes.wgsl; t keeps its meaning).
+fn to_canonical(p: Prim, o: vec3<f32>, d: vec3<f32>) -> array<vec3<f32>, 2> {
     let oh = vec4<f32>(o, 1.0);
     let dh = vec4<f32>(d, 0.0);
     return array<vec3<f32>, 2>(
@@ -95,7 +96,7 @@ fn to_unit_sphere(p: Prim, o: vec3<f32>, d: vec3<f32>) -> array<vec3<f32>, 2> {
 // The nearer root of |o + t d|^2 = 1 within (t_min, t_max), computed without cancellation
 // (Haines et al., Ray Tracing Gems ch. 7, as the CPU's sphere test); -1 for none.
 fn hit_ellipsoid(p: Prim, wo: vec3<f32>, wd: vec3<f32>, t_min: f32, t_max: f32) -> f32 {
-    let r = to_unit_sphere(p, wo, wd);
+    let r = to_canonical(p, wo, wd);
     let o = r[0];
     let d = r[1];
     let a = dot(d, d);
@@ -162,8 +163,11 @@ fn hit_prim(i: u32, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> vec3<
         case PRIM_ELLIPSOID: {
             return vec3<f32>(hit_ellipsoid(p, o, d, t_min, t_max), 0.0, 0.0);
         }
-        default: {
+        case PRIM_PARALLELOGRAM: {
             return vec3<f32>(hit_parallelogram(p, o, d, t_min, t_max), 0.0, 0.0);
+        }
+        default: {
+            return vec3<f32>(hit_shape(p, o, d, t_min, t_max), 0.0);
         }
     }
 }
@@ -218,10 +222,10 @@ fn occluded(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> bool {
     return walk(o, d, t_min, t_max, true).prim != NONE;
 }
 
-// The unit geometric normal of primitive i at the hit point x (a triangle's counter-clockwise
-// side, a parallelogram light's (ac x ab) side, an ellipsoid's outside).
-fn geometric_normal(i: u32, x: vec3<f32>) -> vec3<f32> {
-    let p = prims[i];
+// The unit geometric normal at the point x of `hit` (a triangle's counter-clockwise side, a
+// parallelogram light's (ac x ab) side, an ellipsoid's and shape's outside, a disk's own).
+fn geometric_normal(hit: Hit, x: vec3<f32>) -> vec3<f32> {
+    let p = prims[hit.prim];
     switch p.kind {
         case PRIM_TRIANGLE: {
             return normalize(cross(p.r1.xyz, p.r2.xyz));
@@ -233,8 +237,11 @@ fn geometric_normal(i: u32, x: vec3<f32>) -> vec3<f32> {
                 dot(p.r2, vec4<f32>(x, 1.0)));
             return normalize(p.r0.xyz * q.x + p.r1.xyz * q.y + p.r2.xyz * q.z);
         }
-        default: {
+        case PRIM_PARALLELOGRAM: {
             return normalize(cross(p.r2.xyz, p.r1.xyz));
+        }
+        default: {
+            return shape_normal(p, x, u32(hit.u));
         }
     }
 }

@@ -190,7 +190,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         }
         let prim = prims[hit.prim];
         let x = ray_o + hit.t * ray_d;
-        let ng_own = geometric_normal(hit.prim, x);
+        let ng_own = geometric_normal(hit, x);
         cone = cone_advance(cone, hit.t * length(ray_d));
         let shaded = shade_surface(prim.material, hit, x, ray_d, ng_own, cone.x);
         let m = shaded.m;

@@ -5,7 +5,6 @@
 const ENV_NONE: u32 = 0u;
 const ENV_CONSTANT: u32 = 1u;
 const MIN_SIN_THETA: f32 = 1e-6;
-const TAU: f32 = 6.28318530717959;
 
 fn env_texel(row: u32, col: u32) -> vec3<f32> {
     let k = 3u * (row * params.env_width + col);

@@ -103,7 +103,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         }
         let prim = prims[hit.prim];
         let x = ray_o + hit.t * ray_d;
-        let ng_own = geometric_normal(hit.prim, x);
+        let ng_own = geometric_normal(hit, x);
         path.cone = cone_advance(path.cone, hit.t * length(ray_d));
         if prim.emitter != NONE {
             let e = emitters[prim.emitter];

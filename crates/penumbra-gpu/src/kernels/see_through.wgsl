@@ -49,7 +49,7 @@ fn lets_through(o: vec3<f32>, d: vec3<f32>, hit: Hit) -> bool {
         return false;
     }
     let x = o + hit.t * d;
-    if texturing[maps + MAP_DOUBLE_SIDED] == 0u && dot(d, geometric_normal(hit.prim, x)) > 0.0 {
+    if texturing[maps + MAP_DOUBLE_SIDED] == 0u && dot(d, geometric_normal(hit, x)) > 0.0 {
         return true;
     }
     var alpha = tx_f32(maps + MAP_OPACITY);

@@ -77,7 +77,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         }
         let prim = prims[hit.prim];
         let x = b.o + hit.t * b.d;
-        let ng_own = geometric_normal(hit.prim, x);
+        let ng_own = geometric_normal(hit, x);
         let ns_own = shading_normal(hit, ng_own);
         let m = course_materials[prim.material];
         let wo = -normalize(b.d);

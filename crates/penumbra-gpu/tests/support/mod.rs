@@ -1,5 +1,7 @@
 //! What the GPU tests share: a device or a logged skip, scenes loaded small, and the
-//! statistics of comparing two renderers by block means.
+//! statistics of comparing two renderers by block means or pixel by pixel. Each test file
+//! uses some of them.
+#![allow(dead_code)]
 
 use penumbra::format::overrides::Overrides;
 use penumbra::format::scene_file;
@@ -246,8 +248,6 @@ pub fn compare(
 
 /// A small equirectangular map written as EXR: a sky that brightens toward +Y and a sun of
 /// a few texels, so that importance sampling and the orientation both matter.
-// Not every test file that includes this module draws a sky.
-#[allow(dead_code)]
 pub fn write_sky(path: &std::path::Path) {
     let (w, h) = (32u32, 16u32);
     let mut values = Vec::new();
@@ -271,8 +271,6 @@ pub fn write_sky(path: &std::path::Path) {
 
 /// A coarse UV sphere of `rings` x `segments` facets with its exact normals at the vertices
 /// (`vertexnormal` + `trinormal`), so that shading and geometric normals differ visibly.
-// Not every test file that includes this module draws a smooth sphere.
-#[allow(dead_code)]
 pub fn smooth_sphere(rings: u32, segments: u32) -> String {
     let mut s = format!("maxverts {}\n", (rings + 1) * (segments + 1));
     for i in 0..=rings {
@@ -320,4 +318,59 @@ pub fn smooth_sphere(rings: u32, segments: u32) -> String {
         }
     }
     s
+}
+
+/// The relative difference (to 1 below 1) that rounding alone may make in a pixel's channel:
+/// the camera's affine ray map, hit points as o + t d rather than the CPU's reprojection, and
+/// WGSL's `pow`, `acos` and `normalize` against Rust's, compounded over a few mirror bounces.
+pub const ROUNDING: f32 = 1e-4;
+
+/// The share of pixels allowed beyond [`ROUNDING`]: silhouette and shadow-edge pixels, where
+/// a rounding of the ray decides what it hits.
+pub const EDGE_SHARE: f64 = 0.01;
+
+/// Asserts that `gpu` is `cpu` pixel by pixel to [`ROUNDING`] but for at most [`EDGE_SHARE`]
+/// of the pixels, and that `cpu` is not black (a test of nothing); returns the count of
+/// pixels beyond the tolerance.
+pub fn assert_per_pixel(what: &str, gpu: &Image, cpu: &Image) -> usize {
+    assert_eq!((gpu.width, gpu.height), (cpu.width, cpu.height));
+    let mut differ = 0;
+    let mut worst = (0.0f32, 0usize);
+    for (i, (g, c)) in gpu.pixels.iter().zip(&cpu.pixels).enumerate() {
+        // A NaN or infinity on either side is as far off as can be (max_element skips NaN).
+        let excess = if g.is_finite() && c.is_finite() {
+            (*g - *c).abs().max_element() / c.abs().max_element().max(1.0)
+        } else {
+            f32::INFINITY
+        };
+        if excess > ROUNDING {
+            differ += 1;
+        }
+        if excess > worst.0 {
+            worst = (excess, i);
+        }
+    }
+    let n = cpu.pixels.len();
+    let mean = cpu
+        .pixels
+        .iter()
+        .map(|p| p.element_sum() as f64)
+        .sum::<f64>()
+        / n as f64;
+    assert!(mean > 1e-3, "{what}: the CPU image is black ({mean})");
+    let (w, i) = worst;
+    let at = (i as u32 % cpu.width, i as u32 / cpu.width);
+    eprintln!(
+        "{what}: {differ} of {n} pixels beyond {ROUNDING}; worst {w:.2e} at {at:?} \
+         (GPU {} CPU {})",
+        gpu.pixels[i], cpu.pixels[i]
+    );
+    assert!(
+        differ as f64 <= EDGE_SHARE * n as f64,
+        "{what}: {differ} of {n} pixels differ beyond rounding; worst {w} at {at:?}: GPU {} \
+         against CPU {}",
+        gpu.pixels[i],
+        cpu.pixels[i]
+    );
+    differ
 }

@@ -1,0 +1,198 @@
+//! Cylinders, cones, boxes and disks on the GPU (`kernels/shapes.wgsl`), and polygons (their
+//! triangulations), against the CPU's:
+//! nearest hits ray by ray (the same object, part and distance), and rendered scenes by block
+//! means under the path tracer and pixel by pixel under the ray tracer.
+
+mod support;
+
+use penumbra::math::Ray;
+use penumbra_gpu::layout::{prim_kind, GpuRay, NONE};
+use penumbra_gpu::trace::Tracer;
+use penumbra_gpu::upload::DeviceScene;
+use penumbra_gpu::GpuError;
+use std::path::Path;
+use support::*;
+
+/// Every kind in the `.test` format, placed by rotations, non-uniform scales and a mirror;
+/// a star-shaped polygon and an emissive one.
+const SHAPES: &str = "camera 0 3 8 0 0.6 0 0 1 0 40\n\
+    directional 0.3 1 0.6 2.5 2.5 2.5\nenvcolor 0.2 0.22 0.25\n\
+    diffuse 0.6 0.6 0.6\nbox -5 -0.2 -4 5 0 5\n\
+    diffuse 0.75 0.2 0.15\ncylinder -2.6 0 0 0.6 1.6\n\
+    pushTransform\ntranslate -1.1 0.45 1.6\nrotate 1 0 0 90\nscale 1 1 0.6\n\
+    diffuse 0.9 0.9 0.9\ncylinder 0 -0.6 0 0.45 1.2 open\npopTransform\n\
+    diffuse 0.2 0.65 0.25\ncone 0 0 -0.5 0.8 2.0\n\
+    pushTransform\ntranslate 1.2 0.3 1.8\nscale -1 1 1\nrotate 0 0 1 70\n\
+    cone 0 -0.3 0 0.3 0.9 open\npopTransform\n\
+    pushTransform\ntranslate 2.3 0.6 0.2\nrotate 0 1 0 35\nscale 1.2 0.6 0.8\n\
+    diffuse 0.2 0.3 0.8\nbox -0.5 -1 -0.5 0.5 1 0.5\npopTransform\n\
+    diffuse 0.85 0.75 0.2\ndisk -0.2 0.01 2.6 0 1 0 0.5\n\
+    pushTransform\ntranslate 0.6 1.6 -1\nrotate 1 0 0 60\nscale 1 2 1\n\
+    disk 0 0 0 0 0 1 0.4\npopTransform\n\
+    vertex 0 1 0\nvertex 0.24 0.33 0\nvertex 0.95 0.31 0\nvertex 0.38 -0.12 0\n\
+    vertex 0.59 -0.81 0\nvertex 0 -0.4 0\nvertex -0.59 -0.81 0\nvertex -0.38 -0.12 0\n\
+    vertex -0.95 0.31 0\nvertex -0.24 0.33 0\n\
+    pushTransform\ntranslate -1.2 2.3 -1.2\nrotate 0 1 0 25\nscale 0.7 0.7 0.7\n\
+    diffuse 0.8 0.7 0.2\npolygon 0 1 2 3 4 5 6 7 8 9\npopTransform\n\
+    vertex -1 3.5 -1\nvertex 1 3.5 -1\nvertex 0 3.5 1\n\
+    diffuse 0 0 0\nemission 2 1.8 1.5\npolygon 10 11 12\nemission 0 0 0\n";
+
+/// pbrt's cut shapes: tubes of `phimax`, a disk with a hole and a disk sector.
+const PBRT_SHAPES: &str = "LookAt 0 1 -6  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 45\n\
+    WorldBegin\nLightSource \"distant\" \"point3 to\" [0 -1 1] \"rgb L\" [3 3 3]\n\
+    Material \"diffuse\" \"rgb reflectance\" [0.7 0.5 0.3]\n\
+    AttributeBegin\nTranslate -1.5 0 0\nRotate 70 1 0 0\n\
+    Shape \"cylinder\" \"float radius\" 0.6 \"float zmin\" -0.8 \"float zmax\" 0.8 \"float phimax\" 250\n\
+    AttributeEnd\n\
+    AttributeBegin\nTranslate 0.2 0 0\nRotate -30 0 1 0\n\
+    Shape \"disk\" \"float radius\" 0.8 \"float innerradius\" 0.35\nAttributeEnd\n\
+    AttributeBegin\nTranslate 1.6 0.2 0.5\nRotate 20 1 0 0\n\
+    Shape \"disk\" \"float radius\" 0.7 \"float phimax\" 200\nAttributeEnd\n\
+    AttributeBegin\nTranslate 0 -1 0\nRotate -90 1 0 0\n\
+    Shape \"disk\" \"float radius\" 5\nAttributeEnd\n";
+
+fn shapes_scene(integrator: &str, size: u32) -> penumbra::Scene {
+    let text = format!("size {size} {size}\nintegrator {integrator}\nmaxdepth 3\n{SHAPES}");
+    load_text(&format!("shapes-{integrator}"), &text, size, size)
+}
+
+fn pbrt_scene() -> penumbra::Scene {
+    let path =
+        std::env::temp_dir().join(format!("penumbra-gpu-shapes-{}.pbrt", std::process::id()));
+    std::fs::write(&path, PBRT_SHAPES).unwrap();
+    let scene = load(&path, 16, 16);
+    let _ = std::fs::remove_file(&path);
+    scene
+}
+
+/// The GPU's nearest hits against `Scene::intersect`: hit or miss alike, and where both
+/// hit, the same object and part at the same distance (to 1e-4 of it).
+fn hits_conform(what: &str, scene: &penumbra::Scene, n: usize) {
+    let Some(gpu) = gpu() else { return };
+    let device = DeviceScene::new(&gpu, penumbra_gpu::prepare(scene).unwrap()).unwrap();
+    let tracer = Tracer::new(&gpu, &device).unwrap();
+    let b = scene.bounds();
+    let (centre, radius) = ((b.min + b.max) * 0.5, (b.max - b.min).length());
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut u = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let rays: Vec<Ray> = (0..n)
+        .map(|_| {
+            let z = 2.0 * u() - 1.0;
+            let phi = std::f32::consts::TAU * u();
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            let origin = centre + radius * glam::Vec3::new(s * phi.cos(), z, s * phi.sin());
+            let target = b.min + (b.max - b.min) * glam::Vec3::new(u(), u(), u());
+            Ray::new(origin, target - origin)
+        })
+        .collect();
+    let gpu_rays: Vec<GpuRay> = rays
+        .iter()
+        .map(|r| GpuRay {
+            origin: r.origin.to_array(),
+            t_min: r.t_min,
+            dir: r.dir.to_array(),
+            t_max: r.t_max,
+        })
+        .collect();
+    let hits = tracer.trace(&gpu_rays).unwrap();
+    let (mut hit_count, mut disagree) = (0, 0);
+    for (ray, g) in rays.iter().zip(&hits) {
+        let same = match (scene.intersect(ray), g.prim) {
+            (None, NONE) => true,
+            (Some(c), p) if p != NONE => {
+                hit_count += 1;
+                let (object, _) = device.data.origin[p as usize];
+                // A shape's part rides in u; a triangle's u is barycentric.
+                let shape = device.data.prims[p as usize].kind >= prim_kind::CYLINDER;
+                let part = !shape || g.u as u32 == c.prim;
+                object == c.object && part && (g.t - c.t).abs() <= 1e-4 * c.t
+            }
+            _ => false,
+        };
+        disagree += !same as usize;
+    }
+    // Rays that graze an edge may round to a hit in one test and a miss in the other.
+    assert!(
+        disagree * 2000 <= n,
+        "{what}: {disagree} of {n} rays disagree ({hit_count} hits)"
+    );
+    assert!(hit_count * 4 > n, "{what}: too few hits ({hit_count})");
+    eprintln!("{what}: {disagree} of {n} rays disagree ({hit_count} hits)");
+}
+
+#[test]
+fn gpu_hits_on_shapes_match_the_cpu() {
+    hits_conform(
+        "cylinders, cones, boxes, disks",
+        &shapes_scene("pathtracer", 8),
+        40_000,
+    );
+    hits_conform("pbrt's cut tubes and disks", &pbrt_scene(), 40_000);
+}
+
+#[test]
+fn shapes_under_the_path_tracer_match_the_cpu() {
+    let scene = shapes_scene("pathtracer", 32);
+    let Some(bias) = compare("shapes, path tracer", &scene, 32, 16, 8) else {
+        return;
+    };
+    assert!(bias < 0.15, "shapes: the comparison is too weak ({bias})");
+    let Some(bias) = compare("pbrt's cut shapes", &pbrt_scene(), 16, 12, 4) else {
+        return;
+    };
+    assert!(
+        bias < 0.15,
+        "pbrt shapes: the comparison is too weak ({bias})"
+    );
+}
+
+#[test]
+fn shapes_under_the_ray_tracer_match_the_cpu_pixel_by_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let scene = shapes_scene("raytracer", 48);
+    assert_per_pixel(
+        "shapes, ray tracer",
+        &render_gpu(&gpu, &scene, 1, 1),
+        &render_cpu(&scene, 1, 1),
+    );
+}
+
+#[test]
+fn what_the_shapes_lack_is_refused_by_name() {
+    let refusal = |scene: &penumbra::Scene| match penumbra_gpu::prepare(scene) {
+        Err(GpuError::Unsupported(what)) => what,
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("accepted"),
+    };
+    let both = PBRT_SHAPES.replace(
+        "\"float innerradius\" 0.35",
+        "\"float innerradius\" 0.35 \"float phimax\" 300",
+    );
+    let path = std::env::temp_dir().join(format!("penumbra-gpu-cut-{}.pbrt", std::process::id()));
+    std::fs::write(&path, both).unwrap();
+    let scene = load(Path::new(&path), 8, 8);
+    let _ = std::fs::remove_file(&path);
+    assert!(refusal(&scene).contains("both a hole and a cut"));
+    let glowing = load_text(
+        "glowing-cylinder",
+        "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n\
+         emission 1 1 1\ncylinder 0 0 0 1 1\n",
+        8,
+        8,
+    );
+    assert!(refusal(&glowing).contains("curved emitters"));
+    let textured = load_text(
+        "textured-polygon",
+        "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n\
+         checkerboard board 1 1 1 0 0 0 4 4\ndiffusemap board\n\
+         vertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\npolygon 0 1 2 3\n",
+        8,
+        8,
+    );
+    assert!(refusal(&textured).contains("textures, cut-outs and one-sided surfaces on polygons"));
+}
