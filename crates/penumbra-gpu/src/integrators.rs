@@ -27,6 +27,8 @@ const SHARED: &str = concat!(
     "\n",
     include_str!("kernels/lights.wgsl"),
     "\n",
+    include_str!("kernels/shape_lights.wgsl"),
+    "\n",
     include_str!("kernels/environment.wgsl"),
     "\n",
     include_str!("kernels/textures.wgsl"),

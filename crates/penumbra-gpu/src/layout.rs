@@ -146,6 +146,10 @@ pub mod emitter_kind {
     pub const TRIANGLE: u32 = 1;
     /// A sphere emitting outward: `p0` the centre, `p1.x` the radius; `area` its area.
     pub const SPHERE: u32 = 2;
+    /// A cylinder, cone, box or disk emitting outward (a disk toward its normal): the bits
+    /// of `p0.x` are the index of its record among the primitives (`kernels/shape_lights.wgsl`
+    /// samples it from there); `area` its world area.
+    pub const SHAPE: u32 = 3;
 }
 
 /// An area emitter for light sampling (planar, or a sphere).

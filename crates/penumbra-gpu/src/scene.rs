@@ -339,7 +339,7 @@ impl SceneData {
                     plainly_shaded(scene, object.material, "cylinders, cones, boxes and disks")?;
                     let material = materials.index(object.material)?;
                     pending.push(Pending {
-                        prim: crate::shapes::shape_prim(p, material)?,
+                        prim: crate::shapes::shape_prim(p, material, emitter(0))?,
                         bounds: p.bounds(),
                         origin: (o32, 0),
                     });
@@ -376,11 +376,11 @@ impl SceneData {
                         emitter_kind::SPHERE,
                         [s.center, Vec3::new(s.radius, 0.0, 0.0), Vec3::ZERO],
                     ),
-                    _ => {
+                    // Its record's index is filled in once the tree has ordered the records.
+                    EmitterShape::Primitive(_) => (emitter_kind::SHAPE, [Vec3::ZERO; 3]),
+                    EmitterShape::Ellipsoid(_) => {
                         return Err(GpuError::Unsupported(
-                            "curved emitters other than spheres (emissive ellipsoids, \
-                             cylinders, cones, boxes and disks)"
-                                .into(),
+                            "emissive ellipsoids (curved emitters other than spheres)".into(),
                         ))
                     }
                 };
@@ -408,6 +408,7 @@ impl SceneData {
             ..SceneData::default()
         };
         data.build_tree(pending)?;
+        data.link_shape_emitters();
         data.texturing = Texturing::new(scene, &data, &used)?;
         let integrator = scene.settings.integrator;
         let shades_textures = matches!(
@@ -429,6 +430,19 @@ impl SceneData {
     }
 
     /// Builds the binary tree over `pending` and lays it out depth first.
+    /// Points each shape emitter at its record, now in leaf order
+    /// ([`emitter_kind::SHAPE`]).
+    fn link_shape_emitters(&mut self) {
+        for (i, p) in self.prims.iter().enumerate() {
+            if p.kind < prim_kind::CYLINDER {
+                continue;
+            }
+            if let Some(e) = self.emitters.get_mut(p.emitter as usize) {
+                e.p0[0] = f32::from_bits(i as u32);
+            }
+        }
+    }
+
     fn build_tree(&mut self, pending: Vec<Pending>) -> Result<()> {
         let bounds: Vec<Aabb> = pending.iter().map(|p| p.bounds).collect();
         let config = BuildConfig {

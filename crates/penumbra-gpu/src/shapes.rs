@@ -8,9 +8,8 @@ use glam::{Mat4, Vec3, Vec4};
 use penumbra::geometry::{Geom, Primitive};
 use std::f32::consts::TAU;
 
-/// The record of `p` with `material` (emissive shapes are refused with the emitters: the
-/// record names none).
-pub fn shape_prim(p: &Primitive, material: u32) -> Result<GpuPrim> {
+/// The record of `p` with `material` and `emitter` (or [`NONE`]).
+pub fn shape_prim(p: &Primitive, material: u32, emitter: u32) -> Result<GpuPrim> {
     let (kind, local, parameter) = match p.geom {
         Geom::Cylinder(c) => {
             let local = Mat4::from_scale(Vec3::new(1.0 / c.radius, 1.0 / c.height, 1.0 / c.radius))
@@ -69,7 +68,7 @@ pub fn shape_prim(p: &Primitive, material: u32) -> Result<GpuPrim> {
         rows: [row(0), row(1), row(2)],
         kind,
         material,
-        emitter: NONE,
+        emitter,
         normals: parameter,
     })
 }

@@ -261,16 +261,19 @@ fn what_the_gpu_lacks_is_refused_by_name() {
                 quadLight -1 2 -1 0 0 2 2 0 0 1 1 1\n";
     let text = |name: &str, text: String| load_text(name, &text, 8, 8);
     for (what, scene, named) in [
-        // Textured, under the ray tracer: only the path kernel looks textures up.
+        // Textured, under the ray tracer: only the path and direct kernels look textures up.
         (
             "orthographic.test",
             file("orthographic.test"),
             "textures, cut-outs and one-sided surfaces under the raytracer integrator",
         ),
         (
-            "primitives.test",
-            file("primitives.test"),
-            "curved emitters",
+            "a glowing ellipsoid",
+            text(
+                "ellipsoid-light",
+                format!("{base}emission 1 1 1\nscale 2 1 1\nsphere 0 0 0 1\n"),
+            ),
+            "emissive ellipsoids",
         ),
         (
             "a thin pane",

@@ -162,6 +162,46 @@ fn shapes_under_the_ray_tracer_match_the_cpu_pixel_by_pixel() {
     );
 }
 
+/// Every shape as a light: a cylinder, a cone, a box and a disk with a hole glowing (the
+/// box two-sided), over a floor and a sphere that catch their light, seen directly, sampled
+/// by next event estimation and weighed by MIS on the rays that hit them.
+#[test]
+fn shapes_as_lights_match_the_cpu() {
+    let text = "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 3\n\
+        camera 0 2.5 6 0 0.5 0 0 1 0 45\n\
+        diffuse 0.7 0.7 0.7\nbox -4 -0.2 -4 4 0 4\nsphere 0 0.6 0 0.6\n\
+        diffuse 0 0 0\nemission 3 1 0.5\n\
+        pushTransform\ntranslate -1.8 0.5 -0.5\nrotate 0 0 1 40\nscale 1 1.5 0.6\n\
+        cylinder 0 -0.4 0 0.25 0.8\npopTransform\n\
+        emission 0.5 2 1\ncone 1.6 0 -0.8 0.4 1.2\n\
+        twosided on\nemission 1 1 3\n\
+        pushTransform\ntranslate 0.9 1.8 0.6\nrotate 1 1 0 30\nbox -0.2 -0.2 -0.2 0.2 0.2 0.2\n\
+        popTransform\ntwosided off\n";
+    let scene = load_text("shape-lights", text, 32, 32);
+    let Some(bias) = compare("shapes as lights", &scene, 32, 16, 8) else {
+        return;
+    };
+    assert!(
+        bias < 0.15,
+        "shape lights: the comparison is too weak ({bias})"
+    );
+}
+
+#[test]
+fn the_primitives_example_matches_the_cpu() {
+    // scenes/primitives.test: every primitive of the course, a disk light and a triangle
+    // polygon light.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/primitives.test");
+    let scene = load(&path, 40, 30);
+    let Some(bias) = compare("primitives.test", &scene, 16, 16, 10) else {
+        return;
+    };
+    assert!(
+        bias < 0.15,
+        "primitives.test: the comparison is too weak ({bias})"
+    );
+}
+
 #[test]
 fn what_the_shapes_lack_is_refused_by_name() {
     let refusal = |scene: &penumbra::Scene| match penumbra_gpu::prepare(scene) {
@@ -178,14 +218,6 @@ fn what_the_shapes_lack_is_refused_by_name() {
     let scene = load(Path::new(&path), 8, 8);
     let _ = std::fs::remove_file(&path);
     assert!(refusal(&scene).contains("both a hole and a cut"));
-    let glowing = load_text(
-        "glowing-cylinder",
-        "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n\
-         emission 1 1 1\ncylinder 0 0 0 1 1\n",
-        8,
-        8,
-    );
-    assert!(refusal(&glowing).contains("curved emitters"));
     let textured = load_text(
         "textured-polygon",
         "size 8 8\nintegrator pathtracer\ncamera 0 0 5 0 0 0 0 1 0 45\n\

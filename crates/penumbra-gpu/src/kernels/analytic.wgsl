@@ -61,6 +61,10 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             l += kd * e.radiance * sphere_irradiance(e.p0, e.p1.x, x, n);
             continue;
         }
+        // The CPU's closed forms leave other curved lights out (Emitter::vertices has none).
+        if e.kind == EMITTER_SHAPE {
+            continue;
+        }
         // One-sided lights illuminate only what lies in front of them.
         if e.two_sided == 0u && dot(x - e.p0, e.normal) <= 0.0 {
             continue;

@@ -56,7 +56,23 @@ fn sphere_cone(e: Emitter, x: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(sin2, sin2 / (1.0 + sqrt(1.0 - sin2)));
 }
 
+// Solid-angle density at p of choosing the point q (normal n) of shape emitter e by area.
+fn shape_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
+    let to = q - p;
+    let d2 = dot(to, to);
+    let facing = -dot(to, n);
+    let c = select(facing, abs(facing), e.two_sided != 0u);
+    if c > 0.0 && d2 > 0.0 {
+        return d2 * sqrt(d2) * shape_area_density(prims[bitcast<u32>(e.p0.x)], n) / c;
+    }
+    return 0.0;
+}
+
 fn emitter_sample(e: Emitter, x: vec3<f32>, u: vec2<f32>) -> EmitterPoint {
+    if e.kind == EMITTER_SHAPE {
+        let s = shape_sample(prims[bitcast<u32>(e.p0.x)], u);
+        return EmitterPoint(s[0], s[1], shape_pdf(e, x, s[0], s[1]));
+    }
     if e.kind == EMITTER_PARALLELOGRAM {
         let q = e.p0 + e.p1 * u.x + e.p2 * u.y;
         return EmitterPoint(q, e.normal, area_pdf(e, x, q, e.normal));
@@ -97,6 +113,9 @@ fn emitter_sample(e: Emitter, x: vec3<f32>, u: vec2<f32>) -> EmitterPoint {
 
 // The density of emitter_sample at x choosing the point q (normal n) (Emitter::pdf_from).
 fn emitter_pdf(e: Emitter, x: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
+    if e.kind == EMITTER_SHAPE {
+        return shape_pdf(e, x, q, n);
+    }
     if e.kind == EMITTER_SPHERE {
         let cone = sphere_cone(e, x);
         if cone.x > 0.0 {

@@ -135,6 +135,8 @@ const SHADOW_T_MAX: f32 = 0.9999;
 const EMITTER_PARALLELOGRAM: u32 = 0u;
 const EMITTER_TRIANGLE: u32 = 1u;
 const EMITTER_SPHERE: u32 = 2u;
+// A cylinder, cone, box or disk: the bits of p0.x are the index of its record in prims.
+const EMITTER_SHAPE: u32 = 3u;
 // The largest f32 below 1: a number stretched over a kind's share stays below 1.
 const ONE_MINUS_EPSILON: f32 = 0.99999994;
 
