@@ -139,15 +139,7 @@ pub fn bench(
         gpu.adapter
     );
     for (set, rays) in sets {
-        let gpu_rays: Vec<GpuRay> = rays
-            .iter()
-            .map(|r| GpuRay {
-                origin: r.origin.to_array(),
-                t_min: r.t_min,
-                dir: r.dir.to_array(),
-                t_max: r.t_max,
-            })
-            .collect();
+        let gpu_rays: Vec<GpuRay> = rays.iter().map(GpuRay::from).collect();
         let mut best = f64::INFINITY;
         for _ in 0..3 {
             let t = std::time::Instant::now();

@@ -2,6 +2,7 @@
 //! with the adapter's real limits whose errors come back as values, never as panics.
 
 use crate::error::{GpuError, Result};
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -143,7 +144,13 @@ pub struct Gpu {
     pub adapter: AdapterSummary,
     /// Why the device was lost or what error escaped every scope, if either happened.
     fault: Arc<Mutex<Option<String>>>,
+    /// The render kernels compiled so far, by label: a device compiles each once, however
+    /// many renders it runs (a CPU Vulkan driver takes seconds per kernel).
+    kernels: Mutex<HashMap<&'static str, Kernel>>,
 }
+
+/// A compiled render kernel and the layout of its bind group.
+pub type Kernel = (wgpu::ComputePipeline, wgpu::BindGroupLayout);
 
 impl Gpu {
     /// Opens a device on the adapter that `policy` and `PENUMBRA_ADAPTER` choose, with every
@@ -188,7 +195,30 @@ impl Gpu {
             queue,
             adapter: summary,
             fault,
+            kernels: Mutex::new(HashMap::new()),
         })
+    }
+
+    /// The kernel `label`, compiled by `compile` the first time this device asks for it.
+    pub fn kernel(
+        &self,
+        label: &'static str,
+        compile: impl FnOnce() -> Result<Kernel>,
+    ) -> Result<Kernel> {
+        if let Some(k) = self
+            .kernels
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(label)
+        {
+            return Ok(k.clone());
+        }
+        let k = compile()?;
+        self.kernels
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(label, k.clone());
+        Ok(k)
     }
 
     /// The device's limits (the adapter's own).

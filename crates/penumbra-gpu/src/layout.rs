@@ -358,6 +358,17 @@ pub struct GpuRay {
 }
 const _: () = assert!(std::mem::size_of::<GpuRay>() == 32);
 
+impl From<&penumbra::math::Ray> for GpuRay {
+    fn from(r: &penumbra::math::Ray) -> GpuRay {
+        GpuRay {
+            origin: r.origin.to_array(),
+            t_min: r.t_min,
+            dir: r.dir.to_array(),
+            t_max: r.t_max,
+        }
+    }
+}
+
 /// The answer to a [`GpuRay`]: the nearest hit's parameter, primitive (in traversal order;
 /// [`NONE`] for a miss) and barycentrics.
 #[repr(C)]

@@ -251,7 +251,9 @@ pub fn render(
         (&texels, Binding::Read),
     ];
     let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
-    let (pipeline, layout) = kernel_pipeline(gpu, integrator, &kinds)?;
+    let (pipeline, layout) = gpu.kernel(integrator.label(), || {
+        kernel_pipeline(gpu, integrator, &kinds)
+    })?;
     let bind = gpu.scoped("binding the scene", || {
         let entries: Vec<_> = (0u32..)
             .zip(&bindings)

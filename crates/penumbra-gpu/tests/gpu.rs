@@ -4,11 +4,8 @@
 
 mod support;
 
-use penumbra::math::{Ray, Vec3};
+use penumbra::math::Vec3;
 use penumbra::test_support::shared_path;
-use penumbra_gpu::layout::{GpuRay, NONE};
-use penumbra_gpu::trace::Tracer;
-use penumbra_gpu::upload::DeviceScene;
 use penumbra_gpu::GpuError;
 use support::*;
 
@@ -320,69 +317,6 @@ fn a_partial_sphere_is_refused_by_name_and_a_whole_one_is_not() {
     }
     let whole = load_text("whole-sphere", &text(" -1 1 360"), 8, 8);
     assert!(penumbra_gpu::prepare(&whole).is_ok());
-}
-
-/// Rays from a sphere about `scene`'s bounds toward points inside them.
-fn rays_into(scene: &penumbra::Scene, n: usize) -> Vec<Ray> {
-    let b = scene.bounds();
-    let (centre, radius) = ((b.min + b.max) * 0.5, (b.max - b.min).length());
-    let mut rng = penumbra::sampling::Pcg32::new(7, 11);
-    let mut u = || rng.next_f32();
-    (0..n)
-        .map(|_| {
-            let z = 2.0 * u() - 1.0;
-            let phi = std::f32::consts::TAU * u();
-            let r = (1.0 - z * z).max(0.0).sqrt();
-            let origin = centre + Vec3::new(r * phi.cos(), r * phi.sin(), z) * radius;
-            let target = b.min + (b.max - b.min) * Vec3::new(u(), u(), u());
-            Ray::new(origin, target - origin)
-        })
-        .collect()
-}
-
-/// The GPU tree's nearest hits against `Scene::intersect`: the same primitive, or where the
-/// primitives differ a tie in t (the two triangle tests round differently at shared edges).
-fn conforms(what: &str, scene: &penumbra::Scene, n: usize) {
-    let Some(gpu) = gpu() else { return };
-    let data = penumbra_gpu::scene::SceneData::from_scene(scene).unwrap();
-    let device = DeviceScene::new(&gpu, data).unwrap();
-    let tracer = Tracer::new(&gpu, &device).unwrap();
-    let rays = rays_into(scene, n);
-    let gpu_rays: Vec<GpuRay> = rays
-        .iter()
-        .map(|r| GpuRay {
-            origin: r.origin.to_array(),
-            t_min: r.t_min,
-            dir: r.dir.to_array(),
-            t_max: r.t_max,
-        })
-        .collect();
-    let hits = tracer.trace(&gpu_rays).unwrap();
-    let (mut hit_count, mut disagree) = (0, 0);
-    for (ray, g) in rays.iter().zip(&hits) {
-        let c = scene.intersect(ray);
-        let same = match (c, g.prim) {
-            (None, NONE) => true,
-            (Some(c), p) if p != NONE => {
-                hit_count += 1;
-                let origin = device.data.origin[p as usize];
-                origin == (c.object, c.prim) || (g.t - c.t).abs() <= 1e-4 * c.t
-            }
-            _ => false,
-        };
-        if !same {
-            disagree += 1;
-        }
-    }
-    // Edge and silhouette rays may round to a hit in one test and a miss in the other.
-    assert!(
-        disagree * 2000 <= n,
-        "{what}: {disagree} of {n} rays disagree ({hit_count} hits)"
-    );
-    assert!(
-        hit_count * 10 > n,
-        "{what}: too few hits ({hit_count}) to test much"
-    );
 }
 
 #[test]

@@ -8,7 +8,7 @@ mod support;
 #[path = "support/textures.rs"]
 mod texture_support;
 
-use penumbra::{Image, Scene};
+use penumbra::Scene;
 use penumbra_gpu::textures::{map_slot, TexturingHeader};
 use std::path::Path;
 use support::*;
@@ -58,17 +58,7 @@ fn textures_cut_outs_and_emission_maps_under_direct_match_the_cpu() {
     let dir = scratch("direct-textures");
     let scene = direct_scene(&dir);
     let (spp, seeds, block) = (8, 12, 8);
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
-    let on_gpu: Vec<Image> = (0..seeds)
-        .map(|s| render_gpu(&gpu, &scene, spp, s))
-        .collect();
-    let bias = assert_same_in_expectation("direct, textured", &on_gpu, &cpu, block, ALPHA, 0.25);
-    eprintln!(
-        "direct, textured: GPU = CPU in expectation; smallest bias detected {:.1} %",
-        100.0 * bias
-    );
+    let (bias, cpu) = compare_on(&gpu, "direct, textured", &scene, (spp, seeds, block));
     assert!(
         bias < 0.15,
         "direct, textured: the comparison is too weak ({bias})"

@@ -7,7 +7,7 @@ mod support;
 #[path = "support/textures.rs"]
 mod texture_support;
 
-use penumbra::{Image, Scene};
+use penumbra::Scene;
 use penumbra_gpu::textures::{map_flag, map_slot};
 use std::path::Path;
 use support::*;
@@ -68,14 +68,11 @@ fn normal_and_bump_maps_match_the_cpu() {
         "the OBJ quad has MikkTSpace tangents"
     );
     let (spp, seeds, block) = (16, 12, 8);
-    let bias = compare("normal maps", &scene, spp, seeds, block).expect("an adapter");
+    let (bias, cpu) = compare_on(&gpu, "normal maps", &scene, (spp, seeds, block));
     assert!(
         bias < 0.15,
         "normal maps: the comparison is too weak ({bias})"
     );
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
     let mutations: [(&str, &Mutate); 2] = [
         ("normal and bump maps ignored", &|d| {
             edit_maps(d, |w| {

@@ -6,7 +6,7 @@ mod support;
 #[path = "support/textures.rs"]
 mod texture_support;
 
-use penumbra::{Image, Scene};
+use penumbra::Scene;
 use penumbra_gpu::textures::{map_slot, TexturingHeader};
 use std::path::Path;
 use support::*;
@@ -62,17 +62,7 @@ fn cut_outs_and_partial_opacity_match_the_cpu() {
     let dir = scratch("see-through");
     let scene = see_through_scene(&dir);
     let (spp, seeds, block) = (16, 16, 8);
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
-    let on_gpu: Vec<Image> = (0..seeds)
-        .map(|s| render_gpu(&gpu, &scene, spp, s))
-        .collect();
-    let bias = assert_same_in_expectation("see-through", &on_gpu, &cpu, block, ALPHA, 0.25);
-    eprintln!(
-        "see-through: GPU = CPU in expectation; smallest bias detected {:.1} %",
-        100.0 * bias
-    );
+    let (bias, cpu) = compare_on(&gpu, "see-through", &scene, (spp, seeds, block));
     assert!(
         bias < 0.15,
         "see-through: the comparison is too weak ({bias})"
@@ -146,14 +136,11 @@ fn one_sided_surfaces_match_the_cpu() {
     let scene = one_sided_scene(&dir);
     assert!(scene.materials.iter().any(|m| !m.double_sided));
     let (spp, seeds, block) = (16, 12, 8);
-    let bias = compare("one-sided", &scene, spp, seeds, block).expect("an adapter");
+    let (bias, cpu) = compare_on(&gpu, "one-sided", &scene, (spp, seeds, block));
     assert!(
         bias < 0.15,
         "one-sided: the comparison is too weak ({bias})"
     );
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
     let both_sides: [(&str, &Mutate); 1] = [("both sides seen", &|d| {
         edit_maps(d, |w| w[map_slot::DOUBLE_SIDED] = 1)
     })];

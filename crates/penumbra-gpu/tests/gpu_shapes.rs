@@ -1,14 +1,10 @@
 //! Cylinders, cones, boxes and disks on the GPU (`kernels/shapes.wgsl`), and polygons (their
 //! triangulations), against the CPU's:
-//! nearest hits ray by ray (the same object, part and distance), and rendered scenes by block
+//! nearest hits ray by ray (`support::conforms`: the same object, part and distance), and rendered scenes by block
 //! means under the path tracer and pixel by pixel under the ray tracer.
 
 mod support;
 
-use penumbra::math::Ray;
-use penumbra_gpu::layout::{prim_kind, GpuRay, NONE};
-use penumbra_gpu::trace::Tracer;
-use penumbra_gpu::upload::DeviceScene;
 use penumbra_gpu::GpuError;
 use std::path::Path;
 use support::*;
@@ -65,74 +61,14 @@ fn pbrt_scene() -> penumbra::Scene {
     scene
 }
 
-/// The GPU's nearest hits against `Scene::intersect`: hit or miss alike, and where both
-/// hit, the same object and part at the same distance (to 1e-4 of it).
-fn hits_conform(what: &str, scene: &penumbra::Scene, n: usize) {
-    let Some(gpu) = gpu() else { return };
-    let device = DeviceScene::new(&gpu, penumbra_gpu::prepare(scene).unwrap()).unwrap();
-    let tracer = Tracer::new(&gpu, &device).unwrap();
-    let b = scene.bounds();
-    let (centre, radius) = ((b.min + b.max) * 0.5, (b.max - b.min).length());
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut u = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let rays: Vec<Ray> = (0..n)
-        .map(|_| {
-            let z = 2.0 * u() - 1.0;
-            let phi = std::f32::consts::TAU * u();
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            let origin = centre + radius * glam::Vec3::new(s * phi.cos(), z, s * phi.sin());
-            let target = b.min + (b.max - b.min) * glam::Vec3::new(u(), u(), u());
-            Ray::new(origin, target - origin)
-        })
-        .collect();
-    let gpu_rays: Vec<GpuRay> = rays
-        .iter()
-        .map(|r| GpuRay {
-            origin: r.origin.to_array(),
-            t_min: r.t_min,
-            dir: r.dir.to_array(),
-            t_max: r.t_max,
-        })
-        .collect();
-    let hits = tracer.trace(&gpu_rays).unwrap();
-    let (mut hit_count, mut disagree) = (0, 0);
-    for (ray, g) in rays.iter().zip(&hits) {
-        let same = match (scene.intersect(ray), g.prim) {
-            (None, NONE) => true,
-            (Some(c), p) if p != NONE => {
-                hit_count += 1;
-                let (object, _) = device.data.origin[p as usize];
-                // A shape's part rides in u; a triangle's u is barycentric.
-                let shape = device.data.prims[p as usize].kind >= prim_kind::CYLINDER;
-                let part = !shape || g.u as u32 == c.prim;
-                object == c.object && part && (g.t - c.t).abs() <= 1e-4 * c.t
-            }
-            _ => false,
-        };
-        disagree += !same as usize;
-    }
-    // Rays that graze an edge may round to a hit in one test and a miss in the other.
-    assert!(
-        disagree * 2000 <= n,
-        "{what}: {disagree} of {n} rays disagree ({hit_count} hits)"
-    );
-    assert!(hit_count * 4 > n, "{what}: too few hits ({hit_count})");
-    eprintln!("{what}: {disagree} of {n} rays disagree ({hit_count} hits)");
-}
-
 #[test]
 fn gpu_hits_on_shapes_match_the_cpu() {
-    hits_conform(
+    conforms(
         "cylinders, cones, boxes, disks",
         &shapes_scene("pathtracer", 8),
         40_000,
     );
-    hits_conform("pbrt's cut tubes and disks", &pbrt_scene(), 40_000);
+    conforms("pbrt's cut tubes and disks", &pbrt_scene(), 40_000);
 }
 
 #[test]

@@ -9,7 +9,7 @@ mod support;
 mod texture_support;
 
 use penumbra::texture::Footprint;
-use penumbra::{Image, Scene};
+use penumbra::Scene;
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::texture_probe::{probe, TextureProbe, POINT};
 use penumbra_gpu::textures::{GpuTexture, TexturingHeader};
@@ -239,17 +239,8 @@ fn textured_floors_match_the_cpu_and_mutations_are_caught() {
     // full-resolution lookups vary more within a pixel.
     for (settings, block) in [("mipmap on", 2), ("mipmap off", 4)] {
         let scene = stripes_scene(&dir, settings);
-        let cpu: Vec<Image> = (0..seeds)
-            .map(|s| render_cpu(&scene, spp, 1000 + s))
-            .collect();
-        let same: Vec<Image> = (0..seeds)
-            .map(|s| render_gpu(&gpu, &scene, spp, s))
-            .collect();
-        let bias = assert_same_in_expectation(settings, &same, &cpu, block, ALPHA, 0.25);
-        eprintln!(
-            "stripes, {settings}: GPU = CPU in expectation; smallest bias detected {:.1} %",
-            100.0 * bias
-        );
+        let what = format!("stripes, {settings}");
+        let (bias, cpu) = compare_on(&gpu, &what, &scene, (spp, seeds, block));
         assert!(
             bias < 0.15,
             "{settings}: the comparison is too weak ({bias})"
@@ -319,17 +310,7 @@ fn textures_seen_in_mirrors_and_after_bounces_match_the_cpu() {
     let dir = scratch("bounces");
     let scene = bounces_scene(&dir);
     let (spp, seeds, block) = (16, 16, 8);
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
-    let on_gpu: Vec<Image> = (0..seeds)
-        .map(|s| render_gpu(&gpu, &scene, spp, s))
-        .collect();
-    let bias = assert_same_in_expectation("bounces", &on_gpu, &cpu, block, ALPHA, 0.25);
-    eprintln!(
-        "bounces: GPU = CPU in expectation; smallest bias detected {:.1} %",
-        100.0 * bias
-    );
+    let (bias, cpu) = compare_on(&gpu, "bounces", &scene, (spp, seeds, block));
     assert!(bias < 0.1, "bounces: the comparison is too weak ({bias})");
     // The cone's width matters here: the mutations read coarser or finer levels.
     let mutations: [(&str, &Mutate); 2] = [
@@ -378,17 +359,7 @@ fn the_emission_map_example_matches_the_cpu() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/emission_map.test");
     let scene = load(&path, 32, 24);
     let (spp, seeds, block) = (16, 12, 8);
-    let cpu: Vec<Image> = (0..seeds)
-        .map(|s| render_cpu(&scene, spp, 1000 + s))
-        .collect();
-    let on_gpu: Vec<Image> = (0..seeds)
-        .map(|s| render_gpu(&gpu, &scene, spp, s))
-        .collect();
-    let bias = assert_same_in_expectation("emission map", &on_gpu, &cpu, block, ALPHA, 0.25);
-    eprintln!(
-        "emission map: GPU = CPU in expectation; smallest bias detected {:.1} %",
-        100.0 * bias
-    );
+    let (bias, cpu) = compare_on(&gpu, "emission map", &scene, (spp, seeds, block));
     assert!(
         bias < 0.15,
         "emission map: the comparison is too weak ({bias})"

@@ -6,8 +6,12 @@
 use penumbra::format::overrides::Overrides;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
+use penumbra::math::{Ray, Vec3};
 use penumbra::test_support::{skip, SkipReason};
 use penumbra::{Image, RenderOptions, Scene};
+use penumbra_gpu::layout::{prim_kind, GpuRay, NONE};
+use penumbra_gpu::trace::Tracer;
+use penumbra_gpu::upload::DeviceScene;
 use penumbra_gpu::{AdapterPolicy, Gpu, GpuError};
 use std::path::Path;
 
@@ -232,9 +236,18 @@ pub fn compare(
     block: u32,
 ) -> Option<f64> {
     let gpu = gpu()?;
-    let on_gpu: Vec<_> = (0..seeds)
-        .map(|s| render_gpu(&gpu, scene, spp, s))
-        .collect();
+    Some(compare_on(&gpu, what, scene, (spp, seeds, block)).0)
+}
+
+/// [`compare`] on `gpu` at (spp, seeds, block), with the CPU renders, for changed uploads
+/// to be compared with them too.
+pub fn compare_on(
+    gpu: &Gpu,
+    what: &str,
+    scene: &penumbra::Scene,
+    (spp, seeds, block): (u32, u64, u32),
+) -> (f64, Vec<Image>) {
+    let on_gpu: Vec<_> = (0..seeds).map(|s| render_gpu(gpu, scene, spp, s)).collect();
     let on_cpu: Vec<_> = (0..seeds)
         .map(|s| render_cpu(scene, spp, 1000 + s))
         .collect();
@@ -243,7 +256,7 @@ pub fn compare(
         "{what}: GPU = CPU in expectation; smallest bias detected {:.1} %",
         100.0 * bias
     );
-    Some(bias)
+    (bias, on_cpu)
 }
 
 /// A small equirectangular map written as EXR: a sky that brightens toward +Y and a sun of
@@ -373,4 +386,70 @@ pub fn assert_per_pixel(what: &str, gpu: &Image, cpu: &Image) -> usize {
         cpu.pixels[i]
     );
     differ
+}
+
+/// Rays from a sphere about `scene`'s bounds toward points inside them.
+pub fn rays_into(scene: &Scene, n: usize) -> Vec<Ray> {
+    let b = scene.bounds();
+    let (centre, radius) = ((b.min + b.max) * 0.5, (b.max - b.min).length());
+    let mut rng = penumbra::sampling::Pcg32::new(7, 11);
+    let mut u = || rng.next_f32();
+    (0..n)
+        .map(|_| {
+            let z = 2.0 * u() - 1.0;
+            let phi = std::f32::consts::TAU * u();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let origin = centre + Vec3::new(r * phi.cos(), r * phi.sin(), z) * radius;
+            let target = b.min + (b.max - b.min) * Vec3::new(u(), u(), u());
+            Ray::new(origin, target - origin)
+        })
+        .collect()
+}
+
+/// The GPU tree's nearest hits against `Scene::intersect` for `n` rays into `scene`: hit or
+/// miss alike, and where both hit, at the same distance (to 1e-4 of it) on the same
+/// primitive (a shape's part riding in u, as the CPU's hit names it), but for ties at shared
+/// edges, where the two tests round differently.
+pub fn conforms(what: &str, scene: &Scene, n: usize) {
+    let Some(gpu) = gpu() else { return };
+    let data = penumbra_gpu::scene::SceneData::from_scene(scene).unwrap();
+    let device = DeviceScene::new(&gpu, data).unwrap();
+    let tracer = Tracer::new(&gpu, &device).unwrap();
+    let rays = rays_into(scene, n);
+    let gpu_rays: Vec<GpuRay> = rays.iter().map(GpuRay::from).collect();
+    let hits = tracer.trace(&gpu_rays).unwrap();
+    let (mut hit_count, mut disagree, mut ties) = (0, 0, 0);
+    for (ray, g) in rays.iter().zip(&hits) {
+        match (scene.intersect(ray), g.prim) {
+            (None, NONE) => {}
+            (Some(c), p) if p != NONE => {
+                hit_count += 1;
+                let (object, prim) = device.data.origin[p as usize];
+                let prim = match device.data.prims[p as usize].kind >= prim_kind::CYLINDER {
+                    true => g.u as u32,
+                    false => prim,
+                };
+                if (g.t - c.t).abs() > 1e-4 * c.t {
+                    disagree += 1;
+                } else if (object, prim) != (c.object, c.prim) {
+                    ties += 1;
+                }
+            }
+            _ => disagree += 1,
+        }
+    }
+    eprintln!("{what}: {disagree} of {n} rays disagree, {ties} ties ({hit_count} hits)");
+    // Edge and silhouette rays may round to a hit in one test and a miss in the other.
+    assert!(
+        disagree * 2000 <= n,
+        "{what}: {disagree} of {n} rays disagree ({hit_count} hits)"
+    );
+    assert!(
+        ties * 200 <= hit_count,
+        "{what}: {ties} of {hit_count} hits on another primitive at the same distance"
+    );
+    assert!(
+        hit_count * 10 > n,
+        "{what}: too few hits ({hit_count}) to test much"
+    );
 }
