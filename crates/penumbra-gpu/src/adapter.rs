@@ -266,6 +266,11 @@ impl Gpu {
         }
     }
 
+    /// Whether the device is still usable: not lost, and no error escaped every scope.
+    pub fn is_healthy(&self) -> bool {
+        self.check_fault().is_ok()
+    }
+
     fn check_fault(&self) -> Result<()> {
         match self.fault.lock().unwrap_or_else(|e| e.into_inner()).clone() {
             Some(m) => Err(GpuError::Lost(m)),

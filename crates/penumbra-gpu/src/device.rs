@@ -1,12 +1,35 @@
 //! Where a render runs, for the command line's `--device` and Python's `device=`: the adapter
 //! each choice asks for, and `auto`'s fallback to the CPU with its reason.
 
-use crate::adapter::{AdapterPolicy, Gpu};
+use crate::adapter::{AdapterPolicy, Gpu, ADAPTER_ENV};
 use crate::error::{GpuError, Result};
 use crate::render::GpuStats;
 use crate::scene::SceneData;
 use penumbra::film::Image;
 use penumbra::{RenderOptions, Scene};
+use std::sync::{Arc, Mutex};
+
+/// The devices this process has opened, by the policy and `PENUMBRA_ADAPTER` they were opened
+/// under: later renders reuse one while it is healthy, and with it the kernels it compiled
+/// (seconds each on a CPU Vulkan driver), as a Python session rendering again and again does.
+static OPENED: Mutex<Vec<Opened>> = Mutex::new(Vec::new());
+
+/// A device [`OPENED`] keeps: the policy and the `PENUMBRA_ADAPTER` it was opened under.
+type Opened = (AdapterPolicy, Option<String>, Arc<Gpu>);
+
+/// A device for `policy`: one this process opened before, if it is still healthy, else a
+/// new one.
+fn shared_device(policy: AdapterPolicy) -> Result<Arc<Gpu>> {
+    let wanted = std::env::var(ADAPTER_ENV).ok();
+    let mut opened = OPENED.lock().unwrap_or_else(|e| e.into_inner());
+    opened.retain(|(_, _, gpu)| gpu.is_healthy());
+    if let Some((_, _, gpu)) = opened.iter().find(|(p, w, _)| *p == policy && *w == wanted) {
+        return Ok(gpu.clone());
+    }
+    let gpu = Arc::new(Gpu::open(policy)?);
+    opened.push((policy, wanted, gpu.clone()));
+    Ok(gpu)
+}
 
 /// Where a render runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -38,7 +61,7 @@ impl Device {
 
 /// A GPU render made ready: the device opened and the scene flattened.
 pub struct GpuJob {
-    gpu: Gpu,
+    gpu: Arc<Gpu>,
     data: SceneData,
 }
 
@@ -67,7 +90,7 @@ pub fn place(device: Device, scene: &Scene, cpu_only: &[&str]) -> Result<Placeme
             return Err(GpuError::Unsupported(format!("{option} (a CPU option)")));
         }
         let data = crate::render::prepare(scene)?;
-        let gpu = Gpu::open(policy)?;
+        let gpu = shared_device(policy)?;
         Ok(GpuJob { gpu, data })
     };
     match (job(), device) {
@@ -83,6 +106,11 @@ impl GpuJob {
     /// The adapter's name.
     pub fn adapter(&self) -> &str {
         &self.gpu.adapter.name
+    }
+
+    /// The device it renders on (shared with the process's other renders on it).
+    pub fn device(&self) -> &Arc<Gpu> {
+        &self.gpu
     }
 
     /// Renders the job ([`crate::render::render`]): `progress(done, total)` after each

@@ -338,3 +338,32 @@ fn gpu_hits_match_the_cpu_on_the_bunny_and_on_spheres() {
     };
     conforms("bunny", &load(&bunny, 8, 8), 20_000);
 }
+
+#[test]
+fn renders_in_one_process_share_a_device_and_its_kernels() {
+    if gpu().is_none() {
+        return;
+    }
+    let scene = load_text(
+        "shared-device",
+        "size 8 8\nintegrator pathtracer\ncamera 0 0 4 0 0 0 0 1 0 45\n\
+         quadLight -1 2 -1 0 0 2 2 0 0 1 1 1\nsphere 0 0 0 1\n",
+        8,
+        8,
+    );
+    let job = || match penumbra_gpu::place(penumbra_gpu::Device::Gpu, &scene, &[]) {
+        Ok(penumbra_gpu::Placement::Gpu(job)) => job,
+        Ok(_) => panic!("placed on the CPU"),
+        Err(e) => panic!("{e}"),
+    };
+    let (first, second) = (job(), job());
+    assert!(std::sync::Arc::ptr_eq(first.device(), second.device()));
+    let options = penumbra::RenderOptions {
+        spp: Some(4),
+        ..Default::default()
+    };
+    let a = first.render(&scene, &options, &|_, _| {}).unwrap().0;
+    let b = second.render(&scene, &options, &|_, _| {}).unwrap().0;
+    // One device, one compiled kernel, the same image.
+    assert_eq!(a.pixels, b.pixels);
+}
