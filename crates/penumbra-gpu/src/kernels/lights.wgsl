@@ -25,12 +25,18 @@ fn pick_emitter(u: f32) -> u32 {
 // Solid-angle density at p of choosing the point q (normal n) of emitter e by area; 0 where
 // it faces away, unless it is two-sided.
 fn area_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
+    return solid_angle_pdf(e, p, q, n, 1.0 / e.area);
+}
+
+// The density per solid angle at p of a point q (normal n) of emitter e drawn with `density`
+// per unit area; 0 where it faces away, unless it is two-sided.
+fn solid_angle_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>, density: f32) -> f32 {
     let to = q - p;
     let d2 = dot(to, to);
     let facing = -dot(to, n);
     let c = select(facing, abs(facing), e.two_sided != 0u);
     if c > 0.0 && d2 > 0.0 {
-        return d2 * sqrt(d2) / (c * e.area);
+        return d2 * sqrt(d2) * density / c;
     }
     return 0.0;
 }
@@ -58,14 +64,7 @@ fn sphere_cone(e: Emitter, x: vec3<f32>) -> vec2<f32> {
 
 // Solid-angle density at p of choosing the point q (normal n) of shape emitter e by area.
 fn shape_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
-    let to = q - p;
-    let d2 = dot(to, to);
-    let facing = -dot(to, n);
-    let c = select(facing, abs(facing), e.two_sided != 0u);
-    if c > 0.0 && d2 > 0.0 {
-        return d2 * sqrt(d2) * shape_area_density(prims[bitcast<u32>(e.p0.x)], n) / c;
-    }
-    return 0.0;
+    return solid_angle_pdf(e, p, q, n, shape_area_density(prims[bitcast<u32>(e.p0.x)], n));
 }
 
 fn emitter_sample(e: Emitter, x: vec3<f32>, u: vec2<f32>) -> EmitterPoint {
