@@ -277,16 +277,7 @@ pub fn render(
         };
         gpu.scoped("rendering", || {
             gpu.queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&p));
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(groups.0, groups.1, 1);
-            }
-            gpu.queue.submit([encoder.finish()]);
+            upload::dispatch(gpu, &pipeline, &bind, groups);
         })?;
         gpu.wait("rendering")?;
         done += count;

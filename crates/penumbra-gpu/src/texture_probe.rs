@@ -55,16 +55,8 @@ pub fn probe(gpu: &Gpu, texturing: &Texturing, probes: &[TextureProbe]) -> Resul
                 entry(11, &texels),
             ],
         });
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups((probes.len() as u32).div_ceil(WORKGROUP), 1, 1);
-        }
-        gpu.queue.submit([encoder.finish()]);
+        let groups = ((probes.len() as u32).div_ceil(WORKGROUP), 1);
+        upload::dispatch(gpu, &pipeline, &bind, groups);
     })?;
     gpu.wait("probing textures")?;
     let bytes = upload::read_back(gpu, &output, out_bytes)?;

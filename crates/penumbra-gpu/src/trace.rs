@@ -67,16 +67,8 @@ impl<'a> Tracer<'a> {
                     entry(3, &hits),
                 ],
             });
-            let mut encoder = gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups((rays.len() as u32).div_ceil(WORKGROUP), 1, 1);
-            }
-            gpu.queue.submit([encoder.finish()]);
+            let groups = ((rays.len() as u32).div_ceil(WORKGROUP), 1);
+            upload::dispatch(gpu, &self.pipeline, &bind, groups);
         })?;
         gpu.wait("tracing rays")?;
         let bytes = upload::read_back(gpu, &hits, hit_bytes)?;

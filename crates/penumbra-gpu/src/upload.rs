@@ -136,6 +136,26 @@ pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>
     Ok(out)
 }
 
+/// Records one dispatch of `pipeline` over `groups` workgroups (x, y) with `bind` as group
+/// 0, and submits it.
+pub fn dispatch(
+    gpu: &Gpu,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    groups: (u32, u32),
+) {
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind, &[]);
+        pass.dispatch_workgroups(groups.0, groups.1, 1);
+    }
+    gpu.queue.submit([encoder.finish()]);
+}
+
 /// A compute pipeline of `entry` in the kernel `source` (common.wgsl and shapes.wgsl
 /// prepended), with the
 /// pipeline layout `layout` (`None`: the one wgpu derives from the shader).

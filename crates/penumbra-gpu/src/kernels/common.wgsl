@@ -138,19 +138,27 @@ fn hit_parallelogram(p: Prim, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32
     if !(t > t_min && t < t_max) {
         return -1.0;
     }
-    let x = o + t * d - corner;
-    let aa = dot(ab, ab);
-    let bb = dot(ab, ac);
-    let cc = dot(ac, ac);
-    let d1 = dot(x, ab);
-    let d2 = dot(x, ac);
-    let det = aa * cc - bb * bb;
-    let u = (cc * d1 - bb * d2) / det;
-    let v = (aa * d2 - bb * d1) / det;
-    if u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0 {
+    let uv = plane_coords(o + t * d - corner, ab, ac);
+    if uv.x >= 0.0 && uv.x <= 1.0 && uv.y >= 0.0 && uv.y <= 1.0 {
         return t;
     }
     return -1.0;
+}
+
+// The coordinates (u, v) of x along the edges e1 and e2 (x = u e1 + v e2 for x in their
+// plane; the projection onto it otherwise), by the edges' Gram matrix; zero where the edges
+// are parallel.
+fn plane_coords(x: vec3<f32>, e1: vec3<f32>, e2: vec3<f32>) -> vec2<f32> {
+    let a = dot(e1, e1);
+    let b = dot(e1, e2);
+    let c = dot(e2, e2);
+    let d1 = dot(x, e1);
+    let d2 = dot(x, e2);
+    let det = a * c - b * b;
+    if !(det > 0.0) {
+        return vec2<f32>(0.0);
+    }
+    return vec2<f32>(c * d1 - b * d2, a * d2 - b * d1) / det;
 }
 
 // (t, u, v) of the ray's hit on primitive i within (t_min, t_max); t < 0 for none.

@@ -259,22 +259,8 @@ fn emitter_radiance(e: Emitter, q: vec3<f32>) -> vec3<f32> {
             return e.radiance;
         }
         // emission_maps.rs's barycentrics, projected onto the triangle's plane.
-        let e1 = e.p1 - e.p0;
-        let e2 = e.p2 - e.p0;
-        let d = q - e.p0;
-        let a = dot(e1, e1);
-        let b = dot(e1, e2);
-        let c = dot(e2, e2);
-        let d1 = dot(d, e1);
-        let d2 = dot(d, e2);
-        let det = a * c - b * b;
-        var b1 = 0.0;
-        var b2 = 0.0;
-        if det > 0.0 {
-            b1 = (c * d1 - b * d2) / det;
-            b2 = (a * d2 - b * d1) / det;
-        }
-        uv = tx_vec2(at + 2u) * (1.0 - b1 - b2) + tx_vec2(at + 4u) * b1 + tx_vec2(at + 6u) * b2;
+        let b = plane_coords(q - e.p0, e.p1 - e.p0, e.p2 - e.p0);
+        uv = tx_vec2(at + 2u) * (1.0 - b.x - b.y) + tx_vec2(at + 4u) * b.x + tx_vec2(at + 6u) * b.y;
     } else {
         let d = q - tx_vec3(at + 2u);
         let len = length(d);
