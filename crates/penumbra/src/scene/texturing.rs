@@ -80,8 +80,15 @@ impl Scene {
                     Shape::Ellipsoid(e) => (e.to_world.point(e.sphere.center), e.sphere.radius),
                     _ => unreachable!("matched above"),
                 };
-                let d = (si.p - centre).normalize_or_zero();
-                Some(sphere_point(d, radius))
+                // A moving sphere's texture moves with it: uv where the point was built,
+                // the derivatives moved with the object.
+                let motion = self.displacement(obj, ray);
+                let built = motion.as_ref().map_or(si.p, |m| m.inv_point(si.p));
+                let mut point = sphere_point((built - centre).normalize_or_zero(), radius);
+                if let Some(m) = &motion {
+                    (point.dpdu, point.dpdv) = (m.vector(point.dpdu), m.vector(point.dpdv));
+                }
+                Some(point)
             }
             Shape::Primitive(_) | Shape::Polygon(_) => self.primitive_texture_point(ray, hit),
             Shape::Emitter(_) => None,

@@ -155,3 +155,50 @@ fn mirrors_widen_cones_by_their_curvature() {
         assert_eq!(after.spread, scene.camera_cone().spread);
     }
 }
+
+#[test]
+fn a_moving_spheres_texture_moves_with_it() {
+    // Two unit spheres built at c, one sliding 3 along +X and turning 90 degrees about its
+    // centre (+Y) over the shutter: at time 1 its point c + 3x + f shows what the still one
+    // shows at c + R^-1 f, for points all over its front, and its dp/du is turned by R.
+    let text = "size 4 4\nshutter 0 1\ncamera 0 0 9 0 0 0 0 1 0 40\nmipmap off\n\
+        checkerboard c 1 1 1 0 0 0 16 8\ndiffusemap c\n\
+        pushTransform\ntranslate 0 0 -20\nsphere 0 0 0 1\n\
+        motionTranslate 3 0 0\nmotionRotate 0 1 0 90\nsphere 0 0 0 1\npopTransform\n";
+    let scene = load_str("moving-texture.test", text, ParseOptions { strict: true })
+        .unwrap()
+        .scene;
+    let turn = |v: Vec3| Vec3::new(v.z, v.y, -v.x);
+    let c = Vec3::new(0.0, 0.0, -20.0);
+    let (mut compared, mut differ) = (0, 0);
+    for i in 0..15 {
+        for j in 0..15 {
+            let disk = Vec3::new(i as f32 / 8.0 - 0.875, j as f32 / 8.0 - 0.875, 0.0);
+            if disk.length() >= 0.95 {
+                continue;
+            }
+            let f = disk + Vec3::Z * (1.0 - disk.length_squared()).sqrt();
+            let built = Vec3::new(-f.z, f.y, f.x);
+            let still = Ray::new(c + built * 1.5, -built).at_time(1.0);
+            let moving = Ray::new(c + Vec3::X * 3.0 + f + Vec3::Z * 0.5, -Vec3::Z).at_time(1.0);
+            let (Some(a), Some(b)) = (scene.intersect(&still), scene.intersect(&moving)) else {
+                panic!("a ray missed at ({i}, {j})");
+            };
+            assert_ne!(a.object, b.object, "({i}, {j})");
+            let ta = scene.texture_point(&still, &a, 0, true).unwrap();
+            let tb = scene.texture_point(&moving, &b, 0, true).unwrap();
+            compared += 1;
+            if (ta.uv - tb.uv).abs().max_element() > 1e-4 {
+                differ += 1;
+            }
+            assert!(
+                (turn(ta.dpdu) - tb.dpdu).length() <= 1e-3 * ta.dpdu.length().max(1e-3),
+                "({i}, {j}): dp/du {:?} turned is not {:?}",
+                ta.dpdu,
+                tb.dpdu
+            );
+        }
+    }
+    assert!(compared > 100, "{compared}");
+    assert_eq!(differ, 0, "{differ} of {compared} points show another uv");
+}
