@@ -3,7 +3,7 @@
 
 use crate::Failure;
 use clap::ValueEnum;
-use penumbra::film::Image;
+use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement};
@@ -54,13 +54,13 @@ pub fn prepare(
     }
 }
 
-/// Renders `job` and returns the image and the closing line.
+/// Renders `job` and returns the image with its AOVs and the closing line.
 pub fn render(
     job: GpuJob,
     scene: &Scene,
     options: &RenderOptions,
     quiet: bool,
-) -> Result<(Image, String), penumbra_gpu::GpuError> {
+) -> Result<(AovImage, String), penumbra_gpu::GpuError> {
     let progress = |done: u32, total: u32| {
         if !quiet {
             eprint!("\rGPU: {done} of {total} spp");
@@ -72,8 +72,8 @@ pub fn render(
     }
     let line = format!(
         "rendered {}x{} on {} in {:.3} s: {:.2} Msamples/s",
-        image.width,
-        image.height,
+        image.beauty.width,
+        image.beauty.height,
         stats.adapter,
         stats.seconds,
         stats.samples as f64 * 1e-6 / stats.seconds.max(1e-9)

@@ -4,7 +4,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::aov::files::AovFiles;
 use penumbra::aov::{AovImage, AovSet};
 use penumbra::denoise::{DenoiseOptions, Denoiser};
-use penumbra::film::OutputFile;
+use penumbra::film::{Image, OutputFile};
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
@@ -268,12 +268,9 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     };
     if let Some(job) = crate::device::prepare(args.device, &scene, &cpu_only_flags(&args))? {
         match crate::device::render(job, &scene, &options, args.quiet) {
-            Ok((beauty, line)) => {
-                let image = AovImage {
-                    beauty,
-                    planes: Vec::new(),
-                };
-                output.write(&image, None, scene.settings.gamma)?;
+            Ok((mut image, line)) => {
+                let raw = denoise(&denoiser, &mut image)?;
+                output.write(&image, raw.as_ref(), scene.settings.gamma)?;
                 if !args.quiet {
                     eprintln!("{line} -> {}", out_path.display());
                 }
@@ -311,13 +308,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     let (mut image, stats, stop) =
         render_progressive(&scene, &options, &args, &out_path, &converged, &progress)?;
     bar.finish_and_clear();
-    let raw = match &denoiser {
-        Some(d) => {
-            let denoised = d.denoise_render(&image, &DenoiseOptions::default())?;
-            Some(std::mem::replace(&mut image.beauty, denoised))
-        }
-        None => None,
-    };
+    let raw = denoise(&denoiser, &mut image)?;
     // The image so far, complete or not (a time limit or an interrupt), in the chosen format.
     output.write(&image, raw.as_ref(), scene.settings.gamma)?;
     let spp = options.spp(&scene);
@@ -388,14 +379,21 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// With `denoiser`, replaces `image`'s beauty by its denoised form and returns the raw one.
+fn denoise(denoiser: &Option<Denoiser>, image: &mut AovImage) -> Result<Option<Image>, Failure> {
+    let Some(d) = denoiser else {
+        return Ok(None);
+    };
+    let denoised = d.denoise_render(image, &DenoiseOptions::default())?;
+    Ok(Some(std::mem::replace(&mut image.beauty, denoised)))
+}
+
 /// The flags given that only the CPU renderer has.
 fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
     [
         (args.checkpoint.is_some(), "--checkpoint"),
         (args.resume.is_some(), "--resume"),
         (args.time_limit.is_some(), "--time-limit"),
-        (args.aov.is_some(), "--aov"),
-        (args.denoise, "--denoise"),
         (args.stats, "--stats"),
         (args.accel.is_some(), "--accel"),
         (args.noise_target.is_some(), "--noise-target"),

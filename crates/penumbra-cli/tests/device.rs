@@ -4,6 +4,7 @@
 mod common;
 
 use common::{bin, TempDir};
+use penumbra::film::exr_channels::{ChannelImage, ChannelSamples};
 use penumbra::test_support::{skip, SkipReason};
 
 const SCENE: &str = "size 8 8\nintegrator pathtracer\nnexteventestimation mis\nspp 4\n\
@@ -104,11 +105,49 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
     let out = bin()
         .arg("render")
         .arg(&scene)
-        .args(["--device", "gpu", "--aov", "albedo", "-o"])
+        .args(["--device", "gpu", "--stats", "-o"])
         .arg(dir.path("a.png"))
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("--aov"), "{err}");
+    assert!(err.contains("--stats"), "{err}");
+}
+
+#[test]
+fn the_gpu_writes_aovs_into_the_exr() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = TempDir::new("device-aov");
+    let scene = dir.file("s.test", SCENE);
+    let exr = dir.path("a.exr");
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args(["--device", "gpu", "--aov", "depth,object", "-o"])
+        .arg(&exr)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = ChannelImage::read_exr(&exr).unwrap();
+    let mut names: Vec<&str> = img.channels.iter().map(|c| c.name.as_str()).collect();
+    names.sort();
+    assert_eq!(names, ["B", "G", "R", "depth.Z", "object.id"]);
+    let ChannelSamples::F32(depth) = &img.channel("depth.Z").unwrap().samples else {
+        panic!("depth is a float channel");
+    };
+    // The unit sphere's front is 2 from the camera at the image's centre; the corners miss.
+    let centre = 4 * 8 + 4;
+    assert!((depth[centre] - 2.0).abs() < 0.05, "{}", depth[centre]);
+    assert_eq!(depth[0], f32::INFINITY);
+    let ChannelSamples::U32(object) = &img.channel("object.id").unwrap().samples else {
+        panic!("ids are a UINT channel");
+    };
+    assert_ne!(object[centre], u32::MAX, "the sphere has an id");
+    assert_eq!(object[0], u32::MAX, "a miss has none");
 }

@@ -146,7 +146,7 @@ pub struct Gpu {
     fault: Arc<Mutex<Option<String>>>,
     /// The render kernels compiled so far, by label: a device compiles each once, however
     /// many renders it runs (a CPU Vulkan driver takes seconds per kernel).
-    kernels: Mutex<HashMap<&'static str, Kernel>>,
+    kernels: Mutex<HashMap<(&'static str, bool), Kernel>>,
 }
 
 /// A compiled render kernel and the layout of its bind group.
@@ -199,17 +199,20 @@ impl Gpu {
         })
     }
 
-    /// The kernel `label`, compiled by `compile` the first time this device asks for it.
+    /// The kernel `label` for scenes with moving objects or without (`motion`, the
+    /// `MOTION` constant of `kernels/motion.wgsl`), compiled by `compile` the first time this
+    /// device asks for it.
     pub fn kernel(
         &self,
         label: &'static str,
+        motion: bool,
         compile: impl FnOnce() -> Result<Kernel>,
     ) -> Result<Kernel> {
         if let Some(k) = self
             .kernels
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .get(label)
+            .get(&(label, motion))
         {
             return Ok(k.clone());
         }
@@ -217,7 +220,7 @@ impl Gpu {
         self.kernels
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .insert(label, k.clone());
+            .insert((label, motion), k.clone());
         Ok(k)
     }
 

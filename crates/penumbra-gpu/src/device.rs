@@ -5,7 +5,7 @@ use crate::adapter::{AdapterPolicy, Gpu, ADAPTER_ENV};
 use crate::error::{GpuError, Result};
 use crate::render::GpuStats;
 use crate::scene::SceneData;
-use penumbra::film::Image;
+use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
 use std::sync::{Arc, Mutex};
 
@@ -120,7 +120,7 @@ impl GpuJob {
         scene: &Scene,
         options: &RenderOptions,
         progress: &dyn Fn(u32, u32),
-    ) -> Result<(Image, GpuStats)> {
+    ) -> Result<(AovImage, GpuStats)> {
         crate::render::render(&self.gpu, scene, self.data, options, progress)
     }
 }

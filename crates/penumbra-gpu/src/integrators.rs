@@ -38,6 +38,8 @@ const SHARED: &str = concat!(
     include_str!("kernels/normal_maps.wgsl"),
     "\n",
     include_str!("kernels/see_through.wgsl"),
+    "\n",
+    include_str!("kernels/features.wgsl"),
 );
 
 /// An integrator of the GPU backend.

@@ -45,6 +45,9 @@ pub mod prim_kind {
     pub const DISK: u32 = 8;
     /// A disk cut in azimuth; `normals` holds the bits of its largest azimuth.
     pub const DISK_SECTOR: u32 = 9;
+    /// The bits of `kind` above these hold a moving primitive's motion plus one (0: static;
+    /// `kernels/motion.wgsl`).
+    pub const BITS: u32 = 8;
 }
 
 /// A primitive, in the BVH's leaf order.
@@ -66,6 +69,38 @@ pub struct GpuPrim {
     pub normals: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuPrim>() == 64);
+
+impl GpuPrim {
+    /// The primitive's kind ([`prim_kind`]) without its motion.
+    pub fn shape_kind(&self) -> u32 {
+        self.kind & ((1 << prim_kind::BITS) - 1)
+    }
+}
+
+/// How a moving object moves (`penumbra::math::Motion`): its transforms at shutter open and
+/// close split into translation, rotation and stretch, for the kernels to interpolate at a
+/// ray's time (`kernels/motion.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMotion {
+    /// Translation at open; `w` the angle between the two rotations.
+    pub t0: [f32; 4],
+    /// Rotation at open (x, y, z, w).
+    pub q0: [f32; 4],
+    /// Translation at close; `w` unused.
+    pub t1: [f32; 4],
+    /// Rotation at close, on the open rotation's side (the shorter arc).
+    pub q1: [f32; 4],
+    /// Stretch at open, by columns (`w` unused).
+    pub s0: [[f32; 4]; 3],
+    /// Stretch at close, by columns.
+    pub s1: [[f32; 4]; 3],
+    /// Rows of the inverse of the open transform (`w` the translation).
+    pub open_inverse: [[f32; 4]; 3],
+    /// Shutter open and close times; `z`, `w` unused.
+    pub shutter: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuMotion>() == 224);
 
 /// "No index" in every index field.
 pub const NONE: u32 = u32::MAX;
@@ -146,7 +181,7 @@ pub mod emitter_kind {
     pub const TRIANGLE: u32 = 1;
     /// A sphere emitting outward: `p0` the centre, `p1.x` the radius; `area` its area.
     pub const SPHERE: u32 = 2;
-    /// A cylinder, cone, box or disk emitting outward (a disk toward its normal): the bits
+    /// A cylinder, cone, box, disk or ellipsoid emitting outward (a disk toward its normal): the bits
     /// of `p0.x` are the index of its record among the primitives (`kernels/shape_lights.wgsl`
     /// samples it from there); `area` its world area.
     pub const SHAPE: u32 = 3;
@@ -305,8 +340,8 @@ pub struct GpuParams {
     /// Change of the ray's origin per raster unit in x (the orthographic camera; 0 for the
     /// others, whose rays start at `eye`, or on the lens about it).
     pub origin_dx: [f32; 3],
-    /// Padding.
-    pub pad_x: u32,
+    /// 1 when AOVs are asked for: the kernel sums the squares of its samples too.
+    pub aovs: u32,
     /// Change of the ray's origin per raster unit in y.
     pub origin_dy: [f32; 3],
     /// Padding.
@@ -334,8 +369,9 @@ pub struct GpuParams {
     pub env_integral: f32,
     /// 1 when camera rays see the environment (`envvisible on`).
     pub env_visible: u32,
-    /// Padding.
-    pub pad_env: [u32; 2],
+    /// The shutter's open and close times (`shutter`): camera rays are cast at times spread
+    /// over them, as on the CPU.
+    pub shutter: [f32; 2],
 }
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 800);
 

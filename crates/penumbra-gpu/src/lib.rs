@@ -5,13 +5,15 @@
 //! The scene is built on the CPU as for the CPU renderer and flattened for the device
 //! ([`scene::SceneData`]: one binary BVH over every primitive in world space, primitives in
 //! traversal order); [`render::render`] runs the scene's integrator's kernel
-//! ([`integrators`]) and reads the result back into the library's [`penumbra::film::Image`].
+//! ([`integrators`]) and reads the result back into the library's [`penumbra::film::Image`],
+//! with the AOVs asked for beside it ([`aovs`]).
 //! The images equal the CPU's in expectation, not bit for bit: the random numbers differ (the
 //! ray tracer and `analyticdirect`, which draw none, agree to rounding at one sample per
 //! pixel). wgpu loads Vulkan at run time, so building needs no GPU or driver; without one,
 //! [`adapter::Gpu::open`] returns [`GpuError::NoAdapter`].
 
 pub mod adapter;
+pub mod aovs;
 pub mod device;
 pub mod error;
 pub mod integrators;

@@ -1,14 +1,18 @@
 //! A render on the device with the scene's integrator's kernel: the scene's settings checked
-//! and turned into [`GpuParams`], dispatches of a few samples per pixel each, and the f32 sums
-//! read back into the library's [`Image`], so that PNG/EXR output and gamma are the CPU's.
+//! and turned into [`GpuParams`], dispatches of a few samples per pixel each (each followed by
+//! the features kernel's where AOVs are asked for, `aovs.rs`), and the f32 sums read back
+//! into the library's [`Image`] and [`AovImage`], so that PNG/EXR output and gamma are the
+//! CPU's.
 
-use crate::adapter::Gpu;
+use crate::adapter::{Gpu, Kernel};
+use crate::aovs::AovBuffers;
 use crate::error::{GpuError, Result};
 use crate::integrators::{course_materials, GpuIntegrator};
 use crate::layout::{GpuParams, NONE};
 use crate::scene::SceneData;
 use crate::trace::entry;
 use crate::upload::{self, DeviceScene};
+use penumbra::aov::AovImage;
 use penumbra::camera::Camera;
 use penumbra::film::Image;
 use penumbra::math::Vec2;
@@ -156,6 +160,7 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
         light_samples: s.light_samples.max(1),
         light_stratify: s.light_stratify as u32,
         min_weight: s.min_weight,
+        shutter: s.shutter,
         ..GpuParams::default()
     };
     filter_params(scene, &mut p);
@@ -177,15 +182,15 @@ pub fn prepare(scene: &Scene) -> Result<SceneData> {
 /// Renders `scene`, flattened as `data` ([`prepare`]), with its integrator's kernel on `gpu`:
 /// `options.spp` (or the scene's) samples per pixel, random numbers keyed by (pixel, sample,
 /// dimension) and `options.seed`, so that on one adapter and driver the image depends on
-/// those alone. `progress(done, total)` is called after each dispatch with samples per pixel
-/// done.
+/// those alone, with the AOVs of `options.aovs` beside it. `progress(done, total)` is called
+/// after each dispatch with samples per pixel done.
 pub fn render(
     gpu: &Gpu,
     scene: &Scene,
     data: SceneData,
     options: &RenderOptions,
     progress: &dyn Fn(u32, u32),
-) -> Result<(Image, GpuStats)> {
+) -> Result<(AovImage, GpuStats)> {
     if options.adaptive.is_some() {
         return Err(GpuError::Unsupported("adaptive sampling".into()));
     }
@@ -193,7 +198,10 @@ pub fn render(
     let spp = options.spp(scene);
     let (width, height) = (scene.settings.width, scene.settings.height);
     let pixels = width as u64 * height as u64;
-    let base = params(scene, &data, spp, options.seed);
+    let base = GpuParams {
+        aovs: !options.aovs.is_empty() as u32,
+        ..params(scene, &data, spp, options.seed)
+    };
     let limits = gpu.limits();
     let groups = (width.div_ceil(8), height.div_ceil(8));
     let max_groups = limits.max_compute_workgroups_per_dimension;
@@ -221,6 +229,7 @@ pub fn render(
     let texels = upload::storage(gpu, "texture texels", bytemuck::cast_slice(&t.texels))?;
     let scene_buffers = DeviceScene::new(gpu, data)?;
     let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
+    let aovs = AovBuffers::new(gpu, options.aovs, pixels)?;
     let uniform = gpu.scoped("allocating parameters", || {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("parameters"),
@@ -249,11 +258,22 @@ pub fn render(
         (&course, Binding::Read),
         (&texturing, Binding::Read),
         (&texels, Binding::Read),
+        (&scene_buffers.motions, Binding::Read),
+        (&aovs.squares, Binding::ReadWrite),
+        (&aovs.features, Binding::ReadWrite),
     ];
     let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
-    let (pipeline, layout) = gpu.kernel(integrator.label(), || {
-        kernel_pipeline(gpu, integrator, &kinds)
+    let motion = !scene_buffers.data.motions.is_empty();
+    let (pipeline, layout) = gpu.kernel(integrator.label(), motion, || {
+        kernel_pipeline(gpu, integrator, "render", &kinds, motion)
     })?;
+    // Any integrator's source holds the features kernel; the path tracer's serves them all.
+    let features = match aovs.wanted() {
+        true => Some(gpu.kernel("features", motion, || {
+            kernel_pipeline(gpu, GpuIntegrator::Path, "features", &kinds, motion)
+        })?),
+        false => None,
+    };
     let bind = gpu.scoped("binding the scene", || {
         let entries: Vec<_> = (0u32..)
             .zip(&bindings)
@@ -278,6 +298,9 @@ pub fn render(
         gpu.scoped("rendering", || {
             gpu.queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&p));
             upload::dispatch(gpu, &pipeline, &bind, groups);
+            if let Some((features, _)) = &features {
+                upload::dispatch(gpu, features, &bind, groups);
+            }
         })?;
         gpu.wait("rendering")?;
         done += count;
@@ -291,7 +314,12 @@ pub fn render(
         .iter()
         .flat_map(|s| [s[0] / n, s[1] / n, s[2] / n])
         .collect();
-    let image = Image::from_interleaved(width, height, &values);
+    let beauty = Image::from_interleaved(width, height, &values);
+    let sums: Vec<[f64; 3]> = sums
+        .iter()
+        .map(|s| [0, 1, 2].map(|c| s[c] as f64))
+        .collect();
+    let image = aovs.resolve(gpu, &scene_buffers.data, beauty, &sums, spp)?;
     Ok((
         image,
         GpuStats {
@@ -313,14 +341,17 @@ enum Binding {
     Uniform,
 }
 
-/// The compute pipeline of `integrator`'s kernel with an explicit layout of `bindings`
-/// (binding i the i-th): wgpu's layout from the shader would hold only what the kernel
-/// reads, and each integrator reads a different part of the scene.
+/// The compute pipeline of entry point `entry` of `integrator`'s kernel with an explicit
+/// layout of `bindings` (binding i the i-th), for scenes with moving objects or without:
+/// wgpu's layout from the shader would hold only what the kernel reads, and each integrator
+/// reads a different part of the scene.
 fn kernel_pipeline(
     gpu: &Gpu,
     integrator: GpuIntegrator,
+    entry: &str,
     bindings: &[Binding],
-) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
+    motion: bool,
+) -> Result<Kernel> {
     let entries: Vec<wgpu::BindGroupLayoutEntry> = (0u32..)
         .zip(bindings)
         .map(|(binding, kind)| wgpu::BindGroupLayoutEntry {
@@ -358,8 +389,9 @@ fn kernel_pipeline(
         gpu,
         integrator.label(),
         &integrator.kernel(),
-        "render",
+        entry,
         Some(&layout),
+        motion,
     )?;
     Ok((pipeline, group))
 }

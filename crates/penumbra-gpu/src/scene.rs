@@ -5,8 +5,8 @@
 
 use crate::error::{GpuError, Result};
 use crate::layout::{
-    emitter_kind, material_kind, prim_kind, punctual_kind, GpuEmitter, GpuMaterial, GpuNode,
-    GpuPrim, GpuPunctual, NONE,
+    emitter_kind, material_kind, prim_kind, punctual_kind, GpuEmitter, GpuMaterial, GpuMotion,
+    GpuNode, GpuPrim, GpuPunctual, NONE,
 };
 use crate::textures::Texturing;
 use glam::{Mat4, Vec3};
@@ -15,7 +15,7 @@ use penumbra::accel::wide::{BinaryBvh, BuildConfig};
 use penumbra::geometry::TriangleMesh;
 use penumbra::light::{EmitterShape, Light, SpotFalloff};
 use penumbra::material::{BrdfKind, Material, MaterialMaps};
-use penumbra::math::Aabb;
+use penumbra::math::{Aabb, Motion};
 use penumbra::scene::{IntegratorKind, Scene, Shape};
 
 /// The deepest BVH the kernels' traversal stack holds (`STACK_SIZE` in `common.wgsl`).
@@ -45,6 +45,8 @@ pub struct SceneData {
     /// The environment for the kernels: an image's texels (three values each) followed by
     /// its sampling tables (see `GpuParams`'s `env_*_at`); empty for none or a constant.
     pub environment: Vec<f32>,
+    /// How the moving primitives move (their kinds' upper bits index it, plus one).
+    pub motions: Vec<GpuMotion>,
     /// Depth of the tree (the root alone is 1).
     pub depth: usize,
     /// The textures, the materials' maps and the primitives' texture coordinates (empty in
@@ -228,6 +230,34 @@ fn punctual_lights(scene: &Scene) -> Vec<GpuPunctual> {
         .collect()
 }
 
+/// The GPU form of `motion`: its parts in f32, the second rotation on the first one's side
+/// with the angle between them (the slerp's, taken in f64).
+fn gpu_motion(motion: &Motion) -> GpuMotion {
+    let (open, close, open_inverse, shutter) = motion.parts();
+    let mut q1 = close.r;
+    if open.r.dot(q1) < 0.0 {
+        q1 = -q1;
+    }
+    let theta = open.r.dot(q1).min(1.0).acos();
+    let v4 = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    let columns = |s: glam::DMat3| [0, 1, 2].map(|c| v4(s.col(c), 0.0));
+    let q = |q: glam::DQuat| [q.x as f32, q.y as f32, q.z as f32, q.w as f32];
+    let row = |r: usize| {
+        let v = open_inverse.row(r);
+        [v.x as f32, v.y as f32, v.z as f32, v.w as f32]
+    };
+    GpuMotion {
+        t0: v4(open.t, theta),
+        q0: q(open.r),
+        t1: v4(close.t, 0.0),
+        q1: q(q1),
+        s0: columns(open.s),
+        s1: columns(close.s),
+        open_inverse: [row(0), row(1), row(2)],
+        shutter: [shutter[0], shutter[1], 0.0, 0.0],
+    }
+}
+
 /// The vertex normals of triangle `t`'s corners, as the mesh stores them; `None` for a flat
 /// triangle.
 fn corner_normals(mesh: &TriangleMesh, t: u32) -> Option<[Vec3; 3]> {
@@ -247,22 +277,19 @@ impl SceneData {
 
     /// [`SceneData::from_scene`] without the emitters' records, for an integrator that
     /// neither samples emitters nor sees them as lights (the course's ray tracer, whose
-    /// emissive objects glow by their material's terms): an emitter the GPU cannot sample,
-    /// such as an emissive ellipsoid, is then no reason to refuse the scene.
+    /// emissive objects glow by their material's terms): its emitters are never sampled.
     pub fn from_scene_unlit(scene: &Scene) -> Result<SceneData> {
         SceneData::flatten_scene(scene, false)
     }
 
     fn flatten_scene(scene: &Scene, with_emitters: bool) -> Result<SceneData> {
-        if !scene.motions.is_empty() {
-            return Err(GpuError::Unsupported("moving objects (motion blur)".into()));
-        }
         let mut materials = MaterialTable::new(scene);
         let black = materials.black();
         let mut pending = Vec::new();
         let mut normals = Vec::new();
         for (o, object) in scene.objects.iter().enumerate() {
             let o32 = o as u32;
+            let first = pending.len();
             let emitter = |prim: u32| scene.emitter_at(o32, prim).unwrap_or(NONE);
             match &object.shape {
                 Shape::Sphere(s) => {
@@ -360,6 +387,13 @@ impl SceneData {
                     }
                 }
             }
+            if let Some(motion) = scene.motions.get(object.motion as usize) {
+                // Emitters do not move (the scene's builder refuses them).
+                for p in &mut pending[first..] {
+                    p.prim.kind |= (object.motion + 1) << prim_kind::BITS;
+                    p.bounds = motion.swept_bounds(&p.bounds);
+                }
+            }
         }
         let emitters = scene
             .emitters
@@ -377,11 +411,8 @@ impl SceneData {
                         [s.center, Vec3::new(s.radius, 0.0, 0.0), Vec3::ZERO],
                     ),
                     // Its record's index is filled in once the tree has ordered the records.
-                    EmitterShape::Primitive(_) => (emitter_kind::SHAPE, [Vec3::ZERO; 3]),
-                    EmitterShape::Ellipsoid(_) => {
-                        return Err(GpuError::Unsupported(
-                            "emissive ellipsoids (curved emitters other than spheres)".into(),
-                        ))
+                    EmitterShape::Primitive(_) | EmitterShape::Ellipsoid(_) => {
+                        (emitter_kind::SHAPE, [Vec3::ZERO; 3])
                     }
                 };
                 Ok(GpuEmitter {
@@ -405,6 +436,7 @@ impl SceneData {
             environment: environment_tables(scene),
             punctual: punctual_lights(scene),
             normals,
+            motions: scene.motions.iter().map(gpu_motion).collect(),
             ..SceneData::default()
         };
         data.build_tree(pending)?;
@@ -429,20 +461,19 @@ impl SceneData {
         Ok(data)
     }
 
-    /// Builds the binary tree over `pending` and lays it out depth first.
     /// Points each shape emitter at its record, now in leaf order
     /// ([`emitter_kind::SHAPE`]).
     fn link_shape_emitters(&mut self) {
         for (i, p) in self.prims.iter().enumerate() {
-            if p.kind < prim_kind::CYLINDER {
-                continue;
-            }
             if let Some(e) = self.emitters.get_mut(p.emitter as usize) {
-                e.p0[0] = f32::from_bits(i as u32);
+                if e.kind == emitter_kind::SHAPE {
+                    e.p0[0] = f32::from_bits(i as u32);
+                }
             }
         }
     }
 
+    /// Builds the binary tree over `pending` and lays it out depth first.
     fn build_tree(&mut self, pending: Vec<Pending>) -> Result<()> {
         let bounds: Vec<Aabb> = pending.iter().map(|p| p.bounds).collect();
         let config = BuildConfig {

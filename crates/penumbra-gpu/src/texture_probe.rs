@@ -34,7 +34,7 @@ pub fn probe(gpu: &Gpu, texturing: &Texturing, probes: &[TextureProbe]) -> Resul
         include_str!("kernels/textures.wgsl"),
         include_str!("kernels/texture_probe.wgsl")
     );
-    let pipeline = upload::pipeline(gpu, "texture probe", &source, "probe", None)?;
+    let pipeline = upload::pipeline(gpu, "texture probe", &source, "probe", None, false)?;
     let words = upload::storage(gpu, "textures", bytemuck::cast_slice(&texturing.words))?;
     let texels = upload::storage(
         gpu,

@@ -367,7 +367,7 @@ fn prim_data(scene: &Scene, prim: &GpuPrim, (object, t): (u32, u32)) -> Option<V
             Some(vec![c.x, c.y, c.z, e.sphere.radius, curvature])
         }
         _ => {
-            debug_assert_ne!(prim.kind, prim_kind::TRIANGLE);
+            debug_assert_ne!(prim.shape_kind(), prim_kind::TRIANGLE);
             None
         }
     }

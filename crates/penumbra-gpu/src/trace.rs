@@ -6,6 +6,7 @@ use crate::adapter::Gpu;
 use crate::error::Result;
 use crate::layout::{GpuHit, GpuRay};
 use crate::upload::{self, DeviceScene};
+use wgpu::util::DeviceExt;
 
 const WORKGROUP: u32 = 64;
 
@@ -25,6 +26,7 @@ impl<'a> Tracer<'a> {
             include_str!("kernels/trace.wgsl"),
             "trace",
             None,
+            !scene.data.motions.is_empty(),
         )?;
         Ok(Tracer {
             gpu,
@@ -42,18 +44,31 @@ impl<'a> Tracer<'a> {
     }
 
     /// The nearest hit of every ray (prim [`crate::layout::NONE`] for a miss), in batches
-    /// that fit the adapter.
+    /// that fit the adapter, at time 0 (moving objects where they are then).
     pub fn trace(&self, rays: &[GpuRay]) -> Result<Vec<GpuHit>> {
+        self.trace_at(rays, 0.0)
+    }
+
+    /// [`Tracer::trace`] of rays cast at `time`.
+    pub fn trace_at(&self, rays: &[GpuRay], time: f32) -> Result<Vec<GpuHit>> {
         let mut out = Vec::with_capacity(rays.len());
         for chunk in rays.chunks(self.max_batch().max(1)) {
-            out.extend(self.trace_batch(chunk)?);
+            out.extend(self.trace_batch(chunk, time)?);
         }
         Ok(out)
     }
 
-    fn trace_batch(&self, rays: &[GpuRay]) -> Result<Vec<GpuHit>> {
+    fn trace_batch(&self, rays: &[GpuRay], time: f32) -> Result<Vec<GpuHit>> {
         let gpu = self.gpu;
         let ray_buf = upload::storage(gpu, "rays", bytemuck::cast_slice(rays))?;
+        let query = gpu.scoped("uploading the rays", || {
+            gpu.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ray time"),
+                    contents: bytemuck::cast_slice(&[time, 0.0, 0.0, 0.0]),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                })
+        })?;
         let hit_bytes = (rays.len() * std::mem::size_of::<GpuHit>()) as u64;
         let hits = upload::output(gpu, "hits", hit_bytes)?;
         gpu.scoped("tracing rays", || {
@@ -65,6 +80,8 @@ impl<'a> Tracer<'a> {
                     entry(1, &self.scene.prims),
                     entry(2, &ray_buf),
                     entry(3, &hits),
+                    entry(4, &query),
+                    entry(12, &self.scene.motions),
                 ],
             });
             let groups = ((rays.len() as u32).div_ceil(WORKGROUP), 1);

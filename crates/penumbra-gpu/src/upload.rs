@@ -15,6 +15,8 @@ pub struct DeviceScene {
     pub nodes: wgpu::Buffer,
     /// Primitives (binding 1).
     pub prims: wgpu::Buffer,
+    /// Motions of moving primitives (binding 12).
+    pub motions: wgpu::Buffer,
 }
 
 impl DeviceScene {
@@ -22,7 +24,13 @@ impl DeviceScene {
     pub fn new(gpu: &Gpu, data: SceneData) -> Result<DeviceScene> {
         let nodes = storage(gpu, "BVH nodes", bytemuck::cast_slice(&data.nodes))?;
         let prims = storage(gpu, "primitives", bytemuck::cast_slice(&data.prims))?;
-        Ok(DeviceScene { data, nodes, prims })
+        let motions = storage(gpu, "motions", bytemuck::cast_slice(&data.motions))?;
+        Ok(DeviceScene {
+            data,
+            nodes,
+            prims,
+            motions,
+        })
     }
 }
 
@@ -51,7 +59,7 @@ pub fn check_size(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<()> {
 }
 
 /// The smallest storage buffer made: a binding may not be empty, nor smaller than one element
-/// of the array it holds (the largest kernel record is 80 bytes).
+/// of the array it holds (the largest kernel record, a motion, is 224 bytes).
 const MIN_STORAGE: usize = 256;
 
 /// A read-only storage buffer holding `bytes` (zero-padded to [`MIN_STORAGE`]).
@@ -87,6 +95,9 @@ pub fn output(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<wgpu::Buffer>
     })
 }
 
+/// How long a mapping's callback may take to arrive once its copy is done.
+const MAP_CALLBACK_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
 /// The first `bytes` of `buffer`, copied to the host.
 pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>> {
     let staging = gpu.scoped("reading results back", || {
@@ -108,7 +119,20 @@ pub fn read_back(gpu: &Gpu, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>
         let _ = tx.send(r);
     });
     gpu.wait("reading results back")?;
-    match rx.try_recv() {
+    // Another thread's poll on a shared device may be running the callback, or take it up
+    // after this one's wait: poll until it comes.
+    let deadline = std::time::Instant::now() + MAP_CALLBACK_TIMEOUT;
+    let mapped = loop {
+        match rx.recv_timeout(std::time::Duration::from_millis(2)) {
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout)
+                if std::time::Instant::now() < deadline =>
+            {
+                let _ = gpu.device.poll(wgpu::PollType::Poll);
+            }
+            other => break other,
+        }
+    };
+    match mapped {
         Ok(Ok(())) => {}
         Ok(Err(e)) => {
             return Err(GpuError::Device {
@@ -156,19 +180,22 @@ pub fn dispatch(
     gpu.queue.submit([encoder.finish()]);
 }
 
-/// A compute pipeline of `entry` in the kernel `source` (common.wgsl and shapes.wgsl
-/// prepended), with the
-/// pipeline layout `layout` (`None`: the one wgpu derives from the shader).
+/// A compute pipeline of `entry` in the kernel `source` (common.wgsl, motion.wgsl and
+/// shapes.wgsl prepended), with the pipeline layout `layout` (`None`: the one wgpu derives
+/// from the shader), for scenes with moving objects or without (`motion`: a pipeline
+/// constant, so that a static scene's kernel has none of their code).
 pub fn pipeline(
     gpu: &Gpu,
     label: &'static str,
     source: &str,
     entry: &str,
     layout: Option<&wgpu::PipelineLayout>,
+    motion: bool,
 ) -> Result<wgpu::ComputePipeline> {
     let source = format!(
-        "{}\n{}\n{}",
+        "{}\n{}\n{}\n{}",
         include_str!("kernels/common.wgsl"),
+        include_str!("kernels/motion.wgsl"),
         include_str!("kernels/shapes.wgsl"),
         source
     );
@@ -192,7 +219,10 @@ pub fn pipeline(
                 layout,
                 module: &module,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[("MOTION", motion as u32 as f64)],
+                    ..Default::default()
+                },
                 cache: None,
             })
     })

@@ -265,28 +265,12 @@ fn what_the_gpu_lacks_is_refused_by_name() {
             "textures, cut-outs and one-sided surfaces under the raytracer integrator",
         ),
         (
-            "a glowing ellipsoid",
-            text(
-                "ellipsoid-light",
-                format!("{base}emission 1 1 1\nscale 2 1 1\nsphere 0 0 0 1\n"),
-            ),
-            "emissive ellipsoids",
-        ),
-        (
             "a thin pane",
             text(
                 "pane",
                 format!("{base}transmission 1 1 1\nior 1\nsphere 0 0 0 1\n"),
             ),
             "thin panes",
-        ),
-        (
-            "a moving sphere",
-            text(
-                "moving",
-                format!("{base}shutter 0 1\nmotionTranslate 1 0 0\nsphere 0 0 0 1\n"),
-            ),
-            "moving objects",
         ),
     ] {
         match penumbra_gpu::prepare(&scene) {
@@ -365,5 +349,5 @@ fn renders_in_one_process_share_a_device_and_its_kernels() {
     let a = first.render(&scene, &options, &|_, _| {}).unwrap().0;
     let b = second.render(&scene, &options, &|_, _| {}).unwrap().0;
     // One device, one compiled kernel, the same image.
-    assert_eq!(a.pixels, b.pixels);
+    assert_eq!(a.beauty.pixels, b.beauty.pixels);
 }

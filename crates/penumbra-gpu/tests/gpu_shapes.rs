@@ -98,9 +98,9 @@ fn shapes_under_the_ray_tracer_match_the_cpu_pixel_by_pixel() {
     );
 }
 
-/// Every shape as a light: a cylinder, a cone, a box and a disk with a hole glowing (the
-/// box two-sided), over a floor and a sphere that catch their light, seen directly, sampled
-/// by next event estimation and weighed by MIS on the rays that hit them.
+/// Every shape as a light: a cylinder, a cone, a box and an ellipsoid glowing (the box
+/// two-sided), over a floor and a sphere that catch their light, seen directly, sampled by
+/// next event estimation and weighed by MIS on the rays that hit them.
 #[test]
 fn shapes_as_lights_match_the_cpu() {
     let text = "size 32 32\nintegrator pathtracer\nnexteventestimation mis\nmaxdepth 3\n\
@@ -112,7 +112,10 @@ fn shapes_as_lights_match_the_cpu() {
         emission 0.5 2 1\ncone 1.6 0 -0.8 0.4 1.2\n\
         twosided on\nemission 1 1 3\n\
         pushTransform\ntranslate 0.9 1.8 0.6\nrotate 1 1 0 30\nbox -0.2 -0.2 -0.2 0.2 0.2 0.2\n\
-        popTransform\ntwosided off\n";
+        popTransform\ntwosided off\n\
+        emission 2.5 2 0.5\n\
+        pushTransform\ntranslate -0.6 1.9 1.2\nrotate 0 0 1 30\nscale 1.8 0.5 0.9\n\
+        sphere 0 0 0 0.3\npopTransform\n";
     let scene = load_text("shape-lights", text, 32, 32);
     let Some(bias) = compare("shapes as lights", &scene, 32, 16, 8) else {
         return;

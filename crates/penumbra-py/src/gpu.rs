@@ -2,14 +2,14 @@
 //! as `penumbra render --device` places a render.
 
 use crate::scene::NativeScene;
-use penumbra::film::Image;
+use penumbra::aov::AovImage;
 use penumbra::render::RenderOptions;
 use penumbra_gpu::{Device, GpuError, Placement};
 use pyo3::exceptions::{PyRuntimeError, PyRuntimeWarning, PyValueError};
 use pyo3::prelude::*;
 use std::ffi::CString;
 
-/// Renders `scene` on `device` (not the CPU) with the GIL released: the image, or `None` when
+/// Renders `scene` on `device` (not the CPU) with the GIL released: the image with its AOVs, or `None` when
 /// `auto` falls back to the CPU (after a `RuntimeWarning` saying why). What the GPU lacks
 /// (the scene's features, the options in `cpu_only`) is a `ValueError`; a missing adapter or
 /// a device failure a `RuntimeError`.
@@ -19,7 +19,7 @@ pub(crate) fn render(
     device: Device,
     cpu_only: &[&str],
     options: &RenderOptions,
-) -> PyResult<Option<Image>> {
+) -> PyResult<Option<AovImage>> {
     let scene = &scene.scene;
     let placed = py.detach(|| penumbra_gpu::place(device, scene, cpu_only));
     let job = match placed.map_err(to_py)? {

@@ -163,7 +163,7 @@ pub(crate) fn parse_size(text: &str) -> PyResult<Option<u64>> {
 #[pyo3(signature = (
     scene, spp=None, seed=0, threads=None, progress=true,
     max_memory=Some(prender::limits::DEFAULT_MAX_MEMORY), aovs=None,
-    noise_target=None, min_spp=None, max_spp=None, device="cpu", cpu_only=Vec::new()
+    noise_target=None, min_spp=None, max_spp=None, device="cpu"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render<'py>(
@@ -179,7 +179,6 @@ pub(crate) fn render<'py>(
     min_spp: Option<u32>,
     max_spp: Option<u32>,
     device: &str,
-    cpu_only: Vec<String>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let aov_set = parse_aovs(aovs.as_deref())?;
     let (spp, adaptive) = sampling(scene, spp, noise_target, min_spp, max_spp)?;
@@ -193,17 +192,18 @@ pub(crate) fn render<'py>(
         ))
     })?;
     if device != penumbra_gpu::Device::Cpu {
-        let mut cpu_only: Vec<&str> = cpu_only.iter().map(String::as_str).collect();
-        // The Python side passes `denoise`; these the extension sees itself.
-        cpu_only.extend(aov_set.is_some().then_some("aovs"));
-        cpu_only.extend(adaptive.is_some().then_some("noise_target"));
+        let cpu_only: Vec<&str> = adaptive.iter().map(|_| "noise_target").collect();
         let options = RenderOptions {
             spp,
             seed,
+            aovs: aov_set.unwrap_or_default(),
             ..Default::default()
         };
         if let Some(image) = gpu::render(py, scene, device, &cpu_only, &options)? {
-            return Ok(image_to_array(py, image).into_any());
+            return match aov_set {
+                Some(_) => Ok(aovs::to_dict(py, image)?.into_any()),
+                None => Ok(image_to_array(py, image.beauty).into_any()),
+            };
         }
     }
     let options = RenderOptions {

@@ -94,9 +94,24 @@ def test_a_gpu_image_depends_on_the_seed_alone(gpu_scene):
     assert not np.array_equal(a, c)
 
 
+def test_gpu_aovs_come_as_the_cpus_dict_and_agree_with_it(gpu_scene):
+    names = ["albedo", "normal", "depth", "position", "object", "material", "primitive", "samples", "variance"]
+    out = {d: penumbra.render(gpu_scene, spp=1, progress=False, device=d, aovs=names) for d in ("gpu", "cpu")}
+    gpu, cpu = out["gpu"], out["cpu"]
+    assert sorted(gpu) == sorted(cpu) == sorted(["beauty", *names])
+    for name in gpu:
+        assert gpu[name].shape == cpu[name].shape and gpu[name].dtype == cpu[name].dtype, name
+    # One sample through each pixel's centre on both: the first hits are the same surfaces.
+    for name in ("object", "material", "primitive"):
+        assert (gpu[name] == cpu[name]).mean() > 0.97, name
+    for name in ("albedo", "normal", "depth", "position"):
+        close = np.isclose(gpu[name], cpu[name], rtol=1e-3, atol=1e-4)
+        assert close.mean() > 0.97, f"{name}: {close.mean()}"
+    assert (gpu["samples"] == 1).all()
+    assert (gpu["variance"] == 0).all(), "one sample: no variance"
+
+
 def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
-    with pytest.raises(ValueError, match="aovs"):
-        penumbra.render(gpu_scene, spp=1, progress=False, device="gpu", aovs=["albedo"])
     sobol = penumbra.loads(BOX + "sampler sobol\n")
     with pytest.raises(ValueError, match="noise_target"):
         penumbra.render(sobol, spp=8, progress=False, device="gpu", noise_target=0.1)

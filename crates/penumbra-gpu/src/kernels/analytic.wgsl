@@ -48,7 +48,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
     if hit.prim == NONE {
         return env_seen(d, true);
     }
-    let prim = prims[hit.prim];
+    let prim = prim_record(hit.prim);
     let x = o + hit.t * d;
     let ng_own = geometric_normal(hit, x);
     let ns_own = shading_normal(hit, ng_own);

@@ -2,7 +2,9 @@
 // the dispatch's samples one after another, each a camera ray through the pixel filter's
 // offset given to the integrator's `radiance` (the one function each integrator's file
 // defines), and adds their weighted sum to the pixel's f32 accumulator (no atomics: one
-// thread owns a pixel).
+// thread owns a pixel), and their squares to `squares` where the variance is asked for.
+
+@group(0) @binding(13) var<storage, read_write> squares: array<vec4<f32>>;
 
 fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
     let centre = normalize(params.c0 + params.cx * x + params.cy * y);
@@ -16,6 +18,35 @@ fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
     return array<vec3<f32>, 2>(origin, normalize(focus - origin));
 }
 
+struct CameraSample {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    // The pixel filter's weight.
+    weight: f32,
+}
+
+// The camera ray of pixel `id`'s sample drawn from `r` (its position in the pixel, its point
+// on the lens, its time, which is set as the ray's), and its filter weight; `r` goes on to the
+// rest of the sample.
+fn camera_sample(id: vec2<u32>, r: ptr<function, Rng>) -> CameraSample {
+    let u = next_2d(r);
+    var offset = vec3<f32>(0.0, 0.0, 1.0);
+    if params.spp > 1u {
+        offset = filter_sample(u);
+    }
+    var lens = vec2<f32>(0.5);
+    if params.has_lens != 0u {
+        lens = next_2d(r);
+    }
+    var time = params.shutter.x;
+    if params.shutter.y > params.shutter.x {
+        time += (params.shutter.y - params.shutter.x) * next_f32(r);
+    }
+    set_ray_time(time);
+    let ray = camera_ray(f32(id.x) + 0.5 + offset.x, f32(id.y) + 0.5 + offset.y, lens);
+    return CameraSample(ray[0], ray[1], offset.z);
+}
+
 @compute @workgroup_size(8, 8)
 fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height {
@@ -23,19 +54,16 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let pixel = id.y * params.width + id.x;
     var sum = vec3<f32>(0.0);
+    var sum_squares = vec3<f32>(0.0);
     for (var k = 0u; k < params.sample_count; k += 1u) {
         var r = rng_start(pixel, params.sample_start + k);
-        let u = next_2d(&r);
-        var offset = vec3<f32>(0.0, 0.0, 1.0);
-        if params.spp > 1u {
-            offset = filter_sample(u);
-        }
-        var lens = vec2<f32>(0.5);
-        if params.has_lens != 0u {
-            lens = next_2d(&r);
-        }
-        let ray = camera_ray(f32(id.x) + 0.5 + offset.x, f32(id.y) + 0.5 + offset.y, lens);
-        sum += radiance(ray[0], ray[1], &r) * offset.z;
+        let c = camera_sample(id.xy, &r);
+        let l = radiance(c.o, c.d, &r) * c.weight;
+        sum += l;
+        sum_squares += l * l;
     }
     accum[pixel] += vec4<f32>(sum, 0.0);
+    if params.aovs != 0u {
+        squares[pixel] += vec4<f32>(sum_squares, 0.0);
+    }
 }

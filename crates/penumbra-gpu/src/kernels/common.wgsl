@@ -163,7 +163,7 @@ fn plane_coords(x: vec3<f32>, e1: vec3<f32>, e2: vec3<f32>) -> vec2<f32> {
 
 // (t, u, v) of the ray's hit on primitive i within (t_min, t_max); t < 0 for none.
 fn hit_prim(i: u32, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> vec3<f32> {
-    let p = prims[i];
+    let p = prim_record(i);
     switch p.kind {
         case PRIM_TRIANGLE: {
             return hit_triangle(p, o, d, t_min, t_max);
@@ -233,7 +233,7 @@ fn occluded(o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> bool {
 // The unit geometric normal at the point x of `hit` (a triangle's counter-clockwise side, a
 // parallelogram light's (ac x ab) side, an ellipsoid's and shape's outside, a disk's own).
 fn geometric_normal(hit: Hit, x: vec3<f32>) -> vec3<f32> {
-    let p = prims[hit.prim];
+    let p = prim_record(hit.prim);
     switch p.kind {
         case PRIM_TRIANGLE: {
             return normalize(cross(p.r1.xyz, p.r2.xyz));

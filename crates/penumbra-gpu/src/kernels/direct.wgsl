@@ -188,7 +188,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
         if hit.prim == NONE {
             return beta * env_seen(ray_d, bounces == 0u);
         }
-        let prim = prims[hit.prim];
+        let prim = prim_record(hit.prim);
         let x = ray_o + hit.t * ray_d;
         let ng_own = geometric_normal(hit, x);
         cone = cone_advance(cone, hit.t * length(ray_d));

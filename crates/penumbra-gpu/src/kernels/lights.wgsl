@@ -64,12 +64,12 @@ fn sphere_cone(e: Emitter, x: vec3<f32>) -> vec2<f32> {
 
 // Solid-angle density at p of choosing the point q (normal n) of shape emitter e by area.
 fn shape_pdf(e: Emitter, p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
-    return solid_angle_pdf(e, p, q, n, shape_area_density(prims[bitcast<u32>(e.p0.x)], n));
+    return solid_angle_pdf(e, p, q, n, shape_area_density(prim_record(bitcast<u32>(e.p0.x)), n));
 }
 
 fn emitter_sample(e: Emitter, x: vec3<f32>, u: vec2<f32>) -> EmitterPoint {
     if e.kind == EMITTER_SHAPE {
-        let s = shape_sample(prims[bitcast<u32>(e.p0.x)], u);
+        let s = shape_sample(prim_record(bitcast<u32>(e.p0.x)), u);
         return EmitterPoint(s[0], s[1], shape_pdf(e, x, s[0], s[1]));
     }
     if e.kind == EMITTER_PARALLELOGRAM {

@@ -13,7 +13,7 @@ fn orthonormal_pair(n: vec3<f32>) -> array<vec3<f32>, 2> {
 // dp/du and dp/dv at a hit at x (texturing.rs's triangle_derivatives and sphere_point).
 fn surface_derivatives(hit: Hit, x: vec3<f32>) -> array<vec3<f32>, 2> {
     let at = prim_data(hit.prim);
-    let p = prims[hit.prim];
+    let p = prim_record(hit.prim);
     if p.kind == PRIM_TRIANGLE {
         let duv1 = tx_vec2(at + 2u) - tx_vec2(at);
         let duv2 = tx_vec2(at + 4u) - tx_vec2(at);
@@ -31,13 +31,14 @@ fn surface_derivatives(hit: Hit, x: vec3<f32>) -> array<vec3<f32>, 2> {
         return orthonormal_pair(select(vec3<f32>(0.0), c / len, len > 0.0));
     }
     let radius = tx_f32(at + 3u);
-    var d = x - tx_vec3(at);
+    var d = built_point(hit.prim, x) - tx_vec3(at);
     let len = length(d);
     d = select(vec3<f32>(0.0), d / len, len > 0.0);
     let sin_theta = sqrt(max(1.0 - d.y * d.y, 0.0));
     let phi = atan2(d.x, -d.z);
-    return array<vec3<f32>, 2>(vec3<f32>(cos(phi), 0.0, sin(phi)) * (2.0 * PI * radius * sin_theta),
-        vec3<f32>(-d.y * sin(phi), sin_theta, d.y * cos(phi)) * (PI * radius));
+    let dpdu = vec3<f32>(cos(phi), 0.0, sin(phi)) * (2.0 * PI * radius * sin_theta);
+    let dpdv = vec3<f32>(-d.y * sin(phi), sin_theta, d.y * cos(phi)) * (PI * radius);
+    return array<vec3<f32>, 2>(moved_vector(hit.prim, dpdu), moved_vector(hit.prim, dpdv));
 }
 
 // The tangent frame (tangent, bitangent, normal) about the shading normal n: the mesh's own
@@ -46,11 +47,12 @@ fn surface_derivatives(hit: Hit, x: vec3<f32>) -> array<vec3<f32>, 2> {
 // toward dp/dv.
 fn normal_map_frame(hit: Hit, x: vec3<f32>, n: vec3<f32>) -> array<vec3<f32>, 3> {
     let at = prim_data(hit.prim);
-    if prims[hit.prim].kind == PRIM_TRIANGLE && texturing[at + 6u] != 0u {
+    if prim_record(hit.prim).kind == PRIM_TRIANGLE && texturing[at + 6u] != 0u {
         let c0 = vec4<f32>(tx_vec3(at + 7u), tx_f32(at + 10u));
         let c1 = vec4<f32>(tx_vec3(at + 11u), tx_f32(at + 14u));
         let c2 = vec4<f32>(tx_vec3(at + 15u), tx_f32(at + 18u));
-        let t = c0 * (1.0 - hit.u - hit.v) + c1 * hit.u + c2 * hit.v;
+        let interpolated = c0 * (1.0 - hit.u - hit.v) + c1 * hit.u + c2 * hit.v;
+        let t = vec4<f32>(moved_vector(hit.prim, interpolated.xyz), interpolated.w);
         let along = t.xyz - n * dot(n, t.xyz);
         let len = length(along);
         if len > 0.0 && len < 3e38 {

@@ -101,7 +101,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             path.l += env_escape(path, ray_d);
             break;
         }
-        let prim = prims[hit.prim];
+        let prim = prim_record(hit.prim);
         let x = ray_o + hit.t * ray_d;
         let ng_own = geometric_normal(hit, x);
         path.cone = cone_advance(path.cone, hit.t * length(ray_d));

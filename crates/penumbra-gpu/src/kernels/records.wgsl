@@ -39,7 +39,7 @@ struct Params {
     filter_integral: f32,
     filter_cdf: array<vec4<f32>, 32>,
     origin_dx: vec3<f32>,
-    pad_x: u32,
+    aovs: u32,
     origin_dy: vec3<f32>,
     pad_y: u32,
     env_constant: vec3<f32>,
@@ -53,8 +53,7 @@ struct Params {
     env_marginal_cdf_at: u32,
     env_integral: f32,
     env_visible: u32,
-    pad_env0: u32,
-    pad_env1: u32,
+    shutter: vec2<f32>,
 }
 
 struct Punctual {
@@ -158,12 +157,12 @@ fn offset_origin(p: vec3<f32>, ng: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
 // The shading normal at a hit on the surface's own side of `ng_own` (Scene::surface): a
 // triangle's interpolated vertex normal, turned to the geometric side, else `ng_own`.
 fn shading_normal(hit: Hit, ng_own: vec3<f32>) -> vec3<f32> {
-    let p = prims[hit.prim];
+    let p = prim_record(hit.prim);
     if p.kind != PRIM_TRIANGLE || p.normals == NONE {
         return ng_own;
     }
-    let n = vertex_normals[p.normals].xyz * (1.0 - hit.u - hit.v)
-        + vertex_normals[p.normals + 1u].xyz * hit.u + vertex_normals[p.normals + 2u].xyz * hit.v;
+    let n = moved_normal(hit.prim, vertex_normals[p.normals].xyz * (1.0 - hit.u - hit.v)
+        + vertex_normals[p.normals + 1u].xyz * hit.u + vertex_normals[p.normals + 2u].xyz * hit.v);
     let len = length(n);
     if !(len > 0.0) || len > 3.4e38 {
         return ng_own;

@@ -44,7 +44,7 @@ fn ray_hash_unit(o: vec3<f32>, d: vec3<f32>, prim: u32) -> f32 {
 
 // Scene::lets_through: whether the surface at `hit` lets the ray (o, d) pass.
 fn lets_through(o: vec3<f32>, d: vec3<f32>, hit: Hit) -> bool {
-    let maps = texturing[TXH_MAPS] + prims[hit.prim].material * MAP_WORDS;
+    let maps = texturing[TXH_MAPS] + prim_record(hit.prim).material * MAP_WORDS;
     if (texturing[maps + MAP_FLAGS] & MAP_FLAG_SEE_THROUGH) == 0u {
         return false;
     }

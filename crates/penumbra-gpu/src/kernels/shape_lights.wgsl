@@ -1,11 +1,16 @@
-// Cylinders, cones, boxes and disks as area lights (the CPU's Primitive::sample_area and
-// inverse_area_density): a point uniform by area in the shape's canonical space
-// (shapes.wgsl), mapped to the world, and its density per unit world area from the map.
+// Cylinders, cones, boxes, disks and ellipsoids as area lights (the CPU's
+// Primitive::sample_area and inverse_area_density, and Emitter's for ellipsoids): a point
+// uniform by area in the shape's canonical space (shapes.wgsl, the unit sphere), mapped to the
+// world, and its density per unit world area from the map.
 
-// The canonical area of analytic primitive p (a cylinder's side 2 pi and caps pi each, a
-// cone's side pi sqrt 2, a box's faces 1, the unit disk less its hole or beyond its cut).
+// The canonical area of analytic primitive p (the unit sphere's 4 pi, a cylinder's side 2 pi
+// and caps pi each, a cone's side pi sqrt 2, a box's faces 1, the unit disk less its hole or
+// beyond its cut).
 fn shape_canonical_area(p: Prim) -> f32 {
     switch p.kind {
+        case PRIM_ELLIPSOID: {
+            return 2.0 * TAU;
+        }
         case PRIM_CYLINDER: {
             return 2.0 * TAU;
         }
@@ -43,6 +48,13 @@ fn canonical_cap(u: vec2<f32>, y0: f32) -> vec3<f32> {
 // back to [0, 1) (Geom::sample).
 fn shape_canonical_sample(p: Prim, u: vec2<f32>) -> array<vec3<f32>, 2> {
     let k = p.kind;
+    if k == PRIM_ELLIPSOID {
+        // uniform_sphere: z = 1 - 2 u, the azimuth by v.
+        let z = 1.0 - 2.0 * u.x;
+        let r = sqrt(max(1.0 - z * z, 0.0));
+        let n = vec3<f32>(r * cos(TAU * u.y), r * sin(TAU * u.y), z);
+        return array<vec3<f32>, 2>(n, n);
+    }
     if k == PRIM_BOX {
         let f = min(u32(u.x * 6.0), 5u);
         let a = min(u.x * 6.0 - f32(f), ONE_MINUS_EPSILON);

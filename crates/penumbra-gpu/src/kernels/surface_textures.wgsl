@@ -40,7 +40,7 @@ struct SurfaceUv {
 // parameterisation (sphere_uv, about the centre's direction to x).
 fn surface_uv(hit: Hit, x: vec3<f32>) -> SurfaceUv {
     let at = prim_data(hit.prim);
-    let p = prims[hit.prim];
+    let p = prim_record(hit.prim);
     if at == NONE || p.kind == PRIM_PARALLELOGRAM {
         return SurfaceUv(false, vec2<f32>(0.0), 0.0);
     }
@@ -56,7 +56,7 @@ fn surface_uv(hit: Hit, x: vec3<f32>) -> SurfaceUv {
         return SurfaceUv(true, uv, select(0.0, abs(det) / world, world > 0.0));
     }
     let radius = tx_f32(at + 3u);
-    var d = x - tx_vec3(at);
+    var d = built_point(hit.prim, x) - tx_vec3(at);
     let len = length(d);
     d = select(vec3<f32>(0.0), d / len, len > 0.0);
     let sin_theta = sqrt(max(1.0 - d.y * d.y, 0.0));
@@ -203,7 +203,7 @@ fn cone_advance(cone: vec2<f32>, t: f32) -> vec2<f32> {
 // ellipsoids, precomputed), the vertex normals' turn per length on smooth triangles
 // (triangle_curvature), 0 on flat ones and lights.
 fn prim_curvature(prim: u32) -> f32 {
-    let p = prims[prim];
+    let p = prim_record(prim);
     if p.kind == PRIM_ELLIPSOID {
         let at = prim_data(prim);
         return select(tx_f32(at + 4u), 0.0, at == NONE);
@@ -214,7 +214,7 @@ fn prim_curvature(prim: u32) -> f32 {
     let v = array<vec3<f32>, 3>(p.r0.xyz, p.r0.xyz + p.r1.xyz, p.r0.xyz + p.r2.xyz);
     var n: array<vec3<f32>, 3>;
     for (var i = 0u; i < 3u; i += 1u) {
-        let c = vertex_normals[p.normals + i].xyz;
+        let c = moved_normal(prim, vertex_normals[p.normals + i].xyz);
         let len = length(c);
         n[i] = select(vec3<f32>(0.0), c / len, len > 0.0);
     }

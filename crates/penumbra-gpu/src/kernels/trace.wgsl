@@ -1,4 +1,5 @@
-// Batch ray queries: the nearest hit of each ray (conformance tests, `penumbra bench`).
+// Batch ray queries: the nearest hit of each ray at one time (conformance tests, `penumbra
+// bench`).
 
 struct Ray {
     origin: vec3<f32>,
@@ -9,6 +10,8 @@ struct Ray {
 
 @group(0) @binding(2) var<storage, read> rays: array<Ray>;
 @group(0) @binding(3) var<storage, read_write> hits: array<Hit>;
+// The rays' time in x (for moving objects).
+@group(0) @binding(4) var<uniform> query: vec4<f32>;
 
 @compute @workgroup_size(64)
 fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -17,5 +20,6 @@ fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let r = rays[i];
+    set_ray_time(query.x);
     hits[i] = closest_hit(r.origin, r.dir, r.t_min, r.t_max);
 }

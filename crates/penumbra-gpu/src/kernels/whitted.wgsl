@@ -75,7 +75,7 @@ fn radiance(o: vec3<f32>, d: vec3<f32>, r: ptr<function, Rng>) -> vec3<f32> {
             total += b.weight * env_seen(b.d, b.depth == 0u);
             continue;
         }
-        let prim = prims[hit.prim];
+        let prim = prim_record(hit.prim);
         let x = b.o + hit.t * b.d;
         let ng_own = geometric_normal(hit, x);
         let ns_own = shading_normal(hit, ng_own);

@@ -14,17 +14,24 @@ use penumbra_gpu::trace::Tracer;
 use penumbra_gpu::upload::DeviceScene;
 use penumbra_gpu::{AdapterPolicy, Gpu, GpuError};
 use std::path::Path;
+use std::sync::{Arc, OnceLock};
 
-/// A device on any adapter (lavapipe here), or `None` after a logged skip (a failure under
+/// A device on any adapter (lavapipe here), shared by the tests of one binary so that each
+/// kernel compiles once, or `None` after a logged skip (a failure under
 /// `PENUMBRA_REQUIRE_GPU=1`). Any other error than a missing adapter fails the test.
-pub fn gpu() -> Option<Gpu> {
-    match Gpu::open(AdapterPolicy::AnyPreferHardware) {
-        Ok(g) => Some(g),
-        Err(GpuError::NoAdapter(why)) => {
-            skip(SkipReason::GpuMissing, &why);
+pub fn gpu() -> Option<Arc<Gpu>> {
+    static SHARED: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
+    let opened = SHARED.get_or_init(|| match Gpu::open(AdapterPolicy::AnyPreferHardware) {
+        Ok(g) => Ok(Arc::new(g)),
+        Err(GpuError::NoAdapter(why)) => Err(why),
+        Err(e) => panic!("opening a GPU device failed: {e}"),
+    });
+    match opened {
+        Ok(g) => Some(g.clone()),
+        Err(why) => {
+            skip(SkipReason::GpuMissing, why);
             None
         }
-        Err(e) => panic!("opening a GPU device failed: {e}"),
     }
 }
 
@@ -62,6 +69,7 @@ pub fn render_gpu(gpu: &Gpu, scene: &Scene, spp: u32, seed: u64) -> Image {
     penumbra_gpu::render(gpu, scene, data, &options, &|_, _| {})
         .unwrap_or_else(|e| panic!("{e}"))
         .0
+        .beauty
 }
 
 /// The CPU render of `scene` at `spp` with `seed`.
@@ -411,13 +419,21 @@ pub fn rays_into(scene: &Scene, n: usize) -> Vec<Ray> {
 /// primitive (a shape's part riding in u, as the CPU's hit names it), but for ties at shared
 /// edges, where the two tests round differently.
 pub fn conforms(what: &str, scene: &Scene, n: usize) {
+    conforms_at(what, scene, n, 0.0);
+}
+
+/// [`conforms`] for rays cast at `time` (moving objects where they are then).
+pub fn conforms_at(what: &str, scene: &Scene, n: usize, time: f32) {
     let Some(gpu) = gpu() else { return };
     let data = penumbra_gpu::scene::SceneData::from_scene(scene).unwrap();
     let device = DeviceScene::new(&gpu, data).unwrap();
     let tracer = Tracer::new(&gpu, &device).unwrap();
-    let rays = rays_into(scene, n);
+    let rays: Vec<Ray> = rays_into(scene, n)
+        .into_iter()
+        .map(|r| r.at_time(time))
+        .collect();
     let gpu_rays: Vec<GpuRay> = rays.iter().map(GpuRay::from).collect();
-    let hits = tracer.trace(&gpu_rays).unwrap();
+    let hits = tracer.trace_at(&gpu_rays, time).unwrap();
     let (mut hit_count, mut disagree, mut ties) = (0, 0, 0);
     for (ray, g) in rays.iter().zip(&hits) {
         match (scene.intersect(ray), g.prim) {
@@ -425,7 +441,7 @@ pub fn conforms(what: &str, scene: &Scene, n: usize) {
             (Some(c), p) if p != NONE => {
                 hit_count += 1;
                 let (object, prim) = device.data.origin[p as usize];
-                let prim = match device.data.prims[p as usize].kind >= prim_kind::CYLINDER {
+                let prim = match device.data.prims[p as usize].shape_kind() >= prim_kind::CYLINDER {
                     true => g.u as u32,
                     false => prim,
                 };

@@ -45,6 +45,7 @@ pub fn gpu_renders(gpu: &Gpu, scene: &Scene, spp: u32, seeds: u64, mutate: &Muta
             penumbra_gpu::render(gpu, scene, data, &options, &|_, _| {})
                 .unwrap()
                 .0
+                .beauty
         })
         .collect()
 }

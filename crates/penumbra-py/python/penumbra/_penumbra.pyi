@@ -167,7 +167,6 @@ def render(
     min_spp: int | None = None,
     max_spp: int | None = None,
     device: str = "cpu",
-    cpu_only: list[str] = ...,
 ) -> Any: ...
 def check_image_memory(
     scene: NativeScene, max_memory: int | None = ..., aovs: list[str] | None = None, adaptive: bool = False

@@ -62,8 +62,8 @@ def render(
 
     ``device`` is where it renders, as ``penumbra render --device`` (docs/gpu.md): ``"cpu"``;
     ``"gpu"``, the GPU path tracer (a hardware adapter, else a CPU Vulkan one such as
-    lavapipe), where what the GPU lacks (a feature of the scene, or ``aovs``,
-    ``noise_target`` or ``denoise``) raises ``ValueError`` and a missing adapter or a device
+    lavapipe), with ``aovs`` and ``denoise`` as on the CPU, where what the GPU lacks (a
+    feature of the scene, or ``noise_target``) raises ``ValueError`` and a missing adapter or a device
     failure ``RuntimeError``; ``"auto"``, a hardware GPU where the scene allows it, else the
     CPU with a ``RuntimeWarning`` saying why. The GPU image equals the CPU's in expectation,
     not bit for bit; ``threads`` and Ctrl-C apply to the CPU only.
@@ -84,7 +84,6 @@ def render(
         min_spp,
         max_spp,
         str(device),
-        ["denoise"] if denoise else [],
     )
     if not denoise:
         return out

@@ -16,7 +16,7 @@ pub mod sums;
 
 pub use features::{sample_features, Features};
 pub use image::{AovImage, AovPlane, PlaneData};
-pub use sums::AovSums;
+pub use sums::{AovSums, PixelSums};
 
 /// One arbitrary output variable; a closed set, in the order they are written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -47,6 +47,26 @@ impl Layout {
 /// The ids of a pixel whose first sample hit nothing (or that has no sample yet).
 pub const NO_ID: [u32; 3] = [u32::MAX; 3];
 
+/// One pixel's sums over its samples as another renderer (the GPU backend) computes them: the
+/// features weighted by the samples' filter weights, as [`AovSums::add_sample`] sums them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PixelSums {
+    /// Albedo.
+    pub albedo: [f64; 3],
+    /// Shading normal.
+    pub normal: [f64; 3],
+    /// Depth of the samples that hit something.
+    pub depth: f64,
+    /// Position of the samples that hit something.
+    pub position: [f64; 3],
+    /// The filter weights of the samples that hit something.
+    pub hit_weight: f64,
+    /// The squares of the beauty's weighted samples.
+    pub squares: [f64; 3],
+    /// Object, material and primitive of the pixel's first sample ([`NO_ID`] for a miss).
+    pub ids: [u32; 3],
+}
+
 /// Per-pixel sums of the AOVs of a set, row-major over a tile or an image.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AovSums {
@@ -123,6 +143,30 @@ impl AovSums {
         if first && !self.ids.is_empty() {
             self.ids[pixel] = f.first.map_or(NO_ID, |h| h.ids);
         }
+    }
+
+    /// Adds the sums `s` of pixel `pixel`'s samples, which include its first (what the set
+    /// keeps of them).
+    pub fn add_pixel_sums(&mut self, pixel: usize, s: &PixelSums) {
+        let l = self.layout;
+        let v = &mut self.values[pixel * l.stride..(pixel + 1) * l.stride];
+        let mut add = |at: Option<usize>, x: &[f64]| {
+            if let Some(i) = at {
+                for (a, b) in v[i..i + x.len()].iter_mut().zip(x) {
+                    *a += b;
+                }
+            }
+        };
+        add(l.albedo, &s.albedo);
+        add(l.normal, &s.normal);
+        add(l.depth, &[s.depth]);
+        add(l.position, &s.position);
+        add(l.hit_weight, &[s.hit_weight]);
+        add(l.squares, &s.squares);
+        if !self.ids.is_empty() {
+            self.ids[pixel] = s.ids;
+        }
+        self.has_first = true;
     }
 
     /// Adds the square of a weighted beauty sample `x` to pixel `pixel` (variance only).

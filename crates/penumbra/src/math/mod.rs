@@ -9,7 +9,7 @@ mod transform;
 
 pub use aabb::Aabb;
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-pub use motion::Motion;
+pub use motion::{Decomposed, Motion};
 pub use ray::Ray;
 pub use transform::{elementary, Transform};
 

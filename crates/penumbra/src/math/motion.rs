@@ -9,10 +9,13 @@ use glam::{DMat3, DMat4, DQuat, DVec3, Vec3};
 
 /// A matrix split into translation, rotation and stretch: `M = T R S`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Decomposed {
-    t: DVec3,
-    r: DQuat,
-    s: DMat3,
+pub struct Decomposed {
+    /// Translation.
+    pub t: DVec3,
+    /// Rotation (unit quaternion).
+    pub r: DQuat,
+    /// Stretch (symmetric).
+    pub s: DMat3,
 }
 
 impl Decomposed {
@@ -94,6 +97,13 @@ impl Motion {
         } else {
             0.0
         }
+    }
+
+    /// The motion's parts, for a backend that interpolates them itself (the GPU's): the
+    /// transforms at open and close decomposed, the inverse of the open transform and the
+    /// shutter interval.
+    pub fn parts(&self) -> (Decomposed, Decomposed, DMat4, [f32; 2]) {
+        (self.open, self.close, self.open_inverse, self.shutter)
     }
 
     /// The object's transform at `time` (interpolated, in f64).
