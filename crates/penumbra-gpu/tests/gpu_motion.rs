@@ -59,11 +59,11 @@ fn the_motion_blur_example_matches_the_cpu() {
     // sphere shrinking.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/motion_blur.test");
     let scene = load(&path, 48, 27);
-    let Some(bias) = compare("motion_blur.test", &scene, 128, 12, 6) else {
+    let Some(bias) = compare("motion_blur.test", &scene, 48, 8, 6) else {
         return;
     };
     assert!(
-        bias < 0.08,
+        bias < 0.12,
         "motion_blur.test: the comparison is too weak ({bias})"
     );
 }

@@ -102,8 +102,10 @@ def test_gpu_aovs_come_as_the_cpus_dict_and_agree_with_it(gpu_scene):
     for name in gpu:
         assert gpu[name].shape == cpu[name].shape and gpu[name].dtype == cpu[name].dtype, name
     # One sample through each pixel's centre on both: the first hits are the same surfaces.
-    for name in ("object", "material", "primitive"):
+    for name in ("object", "material"):
         assert (gpu[name] == cpu[name]).mean() > 0.97, name
+    # Rays along a wall's diagonal are ties between its two triangles (4 % of this image).
+    assert (gpu["primitive"] == cpu["primitive"]).mean() > 0.93
     for name in ("albedo", "normal", "depth", "position"):
         close = np.isclose(gpu[name], cpu[name], rtol=1e-3, atol=1e-4)
         assert close.mean() > 0.97, f"{name}: {close.mean()}"
