@@ -18,6 +18,7 @@ pub mod device;
 pub mod error;
 pub mod integrators;
 pub mod layout;
+pub mod lights;
 pub mod render;
 pub mod scene;
 pub mod shapes;

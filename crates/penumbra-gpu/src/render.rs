@@ -118,7 +118,7 @@ fn environment_params(scene: &Scene, p: &mut GpuParams) {
         p.env_kind = 2;
         (p.env_width, p.env_height) = (image.width as u32, image.height as u32);
         let [func, cdf, marginal_func, marginal_cdf] =
-            crate::scene::environment_offsets(image.width, image.height).map(|o| o as u32);
+            crate::lights::environment_offsets(image.width, image.height).map(|o| o as u32);
         p.env_func_at = func;
         p.env_cdf_at = cdf;
         p.env_marginal_func_at = marginal_func;
