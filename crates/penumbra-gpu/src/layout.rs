@@ -372,8 +372,13 @@ pub struct GpuParams {
     /// The shutter's open and close times (`shutter`): camera rays are cast at times spread
     /// over them, as on the CPU.
     pub shutter: [f32; 2],
+    /// The camera ray's cone at the eye (`Scene::camera_cone`): its width and its spread,
+    /// which every non-specular bounce starts again (read in textured scenes only).
+    pub camera_cone: [f32; 2],
+    /// Padding.
+    pub pad_cone: [u32; 2],
 }
-const _: () = assert!(std::mem::size_of::<GpuParams>() == 800);
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 816);
 
 /// The bins of [`GpuParams::filter_cdf`]: the CPU's own table.
 pub const FILTER_BINS: usize = 128;

@@ -1,29 +1,22 @@
 //! A render on the device with the scene's integrator's kernel: the scene's settings checked
-//! and turned into [`GpuParams`], dispatches of a few samples per pixel each (each followed by
-//! the features kernel's where AOVs are asked for, `aovs.rs`), and the f32 sums read back
-//! into the library's [`Image`] and [`AovImage`], so that PNG/EXR output and gamma are the
-//! CPU's.
+//! and turned into [`GpuParams`], the scene uploaded and its samples dispatched a few per
+//! pixel at a time (`session.rs`), and the f32 sums read back into the library's
+//! [`penumbra::film::Image`] and [`AovImage`], so that PNG/EXR output and gamma are the CPU's.
 
-use crate::adapter::{Gpu, Kernel};
-use crate::aovs::AovBuffers;
-use crate::error::{GpuError, Result};
-use crate::integrators::{course_materials, GpuIntegrator};
+use crate::adapter::Gpu;
+use crate::error::Result;
+use crate::integrators::GpuIntegrator;
 use crate::layout::{GpuParams, NONE};
 use crate::scene::SceneData;
-use crate::trace::entry;
-use crate::upload::{self, DeviceScene};
+use crate::session::{GpuProgressive, GpuScene};
 use penumbra::aov::AovImage;
 use penumbra::camera::Camera;
-use penumbra::film::Image;
 use penumbra::math::Vec2;
 use penumbra::render::RenderOptions;
 use penumbra::sampling::PixelFilter;
 use penumbra::scene::{ImportanceSampling, NextEventEstimation, Scene};
+use std::sync::Arc;
 use std::time::Instant;
-
-/// Path samples one dispatch takes at most (pixels x samples): short enough that no
-/// dispatch runs long on a slow adapter (a watchdog, or lavapipe on two cores).
-const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
 
 /// `maxdepth -1`: as the CPU's path tracer, a path is cut after this many bounces.
 const UNLIMITED_BOUNCES: u32 = 1024;
@@ -129,7 +122,7 @@ fn environment_params(scene: &Scene, p: &mut GpuParams) {
 
 /// The parameters of a render of `scene` at `spp` with `seed` (the sample range is set per
 /// dispatch).
-fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
+pub(crate) fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
     let s = &scene.settings;
     let mut p = GpuParams {
         width: s.width,
@@ -161,6 +154,7 @@ fn params(scene: &Scene, data: &SceneData, spp: u32, seed: u64) -> GpuParams {
         light_stratify: s.light_stratify as u32,
         min_weight: s.min_weight,
         shutter: s.shutter,
+        camera_cone: [scene.camera_cone().width, scene.camera_cone().spread],
         ..GpuParams::default()
     };
     filter_params(scene, &mut p);
@@ -185,213 +179,23 @@ pub fn prepare(scene: &Scene) -> Result<SceneData> {
 /// those alone, with the AOVs of `options.aovs` beside it. `progress(done, total)` is called
 /// after each dispatch with samples per pixel done.
 pub fn render(
-    gpu: &Gpu,
+    gpu: &Arc<Gpu>,
     scene: &Scene,
     data: SceneData,
     options: &RenderOptions,
     progress: &dyn Fn(u32, u32),
 ) -> Result<(AovImage, GpuStats)> {
-    if options.adaptive.is_some() {
-        return Err(GpuError::Unsupported("adaptive sampling".into()));
-    }
-    let integrator = GpuIntegrator::of(scene);
-    let spp = options.spp(scene);
-    let (width, height) = (scene.settings.width, scene.settings.height);
-    let pixels = width as u64 * height as u64;
-    let base = GpuParams {
-        aovs: !options.aovs.is_empty() as u32,
-        ..params(scene, &data, spp, options.seed)
-    };
-    let limits = gpu.limits();
-    let groups = (width.div_ceil(8), height.div_ceil(8));
-    let max_groups = limits.max_compute_workgroups_per_dimension;
-    if groups.0 > max_groups || groups.1 > max_groups {
-        return Err(GpuError::TooLarge {
-            what: "the image",
-            needed: groups.0.max(groups.1) as u64 * 8,
-            limit_name: "max_compute_workgroups_per_dimension (x 8 pixels)",
-            limit: max_groups as u64 * 8,
-        });
-    }
-    let accum_bytes = pixels * 16;
-    upload::check_size(gpu, "the image's accumulator", accum_bytes)?;
-    let materials = upload::storage(gpu, "materials", bytemuck::cast_slice(&data.materials))?;
-    let emitters = upload::storage(gpu, "emitters", bytemuck::cast_slice(&data.emitters))?;
-    let environment = upload::storage(
-        gpu,
-        "the environment map",
-        bytemuck::cast_slice(&data.environment),
-    )?;
-    let normals = upload::storage(gpu, "vertex normals", bytemuck::cast_slice(&data.normals))?;
-    let punctual = upload::storage(gpu, "punctual lights", bytemuck::cast_slice(&data.punctual))?;
-    let t = &data.texturing;
-    let texturing = upload::storage(gpu, "textures", bytemuck::cast_slice(&t.words))?;
-    let texels = upload::storage(gpu, "texture texels", bytemuck::cast_slice(&t.texels))?;
-    let scene_buffers = DeviceScene::new(gpu, data)?;
-    let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
-    let aovs = AovBuffers::new(gpu, options.aovs, pixels)?;
-    let uniform = gpu.scoped("allocating parameters", || {
-        gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("parameters"),
-            size: std::mem::size_of::<GpuParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
-    })?;
-    let course = upload::storage(
-        gpu,
-        "the course's material terms",
-        bytemuck::cast_slice(&course_materials(scene)),
-    )?;
-    // Every kernel's bindings, in binding order: one list for the layout and the group, so
-    // that a kernel may leave some unused (the ray tracer reads no emitters).
-    let bindings = [
-        (&scene_buffers.nodes, Binding::Read),
-        (&scene_buffers.prims, Binding::Read),
-        (&uniform, Binding::Uniform),
-        (&materials, Binding::Read),
-        (&emitters, Binding::Read),
-        (&environment, Binding::Read),
-        (&accum, Binding::ReadWrite),
-        (&normals, Binding::Read),
-        (&punctual, Binding::Read),
-        (&course, Binding::Read),
-        (&texturing, Binding::Read),
-        (&texels, Binding::Read),
-        (&scene_buffers.motions, Binding::Read),
-        (&aovs.squares, Binding::ReadWrite),
-        (&aovs.features, Binding::ReadWrite),
-    ];
-    let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
-    let motion = !scene_buffers.data.motions.is_empty();
-    let (pipeline, layout) = gpu.kernel(integrator.label(), motion, || {
-        kernel_pipeline(gpu, integrator, "render", &kinds, motion)
-    })?;
-    // Any integrator's source holds the features kernel; the path tracer's serves them all.
-    let features = match aovs.wanted() {
-        true => Some(gpu.kernel("features", motion, || {
-            kernel_pipeline(gpu, GpuIntegrator::Path, "features", &kinds, motion)
-        })?),
-        false => None,
-    };
-    let bind = gpu.scoped("binding the scene", || {
-        let entries: Vec<_> = (0u32..)
-            .zip(&bindings)
-            .map(|(i, (buffer, _))| entry(i, buffer))
-            .collect();
-        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(integrator.label()),
-            layout: &layout,
-            entries: &entries,
-        })
-    })?;
-    let per_dispatch = (SAMPLES_PER_DISPATCH / pixels.max(1)).clamp(1, spp as u64) as u32;
+    let uploaded = GpuScene::upload(gpu.clone(), scene, data)?;
+    let mut run = GpuProgressive::new(&uploaded, scene, options)?;
     let start = Instant::now();
-    let mut done = 0;
-    while done < spp {
-        let count = per_dispatch.min(spp - done);
-        let p = GpuParams {
-            sample_start: done,
-            sample_count: count,
-            ..base
-        };
-        gpu.scoped("rendering", || {
-            gpu.queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&p));
-            upload::dispatch(gpu, &pipeline, &bind, groups);
-            if let Some((features, _)) = &features {
-                upload::dispatch(gpu, features, &bind, groups);
-            }
-        })?;
-        gpu.wait("rendering")?;
-        done += count;
-        progress(done, spp);
+    while !run.is_complete() {
+        run.run_dispatch()?;
+        progress(run.samples_done(), run.spp());
     }
-    let bytes = upload::read_back(gpu, &accum, accum_bytes)?;
-    let seconds = start.elapsed().as_secs_f64();
-    let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
-    let n = spp as f32;
-    let values: Vec<f32> = sums
-        .iter()
-        .flat_map(|s| [s[0] / n, s[1] / n, s[2] / n])
-        .collect();
-    let beauty = Image::from_interleaved(width, height, &values);
-    let sums: Vec<[f64; 3]> = sums
-        .iter()
-        .map(|s| [0, 1, 2].map(|c| s[c] as f64))
-        .collect();
-    let image = aovs.resolve(gpu, &scene_buffers.data, beauty, &sums, spp)?;
-    Ok((
-        image,
-        GpuStats {
-            samples: pixels * spp as u64,
-            seconds,
-            adapter: gpu.adapter.name.clone(),
-        },
-    ))
-}
-
-/// How a kernel reads one of its buffers.
-#[derive(Clone, Copy, Debug)]
-enum Binding {
-    /// A read-only storage buffer.
-    Read,
-    /// The read-write accumulator.
-    ReadWrite,
-    /// The parameters.
-    Uniform,
-}
-
-/// The compute pipeline of entry point `entry` of `integrator`'s kernel with an explicit
-/// layout of `bindings` (binding i the i-th), for scenes with moving objects or without:
-/// wgpu's layout from the shader would hold only what the kernel reads, and each integrator
-/// reads a different part of the scene.
-fn kernel_pipeline(
-    gpu: &Gpu,
-    integrator: GpuIntegrator,
-    entry: &str,
-    bindings: &[Binding],
-    motion: bool,
-) -> Result<Kernel> {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0u32..)
-        .zip(bindings)
-        .map(|(binding, kind)| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match kind {
-                    Binding::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
-                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
-                },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        })
-        .collect();
-    let (group, layout) = gpu.scoped("compiling the kernels", || {
-        let group = gpu
-            .device
-            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(integrator.label()),
-                entries: &entries,
-            });
-        let layout = gpu
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(integrator.label()),
-                bind_group_layouts: &[Some(&group)],
-                immediate_size: 0,
-            });
-        (group, layout)
-    })?;
-    let pipeline = upload::pipeline(
-        gpu,
-        integrator.label(),
-        &integrator.kernel(),
-        entry,
-        Some(&layout),
-        motion,
-    )?;
-    Ok((pipeline, group))
+    let image = run.aov_image()?;
+    let stats = GpuStats {
+        seconds: start.elapsed().as_secs_f64(),
+        ..run.stats()
+    };
+    Ok((image, stats))
 }

@@ -19,7 +19,7 @@ use penumbra::material::{AlphaMode, BrdfKind, Material, MaterialMaps, TextureSlo
 use penumbra::scene::{EmissionMap, EmissionUv, Scene, Shape};
 use penumbra::texture::{LevelCodes, Texture, Wrap};
 
-/// Where the parts of [`Texturing::words`] start (word indices), and the camera's ray cone.
+/// Where the parts of [`Texturing::words`] start (word indices).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct TexturingHeader {
@@ -34,17 +34,13 @@ pub struct TexturingHeader {
     pub prim_data_at: u32,
     /// Number of textures.
     pub texture_count: u32,
-    /// The camera ray's cone at the eye (`Scene::camera_cone`): its width ...
-    pub camera_width: f32,
-    /// ... and its spread, which every non-specular bounce starts again.
-    pub camera_spread: f32,
     /// 1 when some used material may let rays through (`Material::may_be_transparent`).
     pub see_through: u32,
     /// Per emitter (the CPU's order), where its emission map's data start, or [`NONE`]:
     /// the binding, then 0 and a triangle's corners' uv, or 1 and a sphere's centre.
     pub emission_maps_at: u32,
 }
-const _: () = assert!(std::mem::size_of::<TexturingHeader>() == 32);
+const _: () = assert!(std::mem::size_of::<TexturingHeader>() == 24);
 
 /// Words of a material's maps: one texture binding per parameter in the order of
 /// [`map_slot`], a flag word ([`map_flag`]), and how the material lets rays through.
@@ -435,12 +431,9 @@ impl Texturing {
             return Ok(Texturing::default());
         }
         let header_words = std::mem::size_of::<TexturingHeader>() / 4;
-        let cone = scene.camera_cone();
         let mut header = TexturingHeader {
             maps_at: header_words as u32,
             texture_count: scene.textures.len() as u32,
-            camera_width: cone.width,
-            camera_spread: cone.spread,
             see_through: maps
                 .iter()
                 .any(|m| m[map_slot::FLAGS] & map_flag::SEE_THROUGH != 0)

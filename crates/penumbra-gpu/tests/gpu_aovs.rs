@@ -8,6 +8,7 @@ mod support;
 use penumbra::aov::{Aov, AovImage, AovSet, PlaneData};
 use penumbra::{Image, RenderOptions, Scene};
 use penumbra_gpu::Gpu;
+use std::sync::Arc;
 use support::*;
 
 /// A diffuse floor and back wall, a sphere, a metal mirror of base colour (0.9, 0.6, 0.3)
@@ -41,7 +42,7 @@ fn every_aov() -> AovSet {
     AovSet::of(&Aov::ALL)
 }
 
-fn gpu_aovs(gpu: &Gpu, scene: &Scene, spp: u32, seed: u64, set: AovSet) -> AovImage {
+fn gpu_aovs(gpu: &Arc<Gpu>, scene: &Scene, spp: u32, seed: u64, set: AovSet) -> AovImage {
     let data = penumbra_gpu::prepare(scene).unwrap_or_else(|e| panic!("{e}"));
     let options = RenderOptions {
         spp: Some(spp),

@@ -9,7 +9,7 @@ mod support;
 mod texture_support;
 
 use penumbra::Scene;
-use penumbra_gpu::textures::{map_slot, TexturingHeader};
+use penumbra_gpu::textures::map_slot;
 use std::path::Path;
 use support::*;
 use texture_support::*;
@@ -70,11 +70,7 @@ fn textures_cut_outs_and_emission_maps_under_direct_match_the_cpu() {
             }
         }),
         ("every surface opaque", &|d| {
-            let h = TexturingHeader {
-                see_through: 0,
-                ..header(&d.texturing.words)
-            };
-            d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
+            edit_header(d, |h| h.see_through = 0)
         }),
         ("the diffuse maps left out", &|d| {
             edit_maps(d, |w| w[map_slot::DIFFUSE] = penumbra_gpu::layout::NONE)

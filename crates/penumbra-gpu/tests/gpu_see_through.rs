@@ -7,7 +7,7 @@ mod support;
 mod texture_support;
 
 use penumbra::Scene;
-use penumbra_gpu::textures::{map_slot, TexturingHeader};
+use penumbra_gpu::textures::map_slot;
 use std::path::Path;
 use support::*;
 use texture_support::*;
@@ -69,11 +69,7 @@ fn cut_outs_and_partial_opacity_match_the_cpu() {
     );
     let mutations: [(&str, &Mutate); 2] = [
         ("every surface opaque", &|d| {
-            let h = TexturingHeader {
-                see_through: 0,
-                ..header(&d.texturing.words)
-            };
-            d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
+            edit_header(d, |h| h.see_through = 0)
         }),
         ("opacity read from red", &|d| {
             edit_maps(d, |w| {

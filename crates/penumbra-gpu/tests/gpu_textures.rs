@@ -12,7 +12,7 @@ use penumbra::texture::Footprint;
 use penumbra::Scene;
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::texture_probe::{probe, TextureProbe, POINT};
-use penumbra_gpu::textures::{GpuTexture, TexturingHeader};
+use penumbra_gpu::textures::GpuTexture;
 use std::path::Path;
 use support::*;
 use texture_support::*;
@@ -313,19 +313,16 @@ fn textures_seen_in_mirrors_and_after_bounces_match_the_cpu() {
     let (bias, cpu) = compare_on(&gpu, "bounces", &scene, (spp, seeds, block));
     assert!(bias < 0.1, "bounces: the comparison is too weak ({bias})");
     // The cone's width matters here: the mutations read coarser or finer levels.
-    let mutations: [(&str, &Mutate); 2] = [
-        ("a MIP level off by one", &|d| {
-            edit_record(d, |r| r.log2_size += 1.0)
-        }),
-        ("MIP mapping off (a cone of no spread)", &|d| {
-            let h = TexturingHeader {
-                camera_spread: 0.0,
-                ..header(&d.texturing.words)
-            };
-            d.texturing.words[..8].copy_from_slice(bytemuck::cast_slice(&[h]));
-        }),
-    ];
+    let mutations: [(&str, &Mutate); 1] = [("a MIP level off by one", &|d| {
+        edit_record(d, |r| r.log2_size += 1.0)
+    })];
     assert_caught(&gpu, &scene, (spp, 8, block), &cpu, &mutations);
+    // The view's cone without spread (`mipmap off` for the GPU alone).
+    let mut flat = bounces_scene(&dir);
+    flat.settings.mipmap = false;
+    flat.set_view(flat.camera, 32, 32);
+    let wrong = gpu_renders(&gpu, &flat, spp, 8, &|_| {});
+    assert_differ("MIP mapping off (a cone of no spread)", &wrong, &cpu, block);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -54,6 +54,8 @@ struct Params {
     env_integral: f32,
     env_visible: u32,
     shutter: vec2<f32>,
+    camera_cone: vec2<f32>,
+    pad_cone: vec2<u32>,
 }
 
 struct Punctual {

@@ -4,7 +4,7 @@
 // MAX_SEE_THROUGH surfaces; a shadow ray is blocked by the first hit that does not let it
 // through. Scenes without such materials take the plain queries.
 
-const TXH_SEE_THROUGH: u32 = 6u;
+const TXH_SEE_THROUGH: u32 = 4u;
 const MAP_ALPHA: u32 = 7u;
 const MAP_OPACITY: u32 = 8u;
 const MAP_CUTOFF: u32 = 9u;

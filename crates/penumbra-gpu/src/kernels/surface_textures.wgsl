@@ -186,12 +186,12 @@ fn maps_bound(maps: u32) -> array<bool, 6> {
 
 // ---- ray cones ----------------------------------------------------------------------------
 
-// The camera ray's cone at the eye: (width, spread).
+// The camera ray's cone at the eye: (width, spread), a view's parameter.
 fn camera_cone() -> vec2<f32> {
     if !scene_textured() {
         return vec2<f32>(0.0);
     }
-    return vec2<f32>(tx_f32(TXH_CAMERA_WIDTH), tx_f32(TXH_CAMERA_SPREAD));
+    return params.camera_cone;
 }
 
 // RayCone::advance over a ray segment `t` long (world units).

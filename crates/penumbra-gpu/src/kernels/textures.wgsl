@@ -11,8 +11,6 @@
 const TXH_MAPS: u32 = 0u;
 const TXH_TEXTURES: u32 = 1u;
 const TXH_PRIM_DATA: u32 = 2u;
-const TXH_CAMERA_WIDTH: u32 = 4u;
-const TXH_CAMERA_SPREAD: u32 = 5u;
 // GpuTexture's words.
 const TEXTURE_WORDS: u32 = 48u;
 const TX_KIND: u32 = 0u;

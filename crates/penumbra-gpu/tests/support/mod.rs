@@ -59,7 +59,7 @@ pub fn load_text(name: &str, text: &str, width: u32, height: u32) -> Scene {
 }
 
 /// The GPU render of `scene` at `spp` with `seed`.
-pub fn render_gpu(gpu: &Gpu, scene: &Scene, spp: u32, seed: u64) -> Image {
+pub fn render_gpu(gpu: &Arc<Gpu>, scene: &Scene, spp: u32, seed: u64) -> Image {
     let data = penumbra_gpu::prepare(scene).unwrap_or_else(|e| panic!("{e}"));
     let options = RenderOptions {
         spp: Some(spp),
@@ -250,7 +250,7 @@ pub fn compare(
 /// [`compare`] on `gpu` at (spp, seeds, block), with the CPU renders, for changed uploads
 /// to be compared with them too.
 pub fn compare_on(
-    gpu: &Gpu,
+    gpu: &Arc<Gpu>,
     what: &str,
     scene: &penumbra::Scene,
     (spp, seeds, block): (u32, u64, u32),

@@ -7,6 +7,7 @@ use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::textures::TexturingHeader;
 use penumbra_gpu::Gpu;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use super::support::{assert_same_in_expectation, ALPHA};
 
@@ -32,7 +33,13 @@ pub fn write_png8(path: &Path, w: u32, h: u32, channels: usize, data: Vec<u8>) {
 pub type Mutate = dyn Fn(&mut SceneData);
 
 /// `seeds` GPU renders of `scene` at `spp`, from its data changed by `mutate`.
-pub fn gpu_renders(gpu: &Gpu, scene: &Scene, spp: u32, seeds: u64, mutate: &Mutate) -> Vec<Image> {
+pub fn gpu_renders(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    spp: u32,
+    seeds: u64,
+    mutate: &Mutate,
+) -> Vec<Image> {
     (0..seeds)
         .map(|s| {
             let mut data = penumbra_gpu::prepare(scene).unwrap();
@@ -53,24 +60,43 @@ pub fn gpu_renders(gpu: &Gpu, scene: &Scene, spp: u32, seeds: u64, mutate: &Muta
 /// Asserts that GPU renders of `scene` under each mutation ((spp, seeds, block) as given)
 /// differ from the CPU renders `cpu` by the block comparison.
 pub fn assert_caught(
-    gpu: &Gpu,
+    gpu: &Arc<Gpu>,
     scene: &Scene,
     (spp, seeds, block): (u32, u64, u32),
     cpu: &[Image],
     mutations: &[(&str, &Mutate)],
 ) {
     for &(what, mutate) in mutations {
-        let wrong = gpu_renders(gpu, scene, spp, seeds, mutate);
-        let caught = std::panic::catch_unwind(|| {
-            assert_same_in_expectation(what, &wrong, cpu, block, ALPHA, 0.25)
-        })
-        .is_err();
-        assert!(caught, "the comparison missed {what}");
+        assert_differ(
+            what,
+            &gpu_renders(gpu, scene, spp, seeds, mutate),
+            cpu,
+            block,
+        );
     }
 }
 
+/// Asserts that `wrong`, GPU renders of a changed scene, differ from the CPU renders `cpu`
+/// by the block comparison.
+pub fn assert_differ(what: &str, wrong: &[Image], cpu: &[Image], block: u32) {
+    let caught = std::panic::catch_unwind(|| {
+        assert_same_in_expectation(what, wrong, cpu, block, ALPHA, 0.25)
+    })
+    .is_err();
+    assert!(caught, "the comparison missed {what}");
+}
+
+const HEADER_WORDS: usize = std::mem::size_of::<TexturingHeader>() / 4;
+
 pub fn header(words: &[u32]) -> TexturingHeader {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words[..8]))
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&words[..HEADER_WORDS]))
+}
+
+/// Changes the texturing header by `f`.
+pub fn edit_header(data: &mut SceneData, f: impl Fn(&mut TexturingHeader)) {
+    let mut h = header(&data.texturing.words);
+    f(&mut h);
+    data.texturing.words[..HEADER_WORDS].copy_from_slice(bytemuck::cast_slice(&[h]));
 }
 
 /// Changes every material's map words ([`penumbra_gpu::textures::MAP_WORDS`] each) by `f`.

@@ -1,0 +1,392 @@
+//! A GPU render that goes on dispatch by dispatch, for the viewer as for `render`: the scene
+//! uploaded once ([`GpuScene`]) and rendered for one view after another ([`GpuProgressive`],
+//! which holds only what depends on the view: the accumulators and the parameters).
+//!
+//! A render's samples are split into dispatches the same way however they are run (at most
+//! [`SAMPLES_PER_DISPATCH`] path samples each), so that an accumulation stopped after any
+//! dispatch, or run to the end, is bit for bit what [`crate::render::render`] gives at that
+//! many samples per pixel.
+
+use crate::adapter::{Gpu, Kernel};
+use crate::aovs::AovBuffers;
+use crate::error::{GpuError, Result};
+use crate::integrators::{course_materials, GpuIntegrator};
+use crate::layout::GpuParams;
+use crate::render::{params, GpuStats};
+use crate::scene::SceneData;
+use crate::trace::entry;
+use crate::upload::{self, DeviceScene};
+use penumbra::aov::AovImage;
+use penumbra::film::Image;
+use penumbra::render::RenderOptions;
+use penumbra::scene::Scene;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Path samples one dispatch takes at most (pixels x samples): short enough that no
+/// dispatch runs long on a slow adapter (a watchdog, or lavapipe on two cores).
+pub const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
+
+/// Samples per pixel after which [`GpuProgressive::run_next_pass`] ends its pass: the CPU
+/// viewer's pass, so that both publish frames about as often per sample.
+const PASS_SPP: u32 = 16;
+
+/// A scene on the device for one integrator: every buffer but those of a view.
+pub struct GpuScene {
+    gpu: Arc<Gpu>,
+    integrator: GpuIntegrator,
+    scene: DeviceScene,
+    materials: wgpu::Buffer,
+    emitters: wgpu::Buffer,
+    environment: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    punctual: wgpu::Buffer,
+    course: wgpu::Buffer,
+    texturing: wgpu::Buffer,
+    texels: wgpu::Buffer,
+}
+
+impl GpuScene {
+    /// Uploads `data`, flattened from `scene` by [`crate::render::prepare`] for the scene's
+    /// integrator.
+    pub fn upload(gpu: Arc<Gpu>, scene: &Scene, data: SceneData) -> Result<GpuScene> {
+        let g = &gpu;
+        let t = &data.texturing;
+        Ok(GpuScene {
+            integrator: GpuIntegrator::of(scene),
+            materials: upload::storage(g, "materials", bytemuck::cast_slice(&data.materials))?,
+            emitters: upload::storage(g, "emitters", bytemuck::cast_slice(&data.emitters))?,
+            environment: upload::storage(
+                g,
+                "the environment map",
+                bytemuck::cast_slice(&data.environment),
+            )?,
+            normals: upload::storage(g, "vertex normals", bytemuck::cast_slice(&data.normals))?,
+            punctual: upload::storage(g, "punctual lights", bytemuck::cast_slice(&data.punctual))?,
+            texturing: upload::storage(g, "textures", bytemuck::cast_slice(&t.words))?,
+            texels: upload::storage(g, "texture texels", bytemuck::cast_slice(&t.texels))?,
+            course: upload::storage(
+                g,
+                "the course's material terms",
+                bytemuck::cast_slice(&course_materials(scene)),
+            )?,
+            scene: DeviceScene::new(g, data)?,
+            gpu,
+        })
+    }
+
+    /// The device it lives on.
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    /// The integrator it was flattened for (the ray tracer's scene has no emitters, and
+    /// only the path tracer and `direct` take textures).
+    pub fn integrator(&self) -> GpuIntegrator {
+        self.integrator
+    }
+
+    /// The flattened scene.
+    pub fn data(&self) -> &SceneData {
+        &self.scene.data
+    }
+}
+
+/// How a kernel reads one of its buffers.
+#[derive(Clone, Copy, Debug)]
+enum Binding {
+    /// A read-only storage buffer.
+    Read,
+    /// A read-write accumulator.
+    ReadWrite,
+    /// The parameters.
+    Uniform,
+}
+
+/// A render of one view of a [`GpuScene`], accumulated dispatch by dispatch.
+pub struct GpuProgressive<'s> {
+    scene: &'s GpuScene,
+    render: wgpu::ComputePipeline,
+    features: Option<wgpu::ComputePipeline>,
+    bind: wgpu::BindGroup,
+    uniform: wgpu::Buffer,
+    accum: wgpu::Buffer,
+    aovs: AovBuffers,
+    base: GpuParams,
+    groups: (u32, u32),
+    size: (u32, u32),
+    spp: u32,
+    per_dispatch: u32,
+    done: u32,
+    seconds: f64,
+}
+
+impl<'s> GpuProgressive<'s> {
+    /// The same render with at most `samples` path samples a dispatch (at least a sample
+    /// per pixel): smaller dispatches answer a cancel sooner on a slow adapter, and change
+    /// the f32 sums' rounding (not their expectation). Only before the first dispatch.
+    pub fn with_dispatch_samples(mut self, samples: u64) -> Self {
+        if self.done == 0 {
+            let pixels = self.size.0 as u64 * self.size.1 as u64;
+            self.per_dispatch = (samples / pixels.max(1)).clamp(1, self.spp as u64) as u32;
+        }
+        self
+    }
+
+    /// A render of `view` (the scene uploaded, with its camera, size and settings now) at
+    /// `options.spp` (or the scene's) with `options.seed` and the AOVs of `options.aovs`;
+    /// nothing is dispatched yet.
+    pub fn new(uploaded: &'s GpuScene, view: &Scene, options: &RenderOptions) -> Result<Self> {
+        if options.adaptive.is_some() {
+            return Err(GpuError::Unsupported("adaptive sampling".into()));
+        }
+        let integrator = GpuIntegrator::of(view);
+        if integrator != uploaded.integrator {
+            return Err(GpuError::Device {
+                during: "rendering",
+                message: format!(
+                    "the scene was uploaded for the {} kernel, not the {} kernel",
+                    uploaded.integrator.label(),
+                    integrator.label()
+                ),
+            });
+        }
+        let gpu = &*uploaded.gpu;
+        let spp = options.spp(view);
+        let (width, height) = (view.settings.width, view.settings.height);
+        let pixels = width as u64 * height as u64;
+        let limits = gpu.limits();
+        let groups = (width.div_ceil(8), height.div_ceil(8));
+        let max_groups = limits.max_compute_workgroups_per_dimension;
+        if groups.0 > max_groups || groups.1 > max_groups {
+            return Err(GpuError::TooLarge {
+                what: "the image",
+                needed: groups.0.max(groups.1) as u64 * 8,
+                limit_name: "max_compute_workgroups_per_dimension (x 8 pixels)",
+                limit: max_groups as u64 * 8,
+            });
+        }
+        let accum_bytes = pixels * 16;
+        let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
+        let aovs = AovBuffers::new(gpu, options.aovs, pixels)?;
+        let uniform = gpu.scoped("allocating parameters", || {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("parameters"),
+                size: std::mem::size_of::<GpuParams>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })?;
+        let s = uploaded;
+        // Every kernel's bindings, in binding order: one list for the layout and the group,
+        // so that a kernel may leave some unused (the ray tracer reads no emitters).
+        let bindings = [
+            (&s.scene.nodes, Binding::Read),
+            (&s.scene.prims, Binding::Read),
+            (&uniform, Binding::Uniform),
+            (&s.materials, Binding::Read),
+            (&s.emitters, Binding::Read),
+            (&s.environment, Binding::Read),
+            (&accum, Binding::ReadWrite),
+            (&s.normals, Binding::Read),
+            (&s.punctual, Binding::Read),
+            (&s.course, Binding::Read),
+            (&s.texturing, Binding::Read),
+            (&s.texels, Binding::Read),
+            (&s.scene.motions, Binding::Read),
+            (&aovs.squares, Binding::ReadWrite),
+            (&aovs.features, Binding::ReadWrite),
+        ];
+        let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
+        let motion = !s.scene.data.motions.is_empty();
+        let (render, layout) = gpu.kernel(integrator.label(), motion, || {
+            kernel_pipeline(gpu, integrator, "render", &kinds, motion)
+        })?;
+        // Any integrator's source holds the features kernel; the path tracer's serves them
+        // all.
+        let features = match aovs.wanted() {
+            true => Some(
+                gpu.kernel("features", motion, || {
+                    kernel_pipeline(gpu, GpuIntegrator::Path, "features", &kinds, motion)
+                })?
+                .0,
+            ),
+            false => None,
+        };
+        let bind = gpu.scoped("binding the scene", || {
+            let entries: Vec<_> = (0u32..)
+                .zip(&bindings)
+                .map(|(i, (buffer, _))| entry(i, buffer))
+                .collect();
+            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(integrator.label()),
+                layout: &layout,
+                entries: &entries,
+            })
+        })?;
+        Ok(GpuProgressive {
+            scene: uploaded,
+            render,
+            features,
+            bind,
+            uniform,
+            accum,
+            base: GpuParams {
+                aovs: aovs.wanted() as u32,
+                ..params(view, &s.scene.data, spp, options.seed)
+            },
+            aovs,
+            groups,
+            size: (width, height),
+            spp,
+            per_dispatch: (SAMPLES_PER_DISPATCH / pixels.max(1)).clamp(1, spp as u64) as u32,
+            done: 0,
+            seconds: 0.0,
+        })
+    }
+
+    /// The samples per pixel the render is to take.
+    pub fn spp(&self) -> u32 {
+        self.spp
+    }
+
+    /// The samples per pixel accumulated.
+    pub fn samples_done(&self) -> u32 {
+        self.done
+    }
+
+    /// Whether every sample is in.
+    pub fn is_complete(&self) -> bool {
+        self.done >= self.spp
+    }
+
+    /// Runs the next dispatch (a few samples per pixel; nothing once complete) and waits for
+    /// it.
+    pub fn run_dispatch(&mut self) -> Result<()> {
+        if self.is_complete() {
+            return Ok(());
+        }
+        let gpu = &*self.scene.gpu;
+        let count = self.per_dispatch.min(self.spp - self.done);
+        let p = GpuParams {
+            sample_start: self.done,
+            sample_count: count,
+            ..self.base
+        };
+        let start = Instant::now();
+        gpu.scoped("rendering", || {
+            gpu.queue
+                .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&p));
+            upload::dispatch(gpu, &self.render, &self.bind, self.groups);
+            if let Some(features) = &self.features {
+                upload::dispatch(gpu, features, &self.bind, self.groups);
+            }
+        })?;
+        gpu.wait("rendering")?;
+        self.seconds += start.elapsed().as_secs_f64();
+        self.done += count;
+        Ok(())
+    }
+
+    /// Runs dispatches until the pass's [`PASS_SPP`] samples per pixel are in (or the
+    /// render is complete), checking `cancel` before each: `false` where it was set before
+    /// the pass's last dispatch (the dispatches done stay in the accumulation).
+    pub fn run_next_pass(&mut self, cancel: Option<&AtomicBool>) -> Result<bool> {
+        let end = self.done.saturating_add(PASS_SPP);
+        while !self.is_complete() && self.done < end {
+            if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                return Ok(false);
+            }
+            self.run_dispatch()?;
+        }
+        Ok(true)
+    }
+
+    /// The mean of the samples accumulated (a black image before the first), with the
+    /// AOVs asked for.
+    pub fn aov_image(&self) -> Result<AovImage> {
+        let gpu = &*self.scene.gpu;
+        let (width, height) = self.size;
+        let bytes = upload::read_back(gpu, &self.accum, width as u64 * height as u64 * 16)?;
+        let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        let n = self.done.max(1) as f32;
+        let values: Vec<f32> = sums
+            .iter()
+            .flat_map(|s| [s[0] / n, s[1] / n, s[2] / n])
+            .collect();
+        let beauty = Image::from_interleaved(width, height, &values);
+        let sums: Vec<[f64; 3]> = sums
+            .iter()
+            .map(|s| [0, 1, 2].map(|c| s[c] as f64))
+            .collect();
+        let data = &self.scene.scene.data;
+        self.aovs
+            .resolve(gpu, data, beauty, &sums, self.done.max(1))
+    }
+
+    /// What the render did so far (seconds: in its dispatches).
+    pub fn stats(&self) -> GpuStats {
+        let (width, height) = self.size;
+        GpuStats {
+            samples: width as u64 * height as u64 * self.done as u64,
+            seconds: self.seconds,
+            adapter: self.scene.gpu.adapter.name.clone(),
+        }
+    }
+}
+
+/// The compute pipeline of entry point `entry` of `integrator`'s kernel with an explicit
+/// layout of `bindings` (binding i the i-th), for scenes with moving objects or without:
+/// wgpu's layout from the shader would hold only what the kernel reads, and each integrator
+/// reads a different part of the scene.
+fn kernel_pipeline(
+    gpu: &Gpu,
+    integrator: GpuIntegrator,
+    entry: &str,
+    bindings: &[Binding],
+    motion: bool,
+) -> Result<Kernel> {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0u32..)
+        .zip(bindings)
+        .map(|(binding, kind)| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match kind {
+                    Binding::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                    Binding::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let (group, layout) = gpu.scoped("compiling the kernels", || {
+        let group = gpu
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(integrator.label()),
+                entries: &entries,
+            });
+        let layout = gpu
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(integrator.label()),
+                bind_group_layouts: &[Some(&group)],
+                immediate_size: 0,
+            });
+        (group, layout)
+    })?;
+    let pipeline = upload::pipeline(
+        gpu,
+        integrator.label(),
+        &integrator.kernel(),
+        entry,
+        Some(&layout),
+        motion,
+    )?;
+    Ok((pipeline, group))
+}
