@@ -12,7 +12,7 @@ every camera change starts over with a full-size 16-sample pass):
 
     cargo build --release -p penumbra-cli
     .venv/bin/python bench/viewer_latency.py [--scene ../shared/scenes/course/hw4/cornellMIS.test]
-        [--size 640x480] [--changes 20] [--drag 4]
+        [--size 640x480] [--changes 20] [--drag 4] [--device cpu|gpu|auto] [--no-naive]
 
 Targets (issue 30): first new frame within 50 ms, at least 20 frames per second while moving,
 frames of at least 160x120 and 1 spp.
@@ -85,8 +85,8 @@ def wait_for(driver, script, timeout=60.0):
     raise RuntimeError(f"timed out waiting for {script}")
 
 
-def measure(scene, size, changes, drag, naive):
-    args = [CLI, "view", scene, "--port", "0", "--size", size]
+def measure(scene, size, changes, drag, naive, device):
+    args = [CLI, "view", scene, "--port", "0", "--size", size, "--device", device]
     if naive:
         args.append("--no-preview")
     server = subprocess.Popen(args, stdout=subprocess.PIPE, text=True)
@@ -127,10 +127,15 @@ def main():
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--changes", type=int, default=20)
     ap.add_argument("--drag", type=float, default=4.0)
+    ap.add_argument("--device", default="cpu", choices=["cpu", "gpu", "auto"])
+    ap.add_argument(
+        "--no-naive", action="store_true", help="measure the viewer only (a slow adapter's naive restart takes minutes)"
+    )
     a = ap.parse_args()
-    print(f"{a.scene} at {a.size}; load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}")
-    for naive in (False, True):
-        lat, fps, smallest, frames, seconds = measure(a.scene, a.size, a.changes, a.drag, naive)
+    load = f"{os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}"
+    print(f"{a.scene} at {a.size} on the {a.device}; load: {load}")
+    for naive in (False,) if a.no_naive else (False, True):
+        lat, fps, smallest, frames, seconds = measure(a.scene, a.size, a.changes, a.drag, naive, a.device)
         name = "naive full-size restart" if naive else "penumbra view"
         size = f"{smallest[2]}x{smallest[3]} at {smallest[4]} spp" if smallest else "none"
         print(

@@ -7,7 +7,7 @@ use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::render::RenderOptions;
 use penumbra_view::watch::Reload;
-use penumbra_view::{Viewer, ViewerOptions};
+use penumbra_view::{ViewDevice, Viewer, ViewerOptions};
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,6 +49,11 @@ pub struct ViewArgs {
     /// Treat unknown commands as errors.
     #[arg(long)]
     strict: bool,
+    /// Where to render: cpu, gpu (the GPU backend, docs/gpu.md: the scene uploaded once and
+    /// kept across camera moves; what it lacks is an error) or auto (a hardware GPU where
+    /// the scene allows it, else the CPU). PENUMBRA_ADAPTER picks an adapter by name.
+    #[arg(long, value_enum, default_value_t = crate::device::Device::Cpu)]
+    device: crate::device::Device,
     #[command(flatten)]
     overrides: crate::overrides::OverrideArgs,
 }
@@ -65,6 +70,14 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
     let load = move || scene_file::load(&path, ParseOptions { strict }, &overrides, |_| {});
     let loaded = load()?;
     crate::print_warnings(&loaded.warnings);
+    // The scene is checked, and the device opened, before anything is served.
+    let device = match crate::device::prepare(args.device, &loaded.scene, &[])? {
+        Some(job) => {
+            eprintln!("penumbra view: rendering on {}", job.adapter());
+            ViewDevice::Gpu(job.device().clone())
+        }
+        None => ViewDevice::Cpu,
+    };
     let options = ViewerOptions {
         host: args.host,
         port: args.port,
@@ -79,6 +92,7 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         previews: !args.no_preview,
         unwatched: None,
         embeddable: false,
+        device,
     };
     // Every file the scene reads is watched: saving one reloads the scene.
     let reload = Reload {

@@ -88,6 +88,17 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("thin panes"), "{err}");
+    // The viewer too, before it serves anything.
+    let out = bin()
+        .arg("view")
+        .arg(&refused)
+        .args(["--device", "gpu"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("thin panes"), "{err}");
+    assert!(out.stdout.is_empty(), "a URL was printed");
 
     // auto: the CPU instead, saying why.
     let out = bin()

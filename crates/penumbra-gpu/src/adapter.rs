@@ -145,12 +145,16 @@ pub struct Gpu {
     /// Why the device was lost or what error escaped every scope, if either happened.
     fault: Arc<Mutex<Option<String>>>,
     /// The render kernels compiled so far, by label: a device compiles each once, however
-    /// many renders it runs (a CPU Vulkan driver takes seconds per kernel).
-    kernels: Mutex<HashMap<(&'static str, bool), Kernel>>,
+    /// many renders it runs (a CPU Vulkan driver takes seconds per kernel), and renders
+    /// asking for one while it compiles wait for it rather than compile it again.
+    kernels: Mutex<HashMap<(&'static str, bool), KernelSlot>>,
 }
 
 /// A compiled render kernel and the layout of its bind group.
 pub type Kernel = (wgpu::ComputePipeline, wgpu::BindGroupLayout);
+
+/// A kernel of [`Gpu::kernel`]'s cache: locked while it compiles.
+type KernelSlot = Arc<Mutex<Option<Kernel>>>;
 
 impl Gpu {
     /// Opens a device on the adapter that `policy` and `PENUMBRA_ADAPTER` choose, with every
@@ -208,19 +212,20 @@ impl Gpu {
         motion: bool,
         compile: impl FnOnce() -> Result<Kernel>,
     ) -> Result<Kernel> {
-        if let Some(k) = self
+        let slot = self
             .kernels
             .lock()
             .unwrap_or_else(|e| e.into_inner())
-            .get(&(label, motion))
-        {
+            .entry((label, motion))
+            .or_default()
+            .clone();
+        let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(k) = &*slot {
             return Ok(k.clone());
         }
+        // A failed compile leaves the slot empty: the next render tries again.
         let k = compile()?;
-        self.kernels
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .insert((label, motion), k.clone());
+        *slot = Some(k.clone());
         Ok(k)
     }
 

@@ -344,8 +344,8 @@ pub struct GpuParams {
     pub aovs: u32,
     /// Change of the ray's origin per raster unit in y.
     pub origin_dy: [f32; 3],
-    /// Padding.
-    pub pad_y: u32,
+    /// The first row of the dispatch (its threads' rows follow it).
+    pub row_start: u32,
     /// A constant environment's radiance.
     pub env_constant: [f32; 3],
     /// 0 no environment, 1 a constant one, 2 an equirectangular image.

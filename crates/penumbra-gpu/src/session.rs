@@ -2,10 +2,12 @@
 //! uploaded once ([`GpuScene`]) and rendered for one view after another ([`GpuProgressive`],
 //! which holds only what depends on the view: the accumulators and the parameters).
 //!
-//! A render's samples are split into dispatches the same way however they are run (at most
-//! [`SAMPLES_PER_DISPATCH`] path samples each), so that an accumulation stopped after any
-//! dispatch, or run to the end, is bit for bit what [`crate::render::render`] gives at that
-//! many samples per pixel.
+//! A dispatch takes some samples of every pixel, or one sample of a band of rows where a
+//! sample of every pixel is more than its budget; the kernels add each sample to a pixel's
+//! sums in sample order, starting from what the sums hold, so that the split does not change
+//! a bit of the result: an accumulation stopped after any whole sample is what
+//! [`crate::render::render`] gives at that many samples per pixel, whatever the dispatches'
+//! sizes. The viewer sizes them to a time ([`GpuProgressive::with_dispatch_time`]).
 
 use crate::adapter::{Gpu, Kernel};
 use crate::aovs::AovBuffers;
@@ -22,11 +24,14 @@ use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-/// Path samples one dispatch takes at most (pixels x samples): short enough that no
-/// dispatch runs long on a slow adapter (a watchdog, or lavapipe on two cores).
+/// Path samples one dispatch takes at most (pixels x samples) unless told otherwise: short
+/// enough that no dispatch runs long on a slow adapter (a watchdog, or lavapipe on two cores).
 pub const SAMPLES_PER_DISPATCH: u64 = 1 << 20;
+
+/// Rows of a band are a multiple of the workgroup's height.
+const BAND_ROWS: u32 = 8;
 
 /// Samples per pixel after which [`GpuProgressive::run_next_pass`] ends its pass: the CPU
 /// viewer's pass, so that both publish frames about as often per sample.
@@ -117,20 +122,32 @@ pub struct GpuProgressive<'s> {
     groups: (u32, u32),
     size: (u32, u32),
     spp: u32,
-    per_dispatch: u32,
+    /// Path samples the next dispatch may take.
+    budget: u64,
+    /// The time a dispatch is sized to, if any (else `budget` stays).
+    dispatch_time: Option<Duration>,
+    /// Whole samples per pixel in the sums.
     done: u32,
+    /// Rows of sample `done` in the sums already (a band's dispatches).
+    rows_done: u32,
     seconds: f64,
 }
 
 impl<'s> GpuProgressive<'s> {
-    /// The same render with at most `samples` path samples a dispatch (at least a sample
-    /// per pixel): smaller dispatches answer a cancel sooner on a slow adapter, and change
-    /// the f32 sums' rounding (not their expectation). Only before the first dispatch.
+    /// The same render in dispatches of at most `samples` path samples (at least a band of
+    /// [`BAND_ROWS`] rows of one sample): the same image, bit for bit.
     pub fn with_dispatch_samples(mut self, samples: u64) -> Self {
-        if self.done == 0 {
-            let pixels = self.size.0 as u64 * self.size.1 as u64;
-            self.per_dispatch = (samples / pixels.max(1)).clamp(1, self.spp as u64) as u32;
-        }
+        self.budget = samples;
+        self
+    }
+
+    /// The same render in dispatches sized, from the times of those before, to take about
+    /// `time` each (starting from a band or sample of at most 2^16 path samples): a page's
+    /// command waits for one dispatch, on a slow adapter as on a fast one; the same image,
+    /// bit for bit.
+    pub fn with_dispatch_time(mut self, time: Duration) -> Self {
+        self.budget = self.budget.min(1 << 16);
+        self.dispatch_time = Some(time);
         self
     }
 
@@ -240,8 +257,10 @@ impl<'s> GpuProgressive<'s> {
             groups,
             size: (width, height),
             spp,
-            per_dispatch: (SAMPLES_PER_DISPATCH / pixels.max(1)).clamp(1, spp as u64) as u32,
+            budget: SAMPLES_PER_DISPATCH,
+            dispatch_time: None,
             done: 0,
+            rows_done: 0,
             seconds: 0.0,
         })
     }
@@ -261,40 +280,67 @@ impl<'s> GpuProgressive<'s> {
         self.done >= self.spp
     }
 
-    /// Runs the next dispatch (a few samples per pixel; nothing once complete) and waits for
-    /// it.
+    /// The next dispatch within the budget: (samples, first row, rows).
+    fn next_dispatch(&self) -> (u32, u32, u32) {
+        let (width, height) = (self.size.0 as u64, self.size.1);
+        let pixels = width * height as u64;
+        if self.rows_done > 0 || pixels > self.budget {
+            let rows = (self.budget / width.max(1)) as u32 / BAND_ROWS * BAND_ROWS;
+            let rows = rows.max(BAND_ROWS).min(height - self.rows_done);
+            return (1, self.rows_done, rows);
+        }
+        let count = (self.budget / pixels.max(1)).clamp(1, (self.spp - self.done) as u64);
+        (count as u32, 0, height)
+    }
+
+    /// Runs the next dispatch (some samples of every pixel, or one of a band of rows; nothing
+    /// once complete) and waits for it.
     pub fn run_dispatch(&mut self) -> Result<()> {
         if self.is_complete() {
             return Ok(());
         }
         let gpu = &*self.scene.gpu;
-        let count = self.per_dispatch.min(self.spp - self.done);
+        let (count, row_start, rows) = self.next_dispatch();
         let p = GpuParams {
             sample_start: self.done,
             sample_count: count,
+            row_start,
             ..self.base
         };
+        let groups = (self.groups.0, rows.div_ceil(BAND_ROWS));
         let start = Instant::now();
         gpu.scoped("rendering", || {
             gpu.queue
                 .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&p));
-            upload::dispatch(gpu, &self.render, &self.bind, self.groups);
+            upload::dispatch(gpu, &self.render, &self.bind, groups);
             if let Some(features) = &self.features {
-                upload::dispatch(gpu, features, &self.bind, self.groups);
+                upload::dispatch(gpu, features, &self.bind, groups);
             }
         })?;
         gpu.wait("rendering")?;
-        self.seconds += start.elapsed().as_secs_f64();
-        self.done += count;
+        let took = start.elapsed();
+        self.seconds += took.as_secs_f64();
+        if row_start + rows < self.size.1 {
+            self.rows_done = row_start + rows;
+        } else {
+            self.rows_done = 0;
+            self.done += count;
+        }
+        if let Some(target) = self.dispatch_time {
+            let samples = count as u64 * rows as u64 * self.size.0 as u64;
+            let scale = (target.as_secs_f64() / took.as_secs_f64().max(1e-6)).clamp(0.25, 4.0);
+            self.budget = ((samples as f64 * scale) as u64).clamp(1, SAMPLES_PER_DISPATCH << 4);
+        }
         Ok(())
     }
 
     /// Runs dispatches until the pass's [`PASS_SPP`] samples per pixel are in (or the
     /// render is complete), checking `cancel` before each: `false` where it was set before
-    /// the pass's last dispatch (the dispatches done stay in the accumulation).
+    /// the pass's last dispatch (the dispatches done stay in the sums, and the next pass
+    /// goes on from them).
     pub fn run_next_pass(&mut self, cancel: Option<&AtomicBool>) -> Result<bool> {
         let end = self.done.saturating_add(PASS_SPP);
-        while !self.is_complete() && self.done < end {
+        while !self.is_complete() && (self.done < end || self.rows_done > 0) {
             if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 return Ok(false);
             }
@@ -303,10 +349,20 @@ impl<'s> GpuProgressive<'s> {
         Ok(true)
     }
 
-    /// The mean of the samples accumulated (a black image before the first), with the
-    /// AOVs asked for.
+    /// The mean of the whole samples accumulated (a black image before the first), with the
+    /// AOVs asked for; an error between the bands of a sample (after a cancelled pass: run
+    /// the next one first).
     pub fn aov_image(&self) -> Result<AovImage> {
         let gpu = &*self.scene.gpu;
+        if self.rows_done > 0 {
+            return Err(GpuError::Device {
+                during: "reading results back",
+                message: format!(
+                    "sample {} is in {} of {} rows only",
+                    self.done, self.rows_done, self.size.1
+                ),
+            });
+        }
         let (width, height) = self.size;
         let bytes = upload::read_back(gpu, &self.accum, width as u64 * height as u64 * 16)?;
         let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);

@@ -1,7 +1,8 @@
 //! A scene uploaded once and rendered view after view, dispatch by dispatch
 //! (`session.rs`), as the viewer runs the GPU: each view's accumulation is bit for bit the
-//! one-shot render of that view, however it was cut into passes or cancelled, and a scene
-//! uploaded for one kernel is refused by another.
+//! one-shot render of that view, however its samples were split into dispatches (bands of
+//! rows, sizes fitted to a time) or its passes cancelled, and a scene uploaded for one kernel
+//! is refused by another.
 
 mod support;
 
@@ -73,46 +74,75 @@ fn one_upload_renders_each_view_as_a_render_of_its_own_would() {
 }
 
 #[test]
-fn a_cancelled_pass_keeps_its_whole_dispatches_and_goes_on_to_the_same_image() {
+fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
     let Some(gpu) = gpu() else { return };
     let scene = room("0 2 7 0 0.8 0", 16, 16);
     let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
         .unwrap_or_else(|e| panic!("{e}"));
-    let pixels = 16 * 16;
-    // Two samples per pixel a dispatch: 20 spp take ten dispatches, two passes.
-    let run = |spp| {
-        GpuProgressive::new(&uploaded, &scene, &options(spp, AovSet::default()))
-            .unwrap()
-            .with_dispatch_samples(2 * pixels)
-    };
-    let mut straight = run(20);
-    while !straight.is_complete() {
-        straight.run_dispatch().unwrap();
-    }
+    let aovs = AovSet::of(&[Aov::Albedo, Aov::Variance]);
+    let run = |spp| GpuProgressive::new(&uploaded, &scene, &options(spp, aovs)).unwrap();
+    // All 20 samples in one dispatch.
+    let mut whole = run(20);
+    whole.run_dispatch().unwrap();
+    assert!(whole.is_complete());
+    let want = whole.aov_image().unwrap();
+    // Bands of 8 rows of one sample: two dispatches a sample, forty in all.
+    let mut banded = run(20).with_dispatch_samples(16);
     let cancel = AtomicBool::new(true);
-    let mut cut = run(20);
-    assert!(!cut.run_next_pass(Some(&cancel)).unwrap());
+    assert!(!banded.run_next_pass(Some(&cancel)).unwrap());
     assert_eq!(
-        cut.samples_done(),
+        banded.samples_done(),
         0,
         "a pass cancelled before it began did something"
     );
     cancel.store(false, Ordering::SeqCst);
-    cut.run_dispatch().unwrap();
-    cut.run_dispatch().unwrap();
-    let after_two = cut.aov_image().unwrap().beauty;
-    let mut four = run(4);
-    four.run_next_pass(None).unwrap();
-    assert_eq!(four.samples_done(), 4);
+    banded.run_dispatch().unwrap();
+    assert_eq!(banded.samples_done(), 0, "half the rows made a sample");
+    assert!(banded.aov_image().is_err(), "half a sample was read back");
+    banded.run_dispatch().unwrap();
+    assert_eq!(banded.samples_done(), 1);
+    banded.run_dispatch().unwrap();
+    // A pass goes on from the band it stopped at, to whole samples.
+    assert!(banded.run_next_pass(Some(&cancel)).unwrap());
+    assert_eq!(banded.samples_done(), 17, "a pass ends at 16 spp or more");
+    assert!(banded.run_next_pass(None).unwrap());
+    assert!(banded.is_complete());
     assert!(
-        after_two == four.aov_image().unwrap().beauty,
-        "the accumulation after two dispatches is not the 4-spp render"
+        banded.aov_image().unwrap() == want,
+        "bands changed the sums"
     );
-    assert!(cut.run_next_pass(Some(&cancel)).unwrap());
-    assert_eq!(cut.samples_done(), 20, "a pass ends at 16 spp or more");
-    assert!(cut.is_complete());
-    assert!(cut.aov_image().unwrap() == straight.aov_image().unwrap());
-    assert_eq!(cut.stats().samples, 20 * pixels);
+    // Three samples of every pixel a dispatch, summed on from the sums before.
+    let mut threes = run(20).with_dispatch_samples(3 * 16 * 16);
+    while !threes.is_complete() {
+        threes.run_dispatch().unwrap();
+    }
+    assert!(
+        threes.aov_image().unwrap() == want,
+        "three a dispatch changed the sums"
+    );
+    // Dispatches sized to a time, as the viewer's, from one sample up.
+    let mut timed = run(20)
+        .with_dispatch_samples(16 * 16)
+        .with_dispatch_time(std::time::Duration::from_millis(2));
+    while !timed.is_complete() {
+        timed.run_dispatch().unwrap();
+    }
+    assert!(
+        timed.aov_image().unwrap() == want,
+        "timed dispatches changed the sums"
+    );
+    assert_eq!(timed.stats().samples, 20 * 16 * 16);
+    // And the one-shot render is the same.
+    let alone = penumbra_gpu::render(
+        &gpu,
+        &scene,
+        penumbra_gpu::prepare(&scene).unwrap(),
+        &options(20, aovs),
+        &|_, _| {},
+    )
+    .unwrap()
+    .0;
+    assert!(alone == want);
 }
 
 #[test]

@@ -1,10 +1,11 @@
-//! `render(..., device="gpu"|"auto")`: the GPU path tracer (crates/penumbra-gpu) from Python,
-//! as `penumbra render --device` places a render.
+//! `render(..., device="gpu"|"auto")` and `view(..., device=...)`: the GPU backend
+//! (crates/penumbra-gpu) from Python, as `penumbra render --device` places a render.
 
 use crate::scene::NativeScene;
 use penumbra::aov::AovImage;
 use penumbra::render::RenderOptions;
-use penumbra_gpu::{Device, GpuError, Placement};
+use penumbra::scene::Scene;
+use penumbra_gpu::{Device, GpuError, GpuJob, Placement};
 use pyo3::exceptions::{PyRuntimeError, PyRuntimeWarning, PyValueError};
 use pyo3::prelude::*;
 use std::ffi::CString;
@@ -21,22 +22,45 @@ pub(crate) fn render(
     options: &RenderOptions,
 ) -> PyResult<Option<AovImage>> {
     let scene = &scene.scene;
+    let Some(job) = place(py, scene, device, cpu_only)? else {
+        return Ok(None);
+    };
+    let (image, _stats) = py
+        .detach(|| job.render(scene, options, &|_, _| {}))
+        .map_err(to_py)?;
+    Ok(Some(image))
+}
+
+/// The GPU job of `scene` on `device`, or `None` for the CPU (`auto` falling back after a
+/// `RuntimeWarning` saying why); errors as [`render`]'s.
+pub(crate) fn place(
+    py: Python<'_>,
+    scene: &Scene,
+    device: Device,
+    cpu_only: &[&str],
+) -> PyResult<Option<Box<GpuJob>>> {
     let placed = py.detach(|| penumbra_gpu::place(device, scene, cpu_only));
-    let job = match placed.map_err(to_py)? {
-        Placement::Gpu(job) => job,
+    match placed.map_err(to_py)? {
+        Placement::Gpu(job) => Ok(Some(job)),
         Placement::Cpu { fallback } => {
             if let Some(why) = fallback {
                 let message = CString::new(format!("device=\"auto\": {why}; rendering on the CPU"))
                     .unwrap_or_default();
                 PyErr::warn(py, &py.get_type::<PyRuntimeWarning>(), &message, 1)?;
             }
-            return Ok(None);
+            Ok(None)
         }
-    };
-    let (image, _stats) = py
-        .detach(|| job.render(scene, options, &|_, _| {}))
-        .map_err(to_py)?;
-    Ok(Some(image))
+    }
+}
+
+/// The device named `name` (`cpu`, `gpu` or `auto`), or a `ValueError`.
+pub(crate) fn device_named(name: &str) -> PyResult<Device> {
+    Device::parse(name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "device must be one of {}, got {name:?}",
+            Device::NAMES.join(", ")
+        ))
+    })
 }
 
 /// `ValueError` for what the GPU lacks, `RuntimeError` for the rest.

@@ -185,12 +185,7 @@ pub(crate) fn render<'py>(
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
-    let device = penumbra_gpu::Device::parse(device).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "device must be one of {}, got {device:?}",
-            penumbra_gpu::Device::NAMES.join(", ")
-        ))
-    })?;
+    let device = gpu::device_named(device)?;
     if device != penumbra_gpu::Device::Cpu {
         let cpu_only: Vec<&str> = adaptive.iter().map(|_| "noise_target").collect();
         let options = RenderOptions {

@@ -16,7 +16,7 @@ use penumbra::format::test_scene::ParseOptions;
 use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
 use penumbra_view::watch::Reload;
-use penumbra_view::{Viewer, ViewerOptions};
+use penumbra_view::{ViewDevice, Viewer, ViewerOptions};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use std::net::IpAddr;
@@ -89,10 +89,22 @@ fn viewer_options(
         previews: true,
         unwatched: Some(UNWATCHED.to_string()),
         embeddable: true,
+        device: ViewDevice::Cpu,
     })
 }
 
-fn serve(scene: Scene, options: ViewerOptions, reload: Option<Reload>) -> PyResult<NativeViewer> {
+/// Serves `scene` on `device` (checked, and the GPU opened, before serving).
+fn serve(
+    py: Python<'_>,
+    scene: Scene,
+    mut options: ViewerOptions,
+    reload: Option<Reload>,
+    device: &str,
+) -> PyResult<NativeViewer> {
+    let device = crate::gpu::device_named(device)?;
+    if let Some(job) = crate::gpu::place(py, &scene, device, &[])? {
+        options.device = ViewDevice::Gpu(job.device().clone());
+    }
     let watching = reload.is_some();
     let (host, port) = (options.host, options.port);
     let viewer = Viewer::start_watching(scene, options, reload)
@@ -111,7 +123,7 @@ fn serve(scene: Scene, options: ViewerOptions, reload: Option<Reload>) -> PyResu
 #[pyfunction]
 #[pyo3(signature = (path, text, strict=false, size=None, integrator=None, maxdepth=None,
                     envmap=None, host="127.0.0.1", port=0, threads=None, spp=None,
-                    output=None))]
+                    output=None, device="cpu"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn view_file(
     py: Python<'_>,
@@ -127,6 +139,7 @@ pub(crate) fn view_file(
     threads: Option<usize>,
     spp: Option<u32>,
     output: Option<PathBuf>,
+    device: &str,
 ) -> PyResult<NativeViewer> {
     let overrides = overrides(size, integrator, maxdepth, envmap, GltfOptions::default())?;
     let options = viewer_options(host, port, threads, spp, output, Some(path.clone()))?;
@@ -148,14 +161,15 @@ pub(crate) fn view_file(
                 .map_err(|e| e.to_string())
         }),
     };
-    serve(loaded.scene, options, Some(reload))
+    serve(py, loaded.scene, options, Some(reload), device)
 }
 
 /// Serves a viewer of `.test` text (`name` labels messages and is where relative paths
 /// start), with these settings replaced; nothing is watched.
 #[pyfunction]
 #[pyo3(signature = (name, text, strict=false, size=None, integrator=None, maxdepth=None,
-                    envmap=None, host="127.0.0.1", port=0, threads=None, spp=None, output=None))]
+                    envmap=None, host="127.0.0.1", port=0, threads=None, spp=None, output=None,
+                    device="cpu"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn view_text(
     py: Python<'_>,
@@ -171,6 +185,7 @@ pub(crate) fn view_text(
     threads: Option<usize>,
     spp: Option<u32>,
     output: Option<PathBuf>,
+    device: &str,
 ) -> PyResult<NativeViewer> {
     let overrides = overrides(size, integrator, maxdepth, envmap, GltfOptions::default())?;
     let options = viewer_options(host, port, threads, spp, output, None)?;
@@ -179,13 +194,15 @@ pub(crate) fn view_text(
             scene_file::parse_text(name, text, ParseOptions { strict }, &overrides)?.build(name)
         })
         .map_err(to_py)?;
-    serve(loaded.scene, options, None)
+    serve(py, loaded.scene, options, None, device)
 }
 
 /// Serves a viewer of the scene `builder` builds (a fresh builder the Python layer replayed
 /// a recipe into; it is used up); nothing is watched.
 #[pyfunction]
-#[pyo3(signature = (builder, host="127.0.0.1", port=0, threads=None, spp=None, output=None))]
+#[pyo3(signature = (builder, host="127.0.0.1", port=0, threads=None, spp=None, output=None,
+                    device="cpu"))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn view_builder(
     py: Python<'_>,
     builder: &mut NativeBuilder,
@@ -194,10 +211,11 @@ pub(crate) fn view_builder(
     threads: Option<usize>,
     spp: Option<u32>,
     output: Option<PathBuf>,
+    device: &str,
 ) -> PyResult<NativeViewer> {
     let options = viewer_options(host, port, threads, spp, output, None)?;
     let scene = builder.build_scene(py)?;
-    serve(scene, options, None)
+    serve(py, scene, options, None, device)
 }
 
 /// Registers the viewer's class and functions.

@@ -135,3 +135,23 @@ def test_auto_renders_what_the_gpu_lacks_on_the_cpu_with_a_warning():
 def test_an_unknown_device_is_refused():
     with pytest.raises(ValueError, match="device must be one of cpu, gpu, auto"):
         penumbra.render(penumbra.loads(BOX), spp=1, progress=False, device="tpu")
+
+
+def test_the_viewer_renders_on_the_gpu_when_asked(gpu_scene):
+    from test_viewer_python import Page  # the page's WebSocket client
+
+    with pytest.warns(UserWarning, match="no file to watch"):
+        viewer = penumbra.view(gpu_scene, spp=4, device="gpu")
+    with viewer:
+        page = Page(viewer.url)
+        # The path tracer's kernel compiles first (seconds on lavapipe): the page waits.
+        page.sock.settimeout(180)
+        done = page.until(lambda m: m["type"] == "status" and m["stage"] == "complete", seconds=180)
+        assert done["device"].startswith("GPU ("), done
+        assert done["mrays"] == 0 and done["msamples"] > 0, done
+        page.close()
+    # What the GPU lacks is refused before anything is served; a bad name too.
+    with pytest.raises(ValueError, match="thin panes"):
+        penumbra.view(penumbra.loads(PANE), device="gpu")
+    with pytest.raises(ValueError, match="device must be one of"):
+        penumbra.view(gpu_scene, device="tpu")

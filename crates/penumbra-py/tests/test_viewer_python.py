@@ -83,14 +83,14 @@ class Page:
         assert opcode != 8, f"closed by the viewer: {payload!r}"
         return json.loads(payload) if opcode == 1 else None
 
-    def until(self, want: Callable[[dict], bool]) -> dict:
-        """The first message that ``want`` accepts, within 30 s."""
-        end = time.monotonic() + 30
+    def until(self, want: Callable[[dict], bool], seconds: float = 30) -> dict:
+        """The first message that ``want`` accepts, within ``seconds``."""
+        end = time.monotonic() + seconds
         while time.monotonic() < end:
             m = self.message()
             if m is not None and want(m):
                 return m
-        raise AssertionError("no such message within 30 s")
+        raise AssertionError(f"no such message within {seconds} s")
 
     def close(self) -> None:
         self.sock.close()

@@ -6,6 +6,7 @@
 //! Threads: one accept loop, one per connection, one render thread ([`renderer`]). The
 //! server binds 127.0.0.1 unless told otherwise and checks every request ([`guard`]).
 
+mod backend;
 pub mod controls;
 mod frames;
 pub mod guard;
@@ -28,6 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
+pub use backend::ViewDevice;
 pub use server::{MAX_CONNECTIONS, MAX_MESSAGE_BYTES};
 
 /// How a viewer serves.
@@ -52,6 +54,8 @@ pub struct ViewerOptions {
     /// Whether pages on loopback addresses may show the viewer in a frame (a notebook's
     /// inline viewer); otherwise no page may frame it.
     pub embeddable: bool,
+    /// Where it renders (default: the CPU).
+    pub device: ViewDevice,
 }
 
 impl Default for ViewerOptions {
@@ -65,6 +69,7 @@ impl Default for ViewerOptions {
             previews: true,
             unwatched: None,
             embeddable: false,
+            device: ViewDevice::Cpu,
         }
     }
 }
@@ -121,6 +126,7 @@ impl Viewer {
             denoiser,
             reload,
             unwatched,
+            device: options.device.clone(),
         };
         let render_hub = hub.clone();
         let render_thread = std::thread::Builder::new()

@@ -120,8 +120,12 @@ pub struct Status {
     pub target_spp: u32,
     /// Seconds since the camera last changed.
     pub elapsed: f64,
-    /// Millions of rays per second over that time.
+    /// Millions of rays per second over that time (0 on the GPU, which counts none).
     pub mrays: f64,
+    /// Millions of camera samples per second over that time.
+    pub msamples: f64,
+    /// What renders: `CPU`, or `GPU` and the adapter's name.
+    pub device: String,
     /// The camera rendered.
     pub camera: ViewCamera,
     /// The camera as `.test` lines.

@@ -1,10 +1,12 @@
-//! The render thread: it owns the scene and renders, for the camera the pages last sent,
-//! first small previews of one sample per pixel (so that a moved camera shows at once), then
-//! the scene's canonical 16-sample passes at full size, publishing a frame after each. Every
+//! The render thread: it owns the scene and renders (on the CPU or a GPU, `backend.rs`), for
+//! the camera the pages last sent, first small previews of one sample per pixel (so that a
+//! moved camera shows at once), then passes of 16 samples per pixel at full size, publishing
+//! a frame after each. Every
 //! command that may change the view cancels the render in flight (between tiles); if it
 //! does change it (camera, integrator, spp, channel, denoising), the render starts again
 //! from the smallest preview, otherwise the accumulation goes on from its last whole pass.
 
+use crate::backend::{Backend, Failed, ViewDevice, Work};
 use crate::frames::{publish, shown};
 use crate::hub::Hub;
 use crate::protocol::{Command, Notice};
@@ -12,8 +14,7 @@ use crate::save::SaveTarget;
 use crate::view_state::{Effect, Saved, ViewState};
 use crate::watch::{Reload, Watcher};
 use penumbra::denoise::Denoiser;
-use penumbra::error::Error;
-use penumbra::render::{render_aovs, Progressive, RenderOptions};
+use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
@@ -49,11 +50,14 @@ pub struct Setup {
     pub reload: Option<Reload>,
     /// Why nothing is watched, shown on the page (a scene built in code).
     pub unwatched: Option<String>,
+    /// The CPU or a GPU.
+    pub device: ViewDevice,
 }
 
 /// Runs the render loop until `control.stop` is set or the command channel closes; without
 /// `setup.previews` every restart goes straight to the full passes (the naive viewer, for
-/// comparison).
+/// comparison). An error is shown on the pages, and the loop waits for a command that
+/// changes the render or for an edit of the scene's files.
 pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
     let Setup {
         options,
@@ -62,17 +66,35 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
         denoiser,
         reload,
         unwatched,
+        device,
     } = setup;
+    let mut backend = Backend::new(device);
     let mut watcher = reload.map(Watcher::new);
     let mut reloaded: Option<Scene> = None;
     let mut state = ViewState::new(&scene, &options, &save, denoiser);
     state.unwatched = unwatched;
+    state.device = backend.name();
     let stopped = || control.stop.load(Ordering::Relaxed);
+    // After an error: a restart of the loop `$generation` (labels are hygienic), or the end
+    // of the thread.
+    macro_rules! failed {
+        ($generation:lifetime, $message:expr) => {{
+            hub.notify(Notice::json("error", &$message));
+            match wait_for_change(&control, &mut state, &scene, &save, hub, &mut watcher) {
+                Waited::Restart(s) => {
+                    reloaded = s;
+                    continue $generation;
+                }
+                Waited::Stop => return,
+            }
+        }};
+    }
     'generation: while !stopped() {
         control.cancel.store(false, Ordering::SeqCst);
         if let Some(s) = reloaded.take() {
             scene = s;
             state.take_scene(&scene, &options);
+            backend.scene_changed();
             hub.notify(Notice::json("saved", "scene reloaded"));
         }
         state.watched = watcher.as_ref().map_or(0, Watcher::watched);
@@ -83,7 +105,7 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
         }
         state.generation += 1;
         state.started = Instant::now();
-        state.rays = 0;
+        state.work = Work::default();
         state.saved = None;
         scene.settings.integrator = state.integrator();
         let render_options = state.render_options(&options);
@@ -98,12 +120,12 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
             let (w, h) = ((full.0 / divisor).max(1), (full.1 / divisor).max(1));
             let camera = match state.camera(w, h) {
                 Ok(c) => c,
+                Err(e) if state.view == state.home => {
+                    // The file's own view fails too: nothing to fall back to.
+                    failed!('generation, format!("camera: {e}"))
+                }
                 Err(e) => {
                     hub.notify(Notice::json("error", &format!("camera: {e}")));
-                    if state.view == state.home {
-                        // The file's own view fails too: nothing to fall back to.
-                        break 'generation;
-                    }
                     state.view = state.home;
                     continue 'generation;
                 }
@@ -113,9 +135,9 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
                 spp: Some(spp),
                 ..render_options.clone()
             };
-            match render_aovs(&scene, &preview, &|_, _| {}, Some(&control.cancel)) {
-                Ok((image, stats)) => {
-                    state.rays += stats.rays;
+            match backend.preview(&scene, &preview, &control.cancel) {
+                Ok((image, work)) => {
+                    state.work.add(work);
                     let frame = shown(&state, hub, image, spp, "preview");
                     publish(&mut state, hub, frame);
                     stage += 1;
@@ -123,7 +145,7 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
                 // A page sends its command before it cancels, so the commands waiting say
                 // whether to start again; with none that do (the command was taken already,
                 // or changes nothing) this preview is rendered again.
-                Err(Error::Cancelled) => {
+                Err(Failed::Cancelled) => {
                     control.cancel.store(false, Ordering::SeqCst);
                     if stopped() {
                         return;
@@ -134,28 +156,24 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
                         Some(false) => {}
                     }
                 }
-                Err(e) => {
-                    hub.notify(Notice::json("error", &e.to_string()));
-                    break 'generation;
-                }
+                Err(Failed::Error(e)) => failed!('generation, e),
             }
         }
-        let camera = state
-            .camera(full.0, full.1)
-            .expect("checked by the previews");
-        scene.set_view(camera, full.0, full.1);
-        let mut progressive = match Progressive::new(&scene, &render_options) {
-            Ok(p) => p,
-            Err(e) => {
-                hub.notify(Notice::json("error", &e.to_string()));
-                break;
-            }
+        let camera = match state.camera(full.0, full.1) {
+            Ok(c) => c,
+            Err(e) => failed!('generation, format!("camera: {e}")),
         };
-        let mut rays_before = 0;
+        scene.set_view(camera, full.0, full.1);
+        let mut accumulation = match backend.accumulation(&scene, &render_options) {
+            Ok(a) => a,
+            Err(Failed::Error(e)) => failed!('generation, e),
+            Err(Failed::Cancelled) => continue 'generation,
+        };
+        let mut work_before = Work::default();
         loop {
             // Between passes: every command is taken here; those that change the render
             // start it again, the others (and those that change nothing) leave it going.
-            let wait = match progressive.is_complete() || state.paused {
+            let wait = match accumulation.is_complete() || state.paused {
                 true => Some(Duration::from_millis(100)),
                 false => None,
             };
@@ -173,22 +191,26 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
             if reloaded.is_some() {
                 continue 'generation;
             }
-            if progressive.is_complete() || state.paused {
+            if accumulation.is_complete() || state.paused {
                 continue;
             }
-            match progressive.run_next_pass(Some(&control.cancel)) {
+            match accumulation.run_next_pass(&control.cancel) {
                 Ok(true) => {
-                    let rays = progressive.stats().rays;
-                    state.rays += rays - rays_before;
-                    rays_before = rays;
-                    let spp = progressive.samples_done();
-                    let image = progressive.aov_image();
+                    let work = accumulation.work();
+                    state.work.add(work.since(work_before));
+                    work_before = work;
+                    let spp = accumulation.samples_done();
+                    let image = match accumulation.aov_image() {
+                        Ok(image) => image,
+                        Err(Failed::Error(e)) => failed!('generation, e),
+                        Err(Failed::Cancelled) => continue,
+                    };
                     state.saved = Some(Saved {
                         image: image.clone(),
                         spp,
                         controls,
                     });
-                    let stage = match progressive.is_complete() {
+                    let stage = match accumulation.is_complete() {
                         true => "complete",
                         false => "passes",
                     };
@@ -198,11 +220,47 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
                 // Cancelled by a page: the pass in flight is dropped (the accumulation keeps
                 // the passes before it) and the commands decide whether to start again.
                 Ok(false) => control.cancel.store(false, Ordering::SeqCst),
-                Err(e) => {
-                    hub.notify(Notice::json("error", &e.to_string()));
-                    break 'generation;
+                Err(Failed::Error(e)) => failed!('generation, e),
+                Err(Failed::Cancelled) => control.cancel.store(false, Ordering::SeqCst),
+            }
+        }
+    }
+}
+
+/// How [`wait_for_change`] ended.
+enum Waited {
+    /// Start the render again (with this scene where its files changed).
+    Restart(Option<Scene>),
+    /// Stop the thread.
+    Stop,
+}
+
+/// After an error shown on the pages: waits for a command that changes the render, or for
+/// the scene's files to change and load.
+fn wait_for_change(
+    control: &Control,
+    state: &mut ViewState,
+    scene: &Scene,
+    save: &SaveTarget,
+    hub: &Hub,
+    watcher: &mut Option<Watcher>,
+) -> Waited {
+    control.cancel.store(false, Ordering::SeqCst);
+    loop {
+        if control.stop.load(Ordering::Relaxed) {
+            return Waited::Stop;
+        }
+        match next_command(&control.commands, Some(Duration::from_millis(100))) {
+            Some(None) => return Waited::Stop,
+            Some(Some(c)) => {
+                if let Effect::Restart = state.apply(scene, save, hub, c) {
+                    return Waited::Restart(None);
                 }
             }
+            None => {}
+        }
+        if let Some(s) = reload_if_changed(watcher, hub) {
+            return Waited::Restart(Some(s));
         }
     }
 }

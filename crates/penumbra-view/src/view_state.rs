@@ -2,6 +2,7 @@
 //! the display settings, and the last frame and whole-pass accumulation. Commands from the
 //! pages change it ([`ViewState::apply`]); the render loop reads it.
 
+use crate::backend::Work;
 use crate::controls::{Channel, Controls};
 use crate::frames;
 use crate::hub::Hub;
@@ -54,7 +55,9 @@ pub(crate) struct ViewState {
     pub full: (u32, u32),
     pub generation: u32,
     pub started: Instant,
-    pub rays: u64,
+    pub work: Work,
+    /// The device rendering, for the pages.
+    pub device: String,
     pub saved: Option<Saved>,
     /// The last frame shown, re-sent when the display changes.
     pub shown: Option<Shown>,
@@ -97,7 +100,8 @@ impl ViewState {
             full: (scene.settings.width, scene.settings.height),
             generation: 0,
             started: Instant::now(),
-            rays: 0,
+            work: Work::default(),
+            device: String::new(),
             saved: None,
             shown: None,
             save_to: save.describe(),
@@ -169,7 +173,9 @@ impl ViewState {
             saved_spp: self.saved.as_ref().map_or(0, |s| s.spp),
             target_spp: self.spp(),
             elapsed,
-            mrays: self.rays as f64 / elapsed.max(1e-9) / 1e6,
+            mrays: self.work.rays as f64 / elapsed.max(1e-9) / 1e6,
+            msamples: self.work.samples as f64 / elapsed.max(1e-9) / 1e6,
+            device: self.device.clone(),
             camera: self.view,
             camera_text: self.view.test_lines(),
             home: self.view == self.home,

@@ -1,8 +1,10 @@
-// The camera and the entry point every integrator's kernel shares: a thread per pixel takes
-// the dispatch's samples one after another, each a camera ray through the pixel filter's
-// offset given to the integrator's `radiance` (the one function each integrator's file
-// defines), and adds their weighted sum to the pixel's f32 accumulator (no atomics: one
-// thread owns a pixel), and their squares to `squares` where the variance is asked for.
+// The camera and the entry point every integrator's kernel shares: a thread per pixel (of
+// the dispatch's rows) takes the dispatch's samples one after another, each a camera ray
+// through the pixel filter's offset given to the integrator's `radiance` (the one function
+// each integrator's file defines), and adds their weighted values to the pixel's f32
+// accumulator one by one, starting from what it holds (no atomics: one thread owns a pixel),
+// so that the sums do not depend on how the samples were split into dispatches; and their
+// squares to `squares` where the variance is asked for.
 
 @group(0) @binding(13) var<storage, read_write> squares: array<vec4<f32>>;
 
@@ -47,23 +49,32 @@ fn camera_sample(id: vec2<u32>, r: ptr<function, Rng>) -> CameraSample {
     return CameraSample(ray[0], ray[1], offset.z);
 }
 
+// The pixel of thread `id` of a dispatch over the rows from `params.row_start`.
+fn dispatch_pixel(id: vec3<u32>) -> vec2<u32> {
+    return vec2<u32>(id.x, id.y + params.row_start);
+}
+
 @compute @workgroup_size(8, 8)
 fn render(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= params.width || id.y >= params.height {
+    let xy = dispatch_pixel(id);
+    if xy.x >= params.width || xy.y >= params.height {
         return;
     }
-    let pixel = id.y * params.width + id.x;
-    var sum = vec3<f32>(0.0);
+    let pixel = xy.y * params.width + xy.x;
+    var sum = accum[pixel].xyz;
     var sum_squares = vec3<f32>(0.0);
+    if params.aovs != 0u {
+        sum_squares = squares[pixel].xyz;
+    }
     for (var k = 0u; k < params.sample_count; k += 1u) {
         var r = rng_start(pixel, params.sample_start + k);
-        let c = camera_sample(id.xy, &r);
+        let c = camera_sample(xy, &r);
         let l = radiance(c.o, c.d, &r) * c.weight;
         sum += l;
         sum_squares += l * l;
     }
-    accum[pixel] += vec4<f32>(sum, 0.0);
+    accum[pixel] = vec4<f32>(sum, 0.0);
     if params.aovs != 0u {
-        squares[pixel] += vec4<f32>(sum_squares, 0.0);
+        squares[pixel] = vec4<f32>(sum_squares, 0.0);
     }
 }

@@ -97,17 +97,19 @@ fn sample_features(o_in: vec3<f32>, d_in: vec3<f32>, r: ptr<function, Rng>) -> F
 
 @compute @workgroup_size(8, 8)
 fn features(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= params.width || id.y >= params.height {
+    let xy = dispatch_pixel(id);
+    if xy.x >= params.width || xy.y >= params.height {
         return;
     }
-    let pixel = id.y * params.width + id.x;
-    var albedo = vec4<f32>(0.0);
-    var normal = vec4<f32>(0.0);
-    var position = vec4<f32>(0.0);
+    let pixel = xy.y * params.width + xy.x;
+    // Summed on from what the pixel holds, as the render kernel's accumulator.
+    var albedo = feature_sums[4u * pixel];
+    var normal = feature_sums[4u * pixel + 1u];
+    var position = feature_sums[4u * pixel + 2u];
     for (var k = 0u; k < params.sample_count; k += 1u) {
         let sample = params.sample_start + k;
         var r = rng_start(pixel, sample);
-        let c = camera_sample(id.xy, &r);
+        let c = camera_sample(xy, &r);
         let f = sample_features(c.o, c.d, &r);
         albedo += vec4<f32>(f.albedo * c.weight, 0.0);
         normal += vec4<f32>(f.normal * c.weight, 0.0);
@@ -120,7 +122,7 @@ fn features(@builtin(global_invocation_id) id: vec3<u32>) {
                 bitcast<f32>(f.first_part), 0.0, 0.0);
         }
     }
-    feature_sums[4u * pixel] += albedo;
-    feature_sums[4u * pixel + 1u] += normal;
-    feature_sums[4u * pixel + 2u] += position;
+    feature_sums[4u * pixel] = albedo;
+    feature_sums[4u * pixel + 1u] = normal;
+    feature_sums[4u * pixel + 2u] = position;
 }

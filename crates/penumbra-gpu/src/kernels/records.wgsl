@@ -41,7 +41,7 @@ struct Params {
     origin_dx: vec3<f32>,
     aovs: u32,
     origin_dy: vec3<f32>,
-    pad_y: u32,
+    row_start: u32,
     env_constant: vec3<f32>,
     env_kind: u32,
     env_rotation: vec2<f32>,

@@ -321,6 +321,7 @@ def view_file(
     threads: int | None = None,
     spp: int | None = None,
     output: str | PathLike[str] | None = None,
+    device: str = "cpu",
 ) -> NativeViewer: ...
 def view_text(
     name: str,
@@ -335,6 +336,7 @@ def view_text(
     threads: int | None = None,
     spp: int | None = None,
     output: str | PathLike[str] | None = None,
+    device: str = "cpu",
 ) -> NativeViewer: ...
 def view_builder(
     builder: NativeBuilder,
@@ -343,4 +345,5 @@ def view_builder(
     threads: int | None = None,
     spp: int | None = None,
     output: str | PathLike[str] | None = None,
+    device: str = "cpu",
 ) -> NativeViewer: ...

@@ -61,6 +61,7 @@ def view(
     threads: int | None = None,
     spp: int | None = None,
     output: str | os.PathLike | None = None,
+    device: str = "cpu",
 ) -> Viewer:
     """Serves the interactive viewer of ``scene`` (docs/viewer.md) and returns it.
 
@@ -70,14 +71,23 @@ def view(
     to watch: a :class:`UserWarning` and the page say so. ``port=0`` takes a free port;
     ``open=True`` starts the system browser; ``host`` other than a loopback address lets
     other machines reach it (with the token). Saves go to ``output`` (its extension picks
-    the format), else to the working directory.
+    the format), else to the working directory. ``device`` is ``"cpu"``, ``"gpu"`` (the GPU
+    backend, docs/gpu.md, with the scene uploaded once for every camera; what it lacks is a
+    :class:`ValueError`) or ``"auto"`` (a hardware GPU where the scene allows it, else the
+    CPU after a :class:`RuntimeWarning`), as for :func:`render`.
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"expected a penumbra.Scene, got {type(scene).__name__}")
     port = int(port)
     if not 0 <= port <= 65535:
         raise ValueError(f"port={port}: give 0 (any free port) to 65535")
-    serving: dict[str, Any] = {"host": host, "port": port, "threads": threads, "spp": spp}
+    serving: dict[str, Any] = {
+        "host": host,
+        "port": port,
+        "threads": threads,
+        "spp": spp,
+        "device": device,
+    }
     if output is not None:
         serving["output"] = os.fspath(output)
     recipe = scene_recipe(scene)

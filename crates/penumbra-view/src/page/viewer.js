@@ -52,7 +52,9 @@
     $("bar").firstChild.style.width = pct + "%";
     $("stats").textContent =
       `${msg.spp} spp (${msg.saved_spp}/${msg.target_spp} saved) · ${msg.elapsed.toFixed(2)} s · ` +
-      `${msg.mrays.toFixed(1)} Mrays/s`;
+      // The GPU counts no rays: its rate is in camera samples.
+      (msg.mrays > 0 ? `${msg.mrays.toFixed(1)} Mrays/s` : `${msg.msamples.toFixed(2)} Msamples/s`) +
+      ` · ${msg.device}`;
     $("stage-name").textContent = `${msg.stage} ${msg.width}x${msg.height}` + (msg.home ? " · file camera" : "");
     $("save-to").textContent = "saves to " + msg.save_to;
     $("pause").textContent = msg.stage === "paused" ? "resume" : "pause";

@@ -118,8 +118,19 @@ pub fn page_ws(viewer: &Viewer) -> WebSocket<TcpStream> {
 }
 
 /// Reads until `want` accepts a text message (statuses and notices), within 30 s.
-pub fn until(ws: &mut WebSocket<TcpStream>, mut want: impl FnMut(&Value) -> bool) -> Value {
-    let end = Instant::now() + Duration::from_secs(30);
+pub fn until(ws: &mut WebSocket<TcpStream>, want: impl FnMut(&Value) -> bool) -> Value {
+    until_within(ws, 30, want)
+}
+
+/// [`until`] within `seconds` (a GPU kernel compiles for some seconds on a CPU driver).
+pub fn until_within(
+    ws: &mut WebSocket<TcpStream>,
+    seconds: u64,
+    mut want: impl FnMut(&Value) -> bool,
+) -> Value {
+    let within = Duration::from_secs(seconds);
+    ws.get_ref().set_read_timeout(Some(within)).unwrap();
+    let end = Instant::now() + within;
     while Instant::now() < end {
         match ws.read().unwrap() {
             Message::Text(t) => {
@@ -131,7 +142,7 @@ pub fn until(ws: &mut WebSocket<TcpStream>, mut want: impl FnMut(&Value) -> bool
             _ => continue,
         }
     }
-    panic!("no such message within 30 s");
+    panic!("no such message within {seconds} s");
 }
 
 pub fn is_status(v: &Value) -> bool {
