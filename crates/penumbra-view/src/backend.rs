@@ -149,7 +149,7 @@ impl Backend {
                     }
                 }
                 let image = run.aov_image()?;
-                Ok((image, Accumulation::Gpu(run).work()))
+                Ok((image, gpu_work(&run)))
             }
         }
     }
@@ -161,19 +161,21 @@ impl Backend {
         options: &RenderOptions,
     ) -> Result<Accumulation<'a>, Failed> {
         match self.device.clone() {
-            ViewDevice::Cpu => Ok(Accumulation::Cpu(Progressive::new(scene, options)?)),
-            ViewDevice::Gpu(gpu) => Ok(Accumulation::Gpu(
+            ViewDevice::Cpu => Ok(Accumulation::Cpu(Box::new(Progressive::new(
+                scene, options,
+            )?))),
+            ViewDevice::Gpu(gpu) => Ok(Accumulation::Gpu(Box::new(
                 GpuProgressive::new(self.uploaded(&gpu, scene)?, scene, options)?
                     .with_dispatch_time(DISPATCH_TIME),
-            )),
+            ))),
         }
     }
 }
 
 /// A render accumulating pass after pass on either device.
 pub(crate) enum Accumulation<'a> {
-    Cpu(Progressive<'a>),
-    Gpu(GpuProgressive<'a>),
+    Cpu(Box<Progressive<'a>>),
+    Gpu(Box<GpuProgressive<'a>>),
 }
 
 impl Accumulation<'_> {
@@ -219,10 +221,15 @@ impl Accumulation<'_> {
                     samples: s.samples,
                 }
             }
-            Accumulation::Gpu(p) => Work {
-                rays: 0,
-                samples: p.stats().samples,
-            },
+            Accumulation::Gpu(p) => gpu_work(p),
         }
+    }
+}
+
+/// What a GPU render did (it counts no rays).
+fn gpu_work(run: &GpuProgressive) -> Work {
+    Work {
+        rays: 0,
+        samples: run.stats().samples,
     }
 }

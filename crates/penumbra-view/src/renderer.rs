@@ -80,12 +80,15 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
     macro_rules! failed {
         ($generation:lifetime, $message:expr) => {{
             hub.notify(Notice::json("error", &$message));
-            match wait_for_change(&control, &mut state, &scene, &save, hub, &mut watcher) {
-                Waited::Restart(s) => {
-                    reloaded = s;
-                    continue $generation;
-                }
-                Waited::Stop => return,
+            let waited = Waiting {
+                control: &control,
+                scene: &scene,
+                save: &save,
+                hub,
+            };
+            match waited.for_change(&mut state, &mut watcher, &mut reloaded) {
+                true => continue $generation,
+                false => return,
             }
         }};
     }
@@ -227,40 +230,43 @@ pub fn run(mut scene: Scene, setup: Setup, hub: &Hub, control: Control) {
     }
 }
 
-/// How [`wait_for_change`] ended.
-enum Waited {
-    /// Start the render again (with this scene where its files changed).
-    Restart(Option<Scene>),
-    /// Stop the thread.
-    Stop,
+/// What the render thread waits with after an error.
+struct Waiting<'a> {
+    control: &'a Control,
+    scene: &'a Scene,
+    save: &'a SaveTarget,
+    hub: &'a Hub,
 }
 
-/// After an error shown on the pages: waits for a command that changes the render, or for
-/// the scene's files to change and load.
-fn wait_for_change(
-    control: &Control,
-    state: &mut ViewState,
-    scene: &Scene,
-    save: &SaveTarget,
-    hub: &Hub,
-    watcher: &mut Option<Watcher>,
-) -> Waited {
-    control.cancel.store(false, Ordering::SeqCst);
-    loop {
-        if control.stop.load(Ordering::Relaxed) {
-            return Waited::Stop;
-        }
-        match next_command(&control.commands, Some(Duration::from_millis(100))) {
-            Some(None) => return Waited::Stop,
-            Some(Some(c)) => {
-                if let Effect::Restart = state.apply(scene, save, hub, c) {
-                    return Waited::Restart(None);
-                }
+impl Waiting<'_> {
+    /// After an error shown on the pages: waits for a command that changes the render, or
+    /// for the scene's files to change and load (into `reloaded`). `true`: start again;
+    /// `false`: stop the thread.
+    fn for_change(
+        &self,
+        state: &mut ViewState,
+        watcher: &mut Option<Watcher>,
+        reloaded: &mut Option<Scene>,
+    ) -> bool {
+        let control = self.control;
+        control.cancel.store(false, Ordering::SeqCst);
+        loop {
+            if control.stop.load(Ordering::Relaxed) {
+                return false;
             }
-            None => {}
-        }
-        if let Some(s) = reload_if_changed(watcher, hub) {
-            return Waited::Restart(Some(s));
+            match next_command(&control.commands, Some(Duration::from_millis(100))) {
+                Some(None) => return false,
+                Some(Some(c)) => {
+                    if let Effect::Restart = state.apply(self.scene, self.save, self.hub, c) {
+                        return true;
+                    }
+                }
+                None => {}
+            }
+            *reloaded = reload_if_changed(watcher, self.hub);
+            if reloaded.is_some() {
+                return true;
+            }
         }
     }
 }
