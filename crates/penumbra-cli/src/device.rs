@@ -6,7 +6,10 @@ use clap::ValueEnum;
 use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
 use penumbra_gpu::scene::SceneData;
-use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement};
+use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement, StopWhen};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
 
 /// Where `penumbra render` runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -54,19 +57,42 @@ pub fn prepare(
     }
 }
 
-/// Renders `job` and returns the image with its AOVs and the closing line.
+/// How a GPU render ended: its closing line, the samples per pixel it took, and whether
+/// Ctrl-C stopped it.
+pub struct GpuEnded {
+    pub line: String,
+    pub spp: u32,
+    pub interrupted: bool,
+}
+
+/// Renders `job` and returns the image with its AOVs and how it ended: after `time_limit`, or
+/// at Ctrl-C (a second one exits at once), with the whole samples taken by then.
 pub fn render(
     job: GpuJob,
     scene: &Scene,
     options: &RenderOptions,
     quiet: bool,
-) -> Result<(AovImage, String), penumbra_gpu::GpuError> {
+    time_limit: Option<Duration>,
+) -> Result<(AovImage, GpuEnded), penumbra_gpu::GpuError> {
     let progress = |done: u32, total: u32| {
         if !quiet {
             eprint!("\rGPU: {done} of {total} spp");
         }
     };
-    let (image, stats) = job.render(scene, options, &progress)?;
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    // Only one handler per process, as the CPU's renders have it.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(crate::exit::INTERRUPTED as i32);
+        }
+        eprintln!("\npenumbra: interrupted: saving the image so far (Ctrl-C again to quit now)");
+    });
+    let stop = StopWhen {
+        time_limit,
+        interrupt: Some(&interrupted),
+    };
+    let (image, stats) = job.render(scene, options, &progress, stop)?;
     if !quiet {
         eprintln!();
     }
@@ -78,7 +104,12 @@ pub fn render(
         stats.seconds,
         stats.samples as f64 * 1e-6 / stats.seconds.max(1e-9)
     );
-    Ok((image, line))
+    let ended = GpuEnded {
+        line,
+        spp: stats.spp,
+        interrupted: interrupted.load(Ordering::SeqCst),
+    };
+    Ok((image, ended))
 }
 
 /// `penumbra info --adapters`: every adapter wgpu finds, and which one each device choice

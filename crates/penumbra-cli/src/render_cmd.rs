@@ -75,7 +75,7 @@ pub struct RenderArgs {
     resume: Option<PathBuf>,
     /// Render passes until S seconds have passed (at least one pass), then write the image.
     /// With --noise-target, the last passes sample the pixels of the largest estimated
-    /// errors that the time left can serve.
+    /// errors that the time left can serve. On the GPU: whole samples (at least one).
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
     /// Adaptive sampling: each pixel stops once the estimated relative error (RMS) of its
@@ -267,12 +267,25 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         ..Default::default()
     };
     if let Some(job) = crate::device::prepare(args.device, &scene, &cpu_only_flags(&args))? {
-        match crate::device::render(job, &scene, &options, args.quiet) {
-            Ok((mut image, line)) => {
+        let time_limit = time_limit(&args)?;
+        match crate::device::render(job, &scene, &options, args.quiet, time_limit) {
+            Ok((mut image, ended)) => {
                 let raw = denoise(&denoiser, &mut image)?;
+                // The image so far, complete or not, as the CPU's renders write it.
                 output.write(&image, raw.as_ref(), scene.settings.gamma)?;
+                let (done, spp) = (ended.spp, options.spp(&scene));
+                if ended.interrupted && done < spp {
+                    return Err(Failure::interrupted(format!(
+                        "interrupted after {done} of {spp} spp: image so far in {} (the GPU \
+                         writes no checkpoint)",
+                        out_path.display()
+                    )));
+                }
                 if !args.quiet {
-                    eprintln!("{line} -> {}", out_path.display());
+                    if done < spp {
+                        eprintln!("time limit reached after {done} of {spp} spp");
+                    }
+                    eprintln!("{} -> {}", ended.line, out_path.display());
                 }
                 return Ok(());
             }
@@ -393,7 +406,6 @@ fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
     [
         (args.checkpoint.is_some(), "--checkpoint"),
         (args.resume.is_some(), "--resume"),
-        (args.time_limit.is_some(), "--time-limit"),
         (args.stats, "--stats"),
         (args.accel.is_some(), "--accel"),
         (args.noise_target.is_some(), "--noise-target"),
@@ -467,6 +479,16 @@ fn adaptive_message(e: String, max_from: &str) -> String {
     }
 }
 
+/// `--time-limit`, checked.
+fn time_limit(args: &RenderArgs) -> Result<Option<Duration>, Failure> {
+    match args.time_limit {
+        Some(t) if !(t >= 0.0 && t.is_finite()) => Err(Failure::input(
+            "--time-limit must be a number of seconds, at least 0",
+        )),
+        t => Ok(t.map(Duration::from_secs_f64)),
+    }
+}
+
 /// Renders pass by pass with the checkpoint, resume, time-limit and interrupt flags: SIGINT
 /// (Ctrl-C) stops at the next tile, keeping the passes done; a second one exits at once.
 fn render_progressive(
@@ -482,14 +504,7 @@ fn render_progressive(
             "--checkpoint-every must be a number of seconds, at least 0",
         ));
     }
-    if args
-        .time_limit
-        .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
-    {
-        return Err(Failure::input(
-            "--time-limit must be a number of seconds, at least 0",
-        ));
-    }
+    let time_limit = time_limit(args)?;
     for c in [&args.checkpoint, &args.resume].into_iter().flatten() {
         if crate::output::same_file(c, &args.scene)
             || crate::output::same_file(c, out_path)
@@ -522,7 +537,7 @@ fn render_progressive(
         eprintln!("\npenumbra: interrupted: saving a checkpoint and the image so far (Ctrl-C again to quit now)");
     });
     let limits = ProgressiveOptions {
-        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        time_limit,
         checkpoint: args.checkpoint.clone(),
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_every),
     };

@@ -113,6 +113,37 @@ fn the_gpu_renders_a_png_and_refuses_what_it_lacks_by_name() {
     assert!(err.contains("rendering on the CPU"), "{err}");
     assert!(dir.path("d.png").exists());
 
+    // A time limit stops it after whole samples: here at once, after the first dispatch.
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--device",
+            "gpu",
+            "--spp",
+            "100000",
+            "--time-limit",
+            "0",
+            "-o",
+        ])
+        .arg(dir.path("t.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("time limit reached after "), "{err}");
+    assert!(err.contains(" of 100000 spp"), "{err}");
+    assert!(dir.path("t.png").exists());
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args(["--device", "gpu", "--time-limit=-1", "-o"])
+        .arg(dir.path("t.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--time-limit must be"));
+
     let out = bin()
         .arg("render")
         .arg(&scene)

@@ -3,7 +3,7 @@
 
 use crate::adapter::{AdapterPolicy, Gpu, ADAPTER_ENV};
 use crate::error::{GpuError, Result};
-use crate::render::GpuStats;
+use crate::render::{GpuStats, StopWhen};
 use crate::scene::SceneData;
 use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
@@ -113,14 +113,15 @@ impl GpuJob {
         &self.gpu
     }
 
-    /// Renders the job ([`crate::render::render`]): `progress(done, total)` after each
-    /// dispatch, in samples per pixel.
+    /// Renders the job ([`crate::render::render_until`]): `progress(done, total)` after each
+    /// whole sample, in samples per pixel, and stopped early where `stop` says.
     pub fn render(
         self,
         scene: &Scene,
         options: &RenderOptions,
         progress: &dyn Fn(u32, u32),
+        stop: StopWhen,
     ) -> Result<(AovImage, GpuStats)> {
-        crate::render::render(&self.gpu, scene, self.data, options, progress)
+        crate::render::render_until(&self.gpu, scene, self.data, options, progress, stop)
     }
 }

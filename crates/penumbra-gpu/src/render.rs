@@ -15,15 +15,33 @@ use penumbra::math::Vec2;
 use penumbra::render::RenderOptions;
 use penumbra::sampling::PixelFilter;
 use penumbra::scene::{ImportanceSampling, NextEventEstimation, Scene};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// `maxdepth -1`: as the CPU's path tracer, a path is cut after this many bounces.
 const UNLIMITED_BOUNCES: u32 = 1024;
 
+/// A render's dispatches are sized to about this time: a stop asked for (a time limit,
+/// Ctrl-C) waits for at most one, and none runs into a watchdog; the split changes no bit
+/// of the image (`session.rs`).
+const DISPATCH_TIME: Duration = Duration::from_millis(100);
+
+/// When a render may stop before its spp: checked after each whole sample (at least one is
+/// taken), so that the image is the mean of whole samples.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StopWhen<'a> {
+    /// Stop once this time has passed since the first dispatch.
+    pub time_limit: Option<Duration>,
+    /// Stop once this is set (Ctrl-C).
+    pub interrupt: Option<&'a AtomicBool>,
+}
+
 /// What a GPU render did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpuStats {
+    /// Samples per pixel taken (fewer than asked where the render was stopped).
+    pub spp: u32,
     /// Camera samples taken.
     pub samples: u64,
     /// Seconds from the first dispatch to the read-back (not loading or uploading).
@@ -177,7 +195,7 @@ pub fn prepare(scene: &Scene) -> Result<SceneData> {
 /// `options.spp` (or the scene's) samples per pixel, random numbers keyed by (pixel, sample,
 /// dimension) and `options.seed`, so that on one adapter and driver the image depends on
 /// those alone, with the AOVs of `options.aovs` beside it. `progress(done, total)` is called
-/// after each dispatch with samples per pixel done.
+/// after each whole sample with samples per pixel done.
 pub fn render(
     gpu: &Arc<Gpu>,
     scene: &Scene,
@@ -185,11 +203,29 @@ pub fn render(
     options: &RenderOptions,
     progress: &dyn Fn(u32, u32),
 ) -> Result<(AovImage, GpuStats)> {
+    render_until(gpu, scene, data, options, progress, StopWhen::default())
+}
+
+/// [`render`], stopped early where `stop` says: the image is then the mean of the whole
+/// samples taken (`GpuStats::spp` of them), which for two or more is the render at that spp,
+/// bit for bit (the samples do not depend on the render's spp but for one).
+pub fn render_until(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    data: SceneData,
+    options: &RenderOptions,
+    progress: &dyn Fn(u32, u32),
+    stop: StopWhen,
+) -> Result<(AovImage, GpuStats)> {
     let uploaded = GpuScene::upload(gpu.clone(), scene, data)?;
-    let mut run = GpuProgressive::new(&uploaded, scene, options)?;
+    let mut run = GpuProgressive::new(&uploaded, scene, options)?.with_dispatch_time(DISPATCH_TIME);
     let start = Instant::now();
-    while !run.is_complete() {
-        run.run_dispatch()?;
+    let stopped = || {
+        stop.time_limit.is_some_and(|t| start.elapsed() >= t)
+            || stop.interrupt.is_some_and(|i| i.load(Ordering::Relaxed))
+    };
+    while !run.is_complete() && !(run.samples_done() > 0 && stopped()) {
+        run.run_whole_samples()?;
         progress(run.samples_done(), run.spp());
     }
     let image = run.aov_image()?;

@@ -334,6 +334,16 @@ impl<'s> GpuProgressive<'s> {
         Ok(())
     }
 
+    /// Runs dispatches to the end of a whole sample: one dispatch of some samples of every
+    /// pixel, or the bands of rows left of one sample.
+    pub fn run_whole_samples(&mut self) -> Result<()> {
+        self.run_dispatch()?;
+        while self.rows_done > 0 {
+            self.run_dispatch()?;
+        }
+        Ok(())
+    }
+
     /// Runs dispatches until the pass's [`PASS_SPP`] samples per pixel are in (or the
     /// render is complete), checking `cancel` before each: `false` where it was set before
     /// the pass's last dispatch (the dispatches done stay in the sums, and the next pass
@@ -385,6 +395,7 @@ impl<'s> GpuProgressive<'s> {
     pub fn stats(&self) -> GpuStats {
         let (width, height) = self.size;
         GpuStats {
+            spp: self.done,
             samples: width as u64 * height as u64 * self.done as u64,
             seconds: self.seconds,
             adapter: self.scene.gpu.adapter.name.clone(),

@@ -346,8 +346,14 @@ fn renders_in_one_process_share_a_device_and_its_kernels() {
         spp: Some(4),
         ..Default::default()
     };
-    let a = first.render(&scene, &options, &|_, _| {}).unwrap().0;
-    let b = second.render(&scene, &options, &|_, _| {}).unwrap().0;
+    let a = first
+        .render(&scene, &options, &|_, _| {}, Default::default())
+        .unwrap()
+        .0;
+    let b = second
+        .render(&scene, &options, &|_, _| {}, Default::default())
+        .unwrap()
+        .0;
     // One device, one compiled kernel, the same image.
     assert_eq!(a.beauty.pixels, b.beauty.pixels);
 }

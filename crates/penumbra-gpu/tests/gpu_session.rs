@@ -9,7 +9,7 @@ mod support;
 use penumbra::aov::{Aov, AovSet};
 use penumbra::scene::IntegratorKind;
 use penumbra::{RenderOptions, Scene};
-use penumbra_gpu::{GpuProgressive, GpuScene};
+use penumbra_gpu::{GpuProgressive, GpuScene, StopWhen};
 use std::sync::atomic::{AtomicBool, Ordering};
 use support::*;
 
@@ -105,6 +105,11 @@ fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
     // A pass goes on from the band it stopped at, to whole samples.
     assert!(banded.run_next_pass(Some(&cancel)).unwrap());
     assert_eq!(banded.samples_done(), 17, "a pass ends at 16 spp or more");
+    // Stopped after whole samples, it is the render at that spp (the samples do not depend
+    // on the spp asked for but for one).
+    let mut seventeen = run(17);
+    seventeen.run_dispatch().unwrap();
+    assert!(banded.aov_image().unwrap() == seventeen.aov_image().unwrap());
     assert!(banded.run_next_pass(None).unwrap());
     assert!(banded.is_complete());
     assert!(
@@ -160,4 +165,27 @@ fn a_scene_uploaded_for_one_kernel_is_refused_by_another() {
         message.to_string().contains("uploaded for the path kernel"),
         "{message}"
     );
+}
+
+#[test]
+fn a_stopped_render_is_the_render_at_the_whole_samples_it_took() {
+    let Some(gpu) = gpu() else { return };
+    let scene = room("0 2 7 0 0.8 0", 64, 64);
+    let prepare = || penumbra_gpu::prepare(&scene).unwrap();
+    // Stopped before it began: it takes its first dispatch (16 of 4096 pixels' samples at
+    // 2^16 path samples), then stops.
+    let interrupt = AtomicBool::new(true);
+    let stop = StopWhen {
+        interrupt: Some(&interrupt),
+        ..StopWhen::default()
+    };
+    let opts = options(1000, AovSet::default());
+    let (image, stats) =
+        penumbra_gpu::render_until(&gpu, &scene, prepare(), &opts, &|_, _| {}, stop).unwrap();
+    assert!(stats.spp >= 2 && stats.spp < 1000, "{}", stats.spp);
+    assert_eq!(stats.samples, stats.spp as u64 * 64 * 64);
+    let at = options(stats.spp, AovSet::default());
+    let want = penumbra_gpu::render(&gpu, &scene, prepare(), &at, &|_, _| {}).unwrap();
+    assert!(image == want.0, "stopped at {} spp", stats.spp);
+    assert_eq!(want.1.spp, stats.spp);
 }

@@ -5,7 +5,7 @@ use crate::scene::NativeScene;
 use penumbra::aov::AovImage;
 use penumbra::render::RenderOptions;
 use penumbra::scene::Scene;
-use penumbra_gpu::{Device, GpuError, GpuJob, Placement};
+use penumbra_gpu::{Device, GpuError, GpuJob, Placement, StopWhen};
 use pyo3::exceptions::{PyRuntimeError, PyRuntimeWarning, PyValueError};
 use pyo3::prelude::*;
 use std::ffi::CString;
@@ -26,7 +26,7 @@ pub(crate) fn render(
         return Ok(None);
     };
     let (image, _stats) = py
-        .detach(|| job.render(scene, options, &|_, _| {}))
+        .detach(|| job.render(scene, options, &|_, _| {}, StopWhen::default()))
         .map_err(to_py)?;
     Ok(Some(image))
 }

@@ -6,28 +6,11 @@
 
 mod support;
 
-use penumbra::test_support::{skip, SkipReason};
-use penumbra_gpu::{AdapterPolicy, Gpu, GpuError};
+use penumbra_gpu::test_support::device as gpu;
+use penumbra_gpu::Gpu;
 use penumbra_view::ViewDevice;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use support::*;
-
-/// A device on any adapter, shared by this binary's tests, or `None` after a logged skip.
-fn gpu() -> Option<Arc<Gpu>> {
-    static SHARED: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
-    let opened = SHARED.get_or_init(|| match Gpu::open(AdapterPolicy::AnyPreferHardware) {
-        Ok(g) => Ok(Arc::new(g)),
-        Err(GpuError::NoAdapter(why)) => Err(why),
-        Err(e) => panic!("opening a GPU device failed: {e}"),
-    });
-    match opened {
-        Ok(g) => Some(g.clone()),
-        Err(why) => {
-            skip(SkipReason::GpuMissing, why);
-            None
-        }
-    }
-}
 
 /// Seconds a status may take: the first render of a kernel compiles it (tens of seconds on
 /// lavapipe with two cores, the tests compiling theirs side by side).

@@ -7,32 +7,18 @@ use penumbra::format::overrides::Overrides;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::math::{Ray, Vec3};
-use penumbra::test_support::{skip, SkipReason};
 use penumbra::{Image, RenderOptions, Scene};
 use penumbra_gpu::layout::{prim_kind, GpuRay, NONE};
 use penumbra_gpu::trace::Tracer;
 use penumbra_gpu::upload::DeviceScene;
-use penumbra_gpu::{AdapterPolicy, Gpu, GpuError};
+use penumbra_gpu::Gpu;
 use std::path::Path;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-/// A device on any adapter (lavapipe here), shared by the tests of one binary so that each
-/// kernel compiles once, or `None` after a logged skip (a failure under
-/// `PENUMBRA_REQUIRE_GPU=1`). Any other error than a missing adapter fails the test.
+/// A device on any adapter (lavapipe here), shared by the tests of one binary, or `None`
+/// after a logged skip ([`penumbra_gpu::test_support::device`]).
 pub fn gpu() -> Option<Arc<Gpu>> {
-    static SHARED: OnceLock<Result<Arc<Gpu>, String>> = OnceLock::new();
-    let opened = SHARED.get_or_init(|| match Gpu::open(AdapterPolicy::AnyPreferHardware) {
-        Ok(g) => Ok(Arc::new(g)),
-        Err(GpuError::NoAdapter(why)) => Err(why),
-        Err(e) => panic!("opening a GPU device failed: {e}"),
-    });
-    match opened {
-        Ok(g) => Some(g.clone()),
-        Err(why) => {
-            skip(SkipReason::GpuMissing, why);
-            None
-        }
-    }
+    penumbra_gpu::test_support::device()
 }
 
 /// The scene at `path`, `width` x `height`.
