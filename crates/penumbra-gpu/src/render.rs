@@ -224,7 +224,11 @@ pub fn render_until(
         stop.time_limit.is_some_and(|t| start.elapsed() >= t)
             || stop.interrupt.is_some_and(|i| i.load(Ordering::Relaxed))
     };
-    while !run.is_complete() && !(run.samples_done() > 0 && stopped()) {
+    loop {
+        let enough = run.samples_done() > 0 && stopped();
+        if run.is_complete() || enough {
+            break;
+        }
         run.run_whole_samples()?;
         progress(run.samples_done(), run.spp());
     }
