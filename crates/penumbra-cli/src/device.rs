@@ -7,8 +7,7 @@ use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
 use penumbra_gpu::scene::SceneData;
 use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement, StopWhen};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 /// Where `penumbra render` runs.
@@ -79,15 +78,7 @@ pub fn render(
             eprint!("\rGPU: {done} of {total} spp");
         }
     };
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    // Only one handler per process, as the CPU's renders have it.
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(crate::exit::INTERRUPTED as i32);
-        }
-        eprintln!("\npenumbra: interrupted: saving the image so far (Ctrl-C again to quit now)");
-    });
+    let interrupted = crate::interrupt_flag("the image so far");
     let stop = StopWhen {
         time_limit,
         interrupt: Some(&interrupted),

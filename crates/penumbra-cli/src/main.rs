@@ -82,6 +82,21 @@ pub struct Failure {
     message: String,
 }
 
+/// A flag that Ctrl-C (SIGINT) sets, saying `saving` on stderr; a second Ctrl-C exits at
+/// once. Only one handler per process: a second render in the same process keeps the first.
+pub fn interrupt_flag(saving: &'static str) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let interrupted = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(exit::INTERRUPTED as i32);
+        }
+        eprintln!("\npenumbra: interrupted: saving {saving} (Ctrl-C again to quit now)");
+    });
+    interrupted
+}
+
 impl Failure {
     /// A bad-input failure.
     pub fn input(e: impl std::fmt::Display) -> Self {

@@ -12,7 +12,7 @@ use penumbra::render::{Adaptive, Checkpoint, Progressive, ProgressiveOptions, St
 use penumbra::scene::LightSelection;
 use penumbra::{RenderOptions, RenderStats, Scene};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -527,15 +527,7 @@ fn render_progressive(
         }
         None => Progressive::new(scene, options)?,
     };
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    // Only one handler per process; a second render in the same process keeps the first.
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(crate::exit::INTERRUPTED as i32);
-        }
-        eprintln!("\npenumbra: interrupted: saving a checkpoint and the image so far (Ctrl-C again to quit now)");
-    });
+    let interrupted = crate::interrupt_flag("a checkpoint and the image so far");
     let limits = ProgressiveOptions {
         time_limit,
         checkpoint: args.checkpoint.clone(),
