@@ -5,7 +5,7 @@
 
 use crate::adapter::Gpu;
 use crate::error::Result;
-use crate::layout::{prim_kind, GpuPrim, NONE};
+use crate::layout::{prim_kind, NONE};
 use crate::scene::SceneData;
 use crate::upload;
 use penumbra::aov::sums::NO_ID;
@@ -93,7 +93,7 @@ fn cpu_ids(data: &SceneData, prim: u32, part: u32) -> [u32; 3] {
         return NO_ID;
     };
     let (object, index) = data.origin[prim as usize];
-    let kind = GpuPrim::shape_kind(record);
+    let kind = record.shape_kind();
     let primitive = match kind >= prim_kind::CYLINDER {
         true => part,
         false => index,
