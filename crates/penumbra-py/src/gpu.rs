@@ -9,8 +9,10 @@ use penumbra_gpu::{Device, GpuError, GpuJob, Placement, StopWhen};
 use pyo3::exceptions::{PyRuntimeError, PyRuntimeWarning, PyValueError};
 use pyo3::prelude::*;
 use std::ffi::CString;
+use std::sync::atomic::AtomicBool;
 
-/// Renders `scene` on `device` (not the CPU) with the GIL released: the image with its AOVs, or `None` when
+/// Renders `scene` on `device` (not the CPU) with the GIL released, Ctrl-C raising
+/// `KeyboardInterrupt`: the image with its AOVs, or `None` when
 /// `auto` falls back to the CPU (after a `RuntimeWarning` saying why). What the GPU lacks
 /// (the scene's features, the options in `cpu_only`) is a `ValueError`; a missing adapter or
 /// a device failure a `RuntimeError`.
@@ -25,9 +27,17 @@ pub(crate) fn render(
     let Some(job) = place(py, scene, device, cpu_only)? else {
         return Ok(None);
     };
-    let (image, _stats) = py
-        .detach(|| job.render(scene, options, &|_, _| {}, StopWhen::default()))
-        .map_err(to_py)?;
+    // Ctrl-C stops it after the sample in flight (dispatches take about 100 ms), then raises
+    // KeyboardInterrupt, as a CPU render does.
+    let cancel = AtomicBool::new(false);
+    let stop = StopWhen {
+        interrupt: Some(&cancel),
+        ..StopWhen::default()
+    };
+    let (image, _stats) = crate::render::run_interruptible(py, &cancel, || {
+        job.render(scene, options, &|_, _| {}, stop)
+    })?
+    .map_err(to_py)?;
     Ok(Some(image))
 }
 

@@ -14,7 +14,7 @@ use std::time::Duration;
 
 /// Runs `work` on another thread with the GIL released, checking for signals (Ctrl-C) every
 /// 50 ms; on one, sets `cancel`, waits for `work` to stop and returns the signal's exception.
-fn run_interruptible<T: Send>(
+pub(crate) fn run_interruptible<T: Send>(
     py: Python<'_>,
     cancel: &AtomicBool,
     work: impl FnOnce() -> T + Send,

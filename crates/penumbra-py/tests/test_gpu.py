@@ -4,6 +4,11 @@ no GPU), its refusals, and `auto`'s fallback to the CPU."""
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
 import warnings
 
 import numpy as np
@@ -155,3 +160,36 @@ def test_the_viewer_renders_on_the_gpu_when_asked(gpu_scene):
         penumbra.view(penumbra.loads(PANE), device="gpu")
     with pytest.raises(ValueError, match="device must be one of"):
         penumbra.view(gpu_scene, device="tpu")
+
+
+def test_ctrl_c_interrupts_a_gpu_render_cleanly(gpu_scene, tmp_path):
+    # Far more samples than the time allows: only Ctrl-C ends it.
+    p = tmp_path / "long.test"
+    p.write_text(BOX.replace("size 24 24", "size 64 64") + "spp 1000000\n")
+    code = textwrap.dedent(
+        f"""
+        import sys, time, penumbra
+        scene = penumbra.load({str(p)!r})
+        penumbra.render(scene, spp=2, progress=False, device="gpu")  # the kernel compiles
+        print("START", flush=True)
+        try:
+            penumbra.render(scene, progress=False, device="gpu")
+        except KeyboardInterrupt:
+            print("INTERRUPTED", flush=True)
+            sys.exit(130)
+        print("FINISHED", flush=True)
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "START"
+        time.sleep(0.5)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+        reaction = time.monotonic() - sent
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, out
+    assert out.startswith("INTERRUPTED"), out
+    assert reaction < 10, f"took {reaction:.1f} s to stop"
