@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import os
 import random
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -42,3 +46,20 @@ def cli_binary() -> Path | None:
         if p.is_file():
             return p
     return None
+
+
+def interrupted_run(code: str, after: float) -> tuple[int | None, str, float]:
+    """Runs ``code`` in a Python process, sends it SIGINT ``after`` seconds past the line
+    ``START`` it prints, and returns its exit code, the rest of its output and how long it
+    took to end after the signal (within 60 s)."""
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "START"
+        time.sleep(after)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+        reaction = time.monotonic() - sent
+    finally:
+        proc.kill()
+    return proc.returncode, out, reaction

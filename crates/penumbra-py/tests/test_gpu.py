@@ -4,11 +4,7 @@ no GPU), its refusals, and `auto`'s fallback to the CPU."""
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 import warnings
 
 import numpy as np
@@ -16,6 +12,7 @@ import pytest
 
 import penumbra
 from conftest import MISSING_TOOL
+from helpers import interrupted_run
 
 # The box of the course's path tracer, lit by a quad light, small.
 BOX = """size 24 24
@@ -180,16 +177,7 @@ def test_ctrl_c_interrupts_a_gpu_render_cleanly(gpu_scene, tmp_path):
         print("FINISHED", flush=True)
         """
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    try:
-        assert proc.stdout.readline().strip() == "START"
-        time.sleep(0.5)
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=60)
-        reaction = time.monotonic() - sent
-    finally:
-        proc.kill()
-    assert proc.returncode == 130, out
+    returncode, out, reaction = interrupted_run(code, after=0.5)
+    assert returncode == 130, out
     assert out.startswith("INTERRUPTED"), out
     assert reaction < 10, f"took {reaction:.1f} s to stop"

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import os
 import pickle
-import signal
 import subprocess
-import sys
 import textwrap
 import threading
 import time
@@ -16,7 +14,7 @@ import numpy as np
 import pytest
 
 import penumbra
-from helpers import ROOT, cli_binary, spheres_text
+from helpers import ROOT, cli_binary, interrupted_run, spheres_text
 
 CLASSIC = ROOT / "scenes" / "classic.test"
 
@@ -317,17 +315,8 @@ def test_ctrl_c_interrupts_a_render_cleanly(tmp_path):
         print("FINISHED", flush=True)
         """
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    try:
-        assert proc.stdout.readline().strip() == "START"
-        time.sleep(0.3)
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-        reaction = time.monotonic() - sent
-    finally:
-        proc.kill()
-    assert proc.returncode == 130, out
+    returncode, out, reaction = interrupted_run(code, after=0.3)
+    assert returncode == 130, out
     assert out.startswith("INTERRUPTED"), out
     assert reaction < 10, f"took {reaction:.1f} s to stop"
 
