@@ -119,7 +119,6 @@ pub struct GpuProgressive<'s> {
     accum: wgpu::Buffer,
     aovs: AovBuffers,
     base: GpuParams,
-    groups: (u32, u32),
     size: (u32, u32),
     spp: u32,
     /// Path samples the next dispatch may take.
@@ -254,7 +253,6 @@ impl<'s> GpuProgressive<'s> {
                 ..params(view, &s.scene.data, spp, options.seed)
             },
             aovs,
-            groups,
             size: (width, height),
             spp,
             budget: SAMPLES_PER_DISPATCH,
@@ -307,7 +305,7 @@ impl<'s> GpuProgressive<'s> {
             row_start,
             ..self.base
         };
-        let groups = (self.groups.0, rows.div_ceil(BAND_ROWS));
+        let groups = (self.size.0.div_ceil(8), rows.div_ceil(BAND_ROWS));
         let start = Instant::now();
         gpu.scoped("rendering", || {
             gpu.queue
