@@ -1,12 +1,19 @@
 //! `--device gpu|cpu|auto` of `render` and `info --adapters`: where a render runs, and the
-//! GPU render (crates/penumbra-gpu) with its fallback to the CPU under `auto`.
+//! GPU render (crates/penumbra-gpu) with its checkpoints and its fallback to the CPU under
+//! `auto`.
 
+use crate::checkpoints::{CheckpointArgs, Ended};
 use crate::Failure;
 use clap::ValueEnum;
 use penumbra::aov::AovImage;
+use penumbra::render::{RenderId, Stop};
 use penumbra::{RenderOptions, Scene};
 use penumbra_gpu::scene::SceneData;
-use penumbra_gpu::{AdapterPolicy, Gpu, GpuError, GpuJob, Placement, StopWhen};
+use penumbra_gpu::{
+    AdapterPolicy, Checkpointing, Gpu, GpuCheckpoint, GpuError, GpuJob, Placement, StopWhen,
+};
+use std::io::IsTerminal;
+use std::path::Path;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
@@ -56,37 +63,62 @@ pub fn prepare(
     }
 }
 
-/// How a GPU render ended: its closing line, the samples per pixel it took, and whether
-/// Ctrl-C stopped it.
-pub struct GpuEnded {
-    pub line: String,
-    pub spp: u32,
-    pub interrupted: bool,
+/// How a GPU render is run: its time limit and checkpoint flags (checked, `every` their
+/// interval), the image's path (beside which Ctrl-C saves a checkpoint without one), and
+/// whether to print progress.
+pub struct GpuRun<'a> {
+    pub time_limit: Option<Duration>,
+    pub every: Duration,
+    pub flags: &'a CheckpointArgs,
+    pub out_path: &'a Path,
+    pub quiet: bool,
 }
 
-/// Renders `job` and returns the image with its AOVs and how it ended: after `time_limit`, or
-/// at Ctrl-C (a second one exits at once), with the whole samples taken by then.
+/// Renders `job` as `run` says and returns the image with its AOVs, how it ended (after the
+/// time limit, at Ctrl-C, where a second one exits at once, or complete; an unfinished one
+/// saved where [`CheckpointArgs::save_path`] says) and its closing line. A checkpoint to
+/// resume is read and checked before the render (errors [`GpuError::Checkpoint`]).
 pub fn render(
     job: GpuJob,
     scene: &Scene,
     options: &RenderOptions,
-    quiet: bool,
-    time_limit: Option<Duration>,
-) -> Result<(AovImage, GpuEnded), penumbra_gpu::GpuError> {
+    run: &GpuRun,
+) -> Result<(AovImage, Ended, String), GpuError> {
+    let resume = match &run.flags.resume {
+        Some(path) => Some(resumed(path, &job, scene, options, run.quiet)?),
+        None => None,
+    };
+    // Drawn only on a terminal, as the CPU's progress bar.
+    let show = !run.quiet && std::io::stderr().is_terminal();
     let progress = |done: u32, total: u32| {
-        if !quiet {
+        if show {
             eprint!("\rGPU: {done} of {total} spp");
         }
     };
-    let interrupted = crate::interrupt_flag("the image so far");
+    let interrupted = crate::interrupt_flag("a checkpoint and the image so far");
     let stop = StopWhen {
-        time_limit,
+        time_limit: run.time_limit,
         interrupt: Some(&interrupted),
     };
-    let (image, stats) = job.render(scene, options, &progress, stop)?;
-    if !quiet {
+    let checkpoints = Checkpointing {
+        save_to: run.flags.checkpoint.as_deref(),
+        every: run.every,
+        resume,
+    };
+    let r = job.render(scene, options, &progress, stop, checkpoints)?;
+    if show {
         eprintln!();
     }
+    let how = match (&r.unfinished, interrupted.load(Ordering::SeqCst)) {
+        (None, _) => Stop::Complete,
+        (Some(_), true) => Stop::Cancelled,
+        (Some(_), false) => Stop::TimeLimit,
+    };
+    let checkpoint = run.flags.save_path(how, run.out_path);
+    if let (Some(state), Some(path)) = (&r.unfinished, &checkpoint) {
+        state.write(path)?;
+    }
+    let (image, stats) = (r.image, r.stats);
     let line = format!(
         "rendered {}x{} on {} in {:.3} s: {:.2} Msamples/s",
         image.beauty.width,
@@ -95,12 +127,40 @@ pub fn render(
         stats.seconds,
         stats.samples as f64 * 1e-6 / stats.seconds.max(1e-9)
     );
-    let ended = GpuEnded {
-        line,
-        spp: stats.spp,
-        interrupted: interrupted.load(Ordering::SeqCst),
+    let ended = Ended {
+        how,
+        checkpoint,
+        spp_done: stats.spp,
+        converged: None,
     };
-    Ok((image, ended))
+    Ok((image, ended, line))
+}
+
+/// The GPU checkpoint at `path`, checked to be of this render; a note where another adapter
+/// or driver wrote it (the image is then the same in expectation, not bit for bit).
+fn resumed(
+    path: &Path,
+    job: &GpuJob,
+    scene: &Scene,
+    options: &RenderOptions,
+    quiet: bool,
+) -> Result<GpuCheckpoint, GpuError> {
+    let c = GpuCheckpoint::read(path)?;
+    let want = RenderId::new(scene, options.spp(scene), options.seed);
+    c.check(&path.display().to_string(), &want, options.aovs)?;
+    let adapter = &job.device().adapter;
+    if !quiet && (c.adapter != adapter.name || c.driver != adapter.driver) {
+        eprintln!(
+            "penumbra: note: {} was written on {} ({}), this render runs on {} ({}): the \
+             image is the same in expectation, not bit for bit",
+            path.display(),
+            c.adapter,
+            c.driver,
+            adapter.name,
+            adapter.driver
+        );
+    }
+    Ok(c)
 }
 
 /// `penumbra info --adapters`: every adapter wgpu finds, and which one each device choice

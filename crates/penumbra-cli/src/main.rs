@@ -7,6 +7,7 @@
 //! terminal.
 
 mod bench;
+mod checkpoints;
 mod denoise_cmd;
 mod device;
 mod info;

@@ -4,13 +4,14 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use penumbra::aov::files::AovFiles;
 use penumbra::aov::{AovImage, AovSet};
 use penumbra::denoise::{DenoiseOptions, Denoiser};
-use penumbra::film::{Image, OutputFile};
+use penumbra::film::Image;
 use penumbra::format::scene_file;
 use penumbra::format::test_scene::ParseOptions;
 use penumbra::geometry::{reset_stream_counts, stream_counts, StreamCounts};
 use penumbra::render::{Adaptive, Checkpoint, Progressive, ProgressiveOptions, Stop};
 use penumbra::scene::LightSelection;
 use penumbra::{RenderOptions, RenderStats, Scene};
+use penumbra_gpu::GpuError;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
@@ -58,21 +59,8 @@ pub struct RenderArgs {
     /// `lightselection`): power (in proportion to power) or bvh (a light BVH, per point).
     #[arg(long, value_parser = ["power", "bvh"])]
     light_selection: Option<String>,
-    /// Save the render's progress to this file (atomically), between passes, every
-    /// --checkpoint-every seconds; removed once the image is written.
-    #[arg(long, value_name = "FILE")]
-    checkpoint: Option<PathBuf>,
-    /// Seconds between checkpoints (0: after every pass).
-    #[arg(
-        long,
-        value_name = "S",
-        default_value_t = 60.0,
-        requires = "checkpoint"
-    )]
-    checkpoint_every: f64,
-    /// Continue the render saved in this checkpoint (same scene, size, spp and seed).
-    #[arg(long, value_name = "FILE")]
-    resume: Option<PathBuf>,
+    #[command(flatten)]
+    checkpoints: crate::checkpoints::CheckpointArgs,
     /// Render passes until S seconds have passed (at least one pass), then write the image.
     /// With --noise-target, the last passes sample the pixels of the largest estimated
     /// errors that the time left can serve. On the GPU: whole samples (at least one).
@@ -224,7 +212,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         return Err(Failure::input("--threads must be at least 1"));
     }
     // Refuse an image whose buffers cannot fit before allocating them.
-    let checkpointing = args.checkpoint.is_some() || args.resume.is_some();
+    let checkpointing = args.checkpoints.checkpoint.is_some() || args.checkpoints.resume.is_some();
     let st = &scene.settings;
     // Decoded textures are held for the whole render: they count against the limit too.
     let textures = scene.texture_bytes() as u64;
@@ -266,30 +254,28 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         adaptive,
         ..Default::default()
     };
-    if let Some(job) = crate::device::prepare(args.device, &scene, &cpu_only_flags(&args))? {
-        let time_limit = time_limit(&args)?;
-        match crate::device::render(job, &scene, &options, args.quiet, time_limit) {
-            Ok((mut image, ended)) => {
+    let device = args.checkpoints.device(args.device)?;
+    if let Some(job) = crate::device::prepare(device, &scene, &cpu_only_flags(&args))? {
+        let run = crate::device::GpuRun {
+            time_limit: time_limit(&args)?,
+            every: args.checkpoints.check(&args.scene, &out_path)?,
+            flags: &args.checkpoints,
+            out_path: &out_path,
+            quiet: args.quiet,
+        };
+        match crate::device::render(job, &scene, &options, &run) {
+            Ok((mut image, ended, line)) => {
                 let raw = denoise(&denoiser, &mut image)?;
                 // The image so far, complete or not, as the CPU's renders write it.
                 output.write(&image, raw.as_ref(), scene.settings.gamma)?;
-                let (done, spp) = (ended.spp, options.spp(&scene));
-                if ended.interrupted && done < spp {
-                    return Err(Failure::interrupted(format!(
-                        "interrupted after {done} of {spp} spp: image so far in {} (the GPU \
-                         writes no checkpoint)",
-                        out_path.display()
-                    )));
-                }
+                ended.finish(options.spp(&scene), &out_path, args.quiet)?;
                 if !args.quiet {
-                    if done < spp {
-                        eprintln!("time limit reached after {done} of {spp} spp");
-                    }
-                    eprintln!("{} -> {}", ended.line, out_path.display());
+                    eprintln!("{line} -> {}", out_path.display());
                 }
                 return Ok(());
             }
-            Err(e) if args.device == crate::device::Device::Auto => {
+            Err(GpuError::Checkpoint(e)) => return Err(e.into()),
+            Err(e) if device == crate::device::Device::Auto => {
                 eprintln!("penumbra: --device auto: {e}; rendering on the CPU");
             }
             Err(e) => return Err(Failure::render(e)),
@@ -334,40 +320,7 @@ pub fn run(args: RenderArgs) -> Result<(), Failure> {
         ),
         None => String::new(),
     };
-    if let Some(path) = stop
-        .checkpoint
-        .as_ref()
-        .filter(|_| stop.how == Stop::Complete)
-    {
-        // The render is complete: its checkpoint has served.
-        let _ = std::fs::remove_file(path);
-    }
-    match stop.how {
-        Stop::Complete => {}
-        Stop::TimeLimit if !args.quiet => {
-            let saved = stop
-                .checkpoint
-                .as_ref()
-                .map(|c| format!("; checkpoint in {}", c.display()));
-            eprintln!(
-                "time limit reached after {done} of {spp} spp{}",
-                saved.unwrap_or_default()
-            );
-        }
-        Stop::TimeLimit => {}
-        Stop::Cancelled => {
-            let c = stop
-                .checkpoint
-                .as_ref()
-                .expect("an interrupted render saves a checkpoint");
-            return Err(Failure::interrupted(format!(
-                "interrupted after {done} of {spp} spp: image so far in {}, checkpoint in {} (continue with --resume {})",
-                out_path.display(),
-                c.display(),
-                c.display()
-            )));
-        }
-    }
+    stop.finish(spp, &out_path, args.quiet)?;
     if !args.quiet {
         let st = &scene.settings;
         let per_second = |n: u64| n as f64 * 1e-6 / stats.seconds.max(1e-9);
@@ -404,8 +357,6 @@ fn denoise(denoiser: &Option<Denoiser>, image: &mut AovImage) -> Result<Option<I
 /// The flags given that only the CPU renderer has.
 fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
     [
-        (args.checkpoint.is_some(), "--checkpoint"),
-        (args.resume.is_some(), "--resume"),
         (args.stats, "--stats"),
         (args.accel.is_some(), "--accel"),
         (args.noise_target.is_some(), "--noise-target"),
@@ -458,16 +409,6 @@ fn print_stream_counts() {
     }
 }
 
-/// How a render ended, where its checkpoint is, if it left one, and the samples per pixel
-/// done (with those of a checkpoint it resumed).
-struct Ended {
-    how: Stop,
-    checkpoint: Option<PathBuf>,
-    spp_done: u32,
-    /// With adaptive sampling, the fraction of pixels that stopped.
-    converged: Option<f64>,
-}
-
 /// An adaptive setting's refusal in the flags' names, the maximum's named by `max_from`.
 fn adaptive_message(e: String, max_from: &str) -> String {
     let e = e
@@ -498,29 +439,10 @@ fn render_progressive(
     out_path: &Path,
     converged: &std::sync::OnceLock<Arc<std::sync::atomic::AtomicUsize>>,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(AovImage, RenderStats, Ended), Failure> {
-    if !(args.checkpoint_every >= 0.0 && args.checkpoint_every.is_finite()) {
-        return Err(Failure::input(
-            "--checkpoint-every must be a number of seconds, at least 0",
-        ));
-    }
+) -> Result<(AovImage, RenderStats, crate::checkpoints::Ended), Failure> {
+    let every = args.checkpoints.check(&args.scene, out_path)?;
     let time_limit = time_limit(args)?;
-    for c in [&args.checkpoint, &args.resume].into_iter().flatten() {
-        if crate::output::same_file(c, &args.scene)
-            || crate::output::same_file(c, out_path)
-            || c == out_path
-        {
-            return Err(Failure::input(format!(
-                "{}: the checkpoint must not be the scene or the output image",
-                c.display()
-            )));
-        }
-    }
-    if let Some(c) = &args.checkpoint {
-        // An unwritable checkpoint path fails now, not after the first interval of work.
-        drop(OutputFile::create(c)?);
-    }
-    let mut render = match &args.resume {
+    let mut render = match &args.checkpoints.resume {
         Some(path) => {
             let c = Checkpoint::read(path)?;
             Progressive::resume(scene, options, c, &path.display().to_string())?
@@ -530,23 +452,12 @@ fn render_progressive(
     let interrupted = crate::interrupt_flag("a checkpoint and the image so far");
     let limits = ProgressiveOptions {
         time_limit,
-        checkpoint: args.checkpoint.clone(),
-        checkpoint_every: Duration::from_secs_f64(args.checkpoint_every),
+        checkpoint: args.checkpoints.checkpoint.clone(),
+        checkpoint_every: every,
     };
     let _ = converged.set(render.converged_pixels());
     let how = render.run(&limits, progress, Some(&interrupted))?;
-    // Where an unfinished render saves itself: --checkpoint, else the file it resumed from,
-    // else beside the image (SIGINT only; a time-limited render without --checkpoint just ends).
-    let fallback = args.resume.clone().or_else(|| {
-        let mut name = out_path.as_os_str().to_owned();
-        name.push(".ckpt");
-        Some(PathBuf::from(name))
-    });
-    let checkpoint = match how {
-        Stop::Complete => args.checkpoint.clone(),
-        Stop::TimeLimit => args.checkpoint.clone(),
-        Stop::Cancelled => args.checkpoint.clone().or(fallback),
-    };
+    let checkpoint = args.checkpoints.save_path(how, out_path);
     if how != Stop::Complete {
         if let Some(path) = &checkpoint {
             render.checkpoint().write(path)?;
@@ -556,7 +467,7 @@ fn render_progressive(
     Ok((
         render.aov_image(),
         stats,
-        Ended {
+        crate::checkpoints::Ended {
             how,
             checkpoint,
             spp_done: render.samples_done(),

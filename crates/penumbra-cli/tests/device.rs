@@ -193,3 +193,115 @@ fn the_gpu_writes_aovs_into_the_exr() {
     assert_ne!(object[centre], u32::MAX, "the sphere has an id");
     assert_eq!(object[0], u32::MAX, "a miss has none");
 }
+
+#[test]
+fn a_gpu_render_stopped_and_resumed_is_the_render_never_stopped() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = TempDir::new("device-ckpt");
+    let scene = dir.file("s.test", SCENE);
+    let render = |extra: &[&str], out: &str| {
+        bin()
+            .arg("render")
+            .arg(&scene)
+            .args(["--size", "64x64", "--spp", "40", "-o"])
+            .arg(dir.path(out))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let stderr = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).to_string();
+    let straight = render(&["--device", "gpu"], "straight.exr");
+    assert!(straight.status.success(), "{}", stderr(&straight));
+    let ckpt = dir.path("c.ckpt");
+    let ckpt_arg = ckpt.to_str().unwrap();
+    // Stopped at once: after its first dispatch (16 spp at 2^16 path samples; two on a
+    // CPU adapter, which takes one a dispatch).
+    let stopped = render(
+        &[
+            "--device",
+            "gpu",
+            "--time-limit",
+            "0",
+            "--checkpoint",
+            ckpt_arg,
+        ],
+        "part.exr",
+    );
+    let e = stderr(&stopped);
+    assert!(stopped.status.success(), "{e}");
+    assert!(
+        e.contains("time limit reached after ") && e.contains(" of 40 spp; checkpoint in "),
+        "{e}"
+    );
+    assert!(ckpt.exists() && dir.path("part.exr").exists());
+
+    // The CPU and a render of another spp refuse it, saying why.
+    let cpu = render(&["--resume", ckpt_arg], "cpu.exr");
+    assert_eq!(cpu.status.code(), Some(1));
+    assert!(
+        stderr(&cpu).contains("a GPU render's checkpoint: resume it with --device gpu"),
+        "{}",
+        stderr(&cpu)
+    );
+    let other = bin()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--size", "64x64", "--spp", "41", "--device", "gpu", "--resume", ckpt_arg, "-o",
+        ])
+        .arg(dir.path("other.exr"))
+        .output()
+        .unwrap();
+    assert_eq!(other.status.code(), Some(1), "{}", stderr(&other));
+    assert!(
+        stderr(&other).contains("spp 40 (this render: 41)"),
+        "{}",
+        stderr(&other)
+    );
+
+    // `auto` goes on where the checkpoint was written, to the image never stopped, and
+    // removes the checkpoint once the image is written.
+    let resumed = render(
+        &[
+            "--device",
+            "auto",
+            "--resume",
+            ckpt_arg,
+            "--checkpoint",
+            ckpt_arg,
+        ],
+        "resumed.exr",
+    );
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    assert!(!ckpt.exists(), "the checkpoint outlived the render");
+    let bytes = |name: &str| std::fs::read(dir.path(name)).unwrap();
+    assert!(
+        bytes("resumed.exr") == bytes("straight.exr"),
+        "the resumed image differs"
+    );
+
+    // A CPU render's checkpoint is the CPU's to resume.
+    let cpu_ckpt = dir.path("cpu.ckpt");
+    let cpu_run = render(
+        &[
+            "--time-limit",
+            "0",
+            "--checkpoint",
+            cpu_ckpt.to_str().unwrap(),
+        ],
+        "cpu-part.exr",
+    );
+    assert!(cpu_run.status.success(), "{}", stderr(&cpu_run));
+    let gpu = render(
+        &["--device", "gpu", "--resume", cpu_ckpt.to_str().unwrap()],
+        "g.exr",
+    );
+    assert_eq!(gpu.status.code(), Some(1));
+    assert!(
+        stderr(&gpu).contains("resume it with --device cpu"),
+        "{}",
+        stderr(&gpu)
+    );
+}

@@ -234,6 +234,17 @@ impl Gpu {
         self.device.limits()
     }
 
+    /// Samples a kernel's thread may take in one dispatch: one on a CPU adapter, whose
+    /// compiler (Mesa's llvmpipe, under lavapipe) ends every loop of a thread once its loops
+    /// have run 65535 iterations in all, silently cutting the paths after that; as many as
+    /// the dispatch's budget allows elsewhere.
+    pub fn samples_per_thread(&self) -> u32 {
+        match self.adapter.is_cpu {
+            true => 1,
+            false => u32::MAX,
+        }
+    }
+
     /// Runs `f` under validation and out-of-memory error scopes: an error wgpu reports there
     /// comes back as [`GpuError::Device`] naming `during`, as does a lost device.
     pub fn scoped<T>(&self, during: &'static str, f: impl FnOnce() -> T) -> Result<T> {

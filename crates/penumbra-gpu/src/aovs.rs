@@ -13,7 +13,7 @@ use penumbra::aov::{AovImage, AovSet, AovSums, PixelSums};
 use penumbra::film::Image;
 
 /// The f32 values of a pixel's feature sums (four vec4s; `features.wgsl`).
-const FEATURE_FLOATS: usize = 16;
+pub(crate) const FEATURE_FLOATS: usize = 16;
 
 /// The buffers the AOVs are summed in (bindings 13 and 14 of every render kernel).
 pub struct AovBuffers {

@@ -3,9 +3,8 @@
 
 use crate::adapter::{AdapterPolicy, Gpu, ADAPTER_ENV};
 use crate::error::{GpuError, Result};
-use crate::render::{GpuStats, StopWhen};
+use crate::render::{Checkpointing, GpuRendered, StopWhen};
 use crate::scene::SceneData;
-use penumbra::aov::AovImage;
 use penumbra::{RenderOptions, Scene};
 use std::sync::{Arc, Mutex};
 
@@ -113,15 +112,25 @@ impl GpuJob {
         &self.gpu
     }
 
-    /// Renders the job ([`crate::render::render_until`]): `progress(done, total)` after each
-    /// whole sample, in samples per pixel, and stopped early where `stop` says.
+    /// Renders the job ([`crate::render::render_checkpointed`]): `progress(done, total)`
+    /// after each whole sample, in samples per pixel, stopped early where `stop` says, saving
+    /// and resuming as `checkpoints` says.
     pub fn render(
         self,
         scene: &Scene,
         options: &RenderOptions,
         progress: &dyn Fn(u32, u32),
         stop: StopWhen,
-    ) -> Result<(AovImage, GpuStats)> {
-        crate::render::render_until(&self.gpu, scene, self.data, options, progress, stop)
+        checkpoints: Checkpointing,
+    ) -> Result<GpuRendered> {
+        crate::render::render_checkpointed(
+            &self.gpu,
+            scene,
+            self.data,
+            options,
+            progress,
+            stop,
+            checkpoints,
+        )
     }
 }

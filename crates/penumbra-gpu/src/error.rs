@@ -42,6 +42,9 @@ pub enum GpuError {
     /// The device was lost (driver reset, kernel fault, unplugged).
     #[error("the GPU device was lost: {0}")]
     Lost(String),
+    /// A checkpoint could not be written.
+    #[error(transparent)]
+    Checkpoint(#[from] penumbra::Error),
     /// A submission did not finish within the time allowed.
     #[error("the GPU did not finish {during} within {seconds} s")]
     Timeout {

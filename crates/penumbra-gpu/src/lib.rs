@@ -14,6 +14,7 @@
 
 pub mod adapter;
 pub mod aovs;
+pub mod checkpoint;
 pub mod device;
 pub mod error;
 pub mod integrators;
@@ -30,7 +31,11 @@ pub mod trace;
 pub mod upload;
 
 pub use adapter::{list_adapters, AdapterPolicy, AdapterSummary, Gpu};
+pub use checkpoint::GpuCheckpoint;
 pub use device::{place, Device, GpuJob, Placement};
 pub use error::{GpuError, Result};
-pub use render::{prepare, render, render_until, GpuStats, StopWhen};
+pub use render::{
+    prepare, render, render_checkpointed, render_until, Checkpointing, GpuRendered, GpuStats,
+    StopWhen,
+};
 pub use session::{GpuProgressive, GpuScene};

@@ -4,6 +4,7 @@
 //! [`penumbra::film::Image`] and [`AovImage`], so that PNG/EXR output and gamma are the CPU's.
 
 use crate::adapter::Gpu;
+use crate::checkpoint::GpuCheckpoint;
 use crate::error::Result;
 use crate::integrators::GpuIntegrator;
 use crate::layout::{GpuParams, NONE};
@@ -12,9 +13,10 @@ use crate::session::{GpuProgressive, GpuScene};
 use penumbra::aov::AovImage;
 use penumbra::camera::Camera;
 use penumbra::math::Vec2;
-use penumbra::render::RenderOptions;
+use penumbra::render::{RenderId, RenderOptions};
 use penumbra::sampling::PixelFilter;
 use penumbra::scene::{ImportanceSampling, NextEventEstimation, Scene};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -27,8 +29,8 @@ const UNLIMITED_BOUNCES: u32 = 1024;
 /// of the image (`session.rs`).
 const DISPATCH_TIME: Duration = Duration::from_millis(100);
 
-/// When a render may stop before its spp: checked after each whole sample (at least one is
-/// taken), so that the image is the mean of whole samples.
+/// When a render may stop before its spp: checked after each whole sample (at least two are
+/// taken, or the spp if fewer), so that the image is the mean of whole samples.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StopWhen<'a> {
     /// Stop once this time has passed since the first dispatch.
@@ -207,8 +209,9 @@ pub fn render(
 }
 
 /// [`render`], stopped early where `stop` says: the image is then the mean of the whole
-/// samples taken (`GpuStats::spp` of them), which for two or more is the render at that spp,
-/// bit for bit (the samples do not depend on the render's spp but for one).
+/// samples taken (`GpuStats::spp` of them, two at least), the render at that spp, bit for
+/// bit (the samples do not depend on the render's spp but for one, which goes through the
+/// pixels' centres).
 pub fn render_until(
     gpu: &Arc<Gpu>,
     scene: &Scene,
@@ -217,25 +220,95 @@ pub fn render_until(
     progress: &dyn Fn(u32, u32),
     stop: StopWhen,
 ) -> Result<(AovImage, GpuStats)> {
+    let r = render_checkpointed(
+        gpu,
+        scene,
+        data,
+        options,
+        progress,
+        stop,
+        Default::default(),
+    )?;
+    Ok((r.image, r.stats))
+}
+
+/// Where a render saves itself as it goes, and what it goes on from.
+#[derive(Debug, Default)]
+pub struct Checkpointing<'a> {
+    /// Where the render saves its state, after whole samples, `every` apart, until it is
+    /// complete.
+    pub save_to: Option<&'a Path>,
+    /// Time between saves (zero: after every dispatch of whole samples).
+    pub every: Duration,
+    /// A checkpoint of this render to go on from (the caller checks that it is this one's:
+    /// [`GpuCheckpoint::check`]).
+    pub resume: Option<GpuCheckpoint>,
+}
+
+/// A GPU render, complete or stopped.
+#[derive(Debug)]
+pub struct GpuRendered {
+    /// The mean of the whole samples taken, with the AOVs asked for.
+    pub image: AovImage,
+    /// What the render did (its samples and seconds this run's, its spp all of them).
+    pub stats: GpuStats,
+    /// The render's state where it stopped before its spp (a checkpoint to go on from).
+    pub unfinished: Option<GpuCheckpoint>,
+}
+
+/// [`render_until`], going on from a checkpoint and saving its own as `checkpoints` says: on
+/// one adapter and driver, a render stopped and resumed any number of times ends with the
+/// image of one never stopped, bit for bit.
+pub fn render_checkpointed(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    data: SceneData,
+    options: &RenderOptions,
+    progress: &dyn Fn(u32, u32),
+    stop: StopWhen,
+    checkpoints: Checkpointing,
+) -> Result<GpuRendered> {
     let uploaded = GpuScene::upload(gpu.clone(), scene, data)?;
     let mut run = GpuProgressive::new(&uploaded, scene, options)?.with_dispatch_time(DISPATCH_TIME);
+    if let Some(c) = &checkpoints.resume {
+        run.resume(c)?;
+        progress(run.samples_done(), run.spp());
+    }
+    // Hashed once, at the first save (a large mesh takes a while).
+    let (spp, id) = (run.spp(), std::cell::OnceCell::new());
+    let id = || *id.get_or_init(|| RenderId::new(scene, spp, options.seed));
     let start = Instant::now();
+    let mut saved = start;
     let stopped = || {
         stop.time_limit.is_some_and(|t| start.elapsed() >= t)
             || stop.interrupt.is_some_and(|i| i.load(Ordering::Relaxed))
     };
     loop {
-        let enough = run.samples_done() > 0 && stopped();
+        // Two samples at least, so that a stopped render is the render at its samples (one
+        // goes through the pixels' centres).
+        let enough = run.samples_done() >= run.spp().min(2) && stopped();
         if run.is_complete() || enough {
             break;
         }
         run.run_whole_samples()?;
         progress(run.samples_done(), run.spp());
+        if let Some(path) = checkpoints.save_to {
+            if !run.is_complete() && saved.elapsed() >= checkpoints.every {
+                run.checkpoint(id())?.write(path)?;
+                saved = Instant::now();
+            }
+        }
     }
-    let image = run.aov_image()?;
-    let stats = GpuStats {
-        seconds: start.elapsed().as_secs_f64(),
-        ..run.stats()
+    let unfinished = match run.is_complete() {
+        true => None,
+        false => Some(run.checkpoint(id())?),
     };
-    Ok((image, stats))
+    Ok(GpuRendered {
+        image: run.aov_image()?,
+        stats: GpuStats {
+            seconds: start.elapsed().as_secs_f64(),
+            ..run.stats()
+        },
+        unfinished,
+    })
 }

@@ -10,7 +10,8 @@
 //! sizes. The viewer sizes them to a time ([`GpuProgressive::with_dispatch_time`]).
 
 use crate::adapter::{Gpu, Kernel};
-use crate::aovs::AovBuffers;
+use crate::aovs::{AovBuffers, FEATURE_FLOATS};
+use crate::checkpoint::GpuCheckpoint;
 use crate::error::{GpuError, Result};
 use crate::integrators::{course_materials, GpuIntegrator};
 use crate::layout::GpuParams;
@@ -20,7 +21,7 @@ use crate::trace::entry;
 use crate::upload::{self, DeviceScene};
 use penumbra::aov::AovImage;
 use penumbra::film::Image;
-use penumbra::render::RenderOptions;
+use penumbra::render::{RenderId, RenderOptions};
 use penumbra::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -127,6 +128,8 @@ pub struct GpuProgressive<'s> {
     dispatch_time: Option<Duration>,
     /// Whole samples per pixel in the sums.
     done: u32,
+    /// Of those, the ones a checkpoint brought.
+    resumed: u32,
     /// Rows of sample `done` in the sums already (a band's dispatches).
     rows_done: u32,
     seconds: f64,
@@ -258,6 +261,7 @@ impl<'s> GpuProgressive<'s> {
             budget: SAMPLES_PER_DISPATCH,
             dispatch_time: None,
             done: 0,
+            resumed: 0,
             rows_done: 0,
             seconds: 0.0,
         })
@@ -287,7 +291,8 @@ impl<'s> GpuProgressive<'s> {
             let rows = rows.max(BAND_ROWS).min(height - self.rows_done);
             return (1, self.rows_done, rows);
         }
-        let count = (self.budget / pixels.max(1)).clamp(1, (self.spp - self.done) as u64);
+        let most = (self.spp - self.done).min(self.scene.gpu.samples_per_thread());
+        let count = (self.budget / pixels.max(1)).clamp(1, most as u64);
         (count as u32, 0, height)
     }
 
@@ -362,15 +367,7 @@ impl<'s> GpuProgressive<'s> {
     /// the next one first).
     pub fn aov_image(&self) -> Result<AovImage> {
         let gpu = &*self.scene.gpu;
-        if self.rows_done > 0 {
-            return Err(GpuError::Device {
-                during: "reading results back",
-                message: format!(
-                    "sample {} is in {} of {} rows only",
-                    self.done, self.rows_done, self.size.1
-                ),
-            });
-        }
+        self.whole_samples("reading results back")?;
         let (width, height) = self.size;
         let bytes = upload::read_back(gpu, &self.accum, width as u64 * height as u64 * 16)?;
         let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
@@ -389,12 +386,87 @@ impl<'s> GpuProgressive<'s> {
             .resolve(gpu, data, beauty, &sums, self.done.max(1))
     }
 
-    /// What the render did so far (seconds: in its dispatches).
+    /// The render's state after its whole samples as a checkpoint of render `id` (an error
+    /// between the bands of a sample, as [`Self::aov_image`]).
+    pub fn checkpoint(&self, id: RenderId) -> Result<GpuCheckpoint> {
+        let gpu = &*self.scene.gpu;
+        self.whole_samples("checkpointing")?;
+        let pixels = self.size.0 as u64 * self.size.1 as u64;
+        let words = |buffer: &wgpu::Buffer, per_pixel: u64| -> Result<Vec<u32>> {
+            let bytes = upload::read_back(gpu, buffer, pixels * per_pixel * 4)?;
+            Ok(bytemuck::pod_collect_to_vec(&bytes))
+        };
+        let mut aov_words = Vec::new();
+        if self.aovs.wanted() {
+            aov_words = words(&self.aovs.squares, 4)?;
+            aov_words.extend(words(&self.aovs.features, FEATURE_FLOATS as u64)?);
+        }
+        Ok(GpuCheckpoint {
+            id,
+            aovs: self.aovs.set,
+            samples: self.done,
+            adapter: gpu.adapter.name.clone(),
+            driver: gpu.adapter.driver.clone(),
+            sums: words(&self.accum, 4)?,
+            aov_words,
+        })
+    }
+
+    /// Goes on from `c`, a checkpoint of this render ([`GpuCheckpoint::check`]), before the
+    /// first dispatch: its sums into the accumulators, its samples done.
+    pub fn resume(&mut self, c: &GpuCheckpoint) -> Result<()> {
+        let pixels = self.size.0 as usize * self.size.1 as usize;
+        let aov_words = match self.aovs.wanted() {
+            true => pixels * (4 + FEATURE_FLOATS),
+            false => 0,
+        };
+        let fits = c.sums.len() == 4 * pixels
+            && c.aov_words.len() == aov_words
+            && c.aovs == self.aovs.set
+            && c.samples <= self.spp;
+        if !fits || self.done > 0 || self.rows_done > 0 {
+            return Err(GpuError::Device {
+                during: "resuming",
+                message: "the checkpoint is not of this render, or the render has begun".into(),
+            });
+        }
+        let gpu = &*self.scene.gpu;
+        gpu.scoped("resuming", || {
+            let q = &gpu.queue;
+            q.write_buffer(&self.accum, 0, bytemuck::cast_slice(&c.sums));
+            if aov_words > 0 {
+                let (squares, features) = c.aov_words.split_at(4 * pixels);
+                q.write_buffer(&self.aovs.squares, 0, bytemuck::cast_slice(squares));
+                q.write_buffer(&self.aovs.features, 0, bytemuck::cast_slice(features));
+            }
+        })?;
+        gpu.wait("resuming")?;
+        self.done = c.samples;
+        self.resumed = c.samples;
+        Ok(())
+    }
+
+    /// An error `during` a step that needs whole samples, between the bands of one.
+    fn whole_samples(&self, during: &'static str) -> Result<()> {
+        if self.rows_done == 0 {
+            return Ok(());
+        }
+        Err(GpuError::Device {
+            during,
+            message: format!(
+                "sample {} is in {} of {} rows only",
+                self.done, self.rows_done, self.size.1
+            ),
+        })
+    }
+
+    /// What the render did so far (samples and seconds: in its own dispatches, not those
+    /// of a checkpoint it resumed).
     pub fn stats(&self) -> GpuStats {
         let (width, height) = self.size;
         GpuStats {
             spp: self.done,
-            samples: width as u64 * height as u64 * self.done as u64,
+            samples: width as u64 * height as u64 * (self.done - self.resumed) as u64,
             seconds: self.seconds,
             adapter: self.scene.gpu.adapter.name.clone(),
         }

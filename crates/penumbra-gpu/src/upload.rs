@@ -82,14 +82,17 @@ pub fn storage(gpu: &Gpu, what: &'static str, bytes: &[u8]) -> Result<wgpu::Buff
     })
 }
 
-/// A zeroed read-write storage buffer of `bytes` that can be copied out.
+/// A zeroed read-write storage buffer of `bytes` that can be copied out (and into, to
+/// resume a render).
 pub fn output(gpu: &Gpu, what: &'static str, bytes: u64) -> Result<wgpu::Buffer> {
     check_size(gpu, what, bytes)?;
     gpu.scoped("allocating results", || {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(what),
             size: bytes.max(16),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         })
     })

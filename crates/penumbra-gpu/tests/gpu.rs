@@ -347,13 +347,25 @@ fn renders_in_one_process_share_a_device_and_its_kernels() {
         ..Default::default()
     };
     let a = first
-        .render(&scene, &options, &|_, _| {}, Default::default())
+        .render(
+            &scene,
+            &options,
+            &|_, _| {},
+            Default::default(),
+            Default::default(),
+        )
         .unwrap()
-        .0;
+        .image;
     let b = second
-        .render(&scene, &options, &|_, _| {}, Default::default())
+        .render(
+            &scene,
+            &options,
+            &|_, _| {},
+            Default::default(),
+            Default::default(),
+        )
         .unwrap()
-        .0;
+        .image;
     // One device, one compiled kernel, the same image.
     assert_eq!(a.beauty.pixels, b.beauty.pixels);
 }

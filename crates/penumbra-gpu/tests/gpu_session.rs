@@ -1,15 +1,16 @@
 //! A scene uploaded once and rendered view after view, dispatch by dispatch
 //! (`session.rs`), as the viewer runs the GPU: each view's accumulation is bit for bit the
 //! one-shot render of that view, however its samples were split into dispatches (bands of
-//! rows, sizes fitted to a time) or its passes cancelled, and a scene uploaded for one kernel
-//! is refused by another.
+//! rows, sizes fitted to a time) or its passes cancelled, or stopped and resumed from a
+//! checkpoint, and a scene uploaded for one kernel is refused by another.
 
 mod support;
 
 use penumbra::aov::{Aov, AovSet};
+use penumbra::render::RenderId;
 use penumbra::scene::IntegratorKind;
 use penumbra::{RenderOptions, Scene};
-use penumbra_gpu::{GpuProgressive, GpuScene, StopWhen};
+use penumbra_gpu::{Checkpointing, GpuCheckpoint, GpuProgressive, GpuScene, StopWhen};
 use std::sync::atomic::{AtomicBool, Ordering};
 use support::*;
 
@@ -81,10 +82,12 @@ fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
         .unwrap_or_else(|e| panic!("{e}"));
     let aovs = AovSet::of(&[Aov::Albedo, Aov::Variance]);
     let run = |spp| GpuProgressive::new(&uploaded, &scene, &options(spp, aovs)).unwrap();
-    // All 20 samples in one dispatch.
+    // All 20 samples in one dispatch (on a CPU adapter, one a dispatch:
+    // `Gpu::samples_per_thread`).
     let mut whole = run(20);
-    whole.run_dispatch().unwrap();
-    assert!(whole.is_complete());
+    while !whole.is_complete() {
+        whole.run_dispatch().unwrap();
+    }
     let want = whole.aov_image().unwrap();
     // Bands of 8 rows of one sample: two dispatches a sample, forty in all.
     let mut banded = run(20).with_dispatch_samples(16);
@@ -108,7 +111,9 @@ fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
     // Stopped after whole samples, it is the render at that spp (the samples do not depend
     // on the spp asked for but for one).
     let mut seventeen = run(17);
-    seventeen.run_dispatch().unwrap();
+    while !seventeen.is_complete() {
+        seventeen.run_dispatch().unwrap();
+    }
     assert!(banded.aov_image().unwrap() == seventeen.aov_image().unwrap());
     assert!(banded.run_next_pass(None).unwrap());
     assert!(banded.is_complete());
@@ -173,7 +178,7 @@ fn a_stopped_render_is_the_render_at_the_whole_samples_it_took() {
     let scene = room("0 2 7 0 0.8 0", 64, 64);
     let prepare = || penumbra_gpu::prepare(&scene).unwrap();
     // Stopped before it began: it takes its first dispatch (16 of 4096 pixels' samples at
-    // 2^16 path samples), then stops.
+    // 2^16 path samples; on a CPU adapter one) and at least two samples, then stops.
     let interrupt = AtomicBool::new(true);
     let stop = StopWhen {
         interrupt: Some(&interrupt),
@@ -188,4 +193,140 @@ fn a_stopped_render_is_the_render_at_the_whole_samples_it_took() {
     let want = penumbra_gpu::render(&gpu, &scene, prepare(), &at, &|_, _| {}).unwrap();
     assert!(image == want.0, "stopped at {} spp", stats.spp);
     assert_eq!(want.1.spp, stats.spp);
+}
+
+#[test]
+fn a_render_resumed_from_its_checkpoints_is_the_render_never_stopped() {
+    let Some(gpu) = gpu() else { return };
+    let scene = room("0 2 7 0 0.8 0", 16, 16);
+    let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let aovs = AovSet::of(&[Aov::Albedo, Aov::Depth, Aov::Object, Aov::Variance]);
+    let opts = options(9, aovs);
+    let id = RenderId::new(&scene, 9, 7);
+    let run = || GpuProgressive::new(&uploaded, &scene, &opts).unwrap();
+    let mut straight = run().with_dispatch_samples(9 * 256);
+    while !straight.is_complete() {
+        straight.run_dispatch().unwrap();
+    }
+    let want = straight.aov_image().unwrap();
+    // Stopped after 2, then after 5, each time through the file's bytes, in bands of rows.
+    let mut c = None::<GpuCheckpoint>;
+    for stop_at in [2, 5, 9] {
+        let mut r = run().with_dispatch_samples(128);
+        if let Some(c) = &c {
+            let back = GpuCheckpoint::from_bytes("c", &c.to_bytes()).unwrap();
+            back.check("c", &id, aovs).unwrap();
+            r.resume(&back).unwrap();
+        }
+        while r.samples_done() < stop_at {
+            r.run_whole_samples().unwrap();
+        }
+        if stop_at < 9 {
+            r.run_dispatch().unwrap();
+            assert!(r.checkpoint(id).is_err(), "half a sample was saved");
+            r.run_whole_samples().unwrap();
+            let saved = r.checkpoint(id).unwrap();
+            assert_eq!(saved.samples, stop_at + 1);
+            assert_eq!(
+                r.stats().samples,
+                (stop_at + 1 - c.map_or(0, |c| c.samples)) as u64 * 256
+            );
+            c = Some(saved);
+        } else {
+            assert!(r.is_complete());
+            assert!(r.aov_image().unwrap() == want, "resuming changed the image");
+        }
+    }
+    // A checkpoint goes into a render that has not begun, of its size and AOVs only.
+    let c = c.unwrap();
+    let mut begun = run();
+    begun.run_dispatch().unwrap();
+    assert!(begun.resume(&c).is_err());
+    let other = GpuProgressive::new(&uploaded, &scene, &options(9, AovSet::default()));
+    assert!(other.unwrap().resume(&c).is_err());
+
+    // render_checkpointed: saves as it goes, and a stopped render's state goes on. Stopped
+    // at once, it takes its first dispatch (256 samples of each of the 256 pixels at 2^16
+    // path samples; on a CPU adapter one, and one more) of 300.
+    let opts = options(300, AovSet::default());
+    let mut straight = GpuProgressive::new(&uploaded, &scene, &opts)
+        .unwrap()
+        .with_dispatch_samples(300 * 256);
+    while !straight.is_complete() {
+        straight.run_dispatch().unwrap();
+    }
+    let want = straight.aov_image().unwrap();
+    let dir = std::env::temp_dir().join(format!("penumbra-gpu-ckpt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("r.ckpt");
+    let interrupt = AtomicBool::new(true);
+    let stop = StopWhen {
+        interrupt: Some(&interrupt),
+        ..StopWhen::default()
+    };
+    let saving = Checkpointing {
+        save_to: Some(&path),
+        ..Checkpointing::default()
+    };
+    let prepare = || penumbra_gpu::prepare(&scene).unwrap();
+    let first =
+        penumbra_gpu::render_checkpointed(&gpu, &scene, prepare(), &opts, &|_, _| {}, stop, saving)
+            .unwrap();
+    let unfinished = first.unfinished.expect("a stopped render keeps its state");
+    assert_eq!(
+        GpuCheckpoint::read(&path).unwrap(),
+        unfinished,
+        "the saved file"
+    );
+    let resumed = Checkpointing {
+        resume: Some(unfinished),
+        ..Checkpointing::default()
+    };
+    let rest = penumbra_gpu::render_checkpointed(
+        &gpu,
+        &scene,
+        prepare(),
+        &opts,
+        &|_, _| {},
+        StopWhen::default(),
+        resumed,
+    )
+    .unwrap();
+    assert!(rest.unfinished.is_none());
+    assert_eq!(rest.stats.spp, 300);
+    assert_eq!(
+        rest.stats.samples,
+        (300 - first.stats.spp) as u64 * 256,
+        "the resumed samples were counted"
+    );
+    assert!(
+        rest.image == want,
+        "render_checkpointed's resume changed the image"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn many_samples_a_dispatch_are_the_samples_one_by_one() {
+    // Mesa's llvmpipe ends a thread's loops once they have run 65535 iterations in all,
+    // about 130 samples of this scene: a CPU adapter must take fewer a thread.
+    let Some(gpu) = gpu() else { return };
+    let scene = room("0 2 7 0 0.8 0", 16, 16);
+    let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let opts = options(300, AovSet::default());
+    let image = |per_pixel: u64| {
+        let mut r = GpuProgressive::new(&uploaded, &scene, &opts)
+            .unwrap()
+            .with_dispatch_samples(per_pixel * 256);
+        while !r.is_complete() {
+            r.run_dispatch().unwrap();
+        }
+        r.aov_image().unwrap()
+    };
+    assert!(
+        image(300) == image(1),
+        "300 samples a dispatch differ from 300 dispatches"
+    );
 }

@@ -34,11 +34,11 @@ pub(crate) fn render(
         interrupt: Some(&cancel),
         ..StopWhen::default()
     };
-    let (image, _stats) = crate::render::run_interruptible(py, &cancel, || {
-        job.render(scene, options, &|_, _| {}, stop)
+    let rendered = crate::render::run_interruptible(py, &cancel, || {
+        job.render(scene, options, &|_, _| {}, stop, Default::default())
     })?
     .map_err(to_py)?;
-    Ok(Some(image))
+    Ok(Some(rendered.image))
 }
 
 /// The GPU job of `scene` on `device`, or `None` for the CPU (`auto` falling back after a

@@ -24,6 +24,7 @@
 
 use super::accum::{passes, Accumulator};
 use super::adaptive::{Adaptive, AdaptiveState};
+pub use super::scene_hash::{scene_hash, Fnv64};
 use crate::aov::{AovSet, AovSums};
 use crate::error::{Error, Result};
 use crate::film::OutputFile;
@@ -31,6 +32,9 @@ use crate::scene::Scene;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"PNBRCKPT";
+/// The first bytes of a GPU render's checkpoint (`penumbra_gpu::checkpoint`), another format:
+/// its sums are the GPU's f32 ones, of the GPU's sample streams.
+pub const GPU_MAGIC: &[u8; 8] = b"PNBRGPCK";
 const VERSION: u32 = 4;
 /// Bytes before the sums.
 const HEADER_BYTES: usize = 8 + 4 + 4 + 4 + 4 + 8 + 8 + 4 + 4 + 8 + 4;
@@ -63,6 +67,52 @@ impl RenderId {
             seed,
         }
     }
+
+    /// Refuses to resume render `want` from the checkpoint `path` of this render where they
+    /// differ, saying how.
+    pub fn check_resumes(&self, path: &str, want: &RenderId) -> Result<()> {
+        let got = self;
+        let mut diffs = Vec::new();
+        if (got.width, got.height) != (want.width, want.height) {
+            diffs.push(format!(
+                "image size {}x{} (this render: {}x{})",
+                got.width, got.height, want.width, want.height
+            ));
+        }
+        if got.spp != want.spp {
+            diffs.push(format!("spp {} (this render: {})", got.spp, want.spp));
+        }
+        if got.seed != want.seed {
+            diffs.push(format!("seed {} (this render: {})", got.seed, want.seed));
+        }
+        if got.scene_hash != want.scene_hash {
+            diffs.push(format!(
+                "scene hash {:016x} (this scene: {:016x}; the scene or its settings changed)",
+                got.scene_hash, want.scene_hash
+            ));
+        }
+        if diffs.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::Unsupported(format!(
+                "{path}: cannot resume: the checkpoint belongs to another render: {}",
+                diffs.join(", ")
+            )))
+        }
+    }
+}
+
+/// Refuses to resume a render making the AOVs `want` from the checkpoint `path` of one
+/// making `got`.
+pub fn check_aovs(path: &str, got: AovSet, want: AovSet) -> Result<()> {
+    if got == want {
+        return Ok(());
+    }
+    Err(Error::Unsupported(format!(
+        "{path}: cannot resume: the checkpoint has the AOVs {} (this render: {})",
+        got.names(),
+        want.names()
+    )))
 }
 
 /// A saved accumulator and the render it belongs to.
@@ -74,124 +124,22 @@ pub struct Checkpoint {
     pub acc: Accumulator,
 }
 
-/// FNV-1a, 64 bits: small, stable across versions and platforms.
-#[derive(Clone, Copy, Debug)]
-pub struct Fnv64(u64);
-
-impl Default for Fnv64 {
-    fn default() -> Self {
-        Fnv64(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv64 {
-    /// Adds bytes.
-    pub fn bytes(&mut self, b: &[u8]) {
-        for &x in b {
-            self.0 ^= x as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-
-    /// The hash so far.
-    pub fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-impl std::fmt::Write for Fnv64 {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        self.bytes(s.as_bytes());
-        Ok(())
-    }
-}
-
-/// A hash of everything in a built scene that can change its image: settings (less the output
-/// name and when mesh structures are built), camera, lights, materials, motions, objects and the exact
-/// bits of every mesh.
-pub fn scene_hash(scene: &Scene) -> u64 {
-    use std::fmt::Write;
-    let mut h = Fnv64::default();
-    let mut settings = scene.settings.clone();
-    settings.output = String::new();
-    settings.lazy_build = true;
-    // Formatting into the hasher cannot fail.
-    let _ = write!(
-        h,
-        "{settings:?}|{:?}|{:?}|{:?}|{:?}|",
-        scene.camera, scene.lights, scene.materials, scene.motions
-    );
-    for o in &scene.objects {
-        let _ = write!(h, "{o:?};");
-    }
-    for m in &scene.meshes {
-        let mesh = &m.mesh;
-        h.bytes(&(mesh.positions.len() as u64).to_le_bytes());
-        for p in &mesh.positions {
-            for c in p.to_array() {
-                h.bytes(&c.to_bits().to_le_bytes());
-            }
-        }
-        h.bytes(&(mesh.indices.len() as u64).to_le_bytes());
-        for t in (mesh.indices.iter())
-            .chain(&mesh.normal_indices)
-            .chain(&mesh.uv_indices)
-            .chain(&mesh.color_indices)
-            .chain(&mesh.tangent_indices)
-            .chain(&mesh.uv1_indices)
-        {
-            for i in t {
-                h.bytes(&i.to_le_bytes());
-            }
-        }
-        h.bytes(&(mesh.normals.len() as u64).to_le_bytes());
-        for n in &mesh.normals {
-            for c in n.to_array() {
-                h.bytes(&c.to_bits().to_le_bytes());
-            }
-        }
-        h.bytes(&(mesh.uvs.len() as u64).to_le_bytes());
-        for uv in &mesh.uvs {
-            for c in uv.to_array() {
-                h.bytes(&c.to_bits().to_le_bytes());
-            }
-        }
-        // Hashed only where present, so that scenes without them keep their hashes.
-        for (tag, values) in [(b'c', &mesh.colors), (b't', &mesh.tangents)] {
-            if values.is_empty() {
-                continue;
-            }
-            h.bytes(&[tag]);
-            h.bytes(&(values.len() as u64).to_le_bytes());
-            for v in values {
-                for c in v.to_array() {
-                    h.bytes(&c.to_bits().to_le_bytes());
-                }
-            }
-        }
-        if !mesh.uvs1.is_empty() {
-            h.bytes(b"u");
-            h.bytes(&(mesh.uvs1.len() as u64).to_le_bytes());
-            for uv in &mesh.uvs1 {
-                for c in uv.to_array() {
-                    h.bytes(&c.to_bits().to_le_bytes());
-                }
-            }
-        }
-        h.bytes(&(m.triangle_material.len() as u64).to_le_bytes());
-        for i in &m.triangle_material {
-            h.bytes(&i.to_le_bytes());
-        }
-    }
-    h.finish()
-}
-
 /// The little-endian u32 at byte `o` of `b`.
 fn u32_at_in(b: &[u8], o: usize) -> u32 {
     u32::from_le_bytes(b[o..o + 4].try_into().expect("4 bytes"))
 }
 
-fn invalid(path: &str, message: impl Into<String>) -> Error {
+/// The name of the file at `path`, for errors, and its bytes.
+pub fn read_bytes(path: &Path) -> Result<(String, Vec<u8>)> {
+    let name = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => Ok((name, bytes)),
+        Err(source) => Err(Error::Read { path: name, source }),
+    }
+}
+
+/// The error for a file `path` that is not a checkpoint this penumbra can read, saying why.
+pub fn invalid(path: &str, message: impl Into<String>) -> Error {
     Error::Read {
         path: path.to_string(),
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, message.into()),
@@ -246,6 +194,12 @@ impl Checkpoint {
     /// Reads a checkpoint from its bytes; `path` names it in errors (truncated, corrupted,
     /// not a checkpoint, another version).
     pub fn from_bytes(path: &str, bytes: &[u8]) -> Result<Checkpoint> {
+        if bytes.starts_with(GPU_MAGIC) {
+            return Err(invalid(
+                path,
+                "a GPU render's checkpoint: resume it with --device gpu",
+            ));
+        }
         if bytes.len() < HEADER_BYTES + 8 || &bytes[..8] != MAGIC {
             return Err(invalid(path, "not a penumbra checkpoint"));
         }
@@ -380,44 +334,13 @@ impl Checkpoint {
 
     /// Reads a checkpoint file.
     pub fn read(path: &Path) -> Result<Checkpoint> {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: name.clone(),
-            source,
-        })?;
+        let (name, bytes) = read_bytes(path)?;
         Checkpoint::from_bytes(&name, &bytes)
     }
 
     /// Refuses a checkpoint of another render, saying what differs.
     pub fn check(&self, path: &str, want: &RenderId) -> Result<()> {
-        let got = &self.id;
-        let mut diffs = Vec::new();
-        if (got.width, got.height) != (want.width, want.height) {
-            diffs.push(format!(
-                "image size {}x{} (this render: {}x{})",
-                got.width, got.height, want.width, want.height
-            ));
-        }
-        if got.spp != want.spp {
-            diffs.push(format!("spp {} (this render: {})", got.spp, want.spp));
-        }
-        if got.seed != want.seed {
-            diffs.push(format!("seed {} (this render: {})", got.seed, want.seed));
-        }
-        if got.scene_hash != want.scene_hash {
-            diffs.push(format!(
-                "scene hash {:016x} (this scene: {:016x}; the scene or its settings changed)",
-                got.scene_hash, want.scene_hash
-            ));
-        }
-        if diffs.is_empty() {
-            Ok(())
-        } else {
-            Err(Error::Unsupported(format!(
-                "{path}: cannot resume: the checkpoint belongs to another render: {}",
-                diffs.join(", ")
-            )))
-        }
+        self.id.check_resumes(path, want)
     }
 }
 
@@ -472,6 +395,7 @@ mod tests {
         flipped[HEADER_BYTES + 3] ^= 1;
         assert!(msg(&flipped).contains("checksum"));
         assert!(msg(b"PNG....").contains("not a penumbra checkpoint"));
+        assert!(msg(b"PNBRGPCK....").contains("resume it with --device gpu"));
         let mut version = bytes.clone();
         version[8] = 9;
         assert!(msg(&version).contains("version 9"));
@@ -548,27 +472,5 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("scene hash"), "{e}");
-    }
-
-    #[test]
-    fn scene_hash_sees_geometry_and_settings_but_not_the_output_name() {
-        use crate::format::test_scene::{load_str, ParseOptions};
-        let base = "size 8 6\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 1 1 3 1 1 1\n";
-        let h = |extra: &str| {
-            scene_hash(
-                &load_str("s", &format!("{base}{extra}"), ParseOptions::default())
-                    .unwrap()
-                    .scene,
-            )
-        };
-        let a = h("sphere 0 0 0 1\n");
-        assert_eq!(a, h("sphere 0 0 0 1\n"));
-        assert_eq!(a, h("output other.png\nsphere 0 0 0 1\n"));
-        assert_ne!(a, h("sphere 0 0 0 1.0001\n"));
-        assert_ne!(a, h("maxdepth 2\nsphere 0 0 0 1\n"));
-        assert_ne!(
-            h("vertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\ntri 0 1 2\n"),
-            h("vertex 0 0 0\nvertex 1 0 0\nvertex 0 1.5 0\ntri 0 1 2\n")
-        );
     }
 }

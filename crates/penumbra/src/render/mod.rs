@@ -9,6 +9,7 @@ mod camera_samples;
 pub mod checkpoint;
 pub mod limits;
 pub mod progressive;
+mod scene_hash;
 mod schedule;
 mod tile;
 

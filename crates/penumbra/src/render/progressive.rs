@@ -97,14 +97,7 @@ impl<'s> Progressive<'s> {
     ) -> Result<Self> {
         let mut p = Progressive::new(scene, options)?;
         checkpoint.check(path, &p.id)?;
-        let (got, want) = (checkpoint.acc.aovs(), options.aovs);
-        if got != want {
-            return Err(Error::Unsupported(format!(
-                "{path}: cannot resume: the checkpoint has the AOVs {} (this render: {})",
-                got.names(),
-                want.names()
-            )));
-        }
+        super::checkpoint::check_aovs(path, checkpoint.acc.aovs(), options.aovs)?;
         let (got, want) = (checkpoint.acc.adaptive_settings(), options.adaptive);
         if got != want {
             let show = |a: Option<super::Adaptive>| match a {
