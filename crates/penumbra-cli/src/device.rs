@@ -119,10 +119,17 @@ pub fn render(
         state.write(path)?;
     }
     let (image, stats) = (r.image, r.stats);
+    let (width, height) = (image.beauty.width, image.beauty.height);
+    let converged = match stats.converged {
+        Some(fraction) => format!(
+            " ({:.1} % of pixels converged, {:.1} spp on average)",
+            100.0 * fraction,
+            stats.mean_spp(width, height)
+        ),
+        None => String::new(),
+    };
     let line = format!(
-        "rendered {}x{} on {} in {:.3} s: {:.2} Msamples/s",
-        image.beauty.width,
-        image.beauty.height,
+        "rendered {width}x{height} on {} in {:.3} s: {:.2} Msamples/s{converged}",
         stats.adapter,
         stats.seconds,
         stats.samples as f64 * 1e-6 / stats.seconds.max(1e-9)
@@ -131,7 +138,7 @@ pub fn render(
         how,
         checkpoint,
         spp_done: stats.spp,
-        converged: None,
+        converged: stats.converged,
     };
     Ok((image, ended, line))
 }
@@ -147,7 +154,12 @@ fn resumed(
 ) -> Result<GpuCheckpoint, GpuError> {
     let c = GpuCheckpoint::read(path)?;
     let want = RenderId::new(scene, options.spp(scene), options.seed);
-    c.check(&path.display().to_string(), &want, options.aovs)?;
+    c.check(
+        &path.display().to_string(),
+        &want,
+        options.aovs,
+        options.adaptive,
+    )?;
     let adapter = &job.device().adapter;
     if !quiet && (c.adapter != adapter.name || c.driver != adapter.driver) {
         eprintln!(

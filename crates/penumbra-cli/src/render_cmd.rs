@@ -356,14 +356,10 @@ fn denoise(denoiser: &Option<Denoiser>, image: &mut AovImage) -> Result<Option<I
 
 /// The flags given that only the CPU renderer has.
 fn cpu_only_flags(args: &RenderArgs) -> Vec<&'static str> {
-    [
-        (args.stats, "--stats"),
-        (args.accel.is_some(), "--accel"),
-        (args.noise_target.is_some(), "--noise-target"),
-    ]
-    .into_iter()
-    .filter_map(|(given, flag)| given.then_some(flag))
-    .collect()
+    [(args.stats, "--stats"), (args.accel.is_some(), "--accel")]
+        .into_iter()
+        .filter_map(|(given, flag)| given.then_some(flag))
+        .collect()
 }
 
 /// Each worker thread's idle time in the frame's last 5 %: how well the tiles kept every core

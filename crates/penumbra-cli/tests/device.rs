@@ -305,3 +305,42 @@ fn a_gpu_render_stopped_and_resumed_is_the_render_never_stopped() {
         stderr(&gpu)
     );
 }
+
+#[test]
+fn the_gpu_samples_adaptively_and_says_how_many_pixels_stopped() {
+    if !has_adapter() {
+        return;
+    }
+    let dir = TempDir::new("device-adaptive");
+    let scene = dir.file("s.test", SCENE);
+    let out = bin()
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--size",
+            "32x32",
+            "--device",
+            "gpu",
+            "--noise-target",
+            "0.1",
+        ])
+        .args(["--max-spp", "96", "--aov", "samples", "-o"])
+        .arg(dir.path("a.exr"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("% of pixels converged"), "{err}");
+    let exr = ChannelImage::read_exr(&dir.path("a.exr")).unwrap();
+    let ChannelSamples::U32(counts) = &exr.channel("samples.N").unwrap().samples else {
+        panic!("samples.N is not UINT");
+    };
+    assert!(
+        counts.iter().all(|n| [32, 64, 96].contains(n)),
+        "{counts:?}"
+    );
+    assert!(
+        counts.iter().any(|&n| n < 96),
+        "no pixel stopped at a 10 % target"
+    );
+}

@@ -42,14 +42,14 @@ impl AovBuffers {
     }
 
     /// The beauty `beauty` (the mean of the weighted sums `sums`) with the AOVs read back
-    /// after `spp` samples a pixel.
+    /// after `counts` samples of each pixel.
     pub fn resolve(
         &self,
         gpu: &Gpu,
         data: &SceneData,
         beauty: Image,
         sums: &[[f64; 3]],
-        spp: u32,
+        counts: &[u32],
     ) -> Result<AovImage> {
         if !self.wanted() {
             return Ok(AovImage {
@@ -81,7 +81,8 @@ impl AovBuffers {
                 },
             );
         }
-        Ok(AovImage::resolve(beauty, sums, &aov, &vec![spp; pixels]))
+        let counts: Vec<u32> = counts.iter().map(|&n| n.max(1)).collect();
+        Ok(AovImage::resolve(beauty, sums, &aov, &counts))
     }
 }
 

@@ -10,18 +10,25 @@
 //!
 //! ```text
 //! magic "PNBRGPCK" | version u32 | width u32 | height u32 | spp u32 | seed u64
-//! | scene hash u64 | samples done u32 | AOV set u32
+//! | scene hash u64 | samples done u32 | AOV set u32 | noise target f64 | min spp u32
 //! | adapter name: bytes u32, UTF-8 | driver: bytes u32, UTF-8
 //! | sums: width * height * 4 words (the kernels' accumulator, f32 bits)
 //! | with AOVs: squares width * height * 4 words, features width * height * 16 words
+//! | with adaptive sampling: its device state width * height * 8 words (`adaptive.rs`),
+//!   samples width * height u32
 //! | FNV-1a 64 of the above
 //! ```
+//!
+//! A min spp of 0 means no adaptive sampling (the noise target is then 0).
 
+use crate::adaptive::STATE_WORDS;
 use penumbra::aov::AovSet;
 use penumbra::error::Result;
 use penumbra::film::OutputFile;
-use penumbra::render::checkpoint::{check_aovs, invalid, read_bytes, Fnv64, GPU_MAGIC};
-use penumbra::render::RenderId;
+use penumbra::render::checkpoint::{
+    check_adaptive, check_aovs, invalid, read_bytes, Fnv64, GPU_MAGIC,
+};
+use penumbra::render::{Adaptive, RenderId};
 use std::path::Path;
 
 const VERSION: u32 = 1;
@@ -47,6 +54,27 @@ pub struct GpuCheckpoint {
     pub sums: Vec<u32>,
     /// The AOVs' squares (four words a pixel) and feature sums (16), empty without AOVs.
     pub aov_words: Vec<u32>,
+    /// Adaptive sampling's settings and state, if the render samples adaptively.
+    pub adaptive: Option<AdaptiveCheckpoint>,
+}
+
+/// Adaptive sampling's part of a checkpoint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptiveCheckpoint {
+    /// The settings.
+    pub settings: Adaptive,
+    /// The device's state ([`STATE_WORDS`] a pixel: squared pass sums, the pass in progress
+    /// and the active flags).
+    pub words: Vec<u32>,
+    /// Each pixel's samples.
+    pub counts: Vec<u32>,
+}
+
+impl AdaptiveCheckpoint {
+    /// Whether it holds the state of `pixels` pixels.
+    pub fn fits(&self, pixels: usize) -> bool {
+        self.words.len() == pixels * STATE_WORDS && self.counts.len() == pixels
+    }
 }
 
 /// Reads `bytes` front to back, every read checked against the end.
@@ -99,11 +127,21 @@ impl GpuCheckpoint {
         out.extend_from_slice(&self.id.scene_hash.to_le_bytes());
         out.extend_from_slice(&self.samples.to_le_bytes());
         out.extend_from_slice(&(self.aovs.bits() as u32).to_le_bytes());
+        let settings = self.adaptive.as_ref().map(|a| a.settings);
+        out.extend_from_slice(&settings.map_or(0.0, |a| a.noise_target).to_le_bytes());
+        out.extend_from_slice(&settings.map_or(0, |a| a.min_spp).to_le_bytes());
         for text in [&self.adapter, &self.driver] {
             out.extend_from_slice(&(text.len() as u32).to_le_bytes());
             out.extend_from_slice(text.as_bytes());
         }
-        for w in self.sums.iter().chain(&self.aov_words) {
+        let (state, counts) = match &self.adaptive {
+            Some(a) => (&a.words[..], &a.counts[..]),
+            None => (&[][..], &[][..]),
+        };
+        for w in (self.sums.iter().chain(&self.aov_words))
+            .chain(state)
+            .chain(counts)
+        {
             out.extend_from_slice(&w.to_le_bytes());
         }
         let mut h = Fnv64::default();
@@ -146,6 +184,7 @@ impl GpuCheckpoint {
             let (width, height, spp) = (c.u32()?, c.u32()?, c.u32()?);
             let (seed, scene_hash, samples) = (c.u64()?, c.u64()?, c.u32()?);
             let aovs = AovSet::from_bits(u16::try_from(c.u32()?).ok()?)?;
+            let (noise_target, min_spp) = (f64::from_bits(c.u64()?), c.u32()?);
             let (adapter, driver) = (c.text()?, c.text()?);
             let id = RenderId {
                 scene_hash,
@@ -154,9 +193,16 @@ impl GpuCheckpoint {
                 spp,
                 seed,
             };
-            Some((id, samples, aovs, adapter, driver))
+            Some((id, samples, aovs, (noise_target, min_spp), adapter, driver))
         })();
-        let (id, samples, aovs, adapter, driver) = header.ok_or_else(damaged)?;
+        let (id, samples, aovs, adaptive, adapter, driver) = header.ok_or_else(damaged)?;
+        let settings = match adaptive {
+            (_, 0) => None,
+            (target, min_spp) => Some(
+                Adaptive::new(target, Some(min_spp), id.spp)
+                    .map_err(|e| invalid(path, format!("damaged GPU checkpoint: {e}")))?,
+            ),
+        };
         if samples > id.spp {
             return Err(invalid(
                 path,
@@ -167,6 +213,14 @@ impl GpuCheckpoint {
         let aov_words = if aovs.is_empty() { 0 } else { AOV_WORDS };
         let sums = c.words(4 * pixels).ok_or_else(damaged)?;
         let aov_words = c.words(aov_words * pixels).ok_or_else(damaged)?;
+        let adaptive = match settings {
+            Some(settings) => Some(AdaptiveCheckpoint {
+                settings,
+                words: c.words(STATE_WORDS * pixels).ok_or_else(damaged)?,
+                counts: c.words(pixels).ok_or_else(damaged)?,
+            }),
+            None => None,
+        };
         if c.at != body.len() {
             return Err(damaged());
         }
@@ -178,6 +232,7 @@ impl GpuCheckpoint {
             driver,
             sums,
             aov_words,
+            adaptive,
         })
     }
 
@@ -193,11 +248,18 @@ impl GpuCheckpoint {
         GpuCheckpoint::from_bytes(&name, &bytes)
     }
 
-    /// Refuses a checkpoint of another render (`want`, making the AOVs `aovs`), saying what
-    /// differs.
-    pub fn check(&self, path: &str, want: &RenderId, aovs: AovSet) -> Result<()> {
+    /// Refuses a checkpoint of another render (`want`, making the AOVs `aovs`, sampling
+    /// adaptively as `adaptive` says), saying what differs.
+    pub fn check(
+        &self,
+        path: &str,
+        want: &RenderId,
+        aovs: AovSet,
+        adaptive: Option<Adaptive>,
+    ) -> Result<()> {
         self.id.check_resumes(path, want)?;
-        check_aovs(path, self.aovs, aovs)
+        check_aovs(path, self.aovs, aovs)?;
+        check_adaptive(path, self.adaptive.as_ref().map(|a| a.settings), adaptive)
     }
 }
 
@@ -224,6 +286,7 @@ mod tests {
                 .map(|i| (i as f32 * 0.1).to_bits())
                 .collect(),
             aov_words: (0..(words * pixels) as u32).map(|i| i ^ 0xdead).collect(),
+            adaptive: None,
         }
     }
 
@@ -233,7 +296,13 @@ mod tests {
             AovSet::NONE,
             AovSet::parse("albedo,object,variance").unwrap(),
         ] {
-            let c = sample(aovs);
+            let mut c = sample(aovs);
+            assert_eq!(GpuCheckpoint::from_bytes("c", &c.to_bytes()).unwrap(), c);
+            c.adaptive = Some(AdaptiveCheckpoint {
+                settings: Adaptive::new(0.03, Some(8), 40).unwrap(),
+                words: (0..6 * STATE_WORDS as u32).collect(),
+                counts: vec![32, 32, 0, 7, 9, 1],
+            });
             assert_eq!(GpuCheckpoint::from_bytes("c", &c.to_bytes()).unwrap(), c);
         }
     }
@@ -268,12 +337,16 @@ mod tests {
     #[test]
     fn another_render_is_refused_with_the_reason() {
         let c = sample(AovSet::NONE);
-        assert!(c.check("g", &c.id, AovSet::NONE).is_ok());
+        let none = AovSet::NONE;
+        assert!(c.check("g", &c.id, none, None).is_ok());
         let other = RenderId { seed: 8, ..c.id };
-        let e = c.check("g", &other, AovSet::NONE).unwrap_err().to_string();
+        let e = c.check("g", &other, none, None).unwrap_err().to_string();
         assert!(e.contains("seed 7 (this render: 8)"), "{e}");
         let depth = AovSet::parse("depth").unwrap();
-        let e = c.check("g", &c.id, depth).unwrap_err().to_string();
+        let e = c.check("g", &c.id, depth, None).unwrap_err().to_string();
         assert!(e.contains("the checkpoint has the AOVs"), "{e}");
+        let adaptive = Adaptive::new(0.05, None, 40).ok();
+        let e = c.check("g", &c.id, none, adaptive).unwrap_err().to_string();
+        assert!(e.contains("the checkpoint has no adaptive sampling"), "{e}");
     }
 }

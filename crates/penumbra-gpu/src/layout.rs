@@ -375,8 +375,11 @@ pub struct GpuParams {
     /// The camera ray's cone at the eye (`Scene::camera_cone`): its width and its spread,
     /// which every non-specular bounce starts again (read in textured scenes only).
     pub camera_cone: [f32; 2],
+    /// 1 under adaptive sampling: the kernels sample the active pixels only and keep their
+    /// squared pass sums (`adaptive.rs`).
+    pub adaptive: u32,
     /// Padding.
-    pub pad_cone: [u32; 2],
+    pub pad_cone: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 816);
 

@@ -13,6 +13,7 @@
 //! [`adapter::Gpu::open`] returns [`GpuError::NoAdapter`].
 
 pub mod adapter;
+pub mod adaptive;
 pub mod aovs;
 pub mod checkpoint;
 pub mod device;

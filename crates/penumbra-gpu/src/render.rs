@@ -50,6 +50,17 @@ pub struct GpuStats {
     pub seconds: f64,
     /// The adapter's name.
     pub adapter: String,
+    /// Under adaptive sampling, the fraction of pixels that stopped.
+    pub converged: Option<f64>,
+    /// Camera samples in the image (with those of a checkpoint it resumed).
+    pub samples_in: u64,
+}
+
+impl GpuStats {
+    /// The image's samples per pixel on average (`width` x `height` pixels).
+    pub fn mean_spp(&self, width: u32, height: u32) -> f64 {
+        self.samples_in as f64 / (width as f64 * height as f64).max(1.0)
+    }
 }
 
 /// The camera as [`GpuParams`] has it: the pinhole ray's direction at raster (x, y) is

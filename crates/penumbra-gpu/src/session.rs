@@ -10,8 +10,9 @@
 //! sizes. The viewer sizes them to a time ([`GpuProgressive::with_dispatch_time`]).
 
 use crate::adapter::{Gpu, Kernel};
+use crate::adaptive::GpuAdaptive;
 use crate::aovs::{AovBuffers, FEATURE_FLOATS};
-use crate::checkpoint::GpuCheckpoint;
+use crate::checkpoint::{AdaptiveCheckpoint, GpuCheckpoint};
 use crate::error::{GpuError, Result};
 use crate::integrators::{course_materials, GpuIntegrator};
 use crate::layout::GpuParams;
@@ -119,6 +120,7 @@ pub struct GpuProgressive<'s> {
     uniform: wgpu::Buffer,
     accum: wgpu::Buffer,
     aovs: AovBuffers,
+    adaptive: GpuAdaptive,
     base: GpuParams,
     size: (u32, u32),
     spp: u32,
@@ -128,8 +130,8 @@ pub struct GpuProgressive<'s> {
     dispatch_time: Option<Duration>,
     /// Whole samples per pixel in the sums.
     done: u32,
-    /// Of those, the ones a checkpoint brought.
-    resumed: u32,
+    /// Of the camera samples in the sums, those a checkpoint brought.
+    resumed: u64,
     /// Rows of sample `done` in the sums already (a band's dispatches).
     rows_done: u32,
     seconds: f64,
@@ -157,9 +159,6 @@ impl<'s> GpuProgressive<'s> {
     /// `options.spp` (or the scene's) with `options.seed` and the AOVs of `options.aovs`;
     /// nothing is dispatched yet.
     pub fn new(uploaded: &'s GpuScene, view: &Scene, options: &RenderOptions) -> Result<Self> {
-        if options.adaptive.is_some() {
-            return Err(GpuError::Unsupported("adaptive sampling".into()));
-        }
         let integrator = GpuIntegrator::of(view);
         if integrator != uploaded.integrator {
             return Err(GpuError::Device {
@@ -189,6 +188,7 @@ impl<'s> GpuProgressive<'s> {
         let accum_bytes = pixels * 16;
         let accum = upload::output(gpu, "the image's accumulator", accum_bytes)?;
         let aovs = AovBuffers::new(gpu, options.aovs, pixels)?;
+        let adaptive = GpuAdaptive::new(gpu, options.adaptive, pixels as usize)?;
         let uniform = gpu.scoped("allocating parameters", || {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("parameters"),
@@ -216,6 +216,7 @@ impl<'s> GpuProgressive<'s> {
             (&s.scene.motions, Binding::Read),
             (&aovs.squares, Binding::ReadWrite),
             (&aovs.features, Binding::ReadWrite),
+            (&adaptive.buffer, Binding::ReadWrite),
         ];
         let kinds: Vec<Binding> = bindings.iter().map(|b| b.1).collect();
         let motion = !s.scene.data.motions.is_empty();
@@ -253,9 +254,11 @@ impl<'s> GpuProgressive<'s> {
             accum,
             base: GpuParams {
                 aovs: aovs.wanted() as u32,
+                adaptive: options.adaptive.is_some() as u32,
                 ..params(view, &s.scene.data, spp, options.seed)
             },
             aovs,
+            adaptive,
             size: (width, height),
             spp,
             budget: SAMPLES_PER_DISPATCH,
@@ -277,9 +280,20 @@ impl<'s> GpuProgressive<'s> {
         self.done
     }
 
-    /// Whether every sample is in.
+    /// Whether every sample is in (or, under adaptive sampling, every pixel has stopped).
     pub fn is_complete(&self) -> bool {
-        self.done >= self.spp
+        self.done >= self.spp || self.adaptive.all_converged()
+    }
+
+    /// Under adaptive sampling, the fraction of pixels that have stopped.
+    pub fn converged_fraction(&self) -> Option<f64> {
+        self.adaptive.converged_fraction()
+    }
+
+    /// Each pixel's samples so far.
+    fn counts(&self) -> Vec<u32> {
+        let pixels = self.size.0 as usize * self.size.1 as usize;
+        self.adaptive.counts(pixels, self.done)
     }
 
     /// The next dispatch within the budget: (samples, first row, rows).
@@ -291,7 +305,9 @@ impl<'s> GpuProgressive<'s> {
             let rows = rows.max(BAND_ROWS).min(height - self.rows_done);
             return (1, self.rows_done, rows);
         }
-        let most = (self.spp - self.done).min(self.scene.gpu.samples_per_thread());
+        let most = (self.spp - self.done)
+            .min(self.scene.gpu.samples_per_thread())
+            .min(self.adaptive.samples_to_decision(self.done));
         let count = (self.budget / pixels.max(1)).clamp(1, most as u64);
         (count as u32, 0, height)
     }
@@ -328,6 +344,11 @@ impl<'s> GpuProgressive<'s> {
         } else {
             self.rows_done = 0;
             self.done += count;
+            if self.adaptive.state.is_some() {
+                let sums = self.sums()?;
+                let (width, done) = (self.size.0, self.done);
+                self.adaptive.decide_if_due(gpu, &sums, width, done)?;
+            }
         }
         if let Some(target) = self.dispatch_time {
             let samples = count as u64 * rows as u64 * self.size.0 as u64;
@@ -369,21 +390,25 @@ impl<'s> GpuProgressive<'s> {
         let gpu = &*self.scene.gpu;
         self.whole_samples("reading results back")?;
         let (width, height) = self.size;
-        let bytes = upload::read_back(gpu, &self.accum, width as u64 * height as u64 * 16)?;
-        let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
-        let n = self.done.max(1) as f32;
-        let values: Vec<f32> = sums
-            .iter()
-            .flat_map(|s| [s[0] / n, s[1] / n, s[2] / n])
+        let sums = self.sums()?;
+        let counts = self.counts();
+        let values: Vec<f32> = (sums.iter().zip(&counts))
+            .flat_map(|(s, &n)| s.map(|c| (c / n.max(1) as f64) as f32))
             .collect();
         let beauty = Image::from_interleaved(width, height, &values);
-        let sums: Vec<[f64; 3]> = sums
+        let data = &self.scene.scene.data;
+        self.aovs.resolve(gpu, data, beauty, &sums, &counts)
+    }
+
+    /// The pixels' sums, read back.
+    fn sums(&self) -> Result<Vec<[f64; 3]>> {
+        let pixels = self.size.0 as u64 * self.size.1 as u64;
+        let bytes = upload::read_back(&self.scene.gpu, &self.accum, pixels * 16)?;
+        let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(sums
             .iter()
             .map(|s| [0, 1, 2].map(|c| s[c] as f64))
-            .collect();
-        let data = &self.scene.scene.data;
-        self.aovs
-            .resolve(gpu, data, beauty, &sums, self.done.max(1))
+            .collect())
     }
 
     /// The render's state after its whole samples as a checkpoint of render `id` (an error
@@ -401,6 +426,14 @@ impl<'s> GpuProgressive<'s> {
             aov_words = words(&self.aovs.squares, 4)?;
             aov_words.extend(words(&self.aovs.features, FEATURE_FLOATS as u64)?);
         }
+        let adaptive = match &self.adaptive.state {
+            Some(s) => Some(AdaptiveCheckpoint {
+                settings: s.settings,
+                words: self.adaptive.words(gpu)?,
+                counts: self.counts(),
+            }),
+            None => None,
+        };
         Ok(GpuCheckpoint {
             id,
             aovs: self.aovs.set,
@@ -409,6 +442,7 @@ impl<'s> GpuProgressive<'s> {
             driver: gpu.adapter.driver.clone(),
             sums: words(&self.accum, 4)?,
             aov_words,
+            adaptive,
         })
     }
 
@@ -420,10 +454,13 @@ impl<'s> GpuProgressive<'s> {
             true => pixels * (4 + FEATURE_FLOATS),
             false => 0,
         };
+        let settings = self.adaptive.state.as_ref().map(|s| s.settings);
         let fits = c.sums.len() == 4 * pixels
             && c.aov_words.len() == aov_words
             && c.aovs == self.aovs.set
-            && c.samples <= self.spp;
+            && c.samples <= self.spp
+            && c.adaptive.as_ref().map(|a| a.settings) == settings
+            && c.adaptive.as_ref().is_none_or(|a| a.fits(pixels));
         if !fits || self.done > 0 || self.rows_done > 0 {
             return Err(GpuError::Device {
                 during: "resuming",
@@ -440,9 +477,12 @@ impl<'s> GpuProgressive<'s> {
                 q.write_buffer(&self.aovs.features, 0, bytemuck::cast_slice(features));
             }
         })?;
+        if let Some(a) = &c.adaptive {
+            self.adaptive.resume(gpu, &a.words, &a.counts)?;
+        }
         gpu.wait("resuming")?;
         self.done = c.samples;
-        self.resumed = c.samples;
+        self.resumed = self.samples_in();
         Ok(())
     }
 
@@ -460,15 +500,21 @@ impl<'s> GpuProgressive<'s> {
         })
     }
 
+    /// The camera samples in the sums.
+    fn samples_in(&self) -> u64 {
+        self.counts().iter().map(|&n| n as u64).sum()
+    }
+
     /// What the render did so far (samples and seconds: in its own dispatches, not those
     /// of a checkpoint it resumed).
     pub fn stats(&self) -> GpuStats {
-        let (width, height) = self.size;
         GpuStats {
             spp: self.done,
-            samples: width as u64 * height as u64 * (self.done - self.resumed) as u64,
+            samples: self.samples_in() - self.resumed,
             seconds: self.seconds,
             adapter: self.scene.gpu.adapter.name.clone(),
+            converged: self.converged_fraction(),
+            samples_in: self.samples_in(),
         }
     }
 }

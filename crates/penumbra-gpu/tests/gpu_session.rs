@@ -2,7 +2,8 @@
 //! (`session.rs`), as the viewer runs the GPU: each view's accumulation is bit for bit the
 //! one-shot render of that view, however its samples were split into dispatches (bands of
 //! rows, sizes fitted to a time) or its passes cancelled, or stopped and resumed from a
-//! checkpoint, and a scene uploaded for one kernel is refused by another.
+//! checkpoint, and a scene uploaded for one kernel is refused by another. Adaptive sampling
+//! stops pixels after whole decisions, each stopped pixel the uniform render's at its count.
 
 mod support;
 
@@ -31,6 +32,12 @@ fn room(camera: &str, width: u32, height: u32) -> Scene {
     load_text(&format!("session-{width}x{height}"), &text, width, height)
 }
 
+/// `scene` flattened and uploaded to `gpu`.
+fn upload(gpu: &std::sync::Arc<penumbra_gpu::Gpu>, scene: &Scene) -> GpuScene {
+    GpuScene::upload(gpu.clone(), scene, penumbra_gpu::prepare(scene).unwrap())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn options(spp: u32, aovs: AovSet) -> RenderOptions {
     RenderOptions {
         spp: Some(spp),
@@ -44,8 +51,7 @@ fn options(spp: u32, aovs: AovSet) -> RenderOptions {
 fn one_upload_renders_each_view_as_a_render_of_its_own_would() {
     let Some(gpu) = gpu() else { return };
     let first = room("0 2 7 0 0.8 0", 24, 16);
-    let uploaded = GpuScene::upload(gpu.clone(), &first, penumbra_gpu::prepare(&first).unwrap())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let uploaded = upload(&gpu, &first);
     let aovs = AovSet::of(&[Aov::Albedo, Aov::Normal, Aov::Variance]);
     // Another camera and size after the first, then the first again, as the viewer goes.
     let views = [
@@ -78,8 +84,7 @@ fn one_upload_renders_each_view_as_a_render_of_its_own_would() {
 fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
     let Some(gpu) = gpu() else { return };
     let scene = room("0 2 7 0 0.8 0", 16, 16);
-    let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let uploaded = upload(&gpu, &scene);
     let aovs = AovSet::of(&[Aov::Albedo, Aov::Variance]);
     let run = |spp| GpuProgressive::new(&uploaded, &scene, &options(spp, aovs)).unwrap();
     // All 20 samples in one dispatch (on a CPU adapter, one a dispatch:
@@ -159,8 +164,7 @@ fn the_dispatches_split_nothing_and_a_cancelled_pass_goes_on_from_them() {
 fn a_scene_uploaded_for_one_kernel_is_refused_by_another() {
     let Some(gpu) = gpu() else { return };
     let mut scene = room("0 2 7 0 0.8 0", 8, 8);
-    let uploaded = GpuScene::upload(gpu, &scene, penumbra_gpu::prepare(&scene).unwrap())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let uploaded = upload(&gpu, &scene);
     scene.settings.integrator = IntegratorKind::Direct;
     let refused = GpuProgressive::new(&uploaded, &scene, &options(1, AovSet::default()));
     let message = refused
@@ -199,8 +203,7 @@ fn a_stopped_render_is_the_render_at_the_whole_samples_it_took() {
 fn a_render_resumed_from_its_checkpoints_is_the_render_never_stopped() {
     let Some(gpu) = gpu() else { return };
     let scene = room("0 2 7 0 0.8 0", 16, 16);
-    let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let uploaded = upload(&gpu, &scene);
     let aovs = AovSet::of(&[Aov::Albedo, Aov::Depth, Aov::Object, Aov::Variance]);
     let opts = options(9, aovs);
     let id = RenderId::new(&scene, 9, 7);
@@ -216,7 +219,7 @@ fn a_render_resumed_from_its_checkpoints_is_the_render_never_stopped() {
         let mut r = run().with_dispatch_samples(128);
         if let Some(c) = &c {
             let back = GpuCheckpoint::from_bytes("c", &c.to_bytes()).unwrap();
-            back.check("c", &id, aovs).unwrap();
+            back.check("c", &id, aovs, None).unwrap();
             r.resume(&back).unwrap();
         }
         while r.samples_done() < stop_at {
@@ -313,8 +316,7 @@ fn many_samples_a_dispatch_are_the_samples_one_by_one() {
     // about 130 samples of this scene: a CPU adapter must take fewer a thread.
     let Some(gpu) = gpu() else { return };
     let scene = room("0 2 7 0 0.8 0", 16, 16);
-    let uploaded = GpuScene::upload(gpu.clone(), &scene, penumbra_gpu::prepare(&scene).unwrap())
-        .unwrap_or_else(|e| panic!("{e}"));
+    let uploaded = upload(&gpu, &scene);
     let opts = options(300, AovSet::default());
     let image = |per_pixel: u64| {
         let mut r = GpuProgressive::new(&uploaded, &scene, &opts)
@@ -328,5 +330,124 @@ fn many_samples_a_dispatch_are_the_samples_one_by_one() {
     assert!(
         image(300) == image(1),
         "300 samples a dispatch differ from 300 dispatches"
+    );
+}
+
+/// `options` sampling adaptively to `target` (at least 32 samples a pixel).
+fn adaptive(spp: u32, target: f64, aovs: AovSet) -> RenderOptions {
+    RenderOptions {
+        adaptive: Some(penumbra::render::Adaptive::new(target, None, spp).unwrap()),
+        ..options(spp, aovs)
+    }
+}
+
+/// The render of `opts` on `uploaded` in dispatches of `per_pixel` samples of every pixel.
+fn accumulate(
+    uploaded: &GpuScene,
+    scene: &Scene,
+    opts: &RenderOptions,
+    per_pixel: u64,
+) -> penumbra::aov::AovImage {
+    let pixels = (scene.settings.width * scene.settings.height) as u64;
+    let mut r = GpuProgressive::new(uploaded, scene, opts)
+        .unwrap()
+        .with_dispatch_samples(per_pixel * pixels);
+    while !r.is_complete() {
+        r.run_dispatch().unwrap();
+    }
+    r.aov_image().unwrap()
+}
+
+#[test]
+fn adaptive_sampling_stops_pixels_where_the_uniform_render_would_be() {
+    let Some(gpu) = gpu() else { return };
+    let scene = room("0 2 7 0 0.8 0", 16, 16);
+    let uploaded = upload(&gpu, &scene);
+    let samples = AovSet::of(&[Aov::Samples]);
+    let uniform =
+        [32, 64, 96, 128].map(|n| accumulate(&uploaded, &scene, &options(n, samples), 128));
+    // A target no pixel meets: the uniform render, bit for bit.
+    let never = accumulate(&uploaded, &scene, &adaptive(128, 1e-9, samples), 128);
+    assert!(
+        never == uniform[3],
+        "the adaptive bookkeeping changed the sums"
+    );
+    // A loose one: pixels stop at 32, 64 or 96 samples, each then the uniform render's pixel
+    // at its count, and the dispatches' sizes change nothing.
+    let loose = adaptive(128, 0.08, samples);
+    let image = accumulate(&uploaded, &scene, &loose, 128);
+    assert!(
+        accumulate(&uploaded, &scene, &loose, 7) == image,
+        "the split changed the image"
+    );
+    assert!(
+        accumulate(&uploaded, &scene, &loose, 1) == image,
+        "the split changed the image"
+    );
+    let penumbra::aov::PlaneData::U32(counts) = &image.planes[0].data else {
+        panic!("samples are not counts");
+    };
+    let mut stopped = 0;
+    for (p, &n) in counts.iter().enumerate() {
+        let k = match n {
+            32 => 0,
+            64 => 1,
+            96 => 2,
+            128 => 3,
+            n => panic!("pixel {p} took {n} samples"),
+        };
+        stopped += (k < 3) as usize;
+        assert_eq!(
+            image.beauty.pixels[p], uniform[k].beauty.pixels[p],
+            "pixel {p} at {n}"
+        );
+    }
+    assert!(
+        stopped > 0 && stopped < counts.len(),
+        "{stopped} of {} stopped",
+        counts.len()
+    );
+}
+
+#[test]
+fn an_adaptive_render_resumed_from_its_checkpoint_is_the_render_never_stopped() {
+    let Some(gpu) = gpu() else { return };
+    let scene = room("0 2 7 0 0.8 0", 16, 16);
+    let uploaded = upload(&gpu, &scene);
+    let opts = adaptive(128, 0.08, AovSet::of(&[Aov::Samples, Aov::Albedo]));
+    let want = accumulate(&uploaded, &scene, &opts, 128);
+    let id = RenderId::new(&scene, 128, 7);
+    // Stopped after 70 samples (two decisions and some of a pass), through the file's bytes.
+    let mut first = GpuProgressive::new(&uploaded, &scene, &opts)
+        .unwrap()
+        .with_dispatch_samples(256);
+    while first.samples_done() < 70 && !first.is_complete() {
+        first.run_dispatch().unwrap();
+    }
+    let stopped = first.converged_fraction().unwrap();
+    assert!(
+        stopped > 0.0 && stopped < 1.0,
+        "{stopped} stopped by 70 samples"
+    );
+    let c = GpuCheckpoint::from_bytes("c", &first.checkpoint(id).unwrap().to_bytes()).unwrap();
+    assert!(
+        c.check("c", &id, opts.aovs, None).is_err(),
+        "adaptive settings unchecked"
+    );
+    c.check("c", &id, opts.aovs, opts.adaptive).unwrap();
+    let mut rest = GpuProgressive::new(&uploaded, &scene, &opts).unwrap();
+    rest.resume(&c).unwrap();
+    assert_eq!(rest.converged_fraction(), first.converged_fraction());
+    while !rest.is_complete() {
+        rest.run_dispatch().unwrap();
+    }
+    assert!(
+        rest.aov_image().unwrap() == want,
+        "resuming changed the adaptive render"
+    );
+    let mut uniform = GpuProgressive::new(&uploaded, &scene, &options(128, AovSet::default()));
+    assert!(
+        uniform.as_mut().unwrap().resume(&c).is_err(),
+        "an adaptive checkpoint went into a uniform render"
     );
 }

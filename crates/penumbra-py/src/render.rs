@@ -187,14 +187,14 @@ pub(crate) fn render<'py>(
     }
     let device = gpu::device_named(device)?;
     if device != penumbra_gpu::Device::Cpu {
-        let cpu_only: Vec<&str> = adaptive.iter().map(|_| "noise_target").collect();
         let options = RenderOptions {
             spp,
             seed,
             aovs: aov_set.unwrap_or_default(),
+            adaptive,
             ..Default::default()
         };
-        if let Some(image) = gpu::render(py, scene, device, &cpu_only, &options)? {
+        if let Some(image) = gpu::render(py, scene, device, &[], &options)? {
             return match aov_set {
                 Some(_) => Ok(aovs::to_dict(py, image)?.into_any()),
                 None => Ok(image_to_array(py, image.beauty).into_any()),

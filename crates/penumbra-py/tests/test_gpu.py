@@ -115,10 +115,18 @@ def test_gpu_aovs_come_as_the_cpus_dict_and_agree_with_it(gpu_scene):
     assert (gpu["variance"] == 0).all(), "one sample: no variance"
 
 
-def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
+@pytest.mark.usefixtures("gpu_scene")
+def test_adaptive_sampling_on_the_gpu_stops_pixels_after_whole_decisions():
     sobol = penumbra.loads(BOX + "sampler sobol\n")
-    with pytest.raises(ValueError, match="noise_target"):
-        penumbra.render(sobol, spp=8, progress=False, device="gpu", noise_target=0.1)
+    out = penumbra.render(sobol, spp=96, progress=False, device="gpu", noise_target=0.2, aovs=["samples"])
+    counts = out["samples"]
+    # Decisions every 32 samples from 32 on: a pixel stops at 32 or 64, or takes all 96.
+    assert set(np.unique(counts)) <= {32, 64, 96}, np.unique(counts)
+    assert (counts < 96).any(), "no pixel converged at a 20 % target"
+    assert np.isfinite(out["beauty"]).all()
+
+
+def test_what_the_gpu_lacks_is_a_value_error_naming_it(gpu_scene):
     with pytest.raises(ValueError, match="thin panes"):
         penumbra.render(penumbra.loads(PANE), spp=1, progress=False, device="gpu")
 

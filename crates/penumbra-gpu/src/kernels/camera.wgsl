@@ -7,6 +7,17 @@
 // squares to `squares` where the variance is asked for.
 
 @group(0) @binding(13) var<storage, read_write> squares: array<vec4<f32>>;
+// Adaptive sampling's state of each pixel (`adaptive.rs`), two vec4s: the sum of its squared
+// pass sums, then the sum of the pass in progress with, in w, 1 while the pixel samples and 0
+// once it has stopped. A stand-in without adaptive sampling.
+@group(0) @binding(15) var<storage, read_write> adaptive_state: array<vec4<f32>>;
+
+// The samples of a pass (the CPU's `PASS_SAMPLES`), whose sums adaptive sampling squares.
+const PASS_SAMPLES: u32 = 16u;
+
+fn pixel_active(pixel: u32) -> bool {
+    return params.adaptive == 0u || adaptive_state[2u * pixel + 1u].w != 0.0;
+}
 
 fn camera_ray(x: f32, y: f32, lens: vec2<f32>) -> array<vec3<f32>, 2> {
     let centre = normalize(params.c0 + params.cx * x + params.cy * y);
@@ -61,20 +72,39 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let pixel = xy.y * params.width + xy.x;
+    if !pixel_active(pixel) {
+        return;
+    }
     var sum = accum[pixel].xyz;
     var sum_squares = vec3<f32>(0.0);
     if params.aovs != 0u {
         sum_squares = squares[pixel].xyz;
     }
+    var pass_squares = vec3<f32>(0.0);
+    var pass_sum = vec3<f32>(0.0);
+    if params.adaptive != 0u {
+        pass_squares = adaptive_state[2u * pixel].xyz;
+        pass_sum = adaptive_state[2u * pixel + 1u].xyz;
+    }
     for (var k = 0u; k < params.sample_count; k += 1u) {
-        var r = rng_start(pixel, params.sample_start + k);
+        let sample = params.sample_start + k;
+        var r = rng_start(pixel, sample);
         let c = camera_sample(xy, &r);
         let l = radiance(c.o, c.d, &r) * c.weight;
         sum += l;
         sum_squares += l * l;
+        pass_sum += l;
+        if (sample + 1u) % PASS_SAMPLES == 0u {
+            pass_squares += pass_sum * pass_sum;
+            pass_sum = vec3<f32>(0.0);
+        }
     }
     accum[pixel] = vec4<f32>(sum, 0.0);
     if params.aovs != 0u {
         squares[pixel] = vec4<f32>(sum_squares, 0.0);
+    }
+    if params.adaptive != 0u {
+        adaptive_state[2u * pixel] = vec4<f32>(pass_squares, 0.0);
+        adaptive_state[2u * pixel + 1u] = vec4<f32>(pass_sum, 1.0);
     }
 }

@@ -102,6 +102,9 @@ fn features(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let pixel = xy.y * params.width + xy.x;
+    if !pixel_active(pixel) {
+        return;
+    }
     // Summed on from what the pixel holds, as the render kernel's accumulator.
     var albedo = feature_sums[4u * pixel];
     var normal = feature_sums[4u * pixel + 1u];

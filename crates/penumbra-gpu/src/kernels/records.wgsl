@@ -55,7 +55,8 @@ struct Params {
     env_visible: u32,
     shutter: vec2<f32>,
     camera_cone: vec2<f32>,
-    pad_cone: vec2<u32>,
+    adaptive: u32,
+    pad_cone: u32,
 }
 
 struct Punctual {

@@ -32,10 +32,13 @@ pub fn load(path: &Path, width: u32, height: u32) -> Scene {
         .scene
 }
 
-/// `text` written to a scratch file of this test's own and loaded as [`load`] does.
+/// `text` written to a scratch file of this call's own (tests running at once may load the
+/// same `name`) and loaded as [`load`] does.
 pub fn load_text(name: &str, text: &str, width: u32, height: u32) -> Scene {
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let path = std::env::temp_dir().join(format!(
-        "penumbra-gpu-test-{}-{name}.test",
+        "penumbra-gpu-test-{}-{call}-{name}.test",
         std::process::id()
     ));
     std::fs::write(&path, text).unwrap();

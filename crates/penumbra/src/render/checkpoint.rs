@@ -115,6 +115,26 @@ pub fn check_aovs(path: &str, got: AovSet, want: AovSet) -> Result<()> {
     )))
 }
 
+/// Refuses to resume a render sampling adaptively as `want` says from the checkpoint `path`
+/// of one sampling as `got` says.
+pub fn check_adaptive(path: &str, got: Option<Adaptive>, want: Option<Adaptive>) -> Result<()> {
+    if got == want {
+        return Ok(());
+    }
+    let show = |a: Option<Adaptive>| match a {
+        Some(a) => format!(
+            "noise target {} with at least {} spp",
+            a.noise_target, a.min_spp
+        ),
+        None => "no adaptive sampling".to_string(),
+    };
+    Err(Error::Unsupported(format!(
+        "{path}: cannot resume: the checkpoint has {} (this render: {})",
+        show(got),
+        show(want)
+    )))
+}
+
 /// A saved accumulator and the render it belongs to.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Checkpoint {

@@ -98,21 +98,8 @@ impl<'s> Progressive<'s> {
         let mut p = Progressive::new(scene, options)?;
         checkpoint.check(path, &p.id)?;
         super::checkpoint::check_aovs(path, checkpoint.acc.aovs(), options.aovs)?;
-        let (got, want) = (checkpoint.acc.adaptive_settings(), options.adaptive);
-        if got != want {
-            let show = |a: Option<super::Adaptive>| match a {
-                Some(a) => format!(
-                    "noise target {} with at least {} spp",
-                    a.noise_target, a.min_spp
-                ),
-                None => "no adaptive sampling".to_string(),
-            };
-            return Err(Error::Unsupported(format!(
-                "{path}: cannot resume: the checkpoint has {} (this render: {})",
-                show(got),
-                show(want)
-            )));
-        }
+        let got = checkpoint.acc.adaptive_settings();
+        super::checkpoint::check_adaptive(path, got, options.adaptive)?;
         p.acc = checkpoint.acc;
         p.update_converged();
         Ok(p)
