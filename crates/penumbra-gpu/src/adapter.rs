@@ -156,6 +156,18 @@ pub type Kernel = (wgpu::ComputePipeline, wgpu::BindGroupLayout);
 /// A kernel of [`Gpu::kernel`]'s cache: locked while it compiles.
 type KernelSlot = Arc<Mutex<Option<Kernel>>>;
 
+/// The error for an image some of whose paths the adapter's compiler cut short.
+pub fn loops_cut(adapter: &str) -> GpuError {
+    GpuError::Device {
+        during: "rendering",
+        message: format!(
+            "{adapter} ended some kernel threads' loops after 65535 iterations in all (Mesa \
+             llvmpipe's limit), so some paths were cut short and the image would be wrong: \
+             render this scene on a hardware GPU or on the CPU (--device cpu)"
+        ),
+    }
+}
+
 impl Gpu {
     /// Opens a device on the adapter that `policy` and `PENUMBRA_ADAPTER` choose, with every
     /// limit the adapter has (wgpu's defaults would cap storage buffers at 128 MiB).
@@ -242,6 +254,16 @@ impl Gpu {
         match self.adapter.is_cpu {
             true => 1,
             false => u32::MAX,
+        }
+    }
+
+    /// The kernels' `GpuParams::loop_probe` on this adapter: on a CPU adapter they tell
+    /// where the compiler's loop limit cut a thread's paths all the same (a single path too
+    /// long for it), which [`loops_cut`] turns into an error.
+    pub fn loop_probe(&self) -> u32 {
+        match self.adapter.is_cpu {
+            true => 2,
+            false => 0,
         }
     }
 

@@ -64,6 +64,9 @@ impl AovBuffers {
         };
         let squares = read(&self.squares, 4)?;
         let features = read(&self.features, FEATURE_FLOATS)?;
+        if features.chunks_exact(FEATURE_FLOATS).any(|f| f[14] != 0.0) {
+            return Err(crate::adapter::loops_cut(&gpu.adapter.name));
+        }
         let mut aov = AovSums::new(self.set, pixels, true);
         for p in 0..pixels {
             let f = &features[p * FEATURE_FLOATS..(p + 1) * FEATURE_FLOATS];

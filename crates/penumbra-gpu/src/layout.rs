@@ -378,8 +378,9 @@ pub struct GpuParams {
     /// 1 under adaptive sampling: the kernels sample the active pixels only and keep their
     /// squared pass sums (`adaptive.rs`).
     pub adaptive: u32,
-    /// Padding.
-    pub pad_cone: u32,
+    /// The iterations of the loop that tells whether a CPU adapter cut a thread's loops
+    /// (2 on a CPU adapter; 0, no probe, elsewhere): `camera.wgsl`'s `loops_cut`.
+    pub loop_probe: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 816);
 

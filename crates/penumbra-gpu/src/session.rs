@@ -9,7 +9,7 @@
 //! [`crate::render::render`] gives at that many samples per pixel, whatever the dispatches'
 //! sizes. The viewer sizes them to a time ([`GpuProgressive::with_dispatch_time`]).
 
-use crate::adapter::{Gpu, Kernel};
+use crate::adapter::{loops_cut, Gpu, Kernel};
 use crate::adaptive::GpuAdaptive;
 use crate::aovs::{AovBuffers, FEATURE_FLOATS};
 use crate::checkpoint::{AdaptiveCheckpoint, GpuCheckpoint};
@@ -126,6 +126,8 @@ pub struct GpuProgressive<'s> {
     spp: u32,
     /// Path samples the next dispatch may take.
     budget: u64,
+    /// Samples a thread may take in one dispatch.
+    per_thread: u32,
     /// The time a dispatch is sized to, if any (else `budget` stays).
     dispatch_time: Option<Duration>,
     /// Whole samples per pixel in the sums.
@@ -142,6 +144,14 @@ impl<'s> GpuProgressive<'s> {
     /// [`BAND_ROWS`] rows of one sample): the same image, bit for bit.
     pub fn with_dispatch_samples(mut self, samples: u64) -> Self {
         self.budget = samples;
+        self
+    }
+
+    /// The same render with up to `n` samples a thread in a dispatch, even on a CPU adapter,
+    /// whose compiler then cuts the paths after a thread's loops have run 65535 iterations
+    /// (for the tests of [`crate::adapter::loops_cut`]; [`Gpu::samples_per_thread`]).
+    pub fn with_samples_per_thread(mut self, n: u32) -> Self {
+        self.per_thread = n.max(1);
         self
     }
 
@@ -255,6 +265,7 @@ impl<'s> GpuProgressive<'s> {
             base: GpuParams {
                 aovs: aovs.wanted() as u32,
                 adaptive: options.adaptive.is_some() as u32,
+                loop_probe: gpu.loop_probe(),
                 ..params(view, &s.scene.data, spp, options.seed)
             },
             aovs,
@@ -262,6 +273,7 @@ impl<'s> GpuProgressive<'s> {
             size: (width, height),
             spp,
             budget: SAMPLES_PER_DISPATCH,
+            per_thread: gpu.samples_per_thread(),
             dispatch_time: None,
             done: 0,
             resumed: 0,
@@ -306,7 +318,7 @@ impl<'s> GpuProgressive<'s> {
             return (1, self.rows_done, rows);
         }
         let most = (self.spp - self.done)
-            .min(self.scene.gpu.samples_per_thread())
+            .min(self.per_thread)
             .min(self.adaptive.samples_to_decision(self.done));
         let count = (self.budget / pixels.max(1)).clamp(1, most as u64);
         (count as u32, 0, height)
@@ -405,6 +417,9 @@ impl<'s> GpuProgressive<'s> {
         let pixels = self.size.0 as u64 * self.size.1 as u64;
         let bytes = upload::read_back(&self.scene.gpu, &self.accum, pixels * 16)?;
         let sums: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        if sums.iter().any(|s| s[3] != 0.0) {
+            return Err(loops_cut(&self.scene.gpu.adapter.name));
+        }
         Ok(sums
             .iter()
             .map(|s| [0, 1, 2].map(|c| s[c] as f64))
@@ -434,13 +449,17 @@ impl<'s> GpuProgressive<'s> {
             }),
             None => None,
         };
+        let sums = words(&self.accum, 4)?;
+        if sums.chunks_exact(4).any(|s| s[3] != 0) {
+            return Err(loops_cut(&gpu.adapter.name));
+        }
         Ok(GpuCheckpoint {
             id,
             aovs: self.aovs.set,
             samples: self.done,
             adapter: gpu.adapter.name.clone(),
             driver: gpu.adapter.driver.clone(),
-            sums: words(&self.accum, 4)?,
+            sums,
             aov_words,
             adaptive,
         })

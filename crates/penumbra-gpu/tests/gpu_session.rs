@@ -313,7 +313,8 @@ fn a_render_resumed_from_its_checkpoints_is_the_render_never_stopped() {
 #[test]
 fn many_samples_a_dispatch_are_the_samples_one_by_one() {
     // Mesa's llvmpipe ends a thread's loops once they have run 65535 iterations in all,
-    // about 130 samples of this scene: a CPU adapter must take fewer a thread.
+    // about 130 samples of this scene: a CPU adapter must take fewer a thread, and tells
+    // where it cut them all the same.
     let Some(gpu) = gpu() else { return };
     let scene = room("0 2 7 0 0.8 0", 16, 16);
     let uploaded = upload(&gpu, &scene);
@@ -327,10 +328,26 @@ fn many_samples_a_dispatch_are_the_samples_one_by_one() {
         }
         r.aov_image().unwrap()
     };
+    let one_by_one = image(1);
     assert!(
-        image(300) == image(1),
+        image(300) == one_by_one,
         "300 samples a dispatch differ from 300 dispatches"
     );
+    // Made to take all 300 in one dispatch, a CPU adapter cuts the paths: an error, not a
+    // wrong image (elsewhere, the same image).
+    let mut forced = GpuProgressive::new(&uploaded, &scene, &opts)
+        .unwrap()
+        .with_samples_per_thread(300)
+        .with_dispatch_samples(300 * 256);
+    while !forced.is_complete() {
+        forced.run_dispatch().unwrap();
+    }
+    match (gpu.adapter.is_cpu, forced.aov_image()) {
+        (true, Err(e)) => assert!(e.to_string().contains("65535"), "{e}"),
+        (true, Ok(_)) => panic!("the cut paths went unseen"),
+        (false, got) => assert!(got.unwrap() == one_by_one),
+    }
+    assert!(forced.checkpoint(RenderId::new(&scene, 300, 7)).is_err() == gpu.adapter.is_cpu);
 }
 
 /// `options` sampling adaptively to `target` (at least 32 samples a pixel).

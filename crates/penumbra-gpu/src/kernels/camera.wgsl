@@ -15,6 +15,23 @@
 // The samples of a pass (the CPU's `PASS_SAMPLES`), whose sums adaptive sampling squares.
 const PASS_SAMPLES: u32 = 16u;
 
+// 1 where the driver has cut this thread's loops, else 0. Mesa's llvmpipe (lavapipe) ends
+// every loop of a thread once its loops have run 65535 iterations in all; a loop of
+// `params.loop_probe` (2) iterations, which the compiler cannot unroll, then stops after one.
+fn loops_cut() -> f32 {
+    if params.loop_probe == 0u {
+        return 0.0;
+    }
+    var n = 0u;
+    loop {
+        n += 1u;
+        if n >= params.loop_probe {
+            break;
+        }
+    }
+    return select(0.0, 1.0, n < params.loop_probe);
+}
+
 fn pixel_active(pixel: u32) -> bool {
     return params.adaptive == 0u || adaptive_state[2u * pixel + 1u].w != 0.0;
 }
@@ -75,7 +92,8 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if !pixel_active(pixel) {
         return;
     }
-    var sum = accum[pixel].xyz;
+    let held = accum[pixel];
+    var sum = held.xyz;
     var sum_squares = vec3<f32>(0.0);
     if params.aovs != 0u {
         sum_squares = squares[pixel].xyz;
@@ -99,7 +117,8 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
             pass_sum = vec3<f32>(0.0);
         }
     }
-    accum[pixel] = vec4<f32>(sum, 0.0);
+    // w: whether the driver ever cut a thread's loops here (the host refuses the image).
+    accum[pixel] = vec4<f32>(sum, max(held.w, loops_cut()));
     if params.aovs != 0u {
         squares[pixel] = vec4<f32>(sum_squares, 0.0);
     }

@@ -128,4 +128,8 @@ fn features(@builtin(global_invocation_id) id: vec3<u32>) {
     feature_sums[4u * pixel] = albedo;
     feature_sums[4u * pixel + 1u] = normal;
     feature_sums[4u * pixel + 2u] = position;
+    // z: whether the driver cut this thread's loops, as the render kernel's accumulator's w.
+    var ids = feature_sums[4u * pixel + 3u];
+    ids.z = max(ids.z, loops_cut());
+    feature_sums[4u * pixel + 3u] = ids;
 }

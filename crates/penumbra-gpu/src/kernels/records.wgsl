@@ -56,7 +56,7 @@ struct Params {
     shutter: vec2<f32>,
     camera_cone: vec2<f32>,
     adaptive: u32,
-    pad_cone: u32,
+    loop_probe: u32,
 }
 
 struct Punctual {
