@@ -63,7 +63,8 @@ pub struct RenderArgs {
     checkpoints: crate::checkpoints::CheckpointArgs,
     /// Render passes until S seconds have passed (at least one pass), then write the image.
     /// With --noise-target, the last passes sample the pixels of the largest estimated
-    /// errors that the time left can serve. On the GPU: whole samples (at least one).
+    /// errors that the time left can serve. On the GPU: whole samples (at least two), the
+    /// adaptive ones too.
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
     /// Adaptive sampling: each pixel stops once the estimated relative error (RMS) of its
