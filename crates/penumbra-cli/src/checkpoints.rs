@@ -6,7 +6,7 @@ use crate::device::Device;
 use crate::Failure;
 use clap::Args;
 use penumbra::film::OutputFile;
-use penumbra::render::checkpoint::GPU_MAGIC;
+use penumbra::render::checkpoint::{GPU_MAGIC, MAGIC as CPU_MAGIC};
 use penumbra::render::Stop;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -71,7 +71,7 @@ impl CheckpointArgs {
         match (device, gpu_checkpoint) {
             (Device::Auto, true) => Ok(Device::Gpu),
             (Device::Auto, false) => Ok(Device::Cpu),
-            (Device::Gpu, false) if starts_with(path, b"PNBRCKPT") => Err(Failure::input(format!(
+            (Device::Gpu, false) if starts_with(path, CPU_MAGIC) => Err(Failure::input(format!(
                 "{}: a CPU render's checkpoint: resume it with --device cpu",
                 path.display()
             ))),

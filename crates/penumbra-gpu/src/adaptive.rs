@@ -81,19 +81,16 @@ impl GpuAdaptive {
         }
     }
 
-    /// After `done` whole samples: where a decision is due, stops the active pixels whose
-    /// window has converged (the image's sums `sums`, `width` wide) and tells the device.
-    pub fn decide_if_due(
-        &mut self,
-        gpu: &Gpu,
-        sums: &[[f64; 3]],
-        width: u32,
-        done: u32,
-    ) -> Result<()> {
+    /// Whether a decision is due after `done` whole samples.
+    pub fn decision_due(&self, done: u32) -> bool {
+        self.state.is_some() && done > 0 && done.is_multiple_of(DECISION_SAMPLES)
+    }
+
+    /// After `done` whole samples, a decision due ([`Self::decision_due`]): stops the active
+    /// pixels whose window has converged (the image's sums `sums`, `width` wide) and tells
+    /// the device.
+    pub fn decide(&mut self, gpu: &Gpu, sums: &[[f64; 3]], width: u32, done: u32) -> Result<()> {
         self.count(done);
-        if self.state.is_none() || done == 0 || !done.is_multiple_of(DECISION_SAMPLES) {
-            return Ok(());
-        }
         let mut words = self.words(gpu)?;
         let Some(s) = &mut self.state else {
             return Ok(());

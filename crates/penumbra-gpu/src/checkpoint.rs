@@ -26,7 +26,7 @@ use penumbra::aov::AovSet;
 use penumbra::error::Result;
 use penumbra::film::OutputFile;
 use penumbra::render::checkpoint::{
-    check_adaptive, check_aovs, invalid, read_bytes, Fnv64, GPU_MAGIC,
+    check_adaptive, check_aovs, invalid, read_bytes, Fnv64, GPU_MAGIC, MAGIC as CPU_MAGIC,
 };
 use penumbra::render::{Adaptive, RenderId};
 use std::path::Path;
@@ -153,7 +153,7 @@ impl GpuCheckpoint {
     /// Reads a checkpoint from its bytes; `path` names it in errors (truncated, damaged, not
     /// a checkpoint, a CPU render's, another version).
     pub fn from_bytes(path: &str, bytes: &[u8]) -> Result<GpuCheckpoint> {
-        if bytes.starts_with(b"PNBRCKPT") {
+        if bytes.starts_with(CPU_MAGIC) {
             return Err(invalid(
                 path,
                 "a CPU render's checkpoint: resume it with --device cpu",

@@ -356,10 +356,10 @@ impl<'s> GpuProgressive<'s> {
         } else {
             self.rows_done = 0;
             self.done += count;
-            if self.adaptive.state.is_some() {
+            if self.adaptive.decision_due(self.done) {
                 let sums = self.sums()?;
                 let (width, done) = (self.size.0, self.done);
-                self.adaptive.decide_if_due(gpu, &sums, width, done)?;
+                self.adaptive.decide(gpu, &sums, width, done)?;
             }
         }
         if let Some(target) = self.dispatch_time {

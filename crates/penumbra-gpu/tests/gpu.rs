@@ -346,26 +346,17 @@ fn renders_in_one_process_share_a_device_and_its_kernels() {
         spp: Some(4),
         ..Default::default()
     };
-    let a = first
-        .render(
+    let render = |job: Box<penumbra_gpu::GpuJob>| {
+        let r = job.render(
             &scene,
             &options,
             &|_, _| {},
             Default::default(),
             Default::default(),
-        )
-        .unwrap()
-        .image;
-    let b = second
-        .render(
-            &scene,
-            &options,
-            &|_, _| {},
-            Default::default(),
-            Default::default(),
-        )
-        .unwrap()
-        .image;
+        );
+        r.unwrap().image
+    };
+    let (a, b) = (render(first), render(second));
     // One device, one compiled kernel, the same image.
     assert_eq!(a.beauty.pixels, b.beauty.pixels);
 }

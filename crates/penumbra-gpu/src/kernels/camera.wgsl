@@ -111,10 +111,12 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
         let l = radiance(c.o, c.d, &r) * c.weight;
         sum += l;
         sum_squares += l * l;
-        pass_sum += l;
-        if (sample + 1u) % PASS_SAMPLES == 0u {
-            pass_squares += pass_sum * pass_sum;
-            pass_sum = vec3<f32>(0.0);
+        if params.adaptive != 0u {
+            pass_sum += l;
+            if (sample + 1u) % PASS_SAMPLES == 0u {
+                pass_squares += pass_sum * pass_sum;
+                pass_sum = vec3<f32>(0.0);
+            }
         }
     }
     // w: whether the driver ever cut a thread's loops here (the host refuses the image).

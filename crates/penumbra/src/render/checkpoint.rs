@@ -31,7 +31,8 @@ use crate::film::OutputFile;
 use crate::scene::Scene;
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"PNBRCKPT";
+/// The first bytes of a CPU render's checkpoint.
+pub const MAGIC: &[u8; 8] = b"PNBRCKPT";
 /// The first bytes of a GPU render's checkpoint (`penumbra_gpu::checkpoint`), another format:
 /// its sums are the GPU's f32 ones, of the GPU's sample streams.
 pub const GPU_MAGIC: &[u8; 8] = b"PNBRGPCK";
